@@ -1,0 +1,11 @@
+"""`handmimic demo`: not built yet (see the issues)."""
+
+import click
+
+from handmimic.errors import NotAvailableYet
+
+
+@click.command("demo", context_settings={"ignore_unknown_options": True, "allow_extra_args": True})
+def command():
+    """Not available yet."""
+    raise NotAvailableYet("`handmimic demo` is not available yet")

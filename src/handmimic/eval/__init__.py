@@ -1,0 +1,1 @@
+"""Evaluation: metrics, the movement benchmark, the speed benchmark, reports."""

@@ -1,0 +1,1 @@
+"""Files and frame sources: rig YAML, sequence folders, videos, cameras, track.jsonl."""

@@ -1,0 +1,1 @@
+"""MuJoCo simulator server and scenes for the robot hand."""

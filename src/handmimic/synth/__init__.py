@@ -1,0 +1,1 @@
+"""Ground-truth stereo renderer of a human hand and the paper's 17 standard movements."""
