@@ -1,22 +1,75 @@
-"""`handmimic bench movements|speed`."""
+"""`handmimic bench movements|speed`: the paper's table, measured, and the speed figures."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
 
 import click
 
-from handmimic.errors import NotAvailableYet
+from handmimic.errors import HandmimicError
+
+
+def _size(value: str) -> tuple[int, int]:
+    try:
+        w, h = (int(x) for x in value.lower().split("x"))
+        if w < 64 or h < 48:
+            raise ValueError
+        return w, h
+    except ValueError:
+        raise click.BadParameter(f"{value!r} is not a size like 640x480") from None
 
 
 @click.group("bench")
 def command():
-    """The paper's 17-movement table and the speed figures."""
+    """The paper's 17-movement table (measured) and the speed figures."""
 
 
-@command.command("movements", context_settings={"ignore_unknown_options": True, "allow_extra_args": True})
-def movements():
-    """The paper's table, measured (not available yet)."""
-    raise NotAvailableYet("`handmimic bench movements` is not available yet")
+@command.command("movements")
+@click.option("--sequences", default=20, show_default=True, type=click.IntRange(1, 1000),
+              help="seeded sequences per movement")
+@click.option("--workers", default=None, type=click.IntRange(1, 64),
+              help="processes (default: one per core)")
+@click.option("--size", default="640x480", show_default=True, help="image size WxH")
+@click.option("--noise", default=0.0, show_default=True, type=click.FloatRange(0, 64),
+              help="Gaussian pixel noise sigma")
+@click.option("--seed", default=0, show_default=True, type=int, help="first seed")
+@click.option("--movement", "movements", multiple=True,
+              help="only these movements (repeatable; default all 17)")
+@click.option("--json", "as_json", is_flag=True, help="print one JSON object instead of the table")
+@click.option("--out", type=click.Path(dir_okay=False), help="also write the table (.md) and JSON (.json) here")
+def movements(sequences, workers, size, noise, seed, movements, as_json, out):
+    """The 17 standard movements x N sequences: success by DESIGN.md's measured
+    criterion beside the paper's percentages, and the median px, mm, deg errors."""
+    from handmimic.eval.movements import MOVEMENTS, bench_movements, format_movements
+
+    bad = [m for m in movements if m not in MOVEMENTS]
+    if bad:
+        raise HandmimicError(f"unknown movement {bad[0]!r}; choose from {', '.join(MOVEMENTS)}")
+    res = bench_movements(sequences=sequences, workers=workers, size=_size(size), noise=noise,
+                          seed0=seed, movements=tuple(movements) or MOVEMENTS, progress=not as_json)
+    table = format_movements(res)
+    if out:
+        p = Path(out)
+        p.with_suffix(".md").write_text(table + "\n")
+        p.with_suffix(".json").write_text(json.dumps(res, indent=1))
+    click.echo(json.dumps(res) if as_json else table)
 
 
-@command.command("speed", context_settings={"ignore_unknown_options": True, "allow_extra_args": True})
-def speed():
-    """Per-stage and whole-pipeline speed (not available yet)."""
-    raise NotAvailableYet("`handmimic bench speed` is not available yet")
+@command.command("speed")
+@click.option("--movement", default="TIMR", show_default=True, help="the sequence to time")
+@click.option("--size", default="640x480", show_default=True, help="image size WxH")
+@click.option("--repeats", default=3, show_default=True, type=click.IntRange(1, 100))
+@click.option("--no-send", is_flag=True, help="no simulator server: time without the send stage")
+@click.option("--json", "as_json", is_flag=True, help="print one JSON object instead of the table")
+def speed(movement, size, repeats, no_send, as_json):
+    """Frames preloaded in memory, one core: each stage's and the whole pipeline's
+    median and p99 ms, and frames per second."""
+    from handmimic.eval.movements import MOVEMENTS
+    from handmimic.eval.speed import bench_speed, format_speed
+
+    if movement not in MOVEMENTS:
+        raise HandmimicError(f"unknown movement {movement!r}; choose from {', '.join(MOVEMENTS)}")
+    r = bench_speed(movement=movement, size=_size(size), repeats=repeats, send=not no_send,
+                    progress=not as_json)
+    click.echo(json.dumps(r) if as_json else format_speed(r))

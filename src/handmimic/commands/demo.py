@@ -1,11 +1,26 @@
-"""`handmimic demo`: not built yet (see the issues)."""
+"""`handmimic demo`: the whole system on an embedded default, no camera needed."""
+
+from __future__ import annotations
 
 import click
 
-from handmimic.errors import NotAvailableYet
 
+@click.command("demo")
+@click.option("--out", default="demo-out", show_default=True, type=click.Path(file_okay=False),
+              help="output folder")
+@click.option("--seed", default=7, show_default=True, type=int, help="seed of the rendered tour")
+@click.option("--quick", is_flag=True, help="a shorter tour (for tests)")
+def command(out, seed, quick):
+    """Render a stereo sequence touring several movements, start the simulator
+    server on loopback, track the sequence and drive the simulated robot hand
+    with it, then write track.jsonl, the annotated video, the joint plots and
+    report.html into OUT."""
+    from handmimic.demo import run_demo
 
-@click.command("demo", context_settings={"ignore_unknown_options": True, "allow_extra_args": True})
-def command():
-    """Not available yet."""
-    raise NotAvailableYet("`handmimic demo` is not available yet")
+    res = run_demo(out, seed=seed, quick=quick)
+    s = res.summary
+    click.echo(f"demo: {s['frames']} frames, {s['fraction_tracked']:.1%} tracked, "
+               f"{s['fps']:.0f} frames/s through the pipeline")
+    for k, p in res.files.items():
+        click.echo(f"  {k:14s} {p}")
+    click.echo(f"open {res.files['report']} to see the run")

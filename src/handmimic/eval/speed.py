@@ -1,0 +1,98 @@
+"""`handmimic bench speed`: the time of each stage and of the whole per-frame pipeline.
+
+Frames are rendered first and held in memory (stereo, 640x480 by default), so
+only the pipeline is timed: track left, track right, stereo, IK, mapping and
+send (a non-blocking hand-off to the robot link, with a simulator server
+listening on loopback). The process is pinned to one core and OpenCV to one
+thread. The paper ran at 10 frames per second on a Pentium III (§5).
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+from handmimic.pipeline import STAGES
+
+
+def _one_core():
+    import cv2
+
+    cv2.setNumThreads(1)
+    try:
+        os.sched_setaffinity(0, {sorted(os.sched_getaffinity(0))[0]})
+    except (AttributeError, OSError):
+        pass
+
+
+def bench_speed(movement: str = "TIMR", seed: int = 0, size=(640, 480), repeats: int = 3,
+                send: bool = True, progress: bool = True) -> dict:
+    """Median and p99 ms of each stage and of the pipeline, and the fps it gives."""
+    from handmimic.io.sequence import Sequence
+    from handmimic.pipeline import Pipeline
+    from handmimic.robot.description import RobotDescription
+    from handmimic.robot.mapping import RobotMapper
+    from handmimic.synth.sequence import generate_sequence
+
+    _one_core()
+    with tempfile.TemporaryDirectory() as tmp:
+        seq_dir = generate_sequence(movement, seed, Path(tmp) / "seq", size=size, progress=progress)
+        seq = Sequence.open(seq_dir)
+        frames = list(seq.frames())
+        rig = seq.rig
+    mapper = RobotMapper(RobotDescription.load("disthand"))
+    server = link = None
+    if send:
+        from handmimic.robot.client import RobotLink
+        from handmimic.sim.server import SimServer
+
+        server = SimServer(headless=True)
+        port = server.start()
+        link = RobotLink(f"tcp://127.0.0.1:{port}")
+    per_stage = {s: [] for s in STAGES}
+    total = []
+    try:
+        for _ in range(repeats):
+            pipe = Pipeline(rig, mapper=mapper)
+            for fr in frames:
+                t0 = time.perf_counter()
+                res = pipe.process(fr)
+                t1 = time.perf_counter()
+                if link is not None and res.record.get("robot"):
+                    link.send(res.record["robot"])
+                t2 = time.perf_counter()
+                for k, v in res.stage_ms.items():
+                    per_stage[k].append(v)
+                per_stage["send"].append((t2 - t1) * 1e3)
+                total.append((t2 - t0) * 1e3)
+    finally:
+        if link is not None:
+            link.close()
+        if server is not None:
+            server.stop()
+    tot = np.asarray(total)
+    med = float(np.median(tot))
+    return {
+        "movement": movement, "size": f"{size[0]}x{size[1]}", "frames": len(frames),
+        "repeats": repeats,
+        "pipeline_ms_median": med,
+        "pipeline_ms_p99": float(np.percentile(tot, 99)),
+        "fps": 1000.0 / med if med > 0 else None,
+        "per_stage_ms": {k: {"median": float(np.median(v)), "p99": float(np.percentile(v, 99))}
+                         for k, v in per_stage.items() if v},
+        "paper_fps": 10,
+    }
+
+
+def format_speed(r: dict) -> str:
+    lines = [f"pipeline speed, {r['size']} stereo, {r['frames']} frames x {r['repeats']}, one core",
+             "", "| stage | median ms | p99 ms |", "|---|---:|---:|"]
+    for k, v in r["per_stage_ms"].items():
+        lines.append(f"| {k} | {v['median']:.3f} | {v['p99']:.3f} |")
+    lines.append(f"| **whole pipeline** | **{r['pipeline_ms_median']:.3f}** | **{r['pipeline_ms_p99']:.3f}** |")
+    lines += ["", f"fps (1000 / median): {r['fps']:.0f}   (paper: {r['paper_fps']} fps on a Pentium III)"]
+    return "\n".join(lines)

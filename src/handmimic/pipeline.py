@@ -1,0 +1,303 @@
+"""The pipeline: wires the stages of DESIGN.md's data flow. No algorithm lives here.
+
+    frames -> Tracker (left, right) -> Stereo -> HandSolver (or MonoSolver)
+           -> RobotMapper -> sinks (robot link, track.jsonl, annotated video, preview)
+
+:class:`Pipeline` turns one :class:`~handmimic.io.sequence.StereoFrame` into one
+:class:`FrameResult` (a contract-3 record plus what the sinks draw);
+:func:`run` drives a frame source through it into sinks, with a progress bar,
+Ctrl-C handling and a summary. Failure handling (issue 6, paper §5): while
+tracking is lost the state is ``lost`` and the human and robot joints hold their
+last values, so the robot holds its posture; showing the open hand again
+re-initialises the trackers, which resumes.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from dataclasses import dataclass, field
+from typing import Any, Iterable, Protocol
+
+import numpy as np
+
+from handmimic.errors import HandmimicError
+from handmimic.hand.model import HUMAN_JOINTS, POINTS
+
+log = logging.getLogger(__name__)
+
+STAGES = ("track_left", "track_right", "stereo", "ik", "mapping", "send")
+
+
+@dataclass
+class PipelineConfig:
+    """Settings of the whole run; each stage's own dataclass sits inside.
+
+    mono : use the left view only (§5 length-ratio mode).
+    calib_frames : open-hand frames, once tracking starts, from which the hand
+        is calibrated automatically when no hand file is given (§4.1).
+    """
+
+    mono: bool = False
+    calib_frames: int = 8
+    tracker: Any = None
+    stereo: Any = None
+    ik: Any = None
+
+    def __post_init__(self):
+        if self.calib_frames < 1:
+            raise ValueError("calib_frames must be at least 1")
+
+    @classmethod
+    def from_dict(cls, d: dict | None) -> "PipelineConfig":
+        from handmimic.hand.ik import IKConfig
+        from handmimic.vision.stereo import StereoConfig
+        from handmimic.vision.tracker import TrackerConfig
+
+        d = dict(d or {})
+        unknown = set(d) - {"mono", "calib_frames", "tracker", "stereo", "ik"}
+        if unknown:
+            raise HandmimicError(f"unknown pipeline settings {sorted(unknown)}; "
+                                 "expected mono, calib_frames, tracker, stereo, ik")
+        try:
+            return cls(mono=bool(d.get("mono", False)), calib_frames=int(d.get("calib_frames", 8)),
+                       tracker=TrackerConfig.from_dict(d.get("tracker") or {}),
+                       stereo=StereoConfig(**(d.get("stereo") or {})),
+                       ik=IKConfig(**(d.get("ik") or {})))
+        except (TypeError, ValueError) as e:
+            raise HandmimicError(f"bad pipeline settings: {e}") from None
+
+
+@dataclass
+class FrameResult:
+    """One processed frame: the contract-3 record and what the sinks draw."""
+
+    record: dict
+    left: Any = None            # the left tracker's ViewResult
+    right: Any = None           # the right tracker's ViewResult (None in mono)
+    images: tuple = ()          # (left grey, right grey or None)
+    stage_ms: dict = field(default_factory=dict)
+
+
+class Sink(Protocol):
+    def write(self, result: FrameResult) -> None: ...
+    def close(self) -> None: ...
+
+
+def _combine_state(*states) -> str:
+    states = [s for s in states if s is not None]
+    if "lost" in states:
+        return "lost"
+    if "init" in states:
+        return "init"
+    return "tracking"
+
+
+class Pipeline:
+    """Frames in, contract-3 records out.
+
+    rig : the stereo (or monocular) rig.
+    hand : a HandCalibration, or None to calibrate automatically from the first
+        ``config.calib_frames`` tracked open-hand frames.
+    mapper : a RobotMapper, or None for no robot joints.
+    """
+
+    def __init__(self, rig, config: PipelineConfig | None = None, hand=None, mapper=None):
+        from handmimic.vision.tracker import FingertipTracker, TrackerConfig
+
+        self.rig = rig
+        self.config = config or PipelineConfig()
+        if self.config.tracker is None:
+            self.config.tracker = TrackerConfig()
+        self.mono = bool(self.config.mono or rig is None or not rig.is_stereo)
+        self.left_tracker = FingertipTracker(self.config.tracker)
+        self.right_tracker = None if self.mono else FingertipTracker(self.config.tracker)
+        self.matcher = None
+        if not self.mono:
+            from handmimic.vision.stereo import StereoConfig, StereoMatcher
+
+            self.matcher = StereoMatcher(rig, self.config.stereo or StereoConfig())
+        self.mapper = mapper
+        self.calibration = hand
+        self.solver = None
+        self._calib_xyz: list[dict] = []
+        self._mono_solver = None
+        self._last_human: dict | None = None
+        self._last_robot: dict | None = None
+        self._was_tracking = False
+        if hand is not None and not self.mono:
+            self._make_solver(hand)
+
+    # -- stages ---------------------------------------------------------
+    def _make_solver(self, calibration):
+        from handmimic.hand.ik import HandSolver, IKConfig
+
+        self.calibration = calibration
+        self.solver = HandSolver(calibration, self.config.ik or IKConfig())
+
+    def _solve_stereo(self, xyz: dict) -> dict | None:
+        if self.solver is None:
+            # §4.1: the hand is calibrated from the initial pose, which every
+            # (re)initialisation starts from.
+            if all(xyz.get(p) is not None for p in POINTS):
+                self._calib_xyz.append({p: np.asarray(xyz[p], float) for p in POINTS})
+            if len(self._calib_xyz) >= self.config.calib_frames:
+                from handmimic.hand.calibration import calibrate_hand
+
+                self._make_solver(calibrate_hand(self._calib_xyz))
+                log.info("hand calibrated from %d open-hand frames", len(self._calib_xyz))
+            return None
+        res = self.solver.solve(xyz)
+        return dict(res.joints)
+
+    def _solve_mono(self, left_points: dict) -> dict | None:
+        from handmimic.hand.mono import MonoSolver
+
+        if self._mono_solver is None:
+            self._mono_solver = MonoSolver()
+        res = self._mono_solver.solve(left_points)
+        return None if res is None else dict(res.joints)
+
+    def process(self, frame) -> FrameResult:
+        """Run every stage on one StereoFrame."""
+        ms = {}
+        t0 = time.perf_counter()
+        left = self.left_tracker.update(frame.left)
+        t1 = time.perf_counter()
+        ms["track_left"] = (t1 - t0) * 1e3
+        right = None
+        if not self.mono and frame.right is not None:
+            right = self.right_tracker.update(frame.right)
+        t2 = time.perf_counter()
+        ms["track_right"] = (t2 - t1) * 1e3
+        state = _combine_state(left.state, None if right is None else right.state)
+        if not self.mono and frame.right is None:
+            state = "lost"
+
+        points: dict[str, dict] = {}
+        xyz: dict[str, Any] = {}
+        for p in POINTS:
+            uv = left.points.get(p) if left.points else None
+            points[p] = {"left": None if uv is None else [float(uv[0]), float(uv[1])],
+                         "right": None, "xyz": None}
+        if state == "tracking" and self.matcher is not None:
+            matches = self.matcher.match(frame.left, frame.right, left.points, right)
+            for p, m in matches.items():
+                if p not in points:
+                    continue
+                if m.right is not None:
+                    points[p]["right"] = [float(m.right[0]), float(m.right[1])]
+                if m.xyz is not None and m.reliable:
+                    points[p]["xyz"] = [float(v) for v in m.xyz]
+                    xyz[p] = np.asarray(m.xyz, float)
+        t3 = time.perf_counter()
+        ms["stereo"] = (t3 - t2) * 1e3
+
+        human = None
+        if state == "tracking":
+            if self.mono:
+                human = self._solve_mono(left.points)
+            else:
+                human = self._solve_stereo(xyz)
+        elif state == "init":
+            # a new initial pose: the hand may have changed place; recalibrate
+            # automatically unless the user gave a hand file
+            if self._was_tracking and self.solver is not None:
+                self.solver.reset()
+            if self._mono_solver is not None and hasattr(self._mono_solver, "reset"):
+                self._mono_solver.reset()
+        self._was_tracking = state == "tracking"
+        if human is not None:
+            self._last_human = {k: float(human[k]) for k in HUMAN_JOINTS if k in human}
+        t4 = time.perf_counter()
+        ms["ik"] = (t4 - t3) * 1e3
+
+        robot = None
+        if self.mapper is not None and human is not None:
+            robot = self.mapper.map(self._last_human)
+            self._last_robot = dict(robot)
+        t5 = time.perf_counter()
+        ms["mapping"] = (t5 - t4) * 1e3
+
+        record = {
+            "frame": int(frame.index), "t": float(frame.t), "state": state, "points": points,
+            # lost or not yet solved: hold the last posture (the robot holds it too)
+            "human": self._last_human,
+            "robot": self._last_robot if self.mapper is not None else None,
+        }
+        return FrameResult(record, left, right, (frame.left, frame.right), ms)
+
+
+@dataclass
+class RunSummary:
+    """What a run did: frames, states, skipped input, speed."""
+
+    frames: int = 0
+    tracking: int = 0
+    lost: int = 0
+    init: int = 0
+    skipped: int = 0
+    seconds: float = 0.0
+    interrupted: bool = False
+    stage_ms: dict = field(default_factory=dict)
+
+    @property
+    def fraction_tracked(self) -> float:
+        return self.tracking / self.frames if self.frames else 0.0
+
+    @property
+    def fps(self) -> float:
+        return self.frames / self.seconds if self.seconds > 0 else 0.0
+
+    def as_dict(self) -> dict:
+        return {"frames": self.frames, "tracked": self.tracking, "lost": self.lost,
+                "init": self.init, "fraction_tracked": round(self.fraction_tracked, 4),
+                "skipped_frames": self.skipped, "seconds": round(self.seconds, 3),
+                "fps": round(self.fps, 1), "interrupted": self.interrupted,
+                "stage_ms_median": {k: round(float(np.median(v)), 4) for k, v in self.stage_ms.items() if v}}
+
+
+def run(source: Iterable, pipeline: Pipeline, sinks: list, progress: bool = True,
+        total: int | None = None, max_frames: int | None = None) -> RunSummary:
+    """Drive ``source`` (StereoFrames) through ``pipeline`` into ``sinks``.
+
+    Ctrl-C ends the run cleanly: every sink is closed (flushed) and the summary
+    says ``interrupted``. A sink that fails is logged and dropped; the run goes on.
+    """
+    from tqdm import tqdm
+
+    summary = RunSummary(stage_ms={s: [] for s in STAGES})
+    bar = tqdm(total=total, unit="frame", disable=not progress, leave=False, dynamic_ncols=True)
+    start = time.perf_counter()
+    live = list(sinks)
+    try:
+        for frame in source:
+            res = pipeline.process(frame)
+            for sink in list(live):
+                try:
+                    sink.write(res)
+                except Exception as e:  # a sink's trouble never stops the vision loop
+                    log.warning("output %s failed and was dropped: %s", type(sink).__name__, e)
+                    live.remove(sink)
+            summary.frames += 1
+            st = res.record["state"]
+            setattr(summary, st, getattr(summary, st) + 1)
+            for k, v in res.stage_ms.items():
+                summary.stage_ms.setdefault(k, []).append(v)
+            bar.update(1)
+            if summary.frames % 15 == 0:
+                bar.set_postfix(state=st, tracked=f"{summary.fraction_tracked:.0%}")
+            if max_frames is not None and summary.frames >= max_frames:
+                break
+    except KeyboardInterrupt:
+        summary.interrupted = True
+    finally:
+        bar.close()
+        summary.seconds = time.perf_counter() - start
+        for sink in live:
+            try:
+                sink.close()
+            except Exception as e:
+                log.warning("closing output %s failed: %s", type(sink).__name__, e)
+        summary.skipped = int(getattr(source, "skipped", 0) or 0)
+    return summary
