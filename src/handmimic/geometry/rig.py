@@ -22,6 +22,7 @@ The file format is DESIGN.md contract 1 (OpenCV FileStorage YAML).
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -470,9 +471,11 @@ class Rig:
         try:
             fs = cv2.FileStorage(str(path), cv2.FILE_STORAGE_READ)
             opened = fs.isOpened()
-        except cv2.error as e:
-            msg = " ".join(str(e).split())
-            raise HandmimicError(f"rig file {path} is not valid OpenCV FileStorage YAML ({msg[-120:]})") from None
+        except (cv2.error, SystemError) as e:  # the Python binding may wrap the parse error in SystemError
+            cause = " ".join(str(e.__cause__ or e.__context__ or e).split())
+            m = re.search(r"\((\d+)\): (.*?)'?\s*$", cause)  # OpenCV: "... in function 'FILE(LINE): WHAT'"
+            where = f" (line {m.group(1)}: {m.group(2)})" if m else ""
+            raise HandmimicError(f"rig file {path} is not valid OpenCV FileStorage YAML{where}") from None
         if not opened:
             raise HandmimicError(f"rig file {path} cannot be read as OpenCV FileStorage YAML")
         try:
