@@ -17,8 +17,8 @@ D_RIGHT = [0.12, -0.05, -0.001, 0.0008, 0.01]
 def rig() -> Rig:
     """A toed-in stereo rig with distortion and off-centre principal points."""
     r = Rig.ideal(640, 480, fx=600, fy=590, cx=330, cy=235, baseline_mm=120, D1=D_LEFT, D2=D_RIGHT, toe_in_deg=4)
-    r.K2 = np.array([[610.0, 0, 312], [0, 605, 244], [0, 0, 1]])
-    return r
+    K2 = np.array([[610.0, 0, 312], [0, 605, 244], [0, 0, 1]])
+    return Rig(r.width, r.height, r.K1, r.D1, K2, r.D2, r.R, r.T)
 
 
 def _points(n=200, seed=0) -> np.ndarray:
@@ -54,6 +54,11 @@ def test_mono_round_trip_has_only_left_keys(tmp_path):
     assert back == mono and not back.is_stereo and back.size == (800, 600)
     with pytest.raises(ValueError, match="monocular"):
         back.project(_points(3), "right")
+
+
+def test_save_writes_yaml_whatever_the_file_ending(rig, tmp_path):
+    p = rig.save(tmp_path / "sub" / "rig.txt")
+    assert p.read_text().startswith("%YAML") and Rig.load(p) == rig
 
 
 def test_hand_written_yaml_lists_are_accepted(tmp_path):
@@ -141,6 +146,9 @@ def test_ideal_rig_layout():
     # a point straight ahead of the left camera appears left of centre in the right view
     u = r.project([[0, 0, 500]], "right")[0]
     assert u[0] == pytest.approx(319.5 - r.K1[0, 0] * 100 / 500) and u[1] == pytest.approx(239.5)
+    R, T = r.pose("right")
+    np.testing.assert_array_equal(R, r.R) and np.testing.assert_array_equal(T, r.T)
+    np.testing.assert_array_equal(r.pose("left")[0], np.eye(3))
     toed = Rig.ideal(toe_in_deg=5)
     axis = toed.R.T @ [0, 0, 1]  # right optical axis in the left frame turns inward (toward -x)
     assert axis[0] == pytest.approx(-np.sin(np.radians(5)))
@@ -213,6 +221,16 @@ def test_epipolar_with_distortion_after_undistortion(rig):
     ir = rig.undistort_points(rig.project(X, "right"), "right")
     lines = rig.epipolar_lines(il)
     assert np.abs(np.sum(lines[:, :2] * ir, axis=1) + lines[:, 2]).max() < 1e-5
+
+
+def test_missing_points_stay_nan(rig):
+    X = np.array([[0.0, 0, 500], [np.nan, np.nan, np.nan]])
+    ul, ur = rig.project(X, "left"), rig.project(X, "right")
+    assert np.isnan(ul[1]).all() and np.isfinite(ul[0]).all()
+    Y = rig.triangulate(ul, ur)
+    np.testing.assert_allclose(Y[0], X[0], atol=1e-6)
+    assert np.isnan(Y[1]).all()
+    assert np.isnan(rig.epipolar_lines(rig.undistort_points(ul))[1]).all()
 
 
 def test_swapped_rig_is_the_same_geometry(rig):

@@ -154,6 +154,11 @@ class Rig:
         """Distortion (5,) of ``view``."""
         return self._view(view)[1]
 
+    def pose(self, view: str = "left") -> tuple[np.ndarray, np.ndarray]:
+        """(R (3, 3), T (3,) mm) of ``view``: ``x_view = R @ x_left + T`` (identity and zeros for the left view)."""
+        _, _, R, T = self._view(view)
+        return R.copy(), T.copy()
+
     def camera_center(self, view: str = "left") -> np.ndarray:
         """Optical centre (3,) of ``view`` in the left camera frame, mm."""
         _, _, R, T = self._view(view)
@@ -181,7 +186,9 @@ class Rig:
         Returns
         -------
         (N, 2) float64
-            Pixel coordinates (u, v) in the (distorted) image, px.
+            Pixel coordinates (u, v) in the (distorted) image, px. Points at or
+            behind the camera (z <= 0 in its frame) give meaningless pixels; a
+            NaN point gives NaN.
         """
         P = _pts(points_mm, 3, "points_mm")
         if len(P) == 0:
@@ -318,9 +325,9 @@ class Rig:
         ``ideal = cv2.remap(distorted, *rig.undistort_maps(view), cv2.INTER_LINEAR)``;
         built with ``cv2.initUndistortRectifyMap`` (new camera matrix = K).
         """
-        key = ("undistort", view)
+        K, D, _, _ = self._view(view)
+        key = ("undistort", view, K.tobytes(), D.tobytes())
         if key not in self._cache:
-            K, D, _, _ = self._view(view)
             self._cache[key] = cv2.initUndistortRectifyMap(K, D, None, K, (self.width, self.height), cv2.CV_32FC1)
         return self._cache[key]
 
@@ -335,7 +342,7 @@ class Rig:
         """
         K, D, _, _ = self._view(view)
         Ki = K if K_ideal is None else _as_matrix(K_ideal, (3, 3), "K_ideal")
-        key = ("distort", view, Ki.tobytes())
+        key = ("distort", view, K.tobytes(), D.tobytes(), Ki.tobytes())
         if key not in self._cache:
             u, v = np.meshgrid(np.arange(self.width, dtype=np.float64), np.arange(self.height, dtype=np.float64))
             grid = np.stack([u.ravel(), v.ravel()], axis=1).reshape(-1, 1, 2)
@@ -438,7 +445,8 @@ class Rig:
         """Write the rig as OpenCV FileStorage YAML (DESIGN.md contract 1); returns the path."""
         path = Path(path)
         path.parent.mkdir(parents=True, exist_ok=True)
-        fs = cv2.FileStorage(str(path), cv2.FILE_STORAGE_WRITE)
+        # YAML whatever the file name ends with (OpenCV would pick XML for an unknown ending)
+        fs = cv2.FileStorage(str(path), cv2.FILE_STORAGE_WRITE | cv2.FILE_STORAGE_FORMAT_YAML)
         if not fs.isOpened():
             raise HandmimicError(f"cannot write the rig file {path}; check that its folder is writable")
         try:
