@@ -158,3 +158,9 @@ def test_cli_glob_matching_nothing_is_one_line(boards, tmp_path, capsys):
 def test_cli_different_counts_is_one_line(boards, tmp_path, capsys):
     code, _, err = _run(capsys, "--left", boards / "left0*.jpg", "--right", boards / "right*.jpg", "--out", tmp_path / "r.yaml")
     assert code != 0 and len(err.strip().splitlines()) == 1 and "9 left images but 13 right images" in err
+
+
+def test_cli_unquoted_glob_gets_a_hint(pairs, tmp_path, capsys):
+    left, right = pairs
+    code, _, err = _run(capsys, "--left", *left[:3], "--right", right[0], "--out", tmp_path / "r.yaml")
+    assert code == 2 and len(err.strip().splitlines()) == 1 and "quote each glob" in err

@@ -43,7 +43,8 @@ def _board(ctx, param, value):
 @click.option("--square", "square", default=25.0, show_default=True, type=click.FloatRange(min=0, min_open=True), metavar="MM", help="Side of one square, mm.")
 @click.option("--out", "out", required=True, type=click.Path(dir_okay=False), metavar="RIG", help="Rig file to write (OpenCV YAML).")
 @click.option("--progress/--no-progress", default=None, help="Progress bar while detecting corners (default: on a terminal).")
-def stereo(left, right, board, square, out, progress):
+@click.argument("extra", nargs=-1, metavar="")
+def stereo(left, right, board, square, out, progress, extra):
     """Calibrate a stereo rig from chessboard photo pairs and write RIG.
 
     Detects the board in every pair (sub-pixel corners), calibrates each camera,
@@ -52,6 +53,11 @@ def stereo(left, right, board, square, out, progress):
     """
     from handmimic.geometry.calibration import calibrate_stereo
 
+    if extra:  # an unquoted glob that the shell expanded into many file names
+        raise click.UsageError(
+            f"unexpected file names after the options ({extra[0]} ...): quote each glob so the shell "
+            "does not expand it, e.g. --left 'calib/left*.jpg'"
+        )
     lefts, rights = _expand(left, "left"), _expand(right, "right")
     result = calibrate_stereo(lefts, rights, board=board, square_mm=square, progress=progress)
     path = result.rig.save(out)
