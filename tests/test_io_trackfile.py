@@ -93,3 +93,14 @@ def test_make_record_rejects_bad_input():
         make_record(0, 0, "init", {"index": {"left": [1, 2, 3]}})
     with pytest.raises(ValueError, match="unknown keys"):
         make_record(0, 0, "init", {"index": {"uv": [1, 2]}})
+
+
+def test_truncated_last_line_can_be_dropped(tmp_path):
+    path = tmp_path / "track.jsonl"
+    path.write_text('{"frame": 0}\n{"frame": 1}\n{"frame": 2, "poi')
+    with pytest.raises(HandmimicError, match="line 3"):
+        read_track(path)
+    assert [r["frame"] for r in read_track(path, strict=False)] == [0, 1]
+    path.write_text('{"frame": 0}\n{"fra\n{"frame": 2}\n')
+    with pytest.raises(HandmimicError, match="line 2"):
+        read_track(path, strict=False)

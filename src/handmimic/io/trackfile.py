@@ -15,6 +15,7 @@ flushes every line, so a crash loses at most the frame being written.
 from __future__ import annotations
 
 import json
+import logging
 import math
 from pathlib import Path
 from typing import Any, Iterable, Mapping
@@ -25,6 +26,8 @@ from handmimic.errors import HandmimicError
 from handmimic.io.names import STATES
 
 __all__ = ["TrackWriter", "make_record", "read_track", "to_jsonable"]
+
+log = logging.getLogger(__name__)
 
 
 def to_jsonable(obj: Any) -> Any:
@@ -160,8 +163,11 @@ class TrackWriter:
             pass
 
 
-def read_track(path) -> list[dict]:
+def read_track(path, strict: bool = True) -> list[dict]:
     """All records of a track.jsonl / truth.jsonl file, in file order (blank lines ignored).
+
+    With ``strict=False`` a malformed **last** line (a run killed while writing
+    it) is dropped with a warning; a malformed line before it is still an error.
 
     Raises
     ------
@@ -174,14 +180,18 @@ def read_track(path) -> list[dict]:
         raise HandmimicError(f"track file {path} not found")
     out = []
     with open(path, encoding="utf-8") as f:
-        for n, line in enumerate(f, start=1):
-            if not line.strip():
-                continue
-            try:
-                rec = json.loads(line)
-            except json.JSONDecodeError as e:
-                raise HandmimicError(f"{path}, line {n}: not valid JSON ({e.msg}, column {e.colno})") from None
+        lines = [(n, line) for n, line in enumerate(f, start=1) if line.strip()]
+    for k, (n, line) in enumerate(lines):
+        try:
+            rec = json.loads(line)
             if not isinstance(rec, dict):
                 raise HandmimicError(f"{path}, line {n}: expected a JSON object, got {type(rec).__name__}")
-            out.append(rec)
+        except (json.JSONDecodeError, HandmimicError) as e:
+            if not strict and k == len(lines) - 1:
+                log.warning("%s: dropping the incomplete last line %d", path, n)
+                break
+            if isinstance(e, HandmimicError):
+                raise
+            raise HandmimicError(f"{path}, line {n}: not valid JSON ({e.msg}, column {e.colno})") from None
+        out.append(rec)
     return out
