@@ -1,0 +1,132 @@
+"""The simulator scene: the robot hand on a movable base, a table and a glass (paper fig. 7).
+
+The hand's MJCF (from its :class:`~handmimic.robot.description.RobotDescription`)
+is put into a world with a table whose top is at z = 0 and a glass (a free
+cylinder, 64 mm wide, 120 mm tall, 150 g) standing on it at the origin. The
+hand's base body is free and welded to a *mocap* body, the mount: the simulator
+moves the mount (lift the glass, carry it), as an arm would, and the weld drags
+the hand; the fingers are driven by their position actuators. World frame: z up, metres. The hand is placed with its palm
+facing the glass (hand z = world +x), fingers horizontal (hand x = world -y),
+index on top, ready for a power grasp.
+"""
+
+from __future__ import annotations
+
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass
+
+import numpy as np
+
+from handmimic.robot.description import RobotDescription
+
+GLASS_RADIUS = 0.032
+GLASS_HALF_HEIGHT = 0.06
+GLASS_MASS = 0.15
+
+# World pose of the hand frame in the grasp-ready placement: rotation columns are
+# the hand's x, y, z axes in world coordinates.
+HAND_R = np.array([[0.0, 0.0, 1.0], [-1.0, 0.0, 0.0], [0.0, -1.0, 0.0]])
+HAND_POS = np.array([-0.052, 0.095, 0.055])
+
+
+@dataclass
+class SceneConfig:
+    """Where things are; defaults give the grasp scene of the tests and the demo."""
+
+    hand_pos: tuple[float, float, float] = tuple(HAND_POS)  # m, world
+    glass: bool = True
+    glass_pos: tuple[float, float] = (0.0, 0.0)  # m, on the table top
+    width: int = 640  # largest offscreen render size
+    height: int = 480
+
+    def __post_init__(self):
+        if len(self.hand_pos) != 3 or not np.all(np.isfinite(self.hand_pos)):
+            raise ValueError("scene hand_pos must be three finite numbers (m)")
+        if not (16 <= self.width <= 4096 and 16 <= self.height <= 4096):
+            raise ValueError("scene render size must be 16..4096 px")
+
+
+def _quat_from_R(R: np.ndarray) -> np.ndarray:
+    import mujoco
+
+    q = np.zeros(4)
+    mujoco.mju_mat2Quat(q, np.asarray(R, float).reshape(9))
+    return q
+
+
+def _look_at(pos, target, up=(0.0, 0.0, 1.0)) -> str:
+    """MJCF ``xyaxes`` of a camera at ``pos`` looking at ``target`` (MuJoCo cameras look along -z)."""
+    f = np.subtract(target, pos).astype(float)
+    f /= np.linalg.norm(f)
+    x = np.cross(f, up)
+    x /= np.linalg.norm(x)
+    y = np.cross(x, f)
+    return " ".join(f"{v:.6g}" for v in (*x, *y))
+
+
+def scene_xml(desc: RobotDescription, cfg: SceneConfig | None = None) -> str:
+    """The scene MJCF as a string (robot MJCF + table + glass + lights + cameras)."""
+    cfg = cfg or SceneConfig()
+    root = ET.fromstring(desc.mjcf.read_text())
+    root.set("model", f"{desc.name}_scene")
+    world = root.find("worldbody")
+    base = None
+    for b in world.iter("body"):
+        if b.get("name") == desc.base_body:
+            base = b
+            break
+    if base is None or base not in list(world):
+        raise ValueError(f"base body {desc.base_body!r} must be a direct child of the worldbody")
+    # The base is a free body welded to a mocap "mount": moving the mount drags
+    # the hand through the weld, so the hand has a real velocity and friction
+    # carries the glass (a mocap body itself has none and would slide through it).
+    pos = " ".join(f"{x:.6g}" for x in cfg.hand_pos)
+    quat = " ".join(f"{x:.9g}" for x in _quat_from_R(HAND_R))
+    base.set("pos", pos)
+    base.set("quat", quat)
+    ET.SubElement(base, "freejoint", name="hand_mount")
+    base.insert(0, base[-1])
+    del base[-1]
+    world.insert(0, ET.Element("body", name="hand_mount", mocap="true", pos=pos, quat=quat))
+    eq = root.find("equality")
+    if eq is None:
+        eq = ET.SubElement(root, "equality")
+    ET.SubElement(eq, "weld", name="hand_mount", body1="hand_mount", body2=desc.base_body, solref="0.005 1")
+
+    vis = root.find("visual")
+    if vis is None:
+        vis = ET.SubElement(root, "visual")
+    ET.SubElement(vis, "quality", shadowsize="0")  # shadows off: fast offscreen rendering
+    ET.SubElement(vis, "global", offwidth=str(max(cfg.width, 640)), offheight=str(max(cfg.height, 480)))
+    ET.SubElement(vis, "headlight", ambient="0.35 0.35 0.35", diffuse="0.5 0.5 0.5")
+
+    asset = root.find("asset")
+    if asset is None:
+        asset = ET.SubElement(root, "asset")
+    ET.SubElement(asset, "texture", name="grid", type="2d", builtin="checker", width="256", height="256",
+                  rgb1="0.25 0.27 0.3", rgb2="0.2 0.22 0.25")
+    ET.SubElement(asset, "material", name="grid", texture="grid", texrepeat="8 8")
+
+    ET.SubElement(world, "light", name="key", pos="0.3 0.6 1.2", dir="-0.25 -0.5 -1", castshadow="false",
+                  diffuse="0.6 0.6 0.6")
+    ET.SubElement(world, "geom", name="floor", type="plane", pos="0 0 -0.75", size="2 2 0.05", material="grid")
+    ET.SubElement(world, "geom", name="table", type="box", pos="0 0 -0.02", size="0.35 0.35 0.02",
+                  rgba="0.55 0.4 0.28 1", friction="0.6 0.01 0.001")
+    target = (0.0, 0.02, 0.07)
+    ET.SubElement(world, "camera", name="front", pos="0.32 -0.22 0.26", xyaxes=_look_at((0.32, -0.22, 0.26), target))
+    ET.SubElement(world, "camera", name="side", pos="-0.02 -0.42 0.16", xyaxes=_look_at((-0.02, -0.42, 0.16), target))
+    ET.SubElement(world, "camera", name="top", pos="0.0 0.02 0.5", xyaxes="1 0 0 0 1 0")
+    if cfg.glass:
+        gx, gy = cfg.glass_pos
+        glass = ET.SubElement(world, "body", name="glass", pos=f"{gx:.6g} {gy:.6g} {GLASS_HALF_HEIGHT + 0.0005:.6g}")
+        ET.SubElement(glass, "freejoint", name="glass")
+        ET.SubElement(glass, "geom", name="glass", type="cylinder", size=f"{GLASS_RADIUS} {GLASS_HALF_HEIGHT}",
+                      mass=str(GLASS_MASS), rgba="0.55 0.75 0.95 0.6", friction="1.2 0.02 0.002", condim="4")
+    return ET.tostring(root, encoding="unicode")
+
+
+def build_model(desc: RobotDescription, cfg: SceneConfig | None = None):
+    """Compile the scene: returns a ``mujoco.MjModel``."""
+    import mujoco
+
+    return mujoco.MjModel.from_xml_string(scene_xml(desc, cfg))
