@@ -1,0 +1,148 @@
+"""Settings of the one-view fingertip tracker (paper §3.1-3.2), validated at load time.
+
+``method="paper"`` is the paper's variant: five 20x20 templates (a circle and
+four semicircles, right/up/left/down), the candidate placed on the line through
+the group centroid along the score-weighted semicircle direction, the tip's
+radius fixed at the value measured in the set-up phase. ``method="refined"``
+(the default) keeps the same pipeline and adds what the measurements asked
+for: eight semicircle orientations with a dark margin around each template, the
+candidate centred across the finger and its radius measured on the spot (see
+:mod:`handmimic.vision.extract`).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from handmimic.errors import HandmimicError
+
+METHODS = ("paper", "refined")
+BACKGROUNDS = ("auto", "dark", "wall")
+
+
+@dataclass
+class TrackerConfig:
+    """All knobs of :class:`~handmimic.vision.tracker.FingertipTracker`.
+
+    Lengths written ``*_r`` are in units of the fingertip radius measured at
+    initialisation (so the same config works at 640x480 and 1280x720);
+    ``*_px`` are pixels.
+    """
+
+    method: str = "refined"  # "paper" | "refined" (see the module docstring)
+    background: str = "auto"  # "auto" | "dark" | "wall": chosen from the first frame when "auto"
+    dt: float = 1.0  # eq. 3 sampling interval T, in frames (velocities are px/frame)
+    q_pos: float = 1.0  # eq. 2 plant noise std on position, px per frame
+    q_vel: float = 1.5  # eq. 2 plant noise std on velocity, px/frame per frame
+    r_meas: float = 1.0  # eq. 4 measurement noise std, px
+    # search window (§3.1): half-size = window_sigma * sqrt(max eig S) + window_margin_r * r
+    window_sigma: float = 3.0
+    window_margin_r: float = 2.0
+    window_min_r: float = 2.5
+    window_max_r: float = 6.0
+    # templates (§3.2): 20x20 px, radius 10 at the reference scale, scaled to the finger width
+    template_radius_px: float = 10.0  # radius at the reference scale
+    reference_finger_width_px: float = 20.0  # finger width at which the radius is template_radius_px
+    work_radius_px: float = 6.0  # windows are resampled so the radius is this (speed); 0 = no resampling
+    n_orientations: int = 0  # semicircle orientations; 0 = 4 for "paper", 8 for "refined"
+    template_margin_r: float = -1.0  # dark margin around templates; <0 = 0 for "paper", 0.5 for "refined"
+    # adaptive threshold of the responses, peaks, groups (§3.2)
+    min_score: float = 0.35  # absolute floor of a correlation peak
+    rel_threshold: float = 0.75  # a response is thresholded at rel_threshold * its maximum
+    peaks_per_response: int = 3  # "the best 2-3" peaks in unconnected regions
+    group_dist_r: float = 0.8  # responses nearer than this are grouped
+    max_candidates: int = 3  # groups kept per window, ranked by their number of points
+    min_group_size: int = 2
+    # data association (§3.2): gate on the innovation covariance
+    gate_chi2: float = 13.8  # chi-square, 2 dof, 99.9 %
+    gate_max_r: float = 4.0  # and never farther than this from the prediction
+    # a finger without a gated candidate coasts: it follows the palm's motion, its velocity decays
+    coast_velocity_decay: float = 0.5
+    order_check: bool = True  # drop a measurement that breaks the fingers' angular order (a swap)
+    # loss detection and re-initialisation (§5)
+    max_missed: int = 12  # frames without a gated candidate for every tip (or the palm) before `lost`
+    merge_dist_r: float = 0.6  # two tips nearer than this ...
+    merge_frames: int = 5  # ... for this many frames: `lost`
+    init_confirm: int = 2  # consecutive open-hand detections needed to (re)start
+    init_every: int = 1  # while init/lost, look for the open hand every N frames
+    extra: dict[str, Any] = field(default_factory=dict)  # free-form, ignored
+
+    def __post_init__(self) -> None:
+        if self.method not in METHODS:
+            raise HandmimicError(f"tracker config: method must be one of {METHODS}, not {self.method!r}")
+        if self.background not in BACKGROUNDS:
+            raise HandmimicError(
+                f"tracker config: background must be one of {BACKGROUNDS}, not {self.background!r}"
+            )
+        positive = ("dt", "r_meas", "window_sigma", "window_min_r", "window_max_r", "template_radius_px",
+                    "reference_finger_width_px", "group_dist_r", "gate_chi2", "gate_max_r", "merge_dist_r")
+        for name in positive:
+            if not float(getattr(self, name)) > 0:
+                raise HandmimicError(f"tracker config: {name} must be > 0, got {getattr(self, name)!r}")
+        for name in ("q_pos", "q_vel", "window_margin_r", "work_radius_px"):
+            if float(getattr(self, name)) < 0:
+                raise HandmimicError(f"tracker config: {name} must be >= 0, got {getattr(self, name)!r}")
+        if self.window_min_r > self.window_max_r:
+            raise HandmimicError("tracker config: window_min_r must not exceed window_max_r")
+        if not 0.0 <= self.coast_velocity_decay <= 1.0:
+            raise HandmimicError("tracker config: coast_velocity_decay must be in [0, 1]")
+        if not (0.0 <= self.min_score < 1.0 and 0.0 < self.rel_threshold <= 1.0):
+            raise HandmimicError("tracker config: min_score must be in [0, 1) and rel_threshold in (0, 1]")
+        for name in ("peaks_per_response", "max_candidates", "min_group_size", "max_missed",
+                     "merge_frames", "init_confirm", "init_every"):
+            if int(getattr(self, name)) < 1:
+                raise HandmimicError(f"tracker config: {name} must be an integer >= 1")
+        if self.n_orientations not in (0, 4, 8, 16):
+            raise HandmimicError("tracker config: n_orientations must be 0 (method default), 4, 8 or 16")
+
+    # resolved per-method defaults
+    @property
+    def orientations(self) -> int:
+        """Number of semicircle templates (4 in the paper: right, up, left, down)."""
+        if self.n_orientations:
+            return self.n_orientations
+        return 4 if self.method == "paper" else 8
+
+    @property
+    def margin_r(self) -> float:
+        """Dark margin around each template, in tip radii (0 = the paper's bare 20x20 square)."""
+        if self.template_margin_r >= 0:
+            return self.template_margin_r
+        return 0.0 if self.method == "paper" else 0.5
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any] | None) -> "TrackerConfig":
+        """Build from a mapping (e.g. the ``tracker:`` section of a YAML file); unknown keys are an error."""
+        d = dict(d or {})
+        names = {f.name for f in dataclasses.fields(cls)}
+        bad = sorted(set(d) - names)
+        if bad:
+            raise HandmimicError(f"tracker config: unknown key(s) {bad}; known keys are {sorted(names)}")
+        try:
+            return cls(**d)
+        except TypeError as e:  # wrong value types
+            raise HandmimicError(f"tracker config: {e}") from None
+
+    @classmethod
+    def from_yaml(cls, path: str | Path) -> "TrackerConfig":
+        """Load from a YAML file holding the keys at top level or under ``tracker:``."""
+        p = Path(path)
+        try:
+            data = yaml.safe_load(p.read_text()) or {}
+        except OSError as e:
+            raise HandmimicError(f"cannot read tracker config {p}: {e.strerror}") from None
+        except yaml.YAMLError as e:
+            raise HandmimicError(f"tracker config {p} is not valid YAML: {e}") from None
+        if not isinstance(data, dict):
+            raise HandmimicError(f"tracker config {p} must hold a mapping of keys")
+        if "tracker" in data and isinstance(data["tracker"], dict):
+            data = data["tracker"]
+        return cls.from_dict(data)
+
+    def to_dict(self) -> dict[str, Any]:
+        return dataclasses.asdict(self)

@@ -1,0 +1,315 @@
+"""Fingertip extraction inside one search window (paper §3.2, fig. 3).
+
+Theory, in the paper's order:
+
+1. Normalized correlation (cv2.matchTemplate, TM_CCOEFF_NORMED) of the window
+   with the circle template and the semicircle templates
+   (:mod:`handmimic.vision.templates`); the fingertip is bright on a darker
+   background once the window's polarity is set.
+2. An adaptive threshold of each response image (``rel_threshold`` times its
+   maximum, never below ``min_score``) gives distinct regions; each response
+   keeps its best 2-3 peaks lying in unconnected regions of the thresholded
+   image (sub-pixel by a parabola through the 3x3 neighbourhood).
+3. Near responses of different templates are grouped; groups are ranked by
+   their number of points (then their summed score).
+4. A group's centroid, and its direction: the vector sum of the orientations
+   of its semicircle points (right 0 deg, up 90 deg, ...) weighted by their
+   scores.
+5. The candidate lies on the line through the centroid along that direction.
+   The paper does not say where on the line; here: the fingertip's outer edge
+   is found along the line (the half-way crossing between the finger's and
+   the background's grey level, sub-pixel, in the lightly blurred window) and
+   the candidate is one tip radius back from it, which is the centre of the
+   rounded end (DESIGN.md). ``method="refined"`` also centres the line across
+   the finger (the mid-point of the two side edges), takes the finger's axis
+   from a second cross-section, and measures the radius on the spot.
+
+Windows are resampled so that the tip radius is ``work_radius_px`` before the
+correlation (speed: the cost grows with the window's and template's areas);
+step 5 runs on the full-resolution window, so the resampling costs little
+accuracy.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import cv2
+import numpy as np
+
+from handmimic.vision.config import TrackerConfig
+from handmimic.vision.templates import Template, template_bank
+
+MAX_WORK_WINDOW = 34  # px: beyond this side matchTemplate gets slower by steps
+
+
+@dataclass
+class Peak:
+    u: float  # px, full image
+    v: float
+    score: float  # normalized correlation, [-1, 1]
+    template: int  # index in the bank (0 = circle)
+
+
+@dataclass
+class Candidate:
+    """One fingertip candidate of a window (full-image px)."""
+
+    uv: np.ndarray  # (2,) the candidate: centre of the rounded finger end, px
+    direction: np.ndarray  # (2,) unit vector toward the tip, image coords (v down)
+    score: float  # mean correlation of the group's points
+    count: int  # number of points in the group (its rank key)
+    radius: float  # tip radius used, px
+    centroid: np.ndarray  # (2,) the group's centroid, px
+    edge_found: bool = True  # False: the candidate fell back to the centroid
+    peaks: list[Peak] = field(default_factory=list)
+
+
+def _subpixel(r: np.ndarray, i: int, j: int) -> tuple[float, float]:
+    """Parabola vertex through the 3x3 neighbourhood of (i, j); offsets in [-0.5, 0.5]."""
+    h, w = r.shape
+    dx = dy = 0.0
+    if 0 < j < w - 1:
+        a, b, c = r[i, j - 1], r[i, j], r[i, j + 1]
+        den = a - 2 * b + c
+        if den < 0:
+            dx = float(np.clip(0.5 * (a - c) / den, -0.5, 0.5))
+    if 0 < i < h - 1:
+        a, b, c = r[i - 1, j], r[i, j], r[i + 1, j]
+        den = a - 2 * b + c
+        if den < 0:
+            dy = float(np.clip(0.5 * (a - c) / den, -0.5, 0.5))
+    return dx, dy
+
+
+def response_peaks(resp: np.ndarray, min_score: float, rel: float, k: int) -> list[tuple[float, float, float]]:
+    """Step 2: the best ``k`` peaks of one response image in unconnected regions of its
+    adaptive threshold. Returns [(x, y, score)] in response coordinates (sub-pixel)."""
+    m = float(resp.max()) if resp.size else -1.0
+    if not m > min_score:
+        return []
+    thr = max(min_score, rel * m)
+    binary = (resp >= thr).astype(np.uint8)
+    n, labels = cv2.connectedComponents(binary, connectivity=8)
+    out = []
+    if n == 2:  # one region: its maximum is the global one
+        i, j = np.unravel_index(int(np.argmax(resp)), resp.shape)
+        dx, dy = _subpixel(resp, i, j)
+        return [(j + dx, i + dy, m)]
+    for lab in range(1, n):
+        masked = np.where(labels == lab, resp, -2.0)
+        idx = int(np.argmax(masked))
+        i, j = divmod(idx, resp.shape[1])
+        out.append((float(masked.flat[idx]), i, j))
+    out.sort(reverse=True)
+    res = []
+    for s, i, j in out[:k]:
+        dx, dy = _subpixel(resp, i, j)
+        res.append((j + dx, i + dy, s))
+    return res
+
+
+def group_peaks(peaks: list[Peak], dist: float) -> list[list[Peak]]:
+    """Step 3: greedy grouping of near responses, one point per template per group,
+    ranked by size then summed score."""
+    groups: list[list[Peak]] = []
+    seeds: list[tuple[float, float]] = []
+    for p in sorted(peaks, key=lambda p: -p.score):
+        best, bd = -1, dist
+        for gi, (su, sv) in enumerate(seeds):
+            d = math.hypot(p.u - su, p.v - sv)
+            if d < bd and all(q.template != p.template for q in groups[gi]):
+                best, bd = gi, d
+        if best < 0:
+            groups.append([p])
+            seeds.append((p.u, p.v))
+        else:
+            groups[best].append(p)
+    groups.sort(key=lambda g: (-len(g), -sum(q.score for q in g)))
+    return groups
+
+
+def _sample(img: np.ndarray, pts: np.ndarray) -> np.ndarray:
+    """Bilinear samples of float32 ``img`` at pts (N, 2) (u, v) in img's pixel coords."""
+    mx = np.ascontiguousarray(pts[:, 0], np.float32).reshape(1, -1)
+    my = np.ascontiguousarray(pts[:, 1], np.float32).reshape(1, -1)
+    return cv2.remap(img, mx, my, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)[0]
+
+
+def _outer_edge(img, c, d, r, step=0.5):
+    """Distance t along d from c where the profile falls half-way from the finger's level
+    to the background's; None if there is no such fall (no contrast)."""
+    ts = np.arange(-0.5 * r, 3.0 * r + step, step)
+    f = _sample(img, c[None, :] + ts[:, None] * d[None, :])
+    inner = ts <= 0.5 * r
+    i0 = int(np.argmax(np.where(inner, f, -1e9)))
+    fg = f[i0]
+    rest = f[i0:]
+    bg = float(rest.min())
+    if fg - bg < 6.0:
+        return None
+    mid = 0.5 * (fg + bg)
+    below = np.nonzero(rest < mid)[0]
+    if below.size == 0:
+        return None
+    k = i0 + int(below[0])
+    f0, f1 = f[k - 1], f[k]
+    frac = (f0 - mid) / (f0 - f1) if f0 != f1 else 0.0
+    return float(ts[k - 1] + frac * step)
+
+
+def _side_edges(img, c, n, r, step=0.5):
+    """Signed distances (t_left, t_right) along n from c to the finger's two side edges, or None."""
+    ts = np.arange(-2.5 * r, 2.5 * r + step, step)
+    f = _sample(img, c[None, :] + ts[:, None] * n[None, :])
+    ic = int(np.argmin(np.abs(ts)))
+    core = slice(max(0, ic - int(0.4 * r / step)), ic + int(0.4 * r / step) + 1)
+    fg = float(f[core].max())
+    res = []
+    for sgn in (-1, 1):
+        seg = f[ic::sgn] if sgn > 0 else f[ic::-1]
+        tseg = ts[ic::sgn] if sgn > 0 else ts[ic::-1]
+        bg = float(seg.min())
+        if fg - bg < 6.0:
+            return None
+        mid = 0.5 * (fg + bg)
+        below = np.nonzero(seg < mid)[0]
+        if below.size == 0 or below[0] == 0:
+            return None
+        k = int(below[0])
+        f0, f1 = seg[k - 1], seg[k]
+        frac = (f0 - mid) / (f0 - f1) if f0 != f1 else 0.0
+        res.append(float(tseg[k - 1] + frac * (tseg[k] - tseg[k - 1])))
+    return res[0], res[1]
+
+
+class Extractor:
+    """Runs steps 1-5 in a window of a grey frame.
+
+    ``radius``: the fingertip radius in px of the full image (the set-up phase's
+    measure; the templates are scaled to it). ``polarity``: +1 when the hand is
+    brighter than its background, -1 when darker.
+    """
+
+    def __init__(self, config: TrackerConfig, radius: float, polarity: int = 1):
+        self.cfg = config
+        self.radius = float(radius)
+        self.polarity = 1 if polarity >= 0 else -1
+        self._banks: dict[float, list[Template]] = {}
+        self.refined = config.method == "refined"
+
+    def bank(self, work_radius: float) -> list[Template]:
+        key = round(work_radius * 4) / 4
+        b = self._banks.get(key)
+        if b is None:
+            b = template_bank(key, self.cfg.orientations, self.cfg.margin_r)
+            self._banks[key] = b
+        return b
+
+    def work_scale(self, side: float) -> float:
+        """Resampling factor (<= 1) of a window of ``side`` px."""
+        s = 1.0
+        if self.cfg.work_radius_px > 0:
+            s = min(s, self.cfg.work_radius_px / self.radius)
+            s = min(s, MAX_WORK_WINDOW / max(side, 1.0))
+        return s
+
+    def extract(self, grey: np.ndarray, window: tuple[int, int, int, int]) -> list[Candidate]:
+        """Candidates in ``window`` = (x0, y0, x1, y1) px (x1, y1 exclusive) of a one-channel
+        image (H, W) (grey, or a skin map), best first."""
+        x0, y0, x1, y1 = window
+        return self.extract_crop(grey[y0:y1, x0:x1], (x0, y0))
+
+    def extract_crop(self, crop: np.ndarray, origin: tuple[int, int]) -> list[Candidate]:
+        """As :meth:`extract` on a window already cut out; ``origin`` = its (x0, y0) in the image."""
+        cfg = self.cfg
+        x0, y0 = origin
+        if crop.shape[0] < 4 or crop.shape[1] < 4:
+            return []
+        s = self.work_scale(max(crop.shape))
+        work = crop if s >= 0.999 else cv2.resize(crop, None, fx=s, fy=s, interpolation=cv2.INTER_AREA)
+        sy, sx = work.shape[0] / crop.shape[0], work.shape[1] / crop.shape[1]
+        rw = self.radius * min(sx, sy)
+        bank = self.bank(rw)
+        work = work.astype(np.float32)
+        if self.polarity < 0:
+            work = 255.0 - work
+        if work.shape[0] < bank[0].image.shape[0] or work.shape[1] < bank[0].image.shape[1]:
+            return []
+        # 1-2: responses and their peaks
+        peaks: list[Peak] = []
+        for ti, t in enumerate(bank):
+            resp = cv2.matchTemplate(work, t.image, cv2.TM_CCOEFF_NORMED)
+            for x, y, sc in response_peaks(resp, cfg.min_score, cfg.rel_threshold, cfg.peaks_per_response):
+                # work pixel (x + half) -> full-image coordinate
+                u = x0 + (x + t.half + 0.5) / sx - 0.5
+                v = y0 + (y + t.half + 0.5) / sy - 0.5
+                peaks.append(Peak(u, v, sc, ti))
+        if not peaks:
+            return []
+        # 3: groups, ranked
+        groups = group_peaks(peaks, cfg.group_dist_r * self.radius)
+        groups = [g for g in groups if len(g) >= cfg.min_group_size and any(p.template > 0 for p in g)]
+        groups = groups[: cfg.max_candidates]
+        if not groups:
+            return []
+        full = crop.astype(np.float32)
+        if self.polarity < 0:
+            full = 255.0 - full
+        sig = max(0.6, 0.12 * self.radius)
+        full = cv2.GaussianBlur(full, (0, 0), sig)
+        out = []
+        for g in groups:
+            out.append(self._candidate(g, bank, full, (x0, y0)))
+        return out
+
+    def _candidate(self, g: list[Peak], bank, img, origin) -> Candidate:
+        """Steps 4-5 for one group; ``img`` is the blurred full-resolution window."""
+        o = np.array(origin, float)
+        cen = np.array([[p.u, p.v] for p in g]).mean(axis=0)
+        vec = np.zeros(2)
+        for p in g:
+            if p.template > 0:
+                vec += max(p.score, 0.0) * bank[p.template].direction
+        nrm = float(np.linalg.norm(vec))
+        d = vec / nrm if nrm > 1e-9 else np.array([0.0, -1.0])
+        r = self.radius
+        c = cen - o  # window coordinates
+        edge_ok = False
+        cand = c.copy()
+        if self.refined:
+            for _ in range(2):
+                n = np.array([-d[1], d[0]])
+                t = _outer_edge(img, c, d, r)
+                if t is None:
+                    break
+                q = c + (t - r) * d
+                sides = _side_edges(img, q, n, r)
+                if sides is None:
+                    cand, edge_ok = q, True
+                    break
+                mid = 0.5 * (sides[0] + sides[1])
+                width = sides[1] - sides[0]
+                q = q + mid * n
+                # the finger's axis from a second cross-section further back
+                back = q - 1.5 * r * d
+                sb = _side_edges(img, back, n, r)
+                if sb is not None and abs((sb[1] - sb[0]) - width) < 0.5 * r:
+                    axis = q - (back + 0.5 * (sb[0] + sb[1]) * n)
+                    an = float(np.linalg.norm(axis))
+                    if an > 1e-6 and float(axis @ d) / an > math.cos(math.radians(35)):
+                        d = axis / an
+                r_loc = float(np.clip(0.5 * width, 0.6 * self.radius, 1.4 * self.radius))
+                t2 = _outer_edge(img, q, d, r_loc)
+                if t2 is None:
+                    cand, edge_ok = q, True
+                    break
+                cand, edge_ok, r = q + (t2 - r_loc) * d, True, r_loc
+                c = cand
+        else:
+            t = _outer_edge(img, c, d, r)
+            if t is not None:
+                cand, edge_ok = c + (t - r) * d, True
+        return Candidate(uv=cand + o, direction=d, score=float(np.mean([p.score for p in g])), count=len(g),
+                         radius=r, centroid=cen, edge_found=edge_ok, peaks=g)

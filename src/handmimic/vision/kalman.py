@@ -1,0 +1,83 @@
+"""Constant-velocity Kalman filter of one image point (paper §3.1, eq. 1-5), on cv2.KalmanFilter.
+
+The paper's state is x(k) = [r c vr vc]^T (eq. 1) with the plant
+x(k+1) = A x(k) + w(k) (eq. 2), A = [[1,0,T,0],[0,1,0,T],[0,0,1,0],[0,0,0,1]]
+(eq. 3), and the measurement z(k) = H x(k) + v(k) (eq. 4), H = [[1,0,0,0],[0,1,0,0]]
+(eq. 5); w ~ N(0, Q), v ~ N(0, R). The two image coordinates are treated
+alike, so here the state is ordered [u v vu vv] (column, row: DESIGN.md's image
+convention) with the very same A and H. Positions are px, velocities px per
+sampling interval T.
+"""
+
+from __future__ import annotations
+
+import cv2
+import numpy as np
+
+
+def transition_matrix(dt: float) -> np.ndarray:
+    """Eq. 3: A, shape (4, 4), for the sampling interval T = ``dt``."""
+    return np.array([[1, 0, dt, 0], [0, 1, 0, dt], [0, 0, 1, 0], [0, 0, 0, 1]], np.float32)
+
+
+def measurement_matrix() -> np.ndarray:
+    """Eq. 5: H, shape (2, 4)."""
+    return np.array([[1, 0, 0, 0], [0, 1, 0, 0]], np.float32)
+
+
+class PointKalman:
+    """One point's filter. ``q_pos``/``q_vel``: std of w on position (px) and velocity
+    (px/T); ``r_meas``: std of v (px). Q and R are diagonal."""
+
+    def __init__(self, dt: float = 1.0, q_pos: float = 1.0, q_vel: float = 1.0, r_meas: float = 1.0):
+        kf = cv2.KalmanFilter(4, 2, 0, cv2.CV_32F)
+        kf.transitionMatrix = transition_matrix(dt)
+        kf.measurementMatrix = measurement_matrix()
+        kf.processNoiseCov = np.diag([q_pos**2, q_pos**2, q_vel**2, q_vel**2]).astype(np.float32)
+        kf.measurementNoiseCov = np.diag([r_meas**2, r_meas**2]).astype(np.float32)
+        self.kf = kf
+        self._init_vel_std = 4.0 * max(q_vel, 1.0)
+
+    def init(self, uv, r_std: float | None = None) -> None:
+        """Start at position ``uv`` (px) with zero velocity."""
+        kf = self.kf
+        kf.statePost = np.array([[uv[0]], [uv[1]], [0.0], [0.0]], np.float32)
+        ps = float(r_std if r_std is not None else np.sqrt(kf.measurementNoiseCov[0, 0]))
+        vs = self._init_vel_std
+        kf.errorCovPost = np.diag([ps**2, ps**2, vs**2, vs**2]).astype(np.float32)
+        kf.statePre = kf.statePost.copy()
+        kf.errorCovPre = kf.errorCovPost.copy()
+
+    def predict(self) -> np.ndarray:
+        """Eq. 2 without noise: x(k+1|k) = A x(k|k), P(k+1|k) = A P A^T + Q; returns z(k+1|k), shape (2,), px.
+
+        Until :meth:`correct` is called the prediction is also the posterior, so a
+        frame without a measurement simply coasts."""
+        kf = self.kf
+        kf.predict()
+        kf.statePost = kf.statePre.copy()
+        kf.errorCovPost = kf.errorCovPre.copy()
+        return kf.statePre[:2, 0].astype(np.float64)
+
+    def innovation_cov(self) -> np.ndarray:
+        """S = H P(k+1|k) H^T + R, shape (2, 2), px^2."""
+        kf = self.kf
+        H = kf.measurementMatrix
+        return (H @ kf.errorCovPre @ H.T + kf.measurementNoiseCov).astype(np.float64)
+
+    def correct(self, z) -> np.ndarray:
+        """Fuse measurement ``z`` = (u, v) px; returns the corrected position, shape (2,)."""
+        self.kf.correct(np.array([[z[0]], [z[1]]], np.float32))
+        return self.kf.statePost[:2, 0].astype(np.float64)
+
+    @property
+    def position(self) -> np.ndarray:
+        return self.kf.statePost[:2, 0].astype(np.float64)
+
+    @property
+    def velocity(self) -> np.ndarray:
+        return self.kf.statePost[2:, 0].astype(np.float64)
+
+    @property
+    def predicted(self) -> np.ndarray:
+        return self.kf.statePre[:2, 0].astype(np.float64)

@@ -1,0 +1,132 @@
+"""Pre-processing and hand/background segmentation (paper §2 step 1, §3: the set-up phase).
+
+Two backgrounds, chosen automatically from the first frame:
+
+* ``dark``: the paper's black panel. Most of the frame is dark; the hand is the
+  bright part above an Otsu threshold.
+* ``wall``: a plain, non-dark background (a wall). With colour frames the hand
+  is found by its skin chroma: the wall's chroma (the frame's median Cr, Cb) is
+  the reference and skin departs from it toward red (Cr - Cb rises by some 30
+  levels on the real footage, where the wall's spread is 2-3). With grey
+  frames only, the wall's illumination is modelled as a smooth image, the
+  median of the frame over a neighbourhood larger than the hand, and the hand
+  is where the frame departs from it by a few noise sigmas (weaker: a lit
+  wall and a hand can have the same grey level).
+
+Both give an 8-bit mask (255 = hand or other foreground) and the hand's
+polarity (+1 brighter than the background, -1 darker), which the template
+correlation needs.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+
+
+@dataclass
+class Background:
+    kind: str  # "dark" | "wall"
+    threshold: float  # dark: grey level; wall: |frame - model| in grey levels
+    model: np.ndarray | None = None  # wall: float32 (H, W), the background's grey level
+    noise: float = 2.0  # grey levels, robust std of the background
+    polarity: int = 1  # +1: the hand is brighter than the background
+    chroma: tuple[float, float] | None = None  # wall, colour frames: the wall's (Cr, Cb)
+    chroma_threshold: float = 14.0  # skin: (Cr - Cr0) - (Cb - Cb0) above this
+
+
+def _robust_std(x: np.ndarray) -> float:
+    med = np.median(x)
+    return float(1.4826 * np.median(np.abs(x - med)))
+
+
+def wall_model(grey: np.ndarray) -> np.ndarray:
+    """The smooth background image of a wall: a wide median of the frame (float32, (H, W))."""
+    h, w = grey.shape
+    f = 64.0 / min(h, w)
+    small = cv2.resize(grey, (max(8, int(round(w * f))), max(8, int(round(h * f)))), interpolation=cv2.INTER_AREA)
+    k = int(min(small.shape) * 0.6) | 1
+    med = cv2.medianBlur(small, min(k, 255))
+    med = cv2.blur(med, (5, 5))
+    return cv2.resize(med, (w, h), interpolation=cv2.INTER_LINEAR).astype(np.float32)
+
+
+def to_grey(image: np.ndarray) -> np.ndarray:
+    """uint8 (H, W) grey from a grey (H, W) or BGR (H, W, 3) frame."""
+    return image if image.ndim == 2 else cv2.cvtColor(image, cv2.COLOR_BGR2GRAY)
+
+
+def classify_background(image: np.ndarray, kind: str = "auto") -> Background:
+    """Decide dark panel or wall from one frame, grey (H, W) or BGR (H, W, 3) uint8, and build its model."""
+    g = to_grey(image)
+    if kind == "auto":
+        dark_frac = float(np.mean(g < 50))
+        kind = "dark" if dark_frac > 0.45 else "wall"
+    if kind == "dark":
+        otsu, _ = cv2.threshold(g, 0, 255, cv2.THRESH_BINARY | cv2.THRESH_OTSU)
+        low = g[g < otsu]
+        noise = _robust_std(low[:: max(1, low.size // 20000)]) if low.size else 2.0
+        base = float(np.median(low)) if low.size else 0.0
+        thr = max(float(otsu) * 0.6, base + 5.0 * noise, base + 12.0)
+        thr = min(thr, float(otsu))
+        return Background("dark", thr, None, noise, 1)
+    model = wall_model(g)
+    diff = g.astype(np.float32) - model
+    noise = max(1.0, _robust_std(diff[::4, ::4]))
+    chroma, cthr = None, 14.0
+    if image.ndim == 3:
+        ycc = cv2.cvtColor(image[::4, ::4], cv2.COLOR_BGR2YCrCb).astype(np.float32)
+        cr0, cb0 = float(np.median(ycc[..., 1])), float(np.median(ycc[..., 2]))
+        skin = (ycc[..., 1] - cr0) - (ycc[..., 2] - cb0)
+        chroma, cthr = (cr0, cb0), float(np.clip(4.0 * _robust_std(skin), 10.0, 18.0))
+    return Background("wall", max(14.0, 4.0 * noise), model, noise, 1, chroma, cthr)
+
+
+def feature_crop(image: np.ndarray, bg: Background, roi: tuple[int, int, int, int]) -> np.ndarray:
+    """The one-channel image the templates are correlated with, cut to ``roi`` (uint8).
+
+    Grey on a dark background (the paper). On a wall with colour frames, a skin
+    map: 40 + 4 * ((Cr - Cr0) - (Cb - Cb0)), so that the wall sits near 40 and
+    skin near 170 (the real footage's grey levels give a hand as bright as the
+    wall in places, with dark rims, where the skin chroma stands out clearly).
+    """
+    x0, y0, x1, y1 = roi
+    if bg.kind == "wall" and bg.chroma is not None and image.ndim == 3:
+        ycc = cv2.cvtColor(image[y0:y1, x0:x1], cv2.COLOR_BGR2YCrCb)
+        s = (ycc[..., 1].astype(np.float32) - ycc[..., 2]) - (bg.chroma[0] - bg.chroma[1])
+        return np.clip(40.0 + 4.0 * s, 0, 255).astype(np.uint8)
+    return to_grey(image[y0:y1, x0:x1])
+
+
+def uses_skin(image: np.ndarray, bg: Background) -> bool:
+    """True when :func:`feature_crop` gives the skin map (polarity is then +1)."""
+    return bg.kind == "wall" and bg.chroma is not None and image.ndim == 3
+
+
+def hand_mask(image: np.ndarray, bg: Background, roi: tuple[int, int, int, int] | None = None,
+              polarity: int | None = None) -> np.ndarray:
+    """Foreground mask, uint8 (H, W) or the ``roi`` = (x0, y0, x1, y1) crop of it.
+
+    ``image``: grey (H, W) or BGR (H, W, 3) uint8. With ``polarity`` given, only
+    grey departures of that sign count (the hand's side)."""
+    x0, y0, x1, y1 = roi if roi is not None else (0, 0, image.shape[1], image.shape[0])
+    if bg.kind == "wall" and bg.chroma is not None and image.ndim == 3:
+        ycc = cv2.cvtColor(image[y0:y1, x0:x1], cv2.COLOR_BGR2YCrCb)
+        cr = ycc[..., 1].astype(np.int16) - int(round(bg.chroma[0]))
+        cb = ycc[..., 2].astype(np.int16) - int(round(bg.chroma[1]))
+        return (((cr - cb) > bg.chroma_threshold) * 255).astype(np.uint8)
+    g = to_grey(image)[y0:y1, x0:x1]
+    if bg.kind == "dark":
+        if polarity is not None and polarity < 0:
+            return ((g < bg.threshold) * 255).astype(np.uint8)
+        return ((g > bg.threshold) * 255).astype(np.uint8)
+    diff = g.astype(np.float32) - bg.model[y0:y1, x0:x1]
+    if polarity is None:
+        m = np.abs(diff) > bg.threshold
+    elif polarity > 0:
+        m = diff > bg.threshold
+    else:
+        m = diff < -bg.threshold
+    return (m * 255).astype(np.uint8)

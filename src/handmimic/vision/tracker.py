@@ -1,0 +1,319 @@
+"""One view's fingertip and wrist tracker (paper §3.1-3.2): the per-frame loop.
+
+States: ``init`` until the open hand (fig. 2) has been seen, then
+``tracking``; ``lost`` when a finger has had no gated candidate for
+``max_missed`` frames, when two tips merge for ``merge_frames`` frames, or
+when a tip leaves the image; from ``lost`` the open hand shown again
+re-initialises (the paper asks the user to do just that, §5).
+
+Per frame, while tracking:
+
+1. every point's constant-velocity Kalman filter predicts (eq. 2-5,
+   :mod:`handmimic.vision.kalman`);
+2. a search window around each fingertip's prediction, its half-size
+   ``window_sigma`` * sqrt(largest eigenvalue of S) + ``window_margin_r`` tip
+   radii, clipped to [``window_min_r``, ``window_max_r``] radii;
+3. the extraction of §3.2 in each window (:mod:`handmimic.vision.extract`);
+4. data association of all windows' candidates with all predictions, gated
+   on S, one candidate per finger at most (:mod:`handmimic.vision.associate`);
+5. each filter is corrected with its candidate, or coasts;
+6. the wrist: the palm centre (the maximum of the hand mask's distance
+   transform near its prediction) plus the palm-to-wrist offset of the set-up
+   phase.
+
+The little finger is tracked too (its candidates would otherwise lure the
+ring finger's filter) but is not reported and cannot cause a loss.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import cv2
+import numpy as np
+
+from handmimic.vision.associate import BIG, assign, gated_costs
+from handmimic.vision.config import TrackerConfig
+from handmimic.vision.extract import Candidate, Extractor
+from handmimic.vision.handinit import FIVE, OpenHand, find_open_hand
+from handmimic.vision.kalman import PointKalman
+from handmimic.vision.segment import Background, classify_background, feature_crop, hand_mask
+
+__all__ = ["TrackerConfig", "FingertipTracker", "ViewResult", "POINTS", "TIPS"]
+
+POINTS = ("thumb", "index", "middle", "ring", "wrist")  # the reported points (DESIGN.md)
+TIPS = ("thumb", "index", "middle", "ring")
+Window = tuple[int, int, int, int]
+
+
+@dataclass
+class ViewResult:
+    """What one view's tracker says about one frame (px, image coordinates of DESIGN.md)."""
+
+    frame: int
+    state: str  # "init" | "tracking" | "lost"
+    points: dict[str, tuple[float, float] | None]  # thumb, index, middle, ring, wrist
+    windows: dict[str, Window] = field(default_factory=dict)  # search windows (x0, y0, x1, y1), x1/y1 exclusive
+    candidates: dict[str, list[Candidate]] = field(default_factory=dict)  # per window, for drawing
+    measured: dict[str, bool] = field(default_factory=dict)  # True: corrected by a candidate this frame
+    scale: float | None = None  # hand size: wrist to middle tip at set-up, px
+    radius: float | None = None  # fingertip radius (template scale), px
+    extra: dict[str, tuple[float, float] | None] = field(default_factory=dict)  # e.g. "little", "palm"
+
+
+class FingertipTracker:
+    """Tracks thumb, index, middle, ring tips and the wrist in one view.
+
+    ``update(image)`` takes a grey (H, W) or BGR (H, W, 3) uint8 frame; colour
+    only serves the segmentation on a wall (skin chroma), the paper's dark
+    background needs grey alone.
+    """
+
+    def __init__(self, config: TrackerConfig | None = None):
+        self.cfg = config or TrackerConfig()
+        self.reset()
+
+    # ---- state ----------------------------------------------------------------------------
+    def reset(self) -> None:
+        """Forget everything (background model included); the next frames initialise afresh."""
+        self.state = "init"
+        self.frame = -1
+        self.bg: Background | None = None
+        self.hand: OpenHand | None = None
+        self.filters: dict[str, PointKalman] = {}
+        self.missed: dict[str, int] = {}
+        self.dirs: dict[str, np.ndarray] = {}
+        self.extractor: Extractor | None = None
+        self._merge_count = 0
+        self._confirm: list[OpenHand] = []
+        self._wrist_offset = np.zeros(2)
+        self._shape: tuple[int, int] | None = None
+
+    def _names(self):
+        return FIVE + ("wrist",)
+
+    # ---- windows --------------------------------------------------------------------------
+    def _window(self, centre: np.ndarray, S: np.ndarray, r: float) -> Window:
+        cfg = self.cfg
+        lam = float(np.linalg.eigvalsh(S)[-1])
+        half = cfg.window_sigma * math.sqrt(max(lam, 0.0)) + cfg.window_margin_r * r
+        half = float(np.clip(half, cfg.window_min_r * r, cfg.window_max_r * r))
+        h, w = self._shape
+        x0 = int(max(0, math.floor(centre[0] - half)))
+        y0 = int(max(0, math.floor(centre[1] - half)))
+        x1 = int(min(w, math.ceil(centre[0] + half) + 1))
+        y1 = int(min(h, math.ceil(centre[1] + half) + 1))
+        return (x0, y0, max(x0, x1), max(y0, y1))
+
+    def predicted_windows(self) -> dict[str, Window]:
+        """Search windows of the next :meth:`update` (from eq. 2's prediction, state untouched).
+
+        Empty unless tracking; keys thumb..ring (and little)."""
+        if self.state != "tracking" or self.hand is None:
+            return {}
+        out = {}
+        for name in FIVE:
+            kf = self.filters[name].kf
+            A, Q = kf.transitionMatrix, kf.processNoiseCov
+            x = A @ kf.statePost
+            P = A @ kf.errorCovPost @ A.T + Q
+            H = kf.measurementMatrix
+            S = (H @ P @ H.T + kf.measurementNoiseCov).astype(np.float64)
+            out[name] = self._window(x[:2, 0].astype(np.float64), S, self.hand.radius)
+        return out
+
+    # ---- the frame loop -------------------------------------------------------------------
+    def update(self, image: np.ndarray) -> ViewResult:
+        """Process the next frame: grey (H, W) or BGR (H, W, 3) uint8."""
+        if image.dtype != np.uint8 or image.ndim not in (2, 3):
+            raise ValueError("FingertipTracker.update wants a uint8 (H, W) or (H, W, 3) image")
+        self.frame += 1
+        if self._shape is not None and image.shape[:2] != self._shape:
+            self.reset()
+            self.frame = 0
+        self._shape = image.shape[:2]
+        if self.bg is None:
+            self.bg = classify_background(image, self.cfg.background)
+        if self.state != "tracking":
+            return self._try_init(image)
+        return self._track(image)
+
+    def _empty(self) -> ViewResult:
+        return ViewResult(self.frame, self.state, {k: None for k in POINTS},
+                          scale=self.hand.scale if self.hand else None,
+                          radius=self.hand.radius if self.hand else None)
+
+    def _try_init(self, image) -> ViewResult:
+        if self.frame % self.cfg.init_every:
+            return self._empty()
+        hand = find_open_hand(image, self.bg, self.cfg)
+        if hand is None:
+            self._confirm = []
+            return self._empty()
+        if self._confirm:
+            prev = self._confirm[-1]
+            moved = max(np.linalg.norm(hand.tips[k] - prev.tips[k]) for k in TIPS)
+            if moved > 3.0 * hand.radius:
+                self._confirm = []
+        self._confirm.append(hand)
+        if len(self._confirm) < self.cfg.init_confirm:
+            return self._empty()
+        self._start(hand)
+        res = self._empty()
+        res.points = {k: (tuple(map(float, hand.tips[k])) if k != "wrist" else tuple(map(float, hand.wrist)))
+                      for k in POINTS}
+        res.measured = {k: True for k in POINTS}
+        res.extra = {"little": tuple(map(float, hand.tips["little"])), "palm": tuple(map(float, hand.palm_centre))}
+        return res
+
+    def _start(self, hand: OpenHand) -> None:
+        cfg = self.cfg
+        self.hand = hand
+        self.extractor = Extractor(cfg, hand.radius, hand.polarity)
+        self.filters = {}
+        for name in self._names():
+            kf = PointKalman(cfg.dt, cfg.q_pos, cfg.q_vel, cfg.r_meas)
+            kf.init(hand.wrist if name == "wrist" else hand.tips[name])
+            self.filters[name] = kf
+        self.missed = {k: 0 for k in self._names()}
+        self.dirs = {k: hand.directions[k].copy() for k in FIVE}
+        self._wrist_offset = hand.wrist - hand.palm_centre
+        a_t = math.atan2(-(hand.tips["thumb"][1] - hand.palm_centre[1]), hand.tips["thumb"][0] - hand.palm_centre[0])
+        a_l = math.atan2(-(hand.tips["little"][1] - hand.palm_centre[1]), hand.tips["little"][0] - hand.palm_centre[0])
+        self._order_sign = 1.0 if ((a_t - a_l + math.pi) % (2 * math.pi) - math.pi) > 0 else -1.0
+        self._merge_count = 0
+        self._confirm = []
+        self.state = "tracking"
+
+    def _lose(self) -> ViewResult:
+        self.state = "lost"
+        self._confirm = []
+        return self._empty()
+
+    def _track(self, image) -> ViewResult:
+        cfg, hand, ex = self.cfg, self.hand, self.extractor
+        r = hand.radius
+        # 1-2: predictions and windows
+        preds, Ss, windows = {}, {}, {}
+        for name in self._names():
+            preds[name] = self.filters[name].predict()
+            Ss[name] = self.filters[name].innovation_cov()
+        for name in FIVE:
+            windows[name] = self._window(preds[name], Ss[name], r)
+        # 3: extraction in every window
+        per_window: dict[str, list[Candidate]] = {}
+        pool: list[Candidate] = []
+        for name in FIVE:
+            win = windows[name]
+            if win[2] - win[0] < 4 or win[3] - win[1] < 4:
+                per_window[name] = []
+                continue
+            crop = feature_crop(image, self.bg, win)
+            cands = ex.extract_crop(crop, (win[0], win[1]))
+            per_window[name] = cands
+            for c in cands:  # windows overlap: one candidate, seen twice, counts once
+                if all(np.linalg.norm(c.uv - q.uv) > 0.5 * r for q in pool):
+                    pool.append(c)
+        # 4: data association
+        measured = {k: False for k in self._names()}
+        proposals: dict[str, Candidate] = {}
+        if pool:
+            P = np.array([preds[k] for k in FIVE])
+            S = np.array([Ss[k] for k in FIVE])
+            C = np.array([c.uv for c in pool])
+            D = np.array([self.dirs[k] for k in FIVE])
+            Cd = np.array([c.direction for c in pool])
+            cnt = np.array([c.count for c in pool], float)
+            extra = 3.0 * (1.0 - D @ Cd.T) + 0.5 * (cnt.max() - cnt)[None, :]
+            cost = gated_costs(P, S, C, cfg.gate_chi2, cfg.gate_max_r * r, extra)
+            proposals = {FIVE[fi]: pool[ci] for fi, ci in assign(cost).items()}
+        # 6 (first, as coasting fingers follow the palm): the wrist, from the palm centre
+        palm_prev = self.filters["wrist"].position - self._wrist_offset
+        palm = self._measure_palm(image, preds["wrist"] - self._wrist_offset)
+        if palm is not None:
+            self.filters["wrist"].correct(palm + self._wrist_offset)
+            measured["wrist"] = True
+        palm_now = self.filters["wrist"].position - self._wrist_offset
+        if cfg.order_check and proposals:
+            self._check_order(proposals, preds, palm_now)
+        # 5: correct, or coast
+        for name in FIVE:
+            c = proposals.get(name)
+            kf = self.filters[name]
+            if c is not None:
+                kf.correct(c.uv)
+                d = 0.7 * self.dirs[name] + 0.3 * c.direction
+                self.dirs[name] = d / max(np.linalg.norm(d), 1e-9)
+                measured[name] = True
+            else:
+                # coast: last position + the palm's motion + a decayed velocity
+                st = kf.kf.statePost
+                v = st[2:, 0].copy()
+                st[:2, 0] += (palm_now - palm_prev).astype(np.float32) - (1.0 - cfg.coast_velocity_decay) * v
+                st[2:, 0] = cfg.coast_velocity_decay * v
+                kf.kf.statePost = st
+        for k in self._names():
+            self.missed[k] = 0 if measured[k] else self.missed[k] + 1
+        pos = {k: self.filters[k].position for k in self._names()}
+        # loss detection
+        h, w = self._shape
+        if all(self.missed[k] > cfg.max_missed for k in TIPS) or self.missed["wrist"] > cfg.max_missed:
+            return self._lose()
+        if any(not (-r <= pos[k][0] < w + r and -r <= pos[k][1] < h + r) for k in TIPS):
+            return self._lose()
+        close = any(np.linalg.norm(pos[a] - pos[b]) < cfg.merge_dist_r * r
+                    for i, a in enumerate(TIPS) for b in TIPS[i + 1:])
+        self._merge_count = self._merge_count + 1 if close else 0
+        if self._merge_count >= cfg.merge_frames:
+            return self._lose()
+        res = ViewResult(self.frame, "tracking", {k: (float(pos[k][0]), float(pos[k][1])) for k in POINTS},
+                         windows=windows, candidates=per_window, measured={k: measured[k] for k in POINTS},
+                         scale=hand.scale, radius=r)
+        res.extra = {"little": (float(pos["little"][0]), float(pos["little"][1])),
+                     "palm": (float(pos["wrist"][0] - self._wrist_offset[0]),
+                              float(pos["wrist"][1] - self._wrist_offset[1]))}
+        return res
+
+    def _check_order(self, proposals: dict[str, Candidate], preds, palm: np.ndarray) -> None:
+        """Drop proposals that would break the thumb..little angular order around the palm
+        (two fingers swapping); tips near the palm centre (folded fingers) are not judged."""
+        rho = self.hand.palm_radius
+        pos = {k: (proposals[k].uv if k in proposals else preds[k]) for k in FIVE}
+
+        def ang(p):
+            return math.atan2(-(p[1] - palm[1]), p[0] - palm[0])
+
+        ref = ang(self.hand.tips["middle"] - self.hand.palm_centre + palm)
+        rel = {k: (ang(pos[k]) - ref + math.pi) % (2 * math.pi) - math.pi for k in FIVE}
+        far = {k: np.linalg.norm(pos[k] - palm) > 0.9 * rho for k in FIVE}
+        sgn = self._order_sign
+        for i, k in enumerate(FIVE):
+            if k not in proposals or not far[k]:
+                continue
+            for j in (i - 1, i + 1):
+                if 0 <= j < 5 and far[FIVE[j]]:
+                    # along the order, i before j means sgn*rel[i] > sgn*rel[j]
+                    if (sgn * (rel[k] - rel[FIVE[j]])) * (j - i) < 0:
+                        proposals.pop(k, None)
+                        break
+
+    def _measure_palm(self, image, centre: np.ndarray) -> np.ndarray | None:
+        """Palm centre px: maximum of the hand mask's distance transform near ``centre``."""
+        rho = self.hand.palm_radius
+        half = 1.5 * rho
+        h, w = self._shape
+        x0, y0 = int(max(0, centre[0] - half)), int(max(0, centre[1] - half))
+        x1, y1 = int(min(w, centre[0] + half + 1)), int(min(h, centre[1] + half + 1))
+        if x1 - x0 < 8 or y1 - y0 < 8:
+            return None
+        m = hand_mask(image, self.bg, (x0, y0, x1, y1), self.hand.polarity)
+        f = 1.0
+        if rho > 24:  # the palm is big: a coarser mask is plenty and faster
+            f = 24.0 / rho
+            m = cv2.resize(m, None, fx=f, fy=f, interpolation=cv2.INTER_NEAREST)
+        dt = cv2.distanceTransform(m, cv2.DIST_L2, 3)
+        i, j = np.unravel_index(int(np.argmax(dt)), dt.shape)
+        if dt[i, j] < 0.5 * rho * f:
+            return None
+        return np.array([x0 + (j + 0.5) / f - 0.5, y0 + (i + 0.5) / f - 0.5])
