@@ -79,14 +79,16 @@ class StereoRenderer:
         Number of extra marker spheres (for tests and overlays), each of
         ``marker_radius_mm``; placed per call of :meth:`render`.
     marker_radius_mm : float
+    antialias : int
+        Multisamples per pixel (0 = none, about twice as fast; 4 = smooth edges).
 
     ``render(joints, pose)`` -> ``(left, right)``, (H, W) uint8 each; ``right``
-    is None for a monocular rig. One MuJoCo ``Renderer`` is reused for both
-    views; close it with :meth:`close` (or use ``with``).
+    is None for a monocular rig. One GL context renders both views side by
+    side in one offscreen buffer; close it with :meth:`close` (or use ``with``).
     """
 
     def __init__(self, rig: Rig, hand_params: HandParams | None = None, look: Look | None = None,
-                 markers: int = 0, marker_radius_mm: float = 4.0):
+                 markers: int = 0, marker_radius_mm: float = 4.0, antialias: int = 4):
         import mujoco
 
         self.rig = rig
@@ -100,7 +102,7 @@ class StereoRenderer:
         for v in self.views:
             _, _, R, T = rig._view(v)
             cams.append(camera_xml(v, self._K[v], R, T, W, H))
-        xml = build_mjcf(self.params, cams, self.look, W, H)
+        xml = build_mjcf(self.params, cams, self.look, W, H, samples=antialias)
         if markers:
             r = marker_radius_mm * MM
             body = "".join(f'<body name="marker{i}" mocap="true" pos="0 0 -10"><geom type="sphere" size="{r:.9g}" '
@@ -112,13 +114,24 @@ class StereoRenderer:
         self._scene = HandScene(self.model, self.params)
         self._markers = np.array([self.model.body_mocapid[mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_BODY, f"marker{i}")]
                                   for i in range(markers)], dtype=int)
-        self._renderer = mujoco.Renderer(self.model, H, W)
-        opt = self._renderer.scene.flags
+        # One GL context and one offscreen buffer twice the width: both views are
+        # drawn side by side (two viewports) and read back with one glReadPixels.
+        n = len(self.views)
+        self._gl = mujoco.GLContext(n * W, H)
+        self._gl.make_current()
+        self._con = mujoco.MjrContext(self.model, mujoco.mjtFontScale.mjFONTSCALE_100)
+        mujoco.mjr_setBuffer(mujoco.mjtFramebuffer.mjFB_OFFSCREEN, self._con)
+        self._scn = mujoco.MjvScene(self.model, maxgeom=max(100, self.model.ngeom + 10))
         for flag in (mujoco.mjtRndFlag.mjRND_SHADOW, mujoco.mjtRndFlag.mjRND_REFLECTION,
                      mujoco.mjtRndFlag.mjRND_SKYBOX, mujoco.mjtRndFlag.mjRND_FOG, mujoco.mjtRndFlag.mjRND_HAZE):
-            opt[flag] = 0
+            self._scn.flags[flag] = 0
+        self._opt = mujoco.MjvOption()
+        self._cam = mujoco.MjvCamera()
+        self._cam.type = mujoco.mjtCamera.mjCAMERA_FIXED
         self._cam_id = {v: mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_CAMERA, v) for v in self.views}
-        self._rgb = np.empty((H, W, 3), dtype=np.uint8)
+        self._rects = {v: mujoco.MjrRect(k * W, 0, W, H) for k, v in enumerate(self.views)}
+        self._full = mujoco.MjrRect(0, 0, n * W, H)
+        self._rgb = np.empty((H, n * W, 3), dtype=np.uint8)
         self._rng = np.random.default_rng(self.look.seed)
         self._mujoco = mujoco
 
@@ -154,11 +167,19 @@ class StereoRenderer:
                 d.mocap_quat[self._markers] = [1.0, 0, 0, 0]
         mj.mj_kinematics(self.model, d)
         mj.mj_camlight(self.model, d)  # camera and light frames (not done by mj_kinematics)
-        out = []
+        if self._gl is None:
+            raise RuntimeError("render called after close")
+        self._gl.make_current()
         for v in self.views:
-            self._renderer.update_scene(d, camera=self._cam_id[v])
-            self._renderer.render(out=self._rgb)
-            img = np.ascontiguousarray(self._rgb[:, :, 1])  # the scene is grey: any channel
+            self._cam.fixedcamid = self._cam_id[v]
+            mj.mjv_updateScene(self.model, d, self._opt, None, self._cam, mj.mjtCatBit.mjCAT_ALL, self._scn)
+            mj.mjr_render(self._rects[v], self._scn, self._con)
+        mj.mjr_readPixels(self._rgb, None, self._full, self._con)
+        W = self.rig.width
+        out = []
+        for k, v in enumerate(self.views):
+            # GL rows run bottom-up; the scene is grey, so any one channel will do
+            img = np.ascontiguousarray(self._rgb[::-1, k * W:(k + 1) * W, 1])
             out.append(self._finish(img, v))
         return out[0], (out[1] if len(out) > 1 else None)
 
@@ -175,10 +196,12 @@ class StereoRenderer:
         return img
 
     def close(self) -> None:
-        r = getattr(self, "_renderer", None)
-        if r is not None:
-            r.close()
-            self._renderer = None
+        gl = getattr(self, "_gl", None)
+        if gl is not None:
+            gl.make_current()
+            self._con.free()
+            gl.free()
+            self._gl = None
 
     def __enter__(self) -> "StereoRenderer":
         return self

@@ -221,10 +221,12 @@ def camera_xml(name: str, K: np.ndarray, R: np.ndarray, T: np.ndarray, width: in
     )
 
 
-def build_mjcf(params: HandParams, cameras: list[str], look: Look, width: int, height: int) -> str:
+def build_mjcf(params: HandParams, cameras: list[str], look: Look, width: int, height: int,
+               samples: int = 4) -> str:
     """The MJCF text of the scene: mocap bodies of the hand, the cameras, one light, an optional wall.
 
-    ``cameras`` are ``<camera>`` elements from :func:`camera_xml`.
+    ``cameras`` are ``<camera>`` elements from :func:`camera_xml`; the offscreen
+    buffer holds them side by side; ``samples`` is its multisampling (anti-aliasing).
     """
     f = lambda v: " ".join(f"{x:.9g}" for x in v)  # noqa: E731
     skin = look.skin
@@ -252,8 +254,8 @@ def build_mjcf(params: HandParams, cameras: list[str], look: Look, width: int, h
                 f'material="wall"/>')
     return f"""<mujoco model="handmimic_synth">
   <visual>
-    <global offwidth="{width}" offheight="{height}"/>
-    <quality shadowsize="0" offsamples="4"/>
+    <global offwidth="{width * max(1, len(cameras))}" offheight="{height}"/>
+    <quality shadowsize="0" offsamples="{int(samples)}"/>
     <map znear="0.02" zfar="200"/>
     <headlight active="0" ambient="0 0 0" diffuse="0 0 0" specular="0 0 0"/>
     <rgba fog="0 0 0 1" haze="0 0 0 1"/>
