@@ -1,0 +1,480 @@
+"""Constrained inverse kinematics of the hand (paper §4.1, eq. 6-9).
+
+Each fingertip (left camera frame, mm) is first expressed in its finger-root
+frame, eq. 8: ``ft_fr = T_h^fr^-1 . T_c^h . ft_c`` where T_c^h moves the origin
+to the tracked wrist point (the hand frame Oh keeps the camera's axes) and
+T_h^fr is the fixed transform of the calibration (the palm orientation is
+assumed constant, §4.1).
+
+Fingers II-IV (index, middle, ring), a closed form and one scalar root:
+
+* MCP-AA is the angle between the tip's projection on the palm plane and the
+  root frame's x axis (middle: 0, eq. 6). When the tip projects close to the
+  root (a curled finger) that angle is ill-defined and the previous frame's
+  value is kept.
+* Rotating the root frame by AA about z leaves a planar 3-link manipulator
+  with DIP = 2/3 PIP (eq. 7). The tip's distance from the MCP depends on PIP
+  alone, ``|L1 + L2 e(q) + L3 e(5q/3)|``, which is monotone on [0, 110] deg:
+  PIP is its root (a safeguarded Newton iteration on one scalar: the 5/3 ratio
+  has no closed form), then MCP-FE follows in closed form from the direction
+  of the tip. Out-of-reach tips give the nearest reachable posture; where
+  MCP-FE hits its limit, PIP is re-fitted with MCP fixed (a 1-D Gauss-Newton).
+
+Thumb: eq. 9, the distance between the measured tip and the forward
+kinematics, minimised over (TM-FE, MCP-AA, MCP-FE, IP-FE) with TM-AA = 0 and
+the box limits of eq. 6. The chain has 4 joints for 3 coordinates, so a small
+prior toward the previous frame's joints (the paper's initial guess, "joint
+angles vary little from time k-1 to time k") picks one posture in the null
+space. The solver is a hand-rolled Levenberg-Marquardt with an analytic
+Jacobian and projection onto the box, at most ``max_iterations`` (10, the
+paper's "usually less than 10") iterations. It is hand-rolled rather than
+``scipy.optimize.least_squares`` because SciPy costs ~1 ms per call in
+overhead alone, ten times the budget of 100 us for the whole hand
+(benchmarks/bench_ik.py); the math below is plain Python floats for the same
+reason (NumPy's per-call overhead dominates 3-vectors).
+
+The result never holds NaN and never leaves the limits of eq. 6: a missing or
+non-finite point keeps that finger's previous joints.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from handmimic.errors import HandmimicError
+from handmimic.hand.calibration import HandCalibration
+from handmimic.hand.model import DIP_PIP_RATIO, HUMAN_JOINTS, LIMITS, HandPose
+
+__all__ = ["IKConfig", "IKResult", "HandSolver"]
+
+_LONG = ("index", "middle", "ring")
+_K = 1.0 + DIP_PIP_RATIO  # the DIP link's angle relative to MCP is K * PIP
+_D2R = math.pi / 180.0
+_R2D = 180.0 / math.pi
+
+
+@dataclass
+class IKConfig:
+    """Settings of :class:`HandSolver` (lengths mm, angles degrees)."""
+
+    max_iterations: int = 10  # per finger and frame (§4.1: "usually less then 10")
+    tol_deg: float = 1e-4  # stop when the update is below this
+    aa_min_radius: float = 0.08  # keep the previous MCP-AA while the tip projects within this fraction of the finger length (blend up to twice that)
+    thumb_prior_mm_per_rad: float = 1.0  # weight of the pull toward the previous thumb joints
+    thumb_lambda: float = 1e-3  # initial LM damping, relative to the diagonal
+    follow_wrist: bool = True  # move the hand frame with the tracked wrist point (eq. 8's T_c^h)
+    extra: dict = field(default_factory=dict)
+
+    def __post_init__(self):
+        if int(self.max_iterations) != self.max_iterations or not 1 <= self.max_iterations <= 100:
+            raise HandmimicError(f"ik config: max_iterations must be an integer in 1..100, got {self.max_iterations!r}")
+        if not self.tol_deg > 0:
+            raise HandmimicError(f"ik config: tol_deg must be > 0, got {self.tol_deg!r}")
+        if not 0 <= self.aa_min_radius < 1:
+            raise HandmimicError(f"ik config: aa_min_radius must be in [0, 1), got {self.aa_min_radius!r}")
+        if self.thumb_prior_mm_per_rad < 0 or not self.thumb_lambda > 0:
+            raise HandmimicError("ik config: thumb_prior_mm_per_rad must be >= 0 and thumb_lambda > 0")
+
+    @classmethod
+    def from_dict(cls, d: dict | None) -> "IKConfig":
+        d = dict(d or {})
+        names = {f.name for f in dataclasses.fields(cls)}
+        bad = sorted(set(d) - names)
+        if bad:
+            raise HandmimicError(f"ik config: unknown key(s) {bad}; known keys are {sorted(names)}")
+        try:
+            return cls(**d)
+        except TypeError as e:
+            raise HandmimicError(f"ik config: {e}") from None
+
+
+@dataclass
+class IKResult:
+    """One frame's solution.
+
+    joints : the human joints of DESIGN.md (HUMAN_JOINTS), degrees, within eq. 6, DIP = 2/3 PIP.
+    residual_mm : finger -> distance between the measured tip and the solved
+        model's tip, mm (None when the finger's point was missing: its joints
+        are the previous frame's).
+    iterations : finger -> iterations used (0 for a missing finger).
+    """
+
+    joints: dict[str, float]
+    residual_mm: dict[str, float | None]
+    iterations: dict[str, int]
+
+
+def _clip(x, lo, hi):
+    return lo if x < lo else hi if x > hi else x
+
+
+def _point(p):
+    """(x, y, z) floats of a finite 3-vector, else None."""
+    if p is None:
+        return None
+    try:
+        if len(p) != 3:
+            return None
+        x, y, z = float(p[0]), float(p[1]), float(p[2])
+    except (TypeError, ValueError):
+        return None
+    if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(z)):
+        return None
+    return x, y, z
+
+
+class _Long:
+    """Fingers II-IV: closed-form AA and MCP, one scalar root for PIP."""
+
+    def __init__(self, name, lengths, cfg: IKConfig):
+        self.name = name
+        self.L1, self.L2, self.L3 = (float(v) for v in lengths)
+        self.aa_lo, self.aa_hi = (v * _D2R for v in LIMITS[f"{name}_mcp_aa"])
+        self.m_lo, self.m_hi = (v * _D2R for v in LIMITS[f"{name}_mcp_fe"])
+        # eq. 7 couples DIP to PIP: PIP is also bounded by DIP's own limit
+        p_hi = min(LIMITS[f"{name}_pip_fe"][1], LIMITS[f"{name}_dip_fe"][1] / DIP_PIP_RATIO)
+        self.p_lo, self.p_hi = LIMITS[f"{name}_pip_fe"][0] * _D2R, p_hi * _D2R
+        self.dmax2 = self._g(self.p_lo)
+        self.dmin2 = self._g(self.p_hi)
+        self.aa_rmin = cfg.aa_min_radius * (self.L1 + self.L2 + self.L3)
+        self.maxit = int(cfg.max_iterations)
+        self.tol = cfg.tol_deg * _D2R
+        # |g - d2| below this moves PIP by < tol: g' is at least ~L1*L2*sin(q) away from q = 0
+        self.ftol = 1e-9 * self.dmax2
+
+    def _g(self, q):
+        """Squared tip distance from the MCP as a function of PIP (rad)."""
+        L1, L2, L3 = self.L1, self.L2, self.L3
+        return (L1 * L1 + L2 * L2 + L3 * L3 + 2 * L1 * L2 * math.cos(q) + 2 * L1 * L3 * math.cos(_K * q)
+                + 2 * L2 * L3 * math.cos((_K - 1) * q))
+
+    def _v(self, q):
+        """The MCP->tip vector in the finger plane for MCP-FE = 0 and PIP q (rad)."""
+        return (self.L1 + self.L2 * math.cos(q) + self.L3 * math.cos(_K * q),
+                self.L2 * math.sin(q) + self.L3 * math.sin(_K * q))
+
+    def solve(self, p, prev):
+        """p: tip (x, y, z) in the root frame, mm; prev: (aa, mcp, pip) rad. Returns (aa, mcp, pip, residual, iters)."""
+        px, py, pz = p
+        aa_prev, m_prev, q_prev = prev
+        rho = math.hypot(px, py)
+        if self.aa_hi > self.aa_lo and rho > self.aa_rmin:
+            # the plane through z and the tip's projection, with its direction on the +x side
+            aa = math.atan2(-py, px) if px >= 0 else math.atan2(py, -px)
+            if rho < 2.0 * self.aa_rmin:
+                # near the root the direction is noise-dominated: blend toward the previous frame
+                w = rho / self.aa_rmin - 1.0
+                aa = w * aa + (1.0 - w) * aa_prev
+            aac = _clip(aa, self.aa_lo, self.aa_hi)
+            clamped = aac != aa
+            aa = aac
+        else:
+            aa = _clip(aa_prev, self.aa_lo, self.aa_hi)
+            clamped = False
+        ca, sa = math.cos(aa), math.sin(aa)
+        r = px * ca - py * sa  # in-plane coordinate along the rotated x
+        e = px * sa + py * ca  # out of the finger plane (left as residual)
+        if not clamped:
+            # AA kept from the previous frame near the root: keep the tip's distance from the
+            # MCP (so PIP and MCP stay exact) rather than project onto a slightly wrong plane
+            r = math.copysign(rho, r)
+        z = pz
+        d2 = r * r + z * z
+        its = 0
+        if d2 >= self.dmax2:
+            q = self.p_lo
+        elif d2 <= self.dmin2:
+            q = self.p_hi
+        else:
+            # safeguarded Newton on g(q) = d2 over the bracket [lo, hi] (g decreasing)
+            lo, hi = self.p_lo, self.p_hi
+            q = _clip(q_prev, lo + 1e-3, hi - 1e-3)
+            L1, L2, L3 = self.L1, self.L2, self.L3
+            while its < self.maxit:
+                its += 1
+                f = self._g(q) - d2
+                if abs(f) < self.ftol:
+                    break
+                if f > 0:
+                    lo = q
+                else:
+                    hi = q
+                df = -2.0 * (L1 * L2 * math.sin(q) + _K * L1 * L3 * math.sin(_K * q)
+                             + (_K - 1) * L2 * L3 * math.sin((_K - 1) * q))
+                qn = q - f / df if df < -1e-9 else 0.5 * (lo + hi)
+                if qn < lo or qn > hi:
+                    qn = 0.5 * (lo + hi)
+                step = abs(qn - q)
+                q = qn
+                if step < self.tol:
+                    break
+        vx, vy = self._v(q)
+        m = math.atan2(z, r) - math.atan2(vy, vx)
+        if m > math.pi:
+            m -= 2 * math.pi
+        elif m < -math.pi:
+            m += 2 * math.pi
+        mc = _clip(m, self.m_lo, self.m_hi)
+        if mc != m:
+            # MCP at its limit: the PIP that brings the tip nearest, MCP fixed (1-D Gauss-Newton)
+            m = mc
+            cm, sm = math.cos(m), math.sin(m)
+            L1, L2, L3 = self.L1, self.L2, self.L3
+            for _ in range(max(1, self.maxit - its)):
+                its += 1
+                c2, s2 = math.cos(m + q), math.sin(m + q)
+                c3, s3 = math.cos(m + _K * q), math.sin(m + _K * q)
+                dx = L1 * cm + L2 * c2 + L3 * c3 - r
+                dz = L1 * sm + L2 * s2 + L3 * s3 - z
+                jx = -L2 * s2 - _K * L3 * s3
+                jz = L2 * c2 + _K * L3 * c3
+                jj = jx * jx + jz * jz
+                if jj < 1e-12:
+                    break
+                qn = _clip(q - (jx * dx + jz * dz) / jj, self.p_lo, self.p_hi)
+                step = abs(qn - q)
+                q = qn
+                if step < self.tol:
+                    break
+            its = min(its, self.maxit)
+        # residual from the forward kinematics of the solution
+        cm, sm = math.cos(m), math.sin(m)
+        fx = self.L1 * cm + self.L2 * math.cos(m + q) + self.L3 * math.cos(m + _K * q)
+        fz = self.L1 * sm + self.L2 * math.sin(m + q) + self.L3 * math.sin(m + _K * q)
+        res = math.sqrt((fx * ca - px) ** 2 + (-fx * sa - py) ** 2 + (fz - z) ** 2)
+        return aa, m, q, res, max(its, 1)
+
+
+class _Thumb:
+    """The thumb's 4-joint chain (TM-AA = 0): eq. 9 by box-projected Levenberg-Marquardt."""
+
+    NAMES = ("thumb_tm_fe", "thumb_mcp_aa", "thumb_mcp_fe", "thumb_ip_fe")
+
+    def __init__(self, lengths, twist_deg, cfg: IKConfig):
+        self.L0, self.L1, self.L2 = (float(v) for v in lengths)
+        tw = twist_deg * _D2R
+        self.cw, self.sw = math.cos(tw), math.sin(tw)
+        self.lo = [LIMITS[n][0] * _D2R for n in self.NAMES]
+        self.hi = [LIMITS[n][1] * _D2R for n in self.NAMES]
+        self.maxit = int(cfg.max_iterations)
+        self.tol = cfg.tol_deg * _D2R
+        self.prior = cfg.thumb_prior_mm_per_rad ** 2
+        self.lam0 = cfg.thumb_lambda
+
+    def fk(self, q, jac):
+        """Tip (3,) in the thumb's root frame and, with ``jac``, its Jacobian (4 columns of 3) in mm/rad.
+
+        Mirrors :meth:`HandModel.chain_local` for the thumb.
+        """
+        tm, a, f1, ip = q
+        cw, sw = self.cw, self.sw
+        ct, st = math.cos(tm), math.sin(tm)
+        m = (ct, 0.0, st)
+        c = (-cw * st, sw, cw * ct)
+        side = (sw * st, cw, -sw * ct)  # c x m
+        ca, sa = math.cos(a), math.sin(a)
+        xl = (ca * m[0] + sa * side[0], ca * m[1] + sa * side[1], ca * m[2] + sa * side[2])
+        f2 = f1 + ip
+        c1, s1, c2, s2 = math.cos(f1), math.sin(f1), math.cos(f2), math.sin(f2)
+        A = self.L1 * c1 + self.L2 * c2
+        B = self.L1 * s1 + self.L2 * s2
+        L0 = self.L0
+        tip = (L0 * m[0] + A * xl[0] + B * c[0], L0 * m[1] + A * xl[1] + B * c[1], L0 * m[2] + A * xl[2] + B * c[2])
+        if not jac:
+            return tip, None
+        dm = (-st, 0.0, ct)
+        dside = (sw * ct, 0.0, sw * st)
+        dc = (-cw * ct, 0.0, -cw * st)
+        j_tm = tuple(L0 * dm[i] + A * (ca * dm[i] + sa * dside[i]) + B * dc[i] for i in range(3))
+        j_a = tuple(A * (-sa * m[i] + ca * side[i]) for i in range(3))
+        j_f1 = tuple(-B * xl[i] + A * c[i] for i in range(3))
+        Aip, Bip = -self.L2 * s2, self.L2 * c2
+        j_ip = tuple(Aip * xl[i] + Bip * c[i] for i in range(3))
+        return tip, (j_tm, j_a, j_f1, j_ip)
+
+    def solve(self, p, prev):
+        """p: tip in the thumb's root frame (mm); prev: 4 joints (rad). Returns (q, residual, iters)."""
+        lo, hi = self.lo, self.hi
+        q = [_clip(prev[i], lo[i], hi[i]) for i in range(4)]
+        q0 = list(q)
+        w = self.prior
+        lam = self.lam0
+
+        def cost(tip, qq):
+            return ((tip[0] - p[0]) ** 2 + (tip[1] - p[1]) ** 2 + (tip[2] - p[2]) ** 2
+                    + w * ((qq[0] - q0[0]) ** 2 + (qq[1] - q0[1]) ** 2 + (qq[2] - q0[2]) ** 2
+                           + (qq[3] - q0[3]) ** 2))
+
+        tip, J = self.fk(q, True)
+        c0 = cost(tip, q)
+        its = 0
+        while its < self.maxit:
+            its += 1
+            r = (tip[0] - p[0], tip[1] - p[1], tip[2] - p[2])
+            g = [J[i][0] * r[0] + J[i][1] * r[1] + J[i][2] * r[2] + w * (q[i] - q0[i]) for i in range(4)]
+            H = [[J[i][0] * J[k][0] + J[i][1] * J[k][1] + J[i][2] * J[k][2] for k in range(4)] for i in range(4)]
+            # active set: a joint at a bound whose gradient pushes it out stays there
+            free = [not ((q[i] <= lo[i] and g[i] > 0) or (q[i] >= hi[i] and g[i] < 0)) for i in range(4)]
+            for i in range(4):
+                H[i][i] += w + lam * (H[i][i] + 1e-6)
+            step = _solve_spd(H, [-g[i] for i in range(4)], free)
+            if max(abs(step[0]), abs(step[1]), abs(step[2]), abs(step[3])) < self.tol:
+                break
+            qn = [_clip(q[i] + step[i], lo[i], hi[i]) for i in range(4)]
+            tipn, Jn = self.fk(qn, True)
+            cn = cost(tipn, qn)
+            if cn <= c0:
+                moved = max(abs(qn[i] - q[i]) for i in range(4))
+                q, tip, J, c0 = qn, tipn, Jn, cn
+                lam = max(lam * 0.3, 1e-7)
+                if moved < self.tol:
+                    break
+            else:
+                lam *= 10.0
+                if lam > 1e6:
+                    break
+        res = math.sqrt((tip[0] - p[0]) ** 2 + (tip[1] - p[1]) ** 2 + (tip[2] - p[2]) ** 2)
+        return q, res, its
+
+
+def _solve_spd(H, b, free):
+    """Solve H x = b for the free unknowns (others 0); H symmetric positive definite (4x4).
+
+    Gaussian elimination without pivoting (safe for SPD), plain loops: for n <= 4
+    this is ~5x faster than numpy.linalg.solve on a 4x4.
+    """
+    idx = [i for i in range(4) if free[i]]
+    n = len(idx)
+    x = [0.0, 0.0, 0.0, 0.0]
+    if n == 0:
+        return x
+    A = [[H[i][k] for k in idx] + [b[i]] for i in idx]
+    for c in range(n):
+        piv = A[c][c]
+        if piv <= 1e-15:
+            return x
+        rowc = A[c]
+        for r in range(c + 1, n):
+            f = A[r][c] / piv
+            if f:
+                rowr = A[r]
+                for k in range(c, n + 1):
+                    rowr[k] -= f * rowc[k]
+    sol = [0.0] * n
+    for r in range(n - 1, -1, -1):
+        acc = A[r][n]
+        for k in range(r + 1, n):
+            acc -= A[r][k] * sol[k]
+        sol[r] = acc / A[r][r]
+    for j, i in enumerate(idx):
+        x[i] = sol[j]
+    return x
+
+
+class HandSolver:
+    """The per-frame IK of §4.1 for one calibrated hand, warm-started from the previous frame.
+
+    >>> solver = HandSolver(calibration)            # doctest: +SKIP
+    >>> r = solver.solve({"index": xyz, ...})       # doctest: +SKIP
+    >>> r.joints["index_pip_fe"]                    # doctest: +SKIP
+    """
+
+    def __init__(self, calibration: HandCalibration, config: IKConfig | None = None):
+        if not isinstance(calibration, HandCalibration):
+            raise TypeError("HandSolver needs a HandCalibration (see handmimic.hand.calibration)")
+        self.calibration = calibration
+        self.config = config or IKConfig()
+        model = calibration.model
+        self._roots = {f: model.root_frame(f) for f in ("thumb",) + _LONG}
+        p = calibration.params
+        self._long = {f: _Long(f, p.fingers[f].lengths, self.config) for f in _LONG}
+        self._thumb = _Thumb(p.fingers["thumb"].lengths, p.fingers["thumb"].twist_deg, self.config)
+        self._set_palm(calibration.palm_R)
+        self.reset()
+
+    def _set_palm(self, R):
+        """Precompute ft_fr = M (ft_c - wrist) - c for every finger (eq. 8)."""
+        R = np.asarray(R, dtype=float)
+        self._palm_R = R
+        self._maps = {}
+        for f, (o, A) in self._roots.items():
+            M = A.T @ R.T
+            c = A.T @ o
+            self._maps[f] = (M.tolist(), c.tolist())
+
+    def reset(self) -> None:
+        """Forget the previous frame: the next solve starts from the initial pose (all joints 0)."""
+        self._prev = {f: (0.0, 0.0, 0.0) for f in _LONG}
+        self._prev["thumb"] = [0.0, 0.0, 0.0, 0.0]
+        self._wrist = tuple(float(v) for v in self.calibration.wrist)
+
+    def solve(self, xyz: dict, palm: HandPose | None = None) -> IKResult:
+        """Joint angles of one frame.
+
+        Parameters
+        ----------
+        xyz : dict
+            name -> (3,) mm in the left camera frame (or None): ``thumb``,
+            ``index``, ``middle``, ``ring`` and ``wrist``. A missing wrist
+            keeps the last one seen.
+        palm : HandPose, optional
+            This frame's palm pose (palm -> camera), overriding the calibrated
+            orientation and the wrist (for data where the palm is known to turn).
+
+        Returns
+        -------
+        IKResult
+        """
+        if palm is not None:
+            self._set_palm(palm.R)
+            w = tuple(float(v) for v in palm.t)
+        else:
+            w = _point(xyz.get("wrist")) if self.config.follow_wrist else None
+            if w is None:
+                w = self._wrist
+        self._wrist = w
+        wx, wy, wz = w
+        joints: dict[str, float] = {}
+        residual: dict[str, float | None] = {}
+        iters: dict[str, int] = {}
+        for f in ("thumb",) + _LONG:
+            pt = _point(xyz.get(f))
+            if pt is not None:
+                (M0, M1, M2), (c0, c1, c2) = self._maps[f]
+                dx, dy, dz = pt[0] - wx, pt[1] - wy, pt[2] - wz
+                p = (M0[0] * dx + M0[1] * dy + M0[2] * dz - c0,
+                     M1[0] * dx + M1[1] * dy + M1[2] * dz - c1,
+                     M2[0] * dx + M2[1] * dy + M2[2] * dz - c2)
+                if not (abs(p[0]) < 1e6 and abs(p[1]) < 1e6 and abs(p[2]) < 1e6):
+                    pt = None  # absurdly far: treat as missing rather than let floats overflow
+            if f == "thumb":
+                if pt is None:
+                    q, res, its = self._prev["thumb"], None, 0
+                else:
+                    q, res, its = self._thumb.solve(p, self._prev["thumb"])
+                self._prev["thumb"] = q
+                for n, v in zip(_Thumb.NAMES, q):
+                    joints[n] = v * _R2D
+            else:
+                if pt is None:
+                    aa, m, qp = self._prev[f]
+                    res, its = None, 0
+                else:
+                    aa, m, qp, res, its = self._long[f].solve(p, self._prev[f])
+                self._prev[f] = (aa, m, qp)
+                joints[f"{f}_mcp_aa"] = aa * _R2D
+                joints[f"{f}_mcp_fe"] = m * _R2D
+                joints[f"{f}_pip_fe"] = qp * _R2D
+                joints[f"{f}_dip_fe"] = DIP_PIP_RATIO * qp * _R2D
+            residual[f] = res
+            iters[f] = its
+        # float round-off must not leave eq. 6 by 1e-14
+        for n in HUMAN_JOINTS:
+            lo, hi = LIMITS[n]
+            v = joints[n]
+            joints[n] = lo if v < lo else hi if v > hi else v
+        return IKResult({n: joints[n] for n in HUMAN_JOINTS}, residual, iters)
