@@ -135,19 +135,25 @@ class SafetyController:
         self.watchdog_tripped = False
         self.lock = threading.Lock()
 
-    def _advance(self, t: float) -> None:
+    def _move(self, t: float) -> None:
         dt = max(0.0, t - self._t)
         self._t = max(self._t, t)
-        cfg = self.config
-        if cfg.watchdog_s is not None and not self.watchdog_tripped and t - self._last_cmd > cfg.watchdog_s:
-            self.watchdog_tripped = True
-            # hold: stop where the hand is now; open: go to the open pose (speed limited)
-            self.goal = self.setpoint.copy() if cfg.on_watchdog == "hold" else self._open.copy()
-        if cfg.max_speed_deg_s is None:
+        if self.config.max_speed_deg_s is None:
             self.setpoint = self.goal.copy()
         else:
-            d = cfg.max_speed_deg_s * dt
+            d = self.config.max_speed_deg_s * dt
             self.setpoint = self.setpoint + np.clip(self.goal - self.setpoint, -d, d)
+
+    def _advance(self, t: float) -> None:
+        cfg = self.config
+        if cfg.watchdog_s is not None and not self.watchdog_tripped:
+            t_trip = self._last_cmd + cfg.watchdog_s
+            if t > t_trip:
+                self._move(t_trip)  # the posture reached at the moment the commands stopped counting
+                self.watchdog_tripped = True
+                # hold: stop where the hand is; open: go to the open pose (speed limited)
+                self.goal = self.setpoint.copy() if cfg.on_watchdog == "hold" else self._open.copy()
+        self._move(t)
 
     def advance(self, t: float) -> np.ndarray:
         """Move the setpoint to time ``t``; returns it, shape (n_joints,), degrees."""
@@ -159,7 +165,8 @@ class SafetyController:
         """Take a validated command at time ``t``.
 
         Returns ``applied`` (the setpoint now in force, all joints), ``target``
-        (the clamped goal, all joints) and ``clamped`` (names clamped), degrees.
+        (the clamped goal, all joints), ``clamped`` (names clamped), degrees,
+        and ``resumed`` (the watchdog had tripped before this command).
         """
         with self.lock:
             self._advance(t)
@@ -171,6 +178,7 @@ class SafetyController:
                     clamped.append(k)
                 self.goal[i] = c
             self._last_cmd = t
+            resumed = self.watchdog_tripped
             self.watchdog_tripped = False
             if self.config.max_speed_deg_s is None:
                 self.setpoint = self.goal.copy()
@@ -178,6 +186,7 @@ class SafetyController:
                 "applied": dict(zip(self.names, self.setpoint.tolist())),
                 "target": dict(zip(self.names, self.goal.tolist())),
                 "clamped": clamped,
+                "resumed": resumed,
             }
 
     def state(self, t: float) -> dict:

@@ -139,6 +139,7 @@ class SimServer:
         self._listener: socket.socket | None = None
         self._recorder: Recorder | None = None
         self._next_frame_t = 0.0
+        self._recorded = (0, 0)
         self.started = False
         self.stats = {"connections": 0, "commands": 0, "errors": 0}
 
@@ -196,6 +197,7 @@ class SimServer:
         self._threads = []
         if self._recorder is not None:
             self._recorder.close()
+            self._recorded = (self._recorder.frames, self._recorder.dropped)
             self._recorder = None
         self.started = False
 
@@ -212,7 +214,8 @@ class SimServer:
 
     @property
     def recording_frames(self) -> int:
-        return self._recorder.frames if self._recorder else 0
+        """Frames written to the recording so far (all of them once stopped)."""
+        return self._recorder.frames if self._recorder else self._recorded[0]
 
     # -- physics --------------------------------------------------------------------
     def _apply_setpoint(self, t: float) -> None:

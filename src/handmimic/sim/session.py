@@ -103,7 +103,7 @@ class Session:
         res = self.safety.command(joints, t)
         self.commands += 1
         reply = {"type": "state", "seq": seq, "t": t, "applied": res["applied"], "target": res["target"],
-                 "clamped": res["clamped"], "watchdog": False}
+                 "clamped": res["clamped"], "watchdog": res["resumed"]}
         meas = self.measured()
         if meas is not None:
             reply["measured"] = meas
