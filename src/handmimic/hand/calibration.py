@@ -265,7 +265,7 @@ def calibrate_hand(xyz_frames, side: str | None = None, n_initial: int = 10, bas
                              f"show the open hand (fig. 2) to both cameras at the start")
     if np.linalg.norm(pts["middle"] - pts["wrist"]) < 20.0:
         raise HandmimicError("hand calibration: the wrist and the middle fingertip are < 20 mm apart; "
-                             "the initial pose is not an open hand")
+                             "the initial pose is not an open hand, or the points are not in mm (check the rig's units)")
     side = side or (base.side if keep_lengths and base is not None else _side_of(pts))
     if side not in ("right", "left"):
         raise HandmimicError(f"hand calibration: side must be 'right' or 'left', not {side!r}")

@@ -1,0 +1,98 @@
+"""Stereo correspondence and triangulation (§3.3): projected truth, rendered pairs, agreement checks."""
+
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+from handmimic.errors import HandmimicError
+from handmimic.geometry.rig import Rig
+from handmimic.hand.model import HandModel, HandPose, constrain, zero_joints
+from handmimic.vision.stereo import StereoConfig, StereoMatcher, triangulate_points
+
+NAMES = ("thumb", "index", "middle", "ring", "wrist")
+
+
+def test_triangulation_of_projected_truth_with_distortion():
+    rig = Rig.ideal(640, 480, baseline_mm=90.0, D1=[-0.25, 0.04, 5e-4, -5e-4, 0], D2=[0.05, -0.02, 0, 1e-4, 0],
+                    toe_in_deg=4.0)
+    rng = np.random.default_rng(0)
+    X = np.column_stack([rng.uniform(-120, 120, 50), rng.uniform(-90, 90, 50), rng.uniform(350, 650, 50)])
+    left = {i: rig.project(X[i][None], "left")[0] for i in range(50)}
+    right = {i: rig.project(X[i][None], "right")[0] for i in range(50)}
+    out = triangulate_points(rig, left, right)
+    err = np.array([np.linalg.norm(out[i] - X[i]) for i in range(50)])
+    assert err.max() < 1e-3
+
+
+@pytest.fixture(scope="module")
+def rendered():
+    from handmimic.synth.render import StereoRenderer
+
+    rig = Rig.ideal(640, 480, baseline_mm=100.0)
+    model = HandModel()
+    j = constrain({**zero_joints(), "index_mcp_fe": 25.0, "index_pip_fe": 30.0, "ring_mcp_aa": -8.0})
+    pose = HandPose.facing_camera(480.0, offset=(50.0, 80.0))
+    with StereoRenderer(rig) as r:
+        left, right = r.render(j, pose)
+    pts = model.points(j, pose)
+    return rig, left, right, pts
+
+
+def _uv(rig, pts, view):
+    return {n: rig.project(pts[n][None], view)[0] for n in NAMES}
+
+
+def test_epipolar_match_on_a_rendered_pair(rendered):
+    rig, left, right, pts = rendered
+    res = StereoMatcher(rig).match(left, right, _uv(rig, pts, "left"), radius_px=9.0)
+    truth_r = _uv(rig, pts, "right")
+    for n in NAMES:
+        sp = res[n]
+        assert sp.reliable, n
+        assert sp.score > 0.8
+        assert np.linalg.norm(np.subtract(sp.right, truth_r[n])) < 3.0, n
+        assert np.linalg.norm(sp.xyz - pts[n]) < 8.0, n
+        assert sp.epipolar_px < 1.6
+
+
+def test_search_inside_the_right_window_and_agreement_with_the_right_tracker(rendered):
+    rig, left, right, pts = rendered
+    ul, ur = _uv(rig, pts, "left"), _uv(rig, pts, "right")
+    win = {n: (int(ur[n][0]) - 30, int(ur[n][1]) - 30, int(ur[n][0]) + 30, int(ur[n][1]) + 30) for n in NAMES}
+    good = SimpleNamespace(state="tracking", points={n: tuple(ur[n]) for n in NAMES}, windows=win, radius=9.0)
+    res = StereoMatcher(rig).match(left, right, ul, good)
+    assert all(res[n].reliable for n in NAMES)
+    # the right tracker says the index tip is 15 px below the epipolar line: unreliable
+    bad_pts = dict(good.points, index=(ur["index"][0], ur["index"][1] + 15.0))
+    res = StereoMatcher(rig).match(left, right, ul, SimpleNamespace(**{**vars(good), "points": bad_pts}))
+    assert not res["index"].reliable and res["index"].epipolar_px > 10
+    assert res["middle"].reliable
+    # a window that misses the epipolar line: no match
+    far = dict(win, ring=(0, 0, 40, 40))
+    res = StereoMatcher(rig).match(left, right, ul, SimpleNamespace(**{**vars(good), "windows": far}))
+    assert res["ring"].right is None and not res["ring"].reliable
+
+
+def test_disparity_jump_is_unreliable(rendered):
+    rig, left, right, pts = rendered
+    ul = _uv(rig, pts, "left")
+    m = StereoMatcher(rig)
+    assert m.match(left, right, ul, radius_px=9.0)["middle"].reliable
+    m._disp["middle"] += 40.0  # as if the previous frame had been 40 px off
+    assert not m.match(left, right, ul, radius_px=9.0)["middle"].reliable
+
+
+def test_missing_and_nonfinite_left_points(rendered):
+    rig, left, right, _ = rendered
+    res = StereoMatcher(rig).match(left, right, {"index": None, "thumb": (np.nan, 3.0), "ring": (-500.0, 9e9)})
+    assert all(res[n].xyz is None and not res[n].reliable for n in res)
+
+
+def test_config_and_monocular_rig_errors():
+    with pytest.raises(HandmimicError, match="band_px"):
+        StereoConfig(band_px=0)
+    with pytest.raises(HandmimicError, match="unknown key"):
+        StereoConfig.from_dict({"band": 1})
+    with pytest.raises(HandmimicError, match="stereo rig"):
+        StereoMatcher(Rig.ideal(640, 480, baseline_mm=None))
