@@ -202,3 +202,19 @@ def test_look_rejects_bad_values():
         Look(skin=1.5)
     with pytest.raises(ValueError, match="noise_sigma"):
         Look(noise_sigma=-1)
+
+
+def test_cropped_render_equals_full_render():
+    rig = make_rig((320, 240), 100.0, seed=6, distortion=True, principal_offset=True)
+    tr = make_trajectory("TIR", seed=6)
+    outs = {}
+    for crop in (True, False):
+        with StereoRenderer(rig, tr.params, Look(background=0.4), crop=crop) as r:
+            outs[crop] = [r.render(tr.joints[i], tr.poses[i]) for i in (0, -1)]
+            if crop:
+                u0, v0, u1, v1 = r.last_windows["left"]
+                assert (u1 - u0) * (v1 - v0) < 0.7 * rig.width * rig.height
+    for a, b in zip(outs[True], outs[False]):
+        for x, y in zip(a, b):
+            diff = np.abs(x.astype(int) - y)
+            assert diff.max() <= 3 and diff.mean() < 0.01

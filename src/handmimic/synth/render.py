@@ -80,7 +80,13 @@ class StereoRenderer:
         ``marker_radius_mm``; placed per call of :meth:`render`.
     marker_radius_mm : float
     antialias : int
-        Multisamples per pixel (0 = none, about twice as fast; 4 = smooth edges).
+        Multisamples per pixel (0 = none, faster; 4 = smooth edges).
+    crop : bool
+        Render only the window around the hand's projected bounding spheres
+        (the camera's principal point and resolution are shifted to that
+        window, so the pixels are those of a full render) and paste it into
+        the empty view; several times faster for a hand that fills a part of
+        the image.
 
     ``render(joints, pose)`` -> ``(left, right)``, (H, W) uint8 each; ``right``
     is None for a monocular rig. One GL context renders both views side by
@@ -88,7 +94,7 @@ class StereoRenderer:
     """
 
     def __init__(self, rig: Rig, hand_params: HandParams | None = None, look: Look | None = None,
-                 markers: int = 0, marker_radius_mm: float = 4.0, antialias: int = 4):
+                 markers: int = 0, marker_radius_mm: float = 4.0, antialias: int = 4, crop: bool = True):
         import mujoco
 
         self.rig = rig
@@ -129,11 +135,23 @@ class StereoRenderer:
         self._cam = mujoco.MjvCamera()
         self._cam.type = mujoco.mjtCamera.mjCAMERA_FIXED
         self._cam_id = {v: mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_CAMERA, v) for v in self.views}
-        self._rects = {v: mujoco.MjrRect(k * W, 0, W, H) for k, v in enumerate(self.views)}
-        self._full = mujoco.MjrRect(0, 0, n * W, H)
-        self._rgb = np.empty((H, n * W, 3), dtype=np.uint8)
+        self._flat = np.empty(n * W * H * 3, dtype=np.uint8)
         self._rng = np.random.default_rng(self.look.seed)
         self._mujoco = mujoco
+        self.crop = bool(crop)
+        self._view_RT = {v: rig._view(v)[2:] for v in self.views}
+        wall = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_GEOM, "wall")
+        self._geoms = np.array([g for g in range(self.model.ngeom) if g != wall], dtype=int)
+        self._capsule = self.model.geom_type[self._geoms] == mujoco.mjtGeom.mjGEOM_CAPSULE
+        self._half = self.model.geom_size[self._geoms, 1] / MM
+        self._radius = np.where(self._capsule, self.model.geom_size[self._geoms, 0], self.model.geom_rbound[self._geoms]) / MM
+        self.last_windows: dict[str, tuple[int, int, int, int]] = {}
+        # the views with nothing in front of the background (black, or the plain wall)
+        self.data.mocap_pos[:] = _HIDDEN
+        mujoco.mj_kinematics(self.model, self.data)
+        mujoco.mj_camlight(self.model, self.data)  # static cameras and light: once
+        self._empty = {}
+        self._empty = dict(zip(self.views, self._draw({v: (0, 0, W, H) for v in self.views})))
 
     # ------------------------------------------------------------------
     def render(self, joints: dict[str, float] | None, pose: HandPose | None,
@@ -151,7 +169,6 @@ class StereoRenderer:
         -------
         left, right : (H, W) uint8 grey, right None for a monocular rig.
         """
-        mj = self._mujoco
         d = self.data
         if pose is None:
             d.mocap_pos[:] = _HIDDEN
@@ -165,23 +182,90 @@ class StereoRenderer:
                     raise ValueError(f"this renderer has {len(self._markers)} markers, got {len(m)} points")
                 d.mocap_pos[self._markers[:len(m)]] = m * MM
                 d.mocap_quat[self._markers] = [1.0, 0, 0, 0]
-        mj.mj_kinematics(self.model, d)
-        mj.mj_camlight(self.model, d)  # camera and light frames (not done by mj_kinematics)
         if self._gl is None:
             raise RuntimeError("render called after close")
-        self._gl.make_current()
-        for v in self.views:
-            self._cam.fixedcamid = self._cam_id[v]
-            mj.mjv_updateScene(self.model, d, self._opt, None, self._cam, mj.mjtCatBit.mjCAT_ALL, self._scn)
-            mj.mjr_render(self._rects[v], self._scn, self._con)
-        mj.mjr_readPixels(self._rgb, None, self._full, self._con)
-        W = self.rig.width
-        out = []
-        for k, v in enumerate(self.views):
-            # GL rows run bottom-up; the scene is grey, so any one channel will do
-            img = np.ascontiguousarray(self._rgb[::-1, k * W:(k + 1) * W, 1])
-            out.append(self._finish(img, v))
+        self._mujoco.mj_kinematics(self.model, d)
+        W, H = self.rig.width, self.rig.height
+        windows = {v: self._window(v) if self.crop else (0, 0, W, H) for v in self.views}
+        self.last_windows = windows
+        ideal = self._draw(windows)
+        out = [self._finish(img, v) for img, v in zip(ideal, self.views)]
         return out[0], (out[1] if len(out) > 1 else None)
+
+    def _window(self, view: str) -> tuple[int, int, int, int]:
+        """Pixel window (u0, v0, u1, v1) of the ideal image that holds every geom of the hand in ``view``."""
+        W, H = self.rig.width, self.rig.height
+        d = self.data
+        c = d.geom_xpos[self._geoms] / MM  # mm, left camera frame
+        ax = d.geom_xmat[self._geoms].reshape(-1, 3, 3)[:, :, 2]
+        h = np.where(self._capsule, self._half, 0.0)[:, None]
+        pts = np.concatenate([c + h * ax, c - h * ax])  # capsule ends (ellipsoids: their centre twice)
+        rad = np.concatenate([self._radius, self._radius])
+        R, T = self._view_RT[view]
+        p = pts @ R.T + T
+        keep = p[:, 2] > -1e3  # hidden geoms sit far behind the cameras
+        p, rad = p[keep], rad[keep]
+        if len(p) == 0:
+            return (0, 0, 0, 0)
+        z = p[:, 2]
+        if np.any(z - rad < 5.0):  # something reaches the camera: no crop
+            return (0, 0, W, H)
+        K = self._K[view]
+        u = K[0, 0] * p[:, 0] / z + K[0, 2]
+        v = K[1, 1] * p[:, 1] / z + K[1, 2]
+        # projected sphere radius, enlarged off axis (the outline is an ellipse), plus a margin
+        rp = max(K[0, 0], K[1, 1]) * rad / (z - rad) * (1.0 + (p[:, 0] ** 2 + p[:, 1] ** 2) / z ** 2) + 3.0
+        u0 = int(np.clip(np.floor(np.min(u - rp)), 0, W))
+        u1 = int(np.clip(np.ceil(np.max(u + rp)) + 1, 0, W))
+        v0 = int(np.clip(np.floor(np.min(v - rp)), 0, H))
+        v1 = int(np.clip(np.ceil(np.max(v + rp)) + 1, 0, H))
+        if u1 <= u0 or v1 <= v0:
+            return (0, 0, 0, 0)
+        if (u1 - u0) * (v1 - v0) > 0.7 * W * H:
+            return (0, 0, W, H)
+        return (u0, v0, u1, v1)
+
+    def _draw(self, windows: dict[str, tuple[int, int, int, int]]) -> list[np.ndarray]:
+        """Render each view's window (u0, v0, u1, v1) side by side, read them back with one call, paste.
+
+        The window is rendered by a camera with the view's focal lengths, the
+        principal point moved by (-u0, -v0) and the window's resolution, so its
+        pixels are those of the full view.
+        """
+        mj = self._mujoco
+        m = self.model
+        W, H = self.rig.width, self.rig.height
+        pitch = 1e-5  # the sensor pixel size of scene.camera_xml (only ratios matter)
+        self._gl.make_current()
+        x, hmax, rects = 0, 0, []
+        for k, v in enumerate(self.views):
+            u0, v0, u1, v1 = windows[v]
+            cw, ch = u1 - u0, v1 - v0
+            rects.append((k * W, cw, ch))
+            if cw <= 0 or ch <= 0:
+                continue
+            K, cid = self._K[v], self._cam_id[v]
+            m.cam_resolution[cid] = (cw, ch)
+            m.cam_sensorsize[cid] = (cw * pitch, ch * pitch)
+            m.cam_intrinsic[cid] = (K[0, 0] * pitch, K[1, 1] * pitch,
+                                    ((cw - 1) / 2.0 - (K[0, 2] - u0)) * pitch, ((ch - 1) / 2.0 - (K[1, 2] - v0)) * pitch)
+            self._cam.fixedcamid = cid
+            mj.mjv_updateScene(m, self.data, self._opt, None, self._cam, mj.mjtCatBit.mjCAT_ALL, self._scn)
+            mj.mjr_render(mj.MjrRect(k * W, 0, cw, ch), self._scn, self._con)
+            x, hmax = k * W + cw, max(hmax, ch)
+        out = []
+        buf = None
+        if x > 0 and hmax > 0:
+            buf = self._flat[: x * hmax * 3].reshape(hmax, x, 3)
+            mj.mjr_readPixels(buf, None, mj.MjrRect(0, 0, x, hmax), self._con)
+        for (x0, cw, ch), v in zip(rects, self.views):
+            u0, v0, u1, v1 = windows[v]
+            img = self._empty[v].copy() if v in self._empty else np.zeros((H, W), np.uint8)
+            if cw > 0 and ch > 0:
+                # GL rows run bottom-up; the scene is grey, so any one channel will do
+                img[v0:v1, u0:u1] = buf[:ch][::-1, x0:x0 + cw, 1]
+            out.append(img)
+        return out
 
     def _finish(self, img: np.ndarray, view: str) -> np.ndarray:
         """Distortion (remap of the ideal render), blur, then noise."""
@@ -191,8 +275,11 @@ class StereoRenderer:
         if self.look.blur_sigma > 0:
             img = cv2.GaussianBlur(img, (0, 0), self.look.blur_sigma)
         if self.look.noise_sigma > 0:
-            n = self._rng.standard_normal(img.shape, dtype=np.float32) * np.float32(self.look.noise_sigma)
-            img = np.clip(img.astype(np.float32) + n + 0.5, 0, 255).astype(np.uint8)  # +0.5: round, not truncate
+            # OpenCV's generator (4x faster than numpy's here), seeded from ours per image
+            cv2.setRNGSeed(int(self._rng.integers(1 << 31)))
+            n = np.empty(img.shape, np.float32)
+            cv2.randn(n, 0.0, float(self.look.noise_sigma))
+            img = cv2.add(img, n, dtype=cv2.CV_8U)  # rounds and saturates to 0..255
         return img
 
     def close(self) -> None:
