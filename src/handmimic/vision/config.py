@@ -38,7 +38,7 @@ class TrackerConfig:
     background: str = "auto"  # "auto" | "dark" | "wall": chosen from the first frame when "auto"
     dt: float = 1.0  # eq. 3 sampling interval T, in frames (velocities are px/frame)
     q_pos: float = 1.0  # eq. 2 plant noise std on position, px per frame
-    q_vel: float = 1.5  # eq. 2 plant noise std on velocity, px/frame per frame
+    q_vel: float = 4.0  # eq. 2 plant noise std on velocity, px/frame per frame
     r_meas: float = 1.0  # eq. 4 measurement noise std, px
     # search window (§3.1): half-size = window_sigma * sqrt(max eig S) + window_margin_r * r
     window_sigma: float = 3.0
@@ -49,7 +49,7 @@ class TrackerConfig:
     template_radius_px: float = 10.0  # radius at the reference scale
     reference_finger_width_px: float = 20.0  # finger width at which the radius is template_radius_px
     work_radius_px: float = 6.0  # windows are resampled so the radius is this (speed); 0 = no resampling
-    n_orientations: int = 0  # semicircle orientations; 0 = 4 for "paper", 8 for "refined"
+    n_orientations: int = 0  # semicircle orientations; 0 = 4 (the paper's)
     template_margin_r: float = -1.0  # dark margin around templates; <0 = 0 for "paper", 0.5 for "refined"
     # adaptive threshold of the responses, peaks, groups (§3.2)
     min_score: float = 0.35  # absolute floor of a correlation peak
@@ -61,6 +61,8 @@ class TrackerConfig:
     # data association (§3.2): gate on the innovation covariance
     gate_chi2: float = 13.8  # chi-square, 2 dof, 99.9 %
     gate_max_r: float = 4.0  # and never farther than this from the prediction
+    gate_direction_deg: float = 110.0  # a clear candidate must point within this of the finger's direction
+    direction_gain: float = 0.6  # weight of a new measurement in the finger's direction estimate
     # a finger without a gated candidate coasts: it follows the palm's motion, its velocity decays
     coast_velocity_decay: float = 0.5
     order_check: bool = True  # drop a measurement that breaks the fingers' angular order (a swap)
@@ -68,7 +70,7 @@ class TrackerConfig:
     max_missed: int = 12  # frames without a gated candidate for every tip (or the palm) before `lost`
     merge_dist_r: float = 0.6  # two tips nearer than this ...
     merge_frames: int = 5  # ... for this many frames: `lost`
-    init_confirm: int = 2  # consecutive open-hand detections needed to (re)start
+    init_confirm: int = 1  # consecutive open-hand detections needed to (re)start
     init_every: int = 1  # while init/lost, look for the open hand every N frames
     extra: dict[str, Any] = field(default_factory=dict)  # free-form, ignored
 
@@ -103,10 +105,9 @@ class TrackerConfig:
     # resolved per-method defaults
     @property
     def orientations(self) -> int:
-        """Number of semicircle templates (4 in the paper: right, up, left, down)."""
-        if self.n_orientations:
-            return self.n_orientations
-        return 4 if self.method == "paper" else 8
+        """Number of semicircle templates (4 in the paper: right, up, left, down; 8 measured no
+        better once the refinement sets the axis, and cost 80 % more correlations)."""
+        return self.n_orientations or 4
 
     @property
     def margin_r(self) -> float:

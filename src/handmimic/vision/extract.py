@@ -41,7 +41,7 @@ import numpy as np
 from handmimic.vision.config import TrackerConfig
 from handmimic.vision.templates import Template, template_bank
 
-MAX_WORK_WINDOW = 34  # px: beyond this side matchTemplate gets slower by steps
+MAX_WORK_WINDOW = 32  # px: beyond this side matchTemplate gets slower by steps
 
 
 @dataclass
@@ -64,6 +64,10 @@ class Candidate:
     centroid: np.ndarray  # (2,) the group's centroid, px
     edge_found: bool = True  # False: the candidate fell back to the centroid
     peaks: list[Peak] = field(default_factory=list)
+    strength: float = 1.0  # |score-weighted direction sum| / summed scores: 0 (a disc) .. 1 (clear)
+    refined: bool = False  # True once Extractor.refine has placed it
+    _img: np.ndarray | None = field(default=None, repr=False)  # blurred window (for refine)
+    _origin: np.ndarray | None = field(default=None, repr=False)
 
 
 def _subpixel(r: np.ndarray, i: int, j: int) -> tuple[float, float]:
@@ -71,15 +75,15 @@ def _subpixel(r: np.ndarray, i: int, j: int) -> tuple[float, float]:
     h, w = r.shape
     dx = dy = 0.0
     if 0 < j < w - 1:
-        a, b, c = r[i, j - 1], r[i, j], r[i, j + 1]
+        a, b, c = float(r[i, j - 1]), float(r[i, j]), float(r[i, j + 1])
         den = a - 2 * b + c
         if den < 0:
-            dx = float(np.clip(0.5 * (a - c) / den, -0.5, 0.5))
+            dx = min(0.5, max(-0.5, 0.5 * (a - c) / den))
     if 0 < i < h - 1:
-        a, b, c = r[i - 1, j], r[i, j], r[i + 1, j]
+        a, b, c = float(r[i - 1, j]), float(r[i, j]), float(r[i + 1, j])
         den = a - 2 * b + c
         if den < 0:
-            dy = float(np.clip(0.5 * (a - c) / den, -0.5, 0.5))
+            dy = min(0.5, max(-0.5, 0.5 * (a - c) / den))
     return dx, dy
 
 
@@ -91,17 +95,18 @@ def response_peaks(resp: np.ndarray, min_score: float, rel: float, k: int) -> li
         return []
     thr = max(min_score, rel * m)
     binary = (resp >= thr).astype(np.uint8)
-    n, labels = cv2.connectedComponents(binary, connectivity=8)
+    n, labels, stats, _ = cv2.connectedComponentsWithStats(binary, connectivity=8)
     out = []
     if n == 2:  # one region: its maximum is the global one
-        i, j = np.unravel_index(int(np.argmax(resp)), resp.shape)
+        _, _, _, (j, i) = cv2.minMaxLoc(resp)
         dx, dy = _subpixel(resp, i, j)
         return [(j + dx, i + dy, m)]
     for lab in range(1, n):
-        masked = np.where(labels == lab, resp, -2.0)
-        idx = int(np.argmax(masked))
-        i, j = divmod(idx, resp.shape[1])
-        out.append((float(masked.flat[idx]), i, j))
+        x, y, w, h = stats[lab, :4]
+        sub = resp[y:y + h, x:x + w]
+        masked = np.where(labels[y:y + h, x:x + w] == lab, sub, -2.0)
+        _, mv, _, (jj, ii) = cv2.minMaxLoc(masked)
+        out.append((float(mv), y + ii, x + jj))
     out.sort(reverse=True)
     res = []
     for s, i, j in out[:k]:
@@ -137,26 +142,40 @@ def _sample(img: np.ndarray, pts: np.ndarray) -> np.ndarray:
     return cv2.remap(img, mx, my, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)[0]
 
 
+def _falling_edge(f: np.ndarray, ts: np.ndarray, i0: int) -> float | None:
+    """Where profile ``f`` (sampled at ``ts``, outward) falls steepest after index ``i0``,
+    before it reaches the background; sub-pixel (parabola through the derivative).
+
+    The steepest fall is the silhouette: on a shaded finger the grey level drifts
+    down toward the rim, which would pull a half-way crossing inward (by about a
+    pixel on the renders), while the step to the background stays the steepest."""
+    seg = f[i0:]
+    if seg.size < 3:
+        return None
+    fg = float(seg[0])
+    j_min = int(np.argmin(seg))
+    bg = float(seg[j_min])
+    if fg - bg < 6.0 or j_min < 1:
+        return None
+    g = np.diff(seg[: j_min + 1])  # g[k] = f[k+1] - f[k], most negative at the edge
+    k = int(np.argmin(g))
+    off = 0.0
+    if 0 < k < len(g) - 1:
+        a, b, c = g[k - 1], g[k], g[k + 1]
+        den = a - 2 * b + c
+        if den > 0:
+            off = float(np.clip(0.5 * (a - c) / den, -0.5, 0.5))
+    step = float(ts[1] - ts[0])
+    return float(ts[i0] + (k + 0.5 + off) * step)
+
+
 def _outer_edge(img, c, d, r, step=0.5):
-    """Distance t along d from c where the profile falls half-way from the finger's level
-    to the background's; None if there is no such fall (no contrast)."""
+    """Distance t along d from c to the fingertip's outer edge; None without contrast."""
     ts = np.arange(-0.5 * r, 3.0 * r + step, step)
     f = _sample(img, c[None, :] + ts[:, None] * d[None, :])
     inner = ts <= 0.5 * r
     i0 = int(np.argmax(np.where(inner, f, -1e9)))
-    fg = f[i0]
-    rest = f[i0:]
-    bg = float(rest.min())
-    if fg - bg < 6.0:
-        return None
-    mid = 0.5 * (fg + bg)
-    below = np.nonzero(rest < mid)[0]
-    if below.size == 0:
-        return None
-    k = i0 + int(below[0])
-    f0, f1 = f[k - 1], f[k]
-    frac = (f0 - mid) / (f0 - f1) if f0 != f1 else 0.0
-    return float(ts[k - 1] + frac * step)
+    return _falling_edge(f, ts, i0)
 
 
 def _side_edges(img, c, n, r, step=0.5):
@@ -164,24 +183,14 @@ def _side_edges(img, c, n, r, step=0.5):
     ts = np.arange(-2.5 * r, 2.5 * r + step, step)
     f = _sample(img, c[None, :] + ts[:, None] * n[None, :])
     ic = int(np.argmin(np.abs(ts)))
-    core = slice(max(0, ic - int(0.4 * r / step)), ic + int(0.4 * r / step) + 1)
-    fg = float(f[core].max())
-    res = []
-    for sgn in (-1, 1):
-        seg = f[ic::sgn] if sgn > 0 else f[ic::-1]
-        tseg = ts[ic::sgn] if sgn > 0 else ts[ic::-1]
-        bg = float(seg.min())
-        if fg - bg < 6.0:
-            return None
-        mid = 0.5 * (fg + bg)
-        below = np.nonzero(seg < mid)[0]
-        if below.size == 0 or below[0] == 0:
-            return None
-        k = int(below[0])
-        f0, f1 = seg[k - 1], seg[k]
-        frac = (f0 - mid) / (f0 - f1) if f0 != f1 else 0.0
-        res.append(float(tseg[k - 1] + frac * (tseg[k] - tseg[k - 1])))
-    return res[0], res[1]
+    w = int(0.4 * r / step)
+    lo = max(0, ic - w)
+    i_max = lo + int(np.argmax(f[lo: ic + w + 1]))
+    right = _falling_edge(f, ts, i_max)
+    left = _falling_edge(f[::-1], -ts[::-1], len(f) - 1 - i_max)
+    if right is None or left is None:
+        return None
+    return -left, right
 
 
 class Extractor:
@@ -265,51 +274,60 @@ class Extractor:
         return out
 
     def _candidate(self, g: list[Peak], bank, img, origin) -> Candidate:
-        """Steps 4-5 for one group; ``img`` is the blurred full-resolution window."""
+        """Steps 4-5 for one group, the paper's way; ``img`` is the blurred full-resolution window."""
         o = np.array(origin, float)
         cen = np.array([[p.u, p.v] for p in g]).mean(axis=0)
         vec = np.zeros(2)
+        tot = 1e-9
         for p in g:
             if p.template > 0:
                 vec += max(p.score, 0.0) * bank[p.template].direction
+                tot += max(p.score, 0.0)
         nrm = float(np.linalg.norm(vec))
         d = vec / nrm if nrm > 1e-9 else np.array([0.0, -1.0])
         r = self.radius
         c = cen - o  # window coordinates
-        edge_ok = False
-        cand = c.copy()
-        if self.refined:
-            for _ in range(2):
-                n = np.array([-d[1], d[0]])
-                t = _outer_edge(img, c, d, r)
-                if t is None:
-                    break
-                q = c + (t - r) * d
-                sides = _side_edges(img, q, n, r)
-                if sides is None:
-                    cand, edge_ok = q, True
-                    break
-                mid = 0.5 * (sides[0] + sides[1])
-                width = sides[1] - sides[0]
-                q = q + mid * n
-                # the finger's axis from a second cross-section further back
-                back = q - 1.5 * r * d
-                sb = _side_edges(img, back, n, r)
-                if sb is not None and abs((sb[1] - sb[0]) - width) < 0.5 * r:
-                    axis = q - (back + 0.5 * (sb[0] + sb[1]) * n)
-                    an = float(np.linalg.norm(axis))
-                    if an > 1e-6 and float(axis @ d) / an > math.cos(math.radians(35)):
-                        d = axis / an
-                r_loc = float(np.clip(0.5 * width, 0.6 * self.radius, 1.4 * self.radius))
-                t2 = _outer_edge(img, q, d, r_loc)
-                if t2 is None:
-                    cand, edge_ok = q, True
-                    break
-                cand, edge_ok, r = q + (t2 - r_loc) * d, True, r_loc
-                c = cand
-        else:
-            t = _outer_edge(img, c, d, r)
-            if t is not None:
-                cand, edge_ok = c + (t - r) * d, True
+        t = _outer_edge(img, c, d, r)
+        cand, edge_ok = (c + (t - r) * d, True) if t is not None else (c, False)
         return Candidate(uv=cand + o, direction=d, score=float(np.mean([p.score for p in g])), count=len(g),
-                         radius=r, centroid=cen, edge_found=edge_ok, peaks=g)
+                         radius=r, centroid=cen, edge_found=edge_ok, peaks=g, strength=nrm / tot,
+                         _img=img, _origin=o)
+
+    def refine(self, cand: Candidate) -> Candidate:
+        """``method="refined"``: centre the candidate across the finger (mid-point of the two side
+        edges), take the finger's axis from a second cross-section 1.5 radii back, measure the
+        radius there and place the point one radius behind the outer edge. In place; returns it."""
+        if not self.refined or cand.refined or cand._img is None:
+            return cand
+        img, o = cand._img, cand._origin
+        d = cand.direction.copy()
+        r = self.radius
+        c = cand.centroid - o
+        for _ in range(2):
+            n = np.array([-d[1], d[0]])
+            t = _outer_edge(img, c, d, r)
+            if t is None:
+                break
+            q = c + (t - r) * d
+            sides = _side_edges(img, q, n, r)
+            if sides is None:
+                c = q
+                break
+            mid = 0.5 * (sides[0] + sides[1])
+            width = sides[1] - sides[0]
+            q = q + mid * n
+            back = q - 1.5 * r * d
+            sb = _side_edges(img, back, n, r)
+            if sb is not None and abs((sb[1] - sb[0]) - width) < 0.5 * r:
+                axis = q - (back + 0.5 * (sb[0] + sb[1]) * n)
+                an = float(np.linalg.norm(axis))
+                if an > 1e-6 and float(axis @ d) / an > math.cos(math.radians(35)):
+                    d = axis / an
+            r_loc = min(1.4 * self.radius, max(0.6 * self.radius, 0.5 * width))
+            t2 = _outer_edge(img, q, d, r_loc)
+            if t2 is None:
+                c = q
+                break
+            c, r = q + (t2 - r_loc) * d, r_loc
+        cand.uv, cand.direction, cand.radius, cand.refined = c + o, d, r, True
+        return cand

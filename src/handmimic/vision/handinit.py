@@ -183,7 +183,7 @@ def _hand_from_component(grey, comp: np.ndarray, bg: Background, cfg: TrackerCon
         cands = ex.extract(grey, (x0, y0, x1, y1))
         cands = [cd for cd in cands if np.linalg.norm(cd.uv - guess) < 1.5 * radius]
         if cands:
-            best = min(cands, key=lambda cd: np.linalg.norm(cd.uv - guess) - cd.count)
+            best = ex.refine(min(cands, key=lambda cd: np.linalg.norm(cd.uv - guess) - cd.count))
             tips[name], tdirs[name] = best.uv, best.direction
         else:
             tips[name], tdirs[name] = guess, dvec

@@ -21,8 +21,9 @@ Per frame, while tracking:
    transform near its prediction) plus the palm-to-wrist offset of the set-up
    phase.
 
-The little finger is tracked too (its candidates would otherwise lure the
-ring finger's filter) but is not reported and cannot cause a loss.
+The little finger is found at set-up and then follows the palm; it is not
+searched nor reported, and only keeps the ring finger from crossing it (the
+angular-order check that also keeps any two fingers from swapping).
 """
 
 from __future__ import annotations
@@ -44,6 +45,9 @@ __all__ = ["TrackerConfig", "FingertipTracker", "ViewResult", "POINTS", "TIPS"]
 
 POINTS = ("thumb", "index", "middle", "ring", "wrist")  # the reported points (DESIGN.md)
 TIPS = ("thumb", "index", "middle", "ring")
+# the little finger is not searched (speed): it follows the palm and only guards the ring
+# finger's order (see _check_order)
+TRACKED = TIPS
 Window = tuple[int, int, int, int]
 
 
@@ -199,12 +203,12 @@ class FingertipTracker:
         for name in self._names():
             preds[name] = self.filters[name].predict()
             Ss[name] = self.filters[name].innovation_cov()
-        for name in FIVE:
+        for name in TRACKED:
             windows[name] = self._window(preds[name], Ss[name], r)
         # 3: extraction in every window
         per_window: dict[str, list[Candidate]] = {}
         pool: list[Candidate] = []
-        for name in FIVE:
+        for name in TRACKED:
             win = windows[name]
             if win[2] - win[0] < 4 or win[3] - win[1] < 4:
                 per_window[name] = []
@@ -219,15 +223,23 @@ class FingertipTracker:
         measured = {k: False for k in self._names()}
         proposals: dict[str, Candidate] = {}
         if pool:
-            P = np.array([preds[k] for k in FIVE])
-            S = np.array([Ss[k] for k in FIVE])
+            P = np.array([preds[k] for k in TRACKED])
+            S = np.array([Ss[k] for k in TRACKED])
             C = np.array([c.uv for c in pool])
-            D = np.array([self.dirs[k] for k in FIVE])
+            D = np.array([self.dirs[k] for k in TRACKED])
             Cd = np.array([c.direction for c in pool])
             cnt = np.array([c.count for c in pool], float)
-            extra = 3.0 * (1.0 - D @ Cd.T) + 0.5 * (cnt.max() - cnt)[None, :]
+            cosd = D @ Cd.T
+            strength = np.array([c.strength for c in pool])
+            extra = 3.0 * (1.0 - cosd) + 0.5 * (cnt.max() - cnt)[None, :]
             cost = gated_costs(P, S, C, cfg.gate_chi2, cfg.gate_max_r * r, extra)
-            proposals = {FIVE[fi]: pool[ci] for fi, ci in assign(cost).items()}
+            # a clearly oriented candidate pointing against the finger is another part of the
+            # hand (e.g. the knuckle of a folded finger), not its tip
+            against = (cosd < math.cos(math.radians(cfg.gate_direction_deg))) & (strength[None, :] > 0.3)
+            cost[against] = BIG
+            proposals = {TRACKED[fi]: pool[ci] for fi, ci in assign(cost).items()}
+            for c in proposals.values():
+                ex.refine(c)
         # 6 (first, as coasting fingers follow the palm): the wrist, from the palm centre
         palm_prev = self.filters["wrist"].position - self._wrist_offset
         palm = self._measure_palm(image, preds["wrist"] - self._wrist_offset)
@@ -243,7 +255,8 @@ class FingertipTracker:
             kf = self.filters[name]
             if c is not None:
                 kf.correct(c.uv)
-                d = 0.7 * self.dirs[name] + 0.3 * c.direction
+                g = cfg.direction_gain if c.strength > 0.3 else 0.1
+                d = (1.0 - g) * self.dirs[name] + g * c.direction
                 self.dirs[name] = d / max(np.linalg.norm(d), 1e-9)
                 measured[name] = True
             else:
