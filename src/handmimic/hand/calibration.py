@@ -428,19 +428,67 @@ def calibrate_from_skeleton(origin, chains: dict[str, np.ndarray], side: str):
         local = np.einsum("nji,nkj->nki", R, c - origin[:, None, :]) * mirror  # right-hand palm frame
         root = np.median(local[:, 0], axis=0)
         lengths = np.median(np.linalg.norm(np.diff(c, axis=1), axis=2), axis=0)
+        old = base.fingers[f]
+        if f == "thumb":
+            splay, elev, flex_dir, twist = _fit_thumb(local, old)
+            fingers[f] = type(old)(root=tuple(root), lengths=tuple(lengths), radii=old.radii, splay_deg=splay,
+                                   elevation_deg=elev, flex_dir=flex_dir, twist_deg=twist)
+            continue
         reach = np.linalg.norm(local[:, 3] - local[:, 0], axis=1)
         i = int(np.argmax(reach))
         d = local[i, 3] - local[i, 0]
-        if f != "thumb":
-            d[2] = 0.0  # rest direction in the palm plane: the fully extended finger
-        splay, elev = _rest_angles(d)
-        old = base.fingers[f]
+        d[2] = 0.0  # rest direction in the palm plane: the fully extended finger
+        splay, _ = _rest_angles(d)
         fingers[f] = type(old)(root=tuple(root), lengths=tuple(lengths), radii=old.radii, splay_deg=splay,
-                               elevation_deg=elev if f == "thumb" else 0.0, flex_dir=old.flex_dir,
-                               twist_deg=old.twist_deg)
+                               elevation_deg=0.0, flex_dir=old.flex_dir, twist_deg=old.twist_deg)
     params = HandParams(side=side, fingers=fingers)
     s = float(np.linalg.norm(fingers["middle"].root) / np.linalg.norm(HandParams().fingers["middle"].root))
     return HandCalibration(params, R[0], origin[0], s, 0.0, None, len(origin)), R
+
+
+def _fit_thumb(local: np.ndarray, default):
+    """The thumb's chain geometry from its joints over many frames (right-hand palm frame, (N, 4, 3) mm).
+
+    The model's TM flexion sweeps the metacarpal in one plane (TM-AA = 0): that
+    plane is the best fit through the metacarpal directions; the rest direction
+    is the least flexed of them, the flexion side the one across the palm (-x).
+    The twist of the MCP/IP flexion plane about the metacarpal is the median
+    over frames where the distal phalanx is visibly bent.
+    Returns (splay_deg, elevation_deg, flex_dir, twist_deg); the defaults where
+    the data do not move enough to tell.
+    """
+    m = local[:, 1] - local[:, 0]
+    m /= np.linalg.norm(m, axis=1, keepdims=True)
+    _, sv, Vt = np.linalg.svd(m, full_matrices=False)
+    e1, e2 = Vt[0], Vt[1]
+    phi = np.arctan2(m @ e2, m @ e1)
+    if np.ptp(phi) < np.radians(5.0):
+        x0 = np.median(m, axis=0)
+        s, e = _rest_angles(x0)
+        return s, e, default.flex_dir, default.twist_deg
+    # the direction of increasing flexion: across the palm
+    for sign in (1.0, -1.0):
+        ph = sign * phi
+        rest = np.percentile(ph, 1.0)
+        x0 = np.cos(rest) * e1 + np.sin(rest) * sign * e2
+        z0 = -np.sin(rest) * e1 + np.cos(rest) * sign * e2
+        if z0[0] < 0:
+            break
+    tm = sign * phi - rest
+    s, e = _rest_angles(x0)
+    y0 = np.cross(z0, x0)
+    u = local[:, 3] - local[:, 2]
+    u /= np.linalg.norm(u, axis=1, keepdims=True)
+    perp = u - (u * m).sum(1, keepdims=True) * m
+    n = np.linalg.norm(perp, axis=1)
+    ok = n > 0.25
+    twist = default.twist_deg
+    if ok.sum() >= 5:
+        c = perp[ok] / n[ok, None]
+        zl = -np.sin(tm[ok])[:, None] * x0 + np.cos(tm[ok])[:, None] * z0
+        tw = np.degrees(np.arctan2(c @ y0, (c * zl).sum(1)))
+        twist = float(np.median(tw))
+    return s, e, tuple(float(v) for v in z0), twist
 
 
 # -- the picture -------------------------------------------------------------------------

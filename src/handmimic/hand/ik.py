@@ -39,6 +39,7 @@ non-finite point keeps that finger's previous joints.
 
 from __future__ import annotations
 
+import bisect
 import dataclasses
 import math
 from dataclasses import dataclass, field
@@ -62,10 +63,10 @@ class IKConfig:
     """Settings of :class:`HandSolver` (lengths mm, angles degrees)."""
 
     max_iterations: int = 10  # per finger and frame (§4.1: "usually less then 10")
-    tol_deg: float = 1e-4  # stop when the update is below this
+    tol_deg: float = 1e-2  # stop when the update is below this (1e-2 deg moves a tip by < 20 um)
     aa_min_radius: float = 0.08  # keep the previous MCP-AA while the tip projects within this fraction of the finger length (blend up to twice that)
     thumb_prior_mm_per_rad: float = 1.0  # weight of the pull toward the previous thumb joints
-    thumb_lambda: float = 1e-3  # initial LM damping, relative to the diagonal
+    thumb_lambda: float = 1.0  # initial LM damping, mm^2/rad^2 (Levenberg; x0.1 after a good step)
     follow_wrist: bool = True  # move the hand frame with the tracked wrist point (eq. 8's T_c^h)
     extra: dict = field(default_factory=dict)
 
@@ -145,6 +146,11 @@ class _Long:
         self.tol = cfg.tol_deg * _D2R
         # |g - d2| below this moves PIP by < tol: g' is at least ~L1*L2*sin(q) away from q = 0
         self.ftol = 1e-9 * self.dmax2
+        # start table: t(q) = sqrt(g(0) - g(q)) is ~linear in q (g is flat at q = 0), so a
+        # linear interpolation in t gives PIP to ~1e-4 rad and Newton needs one or two steps
+        n = 128
+        self._tq = [self.p_lo + (self.p_hi - self.p_lo) * k / (n - 1) for k in range(n)]
+        self._tt = [math.sqrt(max(self.dmax2 - self._g(q), 0.0)) for q in self._tq]
 
     def _g(self, q):
         """Squared tip distance from the MCP as a function of PIP (rad)."""
@@ -192,7 +198,11 @@ class _Long:
         else:
             # safeguarded Newton on g(q) = d2 over the bracket [lo, hi] (g decreasing)
             lo, hi = self.p_lo, self.p_hi
-            q = _clip(q_prev, lo + 1e-3, hi - 1e-3)
+            tt, tq = self._tt, self._tq
+            t = math.sqrt(self.dmax2 - d2)
+            k = min(max(bisect.bisect_right(tt, t), 1), len(tt) - 1)
+            w = (t - tt[k - 1]) / (tt[k] - tt[k - 1]) if tt[k] > tt[k - 1] else 0.0
+            q = tq[k - 1] + w * (tq[k] - tq[k - 1])
             L1, L2, L3 = self.L1, self.L2, self.L3
             while its < self.maxit:
                 its += 1
@@ -296,16 +306,24 @@ class _Thumb:
         j_ip = tuple(Aip * xl[i] + Bip * c[i] for i in range(3))
         return tip, (j_tm, j_a, j_f1, j_ip)
 
-    def solve(self, p, prev):
-        """p: tip in the thumb's root frame (mm); prev: 4 joints (rad). Returns (q, residual, iters)."""
+    def solve(self, p, prev, start=None):
+        """p: tip in the thumb's root frame (mm); prev: 4 joints (rad), the prior's centre;
+        start: the first guess (default ``prev``). Returns (q, residual, iters).
+
+        Each step minimises |r + J d|^2 + w |q + d - prev|^2 + lam |d|^2 over the free
+        joints (those not held at a bound by the gradient): with 3 residuals and up to
+        4 unknowns it is solved through the 3x3 system (J J^T + a I) y = J g
+        (push-through identity), cheaper in plain Python than the 4x4 normal equations.
+        """
         lo, hi = self.lo, self.hi
-        q = [_clip(prev[i], lo[i], hi[i]) for i in range(4)]
-        q0 = list(q)
+        q0 = [_clip(prev[i], lo[i], hi[i]) for i in range(4)]
+        q = q0 if start is None else [_clip(start[i], lo[i], hi[i]) for i in range(4)]
         w = self.prior
         lam = self.lam0
+        px, py, pz = p
 
         def cost(tip, qq):
-            return ((tip[0] - p[0]) ** 2 + (tip[1] - p[1]) ** 2 + (tip[2] - p[2]) ** 2
+            return ((tip[0] - px) ** 2 + (tip[1] - py) ** 2 + (tip[2] - pz) ** 2
                     + w * ((qq[0] - q0[0]) ** 2 + (qq[1] - q0[1]) ** 2 + (qq[2] - q0[2]) ** 2
                            + (qq[3] - q0[3]) ** 2))
 
@@ -313,32 +331,55 @@ class _Thumb:
         c0 = cost(tip, q)
         its = 0
         while its < self.maxit:
+            r0, r1, r2 = tip[0] - px, tip[1] - py, tip[2] - pz
+            if r0 * r0 + r1 * r1 + r2 * r2 < 1e-8 and q == q0:
+                break  # the previous posture still fits to 0.1 um
             its += 1
-            r = (tip[0] - p[0], tip[1] - p[1], tip[2] - p[2])
-            g = [J[i][0] * r[0] + J[i][1] * r[1] + J[i][2] * r[2] + w * (q[i] - q0[i]) for i in range(4)]
-            H = [[J[i][0] * J[k][0] + J[i][1] * J[k][1] + J[i][2] * J[k][2] for k in range(4)] for i in range(4)]
+            g = [J[i][0] * r0 + J[i][1] * r1 + J[i][2] * r2 + w * (q[i] - q0[i]) for i in range(4)]
             # active set: a joint at a bound whose gradient pushes it out stays there
-            free = [not ((q[i] <= lo[i] and g[i] > 0) or (q[i] >= hi[i] and g[i] < 0)) for i in range(4)]
-            for i in range(4):
-                H[i][i] += w + lam * (H[i][i] + 1e-6)
-            step = _solve_spd(H, [-g[i] for i in range(4)], free)
-            if max(abs(step[0]), abs(step[1]), abs(step[2]), abs(step[3])) < self.tol:
+            fr = [i for i in range(4) if not ((q[i] <= lo[i] and g[i] > 0) or (q[i] >= hi[i] and g[i] < 0))]
+            if not fr:
                 break
-            qn = [_clip(q[i] + step[i], lo[i], hi[i]) for i in range(4)]
+            Jf = [J[i] for i in fr]
+            a = w + lam
+            # M = J_f J_f^T + a I (3x3, symmetric), v = J_f g_f
+            m00 = a + sum(c[0] * c[0] for c in Jf)
+            m11 = a + sum(c[1] * c[1] for c in Jf)
+            m22 = a + sum(c[2] * c[2] for c in Jf)
+            m01 = sum(c[0] * c[1] for c in Jf)
+            m02 = sum(c[0] * c[2] for c in Jf)
+            m12 = sum(c[1] * c[2] for c in Jf)
+            v0 = sum(J[i][0] * g[i] for i in fr)
+            v1 = sum(J[i][1] * g[i] for i in fr)
+            v2 = sum(J[i][2] * g[i] for i in fr)
+            c00, c01, c02 = m11 * m22 - m12 * m12, m02 * m12 - m01 * m22, m01 * m12 - m02 * m11
+            det = m00 * c00 + m01 * c01 + m02 * c02
+            if not det > 1e-300:
+                break
+            c11, c12, c22 = m00 * m22 - m02 * m02, m01 * m02 - m00 * m12, m00 * m11 - m01 * m01
+            y0 = (c00 * v0 + c01 * v1 + c02 * v2) / det
+            y1 = (c01 * v0 + c11 * v1 + c12 * v2) / det
+            y2 = (c02 * v0 + c12 * v1 + c22 * v2) / det
+            qn = list(q)
+            big = 0.0
+            for i in fr:
+                d = -(g[i] - (J[i][0] * y0 + J[i][1] * y1 + J[i][2] * y2)) / a
+                if abs(d) > big:
+                    big = abs(d)
+                qn[i] = _clip(q[i] + d, lo[i], hi[i])
+            if big < self.tol:
+                break
             tipn, Jn = self.fk(qn, True)
             cn = cost(tipn, qn)
             if cn <= c0:
-                moved = max(abs(qn[i] - q[i]) for i in range(4))
                 q, tip, J, c0 = qn, tipn, Jn, cn
-                lam = max(lam * 0.3, 1e-7)
-                if moved < self.tol:
-                    break
+                lam = max(lam * 0.1, 1e-9)
             else:
-                lam *= 10.0
-                if lam > 1e6:
+                lam = lam * 10.0 + 1.0
+                if lam > 1e8:
                     break
-        res = math.sqrt((tip[0] - p[0]) ** 2 + (tip[1] - p[1]) ** 2 + (tip[2] - p[2]) ** 2)
-        return q, res, its
+        res = math.sqrt((tip[0] - px) ** 2 + (tip[1] - py) ** 2 + (tip[2] - pz) ** 2)
+        return q, res, max(its, 1)
 
 
 def _solve_spd(H, b, free):
@@ -410,6 +451,7 @@ class HandSolver:
         """Forget the previous frame: the next solve starts from the initial pose (all joints 0)."""
         self._prev = {f: (0.0, 0.0, 0.0) for f in _LONG}
         self._prev["thumb"] = [0.0, 0.0, 0.0, 0.0]
+        self._vel_thumb = [0.0, 0.0, 0.0, 0.0]
         self._wrist = tuple(float(v) for v in self.calibration.wrist)
 
     def solve(self, xyz: dict, palm: HandPose | None = None) -> IKResult:
@@ -452,10 +494,14 @@ class HandSolver:
                 if not (abs(p[0]) < 1e6 and abs(p[1]) < 1e6 and abs(p[2]) < 1e6):
                     pt = None  # absurdly far: treat as missing rather than let floats overflow
             if f == "thumb":
+                prev = self._prev["thumb"]
                 if pt is None:
-                    q, res, its = self._prev["thumb"], None, 0
+                    q, res, its = prev, None, 0
                 else:
-                    q, res, its = self._thumb.solve(p, self._prev["thumb"])
+                    # start from the constant-velocity prediction (slow, smooth motion, §4.1)
+                    v = self._vel_thumb
+                    q, res, its = self._thumb.solve(p, prev, [prev[i] + v[i] for i in range(4)])
+                self._vel_thumb = [0.5 * (q[i] - prev[i]) for i in range(4)]
                 self._prev["thumb"] = q
                 for n, v in zip(_Thumb.NAMES, q):
                     joints[n] = v * _R2D

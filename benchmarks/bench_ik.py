@@ -1,0 +1,190 @@
+"""Benchmark of the constrained IK of §4.1 (eq. 6-9): accuracy, iterations and speed.
+
+Rows:
+
+* ``synthetic-truth``: the 17 movements (and CAL) of the synthetic set, fingertips
+  from the constrained model itself (no drift: the palm keeps the calibrated
+  orientation, as §4.1 assumes), solved with a hand calibrated from the
+  sequence's own truth points. Joint error of index/middle/ring MCP-FE and
+  PIP-FE (target <= 1 deg), fingertip distance after FK.
+* ``synthetic-drift``: the same movements with the renderer's wrist drift (+-6 deg
+  roll/tilt): the paper's fixed-orientation assumption costs this much.
+* ``random-postures``: independent uniform postures within eq. 6-7, each warm-started
+  from the previous one (the worst case for iterations).
+* ``stb-counting`` (a LEFT hand, camera frame, mm) and ``dex-right`` (a right hand,
+  wrist frame, m): real human motion. A hand is calibrated to each data set's own
+  skeleton (roots = its MCP joints, lengths = its median bone lengths), the palm's
+  orientation comes from its palm joints in every frame, and the four fingertips
+  are solved; the distance of the solved model's tips from the given ones measures
+  how well the constrained model (planar fingers, DIP = 2/3 PIP, the thumb chain)
+  fits real hands. ``*-fixed-palm`` rows use frame 0's palm for every frame (the
+  paper's assumption).
+
+``us/hand`` is the time of :meth:`HandSolver.solve` for the four fingers, on one
+core (the process is pinned to one CPU where the OS allows it).
+
+Run: ``.venv/bin/python benchmarks/bench_ik.py [--json] [--quick]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "src"))
+
+from handmimic.hand.calibration import HandCalibration, calibrate_from_skeleton, calibrate_hand  # noqa: E402
+from handmimic.hand.ik import HandSolver  # noqa: E402
+from handmimic.hand.model import LIMITS, TRACKED_FINGERS, HandModel, HandPose, constrain, limit_violations  # noqa: E402
+
+DATA = (ROOT / ".." / "shared" / "data").resolve()
+STB = DATA / "stb_counting" / "B1Counting_BB_joints_mm.npy"
+DEX = DATA / "dexretargeting_real_hand" / "human_joint_right.npy"
+STB_CHAINS = {"little": [1, 2, 3, 4], "ring": [5, 6, 7, 8], "middle": [9, 10, 11, 12], "index": [13, 14, 15, 16],
+              "thumb": [17, 18, 19, 20]}
+MP_CHAINS = {"thumb": [1, 2, 3, 4], "index": [5, 6, 7, 8], "middle": [9, 10, 11, 12], "ring": [13, 14, 15, 16],
+             "little": [17, 18, 19, 20]}
+TARGET_JOINTS = [f"{f}_{q}" for f in ("index", "middle", "ring") for q in ("mcp_fe", "pip_fe")]
+
+
+def _pin_one_core():
+    try:
+        os.sched_setaffinity(0, {sorted(os.sched_getaffinity(0))[0]})
+    except (AttributeError, OSError):
+        pass
+
+
+class _Acc:
+    def __init__(self):
+        self.joint, self.tip, self.iters, self.us, self.bad, self.nan = [], [], [], [], 0, 0
+
+    def add(self, r, us, truth_joints=None, tip_err=None):
+        self.us.append(us)
+        self.iters.append(max(r.iterations.values()))
+        if any(not np.isfinite(v) for v in r.joints.values()):
+            self.nan += 1
+        if limit_violations(r.joints):
+            self.bad += 1
+        if truth_joints is not None:
+            self.joint += [abs(r.joints[k] - truth_joints[k]) for k in TARGET_JOINTS]
+        if tip_err is not None:
+            self.tip += list(tip_err)
+
+    def row(self, name, frames):
+        j, t = np.array(self.joint or [np.nan]), np.array(self.tip or [np.nan])
+        return {
+            "case": name, "frames": frames,
+            "joint_med_deg": float(np.median(j)), "joint_p95_deg": float(np.percentile(j, 95)),
+            "joint_max_deg": float(np.max(j)),
+            "tip_med_mm": float(np.median(t)), "tip_p95_mm": float(np.percentile(t, 95)),
+            "iters_mean": float(np.mean(self.iters)), "iters_max": int(np.max(self.iters)),
+            "us_per_hand_med": float(np.median(self.us)), "us_per_hand_p95": float(np.percentile(self.us, 95)),
+            "nan_frames": self.nan, "limit_violations": self.bad,
+        }
+
+
+def _timed(solver, xyz, palm=None):
+    t0 = time.perf_counter()
+    r = solver.solve(xyz, palm) if palm is not None else solver.solve(xyz)
+    return r, (time.perf_counter() - t0) * 1e6
+
+
+def _tip_errors(model, r, pose, given):
+    pts = model.points(r.joints, pose)
+    return [float(np.linalg.norm(pts[f] - given[f])) for f in TRACKED_FINGERS]
+
+
+def bench_synthetic(drift: bool, seeds) -> dict:
+    from handmimic.synth.movements import MOVEMENTS, make_trajectory
+
+    acc, n = _Acc(), 0
+    for seed in seeds:
+        for mv in MOVEMENTS + ("CAL",):
+            tr = make_trajectory(mv, seed, drift=drift)
+            m = HandModel(tr.params)
+            frames = [m.points(j, p) for j, p in zip(tr.joints, tr.poses)]
+            cal = calibrate_hand(frames, motion=False)
+            solver = HandSolver(cal)
+            for fr, j, p in zip(frames, tr.joints, tr.poses):
+                r, us = _timed(solver, fr)
+                acc.add(r, us, j, _tip_errors(cal.model, r, HandPose(cal.palm_R, fr["wrist"]), fr))
+                n += 1
+    return acc.row("synthetic-drift" if drift else "synthetic-truth", n)
+
+
+def bench_random(n: int) -> dict:
+    rng = np.random.default_rng(0)
+    from handmimic.hand.model import HandParams
+
+    params = HandParams()
+    pose = HandPose.facing_camera(500.0)
+    model, solver = HandModel(params), HandSolver(HandCalibration(params, pose.R, pose.t))
+    acc = _Acc()
+    for _ in range(n):
+        j = constrain({k: rng.uniform(*LIMITS[k]) for k in LIMITS})
+        fr = model.points(j, pose)
+        r, us = _timed(solver, fr)
+        acc.add(r, us, j, _tip_errors(model, r, pose, fr))
+    return acc.row("random-postures", n)
+
+
+def bench_real(name: str, kp: np.ndarray, chains: dict, side: str, fixed_palm: bool) -> dict:
+    origin = kp[:, 0]
+    ch = {f: kp[:, idx] for f, idx in chains.items()}
+    cal, R = calibrate_from_skeleton(origin, ch, side)
+    solver = HandSolver(cal)
+    acc = _Acc()
+    for i in range(len(kp)):
+        given = {f: ch[f][i, 3] for f in TRACKED_FINGERS}
+        pose = HandPose(R[0] if fixed_palm else R[i], origin[i])
+        xyz = dict(given, wrist=origin[i])
+        r, us = _timed(solver, xyz, pose)
+        acc.add(r, us, None, _tip_errors(cal.model, r, pose, given))
+    row = acc.row(name + ("-fixed-palm" if fixed_palm else ""), len(kp))
+    row["hand_scale"] = cal.scale
+    return row
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--json", action="store_true", help="print one JSON object instead of a table")
+    ap.add_argument("--quick", action="store_true", help="one seed, fewer random postures")
+    a = ap.parse_args(argv)
+    _pin_one_core()
+    seeds = (0,) if a.quick else (0, 1, 2)
+    rows = [bench_synthetic(False, seeds), bench_synthetic(True, seeds), bench_random(500 if a.quick else 3000)]
+    if STB.is_file():
+        kp = np.load(STB)
+        rows += [bench_real("stb-counting", kp, STB_CHAINS, "left", False),
+                 bench_real("stb-counting", kp, STB_CHAINS, "left", True)]
+    if DEX.is_file():
+        kp = np.load(DEX) * 1000.0
+        rows += [bench_real("dex-right", kp, MP_CHAINS, "right", False),
+                 bench_real("dex-right", kp, MP_CHAINS, "right", True)]
+    if a.json:
+        print(json.dumps({"benchmark": "ik", "rows": rows}, indent=1))
+        return 0
+    cols = [("case", "{:<24}"), ("frames", "{:>6}"), ("joint_med_deg", "{:>9.3f}"), ("joint_p95_deg", "{:>9.3f}"),
+            ("tip_med_mm", "{:>8.2f}"), ("tip_p95_mm", "{:>8.2f}"), ("iters_mean", "{:>6.2f}"),
+            ("iters_max", "{:>5}"), ("us_per_hand_med", "{:>8.1f}"), ("us_per_hand_p95", "{:>8.1f}"),
+            ("nan_frames", "{:>4}"), ("limit_violations", "{:>4}")]
+    heads = ["case", "frames", "jointmed", "jointp95", "tipmed", "tipp95", "itavg", "itmax", "us_med", "us_p95",
+             "nan", "lim"]
+    print(" ".join(f"{h:>{len(fmt.format(rows[0][c]))}}" if i else f"{h:<24}"
+                   for i, (h, (c, fmt)) in enumerate(zip(heads, cols))))
+    for r in rows:
+        print(" ".join(fmt.format(r[c]) for c, fmt in cols))
+    print("joint errors: index/middle/ring MCP-FE and PIP-FE, deg (nan for real data: no joint truth); "
+          "tips: solved model's fingertips vs the given ones, mm")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
