@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import platform
 import sys
 import tempfile
@@ -34,30 +35,31 @@ from handmimic.synth.scene import Look  # noqa: E402
 from handmimic.synth.sequence import generate_sequence, make_rig  # noqa: E402
 
 
-def _speed(name, size, frames, look=None, antialias=4, distortion=False, offset=False, mono=False):
+def _speed(name, size, frames, look=None, antialias=4, distortion=False, offset=False, mono=False, crop=True):
     tr = make_trajectory("TIMR", seed=0)
     rig = make_rig(size, tr.baseline_mm, 0, distortion, offset)
     if mono:
         rig = rig.monocular()
     idx = [i % len(tr) for i in range(frames)]
-    with StereoRenderer(rig, tr.params, look or Look(), antialias=antialias) as r:
+    with StereoRenderer(rig, tr.params, look or Look(), antialias=antialias, crop=crop) as r:
         for i in range(5):
             r.render(tr.joints[i], tr.poses[i])
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         for i in idx:
             r.render(tr.joints[i], tr.poses[i])
-        dt = time.perf_counter() - t0
+        dt, dc = time.perf_counter() - t0, time.process_time() - c0
     return {"case": name, "size": f"{size[0]}x{size[1]}", "views": 1 if mono else 2, "antialias": antialias,
-            "fps": frames / dt, "ms_per_frame": 1000 * dt / frames}
+            "crop": crop, "fps": frames / dt, "ms_per_frame": 1000 * dt / frames, "cpu_ms_per_frame": 1000 * dc / frames}
 
 
 def _sequence_speed(size, frames):
     with tempfile.TemporaryDirectory() as d:
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         generate_sequence("TIMR", 0, Path(d) / "s", size=size, frames=frames, progress=False)
-        dt = time.perf_counter() - t0
+        dt, dc = time.perf_counter() - t0, time.process_time() - c0
     return {"case": "generate_sequence (render+truth+PNG)", "size": f"{size[0]}x{size[1]}", "views": 2,
-            "antialias": 4, "fps": frames / dt, "ms_per_frame": 1000 * dt / frames}
+            "antialias": 4, "crop": True, "fps": frames / dt, "ms_per_frame": 1000 * dt / frames,
+            "cpu_ms_per_frame": 1000 * dc / frames}
 
 
 def _accuracy():
@@ -103,6 +105,7 @@ def run(frames: int) -> dict:
     speed = [
         _speed("plain (default look)", s, frames),
         _speed("no anti-aliasing", s, frames, antialias=0),
+        _speed("full frame (no crop)", s, frames, crop=False),
         _speed("noise 3 + blur 1", s, frames, Look(noise_sigma=3.0, blur_sigma=1.0)),
         _speed("distortion + principal offset", s, frames, distortion=True, offset=True),
         _speed("plain wall", s, frames, Look(background=0.55)),
@@ -110,7 +113,9 @@ def run(frames: int) -> dict:
         _speed("plain (default look)", (320, 240), frames),
         _sequence_speed(s, frames),
     ]
+    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else None
     return {"benchmark": "render", "frames": frames, "machine": platform.processor() or platform.machine(),
+            "cpus": os.cpu_count(), "load_1min_at_start": load,
             "target_fps_640x480": 20.0, "speed": speed, "accuracy": _accuracy()}
 
 
@@ -123,10 +128,12 @@ def main(argv=None) -> int:
     if a.json:
         print(json.dumps(res))
         return 0
-    print(f"renderer speed, {a.frames} frames per row (target >= 20 stereo frames/s at 640x480)")
-    print(f"{'case':40s} {'size':>8s} {'views':>5s} {'AA':>3s} {'fps':>7s} {'ms/frame':>9s}")
+    print(f"renderer speed, {a.frames} frames per row (target >= 20 stereo frames/s at 640x480); "
+          f"{res['cpus']} CPUs, load {res['load_1min_at_start']:.2f} at start")
+    print(f"{'case':40s} {'size':>8s} {'views':>5s} {'AA':>3s} {'fps':>7s} {'ms/frame':>9s} {'cpu ms':>7s}")
     for r in res["speed"]:
-        print(f"{r['case']:40s} {r['size']:>8s} {r['views']:5d} {r['antialias']:3d} {r['fps']:7.1f} {r['ms_per_frame']:9.1f}")
+        print(f"{r['case']:40s} {r['size']:>8s} {r['views']:5d} {r['antialias']:3d} {r['fps']:7.1f} "
+              f"{r['ms_per_frame']:9.1f} {r['cpu_ms_per_frame']:7.1f}")
     print()
     print("projection accuracy, 640x480 (px; rig.project vs rendered)")
     print(f"{'case':46s} {'AA':>3s} {'n':>3s} {'max':>6s} {'mean':>6s}")
