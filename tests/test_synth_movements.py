@@ -147,3 +147,17 @@ def test_tour_runs_the_movements_in_a_row():
     assert np.count_nonzero(np.diff((idx > 30).astype(int)) == 1) == 2  # closed twice
     assert lit.max() > 80  # the fist
     assert make_trajectory("TOUR", 1).info["tour"] == list(DEFAULT_TOUR)
+
+
+def test_the_hand_stays_inside_both_views():
+    from handmimic.synth.movements import trajectory_points
+    from handmimic.synth.sequence import make_rig
+
+    for seed in range(4):
+        for name in ("TIMR", "CH", "T"):
+            tr = make_trajectory(name, seed)
+            rig = make_rig((640, 480), tr.baseline_mm, seed, distortion=True, principal_offset=True)
+            P = np.array([list(p.values()) for p in trajectory_points(tr)]).reshape(-1, 3)
+            for view in ("left", "right"):
+                uv = rig.project(P, view)
+                assert uv.min() > 25 and uv[:, 0].max() < 640 - 25 and uv[:, 1].max() < 480 - 25, (seed, name, view)
