@@ -62,6 +62,11 @@ class StereoConfig:
     reset_after: int = 5  # unreliable frames in a row after which the disparity history is dropped
     min_depth_mm: float = 150.0  # plausible depths when no window is given
     max_depth_mm: float = 2500.0
+    # what is correlated: "grey" levels, or the "gradient" magnitude (the silhouette's edges
+    # dominate it, which both views see around the same 3-D centre; shading inside a
+    # rounded tip is seen from two directions and pulls the grey match toward the camera)
+    feature: str = "gradient"
+    use_tracker_point: bool = True  # triangulate with the right tracker's point when it agrees
     extra: dict = field(default_factory=dict)
 
     def __post_init__(self):
@@ -73,6 +78,8 @@ class StereoConfig:
             raise HandmimicError(f"stereo config: min_score must be in [-1, 1), got {self.min_score!r}")
         if self.max_depth_mm <= self.min_depth_mm:
             raise HandmimicError("stereo config: max_depth_mm must exceed min_depth_mm")
+        if self.feature not in ("grey", "gradient"):
+            raise HandmimicError(f"stereo config: feature must be 'grey' or 'gradient', not {self.feature!r}")
         if int(self.reset_after) < 1:
             raise HandmimicError("stereo config: reset_after must be an integer >= 1")
 
@@ -211,29 +218,37 @@ class StereoMatcher:
         dict name -> StereoPoint (every name of ``left_points``).
         """
         cfg = self.config
-        L = _grey(left_grey)
-        Rimg = _grey(right_grey)
+        L = _features(_grey(left_grey), cfg.feature)
+        Rimg = _features(_grey(right_grey), cfg.feature)
         windows = dict(getattr(right_result, "windows", None) or {})
         rpoints = {}
         if right_result is not None and getattr(right_result, "state", "tracking") == "tracking":
             rpoints = dict(getattr(right_result, "points", None) or {})
         r = radius_px or getattr(right_result, "radius", None) or cfg.default_radius_px
+        H, W = Rimg.shape[:2]
+        pad = self._half("wrist", r, W, H)
+        Rpad = cv2.copyMakeBorder(Rimg, pad, pad, pad, pad, cv2.BORDER_REPLICATE)
         out: dict[str, StereoPoint] = {}
         for name, p in left_points.items():
             uv = _finite_uv(p)
             if uv is None:
                 out[name] = StereoPoint(None, None, False, None, 0.0)
                 continue
-            out[name] = self._match_one(name, L, Rimg, uv, windows.get(name), _finite_uv(rpoints.get(name)), r)
+            out[name] = self._match_one(name, L, Rpad, pad, (W, H), uv, windows.get(name),
+                                        _finite_uv(rpoints.get(name)), r)
         return out
 
-    def _match_one(self, name, L, Rimg, uv, window, tracked, radius):
+    def _half(self, name, radius, W, H) -> int:
         cfg = self.config
-        H, W = Rimg.shape[:2]
+        half = int(math.ceil((cfg.wrist_patch_factor if name == "wrist" else cfg.patch_radius_factor) * radius))
+        return max(3, min(half, (min(W, H) - 1) // 4))
+
+    def _match_one(self, name, L, Rpad, pad, size, uv, window, tracked, radius):
+        cfg = self.config
+        W, H = size
         uvi = self.rig.undistort_points(np.array([uv]), "left")[0]
         line = self._line(uvi)
-        half = int(math.ceil((cfg.wrist_patch_factor if name == "wrist" else cfg.patch_radius_factor) * radius))
-        half = max(3, min(half, (min(W, H) - 1) // 4))
+        half = self._half(name, radius, W, H)
         # the search region: the Kalman window, else the epipolar segment of plausible depths
         prev = self._disp.get(name)
         seg = self._ray_pixels(uvi, np.geomspace(cfg.min_depth_mm, cfg.max_depth_mm, 64))
@@ -249,13 +264,12 @@ class StereoMatcher:
         if x1 - x0 < 1 or y1 - y0 < 1:
             return StereoPoint(None, None, False, None, 0.0)
         # response pixel (i, j) <-> a template centred at (x0 + j, y0 + i)
-        ex0, ey0 = x0 - half, y0 - half
-        pad = cv2.copyMakeBorder(Rimg, half, half, half, half, cv2.BORDER_REPLICATE)
-        region = pad[ey0 + half:y1 + 2 * half, ex0 + half:x1 + 2 * half]
+        o = pad - half  # Rpad column of original column x - half is x - half + pad
+        region = Rpad[y0 + o:y1 + 2 * half + o, x0 + o:x1 + 2 * half + o]
         tpl = cv2.getRectSubPix(L, (2 * half + 1, 2 * half + 1), (float(uv[0]), float(uv[1])))
         if float(tpl.std()) < 1e-3:
             return StereoPoint(None, None, False, None, 0.0)  # a flat patch matches everywhere
-        res = cv2.matchTemplate(region.astype(np.float32), tpl.astype(np.float32), cv2.TM_CCOEFF_NORMED)
+        res = cv2.matchTemplate(region, tpl, cv2.TM_CCOEFF_NORMED)
         res = np.nan_to_num(res, nan=-1.0, posinf=-1.0, neginf=-1.0)
         ys, xs = np.mgrid[y0:y0 + res.shape[0], x0:x0 + res.shape[1]]
         A, B, C = self._line_distorted(line, ((x0 + x1) / 2.0, (y0 + y1) / 2.0))
@@ -283,6 +297,9 @@ class StereoMatcher:
                 reliable = False
         if prev is not None and disp is not None and abs(disp - prev) > cfg.max_disparity_jump_px:
             reliable = False
+        if reliable and tracked is not None and cfg.use_tracker_point:
+            # both views' trackers localise the tip's disc centre; the correlation confirmed it
+            m = np.asarray(tracked, float)
         X = self.rig.triangulate(np.array([uv]), m[None])[0]
         xyz = X if np.all(np.isfinite(X)) and X[2] > 0 else None
         if xyz is None:
@@ -303,6 +320,17 @@ def _parabola(a, b, c):
     if den >= 0:
         return 0.0
     return float(np.clip(0.5 * (a - c) / den, -0.5, 0.5))
+
+
+def _features(img: np.ndarray, kind: str) -> np.ndarray:
+    """The image that is correlated: float32 grey, or its gradient magnitude (Sobel after a light blur)."""
+    f = img.astype(np.float32)
+    if kind == "grey":
+        return f
+    f = cv2.GaussianBlur(f, (0, 0), 1.0)
+    gx = cv2.Sobel(f, cv2.CV_32F, 1, 0, ksize=3)
+    gy = cv2.Sobel(f, cv2.CV_32F, 0, 1, ksize=3)
+    return cv2.magnitude(gx, gy)
 
 
 def _grey(img):
