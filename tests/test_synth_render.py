@@ -218,3 +218,20 @@ def test_cropped_render_equals_full_render():
         for x, y in zip(a, b):
             diff = np.abs(x.astype(int) - y)
             assert diff.max() <= 3 and diff.mean() < 0.01
+
+
+def test_visibility_open_palm_seen_fist_from_behind_hidden():
+    rig = make_rig((320, 240), 100.0, seed=0)
+    tr = make_trajectory("CH", seed=0, drift=False)
+    m = HandModel(tr.params)
+    front = HandPose.facing_camera(450, offset=(50, 80))
+    # the back of the hand to the cameras: turned half a turn about the vertical axis
+    back = HandPose(np.diag([-1.0, 1.0, -1.0]) @ front.R, front.t)
+    with StereoRenderer(rig, tr.params) as r:
+        r.render(tr.joints[0], front)
+        vis = r.visibility(m.points(tr.joints[0], front))
+        assert all(all(v.values()) for v in vis.values()), vis
+        r.render(tr.joints[-1], back)
+        vis = r.visibility(m.points(tr.joints[-1], back))
+        for view in ("left", "right"):
+            assert not any(vis[view][f] for f in ("index", "middle", "ring")), vis

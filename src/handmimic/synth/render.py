@@ -21,8 +21,8 @@ import numpy as np
 
 import handmimic  # noqa: F401  (sets MUJOCO_GL=egl before mujoco is imported)
 from handmimic.geometry.rig import Rig
-from handmimic.hand.model import HandParams, HandPose
-from handmimic.synth.scene import MM, HandScene, Look, build_mjcf, camera_xml
+from handmimic.hand.model import FINGERS, HandParams, HandPose
+from handmimic.synth.scene import MM, WALL_GROUP, HandScene, Look, build_mjcf, camera_xml
 
 __all__ = ["StereoRenderer", "ideal_K"]
 
@@ -146,6 +146,9 @@ class StereoRenderer:
         self._half = self.model.geom_size[self._geoms, 1] / MM
         self._radius = np.where(self._capsule, self.model.geom_size[self._geoms, 0], self.model.geom_rbound[self._geoms]) / MM
         self.last_windows: dict[str, tuple[int, int, int, int]] = {}
+        bid = lambda n: mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_BODY, n)  # noqa: E731
+        self._own_body = {f: (bid(f"{f}2"), self.params.fingers[f].radii[2]) for f in FINGERS}
+        self._own_body["wrist"] = (bid("palm"), 0.0)
         # the views with nothing in front of the background (black, or the plain wall)
         self.data.mocap_pos[:] = _HIDDEN
         mujoco.mj_kinematics(self.model, self.data)
@@ -191,6 +194,38 @@ class StereoRenderer:
         ideal = self._draw(windows)
         out = [self._finish(img, v) for img, v in zip(ideal, self.views)]
         return out[0], (out[1] if len(out) > 1 else None)
+
+    def visibility(self, points_mm: dict[str, np.ndarray], tol_mm: float = 1.0) -> dict[str, dict[str, bool]]:
+        """Which points each camera sees, for the posture of the last :meth:`render`.
+
+        A fingertip point (``thumb`` ... ``little``) is visible in a view when the
+        ray from that camera's centre to it meets no part of the hand other than
+        its own distal segment before the cap's surface (``tol_mm`` slack); the
+        ``wrist`` point (inside the palm) when nothing but the palm body lies in
+        front of it. Uses ``mujoco.mj_ray`` on the hand's geoms (not the wall).
+
+        Returns ``{view: {name: bool}}``.
+        """
+        mj = self._mujoco
+        group = np.ones(6, dtype=np.uint8)
+        group[WALL_GROUP] = 0
+        gid = np.array([-1], dtype=np.int32)
+        out = {}
+        for v in self.views:
+            R, T = self._view_RT[v]
+            C = -R.T @ T
+            seen = {}
+            for name, p in points_mm.items():
+                if name in self._own_body:
+                    body, r = self._own_body[name]
+                else:
+                    body, r = -1, 0.0
+                vec = np.asarray(p, float) - C
+                dist = float(np.linalg.norm(vec))
+                hit = mj.mj_ray(self.model, self.data, C * MM, vec / dist, group, 0, body, gid)
+                seen[name] = bool(hit < 0 or hit / MM >= dist - r - tol_mm)
+            out[v] = seen
+        return out
 
     def _window(self, view: str) -> tuple[int, int, int, int]:
         """Pixel window (u0, v0, u1, v1) of the ideal image that holds every geom of the hand in ``view``."""

@@ -30,6 +30,7 @@ import numpy as np
 from handmimic.hand.model import FINGERS, LONG_FINGERS, HandModel, HandParams, HandPose
 
 MM = 1e-3  # MuJoCo lengths are metres; the rest of handmimic uses mm
+WALL_GROUP = 2  # geom group of the background wall (rendered; left out of visibility rays)
 
 # Per-finger capsule bodies, in this order (segment i of finger f: "f{i}").
 SEGMENTS: tuple[tuple[str, int], ...] = tuple((f, i) for f in FINGERS for i in range(3))
@@ -251,7 +252,7 @@ def build_mjcf(params: HandParams, cameras: list[str], look: Look, width: int, h
         # chosen so that it shows as `background` (ambient + diffuse * cos)
         g = min(1.0, look.background / max(a + dif * max(ld[2], 0.0), 1e-6))
         wall = (f'<geom name="wall" type="box" size="{50 * z:.6g} {50 * z:.6g} 0.001" pos="0 0 {z:.6g}" '
-                f'material="wall"/>')
+                f'group="{WALL_GROUP}" material="wall"/>')
     return f"""<mujoco model="handmimic_synth">
   <visual>
     <global offwidth="{width * max(1, len(cameras))}" offheight="{height}"/>

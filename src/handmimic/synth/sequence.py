@@ -10,7 +10,9 @@ with :class:`~handmimic.synth.render.StereoRenderer` and writes, through
   plus ``little`` (``left``/``right`` px as ``rig.project`` gives them, with lens
   distortion when the rig has it; ``xyz`` mm in the left camera frame), every
   joint of the hand model (deg; the 16 human joints of DESIGN.md, ``thumb_tm_aa``
-  and the little finger's), and ``pose`` (palm -> left camera: ``R``, ``t`` mm);
+  and the little finger's), ``pose`` (palm -> left camera: ``R``, ``t`` mm) and
+  ``visible`` (``{view: {point: bool}}``: whether that camera sees the point,
+  i.e. no other part of the hand hides it);
 * ``meta.json``: fps, movement, seed, generator ``handmimic-synth``, the hand
   parameters, the look and the sampled variation.
 """
@@ -63,8 +65,13 @@ def make_rig(size=(640, 480), baseline_mm: float = 100.0, seed: int = 0, distort
     return Rig(w, h, Ks[0], Ds[0], Ks[1], Ds[1], np.eye(3), T)
 
 
-def truth_record(frame: int, t: float, rig: Rig, model: HandModel, joints: dict, pose) -> dict:
-    """One truth.jsonl record (contract 3) of a posture (joints deg, pose palm -> left camera)."""
+def truth_record(frame: int, t: float, rig: Rig, model: HandModel, joints: dict, pose,
+                 visible: dict | None = None) -> dict:
+    """One truth.jsonl record (contract 3) of a posture (joints deg, pose palm -> left camera).
+
+    ``visible`` ({view: {point: bool}}, from :meth:`StereoRenderer.visibility`) is
+    written as the record's ``visible`` key when given.
+    """
     from handmimic.io.trackfile import make_record
 
     pts = model.points(joints, pose)
@@ -73,7 +80,10 @@ def truth_record(frame: int, t: float, rig: Rig, model: HandModel, joints: dict,
     right = rig.project(xyz, "right") if rig.is_stereo else [None] * len(xyz)
     points = {p: {"left": left[i], "right": right[i], "xyz": xyz[i]} for i, p in enumerate(TRUTH_POINTS)}
     human = {j: float(joints.get(j, 0.0)) for j in ALL_JOINTS}
-    return make_record(frame, t, "tracking", points, human, pose={"R": pose.R, "t": pose.t})
+    extra = {"pose": {"R": pose.R, "t": pose.t}}
+    if visible is not None:
+        extra["visible"] = visible
+    return make_record(frame, t, "tracking", points, human, **extra)
 
 
 def generate_sequence(movement: str | Trajectory, seed: int = 0, out_dir=None, size=(640, 480),
@@ -137,5 +147,6 @@ def generate_sequence(movement: str | Trajectory, seed: int = 0, out_dir=None, s
         for i in tqdm(range(len(traj)), desc=f"{traj.name} s{traj.seed}", unit="frame", disable=not show, leave=False):
             j, p = traj.joints[i], traj.poses[i]
             left, right = r.render(j, p)
-            w.add(left, right, truth_record(i, i / traj.fps, rig, model, j, p))
+            vis = r.visibility({k: v for k, v in model.points(j, p).items()})
+            w.add(left, right, truth_record(i, i / traj.fps, rig, model, j, p, vis))
     return out
