@@ -161,3 +161,29 @@ def test_the_hand_stays_inside_both_views():
             for view in ("left", "right"):
                 uv = rig.project(P, view)
                 assert uv.min() > 25 and uv[:, 0].max() < 640 - 25 and uv[:, 1].max() < 480 - 25, (seed, name, view)
+
+
+def test_out_leaves_both_views_and_comes_back_to_the_initial_pose():
+    from handmimic.synth.movements import trajectory_points
+    from handmimic.synth.render import StereoRenderer
+    from handmimic.synth.sequence import make_rig
+
+    tr = make_trajectory("OUT", seed=2)
+    rig = make_rig((160, 120), tr.baseline_mm, 2)
+    seen = []
+    for p in trajectory_points(tr):
+        P = np.array(list(p.values()))
+        seen.append(any(np.any((uv[:, 0] >= 0) & (uv[:, 0] < 160) & (uv[:, 1] >= 0) & (uv[:, 1] < 120))
+                        for uv in (rig.project(P, "left"), rig.project(P, "right"))))
+    seen = np.array(seen)
+    assert seen[0] and seen[-1] and not seen.all()
+    away = np.nonzero(~seen)[0]
+    with StereoRenderer(rig, tr.params) as r:
+        left, right = r.render(tr.joints[away[len(away) // 2]], tr.poses[away[len(away) // 2]])
+    assert left.max() == 0 and right.max() == 0  # nothing of the hand or the forearm in view
+    back = away.max() + 1
+    # back in the initial pose, held still for >= 10 frames before the fingers move again
+    still = [i for i in range(back, len(tr)) if all(v == 0 for v in tr.joints[i].values())
+             and np.allclose(tr.poses[i].t, tr.poses[0].t) and np.allclose(tr.poses[i].R, tr.poses[0].R)]
+    assert len(still) >= 10
+    assert tr.joints[-1]["index_mcp_fe"] >= 60 and tr.joints[-1]["ring_mcp_fe"] == 0

@@ -235,3 +235,5 @@ def test_visibility_open_palm_seen_fist_from_behind_hidden():
         vis = r.visibility(m.points(tr.joints[-1], back))
         for view in ("left", "right"):
             assert not any(vis[view][f] for f in ("index", "middle", "ring")), vis
+        far = {"index": np.array([5000.0, 0.0, 400.0])}  # outside both images
+        assert r.visibility(far) == {"left": {"index": False}, "right": {"index": False}}

@@ -25,7 +25,7 @@ def _size(value: str) -> tuple[int, int]:
 
 @click.command("synth")
 @click.option("--movement", "movement", required=True, metavar="NAME|all",
-              help="One of OH T I M R TI TM TR IM IR MR TIM TIR IMR TMR TIMR CH, CAL, TOUR, or all (the 17).")
+              help="One of OH T I M R TI TM TR IM IR MR TIM TIR IMR TMR TIMR CH; CAL, OUT, TOUR; or all (the 17).")
 @click.option("--seed", default=0, show_default=True, type=int, help="Variation seed (hand, rig, timing).")
 @click.option("--size", "size", default="640x480", show_default=True, metavar="WxH", help="Image size, px.")
 @click.option("--noise", default=0.0, show_default=True, type=float, metavar="SIGMA", help="Gaussian noise, grey levels.")

@@ -21,7 +21,9 @@ depend on the seed only, so one seed is one person in front of one rig across
 all movements; the timing and the closed posture also depend on the movement.
 
 Extras beyond the paper: ``CAL`` (each finger flexes once and reopens, for hand
-calibration) and :func:`make_tour` (several movements in a row, reopening in
+calibration), ``OUT`` (the open hand leaves both views, comes back to the
+initial pose, holds it, then closes I and M: loss and re-initialisation) and
+:func:`make_tour` / ``TOUR`` (several movements in a row, reopening in
 between, for the demo).
 """
 
@@ -54,7 +56,7 @@ MOVEMENTS: tuple[str, ...] = (
     "OH", "T", "I", "M", "R", "TI", "TM", "TR", "IM", "IR", "MR",
     "TIM", "TIR", "IMR", "TMR", "TIMR", "CH",
 )
-EXTRA_MOVEMENTS: tuple[str, ...] = ("CAL", "TOUR")
+EXTRA_MOVEMENTS: tuple[str, ...] = ("CAL", "OUT", "TOUR")
 DEFAULT_TOUR: tuple[str, ...] = ("I", "TI", "IM", "TIMR", "CH")
 
 MIN_HOLD = 10  # still initial-pose frames every sequence starts with (contract 2)
@@ -73,10 +75,12 @@ def check_movement(name: str) -> str:
 
 
 def movement_fingers(name: str) -> tuple[str, ...]:
-    """Fingers a standard movement closes, e.g. ``"TI"`` -> ``("thumb", "index")``; CH: all five."""
+    """Fingers a standard movement closes, e.g. ``"TI"`` -> ``("thumb", "index")``; CH: all five; OUT: I, M."""
     n = check_movement(name)
     if n == "CH":
         return FINGERS
+    if n == "OUT":
+        return ("index", "middle")
     if n in ("OH",) + EXTRA_MOVEMENTS:
         return ()
     return tuple(_LETTER[c] for c in n)
@@ -302,7 +306,25 @@ def make_trajectory(name: str, seed: int = 0, fps: float = 30.0, frames: int | N
             tl.hold(counts[k + 2])
             k += 3
         tl.hold(counts[-1])
-        dvec = np.zeros(6)
+        hold0, dvec = counts[0], np.zeros(6)
+    elif n == "OUT":
+        # the open hand slides out of both views (+x), stays out, comes back to the
+        # initial pose, holds it (re-initialisation), then closes I and M
+        seg = max(4, int(round(0.8 * fps / speed)))
+        away = max(3, int(round(0.5 * fps)))
+        close = max(4, int(round(1.0 * fps / speed)))
+        counts = _counts((hold0, seg, away, seg, MIN_HOLD + 5, close, hold1), frames)
+        out = np.zeros(6)
+        out[0] = 0.6 * fr["distance_mm"] + fr["baseline_mm"] + 120.0
+        tl.hold(counts[0] - 1)
+        tl.move(zero_joints(), counts[1], drift=out)
+        tl.hold(counts[2])
+        tl.move(zero_joints(), counts[3], drift=np.zeros(6))
+        tl.hold(counts[4])
+        target = closed_posture(("index", "middle"), rng)
+        tl.move(target, counts[5], groups={"little": "ring"}, drift=dvec)
+        tl.hold(counts[6])
+        hold0 = counts[0]
     else:
         fingers = movement_fingers(n)
         target = closed_posture(fingers, rng, little="close" if n == "CH" else "follow")

@@ -198,8 +198,8 @@ class StereoRenderer:
     def visibility(self, points_mm: dict[str, np.ndarray], tol_mm: float = 1.0) -> dict[str, dict[str, bool]]:
         """Which points each camera sees, for the posture of the last :meth:`render`.
 
-        A fingertip point (``thumb`` ... ``little``) is visible in a view when the
-        ray from that camera's centre to it meets no part of the hand other than
+        A point outside the image is not visible. A fingertip point (``thumb``
+        ... ``little``) is visible in a view when the ray from that camera's centre to it meets no part of the hand other than
         its own distal segment before the cap's surface (``tol_mm`` slack); the
         ``wrist`` point (inside the palm) when nothing but the palm body lies in
         front of it. Uses ``mujoco.mj_ray`` on the hand's geoms (not the wall).
@@ -220,7 +220,12 @@ class StereoRenderer:
                     body, r = self._own_body[name]
                 else:
                     body, r = -1, 0.0
-                vec = np.asarray(p, float) - C
+                p = np.asarray(p, float)
+                u, w = self.rig.project(p[None], v)[0]
+                if not (p @ R[2] + T[2] > 0 and 0 <= u <= self.rig.width - 1 and 0 <= w <= self.rig.height - 1):
+                    seen[name] = False  # out of the image
+                    continue
+                vec = p - C
                 dist = float(np.linalg.norm(vec))
                 hit = mj.mj_ray(self.model, self.data, C * MM, vec / dist, group, 0, body, gid)
                 seen[name] = bool(hit < 0 or hit / MM >= dist - r - tol_mm)
