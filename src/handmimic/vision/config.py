@@ -58,6 +58,7 @@ class TrackerConfig:
     group_dist_r: float = 0.8  # responses nearer than this are grouped
     max_candidates: int = 3  # groups kept per window, ranked by their number of points
     min_group_size: int = 2
+    min_contrast_frac: float = 0.25  # a candidate's edge must fall by this fraction of the set-up contrast
     # data association (§3.2): gate on the innovation covariance
     gate_chi2: float = 13.8  # chi-square, 2 dof, 99.9 %
     gate_max_r: float = 4.0  # and never farther than this from the prediction
@@ -68,6 +69,9 @@ class TrackerConfig:
     order_check: bool = True  # drop a measurement that breaks the fingers' angular order (a swap)
     # loss detection and re-initialisation (§5)
     max_missed: int = 12  # frames without a gated candidate for every tip (or the palm) before `lost`
+    max_coast: int = 45  # frames one tip may coast (no candidate) before it is lost (its point null)
+    off_hand_frames: int = 3  # frames a tip may sit off the hand mask before it is lost
+    max_lost_tips: int = 3  # this many tips lost at once: the view is `lost` (re-init from the open hand)
     merge_dist_r: float = 0.6  # two tips nearer than this ...
     merge_frames: int = 5  # ... for this many frames: `lost`
     init_confirm: int = 1  # consecutive open-hand detections needed to (re)start
@@ -96,7 +100,7 @@ class TrackerConfig:
         if not (0.0 <= self.min_score < 1.0 and 0.0 < self.rel_threshold <= 1.0):
             raise HandmimicError("tracker config: min_score must be in [0, 1) and rel_threshold in (0, 1]")
         for name in ("peaks_per_response", "max_candidates", "min_group_size", "max_missed",
-                     "merge_frames", "init_confirm", "init_every"):
+                     "merge_frames", "init_confirm", "init_every", "max_coast", "off_hand_frames", "max_lost_tips"):
             if int(getattr(self, name)) < 1:
                 raise HandmimicError(f"tracker config: {name} must be an integer >= 1")
         if self.n_orientations not in (0, 4, 8, 16):

@@ -66,6 +66,7 @@ class Candidate:
     peaks: list[Peak] = field(default_factory=list)
     strength: float = 1.0  # |score-weighted direction sum| / summed scores: 0 (a disc) .. 1 (clear)
     refined: bool = False  # True once Extractor.refine has placed it
+    inset: float = 0.0  # distance to its window's border, px (set by the tracker)
     _img: np.ndarray | None = field(default=None, repr=False)  # blurred window (for refine)
     _origin: np.ndarray | None = field(default=None, repr=False)
 
@@ -142,7 +143,7 @@ def _sample(img: np.ndarray, pts: np.ndarray) -> np.ndarray:
     return cv2.remap(img, mx, my, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)[0]
 
 
-def _falling_edge(f: np.ndarray, ts: np.ndarray, i0: int) -> float | None:
+def _falling_edge(f: np.ndarray, ts: np.ndarray, i0: int, min_contrast: float = 6.0) -> float | None:
     """Where profile ``f`` (sampled at ``ts``, outward) falls steepest after index ``i0``,
     before it reaches the background; sub-pixel (parabola through the derivative).
 
@@ -155,7 +156,7 @@ def _falling_edge(f: np.ndarray, ts: np.ndarray, i0: int) -> float | None:
     fg = float(seg[0])
     j_min = int(np.argmin(seg))
     bg = float(seg[j_min])
-    if fg - bg < 6.0 or j_min < 1:
+    if fg - bg < min_contrast or j_min < 1:
         return None
     g = np.diff(seg[: j_min + 1])  # g[k] = f[k+1] - f[k], most negative at the edge
     k = int(np.argmin(g))
@@ -169,16 +170,16 @@ def _falling_edge(f: np.ndarray, ts: np.ndarray, i0: int) -> float | None:
     return float(ts[i0] + (k + 0.5 + off) * step)
 
 
-def _outer_edge(img, c, d, r, step=0.5):
+def _outer_edge(img, c, d, r, step=0.5, min_contrast=6.0):
     """Distance t along d from c to the fingertip's outer edge; None without contrast."""
     ts = np.arange(-0.5 * r, 3.0 * r + step, step)
     f = _sample(img, c[None, :] + ts[:, None] * d[None, :])
     inner = ts <= 0.5 * r
     i0 = int(np.argmax(np.where(inner, f, -1e9)))
-    return _falling_edge(f, ts, i0)
+    return _falling_edge(f, ts, i0, min_contrast)
 
 
-def _side_edges(img, c, n, r, step=0.5):
+def _side_edges(img, c, n, r, step=0.5, min_contrast=6.0):
     """Signed distances (t_left, t_right) along n from c to the finger's two side edges, or None."""
     ts = np.arange(-2.5 * r, 2.5 * r + step, step)
     f = _sample(img, c[None, :] + ts[:, None] * n[None, :])
@@ -186,8 +187,8 @@ def _side_edges(img, c, n, r, step=0.5):
     w = int(0.4 * r / step)
     lo = max(0, ic - w)
     i_max = lo + int(np.argmax(f[lo: ic + w + 1]))
-    right = _falling_edge(f, ts, i_max)
-    left = _falling_edge(f[::-1], -ts[::-1], len(f) - 1 - i_max)
+    right = _falling_edge(f, ts, i_max, min_contrast)
+    left = _falling_edge(f[::-1], -ts[::-1], len(f) - 1 - i_max, min_contrast)
     if right is None or left is None:
         return None
     return -left, right
@@ -207,6 +208,9 @@ class Extractor:
         self.polarity = 1 if polarity >= 0 else -1
         self._banks: dict[float, list[Template]] = {}
         self.refined = config.method == "refined"
+        # a tip's fall to the background must be at least this (grey levels): normalized
+        # correlation alone also scores the faint texture of a palm
+        self.min_contrast = 6.0
 
     def bank(self, work_radius: float) -> list[Template]:
         key = round(work_radius * 4) / 4
@@ -287,7 +291,7 @@ class Extractor:
         d = vec / nrm if nrm > 1e-9 else np.array([0.0, -1.0])
         r = self.radius
         c = cen - o  # window coordinates
-        t = _outer_edge(img, c, d, r)
+        t = _outer_edge(img, c, d, r, min_contrast=self.min_contrast)
         cand, edge_ok = (c + (t - r) * d, True) if t is not None else (c, False)
         return Candidate(uv=cand + o, direction=d, score=float(np.mean([p.score for p in g])), count=len(g),
                          radius=r, centroid=cen, edge_found=edge_ok, peaks=g, strength=nrm / tot,
@@ -305,11 +309,11 @@ class Extractor:
         c = cand.centroid - o
         for _ in range(2):
             n = np.array([-d[1], d[0]])
-            t = _outer_edge(img, c, d, r)
+            t = _outer_edge(img, c, d, r, min_contrast=self.min_contrast)
             if t is None:
                 break
             q = c + (t - r) * d
-            sides = _side_edges(img, q, n, r)
+            sides = _side_edges(img, q, n, r, min_contrast=self.min_contrast)
             if sides is None:
                 c = q
                 break
@@ -317,14 +321,14 @@ class Extractor:
             width = sides[1] - sides[0]
             q = q + mid * n
             back = q - 1.5 * r * d
-            sb = _side_edges(img, back, n, r)
+            sb = _side_edges(img, back, n, r, min_contrast=self.min_contrast)
             if sb is not None and abs((sb[1] - sb[0]) - width) < 0.5 * r:
                 axis = q - (back + 0.5 * (sb[0] + sb[1]) * n)
                 an = float(np.linalg.norm(axis))
-                if an > 1e-6 and float(axis @ d) / an > math.cos(math.radians(35)):
+                if an > 1e-6 and float(axis @ d) / an > math.cos(math.radians(50)):
                     d = axis / an
             r_loc = min(1.4 * self.radius, max(0.6 * self.radius, 0.5 * width))
-            t2 = _outer_edge(img, q, d, r_loc)
+            t2 = _outer_edge(img, q, d, r_loc, min_contrast=self.min_contrast)
             if t2 is None:
                 c = q
                 break

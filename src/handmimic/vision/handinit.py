@@ -49,6 +49,7 @@ class OpenHand:
     wrist: np.ndarray  # (2,)
     scale: float  # wrist to middle tip, px
     polarity: int  # +1: hand brighter than the background in grey
+    contrast: float = 0.0  # fingertip against its background, grey levels (of the feature image)
 
 
 def _contour_peaks(cnt: np.ndarray, c: np.ndarray, rho: float, shape) -> list[int]:
@@ -113,7 +114,7 @@ def _hand_from_component(grey, comp: np.ndarray, bg: Background, cfg: TrackerCon
     i, j = np.unravel_index(int(np.argmax(dt)), dt.shape)
     c = np.array([j, i], float)
     rho = float(dt[i, j])
-    if rho < 6:
+    if rho < 6 or rho > 0.4 * min(grey.shape):  # no palm, or no background around it
         return None
     cnts, _ = cv2.findContours(m, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
     cnt = max(cnts, key=len)[:, 0, :].astype(float)
@@ -187,8 +188,15 @@ def _hand_from_component(grey, comp: np.ndarray, bg: Background, cfg: TrackerCon
             tips[name], tdirs[name] = best.uv, best.direction
         else:
             tips[name], tdirs[name] = guess, dvec
+    falls = []
+    for name in FIVE:
+        vi = _mean_at(grey, tips[name], 0.3 * radius)
+        vo = _mean_at(grey, tips[name] + 2.2 * radius * tdirs[name], 0.3 * radius)
+        if vi is not None and vo is not None:
+            falls.append(polarity * (vi - vo))
+    contrast = float(np.median(falls)) if falls else 0.0
     fingers_dir = np.mean([dirs[k] for k in range(1, 5)], axis=0)
     fingers_dir /= max(np.linalg.norm(fingers_dir), 1e-9)
     wrist = c - WRIST_OFFSET * rho * fingers_dir
     scale = float(np.linalg.norm(tips["middle"] - wrist))
-    return OpenHand(tips, tdirs, radius, c, rho, wrist, scale, polarity)
+    return OpenHand(tips, tdirs, radius, c, rho, wrist, scale, polarity, contrast)

@@ -92,7 +92,8 @@ def track_frames(frames: Iterable[tuple[int, float, np.ndarray]], out_dir: str |
     """Track ``frames`` ((index, t s, image) with image grey or BGR uint8) into ``out_dir``:
     ``track.jsonl`` and, with ``video``, ``track.mp4`` (the annotated frames).
 
-    Returns a summary: frames, fraction tracked, fraction of tip-frames measured, ms per frame."""
+    Returns a summary: frames, fraction tracked (state ``tracking`` with all four tips given),
+    fraction of tip-frames measured (a candidate, not coasting), ms per frame."""
     from handmimic.io.trackfile import TrackWriter
 
     out = Path(out_dir)
@@ -110,7 +111,7 @@ def track_frames(frames: Iterable[tuple[int, float, np.ndarray]], out_dir: str |
                 times.append(time.perf_counter() - t0)
                 tw.write(record_for(res, t))
                 n += 1
-                tracked += res.state == "tracking"
+                tracked += res.state == "tracking" and all(res.points.get(k) is not None for k in POINTS[:4])
                 measured += [bool(res.measured.get(k, False)) for k in POINTS[:4]]
                 if video:
                     frame = annotate(img, res)

@@ -70,7 +70,8 @@ def classify_background(image: np.ndarray, kind: str = "auto") -> Background:
         noise = _robust_std(low[:: max(1, low.size // 20000)]) if low.size else 2.0
         base = float(np.median(low)) if low.size else 0.0
         thr = max(float(otsu) * 0.6, base + 5.0 * noise, base + 12.0)
-        thr = min(thr, float(otsu))
+        if otsu > base + 12.0:  # a real second mode: stay below it
+            thr = min(thr, float(otsu))
         return Background("dark", thr, None, noise, 1)
     model = wall_model(g)
     diff = g.astype(np.float32) - model

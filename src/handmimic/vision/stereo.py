@@ -51,6 +51,8 @@ class StereoConfig:
     """Settings of :class:`StereoMatcher` (px unless stated)."""
 
     patch_radius_factor: float = 1.6  # template half-size = this x the fingertip radius
+    mask_radius_factor: float = 1.3  # fingertips: correlate only within this x the radius (0 = whole patch);
+    # a flexed tip lies in front of the palm, whose edges shift against it between the views
     wrist_patch_factor: float = 5.5  # the wrist's template half-size, in fingertip radii
     default_radius_px: float = 8.0  # fingertip radius when no tracker result says it
     band_px: float = 1.5  # how far off the epipolar line a match may lie (calibration error)
@@ -60,7 +62,8 @@ class StereoConfig:
     max_agree_px: float = 6.0  # the right tracker's point to the correlation match
     max_disparity_jump_px: float = 20.0  # disparity change from the previous reliable frame
     reset_after: int = 5  # unreliable frames in a row after which the disparity history is dropped
-    min_depth_mm: float = 150.0  # plausible depths when no window is given
+    hand_depth_mm: float = 150.0  # without a disparity history, search within this of the hand's depth
+    min_depth_mm: float = 150.0  # plausible depths when nothing else is known
     max_depth_mm: float = 2500.0
     # what is correlated: "grey" levels, or the "gradient" magnitude (the silhouette's edges
     # dominate it, which both views see around the same 3-D centre; shading inside a
@@ -146,12 +149,14 @@ class StereoMatcher:
         self.config = config or StereoConfig()
         self._F = rig.fundamental()
         self._KR = rig.K2 @ rig.R
+        self._masks: dict = {}
         self.reset()
 
     def reset(self) -> None:
         """Forget the disparity history (after the tracker re-initialises)."""
         self._disp: dict[str, float] = {}
         self._bad: dict[str, int] = {}
+        self._ref_depth: float | None = None  # the hand's depth: this frame's wrist, else the last frame's points
 
     # -- geometry ---------------------------------------------------------------------
     def _line(self, uv_left_ideal):
@@ -184,6 +189,21 @@ class StereoMatcher:
         y = (uv_left_ideal[1] - K1[1, 2]) / K1[1, 1]
         P = np.outer(depths, [x, y, 1.0])
         return self.rig.project(P, "right")
+
+    def _inf_point(self, uv_left_ideal, line):
+        """The image (ideal right px) of the left ray's point at infinity, and the line's direction."""
+        d = np.linalg.solve(self.rig.K1, [uv_left_ideal[0], uv_left_ideal[1], 1.0])
+        inf = self._KR @ d
+        if abs(inf[2]) < 1e-12:
+            return None, None
+        return inf[:2] / inf[2], np.array([-line[1], line[0]])
+
+    def _disparity_at(self, uv_left_ideal, line, z_mm):
+        """Disparity (px) of the left ray's point at depth ``z_mm``."""
+        K1 = self.rig.K1
+        X = np.linalg.solve(K1, [uv_left_ideal[0], uv_left_ideal[1], 1.0]) * z_mm
+        x = self.rig.K2 @ (self.rig.R @ X + self.rig.T)
+        return self._disparity(uv_left_ideal, x[:2] / x[2], line) or 0.0
 
     def _disparity(self, uv_left_ideal, uv_right_ideal, line):
         """Distance along the epipolar line from the image of the ray's point at infinity, px."""
@@ -229,14 +249,32 @@ class StereoMatcher:
         pad = self._half("wrist", r, W, H)
         Rpad = cv2.copyMakeBorder(Rimg, pad, pad, pad, pad, cv2.BORDER_REPLICATE)
         out: dict[str, StereoPoint] = {}
-        for name, p in left_points.items():
-            uv = _finite_uv(p)
+        # the wrist first: its large patch is the most robust, and its depth then bounds the tips' search
+        order = sorted(left_points, key=lambda n: n != "wrist")
+        for name in order:
+            uv = _finite_uv(left_points[name])
             if uv is None:
                 out[name] = StereoPoint(None, None, False, None, 0.0)
                 continue
             out[name] = self._match_one(name, L, Rpad, pad, (W, H), uv, windows.get(name),
                                         _finite_uv(rpoints.get(name)), r)
-        return out
+            if name == "wrist" and out[name].reliable:
+                self._ref_depth = float(out[name].xyz[2])
+        zs = [sp.xyz[2] for sp in out.values() if sp.reliable and sp.xyz is not None]
+        if zs:
+            self._ref_depth = float(np.median(zs))
+        return {n: out[n] for n in left_points}
+
+    def _mask(self, half: int, radius: float):
+        rr = self.config.mask_radius_factor * radius
+        if rr <= 0 or rr >= half:
+            return None
+        key = (half, round(rr, 1))
+        if key not in self._masks:
+            m = np.zeros((2 * half + 1, 2 * half + 1), np.float32)
+            cv2.circle(m, (half, half), int(round(rr)), 1.0, -1)
+            self._masks[key] = m
+        return self._masks[key]
 
     def _half(self, name, radius, W, H) -> int:
         cfg = self.config
@@ -251,7 +289,16 @@ class StereoMatcher:
         half = self._half(name, radius, W, H)
         # the search region: the Kalman window, else the epipolar segment of plausible depths
         prev = self._disp.get(name)
-        seg = self._ray_pixels(uvi, np.geomspace(cfg.min_depth_mm, cfg.max_depth_mm, 64))
+        zlo, zhi = cfg.min_depth_mm, cfg.max_depth_mm
+        if self._ref_depth is not None:
+            zlo = max(zlo, self._ref_depth - cfg.hand_depth_mm)
+            zhi = min(zhi, self._ref_depth + cfg.hand_depth_mm)
+        if prev is not None:
+            dlo, dhi = prev - cfg.max_disparity_jump_px, prev + cfg.max_disparity_jump_px
+        else:
+            d_a, d_b = self._disparity_at(uvi, line, zlo), self._disparity_at(uvi, line, zhi)
+            dlo, dhi = min(d_a, d_b) - 1.0, max(d_a, d_b) + 1.0
+        seg = self._ray_pixels(uvi, np.geomspace(zlo, zhi, 32))
         seg = seg[np.all(np.isfinite(seg), axis=1)]
         if window is not None:
             x0, y0, x1, y1 = (int(v) for v in window)
@@ -269,12 +316,20 @@ class StereoMatcher:
         tpl = cv2.getRectSubPix(L, (2 * half + 1, 2 * half + 1), (float(uv[0]), float(uv[1])))
         if float(tpl.std()) < 1e-3:
             return StereoPoint(None, None, False, None, 0.0)  # a flat patch matches everywhere
-        res = cv2.matchTemplate(region, tpl, cv2.TM_CCOEFF_NORMED)
+        mask = self._mask(half, radius) if name != "wrist" else None
+        res = cv2.matchTemplate(region, tpl, cv2.TM_CCOEFF_NORMED, mask=mask) if mask is not None else \
+            cv2.matchTemplate(region, tpl, cv2.TM_CCOEFF_NORMED)
         res = np.nan_to_num(res, nan=-1.0, posinf=-1.0, neginf=-1.0)
         ys, xs = np.mgrid[y0:y0 + res.shape[0], x0:x0 + res.shape[1]]
         A, B, C = self._line_distorted(line, ((x0 + x1) / 2.0, (y0 + y1) / 2.0))
         dist = A * xs + B * ys + C
-        masked = np.where(np.abs(dist) <= cfg.band_px, res, -2.0)
+        # the disparity gate: continuity with the previous frame, else the hand's depth range
+        pi, t = self._inf_point(uvi, line)
+        disp_map = np.abs((xs - pi[0]) * t[0] + (ys - pi[1]) * t[1]) if pi is not None else None
+        ok = np.abs(dist) <= cfg.band_px
+        if disp_map is not None:
+            ok &= (disp_map >= dlo) & (disp_map <= dhi)
+        masked = np.where(ok, res, -2.0)
         k = int(np.argmax(masked))
         i, j = divmod(k, res.shape[1])
         score = float(masked[i, j])

@@ -21,9 +21,8 @@ Per frame, while tracking:
    transform near its prediction) plus the palm-to-wrist offset of the set-up
    phase.
 
-The little finger is found at set-up and then follows the palm; it is not
-searched nor reported, and only keeps the ring finger from crossing it (the
-angular-order check that also keeps any two fingers from swapping).
+The little finger is tracked too (its candidates would otherwise lure the
+ring finger's filter) but is not reported and cannot cause a loss.
 """
 
 from __future__ import annotations
@@ -45,9 +44,8 @@ __all__ = ["TrackerConfig", "FingertipTracker", "ViewResult", "POINTS", "TIPS"]
 
 POINTS = ("thumb", "index", "middle", "ring", "wrist")  # the reported points (DESIGN.md)
 TIPS = ("thumb", "index", "middle", "ring")
-# the little finger is not searched (speed): it follows the palm and only guards the ring
-# finger's order (see _check_order)
-TRACKED = TIPS
+# the little finger is searched too, so that the ring finger's filter is not lured onto it
+TRACKED = FIVE
 Window = tuple[int, int, int, int]
 
 
@@ -82,11 +80,13 @@ class FingertipTracker:
     def reset(self) -> None:
         """Forget everything (background model included); the next frames initialise afresh."""
         self.state = "init"
+        self.lost_reason = ""
         self.frame = -1
         self.bg: Background | None = None
         self.hand: OpenHand | None = None
         self.filters: dict[str, PointKalman] = {}
         self.missed: dict[str, int] = {}
+        self.finger_lost: dict[str, bool] = {}
         self.dirs: dict[str, np.ndarray] = {}
         self.extractor: Extractor | None = None
         self._merge_count = 0
@@ -175,12 +175,15 @@ class FingertipTracker:
         cfg = self.cfg
         self.hand = hand
         self.extractor = Extractor(cfg, hand.radius, hand.polarity)
+        self.extractor.min_contrast = max(6.0, cfg.min_contrast_frac * hand.contrast)
         self.filters = {}
         for name in self._names():
             kf = PointKalman(cfg.dt, cfg.q_pos, cfg.q_vel, cfg.r_meas)
             kf.init(hand.wrist if name == "wrist" else hand.tips[name])
             self.filters[name] = kf
         self.missed = {k: 0 for k in self._names()}
+        self._off_hand = {k: 0 for k in FIVE}
+        self.finger_lost = {k: False for k in FIVE}
         self.dirs = {k: hand.directions[k].copy() for k in FIVE}
         self._wrist_offset = hand.wrist - hand.palm_centre
         a_t = math.atan2(-(hand.tips["thumb"][1] - hand.palm_centre[1]), hand.tips["thumb"][0] - hand.palm_centre[0])
@@ -190,8 +193,9 @@ class FingertipTracker:
         self._confirm = []
         self.state = "tracking"
 
-    def _lose(self) -> ViewResult:
+    def _lose(self, why: str = "") -> ViewResult:
         self.state = "lost"
+        self.lost_reason = why
         self._confirm = []
         return self._empty()
 
@@ -203,7 +207,14 @@ class FingertipTracker:
         for name in self._names():
             preds[name] = self.filters[name].predict()
             Ss[name] = self.filters[name].innovation_cov()
+        palm_pred = preds["wrist"] - self._wrist_offset
         for name in TRACKED:
+            if self.finger_lost[name]:
+                # a finger lost on its own is looked for where the open hand had it (§5)
+                preds[name] = palm_pred + (hand.tips[name] - hand.palm_centre)
+                half = cfg.window_max_r * r / cfg.window_sigma
+                Ss[name] = np.diag([half**2, half**2])
+                self.dirs[name] = hand.directions[name].copy()
             windows[name] = self._window(preds[name], Ss[name], r)
         # 3: extraction in every window
         per_window: dict[str, list[Candidate]] = {}
@@ -216,9 +227,16 @@ class FingertipTracker:
             crop = feature_crop(image, self.bg, win)
             cands = ex.extract_crop(crop, (win[0], win[1]))
             per_window[name] = cands
-            for c in cands:  # windows overlap: one candidate, seen twice, counts once
-                if all(np.linalg.norm(c.uv - q.uv) > 0.5 * r for q in pool):
+            cands = [c for c in cands if c.edge_found]  # no fall to a background: not a tip
+            per_window[name] = cands
+            for c in cands:  # windows overlap: one candidate seen twice counts once, the copy
+                # farther inside its window kept (near a border its cross-sections are cut)
+                c.inset = min(c.uv[0] - win[0], win[2] - 1 - c.uv[0], c.uv[1] - win[1], win[3] - 1 - c.uv[1])
+                dup = next((i for i, q in enumerate(pool) if np.linalg.norm(c.uv - q.uv) <= 0.5 * r), None)
+                if dup is None:
                     pool.append(c)
+                elif c.inset > pool[dup].inset:
+                    pool[dup] = c
         # 4: data association
         measured = {k: False for k in self._names()}
         proposals: dict[str, Candidate] = {}
@@ -253,7 +271,13 @@ class FingertipTracker:
         for name in FIVE:
             c = proposals.get(name)
             kf = self.filters[name]
-            if c is not None:
+            if c is not None and self.finger_lost.get(name):
+                kf.init(c.uv)
+                self.finger_lost[name] = False
+                self._off_hand[name] = 0
+                self.dirs[name] = c.direction.copy()
+                measured[name] = True
+            elif c is not None:
                 kf.correct(c.uv)
                 g = cfg.direction_gain if c.strength > 0.3 else 0.1
                 d = (1.0 - g) * self.dirs[name] + g * c.direction
@@ -272,21 +296,43 @@ class FingertipTracker:
         # loss detection
         h, w = self._shape
         if all(self.missed[k] > cfg.max_missed for k in TIPS) or self.missed["wrist"] > cfg.max_missed:
-            return self._lose()
+            return self._lose("no candidate for any tip, or no palm")
         if any(not (-r <= pos[k][0] < w + r and -r <= pos[k][1] < h + r) for k in TIPS):
-            return self._lose()
+            return self._lose("a tip left the image")
+        for k in TRACKED:
+            if self.finger_lost[k]:
+                continue
+            self._off_hand[k] = 0 if self._on_hand(image, pos[k], r) else self._off_hand[k] + 1
+            if self.missed[k] > cfg.max_coast or self._off_hand[k] >= cfg.off_hand_frames:
+                self.finger_lost[k] = True  # this finger only; the others go on
+        lost_tips = [k for k in TIPS if self.finger_lost[k]]
+        if len(lost_tips) >= cfg.max_lost_tips:
+            return self._lose("tips lost: " + ",".join(lost_tips))
         close = any(np.linalg.norm(pos[a] - pos[b]) < cfg.merge_dist_r * r
-                    for i, a in enumerate(TIPS) for b in TIPS[i + 1:])
+                    for i, a in enumerate(TIPS) for b in TIPS[i + 1:]
+                    if not (self.finger_lost[a] or self.finger_lost[b]))
         self._merge_count = self._merge_count + 1 if close else 0
         if self._merge_count >= cfg.merge_frames:
-            return self._lose()
-        res = ViewResult(self.frame, "tracking", {k: (float(pos[k][0]), float(pos[k][1])) for k in POINTS},
+            return self._lose("two tips merged")
+        res = ViewResult(self.frame, "tracking",
+                         {k: None if self.finger_lost.get(k) else (float(pos[k][0]), float(pos[k][1])) for k in POINTS},
                          windows=windows, candidates=per_window, measured={k: measured[k] for k in POINTS},
                          scale=hand.scale, radius=r)
         res.extra = {"little": (float(pos["little"][0]), float(pos["little"][1])),
                      "palm": (float(pos["wrist"][0] - self._wrist_offset[0]),
                               float(pos["wrist"][1] - self._wrist_offset[1]))}
         return res
+
+    def _on_hand(self, image, p: np.ndarray, r: float) -> bool:
+        """Is the tip point on the hand (the segmentation's foreground, a box of r/2 around it)?"""
+        h, w = self._shape
+        q = max(1, int(0.5 * r))
+        x, y = int(round(p[0])), int(round(p[1]))
+        x0, y0, x1, y1 = max(0, x - q), max(0, y - q), min(w, x + q + 1), min(h, y + q + 1)
+        if x1 <= x0 or y1 <= y0:
+            return False
+        m = hand_mask(image, self.bg, (x0, y0, x1, y1), self.hand.polarity)
+        return float(m.mean()) > 0.3 * 255
 
     def _check_order(self, proposals: dict[str, Candidate], preds, palm: np.ndarray) -> None:
         """Drop proposals that would break the thumb..little angular order around the palm

@@ -1,0 +1,119 @@
+"""The one-view tracker (paper §3.1-3.2) on constructed hands: init, tracking, loss and re-init."""
+
+import math
+
+import numpy as np
+import pytest
+
+from handmimic.errors import HandmimicError
+from handmimic.vision.constructed import hand_image
+from handmimic.vision.draw import annotate
+from handmimic.vision.tracker import POINTS, TIPS, FingertipTracker, TrackerConfig
+
+
+def _err(res, truth, k):
+    p = res.points[k]
+    return math.hypot(p[0] - truth[k][0], p[1] - truth[k][1])
+
+
+def test_config_validation_and_yaml(tmp_path):
+    with pytest.raises(HandmimicError, match="method"):
+        TrackerConfig(method="magic")
+    with pytest.raises(HandmimicError, match="unknown key"):
+        TrackerConfig.from_dict({"windw_sigma": 3})
+    with pytest.raises(HandmimicError, match="r_meas"):
+        TrackerConfig(r_meas=0)
+    p = tmp_path / "t.yaml"
+    p.write_text("tracker:\n  method: paper\n  q_pos: 2.5\n")
+    cfg = TrackerConfig.from_yaml(p)
+    assert cfg.method == "paper" and cfg.q_pos == 2.5 and cfg.orientations == 4 and cfg.margin_r == 0.0
+    assert TrackerConfig.from_dict(cfg.to_dict()) == cfg
+
+
+def test_open_hand_initialises_with_tips_in_order():
+    img, truth = hand_image(noise=3.0, rng=np.random.default_rng(1))
+    tr = FingertipTracker()
+    res = tr.update(img)
+    assert res.state == "tracking"
+    for k in TIPS:
+        assert _err(res, truth, k) < 1.5, k
+    assert res.radius == pytest.approx(np.median([truth["radius"][k] for k in ("index", "middle", "ring", "little")]),
+                                       rel=0.15)
+    assert res.scale > 150
+    assert _err(res, truth, "wrist") < 0.4 * 50  # a palm radius is 50 px here
+
+
+def test_no_hand_means_init():
+    tr = FingertipTracker()
+    res = tr.update(np.full((480, 640), 20, np.uint8))
+    assert res.state == "init" and all(v is None for v in res.points.values())
+    assert tr.predicted_windows() == {}
+
+
+@pytest.mark.parametrize("method", ["paper", "refined"])
+def test_tracks_a_moving_and_turning_hand(method):
+    rng = np.random.default_rng(2)
+    tr = FingertipTracker(TrackerConfig(method=method))
+    errs = []
+    for k in range(30):
+        img, truth = hand_image(palm=(300 + 2.5 * k, 300 - 1.0 * k), angle_deg=0.4 * k, noise=4.0, rng=rng)
+        if k:
+            wins = tr.predicted_windows()
+            # the next search windows contain the next tips
+            for name in TIPS:
+                x0, y0, x1, y1 = wins[name]
+                assert x0 <= truth[name][0] < x1 and y0 <= truth[name][1] < y1
+        res = tr.update(img)
+        assert res.state == "tracking"
+        errs += [_err(res, truth, n) for n in TIPS]
+    assert np.median(errs) < 1.0 and max(errs) < 2.5
+
+
+def test_a_folding_finger_is_followed_and_nothing_is_swapped():
+    tr = FingertipTracker()
+    for k in range(25):
+        f = min(1.0, k / 15.0)
+        img, truth = hand_image(flex={"index": 0.6 * f}, noise=2.0, rng=np.random.default_rng(k))
+        res = tr.update(img)
+        assert res.state == "tracking"
+        # every reported tip is nearest to its own finger's truth
+        for name in TIPS:
+            d = {o: math.hypot(res.points[name][0] - truth[o][0], res.points[name][1] - truth[o][1])
+                 for o in TIPS + ("little",)}
+            assert min(d, key=d.get) == name
+        assert _err(res, truth, "index") < 2.0
+
+
+def test_loss_and_reinitialisation():
+    """The hand leaves the view (state lost, points null) and comes back open (tracking again)."""
+    tr = FingertipTracker(TrackerConfig(max_missed=5))
+    states = []
+    for k in range(50):
+        if k < 10:
+            img, truth = hand_image(palm=(320 + 3 * k, 300), noise=2.0, rng=np.random.default_rng(k))
+        elif k < 30:  # the hand slides out of the image to the right, then is gone
+            img, truth = hand_image(palm=(350 + 40 * (k - 9), 300), noise=2.0, rng=np.random.default_rng(k))
+        else:
+            img, truth = hand_image(palm=(250, 280), noise=2.0, rng=np.random.default_rng(k))
+        res = tr.update(img)
+        states.append(res.state)
+        if res.state == "lost":
+            assert all(res.points[p] is None for p in POINTS)
+    assert states[:10] == ["tracking"] * 10
+    assert "lost" in states[10:30]
+    first_back = states.index("tracking", states.index("lost"))
+    assert first_back <= 31
+    assert all(s == "tracking" for s in states[first_back:])
+    for name in TIPS:
+        assert _err(res, truth, name) < 1.5
+
+
+def test_annotate_draws_on_a_colour_copy():
+    img, _ = hand_image()
+    tr = FingertipTracker()
+    tr.update(img)
+    res = tr.update(img)
+    out = annotate(img, res)
+    assert out.shape == img.shape + (3,) and out.dtype == np.uint8
+    assert np.any(out[..., 0] != out[..., 2])  # something coloured was drawn
+    assert np.array_equal(img, hand_image()[0])  # the input is untouched
