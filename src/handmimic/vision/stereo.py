@@ -50,14 +50,14 @@ __all__ = ["StereoConfig", "StereoPoint", "StereoMatcher", "triangulate_points"]
 class StereoConfig:
     """Settings of :class:`StereoMatcher` (px unless stated)."""
 
-    patch_radius_factor: float = 1.6  # template half-size = this x the fingertip radius
-    mask_radius_factor: float = 1.3  # fingertips: correlate only within this x the radius (0 = whole patch);
+    patch_radius_factor: float = 1.0  # template half-size = this x the tip radius (more takes in the palm behind it)
+    mask_radius_factor: float = 0.0  # fingertips: correlate only within this x the radius (0 = whole patch);
     # a flexed tip lies in front of the palm, whose edges shift against it between the views
     wrist_patch_factor: float = 5.5  # the wrist's template half-size, in fingertip radii
     default_radius_px: float = 8.0  # fingertip radius when no tracker result says it
     band_px: float = 1.5  # how far off the epipolar line a match may lie (calibration error)
     snap_to_line: bool = True  # move the match onto the epipolar line before triangulating
-    min_score: float = 0.7  # normalised correlation below this: unreliable
+    min_score: float = 0.5  # normalised correlation below this: unreliable
     max_epipolar_px: float = 4.0  # the right tracker's point to the epipolar line
     max_agree_px: float = 6.0  # the right tracker's point to the correlation match
     max_disparity_jump_px: float = 20.0  # disparity change from the previous reliable frame

@@ -1,0 +1,219 @@
+"""Benchmark of §3.3 + §4.1 on synthetic stereo: 3-D fingertip error and joint-angle error per movement.
+
+For each movement, seed (seed -> hand size +-15 %, distance 350-650 mm,
+baseline 50-150 mm, wrist drift) and image size, a sequence is rendered with
+Gaussian noise, then:
+
+* the left 2-D points come from ``--points truth`` (the truth projection plus
+  ``--px-noise`` px of Gaussian noise: the stereo stage alone) or ``tracker``
+  (both views' fingertip trackers, the whole front end);
+* :class:`StereoMatcher` matches them in the right view and triangulates;
+  ``tip3d`` is the distance of the reliable 3-D fingertips (thumb..ring) from the
+  truth, ``cover`` the fraction of fingertip points that came out reliable;
+* the hand is calibrated automatically from the initial-pose frames (as
+  ``track`` does without a hand file) and :class:`HandSolver` solves every frame
+  (unreliable points count as missing); ``joint`` is the error of index/middle/ring
+  MCP-FE and PIP-FE against the truth, all frames;
+* ``mono``: :class:`MonoSolver` on the left view's points alone (the same hand's
+  size, its pose from the initial 2-D points), the same joint error.
+
+Run: ``.venv/bin/python benchmarks/bench_stereo.py [--json] [--quick] [--points truth|tracker]
+[--sizes 640x480,1280x720] [--seeds 0,1] [--movements all|I,TIMR,...] [--noise 2]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "src"))
+
+import handmimic  # noqa: E402,F401  (sets MUJOCO_GL before the renderer loads)
+from handmimic.hand.calibration import calibrate_hand  # noqa: E402
+from handmimic.hand.ik import HandSolver  # noqa: E402
+from handmimic.hand.mono import MonoSolver, calibrate_mono  # noqa: E402
+from handmimic.io.sequence import Sequence  # noqa: E402
+from handmimic.vision.stereo import StereoConfig, StereoMatcher  # noqa: E402
+
+TIPS = ("thumb", "index", "middle", "ring")
+NAMES = TIPS + ("wrist",)
+TARGET = [f"{f}_{q}" for f in ("index", "middle", "ring") for q in ("mcp_fe", "pip_fe")]
+
+
+def run_sequence(path: Path, points: str, px_noise: float, rng, stereo: StereoConfig | None = None) -> dict:
+    seq = Sequence.open(path)
+    truth = seq.truth
+    rig = seq.rig
+    matcher = StereoMatcher(rig, stereo)
+    trackers = None
+    if points == "tracker":
+        from handmimic.vision.tracker import FingertipTracker
+
+        trackers = (FingertipTracker(), FingertipTracker())
+    # the fingertip radius in px, as the tracker measures it at set-up (truth mode has no tracker)
+    tip_r = float(seq.meta["hand"]["fingers"]["index"]["radii"][2])
+    radius = rig.K1[0, 0] * tip_r / float(truth[0]["points"]["wrist"]["xyz"][2])
+    tip_err, wrist_err, n_tips, n_rel = [], [], 0, 0
+    xyz_frames, uv_frames, t_match = [], [], 0.0
+    for fr, tru in zip(seq.frames(), truth):
+        if trackers is None:
+            uvl = {n: np.asarray(tru["points"][n]["left"], float) + rng.normal(0, px_noise, 2) for n in NAMES}
+            rr = None
+        else:
+            rl = trackers[0].update(fr.left)
+            rr = trackers[1].update(fr.right)
+            uvl = dict(rl.points)
+        t0 = time.perf_counter()
+        m = matcher.match(fr.left, fr.right, uvl, rr, radius_px=radius if rr is None else None)
+        t_match += time.perf_counter() - t0
+        xyz = {}
+        for n in NAMES:
+            sp = m.get(n)
+            ok = sp is not None and sp.reliable and sp.xyz is not None
+            xyz[n] = sp.xyz if ok else None
+            if n in TIPS:
+                n_tips += 1
+                n_rel += ok
+            if ok:
+                e = float(np.linalg.norm(sp.xyz - np.asarray(tru["points"][n]["xyz"])))
+                (tip_err if n in TIPS else wrist_err).append(e)
+        xyz_frames.append(xyz)
+        uv_frames.append(uvl)
+    hold = int(seq.meta.get("hold_frames", 10))
+    joint, mono_joint, last_joint = [], [], []
+    try:
+        cal = calibrate_hand(xyz_frames[:hold], n_initial=hold, motion=False)
+    except handmimic.HandmimicError:
+        cal = None
+    if cal is not None:
+        solver = HandSolver(cal)
+        for xyz, tru in zip(xyz_frames, truth):
+            r = solver.solve(xyz)
+            joint += [abs(r.joints[k] - tru["human"][k]) for k in TARGET]
+        last_joint = [abs(r.joints[k] - truth[-1]["human"][k]) for k in TARGET]
+        try:
+            mcal = calibrate_mono(uv_frames[:hold], rig.monocular(), cal, n_initial=hold)
+            ms = MonoSolver(mcal, rig.monocular())
+            for uv, tru in zip(uv_frames, truth):
+                r = ms.solve(uv)
+                mono_joint += [abs(r.joints[k] - tru["human"][k]) for k in TARGET]
+        except handmimic.HandmimicError:
+            pass
+    return {"tip": tip_err, "wrist": wrist_err, "cover": n_rel / max(n_tips, 1), "joint": joint,
+            "last_joint": last_joint, "mono": mono_joint, "frames": len(truth),
+            "ms_match": 1e3 * t_match / max(len(truth), 1), "calibrated": cal is not None,
+            "baseline_mm": float(rig.baseline_mm), "distance_mm": float(seq.meta["variation"]["distance_mm"])}
+
+
+def _stats(v):
+    v = np.asarray(v, float)
+    if v.size == 0:
+        return None, None
+    return float(np.median(v)), float(np.percentile(v, 95))
+
+
+def summarise(name: str, results: list[dict]) -> dict:
+    cat = lambda k: [x for r in results for x in r[k]]  # noqa: E731
+    tm, tp = _stats(cat("tip"))
+    jm, jp = _stats(cat("joint"))
+    mm, mp = _stats(cat("mono"))
+    wm, _ = _stats(cat("wrist"))
+    lm, _ = _stats(cat("last_joint"))
+    return {"case": name, "sequences": len(results), "frames": int(sum(r["frames"] for r in results)),
+            "tip3d_med_mm": tm, "tip3d_p95_mm": tp, "wrist3d_med_mm": wm,
+            "cover": float(np.mean([r["cover"] for r in results])),
+            "joint_med_deg": jm, "joint_p95_deg": jp, "last_joint_med_deg": lm,
+            "mono_joint_med_deg": mm, "mono_joint_p95_deg": mp,
+            "ms_match": float(np.mean([r["ms_match"] for r in results])),
+            "baselines_mm": sorted({round(r["baseline_mm"]) for r in results}),
+            "distances_mm": sorted({round(r["distance_mm"]) for r in results})}
+
+
+def main(argv=None) -> int:
+    from handmimic.synth.movements import MOVEMENTS
+    from handmimic.synth.sequence import generate_sequence
+
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--json", action="store_true")
+    ap.add_argument("--quick", action="store_true", help="4 movements, one seed, 640x480")
+    ap.add_argument("--points", choices=["truth", "tracker"], default="truth")
+    ap.add_argument("--px-noise", type=float, default=0.5, help="px noise on truth 2-D points")
+    ap.add_argument("--noise", type=float, default=2.0, help="image noise, grey levels")
+    ap.add_argument("--sizes", default="640x480,1280x720")
+    ap.add_argument("--seeds", default="0,1")
+    ap.add_argument("--movements", default="all")
+    ap.add_argument("--distortion", action="store_true")
+    ap.add_argument("--stereo", default="", help="StereoConfig overrides, e.g. feature=grey,band_px=2")
+    ap.add_argument("--keep", type=Path, default=None, help="keep the rendered sequences here (reused when present)")
+    a = ap.parse_args(argv)
+    sizes = [tuple(int(x) for x in s.split("x")) for s in a.sizes.split(",")]
+    over = {}
+    for kv in filter(None, a.stereo.split(",")):
+        k, v = kv.split("=", 1)
+        try:
+            over[k] = json.loads(v)
+        except json.JSONDecodeError:
+            over[k] = v
+    stereo = StereoConfig.from_dict(over)
+    seeds = [int(s) for s in a.seeds.split(",")]
+    movements = list(MOVEMENTS) if a.movements == "all" else a.movements.split(",")
+    if a.quick:
+        sizes, seeds, movements = [(640, 480)], [0], ["I", "TI", "IMR", "TIMR"]
+    tmp = tempfile.TemporaryDirectory(prefix="bench_stereo_") if a.keep is None else None
+    base = Path(tmp.name) if tmp else a.keep
+    rows = []
+    rng = np.random.default_rng(0)
+    for size in sizes:
+        per_size = []
+        for mv in movements:
+            res = []
+            for seed in seeds:
+                d = base / f"{mv}_s{seed}_{size[0]}x{size[1]}{'_d' if a.distortion else ''}_n{a.noise:g}"
+                if not (d / "truth.jsonl").is_file():
+                    generate_sequence(mv, seed, d, size=size, noise=a.noise, distortion=a.distortion, progress=False)
+                res.append(run_sequence(d, a.points, a.px_noise, rng, stereo))
+            per_size += res
+            rows.append(summarise(f"{size[0]}x{size[1]} {mv}", res))
+            if not a.json:
+                print(_fmt(rows[-1]), flush=True)
+        rows.append(summarise(f"{size[0]}x{size[1]} ALL", per_size))
+        if not a.json:
+            print(_fmt(rows[-1]), flush=True)
+    if a.json:
+        print(json.dumps({"benchmark": "stereo", "points": a.points, "noise": a.noise, "px_noise": a.px_noise,
+                          "seeds": seeds, "rows": rows}, indent=1))
+    if tmp:
+        tmp.cleanup()
+    return 0
+
+
+def _f(v, w=6, p=2):
+    return f"{'-':>{w}}" if v is None else f"{v:>{w}.{p}f}"
+
+
+_HEADER = False
+
+
+def _fmt(r) -> str:
+    global _HEADER
+    line = (f"{r['case']:<16} {r['frames']:>5} {_f(r['tip3d_med_mm'])} {_f(r['tip3d_p95_mm'])} "
+            f"{_f(r['wrist3d_med_mm'])} {_f(r['cover'], 5)} {_f(r['joint_med_deg'])} {_f(r['joint_p95_deg'])} "
+            f"{_f(r['last_joint_med_deg'])} {_f(r['mono_joint_med_deg'])} {_f(r['mono_joint_p95_deg'])} "
+            f"{_f(r['ms_match'], 5, 1)}")
+    if not _HEADER:
+        _HEADER = True
+        head = (f"{'case':<16} {'frames':>5} {'tip50':>6} {'tip95':>6} {'wrist':>6} {'cover':>5} {'j50':>6} "
+                f"{'j95':>6} {'jlast':>6} {'mono50':>6} {'mono95':>6} {'ms':>5}")
+        return head + "\n" + line
+    return line
+
+
+if __name__ == "__main__":
+    sys.exit(main())
