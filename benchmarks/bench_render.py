@@ -111,6 +111,7 @@ def run(frames: int) -> dict:
         _speed("plain wall", s, frames, Look(background=0.55)),
         _speed("mono", s, frames, mono=True),
         _speed("plain (default look)", (320, 240), frames),
+        _speed("plain (default look)", (1280, 720), frames),
         _sequence_speed(s, frames),
     ]
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else None

@@ -20,6 +20,7 @@ import cv2
 import numpy as np
 
 import handmimic  # noqa: F401  (sets MUJOCO_GL=egl before mujoco is imported)
+from handmimic.errors import HandmimicError
 from handmimic.geometry.rig import Rig
 from handmimic.hand.model import FINGERS, HandParams, HandPose
 from handmimic.synth.scene import MM, WALL_GROUP, HandScene, Look, build_mjcf, camera_xml
@@ -27,6 +28,31 @@ from handmimic.synth.scene import MM, WALL_GROUP, HandScene, Look, build_mjcf, c
 __all__ = ["StereoRenderer", "ideal_K"]
 
 _HIDDEN = np.array([0.0, 0.0, -10.0])  # m, behind the cameras
+
+
+def _gl_context(width: int, height: int):
+    """An offscreen OpenGL context of at least ``width`` x ``height``.
+
+    ``import handmimic`` picks EGL when there is no display; if mujoco was
+    imported before that (so it chose GLFW, which needs a display), make the
+    EGL context directly.
+    """
+    import os
+
+    import mujoco
+
+    try:
+        chosen = getattr(mujoco, "GLContext", None)
+        if not os.environ.get("DISPLAY") and (chosen is None or "glfw" in getattr(chosen, "__module__", "")):
+            os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
+            from mujoco.egl import GLContext
+
+            return GLContext(width, height)
+        return mujoco.GLContext(width, height)
+    except Exception as e:  # no EGL/OSMesa/display: say what to do, not a GL traceback
+        raise HandmimicError(
+            f"cannot open an offscreen OpenGL context for the synthetic renderer ({type(e).__name__}: {e}); "
+            "install EGL (libegl1) or OSMesa and set MUJOCO_GL=egl or osmesa") from None
 
 
 def ideal_K(rig: Rig, view: str) -> np.ndarray:
@@ -123,7 +149,7 @@ class StereoRenderer:
         # One GL context and one offscreen buffer twice the width: both views are
         # drawn side by side (two viewports) and read back with one glReadPixels.
         n = len(self.views)
-        self._gl = mujoco.GLContext(n * W, H)
+        self._gl = _gl_context(n * W, H)
         self._gl.make_current()
         self._con = mujoco.MjrContext(self.model, mujoco.mjtFontScale.mjFONTSCALE_100)
         mujoco.mjr_setBuffer(mujoco.mjtFramebuffer.mjFB_OFFSCREEN, self._con)
