@@ -55,11 +55,11 @@ def _speed(name, size, frames, look=None, antialias=4, distortion=False, offset=
 def _sequence_speed(size, frames):
     with tempfile.TemporaryDirectory() as d:
         t0, c0 = time.perf_counter(), time.process_time()
-        generate_sequence("TIMR", 0, Path(d) / "s", size=size, frames=frames, progress=False)
+        generate_sequence("TIMR", 0, Path(d) / "s", size=size, frames=max(frames, 12), progress=False)
         dt, dc = time.perf_counter() - t0, time.process_time() - c0
     return {"case": "generate_sequence (render+truth+PNG)", "size": f"{size[0]}x{size[1]}", "views": 2,
-            "antialias": 4, "crop": True, "fps": frames / dt, "ms_per_frame": 1000 * dt / frames,
-            "cpu_ms_per_frame": 1000 * dc / frames}
+            "antialias": 4, "crop": True, "fps": max(frames, 12) / dt, "ms_per_frame": 1000 * dt / max(frames, 12),
+            "cpu_ms_per_frame": 1000 * dc / max(frames, 12)}
 
 
 def _accuracy():
@@ -123,7 +123,7 @@ def run(frames: int) -> dict:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--json", action="store_true", help="print one JSON object instead of the table")
-    ap.add_argument("--frames", type=int, default=90, help="frames per speed row")
+    ap.add_argument("--frames", type=int, default=90, help="frames per speed row (>= 12)")
     a = ap.parse_args(argv)
     res = run(a.frames)
     if a.json:
