@@ -151,20 +151,19 @@ def palm_primitives(params: HandParams) -> list[_Prim]:
     w = params.palm_width
     L = params.palm_length
     xc = (roots["index"][0] + roots["little"][0]) / 2
+    top = float(np.mean([roots[f][1] for f in LONG_FINGERS]))  # the MCP row
+    x_in = roots["index"][0] + 0.9 * fp["index"].radii[0]  # palm edges: outside the index / little roots
+    x_out = roots["little"][0] - 0.9 * fp["little"].radii[0]
+    half_w = max((x_in - x_out) / 2, 0.5 * w * 0.9)
     prims: list[_Prim] = [
-        # the flattened body of the palm, wrist to MCP row
-        _Prim("ellipsoid", np.array([xc, 0.5 * L, 0.0]), (w / 2, 0.55 * L, half_t)),
+        # the flattened body of the palm as two stacked flat ellipsoids (squarer than one):
+        # the upper one under the MCP row, the lower one toward the wrist
+        _Prim("ellipsoid", np.array([xc, 0.68 * top, 0.0]), (1.08 * half_w, 0.4 * top, half_t)),
+        _Prim("ellipsoid", np.array([xc, 0.32 * top, 0.0]), (0.98 * half_w, 0.42 * top, half_t)),
+        # knuckle bar along the MCP row, little to index: the palm's rounded top edge
+        _capsule(roots["little"] - [0, 3.0, 0], roots["index"] - [0, 3.0, 0],
+                 min(0.85 * half_t, float(np.mean([fp[f].radii[0] for f in LONG_FINGERS])))),
     ]
-    for f in LONG_FINGERS:
-        r = roots[f]
-        rad = min(half_t, 1.2 * fp[f].radii[0])
-        # metacarpals: from the heel of the palm up to each MCP joint
-        base = np.array([xc + 0.55 * (r[0] - xc), 0.22 * L, 0.0])
-        prims.append(_capsule(base, r, rad))
-    # knuckle bar along the MCP row, little to index
-    prims.append(_capsule(roots["little"], roots["index"], min(half_t, 1.1 * fp["middle"].radii[0])))
-    # heel of the hand across the wrist end of the palm
-    prims.append(_capsule([xc - 0.3 * w, 0.14 * L, 0.0], [xc + 0.3 * w, 0.14 * L, 0.0], half_t))
     # thenar eminence between the wrist and the thumb's TM joint
     t0 = np.asarray(fp["thumb"].root, float)
     prims.append(_Prim("ellipsoid", np.array([0.6 * t0[0] + 0.4 * xc, 0.8 * t0[1], 0.5 * t0[2]]),
