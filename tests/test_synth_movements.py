@@ -97,6 +97,9 @@ def test_seeded_variation_ranges_and_determinism():
         bases.append(t.baseline_mm)
     assert 0.85 * 0.95 <= min(scales) and max(scales) <= 1.15 * 1.05 and np.ptp(scales) > 0.15
     assert 350 <= min(dists) and max(dists) <= 650 and np.ptp(dists) > 150
+    for s in range(25):
+        z = [p.t[2] for p in make_trajectory("TIMR", s).poses]
+        assert 350 <= min(z) and max(z) <= 650
     assert 50 <= min(bases) and max(bases) <= 150 and np.ptp(bases) > 50
     assert make_trajectory("IM", 6).joints != a.joints
     # one seed is one person and one rig across movements

@@ -62,6 +62,7 @@ DEFAULT_TOUR: tuple[str, ...] = ("I", "TI", "IM", "TIMR", "CH")
 MIN_HOLD = 10  # still initial-pose frames every sequence starts with (contract 2)
 _LETTER = {"T": "thumb", "I": "index", "M": "middle", "R": "ring"}
 _JOINTS_OF = {f: [j for j in ALL_JOINTS if j.startswith(f + "_")] for f in FINGERS}
+DEPTH_RANGE = (350.0, 650.0)  # wrist depth, mm, drift included
 LITTLE_FOLLOW = 0.2  # fraction of the ring finger's flexion the little finger follows
 
 
@@ -235,7 +236,7 @@ def _pose_of(base: HandPose, drift: np.ndarray) -> HandPose:
 def _framing(seed: int, params: HandParams, scale: float) -> dict:
     """Distance, baseline, roll and offset of the seed's initial pose (the hand between the two cameras)."""
     rng = _rng(seed, "rig")
-    distance = float(rng.uniform(350, 650))
+    distance = float(rng.uniform(*DEPTH_RANGE))
     baseline = float(rng.uniform(50, 150))
     roll = float(rng.uniform(-8, 8))
     hand_len = params.palm_length + sum(params.fingers["middle"].lengths)
@@ -243,6 +244,11 @@ def _framing(seed: int, params: HandParams, scale: float) -> dict:
     ox = baseline / 2 + float(rng.uniform(-10, 10))
     oy = 0.45 * hand_len + float(rng.uniform(-10, 10))
     return dict(distance_mm=distance, baseline_mm=baseline, roll_deg=roll, offset_mm=[ox, oy], scale=scale)
+
+
+def _keep_depth(distance: float, dz: float) -> float:
+    """A depth drift (mm) that keeps the wrist within the 350-650 mm range."""
+    return float(np.clip(dz, DEPTH_RANGE[0] - distance, DEPTH_RANGE[1] - distance))
 
 
 def _counts(default: tuple[int, ...], frames: int | None) -> tuple[int, ...]:
@@ -292,6 +298,7 @@ def make_trajectory(name: str, seed: int = 0, fps: float = 30.0, frames: int | N
     hold0 = int(rng.integers(MIN_HOLD + 3, MIN_HOLD + 10))
     hold1 = int(rng.integers(MIN_HOLD + 2, MIN_HOLD + 8))
     dvec = np.array([*rng.uniform(-10, 10, 2), rng.uniform(-20, 20), *rng.uniform(-6, 6, 3)]) if drift else np.zeros(6)
+    dvec[2] = _keep_depth(fr["distance_mm"], dvec[2])
     tl = _Timeline(zero_joints())
     if n == "CAL":
         seg = max(4, int(round(0.6 * fps / speed)))
@@ -371,6 +378,7 @@ def make_tour(names, seed: int = 0, fps: float = 30.0, frames: int | None = None
     for x in names:
         target = closed_posture(movement_fingers(x), rng, little="close" if x == "CH" else "follow")
         d = np.array([*rng.uniform(-8, 8, 2), rng.uniform(-15, 15), *rng.uniform(-5, 5, 3)])
+        d[2] = _keep_depth(fr["distance_mm"], d[2])
         groups = {} if x == "CH" else {"little": "ring"}
         tl.move(target, counts[k], None, groups, drift=d)
         tl.hold(counts[k + 1])
