@@ -2,6 +2,7 @@
 
 import math
 
+import handmimic  # noqa: F401  (first: it picks MuJoCo's EGL backend without a display)
 import mujoco
 import numpy as np
 import pytest
