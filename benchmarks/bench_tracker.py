@@ -2,7 +2,8 @@
 
 For each movement x noise sigma (x seed, x size): the median and 95th-percentile
 fingertip error (thumb, index, middle, ring; px, left view, against truth.jsonl),
-the wrist's median error, the fraction of frames tracked (state ``tracking``),
+the wrist's median error, the fraction of frames tracked (state ``tracking`` with
+all four tips given; a null tip counts as an infinite error),
 the fraction of tip-frames measured (not coasting), and ms per frame for the
 view (frames in memory, one core: cv2.setNumThreads(1)).
 
@@ -63,7 +64,7 @@ def run_one(frames, truth, cfg: TrackerConfig, noise: float, seed: int) -> dict:
         t0 = time.perf_counter()
         res = tr.update(f)
         times.append(time.perf_counter() - t0)
-        if res.state == "tracking":
+        if res.state == "tracking" and all(res.points.get(k) is not None for k in TIPS):
             tracked += 1
         for k in TIPS:
             p, q = res.points.get(k), t["points"][k]["left"]
@@ -77,7 +78,7 @@ def run_one(frames, truth, cfg: TrackerConfig, noise: float, seed: int) -> dict:
     fin = e[np.isfinite(e)]
     return {
         "median_px": float(np.median(e)) if e.size else float("nan"),
-        "p95_px": float(np.percentile(e, 95)) if e.size else float("nan"),
+        "p95_px": float(np.percentile(e, 95, method="higher")) if e.size else float("nan"),
         "max_px": float(fin.max()) if fin.size else float("nan"),
         "wrist_median_px": float(np.median(werrs)),
         "tracked": tracked / max(1, len(frames)),

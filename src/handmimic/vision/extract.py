@@ -306,32 +306,29 @@ class Extractor:
         img, o = cand._img, cand._origin
         d = cand.direction.copy()
         r = self.radius
-        c = cand.centroid - o
-        for _ in range(2):
+        mc = self.min_contrast
+        c = cand.uv - o  # the paper's candidate: one radius behind the outer edge
+        for it in range(2):  # the second pass measures across the corrected axis
             n = np.array([-d[1], d[0]])
-            t = _outer_edge(img, c, d, r, min_contrast=self.min_contrast)
-            if t is None:
-                break
-            q = c + (t - r) * d
-            sides = _side_edges(img, q, n, r, min_contrast=self.min_contrast)
+            sides = _side_edges(img, c, n, r, min_contrast=mc)
             if sides is None:
-                c = q
                 break
-            mid = 0.5 * (sides[0] + sides[1])
             width = sides[1] - sides[0]
-            q = q + mid * n
-            back = q - 1.5 * r * d
-            sb = _side_edges(img, back, n, r, min_contrast=self.min_contrast)
+            c = c + 0.5 * (sides[0] + sides[1]) * n
+            back = c - 1.5 * r * d
+            sb = _side_edges(img, back, n, r, min_contrast=mc)
+            turned = False
             if sb is not None and abs((sb[1] - sb[0]) - width) < 0.5 * r:
-                axis = q - (back + 0.5 * (sb[0] + sb[1]) * n)
+                axis = c - (back + 0.5 * (sb[0] + sb[1]) * n)
                 an = float(np.linalg.norm(axis))
                 if an > 1e-6 and float(axis @ d) / an > math.cos(math.radians(50)):
+                    turned = float(axis @ d) / an < math.cos(math.radians(3))
                     d = axis / an
             r_loc = min(1.4 * self.radius, max(0.6 * self.radius, 0.5 * width))
-            t2 = _outer_edge(img, q, d, r_loc, min_contrast=self.min_contrast)
-            if t2 is None:
-                c = q
+            t2 = _outer_edge(img, c, d, r_loc, min_contrast=mc)
+            if t2 is not None:
+                c, r = c + (t2 - r_loc) * d, r_loc
+            if not turned:
                 break
-            c, r = q + (t2 - r_loc) * d, r_loc
         cand.uv, cand.direction, cand.radius, cand.refined = c + o, d, r, True
         return cand

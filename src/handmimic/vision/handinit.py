@@ -34,7 +34,7 @@ from handmimic.vision.extract import Extractor
 from handmimic.vision.segment import Background, feature_crop, hand_mask, to_grey, uses_skin
 
 FIVE = ("thumb", "index", "middle", "ring", "little")
-WRIST_OFFSET = 1.1  # palm radii from the palm centre to the wrist point
+WRIST_OFFSET = 1.066  # palm radii from the palm centre to the wrist point (1.064-1.068 on three rendered hands)
 
 
 @dataclass
@@ -111,9 +111,9 @@ def _hand_from_component(grey, comp: np.ndarray, bg: Background, cfg: TrackerCon
                          skin: bool = False) -> OpenHand | None:
     m = comp.astype(np.uint8) * 255
     dt = cv2.distanceTransform(m, cv2.DIST_L2, 5)
-    i, j = np.unravel_index(int(np.argmax(dt)), dt.shape)
-    c = np.array([j, i], float)
-    rho = float(dt[i, j])
+    rho = float(dt.max())
+    ys, xs = np.nonzero(dt >= 0.9 * rho)  # the plateau's centroid (the argmax wanders along it)
+    c = np.array([xs.mean(), ys.mean()], float)
     if rho < 6 or rho > 0.4 * min(grey.shape):  # no palm, or no background around it
         return None
     cnts, _ = cv2.findContours(m, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)

@@ -62,7 +62,11 @@ class StereoConfig:
     max_agree_px: float = 6.0  # the right tracker's point to the correlation match
     max_disparity_jump_px: float = 20.0  # disparity change from the previous reliable frame
     reset_after: int = 5  # unreliable frames in a row after which the disparity history is dropped
-    hand_depth_mm: float = 150.0  # without a disparity history, search within this of the hand's depth
+    # without a disparity history, search the hand's depth range: this far in front of its
+    # reference depth (a flexed finger comes toward the cameras) and this far behind
+    hand_front_mm: float = 120.0
+    hand_back_mm: float = 60.0
+    acquire_score: float = 0.7  # a point without a disparity history needs this score to become reliable
     min_depth_mm: float = 150.0  # plausible depths when nothing else is known
     max_depth_mm: float = 2500.0
     # what is correlated: "grey" levels, or the "gradient" magnitude (the silhouette's edges
@@ -73,7 +77,8 @@ class StereoConfig:
     extra: dict = field(default_factory=dict)
 
     def __post_init__(self):
-        for n in ("patch_radius_factor", "wrist_patch_factor", "default_radius_px", "band_px",
+        for n in ("patch_radius_factor", "wrist_patch_factor", "default_radius_px", "band_px", "hand_front_mm",
+                  "hand_back_mm",
                   "max_epipolar_px", "max_agree_px", "max_disparity_jump_px", "min_depth_mm"):
             if not float(getattr(self, n)) > 0:
                 raise HandmimicError(f"stereo config: {n} must be > 0, got {getattr(self, n)!r}")
@@ -291,8 +296,8 @@ class StereoMatcher:
         prev = self._disp.get(name)
         zlo, zhi = cfg.min_depth_mm, cfg.max_depth_mm
         if self._ref_depth is not None:
-            zlo = max(zlo, self._ref_depth - cfg.hand_depth_mm)
-            zhi = min(zhi, self._ref_depth + cfg.hand_depth_mm)
+            zlo = max(zlo, self._ref_depth - cfg.hand_front_mm)
+            zhi = min(zhi, self._ref_depth + cfg.hand_back_mm)
         if prev is not None:
             dlo, dhi = prev - cfg.max_disparity_jump_px, prev + cfg.max_disparity_jump_px
         else:
@@ -343,7 +348,7 @@ class StereoMatcher:
             m = m - (A * m[0] + B * m[1] + C) * np.array([A, B])
         mi = self._ideal_right(m)[0]
         disp = self._disparity(uvi, mi, line)
-        reliable = score >= cfg.min_score
+        reliable = score >= (cfg.min_score if prev is not None else max(cfg.min_score, cfg.acquire_score))
         epi = raw_epi
         if tracked is not None:
             ti = self._ideal_right(tracked)[0]

@@ -371,8 +371,13 @@ class FingertipTracker:
         if rho > 24:  # the palm is big: a coarser mask is plenty and faster
             f = 24.0 / rho
             m = cv2.resize(m, None, fx=f, fy=f, interpolation=cv2.INTER_NEAREST)
-        dt = cv2.distanceTransform(m, cv2.DIST_L2, 3)
-        i, j = np.unravel_index(int(np.argmax(dt)), dt.shape)
-        if dt[i, j] < 0.5 * rho * f:
+        # a dark frame around the crop: the arm and fingers cut by it must not look wider than the palm
+        m = cv2.copyMakeBorder(m, 1, 1, 1, 1, cv2.BORDER_CONSTANT, value=0)
+        dt = cv2.distanceTransform(m, cv2.DIST_L2, 3)[1:-1, 1:-1]
+        top = float(dt.max())
+        if top < 0.5 * rho * f:
             return None
+        # the centroid of the distance transform's plateau: the argmax alone wanders along it
+        ys, xs = np.nonzero(dt >= 0.9 * top)
+        j, i = float(xs.mean()), float(ys.mean())
         return np.array([x0 + (j + 0.5) / f - 0.5, y0 + (i + 0.5) / f - 0.5])
