@@ -441,11 +441,10 @@ class HandSolver:
         """Precompute ft_fr = M (ft_c - wrist) - c for every finger (eq. 8)."""
         R = np.asarray(R, dtype=float)
         self._palm_R = R
-        self._maps = {}
-        for f, (o, A) in self._roots.items():
-            M = A.T @ R.T
-            c = A.T @ o
-            self._maps[f] = (M.tolist(), c.tolist())
+        if not hasattr(self, "_consts"):
+            self._consts = {f: (A.T, (A.T @ o).tolist()) for f, (o, A) in self._roots.items()}
+        RT = R.T
+        self._maps = {f: ((At @ RT).tolist(), c) for f, (At, c) in self._consts.items()}
 
     def reset(self) -> None:
         """Forget the previous frame: the next solve starts from the initial pose (all joints 0)."""

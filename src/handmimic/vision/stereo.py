@@ -73,7 +73,8 @@ class StereoConfig:
     # dominate it, which both views see around the same 3-D centre; shading inside a
     # rounded tip is seen from two directions and pulls the grey match toward the camera)
     feature: str = "gradient"
-    use_tracker_point: bool = True  # triangulate with the right tracker's point when it agrees
+    use_tracker_point: bool = True  # triangulate with the right tracker's point when it passes the checks
+    require_agreement: bool = False  # also require the right tracker's point within max_agree_px of the correlation match
     extra: dict = field(default_factory=dict)
 
     def __post_init__(self):
@@ -351,15 +352,20 @@ class StereoMatcher:
         reliable = score >= (cfg.min_score if prev is not None else max(cfg.min_score, cfg.acquire_score))
         epi = raw_epi
         if tracked is not None:
+            # the right view's own tracker: its point must lie on the epipolar line, at a disparity
+            # continuous with the previous frame's (inside the hand's range without one)
             ti = self._ideal_right(tracked)[0]
             epi = float(abs(line[0] * ti[0] + line[1] * ti[1] + line[2]))
-            if epi > cfg.max_epipolar_px or math.hypot(tracked[0] - m[0], tracked[1] - m[1]) > cfg.max_agree_px:
-                reliable = False
-        if prev is not None and disp is not None and abs(disp - prev) > cfg.max_disparity_jump_px:
+            d_t = self._disparity(uvi, ti, line)
+            agree = math.hypot(tracked[0] - m[0], tracked[1] - m[1]) <= cfg.max_agree_px
+            reliable = (epi <= cfg.max_epipolar_px and d_t is not None and dlo <= d_t <= dhi
+                        and (agree or not cfg.require_agreement))
+            if reliable and cfg.use_tracker_point:
+                # the trackers localise the tip's disc centre in both views; the correlation of a
+                # patch is pulled by the finger's body, which a wide baseline sees differently
+                m, disp = np.asarray(tracked, float), d_t
+        elif prev is not None and disp is not None and abs(disp - prev) > cfg.max_disparity_jump_px:
             reliable = False
-        if reliable and tracked is not None and cfg.use_tracker_point:
-            # both views' trackers localise the tip's disc centre; the correlation confirmed it
-            m = np.asarray(tracked, float)
         X = self.rig.triangulate(np.array([uv]), m[None])[0]
         xyz = X if np.all(np.isfinite(X)) and X[2] > 0 else None
         if xyz is None:
