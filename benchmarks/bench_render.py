@@ -69,11 +69,11 @@ def _accuracy():
     for name, dist, off in (("ideal", False, False), ("principal offset", False, True),
                             ("distortion + principal offset", True, True)):
         rig = make_rig((640, 480), 110.0, seed=5, distortion=dist, principal_offset=off)
-        for aa in (4, 0):
+        for aa in (0, 4):
             e = T._marker_errors(rig, antialias=aa)
             rows.append({"case": f"markers, {name}", "antialias": aa, "n": int(len(e)),
                          "max_px": float(e.max()), "mean_px": float(e.mean())})
-    rows.append(_silhouette())
+    rows.extend(_silhouette())
     return rows
 
 
@@ -84,7 +84,17 @@ def _silhouette():
     rig = make_rig((640, 480), 100.0, seed=0)
     params, pose = HandParams(), HandPose.facing_camera(400, offset=(50, 70))
     sk = HandModel(params).skeleton(zero_joints(), pose)
-    with StereoRenderer(rig, params, look=T.FLAT) as r:
+    rows = []
+    for aa in (0, 4):
+        rows.append(_silhouette_row(rig, params, pose, sk, aa))
+    return rows
+
+
+def _silhouette_row(rig, params, pose, sk, aa):
+    import test_synth_render as T
+    from handmimic.hand.model import zero_joints
+
+    with StereoRenderer(rig, params, look=T.FLAT, antialias=aa) as r:
         imgs = dict(zip(("left", "right"), r.render(zero_joints(), pose)))
     rng = np.random.default_rng(0)
     sph = rng.normal(size=(40000, 3))
@@ -96,7 +106,7 @@ def _silhouette():
             d = (c - b) / np.linalg.norm(c - b)
             exp = ((rig.project(sk[f][3] + params.fingers[f].radii[2] * sph, view) - c) @ d).max()
             errs.append(abs(T._edge_along(img, c, d, 30) - exp))
-    return {"case": "fingertip silhouette edge vs projected cap", "antialias": 4, "n": len(errs),
+    return {"case": "fingertip silhouette edge vs projected cap", "antialias": aa, "n": len(errs),
             "max_px": float(max(errs)), "mean_px": float(np.mean(errs))}
 
 

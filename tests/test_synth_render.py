@@ -43,7 +43,7 @@ def _blob_centroids(img: np.ndarray) -> np.ndarray:
     return np.array(out).reshape(-1, 2)
 
 
-def _marker_errors(rig: Rig, antialias: int = 4) -> np.ndarray:
+def _marker_errors(rig: Rig, antialias: int = 0) -> np.ndarray:
     P = _grid_points()
     with StereoRenderer(rig, look=FLAT, markers=len(P), marker_radius_mm=3.0, antialias=antialias) as r:
         views = dict(zip(("left", "right"), r.render(None, None, P)))
@@ -57,14 +57,15 @@ def _marker_errors(rig: Rig, antialias: int = 4) -> np.ndarray:
     return np.array(errs)
 
 
-@pytest.mark.parametrize("distortion, offset", [(False, False), (False, True), (True, True)])
-def test_markers_land_on_the_rigs_projection(distortion, offset):
+@pytest.mark.parametrize("distortion, offset, antialias", [
+    (False, False, 0), (False, True, 0), (True, True, 0), (True, True, 4)])
+def test_markers_land_on_the_rigs_projection(distortion, offset, antialias):
     rig = make_rig((640, 480), 110.0, seed=5, distortion=distortion, principal_offset=offset)
     if offset:
         assert abs(rig.K1[0, 2] - 319.5) > 1 or abs(rig.K1[1, 2] - 239.5) > 1
     if distortion:
         assert np.any(rig.D1 != 0) and np.any(rig.D2 != 0)
-    err = _marker_errors(rig)
+    err = _marker_errors(rig, antialias)
     assert err.max() < 0.5, f"max {err.max():.3f} px"
     assert err.mean() < 0.15
 
@@ -149,7 +150,7 @@ def test_silhouette_ends_where_the_tip_cap_projects():
     pose = HandPose.facing_camera(400, offset=(50, 70))
     m = HandModel(params)
     sk = m.skeleton(zero_joints(), pose)
-    with StereoRenderer(rig, params, look=FLAT) as r:
+    with StereoRenderer(rig, params, look=FLAT, antialias=4) as r:
         left, right = r.render(zero_joints(), pose)
     rng = np.random.default_rng(0)
     sphere = rng.normal(size=(40000, 3))

@@ -38,11 +38,13 @@ def _size(value: str) -> tuple[int, int]:
 @click.option("--fps", type=float, default=30.0, show_default=True, help="Frame rate written to meta.json, Hz.")
 @click.option("--mono", is_flag=True, help="Left view only (a monocular rig).")
 @click.option("--vary-look", is_flag=True, help="Seeded skin albedo, shading and light direction.")
+@click.option("--antialias", type=click.IntRange(0, 16), default=4, show_default=True, metavar="N",
+              help="Multisamples per pixel (0: aliased edges, about 2.5x faster).")
 @click.option("--out", "out", required=True, type=click.Path(file_okay=False), metavar="DIR",
               help="Sequence folder; with --movement all, the folder that receives DIR/NAME_sSEED.")
 @click.option("--progress/--no-progress", default=None, help="Progress bar (default: on a terminal).")
 def command(movement, seed, size, noise, blur, distortion, principal_offset, background, frames, fps, mono,
-            vary_look, out, progress):
+            vary_look, antialias, out, progress):
     """Render ground-truth stereo sequences of the paper's standard movements.
 
     Writes rig.yaml, left/, right/, truth.jsonl and meta.json (DESIGN.md
@@ -64,6 +66,7 @@ def command(movement, seed, size, noise, blur, distortion, principal_offset, bac
     for name, path in targets:
         p = generate_sequence(name, seed, path, size=wh, noise=noise, blur=blur, distortion=distortion,
                               principal_offset=principal_offset, background=background, frames=frames,
-                              fps=fps, mono=mono, vary_look=vary_look, progress=progress)
+                              fps=fps, mono=mono, vary_look=vary_look,
+                              antialias=antialias, progress=progress)
         click.echo(f"wrote {p}")
     return 0

@@ -106,7 +106,10 @@ class StereoRenderer:
         ``marker_radius_mm``; placed per call of :meth:`render`.
     marker_radius_mm : float
     antialias : int
-        Multisamples per pixel (0 = none, faster; 4 = smooth edges).
+        Multisamples per pixel: 4 (default) smooth, anti-aliased edges; 0 none,
+        about 2.5x faster (llvmpipe's multisampling has a large fixed cost per
+        view) but with aliased edges that correlate less well between views.
+        Both land on the rig's projection within 0.3 px.
     crop : bool
         Render only the window around the hand's projected bounding spheres
         (the camera's principal point and resolution are shifted to that

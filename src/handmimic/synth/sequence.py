@@ -90,8 +90,8 @@ def generate_sequence(movement: str | Trajectory, seed: int = 0, out_dir=None, s
                       noise: float = 0.0, blur: float = 0.0, distortion: bool = False,
                       principal_offset: bool = False, background: str | float = "dark",
                       frames: int | None = None, fps: float = 30.0, look: Look | None = None,
-                      vary_look: bool = False, mono: bool = False, progress: bool | None = None,
-                      overwrite: bool = True) -> Path:
+                      vary_look: bool = False, mono: bool = False, antialias: int = 4,
+                      progress: bool | None = None, overwrite: bool = True) -> Path:
     """Render one movement into the sequence folder ``out_dir``; returns its path.
 
     Parameters
@@ -106,6 +106,7 @@ def generate_sequence(movement: str | Trajectory, seed: int = 0, out_dir=None, s
     look : full control of the shading (noise, blur and background still apply);
         ``vary_look`` draws a seeded skin/light variation instead.
     mono : write only the left view (a monocular rig).
+    antialias : multisamples per pixel (0 or 4, see :class:`StereoRenderer`).
     progress : tqdm bar (default: when stderr is a terminal).
     """
     import sys
@@ -137,13 +138,13 @@ def generate_sequence(movement: str | Trajectory, seed: int = 0, out_dir=None, s
         "fps": traj.fps, "movement": traj.name, "seed": traj.seed, "generator": GENERATOR,
         "size": [rig.width, rig.height], "stereo": rig.is_stereo, "distortion": bool(distortion),
         "principal_offset": bool(principal_offset), "background": background,
-        "hold_frames": traj.hold_frames, "variation": traj.info,
+        "antialias": int(antialias), "hold_frames": traj.hold_frames, "variation": traj.info,
         "hand": traj.params.to_dict(), "look": lk.to_dict(),
     }
     model = HandModel(traj.params)
     out = Path(out_dir)
     show = sys.stderr.isatty() if progress is None else progress
-    with StereoRenderer(rig, traj.params, lk) as r, SequenceWriter(out, rig, meta, overwrite=overwrite) as w:
+    with StereoRenderer(rig, traj.params, lk, antialias=antialias) as r, SequenceWriter(out, rig, meta, overwrite=overwrite) as w:
         for i in tqdm(range(len(traj)), desc=f"{traj.name} s{traj.seed}", unit="frame", disable=not show, leave=False):
             j, p = traj.joints[i], traj.poses[i]
             left, right = r.render(j, p)
