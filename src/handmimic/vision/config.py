@@ -40,6 +40,12 @@ class TrackerConfig:
     q_pos: float = 1.0  # eq. 2 plant noise std on position, px per frame
     q_vel: float = 4.0  # eq. 2 plant noise std on velocity, px/frame per frame
     r_meas: float = 1.0  # eq. 4 measurement noise std, px
+    motion_model: str = "cv"  # "cv": the paper's constant velocity (eq. 1-3); "ca": constant acceleration
+    q_acc: float = 1.0  # "ca": plant noise std on acceleration, px/frame^2 per frame
+    # beyond the paper: index..little flex in a plane nearly perpendicular to the image, so their
+    # tips move along the finger's axis; Q is this many times larger along it (1 = the paper's)
+    axis_noise_gain: float = 2.0
+    direction_weight: float = 1.0  # association cost per unit (1 - cos) between tip directions
     # search window (§3.1): half-size = window_sigma * sqrt(max eig S) + window_margin_r * r
     window_sigma: float = 3.0
     window_margin_r: float = 2.0
@@ -59,6 +65,9 @@ class TrackerConfig:
     max_candidates: int = 3  # groups kept per window, ranked by their number of points
     min_group_size: int = 2
     min_contrast_frac: float = 0.25  # a candidate's edge must fall by this fraction of the set-up contrast
+    # beyond the paper: in a window mostly on the hand, also look for a dark tip (folded over the palm)
+    folded_search: bool = True
+    folded_fill: float = 0.6  # fraction of the window on the hand that turns the folded search on
     # data association (§3.2): gate on the innovation covariance
     gate_chi2: float = 13.8  # chi-square, 2 dof, 99.9 %
     gate_max_r: float = 4.0  # and never farther than this from the prediction
@@ -81,6 +90,8 @@ class TrackerConfig:
     def __post_init__(self) -> None:
         if self.method not in METHODS:
             raise HandmimicError(f"tracker config: method must be one of {METHODS}, not {self.method!r}")
+        if self.motion_model not in ("cv", "ca"):
+            raise HandmimicError(f"tracker config: motion_model must be 'cv' or 'ca', not {self.motion_model!r}")
         if self.background not in BACKGROUNDS:
             raise HandmimicError(
                 f"tracker config: background must be one of {BACKGROUNDS}, not {self.background!r}"
@@ -90,11 +101,15 @@ class TrackerConfig:
         for name in positive:
             if not float(getattr(self, name)) > 0:
                 raise HandmimicError(f"tracker config: {name} must be > 0, got {getattr(self, name)!r}")
-        for name in ("q_pos", "q_vel", "window_margin_r", "work_radius_px"):
+        for name in ("q_pos", "q_vel", "q_acc", "window_margin_r", "work_radius_px"):
             if float(getattr(self, name)) < 0:
                 raise HandmimicError(f"tracker config: {name} must be >= 0, got {getattr(self, name)!r}")
         if self.window_min_r > self.window_max_r:
             raise HandmimicError("tracker config: window_min_r must not exceed window_max_r")
+        if not self.axis_noise_gain >= 1.0:
+            raise HandmimicError("tracker config: axis_noise_gain must be >= 1 (1 = isotropic, the paper's)")
+        if not 0.0 < self.folded_fill <= 1.0:
+            raise HandmimicError("tracker config: folded_fill must be in (0, 1]")
         if not 0.0 <= self.coast_velocity_decay <= 1.0:
             raise HandmimicError("tracker config: coast_velocity_decay must be in [0, 1]")
         if not (0.0 <= self.min_score < 1.0 and 0.0 < self.rel_threshold <= 1.0):

@@ -67,6 +67,7 @@ class Candidate:
     strength: float = 1.0  # |score-weighted direction sum| / summed scores: 0 (a disc) .. 1 (clear)
     refined: bool = False  # True once Extractor.refine has placed it
     inset: float = 0.0  # distance to its window's border, px (set by the tracker)
+    inverted: bool = False  # found as a dark tip on a bright surround (folded over the palm)
     _img: np.ndarray | None = field(default=None, repr=False)  # blurred window (for refine)
     _origin: np.ndarray | None = field(default=None, repr=False)
 
@@ -234,8 +235,11 @@ class Extractor:
         x0, y0, x1, y1 = window
         return self.extract_crop(grey[y0:y1, x0:x1], (x0, y0))
 
-    def extract_crop(self, crop: np.ndarray, origin: tuple[int, int]) -> list[Candidate]:
-        """As :meth:`extract` on a window already cut out; ``origin`` = its (x0, y0) in the image."""
+    def extract_crop(self, crop: np.ndarray, origin: tuple[int, int], invert: bool = False) -> list[Candidate]:
+        """As :meth:`extract` on a window already cut out; ``origin`` = its (x0, y0) in the image.
+
+        ``invert``: look for a tip darker than its surround (a finger folded over the palm,
+        shaded against the lit palm behind it) by correlating the inverted window."""
         cfg = self.cfg
         x0, y0 = origin
         if crop.shape[0] < 4 or crop.shape[1] < 4:
@@ -246,7 +250,8 @@ class Extractor:
         rw = self.radius * min(sx, sy)
         bank = self.bank(rw)
         work = work.astype(np.float32)
-        if self.polarity < 0:
+        flip = (self.polarity < 0) != invert
+        if flip:
             work = 255.0 - work
         if work.shape[0] < bank[0].image.shape[0] or work.shape[1] < bank[0].image.shape[1]:
             return []
@@ -268,13 +273,15 @@ class Extractor:
         if not groups:
             return []
         full = crop.astype(np.float32)
-        if self.polarity < 0:
+        if flip:
             full = 255.0 - full
         sig = max(0.6, 0.12 * self.radius)
         full = cv2.GaussianBlur(full, (0, 0), sig)
         out = []
         for g in groups:
-            out.append(self._candidate(g, bank, full, (x0, y0)))
+            c = self._candidate(g, bank, full, (x0, y0))
+            c.inverted = invert
+            out.append(c)
         return out
 
     def _candidate(self, g: list[Peak], bank, img, origin) -> Candidate:

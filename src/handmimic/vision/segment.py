@@ -101,6 +101,15 @@ def feature_crop(image: np.ndarray, bg: Background, roi: tuple[int, int, int, in
     return to_grey(image[y0:y1, x0:x1])
 
 
+def feature_threshold(bg: Background) -> float:
+    """The level of :func:`feature_crop`'s image that separates hand from background."""
+    if bg.kind == "dark":
+        return bg.threshold
+    if bg.chroma is not None:
+        return 40.0 + 4.0 * bg.chroma_threshold
+    return 128.0
+
+
 def uses_skin(image: np.ndarray, bg: Background) -> bool:
     """True when :func:`feature_crop` gives the skin map (polarity is then +1)."""
     return bg.kind == "wall" and bg.chroma is not None and image.ndim == 3

@@ -38,7 +38,7 @@ from handmimic.vision.config import TrackerConfig
 from handmimic.vision.extract import Candidate, Extractor
 from handmimic.vision.handinit import FIVE, OpenHand, find_open_hand
 from handmimic.vision.kalman import PointKalman
-from handmimic.vision.segment import Background, classify_background, feature_crop, hand_mask
+from handmimic.vision.segment import Background, classify_background, feature_crop, feature_threshold, hand_mask
 
 __all__ = ["TrackerConfig", "FingertipTracker", "ViewResult", "POINTS", "TIPS"]
 
@@ -176,10 +176,14 @@ class FingertipTracker:
         self.hand = hand
         self.extractor = Extractor(cfg, hand.radius, hand.polarity)
         self.extractor.min_contrast = max(6.0, cfg.min_contrast_frac * hand.contrast)
+        self._fthr = feature_threshold(self.bg)
         self.filters = {}
         for name in self._names():
-            kf = PointKalman(cfg.dt, cfg.q_pos, cfg.q_vel, cfg.r_meas)
+            kf = PointKalman(cfg.dt, cfg.q_pos, cfg.q_vel, cfg.r_meas,
+                             q_acc=cfg.q_acc if cfg.motion_model == "ca" else None)
             kf.init(hand.wrist if name == "wrist" else hand.tips[name])
+            if name in ("index", "middle", "ring", "little") and cfg.axis_noise_gain != 1.0:
+                kf.set_axis_noise(hand.directions[name], cfg.axis_noise_gain)
             self.filters[name] = kf
         self.missed = {k: 0 for k in self._names()}
         self._off_hand = {k: 0 for k in FIVE}
@@ -226,6 +230,9 @@ class FingertipTracker:
                 continue
             crop = feature_crop(image, self.bg, win)
             cands = ex.extract_crop(crop, (win[0], win[1]))
+            if cfg.folded_search and float(np.mean(crop > self._fthr)) > cfg.folded_fill:
+                # a window mostly on the hand: the tip may be folded over the palm, darker than it
+                cands += ex.extract_crop(crop, (win[0], win[1]), invert=True)
             per_window[name] = cands
             cands = [c for c in cands if c.edge_found]  # no fall to a background: not a tip
             per_window[name] = cands
@@ -249,7 +256,7 @@ class FingertipTracker:
             cnt = np.array([c.count for c in pool], float)
             cosd = D @ Cd.T
             strength = np.array([c.strength for c in pool])
-            extra = 3.0 * (1.0 - cosd) + 0.5 * (cnt.max() - cnt)[None, :]
+            extra = cfg.direction_weight * (1.0 - cosd) + 0.5 * (cnt.max() - cnt)[None, :]
             cost = gated_costs(P, S, C, cfg.gate_chi2, cfg.gate_max_r * r, extra)
             # a clearly oriented candidate pointing against the finger is another part of the
             # hand (e.g. the knuckle of a folded finger), not its tip
@@ -286,9 +293,9 @@ class FingertipTracker:
             else:
                 # coast: last position + the palm's motion + a decayed velocity
                 st = kf.kf.statePost
-                v = st[2:, 0].copy()
+                v = st[2:4, 0].copy()
                 st[:2, 0] += (palm_now - palm_prev).astype(np.float32) - (1.0 - cfg.coast_velocity_decay) * v
-                st[2:, 0] = cfg.coast_velocity_decay * v
+                st[2:, 0] *= cfg.coast_velocity_decay
                 kf.kf.statePost = st
         for k in self._names():
             self.missed[k] = 0 if measured[k] else self.missed[k] + 1
