@@ -170,3 +170,31 @@ def test_fingertip_mode_closes_the_index_when_the_human_index_closes(desc):
     # NaN fingertips are ignored; nothing given keeps the posture
     again = mapper.map_fingertips({"index": [math.nan, 0, 0]})
     assert again == pytest.approx(out)
+
+
+def test_hand_frame_recovers_the_robot_frame_from_camera_points(desc):
+    """Open robot hand placed anywhere in a camera frame -> HandFrame -> the hand-frame fingertips."""
+    from scipy.spatial.transform import Rotation
+
+    from handmimic.robot.fingertips import HandFrame
+
+    solver = FingertipSolver(desc, MappingConfig(mode="fingertips", scale=1.0))
+    tips = solver.forward(solver.q_open)
+    rng = np.random.default_rng(3)
+    R = Rotation.random(random_state=4).as_matrix()
+    t = rng.uniform(-300, 300, 3) + [0, 0, 600]
+    cam = {f: R @ p + t for f, p in tips.items()}
+    wrist = t  # the hand frame's origin
+    hf = HandFrame.from_points(wrist, cam["middle"], cam["index"], cam["ring"])
+    assert np.linalg.det(hf.R) == pytest.approx(1.0)
+    back = hf.fingertips_to_hand(cam)
+    # the open robot hand's fingertips lie in its x-y plane, so the frame is recovered exactly
+    for f in tips:
+        assert np.allclose(back[f], tips[f], atol=1e-6)
+    # a left hand (the mirror image) comes out as the same right hand
+    M = np.diag([1.0, -1.0, 1.0])
+    cam_left = {f: R @ (M @ p) + t for f, p in tips.items()}
+    hl = HandFrame.from_points(wrist, cam_left["middle"], cam_left["index"], cam_left["ring"], right_hand=False)
+    closed = solver.forward(desc.pose("closed"))
+    got = hl.to_hand(R @ (M @ closed["index"]) + t)
+    assert np.allclose(got, closed["index"], atol=1e-6)

@@ -33,24 +33,11 @@ def sim():
     srv.stop()
 
 
-def _hand_contacts(srv):
-    m, d = srv.sim.model, srv.sim.data
-    glass = m.body("glass").id
-    bodies = set()
-    for c in d.contact[: d.ncon]:
-        b1, b2 = m.geom_bodyid[c.geom1], m.geom_bodyid[c.geom2]
-        if glass in (b1, b2):
-            other = b2 if b1 == glass else b1
-            if m.body(other).name != "world":
-                bodies.add(m.body(other).name)
-    return bodies
-
-
 def test_closed_hand_grasps_lifts_and_holds_the_glass_against_sideways_gravity(sim):
     st = _command(sim.port, sim.desc.pose("closed"))
     assert st["target"]["index_mcp"] == sim.desc.pose("closed")["index_mcp"]
     sim.step(1.5)
-    touching = _hand_contacts(sim)
+    touching = sim.sim.bodies_touching("glass")
     # fingers and palm/thumb around the glass
     assert {"index_distal", "middle_distal", "ring_distal"} <= touching, touching
     z0 = sim.sim.glass_pos()[2]

@@ -251,6 +251,18 @@ def test_cli_serves_until_stopped_and_records(tmp_path):
     assert int(cap.get(cv2.CAP_PROP_FRAME_WIDTH)) == 640
 
 
+def test_record_to_a_folder_writes_pngs(tmp_path):
+    import cv2
+
+    srv = SimServer(port=0, realtime=False, watchdog_s=None, record=tmp_path / "frames", record_fps=30)
+    srv.start()
+    srv.step(0.5)
+    srv.stop()
+    pngs = sorted((tmp_path / "frames").glob("*.png"))
+    assert len(pngs) == srv.recording_frames and 15 <= len(pngs) <= 16  # 30 fps of simulated time
+    assert cv2.imread(str(pngs[0])).shape == (480, 640, 3)
+
+
 @pytest.mark.parametrize("argv, msg", [(["sim", "--listen", "127.0.0.1:notaport"], "HOST:PORT"),
                                         (["sim", "--robot", "nohand", "--headless"], "unknown robot")])
 def test_cli_bad_input_is_one_line(capsys, argv, msg):

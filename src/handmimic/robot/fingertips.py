@@ -185,3 +185,50 @@ class FingertipSolver:
             dq = np.clip(dq, -0.35, 0.35)  # at most 20 degrees per step
             q = np.clip(q + dq, self._lo, self._hi)
         return q, it
+
+
+class HandFrame:
+    """The hand frame (see the module docstring) from points in another frame, e.g. the left camera.
+
+    ``R`` (3, 3): columns are the hand frame's x, y, z axes in the source frame;
+    ``origin`` (3,): the wrist point, source frame, mm. A left hand is mirrored
+    (``R`` is then a reflection) so that the result is in the right hand's convention.
+    """
+
+    def __init__(self, R: np.ndarray, origin: np.ndarray, mirror: bool = False):
+        self.R = np.asarray(R, float)
+        self.origin = np.asarray(origin, float)
+        self.mirror = mirror
+
+    @classmethod
+    def from_points(cls, wrist, middle, index, ring, right_hand: bool = True) -> "HandFrame":
+        """From the wrist and three points of the middle, index and ring fingers (source frame, mm).
+
+        The points may be the fingertips of the open initial pose (DESIGN.md:
+        fingers extended, slightly spread) or the finger roots: x points from the
+        wrist to ``middle``, y across the palm from ``index`` toward ``ring``
+        (made orthogonal to x), z = x × y for a right hand (out of the palm).
+        """
+        wrist, middle, index, ring = (np.asarray(p, float).reshape(3) for p in (wrist, middle, index, ring))
+        x = middle - wrist
+        if np.linalg.norm(x) < 1e-6:
+            raise HandmimicError("HandFrame: the middle finger point is at the wrist")
+        x /= np.linalg.norm(x)
+        across = ring - index
+        y = across - (across @ x) * x
+        if np.linalg.norm(y) < 1e-6:
+            raise HandmimicError("HandFrame: the index and ring points do not span the palm")
+        y /= np.linalg.norm(y)
+        # a left hand's x × y points out of the back of the hand: its palm normal is y × x
+        z = np.cross(x, y) if right_hand else np.cross(y, x)
+        return cls(np.stack([x, y, z], axis=1), wrist, mirror=not right_hand)
+
+    def to_hand(self, p) -> np.ndarray:
+        """Points (…, 3) in the source frame, mm -> hand frame, mm (mirrored for a left hand)."""
+        # for a left hand R is a reflection (det -1): its points come out as the
+        # mirror-image right hand's, which is what the robot (a right hand) follows
+        return (np.asarray(p, float) - self.origin) @ self.R
+
+    def fingertips_to_hand(self, tips: dict) -> dict:
+        """``{finger: xyz or None}`` (source frame) -> ``{finger: xyz}`` (hand frame); None stays out."""
+        return {f: self.to_hand(p) for f, p in tips.items() if p is not None}

@@ -118,17 +118,18 @@ class HandSim:
             out[f] = self.data.site_xpos[sid].copy()
         return out
 
-    def contacts_with(self, body: str = "glass") -> int:
-        """Number of active contacts between the hand and a body."""
-        bid = self._mj.mj_name2id(self.model, self._mj.mjtObj.mjOBJ_BODY, body)
-        n = 0
-        for c in self.data.contact[: self.data.ncon]:
-            b1, b2 = self.model.geom_bodyid[c.geom1], self.model.geom_bodyid[c.geom2]
-            if bid in (b1, b2) and self.model.body_rootid[b1 if b2 == bid else b2] == self.model.body_rootid[
-                self._mj.mj_name2id(self.model, self._mj.mjtObj.mjOBJ_BODY, self.desc.base_body)
-            ]:
-                n += 1
-        return n
+    def bodies_touching(self, body: str = "glass") -> set[str]:
+        """Names of the hand's bodies in contact with ``body`` now."""
+        m, d, mj = self.model, self.data, self._mj
+        bid = mj.mj_name2id(m, mj.mjtObj.mjOBJ_BODY, body)
+        hand = m.body_rootid[mj.mj_name2id(m, mj.mjtObj.mjOBJ_BODY, self.desc.base_body)]
+        out = set()
+        for c in d.contact[: d.ncon]:
+            b1, b2 = m.geom_bodyid[c.geom1], m.geom_bodyid[c.geom2]
+            other = b2 if b1 == bid else b1 if b2 == bid else None
+            if other is not None and m.body_rootid[other] == hand:
+                out.add(m.body(other).name)
+        return out
 
     # -- rendering ----------------------------------------------------------------
     def snapshot(self) -> dict:

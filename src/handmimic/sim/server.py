@@ -224,7 +224,8 @@ class SimServer:
     def _after_step(self) -> None:
         self._measured = self.sim.joint_positions_deg()
         if self._recorder is not None and self.sim.time >= self._next_frame_t:
-            self._next_frame_t = self.sim.time + 1.0 / self.record_fps
+            # keep to the frame schedule (not "now + period"): the video's clock is the simulation's
+            self._next_frame_t = max(self._next_frame_t + 1.0 / self.record_fps, self.sim.time - 0.5 / self.record_fps)
             self._recorder.push(self.sim.snapshot())
 
     def step(self, seconds: float) -> None:
