@@ -41,7 +41,7 @@ def _size(value: str) -> tuple[int, int]:
 @click.option("--antialias", type=click.IntRange(0, 16), default=4, show_default=True, metavar="N",
               help="Multisamples per pixel (0: aliased edges, about 2.5x faster).")
 @click.option("--out", "out", required=True, type=click.Path(file_okay=False), metavar="DIR",
-              help="Sequence folder; with --movement all, the folder that receives DIR/NAME_sSEED.")
+              help="Sequence folder (an existing sequence there is replaced); with --movement all, the folder that receives DIR/NAME_sSEED.")
 @click.option("--progress/--no-progress", default=None, help="Progress bar (default: on a terminal).")
 def command(movement, seed, size, noise, blur, distortion, principal_offset, background, frames, fps, mono,
             vary_look, antialias, out, progress):
