@@ -60,7 +60,7 @@ def run_sequence(path: Path, points: str, px_noise: float, rng, stereo: StereoCo
     # the fingertip radius in px, as the tracker measures it at set-up (truth mode has no tracker)
     tip_r = float(seq.meta["hand"]["fingers"]["index"]["radii"][2])
     radius = rig.K1[0, 0] * tip_r / float(truth[0]["points"]["wrist"]["xyz"][2])
-    tip_err, wrist_err, n_tips, n_rel = [], [], 0, 0
+    tip_err, wrist_err, thumb_err, n_tips, n_rel = [], [], [], 0, 0
     xyz_frames, uv_frames, t_match = [], [], 0.0
     for fr, tru in zip(seq.frames(), truth):
         if trackers is None:
@@ -84,6 +84,8 @@ def run_sequence(path: Path, points: str, px_noise: float, rng, stereo: StereoCo
             if ok:
                 e = float(np.linalg.norm(sp.xyz - np.asarray(tru["points"][n]["xyz"])))
                 (tip_err if n in TIPS else wrist_err).append(e)
+                if n == "thumb":
+                    thumb_err.append(e)
         xyz_frames.append(xyz)
         uv_frames.append(uvl)
     hold = int(seq.meta.get("hold_frames", 10))
@@ -106,7 +108,7 @@ def run_sequence(path: Path, points: str, px_noise: float, rng, stereo: StereoCo
                 mono_joint += [abs(r.joints[k] - tru["human"][k]) for k in TARGET]
         except handmimic.HandmimicError:
             pass
-    return {"tip": tip_err, "wrist": wrist_err, "cover": n_rel / max(n_tips, 1), "joint": joint,
+    return {"tip": tip_err, "wrist": wrist_err, "thumb": thumb_err, "cover": n_rel / max(n_tips, 1), "joint": joint,
             "last_joint": last_joint, "mono": mono_joint, "frames": len(truth),
             "ms_match": 1e3 * t_match / max(len(truth), 1), "calibrated": cal is not None,
             "baseline_mm": float(rig.baseline_mm), "distance_mm": float(seq.meta["variation"]["distance_mm"])}
@@ -125,9 +127,11 @@ def summarise(name: str, results: list[dict]) -> dict:
     jm, jp = _stats(cat("joint"))
     mm, mp = _stats(cat("mono"))
     wm, _ = _stats(cat("wrist"))
+    thm, thp = _stats(cat("thumb"))
     lm, _ = _stats(cat("last_joint"))
     return {"case": name, "sequences": len(results), "frames": int(sum(r["frames"] for r in results)),
             "tip3d_med_mm": tm, "tip3d_p95_mm": tp, "wrist3d_med_mm": wm,
+            "thumb3d_med_mm": thm, "thumb3d_p95_mm": thp,
             "cover": float(np.mean([r["cover"] for r in results])),
             "joint_med_deg": jm, "joint_p95_deg": jp, "last_joint_med_deg": lm,
             "mono_joint_med_deg": mm, "mono_joint_p95_deg": mp,
@@ -204,12 +208,12 @@ _HEADER = False
 def _fmt(r) -> str:
     global _HEADER
     line = (f"{r['case']:<16} {r['frames']:>5} {_f(r['tip3d_med_mm'])} {_f(r['tip3d_p95_mm'])} "
-            f"{_f(r['wrist3d_med_mm'])} {_f(r['cover'], 5)} {_f(r['joint_med_deg'])} {_f(r['joint_p95_deg'])} "
+            f"{_f(r['thumb3d_p95_mm'])} {_f(r['wrist3d_med_mm'])} {_f(r['cover'], 5)} {_f(r['joint_med_deg'])} {_f(r['joint_p95_deg'])} "
             f"{_f(r['last_joint_med_deg'])} {_f(r['mono_joint_med_deg'])} {_f(r['mono_joint_p95_deg'])} "
             f"{_f(r['ms_match'], 5, 1)}")
     if not _HEADER:
         _HEADER = True
-        head = (f"{'case':<16} {'frames':>5} {'tip50':>6} {'tip95':>6} {'wrist':>6} {'cover':>5} {'j50':>6} "
+        head = (f"{'case':<16} {'frames':>5} {'tip50':>6} {'tip95':>6} {'th95':>6} {'wrist':>6} {'cover':>5} {'j50':>6} "
                 f"{'j95':>6} {'jlast':>6} {'mono50':>6} {'mono95':>6} {'ms':>5}")
         return head + "\n" + line
     return line
