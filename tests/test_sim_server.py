@@ -161,6 +161,17 @@ def test_client_latest_wins_latency_and_client_side_safety(server):
     assert not link.connected
 
 
+def test_client_opens_the_hand_when_the_caller_goes_quiet(server):
+    link = RobotLink(server.url, idle_s=0.2, on_idle="open")
+    assert link.wait_connected(3)
+    link.send({"index_mcp": 40.0})
+    i = server.desc.joint_names.index("index_mcp")
+    assert wait_for(lambda: server.safety.goal[i] == 40.0)
+    # no send() for 0.2 s: the link itself sends the open posture (the server's watchdog is off here)
+    assert wait_for(lambda: server.safety.goal[i] == 0.0)
+    link.close()
+
+
 def test_send_never_blocks_even_without_a_server():
     s = socket.socket()
     s.bind(("127.0.0.1", 0))
@@ -170,7 +181,7 @@ def test_send_never_blocks_even_without_a_server():
     t0 = time.perf_counter()
     for _ in range(1000):
         link.send({"index_mcp": 10.0})
-    assert time.perf_counter() - t0 < 1.0 and not link.connected
+    assert time.perf_counter() - t0 < 2.0 and not link.connected  # 1000 sends: ~10 ms when nothing blocks
     link.close()
 
 
@@ -199,19 +210,27 @@ def test_reconnection_after_a_server_restart():
 
 
 def test_speed_limit_and_watchdog_over_the_wire():
-    with SimServer(port=0, max_speed_deg_s=100.0, watchdog_s=0.3, on_watchdog="open") as srv:
+    # realtime=False: the server's clock is the simulation's, stepped here, so no sleeps
+    srv = SimServer(port=0, realtime=False, max_speed_deg_s=100.0, watchdog_s=0.3, on_watchdog="open")
+    srv.start()
+    try:
         c = Line(srv.port)
         c.ask({"type": "hello", "version": 1})
         st = c.ask({"type": "command", "seq": 1, "joints": {"ring_mcp": 80.0}})
-        assert st["target"]["ring_mcp"] == 80.0 and st["applied"]["ring_mcp"] < 5.0
-        time.sleep(0.2)
+        assert st["target"]["ring_mcp"] == 80.0 and st["applied"]["ring_mcp"] == 0.0
+        srv.step(0.2)
         st = c.ask({"type": "command", "seq": 2, "joints": {}})  # keep-alive
-        assert 10.0 < st["applied"]["ring_mcp"] < 40.0 and st["watchdog"] is False
-        time.sleep(0.8)  # no command: the watchdog opens the hand (speed limited)
+        assert st["applied"]["ring_mcp"] == pytest.approx(20.0, abs=0.6) and st["watchdog"] is False
+        srv.step(0.25)
+        assert srv.joint_positions_deg()["ring_mcp"] > 30.0  # the finger follows its set point
+        srv.step(0.5)  # no command for 0.3 s: the watchdog opens the hand (speed limited)
         assert srv.safety.watchdog_tripped and srv.safety.goal.max() == 0.0
         st = c.ask({"type": "command", "seq": 3, "joints": {}})
         assert st["watchdog"] is True and st["target"]["ring_mcp"] == 0.0
+        assert st["applied"]["ring_mcp"] < 30.0  # on its way back down
         c.close()
+    finally:
+        srv.stop()
 
 
 def test_render_is_an_rgb_image_of_the_posture():
