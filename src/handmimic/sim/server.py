@@ -40,7 +40,6 @@ from handmimic.sim.session import Session
 log = logging.getLogger(__name__)
 
 DEFAULT_PORT = 7373
-_UNSET = object()
 
 
 class Recorder:
