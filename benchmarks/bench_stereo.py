@@ -47,6 +47,46 @@ NAMES = TIPS + ("wrist",)
 TARGET = [f"{f}_{q}" for f in ("index", "middle", "ring") for q in ("mcp_fe", "pip_fe")]
 
 
+def _obstacles(model, joints, pose):
+    """The rendered hand as capsules (a, b, r) and ellipsoids (centre, axes R, semi-axes) in the camera frame, mm."""
+    from handmimic.synth.scene import palm_primitives
+
+    caps, ells = [], []
+    sk = model.skeleton(joints, pose)
+    for f, fp in model.params.fingers.items():
+        c = sk[f]
+        for k in range(3):
+            caps.append((c[k], c[k + 1], fp.radii[k]))
+    for pr in palm_primitives(model.params):
+        Rc = pose.R @ pr.R
+        ctr = pose.apply(pr.pos)
+        if pr.kind == "capsule":
+            r, h = pr.size
+            caps.append((ctr - h * Rc[:, 2], ctr + h * Rc[:, 2], r))
+        else:
+            ells.append((ctr, Rc, np.asarray(pr.size, float)))
+    return caps, ells
+
+
+def _visible(P, r_tip, cam, caps, ells) -> bool:
+    """True when the ray from the camera centre to the tip centre P leaves the tip unoccluded (1 mm steps)."""
+    d = cam - P
+    L = float(np.linalg.norm(d))
+    d /= L
+    t = np.arange(1.15 * r_tip, min(L, 250.0), 1.0)
+    X = P + t[:, None] * d
+    for a, b, r in caps:
+        ab = b - a
+        u = np.clip(((X - a) @ ab) / max(ab @ ab, 1e-9), 0, 1)
+        if np.any(np.linalg.norm(X - (a + u[:, None] * ab), axis=1) < r):
+            return False
+    for c, R, ax in ells:
+        q = ((X - c) @ R) / ax
+        if np.any((q ** 2).sum(1) < 1.0):
+            return False
+    return True
+
+
 def run_sequence(path: Path, points: str, px_noise: float, rng, stereo: StereoConfig | None = None) -> dict:
     seq = Sequence.open(path)
     truth = seq.truth
@@ -60,8 +100,13 @@ def run_sequence(path: Path, points: str, px_noise: float, rng, stereo: StereoCo
     # the fingertip radius in px, as the tracker measures it at set-up (truth mode has no tracker)
     tip_r = float(seq.meta["hand"]["fingers"]["index"]["radii"][2])
     radius = rig.K1[0, 0] * tip_r / float(truth[0]["points"]["wrist"]["xyz"][2])
-    tip_err, wrist_err, thumb_err, n_tips, n_rel = [], [], [], 0, 0
+    tip_err, wrist_err, thumb_err, vis_err, n_tips, n_rel = [], [], [], [], 0, 0
+    from handmimic.hand.model import HandModel, HandParams, HandPose
+
+    model = HandModel(HandParams.from_dict(seq.meta["hand"]))
+    cams = (np.zeros(3), -rig.R.T @ rig.T)
     xyz_frames, uv_frames, t_match = [], [], 0.0
+    vis_cache: dict = {}
     for fr, tru in zip(seq.frames(), truth):
         if trackers is None:
             uvl = {n: np.asarray(tru["points"][n]["left"], float) + rng.normal(0, px_noise, 2) for n in NAMES}
@@ -86,6 +131,16 @@ def run_sequence(path: Path, points: str, px_noise: float, rng, stereo: StereoCo
                 (tip_err if n in TIPS else wrist_err).append(e)
                 if n == "thumb":
                     thumb_err.append(e)
+                if n in TIPS:
+                    pose = HandPose(np.array(tru["pose"]["R"]), np.array(tru["pose"]["t"]))
+                    if vis_cache.get("frame") != fr.index:
+                        vis_cache.clear()
+                        vis_cache["frame"] = fr.index
+                        vis_cache["obs"] = _obstacles(model, tru["human"], pose)
+                    r_tip = model.params.fingers[n].radii[2]
+                    P = np.asarray(tru["points"][n]["xyz"], float)
+                    if all(_visible(P, r_tip, c, *vis_cache["obs"]) for c in cams):
+                        vis_err.append(e)
         xyz_frames.append(xyz)
         uv_frames.append(uvl)
     hold = int(seq.meta.get("hold_frames", 10))
@@ -108,7 +163,7 @@ def run_sequence(path: Path, points: str, px_noise: float, rng, stereo: StereoCo
                 mono_joint += [abs(r.joints[k] - tru["human"][k]) for k in TARGET]
         except handmimic.HandmimicError:
             pass
-    return {"tip": tip_err, "wrist": wrist_err, "thumb": thumb_err, "cover": n_rel / max(n_tips, 1), "joint": joint,
+    return {"tip": tip_err, "wrist": wrist_err, "thumb": thumb_err, "visible": vis_err, "cover": n_rel / max(n_tips, 1), "joint": joint,
             "last_joint": last_joint, "mono": mono_joint, "frames": len(truth),
             "ms_match": 1e3 * t_match / max(len(truth), 1), "calibrated": cal is not None,
             "baseline_mm": float(rig.baseline_mm), "distance_mm": float(seq.meta["variation"]["distance_mm"])}
@@ -128,10 +183,11 @@ def summarise(name: str, results: list[dict]) -> dict:
     mm, mp = _stats(cat("mono"))
     wm, _ = _stats(cat("wrist"))
     thm, thp = _stats(cat("thumb"))
+    vm, vp = _stats(cat("visible"))
     lm, _ = _stats(cat("last_joint"))
     return {"case": name, "sequences": len(results), "frames": int(sum(r["frames"] for r in results)),
             "tip3d_med_mm": tm, "tip3d_p95_mm": tp, "wrist3d_med_mm": wm,
-            "thumb3d_med_mm": thm, "thumb3d_p95_mm": thp,
+            "thumb3d_med_mm": thm, "thumb3d_p95_mm": thp, "visible3d_med_mm": vm, "visible3d_p95_mm": vp,
             "cover": float(np.mean([r["cover"] for r in results])),
             "joint_med_deg": jm, "joint_p95_deg": jp, "last_joint_med_deg": lm,
             "mono_joint_med_deg": mm, "mono_joint_p95_deg": mp,
@@ -208,12 +264,12 @@ _HEADER = False
 def _fmt(r) -> str:
     global _HEADER
     line = (f"{r['case']:<16} {r['frames']:>5} {_f(r['tip3d_med_mm'])} {_f(r['tip3d_p95_mm'])} "
-            f"{_f(r['thumb3d_p95_mm'])} {_f(r['wrist3d_med_mm'])} {_f(r['cover'], 5)} {_f(r['joint_med_deg'])} {_f(r['joint_p95_deg'])} "
+            f"{_f(r['visible3d_p95_mm'])} {_f(r['thumb3d_p95_mm'])} {_f(r['wrist3d_med_mm'])} {_f(r['cover'], 5)} {_f(r['joint_med_deg'])} {_f(r['joint_p95_deg'])} "
             f"{_f(r['last_joint_med_deg'])} {_f(r['mono_joint_med_deg'])} {_f(r['mono_joint_p95_deg'])} "
             f"{_f(r['ms_match'], 5, 1)}")
     if not _HEADER:
         _HEADER = True
-        head = (f"{'case':<16} {'frames':>5} {'tip50':>6} {'tip95':>6} {'th95':>6} {'wrist':>6} {'cover':>5} {'j50':>6} "
+        head = (f"{'case':<16} {'frames':>5} {'tip50':>6} {'tip95':>6} {'vis95':>6} {'th95':>6} {'wrist':>6} {'cover':>5} {'j50':>6} "
                 f"{'j95':>6} {'jlast':>6} {'mono50':>6} {'mono95':>6} {'ms':>5}")
         return head + "\n" + line
     return line
