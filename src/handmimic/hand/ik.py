@@ -15,23 +15,27 @@ Fingers II-IV (index, middle, ring), a closed form and one scalar root:
 * Rotating the root frame by AA about z leaves a planar 3-link manipulator
   with DIP = 2/3 PIP (eq. 7). The tip's distance from the MCP depends on PIP
   alone, ``|L1 + L2 e(q) + L3 e(5q/3)|``, which is monotone on [0, 110] deg:
-  PIP is its root (a safeguarded Newton iteration on one scalar: the 5/3 ratio
-  has no closed form), then MCP-FE follows in closed form from the direction
-  of the tip. Out-of-reach tips give the nearest reachable posture; where
-  MCP-FE hits its limit, PIP is re-fitted with MCP fixed (a 1-D Gauss-Newton).
+  PIP is its root (the 5/3 ratio has no closed form: a start from a
+  precomputed table, then one or two safeguarded Newton steps), then MCP-FE
+  follows in closed form from the direction of the tip. Out-of-reach tips
+  give the nearest reachable posture; where MCP-FE hits its limit, PIP is
+  re-fitted with MCP fixed (a 1-D Gauss-Newton).
 
 Thumb: eq. 9, the distance between the measured tip and the forward
 kinematics, minimised over (TM-FE, MCP-AA, MCP-FE, IP-FE) with TM-AA = 0 and
 the box limits of eq. 6. The chain has 4 joints for 3 coordinates, so a small
 prior toward the previous frame's joints (the paper's initial guess, "joint
 angles vary little from time k-1 to time k") picks one posture in the null
-space. The solver is a hand-rolled Levenberg-Marquardt with an analytic
-Jacobian and projection onto the box, at most ``max_iterations`` (10, the
-paper's "usually less than 10") iterations. It is hand-rolled rather than
-``scipy.optimize.least_squares`` because SciPy costs ~1 ms per call in
-overhead alone, ten times the budget of 100 us for the whole hand
-(benchmarks/bench_ik.py); the math below is plain Python floats for the same
-reason (NumPy's per-call overhead dominates 3-vectors).
+space; the split between MCP and IP flexion is therefore the one nearest the
+previous frame, not an observed one. The solver is a hand-rolled
+Levenberg-Marquardt with an analytic Jacobian, an active set for the box, a
+step solved through a 3x3 system (3 residuals), and a start at the
+constant-velocity prediction; at most ``max_iterations`` (10, the paper's
+"usually less than 10"), typically 2-3. It is hand-rolled rather than
+``scipy.optimize.least_squares`` because SciPy's per-call overhead alone is
+~1 ms, ten times the 100 us budget for the whole hand
+(benchmarks/bench_ik.py); the math is plain Python floats for the same reason
+(NumPy's per-call overhead dominates 3-vectors).
 
 The result never holds NaN and never leaves the limits of eq. 6: a missing or
 non-finite point keeps that finger's previous joints.
