@@ -32,9 +32,9 @@ Levenberg-Marquardt with an analytic Jacobian, an active set for the box, a
 step solved through a 3x3 system (3 residuals), and a start at the
 constant-velocity prediction; at most ``max_iterations`` (10, the paper's
 "usually less than 10"), typically 2-3. It is hand-rolled rather than
-``scipy.optimize.least_squares`` because SciPy's per-call overhead alone is
-~1 ms, ten times the 100 us budget for the whole hand
-(benchmarks/bench_ik.py); the math is plain Python floats for the same reason
+``scipy.optimize.least_squares`` because one bounded SciPy call of this size
+takes milliseconds (6.9 ms measured here, 10 evaluations), many times the
+100 us budget for the whole hand (benchmarks/bench_ik.py); the math is plain Python floats for the same reason
 (NumPy's per-call overhead dominates 3-vectors).
 
 The result never holds NaN and never leaves the limits of eq. 6: a missing or
