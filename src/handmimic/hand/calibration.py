@@ -356,8 +356,12 @@ def track_xyz(seq, max_frames=None, stereo_config=None, tracker_config=None) -> 
     from handmimic.vision.tracker import FingertipTracker
 
     rig = seq.rig
-    if not rig.is_stereo:
-        raise HandmimicError("hand calibration needs a stereo rig (K2, R, T in rig.yaml)")
+    if rig is None or not rig.is_stereo:
+        raise HandmimicError(f"hand calibration of {getattr(seq, 'path', 'the sequence')} needs a stereo rig "
+                             f"(K2, R, T in rig.yaml)")
+    if not seq.is_stereo:
+        raise HandmimicError(f"hand calibration of {getattr(seq, 'path', 'the sequence')} needs both views "
+                             f"(a right/ folder or right.mp4)")
     tl, tr = FingertipTracker(tracker_config), FingertipTracker(tracker_config)
     matcher = StereoMatcher(rig, stereo_config)
     out = []
