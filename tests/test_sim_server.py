@@ -233,6 +233,15 @@ def test_speed_limit_and_watchdog_over_the_wire():
         srv.stop()
 
 
+def test_realtime_physics_goes_on_after_a_stall():
+    with SimServer(port=0, watchdog_s=None) as srv:
+        with srv.lock:  # the physics thread waits here, as it would behind a debugger or an overload
+            time.sleep(0.6)
+        t = srv.sim.time
+        assert wait_for(lambda: srv.sim.time > t + 0.2, 5)  # it skipped the lost time and runs on
+        assert srv.stalls >= 1
+
+
 def test_render_is_an_rgb_image_of_the_posture():
     srv = SimServer(port=0, realtime=False, max_speed_deg_s=None, watchdog_s=None)
     open_img = srv.render(320, 240)

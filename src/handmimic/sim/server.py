@@ -141,6 +141,7 @@ class SimServer:
         self._recorded = (0, 0)
         self.started = False
         self.stats = {"connections": 0, "commands": 0, "errors": 0}
+        self.stalls = 0  # times the real-time physics fell > 0.25 s behind and skipped ahead
 
     # -- clock --------------------------------------------------------------------
     def _clock(self) -> float:
@@ -257,9 +258,10 @@ class SimServer:
         while not self._stop.is_set():
             now = self._clock()
             behind = (now - wall_t0) - (self.sim.time - sim_t0)
-            if behind > 0.25:  # a stall (debugger, suspended laptop): do not try to catch up
-                sim_t0 += behind
+            if behind > 0.25:  # a stall (debugger, suspended laptop, overload): do not try to catch up
+                sim_t0 -= behind
                 behind = 0.0
+                self.stalls += 1
             if behind < dt * per:
                 time.sleep(max(0.0, dt * per - behind))
                 continue
