@@ -96,3 +96,18 @@ def test_config_and_monocular_rig_errors():
         StereoConfig.from_dict({"band": 1})
     with pytest.raises(HandmimicError, match="stereo rig"):
         StereoMatcher(Rig.ideal(640, 480, baseline_mm=None))
+
+
+def test_epipolar_match_through_lens_distortion():
+    from handmimic.synth.render import StereoRenderer
+
+    rig = Rig.ideal(640, 480, baseline_mm=80.0, D1=[-0.22, 0.04, 5e-4, 0, 0], D2=[-0.18, 0.02, 0, -5e-4, 0])
+    model = HandModel()
+    pose = HandPose.facing_camera(520.0, offset=(40.0, 85.0))
+    with StereoRenderer(rig) as r:
+        left, right = r.render(zero_joints(), pose)
+    pts = model.points(zero_joints(), pose)
+    res = StereoMatcher(rig).match(left, right, _uv(rig, pts, "left"), radius_px=8.0)
+    for n in NAMES:
+        assert res[n].reliable, n
+        assert np.linalg.norm(res[n].xyz - pts[n]) < 8.0, n
