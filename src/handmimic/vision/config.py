@@ -66,7 +66,7 @@ class TrackerConfig:
     min_group_size: int = 2
     min_contrast_frac: float = 0.25  # a candidate's edge must fall by this fraction of the set-up contrast
     # beyond the paper: in a window mostly on the hand, also look for a dark tip (folded over the palm)
-    folded_search: bool = True
+    folded_search: bool = False  # off: on the real footage palm creases passed for dark tips
     folded_fill: float = 0.6  # fraction of the window on the hand that turns the folded search on
     # data association (§3.2): gate on the innovation covariance
     gate_chi2: float = 13.8  # chi-square, 2 dof, 99.9 %
@@ -85,6 +85,8 @@ class TrackerConfig:
     merge_frames: int = 5  # ... for this many frames: `lost`
     init_confirm: int = 1  # consecutive open-hand detections needed to (re)start
     init_every: int = 1  # while init/lost, look for the open hand every N frames
+    reinit_check_every: int = 5  # while a tip is lost, look for the open hand every N frames
+    open_check_every: int = 15  # and every N frames anyway (0 = never): restart if its tips disagree
     extra: dict[str, Any] = field(default_factory=dict)  # free-form, ignored
 
     def __post_init__(self) -> None:
@@ -108,6 +110,8 @@ class TrackerConfig:
             raise HandmimicError("tracker config: window_min_r must not exceed window_max_r")
         if not self.axis_noise_gain >= 1.0:
             raise HandmimicError("tracker config: axis_noise_gain must be >= 1 (1 = isotropic, the paper's)")
+        if self.open_check_every < 0:
+            raise HandmimicError("tracker config: open_check_every must be >= 0 (0 = never)")
         if not 0.0 < self.folded_fill <= 1.0:
             raise HandmimicError("tracker config: folded_fill must be in (0, 1]")
         if not 0.0 <= self.coast_velocity_decay <= 1.0:
@@ -115,7 +119,7 @@ class TrackerConfig:
         if not (0.0 <= self.min_score < 1.0 and 0.0 < self.rel_threshold <= 1.0):
             raise HandmimicError("tracker config: min_score must be in [0, 1) and rel_threshold in (0, 1]")
         for name in ("peaks_per_response", "max_candidates", "min_group_size", "max_missed",
-                     "merge_frames", "init_confirm", "init_every", "max_coast", "off_hand_frames", "max_lost_tips"):
+                     "merge_frames", "init_confirm", "init_every", "max_coast", "off_hand_frames", "max_lost_tips", "reinit_check_every"):
             if int(getattr(self, name)) < 1:
                 raise HandmimicError(f"tracker config: {name} must be an integer >= 1")
         if self.n_orientations not in (0, 4, 8, 16):

@@ -92,15 +92,16 @@ def _subpixel(r: np.ndarray, i: int, j: int) -> tuple[float, float]:
 def response_peaks(resp: np.ndarray, min_score: float, rel: float, k: int) -> list[tuple[float, float, float]]:
     """Step 2: the best ``k`` peaks of one response image in unconnected regions of its
     adaptive threshold. Returns [(x, y, score)] in response coordinates (sub-pixel)."""
-    m = float(resp.max()) if resp.size else -1.0
+    if not resp.size:
+        return []
+    _, m, _, (j, i) = cv2.minMaxLoc(resp)
     if not m > min_score:
         return []
     thr = max(min_score, rel * m)
-    binary = (resp >= thr).astype(np.uint8)
-    n, labels, stats, _ = cv2.connectedComponentsWithStats(binary, connectivity=8)
+    _, binary = cv2.threshold(resp, thr, 1, cv2.THRESH_BINARY)
+    n, labels, stats, _ = cv2.connectedComponentsWithStats(binary.astype(np.uint8), connectivity=8)
     out = []
     if n == 2:  # one region: its maximum is the global one
-        _, _, _, (j, i) = cv2.minMaxLoc(resp)
         dx, dy = _subpixel(resp, i, j)
         return [(j + dx, i + dy, m)]
     for lab in range(1, n):

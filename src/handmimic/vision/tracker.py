@@ -1,10 +1,15 @@
 """One view's fingertip and wrist tracker (paper §3.1-3.2): the per-frame loop.
 
 States: ``init`` until the open hand (fig. 2) has been seen, then
-``tracking``; ``lost`` when a finger has had no gated candidate for
-``max_missed`` frames, when two tips merge for ``merge_frames`` frames, or
-when a tip leaves the image; from ``lost`` the open hand shown again
-re-initialises (the paper asks the user to do just that, §5).
+``tracking``; ``lost`` when no tip has had a gated candidate for
+``max_missed`` frames, when a tip leaves the image, or when
+``max_lost_tips`` tips are lost at once; from ``lost`` the open hand shown
+again re-initialises (the paper asks the user to do just that, §5).
+
+A single tip is lost (its point null, the state still ``tracking``) when it
+coasted ``max_coast`` frames, sat off the hand mask ``off_hand_frames``
+frames, or merged with another tip for ``merge_frames`` frames; it is looked
+for again where the open hand had it, relative to the palm.
 
 Per frame, while tracking:
 
@@ -90,6 +95,7 @@ class FingertipTracker:
         self.dirs: dict[str, np.ndarray] = {}
         self.extractor: Extractor | None = None
         self._merge_count = 0
+        self._last_open_check = -(10**9)
         self._confirm: list[OpenHand] = []
         self._wrist_offset = np.zeros(2)
         self._shape: tuple[int, int] | None = None
@@ -163,6 +169,9 @@ class FingertipTracker:
         self._confirm.append(hand)
         if len(self._confirm) < self.cfg.init_confirm:
             return self._empty()
+        return self._started(hand)
+
+    def _started(self, hand: OpenHand) -> ViewResult:
         self._start(hand)
         res = self._empty()
         res.points = {k: (tuple(map(float, hand.tips[k])) if k != "wrist" else tuple(map(float, hand.wrist)))
@@ -195,6 +204,7 @@ class FingertipTracker:
         self._order_sign = 1.0 if ((a_t - a_l + math.pi) % (2 * math.pi) - math.pi) > 0 else -1.0
         self._merge_count = 0
         self._confirm = []
+        self._last_open_check = self.frame
         self.state = "tracking"
 
     def _lose(self, why: str = "") -> ViewResult:
@@ -204,6 +214,23 @@ class FingertipTracker:
         return self._empty()
 
     def _track(self, image) -> ViewResult:
+        cfg = self.cfg
+        since = self.frame - self._last_open_check
+        some_lost = any(self.finger_lost[k] for k in TIPS)
+        if (some_lost and since >= cfg.reinit_check_every) or (cfg.open_check_every and since >= cfg.open_check_every):
+            # an open hand shown again restarts everything (§5), as from `lost`: at once when a tip
+            # is lost, and now and then anyway, when its tips disagree with the tracked ones (a
+            # filter that slid onto another finger)
+            self._last_open_check = self.frame
+            hand = find_open_hand(image, self.bg, cfg)
+            if hand is not None:
+                pos = {k: self.filters[k].position for k in TIPS}
+                off = max(np.linalg.norm(hand.tips[k] - pos[k]) for k in TIPS)
+                if some_lost or off > 1.5 * hand.radius:
+                    return self._started(hand)
+        return self._track_points(image)
+
+    def _track_points(self, image) -> ViewResult:
         cfg, hand, ex = self.cfg, self.hand, self.extractor
         r = hand.radius
         # 1-2: predictions and windows
@@ -315,12 +342,20 @@ class FingertipTracker:
         lost_tips = [k for k in TIPS if self.finger_lost[k]]
         if len(lost_tips) >= cfg.max_lost_tips:
             return self._lose("tips lost: " + ",".join(lost_tips))
-        close = any(np.linalg.norm(pos[a] - pos[b]) < cfg.merge_dist_r * r
-                    for i, a in enumerate(TIPS) for b in TIPS[i + 1:]
-                    if not (self.finger_lost[a] or self.finger_lost[b]))
-        self._merge_count = self._merge_count + 1 if close else 0
+        pairs = [(a, b) for i, a in enumerate(TIPS) for b in TIPS[i + 1:]
+                 if not (self.finger_lost[a] or self.finger_lost[b])
+                 and np.linalg.norm(pos[a] - pos[b]) < cfg.merge_dist_r * r]
+        self._merge_count = self._merge_count + 1 if pairs else 0
         if self._merge_count >= cfg.merge_frames:
-            return self._lose("two tips merged")
+            # two filters on one fingertip: the one that has gone longer without a candidate of its
+            # own (the thumb wins ties: it is the finger the others pinch) is the one that slid
+            a, b = pairs[0]
+            drop = b if (self.missed[b], a == "thumb") >= (self.missed[a], b == "thumb") else a
+            self.finger_lost[drop] = True
+            self._merge_count = 0
+            lost_tips = [k for k in TIPS if self.finger_lost[k]]
+            if len(lost_tips) >= cfg.max_lost_tips:
+                return self._lose("tips lost: " + ",".join(lost_tips))
         res = ViewResult(self.frame, "tracking",
                          {k: None if self.finger_lost.get(k) else (float(pos[k][0]), float(pos[k][1])) for k in POINTS},
                          windows=windows, candidates=per_window, measured={k: measured[k] for k in POINTS},
