@@ -39,7 +39,8 @@ def test_closed_hand_grasps_lifts_and_holds_the_glass_against_sideways_gravity(s
     sim.step(1.5)
     touching = sim.sim.bodies_touching("glass")
     # fingers and palm/thumb around the glass
-    assert {"index_distal", "middle_distal", "ring_distal"} <= touching, touching
+    assert {"index_distal", "middle_distal", "ring_distal", "hand_base"} <= touching, touching
+    assert any(b.startswith("thumb") for b in touching), touching
     z0 = sim.sim.glass_pos()[2]
     rel0 = sim.sim.glass_in_hand()
 
