@@ -1,13 +1,18 @@
 """Settings of the one-view fingertip tracker (paper §3.1-3.2), validated at load time.
 
 ``method="paper"`` is the paper's variant: five 20x20 templates (a circle and
-four semicircles, right/up/left/down), the candidate placed on the line through
-the group centroid along the score-weighted semicircle direction, the tip's
-radius fixed at the value measured in the set-up phase. ``method="refined"``
-(the default) keeps the same pipeline and adds what the measurements asked
-for: eight semicircle orientations with a dark margin around each template, the
-candidate centred across the finger and its radius measured on the spot (see
-:mod:`handmimic.vision.extract`).
+four semicircles, right/up/left/down) without margin, the candidate placed on
+the line through the group centroid along the score-weighted semicircle
+direction, one tip radius for all fingers (the set-up phase's), an isotropic
+constant-velocity Kalman filter (eq. 1-5). ``method="refined"`` (the default)
+keeps that pipeline and adds what the measurements asked for: a dark margin
+around each template, the candidate centred across the finger with its axis
+and radius measured on the spot (:meth:`Extractor.refine`), and a plant noise
+stretched along the axes of index..little (their tips move along them as they
+flex). Eight orientations were tried and measured no better than four.
+
+Loss handling (per-tip loss, re-acquisition, the open-hand re-check) is the
+same for both.
 """
 
 from __future__ import annotations
@@ -44,7 +49,7 @@ class TrackerConfig:
     q_acc: float = 1.0  # "ca": plant noise std on acceleration, px/frame^2 per frame
     # beyond the paper: index..little flex in a plane nearly perpendicular to the image, so their
     # tips move along the finger's axis; Q is this many times larger along it (1 = the paper's)
-    axis_noise_gain: float = 2.0
+    axis_noise_gain: float = 0.0  # 0 = the method's default: 1 for "paper", 2 for "refined"
     direction_weight: float = 1.0  # association cost per unit (1 - cos) between tip directions
     # search window (§3.1): half-size = window_sigma * sqrt(max eig S) + window_margin_r * r
     window_sigma: float = 3.0
@@ -108,8 +113,8 @@ class TrackerConfig:
                 raise HandmimicError(f"tracker config: {name} must be >= 0, got {getattr(self, name)!r}")
         if self.window_min_r > self.window_max_r:
             raise HandmimicError("tracker config: window_min_r must not exceed window_max_r")
-        if not self.axis_noise_gain >= 1.0:
-            raise HandmimicError("tracker config: axis_noise_gain must be >= 1 (1 = isotropic, the paper's)")
+        if not (self.axis_noise_gain == 0.0 or self.axis_noise_gain >= 1.0):
+            raise HandmimicError("tracker config: axis_noise_gain must be 0 (method default) or >= 1 (1 = isotropic)")
         if self.open_check_every < 0:
             raise HandmimicError("tracker config: open_check_every must be >= 0 (0 = never)")
         if not 0.0 < self.folded_fill <= 1.0:
@@ -131,6 +136,13 @@ class TrackerConfig:
         """Number of semicircle templates (4 in the paper: right, up, left, down; 8 measured no
         better once the refinement sets the axis, and cost 80 % more correlations)."""
         return self.n_orientations or 4
+
+    @property
+    def axis_gain(self) -> float:
+        """Anisotropy of Q along index..little's axes (1 = the paper's isotropic Q)."""
+        if self.axis_noise_gain:
+            return self.axis_noise_gain
+        return 1.0 if self.method == "paper" else 2.0
 
     @property
     def margin_r(self) -> float:

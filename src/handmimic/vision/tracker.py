@@ -191,8 +191,8 @@ class FingertipTracker:
             kf = PointKalman(cfg.dt, cfg.q_pos, cfg.q_vel, cfg.r_meas,
                              q_acc=cfg.q_acc if cfg.motion_model == "ca" else None)
             kf.init(hand.wrist if name == "wrist" else hand.tips[name])
-            if name in ("index", "middle", "ring", "little") and cfg.axis_noise_gain != 1.0:
-                kf.set_axis_noise(hand.directions[name], cfg.axis_noise_gain)
+            if name in ("index", "middle", "ring", "little") and cfg.axis_gain != 1.0:
+                kf.set_axis_noise(hand.directions[name], cfg.axis_gain)
             self.filters[name] = kf
         self.missed = {k: 0 for k in self._names()}
         self._off_hand = {k: 0 for k in FIVE}
