@@ -14,6 +14,7 @@ that the three noise levels see the same hand.
     .venv/bin/python benchmarks/bench_tracker.py [--json] [--method paper|refined]
         [--movements all|OH,T,...] [--noise 0,4,8] [--seeds 0] [--size 640x480]
         [--cache out/bench_tracker]
+    .venv/bin/python benchmarks/bench_tracker.py --real ../shared/data/dexretargeting_real_hand/human_hand_video.mp4
 """
 
 from __future__ import annotations
@@ -59,11 +60,12 @@ def run_one(frames, truth, cfg: TrackerConfig, noise: float, seed: int) -> dict:
         frames = [np.clip(f + rng.normal(0, noise, f.shape) + 0.5, 0, 255).astype(np.uint8) for f in frames]
     cv2.setNumThreads(1)
     tr = FingertipTracker(cfg)
-    errs, werrs, tracked, measured, times = [], [], 0, [], []
+    errs, werrs, tracked, measured, times, cpu = [], [], 0, [], [], []
     for f, t in zip(frames, truth):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.thread_time()
         res = tr.update(f)
         times.append(time.perf_counter() - t0)
+        cpu.append(time.thread_time() - c0)
         if res.state == "tracking" and all(res.points.get(k) is not None for k in TIPS):
             tracked += 1
         for k in TIPS:
@@ -83,7 +85,9 @@ def run_one(frames, truth, cfg: TrackerConfig, noise: float, seed: int) -> dict:
         "wrist_median_px": float(np.median(werrs)),
         "tracked": tracked / max(1, len(frames)),
         "measured": float(np.mean(measured)) if measured else 0.0,
-        "ms_per_frame": ms,
+        "ms_per_frame": ms,  # median wall time, steady state
+        "cpu_ms_per_frame": 1e3 * float(np.median(cpu[2:] if len(cpu) > 4 else cpu)),  # this thread's CPU
+        "mean_ms_per_frame": 1e3 * float(np.mean(times)),  # includes init and the open-hand re-checks
         "frames": len(frames),
         "final_state": res.state,
     }
@@ -98,7 +102,11 @@ def main(argv=None) -> int:
     ap.add_argument("--seeds", default="0")
     ap.add_argument("--size", default="640x480")
     ap.add_argument("--cache", default=str(ROOT / "out" / "bench_tracker"))
+    ap.add_argument("--real", metavar="VIDEO", help="instead: track a real video (no truth) and report the "
+                    "fraction of frames with all four tips, and the time per frame")
     a = ap.parse_args(argv)
+    if a.real:
+        return real_video(a.real, a.method, a.json)
     movements = MOVEMENTS if a.movements == "all" else tuple(a.movements.split(","))
     noises = [float(x) for x in a.noise.split(",")]
     seeds = [int(x) for x in a.seeds.split(",")]
@@ -115,7 +123,8 @@ def main(argv=None) -> int:
                 if not a.json:
                     print(f"{m:5s} s{seed} noise {n:3.0f}  median {r['median_px']:6.2f}  p95 {r['p95_px']:7.2f}  "
                           f"max {r['max_px']:7.2f}  wrist {r['wrist_median_px']:6.2f}  tracked {r['tracked']:6.1%}  "
-                          f"measured {r['measured']:6.1%}  {r['ms_per_frame']:5.2f} ms  {r['final_state']}",
+                          f"measured {r['measured']:6.1%}  {r['ms_per_frame']:5.2f} ms (cpu {r['cpu_ms_per_frame']:5.2f})  "
+                          f"{r['final_state']}",
                           flush=True)
     e_ok = [r for r in rows if r["median_px"] <= 1.5 * _scale(a.size) and r["p95_px"] <= 4 * _scale(a.size)
             and r["tracked"] >= 0.99]
@@ -123,11 +132,39 @@ def main(argv=None) -> int:
                "median_of_medians_px": float(np.median([r["median_px"] for r in rows])),
                "worst_p95_px": float(max(r["p95_px"] for r in rows)),
                "min_tracked": float(min(r["tracked"] for r in rows)),
-               "median_ms_per_frame": float(np.median([r["ms_per_frame"] for r in rows]))}
+               "median_ms_per_frame": float(np.median([r["ms_per_frame"] for r in rows])),
+               "median_cpu_ms_per_frame": float(np.median([r["cpu_ms_per_frame"] for r in rows]))}
     if a.json:
         print(json.dumps({"method": a.method, "size": a.size, "summary": summary, "rows": rows}))
     else:
         print(json.dumps(summary))
+    return 0
+
+
+def real_video(path: str, method: str, as_json: bool) -> int:
+    from handmimic.vision.mono import colour_frames
+
+    cv2.setNumThreads(1)
+    frames = [img for _, _, img in colour_frames(path)[0]]  # in memory
+    tr = FingertipTracker(TrackerConfig(method=method))
+    n4 = meas = 0
+    times, cpu, states = [], [], {}
+    for img in frames:
+        t0, c0 = time.perf_counter(), time.thread_time()
+        res = tr.update(img)
+        times.append(time.perf_counter() - t0)
+        cpu.append(time.thread_time() - c0)
+        states[res.state] = states.get(res.state, 0) + 1
+        n4 += res.state == "tracking" and all(res.points.get(k) is not None for k in TIPS)
+        meas += sum(bool(res.measured.get(k)) for k in TIPS)
+    row = {"video": path, "method": method, "frames": len(frames), "tracked_all_four": n4 / len(frames),
+           "tips_measured": meas / (4 * len(frames)), "states": states,
+           "ms_per_frame": 1e3 * float(np.median(times)), "cpu_ms_per_frame": 1e3 * float(np.median(cpu)),
+           "mean_ms_per_frame": 1e3 * float(np.mean(times))}
+    print(json.dumps(row) if as_json else
+          f"real {Path(path).name}: {row['frames']} frames, all four tips on {row['tracked_all_four']:.1%}, "
+          f"tips measured {row['tips_measured']:.1%}, states {states}, {row['ms_per_frame']:.2f} ms/frame "
+          f"(cpu {row['cpu_ms_per_frame']:.2f}, mean {row['mean_ms_per_frame']:.2f})")
     return 0
 
 
