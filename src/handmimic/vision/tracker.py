@@ -9,22 +9,28 @@ again re-initialises (the paper asks the user to do just that, §5).
 A single tip is lost (its point null, the state still ``tracking``) when it
 coasted ``max_coast`` frames, sat off the hand mask ``off_hand_frames``
 frames, or merged with another tip for ``merge_frames`` frames; it is looked
-for again where the open hand had it, relative to the palm.
+for again where the open hand had it, relative to the palm. While a tip is
+lost (every ``reinit_check_every`` frames), and every ``open_check_every``
+frames anyway, the open hand is looked for in the whole frame; found, and
+disagreeing with the tracked tips, it restarts the tracker.
 
 Per frame, while tracking:
 
 1. every point's constant-velocity Kalman filter predicts (eq. 2-5,
-   :mod:`handmimic.vision.kalman`);
+   :mod:`handmimic.vision.kalman`; ``refined``: Q stretched along the axes of
+   index..little);
 2. a search window around each fingertip's prediction, its half-size
    ``window_sigma`` * sqrt(largest eigenvalue of S) + ``window_margin_r`` tip
    radii, clipped to [``window_min_r``, ``window_max_r``] radii;
 3. the extraction of §3.2 in each window (:mod:`handmimic.vision.extract`);
 4. data association of all windows' candidates with all predictions, gated
    on S, one candidate per finger at most (:mod:`handmimic.vision.associate`);
-5. each filter is corrected with its candidate, or coasts;
-6. the wrist: the palm centre (the maximum of the hand mask's distance
-   transform near its prediction) plus the palm-to-wrist offset of the set-up
-   phase.
+   (plus a direction gate and the fingers' angular order, so that no two swap);
+5. each filter is corrected with its candidate, or coasts: it keeps its place
+   relative to the palm, its velocity decays;
+6. the wrist: the palm centre (the centroid of the hand mask's distance
+   transform plateau near its prediction) plus the palm-to-wrist offset of
+   the set-up phase.
 
 The little finger is tracked too (its candidates would otherwise lure the
 ring finger's filter) but is not reported and cannot cause a loss.
