@@ -119,3 +119,35 @@ def test_annotate_draws_on_a_colour_copy():
     assert out.shape == img.shape + (3,) and out.dtype == np.uint8
     assert np.any(out[..., 0] != out[..., 2])  # something coloured was drawn
     assert np.array_equal(img, hand_image()[0])  # the input is untouched
+
+
+def test_a_plain_wall_is_recognised_and_the_hand_tracked():
+    """Grey frames of a hand a little brighter than a mid-grey wall (not the paper's dark panel)."""
+    rng = np.random.default_rng(5)
+    tr = FingertipTracker()
+    errs = []
+    for k in range(10):
+        img, truth = hand_image(palm=(300 + 2 * k, 300), bg=120, fg=185, noise=4.0, rng=rng)
+        res = tr.update(img)
+        assert res.state == "tracking"
+        errs += [_err(res, truth, n) for n in TIPS]
+    assert tr.bg.kind == "wall"
+    assert np.median(errs) < 1.5
+
+
+def test_skin_colour_on_a_wall():
+    """BGR frames: the wall's chroma is the reference and the skin stands out from it."""
+    import cv2
+
+    grey, truth = hand_image(bg=0, fg=255, shade=False)
+    m = grey.astype(np.float32)[..., None] / 255.0
+    wall = np.array([125, 128, 130], np.float32)  # BGR, nearly neutral grey
+    skin = np.array([120, 140, 190], np.float32)  # BGR: reddish, about as bright as the wall
+    img = np.clip(wall * (1 - m) + skin * m + np.random.default_rng(0).normal(0, 2, m.shape), 0, 255).astype(np.uint8)
+    assert abs(float(cv2.cvtColor(img, cv2.COLOR_BGR2GRAY)[int(truth["middle"][1]), int(truth["middle"][0])])
+               - float(cv2.cvtColor(img, cv2.COLOR_BGR2GRAY)[5, 5])) < 30  # grey alone barely separates them
+    tr = FingertipTracker()
+    res = tr.update(img)
+    assert res.state == "tracking" and tr.bg.kind == "wall" and tr.bg.chroma is not None
+    for k in TIPS:
+        assert _err(res, truth, k) < 2.0, k

@@ -93,6 +93,14 @@ def find_open_hand(image: np.ndarray, bg: Background, config: TrackerConfig,
     grey = feature_crop(image, bg, (0, 0, image.shape[1], image.shape[0]))
     h, w = grey.shape
     if mask is None:
+        if bg.kind == "wall" and not uses_skin(image, bg):
+            # grey on a wall: the hand is brighter or darker than it, not both (its shaded rims
+            # would otherwise stick to it as slivers)
+            for pol in (1, -1):
+                hand = find_open_hand(image, bg, config, hand_mask(image, bg, polarity=pol))
+                if hand is not None:
+                    return hand
+            return None
         mask = hand_mask(image, bg)
     mask = cv2.morphologyEx(mask, cv2.MORPH_OPEN, np.ones((3, 3), np.uint8))
     n, labels, stats, _ = cv2.connectedComponentsWithStats(mask, connectivity=8)

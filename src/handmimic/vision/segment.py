@@ -26,6 +26,9 @@ import cv2
 import numpy as np
 
 
+WALL_BLUR = 1.5  # px: grey on a wall is compared with its model after this blur (noise)
+
+
 @dataclass
 class Background:
     kind: str  # "dark" | "wall"
@@ -73,8 +76,9 @@ def classify_background(image: np.ndarray, kind: str = "auto") -> Background:
         if otsu > base + 12.0:  # a real second mode: stay below it
             thr = min(thr, float(otsu))
         return Background("dark", thr, None, noise, 1)
+    gb = cv2.GaussianBlur(g, (0, 0), WALL_BLUR)  # the grey test below works on a lightly blurred frame
     model = wall_model(g)
-    diff = g.astype(np.float32) - model
+    diff = gb.astype(np.float32) - model
     noise = max(1.0, _robust_std(diff[::4, ::4]))
     chroma, cthr = None, 14.0
     if image.ndim == 3:
@@ -128,6 +132,8 @@ def hand_mask(image: np.ndarray, bg: Background, roi: tuple[int, int, int, int] 
         cb = ycc[..., 2].astype(np.int16) - int(round(bg.chroma[1]))
         return (((cr - cb) > bg.chroma_threshold) * 255).astype(np.uint8)
     g = to_grey(image)[y0:y1, x0:x1]
+    if bg.kind == "wall":
+        g = cv2.GaussianBlur(g, (0, 0), WALL_BLUR)
     if bg.kind == "dark":
         if polarity is not None and polarity < 0:
             return ((g < bg.threshold) * 255).astype(np.uint8)
