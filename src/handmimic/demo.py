@@ -36,12 +36,13 @@ def run_demo(out: str | Path = "demo-out", seed: int = 7, quick: bool = False,
              progress: bool = True) -> TrackOutputs:
     """Run the demo into ``out``; returns the outputs of the track run."""
     from handmimic.sim.server import SimServer
-    from handmimic.synth.sequence import generate_tour
+    from handmimic.synth.movements import make_tour
+    from handmimic.synth.sequence import generate_sequence
 
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    seq_dir = generate_tour(TOUR if not quick else QUICK_TOUR, seed, out / "sequence",
-                            progress=progress)
+    seq_dir = generate_sequence(make_tour(QUICK_TOUR if quick else TOUR, seed), seed,
+                                out / "sequence", progress=progress)
     server = SimServer(headless=True)
     port = server.start()
     try:

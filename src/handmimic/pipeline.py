@@ -121,6 +121,7 @@ class Pipeline:
         self.calibration = hand
         self.solver = None
         self._calib_xyz: list[dict] = []
+        self._calib_uv: list[dict] = []
         self._mono_solver = None
         self._last_human: dict | None = None
         self._last_robot: dict | None = None
@@ -144,17 +145,31 @@ class Pipeline:
             if len(self._calib_xyz) >= self.config.calib_frames:
                 from handmimic.hand.calibration import calibrate_hand
 
-                self._make_solver(calibrate_hand(self._calib_xyz))
+                self._make_solver(calibrate_hand(self._calib_xyz, n_initial=len(self._calib_xyz),
+                                                 motion=False))
                 log.info("hand calibrated from %d open-hand frames", len(self._calib_xyz))
             return None
         res = self.solver.solve(xyz)
         return dict(res.joints)
 
-    def _solve_mono(self, left_points: dict) -> dict | None:
-        from handmimic.hand.mono import MonoSolver
+    def _solve_mono(self, left_points: dict, shape) -> dict | None:
+        from handmimic.hand.mono import MonoSolver, calibrate_mono
 
         if self._mono_solver is None:
-            self._mono_solver = MonoSolver()
+            if all(left_points.get(p) is not None for p in POINTS):
+                self._calib_uv.append({p: np.asarray(left_points[p], float) for p in POINTS})
+            if len(self._calib_uv) < self.config.calib_frames:
+                return None
+            rig = self.rig
+            if rig is None:
+                from handmimic.geometry.rig import Rig
+
+                h, w = shape[:2]
+                rig = Rig.ideal(w, h, baseline_mm=None)
+                log.warning("no rig given: assuming a 60 degree field of view for the monocular mode")
+            cal = calibrate_mono(self._calib_uv, rig, calibration=self.calibration,
+                                 n_initial=len(self._calib_uv))
+            self._mono_solver = MonoSolver(cal, rig)
         res = self._mono_solver.solve(left_points)
         return None if res is None else dict(res.joints)
 
@@ -196,7 +211,7 @@ class Pipeline:
         human = None
         if state == "tracking":
             if self.mono:
-                human = self._solve_mono(left.points)
+                human = self._solve_mono(left.points, frame.left.shape)
             else:
                 human = self._solve_stereo(xyz)
         elif state == "init":

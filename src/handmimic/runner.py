@@ -68,8 +68,10 @@ def open_inputs(left: str | None, right: str | None, seq: str | None, rig_path: 
         if rig is None or not rig.is_stereo:
             raise HandmimicError("stereo tracking needs --rig RIG with both cameras "
                                  "(make one with `handmimic calibrate stereo`), or use --mono")
-    ls = open_source(left)
-    rs = None if mono else open_source(right)
+    # live and file sources come in colour: the tracker's skin segmentation on a
+    # plain wall uses it (the paper's dark panel needs grey alone)
+    ls = open_source(left, colour=True)
+    rs = None if mono else open_source(right, colour=True)
     src = StereoSource(ls, rs, rig=rig)
     n = src.length
     return src, rig, None, mono, src.fps, n

@@ -51,10 +51,10 @@ def compose(result, robot_image: np.ndarray | None = None, height: int = 360) ->
                             ("right", result.right, result.images[1] if len(result.images) > 1 else None)):
         if img is None or view is None:
             continue
-        a = annotate(img, view)
+        a = annotate(img, view, label=name)
         s = height / a.shape[0]
         a = cv2.resize(a, (int(round(a.shape[1] * s)), height), interpolation=cv2.INTER_AREA)
-        panels.append(_label(a, f"{name}  {result.record['state']}  frame {result.record['frame']}"))
+        panels.append(a)
     if robot_image is not None:
         r = cv2.cvtColor(robot_image, cv2.COLOR_RGB2BGR)
         s = height / r.shape[0]

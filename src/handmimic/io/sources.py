@@ -2,7 +2,8 @@
 
 Every source yields ``(index, t, image)``: the frame index (position in the
 folder or video, or the count of frames delivered by a camera), its time in
-seconds and an (H, W) uint8 grey image. A frame that cannot be read is skipped
+seconds and an (H, W) uint8 grey image (BGR (H, W, 3) when opened with
+``colour=True``: the tracker's skin segmentation on a wall uses colour). A frame that cannot be read is skipped
 with a logging warning and counted in ``.skipped``; it never stops the run.
 
 ``open_source("cam:0" | "frames/" | "left.mp4")`` picks the kind from the spec
@@ -59,6 +60,8 @@ class FrameSource:
     fps: float = DEFAULT_FPS
     size: tuple[int, int] | None = None
 
+    colour: bool = False
+
     def __init__(self):
         self.skipped = 0
 
@@ -110,8 +113,9 @@ def _check_fps(fps, where: str) -> float:
 class ImageFolderSource(FrameSource):
     """The images of a folder in sorted file-name order, at ``fps`` (default 30)."""
 
-    def __init__(self, folder, fps: float | None = None):
+    def __init__(self, folder, fps: float | None = None, colour: bool = False):
         super().__init__()
+        self.colour = bool(colour)
         self.folder = Path(folder)
         self.name = str(self.folder)
         if not self.folder.is_dir():
@@ -140,7 +144,7 @@ class ImageFolderSource(FrameSource):
         return self._load(index, warn=False)
 
     def _load(self, i: int, warn: bool = True) -> np.ndarray | None:
-        img = read_grey(self.files[i])
+        img = _read_colour(self.files[i]) if self.colour else read_grey(self.files[i])
         why = None
         if img is None:
             why = f"{self.files[i].name} cannot be read"
@@ -161,8 +165,9 @@ class ImageFolderSource(FrameSource):
 class VideoSource(FrameSource):
     """A video file read with ``cv2.VideoCapture``; ``fps`` overrides the file's rate."""
 
-    def __init__(self, path, fps: float | None = None):
+    def __init__(self, path, fps: float | None = None, colour: bool = False):
         super().__init__()
+        self.colour = bool(colour)
         self.path = Path(path)
         self.name = str(self.path)
         if not self.path.is_file():
@@ -190,7 +195,7 @@ class VideoSource(FrameSource):
         self._next += 1
         if not ok or frame is None:
             return None
-        return to_grey(frame)
+        return _as_colour(frame) if self.colour else to_grey(frame)
 
     def read(self, index: int) -> np.ndarray | None:
         if index < 0 or (self._length is not None and index >= self._length):
@@ -229,8 +234,10 @@ class VideoSource(FrameSource):
 class CameraSource(FrameSource):
     """A live camera ``cv2.VideoCapture(N)``; ``t`` is seconds since the first frame."""
 
-    def __init__(self, index: int, fps: float | None = None, size: tuple[int, int] | None = None):
+    def __init__(self, index: int, fps: float | None = None, size: tuple[int, int] | None = None,
+                 colour: bool = False):
         super().__init__()
+        self.colour = bool(colour)
         self.index = int(index)
         self.name = f"cam:{self.index}"
         self._cap = cv2.VideoCapture(self.index)
@@ -262,7 +269,7 @@ class CameraSource(FrameSource):
                 continue
             fails = 0
             t0 = now if t0 is None else t0
-            img = to_grey(frame)
+            img = _as_colour(frame) if self.colour else to_grey(frame)
             self.size = (img.shape[1], img.shape[0])
             yield i, now - t0, img
             i += 1
@@ -274,8 +281,26 @@ class CameraSource(FrameSource):
 _CAM = re.compile(r"^cam:(\d+)$")
 
 
-def open_source(spec: str, fps: float | None = None) -> FrameSource:
+def _as_colour(frame: np.ndarray) -> np.ndarray:
+    if frame.ndim == 2:
+        return cv2.cvtColor(frame, cv2.COLOR_GRAY2BGR)
+    if frame.shape[2] == 4:
+        return cv2.cvtColor(frame, cv2.COLOR_BGRA2BGR)
+    return frame
+
+
+def _read_colour(path) -> np.ndarray | None:
+    try:
+        img = cv2.imread(str(path), cv2.IMREAD_COLOR)
+    except cv2.error:
+        return None
+    return None if img is None or img.size == 0 else img
+
+
+def open_source(spec: str, fps: float | None = None, colour: bool = False) -> FrameSource:
     """A :class:`FrameSource` for ``spec``: ``cam:N``, an image folder or a video file.
+
+    ``colour=True`` delivers BGR frames instead of grey.
 
     Raises
     ------
@@ -286,14 +311,14 @@ def open_source(spec: str, fps: float | None = None) -> FrameSource:
     spec = str(spec)
     m = _CAM.match(spec.strip())
     if m:
-        return CameraSource(int(m.group(1)), fps=fps)
+        return CameraSource(int(m.group(1)), fps=fps, colour=colour)
     if spec.startswith("cam"):
         raise HandmimicError(f"camera source {spec!r} must be written cam:N, e.g. cam:0")
     p = Path(spec)
     if p.is_dir():
-        return ImageFolderSource(p, fps=fps)
+        return ImageFolderSource(p, fps=fps, colour=colour)
     if p.is_file():
-        return VideoSource(p, fps=fps)
+        return VideoSource(p, fps=fps, colour=colour)
     raise HandmimicError(f"source {spec} not found; give an image folder, a video file or cam:N")
 
 
