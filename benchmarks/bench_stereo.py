@@ -17,6 +17,12 @@ Gaussian noise, then:
 * ``mono``: :class:`MonoSolver` on the left view's points alone (the same hand's
   size, its pose from the initial 2-D points), the same joint error.
 
+Columns: tip50/tip95 all reliable fingertips, vis95 those the model says are
+visible in both views, th95 the thumb; j50/j95 every target joint of every
+frame, jlast the last (held) frame, jf50/jf95 only joints flexed > 5 deg in the
+truth; mono50/mono95/mf50/mf95 the same for the monocular mode; ms the matcher's
+time per frame.
+
 Run: ``.venv/bin/python benchmarks/bench_stereo.py [--json] [--quick] [--points truth|tracker]
 [--sizes 640x480,1280x720] [--seeds 0,1] [--movements all|I,TIMR,...] [--noise 2]``.
 """
@@ -144,7 +150,7 @@ def run_sequence(path: Path, points: str, px_noise: float, rng, stereo: StereoCo
         xyz_frames.append(xyz)
         uv_frames.append(uvl)
     hold = int(seq.meta.get("hold_frames", 10))
-    joint, mono_joint, last_joint = [], [], []
+    joint, mono_joint, last_joint, moving, mono_moving = [], [], [], [], []
     try:
         cal = calibrate_hand(xyz_frames[:hold], n_initial=hold, motion=False)
     except handmimic.HandmimicError:
@@ -154,6 +160,7 @@ def run_sequence(path: Path, points: str, px_noise: float, rng, stereo: StereoCo
         for xyz, tru in zip(xyz_frames, truth):
             r = solver.solve(xyz)
             joint += [abs(r.joints[k] - tru["human"][k]) for k in TARGET]
+            moving += [abs(r.joints[k] - tru["human"][k]) for k in TARGET if tru["human"][k] > 5.0]
         last_joint = [abs(r.joints[k] - truth[-1]["human"][k]) for k in TARGET]
         try:
             mcal = calibrate_mono(uv_frames[:hold], rig.monocular(), cal, n_initial=hold)
@@ -161,10 +168,11 @@ def run_sequence(path: Path, points: str, px_noise: float, rng, stereo: StereoCo
             for uv, tru in zip(uv_frames, truth):
                 r = ms.solve(uv)
                 mono_joint += [abs(r.joints[k] - tru["human"][k]) for k in TARGET]
+                mono_moving += [abs(r.joints[k] - tru["human"][k]) for k in TARGET if tru["human"][k] > 5.0]
         except handmimic.HandmimicError:
             pass
     return {"tip": tip_err, "wrist": wrist_err, "thumb": thumb_err, "visible": vis_err, "cover": n_rel / max(n_tips, 1), "joint": joint,
-            "last_joint": last_joint, "mono": mono_joint, "frames": len(truth),
+            "last_joint": last_joint, "mono": mono_joint, "moving": moving, "mono_moving": mono_moving, "frames": len(truth),
             "ms_match": 1e3 * t_match / max(len(truth), 1), "calibrated": cal is not None,
             "baseline_mm": float(rig.baseline_mm), "distance_mm": float(seq.meta["variation"]["distance_mm"])}
 
@@ -185,11 +193,15 @@ def summarise(name: str, results: list[dict]) -> dict:
     thm, thp = _stats(cat("thumb"))
     vm, vp = _stats(cat("visible"))
     lm, _ = _stats(cat("last_joint"))
+    fm, fp = _stats(cat("moving"))
+    mfm, mfp = _stats(cat("mono_moving"))
     return {"case": name, "sequences": len(results), "frames": int(sum(r["frames"] for r in results)),
             "tip3d_med_mm": tm, "tip3d_p95_mm": tp, "wrist3d_med_mm": wm,
             "thumb3d_med_mm": thm, "thumb3d_p95_mm": thp, "visible3d_med_mm": vm, "visible3d_p95_mm": vp,
             "cover": float(np.mean([r["cover"] for r in results])),
             "joint_med_deg": jm, "joint_p95_deg": jp, "last_joint_med_deg": lm,
+            "flexed_joint_med_deg": fm, "flexed_joint_p95_deg": fp,
+            "mono_flexed_joint_med_deg": mfm, "mono_flexed_joint_p95_deg": mfp,
             "mono_joint_med_deg": mm, "mono_joint_p95_deg": mp,
             "ms_match": float(np.mean([r["ms_match"] for r in results])),
             "baselines_mm": sorted({round(r["baseline_mm"]) for r in results}),
@@ -265,12 +277,15 @@ def _fmt(r) -> str:
     global _HEADER
     line = (f"{r['case']:<16} {r['frames']:>5} {_f(r['tip3d_med_mm'])} {_f(r['tip3d_p95_mm'])} "
             f"{_f(r['visible3d_p95_mm'])} {_f(r['thumb3d_p95_mm'])} {_f(r['wrist3d_med_mm'])} {_f(r['cover'], 5)} {_f(r['joint_med_deg'])} {_f(r['joint_p95_deg'])} "
-            f"{_f(r['last_joint_med_deg'])} {_f(r['mono_joint_med_deg'])} {_f(r['mono_joint_p95_deg'])} "
+            f"{_f(r['last_joint_med_deg'])} {_f(r['flexed_joint_med_deg'])} {_f(r['flexed_joint_p95_deg'])} "
+            f"{_f(r['mono_joint_med_deg'])} {_f(r['mono_joint_p95_deg'])} "
+            f"{_f(r['mono_flexed_joint_med_deg'])} {_f(r['mono_flexed_joint_p95_deg'])} "
             f"{_f(r['ms_match'], 5, 1)}")
     if not _HEADER:
         _HEADER = True
         head = (f"{'case':<16} {'frames':>5} {'tip50':>6} {'tip95':>6} {'vis95':>6} {'th95':>6} {'wrist':>6} {'cover':>5} {'j50':>6} "
-                f"{'j95':>6} {'jlast':>6} {'mono50':>6} {'mono95':>6} {'ms':>5}")
+                f"{'j95':>6} {'jlast':>6} {'jf50':>6} {'jf95':>6} {'mono50':>6} {'mono95':>6} {'mf50':>6} {'mf95':>6} "
+                f"{'ms':>5}")
         return head + "\n" + line
     return line
 
