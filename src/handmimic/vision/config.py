@@ -78,6 +78,7 @@ class TrackerConfig:
     gate_max_r: float = 4.0  # and never farther than this from the prediction
     gate_direction_deg: float = 110.0  # a clear candidate must point within this of the finger's direction
     direction_gain: float = 0.6  # weight of a new measurement in the finger's direction estimate
+    spin_gain: float = 0.0  # ... and in its rate of turn (0: no turn is predicted)
     # a finger without a gated candidate coasts: it follows the palm's motion, its velocity decays
     coast_velocity_decay: float = 0.5
     order_check: bool = True  # drop a measurement that breaks the fingers' angular order (a swap)

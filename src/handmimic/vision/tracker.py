@@ -75,6 +75,15 @@ class ViewResult:
     extra: dict[str, tuple[float, float] | None] = field(default_factory=dict)  # e.g. "little", "palm"
 
 
+def _rot(d: np.ndarray, deg: float) -> np.ndarray:
+    """``d`` (unit, image coords) turned by ``deg`` (positive: from +u toward +v)."""
+    if not deg:
+        return d
+    a = math.radians(deg)
+    c, s_ = math.cos(a), math.sin(a)
+    return np.array([c * d[0] - s_ * d[1], s_ * d[0] + c * d[1]])
+
+
 class FingertipTracker:
     """Tracks thumb, index, middle, ring tips and the wrist in one view.
 
@@ -204,6 +213,7 @@ class FingertipTracker:
         self._off_hand = {k: 0 for k in FIVE}
         self.finger_lost = {k: False for k in FIVE}
         self.dirs = {k: hand.directions[k].copy() for k in FIVE}
+        self.spin = {k: 0.0 for k in FIVE}  # deg/frame: a folding finger's tip turns steadily
         self._wrist_offset = hand.wrist - hand.palm_centre
         a_t = math.atan2(-(hand.tips["thumb"][1] - hand.palm_centre[1]), hand.tips["thumb"][0] - hand.palm_centre[0])
         a_l = math.atan2(-(hand.tips["little"][1] - hand.palm_centre[1]), hand.tips["little"][0] - hand.palm_centre[0])
@@ -252,6 +262,7 @@ class FingertipTracker:
                 half = cfg.window_max_r * r / cfg.window_sigma
                 Ss[name] = np.diag([half**2, half**2])
                 self.dirs[name] = hand.directions[name].copy()
+                self.spin[name] = 0.0
             windows[name] = self._window(preds[name], Ss[name], r)
         # 3: extraction in every window
         per_window: dict[str, list[Candidate]] = {}
@@ -284,7 +295,7 @@ class FingertipTracker:
             P = np.array([preds[k] for k in TRACKED])
             S = np.array([Ss[k] for k in TRACKED])
             C = np.array([c.uv for c in pool])
-            D = np.array([self.dirs[k] for k in TRACKED])
+            D = np.array([_rot(self.dirs[k], self.spin[k]) for k in TRACKED])  # the direction predicted
             Cd = np.array([c.direction for c in pool])
             cnt = np.array([c.count for c in pool], float)
             cosd = D @ Cd.T
@@ -316,12 +327,11 @@ class FingertipTracker:
                 self.finger_lost[name] = False
                 self._off_hand[name] = 0
                 self.dirs[name] = c.direction.copy()
+                self.spin[name] = 0.0
                 measured[name] = True
             elif c is not None:
                 kf.correct(c.uv)
-                g = cfg.direction_gain if c.strength > 0.3 else 0.1
-                d = (1.0 - g) * self.dirs[name] + g * c.direction
-                self.dirs[name] = d / max(np.linalg.norm(d), 1e-9)
+                self._turn(name, c.direction if c.strength > 0.3 else None)
                 measured[name] = True
             else:
                 # coast: last position + the palm's motion + a decayed velocity
@@ -330,6 +340,7 @@ class FingertipTracker:
                 st[:2, 0] += (palm_now - palm_prev).astype(np.float32) - (1.0 - cfg.coast_velocity_decay) * v
                 st[2:, 0] *= cfg.coast_velocity_decay
                 kf.kf.statePost = st
+                self._turn(name, None)
         for k in self._names():
             self.missed[k] = 0 if measured[k] else self.missed[k] + 1
         pos = {k: self.filters[k].position for k in self._names()}
@@ -370,6 +381,19 @@ class FingertipTracker:
                      "palm": (float(pos["wrist"][0] - self._wrist_offset[0]),
                               float(pos["wrist"][1] - self._wrist_offset[1]))}
         return res
+
+    def _turn(self, name: str, measured: np.ndarray | None) -> None:
+        """Alpha-beta filter of a tip's direction and its rate of turn (a folding finger's tip
+        turns from up, through the camera, to down in a few frames: the turn predicts where it
+        points next, which tells it from the knuckle that then rises behind it)."""
+        cfg = self.cfg
+        pred = _rot(self.dirs[name], self.spin[name])
+        if measured is None:
+            self.dirs[name], self.spin[name] = pred, 0.5 * self.spin[name]
+            return
+        err = math.degrees(math.atan2(pred[0] * measured[1] - pred[1] * measured[0], float(pred @ measured)))
+        self.dirs[name] = _rot(pred, cfg.direction_gain * err)
+        self.spin[name] = float(np.clip(self.spin[name] + cfg.spin_gain * err, -40.0, 40.0))
 
     def _on_hand(self, image, p: np.ndarray, r: float) -> bool:
         """Is the tip point on the hand (the segmentation's foreground, a box of r/2 around it)?"""
