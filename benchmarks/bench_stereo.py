@@ -43,7 +43,7 @@ sys.path.insert(0, str(ROOT / "src"))
 
 import handmimic  # noqa: E402,F401  (sets MUJOCO_GL before the renderer loads)
 from handmimic.hand.calibration import calibrate_hand  # noqa: E402
-from handmimic.hand.ik import HandSolver  # noqa: E402
+from handmimic.hand.ik import HandSolver, IKConfig  # noqa: E402
 from handmimic.hand.mono import MonoSolver, calibrate_mono  # noqa: E402
 from handmimic.io.sequence import Sequence  # noqa: E402
 from handmimic.vision.stereo import StereoConfig, StereoMatcher  # noqa: E402
@@ -93,7 +93,8 @@ def _visible(P, r_tip, cam, caps, ells) -> bool:
     return True
 
 
-def run_sequence(path: Path, points: str, px_noise: float, rng, stereo: StereoConfig | None = None) -> dict:
+def run_sequence(path: Path, points: str, px_noise: float, rng, stereo: StereoConfig | None = None,
+                 ik: IKConfig | None = None) -> dict:
     seq = Sequence.open(path)
     truth = seq.truth
     rig = seq.rig
@@ -156,7 +157,7 @@ def run_sequence(path: Path, points: str, px_noise: float, rng, stereo: StereoCo
     except handmimic.HandmimicError:
         cal = None
     if cal is not None:
-        solver = HandSolver(cal)
+        solver = HandSolver(cal, ik)
         for xyz, tru in zip(xyz_frames, truth):
             r = solver.solve(xyz)
             joint += [abs(r.joints[k] - tru["human"][k]) for k in TARGET]
@@ -223,17 +224,12 @@ def main(argv=None) -> int:
     ap.add_argument("--movements", default="all")
     ap.add_argument("--distortion", action="store_true")
     ap.add_argument("--stereo", default="", help="StereoConfig overrides, e.g. feature=grey,band_px=2")
+    ap.add_argument("--ik", default="", help="IKConfig overrides, e.g. follow_wrist=false")
     ap.add_argument("--keep", type=Path, default=None, help="keep the rendered sequences here (reused when present)")
     a = ap.parse_args(argv)
     sizes = [tuple(int(x) for x in s.split("x")) for s in a.sizes.split(",")]
-    over = {}
-    for kv in filter(None, a.stereo.split(",")):
-        k, v = kv.split("=", 1)
-        try:
-            over[k] = json.loads(v)
-        except json.JSONDecodeError:
-            over[k] = v
-    stereo = StereoConfig.from_dict(over)
+    stereo = StereoConfig.from_dict(_overrides(a.stereo))
+    ik = IKConfig.from_dict(_overrides(a.ik))
     seeds = [int(s) for s in a.seeds.split(",")]
     movements = list(MOVEMENTS) if a.movements == "all" else a.movements.split(",")
     if a.quick:
@@ -250,7 +246,7 @@ def main(argv=None) -> int:
                 d = base / f"{mv}_s{seed}_{size[0]}x{size[1]}{'_d' if a.distortion else ''}_n{a.noise:g}"
                 if not (d / "truth.jsonl").is_file():
                     generate_sequence(mv, seed, d, size=size, noise=a.noise, distortion=a.distortion, progress=False)
-                res.append(run_sequence(d, a.points, a.px_noise, rng, stereo))
+                res.append(run_sequence(d, a.points, a.px_noise, rng, stereo, ik))
             per_size += res
             rows.append(summarise(f"{size[0]}x{size[1]} {mv}", res))
             if not a.json:
@@ -264,6 +260,18 @@ def main(argv=None) -> int:
     if tmp:
         tmp.cleanup()
     return 0
+
+
+def _overrides(text: str) -> dict:
+    """``key=value,key=value`` -> dict, values parsed as JSON where they can be."""
+    out = {}
+    for kv in filter(None, text.split(",")):
+        k, v = kv.split("=", 1)
+        try:
+            out[k] = json.loads(v)
+        except json.JSONDecodeError:
+            out[k] = v
+    return out
 
 
 def _f(v, w=6, p=2):
