@@ -255,13 +255,18 @@ class FingertipTracker:
             preds[name] = self.filters[name].predict()
             Ss[name] = self.filters[name].innovation_cov()
         palm_pred = preds["wrist"] - self._wrist_offset
+        turn = self._hand_turn(preds, palm_pred) if any(self.finger_lost[k] for k in TRACKED) else None
         for name in TRACKED:
             if self.finger_lost[name]:
-                # a finger lost on its own is looked for where the open hand had it (§5)
-                preds[name] = palm_pred + (hand.tips[name] - hand.palm_centre)
+                if turn is None:  # too few extended fingers to place it: wait (or for the open hand)
+                    windows[name] = (0, 0, 0, 0)
+                    continue
+                # a finger lost on its own is looked for where the open hand had it (§5), turned
+                # with the hand
+                preds[name] = palm_pred + _rot(hand.tips[name] - hand.palm_centre, turn)
                 half = cfg.window_max_r * r / cfg.window_sigma
                 Ss[name] = np.diag([half**2, half**2])
-                self.dirs[name] = hand.directions[name].copy()
+                self.dirs[name] = _rot(hand.directions[name], turn)
                 self.spin[name] = 0.0
             windows[name] = self._window(preds[name], Ss[name], r)
         # 3: extraction in every window
@@ -381,6 +386,21 @@ class FingertipTracker:
                      "palm": (float(pos["wrist"][0] - self._wrist_offset[0]),
                               float(pos["wrist"][1] - self._wrist_offset[1]))}
         return res
+
+    def _hand_turn(self, preds, palm: np.ndarray) -> float | None:
+        """The hand's in-plane turn since the set-up (deg, image sense), from the extended tips
+        that were measured last frame; None with fewer than two of them."""
+        hand = self.hand
+        rho = hand.palm_radius
+        turns = []
+        for k in TRACKED:
+            if self.finger_lost[k] or self.missed[k] > 0:
+                continue
+            now, then = preds[k] - palm, hand.tips[k] - hand.palm_centre
+            if np.linalg.norm(now) < 1.2 * rho:
+                continue  # folded: its angle says little about the hand's
+            turns.append(math.degrees(math.atan2(then[0] * now[1] - then[1] * now[0], float(then @ now))))
+        return float(np.median(turns)) if len(turns) >= 2 else None
 
     def _turn(self, name: str, measured: np.ndarray | None) -> None:
         """Alpha-beta filter of a tip's direction and its rate of turn (a folding finger's tip
