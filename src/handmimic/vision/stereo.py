@@ -66,7 +66,8 @@ class StereoConfig:
     # reference depth (a flexed finger comes toward the cameras) and this far behind
     hand_front_mm: float = 120.0
     hand_back_mm: float = 60.0
-    acquire_score: float = 0.7  # a point without a disparity history needs this score to become reliable
+    acquire_score: float = 0.7  # a point without a disparity history needs this score to become reliable,
+    confirm_frames: int = 3  # or min_score with the same disparity (within 3 px) this many frames in a row
     min_depth_mm: float = 150.0  # plausible depths when nothing else is known
     max_depth_mm: float = 2500.0
     # what is correlated: "grey" levels, or the "gradient" magnitude (the silhouette's edges
@@ -89,8 +90,8 @@ class StereoConfig:
             raise HandmimicError("stereo config: max_depth_mm must exceed min_depth_mm")
         if self.feature not in ("grey", "gradient"):
             raise HandmimicError(f"stereo config: feature must be 'grey' or 'gradient', not {self.feature!r}")
-        if int(self.reset_after) < 1:
-            raise HandmimicError("stereo config: reset_after must be an integer >= 1")
+        if int(self.reset_after) < 1 or int(self.confirm_frames) < 1:
+            raise HandmimicError("stereo config: reset_after and confirm_frames must be integers >= 1")
 
     @classmethod
     def from_dict(cls, d: dict | None) -> "StereoConfig":
@@ -162,6 +163,7 @@ class StereoMatcher:
         """Forget the disparity history (after the tracker re-initialises)."""
         self._disp: dict[str, float] = {}
         self._bad: dict[str, int] = {}
+        self._cand: dict[str, tuple[float, int]] = {}  # unconfirmed disparity and its frame count
         self._ref_depth: float | None = None  # the hand's depth: this frame's wrist, else the last frame's points
 
     # -- geometry ---------------------------------------------------------------------
@@ -349,7 +351,19 @@ class StereoMatcher:
             m = m - (A * m[0] + B * m[1] + C) * np.array([A, B])
         mi = self._ideal_right(m)[0]
         disp = self._disparity(uvi, mi, line)
-        reliable = score >= (cfg.min_score if prev is not None else max(cfg.min_score, cfg.acquire_score))
+        if prev is not None:
+            reliable = score >= cfg.min_score
+        else:
+            # (re)acquisition: a high score, or a decent one at a steady disparity
+            c = self._cand.get(name)
+            n = c[1] + 1 if (c is not None and disp is not None and abs(disp - c[0]) <= 3.0
+                             and score >= cfg.min_score) else 1
+            if disp is not None and score >= cfg.min_score:
+                self._cand[name] = (disp, n)
+            else:
+                self._cand.pop(name, None)
+            reliable = score >= max(cfg.min_score, cfg.acquire_score) or (
+                score >= cfg.min_score and n >= cfg.confirm_frames)
         epi = raw_epi
         if tracked is not None:
             # the right view's own tracker: its point must lie on the epipolar line, at a disparity
