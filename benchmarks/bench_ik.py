@@ -2,11 +2,14 @@
 
 Rows:
 
-* ``synthetic-truth``: the 17 movements (and CAL) of the synthetic set, fingertips
-  from the constrained model itself (no drift: the palm keeps the calibrated
-  orientation, as §4.1 assumes), solved with a hand calibrated from the
-  sequence's own truth points. Joint error of index/middle/ring MCP-FE and
-  PIP-FE (target <= 1 deg), fingertip distance after FK.
+* ``synthetic-truth-known-hand``: the 17 movements (and CAL) of the synthetic set,
+  fingertips from the constrained model itself (no drift: the palm keeps its
+  orientation, as §4.1 assumes), solved with the renderer's own hand: the IK
+  alone. Joint error of index/middle/ring MCP-FE and PIP-FE (target <= 1 deg),
+  fingertip distance after FK.
+* ``synthetic-truth``: the same, with a hand calibrated from the sequence's own
+  initial-pose points (the split of a finger into phalanges is then the scaled
+  default's, so the joints may differ where the tips agree).
 * ``synthetic-drift``: the same movements with the renderer's wrist drift (+-6 deg
   roll/tilt): the paper's fixed-orientation assumption costs this much.
 * ``random-postures``: independent uniform postures within eq. 6-7, each warm-started
@@ -101,7 +104,7 @@ def _tip_errors(model, r, pose, given):
     return [float(np.linalg.norm(pts[f] - given[f])) for f in TRACKED_FINGERS]
 
 
-def bench_synthetic(drift: bool, seeds) -> dict:
+def bench_synthetic(drift: bool, seeds, known_hand: bool = False) -> dict:
     from handmimic.synth.movements import MOVEMENTS, make_trajectory
 
     acc, n = _Acc(), 0
@@ -110,13 +113,17 @@ def bench_synthetic(drift: bool, seeds) -> dict:
             tr = make_trajectory(mv, seed, drift=drift)
             m = HandModel(tr.params)
             frames = [m.points(j, p) for j, p in zip(tr.joints, tr.poses)]
-            cal = calibrate_hand(frames, motion=False)
+            if known_hand:  # the IK alone: the renderer's own hand and initial pose
+                cal = HandCalibration(tr.params, tr.poses[0].R, tr.poses[0].t)
+            else:
+                cal = calibrate_hand(frames, motion=False)
             solver = HandSolver(cal)
             for fr, j, p in zip(frames, tr.joints, tr.poses):
                 r, us = _timed(solver, fr)
                 acc.add(r, us, j, _tip_errors(cal.model, r, HandPose(cal.palm_R, fr["wrist"]), fr))
                 n += 1
-    return acc.row("synthetic-drift" if drift else "synthetic-truth", n)
+    name = "synthetic-drift" if drift else "synthetic-truth"
+    return acc.row(name + ("-known-hand" if known_hand else ""), n)
 
 
 def bench_random(n: int) -> dict:
@@ -159,7 +166,8 @@ def main(argv=None) -> int:
     a = ap.parse_args(argv)
     _pin_one_core()
     seeds = (0,) if a.quick else (0, 1, 2)
-    rows = [bench_synthetic(False, seeds), bench_synthetic(True, seeds), bench_random(500 if a.quick else 3000)]
+    rows = [bench_synthetic(False, seeds, known_hand=True), bench_synthetic(False, seeds),
+            bench_synthetic(True, seeds), bench_random(500 if a.quick else 3000)]
     if STB.is_file():
         kp = np.load(STB)
         rows += [bench_real("stb-counting", kp, STB_CHAINS, "left", False),
@@ -171,13 +179,13 @@ def main(argv=None) -> int:
     if a.json:
         print(json.dumps({"benchmark": "ik", "rows": rows}, indent=1))
         return 0
-    cols = [("case", "{:<24}"), ("frames", "{:>6}"), ("joint_med_deg", "{:>9.3f}"), ("joint_p95_deg", "{:>9.3f}"),
+    cols = [("case", "{:<28}"), ("frames", "{:>6}"), ("joint_med_deg", "{:>9.3f}"), ("joint_p95_deg", "{:>9.3f}"),
             ("tip_med_mm", "{:>8.2f}"), ("tip_p95_mm", "{:>8.2f}"), ("iters_mean", "{:>6.2f}"),
             ("iters_max", "{:>5}"), ("us_per_hand_med", "{:>8.1f}"), ("us_per_hand_p95", "{:>8.1f}"),
             ("nan_frames", "{:>4}"), ("limit_violations", "{:>4}")]
     heads = ["case", "frames", "jointmed", "jointp95", "tipmed", "tipp95", "itavg", "itmax", "us_med", "us_p95",
              "nan", "lim"]
-    print(" ".join(f"{h:>{len(fmt.format(rows[0][c]))}}" if i else f"{h:<24}"
+    print(" ".join(f"{h:>{len(fmt.format(rows[0][c]))}}" if i else f"{h:<28}"
                    for i, (h, (c, fmt)) in enumerate(zip(heads, cols))))
     for r in rows:
         print(" ".join(fmt.format(r[c]) for c, fmt in cols))
