@@ -23,8 +23,10 @@ Rows:
   fits real hands. ``*-fixed-palm`` rows use frame 0's palm for every frame (the
   paper's assumption).
 
-``us/hand`` is the time of :meth:`HandSolver.solve` for the four fingers, on one
-core (the process is pinned to one CPU where the OS allows it).
+``us/hand`` is the CPU time (``time.thread_time_ns``) of one :meth:`HandSolver.solve`
+for the four fingers, on one core (the process is pinned to one CPU where the
+OS allows it); with ``palm`` (the real-data rows) it includes re-deriving the
+eq. 8 transforms for that frame's palm.
 
 Run: ``.venv/bin/python benchmarks/bench_ik.py [--json] [--quick]``.
 """
@@ -94,9 +96,10 @@ class _Acc:
 
 
 def _timed(solver, xyz, palm=None):
-    t0 = time.perf_counter()
+    # CPU time of this thread: the machine is shared, and wall time would count the waits
+    t0 = time.thread_time_ns()
     r = solver.solve(xyz, palm) if palm is not None else solver.solve(xyz)
-    return r, (time.perf_counter() - t0) * 1e6
+    return r, (time.thread_time_ns() - t0) * 1e-3
 
 
 def _tip_errors(model, r, pose, given):
