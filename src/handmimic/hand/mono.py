@@ -24,11 +24,23 @@ How it is done here, with the calibrated hand model:
 * **Thumb**: its tip moves across the palm, mostly in the image plane, so its
   curl is the point of the projected curl path nearest the observed tip.
 
-What is lost against stereo (measured by benchmarks/bench_stereo.py --mono):
-one number per finger is observed, so MCP and PIP are not separated (the curl
-assumes their ratio); the ratio is flat near the open hand (a cosine), so small
-flexions are poorly resolved; a change of the hand's depth or tilt reads as
-flexion.
+What is lost against stereo (benchmarks/bench_stereo.py, 640x480, the 17
+movements x 2 seeds, truth 2-D points + 0.5 px; errors of index/middle/ring
+MCP-FE and PIP-FE): over the flexed joints (truth > 5 deg) the median is about
+the same (mono 3.9 deg, stereo 4.1) but the 95th percentile is 19 deg against
+23 (mono never loses a point to the stereo checks); over every frame the 95th
+percentile is 15 deg against 11. The synthetic movements close along the very
+MCP : PIP = 3 : 4 curl this mode assumes, so those numbers flatter it. What is
+structurally lost:
+
+* one number per finger is observed: MCP and PIP are not separated (the curl
+  assumes their ratio), and a posture off that curl is read as the nearest
+  curl (a hook fist, PIP without MCP, is wrong by tens of degrees);
+* the ratio is flat near the open hand (a cosine): flexions under about 5 deg
+  (MCP) / 6 deg (PIP) read as 0, and 0.5 px of noise is several degrees there;
+* a change of the hand's depth or tilt reads as flexion, unless some finger
+  stays open to give the image scale (``scale_track``);
+* no 3-D fingertips (``xyz`` stays null), thumb joints along one fixed curl.
 """
 
 from __future__ import annotations
