@@ -76,7 +76,11 @@ def test_lost_holds_the_posture_and_the_open_hand_resumes(seq_out, tmp_path):
     first_lost = states.index("lost")
     assert "tracking" in states[first_lost:], "showing the open hand again must resume tracking"
     # while lost the robot holds the last posture it was given
-    held = [r["robot"] for r in recs[first_lost:] if r["state"] == "lost"]
+    held = []
+    for r in recs[first_lost:]:
+        if r["state"] != "lost":
+            break
+        held.append(r["robot"])
     assert all(h == held[0] for h in held)
     assert recs[first_lost - 1]["robot"] == held[0]
 

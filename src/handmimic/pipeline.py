@@ -62,8 +62,8 @@ class PipelineConfig:
         try:
             return cls(mono=bool(d.get("mono", False)), calib_frames=int(d.get("calib_frames", 8)),
                        tracker=TrackerConfig.from_dict(d.get("tracker") or {}),
-                       stereo=StereoConfig(**(d.get("stereo") or {})),
-                       ik=IKConfig(**(d.get("ik") or {})))
+                       stereo=StereoConfig.from_dict(d.get("stereo") or {}),
+                       ik=IKConfig.from_dict(d.get("ik") or {}))
         except (TypeError, ValueError) as e:
             raise HandmimicError(f"bad pipeline settings: {e}") from None
 

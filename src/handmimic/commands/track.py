@@ -1,13 +1,11 @@
-"""`handmimic track`: the fingertip tracker of paper §3.1-3.2 on one view (``--mono``).
+"""`handmimic track`: the main job (DESIGN.md contract 4).
 
-    handmimic track --mono --left SRC [--rig RIG] --out DIR [--video] [--config YAML]
-    handmimic track --mono --seq SEQ --out DIR [--video]
+    handmimic track --left SRC --right SRC --rig RIG [--hand HAND] [--robot tcp://H:P] --out DIR
+    handmimic track --seq SEQ --out DIR           (a sequence folder, contract 2)
+    handmimic track --mono --left SRC --out DIR   (one camera, §5)
 
-SRC is a video file, an image folder or ``cam:N``; SEQ a sequence folder
-(contract 2), of which the left view is tracked. Writes DIR/track.jsonl
-(contract 3: per frame the state and each point's ``left`` px) and, with
-``--video``, DIR/track.mp4 with the windows, candidates, points and state drawn.
-The stereo options are added around this by the pipeline.
+SRC is an image folder, a video file or ``cam:N``. A live run goes on until
+Ctrl-C and then shuts down cleanly, flushing every output.
 """
 
 from __future__ import annotations
@@ -19,63 +17,61 @@ import click
 from handmimic.errors import HandmimicError
 
 
-def run_mono(left: str | None, seq: str | None, out: str, rig: str | None = None, video: bool = False,
-             config: str | None = None, method: str | None = None) -> dict:
-    """The ``--mono`` job; returns :func:`handmimic.vision.mono.track_frames`'s summary."""
-    from handmimic.vision.mono import colour_frames, track_frames
-    from handmimic.vision.tracker import TrackerConfig
+def _load_config(path: str | None) -> dict | None:
+    if path is None:
+        return None
+    import yaml
 
-    if (left is None) == (seq is None):
-        raise HandmimicError("give either --left SRC or --seq SEQ (not both) with --mono")
-    cfg = TrackerConfig.from_yaml(config) if config else TrackerConfig()
-    if method:
-        cfg = TrackerConfig.from_dict({**cfg.to_dict(), "method": method})
-    size = None
-    if rig:
-        from handmimic.geometry.rig import Rig
-
-        size = Rig.load(rig).size
-    if seq is not None:
-        sp = Path(seq)
-        if not sp.is_dir():
-            raise HandmimicError(f"sequence folder {sp} not found")
-        from handmimic.io.sequence import Sequence
-
-        s = Sequence.open(sp)  # validates the folder (rig, sizes, meta)
-        fps = s.fps
-        size = size or (s.rig.size if s.rig is not None else None)
-        s.close()
-        src = sp / "left" if (sp / "left").is_dir() else sp / "left.mp4"
-        frames, _ = colour_frames(src, fps)
-    else:
-        frames, fps = colour_frames(left)
-    if size is not None:
-        frames = _check_size(frames, size)
-    return track_frames(frames, out, cfg, video=video, fps=fps)
-
-
-def _check_size(frames, size):
-    for i, t, img in frames:
-        if (img.shape[1], img.shape[0]) != tuple(size):
-            raise HandmimicError(f"frame {i} is {img.shape[1]}x{img.shape[0]} but the rig says {size[0]}x{size[1]}")
-        yield i, t, img
+    p = Path(path)
+    if not p.is_file():
+        raise HandmimicError(f"config file {p} does not exist")
+    try:
+        d = yaml.safe_load(p.read_text()) or {}
+    except yaml.YAMLError as e:
+        raise HandmimicError(f"config file {p} is not valid YAML: {str(e).splitlines()[0]}") from None
+    if not isinstance(d, dict):
+        raise HandmimicError(f"config file {p} must hold a mapping (tracker:, stereo:, ik:, ...)")
+    if d and not set(d) & {"tracker", "stereo", "ik", "mono", "calib_frames"}:
+        d = {"tracker": d}  # a file of tracker settings alone
+    return d
 
 
 @click.command("track")
-@click.option("--mono", is_flag=True, help="One view: track the left source only (the stereo stage is not used).")
-@click.option("--left", "left", metavar="SRC", help="Left view: a video file, an image folder or cam:N.")
-@click.option("--seq", "seq", metavar="SEQ", help="A sequence folder (contract 2); its left view is tracked.")
-@click.option("--rig", "rig", metavar="RIG", help="rig.yaml; with --mono only its image size is checked.")
-@click.option("--out", "out", metavar="DIR", required=True, help="Output folder for track.jsonl (and track.mp4).")
-@click.option("--video", is_flag=True, help="Also write DIR/track.mp4, the annotated frames.")
-@click.option("--config", "config", metavar="YAML", help="Tracker settings (TrackerConfig keys, or under tracker:).")
-@click.option("--method", type=click.Choice(["paper", "refined"]), help="Override the config's extraction variant.")
-def command(mono, left, seq, rig, out, video, config, method):
-    """Track the thumb, index, middle, ring fingertips and the wrist (paper §3.1-3.2)."""
-    if not mono:
-        raise HandmimicError("only `handmimic track --mono` is available so far (the stereo stage is not wired yet)")
-    s = run_mono(left, seq, out, rig=rig, video=video, config=config, method=method)
-    click.echo(f"tracked {s['tracked']:.1%} of {s['frames']} frames (tips measured {s['measured']:.1%}, "
-               f"{s['ms_per_frame']:.2f} ms/frame); wrote {Path(s['out']) / 'track.jsonl'}"
-               + (f" and {Path(s['out']) / 'track.mp4'}" if video else ""))
-    return 0
+@click.option("--left", help="left view: an image folder, a video file or cam:N")
+@click.option("--right", help="right view: an image folder, a video file or cam:N")
+@click.option("--rig", type=click.Path(dir_okay=False), help="rig.yaml (from `handmimic calibrate stereo`)")
+@click.option("--seq", type=click.Path(file_okay=False), help="a sequence folder (short for --left/--right/--rig)")
+@click.option("--hand", type=click.Path(dir_okay=False),
+              help="hand.yaml (from `handmimic calibrate hand`); default: calibrate from the first open-hand frames")
+@click.option("--robot", help="send robot commands to tcp://HOST:PORT (`handmimic sim` or a controller)")
+@click.option("--token", help="the robot server's token, if it was started with one")
+@click.option("--mono", is_flag=True, help="one camera: joint angles from length ratios (§5), less precise")
+@click.option("--out", required=True, type=click.Path(file_okay=False), help="output folder")
+@click.option("--video/--no-video", default=True, show_default=True, help="write the annotated video")
+@click.option("--preview", is_flag=True, help="show a live window (needs a display)")
+@click.option("--config", type=click.Path(dir_okay=False),
+              help="YAML overriding settings: tracker:, stereo:, ik: (or tracker keys alone)")
+@click.option("--method", type=click.Choice(["paper", "refined"]),
+              help="fingertip extraction: the paper's as written, or refined (default)")
+@click.option("--max-frames", type=click.IntRange(1), help="stop after this many frames")
+@click.option("--quiet", is_flag=True, help="no progress bar")
+def command(left, right, rig, seq, hand, robot, token, mono, out, video, preview, config, method,
+            max_frames, quiet):
+    """Track the hand, reconstruct it, solve its joints and drive the robot.
+
+    Writes OUT/track.jsonl (one line per frame, flushed as it goes), the
+    annotated video OUT/track.mp4, joint plots and OUT/report.html.
+    """
+    from handmimic.runner import track
+
+    cfg = _load_config(config) or {}
+    if method:
+        cfg = {**cfg, "tracker": {**(cfg.get("tracker") or {}), "method": method}}
+    res = track(out, left=left, right=right, seq=seq, rig=rig, hand=hand, robot=robot, token=token,
+                mono=mono, video=video, preview=preview, config=cfg or None,
+                progress=not quiet, max_frames=max_frames)
+    s = res.summary
+    click.echo(f"{s['frames']} frames ({s['mode']}), {s['fraction_tracked']:.1%} tracked, "
+               f"{s['lost']} lost, {s['skipped_frames']} skipped, {s['fps']:.0f} frames/s"
+               + ("  (interrupted)" if s["interrupted"] else ""))
+    click.echo(f"outputs in {res.out_dir}: " + ", ".join(p.name for p in res.files.values()))
