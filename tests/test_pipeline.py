@@ -146,3 +146,23 @@ def test_track_cli_bad_input_is_one_line(args, words, seq_i, tmp_path, capsys):
     assert main(argv) != 0
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith("handmimic: error:") and words in err[0], err
+
+
+def test_track_with_a_hand_file_keeps_its_lengths(seq_i, tmp_path):
+    from handmimic.hand.calibration import HandCalibration
+    from handmimic.io.sequence import Sequence
+    from handmimic.pipeline import Pipeline, run
+
+    hand = tmp_path / "hand.yaml"
+    assert main(["calibrate", "hand", "--seq", str(seq_i), "--out", str(hand)]) == 0
+    cal = HandCalibration.load(hand)
+    seq = Sequence.open(seq_i)
+    pipe = Pipeline(seq.rig, hand=cal)
+    run(seq.frames(), pipe, [], progress=False)
+    assert pipe.solver is not None
+    for f in ("thumb", "index", "middle", "ring"):
+        assert pipe.solver.calibration.params.fingers[f].lengths == pytest.approx(cal.params.fingers[f].lengths)
+    assert main(["track", "--seq", str(seq_i), "--hand", str(hand), "--out", str(tmp_path / "o"),
+                 "--no-video", "--quiet"]) == 0
+    recs = read_track(tmp_path / "o" / "track.jsonl")
+    assert recs[-1]["human"]["index_pip_fe"] > 30

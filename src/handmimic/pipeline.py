@@ -126,8 +126,8 @@ class Pipeline:
         self._last_human: dict | None = None
         self._last_robot: dict | None = None
         self._was_tracking = False
-        if hand is not None and not self.mono:
-            self._make_solver(hand)
+        self._need_calib = True
+        self._hand_file = hand
 
     # -- stages ---------------------------------------------------------
     def _make_solver(self, calibration):
@@ -137,17 +137,23 @@ class Pipeline:
         self.solver = HandSolver(calibration, self.config.ik or IKConfig())
 
     def _solve_stereo(self, xyz: dict) -> dict | None:
-        if self.solver is None:
+        if self._need_calib:
             # §4.1: the hand is calibrated from the initial pose, which every
-            # (re)initialisation starts from.
+            # (re)initialisation starts from. A hand file keeps its lengths and
+            # only the pose of this session is fitted.
             if all(xyz.get(p) is not None for p in POINTS):
                 self._calib_xyz.append({p: np.asarray(xyz[p], float) for p in POINTS})
             if len(self._calib_xyz) >= self.config.calib_frames:
                 from handmimic.hand.calibration import calibrate_hand
 
-                self._make_solver(calibrate_hand(self._calib_xyz, n_initial=len(self._calib_xyz),
-                                                 motion=False))
+                base = self._hand_file
+                cal = calibrate_hand(self._calib_xyz, n_initial=len(self._calib_xyz), motion=False,
+                                     base=None if base is None else base.params,
+                                     keep_lengths=base is not None)
+                self._make_solver(cal)
+                self._need_calib = False
                 log.info("hand calibrated from %d open-hand frames", len(self._calib_xyz))
+        if self.solver is None:
             return None
         res = self.solver.solve(xyz)
         return dict(res.joints)
@@ -167,11 +173,14 @@ class Pipeline:
                 h, w = shape[:2]
                 rig = Rig.ideal(w, h, baseline_mm=None)
                 log.warning("no rig given: assuming a 60 degree field of view for the monocular mode")
-            cal = calibrate_mono(self._calib_uv, rig, calibration=self.calibration,
+            cal = calibrate_mono(self._calib_uv, rig, calibration=self._hand_file,
                                  n_initial=len(self._calib_uv))
             self._mono_solver = MonoSolver(cal, rig)
         res = self._mono_solver.solve(left_points)
         return None if res is None else dict(res.joints)
+
+    def _was_init_done(self) -> bool:
+        return (not self._need_calib) or bool(self._calib_xyz) or bool(self._calib_uv)
 
     def process(self, frame) -> FrameResult:
         """Run every stage on one StereoFrame."""
@@ -214,13 +223,14 @@ class Pipeline:
                 human = self._solve_mono(left.points, frame.left.shape)
             else:
                 human = self._solve_stereo(xyz)
-        elif state == "init":
-            # a new initial pose: the hand may have changed place; recalibrate
-            # automatically unless the user gave a hand file
-            if self._was_tracking and self.solver is not None:
+        elif state == "init" and self._was_init_done():
+            # the user shows the initial pose again (§5): the hand may have moved,
+            # so its pose is fitted anew from the next open-hand frames
+            self._need_calib = True
+            self._calib_xyz, self._calib_uv = [], []
+            if self.solver is not None:
                 self.solver.reset()
-            if self._mono_solver is not None and hasattr(self._mono_solver, "reset"):
-                self._mono_solver.reset()
+            self._mono_solver = None
         self._was_tracking = state == "tracking"
         if human is not None:
             self._last_human = {k: float(human[k]) for k in HUMAN_JOINTS if k in human}
