@@ -19,8 +19,11 @@ def command(out, seed, quick):
 
     res = run_demo(out, seed=seed, quick=quick)
     s = res.summary
-    click.echo(f"demo: {s['frames']} frames, {s['fraction_tracked']:.1%} tracked, "
-               f"{s['fps']:.0f} frames/s through the pipeline")
+    line = f"demo: {s['frames']} frames played at a camera's 30 fps, {s['fraction_tracked']:.1%} tracked"
+    if s.get("error_px_median") is not None:
+        line += (f"; median error {s['error_px_median']:.2f} px, {s['error_mm_median'] or 0:.1f} mm, "
+                 f"{s['error_deg_median'] or 0:.1f} deg against the rendered truth")
+    click.echo(line)
     for k, p in res.files.items():
         click.echo(f"  {k:14s} {p}")
     click.echo(f"open {res.files['report']} to see the run")
