@@ -166,3 +166,28 @@ def test_track_with_a_hand_file_keeps_its_lengths(seq_i, tmp_path):
                  "--no-video", "--quiet"]) == 0
     recs = read_track(tmp_path / "o" / "track.jsonl")
     assert recs[-1]["human"]["index_pip_fe"] > 30
+
+
+def test_ctrl_c_ends_a_run_cleanly_with_every_output_flushed(seq_i, tmp_path):
+    from handmimic.io.sequence import Sequence
+    from handmimic.pipeline import Pipeline, run
+    from handmimic.sinks import RecorderSink, VideoSink
+
+    seq = Sequence.open(seq_i)
+
+    def live():
+        for k, fr in enumerate(seq.frames()):
+            if k == 12:
+                raise KeyboardInterrupt  # the user presses Ctrl-C
+            yield fr
+
+    rec = RecorderSink(tmp_path / "track.jsonl")
+    vid = VideoSink(tmp_path / "track.mp4")
+    summary = run(live(), Pipeline(seq.rig), [rec, vid], progress=False)
+    assert summary.interrupted and summary.frames == 12
+    assert len(read_track(tmp_path / "track.jsonl")) == 12
+    import cv2
+
+    cap = cv2.VideoCapture(str(tmp_path / "track.mp4"))
+    assert int(cap.get(cv2.CAP_PROP_FRAME_COUNT)) == 12
+    cap.release()
