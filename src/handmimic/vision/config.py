@@ -73,6 +73,21 @@ class TrackerConfig:
     # beyond the paper: in a window mostly on the hand, also look for a dark tip (folded over the palm)
     folded_search: bool = False  # off: on the real footage palm creases passed for dark tips
     folded_fill: float = 0.6  # fraction of the window on the hand that turns the folded search on
+    # beyond the paper ("refined"): a finger folding over the palm. Once a tip has come down its
+    # axis below fold_zone of its open-hand reach from the palm centre, its tip is looked for as a
+    # rounded end pointing back toward the wrist (the semicircle direction flipped, either
+    # polarity) on the finger's axis, fold_near_r..fold_far_r tip radii below the tracked point
+    # off by default: measured not yet reliable (the shaded cap's responses are weak and mixed;
+    # on seed 0, noise 0: I p95 57 -> 37 px, M 58 -> 43 px, others no better, some worse, and a
+    # rendered I closing lost its stereo match). "paper": never.
+    fold_search: bool = False
+    fold_zone: float = 0.85
+    fold_near_r: float = 1.5
+    fold_far_r: float = 9.0
+    fold_direction_deg: float = 50.0  # the found end must point within this of "toward the wrist"
+    fold_lateral_r: float = 1.5  # ... and lie within this of the finger's axis line
+    fold_confirm: int = 2  # frames in a row the folded tip must be found before the filter goes there
+    fold_coast: int = 6  # a folded tip without a candidate this many frames is lost (looked for again)
     # data association (§3.2): gate on the innovation covariance
     gate_chi2: float = 13.8  # chi-square, 2 dof, 99.9 %
     gate_max_r: float = 4.0  # and never farther than this from the prediction
@@ -118,6 +133,10 @@ class TrackerConfig:
             raise HandmimicError("tracker config: axis_noise_gain must be 0 (method default) or >= 1 (1 = isotropic)")
         if self.open_check_every < 0:
             raise HandmimicError("tracker config: open_check_every must be >= 0 (0 = never)")
+        if not 0.0 < self.fold_zone <= 1.0:
+            raise HandmimicError("tracker config: fold_zone must be in (0, 1]")
+        if not 0.0 <= self.fold_near_r < self.fold_far_r:
+            raise HandmimicError("tracker config: fold_near_r must be >= 0 and below fold_far_r")
         if not 0.0 < self.folded_fill <= 1.0:
             raise HandmimicError("tracker config: folded_fill must be in (0, 1]")
         if not 0.0 <= self.coast_velocity_decay <= 1.0:
@@ -125,13 +144,18 @@ class TrackerConfig:
         if not (0.0 <= self.min_score < 1.0 and 0.0 < self.rel_threshold <= 1.0):
             raise HandmimicError("tracker config: min_score must be in [0, 1) and rel_threshold in (0, 1]")
         for name in ("peaks_per_response", "max_candidates", "min_group_size", "max_missed",
-                     "merge_frames", "init_confirm", "init_every", "max_coast", "off_hand_frames", "max_lost_tips", "reinit_check_every"):
+                     "merge_frames", "fold_coast", "fold_confirm", "init_confirm", "init_every", "max_coast", "off_hand_frames", "max_lost_tips", "reinit_check_every"):
             if int(getattr(self, name)) < 1:
                 raise HandmimicError(f"tracker config: {name} must be an integer >= 1")
         if self.n_orientations not in (0, 4, 8, 16):
             raise HandmimicError("tracker config: n_orientations must be 0 (method default), 4, 8 or 16")
 
     # resolved per-method defaults
+    @property
+    def fold_on(self) -> bool:
+        """Is the folded-finger search used (``refined`` with ``fold_search``)?"""
+        return self.fold_search and self.method == "refined"
+
     @property
     def orientations(self) -> int:
         """Number of semicircle templates (4 in the paper: right, up, left, down; 8 measured no

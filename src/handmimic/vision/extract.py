@@ -305,6 +305,21 @@ class Extractor:
                          radius=r, centroid=cen, edge_found=edge_ok, peaks=g, strength=nrm / tot,
                          _img=img, _origin=o)
 
+    def reorient(self, cand: Candidate, d: np.ndarray) -> Candidate:
+        """Step 5 again with the direction ``d`` (unit, image coords) given: the candidate on the
+        line through its group's centroid along ``d``, one radius behind the outer edge found
+        there (in place; returns it)."""
+        d = np.asarray(d, float)
+        d = d / max(float(np.linalg.norm(d)), 1e-9)
+        o = cand._origin
+        c = cand.centroid - o
+        t = _outer_edge(cand._img, c, d, self.radius, min_contrast=self.min_contrast)
+        cand.uv = (c + (t - self.radius) * d if t is not None else c) + o
+        cand.edge_found = t is not None
+        cand.direction = d
+        cand.strength = 1.0
+        return cand
+
     def refine(self, cand: Candidate) -> Candidate:
         """``method="refined"``: centre the candidate across the finger (mid-point of the two side
         edges), take the finger's axis from a second cross-section 1.5 radii back, measure the

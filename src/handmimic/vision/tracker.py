@@ -57,6 +57,7 @@ POINTS = ("thumb", "index", "middle", "ring", "wrist")  # the reported points (D
 TIPS = ("thumb", "index", "middle", "ring")
 # the little finger is searched too, so that the ring finger's filter is not lured onto it
 TRACKED = FIVE
+FOLDING = ("index", "middle", "ring", "little")  # fingers that fold down their axis over the palm
 Window = tuple[int, int, int, int]
 
 
@@ -114,6 +115,7 @@ class FingertipTracker:
         self._confirm: list[OpenHand] = []
         self._wrist_offset = np.zeros(2)
         self._shape: tuple[int, int] | None = None
+        self._reach: dict[str, float] = {}
 
     def _names(self):
         return FIVE + ("wrist",)
@@ -213,6 +215,14 @@ class FingertipTracker:
         self._off_hand = {k: 0 for k in FIVE}
         self.finger_lost = {k: False for k in FIVE}
         self.dirs = {k: hand.directions[k].copy() for k in FIVE}
+        self.folded = {k: False for k in FIVE}  # tracked as a tip folded over the palm
+        self._turn_est = 0.0  # the hand's last measured in-plane turn, deg
+        # each finger's open-hand reach along its axis from the palm centre, in palm radii: the
+        # longest since the reset (an open-hand restart may see a finger already half folded)
+        for k in FIVE:
+            rk = float((hand.tips[k] - hand.palm_centre) @ hand.directions[k]) / hand.palm_radius
+            self._reach[k] = max(self._reach.get(k, 0.0), rk)
+        self._fold_seen = {k: None for k in FIVE}
         self.spin = {k: 0.0 for k in FIVE}  # deg/frame: a folding finger's tip turns steadily
         self._wrist_offset = hand.wrist - hand.palm_centre
         a_t = math.atan2(-(hand.tips["thumb"][1] - hand.palm_centre[1]), hand.tips["thumb"][0] - hand.palm_centre[0])
@@ -239,6 +249,10 @@ class FingertipTracker:
             # filter that slid onto another finger)
             self._last_open_check = self.frame
             hand = find_open_hand(image, self.bg, cfg)
+            if hand is not None and cfg.fold_on and self._reach and any(
+                    float((hand.tips[k] - hand.palm_centre) @ hand.directions[k]) / hand.palm_radius
+                    < cfg.fold_zone * self._reach[k] for k in FOLDING):
+                hand = None  # a finger shorter than the open hand had it: folded, not an open hand
             if hand is not None:
                 pos = {k: self.filters[k].position for k in TIPS}
                 off = max(np.linalg.norm(hand.tips[k] - pos[k]) for k in TIPS)
@@ -255,7 +269,9 @@ class FingertipTracker:
             preds[name] = self.filters[name].predict()
             Ss[name] = self.filters[name].innovation_cov()
         palm_pred = preds["wrist"] - self._wrist_offset
-        turn = self._hand_turn(preds, palm_pred) if any(self.finger_lost[k] for k in TRACKED) else None
+        turn = self._hand_turn(preds, palm_pred) if (cfg.fold_on or any(self.finger_lost[k] for k in TRACKED)) else None
+        if turn is not None:
+            self._turn_est = turn
         for name in TRACKED:
             if self.finger_lost[name]:
                 if turn is None:  # too few extended fingers to place it: wait (or for the open hand)
@@ -268,6 +284,7 @@ class FingertipTracker:
                 Ss[name] = np.diag([half**2, half**2])
                 self.dirs[name] = _rot(hand.directions[name], turn)
                 self.spin[name] = 0.0
+                self.folded[name] = False
             windows[name] = self._window(preds[name], Ss[name], r)
         # 3: extraction in every window
         per_window: dict[str, list[Candidate]] = {}
@@ -278,8 +295,15 @@ class FingertipTracker:
                 per_window[name] = []
                 continue
             crop = feature_crop(image, self.bg, win)
-            cands = ex.extract_crop(crop, (win[0], win[1]))
-            if cfg.folded_search and float(np.mean(crop > self._fthr)) > cfg.folded_fill:
+            if self.folded[name]:
+                # a folded tip: its dark rounded end on the hand; the finger's bright segments
+                # above it end in shading edges that pass for tips in the plain extraction
+                cands = self._dark_tips(image, crop, win, -_rot(hand.directions[name], self._turn_est))
+            else:
+                cands = ex.extract_crop(crop, (win[0], win[1]))
+            if self.folded[name]:
+                pass
+            elif cfg.folded_search and float(np.mean(crop > self._fthr)) > cfg.folded_fill:
                 # a window mostly on the hand: the tip may be folded over the palm, darker than it
                 cands += ex.extract_crop(crop, (win[0], win[1]), invert=True)
             per_window[name] = cands
@@ -314,6 +338,20 @@ class FingertipTracker:
             proposals = {TRACKED[fi]: pool[ci] for fi, ci in assign(cost).items()}
             for c in proposals.values():
                 ex.refine(c)
+        folding: dict[str, Candidate] = {}
+        if cfg.fold_on:
+            for name in FOLDING:
+                if self.finger_lost[name] or self.folded[name]:
+                    continue
+                c = self._fold_candidate(image, name, preds[name], palm_pred)
+                if c is not None:
+                    folding[name] = c
+            for name, c in folding.items():
+                # the folded tip replaces whatever the finger's window gave (the knuckle rising
+                # behind it); a candidate it took from another finger's window is that one's no more
+                for k in [k for k, q in proposals.items() if k != name and np.linalg.norm(q.uv - c.uv) < r]:
+                    proposals.pop(k)
+                proposals[name] = c
         # 6 (first, as coasting fingers follow the palm): the wrist, from the palm centre
         palm_prev = self.filters["wrist"].position - self._wrist_offset
         palm = self._measure_palm(image, preds["wrist"] - self._wrist_offset)
@@ -327,7 +365,9 @@ class FingertipTracker:
         for name in FIVE:
             c = proposals.get(name)
             kf = self.filters[name]
-            if c is not None and self.finger_lost.get(name):
+            if c is not None and (self.finger_lost.get(name) or name in folding):
+                # (re-)acquired, or the tip found folded: the filter starts again there
+                self.folded[name] = name in folding
                 kf.init(c.uv)
                 self.finger_lost[name] = False
                 self._off_hand[name] = 0
@@ -359,8 +399,10 @@ class FingertipTracker:
             if self.finger_lost[k]:
                 continue
             self._off_hand[k] = 0 if self._on_hand(image, pos[k], r) else self._off_hand[k] + 1
-            if self.missed[k] > cfg.max_coast or self._off_hand[k] >= cfg.off_hand_frames:
+            if (self.missed[k] > cfg.max_coast or self._off_hand[k] >= cfg.off_hand_frames
+                    or (self.folded[k] and self.missed[k] > cfg.fold_coast)):
                 self.finger_lost[k] = True  # this finger only; the others go on
+                self.folded[k] = False
         lost_tips = [k for k in TIPS if self.finger_lost[k]]
         if len(lost_tips) >= cfg.max_lost_tips:
             return self._lose("tips lost: " + ",".join(lost_tips))
@@ -386,6 +428,79 @@ class FingertipTracker:
                      "palm": (float(pos["wrist"][0] - self._wrist_offset[0]),
                               float(pos["wrist"][1] - self._wrist_offset[1]))}
         return res
+
+    def _fold_candidate(self, image, name: str, pred: np.ndarray, palm: np.ndarray) -> Candidate | None:
+        """A finger folding over the palm (``refined``): its tip, curled down, is the rounded lower
+        end of the folded finger, pointing toward the wrist, on the finger's axis below the PIP
+        knuckle that now tops the silhouette (the paper's direction vector flipped from "up" to
+        "down"). Looked for once the tracked point has come down the axis below ``fold_zone`` of
+        the open hand's reach; either polarity (the tip is shaded against the lit palm, or bright
+        against the background). None when the finger is not folding or no end is found."""
+        cfg, hand, r = self.cfg, self.hand, self.hand.radius
+        ax = _rot(hand.directions[name], self._turn_est)
+        if float((pred - palm) @ ax) > cfg.fold_zone * self._reach[name] * hand.palm_radius:
+            self._fold_seen[name] = None
+            return None
+        n = np.array([-ax[1], ax[0]])
+        mid = pred - 0.5 * (cfg.fold_near_r + cfg.fold_far_r) * r * ax
+        half = 0.5 * (cfg.fold_far_r - cfg.fold_near_r) * r + 1.5 * r
+        h, w = self._shape
+        win = (int(max(0, mid[0] - half)), int(max(0, mid[1] - half)),
+               int(min(w, mid[0] + half + 1)), int(min(h, mid[1] + half + 1)))
+        if win[2] - win[0] < 4 or win[3] - win[1] < 4:
+            return None
+        crop = feature_crop(image, self.bg, win)
+        ex = self.extractor
+        cands = self._dark_tips(image, crop, win, -ax)
+        cos_d = math.cos(math.radians(cfg.fold_direction_deg))
+        best, key = None, None
+        for c in cands:
+            if not c.edge_found or c.strength < 0.3 or float(c.direction @ -ax) < cos_d:
+                continue
+            ex.refine(c)
+            off = c.uv - pred
+            along, lat = -float(off @ ax), abs(float(off @ n))
+            if not (cfg.fold_near_r * r <= along <= cfg.fold_far_r * r and lat <= cfg.fold_lateral_r * r):
+                continue
+            if float(c.direction @ -ax) < cos_d or float((c.uv - palm) @ ax) < 0.0:
+                continue  # turned away, or below the palm centre: not this finger's folded tip
+            k = (c.count, c.score)
+            if key is None or k > key:
+                best, key = c, k
+        # seen on fold_confirm frames in a row, at about one place (relative to the tracked point)
+        prev = self._fold_seen[name]
+        if best is None:
+            self._fold_seen[name] = None
+            return None
+        rel = best.uv - pred
+        if prev is not None and np.linalg.norm(rel - prev[0]) < 1.5 * r:
+            self._fold_seen[name] = (rel, prev[1] + 1)
+        else:
+            self._fold_seen[name] = (rel, 1)
+        return best if self._fold_seen[name][1] >= cfg.fold_confirm else None
+
+    def _dark_tips(self, image, crop: np.ndarray, win: Window, down: np.ndarray) -> list[Candidate]:
+        """Candidates of tips darker than the hand around them (a fingertip folded over the palm,
+        shaded against it): inside the hand mask only, the background filled with the hand's
+        bright level first, so that a tip whose end also borders the background still reads as a
+        dark rounded end on a bright surround. The shaded cap's semicircle responses are weak and
+        mixed, so each candidate is put on the line through its centroid along ``down`` (the
+        finger's direction flipped: its tip points toward the wrist), as §3.2 places a tip along
+        its direction vector."""
+        m = hand_mask(image, self.bg, win, self.hand.polarity) > 0
+        if m.shape != crop.shape or m.mean() < 0.2:
+            return []
+        vals = crop[m]
+        fill = np.percentile(vals, 90 if self.hand.polarity > 0 else 10)
+        filled = np.where(m, crop, np.uint8(fill)).astype(np.uint8)
+        out = []
+        for c in self.extractor.extract_crop(filled, win[:2], invert=True):
+            cos_d = float(c.direction @ down)
+            if cos_d > -0.3:  # not a clear end pointing up (a knuckle)
+                if c.strength < 0.5 or cos_d < math.cos(math.radians(self.cfg.fold_direction_deg)):
+                    self.extractor.reorient(c, down)  # mixed responses: the finger's own axis
+                out.append(c)
+        return out
 
     def _hand_turn(self, preds, palm: np.ndarray) -> float | None:
         """The hand's in-plane turn since the set-up (deg, image sense), from the extended tips

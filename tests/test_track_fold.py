@@ -1,0 +1,55 @@
+"""A finger folding over the palm (the tip curls down toward the wrist, below the PIP knuckle).
+
+The default tracker locks onto the knuckle at the top of the folded finger's silhouette; the
+``fold_search`` option (``refined``) looks for the tip as a dark rounded end pointing toward the
+wrist on the finger's axis. It is not yet reliable, hence the expected failure below: it states
+the target (the tracked point within a few px of the true tip at the end of the fold).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from handmimic.io.sequence import Sequence
+from handmimic.vision.config import TrackerConfig
+from handmimic.vision.tracker import FingertipTracker
+
+
+@pytest.fixture(scope="module")
+def closing_index(tmp_path_factory):
+    from handmimic.synth.sequence import generate_sequence
+    return generate_sequence("I", 0, tmp_path_factory.mktemp("fold") / "I_s0", frames=45, mono=True,
+                             antialias=0, progress=False)
+
+
+def _last_error(path, cfg: TrackerConfig, name: str = "index") -> tuple[float, str]:
+    seq = Sequence.open(path)
+    tr = FingertipTracker(cfg)
+    res = None
+    for fr in seq:
+        res = tr.update(fr.left)
+    truth = seq.truth[-1]["points"][name]["left"]
+    p = res.points[name]
+    return (float(np.hypot(p[0] - truth[0], p[1] - truth[1])) if p is not None else float("inf")), res.state
+
+
+def test_fold_config_keys_validated():
+    assert not TrackerConfig().fold_on
+    assert TrackerConfig(fold_search=True).fold_on
+    assert not TrackerConfig(method="paper", fold_search=True).fold_on
+    with pytest.raises(Exception):
+        TrackerConfig(fold_zone=0.0)
+    with pytest.raises(Exception):
+        TrackerConfig(fold_near_r=5.0, fold_far_r=4.0)
+
+
+def test_default_tracker_keeps_the_other_fingers_through_a_fold(closing_index):
+    err, state = _last_error(closing_index, TrackerConfig(), "middle")
+    assert state == "tracking" and err < 3.0
+
+
+@pytest.mark.xfail(reason="folded-tip search not yet reliable (see TrackerConfig.fold_search)", strict=False)
+def test_folded_tip_is_followed_to_the_end(closing_index):
+    err, state = _last_error(closing_index, TrackerConfig(fold_search=True))
+    assert state == "tracking" and err < 4.0
