@@ -76,6 +76,12 @@ class StereoConfig:
     feature: str = "gradient"
     use_tracker_point: bool = True  # triangulate with the right tracker's point when it passes the checks
     require_agreement: bool = False  # also require the right tracker's point within max_agree_px of the correlation match
+    # "always": every point is searched by correlation (§3.3 as written; the score is reported);
+    # "fallback": when the right tracker's point passes the checks (epipolar line, disparity gate)
+    # and is the one triangulated (use_tracker_point, no require_agreement), the correlation could
+    # not change the result and is skipped (score 0); it runs for the points that fail them or
+    # that the right tracker does not have. The same 3-D points, reliable or not, ~10x faster.
+    correlate: str = "fallback"
     extra: dict = field(default_factory=dict)
 
     def __post_init__(self):
@@ -90,6 +96,8 @@ class StereoConfig:
             raise HandmimicError("stereo config: max_depth_mm must exceed min_depth_mm")
         if self.feature not in ("grey", "gradient"):
             raise HandmimicError(f"stereo config: feature must be 'grey' or 'gradient', not {self.feature!r}")
+        if self.correlate not in ("always", "fallback"):
+            raise HandmimicError(f"stereo config: correlate must be 'always' or 'fallback', not {self.correlate!r}")
         if int(self.reset_after) < 1 or int(self.confirm_frames) < 1:
             raise HandmimicError("stereo config: reset_after and confirm_frames must be integers >= 1")
 
@@ -156,6 +164,17 @@ class StereoMatcher:
         self.config = config or StereoConfig()
         self._F = rig.fundamental()
         self._KR = rig.K2 @ rig.R
+        # the same as Python floats, for the scalar arithmetic of a few points per frame
+        self._Fl = self._F.tolist()
+        self._KRl = self._KR.tolist()
+        self._KTl = (rig.K2 @ rig.T).tolist()
+        self._K1l = rig.K1.tolist()
+        self._dist_left, self._dist_right = rig.has_distortion("left"), rig.has_distortion("right")
+        # Rig.triangulate's constants (normalised coordinates of undistorted pixels, the two cameras)
+        self._c1, self._c2 = rig.K1[:2, 2].copy(), rig.K2[:2, 2].copy()
+        self._Ki1, self._Ki2 = np.linalg.inv(rig.K1[:2, :2]).T, np.linalg.inv(rig.K2[:2, :2]).T
+        self._P1 = np.hstack([np.eye(3), np.zeros((3, 1))])
+        self._P2 = np.hstack([rig.R, rig.T[:, None]])
         self._masks: dict = {}
         self.reset()
 
@@ -166,19 +185,21 @@ class StereoMatcher:
         self._cand: dict[str, tuple[float, int]] = {}  # unconfirmed disparity and its frame count
         self._ref_depth: float | None = None  # the hand's depth: this frame's wrist, else the last frame's points
 
-    # -- geometry ---------------------------------------------------------------------
+    # -- geometry (scalar arithmetic: these run a few times per point and frame) ------------
     def _line(self, uv_left_ideal):
         """Epipolar line (a, b, c), a^2+b^2 = 1, in the right view's ideal pixels."""
-        x = np.array([uv_left_ideal[0], uv_left_ideal[1], 1.0])
-        ln = self._F @ x
-        return ln / math.hypot(ln[0], ln[1])
+        (f00, f01, f02), (f10, f11, f12), (f20, f21, f22) = self._Fl
+        u, v = uv_left_ideal
+        a, b, c = f00 * u + f01 * v + f02, f10 * u + f11 * v + f12, f20 * u + f21 * v + f22
+        n = math.hypot(a, b)
+        return a / n, b / n, c / n
 
     def _ideal_right(self, uv):
         return self.rig.undistort_points(np.asarray(uv, float).reshape(-1, 2), "right")
 
     def _line_distorted(self, line, centre):
         """The line as a linear function of distorted right pixels near ``centre``: (A, B, C), A^2+B^2 = 1."""
-        if not self.rig.has_distortion("right"):
+        if not self._dist_right:
             return line
         c = np.asarray(centre, float)
         pts = np.array([c, c + (1.0, 0.0), c + (0.0, 1.0)])
@@ -188,41 +209,116 @@ class StereoMatcher:
         g = np.array([a, b]) @ J
         off = a * q[0, 0] + b * q[0, 1] + cc - g @ c
         n = math.hypot(g[0], g[1])
-        return np.array([g[0] / n, g[1] / n, off / n])
+        return float(g[0] / n), float(g[1] / n), float(off / n)
 
-    def _ray_pixels(self, uv_left_ideal, depths):
-        """Distorted right pixels of the left ray at the given depths (mm): (N, 2)."""
-        K1 = self.rig.K1
-        x = (uv_left_ideal[0] - K1[0, 2] - K1[0, 1] * (uv_left_ideal[1] - K1[1, 2]) / K1[1, 1]) / K1[0, 0]
-        y = (uv_left_ideal[1] - K1[1, 2]) / K1[1, 1]
-        P = np.outer(depths, [x, y, 1.0])
-        return self.rig.project(P, "right")
+    def _ray(self, uv_left_ideal):
+        """The left ray's direction K1^-1 (u, v, 1) (z = 1)."""
+        K = self._K1l
+        y = (uv_left_ideal[1] - K[1][2]) / K[1][1]
+        x = (uv_left_ideal[0] - K[0][2] - K[0][1] * y) / K[0][0]
+        return x, y
+
+    def _ray_pixels(self, uv_left_ideal, zlo, zhi):
+        """Bounding box (u0, v0, u1, v1) of the right (distorted) pixels of the left ray between the
+        depths zlo and zhi (mm), or None."""
+        x, y = self._ray(uv_left_ideal)
+        if not self._dist_right:
+            # a segment in front of the right camera projects onto the segment of its end points' images
+            ends = []
+            for z in (zlo, zhi):
+                (a0, a1, a2), (b0, b1, b2), (c0, c1, c2) = self._KRl
+                w = (c0 * x + c1 * y + c2) * z + self._KTl[2]
+                if not w > 0:
+                    ends = None
+                    break
+                ends.append((((a0 * x + a1 * y + a2) * z + self._KTl[0]) / w,
+                             ((b0 * x + b1 * y + b2) * z + self._KTl[1]) / w))
+            if ends is not None:
+                (ua, va), (ub, vb) = ends
+                if all(math.isfinite(s) for s in (ua, va, ub, vb)):
+                    return min(ua, ub), min(va, vb), max(ua, ub), max(va, vb)
+                return None
+        P = np.outer(np.geomspace(zlo, zhi, 32), [x, y, 1.0])
+        seg = self.rig.project(P, "right")
+        seg = seg[np.all(np.isfinite(seg), axis=1)]
+        if not len(seg):
+            return None
+        lo, hi = seg.min(0), seg.max(0)
+        return float(lo[0]), float(lo[1]), float(hi[0]), float(hi[1])
 
     def _inf_point(self, uv_left_ideal, line):
         """The image (ideal right px) of the left ray's point at infinity, and the line's direction."""
-        d = np.linalg.solve(self.rig.K1, [uv_left_ideal[0], uv_left_ideal[1], 1.0])
-        inf = self._KR @ d
-        if abs(inf[2]) < 1e-12:
+        x, y = self._ray(uv_left_ideal)
+        (a0, a1, a2), (b0, b1, b2), (c0, c1, c2) = self._KRl
+        w = c0 * x + c1 * y + c2
+        if abs(w) < 1e-12:
             return None, None
-        return inf[:2] / inf[2], np.array([-line[1], line[0]])
+        return ((a0 * x + a1 * y + a2) / w, (b0 * x + b1 * y + b2) / w), (-line[1], line[0])
 
-    def _disparity_at(self, uv_left_ideal, line, z_mm):
-        """Disparity (px) of the left ray's point at depth ``z_mm``."""
-        K1 = self.rig.K1
-        X = np.linalg.solve(K1, [uv_left_ideal[0], uv_left_ideal[1], 1.0]) * z_mm
-        x = self.rig.K2 @ (self.rig.R @ X + self.rig.T)
-        return self._disparity(uv_left_ideal, x[:2] / x[2], line) or 0.0
+    def _disparity_at(self, uv_left_ideal, line, z_mm, pi, t):
+        """Disparity (px) of the left ray's point at depth ``z_mm`` (``pi, t`` from :meth:`_inf_point`)."""
+        x, y = self._ray(uv_left_ideal)
+        (a0, a1, a2), (b0, b1, b2), (c0, c1, c2) = self._KRl
+        w = (c0 * x + c1 * y + c2) * z_mm + self._KTl[2]
+        if pi is None or w == 0:
+            return 0.0
+        u = ((a0 * x + a1 * y + a2) * z_mm + self._KTl[0]) / w
+        v = ((b0 * x + b1 * y + b2) * z_mm + self._KTl[1]) / w
+        return _disp((u, v), pi, t) or 0.0
 
-    def _disparity(self, uv_left_ideal, uv_right_ideal, line):
-        """Distance along the epipolar line from the image of the ray's point at infinity, px."""
-        K1 = self.rig.K1
-        d = np.linalg.solve(K1, [uv_left_ideal[0], uv_left_ideal[1], 1.0])
-        inf = self._KR @ d
-        if abs(inf[2]) < 1e-12:
+    def _triangulate(self, uv_left, uv_right) -> np.ndarray:
+        """(N, 3) mm: :meth:`Rig.triangulate` of distorted pixel lists, without its per-call set-up."""
+        a, b = np.array(uv_left, float), np.array(uv_right, float)
+        a = self.rig.normalized_points(a, "left") if self._dist_left else (a - self._c1) @ self._Ki1
+        b = self.rig.normalized_points(b, "right") if self._dist_right else (b - self._c2) @ self._Ki2
+        X = cv2.triangulatePoints(self._P1, self._P2, a.T.copy(), b.T.copy())
+        return (X[:3] / X[3]).T
+
+    def _gate_box(self, box, line, pi, t, dlo, dhi):
+        """Integer bounding box (x0, y0, x1, y1, inclusive) of the pixels of ``box`` (inclusive) within
+        ``band_px`` of ``line`` (distorted px) whose disparity lies in [dlo, dhi]; None when there are none.
+
+        The region is the window clipped by two slabs: a convex polygon on each side of the
+        point at infinity (the gate is on |disparity|)."""
+        band = self.config.band_px
+        A, B, C = line
+        planes = [(A, B, C - band), (-A, -B, -C - band)]
+        if pi is None:
+            spans = [None]
+        elif dhi < 0 or dhi < dlo:
             return None
-        pi = inf[:2] / inf[2]
-        t = np.array([-line[1], line[0]])  # the line's direction
-        return float(abs((np.asarray(uv_right_ideal) - pi) @ t))
+        elif dlo <= 0:
+            spans = [(-dhi, dhi)]
+        else:
+            spans = [(dlo, dhi), (-dhi, -dlo)]
+        xa, ya, xb, yb = box
+        lo_x = lo_y = math.inf
+        hi_x = hi_y = -math.inf
+        det = 0.0 if pi is None else A * t[1] - B * t[0]
+        for span in spans:
+            if abs(det) > 0.1:
+                # the band and the gate cross: a parallelogram, whose corners bound the region
+                k = pi[0] * t[0] + pi[1] * t[1]
+                poly = []
+                for e in (-C - band, -C + band):  # A x + B y = e
+                    for g in (k + span[0], k + span[1]):  # t0 x + t1 y = g
+                        poly.append(((e * t[1] - B * g) / det, (A * g - t[0] * e) / det))
+            else:
+                hp = planes
+                if span is not None:
+                    k = pi[0] * t[0] + pi[1] * t[1]
+                    hp = planes + [(t[0], t[1], -k - span[1]), (-t[0], -t[1], k + span[0])]
+                poly = _clip([(xa, ya), (xb, ya), (xb, yb), (xa, yb)], hp)
+            for px, py in poly:
+                lo_x, hi_x = min(lo_x, px), max(hi_x, px)
+                lo_y, hi_y = min(lo_y, py), max(hi_y, py)
+        if lo_x > hi_x:
+            return None
+        bx0, bx1 = max(xa, math.ceil(lo_x - 1e-6)), min(xb, math.floor(hi_x + 1e-6))
+        by0, by1 = max(ya, math.ceil(lo_y - 1e-6)), min(yb, math.floor(hi_y + 1e-6))
+        if bx0 > bx1 or by0 > by1:
+            return None
+        return int(bx0), int(by0), int(bx1), int(by1)
 
     # -- the match ----------------------------------------------------------------------
     def match(self, left_grey: np.ndarray, right_grey: np.ndarray, left_points: dict,
@@ -244,30 +340,51 @@ class StereoMatcher:
         Returns
         -------
         dict name -> StereoPoint (every name of ``left_points``).
+
+        Only small regions of the images are read: the features (grey or gradient) are
+        computed in the template's patch and in the strip of the search region that the
+        epipolar band and the disparity gate leave, which gives the same correlation
+        values as the features of the whole image (the filters' margins are included).
+        The pipeline calls this once per frame, after both trackers.
         """
         cfg = self.config
-        L = _features(_grey(left_grey), cfg.feature)
-        Rimg = _features(_grey(right_grey), cfg.feature)
-        windows = dict(getattr(right_result, "windows", None) or {})
+        left_grey, right_grey = np.asarray(left_grey), np.asarray(right_grey)
+        windows = getattr(right_result, "windows", None) or {}
         rpoints = {}
         if right_result is not None and getattr(right_result, "state", "tracking") == "tracking":
-            rpoints = dict(getattr(right_result, "points", None) or {})
+            rpoints = getattr(right_result, "points", None) or {}
         r = radius_px or getattr(right_result, "radius", None) or cfg.default_radius_px
-        H, W = Rimg.shape[:2]
-        pad = self._half("wrist", r, W, H)
-        Rpad = cv2.copyMakeBorder(Rimg, pad, pad, pad, pad, cv2.BORDER_REPLICATE)
+        H, W = right_grey.shape[:2]
         out: dict[str, StereoPoint] = {}
         # the wrist first: its large patch is the most robust, and its depth then bounds the tips' search
         order = sorted(left_points, key=lambda n: n != "wrist")
+        uvs = {}
         for name in order:
             uv = _finite_uv(left_points[name])
             if uv is None:
                 out[name] = StereoPoint(None, None, False, None, 0.0)
-                continue
-            out[name] = self._match_one(name, L, Rpad, pad, (W, H), uv, windows.get(name),
-                                        _finite_uv(rpoints.get(name)), r)
-            if name == "wrist" and out[name].reliable:
-                self._ref_depth = float(out[name].xyz[2])
+            else:
+                uvs[name] = uv
+        ideal = {}
+        if uvs:  # one undistortion call per frame for the left points
+            names = list(uvs)
+            q = self.rig.undistort_points(np.array([uvs[n] for n in names]), "left") if self._dist_left else None
+            for k, n in enumerate(names):
+                ideal[n] = (float(q[k, 0]), float(q[k, 1])) if q is not None else uvs[n]
+        pend = []
+        for name in (n for n in order if n in uvs):
+            c = self._correlate(name, left_grey, right_grey, (W, H), uvs[name], ideal[name], windows.get(name),
+                                _finite_uv(rpoints.get(name)), r)
+            if isinstance(c, StereoPoint):
+                out[name] = c
+            elif name == "wrist":
+                out[name] = self._finish([c])[0]
+                if out[name].reliable:
+                    self._ref_depth = float(out[name].xyz[2])
+            else:
+                pend.append(c)
+        for c, sp in zip(pend, self._finish(pend)):  # one triangulation for the fingertips
+            out[c["name"]] = sp
         zs = [sp.xyz[2] for sp in out.values() if sp.reliable and sp.xyz is not None]
         if zs:
             self._ref_depth = float(np.median(zs))
@@ -289,10 +406,11 @@ class StereoMatcher:
         half = int(math.ceil((cfg.wrist_patch_factor if name == "wrist" else cfg.patch_radius_factor) * radius))
         return max(3, min(half, (min(W, H) - 1) // 4))
 
-    def _match_one(self, name, L, Rpad, pad, size, uv, window, tracked, radius):
+    def _correlate(self, name, Limg, Rimg, size, uv, uvi, window, tracked, radius):
+        """Steps 1-4 of the module docstring for one point: a dict for :meth:`_finish`, or a StereoPoint
+        without a match (the state is then left alone)."""
         cfg = self.config
         W, H = size
-        uvi = self.rig.undistort_points(np.array([uv]), "left")[0]
         line = self._line(uvi)
         half = self._half(name, radius, W, H)
         # the search region: the Kalman window, else the epipolar segment of plausible depths
@@ -301,56 +419,86 @@ class StereoMatcher:
         if self._ref_depth is not None:
             zlo = max(zlo, self._ref_depth - cfg.hand_front_mm)
             zhi = min(zhi, self._ref_depth + cfg.hand_back_mm)
+        pi, t = self._inf_point(uvi, line)
         if prev is not None:
             dlo, dhi = prev - cfg.max_disparity_jump_px, prev + cfg.max_disparity_jump_px
         else:
-            d_a, d_b = self._disparity_at(uvi, line, zlo), self._disparity_at(uvi, line, zhi)
+            d_a, d_b = self._disparity_at(uvi, line, zlo, pi, t), self._disparity_at(uvi, line, zhi, pi, t)
             dlo, dhi = min(d_a, d_b) - 1.0, max(d_a, d_b) + 1.0
-        seg = self._ray_pixels(uvi, np.geomspace(zlo, zhi, 32))
-        seg = seg[np.all(np.isfinite(seg), axis=1)]
         if window is not None:
             x0, y0, x1, y1 = (int(v) for v in window)
-        elif len(seg):
-            x0, y0 = np.floor(seg.min(0) - cfg.band_px - 1).astype(int)
-            x1, y1 = np.ceil(seg.max(0) + cfg.band_px + 2).astype(int)
         else:
-            return StereoPoint(None, None, False, None, 0.0)
+            seg = self._ray_pixels(uvi, zlo, zhi)
+            if seg is None:
+                return StereoPoint(None, None, False, None, 0.0)
+            x0, y0 = int(math.floor(seg[0] - cfg.band_px - 1)), int(math.floor(seg[1] - cfg.band_px - 1))
+            x1, y1 = int(math.ceil(seg[2] + cfg.band_px + 2)), int(math.ceil(seg[3] + cfg.band_px + 2))
         x0, y0, x1, y1 = max(0, x0), max(0, y0), min(W, x1), min(H, y1)
         if x1 - x0 < 1 or y1 - y0 < 1:
             return StereoPoint(None, None, False, None, 0.0)
-        # response pixel (i, j) <-> a template centred at (x0 + j, y0 + i)
-        o = pad - half  # Rpad column of original column x - half is x - half + pad
-        region = Rpad[y0 + o:y1 + 2 * half + o, x0 + o:x1 + 2 * half + o]
-        tpl = cv2.getRectSubPix(L, (2 * half + 1, 2 * half + 1), (float(uv[0]), float(uv[1])))
-        if float(tpl.std()) < 1e-3:
+        if self._dist_right:
+            A, B, C = self._line_distorted(line, ((x0 + x1) / 2.0, (y0 + y1) / 2.0))
+        else:
+            A, B, C = line
+        # the template centres that can pass: the window, within band_px of the line and inside the
+        # disparity gate (a convex polygon per side of the point at infinity); their bounding box
+        box = self._gate_box((x0, y0, x1 - 1, y1 - 1), (A, B, C), pi, t, dlo, dhi)
+        if box is None:
+            return StereoPoint(None, None, False, None, 0.0)  # the line misses the window
+        if tracked is not None and cfg.correlate == "fallback" and cfg.use_tracker_point and not cfg.require_agreement:
+            ti = self._ideal_right(tracked)[0] if self._dist_right else tracked
+            epi = float(abs(line[0] * ti[0] + line[1] * ti[1] + line[2]))
+            d_t = _disp(ti, pi, t)
+            if epi <= cfg.max_epipolar_px and d_t is not None and dlo <= d_t <= dhi:
+                # what "always" would conclude whatever the correlation finds
+                return {"name": name, "uv": uv, "m": (float(tracked[0]), float(tracked[1])), "reliable": True,
+                        "epi": epi, "score": 0.0, "disp": d_t}
+        bx0, by0, bx1, by1 = box
+        # one more response around it, for the sub-pixel parabola
+        ex0, ey0, ex1, ey1 = max(x0, bx0 - 1), max(y0, by0 - 1), min(x1 - 1, bx1 + 1), min(y1 - 1, by1 + 1)
+        tpl = _template(Limg, uv, half, cfg.feature)
+        tpl_std = float(cv2.meanStdDev(tpl)[1][0, 0])
+        if tpl_std < 1e-3:
             return StereoPoint(None, None, False, None, 0.0)  # a flat patch matches everywhere
+        region = _region(Rimg, ex0 - half, ey0 - half, ex1 + half + 1, ey1 + half + 1, cfg.feature)
         mask = self._mask(half, radius) if name != "wrist" else None
         res = cv2.matchTemplate(region, tpl, cv2.TM_CCOEFF_NORMED, mask=mask) if mask is not None else \
             cv2.matchTemplate(region, tpl, cv2.TM_CCOEFF_NORMED)
-        res = np.nan_to_num(res, nan=-1.0, posinf=-1.0, neginf=-1.0)
-        ys, xs = np.mgrid[y0:y0 + res.shape[0], x0:x0 + res.shape[1]]
-        A, B, C = self._line_distorted(line, ((x0 + x1) / 2.0, (y0 + y1) / 2.0))
-        dist = A * xs + B * ys + C
-        # the disparity gate: continuity with the previous frame, else the hand's depth range
-        pi, t = self._inf_point(uvi, line)
-        disp_map = np.abs((xs - pi[0]) * t[0] + (ys - pi[1]) * t[1]) if pi is not None else None
-        ok = np.abs(dist) <= cfg.band_px
-        if disp_map is not None:
-            ok &= (disp_map >= dlo) & (disp_map <= dhi)
-        masked = np.where(ok, res, -2.0)
+        if not np.isfinite(res).all():
+            res = np.nan_to_num(res, nan=-1.0, posinf=-1.0, neginf=-1.0)
+        # a window without texture (a flat background) has no meaningful correlation: OpenCV's value
+        # there is rounding noise of the transform over the whole region (it may correlate by DFT),
+        # which can reach 1 and differs from run to run; it scores -1
+        res[_flat_windows(region, 2 * half + 1, 0.01 * tpl_std)] = -1.0
+        xs = np.arange(bx0, bx1 + 1)[None, :]
+        ys = np.arange(by0, by1 + 1)[:, None]
+        ok = np.abs(A * xs + B * ys + C) <= cfg.band_px
+        if pi is not None:
+            dm = np.abs((xs - pi[0]) * t[0] + (ys - pi[1]) * t[1])
+            ok &= (dm >= dlo) & (dm <= dhi)
+        sub = res[by0 - ey0:by1 - ey0 + 1, bx0 - ex0:bx1 - ex0 + 1]
+        masked = np.where(ok, sub, -2.0)
         k = int(np.argmax(masked))
-        i, j = divmod(k, res.shape[1])
+        i, j = divmod(k, masked.shape[1])
         score = float(masked[i, j])
         if score <= -2.0:
             return StereoPoint(None, None, False, None, 0.0)  # the line misses the window
-        du = _parabola(res[i, j - 1], res[i, j], res[i, j + 1]) if 0 < j < res.shape[1] - 1 else 0.0
-        dv = _parabola(res[i - 1, j], res[i, j], res[i + 1, j]) if 0 < i < res.shape[0] - 1 else 0.0
-        m = np.array([x0 + j + du, y0 + i + dv])
-        raw_epi = float(abs(A * m[0] + B * m[1] + C))
+        X, Y = bx0 + j, by0 + i  # the best template centre, px
+        i, j = Y - ey0, X - ex0  # in res
+        du = _parabola(res[i, j - 1], res[i, j], res[i, j + 1]) if x0 < X < x1 - 1 else 0.0
+        dv = _parabola(res[i - 1, j], res[i, j], res[i + 1, j]) if y0 < Y < y1 - 1 else 0.0
+        mx, my = X + du, Y + dv
+        e = A * mx + B * my + C
+        raw_epi = abs(e)
         if cfg.snap_to_line:
-            m = m - (A * m[0] + B * m[1] + C) * np.array([A, B])
-        mi = self._ideal_right(m)[0]
-        disp = self._disparity(uvi, mi, line)
+            mx, my = mx - e * A, my - e * B
+        if self._dist_right:
+            q = self.rig.undistort_points(np.array([(mx, my)] + ([tracked] if tracked is not None else [])),
+                                          "right")
+            mi, ti = (q[0, 0], q[0, 1]), (None if tracked is None else (q[1, 0], q[1, 1]))
+        else:
+            mi, ti = (mx, my), tracked
+        disp = _disp(mi, pi, t)
         if prev is not None:
             reliable = score >= cfg.min_score
         else:
@@ -364,34 +512,83 @@ class StereoMatcher:
                 self._cand.pop(name, None)
             reliable = score >= max(cfg.min_score, cfg.acquire_score) or (
                 score >= cfg.min_score and n >= cfg.confirm_frames)
-        epi = raw_epi
+        epi = float(raw_epi)
+        m = (float(mx), float(my))
         if tracked is not None:
             # the right view's own tracker: its point must lie on the epipolar line, at a disparity
             # continuous with the previous frame's (inside the hand's range without one)
-            ti = self._ideal_right(tracked)[0]
             epi = float(abs(line[0] * ti[0] + line[1] * ti[1] + line[2]))
-            d_t = self._disparity(uvi, ti, line)
+            d_t = _disp(ti, pi, t)
             agree = math.hypot(tracked[0] - m[0], tracked[1] - m[1]) <= cfg.max_agree_px
             reliable = (epi <= cfg.max_epipolar_px and d_t is not None and dlo <= d_t <= dhi
                         and (agree or not cfg.require_agreement))
             if reliable and cfg.use_tracker_point:
                 # the trackers localise the tip's disc centre in both views; the correlation of a
                 # patch is pulled by the finger's body, which a wide baseline sees differently
-                m, disp = np.asarray(tracked, float), d_t
+                m, disp = (float(tracked[0]), float(tracked[1])), d_t
         elif prev is not None and disp is not None and abs(disp - prev) > cfg.max_disparity_jump_px:
             reliable = False
-        X = self.rig.triangulate(np.array([uv]), m[None])[0]
-        xyz = X if np.all(np.isfinite(X)) and X[2] > 0 else None
-        if xyz is None:
-            reliable = False
-        if reliable:
-            self._disp[name] = disp
-            self._bad[name] = 0
-        else:
-            self._bad[name] = self._bad.get(name, 0) + 1
-            if self._bad[name] >= cfg.reset_after:
-                self._disp.pop(name, None)
-        return StereoPoint((float(m[0]), float(m[1])), xyz, bool(reliable), epi, score, disp)
+        return {"name": name, "uv": uv, "m": m, "reliable": bool(reliable), "epi": epi, "score": score,
+                "disp": disp}
+
+    def _finish(self, pend: list) -> list:
+        """Step 5 for matched points (one triangulation), and their disparity history."""
+        if not pend:
+            return []
+        cfg = self.config
+        X = self._triangulate([c["uv"] for c in pend], [c["m"] for c in pend])
+        out = []
+        for c, x in zip(pend, X):
+            name, reliable = c["name"], c["reliable"]
+            xyz = x if np.all(np.isfinite(x)) and x[2] > 0 else None
+            if xyz is None:
+                reliable = False
+            if reliable:
+                self._disp[name] = c["disp"]
+                self._bad[name] = 0
+            else:
+                self._bad[name] = self._bad.get(name, 0) + 1
+                if self._bad[name] >= cfg.reset_after:
+                    self._disp.pop(name, None)
+            out.append(StereoPoint(c["m"], xyz, bool(reliable), c["epi"], c["score"], c["disp"]))
+        return out
+
+
+def _disp(uv_right_ideal, pi, t):
+    """Distance along the epipolar line (direction ``t``) from the image ``pi`` of the ray's point at
+    infinity, px; None without it."""
+    if pi is None:
+        return None
+    return float(abs((uv_right_ideal[0] - pi[0]) * t[0] + (uv_right_ideal[1] - pi[1]) * t[1]))
+
+
+def _clip(poly, planes):
+    """Sutherland-Hodgman: the convex polygon ``poly`` [(x, y)] clipped by a*x + b*y + c <= 1e-6 per plane."""
+    for a, b, c in planes:
+        c = c - 1e-6
+        out = []
+        n = len(poly)
+        for k in range(n):
+            p, q = poly[k], poly[(k + 1) % n]
+            fp, fq = a * p[0] + b * p[1] + c, a * q[0] + b * q[1] + c
+            if fp <= 0:
+                out.append(p)
+            if (fp < 0 < fq) or (fq < 0 < fp):
+                s = fp / (fp - fq)
+                out.append((p[0] + s * (q[0] - p[0]), p[1] + s * (q[1] - p[1])))
+        poly = out
+        if not poly:
+            break
+    return poly
+
+
+def _flat_windows(region, k, min_std):
+    """(H - k + 1, W - k + 1) bool: the k x k windows of ``region`` whose standard deviation is below ``min_std``."""
+    s1, s2 = cv2.integral2(region, sdepth=cv2.CV_64F)
+    n = float(k * k)
+    a = s1[k:, k:] - s1[:-k, k:] - s1[k:, :-k] + s1[:-k, :-k]
+    b = s2[k:, k:] - s2[:-k, k:] - s2[k:, :-k] + s2[:-k, :-k]
+    return b * n - a * a < (min_std * n) ** 2
 
 
 def _parabola(a, b, c):
@@ -399,7 +596,49 @@ def _parabola(a, b, c):
     den = a - 2.0 * b + c
     if den >= 0:
         return 0.0
-    return float(np.clip(0.5 * (a - c) / den, -0.5, 0.5))
+    return float(min(0.5, max(-0.5, 0.5 * (a - c) / den)))
+
+
+# pixels around a region that its features depend on: the Gaussian (sigma 1 on float32: 9 taps) and Sobel (3)
+_MARGIN = {"grey": 0, "gradient": 6}
+
+
+def _crop_features(img, xa, ya, xb, yb, kind):
+    """Features of ``img`` (H, W[, 3]) in columns [xa, xb), rows [ya, yb) plus the filters' margin, clipped
+    to the image (at least one pixel): (crop float32, its x0, its y0). Inside [xa, xb) x [ya, yb) they equal
+    the features of the whole image (the filters' border rule applies at the image's own edges)."""
+    H, W = img.shape[:2]
+    mg = _MARGIN[kind]
+    cx0 = min(max(0, xa - mg), W - 1)
+    cy0 = min(max(0, ya - mg), H - 1)
+    cx1 = max(min(W, xb + mg), cx0 + 1)
+    cy1 = max(min(H, yb + mg), cy0 + 1)
+    return _features(_grey(img[cy0:cy1, cx0:cx1]), kind), cx0, cy0
+
+
+def _template(img, uv, half, kind):
+    """The (2 half + 1)^2 float32 feature patch centred at ``uv`` (sub-pixel, ``cv2.getRectSubPix``)."""
+    # getRectSubPix works in float32: shift the centre after rounding it, as the whole image would see it
+    u, v = float(np.float32(uv[0])), float(np.float32(uv[1]))
+    u, v = min(max(u, -1e6), 1e6), min(max(v, -1e6), 1e6)
+    iu, iv = int(math.floor(u)), int(math.floor(v))
+    f, cx0, cy0 = _crop_features(img, iu - half - 1, iv - half - 1, iu + half + 3, iv + half + 3, kind)
+    return cv2.getRectSubPix(f, (2 * half + 1, 2 * half + 1), (u - cx0, v - cy0))
+
+
+def _region(img, xa, ya, xb, yb, kind):
+    """Features of ``img`` in columns [xa, xb), rows [ya, yb); outside the image the border is replicated."""
+    H, W = img.shape[:2]
+    f, cx0, cy0 = _crop_features(img, xa, ya, xb, yb, kind)
+    ia, ja = max(0, xa), max(0, ya)
+    ib, jb = min(W, xb), min(H, yb)
+    inner = f[ja - cy0:jb - cy0, ia - cx0:ib - cx0]
+    top, bottom, left, right = ja - ya, yb - jb, ia - xa, xb - ib
+    # a contiguous copy: copyMakeBorder on a strided view read pixels outside it (run-to-run different)
+    inner = np.ascontiguousarray(inner)
+    if top or bottom or left or right:
+        inner = cv2.copyMakeBorder(inner, top, bottom, left, right, cv2.BORDER_REPLICATE | cv2.BORDER_ISOLATED)
+    return inner
 
 
 def _features(img: np.ndarray, kind: str) -> np.ndarray:
