@@ -111,3 +111,62 @@ def test_epipolar_match_through_lens_distortion():
     for n in NAMES:
         assert res[n].reliable, n
         assert np.linalg.norm(res[n].xyz - pts[n]) < 8.0, n
+
+
+def test_the_correlate_modes_give_the_same_reliable_points(rendered):
+    rig, left, right, pts = rendered
+    ul, ur = _uv(rig, pts, "left"), _uv(rig, pts, "right")
+    win = {n: (int(ur[n][0]) - 30, int(ur[n][1]) - 30, int(ur[n][0]) + 30, int(ur[n][1]) + 30) for n in NAMES}
+    off = {n: tuple(ur[n]) for n in NAMES}
+    off["index"] = (ur["index"][0], ur["index"][1] + 15.0)  # off the epipolar line: fails the checks
+    rr = SimpleNamespace(state="tracking", points=off, windows=win, radius=9.0)
+    res = {c: StereoMatcher(rig, StereoConfig(correlate=c)).match(left, right, ul, rr)
+           for c in ("always", "failed", "missing")}
+    for n in NAMES:
+        flags = {c: res[c][n].reliable for c in res}
+        assert len(set(flags.values())) == 1, (n, flags)
+        if res["always"][n].reliable:
+            for c in ("failed", "missing"):
+                assert np.allclose(res[c][n].xyz, res["always"][n].xyz, atol=1e-6), (n, c)
+    assert not res["always"]["index"].reliable
+    # "always" and "failed" search the index tip by correlation and find it on the line; "missing" reports
+    # the tracker's point as it is, unsearched
+    for c in ("always", "failed"):
+        assert np.linalg.norm(np.subtract(res[c]["index"].right, ur["index"])) < 3.0
+        assert res[c]["index"].score > 0.8
+    assert res["missing"]["index"].right == pytest.approx(off["index"])
+    assert res["missing"]["index"].score == 0.0 and res["always"]["middle"].score > 0.8
+    with pytest.raises(HandmimicError, match="correlate"):
+        StereoConfig(correlate="sometimes")
+
+
+@pytest.mark.parametrize("kind", ["gradient", "grey"])
+def test_features_of_a_region_equal_those_of_the_whole_image(kind):
+    from handmimic.vision import stereo as st
+
+    rng = np.random.default_rng(3)
+    img = cv2_blur(rng.integers(0, 256, (60, 80)).astype(np.uint8))
+    full = st._features(img, kind)
+    pad = np.pad(full, 40, mode="edge")  # the border rule of the search regions: replicate
+    for xa, ya, xb, yb in [(10, 12, 40, 30), (-7, -5, 20, 16), (55, 40, 95, 70), (-30, 20, 110, 25)]:
+        got = st._region(img, xa, ya, xb, yb, kind)
+        np.testing.assert_allclose(got, pad[ya + 40:yb + 40, xa + 40:xb + 40], rtol=1e-5, atol=1e-4)
+    import cv2
+
+    for uv in [(30.3, 20.7), (1.2, 58.6), (79.5, 0.4)]:
+        np.testing.assert_allclose(st._template(img, uv, 6, kind), cv2.getRectSubPix(full, (13, 13), uv),
+                                   rtol=1e-5, atol=1e-4)
+
+
+def cv2_blur(img):
+    import cv2
+
+    return cv2.GaussianBlur(img, (0, 0), 2.0)
+
+
+def test_a_flat_right_view_gives_no_reliable_match(rendered):
+    """Correlation against a textureless region is rounding noise (it can reach 1): it scores -1."""
+    rig, left, _, pts = rendered
+    blank = np.zeros_like(left)
+    res = StereoMatcher(rig, StereoConfig(correlate="always")).match(left, blank, _uv(rig, pts, "left"), radius_px=9.0)
+    assert all(not res[n].reliable and res[n].score <= -1.0 for n in NAMES)

@@ -76,12 +76,16 @@ class StereoConfig:
     feature: str = "gradient"
     use_tracker_point: bool = True  # triangulate with the right tracker's point when it passes the checks
     require_agreement: bool = False  # also require the right tracker's point within max_agree_px of the correlation match
-    # "always": every point is searched by correlation (§3.3 as written; the score is reported);
-    # "fallback": when the right tracker's point passes the checks (epipolar line, disparity gate)
-    # and is the one triangulated (use_tracker_point, no require_agreement), the correlation could
-    # not change the result and is skipped (score 0); it runs for the points that fail them or
-    # that the right tracker does not have. The same 3-D points, reliable or not, ~10x faster.
-    correlate: str = "fallback"
+    # when the normalised correlation runs (with use_tracker_point and without require_agreement the
+    # right tracker's point alone decides whether a point is reliable, and is what is triangulated):
+    # "always": for every point (§3.3 as written; every score is reported);
+    # "failed": not where the right tracker's point passes the checks (epipolar line, disparity gate;
+    #   score 0 there), for the points whose tracker point fails them or is missing;
+    # "missing": only for the points the right tracker does not have; a tracker point that fails the
+    #   checks is reported as it is, unreliable, without a search.
+    # The three give the same reliable points and 3-D coordinates; they differ in the score and in
+    # `right` / `xyz` of unreliable points (the correlation's match or the tracker's point).
+    correlate: str = "missing"
     extra: dict = field(default_factory=dict)
 
     def __post_init__(self):
@@ -96,8 +100,9 @@ class StereoConfig:
             raise HandmimicError("stereo config: max_depth_mm must exceed min_depth_mm")
         if self.feature not in ("grey", "gradient"):
             raise HandmimicError(f"stereo config: feature must be 'grey' or 'gradient', not {self.feature!r}")
-        if self.correlate not in ("always", "fallback"):
-            raise HandmimicError(f"stereo config: correlate must be 'always' or 'fallback', not {self.correlate!r}")
+        if self.correlate not in ("always", "failed", "missing"):
+            raise HandmimicError("stereo config: correlate must be 'always', 'failed' or 'missing', "
+                                 f"not {self.correlate!r}")
         if int(self.reset_after) < 1 or int(self.confirm_frames) < 1:
             raise HandmimicError("stereo config: reset_after and confirm_frames must be integers >= 1")
 
@@ -445,13 +450,14 @@ class StereoMatcher:
         box = self._gate_box((x0, y0, x1 - 1, y1 - 1), (A, B, C), pi, t, dlo, dhi)
         if box is None:
             return StereoPoint(None, None, False, None, 0.0)  # the line misses the window
-        if tracked is not None and cfg.correlate == "fallback" and cfg.use_tracker_point and not cfg.require_agreement:
+        if tracked is not None and cfg.correlate != "always" and cfg.use_tracker_point and not cfg.require_agreement:
             ti = self._ideal_right(tracked)[0] if self._dist_right else tracked
             epi = float(abs(line[0] * ti[0] + line[1] * ti[1] + line[2]))
             d_t = _disp(ti, pi, t)
-            if epi <= cfg.max_epipolar_px and d_t is not None and dlo <= d_t <= dhi:
-                # what "always" would conclude whatever the correlation finds
-                return {"name": name, "uv": uv, "m": (float(tracked[0]), float(tracked[1])), "reliable": True,
+            ok = epi <= cfg.max_epipolar_px and d_t is not None and dlo <= d_t <= dhi
+            if ok or cfg.correlate == "missing":
+                # what "always" concludes whatever the correlation finds
+                return {"name": name, "uv": uv, "m": (float(tracked[0]), float(tracked[1])), "reliable": ok,
                         "epi": epi, "score": 0.0, "disp": d_t}
         bx0, by0, bx1, by1 = box
         # one more response around it, for the sub-pixel parabola
