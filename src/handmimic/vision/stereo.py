@@ -472,21 +472,29 @@ class StereoMatcher:
             cv2.matchTemplate(region, tpl, cv2.TM_CCOEFF_NORMED)
         if not np.isfinite(res).all():
             res = np.nan_to_num(res, nan=-1.0, posinf=-1.0, neginf=-1.0)
-        # a window without texture (a flat background) has no meaningful correlation: OpenCV's value
-        # there is rounding noise of the transform over the whole region (it may correlate by DFT),
-        # which can reach 1 and differs from run to run; it scores -1
-        res[_flat_windows(region, 2 * half + 1, 0.01 * tpl_std)] = -1.0
         xs = np.arange(bx0, bx1 + 1)[None, :]
         ys = np.arange(by0, by1 + 1)[:, None]
         ok = np.abs(A * xs + B * ys + C) <= cfg.band_px
         if pi is not None:
             dm = np.abs((xs - pi[0]) * t[0] + (ys - pi[1]) * t[1])
             ok &= (dm >= dlo) & (dm <= dhi)
-        sub = res[by0 - ey0:by1 - ey0 + 1, bx0 - ex0:bx1 - ex0 + 1]
-        masked = np.where(ok, sub, -2.0)
-        k = int(np.argmax(masked))
-        i, j = divmod(k, masked.shape[1])
-        score = float(masked[i, j])
+        k = 2 * half + 1
+        min_std = 0.01 * tpl_std
+        for attempt in (0, 1):
+            sub = res[by0 - ey0:by1 - ey0 + 1, bx0 - ex0:bx1 - ex0 + 1]
+            masked = np.where(ok, sub, -2.0)
+            best = int(np.argmax(masked))
+            i, j = divmod(best, masked.shape[1])
+            score = float(masked[i, j])
+            if score <= -2.0 or attempt:
+                break
+            # a window without texture (a flat background) has no meaningful correlation: OpenCV's value
+            # there is rounding noise of the transform over the whole region (it may correlate by DFT),
+            # which can reach 1 and differs from run to run; such windows score -1
+            wi, wj = by0 - ey0 + i, bx0 - ex0 + j
+            if float(cv2.meanStdDev(region[wi:wi + k, wj:wj + k])[1][0, 0]) >= min_std:
+                break
+            res[_flat_windows(region, k, min_std)] = -1.0
         if score <= -2.0:
             return StereoPoint(None, None, False, None, 0.0)  # the line misses the window
         X, Y = bx0 + j, by0 + i  # the best template centre, px
