@@ -21,7 +21,10 @@ Columns: tip50/tip95 all reliable fingertips, vis95 those the model says are
 visible in both views, th95 the thumb; j50/j95 every target joint of every
 frame, jlast the last (held) frame, jf50/jf95 only joints flexed > 5 deg in the
 truth; mono50/mono95/mf50/mf95 the same for the monocular mode; ms the matcher's
-time per frame.
+time per frame (its ``correlate`` mode matters only with ``--points tracker``:
+``--stereo correlate=always`` searches every point by correlation as §3.3 is
+written, the default ``missing`` only those the right tracker lacks; the rows
+are the same).
 
 Run: ``.venv/bin/python benchmarks/bench_stereo.py [--json] [--quick] [--points truth|tracker]
 [--sizes 640x480,1280x720] [--seeds 0,1] [--movements all|I,TIMR,...] [--noise 2]``.
@@ -256,7 +259,7 @@ def main(argv=None) -> int:
             print(_fmt(rows[-1]), flush=True)
     if a.json:
         print(json.dumps({"benchmark": "stereo", "points": a.points, "noise": a.noise, "px_noise": a.px_noise,
-                          "seeds": seeds, "rows": rows}, indent=1))
+                          "seeds": seeds, "correlate": stereo.correlate, "rows": rows}, indent=1))
     if tmp:
         tmp.cleanup()
     return 0
