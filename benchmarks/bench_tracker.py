@@ -13,7 +13,7 @@ that the three noise levels see the same hand.
 
     .venv/bin/python benchmarks/bench_tracker.py [--json] [--method paper|refined]
         [--movements all|OH,T,...] [--noise 0,4,8] [--seeds 0] [--size 640x480]
-        [--cache out/bench_tracker]
+        [--cache out/bench_tracker] [--set KEY=VALUE ...]
     .venv/bin/python benchmarks/bench_tracker.py --real ../shared/data/dexretargeting_real_hand/human_hand_video.mp4
 """
 
@@ -102,15 +102,22 @@ def main(argv=None) -> int:
     ap.add_argument("--seeds", default="0")
     ap.add_argument("--size", default="640x480")
     ap.add_argument("--cache", default=str(ROOT / "out" / "bench_tracker"))
+    ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                    help="a tracker config override (YAML value), e.g. --set fold_search=true; repeatable")
     ap.add_argument("--real", metavar="VIDEO", help="instead: track a real video (no truth) and report the "
                     "fraction of frames with all four tips, and the time per frame")
     a = ap.parse_args(argv)
+    import yaml
+    over = {}
+    for kv in a.set:
+        k, _, v = kv.partition("=")
+        over[k.strip()] = yaml.safe_load(v)
     if a.real:
-        return real_video(a.real, a.method, a.json)
+        return real_video(a.real, a.method, a.json, over)
     movements = MOVEMENTS if a.movements == "all" else tuple(a.movements.split(","))
     noises = [float(x) for x in a.noise.split(",")]
     seeds = [int(x) for x in a.seeds.split(",")]
-    cfg = TrackerConfig(method=a.method)
+    cfg = TrackerConfig.from_dict({"method": a.method, **over})
     rows = []
     for seed in seeds:
         root = ensure_sequences(Path(a.cache), seed, a.size)
@@ -141,12 +148,12 @@ def main(argv=None) -> int:
     return 0
 
 
-def real_video(path: str, method: str, as_json: bool) -> int:
+def real_video(path: str, method: str, as_json: bool, over: dict | None = None) -> int:
     from handmimic.vision.mono import colour_frames
 
     cv2.setNumThreads(1)
     frames = [img for _, _, img in colour_frames(path)[0]]  # in memory
-    tr = FingertipTracker(TrackerConfig(method=method))
+    tr = FingertipTracker(TrackerConfig.from_dict({"method": method, **(over or {})}))
     n4 = meas = 0
     times, cpu, states = [], [], {}
     for img in frames:

@@ -41,7 +41,7 @@ def test_fold_config_keys_validated():
     with pytest.raises(Exception):
         TrackerConfig(fold_zone=0.0)
     with pytest.raises(Exception):
-        TrackerConfig(fold_near_r=5.0, fold_far_r=4.0)
+        TrackerConfig(fold_expect_r=0.0)
 
 
 def test_default_tracker_keeps_the_other_fingers_through_a_fold(closing_index):

@@ -74,20 +74,28 @@ class TrackerConfig:
     folded_search: bool = False  # off: on the real footage palm creases passed for dark tips
     folded_fill: float = 0.6  # fraction of the window on the hand that turns the folded search on
     # beyond the paper ("refined"): a finger folding over the palm. Once a tip has come down its
-    # axis below fold_zone of its open-hand reach from the palm centre, its tip is looked for as a
-    # rounded end pointing back toward the wrist (the semicircle direction flipped, either
-    # polarity) on the finger's axis, fold_near_r..fold_far_r tip radii below the tracked point
-    # off by default: measured not yet reliable (the shaded cap's responses are weak and mixed;
-    # on seed 0, noise 0: I p95 57 -> 37 px, M 58 -> 43 px, others no better, some worse, and a
-    # rendered I closing lost its stereo match). "paper": never.
+    # axis below fold_zone of its open-hand reach from the palm centre (it stopped on the PIP
+    # knuckle), its tip is looked for as a dark rounded end pointing back toward the wrist (the
+    # semicircle direction flipped) on the finger's axis, about fold_expect_r tip radii below the
+    # tracked point (the middle and distal phalanges), within fold_span_r along and
+    # fold_lateral_r across; a lost finger's, fold_palm_r radii above the palm centre
+    # off by default: the folded tips are found (bench_tracker: I p95 57 -> 2.5 px, M s1 35 -> 4,
+    # MR 35 -> 7, the real video 77.3 -> 78.7 % with all four tips), but their placement on the
+    # shaded cap is off by up to ~0.5 radius along the finger in one view and not the other, so the
+    # stereo match rejects them (test_pipeline's I movement loses the index's 3-D point), and the
+    # knuckle-to-tip jump breaks its disparity continuity. "paper": never.
     fold_search: bool = False
     fold_zone: float = 0.85
-    fold_near_r: float = 1.5
-    fold_far_r: float = 9.0
+    fold_expect_r: float = 4.5
+    fold_palm_r: float = 4.5
+    fold_span_r: float = 1.8
+    fold_lateral_r: float = 1.0
+    fold_r_meas: float = 1.0  # eq. 4 measurement noise std of a folded tip, px
+    fold_gate_r: float = 1.5  # a folded tip's candidate must lie within this of its prediction
     fold_direction_deg: float = 50.0  # the found end must point within this of "toward the wrist"
-    fold_lateral_r: float = 1.5  # ... and lie within this of the finger's axis line
-    fold_confirm: int = 2  # frames in a row the folded tip must be found before the filter goes there
-    fold_coast: int = 6  # a folded tip without a candidate this many frames is lost (looked for again)
+    fold_confirm: int = 3  # frames in a row the folded tip must be found before the filter goes there
+    fold_still_r: float = 0.5  # ... within this of one place relative to the palm (the fold is over)
+    fold_coast: int = 40  # a folded tip without a candidate this many frames is lost (looked for again)
     # data association (§3.2): gate on the innovation covariance
     gate_chi2: float = 13.8  # chi-square, 2 dof, 99.9 %
     gate_max_r: float = 4.0  # and never farther than this from the prediction
@@ -135,8 +143,9 @@ class TrackerConfig:
             raise HandmimicError("tracker config: open_check_every must be >= 0 (0 = never)")
         if not 0.0 < self.fold_zone <= 1.0:
             raise HandmimicError("tracker config: fold_zone must be in (0, 1]")
-        if not 0.0 <= self.fold_near_r < self.fold_far_r:
-            raise HandmimicError("tracker config: fold_near_r must be >= 0 and below fold_far_r")
+        for name in ("fold_expect_r", "fold_span_r", "fold_lateral_r", "fold_gate_r", "fold_r_meas"):
+            if not float(getattr(self, name)) > 0:
+                raise HandmimicError(f"tracker config: {name} must be > 0, got {getattr(self, name)!r}")
         if not 0.0 < self.folded_fill <= 1.0:
             raise HandmimicError("tracker config: folded_fill must be in (0, 1]")
         if not 0.0 <= self.coast_velocity_decay <= 1.0:

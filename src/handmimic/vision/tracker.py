@@ -223,6 +223,7 @@ class FingertipTracker:
             rk = float((hand.tips[k] - hand.palm_centre) @ hand.directions[k]) / hand.palm_radius
             self._reach[k] = max(self._reach.get(k, 0.0), rk)
         self._fold_seen = {k: None for k in FIVE}
+        self._unfold_seen = {k: 0 for k in FIVE}
         self.spin = {k: 0.0 for k in FIVE}  # deg/frame: a folding finger's tip turns steadily
         self._wrist_offset = hand.wrist - hand.palm_centre
         a_t = math.atan2(-(hand.tips["thumb"][1] - hand.palm_centre[1]), hand.tips["thumb"][0] - hand.palm_centre[0])
@@ -249,10 +250,10 @@ class FingertipTracker:
             # filter that slid onto another finger)
             self._last_open_check = self.frame
             hand = find_open_hand(image, self.bg, cfg)
-            if hand is not None and cfg.fold_on and self._reach and any(
-                    float((hand.tips[k] - hand.palm_centre) @ hand.directions[k]) / hand.palm_radius
-                    < cfg.fold_zone * self._reach[k] for k in FOLDING):
-                hand = None  # a finger shorter than the open hand had it: folded, not an open hand
+            if hand is not None and cfg.fold_on and not some_lost and any(
+                    self.folded[k] and float((hand.tips[k] - hand.palm_centre) @ hand.directions[k])
+                    / hand.palm_radius < cfg.fold_zone * self._reach[k] for k in FOLDING):
+                hand = None  # a folded finger's knuckle passed for its tip: not an open hand
             if hand is not None:
                 pos = {k: self.filters[k].position for k in TIPS}
                 off = max(np.linalg.norm(hand.tips[k] - pos[k]) for k in TIPS)
@@ -339,11 +340,21 @@ class FingertipTracker:
             for c in proposals.values():
                 ex.refine(c)
         folding: dict[str, Candidate] = {}
+        for name in [k for k in proposals if self.folded.get(k)]:
+            # a folded tip rests on the palm: a candidate far from it is another part of the hand
+            if np.linalg.norm(proposals[name].uv - preds[name]) > cfg.fold_gate_r * r:
+                proposals.pop(name)
+        unfolding: dict[str, Candidate] = {}
         if cfg.fold_on:
             for name in FOLDING:
-                if self.finger_lost[name] or self.folded[name]:
+                if self.folded[name]:
+                    c = self._unfold_candidate(image, name, palm_pred)
+                    if c is not None:
+                        unfolding[name] = c
                     continue
-                c = self._fold_candidate(image, name, preds[name], palm_pred)
+                if self.finger_lost[name] and windows[name][2] <= windows[name][0]:
+                    continue
+                c = self._fold_candidate(image, name, preds[name], palm_pred, self.finger_lost[name])
                 if c is not None:
                     folding[name] = c
             for name, c in folding.items():
@@ -352,6 +363,12 @@ class FingertipTracker:
                 for k in [k for k, q in proposals.items() if k != name and np.linalg.norm(q.uv - c.uv) < r]:
                     proposals.pop(k)
                 proposals[name] = c
+            for name, c in unfolding.items():
+                # a folded finger stretched out again: its tip is back where the open hand had it
+                for k in [k for k, q in proposals.items() if k != name and np.linalg.norm(q.uv - c.uv) < r]:
+                    proposals.pop(k)
+                proposals[name] = c
+                folding[name] = c
         # 6 (first, as coasting fingers follow the palm): the wrist, from the palm centre
         palm_prev = self.filters["wrist"].position - self._wrist_offset
         palm = self._measure_palm(image, preds["wrist"] - self._wrist_offset)
@@ -367,8 +384,12 @@ class FingertipTracker:
             kf = self.filters[name]
             if c is not None and (self.finger_lost.get(name) or name in folding):
                 # (re-)acquired, or the tip found folded: the filter starts again there
-                self.folded[name] = name in folding
-                kf.init(c.uv)
+                self.folded[name] = name in folding and name not in unfolding
+                # a folded tip rests on the palm and its shaded end is found less sharply: trust
+                # each measurement less (a steadier point for the stereo match)
+                rm = cfg.fold_r_meas if self.folded[name] else cfg.r_meas
+                kf.kf.measurementNoiseCov = np.diag([rm**2, rm**2]).astype(np.float32)
+                kf.init(c.uv, r_std=cfg.r_meas)
                 self.finger_lost[name] = False
                 self._off_hand[name] = 0
                 self.dirs[name] = c.direction.copy()
@@ -429,55 +450,119 @@ class FingertipTracker:
                               float(pos["wrist"][1] - self._wrist_offset[1]))}
         return res
 
-    def _fold_candidate(self, image, name: str, pred: np.ndarray, palm: np.ndarray) -> Candidate | None:
+    def _fold_candidate(self, image, name: str, pred: np.ndarray, palm: np.ndarray,
+                        lost: bool = False) -> Candidate | None:
         """A finger folding over the palm (``refined``): its tip, curled down, is the rounded lower
-        end of the folded finger, pointing toward the wrist, on the finger's axis below the PIP
-        knuckle that now tops the silhouette (the paper's direction vector flipped from "up" to
-        "down"). Looked for once the tracked point has come down the axis below ``fold_zone`` of
-        the open hand's reach; either polarity (the tip is shaded against the lit palm, or bright
-        against the background). None when the finger is not folding or no end is found."""
+        end of the folded finger, pointing toward the wrist (the paper's direction vector flipped
+        from "up" to "down"), on the finger's axis below the PIP knuckle that now tops the
+        silhouette, about ``fold_expect_r`` tip radii below it (the middle and distal phalanges'
+        length in tip radii). Looked for once the tracked point has come down the axis below
+        ``fold_zone`` of the open hand's reach. A ``lost`` finger has no knuckle point: its tip is
+        looked for on its axis line ``fold_palm_r`` radii above the palm centre. The tip is found
+        as a dark rounded end inside the hand mask (:meth:`_dark_tips`), the one nearest the
+        expected place wins. None when the finger is not folding or no end is found."""
         cfg, hand, r = self.cfg, self.hand, self.hand.radius
         ax = _rot(hand.directions[name], self._turn_est)
-        if float((pred - palm) @ ax) > cfg.fold_zone * self._reach[name] * hand.palm_radius:
+        n = np.array([-ax[1], ax[0]])
+        top = cfg.fold_zone * self._reach[name] * hand.palm_radius
+        a = float((pred - palm) @ ax)
+        if lost:
+            # the open-hand place, moved down its axis line to the expected height over the palm
+            expect = pred + (cfg.fold_palm_r * r - a) * ax
+            lat_max = 1.5 * cfg.fold_lateral_r * r
+        elif a > top:
             self._fold_seen[name] = None
             return None
-        n = np.array([-ax[1], ax[0]])
-        mid = pred - 0.5 * (cfg.fold_near_r + cfg.fold_far_r) * r * ax
-        half = 0.5 * (cfg.fold_far_r - cfg.fold_near_r) * r + 1.5 * r
+        else:
+            expect = pred - cfg.fold_expect_r * r * ax
+            lat_max = cfg.fold_lateral_r * r
         h, w = self._shape
-        win = (int(max(0, mid[0] - half)), int(max(0, mid[1] - half)),
-               int(min(w, mid[0] + half + 1)), int(min(h, mid[1] + half + 1)))
-        if win[2] - win[0] < 4 or win[3] - win[1] < 4:
-            return None
-        crop = feature_crop(image, self.bg, win)
-        ex = self.extractor
-        cands = self._dark_tips(image, crop, win, -ax)
-        cos_d = math.cos(math.radians(cfg.fold_direction_deg))
-        best, key = None, None
-        for c in cands:
-            if not c.edge_found or c.strength < 0.3 or float(c.direction @ -ax) < cos_d:
-                continue
-            ex.refine(c)
-            off = c.uv - pred
-            along, lat = -float(off @ ax), abs(float(off @ n))
-            if not (cfg.fold_near_r * r <= along <= cfg.fold_far_r * r and lat <= cfg.fold_lateral_r * r):
-                continue
-            if float(c.direction @ -ax) < cos_d or float((c.uv - palm) @ ax) < 0.0:
-                continue  # turned away, or below the palm centre: not this finger's folded tip
-            k = (c.count, c.score)
-            if key is None or k > key:
-                best, key = c, k
-        # seen on fold_confirm frames in a row, at about one place (relative to the tracked point)
+        half = 2.5 * r
+        win = (int(max(0, expect[0] - half)), int(max(0, expect[1] - half)),
+               int(min(w, expect[0] + half + 1)), int(min(h, expect[1] + half + 1)))
+        best = None
+        if win[2] - win[0] >= 4 and win[3] - win[1] >= 4:
+            crop = feature_crop(image, self.bg, win)
+            mask = hand_mask(image, self.bg, win, hand.polarity) > 0
+            cos_d = math.cos(math.radians(cfg.fold_direction_deg))
+            bd = None
+            for c in self._dark_tips(image, crop, win, -ax):
+                if not c.edge_found:
+                    continue
+                self.extractor.refine(c)
+                off = c.uv - expect
+                along, lat = -float(off @ ax), abs(float(off @ n))
+                if abs(along) > cfg.fold_span_r * r or lat > lat_max or float(c.direction @ -ax) < cos_d:
+                    continue
+                if float((c.uv - palm) @ ax) < 0.0:
+                    continue  # below the palm centre: not a folded tip
+                if not self._body_above(mask, win, c.uv, ax, n, r, 2.0 * r):
+                    continue  # nothing of the finger above it: a gap between fingers, not a folded tip
+                dist = math.hypot(along, lat)
+                if bd is None or dist < bd:
+                    best, bd = c, dist
+        # seen on fold_confirm frames in a row at rest relative to the tracked point (the knuckle
+        # it stopped on): the fold is over (while the tip still curls, the end found is a part of
+        # the turning finger, and a fixed feature of the palm does not keep up with a moving
+        # point); a lost finger has no point: at rest in the image. (The palm centre itself
+        # wanders as fingers fold over the palm.)
         prev = self._fold_seen[name]
         if best is None:
             self._fold_seen[name] = None
             return None
-        rel = best.uv - pred
-        if prev is not None and np.linalg.norm(rel - prev[0]) < 1.5 * r:
+        rel = best.uv - (0.0 if lost else pred)
+        if prev is not None and np.linalg.norm(rel - prev[0]) < cfg.fold_still_r * r:
             self._fold_seen[name] = (rel, prev[1] + 1)
         else:
             self._fold_seen[name] = (rel, 1)
         return best if self._fold_seen[name][1] >= cfg.fold_confirm else None
+
+    def _unfold_candidate(self, image, name: str, palm: np.ndarray) -> Candidate | None:
+        """A folded finger stretched out again: a clear tip pointing the open hand's way, near
+        where the open hand had it (turned with the hand), beyond the fold zone, and not another
+        tracked finger's."""
+        cfg, hand, r = self.cfg, self.hand, self.hand.radius
+        place = palm + _rot(hand.tips[name] - hand.palm_centre, self._turn_est)
+        d_open = _rot(hand.directions[name], self._turn_est)
+        half = cfg.window_max_r * r  # as wide as a lost finger's search: the palm centre wanders
+        h, w = self._shape
+        win = (int(max(0, place[0] - half)), int(max(0, place[1] - half)),
+               int(min(w, place[0] + half + 1)), int(min(h, place[1] + half + 1)))
+        best, key = None, None
+        if win[2] - win[0] >= 4 and win[3] - win[1] >= 4:
+            top = cfg.fold_zone * self._reach[name] * hand.palm_radius
+            others = [self.filters[k].position for k in FIVE if k != name and not self.finger_lost[k]]
+            for c in self.extractor.extract_crop(feature_crop(image, self.bg, win), win[:2]):
+                if not c.edge_found or c.strength < 0.3 or float(c.direction @ d_open) < math.cos(math.radians(40)):
+                    continue
+                self.extractor.refine(c)
+                if float((c.uv - palm) @ d_open) < top:
+                    continue
+                if abs(float((c.uv - place) @ np.array([-d_open[1], d_open[0]]))) > 2.0 * r:
+                    continue  # off the finger's line: a neighbour's tip
+                if any(np.linalg.norm(c.uv - q) < 2.0 * r for q in others):
+                    continue  # a neighbour's tip
+                k = (c.count, c.score)
+                if key is None or k > key:
+                    best, key = c, k
+        n = self._unfold_seen.get(name, 0) + 1 if best is not None else 0
+        self._unfold_seen[name] = n
+        return best if n >= 1 else None
+
+    @staticmethod
+    def _body_above(mask: np.ndarray, win: Window, uv: np.ndarray, ax: np.ndarray, n: np.ndarray,
+                    r: float, length: float) -> bool:
+        """Does the hand mask (of window ``win``) cover the finger's body above a folded tip at
+        ``uv``: from one radius to ``length`` px up the axis ``ax``, within 0.4 radii of it?"""
+        ts = np.arange(1.0 * r, max(length, 1.0 * r) + 1e-6, 0.5 * r)
+        pts = np.concatenate([uv[None, :] + ts[:, None] * ax[None, :] + o * r * n[None, :]
+                              for o in (-0.4, 0.0, 0.4)])
+        j = np.round(pts[:, 0] - win[0]).astype(int)
+        i = np.round(pts[:, 1] - win[1]).astype(int)
+        inside = (i >= 0) & (i < mask.shape[0]) & (j >= 0) & (j < mask.shape[1])
+        if inside.mean() < 0.5:
+            return False
+        return float(mask[i[inside], j[inside]].mean()) >= 0.9
 
     def _dark_tips(self, image, crop: np.ndarray, win: Window, down: np.ndarray) -> list[Candidate]:
         """Candidates of tips darker than the hand around them (a fingertip folded over the palm,
