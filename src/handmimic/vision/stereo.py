@@ -314,9 +314,10 @@ class StereoMatcher:
                     k = pi[0] * t[0] + pi[1] * t[1]
                     hp = planes + [(t[0], t[1], -k - span[1]), (-t[0], -t[1], k + span[0])]
                 poly = _clip([(xa, ya), (xb, ya), (xb, yb), (xa, yb)], hp)
-            for px, py in poly:
-                lo_x, hi_x = min(lo_x, px), max(hi_x, px)
-                lo_y, hi_y = min(lo_y, py), max(hi_y, py)
+            if poly:
+                px, py = [q[0] for q in poly], [q[1] for q in poly]
+                lo_x, hi_x = min(lo_x, min(px)), max(hi_x, max(px))
+                lo_y, hi_y = min(lo_y, min(py)), max(hi_y, max(py))
         if lo_x > hi_x:
             return None
         bx0, bx1 = max(xa, math.ceil(lo_x - 1e-6)), min(xb, math.floor(hi_x + 1e-6))
@@ -390,9 +391,10 @@ class StereoMatcher:
                 pend.append(c)
         for c, sp in zip(pend, self._finish(pend)):  # one triangulation for the fingertips
             out[c["name"]] = sp
-        zs = [sp.xyz[2] for sp in out.values() if sp.reliable and sp.xyz is not None]
-        if zs:
-            self._ref_depth = float(np.median(zs))
+        zs = sorted(float(sp.xyz[2]) for sp in out.values() if sp.reliable and sp.xyz is not None)
+        if zs:  # their median
+            h = len(zs) // 2
+            self._ref_depth = zs[h] if len(zs) % 2 else (zs[h - 1] + zs[h]) / 2.0
         return {n: out[n] for n in left_points}
 
     def _mask(self, half: int, radius: float):
