@@ -1,9 +1,8 @@
 """A finger folding over the palm (the tip curls down toward the wrist, below the PIP knuckle).
 
-The default tracker locks onto the knuckle at the top of the folded finger's silhouette; the
-``fold_search`` option (``refined``) looks for the tip as a dark rounded end pointing toward the
-wrist on the finger's axis. It is not yet reliable, hence the expected failure below: it states
-the target (the tracked point within a few px of the true tip at the end of the fold).
+Without ``fold_search`` the tracker locks onto the knuckle at the top of the folded finger's
+silhouette; with it (``refined``, the default) the tip is looked for as a dark rounded end
+pointing toward the wrist on the finger's axis, and followed to the end of the fold.
 """
 
 from __future__ import annotations
@@ -35,8 +34,8 @@ def _last_error(path, cfg: TrackerConfig, name: str = "index") -> tuple[float, s
 
 
 def test_fold_config_keys_validated():
-    assert not TrackerConfig().fold_on
-    assert TrackerConfig(fold_search=True).fold_on
+    assert TrackerConfig().fold_on
+    assert not TrackerConfig(fold_search=False).fold_on
     assert not TrackerConfig(method="paper", fold_search=True).fold_on
     with pytest.raises(Exception):
         TrackerConfig(fold_zone=0.0)
@@ -44,12 +43,16 @@ def test_fold_config_keys_validated():
         TrackerConfig(fold_expect_r=0.0)
 
 
+def test_without_fold_search_the_tip_stays_on_the_knuckle(closing_index):
+    err, _ = _last_error(closing_index, TrackerConfig(fold_search=False))
+    assert err > 15.0  # what the fold search is for (the knuckle is ~3 tip radii above the tip)
+
+
 def test_default_tracker_keeps_the_other_fingers_through_a_fold(closing_index):
     err, state = _last_error(closing_index, TrackerConfig(), "middle")
     assert state == "tracking" and err < 3.0
 
 
-@pytest.mark.xfail(reason="folded-tip search not yet reliable (see TrackerConfig.fold_search)", strict=False)
 def test_folded_tip_is_followed_to_the_end(closing_index):
-    err, state = _last_error(closing_index, TrackerConfig(fold_search=True))
+    err, state = _last_error(closing_index, TrackerConfig())
     assert state == "tracking" and err < 4.0

@@ -10,6 +10,11 @@ around each template, the candidate centred across the finger with its axis
 and radius measured on the spot (:meth:`Extractor.refine`), and a plant noise
 stretched along the axes of index..little (their tips move along them as they
 flex). Eight orientations were tried and measured no better than four.
+``refined`` also follows a finger folding over the palm (``fold_search``):
+the tip, curled down below the PIP knuckle, is looked for as a dark rounded
+end pointing toward the wrist on the finger's axis (the paper's direction
+vector flipped), and a folded finger that stretches out again is picked up
+where the open hand had it.
 
 Loss handling (per-tip loss, re-acquisition, the open-hand re-check) is the
 same for both.
@@ -79,22 +84,20 @@ class TrackerConfig:
     # semicircle direction flipped) on the finger's axis, about fold_expect_r tip radii below the
     # tracked point (the middle and distal phalanges), within fold_span_r along and
     # fold_lateral_r across; a lost finger's, fold_palm_r radii above the palm centre
-    # off by default: the folded tips are found (bench_tracker: I p95 57 -> 2.5 px, M s1 35 -> 4,
-    # MR 35 -> 7, the real video 77.3 -> 78.7 % with all four tips), but their placement on the
-    # shaded cap is off by up to ~0.5 radius along the finger in one view and not the other, so the
-    # stereo match rejects them (test_pipeline's I movement loses the index's 3-D point), and the
-    # knuckle-to-tip jump breaks its disparity continuity. "paper": never.
-    fold_search: bool = False
+    # measured (bench_tracker, seeds 0-2): I p95 57 -> 2.5 px, M 35-55 -> 4-12, MR 35-60 -> 5-28;
+    # the real video 77.3 -> 78.7 % with all four tips. "paper": never.
+    fold_search: bool = True
     fold_zone: float = 0.85
     fold_expect_r: float = 4.5
     fold_palm_r: float = 4.5
     fold_span_r: float = 1.8
     fold_lateral_r: float = 1.0
-    fold_r_meas: float = 1.0  # eq. 4 measurement noise std of a folded tip, px
+    fold_r_meas: float = 1.0  # eq. 4 measurement noise std of a folded tip at (re)start, px
+    fold_smooth: float = 0.3  # weight of a new measurement in a folded tip's running mean, (0, 1]
     fold_gate_r: float = 1.5  # a folded tip's candidate must lie within this of its prediction
     fold_direction_deg: float = 50.0  # the found end must point within this of "toward the wrist"
     fold_confirm: int = 3  # frames in a row the folded tip must be found before the filter goes there
-    fold_still_r: float = 0.5  # ... within this of one place relative to the palm (the fold is over)
+    fold_still_r: float = 0.5  # ... within this of one place relative to the tracked knuckle (the fold is over)
     fold_coast: int = 40  # a folded tip without a candidate this many frames is lost (looked for again)
     # data association (§3.2): gate on the innovation covariance
     gate_chi2: float = 13.8  # chi-square, 2 dof, 99.9 %
@@ -141,6 +144,8 @@ class TrackerConfig:
             raise HandmimicError("tracker config: axis_noise_gain must be 0 (method default) or >= 1 (1 = isotropic)")
         if self.open_check_every < 0:
             raise HandmimicError("tracker config: open_check_every must be >= 0 (0 = never)")
+        if not 0.0 < self.fold_smooth <= 1.0:
+            raise HandmimicError("tracker config: fold_smooth must be in (0, 1]")
         if not 0.0 < self.fold_zone <= 1.0:
             raise HandmimicError("tracker config: fold_zone must be in (0, 1]")
         for name in ("fold_expect_r", "fold_span_r", "fold_lateral_r", "fold_gate_r", "fold_r_meas"):

@@ -395,10 +395,21 @@ class FingertipTracker:
                 self.dirs[name] = c.direction.copy()
                 self.spin[name] = 0.0
                 measured[name] = True
+            elif c is not None and self.folded.get(name):
+                # a folded tip rests on the palm, and its shaded cap is placed a few px apart from
+                # frame to frame: a running mean of the measurements, no velocity
+                st = kf.kf.statePost
+                a = cfg.fold_smooth
+                st[:2, 0] = ((1.0 - a) * st[:2, 0] + a * c.uv).astype(np.float32)
+                st[2:, 0] = 0.0
+                kf.kf.statePost = st
+                measured[name] = True
             elif c is not None:
                 kf.correct(c.uv)
                 self._turn(name, c.direction if c.strength > 0.3 else None)
                 measured[name] = True
+            elif self.folded.get(name):
+                pass  # a folded tip without a candidate stays where it was (the palm centre wanders)
             else:
                 # coast: last position + the palm's motion + a decayed velocity
                 st = kf.kf.statePost
