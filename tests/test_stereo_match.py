@@ -68,10 +68,16 @@ def test_search_inside_the_right_window_and_agreement_with_the_right_tracker(ren
     res = StereoMatcher(rig).match(left, right, ul, SimpleNamespace(**{**vars(good), "points": bad_pts}))
     assert not res["index"].reliable and res["index"].epipolar_px > 10
     assert res["middle"].reliable
-    # a window that misses the epipolar line: no match
+    # a window that misses the epipolar line, without a tracker point: no match
     far = dict(win, ring=(0, 0, 40, 40))
-    res = StereoMatcher(rig).match(left, right, ul, SimpleNamespace(**{**vars(good), "windows": far}))
+    no_ring = {n: p for n, p in good.points.items() if n != "ring"}
+    res = StereoMatcher(rig).match(left, right, ul, SimpleNamespace(**{**vars(good), "windows": far,
+                                                                     "points": no_ring}))
     assert res["ring"].right is None and not res["ring"].reliable
+    # the tracker's point outside its own (prediction) window, as for a tip found folded below its
+    # knuckle: it is still checked on the epipolar line, and triangulated
+    res = StereoMatcher(rig).match(left, right, ul, SimpleNamespace(**{**vars(good), "windows": far}))
+    assert res["ring"].reliable and np.linalg.norm(res["ring"].xyz - pts["ring"]) < 3.0
 
 
 def test_disparity_jump_is_unreliable(rendered):

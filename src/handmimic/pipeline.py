@@ -205,7 +205,10 @@ class Pipeline:
             points[p] = {"left": None if uv is None else [float(uv[0]), float(uv[1])],
                          "right": None, "xyz": None}
         if state == "tracking" and self.matcher is not None:
-            matches = self.matcher.match(frame.left, frame.right, left.points, right)
+            # the trackers' fold flags: a tip found folded in one view only is matched from that view
+            folded = {"left": getattr(self.left_tracker, "folded", None),
+                      "right": getattr(self.right_tracker, "folded", None)}
+            matches = self.matcher.match(frame.left, frame.right, left.points, right, folded=folded)
             for p, m in matches.items():
                 if p not in points:
                     continue

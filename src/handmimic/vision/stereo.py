@@ -189,6 +189,9 @@ class StereoMatcher:
         self._bad: dict[str, int] = {}
         self._cand: dict[str, tuple[float, int]] = {}  # unconfirmed disparity and its frame count
         self._ref_depth: float | None = None  # the hand's depth: this frame's wrist, else the last frame's points
+        self._fold_state: dict[str, tuple[bool, bool]] = {}  # (left, right) trackers' fold flags last frame
+        if getattr(self, "_rev", None) is not None:
+            self._rev.reset()
 
     # -- geometry (scalar arithmetic: these run a few times per point and frame) ------------
     def _line(self, uv_left_ideal):
@@ -328,7 +331,8 @@ class StereoMatcher:
 
     # -- the match ----------------------------------------------------------------------
     def match(self, left_grey: np.ndarray, right_grey: np.ndarray, left_points: dict,
-              right_result=None, radius_px: float | None = None) -> dict[str, StereoPoint]:
+              right_result=None, radius_px: float | None = None,
+              folded: dict | None = None) -> dict[str, StereoPoint]:
         """Match and triangulate every named left point.
 
         Parameters
@@ -342,6 +346,15 @@ class StereoMatcher:
             (Kalman, §3.1) bound the search, its points must agree.
         radius_px : float, optional
             Fingertip radius in px (default: the right result's, else the config's).
+        folded : dict, optional
+            ``{"left": {name: bool}, "right": {name: bool}}``: the trackers' fold flags (a tip
+            found folded over the palm, far below the knuckle the finger's window followed).
+            When a flag changes, that point's disparity history is dropped (the tip jumps by a
+            real 20-40 mm in depth) and it is acquired again. When only one view has the fold,
+            the other view's tracker is still on the knuckle: its point and window are not used;
+            the folded view's point is searched by correlation along its epipolar line in the
+            other view (the hand's depth range; the acquisition score applies), from the right
+            view into the left one when it is the right view that folded.
 
         Returns
         -------
@@ -377,10 +390,24 @@ class StereoMatcher:
             q = self.rig.undistort_points(np.array([uvs[n] for n in names]), "left") if self._dist_left else None
             for k, n in enumerate(names):
                 ideal[n] = (float(q[k, 0]), float(q[k, 1])) if q is not None else uvs[n]
+        fl, fr = (folded or {}).get("left") or {}, (folded or {}).get("right") or {}
+        rev = {}
         pend = []
         for name in (n for n in order if n in uvs):
-            c = self._correlate(name, left_grey, right_grey, (W, H), uvs[name], ideal[name], windows.get(name),
-                                _finite_uv(rpoints.get(name)), r)
+            st = (bool(fl.get(name)), bool(fr.get(name)))
+            if st != self._fold_state.get(name, (False, False)):
+                # the tip jumped from its knuckle to the folded tip (or back) in a view: a real depth
+                # change the disparity gate must not read as a mismatch; re-acquire the point
+                self._disp.pop(name, None)
+                self._cand.pop(name, None)
+            self._fold_state[name] = st
+            win, trk = windows.get(name), _finite_uv(rpoints.get(name))
+            if name != "wrist" and st == (False, True) and trk is not None:
+                rev[name] = trk  # only the right view folded: matched from the right view, below
+                continue
+            if name != "wrist" and st == (True, False):
+                win, trk = None, None  # only the left view folded: the right tracker is on the knuckle
+            c = self._correlate(name, left_grey, right_grey, (W, H), uvs[name], ideal[name], win, trk, r)
             if isinstance(c, StereoPoint):
                 out[name] = c
             elif name == "wrist":
@@ -391,11 +418,41 @@ class StereoMatcher:
                 pend.append(c)
         for c, sp in zip(pend, self._finish(pend)):  # one triangulation for the fingertips
             out[c["name"]] = sp
+        if rev:
+            out.update(self._match_reverse(left_grey, right_grey, rev, r))
+        else:
+            self._rev_forget(left_points)
         zs = sorted(float(sp.xyz[2]) for sp in out.values() if sp.reliable and sp.xyz is not None)
         if zs:  # their median
             h = len(zs) // 2
             self._ref_depth = zs[h] if len(zs) % 2 else (zs[h - 1] + zs[h]) / 2.0
         return {n: out[n] for n in left_points}
+
+    def _match_reverse(self, left_grey, right_grey, points: dict, radius: float) -> dict:
+        """Right-view points matched in the left view (the swapped rig, the same checks), xyz in the
+        left camera frame; their StereoPoint's ``right`` is the right view's point."""
+        if getattr(self, "_rev", None) is None:
+            self._rev = StereoMatcher(self.rig.swapped(), self.config)
+        rv = self._rev
+        rv._ref_depth = self._ref_depth
+        for n in list(rv._disp):
+            if n not in points:  # only the history of a continuous reverse match is kept
+                rv._disp.pop(n, None)
+                rv._cand.pop(n, None)
+        res = rv.match(right_grey, left_grey, points, None, radius_px=radius)
+        out = {}
+        for n, sp in res.items():
+            xyz = None if sp.xyz is None else self.rig.R.T @ (np.asarray(sp.xyz, float) - self.rig.T)
+            out[n] = StereoPoint(points[n], xyz, sp.reliable and xyz is not None, sp.epipolar_px, sp.score,
+                                 sp.disparity_px)
+            self._disp.pop(n, None)
+        return out
+
+    def _rev_forget(self, names) -> None:
+        rv = getattr(self, "_rev", None)
+        if rv is not None and rv._disp:
+            rv._disp.clear()
+            rv._cand.clear()
 
     def _mask(self, half: int, radius: float):
         rr = self.config.mask_radius_factor * radius
@@ -434,6 +491,13 @@ class StereoMatcher:
             dlo, dhi = min(d_a, d_b) - 1.0, max(d_a, d_b) + 1.0
         if window is not None:
             x0, y0, x1, y1 = (int(v) for v in window)
+            if tracked is not None:
+                # the window is the Kalman prediction's; the tracker may have placed its point outside
+                # it (a tip found folded over the palm, ~4.5 radii below its knuckle): the region
+                # always holds the tracker's point and the epipolar band around it
+                m = cfg.max_epipolar_px + 2
+                x0, y0 = min(x0, int(math.floor(tracked[0] - m))), min(y0, int(math.floor(tracked[1] - m)))
+                x1, y1 = max(x1, int(math.ceil(tracked[0] + m + 1))), max(y1, int(math.ceil(tracked[1] + m + 1)))
         else:
             seg = self._ray_pixels(uvi, zlo, zhi)
             if seg is None:
