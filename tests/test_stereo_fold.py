@@ -82,3 +82,26 @@ def test_a_folded_point_off_the_hand_is_not_made_reliable(folded_pair):
     rr2 = _result(dict(rr.points, index=(620.0, 20.0)), ur)
     res = StereoMatcher(rig).match(left, right, ul, rr2, folded={"right": {"index": True}})
     assert not res["index"].reliable
+
+
+def test_a_fold_found_on_another_fingers_tip_is_not_made_reliable(folded_pair):
+    rig, left, right, pts, ul, ur = folded_pair
+    pr = {n: tuple(p) for n, p in ur.items()}
+    pr["ring"] = (ur["ring"][0], ur["ring"][1] - 50.0)
+    rr = _result(pr, ur)
+    dup = dict(ul, ring=tuple(ul["middle"]))  # the left "fold" of the ring is the middle tip
+    m = StereoMatcher(rig)
+    for _ in range(4):
+        res = m.match(left, right, dup, rr, folded={"left": {"ring": True}})
+        assert res["middle"].reliable and not res["ring"].reliable
+
+
+def test_a_single_view_fold_needs_the_wrist_in_the_frame(folded_pair):
+    rig, left, right, pts, ul, ur = folded_pair
+    pr = {n: tuple(p) for n, p in ur.items()}
+    pr["index"] = (ur["index"][0], ur["index"][1] - 50.0)
+    rr = _result(pr, ur)
+    no_wrist = {n: p for n, p in ul.items() if n != "wrist"}
+    m = StereoMatcher(rig)
+    for _ in range(4):  # the palm's depth is unknown: a point folded in one view only is not trusted
+        assert not m.match(left, right, no_wrist, rr, folded={"left": {"index": True}})["index"].reliable

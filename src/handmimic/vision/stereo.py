@@ -86,12 +86,16 @@ class StereoConfig:
     # The three give the same reliable points and 3-D coordinates; they differ in the score and in
     # `right` / `xyz` of unreliable points (the correlation's match or the tracker's point).
     correlate: str = "missing"
+    # a tip folded in one view only (matched by correlation from that view) must lie this far from
+    # every other reliable fingertip (two tips cannot share a place; the fold found another finger's)
+    min_tip_separation_mm: float = 10.0
     extra: dict = field(default_factory=dict)
 
     def __post_init__(self):
         for n in ("patch_radius_factor", "wrist_patch_factor", "default_radius_px", "band_px", "hand_front_mm",
                   "hand_back_mm",
-                  "max_epipolar_px", "max_agree_px", "max_disparity_jump_px", "min_depth_mm"):
+                  "max_epipolar_px", "max_agree_px", "max_disparity_jump_px", "min_depth_mm",
+                  "min_tip_separation_mm"):
             if not float(getattr(self, n)) > 0:
                 raise HandmimicError(f"stereo config: {n} must be > 0, got {getattr(self, n)!r}")
         if not -1.0 <= self.min_score < 1.0:
@@ -392,6 +396,7 @@ class StereoMatcher:
                 ideal[n] = (float(q[k, 0]), float(q[k, 1])) if q is not None else uvs[n]
         fl, fr = (folded or {}).get("left") or {}, (folded or {}).get("right") or {}
         rev = {}
+        single = []  # points folded in one view only: the weaker evidence, checked once more below
         pend = []
         for name in (n for n in order if n in uvs):
             st = (bool(fl.get(name)), bool(fr.get(name)))
@@ -404,9 +409,11 @@ class StereoMatcher:
             win, trk = windows.get(name), _finite_uv(rpoints.get(name))
             if name != "wrist" and st == (False, True) and trk is not None:
                 rev[name] = trk  # only the right view folded: matched from the right view, below
+                single.append(name)
                 continue
             if name != "wrist" and st == (True, False):
                 win, trk = None, None  # only the left view folded: the right tracker is on the knuckle
+                single.append(name)
             c = self._correlate(name, left_grey, right_grey, (W, H), uvs[name], ideal[name], win, trk, r)
             if isinstance(c, StereoPoint):
                 out[name] = c
@@ -422,6 +429,8 @@ class StereoMatcher:
             out.update(self._match_reverse(left_grey, right_grey, rev, r))
         else:
             self._rev_forget(left_points)
+        if single:
+            self._check_single_folds(out, single)
         zs = sorted(float(sp.xyz[2]) for sp in out.values() if sp.reliable and sp.xyz is not None)
         if zs:  # their median
             h = len(zs) // 2
@@ -447,6 +456,32 @@ class StereoMatcher:
                                  sp.disparity_px)
             self._disp.pop(n, None)
         return out
+
+    def _check_single_folds(self, out: dict, names: list) -> None:
+        """A tip folded in one view only rests on the palm, which faces the cameras: its 3-D point must
+        lie in front of the wrist (this frame's reliable wrist point; none: not trusted) and apart from
+        every other reliable fingertip (closer than ``min_tip_separation_mm``: the fold found another
+        finger's tip). Points that fail become unreliable and lose their disparity history."""
+        cfg = self.config
+        w = out.get("wrist")
+        zw = float(w.xyz[2]) if (w is not None and w.reliable and w.xyz is not None) else None
+        for n in names:
+            sp = out.get(n)
+            if sp is None or not sp.reliable:
+                continue
+            ok = zw is not None and float(sp.xyz[2]) < zw
+            if ok:
+                for m, o in out.items():
+                    if m != n and m != "wrist" and o.reliable and o.xyz is not None and \
+                            float(np.linalg.norm(o.xyz - sp.xyz)) < cfg.min_tip_separation_mm:
+                        ok = False
+                        break
+            if not ok:
+                out[n] = dataclasses.replace(sp, reliable=False)
+                self._disp.pop(n, None)
+                rv = getattr(self, "_rev", None)
+                if rv is not None:
+                    rv._disp.pop(n, None)
 
     def _rev_forget(self, names) -> None:
         rv = getattr(self, "_rev", None)
