@@ -14,7 +14,10 @@ flex). Eight orientations were tried and measured no better than four.
 the tip, curled down below the PIP knuckle, is looked for as a dark rounded
 end pointing toward the wrist on the finger's axis (the paper's direction
 vector flipped), and a folded finger that stretches out again is picked up
-where the open hand had it.
+where the open hand had it. On the paper's dark background it also follows
+the thumb folding across the palm (``thumb_rim``): there its tip cap is as
+bright as the palm and found by the dark rim of its outline (half-ring
+templates on the rims' black-hat).
 
 Loss handling (per-tip loss, re-acquisition, the open-hand re-check) is the
 same for both.
@@ -99,6 +102,20 @@ class TrackerConfig:
     fold_confirm: int = 3  # frames in a row the folded tip must be found before the filter goes there
     fold_still_r: float = 0.5  # ... within this of one place relative to the tracked knuckle (the fold is over)
     fold_coast: int = 40  # a folded tip without a candidate this many frames is lost (looked for again)
+    # beyond the paper ("refined"): the thumb folding across the palm. Over the palm its tip cap
+    # is as bright as the palm around it and marked only by the dark rim of its silhouette: in a
+    # thumb window more than thumb_rim_fill on the hand, tips are also looked for as half-rings
+    # of the tip radius in the rims' black-hat (Extractor.rim_tips), for the thumb only, on the
+    # dark background only (the wall's skin map has no shading rims). Measured (bench_tracker
+    # --noise 0,8 --seeds 0,1), thumb p95 px: T 68/68/129/131 -> 9/83/89/35, TIMR s1 tracked
+    # 51-53 -> 100 %, but TI s0 noise 8 tracked 98 -> 77 %: not yet reliable (other rims of the
+    # palm lure it once it misses a frame); the real video unchanged (78.7 %)
+    thumb_rim: bool = True
+    thumb_rim_fill: float = 0.5
+    thumb_rim_score: float = 0.4  # a half-ring's least normalized correlation
+    thumb_rim_mask: bool = False  # the background filled bright first (measured: T better at noise 8, worse elsewhere)
+    thumb_rim_reach: float = 1.3  # ... and at most this many palm radii above the palm centre
+    thumb_rim_gate_r: float = 3.0  # a rim candidate must lie within this of the thumb's prediction
     # data association (§3.2): gate on the innovation covariance
     gate_chi2: float = 13.8  # chi-square, 2 dof, 99.9 %
     gate_max_r: float = 4.0  # and never farther than this from the prediction
@@ -148,9 +165,14 @@ class TrackerConfig:
             raise HandmimicError("tracker config: fold_smooth must be in (0, 1]")
         if not 0.0 < self.fold_zone <= 1.0:
             raise HandmimicError("tracker config: fold_zone must be in (0, 1]")
-        for name in ("fold_expect_r", "fold_span_r", "fold_lateral_r", "fold_gate_r", "fold_r_meas"):
+        for name in ("fold_expect_r", "fold_span_r", "fold_lateral_r", "fold_gate_r", "fold_r_meas",
+                     "thumb_rim_gate_r", "thumb_rim_reach"):
             if not float(getattr(self, name)) > 0:
                 raise HandmimicError(f"tracker config: {name} must be > 0, got {getattr(self, name)!r}")
+        if not 0.0 < self.thumb_rim_fill <= 1.0:
+            raise HandmimicError("tracker config: thumb_rim_fill must be in (0, 1]")
+        if not -1.0 < self.thumb_rim_score < 1.0:
+            raise HandmimicError("tracker config: thumb_rim_score must be in (-1, 1)")
         if not 0.0 < self.folded_fill <= 1.0:
             raise HandmimicError("tracker config: folded_fill must be in (0, 1]")
         if not 0.0 <= self.coast_velocity_decay <= 1.0:
@@ -165,6 +187,11 @@ class TrackerConfig:
             raise HandmimicError("tracker config: n_orientations must be 0 (method default), 4, 8 or 16")
 
     # resolved per-method defaults
+    @property
+    def thumb_rim_on(self) -> bool:
+        """Is the thumb's rim search used (``refined`` with ``thumb_rim``)?"""
+        return self.thumb_rim and self.method == "refined"
+
     @property
     def fold_on(self) -> bool:
         """Is the folded-finger search used (``refined`` with ``fold_search``)?"""

@@ -68,6 +68,7 @@ class Candidate:
     refined: bool = False  # True once Extractor.refine has placed it
     inset: float = 0.0  # distance to its window's border, px (set by the tracker)
     inverted: bool = False  # found as a dark tip on a bright surround (folded over the palm)
+    rim: bool = False  # found by its dark rim (Extractor.rim_tips: the thumb over the palm)
     _img: np.ndarray | None = field(default=None, repr=False)  # blurred window (for refine)
     _origin: np.ndarray | None = field(default=None, repr=False)
 
@@ -304,6 +305,78 @@ class Extractor:
         return Candidate(uv=cand + o, direction=d, score=float(np.mean([p.score for p in g])), count=len(g),
                          radius=r, centroid=cen, edge_found=edge_ok, peaks=g, strength=nrm / tot,
                          _img=img, _origin=o)
+
+    def rim_bank(self) -> tuple[int, list[tuple[np.ndarray, np.ndarray]]]:
+        """Half-ring templates (beyond the paper, ``refined``): a thin arc of the tip radius
+        facing each of 8 directions, zero mean; (half-size px, [(direction, template)])."""
+        if getattr(self, "_rim", None) is None:
+            r = self.radius
+            half = int(math.ceil(1.4 * r))
+            yy, xx = np.mgrid[-half:half + 1, -half:half + 1].astype(np.float32)
+            rho = np.hypot(xx, yy)
+            bank = []
+            for a in range(8):
+                th = 2.0 * math.pi * a / 8
+                d = np.array([math.cos(th), math.sin(th)])
+                # (tried: the finger's two sides behind the half-ring too; measured no better)
+                ring = np.exp(-0.5 * ((rho - r) / (0.15 * r)) ** 2) * ((xx * d[0] + yy * d[1]) > -0.1 * r)
+                ring = ring - ring.mean()
+                # the cap inside the rim is smooth: a rim across it is another part of the hand
+                ring[rho < 0.7 * r] = -float(ring.max())
+                bank.append((d, (ring - ring.mean()).astype(np.float32)))
+            self._rim = (half, bank)
+        return self._rim
+
+    def rim_tips(self, crop: np.ndarray, origin: tuple[int, int], min_score: float = 0.4,
+                 k: int = 5, mask: np.ndarray | None = None) -> list[Candidate]:
+        """Tips outlined by a thin dark rim on a surface as bright as themselves (beyond the
+        paper, ``refined``: the thumb's tip cap lying over the palm, whose only mark is the
+        shading of its silhouette). The rims are picked out by a black-hat of 0.6 tip radii,
+        and correlated (normalized) with half-rings of the tip radius in 8 orientations; the
+        best ``k`` peaks (max over orientations, at least a radius apart, score >= ``min_score``)
+        are the candidates, placed at the ring's centre (the tip's centre, as §3.2 places a
+        candidate one radius behind the outer edge). ``crop``: the window of
+        :func:`~handmimic.vision.segment.feature_crop` (uint8); ``origin``: its (x0, y0) px."""
+        half, bank = self.rim_bank()
+        if crop.shape[0] < 2 * half + 2 or crop.shape[1] < 2 * half + 2:
+            return []
+        r = self.radius
+        img = crop.astype(np.float32)
+        if self.polarity < 0:
+            img = 255.0 - img
+        if mask is not None and mask.shape == crop.shape and mask.any():
+            # the background filled with the hand's bright level: where the tip's end borders
+            # the background (the gap by the index finger) its silhouette still reads as a rim
+            img = np.where(mask, img, np.float32(np.percentile(img[mask], 90)))
+        img = cv2.GaussianBlur(img, (0, 0), max(0.8, 0.1 * r))
+        ks = max(3, int(round(0.6 * r)) | 1)
+        bh = cv2.morphologyEx(img, cv2.MORPH_BLACKHAT, cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (ks, ks)))
+        resps = np.stack([cv2.matchTemplate(bh, t, cv2.TM_CCOEFF_NORMED) for _, t in bank])
+        best = resps.argmax(axis=0)
+        resp = resps.max(axis=0)
+        out: list[Candidate] = []
+        sup = max(1, int(round(r)))
+        work = resp.copy()
+        for _ in range(2 * k):
+            if len(out) >= k:
+                break
+            _, mx, _, loc = cv2.minMaxLoc(work)
+            if mx < min_score:
+                break
+            x, y = loc
+            work[max(0, y - sup):y + sup + 1, max(0, x - sup):x + sup + 1] = -1.0
+            d, t = bank[int(best[y, x])]
+            on = t > 0.5 * float(t.max())
+            if float(bh[y:y + 2 * half + 1, x:x + 2 * half + 1][on].mean()) < 0.1 * self.min_contrast:
+                continue  # no rim there (a flat patch's normalized correlation is noise)
+            d = d.copy()
+            uv = np.array([origin[0] + x + half, origin[1] + y + half], float)
+            if 0 < x < resp.shape[1] - 1 and 0 < y < resp.shape[0] - 1:
+                dx, dy = _subpixel(resp, y, x)
+                uv += (dx, dy)
+            out.append(Candidate(uv=uv, direction=d, score=float(mx), count=3, radius=r, centroid=uv.copy(),
+                                 edge_found=True, strength=0.0, refined=True, rim=True))
+        return out
 
     def reorient(self, cand: Candidate, d: np.ndarray) -> Candidate:
         """Step 5 again with the direction ``d`` (unit, image coords) given: the candidate on the

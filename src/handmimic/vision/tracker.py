@@ -307,6 +307,16 @@ class FingertipTracker:
             elif cfg.folded_search and float(np.mean(crop > self._fthr)) > cfg.folded_fill:
                 # a window mostly on the hand: the tip may be folded over the palm, darker than it
                 cands += ex.extract_crop(crop, (win[0], win[1]), invert=True)
+            if name == "thumb" and cfg.thumb_rim_on and self.bg.kind == "dark" and float(np.mean(crop > self._fthr)) > cfg.thumb_rim_fill:
+                # the thumb over the palm: its tip cap is marked only by its dark rim
+                m = hand_mask(image, self.bg, win, hand.polarity) > 0 if cfg.thumb_rim_mask else None
+                up = _rot(hand.directions["middle"], self._turn_est)
+                for c in ex.rim_tips(crop, (win[0], win[1]), cfg.thumb_rim_score, mask=m):
+                    if float((c.uv - palm_pred) @ up) > cfg.thumb_rim_reach * hand.palm_radius:
+                        continue  # above the palm: the fingers' own rims, not the thumb lying on it
+                    c.direction = _rot(self.dirs[name], self.spin[name])
+                    c.count = max([q.count for q in cands] + [c.count])
+                    cands.append(c)
             per_window[name] = cands
             cands = [c for c in cands if c.edge_found]  # no fall to a background: not a tip
             per_window[name] = cands
@@ -336,6 +346,11 @@ class FingertipTracker:
             # hand (e.g. the knuckle of a folded finger), not its tip
             against = (cosd < math.cos(math.radians(cfg.gate_direction_deg))) & (strength[None, :] > 0.3)
             cost[against] = BIG
+            rim = np.array([c.rim for c in pool])
+            cost[1:, rim] = BIG  # a rim candidate is the thumb's (TRACKED[0]) or none
+            # ... and near its prediction: the palm's other rims (finger bases, creases) lie all round
+            far_rim = rim & (np.linalg.norm(C - P[0][None, :], axis=1) > cfg.thumb_rim_gate_r * r)
+            cost[0, far_rim] = BIG
             proposals = {TRACKED[fi]: pool[ci] for fi, ci in assign(cost).items()}
             for c in proposals.values():
                 ex.refine(c)
@@ -651,7 +666,8 @@ class FingertipTracker:
         far = {k: np.linalg.norm(pos[k] - palm) > 0.9 * rho for k in FIVE}
         sgn = self._order_sign
         for i, k in enumerate(FIVE):
-            if k not in proposals or not far[k]:
+            if k not in proposals or not far[k] or proposals[k].rim:
+                # (a rim candidate is the thumb lying across the palm: it crosses the others' angles)
                 continue
             for j in (i - 1, i + 1):
                 if 0 <= j < 5 and far[FIVE[j]]:
