@@ -38,7 +38,9 @@ def command():
               help="only these movements (repeatable; default all 17)")
 @click.option("--json", "as_json", is_flag=True, help="print one JSON object instead of the table")
 @click.option("--out", type=click.Path(dir_okay=False), help="also write the table (.md) and JSON (.json) here")
-def movements(sequences, workers, size, noise, seed, movements, as_json, out):
+@click.option("--config", type=click.Path(dir_okay=False),
+              help="YAML overriding settings: tracker:, stereo:, ik: (as for `track`)")
+def movements(sequences, workers, size, noise, seed, movements, as_json, out, config):
     """The 17 standard movements x N sequences: success by DESIGN.md's measured
     criterion beside the paper's percentages, and the median px, mm, deg errors."""
     from handmimic.eval.movements import MOVEMENTS, bench_movements, format_movements
@@ -46,8 +48,14 @@ def movements(sequences, workers, size, noise, seed, movements, as_json, out):
     bad = [m for m in movements if m not in MOVEMENTS]
     if bad:
         raise HandmimicError(f"unknown movement {bad[0]!r}; choose from {', '.join(MOVEMENTS)}")
+    from handmimic.commands.track import _load_config
+    from handmimic.pipeline import PipelineConfig
+
+    cfg = _load_config(config)
+    PipelineConfig.from_dict(cfg)  # bad settings: one line now, not in every worker
     res = bench_movements(sequences=sequences, workers=workers, size=_size(size), noise=noise,
-                          seed0=seed, movements=tuple(movements) or MOVEMENTS, progress=not as_json)
+                          seed0=seed, movements=tuple(movements) or MOVEMENTS, progress=not as_json,
+                          config=cfg)
     table = format_movements(res)
     if out:
         p = Path(out)

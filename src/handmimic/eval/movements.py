@@ -34,9 +34,15 @@ def paper_success(movement: str) -> int:
 
 
 def run_sequence_dir(seq_dir, config=None, hand=None) -> tuple[list[dict], dict]:
-    """Run the pipeline over a sequence folder; returns (records, summary dict)."""
+    """Run the pipeline over a sequence folder; returns (records, summary dict).
+
+    config : a PipelineConfig, or a dict of settings (tracker:, stereo:, ik:).
+    """
     from handmimic.io.sequence import Sequence
-    from handmimic.pipeline import Pipeline, run
+    from handmimic.pipeline import Pipeline, PipelineConfig, run
+
+    if isinstance(config, dict):
+        config = PipelineConfig.from_dict(config)
     from handmimic.robot.description import RobotDescription
     from handmimic.robot.mapping import RobotMapper
 
@@ -70,7 +76,7 @@ def evaluate_sequence(seq_dir, config=None) -> dict:
             "fraction_tracked": e.fraction_tracked, "fps": summ["fps"]}
 
 
-def _job(movement: str, seed: int, size, noise: float, tmp: str, keep: bool) -> dict:
+def _job(movement: str, seed: int, size, noise: float, tmp: str, keep: bool, config=None) -> dict:
     import cv2
 
     from handmimic.synth.sequence import generate_sequence
@@ -79,7 +85,7 @@ def _job(movement: str, seed: int, size, noise: float, tmp: str, keep: bool) -> 
     out = Path(tmp) / f"{movement}_s{seed}"
     seq = generate_sequence(movement, seed, out, size=size, noise=noise, progress=False)
     try:
-        r = evaluate_sequence(seq)
+        r = evaluate_sequence(seq, config)
     finally:
         if not keep:
             shutil.rmtree(out, ignore_errors=True)
@@ -89,7 +95,7 @@ def _job(movement: str, seed: int, size, noise: float, tmp: str, keep: bool) -> 
 
 def bench_movements(sequences: int = 20, workers: int | None = None, size=(640, 480),
                     noise: float = 0.0, seed0: int = 0, movements=MOVEMENTS, progress: bool = True,
-                    keep_dir: str | None = None) -> dict:
+                    keep_dir: str | None = None, config: dict | None = None) -> dict:
     """The table: success rate per movement over ``sequences`` seeds, and median errors."""
     from tqdm import tqdm
 
@@ -100,11 +106,11 @@ def bench_movements(sequences: int = 20, workers: int | None = None, size=(640, 
     try:
         if workers == 1:
             for m, s in tqdm(jobs, disable=not progress, unit="seq"):
-                results.append(_job(m, s, size, noise, tmp, keep_dir is not None))
+                results.append(_job(m, s, size, noise, tmp, keep_dir is not None, config))
         else:
             ctx = mp.get_context("spawn")
             with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as ex:
-                futs = [ex.submit(_job, m, s, size, noise, tmp, keep_dir is not None) for m, s in jobs]
+                futs = [ex.submit(_job, m, s, size, noise, tmp, keep_dir is not None, config) for m, s in jobs]
                 for f in tqdm(as_completed(futs), total=len(futs), disable=not progress, unit="seq"):
                     results.append(f.result())
     finally:
