@@ -126,7 +126,9 @@ def run_sequence(path: Path, points: str, px_noise: float, rng, stereo: StereoCo
             rr = trackers[1].update(fr.right)
             uvl = dict(rl.points)
         t0 = time.perf_counter()
-        m = matcher.match(fr.left, fr.right, uvl, rr, radius_px=radius if rr is None else None)
+        # the trackers' fold flags, as the pipeline passes them
+        folded = None if trackers is None else {"left": trackers[0].folded, "right": trackers[1].folded}
+        m = matcher.match(fr.left, fr.right, uvl, rr, radius_px=radius if rr is None else None, folded=folded)
         t_match += time.perf_counter() - t0
         xyz = {}
         for n in NAMES:
