@@ -166,7 +166,7 @@ def _finite_uv(p):
 class StereoMatcher:
     """Finds each left point's match in the right view and triangulates it (§3.3)."""
 
-    def __init__(self, rig: Rig, config: StereoConfig | None = None):
+    def __init__(self, rig: Rig, config: StereoConfig | None = None, _reverse: bool = True):
         if not rig.is_stereo:
             raise HandmimicError("stereo matching needs a stereo rig (K2, D2, R, T in rig.yaml)")
         self.rig = rig
@@ -185,7 +185,10 @@ class StereoMatcher:
         self._P1 = np.hstack([np.eye(3), np.zeros((3, 1))])
         self._P2 = np.hstack([rig.R, rig.T[:, None]])
         self._masks: dict = {}
+        self._zcap: float | None = None  # a folded tip lies in front of the palm: the search's far depth, mm
         self.reset()
+        # the right-to-left matcher for tips folded in the right view only (built here, not in a frame)
+        self._rev = StereoMatcher(rig.swapped(), self.config, _reverse=False) if _reverse else None
 
     def reset(self) -> None:
         """Forget the disparity history (after the tracker re-initialises)."""
@@ -414,7 +417,9 @@ class StereoMatcher:
             if name != "wrist" and st == (True, False):
                 win, trk = None, None  # only the left view folded: the right tracker is on the knuckle
                 single.append(name)
+            self._zcap = self._ref_depth + 10.0 if (st == (True, False) and self._ref_depth is not None) else None
             c = self._correlate(name, left_grey, right_grey, (W, H), uvs[name], ideal[name], win, trk, r)
+            self._zcap = None
             if isinstance(c, StereoPoint):
                 out[name] = c
             elif name == "wrist":
@@ -440,10 +445,11 @@ class StereoMatcher:
     def _match_reverse(self, left_grey, right_grey, points: dict, radius: float) -> dict:
         """Right-view points matched in the left view (the swapped rig, the same checks), xyz in the
         left camera frame; their StereoPoint's ``right`` is the right view's point."""
-        if getattr(self, "_rev", None) is None:
-            self._rev = StereoMatcher(self.rig.swapped(), self.config)
         rv = self._rev
+        if rv is None:  # (the reverse matcher itself)
+            return {n: StereoPoint(None, None, False, None, 0.0) for n in points}
         rv._ref_depth = self._ref_depth
+        rv._zcap = None if self._ref_depth is None else self._ref_depth + 10.0  # (the right camera's depth is near)
         for n in list(rv._disp):
             if n not in points:  # only the history of a continuous reverse match is kept
                 rv._disp.pop(n, None)
@@ -518,6 +524,8 @@ class StereoMatcher:
         if self._ref_depth is not None:
             zlo = max(zlo, self._ref_depth - cfg.hand_front_mm)
             zhi = min(zhi, self._ref_depth + cfg.hand_back_mm)
+        if self._zcap is not None and window is None:
+            zhi = max(zlo + 1.0, min(zhi, self._zcap))
         pi, t = self._inf_point(uvi, line)
         if prev is not None:
             dlo, dhi = prev - cfg.max_disparity_jump_px, prev + cfg.max_disparity_jump_px
