@@ -40,6 +40,7 @@ class PipelineConfig:
 
     mono: bool = False
     calib_frames: int = 8
+    palm_tracking: bool = True  # False: the paper's fixed hand orientation (§4.1)
     tracker: Any = None
     stereo: Any = None
     ik: Any = None
@@ -55,12 +56,13 @@ class PipelineConfig:
         from handmimic.vision.tracker import TrackerConfig
 
         d = dict(d or {})
-        unknown = set(d) - {"mono", "calib_frames", "tracker", "stereo", "ik"}
+        unknown = set(d) - {"mono", "calib_frames", "palm_tracking", "tracker", "stereo", "ik"}
         if unknown:
             raise HandmimicError(f"unknown pipeline settings {sorted(unknown)}; "
                                  "expected mono, calib_frames, tracker, stereo, ik")
         try:
             return cls(mono=bool(d.get("mono", False)), calib_frames=int(d.get("calib_frames", 8)),
+                       palm_tracking=bool(d.get("palm_tracking", True)),
                        tracker=TrackerConfig.from_dict(d.get("tracker") or {}),
                        stereo=StereoConfig.from_dict(d.get("stereo") or {}),
                        ik=IKConfig.from_dict(d.get("ik") or {}))
@@ -135,6 +137,11 @@ class Pipeline:
 
         self.calibration = calibration
         self.solver = HandSolver(calibration, self.config.ik or IKConfig())
+        self.palm = None
+        if self.config.palm_tracking:
+            from handmimic.hand.palm import PalmTracker
+
+            self.palm = PalmTracker(calibration)
 
     def _solve_stereo(self, xyz: dict) -> dict | None:
         if self._need_calib:
@@ -155,7 +162,8 @@ class Pipeline:
                 log.info("hand calibrated from %d open-hand frames", len(self._calib_xyz))
         if self.solver is None:
             return None
-        res = self.solver.solve(xyz)
+        palm = self.palm.update(xyz) if self.palm is not None else None
+        res = self.solver.solve(xyz, palm=palm)
         return dict(res.joints)
 
     def _solve_mono(self, left_points: dict, shape) -> dict | None:

@@ -31,7 +31,7 @@ def _load_config(path: str | None) -> dict | None:
         raise HandmimicError(f"config file {p} is not valid YAML: {str(e).splitlines()[0]}") from None
     if not isinstance(d, dict):
         raise HandmimicError(f"config file {p} must hold a mapping (tracker:, stereo:, ik:, ...)")
-    if d and not set(d) & {"tracker", "stereo", "ik", "mono", "calib_frames"}:
+    if d and not set(d) & {"tracker", "stereo", "ik", "mono", "calib_frames", "palm_tracking"}:
         d = {"tracker": d}  # a file of tracker settings alone
     return d
 

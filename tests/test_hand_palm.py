@@ -1,0 +1,36 @@
+"""The per-frame palm orientation from the open fingers (hand/palm.py)."""
+
+import cv2
+import numpy as np
+
+from handmimic.hand.calibration import HandCalibration
+from handmimic.hand.model import HandModel, HandParams, HandPose, zero_joints
+from handmimic.hand.palm import PalmTracker
+
+
+def _angle(R1, R2):
+    return np.degrees(np.arccos(np.clip((np.trace(R1.T @ R2) - 1) / 2, -1, 1)))
+
+
+def test_a_rolled_open_hand_gives_its_rotation_and_a_fist_keeps_the_last():
+    params = HandParams()
+    pose0 = HandPose.facing_camera(500.0)
+    cal = HandCalibration(params, pose0.R, pose0.t)
+    tracker = PalmTracker(cal)
+    model = HandModel(params)
+    turn = cv2.Rodrigues(np.radians([3.0, -4.0, 8.0]))[0]
+    rolled = HandPose(turn @ pose0.R, pose0.t + [5.0, -3.0, 10.0])
+    pts = model.points(zero_joints(), rolled)
+    est = tracker.update(pts)
+    assert _angle(est.R, rolled.R) < 0.3 and np.allclose(est.t, rolled.t)
+    # every finger closed: nothing is observed, the last orientation is kept
+    fist = zero_joints()
+    for f in ("index", "middle", "ring"):
+        fist.update({f"{f}_mcp_fe": 70.0, f"{f}_pip_fe": 90.0, f"{f}_dip_fe": 60.0})
+    est2 = tracker.update(model.points(fist, HandPose(pose0.R, rolled.t)))
+    assert _angle(est2.R, rolled.R) < 0.3
+    # a wildly wrong frame (more than the believable turn) is not taken
+    wild = HandPose(cv2.Rodrigues(np.radians([0, 0, 60.0]))[0] @ pose0.R, pose0.t)
+    est3 = tracker.update(model.points(zero_joints(), wild))
+    assert _angle(est3.R, rolled.R) < 0.3
+    assert tracker.update({"index": None}) is None  # no wrist point
