@@ -79,6 +79,7 @@ class VideoSink:
         self._n = 0
         self._stills_every = max(1, (total or 300) // max(1, stills))
         self.stills: list[np.ndarray] = []
+        self._best = -1.0
 
     def write(self, result) -> None:
         robot = None
@@ -99,8 +100,17 @@ class VideoSink:
         if img.shape[1::-1] != self._size:
             img = cv2.resize(img, self._size)
         self._writer.write(img)
-        if self._n % self._stills_every == 0:
+        # one still per stretch of frames: the one where the hand is most closed,
+        # so the contact sheet shows postures, not only the open hand between them
+        k = self._n // self._stills_every
+        hum = result.record.get("human") or {}
+        closed = sum(abs(v) for v in hum.values() if v is not None)
+        if k >= len(self.stills):
             self.stills.append(img)
+            self._best = closed
+        elif closed > self._best:
+            self.stills[k] = img
+            self._best = closed
         self._n += 1
 
     def close(self) -> None:
