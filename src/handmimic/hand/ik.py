@@ -44,12 +44,12 @@ non-finite point keeps that finger's previous joints.
 from __future__ import annotations
 
 import bisect
-import dataclasses
 import math
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from handmimic.config import dataclass_from_dict
 from handmimic.errors import HandmimicError
 from handmimic.hand.calibration import HandCalibration
 from handmimic.hand.model import DIP_PIP_RATIO, HUMAN_JOINTS, LIMITS, HandPose
@@ -86,15 +86,7 @@ class IKConfig:
 
     @classmethod
     def from_dict(cls, d: dict | None) -> "IKConfig":
-        d = dict(d or {})
-        names = {f.name for f in dataclasses.fields(cls)}
-        bad = sorted(set(d) - names)
-        if bad:
-            raise HandmimicError(f"ik config: unknown key(s) {bad}; known keys are {sorted(names)}")
-        try:
-            return cls(**d)
-        except TypeError as e:
-            raise HandmimicError(f"ik config: {e}") from None
+        return dataclass_from_dict(cls, d, "ik")
 
 
 @dataclass

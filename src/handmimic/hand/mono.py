@@ -45,13 +45,13 @@ structurally lost:
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from dataclasses import dataclass, field
 
 import cv2
 import numpy as np
 
+from handmimic.config import dataclass_from_dict
 from handmimic.errors import HandmimicError
 from handmimic.hand.calibration import HandCalibration
 from handmimic.hand.ik import IKResult
@@ -92,12 +92,7 @@ class MonoConfig:
 
     @classmethod
     def from_dict(cls, d: dict | None) -> "MonoConfig":
-        d = dict(d or {})
-        names = {f.name for f in dataclasses.fields(cls)}
-        bad = sorted(set(d) - names)
-        if bad:
-            raise HandmimicError(f"mono config: unknown key(s) {bad}; known keys are {sorted(names)}")
-        return cls(**d)
+        return dataclass_from_dict(cls, d, "mono")
 
 
 def _uv(p):

@@ -32,6 +32,7 @@ from typing import Any
 
 import yaml
 
+from handmimic.config import dataclass_from_dict
 from handmimic.errors import HandmimicError
 
 METHODS = ("paper", "refined")
@@ -220,15 +221,7 @@ class TrackerConfig:
     @classmethod
     def from_dict(cls, d: dict[str, Any] | None) -> "TrackerConfig":
         """Build from a mapping (e.g. the ``tracker:`` section of a YAML file); unknown keys are an error."""
-        d = dict(d or {})
-        names = {f.name for f in dataclasses.fields(cls)}
-        bad = sorted(set(d) - names)
-        if bad:
-            raise HandmimicError(f"tracker config: unknown key(s) {bad}; known keys are {sorted(names)}")
-        try:
-            return cls(**d)
-        except TypeError as e:  # wrong value types
-            raise HandmimicError(f"tracker config: {e}") from None
+        return dataclass_from_dict(cls, d, "tracker")
 
     @classmethod
     def from_yaml(cls, path: str | Path) -> "TrackerConfig":

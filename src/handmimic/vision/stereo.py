@@ -40,6 +40,7 @@ from dataclasses import dataclass, field
 import cv2
 import numpy as np
 
+from handmimic.config import dataclass_from_dict
 from handmimic.errors import HandmimicError
 from handmimic.geometry.rig import Rig
 
@@ -112,15 +113,7 @@ class StereoConfig:
 
     @classmethod
     def from_dict(cls, d: dict | None) -> "StereoConfig":
-        d = dict(d or {})
-        names = {f.name for f in dataclasses.fields(cls)}
-        bad = sorted(set(d) - names)
-        if bad:
-            raise HandmimicError(f"stereo config: unknown key(s) {bad}; known keys are {sorted(names)}")
-        try:
-            return cls(**d)
-        except TypeError as e:
-            raise HandmimicError(f"stereo config: {e}") from None
+        return dataclass_from_dict(cls, d, "stereo")
 
 
 @dataclass
