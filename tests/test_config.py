@@ -26,3 +26,18 @@ def test_bad_values_are_refused_at_load_time():
     with pytest.raises(HandmimicError, match="unknown pipeline settings"):
         PipelineConfig.from_dict({"trackr": {}})
     assert PipelineConfig.from_dict({"palm_tracking": False, "ik": {"max_iterations": 5}}).ik.max_iterations == 5
+
+
+def test_every_yaml_file_kind_gives_one_clear_error(tmp_path):
+    from handmimic.hand.model import load_hand
+    from handmimic.robot.description import RobotDescription
+    from handmimic.robot.mapping import MappingConfig
+
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("a: [1, 2\n")
+    for load, what in ((load_hand, "hand file"), (RobotDescription.load, "robot description"),
+                       (MappingConfig.from_yaml, "mapping config"), (TrackerConfig.from_yaml, "tracker config")):
+        with pytest.raises(HandmimicError, match=f"{what} .* is not valid YAML"):
+            load(bad)
+        with pytest.raises(HandmimicError, match=f"{what} .* does not exist"):
+            load(tmp_path / "missing.yaml")

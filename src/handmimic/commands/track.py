@@ -20,15 +20,10 @@ from handmimic.errors import HandmimicError
 def _load_config(path: str | None) -> dict | None:
     if path is None:
         return None
-    import yaml
+    from handmimic.config import read_yaml
 
     p = Path(path)
-    if not p.is_file():
-        raise HandmimicError(f"config file {p} does not exist")
-    try:
-        d = yaml.safe_load(p.read_text()) or {}
-    except yaml.YAMLError as e:
-        raise HandmimicError(f"config file {p} is not valid YAML: {str(e).splitlines()[0]}") from None
+    d = read_yaml(p, "config file") or {}
     if not isinstance(d, dict):
         raise HandmimicError(f"config file {p} must hold a mapping (tracker:, stereo:, ik:, ...)")
     if d and not set(d) & {"tracker", "stereo", "ik", "mono", "calib_frames", "palm_tracking"}:

@@ -398,15 +398,10 @@ def save_hand(params: HandParams, path: str | Path, extra: dict | None = None) -
 
 def load_hand(path: str | Path) -> tuple[HandParams, dict]:
     """Read a hand file written by :func:`save_hand`; returns (params, the other keys)."""
-    import yaml
+    from handmimic.config import read_yaml
 
     p = Path(path)
-    if not p.is_file():
-        raise HandmimicError(f"hand file {p} does not exist")
-    try:
-        data = yaml.safe_load(p.read_text())
-    except yaml.YAMLError as e:
-        raise HandmimicError(f"hand file {p} is not valid YAML: {str(e).splitlines()[0]}") from None
+    data = read_yaml(p, "hand file")
     if not isinstance(data, dict) or "hand" not in data:
         raise HandmimicError(f"hand file {p} has no 'hand' key")
     params = HandParams.from_dict(data.pop("hand"))

@@ -20,8 +20,8 @@ import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
-import yaml
 
+from handmimic.config import read_yaml
 from handmimic.errors import HandmimicError
 
 ROBOTS_DIR = Path(__file__).resolve().parents[1] / "data" / "robots"
@@ -106,13 +106,7 @@ class RobotDescription:
                     "or the path of a robot YAML file"
                 )
             p = cand
-        if not p.is_file():
-            raise HandmimicError(f"robot description {p} does not exist")
-        try:
-            raw = yaml.safe_load(p.read_text())
-        except yaml.YAMLError as e:
-            raise HandmimicError(f"{p}: not valid YAML ({e.__class__.__name__})") from None
-        return cls.from_dict(raw, source=p)
+        return cls.from_dict(read_yaml(p, "robot description"), source=p)
 
     @classmethod
     def from_dict(cls, raw: dict, source: Path | None = None) -> "RobotDescription":

@@ -19,8 +19,8 @@ import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
-import yaml
 
+from handmimic.config import read_yaml
 from handmimic.errors import HandmimicError
 from handmimic.robot.description import RobotDescription
 from handmimic.robot.safety import RateLimiter
@@ -107,10 +107,7 @@ class MappingConfig:
 
     @classmethod
     def from_yaml(cls, path: str | Path) -> "MappingConfig":
-        p = Path(path)
-        if not p.is_file():
-            raise HandmimicError(f"mapping config {p} does not exist")
-        return cls.from_dict(yaml.safe_load(p.read_text()))
+        return cls.from_dict(read_yaml(path, "mapping config"))
 
 
 def joint_maps_from_dict(raw: dict) -> list[JointMap]:

@@ -30,9 +30,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import yaml
 
-from handmimic.config import dataclass_from_dict
+from handmimic.config import dataclass_from_dict, read_yaml
 from handmimic.errors import HandmimicError
 
 METHODS = ("paper", "refined")
@@ -227,12 +226,7 @@ class TrackerConfig:
     def from_yaml(cls, path: str | Path) -> "TrackerConfig":
         """Load from a YAML file holding the keys at top level or under ``tracker:``."""
         p = Path(path)
-        try:
-            data = yaml.safe_load(p.read_text()) or {}
-        except OSError as e:
-            raise HandmimicError(f"cannot read tracker config {p}: {e.strerror}") from None
-        except yaml.YAMLError as e:
-            raise HandmimicError(f"tracker config {p} is not valid YAML: {e}") from None
+        data = read_yaml(p, "tracker config") or {}
         if not isinstance(data, dict):
             raise HandmimicError(f"tracker config {p} must hold a mapping of keys")
         if "tracker" in data and isinstance(data["tracker"], dict):
