@@ -127,7 +127,6 @@ class Pipeline:
         self._mono_solver = None
         self._last_human: dict | None = None
         self._last_robot: dict | None = None
-        self._was_tracking = False
         self._need_calib = True
         self._hand_file = hand
 
@@ -242,7 +241,6 @@ class Pipeline:
             if self.solver is not None:
                 self.solver.reset()
             self._mono_solver = None
-        self._was_tracking = state == "tracking"
         if human is not None:
             self._last_human = {k: float(human[k]) for k in HUMAN_JOINTS if k in human}
         t4 = time.perf_counter()
