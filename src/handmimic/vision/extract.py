@@ -119,6 +119,69 @@ def response_peaks(resp: np.ndarray, min_score: float, rel: float, k: int) -> li
     return res
 
 
+def stack_peaks(resps: np.ndarray, min_score: float, rel: float, k: int) -> list[tuple[float, float, float, int]]:
+    """Step 2 for a stack of response images (T, h, w) at once: exactly
+    ``[(x, y, s, t) for t in range(T) for x, y, s in response_peaks(resps[t], ...)]``.
+
+    One connected-component labelling for all responses: they are stacked
+    vertically with an empty row between two, so no region joins two responses
+    (8-connectivity), each thresholded at its own adaptive level. A region's
+    peak is its maximum (the first in row-major order among equals, as
+    cv2.minMaxLoc gives it); a response keeps its ``k`` best regions, ordered
+    as :func:`response_peaks` orders them (score, then row, then column, all
+    descending)."""
+    T, h, w = resps.shape
+    if not resps.size:
+        return []
+    flat = resps.reshape(T, h * w)
+    am = flat.argmax(axis=1)
+    m = flat[np.arange(T), am].astype(np.float64)  # minMaxLoc's maximum, in double
+    ok = m > min_score
+    if not ok.any():
+        return []
+    # the levels as cv2.threshold applies them to float32 images: max(min_score, rel m), to float32
+    thr = np.where(ok, np.maximum(min_score, rel * m), np.inf).astype(np.float32)
+    binary = np.zeros((T, h + 1, w), np.uint8)
+    np.greater(resps, thr[:, None, None], out=binary[:, :h, :])
+    n, labels = cv2.connectedComponents(binary.reshape(T * (h + 1), w), connectivity=8, ltype=cv2.CV_32S)
+    lab = labels.reshape(-1)
+    idx = np.flatnonzero(lab)
+    t, rem = np.divmod(idx, (h + 1) * w)
+    i, j = np.divmod(rem, w)
+    vals = resps[t, i, j]
+    labs = lab[idx]
+    # per region its maximum, the first in raster order among equal values
+    order = np.lexsort((idx, -vals, labs))
+    first = np.ones(order.shape[0], bool)
+    first[1:] = labs[order[1:]] != labs[order[:-1]]
+    rep = order[first]
+    rt, rs, ri, rj = t[rep], vals[rep].astype(np.float64), i[rep], j[rep]
+    # each response's regions: score, then row, then column, descending; the best k
+    o = np.lexsort((-rj, -ri, -rs, rt))
+    rt, rs, ri, rj = rt[o], rs[o], ri[o], rj[o]
+    start = np.ones(rt.shape[0], bool)
+    start[1:] = rt[1:] != rt[:-1]
+    gstart = np.maximum.accumulate(np.where(start, np.arange(rt.shape[0]), 0))
+    keep = (np.arange(rt.shape[0]) - gstart) < k
+    rt, rs, ri, rj = rt[keep], rs[keep], ri[keep], rj[keep]
+    if not rt.shape[0]:
+        return []
+    # sub-pixel, as _subpixel (the same float64 arithmetic, vectorised)
+    r = resps[rt]
+    jl, jr = np.maximum(rj - 1, 0), np.minimum(rj + 1, w - 1)
+    iu, id_ = np.maximum(ri - 1, 0), np.minimum(ri + 1, h - 1)
+    nb = np.arange(rt.shape[0])
+    b = r[nb, ri, rj].astype(np.float64)
+    a, c = r[nb, ri, jl].astype(np.float64), r[nb, ri, jr].astype(np.float64)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        den = a - 2 * b + c
+        dx = np.where((rj > 0) & (rj < w - 1) & (den < 0), np.minimum(0.5, np.maximum(-0.5, 0.5 * (a - c) / den)), 0.0)
+        a, c = r[nb, iu, rj].astype(np.float64), r[nb, id_, rj].astype(np.float64)
+        den = a - 2 * b + c
+        dy = np.where((ri > 0) & (ri < h - 1) & (den < 0), np.minimum(0.5, np.maximum(-0.5, 0.5 * (a - c) / den)), 0.0)
+    return list(zip((rj + dx).tolist(), (ri + dy).tolist(), rs.tolist(), rt.tolist()))
+
+
 def group_peaks(peaks: list[Peak], dist: float) -> list[list[Peak]]:
     """Step 3: greedy grouping of near responses, one point per template per group,
     ranked by size then summed score."""
@@ -146,6 +209,35 @@ def _sample(img: np.ndarray, pts: np.ndarray) -> np.ndarray:
     return cv2.remap(img, mx, my, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)[0]
 
 
+def _sample_line(img: np.ndarray, c, d, ts: np.ndarray) -> np.ndarray:
+    """As :func:`_sample` at the points c + t d, t in ``ts`` (px): one remap for the line.
+    (The same float64 products and sums as ``c[None, :] + ts[:, None] * d[None, :]``.)"""
+    m = (np.asarray(c, float)[:, None] + np.asarray(d, float)[:, None] * ts[None, :]).astype(np.float32)
+    return cv2.remap(img, m[0:1], m[1:2], cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)[0]
+
+
+_LINES: dict = {}  # (kind, r, step) -> the sample positions of a profile line and its fixed indices
+
+
+def _line(kind: str, r: float, step: float):
+    key = (kind, r, step)
+    v = _LINES.get(key)
+    if v is None:
+        if len(_LINES) > 4096:  # refine's local radii vary continuously: keep the cache bounded
+            _LINES.clear()
+        if kind == "outer":
+            ts = np.arange(-0.5 * r, 3.0 * r + step, step)
+            v = (ts, int(np.count_nonzero(ts <= 0.5 * r)))
+        else:
+            ts = np.arange(-2.5 * r, 2.5 * r + step, step)
+            ic = int(np.argmin(np.abs(ts)))
+            w = int(0.4 * r / step)
+            rev = -ts[::-1]
+            v = (ts, max(0, ic - w), ic + w + 1, rev)
+        _LINES[key] = v
+    return v
+
+
 def _falling_edge(f: np.ndarray, ts: np.ndarray, i0: int, min_contrast: float = 6.0) -> float | None:
     """Where profile ``f`` (sampled at ``ts``, outward) falls steepest after index ``i0``,
     before it reaches the background; sub-pixel (parabola through the derivative).
@@ -154,45 +246,41 @@ def _falling_edge(f: np.ndarray, ts: np.ndarray, i0: int, min_contrast: float = 
     down toward the rim, which would pull a half-way crossing inward (by about a
     pixel on the renders), while the step to the background stays the steepest."""
     seg = f[i0:]
-    if seg.size < 3:
+    if seg.shape[0] < 3:
         return None
-    fg = float(seg[0])
-    j_min = int(np.argmin(seg))
-    bg = float(seg[j_min])
-    if fg - bg < min_contrast or j_min < 1:
+    j_min = int(seg.argmin())
+    if j_min < 1 or float(seg[0]) - float(seg[j_min]) < min_contrast:
         return None
-    g = np.diff(seg[: j_min + 1])  # g[k] = f[k+1] - f[k], most negative at the edge
-    k = int(np.argmin(g))
+    g = seg[1:j_min + 1] - seg[:j_min]  # np.diff: g[k] = f[k+1] - f[k], most negative at the edge
+    k = int(g.argmin())
     off = 0.0
-    if 0 < k < len(g) - 1:
-        a, b, c = g[k - 1], g[k], g[k + 1]
+    if 0 < k < j_min - 1:
+        a, b, c = g[k - 1], g[k], g[k + 1]  # float32 scalars, as np.diff gave them
         den = a - 2 * b + c
         if den > 0:
-            off = float(np.clip(0.5 * (a - c) / den, -0.5, 0.5))
+            off = float(min(0.5, max(-0.5, 0.5 * (a - c) / den)))
     step = float(ts[1] - ts[0])
     return float(ts[i0] + (k + 0.5 + off) * step)
 
 
 def _outer_edge(img, c, d, r, step=0.5, min_contrast=6.0):
     """Distance t along d from c to the fingertip's outer edge; None without contrast."""
-    ts = np.arange(-0.5 * r, 3.0 * r + step, step)
-    f = _sample(img, c[None, :] + ts[:, None] * d[None, :])
-    inner = ts <= 0.5 * r
-    i0 = int(np.argmax(np.where(inner, f, -1e9)))
+    ts, n_in = _line("outer", r, step)  # ts <= 0.5 r: a prefix of the increasing ts
+    f = _sample_line(img, c, d, ts)
+    i0 = int(f[:n_in].argmax())
     return _falling_edge(f, ts, i0, min_contrast)
 
 
 def _side_edges(img, c, n, r, step=0.5, min_contrast=6.0):
     """Signed distances (t_left, t_right) along n from c to the finger's two side edges, or None."""
-    ts = np.arange(-2.5 * r, 2.5 * r + step, step)
-    f = _sample(img, c[None, :] + ts[:, None] * n[None, :])
-    ic = int(np.argmin(np.abs(ts)))
-    w = int(0.4 * r / step)
-    lo = max(0, ic - w)
-    i_max = lo + int(np.argmax(f[lo: ic + w + 1]))
+    ts, lo, hi, rev = _line("side", r, step)
+    f = _sample_line(img, c, n, ts)
+    i_max = lo + int(f[lo:hi].argmax())
     right = _falling_edge(f, ts, i_max, min_contrast)
-    left = _falling_edge(f[::-1], -ts[::-1], len(f) - 1 - i_max, min_contrast)
-    if right is None or left is None:
+    if right is None:
+        return None
+    left = _falling_edge(f[::-1], rev, len(f) - 1 - i_max, min_contrast)
+    if left is None:
         return None
     return -left, right
 
@@ -214,6 +302,10 @@ class Extractor:
         # a tip's fall to the background must be at least this (grey levels): normalized
         # correlation alone also scores the faint texture of a palm
         self.min_contrast = 6.0
+        # True: all templates' peaks found in one labelling (stack_peaks); False: the reference
+        # loop over response_peaks. The same candidates either way (tests/test_vision_speed_equivalence.py)
+        self.batched = True
+        self._dirs: dict[float, list[tuple[float, float]]] = {}
 
     def bank(self, work_radius: float) -> list[Template]:
         key = round(work_radius * 4) / 4
@@ -258,16 +350,26 @@ class Extractor:
         if work.shape[0] < bank[0].image.shape[0] or work.shape[1] < bank[0].image.shape[1]:
             return []
         # 1-2: responses and their peaks
+        th = bank[0].image.shape[0]
+        half = bank[0].half
         peaks: list[Peak] = []
-        for ti, t in enumerate(bank):
-            resp = cv2.matchTemplate(work, t.image, cv2.TM_CCOEFF_NORMED)
-            for x, y, sc in response_peaks(resp, cfg.min_score, cfg.rel_threshold, cfg.peaks_per_response):
-                # work pixel (x + half) -> full-image coordinate
-                u = x0 + (x + t.half + 0.5) / sx - 0.5
-                v = y0 + (y + t.half + 0.5) / sy - 0.5
-                peaks.append(Peak(u, v, sc, ti))
-        if not peaks:
-            return []
+        if self.batched:
+            # every template's response into one stack, the peaks of all in one labelling
+            resps = np.empty((len(bank), work.shape[0] - th + 1, work.shape[1] - th + 1), np.float32)
+            for ti, t in enumerate(bank):
+                cv2.matchTemplate(work, t.image, cv2.TM_CCOEFF_NORMED, resps[ti])
+            found = stack_peaks(resps, cfg.min_score, cfg.rel_threshold, cfg.peaks_per_response)
+        else:  # the reference path: one response at a time (the same peaks)
+            found = []
+            for ti, t in enumerate(bank):
+                resp = cv2.matchTemplate(work, t.image, cv2.TM_CCOEFF_NORMED)
+                found += [(x, y, sc, ti) for x, y, sc in
+                          response_peaks(resp, cfg.min_score, cfg.rel_threshold, cfg.peaks_per_response)]
+        for x, y, sc, ti in found:
+            # work pixel (x + half) -> full-image coordinate
+            u = x0 + (x + half + 0.5) / sx - 0.5
+            v = y0 + (y + half + 0.5) / sy - 0.5
+            peaks.append(Peak(u, v, sc, ti))
         # 3: groups, ranked
         groups = group_peaks(peaks, cfg.group_dist_r * self.radius)
         groups = [g for g in groups if len(g) >= cfg.min_group_size and any(p.template > 0 for p in g)]
@@ -289,20 +391,36 @@ class Extractor:
     def _candidate(self, g: list[Peak], bank, img, origin) -> Candidate:
         """Steps 4-5 for one group, the paper's way; ``img`` is the blurred full-resolution window."""
         o = np.array(origin, float)
-        cen = np.array([[p.u, p.v] for p in g]).mean(axis=0)
-        vec = np.zeros(2)
+        n = len(g)
+        # (the same sums, in the same order, as numpy's mean over the group and its += loop)
+        cu = cv = 0.0
+        for p in g:
+            cu += p.u
+            cv += p.v
+        cen = np.array([cu / n, cv / n])
+        dirs = self._dirs.get(id(bank))
+        if dirs is None:
+            dirs = self._dirs[id(bank)] = [tuple(t.direction.tolist()) for t in bank]
+        vx = vy = 0.0
         tot = 1e-9
         for p in g:
             if p.template > 0:
-                vec += max(p.score, 0.0) * bank[p.template].direction
-                tot += max(p.score, 0.0)
+                w = max(p.score, 0.0)
+                dx, dy = dirs[p.template]
+                vx += w * dx
+                vy += w * dy
+                tot += w
+        vec = np.array([vx, vy])
         nrm = float(np.linalg.norm(vec))
         d = vec / nrm if nrm > 1e-9 else np.array([0.0, -1.0])
         r = self.radius
         c = cen - o  # window coordinates
         t = _outer_edge(img, c, d, r, min_contrast=self.min_contrast)
         cand, edge_ok = (c + (t - r) * d, True) if t is not None else (c, False)
-        return Candidate(uv=cand + o, direction=d, score=float(np.mean([p.score for p in g])), count=len(g),
+        sc = 0.0
+        for p in g:
+            sc += p.score
+        return Candidate(uv=cand + o, direction=d, score=float(sc / n), count=n,
                          radius=r, centroid=cen, edge_found=edge_ok, peaks=g, strength=nrm / tot,
                          _img=img, _origin=o)
 

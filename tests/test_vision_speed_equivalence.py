@@ -1,0 +1,141 @@
+"""The fast paths of the §3.2 extraction give the very results of the reference code.
+
+Speed work (benchmarks/bench_extract.py) batched the peak search of all
+template responses into one labelling and trimmed the edge profiles' Python
+calls; these tests hold them to the reference, bit for bit where the
+arithmetic is the same: the old per-response loop (``response_peaks``), the
+old edge-profile code (copied here), and whole tracker runs on a constructed
+moving hand with the reference path selected.
+"""
+
+import math
+
+import cv2
+import numpy as np
+import pytest
+
+from handmimic.vision import extract as ex
+from handmimic.vision.constructed import hand_image
+from handmimic.vision.extract import response_peaks, stack_peaks
+from handmimic.vision.tracker import POINTS, FingertipTracker
+
+
+# ---- the reference edge-profile code, as it was before the speed work ------------------------
+def _ref_sample(img, pts):
+    mx = np.ascontiguousarray(pts[:, 0], np.float32).reshape(1, -1)
+    my = np.ascontiguousarray(pts[:, 1], np.float32).reshape(1, -1)
+    return cv2.remap(img, mx, my, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)[0]
+
+
+def _ref_falling_edge(f, ts, i0, min_contrast=6.0):
+    seg = f[i0:]
+    if seg.size < 3:
+        return None
+    fg = float(seg[0])
+    j_min = int(np.argmin(seg))
+    bg = float(seg[j_min])
+    if fg - bg < min_contrast or j_min < 1:
+        return None
+    g = np.diff(seg[: j_min + 1])
+    k = int(np.argmin(g))
+    off = 0.0
+    if 0 < k < len(g) - 1:
+        a, b, c = g[k - 1], g[k], g[k + 1]
+        den = a - 2 * b + c
+        if den > 0:
+            off = float(np.clip(0.5 * (a - c) / den, -0.5, 0.5))
+    step = float(ts[1] - ts[0])
+    return float(ts[i0] + (k + 0.5 + off) * step)
+
+
+def _ref_outer_edge(img, c, d, r, step=0.5, min_contrast=6.0):
+    ts = np.arange(-0.5 * r, 3.0 * r + step, step)
+    f = _ref_sample(img, c[None, :] + ts[:, None] * d[None, :])
+    inner = ts <= 0.5 * r
+    i0 = int(np.argmax(np.where(inner, f, -1e9)))
+    return _ref_falling_edge(f, ts, i0, min_contrast)
+
+
+def _ref_side_edges(img, c, n, r, step=0.5, min_contrast=6.0):
+    ts = np.arange(-2.5 * r, 2.5 * r + step, step)
+    f = _ref_sample(img, c[None, :] + ts[:, None] * n[None, :])
+    ic = int(np.argmin(np.abs(ts)))
+    w = int(0.4 * r / step)
+    lo = max(0, ic - w)
+    i_max = lo + int(np.argmax(f[lo: ic + w + 1]))
+    right = _ref_falling_edge(f, ts, i_max, min_contrast)
+    left = _ref_falling_edge(f[::-1], -ts[::-1], len(f) - 1 - i_max, min_contrast)
+    if right is None or left is None:
+        return None
+    return -left, right
+
+
+def test_edge_profiles_equal_the_reference_bit_for_bit():
+    rng = np.random.default_rng(0)
+    found = 0
+    for it in range(400):
+        img = cv2.GaussianBlur((rng.random((60, 60)) * 255).astype(np.float32), (0, 0), float(rng.uniform(0.6, 3)))
+        if it % 2:
+            img[:, :30] += 80  # a step: real edges
+        c = rng.uniform(15, 45, 2)
+        a = rng.uniform(0, 2 * math.pi)
+        d = np.array([math.cos(a), math.sin(a)])
+        r = float(rng.uniform(4, 14))
+        for mc in (0.5, 6.0):
+            assert ex._outer_edge(img, c, d, r, min_contrast=mc) == _ref_outer_edge(img, c, d, r, min_contrast=mc)
+            got = ex._side_edges(img, c, d, r, min_contrast=mc)
+            assert got == _ref_side_edges(img, c, d, r, min_contrast=mc)
+            found += got is not None
+    assert found > 50  # the edges were found often enough to compare real values
+
+
+def test_stack_peaks_equal_the_per_response_loop():
+    rng = np.random.default_rng(1)
+    nonempty = 0
+    for it in range(600):
+        T = int(rng.integers(1, 9))
+        h, w = (int(x) for x in rng.integers(1, 20, 2))
+        R = rng.uniform(-1, 1, (T * h, w)).astype(np.float32)
+        R = cv2.GaussianBlur(R, (0, 0), float(rng.uniform(0.3, 2))).reshape(T, h, w) * float(rng.uniform(0.5, 3))
+        R = np.clip(R, -1, 1).astype(np.float32)
+        if it % 5 == 0:
+            R = np.round(R * 8) / 8  # equal maxima: the tie order must match too
+        ms, rel, k = float(rng.uniform(0, 0.5)), float(rng.uniform(0.5, 0.9)), int(rng.integers(1, 4))
+        want = [(x, y, s, t) for t in range(T) for x, y, s in response_peaks(R[t], ms, rel, k)]
+        assert stack_peaks(np.ascontiguousarray(R), ms, rel, k) == want
+        nonempty += bool(want)
+    assert nonempty > 300
+
+
+def _frames(n=24):
+    rng = np.random.default_rng(3)
+    out = []
+    for k in range(n):
+        # moving, turning, one finger flexing and stretching: windows, folds, coasting
+        flex = {"index": 0.5 * (1 - math.cos(2 * math.pi * k / n)), "ring": 0.3 * (k > n // 2)}
+        img, _ = hand_image(palm=(300 + 3.0 * k, 300 - 1.5 * k), angle_deg=0.5 * k, flex=flex, noise=4.0, rng=rng)
+        out.append(img)
+    return out
+
+
+@pytest.mark.parametrize("method", ["refined", "paper"])
+def test_tracker_points_equal_with_the_reference_paths(method, monkeypatch):
+    from handmimic.vision.config import TrackerConfig
+
+    frames = _frames()
+    fast, ref = FingertipTracker(TrackerConfig(method=method)), FingertipTracker(TrackerConfig(method=method))
+    tracked = 0
+    for img in frames:
+        a = fast.update(img)
+        if ref.extractor is not None:
+            ref.extractor.batched = False
+        b = ref.update(img)
+        if ref.extractor is not None:
+            ref.extractor.batched = False
+        assert a.state == b.state
+        for k in POINTS:
+            assert (a.points[k] is None) == (b.points[k] is None), k
+            if a.points[k] is not None:
+                assert a.points[k] == pytest.approx(b.points[k], abs=1e-9), k
+        tracked += a.state == "tracking"
+    assert tracked >= len(frames) - 2
