@@ -93,6 +93,13 @@ class TrackerConfig:
     fold_zone: float = 0.85
     fold_expect_r: float = 4.5
     fold_palm_r: float = 4.5
+    # ... or (fold_lost_band, the default) anywhere on its axis line from fold_lost_bottom to
+    # fold_lost_top palm radii above the palm centre, the lowest end found there winning: where a
+    # folded tip ends varies (R seed 0: 2 tip radii above the palm centre, 32 px below the
+    # fold_palm_r place, so the lost ring was never found again)
+    fold_lost_band: bool = True
+    fold_lost_bottom: float = 0.0
+    fold_lost_top: float = 2.0
     fold_span_r: float = 1.8
     fold_lateral_r: float = 1.0
     fold_r_meas: float = 1.0  # eq. 4 measurement noise std of a folded tip at (re)start, px
@@ -101,6 +108,11 @@ class TrackerConfig:
     fold_direction_deg: float = 50.0  # the found end must point within this of "toward the wrist"
     fold_confirm: int = 3  # frames in a row the folded tip must be found before the filter goes there
     fold_still_r: float = 0.5  # ... within this of one place relative to the tracked knuckle (the fold is over)
+    # the edge test of a folded (dark, on-hand) tip: its fall to the palm around it must be at
+    # least this fraction of the set-up contrast (hand vs background); 0 = the plain extraction's
+    # min_contrast_frac (measured: the shaded cap is ~15 % of the set-up contrast darker than the
+    # palm, so the plain 25 % test rejected every folded tip once the finger was lost)
+    fold_min_contrast_frac: float = 0.05
     fold_coast: int = 40  # a folded tip without a candidate this many frames is lost (looked for again)
     # beyond the paper ("refined"): the thumb folding across the palm. Over the palm its tip cap
     # is as bright as the palm around it and marked only by the dark rim of its silhouette: in a
@@ -116,6 +128,15 @@ class TrackerConfig:
     thumb_rim_mask: bool = False  # the background filled bright first (measured: T better at noise 8, worse elsewhere)
     thumb_rim_reach: float = 1.3  # ... and at most this many palm radii above the palm centre
     thumb_rim_gate_r: float = 3.0  # a rim candidate must lie within this of the thumb's prediction
+    # beyond the paper ("refined"): the palm centre (and so the wrist point, §3.1's fifth point)
+    # measured by matching the set-up silhouette of the lower palm and wrist (the hand mask,
+    # normalized correlation, translation only) within palm_search_r palm radii of its prediction,
+    # instead of the centre of the mask's distance-transform plateau, which is flat along a palm
+    # running into the wrist and wandered by up to 0.5 palm radii as fingers folded over the
+    # palm (R seed 0: +-15 px on a still hand); a match below palm_match_score falls back to it
+    palm_match: bool = True
+    palm_search_r: float = 0.5
+    palm_match_score: float = 0.6
     # data association (§3.2): gate on the innovation covariance
     gate_chi2: float = 13.8  # chi-square, 2 dof, 99.9 %
     gate_max_r: float = 4.0  # and never farther than this from the prediction
@@ -166,9 +187,13 @@ class TrackerConfig:
         if not 0.0 < self.fold_zone <= 1.0:
             raise HandmimicError("tracker config: fold_zone must be in (0, 1]")
         for name in ("fold_expect_r", "fold_span_r", "fold_lateral_r", "fold_gate_r", "fold_r_meas",
-                     "thumb_rim_gate_r", "thumb_rim_reach"):
+                     "thumb_rim_gate_r", "thumb_rim_reach", "palm_search_r"):
             if not float(getattr(self, name)) > 0:
                 raise HandmimicError(f"tracker config: {name} must be > 0, got {getattr(self, name)!r}")
+        if not self.fold_lost_bottom < self.fold_lost_top:
+            raise HandmimicError("tracker config: fold_lost_bottom must be below fold_lost_top")
+        if not 0.0 <= self.fold_min_contrast_frac < 1.0:
+            raise HandmimicError("tracker config: fold_min_contrast_frac must be in [0, 1)")
         if not 0.0 < self.thumb_rim_fill <= 1.0:
             raise HandmimicError("tracker config: thumb_rim_fill must be in (0, 1]")
         if not -1.0 < self.thumb_rim_score < 1.0:
@@ -191,6 +216,11 @@ class TrackerConfig:
     def thumb_rim_on(self) -> bool:
         """Is the thumb's rim search used (``refined`` with ``thumb_rim``)?"""
         return self.thumb_rim and self.method == "refined"
+
+    @property
+    def palm_match_on(self) -> bool:
+        """Is the palm centre measured by the silhouette match (``refined`` with ``palm_match``)?"""
+        return self.palm_match and self.method == "refined"
 
     @property
     def fold_on(self) -> bool:

@@ -85,6 +85,12 @@ def _rot(d: np.ndarray, deg: float) -> np.ndarray:
     return np.array([c * d[0] - s_ * d[1], s_ * d[0] + c * d[1]])
 
 
+def _parabola(a: float, b: float, c: float) -> float:
+    """Sub-sample offset of the peak of the parabola through (-1, a), (0, b), (1, c), in [-0.5, 0.5]."""
+    den = a - 2.0 * b + c
+    return float(np.clip(0.5 * (a - c) / den, -0.5, 0.5)) if den < 0 else 0.0
+
+
 class FingertipTracker:
     """Tracks thumb, index, middle, ring tips and the wrist in one view.
 
@@ -116,6 +122,7 @@ class FingertipTracker:
         self._wrist_offset = np.zeros(2)
         self._shape: tuple[int, int] | None = None
         self._reach: dict[str, float] = {}
+        self._palm_tpl = None
 
     def _names(self):
         return FIVE + ("wrist",)
@@ -186,10 +193,11 @@ class FingertipTracker:
         self._confirm.append(hand)
         if len(self._confirm) < self.cfg.init_confirm:
             return self._empty()
-        return self._started(hand)
+        return self._started(hand, image)
 
-    def _started(self, hand: OpenHand) -> ViewResult:
+    def _started(self, hand: OpenHand, image=None) -> ViewResult:
         self._start(hand)
+        self._palm_tpl = self._palm_template(image) if image is not None else None
         res = self._empty()
         res.points = {k: (tuple(map(float, hand.tips[k])) if k != "wrist" else tuple(map(float, hand.wrist)))
                       for k in POINTS}
@@ -258,7 +266,7 @@ class FingertipTracker:
                 pos = {k: self.filters[k].position for k in TIPS}
                 off = max(np.linalg.norm(hand.tips[k] - pos[k]) for k in TIPS)
                 if some_lost or off > 1.5 * hand.radius:
-                    return self._started(hand)
+                    return self._started(hand, image)
         return self._track_points(image)
 
     def _track_points(self, image) -> ViewResult:
@@ -386,7 +394,11 @@ class FingertipTracker:
                 folding[name] = c
         # 6 (first, as coasting fingers follow the palm): the wrist, from the palm centre
         palm_prev = self.filters["wrist"].position - self._wrist_offset
-        palm = self._measure_palm(image, preds["wrist"] - self._wrist_offset)
+        palm = None
+        if cfg.palm_match_on and self._palm_tpl is not None:
+            palm = self._match_palm(image, preds["wrist"] - self._wrist_offset)
+        if palm is None:
+            palm = self._measure_palm(image, preds["wrist"] - self._wrist_offset)
         if palm is not None:
             self.filters["wrist"].correct(palm + self._wrist_offset)
             measured["wrist"] = True
@@ -492,7 +504,16 @@ class FingertipTracker:
         n = np.array([-ax[1], ax[0]])
         top = cfg.fold_zone * self._reach[name] * hand.palm_radius
         a = float((pred - palm) @ ax)
-        if lost:
+        rho = hand.palm_radius
+        band = None
+        if lost and cfg.fold_lost_band:
+            # anywhere on its axis line over the palm, from fold_lost_bottom to fold_lost_top palm
+            # radii above the palm centre (how far down a folded tip ends depends on the hand and
+            # on how far it curls): the lowest rounded end there is the tip
+            band = (cfg.fold_lost_bottom * rho, cfg.fold_lost_top * rho)
+            expect = pred + (0.5 * (band[0] + band[1]) - a) * ax
+            lat_max = 1.5 * cfg.fold_lateral_r * r
+        elif lost:
             # the open-hand place, moved down its axis line to the expected height over the palm
             expect = pred + (cfg.fold_palm_r * r - a) * ax
             lat_max = 1.5 * cfg.fold_lateral_r * r
@@ -504,8 +525,12 @@ class FingertipTracker:
             lat_max = cfg.fold_lateral_r * r
         h, w = self._shape
         half = 2.5 * r
-        win = (int(max(0, expect[0] - half)), int(max(0, expect[1] - half)),
-               int(min(w, expect[0] + half + 1)), int(min(h, expect[1] + half + 1)))
+        hx = hy = half
+        if band is not None:
+            ext = 0.5 * (band[1] - band[0])
+            hx, hy = half + ext * abs(float(ax[0])), half + ext * abs(float(ax[1]))
+        win = (int(max(0, expect[0] - hx)), int(max(0, expect[1] - hy)),
+               int(min(w, expect[0] + hx + 1)), int(min(h, expect[1] + hy + 1)))
         best = None
         if win[2] - win[0] >= 4 and win[3] - win[1] >= 4:
             crop = feature_crop(image, self.bg, win)
@@ -518,13 +543,14 @@ class FingertipTracker:
                 self.extractor.refine(c)
                 off = c.uv - expect
                 along, lat = -float(off @ ax), abs(float(off @ n))
-                if abs(along) > cfg.fold_span_r * r or lat > lat_max or float(c.direction @ -ax) < cos_d:
+                span = cfg.fold_span_r * r if band is None else 0.5 * (band[1] - band[0])
+                if abs(along) > span or lat > lat_max or float(c.direction @ -ax) < cos_d:
                     continue
                 if float((c.uv - palm) @ ax) < 0.0:
                     continue  # below the palm centre: not a folded tip
                 if not self._body_above(mask, win, c.uv, ax, n, r, 2.0 * r):
                     continue  # nothing of the finger above it: a gap between fingers, not a folded tip
-                dist = math.hypot(along, lat)
+                dist = math.hypot(along, lat) if band is None else -along + 0.5 * lat
                 if bd is None or dist < bd:
                     best, bd = c, dist
         # seen on fold_confirm frames in a row at rest relative to the tracked point (the knuckle
@@ -605,12 +631,23 @@ class FingertipTracker:
         fill = np.percentile(vals, 90 if self.hand.polarity > 0 else 10)
         filled = np.where(m, crop, np.uint8(fill)).astype(np.uint8)
         out = []
-        for c in self.extractor.extract_crop(filled, win[:2], invert=True):
-            cos_d = float(c.direction @ down)
-            if cos_d > -0.3:  # not a clear end pointing up (a knuckle)
-                if c.strength < 0.5 or cos_d < math.cos(math.radians(self.cfg.fold_direction_deg)):
-                    self.extractor.reorient(c, down)  # mixed responses: the finger's own axis
-                out.append(c)
+        ex = self.extractor
+        keep = ex.min_contrast
+        if self.cfg.fold_min_contrast_frac > 0:
+            # a shaded tip on the lit palm differs from it by far less than the hand from the
+            # background (the set-up contrast the plain extraction's edge test is scaled to)
+            ex.min_contrast = max(6.0, self.cfg.fold_min_contrast_frac * self.hand.contrast)
+        try:
+            for c in ex.extract_crop(filled, win[:2], invert=True):
+                cos_d = float(c.direction @ down)
+                if cos_d > -0.3:  # not a clear end pointing up (a knuckle)
+                    if c.strength < 0.5 or cos_d < math.cos(math.radians(self.cfg.fold_direction_deg)):
+                        ex.reorient(c, down)  # mixed responses: the finger's own axis
+                    if c.edge_found:
+                        ex.refine(c)  # here, while the edge test is the on-hand one
+                    out.append(c)
+        finally:
+            ex.min_contrast = keep
         return out
 
     def _hand_turn(self, preds, palm: np.ndarray) -> float | None:
@@ -675,6 +712,72 @@ class FingertipTracker:
                     if (sgn * (rel[k] - rel[FIVE[j]])) * (j - i) < 0:
                         proposals.pop(k, None)
                         break
+
+    def _palm_box(self, centre: np.ndarray, grow: float = 0.0) -> Window:
+        """The box of the palm template around palm centre ``centre``: from 0.4 palm radii above
+        it to 1.6 below (the lower palm and the wrist, which folding fingers do not cover), 1.4
+        radii either side; ``grow`` px more on every side (the search). Image axes: the hand is
+        upright at set-up (fig. 2)."""
+        rho = self.hand.palm_radius
+        h, w = self._shape
+        x0 = int(math.floor(centre[0] - 1.4 * rho - grow))
+        x1 = int(math.ceil(centre[0] + 1.4 * rho + grow)) + 1
+        y0 = int(math.floor(centre[1] - 0.4 * rho - grow))
+        y1 = int(math.ceil(centre[1] + 1.6 * rho + grow)) + 1
+        return (max(0, x0), max(0, y0), min(w, x1), min(h, y1))
+
+    def _palm_scale(self) -> float:
+        rho = self.hand.palm_radius
+        return min(1.0, 16.0 / rho)  # the silhouette at ~16 px per palm radius is plenty
+
+    def _palm_template(self, image) -> tuple[np.ndarray, np.ndarray] | None:
+        """The hand mask of the lower palm and wrist at set-up, resampled (``refined``:
+        :meth:`_match_palm`); None where the box leaves the image."""
+        c = self.hand.palm_centre
+        box = self._palm_box(c)
+        full = self._palm_box(c, 0.0)
+        rho = self.hand.palm_radius
+        if box[2] - box[0] < 2.8 * rho or box[3] - box[1] < 2.0 * rho or full != box:
+            return None
+        m, sx, sy = self._palm_mask(image, box)
+        if m.mean() < 0.2:
+            return None
+        # where the palm centre falls in the template, px of the resampled image
+        return m, np.array([(c[0] - box[0] + 0.5) * sx - 0.5, (c[1] - box[1] + 0.5) * sy - 0.5])
+
+    def _palm_mask(self, image, box: Window) -> tuple[np.ndarray, float, float]:
+        """The hand mask in ``box``, float in [0, 1], resampled by :meth:`_palm_scale`; and the
+        scales (x, y) actually applied."""
+        f = self._palm_scale()
+        m = hand_mask(image, self.bg, box, self.hand.polarity).astype(np.float32) / 255.0
+        w, h = max(1, int(round(m.shape[1] * f))), max(1, int(round(m.shape[0] * f)))
+        if f < 0.999:
+            m = cv2.resize(m, (w, h), interpolation=cv2.INTER_AREA)
+        return m, m.shape[1] / max(1, box[2] - box[0]), m.shape[0] / max(1, box[3] - box[1])
+
+    def _match_palm(self, image, centre: np.ndarray) -> np.ndarray | None:
+        """Palm centre px (``refined``, ``palm_match``): where the set-up silhouette of the lower
+        palm and wrist matches the hand mask best (normalized correlation, translation only,
+        sub-pixel), searched ``palm_search_r`` palm radii around ``centre``. The distance
+        transform's plateau (:meth:`_measure_palm`) is flat along a palm that runs into the wrist,
+        so its centre wandered by up to 0.5 palm radii from frame to frame as fingers folded over
+        the palm. None (the plateau is used then) when the match is poor."""
+        tpl, at = self._palm_tpl
+        rho = self.hand.palm_radius
+        grow = self.cfg.palm_search_r * rho
+        box = self._palm_box(centre, grow)
+        m, sx, sy = self._palm_mask(image, box)
+        if m.shape[0] < tpl.shape[0] + 2 or m.shape[1] < tpl.shape[1] + 2:
+            return None
+        resp = cv2.matchTemplate(m, tpl, cv2.TM_CCOEFF_NORMED)
+        _, mx, _, loc = cv2.minMaxLoc(resp)
+        if mx < self.cfg.palm_match_score:
+            return None
+        x, y = float(loc[0]), float(loc[1])
+        if 0 < loc[0] < resp.shape[1] - 1 and 0 < loc[1] < resp.shape[0] - 1:
+            x += _parabola(resp[loc[1], loc[0] - 1], mx, resp[loc[1], loc[0] + 1])
+            y += _parabola(resp[loc[1] - 1, loc[0]], mx, resp[loc[1] + 1, loc[0]])
+        return np.array([box[0] + (x + at[0] + 0.5) / sx - 0.5, box[1] + (y + at[1] + 0.5) / sy - 0.5])
 
     def _measure_palm(self, image, centre: np.ndarray) -> np.ndarray | None:
         """Palm centre px: maximum of the hand mask's distance transform near ``centre``."""
