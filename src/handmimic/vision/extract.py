@@ -78,12 +78,12 @@ def _subpixel(r: np.ndarray, i: int, j: int) -> tuple[float, float]:
     h, w = r.shape
     dx = dy = 0.0
     if 0 < j < w - 1:
-        a, b, c = float(r[i, j - 1]), float(r[i, j]), float(r[i, j + 1])
+        a, b, c = r[i, j - 1:j + 2].tolist()
         den = a - 2 * b + c
         if den < 0:
             dx = min(0.5, max(-0.5, 0.5 * (a - c) / den))
     if 0 < i < h - 1:
-        a, b, c = float(r[i - 1, j]), float(r[i, j]), float(r[i + 1, j])
+        a, b, c = r[i - 1:i + 2, j].tolist()
         den = a - 2 * b + c
         if den < 0:
             dy = min(0.5, max(-0.5, 0.5 * (a - c) / den))
@@ -125,61 +125,61 @@ def stack_peaks(resps: np.ndarray, min_score: float, rel: float, k: int) -> list
 
     One connected-component labelling for all responses: they are stacked
     vertically with an empty row between two, so no region joins two responses
-    (8-connectivity), each thresholded at its own adaptive level. A region's
-    peak is its maximum (the first in row-major order among equals, as
-    cv2.minMaxLoc gives it); a response keeps its ``k`` best regions, ordered
-    as :func:`response_peaks` orders them (score, then row, then column, all
-    descending)."""
+    (8-connectivity), each thresholded at its own adaptive level (as
+    cv2.threshold applies it to a float32 image). A response with one region
+    keeps its global maximum (as :func:`response_peaks` does); one with more
+    keeps the maxima of its ``k`` best regions, found and ordered as there."""
     T, h, w = resps.shape
     if not resps.size:
         return []
     flat = resps.reshape(T, h * w)
-    am = flat.argmax(axis=1)
-    m = flat[np.arange(T), am].astype(np.float64)  # minMaxLoc's maximum, in double
-    ok = m > min_score
-    if not ok.any():
+    ms = flat.max(axis=1).tolist()  # minMaxLoc's maxima, in double
+    am = flat.argmax(axis=1).tolist()  # and their places (the first in raster order)
+    thr = [max(min_score, rel * m) if m > min_score else math.inf for m in ms]
+    if all(t == math.inf for t in thr):
         return []
-    # the levels as cv2.threshold applies them to float32 images: max(min_score, rel m), to float32
-    thr = np.where(ok, np.maximum(min_score, rel * m), np.inf).astype(np.float32)
     binary = np.zeros((T, h + 1, w), np.uint8)
-    np.greater(resps, thr[:, None, None], out=binary[:, :h, :])
+    np.greater(resps, np.array(thr, np.float32)[:, None, None], out=binary[:, :h, :])
     n, labels = cv2.connectedComponents(binary.reshape(T * (h + 1), w), connectivity=8, ltype=cv2.CV_32S)
-    lab = labels.reshape(-1)
-    idx = np.flatnonzero(lab)
-    t, rem = np.divmod(idx, (h + 1) * w)
-    i, j = np.divmod(rem, w)
-    vals = resps[t, i, j]
-    labs = lab[idx]
-    # per region its maximum, the first in raster order among equal values
-    order = np.lexsort((idx, -vals, labs))
-    first = np.ones(order.shape[0], bool)
-    first[1:] = labs[order[1:]] != labs[order[:-1]]
-    rep = order[first]
-    rt, rs, ri, rj = t[rep], vals[rep].astype(np.float64), i[rep], j[rep]
-    # each response's regions: score, then row, then column, descending; the best k
-    o = np.lexsort((-rj, -ri, -rs, rt))
-    rt, rs, ri, rj = rt[o], rs[o], ri[o], rj[o]
-    start = np.ones(rt.shape[0], bool)
-    start[1:] = rt[1:] != rt[:-1]
-    gstart = np.maximum.accumulate(np.where(start, np.arange(rt.shape[0]), 0))
-    keep = (np.arange(rt.shape[0]) - gstart) < k
-    rt, rs, ri, rj = rt[keep], rs[keep], ri[keep], rj[keep]
-    if not rt.shape[0]:
-        return []
-    # sub-pixel, as _subpixel (the same float64 arithmetic, vectorised)
-    r = resps[rt]
-    jl, jr = np.maximum(rj - 1, 0), np.minimum(rj + 1, w - 1)
-    iu, id_ = np.maximum(ri - 1, 0), np.minimum(ri + 1, h - 1)
-    nb = np.arange(rt.shape[0])
-    b = r[nb, ri, rj].astype(np.float64)
-    a, c = r[nb, ri, jl].astype(np.float64), r[nb, ri, jr].astype(np.float64)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        den = a - 2 * b + c
-        dx = np.where((rj > 0) & (rj < w - 1) & (den < 0), np.minimum(0.5, np.maximum(-0.5, 0.5 * (a - c) / den)), 0.0)
-        a, c = r[nb, iu, rj].astype(np.float64), r[nb, id_, rj].astype(np.float64)
-        den = a - 2 * b + c
-        dy = np.where((ri > 0) & (ri < h - 1) & (den < 0), np.minimum(0.5, np.maximum(-0.5, 0.5 * (a - c) / den)), 0.0)
-    return list(zip((rj + dx).tolist(), (ri + dy).tolist(), rs.tolist(), rt.tolist()))
+    slabs = labels.reshape(T, h + 1, w)
+    # the regions of each response: cv2 numbers them in raster order, so a response's are one
+    # consecutive range (checked: else each response's own labels are looked up)
+    hi = slabs.max(axis=(1, 2)).tolist()
+    lo = np.where(slabs > 0, slabs, n).min(axis=(1, 2)).tolist()
+    regions: list[range] = []
+    prev = 0
+    for t in range(T):
+        if hi[t] == 0:
+            regions.append(range(0))
+            continue
+        if lo[t] != prev + 1:
+            break
+        regions.append(range(lo[t], hi[t] + 1))
+        prev = hi[t]
+    if len(regions) < T or prev != n - 1:
+        regions = [range(0) if hi[t] == 0 else np.unique(slabs[t][slabs[t] > 0]).tolist() for t in range(T)]
+    out = []
+    for t in range(T):
+        regs = regions[t]
+        if not len(regs):
+            continue
+        resp = resps[t]
+        if len(regs) == 1:  # one region: its maximum is the global one
+            i, j = divmod(am[t], w)
+            dx, dy = _subpixel(resp, i, j)
+            out.append((j + dx, i + dy, ms[t], t))
+            continue
+        lt = slabs[t, :h]
+        found = []
+        for lab in regs:
+            # the region's maximum, the first in raster order among equals (as in response_peaks)
+            _, mv, _, (jj, ii) = cv2.minMaxLoc(resp, (lt == lab).view(np.uint8))
+            found.append((float(mv), ii, jj))
+        found.sort(reverse=True)
+        for sc, i, j in found[:k]:
+            dx, dy = _subpixel(resp, i, j)
+            out.append((j + dx, i + dy, sc, t))
+    return out
 
 
 def group_peaks(peaks: list[Peak], dist: float) -> list[list[Peak]]:
