@@ -139,3 +139,26 @@ def test_tracker_points_equal_with_the_reference_paths(method, monkeypatch):
                 assert a.points[k] == pytest.approx(b.points[k], abs=1e-9), k
         tracked += a.state == "tracking"
     assert tracked >= len(frames) - 2
+
+
+def _ref_dark_mask(g, thr, polarity):
+    if polarity is not None and polarity < 0:
+        return ((g < thr) * 255).astype(np.uint8)
+    return ((g > thr) * 255).astype(np.uint8)
+
+
+def test_hand_mask_thresholds_equal_the_comparisons():
+    from handmimic.vision.segment import Background, hand_mask
+
+    rng = np.random.default_rng(2)
+    g = rng.integers(0, 256, (37, 41)).astype(np.uint8)
+    bgr = cv2.cvtColor(g, cv2.COLOR_GRAY2BGR)
+    # fractional, whole, out-of-range and edge thresholds
+    for thr in [-3.0, 0.0, 0.5, 17.0, 99.99, 100.0, 100.01, 254.5, 255.0, 260.0]:
+        for pol in (None, 1, -1):
+            for img in (g, bgr):
+                for roi in (None, (3, 4, 30, 33)):
+                    got = hand_mask(img, Background("dark", thr), roi, pol)
+                    x0, y0, x1, y1 = roi or (0, 0, 41, 37)
+                    want = _ref_dark_mask(g[y0:y1, x0:x1], thr, pol)
+                    assert got.dtype == np.uint8 and np.array_equal(got, want), (thr, pol, roi)

@@ -84,17 +84,13 @@ class PointKalman:
 
         Until :meth:`correct` is called the prediction is also the posterior, so a
         frame without a measurement simply coasts."""
-        kf = self.kf
-        kf.predict()
-        kf.statePost = kf.statePre.copy()
-        kf.errorCovPost = kf.errorCovPre.copy()
-        return kf.statePre[:2, 0].astype(np.float64)
+        # (cv2.KalmanFilter.predict itself copies the prediction into statePost/errorCovPost)
+        return self.kf.predict()[:2, 0].astype(np.float64)
 
     def innovation_cov(self) -> np.ndarray:
         """S = H P(k+1|k) H^T + R, shape (2, 2), px^2."""
-        kf = self.kf
-        H = kf.measurementMatrix
-        return (H @ kf.errorCovPre @ H.T + kf.measurementNoiseCov).astype(np.float64)
+        # H = [I 0] picks P's position block: the very float32 values H P H^T gives
+        return (self.kf.errorCovPre[:2, :2] + self.kf.measurementNoiseCov).astype(np.float64)
 
     def correct(self, z) -> np.ndarray:
         """Fuse measurement ``z`` = (u, v) px; returns the corrected position, shape (2,)."""

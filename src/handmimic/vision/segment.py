@@ -20,6 +20,7 @@ correlation needs.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import cv2
@@ -130,14 +131,16 @@ def hand_mask(image: np.ndarray, bg: Background, roi: tuple[int, int, int, int] 
         ycc = cv2.cvtColor(image[y0:y1, x0:x1], cv2.COLOR_BGR2YCrCb)
         cr = ycc[..., 1].astype(np.int16) - int(round(bg.chroma[0]))
         cb = ycc[..., 2].astype(np.int16) - int(round(bg.chroma[1]))
-        return (((cr - cb) > bg.chroma_threshold) * 255).astype(np.uint8)
-    g = to_grey(image)[y0:y1, x0:x1]
+        return _to255((cr - cb) > bg.chroma_threshold)
+    g = to_grey(image[y0:y1, x0:x1])  # (the grey of the crop only: the conversion is per pixel)
     if bg.kind == "wall":
         g = cv2.GaussianBlur(g, (0, 0), WALL_BLUR)
     if bg.kind == "dark":
+        # cv2.threshold on uint8 compares with floor(thresh): g > t  <=>  g > floor(t), and
+        # g < t  <=>  g <= ceil(t) - 1 (THRESH_BINARY_INV); the same masks, one call
         if polarity is not None and polarity < 0:
-            return ((g < bg.threshold) * 255).astype(np.uint8)
-        return ((g > bg.threshold) * 255).astype(np.uint8)
+            return cv2.threshold(g, math.ceil(bg.threshold) - 1, 255, cv2.THRESH_BINARY_INV)[1]
+        return cv2.threshold(g, math.floor(bg.threshold), 255, cv2.THRESH_BINARY)[1]
     diff = g.astype(np.float32) - bg.model[y0:y1, x0:x1]
     if polarity is None:
         m = np.abs(diff) > bg.threshold
@@ -145,4 +148,9 @@ def hand_mask(image: np.ndarray, bg: Background, roi: tuple[int, int, int, int] 
         m = diff > bg.threshold
     else:
         m = diff < -bg.threshold
-    return (m * 255).astype(np.uint8)
+    return _to255(m)
+
+
+def _to255(m: np.ndarray) -> np.ndarray:
+    """A boolean mask as uint8 0/255 (without the int64 temporary of ``m * 255``)."""
+    return m.view(np.uint8) * np.uint8(255)
