@@ -16,7 +16,7 @@ def test_a_rolled_open_hand_gives_its_rotation_and_a_fist_keeps_the_last():
     params = HandParams()
     pose0 = HandPose.facing_camera(500.0)
     cal = HandCalibration(params, pose0.R, pose0.t)
-    tracker = PalmTracker(cal)
+    tracker = PalmTracker(cal, translation="wrist")  # the earlier mode: origin at the wrist point
     model = HandModel(params)
     turn = cv2.Rodrigues(np.radians([3.0, -4.0, 8.0]))[0]
     rolled = HandPose(turn @ pose0.R, pose0.t + [5.0, -3.0, 10.0])
@@ -34,3 +34,33 @@ def test_a_rolled_open_hand_gives_its_rotation_and_a_fist_keeps_the_last():
     est3 = tracker.update(model.points(zero_joints(), wild))
     assert _angle(est3.R, rolled.R) < 0.3
     assert tracker.update({"index": None}) is None  # no wrist point
+
+
+def test_fit_mode_takes_the_origin_from_the_open_tips_and_holds_it_through_a_wrist_point_shift():
+    params = HandParams()
+    pose0 = HandPose.facing_camera(500.0)
+    cal = HandCalibration(params, pose0.R, pose0.t)
+    tracker = PalmTracker(cal)  # translation="fit"
+    model = HandModel(params)
+    turn = cv2.Rodrigues(np.radians([2.0, -3.0, 6.0]))[0]
+    moved = HandPose(turn @ pose0.R, pose0.t + [6.0, -4.0, 12.0])
+    pts = model.points(zero_joints(), moved)
+    # the tracked wrist point 4 mm off while the fingers are open: the tips fix the pose
+    est = tracker.update({**pts, "wrist": pts["wrist"] + [0.0, 4.0, 0.0]})
+    assert _angle(est.R, moved.R) < 0.5
+    assert np.linalg.norm(est.t - moved.t) < 1.5
+    # the fingers fold over the palm and the wrist point drifts 18 mm (the palm centre moves): held
+    fist = zero_joints()
+    for f in ("thumb", "index", "middle", "ring"):
+        fist.update({f"{f}_mcp_fe": 70.0, f"{f}_pip_fe": 90.0, f"{f}_dip_fe": 60.0})
+    fist.update(thumb_tm_fe=55.0, thumb_mcp_fe=45.0, thumb_ip_fe=40.0)
+    fp = model.points(fist, moved)
+    est2 = tracker.update({**fp, "wrist": fp["wrist"] + [0.0, 27.0, 0.0]})
+    assert np.linalg.norm(est2.t - est.t) < 1e-6 and _angle(est2.R, est.R) < 1e-3
+    # a real move of the closed hand (80 mm) is followed, up to the dead band
+    far = model.points(fist, HandPose(moved.R, moved.t + [80.0, 0.0, 0.0]))
+    est3 = tracker.update({**far, "wrist": far["wrist"] + [0.0, 4.0, 0.0]})
+    assert np.linalg.norm(est3.t - (moved.t + [80.0, 0.0, 0.0])) <= tracker.follow_mm + 1e-6
+    assert np.linalg.norm(est3.t - (moved.t + [80.0, 0.0, 0.0])) > 5.0
+    # without a wrist point the held pose is given
+    assert tracker.update({"index": None}) is not None

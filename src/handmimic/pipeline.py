@@ -36,11 +36,21 @@ class PipelineConfig:
     mono : use the left view only (§5 length-ratio mode).
     calib_frames : open-hand frames, once tracking starts, from which the hand
         is calibrated automatically when no hand file is given (§4.1).
+    palm_tracking : the palm's pose per frame from the open fingers
+        (hand/palm.py); False: the paper's fixed hand orientation (§4.1).
+    palm_translation : "fit" (the palm's origin from the open fingertips, held
+        while the fingers are closed: the tracked wrist point moves when fingers
+        fold over the palm) or "wrist" (the tracked wrist point every frame).
+    ray_xyz : a tip without a stereo point that the IK solved on one view's camera
+        ray (``IKConfig.ray_solve``) gets that solved tip as its ``xyz``, marked
+        ``"source": "ray"`` (stereo points are ``"stereo"``); False leaves it null.
     """
 
     mono: bool = False
     calib_frames: int = 8
-    palm_tracking: bool = True  # False: the paper's fixed hand orientation (§4.1)
+    palm_tracking: bool = True
+    palm_translation: str = "fit"
+    ray_xyz: bool = True
     tracker: Any = None
     stereo: Any = None
     ik: Any = None
@@ -48,6 +58,8 @@ class PipelineConfig:
     def __post_init__(self):
         if self.calib_frames < 1:
             raise ValueError("calib_frames must be at least 1")
+        if self.palm_translation not in ("fit", "wrist"):
+            raise ValueError(f"palm_translation must be 'fit' or 'wrist', not {self.palm_translation!r}")
 
     @classmethod
     def from_dict(cls, d: dict | None) -> "PipelineConfig":
@@ -56,13 +68,15 @@ class PipelineConfig:
         from handmimic.vision.tracker import TrackerConfig
 
         d = dict(d or {})
-        unknown = set(d) - {"mono", "calib_frames", "palm_tracking", "tracker", "stereo", "ik"}
+        known = {"mono", "calib_frames", "palm_tracking", "palm_translation", "ray_xyz", "tracker", "stereo", "ik"}
+        unknown = set(d) - known
         if unknown:
-            raise HandmimicError(f"unknown pipeline settings {sorted(unknown)}; "
-                                 "expected mono, calib_frames, tracker, stereo, ik")
+            raise HandmimicError(f"unknown pipeline settings {sorted(unknown)}; expected {', '.join(sorted(known))}")
         try:
             return cls(mono=bool(d.get("mono", False)), calib_frames=int(d.get("calib_frames", 8)),
                        palm_tracking=bool(d.get("palm_tracking", True)),
+                       palm_translation=str(d.get("palm_translation", "fit")),
+                       ray_xyz=bool(d.get("ray_xyz", True)),
                        tracker=TrackerConfig.from_dict(d.get("tracker") or {}),
                        stereo=StereoConfig.from_dict(d.get("stereo") or {}),
                        ik=IKConfig.from_dict(d.get("ik") or {}))
@@ -140,9 +154,20 @@ class Pipeline:
         if self.config.palm_tracking:
             from handmimic.hand.palm import PalmTracker
 
-            self.palm = PalmTracker(calibration)
+            self.palm = PalmTracker(calibration, translation=self.config.palm_translation)
 
-    def _solve_stereo(self, xyz: dict) -> dict | None:
+    def _rays(self, uv: dict) -> dict:
+        """finger -> {view: (camera centre, ray direction)} in the left camera frame (mm) of 2-D tips (px)."""
+        out = {}
+        for f, views in uv.items():
+            for view, p in views.items():
+                x, y = self.rig.normalized_points(np.asarray([p], float), view)[0]
+                R, _ = self.rig.pose(view)
+                out.setdefault(f, {})[view] = (self.rig.camera_center(view), R.T @ np.array([x, y, 1.0]))
+        return out
+
+    def _solve_stereo(self, xyz: dict, uv_only: dict | None = None):
+        """Calibrate (first open-hand frames) then solve; returns (joints or None, ray tips)."""
         if self._need_calib:
             # §4.1: the hand is calibrated from the initial pose, which every
             # (re)initialisation starts from. A hand file keeps its lengths and
@@ -160,10 +185,11 @@ class Pipeline:
                 self._need_calib = False
                 log.info("hand calibrated from %d open-hand frames", len(self._calib_xyz))
         if self.solver is None:
-            return None
+            return None, {}
         palm = self.palm.update(xyz) if self.palm is not None else None
-        res = self.solver.solve(xyz, palm=palm)
-        return dict(res.joints)
+        rays = self._rays(uv_only) if uv_only else None
+        res = self.solver.solve(xyz, palm=palm, rays=rays)
+        return dict(res.joints), res.ray_tips
 
     def _solve_mono(self, left_points: dict, shape) -> dict | None:
         from handmimic.hand.mono import MonoSolver, calibrate_mono
@@ -207,6 +233,7 @@ class Pipeline:
 
         points: dict[str, dict] = {}
         xyz: dict[str, Any] = {}
+        uv_only: dict[str, dict] = {}
         for p in POINTS:
             uv = left.points.get(p) if left.points else None
             points[p] = {"left": None if uv is None else [float(uv[0]), float(uv[1])],
@@ -223,7 +250,20 @@ class Pipeline:
                     points[p]["right"] = [float(m.right[0]), float(m.right[1])]
                 if m.xyz is not None and m.reliable:
                     points[p]["xyz"] = [float(v) for v in m.xyz]
+                    points[p]["source"] = "stereo"
                     xyz[p] = np.asarray(m.xyz, float)
+            # tips without a 3-D point but with a 2-D one: the IK may solve them on that view's ray
+            for p in ("thumb", "index", "middle", "ring"):
+                if p in xyz:
+                    continue
+                views = {}
+                if left.points and left.points.get(p) is not None:
+                    views["left"] = left.points[p]
+                rp = points[p]["right"] or (right.points.get(p) if right is not None and right.points else None)
+                if rp is not None:
+                    views["right"] = rp
+                if views:
+                    uv_only[p] = views
         t3 = time.perf_counter()
         ms["stereo"] = (t3 - t2) * 1e3
 
@@ -232,7 +272,12 @@ class Pipeline:
             if self.mono:
                 human = self._solve_mono(left.points, frame.left.shape)
             else:
-                human = self._solve_stereo(xyz)
+                human, ray_tips = self._solve_stereo(xyz, uv_only)
+                if self.config.ray_xyz:
+                    for p, (view, tip) in ray_tips.items():
+                        points[p]["xyz"] = [float(v) for v in tip]
+                        points[p]["source"] = "ray"
+                        points[p]["ray_view"] = view
         elif state == "init" and self._was_init_done():
             # the user shows the initial pose again (§5): the hand may have moved,
             # so its pose is fitted anew from the next open-hand frames

@@ -72,6 +72,13 @@ class IKConfig:
     thumb_prior_mm_per_rad: float = 1.0  # weight of the pull toward the previous thumb joints
     thumb_lambda: float = 1.0  # initial LM damping, mm^2/rad^2 (Levenberg; x0.1 after a good step)
     follow_wrist: bool = True  # move the hand frame with the tracked wrist point (eq. 8's T_c^h)
+    ray_solve: bool = True  # a finger with no 3-D tip but a 2-D one: solve it on that view's ray (False: hold it)
+    ray_iterations: int = 3  # alternations of the ray solve (project onto the ray, solve), each one IK solve
+    ray_prior_mm_per_rad: float = 1.0  # weight of the pull toward the predicted joints in a long finger's ray solve (AA x10)
+    ray_cap_mm: float = 10.0  # a candidate's distance to another view's ray counts up to this (a wrong 2-D point)
+    # optional gates (None: off; measured on the synthetic movements, neither helped the joints):
+    ray_max_residual_mm: float | None = None  # a ray farther than this from every reachable tip: hold the finger
+    ray_max_jump_mm: float | None = None  # a ray solution this far from the previous frame's tip: hold the finger
     extra: dict = field(default_factory=dict)
 
     def __post_init__(self):
@@ -81,6 +88,16 @@ class IKConfig:
             raise HandmimicError(f"ik config: tol_deg must be > 0, got {self.tol_deg!r}")
         if not 0 <= self.aa_min_radius < 1:
             raise HandmimicError(f"ik config: aa_min_radius must be in [0, 1), got {self.aa_min_radius!r}")
+        if int(self.ray_iterations) != self.ray_iterations or not 1 <= self.ray_iterations <= 10:
+            raise HandmimicError(f"ik config: ray_iterations must be an integer in 1..10, got {self.ray_iterations!r}")
+        if not self.ray_prior_mm_per_rad > 0:
+            raise HandmimicError(f"ik config: ray_prior_mm_per_rad must be > 0, got {self.ray_prior_mm_per_rad!r}")
+        if not self.ray_cap_mm > 0:
+            raise HandmimicError(f"ik config: ray_cap_mm must be > 0, got {self.ray_cap_mm!r}")
+        for k in ("ray_max_residual_mm", "ray_max_jump_mm"):
+            v = getattr(self, k)
+            if v is not None and not v > 0:
+                raise HandmimicError(f"ik config: {k} must be > 0 or null, got {v!r}")
         if self.thumb_prior_mm_per_rad < 0 or not self.thumb_lambda > 0:
             raise HandmimicError("ik config: thumb_prior_mm_per_rad must be >= 0 and thumb_lambda > 0")
 
@@ -98,11 +115,14 @@ class IKResult:
         model's tip, mm (None when the finger's point was missing: its joints
         are the previous frame's).
     iterations : finger -> iterations used (0 for a missing finger).
+    ray_tips : finger -> (view, (3,) tip of the solved model, left camera frame, mm) for
+        the fingers solved on a camera ray (no 3-D point, a 2-D one; see ``HandSolver.solve``).
     """
 
     joints: dict[str, float]
     residual_mm: dict[str, float | None]
     iterations: dict[str, int]
+    ray_tips: dict[str, tuple[str, np.ndarray]] = field(default_factory=dict)
 
 
 def _clip(x, lo, hi):
@@ -179,7 +199,7 @@ class _Long:
             clamped = False
         ca, sa = math.cos(aa), math.sin(aa)
         r = px * ca - py * sa  # in-plane coordinate along the rotated x
-        e = px * sa + py * ca  # out of the finger plane (left as residual)
+        # (the out-of-plane part px * sa + py * ca is left in the residual below)
         if not clamped:
             # AA kept from the previous frame near the root: keep the tip's distance from the
             # MCP (so PIP and MCP stay exact) rather than project onto a slightly wrong plane
@@ -253,6 +273,60 @@ class _Long:
         fz = self.L1 * sm + self.L2 * math.sin(m + q) + self.L3 * math.sin(m + _K * q)
         res = math.sqrt((fx * ca - px) ** 2 + (-fx * sa - py) ** 2 + (fz - z) ** 2)
         return aa, m, q, res, max(its, 1)
+
+
+    def solve_ray(self, o, d, pred, prior_w, maxit):
+        """The posture whose tip is on the ray o + t d (root frame, d unit), nearest ``pred`` (aa, mcp, pip rad).
+
+        Minimises |P (tip(q) - o)|^2 + sum_i w_i (q_i - pred_i)^2, P the projection
+        across the ray, by Gauss-Newton with an active set for the eq. 6 box (3x3
+        normal equations, at most ``maxit`` steps). One view leaves the tip's depth
+        along the ray free; the joint-space prior (a constant-velocity prediction)
+        picks it. Returns (aa, mcp, pip, distance to the ray mm, iters).
+        """
+        L1, L2, L3 = self.L1, self.L2, self.L3
+        lo = (self.aa_lo, self.m_lo, self.p_lo)
+        hi = (self.aa_hi, self.m_hi, self.p_hi)
+        q = [_clip(pred[i], lo[i], hi[i]) for i in range(3)]
+        dx, dy, dz = d
+        its = 0
+
+        def fk(q):
+            aa, m, qp = q
+            c1, s1 = math.cos(m), math.sin(m)
+            c2, s2 = math.cos(m + qp), math.sin(m + qp)
+            c3, s3 = math.cos(m + _K * qp), math.sin(m + _K * qp)
+            F = L1 * c1 + L2 * c2 + L3 * c3
+            G = L1 * s1 + L2 * s2 + L3 * s3
+            ca, sa = math.cos(aa), math.sin(aa)
+            dF = -(L2 * s2 + _K * L3 * s3)
+            dG = L2 * c2 + _K * L3 * c3
+            tip = (F * ca, -F * sa, G)
+            J = ((-F * sa, -F * ca, 0.0), (-G * ca, G * sa, F), (dF * ca, -dF * sa, dG))
+            return tip, J
+
+        def perp(v):
+            t = v[0] * dx + v[1] * dy + v[2] * dz
+            return (v[0] - t * dx, v[1] - t * dy, v[2] - t * dz)
+
+        tip, J = fk(q)
+        while its < maxit:
+            its += 1
+            r = perp((tip[0] - o[0], tip[1] - o[1], tip[2] - o[2]))
+            PJ = [perp(c) for c in J]
+            g = [PJ[i][0] * r[0] + PJ[i][1] * r[1] + PJ[i][2] * r[2] + prior_w[i] * (q[i] - pred[i]) for i in range(3)]
+            H = [[PJ[i][0] * PJ[k][0] + PJ[i][1] * PJ[k][1] + PJ[i][2] * PJ[k][2] + (prior_w[i] if i == k else 0.0)
+                  for k in range(3)] + [0.0] for i in range(3)] + [[0.0, 0.0, 0.0, 1.0]]
+            free = [not ((q[i] <= lo[i] and g[i] > 0) or (q[i] >= hi[i] and g[i] < 0)) for i in range(3)] + [False]
+            step = _solve_spd(H, [-g[0], -g[1], -g[2], 0.0], free)
+            qn = [_clip(q[i] + step[i], lo[i], hi[i]) for i in range(3)]
+            big = max(abs(qn[i] - q[i]) for i in range(3))
+            q = qn
+            tip, J = fk(q)
+            if big < self.tol:
+                break
+        r = perp((tip[0] - o[0], tip[1] - o[1], tip[2] - o[2]))
+        return q[0], q[1], q[2], math.sqrt(r[0] ** 2 + r[1] ** 2 + r[2] ** 2), its
 
 
 class _Thumb:
@@ -431,6 +505,9 @@ class HandSolver:
         self._long = {f: _Long(f, p.fingers[f].lengths, self.config) for f in _LONG}
         self._thumb = _Thumb(p.fingers["thumb"].lengths, p.fingers["thumb"].twist_deg, self.config)
         self._set_palm(calibration.palm_R)
+        # prior weights of the long fingers' ray solve, mm^2/rad^2: AA barely moves, the flexions follow the ray
+        w = self.config.ray_prior_mm_per_rad ** 2
+        self._ray_w = (100.0 * w, w, w)
         self.reset()
 
     def _set_palm(self, R):
@@ -447,9 +524,10 @@ class HandSolver:
         self._prev = {f: (0.0, 0.0, 0.0) for f in _LONG}
         self._prev["thumb"] = [0.0, 0.0, 0.0, 0.0]
         self._vel_thumb = [0.0, 0.0, 0.0, 0.0]
+        self._vel_long = {f: (0.0, 0.0, 0.0) for f in _LONG}
         self._wrist = tuple(float(v) for v in self.calibration.wrist)
 
-    def solve(self, xyz: dict, palm: HandPose | None = None) -> IKResult:
+    def solve(self, xyz: dict, palm: HandPose | None = None, rays: dict | None = None) -> IKResult:
         """Joint angles of one frame.
 
         Parameters
@@ -461,6 +539,19 @@ class HandSolver:
         palm : HandPose, optional
             This frame's palm pose (palm -> camera), overriding the calibrated
             orientation and the wrist (for data where the palm is known to turn).
+        rays : dict, optional
+            finger -> {view: (origin (3,), direction (3,))}: the camera rays (left
+            camera frame, mm) through the finger's 2-D tip in each view that has
+            one. Used, with ``config.ray_solve``, for a finger whose ``xyz`` is
+            missing: the tip lies on the ray, and of the ray's points the finger
+            can reach the one nearest its previous tip is taken (alternating: the
+            previous tip projected onto the ray, the IK to it, the new tip
+            projected again, ``ray_iterations`` times, at most ``max_iterations``
+            IK iterations in all). With rays from two views (their 2-D points
+            did not pass the stereo checks), each view's solution is scored by
+            its distance to every ray (capped at ``ray_cap_mm``, a wrong 2-D
+            point) and to the previous tip, and the best is kept. Without a ray
+            the finger holds its previous joints.
 
         Returns
         -------
@@ -478,19 +569,23 @@ class HandSolver:
         joints: dict[str, float] = {}
         residual: dict[str, float | None] = {}
         iters: dict[str, int] = {}
+        ray_tips: dict[str, tuple[str, np.ndarray]] = {}
+        use_rays = bool(rays) and self.config.ray_solve
         for f in ("thumb",) + _LONG:
             pt = _point(xyz.get(f))
             if pt is not None:
-                (M0, M1, M2), (c0, c1, c2) = self._maps[f]
-                dx, dy, dz = pt[0] - wx, pt[1] - wy, pt[2] - wz
-                p = (M0[0] * dx + M0[1] * dy + M0[2] * dz - c0,
-                     M1[0] * dx + M1[1] * dy + M1[2] * dz - c1,
-                     M2[0] * dx + M2[1] * dy + M2[2] * dz - c2)
+                p = self._to_root(f, pt, w)
                 if not (abs(p[0]) < 1e6 and abs(p[1]) < 1e6 and abs(p[2]) < 1e6):
                     pt = None  # absurdly far: treat as missing rather than let floats overflow
+            ray_sol = None
+            if pt is None and use_rays and rays.get(f):
+                ray_sol = self._solve_rays(f, rays[f], w)
             if f == "thumb":
                 prev = self._prev["thumb"]
-                if pt is None:
+                if ray_sol is not None:
+                    q, res, its, view, tip = ray_sol
+                    ray_tips[f] = (view, tip)
+                elif pt is None:
                     q, res, its = prev, None, 0
                 else:
                     # start from the constant-velocity prediction (slow, smooth motion, §4.1)
@@ -501,11 +596,16 @@ class HandSolver:
                 for n, v in zip(_Thumb.NAMES, q):
                     joints[n] = v * _R2D
             else:
-                if pt is None:
+                if ray_sol is not None:
+                    (aa, m, qp), res, its, view, tip = ray_sol
+                    ray_tips[f] = (view, tip)
+                elif pt is None:
                     aa, m, qp = self._prev[f]
                     res, its = None, 0
                 else:
                     aa, m, qp, res, its = self._long[f].solve(p, self._prev[f])
+                pv = self._prev[f]
+                self._vel_long[f] = (0.5 * (aa - pv[0]), 0.5 * (m - pv[1]), 0.5 * (qp - pv[2]))
                 self._prev[f] = (aa, m, qp)
                 joints[f"{f}_mcp_aa"] = aa * _R2D
                 joints[f"{f}_mcp_fe"] = m * _R2D
@@ -518,4 +618,127 @@ class HandSolver:
             lo, hi = LIMITS[n]
             v = joints[n]
             joints[n] = lo if v < lo else hi if v > hi else v
-        return IKResult({n: joints[n] for n in HUMAN_JOINTS}, residual, iters)
+        return IKResult({n: joints[n] for n in HUMAN_JOINTS}, residual, iters, ray_tips)
+
+    # -- eq. 8 and its inverse ---------------------------------------------------------
+    def _to_root(self, f, pt, w):
+        """A left-camera point (mm) in finger ``f``'s root frame: M (pt - wrist) - c."""
+        (M0, M1, M2), (c0, c1, c2) = self._maps[f]
+        dx, dy, dz = pt[0] - w[0], pt[1] - w[1], pt[2] - w[2]
+        return (M0[0] * dx + M0[1] * dy + M0[2] * dz - c0,
+                M1[0] * dx + M1[1] * dy + M1[2] * dz - c1,
+                M2[0] * dx + M2[1] * dy + M2[2] * dz - c2)
+
+    def _dir_to_root(self, f, d):
+        (M0, M1, M2), _ = self._maps[f]
+        return (M0[0] * d[0] + M0[1] * d[1] + M0[2] * d[2], M1[0] * d[0] + M1[1] * d[1] + M1[2] * d[2],
+                M2[0] * d[0] + M2[1] * d[1] + M2[2] * d[2])
+
+    def _from_root(self, f, p, w) -> np.ndarray:
+        """Inverse of :meth:`_to_root` (M is orthogonal): M^T (p + c) + wrist."""
+        (M0, M1, M2), (c0, c1, c2) = self._maps[f]
+        a, b, c = p[0] + c0, p[1] + c1, p[2] + c2
+        return np.array([M0[0] * a + M1[0] * b + M2[0] * c + w[0], M0[1] * a + M1[1] * b + M2[1] * c + w[1],
+                         M0[2] * a + M1[2] * b + M2[2] * c + w[2]])
+
+    def _tip_root(self, f, q):
+        """The model's tip in the root frame for the solver's joints (rad): long (aa, mcp, pip), thumb 4."""
+        if f == "thumb":
+            return self._thumb.fk(q, False)[0]
+        lg = self._long[f]
+        aa, m, qp = q
+        F = lg.L1 * math.cos(m) + lg.L2 * math.cos(m + qp) + lg.L3 * math.cos(m + _K * qp)
+        G = lg.L1 * math.sin(m) + lg.L2 * math.sin(m + qp) + lg.L3 * math.sin(m + _K * qp)
+        return (F * math.cos(aa), -F * math.sin(aa), G)
+
+    def _solve_rays(self, f, rays: dict, w):
+        """Finger ``f`` on one of its camera rays (see :meth:`solve`); returns (q, residual, iters, view, tip) or None."""
+        cfg = self.config
+        prev = self._prev[f]
+        pred = self._tip_root(f, prev)
+        local = {}
+        for view, ray in rays.items():
+            try:
+                o, d = _point(ray[0]), _point(ray[1])
+            except (TypeError, IndexError):
+                continue
+            if o is None or d is None:
+                continue
+            n = math.sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2])
+            if not n > 0:
+                continue
+            d = self._dir_to_root(f, (d[0] / n, d[1] / n, d[2] / n))
+            local[view] = (self._to_root(f, o, w), d)
+        if not local:
+            return None
+
+        def dist(p, ray):
+            (ox, oy, oz), (dx, dy, dz) = ray
+            vx, vy, vz = p[0] - ox, p[1] - oy, p[2] - oz
+            t = vx * dx + vy * dy + vz * dz
+            return math.sqrt(max(vx * vx + vy * vy + vz * vz - t * t, 0.0)), t
+
+        cap2 = cfg.ray_cap_mm ** 2
+        best = None
+        cands = []
+        for view, ray in local.items():
+            (ox, oy, oz), (dx, dy, dz) = ray
+            if f != "thumb":
+                # joint-space prior: the constant-velocity prediction (the depth along one ray is free)
+                v = self._vel_long[f]
+                qpred = (prev[0] + v[0], prev[1] + v[1], prev[2] + v[2])
+                aa, m, qp, _, its = self._long[f].solve_ray(ray[0], ray[1], qpred, self._ray_w, cfg.max_iterations)
+                q = (aa, m, qp)
+                tip = self._tip_root(f, q)
+            else:
+                # the thumb's 4-joint LM already pulls toward the previous joints: alternate
+                # (the tip projected onto the ray, the LM to it)
+                tip, q, its = pred, prev, 0
+                for _ in range(int(cfg.ray_iterations)):
+                    _, t = dist(tip, ray)
+                    if t <= 0:
+                        break  # the tip would be behind the camera
+                    q, _, k = self._thumb.solve((ox + t * dx, oy + t * dy, oz + t * dz), prev, q)
+                    its += k
+                    tip = self._tip_root(f, q)
+                    if its >= cfg.max_iterations:
+                        break
+            if its == 0:
+                continue
+            own, _ = dist(tip, ray)
+            cands.append((view, q, its, tip, own))
+        if len(local) == 2:
+            # both views: where the two rays pass nearest each other (the stereo checks refused the pair,
+            # but rays that nearly meet are a 3-D point), solved like a measured tip
+            (o1, d1), (o2, d2) = local.values()
+            w0 = (o1[0] - o2[0], o1[1] - o2[1], o1[2] - o2[2])
+            b = d1[0] * d2[0] + d1[1] * d2[1] + d1[2] * d2[2]
+            dd, e = d1[0] * w0[0] + d1[1] * w0[1] + d1[2] * w0[2], d2[0] * w0[0] + d2[1] * w0[1] + d2[2] * w0[2]
+            den = 1.0 - b * b
+            if den > 1e-9:
+                t1, t2 = (b * e - dd) / den, (e - b * dd) / den
+                p1 = (o1[0] + t1 * d1[0], o1[1] + t1 * d1[1], o1[2] + t1 * d1[2])
+                p2 = (o2[0] + t2 * d2[0], o2[1] + t2 * d2[1], o2[2] + t2 * d2[2])
+                gap = math.sqrt(sum((p1[i] - p2[i]) ** 2 for i in range(3)))
+                if t1 > 0 and t2 > 0 and gap < cfg.ray_cap_mm:
+                    mid = tuple(0.5 * (p1[i] + p2[i]) for i in range(3))
+                    if f == "thumb":
+                        q, _, k = self._thumb.solve(mid, self._prev["thumb"], prev)
+                    else:
+                        aa, m, qp, _, k = self._long[f].solve(mid, prev)
+                        q = (aa, m, qp)
+                    tip = self._tip_root(f, q)
+                    cands.append(("both", q, k, tip, max(dist(tip, r)[0] for r in local.values())))
+        for view, q, its, tip, own in cands:
+            cost = sum(min(dist(tip, r)[0] ** 2, cap2) for r in local.values())
+            cost += 0.02 * ((tip[0] - pred[0]) ** 2 + (tip[1] - pred[1]) ** 2 + (tip[2] - pred[2]) ** 2)
+            if best is None or cost < best[0]:
+                best = (cost, q, own, min(its, cfg.max_iterations), view, tip)
+        if best is None:
+            return None
+        _, q, own, its, view, tip = best
+        jump = math.sqrt((tip[0] - pred[0]) ** 2 + (tip[1] - pred[1]) ** 2 + (tip[2] - pred[2]) ** 2)
+        if ((cfg.ray_max_residual_mm is not None and own > cfg.ray_max_residual_mm)
+                or (cfg.ray_max_jump_mm is not None and jump > cfg.ray_max_jump_mm)):
+            return None
+        return q, own, its, view, self._from_root(f, tip, w)

@@ -1,15 +1,26 @@
-"""The palm's orientation per frame, from the fingers that are still open.
+"""The palm's pose per frame, from the fingers that are still open.
 
 §4.1 assumes the hand's orientation does not change after calibration, so the
 finger-root frames of eq. 8 are fixed. A real hand drifts and rolls a little,
 and a few degrees of roll move a finger root ~90 mm from the wrist by several
 mm, which the planar IK reads as flexion (an open finger solved with PIP 15 deg).
-While at least two of index, middle and ring are open (their tip as far from
-the wrist as in the initial pose), their wrist-to-tip directions fix the palm's
-rotation: it is the rotation that best maps the calibrated open-hand vectors
-onto the observed ones (Kabsch, SVD). With fewer open fingers the last
-estimate is kept. ``PipelineConfig.palm_tracking = False`` gives the paper's
-fixed orientation.
+While at least two fingers are open (their tip where the calibrated open hand
+puts it, or as far from the wrist as in the initial pose), their tips fix the
+palm's pose: the rigid motion that best maps the calibrated open-hand tips
+(and, with a low weight, the wrist point) onto the observed ones (weighted
+Kabsch, SVD). With fewer open fingers the last orientation is kept.
+
+The translation (``translation="fit"``, the default): the tracked wrist point
+is the palm centre of the silhouette plus a fixed offset (vision/tracker.py),
+and fingers folding over the palm move that centre by up to ~20 mm toward the
+wrist (measured on the synthetic movements: IMR seed 0 moved its wrist point
++20 mm while the truth stayed within 3 mm), which the IK reads as 30-50 deg of
+MCP flexion. So while fingers are open the palm's origin comes from the fit;
+with fewer than two open fingers it is held, and follows the wrist point's
+motion only beyond a dead band of ``follow_mm`` (25 mm, more than that bias),
+so a hand that really moves is still followed. ``translation="wrist"`` is the
+earlier behaviour (the origin is the tracked wrist point in every frame), and
+``PipelineConfig.palm_tracking = False`` gives the paper's fixed orientation.
 """
 
 from __future__ import annotations
@@ -25,21 +36,82 @@ class PalmTracker:
     """Per-frame palm pose (palm -> left camera, mm) for :meth:`HandSolver.solve`'s ``palm``.
 
     open_tol : a finger counts as open when its wrist-to-tip distance is within
-        this fraction of the calibrated one.
+        this fraction of the calibrated one (or, for ``translation="fit"``, its
+        tip is within max(3 open_tol x that distance, 8 mm) of where the last
+        pose puts the open tip).
     max_turn_deg : a rotation from the calibrated orientation larger than this is
         not believed (a wrong point) and the last estimate is kept.
+    translation : "fit" (origin from the open tips; held, with a dead band, while
+        fewer than two are open) or "wrist" (the tracked wrist point every frame).
+    follow_mm : the dead band of "fit", mm.
+    wrist_weight : the wrist point's weight in the fit (the tips weigh 1).
+    use_thumb : the thumb tip counts as an open finger when it is at its rest place ("fit" only).
     """
 
-    def __init__(self, calibration, open_tol: float = 0.03, max_turn_deg: float = 25.0):
+    def __init__(self, calibration, open_tol: float = 0.03, max_turn_deg: float = 25.0,
+                 translation: str = "fit", follow_mm: float = 25.0, wrist_weight: float = 0.2,
+                 use_thumb: bool = True):
+        if translation not in ("fit", "wrist"):
+            raise ValueError(f"palm translation must be 'fit' or 'wrist', not {translation!r}")
         self.calibration = calibration
         self.open_tol = float(open_tol)
         self.max_turn = np.radians(max_turn_deg)
+        self.translation = translation
+        self.follow_mm = float(follow_mm)
+        self.wrist_weight = float(wrist_weight)
+        self._fingers = (("thumb",) if use_thumb and translation == "fit" else ()) + _OPEN
         pts = calibration.model.points(zero_joints())  # palm frame, wrist at the origin
-        self._v = {f: calibration.palm_R @ np.asarray(pts[f], float) for f in _OPEN}
+        self._P = {f: np.asarray(pts[f], float) for f in self._fingers}
+        self._v = {f: calibration.palm_R @ self._P[f] for f in self._fingers}
         self.R = np.asarray(calibration.palm_R, float)
+        self.t = np.asarray(calibration.wrist, float)
+        self._delta = np.zeros(3)  # fitted origin - wrist point, at the last fit
 
     def update(self, xyz: dict) -> HandPose | None:
-        """This frame's palm pose, or None without a wrist point. xyz: name -> (3,) mm or None."""
+        """This frame's palm pose; None without a wrist point ("wrist" mode). xyz: name -> (3,) mm or None."""
+        if self.translation == "wrist":
+            return self._update_wrist(xyz)
+        w = xyz.get("wrist")
+        w = None if w is None else np.asarray(w, float)
+        src, dst = [], []
+        for f in self._fingers:
+            p = xyz.get(f)
+            if p is None:
+                continue
+            p = np.asarray(p, float)
+            L = float(np.linalg.norm(self._P[f]))
+            ok = np.linalg.norm(p - (self.R @ self._P[f] + self.t)) <= max(3 * self.open_tol * L, 8.0)
+            if not ok and w is not None:
+                ok = abs(np.linalg.norm(p - w) - L) <= self.open_tol * L
+            if ok:
+                src.append(self._P[f])
+                dst.append(p)
+        if len(src) >= 2:
+            wt = [1.0] * len(src)
+            if w is not None:
+                src.append(np.zeros(3))
+                dst.append(w)
+                wt.append(self.wrist_weight)
+            A, B, W = np.asarray(src), np.asarray(dst), np.asarray(wt)[:, None]
+            ma, mb = (W * A).sum(0) / W.sum(), (W * B).sum(0) / W.sum()
+            U, _, Vt = np.linalg.svd(((B - mb) * W).T @ (A - ma))
+            R = U @ np.diag([1.0, 1.0, np.sign(np.linalg.det(U @ Vt))]) @ Vt
+            dR = R @ self.calibration.palm_R.T
+            if np.arccos(np.clip((np.trace(dR) - 1) / 2, -1, 1)) <= self.max_turn:
+                self.R, self.t = R, mb - R @ ma
+                if w is not None:
+                    self._delta = self.t - w
+                return HandPose(self.R, self.t)
+        if w is not None:
+            # hold the origin; follow the wrist point only beyond the dead band (a real move)
+            e = w + self._delta - self.t
+            n = float(np.linalg.norm(e))
+            if n > self.follow_mm:
+                self.t = self.t + e * (1.0 - self.follow_mm / n)
+        return HandPose(self.R, self.t)
+
+    def _update_wrist(self, xyz: dict) -> HandPose | None:
+        """Rotation from the open fingers' wrist-to-tip directions, origin at the wrist point."""
         w = xyz.get("wrist")
         if w is None:
             return None
