@@ -162,3 +162,36 @@ def test_hand_mask_thresholds_equal_the_comparisons():
                     x0, y0, x1, y1 = roi or (0, 0, 41, 37)
                     want = _ref_dark_mask(g[y0:y1, x0:x1], thr, pol)
                     assert got.dtype == np.uint8 and np.array_equal(got, want), (thr, pol, roi)
+
+
+def test_rim_responses_equal_matchtemplate_and_give_the_same_rim_tips():
+    from handmimic.vision.config import TrackerConfig
+    from handmimic.vision.extract import Extractor
+
+    rng = np.random.default_rng(4)
+    ex = Extractor(TrackerConfig(), 10.0)
+    half, bank = ex.rim_bank()
+    compared = 0
+    for k in range(6):
+        # a bright palm with a few dark rims of tip size on it (the thumb's cap over the palm)
+        img = np.full((90 + 7 * k, 96), 170.0, np.float32)
+        for _ in range(3):
+            c = tuple(int(x) for x in rng.uniform(20, 70, 2))
+            cv2.circle(img, c, 10, 120.0, 2)
+        img = np.clip(img + rng.normal(0, 2.0, img.shape), 0, 255).astype(np.uint8)
+        crop = img
+        g = cv2.GaussianBlur(crop.astype(np.float32), (0, 0), 1.0)
+        bh = cv2.morphologyEx(g, cv2.MORPH_BLACKHAT, cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (7, 7)))
+        want = np.stack([cv2.matchTemplate(bh, t, cv2.TM_CCOEFF_NORMED) for _, t in bank])
+        got = ex._rim_responses(bh)
+        assert got.shape == want.shape and got.dtype == np.float32
+        assert np.abs(got - want).max() < 1e-4
+        ex.batched = True
+        a = ex.rim_tips(crop, (5, 7))
+        ex.batched = False
+        b = ex.rim_tips(crop, (5, 7))
+        assert len(a) == len(b) and len(a) > 0
+        for p, q in zip(a, b):
+            assert np.abs(p.uv - q.uv).max() < 1e-3 and np.array_equal(p.direction, q.direction)
+        compared += len(a)
+    assert compared >= 6

@@ -306,6 +306,7 @@ class Extractor:
         # loop over response_peaks. The same candidates either way (tests/test_vision_speed_equivalence.py)
         self.batched = True
         self._dirs: dict[float, list[tuple[float, float]]] = {}
+        self._rim_spec: dict = {}
 
     def bank(self, work_radius: float) -> list[Template]:
         key = round(work_radius * 4) / 4
@@ -445,6 +446,43 @@ class Extractor:
             self._rim = (half, bank)
         return self._rim
 
+    def _rim_responses(self, bh: np.ndarray) -> np.ndarray:
+        """TM_CCOEFF_NORMED of ``bh`` (float32, H x W) with every half-ring of :meth:`rim_bank`
+        at once, shape (8, H - 2 half, W - 2 half): one float32 FFT of the window, the rings'
+        spectra cached per FFT size, one batched inverse; normalised as cv2.matchTemplate does
+        (window sums from integral images, the same flat-window rule). Equal to the 8
+        matchTemplate calls to ~1e-6 (float rounding), about twice as fast."""
+        import scipy.fft as sfft
+
+        half, bank = self.rim_bank()
+        H, W = bh.shape
+        n = 2 * half + 1
+        N = (sfft.next_fast_len(H, True), sfft.next_fast_len(W, True))
+        key = ("rim",) + N
+        spec = self._rim_spec.get(key)
+        if spec is None:
+            T = np.stack([t for _, t in bank]).astype(np.float32)
+            t64 = T.astype(np.float64)
+            mean = t64.mean(axis=(1, 2))
+            norm = np.sqrt(((t64 - mean[:, None, None]) ** 2).sum(axis=(1, 2)))
+            spec = (np.conj(sfft.rfft2(T, s=N)), mean, norm)
+            self._rim_spec[key] = spec
+        tf, mean, norm = spec
+        h, w = H - n + 1, W - n + 1
+        cc = sfft.irfft2(sfft.rfft2(bh, s=N)[None] * tf, s=N)[:, :h, :w]
+        s1, s2 = cv2.integral2(bh, sdepth=cv2.CV_64F)
+        ws = s1[n:, n:] - s1[:-n, n:] - s1[n:, :-n] + s1[:-n, :-n]
+        ws2 = s2[n:, n:] - s2[:-n, n:] - s2[n:, :-n] + s2[:-n, :-n]
+        num = cc - ws[None] * mean[:, None, None]
+        diff2 = np.maximum(ws2 - ws * ws / (n * n), 0.0)
+        # cv2: a flat window (diff2 tiny) scores 0; |num| a little above the norm (rounding) is +-1
+        den = np.where(diff2 <= np.minimum(0.5, 10 * 1.1920929e-07 * ws2), 0.0, np.sqrt(diff2))[None] \
+            * norm[:, None, None]
+        a = np.abs(num)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            out = np.where(a < den, num / den, np.where(a < 1.125 * den, np.sign(num), 0.0))
+        return out.astype(np.float32)
+
     def rim_tips(self, crop: np.ndarray, origin: tuple[int, int], min_score: float = 0.4,
                  k: int = 5, mask: np.ndarray | None = None) -> list[Candidate]:
         """Tips outlined by a thin dark rim on a surface as bright as themselves (beyond the
@@ -469,9 +507,11 @@ class Extractor:
         img = cv2.GaussianBlur(img, (0, 0), max(0.8, 0.1 * r))
         ks = max(3, int(round(0.6 * r)) | 1)
         bh = cv2.morphologyEx(img, cv2.MORPH_BLACKHAT, cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (ks, ks)))
-        resps = np.stack([cv2.matchTemplate(bh, t, cv2.TM_CCOEFF_NORMED) for _, t in bank])
-        best = resps.argmax(axis=0)
-        resp = resps.max(axis=0)
+        if self.batched:
+            resps = self._rim_responses(bh)
+        else:  # the reference: one cv2.matchTemplate per orientation
+            resps = np.stack([cv2.matchTemplate(bh, t, cv2.TM_CCOEFF_NORMED) for _, t in bank])
+        resp = resps.max(axis=0)  # (the orientation is looked up at the few peaks only)
         out: list[Candidate] = []
         sup = max(1, int(round(r)))
         work = resp.copy()
@@ -483,7 +523,7 @@ class Extractor:
                 break
             x, y = loc
             work[max(0, y - sup):y + sup + 1, max(0, x - sup):x + sup + 1] = -1.0
-            d, t = bank[int(best[y, x])]
+            d, t = bank[int(resps[:, y, x].argmax())]
             on = t > 0.5 * float(t.max())
             if float(bh[y:y + 2 * half + 1, x:x + 2 * half + 1][on].mean()) < 0.1 * self.min_contrast:
                 continue  # no rim there (a flat patch's normalized correlation is noise)
