@@ -12,6 +12,16 @@ Rows:
   default's, so the joints may differ where the tips agree).
 * ``synthetic-drift``: the same movements with the renderer's wrist drift (+-6 deg
   roll/tilt): the paper's fixed-orientation assumption costs this much.
+* ``synthetic-ray``: the same movements (no drift, the hand calibrated from its
+  initial pose), but the fingers the movement closes have no 3-D tip once the
+  initial hold ends, only their left-view pixel (an ideal 640x480 rig): each is
+  solved on its camera ray (``IKConfig.ray_solve``). Joint errors over those
+  frames; ``tip`` is the solved ray tip vs the true one (a measured 3-D estimate,
+  not a guess: what the pipeline writes as ``xyz`` with ``source: ray``).
+* ``synthetic-proportions``: a hand whose phalanx split and MCP roots differ from
+  the default proportions (seeded: each phalanx x0.85-1.15, each root +-5 mm in
+  the palm plane), calibrated from its initial pose (which cannot see the split,
+  calibration.py): what the default-proportion assumption costs.
 * ``random-postures``: independent uniform postures within eq. 6-7, each warm-started
   from the previous one (the worst case for iterations).
 * ``stb-counting`` (a LEFT hand, camera frame, mm) and ``dex-right`` (a right hand,
@@ -129,6 +139,70 @@ def bench_synthetic(drift: bool, seeds, known_hand: bool = False) -> dict:
     return acc.row(name + ("-known-hand" if known_hand else ""), n)
 
 
+def bench_ray(seeds) -> dict:
+    from handmimic.geometry.rig import Rig
+    from handmimic.synth.movements import MOVEMENTS, make_trajectory, movement_fingers
+
+    rig = Rig.ideal(640, 480, baseline_mm=100.0)
+    R_left, _ = rig.pose("left")
+    acc, n = _Acc(), 0
+    for seed in seeds:
+        for mv in MOVEMENTS:
+            tr = make_trajectory(mv, seed, drift=False)
+            m = HandModel(tr.params)
+            frames = [m.points(j, p) for j, p in zip(tr.joints, tr.poses)]
+            cal = calibrate_hand(frames[:tr.hold_frames], motion=False)
+            solver = HandSolver(cal)
+            hidden = [f for f in movement_fingers(mv) if f in TRACKED_FINGERS]
+            for k, (fr, j) in enumerate(zip(frames, tr.joints)):
+                xyz, rays = dict(fr), None
+                if k >= tr.hold_frames and hidden:
+                    rays = {}
+                    for f in hidden:
+                        x, y = rig.normalized_points(rig.project(fr[f][None], "left"), "left")[0]
+                        rays[f] = {"left": (rig.camera_center("left"), R_left.T @ np.array([x, y, 1.0]))}
+                        xyz[f] = None
+                t0 = time.thread_time_ns()
+                r = solver.solve(xyz, rays=rays)
+                us = (time.thread_time_ns() - t0) * 1e-3
+                if rays is None:
+                    continue
+                long_hidden = [f for f in hidden if f != "thumb"]
+                acc.us.append(us)
+                acc.iters.append(max(r.iterations.values()))
+                acc.nan += int(any(not np.isfinite(v) for v in r.joints.values()))
+                acc.bad += int(bool(limit_violations(r.joints)))
+                acc.joint += [abs(r.joints[f"{f}_{q}"] - j[f"{f}_{q}"]) for f in long_hidden for q in ("mcp_fe", "pip_fe")]
+                acc.tip += [float(np.linalg.norm(r.ray_tips[f][1] - fr[f])) for f in hidden if f in r.ray_tips]
+                n += 1
+    return acc.row("synthetic-ray", n)
+
+
+def bench_proportions(seeds) -> dict:
+    from handmimic.synth.movements import MOVEMENTS, make_trajectory
+
+    acc, n = _Acc(), 0
+    for seed in seeds:
+        rng = np.random.default_rng(1000 + seed)
+        for mv in MOVEMENTS:
+            tr = make_trajectory(mv, seed, drift=False)
+            params = tr.params
+            for f in ("index", "middle", "ring", "little", "thumb"):
+                fp = params.fingers[f]
+                fp.lengths = tuple(float(L * rng.uniform(0.85, 1.15)) for L in fp.lengths)
+                if f != "thumb":
+                    fp.root = (fp.root[0] + rng.uniform(-5, 5), fp.root[1] + rng.uniform(-5, 5), fp.root[2])
+            m = HandModel(params)
+            frames = [m.points(j, p) for j, p in zip(tr.joints, tr.poses)]
+            cal = calibrate_hand(frames[:tr.hold_frames], motion=False)
+            solver = HandSolver(cal)
+            for fr, j, p in zip(frames, tr.joints, tr.poses):
+                r, us = _timed(solver, fr)
+                acc.add(r, us, j, _tip_errors(cal.model, r, HandPose(cal.palm_R, fr["wrist"]), fr))
+                n += 1
+    return acc.row("synthetic-proportions", n)
+
+
 def bench_random(n: int) -> dict:
     rng = np.random.default_rng(0)
     from handmimic.hand.model import HandParams
@@ -170,7 +244,8 @@ def main(argv=None) -> int:
     _pin_one_core()
     seeds = (0,) if a.quick else (0, 1, 2)
     rows = [bench_synthetic(False, seeds, known_hand=True), bench_synthetic(False, seeds),
-            bench_synthetic(True, seeds), bench_random(500 if a.quick else 3000)]
+            bench_synthetic(True, seeds), bench_ray(seeds), bench_proportions(seeds),
+            bench_random(500 if a.quick else 3000)]
     if STB.is_file():
         kp = np.load(STB)
         rows += [bench_real("stb-counting", kp, STB_CHAINS, "left", False),
