@@ -214,6 +214,181 @@ def summarise(name: str, results: list[dict]) -> dict:
             "distances_mm": sorted({round(r["distance_mm"]) for r in results})}
 
 
+# -- where the fingertips' 3-D points are lost (--classify) ------------------------------------------
+
+def tracker_records(path: Path, config: dict | None = None, cache: Path | None = None) -> list:
+    """Per frame what the pipeline hands the matcher: None (not tracking: no match asked for) or
+    (left points, the right tracker's result as a namespace, the fold flags), from running the
+    pipeline (its trackers; the IK is skipped, it does not feed them) over the sequence. ``cache``: a
+    pickle reused when present (the trackers' output fixed while the matcher changes)."""
+    import copy
+    import pickle
+    from types import SimpleNamespace
+
+    from handmimic.pipeline import Pipeline, PipelineConfig
+
+    if cache is not None and cache.is_file():
+        with open(cache, "rb") as f:
+            return pickle.load(f)
+    seq = Sequence.open(path)
+    pipe = Pipeline(seq.rig, PipelineConfig.from_dict(config or {}))
+    pipe._solve_stereo = lambda xyz: None
+    cap: dict = {}
+
+    def match(left_grey, right_grey, left_points, right_result=None, radius_px=None, folded=None):
+        rr = None if right_result is None else SimpleNamespace(
+            state=right_result.state, points=dict(right_result.points or {}),
+            windows=dict(getattr(right_result, "windows", None) or {}), radius=right_result.radius)
+        cap["rec"] = (dict(left_points), rr, copy.deepcopy(folded))
+        return {}
+
+    pipe.matcher.match = match
+    recs = []
+    for fr in seq.frames():
+        cap.clear()
+        pipe.process(fr)
+        recs.append(cap.get("rec"))
+    if cache is not None:
+        cache.parent.mkdir(parents=True, exist_ok=True)
+        with open(cache, "wb") as f:
+            pickle.dump(recs, f)
+    return recs
+
+
+def classify_sequence(path: Path, config: dict | None = None, cache: Path | None = None) -> dict:
+    """Run the whole pipeline's trackers (:func:`tracker_records`) and the matcher (with their fold flags,
+    as the pipeline calls it) over one sequence and classify every frame's fingertip (thumb..ring) by what
+    the stereo stage had and did.
+
+    Classes: ``not_tracking`` (the pipeline's state is not tracking: no match is asked for),
+    ``left_missing`` (the left tracker has no point), ``right_missing`` (the right tracker has none:
+    the correlation search along the epipolar line decides), ``fold_left`` / ``fold_right`` (the tip
+    folded in that view only: matched by correlation from it), ``both`` (both trackers have the point);
+    each suffixed ``:ok`` (reliable) or ``:<reason>`` (:attr:`StereoPoint.reason`: which gate).
+    ``good2d`` says whether the 2-D points the class relies on lie within one tip radius of the truth
+    (left and right for ``both``, the left point for ``right_missing`` / ``fold_left``, the right one for
+    ``fold_right``). Returns ``{"items": [...], "last": [...], "ms": [...]}`` (``last``: the last frame's
+    items, which the movement table judges)."""
+    from handmimic.pipeline import PipelineConfig
+
+    recs = tracker_records(path, config, cache)
+    seq = Sequence.open(path)
+    truth = seq.truth
+    cfg = PipelineConfig.from_dict(config or {})
+    rig = seq.rig
+    matcher = StereoMatcher(rig, cfg.stereo)
+    fingers = seq.meta["hand"]["fingers"]
+    items, ms = [], []
+    frame_items = []
+    for fr, tru, rec in zip(seq.frames(), truth, recs):
+        res = None
+        if rec is not None:
+            t0 = time.perf_counter()
+            res = matcher.match(fr.left, fr.right, rec[0], rec[1], folded=rec[2])
+            ms.append(1e3 * (time.perf_counter() - t0))
+        frame_items = []
+        w = res.get("wrist") if res is not None else None
+        fl = ((rec[2] or {}).get("left") or {}) if rec is not None else {}
+        frf = ((rec[2] or {}).get("right") or {}) if rec is not None else {}
+        for n in TIPS:
+            sp = None
+            P = np.asarray(tru["points"][n]["xyz"], float)
+            rpx = rig.K1[0, 0] * float(fingers[n]["radii"][2]) / P[2]
+            gl, gr = np.asarray(tru["points"][n]["left"]), np.asarray(tru["points"][n]["right"])
+            ul = ur = None
+            if rec is not None:
+                ul = rec[0].get(n)
+                if rec[1] is not None and rec[1].state == "tracking":
+                    ur = rec[1].points.get(n)
+            okl = ul is not None and float(np.linalg.norm(np.subtract(ul, gl))) <= rpx
+            okr = ur is not None and float(np.linalg.norm(np.subtract(ur, gr))) <= rpx
+            fL, fR = bool(fl.get(n)), bool(frf.get(n))
+            err = None
+            if res is None:
+                cls, good = "not_tracking", None
+            elif ul is None:
+                cls, good = "left_missing", None
+            else:
+                if fL and not fR:
+                    kind, good = "fold_left", okl
+                elif fR and not fL and ur is not None:
+                    kind, good = "fold_right", okr
+                elif ur is None:
+                    kind, good = "right_missing", okl
+                else:
+                    kind, good = "both", okl and okr
+                sp = res.get(n)
+                if sp is not None and sp.reliable and sp.xyz is not None:
+                    cls = kind + ":ok"
+                    err = float(np.linalg.norm(np.asarray(sp.xyz) - P))
+                else:
+                    cls = kind + ":" + ((sp.reason or "?") if sp is not None else "?")
+            vis = tru.get("visible") or {}
+            frame_items.append({"name": n, "class": cls, "good2d": good, "err_mm": err, "frame": int(tru["frame"]),
+                                "left_px": None if ul is None else float(np.linalg.norm(np.subtract(ul, gl))),
+                                "right_px": None if ur is None else float(np.linalg.norm(np.subtract(ur, gr))),
+                                "radius_px": float(rpx), "score": None if sp is None else float(sp.score),
+                                "wrist": None if w is None else ("ok" if w.reliable else w.reason),
+                                "wrist_err_mm": None if w is None or not w.reliable or w.xyz is None else
+                                float(np.linalg.norm(np.asarray(w.xyz) - np.asarray(tru["points"]["wrist"]["xyz"]))),
+                                "visible": bool(vis.get("left", {}).get(n, True) and vis.get("right", {}).get(n, True))})
+        items += frame_items
+    return {"items": items, "last": frame_items, "ms": ms}
+
+
+def classify_table(results: dict) -> dict:
+    """{class: counts and 3-D errors} over the items of several :func:`classify_sequence` results
+    (``results``: label -> result)."""
+    allit = [it for r in results.values() for it in r["items"]]
+    total = max(len(allit), 1)
+    rows = {}
+    for it in allit:
+        r = rows.setdefault(it["class"], {"n": 0, "good2d": 0, "err": []})
+        r["n"] += 1
+        r["good2d"] += bool(it["good2d"])
+        if it["err_mm"] is not None:
+            r["err"].append(it["err_mm"])
+    out = []
+    for c in sorted(rows, key=lambda c: -rows[c]["n"]):
+        r = rows[c]
+        e = np.asarray(r["err"], float)
+        out.append({"class": c, "n": r["n"], "fraction": r["n"] / total, "good2d": r["good2d"] / r["n"],
+                    "err_med_mm": float(np.median(e)) if e.size else None,
+                    "err_p95_mm": float(np.percentile(e, 95)) if e.size else None,
+                    "over15": int((e > 15.0).sum())})
+    errs = np.asarray([it["err_mm"] for it in allit if it["err_mm"] is not None], float)
+    last = [dict(it, seq=k) for k, r in results.items() for it in r["last"]]
+    lastc: dict = {}
+    for it in last:
+        lastc[it["class"]] = lastc.get(it["class"], 0) + 1
+    ms = [x for r in results.values() for x in r["ms"]]
+    return {"rows": out, "items": len(allit),
+            "reliable": float(errs.size / total), "err_med_mm": float(np.median(errs)) if errs.size else None,
+            "err_p95_mm": float(np.percentile(errs, 95)) if errs.size else None,
+            "over15": int((errs > 15.0).sum()),
+            "last_frame": dict(sorted(lastc.items(), key=lambda kv: -kv[1])),
+            "last_no_point": sorted(f"{it['seq']} {it['name']}: {it['class']}" for it in last
+                                    if not it["class"].endswith(":ok")),
+            "last_over15": sorted(f"{it['seq']} {it['name']}: {it['err_mm']:.1f} mm" for it in last
+                                  if it["err_mm"] is not None and it["err_mm"] > 15.0),
+            "ms_match_median": float(np.median(ms)) if ms else None,
+            "ms_match_p95": float(np.percentile(ms, 95)) if ms else None}
+
+
+def _fmt_classify(t: dict) -> str:
+    lines = [f"{'class':<26} {'n':>6} {'frac':>6} {'good2d':>6} {'med':>6} {'p95':>6} {'>15mm':>5}"]
+    for r in t["rows"]:
+        lines.append(f"{r['class']:<26} {r['n']:>6} {r['fraction']:>6.3f} {r['good2d']:>6.2f} "
+                     f"{_f(r['err_med_mm'])} {_f(r['err_p95_mm'])} {r['over15']:>5}")
+    lines.append(f"ALL reliable {t['reliable']:.3f} of {t['items']}  3-D med {_f(t['err_med_mm'])} "
+                 f"p95 {_f(t['err_p95_mm'])} mm  >15 mm {t['over15']}  match ms med "
+                 f"{_f(t['ms_match_median'], 5, 3)} p95 {_f(t['ms_match_p95'], 5, 3)}")
+    lines.append("last frame: " + ", ".join(f"{k} {v}" for k, v in t["last_frame"].items()))
+    lines += ["  no point: " + s for s in t["last_no_point"]]
+    lines += ["  > 15 mm:  " + s for s in t["last_over15"]]
+    return "\n".join(lines)
+
+
 def main(argv=None) -> int:
     from handmimic.synth.movements import MOVEMENTS
     from handmimic.synth.sequence import generate_sequence
@@ -231,6 +406,12 @@ def main(argv=None) -> int:
     ap.add_argument("--stereo", default="", help="StereoConfig overrides, e.g. feature=grey,band_px=2")
     ap.add_argument("--ik", default="", help="IKConfig overrides, e.g. follow_wrist=false")
     ap.add_argument("--keep", type=Path, default=None, help="keep the rendered sequences here (reused when present)")
+    ap.add_argument("--classify", action="store_true",
+                    help="the whole pipeline's trackers: where each fingertip's 3-D point is lost (a table per class)")
+    ap.add_argument("--tracker-cache", type=Path, default=None,
+                    help="with --classify: keep the trackers' output per sequence here and reuse it (the matcher alone changes)")
+    ap.add_argument("--look", default="", help="render options: vary_look,principal_offset")
+    ap.add_argument("--workers", type=int, default=1, help="(accepted for symmetry; runs in one process)")
     a = ap.parse_args(argv)
     sizes = [tuple(int(x) for x in s.split("x")) for s in a.sizes.split(",")]
     stereo = StereoConfig.from_dict(_overrides(a.stereo))
@@ -241,6 +422,9 @@ def main(argv=None) -> int:
         sizes, seeds, movements = [(640, 480)], [0], ["I", "TI", "IMR", "TIMR"]
     tmp = tempfile.TemporaryDirectory(prefix="bench_stereo_") if a.keep is None else None
     base = Path(tmp.name) if tmp else a.keep
+    look = {k: True for k in filter(None, a.look.split(","))}
+    if a.classify:
+        return _main_classify(a, sizes, seeds, movements, base, tmp, stereo, look)
     rows = []
     rng = np.random.default_rng(0)
     for size in sizes:
@@ -264,6 +448,41 @@ def main(argv=None) -> int:
                           "seeds": seeds, "correlate": stereo.correlate, "rows": rows}, indent=1))
     if tmp:
         tmp.cleanup()
+    return 0
+
+
+def _main_classify(a, sizes, seeds, movements, base, tmp, stereo, look) -> int:
+    import dataclasses as _dc
+
+    from handmimic.synth.sequence import generate_sequence
+
+    out = {"benchmark": "stereo-classify", "noise": a.noise, "seeds": seeds, "distortion": a.distortion,
+           "look": sorted(look), "stereo": _overrides(a.stereo), "sizes": []}
+    config = {"stereo": {k: v for k, v in _dc.asdict(stereo).items() if k != "extra"}}
+    try:
+        for size in sizes:
+            res = {}
+            for mv in movements:
+                for seed in seeds:
+                    tag = "".join(f"_{k}" for k in sorted(look))
+                    d = base / f"{mv}_s{seed}_{size[0]}x{size[1]}{'_d' if a.distortion else ''}{tag}_n{a.noise:g}"
+                    if not (d / "truth.jsonl").is_file():
+                        generate_sequence(mv, seed, d, size=size, noise=a.noise, distortion=a.distortion,
+                                          progress=False, **look)
+                    cache = None if a.tracker_cache is None else a.tracker_cache / (d.name + ".pkl")
+                    res[f"{mv} s{seed}"] = classify_sequence(d, config, cache)
+            t = classify_table(res)
+            t["size"] = f"{size[0]}x{size[1]}"
+            out["sizes"].append(t)
+            if not a.json:
+                print(f"== {t['size']} noise {a.noise:g} seeds {seeds} {' '.join(sorted(look))}"
+                      f"{' distortion' if a.distortion else ''}")
+                print(_fmt_classify(t), flush=True)
+    finally:
+        if tmp:
+            tmp.cleanup()
+    if a.json:
+        print(json.dumps(out, indent=1))
     return 0
 
 

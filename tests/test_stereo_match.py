@@ -126,7 +126,8 @@ def test_the_correlate_modes_give_the_same_reliable_points(rendered):
     off = {n: tuple(ur[n]) for n in NAMES}
     off["index"] = (ur["index"][0], ur["index"][1] + 15.0)  # off the epipolar line: fails the checks
     rr = SimpleNamespace(state="tracking", points=off, windows=win, radius=9.0)
-    res = {c: StereoMatcher(rig, StereoConfig(correlate=c)).match(left, right, ul, rr)
+    # (the modes of the tracker-judged match: without the refinement near the tracker's point)
+    res = {c: StereoMatcher(rig, StereoConfig(correlate=c, refine=False)).match(left, right, ul, rr)
            for c in ("always", "failed", "missing")}
     for n in NAMES:
         flags = {c: res[c][n].reliable for c in res}

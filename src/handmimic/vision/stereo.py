@@ -90,13 +90,33 @@ class StereoConfig:
     # a tip folded in one view only (matched by correlation from that view) must lie this far from
     # every other reliable fingertip (two tips cannot share a place; the fold found another finger's)
     min_tip_separation_mm: float = 10.0
+    # a right tracker's point that fails the checks (off the epipolar line, outside the disparity gate):
+    # "none": the point is unreliable (§3.3 with the tracker as the judge); "wrist": for the wrist the
+    # correlation along the epipolar line inside the window decides instead (the two trackers place the
+    # wrist at different heights of the forearm, which the line does not forgive; its large patch
+    # matches well); "all": for every point
+    fallback: str = "wrist"
+    wrist_fallback_factor: float = 3.0  # the wrist's template half-size in that search, tip radii (a quarter
+    # of the work of wrist_patch_factor's; the same 3-D wrist error over the 17 movements)
+    # a fingertip the right tracker has: the left patch is correlated along the epipolar line within
+    # max_agree_px of the tracker's point, and a match there (score >= min_score) replaces the tracker's
+    # point (sub-pixel, on the line: the two trackers place a folded or shaded cap 0.2-0.5 radii apart,
+    # which at a 50 mm baseline and 650 mm is 15-40 mm of depth); a tracker point that fails the checks
+    # stays unreliable (rescuing it by this match gave 31 mm median errors: both trackers were off the
+    # tip). False: the tracker's point as it is
+    refine: bool = True
+    refine_px: float = 6.0  # how far along the line from the tracker's point the refinement looks
+    refine_score: float = 0.85  # the refinement's match replaces the tracker's point only above this score
+    # refine only where a pixel of disparity is worth at least this much depth at the hand's depth,
+    # z^2 / (f B) mm (a wide baseline forgives the trackers' pixel; the patch's own bias then dominates)
+    refine_mm_per_px: float = 4.0
     extra: dict = field(default_factory=dict)
 
     def __post_init__(self):
         for n in ("patch_radius_factor", "wrist_patch_factor", "default_radius_px", "band_px", "hand_front_mm",
                   "hand_back_mm",
                   "max_epipolar_px", "max_agree_px", "max_disparity_jump_px", "min_depth_mm",
-                  "min_tip_separation_mm"):
+                  "min_tip_separation_mm", "refine_px", "wrist_fallback_factor"):
             if not float(getattr(self, n)) > 0:
                 raise HandmimicError(f"stereo config: {n} must be > 0, got {getattr(self, n)!r}")
         if not -1.0 <= self.min_score < 1.0:
@@ -108,6 +128,8 @@ class StereoConfig:
         if self.correlate not in ("always", "failed", "missing"):
             raise HandmimicError("stereo config: correlate must be 'always', 'failed' or 'missing', "
                                  f"not {self.correlate!r}")
+        if self.fallback not in ("none", "wrist", "all"):
+            raise HandmimicError(f"stereo config: fallback must be 'none', 'wrist' or 'all', not {self.fallback!r}")
         if int(self.reset_after) < 1 or int(self.confirm_frames) < 1:
             raise HandmimicError("stereo config: reset_after and confirm_frames must be integers >= 1")
 
@@ -127,6 +149,12 @@ class StereoPoint:
         correlation peak) to the epipolar line, px; None when there is none.
     score : normalised correlation of the match (-1..1; 0 when not searched).
     disparity_px : along the epipolar line, from the image of the point at infinity, px.
+    reason : why it is not reliable ("" when it is): "no_left" (no finite left point), "no_region"
+        (the search region leaves the image), "line_misses" (the epipolar band misses the region or the
+        disparity gate), "flat" (a template without texture), "score" (correlation below min_score, or
+        below acquire_score without confirm_frames), "epipolar" (the right tracker's point off the line),
+        "disparity" (outside the disparity gate), "agree" (require_agreement), "triangulation",
+        "no_wrist" / "behind_wrist" / "separation" (a one-view fold's checks).
     """
 
     right: tuple[float, float] | None
@@ -135,6 +163,7 @@ class StereoPoint:
     epipolar_px: float | None
     score: float
     disparity_px: float | None = None
+    reason: str = ""
 
 
 def triangulate_points(rig: Rig, left: dict, right: dict) -> dict:
@@ -179,6 +208,8 @@ class StereoMatcher:
         self._P2 = np.hstack([rig.R, rig.T[:, None]])
         self._masks: dict = {}
         self._zcap: float | None = None  # a folded tip lies in front of the palm: the search's far depth, mm
+        self._fB = float(rig.K1[0, 0]) * float(rig.baseline_mm)
+        self._refine_now = False
         self.reset()
         # the right-to-left matcher for tips folded in the right view only (built here, not in a frame)
         self._rev = StereoMatcher(rig.swapped(), self.config, _reverse=False) if _reverse else None
@@ -381,7 +412,7 @@ class StereoMatcher:
         for name in order:
             uv = _finite_uv(left_points[name])
             if uv is None:
-                out[name] = StereoPoint(None, None, False, None, 0.0)
+                out[name] = StereoPoint(None, None, False, None, 0.0, reason="no_left")
             else:
                 uvs[name] = uv
         ideal = {}
@@ -391,6 +422,8 @@ class StereoMatcher:
             for k, n in enumerate(names):
                 ideal[n] = (float(q[k, 0]), float(q[k, 1])) if q is not None else uvs[n]
         fl, fr = (folded or {}).get("left") or {}, (folded or {}).get("right") or {}
+        z = self._ref_depth
+        self._refine_now = bool(cfg.refine and z is not None and z * z >= cfg.refine_mm_per_px * self._fB)
         rev = {}
         single = []  # points folded in one view only: the weaker evidence, checked once more below
         pend = []
@@ -440,7 +473,7 @@ class StereoMatcher:
         left camera frame; their StereoPoint's ``right`` is the right view's point."""
         rv = self._rev
         if rv is None:  # (the reverse matcher itself)
-            return {n: StereoPoint(None, None, False, None, 0.0) for n in points}
+            return {n: StereoPoint(None, None, False, None, 0.0, reason="no_region") for n in points}
         rv._ref_depth = self._ref_depth
         rv._zcap = None if self._ref_depth is None else self._ref_depth + 10.0  # (the right camera's depth is near)
         for n in list(rv._disp):
@@ -451,8 +484,9 @@ class StereoMatcher:
         out = {}
         for n, sp in res.items():
             xyz = None if sp.xyz is None else self.rig.R.T @ (np.asarray(sp.xyz, float) - self.rig.T)
-            out[n] = StereoPoint(points[n], xyz, sp.reliable and xyz is not None, sp.epipolar_px, sp.score,
-                                 sp.disparity_px)
+            ok = sp.reliable and xyz is not None
+            out[n] = StereoPoint(points[n], xyz, ok, sp.epipolar_px, sp.score, sp.disparity_px,
+                                 "" if ok else (sp.reason or "triangulation"))
             self._disp.pop(n, None)
         return out
 
@@ -469,14 +503,15 @@ class StereoMatcher:
             if sp is None or not sp.reliable:
                 continue
             ok = zw is not None and float(sp.xyz[2]) < zw
+            why = "no_wrist" if zw is None else "behind_wrist"
             if ok:
                 for m, o in out.items():
                     if m != n and m != "wrist" and o.reliable and o.xyz is not None and \
                             float(np.linalg.norm(o.xyz - sp.xyz)) < cfg.min_tip_separation_mm:
-                        ok = False
+                        ok, why = False, "separation"
                         break
             if not ok:
-                out[n] = dataclasses.replace(sp, reliable=False)
+                out[n] = dataclasses.replace(sp, reliable=False, reason=why)
                 self._disp.pop(n, None)
                 rv = getattr(self, "_rev", None)
                 if rv is not None:
@@ -534,15 +569,20 @@ class StereoMatcher:
                 m = cfg.max_epipolar_px + 2
                 x0, y0 = min(x0, int(math.floor(tracked[0] - m))), min(y0, int(math.floor(tracked[1] - m)))
                 x1, y1 = max(x1, int(math.ceil(tracked[0] + m + 1))), max(y1, int(math.ceil(tracked[1] + m + 1)))
+            if self._refine_now and name != "wrist" and tracked is not None:
+                # only the stretch of the line near the right tracker's point: its refinement
+                m = cfg.refine_px + cfg.band_px + 2
+                x0, y0 = int(math.floor(tracked[0] - m)), int(math.floor(tracked[1] - m))
+                x1, y1 = int(math.ceil(tracked[0] + m + 1)), int(math.ceil(tracked[1] + m + 1))
         else:
             seg = self._ray_pixels(uvi, zlo, zhi)
             if seg is None:
-                return StereoPoint(None, None, False, None, 0.0)
+                return StereoPoint(None, None, False, None, 0.0, reason="no_region")
             x0, y0 = int(math.floor(seg[0] - cfg.band_px - 1)), int(math.floor(seg[1] - cfg.band_px - 1))
             x1, y1 = int(math.ceil(seg[2] + cfg.band_px + 2)), int(math.ceil(seg[3] + cfg.band_px + 2))
         x0, y0, x1, y1 = max(0, x0), max(0, y0), min(W, x1), min(H, y1)
         if x1 - x0 < 1 or y1 - y0 < 1:
-            return StereoPoint(None, None, False, None, 0.0)
+            return StereoPoint(None, None, False, None, 0.0, reason="no_region")
         if self._dist_right:
             A, B, C = self._line_distorted(line, ((x0 + x1) / 2.0, (y0 + y1) / 2.0))
         else:
@@ -550,24 +590,39 @@ class StereoMatcher:
         # the template centres that can pass: the window, within band_px of the line and inside the
         # disparity gate (a convex polygon per side of the point at infinity); their bounding box
         box = self._gate_box((x0, y0, x1 - 1, y1 - 1), (A, B, C), pi, t, dlo, dhi)
-        if box is None:
-            return StereoPoint(None, None, False, None, 0.0)  # the line misses the window
-        if tracked is not None and cfg.correlate != "always" and cfg.use_tracker_point and not cfg.require_agreement:
+        refine = self._refine_now and tracked is not None and name != "wrist" and window is not None
+        short = None  # the tracker's point judged alone (what a refinement that cannot run falls back to)
+        if tracked is not None and cfg.correlate != "always" and cfg.use_tracker_point and \
+                not cfg.require_agreement:
             ti = self._ideal_right(tracked)[0] if self._dist_right else tracked
             epi = float(abs(line[0] * ti[0] + line[1] * ti[1] + line[2]))
             d_t = _disp(ti, pi, t)
             ok = epi <= cfg.max_epipolar_px and d_t is not None and dlo <= d_t <= dhi
-            if ok or cfg.correlate == "missing":
-                # what "always" concludes whatever the correlation finds
-                return {"name": name, "uv": uv, "m": (float(tracked[0]), float(tracked[1])), "reliable": ok,
-                        "epi": epi, "score": 0.0, "disp": d_t}
+            fb = cfg.fallback == "all" or (cfg.fallback == "wrist" and name == "wrist")
+            why = "" if ok else ("epipolar" if not epi <= cfg.max_epipolar_px else "disparity")
+            short = {"name": name, "uv": uv, "m": (float(tracked[0]), float(tracked[1])), "reliable": ok,
+                     "epi": epi, "score": 0.0, "disp": d_t, "why": why}
+            if not refine and (ok or (cfg.correlate == "missing" and not fb)):
+                return short  # what "always" concludes whatever the correlation finds
+            if refine and (why == "disparity" or box is None):
+                return short  # the refinement searches inside the gate only, near the tracker's point
+            if name == "wrist" and not ok and why == "epipolar" and d_t is not None:
+                # the two trackers place the wrist at different heights of the forearm, at about the
+                # same disparity: the search is the line's stretch near the tracker's disparity
+                half = max(3, min(half, int(math.ceil(cfg.wrist_fallback_factor * radius))))
+                dlo, dhi = max(dlo, d_t - cfg.refine_px - 2.0), min(dhi, d_t + cfg.refine_px + 2.0)
+                box = self._gate_box((x0, y0, x1 - 1, y1 - 1), (A, B, C), pi, t, dlo, dhi) if dlo <= dhi else None
+        if box is None:
+            return StereoPoint(None, None, False, None, 0.0, reason="line_misses")  # the line misses the window
         bx0, by0, bx1, by1 = box
         # one more response around it, for the sub-pixel parabola
         ex0, ey0, ex1, ey1 = max(x0, bx0 - 1), max(y0, by0 - 1), min(x1 - 1, bx1 + 1), min(y1 - 1, by1 + 1)
         tpl = _template(Limg, uv, half, cfg.feature)
         tpl_std = float(cv2.meanStdDev(tpl)[1][0, 0])
         if tpl_std < 1e-3:
-            return StereoPoint(None, None, False, None, 0.0)  # a flat patch matches everywhere
+            if short is not None and refine:
+                return short
+            return StereoPoint(None, None, False, None, 0.0, reason="flat")  # a flat patch matches everywhere
         region = _region(Rimg, ex0 - half, ey0 - half, ex1 + half + 1, ey1 + half + 1, cfg.feature)
         mask = self._mask(half, radius) if name != "wrist" else None
         res = cv2.matchTemplate(region, tpl, cv2.TM_CCOEFF_NORMED, mask=mask) if mask is not None else \
@@ -598,7 +653,9 @@ class StereoMatcher:
                 break
             res[_flat_windows(region, k, min_std)] = -1.0
         if score <= -2.0:
-            return StereoPoint(None, None, False, None, 0.0)  # the line misses the window
+            if short is not None and refine:
+                return short
+            return StereoPoint(None, None, False, None, 0.0, reason="line_misses")  # the line misses the window
         X, Y = bx0 + j, by0 + i  # the best template centre, px
         i, j = Y - ey0, X - ex0  # in res
         du = _parabola(res[i, j - 1], res[i, j], res[i, j + 1]) if x0 < X < x1 - 1 else 0.0
@@ -628,6 +685,7 @@ class StereoMatcher:
                 self._cand.pop(name, None)
             reliable = score >= max(cfg.min_score, cfg.acquire_score) or (
                 score >= cfg.min_score and n >= cfg.confirm_frames)
+        why = "" if reliable else "score"
         epi = float(raw_epi)
         m = (float(mx), float(my))
         if tracked is not None:
@@ -636,16 +694,27 @@ class StereoMatcher:
             epi = float(abs(line[0] * ti[0] + line[1] * ti[1] + line[2]))
             d_t = _disp(ti, pi, t)
             agree = math.hypot(tracked[0] - m[0], tracked[1] - m[1]) <= cfg.max_agree_px
+            corr_reliable, corr_why = reliable, why
             reliable = (epi <= cfg.max_epipolar_px and d_t is not None and dlo <= d_t <= dhi
                         and (agree or not cfg.require_agreement))
-            if reliable and cfg.use_tracker_point:
+            why = "" if reliable else ("epipolar" if not epi <= cfg.max_epipolar_px else
+                                       "disparity" if not (d_t is not None and dlo <= d_t <= dhi) else "agree")
+            fb = cfg.fallback == "all" or (cfg.fallback == "wrist" and name == "wrist")
+            if refine and reliable and score >= cfg.refine_score and \
+                    math.hypot(tracked[0] - m[0], tracked[1] - m[1]) <= cfg.refine_px:
+                # the correlation's match beside the tracker's point: on the line, sub-pixel
+                reliable, why, epi = True, "", float(raw_epi)
+            elif not reliable and fb and why != "agree":
+                # the tracker's point failed the line or the gate: the correlation's match decides
+                reliable, why, epi = corr_reliable, corr_why, float(raw_epi)
+            elif reliable and cfg.use_tracker_point:
                 # the trackers localise the tip's disc centre in both views; the correlation of a
                 # patch is pulled by the finger's body, which a wide baseline sees differently
                 m, disp = (float(tracked[0]), float(tracked[1])), d_t
         elif prev is not None and disp is not None and abs(disp - prev) > cfg.max_disparity_jump_px:
-            reliable = False
+            reliable, why = False, "disparity"
         return {"name": name, "uv": uv, "m": m, "reliable": bool(reliable), "epi": epi, "score": score,
-                "disp": disp}
+                "disp": disp, "why": why}
 
     def _finish(self, pend: list) -> list:
         """Step 5 for matched points (one triangulation), and their disparity history."""
@@ -655,10 +724,10 @@ class StereoMatcher:
         X = self._triangulate([c["uv"] for c in pend], [c["m"] for c in pend])
         out = []
         for c, x in zip(pend, X):
-            name, reliable = c["name"], c["reliable"]
+            name, reliable, why = c["name"], c["reliable"], c.get("why", "")
             xyz = x if np.all(np.isfinite(x)) and x[2] > 0 else None
             if xyz is None:
-                reliable = False
+                reliable, why = False, why or "triangulation"
             if reliable:
                 self._disp[name] = c["disp"]
                 self._bad[name] = 0
@@ -666,7 +735,8 @@ class StereoMatcher:
                 self._bad[name] = self._bad.get(name, 0) + 1
                 if self._bad[name] >= cfg.reset_after:
                     self._disp.pop(name, None)
-            out.append(StereoPoint(c["m"], xyz, bool(reliable), c["epi"], c["score"], c["disp"]))
+            out.append(StereoPoint(c["m"], xyz, bool(reliable), c["epi"], c["score"], c["disp"],
+                                   "" if reliable else why))
         return out
 
 
