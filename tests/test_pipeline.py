@@ -41,6 +41,12 @@ def test_track_writes_every_contract_field_and_the_report(seq_i, tmp_path):
     last = recs[-1]
     for p in ("thumb", "index", "middle", "ring", "wrist"):
         assert last["points"][p]["left"] is not None and last["points"][p]["xyz"] is not None
+    # every 3-D point says where it came from; a ray-solved tip also says which view's ray
+    for r in recs:
+        for p, pt in r["points"].items():
+            if pt["xyz"] is not None:
+                assert pt["source"] in ("stereo", "ray"), (r["frame"], p)
+                assert pt["source"] == "stereo" or (p != "wrist" and pt["ray_view"] in ("left", "right", "both"))
     assert set(last["human"]) >= {"index_mcp_fe", "index_pip_fe", "thumb_tm_fe"}
     assert last["robot"] and all(np.isfinite(v) for v in last["robot"].values())
     # the index closed: the solved flexion follows the truth's direction
@@ -191,3 +197,15 @@ def test_ctrl_c_ends_a_run_cleanly_with_every_output_flushed(seq_i, tmp_path):
     cap = cv2.VideoCapture(str(tmp_path / "track.mp4"))
     assert int(cap.get(cv2.CAP_PROP_FRAME_COUNT)) == 12
     cap.release()
+
+
+def test_pipeline_settings_of_the_hand_side_are_checked():
+    from handmimic.errors import HandmimicError
+    from handmimic.pipeline import PipelineConfig
+
+    c = PipelineConfig.from_dict({"palm_translation": "wrist", "ray_xyz": False, "ik": {"ray_solve": False}})
+    assert c.palm_translation == "wrist" and c.ray_xyz is False and c.ik.ray_solve is False
+    with pytest.raises(HandmimicError, match="palm_translation"):
+        PipelineConfig.from_dict({"palm_translation": "sideways"})
+    with pytest.raises(HandmimicError, match="ray_cap_mm"):
+        PipelineConfig.from_dict({"ik": {"ray_cap_mm": -2}})
