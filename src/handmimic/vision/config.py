@@ -97,6 +97,12 @@ class TrackerConfig:
     # fold_lost_top palm radii above the palm centre, the lowest end found there winning: where a
     # folded tip ends varies (R seed 0: 2 tip radii above the palm centre, 32 px below the
     # fold_palm_r place, so the lost ring was never found again)
+    fold_band: bool = True  # a folding (not lost) finger: its lowest end from 0.5 r to fold_expect_r + fold_span_r below the point
+    # a folded-tip candidate must change the palm: the mean absolute difference of a 2 r square
+    # around it from the open hand's at the same place relative to the palm centre must reach
+    # this fraction of the set-up contrast (0 = no test); a palm crease or shading line is there
+    # in the open hand already (R seed 0: the lost band had taken one 16 px below the tip)
+    fold_change_frac: float = 0.04
     fold_lost_band: bool = True
     fold_lost_bottom: float = 0.0
     fold_lost_top: float = 2.0

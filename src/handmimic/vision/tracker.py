@@ -123,6 +123,7 @@ class FingertipTracker:
         self._shape: tuple[int, int] | None = None
         self._reach: dict[str, float] = {}
         self._palm_tpl = None
+        self._setup_image = None
 
     def _names(self):
         return FIVE + ("wrist",)
@@ -198,6 +199,7 @@ class FingertipTracker:
     def _started(self, hand: OpenHand, image=None) -> ViewResult:
         self._start(hand)
         self._palm_tpl = self._palm_template(image) if image is not None else None
+        self._setup_image = image  # the open hand: what the palm looks like with no finger over it
         res = self._empty()
         res.points = {k: (tuple(map(float, hand.tips[k])) if k != "wrist" else tuple(map(float, hand.wrist)))
                       for k in POINTS}
@@ -520,36 +522,62 @@ class FingertipTracker:
         elif a > top:
             self._fold_seen[name] = None
             return None
+        elif cfg.fold_band:
+            # anywhere on the finger's body below the tracked point (the PIP knuckle it stopped
+            # on, or the end of the middle phalanx it followed down): its lowest rounded end there
+            lo = a - (cfg.fold_expect_r + cfg.fold_span_r) * r
+            band = (max(lo, cfg.fold_lost_bottom * rho), a - 0.5 * r)
+            if band[1] - band[0] < r:
+                self._fold_seen[name] = None
+                return None
+            expect = pred + (0.5 * (band[0] + band[1]) - a) * ax
+            lat_max = cfg.fold_lateral_r * r
         else:
             expect = pred - cfg.fold_expect_r * r * ax
             lat_max = cfg.fold_lateral_r * r
         h, w = self._shape
         half = 2.5 * r
-        hx = hy = half
-        if band is not None:
-            ext = 0.5 * (band[1] - band[0])
-            hx, hy = half + ext * abs(float(ax[0])), half + ext * abs(float(ax[1]))
-        win = (int(max(0, expect[0] - hx)), int(max(0, expect[1] - hy)),
-               int(min(w, expect[0] + hx + 1)), int(min(h, expect[1] + hy + 1)))
-        best = None
-        if win[2] - win[0] >= 4 and win[3] - win[1] >= 4:
+        if band is None:
+            centres = [expect]
+            span = cfg.fold_span_r * r
+        else:
+            # windows of the usual size tiled along the band: in one long window the folded tip
+            # was not among the few best groups of the extraction (max_candidates)
+            span = 0.5 * (band[1] - band[0])
+            k = max(1, int(math.ceil(2.0 * span / (2.0 * r))))
+            centres = [expect + t * ax for t in np.linspace(-span, span, k + 1)] if k > 1 else [expect]
+        best, bd = None, None
+        cos_d = math.cos(math.radians(cfg.fold_direction_deg))
+        seen: list[np.ndarray] = []
+        # one hand mask over all the windows and the finger's body above them (the body test)
+        cs = np.array(centres)
+        mwin = (int(max(0, cs[:, 0].min() - half - 3 * r)), int(max(0, cs[:, 1].min() - half - 3 * r)),
+                int(min(w, cs[:, 0].max() + half + 3 * r + 1)), int(min(h, cs[:, 1].max() + half + 3 * r + 1)))
+        mask = hand_mask(image, self.bg, mwin, hand.polarity) > 0 if mwin[2] > mwin[0] and mwin[3] > mwin[1] else None
+        for ctr in centres:
+            win = (int(max(0, ctr[0] - half)), int(max(0, ctr[1] - half)),
+                   int(min(w, ctr[0] + half + 1)), int(min(h, ctr[1] + half + 1)))
+            if win[2] - win[0] < 4 or win[3] - win[1] < 4:
+                continue
             crop = feature_crop(image, self.bg, win)
-            mask = hand_mask(image, self.bg, win, hand.polarity) > 0
-            cos_d = math.cos(math.radians(cfg.fold_direction_deg))
-            bd = None
             for c in self._dark_tips(image, crop, win, -ax):
                 if not c.edge_found:
                     continue
                 self.extractor.refine(c)
+                if any(np.linalg.norm(c.uv - q) < 0.5 * r for q in seen):
+                    continue  # (windows overlap)
+                seen.append(c.uv)
                 off = c.uv - expect
                 along, lat = -float(off @ ax), abs(float(off @ n))
-                span = cfg.fold_span_r * r if band is None else 0.5 * (band[1] - band[0])
                 if abs(along) > span or lat > lat_max or float(c.direction @ -ax) < cos_d:
                     continue
                 if float((c.uv - palm) @ ax) < 0.0:
                     continue  # below the palm centre: not a folded tip
-                if not self._body_above(mask, win, c.uv, ax, n, r, 2.0 * r):
+                if not self._changed(image, c.uv, palm):
+                    continue  # the palm as the open hand showed it (a crease, a shading line)
+                if mask is None or not self._body_above(mask, mwin, c.uv, ax, n, r, 2.0 * r):
                     continue  # nothing of the finger above it: a gap between fingers, not a folded tip
+                # (in a band the lowest end is the tip: the finger's other segment ends lie above it)
                 dist = math.hypot(along, lat) if band is None else -along + 0.5 * lat
                 if bd is None or dist < bd:
                     best, bd = c, dist
@@ -600,6 +628,27 @@ class FingertipTracker:
         n = self._unfold_seen.get(name, 0) + 1 if best is not None else 0
         self._unfold_seen[name] = n
         return best if n >= 1 else None
+
+    def _changed(self, image, uv: np.ndarray, palm: np.ndarray) -> bool:
+        """Does the image around ``uv`` (a square of 2 tip radii) differ from the open hand's at the
+        same place relative to the palm centre (``fold_change_frac`` of the set-up contrast, mean
+        absolute difference)? A folded tip covers the palm; a crease or a shading line of the palm
+        itself was there at set-up already. True when there is no set-up image to compare with."""
+        cfg = self.cfg
+        ref = getattr(self, "_setup_image", None)
+        if ref is None or cfg.fold_change_frac <= 0 or ref.shape != image.shape:
+            return True
+        r = self.hand.radius
+        h, w = self._shape
+        q = max(2, int(round(r)))
+        d = np.round(palm - self.hand.palm_centre).astype(int)
+        x, y = int(round(uv[0])), int(round(uv[1]))
+        x0, y0, x1, y1 = x - q, y - q, x + q + 1, y + q + 1
+        if x0 < 0 or y0 < 0 or x1 > w or y1 > h or x0 - d[0] < 0 or y0 - d[1] < 0 or x1 - d[0] > w or y1 - d[1] > h:
+            return True
+        now = feature_crop(image, self.bg, (x0, y0, x1, y1)).astype(np.float32)
+        then = feature_crop(ref, self.bg, (x0 - d[0], y0 - d[1], x1 - d[0], y1 - d[1])).astype(np.float32)
+        return float(np.mean(np.abs(now - then))) >= cfg.fold_change_frac * self.hand.contrast
 
     @staticmethod
     def _body_above(mask: np.ndarray, win: Window, uv: np.ndarray, ax: np.ndarray, n: np.ndarray,
