@@ -115,7 +115,7 @@ def test_the_thumb_is_solved_on_its_ray_too():
 
 def test_ray_settings_are_checked():
     with pytest.raises(HandmimicError):
-        IKConfig(ray_iterations=0)
+        IKConfig(ray_prior_mm_per_rad=0.0)
     with pytest.raises(HandmimicError):
         IKConfig(ray_cap_mm=0.0)
     with pytest.raises(HandmimicError):

@@ -73,7 +73,6 @@ class IKConfig:
     thumb_lambda: float = 1.0  # initial LM damping, mm^2/rad^2 (Levenberg; x0.1 after a good step)
     follow_wrist: bool = True  # move the hand frame with the tracked wrist point (eq. 8's T_c^h)
     ray_solve: bool = True  # a finger with no 3-D tip but a 2-D one: solve it on that view's ray (False: hold it)
-    ray_iterations: int = 3  # alternations of the ray solve (project onto the ray, solve), each one IK solve
     ray_prior_mm_per_rad: float = 1.0  # weight of the pull toward the predicted joints in a long finger's ray solve (AA x10)
     ray_cap_mm: float = 10.0  # a candidate's distance to another view's ray counts up to this (a wrong 2-D point)
     # optional gates (None: off; measured on the synthetic movements, neither helped the joints):
@@ -88,8 +87,6 @@ class IKConfig:
             raise HandmimicError(f"ik config: tol_deg must be > 0, got {self.tol_deg!r}")
         if not 0 <= self.aa_min_radius < 1:
             raise HandmimicError(f"ik config: aa_min_radius must be in [0, 1), got {self.aa_min_radius!r}")
-        if int(self.ray_iterations) != self.ray_iterations or not 1 <= self.ray_iterations <= 10:
-            raise HandmimicError(f"ik config: ray_iterations must be an integer in 1..10, got {self.ray_iterations!r}")
         if not self.ray_prior_mm_per_rad > 0:
             raise HandmimicError(f"ik config: ray_prior_mm_per_rad must be > 0, got {self.ray_prior_mm_per_rad!r}")
         if not self.ray_cap_mm > 0:
@@ -376,9 +373,14 @@ class _Thumb:
         j_ip = tuple(Aip * xl[i] + Bip * c[i] for i in range(3))
         return tip, (j_tm, j_a, j_f1, j_ip)
 
-    def solve(self, p, prev, start=None):
+    def solve(self, p, prev, start=None, ray=None):
         """p: tip in the thumb's root frame (mm); prev: 4 joints (rad), the prior's centre;
         start: the first guess (default ``prev``). Returns (q, residual, iters).
+
+        With ``ray`` = (origin, unit direction) in the root frame, ``p`` is ignored and
+        the residual is the tip's offset across the ray (the tip on a camera ray,
+        :meth:`HandSolver.solve`'s ``rays``): the same steps on the projected
+        residual and Jacobian, the prior then choosing the depth along the ray.
 
         Each step minimises |r + J d|^2 + w |q + d - prev|^2 + lam |d|^2 over the free
         joints (those not held at a bound by the gradient): with 3 residuals and up to
@@ -390,6 +392,20 @@ class _Thumb:
         q = q0 if start is None else [_clip(start[i], lo[i], hi[i]) for i in range(4)]
         w = self.prior
         lam = self.lam0
+        fk = self.fk
+        if ray is not None:
+            (ox, oy, oz), (dx, dy, dz) = ray
+
+            def fk_ray(qq, jac):
+                t, Jt = self.fk(qq, True)
+                vx, vy, vz = t[0] - ox, t[1] - oy, t[2] - oz
+                k = vx * dx + vy * dy + vz * dz
+                Jp = tuple((c[0] - (c[0] * dx + c[1] * dy + c[2] * dz) * dx,
+                            c[1] - (c[0] * dx + c[1] * dy + c[2] * dz) * dy,
+                            c[2] - (c[0] * dx + c[1] * dy + c[2] * dz) * dz) for c in Jt)
+                return (vx - k * dx, vy - k * dy, vz - k * dz), Jp
+
+            fk, p = fk_ray, (0.0, 0.0, 0.0)
         px, py, pz = p
 
         def cost(tip, qq):
@@ -397,7 +413,7 @@ class _Thumb:
                     + w * ((qq[0] - q0[0]) ** 2 + (qq[1] - q0[1]) ** 2 + (qq[2] - q0[2]) ** 2
                            + (qq[3] - q0[3]) ** 2))
 
-        tip, J = self.fk(q, True)
+        tip, J = fk(q, True)
         c0 = cost(tip, q)
         its = 0
         while its < self.maxit:
@@ -439,7 +455,7 @@ class _Thumb:
                 qn[i] = _clip(q[i] + d, lo[i], hi[i])
             if big < self.tol:
                 break
-            tipn, Jn = self.fk(qn, True)
+            tipn, Jn = fk(qn, True)
             cn = cost(tipn, qn)
             if cn <= c0:
                 q, tip, J, c0 = qn, tipn, Jn, cn
@@ -543,14 +559,16 @@ class HandSolver:
             finger -> {view: (origin (3,), direction (3,))}: the camera rays (left
             camera frame, mm) through the finger's 2-D tip in each view that has
             one. Used, with ``config.ray_solve``, for a finger whose ``xyz`` is
-            missing: the tip lies on the ray, and of the ray's points the finger
-            can reach the one nearest its previous tip is taken (alternating: the
-            previous tip projected onto the ray, the IK to it, the new tip
-            projected again, ``ray_iterations`` times, at most ``max_iterations``
-            IK iterations in all). With rays from two views (their 2-D points
-            did not pass the stereo checks), each view's solution is scored by
-            its distance to every ray (capped at ``ray_cap_mm``, a wrong 2-D
-            point) and to the previous tip, and the best is kept. Without a ray
+            missing: the tip lies on the ray, and of the postures that put it
+            there the one nearest the finger's constant-velocity prediction in
+            joint space is taken (one view leaves the depth along the ray to that
+            prior): Gauss-Newton for I/M/R (:meth:`_Long.solve_ray`), the thumb's
+            LM on the residual across the ray; at most ``max_iterations`` each.
+            With rays from two views (their 2-D points did not pass the stereo
+            checks) the point where they pass nearest each other is a third
+            candidate when they pass within ``ray_cap_mm``; each candidate is
+            scored by its distance to every ray (capped at ``ray_cap_mm``: a
+            wrong 2-D point) and, weakly, to the previous tip. Without a ray
             the finger holds its previous joints.
 
         Returns
@@ -691,18 +709,14 @@ class HandSolver:
                 q = (aa, m, qp)
                 tip = self._tip_root(f, q)
             else:
-                # the thumb's 4-joint LM already pulls toward the previous joints: alternate
-                # (the tip projected onto the ray, the LM to it)
-                tip, q, its = pred, prev, 0
-                for _ in range(int(cfg.ray_iterations)):
-                    _, t = dist(tip, ray)
-                    if t <= 0:
-                        break  # the tip would be behind the camera
-                    q, _, k = self._thumb.solve((ox + t * dx, oy + t * dy, oz + t * dz), prev, q)
-                    its += k
-                    tip = self._tip_root(f, q)
-                    if its >= cfg.max_iterations:
-                        break
+                # the thumb's LM (eq. 9) on the residual across the ray, pulled toward the
+                # constant-velocity prediction
+                v = self._vel_thumb
+                qpred = [prev[i] + v[i] for i in range(4)]
+                q, _, its = self._thumb.solve(None, qpred, qpred, ray=ray)
+                tip = self._tip_root(f, q)
+                if dist(tip, ray)[1] <= 0:
+                    continue  # behind the camera
             if its == 0:
                 continue
             own, _ = dist(tip, ray)
