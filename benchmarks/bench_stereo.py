@@ -219,7 +219,7 @@ def summarise(name: str, results: list[dict]) -> dict:
 def tracker_records(path: Path, config: dict | None = None, cache: Path | None = None) -> list:
     """Per frame what the pipeline hands the matcher: None (not tracking: no match asked for) or
     (left points, the right tracker's result as a namespace, the fold flags), from running the
-    pipeline (its trackers; the IK is skipped, it does not feed them) over the sequence. ``cache``: a
+    pipeline over the sequence (the matcher's own answer is not used: only what it was given). ``cache``: a
     pickle reused when present (the trackers' output fixed while the matcher changes)."""
     import copy
     import pickle
@@ -232,7 +232,6 @@ def tracker_records(path: Path, config: dict | None = None, cache: Path | None =
             return pickle.load(f)
     seq = Sequence.open(path)
     pipe = Pipeline(seq.rig, PipelineConfig.from_dict(config or {}))
-    pipe._solve_stereo = lambda xyz: None
     cap: dict = {}
 
     def match(left_grey, right_grey, left_points, right_result=None, radius_px=None, folded=None):
