@@ -195,3 +195,28 @@ def test_rim_responses_equal_matchtemplate_and_give_the_same_rim_tips():
             assert np.abs(p.uv - q.uv).max() < 1e-3 and np.array_equal(p.direction, q.direction)
         compared += len(a)
     assert compared >= 6
+
+
+def test_masked_percentile_and_fill_outside_equal_numpy():
+    from handmimic.vision.segment import fill_outside, masked_percentile
+
+    rng = np.random.default_rng(5)
+    for it in range(1500):
+        h, w = (int(x) for x in rng.integers(1, 30, 2))
+        kind = it % 3
+        if kind == 0:
+            img = rng.integers(0, 256, (h, w)).astype(np.uint8)
+        elif kind == 1:
+            img = rng.integers(100, 104, (h, w)).astype(np.uint8)  # many equal values
+        else:
+            img = np.full((h, w), int(rng.integers(0, 256)), np.uint8)
+        m = rng.random((h, w)) < rng.uniform(0.02, 1.0)
+        m.flat[0] = True
+        for q in (90, 10, 50, 0, 100, 37.5):
+            assert masked_percentile(img, m, q) == np.percentile(img[m], q)
+        want = np.where(m, img, np.uint8(np.percentile(img[m], 90))).astype(np.uint8)
+        got = fill_outside(img, m, 90)
+        assert got.dtype == np.uint8 and np.array_equal(got, want)
+        assert np.array_equal(fill_outside(img, (m * 255).astype(np.uint8), 90), want)
+    with pytest.raises(ValueError):
+        masked_percentile(img, np.zeros_like(m), 90)

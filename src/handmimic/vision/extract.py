@@ -210,10 +210,10 @@ def _sample(img: np.ndarray, pts: np.ndarray) -> np.ndarray:
 
 
 def _sample_line(img: np.ndarray, c, d, ts: np.ndarray) -> np.ndarray:
-    """As :func:`_sample` at the points c + t d, t in ``ts`` (px): one remap for the line.
-    (The same float64 products and sums as ``c[None, :] + ts[:, None] * d[None, :]``.)"""
-    m = (np.asarray(c, float)[:, None] + np.asarray(d, float)[:, None] * ts[None, :]).astype(np.float32)
-    return cv2.remap(img, m[0:1], m[1:2], cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)[0]
+    """As :func:`_sample` at the points c + t d, t in ``ts`` (px): one two-channel map for the
+    line (the same float64 products and sums as ``c[None, :] + ts[:, None] * d[None, :]``)."""
+    m = (c + ts[:, None] * d).astype(np.float32)
+    return cv2.remap(img, m[None], None, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)[0]
 
 
 _LINES: dict = {}  # (kind, r, step) -> the sample positions of a profile line and its fixed indices

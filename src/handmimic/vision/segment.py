@@ -154,3 +154,38 @@ def hand_mask(image: np.ndarray, bg: Background, roi: tuple[int, int, int, int] 
 def _to255(m: np.ndarray) -> np.ndarray:
     """A boolean mask as uint8 0/255 (without the int64 temporary of ``m * 255``)."""
     return m.view(np.uint8) * np.uint8(255)
+
+
+def masked_percentile(image: np.ndarray, mask: np.ndarray, q: float) -> float:
+    """``np.percentile(image[mask], q)`` (numpy's default "linear" method) of a uint8 image
+    (H, W) and its mask (bool, or uint8 0/nonzero, same shape), exactly, from the masked
+    histogram (one cv2.calcHist instead of a boolean gather and a partition). ``q`` in
+    percent, [0, 100]. ValueError on an empty mask (numpy: an IndexError)."""
+    m = mask.view(np.uint8) if mask.dtype == np.bool_ else mask
+    hist = cv2.calcHist([image], [0], m, [256], [0, 256]).ravel()
+    cum = np.cumsum(hist.astype(np.int64))
+    n = int(cum[-1])
+    if n == 0:
+        raise ValueError("masked_percentile: the mask is empty")
+    # numpy's arithmetic: virtual index (n - 1) q / 100, its floor, the fraction gamma, and the
+    # lerp a + (b - a) gamma (b - (b - a)(1 - gamma) from gamma 0.5 on)
+    vi = (n - 1) * (np.float64(q) / 100)
+    if vi >= n - 1:
+        return float(np.searchsorted(cum, n - 1, side="right"))
+    lo = max(0, math.floor(vi))
+    a, b = (int(x) for x in np.searchsorted(cum, (lo, lo + 1), side="right"))
+    t = float(vi - lo)
+    d = float(b - a)
+    return float(b - d * (1 - t)) if t >= 0.5 else float(a + d * t)
+
+
+def fill_outside(crop: np.ndarray, mask: np.ndarray, q: float) -> np.ndarray:
+    """``np.where(mask, crop, np.uint8(np.percentile(crop[mask], q))).astype(np.uint8)``,
+    exactly and faster: a uint8 window (H, W) with the pixels outside ``mask`` (bool or
+    uint8, same shape, not empty) set to the ``q`` percentile of those inside (the tracker's
+    dark-tip search fills the background with the hand's bright level, q = 90)."""
+    m = mask.view(np.uint8) if mask.dtype == np.bool_ else mask
+    fill = np.uint8(masked_percentile(crop, m, q))  # (a float64 to uint8 cast truncates, as there)
+    out = np.full(crop.shape, fill, np.uint8)
+    cv2.copyTo(crop, m, out)
+    return out
