@@ -98,11 +98,11 @@ class TrackerConfig:
     # folded tip ends varies (R seed 0: 2 tip radii above the palm centre, 32 px below the
     # fold_palm_r place, so the lost ring was never found again)
     fold_band: bool = True  # a folding (not lost) finger: its lowest end from 0.5 r to fold_expect_r + fold_span_r below the point
-    # a folded-tip candidate must change the palm: the mean absolute difference of a 2 r square
-    # around it from the open hand's at the same place relative to the palm centre must reach
-    # this fraction of the set-up contrast (0 = no test); a palm crease or shading line is there
-    # in the open hand already (R seed 0: the lost band had taken one 16 px below the tip)
-    fold_change_frac: float = 0.04
+    # a folded-tip candidate is no tip when the same search finds a dark end within this many tip
+    # radii of it in the open hand (the set-up frame, at the same place relative to the palm
+    # centre): a palm crease or shading line (R seed 0: the lost band had taken one 16 px below
+    # the tip); 0 = no test
+    fold_static_r: float = 0.7
     fold_lost_band: bool = True
     fold_lost_bottom: float = 0.0
     fold_lost_top: float = 2.0

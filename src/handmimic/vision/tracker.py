@@ -196,10 +196,12 @@ class FingertipTracker:
             return self._empty()
         return self._started(hand, image)
 
-    def _started(self, hand: OpenHand, image=None) -> ViewResult:
+    def _started(self, hand: OpenHand, image=None, keep_reference: bool = False) -> ViewResult:
         self._start(hand)
         self._palm_tpl = self._palm_template(image) if image is not None else None
-        self._setup_image = image  # the open hand: what the palm looks like with no finger over it
+        if not (keep_reference and self._setup_image is not None):
+            # the open hand: what the palm looks like with no finger over it
+            self._setup_image, self._setup_palm = image, hand.palm_centre.copy()
         res = self._empty()
         res.points = {k: (tuple(map(float, hand.tips[k])) if k != "wrist" else tuple(map(float, hand.wrist)))
                       for k in POINTS}
@@ -268,7 +270,9 @@ class FingertipTracker:
                 pos = {k: self.filters[k].position for k in TIPS}
                 off = max(np.linalg.norm(hand.tips[k] - pos[k]) for k in TIPS)
                 if some_lost or off > 1.5 * hand.radius:
-                    return self._started(hand, image)
+                    # (the open-hand frame of the first start stays the reference of the palm's
+                    # own features: here a finger may still be half folded)
+                    return self._started(hand, image, keep_reference=True)
         return self._track_points(image)
 
     def _track_points(self, image) -> ViewResult:
@@ -573,7 +577,7 @@ class FingertipTracker:
                     continue
                 if float((c.uv - palm) @ ax) < 0.0:
                     continue  # below the palm centre: not a folded tip
-                if not self._changed(image, c.uv, palm):
+                if self._was_there(c.uv, palm, -ax):
                     continue  # the palm as the open hand showed it (a crease, a shading line)
                 if mask is None or not self._body_above(mask, mwin, c.uv, ax, n, r, 2.0 * r):
                     continue  # nothing of the finger above it: a gap between fingers, not a folded tip
@@ -629,26 +633,26 @@ class FingertipTracker:
         self._unfold_seen[name] = n
         return best if n >= 1 else None
 
-    def _changed(self, image, uv: np.ndarray, palm: np.ndarray) -> bool:
-        """Does the image around ``uv`` (a square of 2 tip radii) differ from the open hand's at the
-        same place relative to the palm centre (``fold_change_frac`` of the set-up contrast, mean
-        absolute difference)? A folded tip covers the palm; a crease or a shading line of the palm
-        itself was there at set-up already. True when there is no set-up image to compare with."""
+    def _was_there(self, uv: np.ndarray, palm: np.ndarray, down: np.ndarray) -> bool:
+        """Was a dark rounded end there in the open hand already (the same search in the set-up
+        frame, at the same place relative to the palm centre, within ``fold_static_r`` tip
+        radii)? Then it is a crease or a shading line of the palm, not a folded tip. (A plain
+        image difference would not do: a folded tip may lie where the finger's own base was.)"""
         cfg = self.cfg
         ref = getattr(self, "_setup_image", None)
-        if ref is None or cfg.fold_change_frac <= 0 or ref.shape != image.shape:
-            return True
+        if ref is None or cfg.fold_static_r <= 0 or ref.shape[:2] != self._shape:
+            return False
         r = self.hand.radius
         h, w = self._shape
-        q = max(2, int(round(r)))
-        d = np.round(palm - self.hand.palm_centre).astype(int)
-        x, y = int(round(uv[0])), int(round(uv[1]))
-        x0, y0, x1, y1 = x - q, y - q, x + q + 1, y + q + 1
-        if x0 < 0 or y0 < 0 or x1 > w or y1 > h or x0 - d[0] < 0 or y0 - d[1] < 0 or x1 - d[0] > w or y1 - d[1] > h:
-            return True
-        now = feature_crop(image, self.bg, (x0, y0, x1, y1)).astype(np.float32)
-        then = feature_crop(ref, self.bg, (x0 - d[0], y0 - d[1], x1 - d[0], y1 - d[1])).astype(np.float32)
-        return float(np.mean(np.abs(now - then))) >= cfg.fold_change_frac * self.hand.contrast
+        q = uv - (palm - self._setup_palm)
+        half = 2.5 * r
+        win = (int(max(0, q[0] - half)), int(max(0, q[1] - half)),
+               int(min(w, q[0] + half + 1)), int(min(h, q[1] + half + 1)))
+        if win[2] - win[0] < 4 or win[3] - win[1] < 4:
+            return False
+        crop = feature_crop(ref, self.bg, win)
+        return any(c.edge_found and np.linalg.norm(c.uv - q) < cfg.fold_static_r * r
+                   for c in self._dark_tips(ref, crop, win, down))
 
     @staticmethod
     def _body_above(mask: np.ndarray, win: Window, uv: np.ndarray, ax: np.ndarray, n: np.ndarray,
