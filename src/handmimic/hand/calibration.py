@@ -24,6 +24,13 @@ orientation does not change. This module does that from 3-D points:
    initial-pose tip. A hand that is a scaled default hand (the renderer's,
    +-15 %) is recovered exactly; a real hand's proportions are an assumption,
    which shows up as IK residual, not as wrong joint angles of the open hand.
+   Only near the joint limits of eq. 6 (a fist) does a wrong split show, as a
+   few mm of residual (tests/test_hand_proportions.py); a hand whose phalanges
+   differ by +-15 % from the default proportions and whose roots are off by
+   +-5 mm costs p95 ~6 deg of MCP/PIP on the synthetic movements
+   (benchmarks/bench_ik.py ``synthetic-proportions``), while the flexed
+   fingertips' stereo points are off by ~13 mm (median, the synthetic
+   movements): too noisy to refine the split from, so it is not refined.
 4. **Calibration motion** (optional, each finger flexing once): a check of
    the fit, the median IK residual over those frames (``motion_residual_mm``).
 

@@ -37,8 +37,16 @@ takes milliseconds (6.9 ms measured here, 10 evaluations), many times the
 100 us budget for the whole hand (benchmarks/bench_ik.py); the math is plain Python floats for the same reason
 (NumPy's per-call overhead dominates 3-vectors).
 
+A finger whose tip has no 3-D point but a 2-D one (the stereo match failed or
+was refused) is solved on that camera's ray (``IKConfig.ray_solve``, ours, not
+the paper's): the tip on the ray, the depth along it from the finger's
+constant-velocity prediction in joint space (see :meth:`HandSolver.solve`).
+From exact 2-D points the solved tip is within 1.7 mm (median; p95 13.5 mm) of
+the truth (benchmarks/bench_ik.py ``synthetic-ray``); ``ray_solve: false`` holds
+the finger as before.
+
 The result never holds NaN and never leaves the limits of eq. 6: a missing or
-non-finite point keeps that finger's previous joints.
+non-finite point (and no usable ray) keeps that finger's previous joints.
 """
 
 from __future__ import annotations
