@@ -49,7 +49,7 @@ import numpy as np
 
 from handmimic.errors import HandmimicError
 from handmimic.hand.model import (
-    FINGERS, LONG_FINGERS, TRACKED_FINGERS, HandModel, HandParams, HandPose, load_hand, save_hand,
+    FINGERS, TRACKED_FINGERS, HandModel, HandParams, HandPose, load_hand, save_hand,
     zero_joints,
 )
 
