@@ -143,6 +143,14 @@ class TrackerConfig:
     palm_match: bool = True
     palm_search_r: float = 0.5
     palm_match_score: float = 0.6
+    # beyond the paper ("refined"): a tip passed by a fast one (a finger folding past its
+    # neighbour's tip, in front of it in an oblique view) stays where it is (see
+    # FingertipTracker._passers_by): within pass_dist_r of a tip moving >= pass_speed_r radii per
+    # frame, a tip at most half as fast takes no candidate beyond pass_keep_r of its prediction
+    pass_check: bool = True
+    pass_dist_r: float = 2.5
+    pass_speed_r: float = 0.3
+    pass_keep_r: float = 0.4
     # data association (§3.2): gate on the innovation covariance
     gate_chi2: float = 13.8  # chi-square, 2 dof, 99.9 %
     gate_max_r: float = 4.0  # and never farther than this from the prediction
@@ -193,7 +201,8 @@ class TrackerConfig:
         if not 0.0 < self.fold_zone <= 1.0:
             raise HandmimicError("tracker config: fold_zone must be in (0, 1]")
         for name in ("fold_expect_r", "fold_span_r", "fold_lateral_r", "fold_gate_r", "fold_r_meas",
-                     "thumb_rim_gate_r", "thumb_rim_reach", "palm_search_r"):
+                     "thumb_rim_gate_r", "thumb_rim_reach", "palm_search_r",
+                     "pass_dist_r", "pass_speed_r", "pass_keep_r"):
             if not float(getattr(self, name)) > 0:
                 raise HandmimicError(f"tracker config: {name} must be > 0, got {getattr(self, name)!r}")
         if not self.fold_lost_bottom < self.fold_lost_top:
@@ -227,6 +236,11 @@ class TrackerConfig:
     def palm_match_on(self) -> bool:
         """Is the palm centre measured by the silhouette match (``refined`` with ``palm_match``)?"""
         return self.palm_match and self.method == "refined"
+
+    @property
+    def pass_check_on(self) -> bool:
+        """Is the passer-by rule used (``refined`` with ``pass_check``)?"""
+        return self.pass_check and self.method == "refined"
 
     @property
     def fold_on(self) -> bool:

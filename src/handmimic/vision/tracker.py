@@ -279,8 +279,9 @@ class FingertipTracker:
         cfg, hand, ex = self.cfg, self.hand, self.extractor
         r = hand.radius
         # 1-2: predictions and windows
-        preds, Ss, windows = {}, {}, {}
+        preds, Ss, windows, speeds = {}, {}, {}, {}
         for name in self._names():
+            speeds[name] = float(np.linalg.norm(self.filters[name].kf.statePost[2:4, 0]))
             preds[name] = self.filters[name].predict()
             Ss[name] = self.filters[name].innovation_cov()
         palm_pred = preds["wrist"] - self._wrist_offset
@@ -368,6 +369,8 @@ class FingertipTracker:
             proposals = {TRACKED[fi]: pool[ci] for fi, ci in assign(cost).items()}
             for c in proposals.values():
                 ex.refine(c)
+        if cfg.pass_check_on:
+            self._passers_by(proposals, preds, speeds)
         folding: dict[str, Candidate] = {}
         for name in [k for k in proposals if self.folded.get(k)]:
             # a folded tip rests on the palm: a candidate far from it is another part of the hand
@@ -493,6 +496,32 @@ class FingertipTracker:
                      "palm": (float(pos["wrist"][0] - self._wrist_offset[0]),
                               float(pos["wrist"][1] - self._wrist_offset[1]))}
         return res
+
+    def _passers_by(self, proposals: dict[str, Candidate], preds, speeds) -> None:
+        """A fast tip passing close by a still one (``refined``, ``pass_check``): a finger folding
+        past its neighbour's tip, in front of it in an oblique view. Near each other their
+        candidates are ambiguous, and the still tip's filter followed the passing one (M seed 0,
+        right view: the ring tip slid onto the folding middle tip and went down with it). Within
+        ``pass_dist_r`` tip radii of a tip moving at least ``pass_speed_r`` radii per frame, a
+        tip moving at most half as fast keeps no candidate farther than ``pass_keep_r`` from
+        its prediction (it coasts: it stays), and the fast one takes no candidate within
+        ``pass_keep_r`` of the still one's prediction. In place."""
+        cfg, r = self.cfg, self.hand.radius
+        live = [k for k in TRACKED if not self.finger_lost[k] and not self.folded.get(k)]
+        for a in live:
+            if speeds[a] < cfg.pass_speed_r * r:
+                continue
+            for b in live:
+                if b == a or speeds[b] > 0.5 * speeds[a]:
+                    continue
+                if np.linalg.norm(preds[a] - preds[b]) > cfg.pass_dist_r * r:
+                    continue
+                cb = proposals.get(b)
+                if cb is not None and np.linalg.norm(cb.uv - preds[b]) > cfg.pass_keep_r * r:
+                    proposals.pop(b)
+                ca = proposals.get(a)
+                if ca is not None and np.linalg.norm(ca.uv - preds[b]) < cfg.pass_keep_r * r:
+                    proposals.pop(a)
 
     def _fold_candidate(self, image, name: str, pred: np.ndarray, palm: np.ndarray,
                         lost: bool = False) -> Candidate | None:
