@@ -220,3 +220,32 @@ def test_masked_percentile_and_fill_outside_equal_numpy():
         assert np.array_equal(fill_outside(img, (m * 255).astype(np.uint8), 90), want)
     with pytest.raises(ValueError):
         masked_percentile(img, np.zeros_like(m), 90)
+
+
+def _ref_group_peaks(peaks, dist):
+    groups, seeds = [], []
+    for p in sorted(peaks, key=lambda p: -p.score):
+        best, bd = -1, dist
+        for gi, (su, sv) in enumerate(seeds):
+            d = math.hypot(p.u - su, p.v - sv)
+            if d < bd and all(q.template != p.template for q in groups[gi]):
+                best, bd = gi, d
+        if best < 0:
+            groups.append([p])
+            seeds.append((p.u, p.v))
+        else:
+            groups[best].append(p)
+    groups.sort(key=lambda g: (-len(g), -sum(q.score for q in g)))
+    return groups
+
+
+def test_group_peaks_equal_the_reference():
+    from handmimic.vision.extract import Peak, group_peaks
+
+    rng = np.random.default_rng(6)
+    for _ in range(500):
+        n = int(rng.integers(0, 16))
+        peaks = [Peak(float(rng.uniform(0, 30)), float(rng.uniform(0, 30)), float(np.round(rng.uniform(0.3, 1), 2)),
+                      int(rng.integers(0, 5))) for _ in range(n)]
+        got, want = group_peaks(peaks, 6.0), _ref_group_peaks(peaks, 6.0)
+        assert [[id(p) for p in g] for g in got] == [[id(p) for p in g] for g in want]

@@ -187,17 +187,21 @@ def group_peaks(peaks: list[Peak], dist: float) -> list[list[Peak]]:
     ranked by size then summed score."""
     groups: list[list[Peak]] = []
     seeds: list[tuple[float, float]] = []
+    used: list[set[int]] = []  # each group's templates
     for p in sorted(peaks, key=lambda p: -p.score):
         best, bd = -1, dist
+        pu, pv, pt = p.u, p.v, p.template
         for gi, (su, sv) in enumerate(seeds):
-            d = math.hypot(p.u - su, p.v - sv)
-            if d < bd and all(q.template != p.template for q in groups[gi]):
+            d = math.hypot(pu - su, pv - sv)
+            if d < bd and pt not in used[gi]:
                 best, bd = gi, d
         if best < 0:
             groups.append([p])
-            seeds.append((p.u, p.v))
+            seeds.append((pu, pv))
+            used.append({pt})
         else:
             groups[best].append(p)
+            used[best].add(pt)
     groups.sort(key=lambda g: (-len(g), -sum(q.score for q in g)))
     return groups
 
