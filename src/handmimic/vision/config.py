@@ -103,6 +103,10 @@ class TrackerConfig:
     # centre): a palm crease or shading line (R seed 0: the lost band had taken one 16 px below
     # the tip); 0 = no test
     fold_static_r: float = 0.7
+    # a folded tip found too early (while the finger still curls) moves on to a lower end of the
+    # same finger found within this many tip radii below it (confirmed as a fold); 0 = never
+    # (R seed 0, right view: held 42 px above the final tip)
+    fold_settle_r: float = 3.0
     fold_lost_band: bool = True
     fold_lost_bottom: float = 0.0
     fold_lost_top: float = 2.0
@@ -205,6 +209,8 @@ class TrackerConfig:
                      "pass_dist_r", "pass_speed_r", "pass_keep_r"):
             if not float(getattr(self, name)) > 0:
                 raise HandmimicError(f"tracker config: {name} must be > 0, got {getattr(self, name)!r}")
+        if self.fold_settle_r < 0:
+            raise HandmimicError("tracker config: fold_settle_r must be >= 0 (0 = off)")
         if not self.fold_lost_bottom < self.fold_lost_top:
             raise HandmimicError("tracker config: fold_lost_bottom must be below fold_lost_top")
         if not 0.0 <= self.fold_min_contrast_frac < 1.0:

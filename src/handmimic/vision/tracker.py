@@ -383,6 +383,11 @@ class FingertipTracker:
                     c = self._unfold_candidate(image, name, palm_pred)
                     if c is not None:
                         unfolding[name] = c
+                    elif cfg.fold_settle_r > 0:
+                        # still curling: the tip found folded too early (mid-fold) moves on down
+                        c = self._fold_candidate(image, name, preds[name], palm_pred, settle=True)
+                        if c is not None:
+                            folding[name] = c
                     continue
                 if self.finger_lost[name] and windows[name][2] <= windows[name][0]:
                     continue
@@ -524,7 +529,7 @@ class FingertipTracker:
                     proposals.pop(a)
 
     def _fold_candidate(self, image, name: str, pred: np.ndarray, palm: np.ndarray,
-                        lost: bool = False) -> Candidate | None:
+                        lost: bool = False, settle: bool = False) -> Candidate | None:
         """A finger folding over the palm (``refined``): its tip, curled down, is the rounded lower
         end of the folded finger, pointing toward the wrist (the paper's direction vector flipped
         from "up" to "down"), on the finger's axis below the PIP knuckle that now tops the
@@ -552,6 +557,14 @@ class FingertipTracker:
             # the open-hand place, moved down its axis line to the expected height over the palm
             expect = pred + (cfg.fold_palm_r * r - a) * ax
             lat_max = 1.5 * cfg.fold_lateral_r * r
+        elif settle:
+            # a folded tip: a lower end of the same finger within fold_settle_r below it
+            band = (max(a - cfg.fold_settle_r * r, cfg.fold_lost_bottom * rho), a - 0.7 * r)
+            if band[1] - band[0] < r:
+                self._fold_seen[name] = None
+                return None
+            expect = pred + (0.5 * (band[0] + band[1]) - a) * ax
+            lat_max = cfg.fold_lateral_r * r
         elif a > top:
             self._fold_seen[name] = None
             return None
