@@ -132,7 +132,7 @@ def record_calls(mod, frames) -> dict:
 
 
 def piece_timings(mods: dict, rec: dict, repeats: int) -> dict:
-    """Median us per call of each piece, for every implementation in ``mods``, interleaved."""
+    """Median us per call of each piece, for every implementation in ``mods``, call by call in turn."""
     from handmimic.vision.config import TrackerConfig
 
     ex0 = rec["extractor"]
@@ -163,37 +163,48 @@ def piece_timings(mods: dict, rec: dict, repeats: int) -> dict:
         if work.shape[0] < bank[0].image.shape[0] or work.shape[1] < bank[0].image.shape[1]:
             continue
         resps.append((work, bank, np.stack([cv2.matchTemplate(work, b.image, cv2.TM_CCOEFF_NORMED) for b in bank])))
-    for _ in range(repeats):
-        for name, (em, km, sm, ex) in impl.items():
-            for crop, origin, invert in rec["extract"]:
-                timed("extract_crop", name, ex.extract_crop, crop, origin, invert)
-            for crop, origin, a, k in rec["rim"]:
-                timed("rim_tips", name, ex.rim_tips, crop, origin, *a, **k)
-            for uv, d, r, img, o in rec["refine"]:
-                c = em.Candidate(uv=uv.copy(), direction=d.copy(), score=1.0, count=3, radius=r,
-                                 centroid=uv.copy(), _img=img, _origin=o)
-                timed("refine", name, ex.refine, c)
-            for uv, d, r, img, o in rec["refine"]:
-                timed("_outer_edge", name, em._outer_edge, img, uv - o, d, r, 0.5, ex.min_contrast)
-                timed("_side_edges", name, em._side_edges, img, uv - o, np.array([-d[1], d[0]]), r, 0.5,
-                      ex.min_contrast)
-            for work, bank, rs in resps:
-                timed("matchTemplate x5", name, lambda w, b: [cv2.matchTemplate(w, q.image, cv2.TM_CCOEFF_NORMED)
-                                                             for q in b], work, bank)
-                if hasattr(em, "stack_peaks"):
-                    timed("peaks (5 responses)", name, em.stack_peaks, rs, cfg.min_score, cfg.rel_threshold,
-                          cfg.peaks_per_response)
-                else:
-                    timed("peaks (5 responses)", name, lambda r: [em.response_peaks(x, cfg.min_score,
-                          cfg.rel_threshold, cfg.peaks_per_response) for x in r], rs)
-            for image, bg, roi, pol in rec["mask"]:
-                timed("hand_mask", name, sm.hand_mask, image, bg, roi, pol)
-            kf = km.PointKalman(1.0, 1.0, 4.0, 1.0)
-            kf.init((300.0, 200.0))
-            for i in range(200):
-                timed("kalman predict", name, kf.predict)
-                timed("kalman innovation_cov", name, kf.innovation_cov)
-                timed("kalman correct", name, kf.correct, (300.0 + i, 200.0 - 0.5 * i))
+    def calls(name):
+        """The timed calls of one implementation, as (piece, fn, args, kwargs), in a fixed order."""
+        em, km, sm, ex = impl[name]
+        out = []
+        for crop, origin, invert in rec["extract"]:
+            out.append(("extract_crop", ex.extract_crop, (crop, origin, invert), {}))
+        for crop, origin, a, k in rec["rim"]:
+            out.append(("rim_tips", ex.rim_tips, (crop, origin) + tuple(a), k))
+        for uv, d, r, img, o in rec["refine"]:
+            c = em.Candidate(uv=uv.copy(), direction=d.copy(), score=1.0, count=3, radius=r,
+                             centroid=uv.copy(), _img=img, _origin=o)
+            out.append(("refine", ex.refine, (c,), {}))
+            out.append(("_outer_edge", em._outer_edge, (img, uv - o, d, r, 0.5, ex.min_contrast), {}))
+            out.append(("_side_edges", em._side_edges, (img, uv - o, np.array([-d[1], d[0]]), r, 0.5,
+                                                        ex.min_contrast), {}))
+        for work, bank, rs in resps:
+            out.append(("matchTemplate x5", lambda w, b: [cv2.matchTemplate(w, q.image, cv2.TM_CCOEFF_NORMED)
+                                                         for q in b], (work, bank), {}))
+            if hasattr(em, "stack_peaks"):
+                out.append(("peaks (5 responses)", em.stack_peaks,
+                            (rs, cfg.min_score, cfg.rel_threshold, cfg.peaks_per_response), {}))
+            else:
+                out.append(("peaks (5 responses)", lambda r: [em.response_peaks(x, cfg.min_score, cfg.rel_threshold,
+                            cfg.peaks_per_response) for x in r], (rs,), {}))
+        for image, bg, roi, pol in rec["mask"]:
+            out.append(("hand_mask", sm.hand_mask, (image, bg, roi, pol), {}))
+        kf = km.PointKalman(1.0, 1.0, 4.0, 1.0)
+        kf.init((300.0, 200.0))
+        for i in range(200):
+            out.append(("kalman predict", kf.predict, (), {}))
+            out.append(("kalman innovation_cov", kf.innovation_cov, (), {}))
+            out.append(("kalman correct", kf.correct, ((300.0 + i, 200.0 - 0.5 * i),), {}))
+        return out
+
+    names = list(impl)
+    for rep in range(repeats):
+        per = {n: calls(n) for n in names}  # (refine works in place: fresh candidates each repeat)
+        for i in range(len(per[names[0]])):
+            # call by call, each implementation in turn (alternating which goes first)
+            for n in (names if (i + rep) % 2 == 0 else names[::-1]):
+                key, fn, a, kw = per[n][i]
+                timed(key, n, fn, *a, **kw)
     return {k: {n: float(np.median(v)) for n, v in d.items()} | {"calls": len(next(iter(d.values()))) // repeats}
             for k, d in t.items()}
 
@@ -226,16 +237,26 @@ def main(argv=None) -> int:
         times = {n: [] for n in mods}
         worst = 0.0
         differ = 0
-        for _ in range(args.repeats):
-            pts = {}
-            for n, mod in mods.items():
-                for key, fr in seqs.items():
-                    ms, p = run_tracker(mod, fr)
-                    times[n].append(ms[1:])  # (the first frame classifies the background)
-                    pts[(n, key)] = p
-            if "ref" in mods:
-                for key in seqs:
-                    a, b = pts[("new", key)], pts[("ref", key)]
+        names = list(mods)
+        for rep in range(args.repeats):
+            for key, fr in seqs.items():
+                # lockstep: every frame goes to each implementation's tracker in turn (the order
+                # alternating frame by frame), so that the machine's load drifts cancel in the pairs
+                trackers = {n: mods[n].FingertipTracker() for n in names}
+                ms = {n: np.empty(len(fr)) for n in names}
+                pts = {n: np.full((len(fr), len(POINTS7), 2), np.nan) for n in names}
+                for i, f in enumerate(fr):
+                    for n in (names if (i + rep) % 2 == 0 else names[::-1]):
+                        t0 = time.perf_counter()
+                        r = trackers[n].update(f)
+                        ms[n][i] = 1e3 * (time.perf_counter() - t0)
+                        for j, k in enumerate(POINTS7):
+                            if r.points.get(k) is not None:
+                                pts[n][i, j] = r.points[k]
+                for n in names:
+                    times[n].append(ms[n][1:])  # (the first frame classifies the background)
+                if "ref" in mods:
+                    a, b = pts["new"], pts["ref"]
                     differ += int(((np.isnan(a) != np.isnan(b)).any(axis=(1, 2))
                                    | (np.nan_to_num(np.abs(a - b)) > 0.05).any(axis=(1, 2))).sum())
                     both = ~(np.isnan(a) | np.isnan(b))
@@ -246,6 +267,9 @@ def main(argv=None) -> int:
             allms = np.concatenate(tl)
             rows[n] = {"ms_median": float(np.median(allms)), "ms_p99": float(np.percentile(allms, 99)),
                        "ms_mean": float(allms.mean()), "frames": int(allms.size)}
+        if "ref" in mods:
+            ratio = np.concatenate(times["ref"]) / np.concatenate(times["new"])
+            rows["new"]["paired_speedup_median"] = float(np.median(ratio))
         rec = record_calls(new_mod, seqs[next(iter(seqs))])
         pieces = piece_timings(mods, rec, max(1, args.repeats // 2 + 1))
     finally:
@@ -257,6 +281,7 @@ def main(argv=None) -> int:
         out["points_max_abs_diff_px"] = worst
         out["frames_differing"] = differ
         out["speedup_median"] = rows["ref"]["ms_median"] / rows["new"]["ms_median"]
+        out["speedup_paired_median"] = rows["new"]["paired_speedup_median"]
     if args.json:
         print(json.dumps(out))
         return 0
@@ -266,7 +291,8 @@ def main(argv=None) -> int:
     for n, r in rows.items():
         print(f"{n:6s} {r['ms_median']:8.3f} {r['ms_p99']:8.3f} {r['ms_mean']:8.3f}")
     if "ref" in mods:
-        print(f"speed-up (median) {out['speedup_median']:.2f}x; points new vs ref: max |d| "
+        print(f"speed-up: ratio of medians {out['speedup_median']:.2f}x, median of per-frame ratios "
+              f"{out['speedup_paired_median']:.2f}x; points new vs ref: max |d| "
               f"{worst:.2e} px, frames differing (> 0.05 px or a point None in one) {differ}")
     print(f"\nextraction pieces, us per call (median; calls per run of {next(iter(seqs))})")
     names = list(mods)
