@@ -81,7 +81,8 @@ class IKConfig:
     thumb_lambda: float = 1.0  # initial LM damping, mm^2/rad^2 (Levenberg; x0.1 after a good step)
     follow_wrist: bool = True  # move the hand frame with the tracked wrist point (eq. 8's T_c^h)
     ray_solve: bool = True  # a finger with no 3-D tip but a 2-D one: solve it on that view's ray (False: hold it)
-    ray_prior_mm_per_rad: float = 1.0  # weight of the pull toward the predicted joints in a long finger's ray solve (AA x10)
+    ray_prior_mm_per_rad: float = 1.0  # weight of the pull toward the predicted joints in a long finger's ray solve (AA x30)
+    ray_synergy_mm_per_rad: float = 0.0  # weight of PIP = (PIP max / MCP max) MCP in a long finger's ray solve (0: off; 10 measured worse)
     ray_cap_mm: float = 10.0  # a candidate's distance to another view's ray counts up to this (a wrong 2-D point)
     # optional gates (None: off; measured on the synthetic movements, neither helped the joints):
     ray_max_residual_mm: float | None = None  # a ray farther than this from every reachable tip: hold the finger
@@ -97,6 +98,8 @@ class IKConfig:
             raise HandmimicError(f"ik config: aa_min_radius must be in [0, 1), got {self.aa_min_radius!r}")
         if not self.ray_prior_mm_per_rad > 0:
             raise HandmimicError(f"ik config: ray_prior_mm_per_rad must be > 0, got {self.ray_prior_mm_per_rad!r}")
+        if not self.ray_synergy_mm_per_rad >= 0:
+            raise HandmimicError(f"ik config: ray_synergy_mm_per_rad must be >= 0, got {self.ray_synergy_mm_per_rad!r}")
         if not self.ray_cap_mm > 0:
             raise HandmimicError(f"ik config: ray_cap_mm must be > 0, got {self.ray_cap_mm!r}")
         for k in ("ray_max_residual_mm", "ray_max_jump_mm"):
@@ -280,14 +283,17 @@ class _Long:
         return aa, m, q, res, max(its, 1)
 
 
-    def solve_ray(self, o, d, pred, prior_w, maxit):
+    def solve_ray(self, o, d, pred, prior_w, maxit, synergy_w=0.0, synergy_k=1.0):
         """The posture whose tip is on the ray o + t d (root frame, d unit), nearest ``pred`` (aa, mcp, pip rad).
 
         Minimises |P (tip(q) - o)|^2 + sum_i w_i (q_i - pred_i)^2, P the projection
         across the ray, by Gauss-Newton with an active set for the eq. 6 box (3x3
         normal equations, at most ``maxit`` steps). One view leaves the tip's depth
         along the ray free; the joint-space prior (a constant-velocity prediction)
-        picks it. Returns (aa, mcp, pip, distance to the ray mm, iters).
+        and ``synergy_w (pip - synergy_k mcp)^2`` (a finger closes along the
+        diagonal of its eq. 6 box: a curled fist and a finger pointing at the camera
+        project to the same pixel, and only this tells them apart) pick it.
+        Returns (aa, mcp, pip, distance to the ray mm, iters).
         """
         L1, L2, L3 = self.L1, self.L2, self.L3
         lo = (self.aa_lo, self.m_lo, self.p_lo)
@@ -314,6 +320,24 @@ class _Long:
             t = v[0] * dx + v[1] * dy + v[2] * dz
             return (v[0] - t * dx, v[1] - t * dy, v[2] - t * dz)
 
+        def objective(qq):
+            t, _ = fk(qq)
+            r = perp((t[0] - o[0], t[1] - o[1], t[2] - o[2]))
+            c = r[0] * r[0] + r[1] * r[1] + r[2] * r[2]
+            c += sum(prior_w[i] * (qq[i] - pred[i]) ** 2 for i in range(3))
+            return c + synergy_w * (qq[2] - synergy_k * qq[1]) ** 2
+
+        # the start: the prediction or a point of the closing diagonal of the eq. 6 box, whichever
+        # fits best. Near the open posture a flexion moves the tip along the viewing ray (the palm
+        # faces the camera), so the image sees it only to second order and Gauss-Newton from the
+        # open posture can walk the wrong way into the MCP/PIP bounds
+        best = objective(q)
+        for k in range(1, 13):
+            t = k / 12.0
+            qq = [q[0], lo[1] + t * (hi[1] - lo[1]), lo[2] + t * (hi[2] - lo[2])]
+            c = objective(qq)
+            if c < best:
+                best, q = c, qq
         tip, J = fk(q)
         while its < maxit:
             its += 1
@@ -322,6 +346,14 @@ class _Long:
             g = [PJ[i][0] * r[0] + PJ[i][1] * r[1] + PJ[i][2] * r[2] + prior_w[i] * (q[i] - pred[i]) for i in range(3)]
             H = [[PJ[i][0] * PJ[k][0] + PJ[i][1] * PJ[k][1] + PJ[i][2] * PJ[k][2] + (prior_w[i] if i == k else 0.0)
                   for k in range(3)] + [0.0] for i in range(3)] + [[0.0, 0.0, 0.0, 1.0]]
+            if synergy_w:
+                sv = synergy_w * (q[2] - synergy_k * q[1])
+                g[1] -= synergy_k * sv
+                g[2] += sv
+                H[1][1] += synergy_w * synergy_k * synergy_k
+                H[1][2] -= synergy_w * synergy_k
+                H[2][1] -= synergy_w * synergy_k
+                H[2][2] += synergy_w
             free = [not ((q[i] <= lo[i] and g[i] > 0) or (q[i] >= hi[i] and g[i] < 0)) for i in range(3)] + [False]
             step = _solve_spd(H, [-g[0], -g[1], -g[2], 0.0], free)
             qn = [_clip(q[i] + step[i], lo[i], hi[i]) for i in range(3)]
@@ -381,7 +413,7 @@ class _Thumb:
         j_ip = tuple(Aip * xl[i] + Bip * c[i] for i in range(3))
         return tip, (j_tm, j_a, j_f1, j_ip)
 
-    def solve(self, p, prev, start=None, ray=None):
+    def solve(self, p, prev, start=None, ray=None, wvec=None):
         """p: tip in the thumb's root frame (mm); prev: 4 joints (rad), the prior's centre;
         start: the first guess (default ``prev``). Returns (q, residual, iters).
 
@@ -389,6 +421,8 @@ class _Thumb:
         the residual is the tip's offset across the ray (the tip on a camera ray,
         :meth:`HandSolver.solve`'s ``rays``): the same steps on the projected
         residual and Jacobian, the prior then choosing the depth along the ray.
+        ``wvec``: per-joint prior weights (mm^2/rad^2) instead of the config's one;
+        the step is then (J D^-1 J^T + I) y = J D^-1 g, d = -D^-1 (g - J^T y).
 
         Each step minimises |r + J d|^2 + w |q + d - prev|^2 + lam |d|^2 over the free
         joints (those not held at a bound by the gradient): with 3 residuals and up to
@@ -399,6 +433,7 @@ class _Thumb:
         q0 = [_clip(prev[i], lo[i], hi[i]) for i in range(4)]
         q = q0 if start is None else [_clip(start[i], lo[i], hi[i]) for i in range(4)]
         w = self.prior
+        wv = (w, w, w, w) if wvec is None else tuple(float(x) for x in wvec)
         lam = self.lam0
         fk = self.fk
         if ray is not None:
@@ -418,8 +453,8 @@ class _Thumb:
 
         def cost(tip, qq):
             return ((tip[0] - px) ** 2 + (tip[1] - py) ** 2 + (tip[2] - pz) ** 2
-                    + w * ((qq[0] - q0[0]) ** 2 + (qq[1] - q0[1]) ** 2 + (qq[2] - q0[2]) ** 2
-                           + (qq[3] - q0[3]) ** 2))
+                    + wv[0] * (qq[0] - q0[0]) ** 2 + wv[1] * (qq[1] - q0[1]) ** 2
+                    + wv[2] * (qq[2] - q0[2]) ** 2 + wv[3] * (qq[3] - q0[3]) ** 2)
 
         tip, J = fk(q, True)
         c0 = cost(tip, q)
@@ -429,23 +464,37 @@ class _Thumb:
             if r0 * r0 + r1 * r1 + r2 * r2 < 1e-8 and q == q0:
                 break  # the previous posture still fits to 0.1 um
             its += 1
-            g = [J[i][0] * r0 + J[i][1] * r1 + J[i][2] * r2 + w * (q[i] - q0[i]) for i in range(4)]
+            g = [J[i][0] * r0 + J[i][1] * r1 + J[i][2] * r2 + wv[i] * (q[i] - q0[i]) for i in range(4)]
             # active set: a joint at a bound whose gradient pushes it out stays there
             fr = [i for i in range(4) if not ((q[i] <= lo[i] and g[i] > 0) or (q[i] >= hi[i] and g[i] < 0))]
             if not fr:
                 break
-            Jf = [J[i] for i in fr]
-            a = w + lam
-            # M = J_f J_f^T + a I (3x3, symmetric), v = J_f g_f
-            m00 = a + sum(c[0] * c[0] for c in Jf)
-            m11 = a + sum(c[1] * c[1] for c in Jf)
-            m22 = a + sum(c[2] * c[2] for c in Jf)
-            m01 = sum(c[0] * c[1] for c in Jf)
-            m02 = sum(c[0] * c[2] for c in Jf)
-            m12 = sum(c[1] * c[2] for c in Jf)
-            v0 = sum(J[i][0] * g[i] for i in fr)
-            v1 = sum(J[i][1] * g[i] for i in fr)
-            v2 = sum(J[i][2] * g[i] for i in fr)
+            if wvec is None:
+                Jf = [J[i] for i in fr]
+                a = w + lam
+                # M = J_f J_f^T + a I (3x3, symmetric), v = J_f g_f
+                m00 = a + sum(c[0] * c[0] for c in Jf)
+                m11 = a + sum(c[1] * c[1] for c in Jf)
+                m22 = a + sum(c[2] * c[2] for c in Jf)
+                m01 = sum(c[0] * c[1] for c in Jf)
+                m02 = sum(c[0] * c[2] for c in Jf)
+                m12 = sum(c[1] * c[2] for c in Jf)
+                v0 = sum(J[i][0] * g[i] for i in fr)
+                v1 = sum(J[i][1] * g[i] for i in fr)
+                v2 = sum(J[i][2] * g[i] for i in fr)
+                A = [a] * 4
+            else:
+                # the same with D = diag(w_i + lam): M = J_f D^-1 J_f^T + I, v = J_f D^-1 g_f
+                A = [wv[i] + lam for i in range(4)]
+                m00 = 1.0 + sum(J[i][0] * J[i][0] / A[i] for i in fr)
+                m11 = 1.0 + sum(J[i][1] * J[i][1] / A[i] for i in fr)
+                m22 = 1.0 + sum(J[i][2] * J[i][2] / A[i] for i in fr)
+                m01 = sum(J[i][0] * J[i][1] / A[i] for i in fr)
+                m02 = sum(J[i][0] * J[i][2] / A[i] for i in fr)
+                m12 = sum(J[i][1] * J[i][2] / A[i] for i in fr)
+                v0 = sum(J[i][0] * g[i] / A[i] for i in fr)
+                v1 = sum(J[i][1] * g[i] / A[i] for i in fr)
+                v2 = sum(J[i][2] * g[i] / A[i] for i in fr)
             c00, c01, c02 = m11 * m22 - m12 * m12, m02 * m12 - m01 * m22, m01 * m12 - m02 * m11
             det = m00 * c00 + m01 * c01 + m02 * c02
             if not det > 1e-300:
@@ -457,7 +506,7 @@ class _Thumb:
             qn = list(q)
             big = 0.0
             for i in fr:
-                d = -(g[i] - (J[i][0] * y0 + J[i][1] * y1 + J[i][2] * y2)) / a
+                d = -(g[i] - (J[i][0] * y0 + J[i][1] * y1 + J[i][2] * y2)) / A[i]
                 if abs(d) > big:
                     big = abs(d)
                 qn[i] = _clip(q[i] + d, lo[i], hi[i])
@@ -529,9 +578,11 @@ class HandSolver:
         self._long = {f: _Long(f, p.fingers[f].lengths, self.config) for f in _LONG}
         self._thumb = _Thumb(p.fingers["thumb"].lengths, p.fingers["thumb"].twist_deg, self.config)
         self._set_palm(calibration.palm_R)
-        # prior weights of the long fingers' ray solve, mm^2/rad^2: AA barely moves, the flexions follow the ray
+        # prior weights of the long fingers' ray solve, mm^2/rad^2: AA barely moves (x30 in mm/rad: measured
+        # better than x10), the flexions follow the ray
         w = self.config.ray_prior_mm_per_rad ** 2
-        self._ray_w = (100.0 * w, w, w)
+        self._ray_w = (900.0 * w, w, w)
+        self._ray_w_thumb = (w, 900.0 * w, w, w)  # TM, MCP-AA, MCP, IP
         self.reset()
 
     def _set_palm(self, R):
@@ -713,15 +764,27 @@ class HandSolver:
                 # joint-space prior: the constant-velocity prediction (the depth along one ray is free)
                 v = self._vel_long[f]
                 qpred = (prev[0] + v[0], prev[1] + v[1], prev[2] + v[2])
-                aa, m, qp, _, its = self._long[f].solve_ray(ray[0], ray[1], qpred, self._ray_w, cfg.max_iterations)
+                lg = self._long[f]
+                aa, m, qp, _, its = lg.solve_ray(ray[0], ray[1], qpred, self._ray_w, cfg.max_iterations,
+                                                 cfg.ray_synergy_mm_per_rad ** 2, lg.p_hi / lg.m_hi)
                 q = (aa, m, qp)
                 tip = self._tip_root(f, q)
             else:
                 # the thumb's LM (eq. 9) on the residual across the ray, pulled toward the
                 # constant-velocity prediction
                 v = self._vel_thumb
-                qpred = [prev[i] + v[i] for i in range(4)]
-                q, _, its = self._thumb.solve(None, qpred, qpred, ray=ray)
+                th = self._thumb
+                qpred = [_clip(prev[i] + v[i], th.lo[i], th.hi[i]) for i in range(4)]
+                # start: the prediction or a point of the closing diagonal (TM, MCP, IP together), the
+                # nearest to the ray (as for I/M/R, the open posture sees a flexion only to second order)
+                start, bd = qpred, dist(th.fk(qpred, False)[0], ray)[0]
+                for k in range(1, 9):
+                    qq = [th.lo[0] + k / 8.0 * (th.hi[0] - th.lo[0]), qpred[1],
+                          th.lo[2] + k / 8.0 * (th.hi[2] - th.lo[2]), th.lo[3] + k / 8.0 * (th.hi[3] - th.lo[3])]
+                    dq = dist(th.fk(qq, False)[0], ray)[0]
+                    if dq < bd:
+                        start, bd = qq, dq
+                q, _, its = th.solve(None, qpred, start, ray=ray, wvec=self._ray_w_thumb)
                 tip = self._tip_root(f, q)
                 if dist(tip, ray)[1] <= 0:
                     continue  # behind the camera
