@@ -41,9 +41,11 @@ A finger whose tip has no 3-D point but a 2-D one (the stereo match failed or
 was refused) is solved on that camera's ray (``IKConfig.ray_solve``, ours, not
 the paper's): the tip on the ray, the depth along it from the finger's
 constant-velocity prediction in joint space (see :meth:`HandSolver.solve`).
-From exact 2-D points the solved tip is within 1.7 mm (median; p95 13.5 mm) of
-the truth (benchmarks/bench_ik.py ``synthetic-ray``); ``ray_solve: false`` holds
-the finger as before.
+From exact 2-D points in one view the solved index/middle/ring tip is 1.2 mm
+from the truth (median; 95 % within 15 mm), the thumb's 5.3 mm (67 %), and the
+MCP/PIP 1.4 deg (median; p95 13 deg) (benchmarks/bench_ik.py ``synthetic-ray``);
+~200 us per hand when fingers are ray-solved (the normal path is unchanged);
+``ray_solve: false`` holds the finger as before.
 
 The result never holds NaN and never leaves the limits of eq. 6: a missing or
 non-finite point (and no usable ray) keeps that finger's previous joints.
