@@ -220,6 +220,7 @@ def _sample_line(img: np.ndarray, c, d, ts: np.ndarray) -> np.ndarray:
     return cv2.remap(img, m[None], None, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)[0]
 
 
+_RIM_SPECTRA: dict = {}  # (radius, FFT size) -> the half-rings' spectra (Extractor._rim_responses)
 _LINES: dict = {}  # (kind, r, step) -> the sample positions of a profile line and its fixed indices
 
 
@@ -310,7 +311,6 @@ class Extractor:
         # loop over response_peaks. The same candidates either way (tests/test_vision_speed_equivalence.py)
         self.batched = True
         self._dirs: dict[float, list[tuple[float, float]]] = {}
-        self._rim_spec: dict = {}
 
     def bank(self, work_radius: float) -> list[Template]:
         key = round(work_radius * 4) / 4
@@ -461,16 +461,20 @@ class Extractor:
         half, bank = self.rim_bank()
         H, W = bh.shape
         n = 2 * half + 1
-        N = (sfft.next_fast_len(H, True), sfft.next_fast_len(W, True))
-        key = ("rim",) + N
-        spec = self._rim_spec.get(key)
+        # FFT sizes on a 16 px grid, the spectra cached per (radius, size) for every extractor
+        # (windows vary by a px or two from frame to frame; a tracker restart keeps the radius)
+        N = (sfft.next_fast_len(-(-H // 16) * 16, True), sfft.next_fast_len(-(-W // 16) * 16, True))
+        key = (self.radius,) + N
+        spec = _RIM_SPECTRA.get(key)
         if spec is None:
+            if len(_RIM_SPECTRA) > 64:
+                _RIM_SPECTRA.clear()
             T = np.stack([t for _, t in bank]).astype(np.float32)
             t64 = T.astype(np.float64)
             mean = t64.mean(axis=(1, 2))
             norm = np.sqrt(((t64 - mean[:, None, None]) ** 2).sum(axis=(1, 2)))
             spec = (np.conj(sfft.rfft2(T, s=N)), mean, norm)
-            self._rim_spec[key] = spec
+            _RIM_SPECTRA[key] = spec
         tf, mean, norm = spec
         h, w = H - n + 1, W - n + 1
         cc = sfft.irfft2(sfft.rfft2(bh, s=N)[None] * tf, s=N)[:, :h, :w]
