@@ -327,6 +327,7 @@ def classify_sequence(path: Path, config: dict | None = None, cache: Path | None
                                 "left_px": None if ul is None else float(np.linalg.norm(np.subtract(ul, gl))),
                                 "right_px": None if ur is None else float(np.linalg.norm(np.subtract(ur, gr))),
                                 "radius_px": float(rpx), "score": None if sp is None else float(sp.score),
+                                "epipolar_px": None if sp is None else sp.epipolar_px,
                                 "wrist": None if w is None else ("ok" if w.reliable else w.reason),
                                 "wrist_err_mm": None if w is None or not w.reliable or w.xyz is None else
                                 float(np.linalg.norm(np.asarray(w.xyz) - np.asarray(tru["points"]["wrist"]["xyz"]))),
