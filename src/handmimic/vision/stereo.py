@@ -26,6 +26,19 @@ For each point tracked in the left view, :meth:`StereoMatcher.match`
 5. triangulates (undistortion included) with :meth:`Rig.triangulate`:
    millimetres in the left camera frame.
 
+Two additions to §3.3 as written (each can be switched off in :class:`StereoConfig`):
+
+* ``refine``: where a pixel of disparity is worth >= ``refine_mm_per_px`` of depth at the hand's
+  depth (z^2 / (f B); a narrow baseline or a far hand), a fingertip's right tracker point that passes
+  the checks is replaced by the correlation's match within ``refine_px`` of it along the line, when
+  that scores >= ``refine_score`` (the two trackers place a cap 1-3 px apart: 15-40 mm there);
+* ``fallback="wrist"``: a right tracker's wrist off the epipolar line (the two trackers put the wrist
+  at different heights of the forearm) is matched by correlation near the tracker's disparity instead
+  of being dropped (the one-view fold checks and the hand's calibration need the wrist's 3-D point).
+
+Every unreliable point says why (:attr:`StereoPoint.reason`); ``benchmarks/bench_stereo.py
+--classify`` counts them over the movements.
+
 The "disparity" is measured along the epipolar line from the image of the
 left ray's point at infinity, so it is defined for any rig, not only a
 rectified one (for parallel cameras it is u_left - u_right).
