@@ -138,6 +138,12 @@ class TrackerConfig:
     thumb_rim_mask: bool = False  # the background filled bright first (measured: T better at noise 8, worse elsewhere)
     thumb_rim_reach: float = 1.3  # ... and at most this many palm radii above the palm centre
     thumb_rim_gate_r: float = 3.0  # a rim candidate must lie within this of the thumb's prediction
+    # ... and must have an outline of the thumb's body behind it: the stronger side outline's mean
+    # black-hat at least this fraction of the set-up contrast (0 = no test). Measured on T seed 0:
+    # the true caps 5-16 grey levels, the palm's rims that lured the thumb 0-3; but at 0.02 the
+    # T* rows lost more (thumb final tips <=6 px 6 -> 1 of 54): off until the plain candidates it
+    # leaves are handled
+    thumb_rim_side_frac: float = 0.0
     # beyond the paper ("refined"): the palm centre (and so the wrist point, §3.1's fifth point)
     # measured by matching the set-up silhouette of the lower palm and wrist (the hand mask,
     # normalized correlation, translation only) within palm_search_r palm radii of its prediction,
@@ -155,6 +161,12 @@ class TrackerConfig:
     pass_dist_r: float = 2.5
     pass_speed_r: float = 0.3
     pass_keep_r: float = 0.4
+    # palm_match, fold_band, fold_lost_band, fold_min_contrast_frac, fold_static_r, fold_settle_r
+    # and pass_check were built and measured on the paper's dark background (a lit hand, its
+    # shading); on a wall (skin-chroma segmentation) they are used only with wall_refine.
+    # Measured on the real video (a wall): all four tips on 78.7 % of frames without them,
+    # 73.9 % with them (wall_refine: true)
+    wall_refine: bool = False
     # data association (§3.2): gate on the innovation covariance
     gate_chi2: float = 13.8  # chi-square, 2 dof, 99.9 %
     gate_max_r: float = 4.0  # and never farther than this from the prediction

@@ -125,6 +125,14 @@ class FingertipTracker:
         self._palm_tpl = None
         self._setup_image = None
 
+    @property
+    def _more(self) -> bool:
+        """Are the refinements measured on the dark background only used here (``palm_match``,
+        ``fold_band``, ``fold_lost_band``, ``fold_min_contrast_frac``, ``fold_static_r``,
+        ``fold_settle_r``, ``pass_check``): on the dark background, or anywhere with
+        ``wall_refine``?"""
+        return self.cfg.method == "refined" and (self.cfg.wall_refine or (self.bg is not None and self.bg.kind == "dark"))
+
     def _names(self):
         return FIVE + ("wrist",)
 
@@ -279,9 +287,9 @@ class FingertipTracker:
         cfg, hand, ex = self.cfg, self.hand, self.extractor
         r = hand.radius
         # 1-2: predictions and windows
-        preds, Ss, windows, speeds = {}, {}, {}, {}
+        preds, Ss, windows, vel = {}, {}, {}, {}
         for name in self._names():
-            speeds[name] = float(np.linalg.norm(self.filters[name].kf.statePost[2:4, 0]))
+            vel[name] = self.filters[name].kf.statePost[2:4, 0].astype(np.float64)
             preds[name] = self.filters[name].predict()
             Ss[name] = self.filters[name].innovation_cov()
         palm_pred = preds["wrist"] - self._wrist_offset
@@ -326,9 +334,12 @@ class FingertipTracker:
                 # the thumb over the palm: its tip cap is marked only by its dark rim
                 m = hand_mask(image, self.bg, win, hand.polarity) > 0 if cfg.thumb_rim_mask else None
                 up = _rot(hand.directions["middle"], self._turn_est)
+                bh = self._black_hat(crop) if cfg.thumb_rim_side_frac > 0 else None
                 for c in ex.rim_tips(crop, (win[0], win[1]), cfg.thumb_rim_score, mask=m):
                     if float((c.uv - palm_pred) @ up) > cfg.thumb_rim_reach * hand.palm_radius:
                         continue  # above the palm: the fingers' own rims, not the thumb lying on it
+                    if bh is not None and self._rim_side(bh, win, c) < cfg.thumb_rim_side_frac * hand.contrast:
+                        continue  # no outline of the thumb's body behind the cap: a rim of the palm
                     c.direction = _rot(self.dirs[name], self.spin[name])
                     c.count = max([q.count for q in cands] + [c.count])
                     cands.append(c)
@@ -369,7 +380,9 @@ class FingertipTracker:
             proposals = {TRACKED[fi]: pool[ci] for fi, ci in assign(cost).items()}
             for c in proposals.values():
                 ex.refine(c)
-        if cfg.pass_check_on:
+        if cfg.pass_check_on and self._more:
+            # speeds relative to the palm: the whole hand moving is no finger passing another
+            speeds = {k: float(np.linalg.norm(vel[k] - vel["wrist"])) for k in TRACKED}
             self._passers_by(proposals, preds, speeds)
         folding: dict[str, Candidate] = {}
         for name in [k for k in proposals if self.folded.get(k)]:
@@ -383,7 +396,7 @@ class FingertipTracker:
                     c = self._unfold_candidate(image, name, palm_pred)
                     if c is not None:
                         unfolding[name] = c
-                    elif cfg.fold_settle_r > 0:
+                    elif cfg.fold_settle_r > 0 and self._more:
                         # still curling: the tip found folded too early (mid-fold) moves on down
                         c = self._fold_candidate(image, name, preds[name], palm_pred, settle=True)
                         if c is not None:
@@ -409,7 +422,7 @@ class FingertipTracker:
         # 6 (first, as coasting fingers follow the palm): the wrist, from the palm centre
         palm_prev = self.filters["wrist"].position - self._wrist_offset
         palm = None
-        if cfg.palm_match_on and self._palm_tpl is not None:
+        if cfg.palm_match_on and self._more and self._palm_tpl is not None:
             palm = self._match_palm(image, preds["wrist"] - self._wrist_offset)
         if palm is None:
             palm = self._measure_palm(image, preds["wrist"] - self._wrist_offset)
@@ -502,12 +515,43 @@ class FingertipTracker:
                               float(pos["wrist"][1] - self._wrist_offset[1]))}
         return res
 
+    def _black_hat(self, crop: np.ndarray) -> np.ndarray:
+        """The dark rims of a feature crop (as :meth:`Extractor.rim_tips` finds them): black-hat
+        of 0.6 tip radii of the lightly blurred window, float32, grey levels."""
+        r = self.hand.radius
+        img = crop.astype(np.float32)
+        if self.hand.polarity < 0:
+            img = 255.0 - img
+        img = cv2.GaussianBlur(img, (0, 0), max(0.8, 0.1 * r))
+        ks = max(3, int(round(0.6 * r)) | 1)
+        return cv2.morphologyEx(img, cv2.MORPH_BLACKHAT, cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (ks, ks)))
+
+    def _rim_side(self, bh: np.ndarray, win: Window, c: Candidate) -> float:
+        """The thumb's body behind a rim candidate (``thumb_rim_side_frac``): the stronger of its
+        two side outlines, the mean black-hat (grey levels) on lines 0.8-1.2 tip radii either side
+        of its axis, from 0.3 to 2 radii behind the cap (the half-ring's direction). A rim of the
+        palm (a crease, the shading by the thumb's lower edge) has no such outline behind it."""
+        r = self.hand.radius
+        d = np.asarray(c.direction, float)
+        n = np.array([-d[1], d[0]])
+        ts = np.arange(0.3 * r, 2.0 * r, 0.5)
+        base = c.uv - np.array(win[:2], float)
+        best = 0.0
+        for side in (-1.0, 1.0):
+            for o in (0.8, 1.0, 1.2):
+                pts = base[None, :] - ts[:, None] * d[None, :] + side * o * r * n[None, :]
+                v = cv2.remap(bh, pts[:, 0].astype(np.float32).reshape(1, -1), pts[:, 1].astype(np.float32).reshape(1, -1),
+                              cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT, borderValue=0)[0]
+                best = max(best, float(v.mean()))
+        return best
+
     def _passers_by(self, proposals: dict[str, Candidate], preds, speeds) -> None:
         """A fast tip passing close by a still one (``refined``, ``pass_check``): a finger folding
         past its neighbour's tip, in front of it in an oblique view. Near each other their
         candidates are ambiguous, and the still tip's filter followed the passing one (M seed 0,
         right view: the ring tip slid onto the folding middle tip and went down with it). Within
-        ``pass_dist_r`` tip radii of a tip moving at least ``pass_speed_r`` radii per frame, a
+        ``pass_dist_r`` tip radii of a tip moving at least ``pass_speed_r`` radii per frame
+        (relative to the palm), a
         tip moving at most half as fast keeps no candidate farther than ``pass_keep_r`` from
         its prediction (it coasts: it stays), and the fast one takes no candidate within
         ``pass_keep_r`` of the still one's prediction. In place."""
@@ -546,7 +590,7 @@ class FingertipTracker:
         a = float((pred - palm) @ ax)
         rho = hand.palm_radius
         band = None
-        if lost and cfg.fold_lost_band:
+        if lost and cfg.fold_lost_band and self._more:
             # anywhere on its axis line over the palm, from fold_lost_bottom to fold_lost_top palm
             # radii above the palm centre (how far down a folded tip ends depends on the hand and
             # on how far it curls): the lowest rounded end there is the tip
@@ -568,7 +612,7 @@ class FingertipTracker:
         elif a > top:
             self._fold_seen[name] = None
             return None
-        elif cfg.fold_band:
+        elif cfg.fold_band and self._more:
             # anywhere on the finger's body below the tracked point (the PIP knuckle it stopped
             # on, or the end of the middle phalanx it followed down): its lowest rounded end there
             lo = a - (cfg.fold_expect_r + cfg.fold_span_r) * r
@@ -682,7 +726,7 @@ class FingertipTracker:
         image difference would not do: a folded tip may lie where the finger's own base was.)"""
         cfg = self.cfg
         ref = getattr(self, "_setup_image", None)
-        if ref is None or cfg.fold_static_r <= 0 or ref.shape[:2] != self._shape:
+        if ref is None or cfg.fold_static_r <= 0 or not self._more or ref.shape[:2] != self._shape:
             return False
         r = self.hand.radius
         h, w = self._shape
@@ -728,7 +772,7 @@ class FingertipTracker:
         out = []
         ex = self.extractor
         keep = ex.min_contrast
-        if self.cfg.fold_min_contrast_frac > 0:
+        if self.cfg.fold_min_contrast_frac > 0 and self._more:
             # a shaded tip on the lit palm differs from it by far less than the hand from the
             # background (the set-up contrast the plain extraction's edge test is scaled to)
             ex.min_contrast = max(6.0, self.cfg.fold_min_contrast_frac * self.hand.contrast)
