@@ -107,3 +107,17 @@ def test_refine_settings_are_checked():
         StereoConfig(fallback="some")
     with pytest.raises(HandmimicError, match="refine_px"):
         StereoConfig(refine_px=0)
+
+
+def test_a_one_view_fold_far_from_the_other_views_knuckle_is_not_made_reliable(wide):
+    rig, left, right, pts, ul, ur = wide
+    # the right view folded its index tip (matched from the right view); the left tracker's point is
+    # on the knuckle, ~4.5 radii above the tip: consistent. The same left point 200 px away is not.
+    knuckle = dict(ul, index=(ul["index"][0], ul["index"][1] - 40.0))
+    far = dict(ul, index=(ul["index"][0] - 200.0, ul["index"][1] - 100.0))
+    rr = _result(ur, 9.0)
+    fold = {"left": {}, "right": {"index": True}}
+    assert StereoMatcher(rig).match(left, right, knuckle, rr, folded=fold)["index"].reliable
+    sp = StereoMatcher(rig).match(left, right, far, rr, folded=fold)["index"]
+    assert not sp.reliable and sp.reason == "reach"
+    assert StereoMatcher(rig, StereoConfig(fold_reach_r=0)).match(left, right, far, rr, folded=fold)["index"].reliable

@@ -103,6 +103,10 @@ class StereoConfig:
     # a tip folded in one view only (matched by correlation from that view) must lie this far from
     # every other reliable fingertip (two tips cannot share a place; the fold found another finger's)
     min_tip_separation_mm: float = 10.0
+    # ... and project into the other view within this many tip radii of that view's own tracker point
+    # (which stopped on the finger's knuckle, ~4.5 radii above the folded tip; a fold found on another
+    # part of the hand lands far from it); 0: not checked
+    fold_reach_r: float = 9.0
     # a right tracker's point that fails the checks (off the epipolar line, outside the disparity gate):
     # "none": the point is unreliable (§3.3 with the tracker as the judge); "wrist": for the wrist the
     # correlation along the epipolar line inside the window decides instead (the two trackers place the
@@ -141,6 +145,8 @@ class StereoConfig:
         if self.correlate not in ("always", "failed", "missing"):
             raise HandmimicError("stereo config: correlate must be 'always', 'failed' or 'missing', "
                                  f"not {self.correlate!r}")
+        if not float(self.fold_reach_r) >= 0:
+            raise HandmimicError(f"stereo config: fold_reach_r must be >= 0, got {self.fold_reach_r!r}")
         if self.fallback not in ("none", "wrist", "all"):
             raise HandmimicError(f"stereo config: fallback must be 'none', 'wrist' or 'all', not {self.fallback!r}")
         if int(self.reset_after) < 1 or int(self.confirm_frames) < 1:
@@ -167,7 +173,7 @@ class StereoPoint:
         disparity gate), "flat" (a template without texture), "score" (correlation below min_score, or
         below acquire_score without confirm_frames), "epipolar" (the right tracker's point off the line),
         "disparity" (outside the disparity gate), "agree" (require_agreement), "triangulation",
-        "no_wrist" / "behind_wrist" / "separation" (a one-view fold's checks).
+        "no_wrist" / "behind_wrist" / "separation" / "reach" (a one-view fold's checks).
     """
 
     right: tuple[float, float] | None
@@ -439,6 +445,7 @@ class StereoMatcher:
         self._refine_now = bool(cfg.refine and z is not None and z * z >= cfg.refine_mm_per_px * self._fB)
         rev = {}
         single = []  # points folded in one view only: the weaker evidence, checked once more below
+        other = {}  # their other view's tracker point: (view, (u, v))
         pend = []
         for name in (n for n in order if n in uvs):
             st = (bool(fl.get(name)), bool(fr.get(name)))
@@ -452,8 +459,11 @@ class StereoMatcher:
             if name != "wrist" and st == (False, True) and trk is not None:
                 rev[name] = trk  # only the right view folded: matched from the right view, below
                 single.append(name)
+                other[name] = ("left", uvs[name])
                 continue
             if name != "wrist" and st == (True, False):
+                if trk is not None:
+                    other[name] = ("right", trk)
                 win, trk = None, None  # only the left view folded: the right tracker is on the knuckle
                 single.append(name)
             self._zcap = self._ref_depth + 10.0 if (st == (True, False) and self._ref_depth is not None) else None
@@ -474,7 +484,7 @@ class StereoMatcher:
         else:
             self._rev_forget(left_points)
         if single:
-            self._check_single_folds(out, single)
+            self._check_single_folds(out, single, other, r)
         zs = sorted(float(sp.xyz[2]) for sp in out.values() if sp.reliable and sp.xyz is not None)
         if zs:  # their median
             h = len(zs) // 2
@@ -503,11 +513,14 @@ class StereoMatcher:
             self._disp.pop(n, None)
         return out
 
-    def _check_single_folds(self, out: dict, names: list) -> None:
+    def _check_single_folds(self, out: dict, names: list, other: dict | None = None,
+                            radius: float = 0.0) -> None:
         """A tip folded in one view only rests on the palm, which faces the cameras: its 3-D point must
         lie in front of the wrist (this frame's reliable wrist point; none: not trusted) and apart from
         every other reliable fingertip (closer than ``min_tip_separation_mm``: the fold found another
-        finger's tip). Points that fail become unreliable and lose their disparity history."""
+        finger's tip), and its image in the other view within ``fold_reach_r`` tip radii of that view's
+        tracker point (``other``: name -> (view, (u, v)); the knuckle that tracker stopped on). Points
+        that fail become unreliable and lose their disparity history."""
         cfg = self.config
         w = out.get("wrist")
         zw = float(w.xyz[2]) if (w is not None and w.reliable and w.xyz is not None) else None
@@ -517,6 +530,11 @@ class StereoMatcher:
                 continue
             ok = zw is not None and float(sp.xyz[2]) < zw
             why = "no_wrist" if zw is None else "behind_wrist"
+            if ok and cfg.fold_reach_r > 0 and radius > 0 and n in (other or {}):
+                view, q = other[n]
+                p = self.rig.project(np.asarray(sp.xyz, float)[None], view)[0]
+                if not float(np.hypot(p[0] - q[0], p[1] - q[1])) <= cfg.fold_reach_r * radius:
+                    ok, why = False, "reach"
             if ok:
                 for m, o in out.items():
                     if m != n and m != "wrist" and o.reliable and o.xyz is not None and \
