@@ -635,8 +635,8 @@ class StereoMatcher:
                      "epi": epi, "score": 0.0, "disp": d_t, "why": why}
             if not refine and (ok or (cfg.correlate == "missing" and not fb)):
                 return short  # what "always" concludes whatever the correlation finds
-            if refine and (why == "disparity" or box is None):
-                return short  # the refinement searches inside the gate only, near the tracker's point
+            if refine and (not ok or box is None):
+                return short  # only a tracker point that passes is refined (none is rescued: see refine)
             if name == "wrist" and not ok and why == "epipolar" and d_t is not None:
                 # the two trackers place the wrist at different heights of the forearm, at about the
                 # same disparity: the search is the line's stretch near the tracker's disparity
