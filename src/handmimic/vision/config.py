@@ -19,6 +19,16 @@ the thumb folding across the palm (``thumb_rim``): there its tip cap is as
 bright as the palm and found by the dark rim of its outline (half-ring
 templates on the rims' black-hat).
 
+On the dark background ``refined`` further (see the fields for what each
+measured): measures the palm centre by matching the set-up silhouette of the
+lower palm and wrist (``palm_match``), looks for a folding tip as the lowest
+dark end along the finger's body (``fold_band``) and for a lost one along its
+whole axis line over the palm (``fold_lost_band``), tests such ends against
+the on-hand contrast (``fold_min_contrast_frac``) and rejects those the open
+hand showed already (``fold_static_r``), lets a tip found mid-fold move on
+down (``fold_settle_r``), and keeps a tip passed by a fast one where it is
+(``pass_check``); ``wall_refine`` turns these on for a wall too.
+
 Loss handling (per-tip loss, re-acquisition, the open-hand re-check) is the
 same for both.
 """

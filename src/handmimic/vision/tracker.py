@@ -29,8 +29,18 @@ Per frame, while tracking:
 5. each filter is corrected with its candidate, or coasts: it keeps its place
    relative to the palm, its velocity decays;
 6. the wrist: the palm centre (the centroid of the hand mask's distance
-   transform plateau near its prediction) plus the palm-to-wrist offset of
-   the set-up phase.
+   transform plateau near its prediction; ``refined`` on the dark background:
+   where the set-up silhouette of the lower palm and wrist matches best,
+   ``palm_match``) plus the palm-to-wrist offset of the set-up phase.
+
+``refined`` also follows fingers folding over the palm (``fold_search``): the
+tip curled down is the lowest dark rounded end on the finger's body below the
+tracked point (``fold_band``), a lost finger's anywhere on its axis line over
+the palm (``fold_lost_band``), not a dark end the open hand showed there
+already (``fold_static_r``), moving on down while the finger still curls
+(``fold_settle_r``); a tip passed by a fast one stays (``pass_check``). Those
+marked in :class:`TrackerConfig` as dark-background refinements run on a wall
+only with ``wall_refine``.
 
 The little finger is tracked too (its candidates would otherwise lure the
 ring finger's filter) but is not reported and cannot cause a loss.
