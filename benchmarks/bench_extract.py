@@ -16,7 +16,7 @@ same frames; the points of the two are compared (max |difference| px).
 
     .venv/bin/python benchmarks/bench_extract.py [--json] [--movements TIMR,IM,T,OH]
         [--seed 0] [--noise 0] [--views left,right] [--repeats 5] [--ref 003e2ee|none]
-        [--cache out/bench_extract]
+        [--cache out/bench_extract] [--cpu N]
 """
 
 from __future__ import annotations
@@ -43,9 +43,13 @@ SPEED_FILES = ("extract", "templates", "segment", "kalman", "associate")
 POINTS7 = ("thumb", "index", "middle", "ring", "wrist")
 
 
-def pin_one_core() -> int:
+def pin_one_core(cpu: int | None = None) -> int:
+    """One OpenCV thread, the process on one CPU: ``cpu``, or the last one allowed (the other
+    benchmarks of this repo pin themselves to the first, so on a shared machine the last is the
+    quieter)."""
     cv2.setNumThreads(1)
-    cpu = min(os.sched_getaffinity(0))
+    allowed = sorted(os.sched_getaffinity(0))
+    cpu = allowed[-1] if cpu is None else cpu
     os.sched_setaffinity(0, {cpu})
     return cpu
 
@@ -219,8 +223,9 @@ def main(argv=None) -> int:
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--ref", default="003e2ee", help="git revision of the reference files, or 'none'")
     ap.add_argument("--cache", default=str(ROOT / "out" / "bench_extract"))
+    ap.add_argument("--cpu", type=int, default=None, help="the CPU to pin to (default: the last allowed)")
     args = ap.parse_args(argv)
-    cpu = pin_one_core()
+    cpu = pin_one_core(args.cpu)
     import handmimic.vision.tracker as new_mod
 
     views = args.views.split(",")
