@@ -4,7 +4,10 @@ Frames are rendered first and held in memory (stereo, 640x480 by default), so
 only the pipeline is timed: track left, track right, stereo, IK, mapping and
 send (a non-blocking hand-off to the robot link, with a simulator server
 listening on loopback). The process is pinned to one core and OpenCV to one
-thread. The paper ran at 10 frames per second on a Pentium III (§5).
+thread; the simulator server runs in a process of its own (as a robot
+controller would), on another core when there is one, so that its physics
+thread does not share the timed core. The paper ran at 10 frames per second on
+a Pentium III (§5).
 """
 
 from __future__ import annotations
@@ -19,14 +22,58 @@ import numpy as np
 from handmimic.pipeline import STAGES
 
 
-def _one_core():
+def _one_core() -> int | None:
+    """Pin this process to one core (and OpenCV to one thread); returns the core, or None."""
     import cv2
 
     cv2.setNumThreads(1)
     try:
-        os.sched_setaffinity(0, {sorted(os.sched_getaffinity(0))[0]})
+        core = sorted(os.sched_getaffinity(0))[0]
+        os.sched_setaffinity(0, {core})
+        return core
+    except (AttributeError, OSError):
+        return None
+
+
+def _serve(port_q, stop_ev, avoid: int | None) -> None:
+    """Child process: a headless simulator server until ``stop_ev`` is set."""
+    try:
+        others = [c for c in range(os.cpu_count() or 1) if c != avoid]
+        if others:
+            os.sched_setaffinity(0, set(others))
     except (AttributeError, OSError):
         pass
+    from handmimic.sim.server import SimServer
+
+    server = SimServer(headless=True)
+    port_q.put(server.start())
+    try:
+        stop_ev.wait()
+    finally:
+        server.stop()
+
+
+class _ServerProcess:
+    """The simulator server in a child process (spawned: no inherited threads or GL state)."""
+
+    def __init__(self, avoid_core: int | None):
+        import multiprocessing as mp
+
+        ctx = mp.get_context("spawn")
+        self._q, self._stop = ctx.Queue(), ctx.Event()
+        self._p = ctx.Process(target=_serve, args=(self._q, self._stop, avoid_core), daemon=True)
+        self._p.start()
+        try:
+            self.port = int(self._q.get(timeout=120))
+        except Exception:
+            self.stop()
+            raise RuntimeError("the simulator server process did not start") from None
+
+    def stop(self) -> None:
+        self._stop.set()
+        self._p.join(timeout=10)
+        if self._p.is_alive():
+            self._p.terminate()
 
 
 def bench_speed(movement: str = "TIMR", seed: int = 0, size=(640, 480), repeats: int = 3,
@@ -38,7 +85,7 @@ def bench_speed(movement: str = "TIMR", seed: int = 0, size=(640, 480), repeats:
     from handmimic.robot.mapping import RobotMapper
     from handmimic.synth.sequence import generate_sequence
 
-    _one_core()
+    core = _one_core()
     with tempfile.TemporaryDirectory() as tmp:
         seq_dir = generate_sequence(movement, seed, Path(tmp) / "seq", size=size, progress=progress)
         seq = Sequence.open(seq_dir)
@@ -48,11 +95,9 @@ def bench_speed(movement: str = "TIMR", seed: int = 0, size=(640, 480), repeats:
     server = link = None
     if send:
         from handmimic.robot.client import RobotLink
-        from handmimic.sim.server import SimServer
 
-        server = SimServer(headless=True)
-        port = server.start()
-        link = RobotLink(f"tcp://127.0.0.1:{port}")
+        server = _ServerProcess(core)
+        link = RobotLink(f"tcp://127.0.0.1:{server.port}")
     per_stage = {s: [] for s in STAGES}
     total = []
     try:
