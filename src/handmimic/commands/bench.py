@@ -33,6 +33,13 @@ def command():
 @click.option("--size", default="640x480", show_default=True, help="image size WxH")
 @click.option("--noise", default=0.0, show_default=True, type=click.FloatRange(0, 64),
               help="Gaussian pixel noise sigma")
+@click.option("--blur", default=0.0, show_default=True, type=click.FloatRange(0, 20),
+              help="Gaussian blur sigma of the rendered frames, px")
+@click.option("--distortion", is_flag=True, help="rigs with lens distortion")
+@click.option("--principal-offset", is_flag=True, help="rigs with off-centre principal points")
+@click.option("--background", default="dark", show_default=True, type=click.Choice(["dark", "wall"]),
+              help="the paper's dark panel, or a plain lit wall behind the hand")
+@click.option("--vary-look", is_flag=True, help="a seeded variation of the skin and the light per sequence")
 @click.option("--seed", default=0, show_default=True, type=int, help="first seed")
 @click.option("--movement", "movements", multiple=True,
               help="only these movements (repeatable; default all 17)")
@@ -40,7 +47,8 @@ def command():
 @click.option("--out", type=click.Path(dir_okay=False), help="also write the table (.md) and JSON (.json) here")
 @click.option("--config", type=click.Path(dir_okay=False),
               help="YAML overriding settings: tracker:, stereo:, ik: (as for `track`)")
-def movements(sequences, workers, size, noise, seed, movements, as_json, out, config):
+def movements(sequences, workers, size, noise, blur, distortion, principal_offset, background, vary_look,
+              seed, movements, as_json, out, config):
     """The 17 standard movements x N sequences: success by DESIGN.md's measured
     criterion beside the paper's percentages, and the median px, mm, deg errors."""
     from handmimic.eval.movements import MOVEMENTS, bench_movements, format_movements
@@ -55,7 +63,10 @@ def movements(sequences, workers, size, noise, seed, movements, as_json, out, co
     PipelineConfig.from_dict(cfg)  # bad settings: one line now, not in every worker
     res = bench_movements(sequences=sequences, workers=workers, size=_size(size), noise=noise,
                           seed0=seed, movements=tuple(movements) or MOVEMENTS, progress=not as_json,
-                          config=cfg)
+                          config=cfg, render={"blur": blur, "distortion": distortion,
+                                              "principal_offset": principal_offset,
+                                              "background": background if background != "dark" else None,
+                                              "vary_look": vary_look})
     table = format_movements(res)
     if out:
         p = Path(out)

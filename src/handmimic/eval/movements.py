@@ -76,14 +76,18 @@ def evaluate_sequence(seq_dir, config=None) -> dict:
             "fraction_tracked": e.fraction_tracked, "fps": summ["fps"]}
 
 
-def _job(movement: str, seed: int, size, noise: float, tmp: str, keep: bool, config=None) -> dict:
+RENDER_KEYS = ("blur", "distortion", "principal_offset", "background", "vary_look")
+
+
+def _job(movement: str, seed: int, size, noise: float, tmp: str, keep: bool, config=None,
+         render: dict | None = None) -> dict:
     import cv2
 
     from handmimic.synth.sequence import generate_sequence
 
     cv2.setNumThreads(1)
     out = Path(tmp) / f"{movement}_s{seed}"
-    seq = generate_sequence(movement, seed, out, size=size, noise=noise, progress=False)
+    seq = generate_sequence(movement, seed, out, size=size, noise=noise, progress=False, **(render or {}))
     try:
         r = evaluate_sequence(seq, config)
     finally:
@@ -95,9 +99,20 @@ def _job(movement: str, seed: int, size, noise: float, tmp: str, keep: bool, con
 
 def bench_movements(sequences: int = 20, workers: int | None = None, size=(640, 480),
                     noise: float = 0.0, seed0: int = 0, movements=MOVEMENTS, progress: bool = True,
-                    keep_dir: str | None = None, config: dict | None = None) -> dict:
-    """The table: success rate per movement over ``sequences`` seeds, and median errors."""
+                    keep_dir: str | None = None, config: dict | None = None,
+                    render: dict | None = None) -> dict:
+    """The table: success rate per movement over ``sequences`` seeds, and median errors.
+
+    ``render``: more variation of the rendered sequences, keys of
+    :func:`~handmimic.synth.sequence.generate_sequence` among ``RENDER_KEYS``
+    (``blur``, ``distortion``, ``principal_offset``, ``background``, ``vary_look``):
+    the table off the project's default renderer settings."""
     from tqdm import tqdm
+
+    render = {k: v for k, v in (render or {}).items() if v}
+    bad = sorted(set(render) - set(RENDER_KEYS))
+    if bad:
+        raise ValueError(f"unknown render setting {bad[0]!r}; choose from {', '.join(RENDER_KEYS)}")
 
     workers = workers or max(1, (os.cpu_count() or 1))
     jobs = [(m, seed0 + k) for m in movements for k in range(sequences)]
@@ -106,11 +121,12 @@ def bench_movements(sequences: int = 20, workers: int | None = None, size=(640, 
     try:
         if workers == 1:
             for m, s in tqdm(jobs, disable=not progress, unit="seq"):
-                results.append(_job(m, s, size, noise, tmp, keep_dir is not None, config))
+                results.append(_job(m, s, size, noise, tmp, keep_dir is not None, config, render))
         else:
             ctx = mp.get_context("spawn")
             with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as ex:
-                futs = [ex.submit(_job, m, s, size, noise, tmp, keep_dir is not None, config) for m, s in jobs]
+                futs = [ex.submit(_job, m, s, size, noise, tmp, keep_dir is not None, config, render)
+                        for m, s in jobs]
                 for f in tqdm(as_completed(futs), total=len(futs), disable=not progress, unit="seq"):
                     results.append(f.result())
     finally:
@@ -131,7 +147,7 @@ def bench_movements(sequences: int = 20, workers: int | None = None, size=(640, 
             "fraction_tracked": float(np.mean([r["fraction_tracked"] for r in rs])) if rs else 0.0,
             "failures": [f"seed {r['seed']}: {'; '.join(r['reasons'][:3])}" for r in rs if not r["success"]][:5],
         })
-    return {"size": f"{size[0]}x{size[1]}", "noise": noise, "sequences": sequences, "rows": rows,
+    return {"size": f"{size[0]}x{size[1]}", "noise": noise, "render": render, "sequences": sequences, "rows": rows,
             "overall_success": float(np.mean([r["success"] for r in results])) if results else 0.0}
 
 
@@ -141,7 +157,8 @@ def _f(v, fmt="{:.2f}"):
 
 def format_movements(res: dict) -> str:
     lines = [f"17 standard movements, {res['sequences']} sequences each, {res['size']} stereo, "
-             f"noise sigma {res['noise']}",
+             f"noise sigma {res['noise']}"
+             + "".join(f", {k} {v}" for k, v in (res.get("render") or {}).items()),
              "",
              "| movement | success | paper | median px | median mm | median deg | p95 mm | tracked |",
              "|---|---:|---:|---:|---:|---:|---:|---:|"]

@@ -1,0 +1,43 @@
+"""`bench movements`: the table's rows agree with the per-sequence verdicts; render variations reach
+the rendered sequences; bad input is one clear line."""
+
+import json
+
+import pytest
+
+from handmimic.cli import main
+from handmimic.eval.movements import bench_movements, format_movements
+
+
+def test_open_hand_row_on_a_wall_with_distortion(tmp_path):
+    res = bench_movements(sequences=1, workers=1, movements=("OH",), progress=False, keep_dir=str(tmp_path),
+                          render={"background": "wall", "distortion": True, "principal_offset": True})
+    meta = json.loads((tmp_path / "OH_s0" / "meta.json").read_text())
+    assert meta["background"] == "wall" and meta["distortion"] and meta["principal_offset"]
+    (row,) = res["rows"]
+    assert row["movement"] == "OH" and row["sequences"] == 1
+    # success and failures agree: a failed sequence always says why
+    assert (row["success"] == 1.0) == (row["failures"] == [])
+    assert res["overall_success"] == row["success"]
+    assert 0.0 <= row["fraction_tracked"] <= 1.0
+    if row["median_px"] is not None:  # the open hand held still: tracked to a few px
+        assert row["median_px"] < 5.0
+    table = format_movements(res)
+    assert "background wall" in table and "| OH |" in table
+
+
+def test_unknown_render_setting_is_refused():
+    with pytest.raises(ValueError, match="unknown render setting"):
+        bench_movements(sequences=1, workers=1, movements=("OH",), progress=False, render={"fog": 1})
+
+
+def test_cli_unknown_movement_is_one_line(capsys):
+    assert main(["bench", "movements", "--movement", "XYZ", "--sequences", "1"]) == 1
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "unknown movement 'XYZ'" in err[0]
+
+
+def test_cli_bad_background_is_a_usage_error(capsys):
+    assert main(["bench", "movements", "--background", "fog", "--sequences", "1"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--background" in err[0]
