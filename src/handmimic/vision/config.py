@@ -117,6 +117,9 @@ class TrackerConfig:
     # same finger found within this many tip radii below it (confirmed as a fold); 0 = never
     # (R seed 0, right view: held 42 px above the final tip)
     fold_settle_r: float = 3.0
+    # ... only within this many frames of being found folded (0 = any time; measured: 10 -> I..IMR
+    # final middle tips <=6 px 35 -> 33 of 42, 20 -> 34: later moves helped more than they hurt)
+    fold_settle_frames: int = 0
     fold_lost_band: bool = True
     fold_lost_bottom: float = 0.0
     fold_lost_top: float = 2.0
@@ -231,6 +234,8 @@ class TrackerConfig:
                      "pass_dist_r", "pass_speed_r", "pass_keep_r"):
             if not float(getattr(self, name)) > 0:
                 raise HandmimicError(f"tracker config: {name} must be > 0, got {getattr(self, name)!r}")
+        if self.fold_settle_frames < 0:
+            raise HandmimicError("tracker config: fold_settle_frames must be >= 0 (0 = any time)")
         if self.fold_settle_r < 0:
             raise HandmimicError("tracker config: fold_settle_r must be >= 0 (0 = off)")
         if not self.fold_lost_bottom < self.fold_lost_top:

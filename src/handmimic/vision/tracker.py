@@ -246,6 +246,7 @@ class FingertipTracker:
         self.finger_lost = {k: False for k in FIVE}
         self.dirs = {k: hand.directions[k].copy() for k in FIVE}
         self.folded = {k: False for k in FIVE}  # tracked as a tip folded over the palm
+        self._folded_at: dict[str, int] = {}  # the frame each was found folded
         self._turn_est = 0.0  # the hand's last measured in-plane turn, deg
         # each finger's open-hand reach along its axis from the palm centre, in palm radii: the
         # longest since the reset (an open-hand restart may see a finger already half folded)
@@ -406,7 +407,9 @@ class FingertipTracker:
                     c = self._unfold_candidate(image, name, palm_pred)
                     if c is not None:
                         unfolding[name] = c
-                    elif cfg.fold_settle_r > 0 and self._more:
+                    elif (cfg.fold_settle_r > 0 and self._more
+                          and (not cfg.fold_settle_frames
+                               or self.frame - self._folded_at.get(name, -10**9) <= cfg.fold_settle_frames)):
                         # still curling: the tip found folded too early (mid-fold) moves on down
                         c = self._fold_candidate(image, name, preds[name], palm_pred, settle=True)
                         if c is not None:
@@ -448,6 +451,8 @@ class FingertipTracker:
             kf = self.filters[name]
             if c is not None and (self.finger_lost.get(name) or name in folding):
                 # (re-)acquired, or the tip found folded: the filter starts again there
+                if not self.folded[name]:
+                    self._folded_at[name] = self.frame
                 self.folded[name] = name in folding and name not in unfolding
                 # a folded tip rests on the palm and its shaded end is found less sharply: trust
                 # each measurement less (a steadier point for the stereo match)
