@@ -40,7 +40,7 @@ def test_fit_mode_takes_the_origin_from_the_open_tips_and_holds_it_through_a_wri
     params = HandParams()
     pose0 = HandPose.facing_camera(500.0)
     cal = HandCalibration(params, pose0.R, pose0.t)
-    tracker = PalmTracker(cal)  # translation="fit"
+    tracker = PalmTracker(cal, follow_mm=25.0)  # translation="fit", a wide dead band
     model = HandModel(params)
     turn = cv2.Rodrigues(np.radians([2.0, -3.0, 6.0]))[0]
     moved = HandPose(turn @ pose0.R, pose0.t + [6.0, -4.0, 12.0])
@@ -49,7 +49,7 @@ def test_fit_mode_takes_the_origin_from_the_open_tips_and_holds_it_through_a_wri
     est = tracker.update({**pts, "wrist": pts["wrist"] + [0.0, 4.0, 0.0]})
     assert _angle(est.R, moved.R) < 0.5
     assert np.linalg.norm(est.t - moved.t) < 1.5
-    # the fingers fold over the palm and the wrist point drifts 18 mm (the palm centre moves): held
+    # the fingers fold over the palm and the wrist point drifts 23 mm (the palm centre moves): held
     fist = zero_joints()
     for f in ("thumb", "index", "middle", "ring"):
         fist.update({f"{f}_mcp_fe": 70.0, f"{f}_pip_fe": 90.0, f"{f}_dip_fe": 60.0})
@@ -64,3 +64,23 @@ def test_fit_mode_takes_the_origin_from_the_open_tips_and_holds_it_through_a_wri
     assert np.linalg.norm(est3.t - (moved.t + [80.0, 0.0, 0.0])) > 5.0
     # without a wrist point the held pose is given
     assert tracker.update({"index": None}) is not None
+
+
+def test_fit_mode_follows_the_wrist_point_with_its_offset_while_the_fingers_are_closed():
+    params = HandParams()
+    pose0 = HandPose.facing_camera(500.0)
+    cal = HandCalibration(params, pose0.R, pose0.t)
+    tracker = PalmTracker(cal)  # the default 4 mm dead band
+    model = HandModel(params)
+    pts = model.points(zero_joints(), pose0)
+    est = tracker.update({**pts, "wrist": pts["wrist"] + [0.0, 3.0, 0.0]})  # the wrist point 3 mm off
+    assert np.linalg.norm(est.t - pose0.t) < 1.0
+    fist = zero_joints()
+    for f in ("thumb", "index", "middle", "ring"):
+        fist.update({f"{f}_mcp_fe": 70.0, f"{f}_pip_fe": 90.0, f"{f}_dip_fe": 60.0})
+    fist.update(thumb_tm_fe=55.0, thumb_mcp_fe=45.0, thumb_ip_fe=40.0)
+    moved = HandPose(pose0.R, pose0.t + [0.0, 0.0, 30.0])
+    fp = model.points(fist, moved)
+    est2 = tracker.update({**fp, "wrist": fp["wrist"] + [0.0, 3.0, 0.0]})  # same offset: the move is followed
+    assert np.linalg.norm(est2.t - moved.t) <= tracker.follow_mm + 1.0
+    assert _angle(est2.R, pose0.R) < 0.5

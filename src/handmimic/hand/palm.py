@@ -11,15 +11,20 @@ palm's pose: the rigid motion that best maps the calibrated open-hand tips
 Kabsch, SVD). With fewer open fingers the last orientation is kept.
 
 The translation (``translation="fit"``, the default): the tracked wrist point
-is the palm centre of the silhouette plus a fixed offset (vision/tracker.py),
-and fingers folding over the palm move that centre by up to ~20 mm toward the
-wrist (measured on the synthetic movements: IMR seed 0 moved its wrist point
-+20 mm while the truth stayed within 3 mm), which the IK reads as 30-50 deg of
-MCP flexion. So while fingers are open the palm's origin comes from the fit;
-with fewer than two open fingers it is held, and follows the wrist point's
-motion only beyond a dead band of ``follow_mm`` (25 mm, more than that bias),
-so a hand that really moves is still followed. ``translation="wrist"`` is the
-earlier behaviour (the origin is the tracked wrist point in every frame), and
+is placed from the palm's silhouette (vision/tracker.py), and fingers folding
+over the palm used to move it by up to ~20 mm (measured on the synthetic
+movements this morning: IMR seed 0 moved its wrist point +20 mm while the truth
+stayed within 3 mm), which the IK reads as 30-50 deg of MCP flexion. So while
+fingers are open the palm's origin comes from the fit (the wrist point's offset
+from it is remembered); with fewer than two open fingers the origin follows the
+wrist point plus that offset, beyond a dead band of ``follow_mm``. With the
+earlier wrist point a 25 mm band (a hold) was best; since the tracker's palm
+matching (vision, 90e1a18) the wrist point no longer drifts that way and 0-8 mm
+all do the same (51 synthetic sequences, seeds 0-2: 28-29 of 51 with a joint
+> 15 deg on the last frame vs 30 for 25 mm or the wrist mode), so 4 mm: it only
+absorbs jitter. A larger band protects against a wrist point that moves with
+the fingers. ``translation="wrist"`` is the earlier behaviour (the origin is the
+tracked wrist point in every frame, the rotation from the open fingers), and
 ``PipelineConfig.palm_tracking = False`` gives the paper's fixed orientation.
 """
 
@@ -43,16 +48,17 @@ class PalmTracker:
         not believed (a wrong point) and the last estimate is kept.
     translation : "fit" (origin from the open tips; held, with a dead band, while
         fewer than two are open) or "wrist" (the tracked wrist point every frame).
-    follow_mm : the dead band of "fit", mm.
+    follow_mm : the dead band of "fit", mm (see the module docstring).
     wrist_weight : the wrist point's weight in the fit (the tips weigh 1).
     use_thumb : the thumb tip counts as an open finger when it is at its rest place ("fit" only).
     near_mm, strict : see ``open_tol`` ("fit" only). Measured on the 51 synthetic
         sequences of seeds 0-2 (last frame, fingers >15 deg off): either test 21 of
-        103 with a 3-D tip, strict 21, no thumb 22; "wrist" mode 33.
+        103 with a 3-D tip, strict 21, no thumb 22; "wrist" mode 33 (the earlier
+        wrist point; 25 mm dead band).
     """
 
     def __init__(self, calibration, open_tol: float = 0.03, max_turn_deg: float = 25.0,
-                 translation: str = "fit", follow_mm: float = 25.0, wrist_weight: float = 0.2,
+                 translation: str = "fit", follow_mm: float = 4.0, wrist_weight: float = 0.2,
                  use_thumb: bool = True, near_mm: float = 8.0, strict: bool = False):
         if translation not in ("fit", "wrist"):
             raise ValueError(f"palm translation must be 'fit' or 'wrist', not {translation!r}")
