@@ -47,6 +47,9 @@ def test_track_writes_every_contract_field_and_the_report(seq_i, tmp_path):
             if pt["xyz"] is not None:
                 assert pt["source"] in ("stereo", "ray"), (r["frame"], p)
                 assert pt["source"] == "stereo" or (p != "wrist" and pt["ray_view"] in ("left", "right", "both"))
+                if pt["source"] == "ray":  # the view(s) whose ray it is have their 2-D point in the record
+                    assert all(pt[v] is not None for v in (("left", "right") if pt["ray_view"] == "both"
+                                                           else (pt["ray_view"],)))
     assert set(last["human"]) >= {"index_mcp_fe", "index_pip_fe", "thumb_tm_fe"}
     assert last["robot"] and all(np.isfinite(v) for v in last["robot"].values())
     # the index closed: the solved flexion follows the truth's direction

@@ -278,6 +278,10 @@ class Pipeline:
                         points[p]["xyz"] = [float(v) for v in tip]
                         points[p]["source"] = "ray"
                         points[p]["ray_view"] = view
+                        if view in ("right", "both") and points[p]["right"] is None:
+                            # the ray came from the right tracker's own point (the matcher gave none)
+                            rp = uv_only[p]["right"]
+                            points[p]["right"] = [float(rp[0]), float(rp[1])]
         elif state == "init" and self._was_init_done():
             # the user shows the initial pose again (§5): the hand may have moved,
             # so its pose is fitted anew from the next open-hand frames
