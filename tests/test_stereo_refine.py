@@ -121,3 +121,18 @@ def test_a_one_view_fold_far_from_the_other_views_knuckle_is_not_made_reliable(w
     sp = StereoMatcher(rig).match(left, right, far, rr, folded=fold)["index"]
     assert not sp.reliable and sp.reason == "reach"
     assert StereoMatcher(rig, StereoConfig(fold_reach_r=0)).match(left, right, far, rr, folded=fold)["index"].reliable
+
+
+@pytest.mark.parametrize("rig_name", ["wide", "narrow"])
+def test_the_wrist_fallback_on_later_frames(rig_name, request):
+    # later frames know the hand's depth: a wide baseline moves the tracker's wrist onto the line (a
+    # pixel is worth little depth there), a narrow one correlates
+    rig, left, right, pts, ul, ur = request.getfixturevalue(rig_name)
+    rr = _result(dict(ur, wrist=(ur["wrist"][0] + 0.5, ur["wrist"][1] + 12.0)), 9.0)
+    m = StereoMatcher(rig)
+    for _ in range(3):
+        sp = m.match(left, right, ul, rr)["wrist"]
+        assert sp.reliable, sp.reason
+        assert abs(sp.right[0] - ur["wrist"][0]) < 1.5
+    assert np.linalg.norm(sp.xyz - pts["wrist"]) < 10.0
+    assert m._refine_now == (rig_name == "narrow")

@@ -111,8 +111,11 @@ class StereoConfig:
     # "none": the point is unreliable (§3.3 with the tracker as the judge); "wrist": for the wrist the
     # correlation along the epipolar line inside the window decides instead (the two trackers place the
     # wrist at different heights of the forearm, which the line does not forgive; its large patch
-    # matches well); "all": for every point
+    # matches well; where a pixel of disparity is worth < refine_mm_per_px, without a distorted right view,
+    # the tracker's wrist moved onto the line within wrist_line_r tip radii is taken instead: no
+    # correlation); "all": for every point
     fallback: str = "wrist"
+    wrist_line_r: float = 3.0  # ... within this many tip radii of the line (farther: the correlation decides)
     wrist_fallback_factor: float = 3.0  # the wrist's template half-size in that search, tip radii (a quarter
     # of the work of wrist_patch_factor's; the same 3-D wrist error over the 17 movements)
     # a fingertip the right tracker has: the left patch is correlated along the epipolar line within
@@ -637,6 +640,15 @@ class StereoMatcher:
                 return short  # what "always" concludes whatever the correlation finds
             if refine and (not ok or box is None):
                 return short  # only a tracker point that passes is refined (none is rescued: see refine)
+            if name == "wrist" and not ok and why == "epipolar" and d_t is not None and fb and \
+                    not self._refine_now and self._ref_depth is not None and \
+                    epi <= cfg.wrist_line_r * radius and not self._dist_right:
+                # where a pixel of disparity is worth little depth (see refine_mm_per_px) the tracker's
+                # wrist moved onto the line (the foot of its perpendicular: the same disparity) is
+                # close enough, without the correlation of the wrist's large patch
+                fu, fv = ti[0] - line[0] * (line[0] * ti[0] + line[1] * ti[1] + line[2]), \
+                    ti[1] - line[1] * (line[0] * ti[0] + line[1] * ti[1] + line[2])
+                return dict(short, m=(float(fu), float(fv)), reliable=True, why="")
             if name == "wrist" and not ok and why == "epipolar" and d_t is not None:
                 # the two trackers place the wrist at different heights of the forearm, at about the
                 # same disparity: the search is the line's stretch near the tracker's disparity
