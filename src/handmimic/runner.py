@@ -82,13 +82,18 @@ def track(out_dir: str | Path, left: str | None = None, right: str | None = None
           robot: str | None = None, token: str | None = None, mono: bool = False,
           video: bool = True, preview: bool = False, config: dict | None = None,
           robot_view=None, progress: bool = True, max_frames: int | None = None,
-          title: str = "handmimic track", pace: float | None = None) -> TrackOutputs:
+          title: str = "handmimic track", pace: float | None = None, on_frame=None,
+          extra_summary=None, last_still: bool = False) -> TrackOutputs:
     """Run the whole system once and write its outputs into ``out_dir``.
 
     Outputs: track.jsonl (flushed every frame), track.mp4 (annotated views,
     beside the simulated robot when ``robot_view`` is given), joints_human.png,
     joints_robot.png, views.png (stills) and report.html. ``pace`` (frames per
     second) plays files back no faster than a live camera would deliver them.
+    ``on_frame(k)`` is called as frame k is handed to the pipeline (the demo
+    lifts the glass on cue); ``extra_summary()`` returns more entries for
+    summary.json and report.html, measured after the run; ``last_still`` adds
+    the last frame to the stills.
     """
     from handmimic.eval.plots import plot_joints
     from handmimic.eval.report import write_report
@@ -119,7 +124,8 @@ def track(out_dir: str | Path, left: str | None = None, right: str | None = None
     sinks: list = [recorder]
     vsink = None
     if video:
-        vsink = VideoSink(out / "track.mp4", fps=fps or 30.0, robot_view=robot_view, total=n)
+        vsink = VideoSink(out / "track.mp4", fps=fps or 30.0, robot_view=robot_view, total=n,
+                          last_still=last_still)
         sinks.append(vsink)
     link = None
     if robot is not None:
@@ -134,6 +140,8 @@ def track(out_dir: str | Path, left: str | None = None, right: str | None = None
         from handmimic.demo import paced
 
         frames = paced(source, pace)
+    if on_frame is not None:
+        frames = _with_hook(frames, on_frame)
     summary = run(frames, pipe, sinks, progress=progress, total=n, max_frames=max_frames)
     summary.skipped = int(getattr(source, "skipped", 0) or 0)
     source_close = getattr(source, "close", None)
@@ -156,6 +164,8 @@ def track(out_dir: str | Path, left: str | None = None, right: str | None = None
             s[f"error_{k}_median"], s[f"error_{k}_p95"] = q["p50"], q["p95"]
         v = final_verdict(recorder.records, truth)
         s["last_frame_success"] = v.success
+    if extra_summary is not None:
+        s.update(extra_summary())
     images = []
     if vsink is not None:
         files["video"] = out / "track.mp4"
@@ -176,3 +186,10 @@ def track(out_dir: str | Path, left: str | None = None, right: str | None = None
     files["report"] = write_report(out, s, images, [("annotated video", "track.mp4")] if vsink else [],
                                    title=title)
     return TrackOutputs(out, s, files)
+
+
+def _with_hook(frames, on_frame):
+    """Yield ``frames``, calling ``on_frame(k)`` before handing frame k on."""
+    for k, fr in enumerate(frames):
+        on_frame(k)
+        yield fr

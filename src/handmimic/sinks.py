@@ -70,7 +70,7 @@ class VideoSink:
     """
 
     def __init__(self, path: str | Path, fps: float = 30.0, robot_view=None, height: int = 360,
-                 stills: int = 6, total: int | None = None):
+                 stills: int = 6, total: int | None = None, last_still: bool = False):
         self.path = Path(path)
         self.fps = fps
         self.robot_view = robot_view
@@ -80,6 +80,8 @@ class VideoSink:
         self._stills_every = max(1, (total or 300) // max(1, stills))
         self.stills: list[np.ndarray] = []
         self._best = -1.0
+        self.last_still = last_still  # add the run's last frame to the stills (the demo's lifted glass)
+        self._last: np.ndarray | None = None
 
     def write(self, result) -> None:
         robot = None
@@ -111,6 +113,8 @@ class VideoSink:
         elif closed > self._best:
             self.stills[k] = img
             self._best = closed
+        if self.last_still:
+            self._last = img
         self._n += 1
 
     def close(self) -> None:
@@ -122,7 +126,9 @@ class VideoSink:
         """A contact sheet of the kept stills (PNG)."""
         if not self.stills:
             return None
-        ims = self.stills
+        ims = list(self.stills)
+        if self._last is not None and not any(i is self._last for i in ims):
+            ims.append(self._last)
         w = max(i.shape[1] for i in ims)
         ims = [cv2.copyMakeBorder(i, 0, 0, 0, w - i.shape[1], cv2.BORDER_CONSTANT) for i in ims]
         rows = [np.hstack(ims[k:k + columns] + [np.zeros_like(ims[0])] * (columns - len(ims[k:k + columns])))

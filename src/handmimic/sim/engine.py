@@ -102,6 +102,13 @@ class HandSim:
             return None
         return self.data.xpos[self._glass_body].copy()
 
+    def glass_tilt_deg(self) -> float | None:
+        """Angle between the glass's axis and the world's vertical, degrees (0 upright, 90 lying)."""
+        if self._glass_body is None:
+            return None
+        c = float(self.data.xmat[self._glass_body][8])  # R[2, 2]: the glass axis's world z
+        return math.degrees(math.acos(max(-1.0, min(1.0, c))))
+
     def glass_in_hand(self) -> np.ndarray | None:
         """The glass's centre in the hand frame, shape (3,), m."""
         if self._glass_body is None:

@@ -1,8 +1,11 @@
 """The simulator scene: the robot hand on a movable base, a table and a glass (paper fig. 7).
 
 The hand's MJCF (from its :class:`~handmimic.robot.description.RobotDescription`)
-is put into a world with a table whose top is at z = 0 and a glass (a free
-cylinder, 64 mm wide, 120 mm tall, 150 g) standing on it at the origin. The
+is put into a world with a table whose top is at z = 0 and a glass of water (a
+free cylinder, 64 mm wide, 120 mm tall, 150 g of glass holding 200 g of water
+in its lower 65 mm, which puts its centre of mass low, as a real one's) standing
+on it just in front of the palm (:data:`GLASS_POS`), where the closing
+fingers wrap it and press it against the palm, rather than hook it away. The
 hand's base body is free and welded to a *mocap* body, the mount: the simulator
 moves the mount (lift the glass, carry it), as an arm would, and the weld drags
 the hand; the fingers are driven by their position actuators. World frame: z up, metres. The hand is placed with its palm
@@ -19,9 +22,15 @@ import numpy as np
 
 from handmimic.robot.description import RobotDescription
 
-GLASS_RADIUS = 0.032
-GLASS_HALF_HEIGHT = 0.06
-GLASS_MASS = 0.15
+GLASS_RADIUS = 0.032  # m
+GLASS_HALF_HEIGHT = 0.06  # m
+GLASS_MASS = 0.15  # kg, the empty glass
+WATER_MASS = 0.2  # kg (200 ml)
+WATER_HEIGHT = 0.065  # m, the water column from the glass's bottom
+# On the table, m: 1 mm off the palm's face (world x = -0.040) and in front of
+# the palm's centre (y = 0.041; the fingers' roots are at y = 0), where even a
+# straight finger flexed 90 deg at its MCP passes beside it.
+GLASS_POS = (-0.007, 0.041)
 
 # World pose of the hand frame in the grasp-ready placement: rotation columns are
 # the hand's x, y, z axes in world coordinates.
@@ -35,13 +44,28 @@ class SceneConfig:
 
     hand_pos: tuple[float, float, float] = tuple(HAND_POS)  # m, world
     glass: bool = True
-    glass_pos: tuple[float, float] = (0.0, 0.0)  # m, on the table top
+    glass_pos: tuple[float, float] = GLASS_POS  # m, on the table top
+    glass_height: float = 2 * GLASS_HALF_HEIGHT  # m
+    glass_mass: float = GLASS_MASS  # kg, the empty glass
+    water_mass: float = WATER_MASS  # kg; 0: an empty glass
+    water_height: float = WATER_HEIGHT  # m, from the glass's bottom
+    # glass on a varnished wooden table slides at ~0.4; None: MuJoCo's default
+    # rule (the larger of the two geoms' frictions, the glass's grippy 1.2)
+    table_friction: float | None = 0.4
     width: int = 1920  # largest offscreen render size, px
     height: int = 1080
 
     def __post_init__(self):
         if len(self.hand_pos) != 3 or not np.all(np.isfinite(self.hand_pos)):
             raise ValueError("scene hand_pos must be three finite numbers (m)")
+        if not (self.glass_mass > 0 and self.water_mass >= 0):
+            raise ValueError("scene glass_mass must be > 0 and water_mass >= 0 (kg)")
+        if not 0.03 <= self.glass_height <= 0.3:
+            raise ValueError("scene glass_height must be 0.03..0.3 m")
+        if not 0 < self.water_height <= self.glass_height - 0.005:
+            raise ValueError("scene water_height must be > 0 and 5 mm below the glass's rim (m)")
+        if self.table_friction is not None and not self.table_friction > 0:
+            raise ValueError("scene table_friction must be > 0 (or None)")
         if not (16 <= self.width <= 4096 and 16 <= self.height <= 4096):
             raise ValueError("scene render size must be 16..4096 px")
 
@@ -111,18 +135,30 @@ def scene_xml(desc: RobotDescription, cfg: SceneConfig | None = None) -> str:
     ET.SubElement(world, "light", name="key", pos="0.3 0.6 1.2", dir="-0.25 -0.5 -1", castshadow="false",
                   diffuse="0.6 0.6 0.6")
     ET.SubElement(world, "geom", name="floor", type="plane", pos="0 0 -0.75", size="2 2 0.05", material="grid")
-    ET.SubElement(world, "geom", name="table", type="box", pos="0 0 -0.02", size="0.35 0.35 0.02",
-                  rgba="0.55 0.4 0.28 1", friction="0.6 0.01 0.001")
+    table = ET.SubElement(world, "geom", name="table", type="box", pos="0 0 -0.02", size="0.35 0.35 0.02",
+                          rgba="0.55 0.4 0.28 1", friction="0.6 0.01 0.001")
+    if cfg.table_friction is not None:
+        # a higher priority makes the table's friction the contact's (not the max of the two)
+        table.set("friction", f"{cfg.table_friction:.6g} 0.01 0.001")
+        table.set("priority", "1")
     target = (0.0, 0.02, 0.07)
     ET.SubElement(world, "camera", name="front", pos="0.32 -0.22 0.26", xyaxes=_look_at((0.32, -0.22, 0.26), target))
     ET.SubElement(world, "camera", name="side", pos="-0.02 -0.42 0.16", xyaxes=_look_at((-0.02, -0.42, 0.16), target))
     ET.SubElement(world, "camera", name="top", pos="0.0 0.02 0.5", xyaxes="1 0 0 0 1 0")
     if cfg.glass:
         gx, gy = cfg.glass_pos
-        glass = ET.SubElement(world, "body", name="glass", pos=f"{gx:.6g} {gy:.6g} {GLASS_HALF_HEIGHT + 0.0005:.6g}")
+        hh = cfg.glass_height / 2
+        glass = ET.SubElement(world, "body", name="glass", pos=f"{gx:.6g} {gy:.6g} {hh + 0.0005:.6g}")
         ET.SubElement(glass, "freejoint", name="glass")
-        ET.SubElement(glass, "geom", name="glass", type="cylinder", size=f"{GLASS_RADIUS} {GLASS_HALF_HEIGHT}",
-                      mass=str(GLASS_MASS), rgba="0.55 0.75 0.95 0.6", friction="1.2 0.02 0.002", condim="4")
+        ET.SubElement(glass, "geom", name="glass", type="cylinder", size=f"{GLASS_RADIUS} {hh:.6g}",
+                      mass=f"{cfg.glass_mass:.6g}", rgba="0.55 0.75 0.95 0.45", friction="1.2 0.02 0.002",
+                      condim="4")
+        if cfg.water_mass > 0:
+            # the water: mass and a colour, no contacts (the glass's wall is what touches)
+            hw = cfg.water_height / 2
+            ET.SubElement(glass, "geom", name="water", type="cylinder", size=f"{GLASS_RADIUS - 0.003:.6g} {hw:.6g}",
+                          pos=f"0 0 {hw - hh + 0.004:.6g}", mass=f"{cfg.water_mass:.6g}",
+                          contype="0", conaffinity="0", rgba="0.25 0.5 0.95 0.55")
     return ET.tostring(root, encoding="unicode")
 
 
