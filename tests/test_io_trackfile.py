@@ -104,3 +104,11 @@ def test_truncated_last_line_can_be_dropped(tmp_path):
     path.write_text('{"frame": 0}\n{"fra\n{"frame": 2}\n')
     with pytest.raises(HandmimicError, match="line 2"):
         read_track(path, strict=False)
+
+
+def test_make_record_keeps_the_xyz_source_tags_and_checks_them():
+    rec = make_record(3, 0.1, "tracking", {"index": {"left": [1, 2], "xyz": [1, 2, 300],
+                                                    "source": "ray", "ray_view": "left"}})
+    assert rec["points"]["index"]["source"] == "ray" and rec["points"]["index"]["ray_view"] == "left"
+    with pytest.raises(ValueError, match="index.source must be one of"):
+        make_record(0, 0, "tracking", {"index": {"source": "guess"}})

@@ -83,3 +83,13 @@ def test_real_video_first_frames(shared_data):
         assert cr - cb > 20, k  # skin, not the wall (whose Cr - Cb is about 0)
     assert 8 < r0.radius < 20 and 200 < r0.scale < 400
     assert all(r.state == "tracking" and all(r.points[k] is not None for k in TIPS) for _, r in results)
+
+
+def test_config_file_of_pipeline_keys_alone_is_not_read_as_tracker_settings(tmp_path):
+    from handmimic.commands.track import _load_config
+
+    p = tmp_path / "c.yaml"
+    p.write_text("palm_translation: wrist\nray_xyz: false\n")
+    assert _load_config(str(p)) == {"palm_translation": "wrist", "ray_xyz": False}
+    p.write_text("method: paper\n")
+    assert _load_config(str(p)) == {"tracker": {"method": "paper"}}

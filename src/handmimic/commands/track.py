@@ -26,7 +26,11 @@ def _load_config(path: str | None) -> dict | None:
     d = read_yaml(p, "config file") or {}
     if not isinstance(d, dict):
         raise HandmimicError(f"config file {p} must hold a mapping (tracker:, stereo:, ik:, ...)")
-    if d and not set(d) & {"tracker", "stereo", "ik", "mono", "calib_frames", "palm_tracking"}:
+    import dataclasses
+
+    from handmimic.pipeline import PipelineConfig
+
+    if d and not set(d) & {f.name for f in dataclasses.fields(PipelineConfig)}:
         d = {"tracker": d}  # a file of tracker settings alone
     return d
 

@@ -64,6 +64,10 @@ def _vec(value, n: int, what: str):
     return [float(x) for x in a]
 
 
+# optional string tags of a point (pipeline.py): how its xyz was found, and from which view's ray
+POINT_TAGS = {"source": ("stereo", "ray"), "ray_view": ("left", "right", "both")}
+
+
 def make_record(
     frame: int,
     t: float,
@@ -84,7 +88,9 @@ def make_record(
     state : "init" | "tracking" | "lost"
     points : dict name -> {"left": (u, v) | None, "right": (u, v) | None, "xyz": (x, y, z) | None}
         Pixels in px, ``xyz`` in mm in the left camera frame; a missing key, a
-        ``None`` point or a NaN becomes ``null``.
+        ``None`` point or a NaN becomes ``null``. Optional string keys ``source``
+        ("stereo" | "ray": how ``xyz`` was found) and ``ray_view`` ("left" |
+        "right" | "both") are kept (DESIGN.md, "As built").
     human, robot : dict name -> deg, optional
         Joint angles; omitted from the record when ``None``.
     extra
@@ -95,14 +101,22 @@ def make_record(
     pts = {}
     for name, p in (points or {}).items():
         p = p or {}
-        unknown = set(p) - {"left", "right", "xyz"}
+        unknown = set(p) - {"left", "right", "xyz", *POINT_TAGS}
         if unknown:
-            raise ValueError(f"point {name} has unknown keys {sorted(unknown)}; use left, right, xyz")
+            raise ValueError(f"point {name} has unknown keys {sorted(unknown)}; use left, right, xyz"
+                             f" ({', '.join(POINT_TAGS)} optional)")
         pts[str(name)] = {
             "left": _vec(p.get("left"), 2, f"{name}.left"),
             "right": _vec(p.get("right"), 2, f"{name}.right"),
             "xyz": _vec(p.get("xyz"), 3, f"{name}.xyz"),
         }
+        for tag, allowed in POINT_TAGS.items():
+            v = p.get(tag)
+            if v is None:
+                continue
+            if v not in allowed:
+                raise ValueError(f"point {name}.{tag} must be one of {', '.join(allowed)}, got {v!r}")
+            pts[str(name)][tag] = v
     rec: dict[str, Any] = {"frame": int(frame), "t": float(t), "state": state, "points": pts}
     if human is not None:
         rec["human"] = to_jsonable(dict(human))
