@@ -66,3 +66,15 @@ def test_errors_and_fraction_tracked():
 def test_paper_table():
     assert [paper_success(m) for m in ("OH", "T", "I", "M", "R", "TI", "TIM", "TIMR", "CH")] == \
         [100, 89, 92, 91, 90, 85, 80, 74, 73]
+
+
+def test_stereo_and_ray_points_are_counted_apart():
+    truth = _truth(2)
+    track = copy.deepcopy(truth)
+    track[0]["points"]["thumb"]["xyz"] = [10.0, 20.0, 520.0]  # 20 mm off, from a ray
+    track[0]["points"]["thumb"]["source"] = "ray"
+    track[1]["points"]["index"]["xyz"] = [13.0, 24.0, 500.0]  # 5 mm off, stereo
+    e = sequence_errors(track, truth)
+    assert e.mm_ray == [pytest.approx(20.0)]
+    assert len(e.mm_stereo) == 7 and max(e.mm_stereo) == pytest.approx(5.0)
+    assert sorted(e.mm) == sorted(e.mm_ray + e.mm_stereo)

@@ -29,7 +29,9 @@ class SequenceErrors:
     """Per-sequence error samples (px, mm, deg) and the fraction of frames tracked."""
 
     px: list[float] = field(default_factory=list)   # 2-D fingertip errors, left view
-    mm: list[float] = field(default_factory=list)   # 3-D fingertip errors
+    mm: list[float] = field(default_factory=list)   # 3-D fingertip errors (stereo and ray points)
+    mm_stereo: list[float] = field(default_factory=list)  # of the stereo points only
+    mm_ray: list[float] = field(default_factory=list)  # of the tips solved on one view's ray
     deg: list[float] = field(default_factory=list)  # scored joint errors
     frames: int = 0
     tracked: int = 0
@@ -64,7 +66,10 @@ def sequence_errors(track: list[dict], truth: list[dict], points=TIPS,
                 out.px.append(float(np.linalg.norm(uv - uv_gt)))
             x, x_gt = _point(rec, name, "xyz"), _point(gt, name, "xyz")
             if x is not None and x_gt is not None:
-                out.mm.append(float(np.linalg.norm(x - x_gt)))
+                err = float(np.linalg.norm(x - x_gt))
+                out.mm.append(err)
+                src = ((rec.get("points") or {}).get(name) or {}).get("source", "stereo")
+                (out.mm_ray if src == "ray" else out.mm_stereo).append(err)
         hum, hum_gt = rec.get("human") or {}, gt.get("human") or {}
         for j in joints:
             if hum.get(j) is not None and hum_gt.get(j) is not None:

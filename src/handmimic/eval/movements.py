@@ -73,6 +73,7 @@ def evaluate_sequence(seq_dir, config=None) -> dict:
     v = final_verdict(records, truth)
     e = sequence_errors(records, truth)
     return {"success": v.success, "reasons": v.reasons, "px": e.px, "mm": e.mm, "deg": e.deg,
+            "mm_stereo": e.mm_stereo, "mm_ray": e.mm_ray,
             "fraction_tracked": e.fraction_tracked, "fps": summ["fps"]}
 
 
@@ -138,12 +139,16 @@ def bench_movements(sequences: int = 20, workers: int | None = None, size=(640, 
         px = summarize(x for r in rs for x in r["px"])
         mm = summarize(x for r in rs for x in r["mm"])
         deg = summarize(x for r in rs for x in r["deg"])
+        mm_st = summarize(x for r in rs for x in r.get("mm_stereo", ()))
+        n_ray = sum(len(r.get("mm_ray", ())) for r in rs)
         rows.append({
             "movement": m, "sequences": len(rs),
             "success": float(np.mean([r["success"] for r in rs])) if rs else 0.0,
             "paper": paper_success(m) / 100.0,
             "median_px": px["p50"], "median_mm": mm["p50"], "median_deg": deg["p50"],
             "p95_px": px["p95"], "p95_mm": mm["p95"], "p95_deg": deg["p95"],
+            "median_mm_stereo": mm_st["p50"], "p95_mm_stereo": mm_st["p95"],
+            "ray_fraction": n_ray / max(1, sum(len(r["mm"]) for r in rs)),
             "fraction_tracked": float(np.mean([r["fraction_tracked"] for r in rs])) if rs else 0.0,
             "failures": [f"seed {r['seed']}: {'; '.join(r['reasons'][:3])}" for r in rs if not r["success"]][:5],
         })
@@ -160,11 +165,13 @@ def format_movements(res: dict) -> str:
              f"noise sigma {res['noise']}"
              + "".join(f", {k} {v}" for k, v in (res.get("render") or {}).items()),
              "",
-             "| movement | success | paper | median px | median mm | median deg | p95 mm | tracked |",
-             "|---|---:|---:|---:|---:|---:|---:|---:|"]
+             "| movement | success | paper | median px | median mm | median deg | p95 mm | p95 mm stereo "
+             "| ray pts | tracked |",
+             "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
     for r in res["rows"]:
         lines.append(f"| {r['movement']} | {r['success']:.0%} | {r['paper']:.0%} | {_f(r['median_px'])} | "
                      f"{_f(r['median_mm'])} | {_f(r['median_deg'])} | {_f(r['p95_mm'])} | "
+                     f"{_f(r.get('p95_mm_stereo'))} | {r.get('ray_fraction', 0.0):.0%} | "
                      f"{r['fraction_tracked']:.1%} |")
     lines.append(f"\noverall success: {res['overall_success']:.1%}")
     fails = [(r["movement"], f) for r in res["rows"] for f in r["failures"]]
