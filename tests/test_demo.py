@@ -21,3 +21,6 @@ def test_quick_demo_writes_a_report_with_views_robot_and_plots(tmp_path, capsys)
         assert name in page and (out / name).stat().st_size > 1000, name
     summary = json.loads((out / "summary.json").read_text())
     assert summary["robot_round_trip_ms_p50"] is not None  # commands really reached the simulator
+    # the grasp of fig. 7, as measured in the simulator during this run (the value depends on the tracking)
+    assert {"glass_max_tilt_deg", "glass_lift_mm", "glass_held", "grasp"} <= set(summary)
+    assert "glass max tilt" in page

@@ -56,6 +56,7 @@ def test_the_tour_does_not_tip_the_glass_and_the_closed_hand_lifts_it(tour, nois
     assert s["glass_held"], s
     assert s["glass_lift_mm"] > 85, s  # came up with the 100 mm lift
     assert s["glass_tilt_held_deg"] < 30, s
+    assert s["glass_above_table_mm"] > 80, s  # up in the air, not dragged along the table
     touching = srv.sim.bodies_touching("glass")
     assert "hand_base" in touching and len(touching) >= 3, touching  # wrapped against the palm
     assert "lifted" in s["grasp"] and "held" in s["grasp"]

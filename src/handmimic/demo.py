@@ -45,6 +45,10 @@ class GraspPlan:
     lift_m: float = LIFT_M
     lift_s: float = LIFT_S
 
+    def move(self, server) -> None:
+        """The arm's motion: lift the mount straight up (world +z), smoothly."""
+        server.move_base([0.0, 0.0, self.lift_m], self.lift_s)
+
 
 def grasp_tour(names=TOUR, seed: int = 7, fps: float = 30.0):
     """The demo's tour: :func:`~handmimic.synth.movements.make_tour`, and when
@@ -90,10 +94,10 @@ class GlassLift:
     def _glass(self):
         sim = self.server.sim
         with self.server.lock:
-            return sim.glass_pos(), sim.glass_tilt_deg(), sim.bodies_touching("glass")
+            return sim.glass_pos(), sim.glass_tilt_deg(), sim.bodies_touching("glass"), sim.glass_bottom_height()
 
     def on_frame(self, k: int) -> None:
-        pos, tilt, _ = self._glass()
+        pos, tilt, _, _ = self._glass()
         if pos is None:
             return
         p = self.plan
@@ -103,15 +107,14 @@ class GlassLift:
         if p is not None and k == p.lift_frame and not self.lifted:
             self.lifted = True
             if not self.background:
-                self.server.move_base([0.0, 0.0, p.lift_m], p.lift_s)
+                p.move(self.server)
                 return
-            self._thread = threading.Thread(target=self.server.move_base, args=([0.0, 0.0, p.lift_m], p.lift_s),
-                                            name="demo-lift", daemon=True)
+            self._thread = threading.Thread(target=p.move, args=(self.server,), name="demo-lift", daemon=True)
             self._thread.start()
 
     def summary(self) -> dict:
         """Numbers measured in this run: the glass's tilt, and its rise with the lift."""
-        pos, tilt, touching = self._glass()
+        pos, tilt, touching, bottom = self._glass()
         if pos is None:
             return {}
         out = {"glass_max_tilt_deg": round(self.max_tilt, 1)}
@@ -121,17 +124,18 @@ class GlassLift:
             return out
         if self._thread is not None:
             self._thread.join()
-            pos, tilt, touching = self._glass()
+            pos, tilt, touching, bottom = self._glass()
         rise = float(pos[2]) - (self.z_before or 0.0)
         held = rise >= HELD_FRACTION * self.plan.lift_m and bool(touching)
         out.update({
             "mount_lift_mm": round(self.plan.lift_m * 1000),
-            "glass_lift_mm": round(rise * 1000, 1),
+            "glass_lift_mm": round(rise * 1000, 1),  # its centre's rise during the lift
+            "glass_above_table_mm": round(bottom * 1000, 1),  # its lowest point, after the lift and the hold
             "glass_tilt_held_deg": round(tilt, 1),
             "glass_held": held,
             "grasp": (f"glass max tilt {self.max_tilt:.1f} deg during the tour; "
                       + (f"lifted {rise * 1000:.0f} mm with the hand (mount raised {self.plan.lift_m * 1000:.0f} mm), "
-                         f"held, tilt {tilt:.0f} deg" if held else
+                         f"held {bottom * 1000:.0f} mm above the table, tilt {tilt:.0f} deg" if held else
                          f"not held: it rose {rise * 1000:.0f} mm of the mount's {self.plan.lift_m * 1000:.0f} mm")),
         })
         return out

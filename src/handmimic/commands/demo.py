@@ -24,6 +24,8 @@ def command(out, seed, quick):
         line += (f"; median error {s['error_px_median']:.2f} px, {s['error_mm_median'] or 0:.1f} mm, "
                  f"{s['error_deg_median'] or 0:.1f} deg against the rendered truth")
     click.echo(line)
+    if s.get("grasp"):
+        click.echo(f"simulator: {s['grasp']}")
     for k, p in res.files.items():
         click.echo(f"  {k:14s} {p}")
     click.echo(f"open {res.files['report']} to see the run")

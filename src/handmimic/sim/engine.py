@@ -109,6 +109,16 @@ class HandSim:
         c = float(self.data.xmat[self._glass_body][8])  # R[2, 2]: the glass axis's world z
         return math.degrees(math.acos(max(-1.0, min(1.0, c))))
 
+    def glass_bottom_height(self) -> float | None:
+        """Height of the glass's lowest point above the table top, m (0 standing on it)."""
+        if self._glass_body is None:
+            return None
+        c = abs(float(self.data.xmat[self._glass_body][8]))
+        hh = self.scene.glass_height / 2
+        from handmimic.sim.scene import GLASS_RADIUS
+
+        return float(self.data.xpos[self._glass_body][2]) - hh * c - GLASS_RADIUS * math.sqrt(max(0.0, 1 - c * c))
+
     def glass_in_hand(self) -> np.ndarray | None:
         """The glass's centre in the hand frame, shape (3,), m."""
         if self._glass_body is None:

@@ -142,7 +142,9 @@ def scene_xml(desc: RobotDescription, cfg: SceneConfig | None = None) -> str:
         table.set("friction", f"{cfg.table_friction:.6g} 0.01 0.001")
         table.set("priority", "1")
     target = (0.0, 0.02, 0.07)
-    ET.SubElement(world, "camera", name="front", pos="0.32 -0.22 0.26", xyaxes=_look_at((0.32, -0.22, 0.26), target))
+    # the front camera frames the glass on the table and lifted 10 cm in the hand (the demo)
+    ET.SubElement(world, "camera", name="front", pos="0.36 -0.25 0.31",
+                  xyaxes=_look_at((0.36, -0.25, 0.31), (0.0, 0.03, 0.11)))
     ET.SubElement(world, "camera", name="side", pos="-0.02 -0.42 0.16", xyaxes=_look_at((-0.02, -0.42, 0.16), target))
     ET.SubElement(world, "camera", name="top", pos="0.0 0.02 0.5", xyaxes="1 0 0 0 1 0")
     if cfg.glass:
