@@ -104,9 +104,9 @@ class StereoConfig:
     # every other reliable fingertip (two tips cannot share a place; the fold found another finger's)
     min_tip_separation_mm: float = 10.0
     # ... and project into the other view within this many tip radii of that view's own tracker point
-    # (which stopped on the finger's knuckle, ~4.5 radii above the folded tip; a fold found on another
-    # part of the hand lands far from it); 0: not checked
-    fold_reach_r: float = 9.0
+    # (which stopped on the finger's knuckle, ~4.5 radii above the folded tip, or stayed up to ~11 radii
+    # away where the open tip was; a fold found on another part of the hand lands farther); 0: not checked
+    fold_reach_r: float = 12.0
     # a right tracker's point that fails the checks (off the epipolar line, outside the disparity gate):
     # "none": the point is unreliable (§3.3 with the tracker as the judge); "wrist": for the wrist the
     # correlation along the epipolar line inside the window decides instead (the two trackers place the
