@@ -34,6 +34,9 @@ class PipelineConfig:
     """Settings of the whole run; each stage's own dataclass sits inside.
 
     mono : use the left view only (§5 length-ratio mode).
+    mono_method : the monocular solver (hand/mono.py, ``MonoConfig.method``): "paper"
+        (§5's length ratios, the default) or "ray" (every finger on its camera ray;
+        its solved tips are recorded as ``xyz`` with ``"source": "ray"`` when ``ray_xyz``).
     calib_frames : open-hand frames, once tracking starts, from which the hand
         is calibrated automatically when no hand file is given (§4.1).
     palm_tracking : the palm's pose per frame from the open fingers
@@ -47,6 +50,7 @@ class PipelineConfig:
     """
 
     mono: bool = False
+    mono_method: str = "paper"
     calib_frames: int = 8
     palm_tracking: bool = True
     palm_translation: str = "fit"
@@ -58,6 +62,8 @@ class PipelineConfig:
     def __post_init__(self):
         if self.calib_frames < 1:
             raise ValueError("calib_frames must be at least 1")
+        if self.mono_method not in ("paper", "ray"):
+            raise ValueError(f"mono_method must be 'paper' or 'ray', not {self.mono_method!r}")
         if self.palm_translation not in ("fit", "wrist"):
             raise ValueError(f"palm_translation must be 'fit' or 'wrist', not {self.palm_translation!r}")
 
@@ -68,12 +74,13 @@ class PipelineConfig:
         from handmimic.vision.tracker import TrackerConfig
 
         d = dict(d or {})
-        known = {"mono", "calib_frames", "palm_tracking", "palm_translation", "ray_xyz", "tracker", "stereo", "ik"}
+        known = {"mono", "mono_method", "calib_frames", "palm_tracking", "palm_translation", "ray_xyz", "tracker", "stereo", "ik"}
         unknown = set(d) - known
         if unknown:
             raise HandmimicError(f"unknown pipeline settings {sorted(unknown)}; expected {', '.join(sorted(known))}")
         try:
-            return cls(mono=bool(d.get("mono", False)), calib_frames=int(d.get("calib_frames", 8)),
+            return cls(mono=bool(d.get("mono", False)), mono_method=str(d.get("mono_method", "paper")),
+                       calib_frames=int(d.get("calib_frames", 8)),
                        palm_tracking=bool(d.get("palm_tracking", True)),
                        palm_translation=str(d.get("palm_translation", "fit")),
                        ray_xyz=bool(d.get("ray_xyz", True)),
@@ -191,14 +198,15 @@ class Pipeline:
         res = self.solver.solve(xyz, palm=palm, rays=rays)
         return dict(res.joints), res.ray_tips
 
-    def _solve_mono(self, left_points: dict, shape) -> dict | None:
-        from handmimic.hand.mono import MonoSolver, calibrate_mono
+    def _solve_mono(self, left_points: dict, shape):
+        """Calibrate (solvePnP on the first open-hand frames) then solve; returns (joints or None, ray tips)."""
+        from handmimic.hand.mono import MonoConfig, calibrate_mono, make_mono_solver
 
         if self._mono_solver is None:
             if all(left_points.get(p) is not None for p in POINTS):
                 self._calib_uv.append({p: np.asarray(left_points[p], float) for p in POINTS})
             if len(self._calib_uv) < self.config.calib_frames:
-                return None
+                return None, {}
             rig = self.rig
             if rig is None:
                 from handmimic.geometry.rig import Rig
@@ -208,9 +216,10 @@ class Pipeline:
                 log.warning("no rig given: assuming a 60 degree field of view for the monocular mode")
             cal = calibrate_mono(self._calib_uv, rig, calibration=self._hand_file,
                                  n_initial=len(self._calib_uv))
-            self._mono_solver = MonoSolver(cal, rig)
+            self._mono_solver = make_mono_solver(cal, rig, MonoConfig(method=self.config.mono_method),
+                                                 self.config.ik, initial_uv=self._calib_uv)
         res = self._mono_solver.solve(left_points)
-        return None if res is None else dict(res.joints)
+        return (None, {}) if res is None else (dict(res.joints), res.ray_tips)
 
     def _was_init_done(self) -> bool:
         return (not self._need_calib) or bool(self._calib_xyz) or bool(self._calib_uv)
@@ -270,7 +279,13 @@ class Pipeline:
         human = None
         if state == "tracking":
             if self.mono:
-                human = self._solve_mono(left.points, frame.left.shape)
+                human, ray_tips = self._solve_mono(left.points, frame.left.shape)
+                if self.config.ray_xyz:
+                    # mono_method "ray": the solved model's tips on the left view's rays
+                    for p, (view, tip) in ray_tips.items():
+                        points[p]["xyz"] = [float(v) for v in tip]
+                        points[p]["source"] = "ray"
+                        points[p]["ray_view"] = view
             else:
                 human, ray_tips = self._solve_stereo(xyz, uv_only)
                 if self.config.ray_xyz:

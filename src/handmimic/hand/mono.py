@@ -59,7 +59,9 @@ from handmimic.hand.model import (
     DIP_PIP_RATIO, HUMAN_JOINTS, LIMITS, HandModel, HandPose, constrain, zero_joints,
 )
 
-__all__ = ["MonoConfig", "MonoSolver", "calibrate_mono"]
+__all__ = ["MONO_METHODS", "MonoConfig", "MonoSolver", "RayMonoSolver", "calibrate_mono", "make_mono_solver"]
+
+MONO_METHODS = ("paper", "ray")
 
 _LONG = ("index", "middle", "ring")
 _THUMB_CURL = {"thumb_tm_fe": 55.0, "thumb_mcp_fe": 45.0, "thumb_ip_fe": 40.0}  # at curl 1
@@ -67,7 +69,30 @@ _THUMB_CURL = {"thumb_tm_fe": 55.0, "thumb_mcp_fe": 45.0, "thumb_ip_fe": 40.0}  
 
 @dataclass
 class MonoConfig:
-    """Settings of :class:`MonoSolver` (degrees)."""
+    """Settings of the monocular mode (degrees, px, mm).
+
+    method : "paper" (:class:`MonoSolver`, §5's length ratios; the default: its joints
+        measured better, benchmarks/bench_mono.py) or "ray" (:class:`RayMonoSolver`:
+        each finger solved on its camera ray by hand/ik.py's ray solve, the palm
+        fitted to the open fingers; it also gives 3-D tips).
+    The ``ray_*`` keys are the ray solver's; the others the paper method's.
+    """
+
+    method: str = "paper"
+    # "translation": R held from the set-up, the wrist's position fitted to the open fingers, its depth
+    # rate-limited (ray_fit_depth_rate_mm: a flexion of every open finger at once reads as the hand moving
+    # away); "pose": 6-DOF PnP (measured worse); "none": orientation and depth held, the palm follows the wrist
+    ray_palm_fit: str = "translation"
+    ray_open_deg: float = 8.0  # a long finger whose solved MCP-FE and PIP-FE are both below this counts as open
+    ray_min_open: int = 2  # open long-finger tips needed (with the wrist) to fit the palm
+    ray_fit_max_px: float = 3.0  # a palm fit whose rms reprojection is above this is refused (the palm is held)
+    ray_fit_max_jump_mm: float = 30.0  # a palm fit that moves the wrist by more than this is refused
+    ray_fit_depth_rate_mm: float = 1.0  # a palm fit changes the wrist's depth by at most this per frame
+    ray_follow_wrist: bool = True  # without a fit: the palm follows the wrist's 2-D point at its last depth (§5)
+    # the pull toward PIP = (PIP max / MCP max) MCP in each finger's ray solve (IKConfig.ray_synergy_mm_per_rad,
+    # which is 0 for stereo): one view sees one number per finger, the closing curl picks the posture
+    ray_synergy_mm_per_rad: float = 30.0  # measured: 10 and 100 worse on the flexed joints
+    ray_fit_fingers: bool = True  # fit each finger's length (and I/M/R splay) to the set-up image (fit_mono_fingers)
 
     mcp_per_curl: float = 75.0  # MCP-FE at curl 1
     pip_per_curl: float = 100.0  # PIP-FE at curl 1 (DIP = 2/3 PIP)
@@ -83,6 +108,18 @@ class MonoConfig:
     extra: dict = field(default_factory=dict)
 
     def __post_init__(self):
+        if self.method not in MONO_METHODS:
+            raise HandmimicError(f"mono config: method must be one of {', '.join(MONO_METHODS)}, not {self.method!r}")
+        if self.ray_palm_fit not in ("translation", "pose", "none"):
+            raise HandmimicError(f"mono config: ray_palm_fit must be translation, pose or none, not {self.ray_palm_fit!r}")
+        if not (self.ray_open_deg > 0 and self.ray_fit_max_px > 0 and self.ray_fit_max_jump_mm > 0
+                and self.ray_fit_depth_rate_mm > 0):
+            raise HandmimicError("mono config: ray_open_deg, ray_fit_max_px, ray_fit_max_jump_mm and "
+                                 "ray_fit_depth_rate_mm must be > 0")
+        if not self.ray_synergy_mm_per_rad >= 0:
+            raise HandmimicError("mono config: ray_synergy_mm_per_rad must be >= 0")
+        if int(self.ray_min_open) != self.ray_min_open or not 1 <= self.ray_min_open <= 3:
+            raise HandmimicError(f"mono config: ray_min_open must be 1, 2 or 3, got {self.ray_min_open!r}")
         if not (self.mcp_per_curl > 0 and self.pip_per_curl > 0 and self.max_curl > 0):
             raise HandmimicError("mono config: mcp_per_curl, pip_per_curl and max_curl must be > 0")
         if int(self.table_size) < 10:
@@ -277,3 +314,224 @@ class MonoSolver:
             lo, hi = LIMITS[n]
             joints[n] = float(min(max(joints[n], lo), hi))
         return IKResult(joints, {f: residual[f] for f in ("thumb",) + _LONG}, {f: iters[f] for f in ("thumb",) + _LONG})
+
+
+class RayMonoSolver:
+    """Joint angles from the left view alone, each finger on its camera ray (ours, not §5's).
+
+    Every fingertip has only a 2-D point, so every finger is solved like a stereo
+    tip that failed its match: hand/ik.py's ray solve (``IKConfig.ray_solve``)
+    puts the model's tip on the left camera's ray through the tracked tip, the
+    depth along it from the finger's constant-velocity prediction in joint space.
+    The palm's pose (palm -> left camera, mm) starts at the set-up's
+    (:func:`calibrate_mono`, solvePnP on the open hand) and, per frame:
+
+    * when at least ``ray_min_open`` index/middle/ring fingers were open last frame
+      (solved MCP-FE and PIP-FE < ``ray_open_deg``), it is re-fitted to the wrist's
+      and those tips' 2-D points with those fingers open (``ray_palm_fit``:
+      "translation" keeps the set-up's orientation, §4.1's assumption, and fits the
+      wrist's 3-D position, depth included; "pose" fits all 6 DOF by solvePnP);
+      a fit whose rms reprojection exceeds ``ray_fit_max_px`` or that moves the
+      wrist by more than ``ray_fit_max_jump_mm`` is refused;
+    * otherwise it is held, its wrist moved onto the wrist point's ray at the last
+      depth (``ray_follow_wrist``, §5's "the palm follows the wrist").
+
+    From wrist and tips alone a flexion of all the open fingers at once is nearly
+    the same image as the hand moving away, so the fit's depth may change by at
+    most ``ray_fit_depth_rate_mm`` a frame (without that limit, a constructed
+    I/M/R closing from exact projections read 6-12 deg median joint error, the
+    fit taking the flexion for depth; with it 2 deg, and 1.5 without any fit).
+    ``ray_palm_fit: none`` holds orientation and depth (worse where the hand
+    drifts: the synthetic movements drift +-20 mm in depth and +-6 deg).
+
+    ``solve(uv)`` takes name -> (u, v) px in the left image and returns an
+    :class:`IKResult` whose ``ray_tips`` hold the solved model's tips (left camera
+    frame, mm; view "left"). Joints never NaN, always within eq. 6.
+    """
+
+    def __init__(self, calibration: HandCalibration, rig, config: MonoConfig | None = None, ik=None):
+        from handmimic.hand.ik import HandSolver, IKConfig
+
+        self.calibration = calibration
+        self.rig = rig
+        self.config = config or MonoConfig()
+        import dataclasses
+
+        # the ray solve is this method; the curl prior is the monocular mode's own setting
+        ikc = dataclasses.replace(ik or IKConfig(), ray_solve=True,
+                                  ray_synergy_mm_per_rad=float(self.config.ray_synergy_mm_per_rad))
+        self.ik = HandSolver(calibration, ikc)
+        self.model = calibration.model
+        # the open hand's points in the palm frame (pose = identity)
+        open_pts = self.model.points(zero_joints(), HandPose(np.eye(3), np.zeros(3)))
+        self._open = {n: np.asarray(open_pts[n], float) for n in ("wrist", "thumb") + _LONG}
+        self._K, self._D = rig.K("left"), rig.D("left")
+        self._c = np.asarray(rig.camera_center("left"), float) if hasattr(rig, "camera_center") else np.zeros(3)
+        self._Rl = np.asarray(rig.pose("left")[0], float) if hasattr(rig, "pose") else np.eye(3)
+        self.reset()
+
+    def reset(self) -> None:
+        self.ik.reset()
+        self.R = np.asarray(self.calibration.palm_R, float).copy()
+        self.t = np.asarray(self.calibration.wrist, float).copy()
+        self._open_prev = set(_LONG)  # the set-up is the open hand
+        self.palm_fitted = False  # whether this frame's palm came from a fit
+
+    def _ray_dir(self, uv) -> np.ndarray:
+        x, y = self.rig.normalized_points(np.asarray([uv], float), "left")[0]
+        return self._Rl.T @ np.array([x, y, 1.0])
+
+    def _fit_palm(self, obs: dict) -> bool:
+        """Re-fit (R, t) to the 2-D points ``obs`` (name -> uv) of open parts; True when accepted."""
+        cfg = self.config
+        names = list(obs)
+        P = np.array([self._open[n] for n in names])
+        img = np.array([obs[n] for n in names], float)
+        xn = self.rig.normalized_points(img, "left")  # (N, 2) undistorted normalised coordinates
+        R, t = self.R, self.t.copy()
+        if cfg.ray_palm_fit == "pose" and len(names) >= 4:
+            rvec, _ = cv2.Rodrigues(R)
+            ok, rvec, tvec = cv2.solvePnP(P, xn.reshape(-1, 1, 2), np.eye(3), None, rvec.copy(), t.reshape(3, 1).copy(),
+                                          useExtrinsicGuess=True, flags=cv2.SOLVEPNP_ITERATIVE)
+            if not ok:
+                return False
+            R, t = cv2.Rodrigues(rvec)[0], tvec.reshape(3)
+        else:
+            # Gauss-Newton on t alone (R held): the residuals are normalised image coordinates
+            Q = P @ R.T  # palm points turned into the camera's axes
+            for _ in range(8):
+                X = Q + t
+                z = X[:, 2]
+                if np.any(z <= 1e-6):
+                    return False
+                r = (X[:, :2] / z[:, None] - xn).reshape(-1)
+                J = np.zeros((2 * len(names), 3))
+                J[0::2, 0] = 1 / z
+                J[0::2, 2] = -X[:, 0] / z ** 2
+                J[1::2, 1] = 1 / z
+                J[1::2, 2] = -X[:, 1] / z ** 2
+                try:
+                    dt = np.linalg.solve(J.T @ J + 1e-9 * np.eye(3), -J.T @ r)
+                except np.linalg.LinAlgError:
+                    return False
+                t = t + dt
+                if np.linalg.norm(dt) < 1e-3:
+                    break
+        X = P @ R.T + t
+        if not (np.all(np.isfinite(X)) and np.all(X[:, 2] > 1e-6) and np.linalg.det(R) > 0):
+            return False
+        rms_px = float(np.sqrt(np.mean(np.sum((X[:, :2] / X[:, 2:] - xn) ** 2, axis=1)))) * self._K[0, 0]
+        if rms_px > cfg.ray_fit_max_px or np.linalg.norm(t - self.t) > cfg.ray_fit_max_jump_mm:
+            return False
+        # the depth is the part a flexion of the open fingers imitates: it may only drift slowly
+        # (the wrist kept on its fitted ray, which passes through the left camera's centre)
+        z = float(np.clip(t[2], self.t[2] - cfg.ray_fit_depth_rate_mm, self.t[2] + cfg.ray_fit_depth_rate_mm))
+        t = self._c + (t - self._c) * ((z - self._c[2]) / (t[2] - self._c[2]))
+        self.R, self.t = R, t
+        return True
+
+    def solve(self, uv: dict) -> IKResult:
+        """Joints (deg) from the left view's points: name -> (u, v) px or None."""
+        cfg = self.config
+        pts = {n: q for n in ("wrist", "thumb") + _LONG if (q := _uv(uv.get(n))) is not None}
+        # the palm: fitted to the fingers that were open last frame, else held (following the wrist)
+        self.palm_fitted = False
+        if cfg.ray_palm_fit != "none" and "wrist" in pts:
+            open_tips = [f for f in _LONG if f in self._open_prev and f in pts]
+            if len(open_tips) >= cfg.ray_min_open:
+                self.palm_fitted = self._fit_palm({n: pts[n] for n in ["wrist"] + open_tips})
+        if not self.palm_fitted and cfg.ray_follow_wrist and "wrist" in pts:
+            d = self._ray_dir(pts["wrist"])
+            if d[2] > 1e-9:
+                tw = self._c + d * ((self.t[2] - self._c[2]) / d[2])
+                if np.all(np.isfinite(tw)) and np.linalg.norm(tw - self.t) < 10 * cfg.ray_fit_max_jump_mm:
+                    self.t = tw
+        rays = {}
+        for f in ("thumb",) + _LONG:
+            if f in pts:
+                d = self._ray_dir(pts[f])
+                if np.all(np.isfinite(d)) and d[2] > 0:
+                    rays[f] = {"left": (self._c, d)}
+        res = self.ik.solve({}, palm=HandPose(self.R, self.t), rays=rays or None)
+        self._open_prev = {f for f in _LONG if res.joints[f"{f}_mcp_fe"] < cfg.ray_open_deg
+                           and res.joints[f"{f}_pip_fe"] < cfg.ray_open_deg}
+        return res
+
+
+def fit_mono_fingers(calibration: HandCalibration, rig, uv_frames, n_initial: int = 10) -> HandCalibration:
+    """The set-up's hand with each finger's length (and I/M/R splay) fitted to the open hand's image.
+
+    One camera cannot see the hand's size (it is one unknown with its depth), but it
+    sees its proportions: with the palm's pose of :func:`calibrate_mono`, each open
+    fingertip of the model is moved to the nearest point of the camera ray through
+    the observed tip (median of the first ``n_initial`` frames, px) by scaling that
+    finger's three lengths (x 0.7..1.4) and, for index/middle/ring, turning its
+    splay in the palm plane (within +-10 deg). Without this a default hand's
+    proportions read as flexion in the ray solve (measured: every-frame joint
+    median 8 deg, against 2 deg with the sequence's own hand).
+    """
+    import copy
+
+    frames = list(uv_frames)[:max(1, n_initial)]
+    params = copy.deepcopy(calibration.params)
+    pose = calibration.pose
+    R = np.asarray(pose.R, float)
+    Rl = np.asarray(rig.pose("left")[0], float)
+    c = np.asarray(rig.camera_center("left"), float)
+    for f in ("thumb",) + _LONG:
+        pts = [q for fr in frames if (q := _uv(fr.get(f))) is not None]
+        if not pts:
+            continue
+        x, y = rig.normalized_points(np.median(np.array(pts), axis=0)[None], "left")[0]
+        d = Rl.T @ np.array([x, y, 1.0])
+        d /= np.linalg.norm(d)
+        model = HandModel(params)
+        root = model.chain(f, zero_joints(), pose)[0]
+        tip = model.points(zero_joints(), pose)[f]
+        L = float(np.linalg.norm(tip - root))
+        u = (tip - root) / L
+        # the point of the ray nearest the finger's line through root along u
+        w0 = c - root
+        b = float(d @ u)
+        den = 1.0 - b * b
+        if den < 1e-9:
+            continue
+        tr = (b * float(u @ w0) - float(d @ w0)) / den  # along the ray
+        T = c + tr * d
+        if tr <= 0 or not np.all(np.isfinite(T)):
+            continue
+        v = T - root
+        fp = params.fingers[f]
+        sc = float(np.clip(np.linalg.norm(v) / L, 0.7, 1.4))
+        fp.lengths = tuple(sc * q for q in fp.lengths)
+        if f != "thumb":
+            up, vp = R.T @ u, R.T @ v
+            delta = math.degrees(math.atan2(up[0] * vp[1] - up[1] * vp[0], up[0] * vp[0] + up[1] * vp[1]))
+            delta = float(np.clip(delta, -10.0, 10.0))
+            best, base = None, fp.splay_deg
+            for sgn in (1.0, -1.0):  # the splay's sign in the palm plane depends on the side
+                fp.splay_deg = base + sgn * delta
+                e = np.linalg.norm(HandModel(params).points(zero_joints(), pose)[f] - root - v)
+                if best is None or e < best[0]:
+                    best = (e, fp.splay_deg)
+            fp.splay_deg = best[1]
+    return HandCalibration(params, calibration.palm_R, calibration.wrist)
+
+
+def make_mono_solver(calibration: HandCalibration, rig, config: MonoConfig | None = None, ik=None,
+                     initial_uv=None):
+    """The monocular solver of ``config.method``: :class:`RayMonoSolver` ("ray") or :class:`MonoSolver` ("paper").
+
+    initial_uv : the set-up's frames (name -> (u, v) px), for the ray method's finger fit
+        (:func:`fit_mono_fingers`, ``ray_fit_fingers``).
+    """
+    config = config or MonoConfig()
+    if not isinstance(config, MonoConfig):
+        raise HandmimicError("make_mono_solver: config must be a MonoConfig")
+    if config.method == "ray":
+        if config.ray_fit_fingers and initial_uv:
+            calibration = fit_mono_fingers(calibration, rig, initial_uv, n_initial=len(list(initial_uv)))
+        return RayMonoSolver(calibration, rig, config, ik)
+    if config.method == "paper":
+        return MonoSolver(calibration, rig, config)
+    raise HandmimicError(f"mono config: method must be one of {', '.join(MONO_METHODS)}, not {config.method!r}")
