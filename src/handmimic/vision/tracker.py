@@ -59,7 +59,8 @@ from handmimic.vision.config import TrackerConfig
 from handmimic.vision.extract import Candidate, Extractor
 from handmimic.vision.handinit import FIVE, OpenHand, find_open_hand
 from handmimic.vision.kalman import PointKalman
-from handmimic.vision.segment import Background, classify_background, feature_crop, feature_threshold, hand_mask
+from handmimic.vision.segment import (Background, classify_background, feature_crop, feature_threshold, fill_outside,
+                                      hand_mask)
 
 __all__ = ["TrackerConfig", "FingertipTracker", "ViewResult", "POINTS", "TIPS"]
 
@@ -149,7 +150,8 @@ class FingertipTracker:
     # ---- windows --------------------------------------------------------------------------
     def _window(self, centre: np.ndarray, S: np.ndarray, r: float) -> Window:
         cfg = self.cfg
-        lam = float(np.linalg.eigvalsh(S)[-1])
+        # the largest eigenvalue of the symmetric 2x2 S, in closed form
+        lam = 0.5 * (S[0, 0] + S[1, 1]) + math.hypot(0.5 * (S[0, 0] - S[1, 1]), S[0, 1])
         half = cfg.window_sigma * math.sqrt(max(lam, 0.0)) + cfg.window_margin_r * r
         half = float(np.clip(half, cfg.window_min_r * r, cfg.window_max_r * r))
         h, w = self._shape
@@ -206,7 +208,7 @@ class FingertipTracker:
             return self._empty()
         if self._confirm:
             prev = self._confirm[-1]
-            moved = max(np.linalg.norm(hand.tips[k] - prev.tips[k]) for k in TIPS)
+            moved = max(math.hypot(*(hand.tips[k] - prev.tips[k])) for k in TIPS)
             if moved > 3.0 * hand.radius:
                 self._confirm = []
         self._confirm.append(hand)
@@ -287,7 +289,7 @@ class FingertipTracker:
                 hand = None  # a folded finger's knuckle passed for its tip: not an open hand
             if hand is not None:
                 pos = {k: self.filters[k].position for k in TIPS}
-                off = max(np.linalg.norm(hand.tips[k] - pos[k]) for k in TIPS)
+                off = max(math.hypot(*(hand.tips[k] - pos[k])) for k in TIPS)
                 if some_lost or off > 1.5 * hand.radius:
                     # (the open-hand frame of the first start stays the reference of the palm's
                     # own features: here a finger may still be half folded)
@@ -336,12 +338,13 @@ class FingertipTracker:
                 cands = self._dark_tips(image, crop, win, -_rot(hand.directions[name], self._turn_est))
             else:
                 cands = ex.extract_crop(crop, (win[0], win[1]))
+            on_hand = np.count_nonzero(crop > self._fthr) / max(crop.size, 1)
             if self.folded[name]:
                 pass
-            elif cfg.folded_search and float(np.mean(crop > self._fthr)) > cfg.folded_fill:
+            elif cfg.folded_search and on_hand > cfg.folded_fill:
                 # a window mostly on the hand: the tip may be folded over the palm, darker than it
                 cands += ex.extract_crop(crop, (win[0], win[1]), invert=True)
-            if name == "thumb" and cfg.thumb_rim_on and self.bg.kind == "dark" and float(np.mean(crop > self._fthr)) > cfg.thumb_rim_fill:
+            if name == "thumb" and cfg.thumb_rim_on and self.bg.kind == "dark" and on_hand > cfg.thumb_rim_fill:
                 # the thumb over the palm: its tip cap is marked only by its dark rim
                 m = hand_mask(image, self.bg, win, hand.polarity) > 0 if cfg.thumb_rim_mask else None
                 up = _rot(hand.directions["middle"], self._turn_est)
@@ -360,7 +363,7 @@ class FingertipTracker:
             for c in cands:  # windows overlap: one candidate seen twice counts once, the copy
                 # farther inside its window kept (near a border its cross-sections are cut)
                 c.inset = min(c.uv[0] - win[0], win[2] - 1 - c.uv[0], c.uv[1] - win[1], win[3] - 1 - c.uv[1])
-                dup = next((i for i, q in enumerate(pool) if np.linalg.norm(c.uv - q.uv) <= 0.5 * r), None)
+                dup = next((i for i, q in enumerate(pool) if math.hypot(*(c.uv - q.uv)) <= 0.5 * r), None)
                 if dup is None:
                     pool.append(c)
                 elif c.inset > pool[dup].inset:
@@ -393,12 +396,12 @@ class FingertipTracker:
                 ex.refine(c)
         if cfg.pass_check_on and self._more:
             # speeds relative to the palm: the whole hand moving is no finger passing another
-            speeds = {k: float(np.linalg.norm(vel[k] - vel["wrist"])) for k in TRACKED}
+            speeds = {k: float(math.hypot(*(vel[k] - vel["wrist"]))) for k in TRACKED}
             self._passers_by(proposals, preds, speeds)
         folding: dict[str, Candidate] = {}
         for name in [k for k in proposals if self.folded.get(k)]:
             # a folded tip rests on the palm: a candidate far from it is another part of the hand
-            if np.linalg.norm(proposals[name].uv - preds[name]) > cfg.fold_gate_r * r:
+            if math.hypot(*(proposals[name].uv - preds[name])) > cfg.fold_gate_r * r:
                 proposals.pop(name)
         unfolding: dict[str, Candidate] = {}
         if cfg.fold_on:
@@ -423,12 +426,12 @@ class FingertipTracker:
             for name, c in folding.items():
                 # the folded tip replaces whatever the finger's window gave (the knuckle rising
                 # behind it); a candidate it took from another finger's window is that one's no more
-                for k in [k for k, q in proposals.items() if k != name and np.linalg.norm(q.uv - c.uv) < r]:
+                for k in [k for k, q in proposals.items() if k != name and math.hypot(*(q.uv - c.uv)) < r]:
                     proposals.pop(k)
                 proposals[name] = c
             for name, c in unfolding.items():
                 # a folded finger stretched out again: its tip is back where the open hand had it
-                for k in [k for k, q in proposals.items() if k != name and np.linalg.norm(q.uv - c.uv) < r]:
+                for k in [k for k, q in proposals.items() if k != name and math.hypot(*(q.uv - c.uv)) < r]:
                     proposals.pop(k)
                 proposals[name] = c
                 folding[name] = c
@@ -509,7 +512,7 @@ class FingertipTracker:
             return self._lose("tips lost: " + ",".join(lost_tips))
         pairs = [(a, b) for i, a in enumerate(TIPS) for b in TIPS[i + 1:]
                  if not (self.finger_lost[a] or self.finger_lost[b])
-                 and np.linalg.norm(pos[a] - pos[b]) < cfg.merge_dist_r * r]
+                 and math.hypot(*(pos[a] - pos[b])) < cfg.merge_dist_r * r]
         self._merge_count = self._merge_count + 1 if pairs else 0
         if self._merge_count >= cfg.merge_frames:
             # two filters on one fingertip: the one that has gone longer without a candidate of its
@@ -578,13 +581,13 @@ class FingertipTracker:
             for b in live:
                 if b == a or speeds[b] > 0.5 * speeds[a]:
                     continue
-                if np.linalg.norm(preds[a] - preds[b]) > cfg.pass_dist_r * r:
+                if math.hypot(*(preds[a] - preds[b])) > cfg.pass_dist_r * r:
                     continue
                 cb = proposals.get(b)
-                if cb is not None and np.linalg.norm(cb.uv - preds[b]) > cfg.pass_keep_r * r:
+                if cb is not None and math.hypot(*(cb.uv - preds[b])) > cfg.pass_keep_r * r:
                     proposals.pop(b)
                 ca = proposals.get(a)
-                if ca is not None and np.linalg.norm(ca.uv - preds[b]) < cfg.pass_keep_r * r:
+                if ca is not None and math.hypot(*(ca.uv - preds[b])) < cfg.pass_keep_r * r:
                     proposals.pop(a)
 
     def _fold_candidate(self, image, name: str, pred: np.ndarray, palm: np.ndarray,
@@ -669,7 +672,7 @@ class FingertipTracker:
                 if not c.edge_found:
                     continue
                 self.extractor.refine(c)
-                if any(np.linalg.norm(c.uv - q) < 0.5 * r for q in seen):
+                if any(math.hypot(*(c.uv - q)) < 0.5 * r for q in seen):
                     continue  # (windows overlap)
                 seen.append(c.uv)
                 off = c.uv - expect
@@ -696,7 +699,7 @@ class FingertipTracker:
             self._fold_seen[name] = None
             return None
         rel = best.uv - (0.0 if lost else pred)
-        if prev is not None and np.linalg.norm(rel - prev[0]) < cfg.fold_still_r * r:
+        if prev is not None and math.hypot(*(rel - prev[0])) < cfg.fold_still_r * r:
             self._fold_seen[name] = (rel, prev[1] + 1)
         else:
             self._fold_seen[name] = (rel, 1)
@@ -725,7 +728,7 @@ class FingertipTracker:
                     continue
                 if abs(float((c.uv - place) @ np.array([-d_open[1], d_open[0]]))) > 2.0 * r:
                     continue  # off the finger's line: a neighbour's tip
-                if any(np.linalg.norm(c.uv - q) < 2.0 * r for q in others):
+                if any(math.hypot(*(c.uv - q)) < 2.0 * r for q in others):
                     continue  # a neighbour's tip
                 k = (c.count, c.score)
                 if key is None or k > key:
@@ -752,7 +755,7 @@ class FingertipTracker:
         if win[2] - win[0] < 4 or win[3] - win[1] < 4:
             return False
         crop = feature_crop(ref, self.bg, win)
-        return any(c.edge_found and np.linalg.norm(c.uv - q) < cfg.fold_static_r * r
+        return any(c.edge_found and math.hypot(*(c.uv - q)) < cfg.fold_static_r * r
                    for c in self._dark_tips(ref, crop, win, down))
 
     @staticmethod
@@ -781,9 +784,7 @@ class FingertipTracker:
         m = hand_mask(image, self.bg, win, self.hand.polarity) > 0
         if m.shape != crop.shape or m.mean() < 0.2:
             return []
-        vals = crop[m]
-        fill = np.percentile(vals, 90 if self.hand.polarity > 0 else 10)
-        filled = np.where(m, crop, np.uint8(fill)).astype(np.uint8)
+        filled = fill_outside(crop, m, 90 if self.hand.polarity > 0 else 10)
         out = []
         ex = self.extractor
         keep = ex.min_contrast
@@ -854,7 +855,7 @@ class FingertipTracker:
 
         ref = ang(self.hand.tips["middle"] - self.hand.palm_centre + palm)
         rel = {k: (ang(pos[k]) - ref + math.pi) % (2 * math.pi) - math.pi for k in FIVE}
-        far = {k: np.linalg.norm(pos[k] - palm) > 0.9 * rho for k in FIVE}
+        far = {k: math.hypot(*(pos[k] - palm)) > 0.9 * rho for k in FIVE}
         sgn = self._order_sign
         for i, k in enumerate(FIVE):
             if k not in proposals or not far[k] or proposals[k].rim:
