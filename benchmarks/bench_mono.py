@@ -1,7 +1,7 @@
 """Benchmark of the monocular mode (§5): the paper's length ratios against the ray solve, per movement.
 
     .venv/bin/python benchmarks/bench_mono.py [--json] [--movements I,M,IMR,TIMR,CH] [--seeds 0,1]
-        [--noise 0.5] [--hand default|truth] [--points truth|tracker --seq-root DIR]
+        [--noise 0.5] [--hand default|truth] [--points truth|tracker --seq-root DIR] [--methods paper,ray]
 
 Each movement x seed is the synthetic trajectory of handmimic.synth (no rendering
 in ``--points truth``): the left camera's 2-D points of the truth (+ ``--noise``
@@ -90,7 +90,7 @@ def run_case(rig, params, hold, frames, method, noise, seed, hand, uvs=None) -> 
     cal0 = HandCalibration(params) if hand == "truth" else None
     init = [u for u in uvs[start:start + hold] if all(u.get(n) is not None for n in NAMES)]
     cal = calibrate_mono(init, rig, cal0, n_initial=len(init))
-    solver = make_mono_solver(cal, rig, MonoConfig(method=method))
+    solver = make_mono_solver(cal, rig, MonoConfig(method=method), initial_uv=init)
     for (tr, j), uv in zip(frames[start:], uvs[start:]):
         t0 = time.perf_counter()
         r = solver.solve(uv)

@@ -130,3 +130,22 @@ def test_ray_solver_garbage_and_missing_points(hand):
         assert all(math.isfinite(v) for v in r.joints.values())
         assert not limit_violations(r.joints)
         assert all(np.all(np.isfinite(t)) for _, t in r.ray_tips.values())
+
+
+def test_thumb_by_the_paper_curl_or_by_its_ray(hand):
+    model, pose, cal0 = hand
+    j = {**zero_joints(), "thumb_tm_fe": 27.5, "thumb_mcp_fe": 22.5, "thumb_ip_fe": 20.0}  # half the paper's curl
+    for thumb in ("paper", "ray"):
+        solver = _solver(model, pose, cal0, ray_thumb=thumb)
+        for _ in range(3):
+            solver.solve(_uv(model, zero_joints(), pose))
+        for k in range(1, 11):
+            jj = {n: v * k / 10 for n, v in j.items()}
+            r = solver.solve(_uv(model, jj, pose))
+        assert ("thumb" in r.ray_tips) == (thumb == "ray")
+        assert not limit_violations(r.joints)
+        if thumb == "paper":
+            assert r.joints["thumb_tm_fe"] == pytest.approx(27.5, abs=3.0)
+        else:
+            tip = r.ray_tips["thumb"][1]
+            assert np.linalg.norm(RIG.project(tip[None], "left")[0] - _uv(model, jj, pose)["thumb"]) < 3.0

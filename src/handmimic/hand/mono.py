@@ -92,6 +92,9 @@ class MonoConfig:
     # the pull toward PIP = (PIP max / MCP max) MCP in each finger's ray solve (IKConfig.ray_synergy_mm_per_rad,
     # which is 0 for stereo): one view sees one number per finger, the closing curl picks the posture
     ray_synergy_mm_per_rad: float = 30.0  # measured: 10 and 100 worse on the flexed joints
+    # the thumb in the ray method: "paper" (the nearest point of the projected thumb curl, as MonoSolver;
+    # no 3-D thumb tip then) or "ray" (its LM on the ray, eq. 9: thumb p95 30 deg against 4, measured)
+    ray_thumb: str = "paper"
     ray_fit_fingers: bool = True  # fit each finger's length (and I/M/R splay) to the set-up image (fit_mono_fingers)
 
     mcp_per_curl: float = 75.0  # MCP-FE at curl 1
@@ -116,6 +119,8 @@ class MonoConfig:
                 and self.ray_fit_depth_rate_mm > 0):
             raise HandmimicError("mono config: ray_open_deg, ray_fit_max_px, ray_fit_max_jump_mm and "
                                  "ray_fit_depth_rate_mm must be > 0")
+        if self.ray_thumb not in ("ray", "paper"):
+            raise HandmimicError(f"mono config: ray_thumb must be ray or paper, not {self.ray_thumb!r}")
         if not self.ray_synergy_mm_per_rad >= 0:
             raise HandmimicError("mono config: ray_synergy_mm_per_rad must be >= 0")
         if int(self.ray_min_open) != self.ray_min_open or not 1 <= self.ray_min_open <= 3:
@@ -344,9 +349,14 @@ class RayMonoSolver:
     ``ray_palm_fit: none`` holds orientation and depth (worse where the hand
     drifts: the synthetic movements drift +-20 mm in depth and +-6 deg).
 
+    The thumb (``ray_thumb``): by default as :class:`MonoSolver` reads it (the
+    nearest point of its projected curl), measured far better than its ray solve
+    (p95 4 against 30 deg on truth points, 13 against 28 with the tracker).
+
     ``solve(uv)`` takes name -> (u, v) px in the left image and returns an
     :class:`IKResult` whose ``ray_tips`` hold the solved model's tips (left camera
-    frame, mm; view "left"). Joints never NaN, always within eq. 6.
+    frame, mm; view "left"; the thumb's only with ``ray_thumb: ray``). Joints never
+    NaN, always within eq. 6.
     """
 
     def __init__(self, calibration: HandCalibration, rig, config: MonoConfig | None = None, ik=None):
@@ -361,6 +371,7 @@ class RayMonoSolver:
         ikc = dataclasses.replace(ik or IKConfig(), ray_solve=True,
                                   ray_synergy_mm_per_rad=float(self.config.ray_synergy_mm_per_rad))
         self.ik = HandSolver(calibration, ikc)
+        self._paper = MonoSolver(calibration, rig, self.config) if self.config.ray_thumb == "paper" else None
         self.model = calibration.model
         # the open hand's points in the palm frame (pose = identity)
         open_pts = self.model.points(zero_joints(), HandPose(np.eye(3), np.zeros(3)))
@@ -372,6 +383,8 @@ class RayMonoSolver:
 
     def reset(self) -> None:
         self.ik.reset()
+        if getattr(self, "_paper", None) is not None:
+            self._paper.reset()
         self.R = np.asarray(self.calibration.palm_R, float).copy()
         self.t = np.asarray(self.calibration.wrist, float).copy()
         self._open_prev = set(_LONG)  # the set-up is the open hand
@@ -447,12 +460,17 @@ class RayMonoSolver:
                 if np.all(np.isfinite(tw)) and np.linalg.norm(tw - self.t) < 10 * cfg.ray_fit_max_jump_mm:
                     self.t = tw
         rays = {}
-        for f in ("thumb",) + _LONG:
+        for f in (_LONG if self._paper is not None else ("thumb",) + _LONG):
             if f in pts:
                 d = self._ray_dir(pts[f])
                 if np.all(np.isfinite(d)) and d[2] > 0:
                     rays[f] = {"left": (self._c, d)}
         res = self.ik.solve({}, palm=HandPose(self.R, self.t), rays=rays or None)
+        if self._paper is not None:
+            rp = self._paper.solve(uv)
+            for k in ("thumb_tm_fe", "thumb_mcp_aa", "thumb_mcp_fe", "thumb_ip_fe"):
+                res.joints[k] = rp.joints[k]
+            res.residual_mm["thumb"], res.iterations["thumb"] = rp.residual_mm["thumb"], rp.iterations["thumb"]
         self._open_prev = {f for f in _LONG if res.joints[f"{f}_mcp_fe"] < cfg.ray_open_deg
                            and res.joints[f"{f}_pip_fe"] < cfg.ray_open_deg}
         return res
