@@ -33,9 +33,8 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
 
 import handmimic  # noqa: E402,F401
-from handmimic.geometry.rig import Rig  # noqa: E402
 from handmimic.hand.calibration import HandCalibration  # noqa: E402
-from handmimic.hand.model import HandModel, HandParams  # noqa: E402
+from handmimic.hand.model import HandParams  # noqa: E402
 from handmimic.hand.mono import MONO_METHODS, MonoConfig, calibrate_mono, make_mono_solver  # noqa: E402
 
 LONG = ("index", "middle", "ring")

@@ -149,3 +149,14 @@ def test_thumb_by_the_paper_curl_or_by_its_ray(hand):
         else:
             tip = r.ray_tips["thumb"][1]
             assert np.linalg.norm(RIG.project(tip[None], "left")[0] - _uv(model, jj, pose)["thumb"]) < 3.0
+
+
+def test_a_turn_of_the_open_hand_about_the_view_axis_is_fitted_not_read_as_flexion(hand):
+    model, pose, cal0 = hand
+    solver = _solver(model, pose, cal0)
+    for k in range(1, 16):  # 0.4 deg a frame about the camera's z axis, through the wrist
+        g = math.radians(0.4 * k)
+        Rz = np.array([[math.cos(g), -math.sin(g), 0], [math.sin(g), math.cos(g), 0], [0, 0, 1.0]])
+        r = solver.solve(_uv(model, zero_joints(), HandPose(Rz @ pose.R, pose.t)))
+    np.testing.assert_allclose(solver.R, Rz @ pose.R, atol=0.01)
+    assert max(abs(r.joints[f"{f}_{q}"]) for f in LONG for q in ("mcp_fe", "pip_fe")) < 3.0

@@ -79,11 +79,16 @@ class MonoConfig:
     """
 
     method: str = "paper"
-    # "translation": R held from the set-up, the wrist's position fitted to the open fingers, its depth
-    # rate-limited (ray_fit_depth_rate_mm: a flexion of every open finger at once reads as the hand moving
-    # away); "pose": 6-DOF PnP (measured worse); "none": orientation and depth held, the palm follows the wrist
-    ray_palm_fit: str = "translation"
-    ray_open_deg: float = 8.0  # a long finger whose solved MCP-FE and PIP-FE are both below this counts as open
+    # "roll": the wrist's position and a turn about the camera's axis fitted to the open fingers, the rest
+    # of R held from the set-up, the depth rate-limited (ray_fit_depth_rate_mm: a flexion of every open
+    # finger at once reads as the hand moving away); "translation": the position alone; "pose": 6-DOF
+    # PnP; "none": orientation and depth held, the palm follows the wrist. Measured: roll best.
+    ray_palm_fit: str = "roll"
+    ray_open_deg: float = 8.0  # ray_open: "solved": a long finger whose solved MCP-FE and PIP-FE are below this is open
+    # which fingers count as open for the palm fit: "image" (its wrist->tip length in the image within
+    # ray_open_band of the longest's, relative to the set-up: it cannot lock itself out) or "solved"
+    ray_open: str = "image"
+    ray_open_band: float = 0.03
     ray_min_open: int = 2  # open long-finger tips needed (with the wrist) to fit the palm
     ray_fit_max_px: float = 3.0  # a palm fit whose rms reprojection is above this is refused (the palm is held)
     ray_fit_max_jump_mm: float = 30.0  # a palm fit that moves the wrist by more than this is refused
@@ -113,12 +118,17 @@ class MonoConfig:
     def __post_init__(self):
         if self.method not in MONO_METHODS:
             raise HandmimicError(f"mono config: method must be one of {', '.join(MONO_METHODS)}, not {self.method!r}")
-        if self.ray_palm_fit not in ("translation", "pose", "none"):
-            raise HandmimicError(f"mono config: ray_palm_fit must be translation, pose or none, not {self.ray_palm_fit!r}")
+        if self.ray_palm_fit not in ("translation", "roll", "pose", "none"):
+            raise HandmimicError("mono config: ray_palm_fit must be translation, roll, pose or none, "
+                                 f"not {self.ray_palm_fit!r}")
         if not (self.ray_open_deg > 0 and self.ray_fit_max_px > 0 and self.ray_fit_max_jump_mm > 0
                 and self.ray_fit_depth_rate_mm > 0):
             raise HandmimicError("mono config: ray_open_deg, ray_fit_max_px, ray_fit_max_jump_mm and "
                                  "ray_fit_depth_rate_mm must be > 0")
+        if self.ray_open not in ("image", "solved"):
+            raise HandmimicError(f"mono config: ray_open must be image or solved, not {self.ray_open!r}")
+        if not 0 < self.ray_open_band < 1:
+            raise HandmimicError(f"mono config: ray_open_band must be in (0, 1), got {self.ray_open_band!r}")
         if self.ray_thumb not in ("ray", "paper"):
             raise HandmimicError(f"mono config: ray_thumb must be ray or paper, not {self.ray_thumb!r}")
         if not self.ray_synergy_mm_per_rad >= 0:
@@ -331,11 +341,14 @@ class RayMonoSolver:
     The palm's pose (palm -> left camera, mm) starts at the set-up's
     (:func:`calibrate_mono`, solvePnP on the open hand) and, per frame:
 
-    * when at least ``ray_min_open`` index/middle/ring fingers were open last frame
-      (solved MCP-FE and PIP-FE < ``ray_open_deg``), it is re-fitted to the wrist's
-      and those tips' 2-D points with those fingers open (``ray_palm_fit``:
-      "translation" keeps the set-up's orientation, §4.1's assumption, and fits the
-      wrist's 3-D position, depth included; "pose" fits all 6 DOF by solvePnP);
+    * when at least ``ray_min_open`` index/middle/ring fingers are open (``ray_open``
+      "image": the wrist->tip length in the image, relative to the set-up's, within
+      ``ray_open_band`` of the longest finger's; "solved": last frame's MCP-FE and
+      PIP-FE < ``ray_open_deg``), it is re-fitted to the wrist's and those tips' 2-D
+      points with those fingers open (``ray_palm_fit``: "roll", the default, fits
+      the wrist's 3-D position and a turn about the camera's axis, the rest of the
+      orientation held, §4.1's assumption; "translation" the position alone;
+      "pose" all 6 DOF by solvePnP);
       a fit whose rms reprojection exceeds ``ray_fit_max_px`` or that moves the
       wrist by more than ``ray_fit_max_jump_mm`` is refused;
     * otherwise it is held, its wrist moved onto the wrist point's ray at the last
@@ -377,6 +390,10 @@ class RayMonoSolver:
         open_pts = self.model.points(zero_joints(), HandPose(np.eye(3), np.zeros(3)))
         self._open = {n: np.asarray(open_pts[n], float) for n in ("wrist", "thumb") + _LONG}
         self._K, self._D = rig.K("left"), rig.D("left")
+        # the set-up image's wrist->tip lengths, px (the open hand)
+        w0 = rig.project(calibration.pose.apply(self._open["wrist"])[None], "left")[0]
+        self._l0 = {f: float(np.linalg.norm(rig.project(calibration.pose.apply(self._open[f])[None], "left")[0] - w0))
+                    for f in _LONG}
         self._c = np.asarray(rig.camera_center("left"), float) if hasattr(rig, "camera_center") else np.zeros(3)
         self._Rl = np.asarray(rig.pose("left")[0], float) if hasattr(rig, "pose") else np.eye(3)
         self.reset()
@@ -410,26 +427,48 @@ class RayMonoSolver:
                 return False
             R, t = cv2.Rodrigues(rvec)[0], tvec.reshape(3)
         else:
-            # Gauss-Newton on t alone (R held): the residuals are normalised image coordinates
-            Q = P @ R.T  # palm points turned into the camera's axes
-            for _ in range(8):
-                X = Q + t
+            # Gauss-Newton on t (and, "roll", a turn about the camera's z axis: R' = Rz(g) R, which a
+            # flexion cannot imitate), the residuals in normalised image coordinates, numeric Jacobian
+            roll = cfg.ray_palm_fit == "roll"
+            R0 = R
+
+            def rz(g):
+                c, s_ = math.cos(g), math.sin(g)
+                return np.array([[c, -s_, 0.0], [s_, c, 0.0], [0.0, 0.0, 1.0]])
+
+            def resid(x):
+                Rx = rz(x[3]) @ R0 if roll else R0
+                X = P @ Rx.T + x[:3]
                 z = X[:, 2]
                 if np.any(z <= 1e-6):
+                    return None
+                return (X[:, :2] / z[:, None] - xn).reshape(-1)
+
+            x = np.array([*t, 0.0]) if roll else t.copy()
+            n = len(x)
+            for _ in range(8):
+                r0 = resid(x)
+                if r0 is None:
                     return False
-                r = (X[:, :2] / z[:, None] - xn).reshape(-1)
-                J = np.zeros((2 * len(names), 3))
-                J[0::2, 0] = 1 / z
-                J[0::2, 2] = -X[:, 0] / z ** 2
-                J[1::2, 1] = 1 / z
-                J[1::2, 2] = -X[:, 1] / z ** 2
+                J = np.zeros((len(r0), n))
+                for i in range(n):
+                    h = 1e-3 if i < 3 else 1e-5
+                    xi = x.copy()
+                    xi[i] += h
+                    ri = resid(xi)
+                    if ri is None:
+                        return False
+                    J[:, i] = (ri - r0) / h
                 try:
-                    dt = np.linalg.solve(J.T @ J + 1e-9 * np.eye(3), -J.T @ r)
+                    dx = np.linalg.solve(J.T @ J + 1e-12 * np.eye(n), -J.T @ r0)
                 except np.linalg.LinAlgError:
                     return False
-                t = t + dt
-                if np.linalg.norm(dt) < 1e-3:
+                x = x + dx
+                if np.linalg.norm(dx[:3]) < 1e-3 and (not roll or abs(dx[3]) < 1e-6):
                     break
+            t = x[:3]
+            if roll:
+                R = rz(float(np.clip(x[3], -0.2, 0.2))) @ R0
         X = P @ R.T + t
         if not (np.all(np.isfinite(X)) and np.all(X[:, 2] > 1e-6) and np.linalg.det(R) > 0):
             return False
@@ -450,7 +489,13 @@ class RayMonoSolver:
         # the palm: fitted to the fingers that were open last frame, else held (following the wrist)
         self.palm_fitted = False
         if cfg.ray_palm_fit != "none" and "wrist" in pts:
-            open_tips = [f for f in _LONG if f in self._open_prev and f in pts]
+            if cfg.ray_open == "image" and self._l0:
+                r = {f: float(np.linalg.norm(pts[f] - pts["wrist"])) / self._l0[f] for f in _LONG
+                     if f in pts and f in self._l0}
+                top = max(r.values(), default=0.0)
+                open_tips = [f for f, v in r.items() if v >= top * (1 - cfg.ray_open_band)]
+            else:
+                open_tips = [f for f in _LONG if f in self._open_prev and f in pts]
             if len(open_tips) >= cfg.ray_min_open:
                 self.palm_fitted = self._fit_palm({n: pts[n] for n in ["wrist"] + open_tips})
         if not self.palm_fitted and cfg.ray_follow_wrist and "wrist" in pts:
