@@ -110,7 +110,6 @@ class FingertipSolver:
         The result is within the robot's limits; the residual per finger is in
         :attr:`last_error_mm`.
         """
-        mj = self._mj
         cfg = self.config
         fingers, targets = [], []
         for f, p in tips_mm.items():
