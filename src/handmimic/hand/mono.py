@@ -41,6 +41,15 @@ structurally lost:
 * a change of the hand's depth or tilt reads as flexion, unless some finger
   stays open to give the image scale (``scale_track``);
 * no 3-D fingertips (``xyz`` stays null), thumb joints along one fixed curl.
+
+Beside it (``MonoConfig.method`` / ``PipelineConfig.mono_method: ray``, ours, not
+the paper's): :class:`RayMonoSolver` solves index/middle/ring on their camera rays
+with hand/ik.py's ray solve and gives 3-D tips. benchmarks/bench_mono.py (6
+movements x 2 seeds, no hand file, I/M/R MCP/PIP median / p95 / flexed median):
+truth points + 0.5 px paper 5.1 / 18.1 / 5.7 deg, ray 2.6 / 21.8 / 7.2; the
+tracker's points paper 6.5 / 25.4 / 8.1, ray 1.6 / 27.6 / 14.9; ~0.1 ms against
+~0.8 ms a frame. The ray method reads still fingers better, flexed ones worse:
+"paper" is the default.
 """
 
 from __future__ import annotations
