@@ -113,6 +113,15 @@ class TrackerConfig:
     # centre): a palm crease or shading line (R seed 0: the lost band had taken one 16 px below
     # the tip); 0 = no test
     fold_static_r: float = 0.7
+    # ... and across the finger's axis within fold_static_lateral_r (used as >= fold_static_r): a
+    # shading line runs across the palm, and where on it the search puts its "end" shifts along
+    # it with the window and the finger's turn (IM seeds 0-1 at 1280x720: the lower palm's
+    # shading line 1.1-1.8 tip radii across from where the set-up frame's end was, taken as the
+    # folded index tip, 31-99 px off). Measured (I, R, IM, MR, IMR, TIMR x seeds 0-1 x both
+    # views, final tips within 6 px x width/640): 1280x720 thumb/index/middle/ring 20/19/17/19 ->
+    # 20/20/19/20 of 24, frames with all four 0.678 -> 0.687; 640x480 20/21/18/18 -> 20/20/17/20,
+    # 0.640 -> 0.638. (A circle of 0.7, the previous test: 0.7 here does not restore it exactly.)
+    fold_static_lateral_r: float = 1.5
     # a folded tip found too early (while the finger still curls) moves on to a lower end of the
     # same finger found within this many tip radii below it (confirmed as a fold); 0 = never
     # (R seed 0, right view: held 42 px above the final tip)
@@ -236,6 +245,8 @@ class TrackerConfig:
                 raise HandmimicError(f"tracker config: {name} must be > 0, got {getattr(self, name)!r}")
         if self.fold_settle_frames < 0:
             raise HandmimicError("tracker config: fold_settle_frames must be >= 0 (0 = any time)")
+        if self.fold_static_lateral_r < 0:
+            raise HandmimicError("tracker config: fold_static_lateral_r must be >= 0")
         if self.fold_settle_r < 0:
             raise HandmimicError("tracker config: fold_settle_r must be >= 0 (0 = off)")
         if not self.fold_lost_bottom < self.fold_lost_top:

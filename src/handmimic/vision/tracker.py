@@ -740,7 +740,8 @@ class FingertipTracker:
     def _was_there(self, uv: np.ndarray, palm: np.ndarray, down: np.ndarray) -> bool:
         """Was a dark rounded end there in the open hand already (the same search in the set-up
         frame, at the same place relative to the palm centre, within ``fold_static_r`` tip
-        radii)? Then it is a crease or a shading line of the palm, not a folded tip. (A plain
+        radii along the finger's axis and ``fold_static_lateral_r`` across it)? Then it is a
+        crease or a shading line of the palm, not a folded tip. (A plain
         image difference would not do: a folded tip may lie where the finger's own base was.)"""
         cfg = self.cfg
         ref = getattr(self, "_setup_image", None)
@@ -755,7 +756,14 @@ class FingertipTracker:
         if win[2] - win[0] < 4 or win[3] - win[1] < 4:
             return False
         crop = feature_crop(ref, self.bg, win)
-        return any(c.edge_found and math.hypot(*(c.uv - q)) < cfg.fold_static_r * r
+        # along the finger's axis within fold_static_r, across it within fold_static_lateral_r: a
+        # crease or shading line runs across the finger, and where on it the search puts the
+        # line's "end" shifts along it with the window and the reorientation (IM seed 1 right
+        # view at 1280x720: the lower palm's shading line found 1.1 r across from the set-up's)
+        n = np.array([-down[1], down[0]])
+        lat = max(cfg.fold_static_r, cfg.fold_static_lateral_r)
+        return any(c.edge_found and abs(float((c.uv - q) @ down)) < cfg.fold_static_r * r
+                   and abs(float((c.uv - q) @ n)) < lat * r
                    for c in self._dark_tips(ref, crop, win, down))
 
     @staticmethod
