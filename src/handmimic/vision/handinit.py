@@ -31,7 +31,7 @@ import numpy as np
 
 from handmimic.vision.config import TrackerConfig
 from handmimic.vision.extract import Extractor
-from handmimic.vision.segment import Background, feature_crop, hand_mask, to_grey, uses_skin
+from handmimic.vision.segment import Background, feature_crop, hand_mask, uses_skin
 
 FIVE = ("thumb", "index", "middle", "ring", "little")
 WRIST_OFFSET = 1.066  # palm radii from the palm centre to the wrist point (1.064-1.068 on three rendered hands)
