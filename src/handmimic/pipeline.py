@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import logging
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 from typing import Any, Iterable, Protocol
 
 import numpy as np
@@ -74,7 +74,7 @@ class PipelineConfig:
         from handmimic.vision.tracker import TrackerConfig
 
         d = dict(d or {})
-        known = {"mono", "mono_method", "calib_frames", "palm_tracking", "palm_translation", "ray_xyz", "tracker", "stereo", "ik"}
+        known = PIPELINE_KEYS
         unknown = set(d) - known
         if unknown:
             raise HandmimicError(f"unknown pipeline settings {sorted(unknown)}; expected {', '.join(sorted(known))}")
@@ -89,6 +89,10 @@ class PipelineConfig:
                        ik=IKConfig.from_dict(d.get("ik") or {}))
         except (TypeError, ValueError) as e:
             raise HandmimicError(f"bad pipeline settings: {e}") from None
+
+
+# the top-level keys of a settings file (PipelineConfig's fields)
+PIPELINE_KEYS = frozenset(f.name for f in fields(PipelineConfig))
 
 
 @dataclass
@@ -279,24 +283,19 @@ class Pipeline:
         human = None
         if state == "tracking":
             if self.mono:
+                # mono_method "ray": the solved model's tips on the left view's rays
                 human, ray_tips = self._solve_mono(left.points, frame.left.shape)
-                if self.config.ray_xyz:
-                    # mono_method "ray": the solved model's tips on the left view's rays
-                    for p, (view, tip) in ray_tips.items():
-                        points[p]["xyz"] = [float(v) for v in tip]
-                        points[p]["source"] = "ray"
-                        points[p]["ray_view"] = view
             else:
                 human, ray_tips = self._solve_stereo(xyz, uv_only)
-                if self.config.ray_xyz:
-                    for p, (view, tip) in ray_tips.items():
-                        points[p]["xyz"] = [float(v) for v in tip]
-                        points[p]["source"] = "ray"
-                        points[p]["ray_view"] = view
-                        if view in ("right", "both") and points[p]["right"] is None:
-                            # the ray came from the right tracker's own point (the matcher gave none)
-                            rp = uv_only[p]["right"]
-                            points[p]["right"] = [float(rp[0]), float(rp[1])]
+            if self.config.ray_xyz:
+                for p, (view, tip) in ray_tips.items():
+                    points[p]["xyz"] = [float(v) for v in tip]
+                    points[p]["source"] = "ray"
+                    points[p]["ray_view"] = view
+                    if view in ("right", "both") and points[p]["right"] is None:
+                        # the ray came from the right tracker's own point (the matcher gave none)
+                        rp = uv_only[p]["right"]
+                        points[p]["right"] = [float(rp[0]), float(rp[1])]
         elif state == "init" and self._was_init_done():
             # the user shows the initial pose again (§5): the hand may have moved,
             # so its pose is fitted anew from the next open-hand frames

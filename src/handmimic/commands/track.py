@@ -26,11 +26,9 @@ def _load_config(path: str | None) -> dict | None:
     d = read_yaml(p, "config file") or {}
     if not isinstance(d, dict):
         raise HandmimicError(f"config file {p} must hold a mapping (tracker:, stereo:, ik:, ...)")
-    import dataclasses
+    from handmimic.pipeline import PIPELINE_KEYS
 
-    from handmimic.pipeline import PipelineConfig
-
-    if d and not set(d) & {f.name for f in dataclasses.fields(PipelineConfig)}:
+    if d and not set(d) & PIPELINE_KEYS:
         d = {"tracker": d}  # a file of tracker settings alone
     return d
 
