@@ -41,3 +41,15 @@ def test_cli_bad_background_is_a_usage_error(capsys):
     assert main(["bench", "movements", "--background", "fog", "--sequences", "1"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "--background" in err[0]
+
+
+def test_failing_parts_count_each_sequence_once_per_part():
+    from handmimic.eval.movements import _failing_parts, _parts
+
+    rs = [{"reasons": ["thumb: 24.5 mm off", "index: 28.0 mm off", "index_mcp_fe: 49.0 deg off"]},
+          {"reasons": ["thumb: no 3-D point", "state lost on the last frame"]},
+          {"reasons": []}]
+    parts = _failing_parts(rs)
+    assert parts == {"thumb": 2, "index": 1, "index_mcp_fe": 1, "state": 1}
+    assert list(parts)[0] == "thumb"  # most frequent first
+    assert _parts({"failing_parts": parts}, top=2) == "thumb 2, index 1 ..."

@@ -150,14 +150,30 @@ def bench_movements(sequences: int = 20, workers: int | None = None, size=(640, 
             "median_mm_stereo": mm_st["p50"], "p95_mm_stereo": mm_st["p95"],
             "ray_fraction": n_ray / max(1, sum(len(r["mm"]) for r in rs)),
             "fraction_tracked": float(np.mean([r["fraction_tracked"] for r in rs])) if rs else 0.0,
-            "failures": [f"seed {r['seed']}: {'; '.join(r['reasons'][:3])}" for r in rs if not r["success"]][:5],
+            "failures": [f"seed {r['seed']}: {'; '.join(r['reasons'])}" for r in rs if not r["success"]],
+            "failing_parts": _failing_parts(rs),
         })
     return {"size": f"{size[0]}x{size[1]}", "noise": noise, "render": render, "sequences": sequences, "rows": rows,
             "overall_success": float(np.mean([r["success"] for r in results])) if results else 0.0}
 
 
+def _failing_parts(rs: list[dict]) -> dict[str, int]:
+    """How many sequences failed on each tip / joint / the state, most frequent first
+    (a reason reads ``"<part>: ..."``, or ``"state lost on the last frame"``)."""
+    counts: dict[str, int] = {}
+    for r in rs:
+        for part in {("state" if why.startswith("state") else why.split(":")[0]) for why in r["reasons"]}:
+            counts[part] = counts.get(part, 0) + 1
+    return dict(sorted(counts.items(), key=lambda kv: (-kv[1], kv[0])))
+
+
 def _f(v, fmt="{:.2f}"):
     return "-" if v is None else fmt.format(v)
+
+
+def _parts(row: dict, top: int = 4) -> str:
+    parts = list((row.get("failing_parts") or {}).items())
+    return ", ".join(f"{k} {n}" for k, n in parts[:top]) + (" ..." if len(parts) > top else "")
 
 
 def format_movements(res: dict) -> str:
@@ -166,16 +182,16 @@ def format_movements(res: dict) -> str:
              + "".join(f", {k} {v}" for k, v in (res.get("render") or {}).items()),
              "",
              "| movement | success | paper | median px | median mm | median deg | p95 mm | p95 mm stereo "
-             "| ray pts | tracked |",
-             "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
+             "| ray pts | tracked | fails on |",
+             "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|"]
     for r in res["rows"]:
         lines.append(f"| {r['movement']} | {r['success']:.0%} | {r['paper']:.0%} | {_f(r['median_px'])} | "
                      f"{_f(r['median_mm'])} | {_f(r['median_deg'])} | {_f(r['p95_mm'])} | "
                      f"{_f(r.get('p95_mm_stereo'))} | {r.get('ray_fraction', 0.0):.0%} | "
-                     f"{r['fraction_tracked']:.1%} |")
+                     f"{r['fraction_tracked']:.1%} | {_parts(r)} |")
     lines.append(f"\noverall success: {res['overall_success']:.1%}")
-    fails = [(r["movement"], f) for r in res["rows"] for f in r["failures"]]
+    fails = [(r["movement"], f) for r in res["rows"] for f in r["failures"][:5]]
     if fails:
-        lines.append("\nfailures (first few per movement):")
+        lines.append("\nfailures (at most 5 per movement; all of them in the JSON):")
         lines += [f"- {m} {f}" for m, f in fails]
     return "\n".join(lines)
