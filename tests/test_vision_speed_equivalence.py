@@ -249,3 +249,85 @@ def test_group_peaks_equal_the_reference():
                       int(rng.integers(0, 5))) for _ in range(n)]
         got, want = group_peaks(peaks, 6.0), _ref_group_peaks(peaks, 6.0)
         assert [[id(p) for p in g] for g in got] == [[id(p) for p in g] for g in want]
+
+
+# ---- the open-hand search on the component's box (handinit.find_open_hand) ----------------------
+def _ref_contour_peaks(cnt, c, rho, shape):
+    """handinit._contour_peaks as it was: every contour point judged in a Python loop."""
+    d = np.hypot(cnt[:, 0] - c[0], cnt[:, 1] - c[1])
+    n = len(d)
+    k = max(3, int(rho * 0.15))
+    ker = np.ones(2 * k + 1) / (2 * k + 1)
+    ds = np.convolve(np.concatenate([d[-k:], d, d[:k]]), ker, mode="valid")
+    L = max(5, int(rho * 1.2))
+    h, w = shape
+    out = []
+    ext = np.concatenate([ds[-L:], ds, ds[:L]])
+    for i in range(n):
+        seg = ext[i: i + 2 * L + 1]
+        if ds[i] < seg.max() or ds[i] < 1.25 * rho:
+            continue
+        if out and i - out[-1] < L:
+            continue
+        prom = ds[i] - max(seg[:L].min(), seg[L + 1:].min())
+        if prom < 0.45 * rho:
+            continue
+        x, y = cnt[i]
+        if x <= 2 or y <= 2 or x >= w - 3 or y >= h - 3:
+            continue
+        out.append(i)
+    return out
+
+
+def test_contour_peaks_equal_the_per_point_loop():
+    from handmimic.vision.handinit import _contour_peaks
+
+    rng = np.random.default_rng(5)
+    compared = 0
+    for it in range(60):
+        n = int(rng.integers(8, 900))
+        a = np.linspace(0, 2 * np.pi, n, endpoint=False)
+        rad = 60 + 40 * np.maximum(0, np.sin(5 * a + rng.uniform(0, 6))) ** 3 + rng.normal(0, 1, n)
+        if it % 4 == 0:
+            rad = np.round(rad / 4) * 4  # plateaus: equal maxima
+        cnt = np.stack([300 + rad * np.cos(a), 240 + rad * np.sin(a)], axis=1)
+        rho = float(rng.uniform(3, 60))
+        got = _contour_peaks(cnt, np.array([300.0, 240.0]), rho, (480, 640))
+        assert got == _ref_contour_peaks(cnt, np.array([300.0, 240.0]), rho, (480, 640))
+        compared += len(got)
+    assert compared > 50
+
+
+def test_open_hand_on_the_component_box_equals_the_whole_frame(monkeypatch):
+    """find_open_hand labels the foreground's bounding box and measures the hand on its
+    component's box: the very OpenHand of the whole-frame masks, hands touching the border too."""
+    from handmimic.vision import handinit
+    from handmimic.vision.config import TrackerConfig
+    from handmimic.vision.segment import classify_background, hand_mask
+
+    cfg = TrackerConfig()
+    rng = np.random.default_rng(6)
+    found = 0
+    for palm, ang in [((320, 300), 0.0), ((100, 330), 12.0), ((560, 250), -15.0), ((320, 440), 5.0), ((320, 120), 180.0)]:
+        img, _ = hand_image(palm=palm, angle_deg=ang, noise=3.0, rng=rng)
+        bg = classify_background(img)
+        got = handinit.find_open_hand(img, bg, cfg)
+        # the reference: the whole frame's labels and the component's whole-frame mask
+        m = cv2.morphologyEx(hand_mask(img, bg), cv2.MORPH_OPEN, np.ones((3, 3), np.uint8))
+        n, labels, stats, _ = cv2.connectedComponentsWithStats(m, connectivity=8)
+        want = None
+        for lab in (np.argsort(-stats[1:, cv2.CC_STAT_AREA]) + 1)[:3]:
+            if stats[lab, cv2.CC_STAT_AREA] < 0.004 * img.size:
+                break
+            want = handinit._hand_from_component(img, labels == lab, bg, cfg)
+            if want is not None:
+                break
+        assert (got is None) == (want is None), palm
+        if got is None:
+            continue
+        found += 1
+        assert got.radius == want.radius and got.palm_radius == want.palm_radius and got.contrast == want.contrast
+        assert np.array_equal(got.palm_centre, want.palm_centre) and np.array_equal(got.wrist, want.wrist)
+        for k in got.tips:
+            assert np.array_equal(got.tips[k], want.tips[k]) and np.array_equal(got.directions[k], want.directions[k])
+    assert found >= 3

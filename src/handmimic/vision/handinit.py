@@ -63,7 +63,14 @@ def _contour_peaks(cnt: np.ndarray, c: np.ndarray, rho: float, shape) -> list[in
     h, w = shape
     out = []
     ext = np.concatenate([ds[-L:], ds, ds[:L]])
-    for i in range(n):
+    if len(ext) >= n + 2 * L:
+        # (speed) the window maxima at once; the few points that are their window's maximum are
+        # then judged one by one, as the loop below does for every point
+        top = np.lib.stride_tricks.sliding_window_view(ext, 2 * L + 1)[:n].max(axis=1)
+        todo = np.flatnonzero((ds >= top) & (ds >= 1.25 * rho)).tolist()
+    else:
+        todo = range(n)
+    for i in todo:
         seg = ext[i: i + 2 * L + 1]
         if ds[i] < seg.max() or ds[i] < 1.25 * rho:
             continue
@@ -103,28 +110,45 @@ def find_open_hand(image: np.ndarray, bg: Background, config: TrackerConfig,
             return None
         mask = hand_mask(image, bg)
     mask = cv2.morphologyEx(mask, cv2.MORPH_OPEN, np.ones((3, 3), np.uint8))
-    n, labels, stats, _ = cv2.connectedComponentsWithStats(mask, connectivity=8)
+    # (speed) the components of the foreground's bounding box only (the labels keep their raster
+    # order, the stats are shifted back to the frame), with the 1 px frame of _hand_from_component
+    rx, ry, rw, rh = cv2.boundingRect(mask)
+    if rw == 0 or rh == 0:
+        return None
+    rx, ry, rx1, ry1 = max(0, rx - 1), max(0, ry - 1), min(w, rx + rw + 1), min(h, ry + rh + 1)
+    n, labels, stats, _ = cv2.connectedComponentsWithStats(mask[ry:ry1, rx:rx1], connectivity=8)
+    stats[:, 0] += rx
+    stats[:, 1] += ry
     order = np.argsort(-stats[1:, cv2.CC_STAT_AREA]) + 1
     min_area = 0.004 * h * w
     for lab in order[:3]:
         if stats[lab, cv2.CC_STAT_AREA] < min_area:
             break
-        hand = _hand_from_component(grey, labels == lab, bg, config, uses_skin(image, bg))
+        # (speed) the component's bounding box and a 1 px frame of background around it: the
+        # distance transform, its plateau and the outer contour are those of the whole frame
+        x, y, bw, bh = (int(v) for v in stats[lab, :4])
+        box = (max(0, x - 1), max(0, y - 1), min(w, x + bw + 1), min(h, y + bh + 1))
+        comp = labels[box[1] - ry:box[3] - ry, box[0] - rx:box[2] - rx] == lab
+        hand = _hand_from_component(grey, comp, bg, config, uses_skin(image, bg), offset=box[:2])
         if hand is not None:
             return hand
     return None
 
 
 def _hand_from_component(grey, comp: np.ndarray, bg: Background, cfg: TrackerConfig,
-                         skin: bool = False) -> OpenHand | None:
+                         skin: bool = False, offset: tuple[int, int] = (0, 0)) -> OpenHand | None:
+    """``comp``: the component's mask (bool), the whole frame or a box of it at ``offset`` =
+    (x0, y0) px that holds the component and a 1 px frame of background (where the box does not
+    reach the image border)."""
+    ox, oy = offset
     m = comp.astype(np.uint8) * 255
     dt = cv2.distanceTransform(m, cv2.DIST_L2, 5)
     rho = float(dt.max())
     ys, xs = np.nonzero(dt >= 0.9 * rho)  # the plateau's centroid (the argmax wanders along it)
-    c = np.array([xs.mean(), ys.mean()], float)
+    c = np.array([(xs + ox).mean(), (ys + oy).mean()], float)
     if rho < 6 or rho > 0.4 * min(grey.shape):  # no palm, or no background around it
         return None
-    cnts, _ = cv2.findContours(m, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
+    cnts, _ = cv2.findContours(m, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE, offset=(ox, oy))
     cnt = max(cnts, key=len)[:, 0, :].astype(float)
     peaks = _contour_peaks(cnt, c, rho, grey.shape)
     if len(peaks) < 5:
@@ -164,9 +188,10 @@ def _hand_from_component(grey, comp: np.ndarray, bg: Background, cfg: TrackerCon
         vals = []
         for t in (0.35, 0.45, 0.55):
             q = p - t * rho * dvec
-            x, y = int(round(q[0])), int(round(q[1]))
+            x, y = int(round(q[0])) - ox, int(round(q[1])) - oy
             rr = max(1, int(0.25 * rho))
-            patch = dt[max(0, y - rr): y + rr + 1, max(0, x - rr): x + rr + 1]
+            # (the box's frame and all beyond it is background: 0, as an empty patch gives)
+            patch = dt[max(0, y - rr): max(0, y + rr + 1), max(0, x - rr): max(0, x + rr + 1)]
             vals.append(float(patch.max()) if patch.size else 0.0)
         radii.append(float(np.median(vals)))
     radius = float(np.median(radii[1:]))
