@@ -177,3 +177,48 @@ def test_a_flat_right_view_gives_no_reliable_match(rendered):
     blank = np.zeros_like(left)
     res = StereoMatcher(rig, StereoConfig(correlate="always")).match(left, blank, _uv(rig, pts, "left"), radius_px=9.0)
     assert all(not res[n].reliable and res[n].score <= -1.0 for n in NAMES)
+
+
+def test_undistort_normalized_equals_the_two_rig_methods_bit_for_bit():
+    rig = Rig.ideal(640, 480, baseline_mm=90.0, D1=[-0.25, 0.04, 5e-4, -5e-4, 0], D2=[0.05, -0.02, 0, 1e-4, 0])
+    rng = np.random.default_rng(1)
+    uv = rng.uniform([-20, -20], [660, 500], (400, 2))
+    for view in ("left", "right"):
+        n, q = rig.undistort_normalized(uv, view)
+        assert np.array_equal(n, rig.normalized_points(uv, view)) and np.array_equal(q, rig.undistort_points(uv, view))
+        n1, q1 = rig.undistort_normalized(uv[:1], view)  # one point alone: the same values
+        assert np.array_equal(n1, n[:1]) and np.array_equal(q1, q[:1])
+    plain = Rig.ideal(640, 480, baseline_mm=90.0)
+    n, q = plain.undistort_normalized(uv, "left")
+    assert np.array_equal(q, uv) and np.allclose(n, plain.normalized_points(uv, "left"), atol=1e-15)
+    assert rig.undistort_normalized(np.zeros((0, 2)), "left")[0].shape == (0, 2)
+
+
+def test_the_frame_cache_of_undistorted_points_changes_no_match():
+    """With lens distortion the matcher undistorts each pixel once per frame (StereoMatcher._undist):
+    the same StereoPoints, bit for bit, as undistorting every time (the cache emptied on each use)."""
+    from handmimic.synth.render import StereoRenderer
+
+    rig = Rig.ideal(640, 480, baseline_mm=80.0, D1=[-0.22, 0.04, 5e-4, 0, 0], D2=[-0.18, 0.02, 0, -5e-4, 0])
+    model = HandModel()
+    pose = HandPose.facing_camera(520.0, offset=(40.0, 85.0))
+    with StereoRenderer(rig) as r:
+        left, right = r.render(zero_joints(), pose)
+    pts = model.points(zero_joints(), pose)
+    ul, ur = _uv(rig, pts, "left"), _uv(rig, pts, "right")
+    win = {n: (int(ur[n][0]) - 30, int(ur[n][1]) - 30, int(ur[n][0]) + 30, int(ur[n][1]) + 30) for n in NAMES}
+    rr = SimpleNamespace(state="tracking", points={n: tuple(ur[n] + 0.3) for n in NAMES}, windows=win, radius=8.0)
+
+    class Uncached(StereoMatcher):
+        def _undist(self, view, pts_):
+            self._nc[view].clear()
+            return super()._undist(view, pts_)
+
+    for right_result in (None, rr):
+        for cfg in (StereoConfig(), StereoConfig(correlate="always", refine=False)):
+            a = StereoMatcher(rig, cfg).match(left, right, ul, right_result, radius_px=8.0)
+            b = Uncached(rig, cfg).match(left, right, ul, right_result, radius_px=8.0)
+            for n in NAMES:
+                assert a[n].reliable == b[n].reliable and a[n].right == b[n].right, n
+                assert np.array_equal(a[n].xyz, b[n].xyz) and a[n].disparity_px == b[n].disparity_px, n
+            assert sum(a[n].reliable for n in NAMES) >= 4

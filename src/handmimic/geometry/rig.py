@@ -228,6 +228,27 @@ class Rig:
         out = cv2.undistortPoints(p.reshape(-1, 1, 2), K, D, P=K, criteria=_UNDISTORT_CRITERIA)
         return out.reshape(-1, 2)
 
+    def undistort_normalized(self, uv, view: str = "left") -> tuple[np.ndarray, np.ndarray]:
+        """Both :meth:`normalized_points` and :meth:`undistort_points` of pixels ``uv`` (N, 2) of
+        ``view`` from one ``cv2.undistortPoints`` call: ((N, 2) normalised coordinates, (N, 2) ideal
+        px), each bit for bit what those two methods give (OpenCV maps the normalised point through
+        ``P = K`` in double, as done here). For a caller that needs both of the same points (the
+        stereo matcher: the ideal pixels for the epipolar geometry, the normalised coordinates for
+        the triangulation)."""
+        p = _pts(uv, 2, "uv")
+        K, D, _, _ = self._view(view)
+        if len(p) == 0:
+            return np.zeros((0, 2)), np.zeros((0, 2))
+        if not np.any(D):
+            return (p - K[:2, 2]) @ np.linalg.inv(K[:2, :2]).T, p.copy()
+        n = cv2.undistortPoints(p.reshape(-1, 1, 2), K, D, criteria=_UNDISTORT_CRITERIA).reshape(-1, 2)
+        (k00, k01, k02), (k10, k11, k12), (k20, k21, k22) = K.tolist()
+        ideal = []
+        for x, y in n.tolist():
+            ww = 1.0 / (k20 * x + k21 * y + k22)
+            ideal.append(((k00 * x + k01 * y + k02) * ww, (k10 * x + k11 * y + k12) * ww))
+        return n, np.array(ideal, float).reshape(-1, 2)
+
     def normalized_points(self, uv, view: str = "left", distorted: bool = True) -> np.ndarray:
         """(N, 2) normalised image coordinates ``(x/z, y/z)`` of pixels ``uv`` (N, 2) of ``view``."""
         p = _pts(uv, 2, "uv")

@@ -229,6 +229,7 @@ class StereoMatcher:
         self._P1 = np.hstack([np.eye(3), np.zeros((3, 1))])
         self._P2 = np.hstack([rig.R, rig.T[:, None]])
         self._masks: dict = {}
+        self._nc: dict = {"left": {}, "right": {}}  # the frame's undistorted pixels (_undist)
         self._zcap: float | None = None  # a folded tip lies in front of the palm: the search's far depth, mm
         self._fB = float(rig.K1[0, 0]) * float(rig.baseline_mm)
         self._refine_now = False
@@ -257,6 +258,19 @@ class StereoMatcher:
 
     def _ideal_right(self, uv):
         return self.rig.undistort_points(np.asarray(uv, float).reshape(-1, 2), "right")
+
+    def _undist(self, view: str, pts: list) -> list:
+        """Ideal px of distorted pixels ``pts`` ((u, v) float tuples) of ``view``, through the frame's
+        cache (:meth:`match` empties it): one :meth:`Rig.undistort_normalized` call for those not
+        seen yet this frame, their normalised coordinates kept for :meth:`_triangulate`. (Speed: with
+        lens distortion a tip was undistorted up to three times per frame; the same values.)"""
+        c = self._nc[view]
+        miss = list(dict.fromkeys(p for p in pts if p not in c))
+        if miss:
+            nn, qq = self.rig.undistort_normalized(np.array(miss, float), view)
+            for p, a, b in zip(miss, nn.tolist(), qq.tolist()):
+                c[p] = (a, b)
+        return [c[p][1] for p in pts]
 
     def _line_distorted(self, line, centre):
         """The line as a linear function of distorted right pixels near ``centre``: (A, B, C), A^2+B^2 = 1."""
@@ -330,8 +344,18 @@ class StereoMatcher:
     def _triangulate(self, uv_left, uv_right) -> np.ndarray:
         """(N, 3) mm: :meth:`Rig.triangulate` of distorted pixel lists, without its per-call set-up."""
         a, b = np.array(uv_left, float), np.array(uv_right, float)
-        a = self.rig.normalized_points(a, "left") if self._dist_left else (a - self._c1) @ self._Ki1
-        b = self.rig.normalized_points(b, "right") if self._dist_right else (b - self._c2) @ self._Ki2
+        if self._dist_left:  # (the normalised coordinates the frame's undistortions left in the cache)
+            keys = [(float(u), float(v)) for u, v in a.tolist()]
+            self._undist("left", keys)
+            a = np.array([self._nc["left"][k][0] for k in keys], float).reshape(-1, 2)
+        else:
+            a = (a - self._c1) @ self._Ki1
+        if self._dist_right:
+            keys = [(float(u), float(v)) for u, v in b.tolist()]
+            self._undist("right", keys)
+            b = np.array([self._nc["right"][k][0] for k in keys], float).reshape(-1, 2)
+        else:
+            b = (b - self._c2) @ self._Ki2
         X = cv2.triangulatePoints(self._P1, self._P2, a.T.copy(), b.T.copy())
         return (X[:3] / X[3]).T
 
@@ -438,11 +462,14 @@ class StereoMatcher:
             else:
                 uvs[name] = uv
         ideal = {}
+        self._nc = {"left": {}, "right": {}}  # this frame's undistorted pixels (_undist)
         if uvs:  # one undistortion call per frame for the left points
             names = list(uvs)
-            q = self.rig.undistort_points(np.array([uvs[n] for n in names]), "left") if self._dist_left else None
+            q = self._undist("left", [uvs[n] for n in names]) if self._dist_left else None
             for k, n in enumerate(names):
-                ideal[n] = (float(q[k, 0]), float(q[k, 1])) if q is not None else uvs[n]
+                ideal[n] = (float(q[k][0]), float(q[k][1])) if q is not None else uvs[n]
+            if self._dist_right:  # and one for the right tracker's points
+                self._undist("right", [p for p in (_finite_uv(rpoints.get(n)) for n in names) if p is not None])
         fl, fr = (folded or {}).get("left") or {}, (folded or {}).get("right") or {}
         z = self._ref_depth
         self._refine_now = bool(cfg.refine and z is not None and z * z >= cfg.refine_mm_per_px * self._fB)
@@ -628,7 +655,7 @@ class StereoMatcher:
         short = None  # the tracker's point judged alone (what a refinement that cannot run falls back to)
         if tracked is not None and cfg.correlate != "always" and cfg.use_tracker_point and \
                 not cfg.require_agreement:
-            ti = self._ideal_right(tracked)[0] if self._dist_right else tracked
+            ti = self._undist("right", [tracked])[0] if self._dist_right else tracked
             epi = float(abs(line[0] * ti[0] + line[1] * ti[1] + line[2]))
             d_t = _disp(ti, pi, t)
             ok = epi <= cfg.max_epipolar_px and d_t is not None and dlo <= d_t <= dhi
@@ -709,9 +736,8 @@ class StereoMatcher:
         if cfg.snap_to_line:
             mx, my = mx - e * A, my - e * B
         if self._dist_right:
-            q = self.rig.undistort_points(np.array([(mx, my)] + ([tracked] if tracked is not None else [])),
-                                          "right")
-            mi, ti = (q[0, 0], q[0, 1]), (None if tracked is None else (q[1, 0], q[1, 1]))
+            q = self._undist("right", [(float(mx), float(my))] + ([tracked] if tracked is not None else []))
+            mi, ti = q[0], (None if tracked is None else q[1])
         else:
             mi, ti = (mx, my), tracked
         disp = _disp(mi, pi, t)
