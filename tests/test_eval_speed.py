@@ -28,3 +28,16 @@ def test_server_process_serves_a_command_and_stops():
     except OSError:
         listening = False
     assert not listening
+
+
+def test_format_speed_names_the_distortion_and_the_p99_ratio():
+    from handmimic.eval.speed import format_speed
+
+    r = {"size": "640x480", "frames": 50, "repeats": 3, "distortion": True, "pipeline_ms_median": 10.0,
+         "pipeline_ms_p99": 25.0, "p99_over_median": 2.5, "fps": 100.0, "paper_fps": 10,
+         "per_stage_ms": {"track_left": {"median": 4.0, "p99": 9.0}}}
+    text = format_speed(r)
+    assert "(lens distortion)" in text and "p99 / median: 2.50" in text and "| track_left | 4.000 | 9.000 |" in text
+    r.pop("distortion"), r.pop("p99_over_median")  # an older result: no such lines
+    text = format_speed(r)
+    assert "distortion" not in text and "p99 / median" not in text

@@ -77,8 +77,9 @@ class _ServerProcess:
 
 
 def bench_speed(movement: str = "TIMR", seed: int = 0, size=(640, 480), repeats: int = 3,
-                send: bool = True, progress: bool = True) -> dict:
-    """Median and p99 ms of each stage and of the pipeline, and the fps it gives."""
+                send: bool = True, progress: bool = True, distortion: bool = False) -> dict:
+    """Median and p99 ms of each stage and of the pipeline, and the fps it gives; ``distortion``:
+    a rig with lens distortion (as ``bench movements --distortion``)."""
     from handmimic.io.sequence import Sequence
     from handmimic.pipeline import Pipeline
     from handmimic.robot.description import RobotDescription
@@ -87,7 +88,8 @@ def bench_speed(movement: str = "TIMR", seed: int = 0, size=(640, 480), repeats:
 
     core = _one_core()
     with tempfile.TemporaryDirectory() as tmp:
-        seq_dir = generate_sequence(movement, seed, Path(tmp) / "seq", size=size, progress=progress)
+        seq_dir = generate_sequence(movement, seed, Path(tmp) / "seq", size=size, distortion=distortion,
+                                    progress=progress)
         seq = Sequence.open(seq_dir)
         frames = list(seq.frames())
         rig = seq.rig
@@ -123,9 +125,10 @@ def bench_speed(movement: str = "TIMR", seed: int = 0, size=(640, 480), repeats:
     med = float(np.median(tot))
     return {
         "movement": movement, "size": f"{size[0]}x{size[1]}", "frames": len(frames),
-        "repeats": repeats,
+        "repeats": repeats, "distortion": bool(distortion),
         "pipeline_ms_median": med,
         "pipeline_ms_p99": float(np.percentile(tot, 99)),
+        "p99_over_median": float(np.percentile(tot, 99)) / med if med > 0 else None,  # issue #6: <= 2
         "fps": 1000.0 / med if med > 0 else None,
         "per_stage_ms": {k: {"median": float(np.median(v)), "p99": float(np.percentile(v, 99))}
                          for k, v in per_stage.items() if v},
@@ -134,10 +137,13 @@ def bench_speed(movement: str = "TIMR", seed: int = 0, size=(640, 480), repeats:
 
 
 def format_speed(r: dict) -> str:
-    lines = [f"pipeline speed, {r['size']} stereo, {r['frames']} frames x {r['repeats']}, one core",
+    lines = [f"pipeline speed, {r['size']} stereo{' (lens distortion)' if r.get('distortion') else ''}, "
+             f"{r['frames']} frames x {r['repeats']}, one core",
              "", "| stage | median ms | p99 ms |", "|---|---:|---:|"]
     for k, v in r["per_stage_ms"].items():
         lines.append(f"| {k} | {v['median']:.3f} | {v['p99']:.3f} |")
     lines.append(f"| **whole pipeline** | **{r['pipeline_ms_median']:.3f}** | **{r['pipeline_ms_p99']:.3f}** |")
     lines += ["", f"fps (1000 / median): {r['fps']:.0f}   (paper: {r['paper_fps']} fps on a Pentium III)"]
+    if r.get("p99_over_median") is not None:
+        lines.append(f"p99 / median: {r['p99_over_median']:.2f}")
     return "\n".join(lines)
