@@ -8,7 +8,7 @@ tracker really cut out.
 
 Old vs new in the same process, interleaved: ``--ref REV`` builds the
 reference package from the current tree with the files of the speed work
-(vision/extract.py, templates.py, segment.py, kalman.py, associate.py) taken
+(vision/extract.py, templates.py, segment.py, kalman.py, associate.py, handinit.py) taken
 from git revision REV (default 003e2ee, before it), renamed ``handmimic_ref``
 so that both import side by side; each repeat runs new, then ref, over the
 same frames; the points of the two are compared (max |difference| px).
@@ -39,7 +39,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "src"))
 
-SPEED_FILES = ("extract", "templates", "segment", "kalman", "associate")
+SPEED_FILES = ("extract", "templates", "segment", "kalman", "associate", "handinit")
 POINTS7 = ("thumb", "index", "middle", "ring", "wrist")
 
 
