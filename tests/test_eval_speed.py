@@ -35,9 +35,12 @@ def test_format_speed_names_the_distortion_and_the_p99_ratio():
 
     r = {"size": "640x480", "frames": 50, "repeats": 3, "distortion": True, "pipeline_ms_median": 10.0,
          "pipeline_ms_p99": 25.0, "p99_over_median": 2.5, "fps": 100.0, "paper_fps": 10,
+         "cpu_ms_median": 8.0, "cpu_ms_p99": 12.5,
          "per_stage_ms": {"track_left": {"median": 4.0, "p99": 9.0}}}
     text = format_speed(r)
     assert "(lens distortion)" in text and "p99 / median: 2.50" in text and "| track_left | 4.000 | 9.000 |" in text
-    r.pop("distortion"), r.pop("p99_over_median")  # an older result: no such lines
+    assert "median 8.000 ms, p99 12.500 ms" in text
+    for k in ("distortion", "p99_over_median", "cpu_ms_median", "cpu_ms_p99"):  # an older result: no such lines
+        r.pop(k)
     text = format_speed(r)
-    assert "distortion" not in text and "p99 / median" not in text
+    assert "distortion" not in text and "p99 / median" not in text and "CPU time" not in text

@@ -7,7 +7,9 @@ listening on loopback). The process is pinned to one core and OpenCV to one
 thread; the simulator server runs in a process of its own (as a robot
 controller would), on another core when there is one, so that its physics
 thread does not share the timed core. The paper ran at 10 frames per second on
-a Pentium III (§5).
+a Pentium III (§5). On a shared machine the wall times include the time other
+processes took of the core; the timed thread's own CPU time per frame is
+reported beside them (``cpu_ms_median``, ``cpu_ms_p99``).
 """
 
 from __future__ import annotations
@@ -102,16 +104,19 @@ def bench_speed(movement: str = "TIMR", seed: int = 0, size=(640, 480), repeats:
         link = RobotLink(f"tcp://127.0.0.1:{server.port}")
     per_stage = {s: [] for s in STAGES}
     total = []
+    cpu = []  # this thread's CPU time per frame: what preemption on a shared machine leaves alone
     try:
         for _ in range(repeats):
             pipe = Pipeline(rig, mapper=mapper)
             for fr in frames:
+                c0 = time.thread_time()
                 t0 = time.perf_counter()
                 res = pipe.process(fr)
                 t1 = time.perf_counter()
                 if link is not None and res.record.get("robot"):
                     link.send(res.record["robot"])
                 t2 = time.perf_counter()
+                cpu.append((time.thread_time() - c0) * 1e3)
                 for k, v in res.stage_ms.items():
                     per_stage[k].append(v)
                 per_stage["send"].append((t2 - t1) * 1e3)
@@ -129,6 +134,8 @@ def bench_speed(movement: str = "TIMR", seed: int = 0, size=(640, 480), repeats:
         "pipeline_ms_median": med,
         "pipeline_ms_p99": float(np.percentile(tot, 99)),
         "p99_over_median": float(np.percentile(tot, 99)) / med if med > 0 else None,  # issue #6: <= 2
+        "cpu_ms_median": float(np.median(cpu)),
+        "cpu_ms_p99": float(np.percentile(cpu, 99)),
         "fps": 1000.0 / med if med > 0 else None,
         "per_stage_ms": {k: {"median": float(np.median(v)), "p99": float(np.percentile(v, 99))}
                          for k, v in per_stage.items() if v},
@@ -146,4 +153,7 @@ def format_speed(r: dict) -> str:
     lines += ["", f"fps (1000 / median): {r['fps']:.0f}   (paper: {r['paper_fps']} fps on a Pentium III)"]
     if r.get("p99_over_median") is not None:
         lines.append(f"p99 / median: {r['p99_over_median']:.2f}")
+    if r.get("cpu_ms_median") is not None:
+        lines.append(f"CPU time of the timed thread per frame: median {r['cpu_ms_median']:.3f} ms, "
+                     f"p99 {r['cpu_ms_p99']:.3f} ms (wall time minus what other processes took of the core)")
     return "\n".join(lines)
