@@ -679,6 +679,8 @@ class FingertipTracker:
                 along, lat = -float(off @ ax), abs(float(off @ n))
                 if abs(along) > span or lat > lat_max or float(c.direction @ -ax) < cos_d:
                     continue
+                if mask is None or not self._body_above(mask, mwin, c.uv, ax, n, r, 2.0 * r):
+                    continue  # (speed: the body test below, first: it spares _was_there's search)
                 if float((c.uv - palm) @ ax) < 0.0:
                     continue  # below the palm centre: not a folded tip
                 if self._was_there(c.uv, palm, -ax):
