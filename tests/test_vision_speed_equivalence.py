@@ -300,28 +300,23 @@ def test_contour_peaks_equal_the_per_point_loop():
 
 def test_open_hand_on_the_component_box_equals_the_whole_frame(monkeypatch):
     """find_open_hand labels the foreground's bounding box and measures the hand on its
-    component's box: the very OpenHand of the whole-frame masks, hands touching the border too."""
+    component's box: the very OpenHand of the whole frame (the boxes made the whole frame, by a
+    boundingRect that returns it, is the code as it was), hands touching the border too."""
     from handmimic.vision import handinit
     from handmimic.vision.config import TrackerConfig
-    from handmimic.vision.segment import classify_background, hand_mask
+    from handmimic.vision.segment import classify_background
 
     cfg = TrackerConfig()
     rng = np.random.default_rng(6)
     found = 0
+    real_box = cv2.boundingRect
     for palm, ang in [((320, 300), 0.0), ((100, 330), 12.0), ((560, 250), -15.0), ((320, 440), 5.0), ((320, 120), 180.0)]:
         img, _ = hand_image(palm=palm, angle_deg=ang, noise=3.0, rng=rng)
         bg = classify_background(img)
         got = handinit.find_open_hand(img, bg, cfg)
-        # the reference: the whole frame's labels and the component's whole-frame mask
-        m = cv2.morphologyEx(hand_mask(img, bg), cv2.MORPH_OPEN, np.ones((3, 3), np.uint8))
-        n, labels, stats, _ = cv2.connectedComponentsWithStats(m, connectivity=8)
-        want = None
-        for lab in (np.argsort(-stats[1:, cv2.CC_STAT_AREA]) + 1)[:3]:
-            if stats[lab, cv2.CC_STAT_AREA] < 0.004 * img.size:
-                break
-            want = handinit._hand_from_component(img, labels == lab, bg, cfg)
-            if want is not None:
-                break
+        monkeypatch.setattr(cv2, "boundingRect", lambda m: (0, 0, m.shape[1], m.shape[0]))
+        want = handinit.find_open_hand(img, bg, cfg)
+        monkeypatch.setattr(cv2, "boundingRect", real_box)
         assert (got is None) == (want is None), palm
         if got is None:
             continue

@@ -110,13 +110,15 @@ def find_open_hand(image: np.ndarray, bg: Background, config: TrackerConfig,
             return None
         mask = hand_mask(image, bg)
     mask = cv2.morphologyEx(mask, cv2.MORPH_OPEN, np.ones((3, 3), np.uint8))
-    # (speed) the components of the foreground's bounding box only (the labels keep their raster
-    # order, the stats are shifted back to the frame), with the 1 px frame of _hand_from_component
+    # (speed) the components of the foreground's bounding box only, 1 px wider (their labels keep
+    # the raster order), put back into a frame-sized label image; the stats shifted to the frame
     rx, ry, rw, rh = cv2.boundingRect(mask)
     if rw == 0 or rh == 0:
         return None
     rx, ry, rx1, ry1 = max(0, rx - 1), max(0, ry - 1), min(w, rx + rw + 1), min(h, ry + rh + 1)
-    n, labels, stats, _ = cv2.connectedComponentsWithStats(mask[ry:ry1, rx:rx1], connectivity=8)
+    n, box_labels, stats, _ = cv2.connectedComponentsWithStats(mask[ry:ry1, rx:rx1], connectivity=8)
+    labels = np.zeros((h, w), box_labels.dtype)
+    labels[ry:ry1, rx:rx1] = box_labels
     stats[:, 0] += rx
     stats[:, 1] += ry
     order = np.argsort(-stats[1:, cv2.CC_STAT_AREA]) + 1
@@ -124,24 +126,21 @@ def find_open_hand(image: np.ndarray, bg: Background, config: TrackerConfig,
     for lab in order[:3]:
         if stats[lab, cv2.CC_STAT_AREA] < min_area:
             break
-        # (speed) the component's bounding box and a 1 px frame of background around it: the
-        # distance transform, its plateau and the outer contour are those of the whole frame
-        x, y, bw, bh = (int(v) for v in stats[lab, :4])
-        box = (max(0, x - 1), max(0, y - 1), min(w, x + bw + 1), min(h, y + bh + 1))
-        comp = labels[box[1] - ry:box[3] - ry, box[0] - rx:box[2] - rx] == lab
-        hand = _hand_from_component(grey, comp, bg, config, uses_skin(image, bg), offset=box[:2])
+        hand = _hand_from_component(grey, labels == lab, bg, config, uses_skin(image, bg))
         if hand is not None:
             return hand
     return None
 
 
 def _hand_from_component(grey, comp: np.ndarray, bg: Background, cfg: TrackerConfig,
-                         skin: bool = False, offset: tuple[int, int] = (0, 0)) -> OpenHand | None:
-    """``comp``: the component's mask (bool), the whole frame or a box of it at ``offset`` =
-    (x0, y0) px that holds the component and a 1 px frame of background (where the box does not
-    reach the image border)."""
-    ox, oy = offset
+                         skin: bool = False) -> OpenHand | None:
     m = comp.astype(np.uint8) * 255
+    # (speed) the component's bounding box and a 1 px frame of background around it (where the box
+    # does not reach the image border): the distance transform, its plateau and the outer contour
+    # are those of the whole frame, at the offset (ox, oy)
+    bx, by, bw, bh = cv2.boundingRect(m)
+    ox, oy = max(0, bx - 1), max(0, by - 1)
+    m = m[oy:min(m.shape[0], by + bh + 1), ox:min(m.shape[1], bx + bw + 1)]
     dt = cv2.distanceTransform(m, cv2.DIST_L2, 5)
     rho = float(dt.max())
     ys, xs = np.nonzero(dt >= 0.9 * rho)  # the plateau's centroid (the argmax wanders along it)
