@@ -7,7 +7,9 @@ listening on loopback). The process is pinned to one core and OpenCV to one
 thread; the simulator server runs in a process of its own (as a robot
 controller would), on another core when there is one, so that its physics
 thread does not share the timed core. The paper ran at 10 frames per second on
-a Pentium III (§5).
+a Pentium III (§5). On a shared machine the wall times include the time other
+processes took of the core; the timed thread's own CPU time per frame is
+reported beside them (``cpu_ms_median``, ``cpu_ms_p99``).
 """
 
 from __future__ import annotations
@@ -77,8 +79,9 @@ class _ServerProcess:
 
 
 def bench_speed(movement: str = "TIMR", seed: int = 0, size=(640, 480), repeats: int = 3,
-                send: bool = True, progress: bool = True) -> dict:
-    """Median and p99 ms of each stage and of the pipeline, and the fps it gives."""
+                send: bool = True, progress: bool = True, distortion: bool = False) -> dict:
+    """Median and p99 ms of each stage and of the pipeline, and the fps it gives; ``distortion``:
+    a rig with lens distortion (as ``bench movements --distortion``)."""
     from handmimic.io.sequence import Sequence
     from handmimic.pipeline import Pipeline
     from handmimic.robot.description import RobotDescription
@@ -87,7 +90,8 @@ def bench_speed(movement: str = "TIMR", seed: int = 0, size=(640, 480), repeats:
 
     core = _one_core()
     with tempfile.TemporaryDirectory() as tmp:
-        seq_dir = generate_sequence(movement, seed, Path(tmp) / "seq", size=size, progress=progress)
+        seq_dir = generate_sequence(movement, seed, Path(tmp) / "seq", size=size, distortion=distortion,
+                                    progress=progress)
         seq = Sequence.open(seq_dir)
         frames = list(seq.frames())
         rig = seq.rig
@@ -100,16 +104,19 @@ def bench_speed(movement: str = "TIMR", seed: int = 0, size=(640, 480), repeats:
         link = RobotLink(f"tcp://127.0.0.1:{server.port}")
     per_stage = {s: [] for s in STAGES}
     total = []
+    cpu = []  # this thread's CPU time per frame: what preemption on a shared machine leaves alone
     try:
         for _ in range(repeats):
             pipe = Pipeline(rig, mapper=mapper)
             for fr in frames:
+                c0 = time.thread_time()
                 t0 = time.perf_counter()
                 res = pipe.process(fr)
                 t1 = time.perf_counter()
                 if link is not None and res.record.get("robot"):
                     link.send(res.record["robot"])
                 t2 = time.perf_counter()
+                cpu.append((time.thread_time() - c0) * 1e3)
                 for k, v in res.stage_ms.items():
                     per_stage[k].append(v)
                 per_stage["send"].append((t2 - t1) * 1e3)
@@ -123,9 +130,12 @@ def bench_speed(movement: str = "TIMR", seed: int = 0, size=(640, 480), repeats:
     med = float(np.median(tot))
     return {
         "movement": movement, "size": f"{size[0]}x{size[1]}", "frames": len(frames),
-        "repeats": repeats,
+        "repeats": repeats, "distortion": bool(distortion),
         "pipeline_ms_median": med,
         "pipeline_ms_p99": float(np.percentile(tot, 99)),
+        "p99_over_median": float(np.percentile(tot, 99)) / med if med > 0 else None,  # issue #6: <= 2
+        "cpu_ms_median": float(np.median(cpu)),
+        "cpu_ms_p99": float(np.percentile(cpu, 99)),
         "fps": 1000.0 / med if med > 0 else None,
         "per_stage_ms": {k: {"median": float(np.median(v)), "p99": float(np.percentile(v, 99))}
                          for k, v in per_stage.items() if v},
@@ -134,10 +144,16 @@ def bench_speed(movement: str = "TIMR", seed: int = 0, size=(640, 480), repeats:
 
 
 def format_speed(r: dict) -> str:
-    lines = [f"pipeline speed, {r['size']} stereo, {r['frames']} frames x {r['repeats']}, one core",
+    lines = [f"pipeline speed, {r['size']} stereo{' (lens distortion)' if r.get('distortion') else ''}, "
+             f"{r['frames']} frames x {r['repeats']}, one core",
              "", "| stage | median ms | p99 ms |", "|---|---:|---:|"]
     for k, v in r["per_stage_ms"].items():
         lines.append(f"| {k} | {v['median']:.3f} | {v['p99']:.3f} |")
     lines.append(f"| **whole pipeline** | **{r['pipeline_ms_median']:.3f}** | **{r['pipeline_ms_p99']:.3f}** |")
     lines += ["", f"fps (1000 / median): {r['fps']:.0f}   (paper: {r['paper_fps']} fps on a Pentium III)"]
+    if r.get("p99_over_median") is not None:
+        lines.append(f"p99 / median: {r['p99_over_median']:.2f}")
+    if r.get("cpu_ms_median") is not None:
+        lines.append(f"CPU time of the timed thread per frame: median {r['cpu_ms_median']:.3f} ms, "
+                     f"p99 {r['cpu_ms_p99']:.3f} ms (wall time minus what other processes took of the core)")
     return "\n".join(lines)

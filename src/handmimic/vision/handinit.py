@@ -63,7 +63,14 @@ def _contour_peaks(cnt: np.ndarray, c: np.ndarray, rho: float, shape) -> list[in
     h, w = shape
     out = []
     ext = np.concatenate([ds[-L:], ds, ds[:L]])
-    for i in range(n):
+    if len(ext) >= n + 2 * L:
+        # (speed) the window maxima at once; the few points that are their window's maximum are
+        # then judged one by one, as the loop below does for every point
+        top = np.lib.stride_tricks.sliding_window_view(ext, 2 * L + 1)[:n].max(axis=1)
+        todo = np.flatnonzero((ds >= top) & (ds >= 1.25 * rho)).tolist()
+    else:
+        todo = range(n)
+    for i in todo:
         seg = ext[i: i + 2 * L + 1]
         if ds[i] < seg.max() or ds[i] < 1.25 * rho:
             continue
@@ -103,7 +110,17 @@ def find_open_hand(image: np.ndarray, bg: Background, config: TrackerConfig,
             return None
         mask = hand_mask(image, bg)
     mask = cv2.morphologyEx(mask, cv2.MORPH_OPEN, np.ones((3, 3), np.uint8))
-    n, labels, stats, _ = cv2.connectedComponentsWithStats(mask, connectivity=8)
+    # (speed) the components of the foreground's bounding box only, 1 px wider (their labels keep
+    # the raster order), put back into a frame-sized label image; the stats shifted to the frame
+    rx, ry, rw, rh = cv2.boundingRect(mask)
+    if rw == 0 or rh == 0:
+        return None
+    rx, ry, rx1, ry1 = max(0, rx - 1), max(0, ry - 1), min(w, rx + rw + 1), min(h, ry + rh + 1)
+    n, box_labels, stats, _ = cv2.connectedComponentsWithStats(mask[ry:ry1, rx:rx1], connectivity=8)
+    labels = np.zeros((h, w), box_labels.dtype)
+    labels[ry:ry1, rx:rx1] = box_labels
+    stats[:, 0] += rx
+    stats[:, 1] += ry
     order = np.argsort(-stats[1:, cv2.CC_STAT_AREA]) + 1
     min_area = 0.004 * h * w
     for lab in order[:3]:
@@ -118,13 +135,19 @@ def find_open_hand(image: np.ndarray, bg: Background, config: TrackerConfig,
 def _hand_from_component(grey, comp: np.ndarray, bg: Background, cfg: TrackerConfig,
                          skin: bool = False) -> OpenHand | None:
     m = comp.astype(np.uint8) * 255
+    # (speed) the component's bounding box and a 1 px frame of background around it (where the box
+    # does not reach the image border): the distance transform, its plateau and the outer contour
+    # are those of the whole frame, at the offset (ox, oy)
+    bx, by, bw, bh = cv2.boundingRect(m)
+    ox, oy = max(0, bx - 1), max(0, by - 1)
+    m = m[oy:min(m.shape[0], by + bh + 1), ox:min(m.shape[1], bx + bw + 1)]
     dt = cv2.distanceTransform(m, cv2.DIST_L2, 5)
     rho = float(dt.max())
     ys, xs = np.nonzero(dt >= 0.9 * rho)  # the plateau's centroid (the argmax wanders along it)
-    c = np.array([xs.mean(), ys.mean()], float)
+    c = np.array([(xs + ox).mean(), (ys + oy).mean()], float)
     if rho < 6 or rho > 0.4 * min(grey.shape):  # no palm, or no background around it
         return None
-    cnts, _ = cv2.findContours(m, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
+    cnts, _ = cv2.findContours(m, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE, offset=(ox, oy))
     cnt = max(cnts, key=len)[:, 0, :].astype(float)
     peaks = _contour_peaks(cnt, c, rho, grey.shape)
     if len(peaks) < 5:
@@ -164,9 +187,10 @@ def _hand_from_component(grey, comp: np.ndarray, bg: Background, cfg: TrackerCon
         vals = []
         for t in (0.35, 0.45, 0.55):
             q = p - t * rho * dvec
-            x, y = int(round(q[0])), int(round(q[1]))
+            x, y = int(round(q[0])) - ox, int(round(q[1])) - oy
             rr = max(1, int(0.25 * rho))
-            patch = dt[max(0, y - rr): y + rr + 1, max(0, x - rr): x + rr + 1]
+            # (the box's frame and all beyond it is background: 0, as an empty patch gives)
+            patch = dt[max(0, y - rr): max(0, y + rr + 1), max(0, x - rr): max(0, x + rr + 1)]
             vals.append(float(patch.max()) if patch.size else 0.0)
         radii.append(float(np.median(vals)))
     radius = float(np.median(radii[1:]))
