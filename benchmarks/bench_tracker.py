@@ -104,8 +104,12 @@ def main(argv=None) -> int:
     ap.add_argument("--cache", default=str(ROOT / "out" / "bench_tracker"))
     ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                     help="a tracker config override (YAML value), e.g. --set fold_search=true; repeatable")
-    ap.add_argument("--real", metavar="VIDEO", help="instead: track a real video (no truth) and report the "
-                    "fraction of frames with all four tips, and the time per frame")
+    ap.add_argument("--real", metavar="VIDEO", help="instead: track a real video (no 2-D truth) and report the "
+                    "fraction of frames with all four tips (and per tip), the time per frame, and, with --truth3d, "
+                    "the swap checks of real_swap_checks")
+    ap.add_argument("--truth3d", metavar="NPY", default=None,
+                    help="with --real: (N, 21, 3) joints of the same motion in a wrist frame, MediaPipe order "
+                    "(default: human_joint_right.npy next to the video, if there)")
     a = ap.parse_args(argv)
     import yaml
     over = {}
@@ -113,7 +117,7 @@ def main(argv=None) -> int:
         k, _, v = kv.partition("=")
         over[k.strip()] = yaml.safe_load(v)
     if a.real:
-        return real_video(a.real, a.method, a.json, over)
+        return real_video(a.real, a.method, a.json, over, a.truth3d)
     movements = MOVEMENTS if a.movements == "all" else tuple(a.movements.split(","))
     noises = [float(x) for x in a.noise.split(",")]
     seeds = [int(x) for x in a.seeds.split(",")]
@@ -148,14 +152,15 @@ def main(argv=None) -> int:
     return 0
 
 
-def real_video(path: str, method: str, as_json: bool, over: dict | None = None) -> int:
+def real_video(path: str, method: str, as_json: bool, over: dict | None = None, truth3d: str | None = None) -> int:
     from handmimic.vision.mono import colour_frames
 
     cv2.setNumThreads(1)
     frames = [img for _, _, img in colour_frames(path)[0]]  # in memory
     tr = FingertipTracker(TrackerConfig.from_dict({"method": method, **(over or {})}))
     n4 = meas = 0
-    times, cpu, states = [], [], {}
+    times, cpu, states, track = [], [], {}, []
+    per_tip = {k: 0 for k in TIPS}
     for img in frames:
         t0, c0 = time.perf_counter(), time.thread_time()
         res = tr.update(img)
@@ -164,15 +169,111 @@ def real_video(path: str, method: str, as_json: bool, over: dict | None = None) 
         states[res.state] = states.get(res.state, 0) + 1
         n4 += res.state == "tracking" and all(res.points.get(k) is not None for k in TIPS)
         meas += sum(bool(res.measured.get(k)) for k in TIPS)
+        for k in TIPS:
+            per_tip[k] += res.state == "tracking" and res.points.get(k) is not None
+        track.append({k: res.points.get(k) if res.state == "tracking" else None for k in TIPS + ("wrist",)})
     row = {"video": path, "method": method, "frames": len(frames), "tracked_all_four": n4 / len(frames),
+           "tracked_per_tip": {k: v / len(frames) for k, v in per_tip.items()},
            "tips_measured": meas / (4 * len(frames)), "states": states,
            "ms_per_frame": 1e3 * float(np.median(times)), "cpu_ms_per_frame": 1e3 * float(np.median(cpu)),
            "mean_ms_per_frame": 1e3 * float(np.mean(times))}
-    print(json.dumps(row) if as_json else
-          f"real {Path(path).name}: {row['frames']} frames, all four tips on {row['tracked_all_four']:.1%}, "
-          f"tips measured {row['tips_measured']:.1%}, states {states}, {row['ms_per_frame']:.2f} ms/frame "
-          f"(cpu {row['cpu_ms_per_frame']:.2f}, mean {row['mean_ms_per_frame']:.2f})")
+    npy = Path(truth3d) if truth3d else Path(path).with_name("human_joint_right.npy")
+    if npy.is_file():
+        row["swap_checks"] = real_swap_checks(track, np.load(npy))
+    if as_json:
+        print(json.dumps(row))
+    else:
+        tips = " ".join(f"{k} {v:.1%}" for k, v in row["tracked_per_tip"].items())
+        print(f"real {Path(path).name}: {row['frames']} frames, all four tips on {row['tracked_all_four']:.1%} "
+              f"({tips}), tips measured {row['tips_measured']:.1%}, states {states}, "
+              f"{row['ms_per_frame']:.2f} ms/frame (cpu {row['cpu_ms_per_frame']:.2f}, mean {row['mean_ms_per_frame']:.2f})")
+        if "swap_checks" in row:
+            print("swap checks: " + json.dumps(row["swap_checks"]))
     return 0
+
+
+TRUTH_TIP = {"thumb": 4, "index": 8, "middle": 12, "ring": 16}  # MediaPipe joint indices
+TRUTH_MCP = {"thumb": 2, "index": 5, "middle": 9, "ring": 13}
+
+
+def real_swap_checks(track: list[dict], joints: np.ndarray, min_sep_deg: float = 8.0) -> dict:
+    """Checks that no two tracked tips swapped, from 3-D truth of the same motion in a wrist frame.
+
+    ``track``: per frame {tip: (u, v) px or None, "wrist": ...}; ``joints``: (N, 21, 3) m, MediaPipe
+    order, in a wrist frame whose y-z plane is the palm's (z toward the middle finger's base, y
+    toward the thumb: the dexretargeting recording). Two checks, both counted over frames:
+
+    * ``order``: the angular order of the tracked tips around the tracked wrist (image) against
+      the order of the true tips' angles atan2(y, z) in the palm plane, pair by pair, for pairs
+      whose true angles differ by at least ``min_sep_deg`` and whose fingers are both extended
+      in truth (wrist-to-tip distance at least 0.85 of frame 0's: a tip folded over the palm lies
+      near the wrist, where its image angle depends on the wrist point and on the hand's tilt; the
+      thumb across the palm passed the index there in truth but not in the image), the mirror
+      sense fixed by the majority. A swap of two neighbours reverses their pair; frames with any
+      reversed pair count.
+    * ``flex``: index..ring only: a tip whose finger is folded in truth (wrist-to-tip distance
+      below 0.6 of frame 0's) while its tracked point is as far from the wrist as in the open
+      hand (above 0.85 of the first tracked frame's): the filter sits on another, extended
+      finger (a slide or a swap). Frames with any such tip count, per tip too.
+
+    Also the correlation, over the frames where each tip is tracked, of its 2-D wrist distance
+    with each finger's true one (``corr``): a tip that follows another finger's flexion better
+    than its own's is listed in ``best_match_other``."""
+    n = min(len(track), len(joints))
+    J = joints[:n].astype(float)
+    ang3 = {k: np.degrees(np.arctan2(J[:, i, 1], J[:, i, 2])) for k, i in TRUTH_TIP.items()}
+    ext3 = {k: np.linalg.norm(J[:, i] - J[:, 0], axis=1) for k, i in TRUTH_TIP.items()}
+    ext3 = {k: v / max(v[0], 1e-9) for k, v in ext3.items()}
+    pts = {k: np.array([t[k] if t.get(k) is not None and t.get("wrist") is not None else (np.nan, np.nan)
+                        for t in track[:n]], float) for k in TIPS}
+    wr = np.array([t["wrist"] if t.get("wrist") is not None else (np.nan, np.nan) for t in track[:n]], float)
+    ang2 = {k: np.degrees(np.arctan2(-(pts[k][:, 1] - wr[:, 1]), pts[k][:, 0] - wr[:, 0])) for k in TIPS}
+    ext2 = {k: np.hypot(*(pts[k] - wr).T) for k in TIPS}
+    for k in TIPS:
+        ok = np.isfinite(ext2[k])
+        ext2[k] = ext2[k] / ext2[k][ok][0] if ok.any() else ext2[k]
+    pairs = [(a, b) for i, a in enumerate(TIPS) for b in TIPS[i + 1:]]
+    # the mirror sense: the image angle difference's sign against the truth's, by majority
+    votes = []
+    for a, b in pairs:
+        d3 = ang3[a] - ang3[b]
+        d2 = (ang2[a] - ang2[b] + 180.0) % 360.0 - 180.0
+        ok = np.isfinite(d2) & (np.abs(d3) >= min_sep_deg) & (ext3[a] >= 0.85) & (ext3[b] >= 0.85)
+        votes.extend(np.sign(d2[ok] * d3[ok]).tolist())
+    sense = 1.0 if not votes or np.sum(votes) >= 0 else -1.0
+    bad_order = np.zeros(n, bool)
+    bad_pairs = {}
+    for a, b in pairs:
+        d3 = ang3[a] - ang3[b]
+        d2 = (ang2[a] - ang2[b] + 180.0) % 360.0 - 180.0
+        ok = np.isfinite(d2) & (np.abs(d3) >= min_sep_deg) & (ext3[a] >= 0.85) & (ext3[b] >= 0.85)
+        bad = ok & (sense * d2 * d3 < 0)
+        bad_order |= bad
+        if bad.any():
+            bad_pairs[f"{a}-{b}"] = int(bad.sum())
+    bad_flex = np.zeros(n, bool)
+    flex_tips = {}
+    for k in ("index", "middle", "ring"):
+        bad = np.isfinite(ext2[k]) & (ext3[k] < 0.6) & (ext2[k] > 0.85)
+        bad_flex |= bad
+        if bad.any():
+            flex_tips[k] = int(bad.sum())
+    corr, other = {}, []
+    for k in TIPS:
+        ok = np.isfinite(ext2[k])
+        if ok.sum() < 10:
+            continue
+        cs = {j: float(np.corrcoef(ext2[k][ok], ext3[j][ok])[0, 1]) for j in TIPS}
+        corr[k] = {j: round(v, 3) for j, v in cs.items()}
+        if k != "thumb" and max((v, j) for j, v in cs.items() if j != "thumb")[1] != k:
+            other.append(k)
+    four = np.array([all(t.get(k) is not None for k in TIPS) for t in track[:n]])
+    return {"frames": n, "all_four_no_flag": float(np.mean(four & ~bad_order & ~bad_flex)),
+            "order_swapped_frames": int(bad_order.sum()), "order_pairs": bad_pairs,
+            "order_swapped_first": [int(i) for i in np.nonzero(bad_order)[0][:20]],
+            "flex_wrong_frames": int(bad_flex.sum()), "flex_wrong_tips": flex_tips,
+            "flex_wrong_first": [int(i) for i in np.nonzero(bad_flex)[0][:20]],
+            "corr": corr, "best_match_other": other}
 
 
 def _scale(size: str) -> float:
