@@ -263,7 +263,9 @@ def real_swap_checks(track: list[dict], joints: np.ndarray, min_sep_deg: float =
         ok = np.isfinite(ext2[k])
         if ok.sum() < 10:
             continue
-        cs = {j: float(np.corrcoef(ext2[k][ok], ext3[j][ok])[0, 1]) for j in TIPS}
+        with np.errstate(invalid="ignore", divide="ignore"):  # (a constant series: nan)
+            cs = {j: float(np.corrcoef(ext2[k][ok], ext3[j][ok])[0, 1]) for j in TIPS}
+        cs = {j: v if np.isfinite(v) else 0.0 for j, v in cs.items()}
         corr[k] = {j: round(v, 3) for j, v in cs.items()}
         if k != "thumb" and max((v, j) for j, v in cs.items() if j != "thumb")[1] != k:
             other.append(k)

@@ -27,7 +27,9 @@ whole axis line over the palm (``fold_lost_band``), tests such ends against
 the on-hand contrast (``fold_min_contrast_frac``) and rejects those the open
 hand showed already (``fold_static_r``), lets a tip found mid-fold move on
 down (``fold_settle_r``), and keeps a tip passed by a fast one where it is
-(``pass_check``); ``wall_refine`` turns these on for a wall too.
+(``pass_check``); ``wall_refine`` turns these on for a wall too, and so
+does ``wall_refine_sat`` for a wall in colour frames segmented by saturation
+(``wall_skin: sat``, the default).
 
 Loss handling (per-tip loss, re-acquisition, the open-hand re-check) is the
 same for both.
@@ -46,6 +48,7 @@ from handmimic.errors import HandmimicError
 
 METHODS = ("paper", "refined")
 BACKGROUNDS = ("auto", "dark", "wall")
+WALL_SKINS = ("chroma", "sat")  # segment.SKIN_MODES
 
 
 @dataclass
@@ -189,6 +192,16 @@ class TrackerConfig:
     # Measured on the real video (a wall): all four tips on 78.7 % of frames without them,
     # 73.9 % with them (wall_refine: true)
     wall_refine: bool = False
+    # the hand's segmentation on a wall in colour frames (segment.py): "chroma" (Cr - Cb against
+    # the wall's) or "sat" (HSV saturation against the wall's: the sharp outline at full
+    # resolution that video's half-resolution chroma blurs); with "sat" the refinements above run
+    # on that wall too (wall_refine_sat). Measured on the real video (bench_tracker --real, runs
+    # started at frames 0, 3 and 7, means): chroma without them all four tips on 77.9 % of
+    # frames, but only 65.3 % with all four and no swap flagged (order 48, flex 39 frames
+    # flagged); sat with them 72.1 %, 66.8 % unflagged (order 20, flex 14); sat without them
+    # 68.8 / 59.3 % (56, 20); chroma with them 57.5 / 52.7 % (28, 12). "paper": always chroma
+    wall_skin: str = "sat"
+    wall_refine_sat: bool = True
     # data association (§3.2): gate on the innovation covariance
     gate_chi2: float = 13.8  # chi-square, 2 dof, 99.9 %
     gate_max_r: float = 4.0  # and never farther than this from the prediction
@@ -216,6 +229,8 @@ class TrackerConfig:
             raise HandmimicError(f"tracker config: method must be one of {METHODS}, not {self.method!r}")
         if self.motion_model not in ("cv", "ca"):
             raise HandmimicError(f"tracker config: motion_model must be 'cv' or 'ca', not {self.motion_model!r}")
+        if self.wall_skin not in WALL_SKINS:
+            raise HandmimicError(f"tracker config: wall_skin must be one of {WALL_SKINS}, not {self.wall_skin!r}")
         if self.background not in BACKGROUNDS:
             raise HandmimicError(
                 f"tracker config: background must be one of {BACKGROUNDS}, not {self.background!r}"

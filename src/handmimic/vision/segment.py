@@ -5,9 +5,16 @@ Two backgrounds, chosen automatically from the first frame:
 * ``dark``: the paper's black panel. Most of the frame is dark; the hand is the
   bright part above an Otsu threshold.
 * ``wall``: a plain, non-dark background (a wall). With colour frames the hand
-  is found by its skin chroma: the wall's chroma (the frame's median Cr, Cb) is
+  is found by its skin colour, in one of two ways (``skin``, the tracker's
+  ``wall_skin``): ``chroma``, the wall's chroma (the frame's median Cr, Cb) is
   the reference and skin departs from it toward red (Cr - Cb rises by some 30
-  levels on the real footage, where the wall's spread is 2-3). With grey
+  levels on the real footage, where the wall's spread is 2-3); or ``sat`` (the
+  default), the HSV saturation S = (max - min) / max of B, G, R against the
+  wall's median S. Video keeps chroma at half resolution and in 16 px blocks,
+  so the Cr - Cb map of the real footage (1280x720 H.264) is blurred and blocky
+  and its fingertips fade out (less lit, less chroma); S divides by the
+  full-resolution brightness and gives the fingers' outline sharply (wall S
+  about 25, hand 80-115 there). With grey
   frames only, the wall's illumination is modelled as a smooth image, the
   median of the frame over a neighbourhood larger than the hand, and the hand
   is where the frame departs from it by a few noise sigmas (weaker: a lit
@@ -39,6 +46,9 @@ class Background:
     polarity: int = 1  # +1: the hand is brighter than the background
     chroma: tuple[float, float] | None = None  # wall, colour frames: the wall's (Cr, Cb)
     chroma_threshold: float = 14.0  # skin: (Cr - Cr0) - (Cb - Cb0) above this
+    skin: str = "chroma"  # wall, colour frames: "chroma" (Cr - Cb) or "sat" (HSV saturation), SKIN_MODES
+    sat0: float = 0.0  # "sat": the wall's saturation (median, OpenCV's 0-255)
+    sat_threshold: float = 40.0  # "sat": skin where S - sat0 exceeds this
 
 
 def _robust_std(x: np.ndarray) -> float:
@@ -62,8 +72,24 @@ def to_grey(image: np.ndarray) -> np.ndarray:
     return image if image.ndim == 2 else cv2.cvtColor(image, cv2.COLOR_BGR2GRAY)
 
 
-def classify_background(image: np.ndarray, kind: str = "auto") -> Background:
-    """Decide dark panel or wall from one frame, grey (H, W) or BGR (H, W, 3) uint8, and build its model."""
+SKIN_MODES = ("chroma", "sat")
+SAT_MIN_V = 25  # "sat": pixels darker than this (V, 0-255) are not skin (S is noise there)
+
+
+def _saturation(bgr: np.ndarray, sat0: float) -> np.ndarray:
+    """HSV saturation (float32, OpenCV's 0-255) of a BGR crop, ``sat0`` where V < SAT_MIN_V."""
+    hsv = cv2.cvtColor(bgr, cv2.COLOR_BGR2HSV)
+    s = hsv[..., 1].astype(np.float32)
+    s[hsv[..., 2] < SAT_MIN_V] = sat0
+    return s
+
+
+def classify_background(image: np.ndarray, kind: str = "auto", skin_mode: str = "chroma") -> Background:
+    """Decide dark panel or wall from one frame, grey (H, W) or BGR (H, W, 3) uint8, and build its model.
+
+    ``skin_mode`` (wall, colour frames): "chroma" or "sat", see the module docstring; the
+    saturation threshold is twice the wall's robust spread of S, within [30, 60] (25 and 41 on
+    the real footage)."""
     g = to_grey(image)
     if kind == "auto":
         dark_frac = float(np.mean(g < 50))
@@ -87,7 +113,12 @@ def classify_background(image: np.ndarray, kind: str = "auto") -> Background:
         cr0, cb0 = float(np.median(ycc[..., 1])), float(np.median(ycc[..., 2]))
         skin = (ycc[..., 1] - cr0) - (ycc[..., 2] - cb0)
         chroma, cthr = (cr0, cb0), float(np.clip(4.0 * _robust_std(skin), 10.0, 18.0))
-    return Background("wall", max(14.0, 4.0 * noise), model, noise, 1, chroma, cthr)
+    out = Background("wall", max(14.0, 4.0 * noise), model, noise, 1, chroma, cthr)
+    if image.ndim == 3 and skin_mode == "sat":
+        sat = _saturation(image[::4, ::4], 0.0)
+        out.skin, out.sat0 = "sat", float(np.median(sat))
+        out.sat_threshold = float(np.clip(2.0 * _robust_std(sat), 30.0, 60.0))
+    return out
 
 
 def feature_crop(image: np.ndarray, bg: Background, roi: tuple[int, int, int, int]) -> np.ndarray:
@@ -97,8 +128,12 @@ def feature_crop(image: np.ndarray, bg: Background, roi: tuple[int, int, int, in
     map: 40 + 4 * ((Cr - Cr0) - (Cb - Cb0)), so that the wall sits near 40 and
     skin near 170 (the real footage's grey levels give a hand as bright as the
     wall in places, with dark rims, where the skin chroma stands out clearly).
+    With ``skin`` "sat": 40 + (S - S0), the wall near 40 and skin near 120-160.
     """
     x0, y0, x1, y1 = roi
+    if bg.kind == "wall" and bg.chroma is not None and image.ndim == 3 and bg.skin == "sat":
+        sat = _saturation(image[y0:y1, x0:x1], bg.sat0)
+        return np.clip(40.0 + (sat - bg.sat0), 0, 255).astype(np.uint8)
     if bg.kind == "wall" and bg.chroma is not None and image.ndim == 3:
         ycc = cv2.cvtColor(image[y0:y1, x0:x1], cv2.COLOR_BGR2YCrCb)
         s = (ycc[..., 1].astype(np.float32) - ycc[..., 2]) - (bg.chroma[0] - bg.chroma[1])
@@ -110,6 +145,8 @@ def feature_threshold(bg: Background) -> float:
     """The level of :func:`feature_crop`'s image that separates hand from background."""
     if bg.kind == "dark":
         return bg.threshold
+    if bg.chroma is not None and bg.skin == "sat":
+        return 40.0 + bg.sat_threshold
     if bg.chroma is not None:
         return 40.0 + 4.0 * bg.chroma_threshold
     return 128.0
@@ -127,6 +164,8 @@ def hand_mask(image: np.ndarray, bg: Background, roi: tuple[int, int, int, int] 
     ``image``: grey (H, W) or BGR (H, W, 3) uint8. With ``polarity`` given, only
     grey departures of that sign count (the hand's side)."""
     x0, y0, x1, y1 = roi if roi is not None else (0, 0, image.shape[1], image.shape[0])
+    if bg.kind == "wall" and bg.chroma is not None and image.ndim == 3 and bg.skin == "sat":
+        return _to255(_saturation(image[y0:y1, x0:x1], bg.sat0) - bg.sat0 > bg.sat_threshold)
     if bg.kind == "wall" and bg.chroma is not None and image.ndim == 3:
         ycc = cv2.cvtColor(image[y0:y1, x0:x1], cv2.COLOR_BGR2YCrCb)
         cr = ycc[..., 1].astype(np.int16) - int(round(bg.chroma[0]))

@@ -140,8 +140,11 @@ class FingertipTracker:
     def _more(self) -> bool:
         """Are the refinements measured on the dark background only used here (``palm_match``,
         ``fold_band``, ``fold_lost_band``, ``fold_min_contrast_frac``, ``fold_static_r``,
-        ``fold_settle_r``, ``pass_check``): on the dark background, or anywhere with
-        ``wall_refine``?"""
+        ``fold_settle_r``, ``pass_check``): on the dark background, anywhere with
+        ``wall_refine``, or on a colour wall segmented by saturation with ``wall_refine_sat``?"""
+        if (self.cfg.method == "refined" and self.cfg.wall_refine_sat and self.bg is not None
+                and self.bg.kind == "wall" and self.bg.skin == "sat"):
+            return True  # a colour wall segmented by saturation: its outline is sharp enough (config.py)
         return self.cfg.method == "refined" and (self.cfg.wall_refine or (self.bg is not None and self.bg.kind == "dark"))
 
     def _names(self):
@@ -189,7 +192,9 @@ class FingertipTracker:
             self.frame = 0
         self._shape = image.shape[:2]
         if self.bg is None:
-            self.bg = classify_background(image, self.cfg.background)
+            # (the paper's method keeps the chroma segmentation on a wall: wall_skin is a refinement)
+            skin = self.cfg.wall_skin if self.cfg.method == "refined" else "chroma"
+            self.bg = classify_background(image, self.cfg.background, skin)
         if self.state != "tracking":
             return self._try_init(image)
         return self._track(image)

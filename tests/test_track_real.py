@@ -1,0 +1,158 @@
+"""The tracker on a wall in colour: the saturation skin map, and the real footage (shared data).
+
+The real video (dexretargeting_real_hand: a right hand before a plain grey wall, 1280x720) has
+no 2-D truth; its 3-D joints in a wrist frame tell which finger is where around the palm, and
+``benchmarks/bench_tracker.py``'s swap checks compare the tracked tips with them."""
+
+from __future__ import annotations
+
+import importlib.util
+import sys
+from pathlib import Path
+
+import cv2
+import numpy as np
+import pytest
+
+from handmimic.errors import HandmimicError
+from handmimic.vision.segment import classify_background, feature_crop, feature_threshold, hand_mask
+from handmimic.vision.tracker import TIPS, FingertipTracker, TrackerConfig
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _bench():
+    spec = importlib.util.spec_from_file_location("bench_tracker_real", ROOT / "benchmarks" / "bench_tracker.py")
+    mod = importlib.util.module_from_spec(spec)
+    sys.modules.setdefault("bench_tracker_real", mod)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def _disc_scene(rng, blur_chroma: bool = False):
+    """A reddish disc (skin) on a near-neutral wall, about as bright as the wall; BGR uint8."""
+    h, w = 120, 160
+    yy, xx = np.mgrid[:h, :w]
+    m = ((xx - 80) ** 2 + (yy - 60) ** 2 <= 30 ** 2).astype(np.float32)[..., None]
+    wall = np.array([128, 130, 132], np.float32)
+    skin = np.array([95, 115, 165], np.float32)
+    img = np.clip(wall * (1 - m) + skin * m + rng.normal(0, 2, (h, w, 3)), 0, 255).astype(np.uint8)
+    return img, m[..., 0] > 0
+
+
+def test_saturation_mask_finds_the_skin():
+    img, truth = _disc_scene(np.random.default_rng(0))
+    bg = classify_background(img, "wall", "sat")
+    assert bg.kind == "wall" and bg.skin == "sat" and bg.sat0 < 20
+    m = hand_mask(img, bg) > 0
+    assert (m == truth).mean() > 0.99
+    f = feature_crop(img, bg, (0, 0, img.shape[1], img.shape[0])).astype(float)
+    thr = feature_threshold(bg)
+    assert f[truth].min() > thr > f[~truth].max()
+    # a crop gives the same pixels as the whole frame cut
+    sub = hand_mask(img, bg, (50, 20, 110, 90))
+    assert np.array_equal(sub, hand_mask(img, bg)[20:90, 50:110])
+
+
+def test_saturation_ignores_dark_noise_and_grey_frames():
+    img, _ = _disc_scene(np.random.default_rng(1))
+    img[:20, :20] = (3, 0, 9)  # a near-black patch: its S is large but meaningless
+    bg = classify_background(img, "wall", "sat")
+    assert not hand_mask(img, bg)[:20, :20].any()
+    grey = cv2.cvtColor(img, cv2.COLOR_BGR2GRAY)
+    bg2 = classify_background(grey, "wall", "sat")
+    assert bg2.skin == "chroma" and bg2.chroma is None  # grey frames: the wall model, as before
+
+
+def test_wall_skin_config_is_validated_and_paper_keeps_chroma():
+    with pytest.raises(HandmimicError, match="wall_skin"):
+        TrackerConfig.from_dict({"wall_skin": "hue"})
+    img, _ = _disc_scene(np.random.default_rng(2))
+    tr = FingertipTracker(TrackerConfig.from_dict({"method": "paper", "background": "wall"}))
+    tr.update(img)
+    assert tr.bg.skin == "chroma"
+    tr = FingertipTracker(TrackerConfig.from_dict({"background": "wall"}))
+    tr.update(img)
+    assert tr.bg.skin == "sat" and tr._more  # the refinements run on a saturation-segmented wall
+    tr = FingertipTracker(TrackerConfig.from_dict({"background": "wall", "wall_refine_sat": False}))
+    tr.update(img)
+    assert not tr._more
+
+
+def test_swap_checks_flag_a_swap_and_a_slide():
+    """real_swap_checks on made-up tracks: the truth's own projection passes, two tips exchanged
+    fail the order check, and a tip left extended while its finger folds fails the flex check."""
+    B = _bench()
+    n = 40
+    J = np.zeros((n, 21, 3))
+    ang = {"thumb": 50.0, "index": 18.0, "middle": 0.0, "ring": -15.0}  # palm-plane angles, deg
+    for k, a in ang.items():
+        i = B.TRUTH_TIP[k]
+        rr = np.full(n, 0.15)
+        if k == "ring":
+            rr[20:] = 0.07  # the ring folds from frame 20
+        J[:, i, 1] = rr * np.sin(np.radians(a))
+        J[:, i, 2] = rr * np.cos(np.radians(a))
+
+    def proj(swap=False, slide=False):
+        out = []
+        for t in range(n):
+            d = {"wrist": (500.0, 500.0)}
+            for k in TIPS:
+                y, z = J[t, B.TRUTH_TIP[k], 1], J[t, B.TRUTH_TIP[k], 2]
+                if slide and k == "ring" and t >= 20:
+                    y, z = J[0, B.TRUTH_TIP[k], 1], J[0, B.TRUTH_TIP[k], 2]  # stays up, on another finger
+                d[k] = (500.0 - 2000 * y, 500.0 - 2000 * z)  # image: the thumb on the left here
+            if swap and t >= 10:
+                d["index"], d["middle"] = d["middle"], d["index"]
+            out.append(d)
+        return out
+
+    ok = B.real_swap_checks(proj(), J)
+    assert ok["order_swapped_frames"] == 0 and ok["flex_wrong_frames"] == 0 and ok["all_four_no_flag"] == 1.0
+    sw = B.real_swap_checks(proj(swap=True), J)
+    assert sw["order_swapped_frames"] == n - 10 and "index-middle" in sw["order_pairs"]
+    sl = B.real_swap_checks(proj(slide=True), J)
+    assert sl["flex_wrong_frames"] == n - 20 and sl["flex_wrong_tips"] == {"ring": n - 20}
+
+
+@pytest.fixture(scope="module")
+def real_frames(shared_data):
+    folder = shared_data / "dexretargeting_real_hand"
+    video, npy = folder / "human_hand_video.mp4", folder / "human_joint_right.npy"
+    if not (video.is_file() and npy.is_file()):
+        pytest.skip("the dexretargeting real-hand video or its joints are absent")
+    cap = cv2.VideoCapture(str(video))
+    frames = []
+    while len(frames) < 200:
+        ok, f = cap.read()
+        if not ok:
+            break
+        frames.append(f)
+    cap.release()
+    return frames, np.load(npy)
+
+
+def test_real_video_opening_tracked_without_swaps(real_frames):
+    """The first 200 frames (open hand, the thumb across the palm and back, the index, the middle
+    and the ring folding in turn): the saturation map finds the open hand at once, its tips in the
+    true angular order, and the tracked tips never break that order and hardly ever stay extended
+    on a folded finger. (With the chroma map: the ring's filter slid onto the middle tip while
+    the ring folded, frames 154-172, 22 frames flagged, and the middle-ring order broke on 4.)"""
+    frames, J = real_frames
+    B = _bench()
+    tr = FingertipTracker()
+    track = []
+    for f in frames:
+        res = tr.update(f)
+        track.append({k: res.points.get(k) if res.state == "tracking" else None for k in TIPS + ("wrist",)})
+    assert tr.bg.kind == "wall" and tr.bg.skin == "sat"
+    assert all(track[0][k] is not None for k in TIPS)
+    # the open hand, palm to the camera: thumb on the image's right, then index, middle, ring
+    xs = [track[0][k][0] for k in TIPS]
+    assert xs == sorted(xs, reverse=True)
+    sc = B.real_swap_checks(track, J[: len(frames)])
+    assert sc["order_swapped_frames"] == 0, sc["order_pairs"]
+    assert sc["flex_wrong_frames"] <= 5, sc["flex_wrong_tips"]
+    per_tip = {k: np.mean([t[k] is not None for t in track]) for k in TIPS}
+    assert min(per_tip.values()) > 0.6 and per_tip["middle"] > 0.85, per_tip
