@@ -193,15 +193,30 @@ class TrackerConfig:
     # 73.9 % with them (wall_refine: true)
     wall_refine: bool = False
     # the hand's segmentation on a wall in colour frames (segment.py): "chroma" (Cr - Cb against
-    # the wall's) or "sat" (HSV saturation against the wall's: the sharp outline at full
-    # resolution that video's half-resolution chroma blurs); with "sat" the refinements above run
-    # on that wall too (wall_refine_sat). Measured on the real video (bench_tracker --real, runs
-    # started at frames 0, 3 and 7, means): chroma without them all four tips on 77.9 % of
-    # frames, but only 65.3 % with all four and no swap flagged (order 48, flex 39 frames
-    # flagged); sat with them 72.1 %, 66.8 % unflagged (order 20, flex 14); sat without them
-    # 68.8 / 59.3 % (56, 20); chroma with them 57.5 / 52.7 % (28, 12). "paper": always chroma
+    # the wall's) or "sat" (HSV saturation against the wall's, after a 1 px blur: the sharp
+    # outline at full resolution that video's half-resolution, blocky chroma blurs, fingertips
+    # fading out); with "sat" the refinements above run on that wall too (wall_refine_sat; it is
+    # their palm_match that counts: without it the order flags went back up, 20 -> 57).
+    # Measured on the real video (bench_tracker --real; means of runs started at frames 0, 3, 7;
+    # "unflagged": all four tips and no swap check flagged; flagged: order + flex frames): the
+    # previous default (chroma, no wall_keep_sense) all four 77.9 %, unflagged 65.3 %, flagged
+    # 48 + 39 -> sat with wall_keep_sense 68.5 %, 63.7 %, 19 + 11; the video at 640x360: 68.8 / 59.7 % (32 + 47) -> 69.2 / 63.3 % (40 + 8);
+    # with Gaussian noise sigma 8 added: 69.2 / 54.1 % (115 + 30) -> 79.7 / 68.8 % (47 + 32).
+    # (Before the blur, without wall_keep_sense: sat without the refinements 68.8 / 59.3 %
+    # (56 + 20), chroma with them 57.5 / 52.7 % (28 + 12).) "paper": always chroma
     wall_skin: str = "sat"
     wall_refine_sat: bool = True
+    # on a wall ("refined"): an open hand found again must have the first one's chirality (which
+    # end of the five fingers is the thumb, handinit.find_open_hand's sense) instead of the
+    # larger-gap rule: on the real video a restart after the side view (frame 528) took the
+    # little finger for the thumb, every tip one finger off until frame 542. Measured
+    # (bench_tracker --real, the means of runs started at frames 0, 3, 7): all four and no swap
+    # flagged 62.1 -> 63.7 %, flagged frames 40 -> 30; with Gaussian noise sigma 8 added 65.5 ->
+    # 68.8 %. (Tried and dropped: a candidate tip must lie on the hand mask, as the off-hand test
+    # asks of a tracked tip; it kept an index found on the wall panel's edge from coming back,
+    # but with noise sigma 8 the fingertips' patchy mask rejected their own candidates: 68.8 ->
+    # 43.3 %)
+    wall_keep_sense: bool = True
     # data association (§3.2): gate on the innovation covariance
     gate_chi2: float = 13.8  # chi-square, 2 dof, 99.9 %
     gate_max_r: float = 4.0  # and never farther than this from the prediction

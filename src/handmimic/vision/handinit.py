@@ -86,10 +86,16 @@ def _mean_at(grey, q, rad):
 
 
 def find_open_hand(image: np.ndarray, bg: Background, config: TrackerConfig,
-                   mask: np.ndarray | None = None) -> OpenHand | None:
+                   mask: np.ndarray | None = None, sense: float | None = None) -> OpenHand | None:
     """The open hand in a frame (grey (H, W) or BGR (H, W, 3) uint8), or None.
 
-    Tip positions are measured in :func:`~handmimic.vision.segment.feature_crop`'s image."""
+    Tip positions are measured in :func:`~handmimic.vision.segment.feature_crop`'s image.
+    ``sense`` (+1 or -1, optional): the hand's known chirality, the sign of the thumb's angle
+    around the palm centre minus the little finger's (image angles, counter-clockwise positive,
+    wrapped to +-180 deg; :func:`hand_sense`); given, it decides which end of the five fingers is
+    the thumb instead of step 4's larger gap (the same hand shown again, palm to the camera,
+    keeps it: on the real footage a re-start after a side view took the little finger for the
+    thumb, every tip one finger off)."""
     grey = feature_crop(image, bg, (0, 0, image.shape[1], image.shape[0]))
     h, w = grey.shape
     if mask is None:
@@ -97,7 +103,7 @@ def find_open_hand(image: np.ndarray, bg: Background, config: TrackerConfig,
             # grey on a wall: the hand is brighter or darker than it, not both (its shaded rims
             # would otherwise stick to it as slivers)
             for pol in (1, -1):
-                hand = find_open_hand(image, bg, config, hand_mask(image, bg, polarity=pol))
+                hand = find_open_hand(image, bg, config, hand_mask(image, bg, polarity=pol), sense)
                 if hand is not None:
                     return hand
             return None
@@ -109,14 +115,22 @@ def find_open_hand(image: np.ndarray, bg: Background, config: TrackerConfig,
     for lab in order[:3]:
         if stats[lab, cv2.CC_STAT_AREA] < min_area:
             break
-        hand = _hand_from_component(grey, labels == lab, bg, config, uses_skin(image, bg))
+        hand = _hand_from_component(grey, labels == lab, bg, config, uses_skin(image, bg), sense)
         if hand is not None:
             return hand
     return None
 
 
+def hand_sense(thumb: np.ndarray, little: np.ndarray, palm: np.ndarray) -> float:
+    """+1 when the thumb's image angle around ``palm`` exceeds the little finger's (wrapped to
+    +-180 deg, counter-clockwise positive with v down), else -1 (px, (2,) each)."""
+    a_t = math.atan2(-(thumb[1] - palm[1]), thumb[0] - palm[0])
+    a_l = math.atan2(-(little[1] - palm[1]), little[0] - palm[0])
+    return 1.0 if ((a_t - a_l + math.pi) % (2 * math.pi) - math.pi) > 0 else -1.0
+
+
 def _hand_from_component(grey, comp: np.ndarray, bg: Background, cfg: TrackerConfig,
-                         skin: bool = False) -> OpenHand | None:
+                         skin: bool = False, sense: float | None = None) -> OpenHand | None:
     m = comp.astype(np.uint8) * 255
     dt = cv2.distanceTransform(m, cv2.DIST_L2, 5)
     rho = float(dt.max())
@@ -153,7 +167,10 @@ def _hand_from_component(grey, comp: np.ndarray, bg: Background, cfg: TrackerCon
     if not (math.radians(50) < span < math.radians(220)):
         return None
     gaps = np.diff(ua)
-    if gaps[-1] > gaps[0]:  # the thumb is the end with the larger gap
+    if sense is not None:  # the chirality known: it says which end is the thumb
+        if hand_sense(pts[0], pts[-1], c) != sense:
+            pts = pts[::-1]
+    elif gaps[-1] > gaps[0]:  # the thumb is the end with the larger gap
         pts = pts[::-1]
     # step 5: finger radii from the distance transform on each finger's axis
     radii = []

@@ -74,11 +74,22 @@ def to_grey(image: np.ndarray) -> np.ndarray:
 
 SKIN_MODES = ("chroma", "sat")
 SAT_MIN_V = 25  # "sat": pixels darker than this (V, 0-255) are not skin (S is noise there)
+SAT_BLUR = 1.0  # "sat": px, the colour frame's Gaussian blur before S (5x5 kernel)
 
 
-def _saturation(bgr: np.ndarray, sat0: float) -> np.ndarray:
-    """HSV saturation (float32, OpenCV's 0-255) of a BGR crop, ``sat0`` where V < SAT_MIN_V."""
-    hsv = cv2.cvtColor(bgr, cv2.COLOR_BGR2HSV)
+def _saturation(image: np.ndarray, roi: tuple[int, int, int, int], sat0: float) -> np.ndarray:
+    """HSV saturation (float32, OpenCV's 0-255) of the ``roi`` crop of a BGR frame, after a
+    SAT_BLUR Gaussian blur (S amplifies per-channel noise: sigma 8 grey levels raised the wall's
+    median S from 25 to 38 on the real footage, 27 after the blur), ``sat0`` where V < SAT_MIN_V.
+    The crop is blurred with a margin, so that it equals the same cut of the whole frame's."""
+    x0, y0, x1, y1 = roi
+    h, w = image.shape[:2]
+    x0, y0, x1, y1 = max(0, x0), max(0, y0), min(w, x1), min(h, y1)
+    if x1 <= x0 or y1 <= y0:  # (an empty cut, as slicing gives)
+        return np.zeros((max(0, y1 - y0), max(0, x1 - x0)), np.float32)
+    a0, b0, a1, b1 = max(0, x0 - 2), max(0, y0 - 2), min(w, x1 + 2), min(h, y1 + 2)
+    c = cv2.GaussianBlur(image[b0:b1, a0:a1], (5, 5), SAT_BLUR)[y0 - b0:y1 - b0, x0 - a0:x1 - a0]
+    hsv = cv2.cvtColor(c, cv2.COLOR_BGR2HSV)
     s = hsv[..., 1].astype(np.float32)
     s[hsv[..., 2] < SAT_MIN_V] = sat0
     return s
@@ -115,7 +126,7 @@ def classify_background(image: np.ndarray, kind: str = "auto", skin_mode: str = 
         chroma, cthr = (cr0, cb0), float(np.clip(4.0 * _robust_std(skin), 10.0, 18.0))
     out = Background("wall", max(14.0, 4.0 * noise), model, noise, 1, chroma, cthr)
     if image.ndim == 3 and skin_mode == "sat":
-        sat = _saturation(image[::4, ::4], 0.0)
+        sat = _saturation(image, (0, 0, image.shape[1], image.shape[0]), 0.0)[::4, ::4]
         out.skin, out.sat0 = "sat", float(np.median(sat))
         out.sat_threshold = float(np.clip(2.0 * _robust_std(sat), 30.0, 60.0))
     return out
@@ -132,7 +143,7 @@ def feature_crop(image: np.ndarray, bg: Background, roi: tuple[int, int, int, in
     """
     x0, y0, x1, y1 = roi
     if bg.kind == "wall" and bg.chroma is not None and image.ndim == 3 and bg.skin == "sat":
-        sat = _saturation(image[y0:y1, x0:x1], bg.sat0)
+        sat = _saturation(image, roi, bg.sat0)
         return np.clip(40.0 + (sat - bg.sat0), 0, 255).astype(np.uint8)
     if bg.kind == "wall" and bg.chroma is not None and image.ndim == 3:
         ycc = cv2.cvtColor(image[y0:y1, x0:x1], cv2.COLOR_BGR2YCrCb)
@@ -165,7 +176,7 @@ def hand_mask(image: np.ndarray, bg: Background, roi: tuple[int, int, int, int] 
     grey departures of that sign count (the hand's side)."""
     x0, y0, x1, y1 = roi if roi is not None else (0, 0, image.shape[1], image.shape[0])
     if bg.kind == "wall" and bg.chroma is not None and image.ndim == 3 and bg.skin == "sat":
-        return _to255(_saturation(image[y0:y1, x0:x1], bg.sat0) - bg.sat0 > bg.sat_threshold)
+        return _to255(_saturation(image, (x0, y0, x1, y1), bg.sat0) - bg.sat0 > bg.sat_threshold)
     if bg.kind == "wall" and bg.chroma is not None and image.ndim == 3:
         ycc = cv2.cvtColor(image[y0:y1, x0:x1], cv2.COLOR_BGR2YCrCb)
         cr = ycc[..., 1].astype(np.int16) - int(round(bg.chroma[0]))

@@ -135,6 +135,7 @@ class FingertipTracker:
         self._reach: dict[str, float] = {}
         self._palm_tpl = None
         self._setup_image = None
+        self._sense0: float | None = None  # the first open hand's chirality (wall_keep_sense)
 
     @property
     def _more(self) -> bool:
@@ -146,6 +147,14 @@ class FingertipTracker:
                 and self.bg.kind == "wall" and self.bg.skin == "sat"):
             return True  # a colour wall segmented by saturation: its outline is sharp enough (config.py)
         return self.cfg.method == "refined" and (self.cfg.wall_refine or (self.bg is not None and self.bg.kind == "dark"))
+
+    def _wall_sense(self) -> float | None:
+        """The chirality an open hand found again must have (``refined``, ``wall_keep_sense``, on
+        a wall: the first open hand's), or None (step 4's gap rule decides)."""
+        if (self.cfg.method == "refined" and self.cfg.wall_keep_sense and self.bg is not None
+                and self.bg.kind == "wall"):
+            return self._sense0
+        return None
 
     def _names(self):
         return FIVE + ("wrist",)
@@ -207,7 +216,7 @@ class FingertipTracker:
     def _try_init(self, image) -> ViewResult:
         if self.frame % self.cfg.init_every:
             return self._empty()
-        hand = find_open_hand(image, self.bg, self.cfg)
+        hand = find_open_hand(image, self.bg, self.cfg, sense=self._wall_sense())
         if hand is None:
             self._confirm = []
             return self._empty()
@@ -267,6 +276,8 @@ class FingertipTracker:
         a_t = math.atan2(-(hand.tips["thumb"][1] - hand.palm_centre[1]), hand.tips["thumb"][0] - hand.palm_centre[0])
         a_l = math.atan2(-(hand.tips["little"][1] - hand.palm_centre[1]), hand.tips["little"][0] - hand.palm_centre[0])
         self._order_sign = 1.0 if ((a_t - a_l + math.pi) % (2 * math.pi) - math.pi) > 0 else -1.0
+        if self._sense0 is None:
+            self._sense0 = self._order_sign
         self._merge_count = 0
         self._confirm = []
         self._last_open_check = self.frame
@@ -287,7 +298,7 @@ class FingertipTracker:
             # is lost, and now and then anyway, when its tips disagree with the tracked ones (a
             # filter that slid onto another finger)
             self._last_open_check = self.frame
-            hand = find_open_hand(image, self.bg, cfg)
+            hand = find_open_hand(image, self.bg, cfg, sense=self._wall_sense())
             if hand is not None and cfg.fold_on and not some_lost and any(
                     self.folded[k] and float((hand.tips[k] - hand.palm_centre) @ hand.directions[k])
                     / hand.palm_radius < cfg.fold_zone * self._reach[k] for k in FOLDING):
@@ -934,6 +945,8 @@ class FingertipTracker:
         rho = self.hand.palm_radius
         grow = self.cfg.palm_search_r * rho
         box = self._palm_box(centre, grow)
+        if box[2] - box[0] < 2 or box[3] - box[1] < 2:
+            return None  # the palm predicted off the image (a crash in cv2.resize otherwise)
         m, sx, sy = self._palm_mask(image, box)
         if m.shape[0] < tpl.shape[0] + 2 or m.shape[1] < tpl.shape[1] + 2:
             return None
