@@ -214,8 +214,8 @@ class TrackerConfig:
     # flagged 62.1 -> 63.7 %, flagged frames 40 -> 30; with Gaussian noise sigma 8 added 65.5 ->
     # 68.8 %. (Tried and dropped: a candidate tip must lie on the hand mask, as the off-hand test
     # asks of a tracked tip; it kept an index found on the wall panel's edge from coming back,
-    # but with noise sigma 8 the fingertips' patchy mask rejected their own candidates: 68.8 ->
-    # 43.3 %)
+    # but with noise sigma 8 it fell 68.8 -> 43.3 % (and the same with 10 % of the box on the
+    # mask instead of 30 %: its candidates off the mask there are not a fraction question))
     wall_keep_sense: bool = True
     # data association (§3.2): gate on the innovation covariance
     gate_chi2: float = 13.8  # chi-square, 2 dof, 99.9 %
