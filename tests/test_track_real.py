@@ -70,6 +70,22 @@ def test_saturation_ignores_dark_noise_and_grey_frames():
     assert bg2.skin == "chroma" and bg2.chroma is None  # grey frames: the wall model, as before
 
 
+def test_a_coloured_wall_keeps_the_chroma_map():
+    """Saturation separates skin from a nearly grey wall only: a beige wall (S about 70) keeps
+    the Cr - Cb map, which still finds the disc."""
+    rng = np.random.default_rng(3)
+    h, w = 120, 160
+    yy, xx = np.mgrid[:h, :w]
+    m = ((xx - 80) ** 2 + (yy - 60) ** 2 <= 30 ** 2).astype(np.float32)[..., None]
+    wall = np.array([150, 180, 200], np.float32)  # BGR beige
+    skin = np.array([95, 115, 190], np.float32)
+    img = np.clip(wall * (1 - m) + skin * m + rng.normal(0, 2, (h, w, 3)), 0, 255).astype(np.uint8)
+    bg = classify_background(img, "wall", "sat")
+    assert bg.skin == "chroma" and bg.chroma is not None
+    truth = m[..., 0] > 0
+    assert ((hand_mask(img, bg) > 0) == truth).mean() > 0.97
+
+
 def test_wall_skin_config_is_validated_and_paper_keeps_chroma():
     with pytest.raises(HandmimicError, match="wall_skin"):
         TrackerConfig.from_dict({"wall_skin": "hue"})

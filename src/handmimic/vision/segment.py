@@ -75,6 +75,9 @@ def to_grey(image: np.ndarray) -> np.ndarray:
 SKIN_MODES = ("chroma", "sat")
 SAT_MIN_V = 25  # "sat": pixels darker than this (V, 0-255) are not skin (S is noise there)
 SAT_BLUR = 1.0  # "sat": px, the colour frame's Gaussian blur before S (5x5 kernel)
+# "sat" needs a nearly grey wall (the real footage's: S about 25, skin 80-115): a wall more
+# saturated than this (median S) keeps the chroma map
+SAT_MAX_WALL = 50.0
 
 
 def _saturation(image: np.ndarray, roi: tuple[int, int, int, int], sat0: float) -> np.ndarray:
@@ -100,7 +103,7 @@ def classify_background(image: np.ndarray, kind: str = "auto", skin_mode: str = 
 
     ``skin_mode`` (wall, colour frames): "chroma" or "sat", see the module docstring; the
     saturation threshold is twice the wall's robust spread of S, within [30, 60] (25 and 41 on
-    the real footage)."""
+    the real footage); a wall whose median S exceeds SAT_MAX_WALL keeps "chroma"."""
     g = to_grey(image)
     if kind == "auto":
         dark_frac = float(np.mean(g < 50))
@@ -127,8 +130,10 @@ def classify_background(image: np.ndarray, kind: str = "auto", skin_mode: str = 
     out = Background("wall", max(14.0, 4.0 * noise), model, noise, 1, chroma, cthr)
     if image.ndim == 3 and skin_mode == "sat":
         sat = _saturation(image, (0, 0, image.shape[1], image.shape[0]), 0.0)[::4, ::4]
-        out.skin, out.sat0 = "sat", float(np.median(sat))
-        out.sat_threshold = float(np.clip(2.0 * _robust_std(sat), 30.0, 60.0))
+        s0 = float(np.median(sat))
+        if s0 <= SAT_MAX_WALL:  # (a coloured wall: as saturated as skin, the chroma map it is)
+            out.skin, out.sat0 = "sat", s0
+            out.sat_threshold = float(np.clip(2.0 * _robust_std(sat), 30.0, 60.0))
     return out
 
 
