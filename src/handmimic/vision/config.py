@@ -166,6 +166,9 @@ class TrackerConfig:
     # T* rows lost more (thumb final tips <=6 px 6 -> 1 of 54): off until the plain candidates it
     # leaves are handled
     thumb_rim_side_frac: float = 0.0
+    # beyond the paper ("refined", dark background): the thumb's own rim search while its window
+    # lies on the hand (handmimic.vision.thumb.follow)
+    thumb_follow: bool = True
     # beyond the paper ("refined"): the palm centre (and so the wrist point, §3.1's fifth point)
     # measured by matching the set-up silhouette of the lower palm and wrist (the hand mask,
     # normalized correlation, translation only) within palm_search_r palm radii of its prediction,
@@ -275,6 +278,11 @@ class TrackerConfig:
     def thumb_rim_on(self) -> bool:
         """Is the thumb's rim search used (``refined`` with ``thumb_rim``)?"""
         return self.thumb_rim and self.method == "refined"
+
+    @property
+    def thumb_follow_on(self) -> bool:
+        """Is the thumb's own search over the palm used (``refined`` with ``thumb_rim`` and ``thumb_follow``)?"""
+        return self.thumb_follow and self.thumb_rim_on
 
     @property
     def palm_match_on(self) -> bool:

@@ -58,6 +58,7 @@ from handmimic.vision.associate import BIG, assign, gated_costs
 from handmimic.vision.config import TrackerConfig
 from handmimic.vision.extract import Candidate, Extractor
 from handmimic.vision.handinit import FIVE, OpenHand, find_open_hand
+from handmimic.vision import thumb
 from handmimic.vision.kalman import PointKalman
 from handmimic.vision.segment import (Background, classify_background, feature_crop, feature_threshold, fill_outside,
                                       hand_mask)
@@ -325,6 +326,7 @@ class FingertipTracker:
             windows[name] = self._window(preds[name], Ss[name], r)
         # 3: extraction in every window
         per_window: dict[str, list[Candidate]] = {}
+        thumb_fill = None
         pool: list[Candidate] = []
         for name in TRACKED:
             win = windows[name]
@@ -339,6 +341,8 @@ class FingertipTracker:
             else:
                 cands = ex.extract_crop(crop, (win[0], win[1]))
             on_hand = np.count_nonzero(crop > self._fthr) / max(crop.size, 1)
+            if name == "thumb":
+                thumb_fill = on_hand  # (thumb.follow: is the thumb's window on the hand?)
             if self.folded[name]:
                 pass
             elif cfg.folded_search and on_hand > cfg.folded_fill:
@@ -398,6 +402,8 @@ class FingertipTracker:
             # speeds relative to the palm: the whole hand moving is no finger passing another
             speeds = {k: float(math.hypot(*(vel[k] - vel["wrist"]))) for k in TRACKED}
             self._passers_by(proposals, preds, speeds)
+        if cfg.thumb_follow_on and self.bg.kind == "dark":
+            thumb.follow(self, image, preds, vel, palm_pred, proposals, thumb_fill, per_window.get("thumb"))
         folding: dict[str, Candidate] = {}
         for name in [k for k in proposals if self.folded.get(k)]:
             # a folded tip rests on the palm: a candidate far from it is another part of the hand
