@@ -32,7 +32,7 @@ import numpy as np
 from handmimic.vision.extract import Candidate
 from handmimic.vision.segment import feature_crop, hand_mask
 
-__all__ = ["follow"]
+__all__ = ["follow", "engaged", "cap_tips"]
 
 
 def _x(cfg, key, default):
@@ -175,9 +175,9 @@ def follow(tr, image, preds: dict, vel: dict, palm: np.ndarray, proposals: dict[
         if any(math.hypot(*(c.uv - q)) < _x(cfg, "tf_other_r", 1.0) * r for q in others):
             continue  # another finger's tip
         ok.append(c)
-    gate = _x(cfg, "tf_gate_r", 1.2) * r
+    gate = _x(cfg, "tf_gate_r", 1.5) * r
     sig = _x(cfg, "tf_sigma_r", 0.5) * r
-    sw, s0 = _x(cfg, "tf_score_w", 10.0), _x(cfg, "tf_score0", 0.5)
+    sw, s0 = _x(cfg, "tf_score_w", 5.0), _x(cfg, "tf_score0", 0.5)
     lam = _x(cfg, "tf_decay", 0.8)
     miss = _x(cfg, "tf_miss", 3.0)
     # motion energy: the thumb is what moves over a still palm, and its tip fastest; the
@@ -250,6 +250,12 @@ def follow(tr, image, preds: dict, vel: dict, palm: np.ndarray, proposals: dict[
     for k in [k for k, q in proposals.items() if k != "thumb" and math.hypot(*(q.uv - c.uv)) < 0.5 * r]:
         proposals.pop(k)
     proposals["thumb"] = c
+
+def engaged(tr) -> bool:
+    """Is :func:`follow` tracking the thumb over the palm (it has tracks)?"""
+    st = getattr(tr, "_thumb", None)
+    return bool(st and st.get("hand") is tr.hand and st["hyps"])
+
 
 def tr_up(tr) -> np.ndarray:
     """The hand's "up" (the middle finger's open-hand direction, turned with the hand), unit."""

@@ -870,6 +870,8 @@ class FingertipTracker:
         ref = ang(self.hand.tips["middle"] - self.hand.palm_centre + palm)
         rel = {k: (ang(pos[k]) - ref + math.pi) % (2 * math.pi) - math.pi for k in FIVE}
         far = {k: math.hypot(*(pos[k] - palm)) > 0.9 * rho for k in FIVE}
+        if thumb.engaged(self):
+            far["thumb"] = False  # the thumb lying across the palm crosses the others' angles
         sgn = self._order_sign
         for i, k in enumerate(FIVE):
             if k not in proposals or not far[k] or proposals[k].rim:
