@@ -166,9 +166,22 @@ class TrackerConfig:
     # T* rows lost more (thumb final tips <=6 px 6 -> 1 of 54): off until the plain candidates it
     # leaves are handled
     thumb_rim_side_frac: float = 0.0
-    # beyond the paper ("refined", dark background): the thumb's own rim search while its window
-    # lies on the hand (handmimic.vision.thumb.follow)
+    # beyond the paper ("refined", dark background): the thumb's own search while its window lies
+    # on the hand (handmimic.vision.thumb.follow): cap outlines on a black-hat with the background
+    # filled bright and clipped at thumb_follow_clip of the set-up contrast, in a window of
+    # thumb_follow_window_r tip radii around the predictions of up to thumb_follow_tracks tracks
+    # of the tip; a candidate extends a track within thumb_follow_gate_r radii of its prediction,
+    # a miss of thumb_follow_sigma_r radii costs 1, each 0.1 of half-ring score 0.1 x
+    # thumb_follow_score_w; the cheapest track is the thumb. Measured (bench movements
+    # --sequences 3, 640x480): T 0 -> 100 %, TM 0 -> 67 %, TMR 0 -> 33 %; thumb final <= 3 px in
+    # both views 0 -> 12 of 32 views of T/TI/TM/TR/TIM/TMR/TIMR/CH; the others unchanged
     thumb_follow: bool = True
+    thumb_follow_clip: float = 0.05
+    thumb_follow_window_r: float = 3.5
+    thumb_follow_tracks: int = 6
+    thumb_follow_gate_r: float = 1.5
+    thumb_follow_sigma_r: float = 0.5
+    thumb_follow_score_w: float = 5.0
     # beyond the paper ("refined"): the palm centre (and so the wrist point, §3.1's fifth point)
     # measured by matching the set-up silhouette of the lower palm and wrist (the hand mask,
     # normalized correlation, translation only) within palm_search_r palm radii of its prediction,
@@ -256,6 +269,15 @@ class TrackerConfig:
             raise HandmimicError("tracker config: fold_lost_bottom must be below fold_lost_top")
         if not 0.0 <= self.fold_min_contrast_frac < 1.0:
             raise HandmimicError("tracker config: fold_min_contrast_frac must be in [0, 1)")
+        for name in ("thumb_follow_window_r", "thumb_follow_gate_r", "thumb_follow_sigma_r"):
+            if not getattr(self, name) > 0:
+                raise HandmimicError(f"tracker config: {name} must be > 0 (tip radii)")
+        if not 0.0 <= self.thumb_follow_clip < 1.0:
+            raise HandmimicError("tracker config: thumb_follow_clip must be in [0, 1) (0 = no clip)")
+        if self.thumb_follow_score_w < 0:
+            raise HandmimicError("tracker config: thumb_follow_score_w must be >= 0")
+        if int(self.thumb_follow_tracks) != self.thumb_follow_tracks or self.thumb_follow_tracks < 1:
+            raise HandmimicError("tracker config: thumb_follow_tracks must be an integer >= 1")
         if not 0.0 < self.thumb_rim_fill <= 1.0:
             raise HandmimicError("tracker config: thumb_rim_fill must be in (0, 1]")
         if not -1.0 < self.thumb_rim_score < 1.0:

@@ -42,6 +42,9 @@ already (``fold_static_r``), moving on down while the finger still curls
 marked in :class:`TrackerConfig` as dark-background refinements run on a wall
 only with ``wall_refine``.
 
+The thumb folding across the palm has a search of its own while its window lies on the hand
+(``thumb_follow``, :mod:`handmimic.vision.thumb`, dark background): tracks of its cap outline.
+
 The little finger is tracked too (its candidates would otherwise lure the
 ring finger's filter) but is not reported and cannot cause a loss.
 """
@@ -54,11 +57,11 @@ from dataclasses import dataclass, field
 import cv2
 import numpy as np
 
+from handmimic.vision import thumb
 from handmimic.vision.associate import BIG, assign, gated_costs
 from handmimic.vision.config import TrackerConfig
 from handmimic.vision.extract import Candidate, Extractor
 from handmimic.vision.handinit import FIVE, OpenHand, find_open_hand
-from handmimic.vision import thumb
 from handmimic.vision.kalman import PointKalman
 from handmimic.vision.segment import (Background, classify_background, feature_crop, feature_threshold, fill_outside,
                                       hand_mask)
