@@ -1,7 +1,8 @@
 """The thumb folding across the palm (movement T): over the palm its tip cap is as bright as
 the palm around it, marked only by the dark rim of its outline; ``thumb_rim`` (``refined``, the
 default, dark background) looks for it there with half-ring templates on the rims' black-hat
-(followed part of the way: other rims of the palm still lure it)."""
+(followed part of the way: other rims of the palm still lure it; ``thumb_follow``,
+tests/test_track_thumb_follow.py, follows it to the tip)."""
 
 from __future__ import annotations
 
@@ -58,9 +59,10 @@ def test_rim_tip_on_a_surface_as_bright_as_itself():
 
 
 def test_closed_thumb_ends_nearer_its_tip_with_the_rim_search(closing_thumb):
-    # (not yet reliable: on this render the tip is followed part of the way over the palm and
-    # then slips to another rim; without the search it stays where it left the background)
-    on, state = _errors(closing_thumb, TrackerConfig())
+    # the generic rim search alone (thumb_follow off; tests/test_track_thumb_follow.py has the
+    # thumb's own search): on this render the tip is followed part of the way over the palm and
+    # then slips to another rim; without the search it stays where it left the background
+    on, state = _errors(closing_thumb, TrackerConfig(thumb_follow=False))
     off, _ = _errors(closing_thumb, TrackerConfig(thumb_rim=False))
     assert state == "tracking"
     assert min(off[-10:]) > 15.0  # what the rim search is for
