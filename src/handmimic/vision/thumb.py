@@ -210,11 +210,19 @@ def follow(tr, image, preds: dict, vel: dict, palm: np.ndarray, proposals: dict[
             kept.append(h)
             if len(kept) >= cfg.thumb_follow_tracks:
                 break
-    low = kept[0].cost
+    # the cheapest track on the hand wins (a track off the hand mask would have the thumb lost
+    # after off_hand_frames: the quick demo's right view, CH, then had no tip measured at all
+    # and was lost); none on the hand: the generic step's answer stands
+    top = next((h for h in kept if tr._on_hand(image, h.pos, r)), None)
+    if top is None:
+        st["hyps"] = []
+        return
+    kept.remove(top)
+    kept.insert(0, top)
+    low = top.cost
     for h in kept:
         h.cost -= low
     st["hyps"] = kept
-    top = kept[0]
     x = kf.kf.statePre.copy()
     x[:2, 0] = top.pos.astype(np.float32)
     x[2:4, 0] = top.vel.astype(np.float32)
