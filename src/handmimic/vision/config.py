@@ -172,9 +172,12 @@ class TrackerConfig:
     # thumb_follow_window_r tip radii around the predictions of up to thumb_follow_tracks tracks
     # of the tip; a candidate extends a track within thumb_follow_gate_r radii of its prediction,
     # a miss of thumb_follow_sigma_r radii costs 1, each 0.1 of half-ring score 0.1 x
-    # thumb_follow_score_w; the cheapest track is the thumb. Measured (bench movements
-    # --sequences 3, 640x480): T 0 -> 100 %, TM 0 -> 67 %, TMR 0 -> 33 %; thumb final <= 3 px in
-    # both views 0 -> 12 of 32 views of T/TI/TM/TR/TIM/TMR/TIMR/CH; the others unchanged
+    # thumb_follow_score_w; the cheapest track on the hand is the thumb. Measured (bench movements
+    # --sequences 3, 640x480): T 0 -> 100 %, TM 0 -> 67 %, TIR 0 -> 33 %, TMR 0 -> 33 %, all 17
+    # 23.5 -> 37.3 %, the rows without the thumb unchanged; the thumb's final 2-D point within
+    # 3 px in 0 -> 13 of the 54 views of the 9 thumb movements x seeds 0-2 (gate 1.2/2.0: 13,
+    # tracks 3/10: 10/11, clip 0.03/0.1: 12/9); --vary-look --noise 8 (8 movements x 2): 25 ->
+    # 37.5 %; 1280x720 T/TM/TIM x 2: 0 -> 67 %; the real video (a wall) unchanged (78.7 %)
     thumb_follow: bool = True
     thumb_follow_clip: float = 0.05
     thumb_follow_window_r: float = 3.5

@@ -38,7 +38,13 @@ reaches the palm) 10 against 12 of 32 for the plain constant-velocity gate; a bo
 energy (the frame difference at the candidate: a still palm's rims do not change) 10 of 32
 against 12 without; the cap test of the thumb's body behind the cap (``thumb_rim_side_frac``:
 the palm's false rims had side outlines as strong as the true caps' here); engaging the search
-earlier (window 20 or 35 % on the hand instead of ``thumb_rim_fill``) 10 and 12 of 32.
+earlier (window 20 or 35 % on the hand instead of ``thumb_rim_fill``) 10 and 12 of 32; a
+preference for candidates farther from the wrist (the thumb's own joints and proximal outline
+lie nearer its base) 11 and 9 of 54 views against 13 of 54.
+
+Still lost (measured, the 9 thumb movements x seeds 0-2): a tip hidden behind a folded finger
+(TR: under the ring's middle phalanx; TI seeds 1-2: behind the folding index) -- the tracks
+coast and lose it to the occluder's outline; the thumb over the folded fingers of TIMR and CH.
 
 The module keeps its state on the tracker (``tr._thumb``), dropped with the hand it was made
 for.
