@@ -42,6 +42,9 @@ already (``fold_static_r``), moving on down while the finger still curls
 marked in :class:`TrackerConfig` as dark-background refinements run on a wall
 only with ``wall_refine``.
 
+The thumb folding across the palm has a search of its own while its window lies on the hand
+(``thumb_follow``, :mod:`handmimic.vision.thumb`, dark background): tracks of its cap outline.
+
 The little finger is tracked too (its candidates would otherwise lure the
 ring finger's filter) but is not reported and cannot cause a loss.
 """
@@ -54,6 +57,7 @@ from dataclasses import dataclass, field
 import cv2
 import numpy as np
 
+from handmimic.vision import thumb
 from handmimic.vision.associate import BIG, assign, gated_costs
 from handmimic.vision.config import TrackerConfig
 from handmimic.vision.extract import Candidate, Extractor
@@ -341,6 +345,7 @@ class FingertipTracker:
             windows[name] = self._window(preds[name], Ss[name], r)
         # 3: extraction in every window
         per_window: dict[str, list[Candidate]] = {}
+        thumb_fill = None
         pool: list[Candidate] = []
         for name in TRACKED:
             win = windows[name]
@@ -355,6 +360,8 @@ class FingertipTracker:
             else:
                 cands = ex.extract_crop(crop, (win[0], win[1]))
             on_hand = np.count_nonzero(crop > self._fthr) / max(crop.size, 1)
+            if name == "thumb":
+                thumb_fill = on_hand  # (thumb.follow: is the thumb's window on the hand?)
             if self.folded[name]:
                 pass
             elif cfg.folded_search and on_hand > cfg.folded_fill:
@@ -414,6 +421,8 @@ class FingertipTracker:
             # speeds relative to the palm: the whole hand moving is no finger passing another
             speeds = {k: float(math.hypot(*(vel[k] - vel["wrist"]))) for k in TRACKED}
             self._passers_by(proposals, preds, speeds)
+        if cfg.thumb_follow_on and self.bg.kind == "dark":
+            thumb.follow(self, image, preds, vel, palm_pred, proposals, thumb_fill, per_window.get("thumb"))
         folding: dict[str, Candidate] = {}
         for name in [k for k in proposals if self.folded.get(k)]:
             # a folded tip rests on the palm: a candidate far from it is another part of the hand
@@ -882,6 +891,8 @@ class FingertipTracker:
         ref = ang(self.hand.tips["middle"] - self.hand.palm_centre + palm)
         rel = {k: (ang(pos[k]) - ref + math.pi) % (2 * math.pi) - math.pi for k in FIVE}
         far = {k: math.hypot(*(pos[k] - palm)) > 0.9 * rho for k in FIVE}
+        if thumb.engaged(self):
+            far["thumb"] = False  # the thumb lying across the palm crosses the others' angles
         sgn = self._order_sign
         for i, k in enumerate(FIVE):
             if k not in proposals or not far[k] or proposals[k].rim:
