@@ -146,6 +146,12 @@ class TrackerConfig:
     # palm, so the plain 25 % test rejected every folded tip once the finger was lost)
     fold_min_contrast_frac: float = 0.05
     fold_coast: int = 40  # a folded tip without a candidate this many frames is lost (looked for again)
+    # an open hand found while tracking (open_check_every) is none when any of index..little has
+    # its tip below fold_zone of its reach, whether or not that finger is tracked as folded yet
+    # (without it: IR and MR seed 0, right view, frame 30 restarted mid-fold on an "open hand"
+    # whose index/middle/ring tips were 31-45 px off, the ends of the middle phalanges, and
+    # the new set-up's finger directions turned 40 deg; the tips stayed on the knuckles)
+    fold_open_guard: bool = True
     # beyond the paper ("refined"): the thumb folding across the palm. Over the palm its tip cap
     # is as bright as the palm around it and marked only by the dark rim of its silhouette: in a
     # thumb window more than thumb_rim_fill on the hand, tips are also looked for as half-rings

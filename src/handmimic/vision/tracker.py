@@ -284,9 +284,12 @@ class FingertipTracker:
             self._last_open_check = self.frame
             hand = find_open_hand(image, self.bg, cfg)
             if hand is not None and cfg.fold_on and not some_lost and any(
-                    self.folded[k] and float((hand.tips[k] - hand.palm_centre) @ hand.directions[k])
+                    (self.folded[k] or cfg.fold_open_guard)
+                    and float((hand.tips[k] - hand.palm_centre) @ hand.directions[k])
                     / hand.palm_radius < cfg.fold_zone * self._reach[k] for k in FOLDING):
-                hand = None  # a folded finger's knuckle passed for its tip: not an open hand
+                # a folded finger's knuckle passed for its tip: not an open hand (fold_open_guard:
+                # nor one whose finger is only folding, e.g. mid-fold, its middle phalanx's end)
+                hand = None
             if hand is not None:
                 pos = {k: self.filters[k].position for k in TIPS}
                 off = max(math.hypot(*(hand.tips[k] - pos[k])) for k in TIPS)
