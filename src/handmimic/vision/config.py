@@ -152,6 +152,9 @@ class TrackerConfig:
     # whose index/middle/ring tips were 31-45 px off, the ends of the middle phalanges, and
     # the new set-up's finger directions turned 40 deg; the tips stayed on the knuckles)
     fold_open_guard: bool = True
+    fold_weak_up_strength: float = 0.0
+    fold_static_same: float = 0.0
+    fold_bright: bool = True
     # beyond the paper ("refined"): the thumb folding across the palm. Over the palm its tip cap
     # is as bright as the palm around it and marked only by the dark rim of its silhouette: in a
     # thumb window more than thumb_rim_fill on the hand, tips are also looked for as half-rings

@@ -671,7 +671,10 @@ class FingertipTracker:
             if win[2] - win[0] < 4 or win[3] - win[1] < 4:
                 continue
             crop = feature_crop(image, self.bg, win)
-            for c in self._dark_tips(image, crop, win, -ax):
+            found = self._dark_tips(image, crop, win, -ax)
+            if cfg.fold_bright and self._more:
+                found += self._dark_tips(image, crop, win, -ax, bright=True)
+            for c in found:
                 if not c.edge_found:
                     continue
                 self.extractor.refine(c)
@@ -684,7 +687,7 @@ class FingertipTracker:
                     continue
                 if float((c.uv - palm) @ ax) < 0.0:
                     continue  # below the palm centre: not a folded tip
-                if self._was_there(c.uv, palm, -ax):
+                if self._was_there(c.uv, palm, -ax, image, getattr(c, "bright", False)):
                     continue  # the palm as the open hand showed it (a crease, a shading line)
                 if mask is None or not self._body_above(mask, mwin, c.uv, ax, n, r, 2.0 * r):
                     continue  # nothing of the finger above it: a gap between fingers, not a folded tip
@@ -740,7 +743,8 @@ class FingertipTracker:
         self._unfold_seen[name] = n
         return best if n >= 1 else None
 
-    def _was_there(self, uv: np.ndarray, palm: np.ndarray, down: np.ndarray) -> bool:
+    def _was_there(self, uv: np.ndarray, palm: np.ndarray, down: np.ndarray, image=None,
+                   bright: bool = False) -> bool:
         """Was a dark rounded end there in the open hand already (the same search in the set-up
         frame, at the same place relative to the palm centre, within ``fold_static_r`` tip
         radii along the finger's axis and ``fold_static_lateral_r`` across it)? Then it is a
@@ -765,9 +769,33 @@ class FingertipTracker:
         # view at 1280x720: the lower palm's shading line found 1.1 r across from the set-up's)
         n = np.array([-down[1], down[0]])
         lat = max(cfg.fold_static_r, cfg.fold_static_lateral_r)
+        if image is not None and cfg.fold_static_same > 0 and self._changed(image, ref, uv, q):
+            return False
         return any(c.edge_found and abs(float((c.uv - q) @ down)) < cfg.fold_static_r * r
                    and abs(float((c.uv - q) @ n)) < lat * r
-                   for c in self._dark_tips(ref, crop, win, down))
+                   for c in self._dark_tips(ref, crop, win, down, bright=bright))
+
+    def _changed(self, image, ref, uv: np.ndarray, q: np.ndarray) -> bool:
+        """Has the hand's surface at ``uv`` changed since the set-up frame ``ref`` (where the same
+        point of the palm was at ``q``)? ``fold_static_same``: the mean grey level of the disc
+        of one tip radius around each differs by more than that fraction of the set-up contrast
+        (a crease or shading line of the palm stays as it was; a folded tip lying where the open
+        hand showed the finger's base, or the palm's shading, is darker than that was)."""
+        r = self.hand.radius
+        h, w = self._shape
+        k = max(1, int(math.ceil(r)))
+        vals = []
+        for img, p in ((image, uv), (ref, q)):
+            x, y = int(round(p[0])), int(round(p[1]))
+            x0, y0, x1, y1 = max(0, x - k), max(0, y - k), min(w, x + k + 1), min(h, y + k + 1)
+            if x1 - x0 < 2 or y1 - y0 < 2:
+                return False
+            g = img[y0:y1, x0:x1]
+            g = g.mean(axis=2) if g.ndim == 3 else g
+            yy, xx = np.mgrid[y0:y1, x0:x1]
+            disc = (xx - p[0]) ** 2 + (yy - p[1]) ** 2 <= r * r
+            vals.append(float(g[disc].mean()) if disc.any() else float(g.mean()))
+        return abs(vals[0] - vals[1]) > self.cfg.fold_static_same * self.hand.contrast
 
     @staticmethod
     def _body_above(mask: np.ndarray, win: Window, uv: np.ndarray, ax: np.ndarray, n: np.ndarray,
@@ -784,18 +812,23 @@ class FingertipTracker:
             return False
         return float(mask[i[inside], j[inside]].mean()) >= 0.9
 
-    def _dark_tips(self, image, crop: np.ndarray, win: Window, down: np.ndarray) -> list[Candidate]:
+    def _dark_tips(self, image, crop: np.ndarray, win: Window, down: np.ndarray,
+                   bright: bool = False) -> list[Candidate]:
         """Candidates of tips darker than the hand around them (a fingertip folded over the palm,
         shaded against it): inside the hand mask only, the background filled with the hand's
         bright level first, so that a tip whose end also borders the background still reads as a
         dark rounded end on a bright surround. The shaded cap's semicircle responses are weak and
         mixed, so each candidate is put on the line through its centroid along ``down`` (the
         finger's direction flipped: its tip points toward the wrist), as §3.2 places a tip along
-        its direction vector."""
+        its direction vector.
+
+        ``bright`` (``fold_bright``): tips brighter than the hand around them instead, the plain
+        extraction's polarity (a folded finger lit from the cameras' side: its rounded end in
+        front of the shaded thumb or palm, CH seed 2), kept only inside the hand mask."""
         m = hand_mask(image, self.bg, win, self.hand.polarity) > 0
         if m.shape != crop.shape or m.mean() < 0.2:
             return []
-        filled = fill_outside(crop, m, 90 if self.hand.polarity > 0 else 10)
+        filled = crop if bright else fill_outside(crop, m, 90 if self.hand.polarity > 0 else 10)
         out = []
         ex = self.extractor
         keep = ex.min_contrast
@@ -804,9 +837,18 @@ class FingertipTracker:
             # background (the set-up contrast the plain extraction's edge test is scaled to)
             ex.min_contrast = max(6.0, self.cfg.fold_min_contrast_frac * self.hand.contrast)
         try:
-            for c in ex.extract_crop(filled, win[:2], invert=True):
+            for c in ex.extract_crop(filled, win[:2], invert=not bright):
+                if bright:
+                    j, i = int(round(c.uv[0] - win[0])), int(round(c.uv[1] - win[1]))
+                    if not (0 <= i < m.shape[0] and 0 <= j < m.shape[1] and m[i, j]):
+                        continue
+                    c.bright = True
                 cos_d = float(c.direction @ down)
-                if cos_d > -0.3:  # not a clear end pointing up (a knuckle)
+                if cos_d > -0.3 or (self.cfg.fold_weak_up_strength > 0 and self._more
+                                    and c.strength < self.cfg.fold_weak_up_strength):
+                    # (not a clear end pointing up, a knuckle; fold_weak_up_strength: one that
+                    # points up only weakly is a shaded cap between two bright parts, e.g. the
+                    # middle phalanx above and the thumb below it)
                     if c.strength < 0.5 or cos_d < math.cos(math.radians(self.cfg.fold_direction_deg)):
                         ex.reorient(c, down)  # mixed responses: the finger's own axis
                     if c.edge_found:
