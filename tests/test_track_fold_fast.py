@@ -75,8 +75,9 @@ def test_lost_ring_is_found_again_at_the_folded_end(ring_fold):
 
 def test_lost_ring_at_the_old_fixed_height_is_never_found(ring_fold):
     # the lost search at fold_palm_r above the palm centre only (the previous default): the ring's
-    # folded tip, two tip radii lower, is not found
-    res, t = _run(ring_fold, TrackerConfig(fold_lost_band=False))[-1]
+    # folded tip, two tip radii lower, is not found as a dark end (fold_bright, the bright ends
+    # also looked for now, finds it there too)
+    res, t = _run(ring_fold, TrackerConfig(fold_lost_band=False, fold_bright=False))[-1]
     assert _err(res, t, "ring") > 15.0
 
 

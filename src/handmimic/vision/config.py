@@ -150,10 +150,17 @@ class TrackerConfig:
     # its tip below fold_zone of its reach, whether or not that finger is tracked as folded yet
     # (without it: IR and MR seed 0, right view, frame 30 restarted mid-fold on an "open hand"
     # whose index/middle/ring tips were 31-45 px off, the ends of the middle phalanges, and
-    # the new set-up's finger directions turned 40 deg; the tips stayed on the knuckles)
+    # the new set-up's finger directions turned 40 deg; the tips stayed on the knuckles). A
+    # dark-background refinement: on the real video (a wall) it kept the restarts the tracker
+    # needs there, all four tips 78.7 -> 62.2 % of the frames
     fold_open_guard: bool = True
-    fold_weak_up_strength: float = 0.0
-    fold_static_same: float = 0.0
+    # a folded tip is also looked for as a rounded end brighter than the hand around it (the
+    # plain polarity, inside the hand mask): a folded finger lit from the cameras' side shows its
+    # end in front of the shaded thumb or palm, not as a dark cap (CH seed 2: the index and
+    # middle were never found folded and stayed on their knuckles, 55-66 px off). Measured (I,
+    # M, IM, IR, MR, IMR, TIMR, CH x seeds 0-2, both views, final index/middle/ring tips):
+    # <= 8 px 108 -> 112 of 144, <= 15 px 112 -> 121, mean error (capped at 60) 11.4 -> 8.5 px;
+    # it also keeps the demo's held fist tracked (the left view went lost at frame 462)
     fold_bright: bool = True
     # beyond the paper ("refined"): the thumb folding across the palm. Over the palm its tip cap
     # is as bright as the palm around it and marked only by the dark rim of its silhouette: in a

@@ -140,8 +140,8 @@ class FingertipTracker:
     def _more(self) -> bool:
         """Are the refinements measured on the dark background only used here (``palm_match``,
         ``fold_band``, ``fold_lost_band``, ``fold_min_contrast_frac``, ``fold_static_r``,
-        ``fold_settle_r``, ``pass_check``): on the dark background, or anywhere with
-        ``wall_refine``?"""
+        ``fold_settle_r``, ``pass_check``, ``fold_open_guard``, ``fold_bright``): on the dark
+        background, or anywhere with ``wall_refine``?"""
         return self.cfg.method == "refined" and (self.cfg.wall_refine or (self.bg is not None and self.bg.kind == "dark"))
 
     def _names(self):
@@ -284,7 +284,7 @@ class FingertipTracker:
             self._last_open_check = self.frame
             hand = find_open_hand(image, self.bg, cfg)
             if hand is not None and cfg.fold_on and not some_lost and any(
-                    (self.folded[k] or cfg.fold_open_guard)
+                    (self.folded[k] or (cfg.fold_open_guard and self._more))
                     and float((hand.tips[k] - hand.palm_centre) @ hand.directions[k])
                     / hand.palm_radius < cfg.fold_zone * self._reach[k] for k in FOLDING):
                 # a folded finger's knuckle passed for its tip: not an open hand (fold_open_guard:
@@ -687,7 +687,7 @@ class FingertipTracker:
                     continue
                 if float((c.uv - palm) @ ax) < 0.0:
                     continue  # below the palm centre: not a folded tip
-                if self._was_there(c.uv, palm, -ax, image, getattr(c, "bright", False)):
+                if self._was_there(c.uv, palm, -ax, getattr(c, "bright", False)):
                     continue  # the palm as the open hand showed it (a crease, a shading line)
                 if mask is None or not self._body_above(mask, mwin, c.uv, ax, n, r, 2.0 * r):
                     continue  # nothing of the finger above it: a gap between fingers, not a folded tip
@@ -743,8 +743,7 @@ class FingertipTracker:
         self._unfold_seen[name] = n
         return best if n >= 1 else None
 
-    def _was_there(self, uv: np.ndarray, palm: np.ndarray, down: np.ndarray, image=None,
-                   bright: bool = False) -> bool:
+    def _was_there(self, uv: np.ndarray, palm: np.ndarray, down: np.ndarray, bright: bool = False) -> bool:
         """Was a dark rounded end there in the open hand already (the same search in the set-up
         frame, at the same place relative to the palm centre, within ``fold_static_r`` tip
         radii along the finger's axis and ``fold_static_lateral_r`` across it)? Then it is a
@@ -769,33 +768,9 @@ class FingertipTracker:
         # view at 1280x720: the lower palm's shading line found 1.1 r across from the set-up's)
         n = np.array([-down[1], down[0]])
         lat = max(cfg.fold_static_r, cfg.fold_static_lateral_r)
-        if image is not None and cfg.fold_static_same > 0 and self._changed(image, ref, uv, q):
-            return False
         return any(c.edge_found and abs(float((c.uv - q) @ down)) < cfg.fold_static_r * r
                    and abs(float((c.uv - q) @ n)) < lat * r
                    for c in self._dark_tips(ref, crop, win, down, bright=bright))
-
-    def _changed(self, image, ref, uv: np.ndarray, q: np.ndarray) -> bool:
-        """Has the hand's surface at ``uv`` changed since the set-up frame ``ref`` (where the same
-        point of the palm was at ``q``)? ``fold_static_same``: the mean grey level of the disc
-        of one tip radius around each differs by more than that fraction of the set-up contrast
-        (a crease or shading line of the palm stays as it was; a folded tip lying where the open
-        hand showed the finger's base, or the palm's shading, is darker than that was)."""
-        r = self.hand.radius
-        h, w = self._shape
-        k = max(1, int(math.ceil(r)))
-        vals = []
-        for img, p in ((image, uv), (ref, q)):
-            x, y = int(round(p[0])), int(round(p[1]))
-            x0, y0, x1, y1 = max(0, x - k), max(0, y - k), min(w, x + k + 1), min(h, y + k + 1)
-            if x1 - x0 < 2 or y1 - y0 < 2:
-                return False
-            g = img[y0:y1, x0:x1]
-            g = g.mean(axis=2) if g.ndim == 3 else g
-            yy, xx = np.mgrid[y0:y1, x0:x1]
-            disc = (xx - p[0]) ** 2 + (yy - p[1]) ** 2 <= r * r
-            vals.append(float(g[disc].mean()) if disc.any() else float(g.mean()))
-        return abs(vals[0] - vals[1]) > self.cfg.fold_static_same * self.hand.contrast
 
     @staticmethod
     def _body_above(mask: np.ndarray, win: Window, uv: np.ndarray, ax: np.ndarray, n: np.ndarray,
@@ -844,11 +819,7 @@ class FingertipTracker:
                         continue
                     c.bright = True
                 cos_d = float(c.direction @ down)
-                if cos_d > -0.3 or (self.cfg.fold_weak_up_strength > 0 and self._more
-                                    and c.strength < self.cfg.fold_weak_up_strength):
-                    # (not a clear end pointing up, a knuckle; fold_weak_up_strength: one that
-                    # points up only weakly is a shaded cap between two bright parts, e.g. the
-                    # middle phalanx above and the thumb below it)
+                if cos_d > -0.3:  # not a clear end pointing up (a knuckle)
                     if c.strength < 0.5 or cos_d < math.cos(math.radians(self.cfg.fold_direction_deg)):
                         ex.reorient(c, down)  # mixed responses: the finger's own axis
                     if c.edge_found:
