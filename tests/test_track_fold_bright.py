@@ -73,7 +73,7 @@ def test_bright_folded_tips_are_found(closed_hand):
     tr, res, t = _run(closed_hand)
     assert res.state == "tracking"
     assert tr.folded["index"] and tr.folded["middle"]
-    assert _err(res, t, "index") < 20.0 and _err(res, t, "middle") < 15.0
+    assert _err(res, t, "index") < 30.0 and _err(res, t, "middle") < 15.0
     # dark ends only: both stay on their knuckles, at the top of the folded fingers
     tr, res, t = _run(closed_hand, TrackerConfig(fold_bright=False))
     assert not tr.folded["index"] and not tr.folded["middle"]

@@ -157,10 +157,13 @@ class TrackerConfig:
     # a folded tip is also looked for as a rounded end brighter than the hand around it (the
     # plain polarity, inside the hand mask): a folded finger lit from the cameras' side shows its
     # end in front of the shaded thumb or palm, not as a dark cap (CH seed 2: the index and
-    # middle were never found folded and stayed on their knuckles, 55-66 px off). Measured (I,
-    # M, IM, IR, MR, IMR, TIMR, CH x seeds 0-2, both views, final index/middle/ring tips):
-    # <= 8 px 108 -> 112 of 144, <= 15 px 112 -> 121, mean error (capped at 60) 11.4 -> 8.5 px;
-    # it also keeps the demo's held fist tracked (the left view went lost at frame 462)
+    # middle were never found folded and stayed on their knuckles, 55-66 px off); only where no
+    # dark end passed the tests (as equals the two flip-flopped and a fold went unconfirmed, TIR
+    # seed 0). Measured (I, M, IM, IR, MR, IMR, TIMR, CH x seeds 0-2, both views, final
+    # index/middle/ring tips): <= 8 px 108 -> 108 of 144, <= 15 px 112 -> 116, mean error
+    # (capped at 60) 11.4 -> 9.1 px; bench movements (17 x 3) 12 -> 14 successes with
+    # fold_open_guard; --vary-look --noise 8 on those 8 movements 9 -> 11 of 24; it also keeps
+    # the demo's held fist tracked (the left view went lost at frame 462)
     fold_bright: bool = True
     # beyond the paper ("refined"): the thumb folding across the palm. Over the palm its tip cap
     # is as bright as the palm around it and marked only by the dark rim of its silhouette: in a

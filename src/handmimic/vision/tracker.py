@@ -693,6 +693,10 @@ class FingertipTracker:
                     continue  # nothing of the finger above it: a gap between fingers, not a folded tip
                 # (in a band the lowest end is the tip: the finger's other segment ends lie above it)
                 dist = math.hypot(along, lat) if band is None else -along + 0.5 * lat
+                if getattr(c, "bright", False):
+                    # a bright end (fold_bright) only where no dark one passed: taken alongside, it
+                    # flip-flopped with the dark cap and the fold was never confirmed (TIR seed 0)
+                    dist += 1e6
                 if bd is None or dist < bd:
                     best, bd = c, dist
         # seen on fold_confirm frames in a row at rest relative to the tracked point (the knuckle
