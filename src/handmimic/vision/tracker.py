@@ -748,8 +748,8 @@ class FingertipTracker:
         return best if n >= 1 else None
 
     def _was_there(self, uv: np.ndarray, palm: np.ndarray, down: np.ndarray, bright: bool = False) -> bool:
-        """Was a dark rounded end there in the open hand already (the same search in the set-up
-        frame, at the same place relative to the palm centre, within ``fold_static_r`` tip
+        """Was a dark (``bright``: a bright) rounded end there in the open hand already (the same
+        search in the set-up frame, at the same place relative to the palm centre, within ``fold_static_r`` tip
         radii along the finger's axis and ``fold_static_lateral_r`` across it)? Then it is a
         crease or a shading line of the palm, not a folded tip. (A plain
         image difference would not do: a folded tip may lie where the finger's own base was.)"""
