@@ -149,6 +149,28 @@ class TrackerConfig:
     # palm, so the plain 25 % test rejected every folded tip once the finger was lost)
     fold_min_contrast_frac: float = 0.05
     fold_coast: int = 40  # a folded tip without a candidate this many frames is lost (looked for again)
+    # an open hand found while tracking (open_check_every) is none when any of index..little has
+    # its tip below fold_zone of its reach, whether or not that finger is tracked as folded yet
+    # (without it: IR and MR seed 0, right view, frame 30 restarted mid-fold on an "open hand"
+    # whose index/middle/ring tips were 31-45 px off, the ends of the middle phalanges, and
+    # the new set-up's finger directions turned 40 deg; the tips stayed on the knuckles). A
+    # dark-background refinement: on the real video (a wall) it kept the restarts the tracker
+    # needs there, all four tips 78.7 -> 62.2 % of the frames; it stays off on a colour wall
+    # segmented by saturation too (order-swapped frames 25 -> 40 there), where fold_bright runs
+    fold_open_guard: bool = True
+    # a folded tip is also looked for as a rounded end brighter than the hand around it (the
+    # plain polarity, inside the hand mask): a folded finger lit from the cameras' side shows its
+    # end in front of the shaded thumb or palm, not as a dark cap (CH seed 2: the index and
+    # middle were never found folded and stayed on their knuckles, 55-66 px off); only where no
+    # dark end passed the tests (as equals the two flip-flopped and a fold went unconfirmed, TIR
+    # seed 0). Measured (I, M, IM, IR, MR, IMR, TIMR, CH x seeds 0-2, both views, final
+    # index/middle/ring tips): <= 8 px 108 -> 108 of 144, <= 15 px 112 -> 116, mean error
+    # (capped at 60) 11.4 -> 9.1 px; bench movements (17 x 3) 12 -> 14 successes with
+    # fold_open_guard; --vary-look --noise 8 on those 8 movements 9 -> 11 of 24; it also keeps
+    # the demo's held fist tracked (the left view went lost at frame 462). On the real video
+    # (wall_skin: sat, which runs the dark refinements) all four tips 66.3 -> 70.4 %, all four and
+    # no swap flagged 60.7 -> 65.4 %, lost frames 38 -> 13 (bench_tracker --real, session 3 merge)
+    fold_bright: bool = True
     # beyond the paper ("refined"): the thumb folding across the palm. Over the palm its tip cap
     # is as bright as the palm around it and marked only by the dark rim of its silhouette: in a
     # thumb window more than thumb_rim_fill on the hand, tips are also looked for as half-rings

@@ -145,11 +145,20 @@ class FingertipTracker:
     def _more(self) -> bool:
         """Are the refinements measured on the dark background only used here (``palm_match``,
         ``fold_band``, ``fold_lost_band``, ``fold_min_contrast_frac``, ``fold_static_r``,
-        ``fold_settle_r``, ``pass_check``): on the dark background, anywhere with
-        ``wall_refine``, or on a colour wall segmented by saturation with ``wall_refine_sat``?"""
+        ``fold_settle_r``, ``pass_check``, ``fold_open_guard``, ``fold_bright``): on the dark
+        background, anywhere with ``wall_refine``, or on a colour wall segmented by saturation
+        with ``wall_refine_sat``?"""
         if (self.cfg.method == "refined" and self.cfg.wall_refine_sat and self.bg is not None
                 and self.bg.kind == "wall" and self.bg.skin == "sat"):
             return True  # a colour wall segmented by saturation: its outline is sharp enough (config.py)
+        return self.cfg.method == "refined" and (self.cfg.wall_refine or (self.bg is not None and self.bg.kind == "dark"))
+
+    @property
+    def _more_dark(self) -> bool:
+        """``_more`` without the colour wall: ``fold_open_guard`` runs on the dark background (or
+        with ``wall_refine``) only. On the real video (a colour wall, ``wall_skin: sat``) it kept
+        open hands the tracker needed as restarts: order-swapped frames 25 -> 40 (frames 282-299),
+        all four tips and no swap flagged 65.4 -> 63.0 % (bench_tracker --real, fold_bright on)."""
         return self.cfg.method == "refined" and (self.cfg.wall_refine or (self.bg is not None and self.bg.kind == "dark"))
 
     def _wall_sense(self) -> float | None:
@@ -304,9 +313,12 @@ class FingertipTracker:
             self._last_open_check = self.frame
             hand = find_open_hand(image, self.bg, cfg, sense=self._wall_sense())
             if hand is not None and cfg.fold_on and not some_lost and any(
-                    self.folded[k] and float((hand.tips[k] - hand.palm_centre) @ hand.directions[k])
+                    (self.folded[k] or (cfg.fold_open_guard and self._more_dark))
+                    and float((hand.tips[k] - hand.palm_centre) @ hand.directions[k])
                     / hand.palm_radius < cfg.fold_zone * self._reach[k] for k in FOLDING):
-                hand = None  # a folded finger's knuckle passed for its tip: not an open hand
+                # a folded finger's knuckle passed for its tip: not an open hand (fold_open_guard:
+                # nor one whose finger is only folding, e.g. mid-fold, its middle phalanx's end)
+                hand = None
             if hand is not None:
                 pos = {k: self.filters[k].position for k in TIPS}
                 off = max(math.hypot(*(hand.tips[k] - pos[k])) for k in TIPS)
@@ -693,7 +705,10 @@ class FingertipTracker:
             if win[2] - win[0] < 4 or win[3] - win[1] < 4:
                 continue
             crop = feature_crop(image, self.bg, win)
-            for c in self._dark_tips(image, crop, win, -ax):
+            found = self._dark_tips(image, crop, win, -ax)
+            if cfg.fold_bright and self._more:
+                found += self._dark_tips(image, crop, win, -ax, bright=True)
+            for c in found:
                 if not c.edge_found:
                     continue
                 self.extractor.refine(c)
@@ -708,12 +723,16 @@ class FingertipTracker:
                     continue  # (speed: the body test below, first: it spares _was_there's search)
                 if float((c.uv - palm) @ ax) < 0.0:
                     continue  # below the palm centre: not a folded tip
-                if self._was_there(c.uv, palm, -ax):
+                if self._was_there(c.uv, palm, -ax, getattr(c, "bright", False)):
                     continue  # the palm as the open hand showed it (a crease, a shading line)
                 if mask is None or not self._body_above(mask, mwin, c.uv, ax, n, r, 2.0 * r):
                     continue  # nothing of the finger above it: a gap between fingers, not a folded tip
                 # (in a band the lowest end is the tip: the finger's other segment ends lie above it)
                 dist = math.hypot(along, lat) if band is None else -along + 0.5 * lat
+                if getattr(c, "bright", False):
+                    # a bright end (fold_bright) only where no dark one passed: taken alongside, it
+                    # flip-flopped with the dark cap and the fold was never confirmed (TIR seed 0)
+                    dist += 1e6
                 if bd is None or dist < bd:
                     best, bd = c, dist
         # seen on fold_confirm frames in a row at rest relative to the tracked point (the knuckle
@@ -764,9 +783,9 @@ class FingertipTracker:
         self._unfold_seen[name] = n
         return best if n >= 1 else None
 
-    def _was_there(self, uv: np.ndarray, palm: np.ndarray, down: np.ndarray) -> bool:
-        """Was a dark rounded end there in the open hand already (the same search in the set-up
-        frame, at the same place relative to the palm centre, within ``fold_static_r`` tip
+    def _was_there(self, uv: np.ndarray, palm: np.ndarray, down: np.ndarray, bright: bool = False) -> bool:
+        """Was a dark (``bright``: a bright) rounded end there in the open hand already (the same
+        search in the set-up frame, at the same place relative to the palm centre, within ``fold_static_r`` tip
         radii along the finger's axis and ``fold_static_lateral_r`` across it)? Then it is a
         crease or a shading line of the palm, not a folded tip. (A plain
         image difference would not do: a folded tip may lie where the finger's own base was.)"""
@@ -791,7 +810,7 @@ class FingertipTracker:
         lat = max(cfg.fold_static_r, cfg.fold_static_lateral_r)
         return any(c.edge_found and abs(float((c.uv - q) @ down)) < cfg.fold_static_r * r
                    and abs(float((c.uv - q) @ n)) < lat * r
-                   for c in self._dark_tips(ref, crop, win, down))
+                   for c in self._dark_tips(ref, crop, win, down, bright=bright))
 
     @staticmethod
     def _body_above(mask: np.ndarray, win: Window, uv: np.ndarray, ax: np.ndarray, n: np.ndarray,
@@ -808,18 +827,23 @@ class FingertipTracker:
             return False
         return float(mask[i[inside], j[inside]].mean()) >= 0.9
 
-    def _dark_tips(self, image, crop: np.ndarray, win: Window, down: np.ndarray) -> list[Candidate]:
+    def _dark_tips(self, image, crop: np.ndarray, win: Window, down: np.ndarray,
+                   bright: bool = False) -> list[Candidate]:
         """Candidates of tips darker than the hand around them (a fingertip folded over the palm,
         shaded against it): inside the hand mask only, the background filled with the hand's
         bright level first, so that a tip whose end also borders the background still reads as a
         dark rounded end on a bright surround. The shaded cap's semicircle responses are weak and
         mixed, so each candidate is put on the line through its centroid along ``down`` (the
         finger's direction flipped: its tip points toward the wrist), as §3.2 places a tip along
-        its direction vector."""
+        its direction vector.
+
+        ``bright`` (``fold_bright``): tips brighter than the hand around them instead, the plain
+        extraction's polarity (a folded finger lit from the cameras' side: its rounded end in
+        front of the shaded thumb or palm, CH seed 2), kept only inside the hand mask."""
         m = hand_mask(image, self.bg, win, self.hand.polarity) > 0
         if m.shape != crop.shape or m.mean() < 0.2:
             return []
-        filled = fill_outside(crop, m, 90 if self.hand.polarity > 0 else 10)
+        filled = crop if bright else fill_outside(crop, m, 90 if self.hand.polarity > 0 else 10)
         out = []
         ex = self.extractor
         keep = ex.min_contrast
@@ -828,7 +852,12 @@ class FingertipTracker:
             # background (the set-up contrast the plain extraction's edge test is scaled to)
             ex.min_contrast = max(6.0, self.cfg.fold_min_contrast_frac * self.hand.contrast)
         try:
-            for c in ex.extract_crop(filled, win[:2], invert=True):
+            for c in ex.extract_crop(filled, win[:2], invert=not bright):
+                if bright:
+                    j, i = int(round(c.uv[0] - win[0])), int(round(c.uv[1] - win[1]))
+                    if not (0 <= i < m.shape[0] and 0 <= j < m.shape[1] and m[i, j]):
+                        continue
+                    c.bright = True
                 cos_d = float(c.direction @ down)
                 if cos_d > -0.3:  # not a clear end pointing up (a knuckle)
                     if c.strength < 0.5 or cos_d < math.cos(math.radians(self.cfg.fold_direction_deg)):
