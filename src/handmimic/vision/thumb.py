@@ -46,6 +46,33 @@ Still lost (measured, the 9 thumb movements x seeds 0-2): a tip hidden behind a 
 (TR: under the ring's middle phalanx; TI seeds 1-2: behind the folding index) -- the tracks
 coast and lose it to the occluder's outline; the thumb over the folded fingers of TIMR and CH.
 
+Tried and dropped in a second round (measured with the same 27 sequences x 2 views: the
+thumb's final 2-D point within 3 / 8 / 15 px in 13 / 20 / 21 of 54 views before; the failures
+it aimed at are ambiguous in one view: the true track coasts under the covering finger or ties
+with a detected track on the occluder's edge or on the thumb's own body, 2-5 radii away, with
+half-ring scores alike, 0.46-0.53; in TR s1 the two lie on the same image row, so that the
+epipolar line would not separate them either):
+
+* a price for the winner's jump, ``w (d / r)^2`` for a track d px from where the last winner
+  was heading, or with d scaled by r + the winner's speed, capped at 4 or 8, or measured from
+  the winner's last measured point with the scale growing with the frames since: 9-11 of 54
+  within 3 px (TR s1 left 27.9 -> 8.2 px, but TI s2 left 4.6 -> 81 px and TIM s1 right 1.1 ->
+  31.6 px: a winner coasting on after the tip was missed kept its place);
+* a price for a track's cap turning between frames (the rim bank's 8 directions): 9-11;
+* a bonus for the last winner's own extensions (0.5 / 1.5): 13 / 12 (20 / 18 within 8 px);
+* a price for a cap not facing the way its track moves (a moving tip leads its finger; of the
+  caps within 0.5 radii of the truth on tracks faster than 0.3 radii per frame 3 % face more
+  than 120 degrees away from the motion, of those beyond 1.5 radii 38 %): weight 1: 12 / 21 /
+  23 of 54 within 3 / 8 / 15 px, but the 9 thumb movements x 3 (``bench movements``) 25.9 ->
+  14.8 % (TM 67 -> 33 %, TIR and TMR 33 -> 0 %);
+* a lost thumb looked for again over the palm (the best cap within 1.5 palm radii, score >=
+  0.5 / 0.6): the three views that end without a thumb point (TI s1, TIMR s1, TIR s2 left) got
+  one 20-65 px off / none;
+* the search on a wall (the real video): all four tips 66.3 -> 70.5 %, but thumb order swaps
+  23 -> 48 frames (frames 475-505: the track held on the lower palm with the thumb stretched
+  out), and it never engaged where it was meant to (frames 13-34: the thumb's window is 13-31 %
+  on the hand, under ``thumb_rim_fill``, and the thumb is lost at frame 15).
+
 The module keeps its state on the tracker (``tr._thumb``), dropped with the hand it was made
 for.
 """
