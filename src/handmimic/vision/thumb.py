@@ -59,7 +59,8 @@ epipolar line would not separate them either):
   within 3 px (TR s1 left 27.9 -> 8.2 px, but TI s2 left 4.6 -> 81 px and TIM s1 right 1.1 ->
   31.6 px: a winner coasting on after the tip was missed kept its place); weight 4, d scaled
   by r + speed, capped at 8, on the 9 thumb movements x 3 (``bench movements``): 25.9 ->
-  18.5 % (TR 0 -> 33 %, but TM 67 -> 0 %, TIR 33 -> 0 %);
+  18.5 % (TR 0 -> 33 %, but TM 67 -> 0 %, TIR 33 -> 0 %); the same only while the winner
+  moves slower than 0.6 radii per frame (a tip come to rest under a finger): 14.8 %;
 * a price for a track's cap turning between frames (the rim bank's 8 directions): 9-11;
 * a bonus for the last winner's own extensions (0.5 / 1.5): 13 / 12 (20 / 18 within 8 px);
 * a price for a cap not facing the way its track moves (a moving tip leads its finger; of the
