@@ -699,42 +699,41 @@ class FingertipTracker:
         mwin = (int(max(0, cs[:, 0].min() - half - 3 * r)), int(max(0, cs[:, 1].min() - half - 3 * r)),
                 int(min(w, cs[:, 0].max() + half + 3 * r + 1)), int(min(h, cs[:, 1].max() + half + 3 * r + 1)))
         mask = hand_mask(image, self.bg, mwin, hand.polarity) > 0 if mwin[2] > mwin[0] and mwin[3] > mwin[1] else None
+        crops = []
         for ctr in centres:
             win = (int(max(0, ctr[0] - half)), int(max(0, ctr[1] - half)),
                    int(min(w, ctr[0] + half + 1)), int(min(h, ctr[1] + half + 1)))
             if win[2] - win[0] < 4 or win[3] - win[1] < 4:
                 continue
-            crop = feature_crop(image, self.bg, win)
-            found = self._dark_tips(image, crop, win, -ax)
-            if cfg.fold_bright and self._more:
-                found += self._dark_tips(image, crop, win, -ax, bright=True)
-            for c in found:
-                if not c.edge_found:
-                    continue
-                self.extractor.refine(c)
-                if any(math.hypot(*(c.uv - q)) < 0.5 * r for q in seen):
-                    continue  # (windows overlap)
-                seen.append(c.uv)
-                off = c.uv - expect
-                along, lat = -float(off @ ax), abs(float(off @ n))
-                if abs(along) > span or lat > lat_max or float(c.direction @ -ax) < cos_d:
-                    continue
-                if mask is None or not self._body_above(mask, mwin, c.uv, ax, n, r, 2.0 * r):
-                    continue  # (speed: the body test below, first: it spares _was_there's search)
-                if float((c.uv - palm) @ ax) < 0.0:
-                    continue  # below the palm centre: not a folded tip
-                if self._was_there(c.uv, palm, -ax, getattr(c, "bright", False)):
-                    continue  # the palm as the open hand showed it (a crease, a shading line)
-                if mask is None or not self._body_above(mask, mwin, c.uv, ax, n, r, 2.0 * r):
-                    continue  # nothing of the finger above it: a gap between fingers, not a folded tip
-                # (in a band the lowest end is the tip: the finger's other segment ends lie above it)
-                dist = math.hypot(along, lat) if band is None else -along + 0.5 * lat
-                if getattr(c, "bright", False):
-                    # a bright end (fold_bright) only where no dark one passed: taken alongside, it
-                    # flip-flopped with the dark cap and the fold was never confirmed (TIR seed 0)
-                    dist += 1e6
-                if bd is None or dist < bd:
-                    best, bd = c, dist
+            crops.append((win, feature_crop(image, self.bg, win)))
+        # dark ends first; bright ones (fold_bright) only where no dark end passed: taken
+        # alongside, a bright end flip-flopped with the dark cap and the fold was never confirmed
+        # (TIR seed 0), so when a dark one passes the bright search is spared (speed)
+        for bright in ((False, True) if cfg.fold_bright and self._more else (False,)):
+            if best is not None:
+                break
+            for win, crop in crops:
+                for c in self._dark_tips(image, crop, win, -ax, bright=bright):
+                    if not c.edge_found:
+                        continue
+                    self.extractor.refine(c)
+                    if any(math.hypot(*(c.uv - q)) < 0.5 * r for q in seen):
+                        continue  # (windows overlap)
+                    seen.append(c.uv)
+                    off = c.uv - expect
+                    along, lat = -float(off @ ax), abs(float(off @ n))
+                    if abs(along) > span or lat > lat_max or float(c.direction @ -ax) < cos_d:
+                        continue
+                    if mask is None or not self._body_above(mask, mwin, c.uv, ax, n, r, 2.0 * r):
+                        continue  # nothing of the finger above it: a gap between fingers, not a folded tip
+                    if float((c.uv - palm) @ ax) < 0.0:
+                        continue  # below the palm centre: not a folded tip
+                    if self._was_there(c.uv, palm, -ax, getattr(c, "bright", False)):
+                        continue  # the palm as the open hand showed it (a crease, a shading line)
+                    # (in a band the lowest end is the tip: the finger's other segment ends lie above it)
+                    dist = math.hypot(along, lat) if band is None else -along + 0.5 * lat
+                    if bd is None or dist < bd:
+                        best, bd = c, dist
         # seen on fold_confirm frames in a row at rest relative to the tracked point (the knuckle
         # it stopped on): the fold is over (while the tip still curls, the end found is a part of
         # the turning finger, and a fixed feature of the palm does not keep up with a moving
