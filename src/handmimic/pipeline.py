@@ -44,6 +44,13 @@ class PipelineConfig:
     palm_translation : "fit" (the palm's origin from the open fingertips, held
         while the fingers are closed: the tracked wrist point moves when fingers
         fold over the palm) or "wrist" (the tracked wrist point every frame).
+    palm_strict : a finger counts as open for the palm's fit ("fit" only) when it
+        passes both tests of ``PalmTracker`` (its wrist distance and its place),
+        not either (False, the earlier behaviour). With either test a finger that
+        folds slowly stays "near" its last place and pulls the palm along: on
+        e58416e the last frame's palm was 18-26 deg off the truth in IMR seeds 2,
+        5, 6, 9, 12, 13, 14 and TIM 8, 12 (median 3.7 deg over the 37 sequences
+        that fail on joints only); strict fixes IMR 2, 5, 14 and TIM 12.
     ray_xyz : a tip without a stereo point that the IK solved on one view's camera
         ray (``IKConfig.ray_solve``) gets that solved tip as its ``xyz``, marked
         ``"source": "ray"`` (stereo points are ``"stereo"``); False leaves it null.
@@ -54,6 +61,7 @@ class PipelineConfig:
     calib_frames: int = 8
     palm_tracking: bool = True
     palm_translation: str = "fit"
+    palm_strict: bool = False
     ray_xyz: bool = True
     tracker: Any = None
     stereo: Any = None
@@ -83,6 +91,7 @@ class PipelineConfig:
                        calib_frames=int(d.get("calib_frames", 8)),
                        palm_tracking=bool(d.get("palm_tracking", True)),
                        palm_translation=str(d.get("palm_translation", "fit")),
+                       palm_strict=bool(d.get("palm_strict", False)),
                        ray_xyz=bool(d.get("ray_xyz", True)),
                        tracker=TrackerConfig.from_dict(d.get("tracker") or {}),
                        stereo=StereoConfig.from_dict(d.get("stereo") or {}),
@@ -165,7 +174,8 @@ class Pipeline:
         if self.config.palm_tracking:
             from handmimic.hand.palm import PalmTracker
 
-            self.palm = PalmTracker(calibration, translation=self.config.palm_translation)
+            self.palm = PalmTracker(calibration, translation=self.config.palm_translation,
+                                    strict=self.config.palm_strict)
 
     def _rays(self, uv: dict) -> dict:
         """finger -> {view: (camera centre, ray direction)} in the left camera frame (mm) of 2-D tips (px)."""

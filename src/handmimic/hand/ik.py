@@ -89,6 +89,10 @@ class IKConfig:
     # optional gates (None: off; measured on the synthetic movements, neither helped the joints):
     ray_max_residual_mm: float | None = None  # a ray farther than this from every reachable tip: hold the finger
     ray_max_jump_mm: float | None = None  # a ray solution this far from the previous frame's tip: hold the finger
+    # a long finger's 3-D tip weighed less along the left camera's viewing ray (its stereo depth) than across
+    # it (its image position): the depth residual's weight relative to the across-ray one (None: off, the
+    # paper's exact tip; see :meth:`HandSolver.solve`)
+    depth_weight: float | None = None
     extra: dict = field(default_factory=dict)
 
     def __post_init__(self):
@@ -104,6 +108,8 @@ class IKConfig:
             raise HandmimicError(f"ik config: ray_synergy_mm_per_rad must be >= 0, got {self.ray_synergy_mm_per_rad!r}")
         if not self.ray_cap_mm > 0:
             raise HandmimicError(f"ik config: ray_cap_mm must be > 0, got {self.ray_cap_mm!r}")
+        if self.depth_weight is not None and not 0 <= self.depth_weight <= 1:
+            raise HandmimicError(f"ik config: depth_weight must be in [0, 1] or null, got {self.depth_weight!r}")
         for k in ("ray_max_residual_mm", "ray_max_jump_mm"):
             v = getattr(self, k)
             if v is not None and not v > 0:
@@ -285,7 +291,7 @@ class _Long:
         return aa, m, q, res, max(its, 1)
 
 
-    def solve_ray(self, o, d, pred, prior_w, maxit, synergy_w=0.0, synergy_k=1.0):
+    def solve_ray(self, o, d, pred, prior_w, maxit, synergy_w=0.0, synergy_k=1.0, depth_w=0.0, start=None):
         """The posture whose tip is on the ray o + t d (root frame, d unit), nearest ``pred`` (aa, mcp, pip rad).
 
         Minimises |P (tip(q) - o)|^2 + sum_i w_i (q_i - pred_i)^2, P the projection
@@ -295,6 +301,9 @@ class _Long:
         and ``synergy_w (pip - synergy_k mcp)^2`` (a finger closes along the
         diagonal of its eq. 6 box: a curled fist and a finger pointing at the camera
         project to the same pixel, and only this tells them apart) pick it.
+        ``depth_w`` > 0 adds ``depth_w ((tip - o) . d)^2`` (a soft depth at ``o``:
+        a stereo tip whose depth is less sure than its image position), and
+        ``start`` (aa, mcp, pip) is one more starting posture.
         Returns (aa, mcp, pip, distance to the ray mm, iters).
         """
         L1, L2, L3 = self.L1, self.L2, self.L3
@@ -303,6 +312,7 @@ class _Long:
         q = [_clip(pred[i], lo[i], hi[i]) for i in range(3)]
         dx, dy, dz = d
         its = 0
+        kd = 1.0 - math.sqrt(max(float(depth_w), 0.0))  # the along-ray part kept at sqrt(depth_w)
 
         def fk(q):
             aa, m, qp = q
@@ -319,7 +329,7 @@ class _Long:
             return tip, J
 
         def perp(v):
-            t = v[0] * dx + v[1] * dy + v[2] * dz
+            t = kd * (v[0] * dx + v[1] * dy + v[2] * dz)
             return (v[0] - t * dx, v[1] - t * dy, v[2] - t * dz)
 
         def objective(qq):
@@ -334,6 +344,11 @@ class _Long:
         # faces the camera), so the image sees it only to second order and Gauss-Newton from the
         # open posture can walk the wrong way into the MCP/PIP bounds
         best = objective(q)
+        if start is not None:
+            qs = [_clip(start[i], lo[i], hi[i]) for i in range(3)]
+            c = objective(qs)
+            if c < best:
+                best, q = c, qs
         for k in range(1, 13):
             t = k / 12.0
             qq = [q[0], lo[1] + t * (hi[1] - lo[1]), lo[2] + t * (hi[2] - lo[2])]
@@ -683,6 +698,8 @@ class HandSolver:
                     res, its = None, 0
                 else:
                     aa, m, qp, res, its = self._long[f].solve(p, self._prev[f])
+                    if self.config.depth_weight is not None:
+                        aa, m, qp, res, its = self._solve_depth(f, pt, p, w, (aa, m, qp), its)
                 pv = self._prev[f]
                 self._vel_long[f] = (0.5 * (aa - pv[0]), 0.5 * (m - pv[1]), 0.5 * (qp - pv[2]))
                 self._prev[f] = (aa, m, qp)
@@ -698,6 +715,34 @@ class HandSolver:
             v = joints[n]
             joints[n] = lo if v < lo else hi if v > hi else v
         return IKResult({n: joints[n] for n in HUMAN_JOINTS}, residual, iters, ray_tips)
+
+    def _solve_depth(self, f, pt, p, w, exact, its0):
+        """A long finger's 3-D tip with its depth weighed ``config.depth_weight`` (IKConfig) of its image position.
+
+        The left camera's ray through the stereo tip (the left camera at the
+        origin of the camera frame) carries the tip's image position, which is
+        sure to ~1 px; the depth along it comes from the disparity, and on a
+        folded finger it is off by 10-15 mm for many frames while across the
+        ray it is off by 1-4 mm (I seeds 1 and 10, IR seed 9 on e58416e): a
+        15 mm depth error at the last frame turned into 20 deg of MCP or PIP.
+        Solved as :meth:`_Long.solve_ray` with the depth residual weighed
+        ``depth_weight`` and the joint-space pull toward the constant-velocity
+        prediction, started from the exact solution (``exact``) as well.
+        Returns (aa, mcp, pip, distance to the measured tip mm, iters).
+        """
+        n = math.sqrt(pt[0] * pt[0] + pt[1] * pt[1] + pt[2] * pt[2])
+        if not n > 0:
+            return exact + (0.0, its0)
+        d = self._dir_to_root(f, (pt[0] / n, pt[1] / n, pt[2] / n))
+        prev, v = self._prev[f], self._vel_long[f]
+        qpred = (prev[0] + v[0], prev[1] + v[1], prev[2] + v[2])
+        lg = self._long[f]
+        aa, m, qp, _, its = lg.solve_ray(p, d, qpred, self._ray_w, self.config.max_iterations,
+                                         self.config.ray_synergy_mm_per_rad ** 2, lg.p_hi / lg.m_hi,
+                                         depth_w=self.config.depth_weight, start=exact)
+        tip = self._tip_root(f, (aa, m, qp))
+        res = math.sqrt((tip[0] - p[0]) ** 2 + (tip[1] - p[1]) ** 2 + (tip[2] - p[2]) ** 2)
+        return aa, m, qp, res, max(its, its0)
 
     # -- eq. 8 and its inverse ---------------------------------------------------------
     def _to_root(self, f, pt, w):
