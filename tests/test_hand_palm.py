@@ -84,3 +84,32 @@ def test_fit_mode_follows_the_wrist_point_with_its_offset_while_the_fingers_are_
     est2 = tracker.update({**fp, "wrist": fp["wrist"] + [0.0, 3.0, 0.0]})  # same offset: the move is followed
     assert np.linalg.norm(est2.t - moved.t) <= tracker.follow_mm + 1.0
     assert _angle(est2.R, pose0.R) < 0.5
+
+
+
+def test_a_residual_bound_keeps_closing_fingers_from_turning_the_palm():
+    """I, M and R close together while the palm stays still. Near the open posture each closing
+    tip still passes the open tests, and together they look like a palm turn: the plain fit turns
+    the palm by > 20 deg. With ``max_residual_mm`` the fit must also put the thumb and the wrist
+    point where they are, which leaves the closing fingers out (measured: 24 -> 8 deg)."""
+    params = HandParams()
+    pose0 = HandPose.facing_camera(500.0)
+    cal = HandCalibration(params, pose0.R, pose0.t)
+    model = HandModel(params)
+    out = {}
+    for mr in (None, 3.0):
+        tracker = PalmTracker(cal, max_residual_mm=mr)
+        for k in range(1, 31):
+            j = zero_joints()
+            for f in ("index", "middle", "ring"):
+                j.update({f"{f}_mcp_fe": 1.5 * k, f"{f}_pip_fe": 2.25 * k, f"{f}_dip_fe": 1.5 * k})
+            est = tracker.update(model.points(j, pose0))
+        out[mr] = _angle(est.R, pose0.R)
+    assert out[None] > 20.0
+    assert out[3.0] < 10.0
+    # an open hand is still fitted exactly with the bound
+    tracker = PalmTracker(cal, max_residual_mm=3.0)
+    turn = cv2.Rodrigues(np.radians([3.0, -4.0, 8.0]))[0]
+    rolled = HandPose(turn @ pose0.R, pose0.t + [5.0, -3.0, 10.0])
+    est = tracker.update(model.points(zero_joints(), rolled))
+    assert _angle(est.R, rolled.R) < 0.3 and np.allclose(est.t, rolled.t, atol=0.1)

@@ -212,3 +212,24 @@ def test_pipeline_settings_of_the_hand_side_are_checked():
         PipelineConfig.from_dict({"palm_translation": "sideways"})
     with pytest.raises(HandmimicError, match="ray_cap_mm"):
         PipelineConfig.from_dict({"ik": {"ray_cap_mm": -2}})
+
+
+def test_palm_strict_reaches_the_palm_tracker():
+    from handmimic.hand.calibration import HandCalibration
+    from handmimic.hand.model import HandParams, HandPose
+    from handmimic.pipeline import Pipeline, PipelineConfig
+
+    assert PipelineConfig().palm_strict is False  # either test: the earlier behaviour
+    c = PipelineConfig.from_dict({"palm_strict": True})
+    assert c.palm_strict is True
+    pose = HandPose.facing_camera(480.0)
+    pipe = Pipeline(None, c)
+    pipe._make_solver(HandCalibration(HandParams(), pose.R, pose.t))
+    assert pipe.palm.strict is True
+    c = PipelineConfig.from_dict({"palm_max_residual_mm": 3})
+    pipe = Pipeline(None, c)
+    pipe._make_solver(HandCalibration(HandParams(), pose.R, pose.t))
+    assert pipe.palm.max_residual_mm == 3.0
+    pipe = Pipeline(None, PipelineConfig())
+    pipe._make_solver(HandCalibration(HandParams(), pose.R, pose.t))
+    assert pipe.palm.strict is False and pipe.palm.max_residual_mm is None

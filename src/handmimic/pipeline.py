@@ -51,6 +51,13 @@ class PipelineConfig:
         e58416e the last frame's palm was 18-26 deg off the truth in IMR seeds 2,
         5, 6, 9, 12, 13, 14 and TIM 8, 12 (median 3.7 deg over the 37 sequences
         that fail on joints only); strict fixes IMR 2, 5, 14 and TIM 12.
+    palm_max_residual_mm : the palm's rigid fit ("fit" only) must put every open
+        tip it uses and the wrist point within this many mm of where they are seen;
+        otherwise the finger whose absence fits the rest best is left out, and so
+        on (fewer than two left: the last pose is kept). Fingers closing together
+        look like a palm turn to the fit (exact synthetic I+M+R closing over 30
+        frames with a still palm: 24 deg of palm turn with either test, 17 strict,
+        8 with 3 mm). None (default): off, the earlier behaviour.
     ray_xyz : a tip without a stereo point that the IK solved on one view's camera
         ray (``IKConfig.ray_solve``) gets that solved tip as its ``xyz``, marked
         ``"source": "ray"`` (stereo points are ``"stereo"``); False leaves it null.
@@ -62,6 +69,7 @@ class PipelineConfig:
     palm_tracking: bool = True
     palm_translation: str = "fit"
     palm_strict: bool = False
+    palm_max_residual_mm: float | None = None
     ray_xyz: bool = True
     tracker: Any = None
     stereo: Any = None
@@ -92,6 +100,8 @@ class PipelineConfig:
                        palm_tracking=bool(d.get("palm_tracking", True)),
                        palm_translation=str(d.get("palm_translation", "fit")),
                        palm_strict=bool(d.get("palm_strict", False)),
+                       palm_max_residual_mm=(None if d.get("palm_max_residual_mm") is None
+                                             else float(d["palm_max_residual_mm"])),
                        ray_xyz=bool(d.get("ray_xyz", True)),
                        tracker=TrackerConfig.from_dict(d.get("tracker") or {}),
                        stereo=StereoConfig.from_dict(d.get("stereo") or {}),
@@ -175,7 +185,8 @@ class Pipeline:
             from handmimic.hand.palm import PalmTracker
 
             self.palm = PalmTracker(calibration, translation=self.config.palm_translation,
-                                    strict=self.config.palm_strict)
+                                    strict=self.config.palm_strict,
+                                    max_residual_mm=self.config.palm_max_residual_mm)
 
     def _rays(self, uv: dict) -> dict:
         """finger -> {view: (camera centre, ray direction)} in the left camera frame (mm) of 2-D tips (px)."""

@@ -26,6 +26,18 @@ absorbs jitter. A larger band protects against a wrist point that moves with
 the fingers. ``translation="wrist"`` is the earlier behaviour (the origin is the
 tracked wrist point in every frame, the rotation from the open fingers), and
 ``PipelineConfig.palm_tracking = False`` gives the paper's fixed orientation.
+
+Fingers that close together (ik2, on e58416e): near the open posture a closing
+tip still passes the open tests (within 8 mm of its last place), and I, M and R
+closing together look like a palm pitch to the fit, which then follows them: on
+exact synthetic points with a still palm, I+M+R closing over 30 frames turn the
+fitted palm by 24 deg (17 with ``strict``). On the synthetic movements the last
+frame's palm was 18-26 deg off in IMR seeds 2, 5, 6, 9, 12, 13, 14 and TIM 8, 12
+(median 3.7 deg over the 37 of 20 seeds x 17 movements that fail on joints only).
+``max_residual_mm`` (``PipelineConfig.palm_max_residual_mm``; None: off) bounds
+the rigid fit's miss of every point it uses and of the wrist point, leaving out
+fingers (the one whose absence fits the rest best) until it holds: 24 -> 8 deg
+on the exact points with 3 mm. Measured, off by default (see pipeline.py).
 """
 
 from __future__ import annotations
@@ -51,6 +63,8 @@ class PalmTracker:
     follow_mm : the dead band of "fit", mm (see the module docstring).
     wrist_weight : the wrist point's weight in the fit (the tips weigh 1).
     use_thumb : the thumb tip counts as an open finger when it is at its rest place ("fit" only).
+    max_residual_mm : the fit's largest miss of a used tip or the wrist point, mm
+        (None: off; see the module docstring).
     near_mm, strict : see ``open_tol`` ("fit" only). Measured on the 51 synthetic
         sequences of seeds 0-2 (last frame, fingers >15 deg off): either test 21 of
         103 with a 3-D tip, strict 21, no thumb 22; "wrist" mode 33 (the earlier
@@ -59,7 +73,8 @@ class PalmTracker:
 
     def __init__(self, calibration, open_tol: float = 0.03, max_turn_deg: float = 25.0,
                  translation: str = "fit", follow_mm: float = 4.0, wrist_weight: float = 0.2,
-                 use_thumb: bool = True, near_mm: float = 8.0, strict: bool = False):
+                 use_thumb: bool = True, near_mm: float = 8.0, strict: bool = False,
+                 max_residual_mm: float | None = None):
         if translation not in ("fit", "wrist"):
             raise ValueError(f"palm translation must be 'fit' or 'wrist', not {translation!r}")
         self.calibration = calibration
@@ -70,6 +85,7 @@ class PalmTracker:
         self.wrist_weight = float(wrist_weight)
         self.near_mm = float(near_mm)
         self.strict = bool(strict)
+        self.max_residual_mm = None if max_residual_mm is None else float(max_residual_mm)
         self._fingers = (("thumb",) if use_thumb and translation == "fit" else ()) + _OPEN
         pts = calibration.model.points(zero_joints())  # palm frame, wrist at the origin
         self._P = {f: np.asarray(pts[f], float) for f in self._fingers}
@@ -100,15 +116,28 @@ class PalmTracker:
                 src.append(self._P[f])
                 dst.append(p)
         if len(src) >= 2:
-            wt = [1.0] * len(src)
-            if w is not None:
-                src.append(np.zeros(3))
-                dst.append(w)
-                wt.append(self.wrist_weight)
-            A, B, W = np.asarray(src), np.asarray(dst), np.asarray(wt)[:, None]
-            ma, mb = (W * A).sum(0) / W.sum(), (W * B).sum(0) / W.sum()
-            U, _, Vt = np.linalg.svd(((B - mb) * W).T @ (A - ma))
-            R = U @ np.diag([1.0, 1.0, np.sign(np.linalg.det(U @ Vt))]) @ Vt
+            R, ma, mb = self._fit(src, dst, w)
+            while self.max_residual_mm is not None and len(src) >= 2:
+                # the rigid fit must put every used point (the wrist point too) where it is seen:
+                # fingers closing together look like a palm turn, but the wrist point and the other
+                # tips then miss; leave out the finger whose absence fits the rest best, and again
+                if self._worst(R, ma, mb, src, dst, w) <= self.max_residual_mm:
+                    break
+                if len(src) == 2:
+                    R = None
+                    break
+                best = None
+                for k in range(len(src)):
+                    s2, d2 = src[:k] + src[k + 1:], dst[:k] + dst[k + 1:]
+                    fit = self._fit(s2, d2, w)
+                    e = self._worst(*fit, s2, d2, w)
+                    if best is None or e < best[0]:
+                        best = (e, k, fit)
+                _, k, (R, ma, mb) = best
+                del src[k], dst[k]
+            if R is None:
+                src = []
+        if len(src) >= 2:
             dR = R @ self.calibration.palm_R.T
             if np.arccos(np.clip((np.trace(dR) - 1) / 2, -1, 1)) <= self.max_turn:
                 self.R, self.t = R, mb - R @ ma
@@ -122,6 +151,27 @@ class PalmTracker:
             if n > self.follow_mm:
                 self.t = self.t + e * (1.0 - self.follow_mm / n)
         return HandPose(self.R, self.t)
+
+    @staticmethod
+    def _worst(R, ma, mb, src, dst, w):
+        """The largest distance of a used point (and the wrist point) from where the fit puts it, mm."""
+        e = [float(np.linalg.norm(R @ (np.asarray(a) - ma) + mb - b)) for a, b in zip(src, dst)]
+        if w is not None:
+            e.append(float(np.linalg.norm(mb - R @ ma - w)))
+        return max(e)
+
+    def _fit(self, src, dst, w):
+        """Weighted Kabsch of the palm-frame open tips (and the wrist point, weight ``wrist_weight``) onto the seen ones."""
+        src, dst, wt = list(src), list(dst), [1.0] * len(src)
+        if w is not None:
+            src.append(np.zeros(3))
+            dst.append(w)
+            wt.append(self.wrist_weight)
+        A, B, W = np.asarray(src), np.asarray(dst), np.asarray(wt)[:, None]
+        ma, mb = (W * A).sum(0) / W.sum(), (W * B).sum(0) / W.sum()
+        U, _, Vt = np.linalg.svd(((B - mb) * W).T @ (A - ma))
+        R = U @ np.diag([1.0, 1.0, np.sign(np.linalg.det(U @ Vt))]) @ Vt
+        return R, ma, mb
 
     def _update_wrist(self, xyz: dict) -> HandPose | None:
         """Rotation from the open fingers' wrist-to-tip directions, origin at the wrist point."""
