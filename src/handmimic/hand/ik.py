@@ -728,6 +728,12 @@ class HandSolver:
         Solved as :meth:`_Long.solve_ray` with the depth residual weighed
         ``depth_weight`` and the joint-space pull toward the constant-velocity
         prediction, started from the exact solution (``exact``) as well.
+        Measured (e58416e, off by default): the held fold's depth error lasts for
+        20+ frames, so the pull toward the prediction only delays it; of the 37
+        sequences that failed on joints only, 0.02 passes I 1, I 3, M 15 (0.1: I 1;
+        0.0, a pure ray solve: I 1, I 10 but IR 5/9, I 3/7, M 9 much worse), and
+        on I, M, IM, IR, MR, IMR, TI, TM x seeds 0-2 0.02 gives 11 of 24 vs 10
+        with the median deg of IM, IR, MR up by 0.5-0.7.
         Returns (aa, mcp, pip, distance to the measured tip mm, iters).
         """
         n = math.sqrt(pt[0] * pt[0] + pt[1] * pt[1] + pt[2] * pt[2])
