@@ -57,7 +57,13 @@ class PipelineConfig:
         on (fewer than two left: the last pose is kept). Fingers closing together
         look like a palm turn to the fit (exact synthetic I+M+R closing over 30
         frames with a still palm: 24 deg of palm turn with either test, 17 strict,
-        8 with 3 mm). None (default): off, the earlier behaviour.
+        8 with 3 mm). None (default): off, the earlier behaviour. Measured with
+        3 mm (17 movements x seeds 0-2, e58416e): 22 of 51 as without (IMR 0 -> 1,
+        TIR 1 -> 0: seed 0's index/ring ray tips 20-29 mm off); median deg TIM 1.37
+        -> 0.79, TIR 3.13 -> 0.95, IMR 9.55 -> 5.81, TMR 3.61 -> 2.33, CH 6.91 ->
+        7.88; of the 37 sequences failing on joints only it passes TI 4, IMR 2,
+        13, 14. ``palm_strict``: 22 of 51 too (IMR +1, TIR -1), passes TIM 12,
+        IMR 2, 5, 14.
     ray_xyz : a tip without a stereo point that the IK solved on one view's camera
         ray (``IKConfig.ray_solve``) gets that solved tip as its ``xyz``, marked
         ``"source": "ray"`` (stereo points are ``"stereo"``); False leaves it null.
