@@ -262,7 +262,8 @@ def classify_sequence(path: Path, config: dict | None = None, cache: Path | None
     Classes: ``not_tracking`` (the pipeline's state is not tracking: no match is asked for),
     ``left_missing`` (the left tracker has no point), ``right_missing`` (the right tracker has none:
     the correlation search along the epipolar line decides), ``fold_left`` / ``fold_right`` (the tip
-    folded in that view only: matched by correlation from it), ``both`` (both trackers have the point);
+    folded in that view only: matched by correlation from it), ``fold_both`` (folded in both views,
+    both trackers have the point), ``both`` (both trackers have the point);
     each suffixed ``:ok`` (reliable) or ``:<reason>`` (:attr:`StereoPoint.reason`: which gate).
     ``good2d`` says whether the 2-D points the class relies on lie within one tip radius of the truth
     (left and right for ``both``, the left point for ``right_missing`` / ``fold_left``, the right one for
@@ -308,7 +309,9 @@ def classify_sequence(path: Path, config: dict | None = None, cache: Path | None
             elif ul is None:
                 cls, good = "left_missing", None
             else:
-                if fL and not fR:
+                if fL and fR and ur is not None:
+                    kind, good = "fold_both", okl and okr
+                elif fL and not fR:
                     kind, good = "fold_left", okl
                 elif fR and not fL and ur is not None:
                     kind, good = "fold_right", okr
@@ -326,6 +329,8 @@ def classify_sequence(path: Path, config: dict | None = None, cache: Path | None
             frame_items.append({"name": n, "class": cls, "good2d": good, "err_mm": err, "frame": int(tru["frame"]),
                                 "left_px": None if ul is None else float(np.linalg.norm(np.subtract(ul, gl))),
                                 "right_px": None if ur is None else float(np.linalg.norm(np.subtract(ur, gr))),
+                                "left_dx": None if ul is None else float(ul[0] - gl[0]),
+                                "right_dx": None if ur is None else float(ur[0] - gr[0]),
                                 "radius_px": float(rpx), "score": None if sp is None else float(sp.score),
                                 "epipolar_px": None if sp is None else sp.epipolar_px,
                                 "wrist": None if w is None else ("ok" if w.reliable else w.reason),

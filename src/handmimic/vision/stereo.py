@@ -130,6 +130,13 @@ class StereoConfig:
     # refine only where a pixel of disparity is worth at least this much depth at the hand's depth,
     # z^2 / (f B) mm (a wide baseline forgives the trackers' pixel; the patch's own bias then dominates)
     refine_mm_per_px: float = 4.0
+    # a fingertip folded in BOTH views (both trackers' fold flags): the refinement above runs for it
+    # whatever refine_mm_per_px says (the two trackers' folded tip lands on different parts of the
+    # shaded cap: the right view's x averaged -1.66 px off (std 1.95), the left's -0.04, over 30 folded
+    # tips; +1.6 px of disparity, 16-27 mm of depth); its match replaces the right tracker's point only
+    # above fold_refine_score. False: the tracker's point as refine_mm_per_px decides (the old behaviour)
+    fold_refine: bool = True
+    fold_refine_score: float = 0.7
     extra: dict = field(default_factory=dict)
 
     def __post_init__(self):
@@ -233,6 +240,7 @@ class StereoMatcher:
         self._zcap: float | None = None  # a folded tip lies in front of the palm: the search's far depth, mm
         self._fB = float(rig.K1[0, 0]) * float(rig.baseline_mm)
         self._refine_now = False
+        self._rscore = self.config.refine_score
         self.reset()
         # the right-to-left matcher for tips folded in the right view only (built here, not in a frame)
         self._rev = StereoMatcher(rig.swapped(), self.config, _reverse=False) if _reverse else None
@@ -473,6 +481,7 @@ class StereoMatcher:
         fl, fr = (folded or {}).get("left") or {}, (folded or {}).get("right") or {}
         z = self._ref_depth
         self._refine_now = bool(cfg.refine and z is not None and z * z >= cfg.refine_mm_per_px * self._fB)
+        self._rscore = cfg.refine_score  # the refinement's score this point (fold_refine_score for a fold)
         rev = {}
         single = []  # points folded in one view only: the weaker evidence, checked once more below
         other = {}  # their other view's tracker point: (view, (u, v))
@@ -497,8 +506,13 @@ class StereoMatcher:
                 win, trk = None, None  # only the left view folded: the right tracker is on the knuckle
                 single.append(name)
             self._zcap = self._ref_depth + 10.0 if (st == (True, False) and self._ref_depth is not None) else None
+            both_fold = bool(cfg.fold_refine and cfg.refine and name != "wrist" and st == (True, True))
+            refine_now = self._refine_now
+            if both_fold:
+                self._refine_now, self._rscore = True, cfg.fold_refine_score
             c = self._correlate(name, left_grey, right_grey, (W, H), uvs[name], ideal[name], win, trk, r)
             self._zcap = None
+            self._refine_now, self._rscore = refine_now, cfg.refine_score
             if isinstance(c, StereoPoint):
                 out[name] = c
             elif name == "wrist":
@@ -769,7 +783,7 @@ class StereoMatcher:
             why = "" if reliable else ("epipolar" if not epi <= cfg.max_epipolar_px else
                                        "disparity" if not (d_t is not None and dlo <= d_t <= dhi) else "agree")
             fb = cfg.fallback == "all" or (cfg.fallback == "wrist" and name == "wrist")
-            if refine and reliable and score >= cfg.refine_score and \
+            if refine and reliable and score >= self._rscore and \
                     math.hypot(tracked[0] - m[0], tracked[1] - m[1]) <= cfg.refine_px:
                 # the correlation's match beside the tracker's point: on the line, sub-pixel
                 reliable, why, epi = True, "", float(raw_epi)
