@@ -155,6 +155,8 @@ class StereoConfig:
         if self.correlate not in ("always", "failed", "missing"):
             raise HandmimicError("stereo config: correlate must be 'always', 'failed' or 'missing', "
                                  f"not {self.correlate!r}")
+        if not -1.0 <= float(self.fold_refine_score) <= 1.0:
+            raise HandmimicError(f"stereo config: fold_refine_score must be in [-1, 1], got {self.fold_refine_score!r}")
         if not float(self.fold_reach_r) >= 0:
             raise HandmimicError(f"stereo config: fold_reach_r must be >= 0, got {self.fold_reach_r!r}")
         if self.fallback not in ("none", "wrist", "all"):
