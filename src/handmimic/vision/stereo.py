@@ -137,6 +137,9 @@ class StereoConfig:
     # above fold_refine_score. False: the tracker's point as refine_mm_per_px decides (the old behaviour)
     fold_refine: bool = True
     fold_refine_score: float = 0.7
+    # ... and such a tip whose right tracker point fails the checks (off the epipolar line: 38 % of the
+    # folded tips) is matched by that correlation near it instead (score >= fold_refine_score)
+    fold_fallback: bool = False
     extra: dict = field(default_factory=dict)
 
     def __post_init__(self):
@@ -243,6 +246,7 @@ class StereoMatcher:
         self._fB = float(rig.K1[0, 0]) * float(rig.baseline_mm)
         self._refine_now = False
         self._rscore = self.config.refine_score
+        self._fold_fb = False  # this point: a folded tip's tracker point that fails is matched (fold_fallback)
         self.reset()
         # the right-to-left matcher for tips folded in the right view only (built here, not in a frame)
         self._rev = StereoMatcher(rig.swapped(), self.config, _reverse=False) if _reverse else None
@@ -512,9 +516,10 @@ class StereoMatcher:
             refine_now = self._refine_now
             if both_fold:
                 self._refine_now, self._rscore = True, cfg.fold_refine_score
+                self._fold_fb = bool(cfg.fold_fallback)
             c = self._correlate(name, left_grey, right_grey, (W, H), uvs[name], ideal[name], win, trk, r)
             self._zcap = None
-            self._refine_now, self._rscore = refine_now, cfg.refine_score
+            self._refine_now, self._rscore, self._fold_fb = refine_now, cfg.refine_score, False
             if isinstance(c, StereoPoint):
                 out[name] = c
             elif name == "wrist":
@@ -675,13 +680,13 @@ class StereoMatcher:
             epi = float(abs(line[0] * ti[0] + line[1] * ti[1] + line[2]))
             d_t = _disp(ti, pi, t)
             ok = epi <= cfg.max_epipolar_px and d_t is not None and dlo <= d_t <= dhi
-            fb = cfg.fallback == "all" or (cfg.fallback == "wrist" and name == "wrist")
+            fb = cfg.fallback == "all" or (cfg.fallback == "wrist" and name == "wrist") or self._fold_fb
             why = "" if ok else ("epipolar" if not epi <= cfg.max_epipolar_px else "disparity")
             short = {"name": name, "uv": uv, "m": (float(tracked[0]), float(tracked[1])), "reliable": ok,
                      "epi": epi, "score": 0.0, "disp": d_t, "why": why}
             if not refine and (ok or (cfg.correlate == "missing" and not fb)):
                 return short  # what "always" concludes whatever the correlation finds
-            if refine and (not ok or box is None):
+            if refine and ((not ok and not self._fold_fb) or box is None):
                 return short  # only a tracker point that passes is refined (none is rescued: see refine)
             if name == "wrist" and not ok and why == "epipolar" and d_t is not None and fb and \
                     not self._refine_now and self._ref_depth is not None and \
@@ -784,7 +789,7 @@ class StereoMatcher:
                         and (agree or not cfg.require_agreement))
             why = "" if reliable else ("epipolar" if not epi <= cfg.max_epipolar_px else
                                        "disparity" if not (d_t is not None and dlo <= d_t <= dhi) else "agree")
-            fb = cfg.fallback == "all" or (cfg.fallback == "wrist" and name == "wrist")
+            fb = cfg.fallback == "all" or (cfg.fallback == "wrist" and name == "wrist") or self._fold_fb
             if refine and reliable and score >= self._rscore and \
                     math.hypot(tracked[0] - m[0], tracked[1] - m[1]) <= cfg.refine_px:
                 # the correlation's match beside the tracker's point: on the line, sub-pixel
@@ -792,6 +797,8 @@ class StereoMatcher:
             elif not reliable and fb and why != "agree":
                 # the tracker's point failed the line or the gate: the correlation's match decides
                 reliable, why, epi = corr_reliable, corr_why, float(raw_epi)
+                if self._fold_fb and reliable and score < self._rscore:
+                    reliable, why = False, "score"  # (a folded tip's rescue: fold_refine_score)
             elif reliable and cfg.use_tracker_point:
                 # the trackers localise the tip's disc centre in both views; the correlation of a
                 # patch is pulled by the finger's body, which a wide baseline sees differently
