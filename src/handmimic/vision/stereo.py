@@ -32,6 +32,21 @@ Two additions to §3.3 as written (each can be switched off in :class:`StereoCon
   depth (z^2 / (f B); a narrow baseline or a far hand), a fingertip's right tracker point that passes
   the checks is replaced by the correlation's match within ``refine_px`` of it along the line, when
   that scores >= ``refine_score`` (the two trackers place a cap 1-3 px apart: 15-40 mm there);
+* ``fold_refine``: a fingertip folded in both views (both trackers' fold flags) is refined that way
+  whatever ``refine_mm_per_px`` says, above ``fold_refine_score`` (0.7). The two trackers' folded tip
+  lands on different parts of the shaded cap: over 30 folded tips at the final frame the right view's
+  x was -1.66 px off on average (std 1.95), the left's -0.04, +1.6 px of disparity (16-27 mm of depth).
+  Measured (``bench_stereo.py --classify --tracker-cache``, I/M/IM/IR/MR/IMR/TIMR/CH x seeds 0-1,
+  noise 2, 640x480; the trackers' output cached, the matcher alone changes): the both-views folded
+  tips' 3-D error median 6.11 -> 3.99 mm, p95 58.5 -> 52.1 mm, > 8 mm 138 -> 92 and > 15 mm 66 -> 54
+  of 562 (reliable 0.621 either way); every tip's p95 18.31 -> 17.27 mm. ``handmimic bench movements``
+  x 3 seeds: the 8 fold movements 8/24 -> 11/24 (I, M, MR gain; IM and IR seed 1's index 30/32 mm
+  off), the 17 movements 22/51 -> 25/51; ``--vary-look --noise 8 --distortion --principal-offset`` on
+  I/M/IR/MR/IMR/TIMR 6/18 either way, MR's stereo p95 38.6 -> 16.1 mm. Scores 0.5 / 0.6: median 3.7 mm
+  but p95 58 mm and every tip's p95 20.5 mm; 0.8: median 5.5 mm; 0.85 (refine_score): no change (a
+  correct folded match scores ~0.7: the palm's edges behind the tip shift between the views).
+  ``fold_fallback`` (off): such a tip whose right tracker point fails the line is matched by the same
+  correlation instead: reliable 0.62 -> 0.70 but > 15 mm 54 -> 67, the 8 fold movements 11/24 -> 10/24;
 * ``fallback="wrist"``: a right tracker's wrist off the epipolar line (the two trackers put the wrist
   at different heights of the forearm) is matched by correlation near the tracker's disparity instead
   of being dropped (the one-view fold checks and the hand's calibration need the wrist's 3-D point).
