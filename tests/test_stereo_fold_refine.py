@@ -79,3 +79,24 @@ def test_an_open_tip_at_a_wide_baseline_is_not_refined(folded_pair):
 def test_fold_refine_settings_are_checked():
     with pytest.raises(HandmimicError, match="fold_refine_score"):
         StereoConfig(fold_refine_score=1.5)
+    with pytest.raises(HandmimicError, match="fold_mask_factor"):
+        StereoConfig(fold_mask_factor=-1.0)
+
+
+@pytest.mark.parametrize("extra", [{"fold_mask_factor": 0.9}, {"fold_fallback": True}])
+def test_the_fold_options_still_find_the_folded_tip(folded_pair, extra):
+    rig, left, right, pts, ul, ur = folded_pair
+    off = (ur["index"][0] - 2.5, ur["index"][1])
+    rr = _result(dict(ur, index=off))
+    sp = StereoMatcher(rig, StereoConfig(fold_refine_score=0.6, **extra)).match(left, right, ul, rr, folded=FOLD)
+    assert sp["index"].reliable and float(np.linalg.norm(sp["index"].xyz - pts["index"])) < 4.0  # (7.9 unrefined)
+    # fold_fallback: a folded tracker point off the epipolar line is matched by the correlation (its
+    # score 0.699 is below acquire_score: reliable once confirmed, on the third frame)
+    bad = _result(dict(ur, index=(ur["index"][0], ur["index"][1] + 8.0)))
+    m = StereoMatcher(rig, StereoConfig(fold_refine_score=0.6, **extra))
+    for _ in range(3):
+        res = m.match(left, right, ul, bad, folded=FOLD)
+    if extra.get("fold_fallback"):
+        assert res["index"].reliable and float(np.linalg.norm(res["index"].xyz - pts["index"])) < 4.0
+    else:
+        assert not res["index"].reliable and res["index"].reason == "epipolar"

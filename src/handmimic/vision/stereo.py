@@ -47,6 +47,10 @@ Two additions to §3.3 as written (each can be switched off in :class:`StereoCon
   correct folded match scores ~0.7: the palm's edges behind the tip shift between the views).
   ``fold_fallback`` (off): such a tip whose right tracker point fails the line is matched by the same
   correlation instead: reliable 0.62 -> 0.70 but > 15 mm 54 -> 67, the 8 fold movements 11/24 -> 10/24;
+  ``fold_mask_factor`` (0: off) 0.9, the folded patch correlated within 0.9 radii: folded tips > 8 mm
+  92 -> 68, > 15 mm 54 -> 41 (median 4.06 mm), every tip's > 15 mm 215 -> 201, but the 8 fold
+  movements 11/24 either way (IM s1 and IMR s2 gain, IM s2 and MR s2 lose): left off until more seeds
+  say;
 * ``fallback="wrist"``: a right tracker's wrist off the epipolar line (the two trackers put the wrist
   at different heights of the forearm) is matched by correlation near the tracker's disparity instead
   of being dropped (the one-view fold checks and the hand's calibration need the wrist's 3-D point).
@@ -155,6 +159,9 @@ class StereoConfig:
     # ... and such a tip whose right tracker point fails the checks (off the epipolar line: 38 % of the
     # folded tips) is matched by that correlation near it instead (score >= fold_refine_score)
     fold_fallback: bool = False
+    # ... and its patch is correlated only within this x the tip radius (mask_radius_factor for it; the
+    # palm's edges behind a folded tip shift between the views); 0: mask_radius_factor
+    fold_mask_factor: float = 0.0
     extra: dict = field(default_factory=dict)
 
     def __post_init__(self):
@@ -175,6 +182,8 @@ class StereoConfig:
                                  f"not {self.correlate!r}")
         if not -1.0 <= float(self.fold_refine_score) <= 1.0:
             raise HandmimicError(f"stereo config: fold_refine_score must be in [-1, 1], got {self.fold_refine_score!r}")
+        if not float(self.fold_mask_factor) >= 0:
+            raise HandmimicError(f"stereo config: fold_mask_factor must be >= 0, got {self.fold_mask_factor!r}")
         if not float(self.fold_reach_r) >= 0:
             raise HandmimicError(f"stereo config: fold_reach_r must be >= 0, got {self.fold_reach_r!r}")
         if self.fallback not in ("none", "wrist", "all"):
@@ -261,6 +270,7 @@ class StereoMatcher:
         self._fB = float(rig.K1[0, 0]) * float(rig.baseline_mm)
         self._refine_now = False
         self._rscore = self.config.refine_score
+        self._fold_mask = 0.0  # this point: the mask of a both-views fold's patch (fold_mask_factor)
         self._fold_fb = False  # this point: a folded tip's tracker point that fails is matched (fold_fallback)
         self.reset()
         # the right-to-left matcher for tips folded in the right view only (built here, not in a frame)
@@ -531,10 +541,10 @@ class StereoMatcher:
             refine_now = self._refine_now
             if both_fold:
                 self._refine_now, self._rscore = True, cfg.fold_refine_score
-                self._fold_fb = bool(cfg.fold_fallback)
+                self._fold_fb, self._fold_mask = bool(cfg.fold_fallback), float(cfg.fold_mask_factor)
             c = self._correlate(name, left_grey, right_grey, (W, H), uvs[name], ideal[name], win, trk, r)
             self._zcap = None
-            self._refine_now, self._rscore, self._fold_fb = refine_now, cfg.refine_score, False
+            self._refine_now, self._rscore, self._fold_fb, self._fold_mask = refine_now, cfg.refine_score, False, 0.0
             if isinstance(c, StereoPoint):
                 out[name] = c
             elif name == "wrist":
@@ -621,7 +631,7 @@ class StereoMatcher:
             rv._cand.clear()
 
     def _mask(self, half: int, radius: float):
-        rr = self.config.mask_radius_factor * radius
+        rr = (self._fold_mask if self._fold_mask > 0 else self.config.mask_radius_factor) * radius
         if rr <= 0 or rr >= half:
             return None
         key = (half, round(rr, 1))
