@@ -41,7 +41,7 @@ Two additions to §3.3 as written (each can be switched off in :class:`StereoCon
   tips' 3-D error median 6.11 -> 3.99 mm, p95 58.5 -> 52.1 mm, > 8 mm 138 -> 92 and > 15 mm 66 -> 54
   of 562 (reliable 0.621 either way); every tip's p95 18.31 -> 17.27 mm. ``handmimic bench movements``
   x 3 seeds: the 8 fold movements 8/24 -> 11/24 (I, M, MR gain; IM and IR seed 1's index 30/32 mm
-  off), the 17 movements 22/51 -> 25/51; ``--vary-look --noise 8 --distortion --principal-offset`` on
+  off), seeds 3-5 6/24 -> 9/24 (I, IM, IR gain, none lose), the 17 movements 22/51 -> 25/51; ``--vary-look --noise 8 --distortion --principal-offset`` on
   I/M/IR/MR/IMR/TIMR 6/18 either way, MR's stereo p95 38.6 -> 16.1 mm. Scores 0.5 / 0.6: median 3.7 mm
   but p95 58 mm and every tip's p95 20.5 mm; 0.8: median 5.5 mm; 0.85 (refine_score): no change (a
   correct folded match scores ~0.7: the palm's edges behind the tip shift between the views).
@@ -49,8 +49,8 @@ Two additions to §3.3 as written (each can be switched off in :class:`StereoCon
   correlation instead: reliable 0.62 -> 0.70 but > 15 mm 54 -> 67, the 8 fold movements 11/24 -> 10/24;
   ``fold_mask_factor`` (0: off) 0.9, the folded patch correlated within 0.9 radii: folded tips > 8 mm
   92 -> 68, > 15 mm 54 -> 41 (median 4.06 mm), every tip's > 15 mm 215 -> 201, but the 8 fold
-  movements 11/24 either way (IM s1 and IMR s2 gain, IM s2 and MR s2 lose): left off until more seeds
-  say;
+  movements 11/24 either way (IM s1 and IMR s2 gain, IM s2 and MR s2 lose), seeds 3-5 9/24 -> 8/24
+  (IM s5 loses): left off;
 * ``fallback="wrist"``: a right tracker's wrist off the epipolar line (the two trackers put the wrist
   at different heights of the forearm) is matched by correlation near the tracker's disparity instead
   of being dropped (the one-view fold checks and the hand's calibration need the wrist's 3-D point).
