@@ -32,6 +32,25 @@ Two additions to §3.3 as written (each can be switched off in :class:`StereoCon
   depth (z^2 / (f B); a narrow baseline or a far hand), a fingertip's right tracker point that passes
   the checks is replaced by the correlation's match within ``refine_px`` of it along the line, when
   that scores >= ``refine_score`` (the two trackers place a cap 1-3 px apart: 15-40 mm there);
+* ``fold_refine``: a fingertip folded in both views (both trackers' fold flags) is refined that way
+  whatever ``refine_mm_per_px`` says, above ``fold_refine_score`` (0.7). The two trackers' folded tip
+  lands on different parts of the shaded cap: over 30 folded tips at the final frame the right view's
+  x was -1.66 px off on average (std 1.95), the left's -0.04, +1.6 px of disparity (16-27 mm of depth).
+  Measured (``bench_stereo.py --classify --tracker-cache``, I/M/IM/IR/MR/IMR/TIMR/CH x seeds 0-1,
+  noise 2, 640x480; the trackers' output cached, the matcher alone changes): the both-views folded
+  tips' 3-D error median 6.11 -> 3.99 mm, p95 58.5 -> 52.1 mm, > 8 mm 138 -> 92 and > 15 mm 66 -> 54
+  of 562 (reliable 0.621 either way); every tip's p95 18.31 -> 17.27 mm. ``handmimic bench movements``
+  x 3 seeds: the 8 fold movements 8/24 -> 11/24 (I, M, MR gain; IM and IR seed 1's index 30/32 mm
+  off), seeds 3-5 6/24 -> 9/24 (I, IM, IR gain, none lose), the 17 movements 22/51 -> 25/51; ``--vary-look --noise 8 --distortion --principal-offset`` on
+  I/M/IR/MR/IMR/TIMR 6/18 either way, MR's stereo p95 38.6 -> 16.1 mm. Scores 0.5 / 0.6: median 3.7 mm
+  but p95 58 mm and every tip's p95 20.5 mm; 0.8: median 5.5 mm; 0.85 (refine_score): no change (a
+  correct folded match scores ~0.7: the palm's edges behind the tip shift between the views).
+  ``fold_fallback`` (off): such a tip whose right tracker point fails the line is matched by the same
+  correlation instead: reliable 0.62 -> 0.70 but > 15 mm 54 -> 67, the 8 fold movements 11/24 -> 10/24;
+  ``fold_mask_factor`` (0: off) 0.9, the folded patch correlated within 0.9 radii: folded tips > 8 mm
+  92 -> 68, > 15 mm 54 -> 41 (median 4.06 mm), every tip's > 15 mm 215 -> 201, but the 8 fold
+  movements 11/24 either way (IM s1 and IMR s2 gain, IM s2 and MR s2 lose), seeds 3-5 9/24 -> 8/24
+  (IM s5 loses): left off;
 * ``fallback="wrist"``: a right tracker's wrist off the epipolar line (the two trackers put the wrist
   at different heights of the forearm) is matched by correlation near the tracker's disparity instead
   of being dropped (the one-view fold checks and the hand's calibration need the wrist's 3-D point).
@@ -130,6 +149,19 @@ class StereoConfig:
     # refine only where a pixel of disparity is worth at least this much depth at the hand's depth,
     # z^2 / (f B) mm (a wide baseline forgives the trackers' pixel; the patch's own bias then dominates)
     refine_mm_per_px: float = 4.0
+    # a fingertip folded in BOTH views (both trackers' fold flags): the refinement above runs for it
+    # whatever refine_mm_per_px says (the two trackers' folded tip lands on different parts of the
+    # shaded cap: the right view's x averaged -1.66 px off (std 1.95), the left's -0.04, over 30 folded
+    # tips; +1.6 px of disparity, 16-27 mm of depth); its match replaces the right tracker's point only
+    # above fold_refine_score. False: the tracker's point as refine_mm_per_px decides (the old behaviour)
+    fold_refine: bool = True
+    fold_refine_score: float = 0.7
+    # ... and such a tip whose right tracker point fails the checks (off the epipolar line: 38 % of the
+    # folded tips) is matched by that correlation near it instead (score >= fold_refine_score)
+    fold_fallback: bool = False
+    # ... and its patch is correlated only within this x the tip radius (mask_radius_factor for it; the
+    # palm's edges behind a folded tip shift between the views); 0: mask_radius_factor
+    fold_mask_factor: float = 0.0
     extra: dict = field(default_factory=dict)
 
     def __post_init__(self):
@@ -148,6 +180,10 @@ class StereoConfig:
         if self.correlate not in ("always", "failed", "missing"):
             raise HandmimicError("stereo config: correlate must be 'always', 'failed' or 'missing', "
                                  f"not {self.correlate!r}")
+        if not -1.0 <= float(self.fold_refine_score) <= 1.0:
+            raise HandmimicError(f"stereo config: fold_refine_score must be in [-1, 1], got {self.fold_refine_score!r}")
+        if not float(self.fold_mask_factor) >= 0:
+            raise HandmimicError(f"stereo config: fold_mask_factor must be >= 0, got {self.fold_mask_factor!r}")
         if not float(self.fold_reach_r) >= 0:
             raise HandmimicError(f"stereo config: fold_reach_r must be >= 0, got {self.fold_reach_r!r}")
         if self.fallback not in ("none", "wrist", "all"):
@@ -233,6 +269,9 @@ class StereoMatcher:
         self._zcap: float | None = None  # a folded tip lies in front of the palm: the search's far depth, mm
         self._fB = float(rig.K1[0, 0]) * float(rig.baseline_mm)
         self._refine_now = False
+        self._rscore = self.config.refine_score
+        self._fold_mask = 0.0  # this point: the mask of a both-views fold's patch (fold_mask_factor)
+        self._fold_fb = False  # this point: a folded tip's tracker point that fails is matched (fold_fallback)
         self.reset()
         # the right-to-left matcher for tips folded in the right view only (built here, not in a frame)
         self._rev = StereoMatcher(rig.swapped(), self.config, _reverse=False) if _reverse else None
@@ -473,6 +512,7 @@ class StereoMatcher:
         fl, fr = (folded or {}).get("left") or {}, (folded or {}).get("right") or {}
         z = self._ref_depth
         self._refine_now = bool(cfg.refine and z is not None and z * z >= cfg.refine_mm_per_px * self._fB)
+        self._rscore = cfg.refine_score  # the refinement's score this point (fold_refine_score for a fold)
         rev = {}
         single = []  # points folded in one view only: the weaker evidence, checked once more below
         other = {}  # their other view's tracker point: (view, (u, v))
@@ -497,8 +537,14 @@ class StereoMatcher:
                 win, trk = None, None  # only the left view folded: the right tracker is on the knuckle
                 single.append(name)
             self._zcap = self._ref_depth + 10.0 if (st == (True, False) and self._ref_depth is not None) else None
+            both_fold = bool(cfg.fold_refine and cfg.refine and name != "wrist" and st == (True, True))
+            refine_now = self._refine_now
+            if both_fold:
+                self._refine_now, self._rscore = True, cfg.fold_refine_score
+                self._fold_fb, self._fold_mask = bool(cfg.fold_fallback), float(cfg.fold_mask_factor)
             c = self._correlate(name, left_grey, right_grey, (W, H), uvs[name], ideal[name], win, trk, r)
             self._zcap = None
+            self._refine_now, self._rscore, self._fold_fb, self._fold_mask = refine_now, cfg.refine_score, False, 0.0
             if isinstance(c, StereoPoint):
                 out[name] = c
             elif name == "wrist":
@@ -585,7 +631,7 @@ class StereoMatcher:
             rv._cand.clear()
 
     def _mask(self, half: int, radius: float):
-        rr = self.config.mask_radius_factor * radius
+        rr = (self._fold_mask if self._fold_mask > 0 else self.config.mask_radius_factor) * radius
         if rr <= 0 or rr >= half:
             return None
         key = (half, round(rr, 1))
@@ -659,13 +705,13 @@ class StereoMatcher:
             epi = float(abs(line[0] * ti[0] + line[1] * ti[1] + line[2]))
             d_t = _disp(ti, pi, t)
             ok = epi <= cfg.max_epipolar_px and d_t is not None and dlo <= d_t <= dhi
-            fb = cfg.fallback == "all" or (cfg.fallback == "wrist" and name == "wrist")
+            fb = cfg.fallback == "all" or (cfg.fallback == "wrist" and name == "wrist") or self._fold_fb
             why = "" if ok else ("epipolar" if not epi <= cfg.max_epipolar_px else "disparity")
             short = {"name": name, "uv": uv, "m": (float(tracked[0]), float(tracked[1])), "reliable": ok,
                      "epi": epi, "score": 0.0, "disp": d_t, "why": why}
             if not refine and (ok or (cfg.correlate == "missing" and not fb)):
                 return short  # what "always" concludes whatever the correlation finds
-            if refine and (not ok or box is None):
+            if refine and ((not ok and not self._fold_fb) or box is None):
                 return short  # only a tracker point that passes is refined (none is rescued: see refine)
             if name == "wrist" and not ok and why == "epipolar" and d_t is not None and fb and \
                     not self._refine_now and self._ref_depth is not None and \
@@ -768,14 +814,16 @@ class StereoMatcher:
                         and (agree or not cfg.require_agreement))
             why = "" if reliable else ("epipolar" if not epi <= cfg.max_epipolar_px else
                                        "disparity" if not (d_t is not None and dlo <= d_t <= dhi) else "agree")
-            fb = cfg.fallback == "all" or (cfg.fallback == "wrist" and name == "wrist")
-            if refine and reliable and score >= cfg.refine_score and \
+            fb = cfg.fallback == "all" or (cfg.fallback == "wrist" and name == "wrist") or self._fold_fb
+            if refine and reliable and score >= self._rscore and \
                     math.hypot(tracked[0] - m[0], tracked[1] - m[1]) <= cfg.refine_px:
                 # the correlation's match beside the tracker's point: on the line, sub-pixel
                 reliable, why, epi = True, "", float(raw_epi)
             elif not reliable and fb and why != "agree":
                 # the tracker's point failed the line or the gate: the correlation's match decides
                 reliable, why, epi = corr_reliable, corr_why, float(raw_epi)
+                if self._fold_fb and reliable and score < self._rscore:
+                    reliable, why = False, "score"  # (a folded tip's rescue: fold_refine_score)
             elif reliable and cfg.use_tracker_point:
                 # the trackers localise the tip's disc centre in both views; the correlation of a
                 # patch is pulled by the finger's body, which a wide baseline sees differently
