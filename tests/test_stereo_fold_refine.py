@@ -9,26 +9,9 @@ import numpy as np
 import pytest
 
 from handmimic.errors import HandmimicError
-from handmimic.geometry.rig import Rig
-from handmimic.hand.model import HandModel, HandPose, constrain, zero_joints
 from handmimic.vision.stereo import StereoConfig, StereoMatcher
 
 NAMES = ("thumb", "index", "middle", "ring", "wrist")
-
-
-@pytest.fixture(scope="module")
-def folded_pair():
-    from handmimic.synth.render import StereoRenderer
-
-    rig = Rig.ideal(640, 480, baseline_mm=100.0)
-    j = constrain({**zero_joints(), "index_mcp_fe": 75.0, "index_pip_fe": 95.0})
-    pose = HandPose.facing_camera(450.0, offset=(40.0, 80.0))
-    with StereoRenderer(rig) as r:
-        left, right = r.render(j, pose)
-    pts = HandModel().points(j, pose)
-    ul = {n: rig.project(pts[n][None], "left")[0] for n in NAMES}
-    ur = {n: rig.project(pts[n][None], "right")[0] for n in NAMES}
-    return rig, left, right, pts, ul, ur
 
 
 def _result(points):

@@ -104,15 +104,21 @@ def test_config_and_monocular_rig_errors():
         StereoMatcher(Rig.ideal(640, 480, baseline_mm=None))
 
 
-def test_epipolar_match_through_lens_distortion():
+@pytest.fixture(scope="module")
+def distorted():
+    """The open hand 520 mm away, rendered through an 80 mm rig with lens distortion in both views:
+    (rig, left, right, 3-D points)."""
     from handmimic.synth.render import StereoRenderer
 
     rig = Rig.ideal(640, 480, baseline_mm=80.0, D1=[-0.22, 0.04, 5e-4, 0, 0], D2=[-0.18, 0.02, 0, -5e-4, 0])
-    model = HandModel()
     pose = HandPose.facing_camera(520.0, offset=(40.0, 85.0))
     with StereoRenderer(rig) as r:
         left, right = r.render(zero_joints(), pose)
-    pts = model.points(zero_joints(), pose)
+    return rig, left, right, HandModel().points(zero_joints(), pose)
+
+
+def test_epipolar_match_through_lens_distortion(distorted):
+    rig, left, right, pts = distorted
     res = StereoMatcher(rig).match(left, right, _uv(rig, pts, "left"), radius_px=8.0)
     for n in NAMES:
         assert res[n].reliable, n
@@ -194,17 +200,10 @@ def test_undistort_normalized_equals_the_two_rig_methods_bit_for_bit():
     assert rig.undistort_normalized(np.zeros((0, 2)), "left")[0].shape == (0, 2)
 
 
-def test_the_frame_cache_of_undistorted_points_changes_no_match():
+def test_the_frame_cache_of_undistorted_points_changes_no_match(distorted):
     """With lens distortion the matcher undistorts each pixel once per frame (StereoMatcher._undist):
     the same StereoPoints, bit for bit, as undistorting every time (the cache emptied on each use)."""
-    from handmimic.synth.render import StereoRenderer
-
-    rig = Rig.ideal(640, 480, baseline_mm=80.0, D1=[-0.22, 0.04, 5e-4, 0, 0], D2=[-0.18, 0.02, 0, -5e-4, 0])
-    model = HandModel()
-    pose = HandPose.facing_camera(520.0, offset=(40.0, 85.0))
-    with StereoRenderer(rig) as r:
-        left, right = r.render(zero_joints(), pose)
-    pts = model.points(zero_joints(), pose)
+    rig, left, right, pts = distorted
     ul, ur = _uv(rig, pts, "left"), _uv(rig, pts, "right")
     win = {n: (int(ur[n][0]) - 30, int(ur[n][1]) - 30, int(ur[n][0]) + 30, int(ur[n][1]) + 30) for n in NAMES}
     rr = SimpleNamespace(state="tracking", points={n: tuple(ur[n] + 0.3) for n in NAMES}, windows=win, radius=8.0)
