@@ -147,10 +147,10 @@ def feature_crop(image: np.ndarray, bg: Background, roi: tuple[int, int, int, in
     With ``skin`` "sat": 40 + (S - S0), the wall near 40 and skin near 120-160.
     """
     x0, y0, x1, y1 = roi
-    if bg.kind == "wall" and bg.chroma is not None and image.ndim == 3 and bg.skin == "sat":
+    if uses_skin(image, bg) and bg.skin == "sat":
         sat = _saturation(image, roi, bg.sat0)
         return np.clip(40.0 + (sat - bg.sat0), 0, 255).astype(np.uint8)
-    if bg.kind == "wall" and bg.chroma is not None and image.ndim == 3:
+    if uses_skin(image, bg):
         ycc = cv2.cvtColor(image[y0:y1, x0:x1], cv2.COLOR_BGR2YCrCb)
         s = (ycc[..., 1].astype(np.float32) - ycc[..., 2]) - (bg.chroma[0] - bg.chroma[1])
         return np.clip(40.0 + 4.0 * s, 0, 255).astype(np.uint8)
@@ -180,9 +180,9 @@ def hand_mask(image: np.ndarray, bg: Background, roi: tuple[int, int, int, int] 
     ``image``: grey (H, W) or BGR (H, W, 3) uint8. With ``polarity`` given, only
     grey departures of that sign count (the hand's side)."""
     x0, y0, x1, y1 = roi if roi is not None else (0, 0, image.shape[1], image.shape[0])
-    if bg.kind == "wall" and bg.chroma is not None and image.ndim == 3 and bg.skin == "sat":
+    if uses_skin(image, bg) and bg.skin == "sat":
         return _to255(_saturation(image, (x0, y0, x1, y1), bg.sat0) - bg.sat0 > bg.sat_threshold)
-    if bg.kind == "wall" and bg.chroma is not None and image.ndim == 3:
+    if uses_skin(image, bg):
         ycc = cv2.cvtColor(image[y0:y1, x0:x1], cv2.COLOR_BGR2YCrCb)
         cr = ycc[..., 1].astype(np.int16) - int(round(bg.chroma[0]))
         cb = ycc[..., 2].astype(np.int16) - int(round(bg.chroma[1]))

@@ -61,7 +61,7 @@ from handmimic.vision import thumb
 from handmimic.vision.associate import BIG, assign, gated_costs
 from handmimic.vision.config import TrackerConfig
 from handmimic.vision.extract import Candidate, Extractor
-from handmimic.vision.handinit import FIVE, OpenHand, find_open_hand
+from handmimic.vision.handinit import FIVE, OpenHand, find_open_hand, hand_sense
 from handmimic.vision.kalman import PointKalman
 from handmimic.vision.segment import (Background, classify_background, feature_crop, feature_threshold, fill_outside,
                                       hand_mask)
@@ -151,7 +151,7 @@ class FingertipTracker:
         if (self.cfg.method == "refined" and self.cfg.wall_refine_sat and self.bg is not None
                 and self.bg.kind == "wall" and self.bg.skin == "sat"):
             return True  # a colour wall segmented by saturation: its outline is sharp enough (config.py)
-        return self.cfg.method == "refined" and (self.cfg.wall_refine or (self.bg is not None and self.bg.kind == "dark"))
+        return self._more_dark
 
     @property
     def _more_dark(self) -> bool:
@@ -286,9 +286,7 @@ class FingertipTracker:
         self._unfold_seen = {k: 0 for k in FIVE}
         self.spin = {k: 0.0 for k in FIVE}  # deg/frame: a folding finger's tip turns steadily
         self._wrist_offset = hand.wrist - hand.palm_centre
-        a_t = math.atan2(-(hand.tips["thumb"][1] - hand.palm_centre[1]), hand.tips["thumb"][0] - hand.palm_centre[0])
-        a_l = math.atan2(-(hand.tips["little"][1] - hand.palm_centre[1]), hand.tips["little"][0] - hand.palm_centre[0])
-        self._order_sign = 1.0 if ((a_t - a_l + math.pi) % (2 * math.pi) - math.pi) > 0 else -1.0
+        self._order_sign = hand_sense(hand.tips["thumb"], hand.tips["little"], hand.palm_centre)
         if self._sense0 is None:
             self._sense0 = self._order_sign
         self._merge_count = 0
