@@ -492,7 +492,8 @@ class Extractor:
         return out.astype(np.float32)
 
     def rim_tips(self, crop: np.ndarray, origin: tuple[int, int], min_score: float = 0.4,
-                 k: int = 5, mask: np.ndarray | None = None) -> list[Candidate]:
+                 k: int = 5, mask: np.ndarray | None = None, clip: float = 0.0,
+                 rim_test: bool = True, batched: bool | None = None) -> list[Candidate]:
         """Tips outlined by a thin dark rim on a surface as bright as themselves (beyond the
         paper, ``refined``: the thumb's tip cap lying over the palm, whose only mark is the
         shading of its silhouette). The rims are picked out by a black-hat of 0.6 tip radii,
@@ -500,7 +501,13 @@ class Extractor:
         best ``k`` peaks (max over orientations, at least a radius apart, score >= ``min_score``)
         are the candidates, placed at the ring's centre (the tip's centre, as §3.2 places a
         candidate one radius behind the outer edge). ``crop``: the window of
-        :func:`~handmimic.vision.segment.feature_crop` (uint8); ``origin``: its (x0, y0) px."""
+        :func:`~handmimic.vision.segment.feature_crop` (uint8); ``origin``: its (x0, y0) px.
+
+        ``clip`` > 0: the black-hat capped at that many grey levels, so that no strong edge
+        outweighs a faint outline; ``rim_test`` False: no peak is dropped for a weak rim under
+        its ring (with a low ``clip`` every rim is weak); ``batched``: the FFT responses
+        (:meth:`_rim_responses`) or one cv2.matchTemplate per orientation (default
+        ``self.batched``). :func:`handmimic.vision.thumb.cap_tips` uses all three."""
         half, bank = self.rim_bank()
         if crop.shape[0] < 2 * half + 2 or crop.shape[1] < 2 * half + 2:
             return []
@@ -515,7 +522,9 @@ class Extractor:
         img = cv2.GaussianBlur(img, (0, 0), max(0.8, 0.1 * r))
         ks = max(3, int(round(0.6 * r)) | 1)
         bh = cv2.morphologyEx(img, cv2.MORPH_BLACKHAT, cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (ks, ks)))
-        if self.batched:
+        if clip > 0:
+            bh = np.minimum(bh, np.float32(clip))
+        if self.batched if batched is None else batched:
             resps = self._rim_responses(bh)
         else:  # the reference: one cv2.matchTemplate per orientation
             resps = np.stack([cv2.matchTemplate(bh, t, cv2.TM_CCOEFF_NORMED) for _, t in bank])
@@ -533,7 +542,7 @@ class Extractor:
             work[max(0, y - sup):y + sup + 1, max(0, x - sup):x + sup + 1] = -1.0
             d, t = bank[int(resps[:, y, x].argmax())]
             on = t > 0.5 * float(t.max())
-            if float(bh[y:y + 2 * half + 1, x:x + 2 * half + 1][on].mean()) < 0.1 * self.min_contrast:
+            if rim_test and float(bh[y:y + 2 * half + 1, x:x + 2 * half + 1][on].mean()) < 0.1 * self.min_contrast:
                 continue  # no rim there (a flat patch's normalized correlation is noise)
             d = d.copy()
             uv = np.array([origin[0] + x + half, origin[1] + y + half], float)

@@ -84,7 +84,6 @@ from __future__ import annotations
 
 import math
 
-import cv2
 import numpy as np
 
 from handmimic.vision.extract import Candidate
@@ -119,55 +118,18 @@ class _Hyp:
 
 def cap_tips(tr, image, win, k: int = _PEAKS, min_score: float = _MIN_SCORE) -> list[Candidate]:
     """The thumb's cap outlines in window ``win`` (x0, y0, x1, y1 px; x1/y1 exclusive) of
-    ``image``, best first: the half-ring templates of
-    :meth:`~handmimic.vision.extract.Extractor.rim_bank` correlated (normalized) with a
-    black-hat made for a cap lying over the hand: the background filled with the hand's bright
-    level first, so that the dark gaps between the fingers are no rims, and the black-hat
-    clipped at ``thumb_follow_clip`` of the set-up contrast, so that no strong edge outweighs
-    the cap's faint outline. Candidates (``rim=True``) at the ring's centre (the tip's centre),
-    at least a tip radius apart, scores >= ``min_score``, at most ``k``."""
+    ``image``, best first: :meth:`Extractor.rim_tips
+    <handmimic.vision.extract.Extractor.rim_tips>` made for a cap lying over the hand, on the
+    black-hat with the background filled with the hand's bright level (the dark gaps between
+    the fingers are no rims) and clipped at ``thumb_follow_clip`` of the set-up contrast (no
+    strong edge outweighs the cap's faint outline), without its weak-rim test, correlated by
+    cv2.matchTemplate (the FFT responses, equal to ~1e-6, flipped TIM s0's right view 3.4 ->
+    20 px). Candidates (``rim=True``) at the ring's centre (the tip's centre), at least a tip
+    radius apart, scores >= ``min_score``, at most ``k``."""
     cfg, hand = tr.cfg, tr.hand
-    half, bank = tr.extractor.rim_bank()
-    r = hand.radius
-    if win[3] - win[1] < 2 * half + 2 or win[2] - win[0] < 2 * half + 2:
-        return []
-    crop = feature_crop(image, tr.bg, win).astype(np.float32)
-    if hand.polarity < 0:
-        crop = 255.0 - crop
     m = hand_mask(image, tr.bg, win, hand.polarity) > 0
-    if m.shape == crop.shape and m.any():
-        crop = np.where(m, crop, np.float32(np.percentile(crop[m], 90)))
-    crop = cv2.GaussianBlur(crop, (0, 0), max(0.8, 0.1 * r))
-    ks = max(3, int(round(0.6 * r)) | 1)
-    bh = cv2.morphologyEx(crop, cv2.MORPH_BLACKHAT, cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (ks, ks)))
-    if cfg.thumb_follow_clip > 0:
-        bh = np.minimum(bh, np.float32(cfg.thumb_follow_clip * hand.contrast))
-    resps = np.stack([cv2.matchTemplate(bh, t, cv2.TM_CCOEFF_NORMED) for _, t in bank])
-    resp = resps.max(axis=0)
-    out: list[Candidate] = []
-    sup = max(1, int(round(r)))
-    work = resp.copy()
-    for _ in range(k):
-        _, mx, _, loc = cv2.minMaxLoc(work)
-        if mx < min_score:
-            break
-        x, y = loc
-        work[max(0, y - sup):y + sup + 1, max(0, x - sup):x + sup + 1] = -1.0
-        d = bank[int(resps[:, y, x].argmax())][0].copy()
-        uv = np.array([win[0] + x + half, win[1] + y + half], float)
-        if 0 < x < resp.shape[1] - 1 and 0 < y < resp.shape[0] - 1:
-            uv += _subpx(resp, y, x)
-        out.append(Candidate(uv=uv, direction=d, score=float(mx), count=3, radius=r, centroid=uv.copy(),
-                             edge_found=True, strength=0.0, refined=True, rim=True))
-    return out
-
-
-def _subpx(resp: np.ndarray, i: int, j: int) -> np.ndarray:
-    """Sub-pixel offset (du, dv) px of the peak at row ``i``, column ``j`` (a parabola each way)."""
-    def par(a, b, c):
-        den = a - 2.0 * b + c
-        return float(np.clip(0.5 * (a - c) / den, -0.5, 0.5)) if den < 0 else 0.0
-    return np.array([par(resp[i, j - 1], resp[i, j], resp[i, j + 1]), par(resp[i - 1, j], resp[i, j], resp[i + 1, j])])
+    return tr.extractor.rim_tips(feature_crop(image, tr.bg, win), win[:2], min_score, k, mask=m,
+                                 clip=cfg.thumb_follow_clip * hand.contrast, rim_test=False, batched=False)
 
 
 def engaged(tr) -> bool:
