@@ -380,21 +380,18 @@ class StereoMatcher:
         v = ((b0 * x + b1 * y + b2) * z_mm + self._KTl[1]) / w
         return _disp((u, v), pi, t) or 0.0
 
+    def _normalized(self, view: str, uv: np.ndarray) -> np.ndarray:
+        """(N, 2) normalised coordinates of distorted pixels ``uv`` (N, 2) of ``view``: those the
+        frame's undistortions (:meth:`_undist`) left in the cache."""
+        keys = [(float(u), float(v)) for u, v in uv.tolist()]
+        self._undist(view, keys)
+        return np.array([self._nc[view][k][0] for k in keys], float).reshape(-1, 2)
+
     def _triangulate(self, uv_left, uv_right) -> np.ndarray:
         """(N, 3) mm: :meth:`Rig.triangulate` of distorted pixel lists, without its per-call set-up."""
         a, b = np.array(uv_left, float), np.array(uv_right, float)
-        if self._dist_left:  # (the normalised coordinates the frame's undistortions left in the cache)
-            keys = [(float(u), float(v)) for u, v in a.tolist()]
-            self._undist("left", keys)
-            a = np.array([self._nc["left"][k][0] for k in keys], float).reshape(-1, 2)
-        else:
-            a = (a - self._c1) @ self._Ki1
-        if self._dist_right:
-            keys = [(float(u), float(v)) for u, v in b.tolist()]
-            self._undist("right", keys)
-            b = np.array([self._nc["right"][k][0] for k in keys], float).reshape(-1, 2)
-        else:
-            b = (b - self._c2) @ self._Ki2
+        a = self._normalized("left", a) if self._dist_left else (a - self._c1) @ self._Ki1
+        b = self._normalized("right", b) if self._dist_right else (b - self._c2) @ self._Ki2
         X = cv2.triangulatePoints(self._P1, self._P2, a.T.copy(), b.T.copy())
         return (X[:3] / X[3]).T
 
@@ -651,6 +648,8 @@ class StereoMatcher:
         without a match (the state is then left alone)."""
         cfg = self.config
         W, H = size
+        # may the correlation decide where the tracker's point fails the line or the gate?
+        fb = cfg.fallback == "all" or (cfg.fallback == "wrist" and name == "wrist") or self._fold_fb
         line = self._line(uvi)
         half = self._half(name, radius, W, H)
         # the search region: the Kalman window, else the epipolar segment of plausible depths
@@ -705,7 +704,6 @@ class StereoMatcher:
             epi = float(abs(line[0] * ti[0] + line[1] * ti[1] + line[2]))
             d_t = _disp(ti, pi, t)
             ok = epi <= cfg.max_epipolar_px and d_t is not None and dlo <= d_t <= dhi
-            fb = cfg.fallback == "all" or (cfg.fallback == "wrist" and name == "wrist") or self._fold_fb
             why = "" if ok else ("epipolar" if not epi <= cfg.max_epipolar_px else "disparity")
             short = {"name": name, "uv": uv, "m": (float(tracked[0]), float(tracked[1])), "reliable": ok,
                      "epi": epi, "score": 0.0, "disp": d_t, "why": why}
@@ -814,7 +812,6 @@ class StereoMatcher:
                         and (agree or not cfg.require_agreement))
             why = "" if reliable else ("epipolar" if not epi <= cfg.max_epipolar_px else
                                        "disparity" if not (d_t is not None and dlo <= d_t <= dhi) else "agree")
-            fb = cfg.fallback == "all" or (cfg.fallback == "wrist" and name == "wrist") or self._fold_fb
             if refine and reliable and score >= self._rscore and \
                     math.hypot(tracked[0] - m[0], tracked[1] - m[1]) <= cfg.refine_px:
                 # the correlation's match beside the tracker's point: on the line, sub-pixel
