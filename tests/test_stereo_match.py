@@ -192,8 +192,8 @@ def test_undistort_normalized_equals_the_two_rig_methods_bit_for_bit():
     for view in ("left", "right"):
         n, q = rig.undistort_normalized(uv, view)
         assert np.array_equal(n, rig.normalized_points(uv, view)) and np.array_equal(q, rig.undistort_points(uv, view))
-        n1, q1 = rig.undistort_normalized(uv[:1], view)  # one point alone: the same values
-        assert np.array_equal(n1, n[:1]) and np.array_equal(q1, q[:1])
+        n1, q1 = rig.undistort_normalized(uv[:1], view)  # one point alone: the same values (to SIMD rounding)
+        assert np.allclose(n1, n[:1], rtol=0, atol=1e-12) and np.allclose(q1, q[:1], rtol=0, atol=1e-9)
     plain = Rig.ideal(640, 480, baseline_mm=90.0)
     n, q = plain.undistort_normalized(uv, "left")
     assert np.array_equal(q, uv) and np.allclose(n, plain.normalized_points(uv, "left"), atol=1e-15)
@@ -202,7 +202,9 @@ def test_undistort_normalized_equals_the_two_rig_methods_bit_for_bit():
 
 def test_the_frame_cache_of_undistorted_points_changes_no_match(distorted):
     """With lens distortion the matcher undistorts each pixel once per frame (StereoMatcher._undist):
-    the same StereoPoints, bit for bit, as undistorting every time (the cache emptied on each use)."""
+    the same StereoPoints as undistorting every time (the cache emptied on each use). Not bit for bit:
+    cv2.undistortPoints on a batch may take another SIMD path than on one point (a CI machine gave
+    3e-8 px), so positions agree to 1e-6 px / 1e-6 mm."""
     rig, left, right, pts = distorted
     ul, ur = _uv(rig, pts, "left"), _uv(rig, pts, "right")
     win = {n: (int(ur[n][0]) - 30, int(ur[n][1]) - 30, int(ur[n][0]) + 30, int(ur[n][1]) + 30) for n in NAMES}
@@ -218,6 +220,11 @@ def test_the_frame_cache_of_undistorted_points_changes_no_match(distorted):
             a = StereoMatcher(rig, cfg).match(left, right, ul, right_result, radius_px=8.0)
             b = Uncached(rig, cfg).match(left, right, ul, right_result, radius_px=8.0)
             for n in NAMES:
-                assert a[n].reliable == b[n].reliable and a[n].right == b[n].right, n
-                assert np.array_equal(a[n].xyz, b[n].xyz) and a[n].disparity_px == b[n].disparity_px, n
+                assert a[n].reliable == b[n].reliable, n
+                if a[n].right is None or b[n].right is None:
+                    assert a[n].right is None and b[n].right is None, n
+                    continue
+                assert np.allclose(a[n].right, b[n].right, rtol=0, atol=1e-6), n
+                assert np.allclose(a[n].xyz, b[n].xyz, rtol=0, atol=1e-6), n
+                assert abs(a[n].disparity_px - b[n].disparity_px) < 1e-6, n
             assert sum(a[n].reliable for n in NAMES) >= 4
