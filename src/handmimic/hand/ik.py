@@ -93,6 +93,13 @@ class IKConfig:
     # it (its image position): the depth residual's weight relative to the across-ray one (None: off, the
     # paper's exact tip; see :meth:`HandSolver.solve`)
     depth_weight: float | None = None
+    # a long finger's 3-D tip that no posture of the finger reaches within this many mm (the exact
+    # solve's residual) is not believed in depth: the finger is solved on the left camera's ray through
+    # that tip instead (``ray_solve``'s long-finger solve, the depth from the joint-space prediction);
+    # in the pipeline only for tips the trackers found folded (``solve``'s ``depth_doubt``): a palm
+    # frame 15 deg off also leaves open tips 15+ mm unreachable, and their ray solve went 47 mm off.
+    # None: off (the nearest reachable posture, the paper's). See :meth:`HandSolver.solve`.
+    max_tip_residual_mm: float | None = None
     extra: dict = field(default_factory=dict)
 
     def __post_init__(self):
@@ -110,7 +117,7 @@ class IKConfig:
             raise HandmimicError(f"ik config: ray_cap_mm must be > 0, got {self.ray_cap_mm!r}")
         if self.depth_weight is not None and not 0 <= self.depth_weight <= 1:
             raise HandmimicError(f"ik config: depth_weight must be in [0, 1] or null, got {self.depth_weight!r}")
-        for k in ("ray_max_residual_mm", "ray_max_jump_mm"):
+        for k in ("ray_max_residual_mm", "ray_max_jump_mm", "max_tip_residual_mm"):
             v = getattr(self, k)
             if v is not None and not v > 0:
                 raise HandmimicError(f"ik config: {k} must be > 0 or null, got {v!r}")
@@ -619,7 +626,8 @@ class HandSolver:
         self._vel_long = {f: (0.0, 0.0, 0.0) for f in _LONG}
         self._wrist = tuple(float(v) for v in self.calibration.wrist)
 
-    def solve(self, xyz: dict, palm: HandPose | None = None, rays: dict | None = None) -> IKResult:
+    def solve(self, xyz: dict, palm: HandPose | None = None, rays: dict | None = None,
+              depth_doubt=None) -> IKResult:
         """Joint angles of one frame.
 
         Parameters
@@ -646,6 +654,10 @@ class HandSolver:
             scored by its distance to every ray (capped at ``ray_cap_mm``: a
             wrong 2-D point) and, weakly, to the previous tip. Without a ray
             the finger holds its previous joints.
+        depth_doubt : set of names, optional
+            The fingers whose 3-D tip's depth is in doubt (the pipeline: a tip the
+            trackers found folded over the palm in either view); ``config.max_tip_residual_mm``
+            applies to these only. None: to every long finger.
 
         Returns
         -------
@@ -700,6 +712,16 @@ class HandSolver:
                     aa, m, qp, res, its = self._long[f].solve(p, self._prev[f])
                     if self.config.depth_weight is not None:
                         aa, m, qp, res, its = self._solve_depth(f, pt, p, w, (aa, m, qp), its)
+                    lim = self.config.max_tip_residual_mm
+                    if lim is not None and res > lim and self.config.ray_solve and \
+                            (depth_doubt is None or f in depth_doubt) and \
+                            self._in_plane_miss(f, p, self._prev[f]) > lim:
+                        # unreachable: its stereo depth is what is wrong (the image position is sure
+                        # to ~1 px), so the finger goes on the left camera's ray through the tip
+                        sol = self._solve_rays(f, {"left": ((0.0, 0.0, 0.0), pt)}, w)
+                        if sol is not None:
+                            (aa, m, qp), res, its, view, tip = sol
+                            ray_tips[f] = (view, tip)
                 pv = self._prev[f]
                 self._vel_long[f] = (0.5 * (aa - pv[0]), 0.5 * (m - pv[1]), 0.5 * (qp - pv[2]))
                 self._prev[f] = (aa, m, qp)
@@ -715,6 +737,16 @@ class HandSolver:
             v = joints[n]
             joints[n] = lo if v < lo else hi if v > hi else v
         return IKResult({n: joints[n] for n in HUMAN_JOINTS}, residual, iters, ray_tips)
+
+    def _in_plane_miss(self, f, p, q):
+        """How far the tip ``p`` (root frame, mm) lies from every posture of finger ``f`` when MCP-AA is
+        left free (the tip turned into the finger's plane about the root's z axis): the miss that no
+        sideways error explains. A palm frame turned off the truth moves a tip sideways (MCP-AA at its
+        limit: 28 mm of residual, 4.7 mm of tip error in TIM seed 2); a stereo depth behind the palm
+        leaves it nearer the MCP than the curled finger reaches (IR seed 1: 16 mm, 32 mm of error).
+        ``q``: the previous joints (rad), the solve's start."""
+        rho = math.hypot(p[0], p[1])
+        return self._long[f].solve((math.copysign(rho, p[0]), 0.0, p[2]), q)[3]
 
     def _solve_depth(self, f, pt, p, w, exact, its0):
         """A long finger's 3-D tip with its depth weighed ``config.depth_weight`` (IKConfig) of its image position.
