@@ -28,7 +28,8 @@ def test_max_tip_residual_is_checked():
     with pytest.raises(HandmimicError, match="max_tip_residual_mm"):
         IKConfig(max_tip_residual_mm=-3.0)
     assert IKConfig.from_dict({"max_tip_residual_mm": 15}).max_tip_residual_mm == 15
-    assert IKConfig().max_tip_residual_mm is None  # off: the nearest reachable posture
+    assert IKConfig().max_tip_residual_mm == 15.0  # on for the fingers the caller names (depth_doubt)
+    assert IKConfig.from_dict({"max_tip_residual_mm": None}).max_tip_residual_mm is None  # the paper's
 
 
 def test_a_reachable_tip_is_solved_exactly_as_before():
@@ -36,8 +37,8 @@ def test_a_reachable_tip_is_solved_exactly_as_before():
     j = constrain({**zero_joints(), "index_mcp_fe": 30.0, "index_pip_fe": 60.0,
                    "middle_mcp_fe": 70.0, "middle_pip_fe": 100.0, "ring_mcp_fe": 45.0, "ring_pip_fe": 20.0})
     pts = model.points(j, pose)
-    a, b = HandSolver(cal), HandSolver(cal, IKConfig(max_tip_residual_mm=5.0))
-    ra, rb = a.solve(pts), b.solve(pts)
+    a, b = HandSolver(cal, IKConfig(max_tip_residual_mm=None)), HandSolver(cal, IKConfig(max_tip_residual_mm=5.0))
+    ra, rb = a.solve(pts), b.solve(pts, depth_doubt={"index", "middle", "ring"})
     assert not rb.ray_tips
     for n, v in ra.joints.items():
         assert rb.joints[n] == pytest.approx(v, abs=1e-9)
@@ -59,7 +60,7 @@ def test_a_tip_pushed_behind_the_palm_goes_on_its_left_ray():
         s = HandSolver(cal, IKConfig(max_tip_residual_mm=lim))
         for _ in range(3):
             s.solve(pts)  # held: the prediction is the true posture
-        r = s.solve(bad)
+        r = s.solve(bad, depth_doubt={"index"})
         out[lim] = r
         assert not limit_violations(r.joints)
     exact, gated = out[None], out[15.0]
@@ -86,6 +87,45 @@ def test_without_ray_solve_the_gate_does_nothing():
     bad = dict(pts, index=tip + 35.0 * tip / np.linalg.norm(tip))
     a = HandSolver(cal, IKConfig(ray_solve=False))
     b = HandSolver(cal, IKConfig(ray_solve=False, max_tip_residual_mm=15.0))
-    ra, rb = a.solve(bad), b.solve(bad)
+    ra, rb = a.solve(bad), b.solve(bad, depth_doubt={"index"})
+    assert not rb.ray_tips
+    assert rb.joints == pytest.approx(ra.joints)
+
+
+def _deep_index(model, pose):
+    j = constrain({**zero_joints(), "index_mcp_fe": 70.0, "index_pip_fe": 95.0})
+    pts = model.points(j, pose)
+    tip = np.asarray(pts["index"], float)
+    return pts, dict(pts, index=tip + 35.0 * tip / np.linalg.norm(tip))
+
+
+def test_depth_doubt_limits_the_gate_to_the_named_fingers():
+    model, pose, cal = _setup()
+    pts, bad = _deep_index(model, pose)
+    for doubt, gated in ((None, False), ({"index"}, True), ({"middle", "ring"}, False), (set(), False)):
+        s = HandSolver(cal, IKConfig(max_tip_residual_mm=15.0))
+        s.solve(pts)
+        r = s.solve(bad, depth_doubt=doubt)
+        assert ("index" in r.ray_tips) == gated
+
+
+def test_a_sideways_miss_is_not_taken_for_a_wrong_depth():
+    # a palm frame turned off the truth moves a curled tip sideways, out of the finger's plane: the exact
+    # solve misses it by more than the limit (MCP-AA at its bound), but with MCP-AA free it is reachable,
+    # so its stereo point is kept
+    model, pose, cal = _setup()
+    j = constrain({**zero_joints(), "index_mcp_fe": 60.0, "index_pip_fe": 100.0})
+    pts = model.points(j, pose)
+    s0 = HandSolver(cal)
+    root = s0._to_root("index", tuple(pts["index"]), tuple(cal.wrist))
+    # the same tip turned 60 deg about the root's z axis (far beyond MCP-AA's limits)
+    c, sn = np.cos(np.radians(60.0)), np.sin(np.radians(60.0))
+    turned = (c * root[0] - sn * root[1], sn * root[0] + c * root[1], root[2])
+    side = s0._from_root("index", turned, tuple(cal.wrist))
+    moved = dict(pts, index=side)
+    a, b = HandSolver(cal, IKConfig(max_tip_residual_mm=None)), HandSolver(cal, IKConfig(max_tip_residual_mm=5.0))
+    ra, rb = a.solve(moved), b.solve(moved, depth_doubt={"index"})
+    assert ra.residual_mm["index"] > 5.0  # unreachable as it is
+    assert b._in_plane_miss("index", turned, (0.0, 0.0, 0.0)) < 1.0  # reachable with MCP-AA free
     assert not rb.ray_tips
     assert rb.joints == pytest.approx(ra.joints)

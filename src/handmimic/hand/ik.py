@@ -45,7 +45,9 @@ From exact 2-D points in one view the solved index/middle/ring tip is 1.2 mm
 from the truth (median; 95 % within 15 mm), the thumb's 5.3 mm (67 %), and the
 MCP/PIP 1.4 deg (median; p95 13 deg) (benchmarks/bench_ik.py ``synthetic-ray``);
 ~200 us per hand when fingers are ray-solved (the normal path is unchanged);
-``ray_solve: false`` holds the finger as before.
+``ray_solve: false`` holds the finger as before. A folded tip's stereo point that
+no posture reaches (its depth behind the palm) goes on its left ray the same way
+(``IKConfig.max_tip_residual_mm``, ours; ``null`` gives eq. 7's nearest posture).
 
 The result never holds NaN and never leaves the limits of eq. 6: a missing or
 non-finite point (and no usable ray) keeps that finger's previous joints.
@@ -93,13 +95,23 @@ class IKConfig:
     # it (its image position): the depth residual's weight relative to the across-ray one (None: off, the
     # paper's exact tip; see :meth:`HandSolver.solve`)
     depth_weight: float | None = None
-    # a long finger's 3-D tip that no posture of the finger reaches within this many mm (the exact
-    # solve's residual) is not believed in depth: the finger is solved on the left camera's ray through
-    # that tip instead (``ray_solve``'s long-finger solve, the depth from the joint-space prediction);
-    # in the pipeline only for tips the trackers found folded (``solve``'s ``depth_doubt``): a palm
-    # frame 15 deg off also leaves open tips 15+ mm unreachable, and their ray solve went 47 mm off.
-    # None: off (the nearest reachable posture, the paper's). See :meth:`HandSolver.solve`.
-    max_tip_residual_mm: float | None = None
+    # a long finger's 3-D tip whose depth is in doubt (``solve``'s ``depth_doubt``: in the pipeline a
+    # tip the trackers found folded over the palm) and that no posture of the finger reaches within this
+    # many mm, with MCP-AA left free (:meth:`HandSolver._in_plane_miss`: nearer the MCP than the curled
+    # finger, i.e. its stereo depth behind the palm), is solved on the left camera's ray through that tip
+    # instead (``ray_solve``'s long-finger solve, the depth from the joint-space prediction). The image
+    # position is sure to ~1 px, the folded tip's stereo depth is not (IR seed 1: the right tracker's
+    # folded tip 4 px off along the line, 32 mm too deep, index PIP 21 deg off; on its ray 4 deg).
+    # Open tips and the total residual are not used: a palm frame 15 deg off leaves open tips 15+ mm
+    # unreachable, and their ray solve went 47 mm off (TIM seed 1); a curled tip pushed sideways by it
+    # (MCP-AA at its limit, 28 mm of residual, 4.7 mm of tip error: TIM seed 2) is kept.
+    # Measured (bench movements, 640x480): 17 movements x seeds 0-2 49.0 -> 51.0 % (IR 33 -> 67 %, no row
+    # loses; IMR p95 35.0 -> 29.2 mm, TIM 35.6 -> 41.4 mm); 14 fold movements x seeds 3-5 11/42 either
+    # way (IM median 0.86 -> 1.02 deg, TMR 3.99 -> 4.37); --vary-look --noise 8 --distortion
+    # --principal-offset, 11 fold movements x 2 seeds 5/22 either way, p95 mm I 36.9 -> 27.8, M 26.3 ->
+    # 18.7, IM 33.2 -> 23.5, MR 38.8 -> 34.5, IMR median deg 10.5 -> 11.6. None: off (the nearest
+    # reachable posture, the paper's eq. 7 as it is). See :meth:`HandSolver.solve`.
+    max_tip_residual_mm: float | None = 15.0
     extra: dict = field(default_factory=dict)
 
     def __post_init__(self):
@@ -657,7 +669,8 @@ class HandSolver:
         depth_doubt : set of names, optional
             The fingers whose 3-D tip's depth is in doubt (the pipeline: a tip the
             trackers found folded over the palm in either view); ``config.max_tip_residual_mm``
-            applies to these only. None: to every long finger.
+            applies to these only. None (callers that do not know: the calibration's
+            check, the benchmarks): to none.
 
         Returns
         -------
@@ -714,7 +727,7 @@ class HandSolver:
                         aa, m, qp, res, its = self._solve_depth(f, pt, p, w, (aa, m, qp), its)
                     lim = self.config.max_tip_residual_mm
                     if lim is not None and res > lim and self.config.ray_solve and \
-                            (depth_doubt is None or f in depth_doubt) and \
+                            depth_doubt is not None and f in depth_doubt and \
                             self._in_plane_miss(f, p, self._prev[f]) > lim:
                         # unreachable: its stereo depth is what is wrong (the image position is sure
                         # to ~1 px), so the finger goes on the left camera's ray through the tip
