@@ -258,6 +258,19 @@ class TrackerConfig:
     # but with noise sigma 8 it fell 68.8 -> 43.3 % (and the same with 10 % of the box on the
     # mask instead of 30 %: its candidates off the mask there are not a fraction question))
     wall_keep_sense: bool = True
+    # on a colour wall segmented by saturation ("refined"): look for the open hand this often
+    # while tracking (instead of open_check_every) and while a tip is lost (instead of
+    # reinit_check_every); 0 = those keys'. A wrong tip (a filter slid onto a neighbour, the
+    # thumb left on the palm) is put right only by the open hand found again, and on the real
+    # video the hand opens between gestures for a few frames only (the hand open again at frame
+    # 576, the thumb's filter left on the palm until the restart at 588; with 8 / 2 at 578).
+    # Measured (bench_tracker --real and 7 variants: runs started at frames 3, 7, 11, 15, noise
+    # sigma 8 from frames 0 and 5, the video at 640x360): all four tips and no swap flagged
+    # better in 7 of 8 runs, mean 62.7 -> 67.8 % (all four 69.4 -> 73.9 %, order-swapped frames
+    # 38.9 -> 31.6, flex-wrong 12.8 -> 15.8); from frame 0: 70.4 -> 79.1 %, 65.4 -> 74.7 %,
+    # swaps 25 -> 19, flex 10 -> 13. (10 / 3: mean unflagged 66.9 % over 7 of those runs.)
+    wall_open_check_every: int = 8
+    wall_reinit_check_every: int = 2
     # data association (§3.2): gate on the innovation covariance
     gate_chi2: float = 13.8  # chi-square, 2 dof, 99.9 %
     gate_max_r: float = 4.0  # and never farther than this from the prediction
@@ -303,6 +316,9 @@ class TrackerConfig:
             raise HandmimicError("tracker config: window_min_r must not exceed window_max_r")
         if not (self.axis_noise_gain == 0.0 or self.axis_noise_gain >= 1.0):
             raise HandmimicError("tracker config: axis_noise_gain must be 0 (method default) or >= 1 (1 = isotropic)")
+        if self.wall_open_check_every < 0 or self.wall_reinit_check_every < 0:
+            raise HandmimicError("tracker config: wall_open_check_every and wall_reinit_check_every must be >= 0 "
+                                 "(0 = open_check_every / reinit_check_every)")
         if self.open_check_every < 0:
             raise HandmimicError("tracker config: open_check_every must be >= 0 (0 = never)")
         if not 0.0 < self.fold_smooth <= 1.0:

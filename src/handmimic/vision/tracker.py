@@ -169,6 +169,18 @@ class FingertipTracker:
             return self._sense0
         return None
 
+    def _check_periods(self) -> tuple[int, int]:
+        """How often (frames) the open hand is looked for while a tip is lost, and anyway while
+        tracking: ``reinit_check_every``, ``open_check_every``; on a colour wall segmented by
+        saturation (``refined``) ``wall_reinit_check_every``, ``wall_open_check_every`` where
+        set (non-zero)."""
+        cfg = self.cfg
+        if (cfg.method == "refined" and self.bg is not None and self.bg.kind == "wall"
+                and self.bg.skin == "sat"):
+            return (cfg.wall_reinit_check_every or cfg.reinit_check_every,
+                    cfg.wall_open_check_every or cfg.open_check_every)
+        return cfg.reinit_check_every, cfg.open_check_every
+
     def _names(self):
         return FIVE + ("wrist",)
 
@@ -304,7 +316,8 @@ class FingertipTracker:
         cfg = self.cfg
         since = self.frame - self._last_open_check
         some_lost = any(self.finger_lost[k] for k in TIPS)
-        if (some_lost and since >= cfg.reinit_check_every) or (cfg.open_check_every and since >= cfg.open_check_every):
+        reinit_every, open_every = self._check_periods()
+        if (some_lost and since >= reinit_every) or (open_every and since >= open_every):
             # an open hand shown again restarts everything (§5), as from `lost`: at once when a tip
             # is lost, and now and then anyway, when its tips disagree with the tracked ones (a
             # filter that slid onto another finger)

@@ -1,0 +1,79 @@
+"""The open-hand re-checks on a colour wall (``wall_open_check_every``, ``wall_reinit_check_every``):
+the keys are validated, used only on a wall segmented by saturation with ``refined``, and the
+tracker on the real video looks for the open hand at least that often while it tracks."""
+
+from __future__ import annotations
+
+import cv2
+import numpy as np
+import pytest
+
+from handmimic.errors import HandmimicError
+from handmimic.vision.tracker import FingertipTracker, TrackerConfig
+
+
+def _disc_scene(rng):
+    """A reddish disc (skin) on a near-neutral wall; BGR uint8 (no open hand: the tracker stays in init)."""
+    h, w = 120, 160
+    yy, xx = np.mgrid[:h, :w]
+    m = ((xx - 80) ** 2 + (yy - 60) ** 2 <= 30 ** 2).astype(np.float32)[..., None]
+    wall = np.array([128, 130, 132], np.float32)
+    skin = np.array([95, 115, 165], np.float32)
+    return np.clip(wall * (1 - m) + skin * m + rng.normal(0, 2, (h, w, 3)), 0, 255).astype(np.uint8)
+
+
+def test_wall_check_keys_are_validated():
+    for key in ("wall_open_check_every", "wall_reinit_check_every"):
+        with pytest.raises(HandmimicError, match=key):
+            TrackerConfig.from_dict({key: -1})
+
+
+@pytest.mark.parametrize("method,colour,expect", [
+    ("refined", True, (2, 8)),    # a colour wall segmented by saturation: the wall keys
+    ("paper", True, (5, 15)),     # the paper's method keeps its own
+    ("refined", False, (5, 15)),  # a grey wall (no saturation map)
+])
+def test_wall_check_periods_apply_on_a_saturation_wall_only(method, colour, expect):
+    img = _disc_scene(np.random.default_rng(0))
+    if not colour:
+        img = cv2.cvtColor(img, cv2.COLOR_BGR2GRAY)
+    tr = FingertipTracker(TrackerConfig.from_dict({"method": method, "background": "wall"}))
+    tr.update(img)
+    assert tr.bg.kind == "wall"
+    assert tr._check_periods() == expect
+    # 0 falls back to the general keys
+    tr.cfg = TrackerConfig.from_dict({"method": method, "background": "wall", "wall_open_check_every": 0,
+                                      "wall_reinit_check_every": 0, "open_check_every": 11})
+    assert tr._check_periods() == (5, 11)
+
+
+def _first_frames(shared_data, n):
+    video = shared_data / "dexretargeting_real_hand" / "human_hand_video.mp4"
+    if not video.is_file():
+        pytest.skip("the dexretargeting real-hand video is absent")
+    cap = cv2.VideoCapture(str(video))
+    frames = []
+    while len(frames) < n:
+        ok, f = cap.read()
+        if not ok:
+            break
+        frames.append(f)
+    cap.release()
+    return frames
+
+
+@pytest.mark.parametrize("every", [8, 20])
+def test_real_video_is_rechecked_that_often(shared_data, every):
+    """While tracking the real video's first 100 frames the open hand is looked for at least
+    every ``wall_open_check_every`` frames (sooner while a tip is lost, or on a restart)."""
+    frames = _first_frames(shared_data, 100)
+    tr = FingertipTracker(TrackerConfig.from_dict({"wall_open_check_every": every}))
+    checks, tracking = [], 0
+    for f in frames:
+        tr.update(f)
+        if tr.state == "tracking":
+            tracking += 1
+            checks.append(tr._last_open_check)
+    assert tr.bg.skin == "sat" and tracking > 80
+    gaps = np.diff(sorted(set(checks)))
+    assert gaps.size >= 100 // every - 2 and gaps.max() <= every
