@@ -196,7 +196,7 @@ TRUTH_TIP = {"thumb": 4, "index": 8, "middle": 12, "ring": 16}  # MediaPipe join
 TRUTH_MCP = {"thumb": 2, "index": 5, "middle": 9, "ring": 13}
 
 
-def real_swap_checks(track: list[dict], joints: np.ndarray, min_sep_deg: float = 8.0) -> dict:
+def real_swap_checks(track: list[dict], joints: np.ndarray, min_sep_deg: float = 8.0, flex_far: float = 0.7) -> dict:
     """Checks that no two tracked tips swapped, from 3-D truth of the same motion in a wrist frame.
 
     ``track``: per frame {tip: (u, v) px or None, "wrist": ...}; ``joints``: (N, 21, 3) m, MediaPipe
@@ -212,9 +212,13 @@ def real_swap_checks(track: list[dict], joints: np.ndarray, min_sep_deg: float =
       sense fixed by the majority. A swap of two neighbours reverses their pair; frames with any
       reversed pair count.
     * ``flex``: index..ring only: a tip whose finger is folded in truth (wrist-to-tip distance
-      below 0.6 of frame 0's) while its tracked point is as far from the wrist as in the open
-      hand (above 0.85 of the first tracked frame's): the filter sits on another, extended
-      finger (a slide or a swap). Frames with any such tip count, per tip too.
+      below 0.6 of frame 0's) while its tracked point is nearly as far from the wrist as in the
+      open hand (above ``flex_far`` of the first tracked frame's): the filter sits on another,
+      extended finger (a slide or a swap). Frames with any such tip count, per tip too.
+      (``flex_far`` was 0.85: on the real video's overlay the middle's filter on the ring's tip
+      (frames 104-126) lay at 0.72-0.85 and the ring's on the little's tip (159-173) at 0.82,
+      both unflagged; of the tracked frames of folded fingers there (main at session 4's start)
+      93 of 158 lay below 0.6 and 10 in 0.6-0.7. Frames flagged there: 10 -> 54.)
 
     Also the correlation, over the frames where each tip is tracked, of its 2-D wrist distance
     with each finger's true one (``corr``): a tip that follows another finger's flexion better
@@ -254,7 +258,7 @@ def real_swap_checks(track: list[dict], joints: np.ndarray, min_sep_deg: float =
     bad_flex = np.zeros(n, bool)
     flex_tips = {}
     for k in ("index", "middle", "ring"):
-        bad = np.isfinite(ext2[k]) & (ext3[k] < 0.6) & (ext2[k] > 0.85)
+        bad = np.isfinite(ext2[k]) & (ext3[k] < 0.6) & (ext2[k] > flex_far)
         bad_flex |= bad
         if bad.any():
             flex_tips[k] = int(bad.sum())

@@ -77,3 +77,49 @@ def test_real_video_is_rechecked_that_often(shared_data, every):
     assert tr.bg.skin == "sat" and tracking > 80
     gaps = np.diff(sorted(set(checks)))
     assert gaps.size >= 100 // every - 2 and gaps.max() <= every
+
+
+def _bench():
+    import importlib.util
+    import sys
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    spec = importlib.util.spec_from_file_location("bench_tracker_wall", root / "benchmarks" / "bench_tracker.py")
+    mod = importlib.util.module_from_spec(spec)
+    sys.modules.setdefault("bench_tracker_wall", mod)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def test_flex_check_flags_a_tip_on_a_shorter_neighbour():
+    """real_swap_checks' ``flex_far``: a folded ring finger whose tracked point stays at 0.8 of
+    its open reach (on the little finger's tip, as on the real video's frames 159-173) is flagged
+    with the default 0.7 and was not with 0.85; its true folded place (0.47) is not flagged."""
+    B = _bench()
+    n = 40
+    J = np.zeros((n, 21, 3))
+    ang = {"thumb": 50.0, "index": 18.0, "middle": 0.0, "ring": -15.0}
+    for k, a in ang.items():
+        rr = np.full(n, 0.15)
+        if k == "ring":
+            rr[20:] = 0.07  # folds from frame 20
+        J[:, B.TRUTH_TIP[k], 1] = rr * np.sin(np.radians(a))
+        J[:, B.TRUTH_TIP[k], 2] = rr * np.cos(np.radians(a))
+
+    def track(ring_scale):
+        out = []
+        for t in range(n):
+            d = {"wrist": (500.0, 500.0)}
+            for k in ("thumb", "index", "middle", "ring"):
+                y, z = J[t, B.TRUTH_TIP[k], 1], J[t, B.TRUTH_TIP[k], 2]
+                if k == "ring" and t >= 20 and ring_scale is not None:
+                    y, z = ring_scale * J[0, B.TRUTH_TIP[k], 1], ring_scale * J[0, B.TRUTH_TIP[k], 2]
+                d[k] = (500.0 - 2000 * y, 500.0 - 2000 * z)
+            out.append(d)
+        return out
+
+    on_little = track(0.8)
+    assert B.real_swap_checks(on_little, J)["flex_wrong_tips"] == {"ring": n - 20}
+    assert B.real_swap_checks(on_little, J, flex_far=0.85)["flex_wrong_frames"] == 0
+    assert B.real_swap_checks(track(None), J)["flex_wrong_frames"] == 0
