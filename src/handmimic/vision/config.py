@@ -268,7 +268,10 @@ class TrackerConfig:
     # sigma 8 from frames 0 and 5, the video at 640x360): all four tips and no swap flagged
     # better in 7 of 8 runs, mean 62.7 -> 67.8 % (all four 69.4 -> 73.9 %, order-swapped frames
     # 38.9 -> 31.6, flex-wrong 12.8 -> 15.8); from frame 0: 70.4 -> 79.1 %, 65.4 -> 74.7 %,
-    # swaps 25 -> 19, flex 10 -> 13. (10 / 3: mean unflagged 66.9 % over 7 of those runs.)
+    # swaps 25 -> 19, flex 10 -> 13. (10 / 3: mean unflagged 66.9 % over 7 of those runs.) With
+    # the flex check's flex_far at 0.7 (bench_tracker): unflagged from frame 0 62.0 -> 71.7 %,
+    # better in 7 of the 8 runs, mean 60.3 -> 65.1 %. CPU of the timed thread 13.2 -> 15.2 ms a
+    # frame (mean over the video; the open-hand search on every 8th frame)
     wall_open_check_every: int = 8
     wall_reinit_check_every: int = 2
     # data association (§3.2): gate on the innovation covariance
