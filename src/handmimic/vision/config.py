@@ -81,6 +81,12 @@ class TrackerConfig:
     template_radius_px: float = 10.0  # radius at the reference scale
     reference_finger_width_px: float = 20.0  # finger width at which the radius is template_radius_px
     work_radius_px: float = 6.0  # windows are resampled so the radius is this (speed); 0 = no resampling
+    # speed ("refined"): a finger's fold search (fold_search: folding, lost, or a folded tip's settle
+    # search) that found no end on fold_idle_after of its frames in a row runs on every
+    # fold_idle_every-th frame only until it finds one again (then on every frame: the fold_confirm
+    # frames in a row are all searched); a skipped frame is a search that found nothing. 1 = off
+    fold_idle_every: int = 1
+    fold_idle_after: int = 3
     n_orientations: int = 0  # semicircle orientations; 0 = 4 (the paper's)
     template_margin_r: float = -1.0  # dark margin around templates; <0 = 0 for "paper", 0.5 for "refined"
     # adaptive threshold of the responses, peaks, groups (§3.2)
@@ -314,6 +320,10 @@ class TrackerConfig:
                      "pass_dist_r", "pass_speed_r", "pass_keep_r"):
             if not float(getattr(self, name)) > 0:
                 raise HandmimicError(f"tracker config: {name} must be > 0, got {getattr(self, name)!r}")
+        for name in ("fold_idle_every", "fold_idle_after"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, int) or v < 1:
+                raise HandmimicError(f"tracker config: {name} must be an integer >= 1, got {v!r}")
         if self.fold_settle_frames < 0:
             raise HandmimicError("tracker config: fold_settle_frames must be >= 0 (0 = any time)")
         if self.fold_static_lateral_r < 0:

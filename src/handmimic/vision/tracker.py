@@ -449,13 +449,13 @@ class FingertipTracker:
                           and (not cfg.fold_settle_frames
                                or self.frame - self._folded_at.get(name, -10**9) <= cfg.fold_settle_frames)):
                         # still curling: the tip found folded too early (mid-fold) moves on down
-                        c = self._fold_candidate(image, name, preds[name], palm_pred, settle=True)
+                        c = self._fold_search(image, name, preds[name], palm_pred, settle=True)
                         if c is not None:
                             folding[name] = c
                     continue
                 if self.finger_lost[name] and windows[name][2] <= windows[name][0]:
                     continue
-                c = self._fold_candidate(image, name, preds[name], palm_pred, self.finger_lost[name])
+                c = self._fold_search(image, name, preds[name], palm_pred, self.finger_lost[name])
                 if c is not None:
                     folding[name] = c
             for name, c in folding.items():
@@ -625,6 +625,33 @@ class FingertipTracker:
                 if ca is not None and math.hypot(*(ca.uv - preds[b])) < cfg.pass_keep_r * r:
                     proposals.pop(a)
 
+    def _fold_search(self, image, name: str, pred: np.ndarray, palm: np.ndarray,
+                     lost: bool = False, settle: bool = False) -> Candidate | None:
+        """:meth:`_fold_candidate`, run on every ``fold_idle_every``-th frame only once it has found
+        nothing on ``fold_idle_after`` of its frames in a row (speed; see TrackerConfig). A skipped
+        frame returns None, as a search that finds nothing does (its ``_fold_seen`` is None then
+        already). The count restarts when the finger's state (folded, lost) changes, and while the
+        finger is above the fold zone (no search is made there)."""
+        cfg = self.cfg
+        every, after = cfg.fold_idle_every, cfg.fold_idle_after
+        if every <= 1:
+            return self._fold_candidate(image, name, pred, palm, lost, settle)
+        st = getattr(self, "_fold_idle_st", None)
+        if st is None or st[0] is not self.hand:
+            st = self._fold_idle_st = (self.hand, {})
+        key = (bool(self.folded.get(name)), bool(lost), bool(settle))
+        k0, k = st[1].get(name, (key, 0))
+        if k0 != key:
+            k = 0
+        if k >= after and (k - after) % every != every - 1:
+            st[1][name] = (key, k + 1)
+            return None
+        c = self._fold_candidate(image, name, pred, palm, lost, settle)
+        searching = lost or settle or float((pred - palm) @ _rot(self.hand.directions[name], self._turn_est)) <= (
+            cfg.fold_zone * self._reach[name] * self.hand.palm_radius)
+        st[1][name] = (key, k + 1 if searching and self._fold_seen.get(name) is None else 0)
+        return c
+
     def _fold_candidate(self, image, name: str, pred: np.ndarray, palm: np.ndarray,
                         lost: bool = False, settle: bool = False) -> Candidate | None:
         """A finger folding over the palm (``refined``): its tip, curled down, is the rounded lower
@@ -726,12 +753,13 @@ class FingertipTracker:
                         continue  # nothing of the finger above it: a gap between fingers, not a folded tip
                     if float((c.uv - palm) @ ax) < 0.0:
                         continue  # below the palm centre: not a folded tip
-                    if self._was_there(c.uv, palm, -ax, getattr(c, "bright", False)):
-                        continue  # the palm as the open hand showed it (a crease, a shading line)
                     # (in a band the lowest end is the tip: the finger's other segment ends lie above it)
                     dist = math.hypot(along, lat) if band is None else -along + 0.5 * lat
-                    if bd is None or dist < bd:
-                        best, bd = c, dist
+                    if bd is not None and dist >= bd:
+                        continue  # (speed: no better than the best so far, so not worth the set-up frame's search)
+                    if self._was_there(c.uv, palm, -ax, getattr(c, "bright", False)):
+                        continue  # the palm as the open hand showed it (a crease, a shading line)
+                    best, bd = c, dist
         # seen on fold_confirm frames in a row at rest relative to the tracked point (the knuckle
         # it stopped on): the fold is over (while the tip still curls, the end found is a part of
         # the turning finger, and a fixed feature of the palm does not keep up with a moving
