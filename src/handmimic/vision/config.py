@@ -87,6 +87,11 @@ class TrackerConfig:
     # frames in a row are all searched); a skipped frame is a search that found nothing. 1 = off
     fold_idle_every: int = 1
     fold_idle_after: int = 3
+    # speed ("refined", dark background): no rim search (thumb_rim) in the thumb's Kalman window on
+    # the frames thumb.follow runs its own cap search, which then decides the thumb's candidate.
+    # Off: TIMR s0 -1.0 ms a view-frame of 10.3, but bench movements --sequences 3 TIR 33 -> 0 %
+    # (seed 0's ring, already 11 px off in the right view, went to 15 px), the other 16 rows the same
+    thumb_rim_follow_skip: bool = False
     n_orientations: int = 0  # semicircle orientations; 0 = 4 (the paper's)
     template_margin_r: float = -1.0  # dark margin around templates; <0 = 0 for "paper", 0.5 for "refined"
     # adaptive threshold of the responses, peaks, groups (§3.2)

@@ -377,7 +377,8 @@ class FingertipTracker:
             elif cfg.folded_search and on_hand > cfg.folded_fill:
                 # a window mostly on the hand: the tip may be folded over the palm, darker than it
                 cands += ex.extract_crop(crop, (win[0], win[1]), invert=True)
-            if name == "thumb" and cfg.thumb_rim_on and self.bg.kind == "dark" and on_hand > cfg.thumb_rim_fill:
+            if (name == "thumb" and cfg.thumb_rim_on and self.bg.kind == "dark" and on_hand > cfg.thumb_rim_fill
+                    and not (cfg.thumb_rim_follow_skip and cfg.thumb_follow_on and not self.finger_lost["thumb"])):
                 # the thumb over the palm: its tip cap is marked only by its dark rim
                 m = hand_mask(image, self.bg, win, hand.polarity) > 0 if cfg.thumb_rim_mask else None
                 up = _rot(hand.directions["middle"], self._turn_est)
