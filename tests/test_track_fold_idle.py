@@ -1,5 +1,6 @@
-"""The fold search's idle skip (``fold_idle_every``, speed): a search that found nothing on
-``fold_idle_after`` frames in a row runs on every n-th frame only until it finds an end again.
+"""The settle search's idle skip (``fold_idle_every``, speed): a folded tip's settle search that
+found nothing on ``fold_idle_after`` frames in a row runs on every n-th frame only until it finds
+an end again.
 Ground truth: the rendered I seed 0 (the index finger folds over the palm and rests there; the
 folded tip's settle search then finds nothing frame after frame)."""
 
@@ -48,7 +49,7 @@ def _run(path, cfg, monkeypatch):
 
 
 def test_idle_keys_validated():
-    assert TrackerConfig().fold_idle_every == 1  # off by default
+    assert TrackerConfig().fold_idle_every == 2 and TrackerConfig().fold_idle_settle_only
     assert TrackerConfig.from_dict({"fold_idle_every": 3, "fold_idle_after": 2}).fold_idle_every == 3
     for bad in ({"fold_idle_every": 0}, {"fold_idle_after": 0}, {"fold_idle_every": 1.5}, {"fold_idle_after": True}):
         with pytest.raises(HandmimicError):
@@ -56,7 +57,7 @@ def test_idle_keys_validated():
 
 
 def test_idle_skip_spares_searches_and_keeps_the_folded_tip(closing_index, monkeypatch):
-    off, truth, n_off = _run(closing_index, TrackerConfig(), monkeypatch)
+    off, truth, n_off = _run(closing_index, TrackerConfig(fold_idle_every=1), monkeypatch)
     on, _, n_on = _run(closing_index, TrackerConfig(fold_idle_every=3), monkeypatch)
     assert n_off["skip"] == 0
     assert n_on["skip"] >= 5 and n_on["search"] + n_on["skip"] == n_off["search"]

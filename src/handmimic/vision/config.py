@@ -81,12 +81,18 @@ class TrackerConfig:
     template_radius_px: float = 10.0  # radius at the reference scale
     reference_finger_width_px: float = 20.0  # finger width at which the radius is template_radius_px
     work_radius_px: float = 6.0  # windows are resampled so the radius is this (speed); 0 = no resampling
-    # speed ("refined"): a finger's fold search (fold_search: folding, lost, or a folded tip's settle
-    # search) that found no end on fold_idle_after of its frames in a row runs on every
-    # fold_idle_every-th frame only until it finds one again (then on every frame: the fold_confirm
-    # frames in a row are all searched); a skipped frame is a search that found nothing. 1 = off
-    fold_idle_every: int = 1
+    # speed ("refined"): a folded tip's settle search (fold_settle_r) that found no lower end on
+    # fold_idle_after frames in a row runs on every fold_idle_every-th frame only until it finds one
+    # again (then on every frame: the fold_confirm frames in a row are all searched); a skipped frame
+    # is a search that found nothing. 1 = off. Measured with 2: TIMR s0 settle searches 0.75 -> 0.49
+    # a view-frame (0.82 -> 0.52 ms of the tracker's ~10.3); bench movements --sequences 3 no row
+    # changes success (CH median 2.01 -> 1.64 px), --vary-look --noise 8 (I, M, R, IM, MR, IMR, TIMR,
+    # CH x 2) the same, the real video the same (70.4 %); 20 of 8800 points of I, TIMR, CH, T, IMR,
+    # TI, MR x seeds 0-1 x both views move (IMR s1 left index). fold_idle_settle_only False: the
+    # folding and lost fingers' searches too: the real video 70.4 -> 67.5 % (lost 13 -> 39 frames)
+    fold_idle_every: int = 2
     fold_idle_after: int = 3
+    fold_idle_settle_only: bool = True
     # speed ("refined", dark background): no rim search (thumb_rim) in the thumb's Kalman window on
     # the frames thumb.follow runs its own cap search, which then decides the thumb's candidate.
     # Off: TIMR s0 -1.0 ms a view-frame of 10.3, but bench movements --sequences 3 TIR 33 -> 0 %

@@ -629,13 +629,14 @@ class FingertipTracker:
     def _fold_search(self, image, name: str, pred: np.ndarray, palm: np.ndarray,
                      lost: bool = False, settle: bool = False) -> Candidate | None:
         """:meth:`_fold_candidate`, run on every ``fold_idle_every``-th frame only once it has found
-        nothing on ``fold_idle_after`` of its frames in a row (speed; see TrackerConfig). A skipped
-        frame returns None, as a search that finds nothing does (its ``_fold_seen`` is None then
-        already). The count restarts when the finger's state (folded, lost) changes, and while the
-        finger is above the fold zone (no search is made there)."""
+        nothing on ``fold_idle_after`` of its frames in a row (speed; see TrackerConfig: by default
+        a folded tip's settle search only, ``fold_idle_settle_only``). A skipped frame returns None,
+        as a search that finds nothing does (its ``_fold_seen`` is None then already). The count
+        restarts when the finger's state (folded, lost) changes, and while the finger is above the
+        fold zone (no search is made there)."""
         cfg = self.cfg
         every, after = cfg.fold_idle_every, cfg.fold_idle_after
-        if every <= 1:
+        if every <= 1 or (cfg.fold_idle_settle_only and not settle):
             return self._fold_candidate(image, name, pred, palm, lost, settle)
         st = getattr(self, "_fold_idle_st", None)
         if st is None or st[0] is not self.hand:
