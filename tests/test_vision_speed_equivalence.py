@@ -186,10 +186,11 @@ def test_rim_responses_equal_matchtemplate_and_give_the_same_rim_tips():
         got = ex._rim_responses(bh)
         assert got.shape == want.shape and got.dtype == np.float32
         assert np.abs(got - want).max() < 1e-4
-        ex.batched = True
-        a = ex.rim_tips(crop, (5, 7))
-        ex.batched = False
-        b = ex.rim_tips(crop, (5, 7))
+        a = ex.rim_tips(crop, (5, 7), batched=True)  # the FFT responses
+        b = ex.rim_tips(crop, (5, 7), batched=False)  # one cv2.matchTemplate per half-ring
+        assert not ex.rim_fft  # the default (speed: see Extractor.__init__)
+        c = ex.rim_tips(crop, (5, 7))
+        assert len(c) == len(b) and all(np.array_equal(p.uv, q.uv) for p, q in zip(c, b))
         assert len(a) == len(b) and len(a) > 0
         for p, q in zip(a, b):
             assert np.abs(p.uv - q.uv).max() < 1e-3 and np.array_equal(p.direction, q.direction)

@@ -311,6 +311,10 @@ class Extractor:
         # loop over response_peaks. The same candidates either way (tests/test_vision_speed_equivalence.py)
         self.batched = True
         self._dirs: dict[float, list[tuple[float, float]]] = {}
+        # rim_tips' default: True the FFT responses (_rim_responses), False one cv2.matchTemplate per
+        # half-ring. False (speed): with OpenCV 5.1 / IPP the 8 matchTemplate calls took 1.12 ms a
+        # thumb window against 1.48 ms for the FFT (TIMR and T s0, 57 windows, the same rim tips)
+        self.rim_fft = False
 
     def bank(self, work_radius: float) -> list[Template]:
         key = round(work_radius * 4) / 4
@@ -455,7 +459,10 @@ class Extractor:
         at once, shape (8, H - 2 half, W - 2 half): one float32 FFT of the window, the rings'
         spectra cached per FFT size, one batched inverse; normalised as cv2.matchTemplate does
         (window sums from integral images, the same flat-window rule). Equal to the 8
-        matchTemplate calls to ~1e-6 (float rounding), about twice as fast."""
+        matchTemplate calls to ~1e-6 (float rounding); session 3 measured it about twice as fast, but
+        with OpenCV 5.1 / IPP the matchTemplate calls are faster (1.12 against 1.48 ms a thumb
+        window, 2.34 against 5.05 ms a thumb.follow cap window), so it is no longer the default
+        (``rim_fft``)."""
         import scipy.fft as sfft
 
         half, bank = self.rim_bank()
@@ -507,7 +514,7 @@ class Extractor:
         outweighs a faint outline; ``rim_test`` False: no peak is dropped for a weak rim under
         its ring (with a low ``clip`` every rim is weak); ``batched``: the FFT responses
         (:meth:`_rim_responses`) or one cv2.matchTemplate per orientation (default
-        ``self.batched``). :func:`handmimic.vision.thumb.cap_tips` uses all three."""
+        ``self.rim_fft``, False). :func:`handmimic.vision.thumb.cap_tips` uses all three."""
         half, bank = self.rim_bank()
         if crop.shape[0] < 2 * half + 2 or crop.shape[1] < 2 * half + 2:
             return []
@@ -524,7 +531,7 @@ class Extractor:
         bh = cv2.morphologyEx(img, cv2.MORPH_BLACKHAT, cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (ks, ks)))
         if clip > 0:
             bh = np.minimum(bh, np.float32(clip))
-        if self.batched if batched is None else batched:
+        if self.rim_fft if batched is None else batched:
             resps = self._rim_responses(bh)
         else:  # the reference: one cv2.matchTemplate per orientation
             resps = np.stack([cv2.matchTemplate(bh, t, cv2.TM_CCOEFF_NORMED) for _, t in bank])
