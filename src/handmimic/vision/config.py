@@ -81,6 +81,23 @@ class TrackerConfig:
     template_radius_px: float = 10.0  # radius at the reference scale
     reference_finger_width_px: float = 20.0  # finger width at which the radius is template_radius_px
     work_radius_px: float = 6.0  # windows are resampled so the radius is this (speed); 0 = no resampling
+    # speed ("refined"): a folded tip's settle search (fold_settle_r) that found no lower end on
+    # fold_idle_after frames in a row runs on every fold_idle_every-th frame only until it finds one
+    # again (then on every frame: the fold_confirm frames in a row are all searched); a skipped frame
+    # is a search that found nothing. 1 = off. Measured with 2: TIMR s0 settle searches 0.75 -> 0.49
+    # a view-frame (0.82 -> 0.52 ms of the tracker's ~10.3); bench movements --sequences 3 no row
+    # changes success (CH median 2.01 -> 1.64 px), --vary-look --noise 8 (I, M, R, IM, MR, IMR, TIMR,
+    # CH x 2) the same, the real video the same (70.4 %); 20 of 8800 points of I, TIMR, CH, T, IMR,
+    # TI, MR x seeds 0-1 x both views move (IMR s1 left index). fold_idle_settle_only False: the
+    # folding and lost fingers' searches too: the real video 70.4 -> 67.5 % (lost 13 -> 39 frames)
+    fold_idle_every: int = 2
+    fold_idle_after: int = 3
+    fold_idle_settle_only: bool = True
+    # speed ("refined", dark background): no rim search (thumb_rim) in the thumb's Kalman window on
+    # the frames thumb.follow runs its own cap search, which then decides the thumb's candidate.
+    # Off: TIMR s0 -1.0 ms a view-frame of 10.3, but bench movements --sequences 3 TIR 33 -> 0 %
+    # (seed 0's ring, already 11 px off in the right view, went to 15 px), the other 16 rows the same
+    thumb_rim_follow_skip: bool = False
     n_orientations: int = 0  # semicircle orientations; 0 = 4 (the paper's)
     template_margin_r: float = -1.0  # dark margin around templates; <0 = 0 for "paper", 0.5 for "refined"
     # adaptive threshold of the responses, peaks, groups (§3.2)
@@ -333,6 +350,10 @@ class TrackerConfig:
                      "pass_dist_r", "pass_speed_r", "pass_keep_r"):
             if not float(getattr(self, name)) > 0:
                 raise HandmimicError(f"tracker config: {name} must be > 0, got {getattr(self, name)!r}")
+        for name in ("fold_idle_every", "fold_idle_after"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, int) or v < 1:
+                raise HandmimicError(f"tracker config: {name} must be an integer >= 1, got {v!r}")
         if self.fold_settle_frames < 0:
             raise HandmimicError("tracker config: fold_settle_frames must be >= 0 (0 = any time)")
         if self.fold_static_lateral_r < 0:
