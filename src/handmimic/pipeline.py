@@ -77,6 +77,7 @@ class PipelineConfig:
     palm_strict: bool = False
     palm_max_residual_mm: float | None = None
     ray_xyz: bool = True
+    thumb_hidden: bool = True
     tracker: Any = None
     stereo: Any = None
     ik: Any = None
@@ -109,6 +110,7 @@ class PipelineConfig:
                        palm_max_residual_mm=(None if d.get("palm_max_residual_mm") is None
                                              else float(d["palm_max_residual_mm"])),
                        ray_xyz=bool(d.get("ray_xyz", True)),
+                       thumb_hidden=bool(d.get("thumb_hidden", True)),
                        tracker=TrackerConfig.from_dict(d.get("tracker") or {}),
                        stereo=StereoConfig.from_dict(d.get("stereo") or {}),
                        ik=IKConfig.from_dict(d.get("ik") or {}))
@@ -323,6 +325,10 @@ class Pipeline:
                         # the ray came from the right tracker's own point (the matcher gave none)
                         rp = uv_only[p]["right"]
                         points[p]["right"] = [float(rp[0]), float(rp[1])]
+            if self.config.thumb_hidden and human is not None and not self.mono:
+                from handmimic.hand import thumb_hidden
+
+                thumb_hidden.apply(self, human, points, right.points if right is not None else None)
         elif state == "init" and self._was_init_done():
             # the user shows the initial pose again (§5): the hand may have moved,
             # so its pose is fitted anew from the next open-hand frames

@@ -1,0 +1,258 @@
+"""The thumb's tip hidden under a folded finger (``PipelineConfig.thumb_hidden``, beyond the paper).
+
+When the thumb folds across the palm under a folded finger (TR, TIR, TMR, TIMR, CH), its tip
+goes out of sight in both views and both trackers' thumb points stop where the thumb's visible
+body goes under the occluder. Measured on the baseline (a33c20a, 640x480, seeds 0-2): in every
+failing thumb of those movements the true tip was hidden in both views on the last frame (the
+renderer's ``visible`` flags; CH s2 and TMR s0: in one view), and the tracked points lay 15-50
+px from the true tip; in TR seed 0 both views' rays through the tracked points pass 1.0 / 0.9
+mm from the true thumb's proximal phalanx (MCP -> IP) and 19.5 / 11.0 mm from its tip: the
+tracker sits on the thumb's body at the occluding ring's outline. Solved as a tip, eq. 9 then
+puts the thumb's tip on those rays (25 mm off, constant over the last 20 frames: TR's
+systematic 25 mm), with its joints at their limits (MCP 0, IP 90 against the true 48 / 42 deg).
+
+:func:`refine` replaces that solution where a view's tracked thumb point lies on a folded
+finger (its camera ray passes within that finger's radius plus ``_NEAR_R`` thumb tip radii of
+the finger's 3-D model, solved this frame; a finger counts as folded above ``_FOLD_DEG`` of MCP +
+PIP flexion). Each thumb posture (eq. 6 box, TM-AA = 0) is scored by
+
+* in a view whose point lies on a folded finger: the ray's miss of the thumb's proximal and
+  distal phalanges (the point is on the thumb's body), capped at ``_CAP`` sigma (the point may
+  be off the thumb altogether: TR s1's last frames, the palm's outline);
+* in a view whose point lies on none: the tip's distance to the ray, capped too;
+* in every view: how far the tip is from being hidden by a folded finger (the sight line from
+  the camera to the tip passing within a segment's radius, in front of the tip; the tip hidden
+  in both views: the cameras are close, and the other view's point is often wrong elsewhere on
+  the hand, CH s0's left);
+* the pull toward the previous frame's thumb (``_PRIOR`` mm per rad);
+
+as a negative log-likelihood (sigma ``_SIGMA`` mm), and the thumb becomes the posterior mean
+(weights exp(-cost / 2)) over a 10 deg grid of the box, then over a 5 deg grid around that mean:
+the mean, not the best posture, as the hidden tip is weakly determined (on TR seed 0's last
+frame the grid postures with both rays within 4 mm of the thumb's body and the tip hidden in
+both views have tips 0.4-19.7 mm from the truth, median 9.2, their mean 2.8; the best posture
+with a prior of 30 mm/rad: 12 mm, the mean with 10: 4.8).
+
+Measured (``handmimic bench movements``, 640x480, seeds 0-2; see docs/RESULTS.md / the
+session 4 notes): the thumb fails the last frame in 7 of the 15 thumb-fold sequences (TR, TIR,
+TMR, TIMR, CH) against 13 without; TR 0 -> 100 %. Still failing: where the occluding fingers
+are themselves solved 20-30 deg off (TMR s1-2, CH s0, TIR s1: the hidden region is then
+elsewhere) and where the tracked points are 25-50 px off the thumb in both views. ~30 ms of
+CPU per frame where it runs (two grids of 4000 and 2400 postures), nothing elsewhere.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from handmimic.hand.model import LIMITS
+
+__all__ = ["refine", "thumb_chains", "occluders"]
+
+_THUMB = ("thumb_tm_fe", "thumb_mcp_aa", "thumb_mcp_fe", "thumb_ip_fe")
+_NEAR_R = 1.5  # a ray within the occluder's radius + this many thumb tip radii: the point is on it
+_FOLD_DEG = 40.0  # a finger with MCP + PIP flexion above this may cover the thumb's tip (deg)
+_SIGMA = 3.0  # mm: a ray's miss of the thumb's body / tip, and the tip's uncovered margin, cost 1 at this
+_PRIOR = 10.0  # mm per rad: the pull toward the previous frame's thumb joints
+_CAP = 2.0  # a view's miss of the thumb's body counts up to this many sigma
+_COARSE = 10.0  # deg: the first grid's step
+_FINE = 5.0  # deg: the second grid's step ...
+_FINE_HALF = 15.0  # ... within this many deg of the first grid's mean
+_SAMPLES = 6  # points along each segment for the ray distances
+
+
+def thumb_chains(model, pose, q_deg: np.ndarray) -> np.ndarray:
+    """The thumb's joints (TM, MCP, IP, tip) for postures ``q_deg`` (N, 4: TM-FE, MCP-AA,
+    MCP-FE, IP-FE deg) in the camera frame of ``pose``, shape (N, 4, 3) mm. Vectorised
+    :meth:`HandModel.chain <handmimic.hand.model.HandModel.chain>` for the thumb."""
+    q = np.radians(np.asarray(q_deg, float))
+    L = model.params.fingers["thumb"].lengths
+    tw = math.radians(model.params.fingers["thumb"].twist_deg)
+    tm, a, f1, ip = q[:, 0], q[:, 1], q[:, 2], q[:, 3]
+    z = np.zeros_like(tm)
+    m = np.stack([np.cos(tm), z, np.sin(tm)], 1)
+    zl = np.stack([-np.sin(tm), z, np.cos(tm)], 1)
+    c = math.cos(tw) * zl + math.sin(tw) * np.array([0.0, 1.0, 0.0])
+    side = np.cross(c, m)
+    xl = np.cos(a)[:, None] * m + np.sin(a)[:, None] * side
+    f2 = f1 + ip
+    p1 = L[0] * m
+    p2 = p1 + L[1] * (np.cos(f1)[:, None] * xl + np.sin(f1)[:, None] * c)
+    p3 = p2 + L[2] * (np.cos(f2)[:, None] * xl + np.sin(f2)[:, None] * c)
+    loc = np.stack([np.zeros_like(p1), p1, p2, p3], 1)
+    o, A = model.root_frame("thumb")
+    return (loc @ A.T + o) @ pose.R.T + pose.t
+
+
+def occluders(model, pose, joints: dict, fold_deg: float = _FOLD_DEG) -> list[tuple[np.ndarray, np.ndarray]]:
+    """The folded long fingers' segments as capsules: (a (3,), b (3,), radius) in a list of
+    (points (4, 3) camera frame mm, radii (3,) mm) per finger whose MCP + PIP flexion exceeds
+    ``fold_deg``."""
+    out = []
+    for f in ("index", "middle", "ring"):
+        if float(joints.get(f"{f}_mcp_fe", 0.0)) + float(joints.get(f"{f}_pip_fe", 0.0)) <= fold_deg:
+            continue
+        out.append((model.chain(f, joints, pose), np.asarray(model.params.fingers[f].radii, float)))
+    return out
+
+
+def _seg_samples(P: np.ndarray, i: int) -> np.ndarray:
+    """Points along segment i of chains P (..., 4, 3): (..., S, 3)."""
+    t = np.linspace(0.0, 1.0, _SAMPLES)[:, None]
+    a, b = P[..., i, None, :], P[..., i + 1, None, :]
+    return a + (b - a) * t
+
+
+def _ray_dist(X: np.ndarray, o: np.ndarray, d: np.ndarray) -> np.ndarray:
+    """Distance of points X (..., 3) to the ray o + t d (d unit), mm."""
+    v = X - o
+    k = v @ d
+    return np.linalg.norm(v - k[..., None] * d, axis=-1)
+
+
+def _on_occluder(o, d, occ, r_tip) -> bool:
+    """Does the ray (o, d) pass within an occluder segment's radius + _NEAR_R tip radii?"""
+    for P, rad in occ:
+        for i in range(3):
+            if float(_ray_dist(_seg_samples(P, i), o, d).min()) < rad[i] + _NEAR_R * r_tip:
+                return True
+    return False
+
+
+def _uncovered(tips: np.ndarray, cam: np.ndarray, occ) -> np.ndarray:
+    """How far (mm) each tip (N, 3) is from being hidden from camera ``cam`` by an occluder:
+    min over the occluders' segments in front of it of (distance of the sight line to the
+    segment's axis - its radius); <= 0: hidden. (N,)"""
+    v = tips - cam
+    L = np.linalg.norm(v, axis=1)
+    d = v / L[:, None]
+    best = np.full(len(tips), np.inf)
+    for P, rad in occ:
+        for i in range(3):
+            S = _seg_samples(P, i)  # (S, 3)
+            w = S - cam  # (S, 3)
+            k = w @ d.T  # (S, N): each sample's depth along each sight line
+            perp = np.linalg.norm(w[:, None, :] - k[..., None] * d[None], axis=2)  # (S, N)
+            gap = np.where(k < L[None] - 1.0, perp - rad[i], np.inf)
+            best = np.minimum(best, gap.min(0))
+    return best
+
+
+def _costs(Q, model, pose, views, occ, q_prev, r_tip):
+    """The cost of each posture Q (N, 4 deg)."""
+    C = thumb_chains(model, pose, Q)
+    tips = C[:, 3]
+    cost = np.zeros(len(Q))
+    body = np.concatenate([_seg_samples(C, 1), _seg_samples(C, 2)], axis=1)  # (N, 2S, 3)
+    for cam, o, d, covered in views:
+        if covered:
+            miss = np.maximum(_ray_dist(body, o, d).min(1) - r_tip, 0.0)
+            cost += np.minimum(miss / _SIGMA, _CAP) ** 2  # capped: the point may be off the thumb
+        else:  # the tip on the ray, capped too (a point of another view off the thumb)
+            cost += np.minimum(_ray_dist(tips, o, d) / _SIGMA, _CAP) ** 2
+        # the tip hidden from every camera: its two views lie close (the covered point's
+        # neighbour in the other view may be a wrong point elsewhere on the hand: CH s0's left)
+        un = np.maximum(_uncovered(tips, cam, occ) + 0.5 * r_tip, 0.0)
+        cost += (np.minimum(un, 50.0) / _SIGMA) ** 2
+    if q_prev is not None:
+        dq = np.radians(Q - np.asarray(q_prev, float))
+        cost += (_PRIOR / _SIGMA) ** 2 * (dq ** 2).sum(1)
+    return cost, tips
+
+
+def refine(model, pose, joints: dict, rays: dict, cams: dict, q_prev=None):
+    """The thumb's joints when its tracked point lies on a folded finger in a view (see the module
+    docstring).
+
+    model : the calibrated :class:`~handmimic.hand.model.HandModel`; pose : the palm's
+    :class:`~handmimic.hand.model.HandPose` this frame (left camera frame); joints : this frame's
+    solved joints (deg; the long fingers are the occluders); rays : view -> (origin (3,), direction
+    (3,)) of the thumb's tracked points, left camera frame mm; cams : view -> camera centre (3,);
+    q_prev : the previous frame's thumb joints (4 deg, TM-FE, MCP-AA, MCP-FE, IP-FE) or None.
+
+    Returns None where no view's point lies on a folded finger (the solution stands), else
+    (thumb joints {name: deg}, tip (3,) mm, the views taken as covered).
+    """
+    occ = occluders(model, pose, joints)
+    if not occ or not rays:
+        return None
+    r_tip = float(model.params.fingers["thumb"].radii[2])
+    views, covered = [], []
+    for v, (o, d) in rays.items():
+        o, d = np.asarray(o, float), np.asarray(d, float)
+        d = d / np.linalg.norm(d)
+        c = _on_occluder(o, d, occ, r_tip)
+        views.append((np.asarray(cams[v], float), o, d, c))
+        if c:
+            covered.append(v)
+    if not covered:
+        return None
+    lo = np.array([LIMITS[n][0] for n in _THUMB])
+    hi = np.array([LIMITS[n][1] for n in _THUMB])
+    # the posterior mean (weights exp(-cost / 2)) over a coarse grid of the eq. 6 box, then over a
+    # finer grid around that mean
+    Q = _grid(lo, hi, _COARSE)
+    cost, tips = _costs(Q, model, pose, views, occ, q_prev, r_tip)
+    qm = _post_mean(Q, cost)
+    Q = np.clip(_grid(qm - _FINE_HALF, qm + _FINE_HALF, _FINE), lo, hi)
+    cost, tips = _costs(Q, model, pose, views, occ, q_prev, r_tip)
+    w = _weights(cost)
+    q = w @ Q
+    return {n: float(v) for n, v in zip(_THUMB, q)}, w @ tips, covered
+
+
+def _grid(lo, hi, step) -> np.ndarray:
+    """The postures (N, 4 deg) of a grid over the box lo..hi (4,) with about ``step`` deg steps."""
+    axes = [np.linspace(a, b, max(2, int(round((b - a) / step)) + 1)) for a, b in zip(lo, hi)]
+    return np.stack(np.meshgrid(*axes, indexing="ij"), -1).reshape(-1, 4)
+
+
+def _weights(cost) -> np.ndarray:
+    w = np.exp(-0.5 * (cost - cost.min()))
+    return w / w.sum()
+
+
+def _post_mean(Q, cost) -> np.ndarray:
+    return _weights(cost) @ Q
+
+
+def apply(pipe, human: dict, points: dict, right_points: dict | None) -> bool:
+    """:func:`refine` as a step of :class:`~handmimic.pipeline.Pipeline` (``thumb_hidden``), in
+    place: where it gives an answer, ``human``'s thumb joints become its joints, the thumb's
+    ``xyz`` its model tip (``"source": "hidden"``), and the IK's thumb state (the next frame's
+    start and prior) those joints. ``points``: the frame's record points (left / right px);
+    ``right_points``: the right tracker's own points (a thumb the matcher gave no right point).
+    Returns whether it replaced the thumb."""
+    from handmimic.hand.model import HandPose
+
+    solver = pipe.solver
+    q_prev = getattr(pipe, "_thumb_hidden_prev", None)
+    if solver is None or pipe.calibration is None:
+        return False
+    uv = {}
+    th = points.get("thumb") or {}
+    if th.get("left") is not None:
+        uv["left"] = th["left"]
+    rp = th.get("right") or ((right_points or {}).get("thumb"))
+    if rp is not None:
+        uv["right"] = rp
+    out = None
+    if uv:
+        rays = pipe._rays({"thumb": uv})["thumb"]
+        cams = {v: pipe.rig.camera_center(v) for v in rays}
+        pose = HandPose(solver._palm_R, np.asarray(solver._wrist, float))
+        out = refine(pipe.calibration.model, pose, human, rays, cams, q_prev)
+    if out is None:
+        pipe._thumb_hidden_prev = [float(human[n]) for n in _THUMB]
+        return False
+    q, tip, cov = out
+    human.update(q)
+    th["xyz"] = [float(v) for v in tip]
+    th["source"] = "hidden"
+    th.pop("ray_view", None)
+    solver._prev["thumb"] = [math.radians(q[n]) for n in _THUMB]
+    solver._vel_thumb = [0.0, 0.0, 0.0, 0.0]
+    pipe._thumb_hidden_prev = [q[n] for n in _THUMB]
+    return True
