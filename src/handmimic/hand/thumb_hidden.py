@@ -33,12 +33,27 @@ frame the grid postures with both rays within 4 mm of the thumb's body and the t
 both views have tips 0.4-19.7 mm from the truth, median 9.2, their mean 2.8; the best posture
 with a prior of 30 mm/rad: 12 mm, the mean with 10: 4.8).
 
-Measured (``handmimic bench movements``, 640x480, seeds 0-2; see docs/RESULTS.md / the
-session 4 notes): the thumb fails the last frame in 7 of the 15 thumb-fold sequences (TR, TIR,
-TMR, TIMR, CH) against 13 without; TR 0 -> 100 %. Still failing: where the occluding fingers
-are themselves solved 20-30 deg off (TMR s1-2, CH s0, TIR s1: the hidden region is then
-elsewhere) and where the tracked points are 25-50 px off the thumb in both views. ~30 ms of
-CPU per frame where it runs (two grids of 4000 and 2400 postures), nothing elsewhere.
+Only a folded ring is taken as the occluder (``_OCC``): with the index and middle too, TM s1
+(the thumb's tip visible in both views beside the folded middle, the left point 17 px off on
+the middle's outline) was taken as hidden and went 6.2 -> 22.6 mm (TM 67 -> 33 %); ring only:
+TM as before, the five thumb-fold movements 7 -> 8 thumb fails of 15.
+
+Measured (640x480, noise 0, the final frame's thumb within 15 mm, by evaluate_sequence as in
+``handmimic bench movements``): TR, TIR, TMR, TIMR, CH x seeds 0-2: thumb fails 13 -> 8, TR 0 ->
+100 %, the 5 rows 1 -> 6 of 15 passing; held-out seeds 3-5: 14 -> 9, TR 0 -> 100 %, 0 -> 3 of
+15. Still failing: where the occluding fingers are themselves solved 20-30 deg off (TMR s1-2,
+CH s0, TIR s1: the hidden region is then elsewhere) and where the tracked points are 25-50 px
+off the thumb in both views. ~30 ms of CPU per frame where it runs (two grids of 4000 and 2400
+postures), nothing elsewhere.
+
+Tried and dropped: the hidden tip required only in the views whose point lies on the folded
+finger (7 -> 9 thumb fails: CH s0's left point, 60 px off elsewhere on the hand, then pinned
+the tip); the best posture instead of the posterior mean (TR s0 / s2: 12.0 / 11.3 mm against
+4.8 / 7.0; the prior, 30 mm/rad, anchors it on the IK's redundant posture before the tip hid,
+IP 14 against the true 33 deg); acting only when every view's point lies on the folded finger
+(10 fails: TR s1 back to 27 mm); keeping the IK's answer where "every point the visible tip"
+explains the points as well (the log of the summed likelihood over the grid): 9 fails, TM s1
+still lost.
 """
 
 from __future__ import annotations
@@ -54,6 +69,7 @@ __all__ = ["refine", "thumb_chains", "occluders"]
 _THUMB = ("thumb_tm_fe", "thumb_mcp_aa", "thumb_mcp_fe", "thumb_ip_fe")
 _NEAR_R = 1.5  # a ray within the occluder's radius + this many thumb tip radii: the point is on it
 _FOLD_DEG = 40.0  # a finger with MCP + PIP flexion above this may cover the thumb's tip (deg)
+_OCC = ("ring",)  # the fingers that may hide the thumb's tip (index and middle too: TM s1 lost, below)
 _SIGMA = 3.0  # mm: a ray's miss of the thumb's body / tip, and the tip's uncovered margin, cost 1 at this
 _PRIOR = 10.0  # mm per rad: the pull toward the previous frame's thumb joints
 _CAP = 2.0  # a view's miss of the thumb's body counts up to this many sigma
@@ -91,7 +107,7 @@ def occluders(model, pose, joints: dict, fold_deg: float = _FOLD_DEG) -> list[tu
     (points (4, 3) camera frame mm, radii (3,) mm) per finger whose MCP + PIP flexion exceeds
     ``fold_deg``."""
     out = []
-    for f in ("index", "middle", "ring"):
+    for f in _OCC:
         if float(joints.get(f"{f}_mcp_fe", 0.0)) + float(joints.get(f"{f}_pip_fe", 0.0)) <= fold_deg:
             continue
         out.append((model.chain(f, joints, pose), np.asarray(model.params.fingers[f].radii, float)))
