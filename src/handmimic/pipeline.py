@@ -67,6 +67,12 @@ class PipelineConfig:
     ray_xyz : a tip without a stereo point that the IK solved on one view's camera
         ray (``IKConfig.ray_solve``) gets that solved tip as its ``xyz``, marked
         ``"source": "ray"`` (stereo points are ``"stereo"``); False leaves it null.
+    thumb_hidden : the thumb's tip hidden under the folded ring (hand/thumb_hidden.py, beyond
+        the paper): where a view's tracked thumb point lies on the folded ring's 3-D model, the
+        point is taken as the thumb's body and the tip as hidden, and the thumb's joints and its
+        ``xyz`` (``"source": "hidden"``) come from the hand model (posterior mean over the eq. 6
+        box) instead of eq. 9 on those points. TR, TIR, TMR, TIMR, CH x seeds 0-2: thumb fails
+        13 -> 8, TR 0 -> 100 %; seeds 3-5: 14 -> 9. False: eq. 9 on the tracked points as before.
     """
 
     mono: bool = False
