@@ -92,3 +92,37 @@ def test_visible_tip_or_no_folded_finger_left_alone():
 def test_config_key(value):
     assert PipelineConfig.from_dict({"thumb_hidden": value}).thumb_hidden is value
     assert PipelineConfig().thumb_hidden is True
+
+
+def test_pipeline_step_replaces_the_thumb():
+    """thumb_hidden.apply on a Pipeline: the tracked points at the thumb's body under the ring
+    (projected with the rig) give a thumb xyz near the hidden tip, marked "hidden", and the IK's
+    thumb state moves there; a frame without the occlusion leaves everything alone."""
+    from handmimic.geometry.rig import Rig
+    from handmimic.hand.calibration import HandCalibration
+    from handmimic.hand.model import HUMAN_JOINTS
+    from handmimic.pipeline import Pipeline
+
+    m, pose, J = _scene()
+    K = np.array([[600.0, 0, 320], [0, 600.0, 240], [0, 0, 1]])
+    rig = Rig(640, 480, K, None, K, None, np.eye(3), np.array([-100.0, 0.0, 0.0]))
+    np.testing.assert_allclose(rig.camera_center("right"), CAMS["right"], atol=1e-9)
+    pipe = Pipeline(rig)
+    pipe._make_solver(HandCalibration(m.params, pose.R, pose.t))
+    ch = m.chain("thumb", J, pose)
+    body = {"left": ch[2], "right": ch[2] + 0.15 * (ch[3] - ch[2])}
+    points = {"thumb": {v: [float(x) for x in rig.project(body[v][None], v)[0]] for v in ("left", "right")}}
+    points["thumb"]["xyz"] = [0.0, 0.0, 0.0]
+    human = {n: float(J.get(n, 0.0)) for n in HUMAN_JOINTS}
+    pipe._thumb_hidden_prev = [45.0, 1.0, 38.0, 33.0]
+    assert th.apply(pipe, human, points, None)
+    assert points["thumb"]["source"] == "hidden"
+    assert np.linalg.norm(np.asarray(points["thumb"]["xyz"]) - ch[3]) < 10.0
+    np.testing.assert_allclose(np.degrees(pipe.solver._prev["thumb"]),
+                               [human[n] for n in ("thumb_tm_fe", "thumb_mcp_aa", "thumb_mcp_fe", "thumb_ip_fe")],
+                               atol=1e-9)
+    # the ring open: nothing hides the tip, the frame is left as it was
+    human2 = dict(human, ring_mcp_fe=0.0, ring_pip_fe=0.0, ring_dip_fe=0.0)
+    pts2 = {"thumb": {"left": points["thumb"]["left"], "right": points["thumb"]["right"], "xyz": [1.0, 2.0, 3.0]}}
+    assert not th.apply(pipe, dict(human2), pts2, None)
+    assert pts2["thumb"]["xyz"] == [1.0, 2.0, 3.0] and "source" not in pts2["thumb"]
