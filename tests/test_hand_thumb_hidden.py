@@ -34,8 +34,12 @@ def _closest(rays):
     return 0.5 * (o1 + s * d1 + o2 + t * d2)
 
 
-def test_thumb_chains_match_the_model():
-    m, pose, _ = _scene()
+@pytest.mark.parametrize("side", ["right", "left"])
+def test_thumb_chains_match_the_model(side):
+    from handmimic.hand.model import HandParams
+
+    m = HandModel(HandParams(side=side))
+    pose = HandPose.facing_camera(350.0, roll_deg=20.0)
     rng = np.random.default_rng(3)
     Q = np.column_stack([rng.uniform(0, 70, 20), rng.uniform(-15, 15, 20), rng.uniform(0, 90, 20),
                          rng.uniform(0, 90, 20)])
