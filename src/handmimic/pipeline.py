@@ -72,7 +72,7 @@ class PipelineConfig:
         point is taken as the thumb's body and the tip as hidden, and the thumb's joints and its
         ``xyz`` (``"source": "hidden"``) come from the hand model (posterior mean over the eq. 6
         box) instead of eq. 9 on those points. TR, TIR, TMR, TIMR, CH x seeds 0-2: thumb fails
-        13 -> 8, TR 0 -> 100 %; seeds 3-5: 14 -> 9. False: eq. 9 on the tracked points as before.
+        13 -> 6, TR 0 -> 100 %; seeds 3-5: 14 -> 9. False: eq. 9 on the tracked points as before.
     """
 
     mono: bool = False

@@ -36,17 +36,21 @@ with a prior of 30 mm/rad: 12 mm, the mean with 10: 4.8).
 Only a folded ring is taken as the occluder (``_OCC``): with the index and middle too, TM s1
 (the thumb's tip visible in both views beside the folded middle, the left point 17 px off on
 the middle's outline) was taken as hidden and went 6.2 -> 22.6 mm (TM 67 -> 33 %); ring only:
-TM as before, the five thumb-fold movements 7 -> 8 thumb fails of 15.
+TM as before, the five thumb-fold movements 7 -> 8 thumb fails of 15 (prior 10 mm/rad).
 
-Measured (640x480, noise 0, the final frame's thumb within 15 mm, by evaluate_sequence as in
-``handmimic bench movements``): TR, TIR, TMR, TIMR, CH x seeds 0-2: thumb fails 13 -> 8, TR 0 ->
-100 %, the 5 rows 1 -> 6 of 15 passing; held-out seeds 3-5: 14 -> 9, TR 0 -> 100 %, 0 -> 3 of
-15. Still failing: where the occluding fingers are themselves solved 20-30 deg off (TMR s1-2,
-CH s0, TIR s1: the hidden region is then elsewhere) and where the tracked points are 25-50 px
-off the thumb in both views. ~30 ms of CPU per frame where it runs (two grids of 4000 and 2400
-postures), nothing elsewhere.
+Measured (640x480, noise 0, the final frame's thumb within 15 mm, ``handmimic bench movements``
+on a33c20a + this): TR, TIR, TMR, TIMR, CH x seeds 0-2: thumb fails 13 -> 6 (TR 3 -> 0, TIMR 3
+-> 1, the one left lost on the last frame, CH 3 -> 1), TR 0 -> 100 %, the other rows' success
+unchanged (their other fingers fail); held-out seeds 3-5: 14 -> 9, TR 0 -> 100 %; the 12 other
+movements x 3: every verdict as before (TM's thumb included); ``--vary-look --noise 8``, 2
+seeds: thumb fails 9 -> 2, TR and TIR 0 -> 50 %. Still failing: where the occluding fingers
+are themselves solved 20-30 deg off (TMR s1-2, CH s0, TIR s1: the hidden region is then
+elsewhere) and where the tracked points are 25-50 px off the thumb in both views. ~30 ms of
+CPU per frame where it runs (two grids of 4000 and 2400 postures), nothing elsewhere. The
+prior's weight (seeds 0-2): 10 mm/rad 8 thumb fails, 20: 8, 5 (taken): 6, 2.5 and 0: 6;
+seeds 3-5: 10 and 5 both 9.
 
-Tried and dropped: the hidden tip required only in the views whose point lies on the folded
+Tried and dropped (prior 10 mm/rad): the hidden tip required only in the views whose point lies on the folded
 finger (7 -> 9 thumb fails: CH s0's left point, 60 px off elsewhere on the hand, then pinned
 the tip); the best posture instead of the posterior mean (TR s0 / s2: 12.0 / 11.3 mm against
 4.8 / 7.0; the prior, 30 mm/rad, anchors it on the IK's redundant posture before the tip hid,
@@ -71,7 +75,7 @@ _NEAR_R = 1.5  # a ray within the occluder's radius + this many thumb tip radii:
 _FOLD_DEG = 40.0  # a finger with MCP + PIP flexion above this may cover the thumb's tip (deg)
 _OCC = ("ring",)  # the fingers that may hide the thumb's tip (index and middle too: TM s1 lost, below)
 _SIGMA = 3.0  # mm: a ray's miss of the thumb's body / tip, and the tip's uncovered margin, cost 1 at this
-_PRIOR = 10.0  # mm per rad: the pull toward the previous frame's thumb joints
+_PRIOR = 5.0  # mm per rad: the pull toward the previous frame's thumb joints
 _CAP = 2.0  # a view's miss of the thumb's body counts up to this many sigma
 _COARSE = 10.0  # deg: the first grid's step
 _FINE = 5.0  # deg: the second grid's step ...
@@ -103,9 +107,8 @@ def thumb_chains(model, pose, q_deg: np.ndarray) -> np.ndarray:
 
 
 def occluders(model, pose, joints: dict, fold_deg: float = _FOLD_DEG) -> list[tuple[np.ndarray, np.ndarray]]:
-    """The folded long fingers' segments as capsules: (a (3,), b (3,), radius) in a list of
-    (points (4, 3) camera frame mm, radii (3,) mm) per finger whose MCP + PIP flexion exceeds
-    ``fold_deg``."""
+    """The folded fingers of ``_OCC`` as capsules: a list of (joints (4, 3) camera frame mm, the
+    3 segments' radii (3,) mm), one per finger whose MCP + PIP flexion exceeds ``fold_deg``."""
     out = []
     for f in _OCC:
         if float(joints.get(f"{f}_mcp_fe", 0.0)) + float(joints.get(f"{f}_pip_fe", 0.0)) <= fold_deg:
