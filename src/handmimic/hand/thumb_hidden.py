@@ -45,8 +45,10 @@ unchanged (their other fingers fail); held-out seeds 3-5: 14 -> 9, TR 0 -> 100 %
 movements x 3: every verdict as before (TM's thumb included); ``--vary-look --noise 8``, 2
 seeds: thumb fails 9 -> 2, TR and TIR 0 -> 50 %. Still failing: where the occluding fingers
 are themselves solved 20-30 deg off (TMR s1-2, CH s0, TIR s1: the hidden region is then
-elsewhere) and where the tracked points are 25-50 px off the thumb in both views. ~30 ms of
-CPU per frame where it runs (two grids of 4000 and 2400 postures), nothing elsewhere. The
+elsewhere) and where the tracked points are 25-50 px off the thumb in both views. CPU: TR s0
+26 of 62 frames replaced, 7.2 ms per call over its 55 calls (~15 ms where it replaces: two grids
+of 4000 and 2400 postures; 0.0 where no view is on the folded ring); the pipeline's thread 23.0
+vs 22.3 ms per frame off / on (noise), T s0 12.6 / 14.0. The
 prior's weight (seeds 0-2): 10 mm/rad 8 thumb fails, 20: 8, 5 (taken): 6, 2.5 and 0: 6;
 seeds 3-5: 10 and 5 both 9.
 
