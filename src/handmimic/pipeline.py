@@ -67,6 +67,12 @@ class PipelineConfig:
     ray_xyz : a tip without a stereo point that the IK solved on one view's camera
         ray (``IKConfig.ray_solve``) gets that solved tip as its ``xyz``, marked
         ``"source": "ray"`` (stereo points are ``"stereo"``); False leaves it null.
+    thumb_hidden : the thumb's tip hidden under the folded ring (hand/thumb_hidden.py, beyond
+        the paper): where a view's tracked thumb point lies on the folded ring's 3-D model, the
+        point is taken as the thumb's body and the tip as hidden, and the thumb's joints and its
+        ``xyz`` (``"source": "hidden"``) come from the hand model (posterior mean over the eq. 6
+        box) instead of eq. 9 on those points. TR, TIR, TMR, TIMR, CH x seeds 0-2: thumb fails
+        13 -> 6, TR 0 -> 100 %; seeds 3-5: 14 -> 9. False: eq. 9 on the tracked points as before.
     """
 
     mono: bool = False
@@ -77,6 +83,7 @@ class PipelineConfig:
     palm_strict: bool = False
     palm_max_residual_mm: float | None = None
     ray_xyz: bool = True
+    thumb_hidden: bool = True
     tracker: Any = None
     stereo: Any = None
     ik: Any = None
@@ -109,6 +116,7 @@ class PipelineConfig:
                        palm_max_residual_mm=(None if d.get("palm_max_residual_mm") is None
                                              else float(d["palm_max_residual_mm"])),
                        ray_xyz=bool(d.get("ray_xyz", True)),
+                       thumb_hidden=bool(d.get("thumb_hidden", True)),
                        tracker=TrackerConfig.from_dict(d.get("tracker") or {}),
                        stereo=StereoConfig.from_dict(d.get("stereo") or {}),
                        ik=IKConfig.from_dict(d.get("ik") or {}))
@@ -331,6 +339,10 @@ class Pipeline:
                         # the ray came from the right tracker's own point (the matcher gave none)
                         rp = uv_only[p]["right"]
                         points[p]["right"] = [float(rp[0]), float(rp[1])]
+            if self.config.thumb_hidden and human is not None and not self.mono:
+                from handmimic.hand import thumb_hidden
+
+                thumb_hidden.apply(self, human, points, right.points if right is not None else None)
         elif state == "init" and self._was_init_done():
             # the user shows the initial pose again (§5): the hand may have moved,
             # so its pose is fitted anew from the next open-hand frames
