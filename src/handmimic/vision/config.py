@@ -227,6 +227,41 @@ class TrackerConfig:
     pass_dist_r: float = 2.5
     pass_speed_r: float = 0.3
     pass_keep_r: float = 0.4
+    # beyond the paper ("refined", dark background): a finger's own axis line. A proposal of
+    # index..little (not folded) more than axis_check_r tip radii across from its finger's axis
+    # line (the open hand's, moved with the palm and turned with the hand) and within
+    # axis_near_r of a neighbour's line is that neighbour's: it is dropped (the filter coasts,
+    # its fold search goes on). Judged only for a finger last seen coming down its axis at
+    # >= pass_speed_r radii/frame (folding) and while the hand's turn estimate is within
+    # axis_check_max_turn deg (with the thumb and two fingers folded it came from the two tips
+    # left and read 38-69 deg: the lines were no guide). Without it, in the oblique right view the
+    # folding middle's filter climbed the ring finger onto the ring's tip (M, IM, TM seed 0:
+    # 131-152 px off; TM seed 0 then took the ring's filter for the folded middle, the ring
+    # 104.6 mm off). Measured (tracker only, I, M, R, TI, TM, IM, IR, MR, TIM, TIR, IMR, TMR,
+    # TIMR, CH x seeds 0-2 x both views, final tips, errors capped at 60 px): index/middle/ring
+    # <= 8 px 55/65/70 -> 56/65/73 of 84, mean 9.1/10.1/7.3 -> 7.9/9.2/5.6 px (worse: IMR seed 0
+    # ring right 25 -> 45, TIMR seed 0 middle right 6 -> 17, CH seed 0 index right 35 -> 41);
+    # bench movements TM 67 -> 100 %. The drops seen were 2.0-3.4 r from the own line and
+    # 0.0-0.6 r from the neighbour's; those that hurt (a bad turn estimate, before
+    # axis_check_max_turn and axis_near_r) 1.5-1.8 r and 0.8-1.1 r. 0 = off
+    axis_check_r: float = 2.0
+    axis_near_r: float = 0.7
+    axis_check_max_turn: float = 20.0
+    # beyond the paper ("refined", dark background): a finger of index..little coasting (no
+    # candidate) this many frames in a row is looked for folded as a lost one is, anywhere on its
+    # axis line over the palm (fold_lost_band), not only below its point: a tip curling toward
+    # the camera fast (the oblique right view, 20 px/frame) is no tip to the extraction and its
+    # filter coasted where the fold began, above the fold zone, until max_coast (M, IM, TM seed
+    # 0: the middle 116-146 px off to the end). Only a finger last seen coming down its axis at
+    # >= pass_speed_r radii/frame: a still tip coasting under pass_check found a folded
+    # neighbour's end on its line (IM, TIM seed 0 right view: the ring 1 -> 60 px off). Off by
+    # default: with axis_check_r it brought the right view's middle back (TM, IM, TIM seed 0:
+    # 60+ -> 5.5-7.4 px; index/middle/ring final tips <= 8 px 56/65/73 -> 56/67/73 of 84 on the
+    # 14 fold movements x seeds 0-2 x both views), but there the lost band's lowest bright end
+    # lay on the palm below the shaded tip (M seed 0: 29.5 px) where the middle had sat on the
+    # ring's tip, unflagged, and the stereo matcher had re-found it from the left view: bench
+    # movements M 100 -> 67 % (seeds 0-2). 0 = off
+    fold_coast_band: int = 0
     # palm_match, fold_band, fold_lost_band, fold_min_contrast_frac, fold_static_r, fold_settle_r
     # and pass_check were built and measured on the paper's dark background (a lit hand, its
     # shading); on a wall (skin-chroma segmentation) they are used only with wall_refine.
@@ -314,6 +349,10 @@ class TrackerConfig:
                      "pass_dist_r", "pass_speed_r", "pass_keep_r"):
             if not float(getattr(self, name)) > 0:
                 raise HandmimicError(f"tracker config: {name} must be > 0, got {getattr(self, name)!r}")
+        if self.fold_coast_band < 0:
+            raise HandmimicError("tracker config: fold_coast_band must be >= 0 (0 = off)")
+        if self.axis_check_r < 0 or self.axis_near_r < 0 or self.axis_check_max_turn < 0:
+            raise HandmimicError("tracker config: axis_check_r, axis_near_r and axis_check_max_turn must be >= 0")
         if self.fold_settle_frames < 0:
             raise HandmimicError("tracker config: fold_settle_frames must be >= 0 (0 = any time)")
         if self.fold_static_lateral_r < 0:

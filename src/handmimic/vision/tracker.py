@@ -285,6 +285,7 @@ class FingertipTracker:
         self._fold_seen = {k: None for k in FIVE}
         self._unfold_seen = {k: 0 for k in FIVE}
         self.spin = {k: 0.0 for k in FIVE}  # deg/frame: a folding finger's tip turns steadily
+        self._fall: dict[str, float] = {}  # px/frame down its axis when last measured (_note_fall)
         self._wrist_offset = hand.wrist - hand.palm_centre
         self._order_sign = hand_sense(hand.tips["thumb"], hand.tips["little"], hand.palm_centre)
         if self._sense0 is None:
@@ -336,6 +337,8 @@ class FingertipTracker:
             preds[name] = self.filters[name].predict()
             Ss[name] = self.filters[name].innovation_cov()
         palm_pred = preds["wrist"] - self._wrist_offset
+        if cfg.fold_coast_band or cfg.axis_check_r:
+            self._note_fall(vel)
         turn = self._hand_turn(preds, palm_pred) if (cfg.fold_on or any(self.finger_lost[k] for k in TRACKED)) else None
         if turn is not None:
             self._turn_est = turn
@@ -431,6 +434,8 @@ class FingertipTracker:
             # speeds relative to the palm: the whole hand moving is no finger passing another
             speeds = {k: float(math.hypot(*(vel[k] - vel["wrist"]))) for k in TRACKED}
             self._passers_by(proposals, preds, speeds)
+        if cfg.axis_check_r > 0 and cfg.fold_on and self._more_dark:
+            self._axis_check(proposals, palm_pred)
         if cfg.thumb_follow_on and self.bg.kind == "dark":
             thumb.follow(self, image, preds, vel, palm_pred, proposals, thumb_fill, per_window.get("thumb"))
         folding: dict[str, Candidate] = {}
@@ -455,7 +460,8 @@ class FingertipTracker:
                     continue
                 if self.finger_lost[name] and windows[name][2] <= windows[name][0]:
                     continue
-                c = self._fold_candidate(image, name, preds[name], palm_pred, self.finger_lost[name])
+                c = self._fold_candidate(image, name, preds[name], palm_pred,
+                                         self.finger_lost[name] or self._coasting(name))
                 if c is not None:
                     folding[name] = c
             for name, c in folding.items():
@@ -624,6 +630,64 @@ class FingertipTracker:
                 ca = proposals.get(a)
                 if ca is not None and math.hypot(*(ca.uv - preds[b])) < cfg.pass_keep_r * r:
                     proposals.pop(a)
+
+    def _note_fall(self, vel: dict[str, np.ndarray]) -> None:
+        """Each of index..little measured last frame: its speed down its axis relative to the
+        palm (px/frame, the filter's velocity; ``fold_coast_band``), kept while it coasts."""
+        fall = self._fall
+        for k in FOLDING:
+            if self.missed.get(k, 1) == 0 and not self.folded.get(k):
+                ax = _rot(self.hand.directions[k], self._turn_est)
+                fall[k] = -float((vel[k] - vel["wrist"]) @ ax)
+
+    def _coasting(self, name: str) -> bool:
+        """Is ``name`` (tracked, not folded) coasting long enough (``fold_coast_band`` frames
+        without a candidate), and was it coming down its axis fast when it last had one (at least
+        ``pass_speed_r`` tip radii per frame relative to the palm: folding, not a still tip held
+        by the passer-by rule), that its fold search runs as a lost finger's, along its whole
+        axis line over the palm (``refined``, dark background)?"""
+        n = self.cfg.fold_coast_band
+        if not n or not self._more_dark or self.missed.get(name, 0) < n:
+            return False
+        return self._fall.get(name, 0.0) >= self.cfg.pass_speed_r * self.hand.radius
+
+    def _axis_check(self, proposals: dict[str, Candidate], palm: np.ndarray) -> None:
+        """Drop a proposal of index..little lying on a neighbour's axis line (``refined``,
+        ``axis_check_r``): more than ``axis_check_r`` tip radii across from its own finger's line
+        (through the open hand's tip place relative to the palm centre, along its direction, both
+        turned with the hand) and within ``axis_near_r`` of a neighbouring finger's line. A
+        folding finger's filter otherwise slid up the neighbour's body onto its tip (the oblique
+        right view of M, IM, TM seed 0). Only a finger last seen coming down its axis fast (see
+        :meth:`_coasting`) is judged, lost ones included (re-acquired at the open-hand place, the
+        folding middle took the ring's tip there, IM seed 0); folded ones are not; nor any while
+        the hand's turn estimate exceeds ``axis_check_max_turn`` deg. In place."""
+        hand, r = self.hand, self.hand.radius
+        order = FOLDING
+        lines = {}
+        turn = self._turn_est
+        if abs(turn) > self.cfg.axis_check_max_turn:
+            return  # the turn estimate from the few tips left extended: the lines are no guide
+        for k in order:
+            d = _rot(hand.directions[k], turn)
+            lines[k] = (palm + _rot(hand.tips[k] - hand.palm_centre, turn), d)
+
+        def lat(k, uv):
+            p, d = lines[k]
+            q = uv - p
+            return abs(float(q[0] * d[1] - q[1] * d[0]))
+
+        for i, k in enumerate(order):
+            c = proposals.get(k)
+            if c is None or self.folded.get(k):
+                continue
+            if self._fall.get(k, 0.0) < self.cfg.pass_speed_r * r:
+                continue  # not coming down its axis (folding): a still or rising tip is not judged
+            own = lat(k, c.uv)
+            if own <= self.cfg.axis_check_r * r:
+                continue
+            near = self.cfg.axis_near_r * r
+            if any(lat(order[j], c.uv) < near for j in (i - 1, i + 1) if 0 <= j < len(order)):
+                proposals.pop(k)
 
     def _fold_candidate(self, image, name: str, pred: np.ndarray, palm: np.ndarray,
                         lost: bool = False, settle: bool = False) -> Candidate | None:
