@@ -243,8 +243,12 @@ class TrackerConfig:
     # ring right 25 -> 45, TIMR seed 0 middle right 6 -> 17, CH seed 0 index right 35 -> 41);
     # bench movements TM 67 -> 100 %. The drops seen were 2.0-3.4 r from the own line and
     # 0.0-0.6 r from the neighbour's; those that hurt (a bad turn estimate, before
-    # axis_check_max_turn and axis_near_r) 1.5-1.8 r and 0.8-1.1 r. 0 = off
-    axis_check_r: float = 2.0
+    # axis_check_max_turn and axis_near_r) 1.5-1.8 r and 0.8-1.1 r. Off by default: in M seed 0
+    # rendered without anti-aliasing (tests/test_track_fold_fast.py, right view) the folding
+    # middle's own tip crosses the ring's line as it passes in front of the ring's tip, its
+    # proposals were dropped and it coasted 118 px above its folded tip (6 px without the
+    # check); an opt-in until the own tip can be told from the neighbour's. 0 = off
+    axis_check_r: float = 0.0
     axis_near_r: float = 0.7
     axis_check_max_turn: float = 20.0
     # beyond the paper ("refined", dark background): a finger of index..little coasting (no
