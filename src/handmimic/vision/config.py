@@ -241,7 +241,9 @@ class TrackerConfig:
     # TIMR, CH x seeds 0-2 x both views, final tips, errors capped at 60 px): index/middle/ring
     # <= 8 px 55/65/70 -> 56/65/73 of 84, mean 9.1/10.1/7.3 -> 7.9/9.2/5.6 px (worse: IMR seed 0
     # ring right 25 -> 45, TIMR seed 0 middle right 6 -> 17, CH seed 0 index right 35 -> 41);
-    # bench movements TM 67 -> 100 %. The drops seen were 2.0-3.4 r from the own line and
+    # bench movements (17 x seeds 0-2) 25 -> 26 of 51 (TM 67 -> 100 %, no row lost; CH p95
+    # 42 -> 54 mm), held-out seeds 3-5 (14 fold movements) 11 -> 11 of 42, --vary-look --noise 8
+    # (2 seeds) 10 -> 11 of 28 (IM 50 -> 100 %); the real video (a wall) unchanged. The drops seen were 2.0-3.4 r from the own line and
     # 0.0-0.6 r from the neighbour's; those that hurt (a bad turn estimate, before
     # axis_check_max_turn and axis_near_r) 1.5-1.8 r and 0.8-1.1 r. Off by default: in M seed 0
     # rendered without anti-aliasing (tests/test_track_fold_fast.py, right view) the folding
