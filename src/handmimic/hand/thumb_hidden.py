@@ -89,6 +89,13 @@ def thumb_chains(model, pose, q_deg: np.ndarray) -> np.ndarray:
     """The thumb's joints (TM, MCP, IP, tip) for postures ``q_deg`` (N, 4: TM-FE, MCP-AA,
     MCP-FE, IP-FE deg) in the camera frame of ``pose``, shape (N, 4, 3) mm. Vectorised
     :meth:`HandModel.chain <handmimic.hand.model.HandModel.chain>` for the thumb."""
+    loc = _thumb_local(model, q_deg)
+    o, A = model.root_frame("thumb")
+    return (loc @ A.T + o) @ pose.R.T + pose.t
+
+
+def _thumb_local(model, q_deg: np.ndarray) -> np.ndarray:
+    """:func:`thumb_chains` in the thumb's root frame (before ``root_frame`` and the pose): (N, 4, 3) mm."""
     q = np.radians(np.asarray(q_deg, float))
     L = model.params.fingers["thumb"].lengths
     tw = math.radians(model.params.fingers["thumb"].twist_deg)
@@ -103,9 +110,7 @@ def thumb_chains(model, pose, q_deg: np.ndarray) -> np.ndarray:
     p1 = L[0] * m
     p2 = p1 + L[1] * (np.cos(f1)[:, None] * xl + np.sin(f1)[:, None] * c)
     p3 = p2 + L[2] * (np.cos(f2)[:, None] * xl + np.sin(f2)[:, None] * c)
-    loc = np.stack([np.zeros_like(p1), p1, p2, p3], 1)
-    o, A = model.root_frame("thumb")
-    return (loc @ A.T + o) @ pose.R.T + pose.t
+    return np.stack([np.zeros_like(p1), p1, p2, p3], 1)
 
 
 def occluders(model, pose, joints: dict, fold_deg: float = _FOLD_DEG) -> list[tuple[np.ndarray, np.ndarray]]:
@@ -183,6 +188,92 @@ def _costs(Q, model, pose, views, occ, q_prev, r_tip):
     return cost, tips
 
 
+_T = np.linspace(0.0, 1.0, _SAMPLES)  # the sample parameters along a segment (as _seg_samples)
+_LOCAL_CACHE: dict = {}  # (lengths, twist) -> (the coarse grid (N, 4 deg), its thumb chains in the root frame)
+
+
+def _coarse_local(model, lo, hi):
+    """The coarse grid of the eq. 6 box and its chains in the thumb's root frame, computed once per
+    thumb geometry (they do not change from frame to frame: only the root frame and the pose do)."""
+    fp = model.params.fingers["thumb"]
+    key = (tuple(float(v) for v in fp.lengths), float(fp.twist_deg), tuple(lo), tuple(hi))
+    hit = _LOCAL_CACHE.get(key)
+    if hit is None:
+        Q = _grid(lo, hi, _COARSE)
+        hit = (Q, _thumb_local(model, Q))
+        Q.setflags(write=False)
+        hit[1].setflags(write=False)
+        if len(_LOCAL_CACHE) > 16:
+            _LOCAL_CACHE.clear()
+        _LOCAL_CACHE[key] = hit
+    return hit
+
+
+def _occ_samples(occ):
+    """The occluders' segment samples (M, 3), M = 3 segments x ``_SAMPLES`` per occluder, and each
+    segment's radius (M / _SAMPLES,)."""
+    S = np.concatenate([_seg_samples(P, i) for P, _ in occ for i in range(3)], axis=0)
+    rad = np.concatenate([np.asarray(r, float)[:3] for _, r in occ])
+    return S, rad
+
+
+def _uncovered_fast(tips: np.ndarray, cam: np.ndarray, S: np.ndarray, rad: np.ndarray) -> np.ndarray:
+    """:func:`_uncovered` with the occluders' samples ``S`` (M, 3) / segment radii of
+    :func:`_occ_samples`, as one (N, M) product: a sample's squared distance to a sight line as
+    |w|^2 - (w . d)^2 (d unit) instead of the norm of w - (w . d) d, the square root then taken once
+    per segment, of its samples' minimum (equal to ~1e-11 mm where the tip is not hidden; where a
+    sample lies on the sight line ~1e-5 mm, but there the gap is -radius and clipped away)."""
+    v = tips - cam
+    L = np.linalg.norm(v, axis=1)
+    d = v / L[:, None]
+    w = S - cam  # (M, 3)
+    k = d @ w.T  # (N, M): each sample's depth along each sight line
+    p2 = np.where(k < L[:, None] - 1.0, np.einsum("ij,ij->i", w, w)[None] - k * k, np.inf)
+    p2 = p2.reshape(len(tips), -1, _SAMPLES).min(2)  # (N, segments)
+    return (np.sqrt(np.maximum(p2, 0.0)) - rad[None]).min(1)
+
+
+_TW = np.stack([(1.0 - _T) ** 2, 2.0 * _T * (1.0 - _T), _T ** 2])  # |(1-t) a + t b|^2's coefficients
+
+
+def _costs_fast(loc, model, pose, views, occ_s, Q, q_prev, r_tip):
+    """:func:`_costs` from the postures' chains ``loc`` (N, 4, 3) in the thumb's root frame
+    (:func:`_thumb_local`) and the occluders' samples ``occ_s`` (:func:`_occ_samples`), in fewer
+    and smaller array passes (equal to ~1e-10 in cost; ``tests/test_thumb_hidden_fast.py``):
+
+    * a ray's distance to the points along a segment from the segment ends' offsets across the
+      ray (the offset is linear along the segment), as a quadratic in the sample parameter, the
+      square root taken once of the minimum;
+    * the sight lines' distances to the occluders as one product (:func:`_uncovered_fast`).
+    """
+    o, A = model.root_frame("thumb")
+    n = len(loc)
+    # 2-D products (BLAS) rather than numpy's stacked (N, 4, 3) @ (3, 3) loop
+    C = ((loc.reshape(-1, 3) @ A.T + o) @ pose.R.T + pose.t).reshape(n, 4, 3)
+    tips = C[:, 3]
+    cost = np.zeros(n)
+    t = _T[None]
+    for cam, ro, d, covered in views:
+        if covered:
+            V = (C[:, 1:] - ro).reshape(-1, 3)  # (3N, 3): MCP, IP, tip
+            U = (V - (V @ d)[:, None] * d).reshape(n, 3, 3)  # their offsets across the ray
+            # the offset is linear along a segment: |(1-t) a + t b|^2 from |a|^2, a . b, |b|^2
+            nn = np.einsum("nij,nij->ni", U, U)  # (N, 3)
+            ab = np.einsum("nij,nij->ni", U[:, :2], U[:, 1:])  # (N, 2)
+            d2 = nn[:, :2, None] * _TW[0] + ab[:, :, None] * _TW[1] + nn[:, 1:, None] * _TW[2]
+            m2 = d2.reshape(n, -1).min(1)
+            miss = np.maximum(np.sqrt(np.maximum(m2, 0.0)) - r_tip, 0.0)
+            cost += np.minimum(miss / _SIGMA, _CAP) ** 2
+        else:
+            cost += np.minimum(_ray_dist(tips, ro, d) / _SIGMA, _CAP) ** 2
+        un = np.maximum(_uncovered_fast(tips, cam, *occ_s) + 0.5 * r_tip, 0.0)
+        cost += (np.minimum(un, 50.0) / _SIGMA) ** 2
+    if q_prev is not None:
+        dq = np.radians(Q - np.asarray(q_prev, float))
+        cost += (_PRIOR / _SIGMA) ** 2 * (dq ** 2).sum(1)
+    return cost, tips
+
+
 def refine(model, pose, joints: dict, rays: dict, cams: dict, q_prev=None):
     """The thumb's joints when its tracked point lies on a folded finger in a view (see the module
     docstring).
@@ -214,13 +305,18 @@ def refine(model, pose, joints: dict, rays: dict, cams: dict, q_prev=None):
     hi = np.array([LIMITS[n][1] for n in _THUMB])
     # the posterior mean (weights exp(-cost / 2)) over a coarse grid of the eq. 6 box, then over a
     # finer grid around that mean
-    Q = _grid(lo, hi, _COARSE)
-    cost, tips = _costs(Q, model, pose, views, occ, q_prev, r_tip)
+    # (the fast path: the same costs as _costs, to ~1e-10, see _costs_fast)
+    Q, loc = _coarse_local(model, lo, hi)
+    occ_s = _occ_samples(occ)
+    cost, tips = _costs_fast(loc, model, pose, views, occ_s, Q, q_prev, r_tip)
     qm = _post_mean(Q, cost)
-    Q = np.clip(_grid(qm - _FINE_HALF, qm + _FINE_HALF, _FINE), lo, hi)
-    cost, tips = _costs(Q, model, pose, views, occ, q_prev, r_tip)
-    w = _weights(cost)
-    q = w @ Q
+    # np.clip(_grid(qm - _FINE_HALF, qm + _FINE_HALF, _FINE), lo, hi) repeats postures at the box's
+    # faces: each scored once, weighed by its count (the clipped grid is the product of the clipped axes)
+    Qu, cnt = _clipped_grid(qm - _FINE_HALF, qm + _FINE_HALF, _FINE, lo, hi)
+    cost, tips = _costs_fast(_thumb_local(model, Qu), model, pose, views, occ_s, Qu, q_prev, r_tip)
+    w = np.exp(-0.5 * (cost - cost.min())) * cnt
+    w = w / w.sum()
+    q = w @ Qu
     return {n: float(v) for n, v in zip(_THUMB, q)}, w @ tips, covered
 
 
@@ -228,6 +324,20 @@ def _grid(lo, hi, step) -> np.ndarray:
     """The postures (N, 4 deg) of a grid over the box lo..hi (4,) with about ``step`` deg steps."""
     axes = [np.linspace(a, b, max(2, int(round((b - a) / step)) + 1)) for a, b in zip(lo, hi)]
     return np.stack(np.meshgrid(*axes, indexing="ij"), -1).reshape(-1, 4)
+
+
+def _clipped_grid(a, b, step, lo, hi) -> tuple[np.ndarray, np.ndarray]:
+    """The distinct postures (K, 4 deg) of ``np.clip(_grid(a, b, step), lo, hi)`` and how many
+    times each occurs there (K,)."""
+    axes, counts = [], []
+    for x, y, l, h in zip(a, b, lo, hi):
+        u, c = np.unique(np.clip(np.linspace(x, y, max(2, int(round((y - x) / step)) + 1)), l, h),
+                         return_counts=True)
+        axes.append(u)
+        counts.append(c)
+    Q = np.stack(np.meshgrid(*axes, indexing="ij"), -1).reshape(-1, 4)
+    C = np.stack(np.meshgrid(*counts, indexing="ij"), -1).reshape(-1, 4).prod(1)
+    return Q, C
 
 
 def _weights(cost) -> np.ndarray:
