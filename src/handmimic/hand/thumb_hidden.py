@@ -227,13 +227,22 @@ def _uncovered_fast(tips: np.ndarray, cam: np.ndarray, S: np.ndarray, rad: np.nd
     L = np.linalg.norm(v, axis=1)
     d = v / L[:, None]
     w = S - cam  # (M, 3)
-    k = d @ w.T  # (N, M): each sample's depth along each sight line
-    p2 = np.where(k < L[:, None] - 1.0, np.einsum("ij,ij->i", w, w)[None] - k * k, np.inf)
-    p2 = p2.reshape(len(tips), -1, _SAMPLES).min(2)  # (N, segments)
-    return (np.sqrt(np.maximum(p2, 0.0)) - rad[None]).min(1)
+    k = w @ d.T  # (M, N): each sample's depth along each sight line (samples first: the minima
+    # below then run over leading axes, row against row, not over short rows)
+    p2 = np.where(k < L[None] - 1.0, np.einsum("ij,ij->i", w, w)[:, None] - k * k, np.inf)
+    p2 = p2.reshape(-1, _SAMPLES, len(tips)).min(1)  # (segments, N)
+    return (np.sqrt(np.maximum(p2, 0.0)) - rad[:, None]).min(0)
 
 
 _TW = np.stack([(1.0 - _T) ** 2, 2.0 * _T * (1.0 - _T), _T ** 2])  # |(1-t) a + t b|^2's coefficients
+# ... for the 2 thumb segments (MCP-IP, IP-tip): rows (segment, t), columns |MCP|^2, |IP|^2, |tip|^2,
+# MCP . IP, IP . tip (the offsets across a ray)
+_TWM = np.zeros((2 * _SAMPLES, 5))
+for _i in range(2):
+    _TWM[_i * _SAMPLES:(_i + 1) * _SAMPLES, _i] = _TW[0]
+    _TWM[_i * _SAMPLES:(_i + 1) * _SAMPLES, 3 + _i] = _TW[1]
+    _TWM[_i * _SAMPLES:(_i + 1) * _SAMPLES, _i + 1] = _TW[2]
+del _i
 
 
 def _costs_fast(loc, model, pose, views, occ_s, Q, q_prev, r_tip):
@@ -258,10 +267,9 @@ def _costs_fast(loc, model, pose, views, occ_s, Q, q_prev, r_tip):
             V = (C[:, 1:] - ro).reshape(-1, 3)  # (3N, 3): MCP, IP, tip
             U = (V - (V @ d)[:, None] * d).reshape(n, 3, 3)  # their offsets across the ray
             # the offset is linear along a segment: |(1-t) a + t b|^2 from |a|^2, a . b, |b|^2
-            nn = np.einsum("nij,nij->ni", U, U)  # (N, 3)
-            ab = np.einsum("nij,nij->ni", U[:, :2], U[:, 1:])  # (N, 2)
-            d2 = nn[:, :2, None] * _TW[0] + ab[:, :, None] * _TW[1] + nn[:, 1:, None] * _TW[2]
-            m2 = d2.reshape(n, -1).min(1)
+            X = np.concatenate([np.einsum("nij,nij->in", U, U),  # |a|^2 of MCP, IP, tip
+                                np.einsum("nij,nij->in", U[:, :2], U[:, 1:])])  # a . b of the 2 segments
+            m2 = (_TWM @ X).min(0)  # (2 x _SAMPLES, N) squared distances -> their minimum
             miss = np.maximum(np.sqrt(np.maximum(m2, 0.0)) - r_tip, 0.0)
             cost += np.minimum(miss / _SIGMA, _CAP) ** 2
         else:
