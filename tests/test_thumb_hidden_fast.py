@@ -60,7 +60,7 @@ def test_uncovered_fast_matches_reference_hidden_tips_included():
     # tips behind the ring's samples (hidden) and around it (not)
     tips = np.concatenate([ring[1:] * 1.08, ring[2] + rng.normal(0, 15, (300, 3))])
     for cam in CAMS.values():
-        ref, fast = th._uncovered(tips, cam, occ), th._uncovered_fast(tips, cam, S, rad)
+        ref, fast = th._uncovered(tips, cam, occ), th._uncovered_fast(tips.T, cam, S, rad)
         assert (ref <= 0).any() and (ref > 0).any()
         np.testing.assert_allclose(fast, ref, atol=1e-4)  # ~1e-5 only where a sample is on the sight line
         # what the cost uses: the tip's margin, clipped at 0

@@ -219,18 +219,19 @@ def _occ_samples(occ):
 
 def _uncovered_fast(tips: np.ndarray, cam: np.ndarray, S: np.ndarray, rad: np.ndarray) -> np.ndarray:
     """:func:`_uncovered` with the occluders' samples ``S`` (M, 3) / segment radii of
-    :func:`_occ_samples`, as one (N, M) product: a sample's squared distance to a sight line as
-    |w|^2 - (w . d)^2 (d unit) instead of the norm of w - (w . d) d, the square root then taken once
-    per segment, of its samples' minimum (equal to ~1e-11 mm where the tip is not hidden; where a
-    sample lies on the sight line ~1e-5 mm, but there the gap is -radius and clipped away)."""
-    v = tips - cam
-    L = np.linalg.norm(v, axis=1)
-    d = v / L[:, None]
+    :func:`_occ_samples`, the tips given as (3, N) coordinate rows, as one (M, N) product: a sample's
+    squared distance to a sight line as |w|^2 - (w . d)^2 (d unit) instead of the norm of
+    w - (w . d) d, the square root then taken once per segment, of its samples' minimum (equal to
+    ~1e-11 mm where the tip is not hidden; where a sample lies on the sight line ~1e-5 mm, but there
+    the gap is -radius and clipped away)."""
+    v = tips - cam[:, None]  # (3, N)
+    L = np.sqrt((v * v).sum(0))
+    d = v / L
     w = S - cam  # (M, 3)
-    k = w @ d.T  # (M, N): each sample's depth along each sight line (samples first: the minima
+    k = w @ d  # (M, N): each sample's depth along each sight line (samples first: the minima
     # below then run over leading axes, row against row, not over short rows)
-    p2 = np.where(k < L[None] - 1.0, np.einsum("ij,ij->i", w, w)[:, None] - k * k, np.inf)
-    p2 = p2.reshape(-1, _SAMPLES, len(tips)).min(1)  # (segments, N)
+    p2 = np.where(k < L - 1.0, np.einsum("ij,ij->i", w, w)[:, None] - k * k, np.inf)
+    p2 = p2.reshape(-1, _SAMPLES, tips.shape[1]).min(1)  # (segments, N)
     return (np.sqrt(np.maximum(p2, 0.0)) - rad[:, None]).min(0)
 
 
@@ -257,29 +258,30 @@ def _costs_fast(loc, model, pose, views, occ_s, Q, q_prev, r_tip):
     """
     o, A = model.root_frame("thumb")
     n = len(loc)
-    # 2-D products (BLAS) rather than numpy's stacked (N, 4, 3) @ (3, 3) loop
-    C = ((loc.reshape(-1, 3) @ A.T + o) @ pose.R.T + pose.t).reshape(n, 4, 3)
-    tips = C[:, 3]
+    # coordinates as rows (3, joint x N): the root frame and the pose as one affine map
+    Rm = pose.R @ A
+    C = Rm @ np.ascontiguousarray(loc.transpose(2, 1, 0)).reshape(3, -1) + (pose.R @ o + pose.t)[:, None]
+    tips = C[:, 3 * n:]  # (3, N)
     cost = np.zeros(n)
-    t = _T[None]
     for cam, ro, d, covered in views:
         if covered:
-            V = (C[:, 1:] - ro).reshape(-1, 3)  # (3N, 3): MCP, IP, tip
-            U = (V - (V @ d)[:, None] * d).reshape(n, 3, 3)  # their offsets across the ray
+            V = C[:, n:] - ro[:, None]  # (3, 3N): MCP, IP, tip
+            U = V - d[:, None] * (d @ V)[None]  # their offsets across the ray
             # the offset is linear along a segment: |(1-t) a + t b|^2 from |a|^2, a . b, |b|^2
-            X = np.concatenate([np.einsum("nij,nij->in", U, U),  # |a|^2 of MCP, IP, tip
-                                np.einsum("nij,nij->in", U[:, :2], U[:, 1:])])  # a . b of the 2 segments
+            X = np.concatenate([(U * U).sum(0), (U[:, :2 * n] * U[:, n:]).sum(0)]).reshape(5, n)
             m2 = (_TWM @ X).min(0)  # (2 x _SAMPLES, N) squared distances -> their minimum
             miss = np.maximum(np.sqrt(np.maximum(m2, 0.0)) - r_tip, 0.0)
             cost += np.minimum(miss / _SIGMA, _CAP) ** 2
         else:
-            cost += np.minimum(_ray_dist(tips, ro, d) / _SIGMA, _CAP) ** 2
+            v = tips - ro[:, None]
+            u = v - d[:, None] * (d @ v)[None]
+            cost += np.minimum(np.sqrt((u * u).sum(0)) / _SIGMA, _CAP) ** 2
         un = np.maximum(_uncovered_fast(tips, cam, *occ_s) + 0.5 * r_tip, 0.0)
         cost += (np.minimum(un, 50.0) / _SIGMA) ** 2
     if q_prev is not None:
         dq = np.radians(Q - np.asarray(q_prev, float))
         cost += (_PRIOR / _SIGMA) ** 2 * (dq ** 2).sum(1)
-    return cost, tips
+    return cost, tips.T
 
 
 def refine(model, pose, joints: dict, rays: dict, cams: dict, q_prev=None):
