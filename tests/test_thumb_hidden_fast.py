@@ -117,3 +117,12 @@ def test_coarse_cache_follows_the_thumb_geometry():
                                    ((loc.reshape(-1, 3) @ m.root_frame("thumb")[1].T + m.root_frame("thumb")[0])
                                     @ pose.R.T + pose.t).reshape(-1, 4, 3), atol=1e-9)
         np.testing.assert_allclose(loc, th._thumb_local(m, th._grid(LO, HI, th._COARSE)), atol=1e-12)
+
+
+@pytest.mark.parametrize("side", ["right", "left"])
+def test_thumb_local_grid_matches_per_posture(side):
+    m = HandModel(HandParams(side=side))
+    rng = np.random.default_rng(5)
+    axes = [np.sort(LO[i] + rng.uniform(0, 1, 3 + i) * (HI[i] - LO[i])) for i in range(4)]
+    Q = np.stack(np.meshgrid(*axes, indexing="ij"), -1).reshape(-1, 4)
+    np.testing.assert_allclose(th._thumb_local_grid(m, axes), th._thumb_local(m, Q), atol=1e-10)

@@ -322,8 +322,10 @@ def refine(model, pose, joints: dict, rays: dict, cams: dict, q_prev=None):
     qm = _post_mean(Q, cost)
     # np.clip(_grid(qm - _FINE_HALF, qm + _FINE_HALF, _FINE), lo, hi) repeats postures at the box's
     # faces: each scored once, weighed by its count (the clipped grid is the product of the clipped axes)
-    Qu, cnt = _clipped_grid(qm - _FINE_HALF, qm + _FINE_HALF, _FINE, lo, hi)
-    cost, tips = _costs_fast(_thumb_local(model, Qu), model, pose, views, occ_s, Qu, q_prev, r_tip)
+    axes, counts = _clipped_axes(qm - _FINE_HALF, qm + _FINE_HALF, _FINE, lo, hi)
+    Qu = np.stack(np.meshgrid(*axes, indexing="ij"), -1).reshape(-1, 4)
+    cnt = np.stack(np.meshgrid(*counts, indexing="ij"), -1).reshape(-1, 4).prod(1)
+    cost, tips = _costs_fast(_thumb_local_grid(model, axes), model, pose, views, occ_s, Qu, q_prev, r_tip)
     w = np.exp(-0.5 * (cost - cost.min())) * cnt
     w = w / w.sum()
     q = w @ Qu
@@ -336,15 +338,51 @@ def _grid(lo, hi, step) -> np.ndarray:
     return np.stack(np.meshgrid(*axes, indexing="ij"), -1).reshape(-1, 4)
 
 
-def _clipped_grid(a, b, step, lo, hi) -> tuple[np.ndarray, np.ndarray]:
-    """The distinct postures (K, 4 deg) of ``np.clip(_grid(a, b, step), lo, hi)`` and how many
-    times each occurs there (K,)."""
+def _thumb_local_grid(model, axes) -> np.ndarray:
+    """:func:`_thumb_local` of the product grid of ``axes`` (4 arrays of deg: TM-FE, MCP-AA, MCP-FE,
+    IP-FE; the postures in ``np.meshgrid(*axes, indexing="ij")`` order), the sines and cosines
+    taken per axis value (TM, AA, MCP) or per (MCP, IP) pair instead of per posture: (N, 4, 3) mm."""
+    L = model.params.fingers["thumb"].lengths
+    tw = math.radians(model.params.fingers["thumb"].twist_deg)
+    cw, sw = math.cos(tw), math.sin(tw)
+    tm, a, f1, ip = (np.radians(np.asarray(x, float)) for x in axes)
+    ct, st = np.cos(tm)[:, None, None, None], np.sin(tm)[:, None, None, None]
+    ca, sa = np.cos(a)[None, :, None, None], np.sin(a)[None, :, None, None]
+    f2 = f1[:, None] + ip[None]
+    c1, s1 = np.cos(f1)[None, None, :, None], np.sin(f1)[None, None, :, None]
+    c2, s2 = np.cos(f2)[None, None], np.sin(f2)[None, None]
+    z = 0.0 * ct
+    m = (ct, z, st)
+    c = (cw * -st, sw + z, cw * ct)
+    side = (c[1] * m[2] - c[2] * m[1], c[2] * m[0] - c[0] * m[2], c[0] * m[1] - c[1] * m[0])
+    xl = [ca * m[i] + sa * side[i] for i in range(3)]
+    shape = (len(tm), len(a), len(f1), len(ip))
+    out = np.zeros(shape + (4, 3))
+    for i in range(3):
+        p1 = L[0] * m[i]
+        p2 = p1 + L[1] * (c1 * xl[i] + s1 * c[i])
+        p3 = p2 + L[2] * (c2 * xl[i] + s2 * c[i])
+        out[..., 1, i] = p1
+        out[..., 2, i] = p2
+        out[..., 3, i] = p3
+    return out.reshape(-1, 4, 3)
+
+
+def _clipped_axes(a, b, step, lo, hi):
+    """The distinct values of each axis of ``np.clip(_grid(a, b, step), lo, hi)`` and their counts."""
     axes, counts = [], []
     for x, y, l, h in zip(a, b, lo, hi):
         u, c = np.unique(np.clip(np.linspace(x, y, max(2, int(round((y - x) / step)) + 1)), l, h),
                          return_counts=True)
         axes.append(u)
         counts.append(c)
+    return axes, counts
+
+
+def _clipped_grid(a, b, step, lo, hi) -> tuple[np.ndarray, np.ndarray]:
+    """The distinct postures (K, 4 deg) of ``np.clip(_grid(a, b, step), lo, hi)`` and how many
+    times each occurs there (K,)."""
+    axes, counts = _clipped_axes(a, b, step, lo, hi)
     Q = np.stack(np.meshgrid(*axes, indexing="ij"), -1).reshape(-1, 4)
     C = np.stack(np.meshgrid(*counts, indexing="ij"), -1).reshape(-1, 4).prod(1)
     return Q, C
