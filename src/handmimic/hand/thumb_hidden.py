@@ -60,6 +60,18 @@ IP 14 against the true 33 deg); acting only when every view's point lies on the 
 (10 fails: TR s1 back to 27 mm); keeping the IK's answer where "every point the visible tip"
 explains the points as well (the log of the summed likelihood over the grid): 9 fails, TM s1
 still lost.
+
+CPU (session 4): :func:`refine` scores the grids through :func:`_costs_fast` (the coarse grid's
+chains cached per thumb geometry, coordinates as rows, segment distances as quadratics in the
+sample parameter, the sight lines against the occluders as one product, the clipped fine grid's
+repeated postures scored once and weighed by their count, its chains from per-axis sines and
+cosines), the same posterior mean as through :func:`_costs` to ~4e-12 deg / 2e-12 mm per call
+(TR s0 + CH s0's 27 replacing calls). Per replacing call 18.2 -> 3.6 ms CPU (same process); over
+TR, TIR, TMR, TIMR, CH x seeds 0-1 (527 calls) mean 6.2 -> 1.0 ms, p99 20.2 -> 3.1 ms; ``handmimic
+bench speed`` (TIMR, 640x480, back to back, loaded 2-core machine) cpu median 38 -> 27-28 ms, the
+ik stage's median 14 -> 3.2 ms. End to end, the records equal the reference's to <= 1.7e-4 deg,
+the reference's own run-to-run spread (two runs of the same tree: up to 8e-4 deg, TIR s1); the
+bench movements rows (TR TIR TMR TIMR CH x 3, and ``--vary-look --noise 8`` x 2) as before.
 """
 
 from __future__ import annotations
