@@ -60,6 +60,18 @@ IP 14 against the true 33 deg); acting only when every view's point lies on the 
 (10 fails: TR s1 back to 27 mm); keeping the IK's answer where "every point the visible tip"
 explains the points as well (the log of the summed likelihood over the grid): 9 fails, TM s1
 still lost.
+
+CPU (session 4): :func:`refine` scores the grids through :func:`_costs_fast` (the coarse grid's
+chains cached per thumb geometry, coordinates as rows, segment distances as quadratics in the
+sample parameter, the sight lines against the occluders as one product, the clipped fine grid's
+repeated postures scored once and weighed by their count, its chains from per-axis sines and
+cosines), the same posterior mean as through :func:`_costs` to ~4e-12 deg / 2e-12 mm per call
+(TR s0 + CH s0's 27 replacing calls). Per replacing call 18.2 -> 3.6 ms CPU (same process); over
+TR, TIR, TMR, TIMR, CH x seeds 0-1 (527 calls) mean 6.2 -> 1.0 ms, p99 20.2 -> 3.1 ms; ``handmimic
+bench speed`` (TIMR, 640x480, back to back, loaded 2-core machine) cpu median 38 -> 27-28 ms, the
+ik stage's median 14 -> 3.2 ms. End to end, the records equal the reference's to <= 1.7e-4 deg,
+the reference's own run-to-run spread (two runs of the same tree: up to 8e-4 deg, TIR s1); the
+bench movements rows (TR TIR TMR TIMR CH x 3, and ``--vary-look --noise 8`` x 2) as before.
 """
 
 from __future__ import annotations
@@ -89,6 +101,13 @@ def thumb_chains(model, pose, q_deg: np.ndarray) -> np.ndarray:
     """The thumb's joints (TM, MCP, IP, tip) for postures ``q_deg`` (N, 4: TM-FE, MCP-AA,
     MCP-FE, IP-FE deg) in the camera frame of ``pose``, shape (N, 4, 3) mm. Vectorised
     :meth:`HandModel.chain <handmimic.hand.model.HandModel.chain>` for the thumb."""
+    loc = _thumb_local(model, q_deg)
+    o, A = model.root_frame("thumb")
+    return (loc @ A.T + o) @ pose.R.T + pose.t
+
+
+def _thumb_local(model, q_deg: np.ndarray) -> np.ndarray:
+    """:func:`thumb_chains` in the thumb's root frame (before ``root_frame`` and the pose): (N, 4, 3) mm."""
     q = np.radians(np.asarray(q_deg, float))
     L = model.params.fingers["thumb"].lengths
     tw = math.radians(model.params.fingers["thumb"].twist_deg)
@@ -103,9 +122,7 @@ def thumb_chains(model, pose, q_deg: np.ndarray) -> np.ndarray:
     p1 = L[0] * m
     p2 = p1 + L[1] * (np.cos(f1)[:, None] * xl + np.sin(f1)[:, None] * c)
     p3 = p2 + L[2] * (np.cos(f2)[:, None] * xl + np.sin(f2)[:, None] * c)
-    loc = np.stack([np.zeros_like(p1), p1, p2, p3], 1)
-    o, A = model.root_frame("thumb")
-    return (loc @ A.T + o) @ pose.R.T + pose.t
+    return np.stack([np.zeros_like(p1), p1, p2, p3], 1)
 
 
 def occluders(model, pose, joints: dict, fold_deg: float = _FOLD_DEG) -> list[tuple[np.ndarray, np.ndarray]]:
@@ -183,6 +200,102 @@ def _costs(Q, model, pose, views, occ, q_prev, r_tip):
     return cost, tips
 
 
+_T = np.linspace(0.0, 1.0, _SAMPLES)  # the sample parameters along a segment (as _seg_samples)
+_LOCAL_CACHE: dict = {}  # (lengths, twist) -> (the coarse grid (N, 4 deg), its thumb chains in the root frame)
+
+
+def _coarse_local(model, lo, hi):
+    """The coarse grid of the eq. 6 box and its chains in the thumb's root frame, computed once per
+    thumb geometry (they do not change from frame to frame: only the root frame and the pose do)."""
+    fp = model.params.fingers["thumb"]
+    key = (tuple(float(v) for v in fp.lengths), float(fp.twist_deg), tuple(lo), tuple(hi))
+    hit = _LOCAL_CACHE.get(key)
+    if hit is None:
+        Q = _grid(lo, hi, _COARSE)
+        hit = (Q, _thumb_local(model, Q))
+        Q.setflags(write=False)
+        hit[1].setflags(write=False)
+        if len(_LOCAL_CACHE) > 16:
+            _LOCAL_CACHE.clear()
+        _LOCAL_CACHE[key] = hit
+    return hit
+
+
+def _occ_samples(occ):
+    """The occluders' segment samples (M, 3), M = 3 segments x ``_SAMPLES`` per occluder, and each
+    segment's radius (M / _SAMPLES,)."""
+    S = np.concatenate([_seg_samples(P, i) for P, _ in occ for i in range(3)], axis=0)
+    rad = np.concatenate([np.asarray(r, float)[:3] for _, r in occ])
+    return S, rad
+
+
+def _uncovered_fast(tips: np.ndarray, cam: np.ndarray, S: np.ndarray, rad: np.ndarray) -> np.ndarray:
+    """:func:`_uncovered` with the occluders' samples ``S`` (M, 3) / segment radii of
+    :func:`_occ_samples`, the tips given as (3, N) coordinate rows, as one (M, N) product: a sample's
+    squared distance to a sight line as |w|^2 - (w . d)^2 (d unit) instead of the norm of
+    w - (w . d) d, the square root then taken once per segment, of its samples' minimum (equal to
+    ~1e-11 mm where the tip is not hidden; where a sample lies on the sight line ~1e-5 mm, but there
+    the gap is -radius and clipped away)."""
+    v = tips - cam[:, None]  # (3, N)
+    L = np.sqrt((v * v).sum(0))
+    d = v / L
+    w = S - cam  # (M, 3)
+    k = w @ d  # (M, N): each sample's depth along each sight line (samples first: the minima
+    # below then run over leading axes, row against row, not over short rows)
+    p2 = np.where(k < L - 1.0, np.einsum("ij,ij->i", w, w)[:, None] - k * k, np.inf)
+    p2 = p2.reshape(-1, _SAMPLES, tips.shape[1]).min(1)  # (segments, N)
+    return (np.sqrt(np.maximum(p2, 0.0)) - rad[:, None]).min(0)
+
+
+_TW = np.stack([(1.0 - _T) ** 2, 2.0 * _T * (1.0 - _T), _T ** 2])  # |(1-t) a + t b|^2's coefficients
+# ... for the 2 thumb segments (MCP-IP, IP-tip): rows (segment, t), columns |MCP|^2, |IP|^2, |tip|^2,
+# MCP . IP, IP . tip (the offsets across a ray)
+_TWM = np.zeros((2 * _SAMPLES, 5))
+for _i in range(2):
+    _TWM[_i * _SAMPLES:(_i + 1) * _SAMPLES, _i] = _TW[0]
+    _TWM[_i * _SAMPLES:(_i + 1) * _SAMPLES, 3 + _i] = _TW[1]
+    _TWM[_i * _SAMPLES:(_i + 1) * _SAMPLES, _i + 1] = _TW[2]
+del _i
+
+
+def _costs_fast(loc, model, pose, views, occ_s, Q, q_prev, r_tip):
+    """:func:`_costs` from the postures' chains ``loc`` (N, 4, 3) in the thumb's root frame
+    (:func:`_thumb_local`) and the occluders' samples ``occ_s`` (:func:`_occ_samples`), in fewer
+    and smaller array passes (equal to ~1e-10 in cost; ``tests/test_thumb_hidden_fast.py``):
+
+    * a ray's distance to the points along a segment from the segment ends' offsets across the
+      ray (the offset is linear along the segment), as a quadratic in the sample parameter, the
+      square root taken once of the minimum;
+    * the sight lines' distances to the occluders as one product (:func:`_uncovered_fast`).
+    """
+    o, A = model.root_frame("thumb")
+    n = len(loc)
+    # coordinates as rows (3, joint x N): the root frame and the pose as one affine map
+    Rm = pose.R @ A
+    C = Rm @ np.ascontiguousarray(loc.transpose(2, 1, 0)).reshape(3, -1) + (pose.R @ o + pose.t)[:, None]
+    tips = C[:, 3 * n:]  # (3, N)
+    cost = np.zeros(n)
+    for cam, ro, d, covered in views:
+        if covered:
+            V = C[:, n:] - ro[:, None]  # (3, 3N): MCP, IP, tip
+            U = V - d[:, None] * (d @ V)[None]  # their offsets across the ray
+            # the offset is linear along a segment: |(1-t) a + t b|^2 from |a|^2, a . b, |b|^2
+            X = np.concatenate([(U * U).sum(0), (U[:, :2 * n] * U[:, n:]).sum(0)]).reshape(5, n)
+            m2 = (_TWM @ X).min(0)  # (2 x _SAMPLES, N) squared distances -> their minimum
+            miss = np.maximum(np.sqrt(np.maximum(m2, 0.0)) - r_tip, 0.0)
+            cost += np.minimum(miss / _SIGMA, _CAP) ** 2
+        else:
+            v = tips - ro[:, None]
+            u = v - d[:, None] * (d @ v)[None]
+            cost += np.minimum(np.sqrt((u * u).sum(0)) / _SIGMA, _CAP) ** 2
+        un = np.maximum(_uncovered_fast(tips, cam, *occ_s) + 0.5 * r_tip, 0.0)
+        cost += (np.minimum(un, 50.0) / _SIGMA) ** 2
+    if q_prev is not None:
+        dq = np.radians(Q - np.asarray(q_prev, float))
+        cost += (_PRIOR / _SIGMA) ** 2 * (dq ** 2).sum(1)
+    return cost, tips.T
+
+
 def refine(model, pose, joints: dict, rays: dict, cams: dict, q_prev=None):
     """The thumb's joints when its tracked point lies on a folded finger in a view (see the module
     docstring).
@@ -214,13 +327,20 @@ def refine(model, pose, joints: dict, rays: dict, cams: dict, q_prev=None):
     hi = np.array([LIMITS[n][1] for n in _THUMB])
     # the posterior mean (weights exp(-cost / 2)) over a coarse grid of the eq. 6 box, then over a
     # finer grid around that mean
-    Q = _grid(lo, hi, _COARSE)
-    cost, tips = _costs(Q, model, pose, views, occ, q_prev, r_tip)
+    # (the fast path: the same costs as _costs, to ~1e-10, see _costs_fast)
+    Q, loc = _coarse_local(model, lo, hi)
+    occ_s = _occ_samples(occ)
+    cost, tips = _costs_fast(loc, model, pose, views, occ_s, Q, q_prev, r_tip)
     qm = _post_mean(Q, cost)
-    Q = np.clip(_grid(qm - _FINE_HALF, qm + _FINE_HALF, _FINE), lo, hi)
-    cost, tips = _costs(Q, model, pose, views, occ, q_prev, r_tip)
-    w = _weights(cost)
-    q = w @ Q
+    # np.clip(_grid(qm - _FINE_HALF, qm + _FINE_HALF, _FINE), lo, hi) repeats postures at the box's
+    # faces: each scored once, weighed by its count (the clipped grid is the product of the clipped axes)
+    axes, counts = _clipped_axes(qm - _FINE_HALF, qm + _FINE_HALF, _FINE, lo, hi)
+    Qu = np.stack(np.meshgrid(*axes, indexing="ij"), -1).reshape(-1, 4)
+    cnt = np.stack(np.meshgrid(*counts, indexing="ij"), -1).reshape(-1, 4).prod(1)
+    cost, tips = _costs_fast(_thumb_local_grid(model, axes), model, pose, views, occ_s, Qu, q_prev, r_tip)
+    w = np.exp(-0.5 * (cost - cost.min())) * cnt
+    w = w / w.sum()
+    q = w @ Qu
     return {n: float(v) for n, v in zip(_THUMB, q)}, w @ tips, covered
 
 
@@ -228,6 +348,56 @@ def _grid(lo, hi, step) -> np.ndarray:
     """The postures (N, 4 deg) of a grid over the box lo..hi (4,) with about ``step`` deg steps."""
     axes = [np.linspace(a, b, max(2, int(round((b - a) / step)) + 1)) for a, b in zip(lo, hi)]
     return np.stack(np.meshgrid(*axes, indexing="ij"), -1).reshape(-1, 4)
+
+
+def _thumb_local_grid(model, axes) -> np.ndarray:
+    """:func:`_thumb_local` of the product grid of ``axes`` (4 arrays of deg: TM-FE, MCP-AA, MCP-FE,
+    IP-FE; the postures in ``np.meshgrid(*axes, indexing="ij")`` order), the sines and cosines
+    taken per axis value (TM, AA, MCP) or per (MCP, IP) pair instead of per posture: (N, 4, 3) mm."""
+    L = model.params.fingers["thumb"].lengths
+    tw = math.radians(model.params.fingers["thumb"].twist_deg)
+    cw, sw = math.cos(tw), math.sin(tw)
+    tm, a, f1, ip = (np.radians(np.asarray(x, float)) for x in axes)
+    ct, st = np.cos(tm)[:, None, None, None], np.sin(tm)[:, None, None, None]
+    ca, sa = np.cos(a)[None, :, None, None], np.sin(a)[None, :, None, None]
+    f2 = f1[:, None] + ip[None]
+    c1, s1 = np.cos(f1)[None, None, :, None], np.sin(f1)[None, None, :, None]
+    c2, s2 = np.cos(f2)[None, None], np.sin(f2)[None, None]
+    z = 0.0 * ct
+    m = (ct, z, st)
+    c = (cw * -st, sw + z, cw * ct)
+    side = (c[1] * m[2] - c[2] * m[1], c[2] * m[0] - c[0] * m[2], c[0] * m[1] - c[1] * m[0])
+    xl = [ca * m[i] + sa * side[i] for i in range(3)]
+    shape = (len(tm), len(a), len(f1), len(ip))
+    out = np.zeros(shape + (4, 3))
+    for i in range(3):
+        p1 = L[0] * m[i]
+        p2 = p1 + L[1] * (c1 * xl[i] + s1 * c[i])
+        p3 = p2 + L[2] * (c2 * xl[i] + s2 * c[i])
+        out[..., 1, i] = p1
+        out[..., 2, i] = p2
+        out[..., 3, i] = p3
+    return out.reshape(-1, 4, 3)
+
+
+def _clipped_axes(a, b, step, lo, hi):
+    """The distinct values of each axis of ``np.clip(_grid(a, b, step), lo, hi)`` and their counts."""
+    axes, counts = [], []
+    for x, y, l, h in zip(a, b, lo, hi):
+        u, c = np.unique(np.clip(np.linspace(x, y, max(2, int(round((y - x) / step)) + 1)), l, h),
+                         return_counts=True)
+        axes.append(u)
+        counts.append(c)
+    return axes, counts
+
+
+def _clipped_grid(a, b, step, lo, hi) -> tuple[np.ndarray, np.ndarray]:
+    """The distinct postures (K, 4 deg) of ``np.clip(_grid(a, b, step), lo, hi)`` and how many
+    times each occurs there (K,)."""
+    axes, counts = _clipped_axes(a, b, step, lo, hi)
+    Q = np.stack(np.meshgrid(*axes, indexing="ij"), -1).reshape(-1, 4)
+    C = np.stack(np.meshgrid(*counts, indexing="ij"), -1).reshape(-1, 4).prod(1)
+    return Q, C
 
 
 def _weights(cost) -> np.ndarray:
