@@ -188,6 +188,22 @@ class TrackerConfig:
     # (wall_skin: sat, which runs the dark refinements) all four tips 66.3 -> 70.4 %, all four and
     # no swap flagged 60.7 -> 65.4 %, lost frames 38 -> 13 (bench_tracker --real, session 3 merge)
     fold_bright: bool = True
+    # beyond the paper ("refined"; issue #3/#6 "the lowest end wins"): a bright end found in a
+    # fold search whose tip disc is cut by a dark seam -- between its centre and one tip radius
+    # up the finger's axis, the median of three lines' (on the axis, 0.3 r either side) darkest
+    # level below fold_bright_seam times the centre's -- is another surface's end (the thumb's
+    # body or the palm's edge below the folded tip, whose own shaded end is that seam), not the
+    # folded tip: skipped (FingertipTracker._seam_above). Measured on the renders: the seam
+    # under the thumb candidate was 0.30-0.56 of its centre's level (TI s0/s1 right, TIM s1
+    # right); tracker only, final index tip: TI s1 right 10.0 -> 2.4 px, TIM s1 right
+    # 12.3 -> 6.2, TI s0 right 16.3 -> 9.3 (the bright end above the tip wins then).
+    # 0 = off (see fold_settle_stay for the bench numbers)
+    fold_bright_seam: float = 0.0
+    # ... and a folded tip's settle search (fold_settle_r) takes no lower bright end while a
+    # dark end is still found within 0.7 tip radii of the folded tip, pointing down (its own
+    # shaded cap, still there): IMR s1 left, the index folded correctly at frame 38 (0.9 px) was
+    # moved 18 px down onto a bright end of the palm at frame 49; with it 0.9 px at the end.
+    fold_settle_stay: bool = False
     # beyond the paper ("refined"): the thumb folding across the palm. Over the palm its tip cap
     # is as bright as the palm around it and marked only by the dark rim of its silhouette: in a
     # thumb window more than thumb_rim_fill on the hand, tips are also looked for as half-rings
@@ -409,6 +425,8 @@ class TrackerConfig:
             raise HandmimicError("tracker config: fold_lost_bottom must be below fold_lost_top")
         if not 0.0 <= self.fold_min_contrast_frac < 1.0:
             raise HandmimicError("tracker config: fold_min_contrast_frac must be in [0, 1)")
+        if not 0.0 <= self.fold_bright_seam < 1.0:
+            raise HandmimicError("tracker config: fold_bright_seam must be in [0, 1)")
         for name in ("thumb_follow_window_r", "thumb_follow_gate_r", "thumb_follow_sigma_r"):
             if not getattr(self, name) > 0:
                 raise HandmimicError(f"tracker config: {name} must be > 0 (tip radii)")

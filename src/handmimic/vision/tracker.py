@@ -812,14 +812,18 @@ class FingertipTracker:
         # dark ends first; bright ones (fold_bright) only where no dark end passed: taken
         # alongside, a bright end flip-flopped with the dark cap and the fold was never confirmed
         # (TIR seed 0), so when a dark one passes the bright search is spared (speed)
+        stay = False  # (fold_settle_stay) the folded tip's own dark end found where it is
         for bright in ((False, True) if cfg.fold_bright and self._more else (False,)):
-            if best is not None:
+            if best is not None or (bright and stay):
                 break
             for win, crop in crops:
                 for c in self._dark_tips(image, crop, win, -ax, bright=bright):
                     if not c.edge_found:
                         continue
                     self.extractor.refine(c)
+                    if (settle and not bright and cfg.fold_settle_stay and not stay
+                            and math.hypot(*(c.uv - pred)) < 0.7 * r and float(c.direction @ -ax) >= cos_d):
+                        stay = True
                     if any(math.hypot(*(c.uv - q)) < 0.5 * r for q in seen):
                         continue  # (windows overlap)
                     seen.append(c.uv)
@@ -835,6 +839,8 @@ class FingertipTracker:
                     dist = math.hypot(along, lat) if band is None else -along + 0.5 * lat
                     if bd is not None and dist >= bd:
                         continue  # (speed: no better than the best so far, so not worth the set-up frame's search)
+                    if bright and cfg.fold_bright_seam > 0 and self._seam_above(image, c.uv, ax, r):
+                        continue  # another surface's end in front: a seam cuts its tip disc
                     if self._was_there(c.uv, palm, -ax, getattr(c, "bright", False)):
                         continue  # the palm as the open hand showed it (a crease, a shading line)
                     best, bd = c, dist
@@ -853,6 +859,35 @@ class FingertipTracker:
         else:
             self._fold_seen[name] = (rel, 1)
         return best if self._fold_seen[name][1] >= cfg.fold_confirm else None
+
+    def _seam_above(self, image, uv: np.ndarray, ax: np.ndarray, r: float) -> bool:
+        """``fold_bright_seam``: does a dark seam cut the tip disc of a bright end at ``uv``, between
+        its centre and one tip radius up the finger's axis ``ax``? Sampled on the feature image on
+        the axis and 0.3 radii either side of it: the median of the three lines' darkest steps
+        below ``fold_bright_seam`` times the centre's level is the end of another surface (the
+        thumb's body or the palm's edge below a folded tip, whose own shaded end is the seam),
+        not a folded tip (its disc is one surface)."""
+        h, w = self._shape
+        half = int(math.ceil(1.6 * r)) + 2
+        x0, y0 = int(max(0, uv[0] - half)), int(max(0, uv[1] - half))
+        x1, y1 = int(min(w, uv[0] + half + 1)), int(min(h, uv[1] + half + 1))
+        if x1 - x0 < 4 or y1 - y0 < 4:
+            return False
+        f = feature_crop(image, self.bg, (x0, y0, x1, y1)).astype(np.float32)
+        n = np.array([-ax[1], ax[0]])
+
+        def level(p):
+            j = np.clip(np.round(p[..., 0] - x0).astype(int), 0, x1 - x0 - 1)
+            i = np.clip(np.round(p[..., 1] - y0).astype(int), 0, y1 - y0 - 1)
+            return f[i, j]
+
+        c0 = level(uv[None, :] + np.array([[0.0, 0.0], [1.0, 0.0], [-1.0, 0.0], [0.0, 1.0], [0.0, -1.0]])).mean()
+        ts = np.arange(0.25 * r, 1.0 * r + 1e-6, 1.0)
+        pts = (uv[None, None, :] + ts[:, None, None] * ax[None, None, :]
+               + (np.array([-0.3, 0.0, 0.3]) * r)[None, :, None] * n[None, None, :])
+        # the darkest step of each of the three lines, their median (a curved outline crosses
+        # each line at its own step)
+        return bool(np.median(level(pts).min(axis=0)) < self.cfg.fold_bright_seam * c0)
 
     def _unfold_candidate(self, image, name: str, palm: np.ndarray) -> Candidate | None:
         """A folded finger stretched out again: a clear tip pointing the open hand's way, near
