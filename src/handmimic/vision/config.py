@@ -203,6 +203,16 @@ class TrackerConfig:
     # dark end is still found within 0.7 tip radii of the folded tip, pointing down (its own
     # shaded cap, still there): IMR s1 left, the index folded correctly at frame 38 (0.9 px) was
     # moved 18 px down onto a bright end of the palm at frame 49; with it 0.9 px at the end.
+    # Both on (fold_bright_seam 0.65; 0.6 measured the same on 6 fold movements): bench
+    # movements (17 x seeds 0-2) 29 -> 32 of 51 (TI 0 -> 33 %, TMR 0 -> 33, TIMR 0 -> 67) but TIM
+    # 67 -> 33 (seed 1: the index's two views now differ, the left 4 px, the right 6 px above
+    # its shaded cap, where both were 10 px low before: index_mcp_fe 15.1 deg off); held-out
+    # seeds 3-5 (TI TM IM IR MR TIM TIR IMR TMR TIMR CH) 5 -> 5 of 33; --vary-look --noise 8
+    # (same 11, 2 seeds) 5 -> 5 of 22 (TM 0 -> 50 %, TI 50 -> 0); the real video unchanged (79.1 %
+    # all four, 71.7 % no flag). Off by default: a row lost either way. With fold_settle_stay
+    # alone no bench row changed (TI, IMR, M, IM x seeds 0-2). Tried and dropped: the found
+    # dark end near the folded tip taken as its running-mean measurement (IM 33 -> 67, IMR
+    # 0 -> 33, but TIM, TMR 33 -> 0, TIMR 67 -> 33 with the seam on)
     fold_settle_stay: bool = False
     # beyond the paper ("refined"): the thumb folding across the palm. Over the palm its tip cap
     # is as bright as the palm around it and marked only by the dark rim of its silhouette: in a
