@@ -188,6 +188,32 @@ class TrackerConfig:
     # (wall_skin: sat, which runs the dark refinements) all four tips 66.3 -> 70.4 %, all four and
     # no swap flagged 60.7 -> 65.4 %, lost frames 38 -> 13 (bench_tracker --real, session 3 merge)
     fold_bright: bool = True
+    # beyond the paper ("refined"; issue #3/#6 "the lowest end wins"): a bright end found in a
+    # fold search whose tip disc is cut by a dark seam -- between its centre and one tip radius
+    # up the finger's axis, the median of three lines' (on the axis, 0.3 r either side) darkest
+    # level below fold_bright_seam times the centre's -- is another surface's end (the thumb's
+    # body or the palm's edge below the folded tip, whose own shaded end is that seam), not the
+    # folded tip: skipped (FingertipTracker._seam_above). Measured on the renders: the seam
+    # under the thumb candidate was 0.30-0.56 of its centre's level (TI s0/s1 right, TIM s1
+    # right); tracker only, final index tip: TI s1 right 10.0 -> 2.4 px, TIM s1 right
+    # 12.3 -> 6.2, TI s0 right 16.3 -> 9.3 (the bright end above the tip wins then).
+    # 0 = off (see fold_settle_stay for the bench numbers)
+    fold_bright_seam: float = 0.0
+    # ... and a folded tip's settle search (fold_settle_r) takes no lower bright end while a
+    # dark end is still found within 0.7 tip radii of the folded tip, pointing down (its own
+    # shaded cap, still there): IMR s1 left, the index folded correctly at frame 38 (0.9 px) was
+    # moved 18 px down onto a bright end of the palm at frame 49; with it 0.9 px at the end.
+    # Both on (fold_bright_seam 0.65; 0.6 measured the same on 6 fold movements): bench
+    # movements (17 x seeds 0-2) 29 -> 32 of 51 (TI 0 -> 33 %, TMR 0 -> 33, TIMR 0 -> 67) but TIM
+    # 67 -> 33 (seed 1: the index's two views now differ, the left 4 px, the right 6 px above
+    # its shaded cap, where both were 10 px low before: index_mcp_fe 15.1 deg off); held-out
+    # seeds 3-5 (TI TM IM IR MR TIM TIR IMR TMR TIMR CH) 5 -> 5 of 33; --vary-look --noise 8
+    # (same 11, 2 seeds) 5 -> 5 of 22 (TM 0 -> 50 %, TI 50 -> 0); the real video unchanged (79.1 %
+    # all four, 71.7 % no flag). Off by default: a row lost either way. With fold_settle_stay
+    # alone no bench row changed (TI, IMR, M, IM x seeds 0-2). Tried and dropped: the found
+    # dark end near the folded tip taken as its running-mean measurement (IM 33 -> 67, IMR
+    # 0 -> 33, but TIM, TMR 33 -> 0, TIMR 67 -> 33 with the seam on)
+    fold_settle_stay: bool = False
     # beyond the paper ("refined"): the thumb folding across the palm. Over the palm its tip cap
     # is as bright as the palm around it and marked only by the dark rim of its silhouette: in a
     # thumb window more than thumb_rim_fill on the hand, tips are also looked for as half-rings
@@ -409,6 +435,8 @@ class TrackerConfig:
             raise HandmimicError("tracker config: fold_lost_bottom must be below fold_lost_top")
         if not 0.0 <= self.fold_min_contrast_frac < 1.0:
             raise HandmimicError("tracker config: fold_min_contrast_frac must be in [0, 1)")
+        if not 0.0 <= self.fold_bright_seam < 1.0:
+            raise HandmimicError("tracker config: fold_bright_seam must be in [0, 1)")
         for name in ("thumb_follow_window_r", "thumb_follow_gate_r", "thumb_follow_sigma_r"):
             if not getattr(self, name) > 0:
                 raise HandmimicError(f"tracker config: {name} must be > 0 (tip radii)")
