@@ -316,6 +316,25 @@ class TrackerConfig:
     # but with noise sigma 8 it fell 68.8 -> 43.3 % (and the same with 10 % of the box on the
     # mask instead of 30 %: its candidates off the mask there are not a fraction question))
     wall_keep_sense: bool = True
+    # beyond the paper ("refined", a colour wall segmented by saturation): the lost thumb folded
+    # across the palm (thumb.wall_fold, measured numbers there): its cap's half-rings (score >=
+    # wall_thumb_fold_score) within wall_thumb_fold_reach_min..max of the open hand's thumb
+    # reach around the middle of wrist and palm centre, wall_thumb_fold_low..high palm radii above
+    # the palm centre, the one farthest across the palm; held, moved by caps within
+    # wall_thumb_fold_gate_r radii, dropped after wall_thumb_fold_keep frames without one
+    wall_thumb_fold: bool = True
+    wall_thumb_fold_score: float = 0.44
+    wall_thumb_fold_reach_min: float = 0.35
+    wall_thumb_fold_reach_max: float = 1.1
+    wall_thumb_fold_low: float = 0.2
+    wall_thumb_fold_high: float = 0.9
+    wall_thumb_fold_gate_r: float = 1.5
+    wall_thumb_fold_keep: int = 8
+    wall_thumb_fold_change: float = 30.0
+    wall_thumb_fold_face: float = 0.2
+    wall_thumb_fold_others: bool = True
+    wall_thumb_fold_arrive_frames: int = 6
+    wall_thumb_fold_arrive: float = 30.0
     # on a colour wall segmented by saturation ("refined"): look for the open hand this often
     # while tracking (instead of open_check_every) and while a tip is lost (instead of
     # reinit_check_every); 0 = those keys'. A wrong tip (a filter slid onto a neighbour, the

@@ -84,12 +84,13 @@ from __future__ import annotations
 
 import math
 
+import cv2
 import numpy as np
 
 from handmimic.vision.extract import Candidate
 from handmimic.vision.segment import feature_crop, hand_mask
 
-__all__ = ["follow", "engaged", "cap_tips"]
+__all__ = ["follow", "engaged", "cap_tips", "wall_fold"]
 
 # fixed parts of the track search (measured once on T/TI/TM seeds 0-2, not tuned further)
 _SCORE0 = 0.5  # a half-ring score of this costs nothing; each 0.1 below costs 0.1 x score_w
@@ -233,3 +234,114 @@ def follow(tr, image, preds: dict, vel: dict, palm: np.ndarray, proposals: dict[
     for k in [k for k, q in proposals.items() if k != "thumb" and math.hypot(*(q.uv - c.uv)) < 0.5 * r]:
         proposals.pop(k)
     proposals["thumb"] = c
+
+
+def wall_fold(tr, image, palm: np.ndarray) -> tuple[float, float] | None:
+    """The lost thumb folded across the palm on a colour wall (``refined``, ``wall_thumb_fold``):
+    the point reported for the thumb while its filter is lost, or None.
+
+    On the real video (a right hand before a grey wall, frames 15-33) the thumb swings across
+    the palm in 3 frames (~65 px/frame), its filter coasts in the air and it is lost; the
+    generic lost search looks for it where the open hand had it only. Over the palm its cap's
+    half-rings (:func:`cap_tips`) lie among the palm's creases and the thumb's own upper
+    outline, with scores alike (0.44-0.53). The prior used: the thumb's tip lies within its
+    reach around its base (``wall_thumb_fold_reach_min`` .. ``_max``: the distance from the middle of wrist and
+    palm centre, over that of the open hand's thumb tip), between ``wall_thumb_fold_low`` and
+    ``wall_thumb_fold_high`` palm radii above the palm centre, at least a tip radius inside the
+    hand mask, and, of those, the farthest across the palm (toward the little finger's side: the
+    end of the thumb's body, not its upper outline). Found in two frames running within a tip
+    radius, the point is held (a folded thumb rests on the palm) and moved by the caps found
+    within ``wall_thumb_fold_gate_r`` radii of it; without one for ``wall_thumb_fold_keep``
+    frames it is dropped. The thumb's filter stays lost (its generic search where the open hand
+    had it goes on and ends the hold when it finds the thumb)."""
+    from handmimic.vision.tracker import _rot
+    cfg, hand = tr.cfg, tr.hand
+    r, R = hand.radius, hand.palm_radius
+    st = getattr(tr, "_wall_thumb", None)
+    if st is None or st.get("hand") is not hand:
+        st = tr._wall_thumb = {"hand": hand, "held": None, "miss": 0, "seen": None}
+    hist = st.setdefault("hist", [])  # the last few grey frames (the thumb's arrival)
+    hist.append(image if image.ndim == 2 else cv2.cvtColor(image, cv2.COLOR_BGR2GRAY))
+    del hist[:-(cfg.wall_thumb_fold_arrive_frames + 1)]
+    if not tr.finger_lost["thumb"]:
+        st["held"], st["seen"] = None, None
+        return None
+    up = _rot(hand.directions["middle"], tr._turn_est)
+    side = np.array([-up[1], up[0]])
+    if float((hand.tips["little"] - hand.tips["thumb"]) @ _rot(side, -tr._turn_est)) < 0:
+        side = -side  # toward the little finger's side
+    wrist = palm + tr._wrist_offset
+    base = 0.5 * (wrist + palm)
+    reach = float(np.linalg.norm(hand.tips["thumb"] - 0.5 * (hand.wrist + hand.palm_centre)))
+    H, W = tr._shape
+    if st["held"] is not None:
+        c0 = st["held"]
+        half = cfg.wall_thumb_fold_gate_r * r + r
+    else:
+        c0 = palm + 0.5 * R * up
+        half = 2.0 * R
+    win = (int(max(0, c0[0] - half)), int(max(0, c0[1] - half)),
+           int(min(W, c0[0] + half + 1)), int(min(H, c0[1] + half + 1)))
+    if win[2] - win[0] < 4 or win[3] - win[1] < 4:
+        return None
+    m = hand_mask(image, tr.bg, win, hand.polarity)
+    inner = cv2.erode((m > 0).astype(np.uint8), np.ones((int(2 * r) + 1,) * 2, np.uint8)) > 0
+    lo_r, hi_r = cfg.wall_thumb_fold_reach_min, cfg.wall_thumb_fold_reach_max
+    ok = []
+    for c in cap_tips(tr, image, win, k=20, min_score=cfg.wall_thumb_fold_score):
+        u, v = int(c.uv[0]) - win[0], int(c.uv[1]) - win[1]
+        if not (0 <= v < inner.shape[0] and 0 <= u < inner.shape[1] and inner[v, u]):
+            continue
+        d = float(np.linalg.norm(c.uv - base)) / max(reach, 1e-6)
+        ht = float((c.uv - palm) @ up) / R
+        if lo_r <= d <= hi_r and cfg.wall_thumb_fold_low <= ht <= cfg.wall_thumb_fold_high:
+            ok.append(c)
+    if st["held"] is not None:
+        near = [c for c in ok if math.hypot(*(c.uv - st["held"])) <= cfg.wall_thumb_fold_gate_r * r]
+        patch = _patch(image, st["held"], r)
+        change = float(np.abs(patch - st["patch"]).mean()) if patch is not None and st.get("patch") is not None else 0.0
+        if change > cfg.wall_thumb_fold_change:
+            st["held"], st["seen"] = None, None  # the thumb moves off (motion blur): no longer resting
+            return None
+        if near:
+            c = min(near, key=lambda q: math.hypot(*(q.uv - st["held"])))
+            st["held"] = 0.5 * st["held"] + 0.5 * c.uv
+            st["miss"] = 0
+            st["patch"] = _patch(image, st["held"], r)
+        else:
+            st["miss"] += 1
+            if st["miss"] > cfg.wall_thumb_fold_keep:
+                st["held"], st["seen"] = None, None
+                return None
+        return float(st["held"][0]), float(st["held"][1])
+    # a thumb folded across the palm points across it, toward the little finger's side, while the
+    # other fingers stand (a finger lost or folded too: a pinch or a touch, its tip hidden)
+    ok = [c for c in ok if float(c.direction @ side) >= cfg.wall_thumb_fold_face]
+    if cfg.wall_thumb_fold_others and any(tr.finger_lost[k] or tr.folded[k] for k in ("index", "middle", "ring", "little")):
+        ok = []
+    if not ok:
+        st["seen"] = None
+        return None
+    c = max(ok, key=lambda q: float(q.uv @ side))
+    p0, p1 = _patch(hist[0], c.uv, r), _patch(hist[-1], c.uv, r)
+    arrive = float(np.abs(p1 - p0).mean()) if p0 is not None and p1 is not None else 0.0
+    if arrive < cfg.wall_thumb_fold_arrive:
+        st["seen"] = None  # the same there frames ago: a crease of the palm, not the thumb come
+        return None
+    if st["seen"] is not None and math.hypot(*(c.uv - st["seen"])) <= r:
+        st["held"], st["miss"], st["seen"] = c.uv.copy(), 0, None
+        st["patch"] = _patch(image, st["held"], r)
+        return float(c.uv[0]), float(c.uv[1])
+    st["seen"] = c.uv.copy()
+    return None
+
+
+
+def _patch(image, uv, r: float):
+    """The grey patch of 2 tip radii around ``uv`` (float32), or None at the image's border."""
+    g = image if image.ndim == 2 else cv2.cvtColor(image, cv2.COLOR_BGR2GRAY)
+    h = int(round(2 * r))
+    x, y = int(round(uv[0])), int(round(uv[1]))
+    if x - h < 0 or y - h < 0 or x + h + 1 > g.shape[1] or y + h + 1 > g.shape[0]:
+        return None
+    return g[y - h:y + h + 1, x - h:x + h + 1].astype(np.float32)

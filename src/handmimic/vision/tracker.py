@@ -161,6 +161,12 @@ class FingertipTracker:
         all four tips and no swap flagged 65.4 -> 63.0 % (bench_tracker --real, fold_bright on)."""
         return self.cfg.method == "refined" and (self.cfg.wall_refine or (self.bg is not None and self.bg.kind == "dark"))
 
+    def _wall_thumb_on(self) -> bool:
+        """Look for the lost thumb folded across the palm (``refined``, ``wall_thumb_fold``, on a
+        colour wall segmented by saturation: :func:`handmimic.vision.thumb.wall_fold`)?"""
+        return (self.cfg.method == "refined" and self.cfg.wall_thumb_fold and self.bg is not None
+                and self.bg.kind == "wall" and self.bg.skin == "sat")
+
     def _wall_sense(self) -> float | None:
         """The chirality an open hand found again must have (``refined``, ``wall_keep_sense``, on
         a wall: the first open hand's), or None (step 4's gap rule decides)."""
@@ -583,6 +589,10 @@ class FingertipTracker:
                          {k: None if self.finger_lost.get(k) else (float(pos[k][0]), float(pos[k][1])) for k in POINTS},
                          windows=windows, candidates=per_window, measured={k: measured[k] for k in POINTS},
                          scale=hand.scale, radius=r)
+        if self._wall_thumb_on():
+            held = thumb.wall_fold(self, image, palm_now)
+            if held is not None:  # the lost thumb folded across the palm (wall_thumb_fold)
+                res.points["thumb"] = held
         res.extra = {"little": (float(pos["little"][0]), float(pos["little"][1])),
                      "palm": (float(pos["wrist"][0] - self._wrist_offset[0]),
                               float(pos["wrist"][1] - self._wrist_offset[1]))}
