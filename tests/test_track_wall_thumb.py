@@ -67,3 +67,12 @@ def test_wall_thumb_fold_runs_on_a_saturation_wall_with_refined_only():
     assert tr._wall_thumb_on()
     tr.cfg = TrackerConfig.from_dict({"method": "refined", "wall_thumb_fold": False})
     assert not tr._wall_thumb_on()
+
+
+@pytest.mark.parametrize("bad", [{"wall_thumb_fold_reach_min": 1.2}, {"wall_thumb_fold_low": 1.0},
+                                 {"wall_thumb_fold_keep": -1}, {"wall_thumb_fold_arrive_frames": 0},
+                                 {"wall_thumb_fold_change": 0}])
+def test_wall_thumb_fold_keys_are_validated(bad):
+    from handmimic.errors import HandmimicError
+    with pytest.raises(HandmimicError, match=next(iter(bad))):
+        TrackerConfig.from_dict(bad)

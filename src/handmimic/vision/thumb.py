@@ -76,8 +76,11 @@ epipolar line would not separate them either):
   out), and it never engaged where it was meant to (frames 13-34: the thumb's window is 13-31 %
   on the hand, under ``thumb_rim_fill``, and the thumb is lost at frame 15).
 
-The module keeps its state on the tracker (``tr._thumb``), dropped with the hand it was made
-for.
+On a colour wall (the real video) :func:`wall_fold` (``wall_thumb_fold``) looks for the lost
+thumb resting across the palm instead (measured numbers in its docstring).
+
+The module keeps its state on the tracker (``tr._thumb``, ``tr._wall_thumb``), dropped with the
+hand it was made for.
 """
 
 from __future__ import annotations
@@ -252,8 +255,32 @@ def wall_fold(tr, image, palm: np.ndarray) -> tuple[float, float] | None:
     end of the thumb's body, not its upper outline). Found in two frames running within a tip
     radius, the point is held (a folded thumb rests on the palm) and moved by the caps found
     within ``wall_thumb_fold_gate_r`` radii of it; without one for ``wall_thumb_fold_keep``
-    frames it is dropped. The thumb's filter stays lost (its generic search where the open hand
-    had it goes on and ends the hold when it finds the thumb)."""
+    frames it is dropped, or at once when the grey patch of 2 radii around it changes by more
+    than ``wall_thumb_fold_change`` grey levels (mean absolute) since the last cap found there
+    (the thumb swinging out, blurred: frames 31/32/33 27/37/51 against 2-15 while it rests).
+    The thumb's filter stays lost (its generic search where the open hand had it goes on and
+    ends the hold when it finds the thumb).
+
+    The acquisition needs, besides: the cap facing across the palm (its direction on the
+    little finger's side >= ``wall_thumb_fold_face``: the true tip 0.46-0.48, the lower palm's
+    outline -0.94, a crease at the index pinch -0.72); no other finger lost or folded
+    (``wall_thumb_fold_others``: in the pinches and touches of frames 311, 411-432, 451-476,
+    561-571 the tip hides under the other finger and a crease of the palm was held, 2-4 radii
+    off, adding 5-15 order-swap frames per start); and the thumb come there: the patch at the
+    cap changed by >= ``wall_thumb_fold_arrive`` grey levels over the last
+    ``wall_thumb_fold_arrive_frames`` frames (the folding thumb 42-47, a static crease held
+    from start 3's frame 411: 24 then 11).
+
+    Measured (``benchmarks/bench_tracker.py --real``, the video from frame 0, 1280x720): all
+    four tips 79.1 -> 81.6 %, the thumb 96.8 -> 99.4 %, unflagged 71.7 -> 74.2 %, order swaps
+    19 -> 19, flex-wrong 49 -> 49; from frame 3 72.5 -> 75.2 % (unflagged 65.2 -> 68.0, swaps
+    18 -> 18), at 640x360 72.8 -> 75.4 % (65.7 -> 68.3, 14 -> 14); from frames 7, 11, 15 and
+    with noise 8 (from 0 and 5) unchanged (the fold at frames 15-33 is not lost there, comes
+    before the set-up, or its cap scores under ``wall_thumb_fold_score``). The three
+    acquisition tests were set on this one video (no other real wall video here): priors, not
+    measured on held-out footage. Without them (the reach, height, mask and farthest-across
+    tests only) all four 76.1 % mean over the 8 variants against 73.4 %, but order swaps 26.9
+    -> 32.4 frames per variant."""
     from handmimic.vision.tracker import _rot
     cfg, hand = tr.cfg, tr.hand
     r, R = hand.radius, hand.palm_radius

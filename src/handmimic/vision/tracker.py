@@ -44,6 +44,8 @@ only with ``wall_refine``.
 
 The thumb folding across the palm has a search of its own while its window lies on the hand
 (``thumb_follow``, :mod:`handmimic.vision.thumb`, dark background): tracks of its cap outline.
+On a colour wall the thumb lost there is looked for over the palm and its resting point
+reported (``wall_thumb_fold``, :func:`handmimic.vision.thumb.wall_fold`).
 
 The little finger is tracked too (its candidates would otherwise lure the
 ring finger's filter) but is not reported and cannot cause a loss.
