@@ -287,8 +287,15 @@ def wall_fold(tr, image, palm: np.ndarray) -> tuple[float, float] | None:
     st = getattr(tr, "_wall_thumb", None)
     if st is None or st.get("hand") is not hand:
         st = tr._wall_thumb = {"hand": hand, "held": None, "miss": 0, "seen": None}
-    hist = st.setdefault("hist", [])  # the last few grey frames (the thumb's arrival)
-    hist.append(image if image.ndim == 2 else cv2.cvtColor(image, cv2.COLOR_BGR2GRAY))
+    # the last few grey frames around the palm (the thumb's arrival), with their offsets
+    H, W = tr._shape
+    e = 2.0 * R + 3.0 * r
+    x0, y0 = int(max(0, palm[0] - e)), int(max(0, palm[1] - e))
+    x1, y1 = int(min(W, palm[0] + e + 1)), int(min(H, palm[1] + e + 1))
+    hist = st.setdefault("hist", [])
+    if x1 > x0 and y1 > y0:
+        sub = image[y0:y1, x0:x1]
+        hist.append((sub if sub.ndim == 2 else cv2.cvtColor(sub, cv2.COLOR_BGR2GRAY), np.array([x0, y0], float)))
     del hist[:-(cfg.wall_thumb_fold_arrive_frames + 1)]
     if not tr.finger_lost["thumb"]:
         st["held"], st["seen"] = None, None
@@ -300,7 +307,6 @@ def wall_fold(tr, image, palm: np.ndarray) -> tuple[float, float] | None:
     wrist = palm + tr._wrist_offset
     base = 0.5 * (wrist + palm)
     reach = float(np.linalg.norm(hand.tips["thumb"] - 0.5 * (hand.wrist + hand.palm_centre)))
-    H, W = tr._shape
     if st["held"] is not None:
         c0 = st["held"]
         half = cfg.wall_thumb_fold_gate_r * r + r
@@ -350,7 +356,7 @@ def wall_fold(tr, image, palm: np.ndarray) -> tuple[float, float] | None:
         st["seen"] = None
         return None
     c = max(ok, key=lambda q: float(q.uv @ side))
-    p0, p1 = _patch(hist[0], c.uv, r), _patch(hist[-1], c.uv, r)
+    p0, p1 = (_patch(hist[0][0], c.uv - hist[0][1], r), _patch(hist[-1][0], c.uv - hist[-1][1], r)) if hist else (None, None)
     arrive = float(np.abs(p1 - p0).mean()) if p0 is not None and p1 is not None else 0.0
     if arrive < cfg.wall_thumb_fold_arrive:
         st["seen"] = None  # the same there frames ago: a crease of the palm, not the thumb come
