@@ -342,6 +342,31 @@ class TrackerConfig:
     # but with noise sigma 8 it fell 68.8 -> 43.3 % (and the same with 10 % of the box on the
     # mask instead of 30 %: its candidates off the mask there are not a fraction question))
     wall_keep_sense: bool = True
+    # beyond the paper ("refined", a colour wall segmented by saturation): the lost thumb folded
+    # across the palm (thumb.wall_fold, measured numbers there): its cap's half-rings (score >=
+    # wall_thumb_fold_score) within wall_thumb_fold_reach_min..max of the open hand's thumb
+    # reach around the middle of wrist and palm centre, wall_thumb_fold_low..high palm radii above
+    # the palm centre, the one farthest across the palm; held, moved by caps within
+    # wall_thumb_fold_gate_r radii, dropped after wall_thumb_fold_keep frames without one or when
+    # its patch changes by > wall_thumb_fold_change grey levels; acquired only for a cap facing
+    # across the palm (wall_thumb_fold_face), no other finger lost or folded
+    # (wall_thumb_fold_others), the patch changed by >= wall_thumb_fold_arrive over
+    # wall_thumb_fold_arrive_frames frames (the thumb came). Measured on the real video: all four
+    # 79.1 -> 81.6 %, unflagged 71.7 -> 74.2 %, swaps 19 -> 19 (8 start/size/noise variants: 73.4
+    # -> 74.4 %, swaps 26.9 -> 26.9); the synthetic renders (grey) never run it
+    wall_thumb_fold: bool = True
+    wall_thumb_fold_score: float = 0.44
+    wall_thumb_fold_reach_min: float = 0.35
+    wall_thumb_fold_reach_max: float = 1.1
+    wall_thumb_fold_low: float = 0.2
+    wall_thumb_fold_high: float = 0.9
+    wall_thumb_fold_gate_r: float = 1.5
+    wall_thumb_fold_keep: int = 8
+    wall_thumb_fold_change: float = 30.0
+    wall_thumb_fold_face: float = 0.2
+    wall_thumb_fold_others: bool = True
+    wall_thumb_fold_arrive_frames: int = 6
+    wall_thumb_fold_arrive: float = 30.0
     # on a colour wall segmented by saturation ("refined"): look for the open hand this often
     # while tracking (instead of open_check_every) and while a tip is lost (instead of
     # reinit_check_every); 0 = those keys'. A wrong tip (a filter slid onto a neighbour, the
@@ -446,6 +471,17 @@ class TrackerConfig:
             raise HandmimicError("tracker config: thumb_follow_score_w must be >= 0")
         if int(self.thumb_follow_tracks) != self.thumb_follow_tracks or self.thumb_follow_tracks < 1:
             raise HandmimicError("tracker config: thumb_follow_tracks must be an integer >= 1")
+        if not 0.0 <= self.wall_thumb_fold_reach_min < self.wall_thumb_fold_reach_max:
+            raise HandmimicError("tracker config: wall_thumb_fold_reach_min must be >= 0 and < wall_thumb_fold_reach_max")
+        if self.wall_thumb_fold_low >= self.wall_thumb_fold_high:
+            raise HandmimicError("tracker config: wall_thumb_fold_low must be < wall_thumb_fold_high")
+        for name in ("wall_thumb_fold_keep", "wall_thumb_fold_arrive_frames"):
+            v = getattr(self, name)
+            if int(v) != v or v < (1 if name == "wall_thumb_fold_arrive_frames" else 0):
+                raise HandmimicError(f"tracker config: {name} must be an integer >= "
+                                     f"{1 if name == 'wall_thumb_fold_arrive_frames' else 0}")
+        if self.wall_thumb_fold_gate_r <= 0 or self.wall_thumb_fold_change <= 0:
+            raise HandmimicError("tracker config: wall_thumb_fold_gate_r and wall_thumb_fold_change must be > 0")
         if not 0.0 < self.thumb_rim_fill <= 1.0:
             raise HandmimicError("tracker config: thumb_rim_fill must be in (0, 1]")
         if not -1.0 < self.thumb_rim_score < 1.0:

@@ -44,6 +44,8 @@ only with ``wall_refine``.
 
 The thumb folding across the palm has a search of its own while its window lies on the hand
 (``thumb_follow``, :mod:`handmimic.vision.thumb`, dark background): tracks of its cap outline.
+On a colour wall the thumb lost there is looked for over the palm and its resting point
+reported (``wall_thumb_fold``, :func:`handmimic.vision.thumb.wall_fold`).
 
 The little finger is tracked too (its candidates would otherwise lure the
 ring finger's filter) but is not reported and cannot cause a loss.
@@ -160,6 +162,12 @@ class FingertipTracker:
         open hands the tracker needed as restarts: order-swapped frames 25 -> 40 (frames 282-299),
         all four tips and no swap flagged 65.4 -> 63.0 % (bench_tracker --real, fold_bright on)."""
         return self.cfg.method == "refined" and (self.cfg.wall_refine or (self.bg is not None and self.bg.kind == "dark"))
+
+    def _wall_thumb_on(self) -> bool:
+        """Look for the lost thumb folded across the palm (``refined``, ``wall_thumb_fold``, on a
+        colour wall segmented by saturation: :func:`handmimic.vision.thumb.wall_fold`)?"""
+        return (self.cfg.method == "refined" and self.cfg.wall_thumb_fold and self.bg is not None
+                and self.bg.kind == "wall" and self.bg.skin == "sat")
 
     def _wall_sense(self) -> float | None:
         """The chirality an open hand found again must have (``refined``, ``wall_keep_sense``, on
@@ -583,6 +591,10 @@ class FingertipTracker:
                          {k: None if self.finger_lost.get(k) else (float(pos[k][0]), float(pos[k][1])) for k in POINTS},
                          windows=windows, candidates=per_window, measured={k: measured[k] for k in POINTS},
                          scale=hand.scale, radius=r)
+        if self._wall_thumb_on():
+            held = thumb.wall_fold(self, image, palm_now)
+            if held is not None:  # the lost thumb folded across the palm (wall_thumb_fold)
+                res.points["thumb"] = held
         res.extra = {"little": (float(pos["little"][0]), float(pos["little"][1])),
                      "palm": (float(pos["wrist"][0] - self._wrist_offset[0]),
                               float(pos["wrist"][1] - self._wrist_offset[1]))}
