@@ -19,6 +19,29 @@ def shared_data() -> Path:
 
 
 @pytest.fixture(scope="session")
+def real_video(shared_data):
+    """``frames(n)``: the first n frames (BGR) of the real-hand video; skips when it is absent."""
+    import cv2
+
+    video = shared_data / "dexretargeting_real_hand" / "human_hand_video.mp4"
+    if not video.is_file():
+        pytest.skip("the dexretargeting real-hand video is absent")
+
+    def frames(n: int) -> list:
+        cap = cv2.VideoCapture(str(video))
+        out = []
+        while len(out) < n:
+            ok, f = cap.read()
+            if not ok:
+                break
+            out.append(f)
+        cap.release()
+        return out
+
+    return frames
+
+
+@pytest.fixture(scope="session")
 def folded_pair():
     """A rendered stereo pair (ideal 640x480 rig, 100 mm baseline) of a hand 450 mm away with the
     index folded (MCP 75, PIP 95 deg): (rig, left, right, 3-D points, left px, right px) of the

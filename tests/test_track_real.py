@@ -139,20 +139,11 @@ def test_swap_checks_flag_a_swap_and_a_slide():
 
 
 @pytest.fixture(scope="module")
-def real_frames(shared_data):
-    folder = shared_data / "dexretargeting_real_hand"
-    video, npy = folder / "human_hand_video.mp4", folder / "human_joint_right.npy"
-    if not (video.is_file() and npy.is_file()):
-        pytest.skip("the dexretargeting real-hand video or its joints are absent")
-    cap = cv2.VideoCapture(str(video))
-    frames = []
-    while len(frames) < 200:
-        ok, f = cap.read()
-        if not ok:
-            break
-        frames.append(f)
-    cap.release()
-    return frames, np.load(npy)
+def real_frames(shared_data, real_video):
+    npy = shared_data / "dexretargeting_real_hand" / "human_joint_right.npy"
+    if not npy.is_file():
+        pytest.skip("the dexretargeting real-hand joints are absent")
+    return real_video(200), np.load(npy)
 
 
 def test_real_video_opening_tracked_without_swaps(real_frames):

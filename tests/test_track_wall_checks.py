@@ -47,26 +47,11 @@ def test_wall_check_periods_apply_on_a_saturation_wall_only(method, colour, expe
     assert tr._check_periods() == (5, 11)
 
 
-def _first_frames(shared_data, n):
-    video = shared_data / "dexretargeting_real_hand" / "human_hand_video.mp4"
-    if not video.is_file():
-        pytest.skip("the dexretargeting real-hand video is absent")
-    cap = cv2.VideoCapture(str(video))
-    frames = []
-    while len(frames) < n:
-        ok, f = cap.read()
-        if not ok:
-            break
-        frames.append(f)
-    cap.release()
-    return frames
-
-
 @pytest.mark.parametrize("every", [8, 20])
-def test_real_video_is_rechecked_that_often(shared_data, every):
+def test_real_video_is_rechecked_that_often(real_video, every):
     """While tracking the real video's first 100 frames the open hand is looked for at least
     every ``wall_open_check_every`` frames (sooner while a tip is lost, or on a restart)."""
-    frames = _first_frames(shared_data, 100)
+    frames = real_video(100)
     tr = FingertipTracker(TrackerConfig.from_dict({"wall_open_check_every": every}))
     checks, tracking = [], 0
     for f in frames:

@@ -14,24 +14,9 @@ from handmimic.vision.tracker import FingertipTracker, TrackerConfig
 TIP = np.array([708.0, 284.0])  # the folded thumb's tip in frames 17-30 (stills, +-6 px)
 
 
-def _frames(shared_data, n):
-    video = shared_data / "dexretargeting_real_hand" / "human_hand_video.mp4"
-    if not video.is_file():
-        pytest.skip("the dexretargeting real-hand video is absent")
-    cap = cv2.VideoCapture(str(video))
-    frames = []
-    while len(frames) < n:
-        ok, f = cap.read()
-        if not ok:
-            break
-        frames.append(f)
-    cap.release()
-    return frames
-
-
 @pytest.fixture(scope="module")
-def first_frames(shared_data):
-    return _frames(shared_data, 31)
+def first_frames(real_video):
+    return real_video(31)
 
 
 @pytest.mark.parametrize("on", [True, False])
