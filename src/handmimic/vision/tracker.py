@@ -150,10 +150,16 @@ class FingertipTracker:
         ``fold_settle_r``, ``pass_check``, ``fold_open_guard``, ``fold_bright``): on the dark
         background, anywhere with ``wall_refine``, or on a colour wall segmented by saturation
         with ``wall_refine_sat``?"""
-        if (self.cfg.method == "refined" and self.cfg.wall_refine_sat and self.bg is not None
-                and self.bg.kind == "wall" and self.bg.skin == "sat"):
+        if self.cfg.wall_refine_sat and self._sat_wall:
             return True  # a colour wall segmented by saturation: its outline is sharp enough (config.py)
         return self._more_dark
+
+    @property
+    def _sat_wall(self) -> bool:
+        """``refined`` on a colour wall segmented by saturation (``wall_skin: sat``): where
+        ``wall_refine_sat``, ``wall_thumb_fold`` and the ``wall_*_check_every`` keys act."""
+        return (self.cfg.method == "refined" and self.bg is not None and self.bg.kind == "wall"
+                and self.bg.skin == "sat")
 
     @property
     def _more_dark(self) -> bool:
@@ -166,8 +172,7 @@ class FingertipTracker:
     def _wall_thumb_on(self) -> bool:
         """Look for the lost thumb folded across the palm (``refined``, ``wall_thumb_fold``, on a
         colour wall segmented by saturation: :func:`handmimic.vision.thumb.wall_fold`)?"""
-        return (self.cfg.method == "refined" and self.cfg.wall_thumb_fold and self.bg is not None
-                and self.bg.kind == "wall" and self.bg.skin == "sat")
+        return self.cfg.wall_thumb_fold and self._sat_wall
 
     def _wall_sense(self) -> float | None:
         """The chirality an open hand found again must have (``refined``, ``wall_keep_sense``, on
@@ -183,8 +188,7 @@ class FingertipTracker:
         saturation (``refined``) ``wall_reinit_check_every``, ``wall_open_check_every`` where
         set (non-zero)."""
         cfg = self.cfg
-        if (cfg.method == "refined" and self.bg is not None and self.bg.kind == "wall"
-                and self.bg.skin == "sat"):
+        if self._sat_wall:
             return (cfg.wall_reinit_check_every or cfg.reinit_check_every,
                     cfg.wall_open_check_every or cfg.open_check_every)
         return cfg.reinit_check_every, cfg.open_check_every
@@ -306,6 +310,7 @@ class FingertipTracker:
         self._unfold_seen = {k: 0 for k in FIVE}
         self.spin = {k: 0.0 for k in FIVE}  # deg/frame: a folding finger's tip turns steadily
         self._fall: dict[str, float] = {}  # px/frame down its axis when last measured (_note_fall)
+        self._fold_idle: dict = {}  # name -> ((folded, lost, settle), fruitless searches in a row) (_fold_search)
         self._wrist_offset = hand.wrist - hand.palm_centre
         self._order_sign = hand_sense(hand.tips["thumb"], hand.tips["little"], hand.palm_centre)
         if self._sense0 is None:
@@ -663,27 +668,26 @@ class FingertipTracker:
         nothing on ``fold_idle_after`` of its frames in a row (speed; see TrackerConfig: by default
         a folded tip's settle search only, ``fold_idle_settle_only``). A skipped frame returns None,
         as a search that finds nothing does (its ``_fold_seen`` is None then already). The count
-        restarts when the finger's state (folded, lost) changes, and while the finger is above the
-        fold zone (no search is made there)."""
+        restarts at each (re)start (``_start``), when the finger's state (folded, lost) changes, and
+        while the finger is above the fold zone (no search is made there)."""
         cfg = self.cfg
         every, after = cfg.fold_idle_every, cfg.fold_idle_after
         if every <= 1 or (cfg.fold_idle_settle_only and not settle):
             return self._fold_candidate(image, name, pred, palm, lost, settle)
-        st = getattr(self, "_fold_idle_st", None)
-        if st is None or st[0] is not self.hand:
-            st = self._fold_idle_st = (self.hand, {})
+        st = self._fold_idle
         key = (bool(self.folded.get(name)), bool(lost), bool(settle))
-        k0, k = st[1].get(name, (key, 0))
+        k0, k = st.get(name, (key, 0))
         if k0 != key:
             k = 0
         if k >= after and (k - after) % every != every - 1:
-            st[1][name] = (key, k + 1)
+            st[name] = (key, k + 1)
             return None
         c = self._fold_candidate(image, name, pred, palm, lost, settle)
         searching = lost or settle or float((pred - palm) @ _rot(self.hand.directions[name], self._turn_est)) <= (
             cfg.fold_zone * self._reach[name] * self.hand.palm_radius)
-        st[1][name] = (key, k + 1 if searching and self._fold_seen.get(name) is None else 0)
+        st[name] = (key, k + 1 if searching and self._fold_seen.get(name) is None else 0)
         return c
+
     def _note_fall(self, vel: dict[str, np.ndarray]) -> None:
         """Each of index..little measured last frame: its speed down its axis relative to the
         palm (px/frame, the filter's velocity; ``fold_coast_band``), kept while it coasts."""
