@@ -369,12 +369,12 @@ def wall_fold(tr, image, palm: np.ndarray) -> tuple[float, float] | None:
     return None
 
 
-
 def _patch(image, uv, r: float):
-    """The grey patch of 2 tip radii around ``uv`` (float32), or None at the image's border."""
-    g = image if image.ndim == 2 else cv2.cvtColor(image, cv2.COLOR_BGR2GRAY)
+    """The grey patch of 2 tip radii around ``uv`` (float32), or None at the image's border. A
+    colour frame is converted on the patch only (the conversion is per pixel)."""
     h = int(round(2 * r))
     x, y = int(round(uv[0])), int(round(uv[1]))
-    if x - h < 0 or y - h < 0 or x + h + 1 > g.shape[1] or y + h + 1 > g.shape[0]:
+    if x - h < 0 or y - h < 0 or x + h + 1 > image.shape[1] or y + h + 1 > image.shape[0]:
         return None
-    return g[y - h:y + h + 1, x - h:x + h + 1].astype(np.float32)
+    g = image[y - h:y + h + 1, x - h:x + h + 1]
+    return (g if g.ndim == 2 else cv2.cvtColor(g, cv2.COLOR_BGR2GRAY)).astype(np.float32)
