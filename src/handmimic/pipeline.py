@@ -215,8 +215,8 @@ class Pipeline:
     def _solve_stereo(self, xyz: dict, uv_only: dict | None = None, folded=None):
         """Calibrate (first open-hand frames) then solve; returns (joints or None, ray tips).
 
-        folded : the fingers found folded in either view (their stereo depth is in doubt:
-        ``IKConfig.max_tip_residual_mm``)."""
+        folded : the set of fingers found folded in either view (their stereo depth is in doubt:
+        ``IKConfig.max_tip_residual_mm``), or None."""
         if self._need_calib:
             # §4.1: the hand is calibrated from the initial pose, which every
             # (re)initialisation starts from. A hand file keeps its lengths and
@@ -237,10 +237,7 @@ class Pipeline:
             return None, {}
         palm = self.palm.update(xyz) if self.palm is not None else None
         rays = self._rays(uv_only) if uv_only else None
-        if self.solver.config.max_tip_residual_mm is not None:
-            res = self.solver.solve(xyz, palm=palm, rays=rays, depth_doubt=set(folded or ()))
-        else:
-            res = self.solver.solve(xyz, palm=palm, rays=rays)
+        res = self.solver.solve(xyz, palm=palm, rays=rays, depth_doubt=folded)
         return dict(res.joints), res.ray_tips
 
     def _solve_mono(self, left_points: dict, shape):
@@ -327,8 +324,8 @@ class Pipeline:
                 # mono_method "ray": the solved model's tips on the left view's rays
                 human, ray_tips = self._solve_mono(left.points, frame.left.shape)
             else:
-                fold = [p for t in (self.left_tracker, self.right_tracker)
-                        for p, v in (getattr(t, "folded", None) or {}).items() if v]
+                fold = {p for t in (self.left_tracker, self.right_tracker)
+                        for p, v in (getattr(t, "folded", None) or {}).items() if v}
                 human, ray_tips = self._solve_stereo(xyz, uv_only, fold)
             if self.config.ray_xyz:
                 for p, (view, tip) in ray_tips.items():

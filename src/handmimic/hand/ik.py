@@ -608,8 +608,8 @@ class HandSolver:
             raise TypeError("HandSolver needs a HandCalibration (see handmimic.hand.calibration)")
         self.calibration = calibration
         self.config = config or IKConfig()
-        model = calibration.model
-        self._roots = {f: model.root_frame(f) for f in ("thumb",) + _LONG}
+        self.model = calibration.model  # the calibrated HandModel (hand/thumb_hidden.py reuses it)
+        self._roots = {f: self.model.root_frame(f) for f in ("thumb",) + _LONG}
         p = calibration.params
         self._long = {f: _Long(f, p.fingers[f].lengths, self.config) for f in _LONG}
         self._thumb = _Thumb(p.fingers["thumb"].lengths, p.fingers["thumb"].twist_deg, self.config)

@@ -434,7 +434,7 @@ def apply(pipe, human: dict, points: dict, right_points: dict | None) -> bool:
         rays = pipe._rays({"thumb": uv})["thumb"]
         cams = {v: pipe.rig.camera_center(v) for v in rays}
         pose = HandPose(solver._palm_R, np.asarray(solver._wrist, float))
-        out = refine(pipe.calibration.model, pose, human, rays, cams, q_prev)
+        out = refine(solver.model, pose, human, rays, cams, q_prev)
     if out is None:
         pipe._thumb_hidden_prev = [float(human[n]) for n in _THUMB]
         return False
