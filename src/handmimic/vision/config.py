@@ -475,11 +475,10 @@ class TrackerConfig:
             raise HandmimicError("tracker config: wall_thumb_fold_reach_min must be >= 0 and < wall_thumb_fold_reach_max")
         if self.wall_thumb_fold_low >= self.wall_thumb_fold_high:
             raise HandmimicError("tracker config: wall_thumb_fold_low must be < wall_thumb_fold_high")
-        for name in ("wall_thumb_fold_keep", "wall_thumb_fold_arrive_frames"):
+        for name, least in (("wall_thumb_fold_keep", 0), ("wall_thumb_fold_arrive_frames", 1)):
             v = getattr(self, name)
-            if int(v) != v or v < (1 if name == "wall_thumb_fold_arrive_frames" else 0):
-                raise HandmimicError(f"tracker config: {name} must be an integer >= "
-                                     f"{1 if name == 'wall_thumb_fold_arrive_frames' else 0}")
+            if int(v) != v or v < least:
+                raise HandmimicError(f"tracker config: {name} must be an integer >= {least}")
         if self.wall_thumb_fold_gate_r <= 0 or self.wall_thumb_fold_change <= 0:
             raise HandmimicError("tracker config: wall_thumb_fold_gate_r and wall_thumb_fold_change must be > 0")
         if not 0.0 < self.thumb_rim_fill <= 1.0:
