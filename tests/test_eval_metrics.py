@@ -78,3 +78,13 @@ def test_stereo_and_ray_points_are_counted_apart():
     assert e.mm_ray == [pytest.approx(20.0)]
     assert len(e.mm_stereo) == 7 and max(e.mm_stereo) == pytest.approx(5.0)
     assert sorted(e.mm) == sorted(e.mm_ray + e.mm_stereo)
+
+
+def test_hidden_thumb_points_are_not_counted_as_stereo():
+    truth = _truth(1)
+    track = copy.deepcopy(truth)
+    track[0]["points"]["thumb"]["xyz"] = [10.0, 20.0, 512.0]  # 12 mm off, the model's hidden thumb
+    track[0]["points"]["thumb"]["source"] = "hidden"
+    e = sequence_errors(track, truth)
+    assert e.mm_ray == [pytest.approx(12.0)]
+    assert max(e.mm_stereo) < 12.0 and len(e.mm_stereo) == len(e.mm) - 1

@@ -31,7 +31,9 @@ class SequenceErrors:
     px: list[float] = field(default_factory=list)   # 2-D fingertip errors, left view
     mm: list[float] = field(default_factory=list)   # 3-D fingertip errors (stereo and ray points)
     mm_stereo: list[float] = field(default_factory=list)  # of the stereo points only
-    mm_ray: list[float] = field(default_factory=list)  # of the tips solved on one view's ray
+    # of the tips the model placed: solved on one view's ray ("ray") or the hidden
+    # thumb's posterior (hand/thumb_hidden.py, "hidden"); neither is a triangulated point
+    mm_ray: list[float] = field(default_factory=list)
     deg: list[float] = field(default_factory=list)  # scored joint errors
     frames: int = 0
     tracked: int = 0
@@ -69,7 +71,7 @@ def sequence_errors(track: list[dict], truth: list[dict], points=TIPS,
                 err = float(np.linalg.norm(x - x_gt))
                 out.mm.append(err)
                 src = ((rec.get("points") or {}).get(name) or {}).get("source", "stereo")
-                (out.mm_ray if src == "ray" else out.mm_stereo).append(err)
+                (out.mm_stereo if src == "stereo" else out.mm_ray).append(err)
         hum, hum_gt = rec.get("human") or {}, gt.get("human") or {}
         for j in joints:
             if hum.get(j) is not None and hum_gt.get(j) is not None:

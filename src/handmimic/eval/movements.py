@@ -182,7 +182,7 @@ def format_movements(res: dict) -> str:
              + "".join(f", {k} {v}" for k, v in (res.get("render") or {}).items()),
              "",
              "| movement | success | paper | median px | median mm | median deg | p95 mm | p95 mm stereo "
-             "| ray pts | tracked | fails on |",
+             "| model pts | tracked | fails on |",
              "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|"]
     for r in res["rows"]:
         lines.append(f"| {r['movement']} | {r['success']:.0%} | {r['paper']:.0%} | {_f(r['median_px'])} | "
