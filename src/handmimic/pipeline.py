@@ -64,6 +64,12 @@ class PipelineConfig:
         7.88; of the 37 sequences failing on joints only it passes TI 4, IMR 2,
         13, 14. ``palm_strict``: 22 of 51 too (IMR +1, TIR -1), passes TIM 12,
         IMR 2, 5, 14.
+    palm_method : "fit" (:class:`~handmimic.hand.palm.PalmTracker`, the earlier behaviour) or
+        "map" (:class:`~handmimic.hand.palm.MapPalm`: the rigid fit regularised toward the
+        calibrated orientation, fingers gated by their flexion offset against it and by the
+        trackers' fold flags, so fingers that close together are not read as a palm tilt).
+        ``palm_strict``/``palm_max_residual_mm`` apply to "fit" only.
+    palm_gate_mm, palm_prior_mm2 : MapPalm's ``gate_mm`` and ``prior_mm2`` ("map" only).
     ray_xyz : a tip without a stereo point that the IK solved on one view's camera
         ray (``IKConfig.ray_solve``) gets that solved tip as its ``xyz``, marked
         ``"source": "ray"`` (stereo points are ``"stereo"``); False leaves it null.
@@ -82,6 +88,9 @@ class PipelineConfig:
     palm_translation: str = "fit"
     palm_strict: bool = False
     palm_max_residual_mm: float | None = None
+    palm_method: str = "fit"
+    palm_gate_mm: float = 10.0
+    palm_prior_mm2: float = 500.0
     ray_xyz: bool = True
     thumb_hidden: bool = True
     tracker: Any = None
@@ -95,6 +104,10 @@ class PipelineConfig:
             raise ValueError(f"mono_method must be 'paper' or 'ray', not {self.mono_method!r}")
         if self.palm_translation not in ("fit", "wrist"):
             raise ValueError(f"palm_translation must be 'fit' or 'wrist', not {self.palm_translation!r}")
+        if self.palm_method not in ("fit", "map"):
+            raise ValueError(f"palm_method must be 'fit' or 'map', not {self.palm_method!r}")
+        if not self.palm_gate_mm > 0 or not self.palm_prior_mm2 >= 0:
+            raise ValueError("palm_gate_mm must be > 0 and palm_prior_mm2 >= 0")
 
     @classmethod
     def from_dict(cls, d: dict | None) -> "PipelineConfig":
@@ -115,6 +128,9 @@ class PipelineConfig:
                        palm_strict=bool(d.get("palm_strict", False)),
                        palm_max_residual_mm=(None if d.get("palm_max_residual_mm") is None
                                              else float(d["palm_max_residual_mm"])),
+                       palm_method=str(d.get("palm_method", "fit")),
+                       palm_gate_mm=float(d.get("palm_gate_mm", 10.0)),
+                       palm_prior_mm2=float(d.get("palm_prior_mm2", 500.0)),
                        ray_xyz=bool(d.get("ray_xyz", True)),
                        thumb_hidden=bool(d.get("thumb_hidden", True)),
                        tracker=TrackerConfig.from_dict(d.get("tracker") or {}),
@@ -195,7 +211,12 @@ class Pipeline:
         self.calibration = calibration
         self.solver = HandSolver(calibration, self.config.ik or IKConfig())
         self.palm = None
-        if self.config.palm_tracking:
+        if self.config.palm_tracking and self.config.palm_method == "map":
+            from handmimic.hand.palm import MapPalm
+
+            self.palm = MapPalm(calibration, gate_mm=self.config.palm_gate_mm,
+                                prior_mm2=self.config.palm_prior_mm2)
+        elif self.config.palm_tracking:
             from handmimic.hand.palm import PalmTracker
 
             self.palm = PalmTracker(calibration, translation=self.config.palm_translation,
@@ -235,7 +256,10 @@ class Pipeline:
                 log.info("hand calibrated from %d open-hand frames", len(self._calib_xyz))
         if self.solver is None:
             return None, {}
-        palm = self.palm.update(xyz) if self.palm is not None else None
+        palm = None
+        if self.palm is not None:
+            # MapPalm leaves out the tips the trackers found folded (the earlier PalmTracker does not)
+            palm = self.palm.update(xyz, folded) if getattr(self.palm, "uses_folded", False) else self.palm.update(xyz)
         rays = self._rays(uv_only) if uv_only else None
         res = self.solver.solve(xyz, palm=palm, rays=rays, depth_doubt=folded)
         return dict(res.joints), res.ray_tips

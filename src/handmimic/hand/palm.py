@@ -198,3 +198,121 @@ class PalmTracker:
             if angle <= self.max_turn:
                 self.R = dR @ self.calibration.palm_R
         return HandPose(self.R, w)
+
+
+class MapPalm(PalmTracker):
+    """The palm's pose as a MAP estimate: a rigid fit regularised toward the calibrated orientation,
+    with fingers entering it by how well an open finger explains them (``palm_method: map``).
+
+    Why (session 5, issue 4/6): :class:`PalmTracker` decides "open" against the last pose, so
+    fingers that close together (I+M+R) pass its tests frame after frame and the fit follows them:
+    on the 17-movement benchmark (seeds 0-2) its last-frame palm was 23-25 deg off the truth in IMR
+    seeds 0-2 and 18-27 in TMR 1-2 / TIM 2. Here the palm is judged against the *prior*, which does
+    not move with the fingers:
+
+    * Gate. A long finger flexes only toward the palm's front (MCP-FE >= 0, eq. 6): its tip moves
+      along the palm normal ``n`` (palm +z), 13.5 mm per 10 deg of MCP flexion, while its distance
+      from the wrist changes by < 1 mm (which is why the wrist-distance test cannot see a closing
+      finger). So each tip's *flexion offset* ``d = n . ((p - w) - R_ref P_open)`` (the seen tip
+      relative to the wrist point ``w``, against the calibrated open finger in the calibrated
+      orientation ``R_ref``: both translation-free) measures how far the finger has closed; a palm
+      pitch moves it too (~3 mm/deg at the tips), so drift of a few deg passes. A tip enters the fit
+      with weight 1 while ``d <= gate_mm``, 0 beyond ``2 gate_mm`` (linear between); a negative
+      ``d`` (the tip behind the open plane) no flexion explains, so it counts as open. The thumb
+      (which closes across the palm) uses its distance from its open place instead. Tips the
+      trackers flag as folded in either view are left out.
+    * Fit. Weighted Kabsch of the gated tips and the wrist point (weight ``wrist_weight``) with a
+      prior ``prior_mm2 * tr(R^T R_ref)`` added to the cross-covariance: a rotation ``a`` from
+      ``R_ref`` costs ``2 prior_mm2 a^2`` (a in rad) in the fit's squared mm: with the default
+      2000 mm^2 a 4 deg turn costs what a 4.4 mm miss of one tip does.
+    * Without a gated tip the orientation is held and the origin follows the wrist point
+      (with ``follow_mm`` of dead band), as in :class:`PalmTracker`.
+
+    Limitation: a real pitch of the palm toward its front of more than ~``gate_mm / 3`` deg, kept
+    for good, is not followed (every finger then looks closed): the orientation holds there.
+    """
+
+    uses_folded = True  # the pipeline passes the trackers' fold flags to update()
+
+    def __init__(self, calibration, gate_mm: float = 10.0, prior_mm2: float = 500.0,
+                 prior_to: str = "calibrated", **kw):
+        kw.setdefault("translation", "fit")
+        super().__init__(calibration, **kw)
+        if gate_mm <= 0 or prior_mm2 < 0:
+            raise ValueError("MapPalm needs gate_mm > 0 and prior_mm2 >= 0")
+        self.gate_mm = float(gate_mm)
+        self.prior_mm2 = float(prior_mm2)
+        if prior_to not in ("calibrated", "last"):
+            raise ValueError(f"MapPalm prior_to must be 'calibrated' or 'last', not {prior_to!r}")
+        self.prior_to = prior_to
+        self.weights: dict[str, float] = {}  # the last frame's gate weights (for diagnostics/tests)
+
+    def _gate(self, f: str, p: np.ndarray, w: np.ndarray | None, pose=None) -> float:
+        """The weight (0..1) of tip ``p`` of finger ``f`` in the fit (see the class docstring)."""
+        R0 = self.calibration.palm_R
+        if f == "thumb" or w is None:
+            # distance from where a pose puts the open tip: the long fingers' fit of this frame
+            # when there is one (a turned hand moves the thumb tip 15 mm per 10 deg), else the
+            # prior orientation at the held origin
+            R, t = pose if pose is not None else (R0, self.t if w is None else w + self._delta)
+            d = float(np.linalg.norm(p - (R @ self._P[f] + t)))
+        else:
+            d = float(R0[:, 2] @ (p - w) - R0[:, 2] @ (R0 @ self._P[f]))
+        return float(np.clip(2.0 - d / self.gate_mm, 0.0, 1.0))
+
+    def update(self, xyz: dict, folded=None) -> HandPose:
+        """This frame's palm pose. xyz: name -> (3,) mm or None; folded: fingers flagged folded in a view."""
+        folded = set(folded or ())
+        w = xyz.get("wrist")
+        w = None if w is None else np.asarray(w, float)
+        src, dst, wt = [], [], []
+        self.weights = {}
+        seen = {f: np.asarray(xyz[f], float) for f in self._fingers
+                if xyz.get(f) is not None and f not in folded}
+        for f, p in seen.items():
+            if f == "thumb":
+                continue
+            g = self._gate(f, p, w)
+            self.weights[f] = g
+            if g > 0:
+                src.append(self._P[f])
+                dst.append(p)
+                wt.append(g)
+        if "thumb" in seen:
+            pose = None
+            if src:
+                R, ma, mb = self._fit_prior(src, dst, wt, w)
+                pose = (R, mb - R @ ma)
+            g = self._gate("thumb", seen["thumb"], w, pose)
+            self.weights["thumb"] = g
+            if g > 0:
+                src.append(self._P["thumb"])
+                dst.append(seen["thumb"])
+                wt.append(g)
+        if src:
+            R, ma, mb = self._fit_prior(src, dst, wt, w)
+            self.R, self.t = R, mb - R @ ma
+            if w is not None:
+                self._delta = self.t - w
+            return HandPose(self.R, self.t)
+        if w is not None:
+            e = w + self._delta - self.t
+            n = float(np.linalg.norm(e))
+            if n > self.follow_mm:
+                self.t = self.t + e * (1.0 - self.follow_mm / n)
+        return HandPose(self.R, self.t)
+
+    def _fit_prior(self, src, dst, wt, w):
+        """Weighted Kabsch with the rotation prior toward the calibrated orientation (see the class)."""
+        src, dst, wt = list(src), list(dst), list(wt)
+        if w is not None:
+            src.append(np.zeros(3))
+            dst.append(w)
+            wt.append(self.wrist_weight)
+        A, B, W = np.asarray(src), np.asarray(dst), np.asarray(wt, float)[:, None]
+        ma, mb = (W * A).sum(0) / W.sum(), (W * B).sum(0) / W.sum()
+        R_prior = self.calibration.palm_R if self.prior_to == "calibrated" else self.R
+        H = ((B - mb) * W).T @ (A - ma) + self.prior_mm2 * R_prior
+        U, _, Vt = np.linalg.svd(H)
+        R = U @ np.diag([1.0, 1.0, np.sign(np.linalg.det(U @ Vt))]) @ Vt
+        return R, ma, mb
