@@ -83,7 +83,7 @@ def test_a_truly_turning_open_hand_is_followed(rot):
         est = tr.update(model.points(zero_joints(), pose))
     assert _angle(est.R, (turn @ pose0.R)) < 2.5
     assert np.linalg.norm(est.t - pose.t) < 4.0
-    assert all(v == pytest.approx(1.0) for v in tr.weights.values())  # every finger in the fit
+    assert all(v >= 0.5 for v in tr.weights.values())  # every finger in the fit (8 deg back: 0.9)
     # without a prior it is the exact rigid fit
     exact = MapPalm(cal, prior_mm2=0.0).update(model.points(zero_joints(), pose))
     assert _angle(exact.R, pose.R) < 1e-3 and np.linalg.norm(exact.t - pose.t) < 1e-6
@@ -106,7 +106,7 @@ def test_folded_flags_leave_a_finger_out_and_no_tip_holds_the_pose():
 def test_config_keys_and_errors():
     c = PipelineConfig.from_dict({"palm_method": "map", "palm_gate_mm": 12, "palm_prior_mm2": 100})
     assert (c.palm_method, c.palm_gate_mm, c.palm_prior_mm2) == ("map", 12.0, 100.0)
-    assert PipelineConfig().palm_method == "fit"
+    assert PipelineConfig().palm_method == "map" and PipelineConfig.from_dict({}).palm_method == "map"
     with pytest.raises(HandmimicError, match="palm_method"):
         PipelineConfig.from_dict({"palm_method": "magic"})
     with pytest.raises(HandmimicError, match="palm_gate_mm"):
@@ -114,3 +114,17 @@ def test_config_keys_and_errors():
     cal, _, _ = _setup()
     with pytest.raises(ValueError):
         MapPalm(cal, gate_mm=-1.0)
+
+
+def test_a_wrong_point_far_behind_the_palm_is_left_out():
+    """A 3-D tip 60 mm behind the open plane (a wrong stereo match) no pitch of a few deg explains:
+    its weight is 0 and the palm stays put; two such points with the others hidden do not turn it."""
+    cal, model, pose0 = _setup()
+    tr = MapPalm(cal)
+    pts = model.points(zero_joints(), pose0)
+    back = -60.0 * pose0.R[:, 2]  # palm -z: away from the palm's front
+    est = tr.update({**pts, "index": pts["index"] + back})
+    assert tr.weights["index"] == 0.0
+    assert _angle(est.R, pose0.R) < 0.5
+    est = tr.update({"wrist": pts["wrist"], "index": pts["index"] + back, "middle": pts["middle"] + back})
+    assert _angle(est.R, pose0.R) < 0.5

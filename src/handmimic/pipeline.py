@@ -64,11 +64,19 @@ class PipelineConfig:
         7.88; of the 37 sequences failing on joints only it passes TI 4, IMR 2,
         13, 14. ``palm_strict``: 22 of 51 too (IMR +1, TIR -1), passes TIM 12,
         IMR 2, 5, 14.
-    palm_method : "fit" (:class:`~handmimic.hand.palm.PalmTracker`, the earlier behaviour) or
-        "map" (:class:`~handmimic.hand.palm.MapPalm`: the rigid fit regularised toward the
-        calibrated orientation, fingers gated by their flexion offset against it and by the
-        trackers' fold flags, so fingers that close together are not read as a palm tilt).
-        ``palm_strict``/``palm_max_residual_mm`` apply to "fit" only.
+    palm_method : "map" (the default, :class:`~handmimic.hand.palm.MapPalm`: the rigid fit
+        regularised toward the calibrated orientation, fingers gated by their flexion offset
+        against it and by the trackers' fold flags, so fingers that close together are not read
+        as a palm tilt) or "fit" (:class:`~handmimic.hand.palm.PalmTracker`, the earlier
+        behaviour; ``palm_translation``, ``palm_strict`` and ``palm_max_residual_mm`` apply to it
+        only). Measured (session 5, on the same tracker outputs; last-frame palm error against the
+        truth, median over the 3-4-finger movements TIM TIR IMR TMR TIMR CH): seeds 0-2 x 17:
+        29 -> 30 of 51 pass, palm 13.2 -> 4.3 deg; held-out seeds 3-5: 19 -> 21 (no sequence
+        lost), 11.9 -> 3.5 deg; ``--vary-look --noise 8`` seeds 0-1: 16 -> 18 of 34 (none lost),
+        13.8 -> 4.3 deg. The other movements' palm: median 1.2 -> 1.5 deg (the prior's pull and a
+        forward-pitched hand's fingers gated out). For reference ``palm_tracking: False``: 25,
+        19 and 16 pass; the true palm pose swapped in (TIM TIR IMR TMR TIMR CH, seeds 0-2): 5 of
+        18 against 3 (fit), 6 (fixed) and 7 (map): the rest fail on the fingers' own points.
     palm_gate_mm, palm_prior_mm2 : MapPalm's ``gate_mm`` and ``prior_mm2`` ("map" only).
     ray_xyz : a tip without a stereo point that the IK solved on one view's camera
         ray (``IKConfig.ray_solve``) gets that solved tip as its ``xyz``, marked
@@ -88,7 +96,7 @@ class PipelineConfig:
     palm_translation: str = "fit"
     palm_strict: bool = False
     palm_max_residual_mm: float | None = None
-    palm_method: str = "fit"
+    palm_method: str = "map"
     palm_gate_mm: float = 10.0
     palm_prior_mm2: float = 500.0
     ray_xyz: bool = True
@@ -128,7 +136,7 @@ class PipelineConfig:
                        palm_strict=bool(d.get("palm_strict", False)),
                        palm_max_residual_mm=(None if d.get("palm_max_residual_mm") is None
                                              else float(d["palm_max_residual_mm"])),
-                       palm_method=str(d.get("palm_method", "fit")),
+                       palm_method=str(d.get("palm_method", "map")),
                        palm_gate_mm=float(d.get("palm_gate_mm", 10.0)),
                        palm_prior_mm2=float(d.get("palm_prior_mm2", 500.0)),
                        ray_xyz=bool(d.get("ray_xyz", True)),

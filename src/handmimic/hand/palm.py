@@ -217,8 +217,11 @@ class MapPalm(PalmTracker):
       relative to the wrist point ``w``, against the calibrated open finger in the calibrated
       orientation ``R_ref``: both translation-free) measures how far the finger has closed; a palm
       pitch moves it too (~3 mm/deg at the tips), so drift of a few deg passes. A tip enters the fit
-      with weight 1 while ``d <= gate_mm``, 0 beyond ``2 gate_mm`` (linear between); a negative
-      ``d`` (the tip behind the open plane) no flexion explains, so it counts as open. The thumb
+      with weight 1 while ``d <= gate_mm``, 0 beyond ``2 gate_mm`` (linear between); a tip behind
+      the open plane no flexion explains (a palm pitched back: 6 deg moves the tips ~19 mm), so it
+      counts as open down to ``-2.5 gate_mm`` and not below ``-3.5 gate_mm`` (a wrong 3-D point:
+      vary-look, noise 8, IR seed 1 and TIM seed 1 turned the palm 53-67 deg for a few frames
+      without this bound and ``max_turn_deg``, which MapPalm keeps from PalmTracker). The thumb
       (which closes across the palm) uses its distance from its open place instead. Tips the
       trackers flag as folded in either view are left out.
     * Fit. Weighted Kabsch of the gated tips and the wrist point (weight ``wrist_weight``) with a
@@ -258,6 +261,9 @@ class MapPalm(PalmTracker):
             d = float(np.linalg.norm(p - (R @ self._P[f] + t)))
         else:
             d = float(R0[:, 2] @ (p - w) - R0[:, 2] @ (R0 @ self._P[f]))
+            if d < 0:
+                # behind the open plane: a palm pitched back (6 deg: -19 mm), or far behind it a wrong point
+                d = -d - 1.5 * self.gate_mm
         return float(np.clip(2.0 - d / self.gate_mm, 0.0, 1.0))
 
     def update(self, xyz: dict, folded=None) -> HandPose:
@@ -291,10 +297,13 @@ class MapPalm(PalmTracker):
                 wt.append(g)
         if src:
             R, ma, mb = self._fit_prior(src, dst, wt, w)
-            self.R, self.t = R, mb - R @ ma
-            if w is not None:
-                self._delta = self.t - w
-            return HandPose(self.R, self.t)
+            dR = R @ self.calibration.palm_R.T
+            if np.arccos(np.clip((np.trace(dR) - 1) / 2, -1, 1)) <= self.max_turn:
+                self.R, self.t = R, mb - R @ ma
+                if w is not None:
+                    self._delta = self.t - w
+                return HandPose(self.R, self.t)
+            # a turn beyond max_turn_deg is not believed (a wrong point): hold, as below
         if w is not None:
             e = w + self._delta - self.t
             n = float(np.linalg.norm(e))
