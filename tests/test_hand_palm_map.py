@@ -109,6 +109,11 @@ def test_config_keys_and_errors():
     assert PipelineConfig().palm_method == "map" and PipelineConfig.from_dict({}).palm_method == "map"
     with pytest.raises(HandmimicError, match="palm_method"):
         PipelineConfig.from_dict({"palm_method": "magic"})
+    # a setting of the earlier tracker selects it when no method is given, and is an error with "map"
+    assert PipelineConfig.from_dict({"palm_strict": True}).palm_method == "fit"
+    assert PipelineConfig(palm_translation="wrist").palm_method == "fit"
+    with pytest.raises(HandmimicError, match="palm_max_residual_mm apply to palm_method 'fit' only"):
+        PipelineConfig.from_dict({"palm_method": "map", "palm_max_residual_mm": 3})
     with pytest.raises(HandmimicError, match="palm_gate_mm"):
         PipelineConfig.from_dict({"palm_gate_mm": 0})
     cal, _, _ = _setup()

@@ -64,12 +64,12 @@ class PipelineConfig:
         7.88; of the 37 sequences failing on joints only it passes TI 4, IMR 2,
         13, 14. ``palm_strict``: 22 of 51 too (IMR +1, TIR -1), passes TIM 12,
         IMR 2, 5, 14.
-    palm_method : "map" (the default, :class:`~handmimic.hand.palm.MapPalm`: the rigid fit
+    palm_method : "map" (the default unless a "fit"-only setting below is given, :class:`~handmimic.hand.palm.MapPalm`: the rigid fit
         regularised toward the calibrated orientation, fingers gated by their flexion offset
         against it and by the trackers' fold flags, so fingers that close together are not read
         as a palm tilt) or "fit" (:class:`~handmimic.hand.palm.PalmTracker`, the earlier
-        behaviour; ``palm_translation``, ``palm_strict`` and ``palm_max_residual_mm`` apply to it
-        only). Measured (session 5, on the same tracker outputs; last-frame palm error against the
+        behaviour; ``palm_translation: wrist``, ``palm_strict`` and ``palm_max_residual_mm`` apply
+        to it only and select it when ``palm_method`` is not given; with "map" they are an error). Measured (session 5, on the same tracker outputs; last-frame palm error against the
         truth, median over the 3-4-finger movements TIM TIR IMR TMR TIMR CH): seeds 0-2 x 17:
         29 -> 30 of 51 pass, palm 13.2 -> 4.3 deg; held-out seeds 3-5: 19 -> 21 (no sequence
         lost), 11.9 -> 3.5 deg; ``--vary-look --noise 8`` seeds 0-1: 16 -> 18 of 34 (none lost),
@@ -96,7 +96,7 @@ class PipelineConfig:
     palm_translation: str = "fit"
     palm_strict: bool = False
     palm_max_residual_mm: float | None = None
-    palm_method: str = "map"
+    palm_method: str | None = None
     palm_gate_mm: float = 10.0
     palm_prior_mm2: float = 500.0
     ray_xyz: bool = True
@@ -112,6 +112,14 @@ class PipelineConfig:
             raise ValueError(f"mono_method must be 'paper' or 'ray', not {self.mono_method!r}")
         if self.palm_translation not in ("fit", "wrist"):
             raise ValueError(f"palm_translation must be 'fit' or 'wrist', not {self.palm_translation!r}")
+        fit_only = [k for k, on in (("palm_strict", self.palm_strict),
+                                    ("palm_max_residual_mm", self.palm_max_residual_mm is not None),
+                                    ("palm_translation", self.palm_translation != "fit")) if on]
+        if self.palm_method is None:
+            # not given: "map", unless a setting of the earlier tracker asks for it
+            self.palm_method = "fit" if fit_only else "map"
+        elif self.palm_method == "map" and fit_only:
+            raise ValueError(f"{', '.join(fit_only)} apply to palm_method 'fit' only, not 'map'")
         if self.palm_method not in ("fit", "map"):
             raise ValueError(f"palm_method must be 'fit' or 'map', not {self.palm_method!r}")
         if not self.palm_gate_mm > 0 or not self.palm_prior_mm2 >= 0:
@@ -136,7 +144,7 @@ class PipelineConfig:
                        palm_strict=bool(d.get("palm_strict", False)),
                        palm_max_residual_mm=(None if d.get("palm_max_residual_mm") is None
                                              else float(d["palm_max_residual_mm"])),
-                       palm_method=str(d.get("palm_method", "map")),
+                       palm_method=None if d.get("palm_method") is None else str(d["palm_method"]),
                        palm_gate_mm=float(d.get("palm_gate_mm", 10.0)),
                        palm_prior_mm2=float(d.get("palm_prior_mm2", 500.0)),
                        ray_xyz=bool(d.get("ray_xyz", True)),
