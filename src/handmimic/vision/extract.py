@@ -38,6 +38,7 @@ from dataclasses import dataclass, field
 import cv2
 import numpy as np
 
+from handmimic.vision import fastmatch
 from handmimic.vision.config import TrackerConfig
 from handmimic.vision.templates import Template, template_bank
 
@@ -311,6 +312,7 @@ class Extractor:
         # loop over response_peaks. The same candidates either way (tests/test_vision_speed_equivalence.py)
         self.batched = True
         self._dirs: dict[float, list[tuple[float, float]]] = {}
+        self._imgs: dict[int, tuple] = {}  # id(bank) -> (bank, its template images) (_images)
         # rim_tips' default: True the FFT responses (_rim_responses), False one cv2.matchTemplate per
         # half-ring. False (speed): with OpenCV 5.1 / IPP the 8 matchTemplate calls took 1.12 ms a
         # thumb window against 1.48 ms for the FFT (TIMR and T s0, 57 windows, the same rim tips)
@@ -323,6 +325,14 @@ class Extractor:
             b = template_bank(key, self.cfg.orientations, self.cfg.margin_r)
             self._banks[key] = b
         return b
+
+    def _images(self, bank) -> list[np.ndarray]:
+        """The template images of ``bank`` (a template_bank or rim_bank list), one list per bank
+        (fastmatch caches the templates' statistics by their identity)."""
+        v = self._imgs.get(id(bank))
+        if v is None or v[0] is not bank:
+            v = self._imgs[id(bank)] = (bank, [t.image if isinstance(t, Template) else t[1] for t in bank])
+        return v[1]
 
     def work_scale(self, side: float) -> float:
         """Resampling factor (<= 1) of a window of ``side`` px."""
@@ -364,10 +374,13 @@ class Extractor:
         peaks: list[Peak] = []
         if self.batched:
             # every template's response into one stack, the peaks of all in one labelling
-            resps = np.empty((len(bank), work.shape[0] - th + 1, work.shape[1] - th + 1), np.float32)
-            for ti, t in enumerate(bank):
-                cv2.matchTemplate(work, t.image, cv2.TM_CCOEFF_NORMED, resps[ti])
-            found = stack_peaks(resps, cfg.min_score, cfg.rel_threshold, cfg.peaks_per_response)
+            # (fastmatch: the TM_CCOEFF_NORMED normalisation once for all templates, and the peaks
+            # in one compiled loop; the same values bit for bit, speed)
+            resps = fastmatch.match_stack(work, self._images(bank))
+            if fastmatch.enabled():
+                found = fastmatch.stack_peaks(resps, cfg.min_score, cfg.rel_threshold, cfg.peaks_per_response)
+            else:
+                found = stack_peaks(resps, cfg.min_score, cfg.rel_threshold, cfg.peaks_per_response)
         else:  # the reference path: one response at a time (the same peaks)
             found = []
             for ti, t in enumerate(bank):
@@ -534,7 +547,8 @@ class Extractor:
         if self.rim_fft if batched is None else batched:
             resps = self._rim_responses(bh)
         else:  # the reference: one cv2.matchTemplate per orientation
-            resps = np.stack([cv2.matchTemplate(bh, t, cv2.TM_CCOEFF_NORMED) for _, t in bank])
+            # (the same values as np.stack of the 8 calls, the normalisation shared: fastmatch)
+            resps = fastmatch.match_stack(bh, self._images(bank))
         resp = resps.max(axis=0)  # (the orientation is looked up at the few peaks only)
         out: list[Candidate] = []
         sup = max(1, int(round(r)))

@@ -1,0 +1,269 @@
+"""Faster, bit-identical kernels of the §3.2 extraction (speed, issues #3 and #6).
+
+* :func:`match_stack`: ``cv2.matchTemplate(img, t, TM_CCOEFF_NORMED)`` for several templates
+  of one size on one image. OpenCV computes TM_CCOEFF_NORMED as the plain cross-correlation
+  (the very TM_CCORR result: ``matchTemplate`` runs the same ``crossCorr`` / IPP call for both)
+  followed by a normalisation from the image's integral images, in double; each call
+  recomputes the integrals. Here the TM_CCORR responses come from cv2 and the normalisation,
+  with its arithmetic written out in the same order (OpenCV's ``common_matchTemplate``: the
+  window sums ``p0 - p1 - p2 + p3``, the flat-window rule, the 1.125 clamp), runs once for all
+  templates. The same float32 values, bit for bit (checked on every window of the TIMR and T
+  runs: 8 half-rings x 113 windows, 5 templates x 1484 windows, tests/test_vision_fastmatch.py).
+* :func:`stack_peaks`: :func:`handmimic.vision.extract.stack_peaks` (the peaks of each
+  response in unconnected regions of its adaptive threshold) as one compiled loop: the same
+  regions (8-connected), maxima (the first in raster order among equals), order and sub-pixel
+  arithmetic, in double.
+
+Both need numba (``cache=True``: compiled once per machine into ``__pycache__``; the first
+call of a fresh cache costs about 2-4 s, later processes load it in ~0.1 s); without numba
+(``HAVE_NUMBA`` False) the callers keep their cv2 / NumPy code.
+"""
+
+from __future__ import annotations
+
+import math
+
+import cv2
+import numpy as np
+
+try:  # pragma: no cover - the import itself
+    import numba as _nb
+    HAVE_NUMBA = True
+except Exception:  # pragma: no cover - numba is a declared dependency; keep working without it
+    _nb = None
+    HAVE_NUMBA = False
+
+__all__ = ["HAVE_NUMBA", "match_stack", "stack_peaks", "enabled"]
+
+_FLT_EPS = 1.1920928955078125e-07  # FLT_EPSILON, as OpenCV's flat-window rule uses it
+_ENABLED = [True]
+
+
+def enabled() -> bool:
+    """Are the compiled kernels used (numba present, and not switched off by :func:`use`)?"""
+    return HAVE_NUMBA and _ENABLED[0]
+
+
+def use(on: bool) -> None:
+    """Switch the compiled kernels on or off (tests and benchmarks compare the two paths)."""
+    _ENABLED[0] = bool(on)
+
+
+def _jit(f):
+    return _nb.njit(cache=True, nogil=True)(f) if HAVE_NUMBA else f
+
+
+@_jit
+def _normed(cc, s1, s2, tm, tnorm, n, out):  # pragma: no cover - compiled
+    """OpenCV's common_matchTemplate for TM_CCOEFF_NORMED, one channel, for the T responses
+    ``cc`` (T, h, w) float32 of TM_CCORR at once; ``s1``, ``s2``: the image's integral and
+    squared integral (double); ``tm``, ``tnorm``: each template's mean and norm as OpenCV
+    computes them; ``n``: the template side. Writes ``out`` (may be ``cc``)."""
+    T, h, w = cc.shape
+    inv = 1.0 / (n * n)
+    for i in range(h):
+        for j in range(w):
+            t = s1[i, j] - s1[i, j + n] - s1[i + n, j] + s1[i + n, j + n]
+            q = s2[i, j] - s2[i, j + n] - s2[i + n, j] + s2[i + n, j + n]
+            wm2 = t * t
+            wm2 *= inv
+            diff2 = q - wm2
+            if diff2 < 0.0:
+                diff2 = 0.0
+            lim = 10 * _FLT_EPS * q
+            if lim > 0.5:
+                lim = 0.5
+            sd = 0.0 if diff2 <= lim else math.sqrt(diff2)
+            for k in range(T):
+                num = np.float64(cc[k, i, j]) - t * tm[k]
+                den = sd * tnorm[k]
+                a = abs(num)
+                if a < den:
+                    num = num / den
+                elif a < den * 1.125:
+                    num = 1.0 if num > 0 else -1.0
+                else:
+                    num = 0.0
+                out[k, i, j] = np.float32(num)
+    return out
+
+
+_TPL: dict = {}  # id(first template) -> (templates, means, norms): OpenCV's template statistics
+
+
+def _stats(templates):
+    key = tuple(id(t) for t in templates)
+    v = _TPL.get(key)
+    if v is None or any(a is not b for a, b in zip(v[0], templates)):
+        if len(_TPL) > 256:
+            _TPL.clear()
+        n = templates[0].shape[0]
+        inv = 1.0 / (n * templates[0].shape[1])
+        tm, tn = [], []
+        for t in templates:
+            mean, sdv = cv2.meanStdDev(t)
+            norm = float(sdv[0, 0]) * float(sdv[0, 0])
+            tm.append(float(mean[0, 0]))
+            # (norm < DBL_EPSILON: OpenCV returns all ones; such a template takes cv2's own path)
+            tn.append(math.sqrt(norm) / math.sqrt(inv) if norm >= 2.220446049250313e-16 else -1.0)
+        v = (list(templates), np.array(tm), np.array(tn))
+        _TPL[key] = v
+    return v
+
+
+def match_stack(img: np.ndarray, templates, out: np.ndarray | None = None) -> np.ndarray:
+    """``np.stack([cv2.matchTemplate(img, t, cv2.TM_CCOEFF_NORMED) for t in templates])``, the
+    same float32 values: (T, H - n + 1, W - m + 1). ``img``: float32 (H, W); ``templates``:
+    float32 arrays of one square size n x n (m = n), each no larger than ``img``; ``out``: an
+    optional C-contiguous float32 array of that shape to fill."""
+    H, W = img.shape
+    n = templates[0].shape[0]
+    shape = (len(templates), H - n + 1, W - n + 1)
+    if out is None:
+        out = np.empty(shape, np.float32)
+    square = all(t.shape == (n, n) for t in templates)
+    if not enabled() or not square or img.dtype != np.float32:
+        for k, t in enumerate(templates):
+            cv2.matchTemplate(img, t, cv2.TM_CCOEFF_NORMED, out[k])
+        return out
+    _, tm, tn = _stats(templates)
+    if (tn < 0).any():
+        for k, t in enumerate(templates):
+            cv2.matchTemplate(img, t, cv2.TM_CCOEFF_NORMED, out[k])
+        return out
+    for k, t in enumerate(templates):
+        cv2.matchTemplate(img, t, cv2.TM_CCORR, out[k])
+    s1, s2 = cv2.integral2(img, sdepth=cv2.CV_64F)
+    return _normed(out, s1, s2, tm, tn, n, out)
+
+
+@_jit
+def _sub(r, i, j):  # pragma: no cover - compiled
+    """extract._subpixel: the parabola vertex through the 3x3 neighbourhood, in double."""
+    h, w = r.shape
+    dx = 0.0
+    dy = 0.0
+    if 0 < j < w - 1:
+        a = np.float64(r[i, j - 1])
+        b = np.float64(r[i, j])
+        c = np.float64(r[i, j + 1])
+        den = a - 2 * b + c
+        if den < 0:
+            x = 0.5 * (a - c) / den
+            dx = min(0.5, max(-0.5, x))
+    if 0 < i < h - 1:
+        a = np.float64(r[i - 1, j])
+        b = np.float64(r[i, j])
+        c = np.float64(r[i + 1, j])
+        den = a - 2 * b + c
+        if den < 0:
+            y = 0.5 * (a - c) / den
+            dy = min(0.5, max(-0.5, y))
+    return dx, dy
+
+
+@_jit
+def _peaks(resps, min_score, rel, k):  # pragma: no cover - compiled
+    """extract.stack_peaks as one loop: rows (x, y, score, t)."""
+    T, h, w = resps.shape
+    out = np.empty((T * max(k, 1), 4))
+    no = 0
+    lab = np.empty((h, w), np.int32)
+    qi = np.empty(h * w, np.int64)
+    qj = np.empty(h * w, np.int64)
+    rs = np.empty(h * w)
+    ri = np.empty(h * w, np.int64)
+    rj = np.empty(h * w, np.int64)
+    for t in range(T):
+        r = resps[t]
+        m = r[0, 0]
+        mi = 0
+        mj = 0
+        for i in range(h):
+            for j in range(w):
+                if r[i, j] > m:
+                    m = r[i, j]
+                    mi = i
+                    mj = j
+        md = np.float64(m)
+        if not md > min_score:
+            continue
+        thr = rel * md
+        if min_score >= thr:
+            thr = min_score
+        thr32 = np.float32(thr)
+        lab[:, :] = 0
+        nreg = 0
+        for i0 in range(h):
+            for j0 in range(w):
+                if lab[i0, j0] != 0 or not r[i0, j0] > thr32:
+                    continue
+                nreg += 1
+                lab[i0, j0] = nreg
+                qi[0] = i0
+                qj[0] = j0
+                head = 0
+                tail = 1
+                bs = r[i0, j0]
+                bi = i0
+                bj = j0
+                while head < tail:
+                    ci = qi[head]
+                    cj = qj[head]
+                    head += 1
+                    v = r[ci, cj]
+                    # the region's maximum, the first in raster order among equals
+                    if v > bs or (v == bs and (ci < bi or (ci == bi and cj < bj))):
+                        bs = v
+                        bi = ci
+                        bj = cj
+                    for di in range(-1, 2):
+                        ni = ci + di
+                        if ni < 0 or ni >= h:
+                            continue
+                        for dj in range(-1, 2):
+                            nj = cj + dj
+                            if nj < 0 or nj >= w or lab[ni, nj] != 0:
+                                continue
+                            if r[ni, nj] > thr32:
+                                lab[ni, nj] = nreg
+                                qi[tail] = ni
+                                qj[tail] = nj
+                                tail += 1
+                rs[nreg - 1] = np.float64(bs)
+                ri[nreg - 1] = bi
+                rj[nreg - 1] = bj
+        if nreg == 0:
+            continue
+        if nreg == 1:  # one region: its maximum is the global one
+            dx, dy = _sub(r, mi, mj)
+            out[no, 0] = mj + dx
+            out[no, 1] = mi + dy
+            out[no, 2] = md
+            out[no, 3] = t
+            no += 1
+            continue
+        # the k best regions, ordered as Python's sort(reverse=True) of (score, i, j)
+        used = np.zeros(nreg, np.bool_)
+        for _ in range(min(k, nreg)):
+            b = -1
+            for g in range(nreg):
+                if used[g]:
+                    continue
+                if b < 0 or rs[g] > rs[b] or (rs[g] == rs[b] and (ri[g] > ri[b] or (ri[g] == ri[b] and rj[g] > rj[b]))):
+                    b = g
+            used[b] = True
+            dx, dy = _sub(r, ri[b], rj[b])
+            out[no, 0] = rj[b] + dx
+            out[no, 1] = ri[b] + dy
+            out[no, 2] = rs[b]
+            out[no, 3] = t
+            no += 1
+    return out[:no]
+
+
+def stack_peaks(resps: np.ndarray, min_score: float, rel: float, k: int) -> list[tuple[float, float, float, int]]:
+    """:func:`handmimic.vision.extract.stack_peaks`, compiled (the same list); requires numba."""
+    if not resps.size:
+        return []
+    return [(x, y, s, int(t)) for x, y, s, t in _peaks(resps, float(min_score), float(rel), int(k)).tolist()]
