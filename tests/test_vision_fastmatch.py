@@ -102,3 +102,33 @@ def test_tracker_points_equal_with_and_without_the_kernels(method):
                 assert np.abs(np.subtract(a.points[k], b.points[k])).max() < 1e-4
                 tracked += 1
     assert tracked > 20
+
+
+@needs_numba
+def test_compiled_edge_profiles_equal_the_numpy_ones():
+    from handmimic.vision import extract as ex
+
+    rng = np.random.default_rng(5)
+    n_found = 0
+    for it in range(200):
+        img = np.full((40, 44), 30.0, np.float32)
+        cv2.circle(img, (int(rng.integers(14, 30)), int(rng.integers(14, 26))), int(rng.integers(5, 10)),
+                   float(rng.uniform(60, 200)), -1)
+        img = cv2.GaussianBlur(img + rng.normal(0, 2.0, img.shape).astype(np.float32), (0, 0), 1.2)
+        c = rng.uniform(12, 30, 2)
+        a = rng.uniform(0, 2 * np.pi)
+        d = np.array([np.cos(a), np.sin(a)])
+        r = float(rng.uniform(4, 9))
+        got = [ex._outer_edge(img, c, d, r), ex._side_edges(img, c, d, r)]
+        fastmatch.use(False)
+        try:
+            want = [ex._outer_edge(img, c, d, r), ex._side_edges(img, c, d, r)]
+        finally:
+            fastmatch.use(True)
+        assert (got[0] is None) == (want[0] is None) and (got[1] is None) == (want[1] is None)
+        if got[0] is not None:
+            assert abs(got[0] - want[0]) < 1e-6
+            n_found += 1
+        if got[1] is not None:
+            assert np.abs(np.subtract(got[1], want[1])).max() < 1e-6
+    assert n_found > 50

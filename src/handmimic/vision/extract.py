@@ -273,6 +273,8 @@ def _outer_edge(img, c, d, r, step=0.5, min_contrast=6.0):
     """Distance t along d from c to the fingertip's outer edge; None without contrast."""
     ts, n_in = _line("outer", r, step)  # ts <= 0.5 r: a prefix of the increasing ts
     f = _sample_line(img, c, d, ts)
+    if fastmatch.enabled():  # (the same arithmetic, compiled: speed)
+        return fastmatch.outer_edge(f, ts, n_in, min_contrast)
     i0 = int(f[:n_in].argmax())
     return _falling_edge(f, ts, i0, min_contrast)
 
@@ -281,6 +283,8 @@ def _side_edges(img, c, n, r, step=0.5, min_contrast=6.0):
     """Signed distances (t_left, t_right) along n from c to the finger's two side edges, or None."""
     ts, lo, hi, rev = _line("side", r, step)
     f = _sample_line(img, c, n, ts)
+    if fastmatch.enabled():  # (the same arithmetic, compiled: speed)
+        return fastmatch.side_edges(f, ts, lo, hi, rev, min_contrast)
     i_max = lo + int(f[lo:hi].argmax())
     right = _falling_edge(f, ts, i_max, min_contrast)
     if right is None:

@@ -267,3 +267,78 @@ def stack_peaks(resps: np.ndarray, min_score: float, rel: float, k: int) -> list
     if not resps.size:
         return []
     return [(x, y, s, int(t)) for x, y, s, t in _peaks(resps, float(min_score), float(rel), int(k)).tolist()]
+
+
+@_jit
+def _fall(f, ts, i0, min_contrast):  # pragma: no cover - compiled
+    """extract._falling_edge, NaN for None: the same float32 differences and parabola, in the
+    same order (a - 2 b + c and 0.5 (a - c) / den in float32, the rest in double)."""
+    n = f.shape[0] - i0
+    if n < 3:
+        return np.nan
+    j_min = 0
+    vmin = f[i0]
+    for j in range(1, n):
+        if f[i0 + j] < vmin:
+            vmin = f[i0 + j]
+            j_min = j
+    if j_min < 1 or np.float64(f[i0]) - np.float64(vmin) < min_contrast:
+        return np.nan
+    k = 0
+    gmin = f[i0 + 1] - f[i0]
+    for q in range(1, j_min):
+        g = f[i0 + q + 1] - f[i0 + q]
+        if g < gmin:
+            gmin = g
+            k = q
+    off = 0.0
+    if 0 < k < j_min - 1:
+        a = f[i0 + k] - f[i0 + k - 1]
+        b = gmin
+        c = f[i0 + k + 2] - f[i0 + k + 1]
+        den = a - np.float32(2.0) * b + c
+        if den > 0:
+            x = np.float32(0.5) * (a - c) / den
+            off = min(0.5, max(-0.5, np.float64(x)))
+    step = ts[1] - ts[0]
+    return ts[i0] + (k + 0.5 + off) * step
+
+
+@_jit
+def _outer(f, ts, n_in, min_contrast):  # pragma: no cover - compiled
+    """extract._outer_edge after the sampling: the brightest of the first ``n_in`` samples
+    (the first among equals), then the falling edge; NaN for None."""
+    i0 = 0
+    for i in range(1, n_in):
+        if f[i] > f[i0]:
+            i0 = i
+    return _fall(f, ts, i0, min_contrast)
+
+
+@_jit
+def _side(f, ts, lo, hi, rev, min_contrast):  # pragma: no cover - compiled
+    """extract._side_edges after the sampling: (left, right) distances, NaN for None."""
+    i_max = lo
+    for i in range(lo + 1, hi):
+        if f[i] > f[i_max]:
+            i_max = i
+    right = _fall(f, ts, i_max, min_contrast)
+    if np.isnan(right):
+        return np.nan, np.nan
+    left = _fall(f[::-1], rev, f.shape[0] - 1 - i_max, min_contrast)
+    if np.isnan(left):
+        return np.nan, np.nan
+    return -left, right
+
+
+def outer_edge(f: np.ndarray, ts: np.ndarray, n_in: int, min_contrast: float) -> float | None:
+    """The compiled tail of :func:`handmimic.vision.extract._outer_edge` (requires numba)."""
+    t = _outer(f, ts, n_in, float(min_contrast))
+    return None if t != t else float(t)
+
+
+def side_edges(f: np.ndarray, ts: np.ndarray, lo: int, hi: int, rev: np.ndarray,
+               min_contrast: float) -> tuple[float, float] | None:
+    """The compiled tail of :func:`handmimic.vision.extract._side_edges` (requires numba)."""
+    a, b = _side(f, ts, lo, hi, rev, float(min_contrast))
+    return None if a != a else (float(a), float(b))
