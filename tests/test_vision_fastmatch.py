@@ -132,3 +132,25 @@ def test_compiled_edge_profiles_equal_the_numpy_ones():
         if got[1] is not None:
             assert np.abs(np.subtract(got[1], want[1])).max() < 1e-6
     assert n_found > 50
+
+
+@needs_numba
+def test_compiled_percentiles_and_fill_equal_numpy():
+    from handmimic.vision.segment import fill_outside, masked_percentile
+
+    rng = np.random.default_rng(6)
+    for it in range(3000):
+        h, w = (int(x) for x in rng.integers(1, 60, 2))
+        lo = int(rng.integers(0, 250))
+        img = rng.integers(lo, 256, (h, w)).astype(np.uint8) if it % 3 else np.full((h, w), lo, np.uint8)
+        m = rng.random((h, w)) < rng.uniform(0.02, 1.0)
+        m.flat[int(rng.integers(0, h * w))] = True
+        q = (90, 10, 50, 37.5)[it % 4]
+        want = np.float32(np.percentile(img.astype(np.float32)[m], q))
+        got = fastmatch.percentile_f32(img, m, q)
+        assert type(got) is np.float32 and abs(float(got) - float(want)) < 1e-4
+        ref = np.where(m, img, np.uint8(masked_percentile(img, m, q))).astype(np.uint8)
+        out = fill_outside(img, m, q)
+        assert out.dtype == np.uint8 and np.array_equal(out, ref)
+    with pytest.raises(ValueError):
+        fastmatch.fill_outside(np.zeros((3, 3), np.uint8), np.zeros((3, 3), bool), 90)

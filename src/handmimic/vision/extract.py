@@ -542,7 +542,11 @@ class Extractor:
         if mask is not None and mask.shape == crop.shape and mask.any():
             # the background filled with the hand's bright level: where the tip's end borders
             # the background (the gap by the index finger) its silhouette still reads as a rim
-            img = np.where(mask, img, np.float32(np.percentile(img[mask], 90)))
+            if fastmatch.enabled() and crop.dtype == np.uint8:  # (the same level from a histogram)
+                level = fastmatch.percentile_f32(crop if self.polarity >= 0 else 255 - crop, mask, 90)
+            else:
+                level = np.float32(np.percentile(img[mask], 90))
+            img = np.where(mask, img, level)
         img = cv2.GaussianBlur(img, (0, 0), max(0.8, 0.1 * r))
         ks = max(3, int(round(0.6 * r)) | 1)
         bh = cv2.morphologyEx(img, cv2.MORPH_BLACKHAT, cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (ks, ks)))

@@ -342,3 +342,85 @@ def side_edges(f: np.ndarray, ts: np.ndarray, lo: int, hi: int, rev: np.ndarray,
     """The compiled tail of :func:`handmimic.vision.extract._side_edges` (requires numba)."""
     a, b = _side(f, ts, lo, hi, rev, float(min_contrast))
     return None if a != a else (float(a), float(b))
+
+
+@_jit
+def _order(img, mask, q):  # pragma: no cover - compiled
+    """The masked histogram's order statistics around numpy's "linear" q-th percentile of the
+    uint8 ``img`` where ``mask`` (uint8, non-zero): (a, b, t, n) with the percentile
+    a + (b - a) t (t = the virtual index's fraction); n = 0: an empty mask."""
+    hist = np.zeros(256, np.int64)
+    h, w = img.shape
+    for i in range(h):
+        for j in range(w):
+            if mask[i, j] != 0:
+                hist[img[i, j]] += 1
+    n = 0
+    for v in range(256):
+        n += hist[v]
+    if n == 0:
+        return 0, 0, 0.0, 0
+    vi = (n - 1) * (q / 100)
+    if vi >= n - 1:
+        top = 255
+        while hist[top] == 0:
+            top -= 1
+        return top, top, 0.0, n
+    lo = max(0, int(math.floor(vi)))
+    t = vi - lo
+    # the values at sorted positions lo and lo + 1
+    a = -1
+    b = -1
+    c = 0
+    for v in range(256):
+        c += hist[v]
+        if a < 0 and c > lo:
+            a = v
+        if c > lo + 1:
+            b = v
+            break
+    return a, b, t, n
+
+
+@_jit
+def _fill(crop, mask, q, out):  # pragma: no cover - compiled
+    """segment.fill_outside: masked_percentile's float64 arithmetic, the uint8 truncation, and
+    the crop copied inside the mask."""
+    a, b, t, n = _order(crop, mask, q)
+    if t >= 0.5:
+        d = np.float64(b - a)
+        v = b - d * (1 - t)
+    else:
+        d = np.float64(b - a)
+        v = a + d * t
+    f = np.uint8(v)
+    h, w = crop.shape
+    for i in range(h):
+        for j in range(w):
+            out[i, j] = crop[i, j] if mask[i, j] != 0 else f
+    return out
+
+
+def fill_outside(crop: np.ndarray, mask: np.ndarray, q: float) -> np.ndarray:
+    """:func:`handmimic.vision.segment.fill_outside` (uint8 crop, bool or uint8 mask, not empty),
+    compiled: the same image (requires numba)."""
+    m = mask.view(np.uint8) if mask.dtype == np.bool_ else mask
+    if not m.any():
+        raise ValueError("masked_percentile: the mask is empty")
+    return _fill(crop, m, float(q), np.empty(crop.shape, np.uint8))
+
+
+def percentile_f32(img: np.ndarray, mask: np.ndarray, q: float) -> np.float32:
+    """``np.percentile(img.astype(np.float32)[mask], q)`` for a uint8 ``img`` and a bool mask
+    (not empty), ``q`` a Python number: numpy's float32 arithmetic (the weak-scalar lerp
+    a + (b - a) t, from t >= 0.5 on b - (b - a)(1 - t), each product rounded to float32), from
+    the masked histogram (requires numba)."""
+    m = mask.view(np.uint8) if mask.dtype == np.bool_ else mask
+    a, b, t, n = _order(img, m, float(q))
+    if n == 0:
+        raise ValueError("percentile_f32: the mask is empty")
+    a32, b32 = np.float32(a), np.float32(b)
+    d = b32 - a32
+    if t >= 0.5:
+        return np.float32(b32 - d * np.float32(1 - t))
+    return np.float32(a32 + d * np.float32(t))

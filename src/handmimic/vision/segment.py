@@ -239,6 +239,10 @@ def fill_outside(crop: np.ndarray, mask: np.ndarray, q: float) -> np.ndarray:
     exactly and faster: a uint8 window (H, W) with the pixels outside ``mask`` (bool or
     uint8, same shape, not empty) set to the ``q`` percentile of those inside (the tracker's
     dark-tip search fills the background with the hand's bright level, q = 90)."""
+    from handmimic.vision import fastmatch
+
+    if fastmatch.enabled() and crop.dtype == np.uint8 and crop.ndim == 2:
+        return fastmatch.fill_outside(crop, mask, q)  # (the same image, compiled: speed)
     m = mask.view(np.uint8) if mask.dtype == np.bool_ else mask
     fill = np.uint8(masked_percentile(crop, m, q))  # (a float64 to uint8 cast truncates, as there)
     out = np.full(crop.shape, fill, np.uint8)
