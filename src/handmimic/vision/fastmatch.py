@@ -424,3 +424,29 @@ def percentile_f32(img: np.ndarray, mask: np.ndarray, q: float) -> np.float32:
     if t >= 0.5:
         return np.float32(b32 - d * np.float32(1 - t))
     return np.float32(a32 + d * np.float32(t))
+
+
+_WARM = [False]
+
+
+def warm() -> None:
+    """Load (or, on a fresh cache, compile) every kernel once, on tiny inputs, so that the cost
+    (about 0.3-3 s in a new process on the 2-core development machine, more while it is loaded;
+    a fresh compile some seconds more) falls on the tracker's construction and not on a frame.
+    Cheap after the first call; nothing without numba."""
+    if _WARM[0] or not enabled():
+        return
+    _WARM[0] = True
+    img = np.arange(64, dtype=np.float32).reshape(8, 8)
+    tpl = np.eye(3, dtype=np.float32)
+    match_stack(img, [tpl, tpl[::-1].copy()])
+    stack_peaks(np.ones((1, 3, 3), np.float32), 0.3, 0.6, 2)
+    f = np.linspace(200, 0, 16).astype(np.float32)
+    ts = np.arange(16, dtype=np.float64)
+    outer_edge(f, ts, 4, 6.0)
+    side_edges(f, ts, 2, 6, -ts[::-1], 6.0)
+    m = np.ones((4, 4), bool)
+    grey = np.zeros((6, 6), np.uint8)
+    for crop in (grey[:4, :4], grey[:4, :4].copy()):  # a view of a grey frame, and a copy
+        fill_outside(crop, m, 90)
+        percentile_f32(crop, m, 90)
