@@ -59,7 +59,7 @@ from dataclasses import dataclass, field
 import cv2
 import numpy as np
 
-from handmimic.vision import fastmatch, thumb
+from handmimic.vision import thumb
 from handmimic.vision.associate import BIG, assign, gated_costs
 from handmimic.vision.config import TrackerConfig
 from handmimic.vision.extract import Candidate, Extractor
@@ -118,6 +118,8 @@ class FingertipTracker:
 
     def __init__(self, config: TrackerConfig | None = None):
         self.cfg = config or TrackerConfig()
+        from handmimic.vision import fastmatch
+
         fastmatch.warm()  # the compiled kernels loaded now, not in the first frames (speed)
         self.reset()
 
