@@ -38,6 +38,7 @@ from dataclasses import dataclass, field
 import cv2
 import numpy as np
 
+from handmimic.vision import fastmatch
 from handmimic.vision.config import TrackerConfig
 from handmimic.vision.templates import Template, template_bank
 
@@ -272,6 +273,8 @@ def _outer_edge(img, c, d, r, step=0.5, min_contrast=6.0):
     """Distance t along d from c to the fingertip's outer edge; None without contrast."""
     ts, n_in = _line("outer", r, step)  # ts <= 0.5 r: a prefix of the increasing ts
     f = _sample_line(img, c, d, ts)
+    if fastmatch.enabled():  # (the same arithmetic, compiled: speed)
+        return fastmatch.outer_edge(f, ts, n_in, min_contrast)
     i0 = int(f[:n_in].argmax())
     return _falling_edge(f, ts, i0, min_contrast)
 
@@ -280,6 +283,8 @@ def _side_edges(img, c, n, r, step=0.5, min_contrast=6.0):
     """Signed distances (t_left, t_right) along n from c to the finger's two side edges, or None."""
     ts, lo, hi, rev = _line("side", r, step)
     f = _sample_line(img, c, n, ts)
+    if fastmatch.enabled():  # (the same arithmetic, compiled: speed)
+        return fastmatch.side_edges(f, ts, lo, hi, rev, min_contrast)
     i_max = lo + int(f[lo:hi].argmax())
     right = _falling_edge(f, ts, i_max, min_contrast)
     if right is None:
@@ -311,6 +316,7 @@ class Extractor:
         # loop over response_peaks. The same candidates either way (tests/test_vision_speed_equivalence.py)
         self.batched = True
         self._dirs: dict[float, list[tuple[float, float]]] = {}
+        self._imgs: dict[int, tuple] = {}  # id(bank) -> (bank, its template images) (_images)
         # rim_tips' default: True the FFT responses (_rim_responses), False one cv2.matchTemplate per
         # half-ring. False (speed): with OpenCV 5.1 / IPP the 8 matchTemplate calls took 1.12 ms a
         # thumb window against 1.48 ms for the FFT (TIMR and T s0, 57 windows, the same rim tips)
@@ -323,6 +329,14 @@ class Extractor:
             b = template_bank(key, self.cfg.orientations, self.cfg.margin_r)
             self._banks[key] = b
         return b
+
+    def _images(self, bank) -> list[np.ndarray]:
+        """The template images of ``bank`` (a template_bank or rim_bank list), one list per bank
+        (fastmatch caches the templates' statistics by their identity)."""
+        v = self._imgs.get(id(bank))
+        if v is None or v[0] is not bank:
+            v = self._imgs[id(bank)] = (bank, [t.image if isinstance(t, Template) else t[1] for t in bank])
+        return v[1]
 
     def work_scale(self, side: float) -> float:
         """Resampling factor (<= 1) of a window of ``side`` px."""
@@ -364,10 +378,13 @@ class Extractor:
         peaks: list[Peak] = []
         if self.batched:
             # every template's response into one stack, the peaks of all in one labelling
-            resps = np.empty((len(bank), work.shape[0] - th + 1, work.shape[1] - th + 1), np.float32)
-            for ti, t in enumerate(bank):
-                cv2.matchTemplate(work, t.image, cv2.TM_CCOEFF_NORMED, resps[ti])
-            found = stack_peaks(resps, cfg.min_score, cfg.rel_threshold, cfg.peaks_per_response)
+            # (fastmatch: the TM_CCOEFF_NORMED normalisation once for all templates, and the peaks
+            # in one compiled loop; the same values bit for bit, speed)
+            resps = fastmatch.match_stack(work, self._images(bank))
+            if fastmatch.enabled():
+                found = fastmatch.stack_peaks(resps, cfg.min_score, cfg.rel_threshold, cfg.peaks_per_response)
+            else:
+                found = stack_peaks(resps, cfg.min_score, cfg.rel_threshold, cfg.peaks_per_response)
         else:  # the reference path: one response at a time (the same peaks)
             found = []
             for ti, t in enumerate(bank):
@@ -525,7 +542,11 @@ class Extractor:
         if mask is not None and mask.shape == crop.shape and mask.any():
             # the background filled with the hand's bright level: where the tip's end borders
             # the background (the gap by the index finger) its silhouette still reads as a rim
-            img = np.where(mask, img, np.float32(np.percentile(img[mask], 90)))
+            if fastmatch.enabled() and crop.dtype == np.uint8:  # (the same level from a histogram)
+                level = fastmatch.percentile_f32(crop if self.polarity >= 0 else 255 - crop, mask, 90)
+            else:
+                level = np.float32(np.percentile(img[mask], 90))
+            img = np.where(mask, img, level)
         img = cv2.GaussianBlur(img, (0, 0), max(0.8, 0.1 * r))
         ks = max(3, int(round(0.6 * r)) | 1)
         bh = cv2.morphologyEx(img, cv2.MORPH_BLACKHAT, cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (ks, ks)))
@@ -534,7 +555,8 @@ class Extractor:
         if self.rim_fft if batched is None else batched:
             resps = self._rim_responses(bh)
         else:  # the reference: one cv2.matchTemplate per orientation
-            resps = np.stack([cv2.matchTemplate(bh, t, cv2.TM_CCOEFF_NORMED) for _, t in bank])
+            # (the same values as np.stack of the 8 calls, the normalisation shared: fastmatch)
+            resps = fastmatch.match_stack(bh, self._images(bank))
         resp = resps.max(axis=0)  # (the orientation is looked up at the few peaks only)
         out: list[Candidate] = []
         sup = max(1, int(round(r)))

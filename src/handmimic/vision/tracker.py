@@ -118,6 +118,9 @@ class FingertipTracker:
 
     def __init__(self, config: TrackerConfig | None = None):
         self.cfg = config or TrackerConfig()
+        from handmimic.vision import fastmatch
+
+        fastmatch.warm()  # the compiled kernels loaded now, not in the first frames (speed)
         self.reset()
 
     # ---- state ----------------------------------------------------------------------------
