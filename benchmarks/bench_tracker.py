@@ -172,6 +172,8 @@ def real_video(path: str, method: str, as_json: bool, over: dict | None = None, 
         for k in TIPS:
             per_tip[k] += res.state == "tracking" and res.points.get(k) is not None
         track.append({k: res.points.get(k) if res.state == "tracking" else None for k in TIPS + ("wrist",)})
+        # (the little's filter, not reported: the swap checks' "coincide" sees a tip on the little's)
+        track[-1]["little"] = (res.extra or {}).get("little") if res.state == "tracking" else None
     row = {"video": path, "method": method, "frames": len(frames), "tracked_all_four": n4 / len(frames),
            "tracked_per_tip": {k: v / len(frames) for k, v in per_tip.items()},
            "tips_measured": meas / (4 * len(frames)), "states": states,
@@ -194,6 +196,54 @@ def real_video(path: str, method: str, as_json: bool, over: dict | None = None, 
 
 TRUTH_TIP = {"thumb": 4, "index": 8, "middle": 12, "ring": 16}  # MediaPipe joint indices
 TRUTH_MCP = {"thumb": 2, "index": 5, "middle": 9, "ring": 13}
+TRUTH_TIP5 = {**TRUTH_TIP, "little": 20}
+
+
+def real_pair_checks(track: list[dict], joints: np.ndarray, touch: float = 0.4, apart: float = 0.5,
+                     coincide: float = 0.2, distinct: float = 0.6) -> dict:
+    """Two checks on pairs of tips, from 3-D truth (see :func:`real_swap_checks`), that the
+    angular order misses when every finger is shifted by one (the real video's thumb-index
+    pinch, frames 313-333 at session 5's start: the index's filter on the middle's tip, the
+    middle's on the ring's, the order kept). Distances are relative to the pair's own at its
+    first frame with both tracked (2-D, px) and at frame 0 (3-D):
+
+    * ``pinch``: a pair touching in truth (3-D distance below ``touch`` of its open one) whose
+      tracked points lie apart (2-D distance above ``apart`` of the open one): one of the two
+      filters sits on another finger;
+    * ``coincide``: two tracked points on one tip (2-D distance below ``coincide`` of the open
+      one) while the true tips are apart (above ``distinct`` of the open one); the little's
+      filter (``track[i]["little"]``, where given) counts as a fifth point, so that a tip on the
+      little's tip is seen (frames 159-173 there: the ring's filter on it).
+
+    Returns frame counts, per pair, and the per-frame flags (``bad``, a list of bools) that
+    :func:`real_swap_checks` folds into ``all_four_no_flag_pairs``."""
+    n = min(len(track), len(joints))
+    J = joints[:n].astype(float)
+    names = [k for k in TRUTH_TIP5 if k != "little" or any(t.get("little") is not None for t in track[:n])]
+    pts = {k: np.array([t[k] if t.get(k) is not None else (np.nan, np.nan) for t in track[:n]], float) for k in names}
+    bad_p, bad_c = np.zeros(n, bool), np.zeros(n, bool)
+    pairs_p, pairs_c = {}, {}
+    for i, a in enumerate(names):
+        for b in names[i + 1:]:
+            d3 = np.linalg.norm(J[:, TRUTH_TIP5[a]] - J[:, TRUTH_TIP5[b]], axis=1)
+            d3 = d3 / max(d3[0], 1e-9)
+            d2 = np.hypot(*(pts[a] - pts[b]).T)
+            ok = np.isfinite(d2)
+            if not ok.any():
+                continue
+            d2 = d2 / max(d2[ok][0], 1e-9)
+            p = ok & (d3 < touch) & (d2 > apart)
+            c = ok & (d3 > distinct) & (d2 < coincide)
+            bad_p |= p
+            bad_c |= c
+            if p.any():
+                pairs_p[f"{a}-{b}"] = int(p.sum())
+            if c.any():
+                pairs_c[f"{a}-{b}"] = int(c.sum())
+    return {"pinch_apart_frames": int(bad_p.sum()), "pinch_pairs": pairs_p,
+            "pinch_first": [int(i) for i in np.nonzero(bad_p)[0][:20]],
+            "coincide_frames": int(bad_c.sum()), "coincide_pairs": pairs_c,
+            "coincide_first": [int(i) for i in np.nonzero(bad_c)[0][:20]], "bad": (bad_p | bad_c).tolist()}
 
 
 def real_swap_checks(track: list[dict], joints: np.ndarray, min_sep_deg: float = 8.0, flex_far: float = 0.7) -> dict:
@@ -274,7 +324,10 @@ def real_swap_checks(track: list[dict], joints: np.ndarray, min_sep_deg: float =
         if k != "thumb" and max((v, j) for j, v in cs.items() if j != "thumb")[1] != k:
             other.append(k)
     four = np.array([all(t.get(k) is not None for k in TIPS) for t in track[:n]])
+    pc = real_pair_checks(track, joints)
+    bad_pair = np.array(pc.pop("bad"), bool)
     return {"frames": n, "all_four_no_flag": float(np.mean(four & ~bad_order & ~bad_flex)),
+            "all_four_no_flag_pairs": float(np.mean(four & ~bad_order & ~bad_flex & ~bad_pair)), **pc,
             "order_swapped_frames": int(bad_order.sum()), "order_pairs": bad_pairs,
             "order_swapped_first": [int(i) for i in np.nonzero(bad_order)[0][:20]],
             "flex_wrong_frames": int(bad_flex.sum()), "flex_wrong_tips": flex_tips,
