@@ -211,7 +211,9 @@ def real_pair_checks(track: list[dict], joints: np.ndarray, touch: float = 0.4, 
       tracked points lie apart (2-D distance above ``apart`` of the open one): one of the two
       filters sits on another finger;
     * ``coincide``: two tracked points on one tip (2-D distance below ``coincide`` of the open
-      one) while the true tips are apart (above ``distinct`` of the open one); the little's
+      one) while the true tips are apart (above ``distinct`` of the open one) and one of the two
+      is extended in truth (wrist-to-tip distance at least 0.85 of frame 0's: folded tips lie
+      together over the palm in a fist's image, whatever their depth); the little's
       filter (``track[i]["little"]``, where given) counts as a fifth point, so that a tip on the
       little's tip is seen (frames 159-173 there: the ring's filter on it).
 
@@ -221,6 +223,8 @@ def real_pair_checks(track: list[dict], joints: np.ndarray, touch: float = 0.4, 
     J = joints[:n].astype(float)
     names = [k for k in TRUTH_TIP5 if k != "little" or any(t.get("little") is not None for t in track[:n])]
     pts = {k: np.array([t[k] if t.get(k) is not None else (np.nan, np.nan) for t in track[:n]], float) for k in names}
+    ext = {k: np.linalg.norm(J[:, i] - J[:, 0], axis=1) for k, i in TRUTH_TIP5.items()}
+    ext = {k: v / max(v[0], 1e-9) for k, v in ext.items()}
     bad_p, bad_c = np.zeros(n, bool), np.zeros(n, bool)
     pairs_p, pairs_c = {}, {}
     for i, a in enumerate(names):
@@ -233,7 +237,7 @@ def real_pair_checks(track: list[dict], joints: np.ndarray, touch: float = 0.4, 
                 continue
             d2 = d2 / max(d2[ok][0], 1e-9)
             p = ok & (d3 < touch) & (d2 > apart)
-            c = ok & (d3 > distinct) & (d2 < coincide)
+            c = ok & (d3 > distinct) & (d2 < coincide) & ((ext[a] >= 0.85) | (ext[b] >= 0.85))
             bad_p |= p
             bad_c |= c
             if p.any():
