@@ -383,6 +383,24 @@ class TrackerConfig:
     # frame (mean over the video; the open-hand search on every 8th frame)
     wall_open_check_every: int = 8
     wall_reinit_check_every: int = 2
+    # on a colour wall segmented by saturation ("refined", wall_identity.py; all off: no gain
+    # over variants of the real video): a lost finger may not be re-acquired on a candidate
+    # within wall_reacquire_clear_r tip radii of another tracked finger's prediction (the
+    # little's included; 0 = off) and, with wall_reacquire_on_hand, on one off the hand mask;
+    # wall_little_merge: a reported tip on the little's filter for merge_frames frames is lost;
+    # wall_merge_recent: of two merged tips the one re-acquired more recently is lost.
+    # Measured (bench_tracker --real, and 8 variants: starts 0, 3, 7, 11, 15, noise 8 from 0
+    # and 5, 640x360; "pairs" = all four with no order, flex, pinch or coincide flag):
+    # clear_r 1.0 from frame 0: all four 81.6 -> 74.7 %, unflagged 74.2 -> 70.5 %, swaps
+    # 19 -> 12, flex 49 -> 34, pairs 64.7 -> 64.7 % (the tips it kept off were wrong: 159-173
+    # the ring on the little's tip, 313-333 the pinch's shift, now null); mean of the 8:
+    # pairs 60.4 -> 58.8 % (better in 1 of 8), swaps 26.9 -> 27.2. With on_hand: from frame 0
+    # pairs 61.4 %, mean 58.1 %. wall_little_merge and wall_merge_recent alone, frame 0: pairs
+    # 64.7 % either (coincide 47 -> 36; pinch 78 -> 50)
+    wall_reacquire_clear_r: float = 0.0
+    wall_reacquire_on_hand: bool = False
+    wall_little_merge: bool = False
+    wall_merge_recent: bool = False
     # data association (§3.2): gate on the innovation covariance
     gate_chi2: float = 13.8  # chi-square, 2 dof, 99.9 %
     gate_max_r: float = 4.0  # and never farther than this from the prediction
@@ -431,6 +449,8 @@ class TrackerConfig:
         if self.wall_open_check_every < 0 or self.wall_reinit_check_every < 0:
             raise HandmimicError("tracker config: wall_open_check_every and wall_reinit_check_every must be >= 0 "
                                  "(0 = open_check_every / reinit_check_every)")
+        if self.wall_reacquire_clear_r < 0:
+            raise HandmimicError("tracker config: wall_reacquire_clear_r must be >= 0 (0 = off)")
         if self.open_check_every < 0:
             raise HandmimicError("tracker config: open_check_every must be >= 0 (0 = never)")
         if not 0.0 < self.fold_smooth <= 1.0:

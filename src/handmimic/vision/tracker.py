@@ -59,7 +59,7 @@ from dataclasses import dataclass, field
 import cv2
 import numpy as np
 
-from handmimic.vision import thumb
+from handmimic.vision import thumb, wall_identity
 from handmimic.vision.associate import BIG, assign, gated_costs
 from handmimic.vision.config import TrackerConfig
 from handmimic.vision.extract import Candidate, Extractor
@@ -454,6 +454,8 @@ class FingertipTracker:
             # ... and near its prediction: the palm's other rims (finger bases, creases) lie all round
             far_rim = rim & (np.linalg.norm(C - P[0][None, :], axis=1) > cfg.thumb_rim_gate_r * r)
             cost[0, far_rim] = BIG
+            if wall_identity.active(self):  # a lost finger takes no tip another filter holds
+                wall_identity.clear_lost(self, image, cost, TRACKED, C, preds)
             proposals = {TRACKED[fi]: pool[ci] for fi, ci in assign(cost).items()}
             for c in proposals.values():
                 ex.refine(c)
@@ -491,6 +493,8 @@ class FingertipTracker:
                                       self.finger_lost[name] or self._coasting(name))
                 if c is not None:
                     folding[name] = c
+            if wall_identity.active(self):
+                wall_identity.clear_found(self, folding, preds)
             for name, c in folding.items():
                 # the folded tip replaces whatever the finger's window gave (the knuckle rising
                 # behind it); a candidate it took from another finger's window is that one's no more
@@ -522,6 +526,8 @@ class FingertipTracker:
             kf = self.filters[name]
             if c is not None and (self.finger_lost.get(name) or name in folding):
                 # (re-)acquired, or the tip found folded: the filter starts again there
+                if self.finger_lost.get(name):
+                    wall_identity.note_reacquired(self, name)
                 if not self.folded[name]:
                     self._folded_at[name] = self.frame
                 self.folded[name] = name in folding and name not in unfolding
@@ -587,9 +593,14 @@ class FingertipTracker:
             # own (the thumb wins ties: it is the finger the others pinch) is the one that slid
             a, b = pairs[0]
             drop = b if (self.missed[b], a == "thumb") >= (self.missed[a], b == "thumb") else a
+            drop = wall_identity.merge_drop(self, a, b, drop)
             self.finger_lost[drop] = True
             self._merge_count = 0
             lost_tips = [k for k in TIPS if self.finger_lost[k]]
+            if len(lost_tips) >= cfg.max_lost_tips:
+                return self._lose("tips lost: " + ",".join(lost_tips))
+        if self.cfg.wall_little_merge and wall_identity.little_merge(self, pos):
+            lost_tips = [k for k in TIPS if self.finger_lost[k]]  # a tip on the little's (wall_identity.py)
             if len(lost_tips) >= cfg.max_lost_tips:
                 return self._lose("tips lost: " + ",".join(lost_tips))
         res = ViewResult(self.frame, "tracking",
