@@ -214,6 +214,22 @@ class TrackerConfig:
     # dark end near the folded tip taken as its running-mean measurement (IM 33 -> 67, IMR
     # 0 -> 33, but TIM, TMR 33 -> 0, TIMR 67 -> 33 with the seam on)
     fold_settle_stay: bool = False
+    # beyond the paper ("refined", dark background; issue #3/#6 "the lowest end wins"): the bright
+    # end that wins a fold search with a dark seam above it (within 0.25..fold_seam_reach_r tip
+    # radii up the finger's axis, below fold_seam_frac of the end's level) is the surface below
+    # the folded tip (the thumb across the palm), and the seam is the folded cap's shaded
+    # underside: the tip is placed fold_seam_place tip radii above the seam's lower edge instead
+    # (FingertipTracker._seam_place; the numbers there). 0 = off
+    fold_seam_place: float = 0.0
+    fold_seam_frac: float = 0.65
+    fold_seam_reach_r: float = 1.6
+    # ... and then centred across the axis between the cap's side edges, measured
+    # fold_seam_centre_up tip radii above it (FingertipTracker._seam_centre)
+    fold_seam_centre: bool = False
+    fold_seam_centre_up: float = 0.3
+    # ... and a folded tip so placed has no settle search (fold_settle_r) until it is found folded
+    # again: it lies on the surface below, and the lowest end found below it is that surface's
+    fold_seam_hold: bool = False
     # beyond the paper ("refined"): the thumb folding across the palm. Over the palm its tip cap
     # is as bright as the palm around it and marked only by the dark rim of its silhouette: in a
     # thumb window more than thumb_rim_fill on the hand, tips are also looked for as half-rings
@@ -460,6 +476,9 @@ class TrackerConfig:
             raise HandmimicError("tracker config: fold_lost_bottom must be below fold_lost_top")
         if not 0.0 <= self.fold_min_contrast_frac < 1.0:
             raise HandmimicError("tracker config: fold_min_contrast_frac must be in [0, 1)")
+        if self.fold_seam_place < 0 or not 0.0 < self.fold_seam_frac < 1.0 or self.fold_seam_reach_r <= 0.25:
+            raise HandmimicError("tracker config: fold_seam_place must be >= 0 (0 = off), fold_seam_frac in (0, 1) "
+                                 "and fold_seam_reach_r > 0.25")
         if not 0.0 <= self.fold_bright_seam < 1.0:
             raise HandmimicError("tracker config: fold_bright_seam must be in [0, 1)")
         for name in ("thumb_follow_window_r", "thumb_follow_gate_r", "thumb_follow_sigma_r"):

@@ -311,6 +311,7 @@ class FingertipTracker:
         self.spin = {k: 0.0 for k in FIVE}  # deg/frame: a folding finger's tip turns steadily
         self._fall: dict[str, float] = {}  # px/frame down its axis when last measured (_note_fall)
         self._fold_idle: dict = {}  # name -> ((folded, lost, settle), fruitless searches in a row) (_fold_search)
+        self._seam_held: dict[str, bool] = {}  # folded tips last found above a seam (fold_seam_hold)
         self._wrist_offset = hand.wrist - hand.palm_centre
         self._order_sign = hand_sense(hand.tips["thumb"], hand.tips["little"], hand.palm_centre)
         if self._sense0 is None:
@@ -775,6 +776,11 @@ class FingertipTracker:
             # the open-hand place, moved down its axis line to the expected height over the palm
             expect = pred + (cfg.fold_palm_r * r - a) * ax
             lat_max = 1.5 * cfg.fold_lateral_r * r
+        elif settle and cfg.fold_seam_hold and self._seam_held.get(name):
+            # (fold_seam_hold) found above the seam of its cap on the surface below: it lies on that
+            # surface, and a lower end is that surface's or another's
+            self._fold_seen[name] = None
+            return None
         elif settle:
             # a folded tip: a lower end of the same finger within fold_settle_r below it
             band = (max(a - cfg.fold_settle_r * r, cfg.fold_lost_bottom * rho), a - 0.7 * r)
@@ -869,12 +875,18 @@ class FingertipTracker:
         if best is None:
             self._fold_seen[name] = None
             return None
+        if cfg.fold_seam_place > 0 and getattr(best, "bright", False) and self._more_dark:
+            self._seam_place(image, best, ax, r)
         rel = best.uv - (0.0 if lost else pred)
         if prev is not None and math.hypot(*(rel - prev[0])) < cfg.fold_still_r * r:
             self._fold_seen[name] = (rel, prev[1] + 1)
         else:
             self._fold_seen[name] = (rel, 1)
-        return best if self._fold_seen[name][1] >= cfg.fold_confirm else None
+        if self._fold_seen[name][1] < cfg.fold_confirm:
+            return None
+        if cfg.fold_seam_hold:
+            self._seam_held[name] = bool(getattr(best, "seam_placed", False))
+        return best
 
     def _seam_above(self, image, uv: np.ndarray, ax: np.ndarray, r: float) -> bool:
         """``fold_bright_seam``: does a dark seam cut the tip disc of a bright end at ``uv``, between
@@ -904,6 +916,87 @@ class FingertipTracker:
         # the darkest step of each of the three lines, their median (a curved outline crosses
         # each line at its own step)
         return bool(np.median(level(pts).min(axis=0)) < self.cfg.fold_bright_seam * c0)
+
+    def _seam_place(self, image, c: Candidate, ax: np.ndarray, r: float) -> bool:
+        """``fold_seam_place``: a bright end that won a fold search with a dark seam above it, between
+        0.25 and ``fold_seam_reach_r`` tip radii up the finger's axis ``ax`` (its level below
+        ``fold_seam_frac`` of the end's own), is the surface below the folded tip (the thumb lying
+        across the palm, the palm's lower edge): the seam is the folded cap's own shaded underside,
+        and the cap's sphere ends where the seam meets that surface. The tip is put
+        ``fold_seam_place`` tip radii up the axis from that step (the seam's lower edge: the
+        median over three lines, on the axis and 0.3 radii either side, of the first sample
+        below the threshold), at the same place across the axis. Measured on the renders (TI
+        seeds 0-2, both views, the final frame): the true tip 0.75-1.0 tip radii above the step,
+        the chosen end 10-16 px below the true tip. In place; True when moved."""
+        cfg = self.cfg
+        h, w = self._shape
+        reach = cfg.fold_seam_reach_r * r
+        uv = c.uv
+        half = int(math.ceil(reach + 0.5 * r)) + 2
+        x0, y0 = int(max(0, uv[0] - half)), int(max(0, uv[1] - half))
+        x1, y1 = int(min(w, uv[0] + half + 1)), int(min(h, uv[1] + half + 1))
+        if x1 - x0 < 4 or y1 - y0 < 4:
+            return False
+        f = feature_crop(image, self.bg, (x0, y0, x1, y1)).astype(np.float32)
+        n = np.array([-ax[1], ax[0]])
+
+        def level(p):
+            j = np.clip(np.round(p[..., 0] - x0).astype(int), 0, x1 - x0 - 1)
+            i = np.clip(np.round(p[..., 1] - y0).astype(int), 0, y1 - y0 - 1)
+            return f[i, j]
+
+        c0 = level(uv[None, :] + np.array([[0.0, 0.0], [1.0, 0.0], [-1.0, 0.0], [0.0, 1.0], [0.0, -1.0]])).mean()
+        ts = np.arange(0.25 * r, reach + 1e-6, 0.5)
+        offs = np.array([-0.3, 0.0, 0.3]) * r
+        pts = uv[None, None, :] + ts[:, None, None] * ax[None, None, :] + offs[None, :, None] * n[None, None, :]
+        L = level(pts)  # (len(ts), 3)
+        hit = L.min(axis=0) < cfg.fold_seam_frac * c0
+        if hit.sum() < 2:
+            return False  # no seam across the end: its own disc, the folded tip itself
+        # each line's step into the seam: going up the axis, where its level first falls half way
+        # from the end's own (its first samples) to the seam's darkest (a wide shaded band has a
+        # flat floor and its steepest fall at its upper end, the cap's lit part: not the step)
+        steps = []
+        for j in np.nonzero(hit)[0]:
+            line = L[:, j]
+            k_min = int(line.argmin())
+            top = float(line[:3].max())
+            half_way = 0.5 * (top + float(line[k_min]))
+            below = np.nonzero(line[:k_min + 1] < half_way)[0]
+            if len(below) == 0 or below[0] == 0:
+                continue
+            k = int(below[0])
+            a, b = float(line[k - 1]), float(line[k])  # a >= half_way > b: interpolated
+            steps.append(float(ts[k - 1] + (ts[k] - ts[k - 1]) * (a - half_way) / max(a - b, 1e-6)))
+        if len(steps) < 2:
+            return False
+        t_step = float(min(steps))  # the line nearest the cap's lowest point meets the seam first
+        c.uv = uv + (t_step + cfg.fold_seam_place * r) * ax
+        c.direction = -ax.copy()
+        c.seam_placed = True
+        if cfg.fold_seam_centre:
+            self._seam_centre(image, c, ax, r)
+        return True
+
+    def _seam_centre(self, image, c: Candidate, ax: np.ndarray, r: float) -> None:
+        """``fold_seam_centre``: a tip placed by :meth:`_seam_place` keeps the lower surface's end's
+        place across the axis, which is not the cap's: centre it between the folded cap's two side
+        edges, measured across the axis ``fold_seam_centre_up`` tip radii above it (the cap's
+        widest part), when both are found and 1.2-3 tip radii apart. In place."""
+        from handmimic.vision.extract import _side_edges
+        h, w = self._shape
+        n = np.array([-ax[1], ax[0]])
+        p = c.uv + self.cfg.fold_seam_centre_up * r * ax
+        half = int(math.ceil(3.0 * r)) + 2
+        x0, y0 = int(max(0, p[0] - half)), int(max(0, p[1] - half))
+        x1, y1 = int(min(w, p[0] + half + 1)), int(min(h, p[1] + half + 1))
+        if x1 - x0 < 4 or y1 - y0 < 4:
+            return
+        f = feature_crop(image, self.bg, (x0, y0, x1, y1)).astype(np.float32)
+        sides = _side_edges(f, p - np.array([x0, y0], float), n, r, min_contrast=self.extractor.min_contrast)
+        if sides is None or not 1.2 * r <= sides[1] - sides[0] <= 3.0 * r:
+            return
+        c.uv = c.uv + 0.5 * (sides[0] + sides[1]) * n
 
     def _unfold_candidate(self, image, name: str, palm: np.ndarray) -> Candidate | None:
         """A folded finger stretched out again: a clear tip pointing the open hand's way, near
