@@ -52,11 +52,16 @@ def test_keys_default_off_and_validated():
 
 def test_bright_end_cut_by_a_seam_is_not_the_folded_tip(thumb_index):
     # without: the thumb's body below the index's shaded end wins as the lowest bright end (10 px)
-    assert _final_err(thumb_index, TrackerConfig(), "right", "index") > 8.0
-    assert _final_err(thumb_index, TrackerConfig(fold_bright_seam=0.65), "right", "index") < 5.0
+    # (fold_seam_place, on by default, moves that end up above the seam instead: off here)
+    off = {"fold_seam_place": 0.0, "fold_seam_centre": False, "fold_seam_hold": False}
+    assert _final_err(thumb_index, TrackerConfig(**off), "right", "index") > 8.0
+    assert _final_err(thumb_index, TrackerConfig(fold_bright_seam=0.65, **off), "right", "index") < 5.0
 
 
 def test_settle_keeps_the_tip_its_own_dark_end_still_marks(three_fingers):
     # without: the settle search moves the folded index 18 px down onto a bright end of the palm
-    assert _final_err(three_fingers, TrackerConfig(), "left", "index") > 12.0
-    assert _final_err(three_fingers, TrackerConfig(fold_settle_stay=True), "left", "index") < 4.0
+    # (fold_seam_place + fold_seam_hold, on by default, keep it too: 1.6 px; off here)
+    off = {"fold_seam_place": 0.0, "fold_seam_centre": False, "fold_seam_hold": False}
+    assert _final_err(three_fingers, TrackerConfig(**off), "left", "index") > 12.0
+    assert _final_err(three_fingers, TrackerConfig(fold_settle_stay=True, **off), "left", "index") < 4.0
+    assert _final_err(three_fingers, TrackerConfig(), "left", "index") < 4.0

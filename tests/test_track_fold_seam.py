@@ -3,7 +3,7 @@ wins a fold search below a dark seam is the thumb lying across the palm, and the
 folded cap's shaded underside; ``fold_seam_place`` puts the tip above the seam's lower edge,
 ``fold_seam_centre`` centres it between the cap's sides, ``fold_seam_hold`` keeps the settle
 search from moving it to a lower end. Seeded stereo renders of the 17-movement generator as the
-benchmark renders them (noise-free); truth from truth.jsonl; the keys off by default."""
+benchmark renders them (noise-free); truth from truth.jsonl; the keys on by default."""
 
 from __future__ import annotations
 
@@ -17,6 +17,7 @@ from handmimic.vision.extract import Candidate
 from handmimic.vision.tracker import FingertipTracker
 
 SEAM = {"fold_seam_place": 0.8, "fold_seam_centre": True, "fold_seam_hold": True}
+OFF = {"fold_seam_place": 0.0, "fold_seam_centre": False, "fold_seam_hold": False}
 
 
 @pytest.fixture(scope="module")
@@ -40,11 +41,11 @@ def _err(res, seq, name, view) -> float:
     return float(np.hypot(p[0] - q[0], p[1] - q[1])) if p is not None else float("inf")
 
 
-def test_keys_default_off_and_validated():
+def test_keys_default_on_and_validated():
     cfg = TrackerConfig()
-    assert cfg.fold_seam_place == 0.0 and not cfg.fold_seam_centre and not cfg.fold_seam_hold
-    cfg = TrackerConfig.from_dict(SEAM)
     assert cfg.fold_seam_place == 0.8 and cfg.fold_seam_centre and cfg.fold_seam_hold
+    cfg = TrackerConfig.from_dict(OFF)
+    assert cfg.fold_seam_place == 0.0 and not cfg.fold_seam_centre and not cfg.fold_seam_hold
     for bad in ({"fold_seam_place": -1.0}, {"fold_seam_frac": 1.2}, {"fold_seam_reach_r": 0.1}):
         with pytest.raises(HandmimicError):
             TrackerConfig.from_dict(bad)
@@ -54,9 +55,9 @@ def test_keys_default_off_and_validated():
 def test_folded_tip_above_the_seam_in_both_views(thumb_index, view):
     # without: the thumb's end below the index's shaded cap wins in both views, 10-11 px low
     # (measured 10.8 / 10.0 px); with: 0.7 / 1.4 px
-    tr, res, seq = _run(thumb_index, TrackerConfig(), view)
+    tr, res, seq = _run(thumb_index, TrackerConfig.from_dict(OFF), view)
     assert tr.folded["index"] and _err(res, seq, "index", view) > 8.0
-    tr, res, seq = _run(thumb_index, TrackerConfig.from_dict(SEAM), view)
+    tr, res, seq = _run(thumb_index, TrackerConfig(), view)
     assert res.state == "tracking" and tr.folded["index"]
     assert _err(res, seq, "index", view) < 4.0
     # the other tips as without the keys (the middle and ring stay open)
@@ -87,5 +88,5 @@ def test_seam_place_moves_only_an_end_below_a_seam(thumb_index):
 
 def test_paper_method_unchanged_by_the_seam_keys(thumb_index):
     a = _run(thumb_index, TrackerConfig(method="paper"), "right")[1]
-    b = _run(thumb_index, TrackerConfig.from_dict({"method": "paper", **SEAM}), "right")[1]
+    b = _run(thumb_index, TrackerConfig.from_dict({"method": "paper", **OFF}), "right")[1]
     assert a.points == b.points

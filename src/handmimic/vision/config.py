@@ -219,17 +219,25 @@ class TrackerConfig:
     # radii up the finger's axis, below fold_seam_frac of the end's level) is the surface below
     # the folded tip (the thumb across the palm), and the seam is the folded cap's shaded
     # underside: the tip is placed fold_seam_place tip radii above the seam's lower edge instead
-    # (FingertipTracker._seam_place; the numbers there). 0 = off
-    fold_seam_place: float = 0.0
+    # (FingertipTracker._seam_place; the numbers there). 0 = off. With fold_seam_centre and
+    # fold_seam_hold, measured (bench movements, 640x480): seeds 0-2, 17 movements 29 -> 31 of 51
+    # (TI 0 -> 67 %, TIMR 0 -> 33, TIM 67 -> 33: seed 2's index 14.4 -> 20.0 mm although its right
+    # view went 13.8 -> 5.0 px, its lateral 4.7 px left, the cap's sides not found); held-out
+    # seeds 3-5 (TI TM IM IR MR TIM TIR IMR) 5 -> 7 of 24 (TI 0 -> 67), no row lost;
+    # --vary-look --noise 8 (same 8, 2 seeds) 5 -> 6 of 16 (TM 0 -> 50), none lost. The tracker's
+    # final index on TI seeds 0-2: right view 16.3 / 10.0 / 15.8 -> 1.1 / 1.4 / 2.8 px, left
+    # 5.9 / 10.8 / 5.3 -> 5.9 / 0.7 / 5.3 (the left's two: the cap's own end, its true centre
+    # hidden by the thumb in front, 4.5-5.5 px across). Not on a wall (dark background only)
+    fold_seam_place: float = 0.8
     fold_seam_frac: float = 0.65
     fold_seam_reach_r: float = 1.6
     # ... and then centred across the axis between the cap's side edges, measured
     # fold_seam_centre_up tip radii above it (FingertipTracker._seam_centre)
-    fold_seam_centre: bool = False
+    fold_seam_centre: bool = True
     fold_seam_centre_up: float = 0.3
     # ... and a folded tip so placed has no settle search (fold_settle_r) until it is found folded
     # again: it lies on the surface below, and the lowest end found below it is that surface's
-    fold_seam_hold: bool = False
+    fold_seam_hold: bool = True
     # beyond the paper ("refined"): the thumb folding across the palm. Over the palm its tip cap
     # is as bright as the palm around it and marked only by the dark rim of its silhouette: in a
     # thumb window more than thumb_rim_fill on the hand, tips are also looked for as half-rings
