@@ -112,6 +112,19 @@ class IKConfig:
     # 18.7, IM 33.2 -> 23.5, MR 38.8 -> 34.5, IMR median deg 10.5 -> 11.6. None: off (the nearest
     # reachable posture, the paper's eq. 7 as it is). See :meth:`HandSolver.solve`.
     max_tip_residual_mm: float | None = 15.0
+    # a long finger whose depth is in doubt (``solve``'s ``depth_doubt``: in the pipeline a tip the trackers
+    # found folded over the palm in either view) is solved on a camera ray with its joint-space prior at the
+    # folded posture (MCP-FE and PIP-FE at this fraction of their upper limits, MCP-AA predicted) instead of
+    # the constant-velocity prediction: of the postures whose tip lies on the ray (a 50 mm stretch of depth
+    # for a folded tip seen from the front), the one nearest a fist. The trackers flag a finger folded only
+    # once it is nearly closed (PIP 80-100 deg in TI, IM, IR seeds 0-2), and a folded tip's stereo depth
+    # (1 px of disparity ~ 12 mm) and the prediction (carried through frames where the tip was lost) both
+    # drift. With ``fold_prior_stereo`` a folded finger's stereo tip is replaced by the left camera's ray
+    # through it too (its image position kept, its depth dropped). None: off (the prediction, as before).
+    # Measured: see docs/RESULTS.md (session 5, stereo3d).
+    fold_prior: float | None = None
+    fold_prior_stereo: bool = False
+    fold_prior_mm_per_rad: float = 10.0  # the weight of the folded posture against the distance to the ray
     extra: dict = field(default_factory=dict)
 
     def __post_init__(self):
@@ -133,6 +146,8 @@ class IKConfig:
             v = getattr(self, k)
             if v is not None and not v > 0:
                 raise HandmimicError(f"ik config: {k} must be > 0 or null, got {v!r}")
+        if self.fold_prior is not None and not 0 <= self.fold_prior <= 1:
+            raise HandmimicError(f"ik config: fold_prior must be in [0, 1] or null, got {self.fold_prior!r}")
         if self.thumb_prior_mm_per_rad < 0 or not self.thumb_lambda > 0:
             raise HandmimicError("ik config: thumb_prior_mm_per_rad must be >= 0 and thumb_lambda > 0")
 
@@ -697,8 +712,17 @@ class HandSolver:
                 if not (abs(p[0]) < 1e6 and abs(p[1]) < 1e6 and abs(p[2]) < 1e6):
                     pt = None  # absurdly far: treat as missing rather than let floats overflow
             ray_sol = None
+            fold_q = None
+            if f != "thumb" and self.config.fold_prior is not None and self.config.ray_solve and \
+                    depth_doubt is not None and f in depth_doubt:
+                lg = self._long[f]
+                fold_q = (None, self.config.fold_prior * lg.m_hi, self.config.fold_prior * lg.p_hi)
+                if pt is not None and self.config.fold_prior_stereo:
+                    # the stereo tip's image position (the left camera's ray through it), not its depth
+                    ray_sol = self._solve_fold(f, {"left": ((0.0, 0.0, 0.0), pt)}, w, fold_q)
             if pt is None and use_rays and rays.get(f):
-                ray_sol = self._solve_rays(f, rays[f], w)
+                ray_sol = (self._solve_rays(f, rays[f], w) if fold_q is None
+                           else self._solve_fold(f, rays[f], w, fold_q))
             if f == "thumb":
                 prev = self._prev["thumb"]
                 if ray_sol is not None:
@@ -825,6 +849,77 @@ class HandSolver:
         F = lg.L1 * math.cos(m) + lg.L2 * math.cos(m + qp) + lg.L3 * math.cos(m + _K * qp)
         G = lg.L1 * math.sin(m) + lg.L2 * math.sin(m + qp) + lg.L3 * math.sin(m + _K * qp)
         return (F * math.cos(aa), -F * math.sin(aa), G)
+
+    def _solve_fold(self, f, rays: dict, w, target):
+        """A folded long finger on one of its camera rays, the depth along it from the folded posture
+        (``IKConfig.fold_prior``); returns (q, distance to its ray mm, iters, view, tip) or None.
+
+        For each ray, points along it within the finger's reach of its MCP are solved exactly (eq. 7's
+        nearest posture, :meth:`_Long.solve`) and scored by residual^2 + w (MCP - target)^2 + w (PIP -
+        target)^2 (w = ``fold_prior_mm_per_rad``^2, mm^2/rad^2): the reachable stretch of a folded tip's ray
+        is 40-50 mm deep and its depth comes from the posture, not from a disparity. With two rays the
+        other ray's distance is added (capped at ``ray_cap_mm``: a wrong 2-D point), as in :meth:`_solve_rays`."""
+        cfg = self.config
+        lg = self._long[f]
+        reach = lg.L1 + lg.L2 + lg.L3
+        wf = cfg.fold_prior_mm_per_rad ** 2
+        _, tm, tp = target
+        local = {}
+        for view, ray in rays.items():
+            try:
+                o, d = _point(ray[0]), _point(ray[1])
+            except (TypeError, IndexError):
+                continue
+            if o is None or d is None:
+                continue
+            n = math.sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2])
+            if not n > 0:
+                continue
+            local[view] = (self._to_root(f, o, w), self._dir_to_root(f, (d[0] / n, d[1] / n, d[2] / n)))
+        if not local:
+            return None
+        prev = self._prev[f]
+        cap2 = cfg.ray_cap_mm ** 2
+
+        def on(t, o, d):
+            return (o[0] + t * d[0], o[1] + t * d[1], o[2] + t * d[2])
+
+        def score(t, o, d):
+            aa, m, qp, res, _ = lg.solve(on(t, o, d), prev)
+            return res * res + wf * ((m - tm) ** 2 + (qp - tp) ** 2), (aa, m, qp)
+
+        def dist2(p, ray):
+            (ox, oy, oz), (dx, dy, dz) = ray
+            vx, vy, vz = p[0] - ox, p[1] - oy, p[2] - oz
+            t = vx * dx + vy * dy + vz * dz
+            return max(vx * vx + vy * vy + vz * vz - t * t, 0.0)
+
+        best = None
+        its = 0
+        for view, (o, d) in local.items():
+            # the MCP (the root's origin) along the ray: the reachable stretch lies within +-reach of it
+            t0 = -(o[0] * d[0] + o[1] * d[1] + o[2] * d[2])
+            if t0 - reach <= 0:
+                continue
+            step = 4.0
+            ts = [t0 - reach + step * k for k in range(int(2 * reach / step) + 1)]
+            sc = [score(t, o, d) for t in ts]
+            k = min(range(len(ts)), key=lambda i: sc[i][0])
+            tb, (cb, qb) = ts[k], sc[k]
+            for dt in (-3.0, -2.0, -1.0, 1.0, 2.0, 3.0):
+                c, q = score(ts[k] + dt, o, d)
+                if c < cb:
+                    tb, cb, qb = ts[k] + dt, c, q
+            its += len(ts) + 6
+            tip = self._tip_root(f, qb)
+            own = math.sqrt(dist2(tip, (o, d)))
+            cost = cb + sum(min(dist2(tip, r), cap2) for v2, r in local.items() if v2 != view)
+            if best is None or cost < best[0]:
+                best = (cost, qb, own, view, tip)
+        if best is None:
+            return None
+        _, q, own, view, tip = best
+        return q, own, min(its, cfg.max_iterations), view, self._from_root(f, tip, w)
 
     def _solve_rays(self, f, rays: dict, w):
         """Finger ``f`` on one of its camera rays (see :meth:`solve`); returns (q, residual, iters, view, tip) or None."""
