@@ -27,7 +27,8 @@ def _err(r, mcp, pip, f="index"):
 
 
 def test_fold_prior_is_checked():
-    assert IKConfig().fold_prior is None  # off by default: the earlier behaviour
+    assert IKConfig().fold_prior == 0.85  # on by default
+    assert IKConfig.from_dict({"fold_prior": None}).fold_prior is None  # off: the earlier behaviour
     assert IKConfig.from_dict({"fold_prior": 0.85}).fold_prior == 0.85
     for bad in (-0.1, 1.5):
         with pytest.raises(HandmimicError, match="fold_prior"):

@@ -113,16 +113,25 @@ class IKConfig:
     # reachable posture, the paper's eq. 7 as it is). See :meth:`HandSolver.solve`.
     max_tip_residual_mm: float | None = 15.0
     # a long finger whose depth is in doubt (``solve``'s ``depth_doubt``: in the pipeline a tip the trackers
-    # found folded over the palm in either view) is solved on a camera ray with its joint-space prior at the
-    # folded posture (MCP-FE and PIP-FE at this fraction of their upper limits, MCP-AA predicted) instead of
-    # the constant-velocity prediction: of the postures whose tip lies on the ray (a 50 mm stretch of depth
-    # for a folded tip seen from the front), the one nearest a fist. The trackers flag a finger folded only
-    # once it is nearly closed (PIP 80-100 deg in TI, IM, IR seeds 0-2), and a folded tip's stereo depth
-    # (1 px of disparity ~ 12 mm) and the prediction (carried through frames where the tip was lost) both
-    # drift. With ``fold_prior_stereo`` a folded finger's stereo tip is replaced by the left camera's ray
-    # through it too (its image position kept, its depth dropped). None: off (the prediction, as before).
-    # Measured: see docs/RESULTS.md (session 5, stereo3d).
-    fold_prior: float | None = None
+    # found folded over the palm in either view) and that has no stereo point is solved on its camera rays
+    # with the depth along them from the folded posture (:meth:`HandSolver._solve_fold`: MCP-FE and PIP-FE
+    # near this fraction of their upper limits, MCP-AA free) instead of the constant-velocity prediction and
+    # the point where the two views' rays meet. Of the postures whose tip lies on a folded tip's ray (a 40-50
+    # mm stretch of depth seen from the front) the fist's is taken: the trackers flag a finger folded only
+    # once it is nearly closed (PIP 80-100 deg in TI, IM, IR seeds 0-2), the true tip lay at 0-5 mm from
+    # the deep end of that stretch in TI s0/s1/s2 and IR s0, and both the disparity (1 px ~ 12 mm at 626 mm:
+    # TI s2's right point 4.5 px off put the meeting point 30 mm short, PIP 47 deg off) and the prediction
+    # (carried through frames where the tip was lost) drift there. Beyond the paper (its eq. 7 on the
+    # stereo tip). Measured (bench movements' pipeline on the trackers' cached 2-D points, 640x480):
+    # seeds 0-2 29 -> 32 of 51 (TI 0 -> 67 %, IR 67 -> 100 %; no sequence lost; the 8 movements without
+    # folds identical); held-out seeds 3-5, 9 fold movements: 5 -> 7 of 27 (TI s5, MR s4); --vary-look
+    # --noise 8 --distortion --principal-offset, I, M, R + 9 fold movements x seeds 0-1: 8 -> 10 of 24
+    # (IR s0, TMR s1). The fraction matters: 0.75 10/27, 0.8 12/27 (held-out 8/27), 0.85 14/27 (7/27),
+    # 0.9 12/27 (5/27) on the 9 fold movements x seeds 0-2 (baseline 11/27). ``fold_prior_stereo``: a
+    # folded finger's stereo tip is replaced by its left ray's fold solve too (its image position kept,
+    # its depth dropped): 12/27 (IM s1 passes; MR s1, TIM s1, TIM s2 lose a stereo depth that was right);
+    # replacing it only when it lies 10-30 mm from that solve: 13/27. None: off (the prediction, as before).
+    fold_prior: float | None = 0.85
     fold_prior_stereo: bool = False
     fold_prior_mm_per_rad: float = 10.0  # the weight of the folded posture against the distance to the ray
     extra: dict = field(default_factory=dict)
@@ -148,6 +157,8 @@ class IKConfig:
                 raise HandmimicError(f"ik config: {k} must be > 0 or null, got {v!r}")
         if self.fold_prior is not None and not 0 <= self.fold_prior <= 1:
             raise HandmimicError(f"ik config: fold_prior must be in [0, 1] or null, got {self.fold_prior!r}")
+        if not self.fold_prior_mm_per_rad > 0:
+            raise HandmimicError(f"ik config: fold_prior_mm_per_rad must be > 0, got {self.fold_prior_mm_per_rad!r}")
         if self.thumb_prior_mm_per_rad < 0 or not self.thumb_lambda > 0:
             raise HandmimicError("ik config: thumb_prior_mm_per_rad must be >= 0 and thumb_lambda > 0")
 
@@ -684,7 +695,7 @@ class HandSolver:
         depth_doubt : set of names, optional
             The fingers whose 3-D tip's depth is in doubt (the pipeline: a tip the
             trackers found folded over the palm in either view); ``config.max_tip_residual_mm``
-            applies to these only. None (callers that do not know: the calibration's
+            and ``config.fold_prior`` apply to these only. None (callers that do not know: the calibration's
             check, the benchmarks): to none.
 
         Returns
