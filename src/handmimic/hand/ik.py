@@ -125,8 +125,8 @@ class IKConfig:
     # stereo tip). Measured (bench movements' pipeline on the trackers' cached 2-D points, 640x480):
     # seeds 0-2 29 -> 32 of 51 (TI 0 -> 67 %, IR 67 -> 100 %; no sequence lost; the 8 movements without
     # folds identical); held-out seeds 3-5, 9 fold movements: 5 -> 7 of 27 (TI s5, MR s4); --vary-look
-    # --noise 8 --distortion --principal-offset, I, M, R + 9 fold movements x seeds 0-1: 8 -> 10 of 24
-    # (IR s0, TMR s1). The fraction matters: 0.75 10/27, 0.8 12/27 (held-out 8/27), 0.85 14/27 (7/27),
+    # --noise 8 --distortion --principal-offset, I, M, R + 9 fold movements x seeds 0-2: 13 -> 17 of 36
+    # (IR s0, TMR s1, I s2, IM s2). About 0.3 ms of CPU per folded finger solved this way. The fraction matters: 0.75 10/27, 0.8 12/27 (held-out 8/27), 0.85 14/27 (7/27),
     # 0.9 12/27 (5/27) on the 9 fold movements x seeds 0-2 (baseline 11/27). ``fold_prior_stereo``: a
     # folded finger's stereo tip is replaced by its left ray's fold solve too (its image position kept,
     # its depth dropped): 12/27 (IM s1 passes; MR s1, TIM s1, TIM s2 lose a stereo depth that was right);
