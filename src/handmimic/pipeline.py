@@ -285,6 +285,7 @@ class Pipeline:
         points: dict[str, dict] = {}
         xyz: dict[str, Any] = {}
         uv_only: dict[str, dict] = {}
+        collided: set = set()
         for p in POINTS:
             uv = left.points.get(p) if left.points else None
             points[p] = {"left": None if uv is None else [float(uv[0]), float(uv[1])],
@@ -294,6 +295,7 @@ class Pipeline:
             folded = {"left": getattr(self.left_tracker, "folded", None),
                       "right": getattr(self.right_tracker, "folded", None)}
             matches = self.matcher.match(frame.left, frame.right, left.points, right, folded=folded)
+            collided = set()
             for p, m in matches.items():
                 if p not in points:
                     continue
@@ -313,6 +315,14 @@ class Pipeline:
                 rp = points[p]["right"] or (right.points.get(p) if right is not None and right.points else None)
                 if rp is not None:
                     views["right"] = rp
+                m = matches.get(p)
+                if m is not None and m.reason == "collision":
+                    # a one-view fold that lost to another finger's fold (stereo.fold_collision): that
+                    # view's point is the other finger's tip; the finger is solved without it, unfolded
+                    for v in ("left", "right"):
+                        if folded.get(v) and folded[v].get(p):
+                            views.pop(v, None)
+                    collided.add(p)
                 if views:
                     uv_only[p] = views
         t3 = time.perf_counter()
@@ -326,6 +336,7 @@ class Pipeline:
             else:
                 fold = {p for t in (self.left_tracker, self.right_tracker)
                         for p, v in (getattr(t, "folded", None) or {}).items() if v}
+                fold -= collided
                 human, ray_tips = self._solve_stereo(xyz, uv_only, fold)
             if self.config.ray_xyz:
                 for p, (view, tip) in ray_tips.items():

@@ -126,6 +126,22 @@ class StereoConfig:
     # (which stopped on the finger's knuckle, ~4.5 radii above the folded tip, or stayed up to ~11 radii
     # away where the open tip was; a fold found on another part of the hand lands farther); 0: not checked
     fold_reach_r: float = 12.0
+    # two tips folded in one view each (e.g. the left tracker's middle fold matched into the right view,
+    # the right tracker's ring fold matched back into the left one) whose 3-D points lie within
+    # min_tip_separation_mm of each other found the same folded tip: the separation check alone kept the
+    # one checked first (the finger order decided). "drop": both become unreliable ("collision"; their
+    # fingers fall back to the ray / fold prior solve, or fold_rematch below); "score": the higher
+    # correlation score keeps it (a coin flip: TM seed 0 had the true middle fold at 0.71 against the
+    # spurious ring's 0.63, the constructed pair of tests/test_stereo_fold_collision.py the spurious one
+    # at 0.73 against 0.70); "off": the old order-dependent behaviour. TM seed 0's last frame: the right
+    # tracker's ring fold sat on the middle's folded tip (131 px below the open ring tip, 11.4 tip radii:
+    # inside fold_reach_r) and was kept 105 mm off (ring MCP/PIP 70/78 deg off); "drop" + fold_rematch:
+    # ring 1.4 mm (stereo), middle 1.3 mm (ray), TM 2 -> 3 of 3; no other of the 51 sequences of seeds
+    # 0-2 or the 27 held-out fold sequences of seeds 3-5 changes its verdict
+    fold_collision: str = "drop"
+    # ... and a right-view-only fold that lost is matched again from the left tracker's point (correlation
+    # along the epipolar line, without the right tracker's point); False: it stays unreliable
+    fold_rematch: bool = True
     # a right tracker's point that fails the checks (off the epipolar line, outside the disparity gate):
     # "none": the point is unreliable (§3.3 with the tracker as the judge); "wrist": for the wrist the
     # correlation along the epipolar line inside the window decides instead (the two trackers place the
@@ -186,6 +202,9 @@ class StereoConfig:
             raise HandmimicError(f"stereo config: fold_mask_factor must be >= 0, got {self.fold_mask_factor!r}")
         if not float(self.fold_reach_r) >= 0:
             raise HandmimicError(f"stereo config: fold_reach_r must be >= 0, got {self.fold_reach_r!r}")
+        if self.fold_collision not in ("off", "score", "drop"):
+            raise HandmimicError("stereo config: fold_collision must be 'off', 'score' or 'drop', "
+                                 f"not {self.fold_collision!r}")
         if self.fallback not in ("none", "wrist", "all"):
             raise HandmimicError(f"stereo config: fallback must be 'none', 'wrist' or 'all', not {self.fallback!r}")
         if int(self.reset_after) < 1 or int(self.confirm_frames) < 1:
@@ -212,7 +231,7 @@ class StereoPoint:
         disparity gate), "flat" (a template without texture), "score" (correlation below min_score, or
         below acquire_score without confirm_frames), "epipolar" (the right tracker's point off the line),
         "disparity" (outside the disparity gate), "agree" (require_agreement), "triangulation",
-        "no_wrist" / "behind_wrist" / "separation" / "reach" (a one-view fold's checks).
+        "no_wrist" / "behind_wrist" / "separation" / "reach" / "collision" (a one-view fold's checks).
     """
 
     right: tuple[float, float] | None
@@ -558,6 +577,15 @@ class StereoMatcher:
             self._rev_forget(left_points)
         if single:
             self._check_single_folds(out, single, other, r)
+        if single and cfg.fold_collision != "off" and cfg.fold_rematch:
+            # a right-view-only fold that lost a collision: the right tracker's fold was another finger's
+            # tip; the left tracker's (unfolded) point is matched as usual, without the right tracker's
+            for n in [n for n in single if n in rev and out[n].reason == "collision"]:
+                c = self._correlate(n, left_grey, right_grey, (W, H), uvs[n], ideal[n], None, None, r)
+                if not isinstance(c, StereoPoint):
+                    sp = self._finish([c])[0]
+                    if sp.reliable:
+                        out[n] = sp
         zs = sorted(float(sp.xyz[2]) for sp in out.values() if sp.reliable and sp.xyz is not None)
         if zs:  # their median
             h = len(zs) // 2
@@ -597,6 +625,8 @@ class StereoMatcher:
         cfg = self.config
         w = out.get("wrist")
         zw = float(w.xyz[2]) if (w is not None and w.reliable and w.xyz is not None) else None
+        if cfg.fold_collision != "off":
+            self._fold_collisions(out, names)
         for n in names:
             sp = out.get(n)
             if sp is None or not sp.reliable:
@@ -620,6 +650,35 @@ class StereoMatcher:
                 rv = getattr(self, "_rev", None)
                 if rv is not None:
                     rv._disp.pop(n, None)
+
+    def _fold_collisions(self, out: dict, names: list) -> None:
+        """Two reliable one-view folds (``names``) closer than ``min_tip_separation_mm`` found the same
+        folded tip: ``fold_collision`` "score" keeps the higher-scoring one, "drop" neither (nor one that
+        collides with a fold still being acquired); the losers become unreliable ("collision") and lose
+        their disparity history."""
+        cfg = self.config
+        live = [n for n in names if out.get(n) is not None and out[n].reliable and out[n].xyz is not None]
+        # "drop" also counts a one-view fold still being acquired (a match below acquire_score, not yet
+        # confirmed): the first of the two to be acquired must not keep the tip until the other one is
+        cand = [n for n in names if cfg.fold_collision == "drop" and out.get(n) is not None and
+                not out[n].reliable and out[n].reason == "score" and out[n].xyz is not None]
+        lose = set()
+        for i, n in enumerate(live):
+            for m in live[i + 1:] + cand:
+                a, b = out[n], out[m]
+                if float(np.linalg.norm(np.asarray(a.xyz, float) - np.asarray(b.xyz, float))) >= \
+                        cfg.min_tip_separation_mm:
+                    continue
+                if cfg.fold_collision == "drop":
+                    lose.update((n, m) if out[m].reliable else (n,))
+                else:
+                    lose.add(m if float(a.score) >= float(b.score) else n)
+        for n in lose:
+            out[n] = dataclasses.replace(out[n], reliable=False, reason="collision")
+            self._disp.pop(n, None)
+            rv = getattr(self, "_rev", None)
+            if rv is not None:
+                rv._disp.pop(n, None)
 
     def _rev_forget(self, names) -> None:
         rv = getattr(self, "_rev", None)
