@@ -64,12 +64,14 @@ class PipelineConfig:
         7.88; of the 37 sequences failing on joints only it passes TI 4, IMR 2,
         13, 14. ``palm_strict``: 22 of 51 too (IMR +1, TIR -1), passes TIM 12,
         IMR 2, 5, 14.
-    palm_method : "map" (the default unless a "fit"-only setting below is given, :class:`~handmimic.hand.palm.MapPalm`: the rigid fit
-        regularised toward the calibrated orientation, fingers gated by their flexion offset
-        against it and by the trackers' fold flags, so fingers that close together are not read
-        as a palm tilt) or "fit" (:class:`~handmimic.hand.palm.PalmTracker`, the earlier
-        behaviour; ``palm_translation: wrist``, ``palm_strict`` and ``palm_max_residual_mm`` apply
-        to it only and select it when ``palm_method`` is not given; with "map" they are an error). Measured (session 5, on the same tracker outputs; last-frame palm error against the
+    palm_method : "map" (the default unless a "fit"-only setting below is given,
+        :class:`~handmimic.hand.palm.MapPalm`: the rigid fit regularised toward the calibrated
+        orientation, fingers gated by their flexion offset against it and by the trackers' fold
+        flags, so fingers that close together are not read as a palm tilt) or "fit"
+        (:class:`~handmimic.hand.palm.PalmTracker`, the earlier behaviour; ``palm_translation:
+        wrist``, ``palm_strict`` and ``palm_max_residual_mm`` apply to it only and select it when
+        ``palm_method`` is not given; with "map" they are an error). Measured (session 5, on
+        the same tracker outputs; last-frame palm error against the
         truth, median over the 3-4-finger movements TIM TIR IMR TMR TIMR CH): seeds 0-2 x 17:
         29 -> 30 of 51 pass, palm 13.2 -> 4.3 deg; held-out seeds 3-5: 19 -> 21 (no sequence
         lost), 11.9 -> 3.5 deg; ``--vary-look --noise 8`` seeds 0-1: 16 -> 18 of 34 (none lost),
