@@ -136,9 +136,12 @@ def occluders(model, pose, joints: dict, fold_deg: float = _FOLD_DEG) -> list[tu
     return out
 
 
+_T = np.linspace(0.0, 1.0, _SAMPLES)  # the sample parameters along a segment (as _seg_samples)
+
+
 def _seg_samples(P: np.ndarray, i: int) -> np.ndarray:
     """Points along segment i of chains P (..., 4, 3): (..., S, 3)."""
-    t = np.linspace(0.0, 1.0, _SAMPLES)[:, None]
+    t = _T[:, None]  # np.linspace(0, 1, _SAMPLES), made once
     a, b = P[..., i, None, :], P[..., i + 1, None, :]
     return a + (b - a) * t
 
@@ -200,7 +203,6 @@ def _costs(Q, model, pose, views, occ, q_prev, r_tip):
     return cost, tips
 
 
-_T = np.linspace(0.0, 1.0, _SAMPLES)  # the sample parameters along a segment (as _seg_samples)
 _LOCAL_CACHE: dict = {}  # (lengths, twist) -> (the coarse grid (N, 4 deg), its thumb chains in the root frame)
 
 
@@ -296,6 +298,26 @@ def _costs_fast(loc, model, pose, views, occ_s, Q, q_prev, r_tip):
     return cost, tips.T
 
 
+def _score(loc, model, pose, views, occ_s, Q, q_prev, r_tip):
+    """:func:`_costs_fast`, compiled where numba is present (:func:`handmimic.hand.fastik.thumb_costs`:
+    the same costs to ~1e-10; ``fastik.use(False)`` gives the NumPy path)."""
+    from handmimic.hand import fastik
+
+    if fastik.enabled():
+        return fastik.thumb_costs(loc, model, pose, views, occ_s, Q, q_prev, r_tip, _SAMPLES, _SIGMA, _CAP, _PRIOR)
+    return _costs_fast(loc, model, pose, views, occ_s, Q, q_prev, r_tip)
+
+
+def _local_grid(model, axes):
+    """:func:`_thumb_local_grid`, compiled where numba is present (:func:`handmimic.hand.fastik.thumb_local_grid`)."""
+    from handmimic.hand import fastik
+
+    if fastik.enabled():
+        fp = model.params.fingers["thumb"]
+        return fastik.thumb_local_grid(axes, fp.lengths, fp.twist_deg)
+    return _thumb_local_grid(model, axes)
+
+
 def refine(model, pose, joints: dict, rays: dict, cams: dict, q_prev=None):
     """The thumb's joints when its tracked point lies on a folded finger in a view (see the module
     docstring).
@@ -330,14 +352,14 @@ def refine(model, pose, joints: dict, rays: dict, cams: dict, q_prev=None):
     # (the fast path: the same costs as _costs, to ~1e-10, see _costs_fast)
     Q, loc = _coarse_local(model, lo, hi)
     occ_s = _occ_samples(occ)
-    cost, tips = _costs_fast(loc, model, pose, views, occ_s, Q, q_prev, r_tip)
+    cost, tips = _score(loc, model, pose, views, occ_s, Q, q_prev, r_tip)
     qm = _post_mean(Q, cost)
     # np.clip(_grid(qm - _FINE_HALF, qm + _FINE_HALF, _FINE), lo, hi) repeats postures at the box's
     # faces: each scored once, weighed by its count (the clipped grid is the product of the clipped axes)
     axes, counts = _clipped_axes(qm - _FINE_HALF, qm + _FINE_HALF, _FINE, lo, hi)
     Qu = np.stack(np.meshgrid(*axes, indexing="ij"), -1).reshape(-1, 4)
     cnt = np.stack(np.meshgrid(*counts, indexing="ij"), -1).reshape(-1, 4).prod(1)
-    cost, tips = _costs_fast(_thumb_local_grid(model, axes), model, pose, views, occ_s, Qu, q_prev, r_tip)
+    cost, tips = _score(_local_grid(model, axes), model, pose, views, occ_s, Qu, q_prev, r_tip)
     w = np.exp(-0.5 * (cost - cost.min())) * cnt
     w = w / w.sum()
     q = w @ Qu
@@ -384,10 +406,17 @@ def _clipped_axes(a, b, step, lo, hi):
     """The distinct values of each axis of ``np.clip(_grid(a, b, step), lo, hi)`` and their counts."""
     axes, counts = [], []
     for x, y, l, h in zip(a, b, lo, hi):
-        u, c = np.unique(np.clip(np.linspace(x, y, max(2, int(round((y - x) / step)) + 1)), l, h),
-                         return_counts=True)
-        axes.append(u)
-        counts.append(c)
+        # the clipped linspace is sorted: its distinct values and counts are its runs (as np.unique)
+        v = np.clip(np.linspace(x, y, max(2, int(round((y - x) / step)) + 1)), l, h).tolist()
+        u, c = [v[0]], [1]
+        for t in v[1:]:
+            if t == u[-1]:
+                c[-1] += 1
+            else:
+                u.append(t)
+                c.append(1)
+        axes.append(np.array(u))
+        counts.append(np.array(c))
     return axes, counts
 
 
