@@ -352,10 +352,15 @@ class _Long:
             return (v[0] - t * dx, v[1] - t * dy, v[2] - t * dz)
 
         def objective(qq):
-            t, _ = fk(qq)
-            r = perp((t[0] - o[0], t[1] - o[1], t[2] - o[2]))
+            # fk's tip alone, the same arithmetic (the start search needs no Jacobian)
+            aa, m, qp = qq
+            F = L1 * math.cos(m) + L2 * math.cos(m + qp) + L3 * math.cos(m + _K * qp)
+            G = L1 * math.sin(m) + L2 * math.sin(m + qp) + L3 * math.sin(m + _K * qp)
+            ca, sa = math.cos(aa), math.sin(aa)
+            r = perp((F * ca - o[0], -F * sa - o[1], G - o[2]))
             c = r[0] * r[0] + r[1] * r[1] + r[2] * r[2]
-            c += sum(prior_w[i] * (qq[i] - pred[i]) ** 2 for i in range(3))
+            c += (prior_w[0] * (qq[0] - pred[0]) ** 2 + prior_w[1] * (qq[1] - pred[1]) ** 2
+                  + prior_w[2] * (qq[2] - pred[2]) ** 2)  # = sum(...) in the same order
             return c + synergy_w * (qq[2] - synergy_k * qq[1]) ** 2
 
         # the start: the prediction or a point of the closing diagonal of the eq. 6 box, whichever
@@ -442,11 +447,14 @@ class _Thumb:
         dm = (-st, 0.0, ct)
         dside = (sw * ct, 0.0, sw * st)
         dc = (-cw * ct, 0.0, -cw * st)
-        j_tm = tuple(L0 * dm[i] + A * (ca * dm[i] + sa * dside[i]) + B * dc[i] for i in range(3))
-        j_a = tuple(A * (-sa * m[i] + ca * side[i]) for i in range(3))
-        j_f1 = tuple(-B * xl[i] + A * c[i] for i in range(3))
+        # the columns written out (the same expressions as tuple(... for i in range(3)), faster)
+        j_tm = (L0 * dm[0] + A * (ca * dm[0] + sa * dside[0]) + B * dc[0],
+                L0 * dm[1] + A * (ca * dm[1] + sa * dside[1]) + B * dc[1],
+                L0 * dm[2] + A * (ca * dm[2] + sa * dside[2]) + B * dc[2])
+        j_a = (A * (-sa * m[0] + ca * side[0]), A * (-sa * m[1] + ca * side[1]), A * (-sa * m[2] + ca * side[2]))
+        j_f1 = (-B * xl[0] + A * c[0], -B * xl[1] + A * c[1], -B * xl[2] + A * c[2])
         Aip, Bip = -self.L2 * s2, self.L2 * c2
-        j_ip = tuple(Aip * xl[i] + Bip * c[i] for i in range(3))
+        j_ip = (Aip * xl[0] + Bip * c[0], Aip * xl[1] + Bip * c[1], Aip * xl[2] + Bip * c[2])
         return tip, (j_tm, j_a, j_f1, j_ip)
 
     def solve(self, p, prev, start=None, ray=None, wvec=None):
@@ -479,9 +487,10 @@ class _Thumb:
                 t, Jt = self.fk(qq, True)
                 vx, vy, vz = t[0] - ox, t[1] - oy, t[2] - oz
                 k = vx * dx + vy * dy + vz * dz
-                Jp = tuple((c[0] - (c[0] * dx + c[1] * dy + c[2] * dz) * dx,
-                            c[1] - (c[0] * dx + c[1] * dy + c[2] * dz) * dy,
-                            c[2] - (c[0] * dx + c[1] * dy + c[2] * dz) * dz) for c in Jt)
+                Jp = []
+                for c in Jt:
+                    e = c[0] * dx + c[1] * dy + c[2] * dz  # once per column (the same value)
+                    Jp.append((c[0] - e * dx, c[1] - e * dy, c[2] - e * dz))
                 return (vx - k * dx, vy - k * dy, vz - k * dz), Jp
 
             fk, p = fk_ray, (0.0, 0.0, 0.0)
@@ -506,31 +515,41 @@ class _Thumb:
             if not fr:
                 break
             if wvec is None:
-                Jf = [J[i] for i in fr]
                 a = w + lam
-                # M = J_f J_f^T + a I (3x3, symmetric), v = J_f g_f
-                m00 = a + sum(c[0] * c[0] for c in Jf)
-                m11 = a + sum(c[1] * c[1] for c in Jf)
-                m22 = a + sum(c[2] * c[2] for c in Jf)
-                m01 = sum(c[0] * c[1] for c in Jf)
-                m02 = sum(c[0] * c[2] for c in Jf)
-                m12 = sum(c[1] * c[2] for c in Jf)
-                v0 = sum(J[i][0] * g[i] for i in fr)
-                v1 = sum(J[i][1] * g[i] for i in fr)
-                v2 = sum(J[i][2] * g[i] for i in fr)
+                # M = J_f J_f^T + a I (3x3, symmetric), v = J_f g_f: the sums in one loop over the
+                # free joints, each accumulated in the order sum() would (the same values)
+                m00 = m11 = m22 = m01 = m02 = m12 = v0 = v1 = v2 = 0
+                for i in fr:
+                    c0_, c1_, c2_ = J[i]
+                    gi = g[i]
+                    m00 += c0_ * c0_
+                    m11 += c1_ * c1_
+                    m22 += c2_ * c2_
+                    m01 += c0_ * c1_
+                    m02 += c0_ * c2_
+                    m12 += c1_ * c2_
+                    v0 += c0_ * gi
+                    v1 += c1_ * gi
+                    v2 += c2_ * gi
+                m00, m11, m22 = a + m00, a + m11, a + m22
                 A = [a] * 4
             else:
                 # the same with D = diag(w_i + lam): M = J_f D^-1 J_f^T + I, v = J_f D^-1 g_f
                 A = [wv[i] + lam for i in range(4)]
-                m00 = 1.0 + sum(J[i][0] * J[i][0] / A[i] for i in fr)
-                m11 = 1.0 + sum(J[i][1] * J[i][1] / A[i] for i in fr)
-                m22 = 1.0 + sum(J[i][2] * J[i][2] / A[i] for i in fr)
-                m01 = sum(J[i][0] * J[i][1] / A[i] for i in fr)
-                m02 = sum(J[i][0] * J[i][2] / A[i] for i in fr)
-                m12 = sum(J[i][1] * J[i][2] / A[i] for i in fr)
-                v0 = sum(J[i][0] * g[i] / A[i] for i in fr)
-                v1 = sum(J[i][1] * g[i] / A[i] for i in fr)
-                v2 = sum(J[i][2] * g[i] / A[i] for i in fr)
+                m00 = m11 = m22 = m01 = m02 = m12 = v0 = v1 = v2 = 0  # as above, sum()'s order
+                for i in fr:
+                    c0_, c1_, c2_ = J[i]
+                    gi, ai = g[i], A[i]
+                    m00 += c0_ * c0_ / ai
+                    m11 += c1_ * c1_ / ai
+                    m22 += c2_ * c2_ / ai
+                    m01 += c0_ * c1_ / ai
+                    m02 += c0_ * c2_ / ai
+                    m12 += c1_ * c2_ / ai
+                    v0 += c0_ * gi / ai
+                    v1 += c1_ * gi / ai
+                    v2 += c2_ * gi / ai
+                m00, m11, m22 = 1.0 + m00, 1.0 + m11, 1.0 + m22
             c00, c01, c02 = m11 * m22 - m12 * m12, m02 * m12 - m01 * m22, m01 * m12 - m02 * m11
             det = m00 * c00 + m01 * c01 + m02 * c02
             if not det > 1e-300:
