@@ -9,6 +9,16 @@
   costs agree with both NumPy paths to ~1e-10 (not bit for bit: other operation order;
   tests/test_ik_fast.py).
 
+Measured (CPU ``time.thread_time``, loaded 2-core machine, old and new in the same process): on
+the 136 :func:`~handmimic.hand.thumb_hidden.refine` calls of TIMR seeds 0-1 and CH seed 0 (51 of them
+replacing the thumb) refine's mean 0.78 -> 0.29 ms per call (p99 2.5 -> 0.86 ms), the posterior
+means equal to 1.1e-11 deg / 6.8e-12 mm; the coarse grid's 2560 postures 0.99 -> 0.19 ms (NumPy
+``_costs_fast`` against this kernel; the postures as the inner loop, branch-free, so that it
+vectorises: the first, per-posture loop took 0.34 ms). ``handmimic bench speed --repeats 3`` (TIMR,
+back to back, twice): the ik stage's median 3.23 / 3.36 -> 1.55 / 1.47 ms, cpu median 22.9 / 23.8
+-> 21.8 / 21.1 ms; ``bench movements`` rows (17 x seeds 0-2; TR TIR TMR TIMR CH ``--vary-look
+--noise 8`` x 2) with the same success and failing parts, numbers equal to <= 4e-6.
+
 Needs numba (``cache=True``, as :mod:`handmimic.vision.fastmatch`: compiled once per machine
 into ``__pycache__``); without numba (``HAVE_NUMBA`` False) or switched off by :func:`use`,
 the callers keep their NumPy code.

@@ -72,6 +72,9 @@ bench speed`` (TIMR, 640x480, back to back, loaded 2-core machine) cpu median 38
 ik stage's median 14 -> 3.2 ms. End to end, the records equal the reference's to <= 1.7e-4 deg,
 the reference's own run-to-run spread (two runs of the same tree: up to 8e-4 deg, TIR s1); the
 bench movements rows (TR TIR TMR TIMR CH x 3, and ``--vary-look --noise 8`` x 2) as before.
+Session 5: the grids' costs and the fine grid's chains compiled (:mod:`handmimic.hand.fastik`,
+numba; ``fastik.use(False)`` gives the NumPy path above): refine 0.78 -> 0.29 ms per call, the
+ik stage of ``bench speed`` 3.3 -> 1.5 ms, the same posterior means to ~1e-11 deg.
 """
 
 from __future__ import annotations
