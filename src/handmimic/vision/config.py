@@ -401,6 +401,20 @@ class TrackerConfig:
     wall_reacquire_on_hand: bool = False
     wall_little_merge: bool = False
     wall_merge_recent: bool = False
+    # on a colour wall segmented by saturation ("refined", outline_identity.py): the valleys
+    # between neighbouring fingers (convexity defects of the hand's outline deeper than
+    # wall_outline_depth_r tip radii, matched to the open hand's four) bound each finger's
+    # sector seen from the palm centre; wall_outline_reacquire: a lost finger is not re-acquired
+    # on a candidate outside its sector; wall_outline_every: every N frames a held finger
+    # (index..little) outside its sector is lost (0 = off); a tip is outside only where it lies
+    # more than wall_outline_margin_r tip radii across the valley's ray from the palm centre
+    wall_outline_reacquire: bool = False
+    wall_outline_every: int = 0
+    wall_outline_depth_r: float = 0.8
+    wall_outline_margin_r: float = 1.0
+    # wall_outline_axis: judge a tip by its finger's axis (the candidate's / filter's direction)
+    # passing each valley on its own side, instead of by the valleys' bisector lines
+    wall_outline_axis: bool = False
     # data association (§3.2): gate on the innovation covariance
     gate_chi2: float = 13.8  # chi-square, 2 dof, 99.9 %
     gate_max_r: float = 4.0  # and never farther than this from the prediction

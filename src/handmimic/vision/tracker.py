@@ -60,6 +60,7 @@ import cv2
 import numpy as np
 
 from handmimic.vision import thumb, wall_identity
+from handmimic.vision import outline_identity
 from handmimic.vision.associate import BIG, assign, gated_costs
 from handmimic.vision.config import TrackerConfig
 from handmimic.vision.extract import Candidate, Extractor
@@ -276,6 +277,8 @@ class FingertipTracker:
         if not (keep_reference and self._setup_image is not None):
             # the open hand: what the palm looks like with no finger over it
             self._setup_image, self._setup_palm = image, hand.palm_centre.copy()
+        if outline_identity.active(self):  # the open hand's valleys between fingers
+            outline_identity.note_open(self, image, keep_reference)
         res = self._empty()
         res.points = {k: (tuple(map(float, hand.tips[k])) if k != "wrist" else tuple(map(float, hand.wrist)))
                       for k in POINTS}
@@ -459,6 +462,8 @@ class FingertipTracker:
             cost[0, far_rim] = BIG
             if wall_identity.active(self):  # a lost finger takes no tip another filter holds
                 wall_identity.clear_lost(self, image, cost, TRACKED, C, preds)
+            if outline_identity.active(self):  # a lost finger takes no tip outside its sector
+                outline_identity.clear_lost(self, image, cost, TRACKED, C, palm_pred, Cd)
             proposals = {TRACKED[fi]: pool[ci] for fi, ci in assign(cost).items()}
             for c in proposals.values():
                 ex.refine(c)
@@ -604,6 +609,10 @@ class FingertipTracker:
                 return self._lose("tips lost: " + ",".join(lost_tips))
         if self.cfg.wall_little_merge and wall_identity.little_merge(self, pos):
             lost_tips = [k for k in TIPS if self.finger_lost[k]]  # a tip on the little's (wall_identity.py)
+            if len(lost_tips) >= cfg.max_lost_tips:
+                return self._lose("tips lost: " + ",".join(lost_tips))
+        if outline_identity.active(self) and outline_identity.check_held(self, image, pos, palm_now):
+            lost_tips = [k for k in TIPS if self.finger_lost[k]]  # a tip outside its sector
             if len(lost_tips) >= cfg.max_lost_tips:
                 return self._lose("tips lost: " + ",".join(lost_tips))
         res = ViewResult(self.frame, "tracking",
