@@ -415,6 +415,13 @@ class TrackerConfig:
     # wall_outline_axis: judge a tip by its finger's axis (the candidate's / filter's direction)
     # passing each valley on its own side, instead of by the valleys' bisector lines
     wall_outline_axis: bool = False
+    # wall_outline_present: judge by a valley only where both its fingers are held, unfolded.
+    # All off: no gain measured (bench_tracker --real and the 8 variants above; start: frame 0
+    # pairs 64.7 %, mean 60.4 %, swaps 26.9): reacquire alone frame 0 64.7 %, mean 58.2 %, swaps
+    # 36.2; with every 4 frame 0 59.3 %, mean 53.1 %; every 4 alone frame 0 60.7 % (drops a
+    # correct middle at frame 220, the ring and little folded); axis: frame 0 58.0 / 51.2 %.
+    # outline_identity.py's docstring has the rest
+    wall_outline_present: bool = False
     # data association (§3.2): gate on the innovation covariance
     gate_chi2: float = 13.8  # chi-square, 2 dof, 99.9 %
     gate_max_r: float = 4.0  # and never farther than this from the prediction

@@ -20,6 +20,31 @@ a lost finger is not re-acquired on a candidate outside its sector (the real vid
 the lost index re-acquired on the middle's tip, frame 159: the ring on the little's), and every
 ``wall_outline_every`` frames a held finger (the little's included: it is tracked as a known
 distractor) whose filter is outside its sector is lost, to be looked for again.
+
+All off by default: no gain measured. bench_tracker --real (frame 0) and 8 variants (starts
+0, 3, 7, 11, 15, noise 8 from 0 and 5, 640x360); "pairs" = all four tips with no order, flex,
+pinch or coincide flag; start (keys off): frame 0 pairs 64.7 %, all four 81.6 %, swaps 19;
+mean of the 8 pairs 60.4 %, all four 74.4 %, swaps 26.9.
+
+* ``wall_outline_reacquire`` alone: frame 0 pairs 64.7 %, all four 81.6 %, swaps 19 -> 17;
+  mean pairs 58.2 %, all four 74.2 %, swaps 36.2 (the path changes after the first refused
+  candidate, 3 of 8 runs worse by > 3 points);
+* with ``wall_outline_every`` 4: frame 0 pairs 59.3 %, all four 72.9 %, swaps 28; mean pairs
+  53.1 %, swaps 27.5; alone, frame 0 pairs 60.7 % (every 8: 60.1 %; margin 2 r: 61.0 %; with
+  ``wall_outline_present``: 59.4 %). It drops correct fingers: frame 220, the ring and little
+  folded, the middle's tip (correctly held) judged outside; a folded neighbour's knuckle leaves
+  a defect that matches a valley the wrong side of the finger's lean, and every drop costs
+  frames (the thumb tracked 99.4 -> 87.9 % of frames from frame 0);
+* ``wall_outline_axis`` (the finger's own direction): frame 0 pairs 58.0 % (reacquire), 51.2 %
+  (every 4): the candidates' and filters' directions are too rough (a 10 deg error moves the
+  axis 1 tip radius at the valley).
+
+The first version judged tips by the ray from the palm centre through each valley: the
+fingers are nearly parallel and the palm centre sits low, so a correct ring tip leaning toward
+the middle lay across the middle|ring ray (frame 56: 21 held fingers dropped from frame 0, against 9 with the
+lines along the fingers' bisector that replaced it). Reacquire + every 4 with the rays: frame
+0 pairs 55.4 %, all four 59.6 %, swaps 11; mean pairs 54.5 %, swaps 23.4 (the lines: 59.3 %,
+72.9 %, 28; mean 53.1 %, 27.5).
 """
 
 from __future__ import annotations
@@ -242,6 +267,16 @@ def frame_valleys(trk, image, palm: np.ndarray):
     return match(ref, palm, trk._turn_est, _found(trk, image, palm), GATE_RHO * trk.hand.palm_radius)
 
 
+def _present(trk, seen: list, name: str) -> list:
+    """``seen`` with the valleys None that do not lie between two extended fingers (a lost or
+    folded neighbour leaves no valley there: its knuckle's defect would pass for one), ``name``
+    (the finger judged) counted as extended (``wall_outline_present``)."""
+    if not trk.cfg.wall_outline_present:
+        return seen
+    up = {k: k == name or not (trk.finger_lost.get(k, False) or trk.folded.get(k, False)) for k in FIVE}
+    return [p if up[FIVE[k]] and up[FIVE[k + 1]] else None for k, p in enumerate(seen)]
+
+
 def clear_lost(trk, image, cost: np.ndarray, names, C: np.ndarray, palm: np.ndarray, Cd=None) -> None:
     """In place: ``cost[i, j]`` = BIG for a lost finger ``names[i]`` and a candidate ``C[j]``
     ((M, 2) px; ``Cd``: their directions, (M, 2), used with ``wall_outline_axis``) outside its
@@ -258,7 +293,8 @@ def clear_lost(trk, image, cost: np.ndarray, names, C: np.ndarray, palm: np.ndar
     margin = trk.cfg.wall_outline_margin_r * trk.hand.radius
     for i in lost:
         for j in range(len(C)):
-            if not sector_ok(names[i], C[j], palm, seen, trk._outline_axes, trk._turn_est, near, margin,
+            if not sector_ok(names[i], C[j], palm, _present(trk, seen, names[i]), trk._outline_axes,
+                             trk._turn_est, near, margin,
                              None if Cd is None or not trk.cfg.wall_outline_axis else Cd[j], trk._outline_side):
                 cost[i, j] = BIG
 
@@ -279,7 +315,8 @@ def check_held(trk, image, pos: dict, palm: np.ndarray) -> list:
         if trk.finger_lost.get(k, False) or trk.folded.get(k, False):
             continue
         d = _turned(trk.dirs[k], trk.spin[k]) if trk.cfg.wall_outline_axis else None
-        if not sector_ok(k, pos[k], palm, seen, trk._outline_axes, trk._turn_est, near, margin, d, trk._outline_side):
+        if not sector_ok(k, pos[k], palm, _present(trk, seen, k), trk._outline_axes, trk._turn_est, near,
+                         margin, d, trk._outline_side):
             trk.finger_lost[k] = True
             out.append(k)
     return out
