@@ -420,6 +420,7 @@ class TrackerConfig:
     # pairs 64.7 %, mean 60.4 %, swaps 26.9): reacquire alone frame 0 64.7 %, mean 58.2 %, swaps
     # 36.2; with every 4 frame 0 59.3 %, mean 53.1 %; every 4 alone frame 0 60.7 % (drops a
     # correct middle at frame 220, the ring and little folded); axis: frame 0 58.0 / 51.2 %.
+    # reacquire + present: frame 0 64.7 % (swaps 19), mean 58.4 %, swaps 32.6 (s3, 640x360 worse).
     # outline_identity.py's docstring has the rest
     wall_outline_present: bool = False
     # data association (§3.2): gate on the innovation covariance
