@@ -311,6 +311,27 @@ class TrackerConfig:
     # ring's tip, unflagged, and the stereo matcher had re-found it from the left view: bench
     # movements M 100 -> 67 % (seeds 0-2). 0 = off
     fold_coast_band: int = 0
+    # beyond the paper ("refined"): a finger (not folded, not lost) that had no candidate last
+    # frame is also looked for in a small window of coast_rescan_r tip radii (half-size) around
+    # its prediction, extracted at full resolution. Its Kalman window grows while it coasts, is
+    # resampled (work_scale 0.3 at ~8 radii) and holds another finger's brighter tip, whose peak
+    # sets the relative threshold: a ring tip starting to fold (R seed 0, frame 30: score 0.52
+    # against the middle's 0.68 x rel_threshold 0.75) was no candidate in its own window, the
+    # filter coasted off the hand and the finger was lost for 3-9 frames mid-fold. Measured
+    # (bench_tracker.py, 17 movements x seeds 0-1 x noise 0,4,8, 640x480): frames with all four
+    # tips 96.0 -> 98.6 %, rows >= 99 % tracked 83 -> 94 of 102 (IR s0 noise 4: 83.6 -> 77.0 %:
+    # a middle/ring merge later). 0 = off
+    coast_rescan_r: float = 2.5
+    # beyond the paper ("refined"): two of index..ring merged (merge_dist_r, merge_frames): when
+    # one lies more than merge_axis_r tip radii farther across from its own finger's axis line
+    # (the open hand's tip place relative to the palm centre, along its direction, both turned
+    # with the hand) than the other from its own, that one is the filter that slid and is dropped,
+    # whatever their coasting counts (MR seed 0, noise 8: the folded middle placed on the ring's
+    # folded tip, 28 px off, and the ring, coasting under it, was dropped). Measured with
+    # coast_rescan_r 2.5 (bench_tracker.py, 17 x seeds 0-1 x noise 0,4,8): frames with all four
+    # tips 98.64 -> 98.66 % (IR s0 noise 4 77.0 -> 78.7 %, no row worse); not measured on bench
+    # movements or the real video: off by default. 0 = off
+    merge_axis_r: float = 0.0
     # palm_match, fold_band, fold_lost_band, fold_min_contrast_frac, fold_static_r, fold_settle_r
     # and pass_check were built and measured on the paper's dark background (a lit hand, its
     # shading); on a wall (skin-chroma segmentation) they are used only with wall_refine.
@@ -466,6 +487,10 @@ class TrackerConfig:
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, int) or v < 1:
                 raise HandmimicError(f"tracker config: {name} must be an integer >= 1, got {v!r}")
+        if self.merge_axis_r < 0:
+            raise HandmimicError("tracker config: merge_axis_r must be >= 0 (0 = off)")
+        if self.coast_rescan_r < 0:
+            raise HandmimicError("tracker config: coast_rescan_r must be >= 0 (0 = off)")
         if self.fold_coast_band < 0:
             raise HandmimicError("tracker config: fold_coast_band must be >= 0 (0 = off)")
         if self.axis_check_r < 0 or self.axis_near_r < 0 or self.axis_check_max_turn < 0:

@@ -401,6 +401,8 @@ class FingertipTracker:
                 cands = self._dark_tips(image, crop, win, -_rot(hand.directions[name], self._turn_est))
             else:
                 cands = ex.extract_crop(crop, (win[0], win[1]))
+                if cfg.coast_rescan_r > 0 and cfg.method == "refined":
+                    self._coast_rescan(image, name, preds[name], cands)
             on_hand = np.count_nonzero(crop > self._fthr) / max(crop.size, 1)
             if name == "thumb":
                 thumb_fill = on_hand  # (thumb.follow: is the thumb's window on the hand?)
@@ -596,6 +598,8 @@ class FingertipTracker:
             # own (the thumb wins ties: it is the finger the others pinch) is the one that slid
             a, b = pairs[0]
             drop = b if (self.missed[b], a == "thumb") >= (self.missed[a], b == "thumb") else a
+            if cfg.merge_axis_r > 0 and cfg.method == "refined":
+                drop = self._merge_axis_drop(a, b, drop, pos, palm_now)
             drop = wall_identity.merge_drop(self, a, b, drop)
             self.finger_lost[drop] = True
             self._merge_count = 0
@@ -701,6 +705,50 @@ class FingertipTracker:
             cfg.fold_zone * self._reach[name] * self.hand.palm_radius)
         st[name] = (key, k + 1 if searching and self._fold_seen.get(name) is None else 0)
         return c
+
+    def _coast_rescan(self, image, name: str, pred: np.ndarray, cands: list[Candidate]) -> None:
+        """``coast_rescan_r`` (``refined``): ``name`` had no candidate last frame (not folded, not
+        lost): its tip is looked for again in a window of ``coast_rescan_r`` tip radii
+        (half-size) around its prediction ``pred`` (px), at the extraction's full resolution and
+        with no other fingertip's peak setting the relative threshold (config.py). New candidates
+        (farther than half a radius from those of the finger's own window) are appended to
+        ``cands`` in place; the association gates them as any other."""
+        if self.finger_lost.get(name) or self.folded.get(name) or self.missed.get(name, 0) < 1:
+            return
+        r = self.hand.radius
+        half = self.cfg.coast_rescan_r * r
+        h, w = self._shape
+        win = (int(max(0, math.floor(pred[0] - half))), int(max(0, math.floor(pred[1] - half))),
+               int(min(w, math.ceil(pred[0] + half) + 1)), int(min(h, math.ceil(pred[1] + half) + 1)))
+        if win[2] - win[0] < 4 or win[3] - win[1] < 4:
+            return
+        for c in self.extractor.extract_crop(feature_crop(image, self.bg, win), (win[0], win[1])):
+            if not any(math.hypot(*(c.uv - q.uv)) <= 0.5 * r for q in cands):
+                cands.append(c)
+
+    def _merge_axis_drop(self, a: str, b: str, drop: str, pos: dict, palm: np.ndarray) -> str:
+        """``merge_axis_r`` (``refined``): of two merged fingers of index..ring, the one lying
+        more than ``merge_axis_r`` tip radii farther across from its own axis line than the other
+        from its own is dropped; otherwise ``drop`` (the coasting rule's choice) stands. ``pos``:
+        each filter's point px; ``palm``: the palm centre px. The axis line of a finger: through
+        the open hand's tip place relative to the palm centre, along its direction, both turned
+        with the hand (as :meth:`_axis_check`); a folding or folded tip stays near it."""
+        if a not in FOLDING or b not in FOLDING:
+            return drop
+        hand, turn = self.hand, self._turn_est
+
+        def lat(k):
+            d = _rot(hand.directions[k], turn)
+            q = pos[k] - (palm + _rot(hand.tips[k] - hand.palm_centre, turn))
+            return abs(float(q[0] * d[1] - q[1] * d[0]))
+
+        la, lb = lat(a), lat(b)
+        m = self.cfg.merge_axis_r * hand.radius
+        if la > lb + m:
+            return a
+        if lb > la + m:
+            return b
+        return drop
 
     def _note_fall(self, vel: dict[str, np.ndarray]) -> None:
         """Each of index..little measured last frame: its speed down its axis relative to the
