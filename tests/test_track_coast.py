@@ -45,7 +45,7 @@ def _tracked(results) -> float:
 
 def test_keys_default_and_validated():
     cfg = TrackerConfig()
-    assert cfg.coast_rescan_r > 0 and cfg.merge_axis_r == 0
+    assert cfg.coast_rescan_r == 0 and cfg.merge_axis_r == 0  # both opt-in (config.py)
     for bad in ({"coast_rescan_r": -1.0}, {"merge_axis_r": -0.5}):
         with pytest.raises(HandmimicError):
             TrackerConfig.from_dict(bad)
@@ -53,8 +53,8 @@ def test_keys_default_and_validated():
 
 def test_the_folding_ring_is_not_lost_mid_fold(ring_s0):
     frames, truth = _frames(ring_s0, 8.0)
-    _, off = _run(frames, TrackerConfig(coast_rescan_r=0.0))
-    tr, on = _run(frames, TrackerConfig())
+    _, off = _run(frames, TrackerConfig())  # (the default: off)
+    tr, on = _run(frames, TrackerConfig(coast_rescan_r=2.5))
     # without the rescan the ring's filter coasts off the hand as the tip starts to curl and the
     # finger is lost for several frames; with it every frame has all four tips
     assert _tracked(off) < 0.95

@@ -320,8 +320,13 @@ class TrackerConfig:
     # filter coasted off the hand and the finger was lost for 3-9 frames mid-fold. Measured
     # (bench_tracker.py, 17 movements x seeds 0-1 x noise 0,4,8, 640x480): frames with all four
     # tips 96.0 -> 98.6 %, rows >= 99 % tracked 83 -> 94 of 102 (IR s0 noise 4: 83.6 -> 77.0 %:
-    # a middle/ring merge later). 0 = off
-    coast_rescan_r: float = 2.5
+    # a middle/ring merge later), rows meeting issue 3's three targets 27 -> 28 (the p95 <= 4 px
+    # binds: folded and mid-fold tips 15-75 px off); 1280x720 seed 0 x noise 0,8: 97.5 -> 99.9 %,
+    # rows >= 99 % 28 -> 33 of 34 (R noise 0 p95 5.5 -> 110 px). Dark background only (on the
+    # real video, a wall, order-swapped frames 19 -> 41). Off by default: bench movements seeds
+    # 0-2 58.8 -> 54.9 % (TM 67 -> 33, TIR 33 -> 0, TMR 100 -> 67, IM 33 -> 67: final ring and
+    # thumb points; frames tracked TI 85 -> 100, TIMR 83 -> 100, MR 92 -> 100 %). 0 = off
+    coast_rescan_r: float = 0.0
     # beyond the paper ("refined"): two of index..ring merged (merge_dist_r, merge_frames): when
     # one lies more than merge_axis_r tip radii farther across from its own finger's axis line
     # (the open hand's tip place relative to the palm centre, along its direction, both turned

@@ -401,7 +401,7 @@ class FingertipTracker:
                 cands = self._dark_tips(image, crop, win, -_rot(hand.directions[name], self._turn_est))
             else:
                 cands = ex.extract_crop(crop, (win[0], win[1]))
-                if cfg.coast_rescan_r > 0 and cfg.method == "refined":
+                if cfg.coast_rescan_r > 0 and cfg.method == "refined" and self._more_dark:
                     self._coast_rescan(image, name, preds[name], cands)
             on_hand = np.count_nonzero(crop > self._fthr) / max(crop.size, 1)
             if name == "thumb":
@@ -707,7 +707,7 @@ class FingertipTracker:
         return c
 
     def _coast_rescan(self, image, name: str, pred: np.ndarray, cands: list[Candidate]) -> None:
-        """``coast_rescan_r`` (``refined``): ``name`` had no candidate last frame (not folded, not
+        """``coast_rescan_r`` (``refined``, dark background): ``name`` had no candidate last frame (not folded, not
         lost): its tip is looked for again in a window of ``coast_rescan_r`` tip radii
         (half-size) around its prediction ``pred`` (px), at the extraction's full resolution and
         with no other fingertip's peak setting the relative threshold (config.py). New candidates
