@@ -325,7 +325,9 @@ class TrackerConfig:
     # rows >= 99 % 28 -> 33 of 34 (R noise 0 p95 5.5 -> 110 px). Dark background only (on the
     # real video, a wall, order-swapped frames 19 -> 41). Off by default: bench movements seeds
     # 0-2 58.8 -> 54.9 % (TM 67 -> 33, TIR 33 -> 0, TMR 100 -> 67, IM 33 -> 67: final ring and
-    # thumb points; frames tracked TI 85 -> 100, TIMR 83 -> 100, MR 92 -> 100 %). 0 = off
+    # thumb points; frames tracked TI 85 -> 100, TIMR 83 -> 100, MR 92 -> 100 %), held-out seeds
+    # 3-5 41.2 -> 45.1 % (TMR, CH 0 -> 33), --vary-look --noise 8 (1 seed) 58.8 -> 47.1 % (MR, IMR
+    # 100 -> 0). 0 = off
     coast_rescan_r: float = 0.0
     # beyond the paper ("refined"): two of index..ring merged (merge_dist_r, merge_frames): when
     # one lies more than merge_axis_r tip radii farther across from its own finger's axis line
