@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import shutil
 import subprocess
 import sys
 import time
@@ -38,13 +39,34 @@ MOVEMENTS = ("OH", "T", "I", "M", "R", "TI", "TM", "TR", "IM", "IR", "MR",
              "TIM", "TIR", "IMR", "TMR", "TIMR", "CH")
 
 
+def _renderer_fingerprint() -> str:
+    """A hash of the renderer's source (src/handmimic/synth): a cache rendered by other code is stale."""
+    import hashlib
+
+    import handmimic.synth as synth
+
+    h = hashlib.sha256()
+    for f in sorted(Path(synth.__file__).parent.glob("*.py")):
+        h.update(f.name.encode() + b"\0" + f.read_bytes())
+    return h.hexdigest()[:16]
+
+
 def ensure_sequences(cache: Path, seed: int, size: str) -> Path:
+    """The 17 movements of one seed, rendered into ``cache`` unless an up-to-date render is there
+    (a render made by another version of the renderer is made again: session 5 found a cache
+    from before a renderer change, 4 % of its pixels different)."""
     out = cache / f"{size}_s{seed}"
-    if not all((out / f"{m}_s{seed}" / "truth.jsonl").is_file() for m in MOVEMENTS):
+    stamp = out / "renderer.sha256"
+    fp = _renderer_fingerprint()
+    fresh = stamp.is_file() and stamp.read_text().strip() == fp
+    if not fresh or not all((out / f"{m}_s{seed}" / "truth.jsonl").is_file() for m in MOVEMENTS):
+        if out.exists():
+            shutil.rmtree(out)
         exe = ROOT / ".venv" / "bin" / "handmimic"
         cmd = [str(exe) if exe.exists() else "handmimic", "synth", "--movement", "all", "--seed", str(seed),
                "--size", size, "--mono", "--no-progress", "--out", str(out)]
         subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
+        stamp.write_text(fp + "\n")
     return out
 
 
