@@ -87,6 +87,16 @@ class IKConfig:
     ray_solve: bool = True  # a finger with no 3-D tip but a 2-D one: solve it on that view's ray (False: hold it)
     ray_prior_mm_per_rad: float = 1.0  # weight of the pull toward the predicted joints in a long finger's ray solve (AA x30)
     ray_synergy_mm_per_rad: float = 0.0  # weight of PIP = (PIP max / MCP max) MCP in a long finger's ray solve (0: off; 10 measured worse)
+    # the long fingers' ray solve (:meth:`_Long.solve_ray`): where its (undamped) Gauss-Newton steps end
+    # worse than their start, the best posture they passed is returned instead of the last (they can cycle
+    # and end far off the ray: TM seed 1's middle, 118 mm off its ray, 121 mm of tip error); False: the last.
+    # A monotone variant (halving a step that raises the objective) lost M seed 0: an open ring on a ray
+    # along its flexion settled at PIP 17 deg where the undamped steps had come back to 2 deg
+    ray_monotone: bool = True
+    # a folded tip whose stereo depth is unreachable (``max_tip_residual_mm``) and whose left ray's solve
+    # misses that ray by more than this many mm holds the previous posture (:meth:`HandSolver._hold_on_ray_miss`;
+    # None: the ray solve's posture as before)
+    ray_hold_mm: float | None = 5.0
     ray_cap_mm: float = 10.0  # a candidate's distance to another view's ray counts up to this (a wrong 2-D point)
     # optional gates (None: off; measured on the synthetic movements, neither helped the joints):
     ray_max_residual_mm: float | None = None  # a ray farther than this from every reachable tip: hold the finger
@@ -151,7 +161,7 @@ class IKConfig:
             raise HandmimicError(f"ik config: ray_cap_mm must be > 0, got {self.ray_cap_mm!r}")
         if self.depth_weight is not None and not 0 <= self.depth_weight <= 1:
             raise HandmimicError(f"ik config: depth_weight must be in [0, 1] or null, got {self.depth_weight!r}")
-        for k in ("ray_max_residual_mm", "ray_max_jump_mm", "max_tip_residual_mm"):
+        for k in ("ray_max_residual_mm", "ray_max_jump_mm", "max_tip_residual_mm", "ray_hold_mm"):
             v = getattr(self, k)
             if v is not None and not v > 0:
                 raise HandmimicError(f"ik config: {k} must be > 0 or null, got {v!r}")
@@ -221,6 +231,7 @@ class _Long:
         self.aa_rmin = cfg.aa_min_radius * (self.L1 + self.L2 + self.L3)
         self.maxit = int(cfg.max_iterations)
         self.tol = cfg.tol_deg * _D2R
+        self.monotone = bool(cfg.ray_monotone)
         # |g - d2| below this moves PIP by < tol: g' is at least ~L1*L2*sin(q) away from q = 0
         self.ftol = 1e-9 * self.dmax2
         # start table: t(q) = sqrt(g(0) - g(q)) is ~linear in q (g is flat at q = 0), so a
@@ -378,7 +389,9 @@ class _Long:
             return (v[0] - t * dx, v[1] - t * dy, v[2] - t * dz)
 
         def objective(qq):
-            t, _ = fk(qq)
+            return cost_tip(fk(qq)[0], qq)
+
+        def cost_tip(t, qq):
             r = perp((t[0] - o[0], t[1] - o[1], t[2] - o[2]))
             c = r[0] * r[0] + r[1] * r[1] + r[2] * r[2]
             c += sum(prior_w[i] * (qq[i] - pred[i]) ** 2 for i in range(3))
@@ -401,6 +414,8 @@ class _Long:
             if c < best:
                 best, q = c, qq
         tip, J = fk(q)
+        start_cost = best
+        kept = (best, q)
         while its < maxit:
             its += 1
             r = perp((tip[0] - o[0], tip[1] - o[1], tip[2] - o[2]))
@@ -422,8 +437,19 @@ class _Long:
             big = max(abs(qn[i] - q[i]) for i in range(3))
             q = qn
             tip, J = fk(q)
+            if self.monotone:
+                # undamped, Gauss-Newton can cycle: a curled finger on a ray seen from the front went
+                # open -> fist -> curled and ended on the open posture 118 mm off its own ray (TM seed 1,
+                # middle, from frame 46: 121 mm of tip error); the best iterate is kept (see below)
+                last = cost_tip(tip, q)
+                if last < kept[0]:
+                    kept = (last, q)
             if big < self.tol:
                 break
+        if self.monotone and kept[1] is not q and cost_tip(tip, q) > start_cost:
+            # the iterations left the solve worse than its start: the best posture they passed
+            q = kept[1]
+            tip, J = fk(q)
         r = perp((tip[0] - o[0], tip[1] - o[1], tip[2] - o[2]))
         return q[0], q[1], q[2], math.sqrt(r[0] ** 2 + r[1] ** 2 + r[2] ** 2), its
 
@@ -767,6 +793,9 @@ class HandSolver:
                         # unreachable: its stereo depth is what is wrong (the image position is sure
                         # to ~1 px), so the finger goes on the left camera's ray through the tip
                         sol = self._solve_rays(f, {"left": ((0.0, 0.0, 0.0), pt)}, w)
+                        hold = self.config.ray_hold_mm
+                        if sol is not None and hold is not None and sol[1] > hold:
+                            sol = self._hold_on_ray_miss(f, w, its, res)
                         if sol is not None:
                             (aa, m, qp), res, its, view, tip = sol
                             ray_tips[f] = (view, tip)
@@ -785,6 +814,17 @@ class HandSolver:
             v = joints[n]
             joints[n] = lo if v < lo else hi if v > hi else v
         return IKResult({n: joints[n] for n in HUMAN_JOINTS}, residual, iters, ray_tips)
+
+    def _hold_on_ray_miss(self, f, w, its, res):
+        """The previous posture of long finger ``f``, as a solve result (q, res, its, "left", tip; ``res``
+        the stereo tip's residual mm):
+        ``IKConfig.ray_hold_mm``. The left ray through an unreachable folded tip that passes farther than
+        that from every posture of the finger (its MCP-AA pulled to the previous one) comes from a wrong
+        2-D point, and the posture nearest it is a guess along a 40-50 mm stretch of depth: TM seed 1's
+        middle, the left point 8 px off from frame 46, its ray 8 mm from the finger's plane, went 54 mm
+        off (118 mm before ``ray_monotone``) while the previous frame's fist was 9 mm off."""
+        q = self._prev[f]
+        return q, res, its, "left", self._from_root(f, self._tip_root(f, q), w)
 
     def _in_plane_miss(self, f, p, q):
         """How far the tip ``p`` (root frame, mm) lies from every posture of finger ``f`` when MCP-AA is
