@@ -30,7 +30,7 @@ def _dist(lg, q):
 
 def test_keys_are_checked():
     assert IKConfig().ray_monotone is True
-    assert IKConfig().ray_hold_mm == 5.0
+    assert IKConfig().ray_hold_mm == 3.0
     assert IKConfig.from_dict({"ray_hold_mm": None}).ray_hold_mm is None
     with pytest.raises(HandmimicError, match="ray_hold_mm"):
         IKConfig(ray_hold_mm=0.0)
@@ -69,7 +69,7 @@ def test_an_unreachable_folded_tip_whose_ray_misses_the_finger_holds_it():
     bad = dict(pts)
     bad["middle"] = (tip + 10.0 * side / np.linalg.norm(side)) * (1.0 - 80.0 / np.linalg.norm(tip))
     out = {}
-    for hold in (None, 5.0):
+    for hold in (None, 3.0):
         s = HandSolver(cal, IKConfig(ray_hold_mm=hold))
         for _ in range(3):
             s.solve(pts)
@@ -77,11 +77,11 @@ def test_an_unreachable_folded_tip_whose_ray_misses_the_finger_holds_it():
         assert not limit_violations(r.joints)
         out[hold] = r
     e = lambda r: max(abs(r.joints["middle_mcp_fe"] - 80.0), abs(r.joints["middle_pip_fe"] - 95.0))  # noqa: E731
-    view, held_tip = out[5.0].ray_tips["middle"]
+    view, held_tip = out[3.0].ray_tips["middle"]
     assert view == "left"
     assert np.linalg.norm(held_tip - tip) < 1.0  # the previous (true) posture's tip
-    assert e(out[5.0]) < 1.0
+    assert e(out[3.0]) < 1.0
     assert e(out[None]) > 10.0  # the posture nearest the wrong ray
     assert np.linalg.norm(out[None].ray_tips["middle"][1] - tip) > 10.0
     for n in ("index_mcp_fe", "index_pip_fe", "ring_mcp_fe", "ring_pip_fe"):
-        assert out[5.0].joints[n] == pytest.approx(out[None].joints[n], abs=1e-9)
+        assert out[3.0].joints[n] == pytest.approx(out[None].joints[n], abs=1e-9)

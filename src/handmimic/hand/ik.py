@@ -91,12 +91,17 @@ class IKConfig:
     # worse than their start, the best posture they passed is returned instead of the last (they can cycle
     # and end far off the ray: TM seed 1's middle, 118 mm off its ray, 121 mm of tip error); False: the last.
     # A monotone variant (halving a step that raises the objective) lost M seed 0: an open ring on a ray
-    # along its flexion settled at PIP 17 deg where the undamped steps had come back to 2 deg
+    # along its flexion settled at PIP 17 deg where the undamped steps had come back to 2 deg. Noticed:
+    # --vary-look --noise 8 IM s0, both 2-D points of the middle 35 and 159 px off (failing either way), 18.8 -> 83.2 mm
     ray_monotone: bool = True
     # a folded tip whose stereo depth is unreachable (``max_tip_residual_mm``) and whose left ray's solve
     # misses that ray by more than this many mm holds the previous posture (:meth:`HandSolver._hold_on_ray_miss`;
-    # None: the ray solve's posture as before)
-    ray_hold_mm: float | None = 5.0
+    # None: the ray solve's posture as before). A right 2-D point passes within 1-2 mm of its finger; a
+    # wrong one (TM s1: 8 px, 8 mm; IMR s1: 6.8 px, 4.2 mm -> MCP 90, PIP 40 deg, 27.6 mm off) does not.
+    # Measured with ray_monotone (bench movements, 640x480, vs 2430751): seeds 0-2 70.6 -> 74.5 % (TM 67 ->
+    # 100, IMR 67 -> 100; 5 mm: 72.5 %, IMR still failing); held-out seeds 3-5 58.8 -> 60.8 % (TMR s5; 5 mm:
+    # 58.8 %); --vary-look --noise 8 seeds 0-1 61.8 -> 61.8 %.
+    ray_hold_mm: float | None = 3.0
     ray_cap_mm: float = 10.0  # a candidate's distance to another view's ray counts up to this (a wrong 2-D point)
     # optional gates (None: off; measured on the synthetic movements, neither helped the joints):
     ray_max_residual_mm: float | None = None  # a ray farther than this from every reachable tip: hold the finger
@@ -822,7 +827,8 @@ class HandSolver:
         that from every posture of the finger (its MCP-AA pulled to the previous one) comes from a wrong
         2-D point, and the posture nearest it is a guess along a 40-50 mm stretch of depth: TM seed 1's
         middle, the left point 8 px off from frame 46, its ray 8 mm from the finger's plane, went 54 mm
-        off (118 mm before ``ray_monotone``) while the previous frame's fist was 9 mm off."""
+        off (118 mm before ``ray_monotone``) while the previous frame's fist was 9 mm off; IMR seed 1
+        (the left point 6.8 px off) went 27.6 mm off on a ray 4.2 mm from the finger, held 2.4 mm."""
         q = self._prev[f]
         return q, res, its, "left", self._from_root(f, self._tip_root(f, q), w)
 
