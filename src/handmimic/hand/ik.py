@@ -942,18 +942,7 @@ class HandSolver:
         reach = lg.L1 + lg.L2 + lg.L3
         wf = cfg.fold_prior_mm_per_rad ** 2
         _, tm, tp = target
-        local = {}
-        for view, ray in rays.items():
-            try:
-                o, d = _point(ray[0]), _point(ray[1])
-            except (TypeError, IndexError):
-                continue
-            if o is None or d is None:
-                continue
-            n = math.sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2])
-            if not n > 0:
-                continue
-            local[view] = (self._to_root(f, o, w), self._dir_to_root(f, (d[0] / n, d[1] / n, d[2] / n)))
+        local = self._rays_to_root(f, rays, w)
         if not local:
             return None
         prev = self._prev[f]
@@ -999,11 +988,9 @@ class HandSolver:
         _, q, own, view, tip = best
         return q, own, min(its, cfg.max_iterations), view, self._from_root(f, tip, w)
 
-    def _solve_rays(self, f, rays: dict, w):
-        """Finger ``f`` on one of its camera rays (see :meth:`solve`); returns (q, residual, iters, view, tip) or None."""
-        cfg = self.config
-        prev = self._prev[f]
-        pred = self._tip_root(f, prev)
+    def _rays_to_root(self, f, rays: dict, w) -> dict:
+        """view -> (origin, unit direction) of each well-formed camera ray of ``rays`` in finger
+        ``f``'s root frame (wrist point ``w``); malformed or zero-length rays are left out."""
         local = {}
         for view, ray in rays.items():
             try:
@@ -1015,8 +1002,15 @@ class HandSolver:
             n = math.sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2])
             if not n > 0:
                 continue
-            d = self._dir_to_root(f, (d[0] / n, d[1] / n, d[2] / n))
-            local[view] = (self._to_root(f, o, w), d)
+            local[view] = (self._to_root(f, o, w), self._dir_to_root(f, (d[0] / n, d[1] / n, d[2] / n)))
+        return local
+
+    def _solve_rays(self, f, rays: dict, w):
+        """Finger ``f`` on one of its camera rays (see :meth:`solve`); returns (q, residual, iters, view, tip) or None."""
+        cfg = self.config
+        prev = self._prev[f]
+        pred = self._tip_root(f, prev)
+        local = self._rays_to_root(f, rays, w)
         if not local:
             return None
 

@@ -138,14 +138,25 @@ class PalmTracker:
             if R is None:
                 src = []
         if len(src) >= 2:
-            dR = R @ self.calibration.palm_R.T
-            if np.arccos(np.clip((np.trace(dR) - 1) / 2, -1, 1)) <= self.max_turn:
-                self.R, self.t = R, mb - R @ ma
-                if w is not None:
-                    self._delta = self.t - w
-                return HandPose(self.R, self.t)
+            pose = self._accept(R, ma, mb, w)
+            if pose is not None:
+                return pose
+        return self._hold(w)
+
+    def _accept(self, R, ma, mb, w) -> HandPose | None:
+        """The fitted pose (rotation ``R``, ``ma`` -> ``mb``), unless it turns more than
+        ``max_turn_deg`` from the calibrated orientation (a wrong point): None then."""
+        dR = R @ self.calibration.palm_R.T
+        if not np.arccos(np.clip((np.trace(dR) - 1) / 2, -1, 1)) <= self.max_turn:
+            return None
+        self.R, self.t = R, mb - R @ ma
         if w is not None:
-            # hold the origin; follow the wrist point only beyond the dead band (a real move)
+            self._delta = self.t - w
+        return HandPose(self.R, self.t)
+
+    def _hold(self, w) -> HandPose:
+        """The last pose; its origin follows the wrist point ``w`` only beyond the dead band (a real move)."""
+        if w is not None:
             e = w + self._delta - self.t
             n = float(np.linalg.norm(e))
             if n > self.follow_mm:
@@ -297,19 +308,11 @@ class MapPalm(PalmTracker):
                 wt.append(g)
         if src:
             R, ma, mb = self._fit_prior(src, dst, wt, w)
-            dR = R @ self.calibration.palm_R.T
-            if np.arccos(np.clip((np.trace(dR) - 1) / 2, -1, 1)) <= self.max_turn:
-                self.R, self.t = R, mb - R @ ma
-                if w is not None:
-                    self._delta = self.t - w
-                return HandPose(self.R, self.t)
-            # a turn beyond max_turn_deg is not believed (a wrong point): hold, as below
-        if w is not None:
-            e = w + self._delta - self.t
-            n = float(np.linalg.norm(e))
-            if n > self.follow_mm:
-                self.t = self.t + e * (1.0 - self.follow_mm / n)
-        return HandPose(self.R, self.t)
+            pose = self._accept(R, ma, mb, w)
+            if pose is not None:
+                return pose
+            # a turn beyond max_turn_deg is not believed (a wrong point): hold
+        return self._hold(w)
 
     def _fit_prior(self, src, dst, wt, w):
         """Weighted Kabsch with the rotation prior toward the calibrated orientation (see the class)."""
