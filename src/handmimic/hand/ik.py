@@ -972,11 +972,11 @@ class HandSolver:
             ts = [t0 - reach + step * k for k in range(int(2 * reach / step) + 1)]
             sc = [score(t, o, d) for t in ts]
             k = min(range(len(ts)), key=lambda i: sc[i][0])
-            tb, (cb, qb) = ts[k], sc[k]
+            cb, qb = sc[k]
             for dt in (-3.0, -2.0, -1.0, 1.0, 2.0, 3.0):
                 c, q = score(ts[k] + dt, o, d)
                 if c < cb:
-                    tb, cb, qb = ts[k] + dt, c, q
+                    cb, qb = c, q
             its += len(ts) + 6
             tip = self._tip_root(f, qb)
             own = math.sqrt(dist2(tip, (o, d)))

@@ -966,14 +966,28 @@ class FingertipTracker:
         below ``fold_bright_seam`` times the centre's level is the end of another surface (the
         thumb's body or the palm's edge below a folded tip, whose own shaded end is the seam),
         not a folded tip (its disc is one surface)."""
+        got = self._crop_levels(image, uv, int(math.ceil(1.6 * r)) + 2)
+        if got is None:
+            return False
+        level, c0 = got
+        n = np.array([-ax[1], ax[0]])
+        ts = np.arange(0.25 * r, 1.0 * r + 1e-6, 1.0)
+        pts = (uv[None, None, :] + ts[:, None, None] * ax[None, None, :]
+               + (np.array([-0.3, 0.0, 0.3]) * r)[None, :, None] * n[None, None, :])
+        # the darkest step of each of the three lines, their median (a curved outline crosses
+        # each line at its own step)
+        return bool(np.median(level(pts).min(axis=0)) < self.cfg.fold_bright_seam * c0)
+
+    def _crop_levels(self, image, uv, half: int):
+        """The feature image's levels in a crop of ``half`` px around ``uv``: (``level``, ``c0``),
+        ``level(p)`` the nearest pixel's level at the points ``p`` (..., 2) (clipped into the crop),
+        ``c0`` the mean level of ``uv`` and its 4 neighbours; None when the crop is under 4 px."""
         h, w = self._shape
-        half = int(math.ceil(1.6 * r)) + 2
         x0, y0 = int(max(0, uv[0] - half)), int(max(0, uv[1] - half))
         x1, y1 = int(min(w, uv[0] + half + 1)), int(min(h, uv[1] + half + 1))
         if x1 - x0 < 4 or y1 - y0 < 4:
-            return False
+            return None
         f = feature_crop(image, self.bg, (x0, y0, x1, y1)).astype(np.float32)
-        n = np.array([-ax[1], ax[0]])
 
         def level(p):
             j = np.clip(np.round(p[..., 0] - x0).astype(int), 0, x1 - x0 - 1)
@@ -981,12 +995,7 @@ class FingertipTracker:
             return f[i, j]
 
         c0 = level(uv[None, :] + np.array([[0.0, 0.0], [1.0, 0.0], [-1.0, 0.0], [0.0, 1.0], [0.0, -1.0]])).mean()
-        ts = np.arange(0.25 * r, 1.0 * r + 1e-6, 1.0)
-        pts = (uv[None, None, :] + ts[:, None, None] * ax[None, None, :]
-               + (np.array([-0.3, 0.0, 0.3]) * r)[None, :, None] * n[None, None, :])
-        # the darkest step of each of the three lines, their median (a curved outline crosses
-        # each line at its own step)
-        return bool(np.median(level(pts).min(axis=0)) < self.cfg.fold_bright_seam * c0)
+        return level, c0
 
     def _seam_place(self, image, c: Candidate, ax: np.ndarray, r: float) -> bool:
         """``fold_seam_place``: a bright end that won a fold search with a dark seam above it, between
@@ -1000,23 +1009,13 @@ class FingertipTracker:
         seeds 0-2, both views, the final frame): the true tip 0.75-1.0 tip radii above the step,
         the chosen end 10-16 px below the true tip. In place; True when moved."""
         cfg = self.cfg
-        h, w = self._shape
         reach = cfg.fold_seam_reach_r * r
         uv = c.uv
-        half = int(math.ceil(reach + 0.5 * r)) + 2
-        x0, y0 = int(max(0, uv[0] - half)), int(max(0, uv[1] - half))
-        x1, y1 = int(min(w, uv[0] + half + 1)), int(min(h, uv[1] + half + 1))
-        if x1 - x0 < 4 or y1 - y0 < 4:
+        got = self._crop_levels(image, uv, int(math.ceil(reach + 0.5 * r)) + 2)
+        if got is None:
             return False
-        f = feature_crop(image, self.bg, (x0, y0, x1, y1)).astype(np.float32)
+        level, c0 = got
         n = np.array([-ax[1], ax[0]])
-
-        def level(p):
-            j = np.clip(np.round(p[..., 0] - x0).astype(int), 0, x1 - x0 - 1)
-            i = np.clip(np.round(p[..., 1] - y0).astype(int), 0, y1 - y0 - 1)
-            return f[i, j]
-
-        c0 = level(uv[None, :] + np.array([[0.0, 0.0], [1.0, 0.0], [-1.0, 0.0], [0.0, 1.0], [0.0, -1.0]])).mean()
         ts = np.arange(0.25 * r, reach + 1e-6, 0.5)
         offs = np.array([-0.3, 0.0, 0.3]) * r
         pts = uv[None, None, :] + ts[:, None, None] * ax[None, None, :] + offs[None, :, None] * n[None, None, :]
