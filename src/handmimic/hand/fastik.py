@@ -30,35 +30,18 @@ import math
 
 import numpy as np
 
-try:  # pragma: no cover - the import itself
-    import numba as _nb
-    HAVE_NUMBA = True
-except Exception:  # pragma: no cover - numba is a declared dependency; keep working without it
-    _nb = None
-    HAVE_NUMBA = False
+from handmimic._numba import HAVE_NUMBA, Switch, jit
 
 __all__ = ["HAVE_NUMBA", "enabled", "use", "thumb_costs"]
 
-_ENABLED = [True]
-
-
-def enabled() -> bool:
-    """Are the compiled kernels used (numba present, and not switched off by :func:`use`)?"""
-    return HAVE_NUMBA and _ENABLED[0]
-
-
-def use(on: bool) -> None:
-    """Switch the compiled kernels on or off (tests and benchmarks compare the two paths)."""
-    _ENABLED[0] = bool(on)
-
-
-def _jit(f):
-    return _nb.njit(cache=True, nogil=True)(f) if HAVE_NUMBA else f
+_SWITCH = Switch()
+enabled = _SWITCH.enabled  # are the compiled kernels used (numba present, not switched off)?
+use = _SWITCH.use  # switch them on or off (tests and benchmarks compare the two paths)
 
 
 def _jit_fm(f):
     # reassociation and contraction only (no nnan / ninf: the kernels compare against inf)
-    return _nb.njit(cache=True, nogil=True, fastmath={"reassoc", "contract", "nsz", "arcp"})(f) if HAVE_NUMBA else f
+    return jit(f, fastmath={"reassoc", "contract", "nsz", "arcp"})
 
 
 @_jit_fm
@@ -183,7 +166,7 @@ def thumb_costs(loc, model, pose, views, occ_s, Q, q_prev, r_tip, samples, sigma
     return cost, tips
 
 
-@_jit
+@jit
 def _local_grid(tm, a, f1, ip, L, cw, sw, out):  # pragma: no cover - compiled
     """See :func:`thumb_local_grid`; writes ``out`` (N, 4, 3)."""
     i = 0

@@ -26,34 +26,17 @@ import math
 import cv2
 import numpy as np
 
-try:  # pragma: no cover - the import itself
-    import numba as _nb
-    HAVE_NUMBA = True
-except Exception:  # pragma: no cover - numba is a declared dependency; keep working without it
-    _nb = None
-    HAVE_NUMBA = False
+from handmimic._numba import HAVE_NUMBA, Switch, jit
 
 __all__ = ["HAVE_NUMBA", "match_stack", "stack_peaks", "enabled"]
 
 _FLT_EPS = 1.1920928955078125e-07  # FLT_EPSILON, as OpenCV's flat-window rule uses it
-_ENABLED = [True]
+_SWITCH = Switch()
+enabled = _SWITCH.enabled  # are the compiled kernels used (numba present, not switched off)?
+use = _SWITCH.use  # switch them on or off (tests and benchmarks compare the two paths)
 
 
-def enabled() -> bool:
-    """Are the compiled kernels used (numba present, and not switched off by :func:`use`)?"""
-    return HAVE_NUMBA and _ENABLED[0]
-
-
-def use(on: bool) -> None:
-    """Switch the compiled kernels on or off (tests and benchmarks compare the two paths)."""
-    _ENABLED[0] = bool(on)
-
-
-def _jit(f):
-    return _nb.njit(cache=True, nogil=True)(f) if HAVE_NUMBA else f
-
-
-@_jit
+@jit
 def _normed(cc, s1, s2, tm, tnorm, n, out):  # pragma: no cover - compiled
     """OpenCV's common_matchTemplate for TM_CCOEFF_NORMED, one channel, for the T responses
     ``cc`` (T, h, w) float32 of TM_CCORR at once; ``s1``, ``s2``: the image's integral and
@@ -137,7 +120,7 @@ def match_stack(img: np.ndarray, templates, out: np.ndarray | None = None) -> np
     return _normed(out, s1, s2, tm, tn, n, out)
 
 
-@_jit
+@jit
 def _sub(r, i, j):  # pragma: no cover - compiled
     """extract._subpixel: the parabola vertex through the 3x3 neighbourhood, in double."""
     h, w = r.shape
@@ -162,7 +145,7 @@ def _sub(r, i, j):  # pragma: no cover - compiled
     return dx, dy
 
 
-@_jit
+@jit
 def _peaks(resps, min_score, rel, k):  # pragma: no cover - compiled
     """extract.stack_peaks as one loop: rows (x, y, score, t)."""
     T, h, w = resps.shape
@@ -269,7 +252,7 @@ def stack_peaks(resps: np.ndarray, min_score: float, rel: float, k: int) -> list
     return [(x, y, s, int(t)) for x, y, s, t in _peaks(resps, float(min_score), float(rel), int(k)).tolist()]
 
 
-@_jit
+@jit
 def _fall(f, ts, i0, min_contrast):  # pragma: no cover - compiled
     """extract._falling_edge, NaN for None: the same float32 differences and parabola, in the
     same order (a - 2 b + c and 0.5 (a - c) / den in float32, the rest in double)."""
@@ -304,7 +287,7 @@ def _fall(f, ts, i0, min_contrast):  # pragma: no cover - compiled
     return ts[i0] + (k + 0.5 + off) * step
 
 
-@_jit
+@jit
 def _outer(f, ts, n_in, min_contrast):  # pragma: no cover - compiled
     """extract._outer_edge after the sampling: the brightest of the first ``n_in`` samples
     (the first among equals), then the falling edge; NaN for None."""
@@ -315,7 +298,7 @@ def _outer(f, ts, n_in, min_contrast):  # pragma: no cover - compiled
     return _fall(f, ts, i0, min_contrast)
 
 
-@_jit
+@jit
 def _side(f, ts, lo, hi, rev, min_contrast):  # pragma: no cover - compiled
     """extract._side_edges after the sampling: (left, right) distances, NaN for None."""
     i_max = lo
@@ -344,7 +327,7 @@ def side_edges(f: np.ndarray, ts: np.ndarray, lo: int, hi: int, rev: np.ndarray,
     return None if a != a else (float(a), float(b))
 
 
-@_jit
+@jit
 def _order(img, mask, q):  # pragma: no cover - compiled
     """The masked histogram's order statistics around numpy's "linear" q-th percentile of the
     uint8 ``img`` where ``mask`` (uint8, non-zero): (a, b, t, n) with the percentile
@@ -382,7 +365,7 @@ def _order(img, mask, q):  # pragma: no cover - compiled
     return a, b, t, n
 
 
-@_jit
+@jit
 def _fill(crop, mask, q, out):  # pragma: no cover - compiled
     """segment.fill_outside: masked_percentile's float64 arithmetic, the uint8 truncation, and
     the crop copied inside the mask."""
