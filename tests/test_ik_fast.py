@@ -6,29 +6,14 @@ import pytest
 
 from handmimic.hand import fastik
 from handmimic.hand import thumb_hidden as th
-from handmimic.hand.model import LIMITS, HandModel, HandParams, HandPose, zero_joints
-
-CAMS = {"left": np.zeros(3), "right": np.array([100.0, 0.0, 0.0])}
-LO = np.array([LIMITS[n][0] for n in th._THUMB])
-HI = np.array([LIMITS[n][1] for n in th._THUMB])
+from handmimic.hand.model import HandModel, HandParams
+from test_thumb_hidden_fast import CAMS, HI, LO, _scene  # the same scenes as the NumPy paths' tests
 
 
 @pytest.fixture
 def both_paths():
     yield
     fastik.use(True)
-
-
-def _scene(rng, side="right", both=False):
-    m = HandModel(HandParams(side=side))
-    pose = HandPose.facing_camera(rng.uniform(300.0, 420.0), roll_deg=rng.uniform(-30, 30))
-    J = zero_joints()
-    J.update(ring_mcp_fe=rng.uniform(50, 80), ring_pip_fe=rng.uniform(70, 100), ring_dip_fe=60.0)
-    occ = th.occluders(m, pose, J)
-    if both:  # two occluders, as _OCC with more fingers would give
-        J.update(middle_mcp_fe=70.0, middle_pip_fe=90.0)
-        occ = occ + [(m.chain("middle", J, pose), np.asarray(m.params.fingers["middle"].radii, float))]
-    return m, pose, J, occ
 
 
 def _views(rng, occ, covered):

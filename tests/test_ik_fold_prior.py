@@ -4,22 +4,17 @@ import numpy as np
 import pytest
 
 from handmimic.errors import HandmimicError
-from handmimic.hand.calibration import HandCalibration
 from handmimic.hand.ik import HandSolver, IKConfig
-from handmimic.hand.model import HandModel, HandParams, HandPose, constrain, limit_violations, zero_joints
+from handmimic.hand.model import constrain, limit_violations, zero_joints
+from test_ik_unreachable import _across, _setup  # the same hand, pose and ray distance
 
 
-def _setup():
-    params = HandParams(side="right")
-    pose = HandPose.facing_camera(480.0, roll_deg=12.0, offset=(15.0, -40.0))
-    return HandModel(params), pose, HandCalibration(params, pose.R, pose.t)
-
-
-def _across(p, tip):
-    """Distance of p from the left camera's ray through tip, mm."""
-    u = tip / np.linalg.norm(tip)
-    d = p - tip
-    return float(np.linalg.norm(d - (d @ u) * u))
+def _index_tip_too_near(model, pose):
+    """The model's points with the index folded (MCP 75, PIP 95 deg) and its tip 20 mm too near
+    the left camera along its ray: a reachable stereo tip with a wrong depth."""
+    pts = model.points(constrain({**zero_joints(), "index_mcp_fe": 75.0, "index_pip_fe": 95.0}), pose)
+    tip = np.asarray(pts["index"], float)
+    return dict(pts, index=tip - 20.0 * tip / np.linalg.norm(tip))
 
 
 def _err(r, mcp, pip, f="index"):
@@ -65,10 +60,7 @@ def test_a_folded_tip_with_a_wrong_depth_gets_its_depth_from_the_folded_posture(
 
 def test_only_fingers_in_doubt_are_moved():
     model, pose, cal = _setup()
-    j = constrain({**zero_joints(), "index_mcp_fe": 75.0, "index_pip_fe": 95.0})
-    pts = model.points(j, pose)
-    tip = np.asarray(pts["index"], float)
-    bad = dict(pts, index=tip - 20.0 * tip / np.linalg.norm(tip))
+    bad = _index_tip_too_near(model, pose)
     for doubt in (None, set(), {"middle"}):
         a, b = HandSolver(cal), HandSolver(cal, IKConfig(fold_prior=0.85, fold_prior_stereo=True))
         ra, rb = a.solve(bad, depth_doubt=doubt), b.solve(bad, depth_doubt=doubt)
@@ -78,10 +70,7 @@ def test_only_fingers_in_doubt_are_moved():
 
 def test_fold_prior_stereo_false_keeps_a_reachable_stereo_tip():
     model, pose, cal = _setup()
-    j = constrain({**zero_joints(), "index_mcp_fe": 75.0, "index_pip_fe": 95.0})
-    pts = model.points(j, pose)
-    tip = np.asarray(pts["index"], float)
-    bad = dict(pts, index=tip - 20.0 * tip / np.linalg.norm(tip))
+    bad = _index_tip_too_near(model, pose)
     assert IKConfig().fold_prior_stereo is False  # the default
     a = HandSolver(cal, IKConfig(fold_prior=0.85, fold_prior_stereo=False))
     r = a.solve(bad, depth_doubt={"index"})
