@@ -11,9 +11,8 @@ import numpy as np
 import pytest
 
 from handmimic.errors import HandmimicError
-from handmimic.io.sequence import Sequence
 from handmimic.vision.config import TrackerConfig
-from handmimic.vision.tracker import FingertipTracker
+from test_track_fold_bright import _err, _run  # track one view to its last frame; a tip's px error
 
 
 @pytest.fixture(scope="module")
@@ -21,20 +20,6 @@ def thumb_middle(tmp_path_factory):
     from handmimic.synth.sequence import generate_sequence
     out = tmp_path_factory.mktemp("foldaxis") / "TM_s0"
     return generate_sequence("TM", 0, out, progress=False)
-
-
-def _run(path, cfg: TrackerConfig | None = None, view: str = "right"):
-    seq = Sequence.open(path)
-    tr = FingertipTracker(cfg)
-    res = None
-    for fr in seq:
-        res = tr.update(getattr(fr, view))
-    return tr, res, seq.truth[-1]
-
-
-def _err(res, t, name, view="right") -> float:
-    p, q = res.points.get(name), t["points"][name][view]
-    return float(np.hypot(p[0] - q[0], p[1] - q[1])) if p is not None else float("inf")
 
 
 def test_axis_keys_default_and_validated():
