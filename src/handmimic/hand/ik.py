@@ -63,6 +63,7 @@ import numpy as np
 
 from handmimic.config import dataclass_from_dict
 from handmimic.errors import HandmimicError
+from handmimic.hand import fastik
 from handmimic.hand.calibration import HandCalibration
 from handmimic.hand.model import DIP_PIP_RATIO, HUMAN_JOINTS, LIMITS, HandPose
 
@@ -244,6 +245,8 @@ class _Long:
         n = 128
         self._tq = [self.p_lo + (self.p_hi - self.p_lo) * k / (n - 1) for k in range(n)]
         self._tt = [math.sqrt(max(self.dmax2 - self._g(q), 0.0)) for q in self._tq]
+        self._fast = None  # the compiled solves' constants (fastik.long_params), made on first use
+        self._fast_exact = None
 
     def _g(self, q):
         """Squared tip distance from the MCP as a function of PIP (rad)."""
@@ -258,6 +261,10 @@ class _Long:
 
     def solve(self, p, prev):
         """p: tip (x, y, z) in the root frame, mm; prev: (aa, mcp, pip) rad. Returns (aa, mcp, pip, residual, iters)."""
+        if fastik.enabled():  # the same steps compiled (hand/fastik.py; fastik.use(False): this code)
+            if self._fast_exact is None:
+                self._fast_exact = fastik.long_exact_params(self, _K)
+            return fastik.long_solve(self._fast_exact, p, prev)
         px, py, pz = p
         aa_prev, m_prev, q_prev = prev
         rho = math.hypot(px, py)
@@ -367,6 +374,10 @@ class _Long:
         ``start`` (aa, mcp, pip) is one more starting posture.
         Returns (aa, mcp, pip, distance to the ray mm, iters).
         """
+        if fastik.enabled():  # the same steps compiled (hand/fastik.py; fastik.use(False): this code)
+            if self._fast is None:
+                self._fast = fastik.long_params(self, _K)
+            return fastik.long_solve_ray(self._fast, o, d, pred, prior_w, maxit, synergy_w, synergy_k, depth_w, start)
         L1, L2, L3 = self.L1, self.L2, self.L3
         lo = (self.aa_lo, self.m_lo, self.p_lo)
         hi = (self.aa_hi, self.m_hi, self.p_hi)
@@ -481,6 +492,7 @@ class _Thumb:
         self.tol = cfg.tol_deg * _D2R
         self.prior = cfg.thumb_prior_mm_per_rad ** 2
         self.lam0 = cfg.thumb_lambda
+        self._fast = fastik.thumb_params(self)  # the compiled solve's constants (fastik.thumb_solve)
 
     def fk(self, q, jac):
         """Tip (3,) in the thumb's root frame and, with ``jac``, its Jacobian (4 columns of 3) in mm/rad.
@@ -532,6 +544,8 @@ class _Thumb:
         4 unknowns it is solved through the 3x3 system (J J^T + a I) y = J g
         (push-through identity), cheaper in plain Python than the 4x4 normal equations.
         """
+        if fastik.enabled():  # the same steps compiled (hand/fastik.py; fastik.use(False): this code)
+            return fastik.thumb_solve(self._fast, p, prev, start, ray, wvec)
         lo, hi = self.lo, self.hi
         q0 = [_clip(prev[i], lo[i], hi[i]) for i in range(4)]
         q = q0 if start is None else [_clip(start[i], lo[i], hi[i]) for i in range(4)]
