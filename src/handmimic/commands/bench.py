@@ -81,8 +81,10 @@ def movements(sequences, workers, size, noise, blur, distortion, principal_offse
 @click.option("--repeats", default=3, show_default=True, type=click.IntRange(1, 100))
 @click.option("--no-send", is_flag=True, help="no simulator server: time without the send stage")
 @click.option("--distortion", is_flag=True, help="a rig with lens distortion (the stereo stage undistorts)")
+@click.option("--warmup", default=1, show_default=True, type=click.IntRange(0, 10),
+              help="untimed passes first (the compiled kernels load at their first call)")
 @click.option("--json", "as_json", is_flag=True, help="print one JSON object instead of the table")
-def speed(movement, size, repeats, no_send, distortion, as_json):
+def speed(movement, size, repeats, no_send, distortion, as_json, warmup):
     """Frames preloaded in memory, one core: each stage's and the whole pipeline's
     median and p99 ms, and frames per second."""
     from handmimic.eval.movements import MOVEMENTS
@@ -91,5 +93,5 @@ def speed(movement, size, repeats, no_send, distortion, as_json):
     if movement not in MOVEMENTS:
         raise HandmimicError(f"unknown movement {movement!r}; choose from {', '.join(MOVEMENTS)}")
     r = bench_speed(movement=movement, size=_size(size), repeats=repeats, send=not no_send,
-                    progress=not as_json, distortion=distortion)
+                    progress=not as_json, distortion=distortion, warmup=warmup)
     click.echo(json.dumps(r) if as_json else format_speed(r))

@@ -79,9 +79,16 @@ class _ServerProcess:
 
 
 def bench_speed(movement: str = "TIMR", seed: int = 0, size=(640, 480), repeats: int = 3,
-                send: bool = True, progress: bool = True, distortion: bool = False) -> dict:
+                send: bool = True, progress: bool = True, distortion: bool = False, warmup: int = 1) -> dict:
     """Median and p99 ms of each stage and of the pipeline, and the fps it gives; ``distortion``:
-    a rig with lens distortion (as ``bench movements --distortion``)."""
+    a rig with lens distortion (as ``bench movements --distortion``).
+
+    ``warmup``: untimed passes over the frames first (a fresh pipeline each, as the timed repeats).
+    The compiled kernels (numba, ``cache=True``) load from their cache at their first call, 20-100 ms
+    each: without a warm-up the first repeat's frames that first reach a kernel (TIMR seed 0: the
+    IK stage of frames 7 and 24, 102 and 57 ms wall, 51 and 44 ms CPU against a 21-23 ms median)
+    are the p99 of 3 repeats (150 frames), a one-off start-up cost of the process, not frame-to-frame
+    jitter. A live run pays it once, in its first frames."""
     from handmimic.io.sequence import Sequence
     from handmimic.pipeline import Pipeline
     from handmimic.robot.description import RobotDescription
@@ -106,6 +113,10 @@ def bench_speed(movement: str = "TIMR", seed: int = 0, size=(640, 480), repeats:
     total = []
     cpu = []  # this thread's CPU time per frame: what preemption on a shared machine leaves alone
     try:
+        for _ in range(max(0, int(warmup))):  # untimed: the kernels' first calls (see above)
+            pipe = Pipeline(rig, mapper=mapper)
+            for fr in frames:
+                pipe.process(fr)
         for _ in range(repeats):
             pipe = Pipeline(rig, mapper=mapper)
             for fr in frames:
@@ -130,7 +141,7 @@ def bench_speed(movement: str = "TIMR", seed: int = 0, size=(640, 480), repeats:
     med = float(np.median(tot))
     return {
         "movement": movement, "size": f"{size[0]}x{size[1]}", "frames": len(frames),
-        "repeats": repeats, "distortion": bool(distortion),
+        "repeats": repeats, "warmup": int(warmup), "distortion": bool(distortion),
         "pipeline_ms_median": med,
         "pipeline_ms_p99": float(np.percentile(tot, 99)),
         "p99_over_median": float(np.percentile(tot, 99)) / med if med > 0 else None,  # issue #6: <= 2
