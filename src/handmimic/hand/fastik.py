@@ -696,3 +696,39 @@ def long_solve(Pt, p, prev):
     P, tq, tt = Pt
     return _long_exact(P, tq, tt, float(p[0]), float(p[1]), float(p[2]), float(prev[0]), float(prev[1]),
                        float(prev[2]))
+
+
+@jit
+def _thumb_start(P, q0, q1, q2, q3, o, d):  # pragma: no cover - compiled
+    """:meth:`handmimic.hand.ik._Thumb.ray_start`: the index (0: the prediction, k: the k-th diagonal
+    point) and that posture."""
+    L0, L1, L2, cw, sw = P[0], P[1], P[2], P[3], P[4]
+    lo = P[5:9]
+    hi = P[9:13]
+    best_k = 0
+    bd = 0.0
+    b0, b1, b2, b3 = q0, q1, q2, q3
+    for k in range(0, 9):
+        if k == 0:
+            a0, a1, a2, a3 = q0, q1, q2, q3
+        else:
+            a0 = lo[0] + k / 8.0 * (hi[0] - lo[0])
+            a1 = q1
+            a2 = lo[2] + k / 8.0 * (hi[2] - lo[2])
+            a3 = lo[3] + k / 8.0 * (hi[3] - lo[3])
+        tip, _ = _thumb_fk(a0, a1, a2, a3, L0, L1, L2, cw, sw)
+        vx, vy, vz = tip[0] - o[0], tip[1] - o[1], tip[2] - o[2]
+        t = vx * d[0] + vy * d[1] + vz * d[2]
+        dq = math.sqrt(max(vx * vx + vy * vy + vz * vz - t * t, 0.0))
+        if k == 0 or dq < bd:
+            best_k, bd = k, dq
+            b0, b1, b2, b3 = a0, a1, a2, a3
+    return best_k, b0, b1, b2, b3
+
+
+def thumb_ray_start(P, qpred, ray):
+    """:meth:`handmimic.hand.ik._Thumb.ray_start` compiled (``P`` from :func:`thumb_params`)."""
+    o, d = ray
+    k, a0, a1, a2, a3 = _thumb_start(P, float(qpred[0]), float(qpred[1]), float(qpred[2]), float(qpred[3]),
+                                     _t3(o), _t3(d))
+    return qpred if k == 0 else [a0, a1, a2, a3]

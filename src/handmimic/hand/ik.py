@@ -528,6 +528,28 @@ class _Thumb:
         j_ip = (Aip * xl[0] + Bip * c[0], Aip * xl[1] + Bip * c[1], Aip * xl[2] + Bip * c[2])
         return tip, (j_tm, j_a, j_f1, j_ip)
 
+    def ray_start(self, qpred, ray):
+        """The ray solve's start (:meth:`HandSolver._solve_rays`): of ``qpred`` (4 joints, rad) and 8 points
+        of the closing diagonal (TM, MCP, IP together, MCP-AA from ``qpred``), the posture whose tip passes
+        nearest the ray (origin, unit direction; root frame, mm)."""
+        if fastik.enabled():  # the same arithmetic compiled (hand/fastik.py)
+            return fastik.thumb_ray_start(self._fast, qpred, ray)
+
+        def dist(p):
+            (ox, oy, oz), (dx, dy, dz) = ray
+            vx, vy, vz = p[0] - ox, p[1] - oy, p[2] - oz
+            t = vx * dx + vy * dy + vz * dz
+            return math.sqrt(max(vx * vx + vy * vy + vz * vz - t * t, 0.0))
+
+        start, bd = qpred, dist(self.fk(qpred, False)[0])
+        for k in range(1, 9):
+            qq = [self.lo[0] + k / 8.0 * (self.hi[0] - self.lo[0]), qpred[1],
+                  self.lo[2] + k / 8.0 * (self.hi[2] - self.lo[2]), self.lo[3] + k / 8.0 * (self.hi[3] - self.lo[3])]
+            dq = dist(self.fk(qq, False)[0])
+            if dq < bd:
+                start, bd = qq, dq
+        return start
+
     def solve(self, p, prev, start=None, ray=None, wvec=None):
         """p: tip in the thumb's root frame (mm); prev: 4 joints (rad), the prior's centre;
         start: the first guess (default ``prev``). Returns (q, residual, iters).
@@ -1056,13 +1078,7 @@ class HandSolver:
                 qpred = [_clip(prev[i] + v[i], th.lo[i], th.hi[i]) for i in range(4)]
                 # start: the prediction or a point of the closing diagonal (TM, MCP, IP together), the
                 # nearest to the ray (as for I/M/R, the open posture sees a flexion only to second order)
-                start, bd = qpred, dist(th.fk(qpred, False)[0], ray)[0]
-                for k in range(1, 9):
-                    qq = [th.lo[0] + k / 8.0 * (th.hi[0] - th.lo[0]), qpred[1],
-                          th.lo[2] + k / 8.0 * (th.hi[2] - th.lo[2]), th.lo[3] + k / 8.0 * (th.hi[3] - th.lo[3])]
-                    dq = dist(th.fk(qq, False)[0], ray)[0]
-                    if dq < bd:
-                        start, bd = qq, dq
+                start = th.ray_start(qpred, ray)
                 q, _, its = th.solve(None, qpred, start, ray=ray, wvec=self._ray_w_thumb)
                 tip = self._tip_root(f, q)
                 if dist(tip, ray)[1] <= 0:
