@@ -1,7 +1,8 @@
 """The compiled per-frame IK solves (hand/fastik.py: the thumb's LM, a long finger's exact solve and
-its ray solve) against the plain-Python methods of hand/ik.py on whole solved sequences: the same
-joints (to 1e-6 deg; measured <= 3e-12), residuals, iterations and ray tips. Different code paths
-(math.hypot and atan2 differ in the last bit): tolerances, never bit for bit."""
+its ray solve, the thumb's ray start) against the plain-Python methods of hand/ik.py on whole solved
+sequences: the same joints (to 1e-6 deg; measured equal here), residuals, iterations and ray tips.
+Different code paths (compiled libm calls may differ in the last bit elsewhere): tolerances, never
+bit for bit."""
 
 import numpy as np
 import pytest

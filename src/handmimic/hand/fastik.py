@@ -596,13 +596,13 @@ def _long_g(q, L1, L2, L3, K):  # pragma: no cover - compiled
 
 
 @jit
-def _long_exact(P, tq, tt, px, py, pz, aa_prev, m_prev, q_prev):  # pragma: no cover - compiled
+def _long_exact(P, tq, tt, px, py, pz, rho, aa_prev, m_prev, q_prev):  # pragma: no cover - compiled
     """:meth:`handmimic.hand.ik._Long.solve`. ``P``: :func:`long_params` then (aa_rmin, dmax2, dmin2,
-    ftol, maxit); ``tq``, ``tt``: the start table. Returns (aa, mcp, pip, residual, iters)."""
+    ftol, maxit); ``tq``, ``tt``: the start table; ``rho``: Python's ``math.hypot(px, py)`` (libm's
+    hypot differs from it in the last bit for ~0.6 % of inputs). Returns (aa, mcp, pip, residual, iters)."""
     L1, L2, L3, K = P[0], P[1], P[2], P[3]
     aa_lo, m_lo, p_lo, aa_hi, m_hi, p_hi, tol = P[4], P[5], P[6], P[7], P[8], P[9], P[10]
     aa_rmin, dmax2, dmin2, ftol, maxit = P[12], P[13], P[14], P[15], int(P[16])
-    rho = math.hypot(px, py)
     if aa_hi > aa_lo and rho > aa_rmin:
         aa = math.atan2(-py, px) if px >= 0 else math.atan2(py, -px)
         if rho < 2.0 * aa_rmin:
@@ -694,7 +694,8 @@ def long_exact_params(lg, K):
 def long_solve(Pt, p, prev):
     """:meth:`handmimic.hand.ik._Long.solve` compiled (``Pt`` from :func:`long_exact_params`)."""
     P, tq, tt = Pt
-    return _long_exact(P, tq, tt, float(p[0]), float(p[1]), float(p[2]), float(prev[0]), float(prev[1]),
+    px, py = float(p[0]), float(p[1])
+    return _long_exact(P, tq, tt, px, py, float(p[2]), math.hypot(px, py), float(prev[0]), float(prev[1]),
                        float(prev[2]))
 
 
