@@ -733,3 +733,48 @@ def thumb_ray_start(P, qpred, ray):
     k, a0, a1, a2, a3 = _thumb_start(P, float(qpred[0]), float(qpred[1]), float(qpred[2]), float(qpred[3]),
                                      _t3(o), _t3(d))
     return qpred if k == 0 else [a0, a1, a2, a3]
+
+
+_WARM = [False]
+
+
+def warm(solver) -> None:
+    """Load (or, on a fresh cache, compile) every kernel of this module once, through ``solver``'s
+    (a :class:`handmimic.hand.ik.HandSolver`) own finger objects and model, so that the cost (20-100 ms
+    a kernel from the cache) falls on the solver's construction and not on a frame (as
+    :func:`handmimic.vision.fastmatch.warm` does for the tracker). Measured before: ``bench speed``'s
+    first repeat, TIMR seed 0, frames 7 and 24 (the first thumb refine, the first fold solve) took
+    51 and 44 ms of CPU against a 21-23 ms median. Cheap after the first call; nothing without numba."""
+    if _WARM[0] or not enabled():
+        return
+    _WARM[0] = True
+    from handmimic.hand import thumb_hidden as th_mod
+    from handmimic.hand.model import HandPose
+
+    th = solver._thumb
+    lg = next(iter(solver._long.values()))
+    z4 = [0.0, 0.0, 0.0, 0.0]
+    ray = ((0.0, 0.0, 0.0), (0.0, 0.0, 1.0))
+    th.solve((30.0, 10.0, 40.0), z4)
+    th.solve((30.0, 10.0, 40.0), z4, z4)
+    th.solve(None, z4, z4, ray=ray, wvec=(1.0, 1.0, 1.0, 1.0))
+    th.ray_start(z4, ray)
+    lg.solve((60.0, 0.0, 10.0), (0.0, 0.0, 0.0))
+    lg.solve_ray(ray[0], ray[1], (0.0, 0.0, 0.0), (1.0, 1.0, 1.0), 2, 1.0, 1.0)
+    lg.solve_ray(ray[0], ray[1], (0.0, 0.0, 0.0), (1.0, 1.0, 1.0), 2, 1.0, 1.0, depth_w=0.02, start=(0.0, 0.0, 0.0))
+    fp = solver.model.params.fingers["thumb"]
+    loc = thumb_local_grid([[0.0], [0.0], [0.0, 10.0], [0.0]], fp.lengths, fp.twist_deg)
+    Q = np.zeros((2, 4))
+    S = np.zeros((3 * th_mod._SAMPLES, 3))
+    S[:, 2] = 400.0
+    occ_s = (S, np.ones(3))
+    pose = HandPose.facing_camera(500.0)
+    views = [(np.zeros(3), np.zeros(3), np.array([0.0, 0.0, 1.0]), True),
+             (np.array([100.0, 0.0, 0.0]), np.array([100.0, 0.0, 0.0]), np.array([0.0, 0.0, 1.0]), False)]
+    loc_ro, Q_ro = loc.copy(), Q.copy()  # thumb_hidden's cached grids are read-only (another signature)
+    loc_ro.flags.writeable = False
+    Q_ro.flags.writeable = False
+    for lc, qq in ((loc, Q), (loc_ro, Q_ro)):
+        for q_prev in (None, z4):
+            thumb_costs(lc, solver.model, pose, views, occ_s, qq, q_prev, 5.0, th_mod._SAMPLES, th_mod._SIGMA,
+                        th_mod._CAP, th_mod._PRIOR)

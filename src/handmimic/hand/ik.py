@@ -734,6 +734,7 @@ class HandSolver:
         self._ray_w = (900.0 * w, w, w)
         self._ray_w_thumb = (w, 900.0 * w, w, w)  # TM, MCP-AA, MCP, IP
         self.reset()
+        fastik.warm(self)  # the compiled kernels loaded now, not in the first frames (speed)
 
     def _set_palm(self, R):
         """Precompute ft_fr = M (ft_c - wrist) - c for every finger (eq. 8)."""
