@@ -35,7 +35,8 @@ constant-velocity prediction; at most ``max_iterations`` (10, the paper's
 ``scipy.optimize.least_squares`` because one bounded SciPy call of this size
 takes milliseconds (6.9 ms measured here, 10 evaluations), many times the
 100 us budget for the whole hand (benchmarks/bench_ik.py); the math is plain Python floats for the same reason
-(NumPy's per-call overhead dominates 3-vectors).
+(NumPy's per-call overhead dominates 3-vectors), and the same arithmetic runs compiled where numba is
+present (hand/fastik.py, the same joints bit for bit on bench_ik's cases; ``fastik.use(False)``: this code).
 
 A finger whose tip has no 3-D point but a 2-D one (the stereo match failed or
 was refused) is solved on that camera's ray (``IKConfig.ray_solve``, ours, not
@@ -44,7 +45,7 @@ constant-velocity prediction in joint space (see :meth:`HandSolver.solve`).
 From exact 2-D points in one view the solved index/middle/ring tip is 1.2 mm
 from the truth (median; 95 % within 15 mm), the thumb's 5.3 mm (67 %), and the
 MCP/PIP 1.4 deg (median; p95 13 deg) (benchmarks/bench_ik.py ``synthetic-ray``);
-~200 us per hand when fingers are ray-solved (the normal path is unchanged);
+~200 us per hand when fingers are ray-solved in Python, ~55 us compiled (bench_ik medians);
 ``ray_solve: false`` holds the finger as before. A folded tip's stereo point that
 no posture reaches (its depth behind the palm) goes on its left ray the same way
 (``IKConfig.max_tip_residual_mm``, ours; ``null`` gives eq. 7's nearest posture).
