@@ -80,6 +80,8 @@ class PipelineConfig:
         19 and 16 pass; the true palm pose swapped in (TIM TIR IMR TMR TIMR CH, seeds 0-2): 5 of
         18 against 3 (fit), 6 (fixed) and 7 (map): the rest fail on the fingers' own points.
     palm_gate_mm, palm_prior_mm2 : MapPalm's ``gate_mm`` and ``prior_mm2`` ("map" only).
+    palm_min_tips, palm_single, palm_reach_mm : MapPalm's ``min_tips``, ``single`` and ``reach_mm``
+        ("map" only; see :class:`~handmimic.hand.palm.MapPalm`, the fist, session 6).
     ray_xyz : a tip without a stereo point that the IK solved on one view's camera
         ray (``IKConfig.ray_solve``) gets that solved tip as its ``xyz``, marked
         ``"source": "ray"`` (stereo points are ``"stereo"``); False leaves it null.
@@ -101,6 +103,9 @@ class PipelineConfig:
     palm_method: str | None = None
     palm_gate_mm: float = 10.0
     palm_prior_mm2: float = 500.0
+    palm_min_tips: int = 1
+    palm_single: str = "fit"
+    palm_reach_mm: float | None = None
     ray_xyz: bool = True
     thumb_hidden: bool = True
     tracker: Any = None
@@ -126,6 +131,12 @@ class PipelineConfig:
             raise ValueError(f"palm_method must be 'fit' or 'map', not {self.palm_method!r}")
         if not self.palm_gate_mm > 0 or not self.palm_prior_mm2 >= 0:
             raise ValueError("palm_gate_mm must be > 0 and palm_prior_mm2 >= 0")
+        if int(self.palm_min_tips) < 1:
+            raise ValueError("palm_min_tips must be >= 1")
+        if self.palm_single not in ("fit", "rotation", "full"):
+            raise ValueError(f"palm_single must be 'fit', 'rotation' or 'full', not {self.palm_single!r}")
+        if self.palm_reach_mm is not None and not self.palm_reach_mm > 0:
+            raise ValueError("palm_reach_mm must be > 0 or null")
 
     @classmethod
     def from_dict(cls, d: dict | None) -> "PipelineConfig":
@@ -149,6 +160,9 @@ class PipelineConfig:
                        palm_method=None if d.get("palm_method") is None else str(d["palm_method"]),
                        palm_gate_mm=float(d.get("palm_gate_mm", 10.0)),
                        palm_prior_mm2=float(d.get("palm_prior_mm2", 500.0)),
+                       palm_min_tips=int(d.get("palm_min_tips", 1)),
+                       palm_single=str(d.get("palm_single", "fit")),
+                       palm_reach_mm=None if d.get("palm_reach_mm") is None else float(d["palm_reach_mm"]),
                        ray_xyz=bool(d.get("ray_xyz", True)),
                        thumb_hidden=bool(d.get("thumb_hidden", True)),
                        tracker=TrackerConfig.from_dict(d.get("tracker") or {}),
@@ -233,7 +247,9 @@ class Pipeline:
             from handmimic.hand.palm import MapPalm
 
             self.palm = MapPalm(calibration, gate_mm=self.config.palm_gate_mm,
-                                prior_mm2=self.config.palm_prior_mm2)
+                                prior_mm2=self.config.palm_prior_mm2,
+                                min_tips=self.config.palm_min_tips, single=self.config.palm_single,
+                                reach_mm=self.config.palm_reach_mm)
         elif self.config.palm_tracking:
             from handmimic.hand.palm import PalmTracker
 

@@ -244,12 +244,37 @@ class MapPalm(PalmTracker):
 
     Limitation: a real pitch of the palm toward its front of more than ~``gate_mm / 3`` deg, kept
     for good, is not followed (every finger then looks closed): the orientation holds there.
+
+    The fist (session 6, CH 5 % and TIMR 20 % over 20 seeds): in CH every finger closes, and the
+    orientation held is the last fit's. Measured with the renderer's palm pose (last frame, CH seeds
+    0-19): MapPalm's palm is 7.1 deg off on average while the true drift is 5.8 deg (holding the
+    calibrated orientation would do better), because the last fits before the hold have *one* tip:
+    the thumb closing across the palm with a gate weight of 0.4-0.6 (CH seed 0: a 5 deg yaw at
+    frame 24, held to the end, 9.4 deg off), or a long finger's wrong 3-D point behind the open
+    plane (CH seed 18: the middle alone, 44 mm of origin jump, held as a 33 mm offset). A single
+    tip and the wrist point fix the rotation only through that one tip, so:
+
+    * ``single="full"``: a lone tip enters the fit only with full weight (within ``gate_mm`` of its
+      open place); on its way out of the gate the pose is held instead.
+    * ``reach_mm``: a long finger's weight is also scaled by its tip's distance from the wrist point
+      against the calibrated open finger's (1 within ``reach_mm``, 0 beyond twice that): an open
+      finger keeps that distance whatever the palm does (a palm turn does not change it; 30 deg of
+      MCP flexion shortens it ~6 mm), so a tip much nearer or farther is closed or a wrong point.
+    * ``single="rotation"`` (the lone tip's rotation, the origin held) and ``min_tips=2`` (never a
+      one-tip fit) were tried and are not the default: see the session-6 numbers in docs/RESULTS.md
+      (``min_tips=2`` loses IMR 13 -> 8 and TMR 7 -> 4 of 20: there the thumb or the index alone
+      stays open and rightly carries the drift).
+
+    With the true palm pose swapped in, CH passes 4 of 20 and TIMR 6 of 20 (median largest joint
+    error CH 21.9 -> 16.5 deg): the rest of the fist's failures are the folded fingers' own points
+    and the thumb, not the palm.
     """
 
     uses_folded = True  # the pipeline passes the trackers' fold flags to update()
 
     def __init__(self, calibration, gate_mm: float = 10.0, prior_mm2: float = 500.0,
-                 prior_to: str = "calibrated", **kw):
+                 prior_to: str = "calibrated", min_tips: int = 1, single: str = "fit",
+                 reach_mm: float | None = None, **kw):
         kw.setdefault("translation", "fit")
         super().__init__(calibration, **kw)
         if gate_mm <= 0 or prior_mm2 < 0:
@@ -259,6 +284,15 @@ class MapPalm(PalmTracker):
         if prior_to not in ("calibrated", "last"):
             raise ValueError(f"MapPalm prior_to must be 'calibrated' or 'last', not {prior_to!r}")
         self.prior_to = prior_to
+        if int(min_tips) < 1:
+            raise ValueError("MapPalm needs min_tips >= 1")
+        self.min_tips = int(min_tips)
+        if single not in ("fit", "rotation", "full"):
+            raise ValueError(f"MapPalm single must be 'fit', 'rotation' or 'full', not {single!r}")
+        self.single = single
+        if reach_mm is not None and not reach_mm > 0:
+            raise ValueError("MapPalm needs reach_mm > 0 or None")
+        self.reach_mm = None if reach_mm is None else float(reach_mm)
         self.weights: dict[str, float] = {}  # the last frame's gate weights (for diagnostics/tests)
 
     def _gate(self, f: str, p: np.ndarray, w: np.ndarray | None, pose=None) -> float:
@@ -275,6 +309,11 @@ class MapPalm(PalmTracker):
             if d < 0:
                 # behind the open plane: a palm pitched back (6 deg: -19 mm), or far behind it a wrong point
                 d = -d - 1.5 * self.gate_mm
+            if self.reach_mm is not None:
+                # an open finger's tip is as far from the wrist point as in the calibrated open hand,
+                # whatever the palm's orientation: a tip nearer or farther is a closed finger or a wrong point
+                r = abs(float(np.linalg.norm(p - w)) - float(np.linalg.norm(self._P[f])))
+                return float(np.clip(2.0 - d / self.gate_mm, 0.0, 1.0) * np.clip(2.0 - r / self.reach_mm, 0.0, 1.0))
         return float(np.clip(2.0 - d / self.gate_mm, 0.0, 1.0))
 
     def update(self, xyz: dict, folded=None) -> HandPose:
@@ -306,12 +345,23 @@ class MapPalm(PalmTracker):
                 src.append(self._P["thumb"])
                 dst.append(seen["thumb"])
                 wt.append(g)
-        if src:
+        if len(src) == 1 and self.single == "full" and wt[0] < 1.0:
+            src = []  # a lone tip on its way out of the gate (a closing thumb) turns the palm with it: hold
+        if src and len(src) >= self.min_tips:
             R, ma, mb = self._fit_prior(src, dst, wt, w)
+            if len(src) == 1 and self.single == "rotation" and w is not None:
+                return self._accept_rotation(R, w)
             pose = self._accept(R, ma, mb, w)
             if pose is not None:
                 return pose
             # a turn beyond max_turn_deg is not believed (a wrong point): hold
+        return self._hold(w)
+
+    def _accept_rotation(self, R, w) -> HandPose:
+        """One tip's fit: its rotation (unless beyond ``max_turn_deg``), the origin held as in :meth:`_hold`."""
+        dR = R @ self.calibration.palm_R.T
+        if np.arccos(np.clip((np.trace(dR) - 1) / 2, -1, 1)) <= self.max_turn:
+            self.R = R
         return self._hold(w)
 
     def _fit_prior(self, src, dst, wt, w):
