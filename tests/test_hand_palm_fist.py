@@ -122,3 +122,25 @@ def test_pipeline_keys():
     for bad in ({"palm_single": "x"}, {"palm_reach_mm": -1}, {"palm_min_tips": 0}):
         with pytest.raises(Exception):
             PipelineConfig.from_dict(bad)
+
+
+def test_hold_prior_returns_to_the_calibrated_orientation_without_a_tip():
+    """``hold="prior"``: once no tip is in the fit the orientation is the calibrated one (the default
+    keeps the last fit's, here turned by the closing thumb)."""
+    cal, model, pose0 = _setup()
+    last = _fist_with_closing_thumb(MapPalm(cal), model, pose0, steps=40, move_mm=60.0)
+    tr = MapPalm(cal, hold="prior")
+    prior = _fist_with_closing_thumb(tr, model, pose0, steps=40, move_mm=60.0)
+    assert tr.weights["thumb"] == 0.0
+    assert _angle(last.R, cal.palm_R) > 3.0
+    assert _angle(prior.R, cal.palm_R) < 1e-6
+    with pytest.raises(ValueError):
+        MapPalm(cal, hold="never")
+
+
+def test_pipeline_defaults_are_the_fist_settings():
+    c = PipelineConfig()
+    assert (c.palm_single, c.palm_reach_mm, c.palm_min_tips, c.palm_hold) == ("full", 8.0, 1, "last")
+    assert PipelineConfig.from_dict({"palm_reach_mm": None}).palm_reach_mm is None
+    with pytest.raises(Exception):
+        PipelineConfig.from_dict({"palm_hold": "x"})

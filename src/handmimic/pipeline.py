@@ -80,8 +80,14 @@ class PipelineConfig:
         19 and 16 pass; the true palm pose swapped in (TIM TIR IMR TMR TIMR CH, seeds 0-2): 5 of
         18 against 3 (fit), 6 (fixed) and 7 (map): the rest fail on the fingers' own points.
     palm_gate_mm, palm_prior_mm2 : MapPalm's ``gate_mm`` and ``prior_mm2`` ("map" only).
-    palm_min_tips, palm_single, palm_reach_mm : MapPalm's ``min_tips``, ``single`` and ``reach_mm``
-        ("map" only; see :class:`~handmimic.hand.palm.MapPalm`, the fist, session 6).
+    palm_min_tips, palm_single, palm_reach_mm, palm_hold : MapPalm's ``min_tips`` (1), ``single``
+        ("full"; "fit" is session 5's MapPalm), ``reach_mm`` (8; null: off) and ``hold`` ("last")
+        ("map" only; see :class:`~handmimic.hand.palm.MapPalm`, the fist, session 6). Measured
+        (session 6, seeds 0-19, CH/TIMR/IMR/TMR): "fit"+null 1/4/13/7 of 20, "full"+8 3/4/13/7 (CH
+        median largest joint error 21.9 -> 18.2 deg); held-out seeds 20-25 1/0/5/4 of 6 both (CH
+        20.2 -> 15.0 deg); off-default seeds 0-2 the same success (CH median 8.1 -> 6.4 deg, TIMR
+        11.0 -> 7.6). ``palm_hold: prior`` 2/4/13/7 (TMR's palm 4.2 -> 4.7 deg), ``palm_min_tips: 2``
+        3/5/8/4: off.
     ray_xyz : a tip without a stereo point that the IK solved on one view's camera
         ray (``IKConfig.ray_solve``) gets that solved tip as its ``xyz``, marked
         ``"source": "ray"`` (stereo points are ``"stereo"``); False leaves it null.
@@ -104,8 +110,9 @@ class PipelineConfig:
     palm_gate_mm: float = 10.0
     palm_prior_mm2: float = 500.0
     palm_min_tips: int = 1
-    palm_single: str = "fit"
-    palm_reach_mm: float | None = None
+    palm_single: str = "full"
+    palm_reach_mm: float | None = 8.0
+    palm_hold: str = "last"
     ray_xyz: bool = True
     thumb_hidden: bool = True
     tracker: Any = None
@@ -137,6 +144,8 @@ class PipelineConfig:
             raise ValueError(f"palm_single must be 'fit', 'rotation' or 'full', not {self.palm_single!r}")
         if self.palm_reach_mm is not None and not self.palm_reach_mm > 0:
             raise ValueError("palm_reach_mm must be > 0 or null")
+        if self.palm_hold not in ("last", "prior"):
+            raise ValueError(f"palm_hold must be 'last' or 'prior', not {self.palm_hold!r}")
 
     @classmethod
     def from_dict(cls, d: dict | None) -> "PipelineConfig":
@@ -161,8 +170,10 @@ class PipelineConfig:
                        palm_gate_mm=float(d.get("palm_gate_mm", 10.0)),
                        palm_prior_mm2=float(d.get("palm_prior_mm2", 500.0)),
                        palm_min_tips=int(d.get("palm_min_tips", 1)),
-                       palm_single=str(d.get("palm_single", "fit")),
-                       palm_reach_mm=None if d.get("palm_reach_mm") is None else float(d["palm_reach_mm"]),
+                       palm_single=str(d.get("palm_single", "full")),
+                       palm_reach_mm=(None if d.get("palm_reach_mm", 8.0) is None
+                                      else float(d.get("palm_reach_mm", 8.0))),
+                       palm_hold=str(d.get("palm_hold", "last")),
                        ray_xyz=bool(d.get("ray_xyz", True)),
                        thumb_hidden=bool(d.get("thumb_hidden", True)),
                        tracker=TrackerConfig.from_dict(d.get("tracker") or {}),
@@ -249,7 +260,7 @@ class Pipeline:
             self.palm = MapPalm(calibration, gate_mm=self.config.palm_gate_mm,
                                 prior_mm2=self.config.palm_prior_mm2,
                                 min_tips=self.config.palm_min_tips, single=self.config.palm_single,
-                                reach_mm=self.config.palm_reach_mm)
+                                reach_mm=self.config.palm_reach_mm, hold=self.config.palm_hold)
         elif self.config.palm_tracking:
             from handmimic.hand.palm import PalmTracker
 

@@ -260,6 +260,13 @@ class MapPalm(PalmTracker):
       against the calibrated open finger's (1 within ``reach_mm``, 0 beyond twice that): an open
       finger keeps that distance whatever the palm does (a palm turn does not change it; 30 deg of
       MCP flexion shortens it ~6 mm), so a tip much nearer or farther is closed or a wrong point.
+    * The pipeline's defaults are ``single="full"`` and ``reach_mm=8`` (``PipelineConfig.palm_single``,
+      ``palm_reach_mm``; this class's own defaults keep session 5's behaviour): CH 1 -> 3 of 20,
+      TIMR, IMR, TMR unchanged (4, 13, 7 of 20), held-out and off-default the same success with
+      smaller joint errors (numbers in pipeline.py).
+    * ``hold="prior"`` (no tip in the fit: the calibrated orientation, the MAP estimate without data,
+      instead of the last fit's): the fist's palm is nearer the truth (CH 7.0 -> 5.8 deg, TIMR 7.3 ->
+      5.6) but CH 3 -> 2 of 20 and TMR's palm 4.2 -> 4.7 deg: off.
     * ``single="rotation"`` (the lone tip's rotation, the origin held) and ``min_tips=2`` (never a
       one-tip fit) were tried and are not the default: see the session-6 numbers in docs/RESULTS.md
       (``min_tips=2`` loses IMR 13 -> 8 and TMR 7 -> 4 of 20: there the thumb or the index alone
@@ -274,7 +281,7 @@ class MapPalm(PalmTracker):
 
     def __init__(self, calibration, gate_mm: float = 10.0, prior_mm2: float = 500.0,
                  prior_to: str = "calibrated", min_tips: int = 1, single: str = "fit",
-                 reach_mm: float | None = None, **kw):
+                 reach_mm: float | None = None, hold: str = "last", **kw):
         kw.setdefault("translation", "fit")
         super().__init__(calibration, **kw)
         if gate_mm <= 0 or prior_mm2 < 0:
@@ -293,6 +300,9 @@ class MapPalm(PalmTracker):
         if reach_mm is not None and not reach_mm > 0:
             raise ValueError("MapPalm needs reach_mm > 0 or None")
         self.reach_mm = None if reach_mm is None else float(reach_mm)
+        if hold not in ("last", "prior"):
+            raise ValueError(f"MapPalm hold must be 'last' or 'prior', not {hold!r}")
+        self.hold = hold
         self.weights: dict[str, float] = {}  # the last frame's gate weights (for diagnostics/tests)
 
     def _gate(self, f: str, p: np.ndarray, w: np.ndarray | None, pose=None) -> float:
@@ -355,6 +365,9 @@ class MapPalm(PalmTracker):
             if pose is not None:
                 return pose
             # a turn beyond max_turn_deg is not believed (a wrong point): hold
+        if self.hold == "prior" and not src:
+            # no tip in the fit: the MAP estimate is the prior's orientation (the origin as held)
+            self.R = np.asarray(self.calibration.palm_R, float)
         return self._hold(w)
 
     def _accept_rotation(self, R, w) -> HandPose:
