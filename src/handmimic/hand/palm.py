@@ -268,9 +268,9 @@ class MapPalm(PalmTracker):
       instead of the last fit's): the fist's palm is nearer the truth (CH 7.0 -> 5.8 deg, TIMR 7.3 ->
       5.6) but CH 3 -> 2 of 20 and TMR's palm 4.2 -> 4.7 deg: off.
     * ``single="rotation"`` (the lone tip's rotation, the origin held) and ``min_tips=2`` (never a
-      one-tip fit) were tried and are not the default: see the session-6 numbers in docs/RESULTS.md
-      (``min_tips=2`` loses IMR 13 -> 8 and TMR 7 -> 4 of 20: there the thumb or the index alone
-      stays open and rightly carries the drift).
+      one-tip fit) were tried and are not the default (numbers in pipeline.py;
+      ``single="rotation"``: CH 1 of 20; ``min_tips=2`` loses IMR 13 -> 8 and TMR 7 -> 4 of 20:
+      there the thumb or the index alone stays open and rightly carries the drift).
 
     With the true palm pose swapped in, CH passes 4 of 20 and TIMR 6 of 20 (median largest joint
     error CH 21.9 -> 16.5 deg): the rest of the fist's failures are the folded fingers' own points
