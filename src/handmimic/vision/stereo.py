@@ -51,6 +51,16 @@ Two additions to §3.3 as written (each can be switched off in :class:`StereoCon
   92 -> 68, > 15 mm 54 -> 41 (median 4.06 mm), every tip's > 15 mm 215 -> 201, but the 8 fold
   movements 11/24 either way (IM s1 and IMR s2 gain, IM s2 and MR s2 lose), seeds 3-5 9/24 -> 8/24
   (IM s5 loses): left off;
+* ``thumb_refine`` ("off", session 6): the thumb's tip is not refined; the right tracker's point that
+  passes the checks is triangulated as it is. Over the palm the thumb's patch takes in the palm ~30 mm
+  behind the cap, whose edges shift between the views: the correlation is pulled toward the palm's
+  disparity (the last frames of T seeds 5/17: both trackers within 0.1 px of the true disparity, the
+  refinement's match 2.2 / 2.0 px short, 28.6 / 19.7 mm too deep; over T seeds 0-3, 5, 13, 17 the
+  refinement's disparity error was -2.5 .. -0.3 px, always short). The trackers place the thumb's cap
+  alike in both views (the same half-ring search, seen from near directions). Measured (``bench
+  movements``, 640x480, against 1eedd7b): T TM TI TIM x seeds 0-19 42 -> 46 of 80 (T 85 -> 100 %, TI 50 ->
+  55 %, TM and TIM the same; TI s9 loses: its right thumb is 15 px off and the left ray's depth falls the
+  other way); held-out seeds 20-25 13 -> 14 of 24 (T 83 -> 100 %, no loss). "on" is the earlier behaviour;
 * ``fallback="wrist"``: a right tracker's wrist off the epipolar line (the two trackers put the wrist
   at different heights of the forearm) is matched by correlation near the tracker's disparity instead
   of being dropped (the one-view fold checks and the hand's calibration need the wrist's 3-D point).
@@ -178,6 +188,9 @@ class StereoConfig:
     # ... and its patch is correlated only within this x the tip radius (mask_radius_factor for it; the
     # palm's edges behind a folded tip shift between the views); 0: mask_radius_factor
     fold_mask_factor: float = 0.0
+    # the thumb's tip: "off" triangulates the right tracker's point as it passes the checks; "on" refines
+    # it as every other tip (refine above; the earlier behaviour). See the module docstring
+    thumb_refine: str = "off"
     extra: dict = field(default_factory=dict)
 
     def __post_init__(self):
@@ -205,6 +218,8 @@ class StereoConfig:
         if self.fold_collision not in ("off", "score", "drop"):
             raise HandmimicError("stereo config: fold_collision must be 'off', 'score' or 'drop', "
                                  f"not {self.fold_collision!r}")
+        if self.thumb_refine not in ("on", "off"):
+            raise HandmimicError(f"stereo config: thumb_refine must be 'on' or 'off', not {self.thumb_refine!r}")
         if self.fallback not in ("none", "wrist", "all"):
             raise HandmimicError(f"stereo config: fallback must be 'none', 'wrist' or 'all', not {self.fallback!r}")
         if int(self.reset_after) < 1 or int(self.confirm_frames) < 1:
@@ -555,6 +570,8 @@ class StereoMatcher:
             self._zcap = self._ref_depth + 10.0 if (st == (True, False) and self._ref_depth is not None) else None
             both_fold = bool(cfg.fold_refine and cfg.refine and name != "wrist" and st == (True, True))
             refine_now = self._refine_now
+            if name == "thumb" and cfg.thumb_refine == "off":
+                self._refine_now = False
             if both_fold:
                 self._refine_now, self._rscore = True, cfg.fold_refine_score
                 self._fold_fb, self._fold_mask = bool(cfg.fold_fallback), float(cfg.fold_mask_factor)
