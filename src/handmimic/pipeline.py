@@ -367,6 +367,14 @@ class Pipeline:
                     collided.add(p)
                 if views:
                     uv_only[p] = views
+            if "thumb" in xyz and self.solver is not None and \
+                    self.solver.config.thumb_max_residual_mm is not None:
+                # the thumb's stereo tip may be one no thumb posture reaches (IKConfig.thumb_max_residual_mm:
+                # a right thumb slid along the epipolar line): the IK gets its rays too
+                views = {"left": left.points["thumb"]}
+                if points["thumb"]["right"] is not None:
+                    views["right"] = points["thumb"]["right"]
+                uv_only["thumb"] = views
         t3 = time.perf_counter()
         ms["stereo"] = (t3 - t2) * 1e3
 

@@ -149,6 +149,18 @@ class IKConfig:
     fold_prior: float | None = 0.85
     fold_prior_stereo: bool = False
     fold_prior_mm_per_rad: float = 10.0  # the weight of the folded posture against the distance to the ray
+    # the thumb's stereo tip that no thumb posture (eq. 9's chain, TM-AA = 0, the eq. 6 box) reaches within
+    # this many mm is solved on its camera rays instead (``solve``'s ``rays`` for the thumb, which the
+    # pipeline then passes with every thumb stereo tip; the ray solve's candidates: each view's ray, and
+    # the rays' meeting point, scored by their model tips' distance to both rays), its tip recorded as
+    # ``"source": "ray"``. A right tracker's thumb that slides along the epipolar line over the palm
+    # passes the stereo checks (TM seed 10: 5-18 px, the stereo tip 83-370 mm too deep, the chain 67-350
+    # mm from it; the last frame's thumb 83.5 -> 10.2 mm); a correct stereo thumb lies within ~1 mm of
+    # the chain. Beyond the paper (its eq. 9 on the stereo tip). Measured (bench movements, 640x480, with
+    # thumb_refine "off"): T TM TI TIM x seeds 0-19 46 -> 47 of 80 (TM 60 -> 65 %, no sequence lost; the
+    # last frame's thumb TI s6 36 -> 27, TIM s17 38 -> 16, TIM s3 36 -> 29 mm). None: off (eq. 9 on the
+    # stereo tip, the earlier behaviour)
+    thumb_max_residual_mm: float | None = 20.0
     extra: dict = field(default_factory=dict)
 
     def __post_init__(self):
@@ -166,7 +178,8 @@ class IKConfig:
             raise HandmimicError(f"ik config: ray_cap_mm must be > 0, got {self.ray_cap_mm!r}")
         if self.depth_weight is not None and not 0 <= self.depth_weight <= 1:
             raise HandmimicError(f"ik config: depth_weight must be in [0, 1] or null, got {self.depth_weight!r}")
-        for k in ("ray_max_residual_mm", "ray_max_jump_mm", "max_tip_residual_mm", "ray_hold_mm"):
+        for k in ("ray_max_residual_mm", "ray_max_jump_mm", "max_tip_residual_mm", "ray_hold_mm",
+                  "thumb_max_residual_mm"):
             v = getattr(self, k)
             if v is not None and not v > 0:
                 raise HandmimicError(f"ik config: {k} must be > 0 or null, got {v!r}")
@@ -797,6 +810,12 @@ class HandSolver:
                     # start from the constant-velocity prediction (slow, smooth motion, §4.1)
                     v = self._vel_thumb
                     q, res, its = self._thumb.solve(p, prev, [prev[i] + v[i] for i in range(4)])
+                    lim = self.config.thumb_max_residual_mm
+                    if lim is not None and res > lim and use_rays and rays.get(f):
+                        sol = self._solve_rays(f, rays[f], w)
+                        if sol is not None:
+                            q, res, its, view, tip = sol
+                            ray_tips[f] = (view, tip)
                 self._vel_thumb = [0.5 * (q[i] - prev[i]) for i in range(4)]
                 self._prev["thumb"] = q
                 for n, v in zip(_Thumb.NAMES, q):
