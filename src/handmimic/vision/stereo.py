@@ -60,7 +60,10 @@ Two additions to §3.3 as written (each can be switched off in :class:`StereoCon
   alike in both views (the same half-ring search, seen from near directions). Measured (``bench
   movements``, 640x480, against 1eedd7b): T TM TI TIM x seeds 0-19 42 -> 46 of 80 (T 85 -> 100 %, TI 50 ->
   55 %, TM and TIM the same; TI s9 loses: its right thumb is 15 px off and the left ray's depth falls the
-  other way); held-out seeds 20-25 13 -> 14 of 24 (T 83 -> 100 %, no loss). "on" is the earlier behaviour;
+  other way); held-out seeds 20-25 13 -> 14 of 24 (T 83 -> 100 %, no loss); ``--noise 8 --vary-look
+  --distortion --principal-offset`` seeds 0-2 6 -> 7 of 12; 17 movements x seeds 0-2 unchanged. With
+  ``IKConfig.thumb_max_residual_mm``, TR TIR TMR TIMR x seeds 0-19 36 -> 34 of 80: TR s17 (thumb 15.1 mm)
+  and TIMR s3 (middle PIP 15.6 deg) pass with "on" (checked one by one). "on" is the earlier behaviour;
 * ``fallback="wrist"``: a right tracker's wrist off the epipolar line (the two trackers put the wrist
   at different heights of the forearm) is matched by correlation near the tracker's disparity instead
   of being dropped (the one-view fold checks and the hand's calibration need the wrist's 3-D point).
