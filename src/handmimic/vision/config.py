@@ -142,6 +142,14 @@ class TrackerConfig:
     # 20/20/19/20 of 24, frames with all four 0.678 -> 0.687; 640x480 20/21/18/18 -> 20/20/17/20,
     # 0.640 -> 0.638. (A circle of 0.7, the previous test: 0.7 here does not restore it exactly.)
     fold_static_lateral_r: float = 1.5
+    # (refined) a dark (bright) end that _was_there finds in the set-up frame is kept all the same
+    # when the disc of 0.8 tip radii around it is now darker (brighter) than that place was, by more
+    # than fold_static_change x the hand's tip contrast (TrackerConfig: `_static_change`): a crease
+    # or shading line of the palm is as dark as it was, a folded tip's shaded cap lying on it is
+    # new. R seed 4: the ring's cap came to rest on the lower palm's shading line and was refused
+    # on every frame in both views (31.7 mm; its discs 34-82 grey levels darker than the set-up's,
+    # the line's own -6..0, with a contrast of 180-188). 0: off (the earlier behaviour).
+    fold_static_change: float = 0.15
     # a folded tip found too early (while the finger still curls) moves on to a lower end of the
     # same finger found within this many tip radii below it (confirmed as a fold); 0 = never
     # (R seed 0, right view: held 42 px above the final tip)
@@ -484,6 +492,13 @@ class TrackerConfig:
     # a finger without a gated candidate coasts: it follows the palm's motion, its velocity decays
     coast_velocity_decay: float = 0.5
     order_check: bool = True  # drop a measurement that breaks the fingers' angular order (a swap)
+    # (refined) a measurement within this many tip radii of its finger's open-hand place (turned
+    # with the hand) and pointing the open hand's way is no swap: the order check does not drop it,
+    # its out-of-order neighbour alone is dropped. Without it a thumb folded across the palm that
+    # crosses the index's angle took the index down with it every frame: TMR seed 3's left index
+    # (2 px from the truth) coasted from frame 31 on, and with the thumb, middle and ring folded
+    # (coasting) the view was `lost` at frame 47. 0: off.
+    order_home_r: float = 1.0
     # loss detection and re-initialisation (§5)
     max_missed: int = 12  # frames without a gated candidate for every tip (or the palm) before `lost`
     max_coast: int = 45  # frames one tip may coast (no candidate) before it is lost (its point null)
@@ -546,6 +561,10 @@ class TrackerConfig:
             raise HandmimicError("tracker config: coast_rescan_r must be >= 0 (0 = off)")
         if self.fold_coast_band < 0:
             raise HandmimicError("tracker config: fold_coast_band must be >= 0 (0 = off)")
+        if not 0.0 <= self.fold_static_change < 1.0:
+            raise HandmimicError("tracker config: fold_static_change must be in [0, 1) (0 = off)")
+        if self.order_home_r < 0:
+            raise HandmimicError("tracker config: order_home_r must be >= 0 (0 = off)")
         if self.axis_check_r < 0 or self.axis_near_r < 0 or self.axis_check_max_turn < 0:
             raise HandmimicError("tracker config: axis_check_r, axis_near_r and axis_check_max_turn must be >= 0")
         if self.fold_settle_frames < 0:

@@ -934,7 +934,8 @@ class FingertipTracker:
                         continue  # (speed: no better than the best so far, so not worth the set-up frame's search)
                     if bright and cfg.fold_bright_seam > 0 and self._seam_above(image, c.uv, ax, r):
                         continue  # another surface's end in front: a seam cuts its tip disc
-                    if self._was_there(c.uv, palm, -ax, getattr(c, "bright", False)):
+                    if (self._was_there(c.uv, palm, -ax, getattr(c, "bright", False))
+                            and not self._static_new(image, c, palm)):
                         continue  # the palm as the open hand showed it (a crease, a shading line)
                     best, bd = c, dist
         # seen on fold_confirm frames in a row at rest relative to the tracked point (the knuckle
@@ -1129,6 +1130,42 @@ class FingertipTracker:
                    and abs(float((c.uv - q) @ n)) < lat * r
                    for c in self._dark_tips(ref, crop, win, down, bright=bright))
 
+    def _static_new(self, image, c: Candidate, palm: np.ndarray) -> bool:
+        """``fold_static_change`` (refined): is the end ``c`` that `_was_there` found in the set-up
+        frame new all the same: its disc now darker (a ``bright`` end: brighter) than that place
+        was by more than ``fold_static_change`` x the hand's tip contrast?"""
+        frac = self.cfg.fold_static_change
+        if frac <= 0 or not self._more or self.hand.contrast <= 0:
+            return False
+        d = self._static_change(image, c.uv, palm)
+        return (-d if getattr(c, "bright", False) else d) > frac * self.hand.contrast
+
+    def _static_change(self, image, uv: np.ndarray, palm: np.ndarray) -> float:
+        """How much darker (grey levels, > 0 darker; ``bright``-blind: the absolute value is the
+        caller's) the disc of 0.8 tip radii around ``uv`` is now than the same place relative to
+        the palm centre was in the set-up frame: the mean of each disc, so a shift of a few px
+        of the wandering palm centre moves it little. 0.0 when there is no set-up frame."""
+        ref = getattr(self, "_setup_image", None)
+        if ref is None or ref.shape[:2] != self._shape:
+            return 0.0
+        r = self.hand.radius
+        rr = max(1.0, 0.8 * r)
+
+        def disc(img, p):
+            h, w = self._shape
+            x0, y0 = int(max(0, math.floor(p[0] - rr))), int(max(0, math.floor(p[1] - rr)))
+            x1, y1 = int(min(w, math.ceil(p[0] + rr) + 1)), int(min(h, math.ceil(p[1] + rr) + 1))
+            if x1 - x0 < 2 or y1 - y0 < 2:
+                return None
+            g = img[y0:y1, x0:x1]
+            g = g.mean(axis=2) if g.ndim == 3 else g
+            yy, xx = np.mgrid[y0:y1, x0:x1]
+            m = (xx - p[0]) ** 2 + (yy - p[1]) ** 2 <= rr * rr
+            return float(g[m].mean()) if m.any() else None
+
+        a, b = disc(image, uv), disc(ref, uv - (palm - self._setup_palm))
+        return 0.0 if a is None or b is None else (b - a) * float(self.hand.polarity or 1)
+
     @staticmethod
     def _body_above(mask: np.ndarray, win: Window, uv: np.ndarray, ax: np.ndarray, n: np.ndarray,
                     r: float, length: float) -> bool:
@@ -1244,12 +1281,29 @@ class FingertipTracker:
             if k not in proposals or not far[k] or proposals[k].rim:
                 # (a rim candidate is the thumb lying across the palm: it crosses the others' angles)
                 continue
+            if self._order_home(k, proposals[k], palm):
+                continue
             for j in (i - 1, i + 1):
                 if 0 <= j < 5 and far[FIVE[j]]:
                     # along the order, i before j means sgn*rel[i] > sgn*rel[j]
                     if (sgn * (rel[k] - rel[FIVE[j]])) * (j - i) < 0:
                         proposals.pop(k, None)
                         break
+
+    def _order_home(self, name: str, c: Candidate, palm: np.ndarray) -> bool:
+        """Is proposal ``c`` at finger ``name``'s own open-hand place (``order_home_r``, refined)?
+        Within ``order_home_r`` tip radii of where the open hand had the tip (relative to the palm
+        centre, turned with the hand) and pointing within 40 deg of the open hand's direction, it
+        is that finger's extended tip, not a neighbour swapped in: `_check_order` keeps it and
+        drops only the neighbour that crossed it (a thumb folded across the palm)."""
+        cfg = self.cfg
+        if cfg.order_home_r <= 0 or not self._more or name == "thumb" or self.folded.get(name):
+            return False
+        place = palm + _rot(self.hand.tips[name] - self.hand.palm_centre, self._turn_est)
+        if math.hypot(*(c.uv - place)) > cfg.order_home_r * self.hand.radius:
+            return False
+        d_open = _rot(self.hand.directions[name], self._turn_est)
+        return float(c.direction @ d_open) >= math.cos(math.radians(40.0))
 
     def _palm_box(self, centre: np.ndarray, grow: float = 0.0) -> Window:
         """The box of the palm template around palm centre ``centre``: from 0.4 palm radii above
