@@ -499,6 +499,12 @@ class TrackerConfig:
     # (2 px from the truth) coasted from frame 31 on, and with the thumb, middle and ring folded
     # (coasting) the view was `lost` at frame 47. 0: off.
     order_home_r: float = 1.0
+    # (refined, with order_home_r) a lost finger takes no candidate within order_home_r of the
+    # prediction of another finger that was measured last frame at its own open-hand place: that
+    # tip is the holder's. M seed 6, right view: with the ring kept at home by order_home_r, the
+    # middle lost mid-fold took the ring's tip (its wide search window made it the cheaper pair)
+    # and the ring slid 40 px down onto the middle's knuckle. False: off.
+    order_home_clear: bool = True
     # loss detection and re-initialisation (§5)
     max_missed: int = 12  # frames without a gated candidate for every tip (or the palm) before `lost`
     max_coast: int = 45  # frames one tip may coast (no candidate) before it is lost (its point null)

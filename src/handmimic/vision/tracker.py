@@ -465,6 +465,8 @@ class FingertipTracker:
             cost[0, far_rim] = BIG
             if wall_identity.active(self):  # a lost finger takes no tip another filter holds
                 wall_identity.clear_lost(self, image, cost, TRACKED, C, preds)
+            if cfg.order_home_clear and cfg.order_home_r > 0 and self._more:
+                self._home_clear(cost, C, preds, palm_pred)
             if outline_identity.active(self):  # a lost finger takes no tip outside its sector
                 outline_identity.clear_lost(self, image, cost, TRACKED, C, palm_pred, Cd)
             proposals = {TRACKED[fi]: pool[ci] for fi, ci in assign(cost).items()}
@@ -1289,6 +1291,29 @@ class FingertipTracker:
                     if (sgn * (rel[k] - rel[FIVE[j]])) * (j - i) < 0:
                         proposals.pop(k, None)
                         break
+
+    def _home_clear(self, cost: np.ndarray, C: np.ndarray, preds: dict, palm: np.ndarray) -> None:
+        """``order_home_clear`` (refined): in place, ``cost[i, j]`` = BIG for a lost finger
+        ``TRACKED[i]`` and a candidate ``C[j]`` ((M, 2) px) within ``order_home_r`` tip radii of the
+        prediction of another finger (not the thumb, not lost, not folded) measured last frame
+        whose prediction lies within ``order_home_r`` of its own open-hand place (turned with the
+        hand, relative to the palm centre ``palm``): that candidate is the holder's own tip."""
+        r, lim = self.hand.radius, self.cfg.order_home_r * self.hand.radius
+        lost = [i for i, k in enumerate(TRACKED) if self.finger_lost[k]]
+        if not lost or not len(C):
+            return
+        held = []
+        for k in TRACKED:
+            if k == "thumb" or self.finger_lost[k] or self.folded.get(k) or self.missed.get(k, 1) > 0:
+                continue
+            place = palm + _rot(self.hand.tips[k] - self.hand.palm_centre, self._turn_est)
+            if math.hypot(*(preds[k] - place)) <= lim:
+                held.append(preds[k])
+        if not held:
+            return
+        d = np.linalg.norm(C[:, None, :] - np.array(held)[None, :, :], axis=2).min(axis=1)
+        for i in lost:
+            cost[i, d < lim] = BIG
 
     def _order_home(self, name: str, c: Candidate, palm: np.ndarray) -> bool:
         """Is proposal ``c`` at finger ``name``'s own open-hand place (``order_home_r``, refined)?
