@@ -497,8 +497,10 @@ class TrackerConfig:
     # its out-of-order neighbour alone is dropped. Without it a thumb folded across the palm that
     # crosses the index's angle took the index down with it every frame: TMR seed 3's left index
     # (2 px from the truth) coasted from frame 31 on, and with the thumb, middle and ring folded
-    # (coasting) the view was `lost` at frame 47. 0: off.
-    order_home_r: float = 1.0
+    # (coasting) the view was `lost` at frame 47. 1.5: the palm centre drifts as a finger folds
+    # over the palm (M seed 18 right view: a still ring 0.15 -> 1.07 tip radii from its place
+    # while the middle folded), and neighbouring open tips are about 3 radii apart. 0: off.
+    order_home_r: float = 1.5
     # (refined, with order_home_r) a lost finger takes no candidate within order_home_r of the
     # prediction of another finger that was measured last frame at its own open-hand place: that
     # tip is the holder's. M seed 6, right view: with the ring kept at home by order_home_r, the
