@@ -507,6 +507,12 @@ class TrackerConfig:
     # middle lost mid-fold took the ring's tip (its wide search window made it the cheaper pair)
     # and the ring slid 40 px down onto the middle's knuckle. False: off.
     order_home_clear: bool = True
+    # (refined) a tip folded over the palm (found by this frame's fold search, or already folded)
+    # is neither judged by the order check nor judged against: over the palm the fingers' angles
+    # around the palm centre cross (as for a thumb lying on it). TMR seed 19, left view: the
+    # middle's fold, found and confirmed 7 px from the truth, was dropped on every frame against
+    # the folded thumb beside it and the middle stayed on its knuckle 30 px above. False: off.
+    order_skip_folds: bool = True
     # loss detection and re-initialisation (§5)
     max_missed: int = 12  # frames without a gated candidate for every tip (or the palm) before `lost`
     max_coast: int = 45  # frames one tip may coast (no candidate) before it is lost (its point null)

@@ -532,6 +532,7 @@ class FingertipTracker:
             measured["wrist"] = True
         palm_now = self.filters["wrist"].position - self._wrist_offset
         if cfg.order_check and proposals:
+            self._order_folds = set(folding) - set(unfolding)  # (order_skip_folds)
             self._check_order(proposals, preds, palm_now)
         # 5: correct, or coast
         for name in FIVE:
@@ -1276,6 +1277,10 @@ class FingertipTracker:
         ref = ang(self.hand.tips["middle"] - self.hand.palm_centre + palm)
         rel = {k: (ang(pos[k]) - ref + math.pi) % (2 * math.pi) - math.pi for k in FIVE}
         far = {k: math.hypot(*(pos[k] - palm)) > 0.9 * rho for k in FIVE}
+        if self.cfg.order_skip_folds and self._more:
+            for k in FIVE:  # tips folded over the palm cross the others' angles
+                if self.folded.get(k) or k in getattr(self, "_order_folds", ()):
+                    far[k] = False
         if thumb.engaged(self):
             far["thumb"] = False  # the thumb lying across the palm crosses the others' angles
         sgn = self._order_sign
