@@ -148,7 +148,10 @@ class TrackerConfig:
     # or shading line of the palm is as dark as it was, a folded tip's shaded cap lying on it is
     # new. R seed 4: the ring's cap came to rest on the lower palm's shading line and was refused
     # on every frame in both views (31.7 mm; its discs 34-82 grey levels darker than the set-up's,
-    # the line's own -6..0, with a contrast of 180-188). 0: off (the earlier behaviour).
+    # the line's own -6..0, with a contrast of 180-188). Only while no other long finger is folded
+    # or below its fold zone: a neighbour folding darkens the creases too (IMR seed 14, left view:
+    # a crease darkened by the folding middle taken for the ring mid-fold, 15 px off).
+    # 0: off (the earlier behaviour).
     fold_static_change: float = 0.15
     # a folded tip found too early (while the finger still curls) moves on to a lower end of the
     # same finger found within this many tip radii below it (confirmed as a fold); 0 = never

@@ -938,7 +938,7 @@ class FingertipTracker:
                     if bright and cfg.fold_bright_seam > 0 and self._seam_above(image, c.uv, ax, r):
                         continue  # another surface's end in front: a seam cuts its tip disc
                     if (self._was_there(c.uv, palm, -ax, getattr(c, "bright", False))
-                            and not self._static_new(image, c, palm)):
+                            and not self._static_new(image, name, c, palm)):
                         continue  # the palm as the open hand showed it (a crease, a shading line)
                     best, bd = c, dist
         # seen on fold_confirm frames in a row at rest relative to the tracked point (the knuckle
@@ -1133,13 +1133,24 @@ class FingertipTracker:
                    and abs(float((c.uv - q) @ n)) < lat * r
                    for c in self._dark_tips(ref, crop, win, down, bright=bright))
 
-    def _static_new(self, image, c: Candidate, palm: np.ndarray) -> bool:
-        """``fold_static_change`` (refined): is the end ``c`` that `_was_there` found in the set-up
-        frame new all the same: its disc now darker (a ``bright`` end: brighter) than that place
-        was by more than ``fold_static_change`` x the hand's tip contrast?"""
+    def _static_new(self, image, name: str, c: Candidate, palm: np.ndarray) -> bool:
+        """``fold_static_change`` (refined): is the end ``c`` of finger ``name`` that `_was_there`
+        found in the set-up frame new all the same: its disc now darker (a ``bright`` end:
+        brighter) than that place was by more than ``fold_static_change`` x the hand's tip
+        contrast, while no other long finger is folded or below its fold zone?"""
         frac = self.cfg.fold_static_change
         if frac <= 0 or not self._more or self.hand.contrast <= 0:
             return False
+        for k in ("index", "middle", "ring", "little"):
+            # another long finger folded or folding over the palm darkens its creases too (its
+            # shadow, its body passing): the change is no evidence then (IMR seed 14, left view:
+            # a crease below the ring, darkened by the folding middle, taken mid-fold, 15 px off)
+            if k == name or self.finger_lost.get(k):
+                continue
+            ax = _rot(self.hand.directions[k], self._turn_est)
+            top = self.cfg.fold_zone * self._reach[k] * self.hand.palm_radius
+            if self.folded.get(k) or float((self.filters[k].position - palm) @ ax) <= top:
+                return False
         d = self._static_change(image, c.uv, palm)
         return (-d if getattr(c, "bright", False) else d) > frac * self.hand.contrast
 
