@@ -142,7 +142,7 @@ class TrackerConfig:
     # 20/20/19/20 of 24, frames with all four 0.678 -> 0.687; 640x480 20/21/18/18 -> 20/20/17/20,
     # 0.640 -> 0.638. (A circle of 0.7, the previous test: 0.7 here does not restore it exactly.)
     fold_static_lateral_r: float = 1.5
-    # (refined) a dark (bright) end that _was_there finds in the set-up frame is kept all the same
+    # (refined, dark background) a dark (bright) end that _was_there finds in the set-up frame is kept all the same
     # when the disc of 0.8 tip radii around it is now darker (brighter) than that place was, by more
     # than fold_static_change x the hand's tip contrast (TrackerConfig: `_static_change`): a crease
     # or shading line of the palm is as dark as it was, a folded tip's shaded cap lying on it is
@@ -495,7 +495,8 @@ class TrackerConfig:
     # a finger without a gated candidate coasts: it follows the palm's motion, its velocity decays
     coast_velocity_decay: float = 0.5
     order_check: bool = True  # drop a measurement that breaks the fingers' angular order (a swap)
-    # (refined) a measurement within this many tip radii of its finger's open-hand place (turned
+    # (refined, dark background; see order_skip_folds for the real video) a measurement within
+    # this many tip radii of its finger's open-hand place (turned
     # with the hand) and pointing the open hand's way is no swap: the order check does not drop it,
     # its out-of-order neighbour alone is dropped. Without it a thumb folded across the palm that
     # crosses the index's angle took the index down with it every frame: TMR seed 3's left index
@@ -504,17 +505,20 @@ class TrackerConfig:
     # over the palm (M seed 18 right view: a still ring 0.15 -> 1.07 tip radii from its place
     # while the middle folded), and neighbouring open tips are about 3 radii apart. 0: off.
     order_home_r: float = 1.5
-    # (refined, with order_home_r) a lost finger takes no candidate within order_home_r of the
+    # (refined, dark background, with order_home_r) a lost finger takes no candidate within order_home_r of the
     # prediction of another finger that was measured last frame at its own open-hand place: that
     # tip is the holder's. M seed 6, right view: with the ring kept at home by order_home_r, the
     # middle lost mid-fold took the ring's tip (its wide search window made it the cheaper pair)
     # and the ring slid 40 px down onto the middle's knuckle. False: off.
     order_home_clear: bool = True
-    # (refined) a tip folded over the palm (found by this frame's fold search, or already folded)
+    # (refined, dark background) a tip folded over the palm (found by this frame's fold search, or already folded)
     # is neither judged by the order check nor judged against: over the palm the fingers' angles
     # around the palm centre cross (as for a thumb lying on it). TMR seed 19, left view: the
     # middle's fold, found and confirmed 7 px from the truth, was dropped on every frame against
     # the folded thumb beside it and the middle stayed on its knuckle 30 px above. False: off.
+    # These four keys (order_home_r, order_home_clear, order_skip_folds, fold_static_change) run on
+    # the dark background only: on the real video's colour wall, all four on gave all four tips
+    # 81.6 -> 70.7 %, no-flag pairs 64.7 -> 59.9 %, order swaps 19 -> 39 (bench_tracker --real).
     order_skip_folds: bool = True
     # loss detection and re-initialisation (§5)
     max_missed: int = 12  # frames without a gated candidate for every tip (or the palm) before `lost`

@@ -465,7 +465,7 @@ class FingertipTracker:
             cost[0, far_rim] = BIG
             if wall_identity.active(self):  # a lost finger takes no tip another filter holds
                 wall_identity.clear_lost(self, image, cost, TRACKED, C, preds)
-            if cfg.order_home_clear and cfg.order_home_r > 0 and self._more:
+            if cfg.order_home_clear and cfg.order_home_r > 0 and self._more_dark:
                 self._home_clear(cost, C, preds, palm_pred)
             if outline_identity.active(self):  # a lost finger takes no tip outside its sector
                 outline_identity.clear_lost(self, image, cost, TRACKED, C, palm_pred, Cd)
@@ -1139,7 +1139,7 @@ class FingertipTracker:
         brighter) than that place was by more than ``fold_static_change`` x the hand's tip
         contrast, while no other long finger is folded or below its fold zone?"""
         frac = self.cfg.fold_static_change
-        if frac <= 0 or not self._more or self.hand.contrast <= 0:
+        if frac <= 0 or not self._more_dark or self.hand.contrast <= 0:
             return False
         for k in ("index", "middle", "ring", "little"):
             # another long finger folded or folding over the palm darkens its creases too (its
@@ -1288,7 +1288,7 @@ class FingertipTracker:
         ref = ang(self.hand.tips["middle"] - self.hand.palm_centre + palm)
         rel = {k: (ang(pos[k]) - ref + math.pi) % (2 * math.pi) - math.pi for k in FIVE}
         far = {k: math.hypot(*(pos[k] - palm)) > 0.9 * rho for k in FIVE}
-        if self.cfg.order_skip_folds and self._more:
+        if self.cfg.order_skip_folds and self._more_dark:
             for k in FIVE:  # tips folded over the palm cross the others' angles
                 if self.folded.get(k) or k in getattr(self, "_order_folds", ()):
                     far[k] = False
@@ -1338,7 +1338,7 @@ class FingertipTracker:
         is that finger's extended tip, not a neighbour swapped in: `_check_order` keeps it and
         drops only the neighbour that crossed it (a thumb folded across the palm)."""
         cfg = self.cfg
-        if cfg.order_home_r <= 0 or not self._more or name == "thumb" or self.folded.get(name):
+        if cfg.order_home_r <= 0 or not self._more_dark or name == "thumb" or self.folded.get(name):
             return False
         place = palm + _rot(self.hand.tips[name] - self.hand.palm_centre, self._turn_est)
         if math.hypot(*(c.uv - place)) > cfg.order_home_r * self.hand.radius:
