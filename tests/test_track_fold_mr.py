@@ -6,6 +6,8 @@ and off (the earlier behaviour), and asserts the failure it fixed:
 - ``fold_static_change``: R seed 4, left view: the ring's shaded cap came to rest on the lower
   palm's shading line, which the open hand showed already (``_was_there``), and was refused on
   every frame: the ring stayed on its knuckle, far above its tip;
+  (only while no other long finger folds: IMR seed 14, left view, a crease darkened by the
+  folding middle would be taken for the ring mid-fold, 15 px off);
 - ``order_home_r``: TMR seed 3, left view: the thumb folded across the palm crossed the index's
   angle and the order check dropped the index (at its open-hand place) with it on every frame:
   with thumb, middle and ring folded the view went ``lost``;
@@ -93,6 +95,12 @@ def test_fold_static_change_ring_cap_on_a_shading_line(tmp_path_factory):
     assert res.state == "tracking" and res0.state == "tracking"
     assert _err(res, t, "ring", "left") < 5.0
     assert _err(res0, t, "ring", "left") > 20.0  # on its knuckle (77 px off)
+
+
+def test_fold_static_change_not_while_a_neighbour_folds(tmp_path_factory):
+    path = _render(tmp_path_factory, "IMR", 14)
+    _, res, t = _run(path, "left")
+    assert res.state == "tracking" and _err(res, t, "ring", "left") < 5.0
 
 
 def test_order_home_keeps_the_index_beside_a_folded_thumb(tmp_path_factory):
