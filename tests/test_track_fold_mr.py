@@ -1,7 +1,8 @@
 """The folded middle and ring (issues #4, #6): the refined tracker's order check and fold search
 on seeded stereo renders of the 17-movement generator (640x480, noise-free, as the benchmark
 renders them); truth from truth.jsonl. Each case runs one view with the new key on (the default)
-and off (the earlier behaviour), and asserts the failure it fixed:
+and off (the earlier behaviour), and asserts the failure it fixed (``order_home_r`` is off by
+default: the cases set it to 1.5):
 
 - ``fold_static_change``: R seed 4, left view: the ring's shaded cap came to rest on the lower
   palm's shading line, which the open hand showed already (``_was_there``), and was refused on
@@ -57,7 +58,7 @@ def _err(res, t, name, view) -> float:
 
 def test_keys_default_and_validated():
     cfg = TrackerConfig()
-    assert cfg.order_home_r > 0 and cfg.order_home_clear and cfg.order_skip_folds
+    assert cfg.order_home_r == 0 and cfg.order_home_clear and cfg.order_skip_folds
     assert 0 < cfg.fold_static_change < 1
     off = TrackerConfig.from_dict({"order_home_r": 0, "fold_static_change": 0,
                                    "order_home_clear": False, "order_skip_folds": False})
@@ -105,17 +106,17 @@ def test_fold_static_change_not_while_a_neighbour_folds(tmp_path_factory):
 
 def test_order_home_keeps_the_index_beside_a_folded_thumb(tmp_path_factory):
     path = _render(tmp_path_factory, "TMR", 3)
-    _, res, t = _run(path, "left")
+    _, res, t = _run(path, "left", TrackerConfig.from_dict({"order_home_r": 1.5}))
     assert res.state == "tracking"
     assert _err(res, t, "index", "left") < 4.0
-    _, res0, _ = _run(path, "left", TrackerConfig.from_dict({"order_home_r": 0.0}))
+    _, res0, _ = _run(path, "left")  # (the default: off)
     assert res0.state == "lost"
 
 
 def test_order_home_clear_keeps_the_ring_from_the_lost_middle(tmp_path_factory):
     path = _render(tmp_path_factory, "M", 18)
-    _, res, t = _run(path, "right")
-    _, res0, _ = _run(path, "right", TrackerConfig.from_dict({"order_home_clear": False}))
+    _, res, t = _run(path, "right", TrackerConfig.from_dict({"order_home_r": 1.5}))
+    _, res0, _ = _run(path, "right", TrackerConfig.from_dict({"order_home_r": 1.5, "order_home_clear": False}))
     assert _err(res, t, "ring", "right") < 2.0 and _err(res, t, "middle", "right") < 3.0
     assert _err(res0, t, "ring", "right") > 10.0
 

@@ -503,8 +503,15 @@ class TrackerConfig:
     # (2 px from the truth) coasted from frame 31 on, and with the thumb, middle and ring folded
     # (coasting) the view was `lost` at frame 47. 1.5: the palm centre drifts as a finger folds
     # over the palm (M seed 18 right view: a still ring 0.15 -> 1.07 tip radii from its place
-    # while the middle folded), and neighbouring open tips are about 3 radii apart. 0: off.
-    order_home_r: float = 1.5
+    # while the middle folded), and neighbouring open tips are about 3 radii apart. Off by default
+    # (0.0; 1.5 is the measured value): it breaks a rendered test case (tests/test_track_fold_fast.py,
+    # M seed 0 right view without anti-aliasing: the folding middle ends 139 px off, 2.8 px without).
+    # Measured with 1.5 (and order_home_clear, fold_static_change, order_skip_folds on), bench
+    # movements seeds 0-19: R 85 -> 90, M 90 -> 90, MR 80 -> 80, IMR 65 -> 60, TMR 35 -> 45 %
+    # (71 -> 73 of 100); held-out seeds 20-25 25 -> 26 of 30; off-default (--noise 8 --vary-look
+    # --distortion --principal-offset, seeds 0-2) 11 -> 11 of 15; all 17 x seeds 0-2 38 -> 36 of 51
+    # (M s0, IMR s0, TIMR s1 lost, TIM s0 won). 0: off.
+    order_home_r: float = 0.0
     # (refined, dark background, with order_home_r) a lost finger takes no candidate within order_home_r of the
     # prediction of another finger that was measured last frame at its own open-hand place: that
     # tip is the holder's. M seed 6, right view: with the ring kept at home by order_home_r, the
