@@ -53,7 +53,9 @@ def test_keys_default_and_validated():
 
 def test_the_folding_ring_is_not_lost_mid_fold(ring_s0):
     frames, truth = _frames(ring_s0, 8.0)
-    _, off = _run(frames, TrackerConfig())  # (the default: off)
+    # (the default: off; fold_static_change and order_skip_folds, newer, off too: with them the
+    # ring is lost on fewer frames, 95.6 % of frames with all four tips)
+    _, off = _run(frames, TrackerConfig(fold_static_change=0.0, order_skip_folds=False))
     tr, on = _run(frames, TrackerConfig(coast_rescan_r=2.5))
     # without the rescan the ring's filter coasts off the hand as the tip starts to curl and the
     # finger is lost for several frames; with it every frame has all four tips
