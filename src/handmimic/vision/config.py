@@ -510,7 +510,9 @@ class TrackerConfig:
     # movements seeds 0-19: R 85 -> 90, M 90 -> 90, MR 80 -> 80, IMR 65 -> 60, TMR 35 -> 45 %
     # (71 -> 73 of 100); held-out seeds 20-25 25 -> 26 of 30; off-default (--noise 8 --vary-look
     # --distortion --principal-offset, seeds 0-2) 11 -> 11 of 15; all 17 x seeds 0-2 38 -> 36 of 51
-    # (M s0, IMR s0, TIMR s1 lost, TIM s0 won). 0: off.
+    # (M s0, IMR s0, TIMR s1 lost, TIM s0 won). With it off (the defaults: fold_static_change and
+    # order_skip_folds on), seeds 0-19: R 85 -> 90 (s4), M 90, MR 80, IMR 65, TMR 35 (s0 won, s5
+    # lost: the thumb only): 71 -> 72 of 100. 0: off.
     order_home_r: float = 0.0
     # (refined, dark background, with order_home_r) a lost finger takes no candidate within order_home_r of the
     # prediction of another finger that was measured last frame at its own open-hand place: that
