@@ -142,6 +142,17 @@ class TrackerConfig:
     # 20/20/19/20 of 24, frames with all four 0.678 -> 0.687; 640x480 20/21/18/18 -> 20/20/17/20,
     # 0.640 -> 0.638. (A circle of 0.7, the previous test: 0.7 here does not restore it exactly.)
     fold_static_lateral_r: float = 1.5
+    # (refined, dark background) a dark (bright) end that _was_there finds in the set-up frame is kept all the same
+    # when the disc of 0.8 tip radii around it is now darker (brighter) than that place was, by more
+    # than fold_static_change x the hand's tip contrast (TrackerConfig: `_static_change`): a crease
+    # or shading line of the palm is as dark as it was, a folded tip's shaded cap lying on it is
+    # new. R seed 4: the ring's cap came to rest on the lower palm's shading line and was refused
+    # on every frame in both views (31.7 mm; its discs 34-82 grey levels darker than the set-up's,
+    # the line's own -6..0, with a contrast of 180-188). Only while no other long finger is folded
+    # or below its fold zone: a neighbour folding darkens the creases too (IMR seed 14, left view:
+    # a crease darkened by the folding middle taken for the ring mid-fold, 15 px off).
+    # 0: off (the earlier behaviour).
+    fold_static_change: float = 0.15
     # a folded tip found too early (while the finger still curls) moves on to a lower end of the
     # same finger found within this many tip radii below it (confirmed as a fold); 0 = never
     # (R seed 0, right view: held 42 px above the final tip)
@@ -484,6 +495,40 @@ class TrackerConfig:
     # a finger without a gated candidate coasts: it follows the palm's motion, its velocity decays
     coast_velocity_decay: float = 0.5
     order_check: bool = True  # drop a measurement that breaks the fingers' angular order (a swap)
+    # (refined, dark background; see order_skip_folds for the real video) a measurement within
+    # this many tip radii of its finger's open-hand place (turned
+    # with the hand) and pointing the open hand's way is no swap: the order check does not drop it,
+    # its out-of-order neighbour alone is dropped. Without it a thumb folded across the palm that
+    # crosses the index's angle took the index down with it every frame: TMR seed 3's left index
+    # (2 px from the truth) coasted from frame 31 on, and with the thumb, middle and ring folded
+    # (coasting) the view was `lost` at frame 47. 1.5: the palm centre drifts as a finger folds
+    # over the palm (M seed 18 right view: a still ring 0.15 -> 1.07 tip radii from its place
+    # while the middle folded), and neighbouring open tips are about 3 radii apart. Off by default
+    # (0.0; 1.5 is the measured value): it breaks a rendered test case (tests/test_track_fold_fast.py,
+    # M seed 0 right view without anti-aliasing: the folding middle ends 139 px off, 2.8 px without).
+    # Measured with 1.5 (and order_home_clear, fold_static_change, order_skip_folds on), bench
+    # movements seeds 0-19: R 85 -> 90, M 90 -> 90, MR 80 -> 80, IMR 65 -> 60, TMR 35 -> 45 %
+    # (71 -> 73 of 100); held-out seeds 20-25 25 -> 26 of 30; off-default (--noise 8 --vary-look
+    # --distortion --principal-offset, seeds 0-2) 11 -> 11 of 15; all 17 x seeds 0-2 38 -> 36 of 51
+    # (M s0, IMR s0, TIMR s1 lost, TIM s0 won). With it off (the defaults: fold_static_change and
+    # order_skip_folds on), seeds 0-19: R 85 -> 90 (s4), M 90, MR 80, IMR 65, TMR 35 (s0 won, s5
+    # lost: the thumb only): 71 -> 72 of 100. 0: off.
+    order_home_r: float = 0.0
+    # (refined, dark background, with order_home_r) a lost finger takes no candidate within order_home_r of the
+    # prediction of another finger that was measured last frame at its own open-hand place: that
+    # tip is the holder's. M seed 6, right view: with the ring kept at home by order_home_r, the
+    # middle lost mid-fold took the ring's tip (its wide search window made it the cheaper pair)
+    # and the ring slid 40 px down onto the middle's knuckle. False: off.
+    order_home_clear: bool = True
+    # (refined, dark background) a tip folded over the palm (found by this frame's fold search, or already folded)
+    # is neither judged by the order check nor judged against: over the palm the fingers' angles
+    # around the palm centre cross (as for a thumb lying on it). TMR seed 19, left view: the
+    # middle's fold, found and confirmed 7 px from the truth, was dropped on every frame against
+    # the folded thumb beside it and the middle stayed on its knuckle 30 px above. False: off.
+    # These four keys (order_home_r, order_home_clear, order_skip_folds, fold_static_change) run on
+    # the dark background only: on the real video's colour wall, all four on gave all four tips
+    # 81.6 -> 70.7 %, no-flag pairs 64.7 -> 59.9 %, order swaps 19 -> 39 (bench_tracker --real).
+    order_skip_folds: bool = True
     # loss detection and re-initialisation (§5)
     max_missed: int = 12  # frames without a gated candidate for every tip (or the palm) before `lost`
     max_coast: int = 45  # frames one tip may coast (no candidate) before it is lost (its point null)
@@ -546,6 +591,10 @@ class TrackerConfig:
             raise HandmimicError("tracker config: coast_rescan_r must be >= 0 (0 = off)")
         if self.fold_coast_band < 0:
             raise HandmimicError("tracker config: fold_coast_band must be >= 0 (0 = off)")
+        if not 0.0 <= self.fold_static_change < 1.0:
+            raise HandmimicError("tracker config: fold_static_change must be in [0, 1) (0 = off)")
+        if self.order_home_r < 0:
+            raise HandmimicError("tracker config: order_home_r must be >= 0 (0 = off)")
         if self.axis_check_r < 0 or self.axis_near_r < 0 or self.axis_check_max_turn < 0:
             raise HandmimicError("tracker config: axis_check_r, axis_near_r and axis_check_max_turn must be >= 0")
         if self.fold_settle_frames < 0:
