@@ -39,6 +39,10 @@ class PipelineConfig:
         its solved tips are recorded as ``xyz`` with ``"source": "ray"`` when ``ray_xyz``).
     calib_frames : open-hand frames, once tracking starts, from which the hand
         is calibrated automatically when no hand file is given (§4.1).
+    calib_origin : that calibration's ``origin`` (hand/calibration.py ``calibrate_hand``):
+        "wrist" (the scale and the roots' place from the tracked wrist point, as before) or
+        "tips" (the scale from the fingertips, the roots moved along the hand to where the
+        tips put the wrist).
     palm_tracking : the palm's pose per frame from the open fingers
         (hand/palm.py); False: the paper's fixed hand orientation (§4.1).
     palm_translation : "fit" (the palm's origin from the open fingertips, held
@@ -94,6 +98,7 @@ class PipelineConfig:
     mono: bool = False
     mono_method: str = "paper"
     calib_frames: int = 8
+    calib_origin: str = "wrist"
     palm_tracking: bool = True
     palm_translation: str = "fit"
     palm_strict: bool = False
@@ -110,6 +115,8 @@ class PipelineConfig:
     def __post_init__(self):
         if self.calib_frames < 1:
             raise ValueError("calib_frames must be at least 1")
+        if self.calib_origin not in ("wrist", "tips"):
+            raise ValueError(f"calib_origin must be 'wrist' or 'tips', not {self.calib_origin!r}")
         if self.mono_method not in ("paper", "ray"):
             raise ValueError(f"mono_method must be 'paper' or 'ray', not {self.mono_method!r}")
         if self.palm_translation not in ("fit", "wrist"):
@@ -141,6 +148,7 @@ class PipelineConfig:
         try:
             return cls(mono=bool(d.get("mono", False)), mono_method=str(d.get("mono_method", "paper")),
                        calib_frames=int(d.get("calib_frames", 8)),
+                       calib_origin=str(d.get("calib_origin", "wrist")),
                        palm_tracking=bool(d.get("palm_tracking", True)),
                        palm_translation=str(d.get("palm_translation", "fit")),
                        palm_strict=bool(d.get("palm_strict", False)),
@@ -268,7 +276,7 @@ class Pipeline:
                 base = self._hand_file
                 cal = calibrate_hand(self._calib_xyz, n_initial=len(self._calib_xyz), motion=False,
                                      base=None if base is None else base.params,
-                                     keep_lengths=base is not None)
+                                     keep_lengths=base is not None, origin=self.config.calib_origin)
                 self._make_solver(cal)
                 self._need_calib = False
                 log.info("hand calibrated from %d open-hand frames", len(self._calib_xyz))
@@ -379,6 +387,11 @@ class Pipeline:
                 fold = {p for t in (self.left_tracker, self.right_tracker)
                         for p, v in (getattr(t, "folded", None) or {}).items() if v}
                 fold -= collided
+                if self.config.ik is not None and self.config.ik.fold_stereo_mm_per_rad is not None:
+                    # IKConfig.fold_stereo_mm_per_rad: a folded finger's stereo tip with both views' rays
+                    for p in fold:
+                        if p in xyz and p not in uv_only and points[p]["left"] and points[p]["right"]:
+                            uv_only[p] = {"left": points[p]["left"], "right": points[p]["right"]}
                 human, ray_tips = self._solve_stereo(xyz, uv_only, fold)
             if self.config.ray_xyz:
                 for p, (view, tip) in ray_tips.items():

@@ -232,7 +232,7 @@ def _side_of(pts: dict[str, np.ndarray]) -> str:
 
 # -- calibration from tracked points -------------------------------------------------
 def calibrate_hand(xyz_frames, side: str | None = None, n_initial: int = 10, base: HandParams | None = None,
-                   motion: bool = True, keep_lengths: bool = False) -> HandCalibration:
+                   motion: bool = True, keep_lengths: bool = False, origin: str = "wrist") -> HandCalibration:
     """Calibrate the user's hand from 3-D points (§4.1).
 
     Parameters
@@ -251,6 +251,18 @@ def calibrate_hand(xyz_frames, side: str | None = None, n_initial: int = 10, bas
     keep_lengths : bool
         Keep ``base`` as it is (a hand calibrated before) and fit only the
         hand's pose: the initialisation of a session with a known hand.
+    origin : "wrist" | "tips"
+        Where the scale and the finger roots' place along the hand come from (without
+        ``keep_lengths``). "wrist" (the default, as before): the similarity fit through the
+        wrist point, the roots at the scaled model's place from it. "tips"
+        (:func:`_tips_scale_and_offset`): the scale from the five fingertips alone, and the
+        roots moved along the hand's long axis to where the tips put the model's wrist; the
+        wrist point still gives the origin and the orientation. The tracked wrist is a
+        landmark of the silhouette (the palm centre plus a set-up offset), not the wrist
+        joint: on the rendered hands it sits 3-6 mm toward the fingers (seeds 0-11 at
+        640x480), so "wrist" calibrated every finger 1-6 % short (index/middle/ring
+        -2.5 % on median; "tips": +-1.5 %, median +0.3 %), and a folded finger that is too
+        short is solved with too little flexion (index PIP 2-7 deg under on the truth's tips).
 
     Returns
     -------
@@ -292,8 +304,19 @@ def calibrate_hand(xyz_frames, side: str | None = None, n_initial: int = 10, bas
         U, _, Vt = np.linalg.svd(b.T @ a)
         R = U @ np.diag([1.0, 1.0, np.sign(np.linalg.det(U @ Vt)) or 1.0]) @ Vt
     else:
+        if origin not in ("wrist", "tips"):
+            raise HandmimicError(f"hand calibration: origin must be 'wrist' or 'tips', not {origin!r}")
+        shift = np.zeros(3)
+        if origin == "tips":
+            got = _tips_scale_and_offset(prior, pts, R)
+            if got is not None:
+                s, shift = got
         params, s_out = prior.scaled(s), s
         mirror = np.array([-1.0 if side == "left" else 1.0, 1.0, 1.0])
+        if shift.any():
+            for f in FINGERS:
+                fp = params.fingers[f]
+                fp.root = tuple(float(v) for v in np.asarray(fp.root) + shift)
         for f in FINGERS:
             if f not in pts:
                 continue
@@ -313,6 +336,29 @@ def calibrate_hand(xyz_frames, side: str | None = None, n_initial: int = 10, bas
     if motion and len(xyz_frames) > n_initial:
         _use_motion(cal, xyz_frames[n_initial:])
     return cal
+
+
+def _tips_scale_and_offset(prior: HandParams, pts: dict, R: np.ndarray):
+    """``calibrate_hand``'s origin "tips": (scale, root shift (3,) mm in the right-hand palm frame)
+    or None (fewer than four fingertips).
+
+    The similarity fit (Umeyama, free translation) of the prior's open-hand fingertips (thumb,
+    index, middle, ring, little when seen) to the measured ones gives the scale without the wrist
+    point, and the place of the model's wrist along the hand's long axis (the palm frame's y; the
+    fit's other two components are left out: the near-planar tips leave the origin's depth and
+    side 5-10 mm uncertain, its place along the fingers to ~1 mm). The shift is that place minus
+    the wrist point's, which every finger root is moved by so that, with the wrist point as the
+    origin (eq. 8), the roots are where the tips put them."""
+    names = [n for n in ("thumb", "index", "middle", "ring", "little") if n in pts]
+    if len(names) < 4:
+        return None
+    model_pts = HandModel(prior).points(zero_joints())
+    s, R2, t = _umeyama(np.array([model_pts[n] for n in names]), np.array([pts[n] for n in names]),
+                        fixed_origin=False)
+    if not (0.3 < s < 3.0):
+        return None
+    off = R.T @ (t - pts["wrist"])  # the model's wrist from the wrist point, palm frame (y: along the hand)
+    return float(s), np.array([0.0, float(off[1]), 0.0])
 
 
 def _use_motion(cal: HandCalibration, frames) -> None:

@@ -149,6 +149,16 @@ class IKConfig:
     fold_prior: float | None = 0.85
     fold_prior_stereo: bool = False
     fold_prior_mm_per_rad: float = 10.0  # the weight of the folded posture against the distance to the ray
+    # a folded long finger with a stereo tip (``solve``'s ``depth_doubt``) and both views' camera rays
+    # through its 2-D points (``solve``'s ``rays``; the pipeline passes them with this key on): its
+    # posture minimises the squared distances of its tip to BOTH rays plus the pull toward the folded
+    # posture of ``fold_prior`` (weight ``fold_stereo_mm_per_rad``, mm/rad), instead of eq. 7 on the
+    # triangulated point (:meth:`HandSolver._solve_fold_stereo`). The two-ray cost is the stereo
+    # measurement weighed by geometry: moving the tip along the left ray by dz moves it off the right
+    # ray by ~ dz * baseline / depth, so a small baseline or a far hand (1 px of disparity = 10-30 mm
+    # of depth at 50 mm / 650 mm) leaves the depth to the hand model's folded posture, and a wide one
+    # keeps the stereo depth. None: off (the triangulated tip, as before).
+    fold_stereo_mm_per_rad: float | None = None
     extra: dict = field(default_factory=dict)
 
     def __post_init__(self):
@@ -172,6 +182,8 @@ class IKConfig:
                 raise HandmimicError(f"ik config: {k} must be > 0 or null, got {v!r}")
         if self.fold_prior is not None and not 0 <= self.fold_prior <= 1:
             raise HandmimicError(f"ik config: fold_prior must be in [0, 1] or null, got {self.fold_prior!r}")
+        if self.fold_stereo_mm_per_rad is not None and not self.fold_stereo_mm_per_rad > 0:
+            raise HandmimicError(f"ik config: fold_stereo_mm_per_rad must be > 0 or null, got {self.fold_stereo_mm_per_rad!r}")
         if not self.fold_prior_mm_per_rad > 0:
             raise HandmimicError(f"ik config: fold_prior_mm_per_rad must be > 0, got {self.fold_prior_mm_per_rad!r}")
         if self.thumb_prior_mm_per_rad < 0 or not self.thumb_lambda > 0:
@@ -783,6 +795,10 @@ class HandSolver:
                 if pt is not None and self.config.fold_prior_stereo:
                     # the stereo tip's image position (the left camera's ray through it), not its depth
                     ray_sol = self._solve_fold(f, {"left": ((0.0, 0.0, 0.0), pt)}, w, fold_q)
+                elif pt is not None and self.config.fold_stereo_mm_per_rad is not None and rays and \
+                        len(rays.get(f) or ()) == 2:
+                    # both views' rays and the folded posture, not the triangulated depth alone
+                    ray_sol = self._solve_fold_stereo(f, rays[f], w, fold_q)
             if pt is None and use_rays and rays.get(f):
                 ray_sol = (self._solve_rays(f, rays[f], w) if fold_q is None
                            else self._solve_fold(f, rays[f], w, fold_q))
@@ -987,6 +1003,66 @@ class HandSolver:
             return None
         _, q, own, view, tip = best
         return q, own, min(its, cfg.max_iterations), view, self._from_root(f, tip, w)
+
+    def _solve_fold_stereo(self, f, rays: dict, w, target):
+        """A folded long finger seen in both views (``IKConfig.fold_stereo_mm_per_rad``): the posture
+        minimising d_left^2 + d_right^2 + k^2 ((MCP - target)^2 + (PIP - target)^2), d_v the distance
+        (mm) of the model's tip to view v's camera ray, k = ``fold_stereo_mm_per_rad``, the targets
+        those of ``IKConfig.fold_prior`` (``target``: (None, MCP, PIP) rad).
+
+        Searched along each ray (the tip on it, its depth in 4 mm steps across the finger's reach of
+        its MCP, then +-1..3 mm; each point solved exactly by eq. 7, :meth:`_Long.solve`, whose
+        residual is the distance to that ray) with the other ray's distance added; the better view's
+        best is kept. Unlike :meth:`_solve_fold` the other ray sets the depth (it is not capped: these
+        2-D points passed the stereo checks), weighed by the geometry itself: the right ray's distance
+        grows with the depth error by ~ baseline / depth. Returns (q, distance to the farther ray mm,
+        iters, "both", tip (3,) left camera frame) or None (a ray behind the camera or malformed)."""
+        lg = self._long[f]
+        reach = lg.L1 + lg.L2 + lg.L3
+        wf = self.config.fold_stereo_mm_per_rad ** 2
+        _, tm, tp = target
+        local = self._rays_to_root(f, rays, w)
+        if len(local) != 2:
+            return None
+        prev = self._prev[f]
+
+        def dist2(p, ray):
+            (ox, oy, oz), (dx, dy, dz) = ray
+            vx, vy, vz = p[0] - ox, p[1] - oy, p[2] - oz
+            t = vx * dx + vy * dy + vz * dz
+            return max(vx * vx + vy * vy + vz * vz - t * t, 0.0)
+
+        best = None
+        its = 0
+        views = list(local.items())
+        for i, (view, (o, d)) in enumerate(views):
+            other = views[1 - i][1]
+
+            def score(t):
+                aa, m, qp, res, _ = lg.solve((o[0] + t * d[0], o[1] + t * d[1], o[2] + t * d[2]), prev)
+                q = (aa, m, qp)
+                tip = self._tip_root(f, q)
+                return res * res + dist2(tip, other) + wf * ((m - tm) ** 2 + (qp - tp) ** 2), q
+
+            t0 = -(o[0] * d[0] + o[1] * d[1] + o[2] * d[2])
+            if t0 - reach <= 0:
+                return None
+            step = 4.0
+            ts = [t0 - reach + step * k for k in range(int(2 * reach / step) + 1)]
+            sc = [score(t) for t in ts]
+            k = min(range(len(ts)), key=lambda j: sc[j][0])
+            cb, qb = sc[k]
+            for dt in (-3.0, -2.0, -1.0, 1.0, 2.0, 3.0):
+                c, q = score(ts[k] + dt)
+                if c < cb:
+                    cb, qb = c, q
+            its += len(ts) + 6
+            if best is None or cb < best[0]:
+                best = (cb, qb)
+        _, q = best
+        tip = self._tip_root(f, q)
+        own = math.sqrt(max(dist2(tip, r) for r in local.values()))
+        return q, own, min(its, self.config.max_iterations), "both", self._from_root(f, tip, w)
 
     def _rays_to_root(self, f, rays: dict, w) -> dict:
         """view -> (origin, unit direction) of each well-formed camera ray of ``rays`` in finger
