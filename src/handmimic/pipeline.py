@@ -388,8 +388,12 @@ class Pipeline:
                         for p, v in (getattr(t, "folded", None) or {}).items() if v}
                 fold -= collided
                 if self.config.ik is not None and self.config.ik.fold_stereo_mm_per_rad is not None:
-                    # IKConfig.fold_stereo_mm_per_rad: a folded finger's stereo tip with both views' rays
-                    for p in fold:
+                    # IKConfig.fold_stereo_mm_per_rad: the stereo tip of a finger both views found folded
+                    # goes with both views' rays (a fold one view only sees leaves the other view's point
+                    # in doubt: TI seeds 4 and 17, the unfolded left point 36-38 px off)
+                    both = {p for p, v in (getattr(self.left_tracker, "folded", None) or {}).items()
+                            if v and (getattr(self.right_tracker, "folded", None) or {}).get(p)}
+                    for p in fold & both:
                         if p in xyz and p not in uv_only and points[p]["left"] and points[p]["right"]:
                             uv_only[p] = {"left": points[p]["left"], "right": points[p]["right"]}
                 human, ray_tips = self._solve_stereo(xyz, uv_only, fold)
