@@ -35,8 +35,9 @@ def _len_err(cal, params):
 def test_origin_is_checked():
     with pytest.raises(HandmimicError, match="origin"):
         calibrate_hand(_frames(_hand(1.0), HandPose.facing_camera(450.0), 0.0), origin="palm")
-    assert PipelineConfig().calib_origin == "wrist"  # the default: as before
-    assert PipelineConfig.from_dict({"calib_origin": "tips"}).calib_origin == "tips"
+    assert PipelineConfig().calib_origin == "tips"  # the pipeline's default
+    assert PipelineConfig.from_dict({}).calib_origin == "tips"
+    assert PipelineConfig.from_dict({"calib_origin": "wrist"}).calib_origin == "wrist"  # as before
     with pytest.raises(HandmimicError, match="calib_origin"):
         PipelineConfig.from_dict({"calib_origin": "elbow"})
 

@@ -49,8 +49,8 @@ def _err(r, mcp, pip):
 
 
 def test_fold_stereo_is_checked():
-    assert IKConfig().fold_stereo_mm_per_rad is None  # off by default
-    assert IKConfig.from_dict({"fold_stereo_mm_per_rad": 10}).fold_stereo_mm_per_rad == 10
+    assert IKConfig().fold_stereo_mm_per_rad == 10.0  # on by default
+    assert IKConfig.from_dict({"fold_stereo_mm_per_rad": None}).fold_stereo_mm_per_rad is None  # off
     for bad in (0.0, -1.0):
         with pytest.raises(HandmimicError, match="fold_stereo_mm_per_rad"):
             IKConfig(fold_stereo_mm_per_rad=bad)
@@ -114,7 +114,7 @@ def test_only_fingers_in_doubt_with_two_rays_are_moved():
     model, pose, cal, xyz, rays, tip = _scene(75.0, 95.0, 1.6)
     one = {"index": {"left": rays["index"]["left"]}}
     for doubt, rr in ((None, rays), (set(), rays), ({"middle"}, rays), ({"index"}, one)):
-        a, b = HandSolver(cal), HandSolver(cal, IKConfig(fold_stereo_mm_per_rad=10.0))
+        a, b = HandSolver(cal, IKConfig(fold_stereo_mm_per_rad=None)), HandSolver(cal, IKConfig(fold_stereo_mm_per_rad=10.0))
         ra, rb = a.solve(xyz, rays=rr, depth_doubt=doubt), b.solve(xyz, rays=rr, depth_doubt=doubt)
         assert "index" not in rb.ray_tips
         assert rb.joints["index_pip_fe"] == pytest.approx(ra.joints["index_pip_fe"], abs=1e-9)

@@ -40,9 +40,9 @@ class PipelineConfig:
     calib_frames : open-hand frames, once tracking starts, from which the hand
         is calibrated automatically when no hand file is given (§4.1).
     calib_origin : that calibration's ``origin`` (hand/calibration.py ``calibrate_hand``):
-        "wrist" (the scale and the roots' place from the tracked wrist point, as before) or
-        "tips" (the scale from the fingertips, the roots moved along the hand to where the
-        tips put the wrist).
+        "tips" (the default: the scale from the fingertips, the roots moved along the hand to
+        where the tips put the wrist; measured with ``IKConfig.fold_stereo_mm_per_rad`` there)
+        or "wrist" (the scale and the roots' place from the tracked wrist point, as before).
     palm_tracking : the palm's pose per frame from the open fingers
         (hand/palm.py); False: the paper's fixed hand orientation (§4.1).
     palm_translation : "fit" (the palm's origin from the open fingertips, held
@@ -98,7 +98,7 @@ class PipelineConfig:
     mono: bool = False
     mono_method: str = "paper"
     calib_frames: int = 8
-    calib_origin: str = "wrist"
+    calib_origin: str = "tips"
     palm_tracking: bool = True
     palm_translation: str = "fit"
     palm_strict: bool = False
@@ -148,7 +148,7 @@ class PipelineConfig:
         try:
             return cls(mono=bool(d.get("mono", False)), mono_method=str(d.get("mono_method", "paper")),
                        calib_frames=int(d.get("calib_frames", 8)),
-                       calib_origin=str(d.get("calib_origin", "wrist")),
+                       calib_origin=str(d.get("calib_origin", "tips")),
                        palm_tracking=bool(d.get("palm_tracking", True)),
                        palm_translation=str(d.get("palm_translation", "fit")),
                        palm_strict=bool(d.get("palm_strict", False)),

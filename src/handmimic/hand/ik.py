@@ -157,8 +157,14 @@ class IKConfig:
     # measurement weighed by geometry: moving the tip along the left ray by dz moves it off the right
     # ray by ~ dz * baseline / depth, so a small baseline or a far hand (1 px of disparity = 10-30 mm
     # of depth at 50 mm / 650 mm) leaves the depth to the hand model's folded posture, and a wide one
-    # keeps the stereo depth. None: off (the triangulated tip, as before).
-    fold_stereo_mm_per_rad: float | None = None
+    # keeps the stereo depth. The pipeline passes the rays of a finger BOTH views found folded only (a
+    # fold one view alone sees leaves the other view's point in doubt: TI seeds 4, 17, 36-38 px off).
+    # Measured with the pipeline's ``calib_origin: tips`` (bench movements, 640x480, vs 1eedd7b): TI IR
+    # TIR TIM I IM x seeds 0-19 67 -> 85 of 120 (10 mm/rad without calib_origin tips, fold in either
+    # view: 81); held-out seeds 20-25, 17 movements: 66 -> 70 of 102 (won I 24, TI 21, TR 21/25, IR 24,
+    # TIR 20/25, IMR 22; lost IM 24 (both 2-D points 22-25 px off: the earlier solve's 1 mm was luck),
+    # TIR 24, MR 24 and IMR 24 (middle PIP 15.1, 15.0 deg)). None: off (the triangulated tip, as before).
+    fold_stereo_mm_per_rad: float | None = 10.0
     extra: dict = field(default_factory=dict)
 
     def __post_init__(self):
