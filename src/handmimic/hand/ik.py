@@ -160,8 +160,9 @@ class IKConfig:
     # keeps the stereo depth. The pipeline passes the rays of a finger BOTH views found folded only (a
     # fold one view alone sees leaves the other view's point in doubt: TI seeds 4, 17, 36-38 px off).
     # Measured with the pipeline's ``calib_origin: tips`` (bench movements, 640x480, vs 1eedd7b): TI IR
-    # TIR TIM I IM x seeds 0-19 67 -> 85 of 120 (10 mm/rad without calib_origin tips, fold in either
-    # view: 81); held-out seeds 20-25, 17 movements: 66 -> 70 of 102 (won I 24, TI 21, TR 21/25, IR 24,
+    # TIR TIM I IM x seeds 0-19 67 -> 87 of 120 (TI 50 -> 65 %, IR 70 -> 90, TIR 30 -> 55, TIM 15 -> 35,
+    # I 95 -> 100, IM 75 -> 90; lost TI s5, the thumb's one-ray depth 27 mm off; with the fold in either
+    # view: 85; that and calib_origin "wrist": 81); held-out seeds 20-25, 17 movements: 66 -> 70 of 102 (won I 24, TI 21, TR 21/25, IR 24,
     # TIR 20/25, IMR 22; lost IM 24 (both 2-D points 22-25 px off: the earlier solve's 1 mm was luck),
     # TIR 24, MR 24 and IMR 24 (middle PIP 15.1, 15.0 deg)). None: off (the triangulated tip, as before).
     fold_stereo_mm_per_rad: float | None = 10.0
