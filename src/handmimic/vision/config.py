@@ -475,6 +475,19 @@ class TrackerConfig:
     # reacquire + present: frame 0 64.7 % (swaps 19), mean 58.4 %, swaps 32.6 (s3, 640x360 worse).
     # outline_identity.py's docstring has the rest
     wall_outline_present: bool = False
+    # wall_strip_reacquire (strip_identity.py): a lost finger (index..little) is not re-acquired
+    # on a candidate whose strip of skin, traced from the tip down to the palm, meets the palm
+    # nearer another finger's open-hand base (or leads to no palm: a tip on the wall)
+    wall_strip_reacquire: bool = False
+    # the tests it makes (with wall_strip_reacquire): the candidate's base strictly between the
+    # bases of the held fingers either side (wall_strip_order), nearest its own open-hand base
+    # (wall_strip_owner); neither: only a strip down to the palm is asked for
+    wall_strip_order: bool = True
+    wall_strip_owner: bool = False
+    # wall_strip_need: a candidate from which no strip of skin leads to the palm is refused.
+    # Off: no gain over the 8 real-video variants (mean pairs 60.4 -> 57.1 % need + order,
+    # 58.4 % order alone, 56.9 % need alone; strip_identity.py has the rest)
+    wall_strip_need: bool = True
     # data association (§3.2): gate on the innovation covariance
     gate_chi2: float = 13.8  # chi-square, 2 dof, 99.9 %
     gate_max_r: float = 4.0  # and never farther than this from the prediction

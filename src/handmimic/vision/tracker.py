@@ -61,6 +61,7 @@ import numpy as np
 
 from handmimic.vision import thumb, wall_identity
 from handmimic.vision import outline_identity
+from handmimic.vision import strip_identity
 from handmimic.vision.associate import BIG, assign, gated_costs
 from handmimic.vision.config import TrackerConfig
 from handmimic.vision.extract import Candidate, Extractor
@@ -279,6 +280,8 @@ class FingertipTracker:
             self._setup_image, self._setup_palm = image, hand.palm_centre.copy()
         if outline_identity.active(self):  # the open hand's valleys between fingers
             outline_identity.note_open(self, image, keep_reference)
+        if strip_identity.active(self):  # each finger's base on the palm (strip_identity.py)
+            strip_identity.note_open(self, image, keep_reference)
         res = self._empty()
         res.points = {k: (tuple(map(float, hand.tips[k])) if k != "wrist" else tuple(map(float, hand.wrist)))
                       for k in POINTS}
@@ -467,6 +470,8 @@ class FingertipTracker:
                 wall_identity.clear_lost(self, image, cost, TRACKED, C, preds)
             if outline_identity.active(self):  # a lost finger takes no tip outside its sector
                 outline_identity.clear_lost(self, image, cost, TRACKED, C, palm_pred, Cd)
+            if strip_identity.active(self):  # a lost finger takes no tip of another finger's strip
+                strip_identity.clear_lost(self, image, cost, TRACKED, C, palm_pred, preds)
             proposals = {TRACKED[fi]: pool[ci] for fi, ci in assign(cost).items()}
             for c in proposals.values():
                 ex.refine(c)
