@@ -488,6 +488,10 @@ class TrackerConfig:
     # Off: no gain over the 8 real-video variants (mean pairs 60.4 -> 57.1 % need + order,
     # 58.4 % order alone, 56.9 % need alone; strip_identity.py has the rest)
     wall_strip_need: bool = True
+    # wall_strip_same_deg: a candidate whose base is within this many degrees (from the palm
+    # centre) of a held finger's base is refused (0 = off; 6 alone: mean pairs 56.9 %, swaps
+    # 26.9 -> 21.5)
+    wall_strip_same_deg: float = 0.0
     # data association (§3.2): gate on the innovation covariance
     gate_chi2: float = 13.8  # chi-square, 2 dof, 99.9 %
     gate_max_r: float = 4.0  # and never farther than this from the prediction

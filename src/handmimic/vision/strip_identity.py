@@ -24,6 +24,9 @@ start (off): mean pairs 60.4 %, all four 74.4 %, swaps 26.9 (frame 0: 64.7 / 81.
 * need + order: mean pairs 57.1 %, all four 69.1 %, swaps 30.0 (frame 0: 60.9 / 68.6 / 22);
 * order alone: mean pairs 58.4 %, all four 71.3 %, swaps 26.5 (frame 0: 55.9 / 71.0 / 30);
 * need alone: mean pairs 56.9 %, all four 68.3 %, swaps 26.2 (frame 0: 60.9 / 68.6 / 27).
+* same base (``wall_strip_same_deg`` 6 alone: refuse a candidate whose base is within 6 deg of a
+  held finger's): mean pairs 56.9 %, all four 68.9 %, swaps 21.5, coincide 37.1 -> 30.8
+  (frame 0: 58.6 / 68.8 / 22).
 
 The bases themselves name the fingers right where the tracker's labels are wrong (frame 110:
 the "middle" filter's strip meets the palm at the ring's base; 320-330, the pinch: the "index"
@@ -235,5 +238,8 @@ def clear_lost(trk, image, cost: np.ndarray, names, C: np.ndarray, palm: np.ndar
                 lo = next((held[k] for k in reversed(FIVE[:n]) if k in held), None)
                 hi = next((held[k] for k in FIVE[n + 1:] if k in held), None)
                 bad = (lo is not None and sense * _wrap(a - lo) <= 0) or (hi is not None and sense * _wrap(hi - a) <= 0)
+            same = trk.cfg.wall_strip_same_deg
+            if not bad and same > 0:  # the base of a finger already held: another finger's tip
+                bad = any(abs(_wrap(a - b)) < same for k, b in held.items() if k != name)
             if bad:
                 cost[i, j] = BIG
