@@ -249,6 +249,18 @@ class TrackerConfig:
     # ... and a folded tip so placed has no settle search (fold_settle_r) until it is found folded
     # again: it lies on the surface below, and the lowest end found below it is that surface's
     fold_seam_hold: bool = True
+    # beyond the paper ("refined", off): a folded tip's dark rounded end found on the upper edge of
+    # its shaded cap (the seam where the lit middle phalanx above meets it) is put at the cap's
+    # centre along the finger's axis: the mid-point of the cap's two ends (where the level rises
+    # half way back to the lit surface above and below), when the cap is 1.2-3 tip radii long;
+    # a point already at the centre does not move (FingertipTracker._cap_centre). Measured over
+    # the fold movements x seeds 0-9, the last 5 frames: folded tips 4-8 px off lean toward the
+    # knuckle (36 up / 12 down, median +3.8 px), the renders showing the point on the cap's top
+    # (TIMR s4 right index +7.3 px -> 0.2). On: that bias goes (median +0.35 px, 24 up / 19
+    # down) but more tips go wrong toward the palm (|e| >= 8 px along it 23 -> 32, tips within
+    # 15 px 315 -> 299 of ~358, median |e| 2.55 -> 2.86 px): off. Moving only a point found on the
+    # cap's upper edge (-0.2..0.4 radii) changed almost nothing (313 of 358 within 15 px).
+    fold_cap_centre: bool = False
     # beyond the paper ("refined"): the thumb folding across the palm. Over the palm its tip cap
     # is as bright as the palm around it and marked only by the dark rim of its silhouette: in a
     # thumb window more than thumb_rim_fill on the hand, tips are also looked for as half-rings

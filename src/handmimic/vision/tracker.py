@@ -1077,6 +1077,51 @@ class FingertipTracker:
             return
         c.uv = c.uv + 0.5 * (sides[0] + sides[1]) * n
 
+    def _cap_centre(self, image, c: Candidate, ax: np.ndarray, r: float) -> bool:
+        """``fold_cap_centre``: a dark folded end at ``c.uv`` put at its shaded cap's centre along
+        the finger's axis ``ax`` (unit, image coords, toward the knuckle). The feature image is
+        sampled on the axis and 0.3 tip radii either side (median of the three), from 2.5 radii
+        below to 1.5 above; the cap's level is that 0.5 radii below the point (inside the cap
+        whether the point is at its centre or on its upper edge). Each end of the cap is where the
+        level first rises half way from it to the brightest level beyond on that side (the lit
+        phalanx above, the palm below), each side's rise at least the extractor's edge contrast;
+        the point moves to their mid-point when the cap is 1.2-3 tip radii long and the move is
+        under 1.2 radii. The sphere of a folded distal cap projects to a disc whose centre is the
+        tip (synth/scene.py), so a point already at the centre stays. In place; True when moved."""
+        got = self._crop_levels(image, c.uv, int(math.ceil(2.8 * r)) + 2)
+        if got is None:
+            return False
+        level, _ = got
+        n = np.array([-ax[1], ax[0]])
+        ts = np.arange(-2.5 * r, 1.5 * r + 1e-6, 0.5)
+        offs = np.array([-0.3, 0.0, 0.3]) * r
+        pts = c.uv[None, None, :] + ts[:, None, None] * ax[None, None, :] + offs[None, :, None] * n[None, None, :]
+        L = np.median(level(pts), axis=1)  # (len(ts),)
+        k0 = int(np.argmin(np.abs(ts + 0.5 * r)))
+        ref = float(L[k0])
+        mc = self.extractor.min_contrast
+        ends = []
+        for rng in (range(k0, len(ts)), range(k0, -1, -1)):  # up, then down
+            idx = list(rng)
+            top = float(L[idx].max())
+            if top - ref < mc:
+                return False
+            half = 0.5 * (ref + top)
+            hit = None
+            for a, b in zip(idx[:-1], idx[1:]):
+                if L[a] < half <= L[b]:
+                    hit = float(ts[a] + (ts[b] - ts[a]) * (half - L[a]) / max(float(L[b] - L[a]), 1e-6))
+                    break
+            if hit is None:
+                return False
+            ends.append(hit)
+        length = ends[0] - ends[1]
+        mid = 0.5 * (ends[0] + ends[1])
+        if not 1.2 * r <= length <= 3.0 * r or abs(mid) >= 1.2 * r:
+            return False
+        c.uv = c.uv + mid * ax
+        return True
+
     def _unfold_candidate(self, image, name: str, palm: np.ndarray) -> Candidate | None:
         """A folded finger stretched out again: a clear tip pointing the open hand's way, near
         where the open hand had it (turned with the hand), beyond the fold zone, and not another
@@ -1237,6 +1282,8 @@ class FingertipTracker:
                         ex.reorient(c, down)  # mixed responses: the finger's own axis
                     if c.edge_found:
                         ex.refine(c)  # here, while the edge test is the on-hand one
+                        if not bright and self.cfg.fold_cap_centre:
+                            self._cap_centre(image, c, -down, self.hand.radius)
                     out.append(c)
         finally:
             ex.min_contrast = keep
