@@ -179,6 +179,17 @@ class IKConfig:
     # view: 85; that and calib_origin "wrist": 81); held-out seeds 20-25, 17 movements: 66 -> 70 of 102 (won I 24, TI 21, TR 21/25, IR 24,
     # TIR 20/25, IMR 22; lost IM 24 (both 2-D points 22-25 px off: the earlier solve's 1 mm was luck),
     # TIR 24, MR 24 and IMR 24 (middle PIP 15.1, 15.0 deg)). None: off (the triangulated tip, as before).
+    # The weight (session 6, round 2, on a6192da; last frame, index/middle/ring MCP/PIP error deg): a
+    # folded tip's 2-D points are several px off (IR s12: right 4.7 px, 19.4 mm in 3-D; IR s17: 5.6 / 3.3
+    # px, 18.8 mm), more than the ~1 px the ray distances (~1 mm/px at 650 mm) stand for. IR s12 index
+    # PIP +26.8 (k 10), +28.7 (3), +12.7 (20 and 30, passes); IR s17 +22.7, +29.9, +16.7; IMR s5 passes
+    # at 20 (middle/ring PIP -14.1/-18.2 -> -0.3/-3.6, but their tips 3.3/2.3 -> 12.1/12.3 mm off). The
+    # constructed scene (tests/test_ik_fold_prior.py) shows the trade: 20 halves the error of a 3-5 px
+    # disparity error at the fist (MCP 75, PIP 95) and doubles it at PIP 80 with exact rays (10 -> 13
+    # deg). 20 is not measured over 20 seeds (the run did not end before the session's stop): left at 10.
+    # IMR s5's PIP errors at near-correct tips are not the prior's: the MapPalm roots are 2-3 mm off at
+    # calibration (frame 9) and 8-13 mm (mostly depth, too far) in the fist (frame 44 on), so the model's
+    # MCP-to-tip distance is 44-54 mm where the truth's is 52-64 mm (same segment lengths to 0.3 mm).
     fold_stereo_mm_per_rad: float | None = 10.0
     extra: dict = field(default_factory=dict)
 
