@@ -186,7 +186,9 @@ class IKConfig:
     # at 20 (middle/ring PIP -14.1/-18.2 -> -0.3/-3.6, but their tips 3.3/2.3 -> 12.1/12.3 mm off). The
     # constructed scene (tests/test_ik_fold_prior.py) shows the trade: 20 halves the error of a 3-5 px
     # disparity error at the fist (MCP 75, PIP 95) and doubles it at PIP 80 with exact rays (10 -> 13
-    # deg). 20 is not measured over 20 seeds (the run did not end before the session's stop): left at 10.
+    # deg). 20 over seeds 0-19 (bench movements, 640x480): IR 90, IM 85, TIR 60, IMR 70, TMR 25, CH 20 %
+    # (70 of 120; median/p95 deg IR 0.40/21.9, IMR 3.59/36.2, CH 5.85/48.7); the session start (1eedd7b)
+    # had TMR 35, and a6192da's own 20-seed row was not ready before the stop: not shown to win, left at 10.
     # IMR s5's PIP errors at near-correct tips are not the prior's: the MapPalm roots are 2-3 mm off at
     # calibration (frame 9) and 8-13 mm (mostly depth, too far) in the fist (frame 44 on), so the model's
     # MCP-to-tip distance is 44-54 mm where the truth's is 52-64 mm (same segment lengths to 0.3 mm).
