@@ -345,6 +345,10 @@ class Pipeline:
         right = None
         if not self.mono and frame.right is not None:
             right = self.right_tracker.update(frame.right)
+            if self.config.tracker.thumb_follow_stereo and self.config.tracker.thumb_follow_on:
+                from handmimic.vision import thumb as _thumb  # both views' thumb tracks agree
+                _thumb.stereo_pick(self.left_tracker, self.right_tracker, left, right, self.rig,
+                                   getattr(self.matcher, "_ref_depth", None))
         t2 = time.perf_counter()
         ms["track_right"] = (t2 - t1) * 1e3
         state = _combine_state(left.state, None if right is None else right.state)

@@ -91,6 +91,10 @@ _THUMB = ("thumb_tm_fe", "thumb_mcp_aa", "thumb_mcp_fe", "thumb_ip_fe")
 _NEAR_R = 1.5  # a ray within the occluder's radius + this many thumb tip radii: the point is on it
 _FOLD_DEG = 40.0  # a finger with MCP + PIP flexion above this may cover the thumb's tip (deg)
 _OCC = ("ring",)  # the fingers that may hide the thumb's tip (index and middle too: TM s1 lost, below)
+# session 6: the index and middle count as occluders too, but only with the ring folded (in _OCC)
+# and where both views' points lie on a folded finger; () turns this off (numbers in the module
+# docstring, "Session 6")
+_OCC_BOTH = ("index", "middle")
 _SIGMA = 3.0  # mm: a ray's miss of the thumb's body / tip, and the tip's uncovered margin, cost 1 at this
 _PRIOR = 5.0  # mm per rad: the pull toward the previous frame's thumb joints
 _CAP = 2.0  # a view's miss of the thumb's body counts up to this many sigma
@@ -128,11 +132,12 @@ def _thumb_local(model, q_deg: np.ndarray) -> np.ndarray:
     return np.stack([np.zeros_like(p1), p1, p2, p3], 1)
 
 
-def occluders(model, pose, joints: dict, fold_deg: float = _FOLD_DEG) -> list[tuple[np.ndarray, np.ndarray]]:
-    """The folded fingers of ``_OCC`` as capsules: a list of (joints (4, 3) camera frame mm, the
+def occluders(model, pose, joints: dict, fold_deg: float = _FOLD_DEG,
+              fingers: tuple = _OCC) -> list[tuple[np.ndarray, np.ndarray]]:
+    """The folded fingers of ``fingers`` (``_OCC``) as capsules: a list of (joints (4, 3) camera frame mm, the
     3 segments' radii (3,) mm), one per finger whose MCP + PIP flexion exceeds ``fold_deg``."""
     out = []
-    for f in _OCC:
+    for f in fingers:
         if float(joints.get(f"{f}_mcp_fe", 0.0)) + float(joints.get(f"{f}_pip_fe", 0.0)) <= fold_deg:
             continue
         out.append((model.chain(f, joints, pose), np.asarray(model.params.fingers[f].radii, float)))
@@ -335,17 +340,26 @@ def refine(model, pose, joints: dict, rays: dict, cams: dict, q_prev=None):
     (thumb joints {name: deg}, tip (3,) mm, the views taken as covered).
     """
     occ = occluders(model, pose, joints)
-    if not occ or not rays:
+    more = occluders(model, pose, joints, fingers=_OCC_BOTH) if _OCC_BOTH else []
+    if not (occ or more) or not rays:
         return None
     r_tip = float(model.params.fingers["thumb"].radii[2])
     views, covered = [], []
     for v, (o, d) in rays.items():
         o, d = np.asarray(o, float), np.asarray(d, float)
         d = d / np.linalg.norm(d)
-        c = _on_occluder(o, d, occ, r_tip)
+        c = bool(occ) and _on_occluder(o, d, occ, r_tip)
         views.append((np.asarray(cams[v], float), o, d, c))
         if c:
             covered.append(v)
+    if not covered and more and occ and len(rays) == 2:
+        # the index / middle (_OCC_BOTH): only with the ring folded too (the fingers folded over the
+        # thumb, a fist) and where both views' points lie on a folded finger
+        allo = occ + more
+        if all(_on_occluder(o, d, allo, r_tip) for _c, o, d, _x in views):
+            occ = allo
+            views = [(cm, o, d, True) for cm, o, d, _x in views]
+            covered = list(rays)
     if not covered:
         return None
     lo = np.array([LIMITS[n][0] for n in _THUMB])

@@ -277,6 +277,11 @@ class TrackerConfig:
     thumb_follow_gate_r: float = 1.5
     thumb_follow_sigma_r: float = 0.5
     thumb_follow_score_w: float = 5.0
+    # beyond the paper ("refined", dark background, both views): the two views' thumb tracks made
+    # to agree along the epipolar line where their winners disagree (handmimic.vision.thumb.
+    # stereo_pick, run by the Pipeline). Off: measured (bench movements x seeds 0-19) TM 65 -> 25 %,
+    # TI 55 -> 60, TIM 15 -> 10, TIMR 15 -> 10 (both views then agree on the occluder's outline)
+    thumb_follow_stereo: bool = False
     # beyond the paper ("refined"): the palm centre (and so the wrist point, §3.1's fifth point)
     # measured by matching the set-up silhouette of the lower palm and wrist (the hand mask,
     # normalized correlation, translation only) within palm_search_r palm radii of its prediction,

@@ -93,7 +93,7 @@ import numpy as np
 from handmimic.vision.extract import Candidate
 from handmimic.vision.segment import feature_crop, hand_mask
 
-__all__ = ["follow", "engaged", "cap_tips", "wall_fold"]
+__all__ = ["follow", "engaged", "cap_tips", "wall_fold", "stereo_pick"]
 
 # fixed parts of the track search (measured once on T/TI/TM seeds 0-2, not tuned further)
 _SCORE0 = 0.5  # a half-ring score of this costs nothing; each 0.1 below costs 0.1 x score_w
@@ -216,6 +216,7 @@ def follow(tr, image, preds: dict, vel: dict, palm: np.ndarray, proposals: dict[
     # after off_hand_frames: the quick demo's right view, CH, then had no tip measured at all
     # and was lost); none on the hand: the generic step's answer stands
     top = next((h for h in kept if tr._on_hand(image, h.pos, r)), None)
+    st["cands"] = cands  # (for stereo_pick)
     if top is None:
         st["hyps"] = []
         return
@@ -237,6 +238,93 @@ def follow(tr, image, preds: dict, vel: dict, palm: np.ndarray, proposals: dict[
     for k in [k for k, q in proposals.items() if k != "thumb" and math.hypot(*(q.uv - c.uv)) < 0.5 * r]:
         proposals.pop(k)
     proposals["thumb"] = c
+
+
+_EPI_SIG_R = 0.25  # stereo_pick: an epipolar miss of this many tip radii costs 1
+_EPI_CAP = 9.0  # ... at most this much (a pair off the line, or at an impossible depth)
+_EPI_GATE_R = 1.0  # the winners disagree beyond this many tip radii off the line
+_DEPTH_NEAR, _DEPTH_FAR = 80.0, 60.0  # a pair's depth within this many mm before / behind the hand's
+
+
+def stereo_pick(left_tr, right_tr, left_res, right_res, rig, ref_depth: float | None = None) -> bool:
+    """Both views' thumb tracks made to agree (``refined``, ``thumb_follow_stereo``, dark background).
+
+    :func:`follow` picks each view's track alone; where a finger folds over or beside the thumb
+    one view's winner may sit on the occluder's outline while the other's is on the cap (TM s3
+    frame 44: left 32.5 px off on the middle's edge, right 3.5 px, the two winners 17 px off each
+    other's epipolar line). When both views are following the thumb and their winners lie more
+    than ``_EPI_GATE_R`` radii off the epipolar line (or triangulate outside the hand's depth
+    band around ``ref_depth``), each view's options -- its tracks (their costs) and this frame's
+    candidates not on a track (the price of a new track) -- are paired with the other view's;
+    a pair costs both options' costs plus its epipolar miss in ``_EPI_SIG_R`` radii, squared,
+    capped at ``_EPI_CAP`` (also the price of a pair at an impossible depth). The cheapest pair
+    becomes each view's winner; every option's cost becomes that of its cheapest pair less the
+    best's (tracks with no partner in the other view fall behind). The trackers' thumb points,
+    their filters and ``left_res`` / ``right_res`` are updated in place. Returns True when a
+    view's winner changed.
+
+    Off by default (session 6, measured with ``handmimic bench movements --sequences 20``,
+    640x480, against 42c0576): TM 65 -> 25 %, TI 55 -> 60 %, TIM 15 -> 10 %, TIMR 15 -> 10 %.
+    The folding finger's outline beside the hidden or half-hidden cap is itself a 3-D feature seen
+    in both views: where one view was right (TM s3 frame 44: right 3.5 px, left 32.5 px, the true
+    cap among neither view's tracks nor candidates in the left), the pick moved the right view onto
+    the occluder's outline too (both 30 px off, 0.3 px off each other's line); epipolar agreement
+    does not tell the cap from the occluder, only which pairs are consistent."""
+    sl, sr = getattr(left_tr, "_thumb", None), getattr(right_tr, "_thumb", None)
+    if not (engaged(left_tr) and engaged(right_tr)) or left_res is None or right_res is None:
+        return False
+    r = 0.5 * (left_tr.hand.radius + right_tr.hand.radius)
+    sw = left_tr.cfg.thumb_follow_score_w
+
+    def options(st):
+        opts = [(h.pos, h.cost, h) for h in st["hyps"]]
+        taken = [h.cand for h in st["hyps"] if h.cand is not None]
+        for c in st.get("cands") or []:
+            if any(c is t for t in taken) or any(math.hypot(*(c.uv - h.pos)) < 0.4 * r for h in st["hyps"]):
+                continue
+            s = c.score * (1.0 if c.rim else _PLAIN_W)
+            opts.append((c.uv, _MISS + sw * (_SCORE0 - s), c))
+        return opts
+
+    ol, orr = options(sl), options(sr)
+    ul = rig.undistort_points(np.array([o[0] for o in ol], float), "left")
+    ur = rig.undistort_points(np.array([o[0] for o in orr], float), "right")
+    lines = rig.epipolar_lines(ul, "right")  # (nl, 3), unit normals
+    e = np.abs(lines[:, :2] @ ur.T + lines[:, 2:3])  # (nl, nr) px
+    pen = np.minimum((e / (_EPI_SIG_R * r)) ** 2, _EPI_CAP)
+    if ref_depth is not None:
+        z = rig.triangulate(np.repeat(ul, len(ur), 0), np.tile(ur, (len(ul), 1)), distorted=False)[:, 2]
+        bad = ((z < ref_depth - _DEPTH_NEAR) | (z > ref_depth + _DEPTH_FAR)).reshape(len(ul), len(ur))
+        pen[bad] = _EPI_CAP
+    else:
+        bad = np.zeros_like(pen, bool)
+    if e[0, 0] <= _EPI_GATE_R * r and not bad[0, 0]:
+        return False
+    tot = np.array([o[1] for o in ol])[:, None] + np.array([o[1] for o in orr])[None, :] + pen
+    i, j = np.unravel_index(int(np.argmin(tot)), tot.shape)
+    best = float(tot[i, j])
+    changed = False
+    for tr, res, st, opts, k, marg in ((left_tr, left_res, sl, ol, i, tot.min(1)), (right_tr, right_res, sr, orr, j, tot.min(0))):
+        new = []
+        for (uv, _c, o), m in zip(opts, marg):
+            h = o if isinstance(o, _Hyp) else _Hyp(o.uv, np.zeros(2), 0.0, o)
+            h.cost = float(m) - best
+            new.append(h)
+        top = new[k]
+        rest = sorted((h for n, h in enumerate(new) if n != k), key=lambda h: h.cost)
+        st["hyps"] = [top] + rest[:tr.cfg.thumb_follow_tracks - 1]
+        if k == 0:
+            continue
+        changed = True
+        kf = tr.filters["thumb"]
+        x = kf.kf.statePost.copy()
+        x[:2, 0] = top.pos.astype(np.float32)
+        x[2:4, 0] = top.vel.astype(np.float32)
+        kf.kf.statePost = x
+        if res.points.get("thumb") is not None:
+            res.points["thumb"] = (float(top.pos[0]), float(top.pos[1]))
+        res.measured["thumb"] = top.cand is not None
+    return changed
 
 
 def wall_fold(tr, image, palm: np.ndarray) -> tuple[float, float] | None:
