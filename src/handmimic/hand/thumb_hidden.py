@@ -61,6 +61,17 @@ IP 14 against the true 33 deg); acting only when every view's point lies on the 
 explains the points as well (the log of the summed likelihood over the grid): 9 fails, TM s1
 still lost.
 
+Session 6 (``_OCC_BOTH``): the index and middle count as occluders too where the ring is folded
+as well (a fist: the fingers folded over the thumb) and both views' points lie on a folded
+finger (its ray within the finger's radius + ``_NEAR_R``); the hidden tip is then required in
+both views as before. Measured (``handmimic bench movements --sequences 20``, 640x480, against
+42c0576): TIMR 15 -> 30 % (thumb fails 11 -> 5 of 20: seeds 0, 4, 6, 8, 13, 14 pass the thumb),
+TIR 30 -> 35 %, TMR 35 -> 35 %, CH 15 % (thumb fails 6 of 20 after); TM and TIM (the ring open)
+65 -> 65 % and 15 -> 15 % (the same failing seeds). Tried: without the ring gate (the
+index/middle whenever both views lie on them) TM 65 -> 35 % (seeds 1, 2, 11, 13, 14, 15, 19: the
+tip visible over / beside the folded middle, both trackers on the middle's outline, taken as
+hidden) while TIMR 15 -> 30 % the same.
+
 CPU (session 4): :func:`refine` scores the grids through :func:`_costs_fast` (the coarse grid's
 chains cached per thumb geometry, coordinates as rows, segment distances as quadratics in the
 sample parameter, the sight lines against the occluders as one product, the clipped fine grid's
