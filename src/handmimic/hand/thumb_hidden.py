@@ -68,8 +68,9 @@ both views as before. Measured (``handmimic bench movements --sequences 20``, 64
 42c0576): TIMR 15 -> 30 % (thumb fails 11 -> 5 of 20: seeds 0, 4, 6, 8, 13, 14 pass the thumb),
 TIR 30 -> 35 %, TMR 35 -> 35 %, CH 15 % (thumb fails 6 of 20 after); TM and TIM (the ring open)
 65 -> 65 % and 15 -> 15 % (the same failing seeds); held-out seeds 20-25 TIMR 0 -> 0 %, CH 17 -> 17 %
-(the same verdicts; CH s23 / s25's thumb 50.0 / 48.5 -> 34.9 / 21.0 mm). Not measured: the
-off-default look and the 17 x 3 table. Tried: without the ring gate (the
+(the same verdicts; CH s23 / s25's thumb 50.0 / 48.5 -> 34.9 / 21.0 mm); ``--noise 8 --vary-look
+--distortion --principal-offset`` seeds 0-2 TIMR 33 -> 33 %, CH 0 -> 0 % (the same verdicts; CH
+s1's thumb 41.8 -> 38.4 mm). Not measured: the 17 x 3 table. Tried: without the ring gate (the
 index/middle whenever both views lie on them) TM 65 -> 35 % (seeds 1, 2, 11, 13, 14, 15, 19: the
 tip visible over / beside the folded middle, both trackers on the middle's outline, taken as
 hidden) while TIMR 15 -> 30 % the same.
