@@ -61,6 +61,20 @@ IP 14 against the true 33 deg); acting only when every view's point lies on the 
 explains the points as well (the log of the summed likelihood over the grid): 9 fails, TM s1
 still lost.
 
+Session 6 (``_OCC_BOTH``): the index and middle count as occluders too where the ring is folded
+as well (a fist: the fingers folded over the thumb) and both views' points lie on a folded
+finger (its ray within the finger's radius + ``_NEAR_R``); the hidden tip is then required in
+both views as before. Measured (``handmimic bench movements --sequences 20``, 640x480, against
+42c0576): TIMR 15 -> 30 % (thumb fails 11 -> 5 of 20: seeds 0, 4, 6, 8, 13, 14 pass the thumb),
+TIR 30 -> 35 %, TMR 35 -> 35 %, CH 15 % (thumb fails 6 of 20 after); TM and TIM (the ring open)
+65 -> 65 % and 15 -> 15 % (the same failing seeds); held-out seeds 20-25 TIMR 0 -> 0 %, CH 17 -> 17 %
+(the same verdicts; CH s23 / s25's thumb 50.0 / 48.5 -> 34.9 / 21.0 mm); ``--noise 8 --vary-look
+--distortion --principal-offset`` seeds 0-2 TIMR 33 -> 33 %, CH 0 -> 0 % (the same verdicts; CH
+s1's thumb 41.8 -> 38.4 mm). Not measured: the 17 x 3 table. Tried: without the ring gate (the
+index/middle whenever both views lie on them) TM 65 -> 35 % (seeds 1, 2, 11, 13, 14, 15, 19: the
+tip visible over / beside the folded middle, both trackers on the middle's outline, taken as
+hidden) while TIMR 15 -> 30 % the same.
+
 CPU (session 4): :func:`refine` scores the grids through :func:`_costs_fast` (the coarse grid's
 chains cached per thumb geometry, coordinates as rows, segment distances as quadratics in the
 sample parameter, the sight lines against the occluders as one product, the clipped fine grid's
@@ -91,6 +105,10 @@ _THUMB = ("thumb_tm_fe", "thumb_mcp_aa", "thumb_mcp_fe", "thumb_ip_fe")
 _NEAR_R = 1.5  # a ray within the occluder's radius + this many thumb tip radii: the point is on it
 _FOLD_DEG = 40.0  # a finger with MCP + PIP flexion above this may cover the thumb's tip (deg)
 _OCC = ("ring",)  # the fingers that may hide the thumb's tip (index and middle too: TM s1 lost, below)
+# session 6: the index and middle count as occluders too, but only with the ring folded (in _OCC)
+# and where both views' points lie on a folded finger; () turns this off (numbers in the module
+# docstring, "Session 6")
+_OCC_BOTH = ("index", "middle")
 _SIGMA = 3.0  # mm: a ray's miss of the thumb's body / tip, and the tip's uncovered margin, cost 1 at this
 _PRIOR = 5.0  # mm per rad: the pull toward the previous frame's thumb joints
 _CAP = 2.0  # a view's miss of the thumb's body counts up to this many sigma
@@ -128,11 +146,12 @@ def _thumb_local(model, q_deg: np.ndarray) -> np.ndarray:
     return np.stack([np.zeros_like(p1), p1, p2, p3], 1)
 
 
-def occluders(model, pose, joints: dict, fold_deg: float = _FOLD_DEG) -> list[tuple[np.ndarray, np.ndarray]]:
-    """The folded fingers of ``_OCC`` as capsules: a list of (joints (4, 3) camera frame mm, the
+def occluders(model, pose, joints: dict, fold_deg: float = _FOLD_DEG,
+              fingers: tuple = _OCC) -> list[tuple[np.ndarray, np.ndarray]]:
+    """The folded fingers of ``fingers`` (``_OCC``) as capsules: a list of (joints (4, 3) camera frame mm, the
     3 segments' radii (3,) mm), one per finger whose MCP + PIP flexion exceeds ``fold_deg``."""
     out = []
-    for f in _OCC:
+    for f in fingers:
         if float(joints.get(f"{f}_mcp_fe", 0.0)) + float(joints.get(f"{f}_pip_fe", 0.0)) <= fold_deg:
             continue
         out.append((model.chain(f, joints, pose), np.asarray(model.params.fingers[f].radii, float)))
@@ -335,17 +354,26 @@ def refine(model, pose, joints: dict, rays: dict, cams: dict, q_prev=None):
     (thumb joints {name: deg}, tip (3,) mm, the views taken as covered).
     """
     occ = occluders(model, pose, joints)
-    if not occ or not rays:
+    more = occluders(model, pose, joints, fingers=_OCC_BOTH) if _OCC_BOTH else []
+    if not (occ or more) or not rays:
         return None
     r_tip = float(model.params.fingers["thumb"].radii[2])
     views, covered = [], []
     for v, (o, d) in rays.items():
         o, d = np.asarray(o, float), np.asarray(d, float)
         d = d / np.linalg.norm(d)
-        c = _on_occluder(o, d, occ, r_tip)
+        c = bool(occ) and _on_occluder(o, d, occ, r_tip)
         views.append((np.asarray(cams[v], float), o, d, c))
         if c:
             covered.append(v)
+    if not covered and more and occ and len(rays) == 2:
+        # the index / middle (_OCC_BOTH): only with the ring folded too (the fingers folded over the
+        # thumb, a fist) and where both views' points lie on a folded finger
+        allo = occ + more
+        if all(_on_occluder(o, d, allo, r_tip) for _c, o, d, _x in views):
+            occ = allo
+            views = [(cm, o, d, True) for cm, o, d, _x in views]
+            covered = list(rays)
     if not covered:
         return None
     lo = np.array([LIMITS[n][0] for n in _THUMB])
