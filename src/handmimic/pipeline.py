@@ -422,7 +422,10 @@ class Pipeline:
                 fold = {p for t in (self.left_tracker, self.right_tracker)
                         for p, v in (getattr(t, "folded", None) or {}).items() if v}
                 fold -= collided
-                if self.config.ik is not None and self.config.ik.fold_stereo_mm_per_rad is not None:
+                # the solver's own IKConfig (config.ik None = IKConfig()'s defaults): reading
+                # self.config.ik here left the default run with the solver's half only (IR s1
+                # index 32 mm without a config file, passed with one restating the defaults)
+                if self.solver is not None and self.solver.config.fold_stereo_mm_per_rad is not None:
                     # IKConfig.fold_stereo_mm_per_rad: the stereo tip of a finger both views found folded
                     # goes with both views' rays (a fold one view only sees leaves the other view's point
                     # in doubt: TI seeds 4 and 17, the unfolded left point 36-38 px off)
