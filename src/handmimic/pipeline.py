@@ -424,7 +424,9 @@ class Pipeline:
                 fold -= collided
                 # the solver's own IKConfig (config.ik None = IKConfig()'s defaults): reading
                 # self.config.ik here left the default run with the solver's half only (IR s1
-                # index 32 mm without a config file, passed with one restating the defaults)
+                # index 32 mm without a config file, passed with one restating the defaults). Measured
+                # (a6192da vs this, seeds 0-19): M TIMR IM IR TIR TIM 60 -> 71 of 120, no losses;
+                # held-out 20-25 IM IR TIR 13 -> 13 of 18; off-default s0-2 IM IR TIR 5 -> 6 of 9
                 if self.solver is not None and self.solver.config.fold_stereo_mm_per_rad is not None:
                     # IKConfig.fold_stereo_mm_per_rad: the stereo tip of a finger both views found folded
                     # goes with both views' rays (a fold one view only sees leaves the other view's point
