@@ -95,19 +95,21 @@ def test_a_disparity_error_is_left_to_the_folded_posture(right_off):
         assert new.joints[n] == pytest.approx(old.joints[n], abs=1e-9)
 
 
-def test_a_wide_baseline_keeps_the_stereo_depth():
+@pytest.mark.parametrize("k, tol", [(10.0, 5.0), (20.0, 6.0)])
+def test_a_wide_baseline_keeps_the_stereo_depth(k, tol):
     # the same folded index far from the prior's posture (MCP 45, PIP 60 deg): with a 300 mm baseline the
-    # right ray pins the depth, so the solve stays near the truth instead of going to the fist
+    # right ray pins the depth, so the solve stays near the truth instead of going to the fist (also with
+    # the stronger pull k = 20 of test_ik_fold_stereo_pull.py)
     model, pose, cal = _setup()
     mcp, pip = 45.0, 60.0
     pts = model.points(constrain({**zero_joints(), "index_mcp_fe": mcp, "index_pip_fe": pip}), pose)
     tip = np.asarray(pts["index"], float)
     rc = np.array([300.0, 0.0, 0.0])
     rays = {"index": {"left": (np.zeros(3), _unit(tip)), "right": (rc, _unit(tip - rc))}}
-    s = HandSolver(cal, IKConfig(fold_stereo_mm_per_rad=10.0))
+    s = HandSolver(cal, IKConfig(fold_stereo_mm_per_rad=k))
     s.solve(model.points(zero_joints(), pose))
     r = s.solve(pts, rays=rays, depth_doubt={"index"})
-    assert _err(r, mcp, pip) < 5.0
+    assert _err(r, mcp, pip) < tol
 
 
 def test_only_fingers_in_doubt_with_two_rays_are_moved():

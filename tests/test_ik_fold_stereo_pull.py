@@ -7,9 +7,8 @@ import numpy as np
 import pytest
 
 from handmimic.hand.ik import HandSolver, IKConfig
-from handmimic.hand.model import constrain, limit_violations, zero_joints
-from test_ik_fold_stereo import _err, _scene, _unit
-from test_ik_unreachable import _setup
+from handmimic.hand.model import limit_violations, zero_joints
+from test_ik_fold_stereo import _err, _scene
 
 
 def _solve(k, mcp, pip, off):
@@ -36,17 +35,3 @@ def test_exact_rays_near_the_fist_stay_near_the_truth_with_the_stronger_pull():
     r, tip = _solve(20.0, 75.0, 95.0, 0.0)
     assert _err(r, 75.0, 95.0) < 2.0
     assert np.linalg.norm(r.ray_tips["index"][1] - tip) < 1.5
-
-
-@pytest.mark.parametrize("k", [10.0, 20.0])
-def test_a_wide_baseline_still_keeps_the_stereo_depth(k):
-    model, pose, cal = _setup()
-    mcp, pip = 45.0, 60.0
-    pts = model.points(constrain({**zero_joints(), "index_mcp_fe": mcp, "index_pip_fe": pip}), pose)
-    tip = np.asarray(pts["index"], float)
-    rc = np.array([300.0, 0.0, 0.0])
-    rays = {"index": {"left": (np.zeros(3), _unit(tip)), "right": (rc, _unit(tip - rc))}}
-    s = HandSolver(cal, IKConfig(fold_stereo_mm_per_rad=k))
-    s.solve(model.points(zero_joints(), pose))
-    r = s.solve(pts, rays=rays, depth_doubt={"index"})
-    assert _err(r, mcp, pip) < 6.0

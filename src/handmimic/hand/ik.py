@@ -755,6 +755,14 @@ def _solve_spd(H, b, free):
     return x
 
 
+
+def _ray_dist2(p, ray) -> float:
+    """The squared distance (mm^2) of point p (3,) to the line ``ray`` = (origin (3,), unit direction (3,))."""
+    (ox, oy, oz), (dx, dy, dz) = ray
+    vx, vy, vz = p[0] - ox, p[1] - oy, p[2] - oz
+    t = vx * dx + vy * dy + vz * dz
+    return max(vx * vx + vy * vy + vz * vz - t * t, 0.0)
+
 class HandSolver:
     """The per-frame IK of §4.1 for one calibrated hand, warm-started from the previous frame.
 
@@ -1048,12 +1056,6 @@ class HandSolver:
             aa, m, qp, res, _ = lg.solve(on(t, o, d), prev)
             return res * res + wf * ((m - tm) ** 2 + (qp - tp) ** 2), (aa, m, qp)
 
-        def dist2(p, ray):
-            (ox, oy, oz), (dx, dy, dz) = ray
-            vx, vy, vz = p[0] - ox, p[1] - oy, p[2] - oz
-            t = vx * dx + vy * dy + vz * dz
-            return max(vx * vx + vy * vy + vz * vz - t * t, 0.0)
-
         best = None
         its = 0
         for view, (o, d) in local.items():
@@ -1072,8 +1074,8 @@ class HandSolver:
                     cb, qb = c, q
             its += len(ts) + 6
             tip = self._tip_root(f, qb)
-            own = math.sqrt(dist2(tip, (o, d)))
-            cost = cb + sum(min(dist2(tip, r), cap2) for v2, r in local.items() if v2 != view)
+            own = math.sqrt(_ray_dist2(tip, (o, d)))
+            cost = cb + sum(min(_ray_dist2(tip, r), cap2) for v2, r in local.items() if v2 != view)
             if best is None or cost < best[0]:
                 best = (cost, qb, own, view, tip)
         if best is None:
@@ -1103,12 +1105,6 @@ class HandSolver:
             return None
         prev = self._prev[f]
 
-        def dist2(p, ray):
-            (ox, oy, oz), (dx, dy, dz) = ray
-            vx, vy, vz = p[0] - ox, p[1] - oy, p[2] - oz
-            t = vx * dx + vy * dy + vz * dz
-            return max(vx * vx + vy * vy + vz * vz - t * t, 0.0)
-
         best = None
         its = 0
         views = list(local.items())
@@ -1119,7 +1115,7 @@ class HandSolver:
                 aa, m, qp, res, _ = lg.solve((o[0] + t * d[0], o[1] + t * d[1], o[2] + t * d[2]), prev)
                 q = (aa, m, qp)
                 tip = self._tip_root(f, q)
-                return res * res + dist2(tip, other) + wf * ((m - tm) ** 2 + (qp - tp) ** 2), q
+                return res * res + _ray_dist2(tip, other) + wf * ((m - tm) ** 2 + (qp - tp) ** 2), q
 
             t0 = -(o[0] * d[0] + o[1] * d[1] + o[2] * d[2])
             if t0 - reach <= 0:
@@ -1138,7 +1134,7 @@ class HandSolver:
                 best = (cb, qb)
         _, q = best
         tip = self._tip_root(f, q)
-        own = math.sqrt(max(dist2(tip, r) for r in local.values()))
+        own = math.sqrt(max(_ray_dist2(tip, r) for r in local.values()))
         return q, own, min(its, self.config.max_iterations), "both", self._from_root(f, tip, w)
 
     def _rays_to_root(self, f, rays: dict, w) -> dict:
