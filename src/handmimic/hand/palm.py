@@ -143,11 +143,14 @@ class PalmTracker:
                 return pose
         return self._hold(w)
 
+    def _turn_ok(self, dR) -> bool:
+        """Whether the rotation ``dR`` (3, 3) turns by at most ``max_turn_deg``."""
+        return bool(np.arccos(np.clip((np.trace(dR) - 1) / 2, -1, 1)) <= self.max_turn)
+
     def _accept(self, R, ma, mb, w) -> HandPose | None:
         """The fitted pose (rotation ``R``, ``ma`` -> ``mb``), unless it turns more than
         ``max_turn_deg`` from the calibrated orientation (a wrong point): None then."""
-        dR = R @ self.calibration.palm_R.T
-        if not np.arccos(np.clip((np.trace(dR) - 1) / 2, -1, 1)) <= self.max_turn:
+        if not self._turn_ok(R @ self.calibration.palm_R.T):
             return None
         self.R, self.t = R, mb - R @ ma
         if w is not None:
@@ -205,8 +208,7 @@ class PalmTracker:
             U, _, Vt = np.linalg.svd(B.T @ A)
             D = np.diag([1.0, 1.0, np.sign(np.linalg.det(U @ Vt))])
             dR = U @ D @ Vt  # maps the calibrated open vectors onto the observed ones
-            angle = np.arccos(np.clip((np.trace(dR) - 1) / 2, -1, 1))
-            if angle <= self.max_turn:
+            if self._turn_ok(dR):
                 self.R = dR @ self.calibration.palm_R
         return HandPose(self.R, w)
 
@@ -372,8 +374,7 @@ class MapPalm(PalmTracker):
 
     def _accept_rotation(self, R, w) -> HandPose:
         """One tip's fit: its rotation (unless beyond ``max_turn_deg``), the origin held as in :meth:`_hold`."""
-        dR = R @ self.calibration.palm_R.T
-        if np.arccos(np.clip((np.trace(dR) - 1) / 2, -1, 1)) <= self.max_turn:
+        if self._turn_ok(R @ self.calibration.palm_R.T):
             self.R = R
         return self._hold(w)
 
