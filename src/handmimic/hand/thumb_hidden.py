@@ -354,19 +354,19 @@ def refine(model, pose, joints: dict, rays: dict, cams: dict, q_prev=None):
     (thumb joints {name: deg}, tip (3,) mm, the views taken as covered).
     """
     occ = occluders(model, pose, joints)
-    more = occluders(model, pose, joints, fingers=_OCC_BOTH) if _OCC_BOTH else []
-    if not (occ or more) or not rays:
-        return None
+    if not occ or not rays:
+        return None  # without the ring folded the index / middle (_OCC_BOTH) do not count either
     r_tip = float(model.params.fingers["thumb"].radii[2])
     views, covered = [], []
     for v, (o, d) in rays.items():
         o, d = np.asarray(o, float), np.asarray(d, float)
         d = d / np.linalg.norm(d)
-        c = bool(occ) and _on_occluder(o, d, occ, r_tip)
+        c = _on_occluder(o, d, occ, r_tip)
         views.append((np.asarray(cams[v], float), o, d, c))
         if c:
             covered.append(v)
-    if not covered and more and occ and len(rays) == 2:
+    more = occluders(model, pose, joints, fingers=_OCC_BOTH) if not covered and _OCC_BOTH and len(rays) == 2 else []
+    if more:
         # the index / middle (_OCC_BOTH): only with the ring folded too (the fingers folded over the
         # thumb, a fist) and where both views' points lie on a folded finger
         allo = occ + more
