@@ -582,10 +582,7 @@ class _Thumb:
             return fastik.thumb_ray_start(self._fast, qpred, ray)
 
         def dist(p):
-            (ox, oy, oz), (dx, dy, dz) = ray
-            vx, vy, vz = p[0] - ox, p[1] - oy, p[2] - oz
-            t = vx * dx + vy * dy + vz * dz
-            return math.sqrt(max(vx * vx + vy * vy + vz * vz - t * t, 0.0))
+            return math.sqrt(_ray_dist2(p, ray))
 
         start, bd = qpred, dist(self.fk(qpred, False)[0])
         for k in range(1, 9):
@@ -762,6 +759,22 @@ def _ray_dist2(p, ray) -> float:
     vx, vy, vz = p[0] - ox, p[1] - oy, p[2] - oz
     t = vx * dx + vy * dy + vz * dz
     return max(vx * vx + vy * vy + vz * vz - t * t, 0.0)
+
+
+def _depth_search(score, t0: float, reach: float):
+    """The fold solves' search along a camera ray: ``score(t)`` -> (cost, posture) at the ray's
+    parameter t (mm), on a 4 mm grid across t0 +- reach (the finger's reach of its MCP), then
+    +-1..3 mm around the grid's best. Returns (cost, posture, evaluations)."""
+    step = 4.0
+    ts = [t0 - reach + step * k for k in range(int(2 * reach / step) + 1)]
+    sc = [score(t) for t in ts]
+    k = min(range(len(ts)), key=lambda i: sc[i][0])
+    cb, qb = sc[k]
+    for dt in (-3.0, -2.0, -1.0, 1.0, 2.0, 3.0):
+        c, q = score(ts[k] + dt)
+        if c < cb:
+            cb, qb = c, q
+    return cb, qb, len(ts) + 6
 
 class HandSolver:
     """The per-frame IK of §4.1 for one calibrated hand, warm-started from the previous frame.
@@ -1063,16 +1076,8 @@ class HandSolver:
             t0 = -(o[0] * d[0] + o[1] * d[1] + o[2] * d[2])
             if t0 - reach <= 0:
                 continue
-            step = 4.0
-            ts = [t0 - reach + step * k for k in range(int(2 * reach / step) + 1)]
-            sc = [score(t, o, d) for t in ts]
-            k = min(range(len(ts)), key=lambda i: sc[i][0])
-            cb, qb = sc[k]
-            for dt in (-3.0, -2.0, -1.0, 1.0, 2.0, 3.0):
-                c, q = score(ts[k] + dt, o, d)
-                if c < cb:
-                    cb, qb = c, q
-            its += len(ts) + 6
+            cb, qb, n = _depth_search(lambda t: score(t, o, d), t0, reach)
+            its += n
             tip = self._tip_root(f, qb)
             own = math.sqrt(_ray_dist2(tip, (o, d)))
             cost = cb + sum(min(_ray_dist2(tip, r), cap2) for v2, r in local.items() if v2 != view)
@@ -1120,16 +1125,8 @@ class HandSolver:
             t0 = -(o[0] * d[0] + o[1] * d[1] + o[2] * d[2])
             if t0 - reach <= 0:
                 return None
-            step = 4.0
-            ts = [t0 - reach + step * k for k in range(int(2 * reach / step) + 1)]
-            sc = [score(t) for t in ts]
-            k = min(range(len(ts)), key=lambda j: sc[j][0])
-            cb, qb = sc[k]
-            for dt in (-3.0, -2.0, -1.0, 1.0, 2.0, 3.0):
-                c, q = score(ts[k] + dt)
-                if c < cb:
-                    cb, qb = c, q
-            its += len(ts) + 6
+            cb, qb, n = _depth_search(score, t0, reach)
+            its += n
             if best is None or cb < best[0]:
                 best = (cb, qb)
         _, q = best
