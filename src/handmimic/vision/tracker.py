@@ -1360,13 +1360,18 @@ class FingertipTracker:
                         proposals.pop(k, None)
                         break
 
+    def _open_place(self, name: str, palm: np.ndarray) -> np.ndarray:
+        """Where the open hand had finger ``name``'s tip, relative to the palm centre ``palm`` (2,) px
+        and turned with the hand (``_turn_est``): its home for ``order_home_r``."""
+        return palm + _rot(self.hand.tips[name] - self.hand.palm_centre, self._turn_est)
+
     def _home_clear(self, cost: np.ndarray, C: np.ndarray, preds: dict, palm: np.ndarray) -> None:
         """``order_home_clear`` (refined): in place, ``cost[i, j]`` = BIG for a lost finger
         ``TRACKED[i]`` and a candidate ``C[j]`` ((M, 2) px) within ``order_home_r`` tip radii of the
         prediction of another finger (not the thumb, not lost, not folded) measured last frame
         whose prediction lies within ``order_home_r`` of its own open-hand place (turned with the
         hand, relative to the palm centre ``palm``): that candidate is the holder's own tip."""
-        r, lim = self.hand.radius, self.cfg.order_home_r * self.hand.radius
+        lim = self.cfg.order_home_r * self.hand.radius
         lost = [i for i, k in enumerate(TRACKED) if self.finger_lost[k]]
         if not lost or not len(C):
             return
@@ -1374,8 +1379,7 @@ class FingertipTracker:
         for k in TRACKED:
             if k == "thumb" or self.finger_lost[k] or self.folded.get(k) or self.missed.get(k, 1) > 0:
                 continue
-            place = palm + _rot(self.hand.tips[k] - self.hand.palm_centre, self._turn_est)
-            if math.hypot(*(preds[k] - place)) <= lim:
+            if math.hypot(*(preds[k] - self._open_place(k, palm))) <= lim:
                 held.append(preds[k])
         if not held:
             return
@@ -1392,8 +1396,7 @@ class FingertipTracker:
         cfg = self.cfg
         if cfg.order_home_r <= 0 or not self._more_dark or name == "thumb" or self.folded.get(name):
             return False
-        place = palm + _rot(self.hand.tips[name] - self.hand.palm_centre, self._turn_est)
-        if math.hypot(*(c.uv - place)) > cfg.order_home_r * self.hand.radius:
+        if math.hypot(*(c.uv - self._open_place(name, palm))) > cfg.order_home_r * self.hand.radius:
             return False
         d_open = _rot(self.hand.directions[name], self._turn_est)
         return float(c.direction @ d_open) >= math.cos(math.radians(40.0))
