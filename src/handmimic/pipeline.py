@@ -254,6 +254,7 @@ class Pipeline:
         self._last_robot: dict | None = None
         self._need_calib = True
         self._hand_file = hand
+        self._fold_cross: dict = {}  # (vision/fold_cross.py) each folded finger's last agreed pair
 
     # -- stages ---------------------------------------------------------
     def _make_solver(self, calibration):
@@ -357,6 +358,12 @@ class Pipeline:
                 from handmimic.vision import thumb as _thumb  # both views' thumb tracks agree
                 _thumb.stereo_pick(self.left_tracker, self.right_tracker, left, right, self.rig,
                                    getattr(self.matcher, "_ref_depth", None))
+            from handmimic.vision import fold_cross  # both views' folded tips on one epipolar line
+            if fold_cross.active(self.left_tracker, self.right_tracker):
+                fold_cross.hold(self.left_tracker, self.right_tracker, left, right, self.rig, self._fold_cross)
+                if self.config.tracker.fold_cross_repick:
+                    fold_cross.repick(self.left_tracker, self.right_tracker, left, right, (frame.left, frame.right),
+                                      self.rig, self._fold_cross, getattr(self.matcher, "_ref_depth", None))
         t2 = time.perf_counter()
         ms["track_right"] = (t2 - t1) * 1e3
         state = _combine_state(left.state, None if right is None else right.state)

@@ -305,6 +305,14 @@ class TrackerConfig:
     # stereo_pick, run by the Pipeline). Off: measured (bench movements x seeds 0-19) TM 65 -> 25 %,
     # TI 55 -> 60, TIM 15 -> 10, TIMR 15 -> 10 (both views then agree on the occluder's outline)
     thumb_follow_stereo: bool = False
+    # beyond the paper ("refined", dark background; vision/fold_cross.py, run by the Pipeline before
+    # stereo): a long finger both views hold folded, its two points on each other's epipolar line
+    # within fold_cross_r tip radii last frame, keeps that agreement: a point that jumps in one view
+    # only (the settle search's lower end of another surface) goes back. 0: off.
+    fold_cross_r: float = 0.0
+    # (with fold_cross_r) such a pair off the line with no agreed pair to go back to: the view whose
+    # point has no dark rounded end on its epipolar line in the other view takes the other's partner
+    fold_cross_repick: bool = False
     # beyond the paper ("refined"): the palm centre (and so the wrist point, §3.1's fifth point)
     # measured by matching the set-up silhouette of the lower palm and wrist (the hand mask,
     # normalized correlation, translation only) within palm_search_r palm radii of its prediction,
@@ -644,6 +652,8 @@ class TrackerConfig:
         if self.fold_seam_place < 0 or not 0.0 < self.fold_seam_frac < 1.0 or self.fold_seam_reach_r <= 0.25:
             raise HandmimicError("tracker config: fold_seam_place must be >= 0 (0 = off), fold_seam_frac in (0, 1) "
                                  "and fold_seam_reach_r > 0.25")
+        if self.fold_cross_r < 0:
+            raise HandmimicError("tracker config: fold_cross_r must be >= 0 (tip radii; 0 = off)")
         if not 0.0 <= self.fold_bright_seam < 1.0:
             raise HandmimicError("tracker config: fold_bright_seam must be in [0, 1)")
         for name in ("thumb_follow_window_r", "thumb_follow_gate_r", "thumb_follow_sigma_r"):

@@ -1,0 +1,178 @@
+"""Both views' folded index/middle/ring tips checked against each other before stereo (beyond the paper).
+
+Each view's tracker places a folded tip alone (``FingertipTracker._fold_candidate``: the lowest dark
+rounded end on the finger's axis below its knuckle, and afterwards the settle search for a lower end
+of the same finger). Session 6 found the folded tips' failures to be gross picks in ONE view: the
+lower end of another surface (the palm or the thumb under the cap), the neighbour's cap, the wrong
+end of the finger. The other view then usually still holds the tip, and the rig tells which pairs
+can be one point: a rectified stereo pair puts one 3-D point on one image row (in general on the
+epipolar line of the left point, :meth:`Rig.epipolar_lines`).
+
+:func:`hold` (``TrackerConfig.fold_cross_r``): a long finger that both trackers hold folded, whose
+two points lay on each other's epipolar line (within ``fold_cross_r`` tip radii) on the last frame,
+keeps that agreement: when one view's point moves by more than ``fold_cross_r`` radii while the other
+view's stays within it and the pair leaves the line, the moved view's point and filter go back to
+where they were (the settle search found a lower end in one view only: a real further curl moves the
+tip in both). The check runs on the undistorted points, so it holds with lens distortion too.
+
+:func:`repick` (``TrackerConfig.fold_cross_repick``, with ``fold_cross_r``): a pair off the line
+with no agreed pair to go back to (the second view's fold found off the first one's line, a finger
+re-found folded) is re-picked from both sides: each view's point looks for a partner in the other
+view -- a dark rounded end of the fold search's kind (``FingertipTracker._dark_tips``, pointing down
+the finger, the finger's body above it) within ``fold_cross_r`` radii of its epipolar line, in a
+window around where its ray meets the hand's depth (the matcher's reference depth), triangulating
+within the hand's depth band. When only one view's point has a partner, the other view's point and
+filter move to that partner; when both or neither have one, nothing changes.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+LONG = ("index", "middle", "ring")
+
+
+def _epi(rig, uv_l, uv_r) -> float:
+    """Distance of the right point from the left point's epipolar line, px (undistorted pixels)."""
+    ul = rig.undistort_points(np.asarray([uv_l], float), "left")
+    ur = rig.undistort_points(np.asarray([uv_r], float), "right")
+    line = rig.epipolar_lines(ul, "right")[0]
+    return abs(float(line[0] * ur[0, 0] + line[1] * ur[0, 1] + line[2]))
+
+
+def _set(tr, res, name: str, uv) -> None:
+    """Put a tracker's point (its filter, at rest, and this frame's result) back at ``uv``."""
+    kf = tr.filters[name].kf
+    st = kf.statePost
+    st[0, 0], st[1, 0] = float(uv[0]), float(uv[1])
+    st[2:, 0] = 0.0
+    kf.statePost = st
+    if res is not None and res.points is not None and res.points.get(name) is not None:
+        res.points[name] = (float(uv[0]), float(uv[1]))
+
+
+_FRONT_MM, _BACK_MM, _AT_MM = 60.0, 30.0, 15.0  # the depth band around the reference depth; the window's depth
+
+
+def _partner(tr, image, name: str, rig, uv, src: str, dst: str, z_ref: float, tol: float):
+    """A folded-tip candidate in view ``dst`` (tracker ``tr``, its image) for the point ``uv`` of view
+    ``src``: on its epipolar line within ``tol`` px, at a depth within the hand's band; None if none."""
+    from handmimic.vision.segment import feature_crop, hand_mask
+    from handmimic.vision.tracker import _rot
+
+    r = tr.hand.radius
+    q = rig.normalized_points(np.asarray([uv], float), src)[0]
+    ray = np.array([q[0], q[1], 1.0])
+    if src == "left":
+        X = ray * (z_ref - _AT_MM)
+    else:
+        R, T = rig.pose("right")
+        X = R.T @ (ray * (z_ref - _AT_MM) - T)
+    c0 = rig.project(X[None], dst)[0]
+    h, w = image.shape[:2]
+    half = 2.5 * r
+    win = (int(max(0, c0[0] - half)), int(max(0, c0[1] - half)),
+           int(min(w, c0[0] + half + 1)), int(min(h, c0[1] + half + 1)))
+    if win[2] - win[0] < 4 or win[3] - win[1] < 4:
+        return None
+    ax = _rot(tr.hand.directions[name], tr._turn_est)
+    n = np.array([-ax[1], ax[0]])
+    cos_d = math.cos(math.radians(tr.cfg.fold_direction_deg))
+    mwin = (int(max(0, win[0] - 3 * r)), int(max(0, win[1] - 3 * r)), int(min(w, win[2] + 3 * r)),
+            int(min(h, win[3] + 3 * r)))
+    mask = hand_mask(image, tr.bg, mwin, tr.hand.polarity) > 0
+    best, be = None, None
+    for c in tr._dark_tips(image, feature_crop(image, tr.bg, win), win, -ax):
+        if not c.edge_found or float(c.direction @ -ax) < cos_d:
+            continue
+        if not tr._body_above(mask, mwin, c.uv, ax, n, r, 2.0 * r):
+            continue
+        e = _epi(rig, uv, c.uv) if src == "left" else _epi(rig, c.uv, uv)
+        if e > tol:
+            continue
+        pl, pr = (uv, c.uv) if src == "left" else (c.uv, uv)
+        z = float(rig.triangulate(np.asarray([pl], float), np.asarray([pr], float))[0, 2])
+        if not (z_ref - _FRONT_MM <= z <= z_ref + _BACK_MM):
+            continue
+        if be is None or e < be:
+            best, be = np.asarray(c.uv, float).copy(), e
+    return best
+
+
+def repick(left_tr, right_tr, left_res, right_res, images, rig, state: dict, z_ref) -> list[str]:
+    """Re-pick a folded finger's point in the view whose point has no partner (see the module
+    docstring); run after :func:`hold`. ``images``: (left, right) grey frames; ``z_ref``: the
+    matcher's reference depth, mm (None: nothing is done). Returns the moved ``view:name``."""
+    out: list[str] = []
+    if z_ref is None or left_res is None or right_res is None or left_res.state != "tracking" \
+            or right_res.state != "tracking":
+        return out
+    r = 0.5 * (left_tr.hand.radius + right_tr.hand.radius)
+    tol = left_tr.cfg.fold_cross_r * r
+    for name in LONG:
+        if name in state or not (left_tr.folded.get(name) and right_tr.folded.get(name)):
+            continue  # agreed (or put back by hold), or not folded in both views
+        pl, pr = (left_res.points or {}).get(name), (right_res.points or {}).get(name)
+        if pl is None or pr is None:
+            continue
+        pl, pr = np.asarray(pl, float), np.asarray(pr, float)
+        if _epi(rig, pl, pr) <= tol:
+            continue
+        for_l = _partner(right_tr, images[1], name, rig, pl, "left", "right", z_ref, tol)
+        for_r = _partner(left_tr, images[0], name, rig, pr, "right", "left", z_ref, tol)
+        if for_l is not None and for_r is None and math.hypot(*(for_l - pr)) > tol:
+            _set(right_tr, right_res, name, for_l)
+            state[name] = (pl.copy(), for_l.copy())
+            out.append("right:" + name)
+        elif for_r is not None and for_l is None and math.hypot(*(for_r - pl)) > tol:
+            _set(left_tr, left_res, name, for_r)
+            state[name] = (for_r.copy(), pr.copy())
+            out.append("left:" + name)
+    return out
+
+
+def active(left_tr, right_tr) -> bool:
+    """Is the check on (``fold_cross_r`` > 0, ``refined`` with the fold search, dark background)?"""
+    cfg = left_tr.cfg
+    return (right_tr is not None and cfg.fold_cross_r > 0 and cfg.fold_on
+            and getattr(left_tr, "bg", None) is not None and left_tr.bg.kind == "dark")
+
+
+def hold(left_tr, right_tr, left_res, right_res, rig, state: dict) -> list[str]:
+    """Keep both views' folded tips on each other's epipolar line (see the module docstring).
+
+    ``state`` (the caller's dict, kept between frames) holds each finger's last agreed pair.
+    Returns the fingers whose point was put back (``view:name``)."""
+    out: list[str] = []
+    if left_res is None or right_res is None or left_res.state != "tracking" or right_res.state != "tracking":
+        state.clear()
+        return out
+    r = 0.5 * (left_tr.hand.radius + right_tr.hand.radius)
+    tol = left_tr.cfg.fold_cross_r * r
+    for name in LONG:
+        pl, pr = (left_res.points or {}).get(name), (right_res.points or {}).get(name)
+        both = bool(left_tr.folded.get(name)) and bool(right_tr.folded.get(name))
+        if not both or pl is None or pr is None:
+            state.pop(name, None)
+            continue
+        pl, pr = np.asarray(pl, float), np.asarray(pr, float)
+        last = state.get(name)
+        e = _epi(rig, pl, pr)
+        if e > tol and last is not None:
+            ml, mr = math.hypot(*(pl - last[0])), math.hypot(*(pr - last[1]))
+            # one view jumped, the other held still: the jumped one goes back if that restores the line
+            if ml > tol and mr <= tol and _epi(rig, last[0], pr) <= tol:
+                _set(left_tr, left_res, name, last[0])
+                pl, e = last[0], _epi(rig, last[0], pr)
+                out.append("left:" + name)
+            elif mr > tol and ml <= tol and _epi(rig, pl, last[1]) <= tol:
+                _set(right_tr, right_res, name, last[1])
+                pr, e = last[1], _epi(rig, pl, last[1])
+                out.append("right:" + name)
+        if e <= tol:
+            state[name] = (pl.copy(), pr.copy())
+        else:
+            state.pop(name, None)
+    return out
