@@ -48,7 +48,7 @@ def _run(path, cfg: TrackerConfig, last: int):
 def test_fold_cross_keeps_the_right_view_on_the_folded_ring(ring_fold):
     import cv2
     cv2.setNumThreads(1)  # (as the benchmarks: the correlation's rounding depends on the thread count)
-    off = _run(ring_fold, TrackerConfig(), 47)
+    off = _run(ring_fold, TrackerConfig(fold_cross_r=0.0), 47)
     on = _run(ring_fold, TrackerConfig(fold_cross_r=0.6), 47)
     # without the check: the right view jumps off the tip once both views hold it folded
     assert any(f >= 44 and both and e[1] > 12.0 and e[0] < 3.0 for f, e, both in off)
@@ -91,6 +91,15 @@ def test_fold_cross_hold_logic():
     assert fold_cross.hold(lt, rt, _res(L), rr, rig, state) == ["right:ring"]
     assert np.allclose(rr.points["ring"], R, atol=1e-6)
     assert np.allclose(rt.filters["ring"].position, R, atol=1e-3)
+    # the left view then jumps onto the line of the right view's put-back point: both take the new place
+    R2b = R + [0.0, 14.0]
+    rt.filters["ring"].init(R2b)
+    assert fold_cross.hold(lt, rt, _res(L), _res(R2b), rig, state) == ["right:ring"]
+    L2b = L + [0.5, 14.0]
+    rr = _res(R)
+    assert fold_cross.hold(lt, rt, _res(L2b), rr, rig, state) == ["right+:ring"]
+    assert np.allclose(rr.points["ring"], R2b, atol=1e-6) and np.allclose(state["ring"][1], R2b)
+    L, R = L2b, R2b
     # both views move down together (a real further curl): kept
     L3, R3 = L + [1.0, 12.0], R + [0.5, 12.0]
     assert fold_cross.hold(lt, rt, _res(L3), _res(R3), rig, state) == []
@@ -100,7 +109,7 @@ def test_fold_cross_hold_logic():
     assert fold_cross.hold(lt, rt, _res(L4), _res(R4), rig, state) == []
     assert "ring" not in state
     # not folded in one view: no check, no history
-    assert fold_cross.hold(lt, _Tr(R, folded=False), _res(L), _res(R), rig, state) == [] and not state
+    assert fold_cross.hold(lt, _Tr(R, folded=False), _res(L), _res(R), rig, state) == [] and "ring" not in state
 
 
 def test_fold_cross_key_validated():

@@ -308,10 +308,19 @@ class TrackerConfig:
     # beyond the paper ("refined", dark background; vision/fold_cross.py, run by the Pipeline before
     # stereo): a long finger both views hold folded, its two points on each other's epipolar line
     # within fold_cross_r tip radii last frame, keeps that agreement: a point that jumps in one view
-    # only (the settle search's lower end of another surface) goes back. 0: off.
-    fold_cross_r: float = 0.0
+    # only (the settle search's lower end of another surface) goes back. 0: off. Measured (bench movements
+    # --sequences 20, 640x480, against ad6162c): MR 65 -> 80 (s7 s10 s12), TMR 25 -> 30 (s8), IMR 65 -> 75
+    # (s11 s17), M 85, R 85 -> 90 (s12), TIR 50: 75 -> 82 of 120, none lost. Without fold_cross.py's
+    # pending rule 81 (IMR s1 lost: the two views' settle searches found the further curl 4 frames
+    # apart); that variant on held-out seeds 20-25: 29 -> 30 of 36 (MR s20), off-default (--noise 8
+    # --vary-look --distortion --principal-offset, seeds 0-2): 13 -> 13 of 18, the same rows. The
+    # colour wall (the real video) never runs it (fold_cross.active: dark background only).
+    fold_cross_r: float = 0.6
     # (with fold_cross_r) such a pair off the line with no agreed pair to go back to: the view whose
-    # point has no dark rounded end on its epipolar line in the other view takes the other's partner
+    # point has no dark rounded end on its epipolar line in the other view takes the other's partner.
+    # Off: on the failing seeds it fixed 2-D picks (TMR s13 ring right 20.7 -> 1.1 px, TMR s14 middle
+    # left 16.3 -> 1.4, TMR s0 ring right 10.3 -> 2.5) but only IMR s19 passed (TMR s0 then failed
+    # on the thumb, the others on joints); MR s5's true left tip is no dark end the search finds.
     fold_cross_repick: bool = False
     # beyond the paper ("refined"): the palm centre (and so the wrist point, §3.1's fifth point)
     # measured by matching the set-up silhouette of the lower palm and wrist (the hand mask,

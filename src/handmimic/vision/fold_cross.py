@@ -13,7 +13,9 @@ two points lay on each other's epipolar line (within ``fold_cross_r`` tip radii)
 keeps that agreement: when one view's point moves by more than ``fold_cross_r`` radii while the other
 view's stays within it and the pair leaves the line, the moved view's point and filter go back to
 where they were (the settle search found a lower end in one view only: a real further curl moves the
-tip in both). The check runs on the undistorted points, so it holds with lens distortion too.
+tip in both). A put-back point is remembered for ``_PENDING`` frames: when the other view then jumps
+onto its epipolar line, both take the new place (the two views' settle searches found the further
+curl a few frames apart: IMR seed 1, right view 4 frames before the left). The check runs on the undistorted points, so it holds with lens distortion too.
 
 :func:`repick` (``TrackerConfig.fold_cross_repick``, with ``fold_cross_r``): a pair off the line
 with no agreed pair to go back to (the second view's fold found off the first one's line, a finger
@@ -22,7 +24,17 @@ view -- a dark rounded end of the fold search's kind (``FingertipTracker._dark_t
 the finger, the finger's body above it) within ``fold_cross_r`` radii of its epipolar line, in a
 window around where its ray meets the hand's depth (the matcher's reference depth), triangulating
 within the hand's depth band. When only one view's point has a partner, the other view's point and
-filter move to that partner; when both or neither have one, nothing changes.
+filter move to that partner; when both or neither have one, nothing changes. Off by default (see
+TrackerConfig.fold_cross_repick for what it fixed on the failing seeds, and where the true tip is no
+dark end the search finds).
+
+Measured (``fold_cross_r`` 0.6, the default; ``bench movements --sequences 20`` against ad6162c):
+MR 65 -> 80, TMR 25 -> 30, IMR 65 -> 75, M 85, R 85 -> 90, TIR 50 %: 75 -> 82 of 120, none lost.
+Of the 48 failing seeds' last frames (the tuning list), 40 of 84 folded tips were >= 8 px off in
+exactly one view; 8 of those began as such a one-view jump off an agreed pair (this rule's cases: 7
+fixed in 2-D, M s6 then still fails on its PIP angle by 0.1 deg); the rest were never on one line
+(a one-view fold whose second view's fold landed elsewhere) or off in depth only (the neighbour's
+cap, the thumb: on the line, a wrong disparity).
 """
 
 from __future__ import annotations
@@ -32,6 +44,7 @@ import math
 import numpy as np
 
 LONG = ("index", "middle", "ring")
+_PENDING = 8  # frames a put-back jump waits for the other view's
 
 
 def _epi(rig, uv_l, uv_r) -> float:
@@ -151,28 +164,53 @@ def hold(left_tr, right_tr, left_res, right_res, rig, state: dict) -> list[str]:
         return out
     r = 0.5 * (left_tr.hand.radius + right_tr.hand.radius)
     tol = left_tr.cfg.fold_cross_r * r
+    pending = state.setdefault("_pending", {})
     for name in LONG:
         pl, pr = (left_res.points or {}).get(name), (right_res.points or {}).get(name)
         both = bool(left_tr.folded.get(name)) and bool(right_tr.folded.get(name))
         if not both or pl is None or pr is None:
             state.pop(name, None)
+            pending.pop(name, None)
             continue
         pl, pr = np.asarray(pl, float), np.asarray(pr, float)
         last = state.get(name)
         e = _epi(rig, pl, pr)
+        pend = pending.get(name, {})
         if e > tol and last is not None:
             ml, mr = math.hypot(*(pl - last[0])), math.hypot(*(pr - last[1]))
-            # one view jumped, the other held still: the jumped one goes back if that restores the line
+            # one view jumped, the other held still: the jumped one goes back if that restores the line,
+            # unless the other view's own jump, put back within the last _PENDING frames, meets it there
+            # (the two views' settle searches found the further curl a few frames apart)
             if ml > tol and mr <= tol and _epi(rig, last[0], pr) <= tol:
-                _set(left_tr, left_res, name, last[0])
-                pl, e = last[0], _epi(rig, last[0], pr)
-                out.append("left:" + name)
+                q = pend.get("right")
+                if q is not None and _epi(rig, pl, q[0]) <= tol:
+                    _set(right_tr, right_res, name, q[0])
+                    pr, e = q[0], _epi(rig, pl, q[0])
+                    pend.pop("right")
+                    out.append("right+:" + name)
+                else:
+                    pend["left"] = (pl.copy(), 0)
+                    _set(left_tr, left_res, name, last[0])
+                    pl, e = last[0], _epi(rig, last[0], pr)
+                    out.append("left:" + name)
             elif mr > tol and ml <= tol and _epi(rig, pl, last[1]) <= tol:
-                _set(right_tr, right_res, name, last[1])
-                pr, e = last[1], _epi(rig, pl, last[1])
-                out.append("right:" + name)
+                q = pend.get("left")
+                if q is not None and _epi(rig, q[0], pr) <= tol:
+                    _set(left_tr, left_res, name, q[0])
+                    pl, e = q[0], _epi(rig, q[0], pr)
+                    pend.pop("left")
+                    out.append("left+:" + name)
+                else:
+                    pend["right"] = (pr.copy(), 0)
+                    _set(right_tr, right_res, name, last[1])
+                    pr, e = last[1], _epi(rig, pl, last[1])
+                    out.append("right:" + name)
+        # a put-back proposal waits _PENDING frames for the other view
+        pend = {v: (q[0], q[1] + 1) for v, q in pend.items() if q[1] + 1 <= _PENDING}
+        pending[name] = pend
         if e <= tol:
             state[name] = (pl.copy(), pr.copy())
         else:
             state.pop(name, None)
+            pending.pop(name, None)
     return out
