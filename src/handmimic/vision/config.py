@@ -314,7 +314,10 @@ class TrackerConfig:
     # pending rule 81 (IMR s1 lost: the two views' settle searches found the further curl 4 frames
     # apart); that variant on held-out seeds 20-25: 29 -> 30 of 36 (MR s20), off-default (--noise 8
     # --vary-look --distortion --principal-offset, seeds 0-2): 13 -> 13 of 18, the same rows. The
-    # colour wall (the real video) never runs it (fold_cross.active: dark background only).
+    # colour wall (the real video) never runs it (fold_cross.active: dark background only). The other
+    # folding movements, seeds 0-9: TI 6, TM 5, IM 7, IR 10, TIM 4, TIMR 1 of 10 unchanged, CH 2 -> 1
+    # (s2 lost: the middle 22.9 mm off, not examined). Held-out seeds 20-25 with the pending rule:
+    # 29 -> 30 of 36, none lost.
     fold_cross_r: float = 0.6
     # (with fold_cross_r) such a pair off the line with no agreed pair to go back to: the view whose
     # point has no dark rounded end on its epipolar line in the other view takes the other's partner.

@@ -29,7 +29,8 @@ TrackerConfig.fold_cross_repick for what it fixed on the failing seeds, and wher
 dark end the search finds).
 
 Measured (``fold_cross_r`` 0.6, the default; ``bench movements --sequences 20`` against ad6162c):
-MR 65 -> 80, TMR 25 -> 30, IMR 65 -> 75, M 85, R 85 -> 90, TIR 50 %: 75 -> 82 of 120, none lost.
+MR 65 -> 80, TMR 25 -> 30, IMR 65 -> 75, M 85, R 85 -> 90, TIR 50 %: 75 -> 82 of 120, none lost;
+held-out seeds 20-25 29 -> 30 of 36; TI TM IM IR TIM TIMR x seeds 0-9 unchanged, CH 2 -> 1 of 10 (s2).
 Of the 48 failing seeds' last frames (the tuning list), 40 of 84 folded tips were >= 8 px off in
 exactly one view; 8 of those began as such a one-view jump off an agreed pair (this rule's cases: 7
 fixed in 2-D, M s6 then still fails on its PIP angle by 0.1 deg); the rest were never on one line
