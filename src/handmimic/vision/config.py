@@ -305,6 +305,22 @@ class TrackerConfig:
     # stereo_pick, run by the Pipeline). Off: measured (bench movements x seeds 0-19) TM 65 -> 25 %,
     # TI 55 -> 60, TIM 15 -> 10, TIMR 15 -> 10 (both views then agree on the occluder's outline)
     thumb_follow_stereo: bool = False
+    # beyond the paper ("refined", dark background): the thumb's cap re-found after a folding
+    # finger passed over it (handmimic.vision.thumb_refind: a thumb over the palm whose held point
+    # is a cap facing back or up moves to the best cap nearby facing across, inside the hand,
+    # newly arrived, seen two frames running). Off: measured (bench movements x seeds 0-19) TI 70
+    # -> 80 %, TM 55 -> 70, TIR 50 -> 45; held-out 20-25 TI/TM/TIR 67/50/67 -> 67/67/67;
+    # off-default TI/TM/TIR 67/67/33 -> 67/33/67; TR 100 -> 95 (numbers in the module docstring)
+    thumb_refind: bool = False
+    thumb_refind_palm_r: float = 2.0
+    thumb_refind_window_r: float = 8.0
+    thumb_refind_face: float = 0.5
+    thumb_refind_own_face: float = 0.0
+    thumb_refind_score: float = 0.45
+    thumb_refind_dist_w: float = 0.03
+    thumb_refind_inner_r: float = 0.8
+    thumb_refind_arrive: float = 0.1
+    thumb_refind_arrive_frames: int = 10
     # beyond the paper ("refined"): the palm centre (and so the wrist point, §3.1's fifth point)
     # measured by matching the set-up silhouette of the lower palm and wrist (the hand mask,
     # normalized correlation, translation only) within palm_search_r palm radii of its prediction,
@@ -655,6 +671,19 @@ class TrackerConfig:
             raise HandmimicError("tracker config: thumb_follow_score_w must be >= 0")
         if int(self.thumb_follow_tracks) != self.thumb_follow_tracks or self.thumb_follow_tracks < 1:
             raise HandmimicError("tracker config: thumb_follow_tracks must be an integer >= 1")
+        for name in ("thumb_refind_palm_r", "thumb_refind_window_r"):
+            if getattr(self, name) <= 0:
+                raise HandmimicError(f"tracker config: {name} must be > 0")
+        for name in ("thumb_refind_dist_w", "thumb_refind_inner_r", "thumb_refind_arrive"):
+            if getattr(self, name) < 0:
+                raise HandmimicError(f"tracker config: {name} must be >= 0")
+        for name in ("thumb_refind_face", "thumb_refind_own_face"):
+            if not -1.0 <= getattr(self, name) <= 1.0:
+                raise HandmimicError(f"tracker config: {name} must be in [-1, 1] (a cosine)")
+        if not 0.0 <= self.thumb_refind_score < 1.0:
+            raise HandmimicError("tracker config: thumb_refind_score must be in [0, 1)")
+        if int(self.thumb_refind_arrive_frames) != self.thumb_refind_arrive_frames or self.thumb_refind_arrive_frames < 1:
+            raise HandmimicError("tracker config: thumb_refind_arrive_frames must be an integer >= 1")
         if not 0.0 <= self.wall_thumb_fold_reach_min < self.wall_thumb_fold_reach_max:
             raise HandmimicError("tracker config: wall_thumb_fold_reach_min must be >= 0 and < wall_thumb_fold_reach_max")
         if self.wall_thumb_fold_low >= self.wall_thumb_fold_high:

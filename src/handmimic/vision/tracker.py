@@ -59,7 +59,7 @@ from dataclasses import dataclass, field
 import cv2
 import numpy as np
 
-from handmimic.vision import thumb, wall_identity
+from handmimic.vision import thumb, thumb_refind, wall_identity
 from handmimic.vision import outline_identity
 from handmimic.vision import strip_identity
 from handmimic.vision.associate import BIG, assign, gated_costs
@@ -628,6 +628,8 @@ class FingertipTracker:
             lost_tips = [k for k in TIPS if self.finger_lost[k]]  # a tip outside its sector
             if len(lost_tips) >= cfg.max_lost_tips:
                 return self._lose("tips lost: " + ",".join(lost_tips))
+        if cfg.thumb_refind and cfg.method == "refined" and self.bg.kind == "dark" and "thumb" in pos:
+            thumb_refind.apply(self, image, pos, palm_now)  # (thumb_refind: the cap after an occluder)
         res = ViewResult(self.frame, "tracking",
                          {k: None if self.finger_lost.get(k) else (float(pos[k][0]), float(pos[k][1])) for k in POINTS},
                          windows=windows, candidates=per_window, measured={k: measured[k] for k in POINTS},

@@ -1,0 +1,143 @@
+"""The thumb's cap re-found after a folding finger passes over it (``refined``, dark background,
+``thumb_refind``, beyond the paper; session 7).
+
+In TI / TM / TIR the thumb folds across the palm while a long finger folds over it: the thumb
+slides under the folded finger and its cap comes out on the finger's far (little-finger) side,
+plainly visible, facing across the palm. Both views' trackers stay on the occluder's outline
+(the folded finger's PIP knuckle, its side, the palm below it): 20-45 px off for the rest of the
+sequence (the 20-seed baseline's thumb failures TI 1/6/16/18, TM 3/5/11/12/16/17, TIR 3/4/6;
+in 10 of those 13 both views' thumb points are off, in TI 1 / TM 11 / TM 17 one view). Over
+the palm the true cap was among the four best half-rings (:func:`handmimic.vision.thumb.cap_tips`)
+of a window around it in 11 of 13 probed views, facing across the palm (its direction on the
+little finger's side >= 0.7), while the held point's cap faced up or back toward the thumb's
+root (the knuckle's top: the side product <= -0.7) in 7 of them.
+
+The geometric prior used: a thumb lying across the palm points across it (its cap faces the
+little finger's side). While the thumb's point lies over the palm (within
+``thumb_refind_palm_r`` palm radii of the palm centre) and its own cap faces elsewhere
+(side product < ``thumb_refind_face``, or no cap there), the caps within
+``thumb_refind_window_r`` tip radii that face across (>= ``thumb_refind_face``), lie on the
+hand mask, away from the other fingers' tips, and score >= ``thumb_refind_score`` are
+candidates; the best by score less ``thumb_refind_dist_w`` per tip radius of distance from the
+held point, found in two frames running within a tip radius, becomes the thumb's point (its
+filter is put there, at rest). Two more tests keep it off the palm's own features: a candidate
+at least ``thumb_refind_inner_r`` tip radii inside the hand mask (TM seed 0: without it the
+thumb jumped to the palm's outline on the little finger's side, 43 px off), and one whose grey
+patch (2 radii) changed by >= ``thumb_refind_arrive`` of the set-up contrast over the last
+``thumb_refind_arrive_frames`` frames (the thumb come there: TI seed 1's true cap 46-59 grey
+levels, TM seed 13's static palm crease 8.5, contrast ~185). The held point triggers the search
+only when it has a cap of its own within a tip radius facing back or up
+(side product < ``thumb_refind_own_face``; with "no cap there" as a trigger too, TIR seed 12's
+thumb, right while it swung blurred across the palm, was moved 31 px off).
+
+Off by default (measured with ``handmimic bench movements --sequences 20 --workers 2``, 640x480,
+against the session-7 start ad6162c): TI 70 -> 80 %, TM 55 -> 70, TIR 50 -> 45 (thumb fixed:
+TI 1/18, TM 5/11/12/17, TIR 4/6 (TIR 4 still fails on the middle), TI 6's thumb 37 -> 4.5 mm
+(its index still fails); newly failing: TIR 5 thumb 15.1 mm, TM 14 thumb 28.3 mm, TIR 18 index
+18.8 mm); held-out seeds 20-25: TI 67 -> 67, TM 50 -> 67, TIR 67 -> 67 (TI s22 and TM s22/s25
+fixed, TI s20 and TM s23 broken); off-default (``--sequences 3 --noise 8 --vary-look
+--distortion --principal-offset``): TI 67 -> 67, TM 67 -> 33 (s1 thumb 38.1 mm), TIR 33 -> 67;
+T 100 -> 100 %, TR 100 -> 95 (seed 1's thumb 33.3 mm) over seeds 0-19.
+Still failing with it: TI 16, TM 3 / 16 (both views on the occluder and the true cap not among
+the caps facing across, or seen only once), TIR 3 (the thumb lost in both views).
+Tried and dropped on the 13 baseline failures: no hand-mask margin (TM 0 broken), a 1.5-radius
+margin (the true caps lie near the dark gaps at the fingers' bases: all fixes lost), a window of
+6 radii / the palm test at 1.5 palm radii (TI 1 and TI 18's caps 5-6 radii away, the held
+points 1.6-1.8 palm radii from the palm centre: not reached).
+"""
+
+from __future__ import annotations
+
+import math
+
+import cv2
+import numpy as np
+
+from handmimic.vision import thumb
+from handmimic.vision.segment import hand_mask
+
+__all__ = ["apply"]
+
+_NEAR_R = 1.0  # the held point's own cap: the nearest within this many tip radii
+_OTHER_R = 1.5  # no candidate within this many tip radii of another finger's point
+
+
+def _side(tr) -> tuple[np.ndarray, np.ndarray]:
+    """The hand's "up" and its "across" (unit, toward the little finger's side), turned with the hand."""
+    from handmimic.vision.tracker import _rot
+    hand = tr.hand
+    up = _rot(hand.directions["middle"], tr._turn_est)
+    side = np.array([-up[1], up[0]])
+    if float((hand.tips["little"] - hand.tips["thumb"]) @ _rot(side, -tr._turn_est)) < 0:
+        side = -side
+    return up, side
+
+
+def apply(tr, image, pos: dict, palm: np.ndarray) -> bool:
+    """Re-find the thumb's cap (see the module docstring). ``pos``: each filter's corrected
+    position px (``pos["thumb"]`` is replaced in place on a re-find); ``palm``: the palm centre
+    px. Returns True when the thumb's point moved."""
+    cfg, hand = tr.cfg, tr.hand
+    r, R = hand.radius, hand.palm_radius
+    st = getattr(tr, "_thumb_refind", None)
+    if st is None or st.get("hand") is not hand:
+        st = tr._thumb_refind = {"hand": hand, "seen": None}
+    hist = st.setdefault("hist", [])
+    hist.append(image.copy())  # (a source may reuse its frame buffer)
+    del hist[:-(cfg.thumb_refind_arrive_frames + 1)]
+    p = np.asarray(pos["thumb"], float)
+    if tr.finger_lost["thumb"] or float(np.linalg.norm(p - palm)) > cfg.thumb_refind_palm_r * R:
+        st["seen"] = None
+        return False
+    _, side = _side(tr)
+    H, W = tr._shape
+    half = cfg.thumb_refind_window_r * r + 1.5 * r
+    win = (int(max(0, p[0] - half)), int(max(0, p[1] - half)),
+           int(min(W, p[0] + half + 1)), int(min(H, p[1] + half + 1)))
+    if win[2] - win[0] < 4 or win[3] - win[1] < 4:
+        return False
+    caps = thumb.cap_tips(tr, image, win, k=20, min_score=0.3)
+    own = [c for c in caps if math.hypot(*(c.uv - p)) <= _NEAR_R * r]
+    if not own or float(min(own, key=lambda c: math.hypot(*(c.uv - p))).direction @ side) >= cfg.thumb_refind_own_face:
+        st["seen"] = None
+        return False  # no cap at the held point (a tip moving, blurred), or one not facing back: the thumb's
+    m = hand_mask(image, tr.bg, win, hand.polarity) > 0
+    ks = int(2 * cfg.thumb_refind_inner_r * r) | 1
+    inner = cv2.erode(m.astype(np.uint8), np.ones((ks, ks), np.uint8)) > 0
+    others = [pos[k] for k in ("index", "middle", "ring", "little") if k in pos and not tr.finger_lost.get(k)]
+    best, best_v = None, -1e9
+    for c in caps:
+        d = math.hypot(*(c.uv - p))
+        if d <= _NEAR_R * r or d > cfg.thumb_refind_window_r * r or c.score < cfg.thumb_refind_score:
+            continue
+        if float(c.direction @ side) < cfg.thumb_refind_face:
+            continue
+        if any(math.hypot(*(c.uv - q)) < _OTHER_R * r for q in others):
+            continue
+        u, v = int(c.uv[0]) - win[0], int(c.uv[1]) - win[1]
+        if not (0 <= v < inner.shape[0] and 0 <= u < inner.shape[1] and inner[v, u]):
+            continue  # on or near the hand's outline (the palm's edge): no thumb lying over the palm
+        p0, p1 = thumb._patch(hist[0], c.uv, r), thumb._patch(image, c.uv, r)
+        arrive = float(np.abs(p1 - p0).mean()) if p0 is not None and p1 is not None else 0.0
+        if arrive < cfg.thumb_refind_arrive * hand.contrast:
+            continue  # the same there frames ago: a crease or edge of the palm, not the thumb come
+        v = c.score - cfg.thumb_refind_dist_w * d / r
+        if v > best_v:
+            best, best_v = c, v
+    if best is None:
+        st["seen"] = None
+        return False
+    if st["seen"] is None or math.hypot(*(best.uv - st["seen"])) > r:
+        st["seen"] = best.uv.copy()
+        return False
+    st["seen"] = None
+    kf = tr.filters["thumb"]
+    x = kf.kf.statePost.copy()
+    x[:2, 0] = best.uv.astype(np.float32)
+    x[2:4, 0] = 0.0
+    kf.kf.statePost = x
+    pos["thumb"] = best.uv.astype(np.float64).copy()
+    ts = getattr(tr, "_thumb", None)
+    if ts is not None:
+        ts["hyps"] = []  # the follow search starts again from the re-found cap
+    return True
