@@ -305,6 +305,16 @@ class TrackerConfig:
     # stereo_pick, run by the Pipeline). Off: measured (bench movements x seeds 0-19) TM 65 -> 25 %,
     # TI 55 -> 60, TIM 15 -> 10, TIMR 15 -> 10 (both views then agree on the occluder's outline)
     thumb_follow_stereo: bool = False
+    # thumb_follow_birth (session 7, None = off): a cap over the palm (a window of
+    # thumb_follow_birth_r palm radii around the palm centre) far from every track starts a
+    # new track costing this much (thumb.follow, thumb._births)
+    thumb_follow_birth: float | None = None
+    thumb_follow_birth_r: float = 1.5
+    thumb_follow_birth_frames: int = 6
+    thumb_follow_birth_arrive: float = 15.0
+    thumb_follow_birth_reach: float = 0.75
+    thumb_follow_birth_side: float | None = 0.0
+    thumb_follow_birth_inside: float = 1.0
     # beyond the paper ("refined"): the palm centre (and so the wrist point, §3.1's fifth point)
     # measured by matching the set-up silhouette of the lower palm and wrist (the hand mask,
     # normalized correlation, translation only) within palm_search_r palm radii of its prediction,
@@ -655,6 +665,14 @@ class TrackerConfig:
             raise HandmimicError("tracker config: thumb_follow_score_w must be >= 0")
         if int(self.thumb_follow_tracks) != self.thumb_follow_tracks or self.thumb_follow_tracks < 1:
             raise HandmimicError("tracker config: thumb_follow_tracks must be an integer >= 1")
+        if self.thumb_follow_birth is not None and self.thumb_follow_birth < 0:
+            raise HandmimicError("tracker config: thumb_follow_birth must be >= 0 or null (off)")
+        if not (self.thumb_follow_birth_r > 0 and self.thumb_follow_birth_reach > 0
+                and self.thumb_follow_birth_inside >= 0 and self.thumb_follow_birth_arrive >= 0):
+            raise HandmimicError("tracker config: thumb_follow_birth_r and thumb_follow_birth_reach must be > 0, "
+                                 "thumb_follow_birth_inside and thumb_follow_birth_arrive >= 0")
+        if int(self.thumb_follow_birth_frames) != self.thumb_follow_birth_frames or self.thumb_follow_birth_frames < 1:
+            raise HandmimicError("tracker config: thumb_follow_birth_frames must be an integer >= 1")
         if not 0.0 <= self.wall_thumb_fold_reach_min < self.wall_thumb_fold_reach_max:
             raise HandmimicError("tracker config: wall_thumb_fold_reach_min must be >= 0 and < wall_thumb_fold_reach_max")
         if self.wall_thumb_fold_low >= self.wall_thumb_fold_high:

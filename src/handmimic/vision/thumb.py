@@ -184,6 +184,11 @@ def follow(tr, image, preds: dict, vel: dict, palm: np.ndarray, proposals: dict[
         if c.edge_found and not c.rim and not any(math.hypot(*(c.uv - q.uv)) < 0.3 * r for q in cands):
             cands.append(c)
     up = _up(tr)
+    if cfg.thumb_follow_birth is not None:
+        cands = _birth_cands(tr, image, palm, cands)
+        hist = st.setdefault("hist", [])  # the last frames (grey), for the births' arrival test
+        hist.append(image if image.ndim == 2 else cv2.cvtColor(image, cv2.COLOR_BGR2GRAY))
+        del hist[:-(cfg.thumb_follow_birth_frames + 1)]
     others = [preds[k] for k in ("index", "middle", "ring", "little") if not tr.finger_lost[k]]
     cands = [c for c in cands
              if float((c.uv - palm) @ up) <= _REACH * hand.palm_radius  # the fingers' own rims
@@ -205,6 +210,9 @@ def follow(tr, image, preds: dict, vel: dict, palm: np.ndarray, proposals: dict[
             new.append(best)
     for h in hyps:
         new.append(_Hyp(h.pos + h.vel, _COAST_DECAY * h.vel, _DECAY * h.cost + _MISS))
+    if cfg.thumb_follow_birth is not None and (tr.folded.get("index") or tr.folded.get("middle")) \
+            and not tr.folded.get("ring"):
+        new += _births(tr, image, palm, up, cands, hyps, gate)
     new.sort(key=lambda h: h.cost)
     kept: list[_Hyp] = []
     for h in new:  # the cheapest of tracks that met
@@ -238,6 +246,103 @@ def follow(tr, image, preds: dict, vel: dict, palm: np.ndarray, proposals: dict[
     for k in [k for k, q in proposals.items() if k != "thumb" and math.hypot(*(q.uv - c.uv)) < 0.5 * r]:
         proposals.pop(k)
     proposals["thumb"] = c
+
+
+def _birth_cands(tr, image, palm: np.ndarray, cands: list[Candidate]) -> list[Candidate]:
+    """``cands`` and the caps over the palm (``thumb_follow_birth``): a window of
+    ``thumb_follow_birth_r`` palm radii around the predicted palm centre ``palm`` px, so that
+    a cap the tracks have left behind (or run ahead of) is still seen. Caps within 0.3 tip
+    radii of one in ``cands`` are not added twice."""
+    cfg, hand = tr.cfg, tr.hand
+    r = hand.radius
+    half = cfg.thumb_follow_birth_r * hand.palm_radius
+    H, W = tr._shape
+    win = (int(max(0, palm[0] - half)), int(max(0, palm[1] - half)),
+           int(min(W, palm[0] + half + 1)), int(min(H, palm[1] + half + 1)))
+    if win[2] - win[0] < 4 or win[3] - win[1] < 4:
+        return cands
+    out = list(cands)
+    for c in cap_tips(tr, image, win, k=2 * _PEAKS):
+        if not any(math.hypot(*(c.uv - q.uv)) < 0.3 * r for q in out):
+            out.append(c)
+    return out
+
+
+def _births(tr, image, palm: np.ndarray, up: np.ndarray, cands: list[Candidate], hyps: list[_Hyp],
+            gate: float) -> list[_Hyp]:
+    """New tracks (``thumb_follow_birth``, session 7, off by default): each cap of ``cands``
+    farther than ``gate`` px from every track's prediction starts a track at rest, costing
+    ``thumb_follow_birth`` plus its lack of score (as an extension's). :func:`follow` asks for
+    births only while the index or the middle is folded in this view and the ring is not (with
+    the ring folded the thumb lies under the folded fingers: :mod:`handmimic.hand.thumb_hidden`).
+
+    Why: without births a track lost in the crossing is never started again. TIM (tuning seeds
+    3/9/10/11/17/18/19, both views): the cap goes unseen for 2-4 frames while the index and
+    middle fold over its path, the tracks coast on and take the folded fingers' outlines
+    (TIM s3 left: 5 radii off from frame 33 on, the true cap found at 0.1-0.4 radii in frames
+    33-37 by a track-less candidate), and the thumb comes to rest, visible, at the ring's base.
+
+    A birth must look like the thumb's tip come to rest over the palm (each test removed a class
+    of wrong births, seen on TIM/T tuning seeds 0-19): its distance from the middle of wrist and
+    palm centre in ``wall_thumb_fold_reach_min`` .. ``thumb_follow_birth_reach`` of the open
+    hand's thumb reach (a thumb folded over the palm is flexed, its span shorter than the open
+    thumb's; above 0.75 the folded index's knuckle won: 0.77-0.88 against the true 0.48-0.69),
+    at least ``wall_thumb_fold_low`` palm radii above the palm centre, on the little finger's
+    side of it by ``thumb_follow_birth_side`` palm radii (the thumb's own half holds its body's
+    outline), with the hand mask all over the disc of ``thumb_follow_birth_inside`` tip radii,
+    and the patch there changed by ``thumb_follow_birth_arrive`` grey levels (mean absolute)
+    over ``thumb_follow_birth_frames`` frames (the thumb came there; a palm's crease did not).
+    Measured numbers: the key's comment in :class:`~handmimic.vision.config.TrackerConfig`."""
+    cfg, hand = tr.cfg, tr.hand
+    r, R = hand.radius, hand.palm_radius
+    sw = cfg.thumb_follow_score_w
+    base = palm + 0.5 * tr._wrist_offset  # the middle of wrist and palm centre
+    reach = float(np.linalg.norm(hand.tips["thumb"] - 0.5 * (hand.wrist + hand.palm_centre)))
+    side = _little_side(tr, up)
+    out = []
+    for c in cands:
+        if not all(math.hypot(*(c.uv - h.pos - h.vel)) > gate for h in hyps):
+            continue
+        d = float(np.linalg.norm(c.uv - base)) / max(reach, 1e-6)
+        if not (cfg.wall_thumb_fold_reach_min <= d <= cfg.thumb_follow_birth_reach
+                and float((c.uv - palm) @ up) >= cfg.wall_thumb_fold_low * R):
+            continue
+        if cfg.thumb_follow_birth_side is not None and float((c.uv - palm) @ side) < cfg.thumb_follow_birth_side * R:
+            continue
+        if not _inside(tr, image, c.uv, cfg.thumb_follow_birth_inside * r):
+            continue
+        hist = tr._thumb.get("hist") or []
+        if cfg.thumb_follow_birth_arrive > 0:
+            p0, p1 = (_patch(hist[0], c.uv, r), _patch(hist[-1], c.uv, r)) if len(hist) > 1 else (None, None)
+            if p0 is None or p1 is None or float(np.abs(p1 - p0).mean()) < cfg.thumb_follow_birth_arrive:
+                continue  # the same there frames ago: the palm's own outline, not the thumb come
+        if True:
+            s = c.score * (1.0 if c.rim else _PLAIN_W)
+            out.append(_Hyp(c.uv, np.zeros(2), cfg.thumb_follow_birth + sw * (_SCORE0 - s), c))
+    return out
+
+
+def _little_side(tr, up: np.ndarray) -> np.ndarray:
+    """The image direction across the palm toward the little finger (unit, normal to ``up``)."""
+    from handmimic.vision.tracker import _rot
+    hand = tr.hand
+    side = np.array([-up[1], up[0]])
+    if float((hand.tips["little"] - hand.tips["thumb"]) @ _rot(side, -tr._turn_est)) < 0:
+        side = -side
+    return side
+
+
+def _inside(tr, image, uv: np.ndarray, r: float) -> bool:
+    """Is the hand mask on all of the disc of one tip radius ``r`` around ``uv`` (a cap lying on
+    the hand, not on its outline)?"""
+    H, W = tr._shape
+    h = int(math.ceil(r))
+    x, y = int(round(uv[0])), int(round(uv[1]))
+    if x - h < 0 or y - h < 0 or x + h + 1 > W or y + h + 1 > H:
+        return False
+    m = hand_mask(image, tr.bg, (x - h, y - h, x + h + 1, y + h + 1), tr.hand.polarity) > 0
+    yy, xx = np.mgrid[-h:h + 1, -h:h + 1]
+    return bool(m[(xx * xx + yy * yy) <= r * r].all())
 
 
 _EPI_SIG_R = 0.25  # stereo_pick: an epipolar miss of this many tip radii costs 1
