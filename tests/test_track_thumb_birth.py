@@ -33,7 +33,7 @@ def _last_err(path, view: str, cfg: TrackerConfig) -> float:
 
 
 def test_thumb_birth_config_validated():
-    assert TrackerConfig().thumb_follow_birth is None  # off by default
+    assert TrackerConfig().thumb_follow_birth is None and not TrackerConfig().thumb_follow_birth_both  # off
     for bad in ({"thumb_follow_birth": -1.0}, {"thumb_follow_birth_r": 0.0}, {"thumb_follow_birth_reach": 0.0},
                 {"thumb_follow_birth_frames": 0}, {"thumb_follow_birth_frames": 1.5},
                 {"thumb_follow_birth_arrive": -1.0}, {"thumb_follow_birth_inside": -0.5}):

@@ -307,7 +307,15 @@ class TrackerConfig:
     thumb_follow_stereo: bool = False
     # thumb_follow_birth (session 7, None = off): a cap over the palm (a window of
     # thumb_follow_birth_r palm radii around the palm centre) far from every track starts a
-    # new track costing this much (thumb.follow, thumb._births)
+    # new track costing this much (thumb.follow, thumb._births; its tests in its docstring),
+    # while the index or middle is folded in this view and the ring is not (_both: the index
+    # AND the middle). Off: measured with 6.0 (bench movements, 640x480, against ad6162c),
+    # seeds 0-19: TIM 30 -> 45 % (the thumb fixed in seeds 3/8/9/10/17/18/19, broken in 7),
+    # T 100 -> 100, TI 70 -> 60 (seeds 14, 19: the thumb 26-31 mm), TM 55 -> 55; held-out
+    # seeds 20-25: TIM 50 -> 50, TI 67 -> 83, TM 50 -> 33 (seed 23), T 100, TIMR 0, CH 33
+    # unchanged; _both: TIM 30 -> 35, TI 70 -> 70. The births that win wrongly are caps of the
+    # palm's own outline (TI/TM) where a track was right; the remaining TIM thumbs are right in
+    # one view and wrong in the other (s11, s13) or lost in both (s5).
     thumb_follow_birth: float | None = None
     thumb_follow_birth_r: float = 1.5
     thumb_follow_birth_frames: int = 6
@@ -315,6 +323,7 @@ class TrackerConfig:
     thumb_follow_birth_reach: float = 0.75
     thumb_follow_birth_side: float | None = 0.0
     thumb_follow_birth_inside: float = 1.0
+    thumb_follow_birth_both: bool = False  # births only while the index AND the middle are folded
     # beyond the paper ("refined"): the palm centre (and so the wrist point, §3.1's fifth point)
     # measured by matching the set-up silhouette of the lower palm and wrist (the hand mask,
     # normalized correlation, translation only) within palm_search_r palm radii of its prediction,

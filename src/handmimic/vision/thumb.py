@@ -210,8 +210,9 @@ def follow(tr, image, preds: dict, vel: dict, palm: np.ndarray, proposals: dict[
             new.append(best)
     for h in hyps:
         new.append(_Hyp(h.pos + h.vel, _COAST_DECAY * h.vel, _DECAY * h.cost + _MISS))
-    if cfg.thumb_follow_birth is not None and (tr.folded.get("index") or tr.folded.get("middle")) \
-            and not tr.folded.get("ring"):
+    crossed = ((tr.folded.get("index") and tr.folded.get("middle")) if cfg.thumb_follow_birth_both
+               else (tr.folded.get("index") or tr.folded.get("middle")))
+    if cfg.thumb_follow_birth is not None and crossed and not tr.folded.get("ring"):
         new += _births(tr, image, palm, up, cands, hyps, gate)
     new.sort(key=lambda h: h.cost)
     kept: list[_Hyp] = []
