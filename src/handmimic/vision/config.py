@@ -311,8 +311,10 @@ class TrackerConfig:
     # while the index or middle is folded in this view and the ring is not (_both: the index
     # AND the middle). Off: measured with 6.0 (bench movements, 640x480, against ad6162c),
     # seeds 0-19: TIM 30 -> 45 % (the thumb fixed in seeds 3/8/9/10/17/18/19, broken in 7),
-    # T 100 -> 100, TI 70 -> 60 (seeds 14, 19: the thumb 26-31 mm), TM 55 -> 55; held-out
-    # seeds 20-25: TIM 50 -> 50, TI 67 -> 83, TM 50 -> 33 (seed 23), T 100, TIMR 0, CH 33
+    # T 100 -> 100, TI 70 -> 60 (seeds 14, 19: the thumb 26-31 mm), TM 55 -> 55, TIMR 20 ->
+    # 15 (seed 19), CH 15 -> 10 (births before the ring folds); held-out seeds 20-25: TIM 50 ->
+    # 50, TI 67 -> 83, TM 50 -> 33 (seed 23), T 100, TIMR 0, CH 33 unchanged; off-default
+    # (seeds 0-2, noise 8, other look and lens): TIM 0, TIMR 0, CH 0, T 100, TI 67, TM 67, all
     # unchanged; _both: TIM 30 -> 35, TI 70 -> 70. The births that win wrongly are caps of the
     # palm's own outline (TI/TM) where a track was right; the remaining TIM thumbs are right in
     # one view and wrong in the other (s11, s13) or lost in both (s5).
