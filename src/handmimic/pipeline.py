@@ -92,6 +92,13 @@ class PipelineConfig:
         20.2 -> 15.0 deg); off-default seeds 0-2 the same success (CH median 8.1 -> 6.4 deg, TIMR
         11.0 -> 7.6). ``palm_hold: prior`` 2/4/13/7 (TMR's palm 4.2 -> 4.7 deg), ``palm_min_tips: 2``
         3/5/8/4: off.
+    palm_fist_roll, palm_fist_min : while MapPalm holds (no tip in its fit) and at least
+        ``palm_fist_min`` (2) long fingers are folded, the held palm turns about the viewing ray
+        through the wrist by the folded tips' in-plane angle against the model's, at most
+        ``palm_fist_roll`` deg a frame (hand/fist_palm.py; None: off). Numbers in that module.
+    fold_pair_swap : two long fingers both views found folded whose right points, swapped, give
+        two-ray fold solves cheaper by more than this many mm^2 get them swapped
+        (hand/fist_pairs.py; None: off). Numbers in that module.
     ray_xyz : a tip without a stereo point that the IK solved on one view's camera
         ray (``IKConfig.ray_solve``) gets that solved tip as its ``xyz``, marked
         ``"source": "ray"`` (stereo points are ``"stereo"``); False leaves it null.
@@ -118,6 +125,9 @@ class PipelineConfig:
     palm_single: str = "full"
     palm_reach_mm: float | None = 8.0
     palm_hold: str = "last"
+    palm_fist_roll: float | None = None
+    palm_fist_min: int = 2
+    fold_pair_swap: float | None = None
     ray_xyz: bool = True
     thumb_hidden: bool = True
     tracker: Any = None
@@ -153,6 +163,12 @@ class PipelineConfig:
             raise ValueError("palm_reach_mm must be > 0 or null")
         if self.palm_hold not in ("last", "prior"):
             raise ValueError(f"palm_hold must be 'last' or 'prior', not {self.palm_hold!r}")
+        if self.palm_fist_roll is not None and not self.palm_fist_roll > 0:
+            raise ValueError("palm_fist_roll must be > 0 (deg per frame) or null")
+        if self.fold_pair_swap is not None and not self.fold_pair_swap >= 0:
+            raise ValueError("fold_pair_swap must be >= 0 (mm^2) or null")
+        if not 1 <= int(self.palm_fist_min) <= 3:
+            raise ValueError("palm_fist_min must be 1, 2 or 3")
 
     @classmethod
     def from_dict(cls, d: dict | None) -> "PipelineConfig":
@@ -182,6 +198,11 @@ class PipelineConfig:
                        palm_reach_mm=(None if d.get("palm_reach_mm", 8.0) is None
                                       else float(d.get("palm_reach_mm", 8.0))),
                        palm_hold=str(d.get("palm_hold", "last")),
+                       palm_fist_roll=(None if d.get("palm_fist_roll") is None
+                                       else float(d["palm_fist_roll"])),
+                       palm_fist_min=int(d.get("palm_fist_min", 2)),
+                       fold_pair_swap=(None if d.get("fold_pair_swap") is None
+                                       else float(d["fold_pair_swap"])),
                        ray_xyz=bool(d.get("ray_xyz", True)),
                        thumb_hidden=bool(d.get("thumb_hidden", True)),
                        tracker=TrackerConfig.from_dict(d.get("tracker") or {}),
@@ -313,6 +334,10 @@ class Pipeline:
         if self.palm is not None:
             # MapPalm leaves out the tips the trackers found folded (the earlier PalmTracker does not)
             palm = self.palm.update(xyz, folded) if getattr(self.palm, "uses_folded", False) else self.palm.update(xyz)
+            if self.config.palm_fist_roll is not None and getattr(self, "_fist_uv", None):
+                from handmimic.hand import fist_palm  # the held palm's roll from the folded tips' 2-D
+
+                palm = fist_palm.apply(self, palm, folded, self._fist_uv)
         rays = self._rays(uv_only) if uv_only else None
         res = self.solver.solve(xyz, palm=palm, rays=rays, depth_doubt=folded)
         return dict(res.joints), res.ray_tips
@@ -440,6 +465,15 @@ class Pipeline:
                     for p in fold & both:
                         if p in xyz and p not in uv_only and points[p]["left"] and points[p]["right"]:
                             uv_only[p] = {"left": points[p]["left"], "right": points[p]["right"]}
+                    if self.config.fold_pair_swap is not None and len(fold & both) >= 2:
+                        from handmimic.hand import fist_pairs  # two folded caps swapped in the right view
+
+                        for a, b in fist_pairs.swap_pairs(self, uv_only, fold & both, self.config.fold_pair_swap):
+                            points[a]["right"], points[b]["right"] = points[b]["right"], points[a]["right"]
+                if self.config.palm_fist_roll is not None:
+                    # both views' 2-D tips of the fingers the trackers found folded (hand/fist_palm.py)
+                    self._fist_uv = {p: {v: points[p][v] for v in ("left", "right") if points[p][v]}
+                                     for p in fold if p in ("index", "middle", "ring")}
                 human, ray_tips = self._solve_stereo(xyz, uv_only, fold)
             if self.config.ray_xyz:
                 for p, (view, tip) in ray_tips.items():
