@@ -15,6 +15,19 @@ score is the solve's own cost (the tip's squared distances to both rays plus the
 term, mm^2). The right points are swapped when that makes the pair's summed cost smaller by more
 than ``fold_pair_swap`` mm^2 and each finger's swapped cost is below its tracked one or small. The
 left view keeps the identities (the left tracker's labels name the fingers). Beyond the paper.
+
+Measured (``fold_pair_swap: 20``, bench movements, 640x480, seeds 0-19, against ad6162c): CH and
+TIMR the same verdicts (15 %, 20 %), CH s15's ring 16.4 mm / ring PIP 21.4 deg and TIMR s16's
+middle 40.7 mm / middle PIP 35.1 deg brought within 15 (each still fails on another part: the
+middle 17.3 mm, the thumb 27 mm); IMR, TMR, TIM the same verdicts (65, 25, 30 %), TMR s13's middle
+15.3 -> 23.8 mm: the ring's right point was a wrong pick 21 px off (not a swap), and swapping moved
+the middle's good right point onto it (4 -> 13 px off). The cost cannot see an error along the
+epipolar line that a folded posture absorbs; requiring both tracked costs above the margin still
+swapped TMR s13. Held-out seeds 20-25 (CH TIMR IMR TMR TIM): the same verdicts, TMR s23's middle
+21.6 mm / PIP 16.3 deg brought within 15; off-default (``--noise 8 --vary-look --distortion
+--principal-offset``, seeds 0-2, the same five): TIMR 0 -> 33 % (s2, middle PIP 15.6 deg), none
+lost. Off: no sequence of the 20-seed table won; worth trying on the merged tree, whose folded
+tips' 2-D differs.
 """
 
 from __future__ import annotations

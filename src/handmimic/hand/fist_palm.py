@@ -1,24 +1,35 @@
-"""The palm's roll in the fist, from the folded tips' image positions (``PipelineConfig.palm_fist_roll``).
+"""The palm's roll in the fist, from the folded tips' image positions (``PipelineConfig.palm_fist_roll``,
+off by default).
 
 Why (session 7, issue 6): once the long fingers are folded no tip enters MapPalm's fit
 (:class:`~handmimic.hand.palm.MapPalm`: folded tips are left out, a closed tip is gated out) and
 the palm's orientation is held at the last fit's. A hand that turns while it closes (the renderer's
-drift: up to +-6 deg per axis, during the closing) keeps that turn unseen: with the trackers' 2-D
-replaced by the truth, CH and TIMR pass 21 of 40 with MapPalm's palm, 38 of 40 with the true palm,
-and 35 of 40 (CH s0-19 14+, TIMR ...) with only the true palm's turn about the camera's z axis
-(the roll in the image plane) -- the component a fist shows best: the folded tips turn with the
-palm about the wrist in both images, and a folded tip's flexion moves it along its finger, toward
-the wrist, not around it (the middle's MCP-AA is fixed at 0, and the index/ring hold theirs while
-their tip projects near the root: ``IKConfig.aa_min_radius``).
+drift: up to +-6 deg per axis, during the closing) keeps that turn unseen. Measured (CH + TIMR,
+seeds 0-19, last frame, diagnostic script that swaps in the renderer's values): with the trackers'
+2-D replaced by the truth, 21 of 40 pass with MapPalm's palm (CH 11, TIMR 10), 38 with the true palm
+pose, 36 with the true rotation and MapPalm's origin, 29 with only the true turn about the camera's
+z axis (the in-plane roll); with the trackers' own 2-D, 7 of 40 (CH 3, TIMR 4) and 13 with the true
+rotation (CH 4, TIMR 9). So the palm is the fist's largest 3-D/IK cost once the 2-D is right.
 
-What: while MapPalm holds (no tip in its fit) and at least ``min_fingers`` of index, middle, ring
-are flagged folded with a 2-D point, the previous frame's solved postures (the solver's warm
-start) are placed in the held palm, projected into each view with a 2-D point, and the in-plane
-angle about the wrist's image point between each model tip and its tracked point is taken
-(Procrustes over the (finger, view) pairs, pairs more than ``outlier_deg`` from the median left
-out: a neighbour's cap picked in one view). The palm turns by that angle (at most ``max_step_deg``
-a frame) about the left camera's ray through the wrist point, and MapPalm holds the turned
-orientation. Beyond the paper (its §4.1 palm comes from the open hand only).
+What: while MapPalm holds (no tip in its fit) and at least ``palm_fist_min`` of index, middle, ring
+are flagged folded with a 2-D point, the previous frame's solved flexions (MCP-AA taken as 0) are
+placed in the held palm, projected into each view with a 2-D point, and the in-plane angle about
+the wrist's image point between each model tip and its tracked point is taken (Procrustes over the
+(finger, view) pairs, pairs more than ``outlier_deg`` from the median left out: a neighbour's cap
+picked in one view). The palm turns by that angle (at most ``palm_fist_roll`` deg a frame) about the
+left camera's ray through the wrist point, and MapPalm holds the turned orientation. Beyond the
+paper (its §4.1 palm comes from the open hand only).
+
+Why it is off: the IK absorbs the turn. Each folded finger has 3 joints for its tip's 3 numbers, so
+under a palm 5 deg off (CH s0, truth 2-D) the solved fingers already put their tips within 0.1-0.3
+deg (in-plane) of the tracked points, and with the trackers' 2-D the per-finger angles disagree by
+3-13 deg (one-view picks). ``palm_fist_roll: 1.0``, CH + TIMR seeds 0-19: trackers' 2-D 7 -> 9 of 40
+(won CH s3, s18, TIMR s0; lost CH s2), truth 2-D 21 -> 23; not shown on held-out seeds. Tried and
+dropped: turning the held palm (camera y and z, coordinate descent, prior toward the calibrated
+orientation) to minimise the folded fingers' two-ray fold cost (:meth:`HandSolver._solve_fold_stereo`'s
+cost): 7 -> 7 of 40 (CH 2, TIMR 5), truth 2-D 21 -> 23; a constructed fist exactly at the fold
+prior's posture with the palm turned 4 deg about y was not turned back at all (the fingers absorb
+it for < 1 mm^2 of cost), and all three axes drifted 17 deg in pitch (CH s0).
 """
 
 from __future__ import annotations
