@@ -193,6 +193,12 @@ class IKConfig:
     # calibration (frame 9) and 8-13 mm (mostly depth, too far) in the fist (frame 44 on), so the model's
     # MCP-to-tip distance is 44-54 mm where the truth's is 52-64 mm (same segment lengths to 0.3 mm).
     fold_stereo_mm_per_rad: float | None = 10.0
+    # the fold prior's weight grows with the two rays' own disagreement (:meth:`HandSolver._fold_miss_weight`,
+    # session 7): k_eff = fold_stereo_mm_per_rad * sqrt(1 + (miss / fold_stereo_miss_mm)^2), miss the
+    # distance (mm) at which the two views' rays pass each other. A right point off the epipolar line
+    # by e px says the 2-D points are e px off, and the disparity (along the line) is as likely off by as
+    # much: the two-ray depth is then worth less against the folded posture. None: off (the fixed weight).
+    fold_stereo_miss_mm: float | None = None
     extra: dict = field(default_factory=dict)
 
     def __post_init__(self):
@@ -217,6 +223,8 @@ class IKConfig:
                 raise HandmimicError(f"ik config: {k} must be > 0 or null, got {v!r}")
         if self.fold_prior is not None and not 0 <= self.fold_prior <= 1:
             raise HandmimicError(f"ik config: fold_prior must be in [0, 1] or null, got {self.fold_prior!r}")
+        if self.fold_stereo_miss_mm is not None and not self.fold_stereo_miss_mm > 0:
+            raise HandmimicError(f"ik config: fold_stereo_miss_mm must be > 0 or null, got {self.fold_stereo_miss_mm!r}")
         if self.fold_stereo_mm_per_rad is not None and not self.fold_stereo_mm_per_rad > 0:
             raise HandmimicError(f"ik config: fold_stereo_mm_per_rad must be > 0 or null, got {self.fold_stereo_mm_per_rad!r}")
         if not self.fold_prior_mm_per_rad > 0:
@@ -1108,6 +1116,8 @@ class HandSolver:
         local = self._rays_to_root(f, rays, w)
         if len(local) != 2:
             return None
+        if self.config.fold_stereo_miss_mm is not None:
+            wf *= self._fold_miss_weight(local)
         prev = self._prev[f]
 
         best = None
@@ -1133,6 +1143,20 @@ class HandSolver:
         tip = self._tip_root(f, q)
         own = math.sqrt(max(_ray_dist2(tip, r) for r in local.values()))
         return q, own, min(its, self.config.max_iterations), "both", self._from_root(f, tip, w)
+
+    def _fold_miss_weight(self, local: dict) -> float:
+        """The factor 1 + (miss / ``fold_stereo_miss_mm``)^2 on the fold prior's squared weight in
+        :meth:`_solve_fold_stereo`; miss (mm) the closest distance between the two rays of ``local``
+        (view -> (origin, unit direction), any one frame). Parallel rays: their distance apart."""
+        (o1, d1), (o2, d2) = list(local.values())[:2]
+        w0 = (o1[0] - o2[0], o1[1] - o2[1], o1[2] - o2[2])
+        cx, cy, cz = d1[1] * d2[2] - d1[2] * d2[1], d1[2] * d2[0] - d1[0] * d2[2], d1[0] * d2[1] - d1[1] * d2[0]
+        n = math.sqrt(cx * cx + cy * cy + cz * cz)
+        if n > 1e-9:
+            miss = abs(w0[0] * cx + w0[1] * cy + w0[2] * cz) / n
+        else:
+            miss = math.sqrt(_ray_dist2(o1, (o2, d2)))
+        return 1.0 + (miss / self.config.fold_stereo_miss_mm) ** 2
 
     def _rays_to_root(self, f, rays: dict, w) -> dict:
         """view -> (origin, unit direction) of each well-formed camera ray of ``rays`` in finger
