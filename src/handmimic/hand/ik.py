@@ -198,6 +198,22 @@ class IKConfig:
     # distance (mm) at which the two views' rays pass each other. A right point off the epipolar line
     # by e px says the 2-D points are e px off, and the disparity (along the line) is as likely off by as
     # much: the two-ray depth is then worth less against the folded posture. None: off (the fixed weight).
+    # Why (session 7, /tmp/s7/foldik/oracle.py): with the truth's 2-D points in place of the trackers' the
+    # near-threshold joint failures all pass (TIR 14/15/16, TMR 4/6/8/15, IMR 7/9, MR 10, M 6, R 9; IR 12
+    # passes with the truth's 3-D), so they come from folded tips' 2-D points a few px off (median 1.5-7 px,
+    # 2-4 px of it toward the knuckle in both views), not from the IK or the calibration. A right point
+    # 3-5 px off the epipolar line went with 3-5 px of disparity error (IR s12 index: 3.8 px off the line,
+    # 2.9 px of disparity, stereo depth +19 mm, PIP +16 deg; TIR s14 index 3.3 / 4.8 px, -25 mm, -16 deg),
+    # while right points found along the line (miss 0) mostly carry a good depth that a stronger fixed
+    # prior moves off (MR s1, TMR s1, TIMR s1 middle: the fixed weight 10 already pulls them 10-24 mm).
+    # Measured with 1.5 (bench movements, 640x480, vs ad6162c): seeds 0-19 TIR 50 -> 60 % (s7, s14 pass),
+    # TMR 25, IMR 65, MR 65 % unchanged (43 -> 45 of 80; no sequence lost); held-out seeds 20-25, TIR TMR
+    # IMR MR IR IM TIM TIMR CH: 31 -> 31 of 54; off-default (--noise 8 --vary-look --distortion
+    # --principal-offset, seeds 0-2) the same 9 movements 12 -> 12 of 27. The sequences left at 1.5 of the
+    # rendered fold cases (IM IMR IR MR TIM TIR TMR, 104): 47 -> 50 (IR s12 passes); 3 mm: 49; 1.5 with
+    # fold_stereo_mm_per_rad 7 (weaker at miss 0): 48 (IM s1 lost). The 3-D p95 and joint median of the
+    # fold movements do not move (TIR 32.7 mm / 0.59 deg, IMR 31.6 / 3.36 -> 3.44): their p95 comes from
+    # mid-movement frames with gross 2-D picks, which this leaves to the trackers.
     fold_stereo_miss_mm: float | None = None
     extra: dict = field(default_factory=dict)
 
