@@ -197,7 +197,8 @@ class IKConfig:
     # session 7): k_eff = fold_stereo_mm_per_rad * sqrt(1 + (miss / fold_stereo_miss_mm)^2), miss the
     # distance (mm) at which the two views' rays pass each other. A right point off the epipolar line
     # by e px says the 2-D points are e px off, and the disparity (along the line) is as likely off by as
-    # much: the two-ray depth is then worth less against the folded posture. None: off (the fixed weight).
+    # much: the two-ray depth is then worth less against the folded posture. On at 1.5 (session 7); None:
+    # off (the fixed weight, as before).
     # Why (session 7, /tmp/s7/foldik/oracle.py): with the truth's 2-D points in place of the trackers' the
     # near-threshold joint failures all pass (TIR 14/15/16, TMR 4/6/8/15, IMR 7/9, MR 10, M 6, R 9; IR 12
     # passes with the truth's 3-D), so they come from folded tips' 2-D points a few px off (median 1.5-7 px,
@@ -209,12 +210,13 @@ class IKConfig:
     # Measured with 1.5 (bench movements, 640x480, vs ad6162c): seeds 0-19 TIR 50 -> 60 % (s7, s14 pass),
     # TMR 25, IMR 65, MR 65 % unchanged (43 -> 45 of 80; no sequence lost); held-out seeds 20-25, TIR TMR
     # IMR MR IR IM TIM TIMR CH: 31 -> 31 of 54; off-default (--noise 8 --vary-look --distortion
-    # --principal-offset, seeds 0-2) the same 9 movements 12 -> 12 of 27. The sequences left at 1.5 of the
+    # --principal-offset, seeds 0-2) the same 9 movements 12 -> 12 of 27; seeds 0-19 TIMR 20 -> 20 %, CH 15
+    # -> 20 % (s19 passes; CH s0/s7 ring 26/33 -> 18/20 mm, TIMR s16 middle 41 -> 24 mm). The sequences left at 1.5 of the
     # rendered fold cases (IM IMR IR MR TIM TIR TMR, 104): 47 -> 50 (IR s12 passes); 3 mm: 49; 1.5 with
     # fold_stereo_mm_per_rad 7 (weaker at miss 0): 48 (IM s1 lost). The 3-D p95 and joint median of the
     # fold movements do not move (TIR 32.7 mm / 0.59 deg, IMR 31.6 / 3.36 -> 3.44): their p95 comes from
     # mid-movement frames with gross 2-D picks, which this leaves to the trackers.
-    fold_stereo_miss_mm: float | None = None
+    fold_stereo_miss_mm: float | None = 1.5
     extra: dict = field(default_factory=dict)
 
     def __post_init__(self):
