@@ -211,7 +211,8 @@ class IKConfig:
     # TMR 25, IMR 65, MR 65 % unchanged (43 -> 45 of 80; no sequence lost); held-out seeds 20-25, TIR TMR
     # IMR MR IR IM TIM TIMR CH: 31 -> 31 of 54; off-default (--noise 8 --vary-look --distortion
     # --principal-offset, seeds 0-2) the same 9 movements 12 -> 12 of 27; seeds 0-19 TIMR 20 -> 20 %, CH 15
-    # -> 20 % (s19 passes; CH s0/s7 ring 26/33 -> 18/20 mm, TIMR s16 middle 41 -> 24 mm). The sequences left at 1.5 of the
+    # -> 20 % (s19 passes; CH s0/s7 ring 26/33 -> 18/20 mm, TIMR s16 middle 41 -> 24 mm); IR 90 -> 95 (s12),
+    # TM 55 -> 60 (s1), IM TIM M R TI unchanged: 13 movements 150 -> 155 of 260. The sequences left at 1.5 of the
     # rendered fold cases (IM IMR IR MR TIM TIR TMR, 104): 47 -> 50 (IR s12 passes); 3 mm: 49; 1.5 with
     # fold_stereo_mm_per_rad 7 (weaker at miss 0): 48 (IM s1 lost). The 3-D p95 and joint median of the
     # fold movements do not move (TIR 32.7 mm / 0.59 deg, IMR 31.6 / 3.36 -> 3.44): their p95 comes from
