@@ -193,6 +193,31 @@ class IKConfig:
     # calibration (frame 9) and 8-13 mm (mostly depth, too far) in the fist (frame 44 on), so the model's
     # MCP-to-tip distance is 44-54 mm where the truth's is 52-64 mm (same segment lengths to 0.3 mm).
     fold_stereo_mm_per_rad: float | None = 10.0
+    # the fold prior's weight grows with the two rays' own disagreement (:meth:`HandSolver._fold_miss_weight`,
+    # session 7): k_eff = fold_stereo_mm_per_rad * sqrt(1 + (miss / fold_stereo_miss_mm)^2), miss the
+    # distance (mm) at which the two views' rays pass each other. A right point off the epipolar line
+    # by e px says the 2-D points are e px off, and the disparity (along the line) is as likely off by as
+    # much: the two-ray depth is then worth less against the folded posture. On at 1.5 (session 7); None:
+    # off (the fixed weight, as before).
+    # Why (session 7, /tmp/s7/foldik/oracle.py): with the truth's 2-D points in place of the trackers' the
+    # near-threshold joint failures all pass (TIR 14/15/16, TMR 4/6/8/15, IMR 7/9, MR 10, M 6, R 9; IR 12
+    # passes with the truth's 3-D), so they come from folded tips' 2-D points a few px off (median 1.5-7 px,
+    # 2-4 px of it toward the knuckle in both views), not from the IK or the calibration. A right point
+    # 3-5 px off the epipolar line went with 3-5 px of disparity error (IR s12 index: 3.8 px off the line,
+    # 2.9 px of disparity, stereo depth +19 mm, PIP +16 deg; TIR s14 index 3.3 / 4.8 px, -25 mm, -16 deg),
+    # while right points found along the line (miss 0) mostly carry a good depth that a stronger fixed
+    # prior moves off (MR s1, TMR s1, TIMR s1 middle: the fixed weight 10 already pulls them 10-24 mm).
+    # Measured with 1.5 (bench movements, 640x480, vs ad6162c): seeds 0-19 TIR 50 -> 60 % (s7, s14 pass),
+    # TMR 25, IMR 65, MR 65 % unchanged (43 -> 45 of 80; no sequence lost); held-out seeds 20-25, TIR TMR
+    # IMR MR IR IM TIM TIMR CH: 31 -> 31 of 54; off-default (--noise 8 --vary-look --distortion
+    # --principal-offset, seeds 0-2) the same 9 movements 12 -> 12 of 27; seeds 0-19 TIMR 20 -> 20 %, CH 15
+    # -> 20 % (s19 passes; CH s0/s7 ring 26/33 -> 18/20 mm, TIMR s16 middle 41 -> 24 mm); IR 90 -> 95 (s12),
+    # TM 55 -> 60 (s1), IM TIM M R TI unchanged: 13 movements 150 -> 155 of 260. The sequences left at 1.5 of the
+    # rendered fold cases (IM IMR IR MR TIM TIR TMR, 104): 47 -> 50 (IR s12 passes); 3 mm: 49; 1.5 with
+    # fold_stereo_mm_per_rad 7 (weaker at miss 0): 48 (IM s1 lost). The 3-D p95 and joint median of the
+    # fold movements do not move (TIR 32.7 mm / 0.59 deg, IMR 31.6 / 3.36 -> 3.44): their p95 comes from
+    # mid-movement frames with gross 2-D picks, which this leaves to the trackers.
+    fold_stereo_miss_mm: float | None = 1.5
     extra: dict = field(default_factory=dict)
 
     def __post_init__(self):
@@ -217,6 +242,8 @@ class IKConfig:
                 raise HandmimicError(f"ik config: {k} must be > 0 or null, got {v!r}")
         if self.fold_prior is not None and not 0 <= self.fold_prior <= 1:
             raise HandmimicError(f"ik config: fold_prior must be in [0, 1] or null, got {self.fold_prior!r}")
+        if self.fold_stereo_miss_mm is not None and not self.fold_stereo_miss_mm > 0:
+            raise HandmimicError(f"ik config: fold_stereo_miss_mm must be > 0 or null, got {self.fold_stereo_miss_mm!r}")
         if self.fold_stereo_mm_per_rad is not None and not self.fold_stereo_mm_per_rad > 0:
             raise HandmimicError(f"ik config: fold_stereo_mm_per_rad must be > 0 or null, got {self.fold_stereo_mm_per_rad!r}")
         if not self.fold_prior_mm_per_rad > 0:
@@ -1108,6 +1135,8 @@ class HandSolver:
         local = self._rays_to_root(f, rays, w)
         if len(local) != 2:
             return None
+        if self.config.fold_stereo_miss_mm is not None:
+            wf *= self._fold_miss_weight(local)
         prev = self._prev[f]
 
         best = None
@@ -1133,6 +1162,20 @@ class HandSolver:
         tip = self._tip_root(f, q)
         own = math.sqrt(max(_ray_dist2(tip, r) for r in local.values()))
         return q, own, min(its, self.config.max_iterations), "both", self._from_root(f, tip, w)
+
+    def _fold_miss_weight(self, local: dict) -> float:
+        """The factor 1 + (miss / ``fold_stereo_miss_mm``)^2 on the fold prior's squared weight in
+        :meth:`_solve_fold_stereo`; miss (mm) the closest distance between the two rays of ``local``
+        (view -> (origin, unit direction), any one frame). Parallel rays: their distance apart."""
+        (o1, d1), (o2, d2) = list(local.values())[:2]
+        w0 = (o1[0] - o2[0], o1[1] - o2[1], o1[2] - o2[2])
+        cx, cy, cz = d1[1] * d2[2] - d1[2] * d2[1], d1[2] * d2[0] - d1[0] * d2[2], d1[0] * d2[1] - d1[1] * d2[0]
+        n = math.sqrt(cx * cx + cy * cy + cz * cz)
+        if n > 1e-9:
+            miss = abs(w0[0] * cx + w0[1] * cy + w0[2] * cz) / n
+        else:
+            miss = math.sqrt(_ray_dist2(o1, (o2, d2)))
+        return 1.0 + (miss / self.config.fold_stereo_miss_mm) ** 2
 
     def _rays_to_root(self, f, rays: dict, w) -> dict:
         """view -> (origin, unit direction) of each well-formed camera ray of ``rays`` in finger
