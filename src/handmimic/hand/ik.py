@@ -218,6 +218,16 @@ class IKConfig:
     # fold movements do not move (TIR 32.7 mm / 0.59 deg, IMR 31.6 / 3.36 -> 3.44): their p95 comes from
     # mid-movement frames with gross 2-D picks, which this leaves to the trackers.
     fold_stereo_miss_mm: float | None = 1.5
+    # the fold prior's centre moves toward the finger's own stereo posture when the two rays meet
+    # (:meth:`HandSolver._fold_own_centre`, session 7 round 2): the targets of ``fold_prior`` (0.85 of
+    # the limits, PIP ~93.5 deg) become t + a (q_own - t), a = fold_stereo_own / (1 + (miss / s)^2),
+    # s = ``fold_stereo_miss_mm`` (1.5 mm where that is None),
+    # q_own the posture (eq. 7, :meth:`_Long.solve`) of the point where the two views' rays pass nearest
+    # each other, miss their distance apart (mm). Fingers that end less folded than the fixed target
+    # (truth PIP 80-85 deg: TMR s1, TIMR s2/s15, TIM s5 middle) and right points found on the epipolar
+    # line (miss ~0: MR s1, TMR s1, TIMR s1 middle) keep their own fold; a wide miss leaves the fixed
+    # centre. None: off (the fixed centre, as before).
+    fold_stereo_own: float | None = None
     extra: dict = field(default_factory=dict)
 
     def __post_init__(self):
@@ -244,6 +254,8 @@ class IKConfig:
             raise HandmimicError(f"ik config: fold_prior must be in [0, 1] or null, got {self.fold_prior!r}")
         if self.fold_stereo_miss_mm is not None and not self.fold_stereo_miss_mm > 0:
             raise HandmimicError(f"ik config: fold_stereo_miss_mm must be > 0 or null, got {self.fold_stereo_miss_mm!r}")
+        if self.fold_stereo_own is not None and not 0 < self.fold_stereo_own <= 1:
+            raise HandmimicError(f"ik config: fold_stereo_own must be in (0, 1] or null, got {self.fold_stereo_own!r}")
         if self.fold_stereo_mm_per_rad is not None and not self.fold_stereo_mm_per_rad > 0:
             raise HandmimicError(f"ik config: fold_stereo_mm_per_rad must be > 0 or null, got {self.fold_stereo_mm_per_rad!r}")
         if not self.fold_prior_mm_per_rad > 0:
@@ -1138,6 +1150,8 @@ class HandSolver:
         if self.config.fold_stereo_miss_mm is not None:
             wf *= self._fold_miss_weight(local)
         prev = self._prev[f]
+        if self.config.fold_stereo_own is not None:
+            tm, tp = self._fold_own_centre(f, local, tm, tp, prev)
 
         best = None
         its = 0
@@ -1176,6 +1190,33 @@ class HandSolver:
         else:
             miss = math.sqrt(_ray_dist2(o1, (o2, d2)))
         return 1.0 + (miss / self.config.fold_stereo_miss_mm) ** 2
+
+    def _fold_own_centre(self, f, local: dict, tm: float, tp: float, prev) -> tuple[float, float]:
+        """The fold prior's (MCP, PIP) centre (rad) for :meth:`_solve_fold_stereo` with
+        ``IKConfig.fold_stereo_own``: the fixed targets ``tm``, ``tp`` moved toward the posture of
+        the point where the two rays of ``local`` (view -> (origin, unit direction), finger ``f``'s root
+        frame) pass nearest each other by a = fold_stereo_own / (1 + (miss / s)^2), miss their
+        distance apart (mm), s = ``fold_stereo_miss_mm`` (1.5 where None). Parallel rays or a point behind either camera: the fixed targets."""
+        (o1, d1), (o2, d2) = list(local.values())[:2]
+        w0 = (o1[0] - o2[0], o1[1] - o2[1], o1[2] - o2[2])
+        b = d1[0] * d2[0] + d1[1] * d2[1] + d1[2] * d2[2]
+        den = 1.0 - b * b
+        if den < 1e-9:
+            return tm, tp
+        dd = d1[0] * w0[0] + d1[1] * w0[1] + d1[2] * w0[2]
+        e = d2[0] * w0[0] + d2[1] * w0[1] + d2[2] * w0[2]
+        s1 = (b * e - dd) / den
+        s2 = (e - b * dd) / den
+        if s1 <= 0 or s2 <= 0:
+            return tm, tp
+        p1 = (o1[0] + s1 * d1[0], o1[1] + s1 * d1[1], o1[2] + s1 * d1[2])
+        p2 = (o2[0] + s2 * d2[0], o2[1] + s2 * d2[1], o2[2] + s2 * d2[2])
+        miss = math.sqrt(sum((p1[i] - p2[i]) ** 2 for i in range(3)))
+        mid = tuple(0.5 * (p1[i] + p2[i]) for i in range(3))
+        _, m, qp, _, _ = self._long[f].solve(mid, prev)
+        scale = self.config.fold_stereo_miss_mm or 1.5
+        a = self.config.fold_stereo_own / (1.0 + (miss / scale) ** 2)
+        return tm + a * (m - tm), tp + a * (qp - tp)
 
     def _rays_to_root(self, f, rays: dict, w) -> dict:
         """view -> (origin, unit direction) of each well-formed camera ray of ``rays`` in finger
