@@ -227,6 +227,16 @@ class IKConfig:
     # (truth PIP 80-85 deg: TMR s1, TIMR s2/s15, TIM s5 middle) and right points found on the epipolar
     # line (miss ~0: MR s1, TMR s1, TIMR s1 middle) keep their own fold; a wide miss leaves the fixed
     # centre. None: off (the fixed centre, as before).
+    # Off: it loses (session 7 round 2, 5f330fb + this key, /tmp/s7/foldik/evalset.py on the rendered
+    # /tmp/s6 cases of /tmp/s7/foldik/all.txt: CH TMR TIMR IMR seeds 0-19, TIR MR IR TIM IM subsets, 144):
+    # 0.5: 64 -> 62 passed (TMR s1, IMR s16 pass; CH s19, IM s1, TIMR s6, TIR s7 lost); p95 mm / joint
+    # median deg TMR 29.4 / 0.42 -> 29.4 / 0.43, TIMR 33.8 / 5.93 -> 34.2 / 6.21, IMR 31.6 / 3.37 -> 31.6 /
+    # 3.24, TIR 33.6 / 0.58 -> 34.1 / 0.65, CH 35.0 / 5.80 -> 35.1 / 6.02; held-out seeds 20-25 (CH IMR
+    # TIMR TMR, 24) 12 -> 12. On 39 of them 0.25: 19 -> 17, 0.5: 18, 1.0: 18 (IM s1, TIR s7 lost at every
+    # share; TMR s1 passes from 0.5). Why: rays that meet do not say the depth is right: a 2-D error ALONG
+    # the epipolar line (folded tips: 1.5-7 px, mostly toward the knuckle in both views) is a disparity
+    # error with miss 0, and the own posture follows it (tests/test_ik_fold_own.py: 1.6 mm ~ 2 px along
+    # the baseline, 75/95 deg: 2.5 deg off with the fixed centre, 15 with the own posture's full share).
     fold_stereo_own: float | None = None
     extra: dict = field(default_factory=dict)
 
