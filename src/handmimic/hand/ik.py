@@ -163,6 +163,13 @@ class IKConfig:
     # last frame's thumb TI s6 36 -> 27, TIM s17 38 -> 16, TIM s3 36 -> 29 mm). None: off (eq. 9 on the
     # stereo tip, the earlier behaviour)
     thumb_max_residual_mm: float | None = 20.0
+    # the thumb's one-ray solve (:meth:`HandSolver._solve_rays`) pulled toward the previous frame's posture
+    # instead of the constant-velocity prediction (ours; the depth along one ray is free, so the prior's
+    # centre sets it). A view switch of the ray solve (the other view's 2-D thumb re-found) moves the
+    # posture by 20-30 mm in one frame; the velocity then carries the next frame's depth past the tip and
+    # nothing measured brings it back: TM seed 17, right view re-found at frame 53 (2.3 px), 4.4 mm there,
+    # 28.7 mm from frame 54 on; with this key 4.6 mm to the end. False: the prediction, as before.
+    thumb_ray_still: bool = False
     # a folded long finger with a stereo tip (``solve``'s ``depth_doubt``) and both views' camera rays
     # through its 2-D points (``solve``'s ``rays``; the pipeline passes them with this key on): its
     # posture minimises the squared distances of its tip to BOTH rays plus the pull toward the folded
@@ -1228,6 +1235,8 @@ class HandSolver:
                 # constant-velocity prediction
                 v = self._vel_thumb
                 th = self._thumb
+                if cfg.thumb_ray_still:
+                    v = (0.0, 0.0, 0.0, 0.0)  # IKConfig.thumb_ray_still: the previous posture, no extrapolation
                 qpred = [_clip(prev[i] + v[i], th.lo[i], th.hi[i]) for i in range(4)]
                 # start: the prediction or a point of the closing diagonal (TM, MCP, IP together), the
                 # nearest to the ray (as for I/M/R, the open posture sees a flexion only to second order)
