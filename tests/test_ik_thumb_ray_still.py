@@ -1,5 +1,6 @@
-"""IKConfig.thumb_ray_still: the thumb's one-ray solve pulled toward the previous posture, not the
-constant-velocity prediction (hand/ik.py ``HandSolver._solve_rays``)."""
+"""IKConfig.thumb_ray_still (the thumb's one-ray solve pulled toward the previous posture, not the
+constant-velocity prediction, hand/ik.py ``HandSolver._solve_rays``) and IKConfig.thumb_ray_switch_still
+(the thumb's velocity 0 on a frame whose tip source changed)."""
 
 import numpy as np
 import pytest
@@ -24,14 +25,14 @@ def _thumb(frac):
                       "thumb_ip_fe": 35.0 * frac})
 
 
-def _run(still, view):
+def _run(still, view, key="thumb_ray_still"):
     """The thumb closes with a 3-D tip for 8 frames and then holds still with its stereo point lost: for 5
     frames only the other view's ray, through a wrong 2-D point (20 mm beside the tip), then only
     ``view``'s ray through the right one (TM seed 17: the right view re-found, the depth along its ray
     28.7 mm off). Returns the last frame's ray-solved tip error (mm)."""
     params = HandParams().scaled(0.95)
     pose = HandPose.facing_camera(450.0, roll_deg=5.0, offset=(50.0, 60.0))
-    solver = HandSolver(HandCalibration(params, pose.R, pose.t), IKConfig(thumb_ray_still=still))
+    solver = HandSolver(HandCalibration(params, pose.R, pose.t), IKConfig(**{key: still}))
     model = HandModel(params)
     other = "right" if view == "left" else "left"
     for k in range(25):
@@ -48,9 +49,10 @@ def _run(still, view):
     return float(np.linalg.norm(r.ray_tips["thumb"][1] - pts["thumb"]))
 
 
+@pytest.mark.parametrize("key", ["thumb_ray_still", "thumb_ray_switch_still"])
 @pytest.mark.parametrize("view", ["left", "right"])
-def test_a_stopped_thumb_on_one_ray_stays_where_it_stopped(view):
-    # the constant-velocity prior carries the depth along the ray past where the thumb stopped, and no
-    # measurement brings it back; the previous posture keeps it
-    assert _run(True, view) < 2.0
-    assert _run(False, view) > 5.0
+def test_a_stopped_thumb_on_one_ray_stays_where_it_stopped(view, key):
+    # the jump of the switch of views feeds the constant-velocity prediction, which carries the depth
+    # along the good ray past the tip, and no measurement brings it back; either key keeps it
+    assert _run(True, view, key) < 2.0
+    assert _run(False, view, key) > 5.0

@@ -168,8 +168,21 @@ class IKConfig:
     # centre sets it). A view switch of the ray solve (the other view's 2-D thumb re-found) moves the
     # posture by 20-30 mm in one frame; the velocity then carries the next frame's depth past the tip and
     # nothing measured brings it back: TM seed 17, right view re-found at frame 53 (2.3 px), 4.4 mm there,
-    # 28.7 mm from frame 54 on; with this key 4.6 mm to the end. False: the prediction, as before.
+    # 28.7 mm from frame 54 on; with this key 4.6 mm to the end. Measured (bench movements, 640x480, seeds
+    # 0-19, on 5f330fb): TI 70 -> 70, TM 60 -> 65 (+s11, s17, -s15: 15.9 mm), TIM 30 -> 35 (+s8), but the
+    # thumb worse in TI s1 (18.7 -> 36.2 mm), s7 (-> 17.5), TM s4 (-> 16.0), s6 (-> 21.7), TIM s6 (17.1 ->
+    # 21.1): a moving thumb's depth along one ray is better guessed by the velocity. Off: it loses a
+    # sequence. False: the prediction, as before.
     thumb_ray_still: bool = False
+    # the thumb's velocity (the next frame's prediction) set to 0 on a frame whose tip came from another
+    # source than the previous frame's (stereo, the left ray, the right ray, both rays): the jump of a
+    # switch of views is no motion of the thumb (ours). TM seed 17 28.7 -> 4.4 mm (the right view
+    # re-found at frame 53). Measured (bench movements, 640x480, seeds 0-19, on 5f330fb): TI 70 -> 75
+    # (+s1), TM 60 -> 60 (+s17, -s15: the left view re-found at frame 52 on a ray, the velocity had
+    # carried its depth from 14.3 to 4.4 mm, with the key 14-18 mm), TIM 30 -> 30; the thumb worse in TM s4
+    # (-> 16.0 mm), s6 (-> 21.7), TIM s6 (17.1 -> 21.1). The depth along one ray is not measured: whether
+    # the velocity helps is chance, either way. Off: it loses a sequence. False: as before.
+    thumb_ray_switch_still: bool = False
     # a folded long finger with a stereo tip (``solve``'s ``depth_doubt``) and both views' camera rays
     # through its 2-D points (``solve``'s ``rays``; the pipeline passes them with this key on): its
     # posture minimises the squared distances of its tip to BOTH rays plus the pull toward the folded
@@ -946,6 +959,12 @@ class HandSolver:
                             q, res, its, view, tip = sol
                             ray_tips[f] = (view, tip)
                 self._vel_thumb = [0.5 * (q[i] - prev[i]) for i in range(4)]
+                if self.config.thumb_ray_switch_still:
+                    # IKConfig.thumb_ray_switch_still: a change of the tip's source is not a motion
+                    src = ray_tips[f][0] if f in ray_tips else ("stereo" if pt is not None else None)
+                    if src != getattr(self, "_thumb_src", None):
+                        self._vel_thumb = [0.0, 0.0, 0.0, 0.0]
+                    self._thumb_src = src
                 self._prev["thumb"] = q
                 for n, v in zip(_Thumb.NAMES, q):
                     joints[n] = v * _R2D
