@@ -171,8 +171,8 @@ class IKConfig:
     # 28.7 mm from frame 54 on; with this key 4.6 mm to the end. Measured (bench movements, 640x480, seeds
     # 0-19, on 5f330fb): TI 70 -> 70, TM 60 -> 65 (+s11, s17, -s15: 15.9 mm), TIM 30 -> 35 (+s8), but the
     # thumb worse in TI s1 (18.7 -> 36.2 mm), s7 (-> 17.5), TM s4 (-> 16.0), s6 (-> 21.7), TIM s6 (17.1 ->
-    # 21.1): a moving thumb's depth along one ray is better guessed by the velocity. Off: it loses a
-    # sequence. False: the prediction, as before.
+    # 21.1): a moving thumb's depth along one ray is better guessed by the velocity. Held-out seeds 20-25:
+    # TI 5 -> 5, TM 3 -> 3, TIM 3 -> 2 of 6 (-s22, thumb 15.7 mm). Off: it loses sequences. False: the prediction, as before.
     thumb_ray_still: bool = False
     # the thumb's velocity (the next frame's prediction) set to 0 on a frame whose tip came from another
     # source than the previous frame's (stereo, the left ray, the right ray, both rays): the jump of a
@@ -181,7 +181,8 @@ class IKConfig:
     # (+s1), TM 60 -> 60 (+s17, -s15: the left view re-found at frame 52 on a ray, the velocity had
     # carried its depth from 14.3 to 4.4 mm, with the key 14-18 mm), TIM 30 -> 30; the thumb worse in TM s4
     # (-> 16.0 mm), s6 (-> 21.7), TIM s6 (17.1 -> 21.1). The depth along one ray is not measured: whether
-    # the velocity helps is chance, either way. Off: it loses a sequence. False: as before.
+    # the velocity helps is chance, either way. Held-out seeds 20-25: TI 5 -> 5, TM 3 -> 3, TIM 3 -> 2
+    # of 6 (-s22, thumb 15.7 mm). Off: it loses sequences. False: as before.
     thumb_ray_switch_still: bool = False
     # a folded long finger with a stereo tip (``solve``'s ``depth_doubt``) and both views' camera rays
     # through its 2-D points (``solve``'s ``rays``; the pipeline passes them with this key on): its
