@@ -385,7 +385,8 @@ class Pipeline:
                                    getattr(self.matcher, "_ref_depth", None))
             from handmimic.vision import fold_cross  # both views' folded tips on one epipolar line
             if fold_cross.active(self.left_tracker, self.right_tracker):
-                fold_cross.hold(self.left_tracker, self.right_tracker, left, right, self.rig, self._fold_cross)
+                fold_cross.hold(self.left_tracker, self.right_tracker, left, right, self.rig, self._fold_cross,
+                                getattr(self.matcher, "_ref_depth", None))
                 if self.config.tracker.fold_cross_repick:
                     fold_cross.repick(self.left_tracker, self.right_tracker, left, right, (frame.left, frame.right),
                                       self.rig, self._fold_cross, getattr(self.matcher, "_ref_depth", None))

@@ -325,6 +325,12 @@ class TrackerConfig:
     # left 16.3 -> 1.4, TMR s0 ring right 10.3 -> 2.5) but only IMR s19 passed (TMR s0 then failed
     # on the thumb, the others on joints); MR s5's true left tip is no dark end the search finds.
     fold_cross_repick: bool = False
+    # (with fold_cross_r) a pair on the epipolar line counts as agreed only where it triangulates inside the
+    # hand's depth band (the matcher's reference depth -60/+30 mm, repick's band): a folded tip on the line
+    # at the wrong disparity (CH s2: the left middle 41 px along the row, 230 mm deep against the hand's
+    # 345) is no agreement for hold to keep, and is re-picked like an off-line pair (fold_cross_repick).
+    # Numbers in vision/fold_cross.py; off by default
+    fold_cross_band: bool = False
     # beyond the paper ("refined", dark background): the thumb's cap re-found after a folding
     # finger passed over it (handmimic.vision.thumb_refind: a thumb over the palm whose held point
     # is a cap facing back or up moves to the best cap nearby facing across, inside the hand,

@@ -56,6 +56,17 @@ def _epi(rig, uv_l, uv_r) -> float:
     return abs(float(line[0] * ur[0, 0] + line[1] * ur[0, 1] + line[2]))
 
 
+def _agree(rig, pl, pr, tol: float, z_ref) -> bool:
+    """Are ``pl``/``pr`` one folded tip: within ``tol`` px of each other's epipolar line and (``z_ref``
+    not None: ``fold_cross_band``) triangulating inside the hand's depth band around ``z_ref``?"""
+    if _epi(rig, pl, pr) > tol:
+        return False
+    if z_ref is None:
+        return True
+    z = float(rig.triangulate(np.asarray([pl], float), np.asarray([pr], float))[0, 2])
+    return z_ref - _FRONT_MM <= z <= z_ref + _BACK_MM
+
+
 def _set(tr, res, name: str, uv) -> None:
     """Put a tracker's point (its filter, at rest, and this frame's result) back at ``uv``."""
     kf = tr.filters[name].kf
@@ -132,7 +143,7 @@ def repick(left_tr, right_tr, left_res, right_res, images, rig, state: dict, z_r
         if pl is None or pr is None:
             continue
         pl, pr = np.asarray(pl, float), np.asarray(pr, float)
-        if _epi(rig, pl, pr) <= tol:
+        if _agree(rig, pl, pr, tol, z_ref if left_tr.cfg.fold_cross_band else None):
             continue
         for_l = _partner(right_tr, images[1], name, rig, pl, "left", "right", z_ref, tol)
         for_r = _partner(left_tr, images[0], name, rig, pr, "right", "left", z_ref, tol)
@@ -154,11 +165,12 @@ def active(left_tr, right_tr) -> bool:
             and getattr(left_tr, "bg", None) is not None and left_tr.bg.kind == "dark")
 
 
-def hold(left_tr, right_tr, left_res, right_res, rig, state: dict) -> list[str]:
+def hold(left_tr, right_tr, left_res, right_res, rig, state: dict, z_ref=None) -> list[str]:
     """Keep both views' folded tips on each other's epipolar line (see the module docstring).
 
     ``state`` (the caller's dict, kept between frames) holds each finger's last agreed pair.
-    Returns the fingers whose point was put back (``view:name``)."""
+    Returns the fingers whose point was put back (``view:name``). ``z_ref``: the matcher's reference
+    depth, mm, used where ``fold_cross_band`` is on (None: the line alone)."""
     out: list[str] = []
     if left_res is None or right_res is None or left_res.state != "tracking" or right_res.state != "tracking":
         state.clear()
@@ -166,6 +178,11 @@ def hold(left_tr, right_tr, left_res, right_res, rig, state: dict) -> list[str]:
     r = 0.5 * (left_tr.hand.radius + right_tr.hand.radius)
     tol = left_tr.cfg.fold_cross_r * r
     pending = state.setdefault("_pending", {})
+    zb = z_ref if left_tr.cfg.fold_cross_band else None
+
+    def ok(a, b) -> bool:
+        return _agree(rig, a, b, tol, zb)
+
     for name in LONG:
         pl, pr = (left_res.points or {}).get(name), (right_res.points or {}).get(name)
         both = bool(left_tr.folded.get(name)) and bool(right_tr.folded.get(name))
@@ -175,41 +192,41 @@ def hold(left_tr, right_tr, left_res, right_res, rig, state: dict) -> list[str]:
             continue
         pl, pr = np.asarray(pl, float), np.asarray(pr, float)
         last = state.get(name)
-        e = _epi(rig, pl, pr)
+        agreed = ok(pl, pr)
         pend = pending.get(name, {})
-        if e > tol and last is not None:
+        if not agreed and last is not None:
             ml, mr = math.hypot(*(pl - last[0])), math.hypot(*(pr - last[1]))
             # one view jumped, the other held still: the jumped one goes back if that restores the line,
             # unless the other view's own jump, put back within the last _PENDING frames, meets it there
             # (the two views' settle searches found the further curl a few frames apart)
-            if ml > tol and mr <= tol and _epi(rig, last[0], pr) <= tol:
+            if ml > tol and mr <= tol and ok(last[0], pr):
                 q = pend.get("right")
-                if q is not None and _epi(rig, pl, q[0]) <= tol:
+                if q is not None and ok(pl, q[0]):
                     _set(right_tr, right_res, name, q[0])
-                    pr, e = q[0], _epi(rig, pl, q[0])
+                    pr, agreed = q[0], True
                     pend.pop("right")
                     out.append("right+:" + name)
                 else:
                     pend["left"] = (pl.copy(), 0)
                     _set(left_tr, left_res, name, last[0])
-                    pl, e = last[0], _epi(rig, last[0], pr)
+                    pl, agreed = last[0], True
                     out.append("left:" + name)
-            elif mr > tol and ml <= tol and _epi(rig, pl, last[1]) <= tol:
+            elif mr > tol and ml <= tol and ok(pl, last[1]):
                 q = pend.get("left")
-                if q is not None and _epi(rig, q[0], pr) <= tol:
+                if q is not None and ok(q[0], pr):
                     _set(left_tr, left_res, name, q[0])
-                    pl, e = q[0], _epi(rig, q[0], pr)
+                    pl, agreed = q[0], True
                     pend.pop("left")
                     out.append("left+:" + name)
                 else:
                     pend["right"] = (pr.copy(), 0)
                     _set(right_tr, right_res, name, last[1])
-                    pr, e = last[1], _epi(rig, pl, last[1])
+                    pr, agreed = last[1], True
                     out.append("right:" + name)
         # a put-back proposal waits _PENDING frames for the other view
         pend = {v: (q[0], q[1] + 1) for v, q in pend.items() if q[1] + 1 <= _PENDING}
         pending[name] = pend
-        if e <= tol:
+        if agreed:
             state[name] = (pl.copy(), pr.copy())
         else:
             state.pop(name, None)
