@@ -329,7 +329,8 @@ class TrackerConfig:
     # hand's depth band (the matcher's reference depth -60/+30 mm, repick's band): a folded tip on the line
     # at the wrong disparity (CH s2: the left middle 41 px along the row, 230 mm deep against the hand's
     # 345) is no agreement for hold to keep, and is re-picked like an off-line pair (fold_cross_repick).
-    # Numbers in vision/fold_cross.py; off by default
+    # With fold_cross_repick, CH TIMR TMR MR IMR seeds 0-13: 29 -> 28 of 68 (4 won, 5 lost; numbers in
+    # vision/fold_cross.py); off by default
     fold_cross_band: bool = False
     # beyond the paper ("refined", dark background): the thumb's cap re-found after a folding
     # finger passed over it (handmimic.vision.thumb_refind: a thumb over the palm whose held point

@@ -36,6 +36,19 @@ exactly one view; 8 of those began as such a one-view jump off an agreed pair (t
 fixed in 2-D, M s6 then still fails on its PIP angle by 0.1 deg); the rest were never on one line
 (a one-view fold whose second view's fold landed elsewhere) or off in depth only (the neighbour's
 cap, the thumb: on the line, a wrong disparity).
+
+``fold_cross_band`` (off): a pair on the line counts as agreed (for :func:`hold` and :func:`repick`) only
+where it triangulates inside the hand's depth band (the matcher's reference depth -60/+30 mm). Why:
+CH seed 2, lost when fold_cross came on, is a lucky pass lost, not a wrong put-back: from frame 42 the
+left tracker's middle fold sits 41 px along the row from the tip (on the line, e 3.7 px, the pair
+~230 mm deep against the hand's ~345) in every configuration; without fold_cross the right view then
+jumped 28 px onto a point that happened to agree with it (14.4 mm, passed), with it the right view
+stays on the tip (7.8 px) and the IK ends 22.9 mm off. The left view has no dark rounded end at the
+true tip (the nearest 13.5 px off, outside the band), so the band and repick do not bring it back
+(CH s2 still 22.9 mm): a 2-D pick for the left tracker's fold search. Measured (band + repick against
+the default, pre-rendered /tmp/s6 sequences CH TIMR TMR MR IMR, seeds 0-13 in each): CH s10, IMR s7,
+TMR s6 s13 won; IMR s0, MR s4 (index 99 mm), MR s6, MR s12, TIMR s13 lost: 29 -> 28 of 68, so off.
+``fold_pair_swap: 20`` (hand/fist_pairs.py) on the same 68: 29 -> 29, no verdict changed.
 """
 
 from __future__ import annotations

@@ -185,6 +185,10 @@ class StereoConfig:
     # above fold_refine_score. False: the tracker's point as refine_mm_per_px decides (the old behaviour)
     fold_refine: bool = True
     fold_refine_score: float = 0.7
+    # (session 7, measured, no key: over 95 tips folded in both views at the last frames of CH TIMR TMR MR
+    # IMR seeds 0-7 this refinement's right point beats the right tracker's own: median 2.8 vs 3.4 px off
+    # the truth, the raw triangulation 6.6 vs 9.9 mm (3.7 vs 6.2 where the left point is within 4 px;
+    # 2 mm better in 19, worse in 6); the tracker's point moved onto the line: 4.0 px, 10.0 mm)
     # ... and such a tip whose right tracker point fails the checks (off the epipolar line: 38 % of the
     # folded tips) is matched by that correlation near it instead (score >= fold_refine_score)
     fold_fallback: bool = False
