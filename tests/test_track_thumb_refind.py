@@ -58,3 +58,47 @@ def test_paper_method_never_refinds(ti18, monkeypatch):
     for fr in list(seq)[:30]:
         tr.update(fr.right)
     assert not calls
+
+
+# --- the occluder gate (thumb_refind_occluder_r, session 7 round 2) ---------------------------------
+
+@pytest.fixture(scope="module")
+def tr1(tmp_path_factory):
+    from handmimic.synth.sequence import generate_sequence
+    return generate_sequence("TR", 1, tmp_path_factory.mktemp("thumb_refind_tr") / "TR_s1", progress=False)
+
+
+def _refinds(path, cfg: TrackerConfig, view: str, frames: int, monkeypatch) -> list[int]:
+    """The frames at which thumb_refind moved the thumb's point in one view's tracker."""
+    fired, orig = [], thumb_refind.apply
+    monkeypatch.setattr(thumb_refind, "apply",
+                        lambda tr, *a: (orig(tr, *a) and (fired.append(tr.frame) or True)) or False)
+    tr = FingertipTracker(cfg)
+    for fr in list(Sequence.open(path))[:frames]:
+        tr.update(fr.left if view == "left" else fr.right)
+    return fired
+
+
+def test_occluder_gate_validated():
+    assert TrackerConfig().thumb_refind_occluder_r == 0.0  # no gate unless asked
+    for bad in ({"thumb_refind_occluder_r": -0.5}, {"thumb_refind_occluder_up": 0.0}):
+        with pytest.raises(HandmimicError):
+            TrackerConfig(**bad)
+
+
+def test_occluder_gate_keeps_a_right_thumb_beside_the_folded_ring(tr1, monkeypatch):
+    # TR seed 1: the thumb rests, correctly tracked, at the folded ring's tip and shows an edge facing
+    # back; ungated, a cap facing across 2.9 tip radii toward the thumb's own side (left view: 7 radii
+    # past the ring) takes it (22 / 54 px jumps). No finger runs through the held point with that cap
+    # beyond it: the gate keeps it.
+    for view in ("left", "right"):
+        assert _refinds(tr1, TrackerConfig(thumb_refind=True), view, 56, monkeypatch)
+        assert not _refinds(tr1, TrackerConfig(thumb_refind=True, thumb_refind_occluder_r=1.5), view, 67,
+                            monkeypatch)
+
+
+def test_occluder_gate_still_refinds_beside_the_folded_index(ti18):
+    # TI seed 18, right view: the held point lies on the folded index (0.1 tip radii across it, not
+    # flagged folded there), the true cap 3.9 radii past it on the little-finger side.
+    on = _final_thumb_err(ti18, TrackerConfig(thumb_refind=True, thumb_refind_occluder_r=1.5))
+    assert on < 5.0

@@ -341,6 +341,12 @@ class TrackerConfig:
     thumb_refind_inner_r: float = 0.8
     thumb_refind_arrive: float = 0.1
     thumb_refind_arrive_frames: int = 10
+    # thumb_refind's occluder gate (0 = none): the re-find acts only while a long finger's tracked
+    # point (not lost) lies on a line through the thumb's held point (within this many tip radii
+    # across the hand, thumb_refind_occluder_up along it), and takes only a cap at least a tip
+    # radius past that finger on its little-finger side (the thumb come out from under it).
+    thumb_refind_occluder_r: float = 0.0
+    thumb_refind_occluder_up: float = 6.0
     # thumb_follow_birth (session 7, None = off): a cap over the palm (a window of
     # thumb_follow_birth_r palm radii around the palm centre) far from every track starts a
     # new track costing this much (thumb.follow, thumb._births; its tests in its docstring),
@@ -727,6 +733,10 @@ class TrackerConfig:
             raise HandmimicError("tracker config: thumb_refind_score must be in [0, 1)")
         if int(self.thumb_refind_arrive_frames) != self.thumb_refind_arrive_frames or self.thumb_refind_arrive_frames < 1:
             raise HandmimicError("tracker config: thumb_refind_arrive_frames must be an integer >= 1")
+        if self.thumb_refind_occluder_r < 0:
+            raise HandmimicError("tracker config: thumb_refind_occluder_r must be >= 0 (0 = no gate)")
+        if self.thumb_refind_occluder_up <= 0:
+            raise HandmimicError("tracker config: thumb_refind_occluder_up must be > 0 (tip radii)")
         if self.thumb_follow_birth is not None and self.thumb_follow_birth < 0:
             raise HandmimicError("tracker config: thumb_follow_birth must be >= 0 or null (off)")
         if not (self.thumb_follow_birth_r > 0 and self.thumb_follow_birth_reach > 0

@@ -60,6 +60,7 @@ __all__ = ["apply"]
 
 _NEAR_R = 1.0  # the held point's own cap: the nearest within this many tip radii
 _OTHER_R = 1.5  # no candidate within this many tip radii of another finger's point
+_BEYOND_R = 1.0  # (occluder gate) the cap at least this far past the passed finger's line: beyond its edge
 
 
 def _side(tr) -> tuple[np.ndarray, np.ndarray]:
@@ -71,6 +72,22 @@ def _side(tr) -> tuple[np.ndarray, np.ndarray]:
     if float((hand.tips["little"] - hand.tips["thumb"]) @ _rot(side, -tr._turn_est)) < 0:
         side = -side
     return up, side
+
+
+def _occluders(tr, pos: dict, p: np.ndarray, side: np.ndarray) -> list[np.ndarray]:
+    """``thumb_refind_occluder_r``: the tracked points (not lost, folded or not) of the long fingers
+    whose line runs through the thumb's held point p: within that many tip radii of it across the
+    hand and ``thumb_refind_occluder_up`` tip radii along it (the held point on that finger)."""
+    cfg, r = tr.cfg, tr.hand.radius
+    up = np.array([side[1], -side[0]])  # (only |.| is used: the sign does not matter)
+    out = []
+    for k in ("index", "middle", "ring", "little"):
+        if k not in pos or tr.finger_lost.get(k):
+            continue
+        d = np.asarray(pos[k], float) - p
+        if abs(float(d @ side)) <= cfg.thumb_refind_occluder_r * r and abs(float(d @ up)) <= cfg.thumb_refind_occluder_up * r:
+            out.append(np.asarray(pos[k], float))
+    return out
 
 
 def apply(tr, image, pos: dict, palm: np.ndarray) -> bool:
@@ -101,6 +118,10 @@ def apply(tr, image, pos: dict, palm: np.ndarray) -> bool:
     if not own or float(min(own, key=lambda c: math.hypot(*(c.uv - p))).direction @ side) >= cfg.thumb_refind_own_face:
         st["seen"] = None
         return False  # no cap at the held point (a tip moving, blurred), or one not facing back: the thumb's
+    occ = _occluders(tr, pos, p, side)
+    if cfg.thumb_refind_occluder_r > 0 and not occ:
+        st["seen"] = None
+        return False  # no long finger through the held point: nothing passed over the thumb there
     m = hand_mask(image, tr.bg, win, hand.polarity) > 0
     ks = int(2 * cfg.thumb_refind_inner_r * r) | 1
     inner = cv2.erode(m.astype(np.uint8), np.ones((ks, ks), np.uint8)) > 0
@@ -114,6 +135,8 @@ def apply(tr, image, pos: dict, palm: np.ndarray) -> bool:
             continue
         if any(math.hypot(*(c.uv - q)) < _OTHER_R * r for q in others):
             continue
+        if cfg.thumb_refind_occluder_r > 0 and not any(float((c.uv - q) @ side) >= _BEYOND_R * r for q in occ):
+            continue  # not out on the passed finger's far (little-finger) side
         u, v = int(c.uv[0]) - win[0], int(c.uv[1]) - win[1]
         if not (0 <= v < inner.shape[0] and 0 <= u < inner.shape[1] and inner[v, u]):
             continue  # on or near the hand's outline (the palm's edge): no thumb lying over the palm
