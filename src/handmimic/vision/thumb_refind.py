@@ -90,6 +90,22 @@ def _occluders(tr, pos: dict, p: np.ndarray, side: np.ndarray) -> list[np.ndarra
     return out
 
 
+def _between(tr, pos: dict, p: np.ndarray, side: np.ndarray, q: np.ndarray, c: np.ndarray) -> bool:
+    """(occluder gate) does another long finger's tracked point, within ``thumb_refind_occluder_up``
+    tip radii of the held point p along the hand, lie across the hand between the passed finger's
+    point q and the cap c? (The cap would be past two fingers: not the thumb come out from under one.)"""
+    cfg, r = tr.cfg, tr.hand.radius
+    up = np.array([side[1], -side[0]])
+    a, b = float(q @ side), float(c @ side)
+    for k in ("index", "middle", "ring", "little"):
+        if k not in pos or tr.finger_lost.get(k):
+            continue
+        x = np.asarray(pos[k], float)
+        if abs(float((x - p) @ up)) <= cfg.thumb_refind_occluder_up * r and a < float(x @ side) < b:
+            return True
+    return False
+
+
 def apply(tr, image, pos: dict, palm: np.ndarray) -> bool:
     """Re-find the thumb's cap (see the module docstring). ``pos``: each filter's corrected
     position px (``pos["thumb"]`` is replaced in place on a re-find); ``palm``: the palm centre
@@ -135,8 +151,9 @@ def apply(tr, image, pos: dict, palm: np.ndarray) -> bool:
             continue
         if any(math.hypot(*(c.uv - q)) < _OTHER_R * r for q in others):
             continue
-        if cfg.thumb_refind_occluder_r > 0 and not any(float((c.uv - q) @ side) >= _BEYOND_R * r for q in occ):
-            continue  # not out on the passed finger's far (little-finger) side
+        if cfg.thumb_refind_occluder_r > 0 and not any(
+                float((c.uv - q) @ side) >= _BEYOND_R * r and not _between(tr, pos, p, side, q, c.uv) for q in occ):
+            continue  # not out on the passed finger's far (little-finger) side, or past a second finger too
         u, v = int(c.uv[0]) - win[0], int(c.uv[1]) - win[1]
         if not (0 <= v < inner.shape[0] and 0 <= u < inner.shape[1] and inner[v, u]):
             continue  # on or near the hand's outline (the palm's edge): no thumb lying over the palm
