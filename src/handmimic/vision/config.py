@@ -344,7 +344,9 @@ class TrackerConfig:
     # thumb_refind's occluder gate (0 = none): the re-find acts only while a long finger's tracked
     # point (not lost) lies on a line through the thumb's held point (within this many tip radii
     # across the hand, thumb_refind_occluder_up along it), and takes only a cap at least a tip
-    # radius past that finger on its little-finger side (the thumb come out from under it).
+    # radius past that finger on its little-finger side, no other finger between (the thumb come
+    # out from under it). Off: with it (1.5) seeds 0-19 TI 70 -> 80, TM 60 -> 75, TIR 60 -> 65,
+    # TIM 30 -> 30, TR 100 -> 95 (s3); held-out TI 83 -> 67 (s20), TIM 50 -> 67 (module docstring).
     thumb_refind_occluder_r: float = 0.0
     thumb_refind_occluder_up: float = 6.0
     # thumb_follow_birth (session 7, None = off): a cap over the palm (a window of

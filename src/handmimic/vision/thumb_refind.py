@@ -44,6 +44,28 @@ Tried and dropped on the 13 baseline failures: no hand-mask margin (TM 0 broken)
 margin (the true caps lie near the dark gaps at the fingers' bases: all fixes lost), a window of
 6 radii / the palm test at 1.5 palm radii (TI 1 and TI 18's caps 5-6 radii away, the held
 points 1.6-1.8 palm radii from the palm centre: not reached).
+
+The occluder gate (``thumb_refind_occluder_r``, 0 = none; round 2 of session 7): the re-find acts
+only while a long finger's tracked point (folded or not: TI seed 18's right view never flags its
+index folded) lies on a line through the held point (within that many tip radii across the hand,
+``thumb_refind_occluder_up`` along it), and takes only a cap at least a tip radius past that
+finger on its little-finger side with no other long finger's point between (the thumb come out
+from under the one finger that passed over it). A first gate, "a finger tracked folded within 3
+tip radii of the held point now or in the last 15 frames", was dropped unmeasured: TR seed 1's
+false trigger has the folded ring 1.7 radii off (it passes), and TI seed 18's right view has no
+index flagged folded (its fix lost). With the line gate (1.5 / 6 radii), TR seed 1's jumps (22
+and 54 px) and TM 14 / TIR 5's no longer happen; on seeds 0-19 (``--sequences 20 --workers 2``,
+merged round-1 tree 5f330fb, off row = base20 plus round 1's gains, checked per seed): TI 70 ->
+80 (1 / 18 fixed; seed 7, already failing on the index, also fails on the thumb: 4.5 -> 21.5 mm),
+TM 60 -> 75 (5 / 11 / 12 / 17 fixed, seed 1 broken: middle 15.0 mm), TIR 60 -> 65 (6 fixed),
+TIM 30 -> 30, TR 100 -> 95 (seed 3 broken: thumb 32.0 mm; it passes with the ungated re-find);
+held-out seeds 20-25 (off vs gate, same tree): TI 83 -> 67 (s20 broken, thumb 37.3 mm), TM
+50 -> 50 (s22 fixed, s23 broken), TIR 67 -> 67, TIM 50 -> 67 (s20 fixed), TR 83 -> 83.
+Off-default (``--sequences 3 --noise 8 --vary-look --distortion --principal-offset``, off vs
+gate): TI 67 -> 67, TM 67 -> 33 (s1 broken, thumb 38.1 mm, as ungated), TIR 33 -> 33, TIM 0 -> 0,
+TR 100 -> 100, T 100 -> 100.
+It still loses (TR, TM s1, held-out TI): off. The re-find runs only on the dark background (the
+tracker calls it only with ``bg.kind == "dark"``); the real video was not rerun for it.
 """
 
 from __future__ import annotations
