@@ -44,6 +44,28 @@ Tried and dropped on the 13 baseline failures: no hand-mask margin (TM 0 broken)
 margin (the true caps lie near the dark gaps at the fingers' bases: all fixes lost), a window of
 6 radii / the palm test at 1.5 palm radii (TI 1 and TI 18's caps 5-6 radii away, the held
 points 1.6-1.8 palm radii from the palm centre: not reached).
+
+The occluder gate (``thumb_refind_occluder_r``, 0 = none; round 2 of session 7): the re-find acts
+only while a long finger's tracked point (folded or not: TI seed 18's right view never flags its
+index folded) lies on a line through the held point (within that many tip radii across the hand,
+``thumb_refind_occluder_up`` along it), and takes only a cap at least a tip radius past that
+finger on its little-finger side with no other long finger's point between (the thumb come out
+from under the one finger that passed over it). A first gate, "a finger tracked folded within 3
+tip radii of the held point now or in the last 15 frames", was dropped unmeasured: TR seed 1's
+false trigger has the folded ring 1.7 radii off (it passes), and TI seed 18's right view has no
+index flagged folded (its fix lost). With the line gate (1.5 / 6 radii), TR seed 1's jumps (22
+and 54 px) and TM 14 / TIR 5's no longer happen; on seeds 0-19 (``--sequences 20 --workers 2``,
+merged round-1 tree 5f330fb, off row = base20 plus round 1's gains, checked per seed): TI 70 ->
+80 (1 / 18 fixed; seed 7, already failing on the index, also fails on the thumb: 4.5 -> 21.5 mm),
+TM 60 -> 75 (5 / 11 / 12 / 17 fixed, seed 1 broken: middle 15.0 mm), TIR 60 -> 65 (6 fixed),
+TIM 30 -> 30, TR 100 -> 95 (seed 3 broken: thumb 32.0 mm; it passes with the ungated re-find);
+held-out seeds 20-25 (off vs gate, same tree): TI 83 -> 67 (s20 broken, thumb 37.3 mm), TM
+50 -> 50 (s22 fixed, s23 broken), TIR 67 -> 67, TIM 50 -> 67 (s20 fixed), TR 83 -> 83.
+Off-default (``--sequences 3 --noise 8 --vary-look --distortion --principal-offset``, off vs
+gate): TI 67 -> 67, TM 67 -> 33 (s1 broken, thumb 38.1 mm, as ungated), TIR 33 -> 33, TIM 0 -> 0,
+TR 100 -> 100, T 100 -> 100.
+It still loses (TR, TM s1, held-out TI): off. The re-find runs only on the dark background (the
+tracker calls it only with ``bg.kind == "dark"``); the real video was not rerun for it.
 """
 
 from __future__ import annotations
@@ -60,6 +82,7 @@ __all__ = ["apply"]
 
 _NEAR_R = 1.0  # the held point's own cap: the nearest within this many tip radii
 _OTHER_R = 1.5  # no candidate within this many tip radii of another finger's point
+_BEYOND_R = 1.0  # (occluder gate) the cap at least this far past the passed finger's line: beyond its edge
 
 
 def _side(tr) -> tuple[np.ndarray, np.ndarray]:
@@ -71,6 +94,38 @@ def _side(tr) -> tuple[np.ndarray, np.ndarray]:
     if float((hand.tips["little"] - hand.tips["thumb"]) @ _rot(side, -tr._turn_est)) < 0:
         side = -side
     return up, side
+
+
+def _occluders(tr, pos: dict, p: np.ndarray, side: np.ndarray) -> list[np.ndarray]:
+    """``thumb_refind_occluder_r``: the tracked points (not lost, folded or not) of the long fingers
+    whose line runs through the thumb's held point p: within that many tip radii of it across the
+    hand and ``thumb_refind_occluder_up`` tip radii along it (the held point on that finger)."""
+    cfg, r = tr.cfg, tr.hand.radius
+    up = np.array([side[1], -side[0]])  # (only |.| is used: the sign does not matter)
+    out = []
+    for k in ("index", "middle", "ring", "little"):
+        if k not in pos or tr.finger_lost.get(k):
+            continue
+        d = np.asarray(pos[k], float) - p
+        if abs(float(d @ side)) <= cfg.thumb_refind_occluder_r * r and abs(float(d @ up)) <= cfg.thumb_refind_occluder_up * r:
+            out.append(np.asarray(pos[k], float))
+    return out
+
+
+def _between(tr, pos: dict, p: np.ndarray, side: np.ndarray, q: np.ndarray, c: np.ndarray) -> bool:
+    """(occluder gate) does another long finger's tracked point, within ``thumb_refind_occluder_up``
+    tip radii of the held point p along the hand, lie across the hand between the passed finger's
+    point q and the cap c? (The cap would be past two fingers: not the thumb come out from under one.)"""
+    cfg, r = tr.cfg, tr.hand.radius
+    up = np.array([side[1], -side[0]])
+    a, b = float(q @ side), float(c @ side)
+    for k in ("index", "middle", "ring", "little"):
+        if k not in pos or tr.finger_lost.get(k):
+            continue
+        x = np.asarray(pos[k], float)
+        if abs(float((x - p) @ up)) <= cfg.thumb_refind_occluder_up * r and a < float(x @ side) < b:
+            return True
+    return False
 
 
 def apply(tr, image, pos: dict, palm: np.ndarray) -> bool:
@@ -101,6 +156,10 @@ def apply(tr, image, pos: dict, palm: np.ndarray) -> bool:
     if not own or float(min(own, key=lambda c: math.hypot(*(c.uv - p))).direction @ side) >= cfg.thumb_refind_own_face:
         st["seen"] = None
         return False  # no cap at the held point (a tip moving, blurred), or one not facing back: the thumb's
+    occ = _occluders(tr, pos, p, side)
+    if cfg.thumb_refind_occluder_r > 0 and not occ:
+        st["seen"] = None
+        return False  # no long finger through the held point: nothing passed over the thumb there
     m = hand_mask(image, tr.bg, win, hand.polarity) > 0
     ks = int(2 * cfg.thumb_refind_inner_r * r) | 1
     inner = cv2.erode(m.astype(np.uint8), np.ones((ks, ks), np.uint8)) > 0
@@ -114,6 +173,9 @@ def apply(tr, image, pos: dict, palm: np.ndarray) -> bool:
             continue
         if any(math.hypot(*(c.uv - q)) < _OTHER_R * r for q in others):
             continue
+        if cfg.thumb_refind_occluder_r > 0 and not any(
+                float((c.uv - q) @ side) >= _BEYOND_R * r and not _between(tr, pos, p, side, q, c.uv) for q in occ):
+            continue  # not out on the passed finger's far (little-finger) side, or past a second finger too
         u, v = int(c.uv[0]) - win[0], int(c.uv[1]) - win[1]
         if not (0 <= v < inner.shape[0] and 0 <= u < inner.shape[1] and inner[v, u]):
             continue  # on or near the hand's outline (the palm's edge): no thumb lying over the palm
