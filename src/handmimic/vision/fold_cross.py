@@ -192,6 +192,7 @@ def hold(left_tr, right_tr, left_res, right_res, rig, state: dict, z_ref=None) -
     tol = left_tr.cfg.fold_cross_r * r
     pending = state.setdefault("_pending", {})
     zb = z_ref if left_tr.cfg.fold_cross_band else None
+    views, trackers, results = ("left", "right"), (left_tr, right_tr), (left_res, right_res)
 
     def ok(a, b) -> bool:
         return _agree(rig, a, b, tol, zb)
@@ -208,34 +209,33 @@ def hold(left_tr, right_tr, left_res, right_res, rig, state: dict, z_ref=None) -
         agreed = ok(pl, pr)
         pend = pending.get(name, {})
         if not agreed and last is not None:
-            ml, mr = math.hypot(*(pl - last[0])), math.hypot(*(pr - last[1]))
-            # one view jumped, the other held still: the jumped one goes back if that restores the line,
-            # unless the other view's own jump, put back within the last _PENDING frames, meets it there
-            # (the two views' settle searches found the further curl a few frames apart)
-            if ml > tol and mr <= tol and ok(last[0], pr):
-                q = pend.get("right")
-                if q is not None and ok(pl, q[0]):
-                    _set(right_tr, right_res, name, q[0])
-                    pr, agreed = q[0], True
-                    pend.pop("right")
-                    out.append("right+:" + name)
+            pts = [pl, pr]
+            moved = [math.hypot(*(pl - last[0])), math.hypot(*(pr - last[1]))]
+            # one view (j) jumped, the other (k) held still: the jumped one goes back if that restores the
+            # line, unless the other view's own jump, put back within the last _PENDING frames, meets it
+            # there (the two views' settle searches found the further curl a few frames apart)
+            for j, k in ((0, 1), (1, 0)):
+                back = list(pts)
+                back[j] = last[j]
+                if not (moved[j] > tol and moved[k] <= tol and ok(*back)):
+                    continue
+                q = pend.get(views[k])
+                meet = list(pts)
+                if q is not None:
+                    meet[k] = q[0]
+                if q is not None and ok(*meet):
+                    _set(trackers[k], results[k], name, q[0])
+                    pts[k] = q[0]
+                    pend.pop(views[k])
+                    out.append(views[k] + "+:" + name)
                 else:
-                    pend["left"] = (pl.copy(), 0)
-                    _set(left_tr, left_res, name, last[0])
-                    pl, agreed = last[0], True
-                    out.append("left:" + name)
-            elif mr > tol and ml <= tol and ok(pl, last[1]):
-                q = pend.get("left")
-                if q is not None and ok(q[0], pr):
-                    _set(left_tr, left_res, name, q[0])
-                    pl, agreed = q[0], True
-                    pend.pop("left")
-                    out.append("left+:" + name)
-                else:
-                    pend["right"] = (pr.copy(), 0)
-                    _set(right_tr, right_res, name, last[1])
-                    pr, agreed = last[1], True
-                    out.append("right:" + name)
+                    pend[views[j]] = (pts[j].copy(), 0)
+                    _set(trackers[j], results[j], name, last[j])
+                    pts[j] = last[j]
+                    out.append(views[j] + ":" + name)
+                agreed = True
+                break
+            pl, pr = pts
         # a put-back proposal waits _PENDING frames for the other view
         pend = {v: (q[0], q[1] + 1) for v, q in pend.items() if q[1] + 1 <= _PENDING}
         pending[name] = pend
