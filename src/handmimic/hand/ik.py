@@ -220,7 +220,7 @@ class IKConfig:
     # by e px says the 2-D points are e px off, and the disparity (along the line) is as likely off by as
     # much: the two-ray depth is then worth less against the folded posture. On at 1.5 (session 7); None:
     # off (the fixed weight, as before).
-    # Why (session 7, /tmp/s7/foldik/oracle.py): with the truth's 2-D points in place of the trackers' the
+    # Why (session 7, an oracle run: stereo + IK on truth.jsonl's 2-D points): with the truth's 2-D points in place of the trackers' the
     # near-threshold joint failures all pass (TIR 14/15/16, TMR 4/6/8/15, IMR 7/9, MR 10, M 6, R 9; IR 12
     # passes with the truth's 3-D), so they come from folded tips' 2-D points a few px off (median 1.5-7 px,
     # 2-4 px of it toward the knuckle in both views), not from the IK or the calibration. A right point
@@ -248,8 +248,8 @@ class IKConfig:
     # (truth PIP 80-85 deg: TMR s1, TIMR s2/s15, TIM s5 middle) and right points found on the epipolar
     # line (miss ~0: MR s1, TMR s1, TIMR s1 middle) keep their own fold; a wide miss leaves the fixed
     # centre. None: off (the fixed centre, as before).
-    # Off: it loses (session 7 round 2, 5f330fb + this key, /tmp/s7/foldik/evalset.py on the rendered
-    # /tmp/s6 cases of /tmp/s7/foldik/all.txt: CH TMR TIMR IMR seeds 0-19, TIR MR IR TIM IM subsets, 144):
+    # Off: it loses (session 7 round 2, 5f330fb + this key, evaluate_sequence on 144 rendered fold
+    # cases: CH TMR TIMR IMR seeds 0-19, TIR MR IR TIM IM subsets):
     # 0.5: 64 -> 62 passed (TMR s1, IMR s16 pass; CH s19, IM s1, TIMR s6, TIR s7 lost); p95 mm / joint
     # median deg TMR 29.4 / 0.42 -> 29.4 / 0.43, TIMR 33.8 / 5.93 -> 34.2 / 6.21, IMR 31.6 / 3.37 -> 31.6 /
     # 3.24, TIR 33.6 / 0.58 -> 34.1 / 0.65, CH 35.0 / 5.80 -> 35.1 / 6.02; held-out seeds 20-25 (CH IMR

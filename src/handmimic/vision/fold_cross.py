@@ -46,7 +46,7 @@ jumped 28 px onto a point that happened to agree with it (14.4 mm, passed), with
 stays on the tip (7.8 px) and the IK ends 22.9 mm off. The left view has no dark rounded end at the
 true tip (the nearest 13.5 px off, outside the band), so the band and repick do not bring it back
 (CH s2 still 22.9 mm): a 2-D pick for the left tracker's fold search. Measured (band + repick against
-the default, pre-rendered /tmp/s6 sequences CH TIMR TMR MR IMR, seeds 0-13 in each): CH s10, IMR s7,
+the default, pre-rendered sequences CH TIMR TMR MR IMR, seeds 0-13 in each): CH s10, IMR s7,
 TMR s6 s13 won; IMR s0, MR s4 (index 99 mm), MR s6, MR s12, TIMR s13 lost: 29 -> 28 of 68, so off.
 ``fold_pair_swap: 20`` (hand/fist_pairs.py) on the same 68: 29 -> 29, no verdict changed.
 """
