@@ -831,6 +831,24 @@ def _ray_dist2(p, ray) -> float:
     return max(vx * vx + vy * vy + vz * vz - t * t, 0.0)
 
 
+def _rays_nearest(r1, r2):
+    """Where two lines ``r1``, ``r2`` = (origin (3,), unit direction (3,)) pass nearest each other:
+    (t1, t2, gap, mid), t the lines' parameters (mm along each direction), gap their distance apart
+    (mm), mid the point halfway between; None for (nearly) parallel lines."""
+    (o1, d1), (o2, d2) = r1, r2
+    w0 = (o1[0] - o2[0], o1[1] - o2[1], o1[2] - o2[2])
+    b = d1[0] * d2[0] + d1[1] * d2[1] + d1[2] * d2[2]
+    dd, e = d1[0] * w0[0] + d1[1] * w0[1] + d1[2] * w0[2], d2[0] * w0[0] + d2[1] * w0[1] + d2[2] * w0[2]
+    den = 1.0 - b * b
+    if not den > 1e-9:
+        return None
+    t1, t2 = (b * e - dd) / den, (e - b * dd) / den
+    p1 = (o1[0] + t1 * d1[0], o1[1] + t1 * d1[1], o1[2] + t1 * d1[2])
+    p2 = (o2[0] + t2 * d2[0], o2[1] + t2 * d2[1], o2[2] + t2 * d2[2])
+    gap = math.sqrt(sum((p1[i] - p2[i]) ** 2 for i in range(3)))
+    return t1, t2, gap, tuple(0.5 * (p1[i] + p2[i]) for i in range(3))
+
+
 def _depth_search(score, t0: float, reach: float):
     """The fold solves' search along a camera ray: ``score(t)`` -> (cost, posture) at the ray's
     parameter t (mm), on a 4 mm grid across t0 +- reach (the finger's reach of its MCP), then
@@ -1234,22 +1252,10 @@ class HandSolver:
         the point where the two rays of ``local`` (view -> (origin, unit direction), finger ``f``'s root
         frame) pass nearest each other by a = fold_stereo_own / (1 + (miss / s)^2), miss their
         distance apart (mm), s = ``fold_stereo_miss_mm`` (1.5 where None). Parallel rays or a point behind either camera: the fixed targets."""
-        (o1, d1), (o2, d2) = list(local.values())[:2]
-        w0 = (o1[0] - o2[0], o1[1] - o2[1], o1[2] - o2[2])
-        b = d1[0] * d2[0] + d1[1] * d2[1] + d1[2] * d2[2]
-        den = 1.0 - b * b
-        if den < 1e-9:
+        near = _rays_nearest(*list(local.values())[:2])
+        if near is None or near[0] <= 0 or near[1] <= 0:
             return tm, tp
-        dd = d1[0] * w0[0] + d1[1] * w0[1] + d1[2] * w0[2]
-        e = d2[0] * w0[0] + d2[1] * w0[1] + d2[2] * w0[2]
-        s1 = (b * e - dd) / den
-        s2 = (e - b * dd) / den
-        if s1 <= 0 or s2 <= 0:
-            return tm, tp
-        p1 = (o1[0] + s1 * d1[0], o1[1] + s1 * d1[1], o1[2] + s1 * d1[2])
-        p2 = (o2[0] + s2 * d2[0], o2[1] + s2 * d2[1], o2[2] + s2 * d2[2])
-        miss = math.sqrt(sum((p1[i] - p2[i]) ** 2 for i in range(3)))
-        mid = tuple(0.5 * (p1[i] + p2[i]) for i in range(3))
+        _, _, miss, mid = near
         _, m, qp, _, _ = self._long[f].solve(mid, prev)
         scale = self.config.fold_stereo_miss_mm or 1.5
         a = self.config.fold_stereo_own / (1.0 + (miss / scale) ** 2)
@@ -1323,25 +1329,16 @@ class HandSolver:
         if len(local) == 2:
             # both views: where the two rays pass nearest each other (the stereo checks refused the pair,
             # but rays that nearly meet are a 3-D point), solved like a measured tip
-            (o1, d1), (o2, d2) = local.values()
-            w0 = (o1[0] - o2[0], o1[1] - o2[1], o1[2] - o2[2])
-            b = d1[0] * d2[0] + d1[1] * d2[1] + d1[2] * d2[2]
-            dd, e = d1[0] * w0[0] + d1[1] * w0[1] + d1[2] * w0[2], d2[0] * w0[0] + d2[1] * w0[1] + d2[2] * w0[2]
-            den = 1.0 - b * b
-            if den > 1e-9:
-                t1, t2 = (b * e - dd) / den, (e - b * dd) / den
-                p1 = (o1[0] + t1 * d1[0], o1[1] + t1 * d1[1], o1[2] + t1 * d1[2])
-                p2 = (o2[0] + t2 * d2[0], o2[1] + t2 * d2[1], o2[2] + t2 * d2[2])
-                gap = math.sqrt(sum((p1[i] - p2[i]) ** 2 for i in range(3)))
-                if t1 > 0 and t2 > 0 and gap < cfg.ray_cap_mm:
-                    mid = tuple(0.5 * (p1[i] + p2[i]) for i in range(3))
-                    if f == "thumb":
-                        q, _, k = self._thumb.solve(mid, self._prev["thumb"], prev)
-                    else:
-                        aa, m, qp, _, k = self._long[f].solve(mid, prev)
-                        q = (aa, m, qp)
-                    tip = self._tip_root(f, q)
-                    cands.append(("both", q, k, tip, max(dist(tip, r)[0] for r in local.values())))
+            near = _rays_nearest(*local.values())
+            if near is not None and near[0] > 0 and near[1] > 0 and near[2] < cfg.ray_cap_mm:
+                mid = near[3]
+                if f == "thumb":
+                    q, _, k = self._thumb.solve(mid, self._prev["thumb"], prev)
+                else:
+                    aa, m, qp, _, k = self._long[f].solve(mid, prev)
+                    q = (aa, m, qp)
+                tip = self._tip_root(f, q)
+                cands.append(("both", q, k, tip, max(dist(tip, r)[0] for r in local.values())))
         for view, q, its, tip, own in cands:
             cost = sum(min(dist(tip, r)[0] ** 2, cap2) for r in local.values())
             cost += 0.02 * ((tip[0] - pred[0]) ** 2 + (tip[1] - pred[1]) ** 2 + (tip[2] - pred[2]) ** 2)
