@@ -59,6 +59,7 @@ import numpy as np
 
 LONG = ("index", "middle", "ring")
 _PENDING = 8  # frames a put-back jump waits for the other view's
+_FRONT_MM, _BACK_MM, _AT_MM = 60.0, 30.0, 15.0  # the depth band around the reference depth; the window's depth
 
 
 def _epi(rig, uv_l, uv_r) -> float:
@@ -74,8 +75,11 @@ def _agree(rig, pl, pr, tol: float, z_ref) -> bool:
     not None: ``fold_cross_band``) triangulating inside the hand's depth band around ``z_ref``?"""
     if _epi(rig, pl, pr) > tol:
         return False
-    if z_ref is None:
-        return True
+    return z_ref is None or _in_band(rig, pl, pr, z_ref)
+
+
+def _in_band(rig, pl, pr, z_ref: float) -> bool:
+    """Does the pair triangulate inside the hand's depth band (``z_ref`` -_FRONT_MM/+_BACK_MM, mm)?"""
     z = float(rig.triangulate(np.asarray([pl], float), np.asarray([pr], float))[0, 2])
     return z_ref - _FRONT_MM <= z <= z_ref + _BACK_MM
 
@@ -90,8 +94,6 @@ def _set(tr, res, name: str, uv) -> None:
     if res is not None and res.points is not None and res.points.get(name) is not None:
         res.points[name] = (float(uv[0]), float(uv[1]))
 
-
-_FRONT_MM, _BACK_MM, _AT_MM = 60.0, 30.0, 15.0  # the depth band around the reference depth; the window's depth
 
 
 def _partner(tr, image, name: str, rig, uv, src: str, dst: str, z_ref: float, tol: float):
@@ -131,8 +133,7 @@ def _partner(tr, image, name: str, rig, uv, src: str, dst: str, z_ref: float, to
         if e > tol:
             continue
         pl, pr = (uv, c.uv) if src == "left" else (c.uv, uv)
-        z = float(rig.triangulate(np.asarray([pl], float), np.asarray([pr], float))[0, 2])
-        if not (z_ref - _FRONT_MM <= z <= z_ref + _BACK_MM):
+        if not _in_band(rig, pl, pr, z_ref):
             continue
         if be is None or e < be:
             best, be = np.asarray(c.uv, float).copy(), e
