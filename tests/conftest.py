@@ -60,3 +60,25 @@ def folded_pair():
     ul = {n: rig.project(pts[n][None], "left")[0] for n in names}
     ur = {n: rig.project(pts[n][None], "right")[0] for n in names}
     return rig, left, right, pts, ul, ur
+
+
+@pytest.fixture(scope="session")
+def last_thumb_err():
+    """``err(seq_dir, cfg, view)``: a FingertipTracker with TrackerConfig ``cfg`` run over one view
+    ("left"/"right") of a sequence folder; the last frame's thumb point's distance (px) from the
+    truth, inf when the tracker has no thumb point."""
+    import numpy as np
+
+    from handmimic.io.sequence import Sequence
+    from handmimic.vision.tracker import FingertipTracker
+
+    def err(path, cfg, view: str) -> float:
+        seq = Sequence.open(path)
+        tr = FingertipTracker(cfg)
+        res = t = None
+        for fr, t in zip(seq, seq.truth):
+            res = tr.update(fr.left if view == "left" else fr.right)
+        p, q = res.points["thumb"], t["points"]["thumb"][view]
+        return float(np.hypot(p[0] - q[0], p[1] - q[1])) if p is not None else float("inf")
+
+    return err

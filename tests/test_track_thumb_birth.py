@@ -7,29 +7,16 @@ at the ring finger's base)."""
 
 from __future__ import annotations
 
-import numpy as np
 import pytest
 
 from handmimic.errors import HandmimicError
-from handmimic.io.sequence import Sequence
 from handmimic.vision.config import TrackerConfig
-from handmimic.vision.tracker import FingertipTracker
 
 
 @pytest.fixture(scope="module")
 def tim18(tmp_path_factory):
     from handmimic.synth.sequence import generate_sequence
     return generate_sequence("TIM", 18, tmp_path_factory.mktemp("thumb_birth") / "TIM_s18", progress=False)
-
-
-def _last_err(path, view: str, cfg: TrackerConfig) -> float:
-    seq = Sequence.open(path)
-    tr = FingertipTracker(cfg)
-    res = t = None
-    for fr, t in zip(seq, seq.truth):
-        res = tr.update(fr.left if view == "left" else fr.right)
-    p, q = res.points["thumb"], t["points"]["thumb"][view]
-    return float(np.hypot(p[0] - q[0], p[1] - q[1])) if p is not None else float("inf")
 
 
 def test_thumb_birth_config_validated():
@@ -42,8 +29,8 @@ def test_thumb_birth_config_validated():
     assert TrackerConfig.from_dict({"thumb_follow_birth": 6.0}).thumb_follow_birth == 6.0
 
 
-def test_thumb_refound_where_it_comes_to_rest(tim18):
-    off = _last_err(tim18, "left", TrackerConfig())
-    on = _last_err(tim18, "left", TrackerConfig(thumb_follow_birth=6.0, thumb_follow_birth_arrive=15.0))
+def test_thumb_refound_where_it_comes_to_rest(tim18, last_thumb_err):
+    off = last_thumb_err(tim18, TrackerConfig(), "left")
+    on = last_thumb_err(tim18, TrackerConfig(thumb_follow_birth=6.0, thumb_follow_birth_arrive=15.0), "left")
     assert off > 20.0  # the tracks hold the folded fingers' outlines
     assert on < 4.0  # a new track on the resting cap wins

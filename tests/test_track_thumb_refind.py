@@ -6,7 +6,6 @@ thumb's own cap comes out on the index's little-finger side, facing across the p
 
 from __future__ import annotations
 
-import numpy as np
 import pytest
 
 from handmimic.errors import HandmimicError
@@ -22,16 +21,6 @@ def ti18(tmp_path_factory):
     return generate_sequence("TI", 18, tmp_path_factory.mktemp("thumb_refind") / "TI_s18", progress=False)
 
 
-def _final_thumb_err(path, cfg: TrackerConfig, view: str = "right") -> float:
-    seq = Sequence.open(path)
-    tr = FingertipTracker(cfg)
-    res = t = None
-    for fr, t in zip(seq, seq.truth):
-        res = tr.update(fr.left if view == "left" else fr.right)
-    p, q = res.points["thumb"], t["points"]["thumb"][view]
-    return float(np.hypot(p[0] - q[0], p[1] - q[1])) if p is not None else float("inf")
-
-
 def test_thumb_refind_config_validated():
     assert not TrackerConfig().thumb_refind  # off by default (measured: see the module docstring)
     for bad in ({"thumb_refind_palm_r": 0.0}, {"thumb_refind_window_r": -1.0}, {"thumb_refind_face": 1.5},
@@ -43,9 +32,9 @@ def test_thumb_refind_config_validated():
     assert TrackerConfig.from_dict({"thumb_refind": True, "thumb_refind_window_r": 6}).thumb_refind_window_r == 6
 
 
-def test_thumb_refound_beside_the_folded_index(ti18):
-    off = _final_thumb_err(ti18, TrackerConfig())
-    on = _final_thumb_err(ti18, TrackerConfig(thumb_refind=True))
+def test_thumb_refound_beside_the_folded_index(ti18, last_thumb_err):
+    off = last_thumb_err(ti18, TrackerConfig(), "right")
+    on = last_thumb_err(ti18, TrackerConfig(thumb_refind=True), "right")
     assert off > 20.0  # on the folded index's knuckle
     assert on < 5.0
 
@@ -97,8 +86,8 @@ def test_occluder_gate_keeps_a_right_thumb_beside_the_folded_ring(tr1, monkeypat
                             monkeypatch)
 
 
-def test_occluder_gate_still_refinds_beside_the_folded_index(ti18):
+def test_occluder_gate_still_refinds_beside_the_folded_index(ti18, last_thumb_err):
     # TI seed 18, right view: the held point lies on the folded index (0.1 tip radii across it, not
     # flagged folded there), the true cap 3.9 radii past it on the little-finger side.
-    on = _final_thumb_err(ti18, TrackerConfig(thumb_refind=True, thumb_refind_occluder_r=1.5))
+    on = last_thumb_err(ti18, TrackerConfig(thumb_refind=True, thumb_refind_occluder_r=1.5), "right")
     assert on < 5.0
