@@ -592,6 +592,22 @@ class TrackerConfig:
     # centre) of a held finger's base is refused (0 = off; 6 alone: mean pairs 56.9 %, swaps
     # 26.9 -> 21.5)
     wall_strip_same_deg: float = 0.0
+    # wall_strip_relabel (strip_relabel.py): the held long fingers re-labelled by their strips'
+    # bases instead of refusing candidates: a held finger whose base is a lost neighbour's hands
+    # it its filter (wall_strip_relabel_lost), two held neighbours whose bases fit each other's
+    # swap (wall_strip_relabel_swap), two filters on one strip (bases within wall_strip_same_deg,
+    # tips within 1.5 r) keep only the one whose open-hand base is nearer (wall_strip_relabel_same);
+    # by a margin of wall_strip_relabel_deg, seen wall_strip_relabel_frames frames in a row
+    # wall_strip_merge (strip_relabel.merge_drop): two long fingers merged on one tip: the one
+    # dropped is the finger whose open-hand base is farther from the strip's base under them
+    wall_strip_merge: bool = False
+    wall_strip_relabel: bool = False
+    wall_strip_relabel_lost: bool = True
+    wall_strip_relabel_swap: bool = True
+    wall_strip_relabel_same: bool = False
+    wall_strip_relabel_deg: float = 6.0
+    wall_strip_relabel_frames: int = 2
+    wall_strip_relabel_reach: float = 0.8  # (lost) the tip this far out of the receiving finger's open reach
     # data association (§3.2): gate on the innovation covariance
     gate_chi2: float = 13.8  # chi-square, 2 dof, 99.9 %
     gate_max_r: float = 4.0  # and never farther than this from the prediction
@@ -691,6 +707,9 @@ class TrackerConfig:
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, int) or v < 1:
                 raise HandmimicError(f"tracker config: {name} must be an integer >= 1, got {v!r}")
+        if self.wall_strip_relabel_deg < 0 or int(self.wall_strip_relabel_frames) < 1:
+            raise HandmimicError("tracker config: wall_strip_relabel_deg must be >= 0 and "
+                                 "wall_strip_relabel_frames an integer >= 1")
         if self.merge_axis_r < 0:
             raise HandmimicError("tracker config: merge_axis_r must be >= 0 (0 = off)")
         if self.coast_rescan_r < 0:

@@ -62,6 +62,7 @@ import numpy as np
 from handmimic.vision import thumb, thumb_refind, wall_identity
 from handmimic.vision import outline_identity
 from handmimic.vision import strip_identity
+from handmimic.vision import strip_relabel
 from handmimic.vision.associate import BIG, assign, gated_costs
 from handmimic.vision.config import TrackerConfig
 from handmimic.vision.extract import Candidate, Extractor
@@ -281,6 +282,8 @@ class FingertipTracker:
         if outline_identity.active(self):  # the open hand's valleys between fingers
             outline_identity.note_open(self, image, keep_reference)
         if strip_identity.active(self):  # each finger's base on the palm (strip_identity.py)
+            strip_identity.note_open(self, image, keep_reference)
+        elif strip_relabel.active(self, merge=True):  # the same bases, to re-label held fingers (strip_relabel.py)
             strip_identity.note_open(self, image, keep_reference)
         res = self._empty()
         res.points = {k: (tuple(map(float, hand.tips[k])) if k != "wrist" else tuple(map(float, hand.wrist)))
@@ -615,6 +618,8 @@ class FingertipTracker:
             if cfg.merge_axis_r > 0 and cfg.method == "refined":
                 drop = self._merge_axis_drop(a, b, drop, pos, palm_now)
             drop = wall_identity.merge_drop(self, a, b, drop)
+            if cfg.wall_strip_merge and strip_relabel.active(self, merge=True):  # (strip_relabel.py)
+                drop = strip_relabel.merge_drop(self, image, a, b, drop, palm_now)
             self.finger_lost[drop] = True
             self._merge_count = 0
             lost_tips = [k for k in TIPS if self.finger_lost[k]]
@@ -626,6 +631,11 @@ class FingertipTracker:
                 return self._lose("tips lost: " + ",".join(lost_tips))
         if outline_identity.active(self) and outline_identity.check_held(self, image, pos, palm_now):
             lost_tips = [k for k in TIPS if self.finger_lost[k]]  # a tip outside its sector
+            if len(lost_tips) >= cfg.max_lost_tips:
+                return self._lose("tips lost: " + ",".join(lost_tips))
+        if strip_relabel.active(self) and strip_relabel.apply(self, image, palm_now):
+            pos = {k: self.filters[k].position for k in self._names()}  # filters changed hands
+            lost_tips = [k for k in TIPS if self.finger_lost[k]]
             if len(lost_tips) >= cfg.max_lost_tips:
                 return self._lose("tips lost: " + ",".join(lost_tips))
         if cfg.thumb_refind and cfg.method == "refined" and self.bg.kind == "dark" and "thumb" in pos:
