@@ -113,3 +113,30 @@ def test_keys_off_by_default_and_checked():
         TrackerConfig(wall_strip_relabel_frames=0)
     with pytest.raises(HandmimicError):
         TrackerConfig(wall_strip_relabel_deg=-1.0)
+
+
+def test_assign_shifts_names_and_loses_the_one_left_over():
+    # the shift by one: the index's filter on the middle's tip, the middle's on the ring's, the
+    # ring's folded elsewhere
+    trk = _fake({"index": TIPS["middle"], "middle": TIPS["ring"], "ring": (60.0, 300.0)})
+    trk.folded["ring"] = True
+    sr._assign(trk, {"index": "middle", "middle": "ring"})
+    assert np.allclose(trk.filters["middle"].position, TIPS["middle"])
+    assert np.allclose(trk.filters["ring"].position, TIPS["ring"])
+    assert trk.finger_lost["index"] and not trk.finger_lost["middle"] and not trk.finger_lost["ring"]
+    assert not trk.folded["ring"] and trk.missed["middle"] == 1 and trk.missed["ring"] == 2
+
+
+def test_arm_angle_follows_the_forearm():
+    trk = _fake({})
+    m = np.zeros((600, 600), bool)
+    cv2.circle(m.view(np.uint8), (300, 200), 70, 1, -1)
+    for deg in (90.0, 110.0):  # the forearm straight down, then turned 20 deg
+        a = np.zeros((600, 600), np.uint8)
+        cv2.circle(a, (300, 200), 70, 1, -1)
+        end = (int(300 + 400 * np.cos(np.radians(deg))), int(200 + 400 * np.sin(np.radians(deg))))
+        cv2.line(a, (300, 200), end, 1, 60)
+        got = sr._arm_angle(trk, a > 0, np.zeros(2), np.array([300.0, 200.0]), 90.0)
+        assert abs(got - deg) < 3.0, (deg, got)
+    # no arm within 70 deg of the wrist's side: none
+    assert sr._arm_angle(trk, m, np.zeros(2), np.array([300.0, 200.0]), 90.0) is None

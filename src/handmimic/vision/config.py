@@ -597,7 +597,9 @@ class TrackerConfig:
     # it its filter (wall_strip_relabel_lost), two held neighbours whose bases fit each other's
     # swap (wall_strip_relabel_swap), two filters on one strip (bases within wall_strip_same_deg,
     # tips within 1.5 r) keep only the one whose open-hand base is nearer (wall_strip_relabel_same);
-    # by a margin of wall_strip_relabel_deg, seen wall_strip_relabel_frames frames in a row
+    # by a margin of wall_strip_relabel_deg, seen wall_strip_relabel_frames frames in a row.
+    # All off: no gain on the real video (frame 0 pairs 64.7 -> 54.8-58.9 % for every rule;
+    # lost alone 8-variant mean 60.4 -> 57.9 %, merge 59.9 %; strip_relabel.py has the rest)
     # wall_strip_merge (strip_relabel.merge_drop): two long fingers merged on one tip: the one
     # dropped is the finger whose open-hand base is farther from the strip's base under them
     wall_strip_merge: bool = False
@@ -607,6 +609,11 @@ class TrackerConfig:
     wall_strip_relabel_same: bool = False
     wall_strip_relabel_deg: float = 6.0
     wall_strip_relabel_frames: int = 2
+    # wall_strip_relabel_assign: the held filters' names re-assigned at once to the names whose
+    # open-hand bases fit theirs best (a shift by one); wall_strip_relabel_arm: the bases turned
+    # back by the forearm's turn (strip_relabel._arm_angle), not the tracker's from its own tips
+    wall_strip_relabel_assign: bool = False
+    wall_strip_relabel_arm: bool = False
     wall_strip_relabel_reach: float = 0.8  # (lost) the tip this far out of the receiving finger's open reach
     # data association (§3.2): gate on the innovation covariance
     gate_chi2: float = 13.8  # chi-square, 2 dof, 99.9 %

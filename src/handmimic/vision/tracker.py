@@ -284,7 +284,7 @@ class FingertipTracker:
         if strip_identity.active(self):  # each finger's base on the palm (strip_identity.py)
             strip_identity.note_open(self, image, keep_reference)
         elif strip_relabel.active(self, merge=True):  # the same bases, to re-label held fingers (strip_relabel.py)
-            strip_identity.note_open(self, image, keep_reference)
+            strip_relabel.note_open(self, image, keep_reference)
         res = self._empty()
         res.points = {k: (tuple(map(float, hand.tips[k])) if k != "wrist" else tuple(map(float, hand.wrist)))
                       for k in POINTS}
