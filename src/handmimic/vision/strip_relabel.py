@@ -47,7 +47,8 @@ session 6: starts 0, 3, 7, 11, 15; noise 8 from 0 and 5; 640x360):
   32.8. Its first move (111, middle -> ring) is right but the middle, lost, is re-found on an
   extended tip 3 frames later; the changed path then loses the ring and thumb at 252-282;
 * same alone (wall_strip_same_deg 4): 54.8 / 72.3 / 42;
-* arm + lost + swap: 57.8 / 75.7 / 43; arm + assign: 56.2 / 74.4 / 42 (relabels fired at 108
+* arm + lost + swap: 57.8 / 75.7 / 43; arm + assign: 56.2 / 74.4 / 42, 8-variant mean pairs
+  55.3 %, all four 71.5 %, swaps 33.4 (relabels fired at 108
   (right), 162/167 (flip-flop of ring and little on one tip), 219/225 (middle/ring swapped where
   the tracker was right), 450-564; none in the shift 313-343, where the base of the doubled
   middle tip lies at -105 deg, between the index's -92 and the middle's -117);
