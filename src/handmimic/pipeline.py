@@ -99,6 +99,10 @@ class PipelineConfig:
     fold_pair_swap : two long fingers both views found folded whose right points, swapped, give
         two-ray fold solves cheaper by more than this many mm^2 get them swapped
         (hand/fist_pairs.py; None: off). Numbers in that module.
+    palm_forearm : while MapPalm holds (no tip in its fit), the held palm turns with the forearm's
+        axis seen in both views' silhouettes (the smallest turn taking the calibration frame's axis
+        onto this frame's), at most this many deg a frame (hand/fist_forearm.py; None: off). It
+        assumes a wrist that does not bend while the fingers close. Numbers in that module.
     ray_xyz : a tip without a stereo point that the IK solved on one view's camera
         ray (``IKConfig.ray_solve``) gets that solved tip as its ``xyz``, marked
         ``"source": "ray"`` (stereo points are ``"stereo"``); False leaves it null.
@@ -128,6 +132,7 @@ class PipelineConfig:
     palm_fist_roll: float | None = None
     palm_fist_min: int = 2
     fold_pair_swap: float | None = None
+    palm_forearm: float | None = None
     ray_xyz: bool = True
     thumb_hidden: bool = True
     tracker: Any = None
@@ -165,6 +170,8 @@ class PipelineConfig:
             raise ValueError(f"palm_hold must be 'last' or 'prior', not {self.palm_hold!r}")
         if self.palm_fist_roll is not None and not self.palm_fist_roll > 0:
             raise ValueError("palm_fist_roll must be > 0 (deg per frame) or null")
+        if self.palm_forearm is not None and not self.palm_forearm > 0:
+            raise ValueError("palm_forearm must be > 0 (deg per frame) or null")
         if self.fold_pair_swap is not None and not self.fold_pair_swap >= 0:
             raise ValueError("fold_pair_swap must be >= 0 (mm^2) or null")
         if not 1 <= int(self.palm_fist_min) <= 3:
@@ -203,6 +210,8 @@ class PipelineConfig:
                        palm_fist_min=int(d.get("palm_fist_min", 2)),
                        fold_pair_swap=(None if d.get("fold_pair_swap") is None
                                        else float(d["fold_pair_swap"])),
+                       palm_forearm=(None if d.get("palm_forearm") is None
+                                     else float(d["palm_forearm"])),
                        ray_xyz=bool(d.get("ray_xyz", True)),
                        thumb_hidden=bool(d.get("thumb_hidden", True)),
                        tracker=TrackerConfig.from_dict(d.get("tracker") or {}),
@@ -328,6 +337,10 @@ class Pipeline:
                                      keep_lengths=base is not None, origin=self.config.calib_origin)
                 self._make_solver(cal)
                 self._need_calib = False
+                if self.config.palm_forearm is not None and getattr(self, "_images", None) is not None:
+                    from handmimic.hand import fist_forearm  # the forearm's axis in the calibrated pose
+
+                    self._forearm_ref = fist_forearm.reference(self, self._images)
                 log.info("hand calibrated from %d open-hand frames", len(self._calib_xyz))
         if self.solver is None:
             return None, {}
@@ -335,6 +348,10 @@ class Pipeline:
         if self.palm is not None:
             # MapPalm leaves out the tips the trackers found folded (the earlier PalmTracker does not)
             palm = self.palm.update(xyz, folded) if getattr(self.palm, "uses_folded", False) else self.palm.update(xyz)
+            if self.config.palm_forearm is not None and getattr(self, "_images", None) is not None:
+                from handmimic.hand import fist_forearm  # the held palm turned with the forearm
+
+                palm = fist_forearm.apply(self, palm, self._images)
             if self.config.palm_fist_roll is not None and getattr(self, "_fist_uv", None):
                 from handmimic.hand import fist_palm  # the held palm's roll from the folded tips' 2-D
 
@@ -373,6 +390,8 @@ class Pipeline:
         """Run every stage on one StereoFrame."""
         ms = {}
         t0 = time.perf_counter()
+        if self.config.palm_forearm is not None:
+            self._images = (frame.left, frame.right)  # hand/fist_forearm.py reads both views' masks
         left = self.left_tracker.update(frame.left)
         t1 = time.perf_counter()
         ms["track_left"] = (t1 - t0) * 1e3

@@ -1,0 +1,203 @@
+"""The held palm turned with the forearm seen in both views (``PipelineConfig.palm_forearm``, off by
+default).
+
+Why (session 8, issue 6): once every long finger is folded MapPalm
+(:class:`~handmimic.hand.palm.MapPalm`) fits no tip and holds the palm's orientation, while the
+hand keeps turning (the renderer's drift: up to +-6 deg about each camera axis, during the
+closing). The folded tips cannot show that turn (each folded finger's three joints absorb it,
+``hand/fist_palm.py``). The forearm can: it is a long, nearly straight silhouette below the wrist
+that no finger covers, in both views.
+
+What: in each view the forearm's two silhouette edges are found on scan lines across the forearm's
+projected axis (palm frame y from ``-0.45 L`` to ``-1.6 L`` below the wrist point, L the MCP row's
+height, placed with the current palm pose), where the blurred hand mask
+(:func:`~handmimic.vision.segment.hand_mask`) falls through 0.5, sub-pixel, on undistorted
+pixels. Each edge's 2-D line and the camera centre span a plane tangent to the forearm; for a
+cylinder the axis lies in the plane bisecting the two tangent planes, so the two views' bisecting
+planes meet along the axis' direction (exact for a circular cylinder under perspective; no stereo
+match of points is needed, so the edges' contour generators differing between the views cost
+nothing). The axis measured in the calibration frame (open hand, calibrated palm) is the
+reference; while MapPalm holds, the held orientation turns by the smallest rotation that takes the
+reference axis (carried by the held orientation) onto the measured one, at most ``palm_forearm``
+deg a frame. This sees the palm's roll about the camera's z and its pitch about x; the turn about
+the forearm's own axis (the camera's y for an upright hand) is not seen and stays held.
+
+Assumption: the wrist does not bend while the fingers close (the palm turns with the forearm). The
+renderer's hand is one rigid body with its forearm, so this holds there exactly; a real wrist may
+flex or deviate, and then this turns the palm with the arm only (the bent part stays held, as
+without this key). Beyond the paper (its §4.1 palm comes from the open hand only).
+
+Measured (renderer's truth, last frame, CH seeds 0-5, palm pose of frame 0 placing the scans): the
+measured axis is 0.1-1.4 deg from the truth's; the palm's turn left after the axis correction is
+1.3-5.7 deg against 2.3-7.8 deg held (what remains is the turn about the forearm's axis).
+Pipeline numbers are in ``PipelineConfig.palm_forearm``'s docstring.
+"""
+
+from __future__ import annotations
+
+import math
+
+import cv2
+import numpy as np
+
+from handmimic.hand.model import HandPose
+
+_Y0, _Y1, _N = -0.45, -1.6, 24  # the scanned stretch of the forearm (palm y in MCP-row heights), scans
+
+
+def _scan_edge(mask_f: np.ndarray, c: np.ndarray, u: np.ndarray, half_w: float, side: int):
+    """Where the blurred mask ``mask_f`` (float32 0..1) falls through 0.5 going out from ``c`` (px)
+    perpendicular to the unit image direction ``u``, on side ``side`` (+1/-1); None when the scan
+    leaves the image, does not start inside the hand (0.4 ``half_w`` out) or finds no edge within
+    2.2 ``half_w``."""
+    n = np.array([-u[1], u[0]]) * side
+    steps = np.arange(0.0, 2.2 * half_w, 0.5)
+    pts = c[None, :] + steps[:, None] * n[None, :]
+    H, W = mask_f.shape
+    if not ((pts[:, 0] >= 0) & (pts[:, 0] < W - 1) & (pts[:, 1] >= 0) & (pts[:, 1] < H - 1)).all():
+        return None
+    vals = cv2.remap(mask_f, pts[:, 0].astype(np.float32).reshape(1, -1),
+                     pts[:, 1].astype(np.float32).reshape(1, -1), cv2.INTER_LINEAR).ravel()
+    start = int(0.4 * half_w / 0.5)
+    if start >= len(vals) or vals[start] < 0.5:
+        return None
+    idx = np.nonzero(vals[start:] < 0.5)[0]
+    if not len(idx):
+        return None
+    k = start + int(idx[0])
+    a, b = float(vals[k - 1]), float(vals[k])
+    f = (a - 0.5) / (a - b) if a != b else 0.0
+    return pts[k - 1] + f * (pts[k] - pts[k - 1])
+
+
+def _fit_line(P: np.ndarray):
+    """Centre and unit direction of a 2-D line through points P (N, 2), one outlier pass."""
+    c = P.mean(0)
+    d = np.linalg.svd(P - c)[2][0]
+    r = (P - c) @ np.array([-d[1], d[0]])
+    keep = np.abs(r) < max(1.0, 3.0 * float(np.median(np.abs(r))))
+    if keep.sum() >= 4 and not keep.all():
+        P = P[keep]
+        c = P.mean(0)
+        d = np.linalg.svd(P - c)[2][0]
+    return c, d
+
+
+def forearm_axis(images: dict, masks: dict, rig, pose: HandPose, params, min_edge: int = 6):
+    """The forearm's axis direction (unit (3,), left camera frame, pointing toward the hand), or None.
+
+    images : unused beyond their shape (kept for callers that pass frames); masks : view -> uint8 hand
+    mask (H, W) of that view; pose : the palm pose placing the scans; params : HandParams (MCP roots,
+    forearm radius and length, mm)."""
+    fp = params.fingers
+    top = float(np.mean([fp[f].root[1] for f in ("index", "middle", "ring", "little")]))
+    xc = float(fp["index"].root[0] + fp["little"].root[0]) / 2.0
+    ys = np.linspace(_Y0 * top, max(_Y1 * top, -0.9 * params.forearm_length), _N)
+    P = np.array([[xc, y, 0.0] for y in ys] + [[xc + params.forearm_radius, ys[0], 0.0]])
+    X = (np.asarray(pose.R, float) @ P.T).T + np.asarray(pose.t, float)
+    bis = []
+    for view in ("left", "right"):
+        m = cv2.GaussianBlur(masks[view].astype(np.float32) / 255.0, (0, 0), 1.0)
+        q = rig.project(X, view)
+        half_w = float(np.linalg.norm(q[-1] - q[0]))
+        ax = q[1] - q[0]
+        if not half_w > 2.0 or not np.linalg.norm(ax) > 0:
+            return None
+        u = ax / np.linalg.norm(ax)
+        Ki = np.linalg.inv(rig.K(view))
+        cen = rig.undistort_points(q[:1], view)[0]
+        rm = Ki @ np.array([cen[0], cen[1], 1.0])
+        normals = []
+        for side in (+1, -1):
+            pts = [e for e in (_scan_edge(m, q[k], u, half_w, side) for k in range(_N)) if e is not None]
+            if len(pts) < min_edge:
+                return None
+            c, d = _fit_line(rig.undistort_points(np.array(pts), view))
+            r1 = Ki @ np.array([*(c - 40.0 * d), 1.0])
+            r2 = Ki @ np.array([*(c + 40.0 * d), 1.0])
+            nn = np.cross(r1, r2)
+            nn /= np.linalg.norm(nn)
+            normals.append(nn if nn @ rm > 0 else -nn)  # the axis on the plane's positive side
+        Rv, _ = rig.pose(view)
+        b = Rv.T @ (normals[0] - normals[1])  # the bisecting plane's normal, left camera frame
+        if not np.linalg.norm(b) > 1e-9:
+            return None
+        bis.append(b / np.linalg.norm(b))
+    a = np.cross(bis[0], bis[1])
+    if not np.linalg.norm(a) > 1e-3:  # the two bisecting planes (nearly) parallel
+        return None
+    a /= np.linalg.norm(a)
+    return a if a @ np.asarray(pose.R)[:, 1] > 0 else -a
+
+
+def min_rotation(a, b) -> np.ndarray:
+    """The smallest rotation (3, 3) taking unit vector ``a`` onto unit vector ``b``."""
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    v = np.cross(a, b)
+    s = float(np.linalg.norm(v))
+    if s < 1e-12:
+        return np.eye(3)
+    k = v / s
+    K = np.array([[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]])
+    th = math.atan2(s, float(a @ b))
+    return np.eye(3) + math.sin(th) * K + (1.0 - math.cos(th)) * (K @ K)
+
+
+def _masks(pipe, images):
+    from handmimic.vision.segment import hand_mask
+
+    out = {}
+    for view, tr, img in (("left", pipe.left_tracker, images[0]), ("right", pipe.right_tracker, images[1])):
+        bg = getattr(tr, "bg", None)
+        if bg is None or img is None:
+            return None
+        out[view] = hand_mask(img, bg)
+    return out
+
+
+def reference(pipe, images) -> np.ndarray | None:
+    """The forearm's axis in the calibrated pose (called once, on the frame that calibrates)."""
+    cal = pipe.palm.calibration if pipe.palm is not None else None
+    masks = _masks(pipe, images) if cal is not None else None
+    if masks is None:
+        return None
+    return forearm_axis(images, masks, pipe.rig, HandPose(cal.palm_R, cal.wrist), cal.params)
+
+
+def apply(pipe, pose: HandPose, images) -> HandPose:
+    """The pipeline's hook: ``pose`` (MapPalm's held pose) turned with the forearm, MapPalm's held
+    orientation updated; ``pose`` itself when the palm was fitted this frame or no axis is found."""
+    from handmimic.hand.fist_palm import palm_held
+
+    palm = pipe.palm
+    a0 = getattr(pipe, "_forearm_ref", None)
+    if palm is None or a0 is None or pose is None or not palm_held(palm):
+        return pose
+    masks = _masks(pipe, images)
+    if masks is None:
+        return pose
+    cal = palm.calibration
+    a = forearm_axis(images, masks, pipe.rig, pose, cal.params)
+    if a is None:
+        return pose
+    expect = np.asarray(pose.R) @ cal.palm_R.T @ a0  # the reference axis carried by the held palm
+    D = min_rotation(expect, a)
+    ang = math.degrees(math.acos(max(-1.0, min(1.0, (float(np.trace(D)) - 1.0) / 2.0))))
+    lim = float(pipe.config.palm_forearm)
+    if ang > 4.0 * lim + 10.0:  # a wrong edge (a sleeve, the image border): no turn this frame
+        return pose
+    if ang > lim:
+        D = min_rotation(expect, _slerp_dir(expect, a, lim / ang))
+    R = D @ np.asarray(pose.R)
+    if hasattr(palm, "_turn_ok") and not palm._turn_ok(R @ cal.palm_R.T):
+        return pose
+    palm.R = R
+    return HandPose(R, pose.t)
+
+
+def _slerp_dir(a, b, f: float) -> np.ndarray:
+    """The unit direction a fraction ``f`` of the way from unit ``a`` to unit ``b``."""
+    th = math.acos(max(-1.0, min(1.0, float(a @ b))))
+    if th < 1e-9:
+        return np.asarray(b, float)
+    return (math.sin((1 - f) * th) * a + math.sin(f * th) * b) / math.sin(th)
