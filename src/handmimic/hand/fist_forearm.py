@@ -45,29 +45,28 @@ from handmimic.hand.model import HandPose
 _Y0, _Y1, _N = -0.45, -1.6, 24  # the scanned stretch of the forearm (palm y in MCP-row heights), scans
 
 
-def _scan_edge(mask_f: np.ndarray, c: np.ndarray, u: np.ndarray, half_w: float, side: int):
-    """Where the blurred mask ``mask_f`` (float32 0..1) falls through 0.5 going out from ``c`` (px)
-    perpendicular to the unit image direction ``u``, on side ``side`` (+1/-1); None when the scan
-    leaves the image, does not start inside the hand (0.4 ``half_w`` out) or finds no edge within
-    2.2 ``half_w``."""
+def _scan_edges(mask_f: np.ndarray, cs: np.ndarray, u: np.ndarray, half_w: float, side: int) -> list:
+    """Where the blurred mask ``mask_f`` (float32 0..1) falls through 0.5 going out from each centre of
+    ``cs`` (K, 2 px) perpendicular to the unit image direction ``u``, on side ``side`` (+1/-1): a list
+    of K points (px) or None where the scan leaves the image, does not start inside the hand (0.4
+    ``half_w`` out) or finds no edge within 2.2 ``half_w``. One ``cv2.remap`` for all scans."""
     n = np.array([-u[1], u[0]]) * side
     steps = np.arange(0.0, 2.2 * half_w, 0.5)
-    pts = c[None, :] + steps[:, None] * n[None, :]
+    pts = cs[:, None, :] + steps[None, :, None] * n[None, None, :]  # (K, S, 2)
     H, W = mask_f.shape
-    if not ((pts[:, 0] >= 0) & (pts[:, 0] < W - 1) & (pts[:, 1] >= 0) & (pts[:, 1] < H - 1)).all():
-        return None
-    vals = cv2.remap(mask_f, pts[:, 0].astype(np.float32).reshape(1, -1),
-                     pts[:, 1].astype(np.float32).reshape(1, -1), cv2.INTER_LINEAR).ravel()
+    inside = ((pts[..., 0] >= 0) & (pts[..., 0] < W - 1) & (pts[..., 1] >= 0) & (pts[..., 1] < H - 1)).all(1)
+    vals = cv2.remap(mask_f, pts[..., 0].astype(np.float32), pts[..., 1].astype(np.float32), cv2.INTER_LINEAR)
     start = int(0.4 * half_w / 0.5)
-    if start >= len(vals) or vals[start] < 0.5:
-        return None
-    idx = np.nonzero(vals[start:] < 0.5)[0]
-    if not len(idx):
-        return None
-    k = start + int(idx[0])
-    a, b = float(vals[k - 1]), float(vals[k])
-    f = (a - 0.5) / (a - b) if a != b else 0.0
-    return pts[k - 1] + f * (pts[k] - pts[k - 1])
+    if start < 1 or start >= vals.shape[1]:
+        return [None] * len(cs)
+    below = vals[:, start:] < 0.5
+    j = start + np.argmax(below, axis=1)  # the first step outside (where there is one)
+    ok = inside & (vals[:, start] >= 0.5) & below.any(1)
+    rows = np.arange(len(cs))
+    a, b = vals[rows, j - 1].astype(float), vals[rows, j].astype(float)
+    f = np.where(a != b, (a - 0.5) / np.where(a != b, a - b, 1.0), 0.0)
+    e = pts[rows, j - 1] + f[:, None] * (pts[rows, j] - pts[rows, j - 1])
+    return [e[k] if ok[k] else None for k in range(len(cs))]
 
 
 def _fit_line(P: np.ndarray):
@@ -97,19 +96,28 @@ def forearm_axis(images: dict, masks: dict, rig, pose: HandPose, params, min_edg
     X = (np.asarray(pose.R, float) @ P.T).T + np.asarray(pose.t, float)
     bis = []
     for view in ("left", "right"):
-        m = cv2.GaussianBlur(masks[view].astype(np.float32) / 255.0, (0, 0), 1.0)
         q = rig.project(X, view)
         half_w = float(np.linalg.norm(q[-1] - q[0]))
         ax = q[1] - q[0]
         if not half_w > 2.0 or not np.linalg.norm(ax) > 0:
             return None
         u = ax / np.linalg.norm(ax)
+        # only the box the scans can reach is blurred (2.2 half_w from any centre: a scan leaves
+        # the box only where the box meets the image border)
+        H, W = masks[view].shape[:2]
+        r = 2.2 * half_w + 4.0
+        x0, y0 = max(0, int(q[:-1, 0].min() - r)), max(0, int(q[:-1, 1].min() - r))
+        x1, y1 = min(W, int(q[:-1, 0].max() + r) + 1), min(H, int(q[:-1, 1].max() + r) + 1)
+        if x1 - x0 < 4 or y1 - y0 < 4:
+            return None
+        m = cv2.GaussianBlur(masks[view][y0:y1, x0:x1].astype(np.float32) * (1.0 / 255.0), (0, 0), 1.0)
         Ki = np.linalg.inv(rig.K(view))
         cen = rig.undistort_points(q[:1], view)[0]
         rm = Ki @ np.array([cen[0], cen[1], 1.0])
         normals = []
         for side in (+1, -1):
-            pts = [e for e in (_scan_edge(m, q[k], u, half_w, side) for k in range(_N)) if e is not None]
+            es = _scan_edges(m, q[:_N] - np.array([x0, y0], float), u, half_w, side)
+            pts = [e + np.array([x0, y0], float) for e in es if e is not None]
             if len(pts) < min_edge:
                 return None
             c, d = _fit_line(rig.undistort_points(np.array(pts), view))
