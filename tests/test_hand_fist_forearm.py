@@ -124,7 +124,8 @@ def test_apply_leaves_a_fitted_palm_alone():
 
 
 def test_palm_forearm_config():
-    assert PipelineConfig().palm_forearm is None
+    assert PipelineConfig().palm_forearm == 1.0 and PipelineConfig.from_dict({}).palm_forearm == 1.0
+    assert PipelineConfig.from_dict({"palm_forearm": None}).palm_forearm is None
     assert PipelineConfig.from_dict({"palm_forearm": 1.5}).palm_forearm == 1.5
     with pytest.raises(ValueError, match="palm_forearm"):
         PipelineConfig(palm_forearm=0.0)

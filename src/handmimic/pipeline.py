@@ -101,8 +101,13 @@ class PipelineConfig:
         (hand/fist_pairs.py; None: off). Numbers in that module.
     palm_forearm : while MapPalm holds (no tip in its fit), the held palm turns with the forearm's
         axis seen in both views' silhouettes (the smallest turn taking the calibration frame's axis
-        onto this frame's), at most this many deg a frame (hand/fist_forearm.py; None: off). It
-        assumes a wrist that does not bend while the fingers close. Numbers in that module.
+        onto this frame's), at most this many deg a frame (hand/fist_forearm.py; None: off, the
+        earlier behaviour). It assumes a wrist that does not bend while the fingers close. Measured
+        (session 8, 1.0 against None on the same tree, ``bench movements``): CH 15 -> 40 %, TIMR
+        25 -> 40 % over seeds 0-19; IMR TMR TIM TIR (the rendered seeds 0-19) 33 -> 35 of 74, none
+        lost; held-out 20-25 CH 2 -> 2 of 6 (won s25, lost s21), TIMR 0 -> 0 of 6, median joint
+        error 5.7 -> 4.0 / 6.5 -> 4.0 deg; off-default 0 -> 0 of 3 each (TIMR median 7.2 -> 5.8 deg,
+        CH 6.7 -> 7.4). More in that module.
     ray_xyz : a tip without a stereo point that the IK solved on one view's camera
         ray (``IKConfig.ray_solve``) gets that solved tip as its ``xyz``, marked
         ``"source": "ray"`` (stereo points are ``"stereo"``); False leaves it null.
@@ -132,7 +137,7 @@ class PipelineConfig:
     palm_fist_roll: float | None = None
     palm_fist_min: int = 2
     fold_pair_swap: float | None = None
-    palm_forearm: float | None = None
+    palm_forearm: float | None = 1.0
     ray_xyz: bool = True
     thumb_hidden: bool = True
     tracker: Any = None
@@ -210,8 +215,8 @@ class PipelineConfig:
                        palm_fist_min=int(d.get("palm_fist_min", 2)),
                        fold_pair_swap=(None if d.get("fold_pair_swap") is None
                                        else float(d["fold_pair_swap"])),
-                       palm_forearm=(None if d.get("palm_forearm") is None
-                                     else float(d["palm_forearm"])),
+                       palm_forearm=(None if d.get("palm_forearm", 1.0) is None
+                                     else float(d.get("palm_forearm", 1.0))),
                        ray_xyz=bool(d.get("ray_xyz", True)),
                        thumb_hidden=bool(d.get("thumb_hidden", True)),
                        tracker=TrackerConfig.from_dict(d.get("tracker") or {}),

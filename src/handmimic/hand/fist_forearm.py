@@ -1,5 +1,5 @@
-"""The held palm turned with the forearm seen in both views (``PipelineConfig.palm_forearm``, off by
-default).
+"""The held palm turned with the forearm seen in both views (``PipelineConfig.palm_forearm``, 1 deg
+a frame by default; None: off).
 
 Why (session 8, issue 6): once every long finger is folded MapPalm
 (:class:`~handmimic.hand.palm.MapPalm`) fits no tip and holds the palm's orientation, while the
@@ -30,7 +30,18 @@ without this key). Beyond the paper (its §4.1 palm comes from the open hand onl
 Measured (renderer's truth, last frame, CH seeds 0-5, palm pose of frame 0 placing the scans): the
 measured axis is 0.1-1.4 deg from the truth's; the palm's turn left after the axis correction is
 1.3-5.7 deg against 2.3-7.8 deg held (what remains is the turn about the forearm's axis).
-Pipeline numbers are in ``PipelineConfig.palm_forearm``'s docstring.
+Pipeline (1.0 against None on the same tree): CH + TIMR seeds 0-19 8 -> 16 of 40 (won CH s3, s6,
+s10, s13, s14, s17, s18, TIMR s0, s8, s12, s17; lost CH s1, s16, TIMR s6), the same with 0.5 or
+2.0 deg a frame; the last frame's palm 2-8 deg -> 0.3-7.8 deg off the truth, roll and pitch now
+within 2 deg (what is left is the turn about the forearm's axis). The benchmark's table and the
+held-out / off-default rows are in ``PipelineConfig.palm_forearm``'s docstring. Cost: about 1.6 ms
+CPU a held frame (two mask crops blurred, 2 x 2 x 24 scans).
+
+Tried and dropped: the turn about the forearm's axis from the palm's little-finger-side edge
+(triangulated on both views' silhouettes, its angle about the forearm's 3-D axis against the
+calibration frame's): right in sign in 5 of CH seeds 0-7 only, 2-6 deg off (the rounded edge's
+contour generator and the oblique epipolar crossing). The thumb's side is the thumb's outline, not
+the palm's.
 """
 
 from __future__ import annotations
