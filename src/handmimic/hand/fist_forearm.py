@@ -34,8 +34,13 @@ Pipeline (1.0 against None on the same tree): CH + TIMR seeds 0-19 8 -> 16 of 40
 s10, s13, s14, s17, s18, TIMR s0, s8, s12, s17; lost CH s1, s16, TIMR s6), the same with 0.5 or
 2.0 deg a frame; the last frame's palm 2-8 deg -> 0.3-7.8 deg off the truth, roll and pitch now
 within 2 deg (what is left is the turn about the forearm's axis). The benchmark's table and the
-held-out / off-default rows are in ``PipelineConfig.palm_forearm``'s docstring. Cost: about 1.6 ms
-CPU a held frame (two mask crops blurred, 2 x 2 x 24 scans).
+held-out / off-default rows are in ``PipelineConfig.palm_forearm``'s docstring; the last frame's
+palm against the truth, held-out CH + TIMR seeds 20-25: median 7.8 -> 1.5 deg (11 of 12 nearer,
+CH s21 6.8 -> 7.3);
+off-default (noise 8, ``--vary-look``, distortion, principal offset; CH + TIMR seeds 0-2) 2.2-9.9 ->
+1.3-6.4 deg, all 6 nearer (the verdicts there fail on the folded tips' and the thumb's 2-D).
+Cost: about 1.6 ms CPU a held frame (two mask crops blurred, 2 x 2 x 24 scans); ``bench speed``'s
+TIMR seed 0 (load ~5, None / 1.0 alternated twice): CPU median 22.7, 23.1 -> 24.8, 26.5 ms.
 
 Tried and dropped: the turn about the forearm's axis from the palm's little-finger-side edge
 (triangulated on both views' silhouettes, its angle about the forearm's 3-D axis against the
