@@ -276,6 +276,7 @@ class Pipeline:
         self._need_calib = True
         self._hand_file = hand
         self._fold_cross: dict = {}  # (vision/fold_cross.py) each folded finger's last agreed pair
+        self._thumb_rs: dict = {}  # (vision/thumb_refind_stereo.py) the pair seen last frame, the images
 
     # -- stages ---------------------------------------------------------
     def _make_solver(self, calibration):
@@ -390,6 +391,12 @@ class Pipeline:
                 if self.config.tracker.fold_cross_repick:
                     fold_cross.repick(self.left_tracker, self.right_tracker, left, right, (frame.left, frame.right),
                                       self.rig, self._fold_cross, getattr(self.matcher, "_ref_depth", None))
+            if self.config.tracker.thumb_refind_stereo:
+                from handmimic.vision import thumb_refind_stereo  # the thumb re-found as a pair of both views
+                if thumb_refind_stereo.active(self.left_tracker, self.right_tracker):
+                    thumb_refind_stereo.apply(self.left_tracker, self.right_tracker, left, right,
+                                              (frame.left, frame.right), self.rig, self._thumb_rs,
+                                              getattr(self.matcher, "_ref_depth", None), self.solver)
         t2 = time.perf_counter()
         ms["track_right"] = (t2 - t1) * 1e3
         state = _combine_state(left.state, None if right is None else right.state)

@@ -356,6 +356,19 @@ class TrackerConfig:
     # TIM 30 -> 30, TR 100 -> 95 (s3); held-out TI 83 -> 67 (s20), TIM 50 -> 67 (module docstring).
     thumb_refind_occluder_r: float = 0.0
     thumb_refind_occluder_up: float = 6.0
+    # beyond the paper ("refined", dark background; session 8): thumb_refind's search run in both
+    # views at once by the Pipeline (handmimic.vision.thumb_refind_stereo): a re-find is a pair, a
+    # triggered view's candidate with the other view's candidate or held point, on each other's
+    # epipolar line (within thumb_refind_stereo_tol tip radii) and inside the hand's depth band, seen
+    # two frames running; a one-view pick with no partner is no thumb. Uses the thumb_refind_* keys
+    # (thumb_refind itself may stay off). Off by default (numbers in the module docstring).
+    thumb_refind_stereo: bool = False
+    thumb_refind_stereo_tol: float = 1.0
+    # (thumb_refind_stereo) a re-found pair must triangulate within this many mm of a point the calibrated
+    # thumb chain reaches (0 = no test); and the re-find runs only while the held pair lies farther than
+    # thumb_refind_stereo_held_mm from every thumb posture (0 = no test)
+    thumb_refind_stereo_reach_mm: float = 8.0
+    thumb_refind_stereo_held_mm: float = 0.0
     # thumb_follow_birth (session 7, None = off): a cap over the palm (a window of
     # thumb_follow_birth_r palm radii around the palm centre) far from every track starts a
     # new track costing this much (thumb.follow, thumb._births; its tests in its docstring),
@@ -744,6 +757,10 @@ class TrackerConfig:
             raise HandmimicError("tracker config: thumb_refind_arrive_frames must be an integer >= 1")
         if self.thumb_refind_occluder_r < 0:
             raise HandmimicError("tracker config: thumb_refind_occluder_r must be >= 0 (0 = no gate)")
+        if self.thumb_refind_stereo_reach_mm < 0 or self.thumb_refind_stereo_held_mm < 0:
+            raise HandmimicError("tracker config: thumb_refind_stereo_reach_mm / _held_mm must be >= 0 (0 = no test)")
+        if not self.thumb_refind_stereo_tol > 0:
+            raise HandmimicError("tracker config: thumb_refind_stereo_tol must be > 0 (tip radii)")
         if self.thumb_refind_occluder_up <= 0:
             raise HandmimicError("tracker config: thumb_refind_occluder_up must be > 0 (tip radii)")
         if self.thumb_follow_birth is not None and self.thumb_follow_birth < 0:

@@ -1,0 +1,197 @@
+"""The thumb's cap re-found in both views at once (``refined``, dark background,
+``TrackerConfig.thumb_refind_stereo``, beyond the paper; session 8).
+
+:mod:`handmimic.vision.thumb_refind` re-finds the thumb's cap in ONE view after a folding finger
+passed over it (a thumb over the palm held on a cap facing back or up moves to a nearby newly
+arrived cap facing across the palm). It fixed 5-7 sequences and broke 2-4 elsewhere (TR s1/s3,
+held-out TI s20, off-default TM s1): a one-view trigger fires on a correct thumb, and a one-view
+pick may be any cap-like feature of the palm. This module asks both views' geometry instead:
+
+* each view's tracker that holds its thumb over the palm on a cap facing back or up (thumb_refind's
+  trigger, the same ``thumb_refind_*`` keys) lists thumb_refind's candidates (caps facing across
+  the palm, inside the hand mask, away from the other tips, newly arrived, scored less a distance
+  cost), without its two-frame confirmation;
+* a re-find is a PAIR: a candidate of a triggered view together with a candidate of the other
+  view or the other view's held point (that view may be the right one already), which lie on each
+  other's epipolar line (within ``thumb_refind_stereo_tol`` tip radii, undistorted points) and
+  triangulate inside the hand's depth band (the matcher's reference depth -60/+30 mm, as
+  :mod:`handmimic.vision.fold_cross`); a view's one-off pick with no partner in the other view is
+  no thumb (the cap seen in one view only is a feature of that view's image, not a 3-D tip);
+* the best pair (the candidates' values summed) seen two frames running (each view within a tip
+  radius) becomes both views' points (filters put there, at rest; thumb.follow's tracks restart).
+
+Oracle split that sized it (the 20-seed baseline's 21 thumb failures in TI/TM/TIR/TIM, the
+pipeline on the tracker's 2-D with the thumb's 2-D point replaced by the renderer's truth in the
+left view, the right view or both): both views' truth passes the thumb in 19 of 21 (TIR 3's
+thumb is lost, TIM 10 16.4 mm), the left view's alone in 15, the right view's alone in 15: the
+failures are 2-D, and one good view is mostly enough (the matcher finds the other view's point).
+"""
+
+from __future__ import annotations
+
+import math
+
+import cv2
+import numpy as np
+
+from handmimic.vision import thumb
+from handmimic.vision.segment import hand_mask
+from handmimic.vision.thumb_refind import _NEAR_R, _OTHER_R, _side
+
+__all__ = ["active", "apply"]
+
+_FRONT_MM, _BACK_MM = 60.0, 30.0  # the hand's depth band around the matcher's reference depth (fold_cross)
+
+
+def active(left_tr, right_tr) -> bool:
+    """Is the stereo re-find on (``thumb_refind_stereo``, ``refined``, dark background, two views)?"""
+    cfg = left_tr.cfg
+    return (right_tr is not None and cfg.thumb_refind_stereo and cfg.method == "refined"
+            and getattr(left_tr, "bg", None) is not None and left_tr.bg.kind == "dark")
+
+
+def _view(tr, image, res, hist: list) -> tuple[bool, np.ndarray | None, list]:
+    """One view: (triggered, held point px, candidates [(uv px, value)]). ``hist``: this view's last
+    images (kept here: the arrival test compares the patch with ``thumb_refind_arrive_frames`` ago)."""
+    cfg, hand = tr.cfg, tr.hand
+    hist.append(image.copy())  # (a source may reuse its frame buffer)
+    del hist[:-(cfg.thumb_refind_arrive_frames + 1)]
+    pts = res.points or {}
+    if pts.get("thumb") is None or tr.finger_lost.get("thumb") or not res.extra or "palm" not in res.extra:
+        return False, None, []
+    r, R = hand.radius, hand.palm_radius
+    p = np.asarray(pts["thumb"], float)
+    palm = np.asarray(res.extra["palm"], float)
+    if float(np.linalg.norm(p - palm)) > cfg.thumb_refind_palm_r * R:
+        return False, p, []
+    _, side = _side(tr)
+    H, W = image.shape[:2]
+    half = cfg.thumb_refind_window_r * r + 1.5 * r
+    win = (int(max(0, p[0] - half)), int(max(0, p[1] - half)),
+           int(min(W, p[0] + half + 1)), int(min(H, p[1] + half + 1)))
+    if win[2] - win[0] < 4 or win[3] - win[1] < 4:
+        return False, p, []
+    caps = thumb.cap_tips(tr, image, win, k=20, min_score=0.3)
+    own = [c for c in caps if math.hypot(*(c.uv - p)) <= _NEAR_R * r]
+    if not own or float(min(own, key=lambda c: math.hypot(*(c.uv - p))).direction @ side) >= cfg.thumb_refind_own_face:
+        return False, p, []  # no cap at the held point, or one facing across already: no trigger
+    m = hand_mask(image, tr.bg, win, hand.polarity) > 0
+    ks = int(2 * cfg.thumb_refind_inner_r * r) | 1
+    inner = cv2.erode(m.astype(np.uint8), np.ones((ks, ks), np.uint8)) > 0
+    others = [pts[k] for k in ("index", "middle", "ring") if pts.get(k) is not None]
+    if res.extra.get("little") is not None and not tr.finger_lost.get("little"):
+        others.append(res.extra["little"])
+    out = []
+    for c in caps:
+        d = math.hypot(*(c.uv - p))
+        if d <= _NEAR_R * r or d > cfg.thumb_refind_window_r * r or c.score < cfg.thumb_refind_score:
+            continue
+        if float(c.direction @ side) < cfg.thumb_refind_face:
+            continue
+        if any(math.hypot(c.uv[0] - q[0], c.uv[1] - q[1]) < _OTHER_R * r for q in others):
+            continue
+        u, v = int(c.uv[0]) - win[0], int(c.uv[1]) - win[1]
+        if not (0 <= v < inner.shape[0] and 0 <= u < inner.shape[1] and inner[v, u]):
+            continue
+        p0, p1 = thumb._patch(hist[0], c.uv, r), thumb._patch(image, c.uv, r)
+        arrive = float(np.abs(p1 - p0).mean()) if p0 is not None and p1 is not None else 0.0
+        if arrive < cfg.thumb_refind_arrive * hand.contrast:
+            continue
+        out.append((np.asarray(c.uv, float).copy(), c.score - cfg.thumb_refind_dist_w * d / r))
+    return True, p, out
+
+
+def _epi(rig, uv_l, uv_r) -> float:
+    """Distance of the right point from the left point's epipolar line, px (undistorted pixels)."""
+    ul = rig.undistort_points(np.asarray([uv_l], float), "left")
+    ur = rig.undistort_points(np.asarray([uv_r], float), "right")
+    line = rig.epipolar_lines(ul, "right")[0]
+    return abs(float(line[0] * ur[0, 0] + line[1] * ur[0, 1] + line[2]))
+
+
+def _set(tr, res, uv) -> None:
+    """The view's thumb point, filter (at rest) and this frame's result at ``uv``; thumb.follow restarts."""
+    kf = tr.filters["thumb"].kf
+    x = kf.statePost.copy()
+    x[:2, 0] = np.asarray(uv, np.float32)
+    x[2:, 0] = 0.0
+    kf.statePost = x
+    res.points["thumb"] = (float(uv[0]), float(uv[1]))
+    ts = getattr(tr, "_thumb", None)
+    if ts is not None:
+        ts["hyps"] = []
+
+
+_STARTS = ((0.0, 0.0, 0.0, 0.0), (0.5, 0.5, 0.5, 0.5), (1.0, 0.3, 0.8, 0.8))  # rad: open, half, across the palm
+
+
+def thumb_reach(solver, xyz) -> float:
+    """How far (mm) the calibrated hand's thumb chain stays from the 3-D point ``xyz`` (left camera
+    frame, mm): the least residual of the thumb's IK (eq. 9, :class:`handmimic.hand.ik._Thumb`) from
+    the previous posture and three fixed starts; ``solver`` a :class:`handmimic.hand.ik.HandSolver`."""
+    p = solver._to_root("thumb", np.asarray(xyz, float), solver._wrist)
+    prev = solver._prev["thumb"]
+    return float(min(solver._thumb.solve(p, s, s)[1] for s in (prev,) + _STARTS))
+
+
+def apply(left_tr, right_tr, left_res, right_res, images, rig, state: dict, z_ref=None,
+          solver=None) -> list[str]:
+    """Re-find the thumb in both views (see the module docstring). ``images``: (left, right) as the
+    trackers got them; ``state``: the caller's dict kept between frames; ``z_ref``: the matcher's
+    reference depth mm (None: no depth band); ``solver``: the pipeline's HandSolver (None: no
+    reach tests). Returns the views whose thumb point moved."""
+    if left_res is None or right_res is None or left_res.state != "tracking" or right_res.state != "tracking":
+        state.clear()
+        return []
+    hists = state.setdefault("hist", ([], []))
+    (tl, pl, cl) = _view(left_tr, images[0], left_res, hists[0])
+    (tr_, pr, cr) = _view(right_tr, images[1], right_res, hists[1])
+    if pl is None or pr is None or not ((tl and cl) or (tr_ and cr)):
+        state["seen"] = None
+        return []
+    cfg = left_tr.cfg
+    r = 0.5 * (left_tr.hand.radius + right_tr.hand.radius)
+    tol = cfg.thumb_refind_stereo_tol * r
+
+    def tri(a, b):
+        return rig.triangulate(np.asarray([a], float), np.asarray([b], float))[0]
+
+    if solver is not None and cfg.thumb_refind_stereo_held_mm > 0 and \
+            thumb_reach(solver, tri(pl, pr)) <= cfg.thumb_refind_stereo_held_mm:
+        state["seen"] = None
+        return []  # the held pair is a point the thumb reaches: no trigger
+    optl = ([(uv, v, True) for uv, v in cl] if tl else []) + [(pl, 0.0, False)]
+    optr = ([(uv, v, True) for uv, v in cr] if tr_ else []) + [(pr, 0.0, False)]
+    best, best_v = None, -1e9
+    for a, va, na in optl:
+        for b, vb, nb in optr:
+            if not (na or nb):
+                continue  # the held pair: nothing re-found
+            if _epi(rig, a, b) > tol:
+                continue
+            if z_ref is not None:
+                z = float(tri(a, b)[2])
+                if not (z_ref - _FRONT_MM <= z <= z_ref + _BACK_MM):
+                    continue
+            v = va + vb
+            if v <= best_v:
+                continue
+            if solver is not None and cfg.thumb_refind_stereo_reach_mm > 0 and \
+                    thumb_reach(solver, tri(a, b)) > cfg.thumb_refind_stereo_reach_mm:
+                continue  # no posture of the thumb puts its tip there
+            if v > best_v:
+                best, best_v = (a, b), v
+    if best is None:
+        state["seen"] = None
+        return []
+    seen = state.get("seen")
+    if seen is None or math.hypot(*(best[0] - seen[0])) > r or math.hypot(*(best[1] - seen[1])) > r:
+        state["seen"] = (best[0].copy(), best[1].copy())
+        return []
+    state["seen"] = None
+    moved = []
+    for name, tr, res, uv, held in (("left", left_tr, left_res, best[0], pl), ("right", right_tr, right_res, best[1], pr)):
+        if math.hypot(*(uv - held)) > 1e-9:
+            _set(tr, res, uv)
+            moved.append(name)
+    return moved
