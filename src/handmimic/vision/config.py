@@ -369,6 +369,9 @@ class TrackerConfig:
     # thumb_refind_stereo_held_mm from every thumb posture (0 = no test)
     thumb_refind_stereo_reach_mm: float = 8.0
     thumb_refind_stereo_held_mm: float = 0.0
+    # (thumb_refind_stereo) ... and lie at least this many mm above the palm's plane (wrist, index and ring
+    # roots of the calibrated hand; 0 = no test): a thumb over the palm stands a thumb's thickness off it
+    thumb_refind_stereo_lift_mm: float = 15.0
     # thumb_follow_birth (session 7, None = off): a cap over the palm (a window of
     # thumb_follow_birth_r palm radii around the palm centre) far from every track starts a
     # new track costing this much (thumb.follow, thumb._births; its tests in its docstring),
@@ -757,7 +760,8 @@ class TrackerConfig:
             raise HandmimicError("tracker config: thumb_refind_arrive_frames must be an integer >= 1")
         if self.thumb_refind_occluder_r < 0:
             raise HandmimicError("tracker config: thumb_refind_occluder_r must be >= 0 (0 = no gate)")
-        if self.thumb_refind_stereo_reach_mm < 0 or self.thumb_refind_stereo_held_mm < 0:
+        if self.thumb_refind_stereo_reach_mm < 0 or self.thumb_refind_stereo_held_mm < 0 or \
+                self.thumb_refind_stereo_lift_mm < 0:
             raise HandmimicError("tracker config: thumb_refind_stereo_reach_mm / _held_mm must be >= 0 (0 = no test)")
         if not self.thumb_refind_stereo_tol > 0:
             raise HandmimicError("tracker config: thumb_refind_stereo_tol must be > 0 (tip radii)")

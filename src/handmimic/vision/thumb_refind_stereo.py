@@ -134,6 +134,23 @@ def thumb_reach(solver, xyz) -> float:
     return float(min(solver._thumb.solve(p, s, s)[1] for s in (prev,) + _STARTS))
 
 
+def palm_height(solver, xyz) -> float:
+    """Height (mm) of the 3-D point ``xyz`` (left camera frame) above the palm's plane, the plane
+    through the wrist and the index and ring roots (MCP) of the solver's calibrated hand in its
+    current palm pose, positive on the palm's side (where the fingers flex to)."""
+    w = solver._wrist
+    wv = np.asarray(w, float)
+    a = solver._from_root("index", (0.0, 0.0, 0.0), w) - wv
+    b = solver._from_root("ring", (0.0, 0.0, 0.0), w) - wv
+    n = np.cross(a, b)
+    n /= float(np.linalg.norm(n)) or 1.0
+    flex = solver._from_root("index", solver._tip_root("index", (0.0, 1.5, 0.0)), w) - \
+        solver._from_root("index", solver._tip_root("index", (0.0, 0.0, 0.0)), w)
+    if float(n @ flex) < 0:
+        n = -n
+    return float(n @ (np.asarray(xyz, float) - wv))
+
+
 def apply(left_tr, right_tr, left_res, right_res, images, rig, state: dict, z_ref=None,
           solver=None) -> list[str]:
     """Re-find the thumb in both views (see the module docstring). ``images``: (left, right) as the
@@ -179,6 +196,9 @@ def apply(left_tr, right_tr, left_res, right_res, images, rig, state: dict, z_re
             if solver is not None and cfg.thumb_refind_stereo_reach_mm > 0 and \
                     thumb_reach(solver, tri(a, b)) > cfg.thumb_refind_stereo_reach_mm:
                 continue  # no posture of the thumb puts its tip there
+            if solver is not None and cfg.thumb_refind_stereo_lift_mm > 0 and \
+                    palm_height(solver, tri(a, b)) < cfg.thumb_refind_stereo_lift_mm:
+                continue  # on the palm's surface (a crease), not a thumb lying over it
             if v > best_v:
                 best, best_v = (a, b), v
     if best is None:
