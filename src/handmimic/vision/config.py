@@ -367,11 +367,14 @@ class TrackerConfig:
     # (thumb_refind_stereo) a re-found pair must triangulate within this many mm of a point the calibrated
     # thumb chain reaches (0 = no test); and the re-find runs only while the held pair lies farther than
     # thumb_refind_stereo_held_mm from every thumb posture (0 = no test)
-    thumb_refind_stereo_reach_mm: float = 8.0
+    thumb_refind_stereo_reach_mm: float = 5.0
     thumb_refind_stereo_held_mm: float = 0.0
     # (thumb_refind_stereo) ... and lie at least this many mm above the palm's plane (wrist, index and ring
     # roots of the calibrated hand; 0 = no test): a thumb over the palm stands a thumb's thickness off it
     thumb_refind_stereo_lift_mm: float = 15.0
+    # (thumb_refind_stereo) a triggered view's cap may also be found on the other view's candidates' or
+    # held point's epipolar line (thumb_refind_stereo_partner), not only by its own search
+    thumb_refind_stereo_partner: bool = True
     # thumb_follow_birth (session 7, None = off): a cap over the palm (a window of
     # thumb_follow_birth_r palm radii around the palm centre) far from every track starts a
     # new track costing this much (thumb.follow, thumb._births; its tests in its docstring),

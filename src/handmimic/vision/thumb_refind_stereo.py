@@ -109,6 +109,45 @@ def _epi(rig, uv_l, uv_r) -> float:
     return abs(float(line[0] * ur[0, 0] + line[1] * ur[0, 1] + line[2]))
 
 
+def _partners(tr, image, res, rig, uv, src: str, dst: str, z_ref, tol: float) -> list:
+    """``thumb_refind_stereo_partner``: caps in view ``dst`` (its tracker, image and result) on the
+    epipolar line of the point ``uv`` of view ``src`` (within ``tol`` px), where the line crosses the
+    hand's depth band, facing across the palm (``thumb_refind_face``), scoring >= ``thumb_refind_score``,
+    away from ``dst``'s other tips: [(uv px, value 0)]. (The cap a view's own search did not list:
+    too near its held point's window edge, or not newly arrived there.)"""
+    if z_ref is None:
+        return []
+    cfg, hand = tr.cfg, tr.hand
+    r = hand.radius
+    q = rig.normalized_points(np.asarray([uv], float), src)[0]
+    ray = np.array([q[0], q[1], 1.0])
+    ends = []
+    for z in (z_ref - _FRONT_MM, z_ref + _BACK_MM):
+        X = ray * z
+        if src == "right":
+            R, T = rig.pose("right")
+            X = R.T @ (X - np.asarray(T, float).ravel())
+        ends.append(rig.project(X[None], dst)[0])
+    H, W = image.shape[:2]
+    lo, hi = np.minimum(ends[0], ends[1]) - 1.5 * r, np.maximum(ends[0], ends[1]) + 1.5 * r
+    win = (int(max(0, lo[0])), int(max(0, lo[1])), int(min(W, hi[0] + 1)), int(min(H, hi[1] + 1)))
+    if win[2] - win[0] < 4 or win[3] - win[1] < 4:
+        return []
+    _, side = _side(tr)
+    pts = res.points or {}
+    others = [pts[k] for k in ("index", "middle", "ring") if pts.get(k) is not None]
+    out = []
+    for c in thumb.cap_tips(tr, image, win, k=20, min_score=0.3):
+        if c.score < cfg.thumb_refind_score or float(c.direction @ side) < cfg.thumb_refind_face:
+            continue
+        if any(math.hypot(c.uv[0] - o[0], c.uv[1] - o[1]) < _OTHER_R * r for o in others):
+            continue
+        e = _epi(rig, uv, c.uv) if src == "left" else _epi(rig, c.uv, uv)
+        if e <= tol:
+            out.append((np.asarray(c.uv, float).copy(), 0.0))
+    return out
+
+
 def _set(tr, res, uv) -> None:
     """The view's thumb point, filter (at rest) and this frame's result at ``uv``; thumb.follow restarts."""
     kf = tr.filters["thumb"].kf
@@ -163,7 +202,8 @@ def apply(left_tr, right_tr, left_res, right_res, images, rig, state: dict, z_re
     hists = state.setdefault("hist", ([], []))
     (tl, pl, cl) = _view(left_tr, images[0], left_res, hists[0])
     (tr_, pr, cr) = _view(right_tr, images[1], right_res, hists[1])
-    if pl is None or pr is None or not ((tl and cl) or (tr_ and cr)):
+    if pl is None or pr is None or not (tl or tr_) or \
+            not ((tl and cl) or (tr_ and cr) or left_tr.cfg.thumb_refind_stereo_partner):
         state["seen"] = None
         return []
     cfg = left_tr.cfg
@@ -179,6 +219,13 @@ def apply(left_tr, right_tr, left_res, right_res, images, rig, state: dict, z_re
         return []  # the held pair is a point the thumb reaches: no trigger
     optl = ([(uv, v, True) for uv, v in cl] if tl else []) + [(pl, 0.0, False)]
     optr = ([(uv, v, True) for uv, v in cr] if tr_ else []) + [(pr, 0.0, False)]
+    if cfg.thumb_refind_stereo_partner:
+        # a triggered view's cap found from the other view's options (its candidates, its held point)
+        extra_r = [(uv, v, True) for a, _, _ in optl for uv, v in
+                   _partners(right_tr, images[1], right_res, rig, a, "left", "right", z_ref, tol)] if tr_ else []
+        extra_l = [(uv, v, True) for b, _, _ in optr for uv, v in
+                   _partners(left_tr, images[0], left_res, rig, b, "right", "left", z_ref, tol)] if tl else []
+        optl, optr = optl + extra_l, optr + extra_r
     best, best_v = None, -1e9
     for a, va, na in optl:
         for b, vb, nb in optr:
