@@ -361,7 +361,9 @@ class TrackerConfig:
     # triggered view's candidate with the other view's candidate or held point, on each other's
     # epipolar line (within thumb_refind_stereo_tol tip radii) and inside the hand's depth band, seen
     # two frames running; a one-view pick with no partner is no thumb. Uses the thumb_refind_* keys
-    # (thumb_refind itself may stay off). Off by default (numbers in the module docstring).
+    # (thumb_refind itself may stay off). Off by default: seeds 0-19 TI 70 -> 85, TM 60 -> 75, TIM
+    # 30 -> 40, TIR 60 -> 55 (s18), TR/T 100; held-out TI/TR 83 -> 100; off-default TM 67 -> 33 (s1:
+    # good 2-D, the IK's one-ray solve takes the worse view); numbers in the module docstring.
     thumb_refind_stereo: bool = False
     thumb_refind_stereo_tol: float = 1.0
     # (thumb_refind_stereo) a re-found pair must triangulate within this many mm of a point the calibrated

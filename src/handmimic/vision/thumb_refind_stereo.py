@@ -17,8 +17,45 @@ pick may be any cap-like feature of the palm. This module asks both views' geome
   triangulate inside the hand's depth band (the matcher's reference depth -60/+30 mm, as
   :mod:`handmimic.vision.fold_cross`); a view's one-off pick with no partner in the other view is
   no thumb (the cap seen in one view only is a feature of that view's image, not a 3-D tip);
+* with ``thumb_refind_stereo_partner`` (on within the key), a triggered view's cap may also be
+  found on the epipolar line of the other view's candidates or held point (caps facing across,
+  scoring >= ``thumb_refind_score``, where the line crosses the hand's depth band): the true cap
+  that the view's own search did not list (TM s11: the left view right from frame 42, the right
+  view's own search empty; TI s16);
+* the pair's 3-D point must be one the calibrated thumb chain reaches (the thumb IK's residual
+  <= ``thumb_refind_stereo_reach_mm``, :func:`thumb_reach`: TM s1's first pick, a cap-like crease
+  16.5 mm from every thumb posture; with partners a pick on the thumb's own body 8.0 mm; the
+  fixes 0-2.7) and stand ``thumb_refind_stereo_lift_mm`` above the palm's plane
+  (:func:`palm_height`: TM s10's pick, a crease at the ring's base, 5.0 mm, the true tip 30.4;
+  the fixes 21.7-36.6): a thumb lying over the palm stands a thumb's thickness off it;
 * the best pair (the candidates' values summed) seen two frames running (each view within a tip
   radius) becomes both views' points (filters put there, at rest; thumb.follow's tracks restart).
+
+Off by default. Measured (``evaluate_sequence`` on the default renders of TI TM TIR TIM TR T x
+seeds 0-19, the same tree with and without the key; the off run reproduces the 20-seed table's
+rows): 84 -> 92 of 120: TI 70 -> 85 % (s1 s16 s18), TM 60 -> 75 (s3 s11 s12 s17), TIM 30 -> 40
+(s17 s18), TIR 60 -> 55 (s18 lost: its index 18.9 mm, the thumb re-found nearer the truth in
+both views, 37 -> 16 px left; thumb_refind broke the same case the same way), TR 100, T 100;
+TR s1/s3 (thumb_refind's false triggers) hold. Held-out seeds 20-25 (``bench movements
+--seed 20 --sequences 6``, these six movements): TI 83 -> 100 (s22), TR 83 -> 100 (s22), TM
+50, TIR 67, TIM 50, T 100, none lost. Off-default (``--sequences 3 --noise 8 --vary-look
+--distortion --principal-offset``): TM 67 -> 33 (s1 lost), the rest unchanged. TM s1 there is
+a 3-D failure with good 2-D: the right view re-found 19.9 -> 0.9 px at frame 41, the last frame's
+thumb 6.0 px left / 1.4 px right, but the stereo pair is refused and the IK's one-ray solve
+takes the LEFT ray (the worse view) and its depth drifts, 38.1 mm (without the key the right view
+stays 14.7 px off and the IK ends 8.8 mm off: a lucky pass). That is the IK's view choice
+(no per-view 2-D confidence reaches ``HandSolver._solve_rays``), not the re-find.
+Without partners (``thumb_refind_stereo_partner: false``, reach 8 mm): 84 -> 90 of 120 (TI
+s16 and TM s11 not fixed), held-out and off-default unchanged (no win, no loss).
+Tried: a trigger on the held pair's reach (re-find only while the held pair is farther than
+``thumb_refind_stereo_held_mm`` from every thumb posture; 10 mm lost TI s18 and TIM s18, whose
+held pairs on the folded finger's outline are reachable, 0.0 and 4.6 mm): left at 0 (off). A
+candidate past the held point on the little finger's side (thumb_refind's occluder idea) lost
+TM s17's fix and did not stop TM s1's crease: dropped.
+Still failing with it (thumb): TM 5 (the right view's cap never listed, the left's true cap has
+no partner), TM 16, TIR 6, TIM 3/8/9/10/14/19 (the thumb's tracks coast onto the folded fingers;
+no triggered view lists the true cap). Runs only on the dark background (the wall path and the
+real video are untouched: ``bench_tracker.py --real`` runs the trackers without the Pipeline).
 
 Oracle split that sized it (the 20-seed baseline's 21 thumb failures in TI/TM/TIR/TIM, the
 pipeline on the tracker's 2-D with the thumb's 2-D point replaced by the renderer's truth in the
