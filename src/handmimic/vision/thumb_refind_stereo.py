@@ -41,10 +41,13 @@ TR s1/s3 (thumb_refind's false triggers) hold. Held-out seeds 20-25 (``bench mov
 50, TIR 67, TIM 50, T 100, none lost. Off-default (``--sequences 3 --noise 8 --vary-look
 --distortion --principal-offset``): TM 67 -> 33 (s1 lost), the rest unchanged. TM s1 there is
 a 3-D failure with good 2-D: the right view re-found 19.9 -> 0.9 px at frame 41, the last frame's
-thumb 6.0 px left / 1.4 px right, but the stereo pair is refused and the IK's one-ray solve
-takes the LEFT ray (the worse view) and its depth drifts, 38.1 mm (without the key the right view
-stays 14.7 px off and the IK ends 8.8 mm off: a lucky pass). That is the IK's view choice
-(no per-view 2-D confidence reaches ``HandSolver._solve_rays``), not the re-find.
+thumb 6.0 px left / 1.4 px right, but the stereo pair is refused and the IK's ray solve
+takes the LEFT ray (the worse view), 38.1 mm off (without the key the right view stays 14.7 px
+off and the IK ends 8.8 mm off: a lucky pass). Frames 58-61: the left point (4.5, 3.9) px off,
+4.6 px from the right point's epipolar line, the two rays pass 4.5 mm apart (under
+``ray_cap_mm``): most of the left error is disparity, which the rig's baseline turns into depth.
+That is the left cap's 2-D accuracy and the IK's view choice (no per-view 2-D confidence
+reaches ``HandSolver._solve_rays``), not a wrong re-find.
 Without partners (``thumb_refind_stereo_partner: false``, reach 8 mm): 84 -> 90 of 120 (TI
 s16 and TM s11 not fixed), held-out and off-default unchanged (no win, no loss).
 Tried: a trigger on the held pair's reach (re-find only while the held pair is farther than
