@@ -102,6 +102,14 @@ class PipelineConfig:
     ray_xyz : a tip without a stereo point that the IK solved on one view's camera
         ray (``IKConfig.ray_solve``) gets that solved tip as its ``xyz``, marked
         ``"source": "ray"`` (stereo points are ``"stereo"``); False leaves it null.
+    parallel_views : speed (issue 6): the right view's tracker runs in a second thread while the
+        left view's runs in the calling one (the two trackers share no state; the cross-view
+        steps, thumb.stereo_pick and fold_cross, run after both, as before), so the same records,
+        bit for bit. It pays where a second core is free: OpenCV and the compiled kernels release
+        the GIL, the trackers' Python does not. ``stage_ms["track_left"]`` is then the left
+        tracker's wall time and ``"track_right"`` the wait for the right one after it plus the
+        cross-view steps. False (default): one thread, the earlier behaviour. Measured in the
+        Session 8 speed notes of docs/RESULTS.md.
     thumb_hidden : the thumb's tip hidden under the folded ring (hand/thumb_hidden.py, beyond
         the paper): where a view's tracked thumb point lies on the folded ring's 3-D model, the
         point is taken as the thumb's body and the tip as hidden, and the thumb's joints and its
@@ -130,6 +138,7 @@ class PipelineConfig:
     fold_pair_swap: float | None = None
     ray_xyz: bool = True
     thumb_hidden: bool = True
+    parallel_views: bool = False
     tracker: Any = None
     stereo: Any = None
     ik: Any = None
@@ -184,6 +193,7 @@ class PipelineConfig:
         try:
             return cls(mono=bool(d.get("mono", False)), mono_method=str(d.get("mono_method", "paper")),
                        calib_frames=int(d.get("calib_frames", 8)),
+                       parallel_views=bool(d.get("parallel_views", False)),
                        calib_origin=str(d.get("calib_origin", "tips")),
                        palm_tracking=bool(d.get("palm_tracking", True)),
                        palm_translation=str(d.get("palm_translation", "fit")),
@@ -276,6 +286,22 @@ class Pipeline:
         self._need_calib = True
         self._hand_file = hand
         self._fold_cross: dict = {}  # (vision/fold_cross.py) each folded finger's last agreed pair
+        self._views_pool = None  # (parallel_views) the right tracker's thread, made at its first frame
+
+    def _right_async(self, image):
+        """``parallel_views``: start the right tracker's update on ``image`` in its thread; a future."""
+        if self._views_pool is None:
+            from concurrent.futures import ThreadPoolExecutor
+
+            self._views_pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="handmimic-right")
+        return self._views_pool.submit(self.right_tracker.update, image)
+
+    def close(self) -> None:
+        """End the right view's thread (``parallel_views``); the pipeline stays usable (a later
+        frame starts a new one)."""
+        pool, self._views_pool = self._views_pool, None
+        if pool is not None:
+            pool.shutdown(wait=True)
 
     # -- stages ---------------------------------------------------------
     def _make_solver(self, calibration):
@@ -373,12 +399,14 @@ class Pipeline:
         """Run every stage on one StereoFrame."""
         ms = {}
         t0 = time.perf_counter()
+        both = self.config.parallel_views and not self.mono and frame.right is not None
+        fut = self._right_async(frame.right) if both else None
         left = self.left_tracker.update(frame.left)
         t1 = time.perf_counter()
         ms["track_left"] = (t1 - t0) * 1e3
         right = None
         if not self.mono and frame.right is not None:
-            right = self.right_tracker.update(frame.right)
+            right = fut.result() if fut is not None else self.right_tracker.update(frame.right)
             if self.config.tracker.thumb_follow_stereo and self.config.tracker.thumb_follow_on:
                 from handmimic.vision import thumb as _thumb  # both views' thumb tracks agree
                 _thumb.stereo_pick(self.left_tracker, self.right_tracker, left, right, self.rig,

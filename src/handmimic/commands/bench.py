@@ -83,8 +83,10 @@ def movements(sequences, workers, size, noise, blur, distortion, principal_offse
 @click.option("--distortion", is_flag=True, help="a rig with lens distortion (the stereo stage undistorts)")
 @click.option("--warmup", default=1, show_default=True, type=click.IntRange(0, 10),
               help="untimed passes first (the compiled kernels load at their first call)")
+@click.option("--parallel-views", is_flag=True,
+              help="the right view tracked in a second thread (PipelineConfig.parallel_views), two cores")
 @click.option("--json", "as_json", is_flag=True, help="print one JSON object instead of the table")
-def speed(movement, size, repeats, no_send, distortion, as_json, warmup):
+def speed(movement, size, repeats, no_send, distortion, as_json, warmup, parallel_views):
     """Frames preloaded in memory, one core: each stage's and the whole pipeline's
     median and p99 ms, and frames per second."""
     from handmimic.eval.movements import MOVEMENTS
@@ -93,5 +95,5 @@ def speed(movement, size, repeats, no_send, distortion, as_json, warmup):
     if movement not in MOVEMENTS:
         raise HandmimicError(f"unknown movement {movement!r}; choose from {', '.join(MOVEMENTS)}")
     r = bench_speed(movement=movement, size=_size(size), repeats=repeats, send=not no_send,
-                    progress=not as_json, distortion=distortion, warmup=warmup)
+                    progress=not as_json, distortion=distortion, warmup=warmup, parallel_views=parallel_views)
     click.echo(json.dumps(r) if as_json else format_speed(r))

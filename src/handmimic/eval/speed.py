@@ -37,6 +37,22 @@ def _one_core() -> int | None:
         return None
 
 
+def _cores(n: int) -> int | None:
+    """Pin this process to its first ``n`` cores (OpenCV to one thread); returns the first core
+    (the simulator server avoids that one), or None. ``n`` = 1: :func:`_one_core`."""
+    if n <= 1:
+        return _one_core()
+    import cv2
+
+    cv2.setNumThreads(1)
+    try:
+        mine = sorted(os.sched_getaffinity(0))[:n]
+        os.sched_setaffinity(0, set(mine))
+        return mine[0]
+    except (AttributeError, OSError):
+        return None
+
+
 def _serve(port_q, stop_ev, avoid: int | None) -> None:
     """Child process: a headless simulator server until ``stop_ev`` is set."""
     try:
@@ -79,7 +95,8 @@ class _ServerProcess:
 
 
 def bench_speed(movement: str = "TIMR", seed: int = 0, size=(640, 480), repeats: int = 3,
-                send: bool = True, progress: bool = True, distortion: bool = False, warmup: int = 1) -> dict:
+                send: bool = True, progress: bool = True, distortion: bool = False, warmup: int = 1,
+                parallel_views: bool = False) -> dict:
     """Median and p99 ms of each stage and of the pipeline, and the fps it gives; ``distortion``:
     a rig with lens distortion (as ``bench movements --distortion``).
 
@@ -88,14 +105,20 @@ def bench_speed(movement: str = "TIMR", seed: int = 0, size=(640, 480), repeats:
     each: without a warm-up the first repeat's frames that first reach a kernel (TIMR seed 0: the
     IK stage of frames 7 and 24, 102 and 57 ms wall, 51 and 44 ms CPU against a 21-23 ms median)
     are the p99 of 3 repeats (150 frames), a one-off start-up cost of the process, not frame-to-frame
-    jitter. A live run pays it once, in its first frames."""
+    jitter. A live run pays it once, in its first frames.
+
+    ``parallel_views``: ``PipelineConfig.parallel_views`` (the right view tracked in a second
+    thread), the process pinned to two cores instead of one; ``process_cpu_ms_median`` is then
+    the CPU time of both threads per frame (the timed thread's alone misses the right view's)."""
     from handmimic.io.sequence import Sequence
     from handmimic.pipeline import Pipeline
     from handmimic.robot.description import RobotDescription
     from handmimic.robot.mapping import RobotMapper
     from handmimic.synth.sequence import generate_sequence
 
-    core = _one_core()
+    from handmimic.pipeline import PipelineConfig
+
+    core = _cores(2 if parallel_views else 1)
     with tempfile.TemporaryDirectory() as tmp:
         seq_dir = generate_sequence(movement, seed, Path(tmp) / "seq", size=size, distortion=distortion,
                                     progress=progress)
@@ -112,15 +135,18 @@ def bench_speed(movement: str = "TIMR", seed: int = 0, size=(640, 480), repeats:
     per_stage = {s: [] for s in STAGES}
     total = []
     cpu = []  # this thread's CPU time per frame: what preemption on a shared machine leaves alone
+    pcpu = []  # the process's (all threads; the server is another process)
     try:
         for _ in range(max(0, int(warmup))):  # untimed: the kernels' first calls (see above)
-            pipe = Pipeline(rig, mapper=mapper)
+            pipe = Pipeline(rig, PipelineConfig(parallel_views=parallel_views), mapper=mapper)
             for fr in frames:
                 pipe.process(fr)
+            pipe.close()
         for _ in range(repeats):
-            pipe = Pipeline(rig, mapper=mapper)
+            pipe = Pipeline(rig, PipelineConfig(parallel_views=parallel_views), mapper=mapper)
             for fr in frames:
                 c0 = time.thread_time()
+                p0 = time.process_time()
                 t0 = time.perf_counter()
                 res = pipe.process(fr)
                 t1 = time.perf_counter()
@@ -128,10 +154,12 @@ def bench_speed(movement: str = "TIMR", seed: int = 0, size=(640, 480), repeats:
                     link.send(res.record["robot"])
                 t2 = time.perf_counter()
                 cpu.append((time.thread_time() - c0) * 1e3)
+                pcpu.append((time.process_time() - p0) * 1e3)
                 for k, v in res.stage_ms.items():
                     per_stage[k].append(v)
                 per_stage["send"].append((t2 - t1) * 1e3)
                 total.append((t2 - t0) * 1e3)
+            pipe.close()
     finally:
         if link is not None:
             link.close()
@@ -147,6 +175,8 @@ def bench_speed(movement: str = "TIMR", seed: int = 0, size=(640, 480), repeats:
         "p99_over_median": float(np.percentile(tot, 99)) / med if med > 0 else None,  # issue #6: <= 2
         "cpu_ms_median": float(np.median(cpu)),
         "cpu_ms_p99": float(np.percentile(cpu, 99)),
+        "process_cpu_ms_median": float(np.median(pcpu)),
+        "parallel_views": bool(parallel_views),
         "fps": 1000.0 / med if med > 0 else None,
         "per_stage_ms": {k: {"median": float(np.median(v)), "p99": float(np.percentile(v, 99))}
                          for k, v in per_stage.items() if v},
@@ -156,7 +186,8 @@ def bench_speed(movement: str = "TIMR", seed: int = 0, size=(640, 480), repeats:
 
 def format_speed(r: dict) -> str:
     lines = [f"pipeline speed, {r['size']} stereo{' (lens distortion)' if r.get('distortion') else ''}, "
-             f"{r['frames']} frames x {r['repeats']}, one core",
+             f"{r['frames']} frames x {r['repeats']}, "
+             f"{'two cores (the right view in a second thread)' if r.get('parallel_views') else 'one core'}",
              "", "| stage | median ms | p99 ms |", "|---|---:|---:|"]
     for k, v in r["per_stage_ms"].items():
         lines.append(f"| {k} | {v['median']:.3f} | {v['p99']:.3f} |")
@@ -167,4 +198,6 @@ def format_speed(r: dict) -> str:
     if r.get("cpu_ms_median") is not None:
         lines.append(f"CPU time of the timed thread per frame: median {r['cpu_ms_median']:.3f} ms, "
                      f"p99 {r['cpu_ms_p99']:.3f} ms (wall time minus what other processes took of the core)")
+    if r.get("parallel_views") and r.get("process_cpu_ms_median") is not None:
+        lines.append(f"CPU time of both threads per frame: median {r['process_cpu_ms_median']:.3f} ms")
     return "\n".join(lines)
