@@ -93,6 +93,14 @@ class TrackerConfig:
     fold_idle_every: int = 2
     fold_idle_after: int = 3
     fold_idle_settle_only: bool = True
+    # speed ("refined", dark background only: the wall path is unchanged): the fold_idle rule above
+    # also for the search of a finger folding down (in its fold zone, not folded, not lost), the
+    # lost fingers' searches still on every frame (fold_idle_settle_only False lost the real
+    # video's lost fingers). Measured (session 8, both views of the 131 rendered sequences of
+    # seeds 0-9 in /tmp/s6, lockstep in one process): tracker CPU 5.01 -> 4.85 ms a view-frame
+    # (-3.1 %), 313 of 64640 tip points moved, the last frame's tips the same (median 1.41 px,
+    # 244 of 1056 > 8 px either way). Off: too little gain for an unchecked verdict table.
+    fold_idle_folding: bool = False
     # speed ("refined", dark background): no rim search (thumb_rim) in the thumb's Kalman window on
     # the frames thumb.follow runs its own cap search, which then decides the thumb's candidate.
     # Off: TIMR s0 -1.0 ms a view-frame of 10.3, but bench movements --sequences 3 TIR 33 -> 0 %

@@ -710,7 +710,8 @@ class FingertipTracker:
         while the finger is above the fold zone (no search is made there)."""
         cfg = self.cfg
         every, after = cfg.fold_idle_every, cfg.fold_idle_after
-        if every <= 1 or (cfg.fold_idle_settle_only and not settle):
+        folding_too = cfg.fold_idle_folding and not lost and self._more_dark  # (fold_idle_folding)
+        if every <= 1 or (cfg.fold_idle_settle_only and not settle and not folding_too):
             return self._fold_candidate(image, name, pred, palm, lost, settle)
         st = self._fold_idle
         key = (bool(self.folded.get(name)), bool(lost), bool(settle))
