@@ -101,6 +101,10 @@ class TrackerConfig:
     # (-3.1 %), 313 of 64640 tip points moved, the last frame's tips the same (median 1.41 px,
     # 244 of 1056 > 8 px either way). Off: too little gain for an unchecked verdict table.
     fold_idle_folding: bool = False
+    # speed ("refined"): the windows a fold search tiles along its band (fold_band, fold_lost_band,
+    # the settle search) lie at most this many tip radii apart (2.0: the earlier tiling; each
+    # window is 5 radii wide)
+    fold_tile_step_r: float = 2.0
     # speed ("refined", dark background): no rim search (thumb_rim) in the thumb's Kalman window on
     # the frames thumb.follow runs its own cap search, which then decides the thumb's candidate.
     # Off: TIMR s0 -1.0 ms a view-frame of 10.3, but bench movements --sequences 3 TIR 33 -> 0 %
@@ -776,6 +780,8 @@ class TrackerConfig:
             raise HandmimicError("tracker config: thumb_rim_fill must be in (0, 1]")
         if not -1.0 < self.thumb_rim_score < 1.0:
             raise HandmimicError("tracker config: thumb_rim_score must be in (-1, 1)")
+        if not 0.5 <= self.fold_tile_step_r <= 4.5:
+            raise HandmimicError("tracker config: fold_tile_step_r must be in [0.5, 4.5] (tip radii; windows are 5 wide)")
         if not 0.0 < self.folded_fill <= 1.0:
             raise HandmimicError("tracker config: folded_fill must be in (0, 1]")
         if not 0.0 <= self.coast_velocity_decay <= 1.0:

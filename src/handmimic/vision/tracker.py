@@ -896,7 +896,7 @@ class FingertipTracker:
             # windows of the usual size tiled along the band: in one long window the folded tip
             # was not among the few best groups of the extraction (max_candidates)
             span = 0.5 * (band[1] - band[0])
-            k = max(1, int(math.ceil(2.0 * span / (2.0 * r))))
+            k = max(1, int(math.ceil(2.0 * span / (cfg.fold_tile_step_r * r))))  # (fold_tile_step_r)
             centres = [expect + t * ax for t in np.linspace(-span, span, k + 1)] if k > 1 else [expect]
         best, bd = None, None
         cos_d = math.cos(math.radians(cfg.fold_direction_deg))
