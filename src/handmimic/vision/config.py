@@ -103,7 +103,12 @@ class TrackerConfig:
     fold_idle_folding: bool = False
     # speed ("refined"): the windows a fold search tiles along its band (fold_band, fold_lost_band,
     # the settle search) lie at most this many tip radii apart (2.0: the earlier tiling; each
-    # window is 5 radii wide)
+    # window is 5 radii wide). Measured with 3.0 (session 8): tracker CPU -8.1 % (lockstep, both
+    # views of the 131 sequences of seeds 0-9 in /tmp/s6; 14 % of the tip points moved, last-frame
+    # tips median 1.41 -> 1.40 px, > 8 px 244 -> 237 of 1056), but the verdicts churn: the 245
+    # rendered tuning sequences (seeds 0-19 of 16 movements) pass 145 -> 146 (18 won, 17 lost; CH
+    # 3 -> 0 of 20, IMR 15 -> 12, TMR 6 -> 10), the 25 held-out (CH IMR TIMR TMR IM, 20-25) 12 -> 11.
+    # Off (2.0): no speed-up that loses held-out sequences
     fold_tile_step_r: float = 2.0
     # speed ("refined", dark background): no rim search (thumb_rim) in the thumb's Kalman window on
     # the frames thumb.follow runs its own cap search, which then decides the thumb's candidate.
