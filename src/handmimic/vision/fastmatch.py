@@ -71,51 +71,6 @@ def _normed(cc, s1, s2, tm, tnorm, n, out):  # pragma: no cover - compiled
     return out
 
 
-def _normed_fast(cc, s1, s2, tm, tnorm, n, out):  # pragma: no cover - compiled
-    """:func:`_normed` in two passes (speed, session 8): each window's sum and deviation first,
-    then each template's plane as one straight loop the compiler vectorises (the division done
-    for every value, its result kept where :func:`_normed` divides: ``error_model="numpy"``,
-    so a zero deviation gives inf / nan there, never kept). Every value is the same IEEE
-    operation on the same operands, so the same float32 bits (all 1586 calls of a TIMR s0
-    run, both views; tests/test_vision_fastmatch_speed.py); 2.2x faster on the 5 semicircle
-    templates' ~1250 values, 2.5x on the 8 half-rings' ~77000 (7.2 against 15.5 us, 200
-    against 501 us a call)."""
-    T, h, w = cc.shape
-    inv = 1.0 / (n * n)
-    tt = np.empty((h, w))
-    sdd = np.empty((h, w))
-    for i in range(h):
-        for j in range(w):
-            t = s1[i, j] - s1[i, j + n] - s1[i + n, j] + s1[i + n, j + n]
-            q = s2[i, j] - s2[i, j + n] - s2[i + n, j] + s2[i + n, j + n]
-            wm2 = t * t
-            wm2 *= inv
-            diff2 = q - wm2
-            if diff2 < 0.0:
-                diff2 = 0.0
-            lim = 10 * _FLT_EPS * q
-            if lim > 0.5:
-                lim = 0.5
-            tt[i, j] = t
-            sdd[i, j] = 0.0 if diff2 <= lim else math.sqrt(diff2)
-    for k in range(T):
-        tmk = tm[k]
-        tnk = tnorm[k]
-        for i in range(h):
-            for j in range(w):
-                num = np.float64(cc[k, i, j]) - tt[i, j] * tmk
-                den = sdd[i, j] * tnk
-                a = abs(num)
-                q = num / den
-                sg = 1.0 if num > 0 else -1.0
-                r = q if a < den else (sg if a < den * 1.125 else 0.0)
-                out[k, i, j] = np.float32(r)
-    return out
-
-
-_normed_fast = jit(_normed_fast, error_model="numpy")
-
-
 _TPL: dict = {}  # id(first template) -> (templates, means, norms): OpenCV's template statistics
 
 
@@ -162,7 +117,7 @@ def match_stack(img: np.ndarray, templates, out: np.ndarray | None = None) -> np
     for k, t in enumerate(templates):
         cv2.matchTemplate(img, t, cv2.TM_CCORR, out[k])
     s1, s2 = cv2.integral2(img, sdepth=cv2.CV_64F)
-    return _normed_fast(out, s1, s2, tm, tn, n, out)
+    return _normed(out, s1, s2, tm, tn, n, out)
 
 
 @jit
