@@ -108,8 +108,13 @@ class PipelineConfig:
         bit for bit. It pays where a second core is free: OpenCV and the compiled kernels release
         the GIL, the trackers' Python does not. ``stage_ms["track_left"]`` is then the left
         tracker's wall time and ``"track_right"`` the wait for the right one after it plus the
-        cross-view steps. False (default): one thread, the earlier behaviour. Measured in the
-        Session 8 speed notes of docs/RESULTS.md.
+        cross-view steps. False (default): one thread, the earlier behaviour. Measured (session
+        8, the 2-core machine shared by five, load 5-7, so no core was free): the records equal
+        the one-thread run's to 4.9e-6 (TIMR CH TM s0, I s18); 63 % of a tracker's CPU time is
+        in cv2 / numba calls (TIMR CH s0), yet per frame, alternating in one process (TIMR s0,
+        both trackers), wall 19.6 ms one thread against 20.4 two, process CPU 15.9 / 16.6 ms;
+        ``bench speed`` 21.2 ms against 23-26 (``--parallel-views``). Its gain needs an idle
+        second core, unmeasured here.
     thumb_hidden : the thumb's tip hidden under the folded ring (hand/thumb_hidden.py, beyond
         the paper): where a view's tracked thumb point lies on the folded ring's 3-D model, the
         point is taken as the thumb's body and the tip as hidden, and the thumb's joints and its
