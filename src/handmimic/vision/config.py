@@ -93,6 +93,23 @@ class TrackerConfig:
     fold_idle_every: int = 2
     fold_idle_after: int = 3
     fold_idle_settle_only: bool = True
+    # speed ("refined", dark background only: the wall path is unchanged): the fold_idle rule above
+    # also for the search of a finger folding down (in its fold zone, not folded, not lost), the
+    # lost fingers' searches still on every frame (fold_idle_settle_only False lost the real
+    # video's lost fingers). Measured (session 8, both views of the 131 rendered sequences of
+    # seeds 0-9 in /tmp/s6, lockstep in one process): tracker CPU 5.01 -> 4.85 ms a view-frame
+    # (-3.1 %), 313 of 64640 tip points moved, the last frame's tips the same (median 1.41 px,
+    # 244 of 1056 > 8 px either way). Off: too little gain for an unchecked verdict table.
+    fold_idle_folding: bool = False
+    # speed ("refined"): the windows a fold search tiles along its band (fold_band, fold_lost_band,
+    # the settle search) lie at most this many tip radii apart (2.0: the earlier tiling; each
+    # window is 5 radii wide). Measured with 3.0 (session 8): tracker CPU -8.1 % (lockstep, both
+    # views of the 131 sequences of seeds 0-9 in /tmp/s6; 14 % of the tip points moved, last-frame
+    # tips median 1.41 -> 1.40 px, > 8 px 244 -> 237 of 1056), but the verdicts churn: the 245
+    # rendered tuning sequences (seeds 0-19 of 16 movements) pass 145 -> 146 (18 won, 17 lost; CH
+    # 3 -> 0 of 20, IMR 15 -> 12, TMR 6 -> 10), the 25 held-out (CH IMR TIMR TMR IM, 20-25) 12 -> 11.
+    # Off (2.0): no speed-up that loses held-out sequences
+    fold_tile_step_r: float = 2.0
     # speed ("refined", dark background): no rim search (thumb_rim) in the thumb's Kalman window on
     # the frames thumb.follow runs its own cap search, which then decides the thumb's candidate.
     # Off: TIMR s0 -1.0 ms a view-frame of 10.3, but bench movements --sequences 3 TIR 33 -> 0 %
@@ -820,6 +837,8 @@ class TrackerConfig:
             raise HandmimicError("tracker config: thumb_rim_fill must be in (0, 1]")
         if not -1.0 < self.thumb_rim_score < 1.0:
             raise HandmimicError("tracker config: thumb_rim_score must be in (-1, 1)")
+        if not 0.5 <= self.fold_tile_step_r <= 4.5:
+            raise HandmimicError("tracker config: fold_tile_step_r must be in [0.5, 4.5] (tip radii; windows are 5 wide)")
         if not 0.0 < self.folded_fill <= 1.0:
             raise HandmimicError("tracker config: folded_fill must be in (0, 1]")
         if not 0.0 <= self.coast_velocity_decay <= 1.0:

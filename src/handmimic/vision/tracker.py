@@ -720,7 +720,8 @@ class FingertipTracker:
         while the finger is above the fold zone (no search is made there)."""
         cfg = self.cfg
         every, after = cfg.fold_idle_every, cfg.fold_idle_after
-        if every <= 1 or (cfg.fold_idle_settle_only and not settle):
+        folding_too = cfg.fold_idle_folding and not lost and self._more_dark  # (fold_idle_folding)
+        if every <= 1 or (cfg.fold_idle_settle_only and not settle and not folding_too):
             return self._fold_candidate(image, name, pred, palm, lost, settle)
         st = self._fold_idle
         key = (bool(self.folded.get(name)), bool(lost), bool(settle))
@@ -905,7 +906,7 @@ class FingertipTracker:
             # windows of the usual size tiled along the band: in one long window the folded tip
             # was not among the few best groups of the extraction (max_candidates)
             span = 0.5 * (band[1] - band[0])
-            k = max(1, int(math.ceil(2.0 * span / (2.0 * r))))
+            k = max(1, int(math.ceil(2.0 * span / (cfg.fold_tile_step_r * r))))  # (fold_tile_step_r)
             centres = [expect + t * ax for t in np.linspace(-span, span, k + 1)] if k > 1 else [expect]
         best, bd = None, None
         cos_d = math.cos(math.radians(cfg.fold_direction_deg))
