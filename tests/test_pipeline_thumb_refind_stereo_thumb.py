@@ -47,8 +47,8 @@ def _last_thumb(path, tracker: dict) -> tuple[float, float, float]:
 
 def test_thumb_refind_stereo_config_validated():
     cfg = TrackerConfig()
-    assert not cfg.thumb_refind_stereo  # off by default (measured: see the module docstring)
-    assert cfg.thumb_refind_stereo_partner and cfg.thumb_refind_stereo_reach_mm == 5.0
+    assert cfg.thumb_refind_stereo  # on by default, without partners (measured: see the module docstring)
+    assert not cfg.thumb_refind_stereo_partner and cfg.thumb_refind_stereo_reach_mm == 8.0
     for bad in ({"thumb_refind_stereo_tol": 0.0}, {"thumb_refind_stereo_reach_mm": -1.0},
                 {"thumb_refind_stereo_held_mm": -0.5}, {"thumb_refind_stereo_lift_mm": -2.0}):
         with pytest.raises(HandmimicError):
@@ -57,10 +57,12 @@ def test_thumb_refind_stereo_config_validated():
 
 
 def test_both_views_refound_off_the_folded_middle(tm12):
-    off = _last_thumb(tm12, {})
-    on = _last_thumb(tm12, {"thumb_refind_stereo": True})
+    off = _last_thumb(tm12, {"thumb_refind_stereo": False})
+    on = _last_thumb(tm12, {})  # the default: on, without partners
+    partners = _last_thumb(tm12, {"thumb_refind_stereo_partner": True, "thumb_refind_stereo_reach_mm": 5.0})
     assert off[0] > 15.0 and off[1] > 15.0 and off[2] > 20.0  # both views on the folded middle
     assert on[0] < 5.0 and on[1] < 5.0 and on[2] < 15.0
+    assert partners[0] < 5.0 and partners[1] < 5.0 and partners[2] < 15.0
 
 
 def test_a_crease_on_the_palm_is_no_thumb(tm10):

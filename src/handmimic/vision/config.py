@@ -378,22 +378,25 @@ class TrackerConfig:
     # triggered view's candidate with the other view's candidate or held point, on each other's
     # epipolar line (within thumb_refind_stereo_tol tip radii) and inside the hand's depth band, seen
     # two frames running; a one-view pick with no partner is no thumb. Uses the thumb_refind_* keys
-    # (thumb_refind itself may stay off). Off by default: seeds 0-19 TI 70 -> 85, TM 60 -> 75, TIM
-    # 30 -> 40, TIR 60 -> 55 (s18), TR/T 100; held-out TI/TR 83 -> 100; off-default TM 67 -> 33 (s1:
-    # good 2-D, the IK's one-ray solve takes the worse view); numbers in the module docstring.
-    thumb_refind_stereo: bool = False
+    # (thumb_refind itself may stay off). On by default WITHOUT partners (reach 8 mm): seeds 0-19
+    # 84 -> 90 of 120 on TI TM TIR TIM TR T (won TI s1 s18, TM s3 s12 s17, TIM s17 s18; lost TIR
+    # s18), held-out and off-default unchanged. With partners (reach 5 mm): 84 -> 92, held-out TI/TR
+    # 83 -> 100, but off-default TM 67 -> 33 (s1: good 2-D, the IK's one-ray solve takes the worse
+    # view), so partners stay off; numbers in the module docstring.
+    thumb_refind_stereo: bool = True
     thumb_refind_stereo_tol: float = 1.0
     # (thumb_refind_stereo) a re-found pair must triangulate within this many mm of a point the calibrated
     # thumb chain reaches (0 = no test); and the re-find runs only while the held pair lies farther than
     # thumb_refind_stereo_held_mm from every thumb posture (0 = no test)
-    thumb_refind_stereo_reach_mm: float = 5.0
+    thumb_refind_stereo_reach_mm: float = 8.0
     thumb_refind_stereo_held_mm: float = 0.0
     # (thumb_refind_stereo) ... and lie at least this many mm above the palm's plane (wrist, index and ring
     # roots of the calibrated hand; 0 = no test): a thumb over the palm stands a thumb's thickness off it
     thumb_refind_stereo_lift_mm: float = 15.0
     # (thumb_refind_stereo) a triggered view's cap may also be found on the other view's candidates' or
-    # held point's epipolar line (thumb_refind_stereo_partner), not only by its own search
-    thumb_refind_stereo_partner: bool = True
+    # held point's epipolar line (thumb_refind_stereo_partner), not only by its own search; off by
+    # default (it lost off-default TM s1; with it on, reach 5 mm keeps out a pick on the thumb's body)
+    thumb_refind_stereo_partner: bool = False
     # thumb_follow_birth (session 7, None = off): a cap over the palm (a window of
     # thumb_follow_birth_r palm radii around the palm centre) far from every track starts a
     # new track costing this much (thumb.follow, thumb._births; its tests in its docstring),

@@ -31,8 +31,10 @@ pick may be any cap-like feature of the palm. This module asks both views' geome
 * the best pair (the candidates' values summed) seen two frames running (each view within a tip
   radius) becomes both views' points (filters put there, at rest; thumb.follow's tracks restart).
 
-Off by default. Measured (``evaluate_sequence`` on the default renders of TI TM TIR TIM TR T x
-seeds 0-19, the same tree with and without the key; the off run reproduces the 20-seed table's
+On by default without partners (``thumb_refind_stereo_partner: false``, reach 8 mm: the version
+that lost no held-out or off-default sequence; the lead's choice, session 8). Measured with
+partners (reach 5 mm; ``evaluate_sequence`` on the default renders of TI TM TIR TIM TR T x seeds
+0-19, the same tree with and without the key; the off run reproduces the 20-seed table's
 rows): 84 -> 92 of 120: TI 70 -> 85 % (s1 s16 s18), TM 60 -> 75 (s3 s11 s12 s17), TIM 30 -> 40
 (s17 s18), TIR 60 -> 55 (s18 lost: its index 18.9 mm, the thumb re-found nearer the truth in
 both views, 37 -> 16 px left; thumb_refind broke the same case the same way), TR 100, T 100;
@@ -48,8 +50,9 @@ off and the IK ends 8.8 mm off: a lucky pass). Frames 58-61: the left point (4.5
 ``ray_cap_mm``): most of the left error is disparity, which the rig's baseline turns into depth.
 That is the left cap's 2-D accuracy and the IK's view choice (no per-view 2-D confidence
 reaches ``HandSolver._solve_rays``), not a wrong re-find.
-Without partners (``thumb_refind_stereo_partner: false``, reach 8 mm): 84 -> 90 of 120 (TI
-s16 and TM s11 not fixed), held-out and off-default unchanged (no win, no loss).
+Without partners (``thumb_refind_stereo_partner: false``, reach 8 mm, THE DEFAULT): 84 -> 90 of
+120 (won TI s1 s18, TM s3 s12 s17, TIM s17 s18; lost TIR s18 as above; TI s16 and TM s11 not
+fixed), held-out and off-default unchanged (no win, no loss).
 Tried: a trigger on the held pair's reach (re-find only while the held pair is farther than
 ``thumb_refind_stereo_held_mm`` from every thumb posture; 10 mm lost TI s18 and TIM s18, whose
 held pairs on the folded finger's outline are reachable, 0.0 and 4.6 mm): left at 0 (off). A
