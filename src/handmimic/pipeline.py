@@ -390,6 +390,10 @@ class Pipeline:
                 if self.config.tracker.fold_cross_repick:
                     fold_cross.repick(self.left_tracker, self.right_tracker, left, right, (frame.left, frame.right),
                                       self.rig, self._fold_cross, getattr(self.matcher, "_ref_depth", None))
+            from handmimic.vision import fold_id  # a one-view fold's other view on a neighbour's tip
+            if fold_id.active(self.left_tracker, self.right_tracker):
+                fold_id.check(self.left_tracker, self.right_tracker, left, right, (frame.left, frame.right),
+                              self.rig, getattr(self.matcher, "_ref_depth", None))
         t2 = time.perf_counter()
         ms["track_right"] = (t2 - t1) * 1e3
         state = _combine_state(left.state, None if right is None else right.state)

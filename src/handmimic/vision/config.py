@@ -332,6 +332,12 @@ class TrackerConfig:
     # With fold_cross_repick, CH TIMR TMR MR IMR seeds 0-13: 29 -> 28 of 68 (4 won, 5 lost; numbers in
     # vision/fold_cross.py); off by default
     fold_cross_band: bool = False
+    # beyond the paper ("refined", dark background; vision/fold_id.py, run by the Pipeline after fold_cross,
+    # before stereo): a long finger folded in one view only, whose other view's (unfolded) point lies within
+    # fold_id_r tip radii of the epipolar line of an open neighbour's point while that neighbour's own point
+    # there is off the line: the other view's filters are relabelled (the neighbour takes the point, the
+    # folded finger is looked for on its line). 0: off (measured numbers in vision/fold_id.py)
+    fold_id_r: float = 0.0
     # beyond the paper ("refined", dark background): the thumb's cap re-found after a folding
     # finger passed over it (handmimic.vision.thumb_refind: a thumb over the palm whose held point
     # is a cap facing back or up moves to the best cap nearby facing across, inside the hand,
@@ -716,6 +722,8 @@ class TrackerConfig:
         if self.fold_seam_place < 0 or not 0.0 < self.fold_seam_frac < 1.0 or self.fold_seam_reach_r <= 0.25:
             raise HandmimicError("tracker config: fold_seam_place must be >= 0 (0 = off), fold_seam_frac in (0, 1) "
                                  "and fold_seam_reach_r > 0.25")
+        if self.fold_id_r < 0:
+            raise HandmimicError("tracker config: fold_id_r must be >= 0 (tip radii; 0 = off)")
         if self.fold_cross_r < 0:
             raise HandmimicError("tracker config: fold_cross_r must be >= 0 (tip radii; 0 = off)")
         if not 0.0 <= self.fold_bright_seam < 1.0:
