@@ -335,9 +335,12 @@ class TrackerConfig:
     # beyond the paper ("refined", dark background; vision/fold_id.py, run by the Pipeline after fold_cross,
     # before stereo): a long finger folded in one view only, whose other view's (unfolded) point lies within
     # fold_id_r tip radii of the epipolar line of an open neighbour's point while that neighbour's own point
-    # there is off the line: the other view's filters are relabelled (the neighbour takes the point, the
-    # folded finger is looked for on its line). 0: off (measured numbers in vision/fold_id.py)
-    fold_id_r: float = 0.0
+    # there is off the line, and whose fold that view shows on the folded view's line: the other view's
+    # filters are relabelled (the neighbour takes the point, the folded finger that dark end). 0: off.
+    # Measured against 0 (the benchmark's renders): seeds 0-19 of the 14 folding movements won M s0 s18,
+    # IM s3, TIR s4, TMR s18, lost none (70.6 -> 72.1 % overall); held-out 20-25 won IM s25, MR s21, lost
+    # none; off-default (--noise 8 --vary-look --distortion --principal-offset, seeds 0-2) unchanged
+    fold_id_r: float = 0.6
     # beyond the paper ("refined", dark background): the thumb's cap re-found after a folding
     # finger passed over it (handmimic.vision.thumb_refind: a thumb over the palm whose held point
     # is a cap facing back or up moves to the best cap nearby facing across, inside the hand,

@@ -21,6 +21,18 @@ of X being lost in A: a lost finger's fold search takes any dark end on its axis
 neighbour's included (TM seed 0: the right ring, lost to the middle's filter on its tip, found "folded"
 131 px off; relabelling the left view by it put both fingers 100 mm off).
 
+Measured (``fold_id_r`` 0.6 against 0 = 1500da2, the benchmark's renders, 640x480, noise 0; the
+check acts on a sequence or leaves it exactly as before): seeds 0-19 of M R IM IR MR IMR TMR TIR TIM
+TIMR CH TI TM I (280 sequences) it acted on 13 and won 5, lost none: M s0 s18 (the right ring 22-30 mm
+off), IM s3 (the right ring found "folded" on its own body, 58.6 mm), TIR s4 (the left middle and ring
+130 px off, 122 mm), TMR s18 (the left index lost, the middle's filter on its tip); M 85 -> 95 %,
+IM 85 -> 90, TIR 60 -> 65, TMR 30 -> 35 (tuning seeds 70.6 -> 72.1 % overall). IM s0, TIM s4 and TM s4
+still fail on the folded middle's own 2-D point (TIM s4's ring 104 mm -> within 15). Held-out seeds
+20-25 of the same 14 movements: won IM s25, MR s21, lost none (IM 3 -> 4 of 6, MR 4 -> 5). Off-default
+(``--noise 8 --vary-look --distortion --principal-offset``, seeds 0-2, the same 14): no verdict changed
+(57.1 %). On by default (0.6, the tolerance of :mod:`fold_cross`). The colour wall (the real video) never
+runs it (:func:`active`: dark background only).
+
 No threshold is fitted to a seed: the test is the epipolar geometry of the two views with the tip
 radius as its unit (the tolerance of :mod:`fold_cross`), the depth band that of ``fold_cross_band``.
 """
