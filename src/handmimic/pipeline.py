@@ -448,6 +448,10 @@ class Pipeline:
                 if self.config.tracker.fold_cross_repick:
                     fold_cross.repick(self.left_tracker, self.right_tracker, left, right, (frame.left, frame.right),
                                       self.rig, self._fold_cross, getattr(self.matcher, "_ref_depth", None))
+            from handmimic.vision import fold_id  # a one-view fold's other view on a neighbour's tip
+            if fold_id.active(self.left_tracker, self.right_tracker):
+                fold_id.check(self.left_tracker, self.right_tracker, left, right, (frame.left, frame.right),
+                              self.rig, getattr(self.matcher, "_ref_depth", None))
             if self.config.tracker.thumb_refind_stereo:
                 from handmimic.vision import thumb_refind_stereo  # the thumb re-found as a pair of both views
                 if thumb_refind_stereo.active(self.left_tracker, self.right_tracker):

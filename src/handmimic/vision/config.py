@@ -349,6 +349,15 @@ class TrackerConfig:
     # With fold_cross_repick, CH TIMR TMR MR IMR seeds 0-13: 29 -> 28 of 68 (4 won, 5 lost; numbers in
     # vision/fold_cross.py); off by default
     fold_cross_band: bool = False
+    # beyond the paper ("refined", dark background; vision/fold_id.py, run by the Pipeline after fold_cross,
+    # before stereo): a long finger folded in one view only, whose other view's (unfolded) point lies within
+    # fold_id_r tip radii of the epipolar line of an open neighbour's point while that neighbour's own point
+    # there is off the line, and whose fold that view shows on the folded view's line: the other view's
+    # filters are relabelled (the neighbour takes the point, the folded finger that dark end). 0: off.
+    # Measured against 0 (the benchmark's renders): seeds 0-19 of the 14 folding movements won M s0 s18,
+    # IM s3, TIR s4, TMR s18, lost none (70.6 -> 72.1 % overall); held-out 20-25 won IM s25, MR s21, lost
+    # none; off-default (--noise 8 --vary-look --distortion --principal-offset, seeds 0-2) unchanged
+    fold_id_r: float = 0.6
     # beyond the paper ("refined", dark background): the thumb's cap re-found after a folding
     # finger passed over it (handmimic.vision.thumb_refind: a thumb over the palm whose held point
     # is a cap facing back or up moves to the best cap nearby facing across, inside the hand,
@@ -783,6 +792,8 @@ class TrackerConfig:
         if self.fold_seam_place < 0 or not 0.0 < self.fold_seam_frac < 1.0 or self.fold_seam_reach_r <= 0.25:
             raise HandmimicError("tracker config: fold_seam_place must be >= 0 (0 = off), fold_seam_frac in (0, 1) "
                                  "and fold_seam_reach_r > 0.25")
+        if self.fold_id_r < 0:
+            raise HandmimicError("tracker config: fold_id_r must be >= 0 (tip radii; 0 = off)")
         if self.fold_cross_r < 0:
             raise HandmimicError("tracker config: fold_cross_r must be >= 0 (tip radii; 0 = off)")
         if not 0.0 <= self.fold_bright_seam < 1.0:
