@@ -217,8 +217,11 @@ def _sample(img: np.ndarray, pts: np.ndarray) -> np.ndarray:
 def _sample_line(img: np.ndarray, c, d, ts: np.ndarray) -> np.ndarray:
     """As :func:`_sample` at the points c + t d, t in ``ts`` (px): one two-channel map for the
     line (the same float64 products and sums as ``c[None, :] + ts[:, None] * d[None, :]``)."""
-    m = (c + ts[:, None] * d).astype(np.float32)
-    return cv2.remap(img, m[None], None, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)[0]
+    if fastmatch.enabled() and ts.dtype == np.float64:  # (the same float32 map, compiled: speed2)
+        m = fastmatch.line_map(c, d, ts)
+    else:
+        m = (c + ts[:, None] * d).astype(np.float32)[None]
+    return cv2.remap(img, m, None, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)[0]
 
 
 _RIM_SPECTRA: dict = {}  # (radius, FFT size) -> the half-rings' spectra (Extractor._rim_responses)

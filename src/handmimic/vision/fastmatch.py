@@ -94,6 +94,31 @@ def _stats(templates):
     return v
 
 
+_PLANS: dict = {}  # id(templates list) -> (that list, a copy of its items, (means, norms) or None)
+
+
+def _plan(templates):
+    """(means, norms) of :func:`_stats` for a list of square float32-ready templates whose norms
+    are all usable, None where match_stack must take cv2's own TM_CCOEFF_NORMED path; cached by
+    the list's identity (the Extractor's template lists live as long as their banks), checked
+    item by item against the list's current items (speed2: the shape test, the statistics'
+    key and the norms' test of every call cost ~10 us each, 15 calls a view-frame)."""
+    v = _PLANS.get(id(templates))
+    if v is not None and v[0] is templates and len(v[1]) == len(templates) \
+            and all(a is b for a, b in zip(v[1], templates)):
+        return v[2]
+    n = templates[0].shape[0]
+    plan = None
+    if all(t.shape == (n, n) for t in templates):
+        _, tm, tn = _stats(templates)
+        if not (tn < 0).any():
+            plan = (tm, tn)
+    if len(_PLANS) > 256:
+        _PLANS.clear()
+    _PLANS[id(templates)] = (templates, list(templates), plan)
+    return plan
+
+
 def match_stack(img: np.ndarray, templates, out: np.ndarray | None = None) -> np.ndarray:
     """``np.stack([cv2.matchTemplate(img, t, cv2.TM_CCOEFF_NORMED) for t in templates])``, the
     same float32 values: (T, H - n + 1, W - m + 1). ``img``: float32 (H, W); ``templates``:
@@ -104,16 +129,12 @@ def match_stack(img: np.ndarray, templates, out: np.ndarray | None = None) -> np
     shape = (len(templates), H - n + 1, W - n + 1)
     if out is None:
         out = np.empty(shape, np.float32)
-    square = all(t.shape == (n, n) for t in templates)
-    if not enabled() or not square or img.dtype != np.float32:
+    plan = _plan(templates) if enabled() and img.dtype == np.float32 else None
+    if plan is None:
         for k, t in enumerate(templates):
             cv2.matchTemplate(img, t, cv2.TM_CCOEFF_NORMED, out[k])
         return out
-    _, tm, tn = _stats(templates)
-    if (tn < 0).any():
-        for k, t in enumerate(templates):
-            cv2.matchTemplate(img, t, cv2.TM_CCOEFF_NORMED, out[k])
-        return out
+    tm, tn = plan
     for k, t in enumerate(templates):
         cv2.matchTemplate(img, t, cv2.TM_CCORR, out[k])
     s1, s2 = cv2.integral2(img, sdepth=cv2.CV_64F)
@@ -314,6 +335,27 @@ def _side(f, ts, lo, hi, rev, min_contrast):  # pragma: no cover - compiled
     return -left, right
 
 
+@jit
+def _line_map(c0, c1, d0, d1, ts):  # pragma: no cover - compiled
+    """extract._sample_line's map: (1, N, 2) float32 of c + t d, each coordinate the float64
+    product t * d then the sum with c (numpy's ``c + ts[:, None] * d``: the same two roundings,
+    no fused multiply-add), then rounded to float32 as ``astype`` does."""
+    n = ts.shape[0]
+    m = np.empty((1, n, 2), np.float32)
+    for i in range(n):
+        t = ts[i]
+        m[0, i, 0] = np.float32(c0 + t * d0)
+        m[0, i, 1] = np.float32(c1 + t * d1)
+    return m
+
+
+def line_map(c: np.ndarray, d: np.ndarray, ts: np.ndarray) -> np.ndarray:
+    """``(c + ts[:, None] * d).astype(np.float32)[None]`` for float64 (2,) ``c``, ``d`` and (N,)
+    ``ts``: the same float32 values in one compiled loop (speed2: ~5 us of NumPy temporaries a
+    profile line, ~65 lines a view-frame; requires numba)."""
+    return _line_map(float(c[0]), float(c[1]), float(d[0]), float(d[1]), ts)
+
+
 def outer_edge(f: np.ndarray, ts: np.ndarray, n_in: int, min_contrast: float) -> float | None:
     """The compiled tail of :func:`handmimic.vision.extract._outer_edge` (requires numba)."""
     t = _outer(f, ts, n_in, float(min_contrast))
@@ -427,6 +469,7 @@ def warm() -> None:
     f = np.linspace(200, 0, 16).astype(np.float32)
     ts = np.arange(16, dtype=np.float64)
     outer_edge(f, ts, 4, 6.0)
+    line_map(np.zeros(2), np.ones(2), ts)
     side_edges(f, ts, 2, 6, -ts[::-1], 6.0)
     m = np.ones((4, 4), bool)
     grey = np.zeros((6, 6), np.uint8)
