@@ -96,6 +96,28 @@ class ViewResult:
     extra: dict[str, tuple[float, float] | None] = field(default_factory=dict)  # e.g. "little", "palm"
 
 
+def _median(xs: list) -> float:
+    """``float(np.median(xs))`` of a non-empty list of Python floats, without NumPy's overhead
+    (speed2): numpy's mean of the middle one or two sorted values, summed from 0.0 in order and
+    divided by their count (the same float); NumPy itself where a NaN is present."""
+    if any(x != x for x in xs):
+        return float(np.median(xs))
+    s = sorted(xs)
+    m = len(s) // 2
+    if len(s) % 2:
+        return (0.0 + s[m]) / 1
+    return (0.0 + s[m - 1] + s[m]) / 2
+
+
+def _mean_u8(m: np.ndarray) -> float:
+    """``float(m.mean())`` of a 2-D uint8 array (speed2): its exact sum (cv2's integer sum, as
+    NumPy's float64 sum of integers below 2**53 is exact) over its size, one correctly rounded
+    division as NumPy's."""
+    if m.dtype != np.uint8 or m.ndim != 2 or m.size == 0:
+        return float(m.mean())
+    return float(cv2.sumElems(m)[0]) / m.size
+
+
 def _rot(d: np.ndarray, deg: float) -> np.ndarray:
     """``d`` (unit, image coords) turned by ``deg`` (positive: from +u toward +v)."""
     if not deg:
@@ -1254,7 +1276,7 @@ class FingertipTracker:
         j = np.round(pts[:, 0] - win[0]).astype(int)
         i = np.round(pts[:, 1] - win[1]).astype(int)
         inside = (i >= 0) & (i < mask.shape[0]) & (j >= 0) & (j < mask.shape[1])
-        if inside.mean() < 0.5:
+        if np.count_nonzero(inside) / inside.size < 0.5:  # (inside.mean(): the same float)
             return False
         return float(mask[i[inside], j[inside]].mean()) >= 0.9
 
@@ -1272,7 +1294,7 @@ class FingertipTracker:
         extraction's polarity (a folded finger lit from the cameras' side: its rounded end in
         front of the shaded thumb or palm, CH seed 2), kept only inside the hand mask."""
         m = hand_mask(image, self.bg, win, self.hand.polarity) > 0
-        if m.shape != crop.shape or m.mean() < 0.2:
+        if m.shape != crop.shape or np.count_nonzero(m) / m.size < 0.2:  # (m.mean(): the same float)
             return []
         filled = crop if bright else fill_outside(crop, m, 90 if self.hand.polarity > 0 else 10)
         out = []
@@ -1315,7 +1337,7 @@ class FingertipTracker:
             if np.linalg.norm(now) < 1.2 * rho:
                 continue  # folded: its angle says little about the hand's
             turns.append(math.degrees(math.atan2(then[0] * now[1] - then[1] * now[0], float(then @ now))))
-        return float(np.median(turns)) if len(turns) >= 2 else None
+        return _median(turns) if len(turns) >= 2 else None
 
     def _turn(self, name: str, measured: np.ndarray | None) -> None:
         """Alpha-beta filter of a tip's direction and its rate of turn (a folding finger's tip
@@ -1339,7 +1361,7 @@ class FingertipTracker:
         if x1 <= x0 or y1 <= y0:
             return False
         m = hand_mask(image, self.bg, (x0, y0, x1, y1), self.hand.polarity)
-        return float(m.mean()) > 0.3 * 255
+        return _mean_u8(m) > 0.3 * 255
 
     def _check_order(self, proposals: dict[str, Candidate], preds, palm: np.ndarray) -> None:
         """Drop proposals that would break the thumb..little angular order around the palm
