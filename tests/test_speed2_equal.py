@@ -50,3 +50,23 @@ def test_median_and_mean_equal_numpy():
         m = rng.integers(0, 256, size=(int(rng.integers(1, 9)), int(rng.integers(1, 9)))).astype(np.uint8)
         assert _mean_u8(m) == float(m.mean())
         assert _mean_u8(m > 100) == float((m > 100).mean())  # (not uint8: NumPy's own)
+
+
+def test_frame_scope_saturation_repeats_equal_and_isolated():
+    from handmimic.vision import segment as S
+    rng = np.random.default_rng(6)
+    img = rng.integers(0, 256, size=(60, 80, 3)).astype(np.uint8)
+    rois = [(0, 0, 30, 20), (-5, 10, 40, 70), (50, 30, 80, 60), (0, 0, 30, 20), (-5, 10, 40, 70)]
+    want = [S._saturation(img, r, 25.5) for r in rois]
+    with S.frame_scope(img):
+        got = [S._saturation(img, r, 25.5) for r in rois]
+        got[0] += 7.0  # a caller writing into its crop changes no later answer
+        again = S._saturation(img, rois[0], 25.5)
+        other = img.copy()  # another frame object: not served from this frame's crops
+        other[:] = 0
+        assert np.array_equal(S._saturation(other, rois[0], 25.5), S._saturation(other.copy(), rois[0], 25.5))
+        assert not np.array_equal(S._saturation(other, rois[0], 25.5), want[0])
+    for w, g in zip(want[1:], got[1:]):
+        assert g.dtype == np.float32 and np.array_equal(w, g)
+    assert np.array_equal(again, want[0])
+    assert getattr(S._FRAME, "v", None) is None  # the scope is closed

@@ -28,6 +28,7 @@ correlation needs.
 from __future__ import annotations
 
 import math
+import threading
 from dataclasses import dataclass
 
 import cv2
@@ -80,6 +81,32 @@ SAT_BLUR = 1.0  # "sat": px, the colour frame's Gaussian blur before S (5x5 kern
 SAT_MAX_WALL = 50.0
 
 
+_FRAME = threading.local()  # .v: [the frame, {(roi, sat0): its saturation crop}] inside a frame_scope
+
+
+class frame_scope:
+    """``with frame_scope(image):`` while one frame is processed (FingertipTracker.update):
+    :func:`_saturation` keeps each crop it computes of that frame and gives a copy of it when the
+    same crop (the same clipped roi and ``sat0``) is asked again (speed2: the real footage's wall
+    path asks ~30 crops a frame, 37 % of their area the very same crops again: feature_crop and
+    hand_mask of one window; a whole-frame map instead cost 7 ms a 1280x720 frame, more than the
+    crops). The same floats: a repeat is the same pure computation on the same pixels. Only the
+    frame object given (by identity) is served; per thread; nested scopes restore the outer one.
+    The frame must not be written to inside the scope."""
+
+    def __init__(self, image: np.ndarray):
+        self.image = image
+
+    def __enter__(self):
+        self._prev = getattr(_FRAME, "v", None)
+        _FRAME.v = [self.image, {}]
+        return self
+
+    def __exit__(self, *exc):
+        _FRAME.v = self._prev
+        return False
+
+
 def _saturation(image: np.ndarray, roi: tuple[int, int, int, int], sat0: float) -> np.ndarray:
     """HSV saturation (float32, OpenCV's 0-255) of the ``roi`` crop of a BGR frame, after a
     SAT_BLUR Gaussian blur (S amplifies per-channel noise: sigma 8 grey levels raised the wall's
@@ -90,11 +117,20 @@ def _saturation(image: np.ndarray, roi: tuple[int, int, int, int], sat0: float) 
     x0, y0, x1, y1 = max(0, x0), max(0, y0), min(w, x1), min(h, y1)
     if x1 <= x0 or y1 <= y0:  # (an empty cut, as slicing gives)
         return np.zeros((max(0, y1 - y0), max(0, x1 - x0)), np.float32)
+    v = getattr(_FRAME, "v", None)
+    key = None
+    if v is not None and v[0] is image:  # (frame_scope: a crop asked again, speed2)
+        key = (x0, y0, x1, y1, sat0)
+        s = v[1].get(key)
+        if s is not None:
+            return s.copy()
     a0, b0, a1, b1 = max(0, x0 - 2), max(0, y0 - 2), min(w, x1 + 2), min(h, y1 + 2)
     c = cv2.GaussianBlur(image[b0:b1, a0:a1], (5, 5), SAT_BLUR)[y0 - b0:y1 - b0, x0 - a0:x1 - a0]
     hsv = cv2.cvtColor(c, cv2.COLOR_BGR2HSV)
     s = hsv[..., 1].astype(np.float32)
     s[hsv[..., 2] < SAT_MIN_V] = sat0
+    if key is not None:
+        v[1][key] = s.copy()
     return s
 
 

@@ -69,7 +69,7 @@ from handmimic.vision.extract import Candidate, Extractor
 from handmimic.vision.handinit import FIVE, OpenHand, find_open_hand, hand_sense
 from handmimic.vision.kalman import PointKalman
 from handmimic.vision.segment import (Background, classify_background, feature_crop, feature_threshold, fill_outside,
-                                      hand_mask)
+                                      frame_scope, hand_mask)
 
 __all__ = ["TrackerConfig", "FingertipTracker", "ViewResult", "POINTS", "TIPS"]
 
@@ -258,6 +258,10 @@ class FingertipTracker:
     # ---- the frame loop -------------------------------------------------------------------
     def update(self, image: np.ndarray) -> ViewResult:
         """Process the next frame: grey (H, W) or BGR (H, W, 3) uint8."""
+        with frame_scope(image):  # (one whole-frame saturation map for the wall path's crops: speed2)
+            return self._update(image)
+
+    def _update(self, image: np.ndarray) -> ViewResult:
         if image.dtype != np.uint8 or image.ndim not in (2, 3):
             raise ValueError("FingertipTracker.update wants a uint8 (H, W) or (H, W, 3) image")
         self.frame += 1
