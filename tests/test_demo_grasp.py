@@ -35,7 +35,7 @@ def _perturbed(cmds, seed):
 
 def _play(cmds, plan):
     # like the demo's server (360 deg/s), but stepped here: deterministic
-    srv = SimServer(port=0, realtime=False, watchdog_s=None)
+    srv = SimServer(port=0, realtime=False, watchdog_s=None, scene=plan.scene())  # the hand stands back
     lift = GlassLift(srv, plan, background=False)
     srv.step(0.3)  # the glass settles
     for k, c in enumerate(cmds):

@@ -8,8 +8,11 @@
    glass of water standing at the palm (:mod:`handmimic.sim.scene`);
 3. runs `track` over the sequence against that server, paced at the
    sequence's frame rate like a live camera, so the simulated hand moves in
-   real time; while the tracked closed hand holds, the mount (the arm) lifts
-   the hand by :data:`LIFT_M` (:class:`GlassLift`), as in fig. 7;
+   real time; the hand stands :data:`APPROACH_M` back from the glass during
+   the tour and the mount (the arm) brings the open hand to it just before
+   the final closing (:class:`GraspPlan`); while the tracked closed hand
+   holds, the mount lifts the hand by :data:`LIFT_M` (:class:`GlassLift`), as
+   in fig. 7;
 4. writes track.jsonl, the annotated video (both views beside the simulated
    robot hand), the joint plots and report.html into ``OUT``, with the glass's
    largest tilt during the tour and how far it came up with the hand, as
@@ -33,6 +36,35 @@ SETTLE_S = 0.4  # closed hand held before the lift, s (the fingers settle on the
 LIFT_S = 1.0  # duration of the lift, s
 HOLD_S = 1.5  # glass held up in the air until the end of the sequence, s
 HELD_FRACTION = 0.8  # the glass counts as held if it came up >= this share of the lift, in contact
+# How far the hand stands back from the glass (world -x, away from its palm's
+# face) while it tours the single-finger and partial movements; the mount
+# brings the open hand to the glass in APPROACH_S between the tour's last
+# reopening and the final closing (as an arm reaches for a glass before it
+# grasps). Measured (session 8, the demo's tracked stream of d767f0a replayed
+# through the simulator): standing at the glass, the tracked I/TI/IMR/TIMR
+# knock it 42 mm off the palm (one-frame glitches such as index MCP 19 -> 72
+# -> 90 deg, a tracked index held flexed while the others reopen; the truth
+# stream moves it 4 mm), so the closed hand later grasps air (rose 0 mm); with
+# the glass where it stood the same tracked fist lifts it 84 mm. Standing back
+# 50 mm the tracked tour still pushes it 25 mm; 70 mm and 90 mm: 0 mm, and the
+# tracked fist lifts it 85 mm (truth 97 mm). 90 mm keeps a margin.
+APPROACH_M = 0.09
+APPROACH_S = 0.4  # s; the tour's open pause before CH is 0.8 s
+# Where the glass stands for the demo's grasp (world x, y on the table, m):
+# 1 mm off the palm's face, its centre 21 mm from the fingers' roots (y = 0)
+# instead of the scene's default 41 mm (the palm's centre), i.e. across the
+# palm next to the MCP line, where a power grasp holds a cylinder and the
+# curling fingers pull it onto the palm. Measured (session 8, the demo's
+# tracked stream of d767f0a replayed after the approach, with 1/30 s a frame
+# and with the live run's slower frame times under load): at the palm's centre
+# the tracked closing (its finger MCPs lag the truth's by ~8 frames, 20-26 deg
+# against 35-71, while the thumb closes on time) lets the thumb push the glass
+# 4-17 mm off the palm: lifted 82 mm (tilt 18 deg) at 1/30 s, not at all
+# under load. Centre 15, 20, 25, 30 mm nearer the fingers' roots: held in
+# both timings, lifted 93-97 mm, palm and all four fingers in contact (10 mm:
+# 86-92 mm without the palm under load); the truth stream lifts it 97-99 mm
+# at every one of these places.
+GRASP_GLASS_POS = (-0.007, 0.021)
 
 
 @dataclasses.dataclass
@@ -44,10 +76,24 @@ class GraspPlan:
     frames: int  # frames in the tour
     lift_m: float = LIFT_M
     lift_s: float = LIFT_S
+    approach_frame: int | None = None  # the mount brings the hand to the glass as this frame is handed on
+    approach_m: float = 0.0  # m, the hand's stand-off from the glass until then (world -x)
+    approach_s: float = APPROACH_S
 
     def move(self, server) -> None:
         """The arm's motion: lift the mount straight up (world +z), smoothly."""
         server.move_base([0.0, 0.0, self.lift_m], self.lift_s)
+
+    def approach(self, server) -> None:
+        """The arm's reach: the mount moves the hand ``approach_m`` toward the glass (world +x)."""
+        server.move_base([self.approach_m, 0.0, 0.0], self.approach_s)
+
+    def scene(self):
+        """The simulator scene of this plan: the hand standing ``approach_m`` back from its grasp placement."""
+        from handmimic.sim.scene import HAND_POS, SceneConfig
+
+        return SceneConfig(hand_pos=tuple(float(v) for v in HAND_POS - [self.approach_m, 0.0, 0.0]),
+                           glass_pos=GRASP_GLASS_POS)
 
 
 def grasp_tour(names=TOUR, seed: int = 7, fps: float = 30.0):
@@ -70,7 +116,15 @@ def grasp_tour(names=TOUR, seed: int = 7, fps: float = 30.0):
     joints = tr.joints[:k_end + 1] + [dict(tr.joints[k_end]) for _ in range(extra)]
     poses = tr.poses[:k_end + 1] + [tr.poses[k_end]] * extra
     tr = dataclasses.replace(tr, joints=joints, poses=poses, info=dict(tr.info, lift_after_frame=k_end))
-    plan = GraspPlan(closed_frame=k_end, lift_frame=k_end + 1 + int(round(SETTLE_S * fps)), frames=len(joints))
+    # the open pause before the final closing (the truth's flexion under 5 % of
+    # the closed hand's): the arm reaches for the glass at its start
+    k_close = max(k for k in range(k_end) if flex[k] < 0.05 * top)
+    k_open = k_close
+    while k_open > 0 and flex[k_open - 1] < 0.05 * top:
+        k_open -= 1
+    plan = GraspPlan(closed_frame=k_end, lift_frame=k_end + 1 + int(round(SETTLE_S * fps)), frames=len(joints),
+                     approach_frame=k_open + 1, approach_m=APPROACH_M,
+                     approach_s=min(APPROACH_S, max(1, k_close - k_open - 1) / fps))
     return tr, plan
 
 
@@ -87,6 +141,7 @@ class GlassLift:
     def __init__(self, server, plan: GraspPlan | None, background: bool = True):
         self.server, self.plan, self.background = server, plan, background
         self.lifted = False
+        self.approached = False
         self.max_tilt = 0.0  # deg, before the lift
         self.z_before: float | None = None  # m, the glass's centre as the lift starts
         self._thread: threading.Thread | None = None
@@ -104,8 +159,18 @@ class GlassLift:
         if p is None or k <= p.lift_frame:
             self.max_tilt = max(self.max_tilt, tilt)
             self.z_before = float(pos[2])
+        if p is not None and p.approach_m and k == p.approach_frame and not self.approached:
+            self.approached = True
+            if not self.background:
+                p.approach(self.server)
+            else:
+                self._thread = threading.Thread(target=p.approach, args=(self.server,), name="demo-approach",
+                                                daemon=True)
+                self._thread.start()
         if p is not None and k == p.lift_frame and not self.lifted:
             self.lifted = True
+            if self._thread is not None:
+                self._thread.join()  # the reach is done (it takes APPROACH_S, long before the lift)
             if not self.background:
                 p.move(self.server)
                 return
@@ -161,7 +226,7 @@ def run_demo(out: str | Path = "demo-out", seed: int = 7, quick: bool = False,
     out.mkdir(parents=True, exist_ok=True)
     traj, plan = grasp_tour(QUICK_TOUR if quick else TOUR, seed)
     seq_dir = generate_sequence(traj, seed, out / "sequence", progress=progress)
-    server = SimServer(headless=True)
+    server = SimServer(headless=True, scene=plan.scene() if plan is not None else None)
     port = server.start()
     lift = GlassLift(server, plan)
     try:
