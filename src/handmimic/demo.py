@@ -50,6 +50,13 @@ HELD_FRACTION = 0.8  # the glass counts as held if it came up >= this share of t
 # tracked fist lifts it 85 mm (truth 97 mm). 90 mm keeps a margin.
 APPROACH_M = 0.09
 APPROACH_S = 0.4  # s; the tour's open pause before CH is 0.8 s
+# The arm reaches only once the robot hand is open: every flexion joint
+# (all but the *_abd ones), as measured in the simulator, below this, deg. A
+# tracked finger can stay folded after the human's reopened (the quick tour's
+# index reopens 3 frames late, the reach then knocked the glass 39 mm away).
+# It reaches as soon as the hand is open between the tour's open pause and
+# APPROACH_S before the closing; a hand still closed by then never reaches.
+OPEN_DEG = 15.0
 # Where the glass stands for the demo's grasp (world x, y on the table, m):
 # 1 mm off the palm's face, its centre 21 mm from the fingers' roots (y = 0)
 # instead of the scene's default 41 mm (the palm's centre), i.e. across the
@@ -79,6 +86,7 @@ class GraspPlan:
     approach_frame: int | None = None  # the mount brings the hand to the glass as this frame is handed on
     approach_m: float = 0.0  # m, the hand's stand-off from the glass until then (world -x)
     approach_s: float = APPROACH_S
+    approach_by: int | None = None  # the last frame the reach may start at (it ends before the closing)
 
     def move(self, server) -> None:
         """The arm's motion: lift the mount straight up (world +z), smoothly."""
@@ -125,6 +133,7 @@ def grasp_tour(names=TOUR, seed: int = 7, fps: float = 30.0):
     plan = GraspPlan(closed_frame=k_end, lift_frame=k_end + 1 + int(round(SETTLE_S * fps)), frames=len(joints),
                      approach_frame=k_open + 1, approach_m=APPROACH_M,
                      approach_s=min(APPROACH_S, max(1, k_close - k_open - 1) / fps))
+    plan.approach_by = max(plan.approach_frame, k_close - int(round(plan.approach_s * fps)))
     return tr, plan
 
 
@@ -142,6 +151,7 @@ class GlassLift:
         self.server, self.plan, self.background = server, plan, background
         self.lifted = False
         self.approached = False
+        self.reach_frame: int | None = None  # the frame the arm reached at
         self.max_tilt = 0.0  # deg, before the lift
         self.z_before: float | None = None  # m, the glass's centre as the lift starts
         self._thread: threading.Thread | None = None
@@ -151,6 +161,11 @@ class GlassLift:
         with self.server.lock:
             return sim.glass_pos(), sim.glass_tilt_deg(), sim.bodies_touching("glass"), sim.glass_bottom_height()
 
+    def _hand_open(self) -> bool:
+        with self.server.lock:
+            q = self.server.sim.joint_positions_deg()
+        return max(abs(v) for n, v in q.items() if not n.endswith("_abd")) < OPEN_DEG
+
     def on_frame(self, k: int) -> None:
         pos, tilt, _, _ = self._glass()
         if pos is None:
@@ -159,8 +174,10 @@ class GlassLift:
         if p is None or k <= p.lift_frame:
             self.max_tilt = max(self.max_tilt, tilt)
             self.z_before = float(pos[2])
-        if p is not None and p.approach_m and k == p.approach_frame and not self.approached:
-            self.approached = True
+        if (p is not None and p.approach_m and not self.approached
+                and p.approach_frame <= k <= (p.approach_by if p.approach_by is not None else p.approach_frame)
+                and self._hand_open()):
+            self.approached, self.reach_frame = True, k
             if not self.background:
                 p.approach(self.server)
             else:
@@ -183,6 +200,8 @@ class GlassLift:
         if pos is None:
             return {}
         out = {"glass_max_tilt_deg": round(self.max_tilt, 1)}
+        if self.plan is not None and self.plan.approach_m:
+            out["arm_reached_at_frame"] = self.reach_frame  # None: the hand was not open in time
         if not self.lifted:
             out["grasp"] = (f"glass max tilt {self.max_tilt:.1f} deg during the tour"
                             + ("; no lift (the tour did not reach it)" if self.plan else ""))
@@ -201,7 +220,9 @@ class GlassLift:
             "grasp": (f"glass max tilt {self.max_tilt:.1f} deg during the tour; "
                       + (f"lifted {rise * 1000:.0f} mm with the hand (mount raised {self.plan.lift_m * 1000:.0f} mm), "
                          f"held {bottom * 1000:.0f} mm above the table, tilt {tilt:.0f} deg" if held else
-                         f"not held: it rose {rise * 1000:.0f} mm of the mount's {self.plan.lift_m * 1000:.0f} mm")),
+                         f"not held: it rose {rise * 1000:.0f} mm of the mount's {self.plan.lift_m * 1000:.0f} mm")
+                      + ("; the arm did not reach the glass (the robot hand was not open before the closing)"
+                         if self.plan.approach_m and self.reach_frame is None else "")),
         })
         return out
 
