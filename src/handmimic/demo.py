@@ -71,6 +71,11 @@ OPEN_DEG = 15.0
 # both timings, lifted 93-97 mm, palm and all four fingers in contact (10 mm:
 # 86-92 mm without the palm under load); the truth stream lifts it 97-99 mm
 # at every one of these places.
+# Other tracked fists (tour OH, CH; rendered, tracked, replayed at 1/30 s):
+# seed 7 lifted 101 mm (at the palm's centre with no reach: 91), seed 9 91 mm
+# (0), seed 8 lifted 98 mm, then dropped when the tracked still fist opened
+# its ring and thumb 2 s into the hold (ring MCP 66 -> 31 deg on a still
+# hand; the tracker's, not the grasp's).
 GRASP_GLASS_POS = (-0.007, 0.021)
 
 
