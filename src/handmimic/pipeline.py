@@ -14,6 +14,7 @@ re-initialises the trackers, which resumes.
 
 from __future__ import annotations
 
+import math
 import logging
 import time
 from dataclasses import dataclass, field, fields
@@ -394,6 +395,8 @@ class Pipeline:
 
                 palm = fist_palm.apply(self, palm, folded, self._fist_uv)
         rays = self._rays(uv_only) if uv_only else None
+        if self.solver.config.thumb_ray_conf_r is not None:
+            self.solver.ray_conf = getattr(self, "_thumb_conf", None)  # IKConfig.thumb_ray_conf_r
         res = self.solver.solve(xyz, palm=palm, rays=rays, depth_doubt=folded)
         return dict(res.joints), res.ray_tips
 
@@ -515,6 +518,11 @@ class Pipeline:
                 if points["thumb"]["right"] is not None:
                     views["right"] = points["thumb"]["right"]
                 uv_only["thumb"] = views
+            self._thumb_conf = None
+            if self.solver is not None and self.solver.config.thumb_ray_conf_r is not None and \
+                    len(uv_only.get("thumb") or ()) == 2:
+                self._thumb_conf = thumb_view_conf(uv_only["thumb"], {"left": left, "right": right},
+                                                   self.solver.config.thumb_ray_conf_r)
         t3 = time.perf_counter()
         ms["stereo"] = (t3 - t2) * 1e3
 
@@ -591,6 +599,25 @@ class Pipeline:
             "robot": self._last_robot if self.mapper is not None else None,
         }
         return FrameResult(record, left, right, (frame.left, frame.right), ms)
+
+
+def thumb_view_conf(views: dict, results: dict, k: float) -> dict:
+    """view -> the thumb's 2-D confidence in (0, 1] (``IKConfig.thumb_ray_conf_r``): min(1, (d / (k r))^2),
+    d the view's thumb point's distance (px) to the nearest other tip (index, middle, ring) its tracker
+    holds, r that tracker's tip radius (px); 1 where the view has no other tip or no radius. ``views``:
+    view -> the thumb's 2-D point; ``results``: view -> that view's ViewResult (or None)."""
+    out = {}
+    for v, uv in views.items():
+        res = results.get(v)
+        r = getattr(res, "radius", None)
+        pts = getattr(res, "points", None) or {}
+        ds = [math.hypot(float(uv[0]) - q[0], float(uv[1]) - q[1])
+              for n in ("index", "middle", "ring") if (q := pts.get(n)) is not None]
+        if not ds or not r or not k > 0:
+            out[v] = 1.0
+            continue
+        out[v] = max(min(1.0, (min(ds) / (k * r)) ** 2), 1e-3)
+    return out
 
 
 @dataclass

@@ -184,6 +184,13 @@ class IKConfig:
     # the velocity helps is chance, either way. Held-out seeds 20-25: TI 5 -> 5, TM 3 -> 3, TIM 3 -> 2
     # of 6 (-s22, thumb 15.7 mm). Off: it loses sequences. False: as before.
     thumb_ray_switch_still: bool = False
+    # the thumb's ray solve with two views (:meth:`HandSolver._solve_rays`) weighs each view's ray distance
+    # by that view's 2-D confidence, set by the pipeline on ``HandSolver.ray_conf`` (view -> weight in
+    # (0, 1]): c_v = min(1, (d_v / (k r_v))^2), d_v the view's thumb point's distance (px) to the nearest
+    # other tracked tip (index, middle, ring) of that view, r_v its tip radius (px), k this key. A thumb
+    # near another finger's tip in one view is the one a folding/touching finger's outline pulls off (ours,
+    # session 8 thumb2). None: off (equal weights, as before).
+    thumb_ray_conf_r: float | None = None
     # a folded long finger with a stereo tip (``solve``'s ``depth_doubt``) and both views' camera rays
     # through its 2-D points (``solve``'s ``rays``; the pipeline passes them with this key on): its
     # posture minimises the squared distances of its tip to BOTH rays plus the pull toward the folded
@@ -276,6 +283,8 @@ class IKConfig:
             raise HandmimicError(f"ik config: ray_cap_mm must be > 0, got {self.ray_cap_mm!r}")
         if self.depth_weight is not None and not 0 <= self.depth_weight <= 1:
             raise HandmimicError(f"ik config: depth_weight must be in [0, 1] or null, got {self.depth_weight!r}")
+        if self.thumb_ray_conf_r is not None and not self.thumb_ray_conf_r > 0:
+            raise HandmimicError(f"ik config: thumb_ray_conf_r must be > 0 or null, got {self.thumb_ray_conf_r!r}")
         for k in ("ray_max_residual_mm", "ray_max_jump_mm", "max_tip_residual_mm", "ray_hold_mm",
                   "thumb_max_residual_mm"):
             v = getattr(self, k)
@@ -1339,8 +1348,13 @@ class HandSolver:
                     q = (aa, m, qp)
                 tip = self._tip_root(f, q)
                 cands.append(("both", q, k, tip, max(dist(tip, r)[0] for r in local.values())))
+        conf = getattr(self, "ray_conf", None) if f == "thumb" and cfg.thumb_ray_conf_r is not None else None
         for view, q, its, tip, own in cands:
-            cost = sum(min(dist(tip, r)[0] ** 2, cap2) for r in local.values())
+            if conf:
+                # IKConfig.thumb_ray_conf_r: each view's ray distance weighed by its 2-D confidence
+                cost = sum(conf.get(v2, 1.0) * min(dist(tip, r)[0] ** 2, cap2) for v2, r in local.items())
+            else:
+                cost = sum(min(dist(tip, r)[0] ** 2, cap2) for r in local.values())
             cost += 0.02 * ((tip[0] - pred[0]) ** 2 + (tip[1] - pred[1]) ** 2 + (tip[2] - pred[2]) ** 2)
             if best is None or cost < best[0]:
                 best = (cost, q, own, min(its, cfg.max_iterations), view, tip)
