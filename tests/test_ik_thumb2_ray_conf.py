@@ -88,3 +88,18 @@ def test_thumb_view_conf_from_the_nearest_other_tip():
 def test_the_key_must_be_positive(bad):
     with pytest.raises(HandmimicError):
         IKConfig(thumb_ray_conf_r=bad)
+
+
+def test_thumb_view_conf_coast_factor():
+    meas = types.SimpleNamespace(radius=5.0, points={"index": (100.0, 0.0)}, measured={"thumb": True})
+    coasted = types.SimpleNamespace(radius=5.0, points={"middle": (10.0, 0.0)}, measured={"thumb": False})
+    c = thumb_view_conf({"left": (0.0, 0.0), "right": (0.0, 0.0)}, {"left": meas, "right": coasted}, None, 0.3)
+    assert c == {"left": 1.0, "right": pytest.approx(0.3)}
+    c = thumb_view_conf({"right": (0.0, 0.0)}, {"right": coasted}, 4.0, 0.3)
+    assert c["right"] == pytest.approx(0.3 * (10.0 / 20.0) ** 2)
+
+
+@pytest.mark.parametrize("bad", [0.0, 1.5])
+def test_the_coast_factor_must_be_in_0_1(bad):
+    with pytest.raises(HandmimicError):
+        IKConfig(thumb_ray_conf_coast=bad)

@@ -395,7 +395,7 @@ class Pipeline:
 
                 palm = fist_palm.apply(self, palm, folded, self._fist_uv)
         rays = self._rays(uv_only) if uv_only else None
-        if self.solver.config.thumb_ray_conf_r is not None:
+        if self.solver.config.thumb_ray_conf_r is not None or self.solver.config.thumb_ray_conf_coast is not None:
             self.solver.ray_conf = getattr(self, "_thumb_conf", None)  # IKConfig.thumb_ray_conf_r
         res = self.solver.solve(xyz, palm=palm, rays=rays, depth_doubt=folded)
         return dict(res.joints), res.ray_tips
@@ -519,10 +519,12 @@ class Pipeline:
                     views["right"] = points["thumb"]["right"]
                 uv_only["thumb"] = views
             self._thumb_conf = None
-            if self.solver is not None and self.solver.config.thumb_ray_conf_r is not None and \
+            if self.solver is not None and (self.solver.config.thumb_ray_conf_r is not None or
+                                            self.solver.config.thumb_ray_conf_coast is not None) and \
                     len(uv_only.get("thumb") or ()) == 2:
                 self._thumb_conf = thumb_view_conf(uv_only["thumb"], {"left": left, "right": right},
-                                                   self.solver.config.thumb_ray_conf_r)
+                                                   self.solver.config.thumb_ray_conf_r,
+                                                   self.solver.config.thumb_ray_conf_coast)
         t3 = time.perf_counter()
         ms["stereo"] = (t3 - t2) * 1e3
 
@@ -601,11 +603,13 @@ class Pipeline:
         return FrameResult(record, left, right, (frame.left, frame.right), ms)
 
 
-def thumb_view_conf(views: dict, results: dict, k: float) -> dict:
-    """view -> the thumb's 2-D confidence in (0, 1] (``IKConfig.thumb_ray_conf_r``): min(1, (d / (k r))^2),
-    d the view's thumb point's distance (px) to the nearest other tip (index, middle, ring) its tracker
-    holds, r that tracker's tip radius (px); 1 where the view has no other tip or no radius. ``views``:
-    view -> the thumb's 2-D point; ``results``: view -> that view's ViewResult (or None)."""
+def thumb_view_conf(views: dict, results: dict, k: float | None, coast: float | None = None) -> dict:
+    """view -> the thumb's 2-D confidence in (0, 1] (``IKConfig.thumb_ray_conf_r``, ``thumb_ray_conf_coast``):
+    min(1, (d / (k r))^2), d the view's thumb point's distance (px) to the nearest other tip (index, middle,
+    ring) its tracker holds, r that tracker's tip radius (px) (1 where the view has no other tip or no
+    radius, or ``k`` is None), times ``coast`` where the view's tracker coasted its thumb this frame
+    (``ViewResult.measured``). ``views``: view -> the thumb's 2-D point; ``results``: view -> that view's
+    ViewResult (or None)."""
     out = {}
     for v, uv in views.items():
         res = results.get(v)
@@ -613,10 +617,12 @@ def thumb_view_conf(views: dict, results: dict, k: float) -> dict:
         pts = getattr(res, "points", None) or {}
         ds = [math.hypot(float(uv[0]) - q[0], float(uv[1]) - q[1])
               for n in ("index", "middle", "ring") if (q := pts.get(n)) is not None]
-        if not ds or not r or not k > 0:
-            out[v] = 1.0
-            continue
-        out[v] = max(min(1.0, (min(ds) / (k * r)) ** 2), 1e-3)
+        c = 1.0
+        if ds and r and k is not None and k > 0:
+            c = max(min(1.0, (min(ds) / (k * r)) ** 2), 1e-3)
+        if coast is not None and res is not None and not (getattr(res, "measured", None) or {}).get("thumb", True):
+            c *= coast
+        out[v] = c
     return out
 
 

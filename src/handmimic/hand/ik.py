@@ -191,6 +191,9 @@ class IKConfig:
     # near another finger's tip in one view is the one a folding/touching finger's outline pulls off (ours,
     # session 8 thumb2). None: off (equal weights, as before).
     thumb_ray_conf_r: float | None = None
+    # the same weighing with a view whose tracker coasted its thumb this frame (no candidate measured it)
+    # weighed by this factor (in (0, 1]; with ``thumb_ray_conf_r`` the two multiply). None: off.
+    thumb_ray_conf_coast: float | None = None
     # a folded long finger with a stereo tip (``solve``'s ``depth_doubt``) and both views' camera rays
     # through its 2-D points (``solve``'s ``rays``; the pipeline passes them with this key on): its
     # posture minimises the squared distances of its tip to BOTH rays plus the pull toward the folded
@@ -283,6 +286,8 @@ class IKConfig:
             raise HandmimicError(f"ik config: ray_cap_mm must be > 0, got {self.ray_cap_mm!r}")
         if self.depth_weight is not None and not 0 <= self.depth_weight <= 1:
             raise HandmimicError(f"ik config: depth_weight must be in [0, 1] or null, got {self.depth_weight!r}")
+        if self.thumb_ray_conf_coast is not None and not 0 < self.thumb_ray_conf_coast <= 1:
+            raise HandmimicError(f"ik config: thumb_ray_conf_coast must be in (0, 1] or null, got {self.thumb_ray_conf_coast!r}")
         if self.thumb_ray_conf_r is not None and not self.thumb_ray_conf_r > 0:
             raise HandmimicError(f"ik config: thumb_ray_conf_r must be > 0 or null, got {self.thumb_ray_conf_r!r}")
         for k in ("ray_max_residual_mm", "ray_max_jump_mm", "max_tip_residual_mm", "ray_hold_mm",
@@ -1348,7 +1353,8 @@ class HandSolver:
                     q = (aa, m, qp)
                 tip = self._tip_root(f, q)
                 cands.append(("both", q, k, tip, max(dist(tip, r)[0] for r in local.values())))
-        conf = getattr(self, "ray_conf", None) if f == "thumb" and cfg.thumb_ray_conf_r is not None else None
+        conf = getattr(self, "ray_conf", None) if f == "thumb" and (
+            cfg.thumb_ray_conf_r is not None or cfg.thumb_ray_conf_coast is not None) else None
         for view, q, its, tip, own in cands:
             if conf:
                 # IKConfig.thumb_ray_conf_r: each view's ray distance weighed by its 2-D confidence
