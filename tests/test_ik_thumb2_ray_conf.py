@@ -103,3 +103,39 @@ def test_thumb_view_conf_coast_factor():
 def test_the_coast_factor_must_be_in_0_1(bad):
     with pytest.raises(HandmimicError):
         IKConfig(thumb_ray_conf_coast=bad)
+
+
+def _jump(key):
+    """The thumb held still at one posture with stereo tips for 6 frames; then a stereo tip at another
+    reachable posture's tip 41 mm away (a disparity error: the right view's point slid), the left ray
+    through the true tip, the right ray through the wrong one. Returns the tip's error (mm)."""
+    params = HandParams().scaled(0.95)
+    pose = HandPose.facing_camera(450.0, roll_deg=5.0, offset=(50.0, 60.0))
+    solver = HandSolver(HandCalibration(params, pose.R, pose.t), IKConfig(thumb_max_jump_mm=key))
+    model = HandModel(params)
+    base = {n: 0.0 for n in LIMITS}
+    q0 = constrain({**base, "thumb_tm_fe": 5.0, "thumb_mcp_fe": 5.0, "thumb_ip_fe": 5.0})
+    q1 = constrain({**base, "thumb_tm_fe": 25.0, "thumb_mcp_fe": 20.0, "thumb_ip_fe": 20.0})
+    p0, p1 = model.points(q0, pose), model.points(q1, pose)
+    for _ in range(6):
+        solver.solve(dict(p0))
+    xyz = dict(p0)
+    xyz["thumb"] = p1["thumb"]
+    r = solver.solve(xyz, rays={"thumb": {"left": _ray(p0["thumb"], "left"), "right": _ray(p1["thumb"], "right")}})
+    tip = r.ray_tips["thumb"][1] if "thumb" in r.ray_tips else model.points(
+        {**base, **{n: r.joints[n] for n in r.joints if n.startswith("thumb")}}, pose)["thumb"]
+    return float(np.linalg.norm(np.asarray(tip) - p0["thumb"])), "thumb" in r.ray_tips
+
+
+def test_a_stereo_thumb_that_jumps_goes_to_its_rays():
+    err, on_rays = _jump(15.0)
+    assert on_rays and err < 3.0
+    err, on_rays = _jump(None)
+    assert not on_rays and err > 30.0
+    # a jump under the limit keeps the stereo tip
+    assert not _jump(60.0)[1]
+
+
+def test_the_jump_limit_must_be_positive():
+    with pytest.raises(HandmimicError):
+        IKConfig(thumb_max_jump_mm=0.0)

@@ -189,11 +189,26 @@ class IKConfig:
     # (0, 1]): c_v = min(1, (d_v / (k r_v))^2), d_v the view's thumb point's distance (px) to the nearest
     # other tracked tip (index, middle, ring) of that view, r_v its tip radius (px), k this key. A thumb
     # near another finger's tip in one view is the one a folding/touching finger's outline pulls off (ours,
-    # session 8 thumb2). None: off (equal weights, as before).
+    # session 8 thumb2). Measured (evaluate_sequence on the default renders, TI TM TIR TIM x seeds 0-19,
+    # same tree d767f0a+ with and without the key, k = 4): 52 -> 52 of 80 (won TM s11, thumb 15.9 mm ->
+    # pass; lost TM s10, -> thumb 19.9 mm); the view choice differed on some frame in 53 of the 80. It does
+    # not fix off-default TM s1 (with thumb_refind_stereo_partner: 38.1 -> 35.4 mm, still the LEFT ray):
+    # there the thumb's STEREO tips of frames 47-51 (left point 5.4-6.4 px off, mostly disparity, the
+    # chain reaches them within 0.1 mm) are 22-34 mm off and carry the prediction onto the left ray; the
+    # one-ray costs then differ by 3-5 mm^2 and conf 0.30 (left) vs 0.48 (right) does not outweigh the
+    # prediction's 6 mm^2. None: off (equal weights, as before).
     thumb_ray_conf_r: float | None = None
     # the same weighing with a view whose tracker coasted its thumb this frame (no candidate measured it)
-    # weighed by this factor (in (0, 1]; with ``thumb_ray_conf_r`` the two multiply). None: off.
+    # weighed by this factor (in (0, 1]; with ``thumb_ray_conf_r`` the two multiply). Measured as above
+    # (0.3): 52 -> 52 of 80, no verdict changed (the choice differed in 25). None: off.
     thumb_ray_conf_coast: float | None = None
+    # the thumb's stereo tip farther than this many mm from the previous frame's model tip is solved on its
+    # camera rays instead (as ``thumb_max_residual_mm``'s unreachable tip; needs the pipeline's thumb rays,
+    # which it passes with ``thumb_max_residual_mm`` set). A reachable stereo tip can be a disparity error:
+    # off-default TM s1's frames 47-51 (left point 6 px off along the epipolar line, 22-34 mm too far in
+    # one frame). Rays that meet (a consistent pair, e.g. a re-find) still win as the ray solve's "both"
+    # candidate. None: off.
+    thumb_max_jump_mm: float | None = None
     # a folded long finger with a stereo tip (``solve``'s ``depth_doubt``) and both views' camera rays
     # through its 2-D points (``solve``'s ``rays``; the pipeline passes them with this key on): its
     # posture minimises the squared distances of its tip to BOTH rays plus the pull toward the folded
@@ -286,6 +301,8 @@ class IKConfig:
             raise HandmimicError(f"ik config: ray_cap_mm must be > 0, got {self.ray_cap_mm!r}")
         if self.depth_weight is not None and not 0 <= self.depth_weight <= 1:
             raise HandmimicError(f"ik config: depth_weight must be in [0, 1] or null, got {self.depth_weight!r}")
+        if self.thumb_max_jump_mm is not None and not self.thumb_max_jump_mm > 0:
+            raise HandmimicError(f"ik config: thumb_max_jump_mm must be > 0 or null, got {self.thumb_max_jump_mm!r}")
         if self.thumb_ray_conf_coast is not None and not 0 < self.thumb_ray_conf_coast <= 1:
             raise HandmimicError(f"ik config: thumb_ray_conf_coast must be in (0, 1] or null, got {self.thumb_ray_conf_coast!r}")
         if self.thumb_ray_conf_r is not None and not self.thumb_ray_conf_r > 0:
@@ -1008,7 +1025,13 @@ class HandSolver:
                     v = self._vel_thumb
                     q, res, its = self._thumb.solve(p, prev, [prev[i] + v[i] for i in range(4)])
                     lim = self.config.thumb_max_residual_mm
-                    if lim is not None and res > lim and use_rays and rays.get(f):
+                    jl = self.config.thumb_max_jump_mm
+                    jumped = False
+                    if jl is not None:
+                        # IKConfig.thumb_max_jump_mm: the stereo tip far from the previous model tip
+                        t0 = self._tip_root(f, prev)
+                        jumped = math.sqrt((p[0] - t0[0]) ** 2 + (p[1] - t0[1]) ** 2 + (p[2] - t0[2]) ** 2) > jl
+                    if ((lim is not None and res > lim) or jumped) and use_rays and rays.get(f):
                         sol = self._solve_rays(f, rays[f], w)
                         if sol is not None:
                             q, res, its, view, tip = sol
