@@ -196,7 +196,10 @@ class IKConfig:
     # there the thumb's STEREO tips of frames 47-51 (left point 5.4-6.4 px off, mostly disparity, the
     # chain reaches them within 0.1 mm) are 22-34 mm off and carry the prediction onto the left ray; the
     # one-ray costs then differ by 3-5 mm^2 and conf 0.30 (left) vs 0.48 (right) does not outweigh the
-    # prediction's 6 mm^2. None: off (equal weights, as before).
+    # prediction's 6 mm^2. Held-out seeds 20-25 (these movements): 15 -> 15 of 24 (choice differed in 13);
+    # off-default (noise 8, vary_look, distortion, principal_offset, seeds 0-2): 6 -> 5 of 12 (TM s1 lost,
+    # thumb 37.1 mm; it passes without the key by luck, see thumb_refind_stereo.py). Off: no gain.
+    # None: off (equal weights, as before).
     thumb_ray_conf_r: float | None = None
     # the same weighing with a view whose tracker coasted its thumb this frame (no candidate measured it)
     # weighed by this factor (in (0, 1]; with ``thumb_ray_conf_r`` the two multiply). Measured as above
@@ -207,7 +210,11 @@ class IKConfig:
     # which it passes with ``thumb_max_residual_mm`` set). A reachable stereo tip can be a disparity error:
     # off-default TM s1's frames 47-51 (left point 6 px off along the epipolar line, 22-34 mm too far in
     # one frame). Rays that meet (a consistent pair, e.g. a re-find) still win as the ray solve's "both"
-    # candidate. None: off.
+    # candidate. Measured (15 mm, same runs as ``thumb_ray_conf_r``): off-default TM s1 passes, with or
+    # without ``thumb_refind_stereo_partner`` (partners: 38.1 mm -> pass); seeds 0-19 TI TM TIR TIM 52 -> 51
+    # of 80 (lost TM s15, thumb 26.2 mm: a true fast thumb motion sent to one ray; no win); held-out seeds
+    # 20-25 15 -> 14 of 24 (lost TIM s22, thumb 31.5 mm); off-default seeds 0-2 6 -> 6 of 12. Off: it loses.
+    # None: off.
     thumb_max_jump_mm: float | None = None
     # a folded long finger with a stereo tip (``solve``'s ``depth_doubt``) and both views' camera rays
     # through its 2-D points (``solve``'s ``rays``; the pipeline passes them with this key on): its
