@@ -184,6 +184,38 @@ class IKConfig:
     # the velocity helps is chance, either way. Held-out seeds 20-25: TI 5 -> 5, TM 3 -> 3, TIM 3 -> 2
     # of 6 (-s22, thumb 15.7 mm). Off: it loses sequences. False: as before.
     thumb_ray_switch_still: bool = False
+    # the thumb's ray solve with two views (:meth:`HandSolver._solve_rays`) weighs each view's ray distance
+    # by that view's 2-D confidence, set by the pipeline on ``HandSolver.ray_conf`` (view -> weight in
+    # (0, 1]): c_v = min(1, (d_v / (k r_v))^2), d_v the view's thumb point's distance (px) to the nearest
+    # other tracked tip (index, middle, ring) of that view, r_v its tip radius (px), k this key. A thumb
+    # near another finger's tip in one view is the one a folding/touching finger's outline pulls off (ours,
+    # session 8 thumb2). Measured (evaluate_sequence on the default renders, TI TM TIR TIM x seeds 0-19,
+    # same tree d767f0a+ with and without the key, k = 4): 52 -> 52 of 80 (won TM s11, thumb 15.9 mm ->
+    # pass; lost TM s10, -> thumb 19.9 mm); the view choice differed on some frame in 53 of the 80. It does
+    # not fix off-default TM s1 (with thumb_refind_stereo_partner: 38.1 -> 35.4 mm, still the LEFT ray):
+    # there the thumb's STEREO tips of frames 47-51 (left point 5.4-6.4 px off, mostly disparity, the
+    # chain reaches them within 0.1 mm) are 22-34 mm off and carry the prediction onto the left ray; the
+    # one-ray costs then differ by 3-5 mm^2 and conf 0.30 (left) vs 0.48 (right) does not outweigh the
+    # prediction's 6 mm^2. Held-out seeds 20-25 (these movements): 15 -> 15 of 24 (choice differed in 13);
+    # off-default (noise 8, vary_look, distortion, principal_offset, seeds 0-2): 6 -> 5 of 12 (TM s1 lost,
+    # thumb 37.1 mm; it passes without the key by luck, see thumb_refind_stereo.py). Off: no gain.
+    # None: off (equal weights, as before).
+    thumb_ray_conf_r: float | None = None
+    # the same weighing with a view whose tracker coasted its thumb this frame (no candidate measured it)
+    # weighed by this factor (in (0, 1]; with ``thumb_ray_conf_r`` the two multiply). Measured as above
+    # (0.3): 52 -> 52 of 80, no verdict changed (the choice differed in 25). None: off.
+    thumb_ray_conf_coast: float | None = None
+    # the thumb's stereo tip farther than this many mm from the previous frame's model tip is solved on its
+    # camera rays instead (as ``thumb_max_residual_mm``'s unreachable tip; needs the pipeline's thumb rays,
+    # which it passes with ``thumb_max_residual_mm`` set). A reachable stereo tip can be a disparity error:
+    # off-default TM s1's frames 47-51 (left point 6 px off along the epipolar line, 22-34 mm too far in
+    # one frame). Rays that meet (a consistent pair, e.g. a re-find) still win as the ray solve's "both"
+    # candidate. Measured (15 mm, same runs as ``thumb_ray_conf_r``): off-default TM s1 passes, with or
+    # without ``thumb_refind_stereo_partner`` (partners: 38.1 mm -> pass); seeds 0-19 TI TM TIR TIM 52 -> 51
+    # of 80 (lost TM s15, thumb 26.2 mm: a true fast thumb motion sent to one ray; no win); held-out seeds
+    # 20-25 15 -> 14 of 24 (lost TIM s22, thumb 31.5 mm); off-default seeds 0-2 6 -> 6 of 12. Off: it loses.
+    # None: off.
+    thumb_max_jump_mm: float | None = None
     # a folded long finger with a stereo tip (``solve``'s ``depth_doubt``) and both views' camera rays
     # through its 2-D points (``solve``'s ``rays``; the pipeline passes them with this key on): its
     # posture minimises the squared distances of its tip to BOTH rays plus the pull toward the folded
@@ -276,6 +308,12 @@ class IKConfig:
             raise HandmimicError(f"ik config: ray_cap_mm must be > 0, got {self.ray_cap_mm!r}")
         if self.depth_weight is not None and not 0 <= self.depth_weight <= 1:
             raise HandmimicError(f"ik config: depth_weight must be in [0, 1] or null, got {self.depth_weight!r}")
+        if self.thumb_max_jump_mm is not None and not self.thumb_max_jump_mm > 0:
+            raise HandmimicError(f"ik config: thumb_max_jump_mm must be > 0 or null, got {self.thumb_max_jump_mm!r}")
+        if self.thumb_ray_conf_coast is not None and not 0 < self.thumb_ray_conf_coast <= 1:
+            raise HandmimicError(f"ik config: thumb_ray_conf_coast must be in (0, 1] or null, got {self.thumb_ray_conf_coast!r}")
+        if self.thumb_ray_conf_r is not None and not self.thumb_ray_conf_r > 0:
+            raise HandmimicError(f"ik config: thumb_ray_conf_r must be > 0 or null, got {self.thumb_ray_conf_r!r}")
         for k in ("ray_max_residual_mm", "ray_max_jump_mm", "max_tip_residual_mm", "ray_hold_mm",
                   "thumb_max_residual_mm"):
             v = getattr(self, k)
@@ -994,7 +1032,13 @@ class HandSolver:
                     v = self._vel_thumb
                     q, res, its = self._thumb.solve(p, prev, [prev[i] + v[i] for i in range(4)])
                     lim = self.config.thumb_max_residual_mm
-                    if lim is not None and res > lim and use_rays and rays.get(f):
+                    jl = self.config.thumb_max_jump_mm
+                    jumped = False
+                    if jl is not None:
+                        # IKConfig.thumb_max_jump_mm: the stereo tip far from the previous model tip
+                        t0 = self._tip_root(f, prev)
+                        jumped = math.sqrt((p[0] - t0[0]) ** 2 + (p[1] - t0[1]) ** 2 + (p[2] - t0[2]) ** 2) > jl
+                    if ((lim is not None and res > lim) or jumped) and use_rays and rays.get(f):
                         sol = self._solve_rays(f, rays[f], w)
                         if sol is not None:
                             q, res, its, view, tip = sol
@@ -1339,8 +1383,14 @@ class HandSolver:
                     q = (aa, m, qp)
                 tip = self._tip_root(f, q)
                 cands.append(("both", q, k, tip, max(dist(tip, r)[0] for r in local.values())))
+        conf = getattr(self, "ray_conf", None) if f == "thumb" and (
+            cfg.thumb_ray_conf_r is not None or cfg.thumb_ray_conf_coast is not None) else None
         for view, q, its, tip, own in cands:
-            cost = sum(min(dist(tip, r)[0] ** 2, cap2) for r in local.values())
+            if conf:
+                # IKConfig.thumb_ray_conf_r: each view's ray distance weighed by its 2-D confidence
+                cost = sum(conf.get(v2, 1.0) * min(dist(tip, r)[0] ** 2, cap2) for v2, r in local.items())
+            else:
+                cost = sum(min(dist(tip, r)[0] ** 2, cap2) for r in local.values())
             cost += 0.02 * ((tip[0] - pred[0]) ** 2 + (tip[1] - pred[1]) ** 2 + (tip[2] - pred[2]) ** 2)
             if best is None or cost < best[0]:
                 best = (cost, q, own, min(its, cfg.max_iterations), view, tip)
