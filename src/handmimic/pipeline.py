@@ -151,6 +151,7 @@ class PipelineConfig:
     palm_fist_min: int = 2
     fold_pair_swap: float | None = None
     palm_forearm: float | None = 1.0
+    fold_one_view: str | None = None
     ray_xyz: bool = True
     thumb_hidden: bool = True
     parallel_views: bool = False
@@ -191,6 +192,8 @@ class PipelineConfig:
             raise ValueError("palm_fist_roll must be > 0 (deg per frame) or null")
         if self.palm_forearm is not None and not self.palm_forearm > 0:
             raise ValueError("palm_forearm must be > 0 (deg per frame) or null")
+        if self.fold_one_view is not None and self.fold_one_view not in ("rays", "drop", "both"):
+            raise ValueError(f"fold_one_view must be 'rays', 'drop', 'both' or null, not {self.fold_one_view!r}")
         if self.fold_pair_swap is not None and not self.fold_pair_swap >= 0:
             raise ValueError("fold_pair_swap must be >= 0 (mm^2) or null")
         if not 1 <= int(self.palm_fist_min) <= 3:
@@ -232,6 +235,8 @@ class PipelineConfig:
                                        else float(d["fold_pair_swap"])),
                        palm_forearm=(None if d.get("palm_forearm", 1.0) is None
                                      else float(d.get("palm_forearm", 1.0))),
+                       fold_one_view=(None if d.get("fold_one_view") is None
+                                      else str(d["fold_one_view"])),
                        ray_xyz=bool(d.get("ray_xyz", True)),
                        thumb_hidden=bool(d.get("thumb_hidden", True)),
                        tracker=TrackerConfig.from_dict(d.get("tracker") or {}),
@@ -541,6 +546,10 @@ class Pipeline:
                     for p in fold & both:
                         if p in xyz and p not in uv_only and points[p]["left"] and points[p]["right"]:
                             uv_only[p] = {"left": points[p]["left"], "right": points[p]["right"]}
+                    if self.config.fold_one_view is not None:
+                        from handmimic.hand import fold_one_view  # a one-view fold solved as a fold
+
+                        fold_one_view.apply(self, self.config.fold_one_view, fold, xyz, uv_only)
                     if self.config.fold_pair_swap is not None and len(fold & both) >= 2:
                         from handmimic.hand import fist_pairs  # two folded caps swapped in the right view
 

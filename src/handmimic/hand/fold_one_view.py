@@ -1,0 +1,57 @@
+"""A long finger found folded in ONE view only, solved like a both-views fold
+(``PipelineConfig.fold_one_view``; None: off, the earlier behaviour).
+
+Why (session 8, fist2, CH/TIMR seeds 0-19 on d767f0a): an oracle with the truth's 2-D points for
+the folded index/middle/ring passes 16 of the 24 failing CH/TIMR sequences (the true palm rotation
+alone: 2). In the fist a finger is often found folded by one tracker while the other view's
+tracker stays on the knuckle (its point 30-80 px off, toward the knuckle: CH s5/s15 index, CH s8
+middle, CH s11 ring, TIMR s15 index at the last frame). The stereo matcher already treats that
+view's point as wrong (the folded view's point is correlated into the other view,
+``vision/stereo.py``), but the IK then solves such a finger either by eq. 7 on that triangulated
+point (no fold prior: the fold prior's two-ray solve, ``IKConfig.fold_stereo_mm_per_rad``, is
+given only the fingers BOTH trackers hold folded) or, where the match failed, on the rays of BOTH
+trackers' points (``HandSolver._solve_fold``), the knuckle view's ray included and sometimes
+chosen (CH s11 ring: the right ray, 79 px off).
+
+What, for a finger in the either-view fold set but folded in one tracker only:
+  "rays": with a reliable stereo point, the IK gets the two camera rays through that point (its
+    projections into both views: the folded view's tracker point and the matcher's correlated
+    point in the other view), so the finger goes through ``HandSolver._solve_fold_stereo`` (the
+    two rays plus the fold prior) as a both-views fold does;
+  "drop": without a stereo point, the other view's (unfolded) tracker point is left out of the
+    rays the IK gets (the finger on the folded view's ray, its depth from the fold prior);
+  "both": both.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+MODES = ("rays", "drop", "both")
+
+
+def apply(pipe, mode: str, fold: set, xyz: dict, uv_only: dict) -> None:
+    """Edit ``uv_only`` (finger -> {view: (u, v) px}) in place for the one-view folds of ``fold``
+    (the either-view fold set) per ``mode`` (see the module). ``xyz``: finger -> stereo point (mm,
+    left camera frame) of the reliable matches."""
+    fl = getattr(pipe.left_tracker, "folded", None) or {}
+    fr = getattr(pipe.right_tracker, "folded", None) or {}
+    for p in ("index", "middle", "ring"):
+        if p not in fold or bool(fl.get(p)) == bool(fr.get(p)):
+            continue
+        view = "left" if fl.get(p) else "right"
+        if p in xyz and p not in uv_only and mode in ("rays", "both"):
+            X = np.asarray(xyz[p], float).reshape(1, 3)
+            if not np.all(np.isfinite(X)):
+                continue
+            uv = {}
+            for v in ("left", "right"):
+                q = pipe.rig.project(X, v)[0]
+                if np.all(np.isfinite(q)):
+                    uv[v] = (float(q[0]), float(q[1]))
+            if len(uv) == 2:
+                uv_only[p] = uv
+        elif p not in xyz and p in uv_only and mode in ("drop", "both"):
+            views = uv_only[p]
+            if view in views and len(views) == 2:
+                uv_only[p] = {view: views[view]}
