@@ -108,6 +108,12 @@ class PipelineConfig:
         lost; held-out 20-25 CH 2 -> 2 of 6 (won s25, lost s21), TIMR 0 -> 0 of 6, median joint
         error 5.7 -> 4.0 / 6.5 -> 4.0 deg; off-default 0 -> 0 of 3 each (TIMR median 7.2 -> 5.8 deg,
         CH 6.7 -> 7.4). More in that module.
+    fold_one_view : a long finger found folded by ONE tracker only (hand/fold_one_view.py; None:
+        off, the earlier behaviour): "drop" leaves the other view's (unfolded, on the knuckle)
+        tracker point out of the rays the IK gets when the finger has no stereo point; "rays"
+        gives a finger with a stereo point the two rays through it (the fold prior's two-ray
+        solve); "both". Off: "drop" wins TIMR s4 only (seeds 0-19), "rays" loses held-out CH s25.
+        Numbers in that module.
     ray_xyz : a tip without a stereo point that the IK solved on one view's camera
         ray (``IKConfig.ray_solve``) gets that solved tip as its ``xyz``, marked
         ``"source": "ray"`` (stereo points are ``"stereo"``); False leaves it null.

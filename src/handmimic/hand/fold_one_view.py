@@ -21,6 +21,20 @@ What, for a finger in the either-view fold set but folded in one tracker only:
   "drop": without a stereo point, the other view's (unfolded) tracker point is left out of the
     rays the IK gets (the finger on the folded view's ray, its depth from the fold prior);
   "both": both.
+
+Measured (session 8, fist2, ``evaluate_sequence`` on the rendered sequences, d767f0a + this key
+against the same tree without it; seeds 0-19 against that tree's failing list):
+  "drop": CH + TIMR seeds 0-19 16 -> 17 of 40 (won TIMR s4: its index, folded in the right view
+    only, was solved on the LEFT tracker's ray, 21 px off; now on the right one's, 7 px off; no
+    sequence lost); held-out CH + TIMR seeds 20-25 2 -> 2 of 12, every verdict and reason the same;
+    off-default (noise 8, --vary-look, distortion, principal offset) CH + TIMR seeds 0-2 0 -> 0 of
+    6 (CH s2 middle 20.6 -> 18.3 mm).
+  "both": CH + TIMR seeds 0-19 16 -> 18 of 40 (won CH s5, TIMR s4; CH s4 index 52 -> below 15 mm,
+    still failing on the ring); held-out 2 -> 1 of 12 (lost CH s25: its middle and ring folded in
+    the left view only, their correlated stereo points right, eq. 7 passes them; the fold prior's
+    two-ray solve pulls the ring 6.8 mm off its rays, 17.4 mm off the truth); off-default 0 -> 0.
+  So "rays" imposes the fist's folded posture (0.85 of the limits) on a finger one view calls
+  folded, and the stereo point, when the correlation found one, is often the better evidence.
 """
 
 from __future__ import annotations
