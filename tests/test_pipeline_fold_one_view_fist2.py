@@ -52,7 +52,9 @@ def test_not_folded_or_thumb_untouched():
 
 
 def test_config_key():
-    assert PipelineConfig().fold_one_view is None
+    assert PipelineConfig().fold_one_view == "drop"
+    assert PipelineConfig.from_dict({}).fold_one_view == "drop"
+    assert PipelineConfig.from_dict({"fold_one_view": None}).fold_one_view is None
     assert PipelineConfig.from_dict({"fold_one_view": "drop"}).fold_one_view == "drop"
     with pytest.raises(HandmimicError):
         PipelineConfig.from_dict({"fold_one_view": "sideways"})

@@ -112,8 +112,9 @@ class PipelineConfig:
         off, the earlier behaviour): "drop" leaves the other view's (unfolded, on the knuckle)
         tracker point out of the rays the IK gets when the finger has no stereo point; "rays"
         gives a finger with a stereo point the two rays through it (the fold prior's two-ray
-        solve); "both". Off: "drop" wins TIMR s4 only (seeds 0-19), "rays" loses held-out CH s25.
-        Numbers in that module.
+        solve); "both". On at "drop" (session 8): CH + TIMR seeds 0-19 16 -> 17 of 40 (TIMR s4), no
+        verdict changed on held-out CH/TIMR 20-25, off-default CH/TIMR 0-2, IMR TIM TIR TMR (74) or
+        TI IM (30) rendered seeds 0-19; "rays"/"both" lose held-out CH s25. Numbers in that module.
     ray_xyz : a tip without a stereo point that the IK solved on one view's camera
         ray (``IKConfig.ray_solve``) gets that solved tip as its ``xyz``, marked
         ``"source": "ray"`` (stereo points are ``"stereo"``); False leaves it null.
@@ -157,7 +158,7 @@ class PipelineConfig:
     palm_fist_min: int = 2
     fold_pair_swap: float | None = None
     palm_forearm: float | None = 1.0
-    fold_one_view: str | None = None
+    fold_one_view: str | None = "drop"
     ray_xyz: bool = True
     thumb_hidden: bool = True
     parallel_views: bool = False
@@ -241,8 +242,8 @@ class PipelineConfig:
                                        else float(d["fold_pair_swap"])),
                        palm_forearm=(None if d.get("palm_forearm", 1.0) is None
                                      else float(d.get("palm_forearm", 1.0))),
-                       fold_one_view=(None if d.get("fold_one_view") is None
-                                      else str(d["fold_one_view"])),
+                       fold_one_view=(None if d.get("fold_one_view", "drop") is None
+                                      else str(d.get("fold_one_view", "drop"))),
                        ray_xyz=bool(d.get("ray_xyz", True)),
                        thumb_hidden=bool(d.get("thumb_hidden", True)),
                        tracker=TrackerConfig.from_dict(d.get("tracker") or {}),

@@ -1,5 +1,5 @@
 """A long finger found folded in ONE view only, solved like a both-views fold
-(``PipelineConfig.fold_one_view``; None: off, the earlier behaviour).
+(``PipelineConfig.fold_one_view``, "drop" by default; None: off, the earlier behaviour).
 
 Why (session 8, fist2, CH/TIMR seeds 0-19 on d767f0a): an oracle with the truth's 2-D points for
 the folded index/middle/ring passes 16 of the 24 failing CH/TIMR sequences (the true palm rotation
@@ -26,7 +26,9 @@ Measured (session 8, fist2, ``evaluate_sequence`` on the rendered sequences, d76
 against the same tree without it; seeds 0-19 against that tree's failing list):
   "drop": CH + TIMR seeds 0-19 16 -> 17 of 40 (won TIMR s4: its index, folded in the right view
     only, was solved on the LEFT tracker's ray, 21 px off; now on the right one's, 7 px off; no
-    sequence lost); held-out CH + TIMR seeds 20-25 2 -> 2 of 12, every verdict and reason the same;
+    sequence lost; CH s11 ring 22.6 -> 16.8 mm, the thumb passes); IMR TIM TIR TMR (the 74 rendered
+    seeds 0-19) 37 -> 37 and TI IM (30) 24 -> 24, every verdict and reason the same; held-out CH +
+    TIMR seeds 20-25 2 -> 2 of 12, every verdict and reason the same;
     off-default (noise 8, --vary-look, distortion, principal offset) CH + TIMR seeds 0-2 0 -> 0 of
     6 (CH s2 middle 20.6 -> 18.3 mm).
   "both": CH + TIMR seeds 0-19 16 -> 18 of 40 (won CH s5, TIMR s4; CH s4 index 52 -> below 15 mm,
