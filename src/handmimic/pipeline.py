@@ -109,6 +109,13 @@ class PipelineConfig:
         lost; held-out 20-25 CH 2 -> 2 of 6 (won s25, lost s21), TIMR 0 -> 0 of 6, median joint
         error 5.7 -> 4.0 / 6.5 -> 4.0 deg; off-default 0 -> 0 of 3 each (TIMR median 7.2 -> 5.8 deg,
         CH 6.7 -> 7.4). More in that module.
+    fold_one_view : a long finger found folded by ONE tracker only (hand/fold_one_view.py; None:
+        off, the earlier behaviour): "drop" leaves the other view's (unfolded, on the knuckle)
+        tracker point out of the rays the IK gets when the finger has no stereo point; "rays"
+        gives a finger with a stereo point the two rays through it (the fold prior's two-ray
+        solve); "both". On at "drop" (session 8): CH + TIMR seeds 0-19 16 -> 17 of 40 (TIMR s4), no
+        verdict changed on held-out CH/TIMR 20-25, off-default CH/TIMR 0-2, IMR TIM TIR TMR (74) or
+        TI IM (30) rendered seeds 0-19; "rays"/"both" lose held-out CH s25. Numbers in that module.
     ray_xyz : a tip without a stereo point that the IK solved on one view's camera
         ray (``IKConfig.ray_solve``) gets that solved tip as its ``xyz``, marked
         ``"source": "ray"`` (stereo points are ``"stereo"``); False leaves it null.
@@ -152,6 +159,7 @@ class PipelineConfig:
     palm_fist_min: int = 2
     fold_pair_swap: float | None = None
     palm_forearm: float | None = 1.0
+    fold_one_view: str | None = "drop"
     ray_xyz: bool = True
     thumb_hidden: bool = True
     parallel_views: bool = False
@@ -192,6 +200,8 @@ class PipelineConfig:
             raise ValueError("palm_fist_roll must be > 0 (deg per frame) or null")
         if self.palm_forearm is not None and not self.palm_forearm > 0:
             raise ValueError("palm_forearm must be > 0 (deg per frame) or null")
+        if self.fold_one_view is not None and self.fold_one_view not in ("rays", "drop", "both"):
+            raise ValueError(f"fold_one_view must be 'rays', 'drop', 'both' or null, not {self.fold_one_view!r}")
         if self.fold_pair_swap is not None and not self.fold_pair_swap >= 0:
             raise ValueError("fold_pair_swap must be >= 0 (mm^2) or null")
         if not 1 <= int(self.palm_fist_min) <= 3:
@@ -233,6 +243,8 @@ class PipelineConfig:
                                        else float(d["fold_pair_swap"])),
                        palm_forearm=(None if d.get("palm_forearm", 1.0) is None
                                      else float(d.get("palm_forearm", 1.0))),
+                       fold_one_view=(None if d.get("fold_one_view", "drop") is None
+                                      else str(d.get("fold_one_view", "drop"))),
                        ray_xyz=bool(d.get("ray_xyz", True)),
                        thumb_hidden=bool(d.get("thumb_hidden", True)),
                        tracker=TrackerConfig.from_dict(d.get("tracker") or {}),
@@ -551,6 +563,10 @@ class Pipeline:
                     for p in fold & both:
                         if p in xyz and p not in uv_only and points[p]["left"] and points[p]["right"]:
                             uv_only[p] = {"left": points[p]["left"], "right": points[p]["right"]}
+                    if self.config.fold_one_view is not None:
+                        from handmimic.hand import fold_one_view  # a one-view fold solved as a fold
+
+                        fold_one_view.apply(self, self.config.fold_one_view, fold, xyz, uv_only)
                     if self.config.fold_pair_swap is not None and len(fold & both) >= 2:
                         from handmimic.hand import fist_pairs  # two folded caps swapped in the right view
 
