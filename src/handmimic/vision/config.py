@@ -349,6 +349,12 @@ class TrackerConfig:
     # With fold_cross_repick, CH TIMR TMR MR IMR seeds 0-13: 29 -> 28 of 68 (4 won, 5 lost; numbers in
     # vision/fold_cross.py); off by default
     fold_cross_band: bool = False
+    # (with fold_cross_r) a jump that fold_cross.hold puts back is no pending proposal (the point both views
+    # take once the other view jumps onto its line) when that view's settle search took a bright end on this
+    # frame: the lower end of the palm below the folded cap, which the other view's own settle search then
+    # also finds on the same line (R s10, IMR s10: both views moved 18-20 px down onto the palm, and the
+    # settle search only looks lower, so the tip never came back). Measured in vision/fold_cross.py
+    fold_cross_pend_dark: bool = False
     # beyond the paper ("refined", dark background; vision/fold_id.py, run by the Pipeline after fold_cross,
     # before stereo): a long finger folded in one view only, whose other view's (unfolded) point lies within
     # fold_id_r tip radii of the epipolar line of an open neighbour's point while that neighbour's own point

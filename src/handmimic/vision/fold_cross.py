@@ -84,6 +84,12 @@ def _in_band(rig, pl, pr, z_ref: float) -> bool:
     return z_ref - _FRONT_MM <= z <= z_ref + _BACK_MM
 
 
+def _bright_now(tr, name: str) -> bool:
+    """``fold_cross_pend_dark``: did tracker ``tr``'s settle search take a bright end for ``name`` on
+    its current frame (a surface below the folded cap rather than the cap's own dark end)?"""
+    return getattr(tr, "_settle_bright", {}).get(name) == tr.frame
+
+
 def _set(tr, res, name: str, uv) -> None:
     """Put a tracker's point (its filter, at rest, and this frame's result) back at ``uv``."""
     kf = tr.filters[name].kf
@@ -192,6 +198,8 @@ def hold(left_tr, right_tr, left_res, right_res, rig, state: dict, z_ref=None) -
     r = 0.5 * (left_tr.hand.radius + right_tr.hand.radius)
     tol = left_tr.cfg.fold_cross_r * r
     pending = state.setdefault("_pending", {})
+    bright = state.setdefault("_bright", {})  # (fold_cross_pend_dark) bright settle ends put back, per view
+    dark_only = bool(getattr(left_tr.cfg, "fold_cross_pend_dark", False))
     zb = z_ref if left_tr.cfg.fold_cross_band else None
     views, trackers, results = ("left", "right"), (left_tr, right_tr), (left_res, right_res)
 
@@ -204,11 +212,17 @@ def hold(left_tr, right_tr, left_res, right_res, rig, state: dict, z_ref=None) -
         if not both or pl is None or pr is None:
             state.pop(name, None)
             pending.pop(name, None)
+            bright.pop(name, None)
             continue
         pl, pr = np.asarray(pl, float), np.asarray(pr, float)
         last = state.get(name)
         agreed = ok(pl, pr)
         pend = pending.get(name, {})
+        if dark_only and agreed and last is not None and _back_both(name, pl, pr, last, bright, tol):
+            for t, res_, q in zip(trackers, results, last):
+                _set(t, res_, name, q)
+            pl, pr = last[0].copy(), last[1].copy()
+            out.extend(v + "=:" + name for v in views)
         if not agreed and last is not None:
             pts = [pl, pr]
             moved = [math.hypot(*(pl - last[0])), math.hypot(*(pr - last[1]))]
@@ -224,13 +238,16 @@ def hold(left_tr, right_tr, left_res, right_res, rig, state: dict, z_ref=None) -
                 meet = list(pts)
                 if q is not None:
                     meet[k] = q[0]
-                if q is not None and ok(*meet):
+                if q is not None and ok(*meet) and not (dark_only and _bright_now(trackers[j], name)):
                     _set(trackers[k], results[k], name, q[0])
                     pts[k] = q[0]
                     pend.pop(views[k])
                     out.append(views[k] + "+:" + name)
                 else:
-                    pend[views[j]] = (pts[j].copy(), 0)
+                    if dark_only and _bright_now(trackers[j], name):
+                        bright.setdefault(name, {})[views[j]] = (pts[j].copy(), 0)  # no proposal
+                    else:
+                        pend[views[j]] = (pts[j].copy(), 0)
                     _set(trackers[j], results[j], name, last[j])
                     pts[j] = last[j]
                     out.append(views[j] + ":" + name)
@@ -240,9 +257,30 @@ def hold(left_tr, right_tr, left_res, right_res, rig, state: dict, z_ref=None) -
         # a put-back proposal waits _PENDING frames for the other view
         pend = {v: (q[0], q[1] + 1) for v, q in pend.items() if q[1] + 1 <= _PENDING}
         pending[name] = pend
+        if name in bright:
+            bright[name] = {v: (q[0], q[1] + 1) for v, q in bright[name].items() if q[1] + 1 <= _PENDING}
         if agreed:
             state[name] = (pl.copy(), pr.copy())
         else:
             state.pop(name, None)
             pending.pop(name, None)
+            bright.pop(name, None)
     return out
+
+
+def _back_both(name: str, pl, pr, last, bright: dict, tol: float) -> bool:
+    """``fold_cross_pend_dark``: both views jumped at once (each by more than ``tol`` px) onto a pair that
+    agrees, and one view's new point is the bright settle end :func:`hold` put back there within the last
+    ``_PENDING`` frames: the surface below the folded cap, which the other view's settle search now finds
+    too (R s10: the right view's bright end put back on frames 41-45, the left's dark end on the same
+    line at frame 46, both 20 px below the tip). Both go back; the memory is renewed."""
+    mem = bright.get(name)
+    if not mem or math.hypot(*(pl - last[0])) <= tol or math.hypot(*(pr - last[1])) <= tol:
+        return False
+    hit = False
+    for v, p in (("left", pl), ("right", pr)):
+        q = mem.get(v)
+        if q is not None and math.hypot(*(p - q[0])) <= tol:
+            mem[v] = (q[0], -1)  # renewed (aged to 0 below)
+            hit = True
+    return hit

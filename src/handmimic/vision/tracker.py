@@ -324,6 +324,7 @@ class FingertipTracker:
         self._fall: dict[str, float] = {}  # px/frame down its axis when last measured (_note_fall)
         self._fold_idle: dict = {}  # name -> ((folded, lost, settle), fruitless searches in a row) (_fold_search)
         self._seam_held: dict[str, bool] = {}  # folded tips last found above a seam (fold_seam_hold)
+        self._settle_bright: dict[str, int] = {}  # name -> frame a settle search last took a bright end (fold_cross_pend_dark)
         self._wrist_offset = hand.wrist - hand.palm_centre
         self._order_sign = hand_sense(hand.tips["thumb"], hand.tips["little"], hand.palm_centre)
         if self._sense0 is None:
@@ -507,6 +508,8 @@ class FingertipTracker:
                         c = self._fold_search(image, name, preds[name], palm_pred, settle=True)
                         if c is not None:
                             folding[name] = c
+                            if getattr(c, "bright", False):
+                                self._settle_bright[name] = self.frame
                     continue
                 if self.finger_lost[name] and windows[name][2] <= windows[name][0]:
                     continue
