@@ -352,8 +352,14 @@ class TrackerConfig:
     # (with fold_cross_r) a jump that fold_cross.hold puts back is no pending proposal (the point both views
     # take once the other view jumps onto its line) when that view's settle search took a bright end on this
     # frame: the lower end of the palm below the folded cap, which the other view's own settle search then
-    # also finds on the same line (R s10, IMR s10: both views moved 18-20 px down onto the palm, and the
-    # settle search only looks lower, so the tip never came back). Measured in vision/fold_cross.py
+    # also finds on the same line (R s10: the right view's bright end put back on frames 41-45, the left
+    # view's dark end on the same row at frame 46, both 20 px below the ring tip, which never came back up:
+    # the settle search only looks lower). Such a bright end cannot complete another view's proposal, and
+    # when both views jump onto it at once both go back. Measured (evaluate_sequence on the benchmark's
+    # renders, key off/on, same tree d767f0a+): I M R TI TM TR IM IR MR TIM TIR IMR TMR TIMR CH x seeds
+    # 0-19: it acted in 23 of 300, won R s10 (ring 26.0 mm -> pass), lost none (221 -> 221+1; IMR s10
+    # middle 18.2 -> 15.8 mm, still failing); held-out seeds 20-25 (the same 15, 90 sequences): acted in
+    # 9, won IM s24 (index 18.0 mm -> pass), lost none. Off-default: see vision/fold_cross.py
     fold_cross_pend_dark: bool = False
     # beyond the paper ("refined", dark background; vision/fold_id.py, run by the Pipeline after fold_cross,
     # before stereo): a long finger folded in one view only, whose other view's (unfolded) point lies within

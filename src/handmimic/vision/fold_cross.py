@@ -49,6 +49,15 @@ true tip (the nearest 13.5 px off, outside the band), so the band and repick do 
 the default, pre-rendered sequences CH TIMR TMR MR IMR, seeds 0-13 in each): CH s10, IMR s7,
 TMR s6 s13 won; IMR s0, MR s4 (index 99 mm), MR s6, MR s12, TIMR s13 lost: 29 -> 28 of 68, so off.
 ``fold_pair_swap: 20`` (hand/fist_pairs.py) on the same 68: 29 -> 29, no verdict changed.
+
+``fold_cross_pend_dark``: a put-back jump that the view's settle search took from a bright end
+(``FingertipTracker._settle_bright``: the lower end of the palm or thumb below the folded cap, not the
+cap's own dark end) is no pending proposal, a bright jump completes no other view's proposal, and a
+bright end put back in the last ``_PENDING`` frames that both views then jump onto at once (the other
+view's settle search finding the same surface, on the same line) sends both back (:func:`_back_both`).
+R s10: the right view's bright end 19 px below the ring tip was put back on frames 41-45; on frame 46
+the left view's dark end 20.6 px down on the same row came too, the pair agreed and both stayed there
+(ring 26 mm off); with the key both stay on the tip (0.4 px). Numbers: TrackerConfig.fold_cross_pend_dark.
 """
 
 from __future__ import annotations
