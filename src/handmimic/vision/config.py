@@ -359,8 +359,10 @@ class TrackerConfig:
     # renders, key off/on, same tree d767f0a+): I M R TI TM TR IM IR MR TIM TIR IMR TMR TIMR CH x seeds
     # 0-19: it acted in 23 of 300, won R s10 (ring 26.0 mm -> pass), lost none (221 -> 221+1; IMR s10
     # middle 18.2 -> 15.8 mm, still failing); held-out seeds 20-25 (the same 15, 90 sequences): acted in
-    # 9, won IM s24 (index 18.0 mm -> pass), lost none. Off-default: see vision/fold_cross.py
-    fold_cross_pend_dark: bool = False
+    # 9, won IM s24 (index 18.0 mm -> pass), lost none. Off-default (the same 15 x seeds 0-2, --noise 8
+    # --vary-look --distortion --principal-offset, bench movements): 62.2 -> 62.2 %, no row changed. The
+    # wall (the real video) never runs fold_cross (dark background only). On by default
+    fold_cross_pend_dark: bool = True
     # beyond the paper ("refined", dark background; vision/fold_id.py, run by the Pipeline after fold_cross,
     # before stereo): a long finger folded in one view only, whose other view's (unfolded) point lies within
     # fold_id_r tip radii of the epipolar line of an open neighbour's point while that neighbour's own point

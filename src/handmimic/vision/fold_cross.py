@@ -96,7 +96,8 @@ def _in_band(rig, pl, pr, z_ref: float) -> bool:
 def _bright_now(tr, name: str) -> bool:
     """``fold_cross_pend_dark``: did tracker ``tr``'s settle search take a bright end for ``name`` on
     its current frame (a surface below the folded cap rather than the cap's own dark end)?"""
-    return getattr(tr, "_settle_bright", {}).get(name) == tr.frame
+    f = getattr(tr, "_settle_bright", {}).get(name)
+    return f is not None and f == getattr(tr, "frame", None)
 
 
 def _set(tr, res, name: str, uv) -> None:
