@@ -24,14 +24,13 @@ def _ray(p_cam, view):
     return RIG.camera_center(view), R.T @ np.array([x, y, 1.0])
 
 
-def _solve(key, conf, good):
-    """The thumb held still with a 3-D tip for 6 frames, then moved and seen only on rays: ``good``'s
-    through its new tip, the other view's through the old one (where the prediction is; the rays pass
-    farther apart than ``ray_cap_mm``: a tie at the cap that the prediction breaks). Returns (chosen
-    view, the chosen tip's error mm, the rays' closest distance mm)."""
+def _held_still(cfg):
+    """A solver of ``cfg`` that has held the thumb still at a small flexion with stereo tips for 6
+    frames. Returns (solver, model, pose, base joints, the held tips p0, another reachable posture's
+    tips p1)."""
     params = HandParams().scaled(0.95)
     pose = HandPose.facing_camera(450.0, roll_deg=5.0, offset=(50.0, 60.0))
-    solver = HandSolver(HandCalibration(params, pose.R, pose.t), IKConfig(thumb_ray_conf_r=key))
+    solver = HandSolver(HandCalibration(params, pose.R, pose.t), cfg)
     model = HandModel(params)
     base = {n: 0.0 for n in LIMITS}
     q0 = constrain({**base, "thumb_tm_fe": 5.0, "thumb_mcp_fe": 5.0, "thumb_ip_fe": 5.0})
@@ -39,6 +38,15 @@ def _solve(key, conf, good):
     p0, p1 = model.points(q0, pose), model.points(q1, pose)
     for _ in range(6):
         solver.solve(dict(p0))
+    return solver, model, pose, base, p0, p1
+
+
+def _solve(key, conf, good):
+    """The thumb held still with a 3-D tip for 6 frames, then moved and seen only on rays: ``good``'s
+    through its new tip, the other view's through the old one (where the prediction is; the rays pass
+    farther apart than ``ray_cap_mm``: a tie at the cap that the prediction breaks). Returns (chosen
+    view, the chosen tip's error mm, the rays' closest distance mm)."""
+    solver, model, pose, base, p0, p1 = _held_still(IKConfig(thumb_ray_conf_r=key))
     bad = "right" if good == "left" else "left"
     xyz = dict(p1)
     xyz["thumb"] = None
@@ -109,16 +117,7 @@ def _jump(key):
     """The thumb held still at one posture with stereo tips for 6 frames; then a stereo tip at another
     reachable posture's tip 41 mm away (a disparity error: the right view's point slid), the left ray
     through the true tip, the right ray through the wrong one. Returns the tip's error (mm)."""
-    params = HandParams().scaled(0.95)
-    pose = HandPose.facing_camera(450.0, roll_deg=5.0, offset=(50.0, 60.0))
-    solver = HandSolver(HandCalibration(params, pose.R, pose.t), IKConfig(thumb_max_jump_mm=key))
-    model = HandModel(params)
-    base = {n: 0.0 for n in LIMITS}
-    q0 = constrain({**base, "thumb_tm_fe": 5.0, "thumb_mcp_fe": 5.0, "thumb_ip_fe": 5.0})
-    q1 = constrain({**base, "thumb_tm_fe": 25.0, "thumb_mcp_fe": 20.0, "thumb_ip_fe": 20.0})
-    p0, p1 = model.points(q0, pose), model.points(q1, pose)
-    for _ in range(6):
-        solver.solve(dict(p0))
+    solver, model, pose, base, p0, p1 = _held_still(IKConfig(thumb_max_jump_mm=key))
     xyz = dict(p0)
     xyz["thumb"] = p1["thumb"]
     r = solver.solve(xyz, rays={"thumb": {"left": _ray(p0["thumb"], "left"), "right": _ray(p1["thumb"], "right")}})
