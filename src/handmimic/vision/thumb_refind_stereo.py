@@ -63,6 +63,12 @@ no partner), TM 16, TIR 6, TIM 3/8/9/10/14/19 (the thumb's tracks coast onto the
 no triggered view lists the true cap). Runs only on the dark background (the wall path and the
 real video are untouched: ``bench_tracker.py --real`` runs the trackers without the Pipeline).
 
+Cost (session 8, thread CPU per frame, TIMR seed 0, the pipeline with this key off against on,
+two alternated passes): 23.5 / 23.1 -> 31.8 / 35.1 ms. :func:`_view` runs :func:`thumb.cap_tips`
+over the whole search window in both views every frame, only to test the trigger (about 4.4 ms
+a view). The trigger's window cannot simply shrink: ``rim_tips`` fills the background with the
+window's 90th-percentile level, so the scores depend on the window.
+
 Oracle split that sized it (the 20-seed baseline's 21 thumb failures in TI/TM/TIR/TIM, the
 pipeline on the tracker's 2-D with the thumb's 2-D point replaced by the renderer's truth in the
 left view, the right view or both): both views' truth passes the thumb in 19 of 21 (TIR 3's
