@@ -128,6 +128,63 @@ def _between(tr, pos: dict, p: np.ndarray, side: np.ndarray, q: np.ndarray, c: n
     return False
 
 
+def window(tr, image, p: np.ndarray) -> tuple[int, int, int, int] | None:
+    """The search window (x0, y0, x1, y1 px; x1/y1 exclusive) around the thumb's held point ``p``:
+    ``thumb_refind_window_r`` tip radii plus the cap's 1.5, clipped to ``image``; None when under 4 px."""
+    cfg, r = tr.cfg, tr.hand.radius
+    H, W = image.shape[:2]
+    half = cfg.thumb_refind_window_r * r + 1.5 * r
+    win = (int(max(0, p[0] - half)), int(max(0, p[1] - half)),
+           int(min(W, p[0] + half + 1)), int(min(H, p[1] + half + 1)))
+    return None if win[2] - win[0] < 4 or win[3] - win[1] < 4 else win
+
+
+def trigger_caps(tr, image, win, p: np.ndarray, side: np.ndarray) -> list | None:
+    """The trigger: the caps in ``win`` (:func:`thumb.cap_tips`, best 20, score >= 0.3) when the one
+    nearest the held point ``p`` (within a tip radius) faces back or up (less than
+    ``thumb_refind_own_face`` across the palm along ``side``); None when there is no such cap."""
+    r = tr.hand.radius
+    caps = thumb.cap_tips(tr, image, win, k=20, min_score=0.3)
+    own = [c for c in caps if math.hypot(*(c.uv - p)) <= _NEAR_R * r]
+    if not own or float(min(own, key=lambda c: math.hypot(*(c.uv - p))).direction @ side) >= tr.cfg.thumb_refind_own_face:
+        return None
+    return caps
+
+
+def candidates(tr, image, win, caps: list, p: np.ndarray, side: np.ndarray, others: list, hist: list,
+               keep=None):
+    """Yield (cap, distance from ``p`` px, value) for each of ``caps`` a re-find may take: between
+    one and ``thumb_refind_window_r`` tip radii from the held point, scoring >= ``thumb_refind_score``,
+    facing across the palm (>= ``thumb_refind_face`` along ``side``), ``_OTHER_R`` tip radii from
+    every point of ``others``, accepted by ``keep`` (a further test, or None), inside the hand mask
+    eroded by ``thumb_refind_inner_r`` (not on the palm's outline), and newly arrived (its patch
+    changed by ``thumb_refind_arrive`` of the contrast since ``hist[0]``). The value is the score
+    less ``thumb_refind_dist_w`` per tip radius of distance."""
+    cfg, hand = tr.cfg, tr.hand
+    r = hand.radius
+    m = hand_mask(image, tr.bg, win, hand.polarity) > 0
+    ks = int(2 * cfg.thumb_refind_inner_r * r) | 1
+    inner = cv2.erode(m.astype(np.uint8), np.ones((ks, ks), np.uint8)) > 0
+    for c in caps:
+        d = math.hypot(*(c.uv - p))
+        if d <= _NEAR_R * r or d > cfg.thumb_refind_window_r * r or c.score < cfg.thumb_refind_score:
+            continue
+        if float(c.direction @ side) < cfg.thumb_refind_face:
+            continue
+        if any(math.hypot(*(c.uv - q)) < _OTHER_R * r for q in others):
+            continue
+        if keep is not None and not keep(c):
+            continue
+        u, v = int(c.uv[0]) - win[0], int(c.uv[1]) - win[1]
+        if not (0 <= v < inner.shape[0] and 0 <= u < inner.shape[1] and inner[v, u]):
+            continue  # on or near the hand's outline (the palm's edge): no thumb lying over the palm
+        p0, p1 = thumb._patch(hist[0], c.uv, r), thumb._patch(image, c.uv, r)
+        arrive = float(np.abs(p1 - p0).mean()) if p0 is not None and p1 is not None else 0.0
+        if arrive < cfg.thumb_refind_arrive * hand.contrast:
+            continue  # the same there frames ago: a crease or edge of the palm, not the thumb come
+        yield c, d, c.score - cfg.thumb_refind_dist_w * d / r
+
+
 def apply(tr, image, pos: dict, palm: np.ndarray) -> bool:
     """Re-find the thumb's cap (see the module docstring). ``pos``: each filter's corrected
     position px (``pos["thumb"]`` is replaced in place on a re-find); ``palm``: the palm centre
@@ -145,45 +202,25 @@ def apply(tr, image, pos: dict, palm: np.ndarray) -> bool:
         st["seen"] = None
         return False
     _, side = _side(tr)
-    H, W = tr._shape
-    half = cfg.thumb_refind_window_r * r + 1.5 * r
-    win = (int(max(0, p[0] - half)), int(max(0, p[1] - half)),
-           int(min(W, p[0] + half + 1)), int(min(H, p[1] + half + 1)))
-    if win[2] - win[0] < 4 or win[3] - win[1] < 4:
+    win = window(tr, image, p)
+    if win is None:
         return False
-    caps = thumb.cap_tips(tr, image, win, k=20, min_score=0.3)
-    own = [c for c in caps if math.hypot(*(c.uv - p)) <= _NEAR_R * r]
-    if not own or float(min(own, key=lambda c: math.hypot(*(c.uv - p))).direction @ side) >= cfg.thumb_refind_own_face:
+    caps = trigger_caps(tr, image, win, p, side)
+    if caps is None:
         st["seen"] = None
         return False  # no cap at the held point (a tip moving, blurred), or one not facing back: the thumb's
     occ = _occluders(tr, pos, p, side)
     if cfg.thumb_refind_occluder_r > 0 and not occ:
         st["seen"] = None
         return False  # no long finger through the held point: nothing passed over the thumb there
-    m = hand_mask(image, tr.bg, win, hand.polarity) > 0
-    ks = int(2 * cfg.thumb_refind_inner_r * r) | 1
-    inner = cv2.erode(m.astype(np.uint8), np.ones((ks, ks), np.uint8)) > 0
     others = [pos[k] for k in ("index", "middle", "ring", "little") if k in pos and not tr.finger_lost.get(k)]
+    def past_one(c):  # out on the passed finger's far (little-finger) side, and past that finger only
+        return any(float((c.uv - q) @ side) >= _BEYOND_R * r and not _between(tr, pos, p, side, q, c.uv)
+                   for q in occ)
+
+    keep = past_one if cfg.thumb_refind_occluder_r > 0 else None
     best, best_v = None, -1e9
-    for c in caps:
-        d = math.hypot(*(c.uv - p))
-        if d <= _NEAR_R * r or d > cfg.thumb_refind_window_r * r or c.score < cfg.thumb_refind_score:
-            continue
-        if float(c.direction @ side) < cfg.thumb_refind_face:
-            continue
-        if any(math.hypot(*(c.uv - q)) < _OTHER_R * r for q in others):
-            continue
-        if cfg.thumb_refind_occluder_r > 0 and not any(
-                float((c.uv - q) @ side) >= _BEYOND_R * r and not _between(tr, pos, p, side, q, c.uv) for q in occ):
-            continue  # not out on the passed finger's far (little-finger) side, or past a second finger too
-        u, v = int(c.uv[0]) - win[0], int(c.uv[1]) - win[1]
-        if not (0 <= v < inner.shape[0] and 0 <= u < inner.shape[1] and inner[v, u]):
-            continue  # on or near the hand's outline (the palm's edge): no thumb lying over the palm
-        p0, p1 = thumb._patch(hist[0], c.uv, r), thumb._patch(image, c.uv, r)
-        arrive = float(np.abs(p1 - p0).mean()) if p0 is not None and p1 is not None else 0.0
-        if arrive < cfg.thumb_refind_arrive * hand.contrast:
-            continue  # the same there frames ago: a crease or edge of the palm, not the thumb come
-        v = c.score - cfg.thumb_refind_dist_w * d / r
+    for c, _d, v in candidates(tr, image, win, caps, p, side, others, hist, keep):
         if v > best_v:
             best, best_v = c, v
     if best is None:

@@ -80,12 +80,10 @@ from __future__ import annotations
 
 import math
 
-import cv2
 import numpy as np
 
-from handmimic.vision import thumb
-from handmimic.vision.segment import hand_mask
-from handmimic.vision.thumb_refind import _NEAR_R, _OTHER_R, _side
+from handmimic.vision import thumb, thumb_refind
+from handmimic.vision.thumb_refind import _OTHER_R, _side
 
 __all__ = ["active", "apply"]
 
@@ -108,45 +106,23 @@ def _view(tr, image, res, hist: list) -> tuple[bool, np.ndarray | None, list]:
     pts = res.points or {}
     if pts.get("thumb") is None or tr.finger_lost.get("thumb") or not res.extra or "palm" not in res.extra:
         return False, None, []
-    r, R = hand.radius, hand.palm_radius
+    R = hand.palm_radius
     p = np.asarray(pts["thumb"], float)
     palm = np.asarray(res.extra["palm"], float)
     if float(np.linalg.norm(p - palm)) > cfg.thumb_refind_palm_r * R:
         return False, p, []
     _, side = _side(tr)
-    H, W = image.shape[:2]
-    half = cfg.thumb_refind_window_r * r + 1.5 * r
-    win = (int(max(0, p[0] - half)), int(max(0, p[1] - half)),
-           int(min(W, p[0] + half + 1)), int(min(H, p[1] + half + 1)))
-    if win[2] - win[0] < 4 or win[3] - win[1] < 4:
+    win = thumb_refind.window(tr, image, p)
+    if win is None:
         return False, p, []
-    caps = thumb.cap_tips(tr, image, win, k=20, min_score=0.3)
-    own = [c for c in caps if math.hypot(*(c.uv - p)) <= _NEAR_R * r]
-    if not own or float(min(own, key=lambda c: math.hypot(*(c.uv - p))).direction @ side) >= cfg.thumb_refind_own_face:
+    caps = thumb_refind.trigger_caps(tr, image, win, p, side)
+    if caps is None:
         return False, p, []  # no cap at the held point, or one facing across already: no trigger
-    m = hand_mask(image, tr.bg, win, hand.polarity) > 0
-    ks = int(2 * cfg.thumb_refind_inner_r * r) | 1
-    inner = cv2.erode(m.astype(np.uint8), np.ones((ks, ks), np.uint8)) > 0
     others = [pts[k] for k in ("index", "middle", "ring") if pts.get(k) is not None]
     if res.extra.get("little") is not None and not tr.finger_lost.get("little"):
         others.append(res.extra["little"])
-    out = []
-    for c in caps:
-        d = math.hypot(*(c.uv - p))
-        if d <= _NEAR_R * r or d > cfg.thumb_refind_window_r * r or c.score < cfg.thumb_refind_score:
-            continue
-        if float(c.direction @ side) < cfg.thumb_refind_face:
-            continue
-        if any(math.hypot(c.uv[0] - q[0], c.uv[1] - q[1]) < _OTHER_R * r for q in others):
-            continue
-        u, v = int(c.uv[0]) - win[0], int(c.uv[1]) - win[1]
-        if not (0 <= v < inner.shape[0] and 0 <= u < inner.shape[1] and inner[v, u]):
-            continue
-        p0, p1 = thumb._patch(hist[0], c.uv, r), thumb._patch(image, c.uv, r)
-        arrive = float(np.abs(p1 - p0).mean()) if p0 is not None and p1 is not None else 0.0
-        if arrive < cfg.thumb_refind_arrive * hand.contrast:
-            continue
-        out.append((np.asarray(c.uv, float).copy(), c.score - cfg.thumb_refind_dist_w * d / r))
+    out = [(np.asarray(c.uv, float).copy(), v)
+           for c, _d, v in thumb_refind.candidates(tr, image, win, caps, p, side, others, hist)]
     return True, p, out
 
 
