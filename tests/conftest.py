@@ -82,3 +82,25 @@ def last_thumb_err():
         return float(np.hypot(p[0] - q[0], p[1] - q[1])) if p is not None else float("inf")
 
     return err
+
+
+@pytest.fixture(scope="session")
+def play_glass():
+    """``play(cmds, plan)``: robot commands played through the simulator server's safety controller
+    at 30 fps without real time (like the demo's server, 360 deg/s, but stepped here:
+    deterministic), in the demo's scene (``plan.scene()``: the hand stands back until the arm
+    reaches), the glass settled 0.3 s first. Returns (:class:`GlassLift`'s summary, the server)."""
+    from handmimic.demo import GlassLift
+    from handmimic.sim.server import SimServer
+
+    def play(cmds, plan):
+        srv = SimServer(port=0, realtime=False, watchdog_s=None, scene=plan.scene())
+        lift = GlassLift(srv, plan, background=False)
+        srv.step(0.3)  # the glass settles
+        for k, c in enumerate(cmds):
+            lift.on_frame(k)
+            srv.safety.command(c, srv._clock())
+            srv.step(1 / 30)
+        return lift.summary(), srv
+
+    return play

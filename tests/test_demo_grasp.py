@@ -11,10 +11,9 @@ the held closed hand, lifted 10 cm by the mount, must bring the glass up.
 import numpy as np
 import pytest
 
-from handmimic.demo import TOUR, GlassLift, grasp_tour
+from handmimic.demo import TOUR, grasp_tour
 from handmimic.robot.description import RobotDescription
 from handmimic.robot.mapping import RobotMapper
-from handmimic.sim.server import SimServer
 
 
 @pytest.fixture(scope="module")
@@ -33,25 +32,13 @@ def _perturbed(cmds, seed):
     return [{n: c[n] + float(w) for n, w in zip(names, row)} for c, row in zip(cmds, walk)]
 
 
-def _play(cmds, plan):
-    # like the demo's server (360 deg/s), but stepped here: deterministic
-    srv = SimServer(port=0, realtime=False, watchdog_s=None, scene=plan.scene())  # the hand stands back
-    lift = GlassLift(srv, plan, background=False)
-    srv.step(0.3)  # the glass settles
-    for k, c in enumerate(cmds):
-        lift.on_frame(k)
-        srv.safety.command(c, srv._clock())
-        srv.step(1 / 30)
-    return lift.summary(), srv
-
-
 @pytest.mark.parametrize("noise", [None, 3], ids=["truth", "perturbed"])
-def test_the_tour_does_not_tip_the_glass_and_the_closed_hand_lifts_it(tour, noise):
+def test_the_tour_does_not_tip_the_glass_and_the_closed_hand_lifts_it(tour, noise, play_glass):
     cmds, plan = tour
     assert plan is not None and plan.lift_frame < len(cmds) - 30
     if noise is not None:
         cmds = _perturbed(cmds, noise)
-    s, srv = _play(cmds, plan)
+    s, srv = play_glass(cmds, plan)
     assert s["glass_max_tilt_deg"] < 30, s  # never tipped over by the single-finger / partial closures
     assert s["glass_held"], s
     assert s["glass_lift_mm"] > 85, s  # came up with the 100 mm lift
@@ -62,10 +49,10 @@ def test_the_tour_does_not_tip_the_glass_and_the_closed_hand_lifts_it(tour, nois
     assert "lifted" in s["grasp"] and "held" in s["grasp"]
 
 
-def test_an_open_hand_is_reported_as_not_holding_the_glass(tour):
+def test_an_open_hand_is_reported_as_not_holding_the_glass(tour, play_glass):
     cmds, plan = tour
     opened = [RobotDescription.load("disthand").pose("open")] * len(cmds)
-    s, _ = _play(opened, plan)
+    s, _ = play_glass(opened, plan)
     assert s["glass_held"] is False and abs(s["glass_lift_mm"]) < 5, s
     assert "not held" in s["grasp"]
 

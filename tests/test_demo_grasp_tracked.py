@@ -13,9 +13,8 @@ import json
 
 import pytest
 
-from handmimic.demo import GlassLift, grasp_tour
+from handmimic.demo import grasp_tour
 from handmimic.robot.description import RobotDescription
-from handmimic.sim.server import SimServer
 
 pytestmark = pytest.mark.slow  # renders and tracks 246 frames: ~15 s of CPU
 
@@ -41,23 +40,12 @@ def tracked(tmp_path_factory):
     return cmds, plan
 
 
-def _play(cmds, plan, scene):
-    srv = SimServer(port=0, realtime=False, watchdog_s=None, scene=scene)
-    lift = GlassLift(srv, plan, background=False)
-    srv.step(0.3)  # the glass settles
-    for k, c in enumerate(cmds):
-        lift.on_frame(k)
-        srv.safety.command(c, srv._clock())
-        srv.step(1 / 30)
-    return lift.summary(), srv
-
-
-def test_the_tracked_fist_reaches_and_lifts_the_glass(tracked):
+def test_the_tracked_fist_reaches_and_lifts_the_glass(tracked, play_glass):
     cmds, plan = tracked
     assert len(cmds) == plan.frames
     closed = cmds[plan.closed_frame]
     assert closed["index_mcp"] > 40 and closed["middle_mcp"] > 40  # really a tracked fist, not the truth
-    s, srv = _play(cmds, plan, plan.scene())
+    s, srv = play_glass(cmds, plan)
     assert s["arm_reached_at_frame"] is not None and s["arm_reached_at_frame"] <= plan.approach_by, s
     assert s["glass_held"], s
     assert s["glass_lift_mm"] > 85 and s["glass_above_table_mm"] > 80, s  # up in the air with the hand
@@ -65,10 +53,10 @@ def test_the_tracked_fist_reaches_and_lifts_the_glass(tracked):
     assert len(srv.sim.bodies_touching("glass")) >= 3
 
 
-def test_a_hand_that_never_opens_does_not_reach(tracked):
+def test_a_hand_that_never_opens_does_not_reach(tracked, play_glass):
     cmds, plan = tracked
     fist = [dict(cmds[plan.closed_frame])] * len(cmds)  # closed from the start: the arm must not sweep it in
     plan = dataclasses.replace(plan, approach_frame=20, approach_by=40)  # the robot hand has closed by then
-    s, _ = _play(fist, plan, plan.scene())
+    s, _ = play_glass(fist, plan)
     assert s["arm_reached_at_frame"] is None and s["glass_held"] is False, s
     assert abs(s["glass_lift_mm"]) < 5 and "did not reach" in s["grasp"], s
