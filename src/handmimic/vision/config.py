@@ -725,6 +725,17 @@ class TrackerConfig:
     # loss detection and re-initialisation (§5)
     max_missed: int = 12  # frames without a gated candidate for every tip (or the palm) before `lost`
     max_coast: int = 45  # frames one tip may coast (no candidate) before it is lost (its point null)
+    # beyond the paper: frames on which the hand's part of the image has not changed do not count
+    # toward max_coast, fold_coast or max_missed. A tip that coasts on a still image cannot have
+    # gone anywhere, so dropping it there only makes the tracker look for it elsewhere: on a
+    # fist held still (the demo's grasp holds it 3.3 s) the folded tips coast (a folded tip shows
+    # no tip-like candidate), were dropped after 45 frames and re-found 20-30 px off, and the
+    # tracked hand reopened on the glass (`demo --quick`: the glass fell). Still: the frame's
+    # 1/8 INTER_AREA grey reduction over the tracked points' box (+3 tip radii) differs from the
+    # reduction at the start of the stillness by at most this many grey levels anywhere (a
+    # 1 px move of a 150-grey edge changes a cell by ~19; noise sigma 8 gives a max of ~6 over
+    # 900 cells). 0 = off (the earlier rule).
+    still_coast_grey: float = 8.0
     off_hand_frames: int = 3  # frames a tip may sit off the hand mask before it is lost
     max_lost_tips: int = 3  # this many tips lost at once: the view is `lost` (re-init from the open hand)
     merge_dist_r: float = 0.6  # two tips nearer than this ...
@@ -783,6 +794,8 @@ class TrackerConfig:
                                  "wall_strip_relabel_frames an integer >= 1")
         if self.merge_axis_r < 0:
             raise HandmimicError("tracker config: merge_axis_r must be >= 0 (0 = off)")
+        if self.still_coast_grey < 0:
+            raise HandmimicError("tracker config: still_coast_grey must be >= 0 (0 = off)")
         if self.coast_rescan_r < 0:
             raise HandmimicError("tracker config: coast_rescan_r must be >= 0 (0 = off)")
         if self.fold_coast_band < 0:

@@ -221,6 +221,36 @@ class FingertipTracker:
                     cfg.wall_open_check_every or cfg.open_check_every)
         return cfg.reinit_check_every, cfg.open_check_every
 
+    def _still_image(self, image, pos, r) -> bool:
+        """Whether the hand's part of ``image`` is unchanged (``still_coast_grey``).
+
+        Only while some point goes unmeasured: the frame's 1/8 grey reduction (INTER_AREA) is
+        compared, over the box of the tracked points plus 3 tip radii, with the reduction kept
+        when the stillness began; a change beyond the threshold starts a new reference.
+        """
+        if all(self.missed[k] == 0 for k in self._names()):
+            self._still_ref = None
+            return False
+        h, w = image.shape[:2]
+        small = cv2.resize(image, (max(1, w // 8), max(1, h // 8)), interpolation=cv2.INTER_AREA)
+        if small.ndim == 3:
+            small = cv2.cvtColor(small, cv2.COLOR_BGR2GRAY)
+        ref, self._still_ref = self._still_ref, small
+        if ref is None or ref.shape != small.shape:
+            return False
+        pts = np.array([pos[k] for k in self._names() if not self.finger_lost.get(k)], float)
+        lo = np.floor((pts.min(axis=0) - 3.0 * r) / 8.0).astype(int)
+        hi = np.ceil((pts.max(axis=0) + 3.0 * r) / 8.0).astype(int) + 1
+        x0, y0 = max(0, lo[0]), max(0, lo[1])
+        x1, y1 = min(small.shape[1], hi[0]), min(small.shape[0], hi[1])
+        if x1 <= x0 or y1 <= y0:
+            return False
+        d = cv2.absdiff(small[y0:y1, x0:x1], ref[y0:y1, x0:x1])
+        if float(d.max()) <= self.cfg.still_coast_grey:
+            self._still_ref = ref  # still: keep the stillness's first reduction (a slow drift adds up)
+            return True
+        return False
+
     def _names(self):
         return FIVE + ("wrist",)
 
@@ -333,6 +363,8 @@ class FingertipTracker:
                 kf.set_axis_noise(hand.directions[name], cfg.axis_gain)
             self.filters[name] = kf
         self.missed = {k: 0 for k in self._names()}
+        self._still_missed = {k: 0 for k in self._names()}  # of missed, the frames on a still image
+        self._still_ref = None  # the grey reduction at the start of the stillness (_still_image)
         self._off_hand = {k: 0 for k in FIVE}
         self.finger_lost = {k: False for k in FIVE}
         self.dirs = {k: hand.directions[k].copy() for k in FIVE}
@@ -618,9 +650,14 @@ class FingertipTracker:
         for k in self._names():
             self.missed[k] = 0 if measured[k] else self.missed[k] + 1
         pos = {k: self.filters[k].position for k in self._names()}
+        still = self._still_image(image, pos, r) if cfg.still_coast_grey > 0 else False
+        for k in self._names():
+            self._still_missed[k] = 0 if measured[k] else self._still_missed.get(k, 0) + still
+        # the frames a point went unmeasured on a changing image (still_coast_grey)
+        missed = {k: self.missed[k] - self._still_missed[k] for k in self._names()}
         # loss detection
         h, w = self._shape
-        if all(self.missed[k] > cfg.max_missed for k in TIPS) or self.missed["wrist"] > cfg.max_missed:
+        if all(missed[k] > cfg.max_missed for k in TIPS) or missed["wrist"] > cfg.max_missed:
             return self._lose("no candidate for any tip, or no palm")
         if any(not (-r <= pos[k][0] < w + r and -r <= pos[k][1] < h + r) for k in TIPS):
             return self._lose("a tip left the image")
@@ -628,8 +665,8 @@ class FingertipTracker:
             if self.finger_lost[k]:
                 continue
             self._off_hand[k] = 0 if self._on_hand(image, pos[k], r) else self._off_hand[k] + 1
-            if (self.missed[k] > cfg.max_coast or self._off_hand[k] >= cfg.off_hand_frames
-                    or (self.folded[k] and self.missed[k] > cfg.fold_coast)):
+            if (missed[k] > cfg.max_coast or self._off_hand[k] >= cfg.off_hand_frames
+                    or (self.folded[k] and missed[k] > cfg.fold_coast)):
                 self.finger_lost[k] = True  # this finger only; the others go on
                 self.folded[k] = False
         lost_tips = [k for k in TIPS if self.finger_lost[k]]
