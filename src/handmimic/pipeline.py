@@ -467,6 +467,12 @@ class Pipeline:
             if fold_id.active(self.left_tracker, self.right_tracker):
                 fold_id.check(self.left_tracker, self.right_tracker, left, right, (frame.left, frame.right),
                               self.rig, getattr(self.matcher, "_ref_depth", None))
+            if self.config.tracker.fold_line_r > 0:
+                from handmimic.vision import fold_line  # a folded tip on a neighbour's fold line, re-found
+                if fold_line.active(self.left_tracker, self.right_tracker, self.solver):
+                    fold_line.apply(self.left_tracker, self.right_tracker, left, right, (frame.left, frame.right),
+                                    self.rig, self._fold_cross, getattr(self.matcher, "_ref_depth", None),
+                                    self.solver)
             if self.config.tracker.thumb_refind_stereo:
                 from handmimic.vision import thumb_refind_stereo  # the thumb re-found as a pair of both views
                 if thumb_refind_stereo.active(self.left_tracker, self.right_tracker):

@@ -372,6 +372,16 @@ class TrackerConfig:
     # IM s3, TIR s4, TMR s18, lost none (70.6 -> 72.1 % overall); held-out 20-25 won IM s25, MR s21, lost
     # none; off-default (--noise 8 --vary-look --distortion --principal-offset, seeds 0-2) unchanged
     fold_id_r: float = 0.6
+    # beyond the paper ("refined", dark background; vision/fold_line.py, run by the Pipeline after fold_id,
+    # before stereo, with a stereo solver): a finger both views hold folded whose point in ONE view lies
+    # nearer another finger's projected fold line (calibrated chain, held palm) than its own by more than
+    # fold_line_r tip radii is re-found in that view on the good view's epipolar line (a dark rounded end
+    # nearest its own fold line). 0: off. Numbers in the module docstring
+    fold_line_r: float = 0.0
+    # (with fold_line_r) where the captured view shows no dark rounded end there: the good view's patch
+    # correlated along its epipolar line where the finger's own fold line is the nearest; the best place at
+    # NCC >= fold_line_ncc is taken. 0: off
+    fold_line_ncc: float = 0.0
     # beyond the paper ("refined", dark background): the thumb's cap re-found after a folding
     # finger passed over it (handmimic.vision.thumb_refind: a thumb over the palm whose held point
     # is a cap facing back or up moves to the best cap nearby facing across, inside the hand,
@@ -806,6 +816,10 @@ class TrackerConfig:
         if self.fold_seam_place < 0 or not 0.0 < self.fold_seam_frac < 1.0 or self.fold_seam_reach_r <= 0.25:
             raise HandmimicError("tracker config: fold_seam_place must be >= 0 (0 = off), fold_seam_frac in (0, 1) "
                                  "and fold_seam_reach_r > 0.25")
+        if not 0.0 <= self.fold_line_ncc <= 1.0:
+            raise HandmimicError("tracker config: fold_line_ncc must be in [0, 1] (0 = off)")
+        if self.fold_line_r < 0:
+            raise HandmimicError("tracker config: fold_line_r must be >= 0 (tip radii; 0 = off)")
         if self.fold_id_r < 0:
             raise HandmimicError("tracker config: fold_id_r must be >= 0 (tip radii; 0 = off)")
         if self.fold_cross_r < 0:
