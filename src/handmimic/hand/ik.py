@@ -291,6 +291,12 @@ class IKConfig:
     # error with miss 0, and the own posture follows it (tests/test_ik_fold_own.py: 1.6 mm ~ 2 px along
     # the baseline, 75/95 deg: 2.5 deg off with the fixed centre, 15 with the own posture's full share).
     fold_stereo_own: float | None = None
+    # a folded tip's 2-D points lie toward the DIP in both views (the dark rounded end the trackers find is
+    # the curled distal phalanx's lower end, the tip itself turned under it): with this fraction a, the
+    # fold solves (:meth:`HandSolver._solve_fold`, :meth:`_solve_fold_stereo`, fingers in depth doubt)
+    # fit the point a of the way from the tip to the DIP (the chain with L3 (1 - a)) to the rays, and
+    # report the full chain's tip (:meth:`HandSolver._fold_inset`). None: off (the tip itself)
+    fold_tip_inset: float | None = None
     extra: dict = field(default_factory=dict)
 
     def __post_init__(self):
@@ -323,6 +329,8 @@ class IKConfig:
             raise HandmimicError(f"ik config: fold_prior must be in [0, 1] or null, got {self.fold_prior!r}")
         if self.fold_stereo_miss_mm is not None and not self.fold_stereo_miss_mm > 0:
             raise HandmimicError(f"ik config: fold_stereo_miss_mm must be > 0 or null, got {self.fold_stereo_miss_mm!r}")
+        if self.fold_tip_inset is not None and not 0 < self.fold_tip_inset < 1:
+            raise HandmimicError(f"ik config: fold_tip_inset must be in (0, 1) or null, got {self.fold_tip_inset!r}")
         if self.fold_stereo_own is not None and not 0 < self.fold_stereo_own <= 1:
             raise HandmimicError(f"ik config: fold_stereo_own must be in (0, 1] or null, got {self.fold_stereo_own!r}")
         if self.fold_stereo_mm_per_rad is not None and not self.fold_stereo_mm_per_rad > 0:
@@ -1016,10 +1024,10 @@ class HandSolver:
                 elif pt is not None and self.config.fold_stereo_mm_per_rad is not None and rays and \
                         len(rays.get(f) or ()) == 2:
                     # both views' rays and the folded posture, not the triangulated depth alone
-                    ray_sol = self._solve_fold_stereo(f, rays[f], w, fold_q)
+                    ray_sol = self._fold_inset(self._solve_fold_stereo, f, rays[f], w, fold_q)
             if pt is None and use_rays and rays.get(f):
                 ray_sol = (self._solve_rays(f, rays[f], w) if fold_q is None
-                           else self._solve_fold(f, rays[f], w, fold_q))
+                           else self._fold_inset(self._solve_fold, f, rays[f], w, fold_q))
             if f == "thumb":
                 prev = self._prev["thumb"]
                 if ray_sol is not None:
@@ -1225,6 +1233,27 @@ class HandSolver:
             return None
         _, q, own, view, tip = best
         return q, own, min(its, cfg.max_iterations), view, self._from_root(f, tip, w)
+
+    def _fold_inset(self, solve, f, rays: dict, w, target):
+        """``solve`` (:meth:`_solve_fold` or :meth:`_solve_fold_stereo`) with ``IKConfig.fold_tip_inset``:
+        finger ``f``'s chain with its distal length times (1 - inset) is fitted to the rays (its end is the
+        point that far from the tip toward the DIP); the result's tip is the full chain's. None: ``solve``."""
+        a = self.config.fold_tip_inset
+        if a is None:
+            return solve(f, rays, w, target)
+        full = self._long[f]
+        cache = self.__dict__.setdefault("_long_inset", {})
+        if f not in cache or cache[f][0] is not full:
+            cache[f] = (full, _Long(f, (full.L1, full.L2, full.L3 * (1.0 - a)), self.config))
+        self._long[f] = cache[f][1]
+        try:
+            sol = solve(f, rays, w, target)
+        finally:
+            self._long[f] = full
+        if sol is None:
+            return None
+        q, own, its, view, _ = sol
+        return q, own, its, view, self._from_root(f, self._tip_root(f, q), w)
 
     def _solve_fold_stereo(self, f, rays: dict, w, target):
         """A folded long finger seen in both views (``IKConfig.fold_stereo_mm_per_rad``): the posture
