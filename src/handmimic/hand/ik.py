@@ -295,7 +295,17 @@ class IKConfig:
     # the curled distal phalanx's lower end, the tip itself turned under it): with this fraction a, the
     # fold solves (:meth:`HandSolver._solve_fold`, :meth:`_solve_fold_stereo`, fingers in depth doubt)
     # fit the point a of the way from the tip to the DIP (the chain with L3 (1 - a)) to the rays, and
-    # report the full chain's tip (:meth:`HandSolver._fold_inset`). None: off (the tip itself)
+    # report the full chain's tip (:meth:`HandSolver._fold_inset`). None: off (the tip itself).
+    # Why (session 9, the CH/TIMR failures' last frames): both views' folded points sit 4-8 px from the
+    # tip toward the DIP in many fists (CH s10, TIMR s1/s10 middle, CH s5 index), a consistent stereo pair
+    # of the wrong point the two-ray solve follows (15-26 mm, PIP 17-23 deg off).
+    # Measured 0.15 against None (evaluate_sequence on the benchmark's renders, 5667755): seeds 0-19 CH
+    # 8 -> 8, TIMR 9 -> 10 (s14 won), IMR 15 -> 17, TMR 7 -> 9, TIR 13 -> 13, TIM 8 -> 8 (won IMR s7 s10,
+    # TIR s0 s16, TMR s4 s6; lost TIR s7 s8 at 15.3/15.4 deg): 60 -> 65 of 120, the last frame's joint
+    # median 3.35 -> 2.89 deg on IMR/TMR/TIM/TIR; held-out seeds 20-25 CH 2 -> 2, TIMR 0 -> 2 (s20 s25 won,
+    # tips > 15 mm 6 -> 3 of 36); off-default (--noise 8 --vary-look --distortion --principal-offset, seeds
+    # 0-2, CH TIMR IMR TMR TIM TIR) 6 -> 5 of 18 (TIR s1 lost: index MCP 16.5 deg; joint mean 5.77 -> 5.63,
+    # median 4.17 -> 4.75). 0.2: CH s3 and TIMR s12 lost, 0.3: CH 8 -> 7. Off: an off-default loss
     fold_tip_inset: float | None = None
     extra: dict = field(default_factory=dict)
 

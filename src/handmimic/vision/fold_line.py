@@ -20,6 +20,23 @@ view's point -- a dark rounded end of the fold search's kind on the good point's
 search) -- that lies nearest the finger's own fold line; that end becomes the captured view's point
 (point and filter). A capture in both views, or no such end, leaves the points as they were.
 
+``fold_line_ncc`` (with ``fold_line_r``): where that view shows no such dark end (CH s7: the ring's true
+right tip is no end the search finds, the little's is), the good view's patch is correlated along its
+epipolar line where the finger's own fold line is the nearest (:func:`_partner_ncc`).
+
+Measured (session 9, ``fold_line_r`` 1.0 + ``fold_line_ncc`` 0.5 against off, evaluate_sequence on the
+benchmark's renders): CH + TIMR seeds 0-19 17 -> 16 of 40. The 2-D is fixed where it acts (CH s15 right
+middle 26 -> 5 px, CH s2 left middle 42 -> 10 px and left index 25 -> 1 px, CH s0 right index 35 -> 16 px,
+TIMR s14 right ring 31 -> 3 px, TIMR s16 right middle 17 -> 7 px) and CH s0/s4/s7/s15's ring or middle
+tips pass, but those sequences still fail on PIP angles (16-19 deg), and CH s10 / TIMR s10 are lucky
+passes lost: the base solved the middle on one ray (the other view's point missing, 3-8 mm), the
+re-found pair has both points 4-8 px toward the DIP and the two-ray solve ends 17-18 mm off. Held-out
+(seeds 20-25, CH + TIMR): 2 -> 2 of 12. With ``IKConfig.fold_tip_inset`` 0.15: 18 -> 17 of 40 (CH s10
+lost). Off by default. Unchanged where it does not act: a capture in both views (CH s11 and TIMR s2:
+the ring on the little's / the middle's cap in both views, a consistent pair) and a settle search that
+creeps back onto the neighbour a few px a frame (CH s7 right ring: re-found at frame 53, back on the
+little by frame 62: under ``fold_cross``'s jump tolerance).
+
 No threshold is fitted to a seed: the unit is the tip radius, the lines come from the calibration and
 the held palm, the pairing from the rig's epipolar geometry.
 """
