@@ -78,3 +78,25 @@ def test_exact_tips_are_the_trade():
     plain = _solve(cal, model, pose, xyz, rays, fold_tip_inset=None)
     inset = _solve(cal, model, pose, xyz, rays, fold_tip_inset=0.3)
     assert np.linalg.norm(plain.ray_tips["index"][1] - tip) < np.linalg.norm(inset.ray_tips["index"][1] - tip)
+
+
+def test_the_fist_key_acts_only_with_every_long_finger_in_doubt():
+    with pytest.raises(HandmimicError, match="fold_tip_inset_fist"):
+        IKConfig(fold_tip_inset_fist=1.0)
+    a = 0.3
+    model, pose, cal, xyz, rays, tip = _scene(75.0, 95.0, a)
+
+    def run(doubt, **kw):
+        s = HandSolver(cal, IKConfig(fold_stereo_mm_per_rad=10.0, **kw))
+        s.solve(model.points(zero_joints(), pose))
+        return s.solve(xyz, rays=rays, depth_doubt=doubt)
+
+    fist = {"index", "middle", "ring"}
+    plain = run({"index"})
+    gated_one = run({"index"}, fold_tip_inset_fist=a)
+    gated_fist = run(fist, fold_tip_inset_fist=a)
+    inset_fist = run(fist, fold_tip_inset=a)
+    for n in ("index_mcp_fe", "index_pip_fe"):
+        assert gated_one.joints[n] == pytest.approx(plain.joints[n], abs=1e-6)  # one finger folded: off
+        assert gated_fist.joints[n] == pytest.approx(inset_fist.joints[n], abs=1e-6)  # the fist: on
+    assert abs(gated_fist.joints["index_pip_fe"] - plain.joints["index_pip_fe"]) > 1.0

@@ -307,6 +307,10 @@ class IKConfig:
     # 0-2, CH TIMR IMR TMR TIM TIR) 6 -> 5 of 18 (TIR s1 lost: index MCP 16.5 deg; joint mean 5.77 -> 5.63,
     # median 4.17 -> 4.75). 0.2: CH s3 and TIMR s12 lost, 0.3: CH 8 -> 7. Off: an off-default loss
     fold_tip_inset: float | None = None
+    # ``fold_tip_inset`` in the fist only: applied when every long finger (index, middle, ring) is in depth
+    # doubt (folded in either view) and ``fold_tip_inset`` is None. Numbers in
+    # :meth:`HandSolver._fold_inset`. None: off
+    fold_tip_inset_fist: float | None = None
     extra: dict = field(default_factory=dict)
 
     def __post_init__(self):
@@ -339,6 +343,9 @@ class IKConfig:
             raise HandmimicError(f"ik config: fold_prior must be in [0, 1] or null, got {self.fold_prior!r}")
         if self.fold_stereo_miss_mm is not None and not self.fold_stereo_miss_mm > 0:
             raise HandmimicError(f"ik config: fold_stereo_miss_mm must be > 0 or null, got {self.fold_stereo_miss_mm!r}")
+        if self.fold_tip_inset_fist is not None and not 0 < self.fold_tip_inset_fist < 1:
+            raise HandmimicError("ik config: fold_tip_inset_fist must be in (0, 1) or null, "
+                                 f"got {self.fold_tip_inset_fist!r}")
         if self.fold_tip_inset is not None and not 0 < self.fold_tip_inset < 1:
             raise HandmimicError(f"ik config: fold_tip_inset must be in (0, 1) or null, got {self.fold_tip_inset!r}")
         if self.fold_stereo_own is not None and not 0 < self.fold_stereo_own <= 1:
@@ -1016,6 +1023,10 @@ class HandSolver:
         iters: dict[str, int] = {}
         ray_tips: dict[str, tuple[str, np.ndarray]] = {}
         use_rays = bool(rays) and self.config.ray_solve
+        self._inset_a = self.config.fold_tip_inset  # (_fold_inset) this solve's inset, None: none
+        if self._inset_a is None and self.config.fold_tip_inset_fist is not None and depth_doubt is not None \
+                and all(f in depth_doubt for f in _LONG):
+            self._inset_a = self.config.fold_tip_inset_fist
         for f in ("thumb",) + _LONG:
             pt = _point(xyz.get(f))
             if pt is not None:
@@ -1247,8 +1258,17 @@ class HandSolver:
     def _fold_inset(self, solve, f, rays: dict, w, target):
         """``solve`` (:meth:`_solve_fold` or :meth:`_solve_fold_stereo`) with ``IKConfig.fold_tip_inset``:
         finger ``f``'s chain with its distal length times (1 - inset) is fitted to the rays (its end is the
-        point that far from the tip toward the DIP); the result's tip is the full chain's. None: ``solve``."""
-        a = self.config.fold_tip_inset
+        point that far from the tip toward the DIP); the result's tip is the full chain's. None: ``solve``.
+
+        ``IKConfig.fold_tip_inset_fist`` 0.15 (the inset only on frames where index, middle and ring are all
+        in depth doubt) against off, session 9 (evaluate_sequence on the benchmark's renders, 2a54c4d+):
+        seeds 0-19 CH 8 -> 8, TIMR 9 -> 10 (s14 won), IMR 15 -> 17 (s7, s10 won), none lost; held-out
+        seeds 20-25 CH 2 -> 2, TIMR 0 -> 2 (s20, s25 won; tips > 15 mm 6 -> 3 of 36), IMR 6 -> 5 (s24
+        lost: middle PIP 15.2 deg); off-default (--noise 8 --vary-look --distortion --principal-offset,
+        seeds 0-2 of CH TIMR IMR TMR TIM TIR) 6 -> 6 of 18, no verdict changed (CH s2 middle 18.3 -> 19.8
+        mm; TIMR s0 index PIP 17.1 deg -> pass, TIMR s2 19.9 -> 18.8 deg). Off: not yet confirmed with
+        ``bench movements``."""
+        a = getattr(self, "_inset_a", self.config.fold_tip_inset)
         if a is None:
             return solve(f, rays, w, target)
         full = self._long[f]
