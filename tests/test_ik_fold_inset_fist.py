@@ -99,4 +99,4 @@ def test_the_fist_key_acts_only_with_every_long_finger_in_doubt():
     for n in ("index_mcp_fe", "index_pip_fe"):
         assert gated_one.joints[n] == pytest.approx(plain.joints[n], abs=1e-6)  # one finger folded: off
         assert gated_fist.joints[n] == pytest.approx(inset_fist.joints[n], abs=1e-6)  # the fist: on
-    assert abs(gated_fist.joints["index_pip_fe"] - plain.joints["index_pip_fe"]) > 1.0
+    assert _err(gated_fist, 75.0, 95.0) < 0.5 * _err(plain, 75.0, 95.0)
