@@ -291,6 +291,26 @@ class IKConfig:
     # error with miss 0, and the own posture follows it (tests/test_ik_fold_own.py: 1.6 mm ~ 2 px along
     # the baseline, 75/95 deg: 2.5 deg off with the fixed centre, 15 with the own posture's full share).
     fold_stereo_own: float | None = None
+    # a folded tip's 2-D points lie toward the DIP in both views (the dark rounded end the trackers find is
+    # the curled distal phalanx's lower end, the tip itself turned under it): with this fraction a, the
+    # fold solves (:meth:`HandSolver._solve_fold`, :meth:`_solve_fold_stereo`, fingers in depth doubt)
+    # fit the point a of the way from the tip to the DIP (the chain with L3 (1 - a)) to the rays, and
+    # report the full chain's tip (:meth:`HandSolver._fold_inset`). None: off (the tip itself).
+    # Why (session 9, the CH/TIMR failures' last frames): both views' folded points sit 4-8 px from the
+    # tip toward the DIP in many fists (CH s10, TIMR s1/s10 middle, CH s5 index), a consistent stereo pair
+    # of the wrong point the two-ray solve follows (15-26 mm, PIP 17-23 deg off).
+    # Measured 0.15 against None (evaluate_sequence on the benchmark's renders, 5667755): seeds 0-19 CH
+    # 8 -> 8, TIMR 9 -> 10 (s14 won), IMR 15 -> 17, TMR 7 -> 9, TIR 13 -> 13, TIM 8 -> 8 (won IMR s7 s10,
+    # TIR s0 s16, TMR s4 s6; lost TIR s7 s8 at 15.3/15.4 deg): 60 -> 65 of 120, the last frame's joint
+    # median 3.35 -> 2.89 deg on IMR/TMR/TIM/TIR; held-out seeds 20-25 CH 2 -> 2, TIMR 0 -> 2 (s20 s25 won,
+    # tips > 15 mm 6 -> 3 of 36); off-default (--noise 8 --vary-look --distortion --principal-offset, seeds
+    # 0-2, CH TIMR IMR TMR TIM TIR) 6 -> 5 of 18 (TIR s1 lost: index MCP 16.5 deg; joint mean 5.77 -> 5.63,
+    # median 4.17 -> 4.75). 0.2: CH s3 and TIMR s12 lost, 0.3: CH 8 -> 7. Off: an off-default loss
+    fold_tip_inset: float | None = None
+    # ``fold_tip_inset`` in the fist only: applied when every long finger (index, middle, ring) is in depth
+    # doubt (folded in either view) and ``fold_tip_inset`` is None. Numbers in
+    # :meth:`HandSolver._fold_inset`. None: off
+    fold_tip_inset_fist: float | None = None
     extra: dict = field(default_factory=dict)
 
     def __post_init__(self):
@@ -323,6 +343,11 @@ class IKConfig:
             raise HandmimicError(f"ik config: fold_prior must be in [0, 1] or null, got {self.fold_prior!r}")
         if self.fold_stereo_miss_mm is not None and not self.fold_stereo_miss_mm > 0:
             raise HandmimicError(f"ik config: fold_stereo_miss_mm must be > 0 or null, got {self.fold_stereo_miss_mm!r}")
+        if self.fold_tip_inset_fist is not None and not 0 < self.fold_tip_inset_fist < 1:
+            raise HandmimicError("ik config: fold_tip_inset_fist must be in (0, 1) or null, "
+                                 f"got {self.fold_tip_inset_fist!r}")
+        if self.fold_tip_inset is not None and not 0 < self.fold_tip_inset < 1:
+            raise HandmimicError(f"ik config: fold_tip_inset must be in (0, 1) or null, got {self.fold_tip_inset!r}")
         if self.fold_stereo_own is not None and not 0 < self.fold_stereo_own <= 1:
             raise HandmimicError(f"ik config: fold_stereo_own must be in (0, 1] or null, got {self.fold_stereo_own!r}")
         if self.fold_stereo_mm_per_rad is not None and not self.fold_stereo_mm_per_rad > 0:
@@ -998,6 +1023,10 @@ class HandSolver:
         iters: dict[str, int] = {}
         ray_tips: dict[str, tuple[str, np.ndarray]] = {}
         use_rays = bool(rays) and self.config.ray_solve
+        self._inset_a = self.config.fold_tip_inset  # (_fold_inset) this solve's inset, None: none
+        if self._inset_a is None and self.config.fold_tip_inset_fist is not None and depth_doubt is not None \
+                and all(f in depth_doubt for f in _LONG):
+            self._inset_a = self.config.fold_tip_inset_fist
         for f in ("thumb",) + _LONG:
             pt = _point(xyz.get(f))
             if pt is not None:
@@ -1016,10 +1045,10 @@ class HandSolver:
                 elif pt is not None and self.config.fold_stereo_mm_per_rad is not None and rays and \
                         len(rays.get(f) or ()) == 2:
                     # both views' rays and the folded posture, not the triangulated depth alone
-                    ray_sol = self._solve_fold_stereo(f, rays[f], w, fold_q)
+                    ray_sol = self._fold_inset(self._solve_fold_stereo, f, rays[f], w, fold_q)
             if pt is None and use_rays and rays.get(f):
                 ray_sol = (self._solve_rays(f, rays[f], w) if fold_q is None
-                           else self._solve_fold(f, rays[f], w, fold_q))
+                           else self._fold_inset(self._solve_fold, f, rays[f], w, fold_q))
             if f == "thumb":
                 prev = self._prev["thumb"]
                 if ray_sol is not None:
@@ -1225,6 +1254,36 @@ class HandSolver:
             return None
         _, q, own, view, tip = best
         return q, own, min(its, cfg.max_iterations), view, self._from_root(f, tip, w)
+
+    def _fold_inset(self, solve, f, rays: dict, w, target):
+        """``solve`` (:meth:`_solve_fold` or :meth:`_solve_fold_stereo`) with ``IKConfig.fold_tip_inset``:
+        finger ``f``'s chain with its distal length times (1 - inset) is fitted to the rays (its end is the
+        point that far from the tip toward the DIP); the result's tip is the full chain's. None: ``solve``.
+
+        ``IKConfig.fold_tip_inset_fist`` 0.15 (the inset only on frames where index, middle and ring are all
+        in depth doubt) against off, session 9 (evaluate_sequence on the benchmark's renders, 2a54c4d+):
+        seeds 0-19 CH 8 -> 8, TIMR 9 -> 10 (s14 won), IMR 15 -> 17 (s7, s10 won), none lost; held-out
+        seeds 20-25 CH 2 -> 2, TIMR 0 -> 2 (s20, s25 won; tips > 15 mm 6 -> 3 of 36), IMR 6 -> 5 (s24
+        lost: middle PIP 15.2 deg); off-default (--noise 8 --vary-look --distortion --principal-offset,
+        seeds 0-2 of CH TIMR IMR TMR TIM TIR) 6 -> 6 of 18, no verdict changed (CH s2 middle 18.3 -> 19.8
+        mm; TIMR s0 index PIP 17.1 deg -> pass, TIMR s2 19.9 -> 18.8 deg). Off: not yet confirmed with
+        ``bench movements``."""
+        a = getattr(self, "_inset_a", self.config.fold_tip_inset)
+        if a is None:
+            return solve(f, rays, w, target)
+        full = self._long[f]
+        cache = self.__dict__.setdefault("_long_inset", {})
+        if f not in cache or cache[f][0] is not full:
+            cache[f] = (full, _Long(f, (full.L1, full.L2, full.L3 * (1.0 - a)), self.config))
+        self._long[f] = cache[f][1]
+        try:
+            sol = solve(f, rays, w, target)
+        finally:
+            self._long[f] = full
+        if sol is None:
+            return None
+        q, own, its, view, _ = sol
+        return q, own, its, view, self._from_root(f, self._tip_root(f, q), w)
 
     def _solve_fold_stereo(self, f, rays: dict, w, target):
         """A folded long finger seen in both views (``IKConfig.fold_stereo_mm_per_rad``): the posture
