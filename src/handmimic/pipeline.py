@@ -467,6 +467,12 @@ class Pipeline:
             if fold_id.active(self.left_tracker, self.right_tracker):
                 fold_id.check(self.left_tracker, self.right_tracker, left, right, (frame.left, frame.right),
                               self.rig, getattr(self.matcher, "_ref_depth", None))
+            if self.config.tracker.fold_column_r > 0:
+                from handmimic.vision import fold_column  # two folded neighbours on one column in one view
+                if fold_column.active(self.left_tracker, self.right_tracker):
+                    self._fold_column_log = fold_column.check(
+                        self.left_tracker, self.right_tracker, left, right, (frame.left, frame.right),
+                        self.rig, getattr(self.matcher, "_ref_depth", None), self._fold_cross)
             if self.config.tracker.thumb_refind_stereo:
                 from handmimic.vision import thumb_refind_stereo  # the thumb re-found as a pair of both views
                 if thumb_refind_stereo.active(self.left_tracker, self.right_tracker):

@@ -372,6 +372,12 @@ class TrackerConfig:
     # IM s3, TIR s4, TMR s18, lost none (70.6 -> 72.1 % overall); held-out 20-25 won IM s25, MR s21, lost
     # none; off-default (--noise 8 --vary-look --distortion --principal-offset, seeds 0-2) unchanged
     fold_id_r: float = 0.6
+    # beyond the paper ("refined", dark background, with fold_cross_r; vision/fold_column.py, run by the
+    # Pipeline after fold_id, before stereo): two neighbouring long fingers folded in one view whose points
+    # lie within fold_column_r tip radii of each other across the hand (one finger's column): the one
+    # farther from its own open-hand axis line moves to a dark rounded end across from the other by the
+    # open hand's column spacing, on the epipolar line of its point in the other view. 0: off.
+    fold_column_r: float = 0.0
     # beyond the paper ("refined", dark background): the thumb's cap re-found after a folding
     # finger passed over it (handmimic.vision.thumb_refind: a thumb over the palm whose held point
     # is a cap facing back or up moves to the best cap nearby facing across, inside the hand,
@@ -808,6 +814,8 @@ class TrackerConfig:
                                  "and fold_seam_reach_r > 0.25")
         if self.fold_id_r < 0:
             raise HandmimicError("tracker config: fold_id_r must be >= 0 (tip radii; 0 = off)")
+        if self.fold_column_r < 0:
+            raise HandmimicError("tracker config: fold_column_r must be >= 0 (tip radii; 0 = off)")
         if self.fold_cross_r < 0:
             raise HandmimicError("tracker config: fold_cross_r must be >= 0 (tip radii; 0 = off)")
         if not 0.0 <= self.fold_bright_seam < 1.0:
