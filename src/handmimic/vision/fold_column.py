@@ -166,16 +166,22 @@ def check(left_tr, right_tr, left_res, right_res, images, rig, z_ref, cross_stat
             if abs(float((px - py) @ n)) >= sep_min:
                 continue  # on two columns
             off = {k: abs(float((p - lines[k][0]) @ lines[k][2])) for k, p in ((x, px), (y, py))}
-            bad, good = (x, y) if off[x] > off[y] else (y, x)
-            pb = (ress[b].points or {}).get(bad)
-            if pb is None:
-                continue  # no point in the other view to search along
-            p_good = py if good == y else px
-            # the open hand's columns, across, at the height of the good point (the fingers' axes
-            # converge toward the wrist)
-            expect = p_good + (_at(lines[bad], p_good) - _at(lines[good], p_good)) @ n * n
-            found = _search(tr, images[a], bad, rig, np.asarray(pb, float), views[b], views[a], expect, n,
-                            z_ref, tol, p_good, sep_min)
+            order = ((x, y), (y, x)) if off[x] > off[y] else ((y, x), (x, y))
+            found = None
+            for bad, good in order:
+                pb = (ress[b].points or {}).get(bad)
+                if pb is None:
+                    continue  # no point in the other view to search along
+                p_bad, p_good = (px, py) if bad == x else (py, px)
+                # the open hand's columns, across, at the height of the good point (the fingers' axes
+                # converge toward the wrist)
+                expect = p_good + (_at(lines[bad], p_good) - _at(lines[good], p_good)) @ n * n
+                found = _search(tr, images[a], bad, rig, np.asarray(pb, float), views[b], views[a], expect, n,
+                                z_ref, tol, p_good, sep_min)
+                if found is not None and math.hypot(*(found - p_bad)) < r:
+                    found = None  # its own end where it is: the other one is the intruder
+                if found is not None:
+                    break
             if found is None:
                 continue
             _fold_at(tr, res, bad, found)
