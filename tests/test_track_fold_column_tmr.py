@@ -139,6 +139,6 @@ def test_fold_column_leaves_two_columns_alone(monkeypatch):
 
 
 def test_fold_column_key_validated():
-    assert TrackerConfig().fold_column_r == 0.0  # off by default
+    assert TrackerConfig().fold_column_r == 1.0  # on by default
     with pytest.raises(HandmimicError):
         TrackerConfig(fold_column_r=-1.0)

@@ -376,8 +376,15 @@ class TrackerConfig:
     # Pipeline after fold_id, before stereo): two neighbouring long fingers folded in one view whose points
     # lie within fold_column_r tip radii of each other across the hand (one finger's column): the one
     # farther from its own open-hand axis line moves to a dark rounded end across from the other by the
-    # open hand's column spacing, on the epipolar line of its point in the other view. 0: off.
-    fold_column_r: float = 0.0
+    # open hand's column spacing, on the epipolar line of its point in the other view (if that end is
+    # where it already is, the other finger is tried). 0: off. Measured (1.0 against 0, the benchmark's
+    # renders): TMR MR IMR TIM IM TIMR CH x seeds 0-19 (124 rendered) acted on 23, won TMR s6, MR s18,
+    # IMR s19, TIM s4, lost none; held-out 20-25 of the same 7 (42) acted on 5, no verdict changed;
+    # off-default (--noise 8 --vary-look --distortion --principal-offset, seeds 0-2, the same 7): MR s1
+    # won, IM s1 lost (a lucky pass: without the check the left index and middle are 32.5 / 34.8 px off;
+    # with it 5.3 / 0.1 px, the tips 12.5 / 8.1 -> 9.8 / 4.5 mm, but index_pip_fe 11.3 -> 16.2 deg).
+    # The colour wall (the real video) never runs it (dark background only). On by default
+    fold_column_r: float = 1.0
     # beyond the paper ("refined", dark background): the thumb's cap re-found after a folding
     # finger passed over it (handmimic.vision.thumb_refind: a thumb over the palm whose held point
     # is a cap facing back or up moves to the best cap nearby facing across, inside the hand,

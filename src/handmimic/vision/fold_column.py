@@ -23,7 +23,23 @@ by the open hand's column spacing (within one tip radius), and at least ``fold_c
 from the neighbour's point. When there is no such end nothing changes; when there is, the intruder's
 point and filter move there (as a folded tip found now).
 
-Measured: see ``TrackerConfig.fold_column_r``.
+The lines' spacing is taken at the good point's height (the fingers' axes converge toward the wrist);
+the folded tips of two neighbours lie about 2-2.7 tip radii apart across the hand on the renders, a
+collision at under 1 radius. A found end within one tip radius of the judged intruder's own point means
+the judgement was wrong (TIMR s12: the ring, 0.7 px off, was moved 3 px and the sequence lost): the other
+finger is then tried as the intruder.
+
+Measured (``fold_column_r`` 1.0 against 0, evaluate_sequence on the benchmark's renders, 640x480, noise
+0): TMR MR IMR TIM IM TIMR CH x seeds 0-19 (124 rendered) it acted on 23 and won TMR s6 (the right ring
+27.0 -> 1.5 px), MR s18, IMR s19, TIM s4, lost none (TMR 7 -> 8, MR 10 -> 11 of 14, IMR 15 -> 16, TIM
+8 -> 9 of 20); it also fixed TMR s13's right ring (20.7 -> 3.1 px) and s16's left middle (15.8 -> 0.9
+px), which still fail on their other folded tips' 3-8 px (toward the knuckle). Held-out seeds 20-25 of
+the same 7 (42): acted on 5, no verdict changed. Off-default (``--noise 8 --vary-look --distortion
+--principal-offset``, seeds 0-2, the same 7, ``bench movements``): MR s1 won, IM s1 lost -- a lucky pass
+lost: without the check the left index and middle lie 32.5 and 34.8 px off, with it 5.3 and 0.1 px
+(tips 12.5 / 8.1 -> 9.8 / 4.5 mm), but the index's PIP ends 16.2 deg off (11.3 before). TMR s19 (the
+right ring on the middle's column) is not moved: the left ring is not folded and 30 px off, so its
+epipolar line holds no end of the ring.
 """
 
 from __future__ import annotations
