@@ -319,6 +319,7 @@ class Pipeline:
         self._hand_file = hand
         self._fold_cross: dict = {}  # (vision/fold_cross.py) each folded finger's last agreed pair
         self._thumb_rs: dict = {}  # (vision/thumb_refind_stereo.py) the pair seen last frame, the images
+        self._thumb_ur: dict = {}  # (vision/thumb_unreach.py) the pair seen last frame
         self._views_pool = None  # (parallel_views) the right tracker's thread, made at its first frame
 
     def _right_async(self, image):
@@ -473,6 +474,12 @@ class Pipeline:
                     thumb_refind_stereo.apply(self.left_tracker, self.right_tracker, left, right,
                                               (frame.left, frame.right), self.rig, self._thumb_rs,
                                               getattr(self.matcher, "_ref_depth", None), self.solver)
+            if self.config.tracker.thumb_unreach:
+                from handmimic.vision import thumb_unreach  # the thumb re-found while its held pair is unreachable
+                if thumb_unreach.active(self.left_tracker, self.right_tracker):
+                    thumb_unreach.apply(self.left_tracker, self.right_tracker, left, right,
+                                        (frame.left, frame.right), self.rig, self._thumb_ur,
+                                        getattr(self.matcher, "_ref_depth", None), self.solver)
         t2 = time.perf_counter()
         ms["track_right"] = (t2 - t1) * 1e3
         state = _combine_state(left.state, None if right is None else right.state)

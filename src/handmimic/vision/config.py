@@ -396,6 +396,17 @@ class TrackerConfig:
     # TIM 30 -> 30, TR 100 -> 95 (s3); held-out TI 83 -> 67 (s20), TIM 50 -> 67 (module docstring).
     thumb_refind_occluder_r: float = 0.0
     thumb_refind_occluder_up: float = 6.0
+    # beyond the paper ("refined", dark background; session 9): the thumb re-found while both views'
+    # held thumb points triangulate to a point the calibrated thumb chain does not reach (IK residual
+    # > thumb_unreach_mm; handmimic.vision.thumb_unreach, Pipeline hook after thumb_refind_stereo): a
+    # pair of caps over the palm (thumb_unreach_window_r palm radii around its centre) facing across,
+    # on each other's epipolar line, reached within thumb_unreach_reach_mm and thumb_refind_stereo_lift_mm
+    # above the palm, seen two frames running, becomes both views' points
+    thumb_unreach: bool = False
+    thumb_unreach_mm: float = 12.0
+    thumb_unreach_reach_mm: float = 5.0
+    thumb_unreach_window_r: float = 1.6
+    thumb_unreach_inner_r: float = 0.0
     # beyond the paper ("refined", dark background; session 8): thumb_refind's search run in both
     # views at once by the Pipeline (handmimic.vision.thumb_refind_stereo): a re-find is a pair, a
     # triggered view's candidate with the other view's candidate or held point, on each other's
@@ -841,6 +852,9 @@ class TrackerConfig:
             raise HandmimicError("tracker config: thumb_refind_stereo_reach_mm / _held_mm must be >= 0 (0 = no test)")
         if not self.thumb_refind_stereo_tol > 0:
             raise HandmimicError("tracker config: thumb_refind_stereo_tol must be > 0 (tip radii)")
+        if not (self.thumb_unreach_mm > 0 and self.thumb_unreach_reach_mm > 0 and self.thumb_unreach_window_r > 0):
+            raise HandmimicError("tracker config: thumb_unreach_mm, thumb_unreach_reach_mm and thumb_unreach_window_r "
+                                 "must be > 0 (mm, mm, palm radii)")
         if self.thumb_refind_occluder_up <= 0:
             raise HandmimicError("tracker config: thumb_refind_occluder_up must be > 0 (tip radii)")
         if self.thumb_follow_birth is not None and self.thumb_follow_birth < 0:

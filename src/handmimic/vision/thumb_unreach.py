@@ -1,0 +1,163 @@
+"""The thumb re-found when its held pair is no point the thumb reaches (``refined``, dark background,
+``TrackerConfig.thumb_unreach``, beyond the paper; session 9).
+
+In TIM / TM / TIR the thumb folds across the palm while the index and middle fold over it: its
+tip slides under the folded fingers and comes out on their little-finger side, a lit cap over the
+palm seen in both views (TIM s3 / s19 from frame 35 on). Each view's thumb track coasts meanwhile
+onto the folded fingers' outline (the 20-seed table's thumb failures: both views leave the truth
+within 1-3 frames of each other, 20-45 px off, the held points on or beside the folded index's or
+middle's tip). :mod:`handmimic.vision.thumb_refind_stereo` does not catch it: its trigger (a held
+cap facing back or up) stops once the held point lies on a finger's body, and its candidates must be
+newly arrived and near the held point.
+
+What does tell: the two views' held points, triangulated, are a point the calibrated thumb chain
+does not reach (its IK residual, :func:`~handmimic.vision.thumb_refind_stereo.thumb_reach`: TIM s3
+18-22 mm from frame 37 on, TIM s19 18-43 mm from frame 28 on, TM s16 68-315 mm), since the two
+views' wrong points lie on different surfaces. So, while that residual exceeds
+``thumb_unreach_mm`` (the trigger, both views holding a thumb over the palm):
+
+* each view lists the caps (:func:`handmimic.vision.thumb.cap_tips`) over the palm (a window of
+  ``thumb_unreach_window_r`` palm radii around its centre), scoring >= ``thumb_refind_score``,
+  facing across the palm (>= ``thumb_refind_face`` toward the little finger's side: the thumb's
+  tip points there when it lies across the palm), ``_OTHER_R`` tip radii from the other tips, inside
+  the hand mask eroded by ``thumb_unreach_inner_r`` tip radii;
+* a re-find is a pair (two caps, or a cap and the other view's held point) on each other's epipolar
+  line (``thumb_refind_stereo_tol``), inside the hand's depth band, that the thumb chain reaches
+  within ``thumb_unreach_reach_mm`` and that stands ``thumb_refind_stereo_lift_mm`` above the palm;
+  the best (scores summed; a held point counts ``thumb_refind_score``) seen two frames running
+  becomes both views' points (filters at rest, thumb.follow's tracks restart).
+
+Measured numbers: see the key's comment in :class:`~handmimic.vision.config.TrackerConfig`.
+"""
+
+from __future__ import annotations
+
+import math
+
+import cv2
+import numpy as np
+
+from handmimic.vision import thumb
+from handmimic.vision.segment import hand_mask
+from handmimic.vision.thumb_refind import _OTHER_R, _side
+from handmimic.vision.thumb_refind_stereo import _BACK_MM, _FRONT_MM, _STARTS, _epi, _set, palm_height
+
+__all__ = ["active", "apply", "held_reach"]
+
+
+def active(left_tr, right_tr) -> bool:
+    """Is the re-find on (``thumb_unreach``, ``refined``, dark background, two views)?"""
+    cfg = left_tr.cfg
+    return (right_tr is not None and cfg.thumb_unreach and cfg.method == "refined"
+            and getattr(left_tr, "bg", None) is not None and left_tr.bg.kind == "dark")
+
+
+def held_reach(solver, xyz, limit: float) -> float:
+    """:func:`~handmimic.vision.thumb_refind_stereo.thumb_reach` (mm) with an early answer: the
+    solve from the previous posture alone when it is already within ``limit`` mm (the common case,
+    one IK solve a frame instead of four)."""
+    p = solver._to_root("thumb", np.asarray(xyz, float), solver._wrist)
+    prev = solver._prev["thumb"]
+    best = float(solver._thumb.solve(p, prev, prev)[1])
+    if best <= limit:
+        return best
+    return float(min([best] + [solver._thumb.solve(p, s, s)[1] for s in _STARTS]))
+
+
+def _caps(tr, image, res) -> list:
+    """One view's caps over the palm: [(uv px, score)] (see the module docstring)."""
+    cfg, hand = tr.cfg, tr.hand
+    r, R = hand.radius, hand.palm_radius
+    pts = res.points or {}
+    palm = np.asarray(res.extra["palm"], float)
+    H, W = image.shape[:2]
+    half = cfg.thumb_unreach_window_r * R
+    win = (int(max(0, palm[0] - half)), int(max(0, palm[1] - half)),
+           int(min(W, palm[0] + half + 1)), int(min(H, palm[1] + half + 1)))
+    if win[2] - win[0] < 4 or win[3] - win[1] < 4:
+        return []
+    _, side = _side(tr)
+    others = [pts[k] for k in ("index", "middle", "ring") if pts.get(k) is not None]
+    if res.extra.get("little") is not None and not tr.finger_lost.get("little"):
+        others.append(res.extra["little"])
+    m = hand_mask(image, tr.bg, win, hand.polarity) > 0
+    ks = int(2 * cfg.thumb_unreach_inner_r * r) | 1
+    inner = cv2.erode(m.astype(np.uint8), np.ones((ks, ks), np.uint8)) > 0 if ks > 1 else m
+    out = []
+    for c in thumb.cap_tips(tr, image, win, k=30, min_score=0.3):
+        if c.score < cfg.thumb_refind_score or float(c.direction @ side) < cfg.thumb_refind_face:
+            continue
+        if any(math.hypot(c.uv[0] - o[0], c.uv[1] - o[1]) < _OTHER_R * r for o in others):
+            continue
+        u, v = int(c.uv[0]) - win[0], int(c.uv[1]) - win[1]
+        if not (0 <= v < inner.shape[0] and 0 <= u < inner.shape[1] and inner[v, u]):
+            continue
+        out.append((np.asarray(c.uv, float).copy(), float(c.score)))
+    return out
+
+
+def apply(left_tr, right_tr, left_res, right_res, images, rig, state: dict, z_ref=None,
+          solver=None) -> list[str]:
+    """Re-find the thumb while its held pair is unreachable (see the module docstring). Arguments as
+    :func:`handmimic.vision.thumb_refind_stereo.apply` (``solver`` required: None does nothing).
+    Returns the views whose thumb point moved."""
+    if solver is None or left_res is None or right_res is None or left_res.state != "tracking" or \
+            right_res.state != "tracking":
+        state.clear()
+        return []
+    cfg = left_tr.cfg
+    held = []
+    for tr, res in ((left_tr, left_res), (right_tr, right_res)):
+        pts = res.points or {}
+        if pts.get("thumb") is None or tr.finger_lost.get("thumb") or not res.extra or "palm" not in res.extra:
+            state["seen"] = None
+            return []
+        p = np.asarray(pts["thumb"], float)
+        if float(np.linalg.norm(p - np.asarray(res.extra["palm"], float))) > cfg.thumb_refind_palm_r * tr.hand.palm_radius:
+            state["seen"] = None
+            return []
+        held.append(p)
+    pl, pr = held
+
+    def tri(a, b):
+        return rig.triangulate(np.asarray([a], float), np.asarray([b], float))[0]
+
+    if held_reach(solver, tri(pl, pr), cfg.thumb_unreach_mm) <= cfg.thumb_unreach_mm:
+        state["seen"] = None
+        return []  # the held pair is a point the thumb reaches
+    cl = _caps(left_tr, images[0], left_res)
+    cr = _caps(right_tr, images[1], right_res)
+    s0 = cfg.thumb_refind_score
+    optl = [(uv, v, True) for uv, v in cl] + [(pl, s0, False)]
+    optr = [(uv, v, True) for uv, v in cr] + [(pr, s0, False)]
+    r = 0.5 * (left_tr.hand.radius + right_tr.hand.radius)
+    tol = cfg.thumb_refind_stereo_tol * r
+    best, best_v = None, -1e9
+    for a, va, na in optl:
+        for b, vb, nb in optr:
+            if not (na or nb) or va + vb <= best_v:
+                continue
+            if _epi(rig, a, b) > tol:
+                continue
+            X = tri(a, b)
+            if z_ref is not None and not (z_ref - _FRONT_MM <= float(X[2]) <= z_ref + _BACK_MM):
+                continue
+            if held_reach(solver, X, 0.0) > cfg.thumb_unreach_reach_mm:
+                continue
+            if cfg.thumb_refind_stereo_lift_mm > 0 and palm_height(solver, X) < cfg.thumb_refind_stereo_lift_mm:
+                continue
+            best, best_v = (a, b), va + vb
+    if best is None:
+        state["seen"] = None
+        return []
+    seen = state.get("seen")
+    if seen is None or math.hypot(*(best[0] - seen[0])) > r or math.hypot(*(best[1] - seen[1])) > r:
+        state["seen"] = (best[0].copy(), best[1].copy())
+        return []
+    state["seen"] = None
+    moved = []
+    for name, tr, res, uv, h in (("left", left_tr, left_res, best[0], pl), ("right", right_tr, right_res, best[1], pr)):
+        if math.hypot(*(uv - h)) > 1e-9:
+            _set(tr, res, uv)
+            moved.append(name)
+    return moved
