@@ -27,6 +27,17 @@ views' wrong points lie on different surfaces. So, while that residual exceeds
   the best (scores summed; a held point counts ``thumb_refind_score``) seen two frames running
   becomes both views' points (filters at rest, thumb.follow's tracks restart).
 
+With ``thumb_unreach_lost`` a view whose thumb the tracker has lost takes part too: the trigger is
+then the lost view itself (no held pair), its options are its caps alone, and a re-found pair
+starts its filter there (TIM s10: the right view's thumb lost from frame 37 while the left lists
+the true cap from frame 41).
+
+Tried and dropped: the hand-mask erosion of thumb_refind's candidates (``thumb_unreach_inner_r``
+0.8 tip radii: TIM s19's true cap lies near the hand's outline in the right view, where the dark gap
+between the ring's and middle's bases runs past it; 0 by default); a pair needing a cap facing
+across in one view only (the cap's direction is view-dependent: TM s5's right cap faces -0.74,
+TIM s14's left -0.66): no sequence won on the 18 thumb failures.
+
 Measured numbers: see the key's comment in :class:`~handmimic.vision.config.TrackerConfig`.
 """
 
@@ -106,12 +117,19 @@ def apply(left_tr, right_tr, left_res, right_res, images, rig, state: dict, z_re
         state.clear()
         return []
     cfg = left_tr.cfg
-    held = []
+    held, lost = [], []
     for tr, res in ((left_tr, left_res), (right_tr, right_res)):
         pts = res.points or {}
-        if pts.get("thumb") is None or tr.finger_lost.get("thumb") or not res.extra or "palm" not in res.extra:
+        if not res.extra or "palm" not in res.extra:
             state["seen"] = None
             return []
+        if pts.get("thumb") is None or tr.finger_lost.get("thumb"):
+            if not cfg.thumb_unreach_lost:
+                state["seen"] = None
+                return []
+            held.append(None)  # (thumb_unreach_lost) this view's thumb is lost: re-found from the caps alone
+            lost.append(tr)
+            continue
         p = np.asarray(pts["thumb"], float)
         if float(np.linalg.norm(p - np.asarray(res.extra["palm"], float))) > cfg.thumb_refind_palm_r * tr.hand.palm_radius:
             state["seen"] = None
@@ -122,21 +140,21 @@ def apply(left_tr, right_tr, left_res, right_res, images, rig, state: dict, z_re
     def tri(a, b):
         return rig.triangulate(np.asarray([a], float), np.asarray([b], float))[0]
 
-    if held_reach(solver, tri(pl, pr), cfg.thumb_unreach_mm) <= cfg.thumb_unreach_mm:
+    if not lost and held_reach(solver, tri(pl, pr), cfg.thumb_unreach_mm) <= cfg.thumb_unreach_mm:
         state["seen"] = None
         return []  # the held pair is a point the thumb reaches
     cl = _caps(left_tr, images[0], left_res)
     cr = _caps(right_tr, images[1], right_res)
     s0 = cfg.thumb_refind_score
-    optl = [(uv, v, True) for uv, v in cl] + [(pl, s0, False)]
-    optr = [(uv, v, True) for uv, v in cr] + [(pr, s0, False)]
+    optl = [(uv, v, True) for uv, v in cl] + ([] if pl is None else [(pl, s0, False)])
+    optr = [(uv, v, True) for uv, v in cr] + ([] if pr is None else [(pr, s0, False)])
     r = 0.5 * (left_tr.hand.radius + right_tr.hand.radius)
     tol = cfg.thumb_refind_stereo_tol * r
     best, best_v = None, -1e9
     for a, va, na in optl:
         for b, vb, nb in optr:
             if not (na or nb) or va + vb <= best_v:
-                continue
+                continue  # (the held pair: nothing re-found)
             if _epi(rig, a, b) > tol:
                 continue
             X = tri(a, b)
@@ -157,7 +175,24 @@ def apply(left_tr, right_tr, left_res, right_res, images, rig, state: dict, z_re
     state["seen"] = None
     moved = []
     for name, tr, res, uv, h in (("left", left_tr, left_res, best[0], pl), ("right", right_tr, right_res, best[1], pr)):
-        if math.hypot(*(uv - h)) > 1e-9:
+        if h is None:
+            _found(tr, res, uv)
+            moved.append(name)
+        elif math.hypot(*(uv - h)) > 1e-9:
             _set(tr, res, uv)
             moved.append(name)
     return moved
+
+
+def _found(tr, res, uv) -> None:
+    """(``thumb_unreach_lost``) a lost thumb found again at ``uv``: its filter started there (as the
+    tracker's own re-acquisition does), not lost, this frame's result at ``uv``."""
+    kf = tr.filters["thumb"]
+    kf.init(np.asarray(uv, float), r_std=tr.cfg.r_meas)
+    tr.finger_lost["thumb"] = False
+    tr._off_hand["thumb"] = 0
+    tr.missed["thumb"] = 0
+    res.points["thumb"] = (float(uv[0]), float(uv[1]))
+    ts = getattr(tr, "_thumb", None)
+    if ts is not None:
+        ts["hyps"] = []
