@@ -79,3 +79,19 @@ def test_paper_method_and_one_view_never_refind(tim3, monkeypatch):
         pipe.process(fr)
     assert not calls
     assert not thumb_unreach.active(pipe.left_tracker, None)
+
+
+@pytest.fixture(scope="module")
+def tim10(tmp_path_factory):
+    from handmimic.synth.sequence import generate_sequence
+    return generate_sequence("TIM", 10, tmp_path_factory.mktemp("thumb_ur") / "TIM_s10", progress=False)
+
+
+def test_a_lost_view_refound_with_thumb_unreach_lost(tim10):
+    """TIM seed 10: the right tracker loses its thumb at frame 37 (the left view's lists the true cap
+    from frame 41); only with thumb_unreach_lost does the pair come back."""
+    held, _ = _run(tim10, {"thumb_unreach": True})
+    lost, pipe = _run(tim10, {"thumb_unreach": True, "thumb_unreach_lost": True})
+    assert held[2] > 30.0
+    assert lost[0] < 5.0 and lost[1] < 5.0 and lost[2] < 15.0
+    assert not pipe.right_tracker.finger_lost["thumb"]
