@@ -583,6 +583,18 @@ class TrackerConfig:
     wall_thumb_fold_others: bool = True
     wall_thumb_fold_arrive_frames: int = 6
     wall_thumb_fold_arrive: float = 30.0
+    # beyond the paper ("refined", a colour wall segmented by saturation): a lost folded finger
+    # (index..ring) reported at its knuckle, the farthest reach of the hand mask from the palm
+    # centre across its sector (vision/wall_fold.py, measured numbers there); its filter stays
+    # lost, so the tracker's own path is unchanged
+    wall_finger_fold: bool = False
+    wall_finger_fold_half: float = 0.75
+    wall_finger_fold_side: float = 0.6
+    wall_finger_fold_clear: float = 0.35
+    wall_finger_fold_lo: float = 0.3
+    wall_finger_fold_hi: float = 0.8
+    wall_finger_fold_bump: float = 0.1
+    wall_finger_fold_inset: float = 0.6
     # on a colour wall segmented by saturation ("refined"): look for the open hand this often
     # while tracking (instead of open_check_every) and while a tip is lost (instead of
     # reinit_check_every); 0 = those keys'. A wrong tip (a filter slid onto a neighbour, the
@@ -861,6 +873,10 @@ class TrackerConfig:
                 raise HandmimicError(f"tracker config: {name} must be an integer >= {least}")
         if self.wall_thumb_fold_gate_r <= 0 or self.wall_thumb_fold_change <= 0:
             raise HandmimicError("tracker config: wall_thumb_fold_gate_r and wall_thumb_fold_change must be > 0")
+        if not (0.0 <= self.wall_finger_fold_lo < self.wall_finger_fold_hi and self.wall_finger_fold_half > 0
+                and self.wall_finger_fold_clear >= 0 and self.wall_finger_fold_inset >= 0):
+            raise HandmimicError("tracker config: wall_finger_fold_lo must be >= 0 and < wall_finger_fold_hi, "
+                                 "wall_finger_fold_half > 0, wall_finger_fold_clear and wall_finger_fold_inset >= 0")
         if not 0.0 < self.thumb_rim_fill <= 1.0:
             raise HandmimicError("tracker config: thumb_rim_fill must be in (0, 1]")
         if not -1.0 < self.thumb_rim_score < 1.0:

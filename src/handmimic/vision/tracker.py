@@ -59,7 +59,7 @@ from dataclasses import dataclass, field
 import cv2
 import numpy as np
 
-from handmimic.vision import thumb, thumb_refind, wall_identity
+from handmimic.vision import thumb, thumb_refind, wall_fold, wall_identity
 from handmimic.vision import outline_identity
 from handmimic.vision import strip_identity
 from handmimic.vision import strip_relabel
@@ -677,6 +677,9 @@ class FingertipTracker:
             held = thumb.wall_fold(self, image, palm_now)
             if held is not None:  # the lost thumb folded across the palm (wall_thumb_fold)
                 res.points["thumb"] = held
+        if self.cfg.wall_finger_fold and self._sat_wall and any(self.finger_lost[k] for k in ("index", "middle", "ring")):
+            for k, p in wall_fold.knuckles(self, image, palm_now, pos).items():
+                res.points[k] = p  # a lost folded finger's knuckle (wall_finger_fold; its filter stays lost)
         res.extra = {"little": (float(pos["little"][0]), float(pos["little"][1])),
                      "palm": (float(pos["wrist"][0] - self._wrist_offset[0]),
                               float(pos["wrist"][1] - self._wrist_offset[1]))}

@@ -1,0 +1,122 @@
+"""A lost folded finger's knuckle on a colour wall (``refined``, ``wall_finger_fold``).
+
+On the real video (a right hand before a plain grey wall) a finger that folds over the palm
+is lost: its tip leaves the hand's outline and lies on the back of the hand, where the
+saturation mask shows nothing of it (index frames 58-78, the middle 104-123 with the ring
+lost in its stead, the ring 153-176, middle and ring in the closing fist 606-620). What the
+outline does show is the folded finger's knuckle: a rounded end of the outline in the gap
+between its two neighbours, about half the open finger's reach from the palm centre.
+
+:func:`knuckles` finds it by rays from the palm centre over the hand mask, across the finger's
+sector (its open-hand angle turned with the hand, ``wall_finger_fold_half`` finger spacings
+either side, or ``wall_finger_fold_side`` of the open gap to that side's neighbour where wider: the
+index's thumb side, less ``wall_finger_fold_clear`` spacings around each held neighbour's angle): the
+ray whose run of mask from the palm centre reaches farthest, kept when that reach lies within
+``wall_finger_fold_lo`` .. ``wall_finger_fold_hi`` of the open hand's palm-to-tip distance
+(a folded finger: an extended one is the re-acquisition's job) and stands out by at least
+``wall_finger_fold_bump`` tip radii over the sector's two ends (a rounded end, not a
+neighbour's flank). The point reported is ``wall_finger_fold_inset`` tip radii inside the
+outline along that ray.
+
+Like :func:`handmimic.vision.thumb.wall_fold`, it only reports a point: the finger's filter stays
+lost and its generic search goes on, so the tracker's path (which filter holds which tip, when
+the hand is searched for again) is the same with the key on or off; on a dark background or a
+grey wall it never runs.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from handmimic.vision.segment import hand_mask
+
+ORDER = ("thumb", "index", "middle", "ring", "little")
+
+
+def _ang(v: np.ndarray) -> float:
+    return math.degrees(math.atan2(float(v[1]), float(v[0])))
+
+
+def _wrap(a: float) -> float:
+    return (a + 180.0) % 360.0 - 180.0
+
+
+def profile(tr, image, palm: np.ndarray, name: str, pos: dict):
+    """The rays of ``name``'s sector: (angles deg, reach px, the sector's open reach px) or None."""
+    cfg, hand = tr.cfg, tr.hand
+    turn = tr._turn_est or 0.0
+    a0 = {k: _ang(hand.tips[k] - hand.palm_centre) for k in ORDER}
+    fingers = ("index", "middle", "ring", "little")
+    gaps = [abs(_wrap(a0[b] - a0[a])) for a, b in zip(fingers[:-1], fingers[1:])]
+    sp = float(np.mean(gaps))
+    if sp < 1.0:
+        return None
+    centre = a0[name] + turn
+    i = ORDER.index(name)
+    # each side: half a spacing's share, or wall_finger_fold_side of the open gap to that side's
+    # neighbour where it is wider (the index's thumb side)
+    side = {k: max(cfg.wall_finger_fold_half * sp, cfg.wall_finger_fold_side * abs(_wrap(a0[k] - a0[name])))
+            * (1.0 if _wrap(a0[k] - a0[name]) > 0 else -1.0) for k in (ORDER[i - 1], ORDER[i + 1])}
+    lo, hi = min(side.values()), max(side.values())
+    angs = np.arange(lo, hi + 1e-9, 1.0)
+    keep = np.ones(len(angs), bool)
+    for k in (ORDER[i - 1], ORDER[i + 1]):
+        if tr.finger_lost.get(k, False) or k not in pos:
+            continue
+        ak = _wrap(_ang(pos[k] - palm) - centre)
+        keep &= np.abs(angs - ak) > cfg.wall_finger_fold_clear * sp
+    if not keep.any():
+        return None
+    # the sector's kept rays: one run only (the side beyond a neighbour is that one's)
+    idx = np.nonzero(keep)[0]
+    runs = np.split(idx, np.nonzero(np.diff(idx) > 1)[0] + 1)
+    run = min(runs, key=lambda r_: float(np.min(np.abs(angs[r_]))))
+    angs = angs[run]
+    reach0 = float(np.linalg.norm(hand.tips[name] - hand.palm_centre))
+    H, W = tr._shape
+    e = 1.3 * reach0 + 2.0
+    x0, y0 = int(max(0, palm[0] - e)), int(max(0, palm[1] - e))
+    x1, y1 = int(min(W, palm[0] + e + 1)), int(min(H, palm[1] + e + 1))
+    if x1 - x0 < 4 or y1 - y0 < 4:
+        return None
+    m = hand_mask(image, tr.bg, (x0, y0, x1, y1), hand.polarity) > 0
+    ts = np.arange(0.3 * hand.palm_radius, 1.3 * reach0, 1.0)
+    th = np.radians(angs + centre)
+    u = palm[0] - x0 + np.cos(th)[:, None] * ts[None, :]
+    v = palm[1] - y0 + np.sin(th)[:, None] * ts[None, :]
+    ui, vi = np.round(u).astype(int), np.round(v).astype(int)
+    inside = (ui >= 0) & (vi >= 0) & (ui < m.shape[1]) & (vi < m.shape[0])
+    on = np.zeros(ui.shape, bool)
+    on[inside] = m[vi[inside], ui[inside]]
+    # the run of mask from the ray's start: its first gap ends it
+    first_off = np.where((~on).any(axis=1), np.argmax(~on, axis=1), len(ts))
+    reach = np.where(first_off > 0, ts[np.maximum(first_off - 1, 0)], 0.0)
+    return angs + centre, reach, reach0
+
+
+def knuckles(tr, image, palm: np.ndarray, pos: dict) -> dict[str, tuple[float, float]]:
+    """The points reported for the lost folded fingers (index..ring) this frame: name -> (u, v) px."""
+    cfg, hand = tr.cfg, tr.hand
+    r = hand.radius
+    out = {}
+    for name in ("index", "middle", "ring"):
+        if not tr.finger_lost.get(name, False):
+            continue
+        p = profile(tr, image, palm, name, pos)
+        if p is None:
+            continue
+        angs, reach, reach0 = p
+        if len(angs) < 3:
+            continue
+        j = int(np.argmax(reach))
+        top = float(reach[j])
+        if not (cfg.wall_finger_fold_lo * reach0 <= top <= cfg.wall_finger_fold_hi * reach0):
+            continue
+        if top - max(float(reach[0]), float(reach[-1])) < cfg.wall_finger_fold_bump * r:
+            continue
+        t = top - cfg.wall_finger_fold_inset * r
+        a = math.radians(float(angs[j]))
+        out[name] = (float(palm[0] + t * math.cos(a)), float(palm[1] + t * math.sin(a)))
+    return out
