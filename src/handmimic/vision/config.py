@@ -595,6 +595,10 @@ class TrackerConfig:
     wall_finger_fold_hi: float = 0.8
     wall_finger_fold_bump: float = 0.1
     wall_finger_fold_inset: float = 0.6
+    wall_finger_fold_apart: float = 1.5
+    wall_finger_fold_valley: bool = False
+    wall_finger_fold_between: bool = True
+    wall_finger_fold_gap: float = 0.6
     # on a colour wall segmented by saturation ("refined"): look for the open hand this often
     # while tracking (instead of open_check_every) and while a tip is lost (instead of
     # reinit_check_every); 0 = those keys'. A wrong tip (a filter slid onto a neighbour, the

@@ -678,7 +678,10 @@ class FingertipTracker:
             if held is not None:  # the lost thumb folded across the palm (wall_thumb_fold)
                 res.points["thumb"] = held
         if self.cfg.wall_finger_fold and self._sat_wall and any(self.finger_lost[k] for k in ("index", "middle", "ring")):
-            for k, p in wall_fold.knuckles(self, image, palm_now, pos).items():
+            shown = {k: np.asarray(res.points[k], float) for k in TIPS if res.points.get(k) is not None}
+            if not self.finger_lost["little"]:
+                shown["little"] = pos["little"]
+            for k, p in wall_fold.knuckles(self, image, palm_now, shown).items():
                 res.points[k] = p  # a lost folded finger's knuckle (wall_finger_fold; its filter stays lost)
         res.extra = {"little": (float(pos["little"][0]), float(pos["little"][1])),
                      "palm": (float(pos["wrist"][0] - self._wrist_offset[0]),

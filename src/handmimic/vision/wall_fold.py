@@ -11,10 +11,11 @@ between its two neighbours, about half the open finger's reach from the palm cen
 sector (its open-hand angle turned with the hand, ``wall_finger_fold_half`` finger spacings
 either side, or ``wall_finger_fold_side`` of the open gap to that side's neighbour where wider: the
 index's thumb side, less ``wall_finger_fold_clear`` spacings around each held neighbour's angle): the
-ray whose run of mask from the palm centre reaches farthest, kept when that reach lies within
+ray whose run of mask from the palm centre reaches farthest between the valleys that end the two
+neighbours' flanks (each walked in from the sector's end while the reach falls), kept when that reach lies within
 ``wall_finger_fold_lo`` .. ``wall_finger_fold_hi`` of the open hand's palm-to-tip distance
 (a folded finger: an extended one is the re-acquisition's job) and stands out by at least
-``wall_finger_fold_bump`` tip radii over the sector's two ends (a rounded end, not a
+``wall_finger_fold_bump`` tip radii over the higher valley (a rounded end, not a
 neighbour's flank). The point reported is ``wall_finger_fold_inset`` tip radii inside the
 outline along that ray.
 
@@ -63,7 +64,7 @@ def profile(tr, image, palm: np.ndarray, name: str, pos: dict):
     angs = np.arange(lo, hi + 1e-9, 1.0)
     keep = np.ones(len(angs), bool)
     for k in (ORDER[i - 1], ORDER[i + 1]):
-        if tr.finger_lost.get(k, False) or k not in pos:
+        if k not in pos:
             continue
         ak = _wrap(_ang(pos[k] - palm) - centre)
         keep &= np.abs(angs - ak) > cfg.wall_finger_fold_clear * sp
@@ -96,8 +97,39 @@ def profile(tr, image, palm: np.ndarray, name: str, pos: dict):
     return angs + centre, reach, reach0
 
 
+def _smooth(x: np.ndarray) -> np.ndarray:
+    """A 3-ray running median (a ray through a notch of the mask is one ray)."""
+    y = x.copy()
+    y[1:-1] = np.median(np.stack([x[:-2], x[1:-1], x[2:]]), axis=0)
+    return y
+
+
+def _valleys(x: np.ndarray) -> tuple[int, int]:
+    """The ends of the sector's flanks: from each end inward while the reach does not rise (a
+    neighbour's side falling into the gap), the first ray where it rises again."""
+    a = 0
+    while a + 1 < len(x) and x[a + 1] <= x[a]:
+        a += 1
+    b = len(x) - 1
+    while b - 1 > 0 and x[b - 1] <= x[b]:
+        b -= 1
+    return a, b
+
+
+def _bump(reach: np.ndarray) -> int | None:
+    """The ray of the farthest reach between the two flanks' valleys, or None (no bump)."""
+    a, b = _valleys(_smooth(reach))
+    if b - a < 2:
+        return None
+    return a + 1 + int(np.argmax(reach[a + 1:b]))
+
+
 def knuckles(tr, image, palm: np.ndarray, pos: dict) -> dict[str, tuple[float, float]]:
-    """The points reported for the lost folded fingers (index..ring) this frame: name -> (u, v) px."""
+    """The points reported for the lost folded fingers (index..ring) this frame: name -> (u, v) px.
+
+    ``pos``: the points reported for the other fingers this frame, name -> (2,) px (thumb..ring
+    as the view reports them, the thumb's folded hold included; the little finger's filter),
+    lost ones absent."""
     cfg, hand = tr.cfg, tr.hand
     r = hand.radius
     out = {}
@@ -108,15 +140,75 @@ def knuckles(tr, image, palm: np.ndarray, pos: dict) -> dict[str, tuple[float, f
         if p is None:
             continue
         angs, reach, reach0 = p
-        if len(angs) < 3:
+        if len(angs) < 5:
             continue
-        j = int(np.argmax(reach))
+        j = _bump(reach)
+        if j is not None:
+            a_, b_ = _valleys(_smooth(reach))
+            if float(reach[j]) - max(float(reach[a_]), float(reach[b_])) < cfg.wall_finger_fold_bump * r:
+                j = None
+        if j is None and cfg.wall_finger_fold_valley and float(reach.max()) <= cfg.wall_finger_fold_hi * reach0:
+            # no rounded end: the whole gap low, the folded finger's base (its knuckle seen from
+            # above); the ray nearest the open-hand angle turned with the hand
+            j = int(np.argmin(np.abs(_wrap_arr(angs - centre_of(tr, name)))))
+        if j is None:
+            continue
         top = float(reach[j])
         if not (cfg.wall_finger_fold_lo * reach0 <= top <= cfg.wall_finger_fold_hi * reach0):
             continue
-        if top - max(float(reach[0]), float(reach[-1])) < cfg.wall_finger_fold_bump * r:
+        if cfg.wall_finger_fold_between and not _between(tr, name, float(angs[j]), pos, palm):
+            continue
+        if cfg.wall_finger_fold_gap > 0 and not _gap_open(tr, name, pos, palm, cfg.wall_finger_fold_gap):
             continue
         t = top - cfg.wall_finger_fold_inset * r
         a = math.radians(float(angs[j]))
-        out[name] = (float(palm[0] + t * math.cos(a)), float(palm[1] + t * math.sin(a)))
+        q = np.array([palm[0] + t * math.cos(a), palm[1] + t * math.sin(a)])
+        taken = list(pos.values()) + [np.array(v) for v in out.values()]
+        if any(float(np.linalg.norm(q - p_)) < cfg.wall_finger_fold_apart * r for p_ in taken):
+            continue  # on a held tip or another lost finger's knuckle: whose it is is unclear
+        out[name] = (float(q[0]), float(q[1]))
     return out
+
+
+def _between(tr, name: str, ang: float, pos: dict, palm: np.ndarray) -> bool:
+    """Does the ray at ``ang`` (deg) keep the fingers' order around the palm centre with every
+    held finger (``wall_finger_fold_between``), and are the held fingers in order among
+    themselves? Each held finger must lie on the side of the knuckle it has in the open hand;
+    held fingers out of order (a side view's stacked fingers, a filter on another's tip: frames
+    518-520 and 551-554 of the real video from starts 3 and 15) leave no knuckle to name."""
+    h = tr.hand
+    a0 = {k: _ang(h.tips[k] - h.palm_centre) for k in ORDER}
+    held = [k for k in ORDER if k != name and k in pos]
+    now = {k: _ang(pos[k] - palm) for k in held}
+    now[name] = ang
+    names = [k for k in ORDER if k in now]
+    for x, y in zip(names[:-1], names[1:]):  # neighbours in the thumb..little order
+        if _wrap(now[y] - now[x]) * _wrap(a0[y] - a0[x]) <= 0:
+            return False
+    return True
+
+
+def _gap_open(tr, name: str, pos: dict, palm: np.ndarray, frac: float) -> bool:
+    """Is the angle between ``name``'s two held neighbours around the palm centre at least
+    ``frac`` of the open hand's (``wall_finger_fold_gap``)? A folded finger leaves its
+    neighbours where they were; a gap shrunk to one finger's is a side view (the fingers
+    stacked, frames 513-520 and 551-554 of the real video) or a neighbour's filter on this
+    finger's tip (the middle's on the ring's in 104-123, the pinch's shift by one in 314-325),
+    where the outline's low point is no folded finger's knuckle. True when a neighbour is lost."""
+    i = ORDER.index(name)
+    a, b = ORDER[i - 1], ORDER[i + 1]
+    if any(k not in pos for k in (a, b)):
+        return True
+    now = abs(_wrap(_ang(pos[a] - palm) - _ang(pos[b] - palm)))
+    h = tr.hand
+    open_ = abs(_wrap(_ang(h.tips[a] - h.palm_centre) - _ang(h.tips[b] - h.palm_centre)))
+    return now >= frac * open_
+
+
+def _wrap_arr(a: np.ndarray) -> np.ndarray:
+    return (a + 180.0) % 360.0 - 180.0
+
+
+def centre_of(tr, name: str) -> float:
+    """``name``'s open-hand angle around the palm centre turned with the hand, deg."""
+    return _ang(tr.hand.tips[name] - tr.hand.palm_centre) + (tr._turn_est or 0.0)
