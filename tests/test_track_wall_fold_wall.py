@@ -33,6 +33,7 @@ def _run(frames, over):
 
 def test_folded_index_is_reported_at_its_knuckle(first_frames):
     tr_off, off = _run(first_frames, {"wall_finger_fold": False})
+    assert TrackerConfig().wall_finger_fold  # on by default
     tr_on, on = _run(first_frames, {"wall_finger_fold": True})
     assert tr_on.bg.kind == "wall" and tr_on.bg.skin == "sat"
     r = tr_on.hand.radius

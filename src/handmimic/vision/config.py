@@ -586,8 +586,11 @@ class TrackerConfig:
     # beyond the paper ("refined", a colour wall segmented by saturation): a lost folded finger
     # (index..ring) reported at its knuckle, the farthest reach of the hand mask from the palm
     # centre across its sector (vision/wall_fold.py, measured numbers there); its filter stays
-    # lost, so the tracker's own path is unchanged
-    wall_finger_fold: bool = False
+    # lost, so the tracker's own path is unchanged. Real video from frame 0: all four 81.6 ->
+    # 88.2 %, all_four_no_flag_pairs 64.7 -> 68.3 %, order swaps 19 -> 19; 8 variants: better
+    # all four and pairs in each, swaps the same in each. wall_finger_fold_valley (off): also
+    # the gap's low point where no rounded end shows (90.7 / 70.2 / 19; variants' swaps 26.9 -> 27.4)
+    wall_finger_fold: bool = True
     wall_finger_fold_half: float = 0.75
     wall_finger_fold_side: float = 0.6
     wall_finger_fold_clear: float = 0.35

@@ -19,6 +19,35 @@ neighbours' flanks (each walked in from the sector's end while the reach falls),
 neighbour's flank). The point reported is ``wall_finger_fold_inset`` tip radii inside the
 outline along that ray.
 
+Guards: the knuckle keeps the thumb..little order with every finger reported this frame, and
+those keep it among themselves (``wall_finger_fold_between``: a side view's stacked fingers);
+the two neighbours' angle around the palm centre is at least ``wall_finger_fold_gap`` of the
+open hand's; no reported point within ``wall_finger_fold_apart`` tip radii. With
+``wall_finger_fold_valley`` (off) a sector without a rounded end whose whole reach is below
+``wall_finger_fold_hi`` gives its ray at the finger's open-hand angle (the folded finger's base:
+the ring folding across the palm in 153-176, whose outline shows only the gap's low point).
+
+Measured (the real video, ``benchmarks/bench_tracker.py --real`` and the 8 variants of session
+5: starts 0, 3, 7, 11, 15; noise 8 from 0 and 5; 640x360), all four / all_four_no_flag_pairs /
+order-swapped frames:
+
+=================  ======================  ================================
+version            frame 0                 8-variant mean
+=================  ======================  ================================
+off                81.6 / 64.7 / 19        74.4 / 60.4 / 26.9
+on (default)       88.2 / 68.3 / 19        78.6 / 62.2 / 26.9
+on + valley        90.7 / 70.2 / 19        82.4 / 64.8 / 27.4
+=================  ======================  ================================
+
+On, every variant's all four and pairs rise and its swap frames are the same frames; flex-wrong
++0-2 frames a variant (a knuckle point above 0.7 of the open reach from the wrist). The valley
+mode adds 1-2 swap frames in 4 variants (the pinch of 314-325, where the other fingers' labels
+are shifted by one, and 551-554) and pinch-apart frames (start 11: 34 -> 65), so it stays off.
+Before the order guard the rounded-end mode added swaps in a side view (518-520, start 3:
+18 -> 21). Frames still lost: the ring under the thumb's touch (410-430, extended: no knuckle),
+the side views (512-528, 559-577) and the closing fist (606-620, no gap between neighbours).
+The sector, reach and bump keys were set on this one video (no other real wall video here).
+
 Like :func:`handmimic.vision.thumb.wall_fold`, it only reports a point: the finger's filter stays
 lost and its generic search goes on, so the tracker's path (which filter holds which tip, when
 the hand is searched for again) is the same with the key on or off; on a dark background or a
