@@ -85,6 +85,38 @@ def _scan_edges(mask_f: np.ndarray, cs: np.ndarray, u: np.ndarray, half_w: float
     return [e[k] if ok[k] else None for k in range(len(cs))]
 
 
+def _scan_sides(mask_f: np.ndarray, cs: np.ndarray, u: np.ndarray, half_w: float) -> tuple[list, list]:
+    """:func:`_scan_edges` on both sides (+1, -1) at once: one ``cv2.remap`` and one pass of the
+    array code for the 2 K scans (speed, session 9; the same points: each scan's samples and
+    arithmetic are those of its own side's call)."""
+    n = np.array([-u[1], u[0]])
+    steps = np.arange(0.0, 2.2 * half_w, 0.5)
+    K = len(cs)
+    ns = np.stack([n, -n])  # (2, 2): side +1, side -1
+    pts = cs[None, :, None, :] + steps[None, None, :, None] * ns[:, None, None, :]  # (2, K, S, 2)
+    pts = pts.reshape(2 * K, len(steps), 2)
+    H, W = mask_f.shape
+    inside = ((pts[..., 0] >= 0) & (pts[..., 0] < W - 1) & (pts[..., 1] >= 0) & (pts[..., 1] < H - 1)).all(1)
+    vals = cv2.remap(mask_f, pts[..., 0].astype(np.float32), pts[..., 1].astype(np.float32), cv2.INTER_LINEAR)
+    start = int(0.4 * half_w / 0.5)
+    if start < 1 or start >= vals.shape[1]:
+        return [None] * K, [None] * K
+    below = vals[:, start:] < 0.5
+    j = start + np.argmax(below, axis=1)
+    ok = inside & (vals[:, start] >= 0.5) & below.any(1)
+    rows = np.arange(2 * K)
+    a, b = vals[rows, j - 1].astype(float), vals[rows, j].astype(float)
+    f = np.where(a != b, (a - 0.5) / np.where(a != b, a - b, 1.0), 0.0)
+    e = pts[rows, j - 1] + f[:, None] * (pts[rows, j] - pts[rows, j - 1])
+    out = [e[k] if ok[k] else None for k in range(2 * K)]
+    return out[:K], out[K:]
+
+
+def _cross3(a, b) -> np.ndarray:
+    """``np.cross`` of two 3-vectors (the same products and differences, without its axis handling)."""
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
+
+
 def _fit_line(P: np.ndarray):
     """Centre and unit direction of a 2-D line through points P (N, 2), one outlier pass."""
     c = P.mean(0)
@@ -131,15 +163,14 @@ def forearm_axis(images: dict, masks: dict, rig, pose: HandPose, params, min_edg
         cen = rig.undistort_points(q[:1], view)[0]
         rm = Ki @ np.array([cen[0], cen[1], 1.0])
         normals = []
-        for side in (+1, -1):
-            es = _scan_edges(m, q[:_N] - np.array([x0, y0], float), u, half_w, side)
+        for es in _scan_sides(m, q[:_N] - np.array([x0, y0], float), u, half_w):  # sides +1, -1
             pts = [e + np.array([x0, y0], float) for e in es if e is not None]
             if len(pts) < min_edge:
                 return None
             c, d = _fit_line(rig.undistort_points(np.array(pts), view))
             r1 = Ki @ np.array([*(c - 40.0 * d), 1.0])
             r2 = Ki @ np.array([*(c + 40.0 * d), 1.0])
-            nn = np.cross(r1, r2)
+            nn = _cross3(r1, r2)
             nn /= np.linalg.norm(nn)
             normals.append(nn if nn @ rm > 0 else -nn)  # the axis on the plane's positive side
         Rv, _ = rig.pose(view)
@@ -147,7 +178,7 @@ def forearm_axis(images: dict, masks: dict, rig, pose: HandPose, params, min_edg
         if not np.linalg.norm(b) > 1e-9:
             return None
         bis.append(b / np.linalg.norm(b))
-    a = np.cross(bis[0], bis[1])
+    a = _cross3(bis[0], bis[1])
     if not np.linalg.norm(a) > 1e-3:  # the two bisecting planes (nearly) parallel
         return None
     a /= np.linalg.norm(a)
@@ -157,7 +188,7 @@ def forearm_axis(images: dict, masks: dict, rig, pose: HandPose, params, min_edg
 def min_rotation(a, b) -> np.ndarray:
     """The smallest rotation (3, 3) taking unit vector ``a`` onto unit vector ``b``."""
     a, b = np.asarray(a, float), np.asarray(b, float)
-    v = np.cross(a, b)
+    v = _cross3(a, b)
     s = float(np.linalg.norm(v))
     if s < 1e-12:
         return np.eye(3)
