@@ -420,6 +420,12 @@ class TrackerConfig:
     # held point's epipolar line (thumb_refind_stereo_partner), not only by its own search; off by
     # default (it lost off-default TM s1; with it on, reach 5 mm keeps out a pick on the thumb's body)
     thumb_refind_stereo_partner: bool = False
+    # speed (session 9): thumb_refind's trigger (thumb_refind.trigger_caps, run by thumb_refind_stereo in
+    # both views every frame) first decided on a small crop around the held point, the whole window's
+    # half-rings computed only when the crop's own peak picking says it fires (thumb_refind._cannot_fire;
+    # False: only the crop's exact test, no local peak picking). The same trigger decisions in every call
+    # measured (docstring of _cannot_fire); the pipeline's records the same
+    thumb_refind_trigger_local: bool = True
     # thumb_follow_birth (session 7, None = off): a cap over the palm (a window of
     # thumb_follow_birth_r palm radii around the palm centre) far from every track starts a
     # new track costing this much (thumb.follow, thumb._births; its tests in its docstring),

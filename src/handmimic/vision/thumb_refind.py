@@ -75,8 +75,8 @@ import math
 import cv2
 import numpy as np
 
-from handmimic.vision import thumb
-from handmimic.vision.segment import hand_mask
+from handmimic.vision import fastmatch, thumb
+from handmimic.vision.segment import feature_crop, hand_mask
 
 __all__ = ["apply"]
 
@@ -139,11 +139,138 @@ def window(tr, image, p: np.ndarray) -> tuple[int, int, int, int] | None:
     return None if win[2] - win[0] < 4 or win[3] - win[1] < 4 else win
 
 
+_PRECHECK = [True]  # trigger_caps runs _cannot_fire first (tests switch it off to compare)
+# the crop's side: cv2.matchTemplate (a 37 px half-ring) took 0.07 ms on 128 x 128 px, 0.11 on 130 x 128,
+# 0.20-0.29 on 132-236 px squares (OpenCV 4, one thread); the trigger's window is ~19 tip radii (236 px)
+_CHEAP = 128
+_EPS = 1e-4  # the precheck's margin on the half-ring scores (crop sizes move cv2's DFT sums by ~1e-6)
+
+
+def _cannot_fire(tr, image, win, p: np.ndarray, side: np.ndarray, local_nms: bool = False) -> bool:
+    """True when :func:`trigger_caps` returns None, decided on a small crop around the held point
+    ``p`` (speed, session 9). The trigger needs a cap (a half-ring peak, score >= 0.3) within a tip
+    radius of ``p`` whose direction faces less than ``thumb_refind_own_face`` across. Every cap
+    :func:`thumb.cap_tips` lists sits at a pixel of its response map (plus a sub-pixel offset <= 0.5 px
+    a coordinate), with the direction of that pixel's best half-ring, and the response at a pixel
+    depends only on the filled window's pixels a blur, a black-hat and a half-ring away (the fill
+    level is the WHOLE window's 90th percentile, taken as cap_tips takes it). The crop: (2 r + 2 +
+    ring) px plus the filters' margins (and with ``local_nms`` 3 suppression radii more) instead of
+    the whole window (8 radii each way); the correlations are most of the trigger's cost.
+
+    Exact test: no response pixel within a tip radius + 1 px of ``p`` scores >= 0.3 - ``_EPS`` with a
+    half-ring (within ``_EPS`` of its best) facing back: no listed cap can trigger, whatever the rest
+    of the window holds (its peaks only suppress, never add).
+
+    ``local_nms`` (``thumb_refind_trigger_local``): else cap_tips' own peak picking (greedy, a tip
+    radius apart) run on the crop's response map, and its nearest peak within a tip radius of ``p``
+    taken as the trigger's. Not exact in principle (a chain of suppressions from outside the crop, or
+    the 20-peak limit, could change the held point's peak), the same in every test measured (see the
+    key); left out where its crop would be over 0.6 of the window (a small hand). False (unknown:
+    run the full test) when the crop would be about the window's size or the window is too small.
+    Measured (the default pipeline's 9904 trigger tests on the renders of CH TIMR TIM TIR TI TM TR T x
+    seeds 0-19): no "cannot fire" where the full window fired; 5119 of the 6951 quiet tests ruled
+    out (seeds 9, 10 and 19, small hands, by the exact test alone)."""
+    cfg, hand, ext = tr.cfg, tr.hand, tr.extractor
+    half, bank = ext.rim_bank()
+    x0, y0, x1, y1 = win
+    if y1 - y0 < 2 * half + 2 or x1 - x0 < 2 * half + 2:
+        return False
+    r = ext.radius
+    sigma = max(0.8, 0.1 * r)
+    ks = max(3, int(round(0.6 * r)) | 1)
+    sup = max(1, int(round(r)))
+    reach = _NEAR_R * hand.radius + 1.0
+    base = int(math.ceil(4.0 * sigma)) + 2 + 2 * (ks // 2) + 2  # the blur's and the black-hat's reach, px
+    core = int(math.ceil(2 * reach)) + 2 * half + 2  # the crop without margins
+    # the local peak picking's margin: 3 suppression radii, as much as keeps the crop within _CHEAP px
+    extra = max(0, min(3 * sup, (_CHEAP - core) // 2 - base)) if local_nms else 0
+    if extra < sup:
+        local_nms, extra = False, 0  # (a large hand: no room for the peak picking, the exact test alone)
+    for extra in ((extra, 0) if extra else (0,)):
+        local_nms = extra > 0
+        margin = base + extra
+        sx0 = max(x0, int(math.floor(p[0] - reach)) - half - margin)
+        sy0 = max(y0, int(math.floor(p[1] - reach)) - half - margin)
+        sx1 = min(x1, int(math.ceil(p[0] + reach)) + half + margin + 1)
+        sy1 = min(y1, int(math.ceil(p[1] + reach)) + half + margin + 1)
+        if (sx1 - sx0) * (sy1 - sy0) <= 0.6 * (x1 - x0) * (y1 - y0):
+            break  # (else a window clipped by the image's border: the exact test's smaller crop)
+    else:
+        return False  # not much smaller than the window: the full test
+    if sy1 - sy0 < 2 * half + 2 or sx1 - sx0 < 2 * half + 2:
+        return False
+    crop = feature_crop(image, tr.bg, win)
+    m = hand_mask(image, tr.bg, win, hand.polarity) > 0
+    sub = crop[sy0 - y0:sy1 - y0, sx0 - x0:sx1 - x0]
+    img = sub.astype(np.float32)
+    if ext.polarity < 0:
+        img = 255.0 - img
+    if m.any():  # the fill level of the whole window, as Extractor.rim_tips takes it
+        if fastmatch.enabled():
+            level = fastmatch.percentile_f32(crop if ext.polarity >= 0 else 255 - crop, m, 90)
+        else:
+            level = np.float32(np.percentile((crop.astype(np.float32) if ext.polarity >= 0 else
+                                              255.0 - crop.astype(np.float32))[m], 90))
+        img = np.where(m[sy0 - y0:sy1 - y0, sx0 - x0:sx1 - x0], img, level)
+    img = cv2.GaussianBlur(img, (0, 0), sigma)
+    bh = cv2.morphologyEx(img, cv2.MORPH_BLACKHAT, cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (ks, ks)))
+    clip = cfg.thumb_follow_clip * hand.contrast
+    if clip > 0:
+        bh = np.minimum(bh, np.float32(clip))
+    resps = fastmatch.match_stack(bh, ext._images(bank))
+    best = resps.max(axis=0)
+    ox, oy = sx0 + half, sy0 + half  # response pixel (0, 0)'s cap centre, image px
+    # the exact test: the response pixels whose caps could lie within a tip radius of p
+    ys, xs = np.mgrid[0:resps.shape[1], 0:resps.shape[2]]
+    near = (xs + ox - p[0]) ** 2 + (ys + oy - p[1]) ** 2 <= reach ** 2
+    near &= best >= 0.3 - _EPS
+    if not near.any():
+        return True  # no cap at the held point
+    back = np.array([float(d @ side) < cfg.thumb_refind_own_face for d, _t in bank])
+    if not back.any():
+        return True
+    contender = resps[:, near] >= (best[near] - _EPS)[None, :]
+    if not bool((contender & back[:, None]).any()):
+        return True
+    if not local_nms:
+        return False
+    # cap_tips' greedy peaks on the crop (Extractor.rim_tips' loop, without its 20-peak limit)
+    from handmimic.vision.extract import _subpixel
+
+    work = best.copy()
+    own = []  # (distance px, score, faces back) of the peaks within a tip radius of p
+    lim = _NEAR_R * hand.radius
+    while True:
+        _, mx, _, (x, y) = cv2.minMaxLoc(work)
+        if mx < 0.3:
+            break
+        work[max(0, y - sup):y + sup + 1, max(0, x - sup):x + sup + 1] = -1.0
+        u, v = float(x + ox), float(y + oy)
+        if 0 < x < best.shape[1] - 1 and 0 < y < best.shape[0] - 1:
+            dx, dy = _subpixel(best, y, x)
+            u, v = u + dx, v + dy
+        dd = math.hypot(u - p[0], v - p[1])
+        if dd <= lim:
+            d = bank[int(resps[:, y, x].argmax())][0]
+            own.append((dd, float(mx), float(d @ side) < cfg.thumb_refind_own_face))
+    if not own:
+        return True
+    a = min(own)
+    if a[2]:
+        return False  # the nearest peak faces back: it fires
+    # cap_tips lists the best 20 peaks only: the nearest peak A (facing across) may be left out, and
+    # then a farther peak facing back decides, unless every such peak scores below A (left out too)
+    return not any(b and s >= a[1] - _EPS for _d, s, b in own)
+
+
 def trigger_caps(tr, image, win, p: np.ndarray, side: np.ndarray) -> list | None:
     """The trigger: the caps in ``win`` (:func:`thumb.cap_tips`, best 20, score >= 0.3) when the one
     nearest the held point ``p`` (within a tip radius) faces back or up (less than
-    ``thumb_refind_own_face`` across the palm along ``side``); None when there is no such cap."""
+    ``thumb_refind_own_face`` across the palm along ``side``); None when there is no such cap.
+    :func:`_cannot_fire` first rules out, on a small crop, the held points that cannot trigger."""
     r = tr.hand.radius
+    if _PRECHECK[0] and _cannot_fire(tr, image, win, p, side, tr.cfg.thumb_refind_trigger_local):
+        return None
     caps = thumb.cap_tips(tr, image, win, k=20, min_score=0.3)
     own = [c for c in caps if math.hypot(*(c.uv - p)) <= _NEAR_R * r]
     if not own or float(min(own, key=lambda c: math.hypot(*(c.uv - p))).direction @ side) >= tr.cfg.thumb_refind_own_face:

@@ -1,0 +1,77 @@
+"""thumb_refind's trigger decided first on a small crop (speed, session 9:
+:func:`handmimic.vision.thumb_refind._cannot_fire`, ``TrackerConfig.thumb_refind_trigger_local``).
+Ground truth: the full-window trigger (:func:`thumb_refind.trigger_caps` with the precheck off) on
+every call the pipeline makes in rendered TM seed 12 (the thumb over the palm under the folding
+middle: the trigger fires in some frames and not in others); the pipeline's records with and
+without the precheck."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from handmimic.vision import thumb_refind
+from handmimic.vision.config import TrackerConfig
+
+
+@pytest.fixture(scope="module")
+def tm12(tmp_path_factory):
+    from handmimic.synth.sequence import generate_sequence
+    return generate_sequence("TM", 12, tmp_path_factory.mktemp("speed_s9") / "TM_s12", progress=False)
+
+
+def _run(path, tracker=None):
+    from handmimic.eval.movements import run_sequence_dir
+    recs, _ = run_sequence_dir(path, {"tracker": tracker or {}})
+    return recs
+
+
+def test_trigger_local_key():
+    assert TrackerConfig().thumb_refind_trigger_local
+    assert not TrackerConfig.from_dict({"thumb_refind_trigger_local": False}).thumb_refind_trigger_local
+
+
+def test_precheck_never_rules_out_a_trigger(tm12, monkeypatch):
+    """Each call: the crop's verdict (exact test alone, and with the local peak picking) against the
+    full window's; a "cannot fire" is always a full-window None, and the precheck rules out most of
+    the calls that do not fire."""
+    orig = thumb_refind.trigger_caps
+    seen = []
+
+    def spy(tr, image, win, p, side):
+        monkeypatch.setattr(thumb_refind, "_PRECHECK", [False])
+        full = orig(tr, image, win, p, side)
+        monkeypatch.setattr(thumb_refind, "_PRECHECK", [True])
+        seen.append((full is not None, thumb_refind._cannot_fire(tr, image, win, p, side, False),
+                     thumb_refind._cannot_fire(tr, image, win, p, side, True)))
+        return full
+
+    monkeypatch.setattr(thumb_refind, "trigger_caps", spy)
+    _run(tm12)
+    assert len(seen) > 20
+    fired = [s for s in seen if s[0]]
+    quiet = [s for s in seen if not s[0]]
+    assert fired and quiet  # the sequence holds both
+    assert not any(exact or local for _, exact, local in fired)
+    # every call the exact test rules out, the local test rules out too; and it finds most quiet calls
+    assert all(local for _, exact, local in seen if exact)
+    assert sum(local for _, _, local in quiet) >= 0.5 * len(quiet)  # (28 of 47 measured)
+
+
+def test_pipeline_records_the_same(tm12, monkeypatch):
+    """The pipeline with the precheck (the default) against the full-window trigger on every call."""
+    new = _run(tm12)
+    monkeypatch.setattr(thumb_refind, "_PRECHECK", [False])
+    old = _run(tm12)
+    assert len(new) == len(old)
+    for a, b in zip(new, old):
+        assert a["state"] == b["state"]
+        for p, pa in a["points"].items():
+            pb = b["points"][p]
+            for v in ("left", "right", "xyz"):
+                assert (pa[v] is None) == (pb[v] is None)
+                if pa[v] is not None:
+                    np.testing.assert_allclose(pa[v], pb[v], atol=1e-3)
+        if a["human"] is not None:
+            for k, x in a["human"].items():
+                assert abs(x - b["human"][k]) < 1e-3
