@@ -75,3 +75,39 @@ def test_pipeline_records_the_same(tm12, monkeypatch):
         if a["human"] is not None:
             for k, x in a["human"].items():
                 assert abs(x - b["human"][k]) < 1e-3
+
+
+def test_no_candidates_never_drops_a_candidate(tm12, monkeypatch):
+    """Each call the stereo re-find makes: when no_candidates says so, thumb_refind.candidates on the
+    window's full cap list is empty; it says so in some calls (the thumb still, nothing arriving)."""
+    from handmimic.vision import thumb
+    from handmimic.vision.thumb_refind import _side
+    orig = thumb_refind.no_candidates
+    seen = []
+
+    def spy(tr, image, win, p, others, hist):
+        out = orig(tr, image, win, p, others, hist)
+        _, side = _side(tr)
+        caps = thumb.cap_tips(tr, image, win, k=20, min_score=0.3)
+        seen.append((out, len(list(thumb_refind.candidates(tr, image, win, caps, p, side, others, hist)))))
+        return out
+
+    monkeypatch.setattr(thumb_refind, "no_candidates", spy)
+    _run(tm12)
+    assert any(n for _, n in seen)  # candidates exist in some calls
+    assert any(skip for skip, _ in seen)
+    assert not any(skip and n for skip, n in seen)
+
+
+def test_no_candidates_far_from_the_held_point():
+    """A synthetic case: no pixel of the window lies in the candidates' distance band (every pixel
+    within a tip radius of the held point, or of another finger's point): nothing can be a candidate."""
+    from types import SimpleNamespace
+    hand = SimpleNamespace(radius=10.0, polarity=1, contrast=100.0)
+    tr = SimpleNamespace(cfg=TrackerConfig(), hand=hand, bg=None)
+    img = np.zeros((100, 100), np.uint8)
+    p = np.array([50.0, 50.0])
+    # a 9 x 9 px window around p: every pixel within 1 tip radius - 1 px of p
+    assert thumb_refind.no_candidates(tr, img, (46, 46, 55, 55), p, [], [img])
+    # the window far out, every pixel within 1.5 radii - 1 px of another finger's point
+    assert thumb_refind.no_candidates(tr, img, (76, 76, 84, 84), p, [np.array([80.0, 80.0])], [img])

@@ -78,7 +78,7 @@ import numpy as np
 from handmimic.vision import fastmatch, thumb
 from handmimic.vision.segment import feature_crop, hand_mask
 
-__all__ = ["apply"]
+__all__ = ["apply", "candidates", "no_candidates", "trigger_caps", "window"]
 
 _NEAR_R = 1.0  # the held point's own cap: the nearest within this many tip radii
 _OTHER_R = 1.5  # no candidate within this many tip radii of another finger's point
@@ -310,6 +310,51 @@ def candidates(tr, image, win, caps: list, p: np.ndarray, side: np.ndarray, othe
         if arrive < cfg.thumb_refind_arrive * hand.contrast:
             continue  # the same there frames ago: a crease or edge of the palm, not the thumb come
         yield c, d, c.score - cfg.thumb_refind_dist_w * d / r
+
+
+def no_candidates(tr, image, win, p: np.ndarray, others: list, hist: list) -> bool:
+    """True when :func:`candidates` surely yields nothing in ``win`` whatever caps the window holds
+    (speed, session 9; used by :mod:`handmimic.vision.thumb_refind_stereo` before its trigger test).
+    Every candidate lies between one and ``thumb_refind_window_r`` tip radii from ``p``,
+    ``_OTHER_R`` tip radii from each point of ``others``, on the eroded hand mask (at its truncated
+    pixel) and where its 2-radius grey patch changed by ``thumb_refind_arrive`` of the contrast since
+    ``hist[0]`` (at its rounded pixel); a cap sits within 0.5 px a coordinate of a pixel centre. So
+    when no pixel passes the four tests (each with a pixel's slack: the mask and the change map
+    dilated by one pixel, 1 px on the distances; the change threshold less 0.01 grey levels), no cap
+    can. The half-ring scores (the cost) are not needed for that. Measured on TIMR s0: 8 of the 24
+    triggered tests had no cap that could pass (the fist held still: nothing newly arrived)."""
+    cfg, hand = tr.cfg, tr.hand
+    r = hand.radius
+    x0, y0, x1, y1 = win
+    H, W = image.shape[:2]
+    ys, xs = np.mgrid[y0:y1, x0:x1]
+    d2 = (xs - p[0]) ** 2 + (ys - p[1]) ** 2
+    ok = (d2 > (_NEAR_R * r - 1.0) ** 2) & (d2 <= (cfg.thumb_refind_window_r * r + 1.0) ** 2)
+    for q in others:
+        ok &= (xs - q[0]) ** 2 + (ys - q[1]) ** 2 >= max(0.0, _OTHER_R * r - 1.0) ** 2
+    if not ok.any():
+        return True
+    k3 = np.ones((3, 3), np.uint8)
+    m = hand_mask(image, tr.bg, win, hand.polarity) > 0
+    ks = int(2 * cfg.thumb_refind_inner_r * r) | 1
+    inner = cv2.erode(m.astype(np.uint8), np.ones((ks, ks), np.uint8))
+    ok &= cv2.dilate(inner, k3) > 0
+    if not ok.any():
+        return True
+    if not hist:
+        return True  # (no earlier image: nothing arrived)
+    h = int(round(2 * r))
+    ex0, ey0, ex1, ey1 = max(0, x0 - h - 2), max(0, y0 - h - 2), min(W, x1 + h + 2), min(H, y1 + h + 2)
+
+    def grey(a):
+        g = a[ey0:ey1, ex0:ex1]
+        return g if g.ndim == 2 else cv2.cvtColor(g, cv2.COLOR_BGR2GRAY)
+
+    diff = cv2.absdiff(grey(image), grey(hist[0])).astype(np.float32)
+    mean = cv2.boxFilter(diff, -1, (2 * h + 1, 2 * h + 1), normalize=True, borderType=cv2.BORDER_CONSTANT)
+    arr = (mean >= cfg.thumb_refind_arrive * hand.contrast - 0.01).astype(np.uint8)
+    arr = cv2.dilate(arr, k3)[y0 - ey0:y1 - ey0, x0 - ex0:x1 - ex0] > 0
+    return not bool((ok & arr).any())
 
 
 def apply(tr, image, pos: dict, palm: np.ndarray) -> bool:

@@ -67,7 +67,11 @@ Cost (session 8, thread CPU per frame, TIMR seed 0, the pipeline with this key o
 two alternated passes): 23.5 / 23.1 -> 31.8 / 35.1 ms. :func:`_view` runs :func:`thumb.cap_tips`
 over the whole search window in both views every frame, only to test the trigger (about 4.4 ms
 a view). The trigger's window cannot simply shrink: ``rim_tips`` fills the background with the
-window's 90th-percentile level, so the scores depend on the window.
+window's 90th-percentile level, so the scores depend on the window. Session 9 (speed, the same
+outputs): :func:`thumb_refind.no_candidates` skips the trigger in a view where no pixel could hold
+a candidate (without partners an untriggered view and a triggered one with no candidates give
+:func:`apply` the same outcome), and :func:`thumb_refind._cannot_fire` decides most quiet
+triggers on a 128 px crop with the whole window's fill level (numbers in their docstrings).
 
 Oracle split that sized it (the 20-seed baseline's 21 thumb failures in TI/TM/TIR/TIM, the
 pipeline on the tracker's 2-D with the thumb's 2-D point replaced by the renderer's truth in the
@@ -115,12 +119,16 @@ def _view(tr, image, res, hist: list) -> tuple[bool, np.ndarray | None, list]:
     win = thumb_refind.window(tr, image, p)
     if win is None:
         return False, p, []
-    caps = thumb_refind.trigger_caps(tr, image, win, p, side)
-    if caps is None:
-        return False, p, []  # no cap at the held point, or one facing across already: no trigger
     others = [pts[k] for k in ("index", "middle", "ring") if pts.get(k) is not None]
     if res.extra.get("little") is not None and not tr.finger_lost.get("little"):
         others.append(res.extra["little"])
+    if not cfg.thumb_refind_stereo_partner and thumb_refind.no_candidates(tr, image, win, p, others, hist):
+        # (speed, session 9) no cap here could be a candidate: without partners a triggered view with
+        # no candidates and an untriggered one give apply the same outcome, so the trigger is not run
+        return False, p, []
+    caps = thumb_refind.trigger_caps(tr, image, win, p, side)
+    if caps is None:
+        return False, p, []  # no cap at the held point, or one facing across already: no trigger
     out = [(np.asarray(c.uv, float).copy(), v)
            for c, _d, v in thumb_refind.candidates(tr, image, win, caps, p, side, others, hist)]
     return True, p, out
