@@ -319,27 +319,35 @@ def no_candidates(tr, image, win, p: np.ndarray, others: list, hist: list) -> bo
     ``_OTHER_R`` tip radii from each point of ``others``, on the eroded hand mask (at its truncated
     pixel) and where its 2-radius grey patch changed by ``thumb_refind_arrive`` of the contrast since
     ``hist[0]`` (at its rounded pixel); a cap sits within 0.5 px a coordinate of a pixel centre. So
-    when no pixel passes the four tests (each with a pixel's slack: the mask and the change map
-    dilated by one pixel, 1 px on the distances; the change threshold less 0.01 grey levels), no cap
-    can. The half-ring scores (the cost) are not needed for that. Measured on TIMR s0: 8 of the 24
+    when no pixel passes the four tests (each with slack: the mask and the change map dilated by
+    one pixel, 2 px on the distances (drawn discs), the change threshold less 0.51 grey levels (a
+    rounded box mean)), no cap can. The half-ring scores (the cost) are not needed for that. Measured on TIMR s0: 8 of the 24
     triggered tests had no cap that could pass (the fist held still: nothing newly arrived)."""
     cfg, hand = tr.cfg, tr.hand
     r = hand.radius
     x0, y0, x1, y1 = win
     H, W = image.shape[:2]
-    ys, xs = np.mgrid[y0:y1, x0:x1]
-    d2 = (xs - p[0]) ** 2 + (ys - p[1]) ** 2
-    ok = (d2 > (_NEAR_R * r - 1.0) ** 2) & (d2 <= (cfg.thumb_refind_window_r * r + 1.0) ** 2)
+    # the pixels a candidate may sit on, drawn (filled circles, 1/16 px centres; each radius 1 px more
+    # slack than the tests': cv2.circle's rim pixels lie within a pixel of the true circle)
+    ok = np.zeros((y1 - y0, x1 - x0), np.uint8)
+
+    def disc(c, rad, val):
+        if rad > 0:
+            cv2.circle(ok, (int(round((c[0] - x0) * 16)), int(round((c[1] - y0) * 16))), int(round(rad * 16)),
+                       val, -1, cv2.LINE_8, 4)
+
+    disc(p, cfg.thumb_refind_window_r * r + 2.0, 1)
+    disc(p, _NEAR_R * r - 2.0, 0)
     for q in others:
-        ok &= (xs - q[0]) ** 2 + (ys - q[1]) ** 2 >= max(0.0, _OTHER_R * r - 1.0) ** 2
-    if not ok.any():
+        disc(q, _OTHER_R * r - 2.0, 0)
+    if not cv2.countNonZero(ok):
         return True
     k3 = np.ones((3, 3), np.uint8)
-    m = hand_mask(image, tr.bg, win, hand.polarity) > 0
+    m = hand_mask(image, tr.bg, win, hand.polarity)
     ks = int(2 * cfg.thumb_refind_inner_r * r) | 1
-    inner = cv2.erode(m.astype(np.uint8), np.ones((ks, ks), np.uint8))
-    ok &= cv2.dilate(inner, k3) > 0
-    if not ok.any():
+    inner = cv2.erode((m > 0).astype(np.uint8), np.ones((ks, ks), np.uint8))
+    ok &= cv2.dilate(inner, k3)
+    if not cv2.countNonZero(ok):
         return True
     if not hist:
         return True  # (no earlier image: nothing arrived)
@@ -350,11 +358,11 @@ def no_candidates(tr, image, win, p: np.ndarray, others: list, hist: list) -> bo
         g = a[ey0:ey1, ex0:ex1]
         return g if g.ndim == 2 else cv2.cvtColor(g, cv2.COLOR_BGR2GRAY)
 
-    diff = cv2.absdiff(grey(image), grey(hist[0])).astype(np.float32)
-    mean = cv2.boxFilter(diff, -1, (2 * h + 1, 2 * h + 1), normalize=True, borderType=cv2.BORDER_CONSTANT)
-    arr = (mean >= cfg.thumb_refind_arrive * hand.contrast - 0.01).astype(np.uint8)
-    arr = cv2.dilate(arr, k3)[y0 - ey0:y1 - ey0, x0 - ex0:x1 - ex0] > 0
-    return not bool((ok & arr).any())
+    # the patch means of |now - then| (uint8 box mean, rounded: 0.5 grey levels more slack)
+    mean = cv2.blur(cv2.absdiff(grey(image), grey(hist[0])), (2 * h + 1, 2 * h + 1), borderType=cv2.BORDER_CONSTANT)
+    arr = (mean >= cfg.thumb_refind_arrive * hand.contrast - 0.51).astype(np.uint8)
+    arr = cv2.dilate(arr, k3)[y0 - ey0:y1 - ey0, x0 - ex0:x1 - ex0]
+    return not cv2.countNonZero(ok & arr)
 
 
 def apply(tr, image, pos: dict, palm: np.ndarray) -> bool:
