@@ -44,6 +44,7 @@ def _run(path, tracker: dict):
 
 def test_thumb_unreach_config_validated():
     cfg = TrackerConfig()
+    assert cfg.thumb_unreach and cfg.thumb_unreach_lost  # on by default (session 9)
     assert cfg.thumb_unreach_mm == 12.0 and cfg.thumb_unreach_reach_mm == 5.0
     for bad in ({"thumb_unreach_mm": 0.0}, {"thumb_unreach_reach_mm": -1.0}, {"thumb_unreach_window_r": 0.0}):
         with pytest.raises(HandmimicError):
@@ -90,7 +91,7 @@ def tim10(tmp_path_factory):
 def test_a_lost_view_refound_with_thumb_unreach_lost(tim10):
     """TIM seed 10: the right tracker loses its thumb at frame 37 (the left view's lists the true cap
     from frame 41); only with thumb_unreach_lost does the pair come back."""
-    held, _ = _run(tim10, {"thumb_unreach": True})
+    held, _ = _run(tim10, {"thumb_unreach": True, "thumb_unreach_lost": False})
     lost, pipe = _run(tim10, {"thumb_unreach": True, "thumb_unreach_lost": True})
     assert held[2] > 30.0
     assert lost[0] < 5.0 and lost[1] < 5.0 and lost[2] < 15.0

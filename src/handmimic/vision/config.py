@@ -426,20 +426,23 @@ class TrackerConfig:
     # on each other's epipolar line, reached within thumb_unreach_reach_mm and thumb_refind_stereo_lift_mm
     # above the palm, seen two frames running, becomes both views' points; thumb_unreach_lost: a view
     # whose thumb is lost takes part (its caps alone; a re-found pair restarts its filter).
-    # Off by default: measured (evaluate_sequence on the benchmark's renders, the same tree with the
+    # On by default (session 9, the lead; both keys): measured (evaluate_sequence on the benchmark's renders, the same tree with the
     # keys off = the 20-seed table) with thumb_unreach and thumb_unreach_lost on: seeds 0-19 of T TI TM
     # TR TIR TIM TMR TIMR CH IMR won TI s16, TM s11, TIM s3 s9 s10 s19 (TIM 40 -> 60 %, TI 80 -> 85,
     # TM 75 -> 80), lost none; held-out 20-25 (no T/TR renders) won TI s22, TIM s20, lost none;
     # off-default (--noise 8 --vary-look --distortion --principal-offset) TI TM TIR TIM x 0-2 won TIM
     # s2, lost TM s1 (the case thumb_refind_stereo_partner lost: the right view re-found, the left
     # cap +4.8/+4.3 px off, the IK's two-ray solve takes the left ray, 38.1 mm). Without
-    # thumb_unreach_lost the same but TIM s10 (its right view's thumb lost from frame 37)
-    thumb_unreach: bool = False
+    # thumb_unreach_lost the same but TIM s10 (its right view's thumb lost from frame 37). On the merged
+    # session-9 tree (fold_column, still_coast_grey on), TI TM TIM TIR x 0-19: 53 -> 59 of 80, the same
+    # six won, none lost. On although off-default TM s1 is lost: that pass was lucky (its right view
+    # stays 14.7 px off without the keys), held-out only wins, and the off-default count is even
+    thumb_unreach: bool = True
     thumb_unreach_mm: float = 12.0
     thumb_unreach_reach_mm: float = 5.0
     thumb_unreach_window_r: float = 1.6
     thumb_unreach_inner_r: float = 0.0
-    thumb_unreach_lost: bool = False
+    thumb_unreach_lost: bool = True
     # beyond the paper ("refined", dark background; session 8): thumb_refind's search run in both
     # views at once by the Pipeline (handmimic.vision.thumb_refind_stereo): a re-find is a pair, a
     # triggered view's candidate with the other view's candidate or held point, on each other's
