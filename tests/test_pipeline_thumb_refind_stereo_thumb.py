@@ -57,7 +57,7 @@ def test_thumb_refind_stereo_config_validated():
 
 
 def test_both_views_refound_off_the_folded_middle(tm12):
-    off = _last_thumb(tm12, {"thumb_refind_stereo": False})
+    off = _last_thumb(tm12, {"thumb_refind_stereo": False, "thumb_unreach": False})  # (thumb_unreach re-finds it too)
     on = _last_thumb(tm12, {})  # the default: on, without partners
     partners = _last_thumb(tm12, {"thumb_refind_stereo_partner": True, "thumb_refind_stereo_reach_mm": 5.0})
     assert off[0] > 15.0 and off[1] > 15.0 and off[2] > 20.0  # both views on the folded middle

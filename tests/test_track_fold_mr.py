@@ -109,8 +109,12 @@ def test_order_home_keeps_the_index_beside_a_folded_thumb(tmp_path_factory):
     _, res, t = _run(path, "left", TrackerConfig.from_dict({"order_home_r": 1.5}))
     assert res.state == "tracking"
     assert _err(res, t, "index", "left") < 4.0
-    _, res0, _ = _run(path, "left")  # (the default: off)
+    # order_home_r off (the default) and the still-image coast rule off: the view is lost on the
+    # closed hand's last frames (the tips coast; with still_coast_grey, the default, it is kept)
+    _, res0, _ = _run(path, "left", TrackerConfig.from_dict({"still_coast_grey": 0.0}))
     assert res0.state == "lost"
+    _, res1, _ = _run(path, "left")
+    assert res1.state == "tracking"
 
 
 def test_order_home_clear_keeps_the_ring_from_the_lost_middle(tmp_path_factory):
