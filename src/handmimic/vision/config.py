@@ -426,7 +426,7 @@ class TrackerConfig:
     # on each other's epipolar line, reached within thumb_unreach_reach_mm and thumb_refind_stereo_lift_mm
     # above the palm, seen two frames running, becomes both views' points; thumb_unreach_lost: a view
     # whose thumb is lost takes part (its caps alone; a re-found pair restarts its filter).
-    # On by default (session 9, the lead; both keys): measured (evaluate_sequence on the benchmark's renders, the same tree with the
+    # Off by default: measured (evaluate_sequence on the benchmark's renders, the same tree with the
     # keys off = the 20-seed table) with thumb_unreach and thumb_unreach_lost on: seeds 0-19 of T TI TM
     # TR TIR TIM TMR TIMR CH IMR won TI s16, TM s11, TIM s3 s9 s10 s19 (TIM 40 -> 60 %, TI 80 -> 85,
     # TM 75 -> 80), lost none; held-out 20-25 (no T/TR renders) won TI s22, TIM s20, lost none;
@@ -435,14 +435,16 @@ class TrackerConfig:
     # cap +4.8/+4.3 px off, the IK's two-ray solve takes the left ray, 38.1 mm). Without
     # thumb_unreach_lost the same but TIM s10 (its right view's thumb lost from frame 37). On the merged
     # session-9 tree (fold_column, still_coast_grey on), TI TM TIM TIR x 0-19: 53 -> 59 of 80, the same
-    # six won, none lost. On although off-default TM s1 is lost: that pass was lucky (its right view
-    # stays 14.7 px off without the keys), held-out only wins, and the off-default count is even
-    thumb_unreach: bool = True
+    # six won, none lost. With both on by default, `bench movements --seed 20 --sequences 6` lost TR s21,
+    # s23, s24 (won TI s22, TR s22, TIM s20): the thumb opposing the ring is 40 px off in both views
+    # anyway (a lucky 14.5 mm pass), and the re-find picks another wrong cap pair that the chain reaches
+    # (TR s21: 43 px, 30.6 mm). Held-out net -1, off-default net 0: off
+    thumb_unreach: bool = False
     thumb_unreach_mm: float = 12.0
     thumb_unreach_reach_mm: float = 5.0
     thumb_unreach_window_r: float = 1.6
     thumb_unreach_inner_r: float = 0.0
-    thumb_unreach_lost: bool = True
+    thumb_unreach_lost: bool = False
     # beyond the paper ("refined", dark background; session 8): thumb_refind's search run in both
     # views at once by the Pipeline (handmimic.vision.thumb_refind_stereo): a re-find is a pair, a
     # triggered view's candidate with the other view's candidate or held point, on each other's
