@@ -112,9 +112,12 @@ def _set(tr, res, name: str, uv) -> None:
 
 
 
-def _partner(tr, image, name: str, rig, uv, src: str, dst: str, z_ref: float, tol: float):
+def _partner(tr, image, name: str, rig, uv, src: str, dst: str, z_ref: float, tol: float,
+             half_r: float = 2.5, keep=None):
     """A folded-tip candidate in view ``dst`` (tracker ``tr``, its image) for the point ``uv`` of view
-    ``src``: on its epipolar line within ``tol`` px, at a depth within the hand's band; None if none."""
+    ``src``: on its epipolar line within ``tol`` px, at a depth within the hand's band; None if none.
+    ``half_r``: the search window's half size, tip radii; ``keep``: an extra test of a candidate's
+    ``uv`` (None: none; fold_line.py keeps the ends nearest the finger's own fold line)."""
     from handmimic.vision.segment import feature_crop, hand_mask
     from handmimic.vision.tracker import _rot
 
@@ -128,7 +131,7 @@ def _partner(tr, image, name: str, rig, uv, src: str, dst: str, z_ref: float, to
         X = R.T @ (ray * (z_ref - _AT_MM) - T)
     c0 = rig.project(X[None], dst)[0]
     h, w = image.shape[:2]
-    half = 2.5 * r
+    half = half_r * r
     win = (int(max(0, c0[0] - half)), int(max(0, c0[1] - half)),
            int(min(w, c0[0] + half + 1)), int(min(h, c0[1] + half + 1)))
     if win[2] - win[0] < 4 or win[3] - win[1] < 4:
@@ -150,6 +153,8 @@ def _partner(tr, image, name: str, rig, uv, src: str, dst: str, z_ref: float, to
             continue
         pl, pr = (uv, c.uv) if src == "left" else (c.uv, uv)
         if not _in_band(rig, pl, pr, z_ref):
+            continue
+        if keep is not None and not keep(c.uv):
             continue
         if be is None or e < be:
             best, be = np.asarray(c.uv, float).copy(), e

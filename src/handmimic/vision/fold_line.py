@@ -108,47 +108,8 @@ def _own(d: dict, name: str) -> bool:
 
 def _partner(tr, image, name: str, rig, uv, src: str, dst: str, z_ref: float, tol: float, lines2d: dict):
     """:func:`fold_cross._partner`'s search, keeping only ends nearest ``name``'s fold line in ``dst``."""
-    from handmimic.vision.segment import feature_crop, hand_mask
-    from handmimic.vision.tracker import _rot
-
-    r = tr.hand.radius
-    q = rig.normalized_points(np.asarray([uv], float), src)[0]
-    ray = np.array([q[0], q[1], 1.0])
-    if src == "left":
-        X = ray * (z_ref - fold_cross._AT_MM)
-    else:
-        R, T = rig.pose("right")
-        X = R.T @ (ray * (z_ref - fold_cross._AT_MM) - T)
-    c0 = rig.project(X[None], dst)[0]
-    h, w = image.shape[:2]
-    half = _HALF_R * r
-    win = (int(max(0, c0[0] - half)), int(max(0, c0[1] - half)),
-           int(min(w, c0[0] + half + 1)), int(min(h, c0[1] + half + 1)))
-    if win[2] - win[0] < 4 or win[3] - win[1] < 4:
-        return None
-    ax = _rot(tr.hand.directions[name], tr._turn_est)
-    n = np.array([-ax[1], ax[0]])
-    cos_d = math.cos(math.radians(tr.cfg.fold_direction_deg))
-    mwin = (int(max(0, win[0] - 3 * r)), int(max(0, win[1] - 3 * r)), int(min(w, win[2] + 3 * r)),
-            int(min(h, win[3] + 3 * r)))
-    mask = hand_mask(image, tr.bg, mwin, tr.hand.polarity) > 0
-    best, be = None, None
-    for c in tr._dark_tips(image, feature_crop(image, tr.bg, win), win, -ax):
-        if not c.edge_found or float(c.direction @ -ax) < cos_d:
-            continue
-        if not tr._body_above(mask, mwin, c.uv, ax, n, r, 2.0 * r):
-            continue
-        e = fold_cross._epi(rig, uv, c.uv) if src == "left" else fold_cross._epi(rig, c.uv, uv)
-        if e > tol:
-            continue
-        pl, pr = (uv, c.uv) if src == "left" else (c.uv, uv)
-        if not fold_cross._in_band(rig, pl, pr, z_ref):
-            continue
-        if not _own(line_dists(lines2d, c.uv), name):
-            continue
-        if be is None or e < be:
-            best, be = np.asarray(c.uv, float).copy(), e
-    return best
+    return fold_cross._partner(tr, image, name, rig, uv, src, dst, z_ref, tol, half_r=_HALF_R,
+                               keep=lambda p: _own(line_dists(lines2d, p), name))
 
 
 def _grey32(image) -> np.ndarray:
