@@ -539,27 +539,7 @@ class Extractor:
         if crop.shape[0] < 2 * half + 2 or crop.shape[1] < 2 * half + 2:
             return []
         r = self.radius
-        img = crop.astype(np.float32)
-        if self.polarity < 0:
-            img = 255.0 - img
-        if mask is not None and mask.shape == crop.shape and mask.any():
-            # the background filled with the hand's bright level: where the tip's end borders
-            # the background (the gap by the index finger) its silhouette still reads as a rim
-            if fastmatch.enabled() and crop.dtype == np.uint8:  # (the same level from a histogram)
-                level = fastmatch.percentile_f32(crop if self.polarity >= 0 else 255 - crop, mask, 90)
-            else:
-                level = np.float32(np.percentile(img[mask], 90))
-            img = np.where(mask, img, level)
-        img = cv2.GaussianBlur(img, (0, 0), max(0.8, 0.1 * r))
-        ks = max(3, int(round(0.6 * r)) | 1)
-        bh = cv2.morphologyEx(img, cv2.MORPH_BLACKHAT, cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (ks, ks)))
-        if clip > 0:
-            bh = np.minimum(bh, np.float32(clip))
-        if self.rim_fft if batched is None else batched:
-            resps = self._rim_responses(bh)
-        else:  # the reference: one cv2.matchTemplate per orientation
-            # (the same values as np.stack of the 8 calls, the normalisation shared: fastmatch)
-            resps = fastmatch.match_stack(bh, self._images(bank))
+        bh, resps = self.rim_responses(crop, mask, clip, batched)
         resp = resps.max(axis=0)  # (the orientation is looked up at the few peaks only)
         out: list[Candidate] = []
         sup = max(1, int(round(r)))
@@ -584,6 +564,48 @@ class Extractor:
             out.append(Candidate(uv=uv, direction=d, score=float(mx), count=3, radius=r, centroid=uv.copy(),
                                  edge_found=True, strength=0.0, refined=True, rim=True))
         return out
+
+    def rim_fill_level(self, crop: np.ndarray, mask: np.ndarray | None):
+        """The grey level :meth:`rim_tips` fills ``crop``'s background with (float32): the hand's
+        (``mask``'s) 90th percentile, in the extractor's polarity; None when ``mask`` is None, of
+        another shape or empty (no fill)."""
+        if mask is None or mask.shape != crop.shape or not mask.any():
+            return None
+        if fastmatch.enabled() and crop.dtype == np.uint8:  # (the same level from a histogram)
+            return fastmatch.percentile_f32(crop if self.polarity >= 0 else 255 - crop, mask, 90)
+        img = crop.astype(np.float32)
+        if self.polarity < 0:
+            img = 255.0 - img
+        return np.float32(np.percentile(img[mask], 90))
+
+    def rim_responses(self, crop: np.ndarray, mask: np.ndarray | None = None, clip: float = 0.0,
+                      batched: bool | None = None, level=None) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`rim_tips`' images of ``crop``: (the black-hat (H, W) float32, the half-rings'
+        normalized correlations (8, H - 2 half, W - 2 half)). ``level``: the background's fill
+        (None: :meth:`rim_fill_level` of ``crop`` and ``mask``; a crop of a larger window passes
+        the window's, as ``thumb_refind``'s trigger precheck does)."""
+        half, bank = self.rim_bank()
+        r = self.radius
+        img = crop.astype(np.float32)
+        if self.polarity < 0:
+            img = 255.0 - img
+        if level is None:
+            level = self.rim_fill_level(crop, mask)
+        if level is not None:
+            # the background filled with the hand's bright level: where the tip's end borders
+            # the background (the gap by the index finger) its silhouette still reads as a rim
+            img = np.where(mask, img, level)
+        img = cv2.GaussianBlur(img, (0, 0), max(0.8, 0.1 * r))
+        ks = max(3, int(round(0.6 * r)) | 1)
+        bh = cv2.morphologyEx(img, cv2.MORPH_BLACKHAT, cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (ks, ks)))
+        if clip > 0:
+            bh = np.minimum(bh, np.float32(clip))
+        if self.rim_fft if batched is None else batched:
+            resps = self._rim_responses(bh)
+        else:  # the reference: one cv2.matchTemplate per orientation
+            # (the same values as np.stack of the 8 calls, the normalisation shared: fastmatch)
+            resps = fastmatch.match_stack(bh, self._images(bank))
+        return bh, resps
 
     def reorient(self, cand: Candidate, d: np.ndarray) -> Candidate:
         """Step 5 again with the direction ``d`` (unit, image coords) given: the candidate on the

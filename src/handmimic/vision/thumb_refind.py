@@ -75,7 +75,7 @@ import math
 import cv2
 import numpy as np
 
-from handmimic.vision import fastmatch, thumb
+from handmimic.vision import thumb
 from handmimic.vision.segment import feature_crop, hand_mask
 
 __all__ = ["apply", "candidates", "no_candidates", "trigger_caps", "window"]
@@ -201,23 +201,10 @@ def _cannot_fire(tr, image, win, p: np.ndarray, side: np.ndarray, local_nms: boo
         return False
     crop = feature_crop(image, tr.bg, win)
     m = hand_mask(image, tr.bg, win, hand.polarity) > 0
-    sub = crop[sy0 - y0:sy1 - y0, sx0 - x0:sx1 - x0]
-    img = sub.astype(np.float32)
-    if ext.polarity < 0:
-        img = 255.0 - img
-    if m.any():  # the fill level of the whole window, as Extractor.rim_tips takes it
-        if fastmatch.enabled():
-            level = fastmatch.percentile_f32(crop if ext.polarity >= 0 else 255 - crop, m, 90)
-        else:
-            level = np.float32(np.percentile((crop.astype(np.float32) if ext.polarity >= 0 else
-                                              255.0 - crop.astype(np.float32))[m], 90))
-        img = np.where(m[sy0 - y0:sy1 - y0, sx0 - x0:sx1 - x0], img, level)
-    img = cv2.GaussianBlur(img, (0, 0), sigma)
-    bh = cv2.morphologyEx(img, cv2.MORPH_BLACKHAT, cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (ks, ks)))
-    clip = cfg.thumb_follow_clip * hand.contrast
-    if clip > 0:
-        bh = np.minimum(bh, np.float32(clip))
-    resps = fastmatch.match_stack(bh, ext._images(bank))
+    # cap_tips' images of the crop, the background filled with the WHOLE window's level
+    _bh, resps = ext.rim_responses(crop[sy0 - y0:sy1 - y0, sx0 - x0:sx1 - x0], m[sy0 - y0:sy1 - y0, sx0 - x0:sx1 - x0],
+                                   cfg.thumb_follow_clip * hand.contrast, batched=False,
+                                   level=ext.rim_fill_level(crop, m))
     best = resps.max(axis=0)
     ox, oy = sx0 + half, sy0 + half  # response pixel (0, 0)'s cap centre, image px
     # the exact test: the response pixels whose caps could lie within a tip radius of p
