@@ -89,7 +89,7 @@ import numpy as np
 from handmimic.vision import thumb, thumb_refind
 from handmimic.vision.thumb_refind import _OTHER_R, _side
 
-__all__ = ["active", "apply"]
+__all__ = ["active", "apply", "confirmed"]
 
 _FRONT_MM, _BACK_MM = 60.0, 30.0  # the hand's depth band around the matcher's reference depth (fold_cross)
 
@@ -197,6 +197,20 @@ def _set(tr, res, uv) -> None:
 _STARTS = ((0.0, 0.0, 0.0, 0.0), (0.5, 0.5, 0.5, 0.5), (1.0, 0.3, 0.8, 0.8))  # rad: open, half, across the palm
 
 
+def confirmed(state: dict, best, r: float) -> bool:
+    """Is this frame's best re-found pair ``best`` ((left, right) px, or None) the one ``state``
+    holds from the last frame, both points within ``r`` px (a re-find must be seen two frames
+    running)? A new pair is kept in ``state["seen"]`` for the next frame; a confirmed one, or
+    None, clears it."""
+    seen = state.get("seen")
+    if best is not None and (seen is None or math.hypot(*(best[0] - seen[0])) > r
+                             or math.hypot(*(best[1] - seen[1])) > r):
+        state["seen"] = (best[0].copy(), best[1].copy())
+        return False
+    state["seen"] = None
+    return best is not None
+
+
 def thumb_reach(solver, xyz) -> float:
     """How far (mm) the calibrated hand's thumb chain stays from the 3-D point ``xyz`` (left camera
     frame, mm): the least residual of the thumb's IK (eq. 9, :class:`handmimic.hand.ik._Thumb`) from
@@ -281,14 +295,8 @@ def apply(left_tr, right_tr, left_res, right_res, images, rig, state: dict, z_re
                 continue  # on the palm's surface (a crease), not a thumb lying over it
             if v > best_v:
                 best, best_v = (a, b), v
-    if best is None:
-        state["seen"] = None
+    if not confirmed(state, best, r):
         return []
-    seen = state.get("seen")
-    if seen is None or math.hypot(*(best[0] - seen[0])) > r or math.hypot(*(best[1] - seen[1])) > r:
-        state["seen"] = (best[0].copy(), best[1].copy())
-        return []
-    state["seen"] = None
     moved = []
     for name, tr, res, uv, held in (("left", left_tr, left_res, best[0], pl), ("right", right_tr, right_res, best[1], pr)):
         if math.hypot(*(uv - held)) > 1e-9:

@@ -51,7 +51,7 @@ import numpy as np
 from handmimic.vision import thumb
 from handmimic.vision.segment import hand_mask
 from handmimic.vision.thumb_refind import _OTHER_R, _side
-from handmimic.vision.thumb_refind_stereo import _BACK_MM, _FRONT_MM, _STARTS, _epi, _set, palm_height
+from handmimic.vision.thumb_refind_stereo import _BACK_MM, _FRONT_MM, _STARTS, _epi, _set, confirmed, palm_height
 
 __all__ = ["active", "apply", "held_reach"]
 
@@ -165,14 +165,8 @@ def apply(left_tr, right_tr, left_res, right_res, images, rig, state: dict, z_re
             if cfg.thumb_refind_stereo_lift_mm > 0 and palm_height(solver, X) < cfg.thumb_refind_stereo_lift_mm:
                 continue
             best, best_v = (a, b), va + vb
-    if best is None:
-        state["seen"] = None
+    if not confirmed(state, best, r):
         return []
-    seen = state.get("seen")
-    if seen is None or math.hypot(*(best[0] - seen[0])) > r or math.hypot(*(best[1] - seen[1])) > r:
-        state["seen"] = (best[0].copy(), best[1].copy())
-        return []
-    state["seen"] = None
     moved = []
     for name, tr, res, uv, h in (("left", left_tr, left_res, best[0], pl), ("right", right_tr, right_res, best[1], pr)):
         if h is None:
