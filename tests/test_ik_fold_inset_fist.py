@@ -7,6 +7,7 @@ import pytest
 from handmimic.errors import HandmimicError
 from handmimic.hand.ik import HandSolver, IKConfig
 from handmimic.hand.model import constrain, zero_joints
+from test_ik_fold_miss import _solve
 from test_ik_fold_stereo import RIGHT_C, _err, _triangulate, _unit
 from test_ik_unreachable import _setup
 
@@ -23,12 +24,6 @@ def _scene(mcp, pip, inset):
     pts = model.points(q, pose)
     xyz = dict(pts, index=_triangulate(rays["left"][0], rays["left"][1], rays["right"][0], rays["right"][1]))
     return model, pose, cal, xyz, {"index": rays}, tip
-
-
-def _solve(cal, model, pose, xyz, rays, **kw):
-    s = HandSolver(cal, IKConfig(fold_stereo_mm_per_rad=10.0, **kw))
-    s.solve(model.points(zero_joints(), pose))
-    return s.solve(xyz, rays=rays, depth_doubt={"index"})
 
 
 def test_the_key_is_checked():
