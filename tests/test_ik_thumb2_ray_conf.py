@@ -8,21 +8,11 @@ import numpy as np
 import pytest
 
 from handmimic.errors import HandmimicError
-from handmimic.geometry.rig import Rig
 from handmimic.hand.calibration import HandCalibration
 from handmimic.hand.ik import HandSolver, IKConfig
 from handmimic.hand.model import LIMITS, HandModel, HandParams, HandPose, constrain
 from handmimic.pipeline import thumb_view_conf
-
-RIG = Rig.ideal(640, 480, baseline_mm=100.0)
-
-
-def _ray(p_cam, view):
-    uv = RIG.project(np.asarray(p_cam)[None], view)
-    x, y = RIG.normalized_points(uv, view)[0]
-    R, _ = RIG.pose(view)
-    return RIG.camera_center(view), R.T @ np.array([x, y, 1.0])
-
+from test_ik_thumb_ray_still import _ray
 
 def _held_still(cfg):
     """A solver of ``cfg`` that has held the thumb still at a small flexion with stereo tips for 6
