@@ -471,9 +471,8 @@ class Pipeline:
             if self.config.tracker.fold_column_r > 0:
                 from handmimic.vision import fold_column  # two folded neighbours on one column in one view
                 if fold_column.active(self.left_tracker, self.right_tracker):
-                    self._fold_column_log = fold_column.check(
-                        self.left_tracker, self.right_tracker, left, right, (frame.left, frame.right),
-                        self.rig, getattr(self.matcher, "_ref_depth", None), self._fold_cross)
+                    fold_column.check(self.left_tracker, self.right_tracker, left, right, (frame.left, frame.right),
+                                      self.rig, getattr(self.matcher, "_ref_depth", None), self._fold_cross)
             if self.config.tracker.fold_line_r > 0:
                 from handmimic.vision import fold_line  # a folded tip on a neighbour's fold line, re-found
                 if fold_line.active(self.left_tracker, self.right_tracker, self.solver):
