@@ -657,6 +657,16 @@ class TrackerConfig:
     wall_finger_fold_valley: bool = False
     wall_finger_fold_between: bool = True
     wall_finger_fold_gap: float = 0.6
+    # beyond the paper ("refined", a colour wall segmented by saturation): when the hand mask's
+    # outline shows exactly five extended fingertips in order around the palm centre, thumb..ring
+    # are reported at their own tips (a held point near the tip, any label's, else the tip);
+    # the filters keep what they hold (vision/wall_open_labels.py, measured numbers there)
+    wall_open_labels: bool = False
+    wall_open_labels_span: float = 120.0
+    wall_open_labels_bump: float = 2.5
+    wall_open_labels_reach: float = 0.75
+    wall_open_labels_gap: float = 0.5
+    wall_open_labels_near: float = 1.5
     # on a colour wall segmented by saturation ("refined"): look for the open hand this often
     # while tracking (instead of open_check_every) and while a tip is lost (instead of
     # reinit_check_every); 0 = those keys'. A wrong tip (a filter slid onto a neighbour, the
@@ -961,6 +971,11 @@ class TrackerConfig:
                 and self.wall_finger_fold_clear >= 0 and self.wall_finger_fold_inset >= 0):
             raise HandmimicError("tracker config: wall_finger_fold_lo must be >= 0 and < wall_finger_fold_hi, "
                                  "wall_finger_fold_half > 0, wall_finger_fold_clear and wall_finger_fold_inset >= 0")
+        if not (0.0 < self.wall_open_labels_span <= 170.0 and self.wall_open_labels_bump >= 0
+                and self.wall_open_labels_reach > 0 and self.wall_open_labels_gap >= 0
+                and self.wall_open_labels_near >= 0):
+            raise HandmimicError("tracker config: wall_open_labels_span must be in (0, 170] deg, "
+                                 "wall_open_labels_reach > 0, wall_open_labels_bump, _gap and _near >= 0")
         if not 0.0 < self.thumb_rim_fill <= 1.0:
             raise HandmimicError("tracker config: thumb_rim_fill must be in (0, 1]")
         if not -1.0 < self.thumb_rim_score < 1.0:

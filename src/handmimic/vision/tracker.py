@@ -59,7 +59,7 @@ from dataclasses import dataclass, field
 import cv2
 import numpy as np
 
-from handmimic.vision import thumb, thumb_refind, wall_fold, wall_identity
+from handmimic.vision import thumb, thumb_refind, wall_fold, wall_identity, wall_open_labels
 from handmimic.vision import outline_identity
 from handmimic.vision import strip_identity
 from handmimic.vision import strip_relabel
@@ -720,6 +720,13 @@ class FingertipTracker:
                 shown["little"] = pos["little"]
             for k, p in wall_fold.knuckles(self, image, palm_now, shown).items():
                 res.points[k] = p  # a lost folded finger's knuckle (wall_finger_fold; its filter stays lost)
+        if self.cfg.wall_open_labels and self._sat_wall and self.cfg.method == "refined":
+            shown = {k: np.asarray(res.points[k], float) for k in TIPS if res.points.get(k) is not None}
+            if not self.finger_lost["little"]:
+                shown["little"] = pos["little"]
+            put = wall_open_labels.relabel(self, image, palm_now, pos["wrist"], shown)
+            if put is not None:  # five extended tips in order name the fingers (wall_open_labels)
+                res.points.update(put)
         res.extra = {"little": (float(pos["little"][0]), float(pos["little"][1])),
                      "palm": (float(pos["wrist"][0] - self._wrist_offset[0]),
                               float(pos["wrist"][1] - self._wrist_offset[1]))}

@@ -1,0 +1,159 @@
+"""An open hand's five fingertips labelled by their order at reporting time (``wall_open_labels``).
+
+On the real video (a right hand before a plain grey wall) the tracker's filters shift by one
+finger in a pinch and stay shifted after the hand opens again: frames 337-343 the index's
+filter on the middle's tip, the middle's on the ring's, the open index without a label; frames
+570-575 the thumb's filter on the index's tip. The tracker puts such a shift right only when
+its open-hand search restarts it. What the saturation mask shows on those frames is five
+separate extended fingers, and their order around the palm centre names them.
+
+:func:`relabel` casts rays from the palm centre over the hand mask across the fingers' span
+(the open hand's thumb..little angles turned with the hand, ``wall_open_labels_margin``
+finger spacings beyond each end) and takes each ray's run of mask from the palm centre (as
+:mod:`handmimic.vision.wall_fold`). Its peaks that stand ``wall_open_labels_bump`` tip radii
+above the valleys either side (scipy's prominence) are the extended fingertips; only when there
+are exactly five of them, each reaching at least ``wall_open_labels_reach`` of its own finger's
+open-hand palm-to-tip distance, in the thumb..little order, and each peak at least
+``wall_open_labels_gap`` of the open hand's mean finger spacing from the next, are they
+used: each of thumb..ring is reported at the point (any label's reported point, or the little
+finger's filter) within ``wall_open_labels_near`` tip radii of its own peak's tip
+(``wall_finger_fold_inset`` radii inside the outline along the peak's ray), else at that tip.
+
+Like :mod:`handmimic.vision.wall_fold`, it only changes the reported points: the filters keep
+what they hold and their searches go on, so the tracker's path is the same with the key on or
+off; on a dark background or a grey wall it never runs.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy.signal import find_peaks
+
+from handmimic.vision.segment import hand_mask
+
+ORDER = ("thumb", "index", "middle", "ring", "little")
+
+
+def _ang(v: np.ndarray) -> float:
+    return math.degrees(math.atan2(float(v[1]), float(v[0])))
+
+
+def _wrap(a: float) -> float:
+    return (a + 180.0) % 360.0 - 180.0
+
+
+def open_tips(tr, image, palm: np.ndarray, wrist: np.ndarray) -> dict[str, np.ndarray] | None:
+    """The five extended fingertips the hand mask shows, thumb..little -> (2,) px, or None
+    when the outline does not show exactly five in order (see the module docstring).
+    ``palm``, ``wrist``: this frame's palm centre and wrist point, (2,) px."""
+    cfg, hand = tr.cfg, tr.hand
+    r = hand.radius
+    a0 = {k: _ang(hand.tips[k] - hand.palm_centre) for k in ORDER}
+    rel = {k: _wrap(a0[k] - a0["middle"]) for k in ORDER}  # around the middle: no wrap inside
+    fingers = ("index", "middle", "ring", "little")
+    sp = float(np.mean([abs(rel[b] - rel[a]) for a, b in zip(fingers[:-1], fingers[1:])]))
+    up = np.asarray(palm, float) - np.asarray(wrist, float)
+    if sp < 1.0 or float(np.hypot(*up)) < 1.0:
+        return None
+    sense = 1.0 if rel["little"] > rel["thumb"] else -1.0  # the open hand's chirality in the image
+    # every direction from the palm centre but the forearm's
+    half = cfg.wall_open_labels_span
+    angs = np.arange(-half, half + 1e-9, 1.0)
+    centre = _ang(up)
+    reach0 = {k: float(np.linalg.norm(hand.tips[k] - hand.palm_centre)) for k in ORDER}
+    far = max(reach0.values())
+    H, W = tr._shape
+    e = 1.3 * far + 2.0
+    x0, y0 = int(max(0, palm[0] - e)), int(max(0, palm[1] - e))
+    x1, y1 = int(min(W, palm[0] + e + 1)), int(min(H, palm[1] + e + 1))
+    if x1 - x0 < 4 or y1 - y0 < 4:
+        return None
+    m = hand_mask(image, tr.bg, (x0, y0, x1, y1), hand.polarity) > 0
+    ts = np.arange(0.3 * hand.palm_radius, 1.3 * far, 1.0)
+    th = np.radians(angs + centre)
+    u = palm[0] - x0 + np.cos(th)[:, None] * ts[None, :]
+    v = palm[1] - y0 + np.sin(th)[:, None] * ts[None, :]
+    ui, vi = np.round(u).astype(int), np.round(v).astype(int)
+    inside = (ui >= 0) & (vi >= 0) & (ui < m.shape[1]) & (vi < m.shape[0])
+    on = np.zeros(ui.shape, bool)
+    on[inside] = m[vi[inside], ui[inside]]
+    first_off = np.where((~on).any(axis=1), np.argmax(~on, axis=1), len(ts))
+    reach = np.where(first_off > 0, ts[np.maximum(first_off - 1, 0)], 0.0)
+    sm = reach.copy()
+    sm[1:-1] = np.median(np.stack([reach[:-2], reach[1:-1], reach[2:]]), axis=0)
+    # the profile's ends as valleys (a finger at the span's edge still has two sides)
+    padded = np.concatenate([[0.0], sm, [0.0]])
+    peaks, _ = find_peaks(padded, prominence=cfg.wall_open_labels_bump * r)
+    peaks = peaks - 1
+    if len(peaks) != 5:
+        return None
+    order = ORDER if sense > 0 else ORDER[::-1]
+    pk_ang = angs[peaks]
+    if np.min(np.diff(pk_ang)) < cfg.wall_open_labels_gap * sp:
+        return None
+    out = {}
+    c = np.array([palm[0] - x0, palm[1] - y0])
+    for name, j in zip(order, peaks):
+        top = float(reach[j])
+        a = float(th[j])
+        end = np.array([c[0] + top * math.cos(a), c[1] + top * math.sin(a)])
+        tip = _climb(m, end, c, max(2.0, 0.5 * r))
+        d = tip - c
+        n = float(np.hypot(*d))
+        if n < cfg.wall_open_labels_reach * reach0[name] or n < 1.0:
+            return None  # a folded finger's knuckle, not an extended tip
+        tip = tip - cfg.wall_finger_fold_inset * r * d / n
+        out[name] = tip + np.array([x0, y0], float)
+    return {k: out[k] for k in ORDER}
+
+
+def _climb(m: np.ndarray, p: np.ndarray, centre: np.ndarray, step: float) -> np.ndarray:
+    """From ``p`` (mask coordinates, px) to the mask pixel farthest from ``centre`` reached by
+    steps of at most ``step`` px over the mask: a ray from the palm centre that leaves a slanted
+    finger at its side ends below its tip; the climb goes on along the finger to the tip."""
+    H, W = m.shape
+    s = int(math.ceil(step))
+    yy, xx = np.mgrid[-s:s + 1, -s:s + 1]
+    disc = (xx * xx + yy * yy) <= step * step
+    p = np.round(p).astype(int)
+    best = float(np.hypot(*(p - centre)))
+    for _ in range(200):
+        x0, y0 = max(0, p[0] - s), max(0, p[1] - s)
+        x1, y1 = min(W, p[0] + s + 1), min(H, p[1] + s + 1)
+        if x1 <= x0 or y1 <= y0:
+            break
+        sub = m[y0:y1, x0:x1] & disc[y0 - p[1] + s:y1 - p[1] + s, x0 - p[0] + s:x1 - p[0] + s]
+        ys, xs = np.nonzero(sub)
+        if len(xs) == 0:
+            break
+        dist = np.hypot(xs + x0 - centre[0], ys + y0 - centre[1])
+        k = int(np.argmax(dist))
+        if float(dist[k]) < best + 0.5:
+            break
+        best = float(dist[k])
+        p = np.array([xs[k] + x0, ys[k] + y0])
+    return p.astype(float)
+
+
+def relabel(tr, image, palm: np.ndarray, wrist: np.ndarray, shown: dict) -> dict[str, tuple[float, float]] | None:
+    """The points to report for thumb..ring this frame, or None (no five-finger open outline).
+
+    ``shown``: the points the view reports this frame, name -> (2,) px (thumb..ring, the
+    little finger's filter), lost ones absent."""
+    tips = open_tips(tr, image, palm, wrist)
+    if tips is None:
+        return None
+    r = tr.hand.radius
+    out = {}
+    for name in ORDER[:4]:
+        q = tips[name]
+        best, bd = None, tr.cfg.wall_open_labels_near * r
+        for p in shown.values():
+            d = float(np.linalg.norm(np.asarray(p, float) - q))
+            if d <= bd:
+                best, bd = np.asarray(p, float), d
+        p = q if best is None else best
+        out[name] = (float(p[0]), float(p[1]))
+    return out
