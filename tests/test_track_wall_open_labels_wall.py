@@ -113,8 +113,8 @@ def test_mirrored_hand():
         assert np.hypot(*(got[k] - tips[k])) < 1.5 * R, k
 
 
-def test_off_by_default_and_validated():
-    assert not TrackerConfig().wall_open_labels
+def test_on_by_default_and_validated():
+    assert TrackerConfig().wall_open_labels
     for bad in ({"wall_open_labels_span": 0.0}, {"wall_open_labels_span": 200.0}, {"wall_open_labels_bump": -1.0},
                 {"wall_open_labels_reach": 0.0}, {"wall_open_labels_near": -0.5}, {"wall_open_labels_gap": -1.0}):
         with pytest.raises((HandmimicError, ValueError)):

@@ -660,8 +660,12 @@ class TrackerConfig:
     # beyond the paper ("refined", a colour wall segmented by saturation): when the hand mask's
     # outline shows exactly five extended fingertips in order around the palm centre, thumb..ring
     # are reported at their own tips (a held point near the tip, any label's, else the tip);
-    # the filters keep what they hold (vision/wall_open_labels.py, measured numbers there)
-    wall_open_labels: bool = False
+    # the filters keep what they hold (vision/wall_open_labels.py, measured numbers there).
+    # Real video from frame 0: order swaps 19 -> 12, all_four_no_flag_pairs 68.3 -> 69.6 %; over
+    # the 8 variants swaps fall and pairs rise in every one (mean 27.6 -> 21.1, 62.0 -> 63.4 %),
+    # flex-wrong frames equal in every one; +3.3 ms CPU a frame (15.5 -> 18.8, lockstep). The
+    # synthetic renders are grey: it never runs there
+    wall_open_labels: bool = True
     wall_open_labels_span: float = 120.0
     wall_open_labels_bump: float = 2.5
     wall_open_labels_reach: float = 0.75

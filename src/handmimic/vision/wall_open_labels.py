@@ -2,26 +2,57 @@
 
 On the real video (a right hand before a plain grey wall) the tracker's filters shift by one
 finger in a pinch and stay shifted after the hand opens again: frames 337-343 the index's
-filter on the middle's tip, the middle's on the ring's, the open index without a label; frames
-570-575 the thumb's filter on the index's tip. The tracker puts such a shift right only when
-its open-hand search restarts it. What the saturation mask shows on those frames is five
-separate extended fingers, and their order around the palm centre names them.
+filter on the middle's tip, the middle's on the ring's, the open index without a label; frame
+283 (a fast upward swing) every filter left on the palm while the hand is open above it. The
+tracker puts such a shift right only when its open-hand search restarts it. What the
+saturation mask shows on those frames is five separate extended fingers, and their order
+around the palm centre names them.
 
-:func:`relabel` casts rays from the palm centre over the hand mask across the fingers' span
-(the open hand's thumb..little angles turned with the hand, ``wall_open_labels_margin``
-finger spacings beyond each end) and takes each ray's run of mask from the palm centre (as
-:mod:`handmimic.vision.wall_fold`). Its peaks that stand ``wall_open_labels_bump`` tip radii
-above the valleys either side (scipy's prominence) are the extended fingertips; only when there
-are exactly five of them, each reaching at least ``wall_open_labels_reach`` of its own finger's
-open-hand palm-to-tip distance, in the thumb..little order, and each peak at least
-``wall_open_labels_gap`` of the open hand's mean finger spacing from the next, are they
-used: each of thumb..ring is reported at the point (any label's reported point, or the little
-finger's filter) within ``wall_open_labels_near`` tip radii of its own peak's tip
-(``wall_finger_fold_inset`` radii inside the outline along the peak's ray), else at that tip.
+:func:`open_tips` casts rays every degree from the palm centre over the hand mask,
+``wall_open_labels_span`` degrees either side of the wrist-to-palm-centre direction (every
+direction but the forearm's; no calibration angle or turn estimate, which are wrong exactly
+when the labels are), and takes each ray's run of mask from the palm centre (as
+:mod:`handmimic.vision.wall_fold`). The profile's peaks that stand ``wall_open_labels_bump``
+tip radii above the valleys either side (scipy's prominence) are the extended fingers; only
+when there are exactly five, at least ``wall_open_labels_gap`` of the open hand's mean finger
+spacing apart, are they used, thumb..little in the order of the open hand's chirality. From
+each peak's ray end a climb over the mask (steps of half a tip radius to the pixel farthest
+from the palm centre) goes on to the finger's end (a slanted finger's ray leaves it at its
+side, below the tip); the end must lie at least ``wall_open_labels_reach`` of that finger's
+open-hand palm-to-tip distance out, and the tip is ``wall_finger_fold_inset`` radii inside it.
+:func:`relabel` then reports each of thumb..ring at the nearest point the view reports this
+frame (any label's, or the little finger's filter) within ``wall_open_labels_near`` tip radii
+of its own tip, else at the tip itself.
+
+Measured (``refined``; the real video and the 8 variants of session 5: starts 0, 3, 7, 11, 15;
+noise 8 from 0 and 5; 640x360), all four / all_four_no_flag_pairs / order-swapped frames /
+flex-wrong frames, key off -> on:
+
+=========  =================================  ==================================
+variant    off                                on (default)
+=========  =================================  ==================================
+start 0    88.2 / 68.3 / 19 / 50              88.4 / 69.6 / 12 / 50
+start 3    79.6 / 64.2 / 18 / 50              80.3 / 65.0 / 16 / 50
+start 7    80.6 / 64.5 / 22 / 39              81.3 / 65.8 / 18 / 39
+start 11   78.5 / 62.6 / 13 / 48              79.3 / 63.8 / 10 / 48
+start 15   67.3 / 57.9 / 13 / 48              67.7 / 58.3 / 11 / 48
+noise 8    80.0 / 60.9 / 45 / 37              80.4 / 64.3 / 25 / 37
+n8 s5      71.3 / 50.8 / 77 / 51              71.8 / 52.6 / 67 / 51
+640x360    80.7 / 66.8 / 14 / 46              81.0 / 68.1 / 10 / 46
+mean       78.3 / 62.0 / 27.6 / 46.1          78.8 / 63.4 / 21.1 / 46.1
+=========  =================================  ==================================
+
+Frame 0's swap frames 283 and 337-343 are gone; left: 282 (motion blur), 314-316 (the pinch:
+four peaks), 454-455, 519, 558, 570-575 (side views). With a prominence of 1.5 tip radii the
+folded index of frames 61-77 (its middle phalanx standing 1.6 radii out of the outline, seen
+end-on) passed for an extended finger and the noisy variant from frame 5 gained 12 flex-wrong
+frames; extended fingers stand 4-22 radii out. Without the climb the ring was reported at its
+DIP in 102-198 (18-68 px below the tip). Cost: +3.3 ms thread CPU a frame on the real video
+(15.5 -> 18.8 ms mean, two trackers in lockstep), mostly the saturation mask of the rays' box.
 
 Like :mod:`handmimic.vision.wall_fold`, it only changes the reported points: the filters keep
 what they hold and their searches go on, so the tracker's path is the same with the key on or
-off; on a dark background or a grey wall it never runs.
+off; on a dark background or a grey wall (every synthetic render) it never runs.
 """
 
 from __future__ import annotations
