@@ -445,6 +445,12 @@ class TrackerConfig:
     thumb_unreach_window_r: float = 1.6
     thumb_unreach_inner_r: float = 0.0
     thumb_unreach_lost: bool = False
+    # session 10 (thumb_unreach's guard): no re-find while the previous frame's solve has the ring folded
+    # (its MCP + PIP flexion above this many degrees; 0 = no gate; 40 = thumb_hidden's fold angle): the
+    # thumb crossing the palm then ends under the folded ring (hand/thumb_hidden.py), so no cap over
+    # the palm is its tip. Held-out TR s21 s23 s24 were re-found on a wrong cap pair the chain reaches
+    # (30.5-38.6 mm off in 3-D) with the ring folded (measured numbers: thumb_unreach.py)
+    thumb_unreach_ring_deg: float = 40.0
     # beyond the paper ("refined", dark background; session 8): thumb_refind's search run in both
     # views at once by the Pipeline (handmimic.vision.thumb_refind_stereo): a re-find is a pair, a
     # triggered view's candidate with the other view's candidate or held point, on each other's
@@ -937,6 +943,8 @@ class TrackerConfig:
         if not (self.thumb_unreach_mm > 0 and self.thumb_unreach_reach_mm > 0 and self.thumb_unreach_window_r > 0):
             raise HandmimicError("tracker config: thumb_unreach_mm, thumb_unreach_reach_mm and thumb_unreach_window_r "
                                  "must be > 0 (mm, mm, palm radii)")
+        if self.thumb_unreach_ring_deg < 0:
+            raise HandmimicError("tracker config: thumb_unreach_ring_deg must be >= 0 (deg; 0 = no gate)")
         if self.thumb_refind_occluder_up <= 0:
             raise HandmimicError("tracker config: thumb_refind_occluder_up must be > 0 (tip radii)")
         if self.thumb_follow_birth is not None and self.thumb_follow_birth < 0:

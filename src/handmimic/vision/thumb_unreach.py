@@ -53,7 +53,7 @@ from handmimic.vision.segment import hand_mask
 from handmimic.vision.thumb_refind import _OTHER_R, _side
 from handmimic.vision.thumb_refind_stereo import _BACK_MM, _FRONT_MM, _STARTS, _epi, _set, confirmed, palm_height
 
-__all__ = ["active", "apply", "held_reach"]
+__all__ = ["active", "apply", "held_reach", "ring_folded"]
 
 
 def active(left_tr, right_tr) -> bool:
@@ -73,6 +73,17 @@ def held_reach(solver, xyz, limit: float) -> float:
     if best <= limit:
         return best
     return float(min([best] + [solver._thumb.solve(p, s, s)[1] for s in _STARTS]))
+
+
+def ring_folded(solver, limit_deg: float) -> bool:
+    """Has the previous frame's solve (``solver._prev``) the ring folded: MCP + PIP flexion above
+    ``limit_deg`` (deg)? (``thumb_unreach_ring_deg``; as :mod:`handmimic.hand.thumb_hidden`'s
+    ``_FOLD_DEG`` decides that the folded ring may cover the thumb's tip.)"""
+    prev = getattr(solver, "_prev", None)
+    if not prev or "ring" not in prev:
+        return False
+    _, mcp, pip = prev["ring"]
+    return math.degrees(float(mcp) + float(pip)) > limit_deg
 
 
 def _caps(tr, image, res) -> list:
@@ -117,6 +128,9 @@ def apply(left_tr, right_tr, left_res, right_res, images, rig, state: dict, z_re
         state.clear()
         return []
     cfg = left_tr.cfg
+    if cfg.thumb_unreach_ring_deg > 0 and ring_folded(solver, cfg.thumb_unreach_ring_deg):
+        state["seen"] = None
+        return []  # the thumb crossing the palm ends under the folded ring: no cap is its tip
     held, lost = [], []
     for tr, res in ((left_tr, left_res), (right_tr, right_res)):
         pts = res.points or {}
