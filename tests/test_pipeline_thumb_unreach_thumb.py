@@ -44,7 +44,7 @@ def _run(path, tracker: dict):
 
 def test_thumb_unreach_config_validated():
     cfg = TrackerConfig()
-    assert not cfg.thumb_unreach and not cfg.thumb_unreach_lost  # off by default (held-out TR lost)
+    assert cfg.thumb_unreach and cfg.thumb_unreach_lost  # on since session 10 (with thumb_unreach_ring_deg)
     assert cfg.thumb_unreach_mm == 12.0 and cfg.thumb_unreach_reach_mm == 5.0
     for bad in ({"thumb_unreach_mm": 0.0}, {"thumb_unreach_reach_mm": -1.0}, {"thumb_unreach_window_r": 0.0}):
         with pytest.raises(HandmimicError):

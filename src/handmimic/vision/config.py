@@ -438,13 +438,24 @@ class TrackerConfig:
     # six won, none lost. With both on by default, `bench movements --seed 20 --sequences 6` lost TR s21,
     # s23, s24 (won TI s22, TR s22, TIM s20): the thumb opposing the ring is 40 px off in both views
     # anyway (a lucky 14.5 mm pass), and the re-find picks another wrong cap pair that the chain reaches
-    # (TR s21: 43 px, 30.6 mm). Held-out net -1, off-default net 0: off
-    thumb_unreach: bool = False
+    # (TR s21: 43 px, 30.6 mm). Held-out net -1, off-default net 0: off in session 9.
+    # Session 10: on, with thumb_unreach_ring_deg (below; the TR losses came with the ring folded).
+    # evaluate_sequence on the /tmp/s6 renders, this tree with both keys off vs on: seeds 0-19 of TI TM
+    # TR TIM TIR TMR TIMR CH won TI s16, TM s11, TIM s3 s9 s10 s19, lost none (it acts in 25 of 160
+    # sequences, none with the ring folded); held-out seeds 20-39 of the same eight won TI s22 s34,
+    # TM s33, TIM s20 s27 s35 s39, lost none (acts in 22 of 160: TI TM TIM only; TR s21 s23 s24 kept);
+    # off-default TI TM TIM TIR TR TMR TIMR CH x 0-2 won TIM s2, lost TM s1, where the re-find is right
+    # (frame 42: the right view 20.4 -> 1.6 px, the pair 3.7 mm from the truth) and the thumb fails
+    # downstream (from frame 47 the left view's noisy point 6.5 px off, +4.8 px along the epipolar
+    # line: the stereo tip is unreachable and the ray solve ends 38.6 mm off, where the baseline's
+    # right point, 14.6 px off across the epipolar line, happened to give 10.4 mm). T 0-29, IM IR MR
+    # IMR 0-39: verdicts unchanged (acts in T s6 s13 s26 only)
+    thumb_unreach: bool = True
     thumb_unreach_mm: float = 12.0
     thumb_unreach_reach_mm: float = 5.0
     thumb_unreach_window_r: float = 1.6
     thumb_unreach_inner_r: float = 0.0
-    thumb_unreach_lost: bool = False
+    thumb_unreach_lost: bool = True
     # session 10 (thumb_unreach's guard): no re-find while the previous frame's solve has the ring folded
     # (its MCP + PIP flexion above this many degrees; 0 = no gate; 40 = thumb_hidden's fold angle): the
     # thumb crossing the palm then ends under the folded ring (hand/thumb_hidden.py), so no cap over

@@ -1,5 +1,5 @@
 """The thumb re-found when its held pair is no point the thumb reaches (``refined``, dark background,
-``TrackerConfig.thumb_unreach``, beyond the paper; session 9).
+``TrackerConfig.thumb_unreach``, beyond the paper; session 9, on since session 10).
 
 In TIM / TM / TIR the thumb folds across the palm while the index and middle fold over it: its
 tip slides under the folded fingers and comes out on their little-finger side, a lit cap over the
@@ -37,6 +37,19 @@ Tried and dropped: the hand-mask erosion of thumb_refind's candidates (``thumb_u
 between the ring's and middle's bases runs past it; 0 by default); a pair needing a cap facing
 across in one view only (the cap's direction is view-dependent: TM s5's right cap faces -0.74,
 TIM s14's left -0.66): no sequence won on the 18 thumb failures.
+
+Session 10, the folded ring (``thumb_unreach_ring_deg``, 40 deg): no re-find while the previous
+frame's solve has the ring's MCP + PIP flexion above that (the angle at which
+:mod:`handmimic.hand.thumb_hidden` takes the ring as the thumb tip's occluder). The session-9 keys
+lost held-out TR s21 s23 s24, the thumb opposing the folded ring: its tip lies under the ring (no cap
+shows) and the re-find took another cap pair the chain reaches (TR s21 frame 48: the left view's
+held point was 6.5 px from the truth, the right 21.7 px; the pair taken 43.4 / 42.7 px off, 30.6 mm;
+TR s23 37 / 38 px, 38.5 mm; TR s24 34 / 34 px, 32.3 mm), while every seeds-0-19 win has the ring open
+(TI, TM, TIM). Other guards looked at on these cases and not taken: the chosen pair's chain residual
+(0.0-1.8 mm in the losses, 0.0 in the wins) and its lift above the palm (20.6-28.3 mm in the losses,
+21.9-36.5 in the wins) do not separate; a pair keeping one view's held point is what the wins TM
+s11, TI s16 and off-default TM s1 take, so it cannot be refused. With the gate both keys are on by
+default.
 
 Measured numbers: see the key's comment in :class:`~handmimic.vision.config.TrackerConfig`.
 """
