@@ -810,6 +810,21 @@ class TrackerConfig:
     # 1 px move of a 150-grey edge changes a cell by ~19; noise sigma 8 gives a max of ~6 over
     # 900 cells). 0 = off (the earlier rule).
     still_coast_grey: float = 8.0
+    # speed ("refined", dark background; vision/still_skip.py): a fold search (the tracker's, and
+    # fold_column's) that found nothing is not run again while the finger's state is the same, its
+    # anchors (point, palm centre; fold_column: the points it starts from) moved at most
+    # still_skip_move_r tip radii, the turn estimate at most still_skip_turn_deg, and the 1/8 grey
+    # reduction over the box the search reads differs from the one it ran on by at most
+    # still_skip_grey levels anywhere (a still hand: a held fist or pinch). 0 = off.
+    still_skip_grey: float = 0.0
+    still_skip_move_r: float = 0.1
+    still_skip_turn_deg: float = 1.0
+    # speed ("refined", dark background; still_skip.caps, still_skip.window_tips): thumb.follow's cap
+    # search and a folded tip's dark-end search in its own window give the candidates they found
+    # before again while the window is the same (and the fold's direction within
+    # still_skip_turn_deg) and the 1/8 grey reduction over it differs from the one they were found
+    # on by at most still_reuse_grey levels. 0 = off.
+    still_reuse_grey: float = 0.0
     off_hand_frames: int = 3  # frames a tip may sit off the hand mask before it is lost
     max_lost_tips: int = 3  # this many tips lost at once: the view is `lost` (re-init from the open hand)
     merge_dist_r: float = 0.6  # two tips nearer than this ...
@@ -870,6 +885,8 @@ class TrackerConfig:
             raise HandmimicError("tracker config: merge_axis_r must be >= 0 (0 = off)")
         if self.still_coast_grey < 0:
             raise HandmimicError("tracker config: still_coast_grey must be >= 0 (0 = off)")
+        if self.still_skip_grey < 0 or self.still_skip_move_r < 0 or self.still_skip_turn_deg < 0 or self.still_reuse_grey < 0:
+            raise HandmimicError("tracker config: still_skip_grey, still_skip_move_r, still_skip_turn_deg and still_reuse_grey must be >= 0 (the greys: 0 = off)")
         if self.coast_rescan_r < 0:
             raise HandmimicError("tracker config: coast_rescan_r must be >= 0 (0 = off)")
         if self.fold_coast_band < 0:

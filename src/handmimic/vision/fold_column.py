@@ -48,7 +48,7 @@ import math
 
 import numpy as np
 
-from handmimic.vision import fold_cross
+from handmimic.vision import fold_cross, still_skip
 
 PAIRS = (("index", "middle"), ("middle", "ring"))
 
@@ -192,8 +192,8 @@ def check(left_tr, right_tr, left_res, right_res, images, rig, z_ref, cross_stat
                 # the open hand's columns, across, at the height of the good point (the fingers' axes
                 # converge toward the wrist)
                 expect = p_good + (_at(lines[bad], p_good) - _at(lines[good], p_good)) @ n * n
-                found = _search(tr, images[a], bad, rig, np.asarray(pb, float), views[b], views[a], expect, n,
-                                z_ref, tol, p_good, sep_min)
+                found = still_skip.column_search(tr, images[a], bad, rig, np.asarray(pb, float), views[b], views[a],
+                                                 expect, n, z_ref, tol, p_good, sep_min)  # (still_skip_grey)
                 if found is not None and math.hypot(*(found - p_bad)) < r:
                     found = None  # its own end where it is: the other one is the intruder
                 if found is not None:

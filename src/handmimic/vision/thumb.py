@@ -91,6 +91,7 @@ import cv2
 import numpy as np
 
 from handmimic.vision.extract import Candidate
+from handmimic.vision import still_skip
 from handmimic.vision.segment import feature_crop, hand_mask
 
 __all__ = ["follow", "engaged", "cap_tips", "wall_fold", "stereo_pick"]
@@ -179,7 +180,8 @@ def follow(tr, image, preds: dict, vel: dict, palm: np.ndarray, proposals: dict[
     H, W = tr._shape
     win = (int(max(0, ends[:, 0].min() - half)), int(max(0, ends[:, 1].min() - half)),
            int(min(W, ends[:, 0].max() + half + 1)), int(min(H, ends[:, 1].max() + half + 1)))
-    cands = cap_tips(tr, image, win) if win[2] - win[0] >= 4 and win[3] - win[1] >= 4 else []
+    cands = (still_skip.caps(tr, image, win)  # (still_reuse_grey)
+             if win[2] - win[0] >= 4 and win[3] - win[1] >= 4 else [])
     for c in plain or []:
         if c.edge_found and not c.rim and not any(math.hypot(*(c.uv - q.uv)) < 0.3 * r for q in cands):
             cands.append(c)

@@ -60,6 +60,7 @@ import cv2
 import numpy as np
 
 from handmimic.vision import thumb, thumb_refind, wall_fold, wall_identity
+from handmimic.vision import still_skip
 from handmimic.vision import outline_identity
 from handmimic.vision import strip_identity
 from handmimic.vision import strip_relabel
@@ -467,7 +468,8 @@ class FingertipTracker:
             if self.folded[name]:
                 # a folded tip: its dark rounded end on the hand; the finger's bright segments
                 # above it end in shading edges that pass for tips in the plain extraction
-                cands = self._dark_tips(image, crop, win, -_rot(hand.directions[name], self._turn_est))
+                cands = still_skip.window_tips(self, image, crop, win, -_rot(hand.directions[name], self._turn_est),
+                                               name)  # (still_reuse_grey)
             else:
                 cands = ex.extract_crop(crop, (win[0], win[1]))
                 if cfg.coast_rescan_r > 0 and cfg.method == "refined" and self._more_dark:
@@ -563,7 +565,7 @@ class FingertipTracker:
                           and (not cfg.fold_settle_frames
                                or self.frame - self._folded_at.get(name, -10**9) <= cfg.fold_settle_frames)):
                         # still curling: the tip found folded too early (mid-fold) moves on down
-                        c = self._fold_search(image, name, preds[name], palm_pred, settle=True)
+                        c = still_skip.search(self, image, name, preds[name], palm_pred, settle=True)  # (still_skip_grey)
                         if c is not None:
                             folding[name] = c
                             if getattr(c, "bright", False):
@@ -571,7 +573,7 @@ class FingertipTracker:
                     continue
                 if self.finger_lost[name] and windows[name][2] <= windows[name][0]:
                     continue
-                c = self._fold_search(image, name, preds[name], palm_pred,
+                c = still_skip.search(self, image, name, preds[name], palm_pred,  # (still_skip_grey)
                                       self.finger_lost[name] or self._coasting(name))
                 if c is not None:
                     folding[name] = c
