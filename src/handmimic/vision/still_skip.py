@@ -85,8 +85,21 @@ def search(tracker, image, name: str, pred: np.ndarray, palm: np.ndarray,
                 if x1 > x0 and y1 > y0 and float(cv2.absdiff(small[y0:y1, x0:x1], e["ref"]).max()) <= cfg.still_skip_grey:
                     tracker._still_skip_n = getattr(tracker, "_still_skip_n", 0) + 1
                     return None
-    c = tracker._fold_search(image, name, pred, palm, lost, settle)
-    if c is None and tracker._fold_seen.get(name) is None:
+    looked = [0]
+    dark_tips = tracker._dark_tips
+
+    def counted(*a, **k):
+        looked[0] += 1
+        return dark_tips(*a, **k)
+
+    tracker._dark_tips = counted  # (an instance attribute for this call only)
+    try:
+        c = tracker._fold_search(image, name, pred, palm, lost, settle)
+    finally:
+        del tracker._dark_tips
+    if c is None and tracker._fold_seen.get(name) is None and looked[0]:
+        # (only a search that looked at the image: one that returned at once, e.g. a point just above
+        # the fold zone, may run next frame with anchors moved a fraction of a pixel)
         box = _box(tracker, name, pred, palm, small.shape)
         x0, y0, x1, y1 = box
         e = {"key": key, "pred": np.array(pred, float), "palm": np.array(palm, float),
