@@ -817,8 +817,8 @@ class TrackerConfig:
     # reduction over the box the search reads differs from the one it ran on by at most
     # still_skip_grey levels anywhere (a still hand: a held fist or pinch). 0 = off.
     still_skip_grey: float = 0.0
-    still_skip_move_r: float = 0.1
-    still_skip_turn_deg: float = 1.0
+    still_skip_move_r: float = 0.03
+    still_skip_turn_deg: float = 0.1
     # speed ("refined", dark background; still_skip.caps, still_skip.window_tips): thumb.follow's cap
     # search and a folded tip's dark-end search in its own window give the candidates they found
     # before again while the window is the same (and the fold's direction within

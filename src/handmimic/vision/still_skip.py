@@ -1,23 +1,39 @@
-"""A fruitless fold search is not run again on a still image (``TrackerConfig.still_skip_grey``).
+"""Searches not run again on a still image (speed, session 10; ``TrackerConfig.still_skip_grey``,
+``still_reuse_grey``; "refined", dark background only: the wall path is unchanged).
 
-Speed ("refined", dark background only; the wall path is unchanged). The fold searches
-(:meth:`FingertipTracker._fold_search`: a folding finger's band below its point, a folded tip's
-settle search, a lost finger's axis line) run on every frame and cost 1-4 ms each; most find
-nothing, frame after frame, while the hand is held still (a fist, a held pinch: about half the
-frames of every benchmark sequence, and the frames ``bench speed``'s median falls on).
+Why: on a held hand (a fist, a pinch: the last ~13 frames of every benchmark sequence, where
+``bench speed``'s median falls) the tracker keeps searching. On TIMR seed 0's still last 13
+frames (thread CPU, loaded machine) a frame cost ~36 ms, of which the fold searches ~5-6, the
+fold_column grid ~4.3, thumb.follow ~6.4, the folded tips' own windows ~2.
 
-A search that found nothing at all (no end passed its tests, so ``_fold_seen`` is None: no
-confirmation is pending) is remembered with its inputs: the finger's state (folded, lost,
-settle), its predicted point and the palm centre (px), the hand's turn estimate (deg) and the
-frame's 1/8 grey reduction (INTER_AREA, as ``_still_image``) over a box holding everything the
-search reads (the point, the palm centre, the band below the point, plus the windows' half size
-and the mask margin). On a later frame the search is skipped, with the same outcome (None,
-``_fold_seen`` still None), while the state is the same, the point and palm centre moved at most
+:func:`search` / :func:`column_search` (``still_skip_grey``): a fold search
+(:meth:`FingertipTracker._fold_search`; :func:`fold_column._search`) that looked at the image
+and found nothing (no end passed, ``_fold_seen`` None: no confirmation pending) is remembered
+with its inputs: the finger's state (folded, lost, settle), its anchors (the predicted point
+and the palm centre; fold_column: the other view's point, the expected place, the neighbour's
+point), the turn estimate, and the frame's 1/8 grey reduction (INTER_AREA, as
+``_still_image``) over a box holding everything the search reads. On a later frame it is
+skipped (None, the same state) while the state is the same, every anchor moved at most
 ``still_skip_move_r`` tip radii, the turn at most ``still_skip_turn_deg``, and no cell of the
-reduction over that box differs from the remembered one by more than ``still_skip_grey`` grey
-levels (compared with the reduction of the search that ran, so a slow drift adds up and ends the
-skipping). Any search that runs (found something, or the inputs changed) replaces the memory; a
-(re)start of the tracker clears it.
+reduction over that box differs from the remembered one by more than ``still_skip_grey``
+(compared with the reduction the search ran on: a slow drift adds up). The last two fruitless
+searches of a finger are kept (the palm's prediction on a still image may alternate between two
+places: TIMR s0's right view, 280.8 / 282.4 px). A (re)start clears the memory.
+
+:func:`caps` / :func:`window_tips` (``still_reuse_grey``): thumb.follow's cap search and a folded
+tip's dark-end search in its own Kalman window give the candidates they found before again
+(copies) while the window is the same (the fold's direction too) and the reduction over it
+(plus a margin) is within ``still_reuse_grey`` of the one they were found on.
+
+Not exact: the anchors move a little from frame to frame on a still image (the folded tips'
+running means, the Kalman predictions), and a search's band and tests move with them. With
+``still_skip_move_r`` 0.1 a skipped settle search would have found a lower end (TIMR s18 frame
+38: the band moved 1.3 px; the sequence then failed on middle_mcp_fe 16.3 deg); 0.03 (~0.3 px)
+is the default. A search that returned before looking (a point just above the fold zone) is not
+remembered (TIMR s0 frame 44: it searched, and found, 0.3 px lower). With ``still_reuse_grey``
+8 thumb.follow's caps were reused while the thumb still crept (TIR s0, 4 px moved); 2 (below
+sensor noise: with noise sigma 8 a cell's noise is ~1 and its max over a window ~3, so under
+real noise it seldom reuses) gave the same points.
 """
 from __future__ import annotations
 
@@ -61,6 +77,35 @@ def _box(tracker, name: str, pred: np.ndarray, palm: np.ndarray, shape) -> tuple
     return (max(0, int(lo[0])), max(0, int(lo[1])), min(shape[1], int(hi[0])), min(shape[0], int(hi[1])))
 
 
+def _others(tracker, name: str, palm: np.ndarray) -> tuple:
+    """The other long fingers' states a fold search reads (``_static_new``: folded, lost, below its
+    fold zone; IMR s3 frame 39: a settle search found an end once another finger's state changed)."""
+    from handmimic.vision.tracker import _rot
+
+    out = []
+    for k in ("index", "middle", "ring", "little"):
+        if k == name:
+            continue
+        ax = _rot(tracker.hand.directions[k], tracker._turn_est)
+        top = tracker.cfg.fold_zone * tracker._reach[k] * tracker.hand.palm_radius
+        out.append((bool(tracker.folded.get(k)), bool(tracker.finger_lost.get(k)),
+                    float((tracker.filters[k].position - palm) @ ax) <= top))
+    return tuple(out)
+
+
+def _idle_count(tracker, name: str, lost: bool, settle: bool) -> None:
+    """A skipped search counts as a fruitless one for ``fold_idle_every`` (as ``_fold_search``
+    counts it: the idle rule's later frames are the same as without the skip)."""
+    cfg = tracker.cfg
+    every = cfg.fold_idle_every
+    folding_too = cfg.fold_idle_folding and not lost and tracker._more_dark
+    if every <= 1 or (cfg.fold_idle_settle_only and not settle and not folding_too):
+        return
+    key = (bool(tracker.folded.get(name)), bool(lost), bool(settle))
+    k0, k = tracker._fold_idle.get(name, (key, 0))
+    tracker._fold_idle[name] = (key, (0 if k0 != key else k) + 1)
+
+
 def search(tracker, image, name: str, pred: np.ndarray, palm: np.ndarray,
            lost: bool = False, settle: bool = False):
     """``tracker._fold_search(image, name, pred, palm, lost, settle)``, skipped (None) while its
@@ -72,7 +117,7 @@ def search(tracker, image, name: str, pred: np.ndarray, palm: np.ndarray,
     if memo is None or memo[0] is not tracker.filters:  # a (re)start: nothing remembered
         memo = tracker._still_skip = (tracker.filters, {})
     mem = memo[1]
-    key = (bool(tracker.folded.get(name)), bool(lost), bool(settle))
+    key = (bool(tracker.folded.get(name)), bool(lost), bool(settle), _others(tracker, name, palm))
     small = _small(tracker, image)
     r = tracker.hand.radius
     move = cfg.still_skip_move_r * r
@@ -84,6 +129,7 @@ def search(tracker, image, name: str, pred: np.ndarray, palm: np.ndarray,
                 x0, y0, x1, y1 = e["box"]
                 if x1 > x0 and y1 > y0 and float(cv2.absdiff(small[y0:y1, x0:x1], e["ref"]).max()) <= cfg.still_skip_grey:
                     tracker._still_skip_n = getattr(tracker, "_still_skip_n", 0) + 1
+                    _idle_count(tracker, name, lost, settle)
                     return None
     looked = [0]
     dark_tips = tracker._dark_tips
