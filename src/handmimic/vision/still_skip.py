@@ -26,14 +26,29 @@ tip's dark-end search in its own Kalman window give the candidates they found be
 (plus a margin) is within ``still_reuse_grey`` of the one they were found on.
 
 Not exact: the anchors move a little from frame to frame on a still image (the folded tips'
-running means, the Kalman predictions), and a search's band and tests move with them. With
-``still_skip_move_r`` 0.1 a skipped settle search would have found a lower end (TIMR s18 frame
-38: the band moved 1.3 px; the sequence then failed on middle_mcp_fe 16.3 deg); 0.03 (~0.3 px)
-is the default. A search that returned before looking (a point just above the fold zone) is not
-remembered (TIMR s0 frame 44: it searched, and found, 0.3 px lower). With ``still_reuse_grey``
-8 thumb.follow's caps were reused while the thumb still crept (TIR s0, 4 px moved); 2 (below
-sensor noise: with noise sigma 8 a cell's noise is ~1 and its max over a window ~3, so under
-real noise it seldom reuses) gave the same points.
+running means, the Kalman predictions, the turn estimate), and a search's band and tests move
+with them; an end at a test's boundary flips. Measured (a skipped search run for real on the
+same frame and state, /tmp/s10/speed/gtall.py): with ``still_skip_move_r`` 0.1 a skipped settle
+search would have found a lower end (TIMR s18 frame 38: the band moved 1.3 px; the sequence then
+failed on middle_mcp_fe 16.3 deg); with ``still_skip_turn_deg`` 1.0 one found an end after a 0.64
+deg turn (IMR s3 frame 39, lost: middle 17.0 mm); with 0.03 r / 0.1 deg (the defaults) TIR s11
+frame 58 still found one after a 0.08 px move of the point. A search that returned before
+looking (a point just above the fold zone) is not remembered (TIMR s0 frame 44), and the other
+long fingers' fold states are part of the key (``_static_new`` reads them). With
+``still_reuse_grey`` 8 thumb.follow's caps were reused while the thumb still crept (TIR s0, 4 px);
+with 2 (below sensor noise: with noise sigma 8 a cell's noise is ~1 and its max over a window
+~3, so under real noise it seldom reuses) the points were the same on TIMR s0, TIR s0, TMR s13,
+but fold movements x seeds 0-19 lost MR s12 (middle_pip_fe 15.8 deg) and won none: off.
+``still_skip_grey`` 8 alone (defaults 0.03 r, 0.1 deg): of TIM TIR TMR TIMR CH TM TI MR IMR x
+seeds 0-19 (the 133 of 174 rendered ones checked in time), 128 had only exact skips (their
+outputs are the default's), 5 had a skip that was not (TIR s11, TMR s1, TMR s2, TIMR s9, TM s18:
+evaluated both ways, no verdict changed). Held-out and off-default not run: off.
+Gain (lockstep thread CPU in one process, default against the key, loaded machine, TIMR s0 +
+CH s0): -4.2 / -4.5 % (35.3 -> 33.7, 33.8 -> 32.4 ms a frame), with ``still_reuse_grey`` 2 too
+-5.6 %. Why so little: on a still image the tracker's state is not still (the right view's palm
+prediction on TIMR s0 alternates 280.8 / 282.4 px frame after frame, the turn estimate jumps, the
+folded tips' running means creep), and most searches on a held fist find an end on every frame
+without confirming it (not skippable).
 """
 from __future__ import annotations
 
