@@ -522,6 +522,15 @@ class TrackerConfig:
     palm_match: bool = True
     palm_search_r: float = 0.5
     palm_match_score: float = 0.6
+    # session 10, off (being measured): the palm match on a pixel grid that does not move with
+    # the prediction. The silhouette is resampled by 16 / palm radius (0.29 in TIMR seed 0's right
+    # view, 3.4 px a sample) over a box that starts at the prediction's floor, so the measured
+    # centre depends on where the box starts: on a still image the right view's palm cycles
+    # between y 280.6 and 282.5 px every frame (prediction 283.7 -> box from 234 -> 280.6 ->
+    # prediction 279.4 -> box from 229 -> 282.5) and everything following the palm with it. On:
+    # the resampling step is a whole k = ceil(palm radius / 16) px (block means), the search box
+    # starts on a multiple of k, so a still image gives the same samples and the same centre
+    palm_match_grid: bool = False
     # beyond the paper ("refined"): a tip passed by a fast one (a finger folding past its
     # neighbour's tip, in front of it in an oblique view) stays where it is (see
     # FingertipTracker._passers_by): within pass_dist_r of a tip moving >= pass_speed_r radii per

@@ -1508,8 +1508,21 @@ class FingertipTracker:
         y1 = int(math.ceil(centre[1] + 1.6 * rho + grow)) + 1
         return (max(0, x0), max(0, y0), min(w, x1), min(h, y1))
 
+    def _grid_box(self, box: Window) -> Window:
+        """``box`` widened to start and end on multiples of the palm silhouette's step k px
+        (``palm_match_grid``): every k x k block the resampling averages is then the same image
+        block whatever the prediction was, as long as the box covers it. At the image's right or
+        bottom edge the box ends there (a partial last block)."""
+        k = int(round(1.0 / self._palm_scale()))
+        h, w = self._shape
+        x0, y0 = (box[0] // k) * k, (box[1] // k) * k
+        x1, y1 = -(-box[2] // k) * k, -(-box[3] // k) * k
+        return (x0, y0, min(w, x1), min(h, y1))
+
     def _palm_scale(self) -> float:
         rho = self.hand.palm_radius
+        if self.cfg.palm_match_grid:  # a whole number of px a sample (palm_match_grid)
+            return 1.0 / max(1, math.ceil(rho / 16.0))
         return min(1.0, 16.0 / rho)  # the silhouette at ~16 px per palm radius is plenty
 
     def _palm_template(self, image) -> tuple[np.ndarray, np.ndarray] | None:
@@ -1548,6 +1561,8 @@ class FingertipTracker:
         rho = self.hand.palm_radius
         grow = self.cfg.palm_search_r * rho
         box = self._palm_box(centre, grow)
+        if self.cfg.palm_match_grid:
+            box = self._grid_box(box)
         if box[2] - box[0] < 2 or box[3] - box[1] < 2:
             return None  # the palm predicted off the image (a crash in cv2.resize otherwise)
         m, sx, sy = self._palm_mask(image, box)
