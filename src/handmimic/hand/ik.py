@@ -311,6 +311,20 @@ class IKConfig:
     # doubt (folded in either view) and ``fold_tip_inset`` is None. Numbers in
     # :meth:`HandSolver._fold_inset`. None: off
     fold_tip_inset_fist: float | None = None
+    # the weight of the fold prior's PIP term against its MCP term in the fold solves
+    # (:meth:`HandSolver._solve_fold`, :meth:`_solve_fold_stereo`): their cost's w (PIP - target)^2 is
+    # multiplied by this (session 10, fold helper; 1.0: the earlier cost, MCP and PIP pulled alike).
+    # Why: a folded tip's image position leaves a one-dimensional family of (MCP, PIP) postures with
+    # two branches that differ mostly in PIP (and so in depth): TMR s1's folded middle (truth MCP/PIP
+    # 61/81 deg, both views' points the same wrong spot 4 px toward the knuckle) is reached by
+    # (58, 104) deg 31 mm above the palm and by (56, 81) deg 52 mm above it; the two-ray distance (a
+    # 50 px disparity) favours the second by 2.9 mm^2, the prior the first by 3.7 mm^2, of which 2.4
+    # from the MCP term whose target (0.85 of its limit, 76.5 deg) lies 18-20 deg from both branches.
+    # At the last frame the failing folds' 3-D errors are depth (13-24 mm along the view, PIP off by
+    # about 1.2 deg a mm), both signs; the oracle (the truth's 2-D) passes them all. Measured
+    # (evaluate_sequence's IK replayed on each frame's recorded solve inputs, equal verdicts to the
+    # full runs; numbers below).
+    fold_prior_pip_gain: float = 2.0
     extra: dict = field(default_factory=dict)
 
     def __post_init__(self):
@@ -346,6 +360,8 @@ class IKConfig:
         if self.fold_tip_inset_fist is not None and not 0 < self.fold_tip_inset_fist < 1:
             raise HandmimicError("ik config: fold_tip_inset_fist must be in (0, 1) or null, "
                                  f"got {self.fold_tip_inset_fist!r}")
+        if not self.fold_prior_pip_gain > 0:
+            raise HandmimicError(f"ik config: fold_prior_pip_gain must be > 0, got {self.fold_prior_pip_gain!r}")
         if self.fold_tip_inset is not None and not 0 < self.fold_tip_inset < 1:
             raise HandmimicError(f"ik config: fold_tip_inset must be in (0, 1) or null, got {self.fold_tip_inset!r}")
         if self.fold_stereo_own is not None and not 0 < self.fold_stereo_own <= 1:
@@ -1214,14 +1230,15 @@ class HandSolver:
         (``IKConfig.fold_prior``); returns (q, distance to its ray mm, iters, view, tip) or None.
 
         For each ray, points along it within the finger's reach of its MCP are solved exactly (eq. 7's
-        nearest posture, :meth:`_Long.solve`) and scored by residual^2 + w (MCP - target)^2 + w (PIP -
-        target)^2 (w = ``fold_prior_mm_per_rad``^2, mm^2/rad^2): the reachable stretch of a folded tip's ray
+        nearest posture, :meth:`_Long.solve`) and scored by residual^2 + w (MCP - target)^2 + g w (PIP -
+        target)^2 (w = ``fold_prior_mm_per_rad``^2, mm^2/rad^2, g = ``fold_prior_pip_gain``): the reachable stretch of a folded tip's ray
         is 40-50 mm deep and its depth comes from the posture, not from a disparity. With two rays the
         other ray's distance is added (capped at ``ray_cap_mm``: a wrong 2-D point), as in :meth:`_solve_rays`."""
         cfg = self.config
         lg = self._long[f]
         reach = lg.L1 + lg.L2 + lg.L3
         wf = cfg.fold_prior_mm_per_rad ** 2
+        wp = cfg.fold_prior_pip_gain  # IKConfig.fold_prior_pip_gain
         _, tm, tp = target
         local = self._rays_to_root(f, rays, w)
         if not local:
@@ -1234,7 +1251,7 @@ class HandSolver:
 
         def score(t, o, d):
             aa, m, qp, res, _ = lg.solve(on(t, o, d), prev)
-            return res * res + wf * ((m - tm) ** 2 + (qp - tp) ** 2), (aa, m, qp)
+            return res * res + wf * ((m - tm) ** 2 + wp * (qp - tp) ** 2), (aa, m, qp)
 
         best = None
         its = 0
@@ -1287,7 +1304,7 @@ class HandSolver:
 
     def _solve_fold_stereo(self, f, rays: dict, w, target):
         """A folded long finger seen in both views (``IKConfig.fold_stereo_mm_per_rad``): the posture
-        minimising d_left^2 + d_right^2 + k^2 ((MCP - target)^2 + (PIP - target)^2), d_v the distance
+        minimising d_left^2 + d_right^2 + k^2 ((MCP - target)^2 + g (PIP - target)^2) (g = ``fold_prior_pip_gain``), d_v the distance
         (mm) of the model's tip to view v's camera ray, k = ``fold_stereo_mm_per_rad``, the targets
         those of ``IKConfig.fold_prior`` (``target``: (None, MCP, PIP) rad).
 
@@ -1301,6 +1318,7 @@ class HandSolver:
         lg = self._long[f]
         reach = lg.L1 + lg.L2 + lg.L3
         wf = self.config.fold_stereo_mm_per_rad ** 2
+        wp = self.config.fold_prior_pip_gain  # IKConfig.fold_prior_pip_gain
         _, tm, tp = target
         local = self._rays_to_root(f, rays, w)
         if len(local) != 2:
@@ -1321,7 +1339,7 @@ class HandSolver:
                 aa, m, qp, res, _ = lg.solve((o[0] + t * d[0], o[1] + t * d[1], o[2] + t * d[2]), prev)
                 q = (aa, m, qp)
                 tip = self._tip_root(f, q)
-                return res * res + _ray_dist2(tip, other) + wf * ((m - tm) ** 2 + (qp - tp) ** 2), q
+                return res * res + _ray_dist2(tip, other) + wf * ((m - tm) ** 2 + wp * (qp - tp) ** 2), q
 
             t0 = -(o[0] * d[0] + o[1] * d[1] + o[2] * d[2])
             if t0 - reach <= 0:
