@@ -323,7 +323,19 @@ class IKConfig:
     # At the last frame the failing folds' 3-D errors are depth (13-24 mm along the view, PIP off by
     # about 1.2 deg a mm), both signs; the oracle (the truth's 2-D) passes them all. Measured
     # (evaluate_sequence's IK replayed on each frame's recorded solve inputs, equal verdicts to the
-    # full runs; numbers below).
+    # full runs): the PIP term doubled decides the branch by PIP. 2.0 against 1.0 (the default tree
+    # 162a32f otherwise; the replay's 1.0 equals /tmp/s9/final20.json, the held-out baseline and
+    # final_off.json sequence for sequence): seeds 0-19 TMR 9 -> 12, IMR 16 -> 19, MR 17 -> 18, TIR 13
+    # -> 14, TIMR 9 -> 10, IM 18, TIM 9, CH 8 unchanged of 20 (won TMR s4 s13 s15, IMR s7 s9 s16, MR s1,
+    # TIR s15 s16, TIMR s6; lost TIR s8, index MCP 15.4 deg); held-out seeds 20-39 of the same eight
+    # movements 84 -> 97 of 160 (won CH s24 s28, IM s21, IMR s37, MR s24 s38, TIMR s20 s21 s30 s35-s38,
+    # TIR s39; lost TIR s37, index MCP 15.2 deg); off-default (--noise 8 --vary-look --distortion
+    # --principal-offset, seeds 0-2, the same eight) 10 -> 12 of 24 (won IM s1, TMR s1; the full runs with
+    # 2.0 give the replay's verdicts). 1.5: seeds 0-19 +6 -1; 3.0: +13 -3 (CH s6, IMR s5 lost), held-out
+    # +5 -2 on TMR TIR MR IM. The trade (tests/test_ik_fold_pip_gain.py): a fold shallower than the target
+    # (PIP 81 against 93.5 deg) with exact rays is pulled a few degrees further up. Halving the MCP
+    # term instead (PIP alone pulled harder relative to it, no stronger prior): seeds 0-19 TMR TIR MR
+    # +3 -2 (TIR s7 s8, index); 0 for the MCP term: TMR TIR +4 -5 (TIR index MCP 15-25 deg).
     fold_prior_pip_gain: float = 2.0
     extra: dict = field(default_factory=dict)
 
