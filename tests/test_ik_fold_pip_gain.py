@@ -35,6 +35,10 @@ def _solve(gain, mcp, pip, shift_mm, disparity_mm, f="middle"):
 def test_fold_prior_pip_gain_is_checked():
     assert IKConfig().fold_prior_pip_gain == 2.0  # on by default
     assert IKConfig.from_dict({"fold_prior_pip_gain": 1.0}).fold_prior_pip_gain == 1.0  # the earlier cost
+    assert IKConfig().fold_prior_pip_gain_fingers == ("middle", "ring")
+    assert IKConfig.from_dict({"fold_prior_pip_gain_fingers": ["index"]}).fold_prior_pip_gain_fingers == ("index",)
+    with pytest.raises(HandmimicError, match="fold_prior_pip_gain_fingers"):
+        IKConfig(fold_prior_pip_gain_fingers=("thumb",))
     for bad in (0.0, -1.0):
         with pytest.raises(HandmimicError, match="fold_prior_pip_gain"):
             IKConfig(fold_prior_pip_gain=bad)
@@ -75,3 +79,17 @@ def test_fingers_not_in_doubt_are_unchanged():
     b = HandSolver(cal, IKConfig(fold_prior_pip_gain=2.0)).solve(pts)
     for n in ("index_mcp_fe", "index_pip_fe", "middle_pip_fe", "ring_mcp_fe"):
         assert b.joints[n] == pytest.approx(a.joints[n], abs=1e-6)
+
+
+def test_the_gain_applies_to_the_named_fingers_only():
+    # the default leaves the index at the earlier cost; naming it applies the gain to it too
+    old, _, _ = _solve(1.0, 75.0, 95.0, 4.0, 4.0, f="index")
+    model, pose, cal = _setup()
+    for fingers, same in ((("middle", "ring"), True), (("index", "middle", "ring"), False)):
+        _, seen, rays = _solve(1.0, 75.0, 95.0, 4.0, 4.0, f="index")
+        s = HandSolver(cal, IKConfig(fold_prior_pip_gain=2.0, fold_prior_pip_gain_fingers=fingers))
+        s.solve(model.points(zero_joints(), pose))
+        pts = model.points(constrain({**zero_joints(), "index_mcp_fe": 75.0, "index_pip_fe": 95.0}), pose)
+        r = s.solve(dict(pts, index=seen), rays={"index": rays}, depth_doubt={"index"})
+        d = abs(r.joints["index_pip_fe"] - old.joints["index_pip_fe"])
+        assert (d < 1e-6) if same else (d > 1.0)

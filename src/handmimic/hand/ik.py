@@ -337,6 +337,15 @@ class IKConfig:
     # term instead (PIP alone pulled harder relative to it, no stronger prior): seeds 0-19 TMR TIR MR
     # +3 -2 (TIR s7 s8, index); 0 for the MCP term: TMR TIR +4 -5 (TIR index MCP 15-25 deg).
     fold_prior_pip_gain: float = 2.0
+    # the fingers ``fold_prior_pip_gain`` applies to (the others keep the earlier cost). Measured per finger
+    # (session 10): on the index the gain won TIR s15 s16 s39 and lost TIR s8 s37, TI s8 s30 (all the
+    # index's MCP, 15.2-21.2 deg); on the middle and ring it lost nothing. With this default (replayed as
+    # above, gain 2.0 against 1.0): seeds 0-19 TMR 9 -> 12, IMR 16 -> 18, MR 17 -> 18 of 20 (won TMR s4
+    # s13 s15, IMR s7 s16, MR s1), none lost on TMR TIR MR IM IMR TIM TIMR CH TI TM TR x 0-19 and IR (13
+    # of 0-19); held-out seeds 20-39 (TMR TIR MR IM IMR TIM TIMR CH TI) 99 -> 110 of 180 (won CH s24 s28,
+    # IMR s37, MR s24 s38, TIMR s21 s30 s35-s38), none lost; off-default 10 -> 11 of 24 (TMR s1 won),
+    # none lost. ("index", "middle", "ring"): the numbers of ``fold_prior_pip_gain`` above.
+    fold_prior_pip_gain_fingers: tuple = ("middle", "ring")
     extra: dict = field(default_factory=dict)
 
     def __post_init__(self):
@@ -372,6 +381,10 @@ class IKConfig:
         if self.fold_tip_inset_fist is not None and not 0 < self.fold_tip_inset_fist < 1:
             raise HandmimicError("ik config: fold_tip_inset_fist must be in (0, 1) or null, "
                                  f"got {self.fold_tip_inset_fist!r}")
+        self.fold_prior_pip_gain_fingers = tuple(self.fold_prior_pip_gain_fingers)
+        if not set(self.fold_prior_pip_gain_fingers) <= {"index", "middle", "ring"}:
+            raise HandmimicError("ik config: fold_prior_pip_gain_fingers must name index, middle or ring, got "
+                                 f"{self.fold_prior_pip_gain_fingers!r}")
         if not self.fold_prior_pip_gain > 0:
             raise HandmimicError(f"ik config: fold_prior_pip_gain must be > 0, got {self.fold_prior_pip_gain!r}")
         if self.fold_tip_inset is not None and not 0 < self.fold_tip_inset < 1:
@@ -1250,7 +1263,7 @@ class HandSolver:
         lg = self._long[f]
         reach = lg.L1 + lg.L2 + lg.L3
         wf = cfg.fold_prior_mm_per_rad ** 2
-        wp = cfg.fold_prior_pip_gain  # IKConfig.fold_prior_pip_gain
+        wp = cfg.fold_prior_pip_gain if f in cfg.fold_prior_pip_gain_fingers else 1.0  # IKConfig.fold_prior_pip_gain
         _, tm, tp = target
         local = self._rays_to_root(f, rays, w)
         if not local:
@@ -1330,7 +1343,8 @@ class HandSolver:
         lg = self._long[f]
         reach = lg.L1 + lg.L2 + lg.L3
         wf = self.config.fold_stereo_mm_per_rad ** 2
-        wp = self.config.fold_prior_pip_gain  # IKConfig.fold_prior_pip_gain
+        wp = (self.config.fold_prior_pip_gain if f in self.config.fold_prior_pip_gain_fingers
+              else 1.0)  # IKConfig.fold_prior_pip_gain
         _, tm, tp = target
         local = self._rays_to_root(f, rays, w)
         if len(local) != 2:
