@@ -311,6 +311,41 @@ class IKConfig:
     # doubt (folded in either view) and ``fold_tip_inset`` is None. Numbers in
     # :meth:`HandSolver._fold_inset`. None: off
     fold_tip_inset_fist: float | None = None
+    # the weight of the fold prior's PIP term against its MCP term in the fold solves
+    # (:meth:`HandSolver._solve_fold`, :meth:`_solve_fold_stereo`): their cost's w (PIP - target)^2 is
+    # multiplied by this (session 10, fold helper; 1.0: the earlier cost, MCP and PIP pulled alike).
+    # Why: a folded tip's image position leaves a one-dimensional family of (MCP, PIP) postures with
+    # two branches that differ mostly in PIP (and so in depth): TMR s1's folded middle (truth MCP/PIP
+    # 61/81 deg, both views' points the same wrong spot 4 px toward the knuckle) is reached by
+    # (58, 104) deg 31 mm above the palm and by (56, 81) deg 52 mm above it; the two-ray distance (a
+    # 50 px disparity) favours the second by 2.9 mm^2, the prior the first by 3.7 mm^2, of which 2.4
+    # from the MCP term whose target (0.85 of its limit, 76.5 deg) lies 18-20 deg from both branches.
+    # At the last frame the failing folds' 3-D errors are depth (13-24 mm along the view, PIP off by
+    # about 1.2 deg a mm), both signs; the oracle (the truth's 2-D) passes them all. Measured
+    # (evaluate_sequence's IK replayed on each frame's recorded solve inputs, equal verdicts to the
+    # full runs): the PIP term doubled decides the branch by PIP. 2.0 against 1.0 (the default tree
+    # 162a32f otherwise; the replay's 1.0 equals /tmp/s9/final20.json, the held-out baseline and
+    # final_off.json sequence for sequence): seeds 0-19 TMR 9 -> 12, IMR 16 -> 19, MR 17 -> 18, TIR 13
+    # -> 14, TIMR 9 -> 10, IM 18, TIM 9, CH 8 unchanged of 20 (won TMR s4 s13 s15, IMR s7 s9 s16, MR s1,
+    # TIR s15 s16, TIMR s6; lost TIR s8, index MCP 15.4 deg); held-out seeds 20-39 of the same eight
+    # movements 84 -> 97 of 160 (won CH s24 s28, IM s21, IMR s37, MR s24 s38, TIMR s20 s21 s30 s35-s38,
+    # TIR s39; lost TIR s37, index MCP 15.2 deg); off-default (--noise 8 --vary-look --distortion
+    # --principal-offset, seeds 0-2, the same eight) 10 -> 12 of 24 (won IM s1, TMR s1; the full runs with
+    # 2.0 give the replay's verdicts). 1.5: seeds 0-19 +6 -1; 3.0: +13 -3 (CH s6, IMR s5 lost), held-out
+    # +5 -2 on TMR TIR MR IM. The trade (tests/test_ik_fold_pip_gain.py): a fold shallower than the target
+    # (PIP 81 against 93.5 deg) with exact rays is pulled a few degrees further up. Halving the MCP
+    # term instead (PIP alone pulled harder relative to it, no stronger prior): seeds 0-19 TMR TIR MR
+    # +3 -2 (TIR s7 s8, index); 0 for the MCP term: TMR TIR +4 -5 (TIR index MCP 15-25 deg).
+    fold_prior_pip_gain: float = 2.0
+    # the fingers ``fold_prior_pip_gain`` applies to (the others keep the earlier cost). Measured per finger
+    # (session 10): on the index the gain won TIR s15 s16 s39 and lost TIR s8 s37, TI s8 s30 (all the
+    # index's MCP, 15.2-21.2 deg); on the middle and ring it lost nothing. With this default (replayed as
+    # above, gain 2.0 against 1.0): seeds 0-19 TMR 9 -> 12, IMR 16 -> 18, MR 17 -> 18 of 20 (won TMR s4
+    # s13 s15, IMR s7 s16, MR s1), none lost on TMR TIR MR IM IMR TIM TIMR CH TI TM TR x 0-19 and IR (13
+    # of 0-19); held-out seeds 20-39 (TMR TIR MR IM IMR TIM TIMR CH TI) 99 -> 110 of 180 (won CH s24 s28,
+    # IMR s37, MR s24 s38, TIMR s21 s30 s35-s38), none lost; off-default 10 -> 11 of 24 (TMR s1 won),
+    # none lost. ("index", "middle", "ring"): the numbers of ``fold_prior_pip_gain`` above.
+    fold_prior_pip_gain_fingers: tuple = ("middle", "ring")
     extra: dict = field(default_factory=dict)
 
     def __post_init__(self):
@@ -346,6 +381,12 @@ class IKConfig:
         if self.fold_tip_inset_fist is not None and not 0 < self.fold_tip_inset_fist < 1:
             raise HandmimicError("ik config: fold_tip_inset_fist must be in (0, 1) or null, "
                                  f"got {self.fold_tip_inset_fist!r}")
+        self.fold_prior_pip_gain_fingers = tuple(self.fold_prior_pip_gain_fingers)
+        if not set(self.fold_prior_pip_gain_fingers) <= {"index", "middle", "ring"}:
+            raise HandmimicError("ik config: fold_prior_pip_gain_fingers must name index, middle or ring, got "
+                                 f"{self.fold_prior_pip_gain_fingers!r}")
+        if not self.fold_prior_pip_gain > 0:
+            raise HandmimicError(f"ik config: fold_prior_pip_gain must be > 0, got {self.fold_prior_pip_gain!r}")
         if self.fold_tip_inset is not None and not 0 < self.fold_tip_inset < 1:
             raise HandmimicError(f"ik config: fold_tip_inset must be in (0, 1) or null, got {self.fold_tip_inset!r}")
         if self.fold_stereo_own is not None and not 0 < self.fold_stereo_own <= 1:
@@ -1214,14 +1255,15 @@ class HandSolver:
         (``IKConfig.fold_prior``); returns (q, distance to its ray mm, iters, view, tip) or None.
 
         For each ray, points along it within the finger's reach of its MCP are solved exactly (eq. 7's
-        nearest posture, :meth:`_Long.solve`) and scored by residual^2 + w (MCP - target)^2 + w (PIP -
-        target)^2 (w = ``fold_prior_mm_per_rad``^2, mm^2/rad^2): the reachable stretch of a folded tip's ray
+        nearest posture, :meth:`_Long.solve`) and scored by residual^2 + w (MCP - target)^2 + g w (PIP -
+        target)^2 (w = ``fold_prior_mm_per_rad``^2, mm^2/rad^2, g = ``fold_prior_pip_gain``): the reachable stretch of a folded tip's ray
         is 40-50 mm deep and its depth comes from the posture, not from a disparity. With two rays the
         other ray's distance is added (capped at ``ray_cap_mm``: a wrong 2-D point), as in :meth:`_solve_rays`."""
         cfg = self.config
         lg = self._long[f]
         reach = lg.L1 + lg.L2 + lg.L3
         wf = cfg.fold_prior_mm_per_rad ** 2
+        wp = cfg.fold_prior_pip_gain if f in cfg.fold_prior_pip_gain_fingers else 1.0  # IKConfig.fold_prior_pip_gain
         _, tm, tp = target
         local = self._rays_to_root(f, rays, w)
         if not local:
@@ -1234,7 +1276,7 @@ class HandSolver:
 
         def score(t, o, d):
             aa, m, qp, res, _ = lg.solve(on(t, o, d), prev)
-            return res * res + wf * ((m - tm) ** 2 + (qp - tp) ** 2), (aa, m, qp)
+            return res * res + wf * ((m - tm) ** 2 + wp * (qp - tp) ** 2), (aa, m, qp)
 
         best = None
         its = 0
@@ -1287,7 +1329,7 @@ class HandSolver:
 
     def _solve_fold_stereo(self, f, rays: dict, w, target):
         """A folded long finger seen in both views (``IKConfig.fold_stereo_mm_per_rad``): the posture
-        minimising d_left^2 + d_right^2 + k^2 ((MCP - target)^2 + (PIP - target)^2), d_v the distance
+        minimising d_left^2 + d_right^2 + k^2 ((MCP - target)^2 + g (PIP - target)^2) (g = ``fold_prior_pip_gain``), d_v the distance
         (mm) of the model's tip to view v's camera ray, k = ``fold_stereo_mm_per_rad``, the targets
         those of ``IKConfig.fold_prior`` (``target``: (None, MCP, PIP) rad).
 
@@ -1301,6 +1343,8 @@ class HandSolver:
         lg = self._long[f]
         reach = lg.L1 + lg.L2 + lg.L3
         wf = self.config.fold_stereo_mm_per_rad ** 2
+        wp = (self.config.fold_prior_pip_gain if f in self.config.fold_prior_pip_gain_fingers
+              else 1.0)  # IKConfig.fold_prior_pip_gain
         _, tm, tp = target
         local = self._rays_to_root(f, rays, w)
         if len(local) != 2:
@@ -1321,7 +1365,7 @@ class HandSolver:
                 aa, m, qp, res, _ = lg.solve((o[0] + t * d[0], o[1] + t * d[1], o[2] + t * d[2]), prev)
                 q = (aa, m, qp)
                 tip = self._tip_root(f, q)
-                return res * res + _ray_dist2(tip, other) + wf * ((m - tm) ** 2 + (qp - tp) ** 2), q
+                return res * res + _ray_dist2(tip, other) + wf * ((m - tm) ** 2 + wp * (qp - tp) ** 2), q
 
             t0 = -(o[0] * d[0] + o[1] * d[1] + o[2] * d[2])
             if t0 - reach <= 0:
