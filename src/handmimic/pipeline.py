@@ -501,6 +501,7 @@ class Pipeline:
         xyz: dict[str, Any] = {}
         uv_only: dict[str, dict] = {}
         collided: set = set()
+        matches: dict = {}
         for p in POINTS:
             uv = left.points.get(p) if left.points else None
             points[p] = {"left": None if uv is None else [float(uv[0]), float(uv[1])],
@@ -581,6 +582,15 @@ class Pipeline:
                     for p in fold & both:
                         if p in xyz and p not in uv_only and points[p]["left"] and points[p]["right"]:
                             uv_only[p] = {"left": points[p]["left"], "right": points[p]["right"]}
+                    if self.solver.config.fold_epi_pair_px is not None:
+                        # IKConfig.fold_epi_pair_px: a pair of folded points refused only for the
+                        # epipolar check goes to the two-ray fold solve (its rays' miss weighs it)
+                        lim = self.solver.config.fold_epi_pair_px
+                        self.solver.fold_pairs = frozenset(
+                            p for p in fold & both
+                            if p not in xyz and len(uv_only.get(p) or ()) == 2 and matches.get(p) is not None
+                            and matches[p].reason == "epipolar" and matches[p].epipolar_px is not None
+                            and matches[p].epipolar_px <= lim)
                     if self.config.fold_one_view is not None:
                         from handmimic.hand import fold_one_view  # a one-view fold solved as a fold
 

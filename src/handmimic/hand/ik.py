@@ -311,6 +311,16 @@ class IKConfig:
     # doubt (folded in either view) and ``fold_tip_inset`` is None. Numbers in
     # :meth:`HandSolver._fold_inset`. None: off
     fold_tip_inset_fist: float | None = None
+    # a long finger that BOTH trackers found folded whose pair the stereo matcher refused only for the
+    # epipolar check (the right tracker's point off the left point's epipolar line by more than
+    # ``StereoConfig.max_epipolar_px`` but at most this many px) is solved on both views' rays by
+    # :meth:`HandSolver._solve_fold_stereo` (whose prior weight grows with the rays' miss,
+    # ``fold_stereo_miss_mm``), not on the one ray :meth:`HandSolver._solve_fold` picks. The pipeline
+    # names these fingers in ``HandSolver.fold_pairs``. None: off (the one-ray fold solve, as before).
+    # Why (session 10, the fist's last frames): TIMR s15's middle, left 0.8 px and right 5.7 px off the
+    # truth, 5.2 px apart across the line, went on the worse (right) ray, 17.4 mm; TIMR s2's middle
+    # (2.5 / 2.0 px, 4.5 px across) on the right ray, 23.5 mm.
+    fold_epi_pair_px: float | None = None
     extra: dict = field(default_factory=dict)
 
     def __post_init__(self):
@@ -348,6 +358,8 @@ class IKConfig:
                                  f"got {self.fold_tip_inset_fist!r}")
         if self.fold_tip_inset is not None and not 0 < self.fold_tip_inset < 1:
             raise HandmimicError(f"ik config: fold_tip_inset must be in (0, 1) or null, got {self.fold_tip_inset!r}")
+        if self.fold_epi_pair_px is not None and not self.fold_epi_pair_px > 0:
+            raise HandmimicError(f"ik config: fold_epi_pair_px must be > 0 or null, got {self.fold_epi_pair_px!r}")
         if self.fold_stereo_own is not None and not 0 < self.fold_stereo_own <= 1:
             raise HandmimicError(f"ik config: fold_stereo_own must be in (0, 1] or null, got {self.fold_stereo_own!r}")
         if self.fold_stereo_mm_per_rad is not None and not self.fold_stereo_mm_per_rad > 0:
@@ -951,6 +963,9 @@ class HandSolver:
         w = self.config.ray_prior_mm_per_rad ** 2
         self._ray_w = (900.0 * w, w, w)
         self._ray_w_thumb = (w, 900.0 * w, w, w)  # TM, MCP-AA, MCP, IP
+        # the fingers of this frame whose two folded points go to the two-ray fold solve without a
+        # stereo point (IKConfig.fold_epi_pair_px; the pipeline sets it before each solve)
+        self.fold_pairs: frozenset = frozenset()
         self.reset()
         fastik.warm(self)  # the compiled kernels loaded now, not in the first frames (speed)
 
@@ -1047,8 +1062,12 @@ class HandSolver:
                     # both views' rays and the folded posture, not the triangulated depth alone
                     ray_sol = self._fold_inset(self._solve_fold_stereo, f, rays[f], w, fold_q)
             if pt is None and use_rays and rays.get(f):
-                ray_sol = (self._solve_rays(f, rays[f], w) if fold_q is None
-                           else self._fold_inset(self._solve_fold, f, rays[f], w, fold_q))
+                if fold_q is not None and f in self.fold_pairs and len(rays[f]) == 2:
+                    # IKConfig.fold_epi_pair_px: both views' folded points, refused only for the line
+                    ray_sol = self._fold_inset(self._solve_fold_stereo, f, rays[f], w, fold_q)
+                if ray_sol is None:
+                    ray_sol = (self._solve_rays(f, rays[f], w) if fold_q is None
+                               else self._fold_inset(self._solve_fold, f, rays[f], w, fold_q))
             if f == "thumb":
                 prev = self._prev["thumb"]
                 if ray_sol is not None:
