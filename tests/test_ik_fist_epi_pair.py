@@ -21,7 +21,7 @@ def _solve_pair(cal, model, pose, xyz, rays, pairs, **kw):
 
 
 def test_the_key_is_checked():
-    assert IKConfig().fold_epi_pair_px is None or IKConfig().fold_epi_pair_px > 0
+    assert IKConfig().fold_epi_pair_px == 8.0  # on by default
     assert IKConfig.from_dict({"fold_epi_pair_px": None}).fold_epi_pair_px is None
     assert IKConfig.from_dict({"fold_epi_pair_px": 8}).fold_epi_pair_px == 8.0
     for bad in (0.0, -3.0):
@@ -54,3 +54,50 @@ def test_a_name_without_two_rays_or_fold_changes_nothing():
     assert a.ray_tips["index"][0] == b.ray_tips["index"][0] == "left"
     for n in ("index_mcp_fe", "index_pip_fe", "index_mcp_aa"):
         assert b.joints[n] == pytest.approx(a.joints[n], abs=1e-9)
+
+
+def test_the_pipeline_names_only_pairs_refused_for_the_line():
+    from handmimic.pipeline import fold_epi_pairs
+    from handmimic.vision.stereo import StereoPoint
+
+    two = {"left": (10.0, 20.0), "right": (30.0, 21.0)}
+    uv = {"index": two, "middle": two, "ring": two, "thumb": two}
+    m = {"index": StereoPoint((30.0, 21.0), None, False, 5.2, 0.0, reason="epipolar"),
+         "middle": StereoPoint((30.0, 21.0), None, False, 9.0, 0.0, reason="epipolar"),  # beyond the limit
+         "ring": StereoPoint((30.0, 21.0), None, False, 1.0, 0.0, reason="disparity"),  # another check
+         "thumb": StereoPoint((30.0, 21.0), None, False, 2.0, 0.0, reason="epipolar")}
+    assert fold_epi_pairs({"index", "middle", "ring"}, {}, uv, m, 8.0) == {"index"}
+    assert fold_epi_pairs({"index", "middle"}, {}, uv, m, 10.0) == {"index", "middle"}
+    assert fold_epi_pairs({"index"}, {"index": (0.0, 0.0, 500.0)}, uv, m, 8.0) == frozenset()  # a stereo tip
+    assert fold_epi_pairs({"index"}, {}, {"index": {"left": (10.0, 20.0)}}, m, 8.0) == frozenset()  # one view
+    assert fold_epi_pairs(set(), {}, uv, m, 8.0) == frozenset()
+
+
+@pytest.fixture(scope="module")
+def timr15(tmp_path_factory):
+    from handmimic.synth.sequence import generate_sequence
+    out = tmp_path_factory.mktemp("fistepi") / "TIMR_s15"
+    return generate_sequence("TIMR", 15, out, progress=False)
+
+
+def _last_middle_mm(path, limit):
+    import cv2
+    cv2.setNumThreads(1)  # (as the benchmarks)
+    from handmimic.eval.movements import run_sequence_dir
+    from handmimic.io.sequence import Sequence
+    recs, _ = run_sequence_dir(path, {"ik": {"fold_epi_pair_px": limit}})
+    truth = {t["frame"]: t for t in Sequence.open(path).truth}
+    last = recs[-1]
+    p = last["points"]["middle"]
+    return float(np.linalg.norm(np.asarray(p["xyz"]) - truth[last["frame"]]["points"]["middle"]["xyz"])), p
+
+
+def test_timr15_middle_goes_on_both_rays(timr15):
+    # the rendered TIMR seed 15 (the benchmark's sequence): both trackers fold the middle, the left point
+    # 0.8 px and the right 5.7 px off its tip, the right 5.2 px off the left one's epipolar line
+    off, p0 = _last_middle_mm(timr15, None)
+    on, p1 = _last_middle_mm(timr15, 8.0)
+    assert p0["source"] == "ray" and p0["ray_view"] in ("left", "right")
+    assert p1["source"] == "ray" and p1["ray_view"] == "both"
+    assert off > 15.0  # (17.4 mm: on the right ray)
+    assert on < 0.75 * off, (off, on)

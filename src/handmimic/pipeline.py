@@ -585,12 +585,8 @@ class Pipeline:
                     if self.solver.config.fold_epi_pair_px is not None:
                         # IKConfig.fold_epi_pair_px: a pair of folded points refused only for the
                         # epipolar check goes to the two-ray fold solve (its rays' miss weighs it)
-                        lim = self.solver.config.fold_epi_pair_px
-                        self.solver.fold_pairs = frozenset(
-                            p for p in fold & both
-                            if p not in xyz and len(uv_only.get(p) or ()) == 2 and matches.get(p) is not None
-                            and matches[p].reason == "epipolar" and matches[p].epipolar_px is not None
-                            and matches[p].epipolar_px <= lim)
+                        self.solver.fold_pairs = fold_epi_pairs(fold & both, xyz, uv_only, matches,
+                                                                self.solver.config.fold_epi_pair_px)
                     if self.config.fold_one_view is not None:
                         from handmimic.hand import fold_one_view  # a one-view fold solved as a fold
 
@@ -645,6 +641,22 @@ class Pipeline:
             "robot": self._last_robot if self.mapper is not None else None,
         }
         return FrameResult(record, left, right, (frame.left, frame.right), ms)
+
+
+def fold_epi_pairs(both: set, xyz: dict, uv_only: dict, matches: dict, limit_px: float) -> frozenset:
+    """The fingers of ``both`` (long fingers both trackers found folded) that go to the IK's two-ray fold
+    solve without a stereo point (``IKConfig.fold_epi_pair_px``, ``HandSolver.fold_pairs``): no 3-D
+    point in ``xyz``, a 2-D point in both views in ``uv_only``, and a stereo match (``matches``: name ->
+    StereoPoint) refused for the epipolar check alone with the right tracker's point at most
+    ``limit_px`` px off the left point's epipolar line."""
+    out = set()
+    for p in both:
+        m = matches.get(p)
+        if p in xyz or len(uv_only.get(p) or ()) != 2 or m is None or m.reason != "epipolar":
+            continue
+        if m.epipolar_px is not None and m.epipolar_px <= limit_px:
+            out.add(p)
+    return frozenset(out)
 
 
 def thumb_view_conf(views: dict, results: dict, k: float | None, coast: float | None = None) -> dict:

@@ -318,9 +318,15 @@ class IKConfig:
     # ``fold_stereo_miss_mm``), not on the one ray :meth:`HandSolver._solve_fold` picks. The pipeline
     # names these fingers in ``HandSolver.fold_pairs``. None: off (the one-ray fold solve, as before).
     # Why (session 10, the fist's last frames): TIMR s15's middle, left 0.8 px and right 5.7 px off the
-    # truth, 5.2 px apart across the line, went on the worse (right) ray, 17.4 mm; TIMR s2's middle
-    # (2.5 / 2.0 px, 4.5 px across) on the right ray, 23.5 mm.
-    fold_epi_pair_px: float | None = None
+    # truth, 5.2 px apart across the line, went on the worse (right) ray, 17.4 mm (two rays: passes);
+    # TIMR s2's middle (2.5 / 2.0 px, 4.5 px across) on the right ray, 23.5 mm (two rays: 17.0).
+    # Measured 8 against None (session 10, 162a32f + this key, evaluate_sequence on the /tmp/s6 renders
+    # of bench movements' sequences): seeds 0-19 of CH TIMR TIM TIR TMR IMR TI TM TR IM IR MR (217
+    # rendered) +3 -0 (TIMR s15, TMR s15, IMR s7; CH 8 -> 8, TIMR 9 -> 10 of 20); held-out seeds 20-39 of
+    # the same 12 movements (234) +6 -0 (TMR s25 s31, TIMR s20 s21 s37, CH s28: TIMR 3 -> 6, CH 3 -> 4,
+    # TMR 13 -> 15 of 20); off-default (--noise 8 --vary-look --distortion --principal-offset, seeds
+    # 0-2) CH TIMR TMR IMR TIR TIM 5 -> 5 of 18, the same verdicts. On at 8 px.
+    fold_epi_pair_px: float | None = 8.0
     extra: dict = field(default_factory=dict)
 
     def __post_init__(self):
