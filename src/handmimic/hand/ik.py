@@ -310,6 +310,11 @@ class IKConfig:
     # ``fold_tip_inset`` in the fist only: applied when every long finger (index, middle, ring) is in depth
     # doubt (folded in either view) and ``fold_tip_inset`` is None. Numbers in
     # :meth:`HandSolver._fold_inset`. None: off
+    # (session 10, fist helper, 0.15 on top of ``fold_epi_pair_px`` 8, evaluate_sequence on the /tmp/s6
+    # renders: seeds 0-19 CH 8 -> 8, TIMR 10 -> 11 (s14), IMR 17 -> 18 (s10) of 20; held-out seeds 20-39
+    # CH 4 -> 5 (s39), TIMR 6 -> 7 (s25), IMR 15 -> 16 (s38), none lost (session 9's IMR s24 loss is gone);
+    # off-default CH TIMR IMR seeds 0-2 0/0/3 -> 0/0/3 of 3, joint median CH 7.05 -> 6.46, TIMR 5.38 ->
+    # 5.49, IMR 2.65 -> 3.17 deg. Left off: not yet confirmed by a 20-seed bench movements run.)
     fold_tip_inset_fist: float | None = None
     # a long finger that BOTH trackers found folded whose pair the stereo matcher refused only for the
     # epipolar check (the right tracker's point off the left point's epipolar line by more than
