@@ -310,6 +310,11 @@ class IKConfig:
     # ``fold_tip_inset`` in the fist only: applied when every long finger (index, middle, ring) is in depth
     # doubt (folded in either view) and ``fold_tip_inset`` is None. Numbers in
     # :meth:`HandSolver._fold_inset`. None: off
+    # (session 10, fist helper, 0.15 on top of ``fold_epi_pair_px`` 8, evaluate_sequence on the /tmp/s6
+    # renders: seeds 0-19 CH 8 -> 8, TIMR 10 -> 11 (s14), IMR 17 -> 18 (s10) of 20; held-out seeds 20-39
+    # CH 4 -> 5 (s39), TIMR 6 -> 7 (s25), IMR 15 -> 16 (s38), none lost (session 9's IMR s24 loss is gone);
+    # off-default CH TIMR IMR seeds 0-2 0/0/3 -> 0/0/3 of 3, joint median CH 7.05 -> 6.46, TIMR 5.38 ->
+    # 5.49, IMR 2.65 -> 3.17 deg. Left off: not yet confirmed by a 20-seed bench movements run.)
     fold_tip_inset_fist: float | None = None
     # the weight of the fold prior's PIP term against its MCP term in the fold solves
     # (:meth:`HandSolver._solve_fold`, :meth:`_solve_fold_stereo`): their cost's w (PIP - target)^2 is
@@ -346,6 +351,22 @@ class IKConfig:
     # IMR s37, MR s24 s38, TIMR s21 s30 s35-s38), none lost; off-default 10 -> 11 of 24 (TMR s1 won),
     # none lost. ("index", "middle", "ring"): the numbers of ``fold_prior_pip_gain`` above.
     fold_prior_pip_gain_fingers: tuple = ("middle", "ring")
+    # a long finger that BOTH trackers found folded whose pair the stereo matcher refused only for the
+    # epipolar check (the right tracker's point off the left point's epipolar line by more than
+    # ``StereoConfig.max_epipolar_px`` but at most this many px) is solved on both views' rays by
+    # :meth:`HandSolver._solve_fold_stereo` (whose prior weight grows with the rays' miss,
+    # ``fold_stereo_miss_mm``), not on the one ray :meth:`HandSolver._solve_fold` picks. The pipeline
+    # names these fingers in ``HandSolver.fold_pairs``. None: off (the one-ray fold solve, as before).
+    # Why (session 10, the fist's last frames): TIMR s15's middle, left 0.8 px and right 5.7 px off the
+    # truth, 5.2 px apart across the line, went on the worse (right) ray, 17.4 mm (two rays: passes);
+    # TIMR s2's middle (2.5 / 2.0 px, 4.5 px across) on the right ray, 23.5 mm (two rays: 17.0).
+    # Measured 8 against None (session 10, 162a32f + this key, evaluate_sequence on the /tmp/s6 renders
+    # of bench movements' sequences): seeds 0-19 of CH TIMR TIM TIR TMR IMR TI TM TR IM IR MR (217
+    # rendered) +3 -0 (TIMR s15, TMR s15, IMR s7; CH 8 -> 8, TIMR 9 -> 10 of 20); held-out seeds 20-39 of
+    # the same 12 movements (234) +6 -0 (TMR s25 s31, TIMR s20 s21 s37, CH s28: TIMR 3 -> 6, CH 3 -> 4,
+    # TMR 13 -> 15 of 20); off-default (--noise 8 --vary-look --distortion --principal-offset, seeds
+    # 0-2) CH TIMR TMR IMR TIR TIM 5 -> 5 of 18, the same verdicts. On at 8 px.
+    fold_epi_pair_px: float | None = 8.0
     extra: dict = field(default_factory=dict)
 
     def __post_init__(self):
@@ -389,6 +410,8 @@ class IKConfig:
             raise HandmimicError(f"ik config: fold_prior_pip_gain must be > 0, got {self.fold_prior_pip_gain!r}")
         if self.fold_tip_inset is not None and not 0 < self.fold_tip_inset < 1:
             raise HandmimicError(f"ik config: fold_tip_inset must be in (0, 1) or null, got {self.fold_tip_inset!r}")
+        if self.fold_epi_pair_px is not None and not self.fold_epi_pair_px > 0:
+            raise HandmimicError(f"ik config: fold_epi_pair_px must be > 0 or null, got {self.fold_epi_pair_px!r}")
         if self.fold_stereo_own is not None and not 0 < self.fold_stereo_own <= 1:
             raise HandmimicError(f"ik config: fold_stereo_own must be in (0, 1] or null, got {self.fold_stereo_own!r}")
         if self.fold_stereo_mm_per_rad is not None and not self.fold_stereo_mm_per_rad > 0:
@@ -992,6 +1015,9 @@ class HandSolver:
         w = self.config.ray_prior_mm_per_rad ** 2
         self._ray_w = (900.0 * w, w, w)
         self._ray_w_thumb = (w, 900.0 * w, w, w)  # TM, MCP-AA, MCP, IP
+        # the fingers of this frame whose two folded points go to the two-ray fold solve without a
+        # stereo point (IKConfig.fold_epi_pair_px; the pipeline sets it before each solve)
+        self.fold_pairs: frozenset = frozenset()
         self.reset()
         fastik.warm(self)  # the compiled kernels loaded now, not in the first frames (speed)
 
@@ -1088,8 +1114,12 @@ class HandSolver:
                     # both views' rays and the folded posture, not the triangulated depth alone
                     ray_sol = self._fold_inset(self._solve_fold_stereo, f, rays[f], w, fold_q)
             if pt is None and use_rays and rays.get(f):
-                ray_sol = (self._solve_rays(f, rays[f], w) if fold_q is None
-                           else self._fold_inset(self._solve_fold, f, rays[f], w, fold_q))
+                if fold_q is not None and f in self.fold_pairs and len(rays[f]) == 2:
+                    # IKConfig.fold_epi_pair_px: both views' folded points, refused only for the line
+                    ray_sol = self._fold_inset(self._solve_fold_stereo, f, rays[f], w, fold_q)
+                if ray_sol is None:
+                    ray_sol = (self._solve_rays(f, rays[f], w) if fold_q is None
+                               else self._fold_inset(self._solve_fold, f, rays[f], w, fold_q))
             if f == "thumb":
                 prev = self._prev["thumb"]
                 if ray_sol is not None:
