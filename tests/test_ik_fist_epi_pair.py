@@ -85,7 +85,9 @@ def _last_middle_mm(path, limit):
     cv2.setNumThreads(1)  # (as the benchmarks)
     from handmimic.eval.movements import run_sequence_dir
     from handmimic.io.sequence import Sequence
-    recs, _ = run_sequence_dir(path, {"ik": {"fold_epi_pair_px": limit}})
+    # the fold prior's earlier cost (fold_prior_pip_gain 1.0), on which this case was measured: with the
+    # PIP term doubled (the default since the same session) the one-ray solve is 14.8 mm, under the limit
+    recs, _ = run_sequence_dir(path, {"ik": {"fold_epi_pair_px": limit, "fold_prior_pip_gain": 1.0}})
     truth = {t["frame"]: t for t in Sequence.open(path).truth}
     last = recs[-1]
     p = last["points"]["middle"]
