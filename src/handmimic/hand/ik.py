@@ -346,6 +346,13 @@ class IKConfig:
     # IMR s37, MR s24 s38, TIMR s21 s30 s35-s38), none lost; off-default 10 -> 11 of 24 (TMR s1 won),
     # none lost. ("index", "middle", "ring"): the numbers of ``fold_prior_pip_gain`` above.
     fold_prior_pip_gain_fingers: tuple = ("middle", "ring")
+    # the index's own weights of the fold prior (session 10, index helper; :meth:`HandSolver._fold_gains`):
+    # ``fold_prior_index_pip_gain`` (None: the rule above) and ``fold_prior_index_mcp_gain`` (1.0: the
+    # earlier cost) weigh the index's PIP and MCP terms of :meth:`_solve_fold` / :meth:`_solve_fold_stereo`;
+    # the PIP gain alone moved the index's MCP 15-21 deg off (TIR s8 s37, TI s8 s30), the MCP gain is its
+    # guard. Off (the earlier cost) until measured; the numbers are in DESIGN.md's session 10 notes.
+    fold_prior_index_pip_gain: float | None = None
+    fold_prior_index_mcp_gain: float = 1.0
     extra: dict = field(default_factory=dict)
 
     def __post_init__(self):
@@ -385,6 +392,12 @@ class IKConfig:
         if not set(self.fold_prior_pip_gain_fingers) <= {"index", "middle", "ring"}:
             raise HandmimicError("ik config: fold_prior_pip_gain_fingers must name index, middle or ring, got "
                                  f"{self.fold_prior_pip_gain_fingers!r}")
+        if self.fold_prior_index_pip_gain is not None and not self.fold_prior_index_pip_gain > 0:
+            raise HandmimicError("ik config: fold_prior_index_pip_gain must be > 0 or null, got "
+                                 f"{self.fold_prior_index_pip_gain!r}")
+        if not self.fold_prior_index_mcp_gain > 0:
+            raise HandmimicError("ik config: fold_prior_index_mcp_gain must be > 0, got "
+                                 f"{self.fold_prior_index_mcp_gain!r}")
         if not self.fold_prior_pip_gain > 0:
             raise HandmimicError(f"ik config: fold_prior_pip_gain must be > 0, got {self.fold_prior_pip_gain!r}")
         if self.fold_tip_inset is not None and not 0 < self.fold_tip_inset < 1:
@@ -1250,6 +1263,20 @@ class HandSolver:
         G = lg.L1 * math.sin(m) + lg.L2 * math.sin(m + qp) + lg.L3 * math.sin(m + _K * qp)
         return (F * math.cos(aa), -F * math.sin(aa), G)
 
+    def _fold_gains(self, f):
+        """(MCP, PIP) weights of finger ``f``'s fold-prior terms: ``IKConfig.fold_prior_pip_gain`` on
+        ``fold_prior_pip_gain_fingers`` (else 1); on the index ``fold_prior_index_pip_gain`` (when set)
+        replaces the PIP weight and ``fold_prior_index_mcp_gain`` is the MCP weight."""
+        cfg = self.config
+        wp = cfg.fold_prior_pip_gain if f in cfg.fold_prior_pip_gain_fingers else 1.0
+        wm = 1.0
+        if f == "index":
+            ip = getattr(cfg, "fold_prior_index_pip_gain", None)
+            if ip is not None:
+                wp = ip
+            wm = getattr(cfg, "fold_prior_index_mcp_gain", 1.0)
+        return wm, wp
+
     def _solve_fold(self, f, rays: dict, w, target):
         """A folded long finger on one of its camera rays, the depth along it from the folded posture
         (``IKConfig.fold_prior``); returns (q, distance to its ray mm, iters, view, tip) or None.
@@ -1263,7 +1290,7 @@ class HandSolver:
         lg = self._long[f]
         reach = lg.L1 + lg.L2 + lg.L3
         wf = cfg.fold_prior_mm_per_rad ** 2
-        wp = cfg.fold_prior_pip_gain if f in cfg.fold_prior_pip_gain_fingers else 1.0  # IKConfig.fold_prior_pip_gain
+        wm, wp = self._fold_gains(f)  # IKConfig.fold_prior_pip_gain, fold_prior_index_*
         _, tm, tp = target
         local = self._rays_to_root(f, rays, w)
         if not local:
@@ -1276,7 +1303,7 @@ class HandSolver:
 
         def score(t, o, d):
             aa, m, qp, res, _ = lg.solve(on(t, o, d), prev)
-            return res * res + wf * ((m - tm) ** 2 + wp * (qp - tp) ** 2), (aa, m, qp)
+            return res * res + wf * (wm * (m - tm) ** 2 + wp * (qp - tp) ** 2), (aa, m, qp)
 
         best = None
         its = 0
@@ -1343,8 +1370,7 @@ class HandSolver:
         lg = self._long[f]
         reach = lg.L1 + lg.L2 + lg.L3
         wf = self.config.fold_stereo_mm_per_rad ** 2
-        wp = (self.config.fold_prior_pip_gain if f in self.config.fold_prior_pip_gain_fingers
-              else 1.0)  # IKConfig.fold_prior_pip_gain
+        wm, wp = self._fold_gains(f)  # IKConfig.fold_prior_pip_gain, fold_prior_index_*
         _, tm, tp = target
         local = self._rays_to_root(f, rays, w)
         if len(local) != 2:
@@ -1365,7 +1391,7 @@ class HandSolver:
                 aa, m, qp, res, _ = lg.solve((o[0] + t * d[0], o[1] + t * d[1], o[2] + t * d[2]), prev)
                 q = (aa, m, qp)
                 tip = self._tip_root(f, q)
-                return res * res + _ray_dist2(tip, other) + wf * ((m - tm) ** 2 + wp * (qp - tp) ** 2), q
+                return res * res + _ray_dist2(tip, other) + wf * (wm * (m - tm) ** 2 + wp * (qp - tp) ** 2), q
 
             t0 = -(o[0] * d[0] + o[1] * d[1] + o[2] * d[2])
             if t0 - reach <= 0:
