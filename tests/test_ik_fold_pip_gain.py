@@ -26,7 +26,7 @@ def _solve(gain, mcp, pip, shift_mm, disparity_mm, f="middle"):
     seen = tip + shift_mm * up
     rays = {"left": (np.zeros(3), _unit(seen)),
             "right": (RIGHT_C, _unit(seen + np.array([disparity_mm, 0.0, 0.0]) - RIGHT_C))}
-    s = HandSolver(cal, IKConfig(fold_prior_pip_gain=gain))
+    s = HandSolver(cal, IKConfig(fold_prior_pip_gain=gain, fold_prior_index_pip_gain=None, fold_prior_index_mcp_gain=1.0))
     s.solve(model.points(zero_joints(), pose))  # the previous frame: the open hand
     r = s.solve(dict(pts, **{f: seen}), rays={f: rays}, depth_doubt={f})
     return r, seen, rays
@@ -87,7 +87,7 @@ def test_the_gain_applies_to_the_named_fingers_only():
     model, pose, cal = _setup()
     for fingers, same in ((("middle", "ring"), True), (("index", "middle", "ring"), False)):
         _, seen, rays = _solve(1.0, 75.0, 95.0, 4.0, 4.0, f="index")
-        s = HandSolver(cal, IKConfig(fold_prior_pip_gain=2.0, fold_prior_pip_gain_fingers=fingers))
+        s = HandSolver(cal, IKConfig(fold_prior_pip_gain=2.0, fold_prior_pip_gain_fingers=fingers, fold_prior_index_pip_gain=None, fold_prior_index_mcp_gain=1.0))
         s.solve(model.points(zero_joints(), pose))
         pts = model.points(constrain({**zero_joints(), "index_mcp_fe": 75.0, "index_pip_fe": 95.0}), pose)
         r = s.solve(dict(pts, index=seen), rays={"index": rays}, depth_doubt={"index"})

@@ -61,7 +61,7 @@ def test_exact_rays_give_the_folded_posture_back(mcp, pip):
     # both rays through the true tip: the two-ray cost is 0 there; the prior (MCP 76.5, PIP 93.5 deg)
     # moves it along the left ray by a few mm (at 50 mm / 480 mm 1 mm off the right ray is ~10 mm of depth)
     model, pose, cal, xyz, rays, tip = _scene(mcp, pip, 0.0)
-    s = HandSolver(cal, IKConfig(fold_stereo_mm_per_rad=10.0, fold_prior_pip_gain=1.0))  # the earlier cost
+    s = HandSolver(cal, IKConfig(fold_stereo_mm_per_rad=10.0, fold_prior_pip_gain=1.0, fold_prior_index_pip_gain=None, fold_prior_index_mcp_gain=1.0))  # the earlier cost
     s.solve(model.points(zero_joints(), pose))
     r = s.solve(xyz, rays=rays, depth_doubt={"index"})
     assert not limit_violations(r.joints)
@@ -82,7 +82,7 @@ def test_a_disparity_error_is_left_to_the_folded_posture(right_off):
     assert np.linalg.norm(xyz["index"] - tip) > 12.0
     out = {}
     for k in (None, 10.0):
-        s = HandSolver(cal, IKConfig(fold_stereo_mm_per_rad=k, fold_prior_pip_gain=1.0))
+        s = HandSolver(cal, IKConfig(fold_stereo_mm_per_rad=k, fold_prior_pip_gain=1.0, fold_prior_index_pip_gain=None, fold_prior_index_mcp_gain=1.0))
         s.solve(model.points(zero_joints(), pose))
         out[k] = s.solve(xyz, rays=rays, depth_doubt={"index"})
     old, new = out[None], out[10.0]
@@ -106,7 +106,7 @@ def test_a_wide_baseline_keeps_the_stereo_depth(k, tol):
     tip = np.asarray(pts["index"], float)
     rc = np.array([300.0, 0.0, 0.0])
     rays = {"index": {"left": (np.zeros(3), _unit(tip)), "right": (rc, _unit(tip - rc))}}
-    s = HandSolver(cal, IKConfig(fold_stereo_mm_per_rad=k, fold_prior_pip_gain=1.0))
+    s = HandSolver(cal, IKConfig(fold_stereo_mm_per_rad=k, fold_prior_pip_gain=1.0, fold_prior_index_pip_gain=None, fold_prior_index_mcp_gain=1.0))
     s.solve(model.points(zero_joints(), pose))
     r = s.solve(pts, rays=rays, depth_doubt={"index"})
     assert _err(r, mcp, pip) < tol

@@ -13,7 +13,7 @@ from test_ik_fold_stereo import _err, _scene
 
 def _solve(k, mcp, pip, off):
     model, pose, cal, xyz, rays, tip = _scene(mcp, pip, off)
-    s = HandSolver(cal, IKConfig(fold_stereo_mm_per_rad=k))
+    s = HandSolver(cal, IKConfig(fold_stereo_mm_per_rad=k, fold_prior_index_pip_gain=None, fold_prior_index_mcp_gain=1.0))  # the index's earlier cost
     s.solve(model.points(zero_joints(), pose))
     r = s.solve(xyz, rays=rays, depth_doubt={"index"})
     assert not limit_violations(r.joints)

@@ -350,9 +350,17 @@ class IKConfig:
     # ``fold_prior_index_pip_gain`` (None: the rule above) and ``fold_prior_index_mcp_gain`` (1.0: the
     # earlier cost) weigh the index's PIP and MCP terms of :meth:`_solve_fold` / :meth:`_solve_fold_stereo`;
     # the PIP gain alone moved the index's MCP 15-21 deg off (TIR s8 s37, TI s8 s30), the MCP gain is its
-    # guard. Off (the earlier cost) until measured; the numbers are in DESIGN.md's session 10 notes.
-    fold_prior_index_pip_gain: float | None = None
-    fold_prior_index_mcp_gain: float = 1.0
+    # guard: (4.0, 3.0), the index's prior ~3x as strong with PIP 4/3 of MCP, against (None, 1.0) (the
+    # earlier cost), IK-only replay of recorded solve() inputs (/tmp/s10/fold/replay.py) on CH IM IMR TIM
+    # TIMR TIR TI IR: seeds 0-19 won IMR s9, TIM s11, TIMR s6, TIR s13 s15 s16; seeds 40-59 (CH TIMR) won
+    # CH s42 s48, TIMR s55; held-out 20-39 won CH s21, IM s39, IR s27, TIMR s20, TIR s39; off-default
+    # (seeds 0-2 of eight fold movements) won IM s1; none lost. Full evaluate_sequence runs: the 14 won
+    # and the neighbours' losers (TIR s8 s37, TI s8 s30, TIMR s37 s51, IR s32) 16 -> 0 failing of 21;
+    # held-out 20-39 of TIR TIMR CH TI 41 -> 47 of 80 (also TI s22 s34 won), none lost. Neighbours: (3.5,
+    # 3.0), (4.0, 3.5) +13 -0; (4.5, 3.0) lost TIMR s51, TIR s37; (5.0, 4.0) lost IR s32, TIMR s51; (2.0,
+    # 1.5) +6 -0 +4 -0; (1.5, 1.0) lost TI s30, TIR s8 s37; (1.0, 2.0) -13. None / 1.0: the earlier cost.
+    fold_prior_index_pip_gain: float | None = 4.0
+    fold_prior_index_mcp_gain: float = 3.0
     extra: dict = field(default_factory=dict)
 
     def __post_init__(self):
