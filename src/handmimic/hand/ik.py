@@ -367,6 +367,21 @@ class IKConfig:
     # TMR 13 -> 15 of 20); off-default (--noise 8 --vary-look --distortion --principal-offset, seeds
     # 0-2) CH TIMR TMR IMR TIR TIM 5 -> 5 of 18, the same verdicts. On at 8 px.
     fold_epi_pair_px: float | None = 8.0
+    # the index's own weights of the fold prior (session 10, index helper; :meth:`HandSolver._fold_gains`):
+    # ``fold_prior_index_pip_gain`` (None: the rule above) and ``fold_prior_index_mcp_gain`` (1.0: the
+    # earlier cost) weigh the index's PIP and MCP terms of :meth:`_solve_fold` / :meth:`_solve_fold_stereo`;
+    # the PIP gain alone moved the index's MCP 15-21 deg off (TIR s8 s37, TI s8 s30), the MCP gain is its
+    # guard: (4.0, 3.0), the index's prior ~3x as strong with PIP 4/3 of MCP, against (None, 1.0) (the
+    # earlier cost), IK-only replay of recorded solve() inputs (/tmp/s10/fold/replay.py) on CH IM IMR TIM
+    # TIMR TIR TI IR: seeds 0-19 won IMR s9, TIM s11, TIMR s6, TIR s13 s15 s16; seeds 40-59 (CH TIMR) won
+    # CH s42 s48, TIMR s55; held-out 20-39 won CH s21, IM s39, IR s27, TIMR s20, TIR s39; off-default
+    # (seeds 0-2 of eight fold movements) won IM s1; none lost. Full evaluate_sequence runs: the 14 won
+    # and the neighbours' losers (TIR s8 s37, TI s8 s30, TIMR s37 s51, IR s32) 16 -> 0 failing of 21;
+    # held-out 20-39 of TIR TIMR CH TI 41 -> 47 of 80 (also TI s22 s34 won), none lost. Neighbours: (3.5,
+    # 3.0), (4.0, 3.5) +13 -0; (4.5, 3.0) lost TIMR s51, TIR s37; (5.0, 4.0) lost IR s32, TIMR s51; (2.0,
+    # 1.5) +6 -0 +4 -0; (1.5, 1.0) lost TI s30, TIR s8 s37; (1.0, 2.0) -13. None / 1.0: the earlier cost.
+    fold_prior_index_pip_gain: float | None = 4.0
+    fold_prior_index_mcp_gain: float = 3.0
     extra: dict = field(default_factory=dict)
 
     def __post_init__(self):
@@ -406,6 +421,12 @@ class IKConfig:
         if not set(self.fold_prior_pip_gain_fingers) <= {"index", "middle", "ring"}:
             raise HandmimicError("ik config: fold_prior_pip_gain_fingers must name index, middle or ring, got "
                                  f"{self.fold_prior_pip_gain_fingers!r}")
+        if self.fold_prior_index_pip_gain is not None and not self.fold_prior_index_pip_gain > 0:
+            raise HandmimicError("ik config: fold_prior_index_pip_gain must be > 0 or null, got "
+                                 f"{self.fold_prior_index_pip_gain!r}")
+        if not self.fold_prior_index_mcp_gain > 0:
+            raise HandmimicError("ik config: fold_prior_index_mcp_gain must be > 0, got "
+                                 f"{self.fold_prior_index_mcp_gain!r}")
         if not self.fold_prior_pip_gain > 0:
             raise HandmimicError(f"ik config: fold_prior_pip_gain must be > 0, got {self.fold_prior_pip_gain!r}")
         if self.fold_tip_inset is not None and not 0 < self.fold_tip_inset < 1:
@@ -1280,6 +1301,20 @@ class HandSolver:
         G = lg.L1 * math.sin(m) + lg.L2 * math.sin(m + qp) + lg.L3 * math.sin(m + _K * qp)
         return (F * math.cos(aa), -F * math.sin(aa), G)
 
+    def _fold_gains(self, f):
+        """(MCP, PIP) weights of finger ``f``'s fold-prior terms: ``IKConfig.fold_prior_pip_gain`` on
+        ``fold_prior_pip_gain_fingers`` (else 1); on the index ``fold_prior_index_pip_gain`` (when set)
+        replaces the PIP weight and ``fold_prior_index_mcp_gain`` is the MCP weight."""
+        cfg = self.config
+        wp = cfg.fold_prior_pip_gain if f in cfg.fold_prior_pip_gain_fingers else 1.0
+        wm = 1.0
+        if f == "index":
+            ip = getattr(cfg, "fold_prior_index_pip_gain", None)
+            if ip is not None:
+                wp = ip
+            wm = getattr(cfg, "fold_prior_index_mcp_gain", 1.0)
+        return wm, wp
+
     def _solve_fold(self, f, rays: dict, w, target):
         """A folded long finger on one of its camera rays, the depth along it from the folded posture
         (``IKConfig.fold_prior``); returns (q, distance to its ray mm, iters, view, tip) or None.
@@ -1293,7 +1328,7 @@ class HandSolver:
         lg = self._long[f]
         reach = lg.L1 + lg.L2 + lg.L3
         wf = cfg.fold_prior_mm_per_rad ** 2
-        wp = cfg.fold_prior_pip_gain if f in cfg.fold_prior_pip_gain_fingers else 1.0  # IKConfig.fold_prior_pip_gain
+        wm, wp = self._fold_gains(f)  # IKConfig.fold_prior_pip_gain, fold_prior_index_*
         _, tm, tp = target
         local = self._rays_to_root(f, rays, w)
         if not local:
@@ -1306,7 +1341,7 @@ class HandSolver:
 
         def score(t, o, d):
             aa, m, qp, res, _ = lg.solve(on(t, o, d), prev)
-            return res * res + wf * ((m - tm) ** 2 + wp * (qp - tp) ** 2), (aa, m, qp)
+            return res * res + wf * (wm * (m - tm) ** 2 + wp * (qp - tp) ** 2), (aa, m, qp)
 
         best = None
         its = 0
@@ -1373,8 +1408,7 @@ class HandSolver:
         lg = self._long[f]
         reach = lg.L1 + lg.L2 + lg.L3
         wf = self.config.fold_stereo_mm_per_rad ** 2
-        wp = (self.config.fold_prior_pip_gain if f in self.config.fold_prior_pip_gain_fingers
-              else 1.0)  # IKConfig.fold_prior_pip_gain
+        wm, wp = self._fold_gains(f)  # IKConfig.fold_prior_pip_gain, fold_prior_index_*
         _, tm, tp = target
         local = self._rays_to_root(f, rays, w)
         if len(local) != 2:
@@ -1395,7 +1429,7 @@ class HandSolver:
                 aa, m, qp, res, _ = lg.solve((o[0] + t * d[0], o[1] + t * d[1], o[2] + t * d[2]), prev)
                 q = (aa, m, qp)
                 tip = self._tip_root(f, q)
-                return res * res + _ray_dist2(tip, other) + wf * ((m - tm) ** 2 + wp * (qp - tp) ** 2), q
+                return res * res + _ray_dist2(tip, other) + wf * (wm * (m - tm) ** 2 + wp * (qp - tp) ** 2), q
 
             t0 = -(o[0] * d[0] + o[1] * d[1] + o[2] * d[2])
             if t0 - reach <= 0:
