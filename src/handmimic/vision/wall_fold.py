@@ -105,25 +105,36 @@ def profile(tr, image, palm: np.ndarray, name: str, pos: dict):
     run = min(runs, key=lambda r_: float(np.min(np.abs(angs[r_]))))
     angs = angs[run]
     reach0 = float(np.linalg.norm(hand.tips[name] - hand.palm_centre))
+    cast = ray_reach(tr, image, palm, angs + centre, reach0)
+    if cast is None:
+        return None
+    return angs + centre, cast[0], reach0
+
+
+def ray_reach(tr, image, palm: np.ndarray, dirs: np.ndarray, far: float):
+    """Rays from the palm centre ``palm`` (px) in the image directions ``dirs`` (deg), from 0.3 palm
+    radii out to 1.3 ``far`` px, over the hand mask of the box they span: (each ray's reach px, the
+    run of mask from its start that its first gap ends; the boolean mask; the box's origin (x0, y0))
+    or None where the box leaves the image."""
+    hand = tr.hand
     H, W = tr._shape
-    e = 1.3 * reach0 + 2.0
+    e = 1.3 * far + 2.0
     x0, y0 = int(max(0, palm[0] - e)), int(max(0, palm[1] - e))
     x1, y1 = int(min(W, palm[0] + e + 1)), int(min(H, palm[1] + e + 1))
     if x1 - x0 < 4 or y1 - y0 < 4:
         return None
     m = hand_mask(image, tr.bg, (x0, y0, x1, y1), hand.polarity) > 0
-    ts = np.arange(0.3 * hand.palm_radius, 1.3 * reach0, 1.0)
-    th = np.radians(angs + centre)
+    ts = np.arange(0.3 * hand.palm_radius, 1.3 * far, 1.0)
+    th = np.radians(dirs)
     u = palm[0] - x0 + np.cos(th)[:, None] * ts[None, :]
     v = palm[1] - y0 + np.sin(th)[:, None] * ts[None, :]
     ui, vi = np.round(u).astype(int), np.round(v).astype(int)
     inside = (ui >= 0) & (vi >= 0) & (ui < m.shape[1]) & (vi < m.shape[0])
     on = np.zeros(ui.shape, bool)
     on[inside] = m[vi[inside], ui[inside]]
-    # the run of mask from the ray's start: its first gap ends it
     first_off = np.where((~on).any(axis=1), np.argmax(~on, axis=1), len(ts))
     reach = np.where(first_off > 0, ts[np.maximum(first_off - 1, 0)], 0.0)
-    return angs + centre, reach, reach0
+    return reach, m, (x0, y0)
 
 
 def _smooth(x: np.ndarray) -> np.ndarray:

@@ -62,7 +62,7 @@ import math
 import numpy as np
 from scipy.signal import find_peaks
 
-from handmimic.vision.segment import hand_mask
+from handmimic.vision import wall_fold
 
 ORDER = ("thumb", "index", "middle", "ring", "little")
 
@@ -95,23 +95,11 @@ def open_tips(tr, image, palm: np.ndarray, wrist: np.ndarray) -> dict[str, np.nd
     centre = _ang(up)
     reach0 = {k: float(np.linalg.norm(hand.tips[k] - hand.palm_centre)) for k in ORDER}
     far = max(reach0.values())
-    H, W = tr._shape
-    e = 1.3 * far + 2.0
-    x0, y0 = int(max(0, palm[0] - e)), int(max(0, palm[1] - e))
-    x1, y1 = int(min(W, palm[0] + e + 1)), int(min(H, palm[1] + e + 1))
-    if x1 - x0 < 4 or y1 - y0 < 4:
+    cast = wall_fold.ray_reach(tr, image, palm, angs + centre, far)
+    if cast is None:
         return None
-    m = hand_mask(image, tr.bg, (x0, y0, x1, y1), hand.polarity) > 0
-    ts = np.arange(0.3 * hand.palm_radius, 1.3 * far, 1.0)
+    reach, m, (x0, y0) = cast
     th = np.radians(angs + centre)
-    u = palm[0] - x0 + np.cos(th)[:, None] * ts[None, :]
-    v = palm[1] - y0 + np.sin(th)[:, None] * ts[None, :]
-    ui, vi = np.round(u).astype(int), np.round(v).astype(int)
-    inside = (ui >= 0) & (vi >= 0) & (ui < m.shape[1]) & (vi < m.shape[0])
-    on = np.zeros(ui.shape, bool)
-    on[inside] = m[vi[inside], ui[inside]]
-    first_off = np.where((~on).any(axis=1), np.argmax(~on, axis=1), len(ts))
-    reach = np.where(first_off > 0, ts[np.maximum(first_off - 1, 0)], 0.0)
     sm = reach.copy()
     sm[1:-1] = np.median(np.stack([reach[:-2], reach[1:-1], reach[2:]]), axis=0)
     # the profile's ends as valleys (a finger at the span's edge still has two sides)
