@@ -315,6 +315,10 @@ class IKConfig:
     # CH 4 -> 5 (s39), TIMR 6 -> 7 (s25), IMR 15 -> 16 (s38), none lost (session 9's IMR s24 loss is gone);
     # off-default CH TIMR IMR seeds 0-2 0/0/3 -> 0/0/3 of 3, joint median CH 7.05 -> 6.46, TIMR 5.38 ->
     # 5.49, IMR 2.65 -> 3.17 deg. Left off: not yet confirmed by a 20-seed bench movements run.)
+    # (session 10, the lead, 0.15 on the final tree 098e8bd with the fold-prior weights, evaluate_sequence
+    # against that tree's bench movements runs: seeds 0-19 CH 8 -> 7, TIMR 12 -> 13 (s14), IMR 19 -> 20
+    # (s10) of 20, CH s3 lost; held-out 20-39 CH 6 -> 7 (s39), TIMR 10 -> 11 (s25), IMR 16 -> 18 (s36 s38),
+    # none lost. Off-default not run. Left off for the CH s3 loss.)
     fold_tip_inset_fist: float | None = None
     # the weight of the fold prior's PIP term against its MCP term in the fold solves
     # (:meth:`HandSolver._solve_fold`, :meth:`_solve_fold_stereo`): their cost's w (PIP - target)^2 is
