@@ -1,34 +1,19 @@
 """IKConfig.fold_prior_index_pip_gain / fold_prior_index_mcp_gain (session 10, index helper): the index's
 own weights of the fold prior's PIP and MCP terms."""
 
-import numpy as np
 import pytest
 
 from handmimic.errors import HandmimicError
 from handmimic.hand.ik import HandSolver, IKConfig
-from handmimic.hand.model import constrain, limit_violations, zero_joints
+from handmimic.hand.model import limit_violations
+from test_ik_fold_pip_gain import _solve_cfg
 from test_ik_unreachable import _setup  # the same hand and pose (480 mm from the left camera)
-
-RIGHT_C = np.array([50.0, 0.0, 0.0])
-
-
-def _unit(v):
-    return v / np.linalg.norm(v)
 
 
 def _solve(cfg, mcp, pip, shift_mm, disparity_mm, f="index"):
-    """As tests/test_ik_fold_pip_gain.py: finger ``f`` folded at (MCP, PIP) deg, both views on a spot
-    ``shift_mm`` along the open finger, the right one ``disparity_mm`` off along the baseline."""
-    model, pose, cal = _setup()
-    pts = model.points(constrain({**zero_joints(), f"{f}_mcp_fe": mcp, f"{f}_pip_fe": pip}), pose)
-    tip = np.asarray(pts[f], float)
-    up = _unit(np.asarray(model.points(zero_joints(), pose)[f], float) - np.asarray(pts["wrist"], float))
-    seen = tip + shift_mm * up
-    rays = {"left": (np.zeros(3), _unit(seen)),
-            "right": (RIGHT_C, _unit(seen + np.array([disparity_mm, 0.0, 0.0]) - RIGHT_C))}
-    s = HandSolver(cal, cfg)
-    s.solve(model.points(zero_joints(), pose))
-    return s.solve(dict(pts, **{f: seen}), rays={f: rays}, depth_doubt={f})
+    """tests/test_ik_fold_pip_gain.py's scene: finger ``f`` folded at (MCP, PIP) deg, both views on a
+    spot ``shift_mm`` along the open finger, the right one ``disparity_mm`` off along the baseline."""
+    return _solve_cfg(cfg, mcp, pip, shift_mm, disparity_mm, f)[0]
 
 
 def test_keys_are_checked():

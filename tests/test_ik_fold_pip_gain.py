@@ -16,6 +16,12 @@ def _unit(v):
 
 
 def _solve(gain, mcp, pip, shift_mm, disparity_mm, f="middle"):
+    """:func:`_solve_cfg` with the index's own weights off: the gain alone."""
+    cfg = IKConfig(fold_prior_pip_gain=gain, fold_prior_index_pip_gain=None, fold_prior_index_mcp_gain=1.0)
+    return _solve_cfg(cfg, mcp, pip, shift_mm, disparity_mm, f)
+
+
+def _solve_cfg(cfg, mcp, pip, shift_mm, disparity_mm, f="middle"):
     """Finger ``f`` folded at (MCP, PIP) deg; both views see the same wrong spot ``shift_mm`` along the
     open finger's direction (a consistent pair of a point off the tip), the right view's point also
     ``disparity_mm`` along the baseline. Returns (the solve's joints, the spot, the rays)."""
@@ -26,7 +32,7 @@ def _solve(gain, mcp, pip, shift_mm, disparity_mm, f="middle"):
     seen = tip + shift_mm * up
     rays = {"left": (np.zeros(3), _unit(seen)),
             "right": (RIGHT_C, _unit(seen + np.array([disparity_mm, 0.0, 0.0]) - RIGHT_C))}
-    s = HandSolver(cal, IKConfig(fold_prior_pip_gain=gain, fold_prior_index_pip_gain=None, fold_prior_index_mcp_gain=1.0))
+    s = HandSolver(cal, cfg)
     s.solve(model.points(zero_joints(), pose))  # the previous frame: the open hand
     r = s.solve(dict(pts, **{f: seen}), rays={f: rays}, depth_doubt={f})
     return r, seen, rays
