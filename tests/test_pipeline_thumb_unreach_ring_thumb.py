@@ -15,6 +15,7 @@ import pytest
 from handmimic.errors import HandmimicError
 from handmimic.vision import thumb_unreach
 from handmimic.vision.config import TrackerConfig
+from test_pipeline_thumb_unreach_thumb import _last  # the last frame's thumb after a pipeline run
 
 
 def test_ring_gate_config():
@@ -56,26 +57,10 @@ def tr21(tmp_path_factory):
     return generate_sequence("TR", 21, tmp_path_factory.mktemp("thumb_ur_ring") / "TR_s21", progress=False)
 
 
-def _last(path, tracker: dict):
-    """The last frame's thumb record and truth after a pipeline run."""
-    import cv2
-
-    from handmimic.io.sequence import Sequence
-    from handmimic.pipeline import Pipeline, PipelineConfig
-
-    cv2.setNumThreads(1)
-    seq = Sequence.open(path)
-    pipe = Pipeline(seq.rig, PipelineConfig.from_dict({"tracker": tracker}))
-    rec = None
-    for fr in seq.frames():
-        rec = pipe.process(fr).record
-    return rec["points"]["thumb"], seq.truth[-1]["points"]["thumb"]
-
-
 def test_the_thumb_opposing_the_folded_ring_is_not_refound(tr21):
-    nogate, t = _last(tr21, {"thumb_unreach_ring_deg": 0.0})
-    gate, _ = _last(tr21, {})
-    off, _ = _last(tr21, {"thumb_unreach": False})
+    nogate, t, _ = _last(tr21, {"thumb_unreach_ring_deg": 0.0})
+    gate, _, _ = _last(tr21, {})
+    off, _, _ = _last(tr21, {"thumb_unreach": False})
     for v in ("left", "right"):
         assert math.hypot(nogate[v][0] - t[v][0], nogate[v][1] - t[v][1]) > 35.0  # another cap pair
         assert gate[v] == pytest.approx(off[v], abs=1e-3)  # the gate: as without the re-find

@@ -20,8 +20,8 @@ def tim3(tmp_path_factory):
     return generate_sequence("TIM", 3, tmp_path_factory.mktemp("thumb_ur") / "TIM_s3", progress=False)
 
 
-def _run(path, tracker: dict):
-    """A pipeline run: (the last frame's thumb errors left px, right px, 3-D mm (inf when missing), pipeline)."""
+def _last(path, tracker: dict):
+    """A pipeline run: (the last frame's thumb record, its truth, the pipeline)."""
     import cv2
 
     from handmimic.io.sequence import Sequence
@@ -33,8 +33,12 @@ def _run(path, tracker: dict):
     rec = None
     for fr in seq.frames():
         rec = pipe.process(fr).record
-    t = seq.truth[-1]["points"]["thumb"]
-    p = rec["points"]["thumb"]
+    return rec["points"]["thumb"], seq.truth[-1]["points"]["thumb"], pipe
+
+
+def _run(path, tracker: dict):
+    """A pipeline run: (the last frame's thumb errors left px, right px, 3-D mm (inf when missing), pipeline)."""
+    p, t, pipe = _last(path, tracker)
     out = []
     for v in ("left", "right"):
         out.append(float("inf") if p[v] is None else float(np.hypot(p[v][0] - t[v][0], p[v][1] - t[v][1])))
