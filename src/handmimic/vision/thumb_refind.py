@@ -265,6 +265,17 @@ def trigger_caps(tr, image, win, p: np.ndarray, side: np.ndarray) -> list | None
     return caps
 
 
+def facing_apart(tr, c, side: np.ndarray, others: list) -> bool:
+    """Does cap ``c`` look like a thumb a re-find may take, by itself: scoring >= ``thumb_refind_score``,
+    facing across the palm (>= ``thumb_refind_face`` along ``side``), and ``_OTHER_R`` tip radii from
+    every point of ``others`` (px). Shared by :func:`candidates`, :mod:`thumb_refind_stereo` and
+    :mod:`thumb_unreach`."""
+    cfg = tr.cfg
+    if c.score < cfg.thumb_refind_score or float(c.direction @ side) < cfg.thumb_refind_face:
+        return False
+    return not any(math.hypot(*(c.uv - q)) < _OTHER_R * tr.hand.radius for q in others)
+
+
 def candidates(tr, image, win, caps: list, p: np.ndarray, side: np.ndarray, others: list, hist: list,
                keep=None):
     """Yield (cap, distance from ``p`` px, value) for each of ``caps`` a re-find may take: between
@@ -281,11 +292,7 @@ def candidates(tr, image, win, caps: list, p: np.ndarray, side: np.ndarray, othe
     inner = cv2.erode(m.astype(np.uint8), np.ones((ks, ks), np.uint8)) > 0
     for c in caps:
         d = math.hypot(*(c.uv - p))
-        if d <= _NEAR_R * r or d > cfg.thumb_refind_window_r * r or c.score < cfg.thumb_refind_score:
-            continue
-        if float(c.direction @ side) < cfg.thumb_refind_face:
-            continue
-        if any(math.hypot(*(c.uv - q)) < _OTHER_R * r for q in others):
+        if d <= _NEAR_R * r or d > cfg.thumb_refind_window_r * r or not facing_apart(tr, c, side, others):
             continue
         if keep is not None and not keep(c):
             continue

@@ -87,7 +87,7 @@ import math
 import numpy as np
 
 from handmimic.vision import thumb, thumb_refind
-from handmimic.vision.thumb_refind import _OTHER_R, _side
+from handmimic.vision.thumb_refind import _side
 
 __all__ = ["active", "apply", "confirmed"]
 
@@ -150,7 +150,7 @@ def _partners(tr, image, res, rig, uv, src: str, dst: str, z_ref, tol: float) ->
     too near its held point's window edge, or not newly arrived there.)"""
     if z_ref is None:
         return []
-    cfg, hand = tr.cfg, tr.hand
+    hand = tr.hand
     r = hand.radius
     q = rig.normalized_points(np.asarray([uv], float), src)[0]
     ray = np.array([q[0], q[1], 1.0])
@@ -171,9 +171,7 @@ def _partners(tr, image, res, rig, uv, src: str, dst: str, z_ref, tol: float) ->
     others = [pts[k] for k in ("index", "middle", "ring") if pts.get(k) is not None]
     out = []
     for c in thumb.cap_tips(tr, image, win, k=20, min_score=0.3):
-        if c.score < cfg.thumb_refind_score or float(c.direction @ side) < cfg.thumb_refind_face:
-            continue
-        if any(math.hypot(c.uv[0] - o[0], c.uv[1] - o[1]) < _OTHER_R * r for o in others):
+        if not thumb_refind.facing_apart(tr, c, side, others):
             continue
         e = _epi(rig, uv, c.uv) if src == "left" else _epi(rig, c.uv, uv)
         if e <= tol:

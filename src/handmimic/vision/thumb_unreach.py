@@ -61,9 +61,9 @@ import math
 import cv2
 import numpy as np
 
-from handmimic.vision import thumb
+from handmimic.vision import thumb, thumb_refind
 from handmimic.vision.segment import hand_mask
-from handmimic.vision.thumb_refind import _OTHER_R, _side
+from handmimic.vision.thumb_refind import _side
 from handmimic.vision.thumb_refind_stereo import _BACK_MM, _FRONT_MM, _STARTS, _epi, _set, confirmed, palm_height
 
 __all__ = ["active", "apply", "held_reach", "ring_folded"]
@@ -120,9 +120,7 @@ def _caps(tr, image, res) -> list:
     inner = cv2.erode(m.astype(np.uint8), np.ones((ks, ks), np.uint8)) > 0 if ks > 1 else m
     out = []
     for c in thumb.cap_tips(tr, image, win, k=30, min_score=0.3):
-        if c.score < cfg.thumb_refind_score or float(c.direction @ side) < cfg.thumb_refind_face:
-            continue
-        if any(math.hypot(c.uv[0] - o[0], c.uv[1] - o[1]) < _OTHER_R * r for o in others):
+        if not thumb_refind.facing_apart(tr, c, side, others):
             continue
         u, v = int(c.uv[0]) - win[0], int(c.uv[1]) - win[1]
         if not (0 <= v < inner.shape[0] and 0 <= u < inner.shape[1] and inner[v, u]):
