@@ -42,6 +42,25 @@ def real_video(shared_data):
 
 
 @pytest.fixture(scope="session")
+def render_seq(tmp_path_factory):
+    """``render(movement, seed, **kw)``: a sequence folder rendered by
+    :func:`~handmimic.synth.sequence.generate_sequence` (the benchmark's 640x480 render unless ``kw``
+    says otherwise), once per test session and argument set; tests only read it."""
+    cache: dict = {}
+
+    def render(movement: str, seed: int, **kw) -> Path:
+        key = (movement, seed, tuple(sorted(kw.items())))
+        if key not in cache:
+            from handmimic.synth.sequence import generate_sequence
+
+            out = tmp_path_factory.mktemp("seq") / f"{movement}_s{seed}"
+            cache[key] = generate_sequence(movement, seed, out, progress=False, **kw)
+        return cache[key]
+
+    return render
+
+
+@pytest.fixture(scope="session")
 def folded_pair():
     """A rendered stereo pair (ideal 640x480 rig, 100 mm baseline) of a hand 450 mm away with the
     index folded (MCP 75, PIP 95 deg): (rig, left, right, 3-D points, left px, right px) of the

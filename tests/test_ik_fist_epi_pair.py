@@ -74,10 +74,8 @@ def test_the_pipeline_names_only_pairs_refused_for_the_line():
 
 
 @pytest.fixture(scope="module")
-def timr15(tmp_path_factory):
-    from handmimic.synth.sequence import generate_sequence
-    out = tmp_path_factory.mktemp("fistepi") / "TIMR_s15"
-    return generate_sequence("TIMR", 15, out, progress=False)
+def timr15(render_seq):
+    return render_seq("TIMR", 15)
 
 
 def _last_middle_mm(path, limit):

@@ -52,9 +52,8 @@ def test_apply_does_nothing_with_the_ring_folded():
 
 
 @pytest.fixture(scope="module")
-def tr21(tmp_path_factory):
-    from handmimic.synth.sequence import generate_sequence
-    return generate_sequence("TR", 21, tmp_path_factory.mktemp("thumb_ur_ring") / "TR_s21", progress=False)
+def tr21(render_seq):
+    return render_seq("TR", 21)
 
 
 def test_the_thumb_opposing_the_folded_ring_is_not_refound(tr21):

@@ -15,9 +15,8 @@ from handmimic.vision.config import TrackerConfig
 
 
 @pytest.fixture(scope="module")
-def tim3(tmp_path_factory):
-    from handmimic.synth.sequence import generate_sequence
-    return generate_sequence("TIM", 3, tmp_path_factory.mktemp("thumb_ur") / "TIM_s3", progress=False)
+def tim3(render_seq):
+    return render_seq("TIM", 3)
 
 
 def _last(path, tracker: dict):
@@ -87,9 +86,8 @@ def test_paper_method_and_one_view_never_refind(tim3, monkeypatch):
 
 
 @pytest.fixture(scope="module")
-def tim10(tmp_path_factory):
-    from handmimic.synth.sequence import generate_sequence
-    return generate_sequence("TIM", 10, tmp_path_factory.mktemp("thumb_ur") / "TIM_s10", progress=False)
+def tim10(render_seq):
+    return render_seq("TIM", 10)
 
 
 def test_a_lost_view_refound_with_thumb_unreach_lost(tim10):

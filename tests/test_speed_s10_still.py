@@ -17,9 +17,8 @@ ON = {"still_skip_grey": 8.0, "still_reuse_grey": 2.0}
 
 
 @pytest.fixture(scope="module")
-def timr0(tmp_path_factory):
-    from handmimic.synth.sequence import generate_sequence
-    return generate_sequence("TIMR", 0, tmp_path_factory.mktemp("speed_s10") / "TIMR_s0", progress=False)
+def timr0(render_seq):
+    return render_seq("TIMR", 0)
 
 
 def _run(path, tracker=None):

@@ -15,9 +15,8 @@ from handmimic.vision.config import TrackerConfig
 
 
 @pytest.fixture(scope="module")
-def tm12(tmp_path_factory):
-    from handmimic.synth.sequence import generate_sequence
-    return generate_sequence("TM", 12, tmp_path_factory.mktemp("speed_s9") / "TM_s12", progress=False)
+def tm12(render_seq):
+    return render_seq("TM", 12)
 
 
 def _run(path, tracker=None):

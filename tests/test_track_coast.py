@@ -15,9 +15,8 @@ from handmimic.vision.tracker import TIPS, FingertipTracker
 
 
 @pytest.fixture(scope="module")
-def ring_s0(tmp_path_factory):
-    from handmimic.synth.sequence import generate_sequence
-    return generate_sequence("R", 0, tmp_path_factory.mktemp("coast") / "R_s0", mono=True, progress=False)
+def ring_s0(render_seq):
+    return render_seq("R", 0, mono=True)
 
 
 def _frames(path, noise: float, seed: int = 0):

@@ -16,10 +16,8 @@ from handmimic.vision.tracker import FingertipTracker
 
 
 @pytest.fixture(scope="module")
-def closing_index(tmp_path_factory):
-    from handmimic.synth.sequence import generate_sequence
-    return generate_sequence("I", 0, tmp_path_factory.mktemp("fold") / "I_s0", frames=45, mono=True,
-                             antialias=0, progress=False)
+def closing_index(render_seq):
+    return render_seq("I", 0, frames=45, mono=True, antialias=0)
 
 
 def _last_error(path, cfg: TrackerConfig, name: str = "index") -> tuple[float, str]:

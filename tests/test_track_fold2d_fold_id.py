@@ -21,10 +21,8 @@ from handmimic.vision.tracker import ViewResult
 
 
 @pytest.fixture(scope="module")
-def middle_fold(tmp_path_factory):
-    from handmimic.synth.sequence import generate_sequence
-    out = tmp_path_factory.mktemp("foldid") / "M_s18"
-    return generate_sequence("M", 18, out, progress=False)
+def middle_fold(render_seq):
+    return render_seq("M", 18)
 
 
 def _last_ring(path, r):

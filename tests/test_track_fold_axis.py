@@ -16,10 +16,8 @@ from test_track_fold_bright import _err, _run  # track one view to its last fram
 
 
 @pytest.fixture(scope="module")
-def thumb_middle(tmp_path_factory):
-    from handmimic.synth.sequence import generate_sequence
-    out = tmp_path_factory.mktemp("foldaxis") / "TM_s0"
-    return generate_sequence("TM", 0, out, progress=False)
+def thumb_middle(render_seq):
+    return render_seq("TM", 0)
 
 
 def test_axis_keys_default_and_validated():

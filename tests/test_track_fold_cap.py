@@ -15,10 +15,8 @@ from handmimic.vision.tracker import FingertipTracker, _rot
 
 
 @pytest.fixture(scope="module")
-def timr4(tmp_path_factory):
-    from handmimic.synth.sequence import generate_sequence
-    out = tmp_path_factory.mktemp("foldcap") / "TIMR_s4"
-    return generate_sequence("TIMR", 4, out, progress=False)  # the right view's index: on its cap's top
+def timr4(render_seq):
+    return render_seq("TIMR", 4)  # the right view's index: on its cap's top
 
 
 def test_key_default_off():

@@ -21,10 +21,8 @@ LONG = ("index", "middle", "ring")
 
 
 @pytest.fixture(scope="module")
-def tmr13(tmp_path_factory):
-    from handmimic.synth.sequence import generate_sequence
-    out = tmp_path_factory.mktemp("foldcol") / "TMR_s13"
-    return generate_sequence("TMR", 13, out, progress=False)
+def tmr13(render_seq):
+    return render_seq("TMR", 13)
 
 
 def _last_right_ring(path, r):

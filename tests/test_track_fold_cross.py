@@ -20,10 +20,8 @@ from handmimic.vision.tracker import FingertipTracker, ViewResult
 
 
 @pytest.fixture(scope="module")
-def ring_fold(tmp_path_factory):
-    from handmimic.synth.sequence import generate_sequence
-    out = tmp_path_factory.mktemp("foldcross") / "R_s12"
-    return generate_sequence("R", 12, out, progress=False)
+def ring_fold(render_seq):
+    return render_seq("R", 12)
 
 
 def _run(path, cfg: TrackerConfig, last: int):

@@ -18,10 +18,8 @@ def test_fold_idle_folding_key():
 
 
 @pytest.fixture(scope="module")
-def closing_index(tmp_path_factory):
-    from handmimic.synth.sequence import generate_sequence
-    return generate_sequence("I", 0, tmp_path_factory.mktemp("fold_idle_folding") / "I_s0", frames=45,
-                             mono=True, antialias=0, progress=False)
+def closing_index(render_seq):
+    return render_seq("I", 0, frames=45, mono=True, antialias=0)
 
 
 def _run(path, cfg, monkeypatch):

@@ -21,10 +21,8 @@ OFF = {"fold_seam_place": 0.0, "fold_seam_centre": False, "fold_seam_hold": Fals
 
 
 @pytest.fixture(scope="module")
-def thumb_index(tmp_path_factory):
-    from handmimic.synth.sequence import generate_sequence
-    out = tmp_path_factory.mktemp("foldseam") / "TI_s1"
-    return generate_sequence("TI", 1, out, progress=False)  # the index folds onto the thumb crossing below it
+def thumb_index(render_seq):
+    return render_seq("TI", 1)  # the index folds onto the thumb crossing below it
 
 
 def _run(path, cfg: TrackerConfig, view: str):

@@ -17,9 +17,8 @@ from handmimic.vision.tracker import FingertipTracker
 
 
 @pytest.fixture(scope="module")
-def closing_thumb(tmp_path_factory):
-    from handmimic.synth.sequence import generate_sequence
-    return generate_sequence("T", 0, tmp_path_factory.mktemp("thumb") / "T_s0", mono=True, progress=False)
+def closing_thumb(render_seq):
+    return render_seq("T", 0, mono=True)
 
 
 def _errors(path, cfg: TrackerConfig) -> tuple[list[float], str]:

@@ -14,9 +14,8 @@ from handmimic.vision.config import TrackerConfig
 
 
 @pytest.fixture(scope="module")
-def tim18(tmp_path_factory):
-    from handmimic.synth.sequence import generate_sequence
-    return generate_sequence("TIM", 18, tmp_path_factory.mktemp("thumb_birth") / "TIM_s18", progress=False)
+def tim18(render_seq):
+    return render_seq("TIM", 18)
 
 
 def test_thumb_birth_config_validated():

@@ -16,9 +16,8 @@ from handmimic.vision.tracker import FingertipTracker
 
 
 @pytest.fixture(scope="module")
-def ti18(tmp_path_factory):
-    from handmimic.synth.sequence import generate_sequence
-    return generate_sequence("TI", 18, tmp_path_factory.mktemp("thumb_refind") / "TI_s18", progress=False)
+def ti18(render_seq):
+    return render_seq("TI", 18)
 
 
 def test_thumb_refind_config_validated():
@@ -52,9 +51,8 @@ def test_paper_method_never_refinds(ti18, monkeypatch):
 # --- the occluder gate (thumb_refind_occluder_r, session 7 round 2) ---------------------------------
 
 @pytest.fixture(scope="module")
-def tr1(tmp_path_factory):
-    from handmimic.synth.sequence import generate_sequence
-    return generate_sequence("TR", 1, tmp_path_factory.mktemp("thumb_refind_tr") / "TR_s1", progress=False)
+def tr1(render_seq):
+    return render_seq("TR", 1)
 
 
 def _refinds(path, cfg: TrackerConfig, view: str, frames: int, monkeypatch) -> list[int]:
