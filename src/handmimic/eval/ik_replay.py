@@ -1,0 +1,184 @@
+"""Replay only the IK on recorded solve inputs (a measuring tool; nothing in the pipeline uses it).
+
+A full run of a sequence (:func:`record_sequence`) records, per frame, every event that reaches the
+pipeline's :class:`~handmimic.hand.ik.HandSolver`: a new calibration (the solver made anew), a reset
+(the initial pose shown again), and each ``solve()`` call with its inputs (stereo points, palm pose,
+rays, the folded set, ``fold_pairs``, ``ray_conf``) and the frame's record points as they were before
+the solve's ray tips were written into them. :func:`replay` then re-runs only those events with another
+:class:`~handmimic.hand.ik.IKConfig` and rebuilds each frame's record (``human`` held as the pipeline
+holds it, ``ray_xyz`` tips, ``thumb_hidden``), so a verdict of an IK change costs ~0.5 s a sequence
+instead of a full run. With the recording's own IK config the replayed records equal the full run's
+(tests/test_ik_replay.py).
+
+Valid only for IK keys the pipeline does not read itself to decide what it passes to the solve
+(:data:`PIPELINE_IK_KEYS`: :func:`replay` refuses a config that changes them), and while the steps
+that read the solver's state before a solve (``palm_fist_roll``, ``fold_pair_swap``, the tracker's
+``fold_line_r``) are off, as they are by default.
+"""
+from __future__ import annotations
+
+import copy
+import pickle
+import sys
+from contextlib import contextmanager
+from pathlib import Path
+
+# IKConfig keys that pipeline.py reads to build the solve's inputs: a replay with them changed is not
+# what a full run would do
+PIPELINE_IK_KEYS = ("fold_epi_pair_px", "thumb_max_residual_mm", "thumb_ray_conf_r", "thumb_ray_conf_coast")
+# keys it reads only as on (a number) / off (None): a replay may change their value, not switch them
+PIPELINE_IK_SWITCHES = ("fold_stereo_mm_per_rad",)
+
+
+@contextmanager
+def _recording(pipe, frames: list):
+    """Patch ``pipe`` and HandSolver so that every solver event of a frame lands in ``frames[-1]``."""
+    from handmimic.hand import ik
+
+    orig_solve, orig_reset = ik.HandSolver.solve, ik.HandSolver.reset
+    orig_stage = pipe._solve_stereo
+    state = {"solver": None}
+
+    def solve(self, xyz, palm=None, rays=None, depth_doubt=None):
+        if self is pipe.solver:
+            ev = frames[-1]["events"]
+            if state["solver"] is not self:
+                state["solver"] = self
+                ev.append(("calib", copy.deepcopy(self.calibration)))
+            ev.append(("solve", copy.deepcopy({
+                "xyz": xyz, "palm": palm, "rays": rays, "depth_doubt": depth_doubt,
+                "fold_pairs": self.fold_pairs, "ray_conf": getattr(self, "ray_conf", None),
+                "has_ray_conf": hasattr(self, "ray_conf"),
+                "points": state.get("points"), "right_points": state.get("right_points"),
+                "uv_only": state.get("uv_only")})))
+        return orig_solve(self, xyz, palm=palm, rays=rays, depth_doubt=depth_doubt)
+
+    def reset(self):
+        if self is state["solver"] and frames:
+            frames[-1]["events"].append(("reset", None))
+        return orig_reset(self)
+
+    def stage(*a, **k):
+        caller = sys._getframe(1).f_locals  # Pipeline.process: this frame's record points, the right view
+        state["points"] = copy.deepcopy(caller.get("points"))
+        right = caller.get("right")
+        state["right_points"] = copy.deepcopy(right.points) if right is not None else None
+        state["uv_only"] = copy.deepcopy(a[1] if len(a) > 1 else k.get("uv_only"))
+        return orig_stage(*a, **k)
+
+    ik.HandSolver.solve, ik.HandSolver.reset = solve, reset
+    pipe._solve_stereo = stage
+    try:
+        yield
+    finally:
+        ik.HandSolver.solve, ik.HandSolver.reset = orig_solve, orig_reset
+        del pipe._solve_stereo
+
+
+def record_sequence(seq_dir, config=None) -> dict:
+    """One full pipeline run over ``seq_dir`` (``config``: a PipelineConfig or a dict as
+    :func:`handmimic.eval.movements.run_sequence_dir` takes) with its solver events recorded.
+    Returns {"seq_dir", "config" (the PipelineConfig), "frames": [{"record", "events"}]}."""
+    from handmimic.io.sequence import Sequence
+    from handmimic.pipeline import Pipeline, PipelineConfig
+    from handmimic.robot.description import RobotDescription
+    from handmimic.robot.mapping import RobotMapper
+
+    if not isinstance(config, PipelineConfig):
+        config = PipelineConfig.from_dict(config)
+    seq = Sequence.open(seq_dir)
+    pipe = Pipeline(seq.rig, config, mapper=RobotMapper(RobotDescription.load("disthand")))
+    frames: list = []
+    try:
+        with _recording(pipe, frames):
+            for fr in seq.frames():
+                frames.append({"events": []})
+                frames[-1]["record"] = copy.deepcopy(pipe.process(fr).record)
+    finally:
+        pipe.close()
+    return {"seq_dir": str(seq_dir), "config": copy.deepcopy(config), "frames": frames}
+
+
+def save(rec: dict, path) -> None:
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
+    with open(path, "wb") as f:
+        pickle.dump(rec, f, protocol=pickle.HIGHEST_PROTOCOL)
+
+
+def load(path) -> dict:
+    with open(path, "rb") as f:
+        return pickle.load(f)
+
+
+def replay(rec: dict, ik=None) -> list[dict]:
+    """The records of ``rec``'s sequence with only the IK re-run under ``ik`` (an IKConfig, a dict of
+    IKConfig keys over the recording's IK config, or None: the recording's own)."""
+    from handmimic.hand.ik import HandSolver, IKConfig
+    from handmimic.io.sequence import Sequence
+    from handmimic.pipeline import HUMAN_JOINTS, Pipeline
+
+    config = copy.deepcopy(rec["config"])
+    base = config.ik or IKConfig()
+    if isinstance(ik, dict):
+        d = {k: getattr(base, k) for k in base.__dataclass_fields__}
+        d.update(ik)
+        ik = IKConfig(**d)
+    ik = ik or base
+    changed = [k for k in PIPELINE_IK_KEYS if getattr(ik, k) != getattr(base, k)] + \
+        [k for k in PIPELINE_IK_SWITCHES if (getattr(ik, k) is None) != (getattr(base, k) is None)]
+    if changed:
+        raise ValueError(f"replay cannot change IK keys the pipeline reads: {changed}")
+    config.ik = ik
+    pipe = Pipeline(Sequence.open(rec["seq_dir"]).rig, config)
+    last_human = None
+    out = []
+    for fr in rec["frames"]:
+        r = dict(fr["record"])
+        for kind, e in fr["events"]:
+            if kind == "calib":
+                pipe.calibration = e
+                pipe.solver = HandSolver(e, ik)
+            elif kind == "reset":
+                pipe.solver.reset()
+            else:
+                s = pipe.solver
+                s.fold_pairs = e["fold_pairs"]
+                if e["has_ray_conf"]:
+                    s.ray_conf = e["ray_conf"]
+                res = s.solve(e["xyz"], palm=e["palm"], rays=e["rays"], depth_doubt=e["depth_doubt"])
+                human, ray_tips = dict(res.joints), res.ray_tips
+                points = copy.deepcopy(e["points"])
+                uv_only = e["uv_only"]
+                if config.ray_xyz:
+                    for p, (view, tip) in ray_tips.items():
+                        points[p]["xyz"] = [float(v) for v in tip]
+                        points[p]["source"] = "ray"
+                        points[p]["ray_view"] = view
+                        if view in ("right", "both") and points[p]["right"] is None:
+                            # the ray came from the right tracker's own point (the matcher gave none)
+                            rp = uv_only[p]["right"]
+                            points[p]["right"] = [float(rp[0]), float(rp[1])]
+                if config.thumb_hidden:
+                    from handmimic.hand import thumb_hidden
+
+                    thumb_hidden.apply(pipe, human, points, e["right_points"])
+                last_human = {k: float(human[k]) for k in HUMAN_JOINTS if k in human}
+                r["points"] = points
+        r["human"] = last_human
+        out.append(r)
+    return out
+
+
+def verdict(records: list[dict], seq_dir) -> dict:
+    """final_verdict and the median errors, as /tmp render_eval's JSON line."""
+    import numpy as np
+
+    from handmimic.eval.metrics import final_verdict, sequence_errors
+    from handmimic.io.sequence import Sequence
+
+    truth = Sequence.open(seq_dir).truth or []
+    v = final_verdict(records, truth)
+    e = sequence_errors(records, truth)
+    return {"success": bool(v.success), "reasons": list(v.reasons),
+            "mm": float(np.median(e.mm)) if len(e.mm) else None,
+            "deg": float(np.median(e.deg)) if len(e.deg) else None}

@@ -1,0 +1,43 @@
+"""handmimic.eval.ik_replay (session 11, foldik): the IK re-run alone on a full run's recorded solve
+inputs gives the full run's records with the recording's own IK config, and follows a changed one."""
+
+import pytest
+
+from handmimic.eval import ik_replay
+
+
+@pytest.fixture(scope="module")
+def recorded(tmp_path_factory):
+    from handmimic.synth.sequence import generate_sequence
+
+    seq = generate_sequence("IM", 2, tmp_path_factory.mktemp("seq") / "IM_s2", frames=60, progress=False)
+    return seq, ik_replay.record_sequence(seq)
+
+
+def test_replay_with_the_recorded_config_equals_the_full_run(recorded, tmp_path):
+    seq, rec = recorded
+    recs = [f["record"] for f in rec["frames"]]
+    assert sum(1 for f in rec["frames"] for k, _ in f["events"] if k == "solve") > 20
+    assert [k for f in rec["frames"] for k, _ in f["events"]].count("calib") >= 1
+    ik_replay.save(rec, tmp_path / "r.pkl")
+    back = ik_replay.load(tmp_path / "r.pkl")
+    assert ik_replay.replay(back) == recs
+    assert ik_replay.verdict(ik_replay.replay(back), seq) == ik_replay.verdict(recs, seq)
+
+
+def test_replay_follows_a_changed_ik_key(recorded):
+    _, rec = recorded
+    recs = [f["record"] for f in rec["frames"]]
+    folded = [i for i, f in enumerate(rec["frames"]) for k, e in f["events"]
+              if k == "solve" and e["depth_doubt"]]
+    assert folded  # the movement folds: the fold prior acts
+    other = ik_replay.replay(rec, {"fold_prior": 0.6, "fold_stereo_mm_per_rad": 30.0, "fold_prior_mm_per_rad": 30.0})
+    assert any(other[i]["human"] != recs[i]["human"] for i in folded)
+    # frames before the first fold are the same solves
+    assert all(other[i]["human"] == recs[i]["human"] for i in range(min(folded)))
+
+
+def test_replay_refuses_keys_the_pipeline_reads():
+    with pytest.raises(ValueError, match="fold_epi_pair_px"):
+        ik_replay.replay({"config": __import__("handmimic.pipeline", fromlist=["x"]).PipelineConfig(),
+                          "seq_dir": ".", "frames": []}, {"fold_epi_pair_px": 4.0})
