@@ -386,6 +386,12 @@ class IKConfig:
     # 1.5) +6 -0 +4 -0; (1.5, 1.0) lost TI s30, TIR s8 s37; (1.0, 2.0) -13. None / 1.0: the earlier cost.
     fold_prior_index_pip_gain: float | None = 4.0
     fold_prior_index_mcp_gain: float = 3.0
+    # the other ray's squared distance in :meth:`HandSolver._solve_fold_stereo` counts up to this many mm
+    # (squared), as ``ray_cap_mm`` caps it in :meth:`HandSolver._solve_fold`: a folded pair whose one view
+    # is several px off along the epipolar line still meets (miss ~0) at a wrong depth, and the uncapped
+    # two-ray cost follows it; capped, a ray far from the folded posture on the other ray stops pulling.
+    # None: uncapped (the earlier cost). Numbers: session 11 below.
+    fold_stereo_cap_mm: float | None = None
     extra: dict = field(default_factory=dict)
 
     def __post_init__(self):
@@ -431,6 +437,8 @@ class IKConfig:
         if not self.fold_prior_index_mcp_gain > 0:
             raise HandmimicError("ik config: fold_prior_index_mcp_gain must be > 0, got "
                                  f"{self.fold_prior_index_mcp_gain!r}")
+        if self.fold_stereo_cap_mm is not None and not self.fold_stereo_cap_mm > 0:
+            raise HandmimicError(f"ik config: fold_stereo_cap_mm must be > 0 or null, got {self.fold_stereo_cap_mm!r}")
         if not self.fold_prior_pip_gain > 0:
             raise HandmimicError(f"ik config: fold_prior_pip_gain must be > 0, got {self.fold_prior_pip_gain!r}")
         if self.fold_tip_inset is not None and not 0 < self.fold_tip_inset < 1:
@@ -1426,6 +1434,7 @@ class HandSolver:
         best = None
         its = 0
         views = list(local.items())
+        cap2 = math.inf if self.config.fold_stereo_cap_mm is None else self.config.fold_stereo_cap_mm ** 2
         for i, (view, (o, d)) in enumerate(views):
             other = views[1 - i][1]
 
@@ -1433,7 +1442,8 @@ class HandSolver:
                 aa, m, qp, res, _ = lg.solve((o[0] + t * d[0], o[1] + t * d[1], o[2] + t * d[2]), prev)
                 q = (aa, m, qp)
                 tip = self._tip_root(f, q)
-                return res * res + _ray_dist2(tip, other) + wf * (wm * (m - tm) ** 2 + wp * (qp - tp) ** 2), q
+                return res * res + min(_ray_dist2(tip, other), cap2) + \
+                    wf * (wm * (m - tm) ** 2 + wp * (qp - tp) ** 2), q
 
             t0 = -(o[0] * d[0] + o[1] * d[1] + o[2] * d[2])
             if t0 - reach <= 0:
