@@ -392,6 +392,11 @@ class IKConfig:
     # two-ray cost follows it; capped, a ray far from the folded posture on the other ray stops pulling.
     # None: uncapped (the earlier cost). Numbers: session 11 below.
     fold_stereo_cap_mm: float | None = None
+    # the weight (dimensionless, on mm^2) of the squared distance of a fold solve's candidate tip to the
+    # finger's previous-frame model tip in :meth:`HandSolver._solve_fold` and ``_solve_fold_stereo``: a
+    # fold is continuous, and two rays that miss each other leave the choice of ray to the prior alone.
+    # None: no term (the earlier cost). Numbers: session 11 below.
+    fold_prev_weight: float | None = None
     extra: dict = field(default_factory=dict)
 
     def __post_init__(self):
@@ -437,6 +442,8 @@ class IKConfig:
         if not self.fold_prior_index_mcp_gain > 0:
             raise HandmimicError("ik config: fold_prior_index_mcp_gain must be > 0, got "
                                  f"{self.fold_prior_index_mcp_gain!r}")
+        if self.fold_prev_weight is not None and not self.fold_prev_weight > 0:
+            raise HandmimicError(f"ik config: fold_prev_weight must be > 0 or null, got {self.fold_prev_weight!r}")
         if self.fold_stereo_cap_mm is not None and not self.fold_stereo_cap_mm > 0:
             raise HandmimicError(f"ik config: fold_stereo_cap_mm must be > 0 or null, got {self.fold_stereo_cap_mm!r}")
         if not self.fold_prior_pip_gain > 0:
@@ -1351,9 +1358,19 @@ class HandSolver:
         def on(t, o, d):
             return (o[0] + t * d[0], o[1] + t * d[1], o[2] + t * d[2])
 
-        def score(t, o, d):
-            aa, m, qp, res, _ = lg.solve(on(t, o, d), prev)
-            return res * res + wf * (wm * (m - tm) ** 2 + wp * (qp - tp) ** 2), (aa, m, qp)
+        wt = cfg.fold_prev_weight
+        if wt is None:
+            def score(t, o, d):
+                aa, m, qp, res, _ = lg.solve(on(t, o, d), prev)
+                return res * res + wf * (wm * (m - tm) ** 2 + wp * (qp - tp) ** 2), (aa, m, qp)
+        else:
+            pt0 = self._tip_root(f, prev)
+
+            def score(t, o, d):
+                aa, m, qp, res, _ = lg.solve(on(t, o, d), prev)
+                tip = self._tip_root(f, (aa, m, qp))
+                return res * res + wf * (wm * (m - tm) ** 2 + wp * (qp - tp) ** 2) + \
+                    wt * ((tip[0] - pt0[0]) ** 2 + (tip[1] - pt0[1]) ** 2 + (tip[2] - pt0[2]) ** 2), (aa, m, qp)
 
         best = None
         its = 0
@@ -1435,6 +1452,8 @@ class HandSolver:
         its = 0
         views = list(local.items())
         cap2 = math.inf if self.config.fold_stereo_cap_mm is None else self.config.fold_stereo_cap_mm ** 2
+        wt = self.config.fold_prev_weight  # (the previous tip, in the root frame)
+        pt0 = self._tip_root(f, prev) if wt is not None else None
         for i, (view, (o, d)) in enumerate(views):
             other = views[1 - i][1]
 
@@ -1442,8 +1461,10 @@ class HandSolver:
                 aa, m, qp, res, _ = lg.solve((o[0] + t * d[0], o[1] + t * d[1], o[2] + t * d[2]), prev)
                 q = (aa, m, qp)
                 tip = self._tip_root(f, q)
-                return res * res + min(_ray_dist2(tip, other), cap2) + \
-                    wf * (wm * (m - tm) ** 2 + wp * (qp - tp) ** 2), q
+                c = res * res + min(_ray_dist2(tip, other), cap2) + wf * (wm * (m - tm) ** 2 + wp * (qp - tp) ** 2)
+                if wt is not None:
+                    c += wt * ((tip[0] - pt0[0]) ** 2 + (tip[1] - pt0[1]) ** 2 + (tip[2] - pt0[2]) ** 2)
+                return c, q
 
             t0 = -(o[0] * d[0] + o[1] * d[1] + o[2] * d[2])
             if t0 - reach <= 0:
