@@ -41,3 +41,13 @@ def test_replay_refuses_keys_the_pipeline_reads():
     with pytest.raises(ValueError, match="fold_epi_pair_px"):
         ik_replay.replay({"config": __import__("handmimic.pipeline", fromlist=["x"]).PipelineConfig(),
                           "seq_dir": ".", "frames": []}, {"fold_epi_pair_px": 4.0})
+
+
+def test_the_command_line_records_and_replays(recorded, tmp_path, capsys):
+    seq, _ = recorded
+    pool = seq.parent
+    assert ik_replay.main(["record", str(tmp_path / "r"), "IM:2-3", "--pool", str(pool)]) == 0  # IM_s3 absent
+    assert sorted(p.name for p in (tmp_path / "r").iterdir()) == ["IM_s2.pkl", "full.jsonl"]
+    capsys.readouterr()
+    assert ik_replay.main(["replay", str(tmp_path / "r"), "{}", "--out", str(tmp_path / "o.jsonl")]) == 0
+    assert "tuning: 1 sequences +0 -0" in capsys.readouterr().out

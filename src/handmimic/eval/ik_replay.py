@@ -182,3 +182,87 @@ def verdict(records: list[dict], seq_dir) -> dict:
     return {"success": bool(v.success), "reasons": list(v.reasons),
             "mm": float(np.median(e.mm)) if len(e.mm) else None,
             "deg": float(np.median(e.deg)) if len(e.deg) else None}
+
+
+def _cases(args: list[str], pool: str) -> list[tuple[str, int, Path]]:
+    """MOV[,MOV]:LO-HI (ALLFOLD: the twelve fold movements) -> (movement, seed, sequence folder)."""
+    fold = "TI TM TR IM IR MR TIM TIR IMR TMR TIMR CH".split()
+    out = []
+    for x in args:
+        m, r = x.split(":")
+        lo, hi = map(int, r.split("-"))
+        for mm in (fold if m == "ALLFOLD" else m.split(",")):
+            out += [(mm, s, Path(pool) / f"{mm}_s{s}") for s in range(lo, hi + 1)]
+    return out
+
+
+def main(argv=None) -> int:
+    """``python -m handmimic.eval.ik_replay record DIR CASES... [--pool P]``: a full run of each rendered
+    sequence (P/MOV_sSEED with truth.jsonl and meta.json; missing ones skipped) recorded to DIR/MOV_sSEED.pkl,
+    its verdict appended to DIR/full.jsonl (resumable). ``... replay DIR 'IKJSON' [--out FILE]``: every
+    recording of DIR replayed with those IKConfig keys, a JSON line each (with the full run's verdict),
+    and the sequences won and lost against the full runs, by seed block (0-19 and 40-59 tuning, 20-39
+    held-out)."""
+    import argparse
+    import json
+    import time
+
+    ap = argparse.ArgumentParser(prog="python -m handmimic.eval.ik_replay")
+    sub = ap.add_subparsers(dest="cmd", required=True)
+    r = sub.add_parser("record")
+    r.add_argument("dir")
+    r.add_argument("cases", nargs="+")
+    r.add_argument("--pool", default="/tmp/pool")
+    p = sub.add_parser("replay")
+    p.add_argument("dir")
+    p.add_argument("ik")
+    p.add_argument("--out")
+    a = ap.parse_args(argv)
+    d = Path(a.dir)
+    if a.cmd == "record":
+        d.mkdir(parents=True, exist_ok=True)
+        for m, s, seq in _cases(a.cases, a.pool):
+            pk = d / f"{m}_s{s}.pkl"
+            if pk.exists() or not (seq / "truth.jsonl").exists() or not (seq / "meta.json").exists():
+                continue
+            t = time.time()
+            rec = record_sequence(seq)
+            line = {"movement": m, "seed": s, **verdict([f["record"] for f in rec["frames"]], seq),
+                    "t": time.time() - t}
+            save(rec, pk)
+            with open(d / "full.jsonl", "a") as f:
+                f.write(json.dumps(line) + "\n")
+        return 0
+    ik = json.loads(a.ik)
+    base = {}
+    for line in open(d / "full.jsonl"):
+        j = json.loads(line)
+        base[(j["movement"], j["seed"])] = j
+    won, lost, n = [], [], {}
+    out = open(a.out, "w") if a.out else None
+    for pk in sorted(d.glob("*.pkl")):
+        m, s = pk.stem.rsplit("_s", 1)
+        s = int(s)
+        if (m, s) not in base:
+            continue
+        rec = load(pk)
+        v = verdict(replay(rec, ik), rec["seq_dir"])
+        b = base[(m, s)]
+        g = "held-out" if 20 <= s <= 39 else "tuning"
+        n[g] = n.get(g, 0) + 1
+        if out:
+            out.write(json.dumps({"movement": m, "seed": s, **v, "base_success": b["success"],
+                                  "base_reasons": b["reasons"]}) + "\n")
+        if v["success"] and not b["success"]:
+            won.append((g, f"{m}_s{s}"))
+        if b["success"] and not v["success"]:
+            lost.append((g, f"{m}_s{s} {v['reasons']}"))
+    for g in sorted(n):
+        w = [x for gg, x in won if gg == g]
+        lo = [x for gg, x in lost if gg == g]
+        print(f"{g}: {n[g]} sequences +{len(w)} -{len(lo)}  won: {' '.join(w)}  lost: {'; '.join(lo)}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
