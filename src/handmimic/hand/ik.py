@@ -390,12 +390,22 @@ class IKConfig:
     # (squared), as ``ray_cap_mm`` caps it in :meth:`HandSolver._solve_fold`: a folded pair whose one view
     # is several px off along the epipolar line still meets (miss ~0) at a wrong depth, and the uncapped
     # two-ray cost follows it; capped, a ray far from the folded posture on the other ray stops pulling.
-    # None: uncapped (the earlier cost). Numbers: session 11 below.
+    # None: uncapped (the earlier cost). Measured (session 11, foldik) by IK-only replay of 38fa819's
+    # recorded solve inputs (handmimic.eval.ik_replay; its null replay equals the full runs' verdicts on
+    # all 391 sequences): 6.0 against None, seeds 0-19 of the 12 fold movements and 40-59 of CH TIMR TIM
+    # TMR TIR (340) +5 -0 (CH s7 s53, TIMR s57, TIR s44, TMR s42); off-default renders (51, seeds 0-2 of
+    # the 17 movements) +0 -0; 4.0 +4 -2 (TIMR s51, TMR s48), 8.0 +3 -0, 12.0 +2 -0 (on the first 96).
+    # Off: held-out seeds 20-39 were not rendered in time to check it (the rule's last condition).
     fold_stereo_cap_mm: float | None = None
     # the weight (dimensionless, on mm^2) of the squared distance of a fold solve's candidate tip to the
     # finger's previous-frame model tip in :meth:`HandSolver._solve_fold` and ``_solve_fold_stereo``: a
     # fold is continuous, and two rays that miss each other leave the choice of ray to the prior alone.
-    # None: no term (the earlier cost). Numbers: session 11 below.
+    # None: no term (the earlier cost). Measured as ``fold_stereo_cap_mm`` (session 11): 0.03 against None
+    # +5 -1 on the 340 tuning sequences (won CH s50, MR s11, TIR s40 s44, TMR s50; lost TR s11: from frame
+    # 39 the right view's ring is back on its tip, 1.4 px, but the term keeps the ring on the left view's
+    # ray, 29 px off, that the previous frames had to take: continuity locks an error in), off-default -1
+    # (TM s2, middle MCP 15.2 deg); 0.05 as 0.03, 0.1 -3, 0.01 no change. With fold_stereo_cap_mm 6.0:
+    # +10 -1 (the same loss). Off.
     fold_prev_weight: float | None = None
     extra: dict = field(default_factory=dict)
 
