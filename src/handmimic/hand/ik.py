@@ -386,6 +386,27 @@ class IKConfig:
     # 1.5) +6 -0 +4 -0; (1.5, 1.0) lost TI s30, TIR s8 s37; (1.0, 2.0) -13. None / 1.0: the earlier cost.
     fold_prior_index_pip_gain: float | None = 4.0
     fold_prior_index_mcp_gain: float = 3.0
+    # the other ray's squared distance in :meth:`HandSolver._solve_fold_stereo` counts up to this many mm
+    # (squared), as ``ray_cap_mm`` caps it in :meth:`HandSolver._solve_fold`: a folded pair whose one view
+    # is several px off along the epipolar line still meets (miss ~0) at a wrong depth, and the uncapped
+    # two-ray cost follows it; capped, a ray far from the folded posture on the other ray stops pulling.
+    # None: uncapped (the earlier cost). Measured (session 11, foldik) by IK-only replay of 38fa819's
+    # recorded solve inputs (handmimic.eval.ik_replay; its null replay equals the full runs' verdicts on
+    # all 391 sequences): 6.0 against None, seeds 0-19 of the 12 fold movements and 40-59 of CH TIMR TIM
+    # TMR TIR (340) +5 -0 (CH s7 s53, TIMR s57, TIR s44, TMR s42); off-default renders (51, seeds 0-2 of
+    # the 17 movements) +0 -0; 4.0 +4 -2 (TIMR s51, TMR s48), 8.0 +3 -0, 12.0 +2 -0 (on the first 96).
+    # Off: held-out seeds 20-39 were not rendered in time to check it (the rule's last condition).
+    fold_stereo_cap_mm: float | None = None
+    # the weight (dimensionless, on mm^2) of the squared distance of a fold solve's candidate tip to the
+    # finger's previous-frame model tip in :meth:`HandSolver._solve_fold` and ``_solve_fold_stereo``: a
+    # fold is continuous, and two rays that miss each other leave the choice of ray to the prior alone.
+    # None: no term (the earlier cost). Measured as ``fold_stereo_cap_mm`` (session 11): 0.03 against None
+    # +5 -1 on the 340 tuning sequences (won CH s50, MR s11, TIR s40 s44, TMR s50; lost TR s11: from frame
+    # 39 the right view's ring is back on its tip, 1.4 px, but the term keeps the ring on the left view's
+    # ray, 29 px off, that the previous frames had to take: continuity locks an error in), off-default -1
+    # (TM s2, middle MCP 15.2 deg); 0.05 as 0.03, 0.1 -3, 0.01 no change. With fold_stereo_cap_mm 6.0:
+    # +10 -1 (the same loss). Off.
+    fold_prev_weight: float | None = None
     extra: dict = field(default_factory=dict)
 
     def __post_init__(self):
@@ -431,6 +452,10 @@ class IKConfig:
         if not self.fold_prior_index_mcp_gain > 0:
             raise HandmimicError("ik config: fold_prior_index_mcp_gain must be > 0, got "
                                  f"{self.fold_prior_index_mcp_gain!r}")
+        if self.fold_prev_weight is not None and not self.fold_prev_weight > 0:
+            raise HandmimicError(f"ik config: fold_prev_weight must be > 0 or null, got {self.fold_prev_weight!r}")
+        if self.fold_stereo_cap_mm is not None and not self.fold_stereo_cap_mm > 0:
+            raise HandmimicError(f"ik config: fold_stereo_cap_mm must be > 0 or null, got {self.fold_stereo_cap_mm!r}")
         if not self.fold_prior_pip_gain > 0:
             raise HandmimicError(f"ik config: fold_prior_pip_gain must be > 0, got {self.fold_prior_pip_gain!r}")
         if self.fold_tip_inset is not None and not 0 < self.fold_tip_inset < 1:
@@ -1343,9 +1368,19 @@ class HandSolver:
         def on(t, o, d):
             return (o[0] + t * d[0], o[1] + t * d[1], o[2] + t * d[2])
 
-        def score(t, o, d):
-            aa, m, qp, res, _ = lg.solve(on(t, o, d), prev)
-            return res * res + wf * (wm * (m - tm) ** 2 + wp * (qp - tp) ** 2), (aa, m, qp)
+        wt = cfg.fold_prev_weight
+        if wt is None:
+            def score(t, o, d):
+                aa, m, qp, res, _ = lg.solve(on(t, o, d), prev)
+                return res * res + wf * (wm * (m - tm) ** 2 + wp * (qp - tp) ** 2), (aa, m, qp)
+        else:
+            pt0 = self._tip_root(f, prev)
+
+            def score(t, o, d):
+                aa, m, qp, res, _ = lg.solve(on(t, o, d), prev)
+                tip = self._tip_root(f, (aa, m, qp))
+                return res * res + wf * (wm * (m - tm) ** 2 + wp * (qp - tp) ** 2) + \
+                    wt * ((tip[0] - pt0[0]) ** 2 + (tip[1] - pt0[1]) ** 2 + (tip[2] - pt0[2]) ** 2), (aa, m, qp)
 
         best = None
         its = 0
@@ -1426,6 +1461,9 @@ class HandSolver:
         best = None
         its = 0
         views = list(local.items())
+        cap2 = math.inf if self.config.fold_stereo_cap_mm is None else self.config.fold_stereo_cap_mm ** 2
+        wt = self.config.fold_prev_weight  # (the previous tip, in the root frame)
+        pt0 = self._tip_root(f, prev) if wt is not None else None
         for i, (view, (o, d)) in enumerate(views):
             other = views[1 - i][1]
 
@@ -1433,7 +1471,10 @@ class HandSolver:
                 aa, m, qp, res, _ = lg.solve((o[0] + t * d[0], o[1] + t * d[1], o[2] + t * d[2]), prev)
                 q = (aa, m, qp)
                 tip = self._tip_root(f, q)
-                return res * res + _ray_dist2(tip, other) + wf * (wm * (m - tm) ** 2 + wp * (qp - tp) ** 2), q
+                c = res * res + min(_ray_dist2(tip, other), cap2) + wf * (wm * (m - tm) ** 2 + wp * (qp - tp) ** 2)
+                if wt is not None:
+                    c += wt * ((tip[0] - pt0[0]) ** 2 + (tip[1] - pt0[1]) ** 2 + (tip[2] - pt0[2]) ** 2)
+                return c, q
 
             t0 = -(o[0] * d[0] + o[1] * d[1] + o[2] * d[2])
             if t0 - reach <= 0:
