@@ -522,14 +522,23 @@ class TrackerConfig:
     palm_match: bool = True
     palm_search_r: float = 0.5
     palm_match_score: float = 0.6
-    # session 10, off (being measured): the palm match on a pixel grid that does not move with
+    # session 10, off (measured below: it loses): the palm match on a pixel grid that does not move with
     # the prediction. The silhouette is resampled by 16 / palm radius (0.29 in TIMR seed 0's right
     # view, 3.4 px a sample) over a box that starts at the prediction's floor, so the measured
     # centre depends on where the box starts: on a still image the right view's palm cycles
     # between y 280.6 and 282.5 px every frame (prediction 283.7 -> box from 234 -> 280.6 ->
     # prediction 279.4 -> box from 229 -> 282.5) and everything following the palm with it. On:
     # the resampling step is a whole k = ceil(palm radius / 16) px (block means), the search box
-    # starts on a multiple of k, so a still image gives the same samples and the same centre
+    # starts on a multiple of k, so a still image gives the same samples and the same centre.
+    # Measured (render_eval.py against the start tree's defaults): session 10 CH TIM TIMR TMR seeds
+    # 0-9 +4 -5; session 11 CH + TIMR s40-59 22 -> 15 of 40: +4 (CH s50, TIMR s43 s48 s57) -11 (CH
+    # s44 s47 s49 s55 s57, TIMR s49 s50 s51 s52 s55 s56). With k = floor(palm radius / 16) instead
+    # (finer than the off-grid match) CH s40-50 +0 -3 (s42 s43 s49). A null perturbation on the
+    # same 40 (every fastmatch.match_stack correlation on its window grown by 8 px, reflected, and
+    # cut back: the same pixels, other FFT blocks) flipped no verdict (7 of 40 with some decision
+    # changed), so the losses are the palm's, not noise. Lockstep thread CPU (TIMR, CH, TMR s40,
+    # load 8): with still_skip_grey 8 -3.0 % (the skip alone -0.2 %, the grid alone -1.6 %), the
+    # still last 13 frames CH 41.3 -> 33.0, TMR 40.9 -> 36.7 ms. Off; held-out not run
     palm_match_grid: bool = False
     # beyond the paper ("refined"): a tip passed by a fast one (a finger folding past its
     # neighbour's tip, in front of it in an oblique view) stays where it is (see
