@@ -111,3 +111,24 @@ def test_no_candidates_far_from_the_held_point():
     assert thumb_refind.no_candidates(tr, img, (46, 46, 55, 55), p, [], [img])
     # the window far out, every pixel within 1.5 radii - 1 px of another finger's point
     assert thumb_refind.no_candidates(tr, img, (76, 76, 84, 84), p, [np.array([80.0, 80.0])], [img])
+
+
+def test_precheck_early_answer_is_the_full_loops():
+    """(speed, session 11) _cannot_fire stops its peak loop at the first prefix of the peaks (best
+    first) whose answer is "fires": random peak lists (distance, score descending, faces back) give
+    that prefix's answer equal to the whole list's, whenever the prefix says it fires."""
+    rng = np.random.default_rng(0)
+    stopped = 0
+    for _ in range(3000):
+        n = int(rng.integers(1, 8))
+        scores = np.sort(rng.choice([0.3, 0.5, 0.50005, 0.7, 0.9], n))[::-1]  # (ties and _EPS-near scores)
+        own = [(float(rng.choice([2.0, 5.0, 5.0, 8.0])), float(s), bool(rng.random() < 0.4)) for s in scores]
+        full = thumb_refind._quiet(own)
+        for k in range(1, n + 1):
+            if not thumb_refind._quiet(own[:k]):
+                stopped += k < n
+                assert not full, own
+                break
+    assert stopped > 100
+    assert thumb_refind._quiet([]) and not thumb_refind._quiet([(1.0, 0.5, True)])
+    assert thumb_refind._quiet([(1.0, 0.5, False), (2.0, 0.4, True)])

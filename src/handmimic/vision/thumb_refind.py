@@ -199,6 +199,10 @@ def _cannot_fire(tr, image, win, p: np.ndarray, side: np.ndarray, local_nms: boo
         return False  # not much smaller than the window: the full test
     if sy1 - sy0 < 2 * half + 2 or sx1 - sx0 < 2 * half + 2:
         return False
+    # (taken before the crop's responses, as it needs none of them: no half-ring facing back, no trigger)
+    back = np.array([float(d @ side) < cfg.thumb_refind_own_face for d, _t in bank])
+    if not back.any():
+        return True
     crop = feature_crop(image, tr.bg, win)
     m = hand_mask(image, tr.bg, win, hand.polarity) > 0
     # cap_tips' images of the crop, the background filled with the WHOLE window's level
@@ -208,14 +212,11 @@ def _cannot_fire(tr, image, win, p: np.ndarray, side: np.ndarray, local_nms: boo
     best = resps.max(axis=0)
     ox, oy = sx0 + half, sy0 + half  # response pixel (0, 0)'s cap centre, image px
     # the exact test: the response pixels whose caps could lie within a tip radius of p
-    ys, xs = np.mgrid[0:resps.shape[1], 0:resps.shape[2]]
+    ys, xs = np.ogrid[0:resps.shape[1], 0:resps.shape[2]]  # (broadcast: the same values as np.mgrid's)
     near = (xs + ox - p[0]) ** 2 + (ys + oy - p[1]) ** 2 <= reach ** 2
     near &= best >= 0.3 - _EPS
     if not near.any():
         return True  # no cap at the held point
-    back = np.array([float(d @ side) < cfg.thumb_refind_own_face for d, _t in bank])
-    if not back.any():
-        return True
     contender = resps[:, near] >= (best[near] - _EPS)[None, :]
     if not bool((contender & back[:, None]).any()):
         return True
@@ -227,7 +228,12 @@ def _cannot_fire(tr, image, win, p: np.ndarray, side: np.ndarray, local_nms: boo
     work = best.copy()
     own = []  # (distance px, score, faces back) of the peaks within a tip radius of p
     lim = _NEAR_R * hand.radius
-    while True:
+    # (speed, session 11; the same answer as the loop run to its end) a peak within lim of p sits at a
+    # response pixel within lim + 0.5 px a coordinate of p (_subpixel's offsets): once none of those
+    # pixels is left at 0.3 (suppression only lowers them), no later peak joins ``own``
+    zone = work[max(0, int(math.floor(p[1] - lim - oy)) - 1):max(0, int(math.ceil(p[1] + lim - oy)) + 2),
+                max(0, int(math.floor(p[0] - lim - ox)) - 1):max(0, int(math.ceil(p[0] + lim - ox)) + 2)]
+    while zone.size and float(zone.max()) >= 0.3:
         _, mx, _, (x, y) = cv2.minMaxLoc(work)
         if mx < 0.3:
             break
@@ -240,6 +246,16 @@ def _cannot_fire(tr, image, win, p: np.ndarray, side: np.ndarray, local_nms: boo
         if dd <= lim:
             d = bank[int(resps[:, y, x].argmax())][0]
             own.append((dd, float(mx), float(d @ side) < cfg.thumb_refind_own_face))
+            if not _quiet(own):
+                # (the same answer as the loop run to its end) the peaks come best first: a later
+                # nearest one scores no more than the peak facing back already in ``own``
+                return False
+    return _quiet(own)
+
+
+def _quiet(own: list) -> bool:
+    """:func:`_cannot_fire`'s answer from its peaks within a tip radius of the held point
+    (``own``: (distance px, score, faces back) each): True when none fires."""
     if not own:
         return True
     a = min(own)
