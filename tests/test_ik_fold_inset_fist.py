@@ -95,3 +95,22 @@ def test_the_fist_key_acts_only_with_every_long_finger_in_doubt():
         assert gated_one.joints[n] == pytest.approx(plain.joints[n], abs=1e-6)  # one finger folded: off
         assert gated_fist.joints[n] == pytest.approx(inset_fist.joints[n], abs=1e-6)  # the fist: on
     assert _err(gated_fist, 75.0, 95.0) < 0.5 * _err(plain, 75.0, 95.0)
+
+
+def test_the_fist_inset_is_on_by_default():
+    # session 11: on at 0.15 (its numbers in IKConfig's comment); null turns it off
+    assert IKConfig().fold_tip_inset_fist == 0.15
+    assert IKConfig().fold_tip_inset is None  # the inset everywhere stays off
+    assert IKConfig.from_dict({"fold_tip_inset_fist": None}).fold_tip_inset_fist is None
+    model, pose, cal, xyz, rays, tip = _scene(75.0, 95.0, 0.3)
+    fist = {"index", "middle", "ring"}
+
+    def run(**kw):
+        s = HandSolver(cal, IKConfig(**kw))
+        s.solve(model.points(zero_joints(), pose))
+        return s.solve(xyz, rays=rays, depth_doubt=fist)
+
+    on, off, explicit = run(), run(fold_tip_inset_fist=None), run(fold_tip_inset_fist=0.15)
+    assert on.joints["index_mcp_fe"] == pytest.approx(explicit.joints["index_mcp_fe"], abs=1e-9)
+    assert on.joints["index_pip_fe"] == pytest.approx(explicit.joints["index_pip_fe"], abs=1e-9)
+    assert _err(on, 75.0, 95.0) < _err(off, 75.0, 95.0)  # the cap seen toward the DIP: nearer the truth

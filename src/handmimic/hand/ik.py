@@ -309,7 +309,7 @@ class IKConfig:
     fold_tip_inset: float | None = None
     # ``fold_tip_inset`` in the fist only: applied when every long finger (index, middle, ring) is in depth
     # doubt (folded in either view) and ``fold_tip_inset`` is None. Numbers in
-    # :meth:`HandSolver._fold_inset`. None: off
+    # :meth:`HandSolver._fold_inset` and below (session 11: on at 0.15). None: off
     # (session 10, fist helper, 0.15 on top of ``fold_epi_pair_px`` 8, evaluate_sequence on the /tmp/s6
     # renders: seeds 0-19 CH 8 -> 8, TIMR 10 -> 11 (s14), IMR 17 -> 18 (s10) of 20; held-out seeds 20-39
     # CH 4 -> 5 (s39), TIMR 6 -> 7 (s25), IMR 15 -> 16 (s38), none lost (session 9's IMR s24 loss is gone);
@@ -319,7 +319,18 @@ class IKConfig:
     # against that tree's bench movements runs: seeds 0-19 CH 8 -> 7, TIMR 12 -> 13 (s14), IMR 19 -> 20
     # (s10) of 20, CH s3 lost; held-out 20-39 CH 6 -> 7 (s39), TIMR 10 -> 11 (s25), IMR 16 -> 18 (s36 s38),
     # none lost. Off-default not run. Left off for the CH s3 loss.)
-    fold_tip_inset_fist: float | None = None
+    # (session 11, fist helper, 0.15 against None on 38fa819 (the IK as on 098e8bd), /tmp/s11/fist/run.py
+    # = evaluate_sequence's verdicts, against /tmp/s11/base.jsonl / base_off.jsonl: seeds 0-19 of CH TIMR
+    # IMR TMR 52 -> 53 of 80 (won IMR s10, TIMR s14; lost CH s3); seeds 40-59 of CH TIMR 22 -> 25 of 40
+    # (won CH s46 s50, TIMR s57), none lost; it acts on no frame of TI TM TR IM 0-19 or TIM 40-59 and on
+    # 13 frames of TMR s45 (verdict equal). CH s3 is a lucky pass of the hidden thumb (thumb_hidden: no
+    # left point, the right one 44 px off) at 14.5 mm that the long fingers' inset postures (each tip
+    # 0.3-0.7 mm nearer the truth) move to 15.2 mm; the 0.2 inset on 40-59: +2 -1 (TIMR s51 lost), the
+    # middle alone at 0.25: the same verdicts as 0.15. Off-default (--noise 8 --vary-look --distortion
+    # --principal-offset, seeds 0-2 of the 12 fold movements) 22 -> 22 of 36, no verdict changed (it acts
+    # on CH TIMR IMR only). Held-out 20-39 not re-run (not rendered in time): the lead's session-10 run
+    # above, same IK, +4 -0. On: the one loss is the hidden thumb's, explained above.)
+    fold_tip_inset_fist: float | None = 0.15
     # the weight of the fold prior's PIP term against its MCP term in the fold solves
     # (:meth:`HandSolver._solve_fold`, :meth:`_solve_fold_stereo`): their cost's w (PIP - target)^2 is
     # multiplied by this (session 10, fold helper; 1.0: the earlier cost, MCP and PIP pulled alike).
