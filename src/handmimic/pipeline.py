@@ -162,6 +162,7 @@ class PipelineConfig:
     fold_one_view: str | None = "drop"
     ray_xyz: bool = True
     thumb_hidden: bool = True
+    thumb_hidden_under: float | None = None
     parallel_views: bool = False
     tracker: Any = None
     stereo: Any = None
@@ -204,6 +205,8 @@ class PipelineConfig:
             raise ValueError(f"fold_one_view must be 'rays', 'drop', 'both' or null, not {self.fold_one_view!r}")
         if self.fold_pair_swap is not None and not self.fold_pair_swap >= 0:
             raise ValueError("fold_pair_swap must be >= 0 (mm^2) or null")
+        if self.thumb_hidden_under is not None and not self.thumb_hidden_under >= 0:
+            raise ValueError("thumb_hidden_under must be >= 0 (deg of thumb TM + MCP flexion) or null")
         if not 1 <= int(self.palm_fist_min) <= 3:
             raise ValueError("palm_fist_min must be 1, 2 or 3")
 
@@ -247,6 +250,8 @@ class PipelineConfig:
                                       else str(d.get("fold_one_view", "drop"))),
                        ray_xyz=bool(d.get("ray_xyz", True)),
                        thumb_hidden=bool(d.get("thumb_hidden", True)),
+                       thumb_hidden_under=(None if d.get("thumb_hidden_under") is None
+                                           else float(d["thumb_hidden_under"])),
                        tracker=TrackerConfig.from_dict(d.get("tracker") or {}),
                        stereo=StereoConfig.from_dict(d.get("stereo") or {}),
                        ik=IKConfig.from_dict(d.get("ik") or {}))

@@ -99,7 +99,7 @@ import numpy as np
 
 from handmimic.hand.model import LIMITS
 
-__all__ = ["refine", "thumb_chains", "occluders"]
+__all__ = ["refine", "refine_under", "under_gate", "thumb_chains", "occluders"]
 
 _THUMB = ("thumb_tm_fe", "thumb_mcp_aa", "thumb_mcp_fe", "thumb_ip_fe")
 _NEAR_R = 1.5  # a ray within the occluder's radius + this many thumb tip radii: the point is on it
@@ -469,6 +469,63 @@ def _post_mean(Q, cost) -> np.ndarray:
     return _weights(cost) @ Q
 
 
+def under_gate(q_prev, flex_deg) -> bool:
+    """``PipelineConfig.thumb_hidden_under``'s thumb condition: the previous frame's thumb (``q_prev``,
+    4 deg: TM-FE, MCP-AA, MCP-FE, IP-FE) flexed, its TM-FE + MCP-FE above ``flex_deg`` (deg)."""
+    return q_prev is not None and float(q_prev[0]) + float(q_prev[2]) > flex_deg
+
+
+def refine_under(model, pose, joints: dict, cams: dict, q_prev=None):
+    """The thumb's joints taken as hidden under the folded ring without its tracked points
+    (``PipelineConfig.thumb_hidden_under``; session 11): the posterior mean over the eq. 6 box
+    (the same two grids as :func:`refine`) of the cost of :func:`refine` with no ray terms, i.e. the
+    tip's uncovered margin from every camera in ``cams`` (view -> centre (3,), both views) and the
+    pull toward ``q_prev``.
+
+    Why without the rays: with the ring folded over the crossing thumb, the thumb's tip is out of
+    sight and both trackers' thumb points end 25-65 px off on whatever lies nearby (the little
+    finger, the index's base, the folded index's tip: CH s54 s56, TMR s43 s52, TIR s42 s51 on
+    seeds 40-59); an oracle with the renderer's 2-D thumb passes every one (thumb 3-6 mm), so the
+    downstream is sound and the points are the fault, while a tip hidden from both cameras under
+    the solved ring is itself a narrow region (the posterior mean 3-12 mm from the truth there).
+
+    Returns None where the ring is not folded (:func:`occluders`), else (thumb joints {name: deg},
+    tip (3,) mm, the views, all taken as covered).
+    """
+    occ = occluders(model, pose, joints)
+    if not occ or not cams:
+        return None
+    r_tip = float(model.params.fingers["thumb"].radii[2])
+    occ_s = _occ_samples(occ)
+    o, A = model.root_frame("thumb")
+    Rm, t0 = pose.R @ A, pose.R @ o + pose.t
+    cams = [np.asarray(c, float) for c in cams.values()]
+
+    def cost_of(loc, Q):
+        tips = Rm @ np.ascontiguousarray(loc[:, 3].T) + t0[:, None]  # (3, N)
+        cost = np.zeros(len(Q))
+        for cam in cams:
+            un = np.maximum(_uncovered_fast(tips, cam, *occ_s) + 0.5 * r_tip, 0.0)
+            cost += (np.minimum(un, 50.0) / _SIGMA) ** 2
+        if q_prev is not None:
+            dq = np.radians(Q - np.asarray(q_prev, float))
+            cost += (_PRIOR / _SIGMA) ** 2 * (dq ** 2).sum(1)
+        return cost, tips.T
+
+    lo = np.array([LIMITS[n][0] for n in _THUMB])
+    hi = np.array([LIMITS[n][1] for n in _THUMB])
+    Q, loc = _coarse_local(model, lo, hi)
+    cost, _ = cost_of(loc, Q)
+    qm = _post_mean(Q, cost)
+    axes, counts = _clipped_axes(qm - _FINE_HALF, qm + _FINE_HALF, _FINE, lo, hi)
+    Qu = np.stack(np.meshgrid(*axes, indexing="ij"), -1).reshape(-1, 4)
+    cnt = np.stack(np.meshgrid(*counts, indexing="ij"), -1).reshape(-1, 4).prod(1)
+    cost, tips = cost_of(_local_grid(model, axes), Qu)
+    w = np.exp(-0.5 * (cost - cost.min())) * cnt
+    w = w / w.sum()
+    return {n: float(v) for n, v in zip(_THUMB, w @ Qu)}, w @ tips, ["left", "right"]
+
+
 def apply(pipe, human: dict, points: dict, right_points: dict | None) -> bool:
     """:func:`refine` as a step of :class:`~handmimic.pipeline.Pipeline` (``thumb_hidden``), in
     place: where it gives an answer, ``human``'s thumb joints become its joints, the thumb's
@@ -490,7 +547,15 @@ def apply(pipe, human: dict, points: dict, right_points: dict | None) -> bool:
     if rp is not None:
         uv["right"] = rp
     out = None
-    if uv:
+    under = getattr(pipe.config, "thumb_hidden_under", None)
+    if under is not None and under_gate(q_prev, under):
+        # PipelineConfig.thumb_hidden_under: the ring folded over a flexed thumb, solved without its points
+        pose = HandPose(solver._palm_R, np.asarray(solver._wrist, float))
+        out = refine_under(solver.model, pose, human, {v: pipe.rig.camera_center(v) for v in ("left", "right")},
+                           q_prev)
+        if out is not None:
+            pipe._thumb_under_frames = getattr(pipe, "_thumb_under_frames", 0) + 1
+    if out is None and uv:
         rays = pipe._rays({"thumb": uv})["thumb"]
         cams = {v: pipe.rig.camera_center(v) for v in rays}
         pose = HandPose(solver._palm_R, np.asarray(solver._wrist, float))
