@@ -146,15 +146,16 @@ class PipelineConfig:
         points say. With the ring folded over the crossing thumb both trackers' points end 25-65 px
         off on whatever lies nearby (little finger, index base) and an oracle with the renderer's 2-D
         thumb passes the thumb in every such failure, so the points are the fault. Off by default
-        (its held-out seeds 20-39 were not rendered in session 11). Measured with 30 (render_eval's
+        (held-out seeds 20-39 rendered only for TR in session 11). Measured with 30 (render_eval's
         evaluate_sequence on /tmp/pool, s11-thumb against the start tree's verdicts): tuning seeds
         0-19 of TR TIR TMR TIMR CH and 40-59 of TIR TMR TIMR CH won 12 (CH s0 s54 s56, TMR s5 s43
         s52, TIR s3 s6 s42 s51, TIMR s5 s10), lost none; it acts in every one of them and in none of
         IR MR IMR x 0-19 (the thumb open: the gate shut). One thumb made worse: CH s40 (a pass -> 15.9
         mm; the sequence fails on its middle and ring either way).
         Off-default (/tmp/pool_off, noise 8, vary-look, distortion, principal offset) TR TIR TMR TIMR
-        CH IR MR IMR R x 0-2: won TIMR s1, lost none (acts in the first five only). To turn it on:
-        the held-out seeds 20-39 of TR TIR TMR TIMR CH (and a scan of IR MR IMR 20-39 for acting).
+        CH IR MR IMR R x 0-2: won TIMR s1, lost none (acts in the first five only). Held-out TR
+        20-39 (this tree with and without the key): won TR s22 s34, lost none (acts in 19 of 20).
+        To turn it on: the held-out seeds 20-39 of TIR TMR TIMR CH (and a scan of IR MR IMR 20-39).
     """
 
     mono: bool = False
