@@ -138,6 +138,24 @@ class PipelineConfig:
         ``xyz`` (``"source": "hidden"``) come from the hand model (posterior mean over the eq. 6
         box) instead of eq. 9 on those points. TR, TIR, TMR, TIMR, CH x seeds 0-2: thumb fails
         13 -> 6, TR 0 -> 100 %; seeds 3-5: 14 -> 9. False: eq. 9 on the tracked points as before.
+    thumb_hidden_under : (session 11; deg, None = off) with ``thumb_hidden`` on: while the solved
+        ring is folded (thumb_hidden's occluder, MCP + PIP > 40 deg) and the previous frame's thumb
+        has TM-FE + MCP-FE above this many degrees, the thumb is solved as hidden under the ring from
+        the hand model alone (``thumb_hidden.refine_under``: refine's posterior mean without the ray
+        terms: the tip hidden from both cameras, the pull to the previous thumb), whatever its tracked
+        points say. With the ring folded over the crossing thumb both trackers' points end 25-65 px
+        off on whatever lies nearby (little finger, index base) and an oracle with the renderer's 2-D
+        thumb passes the thumb in every such failure, so the points are the fault. Off by default
+        (held-out seeds 20-39 rendered only for TR in session 11). Measured with 30 (render_eval's
+        evaluate_sequence on /tmp/pool, s11-thumb against the start tree's verdicts): tuning seeds
+        0-19 of TR TIR TMR TIMR CH and 40-59 of TIR TMR TIMR CH won 12 (CH s0 s54 s56, TMR s5 s43
+        s52, TIR s3 s6 s42 s51, TIMR s5 s10), lost none; it acts in every one of them and in none of
+        IR MR IMR x 0-19 (the thumb open: the gate shut). One thumb made worse: CH s40 (a pass -> 15.9
+        mm; the sequence fails on its middle and ring either way).
+        Off-default (/tmp/pool_off, noise 8, vary-look, distortion, principal offset) TR TIR TMR TIMR
+        CH IR MR IMR R x 0-2: won TIMR s1, lost none (acts in the first five only). Held-out TR
+        20-39 (this tree with and without the key): won TR s22 s34, lost none (acts in 19 of 20).
+        To turn it on: the held-out seeds 20-39 of TIR TMR TIMR CH (and a scan of IR MR IMR 20-39).
     """
 
     mono: bool = False
@@ -162,6 +180,7 @@ class PipelineConfig:
     fold_one_view: str | None = "drop"
     ray_xyz: bool = True
     thumb_hidden: bool = True
+    thumb_hidden_under: float | None = None
     parallel_views: bool = False
     tracker: Any = None
     stereo: Any = None
@@ -204,6 +223,8 @@ class PipelineConfig:
             raise ValueError(f"fold_one_view must be 'rays', 'drop', 'both' or null, not {self.fold_one_view!r}")
         if self.fold_pair_swap is not None and not self.fold_pair_swap >= 0:
             raise ValueError("fold_pair_swap must be >= 0 (mm^2) or null")
+        if self.thumb_hidden_under is not None and not self.thumb_hidden_under >= 0:
+            raise ValueError("thumb_hidden_under must be >= 0 (deg of thumb TM + MCP flexion) or null")
         if not 1 <= int(self.palm_fist_min) <= 3:
             raise ValueError("palm_fist_min must be 1, 2 or 3")
 
@@ -247,6 +268,8 @@ class PipelineConfig:
                                       else str(d.get("fold_one_view", "drop"))),
                        ray_xyz=bool(d.get("ray_xyz", True)),
                        thumb_hidden=bool(d.get("thumb_hidden", True)),
+                       thumb_hidden_under=(None if d.get("thumb_hidden_under") is None
+                                           else float(d["thumb_hidden_under"])),
                        tracker=TrackerConfig.from_dict(d.get("tracker") or {}),
                        stereo=StereoConfig.from_dict(d.get("stereo") or {}),
                        ik=IKConfig.from_dict(d.get("ik") or {}))
