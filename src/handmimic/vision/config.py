@@ -713,6 +713,14 @@ class TrackerConfig:
     # frame (mean over the video; the open-hand search on every 8th frame)
     wall_open_check_every: int = 8
     wall_reinit_check_every: int = 2
+    # on a colour wall segmented by saturation ("refined"): an open hand whose palm centre lies
+    # within this many palm radii of the image's border is not taken (handinit.find_open_hand
+    # goes on to the next component); 0 = off. A dark strip at the real video's left edge (a door
+    # frame, V about 38, S about 100) passes the saturation mask in every frame; with noise
+    # sigma 8 the open-hand check found a "hand" there (palm centre at x = 0) and the tracker
+    # jumped 10 palm radii onto it (variants n8s0 at frames 16, 59, 158, 469, 569; n8s5 at 8,
+    # 16, 109, 258, 420, 572). Measured numbers: see wall_open_border_r's commit / RESULTS
+    wall_open_border_r: float = 1.0
     # on a colour wall segmented by saturation ("refined", wall_identity.py; all off: no gain
     # over variants of the real video): a lost finger may not be re-acquired on a candidate
     # within wall_reacquire_clear_r tip radii of another tracked finger's prediction (the
@@ -898,6 +906,8 @@ class TrackerConfig:
             raise HandmimicError("tracker config: window_min_r must not exceed window_max_r")
         if not (self.axis_noise_gain == 0.0 or self.axis_noise_gain >= 1.0):
             raise HandmimicError("tracker config: axis_noise_gain must be 0 (method default) or >= 1 (1 = isotropic)")
+        if self.wall_open_border_r < 0:
+            raise HandmimicError("tracker config: wall_open_border_r must be >= 0 (palm radii; 0 = off)")
         if self.wall_open_check_every < 0 or self.wall_reinit_check_every < 0:
             raise HandmimicError("tracker config: wall_open_check_every and wall_reinit_check_every must be >= 0 "
                                  "(0 = open_check_every / reinit_check_every)")

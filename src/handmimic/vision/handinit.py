@@ -133,9 +133,24 @@ def find_open_hand(image: np.ndarray, bg: Background, config: TrackerConfig,
         if stats[lab, cv2.CC_STAT_AREA] < min_area:
             break
         hand = _hand_from_component(grey, labels == lab, bg, config, uses_skin(image, bg), sense)
-        if hand is not None:
+        if hand is not None and not on_border(hand, image, bg, config):
             return hand
     return None
+
+
+def on_border(hand: OpenHand, image: np.ndarray, bg: Background, config: TrackerConfig) -> bool:
+    """Whether an open hand is refused for a palm centre within ``wall_open_border_r`` palm
+    radii of the image's border (``refined``, a colour wall segmented by saturation only; 0 =
+    off): a palm cut by the border cannot show five fingers around it, and the real video's
+    dark door frame at its left edge passes the saturation mask (with noise it was taken for
+    an open hand, palm centre at x = 0)."""
+    r = config.wall_open_border_r
+    if r <= 0 or config.method != "refined" or not (uses_skin(image, bg) and bg.skin == "sat"):
+        return False
+    h, w = image.shape[:2]
+    x, y = float(hand.palm_centre[0]), float(hand.palm_centre[1])
+    m = r * float(hand.palm_radius)
+    return min(x, y, w - 1 - x, h - 1 - y) < m
 
 
 def hand_sense(thumb: np.ndarray, little: np.ndarray, palm: np.ndarray) -> float:
