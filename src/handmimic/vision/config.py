@@ -719,8 +719,22 @@ class TrackerConfig:
     # frame, V about 38, S about 100) passes the saturation mask in every frame; with noise
     # sigma 8 the open-hand check found a "hand" there (palm centre at x = 0) and the tracker
     # jumped 10 palm radii onto it (variants n8s0 at frames 16, 59, 158, 469, 569; n8s5 at 8,
-    # 16, 109, 258, 420, 572). Measured numbers: see wall_open_border_r's commit / RESULTS
+    # 16, 109, 258, 420, 572). Measured (/tmp/s11/real/variants.py: starts 0, 3, 7, 11, 15,
+    # noise 8 from 0 and 5, 640x360): the six noise-free runs identical (it never refuses there);
+    # n8s0 all four / pairs / swaps / flex 90.3 / 55.7 / 94 / 53 -> 77.0 / 61.8 / 10 / 32 (the old
+    # all-four counted the frames on the door frame), n8s5 76.5 / 52.0 / 104 / 53 -> 86.9 / 57.0 /
+    # 23 / 56; 8-variant mean pairs 62.3 -> 63.7 %, swaps 34.4 -> 13.8. Synthetic renders are grey:
+    # it never acts there (6 pool sequences scanned, 28 calls, none on a colour frame)
     wall_open_border_r: float = 1.0
+    # on a colour wall segmented by saturation ("refined"): the tracker is lost (and starts again
+    # from an open hand) when its wrist filter lies more than this many palm radii outside the
+    # image; 0 = off. In the real video's edge-on side view (559-577) the wrist filter of four
+    # of the 8 variants drifted off the image (y up to 1635 px) with every tip still reported.
+    # Off: measured (/tmp/s11/real/variants.py, any r > 0, against wall_open_border_r on) only
+    # where it acts: s0 s7 s11 r360 never; s3 equal; s15 coincide 10 -> 8; n8s0 pairs 61.8 ->
+    # 62.0 %, swaps 10 -> 10, pinch 72 -> 63; n8s5 swaps 23 -> 16 but all four 86.9 -> 85.4 %,
+    # pairs 57.0 -> 56.5 % (a restart later than the one it replaces)
+    wall_lose_off_image_r: float = 0.0
     # on a colour wall segmented by saturation ("refined", wall_identity.py; all off: no gain
     # over variants of the real video): a lost finger may not be re-acquired on a candidate
     # within wall_reacquire_clear_r tip radii of another tracked finger's prediction (the
@@ -906,6 +920,8 @@ class TrackerConfig:
             raise HandmimicError("tracker config: window_min_r must not exceed window_max_r")
         if not (self.axis_noise_gain == 0.0 or self.axis_noise_gain >= 1.0):
             raise HandmimicError("tracker config: axis_noise_gain must be 0 (method default) or >= 1 (1 = isotropic)")
+        if self.wall_lose_off_image_r < 0:
+            raise HandmimicError("tracker config: wall_lose_off_image_r must be >= 0 (palm radii; 0 = off)")
         if self.wall_open_border_r < 0:
             raise HandmimicError("tracker config: wall_open_border_r must be >= 0 (palm radii; 0 = off)")
         if self.wall_open_check_every < 0 or self.wall_reinit_check_every < 0:

@@ -424,7 +424,16 @@ class FingertipTracker:
                     # (the open-hand frame of the first start stays the reference of the palm's
                     # own features: here a finger may still be half folded)
                     return self._started(hand, image, keep_reference=True)
-        return self._track_points(image)
+        res = self._track_points(image)
+        if cfg.wall_lose_off_image_r > 0 and self._sat_wall and self.state == "tracking":
+            # (colour wall) a wrist filter carried off the image: the hand is edge-on or gone
+            # and every point hangs on it; start again from an open hand (config.py)
+            h, w = image.shape[:2]
+            x, y = self.filters["wrist"].position
+            m = cfg.wall_lose_off_image_r * self.hand.palm_radius
+            if x < -m or y < -m or x > w - 1 + m or y > h - 1 + m:
+                return self._lose("the wrist left the image")
+        return res
 
     def _track_points(self, image) -> ViewResult:
         cfg, hand, ex = self.cfg, self.hand, self.extractor
