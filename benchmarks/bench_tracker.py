@@ -15,6 +15,11 @@ that the three noise levels see the same hand.
         [--movements all|OH,T,...] [--noise 0,4,8] [--seeds 0] [--size 640x480]
         [--cache out/bench_tracker] [--set KEY=VALUE ...]
     .venv/bin/python benchmarks/bench_tracker.py --real ../shared/data/dexretargeting_real_hand/human_hand_video.mp4
+        [--truth3d NPY] [--variants [s0,s3,...]] [--frames N]
+
+``--real VIDEO --variants``: the real video in the variants of REAL_VARIANTS (start frames 0, 3,
+7, 11 and 15; seeded noise of sigma 8 from frames 0 and 5; 640x360), a row each of the swap and
+pair checks against the 3-D truth (:func:`real_swap_checks`) and their mean.
 """
 
 from __future__ import annotations
@@ -132,14 +137,32 @@ def main(argv=None) -> int:
     ap.add_argument("--truth3d", metavar="NPY", default=None,
                     help="with --real: (N, 21, 3) joints of the same motion in a wrist frame, MediaPipe order "
                     "(default: human_joint_right.npy next to the video, if there)")
+    ap.add_argument("--variants", nargs="?", const="all", default=None, metavar="NAMES",
+                    help="with --real: track the variants of REAL_VARIANTS (starts 0, 3, 7, 11, 15; noise 8 from "
+                    "frames 0 and 5; 640x360), or only the comma-separated NAMES, each with a fresh tracker, and "
+                    "print a row per variant (all four tips, all four without a flag of the swap and pair checks, "
+                    "order-swapped and flex-wrong frames, lost frames: not all four) and their mean; needs the "
+                    "3-D truth")
+    ap.add_argument("--frames", type=int, default=None, metavar="N",
+                    help="with --real: only the video's first N frames")
     a = ap.parse_args(argv)
     import yaml
     over = {}
     for kv in a.set:
         k, _, v = kv.partition("=")
         over[k.strip()] = yaml.safe_load(v)
+    if a.variants and not a.real:
+        ap.error("--variants needs --real VIDEO")
+    if a.real and a.variants:
+        res = real_variants(a.real, a.method, over, a.truth3d,
+                            None if a.variants == "all" else a.variants.split(","), a.frames)
+        if a.json:
+            print(json.dumps(res))
+        else:
+            print_variants(res)
+        return 0
     if a.real:
-        return real_video(a.real, a.method, a.json, over, a.truth3d)
+        return real_video(a.real, a.method, a.json, over, a.truth3d, a.frames)
     movements = MOVEMENTS if a.movements == "all" else tuple(a.movements.split(","))
     noises = [float(x) for x in a.noise.split(",")]
     seeds = [int(x) for x in a.seeds.split(",")]
@@ -174,34 +197,70 @@ def main(argv=None) -> int:
     return 0
 
 
-def real_video(path: str, method: str, as_json: bool, over: dict | None = None, truth3d: str | None = None) -> int:
+def _read_video(path: str, frames: int | None = None) -> list:
+    """The video's frames (BGR) in memory, the first ``frames`` of them when given; a clear
+    error (SystemExit) for a missing file."""
+    import itertools
+
     from handmimic.vision.mono import colour_frames
 
+    if not Path(path).is_file():
+        raise SystemExit(f"bench_tracker: the video {path} does not exist")
+    return [img for _, _, img in itertools.islice(colour_frames(path)[0], frames)]
+
+
+def _bar(total: int, desc: str):
+    """A progress bar on stderr when it is a terminal (none in a pipe, a log or a test)."""
+    from tqdm import tqdm
+
+    return tqdm(total=total, desc=desc, unit="frame", leave=False, dynamic_ncols=True,
+                disable=not sys.stderr.isatty())
+
+
+def track_real(frames, cfg: TrackerConfig, desc: str = "real") -> tuple[list[dict], dict]:
+    """A fresh tracker run over ``frames`` (one core). Returns the per-frame track ({tip: (u, v) or
+    None, "wrist", "little"}: what :func:`real_swap_checks` takes) and the row of counts: frames,
+    the fraction with all four tips (``tracked_all_four``; ``lost_frames`` the others), per tip,
+    the tips measured, the states, the median/mean ms and the median CPU ms per frame."""
     cv2.setNumThreads(1)
-    frames = [img for _, _, img in colour_frames(path)[0]]  # in memory
-    tr = FingertipTracker(TrackerConfig.from_dict({"method": method, **(over or {})}))
-    n4 = meas = 0
+    tr = FingertipTracker(cfg)
+    n = n4 = meas = 0
     times, cpu, states, track = [], [], {}, []
     per_tip = {k: 0 for k in TIPS}
-    for img in frames:
-        t0, c0 = time.perf_counter(), time.thread_time()
-        res = tr.update(img)
-        times.append(time.perf_counter() - t0)
-        cpu.append(time.thread_time() - c0)
-        states[res.state] = states.get(res.state, 0) + 1
-        n4 += res.state == "tracking" and all(res.points.get(k) is not None for k in TIPS)
-        meas += sum(bool(res.measured.get(k)) for k in TIPS)
-        for k in TIPS:
-            per_tip[k] += res.state == "tracking" and res.points.get(k) is not None
-        track.append({k: res.points.get(k) if res.state == "tracking" else None for k in TIPS + ("wrist",)})
-        # (the little's filter, not reported: the swap checks' "coincide" sees a tip on the little's)
-        track[-1]["little"] = (res.extra or {}).get("little") if res.state == "tracking" else None
-    row = {"video": path, "method": method, "frames": len(frames), "tracked_all_four": n4 / len(frames),
-           "tracked_per_tip": {k: v / len(frames) for k, v in per_tip.items()},
-           "tips_measured": meas / (4 * len(frames)), "states": states,
+    with _bar(len(frames) if hasattr(frames, "__len__") else None, desc) as bar:
+        for img in frames:
+            t0, c0 = time.perf_counter(), time.thread_time()
+            res = tr.update(img)
+            times.append(time.perf_counter() - t0)
+            cpu.append(time.thread_time() - c0)
+            n += 1
+            states[res.state] = states.get(res.state, 0) + 1
+            n4 += res.state == "tracking" and all(res.points.get(k) is not None for k in TIPS)
+            meas += sum(bool(res.measured.get(k)) for k in TIPS)
+            for k in TIPS:
+                per_tip[k] += res.state == "tracking" and res.points.get(k) is not None
+            track.append({k: res.points.get(k) if res.state == "tracking" else None for k in TIPS + ("wrist",)})
+            # (the little's filter, not reported: the swap checks' "coincide" sees a tip on the little's)
+            track[-1]["little"] = (res.extra or {}).get("little") if res.state == "tracking" else None
+            bar.update()
+    row = {"frames": n, "tracked_all_four": n4 / max(1, n), "lost_frames": n - n4,
+           "tracked_per_tip": {k: v / max(1, n) for k, v in per_tip.items()},
+           "tips_measured": meas / max(1, 4 * n), "states": states,
            "ms_per_frame": 1e3 * float(np.median(times)), "cpu_ms_per_frame": 1e3 * float(np.median(cpu)),
            "mean_ms_per_frame": 1e3 * float(np.mean(times))}
-    npy = Path(truth3d) if truth3d else Path(path).with_name("human_joint_right.npy")
+    return track, row
+
+
+def _truth3d(path: str, truth3d: str | None) -> Path:
+    return Path(truth3d) if truth3d else Path(path).with_name("human_joint_right.npy")
+
+
+def real_video(path: str, method: str, as_json: bool, over: dict | None = None, truth3d: str | None = None,
+               frames: int | None = None) -> int:
+    imgs = _read_video(path, frames)  # in memory
+    track, counts = track_real(imgs, TrackerConfig.from_dict({"method": method, **(over or {})}))
+    row = {"video": path, "method": method, **counts}
+    npy = _truth3d(path, truth3d)
     if npy.is_file():
         row["swap_checks"] = real_swap_checks(track, np.load(npy))
     if as_json:
@@ -209,11 +268,95 @@ def real_video(path: str, method: str, as_json: bool, over: dict | None = None, 
     else:
         tips = " ".join(f"{k} {v:.1%}" for k, v in row["tracked_per_tip"].items())
         print(f"real {Path(path).name}: {row['frames']} frames, all four tips on {row['tracked_all_four']:.1%} "
-              f"({tips}), tips measured {row['tips_measured']:.1%}, states {states}, "
+              f"({tips}), tips measured {row['tips_measured']:.1%}, states {row['states']}, "
               f"{row['ms_per_frame']:.2f} ms/frame (cpu {row['cpu_ms_per_frame']:.2f}, mean {row['mean_ms_per_frame']:.2f})")
         if "swap_checks" in row:
             print("swap checks: " + json.dumps(row["swap_checks"]))
     return 0
+
+
+# The variants of the real video (session 11): the tracker's start frame (a restart lands on
+# another pose), Gaussian noise of sigma 8 grey levels (seeded, REAL_NOISE_SEED, the same noise
+# every run) and a 640x360 copy (cv2.INTER_AREA). name: (first frame, noise sigma, size or None).
+REAL_VARIANTS = {"s0": (0, 0.0, None), "s3": (3, 0.0, None), "s7": (7, 0.0, None), "s11": (11, 0.0, None),
+                 "s15": (15, 0.0, None), "n8s0": (0, 8.0, None), "n8s5": (5, 8.0, None),
+                 "r360": (0, 0.0, (640, 360))}
+REAL_NOISE_SEED = 0
+VARIANT_MEAN_KEYS = ("tracked_all_four", "all_four_no_flag_pairs", "order_swapped_frames", "flex_wrong_frames",
+                     "lost_frames", "cpu_ms_per_frame")
+
+
+def variant_frames(frames: list, name: str):
+    """The frames of variant ``name`` of REAL_VARIANTS, made one at a time from ``frames`` (a
+    noise variant draws its noise frame by frame from one generator seeded REAL_NOISE_SEED, so
+    that it repeats exactly). A list-like: ``len()`` and one pass of iteration."""
+    start, sigma, size = REAL_VARIANTS[name]
+
+    class _Frames:
+        def __len__(self):
+            return max(0, len(frames) - start)
+
+        def __iter__(self):
+            rng = np.random.default_rng(REAL_NOISE_SEED)
+            for f in frames[start:]:
+                if sigma > 0:
+                    f = np.clip(f + rng.normal(0, sigma, f.shape) + 0.5, 0, 255).astype(np.uint8)
+                if size is not None:
+                    f = cv2.resize(f, size, interpolation=cv2.INTER_AREA)
+                yield f
+
+    return _Frames()
+
+
+def variant_mean(rows: dict) -> dict:
+    """The mean over the variants' rows of VARIANT_MEAN_KEYS."""
+    return {k: float(np.mean([r[k] for r in rows.values()])) for k in VARIANT_MEAN_KEYS}
+
+
+def real_variants(path: str, method: str, over: dict | None = None, truth3d: str | None = None,
+                  names=None, frames: int | None = None) -> dict:
+    """Track each variant of REAL_VARIANTS (``names``: a subset) of the video with a fresh tracker
+    and check it against the 3-D truth (:func:`real_swap_checks` on the truth from the variant's
+    first frame). Returns {"variants": {name: row}, "mean": :func:`variant_mean`}."""
+    names = list(REAL_VARIANTS) if names is None else list(names)
+    unknown = [n for n in names if n not in REAL_VARIANTS]
+    if unknown:
+        raise SystemExit(f"bench_tracker: unknown variant(s) {','.join(unknown)} (known: {','.join(REAL_VARIANTS)})")
+    npy = _truth3d(path, truth3d)
+    imgs = _read_video(path, frames)
+    if not npy.is_file():
+        raise SystemExit(f"bench_tracker: --variants needs the 3-D truth; {npy} does not exist (give --truth3d)")
+    joints = np.load(npy)
+    cfg = TrackerConfig.from_dict({"method": method, **(over or {})})
+    rows = {}
+    for name in names:
+        start, sigma, size = REAL_VARIANTS[name]
+        track, counts = track_real(variant_frames(imgs, name), cfg, desc=name)
+        sc = real_swap_checks(track, joints[start:])
+        rows[name] = {"start": start, "noise": sigma, "size": "x".join(map(str, size)) if size else None, **counts,
+                      "all_four_no_flag_pairs": sc["all_four_no_flag_pairs"],
+                      "order_swapped_frames": sc["order_swapped_frames"], "flex_wrong_frames": sc["flex_wrong_frames"],
+                      "swap_checks": sc}
+    return {"video": path, "method": method, "set": over or {}, "variants": rows, "mean": variant_mean(rows)}
+
+
+def print_variants(res: dict) -> None:
+    print(f"real {Path(res['video']).name} variants ({res['method']}"
+          + (f", set {json.dumps(res['set'])}" if res["set"] else "") + ")")
+    print(f"{'variant':8s} {'start':>5s} {'noise':>5s} {'size':>8s} {'frames':>6s}  {'all four':>8s}  "
+          f"{'pairs':>7s}  {'swaps':>6s}  {'flex-wrong':>10s}  {'lost':>6s}  {'cpu ms':>6s}")
+
+    def line(name, r, head):
+        print(f"{name:8s} {head}  {r['tracked_all_four']:8.1%}  {r['all_four_no_flag_pairs']:7.1%}  "
+              f"{r['order_swapped_frames']:6g}  {r['flex_wrong_frames']:10g}  {r['lost_frames']:6g}  "
+              f"{r['cpu_ms_per_frame']:6.2f}")
+
+    for name, r in res["variants"].items():
+        line(name, r, f"{r['start']:5d} {r['noise']:5g} {r['size'] or 'full':>8s} {r['frames']:6d}")
+    m = res["mean"]
+    print(f"{'mean':8s} {'':5s} {'':5s} {'':8s} {'':6s}  {m['tracked_all_four']:8.1%}  "
+          f"{m['all_four_no_flag_pairs']:7.1%}  {m['order_swapped_frames']:6.1f}  {m['flex_wrong_frames']:10.1f}  "
+          f"{m['lost_frames']:6.1f}  {m['cpu_ms_per_frame']:6.2f}")
 
 
 TRUTH_TIP = {"thumb": 4, "index": 8, "middle": 12, "ring": 16}  # MediaPipe joint indices

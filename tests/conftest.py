@@ -42,6 +42,19 @@ def real_video(shared_data):
 
 
 @pytest.fixture(scope="session")
+def bench_tracker():
+    """The module benchmarks/bench_tracker.py (its real-video checks and variants)."""
+    import importlib.util
+    import sys
+
+    spec = importlib.util.spec_from_file_location("bench_tracker_fixture", ROOT / "benchmarks" / "bench_tracker.py")
+    mod = importlib.util.module_from_spec(spec)
+    sys.modules.setdefault("bench_tracker_fixture", mod)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+@pytest.fixture(scope="session")
 def folded_pair():
     """A rendered stereo pair (ideal 640x480 rig, 100 mm baseline) of a hand 450 mm away with the
     index folded (MCP 75, PIP 95 deg): (rig, left, right, 3-D points, left px, right px) of the

@@ -6,10 +6,6 @@ no 2-D truth; its 3-D joints in a wrist frame tell which finger is where around 
 
 from __future__ import annotations
 
-import importlib.util
-import sys
-from pathlib import Path
-
 import cv2
 import numpy as np
 import pytest
@@ -17,16 +13,6 @@ import pytest
 from handmimic.errors import HandmimicError
 from handmimic.vision.segment import classify_background, feature_crop, feature_threshold, hand_mask
 from handmimic.vision.tracker import TIPS, FingertipTracker, TrackerConfig
-
-ROOT = Path(__file__).resolve().parents[1]
-
-
-def _bench():
-    spec = importlib.util.spec_from_file_location("bench_tracker_real", ROOT / "benchmarks" / "bench_tracker.py")
-    mod = importlib.util.module_from_spec(spec)
-    sys.modules.setdefault("bench_tracker_real", mod)
-    spec.loader.exec_module(mod)
-    return mod
 
 
 def _disc_scene(rng, blur_chroma: bool = False):
@@ -101,10 +87,10 @@ def test_wall_skin_config_is_validated_and_paper_keeps_chroma():
     assert not tr._more
 
 
-def test_swap_checks_flag_a_swap_and_a_slide():
+def test_swap_checks_flag_a_swap_and_a_slide(bench_tracker):
     """real_swap_checks on made-up tracks: the truth's own projection passes, two tips exchanged
     fail the order check, and a tip left extended while its finger folds fails the flex check."""
-    B = _bench()
+    B = bench_tracker
     n = 40
     J = np.zeros((n, 21, 3))
     ang = {"thumb": 50.0, "index": 18.0, "middle": 0.0, "ring": -15.0}  # palm-plane angles, deg
@@ -146,14 +132,14 @@ def real_frames(shared_data, real_video):
     return real_video(200), np.load(npy)
 
 
-def test_real_video_opening_tracked_without_swaps(real_frames):
+def test_real_video_opening_tracked_without_swaps(real_frames, bench_tracker):
     """The first 200 frames (open hand, the thumb across the palm and back, the index, the middle
     and the ring folding in turn): the saturation map finds the open hand at once, its tips in the
     true angular order, and the tracked tips never break that order and hardly ever stay extended
     on a folded finger. (With the chroma map: the ring's filter slid onto the middle tip while
     the ring folded, frames 154-172, 22 frames flagged, and the middle-ring order broke on 4.)"""
     frames, J = real_frames
-    B = _bench()
+    B = bench_tracker
     tr = FingertipTracker()
     track = []
     for f in frames:

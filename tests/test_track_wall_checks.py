@@ -64,24 +64,11 @@ def test_real_video_is_rechecked_that_often(real_video, every):
     assert gaps.size >= 100 // every - 2 and gaps.max() <= every
 
 
-def _bench():
-    import importlib.util
-    import sys
-    from pathlib import Path
-
-    root = Path(__file__).resolve().parents[1]
-    spec = importlib.util.spec_from_file_location("bench_tracker_wall", root / "benchmarks" / "bench_tracker.py")
-    mod = importlib.util.module_from_spec(spec)
-    sys.modules.setdefault("bench_tracker_wall", mod)
-    spec.loader.exec_module(mod)
-    return mod
-
-
-def test_flex_check_flags_a_tip_on_a_shorter_neighbour():
+def test_flex_check_flags_a_tip_on_a_shorter_neighbour(bench_tracker):
     """real_swap_checks' ``flex_far``: a folded ring finger whose tracked point stays at 0.8 of
     its open reach (on the little finger's tip, as on the real video's frames 159-173) is flagged
     with the default 0.7 and was not with 0.85; its true folded place (0.47) is not flagged."""
-    B = _bench()
+    B = bench_tracker
     n = 40
     J = np.zeros((n, 21, 3))
     ang = {"thumb": 50.0, "index": 18.0, "middle": 0.0, "ring": -15.0}

@@ -93,26 +93,13 @@ def test_real_video_no_finger_on_a_held_tip(real_video):
                 assert np.hypot(*(pts[names[a]] - pts[names[b]])) > r, (i, names[a], names[b])
 
 
-def _bench():
-    import importlib.util
-    import sys
-    from pathlib import Path
-
-    path = Path(__file__).resolve().parents[1] / "benchmarks" / "bench_tracker.py"
-    spec = importlib.util.spec_from_file_location("bench_tracker_pairs", path)
-    mod = importlib.util.module_from_spec(spec)
-    sys.modules.setdefault("bench_tracker_pairs", mod)
-    spec.loader.exec_module(mod)
-    return mod
-
-
-def test_pair_checks_flag_a_shift_by_one_that_keeps_the_order():
+def test_pair_checks_flag_a_shift_by_one_that_keeps_the_order(bench_tracker):
     """A thumb-index pinch from frame 10 (the true index tip moves to the thumb's) tracked with
     every finger shifted by one (index on the middle's tip, middle on the ring's, ring on the
     little's): the angular order holds, so the order check passes it; the pair checks flag
     every shifted frame ("pinch": thumb and index touch in truth, tracked apart; "coincide":
     the ring's point on the little's filter)."""
-    B = _bench()
+    B = bench_tracker
     from handmimic.vision.tracker import TIPS
 
     n = 30
