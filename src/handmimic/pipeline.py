@@ -155,7 +155,7 @@ class PipelineConfig:
         Off-default (/tmp/pool_off, noise 8, vary-look, distortion, principal offset) TR TIR TMR TIMR
         CH IR MR IMR R x 0-2: won TIMR s1, lost none (acts in the first five only). Held-out TR
         20-39 (this tree with and without the key): won TR s22 s34, lost none (acts in 19 of 20).
-        To turn it on: the held-out seeds 20-39 of TIR TMR TIMR CH (and a scan of IR MR IMR 20-39).
+        IR MR 20-39: it never acts. To turn it on: held-out TIR TMR TIMR CH 20-39 (IMR 20-39 a scan).
     """
 
     mono: bool = False
