@@ -83,7 +83,8 @@ def test_pipeline_step(under):
 
 
 def test_config_key():
-    assert PipelineConfig().thumb_hidden_under is None
+    assert PipelineConfig().thumb_hidden_under == 30.0  # on since session 11
+    assert PipelineConfig.from_dict({}).thumb_hidden_under == 30.0
     assert PipelineConfig.from_dict({"thumb_hidden_under": 30}).thumb_hidden_under == 30.0
     assert PipelineConfig.from_dict({"thumb_hidden_under": None}).thumb_hidden_under is None
     with pytest.raises(HandmimicError):

@@ -138,15 +138,14 @@ class PipelineConfig:
         ``xyz`` (``"source": "hidden"``) come from the hand model (posterior mean over the eq. 6
         box) instead of eq. 9 on those points. TR, TIR, TMR, TIMR, CH x seeds 0-2: thumb fails
         13 -> 6, TR 0 -> 100 %; seeds 3-5: 14 -> 9. False: eq. 9 on the tracked points as before.
-    thumb_hidden_under : (session 11; deg, None = off) with ``thumb_hidden`` on: while the solved
+    thumb_hidden_under : (session 11; deg, None = off; default 30) with ``thumb_hidden`` on: while the solved
         ring is folded (thumb_hidden's occluder, MCP + PIP > 40 deg) and the previous frame's thumb
         has TM-FE + MCP-FE above this many degrees, the thumb is solved as hidden under the ring from
         the hand model alone (``thumb_hidden.refine_under``: refine's posterior mean without the ray
         terms: the tip hidden from both cameras, the pull to the previous thumb), whatever its tracked
         points say. With the ring folded over the crossing thumb both trackers' points end 25-65 px
         off on whatever lies nearby (little finger, index base) and an oracle with the renderer's 2-D
-        thumb passes the thumb in every such failure, so the points are the fault. Off by default
-        (held-out seeds 20-39 rendered only for TR in session 11). Measured with 30 (render_eval's
+        thumb passes the thumb in every such failure, so the points are the fault. Measured with 30 (render_eval's
         evaluate_sequence on /tmp/pool, s11-thumb against the start tree's verdicts): tuning seeds
         0-19 of TR TIR TMR TIMR CH and 40-59 of TIR TMR TIMR CH won 12 (CH s0 s54 s56, TMR s5 s43
         s52, TIR s3 s6 s42 s51, TIMR s5 s10), lost none; it acts in every one of them and in none of
@@ -155,7 +154,11 @@ class PipelineConfig:
         Off-default (/tmp/pool_off, noise 8, vary-look, distortion, principal offset) TR TIR TMR TIMR
         CH IR MR IMR R x 0-2: won TIMR s1, lost none (acts in the first five only). Held-out TR
         20-39 (this tree with and without the key): won TR s22 s34, lost none (acts in 19 of 20).
-        IR MR 20-39: it never acts. To turn it on: held-out TIR TMR TIMR CH 20-39 (IMR 20-39 a scan).
+        IR MR 20-39: it never acts. On since session 11's merge: the merged tree (with
+        ``ik.fold_tip_inset_fist`` 0.15) with the key against the start tree on the held-out seeds
+        20-39 of the 12 fold movements: with ``ik.fold_stereo_cap_mm`` 6.0 also on +16 -2, the two
+        losses (TIMR s29 s38, the middle) the cap's alone (they pass with this key and without the
+        cap); the tuning seeds with both +21 -0, off-default +1 -0 (TIMR s1).
     """
 
     mono: bool = False
@@ -180,7 +183,7 @@ class PipelineConfig:
     fold_one_view: str | None = "drop"
     ray_xyz: bool = True
     thumb_hidden: bool = True
-    thumb_hidden_under: float | None = None
+    thumb_hidden_under: float | None = 30.0
     parallel_views: bool = False
     tracker: Any = None
     stereo: Any = None
@@ -268,8 +271,8 @@ class PipelineConfig:
                                       else str(d.get("fold_one_view", "drop"))),
                        ray_xyz=bool(d.get("ray_xyz", True)),
                        thumb_hidden=bool(d.get("thumb_hidden", True)),
-                       thumb_hidden_under=(None if d.get("thumb_hidden_under") is None
-                                           else float(d["thumb_hidden_under"])),
+                       thumb_hidden_under=(None if d.get("thumb_hidden_under", 30.0) is None
+                                           else float(d.get("thumb_hidden_under", 30.0))),
                        tracker=TrackerConfig.from_dict(d.get("tracker") or {}),
                        stereo=StereoConfig.from_dict(d.get("stereo") or {}),
                        ik=IKConfig.from_dict(d.get("ik") or {}))

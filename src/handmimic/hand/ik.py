@@ -406,7 +406,8 @@ class IKConfig:
     # all 391 sequences): 6.0 against None, seeds 0-19 of the 12 fold movements and 40-59 of CH TIMR TIM
     # TMR TIR (340) +5 -0 (CH s7 s53, TIMR s57, TIR s44, TMR s42); off-default renders (51, seeds 0-2 of
     # the 17 movements) +0 -0; 4.0 +4 -2 (TIMR s51, TMR s48), 8.0 +3 -0, 12.0 +2 -0 (on the first 96).
-    # Off: held-out seeds 20-39 were not rendered in time to check it (the rule's last condition).
+    # Off: on the merged tree (with thumb_hidden_under 30 and fold_tip_inset_fist 0.15) it lost held-out
+    # TIMR s29 (middle 17.6 mm, PIP 17.1 deg off) and s38 (middle PIP 20.3 deg off), which pass without it.
     fold_stereo_cap_mm: float | None = None
     # the weight (dimensionless, on mm^2) of the squared distance of a fold solve's candidate tip to the
     # finger's previous-frame model tip in :meth:`HandSolver._solve_fold` and ``_solve_fold_stereo``: a
