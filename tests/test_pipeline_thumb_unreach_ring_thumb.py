@@ -2,7 +2,8 @@
 frame's solve has the ring folded. Ground truth: rendered TR seed 21, the thumb opposing the folded
 ring: without the gate the re-find moves both views onto another cap pair the thumb chain reaches
 (43 px off in both views, ~31 mm in 3-D); with it the run is the one without the re-find (the
-thumb hidden under the ring, ``source`` "hidden")."""
+thumb hidden under the ring, ``source`` "hidden"). Measured without ``thumb_hidden_under``
+(session 11), which solves that thumb from the hand model even after the ungated re-find."""
 
 from __future__ import annotations
 
@@ -56,10 +57,13 @@ def tr21(render_seq):
     return render_seq("TR", 21)
 
 
+UNDER_OFF = {"thumb_hidden_under": None}
+
+
 def test_the_thumb_opposing_the_folded_ring_is_not_refound(tr21):
-    nogate, t, _ = _last(tr21, {"thumb_unreach_ring_deg": 0.0})
-    gate, _, _ = _last(tr21, {})
-    off, _, _ = _last(tr21, {"thumb_unreach": False})
+    nogate, t, _ = _last(tr21, {"thumb_unreach_ring_deg": 0.0}, UNDER_OFF)
+    gate, _, _ = _last(tr21, {}, UNDER_OFF)
+    off, _, _ = _last(tr21, {"thumb_unreach": False}, UNDER_OFF)
     for v in ("left", "right"):
         assert math.hypot(nogate[v][0] - t[v][0], nogate[v][1] - t[v][1]) > 35.0  # another cap pair
         assert gate[v] == pytest.approx(off[v], abs=1e-3)  # the gate: as without the re-find
@@ -67,3 +71,11 @@ def test_the_thumb_opposing_the_folded_ring_is_not_refound(tr21):
     assert gate["source"] == "hidden"
     assert gate["xyz"] == pytest.approx(off["xyz"], abs=1e-2)
     assert float(np.linalg.norm(np.subtract(gate["xyz"], t["xyz"]))) < 20.0
+
+
+def test_the_thumb_hidden_under_the_ring_survives_the_ungated_refind(tr21):
+    """With ``thumb_hidden_under`` (the default since session 11) the thumb opposing the folded ring
+    comes from the hand model: the ungated re-find's wrong cap pair no longer moves it in 3-D."""
+    nogate, t, _ = _last(tr21, {"thumb_unreach_ring_deg": 0.0})
+    assert nogate["source"] == "hidden"
+    assert float(np.linalg.norm(np.subtract(nogate["xyz"], t["xyz"]))) < 10.0

@@ -19,8 +19,9 @@ def tim3(render_seq):
     return render_seq("TIM", 3)
 
 
-def _last(path, tracker: dict):
-    """A pipeline run: (the last frame's thumb record, its truth, the pipeline)."""
+def _last(path, tracker: dict, pipeline: dict | None = None):
+    """A pipeline run: (the last frame's thumb record, its truth, the pipeline); ``pipeline``: more
+    PipelineConfig settings."""
     import cv2
 
     from handmimic.io.sequence import Sequence
@@ -28,7 +29,7 @@ def _last(path, tracker: dict):
 
     cv2.setNumThreads(1)
     seq = Sequence.open(path)
-    pipe = Pipeline(seq.rig, PipelineConfig.from_dict({"tracker": tracker}))
+    pipe = Pipeline(seq.rig, PipelineConfig.from_dict({**(pipeline or {}), "tracker": tracker}))
     rec = None
     for fr in seq.frames():
         rec = pipe.process(fr).record
