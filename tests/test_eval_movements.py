@@ -26,6 +26,27 @@ def test_open_hand_row_on_a_wall_with_distortion(tmp_path):
     assert "background wall" in table and "| OH |" in table
 
 
+def test_cli_keeps_the_renders_and_writes_a_line_per_sequence(tmp_path, capsys):
+    keep, lines = tmp_path / "renders", tmp_path / "out" / "seq.jsonl"
+    assert main(["bench", "movements", "--movement", "OH", "--sequences", "1", "--seed", "3", "--workers", "1",
+                 "--keep", str(keep), "--jsonl", str(lines), "--json"]) == 0
+    res = json.loads(capsys.readouterr().out)
+    (row,) = res["rows"]
+    (line,) = [json.loads(x) for x in lines.read_text().splitlines()]
+    assert (line["movement"], line["seed"]) == ("OH", 3)
+    assert line["success"] == (row["success"] == 1.0) and line["median_mm"] == pytest.approx(row["median_mm"])
+    assert (keep / "OH_s3" / "truth.jsonl").is_file() and (keep / "OH_s3" / "meta.json").is_file()
+    assert json.loads((keep / "OH_s3" / "meta.json").read_text())["seed"] == 3
+
+
+def test_cli_unwritable_keep_folder_is_one_line(tmp_path, capsys):
+    (tmp_path / "file").write_text("x")
+    assert main(["bench", "movements", "--movement", "OH", "--sequences", "1",
+                 "--keep", str(tmp_path / "file" / "sub")]) == 1
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "cannot create the --keep folder" in err[0]
+
+
 def test_unknown_render_setting_is_refused():
     with pytest.raises(ValueError, match="unknown render setting"):
         bench_movements(sequences=1, workers=1, movements=("OH",), progress=False, render={"fog": 1})

@@ -47,8 +47,12 @@ def command():
 @click.option("--out", type=click.Path(dir_okay=False), help="also write the table (.md) and JSON (.json) here")
 @click.option("--config", type=click.Path(dir_okay=False),
               help="YAML overriding settings: tracker:, stereo:, ik: (as for `track`)")
+@click.option("--keep", "keep", type=click.Path(file_okay=False),
+              help="keep the rendered sequences in this folder (NAME_sSEED), for later runs")
+@click.option("--jsonl", type=click.Path(dir_okay=False),
+              help="write one JSON line per sequence (movement, seed, success, reasons, medians) as each finishes")
 def movements(sequences, workers, size, noise, blur, distortion, principal_offset, background, vary_look,
-              seed, movements, as_json, out, config):
+              seed, movements, as_json, out, config, keep, jsonl):
     """The 17 standard movements x N sequences: success by DESIGN.md's measured
     criterion beside the paper's percentages, and the median px, mm, deg errors."""
     from handmimic.eval.movements import MOVEMENTS, bench_movements, format_movements
@@ -61,8 +65,14 @@ def movements(sequences, workers, size, noise, blur, distortion, principal_offse
 
     cfg = _load_config(config)
     PipelineConfig.from_dict(cfg)  # bad settings: one line now, not in every worker
+    for path, what in ((keep, "--keep folder"), (jsonl and str(Path(jsonl).parent), "--jsonl file's folder")):
+        if path:
+            try:
+                Path(path).mkdir(parents=True, exist_ok=True)
+            except OSError as e:
+                raise HandmimicError(f"cannot create the {what} {path}: {e.strerror}") from None
     res = bench_movements(sequences=sequences, workers=workers, size=_size(size), noise=noise,
-                          seed0=seed, movements=tuple(movements) or MOVEMENTS, progress=not as_json,
+                          keep_dir=keep, jsonl=jsonl, seed0=seed, movements=tuple(movements) or MOVEMENTS, progress=not as_json,
                           config=cfg, render={"blur": blur, "distortion": distortion,
                                               "principal_offset": principal_offset,
                                               "background": background if background != "dark" else None,

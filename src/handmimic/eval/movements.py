@@ -9,6 +9,7 @@ paper's percentages are printed beside ours. Sequences run across processes.
 
 from __future__ import annotations
 
+import json
 import multiprocessing as mp
 import os
 import shutil
@@ -101,13 +102,18 @@ def _job(movement: str, seed: int, size, noise: float, tmp: str, keep: bool, con
 def bench_movements(sequences: int = 20, workers: int | None = None, size=(640, 480),
                     noise: float = 0.0, seed0: int = 0, movements=MOVEMENTS, progress: bool = True,
                     keep_dir: str | None = None, config: dict | None = None,
-                    render: dict | None = None) -> dict:
+                    render: dict | None = None, jsonl: str | None = None) -> dict:
     """The table: success rate per movement over ``sequences`` seeds, and median errors.
 
     ``render``: more variation of the rendered sequences, keys of
     :func:`~handmimic.synth.sequence.generate_sequence` among ``RENDER_KEYS``
     (``blur``, ``distortion``, ``principal_offset``, ``background``, ``vary_look``):
-    the table off the project's default renderer settings."""
+    the table off the project's default renderer settings.
+
+    ``keep_dir``: the rendered sequences are kept there (``NAME_sSEED``) for later runs of
+    :func:`evaluate_sequence`. ``jsonl``: one JSON line per sequence (movement, seed, success,
+    reasons, median px / mm / deg, fraction tracked) written and flushed as each one finishes,
+    the per-sequence verdicts two trees are compared by."""
     from tqdm import tqdm
 
     render = {k: v for k, v in (render or {}).items() if v}
@@ -119,18 +125,31 @@ def bench_movements(sequences: int = 20, workers: int | None = None, size=(640, 
     jobs = [(m, seed0 + k) for m in movements for k in range(sequences)]
     results: list[dict] = []
     tmp = keep_dir or tempfile.mkdtemp(prefix="handmimic-bench-")
+    lines = open(jsonl, "w") if jsonl else None
+
+    def done(r: dict) -> None:
+        results.append(r)
+        if lines is not None:
+            med = {k: summarize(r[k])["p50"] for k in ("px", "mm", "deg")}
+            lines.write(json.dumps({"movement": r["movement"], "seed": r["seed"], "success": bool(r["success"]),
+                                    "reasons": r["reasons"], "median_px": med["px"], "median_mm": med["mm"],
+                                    "median_deg": med["deg"], "fraction_tracked": r["fraction_tracked"]}) + "\n")
+            lines.flush()
+
     try:
         if workers == 1:
             for m, s in tqdm(jobs, disable=not progress, unit="seq"):
-                results.append(_job(m, s, size, noise, tmp, keep_dir is not None, config, render))
+                done(_job(m, s, size, noise, tmp, keep_dir is not None, config, render))
         else:
             ctx = mp.get_context("spawn")
             with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as ex:
                 futs = [ex.submit(_job, m, s, size, noise, tmp, keep_dir is not None, config, render)
                         for m, s in jobs]
                 for f in tqdm(as_completed(futs), total=len(futs), disable=not progress, unit="seq"):
-                    results.append(f.result())
+                    done(f.result())
     finally:
+        if lines is not None:
+            lines.close()
         if keep_dir is None:
             shutil.rmtree(tmp, ignore_errors=True)
     rows = []
