@@ -628,14 +628,7 @@ class Pipeline:
                                      for p in fold if p in ("index", "middle", "ring")}
                 human, ray_tips = self._solve_stereo(xyz, uv_only, fold)
             if self.config.ray_xyz:
-                for p, (view, tip) in ray_tips.items():
-                    points[p]["xyz"] = [float(v) for v in tip]
-                    points[p]["source"] = "ray"
-                    points[p]["ray_view"] = view
-                    if view in ("right", "both") and points[p]["right"] is None:
-                        # the ray came from the right tracker's own point (the matcher gave none)
-                        rp = uv_only[p]["right"]
-                        points[p]["right"] = [float(rp[0]), float(rp[1])]
+                ray_points(points, ray_tips, uv_only)
             if self.config.thumb_hidden and human is not None and not self.mono:
                 from handmimic.hand import thumb_hidden
 
@@ -667,6 +660,21 @@ class Pipeline:
             "robot": self._last_robot if self.mapper is not None else None,
         }
         return FrameResult(record, left, right, (frame.left, frame.right), ms)
+
+
+def ray_points(points: dict, ray_tips: dict, uv_only: dict) -> None:
+    """The IK's ray tips (``PipelineConfig.ray_xyz``) into a frame's record points, in place: each
+    tip solved on rays (view -> (``"left"``/``"right"``/``"both"``, tip (3,) mm)) becomes its point's
+    ``xyz`` (``"source": "ray"``, ``ray_view``); a right-view ray without a matched right point gets
+    the right tracker's own point (``uv_only``) as its ``right``."""
+    for p, (view, tip) in ray_tips.items():
+        points[p]["xyz"] = [float(v) for v in tip]
+        points[p]["source"] = "ray"
+        points[p]["ray_view"] = view
+        if view in ("right", "both") and points[p]["right"] is None:
+            # the ray came from the right tracker's own point (the matcher gave none)
+            rp = uv_only[p]["right"]
+            points[p]["right"] = [float(rp[0]), float(rp[1])]
 
 
 def fold_epi_pairs(both: set, xyz: dict, uv_only: dict, matches: dict, limit_px: float) -> frozenset:

@@ -115,7 +115,7 @@ def replay(rec: dict, ik=None) -> list[dict]:
     IKConfig keys over the recording's IK config, or None: the recording's own)."""
     from handmimic.hand.ik import HandSolver, IKConfig
     from handmimic.io.sequence import Sequence
-    from handmimic.pipeline import HUMAN_JOINTS, Pipeline
+    from handmimic.pipeline import HUMAN_JOINTS, Pipeline, ray_points
 
     config = copy.deepcopy(rec["config"])
     base = config.ik or IKConfig()
@@ -148,16 +148,8 @@ def replay(rec: dict, ik=None) -> list[dict]:
                 res = s.solve(e["xyz"], palm=e["palm"], rays=e["rays"], depth_doubt=e["depth_doubt"])
                 human, ray_tips = dict(res.joints), res.ray_tips
                 points = copy.deepcopy(e["points"])
-                uv_only = e["uv_only"]
                 if config.ray_xyz:
-                    for p, (view, tip) in ray_tips.items():
-                        points[p]["xyz"] = [float(v) for v in tip]
-                        points[p]["source"] = "ray"
-                        points[p]["ray_view"] = view
-                        if view in ("right", "both") and points[p]["right"] is None:
-                            # the ray came from the right tracker's own point (the matcher gave none)
-                            rp = uv_only[p]["right"]
-                            points[p]["right"] = [float(rp[0]), float(rp[1])]
+                    ray_points(points, ray_tips, e["uv_only"])
                 if config.thumb_hidden:
                     from handmimic.hand import thumb_hidden
 
