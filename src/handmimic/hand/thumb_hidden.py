@@ -376,25 +376,31 @@ def refine(model, pose, joints: dict, rays: dict, cams: dict, q_prev=None):
             covered = list(rays)
     if not covered:
         return None
+    # (the fast path: the same costs as _costs, to ~1e-10, see _costs_fast)
+    occ_s = _occ_samples(occ)
+    q, tip = _posterior(model, lambda loc, Q: _score(loc, model, pose, views, occ_s, Q, q_prev, r_tip))
+    return {n: float(v) for n, v in zip(_THUMB, q)}, tip, covered
+
+
+def _posterior(model, score):
+    """The posterior mean (weights exp(-cost / 2)) of the thumb's joints over a coarse grid of the
+    eq. 6 box, then over a finer grid around that mean: (joints (4,) deg, tip (3,) mm).
+    ``score(loc, Q)``: (cost (N,), tips (N, 3)) of the postures Q (N, 4 deg), ``loc`` their
+    :func:`_thumb_local` chains."""
     lo = np.array([LIMITS[n][0] for n in _THUMB])
     hi = np.array([LIMITS[n][1] for n in _THUMB])
-    # the posterior mean (weights exp(-cost / 2)) over a coarse grid of the eq. 6 box, then over a
-    # finer grid around that mean
-    # (the fast path: the same costs as _costs, to ~1e-10, see _costs_fast)
     Q, loc = _coarse_local(model, lo, hi)
-    occ_s = _occ_samples(occ)
-    cost, tips = _score(loc, model, pose, views, occ_s, Q, q_prev, r_tip)
+    cost, _ = score(loc, Q)
     qm = _post_mean(Q, cost)
     # np.clip(_grid(qm - _FINE_HALF, qm + _FINE_HALF, _FINE), lo, hi) repeats postures at the box's
     # faces: each scored once, weighed by its count (the clipped grid is the product of the clipped axes)
     axes, counts = _clipped_axes(qm - _FINE_HALF, qm + _FINE_HALF, _FINE, lo, hi)
     Qu = np.stack(np.meshgrid(*axes, indexing="ij"), -1).reshape(-1, 4)
     cnt = np.stack(np.meshgrid(*counts, indexing="ij"), -1).reshape(-1, 4).prod(1)
-    cost, tips = _score(_local_grid(model, axes), model, pose, views, occ_s, Qu, q_prev, r_tip)
+    cost, tips = score(_local_grid(model, axes), Qu)
     w = np.exp(-0.5 * (cost - cost.min())) * cnt
     w = w / w.sum()
-    q = w @ Qu
-    return {n: float(v) for n, v in zip(_THUMB, q)}, w @ tips, covered
+    return w @ Qu, w @ tips
 
 
 def _grid(lo, hi, step) -> np.ndarray:
@@ -512,18 +518,8 @@ def refine_under(model, pose, joints: dict, cams: dict, q_prev=None):
             cost += (_PRIOR / _SIGMA) ** 2 * (dq ** 2).sum(1)
         return cost, tips.T
 
-    lo = np.array([LIMITS[n][0] for n in _THUMB])
-    hi = np.array([LIMITS[n][1] for n in _THUMB])
-    Q, loc = _coarse_local(model, lo, hi)
-    cost, _ = cost_of(loc, Q)
-    qm = _post_mean(Q, cost)
-    axes, counts = _clipped_axes(qm - _FINE_HALF, qm + _FINE_HALF, _FINE, lo, hi)
-    Qu = np.stack(np.meshgrid(*axes, indexing="ij"), -1).reshape(-1, 4)
-    cnt = np.stack(np.meshgrid(*counts, indexing="ij"), -1).reshape(-1, 4).prod(1)
-    cost, tips = cost_of(_local_grid(model, axes), Qu)
-    w = np.exp(-0.5 * (cost - cost.min())) * cnt
-    w = w / w.sum()
-    return {n: float(v) for n, v in zip(_THUMB, w @ Qu)}, w @ tips, ["left", "right"]
+    q, tip = _posterior(model, cost_of)
+    return {n: float(v) for n, v in zip(_THUMB, q)}, tip, ["left", "right"]
 
 
 def apply(pipe, human: dict, points: dict, right_points: dict | None) -> bool:
