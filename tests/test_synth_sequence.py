@@ -86,6 +86,29 @@ def test_same_seed_same_sequence_other_seed_differs(tmp_path):
     assert (a / "rig.yaml").read_text() == (b / "rig.yaml").read_text()
 
 
+def test_reuse_keeps_a_matching_render_and_redoes_any_other(tmp_path):
+    kw = dict(size=(96, 72), frames=12, noise=3.0, progress=False)
+    a = generate_sequence("M", 9, tmp_path / "a", **kw)
+    frame = a / "left" / "000005.png"
+    frame.write_bytes(b"marker")  # a re-render would overwrite it
+    assert generate_sequence("M", 9, a, reuse=True, **kw) == a
+    assert frame.read_bytes() == b"marker"
+    # any other setting (here the noise) renders again
+    generate_sequence("M", 9, a, reuse=True, **{**kw, "noise": 2.0})
+    assert frame.read_bytes() != b"marker"
+    assert json.loads((a / "meta.json").read_text())["look"]["noise_sigma"] == 2.0
+    # a render cut short (fewer frames than its settings give) is never reused
+    frame.write_bytes(b"marker")
+    meta = json.loads((a / "meta.json").read_text())
+    (a / "meta.json").write_text(json.dumps({**meta, "frames": 7}))
+    generate_sequence("M", 9, a, reuse=True, **{**kw, "noise": 2.0})
+    assert frame.read_bytes() != b"marker"
+    # without reuse an existing render is always redone
+    frame.write_bytes(b"marker")
+    generate_sequence("M", 9, a, **{**kw, "noise": 2.0})
+    assert frame.read_bytes() != b"marker"
+
+
 def test_mono_and_wall(tmp_path):
     p = generate_sequence("OH", 0, tmp_path / "m", size=(96, 72), frames=12, mono=True, background="wall",
                           progress=False)

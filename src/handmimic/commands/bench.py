@@ -48,7 +48,8 @@ def command():
 @click.option("--config", type=click.Path(dir_okay=False),
               help="YAML overriding settings: tracker:, stereo:, ik: (as for `track`)")
 @click.option("--keep", "keep", type=click.Path(file_okay=False),
-              help="keep the rendered sequences in this folder (NAME_sSEED), for later runs")
+              help="keep the rendered sequences in this folder (NAME_sSEED), for later runs; "
+                   "one already there with the same render settings is reused, not rendered again")
 @click.option("--jsonl", type=click.Path(dir_okay=False),
               help="write one JSON line per sequence (movement, seed, success, reasons, medians) as each finishes")
 def movements(sequences, workers, size, noise, blur, distortion, principal_offset, background, vary_look,

@@ -89,7 +89,8 @@ def _job(movement: str, seed: int, size, noise: float, tmp: str, keep: bool, con
 
     cv2.setNumThreads(1)
     out = Path(tmp) / f"{movement}_s{seed}"
-    seq = generate_sequence(movement, seed, out, size=size, noise=noise, progress=False, **(render or {}))
+    seq = generate_sequence(movement, seed, out, size=size, noise=noise, progress=False, reuse=keep,
+                            **(render or {}))
     try:
         r = evaluate_sequence(seq, config)
     finally:
@@ -111,7 +112,8 @@ def bench_movements(sequences: int = 20, workers: int | None = None, size=(640, 
     the table off the project's default renderer settings.
 
     ``keep_dir``: the rendered sequences are kept there (``NAME_sSEED``) for later runs of
-    :func:`evaluate_sequence`. ``jsonl``: one JSON line per sequence (movement, seed, success,
+    :func:`evaluate_sequence`; a sequence already kept there with the same render settings is
+    reused instead of rendered again (``generate_sequence(reuse=True)``). ``jsonl``: one JSON line per sequence (movement, seed, success,
     reasons, median px / mm / deg, fraction tracked) written and flushed as each one finishes,
     the per-sequence verdicts two trees are compared by."""
     from tqdm import tqdm

@@ -86,12 +86,27 @@ def truth_record(frame: int, t: float, rig: Rig, model: HandModel, joints: dict,
     return make_record(frame, t, "tracking", points, human, **extra)
 
 
+def _kept(out: Path, meta: dict, frames: int) -> bool:
+    """True when ``out`` holds a finished render whose meta.json is ``meta`` with ``frames``
+    frames (SequenceWriter writes meta.json last, with the count it wrote)."""
+    import json
+
+    from handmimic.io.trackfile import to_jsonable
+
+    try:
+        old = json.loads((out / "meta.json").read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return False
+    want = json.loads(json.dumps(to_jsonable({**meta, "frames": int(frames)})))
+    return old == want and (out / "truth.jsonl").is_file()
+
+
 def generate_sequence(movement: str | Trajectory, seed: int = 0, out_dir=None, size=(640, 480),
                       noise: float = 0.0, blur: float = 0.0, distortion: bool = False,
                       principal_offset: bool = False, background: str | float = "dark",
                       frames: int | None = None, fps: float = 30.0, look: Look | None = None,
                       vary_look: bool = False, mono: bool = False, antialias: int = 4,
-                      progress: bool | None = None, overwrite: bool = True) -> Path:
+                      progress: bool | None = None, overwrite: bool = True, reuse: bool = False) -> Path:
     """Render one movement into the sequence folder ``out_dir``; returns its path.
 
     Parameters
@@ -108,6 +123,10 @@ def generate_sequence(movement: str | Trajectory, seed: int = 0, out_dir=None, s
     mono : write only the left view (a monocular rig).
     antialias : multisamples per pixel (0 or 4, see :class:`StereoRenderer`).
     progress : tqdm bar (default: when stderr is a terminal).
+    reuse : when ``out_dir`` already holds a complete render of exactly these settings (its
+        meta.json equals the one this call would write, frame count included, and truth.jsonl
+        exists), return it without rendering again: how ``bench movements --keep`` reuses a
+        kept pool. The check covers every input of the render but not the renderer's code.
     """
     import sys
 
@@ -141,8 +160,10 @@ def generate_sequence(movement: str | Trajectory, seed: int = 0, out_dir=None, s
         "antialias": int(antialias), "hold_frames": traj.hold_frames, "variation": traj.info,
         "hand": traj.params.to_dict(), "look": lk.to_dict(),
     }
-    model = HandModel(traj.params)
     out = Path(out_dir)
+    if reuse and _kept(out, meta, len(traj)):
+        return out
+    model = HandModel(traj.params)
     show = sys.stderr.isatty() if progress is None else progress
     with StereoRenderer(rig, traj.params, lk, antialias=antialias) as r, SequenceWriter(out, rig, meta, overwrite=overwrite) as w:
         for i in tqdm(range(len(traj)), desc=f"{traj.name} s{traj.seed}", unit="frame", disable=not show, leave=False):
