@@ -706,6 +706,19 @@ class TrackerConfig:
     wall_open_labels_reach: float = 0.75
     wall_open_labels_gap: float = 0.5
     wall_open_labels_near: float = 1.5
+    # beyond the paper ("refined", a colour wall segmented by saturation): a finger still lost at
+    # reporting time (thumb..ring) is reported where the hand model puts it from the held tips on
+    # the hand mask: between its nearest held neighbours by the open hand's angles, at its open
+    # distance from the palm centre times the held long neighbours' ratio now to open (at most
+    # wall_model_place_max_ratio), pulled inside the mask's outline by wall_model_place_inset tip
+    # radii; at least wall_model_place_min_held held points (vision/wall_model_place.py). Its
+    # filter stays lost: the tracker's own path is unchanged. The synthetic renders are grey: it
+    # never runs there
+    wall_model_place: bool = False
+    wall_model_place_min_held: int = 2
+    wall_model_place_max_ratio: float = 1.1
+    wall_model_place_inset: float = 0.6
+    wall_model_place_order: bool = True
     # on a colour wall segmented by saturation ("refined"): look for the open hand this often
     # while tracking (instead of open_check_every) and while a tip is lost (instead of
     # reinit_check_every); 0 = those keys'. A wrong tip (a filter slid onto a neighbour, the
@@ -1060,6 +1073,10 @@ class TrackerConfig:
                 and self.wall_open_labels_near >= 0):
             raise HandmimicError("tracker config: wall_open_labels_span must be in (0, 170] deg, "
                                  "wall_open_labels_reach > 0, wall_open_labels_bump, _gap and _near >= 0")
+        if not (self.wall_model_place_min_held >= 1 and self.wall_model_place_max_ratio > 0
+                and self.wall_model_place_inset >= 0):
+            raise HandmimicError("tracker config: wall_model_place_min_held must be >= 1, "
+                                 "wall_model_place_max_ratio > 0 and wall_model_place_inset >= 0")
         if not 0.0 < self.thumb_rim_fill <= 1.0:
             raise HandmimicError("tracker config: thumb_rim_fill must be in (0, 1]")
         if not -1.0 < self.thumb_rim_score < 1.0:

@@ -59,7 +59,7 @@ from dataclasses import dataclass, field
 import cv2
 import numpy as np
 
-from handmimic.vision import thumb, thumb_refind, wall_fold, wall_identity, wall_open_labels
+from handmimic.vision import thumb, thumb_refind, wall_fold, wall_identity, wall_model_place, wall_open_labels
 from handmimic.vision import still_skip
 from handmimic.vision import outline_identity
 from handmimic.vision import strip_identity
@@ -738,9 +738,20 @@ class FingertipTracker:
             put = wall_open_labels.relabel(self, image, palm_now, pos["wrist"], shown)
             if put is not None:  # five extended tips in order name the fingers (wall_open_labels)
                 res.points.update(put)
+        if self.cfg.wall_model_place and self._sat_wall and self.cfg.method == "refined" and any(
+                res.points.get(k) is None for k in TIPS):
+            shown = {k: np.asarray(res.points[k], float) for k in TIPS if res.points.get(k) is not None}
+            if not self.finger_lost["little"]:
+                shown["little"] = pos["little"]
+            placed = wall_model_place.place(self, image, palm_now, shown)
+            res.points.update(placed)  # lost fingers where the hand model puts them (wall_model_place)
+        else:
+            placed = {}
         res.extra = {"little": (float(pos["little"][0]), float(pos["little"][1])),
                      "palm": (float(pos["wrist"][0] - self._wrist_offset[0]),
                               float(pos["wrist"][1] - self._wrist_offset[1]))}
+        if placed:
+            res.extra["placed"] = sorted(placed)
         return res
 
     def _black_hat(self, crop: np.ndarray) -> np.ndarray:
