@@ -221,10 +221,12 @@ def track_real(frames, cfg: TrackerConfig, desc: str = "real") -> tuple[list[dic
     """A fresh tracker run over ``frames`` (one core). Returns the per-frame track ({tip: (u, v) or
     None, "wrist", "little"}: what :func:`real_swap_checks` takes) and the row of counts: frames,
     the fraction with all four tips (``tracked_all_four``; ``lost_frames`` the others), per tip,
-    the tips measured, the states, the median/mean ms and the median CPU ms per frame."""
+    the tips measured, the states, the frames with a point the hand model placed and those points
+    (``placed_frames``, ``placed_points``: ``tracker.wall_model_place``), the median/mean ms and
+    the median CPU ms per frame."""
     cv2.setNumThreads(1)
     tr = FingertipTracker(cfg)
-    n = n4 = meas = 0
+    n = n4 = meas = placed_frames = placed_pts = 0
     times, cpu, states, track = [], [], {}, []
     per_tip = {k: 0 for k in TIPS}
     with _bar(len(frames) if hasattr(frames, "__len__") else None, desc) as bar:
@@ -237,6 +239,9 @@ def track_real(frames, cfg: TrackerConfig, desc: str = "real") -> tuple[list[dic
             states[res.state] = states.get(res.state, 0) + 1
             n4 += res.state == "tracking" and all(res.points.get(k) is not None for k in TIPS)
             meas += sum(bool(res.measured.get(k)) for k in TIPS)
+            placed = (res.extra or {}).get("placed") or []  # points the hand model put (wall_model_place)
+            placed_frames += bool(placed) and res.state == "tracking"
+            placed_pts += len(placed) if res.state == "tracking" else 0
             for k in TIPS:
                 per_tip[k] += res.state == "tracking" and res.points.get(k) is not None
             track.append({k: res.points.get(k) if res.state == "tracking" else None for k in TIPS + ("wrist",)})
@@ -246,6 +251,7 @@ def track_real(frames, cfg: TrackerConfig, desc: str = "real") -> tuple[list[dic
     row = {"frames": n, "tracked_all_four": n4 / max(1, n), "lost_frames": n - n4,
            "tracked_per_tip": {k: v / max(1, n) for k, v in per_tip.items()},
            "tips_measured": meas / max(1, 4 * n), "states": states,
+           "placed_frames": placed_frames, "placed_points": placed_pts,
            "ms_per_frame": 1e3 * float(np.median(times)), "cpu_ms_per_frame": 1e3 * float(np.median(cpu)),
            "mean_ms_per_frame": 1e3 * float(np.mean(times))}
     return track, row

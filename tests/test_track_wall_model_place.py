@@ -165,3 +165,14 @@ def test_the_closing_fists_lost_fingers_are_placed_on_the_fist(fist_frames):
                 assert np.allclose(p0[k], p1[k], atol=1e-6)
             elif p1[k] is not None:
                 assert k in pl
+
+
+def test_a_point_out_of_order_around_the_wrist_is_not_placed(reach):
+    # curled in toward the palm centre: between middle and little around the palm centre, beyond
+    # the little finger seen from a wrist far below and to the thumb's side
+    held = _held(names=("thumb", "index", "middle", "little"))
+    reach["px"] = 40.0
+    wrist = PALM + np.array([150.0, 60.0])
+    assert set(wmp.place(_tracker(wall_model_place_wrist_order=False), None, PALM, held, wrist)) == {"ring"}
+    assert wmp.place(_tracker(), None, PALM, held, wrist) == {}
+    assert set(wmp.place(_tracker(), None, PALM, held, PALM + np.array([0.0, 80.0]))) == {"ring"}

@@ -743,7 +743,7 @@ class FingertipTracker:
             shown = {k: np.asarray(res.points[k], float) for k in TIPS if res.points.get(k) is not None}
             if not self.finger_lost["little"]:
                 shown["little"] = pos["little"]
-            placed = wall_model_place.place(self, image, palm_now, shown)
+            placed = wall_model_place.place(self, image, palm_now, shown, pos["wrist"])
             res.points.update(placed)  # lost fingers where the hand model puts them (wall_model_place)
         else:
             placed = {}

@@ -19,7 +19,9 @@ radii inside it. Only held points on the hand mask count as neighbours (the litt
 filter drifts off the hand in the fist), at least ``wall_model_place_min_held`` of them; with
 ``wall_model_place_order`` the held points and the placed one must keep the open hand's order
 around the palm centre (:func:`handmimic.vision.wall_fold._between`: a side view's stacked
-fingers, a filter on another's tip, leave no order to place by).
+fingers, a filter on another's tip, leave no order to place by), and with
+``wall_model_place_wrist_order`` also around the wrist point (a point curled in toward the palm
+centre between its neighbours' angles there may lie beyond one of them seen from the wrist).
 
 Like :mod:`handmimic.vision.wall_fold`, it only reports a point (listed in the view's
 ``extra["placed"]``): the finger's filter stays lost and its search goes on, so the tracker's
@@ -38,11 +40,12 @@ from handmimic.vision.wall_fold import ORDER, _ang, _between, _wrap, ray_reach
 PLACED = ("thumb", "index", "middle", "ring")
 
 
-def place(tr, image, palm: np.ndarray, pos: dict) -> dict[str, tuple[float, float]]:
+def place(tr, image, palm: np.ndarray, pos: dict, wrist: np.ndarray | None = None) -> dict[str, tuple[float, float]]:
     """The model's points for the lost fingers this frame: name -> (u, v) px.
 
     ``pos``: the points reported this frame for the other fingers, name -> (2,) px (thumb..ring,
-    the little finger's filter), lost ones absent."""
+    the little finger's filter), lost ones absent; ``wrist``: the wrist point (px), for
+    ``wall_model_place_wrist_order``."""
     cfg, hand = tr.cfg, tr.hand
     r = hand.radius
     held = {k: np.asarray(p, float) for k, p in pos.items() if tr._on_hand(image, np.asarray(p, float), r)}
@@ -84,5 +87,9 @@ def place(tr, image, palm: np.ndarray, pos: dict) -> dict[str, tuple[float, floa
         if dist <= 0.3 * hand.palm_radius:
             continue  # the ray leaves the hand at once: nowhere to put it
         th = math.radians(ang)
-        out[name] = (float(palm[0] + dist * math.cos(th)), float(palm[1] + dist * math.sin(th)))
+        q = np.array([palm[0] + dist * math.cos(th), palm[1] + dist * math.sin(th)])
+        if (cfg.wall_model_place_wrist_order and wrist is not None
+                and not _between(tr, name, _ang(q - wrist), {k: p for k, p in held.items()}, wrist)):
+            continue  # between its neighbours around the palm centre but not around the wrist
+        out[name] = (float(q[0]), float(q[1]))
     return out
