@@ -32,7 +32,8 @@ def _rot(v, deg):
 def _tracker(**over):
     hand = SimpleNamespace(tips={k: PALM + np.array(v) for k, v in OPEN.items()}, palm_centre=PALM.copy(),
                            radius=8.0, palm_radius=40.0)
-    return SimpleNamespace(cfg=TrackerConfig.from_dict({"wall_model_place": True, **over}), hand=hand,
+    return SimpleNamespace(cfg=TrackerConfig.from_dict({"wall_model_place": True, "wall_model_place_thumb": True,
+                                                        **over}), hand=hand,
                            _on_hand=lambda image, p, r: True, _turn_est=0.0, _shape=(600, 600))
 
 
@@ -176,3 +177,21 @@ def test_a_point_out_of_order_around_the_wrist_is_not_placed(reach):
     assert set(wmp.place(_tracker(wall_model_place_wrist_order=False), None, PALM, held, wrist)) == {"ring"}
     assert wmp.place(_tracker(), None, PALM, held, wrist) == {}
     assert set(wmp.place(_tracker(), None, PALM, held, PALM + np.array([0.0, 80.0]))) == {"ring"}
+
+
+def test_the_thumb_is_placed_only_with_its_key(reach):
+    held = _held(names=("index", "middle", "ring", "little"))
+    assert set(wmp.place(_tracker(), None, PALM, held)) == {"thumb"}
+    assert wmp.place(_tracker(wall_model_place_thumb=False), None, PALM, held) == {}
+
+
+def test_the_wrist_order_counts_every_reported_point(reach):
+    # middle and ring reported off the mask still count for the wrist-order guard (the view reports them)
+    tr = _tracker(wall_model_place_min_held=1)
+    tr._on_hand = lambda image, p, r: p[1] > PALM[1] - 85  # only the thumb's tip lies on the mask
+    held = _held(names=("thumb", "index", "middle", "ring"))
+    del held["index"]
+    reach["px"] = 30.0  # the index curled in close to the palm centre
+    wrist = PALM + np.array([150.0, 60.0])  # far to the thumb's side: the index beyond the middle
+    assert wmp.place(tr, None, PALM, held, wrist) == {}
+    assert set(wmp.place(tr, None, PALM, held, PALM + np.array([0.0, 80.0]))) == {"index"}

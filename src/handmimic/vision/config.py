@@ -720,6 +720,7 @@ class TrackerConfig:
     wall_model_place_inset: float = 0.6
     wall_model_place_order: bool = True
     wall_model_place_wrist_order: bool = True
+    wall_model_place_thumb: bool = False
     # on a colour wall segmented by saturation ("refined"): look for the open hand this often
     # while tracking (instead of open_check_every) and while a tip is lost (instead of
     # reinit_check_every); 0 = those keys'. A wrong tip (a filter slid onto a neighbour, the

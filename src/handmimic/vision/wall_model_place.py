@@ -20,8 +20,11 @@ filter drifts off the hand in the fist), at least ``wall_model_place_min_held`` 
 ``wall_model_place_order`` the held points and the placed one must keep the open hand's order
 around the palm centre (:func:`handmimic.vision.wall_fold._between`: a side view's stacked
 fingers, a filter on another's tip, leave no order to place by), and with
-``wall_model_place_wrist_order`` also around the wrist point (a point curled in toward the palm
-centre between its neighbours' angles there may lie beyond one of them seen from the wrist).
+``wall_model_place_wrist_order`` also around the wrist point, with every point the view
+reports (thumb..ring, on the mask or not): a point curled in toward the palm centre between its
+neighbours' angles there may lie beyond one of them seen from the wrist. The thumb is placed
+only with ``wall_model_place_thumb`` (off): it swings across the palm in opposition, where its
+open-hand angle says nothing (real video 451-455, the thumb on the ring's tip).
 
 Like :mod:`handmimic.vision.wall_fold`, it only reports a point (listed in the view's
 ``extra["placed"]``): the finger's filter stays lost and its search goes on, so the tracker's
@@ -57,7 +60,7 @@ def place(tr, image, palm: np.ndarray, pos: dict, wrist: np.ndarray | None = Non
     dn = {k: float(np.linalg.norm(p - palm)) for k, p in held.items()}
     out = {}
     for name in PLACED:
-        if name in pos:
+        if name in pos or (name == "thumb" and not cfg.wall_model_place_thumb):
             continue
         i = ORDER.index(name)
         a = next((k for k in reversed(ORDER[:i]) if k in held), None)
@@ -88,8 +91,9 @@ def place(tr, image, palm: np.ndarray, pos: dict, wrist: np.ndarray | None = Non
             continue  # the ray leaves the hand at once: nowhere to put it
         th = math.radians(ang)
         q = np.array([palm[0] + dist * math.cos(th), palm[1] + dist * math.sin(th)])
+        shown = {k: np.asarray(p, float) for k, p in pos.items() if k != "little"}
         if (cfg.wall_model_place_wrist_order and wrist is not None
-                and not _between(tr, name, _ang(q - wrist), {k: p for k, p in held.items()}, wrist)):
+                and not _between(tr, name, _ang(q - wrist), shown, wrist)):
             continue  # between its neighbours around the palm centre but not around the wrist
         out[name] = (float(q[0]), float(q[1]))
     return out
