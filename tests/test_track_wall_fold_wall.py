@@ -32,9 +32,9 @@ def _run(frames, over):
 
 
 def test_folded_index_is_reported_at_its_knuckle(first_frames):
-    tr_off, off = _run(first_frames, {"wall_finger_fold": False})
+    tr_off, off = _run(first_frames, {"wall_finger_fold": False, "wall_model_place": False})
     assert TrackerConfig().wall_finger_fold  # on by default
-    tr_on, on = _run(first_frames, {"wall_finger_fold": True})
+    tr_on, on = _run(first_frames, {"wall_finger_fold": True, "wall_model_place": False})
     assert tr_on.bg.kind == "wall" and tr_on.bg.skin == "sat"
     r = tr_on.hand.radius
     lost = [i for i in range(58, 79) if off[i][0] == "tracking" and off[i][1]["index"] is None]

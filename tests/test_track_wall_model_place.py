@@ -136,7 +136,7 @@ def _run(frames, on):
 
 
 def test_the_closing_fists_lost_fingers_are_placed_on_the_fist(fist_frames):
-    assert not TrackerConfig().wall_model_place  # off by default
+    assert TrackerConfig().wall_model_place and not TrackerConfig().wall_model_place_thumb  # the defaults
     _, off = _run(fist_frames, False)
     tr, on = _run(fist_frames, True)
     assert tr.bg.kind == "wall" and tr.bg.skin == "sat"

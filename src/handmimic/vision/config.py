@@ -706,15 +706,26 @@ class TrackerConfig:
     wall_open_labels_reach: float = 0.75
     wall_open_labels_gap: float = 0.5
     wall_open_labels_near: float = 1.5
-    # beyond the paper ("refined", a colour wall segmented by saturation): a finger still lost at
-    # reporting time (thumb..ring) is reported where the hand model puts it from the held tips on
-    # the hand mask: between its nearest held neighbours by the open hand's angles, at its open
-    # distance from the palm centre times the held long neighbours' ratio now to open (at most
-    # wall_model_place_max_ratio), pulled inside the mask's outline by wall_model_place_inset tip
-    # radii; at least wall_model_place_min_held held points (vision/wall_model_place.py). Its
-    # filter stays lost: the tracker's own path is unchanged. The synthetic renders are grey: it
-    # never runs there
-    wall_model_place: bool = False
+    # beyond the paper ("refined", a colour wall segmented by saturation): a long finger (index..
+    # ring; the thumb too with wall_model_place_thumb) still lost at reporting time is reported
+    # where the hand model puts it from the held tips on the hand mask: between its nearest held
+    # neighbours by the open hand's angles, at its open distance from the palm centre times the
+    # held long neighbours' ratio now to open (at most wall_model_place_max_ratio), pulled inside
+    # the mask's outline by wall_model_place_inset tip radii; at least wall_model_place_min_held
+    # held points, and the placed point keeps the fingers' order around the palm centre
+    # (wall_model_place_order) and the wrist (wall_model_place_wrist_order) with the reported
+    # ones (vision/wall_model_place.py). Its filter stays lost: the tracker's own path is
+    # unchanged; the view's extra["placed"] lists it, its `measured` is false. Real video
+    # (bench_tracker --real, 8 variants), all four / all_four_no_flag_pairs / swaps / flex-wrong:
+    # frame 0 88.4 / 69.6 / 12 / 50 -> 94.5 / 73.8 / 12 / 50; mean 80.2 / 63.7 / 13.8 / 46.1 ->
+    # 87.8 / 69.1 / 13.8 / 46.4: all four and pairs up in every variant, the same swap frames in
+    # every one, flex-wrong equal but start 15 (+2: a placed ring/index on the curled fingers
+    # above 0.7 of the open reach from the wrist, video 254/258). With the thumb (and the wrist
+    # guard over the on-mask points only): mean 91.6 / 70.4 / 14.2 / 46.4, start 3 swaps 16 -> 18
+    # (video 451-455: the thumb across the palm on the ring's tip, placed at its open angle).
+    # Lockstep thread CPU: see vision/wall_model_place.py.
+    # The synthetic renders are grey (the stereo pipeline's frames are grey): it never runs there
+    wall_model_place: bool = True
     wall_model_place_min_held: int = 2
     wall_model_place_max_ratio: float = 1.1
     wall_model_place_inset: float = 0.6

@@ -26,6 +26,32 @@ neighbours' angles there may lie beyond one of them seen from the wrist. The thu
 only with ``wall_model_place_thumb`` (off): it swings across the palm in opposition, where its
 open-hand angle says nothing (real video 451-455, the thumb on the ring's tip).
 
+Measured (``refined``; ``benchmarks/bench_tracker.py --real VIDEO --variants``: the real video's 8
+variants), all four / all_four_no_flag_pairs / order-swapped frames / flex-wrong frames, key off ->
+on (index..ring placed):
+
+=========  ===========================  ===========================
+variant    off                          on (default)
+=========  ===========================  ===========================
+s0         88.4 / 69.6 / 12 / 50        94.5 / 73.8 / 12 / 50
+s3         80.3 / 65.0 / 16 / 50        85.9 / 70.1 / 16 / 50
+s7         81.3 / 65.8 / 18 / 39        94.5 / 77.4 / 18 / 39
+s11        79.3 / 63.8 / 10 / 48        88.9 / 67.7 / 10 / 48
+s15        67.7 / 58.3 / 11 / 48        78.7 / 67.0 / 11 / 50
+n8s0       77.0 / 61.8 / 10 / 32        82.3 / 65.9 / 10 / 32
+n8s5       86.9 / 57.0 / 23 / 56        90.6 / 58.4 / 23 / 56
+r360       81.0 / 68.1 / 10 / 46        87.1 / 72.5 / 10 / 46
+mean       80.2 / 63.7 / 13.8 / 46.1    87.8 / 69.1 / 13.8 / 46.4
+=========  ===========================  ===========================
+
+The swap frames are the same frames in every variant; s15's two flex-wrong frames (video 254, 258)
+are a ring and an index placed on the curled fingers of a closing hand seen from the palm side,
+above 0.7 of the open reach from the wrist. Without the wrist-order guard s0 / s11 / r360 gained a
+swap frame (a point curled in toward the palm centre, between its neighbours there, beyond one of
+them seen from the wrist: s11's video 382); with the thumb placed too, s3 gained two (451-452).
+Thread CPU in lockstep (both trackers on the same 621 frames, one process): 19.735 -> 19.779 ms a
+frame mean (+0.2 %), 39 frames placed.
+
 Like :mod:`handmimic.vision.wall_fold`, it only reports a point (listed in the view's
 ``extra["placed"]``): the finger's filter stays lost and its search goes on, so the tracker's
 own path is the same with the key on or off; on a dark background or a grey wall (every
