@@ -44,6 +44,15 @@ class PipelineConfig:
         "tips" (the default: the scale from the fingertips, the roots moved along the hand to
         where the tips put the wrist; measured with ``IKConfig.fold_stereo_mm_per_rad`` there)
         or "wrist" (the scale and the roots' place from the tracked wrist point, as before).
+    calib_epi_px : while the hand is not yet calibrated, a tip the stereo matcher refused only for the
+        epipolar check (the right tracker's point within this many px of the line; the matcher's own
+        limit is ``StereoConfig.max_epipolar_px``, 4) gives the calibration frame its triangulated
+        point, so that frame counts as an open-hand frame (None: off, every point must be reliable).
+        The open hand's tips were just confirmed by both trackers' starts, so the refusal guards
+        against no identity mistake there. Without it a hand whose one tip the right tracker places
+        a few px off the line (a big hand near the cameras: held-out seed 32, the right index 4.4-4.8
+        px below the left's line on every open-hand frame but two) is never calibrated, and nothing
+        is solved for the whole sequence ("no 3-D point / not solved").
     palm_tracking : the palm's pose per frame from the open fingers
         (hand/palm.py); False: the paper's fixed hand orientation (§4.1).
     palm_translation : "fit" (the palm's origin from the open fingertips, held
@@ -165,6 +174,7 @@ class PipelineConfig:
     mono_method: str = "paper"
     calib_frames: int = 8
     calib_origin: str = "tips"
+    calib_epi_px: float | None = None
     palm_tracking: bool = True
     palm_translation: str = "fit"
     palm_strict: bool = False
@@ -192,6 +202,8 @@ class PipelineConfig:
     def __post_init__(self):
         if self.calib_frames < 1:
             raise ValueError("calib_frames must be at least 1")
+        if self.calib_epi_px is not None and not self.calib_epi_px > 0:
+            raise ValueError("calib_epi_px must be > 0 (px) or null")
         if self.calib_origin not in ("wrist", "tips"):
             raise ValueError(f"calib_origin must be 'wrist' or 'tips', not {self.calib_origin!r}")
         if self.mono_method not in ("paper", "ray"):
@@ -247,6 +259,7 @@ class PipelineConfig:
                        calib_frames=int(d.get("calib_frames", 8)),
                        parallel_views=bool(d.get("parallel_views", False)),
                        calib_origin=str(d.get("calib_origin", "tips")),
+                       calib_epi_px=(None if d.get("calib_epi_px") is None else float(d["calib_epi_px"])),
                        palm_tracking=bool(d.get("palm_tracking", True)),
                        palm_translation=str(d.get("palm_translation", "fit")),
                        palm_strict=bool(d.get("palm_strict", False)),
@@ -342,6 +355,8 @@ class Pipeline:
         self._last_human: dict | None = None
         self._last_robot: dict | None = None
         self._need_calib = True
+        self.calib_epi_frames = 0  # calibration frames that only calib_epi_px admitted
+        self._matches: dict = {}  # this frame's StereoPoints (calib_epi_px)
         self._hand_file = hand
         self._fold_cross: dict = {}  # (vision/fold_cross.py) each folded finger's last agreed pair
         self._thumb_rs: dict = {}  # (vision/thumb_refind_stereo.py) the pair seen last frame, the images
@@ -403,8 +418,13 @@ class Pipeline:
             # §4.1: the hand is calibrated from the initial pose, which every
             # (re)initialisation starts from. A hand file keeps its lengths and
             # only the pose of this session is fitted.
-            if all(xyz.get(p) is not None for p in POINTS):
-                self._calib_xyz.append({p: np.asarray(xyz[p], float) for p in POINTS})
+            got = dict(xyz)
+            if self.config.calib_epi_px is not None:
+                got.update(calib_epi_points(xyz, getattr(self, "_matches", None) or {}, self.config.calib_epi_px))
+            if all(got.get(p) is not None for p in POINTS):
+                self._calib_xyz.append({p: np.asarray(got[p], float) for p in POINTS})
+                if len(got) > len(xyz):
+                    self.calib_epi_frames += 1  # (calib_epi_px acted: a frame the strict rule refuses)
             if len(self._calib_xyz) >= self.config.calib_frames:
                 from handmimic.hand.calibration import calibrate_hand
 
@@ -537,6 +557,7 @@ class Pipeline:
             folded = {"left": getattr(self.left_tracker, "folded", None),
                       "right": getattr(self.right_tracker, "folded", None)}
             matches = self.matcher.match(frame.left, frame.right, left.points, right, folded=folded)
+            self._matches = matches
             collided = set()
             for p, m in matches.items():
                 if p not in points:
@@ -660,6 +681,20 @@ class Pipeline:
             "robot": self._last_robot if self.mapper is not None else None,
         }
         return FrameResult(record, left, right, (frame.left, frame.right), ms)
+
+
+def calib_epi_points(xyz: dict, matches: dict, limit_px: float) -> dict:
+    """``PipelineConfig.calib_epi_px``: the tips missing from ``xyz`` (name -> (3,) mm, the reliable
+    stereo points) whose StereoPoint in ``matches`` was refused only for the epipolar check, within
+    ``limit_px`` of the line, with a triangulated point in front of the cameras: name -> (3,) mm."""
+    out = {}
+    for p in ("thumb", "index", "middle", "ring"):
+        m = matches.get(p)
+        if p in xyz or m is None or m.reason != "epipolar" or m.xyz is None or m.epipolar_px is None:
+            continue
+        if m.epipolar_px <= limit_px and np.all(np.isfinite(m.xyz)) and m.xyz[2] > 0:
+            out[p] = np.asarray(m.xyz, float)
+    return out
 
 
 def ray_points(points: dict, ray_tips: dict, uv_only: dict) -> None:
