@@ -52,7 +52,18 @@ class PipelineConfig:
         against no identity mistake there. Without it a hand whose one tip the right tracker places
         a few px off the line (a big hand near the cameras: held-out seed 32, the right index 4.4-4.8
         px below the left's line on every open-hand frame but two) is never calibrated, and nothing
-        is solved for the whole sequence ("no 3-D point / not solved").
+        is solved for the whole sequence ("no 3-D point / not solved"), or it is calibrated late, from
+        frames of the movement (when the refused tip happens to pass). Off, with its numbers (session 12,
+        8.0; every admitted distance was 4.05-4.75 px, so 6 and 8 act alike there): it acts (admits a
+        calibration frame) only in seeds 11 and 32 of /tmp/pool (0-59, the 12 fold movements) and in
+        none of the 51 off-default renders (a calibration-only scan of all 631); seed 11 (17 movements)
+        equal verdicts; held-out seed 32 (17 movements) 11 -> 14, won TM TR IMR TIMR, lost TI (index_pip
+        15.7 deg off); new renders of seed 32's hand and framing jittered (seeds 70-84; it acts in
+        71 74 75 77 78 80 81 83 84): MR TM TR TIM s71 s74 2 -> 7 of 8, won MR s71 s74 TM s74 TR s71 s74; TI (9 that act) 7 -> 6,
+        lost TI s71: both runs have the folded index 11 px off in both views, the late calibration's
+        index MCP 14.5 deg off (a pass by 0.5) against 20.2 with the open-hand one (whose lengths are
+        within 1.4 mm of the truth; the late one's up to 7 mm, TI s84). TI loses where the index is the
+        refused tip and folds.
     palm_tracking : the palm's pose per frame from the open fingers
         (hand/palm.py); False: the paper's fixed hand orientation (§4.1).
     palm_translation : "fit" (the palm's origin from the open fingertips, held
