@@ -105,6 +105,15 @@ class StereoConfig:
     snap_to_line: bool = True  # move the match onto the epipolar line before triangulating
     min_score: float = 0.5  # normalised correlation below this: unreliable
     max_epipolar_px: float = 4.0  # the right tracker's point to the epipolar line
+    # ... and for a fingertip at least this many tip radii (0 = off: max_epipolar_px alone). A big hand
+    # near the cameras (tip radius 11-12 px) had its right index placed 4.0-4.8 px off the left's line
+    # on a still open hand (0.35-0.4 radii below the disc centre, the left view's on it), refused on
+    # every frame: never reliable, calibrated late or never (PipelineConfig.calib_epi_px). Off, measured
+    # only on session 12's own renders of seed 32's hand and framing (seeds 70-84, 0.45): the same
+    # verdicts as calib_epi_px 8 on all 17 (MR TM TR TIM s71 s74 2 -> 7 of 8; TI 7 -> 6, TI s71 lost:
+    # so that loss is the open-hand calibration's, not the admitted point's); TM s90 and its hand moved
+    # down 90-160 mm: unchanged. Not run on /tmp/pool: it acts on any frame of a tip above 8.9 px radius
+    max_epipolar_r: float = 0.0
     max_agree_px: float = 6.0  # the right tracker's point to the correlation match
     max_disparity_jump_px: float = 20.0  # disparity change from the previous reliable frame
     reset_after: int = 5  # unreliable frames in a row after which the disparity history is dropped
@@ -207,6 +216,8 @@ class StereoConfig:
                   "min_tip_separation_mm", "refine_px", "wrist_fallback_factor"):
             if not float(getattr(self, n)) > 0:
                 raise HandmimicError(f"stereo config: {n} must be > 0, got {getattr(self, n)!r}")
+        if not float(self.max_epipolar_r) >= 0:
+            raise HandmimicError(f"stereo config: max_epipolar_r must be >= 0, got {self.max_epipolar_r!r}")
         if not -1.0 <= self.min_score < 1.0:
             raise HandmimicError(f"stereo config: min_score must be in [-1, 1), got {self.min_score!r}")
         if self.max_depth_mm <= self.min_depth_mm:
@@ -731,6 +742,9 @@ class StereoMatcher:
         without a match (the state is then left alone)."""
         cfg = self.config
         W, H = size
+        # the line's limit for the right tracker's point (max_epipolar_r: wider for a big fingertip)
+        elim = cfg.max_epipolar_px if name == "wrist" or not cfg.max_epipolar_r > 0 else \
+            max(cfg.max_epipolar_px, cfg.max_epipolar_r * radius)
         # may the correlation decide where the tracker's point fails the line or the gate?
         fb = cfg.fallback == "all" or (cfg.fallback == "wrist" and name == "wrist") or self._fold_fb
         line = self._line(uvi)
@@ -755,7 +769,7 @@ class StereoMatcher:
                 # the window is the Kalman prediction's; the tracker may have placed its point outside
                 # it (a tip found folded over the palm, ~4.5 radii below its knuckle): the region
                 # always holds the tracker's point and the epipolar band around it
-                m = cfg.max_epipolar_px + 2
+                m = elim + 2
                 x0, y0 = min(x0, int(math.floor(tracked[0] - m))), min(y0, int(math.floor(tracked[1] - m)))
                 x1, y1 = max(x1, int(math.ceil(tracked[0] + m + 1))), max(y1, int(math.ceil(tracked[1] + m + 1)))
             if self._refine_now and name != "wrist" and tracked is not None:
@@ -786,8 +800,8 @@ class StereoMatcher:
             ti = self._undist("right", [tracked])[0] if self._dist_right else tracked
             epi = float(abs(line[0] * ti[0] + line[1] * ti[1] + line[2]))
             d_t = _disp(ti, pi, t)
-            ok = epi <= cfg.max_epipolar_px and d_t is not None and dlo <= d_t <= dhi
-            why = "" if ok else ("epipolar" if not epi <= cfg.max_epipolar_px else "disparity")
+            ok = epi <= elim and d_t is not None and dlo <= d_t <= dhi
+            why = "" if ok else ("epipolar" if not epi <= elim else "disparity")
             short = {"name": name, "uv": uv, "m": (float(tracked[0]), float(tracked[1])), "reliable": ok,
                      "epi": epi, "score": 0.0, "disp": d_t, "why": why}
             if not refine and (ok or (cfg.correlate == "missing" and not fb)):
@@ -891,9 +905,9 @@ class StereoMatcher:
             d_t = _disp(ti, pi, t)
             agree = math.hypot(tracked[0] - m[0], tracked[1] - m[1]) <= cfg.max_agree_px
             corr_reliable, corr_why = reliable, why
-            reliable = (epi <= cfg.max_epipolar_px and d_t is not None and dlo <= d_t <= dhi
+            reliable = (epi <= elim and d_t is not None and dlo <= d_t <= dhi
                         and (agree or not cfg.require_agreement))
-            why = "" if reliable else ("epipolar" if not epi <= cfg.max_epipolar_px else
+            why = "" if reliable else ("epipolar" if not epi <= elim else
                                        "disparity" if not (d_t is not None and dlo <= d_t <= dhi) else "agree")
             if refine and reliable and score >= self._rscore and \
                     math.hypot(tracked[0] - m[0], tracked[1] - m[1]) <= cfg.refine_px:
