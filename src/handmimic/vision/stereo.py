@@ -112,7 +112,10 @@ class StereoConfig:
     # only on session 12's own renders of seed 32's hand and framing (seeds 70-84, 0.45): the same
     # verdicts as calib_epi_px 8 on all 17 (MR TM TR TIM s71 s74 2 -> 7 of 8; TI 7 -> 6, TI s71 lost:
     # so that loss is the open-hand calibration's, not the admitted point's); TM s90 and its hand moved
-    # down 90-160 mm: unchanged. Not run on /tmp/pool: it acts on any frame of a tip above 8.9 px radius
+    # down 90-160 mm: unchanged. 0.6: the same on those 17, and TM s90 (518 mm, scale 1.05, its right
+    # index 4.5-4.7 px off, calibrated at frame 25 without) with the hand 0 / 90 / 130 / 160 mm lower
+    # 1 -> 2 of 4 (won the 130 mm one). Not run on /tmp/pool: 0.45 acts on every frame of a tip above
+    # 8.9 px radius, 0.6 above 6.7 px (most hands), so it needs the whole pools both ways
     max_epipolar_r: float = 0.0
     max_agree_px: float = 6.0  # the right tracker's point to the correlation match
     max_disparity_jump_px: float = 20.0  # disparity change from the previous reliable frame
