@@ -395,6 +395,11 @@ class TrackerConfig:
     # with it 5.3 / 0.1 px, the tips 12.5 / 8.1 -> 9.8 / 4.5 mm, but index_pip_fe 11.3 -> 16.2 deg).
     # The colour wall (the real video) never runs it (dark background only). On by default
     fold_column_r: float = 1.0
+    # (with fold_column_r; session 12) the ring and the folded little finger (tracked, not reported) are
+    # checked as a third neighbour pair: in the fist the ring's settle search ends on the little's cap
+    # (CH s11's left view: both points on the little's tip). When the little is judged the intruder its
+    # tracked point moves (it lures the ring's filter otherwise). false: the two pairs of session 9
+    fold_column_little: bool = False
     # beyond the paper ("refined", dark background): the thumb's cap re-found after a folding
     # finger passed over it (handmimic.vision.thumb_refind: a thumb over the palm whose held point
     # is a cap facing back or up moves to the best cap nearby facing across, inside the hand,

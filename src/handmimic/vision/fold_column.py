@@ -51,6 +51,29 @@ import numpy as np
 from handmimic.vision import fold_cross, still_skip
 
 PAIRS = (("index", "middle"), ("middle", "ring"))
+LITTLE_PAIR = ("ring", "little")  # (fold_column_little) the little is tracked, not reported
+
+
+def _point(tr, res, k):
+    """``k``'s point in this view (px) or None; the little's from ``res.extra`` (it is not reported), and
+    only while its tracker has it folded and not lost."""
+    if k == "little":
+        if not tr.folded.get("little") or tr.finger_lost.get("little"):
+            return None
+        return (getattr(res, "extra", None) or {}).get("little")
+    return (res.points or {}).get(k)
+
+
+def _move(tr, res, name, uv) -> None:
+    """:func:`fold_id._fold_at`; for the little its point goes to ``res.extra`` (never ``res.points``)."""
+    from handmimic.vision.fold_id import _fold_at
+
+    if name != "little":
+        _fold_at(tr, res, name, uv)
+        return
+    _fold_at(tr, None, name, uv)
+    if res is not None and getattr(res, "extra", None) is not None:
+        res.extra["little"] = (float(uv[0]), float(uv[1]))
 
 
 def active(left_tr, right_tr) -> bool:
@@ -73,7 +96,9 @@ def _lines(tr, res):
     palm = np.asarray(palm, float)
     hand, turn = tr.hand, tr._turn_est
     out = {}
-    for k in ("index", "middle", "ring"):
+    for k in ("index", "middle", "ring", "little"):
+        if k not in hand.directions or k not in hand.tips:
+            continue
         ax = np.asarray(_rot(hand.directions[k], turn), float)
         out[k] = (palm + np.asarray(_rot(hand.tips[k] - hand.palm_centre, turn), float), ax,
                   np.array([-ax[1], ax[0]]))
@@ -152,8 +177,6 @@ def check(left_tr, right_tr, left_res, right_res, images, rig, z_ref, cross_stat
     (left, right) grey frames; ``z_ref``: the matcher's reference depth, mm (None: nothing is done);
     ``cross_state``: :func:`fold_cross.hold`'s dict, whose agreed pair for a moved finger becomes the new
     pair (else hold would put the move back next frame). Returns the moved ``view:name``."""
-    from handmimic.vision.fold_id import _fold_at
-
     out: list[str] = []
     if z_ref is None or left_res is None or right_res is None or left_res.state != "tracking" \
             or right_res.state != "tracking":
@@ -166,16 +189,19 @@ def check(left_tr, right_tr, left_res, right_res, images, rig, z_ref, cross_stat
         sep_min = tr.cfg.fold_column_r * r
         tol = tr.cfg.fold_cross_r * 0.5 * (left_tr.hand.radius + right_tr.hand.radius)
         lines = None
-        for x, y in PAIRS:
+        pairs = PAIRS + ((LITTLE_PAIR,) if getattr(tr.cfg, "fold_column_little", False) else ())
+        for x, y in pairs:
             if not (tr.folded.get(x) and tr.folded.get(y)):
                 continue
-            px, py = (res.points or {}).get(x), (res.points or {}).get(y)
+            px, py = _point(tr, res, x), _point(tr, res, y)
             if px is None or py is None:
                 continue
             if lines is None:
                 lines = _lines(tr, res)
                 if lines is None:
                     break
+            if x not in lines or y not in lines:
+                continue
             px, py = np.asarray(px, float), np.asarray(py, float)
             n = lines[x][2] + lines[y][2]
             n /= float(np.linalg.norm(n)) + 1e-12
@@ -185,7 +211,7 @@ def check(left_tr, right_tr, left_res, right_res, images, rig, z_ref, cross_stat
             order = ((x, y), (y, x)) if off[x] > off[y] else ((y, x), (x, y))
             found = None
             for bad, good in order:
-                pb = (ress[b].points or {}).get(bad)
+                pb = _point(trs[b], ress[b], bad)
                 if pb is None:
                     continue  # no point in the other view to search along
                 p_bad, p_good = (px, py) if bad == x else (py, px)
@@ -200,9 +226,9 @@ def check(left_tr, right_tr, left_res, right_res, images, rig, z_ref, cross_stat
                     break
             if found is None:
                 continue
-            _fold_at(tr, res, bad, found)
-            out.append(f"{views[a]}:{bad}")
-            if cross_state is not None:
+            _move(tr, res, bad, found)
+            out.append(f"{views[a]}:{bad}" + ("/little" if (x, y) == LITTLE_PAIR else ""))
+            if cross_state is not None and bad != "little":
                 pair = (found.copy(), np.asarray(pb, float).copy()) if a == 0 else \
                     (np.asarray(pb, float).copy(), found.copy())
                 cross_state[bad] = pair
