@@ -499,6 +499,11 @@ class Pipeline:
                 if fold_column.active(self.left_tracker, self.right_tracker):
                     fold_column.check(self.left_tracker, self.right_tracker, left, right, (frame.left, frame.right),
                                       self.rig, getattr(self.matcher, "_ref_depth", None), self._fold_cross)
+            if self.config.tracker.fold_distal_r > 0:
+                from handmimic.vision import fold_distal  # a fist's folded tip held above its distal phalanx
+                if fold_distal.active(self.left_tracker, self.right_tracker):
+                    fold_distal.apply(self.left_tracker, self.right_tracker, left, right, (frame.left, frame.right),
+                                      self._fold_cross)
             if self.config.tracker.fold_line_r > 0:
                 from handmimic.vision import fold_line  # a folded tip on a neighbour's fold line, re-found
                 if fold_line.active(self.left_tracker, self.right_tracker, self.solver):

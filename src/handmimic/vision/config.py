@@ -400,6 +400,15 @@ class TrackerConfig:
     # (CH s11's left view: both points on the little's tip). When the little is judged the intruder its
     # tracked point moves (it lures the ring's filter otherwise). false: the two pairs of session 9
     fold_column_little: bool = False
+    # beyond the paper ("refined", dark background; vision/fold_distal.py, run by the Pipeline after
+    # fold_column; session 12): in the fist (index, middle and ring folded in a view) a folded tip held on
+    # the middle phalanx's end, above the DIP crease, moves down onto the distal phalanx when the grey
+    # profile down its axis shows crease, darker segment and end line (within fold_distal_r tip radii
+    # past the crease; steps of fold_distal_dip grey levels), to fold_distal_inset radii above the end
+    # line. 0: off
+    fold_distal_r: float = 0.0
+    fold_distal_dip: float = 25.0
+    fold_distal_inset: float = 0.85
     # beyond the paper ("refined", dark background): the thumb's cap re-found after a folding
     # finger passed over it (handmimic.vision.thumb_refind: a thumb over the palm whose held point
     # is a cap facing back or up moves to the best cap nearby facing across, inside the hand,
@@ -996,6 +1005,9 @@ class TrackerConfig:
             raise HandmimicError("tracker config: fold_line_r must be >= 0 (tip radii; 0 = off)")
         if self.fold_id_r < 0:
             raise HandmimicError("tracker config: fold_id_r must be >= 0 (tip radii; 0 = off)")
+        if self.fold_distal_r < 0 or self.fold_distal_dip <= 0 or not 0 <= self.fold_distal_inset < 2:
+            raise HandmimicError("tracker config: fold_distal_r must be >= 0 (tip radii; 0 = off), "
+                                 "fold_distal_dip > 0 (grey levels), fold_distal_inset in [0, 2) (tip radii)")
         if self.fold_column_r < 0:
             raise HandmimicError("tracker config: fold_column_r must be >= 0 (tip radii; 0 = off)")
         if self.fold_cross_r < 0:
