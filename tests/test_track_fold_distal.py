@@ -92,6 +92,18 @@ def test_apply_moves_the_held_tip_in_the_fist_only():
     assert lr2.points["middle"] == (100.0, 112.0)
 
 
+def test_apply_waits_fold_distal_after_frames():
+    img = _finger()
+    pts = {"index": (40.0, 60.0), "middle": (100.0, 112.0), "ring": (160.0, 60.0)}
+    lt = _Tr({"index": True, "middle": True, "ring": True})
+    lt.cfg = TrackerConfig(fold_distal_r=3.0, fold_distal_after=3)
+    lt._folded_at = {"middle": 8}  # found folded one frame ago
+    lr = ViewResult(0, "tracking", dict(pts))
+    assert fold_distal.apply(lt, None, lr, None, (img, None)) == []
+    lt.frame = 11
+    assert fold_distal.apply(lt, None, lr, None, (img, None)) == ["left:middle"]
+
+
 def test_keys():
     c = TrackerConfig()
     assert c.fold_distal_r == 0.0  # off by default
@@ -99,3 +111,5 @@ def test_keys():
         TrackerConfig(fold_distal_dip=0.0)
     with pytest.raises(HandmimicError):
         TrackerConfig(fold_distal_r=-1.0)
+    with pytest.raises(HandmimicError):
+        TrackerConfig(fold_distal_after=-1)

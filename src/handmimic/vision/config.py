@@ -409,6 +409,8 @@ class TrackerConfig:
     fold_distal_r: float = 0.0
     fold_distal_dip: float = 25.0
     fold_distal_inset: float = 0.85
+    # ... only once the finger has been folded (the tracker's fold found) for this many frames (0: at once)
+    fold_distal_after: int = 0
     # beyond the paper ("refined", dark background): the thumb's cap re-found after a folding
     # finger passed over it (handmimic.vision.thumb_refind: a thumb over the palm whose held point
     # is a cap facing back or up moves to the best cap nearby facing across, inside the hand,
@@ -1005,6 +1007,8 @@ class TrackerConfig:
             raise HandmimicError("tracker config: fold_line_r must be >= 0 (tip radii; 0 = off)")
         if self.fold_id_r < 0:
             raise HandmimicError("tracker config: fold_id_r must be >= 0 (tip radii; 0 = off)")
+        if self.fold_distal_after < 0:
+            raise HandmimicError("tracker config: fold_distal_after must be >= 0 (frames)")
         if self.fold_distal_r < 0 or self.fold_distal_dip <= 0 or not 0 <= self.fold_distal_inset < 2:
             raise HandmimicError("tracker config: fold_distal_r must be >= 0 (tip radii; 0 = off), "
                                  "fold_distal_dip > 0 (grey levels), fold_distal_inset in [0, 2) (tip radii)")

@@ -115,6 +115,8 @@ def apply(left_tr, right_tr, left_res, right_res, images, cross_state=None) -> l
             p = (res.points or {}).get(name)
             if p is None or not tr.folded.get(name) or tr.finger_lost.get(name):
                 continue
+            if tr.frame - tr._folded_at.get(name, tr.frame) < cfg.fold_distal_after:
+                continue  # (fold_distal_after) found folded only now: the finger may still curl
             if grey is None:
                 grey = img if img.ndim == 2 else cv2.cvtColor(img, cv2.COLOR_BGR2GRAY)
             down = -np.asarray(_rot(tr.hand.directions[name], tr._turn_est), float)
