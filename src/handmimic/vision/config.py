@@ -398,14 +398,25 @@ class TrackerConfig:
     # (with fold_column_r; session 12) the ring and the folded little finger (tracked, not reported) are
     # checked as a third neighbour pair: in the fist the ring's settle search ends on the little's cap
     # (CH s11's left view: both points on the little's tip). When the little is judged the intruder its
-    # tracked point moves (it lures the ring's filter otherwise). false: the two pairs of session 9
+    # tracked point moves (it lures the ring's filter otherwise). false: the two pairs of session 9.
+    # Measured (true against the start tree 5e2447b's verdicts, evaluate_sequence on /tmp/pool): CH + TIMR
+    # seeds 0-19 and 40-59 (61 of 80 run), acted on 10 (CH s2 s10 s12 s43 s45 s49 s53 s57 s59, TIMR s4),
+    # won CH s59, lost CH s49 (ring 19 mm) and TIMR s4: off. CH s11 itself is not fixed: its right ring
+    # is 79 px off and unfolded, so the epipolar search from it finds nothing
     fold_column_little: bool = False
     # beyond the paper ("refined", dark background; vision/fold_distal.py, run by the Pipeline after
     # fold_column; session 12): in the fist (index, middle and ring folded in a view) a folded tip held on
     # the middle phalanx's end, above the DIP crease, moves down onto the distal phalanx when the grey
     # profile down its axis shows crease, darker segment and end line (within fold_distal_r tip radii
     # past the crease; steps of fold_distal_dip grey levels), to fold_distal_inset radii above the end
-    # line. 0: off
+    # line. 0: off. Measured (3.0 against the start tree 5e2447b's verdicts, evaluate_sequence on the
+    # renders; every move it made on a tuning seed, checked against the truth, took the point from 10-26 px
+    # to 1-4 px): tuning CH TIMR 0-19 + 40-59, IMR 0-19 (100) acted on 13, won CH s1 s45, TIMR s9, lost
+    # CH s6 (the ring, moved 18.1 -> 3.3 px at frame 36, is dropped in both views on the last frame) and
+    # TIMR s51 (the middle 17.4 -> 1.7 px; the index's right point then 8.7 px off instead of 7.5: 16.9 mm);
+    # held-out 20-39 of the same three (60) acted on 12, won CH s26, TIMR s39, IMR s33, lost TIMR s22
+    # (the middle), IMR s37 (middle PIP); off-default CH TIMR IMR 0-2 acted on IMR s0, no verdict changed.
+    # fold_distal_after 4 (later moves only) lost the wins (CH s1, TIMR s9 then never act): off
     fold_distal_r: float = 0.0
     fold_distal_dip: float = 25.0
     fold_distal_inset: float = 0.85
