@@ -37,6 +37,15 @@ against the same tree without it; seeds 0-19 against that tree's failing list):
     two-ray solve pulls the ring 6.8 mm off its rays, 17.4 mm off the truth); off-default 0 -> 0.
   So "rays" imposes the fist's folded posture (0.85 of the limits) on a finger one view calls
   folded, and the stereo point, when the correlation found one, is often the better evidence.
+
+Session 12 (fist helper), "both" against "drop" re-measured on 5e2447b (fold_tip_inset_fist and the
+index's fold-prior gains on since session 8; ``evaluate_sequence`` on /tmp/pool against the start tree's
+verdicts): CH + TIMR seeds 0-19 and 40-59 52 -> 54 of 80 (won CH s4 s5 s15 s58: a finger folded in one
+view only, both points ~6 px toward the knuckle, its stereo tip 10-14 mm in front of the truth; lost
+CH s49, middle 15.3 mm, and TIMR s0, index MCP 15.6 deg, both near the limit); held-out CH + TIMR 20-39
+23 -> 25 of 40 (won CH s30, TIMR s39, lost none; CH s25, lost in session 8, passes); off-default CH +
+TIMR 0-2 1 -> 1 of 6. Not measured on the two-finger folds it also reaches (IMR TMR TIR TIM IM IR MR TI
+TM TR): "drop" stays the default.
 """
 
 from __future__ import annotations
