@@ -416,7 +416,9 @@ class TrackerConfig:
     # TIMR s51 (the middle 17.4 -> 1.7 px; the index's right point then 8.7 px off instead of 7.5: 16.9 mm);
     # held-out 20-39 of the same three (60) acted on 12, won CH s26, TIMR s39, IMR s33, lost TIMR s22
     # (the middle), IMR s37 (middle PIP); off-default CH TIMR IMR 0-2 acted on IMR s0, no verdict changed.
-    # fold_distal_after 4 (later moves only) lost the wins (CH s1, TIMR s9 then never act): off
+    # fold_distal_after 4 (later moves only) lost the wins (CH s1, TIMR s9 then never act). With
+    # fold_one_view "both" as well: CH + TIMR 0-19 and 40-59 52 -> 55 of 80 (+7 -4, the union of the two
+    # keys' wins and losses). Off
     fold_distal_r: float = 0.0
     fold_distal_dip: float = 25.0
     fold_distal_inset: float = 0.85
