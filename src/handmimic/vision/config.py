@@ -395,6 +395,35 @@ class TrackerConfig:
     # with it 5.3 / 0.1 px, the tips 12.5 / 8.1 -> 9.8 / 4.5 mm, but index_pip_fe 11.3 -> 16.2 deg).
     # The colour wall (the real video) never runs it (dark background only). On by default
     fold_column_r: float = 1.0
+    # (with fold_column_r; session 12) the ring and the folded little finger (tracked, not reported) are
+    # checked as a third neighbour pair: in the fist the ring's settle search ends on the little's cap
+    # (CH s11's left view: both points on the little's tip). When the little is judged the intruder its
+    # tracked point moves (it lures the ring's filter otherwise). false: the two pairs of session 9.
+    # Measured (true against the start tree 5e2447b's verdicts, evaluate_sequence on /tmp/pool): CH + TIMR
+    # seeds 0-19 and 40-59 (61 of 80 run), acted on 10 (CH s2 s10 s12 s43 s45 s49 s53 s57 s59, TIMR s4),
+    # won CH s59, lost CH s49 (ring 19 mm) and TIMR s4: off. CH s11 itself is not fixed: its right ring
+    # is 79 px off and unfolded, so the epipolar search from it finds nothing
+    fold_column_little: bool = False
+    # beyond the paper ("refined", dark background; vision/fold_distal.py, run by the Pipeline after
+    # fold_column; session 12): in the fist (index, middle and ring folded in a view) a folded tip held on
+    # the middle phalanx's end, above the DIP crease, moves down onto the distal phalanx when the grey
+    # profile down its axis shows crease, darker segment and end line (within fold_distal_r tip radii
+    # past the crease; steps of fold_distal_dip grey levels), to fold_distal_inset radii above the end
+    # line. 0: off. Measured (3.0 against the start tree 5e2447b's verdicts, evaluate_sequence on the
+    # renders; every move it made on a tuning seed, checked against the truth, took the point from 10-26 px
+    # to 1-4 px): tuning CH TIMR 0-19 + 40-59, IMR 0-19 (100) acted on 13, won CH s1 s45, TIMR s9, lost
+    # CH s6 (the ring, moved 18.1 -> 3.3 px at frame 36, is dropped in both views on the last frame) and
+    # TIMR s51 (the middle 17.4 -> 1.7 px; the index's right point then 8.7 px off instead of 7.5: 16.9 mm);
+    # held-out 20-39 of the same three (60) acted on 12, won CH s26, TIMR s39, IMR s33, lost TIMR s22
+    # (the middle), IMR s37 (middle PIP); off-default CH TIMR IMR 0-2 acted on IMR s0, no verdict changed.
+    # fold_distal_after 4 (later moves only) lost the wins (CH s1, TIMR s9 then never act). With
+    # fold_one_view "both" as well: CH + TIMR 0-19 and 40-59 52 -> 55 of 80 (+7 -4, the union of the two
+    # keys' wins and losses). Off
+    fold_distal_r: float = 0.0
+    fold_distal_dip: float = 25.0
+    fold_distal_inset: float = 0.85
+    # ... only once the finger has been folded (the tracker's fold found) for this many frames (0: at once)
+    fold_distal_after: int = 0
     # beyond the paper ("refined", dark background): the thumb's cap re-found after a folding
     # finger passed over it (handmimic.vision.thumb_refind: a thumb over the palm whose held point
     # is a cap facing back or up moves to the best cap nearby facing across, inside the hand,
@@ -1017,6 +1046,11 @@ class TrackerConfig:
             raise HandmimicError("tracker config: fold_line_r must be >= 0 (tip radii; 0 = off)")
         if self.fold_id_r < 0:
             raise HandmimicError("tracker config: fold_id_r must be >= 0 (tip radii; 0 = off)")
+        if self.fold_distal_after < 0:
+            raise HandmimicError("tracker config: fold_distal_after must be >= 0 (frames)")
+        if self.fold_distal_r < 0 or self.fold_distal_dip <= 0 or not 0 <= self.fold_distal_inset < 2:
+            raise HandmimicError("tracker config: fold_distal_r must be >= 0 (tip radii; 0 = off), "
+                                 "fold_distal_dip > 0 (grey levels), fold_distal_inset in [0, 2) (tip radii)")
         if self.fold_column_r < 0:
             raise HandmimicError("tracker config: fold_column_r must be >= 0 (tip radii; 0 = off)")
         if self.fold_cross_r < 0:
