@@ -298,6 +298,17 @@ def _side_edges(img, c, n, r, step=0.5, min_contrast=6.0):
     return -left, right
 
 
+
+def _norm(v: np.ndarray) -> float:
+    """``float(np.linalg.norm(v))`` of a 1-D float64 array, the same float without its overhead
+    (speed helper, session 12: ~6 us a call, ~70 calls a frame): NumPy's 2-norm of a real vector is
+    ``sqrt(v.dot(v))``, and both square roots are IEEE's correctly rounded one; another dtype or
+    shape takes NumPy's own."""
+    if v.dtype == np.float64 and v.ndim == 1:
+        return math.sqrt(float(v.dot(v)))
+    return float(np.linalg.norm(v))
+
+
 class Extractor:
     """Runs steps 1-5 in a window of a grey frame.
 
@@ -440,7 +451,7 @@ class Extractor:
                 vy += w * dy
                 tot += w
         vec = np.array([vx, vy])
-        nrm = float(np.linalg.norm(vec))
+        nrm = _norm(vec)
         d = vec / nrm if nrm > 1e-9 else np.array([0.0, -1.0])
         r = self.radius
         c = cen - o  # window coordinates
@@ -612,7 +623,7 @@ class Extractor:
         line through its group's centroid along ``d``, one radius behind the outer edge found
         there (in place; returns it)."""
         d = np.asarray(d, float)
-        d = d / max(float(np.linalg.norm(d)), 1e-9)
+        d = d / max(_norm(d), 1e-9)
         o = cand._origin
         c = cand.centroid - o
         t = _outer_edge(cand._img, c, d, self.radius, min_contrast=self.min_contrast)
@@ -645,7 +656,7 @@ class Extractor:
             turned = False
             if sb is not None and abs((sb[1] - sb[0]) - width) < 0.5 * r:
                 axis = c - (back + 0.5 * (sb[0] + sb[1]) * n)
-                an = float(np.linalg.norm(axis))
+                an = _norm(axis)
                 if an > 1e-6 and float(axis @ d) / an > math.cos(math.radians(50)):
                     turned = float(axis @ d) / an < math.cos(math.radians(3))
                     d = axis / an
