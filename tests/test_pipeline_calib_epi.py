@@ -37,7 +37,8 @@ def test_calib_epi_px_validated():
     with pytest.raises(Exception):
         PipelineConfig.from_dict({"calib_epi_px": 0})
     assert PipelineConfig.from_dict({"calib_epi_px": 6}).calib_epi_px == 6.0
-    assert PipelineConfig().calib_epi_px is None
+    assert PipelineConfig().calib_epi_px == 8.0
+    assert PipelineConfig.from_dict({"calib_epi_px": None}).calib_epi_px is None
 
 
 def _run(seq_dir, config, refuse_from: int = 1, epi: float = 5.0):
@@ -74,7 +75,7 @@ def _run(seq_dir, config, refuse_from: int = 1, epi: float = 5.0):
 def test_calibration_survives_an_index_refused_for_the_line(render_seq):
     seq = render_seq("I", 0)
     # the index refused on every frame but the first: 1 complete calibration frame, never 8
-    recs, pipe = _run(seq, {})
+    recs, pipe = _run(seq, {"calib_epi_px": None})
     assert pipe.solver is None and pipe.calib_epi_frames == 0
     assert all(r["human"] is None for r in recs)
     # a limit below the refusal's 5 px changes nothing
@@ -85,7 +86,7 @@ def test_calibration_survives_an_index_refused_for_the_line(render_seq):
     assert pipe.solver is not None and pipe.calib_epi_frames == 7
     assert recs[-1]["human"] is not None and recs[-1]["points"]["index"]["xyz"] is not None
     # ... within a mm of the calibration of the same frames without the refusal
-    _, ref = _run(seq, {}, refuse_from=10 ** 6)
+    _, ref = _run(seq, {"calib_epi_px": None}, refuse_from=10 ** 6)
     a, b = pipe.solver.calibration.params, ref.solver.calibration.params
     for f in ("index", "middle", "ring"):
         assert np.max(np.abs(np.subtract(a.fingers[f].lengths, b.fingers[f].lengths))) < 1.0

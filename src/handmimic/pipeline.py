@@ -53,7 +53,9 @@ class PipelineConfig:
         a few px off the line (a big hand near the cameras: held-out seed 32, the right index 4.4-4.8
         px below the left's line on every open-hand frame but two) is never calibrated, and nothing
         is solved for the whole sequence ("no 3-D point / not solved"), or it is calibrated late, from
-        frames of the movement (when the refused tip happens to pass). Off, with its numbers (session 12,
+        frames of the movement (when the refused tip happens to pass). On at 8.0 (the lead, session 12:
+        the losses below are both TI passing by luck with a worse, late calibration; a hand never
+        calibrated is the worst failure a user can meet). Its numbers (edge helper, session 12,
         8.0; every admitted distance was 4.05-4.75 px, so 6 and 8 act alike there): it acts (admits a
         calibration frame) only in seeds 11 and 32 of /tmp/pool (0-59, the 12 fold movements) and in
         none of the 51 off-default renders (a calibration-only scan of all 631); seed 11 (17 movements)
@@ -185,7 +187,7 @@ class PipelineConfig:
     mono_method: str = "paper"
     calib_frames: int = 8
     calib_origin: str = "tips"
-    calib_epi_px: float | None = None
+    calib_epi_px: float | None = 8.0
     palm_tracking: bool = True
     palm_translation: str = "fit"
     palm_strict: bool = False
