@@ -181,6 +181,7 @@ class PipelineConfig:
     fold_pair_swap: float | None = None
     palm_forearm: float | None = 1.0
     fold_one_view: str | None = "drop"
+    fold_one_view_rays_max: int | None = None
     ray_xyz: bool = True
     thumb_hidden: bool = True
     thumb_hidden_under: float | None = 30.0
@@ -224,6 +225,10 @@ class PipelineConfig:
             raise ValueError("palm_forearm must be > 0 (deg per frame) or null")
         if self.fold_one_view is not None and self.fold_one_view not in ("rays", "drop", "both"):
             raise ValueError(f"fold_one_view must be 'rays', 'drop', 'both' or null, not {self.fold_one_view!r}")
+        if self.fold_one_view_rays_max is not None and not 1 <= self.fold_one_view_rays_max <= 3:
+            raise ValueError("fold_one_view_rays_max must be 1, 2, 3 or null")
+        if self.fold_one_view_rays_max is not None and self.fold_one_view != "drop":
+            raise ValueError("fold_one_view_rays_max applies to fold_one_view 'drop' only")
         if self.fold_pair_swap is not None and not self.fold_pair_swap >= 0:
             raise ValueError("fold_pair_swap must be >= 0 (mm^2) or null")
         if self.thumb_hidden_under is not None and not self.thumb_hidden_under >= 0:
@@ -269,6 +274,8 @@ class PipelineConfig:
                                      else float(d.get("palm_forearm", 1.0))),
                        fold_one_view=(None if d.get("fold_one_view", "drop") is None
                                       else str(d.get("fold_one_view", "drop"))),
+                       fold_one_view_rays_max=(None if d.get("fold_one_view_rays_max") is None
+                                               else int(d["fold_one_view_rays_max"])),
                        ray_xyz=bool(d.get("ray_xyz", True)),
                        thumb_hidden=bool(d.get("thumb_hidden", True)),
                        thumb_hidden_under=(None if d.get("thumb_hidden_under", 30.0) is None
@@ -616,7 +623,8 @@ class Pipeline:
                     if self.config.fold_one_view is not None:
                         from handmimic.hand import fold_one_view  # a one-view fold solved as a fold
 
-                        fold_one_view.apply(self, self.config.fold_one_view, fold, xyz, uv_only)
+                        fold_one_view.apply(self, self.config.fold_one_view, fold, xyz, uv_only,
+                                            self.config.fold_one_view_rays_max)
                     if self.config.fold_pair_swap is not None and len(fold & both) >= 2:
                         from handmimic.hand import fist_pairs  # two folded caps swapped in the right view
 

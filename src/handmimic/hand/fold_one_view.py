@@ -46,12 +46,16 @@ import numpy as np
 MODES = ("rays", "drop", "both")
 
 
-def apply(pipe, mode: str, fold: set, xyz: dict, uv_only: dict) -> None:
+def apply(pipe, mode: str, fold: set, xyz: dict, uv_only: dict, rays_max: int | None = None) -> None:
     """Edit ``uv_only`` (finger -> {view: (u, v) px}) in place for the one-view folds of ``fold``
     (the either-view fold set) per ``mode`` (see the module). ``xyz``: finger -> stereo point (mm,
-    left camera frame) of the reliable matches."""
+    left camera frame) of the reliable matches. ``rays_max`` (``PipelineConfig.fold_one_view_rays_max``):
+    the "rays" treatment also applies, whatever ``mode``, while at most this many long fingers are in
+    ``fold`` (None: ``mode`` alone decides)."""
     fl = getattr(pipe.left_tracker, "folded", None) or {}
     fr = getattr(pipe.right_tracker, "folded", None) or {}
+    if rays_max is not None and mode == "drop" and len(fold & {"index", "middle", "ring"}) <= rays_max:
+        mode = "both"
     for p in ("index", "middle", "ring"):
         if p not in fold or bool(fl.get(p)) == bool(fr.get(p)):
             continue
