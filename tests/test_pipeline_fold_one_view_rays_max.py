@@ -22,14 +22,14 @@ def test_gate_opens_for_two_folds_and_shuts_for_three():
     # index folded in the left view only (a stereo point), middle folded in both
     pipe = _pipe({"index": True, "middle": True}, {"index": False, "middle": True})
     uv_only = {}
-    fold_one_view.apply(pipe, "drop", {"index", "middle"}, {"index": X}, uv_only, rays_max=2)
-    assert set(uv_only) == {"index"}
+    given = fold_one_view.apply(pipe, "drop", {"index", "middle"}, {"index": X}, uv_only, rays_max=2)
+    assert set(uv_only) == {"index"} and given == {"index"}
     for v in ("left", "right"):
         assert np.allclose(uv_only["index"][v], pipe.rig.project(X.reshape(1, 3), v)[0], atol=1e-6)
     # the ring folded too: three long folds, the gate shuts ("drop" alone: the stereo point stays)
     pipe3 = _pipe({"index": True, "middle": True, "ring": True}, {"index": False, "middle": True, "ring": True})
     uv3 = {}
-    fold_one_view.apply(pipe3, "drop", {"index", "middle", "ring"}, {"index": X}, uv3, rays_max=2)
+    assert fold_one_view.apply(pipe3, "drop", {"index", "middle", "ring"}, {"index": X}, uv3, rays_max=2) == set()
     assert uv3 == {}
     # off (None): as "drop"
     uv0 = {}

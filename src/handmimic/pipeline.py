@@ -623,8 +623,11 @@ class Pipeline:
                     if self.config.fold_one_view is not None:
                         from handmimic.hand import fold_one_view  # a one-view fold solved as a fold
 
-                        fold_one_view.apply(self, self.config.fold_one_view, fold, xyz, uv_only,
-                                            self.config.fold_one_view_rays_max)
+                        given = fold_one_view.apply(self, self.config.fold_one_view, fold, xyz, uv_only,
+                                                    self.config.fold_one_view_rays_max)
+                        if self.config.fold_one_view_rays_max is not None:
+                            # the IK decides per finger (IKConfig.fold_one_view_flex_deg)
+                            self.solver.fold_one_view_rays = frozenset(given)
                     if self.config.fold_pair_swap is not None and len(fold & both) >= 2:
                         from handmimic.hand import fist_pairs  # two folded caps swapped in the right view
 

@@ -48,6 +48,7 @@ def _recording(pipe, frames: list):
             ev.append(("solve", copy.deepcopy({
                 "xyz": xyz, "palm": palm, "rays": rays, "depth_doubt": depth_doubt,
                 "fold_pairs": self.fold_pairs, "ray_conf": getattr(self, "ray_conf", None),
+                "fold_one_view_rays": getattr(self, "fold_one_view_rays", frozenset()),
                 "has_ray_conf": hasattr(self, "ray_conf"),
                 "points": state.get("points"), "right_points": state.get("right_points"),
                 "uv_only": state.get("uv_only")})))
@@ -143,6 +144,7 @@ def replay(rec: dict, ik=None) -> list[dict]:
             else:
                 s = pipe.solver
                 s.fold_pairs = e["fold_pairs"]
+                s.fold_one_view_rays = e.get("fold_one_view_rays", frozenset())  # (older recordings: none)
                 if e["has_ray_conf"]:
                     s.ray_conf = e["ray_conf"]
                 res = s.solve(e["xyz"], palm=e["palm"], rays=e["rays"], depth_doubt=e["depth_doubt"])

@@ -46,14 +46,15 @@ import numpy as np
 MODES = ("rays", "drop", "both")
 
 
-def apply(pipe, mode: str, fold: set, xyz: dict, uv_only: dict, rays_max: int | None = None) -> None:
+def apply(pipe, mode: str, fold: set, xyz: dict, uv_only: dict, rays_max: int | None = None) -> set:
     """Edit ``uv_only`` (finger -> {view: (u, v) px}) in place for the one-view folds of ``fold``
     (the either-view fold set) per ``mode`` (see the module). ``xyz``: finger -> stereo point (mm,
     left camera frame) of the reliable matches. ``rays_max`` (``PipelineConfig.fold_one_view_rays_max``):
     the "rays" treatment also applies, whatever ``mode``, while at most this many long fingers are in
-    ``fold`` (None: ``mode`` alone decides)."""
+    ``fold`` (None: ``mode`` alone decides). Returns the fingers given the two rays of their stereo point."""
     fl = getattr(pipe.left_tracker, "folded", None) or {}
     fr = getattr(pipe.right_tracker, "folded", None) or {}
+    given = set()
     if rays_max is not None and mode == "drop" and len(fold & {"index", "middle", "ring"}) <= rays_max:
         mode = "both"
     for p in ("index", "middle", "ring"):
@@ -71,7 +72,9 @@ def apply(pipe, mode: str, fold: set, xyz: dict, uv_only: dict, rays_max: int | 
                     uv[v] = (float(q[0]), float(q[1]))
             if len(uv) == 2:
                 uv_only[p] = uv
+                given.add(p)
         elif p not in xyz and p in uv_only and mode in ("drop", "both"):
             views = uv_only[p]
             if view in views and len(views) == 2:
                 uv_only[p] = {view: views[view]}
+    return given

@@ -419,6 +419,17 @@ class IKConfig:
     # (TM s2, middle MCP 15.2 deg); 0.05 as 0.03, 0.1 -3, 0.01 no change. With fold_stereo_cap_mm 6.0:
     # +10 -1 (the same loss). Off.
     fold_prev_weight: float | None = None
+    # a long finger folded in ONE view only whose stereo point the pipeline also gives as two rays
+    # (``PipelineConfig.fold_one_view_rays_max``; ``HandSolver.fold_one_view_rays`` names them) goes to
+    # the two-ray fold solve only if the previous frame's solve had it curled (MCP + PIP >= this many
+    # deg: one tracker's spurious fold flag on an open finger, TM s0's ring, keeps its stereo point),
+    # its stereo point is reachable (``max_tip_residual_mm``: else the unreachable branch, as before) and,
+    # with ``fold_one_view_pip_gate``, the previous PIP is at most the fold prior's PIP target (a folded
+    # cap's stereo point lies on the finger's back, nearer the cameras than the tip, so it errs toward
+    # too little flexion; a stereo posture curled beyond the target is not corrected by the prior).
+    # Otherwise eq. 7 on the stereo point, as without the rays. Numbers: PipelineConfig.fold_one_view_rays_max.
+    fold_one_view_flex_deg: float = 60.0
+    fold_one_view_pip_gate: bool = True
     extra: dict = field(default_factory=dict)
 
     def __post_init__(self):
@@ -1080,6 +1091,9 @@ class HandSolver:
         # the fingers of this frame whose two folded points go to the two-ray fold solve without a
         # stereo point (IKConfig.fold_epi_pair_px; the pipeline sets it before each solve)
         self.fold_pairs: frozenset = frozenset()
+        # the one-view folds whose stereo point the pipeline also gave as two rays
+        # (PipelineConfig.fold_one_view_rays_max; IKConfig.fold_one_view_flex_deg decides per finger)
+        self.fold_one_view_rays: frozenset = frozenset()
         self.reset()
         fastik.warm(self)  # the compiled kernels loaded now, not in the first frames (speed)
 
@@ -1172,7 +1186,8 @@ class HandSolver:
                     # the stereo tip's image position (the left camera's ray through it), not its depth
                     ray_sol = self._solve_fold(f, {"left": ((0.0, 0.0, 0.0), pt)}, w, fold_q)
                 elif pt is not None and self.config.fold_stereo_mm_per_rad is not None and rays and \
-                        len(rays.get(f) or ()) == 2:
+                        len(rays.get(f) or ()) == 2 and \
+                        (f not in self.fold_one_view_rays or self._one_view_rays_ok(f, pt, w)):
                     # both views' rays and the folded posture, not the triangulated depth alone
                     ray_sol = self._fold_inset(self._solve_fold_stereo, f, rays[f], w, fold_q)
             if pt is None and use_rays and rays.get(f):
@@ -1254,6 +1269,24 @@ class HandSolver:
             v = joints[n]
             joints[n] = lo if v < lo else hi if v > hi else v
         return IKResult({n: joints[n] for n in HUMAN_JOINTS}, residual, iters, ray_tips)
+
+    def _one_view_rays_ok(self, f, pt, w) -> bool:
+        """Whether one-view fold ``f`` (``fold_one_view_rays``) with stereo tip ``pt`` goes to the two-ray
+        fold solve (``IKConfig.fold_one_view_flex_deg``, ``fold_one_view_pip_gate``): the previous
+        posture curled, the previous PIP within the fold prior's target, the stereo tip reachable."""
+        cfg = self.config
+        _, m0, q0 = self._prev[f]
+        if (m0 + q0) * _R2D < cfg.fold_one_view_flex_deg:
+            return False
+        if cfg.fold_one_view_pip_gate and cfg.fold_prior is not None and q0 > cfg.fold_prior * self._long[f].p_hi:
+            return False
+        lim = cfg.max_tip_residual_mm
+        if lim is not None:
+            p = self._to_root(f, pt, w)
+            res = self._long[f].solve(p, self._prev[f])[3]
+            if res > lim and self._in_plane_miss(f, p, self._prev[f]) > lim:
+                return False
+        return True
 
     def _hold_on_ray_miss(self, f, w, its, res):
         """The previous posture of long finger ``f``, as a solve result (q, res, its, "left", tip; ``res``
