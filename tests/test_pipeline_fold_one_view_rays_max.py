@@ -47,6 +47,8 @@ def test_gate_still_drops_the_unfolded_views_point():
 def test_config_key():
     assert PipelineConfig.from_dict({"fold_one_view_rays_max": 2}).fold_one_view_rays_max == 2
     assert PipelineConfig.from_dict({"fold_one_view_rays_max": None}).fold_one_view_rays_max is None
-    for bad in ({"fold_one_view_rays_max": 0}, {"fold_one_view_rays_max": 2, "fold_one_view": "both"}):
+    assert PipelineConfig().fold_one_view_rays_max == 2  # on by default
+    assert PipelineConfig.from_dict({}).fold_one_view_rays_max == 2
+    for bad in ({"fold_one_view_rays_max": 0}, {"fold_one_view_rays_max": 4}):
         with pytest.raises(HandmimicError):
             PipelineConfig.from_dict(bad)

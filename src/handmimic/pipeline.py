@@ -116,6 +116,24 @@ class PipelineConfig:
         solve); "both". On at "drop" (session 8): CH + TIMR seeds 0-19 16 -> 17 of 40 (TIMR s4), no
         verdict changed on held-out CH/TIMR 20-25, off-default CH/TIMR 0-2, IMR TIM TIR TMR (74) or
         TI IM (30) rendered seeds 0-19; "rays"/"both" lose held-out CH s25. Numbers in that module.
+    fold_one_view_rays_max : (session 12; with ``fold_one_view`` "drop" only) a long finger folded
+        in ONE view only that HAS a stereo point also gets "rays" (the two rays through its stereo point) while
+        at most this many long fingers are in the fold set (2: the two-finger folds and the fist's
+        first frames, not the fist itself, where session 8 found the stereo point the better evidence);
+        the IK then takes the two-ray fold solve only where ``IKConfig.fold_one_view_flex_deg`` /
+        ``fold_one_view_pip_gate`` allow (previous posture curled, within the prior's PIP target, the
+        stereo point reachable), else eq. 7 on the stereo point as before. Why: a stereo-only one-view
+        fold's cap is triangulated on the finger's back, 16-21 mm nearer the cameras than the tip with
+        PIP ~75 against ~95-103 (TIR s18 index, TIM s13 index, TMR s11 and TIM s46 middle; session 11's
+        "stereo-only fingers"). Measured 2 against None by IK-only replay of the start tree's (5e2447b)
+        recorded solve inputs with the rays added where the pipeline adds them (/tmp/s12/pairs/rp1.py;
+        null replay = the full runs on all 662), then full runs of every changed verdict: tuning seeds
+        0-19 of the 12 fold movements and I M R, 40-59 of CH TIMR TIM TMR TIR (362): won IM s4, TIM
+        s13, TIR s18, lost none; held-out 20-39 of the 12 fold movements and 22 of I M R (300): won MR
+        s27, TI s29, lost none; off-default seeds 0-2 of the 17 (51): no verdict changed. It acts (a
+        two-ray solve taken) in 280 / 205 / 25 of them; never in T or OH. Won TIR s18's index 18.8 mm
+        -> pass. Without the flex gate: TM s0 lost; without the PIP gate: MR s37, TMR s46, TIR s34
+        lost. None: off.
     ray_xyz : a tip without a stereo point that the IK solved on one view's camera
         ray (``IKConfig.ray_solve``) gets that solved tip as its ``xyz``, marked
         ``"source": "ray"`` (stereo points are ``"stereo"``); False leaves it null.
@@ -181,7 +199,7 @@ class PipelineConfig:
     fold_pair_swap: float | None = None
     palm_forearm: float | None = 1.0
     fold_one_view: str | None = "drop"
-    fold_one_view_rays_max: int | None = None
+    fold_one_view_rays_max: int | None = 2
     ray_xyz: bool = True
     thumb_hidden: bool = True
     thumb_hidden_under: float | None = 30.0
@@ -227,8 +245,6 @@ class PipelineConfig:
             raise ValueError(f"fold_one_view must be 'rays', 'drop', 'both' or null, not {self.fold_one_view!r}")
         if self.fold_one_view_rays_max is not None and not 1 <= self.fold_one_view_rays_max <= 3:
             raise ValueError("fold_one_view_rays_max must be 1, 2, 3 or null")
-        if self.fold_one_view_rays_max is not None and self.fold_one_view != "drop":
-            raise ValueError("fold_one_view_rays_max applies to fold_one_view 'drop' only")
         if self.fold_pair_swap is not None and not self.fold_pair_swap >= 0:
             raise ValueError("fold_pair_swap must be >= 0 (mm^2) or null")
         if self.thumb_hidden_under is not None and not self.thumb_hidden_under >= 0:
@@ -274,8 +290,8 @@ class PipelineConfig:
                                      else float(d.get("palm_forearm", 1.0))),
                        fold_one_view=(None if d.get("fold_one_view", "drop") is None
                                       else str(d.get("fold_one_view", "drop"))),
-                       fold_one_view_rays_max=(None if d.get("fold_one_view_rays_max") is None
-                                               else int(d["fold_one_view_rays_max"])),
+                       fold_one_view_rays_max=(None if d.get("fold_one_view_rays_max", 2) is None
+                                               else int(d.get("fold_one_view_rays_max", 2))),
                        ray_xyz=bool(d.get("ray_xyz", True)),
                        thumb_hidden=bool(d.get("thumb_hidden", True)),
                        thumb_hidden_under=(None if d.get("thumb_hidden_under", 30.0) is None
@@ -625,7 +641,7 @@ class Pipeline:
 
                         given = fold_one_view.apply(self, self.config.fold_one_view, fold, xyz, uv_only,
                                                     self.config.fold_one_view_rays_max)
-                        if self.config.fold_one_view_rays_max is not None:
+                        if self.config.fold_one_view_rays_max is not None and self.config.fold_one_view == "drop":
                             # the IK decides per finger (IKConfig.fold_one_view_flex_deg)
                             self.solver.fold_one_view_rays = frozenset(given)
                     if self.config.fold_pair_swap is not None and len(fold & both) >= 2:
