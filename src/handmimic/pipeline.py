@@ -184,6 +184,9 @@ class PipelineConfig:
     ray_xyz: bool = True
     thumb_hidden: bool = True
     thumb_hidden_under: float | None = 30.0
+    thumb_fold: float | None = None
+    thumb_fold_target: tuple = (55.0, 0.0, 45.0, 40.0)
+    thumb_fold_sigma_deg: float = 10.0
     parallel_views: bool = False
     tracker: Any = None
     stereo: Any = None
@@ -228,6 +231,13 @@ class PipelineConfig:
             raise ValueError("fold_pair_swap must be >= 0 (mm^2) or null")
         if self.thumb_hidden_under is not None and not self.thumb_hidden_under >= 0:
             raise ValueError("thumb_hidden_under must be >= 0 (deg of thumb TM + MCP flexion) or null")
+        if self.thumb_fold is not None and not self.thumb_fold >= 0:
+            raise ValueError("thumb_fold must be >= 0 (deg of thumb TM + MCP flexion) or null")
+        self.thumb_fold_target = tuple(float(v) for v in self.thumb_fold_target)
+        if len(self.thumb_fold_target) != 4:
+            raise ValueError("thumb_fold_target must be 4 deg: TM-FE, MCP-AA, MCP-FE, IP-FE")
+        if not self.thumb_fold_sigma_deg > 0:
+            raise ValueError("thumb_fold_sigma_deg must be > 0")
         if not 1 <= int(self.palm_fist_min) <= 3:
             raise ValueError("palm_fist_min must be 1, 2 or 3")
 
@@ -273,6 +283,9 @@ class PipelineConfig:
                        thumb_hidden=bool(d.get("thumb_hidden", True)),
                        thumb_hidden_under=(None if d.get("thumb_hidden_under", 30.0) is None
                                            else float(d.get("thumb_hidden_under", 30.0))),
+                       thumb_fold=None if d.get("thumb_fold") is None else float(d["thumb_fold"]),
+                       thumb_fold_target=tuple(d.get("thumb_fold_target", (55.0, 0.0, 45.0, 40.0))),
+                       thumb_fold_sigma_deg=float(d.get("thumb_fold_sigma_deg", 10.0)),
                        tracker=TrackerConfig.from_dict(d.get("tracker") or {}),
                        stereo=StereoConfig.from_dict(d.get("stereo") or {}),
                        ik=IKConfig.from_dict(d.get("ik") or {}))
@@ -632,7 +645,12 @@ class Pipeline:
             if self.config.thumb_hidden and human is not None and not self.mono:
                 from handmimic.hand import thumb_hidden
 
-                thumb_hidden.apply(self, human, points, right.points if right is not None else None)
+                q_prev = getattr(self, "_thumb_hidden_prev", None)  # the previous frame's output thumb
+                rpts = right.points if right is not None else None
+                if not thumb_hidden.apply(self, human, points, rpts) and self.config.thumb_fold is not None:
+                    from handmimic.hand import thumb_fold  # the flexed thumb's depth from its fold posture
+
+                    thumb_fold.apply(self, human, points, rpts, q_prev)
         elif state == "init" and self._was_init_done():
             # the user shows the initial pose again (§5): the hand may have moved,
             # so its pose is fitted anew from the next open-hand frames
