@@ -86,6 +86,16 @@ def test_gate():
     assert tf.gate([20.0, 0.0, 15.0, 5.0], 30.0)
 
 
+def test_beside_fold_needs_a_folded_index_or_middle():
+    _, _, J = _scene()
+    assert tf.beside_fold(J)
+    assert tf.beside_fold(dict(J, index_mcp_fe=0.0, index_pip_fe=0.0))  # TM: the middle
+    assert not tf.beside_fold(dict(J, index_mcp_fe=0.0, index_pip_fe=0.0, middle_mcp_fe=20.0, middle_pip_fe=15.0))
+    # the ring alone (thumb_hidden's case) does not open it
+    assert not tf.beside_fold(dict(J, index_mcp_fe=0.0, index_pip_fe=0.0, middle_mcp_fe=0.0, middle_pip_fe=0.0,
+                                   ring_mcp_fe=70.0, ring_pip_fe=95.0))
+
+
 def _rig_pipe(m, pose, fold):
     from handmimic.geometry.rig import Rig
     from handmimic.hand.calibration import HandCalibration
@@ -113,6 +123,9 @@ def test_pipeline_step(fold):
     human = {n: float(J.get(n, 0.0)) for n in HUMAN_JOINTS}
     points = {"thumb": dict(uv, xyz=[float(x) for x in near], source="stereo")}
     assert not tf.apply(pipe, dict(human), {"thumb": dict(points["thumb"])}, None, [0.0, 0.0, 0.0, 0.0])
+    # T: the thumb folds alone (no folded index / middle): nothing changes either
+    t_only = dict(human, index_mcp_fe=0.0, index_pip_fe=0.0, middle_mcp_fe=0.0, middle_pip_fe=0.0)
+    assert not tf.apply(pipe, t_only, {"thumb": dict(points["thumb"])}, None, [50.0, 0.0, 40.0, 35.0])
     done = tf.apply(pipe, human, points, None, [50.0, 0.0, 40.0, 35.0])
     if fold is None:
         assert not done and points["thumb"]["source"] == "stereo"
@@ -124,7 +137,9 @@ def test_pipeline_step(fold):
 
 
 def test_config_keys():
-    assert PipelineConfig().thumb_fold is None
+    assert PipelineConfig().thumb_fold == 30.0  # on since session 12
+    assert PipelineConfig.from_dict({}).thumb_fold == 30.0
+    assert PipelineConfig.from_dict({"thumb_fold": None}).thumb_fold is None
     c = PipelineConfig.from_dict({"thumb_fold": 30, "thumb_fold_target": [50, 1, 40, 35], "thumb_fold_sigma_deg": 8})
     assert c.thumb_fold == 30.0 and c.thumb_fold_target == (50.0, 1.0, 40.0, 35.0) and c.thumb_fold_sigma_deg == 8.0
     for bad in ({"thumb_fold": -1}, {"thumb_fold_target": [1, 2, 3]}, {"thumb_fold_sigma_deg": 0}):

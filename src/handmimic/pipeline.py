@@ -159,6 +159,24 @@ class PipelineConfig:
         20-39 of the 12 fold movements: with ``ik.fold_stereo_cap_mm`` 6.0 also on +16 -2, the two
         losses (TIMR s29 s38, the middle) the cap's alone (they pass with this key and without the
         cap); the tuning seeds with both +21 -0, off-default +1 -0 (TIMR s1).
+    thumb_fold : (session 12; deg, None = off; default 30) with ``thumb_hidden`` on, where it did not
+        replace the thumb, the index or middle is solved folded (MCP + PIP > 40 deg) and the previous
+        frame's thumb has TM-FE + MCP-FE above this many degrees: the thumb
+        becomes the posterior mean over the eq. 6 box of its tracked points' capped ray misses and a
+        fold posture prior (hand/thumb_fold.py; ``thumb_fold_target`` deg TM-FE, MCP-AA, MCP-FE, IP-FE,
+        the renderer's fold centre, ``thumb_fold_sigma_deg`` its sigma), its ``xyz`` the mean tip
+        (``"source": "fold"``). With the ring open (TM, TI, TIM) the thumb's stereo depth is 18-32 mm
+        off with good 2-D (1 px of disparity ~ 11-13 mm) or its points lie on the folded middle's
+        knuckle in both views; the posture gives the depth and outvotes points off the thumb.
+        A prior fitted to the synthetic fold (as ``ik.fold_prior``): a real thumb folding otherwise is
+        pulled toward it. CPU: ~1.2 ms a frame where it acts (thread time, constructed scene).
+        Measured with 30 (/tmp/s12/thumb/ev.py = evaluate_sequence on /tmp/pool, against the start tree
+        5e2447b's verdicts): tuning seeds 0-19 of the 12 fold movements and T, 40-59 of TIM TMR TIR TIMR
+        CH won 9 (TM s5 s6 s16, TIM s8 s14 s47 s48 s52 s55), lost none; held-out 20-39 of the same
+        won 5 (TM s20 s22 s26, TIM s25 s37), lost none; off-default (/tmp/pool_off, 17 x 0-2) won TM s0
+        s1, lost none. It acts in every TM TI TIM sequence, in 12 of 27 acting TIR TMR TIMR CH ones
+        (verdicts equal), never in T (0-39), IM IR MR IMR (0-19) or the off-default non-thumb ones. Without
+        the folded-finger condition T 0-39 went +1 -1 (s34 / s32 15.5 mm).
     """
 
     mono: bool = False
@@ -184,7 +202,7 @@ class PipelineConfig:
     ray_xyz: bool = True
     thumb_hidden: bool = True
     thumb_hidden_under: float | None = 30.0
-    thumb_fold: float | None = None
+    thumb_fold: float | None = 30.0
     thumb_fold_target: tuple = (55.0, 0.0, 45.0, 40.0)
     thumb_fold_sigma_deg: float = 10.0
     parallel_views: bool = False
@@ -283,7 +301,8 @@ class PipelineConfig:
                        thumb_hidden=bool(d.get("thumb_hidden", True)),
                        thumb_hidden_under=(None if d.get("thumb_hidden_under", 30.0) is None
                                            else float(d.get("thumb_hidden_under", 30.0))),
-                       thumb_fold=None if d.get("thumb_fold") is None else float(d["thumb_fold"]),
+                       thumb_fold=(None if d.get("thumb_fold", 30.0) is None
+                                   else float(d.get("thumb_fold", 30.0))),
                        thumb_fold_target=tuple(d.get("thumb_fold_target", (55.0, 0.0, 45.0, 40.0))),
                        thumb_fold_sigma_deg=float(d.get("thumb_fold_sigma_deg", 10.0)),
                        tracker=TrackerConfig.from_dict(d.get("tracker") or {}),

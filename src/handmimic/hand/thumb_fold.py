@@ -14,7 +14,8 @@ on the thumb's cap half hidden beside the folded middle / index. The failures of
 
 The depth along a thumb ray is what the 2-D cannot give there, and a wrong point is what no
 triangulation rejects. So where the thumb was flexed on the previous frame (TM-FE + MCP-FE above
-``thumb_fold`` deg) and :mod:`thumb_hidden` did not replace it, the thumb's joints become the
+``thumb_fold`` deg), the index or middle is folded this frame (:func:`beside_fold`) and
+:mod:`thumb_hidden` did not replace the thumb, the thumb's joints become the
 posterior mean (the same two grids over the eq. 6 box as ``thumb_hidden.refine``) of
 
 * per view with a tracked point: the tip's distance to that view's ray / ``_SIGMA`` mm, capped at
@@ -39,11 +40,22 @@ from handmimic.hand.model import LIMITS
 _THUMB = ("thumb_tm_fe", "thumb_mcp_aa", "thumb_mcp_fe", "thumb_ip_fe")
 _SIGMA = 3.0  # mm: a view's ray miss costing 1
 _CAP = 2.0  # a view's ray miss counts up to this many sigma
+_BESIDE = ("index", "middle")  # a folded one of these beside the thumb's cap: the gate (beside_fold)
+_FOLD_DEG = 40.0  # MCP + PIP flexion above this: folded (as thumb_hidden's occluders)
 
 
 def gate(q_prev, flex_deg) -> bool:
     """The thumb flexed on the previous frame: TM-FE + MCP-FE of ``q_prev`` (4 deg) above ``flex_deg``."""
     return q_prev is not None and float(q_prev[0]) + float(q_prev[2]) > flex_deg
+
+
+def beside_fold(joints: dict, fold_deg: float = _FOLD_DEG) -> bool:
+    """A finger of ``_BESIDE`` (the index, the middle) folded in ``joints`` (this frame's solve, deg):
+    MCP-FE + PIP-FE above ``fold_deg``. Without one (T: the thumb folds alone, its cap in plain view and
+    its stereo tip right) the posture only adds its own error: T 0-39 with the flexed thumb alone as
+    the gate won s34 and lost s32 (thumb 15.5 mm) of 40."""
+    return any(float(joints.get(f"{f}_mcp_fe", 0.0)) + float(joints.get(f"{f}_pip_fe", 0.0)) > fold_deg
+               for f in _BESIDE)
 
 
 def refine_fold(model, pose, rays: dict, target, sigma_deg: float):
@@ -89,6 +101,8 @@ def apply(pipe, human: dict, points: dict, right_points: dict | None, q_prev) ->
     cfg = pipe.config
     solver = pipe.solver
     if solver is None or pipe.calibration is None or cfg.thumb_fold is None or not gate(q_prev, cfg.thumb_fold):
+        return False
+    if not beside_fold(human):
         return False
     th = points.get("thumb")
     if th is None:
