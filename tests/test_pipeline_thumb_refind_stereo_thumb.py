@@ -30,12 +30,16 @@ def tm10(tmp_path_factory):
     return _render(tmp_path_factory, "TM", 10)
 
 
-def _last_thumb(path, tracker: dict) -> tuple[float, float, float]:
-    """The last frame's thumb errors of a pipeline run: left px, right px, 3-D mm (inf when missing)."""
+NO_FOLD = {"thumb_fold": None}  # PipelineConfig.thumb_fold (session 12) fixes these thumbs' 3-D without any re-find
+
+
+def _last_thumb(path, tracker: dict, pipeline: dict | None = None) -> tuple[float, float, float]:
+    """The last frame's thumb errors of a pipeline run: left px, right px, 3-D mm (inf when missing);
+    ``pipeline``: more PipelineConfig settings."""
     from handmimic.eval.movements import run_sequence_dir
     from handmimic.io.sequence import Sequence
 
-    recs, _ = run_sequence_dir(path, {"tracker": tracker})
+    recs, _ = run_sequence_dir(path, {**(pipeline or {}), "tracker": tracker})
     t = Sequence.open(path).truth[-1]["points"]["thumb"]
     p = recs[-1]["points"]["thumb"]
     out = []
@@ -57,17 +61,20 @@ def test_thumb_refind_stereo_config_validated():
 
 
 def test_both_views_refound_off_the_folded_middle(tm12):
-    off = _last_thumb(tm12, {"thumb_refind_stereo": False, "thumb_unreach": False})  # (thumb_unreach re-finds it too)
-    on = _last_thumb(tm12, {})  # the default: on, without partners
-    partners = _last_thumb(tm12, {"thumb_refind_stereo_partner": True, "thumb_refind_stereo_reach_mm": 5.0})
+    off = _last_thumb(tm12, {"thumb_refind_stereo": False, "thumb_unreach": False}, NO_FOLD)  # (thumb_unreach re-finds it too)
+    on = _last_thumb(tm12, {}, NO_FOLD)  # the default: on, without partners
+    partners = _last_thumb(tm12, {"thumb_refind_stereo_partner": True, "thumb_refind_stereo_reach_mm": 5.0}, NO_FOLD)
     assert off[0] > 15.0 and off[1] > 15.0 and off[2] > 20.0  # both views on the folded middle
+    # thumb_fold (on by default): the same wrong 2-D, the tip from the fold posture (3.1 mm)
+    fold = _last_thumb(tm12, {"thumb_refind_stereo": False, "thumb_unreach": False})
+    assert fold[0] > 15.0 and fold[2] < 10.0
     assert on[0] < 5.0 and on[1] < 5.0 and on[2] < 15.0
     assert partners[0] < 5.0 and partners[1] < 5.0 and partners[2] < 15.0
 
 
 def test_a_crease_on_the_palm_is_no_thumb(tm10):
-    no_lift = _last_thumb(tm10, {"thumb_refind_stereo": True, "thumb_refind_stereo_lift_mm": 0.0})
-    on = _last_thumb(tm10, {"thumb_refind_stereo": True})
+    no_lift = _last_thumb(tm10, {"thumb_refind_stereo": True, "thumb_refind_stereo_lift_mm": 0.0}, NO_FOLD)
+    on = _last_thumb(tm10, {"thumb_refind_stereo": True}, NO_FOLD)
     assert no_lift[2] > 25.0  # moved to the crease at the ring's base
     assert on[2] < 15.0
 

@@ -36,9 +36,12 @@ def _last(path, tracker: dict, pipeline: dict | None = None):
     return rec["points"]["thumb"], seq.truth[-1]["points"]["thumb"], pipe
 
 
-def _run(path, tracker: dict):
+NO_FOLD = {"thumb_fold": None}  # PipelineConfig.thumb_fold (session 12) fixes these thumbs' 3-D without any re-find
+
+
+def _run(path, tracker: dict, pipeline: dict | None = None):
     """A pipeline run: (the last frame's thumb errors left px, right px, 3-D mm (inf when missing), pipeline)."""
-    p, t, pipe = _last(path, tracker)
+    p, t, pipe = _last(path, tracker, pipeline)
     out = []
     for v in ("left", "right"):
         out.append(float("inf") if p[v] is None else float(np.hypot(p[v][0] - t[v][0], p[v][1] - t[v][1])))
@@ -57,9 +60,12 @@ def test_thumb_unreach_config_validated():
 
 
 def test_thumb_off_the_folded_fingers_refound(tim3):
-    off, _ = _run(tim3, {"thumb_unreach": False})
-    on, pipe = _run(tim3, {"thumb_unreach": True})
+    off, _ = _run(tim3, {"thumb_unreach": False}, NO_FOLD)
+    on, pipe = _run(tim3, {"thumb_unreach": True}, NO_FOLD)
     assert off[0] > 25.0 and off[1] > 25.0 and off[2] > 20.0  # both views on the folded fingers
+    # thumb_fold (on by default): the same wrong 2-D, the tip from the fold posture (2.7 mm)
+    fold, _ = _run(tim3, {"thumb_unreach": False})
+    assert fold[0] > 25.0 and fold[2] < 10.0
     assert on[0] < 5.0 and on[1] < 5.0 and on[2] < 15.0
     # held_reach: the full search (thumb_refind_stereo.thumb_reach) above its limit, an upper bound below it
     solver = pipe.solver
@@ -94,8 +100,8 @@ def tim10(render_seq):
 def test_a_lost_view_refound_with_thumb_unreach_lost(tim10):
     """TIM seed 10: the right tracker loses its thumb at frame 37 (the left view's lists the true cap
     from frame 41); only with thumb_unreach_lost does the pair come back."""
-    held, _ = _run(tim10, {"thumb_unreach": True, "thumb_unreach_lost": False})
-    lost, pipe = _run(tim10, {"thumb_unreach": True, "thumb_unreach_lost": True})
+    held, _ = _run(tim10, {"thumb_unreach": True, "thumb_unreach_lost": False}, NO_FOLD)
+    lost, pipe = _run(tim10, {"thumb_unreach": True, "thumb_unreach_lost": True}, NO_FOLD)
     assert held[2] > 30.0
     assert lost[0] < 5.0 and lost[1] < 5.0 and lost[2] < 15.0
     assert not pipe.right_tracker.finger_lost["thumb"]
