@@ -199,6 +199,24 @@ class PipelineConfig:
         20-39 of the 12 fold movements: with ``ik.fold_stereo_cap_mm`` 6.0 also on +16 -2, the two
         losses (TIMR s29 s38, the middle) the cap's alone (they pass with this key and without the
         cap); the tuning seeds with both +21 -0, off-default +1 -0 (TIMR s1).
+    thumb_fold : (session 12; deg, None = off; default 30) with ``thumb_hidden`` on, where it did not
+        replace the thumb, the index or middle is solved folded (MCP + PIP > 40 deg) and the previous
+        frame's thumb has TM-FE + MCP-FE above this many degrees: the thumb
+        becomes the posterior mean over the eq. 6 box of its tracked points' capped ray misses and a
+        fold posture prior (hand/thumb_fold.py; ``thumb_fold_target`` deg TM-FE, MCP-AA, MCP-FE, IP-FE,
+        the renderer's fold centre, ``thumb_fold_sigma_deg`` its sigma), its ``xyz`` the mean tip
+        (``"source": "fold"``). With the ring open (TM, TI, TIM) the thumb's stereo depth is 18-32 mm
+        off with good 2-D (1 px of disparity ~ 11-13 mm) or its points lie on the folded middle's
+        knuckle in both views; the posture gives the depth and outvotes points off the thumb.
+        A prior fitted to the synthetic fold (as ``ik.fold_prior``): a real thumb folding otherwise is
+        pulled toward it. CPU: ~1.2 ms a frame where it acts (thread time, constructed scene).
+        Measured with 30 (/tmp/s12/thumb/ev.py = evaluate_sequence on /tmp/pool, against the start tree
+        5e2447b's verdicts): tuning seeds 0-19 of the 12 fold movements and T, 40-59 of TIM TMR TIR TIMR
+        CH won 9 (TM s5 s6 s16, TIM s8 s14 s47 s48 s52 s55), lost none; held-out 20-39 of the same
+        won 5 (TM s20 s22 s26, TIM s25 s37), lost none; off-default (/tmp/pool_off, 17 x 0-2) won TM s0
+        s1, lost none. It acts in every TM TI TIM sequence, in 12 of 27 acting TIR TMR TIMR CH ones
+        (verdicts equal), never in T (0-39), IM IR MR IMR (0-19) or the off-default non-thumb ones. Without
+        the folded-finger condition T 0-39 went +1 -1 (s34 / s32 15.5 mm).
     """
 
     mono: bool = False
@@ -226,6 +244,9 @@ class PipelineConfig:
     ray_xyz: bool = True
     thumb_hidden: bool = True
     thumb_hidden_under: float | None = 30.0
+    thumb_fold: float | None = 30.0
+    thumb_fold_target: tuple = (55.0, 0.0, 45.0, 40.0)
+    thumb_fold_sigma_deg: float = 10.0
     parallel_views: bool = False
     tracker: Any = None
     stereo: Any = None
@@ -274,6 +295,13 @@ class PipelineConfig:
             raise ValueError("fold_pair_swap must be >= 0 (mm^2) or null")
         if self.thumb_hidden_under is not None and not self.thumb_hidden_under >= 0:
             raise ValueError("thumb_hidden_under must be >= 0 (deg of thumb TM + MCP flexion) or null")
+        if self.thumb_fold is not None and not self.thumb_fold >= 0:
+            raise ValueError("thumb_fold must be >= 0 (deg of thumb TM + MCP flexion) or null")
+        self.thumb_fold_target = tuple(float(v) for v in self.thumb_fold_target)
+        if len(self.thumb_fold_target) != 4:
+            raise ValueError("thumb_fold_target must be 4 deg: TM-FE, MCP-AA, MCP-FE, IP-FE")
+        if not self.thumb_fold_sigma_deg > 0:
+            raise ValueError("thumb_fold_sigma_deg must be > 0")
         if not 1 <= int(self.palm_fist_min) <= 3:
             raise ValueError("palm_fist_min must be 1, 2 or 3")
 
@@ -322,6 +350,10 @@ class PipelineConfig:
                        thumb_hidden=bool(d.get("thumb_hidden", True)),
                        thumb_hidden_under=(None if d.get("thumb_hidden_under", 30.0) is None
                                            else float(d.get("thumb_hidden_under", 30.0))),
+                       thumb_fold=(None if d.get("thumb_fold", 30.0) is None
+                                   else float(d.get("thumb_fold", 30.0))),
+                       thumb_fold_target=tuple(d.get("thumb_fold_target", (55.0, 0.0, 45.0, 40.0))),
+                       thumb_fold_sigma_deg=float(d.get("thumb_fold_sigma_deg", 10.0)),
                        tracker=TrackerConfig.from_dict(d.get("tracker") or {}),
                        stereo=StereoConfig.from_dict(d.get("stereo") or {}),
                        ik=IKConfig.from_dict(d.get("ik") or {}))
@@ -698,7 +730,12 @@ class Pipeline:
             if self.config.thumb_hidden and human is not None and not self.mono:
                 from handmimic.hand import thumb_hidden
 
-                thumb_hidden.apply(self, human, points, right.points if right is not None else None)
+                q_prev = getattr(self, "_thumb_hidden_prev", None)  # the previous frame's output thumb
+                rpts = right.points if right is not None else None
+                if not thumb_hidden.apply(self, human, points, rpts) and self.config.thumb_fold is not None:
+                    from handmimic.hand import thumb_fold  # the flexed thumb's depth from its fold posture
+
+                    thumb_fold.apply(self, human, points, rpts, q_prev)
         elif state == "init" and self._was_init_done():
             # the user shows the initial pose again (§5): the hand may have moved,
             # so its pose is fitted anew from the next open-hand frames
