@@ -137,11 +137,25 @@ def test_pipeline_step(fold):
 
 
 def test_config_keys():
-    assert PipelineConfig().thumb_fold == 30.0  # on since session 12
-    assert PipelineConfig.from_dict({}).thumb_fold == 30.0
+    assert PipelineConfig().thumb_fold is None  # off: its prior is the renderer's fold (pipeline.py)
+    assert PipelineConfig.from_dict({}).thumb_fold is None
+    assert PipelineConfig.from_dict({"thumb_fold": 30}).thumb_fold == 30.0
     assert PipelineConfig.from_dict({"thumb_fold": None}).thumb_fold is None
     c = PipelineConfig.from_dict({"thumb_fold": 30, "thumb_fold_target": [50, 1, 40, 35], "thumb_fold_sigma_deg": 8})
     assert c.thumb_fold == 30.0 and c.thumb_fold_target == (50.0, 1.0, 40.0, 35.0) and c.thumb_fold_sigma_deg == 8.0
     for bad in ({"thumb_fold": -1}, {"thumb_fold_target": [1, 2, 3]}, {"thumb_fold_sigma_deg": 0}):
         with pytest.raises(HandmimicError):
             PipelineConfig.from_dict(bad)
+
+
+def test_a_far_target_outvotes_a_thumb_both_views_have_right():
+    """Why thumb_fold is off: with the prior's target at real thumbs' median fold (stb_counting /
+    dex-right, (34, 0, 16, 36)) instead of the renderer's, both views' rays exactly on the true tip
+    still lose to the prior: the tip lands far from both (TM / TIM seeds 0-19: 36 -> 2 of 40)."""
+    m, pose, J = _scene()
+    tip = m.chain("thumb", J, pose)[3]
+    rays = {v: _ray(c, tip) for v, c in CAMS.items()}
+    _, est = tf.refine_fold(m, pose, rays, TARGET, 10.0)
+    assert np.linalg.norm(est - tip) < 3.0  # the target near the truth: the rays hold it
+    _, far = tf.refine_fold(m, pose, rays, (34.0, 0.0, 16.0, 36.0), 10.0)
+    assert np.linalg.norm(far - tip) > 10.0

@@ -63,8 +63,8 @@ def test_thumb_off_the_folded_fingers_refound(tim3):
     off, _ = _run(tim3, {"thumb_unreach": False}, NO_FOLD)
     on, pipe = _run(tim3, {"thumb_unreach": True}, NO_FOLD)
     assert off[0] > 25.0 and off[1] > 25.0 and off[2] > 20.0  # both views on the folded fingers
-    # thumb_fold (on by default): the same wrong 2-D, the tip from the fold posture (2.7 mm)
-    fold, _ = _run(tim3, {"thumb_unreach": False})
+    # thumb_fold (off by default): the same wrong 2-D, the tip from the fold posture (2.7 mm)
+    fold, _ = _run(tim3, {"thumb_unreach": False}, {"thumb_fold": 30.0})
     assert fold[0] > 25.0 and fold[2] < 10.0
     assert on[0] < 5.0 and on[1] < 5.0 and on[2] < 15.0
     # held_reach: the full search (thumb_refind_stereo.thumb_reach) above its limit, an upper bound below it

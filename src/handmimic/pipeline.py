@@ -199,7 +199,7 @@ class PipelineConfig:
         20-39 of the 12 fold movements: with ``ik.fold_stereo_cap_mm`` 6.0 also on +16 -2, the two
         losses (TIMR s29 s38, the middle) the cap's alone (they pass with this key and without the
         cap); the tuning seeds with both +21 -0, off-default +1 -0 (TIMR s1).
-    thumb_fold : (session 12; deg, None = off; default 30) with ``thumb_hidden`` on, where it did not
+    thumb_fold : (session 12; deg, None = off, the default; measured at 30) with ``thumb_hidden`` on, where it did not
         replace the thumb, the index or middle is solved folded (MCP + PIP > 40 deg) and the previous
         frame's thumb has TM-FE + MCP-FE above this many degrees: the thumb
         becomes the posterior mean over the eq. 6 box of its tracked points' capped ray misses and a
@@ -217,6 +217,14 @@ class PipelineConfig:
         s1, lost none. It acts in every TM TI TIM sequence, in 12 of 27 acting TIR TMR TIMR CH ones
         (verdicts equal), never in T (0-39), IM IR MR IMR (0-19) or the off-default non-thumb ones. Without
         the folded-finger condition T 0-39 went +1 -1 (s34 / s32 15.5 mm).
+        OFF (the lead, session 12): the wins need the prior's target to be the renderer's own fold.
+        With the target at real thumbs' posture (IK on ../shared/data's stb_counting and dex-right
+        frames with the thumb flexed and the index or middle folded: medians TM-FE 22 / 45, MCP-FE
+        25 / 6, IP-FE 33 / 38; target (34, 0, 16, 36)) TM and TIM seeds 0-19 go 36 -> 2 of 40 with
+        sigma 10 and 36 -> 10 with sigma 20, each lost on the thumb, 30-50 mm off: it acts in every
+        TM and TIM sequence and its prior outvotes thumbs the stereo step had right. A hand that
+        folds its thumb otherwise than the renderer (every real one measured) would be pulled there.
+        Sigma 20 with the renderer's target: the same 40 verdicts as sigma 10.
     """
 
     mono: bool = False
@@ -244,7 +252,7 @@ class PipelineConfig:
     ray_xyz: bool = True
     thumb_hidden: bool = True
     thumb_hidden_under: float | None = 30.0
-    thumb_fold: float | None = 30.0
+    thumb_fold: float | None = None
     thumb_fold_target: tuple = (55.0, 0.0, 45.0, 40.0)
     thumb_fold_sigma_deg: float = 10.0
     parallel_views: bool = False
@@ -350,8 +358,7 @@ class PipelineConfig:
                        thumb_hidden=bool(d.get("thumb_hidden", True)),
                        thumb_hidden_under=(None if d.get("thumb_hidden_under", 30.0) is None
                                            else float(d.get("thumb_hidden_under", 30.0))),
-                       thumb_fold=(None if d.get("thumb_fold", 30.0) is None
-                                   else float(d.get("thumb_fold", 30.0))),
+                       thumb_fold=(None if d.get("thumb_fold") is None else float(d["thumb_fold"])),
                        thumb_fold_target=tuple(d.get("thumb_fold_target", (55.0, 0.0, 45.0, 40.0))),
                        thumb_fold_sigma_deg=float(d.get("thumb_fold_sigma_deg", 10.0)),
                        tracker=TrackerConfig.from_dict(d.get("tracker") or {}),
