@@ -112,3 +112,6 @@ def test_make_record_keeps_the_xyz_source_tags_and_checks_them():
     assert rec["points"]["index"]["source"] == "ray" and rec["points"]["index"]["ray_view"] == "left"
     with pytest.raises(ValueError, match="index.source must be one of"):
         make_record(0, 0, "tracking", {"index": {"source": "guess"}})
+    # the hand model's thumbs (thumb_hidden, thumb_fold) are contract-3 sources too
+    for src in ("hidden", "fold"):
+        assert make_record(0, 0, "tracking", {"thumb": {"xyz": [1, 2, 3], "source": src}})["points"]["thumb"]["source"] == src
