@@ -31,11 +31,7 @@ along it (a depth error of 18 mm moves the tip ~1.5 mm off the other ray) the po
 """
 from __future__ import annotations
 
-import math
-
 import numpy as np
-
-from handmimic.hand.model import LIMITS
 
 _THUMB = ("thumb_tm_fe", "thumb_mcp_aa", "thumb_mcp_fe", "thumb_ip_fe")
 _SIGMA = 3.0  # mm: a view's ray miss costing 1
@@ -116,12 +112,8 @@ def apply(pipe, human: dict, points: dict, right_points: dict | None, q_prev) ->
     rays = pipe._rays({"thumb": uv})["thumb"] if uv else {}
     pose = HandPose(solver._palm_R, np.asarray(solver._wrist, float))
     q, tip = refine_fold(solver.model, pose, rays, cfg.thumb_fold_target, cfg.thumb_fold_sigma_deg)
-    human.update(q)
-    th["xyz"] = [float(v) for v in tip]
-    th["source"] = "fold"
-    th.pop("ray_view", None)
-    solver._prev["thumb"] = [math.radians(q[n]) for n in _THUMB]
-    solver._vel_thumb = [0.0, 0.0, 0.0, 0.0]
-    pipe._thumb_hidden_prev = [q[n] for n in _THUMB]
+    from handmimic.hand.thumb_hidden import place
+
+    place(pipe, human, th, q, tip, "fold")
     pipe._thumb_fold_frames = getattr(pipe, "_thumb_fold_frames", 0) + 1
     return True

@@ -560,11 +560,18 @@ def apply(pipe, human: dict, points: dict, right_points: dict | None) -> bool:
         pipe._thumb_hidden_prev = [float(human[n]) for n in _THUMB]
         return False
     q, tip, cov = out
+    place(pipe, human, th, q, tip, "hidden")
+    return True
+
+
+def place(pipe, human: dict, th: dict, q: dict, tip, source: str) -> None:
+    """The thumb's joints ``q`` (deg) and tip from the hand model into the frame: ``human``, the
+    point ``th`` (``xyz``, ``source``, no ``ray_view``), the IK's thumb state (held, no velocity)
+    and the previous thumb the next frame's gates read; for ``apply`` and thumb_fold.apply."""
     human.update(q)
     th["xyz"] = [float(v) for v in tip]
-    th["source"] = "hidden"
+    th["source"] = source
     th.pop("ray_view", None)
-    solver._prev["thumb"] = [math.radians(q[n]) for n in _THUMB]
-    solver._vel_thumb = [0.0, 0.0, 0.0, 0.0]
+    pipe.solver._prev["thumb"] = [math.radians(q[n]) for n in _THUMB]
+    pipe.solver._vel_thumb = [0.0, 0.0, 0.0, 0.0]
     pipe._thumb_hidden_prev = [q[n] for n in _THUMB]
-    return True
