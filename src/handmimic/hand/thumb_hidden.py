@@ -220,8 +220,7 @@ def _costs(Q, model, pose, views, occ, q_prev, r_tip):
         un = np.maximum(_uncovered(tips, cam, occ) + 0.5 * r_tip, 0.0)
         cost += (np.minimum(un, 50.0) / _SIGMA) ** 2
     if q_prev is not None:
-        dq = np.radians(Q - np.asarray(q_prev, float))
-        cost += (_PRIOR / _SIGMA) ** 2 * (dq ** 2).sum(1)
+        cost += _prior_cost(Q, q_prev)
     return cost, tips
 
 
@@ -312,12 +311,23 @@ def _costs_fast(loc, model, pose, views, occ_s, Q, q_prev, r_tip):
             v = tips - ro[:, None]
             u = v - d[:, None] * (d @ v)[None]
             cost += np.minimum(np.sqrt((u * u).sum(0)) / _SIGMA, _CAP) ** 2
-        un = np.maximum(_uncovered_fast(tips, cam, *occ_s) + 0.5 * r_tip, 0.0)
-        cost += (np.minimum(un, 50.0) / _SIGMA) ** 2
+        cost += _uncovered_cost(tips, cam, occ_s, r_tip)
     if q_prev is not None:
-        dq = np.radians(Q - np.asarray(q_prev, float))
-        cost += (_PRIOR / _SIGMA) ** 2 * (dq ** 2).sum(1)
+        cost += _prior_cost(Q, q_prev)
     return cost, tips.T
+
+
+def _uncovered_cost(tips: np.ndarray, cam: np.ndarray, occ_s, r_tip: float) -> np.ndarray:
+    """The cost of tips (3, N) seen by the camera at ``cam`` beyond the occluders' cover
+    (``occ_s`` from :func:`_occ_samples`): the uncovered margin, capped at 50 mm, per sigma squared."""
+    un = np.maximum(_uncovered_fast(tips, cam, *occ_s) + 0.5 * r_tip, 0.0)
+    return (np.minimum(un, 50.0) / _SIGMA) ** 2
+
+
+def _prior_cost(Q: np.ndarray, q_prev) -> np.ndarray:
+    """The pull of the postures Q (N, 4) deg toward the previous thumb ``q_prev``."""
+    dq = np.radians(Q - np.asarray(q_prev, float))
+    return (_PRIOR / _SIGMA) ** 2 * (dq ** 2).sum(1)
 
 
 def _score(loc, model, pose, views, occ_s, Q, q_prev, r_tip):
@@ -511,11 +521,9 @@ def refine_under(model, pose, joints: dict, cams: dict, q_prev=None):
         tips = Rm @ np.ascontiguousarray(loc[:, 3].T) + t0[:, None]  # (3, N)
         cost = np.zeros(len(Q))
         for cam in cams:
-            un = np.maximum(_uncovered_fast(tips, cam, *occ_s) + 0.5 * r_tip, 0.0)
-            cost += (np.minimum(un, 50.0) / _SIGMA) ** 2
+            cost += _uncovered_cost(tips, cam, occ_s, r_tip)
         if q_prev is not None:
-            dq = np.radians(Q - np.asarray(q_prev, float))
-            cost += (_PRIOR / _SIGMA) ** 2 * (dq ** 2).sum(1)
+            cost += _prior_cost(Q, q_prev)
         return cost, tips.T
 
     q, tip = _posterior(model, cost_of)
