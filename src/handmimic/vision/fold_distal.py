@@ -95,6 +95,18 @@ def find(ts: np.ndarray, v: np.ndarray, r: float, dip: float, reach_r: float, in
     return t if t > t1 else None
 
 
+def _taken(tr, res, name: str, uv, dist: float) -> bool:
+    """Is another tracked tip of this view (thumb, index, middle, ring: the reported point; the little:
+    its filter) within ``dist`` px of ``uv``?"""
+    others = [(k, (res.points or {}).get(k)) for k in ("thumb",) + LONG if k != name]
+    if not tr.finger_lost.get("little", True) and "little" in tr.filters:
+        others.append(("little", tr.filters["little"].position))
+    for _, q in others:
+        if q is not None and math.hypot(float(q[0]) - uv[0], float(q[1]) - uv[1]) < dist:
+            return True
+    return False
+
+
 def apply(left_tr, right_tr, left_res, right_res, images, cross_state=None) -> list[str]:
     """Move folded tips held above the distal phalanx down onto it (module docstring). ``images``: the
     (left, right) frames; ``cross_state``: :func:`fold_cross.hold`'s dict, whose pair for a moved finger
@@ -127,6 +139,8 @@ def apply(left_tr, right_tr, left_res, right_res, images, cross_state=None) -> l
             uv = np.asarray(p, float) + t * down
             if not (math.isfinite(uv[0]) and math.isfinite(uv[1])):
                 continue
+            if cfg.fold_distal_clear_r > 0 and _taken(tr, res, name, uv, cfg.fold_distal_clear_r * r):
+                continue  # (fold_distal_clear_r) another finger's point is there: the move would merge them
             _fold_at(tr, res, name, uv)
             out.append(f"{view}:{name}")
             if cross_state is not None:
