@@ -434,6 +434,7 @@ class Pipeline:
         self._matches: dict = {}  # this frame's StereoPoints (calib_epi_px)
         self._hand_file = hand
         self._fold_cross: dict = {}  # (vision/fold_cross.py) each folded finger's last agreed pair
+        self._distal: dict = {}  # (vision/fold_distal.py) finger -> the views that moved it, while folded there
         self._thumb_rs: dict = {}  # (vision/thumb_refind_stereo.py) the pair seen last frame, the images
         self._thumb_ur: dict = {}  # (vision/thumb_unreach.py) the pair seen last frame
         self._views_pool = None  # (parallel_views) the right tracker's thread, made at its first frame
@@ -531,6 +532,7 @@ class Pipeline:
         rays = self._rays(uv_only) if uv_only else None
         if self.solver.config.thumb_ray_conf_r is not None or self.solver.config.thumb_ray_conf_coast is not None:
             self.solver.ray_conf = getattr(self, "_thumb_conf", None)  # IKConfig.thumb_ray_conf_r
+        self.solver.distal_tips = frozenset(getattr(self, "_distal", ()))  # (ik.fold_tip_inset_distal)
         res = self.solver.solve(xyz, palm=palm, rays=rays, depth_doubt=folded)
         return dict(res.joints), res.ray_tips
 
@@ -596,9 +598,11 @@ class Pipeline:
                                       self.rig, getattr(self.matcher, "_ref_depth", None), self._fold_cross)
             if self.config.tracker.fold_distal_r > 0:
                 from handmimic.vision import fold_distal  # a fist's folded tip held above its distal phalanx
+                moved = []
                 if fold_distal.active(self.left_tracker, self.right_tracker):
-                    fold_distal.apply(self.left_tracker, self.right_tracker, left, right, (frame.left, frame.right),
-                                      self._fold_cross)
+                    moved = fold_distal.apply(self.left_tracker, self.right_tracker, left, right,
+                                              (frame.left, frame.right), self._fold_cross)
+                fold_distal.keep_moved(self._distal, moved, self.left_tracker, self.right_tracker)
             if self.config.tracker.fold_line_r > 0:
                 from handmimic.vision import fold_line  # a folded tip on a neighbour's fold line, re-found
                 if fold_line.active(self.left_tracker, self.right_tracker, self.solver):

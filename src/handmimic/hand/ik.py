@@ -331,6 +331,12 @@ class IKConfig:
     # on CH TIMR IMR only). Held-out 20-39 not re-run (not rendered in time): the lead's session-10 run
     # above, same IK, +4 -0. On: the one loss is the hidden thumb's, explained above.)
     fold_tip_inset_fist: float | None = 0.15
+    # the inset (as fold_tip_inset) of a folded finger whose tip in a view was placed on its distal phalanx
+    # by tracker.fold_distal_r (the Pipeline sets HandSolver.distal_tips: the fingers still folded there
+    # since the move); 0: none, None: as the other fingers. Why (session 13): fold_tip_inset_fist 0.15
+    # was measured on tips held at the middle phalanx's end; a tip moved onto the distal phalanx is
+    # within 1-4 px of the truth, and the inset then puts the model's tip past it
+    fold_tip_inset_distal: float | None = None
     # the weight of the fold prior's PIP term against its MCP term in the fold solves
     # (:meth:`HandSolver._solve_fold`, :meth:`_solve_fold_stereo`): their cost's w (PIP - target)^2 is
     # multiplied by this (session 10, fold helper; 1.0: the earlier cost, MCP and PIP pulled alike).
@@ -462,6 +468,9 @@ class IKConfig:
             raise HandmimicError(f"ik config: fold_prior must be in [0, 1] or null, got {self.fold_prior!r}")
         if self.fold_stereo_miss_mm is not None and not self.fold_stereo_miss_mm > 0:
             raise HandmimicError(f"ik config: fold_stereo_miss_mm must be > 0 or null, got {self.fold_stereo_miss_mm!r}")
+        if self.fold_tip_inset_distal is not None and not 0 <= self.fold_tip_inset_distal < 1:
+            raise HandmimicError("ik config: fold_tip_inset_distal must be in [0, 1) or null, "
+                                 f"got {self.fold_tip_inset_distal!r}")
         if self.fold_tip_inset_fist is not None and not 0 < self.fold_tip_inset_fist < 1:
             raise HandmimicError("ik config: fold_tip_inset_fist must be in (0, 1) or null, "
                                  f"got {self.fold_tip_inset_fist!r}")
@@ -1460,6 +1469,8 @@ class HandSolver:
         mm; TIMR s0 index PIP 17.1 deg -> pass, TIMR s2 19.9 -> 18.8 deg). Off: not yet confirmed with
         ``bench movements``."""
         a = getattr(self, "_inset_a", self.config.fold_tip_inset)
+        if self.config.fold_tip_inset_distal is not None and f in getattr(self, "distal_tips", ()):
+            a = self.config.fold_tip_inset_distal or None  # (fold_tip_inset_distal) a tip on its distal phalanx
         if a is None:
             return solve(f, rays, w, target)
         full = self._long[f]

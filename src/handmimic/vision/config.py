@@ -430,6 +430,8 @@ class TrackerConfig:
     # already sat (1.5 px away; the middle 19.7 px off its own tip): the two merged, the middle was
     # dropped, re-found there at frame 45, and the merge then dropped the ring (no 3-D ring at the end)
     fold_distal_clear_r: float = 0.6
+    # the end line's depth below the distal segment (grey levels; 0: fold_distal_dip)
+    fold_distal_end_dip: float = 0.0
     # beyond the paper ("refined", dark background): the thumb's cap re-found after a folding
     # finger passed over it (handmimic.vision.thumb_refind: a thumb over the palm whose held point
     # is a cap facing back or up moves to the best cap nearby facing across, inside the hand,
@@ -1054,8 +1056,9 @@ class TrackerConfig:
             raise HandmimicError("tracker config: fold_id_r must be >= 0 (tip radii; 0 = off)")
         if self.fold_distal_after < 0:
             raise HandmimicError("tracker config: fold_distal_after must be >= 0 (frames)")
-        if self.fold_distal_clear_r < 0:
-            raise HandmimicError("tracker config: fold_distal_clear_r must be >= 0 (tip radii; 0 = no check)")
+        if self.fold_distal_clear_r < 0 or self.fold_distal_end_dip < 0:
+            raise HandmimicError("tracker config: fold_distal_clear_r (tip radii; 0 = no check) and "
+                                 "fold_distal_end_dip (grey levels; 0 = fold_distal_dip) must be >= 0")
         if self.fold_distal_r < 0 or self.fold_distal_dip <= 0 or not 0 <= self.fold_distal_inset < 2:
             raise HandmimicError("tracker config: fold_distal_r must be >= 0 (tip radii; 0 = off), "
                                  "fold_distal_dip > 0 (grey levels), fold_distal_inset in [0, 2) (tip radii)")

@@ -55,9 +55,11 @@ def profile(grey: np.ndarray, p, down, r: float, t_max: float) -> tuple[np.ndarr
     return ts, np.median(vals.astype(np.float32), axis=1)
 
 
-def find(ts: np.ndarray, v: np.ndarray, r: float, dip: float, reach_r: float, inset_r: float) -> float | None:
+def find(ts: np.ndarray, v: np.ndarray, r: float, dip: float, reach_r: float, inset_r: float,
+         end_dip: float | None = None) -> float | None:
     """The distance down the axis (px) to place the tip at, from a profile (:func:`profile`), or None
-    (see the module docstring for the pattern)."""
+    (see the module docstring for the pattern). ``end_dip``: the end line's depth below the segment (grey
+    levels; None: ``dip``)."""
     def window(a, b):
         return (ts >= a) & (ts <= b)
 
@@ -83,7 +85,7 @@ def find(ts: np.ndarray, v: np.ndarray, r: float, dip: float, reach_r: float, in
         return None
     i2 = int(np.flatnonzero(w2)[np.argmin(v[w2])])
     t2, v2 = float(ts[i2]), float(v[i2])
-    if v2 > seg - dip:
+    if v2 > seg - (dip if end_dip is None else end_dip):
         return None  # no end line
     wf = window(t1 + 0.4 * r, t2 - 0.4 * r)
     if wf.any() and float(v[wf].max() - v[wf].min()) > 0.6 * dip:
@@ -133,7 +135,8 @@ def apply(left_tr, right_tr, left_res, right_res, images, cross_state=None) -> l
                 grey = img if img.ndim == 2 else cv2.cvtColor(img, cv2.COLOR_BGR2GRAY)
             down = -np.asarray(_rot(tr.hand.directions[name], tr._turn_est), float)
             ts, v = profile(grey, p, down, r, (2.0 + cfg.fold_distal_r + 1.0) * r)
-            t = find(ts, v, r, cfg.fold_distal_dip, cfg.fold_distal_r, cfg.fold_distal_inset)
+            t = find(ts, v, r, cfg.fold_distal_dip, cfg.fold_distal_r, cfg.fold_distal_inset,
+                     cfg.fold_distal_end_dip or None)
             if t is None:
                 continue
             uv = np.asarray(p, float) + t * down
@@ -148,3 +151,21 @@ def apply(left_tr, right_tr, left_res, right_res, images, cross_state=None) -> l
                 cross_state.get("_pending", {}).pop(name, None)
                 cross_state.get("_bright", {}).pop(name, None)
     return out
+
+
+def keep_moved(moved_at: dict, moved: list[str], left_tr, right_tr) -> dict:
+    """Update ``moved_at`` (finger -> the views whose point :func:`apply` moved, in place): add this frame's
+    ``moved`` (``view:name``), drop a view where the finger is no longer folded or is lost, and a finger
+    with no view left. For ``IKConfig.fold_tip_inset_distal``."""
+    for m in moved:
+        view, name = m.split(":")
+        moved_at.setdefault(name, set()).add(view)
+    trs = {"left": left_tr, "right": right_tr}
+    for name in list(moved_at):
+        keep = {v for v in moved_at[name] if trs[v] is not None and trs[v].folded.get(name)
+                and not trs[v].finger_lost.get(name)}
+        if keep:
+            moved_at[name] = keep
+        else:
+            del moved_at[name]
+    return moved_at
