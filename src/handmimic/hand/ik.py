@@ -335,7 +335,10 @@ class IKConfig:
     # by tracker.fold_distal_r (the Pipeline sets HandSolver.distal_tips: the fingers still folded there
     # since the move); 0: none, None: as the other fingers. Why (session 13): fold_tip_inset_fist 0.15
     # was measured on tips held at the middle phalanx's end; a tip moved onto the distal phalanx is
-    # within 1-4 px of the truth, and the inset then puts the model's tip past it
+    # within 1-4 px of the truth, and the inset then puts the model's tip past it. Measured (0 with
+    # tracker.fold_distal_r 3, fold_distal_end_dip 20, on the 13 tuning sequences of CH TIMR 0-19 + 40-59
+    # where it moves a tip): 9 -> 8 (TIMR s55 lost: the hidden thumb 15.6 mm, which the long fingers'
+    # postures move; CH s3's kind), none won. Off
     fold_tip_inset_distal: float | None = None
     # the weight of the fold prior's PIP term against its MCP term in the fold solves
     # (:meth:`HandSolver._solve_fold`, :meth:`_solve_fold_stereo`): their cost's w (PIP - target)^2 is

@@ -418,7 +418,14 @@ class TrackerConfig:
     # (the middle), IMR s37 (middle PIP); off-default CH TIMR IMR 0-2 acted on IMR s0, no verdict changed.
     # fold_distal_after 4 (later moves only) lost the wins (CH s1, TIMR s9 then never act). With
     # fold_one_view "both" as well: CH + TIMR 0-19 and 40-59 52 -> 55 of 80 (+7 -4, the union of the two
-    # keys' wins and losses). Off
+    # keys' wins and losses). Session 13 (fist helper, on dea14ef + fold_distal_clear_r 0.6 and
+    # fold_distal_end_dip 20, /tmp/s13/fist/ev.py = evaluate_sequence with the moves logged, against
+    # /tmp/s13/base_*.jsonl): tuning CH TIMR 0-19 + 40-59 (80) 52 -> 55 (acted on 13; won CH s1 s45 s59,
+    # TIMR s9; lost TIMR s51: its index, never moved, 14.9 -> 16.9 mm, the right view's index drifting
+    # 7.5 -> 8.7 px off after the right middle moved (its 3-D 10.0 -> 1.6 mm); how the middle's point
+    # reaches the index's fold search was not found), IMR 0-19 20 -> 20 (acted
+    # on s0 s1 s3); held-out CH TIMR IMR 20-39 (60) +2 -2 (won CH s26, TIMR s39; lost TIMR s22, IMR s37:
+    # not looked at, held-out); off-default CH TIMR IMR 0-2 equal (acted on IMR s0). Still off
     fold_distal_r: float = 0.0
     fold_distal_dip: float = 25.0
     fold_distal_inset: float = 0.85
@@ -430,7 +437,11 @@ class TrackerConfig:
     # already sat (1.5 px away; the middle 19.7 px off its own tip): the two merged, the middle was
     # dropped, re-found there at frame 45, and the merge then dropped the ring (no 3-D ring at the end)
     fold_distal_clear_r: float = 0.6
-    # the end line's depth below the distal segment (grey levels; 0: fold_distal_dip)
+    # the end line's depth below the distal segment (grey levels; 0: fold_distal_dip). Session 13: the
+    # profiles of every fist frame of CH TIMR 0-19 + 40-59 (6386 tips, /tmp/s13/fist/collect.py, ana.py):
+    # of 121 tips held 1.3-3 radii high, 52 moved at 25 and 84 at 20 (18 px -> 3.3 px median), one point
+    # already right moved off (TIMR s58's left middle 2.2 -> 15 px, the verdict still passes); with
+    # fold_distal_r 3: tuning CH TIMR 80 +1 (CH s59; acts added on CH s58 s59, TIMR s6 s42 s58), none lost
     fold_distal_end_dip: float = 0.0
     # beyond the paper ("refined", dark background): the thumb's cap re-found after a folding
     # finger passed over it (handmimic.vision.thumb_refind: a thumb over the palm whose held point
