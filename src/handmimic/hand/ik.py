@@ -430,6 +430,21 @@ class IKConfig:
     # Otherwise eq. 7 on the stereo point, as without the rays. Numbers: PipelineConfig.fold_one_view_rays_max.
     fold_one_view_flex_deg: float = 60.0
     fold_one_view_pip_gate: bool = True
+    # session 13 (prior helper): the fold prior's shape in :meth:`HandSolver._solve_fold` and
+    # :meth:`_solve_fold_stereo` (:meth:`HandSolver._fold_prior_fn`). ``fold_prior_target_deg``: the
+    # (MCP, PIP) target in deg instead of ``fold_prior`` x the limits (for the fold solves only; the
+    # tracker's fold line, fist_pairs and ``fold_one_view_pip_gate`` keep ``fold_prior``); None: as before.
+    fold_prior_target_deg: tuple | None = None
+    # ``fold_prior_sum_share`` s in [0, 1]: that share of the prior moved from the two angles onto the
+    # flexion SUM MCP + PIP (:meth:`HandSolver._fold_prior_fn`); None: the per-angle terms (as before).
+    fold_prior_sum_share: float | None = None
+    # ``fold_prior_depth_share`` s in [0, 1]: that share moved onto the tip's height over the palm (the
+    # root frame's z, G(MCP, PIP) of the chain) against the target posture's, per reach^2; None: as before.
+    fold_prior_depth_share: float | None = None
+    # ``fold_stereo_agree_share`` a in (0, 1]: the two-ray solve's miss factor is a + (miss / s)^2 instead
+    # of 1 + (miss / s)^2 (``fold_stereo_miss_mm``): rays that meet weaken the prior to a of its weight.
+    # None: 1 (as before).
+    fold_stereo_agree_share: float | None = None
     extra: dict = field(default_factory=dict)
 
     def __post_init__(self):
@@ -489,6 +504,18 @@ class IKConfig:
             raise HandmimicError(f"ik config: fold_stereo_own must be in (0, 1] or null, got {self.fold_stereo_own!r}")
         if self.fold_stereo_mm_per_rad is not None and not self.fold_stereo_mm_per_rad > 0:
             raise HandmimicError(f"ik config: fold_stereo_mm_per_rad must be > 0 or null, got {self.fold_stereo_mm_per_rad!r}")
+        if self.fold_prior_target_deg is not None:
+            self.fold_prior_target_deg = tuple(float(v) for v in self.fold_prior_target_deg)
+            if len(self.fold_prior_target_deg) != 2:
+                raise HandmimicError("ik config: fold_prior_target_deg must be (MCP, PIP) deg or null, got "
+                                     f"{self.fold_prior_target_deg!r}")
+        if self.fold_prior_sum_share is not None and not 0 <= self.fold_prior_sum_share <= 1:
+            raise HandmimicError(f"ik config: fold_prior_sum_share must be in [0, 1] or null, got {self.fold_prior_sum_share!r}")
+        if self.fold_prior_depth_share is not None and not 0 <= self.fold_prior_depth_share <= 1:
+            raise HandmimicError(f"ik config: fold_prior_depth_share must be in [0, 1] or null, got {self.fold_prior_depth_share!r}")
+        if self.fold_stereo_agree_share is not None and not 0 < self.fold_stereo_agree_share <= 1:
+            raise HandmimicError("ik config: fold_stereo_agree_share must be in (0, 1] or null, got "
+                                 f"{self.fold_stereo_agree_share!r}")
         if not self.fold_prior_mm_per_rad > 0:
             raise HandmimicError(f"ik config: fold_prior_mm_per_rad must be > 0, got {self.fold_prior_mm_per_rad!r}")
         if self.thumb_prior_mm_per_rad < 0 or not self.thumb_lambda > 0:
@@ -1182,6 +1209,8 @@ class HandSolver:
                     depth_doubt is not None and f in depth_doubt:
                 lg = self._long[f]
                 fold_q = (None, self.config.fold_prior * lg.m_hi, self.config.fold_prior * lg.p_hi)
+                if self.config.fold_prior_target_deg is not None:
+                    fold_q = (None,) + tuple(v * _D2R for v in self.config.fold_prior_target_deg)  # IKConfig
                 if pt is not None and self.config.fold_prior_stereo:
                     # the stereo tip's image position (the left camera's ray through it), not its depth
                     ray_sol = self._solve_fold(f, {"left": ((0.0, 0.0, 0.0), pt)}, w, fold_q)
@@ -1389,6 +1418,31 @@ class HandSolver:
             wm = getattr(cfg, "fold_prior_index_mcp_gain", 1.0)
         return wm, wp
 
+    def _fold_prior_fn(self, lg, wf, wm, wp, tm, tp):
+        """The fold prior's cost (mm^2) as a function of (MCP, PIP) rad for the fold solves of chain ``lg``:
+        wf (wm (m - tm)^2 + wp (p - tp)^2) (as before); with ``IKConfig.fold_prior_sum_share`` s that share
+        of it moved onto the flexion sum, wf s (wm + wp) / 4 (m + p - tm - tp)^2 (an equal error e of both
+        angles costs what the per-angle terms charge, wf (wm + wp) e^2); with ``fold_prior_depth_share`` s
+        onto the tip's height over the palm, wf s (wm + wp) / 2 ((G(m, p) - G(tm, tp)) / reach)^2."""
+        ss, sd = self.config.fold_prior_sum_share, self.config.fold_prior_depth_share
+        if ss is None and sd is None:
+            return lambda m, qp: wf * (wm * (m - tm) ** 2 + wp * (qp - tp) ** 2)
+        ss, sd = ss or 0.0, sd or 0.0
+        keep = max(0.0, 1.0 - ss - sd)
+        ws, tsum = ss * (wm + wp) / 4.0, tm + tp
+        L1, L2, L3 = lg.L1, lg.L2, lg.L3
+        reach = L1 + L2 + L3
+        wd = sd * (wm + wp) / 2.0 / (reach * reach)
+        g0 = L1 * math.sin(tm) + L2 * math.sin(tm + tp) + L3 * math.sin(tm + _K * tp)
+
+        def prior(m, qp):
+            c = keep * (wm * (m - tm) ** 2 + wp * (qp - tp) ** 2) + ws * (m + qp - tsum) ** 2
+            if wd:
+                g = L1 * math.sin(m) + L2 * math.sin(m + qp) + L3 * math.sin(m + _K * qp)
+                c += wd * (g - g0) ** 2
+            return wf * c
+        return prior
+
     def _solve_fold(self, f, rays: dict, w, target):
         """A folded long finger on one of its camera rays, the depth along it from the folded posture
         (``IKConfig.fold_prior``); returns (q, distance to its ray mm, iters, view, tip) or None.
@@ -1409,6 +1463,7 @@ class HandSolver:
             return None
         prev = self._prev[f]
         cap2 = cfg.ray_cap_mm ** 2
+        prior = self._fold_prior_fn(lg, wf, wm, wp, tm, tp)
 
         def on(t, o, d):
             return (o[0] + t * d[0], o[1] + t * d[1], o[2] + t * d[2])
@@ -1417,14 +1472,14 @@ class HandSolver:
         if wt is None:
             def score(t, o, d):
                 aa, m, qp, res, _ = lg.solve(on(t, o, d), prev)
-                return res * res + wf * (wm * (m - tm) ** 2 + wp * (qp - tp) ** 2), (aa, m, qp)
+                return res * res + prior(m, qp), (aa, m, qp)
         else:
             pt0 = self._tip_root(f, prev)
 
             def score(t, o, d):
                 aa, m, qp, res, _ = lg.solve(on(t, o, d), prev)
                 tip = self._tip_root(f, (aa, m, qp))
-                return res * res + wf * (wm * (m - tm) ** 2 + wp * (qp - tp) ** 2) + \
+                return res * res + prior(m, qp) + \
                     wt * ((tip[0] - pt0[0]) ** 2 + (tip[1] - pt0[1]) ** 2 + (tip[2] - pt0[2]) ** 2), (aa, m, qp)
 
         best = None
@@ -1509,6 +1564,7 @@ class HandSolver:
         cap2 = math.inf if self.config.fold_stereo_cap_mm is None else self.config.fold_stereo_cap_mm ** 2
         wt = self.config.fold_prev_weight  # (the previous tip, in the root frame)
         pt0 = self._tip_root(f, prev) if wt is not None else None
+        prior = self._fold_prior_fn(lg, wf, wm, wp, tm, tp)
         for i, (view, (o, d)) in enumerate(views):
             other = views[1 - i][1]
 
@@ -1516,7 +1572,7 @@ class HandSolver:
                 aa, m, qp, res, _ = lg.solve((o[0] + t * d[0], o[1] + t * d[1], o[2] + t * d[2]), prev)
                 q = (aa, m, qp)
                 tip = self._tip_root(f, q)
-                c = res * res + min(_ray_dist2(tip, other), cap2) + wf * (wm * (m - tm) ** 2 + wp * (qp - tp) ** 2)
+                c = res * res + min(_ray_dist2(tip, other), cap2) + prior(m, qp)
                 if wt is not None:
                     c += wt * ((tip[0] - pt0[0]) ** 2 + (tip[1] - pt0[1]) ** 2 + (tip[2] - pt0[2]) ** 2)
                 return c, q
@@ -1545,7 +1601,8 @@ class HandSolver:
             miss = abs(w0[0] * cx + w0[1] * cy + w0[2] * cz) / n
         else:
             miss = math.sqrt(_ray_dist2(o1, (o2, d2)))
-        return 1.0 + (miss / self.config.fold_stereo_miss_mm) ** 2
+        a = self.config.fold_stereo_agree_share
+        return (1.0 if a is None else a) + (miss / self.config.fold_stereo_miss_mm) ** 2
 
     def _fold_own_centre(self, f, local: dict, tm: float, tp: float, prev) -> tuple[float, float]:
         """The fold prior's (MCP, PIP) centre (rad) for :meth:`_solve_fold_stereo` with
