@@ -431,19 +431,34 @@ class IKConfig:
     fold_one_view_flex_deg: float = 60.0
     fold_one_view_pip_gate: bool = True
     # session 13 (prior helper): the fold prior's shape in :meth:`HandSolver._solve_fold` and
-    # :meth:`_solve_fold_stereo` (:meth:`HandSolver._fold_prior_fn`). ``fold_prior_target_deg``: the
-    # (MCP, PIP) target in deg instead of ``fold_prior`` x the limits (for the fold solves only; the
-    # tracker's fold line, fist_pairs and ``fold_one_view_pip_gate`` keep ``fold_prior``); None: as before.
+    # :meth:`_solve_fold_stereo` (:meth:`HandSolver._fold_prior_fn`); all off, none won. Measured by IK-only
+    # replay (handmimic.eval.ik_replay, recorded on dea14ef; its null replay equals the full runs on all 340)
+    # on the tuning cases, seeds 0-19 of the 12 fold movements and 40-59 of CH TIMR TIM TMR TIR (267 of 340
+    # pass at dea14ef). Which term decides the 77 failing long fingers of those (/tmp/s13/prior/classify.py:
+    # the last solve re-run at the recorded solver state): the rays alone (prior weight 0.01) pass 3
+    # (TIMR s40 s43, TMR s50); 24 pass with the target at (67, 82) deg but NOT on the rays alone, whose
+    # PIP goes to 100-110 (truth PIP 80-90: TMR s1 s12 s14 s40, TIM s5 s49 s50, IR s17, MR s5...): the
+    # folded tips' rays err toward MORE flexion and the target's 93.5 only halves that; 50 neither.
+    # ``fold_prior_target_deg``: the (MCP, PIP) target in deg instead of ``fold_prior`` x the limits (for the
+    # fold solves only; the tracker's fold line, fist_pairs and ``fold_one_view_pip_gate`` keep
+    # ``fold_prior``); None: as before. The verdicts rest on the renderer's centre (its final folds: MCP
+    # median 72, PIP 92, 10-90 % 63-82 / 82-103 deg): (67, 82) (stb_counting's real PIPs) 267 -> 148 (+10
+    # -129; full runs of TMR s1 s40, IM s2 give the replay's verdicts); (70.5, 88) 258 -> 222 of 331
+    # (+15 -51); the renderer's median (72, 92) +10 -11.
     fold_prior_target_deg: tuple | None = None
     # ``fold_prior_sum_share`` s in [0, 1]: that share of the prior moved from the two angles onto the
     # flexion SUM MCP + PIP (:meth:`HandSolver._fold_prior_fn`); None: the per-angle terms (as before).
+    # 0.5: 261 -> 244 of 334 (+4 -21); with the target at (67, 82) against that target alone +7 -15.
     fold_prior_sum_share: float | None = None
     # ``fold_prior_depth_share`` s in [0, 1]: that share moved onto the tip's height over the palm (the
     # root frame's z, G(MCP, PIP) of the chain) against the target posture's, per reach^2; None: as before.
+    # 0.5: 261 -> 249 of 334 (+1 -13); at (67, 82): +6 -4 against that target alone.
     fold_prior_depth_share: float | None = None
     # ``fold_stereo_agree_share`` a in (0, 1]: the two-ray solve's miss factor is a + (miss / s)^2 instead
     # of 1 + (miss / s)^2 (``fold_stereo_miss_mm``): rays that meet weaken the prior to a of its weight.
-    # None: 1 (as before).
+    # None: 1 (as before). 0.3: 261 -> 246 of 334 (+0 -15), at (67, 82) +10 -4 against that target;
+    # 0.6: 257 -> 254 of 330 (+0 -3), at (67, 82) +2 -2. Less dependence on the target, but the rays
+    # that meet carry the folded tips' flexion error (above): a weaker prior loses on the renders.
     fold_stereo_agree_share: float | None = None
     extra: dict = field(default_factory=dict)
 
