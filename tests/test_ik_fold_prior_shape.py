@@ -6,6 +6,7 @@ import pytest
 
 from handmimic.errors import HandmimicError
 from handmimic.hand.ik import HandSolver, IKConfig
+from handmimic.hand.model import zero_joints
 from test_ik_fold_miss import _scene, _solve
 from test_ik_fold_stereo import _err
 
@@ -77,3 +78,25 @@ def test_the_depth_share_pulls_the_tip_height():
     prior = s._fold_prior_fn(lg, 100.0, 1.0, 2.0, 1.3, 1.6)
     assert prior(1.3, 1.6) == pytest.approx(0.0, abs=1e-12)
     assert prior(1.0, 1.2) > 0.0
+
+
+def _solve_n(cal, model, pose, xyz, rays, n, **kw):
+    s = HandSolver(cal, IKConfig(fold_stereo_mm_per_rad=10.0, fold_prior_pip_gain=1.0, fold_prior_index_pip_gain=None,
+                                 fold_prior_index_mcp_gain=1.0, **kw))
+    s.solve(model.points(zero_joints(), pose))
+    return s, [s.solve(xyz, rays=rays, depth_doubt={"index"}) for _ in range(n)]
+
+
+def test_the_adapted_target_follows_the_folds_own_meeting_points():
+    # a shallow fold (67 / 82) seen with exact rays for 5 frames: the first two frames keep the fixed
+    # target's pull; from the 3rd the target is the run's mean meeting posture (here the truth)
+    mcp, pip = 67.0, 82.0
+    model, pose, cal, xyz, rays, tip = _scene(mcp, pip, (0.0, 0.0, 0.0))
+    _, fixed = _solve_n(cal, model, pose, xyz, rays, 5)
+    s, ad = _solve_n(cal, model, pose, xyz, rays, 5, fold_prior_adapt=1.0)
+    assert _err(ad[1], mcp, pip) == pytest.approx(_err(fixed[1], mcp, pip), abs=1e-9)
+    assert _err(fixed[-1], mcp, pip) > 2.0
+    assert _err(ad[-1], mcp, pip) < 0.25 * _err(fixed[-1], mcp, pip)
+    assert s._adapt["index"][2] == 5
+    s.solve(xyz, rays=rays, depth_doubt=set())  # the fold run ends: its postures are forgotten
+    assert "index" not in s._adapt

@@ -460,6 +460,13 @@ class IKConfig:
     # 0.6: 257 -> 254 of 330 (+0 -3), at (67, 82) +2 -2. Less dependence on the target, but the rays
     # that meet carry the folded tips' flexion error (above): a weaker prior loses on the renders.
     fold_stereo_agree_share: float | None = None
+    # ``fold_prior_adapt`` a in (0, 1]: the two-ray fold solve's target moved a of the way toward the MEAN
+    # posture of this fold's own ray meeting points (:meth:`HandSolver._fold_adapt`: the posture of the
+    # point where the two rays pass nearest, on each frame of the finger's current depth-doubt run whose
+    # rays miss by at most ``fold_stereo_miss_mm``, from the 3rd such frame on): a per-sequence target
+    # from the finger's own measurements instead of the renderer's centre (``fold_stereo_own`` took one
+    # frame's). None: off.
+    fold_prior_adapt: float | None = None
     extra: dict = field(default_factory=dict)
 
     def __post_init__(self):
@@ -526,6 +533,8 @@ class IKConfig:
                                      f"{self.fold_prior_target_deg!r}")
         if self.fold_prior_sum_share is not None and not 0 <= self.fold_prior_sum_share <= 1:
             raise HandmimicError(f"ik config: fold_prior_sum_share must be in [0, 1] or null, got {self.fold_prior_sum_share!r}")
+        if self.fold_prior_adapt is not None and not 0 < self.fold_prior_adapt <= 1:
+            raise HandmimicError(f"ik config: fold_prior_adapt must be in (0, 1] or null, got {self.fold_prior_adapt!r}")
         if self.fold_prior_depth_share is not None and not 0 <= self.fold_prior_depth_share <= 1:
             raise HandmimicError(f"ik config: fold_prior_depth_share must be in [0, 1] or null, got {self.fold_prior_depth_share!r}")
         if self.fold_stereo_agree_share is not None and not 0 < self.fold_stereo_agree_share <= 1:
@@ -1155,6 +1164,7 @@ class HandSolver:
         self._vel_thumb = [0.0, 0.0, 0.0, 0.0]
         self._vel_long = {f: (0.0, 0.0, 0.0) for f in _LONG}
         self._wrist = tuple(float(v) for v in self.calibration.wrist)
+        self._adapt = {}  # (IKConfig.fold_prior_adapt) finger -> [sum MCP, sum PIP, n] of its fold run
 
     def solve(self, xyz: dict, palm: HandPose | None = None, rays: dict | None = None,
               depth_doubt=None) -> IKResult:
@@ -1212,6 +1222,11 @@ class HandSolver:
         if self._inset_a is None and self.config.fold_tip_inset_fist is not None and depth_doubt is not None \
                 and all(f in depth_doubt for f in _LONG):
             self._inset_a = self.config.fold_tip_inset_fist
+        if self.config.fold_prior_adapt is not None:
+            ad = self.__dict__.setdefault("_adapt", {})
+            for f in list(ad):
+                if depth_doubt is None or f not in depth_doubt:
+                    del ad[f]  # IKConfig.fold_prior_adapt: the fold run ended
         for f in ("thumb",) + _LONG:
             pt = _point(xyz.get(f))
             if pt is not None:
@@ -1572,6 +1587,8 @@ class HandSolver:
         prev = self._prev[f]
         if self.config.fold_stereo_own is not None:
             tm, tp = self._fold_own_centre(f, local, tm, tp, prev)
+        if self.config.fold_prior_adapt is not None:
+            tm, tp = self._fold_adapt(f, local, tm, tp, prev)
 
         best = None
         its = 0
@@ -1618,6 +1635,23 @@ class HandSolver:
             miss = math.sqrt(_ray_dist2(o1, (o2, d2)))
         a = self.config.fold_stereo_agree_share
         return (1.0 if a is None else a) + (miss / self.config.fold_stereo_miss_mm) ** 2
+
+    def _fold_adapt(self, f, local: dict, tm: float, tp: float, prev) -> tuple[float, float]:
+        """``IKConfig.fold_prior_adapt``: this frame's ray meeting posture (rays missing by at most
+        ``fold_stereo_miss_mm``, 1.5 where None) added to finger ``f``'s run (cleared by :meth:`solve` when
+        the finger leaves depth doubt, and by :meth:`reset`); from 3 postures on the targets ``tm``, ``tp``
+        move ``fold_prior_adapt`` of the way toward their mean."""
+        acc = self.__dict__.setdefault("_adapt", {}).setdefault(f, [0.0, 0.0, 0])
+        near = _rays_nearest(*list(local.values())[:2])
+        if near is not None and near[0] > 0 and near[1] > 0 and near[2] <= (self.config.fold_stereo_miss_mm or 1.5):
+            _, m, qp, _, _ = self._long[f].solve(near[3], prev)
+            acc[0] += m
+            acc[1] += qp
+            acc[2] += 1
+        if acc[2] < 3:
+            return tm, tp
+        a = self.config.fold_prior_adapt
+        return tm + a * (acc[0] / acc[2] - tm), tp + a * (acc[1] / acc[2] - tp)
 
     def _fold_own_centre(self, f, local: dict, tm: float, tp: float, prev) -> tuple[float, float]:
         """The fold prior's (MCP, PIP) centre (rad) for :meth:`_solve_fold_stereo` with
