@@ -465,7 +465,10 @@ class IKConfig:
     # point where the two rays pass nearest, on each frame of the finger's current depth-doubt run whose
     # rays miss by at most ``fold_stereo_miss_mm``, from the 3rd such frame on): a per-sequence target
     # from the finger's own measurements instead of the renderer's centre (``fold_stereo_own`` took one
-    # frame's). None: off.
+    # frame's). None: off. Measured as the keys above (340 tuning cases): 0.5 267 -> 252 (+4 -19; won TIM
+    # s49, TMR s1...), 1.0 267 -> 221 (+4 -50); with the target at (67, 82) against that target alone 0.5
+    # 148 -> 184 (+43 -7), 1.0 148 -> 184 (+54 -18). It halves the verdicts' dependence on the target, but
+    # the fold's own meeting points are worse than the renderer's centre on the renders: off.
     fold_prior_adapt: float | None = None
     extra: dict = field(default_factory=dict)
 
