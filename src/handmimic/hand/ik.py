@@ -439,6 +439,46 @@ class IKConfig:
     # Otherwise eq. 7 on the stereo point, as without the rays. Numbers: PipelineConfig.fold_one_view_rays_max.
     fold_one_view_flex_deg: float = 60.0
     fold_one_view_pip_gate: bool = True
+    # session 13 (prior helper): the fold prior's shape in :meth:`HandSolver._solve_fold` and
+    # :meth:`_solve_fold_stereo` (:meth:`HandSolver._fold_prior_fn`); all off, none won. Measured by IK-only
+    # replay (handmimic.eval.ik_replay, recorded on dea14ef; its null replay equals the full runs on all 340)
+    # on the tuning cases, seeds 0-19 of the 12 fold movements and 40-59 of CH TIMR TIM TMR TIR (267 of 340
+    # pass at dea14ef). Which term decides the 77 failing long fingers of those (/tmp/s13/prior/classify.py:
+    # the last solve re-run at the recorded solver state): the rays alone (prior weight 0.01) pass 3
+    # (TIMR s40 s43, TMR s50); 24 pass with the target at (67, 82) deg but NOT on the rays alone, whose
+    # PIP goes to 100-110 (truth PIP 80-90: TMR s1 s12 s14 s40, TIM s5 s49 s50, IR s17, MR s5...): the
+    # folded tips' rays err toward MORE flexion and the target's 93.5 only halves that; 50 neither.
+    # ``fold_prior_target_deg``: the (MCP, PIP) target in deg instead of ``fold_prior`` x the limits (for the
+    # fold solves only; the tracker's fold line, fist_pairs and ``fold_one_view_pip_gate`` keep
+    # ``fold_prior``); None: as before. The verdicts rest on the renderer's centre (its final folds: MCP
+    # median 72, PIP 92, 10-90 % 63-82 / 82-103 deg): (67, 82) (stb_counting's real PIPs) 267 -> 148 (+10
+    # -129; full runs of TMR s1 s40, IM s2 give the replay's verdicts); (70.5, 88) 258 -> 222 of 331
+    # (+15 -51); the renderer's median (72, 92) +10 -11.
+    fold_prior_target_deg: tuple | None = None
+    # ``fold_prior_sum_share`` s in [0, 1]: that share of the prior moved from the two angles onto the
+    # flexion SUM MCP + PIP (:meth:`HandSolver._fold_prior_fn`); None: the per-angle terms (as before).
+    # 0.5: 261 -> 244 of 334 (+4 -21); with the target at (67, 82) against that target alone +7 -15.
+    fold_prior_sum_share: float | None = None
+    # ``fold_prior_depth_share`` s in [0, 1]: that share moved onto the tip's height over the palm (the
+    # root frame's z, G(MCP, PIP) of the chain) against the target posture's, per reach^2; None: as before.
+    # 0.5: 261 -> 249 of 334 (+1 -13); at (67, 82): +6 -4 against that target alone.
+    fold_prior_depth_share: float | None = None
+    # ``fold_stereo_agree_share`` a in (0, 1]: the two-ray solve's miss factor is a + (miss / s)^2 instead
+    # of 1 + (miss / s)^2 (``fold_stereo_miss_mm``): rays that meet weaken the prior to a of its weight.
+    # None: 1 (as before). 0.3: 261 -> 246 of 334 (+0 -15), at (67, 82) +10 -4 against that target;
+    # 0.6: 257 -> 254 of 330 (+0 -3), at (67, 82) +2 -2. Less dependence on the target, but the rays
+    # that meet carry the folded tips' flexion error (above): a weaker prior loses on the renders.
+    fold_stereo_agree_share: float | None = None
+    # ``fold_prior_adapt`` a in (0, 1]: the two-ray fold solve's target moved a of the way toward the MEAN
+    # posture of this fold's own ray meeting points (:meth:`HandSolver._fold_adapt`: the posture of the
+    # point where the two rays pass nearest, on each frame of the finger's current depth-doubt run whose
+    # rays miss by at most ``fold_stereo_miss_mm``, from the 3rd such frame on): a per-sequence target
+    # from the finger's own measurements instead of the renderer's centre (``fold_stereo_own`` took one
+    # frame's). None: off. Measured as the keys above (340 tuning cases): 0.5 267 -> 252 (+4 -19; won TIM
+    # s49, TMR s1...), 1.0 267 -> 221 (+4 -50); with the target at (67, 82) against that target alone 0.5
+    # 148 -> 184 (+43 -7), 1.0 148 -> 184 (+54 -18). It halves the verdicts' dependence on the target, but
+    # the fold's own meeting points are worse than the renderer's centre on the renders: off.
+    fold_prior_adapt: float | None = None
     extra: dict = field(default_factory=dict)
 
     def __post_init__(self):
@@ -501,6 +541,20 @@ class IKConfig:
             raise HandmimicError(f"ik config: fold_stereo_own must be in (0, 1] or null, got {self.fold_stereo_own!r}")
         if self.fold_stereo_mm_per_rad is not None and not self.fold_stereo_mm_per_rad > 0:
             raise HandmimicError(f"ik config: fold_stereo_mm_per_rad must be > 0 or null, got {self.fold_stereo_mm_per_rad!r}")
+        if self.fold_prior_target_deg is not None:
+            self.fold_prior_target_deg = tuple(float(v) for v in self.fold_prior_target_deg)
+            if len(self.fold_prior_target_deg) != 2:
+                raise HandmimicError("ik config: fold_prior_target_deg must be (MCP, PIP) deg or null, got "
+                                     f"{self.fold_prior_target_deg!r}")
+        if self.fold_prior_sum_share is not None and not 0 <= self.fold_prior_sum_share <= 1:
+            raise HandmimicError(f"ik config: fold_prior_sum_share must be in [0, 1] or null, got {self.fold_prior_sum_share!r}")
+        if self.fold_prior_adapt is not None and not 0 < self.fold_prior_adapt <= 1:
+            raise HandmimicError(f"ik config: fold_prior_adapt must be in (0, 1] or null, got {self.fold_prior_adapt!r}")
+        if self.fold_prior_depth_share is not None and not 0 <= self.fold_prior_depth_share <= 1:
+            raise HandmimicError(f"ik config: fold_prior_depth_share must be in [0, 1] or null, got {self.fold_prior_depth_share!r}")
+        if self.fold_stereo_agree_share is not None and not 0 < self.fold_stereo_agree_share <= 1:
+            raise HandmimicError("ik config: fold_stereo_agree_share must be in (0, 1] or null, got "
+                                 f"{self.fold_stereo_agree_share!r}")
         if not self.fold_prior_mm_per_rad > 0:
             raise HandmimicError(f"ik config: fold_prior_mm_per_rad must be > 0, got {self.fold_prior_mm_per_rad!r}")
         if self.thumb_prior_mm_per_rad < 0 or not self.thumb_lambda > 0:
@@ -1125,6 +1179,7 @@ class HandSolver:
         self._vel_thumb = [0.0, 0.0, 0.0, 0.0]
         self._vel_long = {f: (0.0, 0.0, 0.0) for f in _LONG}
         self._wrist = tuple(float(v) for v in self.calibration.wrist)
+        self._adapt = {}  # (IKConfig.fold_prior_adapt) finger -> [sum MCP, sum PIP, n] of its fold run
 
     def solve(self, xyz: dict, palm: HandPose | None = None, rays: dict | None = None,
               depth_doubt=None) -> IKResult:
@@ -1182,6 +1237,11 @@ class HandSolver:
         if self._inset_a is None and self.config.fold_tip_inset_fist is not None and depth_doubt is not None \
                 and all(f in depth_doubt for f in _LONG):
             self._inset_a = self.config.fold_tip_inset_fist
+        if self.config.fold_prior_adapt is not None:
+            ad = self.__dict__.setdefault("_adapt", {})
+            for f in list(ad):
+                if depth_doubt is None or f not in depth_doubt:
+                    del ad[f]  # IKConfig.fold_prior_adapt: the fold run ended
         for f in ("thumb",) + _LONG:
             pt = _point(xyz.get(f))
             if pt is not None:
@@ -1194,6 +1254,8 @@ class HandSolver:
                     depth_doubt is not None and f in depth_doubt:
                 lg = self._long[f]
                 fold_q = (None, self.config.fold_prior * lg.m_hi, self.config.fold_prior * lg.p_hi)
+                if self.config.fold_prior_target_deg is not None:
+                    fold_q = (None,) + tuple(v * _D2R for v in self.config.fold_prior_target_deg)  # IKConfig
                 if pt is not None and self.config.fold_prior_stereo:
                     # the stereo tip's image position (the left camera's ray through it), not its depth
                     ray_sol = self._solve_fold(f, {"left": ((0.0, 0.0, 0.0), pt)}, w, fold_q)
@@ -1401,6 +1463,31 @@ class HandSolver:
             wm = getattr(cfg, "fold_prior_index_mcp_gain", 1.0)
         return wm, wp
 
+    def _fold_prior_fn(self, lg, wf, wm, wp, tm, tp):
+        """The fold prior's cost (mm^2) as a function of (MCP, PIP) rad for the fold solves of chain ``lg``:
+        wf (wm (m - tm)^2 + wp (p - tp)^2) (as before); with ``IKConfig.fold_prior_sum_share`` s that share
+        of it moved onto the flexion sum, wf s (wm + wp) / 4 (m + p - tm - tp)^2 (an equal error e of both
+        angles costs what the per-angle terms charge, wf (wm + wp) e^2); with ``fold_prior_depth_share`` s
+        onto the tip's height over the palm, wf s (wm + wp) / 2 ((G(m, p) - G(tm, tp)) / reach)^2."""
+        ss, sd = self.config.fold_prior_sum_share, self.config.fold_prior_depth_share
+        if ss is None and sd is None:
+            return lambda m, qp: wf * (wm * (m - tm) ** 2 + wp * (qp - tp) ** 2)
+        ss, sd = ss or 0.0, sd or 0.0
+        keep = max(0.0, 1.0 - ss - sd)
+        ws, tsum = ss * (wm + wp) / 4.0, tm + tp
+        L1, L2, L3 = lg.L1, lg.L2, lg.L3
+        reach = L1 + L2 + L3
+        wd = sd * (wm + wp) / 2.0 / (reach * reach)
+        g0 = L1 * math.sin(tm) + L2 * math.sin(tm + tp) + L3 * math.sin(tm + _K * tp)
+
+        def prior(m, qp):
+            c = keep * (wm * (m - tm) ** 2 + wp * (qp - tp) ** 2) + ws * (m + qp - tsum) ** 2
+            if wd:
+                g = L1 * math.sin(m) + L2 * math.sin(m + qp) + L3 * math.sin(m + _K * qp)
+                c += wd * (g - g0) ** 2
+            return wf * c
+        return prior
+
     def _solve_fold(self, f, rays: dict, w, target):
         """A folded long finger on one of its camera rays, the depth along it from the folded posture
         (``IKConfig.fold_prior``); returns (q, distance to its ray mm, iters, view, tip) or None.
@@ -1421,6 +1508,7 @@ class HandSolver:
             return None
         prev = self._prev[f]
         cap2 = cfg.ray_cap_mm ** 2
+        prior = self._fold_prior_fn(lg, wf, wm, wp, tm, tp)
 
         def on(t, o, d):
             return (o[0] + t * d[0], o[1] + t * d[1], o[2] + t * d[2])
@@ -1429,14 +1517,14 @@ class HandSolver:
         if wt is None:
             def score(t, o, d):
                 aa, m, qp, res, _ = lg.solve(on(t, o, d), prev)
-                return res * res + wf * (wm * (m - tm) ** 2 + wp * (qp - tp) ** 2), (aa, m, qp)
+                return res * res + prior(m, qp), (aa, m, qp)
         else:
             pt0 = self._tip_root(f, prev)
 
             def score(t, o, d):
                 aa, m, qp, res, _ = lg.solve(on(t, o, d), prev)
                 tip = self._tip_root(f, (aa, m, qp))
-                return res * res + wf * (wm * (m - tm) ** 2 + wp * (qp - tp) ** 2) + \
+                return res * res + prior(m, qp) + \
                     wt * ((tip[0] - pt0[0]) ** 2 + (tip[1] - pt0[1]) ** 2 + (tip[2] - pt0[2]) ** 2), (aa, m, qp)
 
         best = None
@@ -1516,6 +1604,8 @@ class HandSolver:
         prev = self._prev[f]
         if self.config.fold_stereo_own is not None:
             tm, tp = self._fold_own_centre(f, local, tm, tp, prev)
+        if self.config.fold_prior_adapt is not None:
+            tm, tp = self._fold_adapt(f, local, tm, tp, prev)
 
         best = None
         its = 0
@@ -1523,6 +1613,7 @@ class HandSolver:
         cap2 = math.inf if self.config.fold_stereo_cap_mm is None else self.config.fold_stereo_cap_mm ** 2
         wt = self.config.fold_prev_weight  # (the previous tip, in the root frame)
         pt0 = self._tip_root(f, prev) if wt is not None else None
+        prior = self._fold_prior_fn(lg, wf, wm, wp, tm, tp)
         for i, (view, (o, d)) in enumerate(views):
             other = views[1 - i][1]
 
@@ -1530,7 +1621,7 @@ class HandSolver:
                 aa, m, qp, res, _ = lg.solve((o[0] + t * d[0], o[1] + t * d[1], o[2] + t * d[2]), prev)
                 q = (aa, m, qp)
                 tip = self._tip_root(f, q)
-                c = res * res + min(_ray_dist2(tip, other), cap2) + wf * (wm * (m - tm) ** 2 + wp * (qp - tp) ** 2)
+                c = res * res + min(_ray_dist2(tip, other), cap2) + prior(m, qp)
                 if wt is not None:
                     c += wt * ((tip[0] - pt0[0]) ** 2 + (tip[1] - pt0[1]) ** 2 + (tip[2] - pt0[2]) ** 2)
                 return c, q
@@ -1559,7 +1650,25 @@ class HandSolver:
             miss = abs(w0[0] * cx + w0[1] * cy + w0[2] * cz) / n
         else:
             miss = math.sqrt(_ray_dist2(o1, (o2, d2)))
-        return 1.0 + (miss / self.config.fold_stereo_miss_mm) ** 2
+        a = self.config.fold_stereo_agree_share
+        return (1.0 if a is None else a) + (miss / self.config.fold_stereo_miss_mm) ** 2
+
+    def _fold_adapt(self, f, local: dict, tm: float, tp: float, prev) -> tuple[float, float]:
+        """``IKConfig.fold_prior_adapt``: this frame's ray meeting posture (rays missing by at most
+        ``fold_stereo_miss_mm``, 1.5 where None) added to finger ``f``'s run (cleared by :meth:`solve` when
+        the finger leaves depth doubt, and by :meth:`reset`); from 3 postures on the targets ``tm``, ``tp``
+        move ``fold_prior_adapt`` of the way toward their mean."""
+        acc = self.__dict__.setdefault("_adapt", {}).setdefault(f, [0.0, 0.0, 0])
+        near = _rays_nearest(*list(local.values())[:2])
+        if near is not None and near[0] > 0 and near[1] > 0 and near[2] <= (self.config.fold_stereo_miss_mm or 1.5):
+            _, m, qp, _, _ = self._long[f].solve(near[3], prev)
+            acc[0] += m
+            acc[1] += qp
+            acc[2] += 1
+        if acc[2] < 3:
+            return tm, tp
+        a = self.config.fold_prior_adapt
+        return tm + a * (acc[0] / acc[2] - tm), tp + a * (acc[1] / acc[2] - tp)
 
     def _fold_own_centre(self, f, local: dict, tm: float, tp: float, prev) -> tuple[float, float]:
         """The fold prior's (MCP, PIP) centre (rad) for :meth:`_solve_fold_stereo` with
