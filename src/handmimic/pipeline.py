@@ -255,6 +255,8 @@ class PipelineConfig:
     thumb_fold: float | None = None
     thumb_fold_target: tuple = (55.0, 0.0, 45.0, 40.0)
     thumb_fold_sigma_deg: float = 10.0
+    thumb_depth_jump_mm: float | None = None
+    thumb_depth_lat_k: float = 1.5
     parallel_views: bool = False
     tracker: Any = None
     stereo: Any = None
@@ -310,6 +312,10 @@ class PipelineConfig:
             raise ValueError("thumb_fold_target must be 4 deg: TM-FE, MCP-AA, MCP-FE, IP-FE")
         if not self.thumb_fold_sigma_deg > 0:
             raise ValueError("thumb_fold_sigma_deg must be > 0")
+        if self.thumb_depth_jump_mm is not None and not self.thumb_depth_jump_mm >= 0:
+            raise ValueError("thumb_depth_jump_mm must be >= 0 (mm along the line of sight) or null")
+        if not self.thumb_depth_lat_k >= 0:
+            raise ValueError("thumb_depth_lat_k must be >= 0")
         if not 1 <= int(self.palm_fist_min) <= 3:
             raise ValueError("palm_fist_min must be 1, 2 or 3")
 
@@ -361,6 +367,9 @@ class PipelineConfig:
                        thumb_fold=(None if d.get("thumb_fold") is None else float(d["thumb_fold"])),
                        thumb_fold_target=tuple(d.get("thumb_fold_target", (55.0, 0.0, 45.0, 40.0))),
                        thumb_fold_sigma_deg=float(d.get("thumb_fold_sigma_deg", 10.0)),
+                       thumb_depth_jump_mm=(None if d.get("thumb_depth_jump_mm") is None
+                                            else float(d["thumb_depth_jump_mm"])),
+                       thumb_depth_lat_k=float(d.get("thumb_depth_lat_k", 1.5)),
                        tracker=TrackerConfig.from_dict(d.get("tracker") or {}),
                        stereo=StereoConfig.from_dict(d.get("stereo") or {}),
                        ik=IKConfig.from_dict(d.get("ik") or {}))
@@ -739,10 +748,15 @@ class Pipeline:
 
                 q_prev = getattr(self, "_thumb_hidden_prev", None)  # the previous frame's output thumb
                 rpts = right.points if right is not None else None
-                if not thumb_hidden.apply(self, human, points, rpts) and self.config.thumb_fold is not None:
+                replaced = thumb_hidden.apply(self, human, points, rpts)
+                if not replaced and self.config.thumb_fold is not None:
                     from handmimic.hand import thumb_fold  # the flexed thumb's depth from its fold posture
 
-                    thumb_fold.apply(self, human, points, rpts, q_prev)
+                    replaced = thumb_fold.apply(self, human, points, rpts, q_prev)
+                if self.config.thumb_depth_jump_mm is not None:
+                    from handmimic.hand import thumb_depth  # the flexed thumb's depth held against jumps
+
+                    thumb_depth.apply(self, human, points, q_prev, replaced)
         elif state == "init" and self._was_init_done():
             # the user shows the initial pose again (§5): the hand may have moved,
             # so its pose is fitted anew from the next open-hand frames

@@ -65,7 +65,7 @@ def _vec(value, n: int, what: str):
 
 
 # optional string tags of a point (pipeline.py): how its xyz was found, and from which view's ray
-POINT_TAGS = {"source": ("stereo", "ray", "hidden", "fold"), "ray_view": ("left", "right", "both")}
+POINT_TAGS = {"source": ("stereo", "ray", "hidden", "fold", "held"), "ray_view": ("left", "right", "both")}
 
 
 def make_record(

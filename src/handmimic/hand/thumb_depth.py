@@ -1,0 +1,117 @@
+"""The flexed thumb's depth held against jumps along the line of sight (``PipelineConfig.thumb_depth_jump_mm``,
+session 13, beyond the paper; off by default, numbers below).
+
+Where the thumb folds across the palm beside the folded index / middle (TM, TIM), its 3-D tip comes from
+one good view's ray or from a stereo pair whose 2-D points are each 1-3 px off; at ~600 mm one pixel of
+disparity is ~11-13 mm, so the tip's depth along the line of sight is what the measurement cannot give,
+while its position across the line of sight is good to a few mm. The failures of the start tree (dea14ef)
+on tuning seeds show the depth jumping while the image points barely move, e.g. TIM s14 frame 38: the
+left ray's solve at 21 mm palm height (truth 27), then a stereo pair with both views 2-3 px off 30 mm
+nearer the cameras, held for the remaining 17 frames; TIM s48 frame 37: a stereo tip within 2 mm, then a
+two-ray solve with the left point 11 px off 29 mm nearer. The hand does not move its thumb tip 30 mm
+along the line of sight in 1/30 s while its image stays put.
+
+So, while the thumb is flexed beside a folded index or middle (``thumb_fold``'s gate: the previous
+frame's thumb TM-FE + MCP-FE above ``_FLEX_DEG``, index or middle MCP + PIP above 40 deg this frame) and
+:mod:`thumb_hidden` did not replace the thumb, the thumb's tip is compared with the previous frame's
+output tip, carried in the palm frame (the palm's pose of this frame): where it moved more than
+``thumb_depth_jump_mm`` along its line of sight (from the camera of its one ray, or the cameras' midpoint
+for a stereo / two-ray tip), it is moved back along that line to the carried depth (it keeps its place
+across the line of sight, on its ray where it came from one), and the thumb's joints become the posterior
+mean (``thumb_hidden``'s two grids over the eq. 6 box) of the tip's distance to that point (``_SIGMA``
+mm) and thumb_hidden's pull toward the previous thumb. The held tip is the next frame's carried tip, so
+a depth that keeps jumping keeps being refused. No pose target: the depth is the hand's own earlier
+measurement (a two-view one before the fold hid the thumb).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+_THUMB = ("thumb_tm_fe", "thumb_mcp_aa", "thumb_mcp_fe", "thumb_ip_fe")
+_FLEX_DEG = 30.0  # the previous thumb's TM-FE + MCP-FE above this: flexed (thumb_fold's gate at 30)
+_SIGMA = 3.0  # mm: the tip's distance to the held point costing 1
+
+
+def sight_origin(pipe, th: dict) -> np.ndarray:
+    """The camera centre the thumb's 3-D tip was measured from: its one ray's camera (``ray_view`` left /
+    right), else the midpoint of both cameras (a stereo or two-ray tip). (3,) mm, left camera frame."""
+    v = th.get("ray_view")
+    if v in ("left", "right"):
+        return np.asarray(pipe.rig.camera_center(v), float)
+    return 0.5 * (np.asarray(pipe.rig.camera_center("left"), float) + np.asarray(pipe.rig.camera_center("right"), float))
+
+
+def held_point(x, anchor, x_prev, cam, jump_mm: float, lat_k: float):
+    """``x`` (3,), this frame's measured tip, moved along its sight line from ``cam`` toward the depth of
+    ``anchor`` (3,), the previous frame's output tip, where its depth along that line moved from the
+    anchor's by more than ``jump_mm`` + ``lat_k`` x the measured tip's move across the line since the
+    previous frame's measured tip ``x_prev`` (3,): the depth change clamped to that allowance. Else None.
+    (3,) mm or None."""
+    x, a, xp, c = (np.asarray(v, float) for v in (x, anchor, x_prev, cam))
+    u = x - c
+    u = u / np.linalg.norm(u)
+    dz = float(u @ (x - a))
+    m = x - xp
+    lat = float(np.linalg.norm(m - float(u @ m) * u))
+    allow = jump_mm + lat_k * lat
+    if abs(dz) <= allow:
+        return None
+    return x - (dz - np.sign(dz) * allow) * u
+
+
+def solve_to(model, pose, target, q_prev):
+    """The thumb's joints with the tip at ``target`` (3,) mm (camera frame): the posterior mean of the tip's
+    squared distance / ``_SIGMA`` and thumb_hidden's pull toward ``q_prev`` (4 deg or None).
+    Returns (thumb joints {name: deg}, tip (3,) mm)."""
+    from handmimic.hand.thumb_hidden import _posterior, _prior_cost
+
+    o, A = model.root_frame("thumb")
+    Rm, t0 = pose.R @ A, pose.R @ o + pose.t
+    tg = np.asarray(target, float)
+
+    def cost_of(loc, Q):
+        tips = Rm @ np.ascontiguousarray(loc[:, 3].T) + t0[:, None]  # (3, N)
+        v = tips - tg[:, None]
+        cost = (v * v).sum(0) / _SIGMA ** 2
+        if q_prev is not None:
+            cost = cost + _prior_cost(Q, q_prev)
+        return cost, tips.T
+
+    q, tip = _posterior(model, cost_of)
+    return {n: float(v) for n, v in zip(_THUMB, q)}, tip
+
+
+def apply(pipe, human: dict, points: dict, q_prev, replaced: bool) -> bool:
+    """The step of :class:`~handmimic.pipeline.Pipeline` (``thumb_depth_jump_mm``) after thumb_hidden /
+    thumb_fold: holds the thumb's depth where it jumped (module docstring), in place as
+    :func:`handmimic.hand.thumb_hidden.place`; always carries this frame's output thumb tip in the palm
+    frame for the next frame. ``replaced``: thumb_hidden or thumb_fold already placed the thumb (not
+    judged, only carried). Returns whether it moved the thumb."""
+    from handmimic.hand import thumb_fold
+    from handmimic.hand.model import HandPose
+
+    solver = pipe.solver
+    th = points.get("thumb") or {}
+    if solver is None or pipe.calibration is None or th.get("xyz") is None:
+        return False
+    R = np.asarray(solver._palm_R, float)
+    w = np.asarray(solver._wrist, float)
+    prev = getattr(pipe, "_thumb_depth_anchor", None)  # the previous output tip, left camera frame
+    meas = getattr(pipe, "_thumb_depth_meas", None)  # the previous measured tip (before this step)
+    x = np.asarray(th["xyz"], float)
+    pipe._thumb_depth_meas = x
+    acted = False
+    if (prev is not None and meas is not None and not replaced and thumb_fold.gate(q_prev, _FLEX_DEG)
+            and thumb_fold.beside_fold(human)):
+        held = held_point(x, prev, meas, sight_origin(pipe, th), pipe.config.thumb_depth_jump_mm,
+                          pipe.config.thumb_depth_lat_k)
+        if held is not None:
+            q, _tip = solve_to(solver.model, HandPose(R, w), held, q_prev)
+            from handmimic.hand.thumb_hidden import place
+
+            place(pipe, human, th, q, held, "held")
+            x = held
+            acted = True
+            pipe._thumb_depth_frames = getattr(pipe, "_thumb_depth_frames", 0) + 1
+    pipe._thumb_depth_anchor = x
+    return acted
