@@ -101,12 +101,14 @@ def apply(pipe, human: dict, points: dict, q_prev, replaced: bool) -> bool:
     x = np.asarray(th["xyz"], float)
     pipe._thumb_depth_meas = x
     acted = False
-    if (prev is not None and meas is not None and not replaced and thumb_fold.gate(q_prev, _FLEX_DEG)
+    two = th.get("source") == "stereo" or th.get("ray_view") == "both"  # a depth measured by disparity
+    if (prev is not None and meas is not None and not replaced and two and thumb_fold.gate(q_prev, _FLEX_DEG)
             and thumb_fold.beside_fold(human)):
         held = held_point(x, prev, meas, sight_origin(pipe, th), pipe.config.thumb_depth_jump_mm,
                           pipe.config.thumb_depth_lat_k)
         if held is not None:
             q, _tip = solve_to(solver.model, HandPose(R, w), held, q_prev)
+            pipe._thumb_depth_reach = float(np.linalg.norm(np.asarray(_tip, float) - held))
             from handmimic.hand.thumb_hidden import place
 
             place(pipe, human, th, q, held, "held")
