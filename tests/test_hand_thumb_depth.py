@@ -122,6 +122,26 @@ def test_apply_holds_only_a_flexed_thumb_beside_a_fold():
     assert td.apply(pipe, human, pts, q_prev, False)
     assert np.linalg.norm(np.asarray(pts["thumb"]["xyz"]) - tip) < 0.5
 
+    # thumb_depth_all_beside: the index folded, the middle open (TI): not held; both folded (TIM): held
+    for mid, want in ((0.0, False), (70.0, True)):
+        pc, m, pose, J = _pipe()
+        pc.config = PipelineConfig(thumb_depth_jump_mm=0.0, thumb_depth_all_beside=True)
+        hum = dict(J, middle_mcp_fe=mid, middle_pip_fe=mid)
+        td.apply(pc, hum, {"thumb": {"xyz": list(tip), "source": "stereo"}}, q_prev, False)
+        assert td.apply(pc, hum, {"thumb": {"xyz": list(jumped), "source": "stereo"}}, q_prev, False) is want
+
+    # thumb_depth_prev_two: the previous frame's tip on one ray: its depth is not carried
+    pc, m, pose, J = _pipe()
+    pc.config = PipelineConfig(thumb_depth_jump_mm=0.0, thumb_depth_prev_two=True)
+    td.apply(pc, dict(J), {"thumb": {"xyz": list(tip), "source": "ray", "ray_view": "left"}}, q_prev, False)
+    assert not td.apply(pc, dict(J), {"thumb": {"xyz": list(jumped), "source": "stereo"}}, q_prev, False)
+    assert td.apply(pc, dict(J), {"thumb": {"xyz": list(tip), "source": "stereo"}}, q_prev, False)
+
+    # a tip solved on one ray: its depth is the IK's own choice along the ray, not a disparity: not held
+    pts = {"thumb": {"xyz": list(_along(tip, CAMS["left"], -25.0)), "source": "ray", "ray_view": "left"}}
+    assert not td.apply(pipe, human, pts, q_prev, False)
+    assert pts["thumb"]["source"] == "ray"
+
     # an open thumb (T's start, TM + MCP 10 deg), or no folded index / middle, or a thumb already
     # placed by thumb_hidden: the jump stands (and is carried)
     for qp, hum, rep in (([5.0, 0.0, 5.0, 0.0], dict(J), False),
@@ -139,7 +159,30 @@ def test_config_keys():
     assert PipelineConfig().thumb_depth_jump_mm is None
     c = PipelineConfig.from_dict({"thumb_depth_jump_mm": 0.0, "thumb_depth_lat_k": 2.0})
     assert c.thumb_depth_jump_mm == 0.0 and c.thumb_depth_lat_k == 2.0
+    assert not c.thumb_depth_prev_two and not c.thumb_depth_all_beside
+    c = PipelineConfig.from_dict({"thumb_depth_prev_two": True, "thumb_depth_all_beside": True})
+    assert c.thumb_depth_prev_two and c.thumb_depth_all_beside
     with pytest.raises(ValueError):
         PipelineConfig(thumb_depth_jump_mm=-1.0)
     with pytest.raises(ValueError):
         PipelineConfig(thumb_depth_lat_k=-0.5)
+
+
+def test_rendered_tim_s14_thumb_depth(render_seq):
+    """TIM seed 14 (the pool's 640x480 render): from frame 38 a stereo pair with both views 2-3 px off puts
+    the thumb 23 mm too near for the rest of the sequence (the start tree's last frame 22.5 mm off); with
+    the depth held the last frame's thumb is within 15 mm (5.7 mm measured) and only two-view frames are held."""
+    from handmimic.eval.metrics import final_verdict
+    from handmimic.eval.movements import run_sequence_dir
+    from handmimic.io.sequence import Sequence
+
+    d = render_seq("TIM", 14)
+    truth = Sequence.open(d).truth
+    off, _ = run_sequence_dir(d, {})
+    on, _ = run_sequence_dir(d, {"thumb_depth_jump_mm": 0.0, "thumb_depth_lat_k": 2.0})
+    v_off, v_on = final_verdict(off, truth), final_verdict(on, truth)
+    assert v_off.tip_mm["thumb"] > 15.0
+    assert v_on.tip_mm["thumb"] < 15.0
+    held = [r["frame"] for r in on if (r["points"].get("thumb") or {}).get("source") == "held"]
+    assert held and min(held) >= 30
+    assert not any((r["points"].get("thumb") or {}).get("source") == "held" for r in off)

@@ -256,7 +256,9 @@ class PipelineConfig:
     thumb_fold_target: tuple = (55.0, 0.0, 45.0, 40.0)
     thumb_fold_sigma_deg: float = 10.0
     thumb_depth_jump_mm: float | None = None
-    thumb_depth_lat_k: float = 1.5
+    thumb_depth_lat_k: float = 2.0
+    thumb_depth_prev_two: bool = False
+    thumb_depth_all_beside: bool = False
     parallel_views: bool = False
     tracker: Any = None
     stereo: Any = None
@@ -369,7 +371,9 @@ class PipelineConfig:
                        thumb_fold_sigma_deg=float(d.get("thumb_fold_sigma_deg", 10.0)),
                        thumb_depth_jump_mm=(None if d.get("thumb_depth_jump_mm") is None
                                             else float(d["thumb_depth_jump_mm"])),
-                       thumb_depth_lat_k=float(d.get("thumb_depth_lat_k", 1.5)),
+                       thumb_depth_lat_k=float(d.get("thumb_depth_lat_k", 2.0)),
+                       thumb_depth_prev_two=bool(d.get("thumb_depth_prev_two", False)),
+                       thumb_depth_all_beside=bool(d.get("thumb_depth_all_beside", False)),
                        tracker=TrackerConfig.from_dict(d.get("tracker") or {}),
                        stereo=StereoConfig.from_dict(d.get("stereo") or {}),
                        ik=IKConfig.from_dict(d.get("ik") or {}))

@@ -1,27 +1,36 @@
-"""The flexed thumb's depth held against jumps along the line of sight (``PipelineConfig.thumb_depth_jump_mm``,
-session 13, beyond the paper; off by default, numbers below).
+"""The flexed thumb's depth held against jumps along its line of sight (``PipelineConfig.thumb_depth_jump_mm``,
+session 13, beyond the paper; off by default, numbers in the key's comment).
 
-Where the thumb folds across the palm beside the folded index / middle (TM, TIM), its 3-D tip comes from
-one good view's ray or from a stereo pair whose 2-D points are each 1-3 px off; at ~600 mm one pixel of
+Where the thumb folds across the palm beside the folded index / middle (TM, TI, TIM), its 3-D tip comes
+from one view's ray or from a stereo pair whose 2-D points are each 1-3 px off; at ~600 mm one pixel of
 disparity is ~11-13 mm, so the tip's depth along the line of sight is what the measurement cannot give,
-while its position across the line of sight is good to a few mm. The failures of the start tree (dea14ef)
-on tuning seeds show the depth jumping while the image points barely move, e.g. TIM s14 frame 38: the
-left ray's solve at 21 mm palm height (truth 27), then a stereo pair with both views 2-3 px off 30 mm
-nearer the cameras, held for the remaining 17 frames; TIM s48 frame 37: a stereo tip within 2 mm, then a
-two-ray solve with the left point 11 px off 29 mm nearer. The hand does not move its thumb tip 30 mm
-along the line of sight in 1/30 s while its image stays put.
+while its place across the line of sight is good to a few mm. The start tree's (dea14ef) failures show
+the depth jumping while the image stays put, e.g. TIM s14 frame 38: the left ray's solve 5 mm off, then
+a stereo pair with both views 2-3 px off 30 mm nearer the cameras, held for the remaining 17 frames;
+TIM s48 frame 37: a stereo tip 2 mm off, then a two-ray solve with the left point 11 px off 29 mm
+nearer; TIM s8 from frame 40: both views ~1 px off, the stereo tip 15-20 mm near.
 
-So, while the thumb is flexed beside a folded index or middle (``thumb_fold``'s gate: the previous
-frame's thumb TM-FE + MCP-FE above ``_FLEX_DEG``, index or middle MCP + PIP above 40 deg this frame) and
-:mod:`thumb_hidden` did not replace the thumb, the thumb's tip is compared with the previous frame's
-output tip, carried in the palm frame (the palm's pose of this frame): where it moved more than
-``thumb_depth_jump_mm`` along its line of sight (from the camera of its one ray, or the cameras' midpoint
-for a stereo / two-ray tip), it is moved back along that line to the carried depth (it keeps its place
-across the line of sight, on its ray where it came from one), and the thumb's joints become the posterior
-mean (``thumb_hidden``'s two grids over the eq. 6 box) of the tip's distance to that point (``_SIGMA``
-mm) and thumb_hidden's pull toward the previous thumb. The held tip is the next frame's carried tip, so
-a depth that keeps jumping keeps being refused. No pose target: the depth is the hand's own earlier
-measurement (a two-view one before the fold hid the thumb).
+The signal is time, not a pose: on the renders' truth (TM TIM TI TIMR CH TIR TMR TR, seeds 0-19 and
+40-59, 15605 frame pairs) the thumb's tip never moves along the left camera's line of sight by more than
+0.6 mm + 1.0 x (or 0.5 mm + 2.0 x) its move across it in a frame: a depth change without a move across
+the line of sight is the disparity's, not the thumb's. So, while the thumb is flexed beside a folded
+index or middle (``thumb_fold``'s gate: the previous frame's thumb TM-FE + MCP-FE above ``_FLEX_DEG``,
+index or middle MCP + PIP above 40 deg this frame), :mod:`thumb_hidden` did not place the thumb and its
+tip is a two-view one (``source`` stereo, or two rays): the depth change from the previous frame's output
+tip (left camera frame; the solved palm frame jumps 10-15 mm a frame while the fingers fold, so it is
+not used) along the tip's sight line (from the cameras' midpoint) is clamped to ``thumb_depth_jump_mm`` +
+``thumb_depth_lat_k`` x the measured tip's move across that line since the previous frame's measured tip
+(:func:`held_point`). The clamped point is the thumb's ``xyz`` (``"source": "held"``) and its joints the
+posterior mean (``thumb_hidden``'s two grids over the eq. 6 box) of the tip's distance to it
+(``_SIGMA`` mm) and thumb_hidden's pull toward the previous thumb (the joints are not scored; the point
+is). The held tip is the next frame's carried tip, so a wrong stereo depth that persists keeps being
+refused while the image stays put. A one-ray tip is left alone: its depth is the IK's own choice along
+the ray, not a measurement (holding one-ray tips too: on the first 69 tuning sequences the same wins and
+the same loss, TM s15, there through the one-ray frames 52-69, whose IK depth crept from a wrong start
+toward the right one and was stopped).
+
+Target independence: no posture target enters the held point (the posterior's joints follow it, the
+pull is toward the previous thumb); thumb_fold's target (off) does not act.
 """
 from __future__ import annotations
 
@@ -102,13 +111,19 @@ def apply(pipe, human: dict, points: dict, q_prev, replaced: bool) -> bool:
     pipe._thumb_depth_meas = x
     acted = False
     two = th.get("source") == "stereo" or th.get("ray_view") == "both"  # a depth measured by disparity
+    prev_two = getattr(pipe, "_thumb_depth_prev_two", False)
+    pipe._thumb_depth_prev_two = two
+    if pipe.config.thumb_depth_prev_two and not prev_two:
+        two = False  # (thumb_depth_prev_two) the carried depth must itself be a two-view one
+    beside = thumb_fold.beside_fold(human)
+    if beside and pipe.config.thumb_depth_all_beside:
+        beside = all(thumb_fold.beside_fold({k: v for k, v in human.items() if k.startswith(f)}) for f in ("index", "middle"))
     if (prev is not None and meas is not None and not replaced and two and thumb_fold.gate(q_prev, _FLEX_DEG)
-            and thumb_fold.beside_fold(human)):
+            and beside):
         held = held_point(x, prev, meas, sight_origin(pipe, th), pipe.config.thumb_depth_jump_mm,
                           pipe.config.thumb_depth_lat_k)
         if held is not None:
             q, _tip = solve_to(solver.model, HandPose(R, w), held, q_prev)
-            pipe._thumb_depth_reach = float(np.linalg.norm(np.asarray(_tip, float) - held))
             from handmimic.hand.thumb_hidden import place
 
             place(pipe, human, th, q, held, "held")
