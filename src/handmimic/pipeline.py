@@ -225,6 +225,32 @@ class PipelineConfig:
         TM and TIM sequence and its prior outvotes thumbs the stereo step had right. A hand that
         folds its thumb otherwise than the renderer (every real one measured) would be pulled there.
         Sigma 20 with the renderer's target: the same 40 verdicts as sigma 10.
+    thumb_depth_jump_mm : (session 13; mm, None = off, the default; measured at 0.0 with ``thumb_depth_lat_k``
+        2.0) with ``thumb_hidden`` on, where neither it nor ``thumb_fold`` placed the thumb, the thumb is
+        flexed beside a folded index or middle (thumb_fold's gate at 30 deg) and its tip is a two-view one
+        (stereo, two rays): its depth change along its sight line from the previous frame's output tip is
+        clamped to this + ``thumb_depth_lat_k`` x the measured tip's move across the line (hand/thumb_depth.py;
+        ``"source": "held"``). A time signal, no posture target: on the renders' truth the thumb's tip
+        never moves along the line of sight by more than 0.5 mm + 2 x its move across it in a frame.
+        Measured (/tmp/s13/thumb/ev.py = run_sequence_dir + final_verdict on /tmp/pool, against the
+        start tree dea14ef's verdicts; where it acts only, it never acts otherwise): tuning seeds 0-19
+        of TI TM TIM TIR TMR TIMR CH and 40-59 of TIM TMR TIR TIMR CH (240) won TIM s8 s14 s48, lost TM s15
+        (both views 20-30 px off the thumb over frames 43-51: the held, still wrong depth of those frames
+        made the IK's later one-ray solve take the right view's wrong ray where the start tree took the
+        left's good one); it acts in 19 TI, 18 TM, 37 TIM, no TIR TMR TIMR CH sequence. Held-out 20-39 of
+        the same (140): won none, lost TM s35 (thumb 20.6 mm; seed 32's TM TIMR TI differ from the
+        baseline file without it acting, and equal this tree without the key). Off-default (TI TM TIM TIR
+        TMR TIMR CH T x 0-2): equal (acts in 8). OFF: -1 on tuning and held-out, both in TM.
+    thumb_depth_lat_k : the allowance per mm of move across the sight line (above; 2.0).
+    thumb_depth_prev_two : (false) only where the previous frame's tip was a two-view one too; run on TIM s8
+        s14 s48 and TM s15 only: TIM s8 s14 lost back (their frame before the jump was a one-ray solve),
+        TIM s48 won, TM s15 kept.
+    thumb_depth_all_beside : (false) only with both the index and the middle folded (the cap between two
+        folded fingers, TIM; in TM / TI one long neighbour is open and the thumb's cap is not boxed in):
+        acts in TIM only (32 of A's 74 acting tuning sequences, 16 of its 55 held-out ones, 3 off-default);
+        tuning won TIM s8 s14 s48, lost none; held-out (A's 55 acting) none won or lost (TM s35 kept);
+        off-default (24) equal. It meets the rule's numbers, but the gate was chosen after A's held-out
+        TM s35 loss was seen (its verdict, not its frames), so its held-out check is not blind: off.
     """
 
     mono: bool = False
