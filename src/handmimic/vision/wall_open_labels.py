@@ -89,23 +89,12 @@ def open_tips(tr, image, palm: np.ndarray, wrist: np.ndarray) -> dict[str, np.nd
     if sp < 1.0 or float(np.hypot(*up)) < 1.0:
         return None
     sense = 1.0 if rel["little"] > rel["thumb"] else -1.0  # the open hand's chirality in the image
-    # every direction from the palm centre but the forearm's
-    half = cfg.wall_open_labels_span
-    angs = np.arange(-half, half + 1e-9, 1.0)
-    centre = _ang(up)
-    reach0 = {k: float(np.linalg.norm(hand.tips[k] - hand.palm_centre)) for k in ORDER}
-    far = max(reach0.values())
-    cast = wall_fold.ray_reach(tr, image, palm, angs + centre, far)
-    if cast is None:
+    prof = outline_profile(tr, image, palm, wrist)
+    if prof is None:
         return None
-    reach, m, (x0, y0) = cast
+    angs, centre, reach, m, (x0, y0), peaks = prof
+    reach0 = {k: float(np.linalg.norm(hand.tips[k] - hand.palm_centre)) for k in ORDER}
     th = np.radians(angs + centre)
-    sm = reach.copy()
-    sm[1:-1] = np.median(np.stack([reach[:-2], reach[1:-1], reach[2:]]), axis=0)
-    # the profile's ends as valleys (a finger at the span's edge still has two sides)
-    padded = np.concatenate([[0.0], sm, [0.0]])
-    peaks, _ = find_peaks(padded, prominence=cfg.wall_open_labels_bump * r)
-    peaks = peaks - 1
     if len(peaks) != 5:
         return None
     order = ORDER if sense > 0 else ORDER[::-1]
@@ -126,6 +115,47 @@ def open_tips(tr, image, palm: np.ndarray, wrist: np.ndarray) -> dict[str, np.nd
         tip = tip - cfg.wall_finger_fold_inset * r * d / n
         out[name] = tip + np.array([x0, y0], float)
     return {k: out[k] for k in ORDER}
+
+
+def outline_profile(tr, image, palm: np.ndarray, wrist: np.ndarray):
+    """The rays of :func:`open_tips` and their profile's peaks: (angles from the wrist-to-palm-
+    centre direction, deg; that direction, deg; each ray's reach px; the mask; the box's origin;
+    the peaks' indices, prominence ``wall_open_labels_bump`` tip radii), or None. Kept for the
+    frame (``tr._outline_memo``: the same frame, palm and wrist give the same profile), so that
+    :mod:`handmimic.vision.wall_thumb_peak` reads the rays ``open_tips`` cast."""
+    frame = getattr(tr, "frame", None)
+    if frame is None:
+        return _outline_profile(tr, image, palm, wrist)
+    key = (frame, float(palm[0]), float(palm[1]), float(wrist[0]), float(wrist[1]))
+    memo = getattr(tr, "_outline_memo", None)
+    if memo is not None and memo[0] == key:
+        return memo[1]
+    out = _outline_profile(tr, image, palm, wrist)
+    tr._outline_memo = (key, out)
+    return out
+
+
+def _outline_profile(tr, image, palm, wrist):
+    cfg, hand = tr.cfg, tr.hand
+    r = hand.radius
+    up = np.asarray(palm, float) - np.asarray(wrist, float)
+    if float(np.hypot(*up)) < 1.0:
+        return None
+    # every direction from the palm centre but the forearm's
+    half = cfg.wall_open_labels_span
+    angs = np.arange(-half, half + 1e-9, 1.0)
+    centre = _ang(up)
+    far = max(float(np.linalg.norm(hand.tips[k] - hand.palm_centre)) for k in ORDER)
+    cast = wall_fold.ray_reach(tr, image, palm, angs + centre, far)
+    if cast is None:
+        return None
+    reach, m, origin = cast
+    sm = reach.copy()
+    sm[1:-1] = np.median(np.stack([reach[:-2], reach[1:-1], reach[2:]]), axis=0)
+    # the profile's ends as valleys (a finger at the span's edge still has two sides)
+    padded = np.concatenate([[0.0], sm, [0.0]])
+    peaks, _ = find_peaks(padded, prominence=cfg.wall_open_labels_bump * r)
+    return angs, centre, reach, m, origin, peaks - 1
 
 
 def _climb(m: np.ndarray, p: np.ndarray, centre: np.ndarray, step: float) -> np.ndarray:
