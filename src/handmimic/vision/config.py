@@ -735,6 +735,21 @@ class TrackerConfig:
     wall_open_labels_reach: float = 0.75
     wall_open_labels_gap: float = 0.5
     wall_open_labels_near: float = 1.5
+    # beyond the paper ("refined", a colour wall segmented by saturation): the thumb reported at
+    # the hand outline's outermost bump on the thumb's side when that bump lies beyond every other
+    # reported point by wall_thumb_peak_margin deg, reaches at most wall_thumb_peak_ratio of the
+    # tallest other bump and at least wall_thumb_peak_min_reach of the thumb's open reach, and the
+    # thumb's own point is elsewhere (an edge-on hand's thumb filter on the stacked fingers, real
+    # video 556-577; vision/wall_thumb_peak.py). Reported point only, before wall_model_place.
+    # Real video's 8 variants (bench_tracker --variants, lockstep), all four / pairs / swaps /
+    # flex-wrong / lost, mean 87.8 / 69.1 / 13.75 / 46.4 / 75.0 -> 88.7 / 69.5 / 13.1 / 46.4 / 69.5;
+    # no variant worse in any column (s0 94.5 -> 94.8 %, lost 34 -> 32; n8s0 82.3 -> 86.0 %; swaps
+    # s11 10 -> 9, n8s0 10 -> 9, r360 10 -> 7); no added CPU (it reads wall_open_labels' rays).
+    # The synthetic renders are grey (the stereo pipeline's frames): it never runs there
+    wall_thumb_peak: bool = True
+    wall_thumb_peak_margin: float = 10.0
+    wall_thumb_peak_ratio: float = 0.8
+    wall_thumb_peak_min_reach: float = 0.3
     # beyond the paper ("refined", a colour wall segmented by saturation): a long finger (index..
     # ring; the thumb too with wall_model_place_thumb) still lost at reporting time is reported
     # where the hand model puts it from the held tips on the hand mask: between its nearest held

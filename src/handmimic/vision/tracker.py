@@ -59,7 +59,8 @@ from dataclasses import dataclass, field
 import cv2
 import numpy as np
 
-from handmimic.vision import thumb, thumb_refind, wall_fold, wall_identity, wall_model_place, wall_open_labels
+from handmimic.vision import (thumb, thumb_refind, wall_fold, wall_identity, wall_model_place, wall_open_labels,
+                              wall_thumb_peak)
 from handmimic.vision import still_skip
 from handmimic.vision import outline_identity
 from handmimic.vision import strip_identity
@@ -738,6 +739,14 @@ class FingertipTracker:
             put = wall_open_labels.relabel(self, image, palm_now, pos["wrist"], shown)
             if put is not None:  # five extended tips in order name the fingers (wall_open_labels)
                 res.points.update(put)
+        peak_thumb = None
+        if self.cfg.wall_thumb_peak and self._sat_wall and self.cfg.method == "refined":
+            shown = {k: np.asarray(res.points[k], float) for k in TIPS if res.points.get(k) is not None}
+            if not self.finger_lost["little"]:
+                shown["little"] = pos["little"]
+            peak_thumb = wall_thumb_peak.thumb_peak(self, image, palm_now, pos["wrist"], shown)
+            if peak_thumb is not None:  # the thumb at its own bump of the outline (wall_thumb_peak)
+                res.points["thumb"] = peak_thumb
         if self.cfg.wall_model_place and self._sat_wall and self.cfg.method == "refined" and any(
                 res.points.get(k) is None for k in TIPS):
             shown = {k: np.asarray(res.points[k], float) for k in TIPS if res.points.get(k) is not None}
@@ -752,6 +761,8 @@ class FingertipTracker:
                               float(pos["wrist"][1] - self._wrist_offset[1]))}
         if placed:
             res.extra["placed"] = sorted(placed)
+        if peak_thumb is not None:
+            res.extra["thumb_peak"] = True
         return res
 
     def _black_hat(self, crop: np.ndarray) -> np.ndarray:

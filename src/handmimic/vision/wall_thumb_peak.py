@@ -1,0 +1,119 @@
+"""The thumb reported at the outline's outermost peak on the thumb's side (``wall_thumb_peak``).
+
+On the real video (a right hand before a plain grey wall) the hand turns edge-on twice with
+the thumb sticking out on its own (frames 556-577): index..little stack into one or two
+bumps of the outline, the thumb's filter slides onto that stack (the index's or the
+middle's tip) and the true thumb, a separate bump on the thumb's side of the hand, carries no
+label. The index and middle are lost there, and :mod:`handmimic.vision.wall_model_place`
+refuses to place them: the thumb's point lies among the long fingers, out of order.
+
+:func:`thumb_peak` casts the rays of :func:`handmimic.vision.wall_open_labels.open_tips`
+(every direction from the palm centre but the forearm's) and takes the profile's peaks of
+prominence ``wall_open_labels_bump`` tip radii. The outermost peak on the thumb's side (the
+open hand's chirality) is the thumb's when
+
+* it lies at least ``wall_thumb_peak_margin`` degrees beyond every point the view reports
+  for index..ring and the little finger's filter (on the thumb's side of all of them: the
+  thumb across the palm in opposition, video 451-455 and 512-525, has the index outermost,
+  and the index's own tip is then a reported point at that peak);
+* another peak stands on its far side (the stacked fingers), and the thumb's peak reaches at
+  most ``wall_thumb_peak_ratio`` of that tallest peak's reach from the palm centre and at
+  least ``wall_thumb_peak_min_reach`` of the thumb's open-hand reach (a lone index left
+  outermost by a lost label is the tallest);
+* the thumb's reported point lies more than ``wall_open_labels_near`` tip radii from the
+  peak's tip and not beyond the peak (it sits on another finger).
+
+The tip is then the climb along the bump to its end (as ``open_tips``), ``wall_finger_fold_inset``
+radii inside; a climb that leaves the bump's ray by more than ``CLIMB_DEG`` or ends beyond
+``CLIMB_REACH`` of the thumb's open reach refuses (it ran down the forearm's edge). The rays and
+peaks are :func:`handmimic.vision.wall_open_labels.outline_profile`'s, kept for the frame, so
+that the thumb's check casts no rays of its own. Only the reported point changes (the thumb's filter keeps what it holds and its
+search goes on; the tracker's own path is the same with the key on or off); the view's
+``extra["thumb_peak"]`` marks the frame. On a dark background or a grey wall (every synthetic
+render) it never runs.
+
+Measured (``refined``; the real video's 8 variants of ``benchmarks/bench_tracker.py --variants``,
+both trackers in lockstep on the same frames, /tmp/s13/real/multi.py), all four / pairs /
+order-swapped / flex-wrong / lost frames, key off -> on:
+
+=========  ==============================  ==============================
+variant    off                             on (default)
+=========  ==============================  ==============================
+s0         94.5 / 73.8 / 12 / 50 / 34      94.8 / 74.1 / 12 / 50 / 32
+s3         85.9 / 70.1 / 16 / 50 / 87      86.7 / 70.9 / 16 / 50 / 82
+s7         94.5 / 77.4 / 18 / 39 / 34      94.5 / 77.4 / 18 / 39 / 34
+s11        88.9 / 67.7 / 10 / 48 / 68      89.5 / 68.4 /  9 / 48 / 64
+s15        78.7 / 67.0 / 11 / 50 / 129     79.0 / 67.2 / 11 / 50 / 127
+n8s0       82.3 / 65.9 / 10 / 32 / 110     86.0 / 66.3 /  9 / 32 / 87
+n8s5       90.6 / 58.4 / 23 / 56 / 58      91.4 / 58.9 / 23 / 56 / 53
+r360       87.1 / 72.5 / 10 / 46 / 80      87.6 / 72.9 /  7 / 46 / 77
+mean       87.8 / 69.1 / 13.75 / 46.4 / 75.0   88.7 / 69.5 / 13.1 / 46.4 / 69.5
+=========  ==============================  ==============================
+
+Thread CPU equal within noise (the rays are ``open_tips``'; s0 23.7 -> 23.1 ms a frame in
+lockstep). Restarting the thumb's filter at the bump instead (not kept): s0 lost frames 34 -> 102,
+swaps 12 -> 25 (the thumb's search then follows the pinch's wrong blob, 309-333).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from handmimic.vision.wall_open_labels import ORDER, _ang, _climb, _wrap, outline_profile
+
+# the climb from the bump's ray end must stay within this many degrees of the bump's ray and
+# this share of the thumb's open reach from the palm centre: from a bump at the span's end (the
+# forearm's edge beside the thumb's base) it ran down the forearm, 23 tip radii out at 175 deg
+# (the real video's noise variant from frame 5, frames 550-551)
+CLIMB_DEG = 30.0
+CLIMB_REACH = 1.5
+
+
+def thumb_peak(tr, image, palm: np.ndarray, wrist: np.ndarray, shown: dict) -> tuple[float, float] | None:
+    """The thumb's point at its own bump of the outline, or None (see the module docstring).
+
+    ``shown``: the points the view reports this frame, name -> (2,) px (thumb..ring, the
+    little finger's filter), lost ones absent; ``palm``, ``wrist``: (2,) px."""
+    cfg, hand = tr.cfg, tr.hand
+    r = hand.radius
+    palm = np.asarray(palm, float)
+    up = palm - np.asarray(wrist, float)
+    if float(np.hypot(*up)) < 1.0:
+        return None
+    a0 = {k: _ang(hand.tips[k] - hand.palm_centre) for k in ORDER}
+    rel = {k: _wrap(a0[k] - a0["middle"]) for k in ORDER}
+    side = 1.0 if rel["thumb"] > rel["little"] else -1.0  # image angles grow toward the thumb
+    reach0 = {k: float(np.linalg.norm(hand.tips[k] - hand.palm_centre)) for k in ORDER}
+    prof = outline_profile(tr, image, palm, wrist)
+    if prof is None:
+        return None
+    angs, centre, reach, m, (x0, y0), peaks = prof
+    if len(peaks) < 2:
+        return None
+    j = int(peaks[np.argmax(side * angs[peaks])])  # the outermost peak on the thumb's side
+    tallest = float(np.max(reach[peaks[peaks != j]]))
+    top = float(reach[j])
+    if top > cfg.wall_thumb_peak_ratio * tallest or top < cfg.wall_thumb_peak_min_reach * reach0["thumb"]:
+        return None
+    others = [_wrap(_ang(np.asarray(p, float) - palm) - centre) for k, p in shown.items() if k != "thumb"]
+    if not others or side * (angs[j] - max(others, key=lambda a: side * a)) < cfg.wall_thumb_peak_margin:
+        return None
+    th = math.radians(float(angs[j]) + centre)
+    c = np.array([palm[0] - x0, palm[1] - y0])
+    end = np.array([c[0] + top * math.cos(th), c[1] + top * math.sin(th)])
+    tip = _climb(m, end, c, max(2.0, 0.5 * r))
+    d = tip - c
+    n = float(np.hypot(*d))
+    if (n < 1.0 or n > CLIMB_REACH * reach0["thumb"]
+            or abs(_wrap(_ang(d) - float(angs[j]) - centre)) > CLIMB_DEG):
+        return None  # the climb ran on along the forearm's edge (a span-end bump): no thumb's tip
+    tip = tip - cfg.wall_finger_fold_inset * r * d / n + np.array([x0, y0], float)
+    t = shown.get("thumb")
+    if t is not None:
+        t = np.asarray(t, float)
+        if float(np.linalg.norm(t - tip)) <= cfg.wall_open_labels_near * r:
+            return None  # the thumb's filter is on it
+        if side * _wrap(_ang(t - palm) - centre - float(angs[j])) > 0:
+            return None  # the thumb's point lies beyond the peak: not on another finger
+    return float(tip[0]), float(tip[1])
