@@ -599,6 +599,11 @@ class Pipeline:
                 if fold_distal.active(self.left_tracker, self.right_tracker):
                     fold_distal.apply(self.left_tracker, self.right_tracker, left, right, (frame.left, frame.right),
                                       self._fold_cross)
+            if self.config.tracker.fold_end_r > 0:
+                from handmimic.vision import fold_end  # outside the fist: a folded tip above its end line
+                if fold_end.active(self.left_tracker, self.right_tracker):
+                    fold_end.apply(self.left_tracker, self.right_tracker, left, right,
+                                   (frame.left, frame.right))
             if self.config.tracker.fold_line_r > 0:
                 from handmimic.vision import fold_line  # a folded tip on a neighbour's fold line, re-found
                 if fold_line.active(self.left_tracker, self.right_tracker, self.solver):

@@ -424,6 +424,17 @@ class TrackerConfig:
     fold_distal_inset: float = 0.85
     # ... only once the finger has been folded (the tracker's fold found) for this many frames (0: at once)
     fold_distal_after: int = 0
+    # beyond the paper ("refined", dark background; vision/fold_end.py, run by the Pipeline after
+    # fold_distal; session 13): outside the fist (a view where index, middle and ring are not all
+    # folded), a folded tip whose grey profile down its axis shows the end line on the palm (its darkest
+    # level over 0.2-2 r, fold_end_dip grey levels below the point's, a rise of fold_end_rise after it)
+    # fold_end_min_r to fold_end_r tip radii below it is reported fold_end_inset radii above that line
+    # (reported points only; the filter keeps the cap). 0: off.
+    fold_end_r: float = 0.0
+    fold_end_min_r: float = 1.0
+    fold_end_dip: float = 30.0
+    fold_end_rise: float = 25.0
+    fold_end_inset: float = 0.9
     # beyond the paper ("refined", dark background): the thumb's cap re-found after a folding
     # finger passed over it (handmimic.vision.thumb_refind: a thumb over the palm whose held point
     # is a cap facing back or up moves to the best cap nearby facing across, inside the hand,
@@ -1048,6 +1059,11 @@ class TrackerConfig:
             raise HandmimicError("tracker config: fold_id_r must be >= 0 (tip radii; 0 = off)")
         if self.fold_distal_after < 0:
             raise HandmimicError("tracker config: fold_distal_after must be >= 0 (frames)")
+        if (self.fold_end_r < 0 or self.fold_end_dip <= 0 or self.fold_end_rise < 0
+                or not 0 <= self.fold_end_inset < self.fold_end_min_r or self.fold_end_r and self.fold_end_r < self.fold_end_min_r):
+            raise HandmimicError("tracker config: fold_end_r must be >= fold_end_min_r (tip radii; 0 = off), "
+                                 "fold_end_dip > 0 and fold_end_rise >= 0 (grey levels), fold_end_inset in "
+                                 "[0, fold_end_min_r) (tip radii)")
         if self.fold_distal_r < 0 or self.fold_distal_dip <= 0 or not 0 <= self.fold_distal_inset < 2:
             raise HandmimicError("tracker config: fold_distal_r must be >= 0 (tip radii; 0 = off), "
                                  "fold_distal_dip > 0 (grey levels), fold_distal_inset in [0, 2) (tip radii)")
