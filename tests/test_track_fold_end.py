@@ -90,3 +90,17 @@ def test_config_checks():
         TrackerConfig(fold_end_r=0.5)  # below fold_end_min_r
     with pytest.raises(HandmimicError):
         TrackerConfig(fold_end_r=2.0, fold_end_inset=1.2)
+
+
+def test_both_views_gate():
+    img, flat = _finger(), np.full((240, 200), 150, np.uint8)  # the right view shows no end line
+    pts = {"index": (40.0, 60.0), "middle": (100.0, 112.0), "ring": (160.0, 60.0)}
+    pair = {"index": True, "middle": True, "ring": False}
+    lr, rr = ViewResult(0, "tracking", dict(pts)), ViewResult(0, "tracking", dict(pts))
+    assert fold_end.apply(_Tr(pair), _Tr(pair), lr, rr, (img, flat)) == ["left:middle"]
+    lr, rr = ViewResult(0, "tracking", dict(pts)), ViewResult(0, "tracking", dict(pts))
+    assert fold_end.apply(_Tr(pair, fold_end_both=True), _Tr(pair, fold_end_both=True), lr, rr, (img, flat)) == []
+    assert lr.points == pts
+    lr, rr = ViewResult(0, "tracking", dict(pts)), ViewResult(0, "tracking", dict(pts))
+    assert fold_end.apply(_Tr(pair, fold_end_both=True), _Tr(pair, fold_end_both=True), lr, rr,
+                          (img, img)) == ["left:middle", "right:middle"]

@@ -435,6 +435,8 @@ class TrackerConfig:
     fold_end_dip: float = 30.0
     fold_end_rise: float = 25.0
     fold_end_inset: float = 0.9
+    # ... only for a finger both views move (a one-view move can bring a wrong other view onto its line)
+    fold_end_both: bool = False
     # beyond the paper ("refined", dark background): the thumb's cap re-found after a folding
     # finger passed over it (handmimic.vision.thumb_refind: a thumb over the palm whose held point
     # is a cap facing back or up moves to the best cap nearby facing across, inside the hand,

@@ -91,8 +91,15 @@ def apply(left_tr, right_tr, left_res, right_res, images) -> list[str]:
     """Move the reported folded tips onto the distal phalanx's end outside the fist (module docstring).
     ``images``: the (left, right) frames. Returns the moved ``view:name``."""
     out: list[str] = []
-    for tr, res, img, view in ((left_tr, left_res, images[0], "left"), (right_tr, right_res, images[1], "right")):
-        for name, uv in candidates(tr, res, img).items():
+    views = ((left_tr, left_res, images[0], "left"), (right_tr, right_res, images[1], "right"))
+    moves = [candidates(tr, res, img) for tr, res, img, _ in views]
+    if getattr(left_tr.cfg, "fold_end_both", False):
+        # (fold_end_both) only a finger both views move: one view's move alone can bring a wrong other
+        # view's point onto its epipolar line (TIR s11's ring, the right point 21.6 px off)
+        both = set(moves[0]) & set(moves[1])
+        moves = [{k: v for k, v in m.items() if k in both} for m in moves]
+    for (tr, res, img, view), m in zip(views, moves):
+        for name, uv in m.items():
             res.points[name] = (float(uv[0]), float(uv[1]))
             out.append(f"{view}:{name}")
     return out
