@@ -329,7 +329,8 @@ class PipelineConfig:
                        calib_frames=int(d.get("calib_frames", 8)),
                        parallel_views=bool(d.get("parallel_views", False)),
                        calib_origin=str(d.get("calib_origin", "tips")),
-                       calib_epi_px=(None if d.get("calib_epi_px") is None else float(d["calib_epi_px"])),
+                       # (a key left out keeps the dataclass default 8.0; null turns it off)
+                       calib_epi_px=(None if d.get("calib_epi_px", 8.0) is None else float(d.get("calib_epi_px", 8.0))),
                        palm_tracking=bool(d.get("palm_tracking", True)),
                        palm_translation=str(d.get("palm_translation", "fit")),
                        palm_strict=bool(d.get("palm_strict", False)),
