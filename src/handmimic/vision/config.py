@@ -429,13 +429,26 @@ class TrackerConfig:
     # folded), a folded tip whose grey profile down its axis shows the end line on the palm (its darkest
     # level over 0.2-2 r, fold_end_dip grey levels below the point's, a rise of fold_end_rise after it)
     # fold_end_min_r to fold_end_r tip radii below it is reported fold_end_inset radii above that line
-    # (reported points only; the filter keeps the cap). 0: off.
+    # (reported points only; the filter keeps the cap). 0: off. Measured (2.0 against the start tree
+    # dea14ef's verdicts; /tmp/s13/pairs2d/ev.py = evaluate_sequence with the config, acts logged): on the
+    # last frames of IM IR MR TIM TIR seeds 0-19 and TMR s0-2 (402 folded tips outside the fist) the
+    # 94 it moves go from 0.49 to 0.24 tip radii off (mean), none 0.15 r worse; every verdict loss below
+    # still had its 2-D better in the moved views but one (TIM s58: the middle already 14 px off on
+    # another surface, moved to 20). Tuning (0-19 of the 15 fold and single
+    # movements, 40-59 of CH TIMR TIM TMR TIR; 400, acted on 344): won CH s59, IR s17, TI s6, TIR s0 s44
+    # s57, TMR s14 s42 s56, lost IM s12 and TIM s11 (the index's 2-D 1 px off in both views, its two-ray
+    # fold solve 9.5 mm deep, PIP 97.6 against 81: the fold prior, not the point), TIM s58, TIR s11 (the
+    # right ring 21.6 px off; the left one moved onto its epipolar line, the wrong pair accepted). Held-out
+    # 20-39 of the same 15 (300, acted on 246): won IM s21, IR s35, R s35, TI s32 s38, TMR s28, lost IM
+    # s25 (the open ring 79 mm off). Off-default (51, acted on 33): equal. Off
     fold_end_r: float = 0.0
     fold_end_min_r: float = 1.0
     fold_end_dip: float = 30.0
     fold_end_rise: float = 25.0
     fold_end_inset: float = 0.9
-    # ... only for a finger both views move (a one-view move can bring a wrong other view onto its line)
+    # ... only for a finger both views move (a one-view move can bring a wrong other view onto its line).
+    # Measured on fold_end's 9 tuning wins and 4 losses only: keeps the wins IR s17, TIR s57, TMR s14 s56,
+    # loses CH s59, TI s6, TIR s0 s44, TMR s42; of the losses wins back TIM s11, TIR s11: off
     fold_end_both: bool = False
     # beyond the paper ("refined", dark background): the thumb's cap re-found after a folding
     # finger passed over it (handmimic.vision.thumb_refind: a thumb over the palm whose held point
