@@ -17,7 +17,7 @@ from __future__ import annotations
 import math
 import logging
 import time
-from dataclasses import dataclass, field, fields
+from dataclasses import MISSING, dataclass, field, fields
 from typing import Any, Iterable, Protocol
 
 import numpy as np
@@ -358,6 +358,10 @@ class PipelineConfig:
         unknown = set(d) - known
         if unknown:
             raise HandmimicError(f"unknown pipeline settings {sorted(unknown)}; expected {', '.join(sorted(known))}")
+        # a key left out takes the dataclass's own default (session 13: a literal default here that
+        # disagreed with the field's, calib_epi_px's, turned it off for every settings file)
+        d = {**{f.name: f.default for f in fields(cls)
+                if f.name not in ("tracker", "stereo", "ik") and f.default is not MISSING}, **d}
         try:
             return cls(mono=bool(d.get("mono", False)), mono_method=str(d.get("mono_method", "paper")),
                        calib_frames=int(d.get("calib_frames", 8)),
