@@ -116,6 +116,16 @@ class TrackerConfig:
     # (seed 0's ring, already 11 px off in the right view, went to 15 px), the other 16 rows the same
     thumb_rim_follow_skip: bool = False
     n_orientations: int = 0  # semicircle orientations; 0 = 4 (the paper's)
+    # "refined" (Extractor.refine): the finger's axis is taken from a second cross-section 1.5 tip
+    # radii behind the first; with a template direction far off the finger (the four semicircles'
+    # weighted sum, e.g. 'up' plus a 'left' half-circle on the finger's side: 42 deg off, seed 11's
+    # open index in both views) that point lies off the finger, the axis is never corrected, the
+    # slanted chord's half-width becomes the radius and the tip goes 4 px (0.37 radii) down the
+    # finger. > 0: where that section finds no finger (or a width unlike the first), it is tried
+    # again this many radii back (inside the finger for a direction up to ~55 deg off). 0 = off.
+    refine_back_retry_r: float = 0.0
+    # ... and its axis is taken only if it turns the direction by at least this much (deg)
+    refine_back_retry_deg: float = 30.0
     template_margin_r: float = -1.0  # dark margin around templates; <0 = 0 for "paper", 0.5 for "refined"
     # adaptive threshold of the responses, peaks, groups (§3.2)
     min_score: float = 0.35  # absolute floor of a correlation peak

@@ -335,6 +335,7 @@ class Extractor:
         # half-ring. False (speed): with OpenCV 5.1 / IPP the 8 matchTemplate calls took 1.12 ms a
         # thumb window against 1.48 ms for the FFT (TIMR and T s0, 57 windows, the same rim tips)
         self.rim_fft = False
+        self.retries = 0  # refine's back sections taken from the retry (refine_back_retry_r)
 
     def bank(self, work_radius: float) -> list[Template]:
         key = round(work_radius * 4) / 4
@@ -653,8 +654,35 @@ class Extractor:
             c = c + 0.5 * (sides[0] + sides[1]) * n
             back = c - 1.5 * r * d
             sb = _side_edges(img, back, n, r, min_contrast=mc)
+            ok = sb is not None and abs((sb[1] - sb[0]) - width) < 0.5 * r
+            kb = self.cfg.refine_back_retry_r
+            if kb > 0 and not ok:
+                # the back section missed the finger (a direction far off): again nearer the tip.
+                # A chord slanted by a through the cap's centre meets the cap at r on one side and
+                # the finger's side at r / cos a on the other; behind the cap both are r / cos a
+                b2 = c - kb * r * d
+                s2 = _side_edges(img, b2, n, r, min_contrast=mc)
+                if s2 is not None and min(abs((s2[1] - s2[0]) - width),
+                                          abs((s2[1] - s2[0]) - 2 * max(-sides[0], sides[1]))) < 0.5 * r:
+                    ax = c - (b2 + 0.5 * (s2[0] + s2[1]) * n)
+                    an = _norm(ax)
+                    # only a large correction fits the premise (the section 1.5 radii back misses
+                    # a straight finger only for a direction over ~40 deg off); a smaller one means
+                    # the finger bends or is occluded there, as before: no turn
+                    if an > 1e-6 and float(ax @ d) / an < math.cos(math.radians(self.cfg.refine_back_retry_deg)):
+                        # and the finger goes on straight along the corrected axis: a section
+                        # 2 radii back, across it, centred on it with the width the slant implies
+                        # (a bent finger's middle phalanx, or a palm behind a fold, is not)
+                        u = ax / an
+                        n3 = np.array([-u[1], u[0]])
+                        s3 = _side_edges(img, c - 2.0 * r * u, n3, r, min_contrast=mc)
+                        w_exp = (s2[1] - s2[0]) * float(ax @ d) / an
+                        if (s3 is not None and abs(0.5 * (s3[0] + s3[1])) < 0.25 * r
+                                and abs((s3[1] - s3[0]) - w_exp) < 0.5 * r):
+                            back, sb, ok = b2, s2, True
+                            self.retries += 1
             turned = False
-            if sb is not None and abs((sb[1] - sb[0]) - width) < 0.5 * r:
+            if ok:
                 axis = c - (back + 0.5 * (sb[0] + sb[1]) * n)
                 an = _norm(axis)
                 if an > 1e-6 and float(axis @ d) / an > math.cos(math.radians(50)):
