@@ -126,6 +126,10 @@ class TrackerConfig:
     refine_back_retry_r: float = 0.0
     # ... and its axis is taken only if it turns the direction by at least this much (deg)
     refine_back_retry_deg: float = 30.0
+    # ... and only in the open hand's set-up (handinit) and for a tracked tip still extended (its
+    # proposal at >= fold_zone of its open reach from the palm centre, not folded): the premise, a
+    # straight finger, is an open one's
+    refine_back_retry_open: bool = False
     template_margin_r: float = -1.0  # dark margin around templates; <0 = 0 for "paper", 0.5 for "refined"
     # adaptive threshold of the responses, peaks, groups (§3.2)
     min_score: float = 0.35  # absolute floor of a correlation peak

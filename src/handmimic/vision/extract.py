@@ -336,6 +336,7 @@ class Extractor:
         # thumb window against 1.48 ms for the FFT (TIMR and T s0, 57 windows, the same rim tips)
         self.rim_fft = False
         self.retries = 0  # refine's back sections taken from the retry (refine_back_retry_r)
+        self.retry_ok = True  # may refine retry its back section (the tracker's refine_back_retry_open)
 
     def bank(self, work_radius: float) -> list[Template]:
         key = round(work_radius * 4) / 4
@@ -656,7 +657,7 @@ class Extractor:
             sb = _side_edges(img, back, n, r, min_contrast=mc)
             ok = sb is not None and abs((sb[1] - sb[0]) - width) < 0.5 * r
             kb = self.cfg.refine_back_retry_r
-            if kb > 0 and not ok:
+            if kb > 0 and not ok and self.retry_ok:
                 # the back section missed the finger (a direction far off): again nearer the tip.
                 # A chord slanted by a through the cap's centre meets the cap at r on one side and
                 # the finger's side at r / cos a on the other; behind the cap both are r / cos a

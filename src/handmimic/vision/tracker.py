@@ -354,6 +354,7 @@ class FingertipTracker:
         self.hand = hand
         self.extractor = Extractor(cfg, hand.radius, hand.polarity)
         self.extractor.min_contrast = max(6.0, cfg.min_contrast_frac * hand.contrast)
+        self.extractor.retry_ok = not cfg.refine_back_retry_open  # (refine's back-section retry)
         self._fthr = feature_threshold(self.bg)
         self.filters = {}
         for name in self._names():
@@ -548,8 +549,16 @@ class FingertipTracker:
             if strip_identity.active(self):  # a lost finger takes no tip of another finger's strip
                 strip_identity.clear_lost(self, image, cost, TRACKED, C, palm_pred, preds)
             proposals = {TRACKED[fi]: pool[ci] for fi, ci in assign(cost).items()}
-            for c in proposals.values():
-                ex.refine(c)
+            if cfg.refine_back_retry_open and cfg.refine_back_retry_r > 0:
+                for k, c in proposals.items():  # the back-section retry only for an extended finger
+                    ex.retry_ok = (k != "little" and not self.folded.get(k) and k in self._reach and float(
+                        (c.uv - palm_pred) @ _rot(hand.directions[k], self._turn_est)) / hand.palm_radius
+                        >= cfg.fold_zone * self._reach[k])
+                    ex.refine(c)
+                ex.retry_ok = False
+            else:
+                for c in proposals.values():
+                    ex.refine(c)
         if cfg.pass_check_on and self._more:
             # speeds relative to the palm: the whole hand moving is no finger passing another
             speeds = {k: float(math.hypot(*(vel[k] - vel["wrist"]))) for k in TRACKED}
