@@ -123,6 +123,11 @@ class TrackerConfig:
     # slanted chord's half-width becomes the radius and the tip goes 4 px (0.37 radii) down the
     # finger. > 0: where that section finds no finger (or a width unlike the first), it is tried
     # again this many radii back (inside the finger for a direction up to ~55 deg off). 0 = off.
+    # Measured 0.75 with refine_back_retry_open (session 13): open tips' median error unchanged
+    # (0.45 px), seed 11's index 4.1 -> 0.1-0.5 px, its calibrated index length -2.4 -> +0.4 mm; but
+    # tuning (ALLFOLD 0-19, CH TIMR TIM TMR TIR 40-59, OH T I M R 0-19; 440) 366 -> 366, won TIM s52,
+    # TIMR s40 s46, TMR s0 s11 s58, lost CH s18, IMR s11, TIM s10, TIMR s12 s59, TMR s52 (it acts in
+    # 272 of them). Without refine_back_retry_open (every refine) partial runs lost more. Off.
     refine_back_retry_r: float = 0.0
     # ... and its axis is taken only if it turns the direction by at least this much (deg)
     refine_back_retry_deg: float = 30.0
