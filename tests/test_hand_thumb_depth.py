@@ -99,7 +99,7 @@ class _Rig:
 def _pipe(jump=0.0, k=2.0):
     m, pose, J = _scene()
     solver = SimpleNamespace(model=m, _palm_R=pose.R, _wrist=pose.t, _prev={}, _vel_thumb=None)
-    cfg = PipelineConfig(thumb_depth_jump_mm=jump, thumb_depth_lat_k=k)
+    cfg = PipelineConfig(thumb_depth_jump_mm=jump, thumb_depth_lat_k=k, thumb_depth_all_beside=False)
     return SimpleNamespace(solver=solver, calibration=object(), config=cfg, rig=_Rig()), m, pose, J
 
 
@@ -156,12 +156,13 @@ def test_apply_holds_only_a_flexed_thumb_beside_a_fold():
 
 
 def test_config_keys():
-    assert PipelineConfig().thumb_depth_jump_mm is None
-    c = PipelineConfig.from_dict({"thumb_depth_jump_mm": 0.0, "thumb_depth_lat_k": 2.0})
-    assert c.thumb_depth_jump_mm == 0.0 and c.thumb_depth_lat_k == 2.0
-    assert not c.thumb_depth_prev_two and not c.thumb_depth_all_beside
-    c = PipelineConfig.from_dict({"thumb_depth_prev_two": True, "thumb_depth_all_beside": True})
-    assert c.thumb_depth_prev_two and c.thumb_depth_all_beside
+    # on by default (session 13): jump 0, lat_k 2, only with index and middle both folded
+    for c in (PipelineConfig(), PipelineConfig.from_dict({})):
+        assert c.thumb_depth_jump_mm == 0.0 and c.thumb_depth_lat_k == 2.0
+        assert not c.thumb_depth_prev_two and c.thumb_depth_all_beside
+    assert PipelineConfig.from_dict({"thumb_depth_jump_mm": None}).thumb_depth_jump_mm is None
+    c = PipelineConfig.from_dict({"thumb_depth_prev_two": True, "thumb_depth_all_beside": False})
+    assert c.thumb_depth_prev_two and not c.thumb_depth_all_beside
     with pytest.raises(ValueError):
         PipelineConfig(thumb_depth_jump_mm=-1.0)
     with pytest.raises(ValueError):
@@ -178,8 +179,8 @@ def test_rendered_tim_s14_thumb_depth(render_seq):
 
     d = render_seq("TIM", 14)
     truth = Sequence.open(d).truth
-    off, _ = run_sequence_dir(d, {})
-    on, _ = run_sequence_dir(d, {"thumb_depth_jump_mm": 0.0, "thumb_depth_lat_k": 2.0})
+    off, _ = run_sequence_dir(d, {"thumb_depth_jump_mm": None})
+    on, _ = run_sequence_dir(d, {})  # the defaults: jump 0, lat_k 2, index and middle folded (TIM)
     v_off, v_on = final_verdict(off, truth), final_verdict(on, truth)
     assert v_off.tip_mm["thumb"] > 15.0
     assert v_on.tip_mm["thumb"] < 15.0

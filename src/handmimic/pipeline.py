@@ -225,8 +225,8 @@ class PipelineConfig:
         TM and TIM sequence and its prior outvotes thumbs the stereo step had right. A hand that
         folds its thumb otherwise than the renderer (every real one measured) would be pulled there.
         Sigma 20 with the renderer's target: the same 40 verdicts as sigma 10.
-    thumb_depth_jump_mm : (session 13; mm, None = off, the default; measured at 0.0 with ``thumb_depth_lat_k``
-        2.0) with ``thumb_hidden`` on, where neither it nor ``thumb_fold`` placed the thumb, the thumb is
+    thumb_depth_jump_mm : (session 13; mm, None = off; 0.0, on, with ``thumb_depth_lat_k`` 2.0 and
+        ``thumb_depth_all_beside``, the defaults: see the last) with ``thumb_hidden`` on, where neither it nor ``thumb_fold`` placed the thumb, the thumb is
         flexed beside a folded index or middle (thumb_fold's gate at 30 deg) and its tip is a two-view one
         (stereo, two rays): its depth change along its sight line from the previous frame's output tip is
         clamped to this + ``thumb_depth_lat_k`` x the measured tip's move across the line (hand/thumb_depth.py;
@@ -250,7 +250,10 @@ class PipelineConfig:
         acts in TIM only (32 of A's 74 acting tuning sequences, 16 of its 55 held-out ones, 3 off-default);
         tuning won TIM s8 s14 s48, lost none; held-out (A's 55 acting) none won or lost (TM s35 kept);
         off-default (24) equal. It meets the rule's numbers, but the gate was chosen after A's held-out
-        TM s35 loss was seen (its verdict, not its frames), so its held-out check is not blind: off.
+        TM s35 loss was seen (its verdict, not its frames), so its held-out check is not blind. The lead
+        therefore rendered 20 fresh TIM sequences (seeds 60-79, never looked at) and ran them with
+        jump 0 both ways: 13 -> 13 passing, none won or lost (it acts: TIM s66's thumb 36.6 -> 34.0 mm).
+        ON (jump 0, lat_k 2, all_beside true): tuning +3 -0, held-out and fresh seeds equal.
     """
 
     mono: bool = False
@@ -281,10 +284,10 @@ class PipelineConfig:
     thumb_fold: float | None = None
     thumb_fold_target: tuple = (55.0, 0.0, 45.0, 40.0)
     thumb_fold_sigma_deg: float = 10.0
-    thumb_depth_jump_mm: float | None = None
+    thumb_depth_jump_mm: float | None = 0.0
     thumb_depth_lat_k: float = 2.0
     thumb_depth_prev_two: bool = False
-    thumb_depth_all_beside: bool = False
+    thumb_depth_all_beside: bool = True
     parallel_views: bool = False
     tracker: Any = None
     stereo: Any = None
@@ -404,7 +407,7 @@ class PipelineConfig:
                                             else float(d["thumb_depth_jump_mm"])),
                        thumb_depth_lat_k=float(d.get("thumb_depth_lat_k", 2.0)),
                        thumb_depth_prev_two=bool(d.get("thumb_depth_prev_two", False)),
-                       thumb_depth_all_beside=bool(d.get("thumb_depth_all_beside", False)),
+                       thumb_depth_all_beside=bool(d["thumb_depth_all_beside"]),
                        tracker=TrackerConfig.from_dict(d.get("tracker") or {}),
                        stereo=StereoConfig.from_dict(d.get("stereo") or {}),
                        ik=IKConfig.from_dict(d.get("ik") or {}))
