@@ -104,3 +104,36 @@ def test_both_views_gate():
     lr, rr = ViewResult(0, "tracking", dict(pts)), ViewResult(0, "tracking", dict(pts))
     assert fold_end.apply(_Tr(pair, fold_end_both=True), _Tr(pair, fold_end_both=True), lr, rr,
                           (img, img)) == ["left:middle", "right:middle"]
+
+
+class _RectRig:
+    """A rectified rig: the epipolar line of a left point (u, v) is the right view's row v."""
+
+    def undistort_points(self, uv, view):
+        return np.asarray(uv, float)
+
+    def epipolar_lines(self, uv, view):
+        return np.array([[0.0, 1.0, -float(p[1])] for p in uv])
+
+
+def test_epipolar_gate_on_one_view_moves():
+    img, flat = _finger(), np.full((240, 200), 150, np.uint8)  # only the left view moves the middle
+    pts = {"index": (40.0, 60.0), "middle": (100.0, 112.0), "ring": (160.0, 60.0)}
+    pair = {"index": True, "middle": True, "ring": False}
+    on = dict(fold_end_epi_r=1.0)
+    # the right point on the left point's row: the one-view move is made
+    lr, rr = ViewResult(0, "tracking", dict(pts)), ViewResult(0, "tracking", dict(pts))
+    assert fold_end.apply(_Tr(pair, **on), _Tr(pair, **on), lr, rr, (img, flat), _RectRig()) == ["left:middle"]
+    # the right point 2.8 radii off that row: no move (the key off or no rig: moved as before)
+    far = dict(pts, middle=(100.0, 140.0))
+    lr, rr = ViewResult(0, "tracking", dict(pts)), ViewResult(0, "tracking", dict(far))
+    assert fold_end.apply(_Tr(pair, **on), _Tr(pair, **on), lr, rr, (img, flat), _RectRig()) == []
+    assert lr.points == pts
+    lr, rr = ViewResult(0, "tracking", dict(pts)), ViewResult(0, "tracking", dict(far))
+    assert fold_end.apply(_Tr(pair), _Tr(pair), lr, rr, (img, flat), _RectRig()) == ["left:middle"]
+    # both views moved: the gate does not apply
+    lr, rr = ViewResult(0, "tracking", dict(pts)), ViewResult(0, "tracking", dict(pts, middle=(100.0, 113.0)))
+    assert fold_end.apply(_Tr(pair, **on), _Tr(pair, **on), lr, rr, (img, img), _RectRig()) == \
+        ["left:middle", "right:middle"]
+    with pytest.raises(HandmimicError):
+        TrackerConfig(fold_end_r=2.0, fold_end_epi_r=-1.0)

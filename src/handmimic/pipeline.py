@@ -647,7 +647,7 @@ class Pipeline:
                 from handmimic.vision import fold_end  # outside the fist: a folded tip above its end line
                 if fold_end.active(self.left_tracker, self.right_tracker):
                     fold_end.apply(self.left_tracker, self.right_tracker, left, right,
-                                   (frame.left, frame.right))
+                                   (frame.left, frame.right), self.rig)
             if self.config.tracker.fold_line_r > 0:
                 from handmimic.vision import fold_line  # a folded tip on a neighbour's fold line, re-found
                 if fold_line.active(self.left_tracker, self.right_tracker, self.solver):

@@ -469,6 +469,9 @@ class TrackerConfig:
     # Measured on fold_end's 9 tuning wins and 4 losses only: keeps the wins IR s17, TIR s57, TMR s14 s56,
     # loses CH s59, TI s6, TIR s0 s44, TMR s42; of the losses wins back TIM s11, TIR s11: off
     fold_end_both: bool = False
+    # ... and no one-view move (the other view's point not moved) of a finger whose two points before the
+    # move lie more than this many (left) tip radii off each other's epipolar line (0: no check)
+    fold_end_epi_r: float = 0.0
     # beyond the paper ("refined", dark background): the thumb's cap re-found after a folding
     # finger passed over it (handmimic.vision.thumb_refind: a thumb over the palm whose held point
     # is a cap facing back or up moves to the best cap nearby facing across, inside the hand,
@@ -1111,11 +1114,11 @@ class TrackerConfig:
         if self.fold_distal_clear_r < 0 or self.fold_distal_end_dip < 0:
             raise HandmimicError("tracker config: fold_distal_clear_r (tip radii; 0 = no check) and "
                                  "fold_distal_end_dip (grey levels; 0 = fold_distal_dip) must be >= 0")
-        if (self.fold_end_r < 0 or self.fold_end_dip <= 0 or self.fold_end_rise < 0
+        if (self.fold_end_r < 0 or self.fold_end_epi_r < 0 or self.fold_end_dip <= 0 or self.fold_end_rise < 0
                 or not 0 <= self.fold_end_inset < self.fold_end_min_r or self.fold_end_r and self.fold_end_r < self.fold_end_min_r):
             raise HandmimicError("tracker config: fold_end_r must be >= fold_end_min_r (tip radii; 0 = off), "
                                  "fold_end_dip > 0 and fold_end_rise >= 0 (grey levels), fold_end_inset in "
-                                 "[0, fold_end_min_r) (tip radii)")
+                                 "[0, fold_end_min_r) (tip radii), fold_end_epi_r >= 0 (tip radii; 0 = no check)")
         if self.fold_distal_r < 0 or self.fold_distal_dip <= 0 or not 0 <= self.fold_distal_inset < 2:
             raise HandmimicError("tracker config: fold_distal_r must be >= 0 (tip radii; 0 = off), "
                                  "fold_distal_dip > 0 (grey levels), fold_distal_inset in [0, 2) (tip radii)")

@@ -87,9 +87,10 @@ def candidates(tr, res, img) -> dict[str, np.ndarray]:
     return out
 
 
-def apply(left_tr, right_tr, left_res, right_res, images) -> list[str]:
+def apply(left_tr, right_tr, left_res, right_res, images, rig=None) -> list[str]:
     """Move the reported folded tips onto the distal phalanx's end outside the fist (module docstring).
-    ``images``: the (left, right) frames. Returns the moved ``view:name``."""
+    ``images``: the (left, right) frames; ``rig``: for ``fold_end_epi_r`` (None: that check off). Returns
+    the moved ``view:name``."""
     out: list[str] = []
     views = ((left_tr, left_res, images[0], "left"), (right_tr, right_res, images[1], "right"))
     moves = [candidates(tr, res, img) for tr, res, img, _ in views]
@@ -98,6 +99,19 @@ def apply(left_tr, right_tr, left_res, right_res, images) -> list[str]:
         # view's point onto its epipolar line (TIR s11's ring, the right point 21.6 px off)
         both = set(moves[0]) & set(moves[1])
         moves = [{k: v for k, v in m.items() if k in both} for m in moves]
+    epi_r = getattr(left_tr.cfg, "fold_end_epi_r", 0.0)
+    if epi_r > 0 and rig is not None and left_res is not None and right_res is not None:
+        # (fold_end_epi_r) no one-view move of a finger whose two views' points (before the move) lie
+        # more than epi_r tip radii off each other's epipolar line: the move would make a pair the
+        # matcher refused agree (TIR s11's ring: the right point on another surface, 21.6 px off)
+        from handmimic.vision.fold_cross import _epi
+
+        r = left_tr.hand.radius
+        for i in (0, 1):
+            for name in [k for k in moves[i] if k not in moves[1 - i]]:
+                pl, pr = left_res.points.get(name), right_res.points.get(name)
+                if pl is not None and pr is not None and _epi(rig, pl, pr) > epi_r * r:
+                    del moves[i][name]
     for (tr, res, img, view), m in zip(views, moves):
         for name, uv in m.items():
             res.points[name] = (float(uv[0]), float(uv[1]))
