@@ -470,7 +470,12 @@ class TrackerConfig:
     # loses CH s59, TI s6, TIR s0 s44, TMR s42; of the losses wins back TIM s11, TIR s11: off
     fold_end_both: bool = False
     # ... and no one-view move (the other view's point not moved) of a finger whose two points before the
-    # move lie more than this many (left) tip radii off each other's epipolar line (0: no check)
+    # move lie more than this many (left) tip radii off each other's epipolar line (0: no check). Aimed at
+    # fold_end's TIR s11 loss; measured (session 13, helper combo, /tmp/s13/combo/ev.py, full runs with
+    # fold_end_r 2.0, the blocked moves logged) at 1.0 on fold_end's 13 wins/losses + IM 0-15: it acts on
+    # 22 of 29 (the one-view moves' pairs lie 2-13 radii apart: the other view is mostly the wrong one
+    # there), wins back nothing (TIR s11's ring moves that make the wrong pair agree start < 1 r off; it
+    # blocks only 2 frames) and loses fold_end's TI s6 win (index moves 12 r apart): off
     fold_end_epi_r: float = 0.0
     # beyond the paper ("refined", dark background): the thumb's cap re-found after a folding
     # finger passed over it (handmimic.vision.thumb_refind: a thumb over the palm whose held point
