@@ -454,6 +454,19 @@ class IKConfig:
     # median 72, PIP 92, 10-90 % 63-82 / 82-103 deg): (67, 82) (stb_counting's real PIPs) 267 -> 148 (+10
     # -129; full runs of TMR s1 s40, IM s2 give the replay's verdicts); (70.5, 88) 258 -> 222 of 331
     # (+15 -51); the renderer's median (72, 92) +10 -11.
+    # Together with ``TrackerConfig.fold_end_r`` 2.0 (session 13, helper combo; recorded with fold_end on,
+    # /tmp/s13/combo/rec*, replayed; full runs of the 24 changed cases of (72, 92) gave the replay's
+    # verdicts), against the baseline files (dea14ef) on the 300 tuning cases of IM TIM TIR TMR TI IR MR TM
+    # TR CH TIMR IMR 0-19 + TIM TMR TIR 40-59 (fold_end alone +9 -4: lost IM s12, TIM s11 s58, TIR s11):
+    # (72, 93.5) +16 -3 (lost only fold_end's IM s12, TIM s11, TIR s11; won back TIM s58; +7 MR s5 s11, TIM
+    # s50 s51, TIR s40, TMR s0 s50 over fold_end alone), held-out 20-39 of those 12 (240) +11 -2 (IM s25,
+    # fold_end's; TIMR s38 index 15.4 mm), off-default (48) +2 -1 (TIR s1 ring 15.2 mm); (72, 93.5) WITHOUT
+    # fold_end (dea14ef recording) +8 -4: the two are complementary. (72, 92) +18 -6, held-out +10 -6,
+    # off-default +2 -2; (74, 93) +12 -4, held-out +9 -3, off +2 -1; (76.5, 92) +13 -5; (70.5, 88) +19 -39;
+    # (67, 82) +9 -112. With fold_end, fold_prior_adapt 0.5 +11 -20, fold_stereo_agree_share 0.6 +9 -7,
+    # (72, 92) + agree 0.6 +17 -9, the two-ray prior weak (fold_stereo_mm_per_rad 1) +5 -81: fold_end's 2-D
+    # does not make the rays alone good enough. TIM s11 is lost under every variant (the rays, not the
+    # target: a shallower target makes it worse). Best: fold_end 2.0 + (72, 93.5), not on (losses above).
     fold_prior_target_deg: tuple | None = None
     # ``fold_prior_sum_share`` s in [0, 1]: that share of the prior moved from the two angles onto the
     # flexion SUM MCP + PIP (:meth:`HandSolver._fold_prior_fn`); None: the per-angle terms (as before).
