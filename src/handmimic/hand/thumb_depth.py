@@ -36,7 +36,6 @@ from __future__ import annotations
 
 import numpy as np
 
-_THUMB = ("thumb_tm_fe", "thumb_mcp_aa", "thumb_mcp_fe", "thumb_ip_fe")
 _FLEX_DEG = 30.0  # the previous thumb's TM-FE + MCP-FE above this: flexed (thumb_fold's gate at 30)
 _SIGMA = 3.0  # mm: the tip's distance to the held point costing 1
 
@@ -72,29 +71,25 @@ def solve_to(model, pose, target, q_prev):
     """The thumb's joints with the tip at ``target`` (3,) mm (camera frame): the posterior mean of the tip's
     squared distance / ``_SIGMA`` and thumb_hidden's pull toward ``q_prev`` (4 deg or None).
     Returns (thumb joints {name: deg}, tip (3,) mm)."""
-    from handmimic.hand.thumb_hidden import _posterior, _prior_cost
+    from handmimic.hand.thumb_hidden import _prior_cost, posterior_tip
 
-    o, A = model.root_frame("thumb")
-    Rm, t0 = pose.R @ A, pose.R @ o + pose.t
     tg = np.asarray(target, float)
 
-    def cost_of(loc, Q):
-        tips = Rm @ np.ascontiguousarray(loc[:, 3].T) + t0[:, None]  # (3, N)
+    def tip_cost(tips, Q):
         v = tips - tg[:, None]
         cost = (v * v).sum(0) / _SIGMA ** 2
         if q_prev is not None:
             cost = cost + _prior_cost(Q, q_prev)
-        return cost, tips.T
+        return cost
 
-    q, tip = _posterior(model, cost_of)
-    return {n: float(v) for n, v in zip(_THUMB, q)}, tip
+    return posterior_tip(model, pose, tip_cost)
 
 
 def apply(pipe, human: dict, points: dict, q_prev, replaced: bool) -> bool:
     """The step of :class:`~handmimic.pipeline.Pipeline` (``thumb_depth_jump_mm``) after thumb_hidden /
     thumb_fold: holds the thumb's depth where it jumped (module docstring), in place as
-    :func:`handmimic.hand.thumb_hidden.place`; always carries this frame's output thumb tip in the palm
-    frame for the next frame. ``replaced``: thumb_hidden or thumb_fold already placed the thumb (not
+    :func:`handmimic.hand.thumb_hidden.place`; always carries this frame's output thumb tip (left camera
+    frame) for the next frame. ``replaced``: thumb_hidden or thumb_fold already placed the thumb (not
     judged, only carried). Returns whether it moved the thumb."""
     from handmimic.hand import thumb_fold
     from handmimic.hand.model import HandPose
@@ -115,9 +110,7 @@ def apply(pipe, human: dict, points: dict, q_prev, replaced: bool) -> bool:
     pipe._thumb_depth_prev_two = two
     if pipe.config.thumb_depth_prev_two and not prev_two:
         two = False  # (thumb_depth_prev_two) the carried depth must itself be a two-view one
-    beside = thumb_fold.beside_fold(human)
-    if beside and pipe.config.thumb_depth_all_beside:
-        beside = all(thumb_fold.beside_fold({k: v for k, v in human.items() if k.startswith(f)}) for f in ("index", "middle"))
+    beside = thumb_fold.beside_fold(human, both=pipe.config.thumb_depth_all_beside)
     if (prev is not None and meas is not None and not replaced and two and thumb_fold.gate(q_prev, _FLEX_DEG)
             and beside):
         held = held_point(x, prev, meas, sight_origin(pipe, th), pipe.config.thumb_depth_jump_mm,

@@ -33,7 +33,6 @@ from __future__ import annotations
 
 import numpy as np
 
-_THUMB = ("thumb_tm_fe", "thumb_mcp_aa", "thumb_mcp_fe", "thumb_ip_fe")
 _SIGMA = 3.0  # mm: a view's ray miss costing 1
 _CAP = 2.0  # a view's ray miss counts up to this many sigma
 _BESIDE = ("index", "middle")  # a folded one of these beside the thumb's cap: the gate (beside_fold)
@@ -45,13 +44,15 @@ def gate(q_prev, flex_deg) -> bool:
     return q_prev is not None and float(q_prev[0]) + float(q_prev[2]) > flex_deg
 
 
-def beside_fold(joints: dict, fold_deg: float = _FOLD_DEG) -> bool:
+def beside_fold(joints: dict, fold_deg: float = _FOLD_DEG, both: bool = False) -> bool:
     """A finger of ``_BESIDE`` (the index, the middle) folded in ``joints`` (this frame's solve, deg):
-    MCP-FE + PIP-FE above ``fold_deg``. Without one (T: the thumb folds alone, its cap in plain view and
-    its stereo tip right) the posture only adds its own error: T 0-39 with the flexed thumb alone as
-    the gate won s34 and lost s32 (thumb 15.5 mm) of 40."""
-    return any(float(joints.get(f"{f}_mcp_fe", 0.0)) + float(joints.get(f"{f}_pip_fe", 0.0)) > fold_deg
-               for f in _BESIDE)
+    MCP-FE + PIP-FE above ``fold_deg``; ``both``: each of them folded (``thumb_depth_all_beside``).
+    Without one (T: the thumb folds alone, its cap in plain view and its stereo tip right) the
+    posture only adds its own error: T 0-39 with the flexed thumb alone as the gate won s34 and lost
+    s32 (thumb 15.5 mm) of 40."""
+    folded = (float(joints.get(f"{f}_mcp_fe", 0.0)) + float(joints.get(f"{f}_pip_fe", 0.0)) > fold_deg
+              for f in _BESIDE)
+    return all(folded) if both else any(folded)
 
 
 def refine_fold(model, pose, rays: dict, target, sigma_deg: float):
@@ -62,10 +63,8 @@ def refine_fold(model, pose, rays: dict, target, sigma_deg: float):
     direction (3,)) of the thumb's tracked points (may be empty: the posture alone); target : 4 deg
     (TM-FE, MCP-AA, MCP-FE, IP-FE); sigma_deg : the posture's sigma (deg).
     Returns (thumb joints {name: deg}, tip (3,) mm in the left camera frame)."""
-    from handmimic.hand.thumb_hidden import _posterior
+    from handmimic.hand.thumb_hidden import posterior_tip
 
-    o, A = model.root_frame("thumb")
-    Rm, t0 = pose.R @ A, pose.R @ o + pose.t
     views = []
     for oo, dd in rays.values():
         oo, dd = np.asarray(oo, float), np.asarray(dd, float)
@@ -73,18 +72,16 @@ def refine_fold(model, pose, rays: dict, target, sigma_deg: float):
     tq = np.asarray(target, float)
     ws = 1.0 / float(sigma_deg) ** 2
 
-    def cost_of(loc, Q):
-        tips = Rm @ np.ascontiguousarray(loc[:, 3].T) + t0[:, None]  # (3, N)
+    def tip_cost(tips, Q):
         cost = ws * ((Q - tq) ** 2).sum(1)
         for oo, dd in views:
             v = tips - oo[:, None]
             k = dd @ v
             miss = np.sqrt(np.maximum((v * v).sum(0) - k * k, 0.0))
             cost += np.minimum(miss / _SIGMA, _CAP) ** 2
-        return cost, tips.T
+        return cost
 
-    q, tip = _posterior(model, cost_of)
-    return {n: float(v) for n, v in zip(_THUMB, q)}, tip
+    return posterior_tip(model, pose, tip_cost)
 
 
 def apply(pipe, human: dict, points: dict, right_points: dict | None, q_prev) -> bool:

@@ -413,6 +413,23 @@ def _posterior(model, score):
     return w @ Qu, w @ tips
 
 
+def posterior_tip(model, pose, tip_cost):
+    """:func:`_posterior` of a cost of the thumb's tip in the camera frame: ``tip_cost(tips (3, N) mm,
+    Q (N, 4 deg))`` -> cost (N,), the tips those of ``pose`` (the palm's
+    :class:`~handmimic.hand.model.HandPose`). Returns (thumb joints {name: deg}, tip (3,) mm).
+    The one place the posterior steps (:func:`refine_under`, thumb_fold, thumb_depth) turn grid
+    chains into camera-frame tips."""
+    o, A = model.root_frame("thumb")
+    Rm, t0 = pose.R @ A, pose.R @ o + pose.t
+
+    def score(loc, Q):
+        tips = Rm @ np.ascontiguousarray(loc[:, 3].T) + t0[:, None]  # (3, N)
+        return tip_cost(tips, Q), tips.T
+
+    q, tip = _posterior(model, score)
+    return {n: float(v) for n, v in zip(_THUMB, q)}, tip
+
+
 def _grid(lo, hi, step) -> np.ndarray:
     """The postures (N, 4 deg) of a grid over the box lo..hi (4,) with about ``step`` deg steps."""
     axes = [np.linspace(a, b, max(2, int(round((b - a) / step)) + 1)) for a, b in zip(lo, hi)]
@@ -513,21 +530,18 @@ def refine_under(model, pose, joints: dict, cams: dict, q_prev=None):
         return None
     r_tip = float(model.params.fingers["thumb"].radii[2])
     occ_s = _occ_samples(occ)
-    o, A = model.root_frame("thumb")
-    Rm, t0 = pose.R @ A, pose.R @ o + pose.t
     cams = [np.asarray(c, float) for c in cams.values()]
 
-    def cost_of(loc, Q):
-        tips = Rm @ np.ascontiguousarray(loc[:, 3].T) + t0[:, None]  # (3, N)
+    def tip_cost(tips, Q):
         cost = np.zeros(len(Q))
         for cam in cams:
             cost += _uncovered_cost(tips, cam, occ_s, r_tip)
         if q_prev is not None:
             cost += _prior_cost(Q, q_prev)
-        return cost, tips.T
+        return cost
 
-    q, tip = _posterior(model, cost_of)
-    return {n: float(v) for n, v in zip(_THUMB, q)}, tip, ["left", "right"]
+    q, tip = posterior_tip(model, pose, tip_cost)
+    return q, tip, ["left", "right"]
 
 
 def apply(pipe, human: dict, points: dict, right_points: dict | None) -> bool:
