@@ -33,11 +33,38 @@ import numpy as np
 LONG = ("index", "middle", "ring")
 
 
+def dark_fold_on(tr, key: str) -> bool:
+    """Is the fold move of ``TrackerConfig.<key>`` on: > 0, the fold search, dark background
+    (this module's and :mod:`fold_end`'s)?"""
+    cfg = tr.cfg
+    return (getattr(cfg, key, 0.0) > 0 and cfg.fold_on and getattr(tr, "bg", None) is not None
+            and tr.bg.kind == "dark")
+
+
 def active(left_tr, right_tr) -> bool:
     """Is it on (``fold_distal_r`` > 0, the fold search, dark background)?"""
-    cfg = left_tr.cfg
-    return (getattr(cfg, "fold_distal_r", 0.0) > 0 and cfg.fold_on and getattr(left_tr, "bg", None) is not None
-            and left_tr.bg.kind == "dark")
+    return dark_fold_on(left_tr, "fold_distal_r")
+
+
+def folded_profiles(tr, res, img, t_max_r: float, skip=None):
+    """For each long finger folded, held and reported in this view (``skip(name)`` true: left out):
+    (name, its point, the unit direction down its axis turned with the hand, and :func:`profile`'s
+    (t, level) down to ``t_max_r`` tip radii). The grey image is made once, on the first finger."""
+    from handmimic.vision.tracker import _rot
+
+    r = tr.hand.radius
+    grey = None
+    for name in LONG:
+        p = (res.points or {}).get(name)
+        if p is None or not tr.folded.get(name) or tr.finger_lost.get(name):
+            continue
+        if skip is not None and skip(name):
+            continue
+        if grey is None:
+            grey = img if img.ndim == 2 else cv2.cvtColor(img, cv2.COLOR_BGR2GRAY)
+        down = -np.asarray(_rot(tr.hand.directions[name], tr._turn_est), float)
+        ts, v = profile(grey, p, down, r, t_max_r * r)
+        yield name, p, down, ts, v
 
 
 def profile(grey: np.ndarray, p, down, r: float, t_max: float) -> tuple[np.ndarray, np.ndarray]:
@@ -114,7 +141,6 @@ def apply(left_tr, right_tr, left_res, right_res, images, cross_state=None) -> l
     (left, right) frames; ``cross_state``: :func:`fold_cross.hold`'s dict, whose pair for a moved finger
     is dropped (else hold would put the move back). Returns the moved ``view:name``."""
     from handmimic.vision.fold_id import _fold_at
-    from handmimic.vision.tracker import _rot
 
     out: list[str] = []
     for tr, res, img, view in ((left_tr, left_res, images[0], "left"), (right_tr, right_res, images[1], "right")):
@@ -124,17 +150,11 @@ def apply(left_tr, right_tr, left_res, right_res, images, cross_state=None) -> l
             continue  # the fist only (two-finger folds: not measured)
         cfg = tr.cfg
         r = tr.hand.radius
-        grey = None
-        for name in LONG:
-            p = (res.points or {}).get(name)
-            if p is None or not tr.folded.get(name) or tr.finger_lost.get(name):
-                continue
-            if tr.frame - tr._folded_at.get(name, tr.frame) < cfg.fold_distal_after:
-                continue  # (fold_distal_after) found folded only now: the finger may still curl
-            if grey is None:
-                grey = img if img.ndim == 2 else cv2.cvtColor(img, cv2.COLOR_BGR2GRAY)
-            down = -np.asarray(_rot(tr.hand.directions[name], tr._turn_est), float)
-            ts, v = profile(grey, p, down, r, (2.0 + cfg.fold_distal_r + 1.0) * r)
+
+        def fresh(name, tr=tr, cfg=cfg):  # (fold_distal_after) found folded only now: the finger may still curl
+            return tr.frame - tr._folded_at.get(name, tr.frame) < cfg.fold_distal_after
+
+        for name, p, down, ts, v in folded_profiles(tr, res, img, 2.0 + cfg.fold_distal_r + 1.0, fresh):
             t = find(ts, v, r, cfg.fold_distal_dip, cfg.fold_distal_r, cfg.fold_distal_inset,
                      cfg.fold_distal_end_dip or None)
             if t is None:

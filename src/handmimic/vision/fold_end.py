@@ -24,17 +24,14 @@ from __future__ import annotations
 
 import math
 
-import cv2
 import numpy as np
 
-from handmimic.vision.fold_distal import LONG, profile
+from handmimic.vision.fold_distal import LONG, dark_fold_on, folded_profiles
 
 
 def active(left_tr, right_tr) -> bool:
     """Is it on (``fold_end_r`` > 0, the fold search, dark background)?"""
-    cfg = left_tr.cfg
-    return (getattr(cfg, "fold_end_r", 0.0) > 0 and cfg.fold_on and getattr(left_tr, "bg", None) is not None
-            and left_tr.bg.kind == "dark")
+    return dark_fold_on(left_tr, "fold_end_r")
 
 
 def end_line(ts: np.ndarray, v: np.ndarray, r: float, lo_r: float, hi_r: float, dip: float,
@@ -60,8 +57,6 @@ def end_line(ts: np.ndarray, v: np.ndarray, r: float, lo_r: float, hi_r: float, 
 
 def candidates(tr, res, img) -> dict[str, np.ndarray]:
     """The moves :func:`apply` would make in one view: name -> new point (px)."""
-    from handmimic.vision.tracker import _rot
-
     out: dict[str, np.ndarray] = {}
     if tr is None or res is None or res.state != "tracking" or img is None or not res.points:
         return out
@@ -69,15 +64,7 @@ def candidates(tr, res, img) -> dict[str, np.ndarray]:
         return out  # the fist: fold_distal's
     cfg = tr.cfg
     r = tr.hand.radius
-    grey = None
-    for name in LONG:
-        p = res.points.get(name)
-        if p is None or not tr.folded.get(name) or tr.finger_lost.get(name):
-            continue
-        if grey is None:
-            grey = img if img.ndim == 2 else cv2.cvtColor(img, cv2.COLOR_BGR2GRAY)
-        down = -np.asarray(_rot(tr.hand.directions[name], tr._turn_est), float)
-        ts, v = profile(grey, p, down, r, (max(2.0, cfg.fold_end_r) + 1.0) * r)
+    for name, p, down, ts, v in folded_profiles(tr, res, img, max(2.0, cfg.fold_end_r) + 1.0):
         t = end_line(ts, v, r, cfg.fold_end_min_r, cfg.fold_end_r, cfg.fold_end_dip, cfg.fold_end_rise)
         if t is None:
             continue
