@@ -361,52 +361,52 @@ class PipelineConfig:
         unknown = set(d) - known
         if unknown:
             raise HandmimicError(f"unknown pipeline settings {sorted(unknown)}; expected {', '.join(sorted(known))}")
-        # a key left out takes the dataclass's own default (session 13: a literal default here that
-        # disagreed with the field's, calib_epi_px's, turned it off for every settings file)
+        # a key left out takes the dataclass's own default, the only one (session 13: a literal default
+        # per key here disagreed with the field's, calib_epi_px's, and turned it off for every settings file)
         d = {**{f.name: f.default for f in fields(cls)
                 if f.name not in ("tracker", "stereo", "ik") and f.default is not MISSING}, **d}
         try:
-            return cls(mono=bool(d.get("mono", False)), mono_method=str(d.get("mono_method", "paper")),
-                       calib_frames=int(d.get("calib_frames", 8)),
-                       parallel_views=bool(d.get("parallel_views", False)),
-                       calib_origin=str(d.get("calib_origin", "tips")),
-                       calib_epi_px=(None if d.get("calib_epi_px", 8.0) is None
-                                     else float(d.get("calib_epi_px", 8.0))),
-                       palm_tracking=bool(d.get("palm_tracking", True)),
-                       palm_translation=str(d.get("palm_translation", "fit")),
-                       palm_strict=bool(d.get("palm_strict", False)),
-                       palm_max_residual_mm=(None if d.get("palm_max_residual_mm") is None
+            return cls(mono=bool(d["mono"]), mono_method=str(d["mono_method"]),
+                       calib_frames=int(d["calib_frames"]),
+                       parallel_views=bool(d["parallel_views"]),
+                       calib_origin=str(d["calib_origin"]),
+                       calib_epi_px=(None if d["calib_epi_px"] is None
+                                     else float(d["calib_epi_px"])),
+                       palm_tracking=bool(d["palm_tracking"]),
+                       palm_translation=str(d["palm_translation"]),
+                       palm_strict=bool(d["palm_strict"]),
+                       palm_max_residual_mm=(None if d["palm_max_residual_mm"] is None
                                              else float(d["palm_max_residual_mm"])),
-                       palm_method=None if d.get("palm_method") is None else str(d["palm_method"]),
-                       palm_gate_mm=float(d.get("palm_gate_mm", 10.0)),
-                       palm_prior_mm2=float(d.get("palm_prior_mm2", 500.0)),
-                       palm_min_tips=int(d.get("palm_min_tips", 1)),
-                       palm_single=str(d.get("palm_single", "full")),
-                       palm_reach_mm=(None if d.get("palm_reach_mm", 8.0) is None
-                                      else float(d.get("palm_reach_mm", 8.0))),
-                       palm_hold=str(d.get("palm_hold", "last")),
-                       palm_fist_roll=(None if d.get("palm_fist_roll") is None
+                       palm_method=None if d["palm_method"] is None else str(d["palm_method"]),
+                       palm_gate_mm=float(d["palm_gate_mm"]),
+                       palm_prior_mm2=float(d["palm_prior_mm2"]),
+                       palm_min_tips=int(d["palm_min_tips"]),
+                       palm_single=str(d["palm_single"]),
+                       palm_reach_mm=(None if d["palm_reach_mm"] is None
+                                      else float(d["palm_reach_mm"])),
+                       palm_hold=str(d["palm_hold"]),
+                       palm_fist_roll=(None if d["palm_fist_roll"] is None
                                        else float(d["palm_fist_roll"])),
-                       palm_fist_min=int(d.get("palm_fist_min", 2)),
-                       fold_pair_swap=(None if d.get("fold_pair_swap") is None
+                       palm_fist_min=int(d["palm_fist_min"]),
+                       fold_pair_swap=(None if d["fold_pair_swap"] is None
                                        else float(d["fold_pair_swap"])),
-                       palm_forearm=(None if d.get("palm_forearm", 1.0) is None
-                                     else float(d.get("palm_forearm", 1.0))),
-                       fold_one_view=(None if d.get("fold_one_view", "drop") is None
-                                      else str(d.get("fold_one_view", "drop"))),
-                       fold_one_view_rays_max=(None if d.get("fold_one_view_rays_max", 2) is None
-                                               else int(d.get("fold_one_view_rays_max", 2))),
-                       ray_xyz=bool(d.get("ray_xyz", True)),
-                       thumb_hidden=bool(d.get("thumb_hidden", True)),
-                       thumb_hidden_under=(None if d.get("thumb_hidden_under", 30.0) is None
-                                           else float(d.get("thumb_hidden_under", 30.0))),
-                       thumb_fold=(None if d.get("thumb_fold") is None else float(d["thumb_fold"])),
-                       thumb_fold_target=tuple(d.get("thumb_fold_target", (55.0, 0.0, 45.0, 40.0))),
-                       thumb_fold_sigma_deg=float(d.get("thumb_fold_sigma_deg", 10.0)),
-                       thumb_depth_jump_mm=(None if d.get("thumb_depth_jump_mm") is None
+                       palm_forearm=(None if d["palm_forearm"] is None
+                                     else float(d["palm_forearm"])),
+                       fold_one_view=(None if d["fold_one_view"] is None
+                                      else str(d["fold_one_view"])),
+                       fold_one_view_rays_max=(None if d["fold_one_view_rays_max"] is None
+                                               else int(d["fold_one_view_rays_max"])),
+                       ray_xyz=bool(d["ray_xyz"]),
+                       thumb_hidden=bool(d["thumb_hidden"]),
+                       thumb_hidden_under=(None if d["thumb_hidden_under"] is None
+                                           else float(d["thumb_hidden_under"])),
+                       thumb_fold=(None if d["thumb_fold"] is None else float(d["thumb_fold"])),
+                       thumb_fold_target=tuple(d["thumb_fold_target"]),
+                       thumb_fold_sigma_deg=float(d["thumb_fold_sigma_deg"]),
+                       thumb_depth_jump_mm=(None if d["thumb_depth_jump_mm"] is None
                                             else float(d["thumb_depth_jump_mm"])),
-                       thumb_depth_lat_k=float(d.get("thumb_depth_lat_k", 2.0)),
-                       thumb_depth_prev_two=bool(d.get("thumb_depth_prev_two", False)),
+                       thumb_depth_lat_k=float(d["thumb_depth_lat_k"]),
+                       thumb_depth_prev_two=bool(d["thumb_depth_prev_two"]),
                        thumb_depth_all_beside=bool(d["thumb_depth_all_beside"]),
                        tracker=TrackerConfig.from_dict(d.get("tracker") or {}),
                        stereo=StereoConfig.from_dict(d.get("stereo") or {}),
