@@ -122,6 +122,5 @@ def apply(pipe, human: dict, points: dict, q_prev, replaced: bool) -> bool:
             place(pipe, human, th, q, held, "held")
             x = held
             acted = True
-            pipe._thumb_depth_frames = getattr(pipe, "_thumb_depth_frames", 0) + 1
     pipe._thumb_depth_anchor = x
     return acted

@@ -112,5 +112,4 @@ def apply(pipe, human: dict, points: dict, right_points: dict | None, q_prev) ->
     from handmimic.hand.thumb_hidden import place
 
     place(pipe, human, th, q, tip, "fold")
-    pipe._thumb_fold_frames = getattr(pipe, "_thumb_fold_frames", 0) + 1
     return True

@@ -571,8 +571,6 @@ def apply(pipe, human: dict, points: dict, right_points: dict | None) -> bool:
         pose = HandPose(solver._palm_R, np.asarray(solver._wrist, float))
         out = refine_under(solver.model, pose, human, {v: pipe.rig.camera_center(v) for v in ("left", "right")},
                            q_prev)
-        if out is not None:
-            pipe._thumb_under_frames = getattr(pipe, "_thumb_under_frames", 0) + 1
     if out is None and uv:
         rays = pipe._rays({"thumb": uv})["thumb"]
         cams = {v: pipe.rig.camera_center(v) for v in rays}
