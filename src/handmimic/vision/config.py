@@ -822,6 +822,26 @@ class TrackerConfig:
     wall_thumb_peak_margin: float = 10.0
     wall_thumb_peak_ratio: float = 0.8
     wall_thumb_peak_min_reach: float = 0.3
+    # wall_thumb_peak_low_r (vision/wall_thumb_low.py): where wall_thumb_peak finds no thumb's
+    # bump and one of index..ring goes unreported, it looks again from the palm centre moved this
+    # many palm radii toward the wrist point (the wrist with it), and wall_model_place then places
+    # from that centre too: an edge-on hand's palm centre slides up to the thumb's base (real
+    # video 563-574), where the thumb's bump is short or no bump at all (0 = off). MEASURED: see
+    # the module (8 variants, lockstep).
+    wall_thumb_peak_low_r: float = 0.0
+    # beyond the paper ("refined", colour wall; vision/wall_report_drop.py; reported points only):
+    # wall_report_off_hand_r: index..ring whose filter coasts unmeasured off the hand mask with no
+    # skin within this many tip radii are reported as None (wall_model_place may place them; 0 =
+    # off). Real video from frame 0 (bench_tracker --real), r 0.5: see the module's numbers.
+    wall_report_off_hand_r: float = 0.0
+    # wall_report_coincide: of two of index..ring on one tip (merge_dist_r), "recent" withholds the
+    # one re-acquired later (within 30 frames), "angle" the one whose turned open direction lies
+    # farther from the point; "off". Real video from frame 0: recent swaps 12 -> 9 (313-316 the
+    # index re-acquired on the middle's tip, placed at the pinch), lost 32 equal, pairs 74.1 ->
+    # 74.7 %, but at 124-125 it withholds the ring on its own tip and keeps the middle's filter
+    # that slid there (the choice is wrong; no check flags either frame); angle: swaps 12 -> 11,
+    # the same wrong choice at 124-125. Off
+    wall_report_coincide: str = "off"
     # beyond the paper ("refined", a colour wall segmented by saturation): a long finger (index..
     # ring; the thumb too with wall_model_place_thumb) still lost at reporting time is reported
     # where the hand model puts it from the held tips on the hand mask: between its nearest held
@@ -1078,6 +1098,12 @@ class TrackerConfig:
         if self.wall_open_check_every < 0 or self.wall_reinit_check_every < 0:
             raise HandmimicError("tracker config: wall_open_check_every and wall_reinit_check_every must be >= 0 "
                                  "(0 = open_check_every / reinit_check_every)")
+        if self.wall_report_coincide not in ("off", "recent", "angle"):
+            raise HandmimicError("tracker config: wall_report_coincide must be off, recent or angle, "
+                                 f"got {self.wall_report_coincide!r}")
+        if self.wall_thumb_peak_low_r < 0 or self.wall_report_off_hand_r < 0:
+            raise HandmimicError("tracker config: wall_thumb_peak_low_r and wall_report_off_hand_r must be >= 0 "
+                                 "(0 = off)")
         if self.wall_reacquire_clear_r < 0:
             raise HandmimicError("tracker config: wall_reacquire_clear_r must be >= 0 (0 = off)")
         if self.open_check_every < 0:

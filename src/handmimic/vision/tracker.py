@@ -60,7 +60,7 @@ import cv2
 import numpy as np
 
 from handmimic.vision import (thumb, thumb_refind, wall_fold, wall_identity, wall_model_place, wall_open_labels,
-                              wall_thumb_peak)
+                              wall_report_drop, wall_thumb_low, wall_thumb_peak)
 from handmimic.vision import still_skip
 from handmimic.vision import outline_identity
 from handmimic.vision import strip_identity
@@ -748,20 +748,30 @@ class FingertipTracker:
             put = wall_open_labels.relabel(self, image, palm_now, pos["wrist"], shown)
             if put is not None:  # five extended tips in order name the fingers (wall_open_labels)
                 res.points.update(put)
-        peak_thumb = None
+        peak_thumb, thumb_low = None, False
+        place_palm, place_wrist = palm_now, pos["wrist"]
         if self.cfg.wall_thumb_peak and self._sat_wall and self.cfg.method == "refined":
             shown = {k: np.asarray(res.points[k], float) for k in TIPS if res.points.get(k) is not None}
             if not self.finger_lost["little"]:
                 shown["little"] = pos["little"]
             peak_thumb = wall_thumb_peak.thumb_peak(self, image, palm_now, pos["wrist"], shown)
+            if peak_thumb is None and cfg.wall_thumb_peak_low_r > 0:
+                low = wall_thumb_low.thumb_peak_low(self, image, palm_now, pos["wrist"], shown)
+                if low is not None:  # (wall_thumb_low: the bump seen from a palm centre nearer the wrist)
+                    peak_thumb, place_palm, place_wrist = low
+                    thumb_low = True
             if peak_thumb is not None:  # the thumb at its own bump of the outline (wall_thumb_peak)
                 res.points["thumb"] = peak_thumb
+        if cfg.wall_report_coincide != "off" and self._sat_wall and cfg.method == "refined":
+            wall_report_drop.drop_coincident(self, res.points, pos, palm_now)  # (wall_report_coincide)
+        if cfg.wall_report_off_hand_r > 0 and self._sat_wall and cfg.method == "refined":
+            wall_report_drop.drop_off_hand(self, image, res.points, pos, measured)  # (wall_report_off_hand_r)
         if self.cfg.wall_model_place and self._sat_wall and self.cfg.method == "refined" and any(
                 res.points.get(k) is None for k in TIPS):
             shown = {k: np.asarray(res.points[k], float) for k in TIPS if res.points.get(k) is not None}
             if not self.finger_lost["little"]:
                 shown["little"] = pos["little"]
-            placed = wall_model_place.place(self, image, palm_now, shown, pos["wrist"])
+            placed = wall_model_place.place(self, image, place_palm, shown, place_wrist)
             res.points.update(placed)  # lost fingers where the hand model puts them (wall_model_place)
         else:
             placed = {}
@@ -772,6 +782,8 @@ class FingertipTracker:
             res.extra["placed"] = sorted(placed)
         if peak_thumb is not None:
             res.extra["thumb_peak"] = True
+        if thumb_low:
+            res.extra["thumb_low"] = True
         return res
 
     def _black_hat(self, crop: np.ndarray) -> np.ndarray:

@@ -1,0 +1,103 @@
+"""Reported long-finger points withheld at reporting time on a colour wall (both off by default).
+
+Two rules, each only on the reported points (the filters keep what they hold, their searches go
+on: the tracker's own path is the same with the keys on or off), before
+:mod:`handmimic.vision.wall_model_place`, which may then place the finger between its held
+neighbours:
+
+* :func:`drop_off_hand` (``wall_report_off_hand_r``): a coasting filter over the wall;
+* :func:`drop_coincident` (``wall_report_coincide``): two filters on one tip.
+
+Measured numbers: vision/config.py's comments of the two keys. On a dark background or a grey
+wall (every synthetic render: the stereo pipeline's frames are grey) neither runs.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def drop_off_hand(tr, image, points: dict, pos: dict, measured: dict) -> list[str]:
+    """In place: index..ring reported at their filter's own position, unmeasured this frame, while
+    that filter sits off the hand mask (``tr._off_hand`` > 0: coasting over the wall, not yet
+    lost after ``off_hand_frames``) with no skin within ``wall_report_off_hand_r`` tip radii
+    (a box: less than 5 % of it on the mask) are reported as None (for
+    :mod:`handmimic.vision.wall_model_place`). Returns the names dropped."""
+    out = []
+    r = tr.hand.radius
+    for k in ("index", "middle", "ring"):
+        p = points.get(k)
+        if p is None or tr.finger_lost.get(k) or measured.get(k) or tr._off_hand.get(k, 0) <= 0:
+            continue
+        if abs(p[0] - float(pos[k][0])) > 1e-6 or abs(p[1] - float(pos[k][1])) > 1e-6:
+            continue  # another mechanism put it (wall_open_labels): not the filter's own point
+        if _skin_frac(tr, image, pos[k], tr.cfg.wall_report_off_hand_r * r) >= 0.05:
+            continue  # just past the finger's end (a fast move): near its tip
+        points[k] = None
+        out.append(k)
+    return out
+
+
+def _skin_frac(tr, image, p, half: float) -> float:
+    """The share of the hand mask in a box of ``half`` px around ``p`` (px)."""
+    from handmimic.vision.segment import hand_mask
+
+    h, w = tr._shape
+    q = max(1, int(round(half)))
+    x, y = int(round(float(p[0]))), int(round(float(p[1])))
+    x0, y0, x1, y1 = max(0, x - q), max(0, y - q), min(w, x + q + 1), min(h, y + q + 1)
+    if x1 <= x0 or y1 <= y0:
+        return 0.0
+    return float(hand_mask(image, tr.bg, (x0, y0, x1, y1), tr.hand.polarity).mean()) / 255.0
+
+
+RECENT_FRAMES = 30  # wall_report_coincide "recent": a re-acquisition this recent
+
+
+def drop_coincident(tr, points: dict, pos: dict, palm: np.ndarray) -> list[str]:
+    """In place: of two of index..ring reported at their filters' own positions within
+    ``merge_dist_r`` tip radii of each other, one is reported as None (for
+    :mod:`handmimic.vision.wall_model_place`), by ``wall_report_coincide``:
+
+    * ``recent``: the one re-acquired within the last RECENT_FRAMES frames and later than the
+      other (re-acquired on the other's tip: the real video's 313-316, the lost index on the
+      middle's tip in the pinch);
+    * ``angle``: the one whose open-hand direction from the palm centre, turned by the hand's
+      turn estimate, lies farther from the point's direction, by at least a quarter of the
+      open hand's angle between the two fingers.
+
+    Returns the names dropped."""
+    from handmimic.vision.wall_open_labels import _ang, _wrap
+
+    cfg, hand = tr.cfg, tr.hand
+    lim = cfg.merge_dist_r * hand.radius
+    re = getattr(tr, "_reacquired", {})
+    own = [k for k in ("index", "middle", "ring") if points.get(k) is not None and not tr.finger_lost.get(k)
+           and abs(points[k][0] - float(pos[k][0])) <= 1e-6 and abs(points[k][1] - float(pos[k][1])) <= 1e-6]
+    out = []
+    for i, a in enumerate(own):
+        for b in own[i + 1:]:
+            if a in out or b in out:
+                continue
+            pa, pb = np.asarray(pos[a], float), np.asarray(pos[b], float)
+            if float(np.hypot(*(pa - pb))) >= lim:
+                continue
+            if cfg.wall_report_coincide == "recent":
+                fa, fb = re.get(a, -10**9), re.get(b, -10**9)
+                if fa == fb:
+                    continue
+                late = a if fa > fb else b
+                if tr.frame - re[late] > RECENT_FRAMES:
+                    continue
+            else:
+                at = _ang(0.5 * (pa + pb) - np.asarray(palm, float))
+                turn = float(getattr(tr, "_turn_est", 0.0) or 0.0)
+                e = {k: _ang(hand.tips[k] - hand.palm_centre) + turn for k in (a, b)}
+                dev = {k: abs(_wrap(at - e[k])) for k in (a, b)}
+                span = abs(_wrap(e[a] - e[b]))
+                if abs(dev[a] - dev[b]) < 0.25 * span:
+                    continue
+                late = a if dev[a] > dev[b] else b
+            points[late] = None
+            out.append(late)
+    return out
