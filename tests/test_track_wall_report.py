@@ -69,7 +69,7 @@ def test_a_palm_centre_slid_to_the_thumbs_base_sees_the_thumb_from_nearer_the_wr
     assert np.hypot(*(np.array(tip) - end)) < 12.0  # on the thumb's end
     assert np.allclose(wrist2 - palm2, wrist - high)  # the wrist moved with the centre
     # off, or every long finger reported: nothing
-    assert wtl.thumb_peak_low(_tracker(), None, high, wrist, shown) is None
+    assert wtl.thumb_peak_low(_tracker(wall_thumb_peak_low_r=0.0), None, high, wrist, shown) is None
     full = {**shown, "index": np.array([300.0, 200.0]), "middle": np.array([301.0, 198.0])}
     assert wtl.thumb_peak_low(tr, None, high, wrist, full) is None
 
@@ -108,7 +108,7 @@ def test_two_filters_on_one_tip_the_later_reacquired_is_withheld():
 
 def test_keys_are_off_by_default_and_checked():
     cfg = TrackerConfig()
-    assert cfg.wall_report_off_hand_r == 0.0 and cfg.wall_report_coincide == "off"
+    assert cfg.wall_report_off_hand_r == 0.0 and cfg.wall_report_coincide == "off" and cfg.wall_thumb_peak_low_r == 1.0
     with pytest.raises(HandmimicError):
         TrackerConfig.from_dict({"wall_report_coincide": "both"})
     with pytest.raises(HandmimicError):
@@ -138,7 +138,7 @@ def _run(frames, over):
     for f in frames:
         res = tr.update(f)
         out.append((res.state, dict(res.points), {k: tuple(tr.filters[k].position) for k in tr.filters},
-                    bool((res.extra or {}).get("thumb_low"))))
+                    bool((res.extra or {}).get("thumb_low")), list((res.extra or {}).get("placed") or [])))
     return out
 
 
@@ -152,5 +152,8 @@ def test_the_edge_on_hands_thumb_from_nearer_the_wrist_on_the_real_video(edge_fr
         pts = on[i][1]
         t = np.array(pts["thumb"])
         assert np.hypot(*(t - np.array(off[i][1]["thumb"]))) > 12.0  # moved off the stacked fingers
-        others = [np.array(p) for k, p in pts.items() if k in TIPS and k != "thumb" and p is not None]
-        assert all(t[0] > p[0] for p in others)  # the thumb sticks out right of the edge-on hand
+        # the thumb sticks out right of the edge-on hand's measured points (the placed ones lie in
+        # the V under the thumb: 563-566 up to 2 px right of it)
+        others = [np.array(p) for k, p in pts.items() if k in TIPS and k != "thumb" and p is not None
+                  and k not in on[i][4]]
+        assert all(t[0] > p[0] + 20.0 for p in others)

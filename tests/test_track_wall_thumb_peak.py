@@ -116,7 +116,8 @@ def edge_frames(shared_data):
 
 
 def _run(frames, on):
-    tr = FingertipTracker(TrackerConfig.from_dict({"wall_thumb_peak": on}))
+    # (wall_thumb_peak_low_r off: its acts, from a moved palm centre, are tests/test_track_wall_report.py's)
+    tr = FingertipTracker(TrackerConfig.from_dict({"wall_thumb_peak": on, "wall_thumb_peak_low_r": 0.0}))
     out = []
     for f in frames:
         res = tr.update(f)

@@ -826,13 +826,20 @@ class TrackerConfig:
     # bump and one of index..ring goes unreported, it looks again from the palm centre moved this
     # many palm radii toward the wrist point (the wrist with it), and wall_model_place then places
     # from that centre too: an edge-on hand's palm centre slides up to the thumb's base (real
-    # video 563-574), where the thumb's bump is short or no bump at all (0 = off). MEASURED: see
-    # the module (8 variants, lockstep).
-    wall_thumb_peak_low_r: float = 0.0
+    # video 563-574), where the thumb's bump is short or no bump at all (0 = off). Real video's 8
+    # variants (bench_tracker --variants), all four / pairs / swaps / flex-wrong / lost, 0 -> 1.0:
+    # s0 94.8 / 74.1 / 12 / 50 / 32 -> 95.2 / 74.4 / 12 / 50 / 30, the other seven equal in every
+    # column (it moves the thumb a few px along itself on 1-3 frames each); mean lost 69.5 -> 69.25.
+    # 0.5 / 0.75 / 1.5 / 2.0 act on 9 / 10 / 6 / 0 frames of s0 (1.0: 9). Grey frames never run it
+    wall_thumb_peak_low_r: float = 1.0
     # beyond the paper ("refined", colour wall; vision/wall_report_drop.py; reported points only):
     # wall_report_off_hand_r: index..ring whose filter coasts unmeasured off the hand mask with no
     # skin within this many tip radii are reported as None (wall_model_place may place them; 0 =
-    # off). Real video from frame 0 (bench_tracker --real), r 0.5: see the module's numbers.
+    # off). Real video from frame 0, wall_thumb_peak_low_r 1.0, r 0 -> 0.5: all four 95.2 -> 93.9 %,
+    # pairs 74.4 -> 74.6 %, swaps 12 -> 10 (558, 571), flex-wrong 50 -> 45, lost 30 -> 38 (103 409
+    # 410 507 508 527 557 558 605: coasting tips just off their fingers' ends in fast moves). Without
+    # the skin box and the unmeasured condition (any filter off the hand): swaps 12 -> 7, flex-wrong
+    # 50 -> 33, pairs 74.1 -> 76.2 %, lost 32 -> 42. Off: it trades lost frames for swaps
     wall_report_off_hand_r: float = 0.0
     # wall_report_coincide: of two of index..ring on one tip (merge_dist_r), "recent" withholds the
     # one re-acquired later (within 30 frames), "angle" the one whose turned open direction lies

@@ -18,7 +18,34 @@ same with the key on or off); the view's ``extra["thumb_low"]`` marks the frame.
 background or a grey wall (every synthetic render: the stereo pipeline's frames are grey, and
 ``classify_background`` segments only colour frames by saturation) it never runs.
 
-Measured: see the table below (filled in when measured).
+Measured (``refined``; the real video's 8 variants of ``benchmarks/bench_tracker.py --variants``,
+/tmp/s14/real/dump.py: the same rows), all four / pairs / order-swapped / flex-wrong / lost
+frames, key 0 -> 1.0:
+
+=========  ==============================  ==============================
+variant    off                             on (default, 1.0)
+=========  ==============================  ==============================
+s0         94.8 / 74.1 / 12 / 50 / 32      95.2 / 74.4 / 12 / 50 / 30
+s3         86.7 / 70.9 / 16 / 50 / 82      equal
+s7         94.5 / 77.4 / 18 / 39 / 34      equal
+s11        89.5 / 68.4 /  9 / 48 / 64      equal
+s15        79.0 / 67.2 / 11 / 50 / 127     equal
+n8s0       86.0 / 66.3 /  9 / 32 / 87      equal
+n8s5       91.4 / 58.9 / 23 / 56 / 53      equal
+r360       87.6 / 72.9 /  7 / 46 / 77      equal
+mean       88.70 / 69.51 / 13.1 / 46.4 / 69.5   88.74 / 69.55 / 13.1 / 46.4 / 69.25
+=========  ==============================  ==============================
+
+Every frame it acts on was looked at: s0 563 564 566 569-574 (the thumb from the stacked
+fingers to its own tip; index and middle placed at 564 566 572 573 between the thumb and the
+ring, near the palm: in the V between the thumb and the stack, not on the stack, so they are
+tracked in the bench's sense but not accurately), s7 570 (the same), and s7 159 176, s11 159
+176 381, s15 158 163 171, n8s0 155, r360 165 327 (the thumb, already on the thumb, moved a few
+px to its end: no check changes). 0.5 / 0.75 / 1.5 / 2.0 act on 9 / 10 / 6 / 0 frames of s0.
+Cost: a second ray cast on the frames where it is tried (s0 61 of 621, n8s0 95); thread CPU not
+measured in lockstep. Left: 565, 567-568 (no bump from either centre), 570-571 and 574-575 (the
+index's filter coasts on the wall left of the stack, reported: the swap frames there;
+``wall_report_off_hand_r`` withholds it, off).
 """
 
 from __future__ import annotations
