@@ -157,3 +157,23 @@ def test_the_edge_on_hands_thumb_from_nearer_the_wrist_on_the_real_video(edge_fr
         others = [np.array(p) for k, p in pts.items() if k in TIPS and k != "thumb" and p is not None
                   and k not in on[i][4]]
         assert all(t[0] > p[0] + 20.0 for p in others)
+
+
+def test_a_grey_wall_render_never_runs_them(render_seq, monkeypatch):
+    """The stereo pipeline's frames are grey (Sequence yields 2-D frames); a grey wall render never
+    runs the saturation-wall code, these rules included."""
+    from handmimic.io.sequence import Sequence
+
+    def boom(*a, **k):
+        raise AssertionError("a colour-wall rule ran on a grey frame")
+
+    monkeypatch.setattr(wtl, "thumb_peak_low", boom)
+    monkeypatch.setattr(wrd, "drop_off_hand", boom)
+    monkeypatch.setattr(wrd, "drop_coincident", boom)
+    seq = Sequence.open(render_seq("TIM", 1, background="wall", frames=20))
+    tr = FingertipTracker(TrackerConfig.from_dict({"wall_report_off_hand_r": 0.5, "wall_report_coincide": "recent"}))
+    states = []
+    for fr in seq.frames():
+        assert fr.left.ndim == 2
+        states.append(tr.update(fr.left).state)
+    assert "tracking" in states and tr.bg.kind == "wall" and not tr._sat_wall
