@@ -349,6 +349,77 @@ def _line_map(c0, c1, d0, d1, ts):  # pragma: no cover - compiled
     return m
 
 
+@jit
+def _line_samples(img, c0, c1, d0, d1, ts):  # pragma: no cover - compiled
+    """``cv2.remap(img, line_map(c, d, ts), None, INTER_LINEAR, borderMode=BORDER_REPLICATE)[0]``
+    for a float32 (H, W) ``img``, the same float32 values (speed, session 14): each point of
+    :func:`_line_map`'s map (float64 t d + c, rounded to float32), its cell's corners clamped to
+    the image (BORDER_REPLICATE), fx = x - floor(x) and fy likewise in float32, and OpenCV 5.1's
+    float32 bilinear step t0 = fma(fx, s1 - s0, s0), t1 = fma(fx, s3 - s2, s2), fma(fy, t1 - t0,
+    t0), each fused multiply-add as the exact float64 product plus the addend, rounded to float32
+    (bit-equal to cv2.remap on 715k samples of random short lines over random blurred images,
+    borders included: tests/test_speed_s14.py)."""
+    n = ts.shape[0]
+    H, W = img.shape
+    f = np.empty(n, np.float32)
+    for i in range(n):
+        t = ts[i]
+        x = np.float32(c0 + t * d0)
+        y = np.float32(c1 + t * d1)
+        xf = math.floor(x)
+        yf = math.floor(y)
+        fx = np.float32(x - np.float32(xf))
+        fy = np.float32(y - np.float32(yf))
+        ix = int(xf)
+        iy = int(yf)
+        xa = min(max(ix, 0), W - 1)
+        xb = min(max(ix + 1, 0), W - 1)
+        ya = min(max(iy, 0), H - 1)
+        yb = min(max(iy + 1, 0), H - 1)
+        s0 = img[ya, xa]
+        s1 = img[ya, xb]
+        s2 = img[yb, xa]
+        s3 = img[yb, xb]
+        t0 = np.float32(np.float64(fx) * np.float64(np.float32(s1 - s0)) + np.float64(s0))
+        t1 = np.float32(np.float64(fx) * np.float64(np.float32(s3 - s2)) + np.float64(s2))
+        f[i] = np.float32(np.float64(fy) * np.float64(np.float32(t1 - t0)) + np.float64(t0))
+    return f
+
+
+@jit
+def _outer_at(img, c0, c1, d0, d1, ts, n_in, min_contrast):  # pragma: no cover - compiled
+    """:func:`_outer` on the samples of :func:`_line_samples` (one call, speed, session 14)."""
+    return _outer(_line_samples(img, c0, c1, d0, d1, ts), ts, n_in, min_contrast)
+
+
+@jit
+def _side_at(img, c0, c1, d0, d1, ts, lo, hi, rev, min_contrast):  # pragma: no cover - compiled
+    """:func:`_side` on the samples of :func:`_line_samples` (one call, speed, session 14)."""
+    return _side(_line_samples(img, c0, c1, d0, d1, ts), ts, lo, hi, rev, min_contrast)
+
+
+_FUSED = [True]  # extract's profiles sampled inside the kernels (tests switch it off to compare)
+
+
+def fused_ok(img: np.ndarray, c: np.ndarray, d: np.ndarray) -> bool:
+    """May :func:`outer_edge_at` / :func:`side_edges_at` sample ``img`` along c + t d: the kernels
+    on, a float32 2-D image, and finite c, d (a NaN or infinite point takes cv2.remap's own path)."""
+    return (_FUSED[0] and enabled() and img.dtype == np.float32 and img.ndim == 2
+            and math.isfinite(c[0]) and math.isfinite(c[1]) and math.isfinite(d[0]) and math.isfinite(d[1]))
+
+
+def outer_edge_at(img, c, d, ts, n_in: int, min_contrast: float) -> float | None:
+    """extract._outer_edge's sampling and tail in one compiled call (see :func:`fused_ok`)."""
+    t = _outer_at(img, float(c[0]), float(c[1]), float(d[0]), float(d[1]), ts, n_in, float(min_contrast))
+    return None if t != t else float(t)
+
+
+def side_edges_at(img, c, n, ts, lo: int, hi: int, rev, min_contrast: float) -> tuple[float, float] | None:
+    """extract._side_edges' sampling and tail in one compiled call (see :func:`fused_ok`)."""
+    a, b = _side_at(img, float(c[0]), float(c[1]), float(n[0]), float(n[1]), ts, lo, hi, rev, float(min_contrast))
+    return None if a != a else (float(a), float(b))
+
+
 def line_map(c: np.ndarray, d: np.ndarray, ts: np.ndarray) -> np.ndarray:
     """``(c + ts[:, None] * d).astype(np.float32)[None]`` for float64 (2,) ``c``, ``d`` and (N,)
     ``ts``: the same float32 values in one compiled loop (speed2: ~5 us of NumPy temporaries a
@@ -471,6 +542,9 @@ def warm() -> None:
     outer_edge(f, ts, 4, 6.0)
     line_map(np.zeros(2), np.ones(2), ts)
     side_edges(f, ts, 2, 6, -ts[::-1], 6.0)
+    blk = np.arange(64, dtype=np.float32).reshape(8, 8)
+    outer_edge_at(blk, np.array([3.0, 3.0]), np.array([1.0, 0.0]), ts, 4, 6.0)
+    side_edges_at(blk, np.array([3.0, 3.0]), np.array([1.0, 0.0]), ts, 2, 6, -ts[::-1], 6.0)
     m = np.ones((4, 4), bool)
     grey = np.zeros((6, 6), np.uint8)
     for crop in (grey[:4, :4], grey[:4, :4].copy()):  # a view of a grey frame, and a copy

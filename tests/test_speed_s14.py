@@ -1,0 +1,70 @@
+"""Session 14's equal-output speed-ups give the very floats of the code they replace."""
+
+import math
+
+import cv2
+import numpy as np
+import pytest
+
+from handmimic.vision import extract as ex
+from handmimic.vision import fastmatch
+
+pytestmark = pytest.mark.skipif(not fastmatch.enabled(), reason="needs numba")
+
+
+def _cv2_samples(img, c, d, ts):
+    m = (c + ts[:, None] * d).astype(np.float32)[None]
+    return cv2.remap(img, m, None, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)[0]
+
+
+def test_line_samples_equal_cv2_remap():
+    """fastmatch._line_samples is cv2.remap's bilinear float32 sampling bit for bit, on short lines
+    inside, across and beyond the borders of random blurred images."""
+    rng = np.random.default_rng(14)
+    n_bad = n_all = 0
+    for _ in range(3000):
+        h, w = (int(v) for v in rng.integers(6, 90, 2))
+        img = cv2.GaussianBlur((rng.random((h, w)) * 255).astype(np.float32), (0, 0), float(rng.uniform(0.6, 2.0)))
+        c = rng.uniform(-5, 1, 2) + rng.random(2) * [w + 8, h + 8]
+        d = rng.normal(size=2)
+        d /= np.linalg.norm(d)
+        ts = np.arange(int(rng.integers(3, 80))) * 0.5 - rng.random() * 12
+        want = _cv2_samples(img, c, d, ts)
+        got = fastmatch._line_samples(img, float(c[0]), float(c[1]), float(d[0]), float(d[1]), ts)
+        n_bad += int(np.count_nonzero(want != got))
+        n_all += ts.size
+    assert n_all > 50000 and n_bad == 0
+
+
+def test_fused_edges_equal_sampled_path():
+    """_outer_edge / _side_edges with the fused kernels give the same answers as the cv2.remap path,
+    on a rendered-looking finger end (a blurred bright disc and bar) from many points and directions."""
+    img = np.zeros((60, 60), np.float32)
+    cv2.circle(img, (30, 25), 8, 180.0, -1)
+    cv2.rectangle(img, (22, 25), (38, 59), 180.0, -1)
+    img = cv2.GaussianBlur(img + np.random.default_rng(3).normal(0, 3, img.shape).astype(np.float32), (0, 0), 1.2)
+    rng = np.random.default_rng(4)
+    n_found = 0
+    for _ in range(600):
+        c = np.array([30.0, 35.0]) + rng.normal(0, 4, 2)
+        a = rng.uniform(0, 2 * math.pi)
+        d = np.array([math.cos(a), math.sin(a)])
+        r = float(rng.uniform(5, 10))
+        fastmatch._FUSED[0] = True
+        got = (ex._outer_edge(img, c, d, r), ex._side_edges(img, c, d, r))
+        fastmatch._FUSED[0] = False
+        try:
+            want = (ex._outer_edge(img, c, d, r), ex._side_edges(img, c, d, r))
+        finally:
+            fastmatch._FUSED[0] = True
+        assert got == want
+        n_found += got[0] is not None
+    assert n_found > 100  # (the edges were found, not only None == None)
+
+
+def test_fused_ok_refuses_other_inputs():
+    img = np.zeros((8, 8), np.float32)
+    assert fastmatch.fused_ok(img, np.array([1.0, 2.0]), np.array([1.0, 0.0]))
+    assert not fastmatch.fused_ok(img.astype(np.float64), np.array([1.0, 2.0]), np.array([1.0, 0.0]))
+    assert not fastmatch.fused_ok(img, np.array([np.nan, 2.0]), np.array([1.0, 0.0]))
+    assert not fastmatch.fused_ok(img[None], np.array([1.0, 2.0]), np.array([1.0, 0.0]))
