@@ -68,3 +68,45 @@ def test_fused_ok_refuses_other_inputs():
     assert not fastmatch.fused_ok(img.astype(np.float64), np.array([1.0, 2.0]), np.array([1.0, 0.0]))
     assert not fastmatch.fused_ok(img, np.array([np.nan, 2.0]), np.array([1.0, 0.0]))
     assert not fastmatch.fused_ok(img[None], np.array([1.0, 2.0]), np.array([1.0, 0.0]))
+
+
+def _rim_scene(rng, h, w, r):
+    img = np.full((h, w), 150, np.float32)
+    for _ in range(int(rng.integers(2, 6))):  # caps and creases: dark outlines on a bright hand
+        c = (int(rng.integers(0, w)), int(rng.integers(0, h)))
+        cv2.circle(img, c, int(r), float(rng.uniform(60, 120)), 2)
+        cv2.line(img, c, (int(rng.integers(0, w)), int(rng.integers(0, h))), float(rng.uniform(80, 130)), 1)
+    img += rng.normal(0, 4, img.shape).astype(np.float32)
+    return np.clip(cv2.GaussianBlur(img, (0, 0), 1.0), 0, 255).astype(np.uint8)
+
+
+def test_rim_tips_greedy_kernel_equals_python_loop():
+    """rim_tips without its rim test (cap_tips' call): fastmatch.greedy_peaks gives the very
+    candidates of the minMaxLoc loop (uv, direction, score), masks and clips included."""
+    from handmimic.vision.config import TrackerConfig
+
+    rng = np.random.default_rng(7)
+    n_cands = 0
+    for trial in range(40):
+        r = float(rng.uniform(6, 14))
+        e = ex.Extractor(TrackerConfig(method="refined"), r)
+        h, w = (int(v) for v in rng.integers(int(5 * r), int(14 * r), 2))
+        crop = _rim_scene(rng, h, w, r)
+        mask = None if trial % 3 == 0 else (crop > 100)
+        k = int(rng.integers(1, 25))
+        clip = float(rng.uniform(0, 30)) if trial % 2 else 0.0
+        runs = []
+        for on in (True, False):
+            ex._GREEDY[0] = on
+            try:
+                runs.append(e.rim_tips(crop, (7, 11), 0.3, k, mask=mask, clip=clip, rim_test=False, batched=False))
+            finally:
+                ex._GREEDY[0] = True
+        got, want = runs
+        assert len(got) == len(want)
+        for a, b in zip(got, want):
+            assert a.uv.tolist() == b.uv.tolist() and a.direction.tolist() == b.direction.tolist()
+            assert a.score == b.score and a.rim and b.rim
+        n_cands += len(got)
+    assert n_cands > 100
+

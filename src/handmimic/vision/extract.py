@@ -224,6 +224,7 @@ def _sample_line(img: np.ndarray, c, d, ts: np.ndarray) -> np.ndarray:
     return cv2.remap(img, m, None, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)[0]
 
 
+_GREEDY = [True]  # rim_tips without its rim test picks its peaks in fastmatch.greedy_peaks (tests: False)
 _RIM_SPECTRA: dict = {}  # (radius, FFT size) -> the half-rings' spectra (Extractor._rim_responses)
 _LINES: dict = {}  # (kind, r, step) -> the sample positions of a profile line and its fixed indices
 
@@ -557,9 +558,18 @@ class Extractor:
             return []
         r = self.radius
         bh, resps = self.rim_responses(crop, mask, clip, batched)
-        resp = resps.max(axis=0)  # (the orientation is looked up at the few peaks only)
         out: list[Candidate] = []
         sup = max(1, int(round(r)))
+        if not rim_test and _GREEDY[0] and fastmatch.enabled() and resps.dtype == np.float32 and resps.shape[0] > 0:
+            # (the same peaks, orientations and sub-pixel offsets from one compiled loop: speed, s14)
+            for x, y, mx, ti, dx, dy, inside in fastmatch.greedy_peaks(resps, k, min_score, sup):
+                uv = np.array([origin[0] + x + half, origin[1] + y + half], float)
+                if inside:
+                    uv += (dx, dy)
+                out.append(Candidate(uv=uv, direction=bank[ti][0].copy(), score=mx, count=3, radius=r,
+                                     centroid=uv.copy(), edge_found=True, strength=0.0, refined=True, rim=True))
+            return out
+        resp = resps.max(axis=0)  # (the orientation is looked up at the few peaks only)
         work = resp.copy()
         for _ in range(2 * k):
             if len(out) >= k:

@@ -398,6 +398,91 @@ def _side_at(img, c0, c1, d0, d1, ts, lo, hi, rev, min_contrast):  # pragma: no 
     return _side(_line_samples(img, c0, c1, d0, d1, ts), ts, lo, hi, rev, min_contrast)
 
 
+@jit
+def _greedy(resps, k, min_score, sup):  # pragma: no cover - compiled
+    """Extractor.rim_tips' peak loop without its rim test, compiled (speed, session 14): the
+    orientations' maximum map (``resps.max(axis=0)``), then at most ``k`` times its maximum (the
+    first in raster order among equals, as cv2.minMaxLoc gives it; from per-row maxima kept up to
+    date under the suppression), stopping below ``min_score``, its (2 sup + 1)-square set to -1,
+    the best orientation there (the first among equals) and the sub-pixel offsets of the maximum
+    map's parabola (inside its border only). Rows (x, y, score, orientation, dx, dy, inside)."""
+    T, h, w = resps.shape
+    best = np.empty((h, w), np.float32)
+    for i in range(h):
+        for j in range(w):
+            m = resps[0, i, j]
+            for t in range(1, T):
+                v = resps[t, i, j]
+                if v > m:
+                    m = v
+            best[i, j] = m
+    work = best.copy()
+    rm = np.empty(h, np.float32)
+    rj = np.empty(h, np.int64)
+    for i in range(h):
+        m = work[i, 0]
+        mj = 0
+        for j in range(1, w):
+            if work[i, j] > m:
+                m = work[i, j]
+                mj = j
+        rm[i] = m
+        rj[i] = mj
+    out = np.empty((max(k, 0), 7))
+    n = 0
+    while n < k:
+        gi = 0
+        gm = rm[0]
+        for i in range(1, h):
+            if rm[i] > gm:
+                gm = rm[i]
+                gi = i
+        mx = np.float64(gm)
+        if mx < min_score:
+            break
+        y = gi
+        x = rj[gi]
+        for i in range(max(0, y - sup), min(h, y + sup + 1)):
+            for j in range(max(0, x - sup), min(w, x + sup + 1)):
+                work[i, j] = -1.0
+            m = work[i, 0]
+            mj = 0
+            for j in range(1, w):
+                if work[i, j] > m:
+                    m = work[i, j]
+                    mj = j
+            rm[i] = m
+            rj[i] = mj
+        ti = 0
+        tv = resps[0, y, x]
+        for t in range(1, T):
+            if resps[t, y, x] > tv:
+                tv = resps[t, y, x]
+                ti = t
+        dx = 0.0
+        dy = 0.0
+        inside = 0.0
+        if 0 < x < w - 1 and 0 < y < h - 1:
+            dx, dy = _sub(best, y, x)
+            inside = 1.0
+        out[n, 0] = x
+        out[n, 1] = y
+        out[n, 2] = mx
+        out[n, 3] = ti
+        out[n, 4] = dx
+        out[n, 5] = dy
+        out[n, 6] = inside
+        n += 1
+    return out[:n]
+
+
+def greedy_peaks(resps: np.ndarray, k: int, min_score: float, sup: int) -> list:
+    """:func:`_greedy` for a float32 (T, h, w) stack (h, w >= 1): a list of (x, y, score,
+    orientation, dx, dy, inside) with ints x, y, orientation and a bool inside (requires numba)."""
+    return [(int(x), int(y), s, int(t), dx, dy, bool(ins))
+            for x, y, s, t, dx, dy, ins in _greedy(resps, int(k), float(min_score), int(sup)).tolist()]
+
+
 _FUSED = [True]  # extract's profiles sampled inside the kernels (tests switch it off to compare)
 
 
@@ -543,6 +628,7 @@ def warm() -> None:
     line_map(np.zeros(2), np.ones(2), ts)
     side_edges(f, ts, 2, 6, -ts[::-1], 6.0)
     blk = np.arange(64, dtype=np.float32).reshape(8, 8)
+    greedy_peaks(np.stack([blk, blk[::-1]]), 2, 0.3, 1)
     outer_edge_at(blk, np.array([3.0, 3.0]), np.array([1.0, 0.0]), ts, 4, 6.0)
     side_edges_at(blk, np.array([3.0, 3.0]), np.array([1.0, 0.0]), ts, 2, 6, -ts[::-1], 6.0)
     m = np.ones((4, 4), bool)
