@@ -110,3 +110,22 @@ def test_rim_tips_greedy_kernel_equals_python_loop():
         n_cands += len(got)
     assert n_cands > 100
 
+
+def test_normed_planes_equal_pixels_and_cv2():
+    """match_stack's plane-ordered normalisation gives the old kernel's and cv2's very floats."""
+    rng = np.random.default_rng(11)
+    for trial in range(60):
+        n = int(rng.integers(3, 38))
+        H, W = (int(v) for v in rng.integers(n, n + 120, 2))
+        img = cv2.GaussianBlur((rng.random((H, W)) * 200).astype(np.float32), (0, 0), 1.5)
+        if trial % 4 == 0:
+            img[: H // 2] = 17.0  # flat windows (the flat-window rule)
+        tpls = [cv2.GaussianBlur(rng.random((n, n)).astype(np.float32), (0, 0), 1.0) for _ in range(int(rng.integers(1, 9)))]
+        got = fastmatch.match_stack(img, tpls)
+        fastmatch._PLANES[0] = False
+        try:
+            old = fastmatch.match_stack(img, tpls)
+        finally:
+            fastmatch._PLANES[0] = True
+        want = np.stack([cv2.matchTemplate(img, t, cv2.TM_CCOEFF_NORMED) for t in tpls])
+        assert np.array_equal(got, old) and np.array_equal(got, want)

@@ -44,6 +44,49 @@ def _normed(cc, s1, s2, tm, tnorm, n, out):  # pragma: no cover - compiled
     computes them; ``n``: the template side. Writes ``out`` (may be ``cc``)."""
     T, h, w = cc.shape
     inv = 1.0 / (n * n)
+    # each window's sum and deviation once (the same double arithmetic), then one template's plane
+    # at a time in memory order (speed, session 14: the template loop innermost strode across the
+    # T planes; the same values)
+    ts = np.empty((h, w))
+    sds = np.empty((h, w))
+    for i in range(h):
+        for j in range(w):
+            t = s1[i, j] - s1[i, j + n] - s1[i + n, j] + s1[i + n, j + n]
+            q = s2[i, j] - s2[i, j + n] - s2[i + n, j] + s2[i + n, j + n]
+            wm2 = t * t
+            wm2 *= inv
+            diff2 = q - wm2
+            if diff2 < 0.0:
+                diff2 = 0.0
+            lim = 10 * _FLT_EPS * q
+            if lim > 0.5:
+                lim = 0.5
+            ts[i, j] = t
+            sds[i, j] = 0.0 if diff2 <= lim else math.sqrt(diff2)
+    for k in range(T):
+        tmk = tm[k]
+        tnk = tnorm[k]
+        for i in range(h):
+            for j in range(w):
+                num = np.float64(cc[k, i, j]) - ts[i, j] * tmk
+                den = sds[i, j] * tnk
+                a = abs(num)
+                if a < den:
+                    num = num / den
+                elif a < den * 1.125:
+                    num = 1.0 if num > 0 else -1.0
+                else:
+                    num = 0.0
+                out[k, i, j] = np.float32(num)
+    return out
+
+
+@jit
+def _normed_pixels(cc, s1, s2, tm, tnorm, n, out):  # pragma: no cover - compiled
+    """:func:`_normed` as it was before session 14 (the templates innermost), kept for the
+    lockstep comparison (``speed14`` switch ``normed_planes`` off)."""
+    T, h, w = cc.shape
+    inv = 1.0 / (n * n)
     for i in range(h):
         for j in range(w):
             t = s1[i, j] - s1[i, j + n] - s1[i + n, j] + s1[i + n, j + n]
@@ -69,6 +112,9 @@ def _normed(cc, s1, s2, tm, tnorm, n, out):  # pragma: no cover - compiled
                     num = 0.0
                 out[k, i, j] = np.float32(num)
     return out
+
+
+_PLANES = [True]  # _normed (one template's plane at a time) rather than _normed_pixels
 
 
 _TPL: dict = {}  # id(first template) -> (templates, means, norms): OpenCV's template statistics
@@ -138,7 +184,7 @@ def match_stack(img: np.ndarray, templates, out: np.ndarray | None = None) -> np
     for k, t in enumerate(templates):
         cv2.matchTemplate(img, t, cv2.TM_CCORR, out[k])
     s1, s2 = cv2.integral2(img, sdepth=cv2.CV_64F)
-    return _normed(out, s1, s2, tm, tn, n, out)
+    return (_normed if _PLANES[0] else _normed_pixels)(out, s1, s2, tm, tn, n, out)
 
 
 @jit
@@ -621,6 +667,9 @@ def warm() -> None:
     img = np.arange(64, dtype=np.float32).reshape(8, 8)
     tpl = np.eye(3, dtype=np.float32)
     match_stack(img, [tpl, tpl[::-1].copy()])
+    _PLANES[0] = not _PLANES[0]
+    match_stack(img, [tpl, tpl[::-1].copy()])  # (both kernels: tests and benchmarks compare them)
+    _PLANES[0] = not _PLANES[0]
     stack_peaks(np.ones((1, 3, 3), np.float32), 0.3, 0.6, 2)
     f = np.linspace(200, 0, 16).astype(np.float32)
     ts = np.arange(16, dtype=np.float64)

@@ -1,0 +1,28 @@
+"""Session 14's equal-output speed-ups, each behind a one-element list that the code reads
+(``[True]``: on). Tests and ``benchmarks`` switch them off to compare the replaced path with the
+new one on the same frames in one process (the same outputs; thread CPU in lockstep).
+
+* ``fused_edges`` (:data:`handmimic.vision.fastmatch._FUSED`): extract's profile lines sampled
+  inside the compiled edge kernels (:func:`handmimic.vision.fastmatch._line_samples`).
+* ``normed_planes`` (:data:`handmimic.vision.fastmatch._PLANES`): match_stack's normalisation
+  one template's response plane at a time, in memory order (the template loop innermost strode
+  across the planes).
+* ``rim_greedy`` (:data:`handmimic.vision.extract._GREEDY`): ``Extractor.rim_tips``' peak loop
+  without its rim test in one compiled loop (:func:`handmimic.vision.fastmatch.greedy_peaks`).
+"""
+
+from __future__ import annotations
+
+from handmimic.vision import extract, fastmatch
+
+SWITCHES: dict[str, list] = {
+    "fused_edges": fastmatch._FUSED,
+    "rim_greedy": extract._GREEDY,
+    "normed_planes": fastmatch._PLANES,
+}
+
+
+def use(on: bool, names=None) -> None:
+    """Switch the named speed-ups (default: all) on or off."""
+    for n in (SWITCHES if names is None else names):
+        SWITCHES[n][0] = bool(on)
