@@ -129,3 +129,32 @@ def test_normed_planes_equal_pixels_and_cv2():
             fastmatch._PLANES[0] = True
         want = np.stack([cv2.matchTemplate(img, t, cv2.TM_CCOEFF_NORMED) for t in tpls])
         assert np.array_equal(got, old) and np.array_equal(got, want)
+
+
+def test_ccorr_dft_equals_cv2_matchtemplate():
+    """_ccorr_dft is cv2.matchTemplate's TM_CCORR bit for bit wherever it runs (a template over a
+    quarter of the image's area, one DFT block), on random sizes and contents; elsewhere it declines."""
+    rng = np.random.default_rng(21)
+    ran = declined = 0
+    for trial in range(400):
+        n = int(rng.integers(3, 40))
+        H = int(rng.integers(n, 2 * n + 8))
+        W = int(rng.integers(n, 2 * n + 8))
+        img = (rng.random((H, W)) * 255).astype(np.float32)
+        if trial % 3 == 0:
+            img = cv2.GaussianBlur(img, (0, 0), 1.5)
+        tpls = [(rng.random((n, n)) * rng.uniform(0.1, 3)).astype(np.float32) for _ in range(int(rng.integers(1, 7)))]
+        out = np.full((len(tpls), H - n + 1, W - n + 1), np.nan, np.float32)
+        if fastmatch._ccorr_dft(img, tpls, out):
+            want = np.stack([cv2.matchTemplate(img, t, cv2.TM_CCORR) for t in tpls])
+            assert np.array_equal(out, want)
+            ran += 1
+        else:
+            assert 4 * n * n <= H * W
+            declined += 1
+    assert ran > 150 and declined > 20
+    # and through match_stack: the normalised responses equal cv2's TM_CCOEFF_NORMED
+    img = cv2.GaussianBlur((rng.random((30, 30)) * 200).astype(np.float32), (0, 0), 1.0)
+    tpls = [cv2.GaussianBlur(rng.random((19, 19)).astype(np.float32), (0, 0), 1.0) for _ in range(5)]
+    want = np.stack([cv2.matchTemplate(img, t, cv2.TM_CCOEFF_NORMED) for t in tpls])
+    assert np.array_equal(fastmatch.match_stack(img, tpls), want)

@@ -165,6 +165,52 @@ def _plan(templates):
     return plan
 
 
+_DFT = [True]  # match_stack's TM_CCORR responses from one shared image DFT where cv2 takes its DFT path
+_SPECTRA: dict = {}  # (id(template), DFT rows, cols) -> (the template, its double DFT): _ccorr_dft
+
+
+def _ccorr_dft(img: np.ndarray, templates, out: np.ndarray) -> bool:
+    """``cv2.matchTemplate(img, t, cv2.TM_CCORR, out[k])`` for every template ``t`` (square, n x n,
+    float32 like ``img``) at once, the same float32 values, where OpenCV 5.1 computes it with its own
+    ``crossCorr`` (speed, session 14): a template whose area is over a quarter of the image's is refused
+    by the IPP path, and an image that small is one DFT block. crossCorr's steps are then: the block
+    and DFT sizes (``cvRound(4.5 n)``, at least 256 - n + 1, at most the response's side; the DFT size
+    ``getOptimalDFTSize(block + n - 1)`` and the block recomputed from it), the image and the
+    zero-padded template in double (``cv2.dft`` of their rows that hold data), ``mulSpectrums`` with
+    the template's spectrum conjugated, the scaled inverse DFT of the response's rows, its top-left
+    corner rounded to float32. Here the image's DFT is taken once for all templates and each
+    template's spectrum is kept (the banks' templates live as long as their extractor): bit-equal to
+    cv2 on all 2310 such stacks of TIMR / CH s0 (the 30 x 30 windows' 19 px templates) and on random
+    sizes (tests/test_speed_s14.py). False (nothing written) where cv2's IPP path or more than one
+    block would be taken."""
+    H, W = img.shape
+    n = templates[0].shape[0]
+    if 4 * n * n <= H * W:
+        return False
+    ch, cw = H - n + 1, W - n + 1
+    bw = min(max(round(n * 4.5), 256 - n + 1), cw)
+    bh = min(max(round(n * 4.5), 256 - n + 1), ch)
+    dw = max(cv2.getOptimalDFTSize(bw + n - 1), 2)
+    dh = cv2.getOptimalDFTSize(bh + n - 1)
+    if min(dw - n + 1, cw) < cw or min(dh - n + 1, ch) < ch or dh < H or dw < W:
+        return False
+    buf = np.zeros((dh, dw))
+    buf[:H, :W] = img
+    spec = cv2.dft(buf, flags=0, nonzeroRows=H)
+    if len(_SPECTRA) > 512:
+        _SPECTRA.clear()
+    for k, t in enumerate(templates):
+        key = (id(t), dh, dw)
+        v = _SPECTRA.get(key)
+        if v is None or v[0] is not t:
+            tb = np.zeros((dh, dw))
+            tb[:n, :n] = t
+            v = _SPECTRA[key] = (t, cv2.dft(tb, flags=0, nonzeroRows=n))
+        r = cv2.dft(cv2.mulSpectrums(spec, v[1], 0, conjB=True), flags=cv2.DFT_INVERSE | cv2.DFT_SCALE, nonzeroRows=ch)
+        out[k] = r[:ch, :cw]
+    return True
+
+
 def match_stack(img: np.ndarray, templates, out: np.ndarray | None = None) -> np.ndarray:
     """``np.stack([cv2.matchTemplate(img, t, cv2.TM_CCOEFF_NORMED) for t in templates])``, the
     same float32 values: (T, H - n + 1, W - m + 1). ``img``: float32 (H, W); ``templates``:
@@ -181,8 +227,9 @@ def match_stack(img: np.ndarray, templates, out: np.ndarray | None = None) -> np
             cv2.matchTemplate(img, t, cv2.TM_CCOEFF_NORMED, out[k])
         return out
     tm, tn = plan
-    for k, t in enumerate(templates):
-        cv2.matchTemplate(img, t, cv2.TM_CCORR, out[k])
+    if not (_DFT[0] and _ccorr_dft(img, templates, out)):
+        for k, t in enumerate(templates):
+            cv2.matchTemplate(img, t, cv2.TM_CCORR, out[k])
     s1, s2 = cv2.integral2(img, sdepth=cv2.CV_64F)
     return (_normed if _PLANES[0] else _normed_pixels)(out, s1, s2, tm, tn, n, out)
 

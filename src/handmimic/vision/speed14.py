@@ -7,6 +7,9 @@ new one on the same frames in one process (the same outputs; thread CPU in locks
 * ``normed_planes`` (:data:`handmimic.vision.fastmatch._PLANES`): match_stack's normalisation
   one template's response plane at a time, in memory order (the template loop innermost strode
   across the planes).
+* ``ccorr_dft`` (:data:`handmimic.vision.fastmatch._DFT`): match_stack's TM_CCORR responses from
+  one image DFT shared by the templates and the templates' spectra kept, where cv2 would run its
+  own crossCorr (:func:`handmimic.vision.fastmatch._ccorr_dft`).
 * ``rim_greedy`` (:data:`handmimic.vision.extract._GREEDY`): ``Extractor.rim_tips``' peak loop
   without its rim test in one compiled loop (:func:`handmimic.vision.fastmatch.greedy_peaks`).
 """
@@ -19,6 +22,7 @@ SWITCHES: dict[str, list] = {
     "fused_edges": fastmatch._FUSED,
     "rim_greedy": extract._GREEDY,
     "normed_planes": fastmatch._PLANES,
+    "ccorr_dft": fastmatch._DFT,
 }
 
 
