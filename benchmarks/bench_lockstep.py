@@ -1,0 +1,84 @@
+"""Equal-output speed-ups in lockstep (session 14): two default pipelines on the same frames in one
+process, the :mod:`handmimic.vision.speed14` switches named (comma list, ``all``, or ``none`` for
+the harness's own A/B asymmetry) off in A and on in B, the calls alternated (A then B on even
+frames, B then A on odd; the creation order swapped every pass); inclusive thread CPU ms/frame
+per stage for each, and the records (2-D points of both trackers, 3-D points, joints, states,
+sources) compared A against B.
+
+    .venv/bin/python benchmarks/bench_lockstep.py SWITCHES PASSES SEQDIR...
+
+Session 14's note: with ``none`` B's solve_stereo reads 0.4-0.6 ms/frame above A's (identical
+code; not understood): compare the tracker rows, or B/A against the ``none`` run's.
+"""
+import sys, time, functools, math
+from pathlib import Path
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
+import numpy as np, cv2; cv2.setNumThreads(1)
+from handmimic.io.sequence import Sequence
+from handmimic.pipeline import Pipeline
+from handmimic.robot.description import RobotDescription
+from handmimic.robot.mapping import RobotMapper
+from handmimic.vision.tracker import FingertipTracker
+from handmimic.vision import fastmatch, extract
+import handmimic.vision.speed14 as sp  # the switches
+names = sys.argv[1]; reps = int(sys.argv[2]); dirs = sys.argv[3:]
+sw = list(sp.SWITCHES) if names == "all" else [] if names == "none" else names.split(",")
+FingertipTracker()
+acc = {"A": {}, "B": {}}; cur = ["A"]
+def wrap(owner, name, label):
+    f = getattr(owner, name)
+    @functools.wraps(f)
+    def w(*a, **k):
+        t = time.thread_time()
+        try: return f(*a, **k)
+        finally:
+            d = acc[cur[0]]; d[label] = d.get(label, 0.0) + time.thread_time() - t
+    setattr(owner, name, w)
+wrap(Pipeline, "process", "process")
+wrap(FingertipTracker, "update", "tracker")
+wrap(Pipeline, "_solve_stereo", "solve_stereo")
+wrap(extract.Extractor, "rim_tips", "rim_tips")
+wrap(extract.Extractor, "rim_responses", "rim_responses")
+wrap(extract.Extractor, "refine", "refine")
+wrap(extract.Extractor, "_candidate", "_candidate")
+wrap(extract.Extractor, "extract_crop", "extract_crop")
+wrap(fastmatch, "match_stack", "match_stack")
+from handmimic.hand import thumb_hidden
+wrap(thumb_hidden, "apply", "thumb_hidden")
+def setsw(on):
+    for s in sw: sp.SWITCHES[s][0] = on
+mapper = RobotMapper(RobotDescription.load("disthand"))
+seqs = [(d, Sequence.open(d)) for d in dirs]
+frames = {d: list(s.frames()) for d, s in seqs}
+nfr = 0; worst = 0.0; struct = 0
+def cmp(a, b):
+    global worst, struct
+    if isinstance(a, dict):
+        if set(a) != set(b): struct += 1; return
+        for k in a: cmp(a[k], b[k])
+    elif isinstance(a, (list, tuple)):
+        if len(a) != len(b): struct += 1; return
+        for x, y in zip(a, b): cmp(x, y)
+    elif isinstance(a, float):
+        if not (a == b or (a != a and b != b)): worst = max(worst, abs(a - b))
+    elif a != b: struct += 1
+for r in range(reps):
+    for d, s in seqs:
+        if r % 2 == 0:  # (the creation order swapped every pass: a harness asymmetry cancels)
+            pa = Pipeline(s.rig, None, mapper=mapper); pb = Pipeline(s.rig, None, mapper=mapper)
+        else:
+            pb = Pipeline(s.rig, None, mapper=mapper); pa = Pipeline(s.rig, None, mapper=mapper)
+        for i, f in enumerate(frames[d]):
+            order = (("A", pa, False), ("B", pb, True)) if i % 2 == 0 else (("B", pb, True), ("A", pa, False))
+            out = {}
+            for lab, p, on in order:
+                setsw(on); cur[0] = lab
+                res = p.process(f)
+                out[lab] = (res.record, res.left and res.left.points, res.right and res.right.points)
+            if r == 0: cmp(out["A"], out["B"])
+        nfr += len(frames[d])
+setsw(True)
+for lab in "AB":
+    print(lab, " ".join(f"{k} {1e3 * v / nfr:.2f}" for k, v in sorted(acc[lab].items())))
+pa_, pb_ = acc["A"]["process"], acc["B"]["process"]
+print(f"frames {nfr} ({reps} passes), switches {sw}: process B/A {pb_ / pa_:.4f}; records: structural diffs {struct}, max float diff {worst:.3g}")
