@@ -158,3 +158,22 @@ def test_ccorr_dft_equals_cv2_matchtemplate():
     tpls = [cv2.GaussianBlur(rng.random((19, 19)).astype(np.float32), (0, 0), 1.0) for _ in range(5)]
     want = np.stack([cv2.matchTemplate(img, t, cv2.TM_CCOEFF_NORMED) for t in tpls])
     assert np.array_equal(fastmatch.match_stack(img, tpls), want)
+
+
+def test_self_check_keeps_switches_on_here_and_turns_a_wrong_one_off(monkeypatch):
+    """fastmatch.self_check leaves the speed-ups on where they are exact (this machine) and switches
+    off one whose replayed arithmetic disagrees with cv2 (simulated: a sampler off by one ulp)."""
+    fastmatch.self_check()
+    assert fastmatch._FUSED[0] and fastmatch._DFT[0]
+    real = fastmatch._line_samples
+
+    def off(*a):
+        f = real(*a)
+        return np.nextafter(f, np.float32(np.inf))
+
+    monkeypatch.setattr(fastmatch, "_line_samples", off)
+    try:
+        fastmatch.self_check()
+        assert not fastmatch._FUSED[0] and fastmatch._DFT[0]
+    finally:
+        fastmatch._FUSED[0] = True

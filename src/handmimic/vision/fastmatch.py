@@ -703,6 +703,40 @@ def percentile_f32(img: np.ndarray, mask: np.ndarray, q: float) -> np.float32:
 _WARM = [False]
 
 
+def self_check() -> None:
+    """The replayed OpenCV arithmetic checked against this machine's cv2 (another OpenCV build or
+    CPU, e.g. one without fused multiply-adds or IPP, may compute remap / matchTemplate otherwise):
+    a fixed set of random lines and small stacks; a speed-up whose values differ anywhere is switched
+    off (``_FUSED``, ``_DFT``), so the outputs stay cv2's. Called once by :func:`warm` (~2 ms)."""
+    rng = np.random.default_rng(1406)
+    ok = True
+    for _ in range(60):
+        h, w = (int(v) for v in rng.integers(6, 60, 2))
+        img = cv2.GaussianBlur((rng.random((h, w)) * 255).astype(np.float32), (0, 0), 1.0)
+        c = rng.uniform(-4, 1, 2) + rng.random(2) * [w + 6, h + 6]
+        d = rng.normal(size=2)
+        d /= np.linalg.norm(d)
+        ts = np.arange(40) * 0.5 - 8.0
+        want = cv2.remap(img, _line_map(float(c[0]), float(c[1]), float(d[0]), float(d[1]), ts), None,
+                         cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)[0]
+        if not np.array_equal(want, _line_samples(img, float(c[0]), float(c[1]), float(d[0]), float(d[1]), ts)):
+            ok = False
+            break
+    if not ok:
+        _FUSED[0] = False
+    ok = True
+    for n, H, W in ((19, 30, 30), (19, 31, 30), (13, 20, 24), (7, 13, 12)):
+        img = cv2.GaussianBlur((rng.random((H, W)) * 255).astype(np.float32), (0, 0), 1.0)
+        tpls = [rng.random((n, n)).astype(np.float32) for _ in range(2)]
+        out = np.empty((2, H - n + 1, W - n + 1), np.float32)
+        if _ccorr_dft(img, tpls, out) and not np.array_equal(
+                out, np.stack([cv2.matchTemplate(img, t, cv2.TM_CCORR) for t in tpls])):
+            ok = False
+            break
+    if not ok:
+        _DFT[0] = False
+
+
 def warm() -> None:
     """Load (or, on a fresh cache, compile) every kernel once, on tiny inputs, so that the cost
     (about 0.3-3 s in a new process on the 2-core development machine, more while it is loaded;
@@ -725,6 +759,7 @@ def warm() -> None:
     side_edges(f, ts, 2, 6, -ts[::-1], 6.0)
     blk = np.arange(64, dtype=np.float32).reshape(8, 8)
     greedy_peaks(np.stack([blk, blk[::-1]]), 2, 0.3, 1)
+    self_check()
     outer_edge_at(blk, np.array([3.0, 3.0]), np.array([1.0, 0.0]), ts, 4, 6.0)
     side_edges_at(blk, np.array([3.0, 3.0]), np.array([1.0, 0.0]), ts, 2, 6, -ts[::-1], 6.0)
     m = np.ones((4, 4), bool)
