@@ -68,6 +68,9 @@ def test_fused_ok_refuses_other_inputs():
     assert not fastmatch.fused_ok(img.astype(np.float64), np.array([1.0, 2.0]), np.array([1.0, 0.0]))
     assert not fastmatch.fused_ok(img, np.array([np.nan, 2.0]), np.array([1.0, 0.0]))
     assert not fastmatch.fused_ok(img[None], np.array([1.0, 2.0]), np.array([1.0, 0.0]))
+    assert not fastmatch.fused_ok(img, np.array([np.inf, 2.0]), np.array([1.0, 0.0]))
+    assert not fastmatch.fused_ok(img, np.array([1.0, 2.0]), np.array([np.nan, 0.0]))
+    assert not fastmatch.fused_ok(img, np.array([3e6, 2.0]), np.array([1.0, 0.0]))
 
 
 def _rim_scene(rng, h, w, r):

@@ -276,8 +276,9 @@ def _falling_edge(f: np.ndarray, ts: np.ndarray, i0: int, min_contrast: float = 
 def _outer_edge(img, c, d, r, step=0.5, min_contrast=6.0):
     """Distance t along d from c to the fingertip's outer edge; None without contrast."""
     ts, n_in = _line("outer", r, step)  # ts <= 0.5 r: a prefix of the increasing ts
-    if fastmatch.fused_ok(img, c, d):  # (the same samples and edge in one compiled call: speed, s14)
-        return fastmatch.outer_edge_at(img, c, d, ts, n_in, min_contrast)
+    t = fastmatch.outer_edge_at(img, c, d, ts, n_in, min_contrast)  # (the same samples and edge in
+    if t is not fastmatch.NO_FUSED:  # one compiled call: speed, s14)
+        return t
     f = _sample_line(img, c, d, ts)
     if fastmatch.enabled():  # (the same arithmetic, compiled: speed)
         return fastmatch.outer_edge(f, ts, n_in, min_contrast)
@@ -288,8 +289,9 @@ def _outer_edge(img, c, d, r, step=0.5, min_contrast=6.0):
 def _side_edges(img, c, n, r, step=0.5, min_contrast=6.0):
     """Signed distances (t_left, t_right) along n from c to the finger's two side edges, or None."""
     ts, lo, hi, rev = _line("side", r, step)
-    if fastmatch.fused_ok(img, c, n):  # (the same samples and edges in one compiled call: speed, s14)
-        return fastmatch.side_edges_at(img, c, n, ts, lo, hi, rev, min_contrast)
+    e = fastmatch.side_edges_at(img, c, n, ts, lo, hi, rev, min_contrast)  # (the same samples and
+    if e is not fastmatch.NO_FUSED:  # edges in one compiled call: speed, s14)
+        return e
     f = _sample_line(img, c, n, ts)
     if fastmatch.enabled():  # (the same arithmetic, compiled: speed)
         return fastmatch.side_edges(f, ts, lo, hi, rev, min_contrast)

@@ -576,26 +576,49 @@ def greedy_peaks(resps: np.ndarray, k: int, min_score: float, sup: int) -> list:
             for x, y, s, t, dx, dy, ins in _greedy(resps, int(k), float(min_score), int(sup)).tolist()]
 
 
+_F32 = np.dtype(np.float32)
 _FUSED = [True]  # extract's profiles sampled inside the kernels (tests switch it off to compare)
 
 
+NO_FUSED = object()  # outer_edge_at / side_edges_at: the fused path does not apply, take cv2's
+
+
+def _fused_args(img, c, d):
+    """(c0, c1, d0, d1) floats where the fused kernels may sample ``img`` along c + t d (the kernels
+    on, a float32 2-D image, c and d finite and within 1e6), else None (cv2.remap's own path)."""
+    if not (_FUSED[0] and _SWITCH._on and HAVE_NUMBA and img.ndim == 2
+            and (img.dtype is _F32 or img.dtype == np.float32)):
+        return None
+    c0, c1, d0, d1 = float(c[0]), float(c[1]), float(d[0]), float(d[1])
+    # (a NaN, an infinity or a far point fails these)
+    if -1e6 < c0 < 1e6 and -1e6 < c1 < 1e6 and -1e6 < d0 < 1e6 and -1e6 < d1 < 1e6:
+        return c0, c1, d0, d1
+    return None
+
+
 def fused_ok(img: np.ndarray, c: np.ndarray, d: np.ndarray) -> bool:
-    """May :func:`outer_edge_at` / :func:`side_edges_at` sample ``img`` along c + t d: the kernels
-    on, a float32 2-D image, and finite c, d (a NaN or infinite point takes cv2.remap's own path)."""
-    return (_FUSED[0] and enabled() and img.dtype == np.float32 and img.ndim == 2
-            and math.isfinite(c[0]) and math.isfinite(c[1]) and math.isfinite(d[0]) and math.isfinite(d[1]))
+    """May :func:`outer_edge_at` / :func:`side_edges_at` sample ``img`` along c + t d?"""
+    return _fused_args(img, c, d) is not None
 
 
-def outer_edge_at(img, c, d, ts, n_in: int, min_contrast: float) -> float | None:
-    """extract._outer_edge's sampling and tail in one compiled call (see :func:`fused_ok`)."""
-    t = _outer_at(img, float(c[0]), float(c[1]), float(d[0]), float(d[1]), ts, n_in, float(min_contrast))
+def outer_edge_at(img, c, d, ts, n_in: int, min_contrast: float):
+    """extract._outer_edge's sampling and tail in one compiled call: t px or None; :data:`NO_FUSED`
+    where the fused path does not apply (:func:`_fused_args`)."""
+    a = _fused_args(img, c, d)
+    if a is None:
+        return NO_FUSED
+    t = _outer_at(img, a[0], a[1], a[2], a[3], ts, n_in, float(min_contrast))
     return None if t != t else float(t)
 
 
-def side_edges_at(img, c, n, ts, lo: int, hi: int, rev, min_contrast: float) -> tuple[float, float] | None:
-    """extract._side_edges' sampling and tail in one compiled call (see :func:`fused_ok`)."""
-    a, b = _side_at(img, float(c[0]), float(c[1]), float(n[0]), float(n[1]), ts, lo, hi, rev, float(min_contrast))
-    return None if a != a else (float(a), float(b))
+def side_edges_at(img, c, n, ts, lo: int, hi: int, rev, min_contrast: float):
+    """extract._side_edges' sampling and tail in one compiled call: (left, right) px or None;
+    :data:`NO_FUSED` where the fused path does not apply (:func:`_fused_args`)."""
+    a = _fused_args(img, c, n)
+    if a is None:
+        return NO_FUSED
+    lft, rgt = _side_at(img, a[0], a[1], a[2], a[3], ts, lo, hi, rev, float(min_contrast))
+    return None if lft != lft else (float(lft), float(rgt))
 
 
 def line_map(c: np.ndarray, d: np.ndarray, ts: np.ndarray) -> np.ndarray:
