@@ -10,10 +10,10 @@ sources) compared A against B.
 Session 14's note: with ``none`` B's solve_stereo reads 0.4-0.6 ms/frame above A's (identical
 code; not understood): compare the tracker rows, or B/A against the ``none`` run's.
 """
-import sys, time, functools, math
+import sys, time, functools
 from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
-import numpy as np, cv2; cv2.setNumThreads(1)
+import cv2; cv2.setNumThreads(1)
 from handmimic.io.sequence import Sequence
 from handmimic.pipeline import Pipeline
 from handmimic.robot.description import RobotDescription
@@ -27,13 +27,22 @@ FingertipTracker()
 acc = {"A": {}, "B": {}}; cur = ["A"]
 def wrap(owner, name, label):
     f = getattr(owner, name)
+    inside = {}
+
     @functools.wraps(f)
     def w(*a, **k):
+        if inside.get(label):  # (re-entered: counted once, by the outer call)
+            return f(*a, **k)
+        inside[label] = True
         t = time.thread_time()
-        try: return f(*a, **k)
+        try:
+            return f(*a, **k)
         finally:
             d = acc[cur[0]]; d[label] = d.get(label, 0.0) + time.thread_time() - t
+            inside[label] = False
     setattr(owner, name, w)
+
+
 wrap(Pipeline, "process", "process")
 wrap(FingertipTracker, "update", "tracker")
 wrap(Pipeline, "_solve_stereo", "solve_stereo")
@@ -43,8 +52,13 @@ wrap(extract.Extractor, "refine", "refine")
 wrap(extract.Extractor, "_candidate", "_candidate")
 wrap(extract.Extractor, "extract_crop", "extract_crop")
 wrap(fastmatch, "match_stack", "match_stack")
-from handmimic.hand import thumb_hidden
+from handmimic.hand import thumb_hidden, thumb_depth
+from handmimic.vision import thumb_refind_stereo
+from handmimic.vision.stereo import StereoMatcher
 wrap(thumb_hidden, "apply", "thumb_hidden")
+wrap(thumb_depth, "apply", "thumb_depth")
+wrap(thumb_refind_stereo, "apply", "thumb_refind_stereo")
+wrap(StereoMatcher, "match", "stereo.match")
 def setsw(on):
     for s in sw: sp.SWITCHES[s][0] = on
 mapper = RobotMapper(RobotDescription.load("disthand"))
