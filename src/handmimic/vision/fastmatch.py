@@ -44,6 +44,49 @@ def _normed(cc, s1, s2, tm, tnorm, n, out):  # pragma: no cover - compiled
     computes them; ``n``: the template side. Writes ``out`` (may be ``cc``)."""
     T, h, w = cc.shape
     inv = 1.0 / (n * n)
+    # each window's sum and deviation once (the same double arithmetic), then one template's plane
+    # at a time in memory order (speed, session 14: the template loop innermost strode across the
+    # T planes; the same values)
+    ts = np.empty((h, w))
+    sds = np.empty((h, w))
+    for i in range(h):
+        for j in range(w):
+            t = s1[i, j] - s1[i, j + n] - s1[i + n, j] + s1[i + n, j + n]
+            q = s2[i, j] - s2[i, j + n] - s2[i + n, j] + s2[i + n, j + n]
+            wm2 = t * t
+            wm2 *= inv
+            diff2 = q - wm2
+            if diff2 < 0.0:
+                diff2 = 0.0
+            lim = 10 * _FLT_EPS * q
+            if lim > 0.5:
+                lim = 0.5
+            ts[i, j] = t
+            sds[i, j] = 0.0 if diff2 <= lim else math.sqrt(diff2)
+    for k in range(T):
+        tmk = tm[k]
+        tnk = tnorm[k]
+        for i in range(h):
+            for j in range(w):
+                num = np.float64(cc[k, i, j]) - ts[i, j] * tmk
+                den = sds[i, j] * tnk
+                a = abs(num)
+                if a < den:
+                    num = num / den
+                elif a < den * 1.125:
+                    num = 1.0 if num > 0 else -1.0
+                else:
+                    num = 0.0
+                out[k, i, j] = np.float32(num)
+    return out
+
+
+@jit
+def _normed_pixels(cc, s1, s2, tm, tnorm, n, out):  # pragma: no cover - compiled
+    """:func:`_normed` as it was before session 14 (the templates innermost), kept for the
+    lockstep comparison (``speed14`` switch ``normed_planes`` off)."""
+    T, h, w = cc.shape
+    inv = 1.0 / (n * n)
     for i in range(h):
         for j in range(w):
             t = s1[i, j] - s1[i, j + n] - s1[i + n, j] + s1[i + n, j + n]
@@ -69,6 +112,9 @@ def _normed(cc, s1, s2, tm, tnorm, n, out):  # pragma: no cover - compiled
                     num = 0.0
                 out[k, i, j] = np.float32(num)
     return out
+
+
+_PLANES = [True]  # _normed (one template's plane at a time) rather than _normed_pixels
 
 
 _TPL: dict = {}  # id(first template) -> (templates, means, norms): OpenCV's template statistics
@@ -119,6 +165,52 @@ def _plan(templates):
     return plan
 
 
+_DFT = [True]  # match_stack's TM_CCORR responses from one shared image DFT where cv2 takes its DFT path
+_SPECTRA: dict = {}  # (id(template), DFT rows, cols) -> (the template, its double DFT): _ccorr_dft
+
+
+def _ccorr_dft(img: np.ndarray, templates, out: np.ndarray) -> bool:
+    """``cv2.matchTemplate(img, t, cv2.TM_CCORR, out[k])`` for every template ``t`` (square, n x n,
+    float32 like ``img``) at once, the same float32 values, where OpenCV 5.1 computes it with its own
+    ``crossCorr`` (speed, session 14): a template whose area is over a quarter of the image's is refused
+    by the IPP path, and an image that small is one DFT block. crossCorr's steps are then: the block
+    and DFT sizes (``cvRound(4.5 n)``, at least 256 - n + 1, at most the response's side; the DFT size
+    ``getOptimalDFTSize(block + n - 1)`` and the block recomputed from it), the image and the
+    zero-padded template in double (``cv2.dft`` of their rows that hold data), ``mulSpectrums`` with
+    the template's spectrum conjugated, the scaled inverse DFT of the response's rows, its top-left
+    corner rounded to float32. Here the image's DFT is taken once for all templates and each
+    template's spectrum is kept (the banks' templates live as long as their extractor): bit-equal to
+    cv2 on all 2310 such stacks of TIMR / CH s0 (the 30 x 30 windows' 19 px templates) and on random
+    sizes (tests/test_speed_s14.py). False (nothing written) where cv2's IPP path or more than one
+    block would be taken."""
+    H, W = img.shape
+    n = templates[0].shape[0]
+    if 4 * n * n <= H * W:
+        return False
+    ch, cw = H - n + 1, W - n + 1
+    bw = min(max(round(n * 4.5), 256 - n + 1), cw)
+    bh = min(max(round(n * 4.5), 256 - n + 1), ch)
+    dw = max(cv2.getOptimalDFTSize(bw + n - 1), 2)
+    dh = cv2.getOptimalDFTSize(bh + n - 1)
+    if min(dw - n + 1, cw) < cw or min(dh - n + 1, ch) < ch or dh < H or dw < W:
+        return False
+    buf = np.zeros((dh, dw))
+    buf[:H, :W] = img
+    spec = cv2.dft(buf, flags=0, nonzeroRows=H)
+    if len(_SPECTRA) > 512:
+        _SPECTRA.clear()
+    for k, t in enumerate(templates):
+        key = (id(t), dh, dw)
+        v = _SPECTRA.get(key)
+        if v is None or v[0] is not t:
+            tb = np.zeros((dh, dw))
+            tb[:n, :n] = t
+            v = _SPECTRA[key] = (t, cv2.dft(tb, flags=0, nonzeroRows=n))
+        r = cv2.dft(cv2.mulSpectrums(spec, v[1], 0, conjB=True), flags=cv2.DFT_INVERSE | cv2.DFT_SCALE, nonzeroRows=ch)
+        out[k] = r[:ch, :cw]
+    return True
+
+
 def match_stack(img: np.ndarray, templates, out: np.ndarray | None = None) -> np.ndarray:
     """``np.stack([cv2.matchTemplate(img, t, cv2.TM_CCOEFF_NORMED) for t in templates])``, the
     same float32 values: (T, H - n + 1, W - m + 1). ``img``: float32 (H, W); ``templates``:
@@ -135,10 +227,11 @@ def match_stack(img: np.ndarray, templates, out: np.ndarray | None = None) -> np
             cv2.matchTemplate(img, t, cv2.TM_CCOEFF_NORMED, out[k])
         return out
     tm, tn = plan
-    for k, t in enumerate(templates):
-        cv2.matchTemplate(img, t, cv2.TM_CCORR, out[k])
+    if not (_DFT[0] and _ccorr_dft(img, templates, out)):
+        for k, t in enumerate(templates):
+            cv2.matchTemplate(img, t, cv2.TM_CCORR, out[k])
     s1, s2 = cv2.integral2(img, sdepth=cv2.CV_64F)
-    return _normed(out, s1, s2, tm, tn, n, out)
+    return (_normed if _PLANES[0] else _normed_pixels)(out, s1, s2, tm, tn, n, out)
 
 
 @jit
@@ -349,6 +442,185 @@ def _line_map(c0, c1, d0, d1, ts):  # pragma: no cover - compiled
     return m
 
 
+@jit
+def _line_samples(img, c0, c1, d0, d1, ts):  # pragma: no cover - compiled
+    """``cv2.remap(img, line_map(c, d, ts), None, INTER_LINEAR, borderMode=BORDER_REPLICATE)[0]``
+    for a float32 (H, W) ``img``, the same float32 values (speed, session 14): each point of
+    :func:`_line_map`'s map (float64 t d + c, rounded to float32), its cell's corners clamped to
+    the image (BORDER_REPLICATE), fx = x - floor(x) and fy likewise in float32, and OpenCV 5.1's
+    float32 bilinear step t0 = fma(fx, s1 - s0, s0), t1 = fma(fx, s3 - s2, s2), fma(fy, t1 - t0,
+    t0), each fused multiply-add as the exact float64 product plus the addend, rounded to float32
+    (bit-equal to cv2.remap on 715k samples of random short lines over random blurred images,
+    borders included: tests/test_speed_s14.py)."""
+    n = ts.shape[0]
+    H, W = img.shape
+    f = np.empty(n, np.float32)
+    for i in range(n):
+        t = ts[i]
+        x = np.float32(c0 + t * d0)
+        y = np.float32(c1 + t * d1)
+        xf = math.floor(x)
+        yf = math.floor(y)
+        fx = np.float32(x - np.float32(xf))
+        fy = np.float32(y - np.float32(yf))
+        ix = int(xf)
+        iy = int(yf)
+        xa = min(max(ix, 0), W - 1)
+        xb = min(max(ix + 1, 0), W - 1)
+        ya = min(max(iy, 0), H - 1)
+        yb = min(max(iy + 1, 0), H - 1)
+        s0 = img[ya, xa]
+        s1 = img[ya, xb]
+        s2 = img[yb, xa]
+        s3 = img[yb, xb]
+        t0 = np.float32(np.float64(fx) * np.float64(np.float32(s1 - s0)) + np.float64(s0))
+        t1 = np.float32(np.float64(fx) * np.float64(np.float32(s3 - s2)) + np.float64(s2))
+        f[i] = np.float32(np.float64(fy) * np.float64(np.float32(t1 - t0)) + np.float64(t0))
+    return f
+
+
+@jit
+def _outer_at(img, c0, c1, d0, d1, ts, n_in, min_contrast):  # pragma: no cover - compiled
+    """:func:`_outer` on the samples of :func:`_line_samples` (one call, speed, session 14)."""
+    return _outer(_line_samples(img, c0, c1, d0, d1, ts), ts, n_in, min_contrast)
+
+
+@jit
+def _side_at(img, c0, c1, d0, d1, ts, lo, hi, rev, min_contrast):  # pragma: no cover - compiled
+    """:func:`_side` on the samples of :func:`_line_samples` (one call, speed, session 14)."""
+    return _side(_line_samples(img, c0, c1, d0, d1, ts), ts, lo, hi, rev, min_contrast)
+
+
+@jit
+def _greedy(resps, k, min_score, sup):  # pragma: no cover - compiled
+    """Extractor.rim_tips' peak loop without its rim test, compiled (speed, session 14): the
+    orientations' maximum map (``resps.max(axis=0)``), then at most ``k`` times its maximum (the
+    first in raster order among equals, as cv2.minMaxLoc gives it; from per-row maxima kept up to
+    date under the suppression), stopping below ``min_score``, its (2 sup + 1)-square set to -1,
+    the best orientation there (the first among equals) and the sub-pixel offsets of the maximum
+    map's parabola (inside its border only). Rows (x, y, score, orientation, dx, dy, inside)."""
+    T, h, w = resps.shape
+    best = np.empty((h, w), np.float32)
+    for i in range(h):
+        for j in range(w):
+            m = resps[0, i, j]
+            for t in range(1, T):
+                v = resps[t, i, j]
+                if v > m:
+                    m = v
+            best[i, j] = m
+    work = best.copy()
+    rm = np.empty(h, np.float32)
+    rj = np.empty(h, np.int64)
+    for i in range(h):
+        m = work[i, 0]
+        mj = 0
+        for j in range(1, w):
+            if work[i, j] > m:
+                m = work[i, j]
+                mj = j
+        rm[i] = m
+        rj[i] = mj
+    out = np.empty((max(k, 0), 7))
+    n = 0
+    while n < k:
+        gi = 0
+        gm = rm[0]
+        for i in range(1, h):
+            if rm[i] > gm:
+                gm = rm[i]
+                gi = i
+        mx = np.float64(gm)
+        if mx < min_score:
+            break
+        y = gi
+        x = rj[gi]
+        for i in range(max(0, y - sup), min(h, y + sup + 1)):
+            for j in range(max(0, x - sup), min(w, x + sup + 1)):
+                work[i, j] = -1.0
+            m = work[i, 0]
+            mj = 0
+            for j in range(1, w):
+                if work[i, j] > m:
+                    m = work[i, j]
+                    mj = j
+            rm[i] = m
+            rj[i] = mj
+        ti = 0
+        tv = resps[0, y, x]
+        for t in range(1, T):
+            if resps[t, y, x] > tv:
+                tv = resps[t, y, x]
+                ti = t
+        dx = 0.0
+        dy = 0.0
+        inside = 0.0
+        if 0 < x < w - 1 and 0 < y < h - 1:
+            dx, dy = _sub(best, y, x)
+            inside = 1.0
+        out[n, 0] = x
+        out[n, 1] = y
+        out[n, 2] = mx
+        out[n, 3] = ti
+        out[n, 4] = dx
+        out[n, 5] = dy
+        out[n, 6] = inside
+        n += 1
+    return out[:n]
+
+
+def greedy_peaks(resps: np.ndarray, k: int, min_score: float, sup: int) -> list:
+    """:func:`_greedy` for a float32 (T, h, w) stack (h, w >= 1): a list of (x, y, score,
+    orientation, dx, dy, inside) with ints x, y, orientation and a bool inside (requires numba)."""
+    return [(int(x), int(y), s, int(t), dx, dy, bool(ins))
+            for x, y, s, t, dx, dy, ins in _greedy(resps, int(k), float(min_score), int(sup)).tolist()]
+
+
+_F32 = np.dtype(np.float32)
+_FUSED = [True]  # extract's profiles sampled inside the kernels (tests switch it off to compare)
+
+
+NO_FUSED = object()  # outer_edge_at / side_edges_at: the fused path does not apply, take cv2's
+
+
+def _fused_args(img, c, d):
+    """(c0, c1, d0, d1) floats where the fused kernels may sample ``img`` along c + t d (the kernels
+    on, a float32 2-D image, c and d finite and within 1e6), else None (cv2.remap's own path)."""
+    if not (_FUSED[0] and _SWITCH._on and HAVE_NUMBA and img.ndim == 2
+            and (img.dtype is _F32 or img.dtype == np.float32)):
+        return None
+    c0, c1, d0, d1 = float(c[0]), float(c[1]), float(d[0]), float(d[1])
+    # (a NaN, an infinity or a far point fails these)
+    if -1e6 < c0 < 1e6 and -1e6 < c1 < 1e6 and -1e6 < d0 < 1e6 and -1e6 < d1 < 1e6:
+        return c0, c1, d0, d1
+    return None
+
+
+def fused_ok(img: np.ndarray, c: np.ndarray, d: np.ndarray) -> bool:
+    """May :func:`outer_edge_at` / :func:`side_edges_at` sample ``img`` along c + t d?"""
+    return _fused_args(img, c, d) is not None
+
+
+def outer_edge_at(img, c, d, ts, n_in: int, min_contrast: float):
+    """extract._outer_edge's sampling and tail in one compiled call: t px or None; :data:`NO_FUSED`
+    where the fused path does not apply (:func:`_fused_args`)."""
+    a = _fused_args(img, c, d)
+    if a is None:
+        return NO_FUSED
+    t = _outer_at(img, a[0], a[1], a[2], a[3], ts, n_in, float(min_contrast))
+    return None if t != t else float(t)
+
+
+def side_edges_at(img, c, n, ts, lo: int, hi: int, rev, min_contrast: float):
+    """extract._side_edges' sampling and tail in one compiled call: (left, right) px or None;
+    :data:`NO_FUSED` where the fused path does not apply (:func:`_fused_args`)."""
+    a = _fused_args(img, c, n)
+    if a is None:
+        return NO_FUSED
+    lft, rgt = _side_at(img, a[0], a[1], a[2], a[3], ts, lo, hi, rev, float(min_contrast))
+    return None if lft != lft else (float(lft), float(rgt))
+
+
 def line_map(c: np.ndarray, d: np.ndarray, ts: np.ndarray) -> np.ndarray:
     """``(c + ts[:, None] * d).astype(np.float32)[None]`` for float64 (2,) ``c``, ``d`` and (N,)
     ``ts``: the same float32 values in one compiled loop (speed2: ~5 us of NumPy temporaries a
@@ -454,6 +726,40 @@ def percentile_f32(img: np.ndarray, mask: np.ndarray, q: float) -> np.float32:
 _WARM = [False]
 
 
+def self_check() -> None:
+    """The replayed OpenCV arithmetic checked against this machine's cv2 (another OpenCV build or
+    CPU, e.g. one without fused multiply-adds or IPP, may compute remap / matchTemplate otherwise):
+    a fixed set of random lines and small stacks; a speed-up whose values differ anywhere is switched
+    off (``_FUSED``, ``_DFT``), so the outputs stay cv2's. Called once by :func:`warm` (~2 ms)."""
+    rng = np.random.default_rng(1406)
+    ok = True
+    for _ in range(60):
+        h, w = (int(v) for v in rng.integers(6, 60, 2))
+        img = cv2.GaussianBlur((rng.random((h, w)) * 255).astype(np.float32), (0, 0), 1.0)
+        c = rng.uniform(-4, 1, 2) + rng.random(2) * [w + 6, h + 6]
+        d = rng.normal(size=2)
+        d /= np.linalg.norm(d)
+        ts = np.arange(40) * 0.5 - 8.0
+        want = cv2.remap(img, _line_map(float(c[0]), float(c[1]), float(d[0]), float(d[1]), ts), None,
+                         cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)[0]
+        if not np.array_equal(want, _line_samples(img, float(c[0]), float(c[1]), float(d[0]), float(d[1]), ts)):
+            ok = False
+            break
+    if not ok:
+        _FUSED[0] = False
+    ok = True
+    for n, H, W in ((19, 30, 30), (19, 31, 30), (13, 20, 24), (7, 13, 12)):
+        img = cv2.GaussianBlur((rng.random((H, W)) * 255).astype(np.float32), (0, 0), 1.0)
+        tpls = [rng.random((n, n)).astype(np.float32) for _ in range(2)]
+        out = np.empty((2, H - n + 1, W - n + 1), np.float32)
+        if _ccorr_dft(img, tpls, out) and not np.array_equal(
+                out, np.stack([cv2.matchTemplate(img, t, cv2.TM_CCORR) for t in tpls])):
+            ok = False
+            break
+    if not ok:
+        _DFT[0] = False
+
+
 def warm() -> None:
     """Load (or, on a fresh cache, compile) every kernel once, on tiny inputs, so that the cost
     (about 0.3-3 s in a new process on the 2-core development machine, more while it is loaded;
@@ -465,12 +771,20 @@ def warm() -> None:
     img = np.arange(64, dtype=np.float32).reshape(8, 8)
     tpl = np.eye(3, dtype=np.float32)
     match_stack(img, [tpl, tpl[::-1].copy()])
+    _PLANES[0] = not _PLANES[0]
+    match_stack(img, [tpl, tpl[::-1].copy()])  # (both kernels: tests and benchmarks compare them)
+    _PLANES[0] = not _PLANES[0]
     stack_peaks(np.ones((1, 3, 3), np.float32), 0.3, 0.6, 2)
     f = np.linspace(200, 0, 16).astype(np.float32)
     ts = np.arange(16, dtype=np.float64)
     outer_edge(f, ts, 4, 6.0)
     line_map(np.zeros(2), np.ones(2), ts)
     side_edges(f, ts, 2, 6, -ts[::-1], 6.0)
+    blk = np.arange(64, dtype=np.float32).reshape(8, 8)
+    greedy_peaks(np.stack([blk, blk[::-1]]), 2, 0.3, 1)
+    self_check()
+    outer_edge_at(blk, np.array([3.0, 3.0]), np.array([1.0, 0.0]), ts, 4, 6.0)
+    side_edges_at(blk, np.array([3.0, 3.0]), np.array([1.0, 0.0]), ts, 2, 6, -ts[::-1], 6.0)
     m = np.ones((4, 4), bool)
     grey = np.zeros((6, 6), np.uint8)
     for crop in (grey[:4, :4], grey[:4, :4].copy()):  # a view of a grey frame, and a copy
