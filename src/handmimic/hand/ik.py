@@ -492,13 +492,6 @@ class IKConfig:
     # 148 -> 184 (+43 -7), 1.0 148 -> 184 (+54 -18). It halves the verdicts' dependence on the target, but
     # the fold's own meeting points are worse than the renderer's centre on the renders: off.
     fold_prior_adapt: float | None = None
-    # ``fold_stereo_sigma_mrad`` s (mrad): the two-ray fold solve's ray distances measured as angles, each
-    # ray's squared distance d^2 (mm^2) divided by (D s / 1000)^2, D (mm) the tip's distance from that
-    # ray's camera (:meth:`HandSolver._solve_fold_stereo`): a 2-D point's error is an angle (1 px = 1.8 mrad
-    # at f = 554 px), so the rays' depth information falls with D^2 / baseline while the mm cost let it
-    # fall with D / baseline only; the prior (``fold_stereo_mm_per_rad``) keeps its weight, one unit of
-    # s counting as 1 mm did. None: the mm distances (as before; equal to s = 1000 / D, 2.5 at 400 mm).
-    fold_stereo_sigma_mrad: float | None = None
     extra: dict = field(default_factory=dict)
 
     def __post_init__(self):
@@ -577,9 +570,6 @@ class IKConfig:
                                  f"{self.fold_stereo_agree_share!r}")
         if not self.fold_prior_mm_per_rad > 0:
             raise HandmimicError(f"ik config: fold_prior_mm_per_rad must be > 0, got {self.fold_prior_mm_per_rad!r}")
-        if self.fold_stereo_sigma_mrad is not None and not self.fold_stereo_sigma_mrad > 0:
-            raise HandmimicError("ik config: fold_stereo_sigma_mrad must be > 0 or null, got "
-                                 f"{self.fold_stereo_sigma_mrad!r}")
         if self.thumb_prior_mm_per_rad < 0 or not self.thumb_lambda > 0:
             raise HandmimicError("ik config: thumb_prior_mm_per_rad must be >= 0 and thumb_lambda > 0")
 
@@ -1112,11 +1102,6 @@ def _solve_spd(H, b, free):
 
 
 
-def _dist2(p, o) -> float:
-    """The squared distance (mm^2) of points p and o (3,), at least 1."""
-    return max((p[0] - o[0]) ** 2 + (p[1] - o[1]) ** 2 + (p[2] - o[2]) ** 2, 1.0)
-
-
 def _ray_dist2(p, ray) -> float:
     """The squared distance (mm^2) of point p (3,) to the line ``ray`` = (origin (3,), unit direction (3,))."""
     (ox, oy, oz), (dx, dy, dz) = ray
@@ -1642,8 +1627,6 @@ class HandSolver:
         wt = self.config.fold_prev_weight  # (the previous tip, in the root frame)
         pt0 = self._tip_root(f, prev) if wt is not None else None
         prior = self._fold_prior_fn(lg, wf, wm, wp, tm, tp)
-        sig = self.config.fold_stereo_sigma_mrad
-        s2 = None if sig is None else (1e-3 * sig) ** 2
         for i, (view, (o, d)) in enumerate(views):
             other = views[1 - i][1]
 
@@ -1651,12 +1634,7 @@ class HandSolver:
                 aa, m, qp, res, _ = lg.solve((o[0] + t * d[0], o[1] + t * d[1], o[2] + t * d[2]), prev)
                 q = (aa, m, qp)
                 tip = self._tip_root(f, q)
-                if s2 is None:
-                    c = res * res + min(_ray_dist2(tip, other), cap2) + prior(m, qp)
-                else:
-                    # IKConfig.fold_stereo_sigma_mrad: each distance as an angle from its camera
-                    c = res * res / (_dist2(tip, o) * s2) + \
-                        min(_ray_dist2(tip, other) / (_dist2(tip, other[0]) * s2), cap2) + prior(m, qp)
+                c = res * res + min(_ray_dist2(tip, other), cap2) + prior(m, qp)
                 if wt is not None:
                     c += wt * ((tip[0] - pt0[0]) ** 2 + (tip[1] - pt0[1]) ** 2 + (tip[2] - pt0[2]) ** 2)
                 return c, q
