@@ -51,3 +51,26 @@ def test_the_command_line_records_and_replays(recorded, tmp_path, capsys):
     capsys.readouterr()
     assert ik_replay.main(["replay", str(tmp_path / "r"), "{}", "--out", str(tmp_path / "o.jsonl")]) == 0
     assert "tuning: 1 sequences +0 -0" in capsys.readouterr().out
+
+
+def test_replay_runs_the_thumb_steps_after_thumb_hidden(tmp_path, monkeypatch):
+    """Session 14: the replay ran thumb_hidden only, so thumb_depth's held thumb (on by default since
+    session 13) was lost (TIM s8 s14 differed from their full runs). A marker written by a patched
+    thumb_depth.apply in the full run must come back in the replay."""
+    from handmimic.hand import thumb_depth
+    from handmimic.synth.sequence import generate_sequence
+
+    calls = []
+
+    def mark(pipe, human, points, q_prev, replaced):
+        calls.append(1)
+        if points.get("thumb") is not None:
+            points["thumb"]["marker"] = len(calls)
+
+    monkeypatch.setattr(thumb_depth, "apply", mark)
+    seq = generate_sequence("TI", 3, tmp_path / "TI_s3", frames=30, progress=False)
+    rec = ik_replay.record_sequence(seq)
+    recs = [f["record"] for f in rec["frames"]]
+    assert any("marker" in (r["points"].get("thumb") or {}) for r in recs)
+    calls.clear()
+    assert ik_replay.replay(rec) == recs
