@@ -417,6 +417,15 @@ class IKConfig:
     # the 17 movements) +0 -0; 4.0 +4 -2 (TIMR s51, TMR s48), 8.0 +3 -0, 12.0 +2 -0 (on the first 96).
     # Off: on the merged tree (with thumb_hidden_under 30 and fold_tip_inset_fist 0.15) it lost held-out
     # TIMR s29 (middle 17.6 mm, PIP 17.1 deg off) and s38 (middle PIP 20.3 deg off), which pass without it.
+    # Session 14 (helper combo), with ``TrackerConfig.fold_end_r`` 2.0, IK-only replay of 68878b9's recordings
+    # (/tmp/s14/combo/rec: 339 tuning cases, 0-19 of the 12 fold movements + 40-59 of CH TIMR TIM TMR TIR;
+    # the fold_end replay equals the full runs' verdicts on all 339) against fold_end alone: 5.0 +4 -3 (won
+    # TIM s11 and TIR s11, fold_end's own losses: a right-view point 10 / 21 px off along the epipolar line,
+    # the tracker's own; CH s7 s53; lost CH s54, TIM s44, TIR s51: TIM s44's middle has good rays, 0.5 px
+    # disparity error, and the cap lets the prior's 93.5 win, PIP 17.5 deg off), against the start tree's
+    # verdicts +11 -5 (fold_end alone +9 -4); 4.0 +11 -9; 6.0 / 8.0 keep TIM s11 lost (first 97). At the
+    # real target (67, 82) 5.0 is +3 -4 against that target alone. A cap cannot tell a wrong ray from a wrong
+    # target: off.
     fold_stereo_cap_mm: float | None = None
     # the weight (dimensionless, on mm^2) of the squared distance of a fold solve's candidate tip to the
     # finger's previous-frame model tip in :meth:`HandSolver._solve_fold` and ``_solve_fold_stereo``: a
