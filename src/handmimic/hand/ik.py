@@ -435,7 +435,14 @@ class IKConfig:
     # 39 the right view's ring is back on its tip, 1.4 px, but the term keeps the ring on the left view's
     # ray, 29 px off, that the previous frames had to take: continuity locks an error in), off-default -1
     # (TM s2, middle MCP 15.2 deg); 0.05 as 0.03, 0.1 -3, 0.01 no change. With fold_stereo_cap_mm 6.0:
-    # +10 -1 (the same loss). Off.
+    # +10 -1 (the same loss). Off. Session 14 (helper combo), with ``TrackerConfig.fold_end_r`` 2.0, IK-only
+    # replay of 68878b9's recordings (339 tuning cases as ``fold_stereo_cap_mm``'s): 0.03 against fold_end
+    # alone +5 -1 (won MR s5 s11, TIR s40, TMR s19 s50, most of what the target (72, 93.5) won, with no
+    # target change: a time signal; lost TR s11 again), against the start tree's verdicts 270 -> 279, +14 -5
+    # (fold_end's IM s12, TIM s11 s58, TIR s11 and TR s11); with ``fold_stereo_cap_mm`` 5.0 280, +15 -5 (lost
+    # CH s54, IM s12, TIM s58, TIR s51, TR s11). Held-out checked only on 118 recorded cases (20-39 of IM TI
+    # TIM TIR TMR, IR 20-37): equal to fold_end alone (+5 -1 against the start tree, IM s25's open ring);
+    # MR TM TR CH TIMR IMR I M R held-out and the off-default renders not run: off.
     fold_prev_weight: float | None = None
     # a long finger folded in ONE view only whose stereo point the pipeline also gives as two rays
     # (``PipelineConfig.fold_one_view_rays_max``; ``HandSolver.fold_one_view_rays`` names them) goes to
