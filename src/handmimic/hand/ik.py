@@ -440,9 +440,11 @@ class IKConfig:
     # alone +5 -1 (won MR s5 s11, TIR s40, TMR s19 s50, most of what the target (72, 93.5) won, with no
     # target change: a time signal; lost TR s11 again), against the start tree's verdicts 270 -> 279, +14 -5
     # (fold_end's IM s12, TIM s11 s58, TIR s11 and TR s11); with ``fold_stereo_cap_mm`` 5.0 280, +15 -5 (lost
-    # CH s54, IM s12, TIM s58, TIR s51, TR s11). Held-out checked only on 118 recorded cases (20-39 of IM TI
-    # TIM TIR TMR, IR 20-37): equal to fold_end alone (+5 -1 against the start tree, IM s25's open ring);
-    # MR TM TR CH TIMR IMR I M R held-out and the off-default renders not run: off.
+    # CH s54, IM s12, TIM s58, TIR s51, TR s11). Held-out, 178 recorded cases (20-39 of IM TI TIM TIR TMR MR
+    # TM TR, IR 20-37): against fold_end alone +2 -0 (MR s32, TR s37), against the start tree +7 -1 (fold_end's
+    # IM s25, the open ring 79 mm). At the real target (67, 82) (first 208 tuning cases) +1 -2 against that
+    # target alone: its wins lean on the target too. CH TIMR IMR I M R held-out and the off-default renders
+    # not run: off.
     fold_prev_weight: float | None = None
     # a long finger folded in ONE view only whose stereo point the pipeline also gives as two rays
     # (``PipelineConfig.fold_one_view_rays_max``; ``HandSolver.fold_one_view_rays`` names them) goes to
