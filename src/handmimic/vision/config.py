@@ -607,6 +607,19 @@ class TrackerConfig:
     # palm's own outline (TI/TM) where a track was right; the remaining TIM thumbs are right in
     # one view and wrong in the other (s11, s13) or lost in both (s5).
     thumb_follow_birth: float | None = None
+    # beyond the paper ("refined", dark background; session 14, vision/thumb_column.py): thumb.follow
+    # drops the cap candidates lying on a long finger's own column -- within thumb_follow_column_r
+    # tip radii across the line through its predicted tip along its open direction, from _down radii
+    # below the tip to _up radii above it (a folding finger's knuckle, seen end-on, is a half-ring as
+    # good as the thumb's cap). 0 = off.
+    thumb_follow_column_r: float = 0.0
+    thumb_follow_column_up: float = 6.0
+    thumb_follow_column_down: float = 1.0
+    # (session 14) thumb.follow keeps last frame's winning track (its extension by a candidate) unless
+    # another track is cheaper by more than this (cost units; 0 = off): two tracks at rest on caps of
+    # near score converge to costs 25 x their score difference apart, so a still palm mark scoring
+    # 0.02 more than the resting thumb's cap takes the thumb within a few frames (TM s16 right, f45).
+    thumb_follow_keep: float = 0.0
     thumb_follow_birth_r: float = 1.5
     thumb_follow_birth_frames: int = 6
     thumb_follow_birth_arrive: float = 15.0
@@ -1188,6 +1201,10 @@ class TrackerConfig:
             raise HandmimicError("tracker config: thumb_unreach_ring_deg must be >= 0 (deg; 0 = no gate)")
         if self.thumb_refind_occluder_up <= 0:
             raise HandmimicError("tracker config: thumb_refind_occluder_up must be > 0 (tip radii)")
+        if self.thumb_follow_column_r < 0 or self.thumb_follow_column_up < 0 or self.thumb_follow_column_down < 0:
+            raise HandmimicError("tracker config: thumb_follow_column_r, _up and _down must be >= 0 (tip radii)")
+        if self.thumb_follow_keep < 0:
+            raise HandmimicError("tracker config: thumb_follow_keep must be >= 0 (cost units)")
         if self.thumb_follow_birth is not None and self.thumb_follow_birth < 0:
             raise HandmimicError("tracker config: thumb_follow_birth must be >= 0 or null (off)")
         if not (self.thumb_follow_birth_r > 0 and self.thumb_follow_birth_reach > 0

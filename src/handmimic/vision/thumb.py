@@ -91,7 +91,7 @@ import cv2
 import numpy as np
 
 from handmimic.vision.extract import Candidate
-from handmimic.vision import still_skip
+from handmimic.vision import still_skip, thumb_column
 from handmimic.vision.segment import feature_crop, hand_mask
 
 __all__ = ["follow", "engaged", "cap_tips", "wall_fold", "stereo_pick"]
@@ -115,10 +115,11 @@ class _Hyp:
     """One track of the thumb's tip: its last point px, velocity px/frame, the decayed sum of
     its costs, and the candidate it took this frame (None: it coasted)."""
 
-    __slots__ = ("pos", "vel", "cost", "cand")
+    __slots__ = ("pos", "vel", "cost", "cand", "lead")
 
-    def __init__(self, pos, vel, cost, cand=None):
+    def __init__(self, pos, vel, cost, cand=None, lead=False):
         self.pos, self.vel, self.cost, self.cand = np.asarray(pos, float), np.asarray(vel, float), float(cost), cand
+        self.lead = lead  # (thumb_follow_keep) extends last frame's winning track
 
 
 def cap_tips(tr, image, win, k: int = _PEAKS, min_score: float = _MIN_SCORE) -> list[Candidate]:
@@ -195,6 +196,8 @@ def follow(tr, image, preds: dict, vel: dict, palm: np.ndarray, proposals: dict[
     cands = [c for c in cands
              if float((c.uv - palm) @ up) <= _REACH * hand.palm_radius  # the fingers' own rims
              and not any(math.hypot(*(c.uv - q)) < _OTHER_R * r for q in others)]  # another's tip
+    if cfg.thumb_follow_column_r > 0:  # nor on a long finger's own column (thumb_column.py)
+        cands = thumb_column.keep_off_columns(tr, cands, preds)
     # each candidate extends the track it fits best; each track may coast
     gate, sig, sw = cfg.thumb_follow_gate_r * r, cfg.thumb_follow_sigma_r * r, cfg.thumb_follow_score_w
     new: list[_Hyp] = []
@@ -207,11 +210,11 @@ def follow(tr, image, preds: dict, vel: dict, palm: np.ndarray, proposals: dict[
                 continue
             cost = _DECAY * h.cost + (d / sig) ** 2 + sw * (_SCORE0 - s)
             if best is None or cost < best.cost:
-                best = _Hyp(c.uv, _ALPHA * (c.uv - h.pos) + (1.0 - _ALPHA) * h.vel, cost, c)
+                best = _Hyp(c.uv, _ALPHA * (c.uv - h.pos) + (1.0 - _ALPHA) * h.vel, cost, c, h.lead)
         if best is not None:
             new.append(best)
     for h in hyps:
-        new.append(_Hyp(h.pos + h.vel, _COAST_DECAY * h.vel, _DECAY * h.cost + _MISS))
+        new.append(_Hyp(h.pos + h.vel, _COAST_DECAY * h.vel, _DECAY * h.cost + _MISS, None, h.lead))
     crossed = ((tr.folded.get("index") and tr.folded.get("middle")) if cfg.thumb_follow_birth_both
                else (tr.folded.get("index") or tr.folded.get("middle")))
     if cfg.thumb_follow_birth is not None and crossed and not tr.folded.get("ring"):
@@ -231,6 +234,12 @@ def follow(tr, image, preds: dict, vel: dict, palm: np.ndarray, proposals: dict[
     if top is None:
         st["hyps"] = []
         return
+    if cfg.thumb_follow_keep > 0 and not top.lead:  # last frame's winner kept unless clearly beaten
+        inc = next((h for h in kept if h.lead and h.cand is not None and tr._on_hand(image, h.pos, r)), None)
+        if inc is not None and inc.cost <= top.cost + cfg.thumb_follow_keep:
+            top = inc
+    for h in kept:
+        h.lead = h is top
     kept.remove(top)
     kept.insert(0, top)
     low = top.cost
