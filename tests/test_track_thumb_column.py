@@ -56,6 +56,6 @@ def tm16(render_seq):
 
 def test_thumb_kept_on_its_cap(tm16, last_thumb_err):
     off = last_thumb_err(tm16, TrackerConfig(), "right")
-    on = last_thumb_err(tm16, TrackerConfig(thumb_follow_column_r=1.0, thumb_follow_keep=1.5), "right")
+    on = last_thumb_err(tm16, TrackerConfig(thumb_follow_column_r=0.3, thumb_follow_keep=1.5), "right")
     assert off > 10.0  # the track on the middle's knuckle, then on a still palm mark
     assert on < 3.0

@@ -593,6 +593,27 @@ class TrackerConfig:
     # False: only the crop's exact test, no local peak picking). The same trigger decisions in every call
     # measured (docstring of _cannot_fire); the pipeline's records the same
     thumb_refind_trigger_local: bool = True
+    # beyond the paper ("refined", dark background; session 14, vision/thumb_column.py): thumb.follow
+    # drops the cap candidates lying on a long finger's own column -- within thumb_follow_column_r
+    # tip radii across the line through its predicted tip along its open direction, from _down radii
+    # below the tip to _up radii above it (a folding finger's knuckle, seen end-on, is a half-ring as
+    # good as the thumb's cap: TM s5 left, TM s16 right, knuckles 0.01-0.25 radii across the folded
+    # middle's line, 1.7-4.9 above its tip). 0 = off. OFF: 1.0 dropped TIM s45's true cap (it rests on
+    # the folded middle, 0.37-0.47 radii across, 3.9 above). thumb_follow_keep: thumb.follow keeps last
+    # frame's winning track (its extension by a candidate) unless another is cheaper by more than this
+    # (cost units; 0 = off): two tracks at rest on caps converge to 25 x their score difference apart,
+    # so a still palm mark 0.02-0.05 above the resting cap takes the thumb (TM s16 right f45, TIM s6
+    # left f57). OFF. Measured (render_eval, tuning: seeds 0-19 of T TI TM TR TIM TIR TMR TIMR CH and
+    # 40-59 of CH TIMR TIM TMR TIR, 280) with column 0.3 + keep 1.5: 214 -> 213, +10 (CH s58, TIM s42,
+    # TIMR s43 s48, TM s16, TMR s0 s1 s45 s50 s56) -11 (CH s0 s43 s47 s49 s55, TIM s53, TIMR s10 s41
+    # s57, TIR s51, TM s3). On those 21 cases alone: keep alone +5 -4 (CH s0 s55, TIM s53, TM s3 lost),
+    # column alone +6 -7 (CH s43 s47 s49, TIMR s10 s41 s57, TIR s51 lost); both only while the view's
+    # ring is not folded +4 -6. The losses are mostly other fingers (the thumb's winner takes a folded
+    # finger's proposal in the fist), not the thumb.
+    thumb_follow_column_r: float = 0.0
+    thumb_follow_column_up: float = 6.0
+    thumb_follow_column_down: float = 1.0
+    thumb_follow_keep: float = 0.0
     # thumb_follow_birth (session 7, None = off): a cap over the palm (a window of
     # thumb_follow_birth_r palm radii around the palm centre) far from every track starts a
     # new track costing this much (thumb.follow, thumb._births; its tests in its docstring),
@@ -607,19 +628,6 @@ class TrackerConfig:
     # palm's own outline (TI/TM) where a track was right; the remaining TIM thumbs are right in
     # one view and wrong in the other (s11, s13) or lost in both (s5).
     thumb_follow_birth: float | None = None
-    # beyond the paper ("refined", dark background; session 14, vision/thumb_column.py): thumb.follow
-    # drops the cap candidates lying on a long finger's own column -- within thumb_follow_column_r
-    # tip radii across the line through its predicted tip along its open direction, from _down radii
-    # below the tip to _up radii above it (a folding finger's knuckle, seen end-on, is a half-ring as
-    # good as the thumb's cap). 0 = off.
-    thumb_follow_column_r: float = 0.0
-    thumb_follow_column_up: float = 6.0
-    thumb_follow_column_down: float = 1.0
-    # (session 14) thumb.follow keeps last frame's winning track (its extension by a candidate) unless
-    # another track is cheaper by more than this (cost units; 0 = off): two tracks at rest on caps of
-    # near score converge to costs 25 x their score difference apart, so a still palm mark scoring
-    # 0.02 more than the resting thumb's cap takes the thumb within a few frames (TM s16 right, f45).
-    thumb_follow_keep: float = 0.0
     thumb_follow_birth_r: float = 1.5
     thumb_follow_birth_frames: int = 6
     thumb_follow_birth_arrive: float = 15.0

@@ -17,6 +17,20 @@ lost) predicted tip along its open direction turned with the hand, from
 ``thumb_follow_column_down`` radii below the tip to ``thumb_follow_column_up`` radii above it. For an
 extended finger the part above its tip is background (no cap lies there); below the tip only the cap's
 own rim is covered.
+
+``thumb_follow_keep`` (the same session, in :func:`~handmimic.vision.thumb.follow`): last frame's
+winning track, extended by a candidate, stays the winner unless another track is cheaper by more than
+the key. Both off: the measured numbers are in the keys' comment in
+:class:`~handmimic.vision.config.TrackerConfig` (tuning +10 -11 together).
+
+The thumb failures of the tuning seeds, per view and frame (the follow search's tracks and candidates
+against truth.jsonl): (1) the true cap found 1-3 px from the truth, but no track near it, the winner on a
+folded finger's knuckle or tip (TM s5 left, TIM s47 left, TIM s55 left: a new track would be needed,
+``thumb_follow_birth``); (2) a track on the true cap that loses at rest to a still mark scoring a little
+more (TM s16 right, TIM s6 left: ``thumb_follow_keep``); (3) the thumb's track on a folding finger's
+tip while that finger's own filter is lost or left on its knuckle (TM s6 right with the middle lost in
+frames 36-41, TIM s6 right on the index, TIM s55 left): no column test reaches it; (4) a wrong right
+view re-found as a pair moving the left view off its right point (TM s6: thumb_refind_stereo at frame 45).
 """
 from __future__ import annotations
 
