@@ -608,8 +608,10 @@ class TrackerConfig:
     # TIMR s43 s48, TM s16, TMR s0 s1 s45 s50 s56) -11 (CH s0 s43 s47 s49 s55, TIM s53, TIMR s10 s41
     # s57, TIR s51, TM s3). On those 21 cases alone: keep alone +5 -4 (CH s0 s55, TIM s53, TM s3 lost),
     # column alone +6 -7 (CH s43 s47 s49, TIMR s10 s41 s57, TIR s51 lost); both only while the view's
-    # ring is not folded +4 -6. The losses are mostly other fingers (the thumb's winner takes a folded
-    # finger's proposal in the fist), not the thumb.
+    # ring is not folded +4 -6. Held-out (20-39 of the nine, 180) 139 -> 139, +5 (CH s30 s35, TI s38,
+    # TM s25, TR s37) -5 (CH s22, TIM s35, TIMR s30 s33 s38); off-default (0-2) +1 (CH s0) -1 (TIMR s1).
+    # The losses are mostly other fingers (the thumb's winner takes a folded finger's proposal in the
+    # fist), not the thumb.
     thumb_follow_column_r: float = 0.0
     thumb_follow_column_up: float = 6.0
     thumb_follow_column_down: float = 1.0
