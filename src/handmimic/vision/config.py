@@ -81,6 +81,19 @@ class TrackerConfig:
     template_radius_px: float = 10.0  # radius at the reference scale
     reference_finger_width_px: float = 20.0  # finger width at which the radius is template_radius_px
     work_radius_px: float = 6.0  # windows are resampled so the radius is this (speed); 0 = no resampling
+    # session 14 (offdef): the resampling above anchored to the image's pixel grid. cv2.resize of a
+    # window by a non-integer factor samples it at a phase set by the window's own origin, which
+    # follows the Kalman prediction: a still tip's candidate then moved with the window (vary-look
+    # M s8, the right thumb 2.5 px off on every 4th frame of a held hand, a 4-frame limit cycle of
+    # prediction, window and candidate: 24 mm of depth). True: the factor 1 / scale rounded to a half,
+    # k / 2, and the window trimmed (< k px) to start and end on multiples of k, so the same image
+    # gives the same work pixels whatever the window (tests/test_extract_work_grid.py: a side-lit
+    # finger's candidate 4.7 px apart over window origins 0-4 px before, 0.0 after). False: the earlier
+    # resampling. Off-default tuning pool_off2 OH..TM seeds 3-9 (49): +3 (M s3, T s3, TM s5) -7 (I s3
+    # OH s3 T s7 TI s8 TM s4 s7 s8); an integer factor instead (k = round(1 / scale), the work radius
+    # up to ~9 px): +2 -6 of 42. The tracker's scores and thresholds were tuned on the phase-varying
+    # resampling; off.
+    work_grid: bool = False
     # speed ("refined"): a folded tip's settle search (fold_settle_r) that found no lower end on
     # fold_idle_after frames in a row runs on every fold_idle_every-th frame only until it finds one
     # again (then on every frame: the fold_confirm frames in a row are all searched); a skipped frame

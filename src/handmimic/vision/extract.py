@@ -378,6 +378,18 @@ class Extractor:
         if crop.shape[0] < 4 or crop.shape[1] < 4:
             return []
         s = self.work_scale(max(crop.shape))
+        if s < 0.999 and cfg.work_grid:
+            # (work_grid) the factor 1 / s rounded to a half, k / 2, and the window trimmed to the
+            # image's k-px grid: INTER_AREA's pixel footprints [j k / 2, (j + 1) k / 2) then sit
+            # on the same image pixels whatever the window's origin
+            k = max(2, int(round(2.0 / s)))
+            dx, dy = (-x0) % k, (-y0) % k
+            h2, w2 = (crop.shape[0] - dy) // k * k, (crop.shape[1] - dx) // k * k
+            if h2 < 4 or w2 < 4:
+                return []
+            crop = crop[dy:dy + h2, dx:dx + w2]
+            x0, y0 = x0 + dx, y0 + dy
+            s = 2.0 / k
         work = crop if s >= 0.999 else cv2.resize(crop, None, fx=s, fy=s, interpolation=cv2.INTER_AREA)
         sy, sx = work.shape[0] / crop.shape[0], work.shape[1] / crop.shape[1]
         rw = self.radius * min(sx, sy)
