@@ -245,6 +245,14 @@ class PipelineConfig:
     thumb_depth_prev_two : (false) only where the previous frame's tip was a two-view one too; run on TIM s8
         s14 s48 and TM s15 only: TIM s8 s14 lost back (their frame before the jump was a one-ray solve),
         TIM s48 won, TM s15 kept.
+    thumb_depth_open_mm : (session 14, offdef; mm, None = off) with ``thumb_depth_jump_mm`` on, the same hold
+        for an open thumb (the previous frame's TM-FE + MCP-FE at most 30 deg, any posture of the others):
+        a two-view tip's depth change along its sight line clamped to this + ``thumb_depth_lat_k`` x its
+        move across the line. On the off-default renders a still open thumb's 2-D point in one view
+        jumps 2.5-5 px on single frames (side light, noise: pool_off2 M s3, T s3, TI s3), its stereo
+        depth 12-28 mm. The renders' truth (17 movements, seeds 0-19 and 40-59, 17516 open-thumb frame
+        pairs) moves at most 1.3 mm + 2 x the move across the line (a hand drifting in depth), so 2.5
+        never holds the true motion. Numbers: see the s14-offdef report.
     thumb_depth_all_beside : (false) only with both the index and the middle folded (the cap between two
         folded fingers, TIM; in TM / TI one long neighbour is open and the thumb's cap is not boxed in):
         acts in TIM only (32 of A's 74 acting tuning sequences, 16 of its 55 held-out ones, 3 off-default);
@@ -288,6 +296,7 @@ class PipelineConfig:
     thumb_depth_lat_k: float = 2.0
     thumb_depth_prev_two: bool = False
     thumb_depth_all_beside: bool = True
+    thumb_depth_open_mm: float | None = None
     parallel_views: bool = False
     tracker: Any = None
     stereo: Any = None
@@ -345,6 +354,8 @@ class PipelineConfig:
             raise ValueError("thumb_fold_sigma_deg must be > 0")
         if self.thumb_depth_jump_mm is not None and not self.thumb_depth_jump_mm >= 0:
             raise ValueError("thumb_depth_jump_mm must be >= 0 (mm along the line of sight) or null")
+        if self.thumb_depth_open_mm is not None and not self.thumb_depth_open_mm >= 0:
+            raise ValueError("thumb_depth_open_mm must be >= 0 (mm along the line of sight) or null")
         if not self.thumb_depth_lat_k >= 0:
             raise ValueError("thumb_depth_lat_k must be >= 0")
         if not 1 <= int(self.palm_fist_min) <= 3:
@@ -408,6 +419,8 @@ class PipelineConfig:
                        thumb_depth_lat_k=float(d["thumb_depth_lat_k"]),
                        thumb_depth_prev_two=bool(d["thumb_depth_prev_two"]),
                        thumb_depth_all_beside=bool(d["thumb_depth_all_beside"]),
+                       thumb_depth_open_mm=(None if d["thumb_depth_open_mm"] is None
+                                            else float(d["thumb_depth_open_mm"])),
                        tracker=TrackerConfig.from_dict(d.get("tracker") or {}),
                        stereo=StereoConfig.from_dict(d.get("stereo") or {}),
                        ik=IKConfig.from_dict(d.get("ik") or {}))

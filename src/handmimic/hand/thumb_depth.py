@@ -111,10 +111,13 @@ def apply(pipe, human: dict, points: dict, q_prev, replaced: bool) -> bool:
     if pipe.config.thumb_depth_prev_two and not prev_two:
         two = False  # (thumb_depth_prev_two) the carried depth must itself be a two-view one
     beside = thumb_fold.beside_fold(human, both=pipe.config.thumb_depth_all_beside)
-    if (prev is not None and meas is not None and not replaced and two and thumb_fold.gate(q_prev, _FLEX_DEG)
-            and beside):
-        held = held_point(x, prev, meas, sight_origin(pipe, th), pipe.config.thumb_depth_jump_mm,
-                          pipe.config.thumb_depth_lat_k)
+    jump = pipe.config.thumb_depth_jump_mm
+    gate = thumb_fold.gate(q_prev, _FLEX_DEG) and beside
+    open_mm = pipe.config.thumb_depth_open_mm
+    if not gate and open_mm is not None and q_prev is not None and not thumb_fold.gate(q_prev, _FLEX_DEG):
+        gate, jump = True, open_mm  # (thumb_depth_open_mm) the open thumb, its own allowance
+    if prev is not None and meas is not None and not replaced and two and gate:
+        held = held_point(x, prev, meas, sight_origin(pipe, th), jump, pipe.config.thumb_depth_lat_k)
         if held is not None:
             q, _tip = solve_to(solver.model, HandPose(R, w), held, q_prev)
             from handmimic.hand.thumb_hidden import place
