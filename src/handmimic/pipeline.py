@@ -252,7 +252,12 @@ class PipelineConfig:
         jumps 2.5-5 px on single frames (side light, noise: pool_off2 M s3, T s3, TI s3), its stereo
         depth 12-28 mm. The renders' truth (17 movements, seeds 0-19 and 40-59, 17516 open-thumb frame
         pairs) moves at most 1.3 mm + 2 x the move across the line (a hand drifting in depth), so 2.5
-        never holds the true motion. Numbers: see the s14-offdef report.
+        never holds the true motion. Measured at 2.5 (full runs, /tmp/s14/render_eval.py): off-default
+        tuning pool_off2 seeds 3-9 of the 17: 88 -> 89 of 119 (won M s3, lost none); held-out pool_off
+        0-2: 37 -> 37 of 51 (acts in 25); default renders, the open-thumb movements OH I M R IM IR MR
+        IMR: seeds 0-19 155 -> 155 of 160 (acts in 77), held-out 20-39 149 -> 149 of 160 (acts in 31).
+        Not measured: the thumb-flexing movements' default pools (it can act in their open phase), so
+        off.
     thumb_depth_all_beside : (false) only with both the index and the middle folded (the cap between two
         folded fingers, TIM; in TM / TI one long neighbour is open and the thumb's cap is not boxed in):
         acts in TIM only (32 of A's 74 acting tuning sequences, 16 of its 55 held-out ones, 3 off-default);
