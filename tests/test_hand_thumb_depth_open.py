@@ -84,6 +84,7 @@ def test_a_flexed_thumb_keeps_the_fold_gate():
 
 def test_the_key_is_read_from_a_settings_dict():
     assert PipelineConfig.from_dict({"thumb_depth_open_mm": 2.5}).thumb_depth_open_mm == 2.5
-    assert PipelineConfig.from_dict({}).thumb_depth_open_mm is None
+    assert PipelineConfig.from_dict({}).thumb_depth_open_mm == 2.5  # on since session 14
+    assert PipelineConfig.from_dict({"thumb_depth_open_mm": None}).thumb_depth_open_mm is None
     with pytest.raises(ValueError):
         PipelineConfig(thumb_depth_open_mm=-1.0)

@@ -256,8 +256,9 @@ class PipelineConfig:
         tuning pool_off2 seeds 3-9 of the 17: 88 -> 89 of 119 (won M s3, lost none); held-out pool_off
         0-2: 37 -> 37 of 51 (acts in 25); default renders, the open-thumb movements OH I M R IM IR MR
         IMR: seeds 0-19 155 -> 155 of 160 (acts in 77), held-out 20-39 149 -> 149 of 160 (acts in 31).
-        Not measured: the thumb-flexing movements' default pools (it can act in their open phase), so
-        off.
+        The thumb-flexing movements' default pools (the lead, full runs): T TI TM TR TIM TIR TMR TIMR CH
+        seeds 0-19 + CH TIMR TIM TMR TIR 40-59 214 -> 214 of 280, held-out 20-39 139 -> 139 of 180, the
+        same verdicts. On since session 14 (2.5): +1 on the off-default tuning pool, nothing lost.
     thumb_depth_all_beside : (false) only with both the index and the middle folded (the cap between two
         folded fingers, TIM; in TM / TI one long neighbour is open and the thumb's cap is not boxed in):
         acts in TIM only (32 of A's 74 acting tuning sequences, 16 of its 55 held-out ones, 3 off-default);
@@ -301,7 +302,7 @@ class PipelineConfig:
     thumb_depth_lat_k: float = 2.0
     thumb_depth_prev_two: bool = False
     thumb_depth_all_beside: bool = True
-    thumb_depth_open_mm: float | None = None
+    thumb_depth_open_mm: float | None = 2.5
     parallel_views: bool = False
     tracker: Any = None
     stereo: Any = None
