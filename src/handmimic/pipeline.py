@@ -14,6 +14,8 @@ re-initialises the trackers, which resumes.
 
 from __future__ import annotations
 
+import dataclasses
+
 import math
 import logging
 import time
@@ -159,6 +161,12 @@ class PipelineConfig:
     ray_xyz : a tip without a stereo point that the IK solved on one view's camera
         ray (``IKConfig.ray_solve``) gets that solved tip as its ``xyz``, marked
         ``"source": "ray"`` (stereo points are ``"stereo"``); False leaves it null.
+    grey_wall_flat : each view's first frame decides (vision/grey_wall.py): a grey frame (no colour)
+        on a background that is not dark (45 % or less of it below grey 50, the tracker's own
+        rule) has the wall set to 0 in every frame, the hand's grey kept (the hand found against
+        the wall's smooth model, either polarity, its mask's holes filled unless flat at the wall's
+        level), so that every later stage sees the paper's dark panel. Never acts on dark or
+        colour frames (the real footage). False: the earlier behaviour. NUMBERS-TBD
     parallel_views : speed (issue 6): the right view's tracker runs in a second thread while the
         left view's runs in the calling one (the two trackers share no state; the cross-view
         steps, thumb.stereo_pick and fold_cross, run after both, as before), so the same records,
@@ -289,6 +297,7 @@ class PipelineConfig:
     thumb_depth_prev_two: bool = False
     thumb_depth_all_beside: bool = True
     parallel_views: bool = False
+    grey_wall_flat: bool = True
     tracker: Any = None
     stereo: Any = None
     ik: Any = None
@@ -369,6 +378,7 @@ class PipelineConfig:
             return cls(mono=bool(d["mono"]), mono_method=str(d["mono_method"]),
                        calib_frames=int(d["calib_frames"]),
                        parallel_views=bool(d["parallel_views"]),
+                       grey_wall_flat=bool(d["grey_wall_flat"]),
                        calib_origin=str(d["calib_origin"]),
                        calib_epi_px=(None if d["calib_epi_px"] is None
                                      else float(d["calib_epi_px"])),
@@ -485,6 +495,7 @@ class Pipeline:
         self._thumb_rs: dict = {}  # (vision/thumb_refind_stereo.py) the pair seen last frame, the images
         self._thumb_ur: dict = {}  # (vision/thumb_unreach.py) the pair seen last frame
         self._views_pool = None  # (parallel_views) the right tracker's thread, made at its first frame
+        self._flat = None  # (grey_wall_flat) the two views' vision/grey_wall.Flattener, made at the first frame
 
     def _right_async(self, image):
         """``parallel_views``: start the right tracker's update on ``image`` in its thread; a future."""
@@ -609,10 +620,24 @@ class Pipeline:
     def _was_init_done(self) -> bool:
         return (not self._need_calib) or bool(self._calib_xyz) or bool(self._calib_uv)
 
+    def _flatten(self, frame):
+        """``grey_wall_flat``: the frame with a grey wall turned dark in each view (vision/grey_wall.py);
+        the same frame where neither view acts."""
+        from handmimic.vision import grey_wall
+
+        if self._flat is None:
+            self._flat = (grey_wall.Flattener(), grey_wall.Flattener())
+        left, right = self._flat[0](frame.left), self._flat[1](frame.right)
+        if left is frame.left and right is frame.right:
+            return frame
+        return dataclasses.replace(frame, left=left, right=right)
+
     def process(self, frame) -> FrameResult:
         """Run every stage on one StereoFrame."""
         ms = {}
         t0 = time.perf_counter()
+        if self.config.grey_wall_flat:
+            frame = self._flatten(frame)
         if self.config.palm_forearm is not None:
             self._images = (frame.left, frame.right)  # hand/fist_forearm.py reads both views' masks
         both = self.config.parallel_views and not self.mono and frame.right is not None

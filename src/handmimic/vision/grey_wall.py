@@ -1,0 +1,155 @@
+"""A plain grey wall turned into the paper's dark background (``PipelineConfig.grey_wall_flat``).
+
+Issue 3 item 1: segmentation on the dark panel AND on a plain non-dark background, chosen from
+the first frame. On grey frames (no colour to find skin by) the tracker's own wall path
+(:mod:`handmimic.vision.segment`, a grey test against a smooth wall model) keeps the grey
+image as the templates' feature image, so every rule the refined tracker measured on the dark
+panel (dark fold ends, the fist and rim rules, the template polarity, the fill of the
+background with the hand's bright level) meets a mid-grey background instead of black; on the
+synthetic light wall (``handmimic synth --background wall``, grey 140) nearly every movement
+failed (68878b9, seeds 0-9: OH 8, I 0, M 0, R 1 of 10).
+
+Here, per view, the first frame decides with the rule :func:`~segment.classify_background`
+uses (``dark`` when more than 45 % of it is below grey 50). On a grey frame that is not dark,
+each frame becomes a dark-background frame: the pixels outside the hand set to 0, the hand's
+own grey kept, so that the tracker (and every later stage reading the frames) sees what the
+dark panel gives. The hand is found against the wall model (:func:`~segment.wall_model`, the
+frame's wide median) with the segment module's grey test (a 1.5 px blur, ``|frame - model|``
+above max(14, 4 noise sigmas)), either polarity. A hand's shading crosses the wall's level in a
+band between its bright inside and its dark silhouette rim (about 13 % of the hand's pixels lie
+within 15 levels of grey 140 on the synthetic wall); the test misses that band, which is
+enclosed by the hand, so the holes of the mask are filled, except a hole that looks like the
+wall itself (most of its pixels within 0.3 threshold of the model: a real gap, such as the
+loop of a pinch). Specks (components below ``MIN_AREA`` px) are dropped.
+
+Colour frames (the real footage's colour wall) and dark frames are passed through untouched:
+only a frame whose channels are equal (or a 2-D grey frame) on a non-dark background acts.
+"""
+
+from __future__ import annotations
+
+import cv2
+import numpy as np
+
+from handmimic.vision.segment import WALL_BLUR, _robust_std, wall_model
+
+DARK_FRAC = 0.45  # (segment.classify_background's rule) a frame this much below grey 50 is dark
+FLAT_FRAC = 0.6  # a mask hole with this fraction of its pixels within FLAT_K thresholds of the wall stays wall
+FLAT_K = 0.3
+MIN_THR = 3.0  # grey levels: the least departure from the wall model that is hand
+BRIDGE = 3  # px: the widest shading line at the wall's level that is bridged
+MIN_AREA = 30  # px: foreground components smaller than this are noise
+
+
+def is_grey(image: np.ndarray) -> bool:
+    """A 2-D frame, or a 3-channel one whose channels are equal (on a subsample)."""
+    if image.ndim == 2:
+        return True
+    s = image[::7, ::7]
+    return bool(np.array_equal(s[..., 0], s[..., 1]) and np.array_equal(s[..., 0], s[..., 2]))
+
+
+def decide(image: np.ndarray) -> bool:
+    """Does this (first) frame show a grey, non-dark background that :func:`flatten` acts on?"""
+    if image is None or image.dtype != np.uint8 or not is_grey(image):
+        return False
+    g = image if image.ndim == 2 else image[..., 0]
+    return float(np.mean(g < 50)) <= DARK_FRAC
+
+
+def hand_mask(g: np.ndarray) -> np.ndarray:
+    """The hand's mask (bool (H, W)) on a grey wall frame ``g`` (uint8 (H, W)), see the module."""
+    model = wall_model(g)
+    raw = g.astype(np.float32) - model
+    diff = cv2.GaussianBlur(g, (0, 0), WALL_BLUR).astype(np.float32) - model
+    noise = max(0.5, _robust_std(diff[::4, ::4]))
+    thr = max(MIN_THR, 4.0 * noise)
+    fg = (np.abs(diff) > thr).view(np.uint8)
+    # the blur spreads the hand's step a pixel or two onto the wall: the mask's outer ring keeps
+    # only pixels whose own grey departs from the wall
+    rnoise = max(0.5, _robust_std(raw[::4, ::4]))
+    ring = fg & ~cv2.erode(fg, np.ones((3, 3), np.uint8), iterations=2).astype(bool)
+    fg[ring.astype(bool) & (np.abs(raw) <= max(MIN_THR, 2.0 * rnoise))] = 0
+    n, lab, stats, _ = cv2.connectedComponentsWithStats(fg, connectivity=8)
+    if n > 1:  # specks out
+        small = np.flatnonzero(stats[:, cv2.CC_STAT_AREA] < MIN_AREA)
+        small = small[small > 0]
+        if small.size:
+            fg[np.isin(lab, small)] = 0
+    fg = _bridge(fg, g.astype(np.float32), model, max(MIN_THR, 2.0 * rnoise))
+    bg = (fg == 0).view(np.uint8)
+    n, lab, stats, _ = cv2.connectedComponentsWithStats(bg, connectivity=4)
+    h, w = g.shape
+    flat = (np.abs(diff) < FLAT_K * thr)
+    out = fg.astype(bool)
+    for i in range(1, n):
+        x, y, bw, bh, area = stats[i]
+        if x == 0 or y == 0 or x + bw >= w or y + bh >= h:
+            continue  # touches the frame's border: the wall around the hand
+        sub = lab[y:y + bh, x:x + bw] == i
+        if float(np.mean(flat[y:y + bh, x:x + bw][sub])) >= FLAT_FRAC:
+            continue  # flat at the wall's level: a real gap
+        out[y:y + bh, x:x + bw] |= sub
+    return out
+
+
+def _bridge(fg: np.ndarray, g: np.ndarray, model: np.ndarray, tol: float) -> np.ndarray:
+    """``fg`` (uint8 0/1) with the thin lines where the hand's shading crosses the wall's level
+    filled: a pixel off the mask with mask pixels ``a`` and ``b`` steps away on either side
+    (a + b <= BRIDGE + 1; along a row, a column or a diagonal) whose grey levels straddle the
+    wall's (one brighter, one darker) and whose own grey lies within ``tol`` of the line
+    between them (a shading ramp; a real gap at the wall's level between two parts of the hand
+    sits off that line)."""
+    ys, xs = np.nonzero(fg)
+    if ys.size == 0:
+        return fg
+    h, w = fg.shape
+    K = BRIDGE
+    y0, y1 = max(0, ys.min() - K), min(h, ys.max() + K + 1)
+    x0, x1 = max(0, xs.min() - K), min(w, xs.max() + K + 1)
+    P = K + 1
+    f = np.pad(fg[y0:y1, x0:x1].astype(bool), P)
+    gg = np.pad(g[y0:y1, x0:x1], P, mode="edge")
+    d = gg - np.pad(model[y0:y1, x0:x1], P, mode="edge")
+    H, W = y1 - y0, x1 - x0
+    c = (slice(P, P + H), slice(P, P + W))
+    v = gg[c]
+    add = np.zeros((H, W), bool)
+    for dy, dx in ((0, 1), (1, 0), (1, 1), (1, -1)):
+        for a in range(1, K + 1):
+            for b in range(1, K + 2 - a):
+                sa = (slice(P - a * dy, P - a * dy + H), slice(P - a * dx, P - a * dx + W))
+                sb = (slice(P + b * dy, P + b * dy + H), slice(P + b * dx, P + b * dx + W))
+                ends = f[sa] & f[sb] & (d[sa] * d[sb] < 0)
+                lin = (gg[sa] * b + gg[sb] * a) / (a + b)
+                add |= ends & (np.abs(v - lin) <= tol)
+    out = fg.copy()
+    out[y0:y1, x0:x1] |= (add & ~f[c]).view(np.uint8)
+    return out
+
+
+def flatten(image: np.ndarray) -> np.ndarray:
+    """The frame with the wall set to 0 and the hand's grey kept (uint8 (H, W), or the same
+    3-channel layout as given)."""
+    g = image if image.ndim == 2 else np.ascontiguousarray(image[..., 0])
+    m = hand_mask(g)
+    out = np.zeros_like(g)
+    out[m] = g[m]
+    if image.ndim == 3:
+        out = cv2.cvtColor(out, cv2.COLOR_GRAY2BGR)
+    return out
+
+
+class Flattener:
+    """One view's: the first frame given decides (:func:`decide`), later frames are flattened
+    when it said so and returned as they are otherwise. ``acted``: whether it acts."""
+
+    def __init__(self):
+        self.acted: bool | None = None
+
+    def __call__(self, image):
+        if image is None:
+            return image
+        if self.acted is None:
+            self.acted = decide(image)
+        return flatten(image) if self.acted else image
