@@ -19,8 +19,8 @@ above max(14, 4 noise sigmas)), either polarity. A hand's shading crosses the wa
 band between its bright inside and its dark silhouette rim (about 13 % of the hand's pixels lie
 within 15 levels of grey 140 on the synthetic wall); the test misses that band, which is
 enclosed by the hand, so the holes of the mask are filled, except a hole that looks like the
-wall itself (most of its pixels within 0.3 threshold of the model: a real gap, such as the
-loop of a pinch). Specks (components below ``MIN_AREA`` px) are dropped.
+wall itself (60 % of its pixels within 2 noise sigmas, at least 3 levels, of the model and
+without a shading slope: a real gap, such as the loop of a pinch). Specks (components below ``MIN_AREA`` px) are dropped.
 
 Colour frames (the real footage's colour wall) and dark frames are passed through untouched:
 only a frame whose channels are equal (or a 2-D grey frame) on a non-dark background acts.
@@ -34,8 +34,7 @@ import numpy as np
 from handmimic.vision.segment import WALL_BLUR, _robust_std, wall_model
 
 DARK_FRAC = 0.45  # (segment.classify_background's rule) a frame this much below grey 50 is dark
-FLAT_FRAC = 0.6  # a mask hole with this fraction of its pixels within FLAT_K thresholds of the wall stays wall
-FLAT_K = 0.3
+FLAT_FRAC = 0.6  # a mask hole with this fraction of its pixels flat at the wall's level stays wall
 MIN_THR = 3.0  # grey levels: the least departure from the wall model that is hand
 BRIDGE = 3  # px: the widest shading line at the wall's level that is bridged
 MIN_AREA = 30  # px: foreground components smaller than this are noise
@@ -65,10 +64,10 @@ def hand_mask(g: np.ndarray) -> np.ndarray:
     noise = max(0.5, _robust_std(diff[::4, ::4]))
     thr = max(MIN_THR, 4.0 * noise)
     fg = (np.abs(diff) > thr).view(np.uint8)
-    # the blur spreads the hand's step a pixel or two onto the wall: the mask's outer ring keeps
+    # the blur spreads the hand's step up to 3 px onto the wall: the mask's outer ring keeps
     # only pixels whose own grey departs from the wall
     rnoise = max(0.5, _robust_std(raw[::4, ::4]))
-    ring = fg & ~cv2.erode(fg, np.ones((3, 3), np.uint8), iterations=2).astype(bool)
+    ring = fg.astype(bool) & ~cv2.erode(fg, np.ones((3, 3), np.uint8), iterations=3).astype(bool)  # (3 px: the 1.5 px blur's reach above 3 levels)
     fg[ring.astype(bool) & (np.abs(raw) <= max(MIN_THR, 2.0 * rnoise))] = 0
     n, lab, stats, _ = cv2.connectedComponentsWithStats(fg, connectivity=8)
     if n > 1:  # specks out
@@ -80,7 +79,9 @@ def hand_mask(g: np.ndarray) -> np.ndarray:
     bg = (fg == 0).view(np.uint8)
     n, lab, stats, _ = cv2.connectedComponentsWithStats(bg, connectivity=4)
     h, w = g.shape
-    flat = (np.abs(diff) < FLAT_K * thr)
+    tol = max(MIN_THR, 2.0 * rnoise)
+    slope = np.abs(cv2.Sobel(raw, cv2.CV_32F, 1, 0, ksize=1)) + np.abs(cv2.Sobel(raw, cv2.CV_32F, 0, 1, ksize=1))
+    flat = (np.abs(raw) <= tol) & (slope <= 2.0 * tol)  # at the wall's level and not a shading ramp
     out = fg.astype(bool)
     for i in range(1, n):
         x, y, bw, bh, area = stats[i]
