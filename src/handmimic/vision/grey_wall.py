@@ -64,29 +64,49 @@ def hand_mask(g: np.ndarray) -> np.ndarray:
     noise = max(0.5, _robust_std(diff[::4, ::4]))
     thr = max(MIN_THR, 4.0 * noise)
     fg = (np.abs(diff) > thr).view(np.uint8)
-    # the blur spreads the hand's step up to 3 px onto the wall: the mask's outer ring keeps
-    # only pixels whose own grey departs from the wall
-    rnoise = max(0.5, _robust_std(raw[::4, ::4]))
-    ring = fg.astype(bool) & ~cv2.erode(fg, np.ones((3, 3), np.uint8), iterations=3).astype(bool)  # (3 px: the 1.5 px blur's reach above 3 levels)
-    fg[ring.astype(bool) & (np.abs(raw) <= max(MIN_THR, 2.0 * rnoise))] = 0
+    out = np.zeros(g.shape, bool)
+    ys, xs = np.nonzero(fg)
+    if ys.size == 0:
+        return out
+    # the rest inside the mask's box and a margin (speed): the wall around the box is one region
+    # that reaches the frame's border, so a hole is a region that does not reach the box's border
+    h, w = g.shape
+    M = 6
+    y0, y1, x0, x1 = max(0, ys.min() - M), min(h, ys.max() + M + 1), max(0, xs.min() - M), min(w, xs.max() + M + 1)
+    out[y0:y1, x0:x1] = _box_mask(fg[y0:y1, x0:x1].copy(), g[y0:y1, x0:x1], raw[y0:y1, x0:x1],
+                                  model[y0:y1, x0:x1], rnoise_of(raw))
+    return out
+
+
+def rnoise_of(raw: np.ndarray) -> float:
+    """The robust noise sigma of the unblurred frame against the wall model (grey levels)."""
+    return max(0.5, _robust_std(raw[::4, ::4]))
+
+
+def _box_mask(fg: np.ndarray, g: np.ndarray, raw: np.ndarray, model: np.ndarray, rnoise: float) -> np.ndarray:
+    """:func:`hand_mask` inside the mask's box (``fg``: uint8 0/1, the blurred grey test)."""
+    tol = max(MIN_THR, 2.0 * rnoise)
+    # the blur spreads the hand's step up to 3 px onto the wall (its reach above 3 levels): the
+    # mask's outer 3 px keep only pixels whose own grey departs from the wall
+    ring = fg.astype(bool) & ~cv2.erode(fg, np.ones((3, 3), np.uint8), iterations=3).astype(bool)
+    fg[ring & (np.abs(raw) <= tol)] = 0
     n, lab, stats, _ = cv2.connectedComponentsWithStats(fg, connectivity=8)
     if n > 1:  # specks out
         small = np.flatnonzero(stats[:, cv2.CC_STAT_AREA] < MIN_AREA)
         small = small[small > 0]
         if small.size:
             fg[np.isin(lab, small)] = 0
-    fg = _bridge(fg, g.astype(np.float32), model, max(MIN_THR, 2.0 * rnoise))
+    fg = _bridge(fg, g.astype(np.float32), model, tol)
     bg = (fg == 0).view(np.uint8)
     n, lab, stats, _ = cv2.connectedComponentsWithStats(bg, connectivity=4)
-    h, w = g.shape
-    tol = max(MIN_THR, 2.0 * rnoise)
+    h, w = fg.shape
     slope = np.abs(cv2.Sobel(raw, cv2.CV_32F, 1, 0, ksize=1)) + np.abs(cv2.Sobel(raw, cv2.CV_32F, 0, 1, ksize=1))
     flat = (np.abs(raw) <= tol) & (slope <= 2.0 * tol)  # at the wall's level and not a shading ramp
     out = fg.astype(bool)
     for i in range(1, n):
         x, y, bw, bh, area = stats[i]
         if x == 0 or y == 0 or x + bw >= w or y + bh >= h:
-            continue  # touches the frame's border: the wall around the hand
+            continue  # touches the box's border: the wall around the hand
         sub = lab[y:y + bh, x:x + bw] == i
         if float(np.mean(flat[y:y + bh, x:x + bw][sub])) >= FLAT_FRAC:
             continue  # flat at the wall's level: a real gap
