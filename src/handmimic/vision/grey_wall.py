@@ -19,8 +19,10 @@ above max(14, 4 noise sigmas)), either polarity. A hand's shading crosses the wa
 band between its bright inside and its dark silhouette rim (about 13 % of the hand's pixels lie
 within 15 levels of grey 140 on the synthetic wall); the test misses that band, which is
 enclosed by the hand, so the holes of the mask are filled, except a hole that looks like the
-wall itself (60 % of its pixels within 2 noise sigmas, at least 3 levels, of the model and
-without a shading slope: a real gap, such as the loop of a pinch). Specks (components below ``MIN_AREA`` px) are dropped.
+wall itself (60 % of its pixels within 0.3 thresholds of the model in the blurred frame: a real
+gap, such as the loop of a pinch; a small hole's blurred rim counts as not flat, so small holes
+fill: the evenly shaded tip of a folded finger can sit at the wall's level; the unblurred test
+left such holes and lost 10 sequences, won 5, of 75 wall ones). Specks (components below ``MIN_AREA`` px) are dropped.
 
 Colour frames (the real footage's colour wall) and dark frames are passed through untouched:
 only a frame whose channels are equal (or a 2-D grey frame) on a non-dark background acts.
@@ -34,7 +36,8 @@ import numpy as np
 from handmimic.vision.segment import WALL_BLUR, _robust_std, wall_model
 
 DARK_FRAC = 0.45  # (segment.classify_background's rule) a frame this much below grey 50 is dark
-FLAT_FRAC = 0.6  # a mask hole with this fraction of its pixels flat at the wall's level stays wall
+FLAT_FRAC = 0.6  # a mask hole with this fraction of its pixels within FLAT_K thresholds of the wall stays wall
+FLAT_K = 0.3  # (of the blurred test's threshold)
 MIN_THR = 3.0  # grey levels: the least departure from the wall model that is hand
 BRIDGE = 3  # px: the widest shading line at the wall's level that is bridged
 MIN_AREA = 30  # px: foreground components smaller than this are noise
@@ -74,7 +77,7 @@ def hand_mask(g: np.ndarray) -> np.ndarray:
     M = 6
     y0, y1, x0, x1 = max(0, ys.min() - M), min(h, ys.max() + M + 1), max(0, xs.min() - M), min(w, xs.max() + M + 1)
     out[y0:y1, x0:x1] = _box_mask(fg[y0:y1, x0:x1].copy(), g[y0:y1, x0:x1], raw[y0:y1, x0:x1],
-                                  model[y0:y1, x0:x1], rnoise_of(raw))
+                                  diff[y0:y1, x0:x1], model[y0:y1, x0:x1], thr, rnoise_of(raw))
     return out
 
 
@@ -83,12 +86,13 @@ def rnoise_of(raw: np.ndarray) -> float:
     return max(0.5, _robust_std(raw[::4, ::4]))
 
 
-def _box_mask(fg: np.ndarray, g: np.ndarray, raw: np.ndarray, model: np.ndarray, rnoise: float) -> np.ndarray:
+def _box_mask(fg: np.ndarray, g: np.ndarray, raw: np.ndarray, diff: np.ndarray, model: np.ndarray, thr: float,
+              rnoise: float) -> np.ndarray:
     """:func:`hand_mask` inside the mask's box (``fg``: uint8 0/1, the blurred grey test)."""
     tol = max(MIN_THR, 2.0 * rnoise)
-    # the blur spreads the hand's step up to 3 px onto the wall (its reach above 3 levels): the
-    # mask's outer 3 px keep only pixels whose own grey departs from the wall
-    ring = fg.astype(bool) & ~cv2.erode(fg, np.ones((3, 3), np.uint8), iterations=3).astype(bool)
+    # the blur spreads the hand's step a pixel or two onto the wall: the mask's outer 2 px keep
+    # only pixels whose own grey departs from the wall
+    ring = fg.astype(bool) & ~cv2.erode(fg, np.ones((3, 3), np.uint8), iterations=2).astype(bool)
     fg[ring & (np.abs(raw) <= tol)] = 0
     n, lab, stats, _ = cv2.connectedComponentsWithStats(fg, connectivity=8)
     if n > 1:  # specks out
@@ -100,8 +104,7 @@ def _box_mask(fg: np.ndarray, g: np.ndarray, raw: np.ndarray, model: np.ndarray,
     bg = (fg == 0).view(np.uint8)
     n, lab, stats, _ = cv2.connectedComponentsWithStats(bg, connectivity=4)
     h, w = fg.shape
-    slope = np.abs(cv2.Sobel(raw, cv2.CV_32F, 1, 0, ksize=1)) + np.abs(cv2.Sobel(raw, cv2.CV_32F, 0, 1, ksize=1))
-    flat = (np.abs(raw) <= tol) & (slope <= 2.0 * tol)  # at the wall's level and not a shading ramp
+    flat = np.abs(diff) < FLAT_K * thr  # (blurred) at the wall's level
     out = fg.astype(bool)
     for i in range(1, n):
         x, y, bw, bh, area = stats[i]
