@@ -24,6 +24,11 @@ gap, such as the loop of a pinch; a small hole's blurred rim counts as not flat,
 fill: the evenly shaded tip of a folded finger can sit at the wall's level; the unblurred test
 left such holes and lost 10 sequences, won 5, of 75 wall ones). Specks (components below ``MIN_AREA`` px) are dropped.
 
+Limits (constructed scenes, tests/test_grey_wall.py): against a wall much darker or brighter than
+the hand's edge (contrast above ~60 levels) the blur's halo leaves one pixel of wall grey along
+that edge, and a flat gap inside the hand (a pinch's loop) has a wider blurred rim and fills; the
+synthetic wall (grey 140) shows neither. Measured only on that wall's renders.
+
 Colour frames (the real footage's colour wall) and dark frames are passed through untouched:
 only a frame whose channels are equal (or a 2-D grey frame) on a non-dark background acts.
 """
