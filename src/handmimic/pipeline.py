@@ -166,7 +166,10 @@ class PipelineConfig:
         rule) has the wall set to 0 in every frame, the hand's grey kept (the hand found against
         the wall's smooth model, either polarity, its mask's holes filled unless flat at the wall's
         level), so that every later stage sees the paper's dark panel. Never acts on dark or
-        colour frames (the real footage). False: the earlier behaviour. NUMBERS-TBD
+        colour frames (the real footage). False: the earlier behaviour. On by default (session 14):
+        the synthetic light wall (grey 140, seeds 0-9 of all 17) 9 -> 133 of 170, none lost (dark
+        renders of the same seeds: 146); it never acts on /tmp/pool, /tmp/pool_off or /tmp/pool_off2
+        (first frames of 1730 views scanned: dark). About 15 ms thread CPU a 640x480 view frame.
     parallel_views : speed (issue 6): the right view's tracker runs in a second thread while the
         left view's runs in the calling one (the two trackers share no state; the cross-view
         steps, thumb.stereo_pick and fold_cross, run after both, as before), so the same records,
