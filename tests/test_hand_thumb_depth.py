@@ -99,7 +99,10 @@ class _Rig:
 def _pipe(jump=0.0, k=2.0):
     m, pose, J = _scene()
     solver = SimpleNamespace(model=m, _palm_R=pose.R, _wrist=pose.t, _prev={}, _vel_thumb=None)
-    cfg = PipelineConfig(thumb_depth_jump_mm=jump, thumb_depth_lat_k=k, thumb_depth_all_beside=False)
+    # the flexed-thumb hold alone: thumb_depth_open_mm (on since session 14) holds an open thumb too, and
+    # has its own test (test_hand_thumb_depth_open.py)
+    cfg = PipelineConfig(thumb_depth_jump_mm=jump, thumb_depth_lat_k=k, thumb_depth_all_beside=False,
+                         thumb_depth_open_mm=None)
     return SimpleNamespace(solver=solver, calibration=object(), config=cfg, rig=_Rig()), m, pose, J
 
 
