@@ -65,3 +65,22 @@ def test_a_thumb_on_the_grey_wall_render(render_seq):
     seq = render_seq("T", 0, background="wall")
     v = evaluate_sequence(seq, {})
     assert v["success"], v["reasons"]
+
+
+def test_a_dim_hand_on_a_noisy_wall_keeps_its_outline():
+    """A bar only 20 levels above a 140 wall under noise sigma 8 (vary-look's dim skin with
+    ``--noise 8``): the halo trim compares single pixels at 2 sigmas of the blurred frame's noise, so the
+    bar's outline stays hand (with the unblurred frame's sigma, 16 levels, most of its outer 2 px went)."""
+    h, w = 240, 320
+    rng = np.random.default_rng(3)
+    img = np.full((h, w), 140.0, np.float32)
+    img[40:200, 60:90] = 160.0  # the bar, 30 px wide
+    img = np.clip(img + rng.normal(0.0, 8.0, img.shape), 0, 255).round().astype(np.uint8)
+    m = grey_wall.hand_mask(img)
+    bar = np.zeros((h, w), bool)
+    bar[40:200, 60:90] = True
+    edge = bar.copy()  # the bar's outer 2 px
+    edge[42:198, 62:88] = False
+    assert np.mean(m[bar]) > 0.97
+    assert np.mean(m[edge]) > 0.9
+    assert np.mean(m[~bar]) < 0.01

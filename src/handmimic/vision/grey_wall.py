@@ -82,19 +82,20 @@ def hand_mask(g: np.ndarray) -> np.ndarray:
     M = 6
     y0, y1, x0, x1 = max(0, ys.min() - M), min(h, ys.max() + M + 1), max(0, xs.min() - M), min(w, xs.max() + M + 1)
     out[y0:y1, x0:x1] = _box_mask(fg[y0:y1, x0:x1].copy(), g[y0:y1, x0:x1], raw[y0:y1, x0:x1],
-                                  diff[y0:y1, x0:x1], model[y0:y1, x0:x1], thr, rnoise_of(raw))
+                                  diff[y0:y1, x0:x1], model[y0:y1, x0:x1], thr, noise)
     return out
 
 
-def rnoise_of(raw: np.ndarray) -> float:
-    """The robust noise sigma of the unblurred frame against the wall model (grey levels)."""
-    return max(0.5, _robust_std(raw[::4, ::4]))
-
-
 def _box_mask(fg: np.ndarray, g: np.ndarray, raw: np.ndarray, diff: np.ndarray, model: np.ndarray, thr: float,
-              rnoise: float) -> np.ndarray:
-    """:func:`hand_mask` inside the mask's box (``fg``: uint8 0/1, the blurred grey test)."""
-    tol = max(MIN_THR, 2.0 * rnoise)
+              noise: float) -> np.ndarray:
+    """:func:`hand_mask` inside the mask's box (``fg``: uint8 0/1, the blurred grey test; ``noise``: its
+    robust sigma). The halo trim and the bridge compare single pixels with the wall at 2 sigmas of the
+    BLURRED frame's noise: with the unblurred frame's (session 14's first version) a noisy frame (sigma 8)
+    stripped every outline pixel within 16 levels of the wall, and a dim hand (vary-look skin 0.61, 15-25
+    levels above the 140 wall) lost its outline and the palm's shading band (wall + noise 8 + vary-look,
+    OH I IM TIM CH seeds 0-2: 1 of 15). Without noise both sigmas sit at the 0.5 floor, tol at MIN_THR:
+    the same masks."""
+    tol = max(MIN_THR, 2.0 * noise)
     # the blur spreads the hand's step a pixel or two onto the wall: the mask's outer 2 px keep
     # only pixels whose own grey departs from the wall
     ring = fg.astype(bool) & ~cv2.erode(fg, np.ones((3, 3), np.uint8), iterations=2).astype(bool)
