@@ -654,6 +654,23 @@ class Pipeline:
             return frame
         return dataclasses.replace(frame, left=left, right=right)
 
+    def _thumb_posteriors(self, human: dict, points: dict, right_points) -> None:
+        """``thumb_hidden`` on: the thumb's model-based steps after the IK, in place on ``human`` and
+        ``points``: thumb_hidden, then thumb_fold where it placed nothing, then thumb_depth
+        (eval/ik_replay.py replays the same steps)."""
+        from handmimic.hand import thumb_hidden
+
+        q_prev = getattr(self, "_thumb_hidden_prev", None)  # the previous frame's output thumb
+        replaced = thumb_hidden.apply(self, human, points, right_points)
+        if not replaced and self.config.thumb_fold is not None:
+            from handmimic.hand import thumb_fold  # the flexed thumb's depth from its fold posture
+
+            replaced = thumb_fold.apply(self, human, points, right_points, q_prev)
+        if self.config.thumb_depth_jump_mm is not None:
+            from handmimic.hand import thumb_depth  # the flexed thumb's depth held against jumps
+
+            thumb_depth.apply(self, human, points, q_prev, replaced)
+
     def process(self, frame) -> FrameResult:
         """Run every stage on one StereoFrame."""
         ms = {}
@@ -838,19 +855,7 @@ class Pipeline:
             if self.config.ray_xyz:
                 ray_points(points, ray_tips, uv_only)
             if self.config.thumb_hidden and human is not None and not self.mono:
-                from handmimic.hand import thumb_hidden
-
-                q_prev = getattr(self, "_thumb_hidden_prev", None)  # the previous frame's output thumb
-                rpts = right.points if right is not None else None
-                replaced = thumb_hidden.apply(self, human, points, rpts)
-                if not replaced and self.config.thumb_fold is not None:
-                    from handmimic.hand import thumb_fold  # the flexed thumb's depth from its fold posture
-
-                    replaced = thumb_fold.apply(self, human, points, rpts, q_prev)
-                if self.config.thumb_depth_jump_mm is not None:
-                    from handmimic.hand import thumb_depth  # the flexed thumb's depth held against jumps
-
-                    thumb_depth.apply(self, human, points, q_prev, replaced)
+                self._thumb_posteriors(human, points, right.points if right is not None else None)
         elif state == "init" and self._was_init_done():
             # the user shows the initial pose again (§5): the hand may have moved,
             # so its pose is fitted anew from the next open-hand frames

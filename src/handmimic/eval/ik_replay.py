@@ -152,21 +152,8 @@ def replay(rec: dict, ik=None) -> list[dict]:
                 points = copy.deepcopy(e["points"])
                 if config.ray_xyz:
                     ray_points(points, ray_tips, e["uv_only"])
-                if config.thumb_hidden:
-                    # as Pipeline.process: thumb_hidden, then thumb_fold where it placed nothing, then
-                    # thumb_depth (the replay had thumb_hidden only: TIM s8 s14's thumb_depth wins lost)
-                    from handmimic.hand import thumb_hidden
-
-                    q_prev = getattr(pipe, "_thumb_hidden_prev", None)
-                    replaced = thumb_hidden.apply(pipe, human, points, e["right_points"])
-                    if not replaced and config.thumb_fold is not None:
-                        from handmimic.hand import thumb_fold
-
-                        replaced = thumb_fold.apply(pipe, human, points, e["right_points"], q_prev)
-                    if config.thumb_depth_jump_mm is not None:
-                        from handmimic.hand import thumb_depth
-
-                        thumb_depth.apply(pipe, human, points, q_prev, replaced)
+                if config.thumb_hidden:  # Pipeline.process's own thumb steps (hidden, fold, depth)
+                    pipe._thumb_posteriors(human, points, e["right_points"])
                 last_human = {k: float(human[k]) for k in HUMAN_JOINTS if k in human}
                 r["points"] = points
         r["human"] = last_human

@@ -112,9 +112,10 @@ def apply(pipe, human: dict, points: dict, q_prev, replaced: bool) -> bool:
         two = False  # (thumb_depth_prev_two) the carried depth must itself be a two-view one
     beside = thumb_fold.beside_fold(human, both=pipe.config.thumb_depth_all_beside)
     jump = pipe.config.thumb_depth_jump_mm
-    gate = thumb_fold.gate(q_prev, _FLEX_DEG) and beside
+    flexed = thumb_fold.gate(q_prev, _FLEX_DEG)
+    gate = flexed and beside
     open_mm = pipe.config.thumb_depth_open_mm
-    if not gate and open_mm is not None and q_prev is not None and not thumb_fold.gate(q_prev, _FLEX_DEG):
+    if not flexed and open_mm is not None and q_prev is not None:
         gate, jump = True, open_mm  # (thumb_depth_open_mm) the open thumb, its own allowance
     if prev is not None and meas is not None and not replaced and two and gate:
         held = held_point(x, prev, meas, sight_origin(pipe, th), jump, pipe.config.thumb_depth_lat_k)
