@@ -21,6 +21,8 @@ from handmimic.robot.mapping import RobotMapper
 from handmimic.vision.tracker import FingertipTracker
 from handmimic.vision import fastmatch, extract
 import handmimic.vision.speed14 as sp  # the switches
+import handmimic.vision.speed15 as sp15
+sp.SWITCHES = {**sp.SWITCHES, **sp15.SWITCHES}  # (session 15's switches beside session 14's)
 names = sys.argv[1]; reps = int(sys.argv[2]); dirs = sys.argv[3:]
 sw = list(sp.SWITCHES) if names == "all" else [] if names == "none" else names.split(",")
 FingertipTracker()
@@ -64,7 +66,7 @@ def setsw(on):
 mapper = RobotMapper(RobotDescription.load("disthand"))
 seqs = [(d, Sequence.open(d)) for d in dirs]
 frames = {d: list(s.frames()) for d, s in seqs}
-nfr = 0; worst = 0.0; struct = 0
+nfr = 0; worst = 0.0; struct = 0; worst2d = 0.0
 def cmp(a, b):
     global worst, struct
     if isinstance(a, dict):
@@ -89,10 +91,14 @@ for r in range(reps):
                 setsw(on); cur[0] = lab
                 res = p.process(f)
                 out[lab] = (res.record, res.left and res.left.points, res.right and res.right.points)
-            if r == 0: cmp(out["A"], out["B"])
+            if r == 0:
+                w0 = worst; worst = 0.0
+                cmp(out["A"][1:], out["B"][1:])  # the two trackers' 2-D points alone (session 15)
+                worst2d = max(worst2d, worst); worst = max(w0, worst)
+                cmp(out["A"][0], out["B"][0])
         nfr += len(frames[d])
 setsw(True)
 for lab in "AB":
     print(lab, " ".join(f"{k} {1e3 * v / nfr:.2f}" for k, v in sorted(acc[lab].items())))
 pa_, pb_ = acc["A"]["process"], acc["B"]["process"]
-print(f"frames {nfr} ({reps} passes), switches {sw}: process B/A {pb_ / pa_:.4f}; records: structural diffs {struct}, max float diff {worst:.3g}")
+print(f"frames {nfr} ({reps} passes), switches {sw}: process B/A {pb_ / pa_:.4f}; records: structural diffs {struct}, max float diff {worst:.3g} (2-D points {worst2d:.3g})")

@@ -38,7 +38,7 @@ from dataclasses import dataclass, field
 import cv2
 import numpy as np
 
-from handmimic.vision import fastmatch
+from handmimic.vision import fastmatch, fastrefine
 from handmimic.vision.config import TrackerConfig
 from handmimic.vision.templates import Template, template_bank
 
@@ -670,6 +670,14 @@ class Extractor:
         if not self.refined or cand.refined or cand._img is None:
             return cand
         img, o = cand._img, cand._origin
+        if (self.cfg.refine_back_retry_r <= 0 and cand.direction.dtype == np.float64 and cand.uv.dtype == np.float64
+                and cand.direction.shape == (2,) and cand.uv.shape == (2,)):
+            # (the same loop, the same arithmetic, in one compiled call: speed, session 15)
+            got = fastrefine.refine_fused(img, cand.uv - o, cand.direction, self.radius, self.min_contrast)
+            if got is not None:
+                c, d, r = got
+                cand.uv, cand.direction, cand.radius, cand.refined = c + o, d, r, True
+                return cand
         d = cand.direction.copy()
         r = self.radius
         mc = self.min_contrast

@@ -145,9 +145,10 @@ class FingertipTracker:
 
     def __init__(self, config: TrackerConfig | None = None):
         self.cfg = config or TrackerConfig()
-        from handmimic.vision import fastmatch
+        from handmimic.vision import fastmatch, fastrefine
 
         fastmatch.warm()  # the compiled kernels loaded now, not in the first frames (speed)
+        fastrefine.warm()  # (the compiled refine, session 15)
         self.reset()
 
     # ---- state ----------------------------------------------------------------------------

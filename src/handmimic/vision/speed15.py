@@ -1,0 +1,21 @@
+"""Session 15's equal-output speed-ups, each behind a one-element list that the code reads
+(``[True]``: on), as :mod:`handmimic.vision.speed14`'s. Tests and ``benchmarks/bench_lockstep.py``
+switch them off to compare the replaced path with the new one on the same frames in one process.
+
+* ``fused_refine`` (:data:`handmimic.vision.fastrefine._ON`): ``Extractor.refine`` in one compiled
+  call (:func:`handmimic.vision.fastrefine.refine_fused`).
+"""
+
+from __future__ import annotations
+
+from handmimic.vision import fastrefine
+
+SWITCHES: dict[str, list] = {
+    "fused_refine": fastrefine._ON,
+}
+
+
+def use(on: bool, names=None) -> None:
+    """Switch the named speed-ups (default: all) on or off."""
+    for n in (SWITCHES if names is None else names):
+        SWITCHES[n][0] = bool(on)
