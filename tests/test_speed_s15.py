@@ -99,3 +99,39 @@ def test_fused_refine_on_a_rendered_sequence(render_seq):
     finally:
         ex.Extractor.refine = orig
     assert seen["n"] > 200 and seen["bad"] == 0
+
+
+def test_fused_candidate_equals_python_candidate():
+    """Extractor._candidate through the compiled tail gives the very candidate of its Python code,
+    on every window extraction of rendered-looking finger ends (a blurred disc and bar at random
+    places, radii and tilts), inverted too."""
+    fastrefine.warm()
+    rng = np.random.default_rng(16)
+    n = edges = 0
+    for k in range(150):
+        img = np.full((48, 48), 20, np.uint8)
+        tip = rng.uniform(12, 36, 2)
+        rr = float(rng.uniform(4, 9))
+        ang = rng.uniform(-1.0, 1.0)
+        end = tip + 60 * np.array([math.sin(ang), math.cos(ang)])
+        cv2.circle(img, (int(tip[0]), int(tip[1])), int(rr), 190, -1)
+        cv2.line(img, (int(tip[0]), int(tip[1])), (int(end[0]), int(end[1])), 190, int(2 * rr))
+        img = np.clip(img + rng.normal(0, 4, img.shape), 0, 255).astype(np.uint8)
+        extr = ex.Extractor(TrackerConfig(method="refined"), radius=rr)
+        o = (int(rng.integers(0, 500)), int(rng.integers(0, 400)))
+        for inv in (False, True):
+            fastrefine._CAND[0] = True
+            got = extr.extract_crop(img, o, invert=inv)
+            fastrefine._CAND[0] = False
+            try:
+                want = extr.extract_crop(img, o, invert=inv)
+            finally:
+                fastrefine._CAND[0] = True
+            assert len(got) == len(want)
+            for a, b in zip(got, want):
+                for f in ("uv", "direction", "centroid"):
+                    assert np.array_equal(getattr(a, f), getattr(b, f)), f
+                assert (a.edge_found, a.strength, a.score, a.count) == (b.edge_found, b.strength, b.score, b.count)
+                n += 1
+                edges += a.edge_found
+    assert n > 150 and 0 < edges < n  # (both the edge and the no-edge exits were taken)

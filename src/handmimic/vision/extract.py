@@ -458,7 +458,6 @@ class Extractor:
         for p in g:
             cu += p.u
             cv += p.v
-        cen = np.array([cu / n, cv / n])
         dirs = self._dirs.get(id(bank))
         if dirs is None:
             dirs = self._dirs[id(bank)] = [tuple(t.direction.tolist()) for t in bank]
@@ -471,6 +470,17 @@ class Extractor:
                 vx += w * dx
                 vy += w * dy
                 tot += w
+        r = self.radius
+        got = fastrefine.candidate_tail(img, cu, cv, n, vx, vy, o, r, self.min_contrast)
+        if got is not None:  # (the same arithmetic in one compiled call: speed, session 15)
+            cen, d, uv, edge_ok, nrm = got
+            sc = 0.0
+            for p in g:
+                sc += p.score
+            return Candidate(uv=uv, direction=d, score=float(sc / n), count=n,
+                             radius=r, centroid=cen, edge_found=edge_ok, peaks=g, strength=nrm / tot,
+                             _img=img, _origin=o)
+        cen = np.array([cu / n, cv / n])
         vec = np.array([vx, vy])
         nrm = _norm(vec)
         d = vec / nrm if nrm > 1e-9 else np.array([0.0, -1.0])

@@ -22,6 +22,10 @@ It applies where refine's own code would take the fused kernels on every line (a
 image, ``refine_back_retry_r`` 0 (the default: no retry section), the points and directions
 finite within 1e6); else (or on a line where the check fails mid-way: nothing is written then)
 refine runs as before. ``_ON`` switches it (tests and ``benchmarks/bench_lockstep.py`` compare).
+
+:func:`candidate_tail` does the same for ``Extractor._candidate`` after its sums over the group's
+peaks (kept in Python, in their order): the centroid, the direction (the weighted sum's 2-norm, the
+same replayed dot), the outer edge along it and the point one radius behind it (``_CAND``).
 """
 
 from __future__ import annotations
@@ -221,3 +225,46 @@ def warm() -> None:
     img = np.zeros((12, 12), np.float32)
     img[2:10, 3:9] = 200.0
     refine_fused(img, np.array([6.0, 4.0]), np.array([0.0, -1.0]), 3.0, 6.0)
+    candidate_tail(img, 12.0, 8.0, 2, 0.1, -0.9, np.zeros(2), 3.0, 6.0)
+
+
+@jit
+def _cand_tail(img, cu, cv, n, vx, vy, nrm_sq_mode, o0, o1, r, mc):  # pragma: no cover - compiled
+    """Extractor._candidate after its sums: (ok, centroid u, v, direction d0, d1, point u, v, edge
+    found, norm) in image px; ok False where the fused edge test does not apply (the caller's code runs)."""
+    cen0 = cu / n
+    cen1 = cv / n
+    nrm = math.sqrt(_dot(vx, vy, vx, vy, nrm_sq_mode))
+    if nrm > 1e-9:
+        d0 = vx / nrm
+        d1 = vy / nrm
+    else:
+        d0 = 0.0
+        d1 = -1.0
+    c0 = cen0 - o0
+    c1 = cen1 - o1
+    ok, t = _outer_line(img, c0, c1, d0, d1, r, mc)
+    if not ok:
+        return False, cen0, cen1, d0, d1, c0, c1, False, nrm
+    edge = not np.isnan(t)
+    if edge:
+        g = t - r
+        c0 = c0 + g * d0
+        c1 = c1 + g * d1
+    return True, cen0, cen1, d0, d1, c0 + o0, c1 + o1, edge, nrm
+
+
+_CAND = [True]  # Extractor._candidate's tail in _cand_tail (tests switch it off to compare)
+
+
+def candidate_tail(img, cu: float, cv: float, n: int, vx: float, vy: float, o: np.ndarray, r: float, mc: float):
+    """:func:`_cand_tail` for Extractor._candidate: (centroid (2,), direction (2,), point (2,), edge found,
+    norm), or None where the fused path does not apply."""
+    if not (_CAND[0] and _DOT[0] >= 0 and fastmatch.enabled() and fastmatch._FUSED[0] and img.ndim == 2
+            and img.dtype == np.float32):
+        return None
+    ok, a0, a1, d0, d1, u0, u1, edge, nrm = _cand_tail(img, float(cu), float(cv), float(n), float(vx), float(vy),
+                                                         _DOT[0], float(o[0]), float(o[1]), float(r), float(mc))
+    if not ok:
+        return None
+    return np.array([a0, a1]), np.array([d0, d1]), np.array([u0, u1]), bool(edge), nrm

@@ -4,6 +4,9 @@ switch them off to compare the replaced path with the new one on the same frames
 
 * ``fused_refine`` (:data:`handmimic.vision.fastrefine._ON`): ``Extractor.refine`` in one compiled
   call (:func:`handmimic.vision.fastrefine.refine_fused`).
+* ``fused_candidate`` (:data:`handmimic.vision.fastrefine._CAND`): ``Extractor._candidate`` after its
+  sums (centroid, direction, outer edge, point) in one compiled call
+  (:func:`handmimic.vision.fastrefine.candidate_tail`).
 """
 
 from __future__ import annotations
@@ -12,6 +15,7 @@ from handmimic.vision import fastrefine
 
 SWITCHES: dict[str, list] = {
     "fused_refine": fastrefine._ON,
+    "fused_candidate": fastrefine._CAND,
 }
 
 
