@@ -38,6 +38,7 @@ from handmimic._numba import HAVE_NUMBA, jit
 from handmimic.vision import fastmatch
 
 _ON = [True]  # Extractor.refine takes refine_fused (tests switch it off to compare)
+_WARM = [False]  # warm() done (self_check run)
 _DOT = [1]  # 1: fma(x1, y1, x0 * y0) (this machine's NumPy), 0: x0 * y0 + x1 * y1; -1: off (self_check)
 
 if HAVE_NUMBA:  # pragma: no cover - the intrinsic's codegen
@@ -181,6 +182,8 @@ def refine_fused(img, c: np.ndarray, d: np.ndarray, radius: float, min_contrast:
     """Extractor.refine's result ((c + nothing) in window px (2,), d (2,), r) for the window image
     ``img``, the candidate's window point ``c`` and direction ``d``; None where the fused path does
     not apply (refine's own code then runs)."""
+    if not _WARM[0]:
+        warm()  # (the self-check before the first use: an extractor made without a tracker)
     if not (_ON[0] and _DOT[0] >= 0 and fastmatch.enabled() and fastmatch._FUSED[0] and img.ndim == 2
             and img.dtype == np.float32):
         return None
@@ -211,9 +214,6 @@ def self_check() -> None:
             if not np.array_equal(_arange(a, b, 0.5), np.arange(a, b, 0.5)):
                 pick = -1
     _DOT[0] = pick
-
-
-_WARM = [False]
 
 
 def warm() -> None:
@@ -260,6 +260,8 @@ _CAND = [True]  # Extractor._candidate's tail in _cand_tail (tests switch it off
 def candidate_tail(img, cu: float, cv: float, n: int, vx: float, vy: float, o: np.ndarray, r: float, mc: float):
     """:func:`_cand_tail` for Extractor._candidate: (centroid (2,), direction (2,), point (2,), edge found,
     norm), or None where the fused path does not apply."""
+    if not _WARM[0]:
+        warm()
     if not (_CAND[0] and _DOT[0] >= 0 and fastmatch.enabled() and fastmatch._FUSED[0] and img.ndim == 2
             and img.dtype == np.float32):
         return None
