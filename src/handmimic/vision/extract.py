@@ -38,7 +38,7 @@ from dataclasses import dataclass, field
 import cv2
 import numpy as np
 
-from handmimic.vision import fastmatch
+from handmimic.vision import fastmatch, fastrefine
 from handmimic.vision.config import TrackerConfig
 from handmimic.vision.templates import Template, template_bank
 
@@ -458,7 +458,6 @@ class Extractor:
         for p in g:
             cu += p.u
             cv += p.v
-        cen = np.array([cu / n, cv / n])
         dirs = self._dirs.get(id(bank))
         if dirs is None:
             dirs = self._dirs[id(bank)] = [tuple(t.direction.tolist()) for t in bank]
@@ -471,6 +470,17 @@ class Extractor:
                 vx += w * dx
                 vy += w * dy
                 tot += w
+        r = self.radius
+        got = fastrefine.candidate_tail(img, cu, cv, n, vx, vy, o, r, self.min_contrast)
+        if got is not None:  # (the same arithmetic in one compiled call: speed, session 15)
+            cen, d, uv, edge_ok, nrm = got
+            sc = 0.0
+            for p in g:
+                sc += p.score
+            return Candidate(uv=uv, direction=d, score=float(sc / n), count=n,
+                             radius=r, centroid=cen, edge_found=edge_ok, peaks=g, strength=nrm / tot,
+                             _img=img, _origin=o)
+        cen = np.array([cu / n, cv / n])
         vec = np.array([vx, vy])
         nrm = _norm(vec)
         d = vec / nrm if nrm > 1e-9 else np.array([0.0, -1.0])
@@ -670,6 +680,14 @@ class Extractor:
         if not self.refined or cand.refined or cand._img is None:
             return cand
         img, o = cand._img, cand._origin
+        if (self.cfg.refine_back_retry_r <= 0 and cand.direction.dtype == np.float64 and cand.uv.dtype == np.float64
+                and cand.direction.shape == (2,) and cand.uv.shape == (2,)):
+            # (the same loop, the same arithmetic, in one compiled call: speed, session 15)
+            got = fastrefine.refine_fused(img, cand.uv - o, cand.direction, self.radius, self.min_contrast)
+            if got is not None:
+                c, d, r = got
+                cand.uv, cand.direction, cand.radius, cand.refined = c + o, d, r, True
+                return cand
         d = cand.direction.copy()
         r = self.radius
         mc = self.min_contrast
