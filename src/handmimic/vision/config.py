@@ -885,6 +885,22 @@ class TrackerConfig:
     # that slid there (the choice is wrong; no check flags either frame); angle: swaps 12 -> 11,
     # the same wrong choice at 124-125. Off
     wall_report_coincide: str = "off"
+    # wall_report_off_order_r (vision/wall_report_order.py; "refined", colour wall; reported points
+    # only): index..ring reported at their filter's own point with no skin within this many tip
+    # radii (a box, < 5 % on the mask) AND out of the open hand's order with the other reported
+    # points on the mask (in order among themselves) around the palm centre or, with
+    # wall_report_off_order_wrist, the wrist point, are withheld for wall_model_place; with
+    # wall_report_off_order_keep a withheld point the model does not place is reported as before
+    # (0 = off). Real video's 8 variants (bench_tracker --variants), all four / pairs / swaps /
+    # flex-wrong / lost, off -> 0.5 with keep (default): s0 95.2 / 74.4 / 12 / 50 / 30 -> 95.8 /
+    # 74.9 / 8 / 50 / 26 (558 570 571 574: the index's filter on the wall beyond the ring), s3 swaps
+    # 16 -> 15, s7 18 -> 15, s11 9 -> 8, lost s3 82 -> 81, s15 127 -> 126, n8s0 87 -> 86; no
+    # variant worse in any column; mean swaps 13.1 -> 12.0, lost 69.25 -> 68.4. Without keep: mean
+    # swaps 11.6 (s0 7, s7 14, s15 10) but s7 lost 34 -> 35 (video 568: index and ring withheld,
+    # nothing placed). Grey frames (every synthetic render) never run it
+    wall_report_off_order_r: float = 0.5
+    wall_report_off_order_wrist: bool = True
+    wall_report_off_order_keep: bool = True
     # beyond the paper ("refined", a colour wall segmented by saturation): a long finger (index..
     # ring; the thumb too with wall_model_place_thumb) still lost at reporting time is reported
     # where the hand model puts it from the held tips on the hand mask: between its nearest held
@@ -1144,8 +1160,9 @@ class TrackerConfig:
         if self.wall_report_coincide not in ("off", "recent", "angle"):
             raise HandmimicError("tracker config: wall_report_coincide must be off, recent or angle, "
                                  f"got {self.wall_report_coincide!r}")
-        if self.wall_thumb_peak_low_r < 0 or self.wall_report_off_hand_r < 0:
-            raise HandmimicError("tracker config: wall_thumb_peak_low_r and wall_report_off_hand_r must be >= 0 "
+        if self.wall_thumb_peak_low_r < 0 or self.wall_report_off_hand_r < 0 or self.wall_report_off_order_r < 0:
+            raise HandmimicError("tracker config: wall_thumb_peak_low_r, wall_report_off_hand_r and "
+                                 "wall_report_off_order_r must be >= 0 "
                                  "(0 = off)")
         if self.wall_reacquire_clear_r < 0:
             raise HandmimicError("tracker config: wall_reacquire_clear_r must be >= 0 (0 = off)")

@@ -60,7 +60,7 @@ import cv2
 import numpy as np
 
 from handmimic.vision import (thumb, thumb_refind, wall_fold, wall_identity, wall_model_place, wall_open_labels,
-                              wall_report_drop, wall_thumb_low, wall_thumb_peak)
+                              wall_report_drop, wall_report_order, wall_thumb_low, wall_thumb_peak)
 from handmimic.vision import still_skip
 from handmimic.vision import outline_identity
 from handmimic.vision import strip_identity
@@ -766,6 +766,10 @@ class FingertipTracker:
             wall_report_drop.drop_coincident(self, res.points, pos, palm_now)  # (wall_report_coincide)
         if cfg.wall_report_off_hand_r > 0 and self._sat_wall and cfg.method == "refined":
             wall_report_drop.drop_off_hand(self, image, res.points, pos, measured)  # (wall_report_off_hand_r)
+        dropped_order = []
+        if cfg.wall_report_off_order_r > 0 and self._sat_wall and cfg.method == "refined":
+            dropped_order = wall_report_order.drop_off_order(  # (wall_report_off_order_r)
+                self, image, res.points, pos, palm_now, None if self.finger_lost["little"] else pos["little"], pos["wrist"])
         if self.cfg.wall_model_place and self._sat_wall and self.cfg.method == "refined" and any(
                 res.points.get(k) is None for k in TIPS):
             shown = {k: np.asarray(res.points[k], float) for k in TIPS if res.points.get(k) is not None}
@@ -775,6 +779,8 @@ class FingertipTracker:
             res.points.update(placed)  # lost fingers where the hand model puts them (wall_model_place)
         else:
             placed = {}
+        if dropped_order and cfg.wall_report_off_order_keep:  # the model placed nothing: kept
+            wall_report_order.keep_unplaced(res.points, dropped_order, placed, pos)  # (wall_report_off_order_keep)
         res.extra = {"little": (float(pos["little"][0]), float(pos["little"][1])),
                      "palm": (float(pos["wrist"][0] - self._wrist_offset[0]),
                               float(pos["wrist"][1] - self._wrist_offset[1]))}
@@ -784,6 +790,8 @@ class FingertipTracker:
             res.extra["thumb_peak"] = True
         if thumb_low:
             res.extra["thumb_low"] = True
+        if dropped_order:
+            res.extra["off_order"] = dropped_order
         return res
 
     def _black_hat(self, crop: np.ndarray) -> np.ndarray:
