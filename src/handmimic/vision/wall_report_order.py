@@ -45,7 +45,11 @@ lost 28 (without keep).
 
 Only the reported points change (the filters keep what they hold and their searches go on: the
 tracker's own path is the same with the key on or off). On a dark background or a grey wall
-(every synthetic render: the stereo pipeline's frames are grey) it never runs.
+(every synthetic render: the stereo pipeline's frames are grey) it never runs: the tests patch it
+to raise on a grey wall render, and a scan of the left views of /tmp/pool s0, /tmp/pool_wall s0,
+/tmp/pool_off s0 and /tmp/pool_walloff s3 (all 17 movements, 4115 frames; session 15) called it 0
+times. In lockstep over the real video from frame 0 (both trackers on the same frames) the filters'
+positions are equal on all 621 frames and thread CPU is 18.02 -> 17.93 ms a frame mean (noise).
 """
 
 from __future__ import annotations
