@@ -170,6 +170,10 @@ class PipelineConfig:
         the synthetic light wall (grey 140, seeds 0-9 of all 17) 9 -> 133 of 170, none lost (dark
         renders of the same seeds: 146); it never acts on /tmp/pool, /tmp/pool_off or /tmp/pool_off2
         (first frames of 1730 views scanned: dark). About 15 ms thread CPU a 640x480 view frame.
+    grey_wall_noise_trim : (grey_wall_flat's frames only) vision/grey_wall._noise_trim: under noise the
+        mask's outline pixels nearer the wall's level than the hand's grey next to them (within 2.5
+        raw noise sigmas of the wall, beside hand at least 5 sigmas off it) are wall, and mask holes of
+        3 px or less fill. Without noise it takes nothing (see the function). MEASURED: see below.
     parallel_views : speed (issue 6): the right view's tracker runs in a second thread while the
         left view's runs in the calling one (the two trackers share no state; the cross-view
         steps, thumb.stereo_pick and fold_cross, run after both, as before), so the same records,
@@ -316,6 +320,7 @@ class PipelineConfig:
     thumb_depth_open_mm: float | None = 2.5
     parallel_views: bool = False
     grey_wall_flat: bool = True
+    grey_wall_noise_trim: bool = False
     tracker: Any = None
     stereo: Any = None
     ik: Any = None
@@ -399,6 +404,7 @@ class PipelineConfig:
                        calib_frames=int(d["calib_frames"]),
                        parallel_views=bool(d["parallel_views"]),
                        grey_wall_flat=bool(d["grey_wall_flat"]),
+                       grey_wall_noise_trim=bool(d["grey_wall_noise_trim"]),
                        calib_origin=str(d["calib_origin"]),
                        calib_epi_px=(None if d["calib_epi_px"] is None
                                      else float(d["calib_epi_px"])),
@@ -648,7 +654,8 @@ class Pipeline:
         from handmimic.vision import grey_wall
 
         if self._flat is None:
-            self._flat = (grey_wall.Flattener(), grey_wall.Flattener())
+            nt = self.config.grey_wall_noise_trim
+            self._flat = (grey_wall.Flattener(nt), grey_wall.Flattener(nt))
         left, right = self._flat[0](frame.left), self._flat[1](frame.right)
         if left is frame.left and right is frame.right:
             return frame

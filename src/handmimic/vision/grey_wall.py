@@ -46,6 +46,10 @@ FLAT_K = 0.3  # (of the blurred test's threshold)
 MIN_THR = 3.0  # grey levels: the least departure from the wall model that is hand
 BRIDGE = 3  # px: the widest shading line at the wall's level that is bridged
 MIN_AREA = 30  # px: foreground components smaller than this are noise
+NEAR_K = 2.5  # (noise_trim) an outline pixel within this many raw noise sigmas of the wall may be wall
+NEAR_WIN = 5  # px: (noise_trim) the window of the hand's local grey next to an outline pixel
+HOLE_FILL = 3  # px: (noise_trim) mask holes this small fill whatever their grey, on a noisy frame:
+HOLE_SIGMA = 1.0  # grey levels: (noise_trim) the raw noise sigma above which a frame is noisy
 
 
 def is_grey(image: np.ndarray) -> bool:
@@ -64,8 +68,9 @@ def decide(image: np.ndarray) -> bool:
     return float(np.mean(g < 50)) <= DARK_FRAC
 
 
-def hand_mask(g: np.ndarray) -> np.ndarray:
-    """The hand's mask (bool (H, W)) on a grey wall frame ``g`` (uint8 (H, W)), see the module."""
+def hand_mask(g: np.ndarray, noise_trim: bool = False) -> np.ndarray:
+    """The hand's mask (bool (H, W)) on a grey wall frame ``g`` (uint8 (H, W)), see the module;
+    ``noise_trim``: :func:`_noise_trim` as well."""
     model = wall_model(g)
     raw = g.astype(np.float32) - model
     diff = cv2.GaussianBlur(g, (0, 0), WALL_BLUR).astype(np.float32) - model
@@ -81,13 +86,41 @@ def hand_mask(g: np.ndarray) -> np.ndarray:
     h, w = g.shape
     M = 6
     y0, y1, x0, x1 = max(0, ys.min() - M), min(h, ys.max() + M + 1), max(0, xs.min() - M), min(w, xs.max() + M + 1)
-    out[y0:y1, x0:x1] = _box_mask(fg[y0:y1, x0:x1].copy(), g[y0:y1, x0:x1], raw[y0:y1, x0:x1],
-                                  diff[y0:y1, x0:x1], model[y0:y1, x0:x1], thr, noise)
+    box = (slice(y0, y1), slice(x0, x1))
+    fgb = fg[box].copy()
+    near, fill = None, 0
+    if noise_trim:
+        sigma = max(0.5, _robust_std(raw[::4, ::4]))
+        near = _noise_trim(fgb, raw[box], sigma)
+        fill = HOLE_FILL if sigma > HOLE_SIGMA else 0
+    out[box] = _box_mask(fgb, g[box], raw[box], diff[box], model[box], thr, noise, near, fill)
     return out
 
 
+def _noise_trim(fg: np.ndarray, raw: np.ndarray, sigma: float) -> np.ndarray:
+    """``noise_trim``: the outline pixels (bool, the mask's outer 2 px as :func:`_box_mask` trims) whose
+    own grey is nearer the wall's level than the hand's grey next to them and within ``NEAR_K`` raw
+    noise sigmas (``sigma``) of the wall. Under noise the halo trim's single-pixel test (``|raw| <=
+    tol``, tol about 2 blurred sigmas) keeps most wall pixels of the blur's halo (noise 8: 70 % of them
+    depart more than 3 levels), so the mask grew 1-2 px outward beside every dark rim; here the
+    wall pixel is told from the hand's by which level it is nearer: the hand's local level is the mean
+    raw grey of the mask's core (the mask eroded by 2 px) in a ``NEAR_WIN`` window. Without noise
+    (sigma at the 0.5 floor) NEAR_K sigmas lie below MIN_THR, so nothing beyond the halo trim's own
+    pixels is taken: the same masks."""
+    k = np.ones((3, 3), np.uint8)
+    core = cv2.erode(fg, k, iterations=2)
+    ring = fg.astype(bool) & ~core.astype(bool)
+    c = core.astype(np.float32)
+    n = cv2.boxFilter(c, -1, (NEAR_WIN, NEAR_WIN), normalize=False)
+    s = cv2.boxFilter(raw * c, -1, (NEAR_WIN, NEAR_WIN), normalize=False)
+    h = s / np.maximum(n, 1.0)
+    a = np.abs(raw)
+    lim = NEAR_K * sigma
+    return ring & (n > 0) & (np.abs(h) >= 2.0 * lim) & (a <= lim) & (a < np.abs(raw - h))
+
+
 def _box_mask(fg: np.ndarray, g: np.ndarray, raw: np.ndarray, diff: np.ndarray, model: np.ndarray, thr: float,
-              noise: float) -> np.ndarray:
+              noise: float, near: np.ndarray | None = None, fill: int = 0) -> np.ndarray:
     """:func:`hand_mask` inside the mask's box (``fg``: uint8 0/1, the blurred grey test; ``noise``: its
     robust sigma). The halo trim and the bridge compare single pixels with the wall at 2 sigmas of the
     BLURRED frame's noise: with the unblurred frame's (session 14's first version) a noisy frame (sigma 8)
@@ -100,6 +133,8 @@ def _box_mask(fg: np.ndarray, g: np.ndarray, raw: np.ndarray, diff: np.ndarray, 
     # only pixels whose own grey departs from the wall
     ring = fg.astype(bool) & ~cv2.erode(fg, np.ones((3, 3), np.uint8), iterations=2).astype(bool)
     fg[ring & (np.abs(raw) <= tol)] = 0
+    if near is not None:  # noise_trim: the halo's wall pixels by the nearer level (_noise_trim)
+        fg[near] = 0
     n, lab, stats, _ = cv2.connectedComponentsWithStats(fg, connectivity=8)
     if n > 1:  # specks out
         small = np.flatnonzero(stats[:, cv2.CC_STAT_AREA] < MIN_AREA)
@@ -117,6 +152,9 @@ def _box_mask(fg: np.ndarray, g: np.ndarray, raw: np.ndarray, diff: np.ndarray, 
         if x == 0 or y == 0 or x + bw >= w or y + bh >= h:
             continue  # touches the box's border: the wall around the hand
         sub = lab[y:y + bh, x:x + bw] == i
+        if area <= fill:
+            out[y:y + bh, x:x + bw] |= sub  # noise_trim: a speck of noise at the wall's level inside the hand
+            continue
         if float(np.mean(flat[y:y + bh, x:x + bw][sub])) >= FLAT_FRAC:
             continue  # flat at the wall's level: a real gap
         out[y:y + bh, x:x + bw] |= sub
@@ -158,11 +196,11 @@ def _bridge(fg: np.ndarray, g: np.ndarray, model: np.ndarray, tol: float) -> np.
     return out
 
 
-def flatten(image: np.ndarray) -> np.ndarray:
+def flatten(image: np.ndarray, noise_trim: bool = False) -> np.ndarray:
     """The frame with the wall set to 0 and the hand's grey kept (uint8 (H, W), or the same
-    3-channel layout as given)."""
+    3-channel layout as given); ``noise_trim``: :func:`hand_mask`'s."""
     g = image if image.ndim == 2 else np.ascontiguousarray(image[..., 0])
-    m = hand_mask(g)
+    m = hand_mask(g, noise_trim)
     out = np.zeros_like(g)
     out[m] = g[m]
     if image.ndim == 3:
@@ -172,14 +210,16 @@ def flatten(image: np.ndarray) -> np.ndarray:
 
 class Flattener:
     """One view's: the first frame given decides (:func:`decide`), later frames are flattened
-    when it said so and returned as they are otherwise. ``acted``: whether it acts."""
+    when it said so and returned as they are otherwise. ``acted``: whether it acts; ``noise_trim``:
+    :func:`hand_mask`'s (``PipelineConfig.grey_wall_noise_trim``)."""
 
-    def __init__(self):
+    def __init__(self, noise_trim: bool = False):
         self.acted: bool | None = None
+        self.noise_trim = bool(noise_trim)
 
     def __call__(self, image):
         if image is None:
             return image
         if self.acted is None:
             self.acted = decide(image)
-        return flatten(image) if self.acted else image
+        return flatten(image, self.noise_trim) if self.acted else image
