@@ -173,7 +173,15 @@ class PipelineConfig:
     grey_wall_noise_trim : (grey_wall_flat's frames only) vision/grey_wall._noise_trim: under noise the
         mask's outline pixels nearer the wall's level than the hand's grey next to them (within 2.5
         raw noise sigmas of the wall, beside hand at least 5 sigmas off it) are wall, and mask holes of
-        3 px or less fill. Without noise it takes nothing (see the function). MEASURED: see below.
+        3 px or less fill. Without noise it takes nothing (see the function): the same masks on 2394
+        sampled frames of /tmp/pool_wall and /tmp/pool_wall_ho, so their verdicts stand; it never acts
+        on the dark pools (grey_wall never acts there: 1900 first frames of /tmp/pool, pool_off,
+        pool_off2 decide dark). Off: the wall with the off-default settings (noise 8, vary-look, lens,
+        principal offset; /tmp/pool_walloff seeds 3-9 of all 17) 25 -> 50 of 119, won 34, lost 9 (CH
+        s8, OH s3 s8, R s7 s8, TI s7, TMR s3, TR s3 s6: mostly the thumb's depth, held from a 2-5 px
+        2-D point, although the masks near every tip are closer to the truth); held-out (seeds 0-2) HO_RESULT.
+        A truth mask (the dark render's, the noisy grey kept) passes all 6 of OH s4 s5, T s3 s4,
+        I s3 s4: the mask's 1-2 px outline is what fails there.
     parallel_views : speed (issue 6): the right view's tracker runs in a second thread while the
         left view's runs in the calling one (the two trackers share no state; the cross-view
         steps, thumb.stereo_pick and fold_cross, run after both, as before), so the same records,

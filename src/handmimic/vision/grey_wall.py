@@ -29,6 +29,11 @@ the hand's edge (contrast above ~60 levels) the blur's halo leaves one pixel of 
 that edge, and a flat gap inside the hand (a pinch's loop) has a wider blurred rim and fills; the
 synthetic wall (grey 140) shows neither. Measured only on that wall's renders.
 
+Under noise (``noise_trim``, :func:`_noise_trim`, PipelineConfig.grey_wall_noise_trim, off) the halo
+trim's single-pixel test keeps most of the blur's halo (the mask 1-2 px too wide beside every dark
+rim) and tiny holes at the wall's level stay: the outline pixels are told by the nearer level instead,
+and holes of 3 px or less fill.
+
 Colour frames (the real footage's colour wall) and dark frames are passed through untouched:
 only a frame whose channels are equal (or a 2-D grey frame) on a non-dark background acts.
 """
