@@ -179,7 +179,9 @@ class PipelineConfig:
         pool_off2 decide dark). Off: the wall with the off-default settings (noise 8, vary-look, lens,
         principal offset; /tmp/pool_walloff seeds 3-9 of all 17) 25 -> 50 of 119, won 34, lost 9 (CH
         s8, OH s3 s8, R s7 s8, TI s7, TMR s3, TR s3 s6: mostly the thumb's depth, held from a 2-5 px
-        2-D point, although the masks near every tip are closer to the truth); held-out (seeds 0-2) HO_RESULT.
+        2-D point, although the masks near every tip are closer to the truth); held-out (seeds 0-2,
+        /tmp/pool_walloff_ho) 17 -> 21 of 51, won 14, lost 10 (8 of them seed 1, side light from +x:
+        the thumb 26-63 mm off).
         A truth mask (the dark render's, the noisy grey kept) passes all 6 of OH s4 s5, T s3 s4,
         I s3 s4: the mask's 1-2 px outline is what fails there.
     parallel_views : speed (issue 6): the right view's tracker runs in a second thread while the
