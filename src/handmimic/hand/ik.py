@@ -510,6 +510,18 @@ class IKConfig:
     # 148 -> 184 (+43 -7), 1.0 148 -> 184 (+54 -18). It halves the verdicts' dependence on the target, but
     # the fold's own meeting points are worse than the renderer's centre on the renders: off.
     fold_prior_adapt: float | None = None
+    # ``fold_single_back_mm`` (session 15, fold helper; :meth:`HandSolver._fold_single_back`): the stereo
+    # point of a long finger folded in ONE view only (in ``depth_doubt``, with a stereo point and no
+    # both-views rays, or one of ``fold_one_view_rays``) moved this far away from the cameras along the
+    # left camera's ray before the IK fits it (a given pair of rays rebuilt through the moved point). Why:
+    # such a point is the folded view's tracker point correlated into the other view, and the correlation
+    # matches the surface the camera sees (the back of the folded cap and the finger above it), not the
+    # tip's centre one cap radius behind it: over 371 such points (CH TIMR TMR IMR TIM TIR seeds 0-19, every
+    # frame, start tree ad8eab6) the triangulated tip lay median 4.7 mm (left-view folds) / 3.1 mm
+    # (right-view folds) in front of the truth, 75 % of them in front; the right view's correlated x
+    # 2-7 px left of the tip (disparity too large) while the folded view's own point is within ~1 px.
+    # A masked template (``stereo.fold_mask_factor``-like, 0.6 radii) does not remove it. None: off.
+    fold_single_back_mm: float | None = None
     extra: dict = field(default_factory=dict)
 
     def __post_init__(self):
@@ -581,6 +593,8 @@ class IKConfig:
             raise HandmimicError(f"ik config: fold_prior_sum_share must be in [0, 1] or null, got {self.fold_prior_sum_share!r}")
         if self.fold_prior_adapt is not None and not 0 < self.fold_prior_adapt <= 1:
             raise HandmimicError(f"ik config: fold_prior_adapt must be in (0, 1] or null, got {self.fold_prior_adapt!r}")
+        if self.fold_single_back_mm is not None and not 0 <= self.fold_single_back_mm <= 50:
+            raise HandmimicError(f"ik config: fold_single_back_mm must be in [0, 50] or null, got {self.fold_single_back_mm!r}")
         if self.fold_prior_depth_share is not None and not 0 <= self.fold_prior_depth_share <= 1:
             raise HandmimicError(f"ik config: fold_prior_depth_share must be in [0, 1] or null, got {self.fold_prior_depth_share!r}")
         if self.fold_stereo_agree_share is not None and not 0 < self.fold_stereo_agree_share <= 1:
@@ -1273,8 +1287,14 @@ class HandSolver:
             for f in list(ad):
                 if depth_doubt is None or f not in depth_doubt:
                     del ad[f]  # IKConfig.fold_prior_adapt: the fold run ended
+        back = self.config.fold_single_back_mm
         for f in ("thumb",) + _LONG:
             pt = _point(xyz.get(f))
+            moved = False
+            if back and f != "thumb" and pt is not None:
+                pt0 = pt
+                pt, rays = self._fold_single_back(f, pt, rays, depth_doubt, back)
+                moved = pt is not pt0
             if pt is not None:
                 p = self._to_root(f, pt, w)
                 if not (abs(p[0]) < 1e6 and abs(p[1]) < 1e6 and abs(p[2]) < 1e6):
@@ -1359,6 +1379,9 @@ class HandSolver:
                         if sol is not None:
                             (aa, m, qp), res, its, view, tip = sol
                             ray_tips[f] = (view, tip)
+                if moved and f not in ray_tips:
+                    # (fold_single_back_mm) the moved point, fitted: the solved tip is the finger's 3-D tip
+                    ray_tips[f] = ("left", self._from_root(f, self._tip_root(f, (aa, m, qp)), w))
                 pv = self._prev[f]
                 self._vel_long[f] = (0.5 * (aa - pv[0]), 0.5 * (m - pv[1]), 0.5 * (qp - pv[2]))
                 self._prev[f] = (aa, m, qp)
@@ -1374,6 +1397,31 @@ class HandSolver:
             v = joints[n]
             joints[n] = lo if v < lo else hi if v > hi else v
         return IKResult({n: joints[n] for n in HUMAN_JOINTS}, residual, iters, ray_tips)
+
+    def _fold_single_back(self, f, pt, rays, depth_doubt, back):
+        """``IKConfig.fold_single_back_mm``: (pt, rays) of long finger ``f`` with its stereo point ``pt``
+        moved ``back`` mm away from the left camera along its ray when ``f`` is a one-view fold (in
+        ``depth_doubt``; no two-view rays, or one of ``fold_one_view_rays``, whose right ray is rebuilt
+        through the moved point); else (pt, rays) as they were (``rays`` is not changed in place)."""
+        if depth_doubt is None or f not in depth_doubt:
+            return pt, rays
+        fr = (rays or {}).get(f) or {}
+        if len(fr) == 2 and f not in self.fold_one_view_rays:
+            return pt, rays  # folded in both views: its two trackers' points, not a correlation
+        n = math.sqrt(pt[0] * pt[0] + pt[1] * pt[1] + pt[2] * pt[2])
+        if not n > 0:
+            return pt, rays
+        s = 1.0 + back / n
+        q = (pt[0] * s, pt[1] * s, pt[2] * s)
+        if len(fr) == 2:
+            o, _ = fr["right"]
+            d = (q[0] - o[0], q[1] - o[1], q[2] - o[2])
+            dn = math.sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2])
+            if dn > 0:
+                rays = dict(rays)
+                rays[f] = dict(fr)
+                rays[f]["right"] = (o, (d[0] / dn, d[1] / dn, d[2] / dn))
+        return q, rays
 
     def _one_view_rays_ok(self, f, pt, w) -> bool:
         """Whether one-view fold ``f`` (``fold_one_view_rays``) with stereo tip ``pt`` goes to the two-ray
