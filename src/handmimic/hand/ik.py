@@ -520,7 +520,15 @@ class IKConfig:
     # frame, start tree ad8eab6) the triangulated tip lay median 4.7 mm (left-view folds) / 3.1 mm
     # (right-view folds) in front of the truth, 75 % of them in front; the right view's correlated x
     # 2-7 px left of the tip (disparity too large) while the folded view's own point is within ~1 px.
-    # A masked template (``stereo.fold_mask_factor``-like, 0.6 radii) does not remove it. None: off.
+    # A masked template (``stereo.fold_mask_factor``-like, 0.6 radii) does not remove it. It acts (recorded
+    # solve inputs) in 428 of the 487 sequences below, on the last frame in 67. IK-only replay
+    # (``eval.ik_replay``) of the start tree's recordings, each win confirmed by a full run: 5 mm, tuning
+    # (0-19 of CH TIMR TMR TIM TIR IMR IM IR MR TI TM TR I M R, 40-59 of CH TIMR TMR TIM TIR; 400) +4 -0
+    # (CH s5 s15 s58, TMR s11: a one-view fold's stereo tip 8-16 mm in front, MCP or PIP 15-19 deg off);
+    # held-out 20-39 of CH TIMR TMR IMR and TIM s20-26 (87) +2 -0 (CH s30, TIMR s39); off-default
+    # /tmp/pool_off 0-2 of CH TIMR TMR TIM TIR IMR (18) +1 -0 (TIR s2). 4 and 6 mm: the same tuning wins;
+    # 8 mm loses TIMR s49, 10 mm TIMR s0. Not measured: held-out of the other movements, OH and T,
+    # pool_off's other movements, pool_off2, the wall pools. None: off (the rule: its held-out is incomplete).
     fold_single_back_mm: float | None = None
     extra: dict = field(default_factory=dict)
 
