@@ -404,6 +404,15 @@ class TrackerConfig:
     # IM s3, TIR s4, TMR s18, lost none (70.6 -> 72.1 % overall); held-out 20-25 won IM s25, MR s21, lost
     # none; off-default (--noise 8 --vary-look --distortion --principal-offset, seeds 0-2) unchanged
     fold_id_r: float = 0.6
+    # beyond the paper ("refined", dark background; vision/fold_agree.py, run by the Pipeline after fold_id,
+    # before stereo; session 15): a long finger folded in one view only, whose fold end the other view's
+    # fold search found this frame but has not confirmed (fold_confirm frames in a row at rest), is taken
+    # as folded there when that end lies within fold_agree_r tip radii of the epipolar line of the folded
+    # view's point and the pair triangulates inside the hand's depth band. 0: off. MEASURED: see below
+    fold_agree_r: float = 0.0
+    # (with fold_agree_r) the folded view must have held the fold at least this many frames (a view that finds
+    # the end on the same frames confirms it itself within fold_confirm frames: only a lagging view is helped)
+    fold_agree_after: int = 3
     # beyond the paper ("refined", dark background; vision/fold_line.py, run by the Pipeline after fold_id,
     # before stereo, with a stereo solver): a finger both views hold folded whose point in ONE view lies
     # nearer another finger's projected fold line (calibrated chain, held palm) than its own by more than
@@ -1202,6 +1211,10 @@ class TrackerConfig:
             raise HandmimicError("tracker config: fold_line_r must be >= 0 (tip radii; 0 = off)")
         if self.fold_id_r < 0:
             raise HandmimicError("tracker config: fold_id_r must be >= 0 (tip radii; 0 = off)")
+        if self.fold_agree_r < 0:
+            raise HandmimicError("tracker config: fold_agree_r must be >= 0 (tip radii; 0 = off)")
+        if self.fold_agree_after < 0:
+            raise HandmimicError("tracker config: fold_agree_after must be >= 0 (frames)")
         if self.fold_distal_after < 0:
             raise HandmimicError("tracker config: fold_distal_after must be >= 0 (frames)")
         if self.fold_distal_clear_r < 0 or self.fold_distal_end_dip < 0:

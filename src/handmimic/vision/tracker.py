@@ -380,6 +380,7 @@ class FingertipTracker:
             rk = float((hand.tips[k] - hand.palm_centre) @ hand.directions[k]) / hand.palm_radius
             self._reach[k] = max(self._reach.get(k, 0.0), rk)
         self._fold_seen = {k: None for k in FIVE}
+        self._fold_pending: dict = {}  # name -> (frame, Candidate): an unconfirmed fold end (fold_agree)
         self._unfold_seen = {k: 0 for k in FIVE}
         self.spin = {k: 0.0 for k in FIVE}  # deg/frame: a folding finger's tip turns steadily
         self._fall: dict[str, float] = {}  # px/frame down its axis when last measured (_note_fall)
@@ -1109,6 +1110,8 @@ class FingertipTracker:
         else:
             self._fold_seen[name] = (rel, 1)
         if self._fold_seen[name][1] < cfg.fold_confirm:
+            if cfg.fold_agree_r > 0:  # (vision/fold_agree.py: the other view's fold may confirm it)
+                self._fold_pending[name] = (self.frame, best)
             return None
         if cfg.fold_seam_hold:
             self._seam_held[name] = bool(getattr(best, "seam_placed", False))
