@@ -513,7 +513,6 @@ class Pipeline:
         self._matches: dict = {}  # this frame's StereoPoints (calib_epi_px)
         self._hand_file = hand
         self._fold_cross: dict = {}  # (vision/fold_cross.py) each folded finger's last agreed pair
-        self._fold_agree_log: list = []  # (vision/fold_agree.py) (frame, what it did) where it acted
         self._distal: dict = {}  # (vision/fold_distal.py) finger -> the views that moved it, while folded there
         self._thumb_rs: dict = {}  # (vision/thumb_refind_stereo.py) the pair seen last frame, the images
         self._thumb_ur: dict = {}  # (vision/thumb_unreach.py) the pair seen last frame
@@ -706,10 +705,8 @@ class Pipeline:
             if self.config.tracker.fold_agree_r > 0:
                 from handmimic.vision import fold_agree  # a one-view fold confirmed by the other view's
                 if fold_agree.active(self.left_tracker, self.right_tracker):
-                    acted = fold_agree.apply(self.left_tracker, self.right_tracker, left, right, self.rig,
-                                             getattr(self.matcher, "_ref_depth", None))
-                    if acted:
-                        self._fold_agree_log.append((frame.index, acted))
+                    fold_agree.apply(self.left_tracker, self.right_tracker, left, right, self.rig,
+                                     getattr(self.matcher, "_ref_depth", None))
             if self.config.tracker.fold_column_r > 0:
                 from handmimic.vision import fold_column  # two folded neighbours on one column in one view
                 if fold_column.active(self.left_tracker, self.right_tracker):
