@@ -23,7 +23,7 @@ from handmimic.vision.tracker import ViewResult
 
 @pytest.fixture(scope="module")
 def imr_off(render_seq):
-    return render_seq("IMR", 6, noise=8.0, distortion=True, principal_offset=True, vary_look=True)
+    return render_seq("IMR", 6, size=(640, 480), noise=8.0, distortion=True, principal_offset=True, vary_look=True)
 
 
 def _last_middle(path, r):
@@ -42,7 +42,7 @@ def test_fold_agree_folds_the_right_middle_under_side_light(imr_off):
     mm0 = _last_middle(imr_off, 0.0)
     mm1 = _last_middle(imr_off, 0.6)
     assert mm0 > 30.0, mm0  # without: the right view's middle on its knuckle, unfolded
-    assert mm1 < 12.0, mm1
+    assert mm1 < 15.0, mm1  # the verdict's tip criterion
 
 
 class _Hand:

@@ -408,7 +408,15 @@ class TrackerConfig:
     # before stereo; session 15): a long finger folded in one view only, whose fold end the other view's
     # fold search found this frame but has not confirmed (fold_confirm frames in a row at rest), is taken
     # as folded there when that end lies within fold_agree_r tip radii of the epipolar line of the folded
-    # view's point and the pair triangulates inside the hand's depth band. 0: off. MEASURED: see below
+    # view's point and the pair triangulates inside the hand's depth band. 0: off. Measured (0.6, after 3,
+    # against ad8eab6's verdicts, /tmp/s15/render_eval.py): off-default tuning pool_off2 seeds 3-9 (119) 89 -> 91,
+    # +4 (TIMR s5 s7, TM s6, TMR s9) -2 (TIMR s6 ring 18.7 mm, TM s8 middle 15.2 mm: lucky passes lost, the other
+    # view's point 40 px off before, 3-14 px now, where the one-ray solve from the good view had passed); held-out
+    # pool_off seeds 0-2 (51) 37 -> 38 (+IM s0, none lost); dark seeds 0-19 of the 12 fold movements + I M R (300)
+    # 262 -> 262, +1 (TIM s5) -1 (TI s19: the left index found folded mid-curl, 16-23 px above its tip; the right
+    # view took an end on that wrong point's line and fold_cross then held the wrong pair); DARK4059 and HO2039
+    # (see the module). It acts on ~30-40 % of folding sequences (OH, T: never). 0.4: off2 the same +3 -2 and
+    # TIMR s5 lost. Off: losses on tuning seeds
     fold_agree_r: float = 0.0
     # (with fold_agree_r) the folded view must have held the fold at least this many frames (a view that finds
     # the end on the same frames confirms it itself within fold_confirm frames: only a lagging view is helped)

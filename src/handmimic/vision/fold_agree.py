@@ -25,7 +25,22 @@ radius of it (that end is another finger's).
 
 :func:`apply` runs in the Pipeline after :mod:`fold_id`, before stereo (``refined``, dark background,
 both views tracking, ``fold_agree_r`` > 0). The tracker records each unconfirmed end in
-``_fold_pending`` (only with the key on). Measured numbers: ``TrackerConfig.fold_agree_r``'s comment.
+``_fold_pending`` (only with the key on); ``fold_agree_after`` (3): A must have held the fold that many
+frames (a view finding the end on the same frames confirms it itself).
+
+Measured (``fold_agree_r`` 0.6 against ad8eab6's verdicts): pool_off2 (off-default tuning, seeds 3-9) 89 -> 91
+of 119 (won TIMR s5 s7, TM s6, TMR s9; lost TIMR s6, TM s8), pool_off (held-out, seeds 0-2) 37 -> 38 of 51
+(won IM s0); the dark renders, seeds 0-19 of the 12 fold movements and I M R, 262 -> 262 of 300 (won TIM s5,
+lost TI s19); further pools in ``TrackerConfig.fold_agree_r``'s comment. Both off2 losses are lucky passes
+lost: the base left the other view's point 40 px off and solved the tip on the good view's ray (the one-view
+fold path); with the fold taken there the lagging view's folded point is 3-14 px off (TIMR s6's right ring end
+found 7 px above its cap, epipolar distance 4.65 px of the 4.8 px tolerance; TM s8: the left point itself
+6.6 px off) and the two-ray solve ends 15-19 mm off. TI s19 (dark): the left index was found folded mid-curl
+(16-23 px above its tip, its settle search still to move it down); the right view took an end on that wrong
+point's line and :mod:`fold_cross` then held the wrong pair (base: the right view confirmed the true tip
+itself 8 frames later and the left settled onto it). A test of A's point at rest over the last frames
+(tried: 0.5 radii over 3 frames) does not catch it (the point was at rest while the finger still curled) and
+lost TIMR s7. 0.4 radii: off2 the same losses, TIMR s5 lost. Left off: it loses tuning cases.
 """
 
 from __future__ import annotations
