@@ -414,9 +414,10 @@ class TrackerConfig:
     # view's point 40 px off before, 3-14 px now, where the one-ray solve from the good view had passed); held-out
     # pool_off seeds 0-2 (51) 37 -> 38 (+IM s0, none lost); dark seeds 0-19 of the 12 fold movements + I M R (300)
     # 262 -> 262, +1 (TIM s5) -1 (TI s19: the left index found folded mid-curl, 16-23 px above its tip; the right
-    # view took an end on that wrong point's line and fold_cross then held the wrong pair); DARK4059 and HO2039
-    # (see the module). It acts on ~30-40 % of folding sequences (OH, T: never). 0.4: off2 the same +3 -2 and
-    # TIMR s5 lost. Off: losses on tuning seeds
+    # view took an end on that wrong point's line and fold_cross then held the wrong pair); dark seeds 40-59 of
+    # CH TIMR TIM TMR TIR (100) 67 -> 62, +1 (TIM s49) -6 (CH s50 s55, TIMR s50 s55 s57, TMR s48: mostly the fist,
+    # where folded tips lie side by side along the epipolar lines); held-out 20-39 in the module docstring. It acts
+    # on 30-55 % of folding sequences (OH, T: never). 0.4: off2 +3 -2 (TIMR s5 lost too). Off: losses on tuning
     fold_agree_r: float = 0.0
     # (with fold_agree_r) the folded view must have held the fold at least this many frames (a view that finds
     # the end on the same frames confirms it itself within fold_confirm frames: only a lagging view is helped)

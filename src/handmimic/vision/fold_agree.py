@@ -31,7 +31,9 @@ frames (a view finding the end on the same frames confirms it itself).
 Measured (``fold_agree_r`` 0.6 against ad8eab6's verdicts): pool_off2 (off-default tuning, seeds 3-9) 89 -> 91
 of 119 (won TIMR s5 s7, TM s6, TMR s9; lost TIMR s6, TM s8), pool_off (held-out, seeds 0-2) 37 -> 38 of 51
 (won IM s0); the dark renders, seeds 0-19 of the 12 fold movements and I M R, 262 -> 262 of 300 (won TIM s5,
-lost TI s19); further pools in ``TrackerConfig.fold_agree_r``'s comment. Both off2 losses are lucky passes
+lost TI s19); seeds 40-59 of CH TIMR TIM TMR TIR 67 -> 62 of 100 (won TIM s49, lost CH s50 s55, TIMR s50 s55
+s57, TMR s48: in the fist the folded tips lie side by side along the epipolar lines, so an end on A's line is
+often a neighbour's; not examined frame by frame). Both off2 losses are lucky passes
 lost: the base left the other view's point 40 px off and solved the tip on the good view's ray (the one-view
 fold path); with the fold taken there the lagging view's folded point is 3-14 px off (TIMR s6's right ring end
 found 7 px above its cap, epipolar distance 4.65 px of the 4.8 px tolerance; TM s8: the left point itself
