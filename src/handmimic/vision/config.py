@@ -416,7 +416,8 @@ class TrackerConfig:
     # 262 -> 262, +1 (TIM s5) -1 (TI s19: the left index found folded mid-curl, 16-23 px above its tip; the right
     # view took an end on that wrong point's line and fold_cross then held the wrong pair); dark seeds 40-59 of
     # CH TIMR TIM TMR TIR (100) 67 -> 62, +1 (TIM s49) -6 (CH s50 s55, TIMR s50 s55 s57, TMR s48: mostly the fist,
-    # where folded tips lie side by side along the epipolar lines); held-out 20-39 in the module docstring. It acts
+    # where folded tips lie side by side along the epipolar lines); held-out 20-39 (same 15 movements, 300) 249 -> 250,
+    # +3 (CH s37, TIMR s39, TMR s26) -2 (MR s27, TIR s34). It acts
     # on 30-55 % of folding sequences (OH, T: never). 0.4: off2 +3 -2 (TIMR s5 lost too). Off: losses on tuning
     fold_agree_r: float = 0.0
     # (with fold_agree_r) the folded view must have held the fold at least this many frames (a view that finds

@@ -33,7 +33,9 @@ of 119 (won TIMR s5 s7, TM s6, TMR s9; lost TIMR s6, TM s8), pool_off (held-out,
 (won IM s0); the dark renders, seeds 0-19 of the 12 fold movements and I M R, 262 -> 262 of 300 (won TIM s5,
 lost TI s19); seeds 40-59 of CH TIMR TIM TMR TIR 67 -> 62 of 100 (won TIM s49, lost CH s50 s55, TIMR s50 s55
 s57, TMR s48: in the fist the folded tips lie side by side along the epipolar lines, so an end on A's line is
-often a neighbour's; not examined frame by frame). Both off2 losses are lucky passes
+often a neighbour's; not examined frame by frame); held-out seeds 20-39 of the 12 fold movements and I M R
+249 -> 250 of 300 (won CH s37, TIMR s39, TMR s26, lost MR s27, TIR s34). It acted on 90 of the 300 tuning and
+91 of the 300 held-out dark sequences, 45 of 119 on pool_off2, never on OH or T. Both off2 losses are lucky passes
 lost: the base left the other view's point 40 px off and solved the tip on the good view's ray (the one-view
 fold path); with the fold taken there the lagging view's folded point is 3-14 px off (TIMR s6's right ring end
 found 7 px above its cap, epipolar distance 4.65 px of the 4.8 px tolerance; TM s8: the left point itself
