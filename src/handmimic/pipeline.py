@@ -719,6 +719,11 @@ class Pipeline:
             if fold_id.active(self.left_tracker, self.right_tracker):
                 fold_id.check(self.left_tracker, self.right_tracker, left, right, (frame.left, frame.right),
                               self.rig, getattr(self.matcher, "_ref_depth", None))
+            if self.config.tracker.fold_agree_r > 0:
+                from handmimic.vision import fold_agree  # a one-view fold confirmed by the other view's
+                if fold_agree.active(self.left_tracker, self.right_tracker):
+                    fold_agree.apply(self.left_tracker, self.right_tracker, left, right, self.rig,
+                                     getattr(self.matcher, "_ref_depth", None))
             if self.config.tracker.fold_column_r > 0:
                 from handmimic.vision import fold_column  # two folded neighbours on one column in one view
                 if fold_column.active(self.left_tracker, self.right_tracker):

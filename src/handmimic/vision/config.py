@@ -404,6 +404,25 @@ class TrackerConfig:
     # IM s3, TIR s4, TMR s18, lost none (70.6 -> 72.1 % overall); held-out 20-25 won IM s25, MR s21, lost
     # none; off-default (--noise 8 --vary-look --distortion --principal-offset, seeds 0-2) unchanged
     fold_id_r: float = 0.6
+    # beyond the paper ("refined", dark background; vision/fold_agree.py, run by the Pipeline after fold_id,
+    # before stereo; session 15): a long finger folded in one view only, whose fold end the other view's
+    # fold search found this frame but has not confirmed (fold_confirm frames in a row at rest), is taken
+    # as folded there when that end lies within fold_agree_r tip radii of the epipolar line of the folded
+    # view's point and the pair triangulates inside the hand's depth band. 0: off. Measured (0.6, after 3,
+    # against ad8eab6's verdicts, /tmp/s15/render_eval.py): off-default tuning pool_off2 seeds 3-9 (119) 89 -> 91,
+    # +4 (TIMR s5 s7, TM s6, TMR s9) -2 (TIMR s6 ring 18.7 mm, TM s8 middle 15.2 mm: lucky passes lost, the other
+    # view's point 40 px off before, 3-14 px now, where the one-ray solve from the good view had passed); held-out
+    # pool_off seeds 0-2 (51) 37 -> 38 (+IM s0, none lost); dark seeds 0-19 of the 12 fold movements + I M R (300)
+    # 262 -> 262, +1 (TIM s5) -1 (TI s19: the left index found folded mid-curl, 16-23 px above its tip; the right
+    # view took an end on that wrong point's line and fold_cross then held the wrong pair); dark seeds 40-59 of
+    # CH TIMR TIM TMR TIR (100) 67 -> 62, +1 (TIM s49) -6 (CH s50 s55, TIMR s50 s55 s57, TMR s48: mostly the fist,
+    # where folded tips lie side by side along the epipolar lines); held-out 20-39 (same 15 movements, 300) 249 -> 250,
+    # +3 (CH s37, TIMR s39, TMR s26) -2 (MR s27, TIR s34). It acts
+    # on 30-55 % of folding sequences (OH, T: never). 0.4: off2 +3 -2 (TIMR s5 lost too). Off: losses on tuning
+    fold_agree_r: float = 0.0
+    # (with fold_agree_r) the folded view must have held the fold at least this many frames (a view that finds
+    # the end on the same frames confirms it itself within fold_confirm frames: only a lagging view is helped)
+    fold_agree_after: int = 3
     # beyond the paper ("refined", dark background; vision/fold_line.py, run by the Pipeline after fold_id,
     # before stereo, with a stereo solver): a finger both views hold folded whose point in ONE view lies
     # nearer another finger's projected fold line (calibrated chain, held palm) than its own by more than
@@ -1219,6 +1238,10 @@ class TrackerConfig:
             raise HandmimicError("tracker config: fold_line_r must be >= 0 (tip radii; 0 = off)")
         if self.fold_id_r < 0:
             raise HandmimicError("tracker config: fold_id_r must be >= 0 (tip radii; 0 = off)")
+        if self.fold_agree_r < 0:
+            raise HandmimicError("tracker config: fold_agree_r must be >= 0 (tip radii; 0 = off)")
+        if self.fold_agree_after < 0:
+            raise HandmimicError("tracker config: fold_agree_after must be >= 0 (frames)")
         if self.fold_distal_after < 0:
             raise HandmimicError("tracker config: fold_distal_after must be >= 0 (frames)")
         if self.fold_distal_clear_r < 0 or self.fold_distal_end_dip < 0:
