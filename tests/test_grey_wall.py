@@ -55,6 +55,8 @@ def test_dark_and_colour_frames_are_left_alone():
     assert f(dark) is dark and f(img) is img  # the first frame decided: dark, so never acts
     g = grey_wall.Flattener()
     assert g(img) is not img and g.acted
+    f = grey_wall.Flattener(outline=True, gaps=True)  # (the outline and gap rules: inside flatten only)
+    assert f(dark) is dark and f(img) is img
 
 
 def test_a_thumb_on_the_grey_wall_render(render_seq):
@@ -84,3 +86,105 @@ def test_a_dim_hand_on_a_noisy_wall_keeps_its_outline():
     assert np.mean(m[bar]) > 0.97
     assert np.mean(m[edge]) > 0.9
     assert np.mean(m[~bar]) < 0.01
+
+
+def _wedge_scene():
+    """Two shaded fingers (bright inside, rims darker than the 140 wall) joined at a palm, with a
+    3-px wedge of wall between them that opens upward; a region of the palm shaded exactly at the
+    wall's level (a folded tip's even shading). Returns (wall frame, dark frame, wedge, level patch)."""
+    h, w = 240, 320
+    dark = np.zeros((h, w), np.float32)
+    xs = np.arange(22)
+    prof = 90.0 + 90.0 * np.sin(np.pi * (xs + 0.5) / 22)  # rims ~96, inside 180
+    dark[30:130, 100:122] = prof[None, :]
+    dark[30:130, 125:147] = prof[None, :]
+    dark[130:200, 100:147] = 170.0
+    dark[150:170, 115:130] = 140.0  # exactly the wall's level, inside the palm
+    img = dark.copy()
+    img[dark == 0] = 140.0
+    wedge = np.zeros((h, w), bool)
+    wedge[30:130, 122:125] = True
+    patch = np.zeros((h, w), bool)
+    patch[150:170, 115:130] = True
+    return img.round().astype(np.uint8), dark.round().astype(np.uint8), wedge, patch
+
+
+def test_gaps_opens_the_wedge_between_two_fingers_and_keeps_a_level_patch():
+    """``grey_wall_gaps``: the blurred test joins the fingers' dark rims across a 3-px wedge and the
+    wedge is filled as a hole; the gap rule takes out the wall-level region that reaches the outline,
+    and keeps the palm's patch at the wall's level (enclosed by the hand)."""
+    img, dark, wedge, patch = _wedge_scene()
+    base = grey_wall.hand_mask(img)
+    assert np.mean(base[wedge]) > 0.5  # (the earlier behaviour: the wedge is mostly filled)
+    m = grey_wall.hand_mask(img, gaps=True)
+    assert not m[wedge].any()
+    assert m[patch].all()
+    assert np.array_equal(m & ~wedge, base & ~wedge)  # nothing else changed
+
+
+def test_outline_grows_onto_a_rim_darker_than_the_wall():
+    """``grey_wall_outline``: a bar bright inside (200) whose shading falls to 120 at its rims (darker
+    than the 140 wall), with half-covered outline pixels on its left: the blur averages the rim, the
+    wall and the bright inside to about the wall's level, so the blurred test loses 2-3 of the bar's
+    columns; growing into pixels off the wall's grey restores them, and no wall pixel is taken."""
+    h, w = 240, 320
+    dark = np.zeros((h, w), np.float32)
+    dark[40:200, 60:100] = 200.0
+    p = np.array([120, 150, 170, 185, 195], np.float32)
+    dark[40:200, 60:65] = p[None, :]
+    dark[40:200, 95:100] = p[::-1][None, :]
+    img = dark.copy()
+    img[dark == 0] = 140.0
+    img[40:200, 59] = 0.5 * 120 + 0.5 * 140  # half-covered outline pixels
+    dark[40:200, 59] = 0.5 * 120
+    img = img.round().astype(np.uint8)
+    hand = dark > 0
+    base = grey_wall.hand_mask(img)
+    assert np.mean(base[hand]) < 0.96  # (the earlier behaviour: columns 59, 60 and 99 lost)
+    m = grey_wall.hand_mask(img, outline=True)
+    assert np.all(m[hand])
+    assert not m[~hand].any()
+
+
+def test_outline_on_a_noisy_wall_takes_no_noise():
+    """Under noise sigma 8 the growth's tolerance is 3 sigmas of the unblurred noise: the dim bar's
+    mask stays as it was off the bar (within a few pixels)."""
+    h, w = 240, 320
+    rng = np.random.default_rng(3)
+    img = np.full((h, w), 140.0, np.float32)
+    img[40:200, 60:90] = 160.0
+    img = np.clip(img + rng.normal(0.0, 8.0, img.shape), 0, 255).round().astype(np.uint8)
+    bar = np.zeros((h, w), bool)
+    bar[40:200, 60:90] = True
+    m0 = grey_wall.hand_mask(img)
+    m = grey_wall.hand_mask(img, outline=True, gaps=True)
+    assert np.sum(m[~bar]) - np.sum(m0[~bar]) < 0.01 * np.sum(bar)
+    assert np.mean(m[bar]) >= np.mean(m0[bar]) - 0.01
+
+
+def test_the_wall_render_mask_matches_the_dark_render(render_seq):
+    """On a noise-free wall render the hand is the same as on the dark render of the same seed (only the
+    background differs), so the dark render's hand (> 0) is the truth of the wall mask. ad8eab6 (the
+    blurred test, halo trim, bridge, fill) missed 90-330 of each view's hand pixels (a side of every
+    finger, where the rim is darker than the wall and the inside brighter) and filled the wedges of wall
+    between the fingers' bases (T s0: 74-260 wrong pixels a view); with ``outline`` and ``gaps`` at most
+    ~90 in either class."""
+    import cv2
+
+    wall = render_seq("T", 0, background="wall")
+    dark = render_seq("T", 0)
+    worst_base = worst = 0
+    for view in ("left", "right"):
+        for f in (0, 30, 45):
+            a = cv2.imread(str(wall / view / f"{f:06d}.png"), cv2.IMREAD_GRAYSCALE)
+            b = cv2.imread(str(dark / view / f"{f:06d}.png"), cv2.IMREAD_GRAYSCALE)
+            hand = b > 0
+            for kw, acc in (({}, "base"), (dict(outline=True, gaps=True), "new")):
+                m = grey_wall.hand_mask(a, **kw)
+                e = max(int(np.sum(m & ~hand)), int(np.sum(~m & hand)))
+                if acc == "base":
+                    worst_base = max(worst_base, e)
+                else:
+                    worst = max(worst, e)
+    assert worst_base > 200  # (ad8eab6's mask)
+    assert worst <= 100, worst

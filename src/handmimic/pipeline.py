@@ -316,6 +316,8 @@ class PipelineConfig:
     thumb_depth_open_mm: float | None = 2.5
     parallel_views: bool = False
     grey_wall_flat: bool = True
+    grey_wall_outline: bool = False
+    grey_wall_gaps: bool = False
     tracker: Any = None
     stereo: Any = None
     ik: Any = None
@@ -399,6 +401,8 @@ class PipelineConfig:
                        calib_frames=int(d["calib_frames"]),
                        parallel_views=bool(d["parallel_views"]),
                        grey_wall_flat=bool(d["grey_wall_flat"]),
+                       grey_wall_outline=bool(d["grey_wall_outline"]),
+                       grey_wall_gaps=bool(d["grey_wall_gaps"]),
                        calib_origin=str(d["calib_origin"]),
                        calib_epi_px=(None if d["calib_epi_px"] is None
                                      else float(d["calib_epi_px"])),
@@ -648,7 +652,8 @@ class Pipeline:
         from handmimic.vision import grey_wall
 
         if self._flat is None:
-            self._flat = (grey_wall.Flattener(), grey_wall.Flattener())
+            kw = dict(outline=self.config.grey_wall_outline, gaps=self.config.grey_wall_gaps)
+            self._flat = (grey_wall.Flattener(**kw), grey_wall.Flattener(**kw))
         left, right = self._flat[0](frame.left), self._flat[1](frame.right)
         if left is frame.left and right is frame.right:
             return frame

@@ -46,6 +46,11 @@ FLAT_K = 0.3  # (of the blurred test's threshold)
 MIN_THR = 3.0  # grey levels: the least departure from the wall model that is hand
 BRIDGE = 3  # px: the widest shading line at the wall's level that is bridged
 MIN_AREA = 30  # px: foreground components smaller than this are noise
+GROW_STEPS = 2  # (outline) px: how far the mask grows into pixels whose own grey departs from the wall
+GROW_K = 3.0  # (outline) ... by more than this many sigmas of the UNBLURRED frame's noise
+GROW_MIN = 1.0  # (outline) grey levels, at least
+GAP_LEVEL = 0.5  # (gaps) grey levels: a pixel this close to the wall model is at the wall's level exactly
+GAP_MIN_AREA = 5  # (gaps) px: the least wall-level region on the outline that is opened
 
 
 def is_grey(image: np.ndarray) -> bool:
@@ -64,8 +69,9 @@ def decide(image: np.ndarray) -> bool:
     return float(np.mean(g < 50)) <= DARK_FRAC
 
 
-def hand_mask(g: np.ndarray) -> np.ndarray:
-    """The hand's mask (bool (H, W)) on a grey wall frame ``g`` (uint8 (H, W)), see the module."""
+def hand_mask(g: np.ndarray, outline: bool = False, gaps: bool = False) -> np.ndarray:
+    """The hand's mask (bool (H, W)) on a grey wall frame ``g`` (uint8 (H, W)), see the module;
+    ``outline``: then grown by :func:`_grow_outline`; ``gaps``: then opened by :func:`_open_gaps`."""
     model = wall_model(g)
     raw = g.astype(np.float32) - model
     diff = cv2.GaussianBlur(g, (0, 0), WALL_BLUR).astype(np.float32) - model
@@ -83,7 +89,72 @@ def hand_mask(g: np.ndarray) -> np.ndarray:
     y0, y1, x0, x1 = max(0, ys.min() - M), min(h, ys.max() + M + 1), max(0, xs.min() - M), min(w, xs.max() + M + 1)
     out[y0:y1, x0:x1] = _box_mask(fg[y0:y1, x0:x1].copy(), g[y0:y1, x0:x1], raw[y0:y1, x0:x1],
                                   diff[y0:y1, x0:x1], model[y0:y1, x0:x1], thr, noise)
+    if outline or gaps:  # (inside the mask's box and a margin: the same as on the whole frame)
+        M2 = GROW_STEPS + 2
+        ys, xs = np.nonzero(out)
+        if ys.size:
+            b0, b1 = max(0, ys.min() - M2), min(h, ys.max() + M2 + 1)
+            c0, c1 = max(0, xs.min() - M2), min(w, xs.max() + M2 + 1)
+            sub = out[b0:b1, c0:c1]
+            if outline:
+                sub = _grow_outline(sub, raw[b0:b1, c0:c1], _robust_std(raw[::4, ::4]))
+            if gaps:
+                sub = _open_gaps(sub, raw[b0:b1, c0:c1])
+            out[b0:b1, c0:c1] = sub
     return out
+
+
+def _open_gaps(m: np.ndarray, raw: np.ndarray) -> np.ndarray:
+    """``PipelineConfig.grey_wall_gaps``: the mask ``m`` without the wall-level regions that reach its
+    outline. A wedge of wall between two fingers' bases (2-6 px wide, ~30 px long) is closed at its
+    mouth by the blurred test (the fingers' dark rims blur together) and then filled as a hole (its
+    blurred inside is not flat), so the tracker saw the fingers joined by wall grey where the dark
+    render has black. Such a wedge is the wall's grey exactly (``|raw| <= GAP_LEVEL``) on a noise-free
+    frame, and, unlike the hand's own regions at the wall's level (a shading band, a folded tip), it
+    touches the mask's outside: a 4-connected region of such pixels that is 8-adjacent to a pixel off
+    the mask, holds ``GAP_MIN_AREA`` pixels or more and a 2x2 block of them (a 1-px shading line that
+    reaches the outline stays, so the bridge's work is kept) is taken out. Under noise the exact level
+    is rarely met (a 2x2 block of it at sigma 8: ~1e-5 a place), so it acts on noise-free frames."""
+    lvl = (np.abs(raw) <= GAP_LEVEL) & m
+    if not lvl.any():
+        return m
+    lu = lvl.view(np.uint8)
+    n, lab, stats, _ = cv2.connectedComponentsWithStats(lu, connectivity=4)
+    if n <= 1:
+        return m
+    k3 = np.ones((3, 3), np.uint8)
+    outside = cv2.dilate((~m).view(np.uint8), k3, borderValue=0).astype(bool)  # pixels 8-adjacent to (or off) the mask
+    block = cv2.erode(lu, np.ones((2, 2), np.uint8), anchor=(0, 0), borderValue=0).astype(bool)  # a 2x2 block's corner
+    touch = np.zeros(n, bool)
+    touch[np.unique(lab[lvl & outside])] = True
+    has_block = np.zeros(n, bool)
+    has_block[np.unique(lab[block & lvl])] = True
+    keep_out = touch & has_block & (stats[:, cv2.CC_STAT_AREA] >= GAP_MIN_AREA)
+    keep_out[0] = False
+    if not keep_out.any():
+        return m
+    return m & ~keep_out[lab]
+
+
+def _grow_outline(m: np.ndarray, raw: np.ndarray, sig: float) -> np.ndarray:
+    """``PipelineConfig.grey_wall_outline``: the mask ``m`` grown, ``GROW_STEPS`` times, into the
+    8-neighbours whose own grey departs from the wall model (``raw``: frame - model) by more than
+    max(GROW_MIN, GROW_K sigmas of the unblurred frame's noise). The blurred test misses the hand's
+    antialiased outline where its rim is darker than the wall and its inside brighter (the blur
+    averages the two to the wall's level) or where the rim sits near the wall's level: on the
+    noise-free synthetic wall ~100-500 of a view's hand pixels that the dark render of the same frame
+    has (most of them 4 levels or more off the wall), along one side of every finger; the tracker then
+    saw a hand thinner by a pixel on that side. A pixel of wall stays out on a noise-free frame (it is
+    the model's grey exactly); under noise the tolerance grows with the noise (``sig``: the unblurred
+    frame's robust sigma, measured on the whole frame)."""
+    off = np.abs(raw) > max(GROW_MIN, GROW_K * sig)
+    k3 = np.ones((3, 3), np.uint8)
+    for _ in range(GROW_STEPS):
+        grown = m | (cv2.dilate(m.view(np.uint8), k3).astype(bool) & off)
+        if np.array_equal(grown, m):
+            break
+        m = grown
+    return m
 
 
 def _box_mask(fg: np.ndarray, g: np.ndarray, raw: np.ndarray, diff: np.ndarray, model: np.ndarray, thr: float,
@@ -158,11 +229,11 @@ def _bridge(fg: np.ndarray, g: np.ndarray, model: np.ndarray, tol: float) -> np.
     return out
 
 
-def flatten(image: np.ndarray) -> np.ndarray:
+def flatten(image: np.ndarray, outline: bool = False, gaps: bool = False) -> np.ndarray:
     """The frame with the wall set to 0 and the hand's grey kept (uint8 (H, W), or the same
-    3-channel layout as given)."""
+    3-channel layout as given); ``outline``, ``gaps``: :func:`hand_mask`'s."""
     g = image if image.ndim == 2 else np.ascontiguousarray(image[..., 0])
-    m = hand_mask(g)
+    m = hand_mask(g, outline=outline, gaps=gaps)
     out = np.zeros_like(g)
     out[m] = g[m]
     if image.ndim == 3:
@@ -172,14 +243,17 @@ def flatten(image: np.ndarray) -> np.ndarray:
 
 class Flattener:
     """One view's: the first frame given decides (:func:`decide`), later frames are flattened
-    when it said so and returned as they are otherwise. ``acted``: whether it acts."""
+    when it said so and returned as they are otherwise. ``acted``: whether it acts; ``outline``,
+    ``gaps``: :func:`flatten`'s."""
 
-    def __init__(self):
+    def __init__(self, outline: bool = False, gaps: bool = False):
         self.acted: bool | None = None
+        self.outline = bool(outline)
+        self.gaps = bool(gaps)
 
     def __call__(self, image):
         if image is None:
             return image
         if self.acted is None:
             self.acted = decide(image)
-        return flatten(image) if self.acted else image
+        return flatten(image, outline=self.outline, gaps=self.gaps) if self.acted else image
