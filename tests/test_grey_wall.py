@@ -174,17 +174,40 @@ def test_the_wall_render_mask_matches_the_dark_render(render_seq):
     wall = render_seq("T", 0, background="wall")
     dark = render_seq("T", 0)
     worst_base = worst = 0
+    bright = {False: 0, True: 0}
     for view in ("left", "right"):
         for f in (0, 30, 45):
             a = cv2.imread(str(wall / view / f"{f:06d}.png"), cv2.IMREAD_GRAYSCALE)
             b = cv2.imread(str(dark / view / f"{f:06d}.png"), cv2.IMREAD_GRAYSCALE)
             hand = b > 0
-            for kw, acc in (({}, "base"), (dict(outline=True, gaps=True), "new")):
-                m = grey_wall.hand_mask(a, **kw)
-                e = max(int(np.sum(m & ~hand)), int(np.sum(~m & hand)))
-                if acc == "base":
-                    worst_base = max(worst_base, e)
-                else:
-                    worst = max(worst, e)
+            base = grey_wall.hand_mask(a)
+            m = grey_wall.hand_mask(a, outline=True, gaps=True)
+            worst_base = max(worst_base, int(np.sum(base & ~hand)), int(np.sum(~base & hand)))
+            worst = max(worst, int(np.sum(m & ~hand)), int(np.sum(~m & hand)))
+            # the outline's grey (rim): pixels whose grey is on the other side of 40 from the dark render's
+            for rim in (False, True):
+                v = grey_wall.flatten(a, outline=True, gaps=True, rim=rim)
+                bright[rim] += int(np.sum((v > 40) != (b > 40)))
     assert worst_base > 200  # (ad8eab6's mask)
     assert worst <= 100, worst
+    assert bright[True] < 0.8 * bright[False], bright  # (T s0, six view frames: 4558 -> 3011)
+
+
+def test_rim_gives_an_outline_pixel_the_dark_panels_grey():
+    """``grey_wall_rim``: a bright bar (200) with half-covered outline pixels (0.5 x 200 + 0.5 x 140 on
+    the wall, 100 on the dark panel): kept as they are they are 70 levels too bright; unmixed with the
+    inside's grey they are the dark panel's; the inside is untouched."""
+    h, w = 240, 320
+    dark = np.zeros((h, w), np.float32)
+    dark[40:200, 60:100] = 200.0
+    img = dark.copy()
+    img[dark == 0] = 140.0
+    img[40:200, 59] = 170.0
+    dark[40:200, 59] = 100.0
+    img, dark = img.astype(np.uint8), dark.astype(np.uint8)
+    keep = grey_wall.flatten(img)
+    out = grey_wall.flatten(img, outline=True, gaps=True, rim=True)
+    col = out[60:180, 59].astype(int)
+    assert np.all(np.abs(keep[60:180, 59].astype(int) - 100) >= 60)
+    assert np.all(np.abs(col - 100) <= 2)
+    assert np.array_equal(out[45:195, 62:97], dark[45:195, 62:97])

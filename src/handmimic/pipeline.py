@@ -318,6 +318,7 @@ class PipelineConfig:
     grey_wall_flat: bool = True
     grey_wall_outline: bool = False
     grey_wall_gaps: bool = False
+    grey_wall_rim: bool = False
     tracker: Any = None
     stereo: Any = None
     ik: Any = None
@@ -403,6 +404,7 @@ class PipelineConfig:
                        grey_wall_flat=bool(d["grey_wall_flat"]),
                        grey_wall_outline=bool(d["grey_wall_outline"]),
                        grey_wall_gaps=bool(d["grey_wall_gaps"]),
+                       grey_wall_rim=bool(d["grey_wall_rim"]),
                        calib_origin=str(d["calib_origin"]),
                        calib_epi_px=(None if d["calib_epi_px"] is None
                                      else float(d["calib_epi_px"])),
@@ -652,7 +654,8 @@ class Pipeline:
         from handmimic.vision import grey_wall
 
         if self._flat is None:
-            kw = dict(outline=self.config.grey_wall_outline, gaps=self.config.grey_wall_gaps)
+            kw = dict(outline=self.config.grey_wall_outline, gaps=self.config.grey_wall_gaps,
+                      rim=self.config.grey_wall_rim)
             self._flat = (grey_wall.Flattener(**kw), grey_wall.Flattener(**kw))
         left, right = self._flat[0](frame.left), self._flat[1](frame.right)
         if left is frame.left and right is frame.right:

@@ -51,6 +51,8 @@ GROW_K = 3.0  # (outline) ... by more than this many sigmas of the UNBLURRED fra
 GROW_MIN = 1.0  # (outline) grey levels, at least
 GAP_LEVEL = 0.5  # (gaps) grey levels: a pixel this close to the wall model is at the wall's level exactly
 GAP_MIN_AREA = 5  # (gaps) px: the least wall-level region on the outline that is opened
+RIM_HMIN = 40.0  # (rim) grey levels: the inside's departure from the wall below which its coverage is not read
+RIM_GEO = (0.2, 0.6)  # (rim) coverage from the 3x3 share of mask pixels s: (s - a) / b, within [0.25, 1]
 
 
 def is_grey(image: np.ndarray) -> bool:
@@ -229,31 +231,71 @@ def _bridge(fg: np.ndarray, g: np.ndarray, model: np.ndarray, tol: float) -> np.
     return out
 
 
-def flatten(image: np.ndarray, outline: bool = False, gaps: bool = False) -> np.ndarray:
+def flatten(image: np.ndarray, outline: bool = False, gaps: bool = False, rim: bool = False) -> np.ndarray:
     """The frame with the wall set to 0 and the hand's grey kept (uint8 (H, W), or the same
-    3-channel layout as given); ``outline``, ``gaps``: :func:`hand_mask`'s."""
+    3-channel layout as given); ``outline``, ``gaps``: :func:`hand_mask`'s; ``rim``: the outline
+    pixels' grey by :func:`_unmix_rim`."""
     g = image if image.ndim == 2 else np.ascontiguousarray(image[..., 0])
     m = hand_mask(g, outline=outline, gaps=gaps)
     out = np.zeros_like(g)
     out[m] = g[m]
+    if rim:
+        _unmix_rim(out, m, g)
     if image.ndim == 3:
         out = cv2.cvtColor(out, cv2.COLOR_GRAY2BGR)
     return out
 
 
+def _unmix_rim(out: np.ndarray, m: np.ndarray, g: np.ndarray) -> None:
+    """``PipelineConfig.grey_wall_rim``: the mask's outline pixels (8-adjacent to a pixel off it) in
+    ``out`` given the grey the dark panel would show, in place. An antialiased outline pixel is
+    ``a H + (1 - a) W`` (``a`` its coverage, ``H`` the hand's grey, ``W`` the wall's) where the dark
+    render has ``a H``: kept as it is it brightens the outline by ``(1 - a) W`` (a fingertip's
+    quarter-covered pixels: ~140 where the dark render has ~35), and the tracker put tips 1-3 px out
+    on it. Here ``a`` = (g - W) / (H - W) with ``H`` the mean of the inside mask pixels around it (3x3)
+    where ``|H - W| >= RIM_HMIN``, else (a rim at the wall's own grey: the ratio means nothing) from
+    the 3x3 share of mask pixels ``s`` as ``(s - RIM_GEO[0]) / RIM_GEO[1]`` within [0.25, 1]; the
+    pixel becomes ``g - (1 - a) W``. On the noise-free wall's outlines the mean error against the dark
+    render's grey 44 -> 22 levels (I s7, M s6, TIM s2, CH s3, MR s6, IR s0, every 10th frame)."""
+    k3 = np.ones((3, 3), np.uint8)
+    mu = m.view(np.uint8)
+    rim = m & cv2.dilate((~m).view(np.uint8), k3, borderValue=0).astype(bool)
+    if not rim.any():
+        return
+    ys, xs = np.nonzero(rim)
+    h, w = g.shape
+    y0, y1, x0, x1 = max(0, ys.min() - 2), min(h, ys.max() + 3), max(0, xs.min() - 2), min(w, xs.max() + 3)
+    W = wall_model(g)[y0:y1, x0:x1]
+    gf = g[y0:y1, x0:x1].astype(np.float32)
+    r = rim[y0:y1, x0:x1]
+    inner = (m[y0:y1, x0:x1] & ~r).astype(np.float32)
+    s = cv2.boxFilter(gf * inner, -1, (3, 3), normalize=False)
+    n = cv2.boxFilter(inner, -1, (3, 3), normalize=False)
+    H = np.where(n > 0, s / np.maximum(n, 1e-6), gf)
+    share = cv2.boxFilter(mu[y0:y1, x0:x1].astype(np.float32), -1, (3, 3))
+    den = H - W
+    ok = np.abs(den) >= RIM_HMIN
+    a = np.where(ok, np.clip((gf - W) / np.where(ok, den, 1.0), 0.05, 1.0),
+                 np.clip((share - RIM_GEO[0]) / RIM_GEO[1], 0.25, 1.0))
+    v = np.clip(np.round(gf - (1.0 - a) * W), 0, 255).astype(np.uint8)
+    o = out[y0:y1, x0:x1]
+    o[r] = v[r]
+
+
 class Flattener:
     """One view's: the first frame given decides (:func:`decide`), later frames are flattened
     when it said so and returned as they are otherwise. ``acted``: whether it acts; ``outline``,
-    ``gaps``: :func:`flatten`'s."""
+    ``gaps``, ``rim``: :func:`flatten`'s."""
 
-    def __init__(self, outline: bool = False, gaps: bool = False):
+    def __init__(self, outline: bool = False, gaps: bool = False, rim: bool = False):
         self.acted: bool | None = None
         self.outline = bool(outline)
         self.gaps = bool(gaps)
+        self.rim = bool(rim)
 
     def __call__(self, image):
         if image is None:
             return image
         if self.acted is None:
             self.acted = decide(image)
-        return flatten(image, outline=self.outline, gaps=self.gaps) if self.acted else image
+        return flatten(image, outline=self.outline, gaps=self.gaps, rim=self.rim) if self.acted else image
