@@ -170,6 +170,16 @@ class PipelineConfig:
         the synthetic light wall (grey 140, seeds 0-9 of all 17) 9 -> 133 of 170, none lost (dark
         renders of the same seeds: 146); it never acts on /tmp/pool, /tmp/pool_off or /tmp/pool_off2
         (first frames of 1730 views scanned: dark). About 15 ms thread CPU a 640x480 view frame.
+    grey_wall_outline, grey_wall_gaps, grey_wall_rim : (session 15, vision/grey_wall.py, acting only
+        where grey_wall_flat does: never on dark or colour frames) the flattened frame made closer to
+        the dark render of the same scene. outline: the mask grown 2 px into pixels whose own grey
+        departs from the wall (the antialiased rim the blurred test misses where a finger's rim is
+        darker than the wall and its inside brighter); gaps: wall-level regions that reach the
+        outline taken out (the wedges between fingers' bases, filled as holes); rim: the outline
+        pixels unmixed from the wall's grey. Against the dark render's hand on the noise-free wall
+        (seeds 0-9 of all 17, every 25th frame, 1020 view frames): IoU 0.981 -> 0.996, FP 89 -> 39,
+        FN 333 -> 40 px a view frame (outline + gaps). Verdicts: see DESIGN.md "Session 15, the wall
+        against the dark renders"; all off (they lose sequences the base passes). ~3-4 ms a view frame.
     parallel_views : speed (issue 6): the right view's tracker runs in a second thread while the
         left view's runs in the calling one (the two trackers share no state; the cross-view
         steps, thumb.stereo_pick and fold_cross, run after both, as before), so the same records,
