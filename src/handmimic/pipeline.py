@@ -178,8 +178,10 @@ class PipelineConfig:
         outline taken out (the wedges between fingers' bases, filled as holes); rim: the outline
         pixels unmixed from the wall's grey. Against the dark render's hand on the noise-free wall
         (seeds 0-9 of all 17, every 25th frame, 1020 view frames): IoU 0.981 -> 0.996, FP 89 -> 39,
-        FN 333 -> 40 px a view frame (outline + gaps). Verdicts: see DESIGN.md "Session 15, the wall
-        against the dark renders"; all off (they lose sequences the base passes). ~3-4 ms a view frame.
+        FN 333 -> 40 px a view frame (outline + gaps). All three: wall 0-9 133 -> 138 of 170 (+23 -18,
+        12 of the losses pass on the dark render); held-out wall 10-19, 116 of 170 run: 23 of the 40
+        base wall-only failures won, 10 of 76 base passes lost (DESIGN.md "Session 15, the wall against
+        the dark renders"); off: they lose sequences. ~3-4 ms thread CPU a view frame.
     parallel_views : speed (issue 6): the right view's tracker runs in a second thread while the
         left view's runs in the calling one (the two trackers share no state; the cross-view
         steps, thumb.stereo_pick and fold_cross, run after both, as before), so the same records,
