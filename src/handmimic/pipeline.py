@@ -184,6 +184,18 @@ class PipelineConfig:
         the thumb 26-63 mm off).
         A truth mask (the dark render's, the noisy grey kept) passes all 6 of OH s4 s5, T s3 s4,
         I s3 s4: the mask's 1-2 px outline is what fails there.
+    grey_wall_outline, grey_wall_gaps, grey_wall_rim : (session 15, vision/grey_wall.py, acting only
+        where grey_wall_flat does: never on dark or colour frames) the flattened frame made closer to
+        the dark render of the same scene. outline: the mask grown 2 px into pixels whose own grey
+        departs from the wall (the antialiased rim the blurred test misses where a finger's rim is
+        darker than the wall and its inside brighter); gaps: wall-level regions that reach the
+        outline taken out (the wedges between fingers' bases, filled as holes); rim: the outline
+        pixels unmixed from the wall's grey. Against the dark render's hand on the noise-free wall
+        (seeds 0-9 of all 17, every 25th frame, 1020 view frames): IoU 0.981 -> 0.996, FP 89 -> 39,
+        FN 333 -> 40 px a view frame (outline + gaps). All three: wall 0-9 133 -> 138 of 170 (+23 -18,
+        12 of the losses pass on the dark render); held-out wall 10-19, 116 of 170 run: 23 of the 40
+        base wall-only failures won, 10 of 76 base passes lost (DESIGN.md "Session 15, the wall against
+        the dark renders"); off: they lose sequences. ~3-4 ms thread CPU a view frame.
     parallel_views : speed (issue 6): the right view's tracker runs in a second thread while the
         left view's runs in the calling one (the two trackers share no state; the cross-view
         steps, thumb.stereo_pick and fold_cross, run after both, as before), so the same records,
@@ -331,6 +343,9 @@ class PipelineConfig:
     parallel_views: bool = False
     grey_wall_flat: bool = True
     grey_wall_noise_trim: bool = False
+    grey_wall_outline: bool = False
+    grey_wall_gaps: bool = False
+    grey_wall_rim: bool = False
     tracker: Any = None
     stereo: Any = None
     ik: Any = None
@@ -415,6 +430,9 @@ class PipelineConfig:
                        parallel_views=bool(d["parallel_views"]),
                        grey_wall_flat=bool(d["grey_wall_flat"]),
                        grey_wall_noise_trim=bool(d["grey_wall_noise_trim"]),
+                       grey_wall_outline=bool(d["grey_wall_outline"]),
+                       grey_wall_gaps=bool(d["grey_wall_gaps"]),
+                       grey_wall_rim=bool(d["grey_wall_rim"]),
                        calib_origin=str(d["calib_origin"]),
                        calib_epi_px=(None if d["calib_epi_px"] is None
                                      else float(d["calib_epi_px"])),
@@ -664,8 +682,9 @@ class Pipeline:
         from handmimic.vision import grey_wall
 
         if self._flat is None:
-            nt = self.config.grey_wall_noise_trim
-            self._flat = (grey_wall.Flattener(nt), grey_wall.Flattener(nt))
+            kw = dict(noise_trim=self.config.grey_wall_noise_trim, outline=self.config.grey_wall_outline,
+                      gaps=self.config.grey_wall_gaps, rim=self.config.grey_wall_rim)
+            self._flat = (grey_wall.Flattener(**kw), grey_wall.Flattener(**kw))
         left, right = self._flat[0](frame.left), self._flat[1](frame.right)
         if left is frame.left and right is frame.right:
             return frame

@@ -55,6 +55,13 @@ NEAR_K = 2.5  # (noise_trim) an outline pixel within this many raw noise sigmas 
 NEAR_WIN = 5  # px: (noise_trim) the window of the hand's local grey next to an outline pixel
 HOLE_FILL = 3  # px: (noise_trim) mask holes this small fill whatever their grey, on a noisy frame:
 HOLE_SIGMA = 1.0  # grey levels: (noise_trim) the raw noise sigma above which a frame is noisy
+GROW_STEPS = 2  # (outline) px: how far the mask grows into pixels whose own grey departs from the wall
+GROW_K = 3.0  # (outline) ... by more than this many sigmas of the UNBLURRED frame's noise
+GROW_MIN = 1.0  # (outline) grey levels, at least
+GAP_LEVEL = 0.5  # (gaps) grey levels: a pixel this close to the wall model is at the wall's level exactly
+GAP_MIN_AREA = 5  # (gaps) px: the least wall-level region on the outline that is opened
+RIM_HMIN = 40.0  # (rim) grey levels: the inside's departure from the wall below which its coverage is not read
+RIM_GEO = (0.2, 0.6)  # (rim) coverage from the 3x3 share of mask pixels s: (s - a) / b, within [0.25, 1]
 
 
 def is_grey(image: np.ndarray) -> bool:
@@ -73,9 +80,10 @@ def decide(image: np.ndarray) -> bool:
     return float(np.mean(g < 50)) <= DARK_FRAC
 
 
-def hand_mask(g: np.ndarray, noise_trim: bool = False) -> np.ndarray:
+def hand_mask(g: np.ndarray, noise_trim: bool = False, outline: bool = False, gaps: bool = False) -> np.ndarray:
     """The hand's mask (bool (H, W)) on a grey wall frame ``g`` (uint8 (H, W)), see the module;
-    ``noise_trim``: :func:`_noise_trim` as well."""
+    ``noise_trim``: :func:`_noise_trim` as well; ``outline``: then grown by :func:`_grow_outline`;
+    ``gaps``: then opened by :func:`_open_gaps`."""
     model = wall_model(g)
     raw = g.astype(np.float32) - model
     diff = cv2.GaussianBlur(g, (0, 0), WALL_BLUR).astype(np.float32) - model
@@ -99,6 +107,18 @@ def hand_mask(g: np.ndarray, noise_trim: bool = False) -> np.ndarray:
         near = _noise_trim(fgb, raw[box], sigma)
         fill = HOLE_FILL if sigma > HOLE_SIGMA else 0
     out[box] = _box_mask(fgb, g[box], raw[box], diff[box], model[box], thr, noise, near, fill)
+    if outline or gaps:  # (inside the mask's box and a margin: the same as on the whole frame)
+        M2 = GROW_STEPS + 2
+        ys, xs = np.nonzero(out)
+        if ys.size:
+            b0, b1 = max(0, ys.min() - M2), min(h, ys.max() + M2 + 1)
+            c0, c1 = max(0, xs.min() - M2), min(w, xs.max() + M2 + 1)
+            sub = out[b0:b1, c0:c1]
+            if outline:
+                sub = _grow_outline(sub, raw[b0:b1, c0:c1], _robust_std(raw[::4, ::4]))
+            if gaps:
+                sub = _open_gaps(sub, raw[b0:b1, c0:c1])
+            out[b0:b1, c0:c1] = sub
     return out
 
 
@@ -122,6 +142,59 @@ def _noise_trim(fg: np.ndarray, raw: np.ndarray, sigma: float) -> np.ndarray:
     a = np.abs(raw)
     lim = NEAR_K * sigma
     return ring & (n > 0) & (np.abs(h) >= 2.0 * lim) & (a <= lim) & (a < np.abs(raw - h))
+
+
+def _open_gaps(m: np.ndarray, raw: np.ndarray) -> np.ndarray:
+    """``PipelineConfig.grey_wall_gaps``: the mask ``m`` without the wall-level regions that reach its
+    outline. A wedge of wall between two fingers' bases (2-6 px wide, ~30 px long) is closed at its
+    mouth by the blurred test (the fingers' dark rims blur together) and then filled as a hole (its
+    blurred inside is not flat), so the tracker saw the fingers joined by wall grey where the dark
+    render has black. Such a wedge is the wall's grey exactly (``|raw| <= GAP_LEVEL``) on a noise-free
+    frame, and, unlike the hand's own regions at the wall's level (a shading band, a folded tip), it
+    touches the mask's outside: a 4-connected region of such pixels that is 8-adjacent to a pixel off
+    the mask, holds ``GAP_MIN_AREA`` pixels or more and a 2x2 block of them (a 1-px shading line that
+    reaches the outline stays, so the bridge's work is kept) is taken out. Under noise the exact level
+    is rarely met (a 2x2 block of it at sigma 8: ~1e-5 a place), so it acts on noise-free frames."""
+    lvl = (np.abs(raw) <= GAP_LEVEL) & m
+    if not lvl.any():
+        return m
+    lu = lvl.view(np.uint8)
+    n, lab, stats, _ = cv2.connectedComponentsWithStats(lu, connectivity=4)
+    if n <= 1:
+        return m
+    k3 = np.ones((3, 3), np.uint8)
+    outside = cv2.dilate((~m).view(np.uint8), k3, borderValue=0).astype(bool)  # pixels 8-adjacent to (or off) the mask
+    block = cv2.erode(lu, np.ones((2, 2), np.uint8), anchor=(0, 0), borderValue=0).astype(bool)  # a 2x2 block's corner
+    touch = np.zeros(n, bool)
+    touch[np.unique(lab[lvl & outside])] = True
+    has_block = np.zeros(n, bool)
+    has_block[np.unique(lab[block & lvl])] = True
+    keep_out = touch & has_block & (stats[:, cv2.CC_STAT_AREA] >= GAP_MIN_AREA)
+    keep_out[0] = False
+    if not keep_out.any():
+        return m
+    return m & ~keep_out[lab]
+
+
+def _grow_outline(m: np.ndarray, raw: np.ndarray, sig: float) -> np.ndarray:
+    """``PipelineConfig.grey_wall_outline``: the mask ``m`` grown, ``GROW_STEPS`` times, into the
+    8-neighbours whose own grey departs from the wall model (``raw``: frame - model) by more than
+    max(GROW_MIN, GROW_K sigmas of the unblurred frame's noise). The blurred test misses the hand's
+    antialiased outline where its rim is darker than the wall and its inside brighter (the blur
+    averages the two to the wall's level) or where the rim sits near the wall's level: on the
+    noise-free synthetic wall ~100-500 of a view's hand pixels that the dark render of the same frame
+    has (most of them 4 levels or more off the wall), along one side of every finger; the tracker then
+    saw a hand thinner by a pixel on that side. A pixel of wall stays out on a noise-free frame (it is
+    the model's grey exactly); under noise the tolerance grows with the noise (``sig``: the unblurred
+    frame's robust sigma, measured on the whole frame)."""
+    off = np.abs(raw) > max(GROW_MIN, GROW_K * sig)
+    k3 = np.ones((3, 3), np.uint8)
+    for _ in range(GROW_STEPS):
+        grown = m | (cv2.dilate(m.view(np.uint8), k3).astype(bool) & off)
+        if np.array_equal(grown, m):
+            break
+        m = grown
+    return m
 
 
 def _box_mask(fg: np.ndarray, g: np.ndarray, raw: np.ndarray, diff: np.ndarray, model: np.ndarray, thr: float,
@@ -201,30 +274,73 @@ def _bridge(fg: np.ndarray, g: np.ndarray, model: np.ndarray, tol: float) -> np.
     return out
 
 
-def flatten(image: np.ndarray, noise_trim: bool = False) -> np.ndarray:
+def flatten(image: np.ndarray, noise_trim: bool = False, outline: bool = False, gaps: bool = False,
+            rim: bool = False) -> np.ndarray:
     """The frame with the wall set to 0 and the hand's grey kept (uint8 (H, W), or the same
-    3-channel layout as given); ``noise_trim``: :func:`hand_mask`'s."""
+    3-channel layout as given); ``noise_trim``, ``outline``, ``gaps``: :func:`hand_mask`'s; ``rim``:
+    the outline pixels' grey by :func:`_unmix_rim`."""
     g = image if image.ndim == 2 else np.ascontiguousarray(image[..., 0])
-    m = hand_mask(g, noise_trim)
+    m = hand_mask(g, noise_trim, outline=outline, gaps=gaps)
     out = np.zeros_like(g)
     out[m] = g[m]
+    if rim:
+        _unmix_rim(out, m, g)
     if image.ndim == 3:
         out = cv2.cvtColor(out, cv2.COLOR_GRAY2BGR)
     return out
 
 
+def _unmix_rim(out: np.ndarray, m: np.ndarray, g: np.ndarray) -> None:
+    """``PipelineConfig.grey_wall_rim``: the mask's outline pixels (8-adjacent to a pixel off it) in
+    ``out`` given the grey the dark panel would show, in place. An antialiased outline pixel is
+    ``a H + (1 - a) W`` (``a`` its coverage, ``H`` the hand's grey, ``W`` the wall's) where the dark
+    render has ``a H``: kept as it is it brightens the outline by ``(1 - a) W`` (a fingertip's
+    quarter-covered pixels: ~140 where the dark render has ~35), and the tracker put tips 1-3 px out
+    on it. Here ``a`` = (g - W) / (H - W) with ``H`` the mean of the inside mask pixels around it (3x3)
+    where ``|H - W| >= RIM_HMIN``, else (a rim at the wall's own grey: the ratio means nothing) from
+    the 3x3 share of mask pixels ``s`` as ``(s - RIM_GEO[0]) / RIM_GEO[1]`` within [0.25, 1]; the
+    pixel becomes ``g - (1 - a) W``. On the noise-free wall's outlines the mean error against the dark
+    render's grey 44 -> 22 levels (I s7, M s6, TIM s2, CH s3, MR s6, IR s0, every 10th frame)."""
+    k3 = np.ones((3, 3), np.uint8)
+    mu = m.view(np.uint8)
+    rim = m & cv2.dilate((~m).view(np.uint8), k3, borderValue=0).astype(bool)
+    if not rim.any():
+        return
+    ys, xs = np.nonzero(rim)
+    h, w = g.shape
+    y0, y1, x0, x1 = max(0, ys.min() - 2), min(h, ys.max() + 3), max(0, xs.min() - 2), min(w, xs.max() + 3)
+    W = wall_model(g)[y0:y1, x0:x1]
+    gf = g[y0:y1, x0:x1].astype(np.float32)
+    r = rim[y0:y1, x0:x1]
+    inner = (m[y0:y1, x0:x1] & ~r).astype(np.float32)
+    s = cv2.boxFilter(gf * inner, -1, (3, 3), normalize=False)
+    n = cv2.boxFilter(inner, -1, (3, 3), normalize=False)
+    H = np.where(n > 0, s / np.maximum(n, 1e-6), gf)
+    share = cv2.boxFilter(mu[y0:y1, x0:x1].astype(np.float32), -1, (3, 3))
+    den = H - W
+    ok = np.abs(den) >= RIM_HMIN
+    a = np.where(ok, np.clip((gf - W) / np.where(ok, den, 1.0), 0.05, 1.0),
+                 np.clip((share - RIM_GEO[0]) / RIM_GEO[1], 0.25, 1.0))
+    v = np.clip(np.round(gf - (1.0 - a) * W), 0, 255).astype(np.uint8)
+    o = out[y0:y1, x0:x1]
+    o[r] = v[r]
+
+
 class Flattener:
     """One view's: the first frame given decides (:func:`decide`), later frames are flattened
-    when it said so and returned as they are otherwise. ``acted``: whether it acts; ``noise_trim``:
-    :func:`hand_mask`'s (``PipelineConfig.grey_wall_noise_trim``)."""
+    when it said so and returned as they are otherwise. ``acted``: whether it acts; ``noise_trim``
+    (``PipelineConfig.grey_wall_noise_trim``), ``outline``, ``gaps``, ``rim``: :func:`flatten`'s."""
 
-    def __init__(self, noise_trim: bool = False):
+    def __init__(self, noise_trim: bool = False, outline: bool = False, gaps: bool = False, rim: bool = False):
         self.acted: bool | None = None
         self.noise_trim = bool(noise_trim)
+        self.outline = bool(outline)
+        self.gaps = bool(gaps)
+        self.rim = bool(rim)
 
     def __call__(self, image):
         if image is None:
             return image
         if self.acted is None:
             self.acted = decide(image)
-        return flatten(image, self.noise_trim) if self.acted else image
+        return flatten(image, self.noise_trim, outline=self.outline, gaps=self.gaps, rim=self.rim) if self.acted else image
