@@ -408,7 +408,6 @@ class Extractor:
         if work.shape[0] < bank[0].image.shape[0] or work.shape[1] < bank[0].image.shape[1]:
             return []
         # 1-2: responses and their peaks
-        th = bank[0].image.shape[0]
         half = bank[0].half
         peaks: list[Peak] = []
         if self.batched:
