@@ -527,8 +527,12 @@ class IKConfig:
     # (CH s5 s15 s58, TMR s11: a one-view fold's stereo tip 8-16 mm in front, MCP or PIP 15-19 deg off);
     # held-out 20-39 of CH TIMR TMR IMR and TIM s20-26 (87) +2 -0 (CH s30, TIMR s39); off-default
     # /tmp/pool_off 0-2 of CH TIMR TMR TIM TIR IMR (18) +1 -0 (TIR s2). 4 and 6 mm: the same tuning wins;
-    # 8 mm loses TIMR s49, 10 mm TIMR s0. Not measured: held-out of the other movements, OH and T,
-    # pool_off's other movements, pool_off2, the wall pools. None: off (the rule: its held-out is incomplete).
+    # 8 mm loses TIMR s49, 10 mm TIMR s0. Full benchmarks of the merged session-15 tree with 5 mm (lead,
+    # `bench movements --config`, against ad8eab6's verdicts): dark 0-19 302 -> 305 (+CH s5 s15, TMR s11),
+    # held-out 20-39 288 -> 290 (+CH s30, TIMR s39), pool_off 37 -> 38 (+TIR s2), but pool_off2 89 -> 88
+    # (-TM s4: middle_mcp_fe 16.0 deg) and the grey wall 0-9 133 -> 132 (+M s1, -MR s1 ring_pip_fe 19.0,
+    # -TIMR s8 ring_pip_fe 15.3; each checked by a rerun with and without the key); wall 10-19 123 = 123.
+    # None: off (the rule: it loses on two tuning pools).
     fold_single_back_mm: float | None = None
     extra: dict = field(default_factory=dict)
 
