@@ -531,8 +531,9 @@ class IKConfig:
     # `bench movements --config`, against ad8eab6's verdicts): dark 0-19 302 -> 305 (+CH s5 s15, TMR s11),
     # held-out 20-39 288 -> 290 (+CH s30, TIMR s39), pool_off 37 -> 38 (+TIR s2), but pool_off2 89 -> 88
     # (-TM s4: middle_mcp_fe 16.0 deg) and the grey wall 0-9 133 -> 132 (+M s1, -MR s1 ring_pip_fe 19.0,
-    # -TIMR s8 ring_pip_fe 15.3; each checked by a rerun with and without the key); wall 10-19 123 = 123.
-    # None: off (the rule: it loses on two tuning pools).
+    # -TIMR s8 ring_pip_fe 15.3; each checked by a rerun with and without the key); wall 10-19 123 = 123;
+    # dark 40-59 of CH TIMR TIM TMR TIR 67 -> 68 (+CH s58); wall + off-default 3-9 25 = 25, 0-2 17 -> 16
+    # (-TMR s2, ring 15.6 deg). None: off (the rule: it loses on three pools, two of them tuning).
     fold_single_back_mm: float | None = None
     extra: dict = field(default_factory=dict)
 
