@@ -55,8 +55,6 @@ import numpy as np
 
 from handmimic.vision import fold_cross, fold_id
 
-LONG = ("index", "middle", "ring")
-
 
 def active(left_tr, right_tr) -> bool:
     """Is the check on (``fold_agree_r`` > 0, ``refined`` with the fold search, dark background)?"""
@@ -75,21 +73,13 @@ def apply(left_tr, right_tr, left_res, right_res, rig, z_ref) -> list[str]:
     trs, ress, views = (left_tr, right_tr), (left_res, right_res), ("left", "right")
     r = 0.5 * (left_tr.hand.radius + right_tr.hand.radius)
     tol = left_tr.cfg.fold_agree_r * r
-    for x in LONG:
-        fl = [bool(left_tr.folded.get(x)), bool(right_tr.folded.get(x))]
-        if fl[0] == fl[1]:
-            continue
-        a = 0 if fl[0] else 1  # the view holding X folded
-        b = 1 - a
+    for x, a, b in fold_id.one_view_folds(trs):  # (A's fold not found by the lost finger's search)
         pend = getattr(trs[b], "_fold_pending", {}).get(x)
         if pend is None or pend[0] != trs[b].frame:
             continue  # B's fold search found no end of X on this frame
         since = trs[a]._folded_at.get(x)
         if since is None or trs[a].frame - since < trs[a].cfg.fold_agree_after:
             continue  # A's fold too new: B, finding the end on the same frames, confirms it itself
-        t = trs[a].__dict__.get("_fold_id_lost", {}).get(x)
-        if t is not None and 0 <= trs[a].frame - t <= fold_id._LOST_FRAMES:
-            continue  # A's fold found by the lost finger's search
         pa = (ress[a].points or {}).get(x)
         if pa is None:
             continue

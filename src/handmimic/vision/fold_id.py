@@ -56,6 +56,21 @@ def active(left_tr, right_tr) -> bool:
             and getattr(left_tr, "bg", None) is not None and left_tr.bg.kind == "dark")
 
 
+def one_view_folds(trs):
+    """(X, a, b) for each long finger X folded in view ``trs[a]`` only (``b`` the other view), unless
+    A's fold was found within ``_LOST_FRAMES`` frames of X being lost there (the lost finger's search
+    takes any dark end on its axis line: TM s0; :func:`check` records the losses)."""
+    for x in LONG:
+        fl = [bool(trs[0].folded.get(x)), bool(trs[1].folded.get(x))]
+        if fl[0] == fl[1]:
+            continue
+        a = 0 if fl[0] else 1  # the view holding X folded
+        t = trs[a].__dict__.get("_fold_id_lost", {}).get(x)
+        if t is not None and 0 <= trs[a].frame - t <= _LOST_FRAMES:
+            continue
+        yield x, a, 1 - a
+
+
 def _fold_at(tr, res, name: str, uv) -> None:
     """Tracker ``tr`` takes ``uv`` as ``name``'s folded tip found now (as its step 5 does for a fold)."""
     cfg = tr.cfg
@@ -113,15 +128,7 @@ def check(left_tr, right_tr, left_res, right_res, images, rig, z_ref) -> list[st
     def band(a: int, pa, pb) -> bool:
         return fold_cross._in_band(rig, pa, pb, z_ref) if a == 0 else fold_cross._in_band(rig, pb, pa, z_ref)
 
-    for x in LONG:
-        fl = [bool(left_tr.folded.get(x)), bool(right_tr.folded.get(x))]
-        if fl[0] == fl[1]:
-            continue
-        a = 0 if fl[0] else 1  # the view holding X folded
-        b = 1 - a
-        t = trs[a].__dict__.get("_fold_id_lost", {}).get(x)
-        if t is not None and 0 <= trs[a].frame - t <= _LOST_FRAMES:
-            continue  # A's fold found by the lost finger's search (any dark end on its axis line: TM s0)
+    for x, a, b in one_view_folds(trs):
         pa_x = (ress[a].points or {}).get(x)
         pb_x = (ress[b].points or {}).get(x)
         if pa_x is None or pb_x is None:
