@@ -102,8 +102,9 @@ def hand_mask(g: np.ndarray, noise_trim: bool = False, outline: bool = False, ga
     box = (slice(y0, y1), slice(x0, x1))
     fgb = fg[box].copy()
     near, fill = None, 0
+    raw_sd = _robust_std(raw[::4, ::4]) if noise_trim or outline else 0.0  # the UNBLURRED frame's noise
     if noise_trim:
-        sigma = max(0.5, _robust_std(raw[::4, ::4]))
+        sigma = max(0.5, raw_sd)
         near = _noise_trim(fgb, raw[box], sigma)
         fill = HOLE_FILL if sigma > HOLE_SIGMA else 0
     out[box] = _box_mask(fgb, g[box], raw[box], diff[box], model[box], thr, noise, near, fill)
@@ -115,7 +116,7 @@ def hand_mask(g: np.ndarray, noise_trim: bool = False, outline: bool = False, ga
             c0, c1 = max(0, xs.min() - M2), min(w, xs.max() + M2 + 1)
             sub = out[b0:b1, c0:c1]
             if outline:
-                sub = _grow_outline(sub, raw[b0:b1, c0:c1], _robust_std(raw[::4, ::4]))
+                sub = _grow_outline(sub, raw[b0:b1, c0:c1], raw_sd)
             if gaps:
                 sub = _open_gaps(sub, raw[b0:b1, c0:c1])
             out[b0:b1, c0:c1] = sub
