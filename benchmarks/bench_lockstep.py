@@ -22,7 +22,8 @@ from handmimic.vision.tracker import FingertipTracker
 from handmimic.vision import fastmatch, extract
 import handmimic.vision.speed14 as sp  # the switches
 import handmimic.vision.speed15 as sp15
-sp.SWITCHES = {**sp.SWITCHES, **sp15.SWITCHES}  # (session 15's switches beside session 14's)
+import handmimic.vision.speed16 as sp16
+sp.SWITCHES = {**sp.SWITCHES, **sp15.SWITCHES, **sp16.SWITCHES}  # (sessions 15's and 16's beside 14's)
 names = sys.argv[1]; reps = int(sys.argv[2]); dirs = sys.argv[3:]
 sw = list(sp.SWITCHES) if names == "all" else [] if names == "none" else names.split(",")
 FingertipTracker()
@@ -48,6 +49,7 @@ def wrap(owner, name, label):
 wrap(Pipeline, "process", "process")
 wrap(FingertipTracker, "update", "tracker")
 wrap(Pipeline, "_solve_stereo", "solve_stereo")
+wrap(Pipeline, "_flatten", "flatten")  # (grey_wall_flat: the wall frames' mask, session 16)
 wrap(extract.Extractor, "rim_tips", "rim_tips")
 wrap(extract.Extractor, "rim_responses", "rim_responses")
 wrap(extract.Extractor, "refine", "refine")

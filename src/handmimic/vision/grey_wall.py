@@ -43,6 +43,7 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
+from handmimic.vision import fastwall
 from handmimic.vision.segment import WALL_BLUR, _robust_std, wall_model
 
 DARK_FRAC = 0.45  # (segment.classify_background's rule) a frame this much below grey 50 is dark
@@ -83,7 +84,9 @@ def decide(image: np.ndarray) -> bool:
 def hand_mask(g: np.ndarray, noise_trim: bool = False, outline: bool = False, gaps: bool = False) -> np.ndarray:
     """The hand's mask (bool (H, W)) on a grey wall frame ``g`` (uint8 (H, W)), see the module;
     ``noise_trim``: :func:`_noise_trim` as well; ``outline``: then grown by :func:`_grow_outline`;
-    ``gaps``: then opened by :func:`_open_gaps`."""
+    ``gaps``: then opened by :func:`_open_gaps`. (Compiled, the same masks: :mod:`.fastwall`.)"""
+    if fastwall.enabled():
+        return fastwall.hand_mask(g, noise_trim, outline=outline, gaps=gaps)
     model = wall_model(g)
     raw = g.astype(np.float32) - model
     diff = cv2.GaussianBlur(g, (0, 0), WALL_BLUR).astype(np.float32) - model
@@ -281,9 +284,16 @@ def flatten(image: np.ndarray, noise_trim: bool = False, outline: bool = False, 
     3-channel layout as given); ``noise_trim``, ``outline``, ``gaps``: :func:`hand_mask`'s; ``rim``:
     the outline pixels' grey by :func:`_unmix_rim`."""
     g = image if image.ndim == 2 else np.ascontiguousarray(image[..., 0])
-    m = hand_mask(g, noise_trim, outline=outline, gaps=gaps)
-    out = np.zeros_like(g)
-    out[m] = g[m]
+    if fastwall.enabled():
+        out, mb, box = fastwall.flatten_grey(g, noise_trim, outline=outline, gaps=gaps)
+        if rim:
+            m = np.zeros(g.shape, bool)
+            if mb is not None:
+                m[box] = mb
+    else:
+        m = hand_mask(g, noise_trim, outline=outline, gaps=gaps)
+        out = np.zeros_like(g)
+        out[m] = g[m]
     if rim:
         _unmix_rim(out, m, g)
     if image.ndim == 3:

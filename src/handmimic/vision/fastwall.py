@@ -1,0 +1,455 @@
+"""``grey_wall.hand_mask`` with its per-pixel steps compiled (speed, session 16; the same masks).
+
+On a light-wall frame :func:`handmimic.vision.grey_wall.hand_mask` cost ~14 ms thread CPU a view
+(more than the tracker; wall TIMR s0 / OH s1, walloff CH s3): the wall model itself (the wide median
+on a 64 px image and its resize back) only ~0.6 ms of it. The rest was NumPy over the hand's box
+(~140k px): the bridge's 24 shifted whole-box comparisons 5.5 ms, ``np.nonzero`` for the boxes 1.3,
+the specks' ``np.isin`` 0.8, the holes' Python loop over ~120 components 1.7, the float32 ``raw`` /
+``diff`` frames 1.5. Here:
+
+* every grey difference is an integer: the frame, its 1.5 px blur and the wall model are uint8
+  (``wall_model`` is a uint8 resize cast to float32), so ``frame - model`` in float32 is exact; the
+  kernels take the uint8 planes and compare ``|g - m|`` (an int, exact in float32) with the
+  thresholds cast to float32, as NumPy 2 compares a float32 array with a Python float (NEP 50);
+* the bridge's ramp test ``|v - (g_a b + g_b a) / (a + b)| <= tol`` in float32, the products and
+  the sum exact (integers below 2^24), the quotient and the difference each rounded once, as NumPy
+  does (checked exhaustively in tests/test_fastwall.py);
+* a hole's flat share ``count / area`` in float64 (NumPy's mean of a bool array sums 1.0s in float64:
+  exact, then one division);
+* the boxes from one pass over the test (the same bounds as ``np.nonzero``'s min / max).
+
+``cv2`` keeps the blur, the erosion and both connected-component labellings. The optional keys
+(``noise_trim``, ``outline``, ``gaps``) run their own NumPy code on ``raw`` made for their region
+only. ``_ON`` switches it (tests and ``benchmarks/bench_lockstep.py`` compare the two paths).
+"""
+
+from __future__ import annotations
+
+import cv2
+import numpy as np
+
+from handmimic._numba import HAVE_NUMBA, jit
+
+_ON = [True]  # grey_wall.hand_mask / flatten take this path (tests switch it off to compare)
+
+
+def enabled() -> bool:
+    return HAVE_NUMBA and _ON[0]
+
+
+def wall_model_u8(grey: np.ndarray) -> np.ndarray:
+    """:func:`handmimic.vision.segment.wall_model` before its float32 cast (uint8 (H, W))."""
+    h, w = grey.shape
+    f = 64.0 / min(h, w)
+    small = cv2.resize(grey, (max(8, int(round(w * f))), max(8, int(round(h * f)))), interpolation=cv2.INTER_AREA)
+    k = int(min(small.shape) * 0.6) | 1
+    med = cv2.medianBlur(small, min(k, 255))
+    med = cv2.blur(med, (5, 5))
+    return cv2.resize(med, (w, h), interpolation=cv2.INTER_LINEAR)
+
+
+def _fg_bbox(gb, m, thr):
+    """The blurred test ``|gb - m| > thr`` (uint8 0/1) and its pixels' bounds (ymin, ymax, xmin, xmax;
+    ymin -1: none)."""
+    h, w = gb.shape
+    fg = np.zeros((h, w), np.uint8)
+    ymin, ymax, xmin, xmax = -1, -1, w, -1
+    for y in range(h):
+        any_ = False
+        for x in range(w):
+            d = np.int32(gb[y, x]) - np.int32(m[y, x])
+            if np.float32(abs(d)) > thr:
+                fg[y, x] = 1
+                any_ = True
+                if x < xmin:
+                    xmin = x
+                if x > xmax:
+                    xmax = x
+        if any_:
+            if ymin < 0:
+                ymin = y
+            ymax = y
+    return fg, ymin, ymax, xmin, xmax
+
+
+def _trim(fg, er, g, m, tol):
+    """The halo trim in place: a pixel of ``fg`` not in ``er`` (the 2-px erosion) whose own grey lies
+    within ``tol`` of the wall is taken out."""
+    h, w = fg.shape
+    for y in range(h):
+        for x in range(w):
+            if fg[y, x] and not er[y, x]:
+                d = np.int32(g[y, x]) - np.int32(m[y, x])
+                if np.float32(abs(d)) <= tol:
+                    fg[y, x] = 0
+
+
+def _find(parent, i):
+    r = i
+    while parent[r] != r:
+        r = parent[r]
+    while parent[i] != r:  # (path compression)
+        j = parent[i]
+        parent[i] = r
+        i = j
+    return r
+
+
+def _label(mk, val, conn8):
+    """Connected components of the pixels where ``mk == val`` (4- or 8-connected; two passes,
+    union-find): per pixel its component's root (int32, -1 off them)."""
+    h, w = mk.shape
+    lab = np.full((h, w), -1, np.int32)
+    parent = np.empty(h * w, np.int32)
+    for y in range(h):
+        for x in range(w):
+            if mk[y, x] != val:
+                continue
+            i = y * w + x
+            r = -1
+            if x > 0 and lab[y, x - 1] >= 0:
+                r = _find(parent, lab[y, x - 1])
+            if y > 0:
+                for dx in range(-1, 2) if conn8 else range(0, 1):
+                    xx = x + dx
+                    if xx < 0 or xx >= w or lab[y - 1, xx] < 0:
+                        continue
+                    q = _find(parent, lab[y - 1, xx])
+                    if r < 0:
+                        r = q
+                    elif q != r:
+                        if q < r:
+                            parent[r] = q
+                            r = q
+                        else:
+                            parent[q] = r
+            if r < 0:
+                parent[i] = i
+                r = i
+            lab[y, x] = r
+    for y in range(h):
+        for x in range(w):
+            if lab[y, x] >= 0:
+                lab[y, x] = _find(parent, lab[y, x])
+    return lab
+
+
+def _specks(fg, min_area):
+    """Specks out in place: the 8-connected components of ``fg`` below ``min_area`` px."""
+    h, w = fg.shape
+    lab = _label(fg, 1, True)
+    area = np.zeros(h * w, np.int32)
+    for y in range(h):
+        for x in range(w):
+            if lab[y, x] >= 0:
+                area[lab[y, x]] += 1
+    for y in range(h):
+        for x in range(w):
+            if lab[y, x] >= 0 and area[lab[y, x]] < min_area:
+                fg[y, x] = 0
+
+
+def _drop_small(fg, lab, area, min_area):
+    """Specks out in place: pixels of components (labels > 0) below ``min_area`` px."""
+    h, w = fg.shape
+    for y in range(h):
+        for x in range(w):
+            i = lab[y, x]
+            if i > 0 and area[i] < min_area:
+                fg[y, x] = 0
+
+
+def _bridge_k(fg, near, g, m, tol, K):
+    """``grey_wall._bridge`` (``fg`` uint8 0/1, the box's uint8 grey ``g`` and model ``m``; ``near``:
+    ``fg`` dilated by a (2 K + 1) square, the only pixels with both ends in reach): the new mask, and
+    its complement (uint8 0/1) for the hole labelling."""
+    h, w = fg.shape
+    out = fg.copy()
+    for y in range(h):
+        for x in range(w):
+            if fg[y, x] or not near[y, x]:
+                continue
+            v = np.float32(g[y, x])
+            hit = False
+            for di in range(4):
+                if di == 0:
+                    dy, dx = 0, 1
+                elif di == 1:
+                    dy, dx = 1, 0
+                elif di == 2:
+                    dy, dx = 1, 1
+                else:
+                    dy, dx = 1, -1
+                for a in range(1, K + 1):
+                    ya, xa = y - a * dy, x - a * dx
+                    if ya < 0 or ya >= h or xa < 0 or xa >= w or not fg[ya, xa]:
+                        continue
+                    ga = np.int32(g[ya, xa])
+                    da = ga - np.int32(m[ya, xa])
+                    for b in range(1, K + 2 - a):
+                        yb, xb = y + b * dy, x + b * dx
+                        if yb < 0 or yb >= h or xb < 0 or xb >= w or not fg[yb, xb]:
+                            continue
+                        gbv = np.int32(g[yb, xb])
+                        db = gbv - np.int32(m[yb, xb])
+                        if not ((da < 0 and db > 0) or (da > 0 and db < 0)):
+                            continue
+                        lin = np.float32(ga * b + gbv * a) / np.float32(a + b)
+                        if np.float32(abs(v - lin)) <= tol:
+                            hit = True
+                            break
+                    if hit:
+                        break
+                if hit:
+                    break
+            if hit:
+                out[y, x] = 1
+    bg = np.empty((h, w), np.uint8)
+    for y in range(h):
+        for x in range(w):
+            bg[y, x] = 1 if out[y, x] == 0 else 0
+    return out, bg
+
+
+def _holes(fg, lab, stats, gb, m, flat_lim, fill, flat_frac):
+    """``_box_mask``'s hole fill: ``fg`` (uint8) with every background component that does not touch
+    the box's border filled, unless (above ``fill`` px) its share of blurred pixels within
+    ``flat_lim`` of the wall is ``flat_frac`` or more (bool (H, W))."""
+    h, w = fg.shape
+    n = stats.shape[0]
+    cnt = np.zeros(n, np.float64)
+    for y in range(h):
+        for x in range(w):
+            i = lab[y, x]
+            if i > 0:
+                d = np.int32(gb[y, x]) - np.int32(m[y, x])
+                if np.float32(abs(d)) < flat_lim:
+                    cnt[i] += 1.0
+    take = np.zeros(n, np.bool_)
+    for i in range(1, n):
+        x0, y0, bw, bh, area = stats[i, 0], stats[i, 1], stats[i, 2], stats[i, 3], stats[i, 4]
+        if x0 == 0 or y0 == 0 or x0 + bw >= w or y0 + bh >= h:
+            continue
+        if area <= fill:
+            take[i] = True
+            continue
+        if cnt[i] / area >= flat_frac:
+            continue
+        take[i] = True
+    out = np.empty((h, w), np.bool_)
+    for y in range(h):
+        for x in range(w):
+            out[y, x] = fg[y, x] != 0 or take[lab[y, x]]
+    return out
+
+
+def _holes2(fg, gb, m, flat_lim, fill, flat_frac):
+    """:func:`_holes` with its own 4-connected labelling of ``fg == 0``."""
+    h, w = fg.shape
+    lab = _label(fg, 0, False)
+    area = np.zeros(h * w, np.int64)
+    cnt = np.zeros(h * w, np.float64)
+    edge = np.zeros(h * w, np.bool_)
+    for y in range(h):
+        for x in range(w):
+            i = lab[y, x]
+            if i < 0:
+                continue
+            area[i] += 1
+            if x == 0 or y == 0 or x == w - 1 or y == h - 1:
+                edge[i] = True
+            d = np.int32(gb[y, x]) - np.int32(m[y, x])
+            if np.float32(abs(d)) < flat_lim:
+                cnt[i] += 1.0
+    out = np.empty((h, w), np.bool_)
+    for y in range(h):
+        for x in range(w):
+            i = lab[y, x]
+            if i < 0:
+                out[y, x] = True
+            elif edge[i]:
+                out[y, x] = False
+            elif area[i] <= fill:
+                out[y, x] = True
+            else:
+                out[y, x] = not (cnt[i] / area[i] >= flat_frac)
+    return out
+
+
+def _holes3(fg, gb, m, flat_lim, fill, flat_frac):
+    """:func:`_holes2` labelling only the background between each row's first and last mask pixel:
+    the rest of a row reaches the box's left or right border along it, so it lies in a component
+    that touches the border (stays wall), and so does every pixel 4-joined to it (a virtual root)."""
+    h, w = fg.shape
+    lo = np.full(h, w, np.int64)
+    hi = np.full(h, -1, np.int64)
+    for y in range(h):
+        for x in range(w):
+            if fg[y, x]:
+                lo[y] = x
+                break
+        for x in range(w - 1, -1, -1):
+            if fg[y, x]:
+                hi[y] = x
+                break
+    OUT = h * w
+    parent = np.empty(h * w + 1, np.int32)
+    parent[OUT] = OUT
+    lab = np.full((h, w), -1, np.int32)
+    for y in range(h):
+        for x in range(lo[y] + 1, hi[y]):
+            if fg[y, x]:
+                continue
+            r = -1
+            if y == 0 or y == h - 1:
+                r = _find(parent, OUT)  # (x is inside the row's span: never on the left or right border)
+            else:
+                for yy in (y - 1, y + 1):
+                    if x < lo[yy] or x > hi[yy]:
+                        r = _find(parent, OUT)
+            if x > 0 and lab[y, x - 1] >= 0:
+                q = _find(parent, lab[y, x - 1])
+                r = q if r < 0 else r
+                if q != r:
+                    if q < r:
+                        parent[r] = q
+                        r = q
+                    else:
+                        parent[q] = r
+            if y > 0 and lab[y - 1, x] >= 0:
+                q = _find(parent, lab[y - 1, x])
+                if r < 0:
+                    r = q
+                elif q != r:
+                    if q < r:
+                        parent[r] = q
+                        r = q
+                    else:
+                        parent[q] = r
+            if r < 0:
+                r = y * w + x
+                parent[r] = r
+            lab[y, x] = r
+    area = np.zeros(h * w + 1, np.int64)
+    cnt = np.zeros(h * w + 1, np.float64)
+    for y in range(h):
+        for x in range(lo[y] + 1, hi[y]):
+            if lab[y, x] < 0:
+                continue
+            i = _find(parent, lab[y, x])
+            lab[y, x] = i
+            area[i] += 1
+            d = np.int32(gb[y, x]) - np.int32(m[y, x])
+            if np.float32(abs(d)) < flat_lim:
+                cnt[i] += 1.0
+    root_out = _find(parent, OUT)
+    out = np.empty((h, w), np.bool_)
+    for y in range(h):
+        for x in range(w):
+            if fg[y, x]:
+                out[y, x] = True
+                continue
+            i = lab[y, x]
+            if i < 0 or i == root_out:
+                out[y, x] = False
+            elif area[i] <= fill:
+                out[y, x] = True
+            else:
+                out[y, x] = not (cnt[i] / area[i] >= flat_frac)
+    return out
+
+
+def _masked(g, mk):
+    """``g`` where ``mk``, 0 elsewhere (uint8)."""
+    h, w = g.shape
+    out = np.zeros((h, w), np.uint8)
+    for y in range(h):
+        for x in range(w):
+            if mk[y, x]:
+                out[y, x] = g[y, x]
+    return out
+
+
+_fg_bbox = jit(_fg_bbox)
+_trim = jit(_trim)
+_drop_small = jit(_drop_small)
+_find = jit(_find)
+_label = jit(_label)
+_specks = jit(_specks)
+_holes2 = jit(_holes2)
+_holes3 = jit(_holes3)
+_bridge_k = jit(_bridge_k)
+_holes = jit(_holes)
+_masked = jit(_masked)
+
+
+def hand_mask_box(g: np.ndarray, noise_trim: bool = False, outline: bool = False, gaps: bool = False):
+    """:func:`grey_wall.hand_mask`'s mask as ``(mask, box)``: ``mask`` bool over ``box`` (a pair of
+    slices; the mask is False outside it), or ``(None, None)`` where nothing departs from the wall."""
+    from handmimic.vision import grey_wall as gw
+    from handmimic.vision.segment import WALL_BLUR, _robust_std
+
+    model = wall_model_u8(g)
+    gb = cv2.GaussianBlur(g, (0, 0), WALL_BLUR)
+    ms = model[::4, ::4].astype(np.float32)
+    noise = max(0.5, _robust_std(gb[::4, ::4].astype(np.float32) - ms))
+    thr = max(gw.MIN_THR, 4.0 * noise)
+    fg, ymin, ymax, xmin, xmax = _fg_bbox(gb, model, np.float32(thr))
+    if ymin < 0:
+        return None, None
+    h, w = g.shape
+    M = 6
+    y0, y1, x0, x1 = max(0, ymin - M), min(h, ymax + M + 1), max(0, xmin - M), min(w, xmax + M + 1)
+    box = (slice(y0, y1), slice(x0, x1))
+    fgb = np.ascontiguousarray(fg[box])
+    gx, gbx, mx = np.ascontiguousarray(g[box]), np.ascontiguousarray(gb[box]), np.ascontiguousarray(model[box])
+    near, fill = None, 0
+    raw_sd = _robust_std(g[::4, ::4].astype(np.float32) - ms) if noise_trim or outline else 0.0
+    if noise_trim:
+        sigma = max(0.5, raw_sd)
+        near = gw._noise_trim(fgb, gx.astype(np.float32) - mx.astype(np.float32), sigma)
+        fill = gw.HOLE_FILL if sigma > gw.HOLE_SIGMA else 0
+    tol = np.float32(max(gw.MIN_THR, 2.0 * noise))
+    er = cv2.erode(fgb, np.ones((3, 3), np.uint8), iterations=2)
+    _trim(fgb, er, gx, mx, tol)
+    if near is not None:
+        fgb[near] = 0
+    _specks(fgb, gw.MIN_AREA)
+    K = gw.BRIDGE
+    fgb, bg = _bridge_k(fgb, cv2.dilate(fgb, np.ones((2 * K + 1, 2 * K + 1), np.uint8)), gx, mx, tol, K)
+    mb = _holes3(fgb, gbx, mx, np.float32(gw.FLAT_K * thr), fill, gw.FLAT_FRAC)
+    if outline or gaps:  # (the keys' own code, on the mask's box and a margin: grey_wall.hand_mask's)
+        out = np.zeros(g.shape, bool)
+        out[box] = mb
+        M2 = gw.GROW_STEPS + 2
+        ys, xs = np.nonzero(out)
+        if ys.size:
+            b0, b1 = max(0, ys.min() - M2), min(h, ys.max() + M2 + 1)
+            c0, c1 = max(0, xs.min() - M2), min(w, xs.max() + M2 + 1)
+            raw = g[b0:b1, c0:c1].astype(np.float32) - model[b0:b1, c0:c1].astype(np.float32)
+            sub = out[b0:b1, c0:c1]
+            if outline:
+                sub = gw._grow_outline(sub, raw, raw_sd)
+            if gaps:
+                sub = gw._open_gaps(sub, raw)
+            out[b0:b1, c0:c1] = sub
+        return out, (slice(0, h), slice(0, w))
+    return mb, box
+
+
+def hand_mask(g: np.ndarray, noise_trim: bool = False, outline: bool = False, gaps: bool = False) -> np.ndarray:
+    """:func:`grey_wall.hand_mask` (bool (H, W))."""
+    mb, box = hand_mask_box(g, noise_trim, outline, gaps)
+    out = np.zeros(g.shape, bool)
+    if mb is not None:
+        out[box] = mb
+    return out
+
+
+def flatten_grey(g: np.ndarray, noise_trim: bool = False, outline: bool = False, gaps: bool = False):
+    """(``grey_wall.flatten``'s uint8 frame before ``rim``, the full mask or None where ``rim`` is off)."""
+    mb, box = hand_mask_box(g, noise_trim, outline, gaps)
+    out = np.zeros_like(g)
+    if mb is not None:
+        out[box] = _masked(np.ascontiguousarray(g[box]), np.ascontiguousarray(mb))
+    return out, mb, box
