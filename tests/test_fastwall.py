@@ -130,3 +130,16 @@ def test_wall_model_u8_is_wall_models_grey():
 
     img = _scene(np.random.default_rng(3), 2.0, True)
     assert np.array_equal(fastwall.wall_model_u8(img).astype(np.float32), wall_model(img))
+
+
+def test_robust_std_int_is_segments_robust_std():
+    from handmimic.vision.segment import _robust_std
+
+    rng = np.random.default_rng(11)
+    for t in range(600):
+        sh = (int(rng.integers(1, 40)), int(rng.integers(1, 40)))
+        if t % 3 == 0:
+            d = rng.integers(-255, 256, sh)
+        else:
+            d = np.round(rng.normal(rng.uniform(-20, 20), rng.uniform(0.1, 30), sh)).clip(-255, 255).astype(int)
+        assert fastwall.robust_std_int(d) == _robust_std(d.astype(np.float32))

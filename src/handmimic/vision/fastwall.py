@@ -16,9 +16,12 @@ the specks' ``np.isin`` 0.8, the holes' Python loop over ~120 components 1.7, th
   does (checked exhaustively in tests/test_fastwall.py);
 * a hole's flat share ``count / area`` in float64 (NumPy's mean of a bool array sums 1.0s in float64:
   exact, then one division);
-* the boxes from one pass over the test (the same bounds as ``np.nonzero``'s min / max).
+* the boxes from one pass over the test (the same bounds as ``np.nonzero``'s min / max);
+* the noise sigmas (``segment._robust_std``: two float32 medians of 19200 integers) from counts;
+* the two connected-component labellings (specks, holes) by union-find, the holes' only between
+  each row's first and last mask pixel (the rest of a row reaches the box's border).
 
-``cv2`` keeps the blur, the erosion and both connected-component labellings. The optional keys
+``cv2`` keeps the wall model, the blur and the erosion. The optional keys
 (``noise_trim``, ``outline``, ``gaps``) run their own NumPy code on ``raw`` made for their region
 only. ``_ON`` switches it (tests and ``benchmarks/bench_lockstep.py`` compare the two paths).
 """
@@ -46,6 +49,27 @@ def wall_model_u8(grey: np.ndarray) -> np.ndarray:
     med = cv2.medianBlur(small, min(k, 255))
     med = cv2.blur(med, (5, 5))
     return cv2.resize(med, (w, h), interpolation=cv2.INTER_LINEAR)
+
+
+def _med2(c, n: int, off: int) -> int:
+    """Twice the median of ``n`` integers given by their counts ``c`` (``c[i]``: how many equal
+    ``i - off``): the two middle values' sum (n even) or twice the middle one."""
+    cs = np.cumsum(c)
+    if n % 2:
+        return 2 * (int(np.searchsorted(cs, n // 2 + 1)) - off)
+    return int(np.searchsorted(cs, n // 2)) + int(np.searchsorted(cs, n // 2 + 1)) - 2 * off
+
+
+def robust_std_int(d: np.ndarray) -> float:
+    """:func:`handmimic.vision.segment._robust_std` of the float32 copy of ``d`` (integers in
+    -255..255), the same float: both medians from counts (NumPy's median of an even count is the
+    float32 mean of the two middle values: exact for integers and half-integers), then
+    ``1.4826 *`` the float32 median as NumPy 2 multiplies (NEP 50: a float32 product)."""
+    d = d.ravel()
+    n = d.size
+    m2 = _med2(np.bincount(d + 255, minlength=511), n, 255)  # 2 x the median
+    q = _med2(np.bincount(np.abs(2 * d - m2)), n, 0)  # 4 x the median of |d - median|
+    return float(1.4826 * np.float32(q / 4.0))
 
 
 def _fg_bbox(gb, m, thr):
@@ -149,16 +173,6 @@ def _specks(fg, min_area):
                 fg[y, x] = 0
 
 
-def _drop_small(fg, lab, area, min_area):
-    """Specks out in place: pixels of components (labels > 0) below ``min_area`` px."""
-    h, w = fg.shape
-    for y in range(h):
-        for x in range(w):
-            i = lab[y, x]
-            if i > 0 and area[i] < min_area:
-                fg[y, x] = 0
-
-
 def _bridge_k(fg, near, g, m, tol, K):
     """``grey_wall._bridge`` (``fg`` uint8 0/1, the box's uint8 grey ``g`` and model ``m``; ``near``:
     ``fg`` dilated by a (2 K + 1) square, the only pixels with both ends in reach): the new mask, and
@@ -211,73 +225,11 @@ def _bridge_k(fg, near, g, m, tol, K):
     return out, bg
 
 
-def _holes(fg, lab, stats, gb, m, flat_lim, fill, flat_frac):
-    """``_box_mask``'s hole fill: ``fg`` (uint8) with every background component that does not touch
-    the box's border filled, unless (above ``fill`` px) its share of blurred pixels within
-    ``flat_lim`` of the wall is ``flat_frac`` or more (bool (H, W))."""
-    h, w = fg.shape
-    n = stats.shape[0]
-    cnt = np.zeros(n, np.float64)
-    for y in range(h):
-        for x in range(w):
-            i = lab[y, x]
-            if i > 0:
-                d = np.int32(gb[y, x]) - np.int32(m[y, x])
-                if np.float32(abs(d)) < flat_lim:
-                    cnt[i] += 1.0
-    take = np.zeros(n, np.bool_)
-    for i in range(1, n):
-        x0, y0, bw, bh, area = stats[i, 0], stats[i, 1], stats[i, 2], stats[i, 3], stats[i, 4]
-        if x0 == 0 or y0 == 0 or x0 + bw >= w or y0 + bh >= h:
-            continue
-        if area <= fill:
-            take[i] = True
-            continue
-        if cnt[i] / area >= flat_frac:
-            continue
-        take[i] = True
-    out = np.empty((h, w), np.bool_)
-    for y in range(h):
-        for x in range(w):
-            out[y, x] = fg[y, x] != 0 or take[lab[y, x]]
-    return out
-
-
-def _holes2(fg, gb, m, flat_lim, fill, flat_frac):
-    """:func:`_holes` with its own 4-connected labelling of ``fg == 0``."""
-    h, w = fg.shape
-    lab = _label(fg, 0, False)
-    area = np.zeros(h * w, np.int64)
-    cnt = np.zeros(h * w, np.float64)
-    edge = np.zeros(h * w, np.bool_)
-    for y in range(h):
-        for x in range(w):
-            i = lab[y, x]
-            if i < 0:
-                continue
-            area[i] += 1
-            if x == 0 or y == 0 or x == w - 1 or y == h - 1:
-                edge[i] = True
-            d = np.int32(gb[y, x]) - np.int32(m[y, x])
-            if np.float32(abs(d)) < flat_lim:
-                cnt[i] += 1.0
-    out = np.empty((h, w), np.bool_)
-    for y in range(h):
-        for x in range(w):
-            i = lab[y, x]
-            if i < 0:
-                out[y, x] = True
-            elif edge[i]:
-                out[y, x] = False
-            elif area[i] <= fill:
-                out[y, x] = True
-            else:
-                out[y, x] = not (cnt[i] / area[i] >= flat_frac)
-    return out
-
-
 def _holes3(fg, gb, m, flat_lim, fill, flat_frac):
-    """:func:`_holes2` labelling only the background between each row's first and last mask pixel:
+    """``_box_mask``'s hole fill: ``fg`` (uint8) with every 4-connected background component that does
+    not touch the box's border filled, unless (above ``fill`` px) its share of blurred pixels within
+    ``flat_lim`` of the wall is ``flat_frac`` or more (bool (H, W)). Only the background between each
+    row's first and last mask pixel is labelled:
     the rest of a row reaches the box's left or right border along it, so it lies in a component
     that touches the border (stays wall), and so does every pixel 4-joined to it (a virtual root)."""
     h, w = fg.shape
@@ -372,14 +324,11 @@ def _masked(g, mk):
 
 _fg_bbox = jit(_fg_bbox)
 _trim = jit(_trim)
-_drop_small = jit(_drop_small)
 _find = jit(_find)
 _label = jit(_label)
 _specks = jit(_specks)
-_holes2 = jit(_holes2)
 _holes3 = jit(_holes3)
 _bridge_k = jit(_bridge_k)
-_holes = jit(_holes)
 _masked = jit(_masked)
 
 
@@ -387,12 +336,12 @@ def hand_mask_box(g: np.ndarray, noise_trim: bool = False, outline: bool = False
     """:func:`grey_wall.hand_mask`'s mask as ``(mask, box)``: ``mask`` bool over ``box`` (a pair of
     slices; the mask is False outside it), or ``(None, None)`` where nothing departs from the wall."""
     from handmimic.vision import grey_wall as gw
-    from handmimic.vision.segment import WALL_BLUR, _robust_std
+    from handmimic.vision.segment import WALL_BLUR
 
     model = wall_model_u8(g)
     gb = cv2.GaussianBlur(g, (0, 0), WALL_BLUR)
-    ms = model[::4, ::4].astype(np.float32)
-    noise = max(0.5, _robust_std(gb[::4, ::4].astype(np.float32) - ms))
+    ms = model[::4, ::4].astype(np.int32)
+    noise = max(0.5, robust_std_int(gb[::4, ::4].astype(np.int32) - ms))
     thr = max(gw.MIN_THR, 4.0 * noise)
     fg, ymin, ymax, xmin, xmax = _fg_bbox(gb, model, np.float32(thr))
     if ymin < 0:
@@ -404,7 +353,7 @@ def hand_mask_box(g: np.ndarray, noise_trim: bool = False, outline: bool = False
     fgb = np.ascontiguousarray(fg[box])
     gx, gbx, mx = np.ascontiguousarray(g[box]), np.ascontiguousarray(gb[box]), np.ascontiguousarray(model[box])
     near, fill = None, 0
-    raw_sd = _robust_std(g[::4, ::4].astype(np.float32) - ms) if noise_trim or outline else 0.0
+    raw_sd = robust_std_int(g[::4, ::4].astype(np.int32) - ms) if noise_trim or outline else 0.0
     if noise_trim:
         sigma = max(0.5, raw_sd)
         near = gw._noise_trim(fgb, gx.astype(np.float32) - mx.astype(np.float32), sigma)
