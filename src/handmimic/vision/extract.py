@@ -38,7 +38,7 @@ from dataclasses import dataclass, field
 import cv2
 import numpy as np
 
-from handmimic.vision import fastmatch, fastrefine
+from handmimic.vision import fastgroup, fastmatch, fastrefine
 from handmimic.vision.config import TrackerConfig
 from handmimic.vision.templates import Template, template_bank
 
@@ -410,12 +410,21 @@ class Extractor:
         # 1-2: responses and their peaks
         half = bank[0].half
         peaks: list[Peak] = []
+        groups = None
         if self.batched:
             # every template's response into one stack, the peaks of all in one labelling
             # (fastmatch: the TM_CCOEFF_NORMED normalisation once for all templates, and the peaks
             # in one compiled loop; the same values bit for bit, speed)
             resps = fastmatch.match_stack(work, self._images(bank))
-            if fastmatch.enabled():
+            groups = None
+            if fastgroup.enabled():  # (positions, grouping and filter in one compiled call: speed, s16)
+                rows = (fastmatch._peaks(resps, float(cfg.min_score), float(cfg.rel_threshold),
+                                         int(cfg.peaks_per_response)) if resps.size else np.empty((0, 4)))
+                if cfg.max_candidates > 0:
+                    groups = fastgroup.groups(rows, (x0, y0), half, sx, sy, cfg.group_dist_r * self.radius,
+                                              cfg.min_group_size, cfg.max_candidates, Peak)
+                found = [(x, y, sc, int(t)) for x, y, sc, t in rows.tolist()] if groups is None else []
+            elif fastmatch.enabled():
                 found = fastmatch.stack_peaks(resps, cfg.min_score, cfg.rel_threshold, cfg.peaks_per_response)
             else:
                 found = stack_peaks(resps, cfg.min_score, cfg.rel_threshold, cfg.peaks_per_response)
@@ -431,9 +440,10 @@ class Extractor:
             v = y0 + (y + half + 0.5) / sy - 0.5
             peaks.append(Peak(u, v, sc, ti))
         # 3: groups, ranked
-        groups = group_peaks(peaks, cfg.group_dist_r * self.radius)
-        groups = [g for g in groups if len(g) >= cfg.min_group_size and any(p.template > 0 for p in g)]
-        groups = groups[: cfg.max_candidates]
+        if not self.batched or groups is None:
+            groups = group_peaks(peaks, cfg.group_dist_r * self.radius)
+            groups = [g for g in groups if len(g) >= cfg.min_group_size and any(p.template > 0 for p in g)]
+            groups = groups[: cfg.max_candidates]
         if not groups:
             return []
         full = crop.astype(np.float32)

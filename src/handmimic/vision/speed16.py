@@ -5,14 +5,17 @@ the same frames in one process.
 
 * ``fast_wall`` (:data:`handmimic.vision.fastwall._ON`): ``grey_wall.hand_mask`` / ``flatten`` with
   their per-pixel steps compiled (:mod:`handmimic.vision.fastwall`; the same masks).
+* ``fused_groups`` (:data:`handmimic.vision.fastgroup._ON`): ``extract_crop``'s peak positions, grouping
+  and group filter in one compiled call (:mod:`handmimic.vision.fastgroup`; the same groups).
 """
 
 from __future__ import annotations
 
-from handmimic.vision import fastwall
+from handmimic.vision import fastgroup, fastwall
 
 SWITCHES: dict[str, list] = {
     "fast_wall": fastwall._ON,
+    "fused_groups": fastgroup._ON,
 }
 
 

@@ -145,10 +145,11 @@ class FingertipTracker:
 
     def __init__(self, config: TrackerConfig | None = None):
         self.cfg = config or TrackerConfig()
-        from handmimic.vision import fastmatch, fastrefine
+        from handmimic.vision import fastgroup, fastmatch, fastrefine
 
         fastmatch.warm()  # the compiled kernels loaded now, not in the first frames (speed)
         fastrefine.warm()  # (the compiled refine, session 15)
+        fastgroup.warm()  # (extract_crop's grouping, session 16)
         self.reset()
 
     # ---- state ----------------------------------------------------------------------------
