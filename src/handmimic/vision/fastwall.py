@@ -364,9 +364,22 @@ def hand_mask_box(g: np.ndarray, noise_trim: bool = False, outline: bool = False
     if near is not None:
         fgb[near] = 0
     _specks(fgb, gw.MIN_AREA)
-    K = gw.BRIDGE
-    fgb, bg = _bridge_k(fgb, cv2.dilate(fgb, np.ones((2 * K + 1, 2 * K + 1), np.uint8)), gx, mx, tol, K)
-    mb = _holes3(fgb, gbx, mx, np.float32(gw.FLAT_K * thr), fill, gw.FLAT_FRAC)
+    mb = np.zeros(fgb.shape, bool)
+    bx, by, bw, bh = cv2.boundingRect(fgb)  # (the mask's pixels after the specks: on a noisy frame the
+    if bw > 0:  # box spans the frame, the hand a part of it)
+        H, W = fgb.shape
+        K = gw.BRIDGE
+        # the bridge adds pixels between two mask pixels only: on the mask's bounds and K px (_bridge's)
+        c = (slice(max(0, by - K), min(H, by + bh + K)), slice(max(0, bx - K), min(W, bx + bw + K)))
+        sub = np.ascontiguousarray(fgb[c])
+        sub, _ = _bridge_k(sub, cv2.dilate(sub, np.ones((2 * K + 1, 2 * K + 1), np.uint8)),
+                           np.ascontiguousarray(gx[c]), np.ascontiguousarray(mx[c]), tol, K)
+        fgb[c] = sub
+        # the holes on the mask's bounds and 1 px: that ring is background joined to the box's border
+        # (or is the box's border), so a component reaching it is the wall's, as one reaching the border
+        r = (slice(max(0, by - 1), min(H, by + bh + 1)), slice(max(0, bx - 1), min(W, bx + bw + 1)))
+        mb[r] = _holes3(np.ascontiguousarray(fgb[r]), np.ascontiguousarray(gbx[r]), np.ascontiguousarray(mx[r]),
+                        np.float32(gw.FLAT_K * thr), fill, gw.FLAT_FRAC)
     if outline or gaps:  # (the keys' own code, on the mask's box and a margin: grey_wall.hand_mask's)
         out = np.zeros(g.shape, bool)
         out[box] = mb
