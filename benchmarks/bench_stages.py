@@ -60,6 +60,7 @@ TARGETS = [
     ("handmimic.vision.fold_id", "", "check", "fold_id.check"),
     ("handmimic.vision.stereo", "StereoMatcher", "match", "stereo.match"),
     ("handmimic.pipeline", "Pipeline", "_solve_stereo", "pipeline._solve_stereo"),
+    ("handmimic.pipeline", "Pipeline", "_flatten", "pipeline._flatten"),  # (grey_wall_flat: a wall frame's mask)
     ("handmimic.hand.fist_forearm", "", "apply", "fist_forearm.apply"),
     ("handmimic.hand.thumb_hidden", "", "apply", "thumb_hidden.apply"),
 ]

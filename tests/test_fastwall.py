@@ -143,3 +143,17 @@ def test_robust_std_int_is_segments_robust_std():
         else:
             d = np.round(rng.normal(rng.uniform(-20, 20), rng.uniform(0.1, 30), sh)).clip(-255, 255).astype(int)
         assert fastwall.robust_std_int(d) == _robust_std(d.astype(np.float32))
+
+
+def test_specks_runs_is_cv2s_components():
+    rng = np.random.default_rng(5)
+    for _ in range(300):
+        h, w = int(rng.integers(1, 60)), int(rng.integers(1, 60))
+        a = (rng.random((h, w)) < rng.uniform(0.05, 0.7)).astype(np.uint8)
+        ma = int(rng.integers(1, 40))
+        got = a.copy()
+        fastwall._specks_runs(got, ma)
+        n, lab, st, _ = cv2.connectedComponentsWithStats(a, connectivity=8)
+        want = a.copy()
+        want[np.isin(lab, [i for i in range(1, n) if st[i, cv2.CC_STAT_AREA] < ma])] = 0
+        assert np.array_equal(got, want)

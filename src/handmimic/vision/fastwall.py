@@ -18,8 +18,9 @@ the specks' ``np.isin`` 0.8, the holes' Python loop over ~120 components 1.7, th
   exact, then one division);
 * the boxes from one pass over the test (the same bounds as ``np.nonzero``'s min / max);
 * the noise sigmas (``segment._robust_std``: two float32 medians of 19200 integers) from counts;
-* the two connected-component labellings (specks, holes) by union-find, the holes' only between
-  each row's first and last mask pixel (the rest of a row reaches the box's border).
+* the two connected-component labellings by union-find: the specks' over runs of mask pixels, the
+  holes' over pixels, only between each row's first and last mask pixel (the rest of a row reaches
+  the box's border) and on the mask's bounds after the specks (the bridge there too).
 
 ``cv2`` keeps the wall model, the blur and the erosion. The optional keys
 (``noise_trim``, ``outline``, ``gaps``) run their own NumPy code on ``raw`` made for their region
@@ -119,58 +120,50 @@ def _find(parent, i):
     return r
 
 
-def _label(mk, val, conn8):
-    """Connected components of the pixels where ``mk == val`` (4- or 8-connected; two passes,
-    union-find): per pixel its component's root (int32, -1 off them)."""
-    h, w = mk.shape
-    lab = np.full((h, w), -1, np.int32)
-    parent = np.empty(h * w, np.int32)
-    for y in range(h):
-        for x in range(w):
-            if mk[y, x] != val:
-                continue
-            i = y * w + x
-            r = -1
-            if x > 0 and lab[y, x - 1] >= 0:
-                r = _find(parent, lab[y, x - 1])
-            if y > 0:
-                for dx in range(-1, 2) if conn8 else range(0, 1):
-                    xx = x + dx
-                    if xx < 0 or xx >= w or lab[y - 1, xx] < 0:
-                        continue
-                    q = _find(parent, lab[y - 1, xx])
-                    if r < 0:
-                        r = q
-                    elif q != r:
-                        if q < r:
-                            parent[r] = q
-                            r = q
-                        else:
-                            parent[q] = r
-            if r < 0:
-                parent[i] = i
-                r = i
-            lab[y, x] = r
-    for y in range(h):
-        for x in range(w):
-            if lab[y, x] >= 0:
-                lab[y, x] = _find(parent, lab[y, x])
-    return lab
-
-
-def _specks(fg, min_area):
-    """Specks out in place: the 8-connected components of ``fg`` below ``min_area`` px."""
+def _specks_runs(fg, min_area):
+    """Specks out in place: the 8-connected components of ``fg`` below ``min_area`` px, by runs: each row's runs of mask pixels joined (union-find) with the previous
+    row's runs they touch 8-connected (overlapping or diagonal: columns [s - 1, e]); the
+    components' areas are their runs' lengths summed; the runs of the small ones cleared."""
     h, w = fg.shape
-    lab = _label(fg, 1, True)
-    area = np.zeros(h * w, np.int32)
+    cap = (h * w) // 2 + h + 1  # (at most ceil(w / 2) runs a row)
+    rs = np.empty(cap, np.int64)  # run start column
+    re = np.empty(cap, np.int64)  # run end column (exclusive)
+    ry = np.empty(cap, np.int64)
+    parent = np.empty(cap, np.int64)
+    n = 0
+    prev0, prev1 = 0, 0  # the previous row's runs [prev0, prev1)
     for y in range(h):
-        for x in range(w):
-            if lab[y, x] >= 0:
-                area[lab[y, x]] += 1
-    for y in range(h):
-        for x in range(w):
-            if lab[y, x] >= 0 and area[lab[y, x]] < min_area:
-                fg[y, x] = 0
+        cur0 = n
+        x = 0
+        while x < w:
+            if fg[y, x] == 0:
+                x += 1
+                continue
+            s0 = x
+            while x < w and fg[y, x] != 0:
+                x += 1
+            rs[n], re[n], ry[n] = s0, x, y
+            parent[n] = n
+            # previous row's runs touching [s0 - 1, x] (8-connected)
+            for j in range(prev0, prev1):
+                if re[j] < s0 or rs[j] > x:  # (re exclusive: re[j] >= s0 means its last pixel >= s0 - 1)
+                    continue
+                a = _find(parent, j)
+                b = _find(parent, n)
+                if a != b:
+                    if a < b:
+                        parent[b] = a
+                    else:
+                        parent[a] = b
+            n += 1
+        prev0, prev1 = cur0, n
+    area = np.zeros(n, np.int64)
+    for i in range(n):
+        area[_find(parent, i)] += re[i] - rs[i]
+    for i in range(n):
+        if area[_find(parent, i)] < min_area:
+            for x in range(rs[i], re[i]):
+                fg[ry[i], x] = 0
 
 
 def _bridge_k(fg, near, g, m, tol, K):
@@ -325,8 +318,7 @@ def _masked(g, mk):
 _fg_bbox = jit(_fg_bbox)
 _trim = jit(_trim)
 _find = jit(_find)
-_label = jit(_label)
-_specks = jit(_specks)
+_specks_runs = jit(_specks_runs)
 _holes3 = jit(_holes3)
 _bridge_k = jit(_bridge_k)
 _masked = jit(_masked)
@@ -363,7 +355,7 @@ def hand_mask_box(g: np.ndarray, noise_trim: bool = False, outline: bool = False
     _trim(fgb, er, gx, mx, tol)
     if near is not None:
         fgb[near] = 0
-    _specks(fgb, gw.MIN_AREA)
+    _specks_runs(fgb, gw.MIN_AREA)
     mb = np.zeros(fgb.shape, bool)
     bx, by, bw, bh = cv2.boundingRect(fgb)  # (the mask's pixels after the specks: on a noisy frame the
     if bw > 0:  # box spans the frame, the hand a part of it)
