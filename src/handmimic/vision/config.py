@@ -420,6 +420,10 @@ class TrackerConfig:
     # +3 (CH s37, TIMR s39, TMR s26) -2 (MR s27, TIR s34). It acts
     # on 30-55 % of folding sequences (OH, T: never). 0.4: off2 +3 -2 (TIMR s5 lost too). Off: losses on tuning
     fold_agree_r: float = 0.0
+    # beyond the paper ("refined", dark background; vision/fold_taken.py, called in the fold search's candidate
+    # loop, first find and settle; session 16): a fold end within fold_taken_r tip radii of another long finger's
+    # point (index, middle, ring, little) that this view tracks as folded is that finger's: refused. 0: off.
+    fold_taken_r: float = 0.0
     # (with fold_agree_r) the folded view must have held the fold at least this many frames (a view that finds
     # the end on the same frames confirms it itself within fold_confirm frames: only a lagging view is helped)
     fold_agree_after: int = 3

@@ -64,6 +64,7 @@ from handmimic.vision import (thumb, thumb_refind, wall_fold, wall_identity, wal
 from handmimic.vision import still_skip
 from handmimic.vision import outline_identity
 from handmimic.vision import strip_identity
+from handmimic.vision import fold_taken
 from handmimic.vision import strip_relabel
 from handmimic.vision.associate import BIG, assign, gated_costs
 from handmimic.vision.config import TrackerConfig
@@ -1053,6 +1054,7 @@ class FingertipTracker:
             centres = [expect + t * ax for t in np.linspace(-span, span, k + 1)] if k > 1 else [expect]
         best, bd = None, None
         cos_d = math.cos(math.radians(cfg.fold_direction_deg))
+        taken_on = fold_taken.active(self)  # (vision/fold_taken.py)
         seen: list[np.ndarray] = []
         # one hand mask over all the windows and the finger's body above them (the body test)
         cs = np.array(centres)
@@ -1092,6 +1094,8 @@ class FingertipTracker:
                         continue  # nothing of the finger above it: a gap between fingers, not a folded tip
                     if float((c.uv - palm) @ ax) < 0.0:
                         continue  # below the palm centre: not a folded tip
+                    if taken_on and fold_taken.refused(self, name, c.uv, r):
+                        continue  # (fold_taken_r) another folded finger's point: that finger's end
                     # (in a band the lowest end is the tip: the finger's other segment ends lie above it)
                     dist = math.hypot(along, lat) if band is None else -along + 0.5 * lat
                     if bd is not None and dist >= bd:

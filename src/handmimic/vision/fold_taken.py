@@ -1,0 +1,57 @@
+"""A fold end on another folded finger's point is that finger's (beyond the paper; session 16, foldid).
+
+In the fist (CH, TIMR, TMR) the folded tips lie side by side over the palm, about 2-2.7 tip radii
+apart across the hand. Each view's tracker looks for a finger's folded tip alone
+(``FingertipTracker._fold_candidate``: the lowest dark rounded end in a band below its knuckle, within
+``fold_lateral_r`` radii of its axis line; once folded, its settle search for a lower end within
+``fold_settle_r`` radii below). Nothing there knows the neighbours: a neighbour's folded cap in the band
+is as good an end as the finger's own, and the lower one wins. Session 15's class table of the failing
+folded long fingers (CH/TMR/TIMR seeds 0-19 + 40-59, last frame) had 26 of 52 fingers with a view's point
+nearest ANOTHER finger's joint. A per-frame trace of those (``/tmp/s16/foldid/trace.py``: each view's
+filters against the truth's projected skeleton) shows at the frame the point went over:
+the first fold find jumping from the knuckle onto a neighbour's cap that is already folded and tracked
+there (CH s59 left middle onto the ring's point, 0.1 radii from it; TIMR s47 left middle, 0.8 radii; CH s4
+left index onto the middle's, 1.3), or the settle search of a folded tip taking the neighbour's lower cap
+(TIMR s2: the ring onto the middle's tip in both views, 27-29 px jumps, 1.4-1.5 radii from the middle's
+point; TIMR s48 left ring, 0.3 radii). In each of these the neighbour's own point was right (within 0.4
+radii of its tip).
+
+:func:`refused` (``TrackerConfig.fold_taken_r``, tip radii; called in ``_fold_candidate`` for every end
+that passed the search's own tests, first find and settle, ``refined`` on the dark background): an end
+within ``fold_taken_r`` radii of the current point of another long finger (index, middle, ring or the
+little finger: tracked, not reported) that this view tracks as folded (and not lost) is refused; the
+search takes its next end, or none this frame. The finger holding the place keeps it: it was there
+first, found by its own search. Two folded neighbours' tips lie >= 2 radii apart, so a limit under 2
+refuses no real neighbour pair.
+
+No threshold is fitted to a seed: the unit is the tip radius, the limit below the folded tips' spacing.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+LONG4 = ("index", "middle", "ring", "little")
+
+
+def active(tracker) -> bool:
+    """Is the rule on (``fold_taken_r`` > 0, ``refined``, dark background)?"""
+    return tracker.cfg.fold_taken_r > 0 and tracker._more_dark
+
+
+def refused(tracker, name: str, uv: np.ndarray, r: float) -> bool:
+    """Does ``uv`` (a fold end of finger ``name``) lie within ``fold_taken_r`` tip radii of another
+    folded, tracked long finger's point in this view?"""
+    lim = tracker.cfg.fold_taken_r * r
+    for k in LONG4:
+        if k == name or not tracker.folded.get(k) or tracker.finger_lost.get(k):
+            continue
+        kf = tracker.filters.get(k)
+        if kf is None:
+            continue
+        p = kf.position
+        if math.hypot(float(uv[0] - p[0]), float(uv[1] - p[1])) < lim:
+            return True
+    return False
