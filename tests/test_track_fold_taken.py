@@ -47,9 +47,19 @@ class _KF:
         self.position = np.asarray(p, float)
 
 
+class _Hand:
+    palm_centre = np.array([140.0, 300.0])
+    # open tips 150 px above the palm centre, 25 px apart; the axes straight up the image
+    tips = {"index": np.array([100.0, 150.0]), "middle": np.array([125.0, 140.0]),
+            "ring": np.array([150.0, 150.0]), "little": np.array([175.0, 165.0])}
+    directions = {k: np.array([0.0, -1.0]) for k in tips}
+
+
 class _Tr:
-    def __init__(self, pts, folded, lost=()):
-        self.cfg = TrackerConfig(fold_taken_r=1.5)
+    def __init__(self, pts, folded, lost=(), column=False):
+        self.cfg = TrackerConfig(fold_taken_r=1.5, fold_taken_column=column)
+        self.hand = _Hand()
+        self._turn_est = 0.0
         self.filters = {k: _KF(p) for k, p in pts.items()}
         self.folded = {k: k in folded for k in pts}
         self.finger_lost = {k: k in lost for k in pts}
@@ -68,3 +78,16 @@ def test_refused_only_near_another_folded_tracked_finger():
     assert not fold_taken.refused(tr, "ring", np.array([130.0, 210.0]), r)  # a lost finger holds nothing
     tr.cfg = TrackerConfig()
     assert TrackerConfig().fold_taken_r == 0.0
+
+
+def test_column_option_keeps_an_end_on_its_own_column():
+    r = 10.0
+    palm = np.array([140.0, 300.0])
+    # the folded middle's point has drifted onto the ring's column (x 145): the ring's end at x 149 is its own
+    pts = {"index": (100.0, 200.0), "middle": (145.0, 205.0), "ring": (150.0, 180.0), "little": (175.0, 190.0)}
+    c = np.array([149.0, 212.0])
+    assert fold_taken.refused(_Tr(pts, folded=("middle",)), "ring", c, r, palm)  # plain rule: refused
+    tr = _Tr(pts, folded=("middle",), column=True)
+    assert not fold_taken.refused(tr, "ring", c, r, palm)  # x 149: 1 px from the ring's column, 24 from the middle's
+    assert fold_taken.refused(tr, "ring", np.array([133.0, 212.0]), r, palm)  # x 133: nearer the middle's column
+    assert fold_taken.refused(tr, "ring", c, r)  # without a palm centre: the plain rule

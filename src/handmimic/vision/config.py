@@ -424,6 +424,10 @@ class TrackerConfig:
     # loop, first find and settle; session 16): a fold end within fold_taken_r tip radii of another long finger's
     # point (index, middle, ring, little) that this view tracks as folded is that finger's: refused. 0: off.
     fold_taken_r: float = 0.0
+    # (with fold_taken_r) the end is refused only where it lies no nearer its own finger's column (the open-hand
+    # axis line turned with the hand, moved with the palm centre) than the holder's: on its own column the holder
+    # is the intruder. False: any end near a holder is refused
+    fold_taken_column: bool = False
     # (with fold_agree_r) the folded view must have held the fold at least this many frames (a view that finds
     # the end on the same frames confirms it itself within fold_confirm frames: only a lagging view is helped)
     fold_agree_after: int = 3

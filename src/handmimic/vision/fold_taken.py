@@ -41,10 +41,25 @@ def active(tracker) -> bool:
     return tracker.cfg.fold_taken_r > 0 and tracker._more_dark
 
 
-def refused(tracker, name: str, uv: np.ndarray, r: float) -> bool:
+def _across(tracker, k: str, uv: np.ndarray, palm: np.ndarray) -> float:
+    """How far ``uv`` lies across the hand from finger ``k``'s open-hand axis line in this view (the
+    set-up frame's tip and axis turned with the hand about the palm centre and moved with it: the
+    column the calibrated finger folds down), px."""
+    from handmimic.vision.tracker import _rot
+
+    hand, turn = tracker.hand, tracker._turn_est
+    ax = np.asarray(_rot(hand.directions[k], turn), float)
+    p0 = palm + np.asarray(_rot(hand.tips[k] - hand.palm_centre, turn), float)
+    return abs(float((uv - p0) @ np.array([-ax[1], ax[0]])))
+
+
+def refused(tracker, name: str, uv: np.ndarray, r: float, palm: np.ndarray | None = None) -> bool:
     """Does ``uv`` (a fold end of finger ``name``) lie within ``fold_taken_r`` tip radii of another
-    folded, tracked long finger's point in this view?"""
-    lim = tracker.cfg.fold_taken_r * r
+    folded, tracked long finger's point in this view (with ``fold_taken_column`` and a palm centre:
+    and no nearer its own finger's column than that finger's)?"""
+    cfg = tracker.cfg
+    lim = cfg.fold_taken_r * r
+    uv = np.asarray(uv, float)
     for k in LONG4:
         if k == name or not tracker.folded.get(k) or tracker.finger_lost.get(k):
             continue
@@ -52,6 +67,10 @@ def refused(tracker, name: str, uv: np.ndarray, r: float) -> bool:
         if kf is None:
             continue
         p = kf.position
-        if math.hypot(float(uv[0] - p[0]), float(uv[1] - p[1])) < lim:
-            return True
+        if math.hypot(float(uv[0] - p[0]), float(uv[1] - p[1])) >= lim:
+            continue
+        if cfg.fold_taken_column and palm is not None and (
+                _across(tracker, name, uv, palm) < _across(tracker, k, uv, palm)):
+            continue  # on its own column: the holder is the intruder there
+        return True
     return False

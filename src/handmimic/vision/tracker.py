@@ -1094,7 +1094,7 @@ class FingertipTracker:
                         continue  # nothing of the finger above it: a gap between fingers, not a folded tip
                     if float((c.uv - palm) @ ax) < 0.0:
                         continue  # below the palm centre: not a folded tip
-                    if taken_on and fold_taken.refused(self, name, c.uv, r):
+                    if taken_on and fold_taken.refused(self, name, c.uv, r, palm):
                         continue  # (fold_taken_r) another folded finger's point: that finger's end
                     # (in a band the lowest end is the tip: the finger's other segment ends lie above it)
                     dist = math.hypot(along, lat) if band is None else -along + 0.5 * lat
