@@ -20,12 +20,12 @@ def timr2(render_seq):
     return render_seq("TIMR", 2)
 
 
-def _last_ring(path, r):
+def _last_ring(path, r, column=False):
     import cv2
     cv2.setNumThreads(1)  # (as the benchmarks)
     from handmimic.eval.movements import run_sequence_dir
     from handmimic.io.sequence import Sequence
-    recs, _ = run_sequence_dir(path, {"tracker": {"fold_taken_r": r}})
+    recs, _ = run_sequence_dir(path, {"tracker": {"fold_taken_r": r, "fold_taken_column": column}})
     truth = {t["frame"]: t for t in Sequence.open(path).truth}
     last = recs[-1]
     out = {}
@@ -39,6 +39,8 @@ def test_fold_taken_keeps_the_ring_off_the_middles_tip(timr2):
     off = _last_ring(timr2, 0.0)
     on = _last_ring(timr2, 1.5)
     assert off["left"] > 18.0 and off["right"] > 18.0, off  # without: on the middle's folded tip
+    assert on["left"] < 10.0 and on["right"] < 4.0, on
+    on = _last_ring(timr2, 1.5, column=True)  # (the measured setting)
     assert on["left"] < 10.0 and on["right"] < 4.0, on
 
 

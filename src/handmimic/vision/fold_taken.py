@@ -24,6 +24,22 @@ search takes its next end, or none this frame. The finger holding the place keep
 first, found by its own search. Two folded neighbours' tips lie >= 2 radii apart, so a limit under 2
 refuses no real neighbour pair.
 
+``fold_taken_column``: the end is refused only where it lies no nearer its own finger's column (the
+set-up frame's tip and axis turned with the hand, moved with the palm centre: :mod:`fold_column`'s lines)
+than the holder's; on its own column the holder is the intruder (CH s6: the left ring's end 1.2 radii
+from its tip refused for a middle point itself 2.2 radii off its own tip).
+
+Measured (``/tmp/s16/foldid/reval.py``, /tmp/s16/render_eval.py with a count of refusals, against the
+start tree 81c1203's verdicts; the rule acts on 70 of the 120 tuning fist sequences): tuning CH TMR TIMR
+seeds 0-19 + 40-59 (120) 77 -> 79 at 1.5 (+9 -7), 76 at 1.0 (+7 -8), **82 at 1.5 + column** (+9: CH s1
+s9 s15 s16 s59, TIMR s2 s48, TMR s12 s56; -4: CH s6 s13 s46, TIMR s50). Of the losses CH s13 is a lucky
+pass lost (the base's left middle already 27 px off, on the ring's tip); CH s46 / TIMR s50 are a good
+refusal whose next end is a neighbour that is not yet flagged folded (TIMR s50 right: the ring's end by
+the folded index refused at frame 41, the ring then confirms the folding middle's tip at frame 42, 14 px
+off to the end, where the base confirmed its own tip at frame 48). 1.5 + column on held-out 20-39 of the
+same three (60): 39 -> 37 (+CH s30; -CH s23 s34, TIMR s23, each the index 16-24 mm); off-default pool_off2
+3-9 (21) 10 = 10, pool_off 0-2 (9) 3 -> 5 (+CH s1 s2). Off: it loses on tuning and held-out.
+
 No threshold is fitted to a seed: the unit is the tip radius, the limit below the folded tips' spacing.
 """
 
