@@ -425,7 +425,8 @@ class TrackerConfig:
     # point (index, middle, ring, little) that this view tracks as folded is that finger's: refused. 0: off.
     # Measured against 81c1203 (with fold_taken_column; numbers in the module docstring): tuning CH TMR TIMR
     # 0-19 + 40-59 77 -> 82 (+9 -4; 1.5 without the column test 79, +9 -7; 1.0 76), held-out 20-39 of the
-    # same three 39 -> 37 (+1 -3), pool_off2 10 = 10, pool_off 3 -> 5. Off: losses on tuning and held-out
+    # same three 39 -> 37 (+1 -3), pool_off2 10 = 10, pool_off 3 -> 5; TIM TIR 40-59 + IMR TIM TIR MR IM IR 0-19
+    # 140 -> 137 (-IMR s7 s16, MR s18). Off: losses on tuning and held-out
     fold_taken_r: float = 0.0
     # (with fold_taken_r) the end is refused only where it lies no nearer its own finger's column (the open-hand
     # axis line turned with the hand, moved with the palm centre) than the holder's: on its own column the holder

@@ -38,7 +38,12 @@ refusal whose next end is a neighbour that is not yet flagged folded (TIMR s50 r
 the folded index refused at frame 41, the ring then confirms the folding middle's tip at frame 42, 14 px
 off to the end, where the base confirmed its own tip at frame 48). 1.5 + column on held-out 20-39 of the
 same three (60): 39 -> 37 (+CH s30; -CH s23 s34, TIMR s23, each the index 16-24 mm); off-default pool_off2
-3-9 (21) 10 = 10, pool_off 0-2 (9) 3 -> 5 (+CH s1 s2). Off: it loses on tuning and held-out.
+3-9 (21) 10 = 10, pool_off 0-2 (9) 3 -> 5 (+CH s1 s2); tuning TIM TIR 40-59 + IMR TIM TIR MR IM IR 0-19
+(160, acted on 23: IMR 11, MR 7, TIM 4, IM 1, never TIR IR) 140 -> 137 (-IMR s7 s16, MR s18; IMR s16: the
+ring's ends by the middle's folded point refused, all right refusals, and the ring then pairs on an end
+48 px off in both views where the base shared the middle's, 18 px). Off: it loses on tuning and held-out.
+Tried and dropped (not in the tree): taking no end on a frame where the end that would have won is refused
+(the finger keeps its point): 85 of the 120 tuning fist sequences +6 -7.
 
 No threshold is fitted to a seed: the unit is the tip radius, the limit below the folded tips' spacing.
 """
