@@ -420,6 +420,18 @@ class TrackerConfig:
     # +3 (CH s37, TIMR s39, TMR s26) -2 (MR s27, TIR s34). It acts
     # on 30-55 % of folding sequences (OH, T: never). 0.4: off2 +3 -2 (TIMR s5 lost too). Off: losses on tuning
     fold_agree_r: float = 0.0
+    # beyond the paper ("refined", dark background; vision/fold_taken.py, called in the fold search's candidate
+    # loop, first find and settle; session 16): a fold end within fold_taken_r tip radii of another long finger's
+    # point (index, middle, ring, little) that this view tracks as folded is that finger's: refused. 0: off.
+    # Measured against 81c1203 (with fold_taken_column; numbers in the module docstring): tuning CH TMR TIMR
+    # 0-19 + 40-59 77 -> 82 (+9 -4; 1.5 without the column test 79, +9 -7; 1.0 76), held-out 20-39 of the
+    # same three 39 -> 37 (+1 -3), pool_off2 10 = 10, pool_off 3 -> 5; TIM TIR 40-59 + IMR TIM TIR MR IM IR 0-19
+    # 140 -> 137 (-IMR s7 s16, MR s18). Off: losses on tuning and held-out
+    fold_taken_r: float = 0.0
+    # (with fold_taken_r) the end is refused only where it lies no nearer its own finger's column (the open-hand
+    # axis line turned with the hand, moved with the palm centre) than the holder's: on its own column the holder
+    # is the intruder. False: any end near a holder is refused
+    fold_taken_column: bool = False
     # (with fold_agree_r) the folded view must have held the fold at least this many frames (a view that finds
     # the end on the same frames confirms it itself within fold_confirm frames: only a lagging view is helped)
     fold_agree_after: int = 3
