@@ -920,6 +920,11 @@ class TrackerConfig:
     wall_report_off_order_r: float = 0.5
     wall_report_off_order_wrist: bool = True
     wall_report_off_order_keep: bool = True
+    # wall_report_wrist_side_r (vision/wall_report_wrist.py; "refined", colour wall; reported points
+    # only): index..ring reported more than this many palm radii from the palm centre toward the
+    # wrist point are reported as None (wall_model_place may place them; 0 = off). Numbers: TBD
+    wall_report_wrist_side_r: float = 0.0
+    wall_report_wrist_side_keep: bool = True
     # beyond the paper ("refined", a colour wall segmented by saturation): a long finger (index..
     # ring; the thumb too with wall_model_place_thumb) still lost at reporting time is reported
     # where the hand model puts it from the held tips on the hand mask: between its nearest held
@@ -946,6 +951,22 @@ class TrackerConfig:
     wall_model_place_order: bool = True
     wall_model_place_wrist_order: bool = True
     wall_model_place_thumb: bool = False
+    # wall_model_place_opposed (vision/wall_place_opposed.py; "refined", colour wall; reported
+    # points only): the thumb's reported point left out of wall_model_place's neighbours and order
+    # checks where it breaks the open hand's order of the held long fingers (and the little's
+    # filter; on the mask, in order among themselves) around the palm centre or the wrist: the
+    # thumb across the palm in opposition (real video 509-528, the ring lost and not placed); with
+    # wall_model_place_opposed_wrist out of the wrist's order check too. Real video's 8 variants
+    # (/tmp/s16/real/multi.py, lockstep), all four / pairs / swaps / lost, off -> on with _wrist:
+    # s0 95.8 / 74.9 / 8 / 26 -> 97.3 / 75.2 / 12 / 17, s3 86.9 / 71.0 / 15 / 81 -> 89.3 / 71.7 / 18
+    # / 66, s7 lost 34 -> 19, s11 64 -> 51, s15 126 -> 119, n8s0 86 -> 80, n8s5 53 -> 30, r360 equal;
+    # swaps equal but s0 (+515-518) and s3 (+video 518-520); flex-wrong equal everywhere; mean lost
+    # 68.4 -> 57.4, swaps 12.0 -> 12.9. The new swaps: the ring placed on the thumb's own tip (the
+    # thumb's filter lies on its body, s3) or beyond it seen from the wrist (s0, thumb-ring pair).
+    # Without _wrist it never acts on s0 s3 s15 n8s0 n8s5 r360 (the thumb breaks the wrist's order
+    # too) and once on s11 (no check changes). Off: it adds swap frames
+    wall_model_place_opposed: bool = False
+    wall_model_place_opposed_wrist: bool = False
     # on a colour wall segmented by saturation ("refined"): look for the open hand this often
     # while tracking (instead of open_check_every) and while a tip is lost (instead of
     # reinit_check_every); 0 = those keys'. A wrong tip (a filter slid onto a neighbour, the
@@ -1329,9 +1350,9 @@ class TrackerConfig:
             raise HandmimicError("tracker config: wall_open_labels_span must be in (0, 170] deg, "
                                  "wall_open_labels_reach > 0, wall_open_labels_bump, _gap and _near >= 0")
         if not (self.wall_model_place_min_held >= 1 and self.wall_model_place_max_ratio > 0
-                and self.wall_model_place_inset >= 0):
+                and self.wall_model_place_inset >= 0 and self.wall_report_wrist_side_r >= 0):
             raise HandmimicError("tracker config: wall_model_place_min_held must be >= 1, "
-                                 "wall_model_place_max_ratio > 0 and wall_model_place_inset >= 0")
+                                 "wall_model_place_max_ratio > 0, wall_model_place_inset >= 0 and wall_report_wrist_side_r >= 0")
         if not 0.0 < self.thumb_rim_fill <= 1.0:
             raise HandmimicError("tracker config: thumb_rim_fill must be in (0, 1]")
         if not -1.0 < self.thumb_rim_score < 1.0:

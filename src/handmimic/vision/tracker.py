@@ -60,7 +60,8 @@ import cv2
 import numpy as np
 
 from handmimic.vision import (thumb, thumb_refind, wall_fold, wall_identity, wall_model_place, wall_open_labels,
-                              wall_report_drop, wall_report_order, wall_thumb_low, wall_thumb_peak)
+                              wall_place_opposed, wall_report_drop, wall_report_order, wall_report_wrist,
+                              wall_thumb_low, wall_thumb_peak)
 from handmimic.vision import still_skip
 from handmimic.vision import outline_identity
 from handmimic.vision import strip_identity
@@ -768,6 +769,10 @@ class FingertipTracker:
             wall_report_drop.drop_coincident(self, res.points, pos, palm_now)  # (wall_report_coincide)
         if cfg.wall_report_off_hand_r > 0 and self._sat_wall and cfg.method == "refined":
             wall_report_drop.drop_off_hand(self, image, res.points, pos, measured)  # (wall_report_off_hand_r)
+        if cfg.wall_report_wrist_side_r > 0 and self._sat_wall and cfg.method == "refined":
+            dropped_wrist = wall_report_wrist.drop_wrist_side(self, res.points, palm_now, pos["wrist"])  # (_side_r)
+        else:
+            dropped_wrist = {}
         dropped_order = []
         if cfg.wall_report_off_order_r > 0 and self._sat_wall and cfg.method == "refined":
             dropped_order = wall_report_order.drop_off_order(  # (wall_report_off_order_r)
@@ -777,12 +782,18 @@ class FingertipTracker:
             shown = {k: np.asarray(res.points[k], float) for k in TIPS if res.points.get(k) is not None}
             if not self.finger_lost["little"]:
                 shown["little"] = pos["little"]
-            placed = wall_model_place.place(self, image, place_palm, shown, place_wrist)
+            free = ()
+            if cfg.wall_model_place_opposed and not cfg.wall_model_place_thumb:
+                free = wall_place_opposed.free_thumb(self, image, place_palm, place_wrist, shown)
+            placed = wall_model_place.place(self, image, place_palm, shown, place_wrist, free,
+                                            cfg.wall_model_place_opposed_wrist)
             res.points.update(placed)  # lost fingers where the hand model puts them (wall_model_place)
         else:
             placed = {}
         if dropped_order and cfg.wall_report_off_order_keep:  # the model placed nothing: kept
             wall_report_order.keep_unplaced(res.points, dropped_order, placed, pos)  # (wall_report_off_order_keep)
+        if dropped_wrist and cfg.wall_report_wrist_side_keep:  # the model placed nothing: kept
+            wall_report_wrist.keep_unplaced(res.points, dropped_wrist, placed)  # (wall_report_wrist_side_keep)
         res.extra = {"little": (float(pos["little"][0]), float(pos["little"][1])),
                      "palm": (float(pos["wrist"][0] - self._wrist_offset[0]),
                               float(pos["wrist"][1] - self._wrist_offset[1]))}

@@ -69,15 +69,19 @@ from handmimic.vision.wall_fold import ORDER, _ang, _between, _wrap, ray_reach
 PLACED = ("thumb", "index", "middle", "ring")
 
 
-def place(tr, image, palm: np.ndarray, pos: dict, wrist: np.ndarray | None = None) -> dict[str, tuple[float, float]]:
+def place(tr, image, palm: np.ndarray, pos: dict, wrist: np.ndarray | None = None,
+          free: tuple = (), free_wrist: bool = False) -> dict[str, tuple[float, float]]:
     """The model's points for the lost fingers this frame: name -> (u, v) px.
 
     ``pos``: the points reported this frame for the other fingers, name -> (2,) px (thumb..ring,
     the little finger's filter), lost ones absent; ``wrist``: the wrist point (px), for
-    ``wall_model_place_wrist_order``."""
+    ``wall_model_place_wrist_order``; ``free``: names in ``pos`` left out of the neighbours and
+    the palm centre's order check (not placed either; :mod:`handmimic.vision.wall_place_opposed`),
+    with ``free_wrist`` out of the wrist's order check too."""
     cfg, hand = tr.cfg, tr.hand
     r = hand.radius
-    held = {k: np.asarray(p, float) for k, p in pos.items() if tr._on_hand(image, np.asarray(p, float), r)}
+    held = {k: np.asarray(p, float) for k, p in pos.items()
+            if k not in free and tr._on_hand(image, np.asarray(p, float), r)}
     if len(held) < cfg.wall_model_place_min_held:
         return {}
     a0 = {k: _ang(hand.tips[k] - hand.palm_centre) for k in ORDER}
@@ -117,7 +121,7 @@ def place(tr, image, palm: np.ndarray, pos: dict, wrist: np.ndarray | None = Non
             continue  # the ray leaves the hand at once: nowhere to put it
         th = math.radians(ang)
         q = np.array([palm[0] + dist * math.cos(th), palm[1] + dist * math.sin(th)])
-        shown = {k: np.asarray(p, float) for k, p in pos.items() if k != "little"}
+        shown = {k: np.asarray(p, float) for k, p in pos.items() if k != "little" and not (free_wrist and k in free)}
         if (cfg.wall_model_place_wrist_order and wrist is not None
                 and not _between(tr, name, _ang(q - wrist), shown, wrist)):
             continue  # between its neighbours around the palm centre but not around the wrist

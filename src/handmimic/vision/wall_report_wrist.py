@@ -1,0 +1,54 @@
+"""A long finger's point on the wrist's side of the palm centre withheld (``wall_report_wrist_side_r``).
+
+On the real video (a right hand before a plain grey wall) a long finger's filter is left behind
+on the palm's lower part or the forearm's edge when the hand moves fast or turns: the index's at
+the fist's opening (video 270-282, 0.8-1.0 palm radii below the palm centre toward the wrist;
+282 is an order-swap frame once the fingers are extended), the index at the edge-on turn from
+start 15 (video 550-557, up to 1.7 palm radii: five swap frames), the ring from start 3 (video
+561-565). No fingertip of index..ring lies there: extended it is beyond the palm centre, curled
+into the fist it rests on the palm's upper half.
+
+:func:`drop_wrist_side`: index..ring reported points whose offset from the palm centre along the
+palm-centre-to-wrist direction exceeds ``wall_report_wrist_side_r`` palm radii are reported as
+None (:mod:`handmimic.vision.wall_model_place` may then place them between their held
+neighbours). Only the reported points change (the filters keep what they hold, their searches
+go on: the tracker's own path is the same with the key on or off). On a dark background or a grey
+wall (every synthetic render: the stereo pipeline's frames are grey) it never runs (the tracker's
+hook is behind ``_sat_wall``).
+
+Measured: the key's comment in vision/config.py.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+LONG = ("index", "middle", "ring")
+
+
+def drop_wrist_side(tr, points: dict, palm: np.ndarray, wrist: np.ndarray) -> dict:
+    """In place: index..ring points more than ``wall_report_wrist_side_r`` palm radii from the palm
+    centre toward the wrist point are reported as None. Returns the dropped points, name -> (u, v)."""
+    palm = np.asarray(palm, float)
+    d = np.asarray(wrist, float) - palm
+    n = float(np.hypot(*d))
+    if n < 1.0:
+        return {}
+    u = d / n
+    lim = tr.cfg.wall_report_wrist_side_r * tr.hand.palm_radius
+    out = {}
+    for k in LONG:
+        p = points.get(k)
+        if p is not None and float(np.dot(np.asarray(p, float) - palm, u)) > lim:
+            points[k] = None
+            out[k] = p
+    return out
+
+
+def keep_unplaced(points: dict, dropped: dict, placed: dict) -> list[str]:
+    """In place (``wall_report_wrist_side_keep``): each point in ``dropped`` (name -> (u, v)) that
+    :mod:`handmimic.vision.wall_model_place` did not place is reported as before. Returns those names."""
+    out = [k for k in dropped if k not in placed]
+    for k in out:
+        points[k] = dropped[k]
+    return out

@@ -1,0 +1,68 @@
+"""A long finger's point on the wrist's side of the palm centre withheld at reporting time
+(``wall_report_wrist_side_r``, :mod:`handmimic.vision.wall_report_wrist`): constructed points and a
+grey wall render (never runs)."""
+
+from __future__ import annotations
+
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+from handmimic.errors import HandmimicError
+from handmimic.vision import wall_report_wrist as wrw
+from handmimic.vision.config import TrackerConfig
+from handmimic.vision.tracker import FingertipTracker
+
+PALM = np.array([300.0, 300.0])
+
+
+def _tracker(r=0.5):
+    return SimpleNamespace(cfg=TrackerConfig.from_dict({"wall_report_wrist_side_r": r}),
+                           hand=SimpleNamespace(palm_radius=40.0))
+
+
+def test_a_point_below_the_palm_centre_toward_the_wrist_is_withheld():
+    wrist = PALM + np.array([0.0, 80.0])
+    pts = {"thumb": (360.0, 340.0), "index": (310.0, 330.0), "middle": (305.0, 210.0), "ring": (280.0, 315.0)}
+    # index 30 px (0.75 palm radii) toward the wrist; ring 15 px (0.375); the thumb is never judged
+    assert wrw.drop_wrist_side(_tracker(0.5), pts, PALM, wrist) == {"index": (310.0, 330.0)}
+    assert pts["index"] is None and pts["ring"] == (280.0, 315.0) and pts["thumb"] == (360.0, 340.0)
+    pts["index"] = (310.0, 330.0)
+    assert list(wrw.drop_wrist_side(_tracker(0.25), pts, PALM, wrist)) == ["index", "ring"]
+
+
+def test_the_direction_is_the_wrists():
+    # a wrist to the right: the same index point lies beside the palm centre, not toward the wrist
+    pts = {"index": (310.0, 330.0)}
+    assert wrw.drop_wrist_side(_tracker(0.5), pts, PALM, PALM + np.array([80.0, 0.0])) == {}
+    assert wrw.drop_wrist_side(_tracker(0.5), dict(pts), PALM, PALM) == {}  # no direction: nothing
+
+
+def test_a_withheld_point_the_model_did_not_place_is_kept():
+    pts = {"index": (250.0, 260.0), "ring": None, "middle": None}  # index placed, ring not
+    assert wrw.keep_unplaced(pts, {"index": (310.0, 330.0), "ring": (280.0, 330.0)}, {"index": (250.0, 260.0)}) == ["ring"]
+    assert pts == {"index": (250.0, 260.0), "ring": (280.0, 330.0), "middle": None}
+
+
+def test_the_key_is_off_and_checked():
+    assert TrackerConfig().wall_report_wrist_side_r == 0.0 and TrackerConfig().wall_report_wrist_side_keep
+    with pytest.raises(HandmimicError):
+        TrackerConfig.from_dict({"wall_report_wrist_side_r": -0.5})
+
+
+def test_a_grey_wall_render_never_runs_it(render_seq, monkeypatch):
+    """The stereo pipeline's frames are grey; a grey wall render never runs the saturation-wall code."""
+    from handmimic.io.sequence import Sequence
+
+    def boom(*a, **k):
+        raise AssertionError("a colour-wall rule ran on a grey frame")
+
+    monkeypatch.setattr(wrw, "drop_wrist_side", boom)
+    seq = Sequence.open(render_seq("CH", 1, background="wall", frames=20))
+    tr = FingertipTracker(TrackerConfig.from_dict({"wall_report_wrist_side_r": 0.5}))
+    states = []
+    for fr in seq.frames():
+        assert fr.left.ndim == 2
+        states.append(tr.update(fr.left).state)
+    assert "tracking" in states and tr.bg.kind == "wall" and not tr._sat_wall
