@@ -45,8 +45,8 @@ def test_a_withheld_point_the_model_did_not_place_is_kept():
     assert pts == {"index": (250.0, 260.0), "ring": (280.0, 330.0), "middle": None}
 
 
-def test_the_key_is_off_and_checked():
-    assert TrackerConfig().wall_report_wrist_side_r == 0.0 and TrackerConfig().wall_report_wrist_side_keep
+def test_the_key_is_on_and_checked():
+    assert TrackerConfig().wall_report_wrist_side_r == 0.75 and TrackerConfig().wall_report_wrist_side_keep
     with pytest.raises(HandmimicError):
         TrackerConfig.from_dict({"wall_report_wrist_side_r": -0.5})
 
@@ -66,3 +66,49 @@ def test_a_grey_wall_render_never_runs_it(render_seq, monkeypatch):
         assert fr.left.ndim == 2
         states.append(tr.update(fr.left).state)
     assert "tracking" in states and tr.bg.kind == "wall" and not tr._sat_wall
+
+
+@pytest.fixture(scope="module")
+def opening_frames(shared_data):
+    """Frames 0-283 of the real video (BGR): the fist opening fast at 270-283 (motion blur)."""
+    import cv2
+
+    video = shared_data / "dexretargeting_real_hand" / "human_hand_video.mp4"
+    if not video.is_file():
+        pytest.skip("the dexretargeting real-hand video is absent")
+    cap = cv2.VideoCapture(str(video))
+    out = []
+    while len(out) < 284:
+        ok, f = cap.read()
+        if not ok:
+            break
+        out.append(f)
+    cap.release()
+    assert len(out) == 284
+    return out
+
+
+def test_the_opening_fists_index_left_by_the_wrist_is_placed_instead(opening_frames):
+    """Real video 281-282: the index's filter stays on the palm's lower part (0.8 palm radii toward
+    the wrist) while the fingers open blurred; reported there it reverses the index's order with
+    middle and ring (the bench's swap frame 282). With the rule the model places it; the filters'
+    own path is the same with the key on or off."""
+    off = FingertipTracker(TrackerConfig.from_dict({"wall_report_wrist_side_r": 0.0}))
+    on = FingertipTracker(TrackerConfig())  # (the default: 0.75)
+    lim = 0.75
+    acted = []
+    for i, f in enumerate(opening_frames):
+        a, b = off.update(f), on.update(f)
+        assert a.state == b.state
+        if a.state != "tracking":
+            continue
+        for k in off.filters:
+            assert np.array_equal(off.filters[k].position, on.filters[k].position), (i, k)
+        if a.points != b.points:
+            acted.append(i)
+            palm, wrist = np.array(b.extra["palm"]), np.array(b.points["wrist"])
+            u = (wrist - palm) / np.hypot(*(wrist - palm))
+            assert "index" in b.extra.get("placed", []), i
+            assert float(np.dot(np.array(a.points["index"]) - palm, u)) > lim * on.hand.palm_radius, i
+            assert float(np.dot(np.array(b.points["index"]) - palm, u)) < lim * on.hand.palm_radius, i
+    assert on._sat_wall and 282 in acted and len(acted) <= 4, acted

@@ -922,8 +922,15 @@ class TrackerConfig:
     wall_report_off_order_keep: bool = True
     # wall_report_wrist_side_r (vision/wall_report_wrist.py; "refined", colour wall; reported points
     # only): index..ring reported more than this many palm radii from the palm centre toward the
-    # wrist point are reported as None (wall_model_place may place them; 0 = off). Numbers: TBD
-    wall_report_wrist_side_r: float = 0.0
+    # wrist point are withheld for wall_model_place; with wall_report_wrist_side_keep a withheld
+    # point the model does not place is reported as before (0 = off). Real video's 8 variants
+    # (/tmp/s16/real/multi.py, lockstep), swaps / lost, off -> 0.75 (default): s0 8 / 26 -> 7 / 26
+    # (282: the opening fist's index left on the palm's lower part), s3 15 -> 14 (video 282), s15
+    # 11 / 126 -> 10 / 123 (video 555: the edge-on turn), n8s0 lost 86 -> 85; s7 s11 n8s5 r360
+    # never act; flex-wrong equal everywhere, no variant worse in any column. 0.5: s15 swaps 11 ->
+    # 12 (the index placed out of order at video 551-552), otherwise as 0.75. Without keep (0.5):
+    # s0 lost 26 -> 35 (270-280, the fist's index not placed). Grey frames never run it
+    wall_report_wrist_side_r: float = 0.75
     wall_report_wrist_side_keep: bool = True
     # beyond the paper ("refined", a colour wall segmented by saturation): a long finger (index..
     # ring; the thumb too with wall_model_place_thumb) still lost at reporting time is reported

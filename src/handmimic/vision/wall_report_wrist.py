@@ -16,7 +16,30 @@ go on: the tracker's own path is the same with the key on or off). On a dark bac
 wall (every synthetic render: the stereo pipeline's frames are grey) it never runs (the tracker's
 hook is behind ``_sat_wall``).
 
-Measured: the key's comment in vision/config.py.
+With ``wall_report_wrist_side_keep`` (on) a withheld point the model does not place is reported
+as before: the rule then changes only frames where the model places the finger.
+
+Measured (the real video's 8 variants of ``benchmarks/bench_tracker.py --variants``, all
+configurations in lockstep on the same frames, /tmp/s16/real/multi.py), all four / pairs /
+order-swapped / flex-wrong / lost frames, off -> 0.75 (default):
+
+=========  ==============================  ==============================
+variant    off                             0.75 (default)
+=========  ==============================  ==============================
+s0         95.8 / 74.9 /  8 / 50 /  26     95.8 / 74.9 /  7 / 50 /  26
+s3         86.9 / 71.0 / 15 / 50 /  81     86.9 / 71.0 / 14 / 50 /  81
+s15        79.2 / 67.3 / 11 / 50 / 126     79.7 / 67.7 / 10 / 50 / 123
+n8s0       86.2 / 66.5 /  9 / 32 /  86     86.3 / 66.7 /  9 / 32 /  85
+s7 s11 n8s5 r360                           equal (never act)
+=========  ==============================  ==============================
+
+Acts (reported points differ) on s0 281-282, s3 video 281-282 and 561-564, s15 video 553-555,
+n8s0 261; every one looked at or checked: the index (s3: the ring, the palm centre sliding down the
+forearm at the edge-on turn) placed back between its neighbours near the palm, the swap frames
+282 (s0, s3) and 555 (s15) gone; s0's placed index lies by the middle's point on the palm, not
+on the blurred extended index (tracked, not accurate). 0.5: s15 swaps 11 -> 12 (the index placed
+out of order at video 551-552), otherwise as 0.75. Without keep (0.5): s0 lost 26 -> 35 (270-280,
+the fist's index not placed).
 """
 
 from __future__ import annotations
