@@ -32,7 +32,10 @@ synthetic wall (grey 140) shows neither. Measured only on that wall's renders.
 Under noise (``noise_trim``, :func:`_noise_trim`, PipelineConfig.grey_wall_noise_trim, off) the halo
 trim's single-pixel test keeps most of the blur's halo (the mask 1-2 px too wide beside every dark
 rim) and tiny holes at the wall's level stay: the outline pixels are told by the nearer level instead,
-and holes of 3 px or less fill.
+and holes of 3 px or less fill. ``ring_grow`` (:func:`_ring_grow`, PipelineConfig.grey_wall_ring_grow,
+off; noisy frames only) then grows the mask into its ring where the ring's grey averaged along the
+outline continues the hand's departure from the wall: the partly covered rim pixels that noise_trim's
+single-pixel test takes for halo.
 
 Colour frames (the real footage's colour wall) and dark frames are passed through untouched:
 only a frame whose channels are equal (or a 2-D grey frame) on a non-dark background acts.
@@ -60,6 +63,9 @@ GROW_K = 3.0  # (outline) ... by more than this many sigmas of the UNBLURRED fra
 GROW_MIN = 1.0  # (outline) grey levels, at least
 GAP_LEVEL = 0.5  # (gaps) grey levels: a pixel this close to the wall model is at the wall's level exactly
 GAP_MIN_AREA = 5  # (gaps) px: the least wall-level region on the outline that is opened
+RING_WIN = 7  # px: (ring_grow) the window along the outline whose ring pixels are averaged
+RING_K = 1.5  # (ring_grow) the ring's local mean departs from the wall by more than this many of its own sigmas
+RING_STEPS = 2  # (ring_grow) px: how far the mask grows
 RIM_HMIN = 40.0  # (rim) grey levels: the inside's departure from the wall below which its coverage is not read
 RIM_GEO = (0.2, 0.6)  # (rim) coverage from the 3x3 share of mask pixels s: (s - a) / b, within [0.25, 1]
 
@@ -80,10 +86,12 @@ def decide(image: np.ndarray) -> bool:
     return float(np.mean(g < 50)) <= DARK_FRAC
 
 
-def hand_mask(g: np.ndarray, noise_trim: bool = False, outline: bool = False, gaps: bool = False) -> np.ndarray:
+def hand_mask(g: np.ndarray, noise_trim: bool = False, outline: bool = False, gaps: bool = False,
+              ring_grow: bool = False) -> np.ndarray:
     """The hand's mask (bool (H, W)) on a grey wall frame ``g`` (uint8 (H, W)), see the module;
-    ``noise_trim``: :func:`_noise_trim` as well; ``outline``: then grown by :func:`_grow_outline`;
-    ``gaps``: then opened by :func:`_open_gaps`."""
+    ``noise_trim``: :func:`_noise_trim` as well; ``ring_grow``: then grown by :func:`_ring_grow` (noisy
+    frames only); ``outline``: then grown by :func:`_grow_outline`; ``gaps``: then opened by
+    :func:`_open_gaps`."""
     model = wall_model(g)
     raw = g.astype(np.float32) - model
     diff = cv2.GaussianBlur(g, (0, 0), WALL_BLUR).astype(np.float32) - model
@@ -102,12 +110,19 @@ def hand_mask(g: np.ndarray, noise_trim: bool = False, outline: bool = False, ga
     box = (slice(y0, y1), slice(x0, x1))
     fgb = fg[box].copy()
     near, fill = None, 0
-    raw_sd = _robust_std(raw[::4, ::4]) if noise_trim or outline else 0.0  # the UNBLURRED frame's noise
+    raw_sd = _robust_std(raw[::4, ::4]) if noise_trim or outline or ring_grow else 0.0  # the UNBLURRED frame's noise
     if noise_trim:
         sigma = max(0.5, raw_sd)
         near = _noise_trim(fgb, raw[box], sigma)
         fill = HOLE_FILL if sigma > HOLE_SIGMA else 0
     out[box] = _box_mask(fgb, g[box], raw[box], diff[box], model[box], thr, noise, near, fill)
+    if ring_grow and raw_sd > HOLE_SIGMA:  # (a noisy frame only: without noise the masks stay as they were)
+        M3 = RING_STEPS + RING_WIN // 2 + 1
+        ys, xs = np.nonzero(out)
+        if ys.size:
+            b0, b1 = max(0, ys.min() - M3), min(h, ys.max() + M3 + 1)
+            c0, c1 = max(0, xs.min() - M3), min(w, xs.max() + M3 + 1)
+            out[b0:b1, c0:c1] = _ring_grow(out[b0:b1, c0:c1].copy(), raw[b0:b1, c0:c1], raw_sd)
     if outline or gaps:  # (inside the mask's box and a margin: the same as on the whole frame)
         M2 = GROW_STEPS + 2
         ys, xs = np.nonzero(out)
@@ -143,6 +158,35 @@ def _noise_trim(fg: np.ndarray, raw: np.ndarray, sigma: float) -> np.ndarray:
     a = np.abs(raw)
     lim = NEAR_K * sigma
     return ring & (n > 0) & (np.abs(h) >= 2.0 * lim) & (a <= lim) & (a < np.abs(raw - h))
+
+
+def _ring_grow(m: np.ndarray, raw: np.ndarray, sigma: float) -> np.ndarray:
+    """``PipelineConfig.grey_wall_ring_grow``: the mask ``m`` grown, ``RING_STEPS`` times, into its ring
+    (the 8-neighbours off it) where the ring's own grey, averaged ALONG the outline, continues the hand's
+    departure from the wall: the mean of ``raw`` (frame - wall model) over the ring's pixels in a
+    ``RING_WIN`` window departs from the wall by more than ``RING_K`` of that mean's noise sigma
+    (``sigma`` / sqrt(ring pixels in the window); ``sigma``: the unblurred frame's robust noise) and
+    on the same side as the mask's outer layer nearby (mean of its pixels in the window). Under noise
+    (sigma 8) the hand's last 1-2 px, antialiased or shaded toward the wall's level (a dark rim's
+    partly covered pixels 3-10 levels below the wall; the lit side's edge near it) are lost by any
+    single-pixel test, and by the isotropic blur, which averages across the outline, hand with wall;
+    averaged along the outline ~7 ring pixels give a sigma ~3 levels, and a ring of pure wall has
+    mean 0. A hysteresis from the mask's confident core out: each step tests only the new ring."""
+    k3 = np.ones((3, 3), np.uint8)
+    win = (RING_WIN, RING_WIN)
+    for _ in range(RING_STEPS):
+        mu = m.view(np.uint8)
+        ring = cv2.dilate(mu, k3).astype(bool) & ~m
+        r = ring.astype(np.float32)
+        n = cv2.boxFilter(r, -1, win, normalize=False)
+        rb = cv2.boxFilter(raw * r, -1, win, normalize=False) / np.maximum(n, 1.0)
+        outer = (m & ~cv2.erode(mu, k3).astype(bool)).astype(np.float32)
+        ho = cv2.boxFilter(raw * outer, -1, win, normalize=False)  # (its sign: the hand's side of the wall)
+        add = ring & (np.abs(rb) > RING_K * sigma / np.sqrt(np.maximum(n, 1.0))) & (rb * ho > 0)
+        if not add.any():
+            break
+        m = m | add
+    return m
 
 
 def _open_gaps(m: np.ndarray, raw: np.ndarray) -> np.ndarray:
@@ -276,12 +320,12 @@ def _bridge(fg: np.ndarray, g: np.ndarray, model: np.ndarray, tol: float) -> np.
 
 
 def flatten(image: np.ndarray, noise_trim: bool = False, outline: bool = False, gaps: bool = False,
-            rim: bool = False) -> np.ndarray:
+            rim: bool = False, ring_grow: bool = False) -> np.ndarray:
     """The frame with the wall set to 0 and the hand's grey kept (uint8 (H, W), or the same
     3-channel layout as given); ``noise_trim``, ``outline``, ``gaps``: :func:`hand_mask`'s; ``rim``:
     the outline pixels' grey by :func:`_unmix_rim`."""
     g = image if image.ndim == 2 else np.ascontiguousarray(image[..., 0])
-    m = hand_mask(g, noise_trim, outline=outline, gaps=gaps)
+    m = hand_mask(g, noise_trim, outline=outline, gaps=gaps, ring_grow=ring_grow)
     out = np.zeros_like(g)
     out[m] = g[m]
     if rim:
@@ -332,16 +376,19 @@ class Flattener:
     when it said so and returned as they are otherwise. ``acted``: whether it acts; ``noise_trim``
     (``PipelineConfig.grey_wall_noise_trim``), ``outline``, ``gaps``, ``rim``: :func:`flatten`'s."""
 
-    def __init__(self, noise_trim: bool = False, outline: bool = False, gaps: bool = False, rim: bool = False):
+    def __init__(self, noise_trim: bool = False, outline: bool = False, gaps: bool = False, rim: bool = False,
+                 ring_grow: bool = False):
         self.acted: bool | None = None
         self.noise_trim = bool(noise_trim)
         self.outline = bool(outline)
         self.gaps = bool(gaps)
         self.rim = bool(rim)
+        self.ring_grow = bool(ring_grow)
 
     def __call__(self, image):
         if image is None:
             return image
         if self.acted is None:
             self.acted = decide(image)
-        return flatten(image, self.noise_trim, outline=self.outline, gaps=self.gaps, rim=self.rim) if self.acted else image
+        return flatten(image, self.noise_trim, outline=self.outline, gaps=self.gaps, rim=self.rim,
+                       ring_grow=self.ring_grow) if self.acted else image
