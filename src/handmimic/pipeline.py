@@ -184,6 +184,21 @@ class PipelineConfig:
         the thumb 26-63 mm off).
         A truth mask (the dark render's, the noisy grey kept) passes all 6 of OH s4 s5, T s3 s4,
         I s3 s4: the mask's 1-2 px outline is what fails there.
+    grey_wall_ring_grow : (grey_wall_flat's frames only, and only noisy ones: the unblurred frame's robust
+        sigma above 1 level; meant with grey_wall_noise_trim, whose trim it partly undoes where it was
+        wrong) vision/grey_wall._ring_grow: the mask grows 2 px into its ring where the ring's grey,
+        averaged along the outline (7x7 window), departs from the wall by more than 1.5 of that mean's
+        sigmas on the hand's side: the partly covered pixels of a dark rim that noise_trim's
+        single-pixel test took for the blur's halo. Off: with noise_trim, /tmp/pool_walloff (seeds 3-9)
+        25 -> 57 of 119 (noise_trim alone 50; against it +21 -14; against 81c1203 +40 -8: CH s8, IM s3
+        s6, OH s8, R s7, T s5, TI s7, TR s8); held-out /tmp/pool_walloff_ho (0-2) 17 -> 29 of 51
+        (noise_trim alone 21; against 81c1203 +19 -7: I IR MR T s1, TIM TMR TR s2). It never acts on
+        a noise-free frame (raw sigma 0.000 on 3784 sampled /tmp/pool_wall, pool_wall_ho frames; masks
+        equal on 1262 of them), so the wall pools' verdicts stand; grey_wall never acts on the dark
+        pools (first frames of /tmp/pool, pool_off, pool_off2: 1900 views, none decides wall). The
+        lit side's wall-level edge (session 15's item 2) it does not fix: the blur keeps what is
+        above ~6 levels and the rest is below the ring mean's noise too. DESIGN.md "Session 16, the
+        wall's outline under noise".
     grey_wall_outline, grey_wall_gaps, grey_wall_rim : (session 15, vision/grey_wall.py, acting only
         where grey_wall_flat does: never on dark or colour frames) the flattened frame made closer to
         the dark render of the same scene. outline: the mask grown 2 px into pixels whose own grey
