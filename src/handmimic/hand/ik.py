@@ -535,6 +535,30 @@ class IKConfig:
     # dark 40-59 of CH TIMR TIM TMR TIR 67 -> 68 (+CH s58); wall + off-default 3-9 25 = 25, 0-2 17 -> 16
     # (-TMR s2, ring 15.6 deg). None: off (the rule: it loses on three pools, two of them tuning).
     fold_single_back_mm: float | None = None
+    # ``fold_point_rays`` (session 16, folddip helper; hand/fold_point_rays.py): a long finger in
+    # ``depth_doubt`` whose only evidence is a stereo point (no two-view rays: a one-view fold in the
+    # fist, where ``PipelineConfig.fold_one_view_rays_max`` gives none) gets the two rays from both
+    # camera centres through that point and the two-ray fold solve, under ``fold_one_view_rays``' gates
+    # (:meth:`HandSolver._one_view_rays_ok`); else eq. 7 on the point as before. It acts only where three
+    # long fingers are folded (CH, TIMR, IMR; one TMR tuning sequence; never in the one- and two-finger
+    # folds, TIM, TIR: a log of every solve of the 487 recordings below). Over its 731 acting solves on CH
+    # TMR TIMR 0-19 + 40-59 the true tip lay behind the stereo point along the left sight line in 91 %
+    # (median 3.6 mm, p90 18.4). IK-only replay of session 15's recordings (/tmp/s15/fold/rec; their null
+    # replay on this tree gives 81c1203's verdicts on all 120 of CH TMR TIMR 0-19 + 40-59), with ``fold_point_rays_behind_mm`` 0: tuning (0-19
+    # of the 12 fold movements and I M R, 40-59 of CH TIMR TMR TIM TIR; 400) +4 -1 (won CH s4 s5 s15 s58,
+    # lost TIMR s0: its index's stereo point 1 mm from the truth, the prior's pull moves it 6 mm back, MCP
+    # 72 -> 81 against 71); held-out 20-39 of CH TIMR TMR IMR + TIM 20-26 (87) +2 -0 (CH s30, TIMR s39);
+    # off-default /tmp/pool_off 0-2 of CH TIMR TMR TIM TIR IMR (18) equal. Without the behind rule tuning
+    # +4 -2 (also CH s49: its stereo middle 10.8 mm off, PIP 100, pulled to 93 against 104.6). With
+    # ``fold_single_back_mm`` 3 or 5 as well: +5 -2 on CH TMR TIMR (adds TMR s11). Off: the tuning loss.
+    # Seen: where the two-ray solve ends beyond the prior's PIP target, the next frame's PIP gate refuses
+    # it and eq. 7 returns the shallow fold, so such a finger alternates frame by frame (CH s5 44-49).
+    fold_point_rays: bool = False
+    # ``fold_point_rays_behind_mm`` (with ``fold_point_rays``): its two-ray solve is kept only when the
+    # solved tip lies at least this far (mm; negative: at most that far in front) behind the stereo point
+    # along the left camera's sight line (the point is a surface the camera sees, in front of the tip or
+    # on it, never behind it); else eq. 7 on the point. None: always kept.
+    fold_point_rays_behind_mm: float | None = None
     extra: dict = field(default_factory=dict)
 
     def __post_init__(self):
@@ -1308,6 +1332,12 @@ class HandSolver:
                 pt0 = pt
                 pt, rays = self._fold_single_back(f, pt, rays, depth_doubt, back)
                 moved = pt is not pt0
+            point_rays = False
+            if self.config.fold_point_rays and f != "thumb" and pt is not None:
+                from handmimic.hand import fold_point_rays  # IKConfig.fold_point_rays
+
+                rays, point_rays = fold_point_rays.point_rays(self, f, pt, rays, depth_doubt)
+                use_rays = bool(rays) and self.config.ray_solve
             if pt is not None:
                 p = self._to_root(f, pt, w)
                 if not (abs(p[0]) < 1e6 and abs(p[1]) < 1e6 and abs(p[2]) < 1e6):
@@ -1325,9 +1355,14 @@ class HandSolver:
                     ray_sol = self._solve_fold(f, {"left": ((0.0, 0.0, 0.0), pt)}, w, fold_q)
                 elif pt is not None and self.config.fold_stereo_mm_per_rad is not None and rays and \
                         len(rays.get(f) or ()) == 2 and \
-                        (f not in self.fold_one_view_rays or self._one_view_rays_ok(f, pt, w)):
+                        ((f not in self.fold_one_view_rays and not point_rays) or self._one_view_rays_ok(f, pt, w)):
                     # both views' rays and the folded posture, not the triangulated depth alone
                     ray_sol = self._fold_inset(self._solve_fold_stereo, f, rays[f], w, fold_q)
+                    if point_rays and ray_sol is not None and self.config.fold_point_rays_behind_mm is not None:
+                        from handmimic.hand import fold_point_rays  # IKConfig.fold_point_rays_behind_mm
+
+                        if not fold_point_rays.behind(pt, ray_sol[4], self.config.fold_point_rays_behind_mm):
+                            ray_sol = None  # the solve put the tip in front of the surface point: eq. 7
             if pt is None and use_rays and rays.get(f):
                 if fold_q is not None and f in self.fold_pairs and len(rays[f]) == 2:
                     # IKConfig.fold_epi_pair_px: both views' folded points, refused only for the line
