@@ -5,6 +5,8 @@ two-ray fold solve instead of eq. 7 on the point."""
 import numpy as np
 import pytest
 
+from handmimic.errors import HandmimicError
+
 from handmimic.hand import fold_point_rays
 from handmimic.hand.ik import HandSolver, IKConfig
 from handmimic.hand.model import constrain, zero_joints
@@ -24,7 +26,8 @@ def _folded(model, pose, front_mm):
 
 
 def _run(cal, model, pose, pts, on, doubt=("index",), rays=None, centre=RIGHT, prev=(60.0, 70.0)):
-    s = HandSolver(cal, IKConfig(fold_point_rays=on))
+    """(the plain mechanism: no behind rule, no open gate)"""
+    s = HandSolver(cal, IKConfig(fold_point_rays=on, fold_point_rays_behind_mm=None, fold_point_rays_open_deg=None))
     if centre is not None:
         s.right_centre = centre
     s.solve(model.points(zero_joints(), pose))
@@ -33,9 +36,14 @@ def _run(cal, model, pose, pts, on, doubt=("index",), rays=None, centre=RIGHT, p
     return s.solve(pts, rays=rays, depth_doubt=set(doubt))
 
 
-def test_the_key():
-    assert IKConfig().fold_point_rays is False  # off by default
-    assert IKConfig.from_dict({"fold_point_rays": True}).fold_point_rays is True
+def test_the_keys():
+    c = IKConfig()  # on by default: behind the point, only where eq. 7 would open the finger
+    assert c.fold_point_rays is True and c.fold_point_rays_behind_mm == 0.0 and c.fold_point_rays_open_deg == 90.0
+    assert IKConfig.from_dict({"fold_point_rays": False}).fold_point_rays is False
+    assert IKConfig.from_dict({"fold_point_rays_open_deg": None}).fold_point_rays_open_deg is None
+    for bad in (dict(fold_point_rays_behind_mm=80.0), dict(fold_point_rays_open_deg=0.0)):
+        with pytest.raises(HandmimicError, match=next(iter(bad))):
+            IKConfig(**bad)
 
 
 def test_the_rays_pass_through_the_point_from_both_camera_centres():
@@ -95,7 +103,7 @@ def test_behind_rule():
     pts, tip = _folded(model, pose, 15.0)
     on = _run(cal, model, pose, pts, True)
     assert on.ray_tips["index"][0] == "both"  # its tip lies behind the point in front
-    s = HandSolver(cal, IKConfig(fold_point_rays=True, fold_point_rays_behind_mm=0.0))
+    s = HandSolver(cal, IKConfig(fold_point_rays=True, fold_point_rays_behind_mm=0.0, fold_point_rays_open_deg=None))
     s.right_centre = RIGHT
     s.solve(model.points(zero_joints(), pose))
     s.solve(model.points(constrain({**zero_joints(), "index_mcp_fe": 60.0, "index_pip_fe": 70.0}), pose),
@@ -105,7 +113,7 @@ def test_behind_rule():
     # a point BEHIND the true tip: the two-ray solve would bring the tip forward, the rule keeps eq. 7
     far = dict(pts, index=tip + 15.0 * tip / np.linalg.norm(tip))
     for margin, taken in ((None, True), (0.0, False)):
-        s = HandSolver(cal, IKConfig(fold_point_rays=True, fold_point_rays_behind_mm=margin))
+        s = HandSolver(cal, IKConfig(fold_point_rays=True, fold_point_rays_behind_mm=margin, fold_point_rays_open_deg=None))
         s.right_centre = RIGHT
         s.solve(model.points(zero_joints(), pose))
         s.solve(model.points(constrain({**zero_joints(), "index_mcp_fe": 60.0, "index_pip_fe": 70.0}), pose),
@@ -125,3 +133,32 @@ def test_the_pipeline_gives_the_solver_the_right_camera(render_seq):
     pipe._make_solver(_setup()[2])
     assert pipe.solver.right_centre == pytest.approx(tuple(rig.camera_center("right")))
     assert ik_replay  # (the replay sets it the same way: ik_replay.replay)
+
+
+def _solve_with(cal, model, pose, pts, **kw):
+    s = HandSolver(cal, IKConfig(**{"fold_point_rays": True, "fold_point_rays_behind_mm": None, **kw}))
+    s.right_centre = RIGHT
+    s.solve(model.points(zero_joints(), pose))
+    s.solve(model.points(constrain({**zero_joints(), "index_mcp_fe": 60.0, "index_pip_fe": 70.0}), pose),
+            depth_doubt={"index"})
+    return s.solve(pts, depth_doubt={"index"})
+
+
+def test_open_gate_acts_only_where_eq7_would_open_the_folded_finger():
+    model, pose, cal = _setup()
+    # (this hand and pose: eq. 7 on a point 15 mm in front along the left ray gives MCP + PIP ~151 deg,
+    # 30 mm in front ~135 deg; the gate at 140 deg tells them apart)
+    pts, tip = _folded(model, pose, 15.0)
+    plain = _solve_with(cal, model, pose, pts, fold_point_rays_open_deg=None)
+    gated = _solve_with(cal, model, pose, pts, fold_point_rays_open_deg=140.0)
+    assert plain.ray_tips["index"][0] == "both"
+    assert "index" not in gated.ray_tips  # eq. 7 as before
+    assert gated.joints["index_mcp_fe"] + gated.joints["index_pip_fe"] > 140.0
+    far, _ = _folded(model, pose, 30.0)
+    off = _run(cal, model, pose, far, False)
+    assert off.joints["index_mcp_fe"] + off.joints["index_pip_fe"] < 140.0
+    r = _solve_with(cal, model, pose, far, fold_point_rays_open_deg=140.0)
+    assert r.ray_tips["index"][0] == "both"
+    e0 = np.linalg.norm(model.points(off.joints, pose)["index"] - tip)
+    e = np.linalg.norm(model.points(r.joints, pose)["index"] - tip)
+    assert e < 0.5 * e0

@@ -55,3 +55,13 @@ def behind(pt, tip, margin_mm: float) -> bool:
         return False
     depth = (tip[0] * pt[0] + tip[1] * pt[1] + tip[2] * pt[2]) / n
     return depth - n >= margin_mm
+
+
+def open_on_point(solver, f: str, pt, w) -> bool:
+    """``IKConfig.fold_point_rays_open_deg``: whether eq. 7 on stereo point ``pt`` (wrist ``w``) puts long
+    finger ``f`` at MCP + PIP below that many deg (True where the key is None)."""
+    lim = solver.config.fold_point_rays_open_deg
+    if lim is None:
+        return True
+    _, m, qp, _, _ = solver._long[f].solve(solver._to_root(f, pt, w), solver._prev[f])
+    return math.degrees(m + qp) < lim

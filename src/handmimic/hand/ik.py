@@ -539,26 +539,46 @@ class IKConfig:
     # ``depth_doubt`` whose only evidence is a stereo point (no two-view rays: a one-view fold in the
     # fist, where ``PipelineConfig.fold_one_view_rays_max`` gives none) gets the two rays from both
     # camera centres through that point and the two-ray fold solve, under ``fold_one_view_rays``' gates
-    # (:meth:`HandSolver._one_view_rays_ok`); else eq. 7 on the point as before. It acts only where three
-    # long fingers are folded (CH, TIMR, IMR; one TMR tuning sequence; never in the one- and two-finger
-    # folds, TIM, TIR: a log of every solve of the 487 recordings below). Over its 731 acting solves on CH
-    # TMR TIMR 0-19 + 40-59 the true tip lay behind the stereo point along the left sight line in 91 %
-    # (median 3.6 mm, p90 18.4). IK-only replay of session 15's recordings (/tmp/s15/fold/rec; their null
-    # replay on this tree gives 81c1203's verdicts on all 120 of CH TMR TIMR 0-19 + 40-59), with ``fold_point_rays_behind_mm`` 0: tuning (0-19
-    # of the 12 fold movements and I M R, 40-59 of CH TIMR TMR TIM TIR; 400) +4 -1 (won CH s4 s5 s15 s58,
-    # lost TIMR s0: its index's stereo point 1 mm from the truth, the prior's pull moves it 6 mm back, MCP
-    # 72 -> 81 against 71); held-out 20-39 of CH TIMR TMR IMR + TIM 20-26 (87) +2 -0 (CH s30, TIMR s39);
-    # off-default /tmp/pool_off 0-2 of CH TIMR TMR TIM TIR IMR (18) equal. Without the behind rule tuning
-    # +4 -2 (also CH s49: its stereo middle 10.8 mm off, PIP 100, pulled to 93 against 104.6). With
-    # ``fold_single_back_mm`` 3 or 5 as well: +5 -2 on CH TMR TIMR (adds TMR s11). Off: the tuning loss.
+    # (:meth:`HandSolver._one_view_rays_ok`; ``fold_point_rays_pip_gate``) and the two keys below; else
+    # eq. 7 on the point as before. False: off. Without ``fold_point_rays_open_deg`` it acts only where
+    # three long fingers are folded (CH, TIMR, IMR; one TMR tuning sequence; never in the one- and
+    # two-finger folds, TIM, TIR: a log of every solve of the 487 recordings below). Over its 731 acting
+    # solves on CH TMR TIMR 0-19 + 40-59 the true tip lay behind the stereo point along the left sight
+    # line in 91 % (median 3.6 mm, p90 18.4). IK-only replay of session 15's recordings (/tmp/s15/fold/rec;
+    # their null replay on this tree gives 81c1203's verdicts on all 120 of CH TMR TIMR 0-19 + 40-59; the
+    # wins and losses below confirmed by full runs), against the start tree:
+    #   open_deg None, behind None: tuning (0-19 of the 12 fold movements and I M R, 40-59 of CH TIMR TMR TIM
+    #     TIR; 400) +4 -2 (won CH s4 s5 s15 s58; lost CH s49: its stereo middle 10.8 mm off at PIP 100,
+    #     pulled to 93 against 104.6; TIMR s0: its index's stereo point 1 mm from the truth, moved 6 mm back
+    #     by the prior, MCP 72 -> 81 against 71); held-out 20-39 of CH TIMR TMR IMR + TIM 20-26 (87) +2 -0
+    #     (CH s30, TIMR s39).
+    #   behind 0: tuning +4 -1 (CH s49 kept), held-out +2 -0, pool_off 0-2 of CH TIMR TMR TIM TIR IMR (18)
+    #     equal, pool_off2 3-9 of CH IMR TIMR TMR (28) equal, wall 0-9 of CH IMR TIMR (30) equal. With
+    #     ``fold_single_back_mm`` 5 too: tuning +5 -1 (that key alone: +4 -0, the same wins but CH s4).
+    #   behind 0, open_deg 150: tuning +3 -0 (CH s4 s5 s15), held-out +1 -0 (TIMR s39), off / off2 / wall
+    #     equal; 150 deg lies inside real folds' MCP + PIP (stb_counting ~142-163), so not taken.
+    #   behind 0, open_deg 90 (the defaults): tuning +1 -0 (CH s4: eq. 7 put the index open, PIP 0 against
+    #     91, on a stereo point 45-50 mm in front; the two-ray solve 5 mm off), held-out, off, off2, wall
+    #     equal. The two-ray solve is taken in CH s4 only (16 frames) over all 296 recordings of CH TIMR
+    #     IMR TMR (dark 0-59, off 0-2, off2 3-9, wall 0-9); the rays are given but refused (eq. 7, the
+    #     same output) in CH s31 and TMR s45.
     # Seen: where the two-ray solve ends beyond the prior's PIP target, the next frame's PIP gate refuses
-    # it and eq. 7 returns the shallow fold, so such a finger alternates frame by frame (CH s5 44-49).
-    fold_point_rays: bool = False
+    # it and eq. 7 returns the shallow fold, so such a finger alternates frame by frame (CH s5 44-49 with
+    # open_deg None); ``fold_point_rays_pip_gate`` false changed no verdict of CH TMR TIMR (120).
+    fold_point_rays: bool = True
     # ``fold_point_rays_behind_mm`` (with ``fold_point_rays``): its two-ray solve is kept only when the
     # solved tip lies at least this far (mm; negative: at most that far in front) behind the stereo point
     # along the left camera's sight line (the point is a surface the camera sees, in front of the tip or
-    # on it, never behind it); else eq. 7 on the point. None: always kept.
-    fold_point_rays_behind_mm: float | None = None
+    # on it, never behind it); else eq. 7 on the point. None: always kept. Numbers above.
+    fold_point_rays_behind_mm: float | None = 0.0
+    # ``fold_point_rays_pip_gate``: whether ``fold_point_rays``' fingers keep ``fold_one_view_pip_gate``'s
+    # test (the previous PIP within the prior's target).
+    fold_point_rays_pip_gate: bool = True
+    # ``fold_point_rays_open_deg`` (with ``fold_point_rays``): the rays are given only where eq. 7 on the
+    # stereo point would open the folded finger, its MCP + PIP below this many deg (a point the folded
+    # finger cannot reach: a correlation on another surface); None: wherever fold_point_rays applies.
+    # Numbers above.
+    fold_point_rays_open_deg: float | None = 90.0
     extra: dict = field(default_factory=dict)
 
     def __post_init__(self):
@@ -632,6 +652,12 @@ class IKConfig:
             raise HandmimicError(f"ik config: fold_prior_adapt must be in (0, 1] or null, got {self.fold_prior_adapt!r}")
         if self.fold_single_back_mm is not None and not 0 <= self.fold_single_back_mm <= 50:
             raise HandmimicError(f"ik config: fold_single_back_mm must be in [0, 50] or null, got {self.fold_single_back_mm!r}")
+        if self.fold_point_rays_behind_mm is not None and not -50 <= self.fold_point_rays_behind_mm <= 50:
+            raise HandmimicError("ik config: fold_point_rays_behind_mm must be in [-50, 50] or null, got "
+                                 f"{self.fold_point_rays_behind_mm!r}")
+        if self.fold_point_rays_open_deg is not None and not 0 < self.fold_point_rays_open_deg <= 400:
+            raise HandmimicError("ik config: fold_point_rays_open_deg must be in (0, 400] or null, got "
+                                 f"{self.fold_point_rays_open_deg!r}")
         if self.fold_prior_depth_share is not None and not 0 <= self.fold_prior_depth_share <= 1:
             raise HandmimicError(f"ik config: fold_prior_depth_share must be in [0, 1] or null, got {self.fold_prior_depth_share!r}")
         if self.fold_stereo_agree_share is not None and not 0 < self.fold_stereo_agree_share <= 1:
@@ -1336,7 +1362,10 @@ class HandSolver:
             if self.config.fold_point_rays and f != "thumb" and pt is not None:
                 from handmimic.hand import fold_point_rays  # IKConfig.fold_point_rays
 
+                rays0 = rays
                 rays, point_rays = fold_point_rays.point_rays(self, f, pt, rays, depth_doubt)
+                if point_rays and not fold_point_rays.open_on_point(self, f, pt, w):
+                    rays, point_rays = rays0, False  # (fold_point_rays_open_deg) eq. 7 keeps it curled
                 use_rays = bool(rays) and self.config.ray_solve
             if pt is not None:
                 p = self._to_root(f, pt, w)
@@ -1355,7 +1384,9 @@ class HandSolver:
                     ray_sol = self._solve_fold(f, {"left": ((0.0, 0.0, 0.0), pt)}, w, fold_q)
                 elif pt is not None and self.config.fold_stereo_mm_per_rad is not None and rays and \
                         len(rays.get(f) or ()) == 2 and \
-                        ((f not in self.fold_one_view_rays and not point_rays) or self._one_view_rays_ok(f, pt, w)):
+                        ((f not in self.fold_one_view_rays and not point_rays) or
+                         self._one_view_rays_ok(f, pt, w, pip_gate=(self.config.fold_point_rays_pip_gate
+                                                                    if point_rays else None))):
                     # both views' rays and the folded posture, not the triangulated depth alone
                     ray_sol = self._fold_inset(self._solve_fold_stereo, f, rays[f], w, fold_q)
                     if point_rays and ray_sol is not None and self.config.fold_point_rays_behind_mm is not None:
@@ -1471,15 +1502,18 @@ class HandSolver:
                 rays[f]["right"] = (o, (d[0] / dn, d[1] / dn, d[2] / dn))
         return q, rays
 
-    def _one_view_rays_ok(self, f, pt, w) -> bool:
+    def _one_view_rays_ok(self, f, pt, w, pip_gate=None) -> bool:
         """Whether one-view fold ``f`` (``fold_one_view_rays``) with stereo tip ``pt`` goes to the two-ray
         fold solve (``IKConfig.fold_one_view_flex_deg``, ``fold_one_view_pip_gate``): the previous
-        posture curled, the previous PIP within the fold prior's target, the stereo tip reachable."""
+        posture curled, the previous PIP within the fold prior's target, the stereo tip reachable.
+        ``pip_gate``: instead of ``fold_one_view_pip_gate`` (None: that key)."""
         cfg = self.config
         _, m0, q0 = self._prev[f]
         if (m0 + q0) * _R2D < cfg.fold_one_view_flex_deg:
             return False
-        if cfg.fold_one_view_pip_gate and cfg.fold_prior is not None and q0 > cfg.fold_prior * self._long[f].p_hi:
+        if pip_gate is None:
+            pip_gate = cfg.fold_one_view_pip_gate
+        if pip_gate and cfg.fold_prior is not None and q0 > cfg.fold_prior * self._long[f].p_hi:
             return False
         lim = cfg.max_tip_residual_mm
         if lim is not None:
