@@ -574,7 +574,7 @@ class Pipeline:
 
         self.calibration = calibration
         self.solver = HandSolver(calibration, self.config.ik or IKConfig())
-        if self.rig.is_stereo:  # (IKConfig.fold_point_rays) the right camera's centre, left camera frame
+        if self.rig is not None and self.rig.is_stereo:  # (IKConfig.fold_point_rays) the right camera's centre, left camera frame
             self.solver.right_centre = tuple(float(v) for v in self.rig.camera_center("right"))
         self.palm = None
         if self.config.palm_tracking and self.config.palm_method == "map":

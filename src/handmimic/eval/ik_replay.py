@@ -139,7 +139,7 @@ def replay(rec: dict, ik=None) -> list[dict]:
             if kind == "calib":
                 pipe.calibration = e
                 pipe.solver = HandSolver(e, ik)
-                if pipe.rig.is_stereo:  # as Pipeline._make_solver (IKConfig.fold_point_rays)
+                if pipe.rig is not None and pipe.rig.is_stereo:  # as Pipeline._make_solver (IKConfig.fold_point_rays)
                     pipe.solver.right_centre = tuple(float(v) for v in pipe.rig.camera_center("right"))
             elif kind == "reset":
                 pipe.solver.reset()
