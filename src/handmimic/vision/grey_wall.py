@@ -92,10 +92,11 @@ def hand_mask(g: np.ndarray, noise_trim: bool = False, outline: bool = False, ga
     """The hand's mask (bool (H, W)) on a grey wall frame ``g`` (uint8 (H, W)), see the module;
     ``noise_trim``: :func:`_noise_trim` as well; ``ring_grow``: then grown by :func:`_ring_grow` (noisy
     frames only); ``outline``: then grown by :func:`_grow_outline`; ``gaps``: then opened by
-    :func:`_open_gaps`. (Compiled, the same masks: :mod:`.fastwall`, which has no ``ring_grow``: with
-    it on, this module's NumPy path runs.)"""
-    if fastwall.enabled() and not ring_grow:
-        return fastwall.hand_mask(g, noise_trim, outline=outline, gaps=gaps)
+    :func:`_open_gaps`. (Compiled, the same masks: :mod:`.fastwall`; ``ring_grow`` runs on its mask,
+    or, with ``outline`` or ``gaps`` as well, this module's NumPy path runs.)"""
+    if fastwall.enabled() and not (ring_grow and (outline or gaps)):
+        m = fastwall.hand_mask(g, noise_trim, outline=outline, gaps=gaps)
+        return _ring_grow_frame(g, m) if ring_grow else m
     model = wall_model(g)
     raw = g.astype(np.float32) - model
     diff = cv2.GaussianBlur(g, (0, 0), WALL_BLUR).astype(np.float32) - model
@@ -140,6 +141,23 @@ def hand_mask(g: np.ndarray, noise_trim: bool = False, outline: bool = False, ga
                 sub = _open_gaps(sub, raw[b0:b1, c0:c1])
             out[b0:b1, c0:c1] = sub
     return out
+
+
+def _ring_grow_frame(g: np.ndarray, m: np.ndarray) -> np.ndarray:
+    """:func:`hand_mask`'s ``ring_grow`` step on a finished mask ``m`` of frame ``g`` (the compiled
+    path's mask; the same computation as in :func:`hand_mask`'s NumPy path)."""
+    raw = g.astype(np.float32) - wall_model(g)
+    raw_sd = _robust_std(raw[::4, ::4])
+    if raw_sd <= HOLE_SIGMA:  # (a noisy frame only: without noise the masks stay as they were)
+        return m
+    h, w = g.shape
+    M3 = RING_STEPS + RING_WIN // 2 + 1
+    ys, xs = np.nonzero(m)
+    if ys.size:
+        b0, b1 = max(0, ys.min() - M3), min(h, ys.max() + M3 + 1)
+        c0, c1 = max(0, xs.min() - M3), min(w, xs.max() + M3 + 1)
+        m[b0:b1, c0:c1] = _ring_grow(m[b0:b1, c0:c1].copy(), raw[b0:b1, c0:c1], raw_sd)
+    return m
 
 
 def _noise_trim(fg: np.ndarray, raw: np.ndarray, sigma: float) -> np.ndarray:
