@@ -54,7 +54,8 @@ def test_the_key_reaches_the_flattener():
     from handmimic.pipeline import PipelineConfig as PC
 
     assert PC.from_dict({"grey_wall_ring_grow": True}).grey_wall_ring_grow
-    assert not PC().grey_wall_ring_grow
+    assert PC().grey_wall_ring_grow and PC().grey_wall_noise_trim  # on since session 16
+    assert not PC.from_dict({"grey_wall_ring_grow": False}).grey_wall_ring_grow
     f = grey_wall.Flattener(noise_trim=True, ring_grow=True)
     img, _, _ = _bar(8.0)
     out = f(np.dstack([img] * 3))

@@ -176,7 +176,8 @@ class PipelineConfig:
         3 px or less fill. Without noise it takes nothing (see the function): the same masks on 2394
         sampled frames of /tmp/pool_wall and /tmp/pool_wall_ho, so their verdicts stand; it never acts
         on the dark pools (grey_wall never acts there: 1900 first frames of /tmp/pool, pool_off,
-        pool_off2 decide dark). Off: the wall with the off-default settings (noise 8, vary-look, lens,
+        pool_off2 decide dark). On since session 16, together with grey_wall_ring_grow (see there).
+        Alone (session 15): the wall with the off-default settings (noise 8, vary-look, lens,
         principal offset; /tmp/pool_walloff seeds 3-9 of all 17) 25 -> 50 of 119, won 34, lost 9 (CH
         s8, OH s3 s8, R s7 s8, TI s7, TMR s3, TR s3 s6: mostly the thumb's depth, held from a 2-5 px
         2-D point, although the masks near every tip are closer to the truth); held-out (seeds 0-2,
@@ -189,7 +190,9 @@ class PipelineConfig:
         wrong) vision/grey_wall._ring_grow: the mask grows 2 px into its ring where the ring's grey,
         averaged along the outline (7x7 window), departs from the wall by more than 1.5 of that mean's
         sigmas on the hand's side: the partly covered pixels of a dark rim that noise_trim's
-        single-pixel test took for the blur's halo. Off: with noise_trim, /tmp/pool_walloff (seeds 3-9)
+        single-pixel test took for the blur's halo. ON (session 16, with noise_trim; the lead's call
+        against the strict rule, TEAM.md "session 16": it acts only on noisy grey walls, and there
+        it wins on the tuning AND the held-out pool by far more than it loses): with noise_trim, /tmp/pool_walloff (seeds 3-9)
         25 -> 57 of 119 (noise_trim alone 50; against it +21 -14; against 81c1203 +40 -8: CH s8, IM s3
         s6, OH s8, R s7, T s5, TI s7, TR s8); held-out /tmp/pool_walloff_ho (0-2) 17 -> 29 of 51
         (noise_trim alone 21; against 81c1203 +19 -7: I IR MR T s1, TIM TMR TR s2). It never acts on
@@ -357,11 +360,11 @@ class PipelineConfig:
     thumb_depth_open_mm: float | None = 2.5
     parallel_views: bool = False
     grey_wall_flat: bool = True
-    grey_wall_noise_trim: bool = False
+    grey_wall_noise_trim: bool = True
     grey_wall_outline: bool = False
     grey_wall_gaps: bool = False
     grey_wall_rim: bool = False
-    grey_wall_ring_grow: bool = False
+    grey_wall_ring_grow: bool = True
     tracker: Any = None
     stereo: Any = None
     ik: Any = None
