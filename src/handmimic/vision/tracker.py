@@ -61,7 +61,7 @@ import numpy as np
 
 from handmimic.vision import (thumb, thumb_refind, wall_fold, wall_identity, wall_model_place, wall_open_labels,
                               wall_report_drop, wall_report_order, wall_thumb_low, wall_thumb_peak)
-from handmimic.vision import still_skip
+from handmimic.vision import fold_still, still_skip
 from handmimic.vision import outline_identity
 from handmimic.vision import strip_identity
 from handmimic.vision import strip_relabel
@@ -1110,6 +1110,8 @@ class FingertipTracker:
         prev = self._fold_seen[name]
         if best is None:
             self._fold_seen[name] = None
+            if cfg.fold_still_n > 0 and not lost and not settle:
+                fold_still.note(self, name, None)
             return None
         if cfg.fold_seam_place > 0 and getattr(best, "bright", False) and self._more_dark:
             self._seam_place(image, best, ax, r)
@@ -1118,10 +1120,18 @@ class FingertipTracker:
             self._fold_seen[name] = (rel, prev[1] + 1)
         else:
             self._fold_seen[name] = (rel, 1)
+        robust = cfg.fold_still_n > 0 and not lost and not settle  # (vision/fold_still.py)
+        if robust:
+            fold_still.note(self, name, rel)
         if self._fold_seen[name][1] < cfg.fold_confirm:
-            if cfg.fold_agree_r > 0:  # (vision/fold_agree.py: the other view's fold may confirm it)
-                self._fold_pending[name] = (self.frame, best)
-            return None
+            if robust and fold_still.confirm(self, name, rel, r):
+                self._fold_seen[name] = (rel, cfg.fold_confirm)  # (as after the old test's confirmation)
+            else:
+                if cfg.fold_agree_r > 0:  # (vision/fold_agree.py: the other view's fold may confirm it)
+                    self._fold_pending[name] = (self.frame, best)
+                return None
+        if robust:
+            fold_still.clear(self, name)
         if cfg.fold_seam_hold:
             self._seam_held[name] = bool(getattr(best, "seam_placed", False))
         return best
