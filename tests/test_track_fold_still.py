@@ -20,8 +20,8 @@ IMR6 = [(5.0, 15.1), (3.4, 17.0), (6.2, 5.6), (5.7, 15.8), (0.6, 14.2), (1.6, 17
 
 
 class _Tr:
-    def __init__(self, n=5, med_r=0.5):
-        self.cfg = TrackerConfig(fold_still_n=n, fold_still_med_r=med_r)
+    def __init__(self, n=8, k=5, med_r=0.5):
+        self.cfg = TrackerConfig(fold_still_n=n, fold_still_k=k, fold_still_med_r=med_r)
         self.frame = 0
 
 
@@ -51,9 +51,12 @@ def _old_chain(rels, r=9.0, still_r=0.5, confirm=3):
 
 def test_median_confirms_where_the_chain_never_does():
     assert not any(_old_chain(IMR6))
-    got = _feed(_Tr(), IMR6)
-    assert got[3] and not any(got[:3])  # frame 39: 36, 37, 39 within 4.5 px of the median
+    got = _feed(_Tr(), IMR6)  # 5 of the last 8 within 4.5 px of their median
+    assert got == [False] * 5 + [True, False, True]
+    # (frame 41 follows 40 within the chain's step, so the tracker asks only at 43, where the chain restarted)
     assert not got[2] and not got[6]  # an outlier end itself (frames 38, 42) is never taken
+    got3 = _feed(_Tr(n=5, k=3), IMR6)
+    assert got3[3] and not any(got3[:3])
 
 
 def test_a_moving_end_is_not_at_rest():
@@ -61,20 +64,20 @@ def test_a_moving_end_is_not_at_rest():
     rels = [(0.0, 5.0 * k) if k % 2 == 0 else (12.0, 5.0 * k) for k in range(8)]
     assert not any(_old_chain(rels))
     assert not any(_feed(_Tr(), rels))
-    # 4 px a frame: both tests take three ends in a row (spread under two tolerances) on the same frame
+    # 4 px a frame: both tests (3 of 5) take three ends in a row (spread under two tolerances) on the same frame
     rels = [(0.0, 4.0 * k) for k in range(3)]
-    assert _old_chain(rels) == _feed(_Tr(), rels) == [False, False, True]
+    assert _old_chain(rels) == _feed(_Tr(n=5, k=3), rels) == [False, False, True]
 
 
 def test_window_misses_and_clear():
     tr = _Tr()
-    # two ends, a miss, two more, at rest: the miss no longer restarts the count
-    rels = [(4.0, 12.0), (4.5, 12.5), None, (4.2, 11.8), (9.0, 30.0)]
-    got = _feed(tr, rels)
-    assert got == [False, False, False, True, False]
+    # ends at rest with a miss among them: the miss no longer restarts the count; a far end is no rest
+    rels = [(4.0, 12.0), None, (4.2, 11.8), None, (4.0, 12.2), None, (3.8, 12.1), (4.1, 12.0), (9.0, 30.0)]
+    assert not any(_old_chain(rels))
+    assert _feed(tr, rels) == [False] * 7 + [True, False]
     # ends older than fold_still_n frames drop out
-    tr2 = _Tr(n=3)
-    assert _feed(tr2, [(4.0, 12.0), None, (4.2, 12.1), (4.1, 11.9)]) == [False, False, False, False]
+    tr2 = _Tr(n=5, k=3)
+    assert _feed(tr2, [(4.0, 12.0), None, None, None, (4.2, 12.1), (4.1, 11.9)]) == [False] * 6
     fold_still.clear(tr, "middle")
     tr.frame += 1
     fold_still.note(tr, "middle", np.array([4.0, 12.0]))
@@ -84,6 +87,8 @@ def test_window_misses_and_clear():
 def test_config_checked():
     with pytest.raises(HandmimicError):
         TrackerConfig(fold_still_n=2)
+    with pytest.raises(HandmimicError):
+        TrackerConfig(fold_still_n=8, fold_still_k=9)
     assert TrackerConfig().fold_still_n == 0  # off by default
 
 
@@ -97,7 +102,7 @@ def _last_middle(path, n):
     cv2.setNumThreads(1)  # (as the benchmarks)
     from handmimic.eval.movements import run_sequence_dir
     from handmimic.io.sequence import Sequence
-    recs, _ = run_sequence_dir(path, {"tracker": {"fold_still_n": n}})
+    recs, _ = run_sequence_dir(path, {"tracker": {"fold_still_n": n, "fold_still_k": 5}})
     truth = {t["frame"]: t for t in Sequence.open(path).truth}
     last = recs[-1]
     g = truth[last["frame"]]["points"]["middle"]
@@ -106,6 +111,6 @@ def _last_middle(path, n):
 
 def test_fold_still_folds_the_right_middle_under_side_light(imr_off):
     mm0 = _last_middle(imr_off, 0)
-    mm1 = _last_middle(imr_off, 5)
+    mm1 = _last_middle(imr_off, 8)
     assert mm0 > 30.0, mm0  # without: the right view's middle on its knuckle, unfolded
     assert mm1 < 15.0, mm1  # the verdict's tip criterion

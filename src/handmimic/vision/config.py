@@ -220,11 +220,13 @@ class TrackerConfig:
     fold_direction_deg: float = 50.0  # the found end must point within this of "toward the wrist"
     fold_confirm: int = 3  # frames in a row the folded tip must be found before the filter goes there
     fold_still_r: float = 0.5  # ... within this of one place relative to the tracked knuckle (the fold is over)
-    # beyond the paper (vision/fold_still.py; session 16): the plain fold search's end is also at rest (the fold
-    # confirmed) when at least fold_confirm of its last fold_still_n frames' ends, this frame's among them, lie
-    # within fold_still_med_r tip radii of their median (relative to the tracked point): one outlier or miss no
-    # longer restarts the count (off-default side light). Only an addition to the test above. 0: off.
+    # beyond the paper (vision/fold_still.py; session 16): where the test above has just restarted its count (this
+    # end not within fold_still_r of the last one), the plain fold search's end is also at rest (the fold confirmed)
+    # when at least fold_still_k of its last fold_still_n frames' ends, this frame's among them, lie within
+    # fold_still_med_r tip radii of their median (relative to the tracked point): single outliers and misses no
+    # longer keep a side-lit view from confirming (off-default). Only an addition to the test above. 0: off.
     fold_still_n: int = 0
+    fold_still_k: int = 5
     fold_still_med_r: float = 0.5
     # the edge test of a folded (dark, on-hand) tip: its fall to the palm around it must be at
     # least this fraction of the set-up contrast (hand vs background); 0 = the plain extraction's
@@ -1354,8 +1356,10 @@ class TrackerConfig:
                      "merge_frames", "fold_coast", "fold_confirm", "init_confirm", "init_every", "max_coast", "off_hand_frames", "max_lost_tips", "reinit_check_every"):
             if int(getattr(self, name)) < 1:
                 raise HandmimicError(f"tracker config: {name} must be an integer >= 1")
-        if self.fold_still_n and (self.fold_still_n < self.fold_confirm or self.fold_still_med_r <= 0):
-            raise HandmimicError("tracker config: fold_still_n must be 0 or >= fold_confirm, fold_still_med_r > 0")
+        if self.fold_still_n and not (self.fold_confirm <= self.fold_still_k <= self.fold_still_n
+                                      and self.fold_still_med_r > 0):
+            raise HandmimicError("tracker config: fold_still_n must be 0 or >= fold_still_k >= fold_confirm, "
+                                 "fold_still_med_r > 0")
         if self.n_orientations not in (0, 4, 8, 16):
             raise HandmimicError("tracker config: n_orientations must be 0 (method default), 4, 8 or 16")
 

@@ -12,13 +12,16 @@ at 36 and the middle ended 50 mm off).
 
 This test is the same stillness, robust to single outliers: over the last ``fold_still_n`` frames of
 the plain fold search (not the settle or lost-finger searches), the ends found (relative to the
-tracked point, as the old test) are at rest when at least ``fold_confirm`` of them, the current one
-among them, lie within ``fold_still_med_r`` tip radii of their component-wise median. It is only an
-addition: where the old test confirms, nothing changes; the history is cleared at every confirmation
-and every search frame's mode other than the plain fold search leaves it out, so a finger that
-rises above the fold zone and comes back within the window sees at most ends of the same fold.
-A confirmation here sets the old state as after its own confirmation (``_fold_seen`` count
-``fold_confirm``), so what follows (the settle search) is the same as for an old confirmation.
+tracked point, as the old test) are at rest when at least ``fold_still_k`` of them, the current one
+among them, lie within ``fold_still_med_r`` tip radii of their component-wise median. The tracker
+asks it only where the old test has just restarted its count (this end not within ``fold_still_r``
+of the last one): where the old test may still confirm on the next frames it is left to do so (on
+pool_off2 3 of 5 over 5 frames, asked on every frame, acted in 83 of 119 sequences, mostly one or
+two frames before the old test, and lost 11: the full runs flip at the criterion's edge). Only an
+addition: where the old test confirms, nothing changes; the history is cleared at every
+confirmation, and the settle and lost-finger searches leave it out. A confirmation here sets the
+old state as after its own (``_fold_seen`` count ``fold_confirm``), so what follows (the settle
+search) is the same as after an old confirmation.
 """
 
 from __future__ import annotations
@@ -54,7 +57,7 @@ def confirm(tr, name: str, rel: np.ndarray, r: float) -> bool:
     docstring)? ``rel`` is this frame's end (already :func:`note`-d), ``r`` the tip radius."""
     cfg = tr.cfg
     h = getattr(tr, "_fold_hist", {}).get(name) or []
-    if len(h) < cfg.fold_confirm or h[-1][0] != tr.frame:
+    if len(h) < cfg.fold_still_k or h[-1][0] != tr.frame:
         return False
     pts = np.array([p for _, p in h])
     med = np.median(pts, axis=0)
@@ -62,4 +65,4 @@ def confirm(tr, name: str, rel: np.ndarray, r: float) -> bool:
     d = np.hypot(*(pts - med).T)
     if float(math.hypot(*(np.asarray(rel, float) - med))) >= tol:
         return False  # this frame's end is an outlier: not the folded tip
-    return int((d < tol).sum()) >= cfg.fold_confirm
+    return int((d < tol).sum()) >= cfg.fold_still_k

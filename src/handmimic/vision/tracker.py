@@ -1124,7 +1124,7 @@ class FingertipTracker:
         if robust:
             fold_still.note(self, name, rel)
         if self._fold_seen[name][1] < cfg.fold_confirm:
-            if robust and fold_still.confirm(self, name, rel, r):
+            if robust and self._fold_seen[name][1] == 1 and fold_still.confirm(self, name, rel, r):
                 self._fold_seen[name] = (rel, cfg.fold_confirm)  # (as after the old test's confirmation)
             else:
                 if cfg.fold_agree_r > 0:  # (vision/fold_agree.py: the other view's fold may confirm it)
