@@ -102,7 +102,7 @@ def _last_middle(path, n):
     cv2.setNumThreads(1)  # (as the benchmarks)
     from handmimic.eval.movements import run_sequence_dir
     from handmimic.io.sequence import Sequence
-    recs, _ = run_sequence_dir(path, {"tracker": {"fold_still_n": n, "fold_still_k": 5}})
+    recs, _ = run_sequence_dir(path, {"tracker": {"fold_still_n": n, "fold_still_k": 5, "fold_still_med_r": 0.4}})
     truth = {t["frame"]: t for t in Sequence.open(path).truth}
     last = recs[-1]
     g = truth[last["frame"]]["points"]["middle"]

@@ -225,9 +225,19 @@ class TrackerConfig:
     # when at least fold_still_k of its last fold_still_n frames' ends, this frame's among them, lie within
     # fold_still_med_r tip radii of their median (relative to the tracked point): single outliers and misses no
     # longer keep a side-lit view from confirming (off-default). Only an addition to the test above. 0: off.
+    # Measured (n 8, k 5, med_r 0.4, against 81c1203's verdicts, /tmp/s16/offdef/reval.py, which logs each
+    # changed decision; a sequence where it never acts keeps the base's run): off-default tuning pool_off2 3-9
+    # (119) 89 -> 91, +2 (IMR s6: the right view folds the middle, 50.8 -> <15 mm; TIMR s5) -0, acted in 10; dark
+    # tuning 0-19 of the 12 fold movements + I M R and 40-59 of CH TIMR TIM TMR TIR (400) 329 -> 329, +3 (CH s15,
+    # TI s4, TMR s56) -3 (CH s49 middle 16.6 mm, TIM s44 middle_pip 17.3 deg, TIMR s49 middle 16.7 mm), acted in
+    # 23; held-out pool_off 0-2 (45 fold + I M R) 37 -> 39 (+CH s0, TIMR s2), acted in 3; OH and T: never (off2,
+    # 14: no plain fold search ends). med_r 0.5: off2 +2 -1 (TIMR s6: the right ring taken at an end 9 px off that
+    # alternates with another 7 px across it; the base solved it on the left ray), dark +5 -4, acted in 24 / 53.
+    # Asked on every frame with 3 of 5: off2 89 -> 80 (acts 1-2 frames before the old test in 83 of 119). Off:
+    # it loses tuning cases on the dark renders (criterion's edge).
     fold_still_n: int = 0
     fold_still_k: int = 5
-    fold_still_med_r: float = 0.5
+    fold_still_med_r: float = 0.4  # (with fold_still_n 8 the measured setting above)
     # the edge test of a folded (dark, on-hand) tip: its fall to the palm around it must be at
     # least this fraction of the set-up contrast (hand vs background); 0 = the plain extraction's
     # min_contrast_frac (measured: the shaded cap is ~15 % of the set-up contrast darker than the
