@@ -230,10 +230,11 @@ class TrackerConfig:
     # (119) 89 -> 91, +2 (IMR s6: the right view folds the middle, 50.8 -> <15 mm; TIMR s5) -0, acted in 10; dark
     # tuning 0-19 of the 12 fold movements + I M R and 40-59 of CH TIMR TIM TMR TIR (400) 329 -> 329, +3 (CH s15,
     # TI s4, TMR s56) -3 (CH s49 middle 16.6 mm, TIM s44 middle_pip 17.3 deg, TIMR s49 middle 16.7 mm), acted in
-    # 23; held-out pool_off 0-2 (45 fold + I M R) 37 -> 39 (+CH s0, TIMR s2), acted in 3; held-out dark 20-39 (the same
-    # 15 movements, 300) +1 (CH s30) -1 (CH s32 index_mcp 18.6 deg), acted in 18; walloff 3-9 (105) 18 -> 17 (-CH s8), acted in 18; OH and T: never (off2,
-    # 14: no plain fold search ends). med_r 0.5: off2 +2 -1 (TIMR s6: the right ring taken at an end 9 px off that
-    # alternates with another 7 px across it; the base solved it on the left ray), dark +5 -4, acted in 24 / 53.
+    # 23; held-out pool_off 0-2 (45 fold + I M R) 37 -> 39 (+CH s0, TIMR s2), acted in 3; held-out dark 20-39
+    # (the same 15 movements, 300) 249 -> 249, +1 (CH s30) -1 (CH s32 index_mcp 18.6 deg), acted in 18; walloff
+    # 3-9 (105) 18 -> 17 (-CH s8), acted in 18; OH and T: never (off2, 14: no plain fold search ends). med_r 0.5:
+    # off2 +2 -1 (TIMR s6: the right ring taken at an end 9 px off that alternates with another 7 px across it; the
+    # base solved it on the left ray), dark +5 -4, acted in 24 / 53.
     # Asked on every frame with 3 of 5: off2 89 -> 80 (acts 1-2 frames before the old test in 83 of 119). Off:
     # it loses tuning cases on the dark renders (criterion's edge).
     fold_still_n: int = 0
