@@ -33,23 +33,13 @@ import cv2
 import numpy as np
 
 from handmimic._numba import HAVE_NUMBA, jit
+from handmimic.vision.segment import wall_model_u8
 
 _ON = [True]  # grey_wall.hand_mask / flatten take this path (tests switch it off to compare)
 
 
 def enabled() -> bool:
     return HAVE_NUMBA and _ON[0]
-
-
-def wall_model_u8(grey: np.ndarray) -> np.ndarray:
-    """:func:`handmimic.vision.segment.wall_model` before its float32 cast (uint8 (H, W))."""
-    h, w = grey.shape
-    f = 64.0 / min(h, w)
-    small = cv2.resize(grey, (max(8, int(round(w * f))), max(8, int(round(h * f)))), interpolation=cv2.INTER_AREA)
-    k = int(min(small.shape) * 0.6) | 1
-    med = cv2.medianBlur(small, min(k, 255))
-    med = cv2.blur(med, (5, 5))
-    return cv2.resize(med, (w, h), interpolation=cv2.INTER_LINEAR)
 
 
 def _med2(c, n: int, off: int) -> int:

@@ -121,13 +121,8 @@ def hand_mask(g: np.ndarray, noise_trim: bool = False, outline: bool = False, ga
         near = _noise_trim(fgb, raw[box], sigma)
         fill = HOLE_FILL if sigma > HOLE_SIGMA else 0
     out[box] = _box_mask(fgb, g[box], raw[box], diff[box], model[box], thr, noise, near, fill)
-    if ring_grow and raw_sd > HOLE_SIGMA:  # (a noisy frame only: without noise the masks stay as they were)
-        M3 = RING_STEPS + RING_WIN // 2 + 1
-        ys, xs = np.nonzero(out)
-        if ys.size:
-            b0, b1 = max(0, ys.min() - M3), min(h, ys.max() + M3 + 1)
-            c0, c1 = max(0, xs.min() - M3), min(w, xs.max() + M3 + 1)
-            out[b0:b1, c0:c1] = _ring_grow(out[b0:b1, c0:c1].copy(), raw[b0:b1, c0:c1], raw_sd)
+    if ring_grow:
+        _ring_grow_boxed(out, raw, raw_sd)
     if outline or gaps:  # (inside the mask's box and a margin: the same as on the whole frame)
         M2 = GROW_STEPS + 2
         ys, xs = np.nonzero(out)
@@ -147,17 +142,23 @@ def _ring_grow_frame(g: np.ndarray, m: np.ndarray) -> np.ndarray:
     """:func:`hand_mask`'s ``ring_grow`` step on a finished mask ``m`` of frame ``g`` (the compiled
     path's mask; the same computation as in :func:`hand_mask`'s NumPy path)."""
     raw = g.astype(np.float32) - wall_model(g)
-    raw_sd = _robust_std(raw[::4, ::4])
-    if raw_sd <= HOLE_SIGMA:  # (a noisy frame only: without noise the masks stay as they were)
-        return m
-    h, w = g.shape
+    _ring_grow_boxed(m, raw, _robust_std(raw[::4, ::4]))
+    return m
+
+
+def _ring_grow_boxed(m: np.ndarray, raw: np.ndarray, raw_sd: float) -> None:
+    """:func:`_ring_grow` on the mask ``m`` in place, inside its box and a margin (the same as on the
+    whole frame), on a noisy frame only (``raw_sd``, the unblurred frame's robust sigma, above
+    ``HOLE_SIGMA``: without noise the masks stay as they were)."""
+    if raw_sd <= HOLE_SIGMA:
+        return
+    h, w = m.shape
     M3 = RING_STEPS + RING_WIN // 2 + 1
     ys, xs = np.nonzero(m)
     if ys.size:
         b0, b1 = max(0, ys.min() - M3), min(h, ys.max() + M3 + 1)
         c0, c1 = max(0, xs.min() - M3), min(w, xs.max() + M3 + 1)
         m[b0:b1, c0:c1] = _ring_grow(m[b0:b1, c0:c1].copy(), raw[b0:b1, c0:c1], raw_sd)
-    return m
 
 
 def _noise_trim(fg: np.ndarray, raw: np.ndarray, sigma: float) -> np.ndarray:

@@ -59,13 +59,18 @@ def _robust_std(x: np.ndarray) -> float:
 
 def wall_model(grey: np.ndarray) -> np.ndarray:
     """The smooth background image of a wall: a wide median of the frame (float32, (H, W))."""
+    return wall_model_u8(grey).astype(np.float32)
+
+
+def wall_model_u8(grey: np.ndarray) -> np.ndarray:
+    """:func:`wall_model` before its float32 cast (uint8 (H, W); vision/fastwall works on it)."""
     h, w = grey.shape
     f = 64.0 / min(h, w)
     small = cv2.resize(grey, (max(8, int(round(w * f))), max(8, int(round(h * f)))), interpolation=cv2.INTER_AREA)
     k = int(min(small.shape) * 0.6) | 1
     med = cv2.medianBlur(small, min(k, 255))
     med = cv2.blur(med, (5, 5))
-    return cv2.resize(med, (w, h), interpolation=cv2.INTER_LINEAR).astype(np.float32)
+    return cv2.resize(med, (w, h), interpolation=cv2.INTER_LINEAR)
 
 
 def to_grey(image: np.ndarray) -> np.ndarray:
