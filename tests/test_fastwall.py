@@ -161,23 +161,25 @@ def test_specks_runs_is_cv2s_components():
 
 @pytest.mark.parametrize("seed", range(4))
 def test_ring_grow_on_the_compiled_mask_equals_numpy(seed):
-    """``ring_grow`` runs on the compiled path's mask (``grey_wall._ring_grow_frame``): the same masks
-    and flattened frames as the NumPy path, on noisy scenes (where it grows) and a noise-free one."""
+    """``ring_grow`` in the compiled path (``fastwall.hand_mask_box``): the same masks and flattened
+    frames as the NumPy path, with every other mask key, on noisy scenes (where it grows) and a
+    noise-free one."""
     rng = np.random.default_rng(100 + seed)
     img = _scene(rng, noise=[8.0, 4.0, 8.0, 0.0][seed], border=seed % 2 == 1)
     grown = 0
-    for trim in (False, True):
-        kw = dict(noise_trim=trim, ring_grow=True)
+    for trim, outline, gaps in itertools.product([False, True], repeat=3):
+        kw = dict(noise_trim=trim, outline=outline, gaps=gaps, ring_grow=True)
         try:
             fastwall._ON[0] = False
             a, ma = grey_wall.flatten(img, **kw), grey_wall.hand_mask(img, **kw)
-            base = grey_wall.hand_mask(img, noise_trim=trim)
+            base = grey_wall.hand_mask(img, noise_trim=trim, outline=outline, gaps=gaps)
             fastwall._ON[0] = True
             b, mb = grey_wall.flatten(img, **kw), grey_wall.hand_mask(img, **kw)
         finally:
             fastwall._ON[0] = True
         assert np.array_equal(ma, mb) and np.array_equal(a, b)
-        grown += int((ma & ~base).sum())
+        if not (outline or gaps):
+            grown += int((ma & ~base).sum())
     if seed == 3:
         assert grown == 0  # noise-free: the masks stay as they were
     else:

@@ -314,7 +314,8 @@ _bridge_k = jit(_bridge_k)
 _masked = jit(_masked)
 
 
-def hand_mask_box(g: np.ndarray, noise_trim: bool = False, outline: bool = False, gaps: bool = False):
+def hand_mask_box(g: np.ndarray, noise_trim: bool = False, outline: bool = False, gaps: bool = False,
+                  ring_grow: bool = False):
     """:func:`grey_wall.hand_mask`'s mask as ``(mask, box)``: ``mask`` bool over ``box`` (a pair of
     slices; the mask is False outside it), or ``(None, None)`` where nothing departs from the wall."""
     from handmimic.vision import grey_wall as gw
@@ -335,7 +336,7 @@ def hand_mask_box(g: np.ndarray, noise_trim: bool = False, outline: bool = False
     fgb = np.ascontiguousarray(fg[box])
     gx, gbx, mx = np.ascontiguousarray(g[box]), np.ascontiguousarray(gb[box]), np.ascontiguousarray(model[box])
     near, fill = None, 0
-    raw_sd = robust_std_int(g[::4, ::4].astype(np.int32) - ms) if noise_trim or outline else 0.0
+    raw_sd = robust_std_int(g[::4, ::4].astype(np.int32) - ms) if noise_trim or outline or ring_grow else 0.0
     if noise_trim:
         sigma = max(0.5, raw_sd)
         near = gw._noise_trim(fgb, gx.astype(np.float32) - mx.astype(np.float32), sigma)
@@ -362,37 +363,44 @@ def hand_mask_box(g: np.ndarray, noise_trim: bool = False, outline: bool = False
         r = (slice(max(0, by - 1), min(H, by + bh + 1)), slice(max(0, bx - 1), min(W, bx + bw + 1)))
         mb[r] = _holes3(np.ascontiguousarray(fgb[r]), np.ascontiguousarray(gbx[r]), np.ascontiguousarray(mx[r]),
                         np.float32(gw.FLAT_K * thr), fill, gw.FLAT_FRAC)
-    if outline or gaps:  # (the keys' own code, on the mask's box and a margin: grey_wall.hand_mask's)
+    grow = ring_grow and raw_sd > gw.HOLE_SIGMA  # (ring_grow acts on noisy frames only)
+    if grow or outline or gaps:  # (the keys' own code, on the mask's box and a margin: grey_wall.hand_mask's)
         out = np.zeros(g.shape, bool)
         out[box] = mb
+        raw = g.astype(np.float32) - model.astype(np.float32) if grow else None
+        if grow:
+            gw._ring_grow_boxed(out, raw, raw_sd)
         M2 = gw.GROW_STEPS + 2
         ys, xs = np.nonzero(out)
-        if ys.size:
+        if (outline or gaps) and ys.size:
             b0, b1 = max(0, ys.min() - M2), min(h, ys.max() + M2 + 1)
             c0, c1 = max(0, xs.min() - M2), min(w, xs.max() + M2 + 1)
-            raw = g[b0:b1, c0:c1].astype(np.float32) - model[b0:b1, c0:c1].astype(np.float32)
+            rb = (raw[b0:b1, c0:c1] if raw is not None
+                  else g[b0:b1, c0:c1].astype(np.float32) - model[b0:b1, c0:c1].astype(np.float32))
             sub = out[b0:b1, c0:c1]
             if outline:
-                sub = gw._grow_outline(sub, raw, raw_sd)
+                sub = gw._grow_outline(sub, rb, raw_sd)
             if gaps:
-                sub = gw._open_gaps(sub, raw)
+                sub = gw._open_gaps(sub, rb)
             out[b0:b1, c0:c1] = sub
         return out, (slice(0, h), slice(0, w))
     return mb, box
 
 
-def hand_mask(g: np.ndarray, noise_trim: bool = False, outline: bool = False, gaps: bool = False) -> np.ndarray:
+def hand_mask(g: np.ndarray, noise_trim: bool = False, outline: bool = False, gaps: bool = False,
+              ring_grow: bool = False) -> np.ndarray:
     """:func:`grey_wall.hand_mask` (bool (H, W))."""
-    mb, box = hand_mask_box(g, noise_trim, outline, gaps)
+    mb, box = hand_mask_box(g, noise_trim, outline, gaps, ring_grow)
     out = np.zeros(g.shape, bool)
     if mb is not None:
         out[box] = mb
     return out
 
 
-def flatten_grey(g: np.ndarray, noise_trim: bool = False, outline: bool = False, gaps: bool = False):
-    """(``grey_wall.flatten``'s uint8 frame before ``rim``, the full mask or None where ``rim`` is off)."""
-    mb, box = hand_mask_box(g, noise_trim, outline, gaps)
+def flatten_grey(g: np.ndarray, noise_trim: bool = False, outline: bool = False, gaps: bool = False,
+                 ring_grow: bool = False):
+    """(``grey_wall.flatten``'s uint8 frame before ``rim``, the mask over its box and the box)."""
+    mb, box = hand_mask_box(g, noise_trim, outline, gaps, ring_grow)
     out = np.zeros_like(g)
     if mb is not None:
         out[box] = _masked(np.ascontiguousarray(g[box]), np.ascontiguousarray(mb))

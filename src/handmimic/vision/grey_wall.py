@@ -29,11 +29,11 @@ the hand's edge (contrast above ~60 levels) the blur's halo leaves one pixel of 
 that edge, and a flat gap inside the hand (a pinch's loop) has a wider blurred rim and fills; the
 synthetic wall (grey 140) shows neither. Measured only on that wall's renders.
 
-Under noise (``noise_trim``, :func:`_noise_trim`, PipelineConfig.grey_wall_noise_trim, off) the halo
+Under noise (``noise_trim``, :func:`_noise_trim`, PipelineConfig.grey_wall_noise_trim, on) the halo
 trim's single-pixel test keeps most of the blur's halo (the mask 1-2 px too wide beside every dark
 rim) and tiny holes at the wall's level stay: the outline pixels are told by the nearer level instead,
 and holes of 3 px or less fill. ``ring_grow`` (:func:`_ring_grow`, PipelineConfig.grey_wall_ring_grow,
-off; noisy frames only) then grows the mask into its ring where the ring's grey averaged along the
+on; noisy frames only) then grows the mask into its ring where the ring's grey averaged along the
 outline continues the hand's departure from the wall: the partly covered rim pixels that noise_trim's
 single-pixel test takes for halo.
 
@@ -92,11 +92,9 @@ def hand_mask(g: np.ndarray, noise_trim: bool = False, outline: bool = False, ga
     """The hand's mask (bool (H, W)) on a grey wall frame ``g`` (uint8 (H, W)), see the module;
     ``noise_trim``: :func:`_noise_trim` as well; ``ring_grow``: then grown by :func:`_ring_grow` (noisy
     frames only); ``outline``: then grown by :func:`_grow_outline`; ``gaps``: then opened by
-    :func:`_open_gaps`. (Compiled, the same masks: :mod:`.fastwall`; ``ring_grow`` runs on its mask,
-    or, with ``outline`` or ``gaps`` as well, this module's NumPy path runs.)"""
-    if fastwall.enabled() and not (ring_grow and (outline or gaps)):
-        m = fastwall.hand_mask(g, noise_trim, outline=outline, gaps=gaps)
-        return _ring_grow_frame(g, m) if ring_grow else m
+    :func:`_open_gaps`. (Compiled, the same masks: :mod:`.fastwall`.)"""
+    if fastwall.enabled():
+        return fastwall.hand_mask(g, noise_trim, outline=outline, gaps=gaps, ring_grow=ring_grow)
     model = wall_model(g)
     raw = g.astype(np.float32) - model
     diff = cv2.GaussianBlur(g, (0, 0), WALL_BLUR).astype(np.float32) - model
@@ -136,14 +134,6 @@ def hand_mask(g: np.ndarray, noise_trim: bool = False, outline: bool = False, ga
                 sub = _open_gaps(sub, raw[b0:b1, c0:c1])
             out[b0:b1, c0:c1] = sub
     return out
-
-
-def _ring_grow_frame(g: np.ndarray, m: np.ndarray) -> np.ndarray:
-    """:func:`hand_mask`'s ``ring_grow`` step on a finished mask ``m`` of frame ``g`` (the compiled
-    path's mask; the same computation as in :func:`hand_mask`'s NumPy path)."""
-    raw = g.astype(np.float32) - wall_model(g)
-    _ring_grow_boxed(m, raw, _robust_std(raw[::4, ::4]))
-    return m
 
 
 def _ring_grow_boxed(m: np.ndarray, raw: np.ndarray, raw_sd: float) -> None:
@@ -348,8 +338,8 @@ def flatten(image: np.ndarray, noise_trim: bool = False, outline: bool = False, 
     3-channel layout as given); ``noise_trim``, ``outline``, ``gaps``: :func:`hand_mask`'s; ``rim``:
     the outline pixels' grey by :func:`_unmix_rim`."""
     g = image if image.ndim == 2 else np.ascontiguousarray(image[..., 0])
-    if fastwall.enabled() and not ring_grow:
-        out, mb, box = fastwall.flatten_grey(g, noise_trim, outline=outline, gaps=gaps)
+    if fastwall.enabled():
+        out, mb, box = fastwall.flatten_grey(g, noise_trim, outline=outline, gaps=gaps, ring_grow=ring_grow)
         if rim:
             m = np.zeros(g.shape, bool)
             if mb is not None:
