@@ -169,7 +169,8 @@ class PipelineConfig:
         colour frames (the real footage). False: the earlier behaviour. On by default (session 14):
         the synthetic light wall (grey 140, seeds 0-9 of all 17) 9 -> 133 of 170, none lost (dark
         renders of the same seeds: 146); it never acts on /tmp/pool, /tmp/pool_off or /tmp/pool_off2
-        (first frames of 1730 views scanned: dark). About 15 ms thread CPU a 640x480 view frame.
+        (first frames of 1730 views scanned: dark). About 15 ms thread CPU a 640x480 view frame in
+        NumPy; 2-5 ms compiled (vision/fastwall.py, session 16).
     grey_wall_noise_trim : (grey_wall_flat's frames only) vision/grey_wall._noise_trim: under noise the
         mask's outline pixels nearer the wall's level than the hand's grey next to them (within 2.5
         raw noise sigmas of the wall, beside hand at least 5 sigmas off it) are wall, and mask holes of
@@ -589,13 +590,19 @@ class Pipeline:
             pool.shutdown(wait=True)
 
     # -- stages ---------------------------------------------------------
-    def _make_solver(self, calibration):
+    def _new_solver(self, calibration):
+        """The HandSolver of ``calibration`` under this pipeline's IK config, with the rig's right camera
+        centre (left camera frame; IKConfig.fold_point_rays) on a stereo rig."""
         from handmimic.hand.ik import HandSolver, IKConfig
 
+        solver = HandSolver(calibration, self.config.ik or IKConfig())
+        if self.rig is not None and self.rig.is_stereo:
+            solver.right_centre = tuple(float(v) for v in self.rig.camera_center("right"))
+        return solver
+
+    def _make_solver(self, calibration):
         self.calibration = calibration
-        self.solver = HandSolver(calibration, self.config.ik or IKConfig())
-        if self.rig is not None and self.rig.is_stereo:  # (IKConfig.fold_point_rays) the right camera's centre, left camera frame
-            self.solver.right_centre = tuple(float(v) for v in self.rig.camera_center("right"))
+        self.solver = self._new_solver(calibration)
         self.palm = None
         if self.config.palm_tracking and self.config.palm_method == "map":
             from handmimic.hand.palm import MapPalm

@@ -114,7 +114,7 @@ def load(path) -> dict:
 def replay(rec: dict, ik=None) -> list[dict]:
     """The records of ``rec``'s sequence with only the IK re-run under ``ik`` (an IKConfig, a dict of
     IKConfig keys over the recording's IK config, or None: the recording's own)."""
-    from handmimic.hand.ik import HandSolver, IKConfig
+    from handmimic.hand.ik import IKConfig
     from handmimic.io.sequence import Sequence
     from handmimic.pipeline import HUMAN_JOINTS, Pipeline, ray_points
 
@@ -138,9 +138,7 @@ def replay(rec: dict, ik=None) -> list[dict]:
         for kind, e in fr["events"]:
             if kind == "calib":
                 pipe.calibration = e
-                pipe.solver = HandSolver(e, ik)
-                if pipe.rig is not None and pipe.rig.is_stereo:  # as Pipeline._make_solver (IKConfig.fold_point_rays)
-                    pipe.solver.right_centre = tuple(float(v) for v in pipe.rig.camera_center("right"))
+                pipe.solver = pipe._new_solver(e)  # (config.ik is ik)
             elif kind == "reset":
                 pipe.solver.reset()
             else:
