@@ -416,7 +416,6 @@ class Extractor:
             # (fastmatch: the TM_CCOEFF_NORMED normalisation once for all templates, and the peaks
             # in one compiled loop; the same values bit for bit, speed)
             resps = fastmatch.match_stack(work, self._images(bank))
-            groups = None
             if fastgroup.enabled():  # (positions, grouping and filter in one compiled call: speed, s16)
                 rows = (fastmatch._peaks(resps, float(cfg.min_score), float(cfg.rel_threshold),
                                          int(cfg.peaks_per_response)) if resps.size else np.empty((0, 4)))

@@ -1124,9 +1124,10 @@ class FingertipTracker:
         # point); a lost finger has no point: at rest in the image. (The palm centre itself
         # wanders as fingers fold over the palm.)
         prev = self._fold_seen[name]
+        robust = cfg.fold_still_n > 0 and not lost and not settle  # (vision/fold_still.py)
         if best is None:
             self._fold_seen[name] = None
-            if cfg.fold_still_n > 0 and not lost and not settle:
+            if robust:
                 fold_still.note(self, name, None)
             return None
         if cfg.fold_seam_place > 0 and getattr(best, "bright", False) and self._more_dark:
@@ -1136,7 +1137,6 @@ class FingertipTracker:
             self._fold_seen[name] = (rel, prev[1] + 1)
         else:
             self._fold_seen[name] = (rel, 1)
-        robust = cfg.fold_still_n > 0 and not lost and not settle  # (vision/fold_still.py)
         if robust:
             fold_still.note(self, name, rel)
         if self._fold_seen[name][1] < cfg.fold_confirm:
