@@ -88,21 +88,24 @@ def _lines(tr, res):
     """Each long finger's open-hand axis line in this view now: (point on it, unit axis, unit normal),
     the set-up frame's tip turned with the hand (``_turn_est``) about the palm centre and moved with it;
     None without a palm centre."""
-    from handmimic.vision.tracker import _rot
-
     palm = (getattr(res, "extra", None) or {}).get("palm")
     if palm is None:
         return None
     palm = np.asarray(palm, float)
+    return {k: axis_line(tr, k, palm) for k in ("index", "middle", "ring", "little")
+            if k in tr.hand.directions and k in tr.hand.tips}
+
+
+def axis_line(tr, k: str, palm: np.ndarray):
+    """Long finger ``k``'s open-hand axis line in this view now, the palm centre at ``palm``: (point on
+    it, unit axis, unit normal), the set-up frame's tip and axis turned with the hand (``_turn_est``)
+    about the palm centre and moved with it (the column the calibrated finger folds down)."""
+    from handmimic.vision.tracker import _rot
+
     hand, turn = tr.hand, tr._turn_est
-    out = {}
-    for k in ("index", "middle", "ring", "little"):
-        if k not in hand.directions or k not in hand.tips:
-            continue
-        ax = np.asarray(_rot(hand.directions[k], turn), float)
-        out[k] = (palm + np.asarray(_rot(hand.tips[k] - hand.palm_centre, turn), float), ax,
-                  np.array([-ax[1], ax[0]]))
-    return out
+    ax = np.asarray(_rot(hand.directions[k], turn), float)
+    return (palm + np.asarray(_rot(hand.tips[k] - hand.palm_centre, turn), float), ax,
+            np.array([-ax[1], ax[0]]))
 
 
 def _at(line, p) -> np.ndarray:

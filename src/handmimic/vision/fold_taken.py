@@ -65,13 +65,11 @@ def active(tracker) -> bool:
 def _across(tracker, k: str, uv: np.ndarray, palm: np.ndarray) -> float:
     """How far ``uv`` lies across the hand from finger ``k``'s open-hand axis line in this view (the
     set-up frame's tip and axis turned with the hand about the palm centre and moved with it: the
-    column the calibrated finger folds down), px."""
-    from handmimic.vision.tracker import _rot
+    column the calibrated finger folds down: :func:`handmimic.vision.fold_column.axis_line`), px."""
+    from handmimic.vision.fold_column import axis_line
 
-    hand, turn = tracker.hand, tracker._turn_est
-    ax = np.asarray(_rot(hand.directions[k], turn), float)
-    p0 = palm + np.asarray(_rot(hand.tips[k] - hand.palm_centre, turn), float)
-    return abs(float((uv - p0) @ np.array([-ax[1], ax[0]])))
+    p0, _, nrm = axis_line(tracker, k, palm)
+    return abs(float((uv - p0) @ nrm))
 
 
 def refused(tracker, name: str, uv: np.ndarray, r: float, palm: np.ndarray | None = None) -> bool:
