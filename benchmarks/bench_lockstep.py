@@ -23,7 +23,8 @@ from handmimic.vision import fastmatch, extract
 import handmimic.vision.speed14 as sp  # the switches
 import handmimic.vision.speed15 as sp15
 import handmimic.vision.speed16 as sp16
-sp.SWITCHES = {**sp.SWITCHES, **sp15.SWITCHES, **sp16.SWITCHES}  # (sessions 15's and 16's beside 14's)
+import handmimic.vision.speed17 as sp17
+sp.SWITCHES = {**sp.SWITCHES, **sp15.SWITCHES, **sp16.SWITCHES, **sp17.SWITCHES}  # (sessions 15-17's beside 14's)
 names = sys.argv[1]; reps = int(sys.argv[2]); dirs = sys.argv[3:]
 sw = list(sp.SWITCHES) if names == "all" else [] if names == "none" else names.split(",")
 FingertipTracker()
@@ -62,6 +63,9 @@ from handmimic.vision.stereo import StereoMatcher
 wrap(thumb_hidden, "apply", "thumb_hidden")
 wrap(thumb_depth, "apply", "thumb_depth")
 wrap(thumb_refind_stereo, "apply", "thumb_refind_stereo")
+from handmimic.vision import thumb_refind
+wrap(thumb_refind, "trigger_caps", "trigger_caps")  # (session 17: precheck_skip)
+wrap(thumb_refind, "_cannot_fire", "cannot_fire")
 wrap(StereoMatcher, "match", "stereo.match")
 def setsw(on):
     for s in sw: sp.SWITCHES[s][0] = on

@@ -270,15 +270,39 @@ def trigger_caps(tr, image, win, p: np.ndarray, side: np.ndarray) -> list | None
     """The trigger: the caps in ``win`` (:func:`thumb.cap_tips`, best 20, score >= 0.3) when the one
     nearest the held point ``p`` (within a tip radius) faces back or up (less than
     ``thumb_refind_own_face`` across the palm along ``side``); None when there is no such cap.
-    :func:`_cannot_fire` first rules out, on a small crop, the held points that cannot trigger."""
+    :func:`_cannot_fire` first rules out, on a small crop, the held points that cannot trigger; not
+    on the frame after this view's precheck could not decide (it mostly cannot then either, ``_PRESKIP``)."""
     r = tr.hand.radius
-    if _PRECHECK[0] and _cannot_fire(tr, image, win, p, side, tr.cfg.thumb_refind_trigger_local):
-        return None
+    last = getattr(tr, "_trigger_last", None)  # (frame, the whole window searched, it fired)
+    if _PRECHECK[0] and not (_PRESKIP[0] and _full_again(last, tr.frame)):
+        if _cannot_fire(tr, image, win, p, side, tr.cfg.thumb_refind_trigger_local):
+            tr._trigger_last = (tr.frame, False, False)
+            return None
+        checked = True
+    else:
+        checked = False
     caps = thumb.cap_tips(tr, image, win, k=20, min_score=0.3)
     own = [c for c in caps if math.hypot(*(c.uv - p)) <= _NEAR_R * r]
     if not own or float(min(own, key=lambda c: math.hypot(*(c.uv - p))).direction @ side) >= tr.cfg.thumb_refind_own_face:
+        tr._trigger_last = (tr.frame, checked, False)
         return None
+    tr._trigger_last = (tr.frame, True, True)
     return caps
+
+
+_PRESKIP = [True]  # trigger_caps skips its precheck after an undecided one (speed17's precheck_skip)
+
+
+def _full_again(last, frame: int) -> bool:
+    """(speed, session 17) Skip :func:`_cannot_fire` this frame? Yes when the view's test on the frame
+    before searched its whole window after a precheck that could not decide, or fired there: the
+    precheck decides little on the frame after (CH TIMR TIM TMR TIR OH TM TI, seeds of
+    benchmarks/bench_lockstep.py: of 293 tests 153 follow an undecided precheck, and 29 of those
+    would have been decided). The outcome is the same either way: the precheck only answers what
+    the whole window's search answers (its exact test; ``thumb_refind_trigger_local``'s peak picking
+    the same in every test measured), so skipping it changes the cost alone (a decided test taken the
+    whole window's way, ~3 ms against ~0.9)."""
+    return last is not None and last[0] == frame - 1 and last[1]
 
 
 def facing_apart(tr, c, side: np.ndarray, others: list) -> bool:
