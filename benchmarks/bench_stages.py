@@ -8,7 +8,10 @@ once), the rest runs as it does. ``cv2.*`` groups every call of that OpenCV func
 made. Rows overlap (inclusive times): ``process`` is the whole frame.
 
     .venv/bin/python benchmarks/bench_stages.py [SEQDIR ...] [--movement TIMR --seed 0]
-        [--config my.yaml] [--json] [--cpu N]
+        [--config my.yaml] [--json] [--cpu N] [--floor]
+
+``--floor``: also every OpenCV function and numba kernel inside ``Pipeline.process``, exclusive
+(``native ...`` rows, ``native (all)``, ``python+numpy (rest)``; the wrappers add ~0.3 us a call).
 
 Without SEQDIR the sequence is rendered (640 x 480) into out/bench_stages. The first 40 frames
 of the first sequence run once untimed (numba compiles, caches).
@@ -119,6 +122,68 @@ def install(clock: Clock, targets=TARGETS, cv2_names=CV2) -> None:
             clock.wrap(cv2, name, "cv2." + name)
 
 
+def install_floor(clock: Clock) -> None:
+    """(``--floor``, session 17) Every OpenCV function and every compiled (numba) kernel of handmimic
+    timed, exclusive, while ``Pipeline.process`` runs: rows ``native cv2.*`` / ``native numba.*`` and
+    ``native (all)``, and ``python+numpy (rest)`` = process less native. The floor the current searches
+    put under a frame whatever their Python costs. Install after the warm-up (a kernel compiled later
+    would find its callee replaced by a Python wrapper)."""
+    import importlib
+    import pkgutil
+
+    import handmimic
+    from handmimic.pipeline import Pipeline
+
+    state = {"on": False, "inside": False}
+    s, n = clock.s, clock.n
+    proc = Pipeline.process
+
+    @functools.wraps(proc)
+    def process(*a, **k):
+        state["on"] = True
+        try:
+            return proc(*a, **k)
+        finally:
+            state["on"] = False
+
+    Pipeline.process = process
+    clock._undo.append((Pipeline, "process", proc))
+
+    def wrap(owner, attr, f, label):
+        @functools.wraps(f)
+        def timed(*a, **k):
+            if not state["on"] or state["inside"]:
+                return f(*a, **k)
+            state["inside"] = True
+            t = time.thread_time()
+            try:
+                return f(*a, **k)
+            finally:
+                s[label] = s.get(label, 0.0) + time.thread_time() - t
+                n[label] = n.get(label, 0) + 1
+                state["inside"] = False
+
+        setattr(owner, attr, timed)
+        clock._undo.append((owner, attr, f))
+
+    for name in dir(cv2):
+        f = getattr(cv2, name)
+        if name[:1].islower() and type(f).__name__ == "builtin_function_or_method":
+            wrap(cv2, name, f, "native cv2." + name)
+    try:
+        from numba.core.registry import CPUDispatcher
+    except Exception:  # pragma: no cover - without numba
+        return
+    for m in pkgutil.walk_packages(handmimic.__path__, "handmimic."):
+        try:
+            mod = importlib.import_module(m.name)
+        except Exception:
+            continue
+        for name, f in list(vars(mod).items()):
+            if isinstance(f, CPUDispatcher):
+                wrap(mod, name, f, "native numba." + m.name.rsplit(".", 1)[-1] + "." + name)
+
+
 def table(clock: Clock, frames: int) -> list[dict]:
     tot = clock.s.get("process", 0.0) or 1.0
     rows = [{"name": k, "ms_per_frame": 1e3 * v / frames, "percent": 100.0 * v / tot,
@@ -126,10 +191,16 @@ def table(clock: Clock, frames: int) -> list[dict]:
     cv = sum(v for k, v in clock.s.items() if k.startswith("cv2."))
     rows.append({"name": "cv2.* (all listed)", "ms_per_frame": 1e3 * cv / frames, "percent": 100.0 * cv / tot,
                  "calls_per_frame": sum(c for k, c in clock.n.items() if k.startswith("cv2.")) / frames})
+    nat = sum(v for k, v in clock.s.items() if k.startswith("native "))
+    if nat:
+        rows.append({"name": "native (all)", "ms_per_frame": 1e3 * nat / frames, "percent": 100.0 * nat / tot,
+                     "calls_per_frame": sum(c for k, c in clock.n.items() if k.startswith("native ")) / frames})
+        rows.append({"name": "python+numpy (rest)", "ms_per_frame": 1e3 * (tot - nat) / frames,
+                     "percent": 100.0 * (tot - nat) / tot, "calls_per_frame": 0.0})
     return sorted(rows, key=lambda r: -r["ms_per_frame"])
 
 
-def run(seq_dirs, config=None) -> tuple[list[dict], int]:
+def run(seq_dirs, config=None, floor: bool = False) -> tuple[list[dict], int]:
     from handmimic.io.sequence import Sequence
     from handmimic.pipeline import Pipeline, PipelineConfig
     from handmimic.robot.description import RobotDescription
@@ -147,6 +218,8 @@ def run(seq_dirs, config=None) -> tuple[list[dict], int]:
     for f in list(first.frames())[:40]:
         p.process(f)
     clock = Clock()
+    if floor:
+        install_floor(clock)
     install(clock)
     try:
         n = 0
@@ -170,6 +243,8 @@ def main(argv=None) -> int:
     ap.add_argument("--config")
     ap.add_argument("--json", action="store_true")
     ap.add_argument("--cpu", type=int)
+    ap.add_argument("--floor", action="store_true",
+                    help="also time every cv2 call and numba kernel inside process (the native floor)")
     a = ap.parse_args(argv)
     cv2.setNumThreads(1)
     if a.cpu is not None:
@@ -185,7 +260,7 @@ def main(argv=None) -> int:
     if a.config:
         import yaml
         config = yaml.safe_load(open(a.config))
-    rows, n = run(dirs, config)
+    rows, n = run(dirs, config, floor=a.floor)
     if a.json:
         print(json.dumps({"frames": n, "sequences": dirs, "rows": rows}))
     else:
