@@ -579,6 +579,23 @@ class IKConfig:
     # finger cannot reach: a correlation on another surface); None: wherever fold_point_rays applies.
     # Numbers above.
     fold_point_rays_open_deg: float | None = 90.0
+    # ``fold_knuckle`` (session 17, foldknuckle helper; hand/fold_knuckle.py): the fold solves fit the
+    # model's DIP, not its tip, to the ray of each view the caller names in ``HandSolver.knuckle_views``
+    # (finger -> views whose folded point is the DIP knuckle); False: those views are fitted as any other.
+    # Numbers in hand/fold_knuckle.py's head.
+    fold_knuckle: bool = False
+    # ``fold_knuckle_inset``: the share of the distal length cut from the chain fitted to a knuckle view's
+    # ray (1: the DIP joint itself; as ``fold_tip_inset``).
+    fold_knuckle_inset: float = 1.0
+    # ``fold_knuckle_miss``: with a knuckle view, ``fold_stereo_miss_mm``'s prior weight takes the miss of the
+    # knuckle hypothesis (the rays' distances from the DIP / tip ends after a first search) instead of the
+    # rays' own miss (which a DIP ray and a tip ray always have); False: the rays' own.
+    fold_knuckle_miss: bool = True
+    # ``fold_knuckle_cls_p`` (with ``fold_knuckle``): the IK names the knuckle views itself, those whose
+    # probability by hand/fold_knuckle.py's logistic model (its fold search's costs with each view on the
+    # DIP, the prior's target posture's DIP -> tip against the ray, the previous posture) exceeds this;
+    # None: only the caller's ``knuckle_views``. Numbers in hand/fold_knuckle.py's head.
+    fold_knuckle_cls_p: float | None = None
     extra: dict = field(default_factory=dict)
 
     def __post_init__(self):
@@ -633,6 +650,8 @@ class IKConfig:
             raise HandmimicError(f"ik config: fold_stereo_cap_mm must be > 0 or null, got {self.fold_stereo_cap_mm!r}")
         if not self.fold_prior_pip_gain > 0:
             raise HandmimicError(f"ik config: fold_prior_pip_gain must be > 0, got {self.fold_prior_pip_gain!r}")
+        if not 0 < self.fold_knuckle_inset <= 1:
+            raise HandmimicError(f"ik config: fold_knuckle_inset must be in (0, 1], got {self.fold_knuckle_inset!r}")
         if self.fold_tip_inset is not None and not 0 < self.fold_tip_inset < 1:
             raise HandmimicError(f"ik config: fold_tip_inset must be in (0, 1) or null, got {self.fold_tip_inset!r}")
         if self.fold_epi_pair_px is not None and not self.fold_epi_pair_px > 0:
@@ -1723,6 +1742,13 @@ class HandSolver:
         a = getattr(self, "_inset_a", self.config.fold_tip_inset)
         if self.config.fold_tip_inset_distal is not None and f in getattr(self, "distal_tips", ()):
             a = self.config.fold_tip_inset_distal or None  # (fold_tip_inset_distal) a tip on its distal phalanx
+        kv = getattr(self, "knuckle_views", None) or {}
+        if self.config.fold_knuckle and (kv.get(f) or self.config.fold_knuckle_cls_p is not None):
+            from handmimic.hand import fold_knuckle  # IKConfig.fold_knuckle: a view on the DIP knuckle
+
+            sol = fold_knuckle.solve(self, solve, f, rays, w, target, kv.get(f, ()), a)
+            if sol is not None:
+                return sol
         if a is None:
             return solve(f, rays, w, target)
         full = self._long[f]

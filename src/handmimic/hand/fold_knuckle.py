@@ -1,0 +1,243 @@
+"""A folded long finger whose 2-D point in a view is its DIP knuckle, not its tip: that view's ray is
+fitted by the model's DIP (``IKConfig.fold_knuckle``, session 17, foldknuckle helper; hook in
+:meth:`HandSolver._fold_inset`).
+
+Why. Session 16 (folddip): the tracker's folded point sits on the DIP (its position along the projected
+DIP -> tip below 0.4) in ~25 % of the views where the distal phalanx points within ~37 deg of the sight
+line (the tip hidden behind the knuckle), 8-14 % otherwise, from the first folded frame; the two views
+are nearly independent. The fold solves fit the chain's end (the tip, or a point ``fold_tip_inset`` of
+the distal toward the DIP) to every ray, so a view on the DIP pulls the fitted tip forward and the
+fold shallow, and forcing the DIP on every view (``fold_tip_inset`` 0.95) wins 7 but loses 32 of 120.
+
+What. ``HandSolver.knuckle_views`` (finger -> the views whose point is the knuckle; set by the caller
+before each solve, e.g. the Pipeline from a per-view classifier) makes the two fold solves
+(:meth:`HandSolver._solve_fold_stereo`, :meth:`HandSolver._solve_fold`) use, per view, the chain whose
+end is the DIP (its distal length times 1 - ``fold_knuckle_inset``; 1: the DIP joint itself) on that
+view's ray and the usual chain (tip, or the inset point) on the other view's. The search, the prior and
+the gates are those of the two solves; the returned tip is the full chain's.
+"""
+from __future__ import annotations
+
+import math
+
+
+def _chain(solver, f: str, a):
+    """Long finger ``f``'s chain with its distal length times (1 - a) (a None or 0: the full chain),
+    cached on the solver per (full chain, a)."""
+    full = solver._long[f]
+    if not a:
+        return full
+    from handmimic.hand.ik import _Long
+
+    cache = solver.__dict__.setdefault("_long_knuckle", {})
+    key = (f, a)
+    if key not in cache or cache[key][0] is not full:
+        cache[key] = (full, _Long(f, (full.L1, full.L2, full.L3 * (1.0 - a)), solver.config))
+    return cache[key][1]
+
+
+def _end(lg, q):
+    """Chain ``lg``'s end in its root frame for joints q = (aa, mcp, pip) rad (as HandSolver._tip_root)."""
+    from handmimic.hand.ik import _K
+
+    aa, m, qp = q
+    F = lg.L1 * math.cos(m) + lg.L2 * math.cos(m + qp) + lg.L3 * math.cos(m + _K * qp)
+    G = lg.L1 * math.sin(m) + lg.L2 * math.sin(m + qp) + lg.L3 * math.sin(m + _K * qp)
+    return (F * math.cos(aa), -F * math.sin(aa), G)
+
+
+def solve(solver, solve, f: str, rays: dict, w, target, views, inset):
+    """``solve`` (the solver's ``_solve_fold_stereo`` or ``_solve_fold``) of long finger ``f`` with the
+    views in ``views`` fitted by the DIP chain and the others by the chain of ``inset`` (None: the tip).
+    Returns what ``solve`` returns (the full chain's tip) or None (no ray of ``views``: ``solve``'s own)."""
+    local = solver._rays_to_root(f, rays, w)
+    if not local:
+        return None
+    stereo = getattr(solve, "__name__", "") == "_solve_fold_stereo"
+    pmin = solver.config.fold_knuckle_cls_p
+    if pmin is not None:  # IKConfig.fold_knuckle_cls_p: the views the model names
+        pv = probabilities(solver, f, local, w, target, inset, stereo)
+        views = set(views) | {v for v, p in pv.items() if p > pmin}
+        log = solver.__dict__.get("knuckle_log")
+        if log is not None:
+            log.append((f, pv))
+    if not any(v in views for v in local):
+        return None
+    got = search(solver, f, local, w, target, views, inset, stereo)
+    if got is None:
+        return None
+    _, q, own, view, tip, its = got
+    return q, own, min(its, solver.config.max_iterations), view, tip
+
+
+def search(solver, f: str, local: dict, w, target, views, inset, stereo: bool):
+    """The fold search of :func:`solve` on root-frame rays ``local`` (view -> (o, d)): (cost, q, own,
+    view, tip (left camera frame), evaluations) or None. ``views`` empty: the search of
+    ``_solve_fold_stereo`` (``stereo``) or ``_solve_fold`` with ``inset``'s chain on every view.
+
+    ``fold_stereo_miss_mm``'s weight (the rays' miss: a disparity error, so the prior weighs more) is, with
+    a knuckle view, the miss of this hypothesis: the sum of the two rays' distances from their chain ends
+    after a first search at the unweighted prior (``fold_knuckle_miss``; False: the rays' own miss)."""
+    cfg = solver.config
+    if stereo and len(local) != 2:
+        return None
+    chains = {v: _chain(solver, f, cfg.fold_knuckle_inset if v in views else inset) for v in local}
+    if not stereo or cfg.fold_stereo_miss_mm is None:
+        return _search(solver, f, local, w, target, chains, stereo, 1.0)
+    if not (views and cfg.fold_knuckle_miss):
+        return _search(solver, f, local, w, target, chains, stereo, solver._fold_miss_weight(local))
+    from handmimic.hand.ik import _ray_dist2
+
+    a = cfg.fold_stereo_agree_share
+    first = _search(solver, f, local, w, target, chains, stereo, 1.0 if a is None else a)
+    if first is None:
+        return None
+    q = first[1]
+    miss = sum(math.sqrt(_ray_dist2(_end(chains[v], q), r)) for v, r in local.items())
+    got = _search(solver, f, local, w, target, chains, stereo,
+                  (1.0 if a is None else a) + (miss / cfg.fold_stereo_miss_mm) ** 2)
+    return None if got is None else got[:5] + (got[5] + first[5],)
+
+
+def _search(solver, f, local, w, target, chains, stereo, miss_weight):
+    from handmimic.hand.ik import _depth_search, _ray_dist2
+
+    cfg = solver.config
+    full = solver._long[f]
+    wm, wp = solver._fold_gains(f)
+    _, tm, tp = target
+    prev = solver._prev[f]
+    if stereo:
+        wf = cfg.fold_stereo_mm_per_rad ** 2 * miss_weight
+        if cfg.fold_stereo_own is not None:
+            tm, tp = solver._fold_own_centre(f, local, tm, tp, prev)
+        if cfg.fold_prior_adapt is not None:
+            tm, tp = solver._fold_adapt(f, local, tm, tp, prev)
+        cap2 = math.inf if cfg.fold_stereo_cap_mm is None else cfg.fold_stereo_cap_mm ** 2
+    else:
+        wf = cfg.fold_prior_mm_per_rad ** 2
+        cap2 = cfg.ray_cap_mm ** 2
+    prior = solver._fold_prior_fn(full, wf, wm, wp, tm, tp)
+    wt = cfg.fold_prev_weight
+    pt0 = solver._tip_root(f, prev) if wt is not None else None
+    best = None
+    its = 0
+    for view, (o, d) in local.items():
+        lg = chains[view]
+        others = [(chains[v2], r) for v2, r in local.items() if v2 != view]
+
+        def score(t, o=o, d=d, lg=lg, others=others):
+            aa, m, qp, res, _ = lg.solve((o[0] + t * d[0], o[1] + t * d[1], o[2] + t * d[2]), prev)
+            q = (aa, m, qp)
+            c = res * res + prior(m, qp)
+            if stereo:  # the other ray in the search (_solve_fold_stereo), uncapped unless fold_stereo_cap_mm
+                for lg2, r in others:
+                    c += min(_ray_dist2(_end(lg2, q), r), cap2)
+            if wt is not None:
+                tip = _end(full, q)
+                c += wt * ((tip[0] - pt0[0]) ** 2 + (tip[1] - pt0[1]) ** 2 + (tip[2] - pt0[2]) ** 2)
+            return c, q
+
+        reach = lg.L1 + lg.L2 + lg.L3  # (as the two solves: the fitted chain's reach)
+        t0 = -(o[0] * d[0] + o[1] * d[1] + o[2] * d[2])
+        if t0 - reach <= 0:
+            if stereo:
+                return None
+            continue
+        cb, qb, n = _depth_search(score, t0, reach)
+        its += n
+        if not stereo:  # _solve_fold: the other rays' capped distances choose between the views
+            cb += sum(min(_ray_dist2(_end(lg2, qb), r), cap2) for lg2, r in others)
+        if best is None or cb < best[0]:
+            best = (cb, qb, view)
+    if best is None:
+        return None
+    cost, q, view = best
+    own = math.sqrt(max(_ray_dist2(_end(chains[v], q), r) for v, r in local.items())) if stereo else \
+        math.sqrt(_ray_dist2(_end(chains[view], q), local[view]))
+    return cost, q, own, ("both" if stereo else view), solver._from_root(f, _end(full, q), w), its
+
+
+# ``IKConfig.fold_knuckle_cls_p``: a logistic model of "this view's folded point is the DIP" (the truth:
+# the point's position along the projected true DIP -> tip below 0.4), fitted (Newton, /tmp/s17/foldknuckle/
+# lr2.py) on every folded long finger's view of the tuning seeds' fold solves (32.7k views of session 15's
+# recordings of the 15 fold / single-finger movements, seeds 0-19 + 40-59; 12 % on the DIP). Features, in
+# order: log(1 + c0) - log(1 + c_v), log(1 + c0) - log(1 + c_o), log(1 + c0) (c0 the fold search's cost
+# with every view on the tip, c_v with this view on the DIP, c_o with the other view on the DIP; c0 where
+# there is no other view), s_t (the ray's place along the fold prior's target posture's DIP -> tip, in
+# the plane at unit depth, clipped to [-3, 4]), the previous MCP (deg / 100), cos_p and cos_t (the
+# distal phalanx of the previous / target posture against the sight line to its DIP); then the bias.
+# AUC 0.846 on those views, 0.827 on held-out seeds 20-39 (11.9k views).
+_W = (0.539, -0.509, 0.359, -1.763, 7.345, -0.809, 5.194, -11.585)
+
+
+def _posture_points(lg, q):
+    """(DIP, tip) of chain ``lg`` (its L3 the distal) in its root frame for joints q (rad)."""
+    from handmimic.hand.ik import _K
+
+    aa, m, qp = q
+    out = []
+    for L3 in (0.0, lg.L3):
+        F = lg.L1 * math.cos(m) + lg.L2 * math.cos(m + qp) + L3 * math.cos(m + _K * qp)
+        G = lg.L1 * math.sin(m) + lg.L2 * math.sin(m + qp) + L3 * math.sin(m + _K * qp)
+        out.append((F * math.cos(aa), -F * math.sin(aa), G))
+    return out
+
+
+def _plane(X, o, d):
+    v = (X[0] - o[0], X[1] - o[1], X[2] - o[2])
+    z = v[0] * d[0] + v[1] * d[1] + v[2] * d[2]
+    if not z > 1e-9:
+        return None
+    return (v[0] / z - d[0], v[1] / z - d[1], v[2] / z - d[2])
+
+
+def _cos_distal(D, T, o):
+    a = (T[0] - D[0], T[1] - D[1], T[2] - D[2])
+    b = (D[0] - o[0], D[1] - o[1], D[2] - o[2])
+    na = math.sqrt(a[0] ** 2 + a[1] ** 2 + a[2] ** 2)
+    nb = math.sqrt(b[0] ** 2 + b[1] ** 2 + b[2] ** 2)
+    return (a[0] * b[0] + a[1] * b[1] + a[2] * b[2]) / (na * nb) if na > 0 and nb > 0 else 0.0
+
+
+def probabilities(solver, f: str, local: dict, w, target, inset, stereo: bool) -> dict:
+    """view -> the model's probability that long finger ``f``'s folded point in that view is its DIP
+    (``_W``); {} where a search fails."""
+    cfg = solver.config
+    full = solver._long[f]
+    chains0 = {v: _chain(solver, f, inset) for v in local}
+    mw = solver._fold_miss_weight(local) if stereo and cfg.fold_stereo_miss_mm is not None and len(local) == 2 \
+        else 1.0
+    h0 = _search(solver, f, local, w, target, chains0, stereo, mw)
+    if h0 is None:
+        return {}
+    cost = {}
+    for v in local:
+        ch = dict(chains0)
+        ch[v] = _chain(solver, f, cfg.fold_knuckle_inset)
+        g = _search(solver, f, local, w, target, ch, stereo, mw)
+        if g is None:
+            return {}
+        cost[v] = max(g[0], 0.0)
+    c0 = math.log1p(max(h0[0], 0.0))
+    prev = solver._prev[f]
+    _, tm, tp = target
+    Dp, Tp = _posture_points(full, prev)
+    Dt, Tt = _posture_points(full, (prev[0], tm, tp))
+    out = {}
+    for v, (o, d) in local.items():
+        others = [cost[u] for u in local if u != v]
+        lo = c0 - math.log1p(others[0]) if others else 0.0
+        a, b = _plane(Dt, o, d), _plane(Tt, o, d)
+        st = 1.0
+        if a is not None and b is not None:
+            ab = (b[0] - a[0], b[1] - a[1], b[2] - a[2])
+            L2 = ab[0] ** 2 + ab[1] ** 2 + ab[2] ** 2
+            if L2 > 1e-12:
+                st = -(a[0] * ab[0] + a[1] * ab[1] + a[2] * ab[2]) / L2
+        st = min(max(st, -3.0), 4.0)
+        x = (c0 - math.log1p(cost[v]), lo, c0, st, math.degrees(prev[1]) / 100.0, _cos_distal(Dp, Tp, o),
+             _cos_distal(Dt, Tt, o))
+        z = _W[-1] + sum(wi * xi for wi, xi in zip(_W, x))
+        out[v] = 1.0 / (1.0 + math.exp(-z)) if z > -50 else 0.0
+    return out
