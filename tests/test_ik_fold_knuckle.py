@@ -99,3 +99,27 @@ def test_no_knuckle_view_is_the_old_search():
         got = fold_knuckle.search(s, "index", local, w, tgt, (), None, stereo)
         assert got[1] == ref[0] and got[3] == ref[3]
         assert np.allclose(got[4], ref[4], atol=1e-9)
+
+
+def test_point_rays_are_left_to_their_own_solve_unless_asked():
+    # fold_point_rays' two rays through a one-view fold's stereo point: the knuckle fit only with
+    # fold_knuckle_point_rays (CH s4 alternated between PIP 0 and 94 with it)
+    from test_ik_fold_point_rays import RIGHT, _folded
+
+    model, pose, cal = _setup()
+    pts, _ = _folded(model, pose, 12.0)
+
+    def run(**kw):
+        s = HandSolver(cal, IKConfig(fold_point_rays_behind_mm=None, fold_point_rays_open_deg=None, **kw))
+        s.right_centre = RIGHT
+        s.solve(model.points(zero_joints(), pose))
+        j = constrain({**zero_joints(), "index_mcp_fe": 60.0, "index_pip_fe": 70.0})
+        s.solve(model.points(j, pose), depth_doubt={"index"})
+        s.knuckle_views = {"index": frozenset({"left"})}
+        return s.solve(pts, depth_doubt={"index"})
+
+    assert IKConfig().fold_knuckle_point_rays is False
+    base = run()
+    assert base.ray_tips["index"][0] == "both"  # the two-ray solve on the point's rays
+    assert run(fold_knuckle=True).joints == base.joints
+    assert run(fold_knuckle=True, fold_knuckle_point_rays=True).joints != base.joints

@@ -596,6 +596,10 @@ class IKConfig:
     # DIP, the prior's target posture's DIP -> tip against the ray, the previous posture) exceeds this;
     # None: only the caller's ``knuckle_views``. Numbers in hand/fold_knuckle.py's head.
     fold_knuckle_cls_p: float | None = None
+    # ``fold_knuckle_point_rays``: also on ``fold_point_rays``' two rays through a one-view fold's stereo point
+    # (False: not there). True lost CH s4 (tuning): the DIP fit ends past the prior's PIP target, the next
+    # frame's PIP gate refuses the rays and eq. 7 opens the index (PIP 0 / 94 alternating, 91.5 deg off).
+    fold_knuckle_point_rays: bool = False
     extra: dict = field(default_factory=dict)
 
     def __post_init__(self):
@@ -1386,6 +1390,7 @@ class HandSolver:
                 if point_rays and not fold_point_rays.open_on_point(self, f, pt, w):
                     rays, point_rays = rays0, False  # (fold_point_rays_open_deg) eq. 7 keeps it curled
                 use_rays = bool(rays) and self.config.ray_solve
+            self._point_rays_f = f if point_rays else None  # (fold_knuckle_point_rays)
             if pt is not None:
                 p = self._to_root(f, pt, w)
                 if not (abs(p[0]) < 1e6 and abs(p[1]) < 1e6 and abs(p[2]) < 1e6):
@@ -1743,7 +1748,8 @@ class HandSolver:
         if self.config.fold_tip_inset_distal is not None and f in getattr(self, "distal_tips", ()):
             a = self.config.fold_tip_inset_distal or None  # (fold_tip_inset_distal) a tip on its distal phalanx
         kv = getattr(self, "knuckle_views", None) or {}
-        if self.config.fold_knuckle and (kv.get(f) or self.config.fold_knuckle_cls_p is not None):
+        if self.config.fold_knuckle and (kv.get(f) or self.config.fold_knuckle_cls_p is not None) and \
+                (self.config.fold_knuckle_point_rays or getattr(self, "_point_rays_f", None) != f):
             from handmimic.hand import fold_knuckle  # IKConfig.fold_knuckle: a view on the DIP knuckle
 
             sol = fold_knuckle.solve(self, solve, f, rays, w, target, kv.get(f, ()), a)
