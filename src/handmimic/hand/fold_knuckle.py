@@ -14,7 +14,42 @@ before each solve, e.g. the Pipeline from a per-view classifier) makes the two f
 (:meth:`HandSolver._solve_fold_stereo`, :meth:`HandSolver._solve_fold`) use, per view, the chain whose
 end is the DIP (its distal length times 1 - ``fold_knuckle_inset``; 1: the DIP joint itself) on that
 view's ray and the usual chain (tip, or the inset point) on the other view's. The search, the prior and
-the gates are those of the two solves; the returned tip is the full chain's.
+the gates are those of the two solves; the returned tip is the full chain's. With a knuckle view the
+``fold_stereo_miss_mm`` weight takes the hypothesis' own miss (``fold_knuckle_miss``: a DIP ray and a tip
+ray always miss each other, which is no disparity error). ``fold_point_rays``' rays through a one-view
+fold's stereo point are left alone (``fold_knuckle_point_rays``).
+
+Who names the views. ``fold_knuckle_cls_p``: the IK itself, by a logistic model (``_W`` below) on what it
+has: its fold search's costs with each view on the DIP against none, the ray's place along the fold
+prior's target posture's DIP -> tip, the previous posture's MCP and distal direction against the sight
+line. Per view against the truth (the point's place along the projected true DIP -> tip below 0.4; 12 %
+of the folded views), runtime probabilities of the replays below: p > 0.5 precision 0.75 recall 0.35 on
+tuning seeds (31.5k views), 0.54 / 0.25 on held-out 20-39 (8.9k); p > 0.7 0.81 / 0.22 and 0.66 / 0.15.
+A tracker-side cue (the end's darkness / shape, its place along the finger's column) would set
+``HandSolver.knuckle_views`` instead (the Pipeline sets none today).
+
+Measured (IK replay, /tmp/s17/foldknuckle/rp.py = ``eval.ik_replay.replay`` with the views set before
+each solve). Recordings: session 15's 487 (the 15 fold and single-finger movements 0-19, CH TIMR TIM TMR
+TIR 40-59, CH IMR TIMR TMR 20-39 + TIM 20-26), 153 new ones of the other held-out folds (TI TM TR IM IR
+MR TIR 20-39, TIM 27-39), pool_off's 18 (CH IMR TIM TIMR TIR TMR 0-2) and pool_off2's 28 (CH IMR TIMR
+TMR 3-9); their replays with main's defaults equal fd5e14f's verdicts on every case (tuning 400: 330,
+held-out 240: 191, off 18: 9, off2 28: 14). Every changed verdict of the first version confirmed by a
+full run (render_eval, 9 of 9).
+  the truth's views (oracle: the upper bound of a perfect classifier): tuning +19 -0 (CH s7 s12 s59,
+    MR s5, R s9, TI s6, TIM s46 s51, TIMR s1 s16 s43, TIR s0 s40 s57, TM s4, TMR s19 s56 s58 s59),
+    held-out +16 -2 (CH s26 s33 s38, IM s27, IR s35, MR s26, TI s38, TIM s26 s29 s32, TIMR s24 s27,
+    TIR s20, TMR s23 s28 s30; lost MR s31, TI s29), off +2 -0 (CH s0, TIR s2), off2 +3 -0 (CH s6 s9,
+    TIMR s9);
+  fold_knuckle_cls_p 0.5: tuning +6 -1 (won CH s12, MR s5, TI s6, TIM s51, TM s4, TMR s19; lost TMR s16:
+    the left ring at s 0.56, p 0.58, MCP 62 -> 71 against 62), held-out +2 -2 (won CH s26, MR s32; lost
+    MR s31, TR s20), off +0 -0, off2 +0 -1 (IMR s7);
+  0.4: tuning +9 -3 (lost TIMR s56, TIR s54, TMR s16), held-out (87 of session 15) +3 -0;
+  0.6: tuning +5 -0 (CH s12, MR s5, TIM s51, TM s4, TMR s19), held-out +0 -3 (TIMR s38, MR s31, TR s20),
+    off +0 -0, off2 +0 -1 (IMR s7).
+  With fold_knuckle_point_rays true every setting also lost CH s4 (the DIP fit past the prior's PIP
+  target, the next frame's PIP gate refusing the rays: PIP 0 / 94 alternating).
+Off: every setting loses on held-out seeds or off2. Cost: the model runs 1 + views extra fold searches per
+folded finger: IK replay 1.40 -> 2.22 ms thread CPU a frame (lockstep, CH + TMR s0-5 recordings, p 0.5).
 """
 from __future__ import annotations
 
