@@ -33,8 +33,8 @@ each solve). Recordings: session 15's 487 (the 15 fold and single-finger movemen
 TIR 40-59, CH IMR TIMR TMR 20-39 + TIM 20-26), 153 new ones of the other held-out folds (TI TM TR IM IR
 MR TIR 20-39, TIM 27-39), pool_off's 18 (CH IMR TIM TIMR TIR TMR 0-2) and pool_off2's 28 (CH IMR TIMR
 TMR 3-9); their replays with main's defaults equal fd5e14f's verdicts on every case (tuning 400: 330,
-held-out 240: 191, off 18: 9, off2 28: 14). Every changed verdict of the first version confirmed by a
-full run (render_eval, 9 of 9).
+held-out 240: 191, off 18: 9, off2 28: 14). Changed verdicts confirmed by full runs (render_eval with the
+key set: CH s4 s12 s26, MR s5 s31 s32, TI s6, TIM s51, TM s4, TMR s16 s19, TR s20, off2 IMR s7: 13 of 13).
   the truth's views (oracle: the upper bound of a perfect classifier): tuning +19 -0 (CH s7 s12 s59,
     MR s5, R s9, TI s6, TIM s46 s51, TIMR s1 s16 s43, TIR s0 s40 s57, TM s4, TMR s19 s56 s58 s59),
     held-out +16 -2 (CH s26 s33 s38, IM s27, IR s35, MR s26, TI s38, TIM s26 s29 s32, TIMR s24 s27,
