@@ -964,6 +964,15 @@ class TrackerConfig:
     # s0 lost 26 -> 35 (270-280, the fist's index not placed). Grey frames never run it
     wall_report_wrist_side_r: float = 0.75
     wall_report_wrist_side_keep: bool = True
+    # wall_report_on_thumb_r (vision/wall_report_thumb.py; "refined", colour wall; reported points
+    # only): index..ring reported within this many tip radii of the reported thumb, where the thumb
+    # breaks the other long fingers' order (opposed), are withheld for wall_model_place (meant with
+    # wall_model_place_opposed) and reported as before where it places nothing (0 = off).
+    wall_report_on_thumb_r: float = 0.0
+    # wall_model_place_opposed_side: with the thumb free (wall_model_place_opposed), a long finger the
+    # model places on the other side of the thumb than the reported index, seen from the wrist
+    # point, is not placed (vision/wall_report_thumb.thumb_side).
+    wall_model_place_opposed_side: bool = False
     # beyond the paper ("refined", a colour wall segmented by saturation): a long finger (index..
     # ring; the thumb too with wall_model_place_thumb) still lost at reporting time is reported
     # where the hand model puts it from the held tips on the hand mask: between its nearest held

@@ -60,7 +60,8 @@ import cv2
 import numpy as np
 
 from handmimic.vision import (thumb, thumb_refind, wall_fold, wall_identity, wall_model_place, wall_open_labels,
-                              wall_place_opposed, wall_report_drop, wall_report_order, wall_report_wrist,
+                              wall_place_opposed, wall_report_drop, wall_report_order, wall_report_thumb,
+                              wall_report_wrist,
                               wall_thumb_low, wall_thumb_peak)
 from handmimic.vision import fold_still, still_skip
 from handmimic.vision import outline_identity
@@ -779,6 +780,10 @@ class FingertipTracker:
         if cfg.wall_report_off_order_r > 0 and self._sat_wall and cfg.method == "refined":
             dropped_order = wall_report_order.drop_off_order(  # (wall_report_off_order_r)
                 self, image, res.points, pos, palm_now, None if self.finger_lost["little"] else pos["little"], pos["wrist"])
+        dropped_thumb = {}
+        if cfg.wall_report_on_thumb_r > 0 and self._sat_wall and cfg.method == "refined":
+            dropped_thumb = wall_report_thumb.drop_on_thumb(  # (wall_report_on_thumb_r)
+                self, image, res.points, palm_now, pos["wrist"], None if self.finger_lost["little"] else pos["little"])
         if self.cfg.wall_model_place and self._sat_wall and self.cfg.method == "refined" and any(
                 res.points.get(k) is None for k in TIPS):
             shown = {k: np.asarray(res.points[k], float) for k in TIPS if res.points.get(k) is not None}
@@ -789,11 +794,15 @@ class FingertipTracker:
                 free = wall_place_opposed.free_thumb(self, image, place_palm, place_wrist, shown)
             placed = wall_model_place.place(self, image, place_palm, shown, place_wrist, free,
                                             cfg.wall_model_place_opposed_wrist)
+            if cfg.wall_model_place_opposed_side and free:  # (wall_report_thumb.thumb_side)
+                placed = wall_report_thumb.thumb_side(placed, shown, free, place_wrist)
             res.points.update(placed)  # lost fingers where the hand model puts them (wall_model_place)
         else:
             placed = {}
         if dropped_order and cfg.wall_report_off_order_keep:  # the model placed nothing: kept
             wall_report_order.keep_unplaced(res.points, dropped_order, placed, pos)  # (wall_report_off_order_keep)
+        if dropped_thumb:  # the model placed nothing: kept
+            wall_report_thumb.keep_unplaced(res.points, dropped_thumb, placed)  # (wall_report_on_thumb_r)
         if dropped_wrist and cfg.wall_report_wrist_side_keep:  # the model placed nothing: kept
             wall_report_wrist.keep_unplaced(res.points, dropped_wrist, placed)  # (wall_report_wrist_side_keep)
         res.extra = {"little": (float(pos["little"][0]), float(pos["little"][1])),

@@ -1,0 +1,106 @@
+"""A long finger's point on the opposed thumb's withheld (``wall_report_on_thumb_r``) and the model's
+places beyond the opposed thumb refused (``wall_model_place_opposed_side``),
+:mod:`handmimic.vision.wall_report_thumb`: constructed points, a grey wall render (never runs) and
+the real video's opposed thumb (frames 505-525)."""
+
+from __future__ import annotations
+
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+from handmimic.vision import wall_report_thumb as wrt
+from handmimic.vision.config import TrackerConfig
+from handmimic.vision.tracker import TIPS, FingertipTracker
+
+PALM = np.array([300.0, 300.0])
+WRIST = np.array([300.0, 380.0])
+# the open hand (image, y down): thumb to the right, index..little from right to left
+OPEN = {"thumb": (60.0, -20.0), "index": (35.0, -90.0), "middle": (5.0, -100.0),
+        "ring": (-25.0, -92.0), "little": (-55.0, -70.0)}
+
+
+def _tracker(r=2.0):
+    hand = SimpleNamespace(tips={k: PALM + np.array(v) for k, v in OPEN.items()}, palm_centre=PALM.copy(),
+                           radius=8.0, palm_radius=40.0)
+    return SimpleNamespace(cfg=TrackerConfig.from_dict({"wall_report_on_thumb_r": r}), hand=hand,
+                           _on_hand=lambda image, p, rr: True)
+
+
+def test_a_long_finger_on_the_opposed_thumb_is_withheld():
+    # the thumb across the palm (its tip left of the middle's base), the middle's point 12 px from it
+    pts = {"thumb": (285.0, 250.0), "index": (335.0, 210.0), "middle": (290.0, 239.0), "ring": None}
+    little = np.array([245.0, 230.0])
+    out = wrt.drop_on_thumb(_tracker(), None, pts, PALM, WRIST, little)
+    assert out == {"middle": (290.0, 239.0)} and pts["middle"] is None and pts["thumb"] == (285.0, 250.0)
+    pts["middle"] = (290.0, 239.0)  # 12 px = 1.5 radii: a radius of 1.0 leaves it
+    assert wrt.drop_on_thumb(_tracker(1.0), None, pts, PALM, WRIST, little) == {}
+
+
+def test_a_pinch_that_keeps_the_order_is_not_touched():
+    # thumb and index pinched on the index's side: the thumb keeps the long fingers' order
+    pts = {"thumb": (345.0, 235.0), "index": (340.0, 226.0), "middle": (305.0, 200.0), "ring": (275.0, 208.0)}
+    little = np.array([245.0, 230.0])
+    assert wrt.drop_on_thumb(_tracker(), None, pts, PALM, WRIST, little) == {}
+    assert pts["index"] == (340.0, 226.0)
+
+
+def test_a_place_beyond_the_opposed_thumb_seen_from_the_wrist_is_refused():
+    shown = {"thumb": np.array([285.0, 250.0]), "index": np.array([335.0, 210.0])}
+    placed = {"middle": (300.0, 215.0), "ring": (270.0, 240.0)}  # the ring left of the thumb's ray
+    assert wrt.thumb_side(placed, shown, ("thumb",), WRIST) == {"middle": (300.0, 215.0)}
+    assert wrt.thumb_side(placed, shown, (), WRIST) == placed  # the thumb not free: as placed
+    assert wrt.thumb_side(placed, {"thumb": shown["thumb"]}, ("thumb",), WRIST) == placed  # no index
+
+
+def test_the_keys_are_off():
+    c = TrackerConfig()
+    assert c.wall_report_on_thumb_r == 0.0 and not c.wall_model_place_opposed_side
+
+
+def test_a_grey_wall_render_never_runs_it(render_seq, monkeypatch):
+    from handmimic.io.sequence import Sequence
+
+    def boom(*a, **k):
+        raise AssertionError("a colour-wall rule ran on a grey frame")
+
+    monkeypatch.setattr(wrt, "drop_on_thumb", boom)
+    monkeypatch.setattr(wrt, "thumb_side", boom)
+    seq = Sequence.open(render_seq("CH", 1, background="wall", frames=20))
+    tr = FingertipTracker(TrackerConfig.from_dict({"wall_report_on_thumb_r": 2.0, "wall_model_place_opposed": True,
+                                                   "wall_model_place_opposed_wrist": True,
+                                                   "wall_model_place_opposed_side": True}))
+    states = []
+    for fr in seq.frames():
+        states.append(tr.update(fr.left).state)
+    assert "tracking" in states and not tr._sat_wall
+
+
+ON = {"wall_model_place_opposed": True, "wall_model_place_opposed_wrist": True,
+      "wall_report_on_thumb_r": 2.0, "wall_model_place_opposed_side": True}
+
+
+def test_the_real_videos_opposed_thumb(real_video):
+    """Real video 512-522: the middle's filter on the thumb's tip, the ring lost (fd5e14f: lost on
+    every frame 512-522). With the keys the middle and ring are placed on the index's side of the
+    thumb; the filters' own path is the same."""
+    frames = real_video(526)
+    base = FingertipTracker(TrackerConfig())
+    on = FingertipTracker(TrackerConfig.from_dict(ON))
+    four = []
+    for i, f in enumerate(frames):
+        a, b = base.update(f), on.update(f)
+        assert a.state == b.state
+        if i < 505:
+            continue
+        for k in base.filters:
+            assert np.array_equal(base.filters[k].position, on.filters[k].position), (i, k)
+        if 512 <= i <= 522:
+            assert a.points["ring"] is None, i
+            four.append(all(b.points.get(k) is not None for k in TIPS))
+            w = np.array(b.points["wrist"])
+            ang = {k: np.degrees(np.arctan2(*(np.array(b.points[k]) - w)[::-1])) for k in TIPS if b.points.get(k)}
+            for k in set(b.extra.get("placed", [])) & {"middle", "ring"}:
+                assert (ang[k] - ang["thumb"]) * (ang["index"] - ang["thumb"]) > 0, (i, k)
+    assert sum(four) >= 8, four
