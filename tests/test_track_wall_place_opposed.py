@@ -80,9 +80,9 @@ def test_a_thumb_in_order_or_long_fingers_out_of_order_free_nothing():
     assert wpo.free_thumb(tr, None, PALM, WRIST, _shown(names=("index", "little"))) == ()
 
 
-def test_the_keys_are_off_by_default():
-    cfg = TrackerConfig()
-    assert not cfg.wall_model_place_opposed and not cfg.wall_model_place_opposed_wrist
+def test_the_keys_are_on_by_default():
+    cfg = TrackerConfig()  # (on since session 17, with wall_report_on_thumb_r and wall_model_place_opposed_side)
+    assert cfg.wall_model_place_opposed and cfg.wall_model_place_opposed_wrist
 
 
 def test_a_grey_wall_render_never_runs_it(render_seq, monkeypatch):

@@ -111,4 +111,6 @@ def test_the_opening_fists_index_left_by_the_wrist_is_placed_instead(opening_fra
             assert "index" in b.extra.get("placed", []), i
             assert float(np.dot(np.array(a.points["index"]) - palm, u)) > lim * on.hand.palm_radius, i
             assert float(np.dot(np.array(b.points["index"]) - palm, u)) < lim * on.hand.palm_radius, i
-    assert on._sat_wall and 282 in acted and len(acted) <= 4, acted
+    # (278-280 too since session 17: with wall_model_place_opposed on the model places the withheld index
+    # there, the opposed thumb left out of its order checks)
+    assert on._sat_wall and 282 in acted and len(acted) <= 6, acted

@@ -967,12 +967,21 @@ class TrackerConfig:
     # wall_report_on_thumb_r (vision/wall_report_thumb.py; "refined", colour wall; reported points
     # only): index..ring reported within this many tip radii of the reported thumb, where the thumb
     # breaks the other long fingers' order (opposed), are withheld for wall_model_place (meant with
-    # wall_model_place_opposed) and reported as before where it places nothing (0 = off).
-    wall_report_on_thumb_r: float = 0.0
+    # wall_model_place_opposed) and reported as before where it places nothing (0 = off);
     # wall_model_place_opposed_side: with the thumb free (wall_model_place_opposed), a long finger the
     # model places on the other side of the thumb than the reported index, seen from the wrist
-    # point, is not placed (vision/wall_report_thumb.thumb_side).
-    wall_model_place_opposed_side: bool = False
+    # point, is not placed (vision/wall_report_thumb.thumb_side). Real video (512-522: the middle's
+    # filter on the opposed thumb's tip, the ring lost). 8 variants (/tmp/s17/real/multi.py,
+    # lockstep), all four / pairs / swaps / flex / lost, fd5e14f -> these two on with
+    # wall_model_place_opposed and _wrist (the defaults): s0 95.8 / 74.9 / 7 / 50 / 26 -> 96.9 /
+    # 75.2 / 6 / 50 / 19, s3 86.9 / 71.0 / 14 / 50 / 81 -> 87.7 / 71.2 / 14 / 50 / 76, s7 lost
+    # 34 -> 24, s11 64 -> 52, s15 123 -> 120, n8s0 85 -> 84, n8s5 53 -> 31 (pairs 58.9 -> 62.0),
+    # r360 equal; no variant worse in any column; mean lost 67.9 -> 60.4, swaps 11.6 -> 11.5. The
+    # opposed pair alone (no on_thumb, no side): mean lost 56.9 but swaps s0 7 -> 11 (515-519), s3
+    # 14 -> 17 (video 518-520), all the truth's thumb-ring pair (the ring placed from the middle's
+    # point on the thumb, or beyond the thumb seen from the wrist); with on_thumb but no side s0 8, s3 17.
+    wall_report_on_thumb_r: float = 2.0
+    wall_model_place_opposed_side: bool = True
     # beyond the paper ("refined", a colour wall segmented by saturation): a long finger (index..
     # ring; the thumb too with wall_model_place_thumb) still lost at reporting time is reported
     # where the hand model puts it from the held tips on the hand mask: between its nearest held
@@ -1012,9 +1021,11 @@ class TrackerConfig:
     # 68.4 -> 57.4, swaps 12.0 -> 12.9. The new swaps: the ring placed on the thumb's own tip (the
     # thumb's filter lies on its body, s3) or beyond it seen from the wrist (s0, thumb-ring pair).
     # Without _wrist it never acts on s0 s3 s15 n8s0 n8s5 r360 (the thumb breaks the wrist's order
-    # too) and once on s11 (no check changes). Off: it adds swap frames
-    wall_model_place_opposed: bool = False
-    wall_model_place_opposed_wrist: bool = False
+    # too) and once on s11 (no check changes). Off in session 16 (it added swap frames); on since
+    # session 17 with wall_report_on_thumb_r and wall_model_place_opposed_side, which take those swap
+    # frames away (numbers at wall_report_on_thumb_r)
+    wall_model_place_opposed: bool = True
+    wall_model_place_opposed_wrist: bool = True
     # on a colour wall segmented by saturation ("refined"): look for the open hand this often
     # while tracking (instead of open_check_every) and while a tip is lost (instead of
     # reinit_check_every); 0 = those keys'. A wrong tip (a filter slid onto a neighbour, the
@@ -1398,9 +1409,11 @@ class TrackerConfig:
             raise HandmimicError("tracker config: wall_open_labels_span must be in (0, 170] deg, "
                                  "wall_open_labels_reach > 0, wall_open_labels_bump, _gap and _near >= 0")
         if not (self.wall_model_place_min_held >= 1 and self.wall_model_place_max_ratio > 0
-                and self.wall_model_place_inset >= 0 and self.wall_report_wrist_side_r >= 0):
+                and self.wall_model_place_inset >= 0 and self.wall_report_wrist_side_r >= 0
+                and self.wall_report_on_thumb_r >= 0):
             raise HandmimicError("tracker config: wall_model_place_min_held must be >= 1, "
-                                 "wall_model_place_max_ratio > 0, wall_model_place_inset >= 0 and wall_report_wrist_side_r >= 0")
+                                 "wall_model_place_max_ratio > 0, wall_model_place_inset, wall_report_wrist_side_r and "
+                                 "wall_report_on_thumb_r >= 0")
         if not 0.0 < self.thumb_rim_fill <= 1.0:
             raise HandmimicError("tracker config: thumb_rim_fill must be in (0, 1]")
         if not -1.0 < self.thumb_rim_score < 1.0:

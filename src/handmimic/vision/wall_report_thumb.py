@@ -18,8 +18,39 @@ the palm centre or the wrist point (:func:`handmimic.vision.wall_place_opposed.f
 opposed thumb; a pinch of thumb and index keeps the order). The model, with the thumb free
 (``wall_model_place_opposed``), places them between the held long fingers; a withheld point it
 does not place is reported as before. The thumb keeps its point. On a dark background or a grey
-wall (every synthetic render) it never runs (the tracker's hook is behind ``_sat_wall``). Numbers
-in config.py.
+wall (every synthetic render) it never runs (the tracker's hook is behind ``_sat_wall``).
+
+:func:`thumb_side` (``wall_model_place_opposed_side``) then drops the model's places, made with the
+thumb free, that lie on the other side of the thumb's point than the reported index seen from the
+wrist point: what was left of the opposed pair's new swap frames (s0 517-518, s3 video 518-520: the
+truth's thumb-ring pair reversed, the ring placed beyond the thumb).
+
+Measured (``benchmarks/bench_tracker.py --real VIDEO --variants``' 8 variants; both trackers in
+lockstep on the same frames, /tmp/s17/real/multi.py), all four / pairs / order-swapped / flex-wrong
+/ lost frames, fd5e14f's defaults -> the two keys on with ``wall_model_place_opposed`` and
+``_wrist`` (all four the defaults since session 17):
+
+=========  ==============================  ==============================
+variant    fd5e14f                         on
+=========  ==============================  ==============================
+s0         95.8 / 74.9 /  7 / 50 /  26     96.9 / 75.2 /  6 / 50 /  19
+s3         86.9 / 71.0 / 14 / 50 /  81     87.7 / 71.2 / 14 / 50 /  76
+s7         94.5 / 77.8 / 15 / 39 /  34     96.1 / 78.5 / 15 / 39 /  24
+s11        89.5 / 68.4 /  8 / 48 /  64     91.5 / 69.8 /  8 / 48 /  52
+s15        79.7 / 67.7 / 10 / 50 / 123     80.2 / 67.7 / 10 / 50 / 120
+n8s0       86.3 / 66.7 /  9 / 32 /  85     86.5 / 66.8 /  9 / 32 /  84
+n8s5       91.4 / 58.9 / 23 / 56 /  53     95.0 / 62.0 / 23 / 56 /  31
+r360       87.6 / 73.0 /  7 / 46 /  77     equal (never acts)
+mean       89.0 / 69.8 / 11.6 / 46.4 / 67.9   90.2 / 70.5 / 11.5 / 46.4 / 60.4
+=========  ==============================  ==============================
+
+Reported points differ on 11 / 14 / 10 / 14 / 3 / 2 / 22 / 0 frames (s0 278-280 and 514-522; s3
+video 278-280 and 513-523; s7 video 265-267 and 509-525; in s11 s15 n8s0 n8s5 the opening fist of
+video 256-282, the index by the thumb placed, and n8s5 video 521): s0's swap frame 519 (the truth's
+thumb-middle pair) gone; each differing frame a lost frame now tracked or equal in every check. The places are tracked, not accurate: the model puts middle and
+ring by angle between the index and the little's filter (on the curled little), so at 514-518 they
+lie by the thumb's tip over the ring's base, not on the extended tips above it. Left: s0 523-525
+(the little's filter on the thumb's tip too: the ring not placed), 528.
 """
 
 from __future__ import annotations
