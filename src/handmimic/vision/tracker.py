@@ -61,8 +61,7 @@ import numpy as np
 
 from handmimic.vision import (thumb, thumb_refind, wall_fold, wall_identity, wall_model_place, wall_open_labels,
                               wall_place_opposed, wall_report_drop, wall_report_order, wall_report_thumb,
-                              wall_report_wrist,
-                              wall_thumb_low, wall_thumb_peak)
+                              wall_report_wrist, wall_thumb_low, wall_thumb_peak)
 from handmimic.vision import fold_still, still_skip
 from handmimic.vision import outline_identity
 from handmimic.vision import strip_identity
