@@ -452,6 +452,34 @@ class TrackerConfig:
     # axis line turned with the hand, moved with the palm centre) than the holder's: on its own column the holder
     # is the intruder. False: any end near a holder is refused
     fold_taken_column: bool = False
+    # beyond the paper ("refined", dark background; vision/fold_rank.py, hook before the fold searches of
+    # _track_points; session 17): the fold searches of a view's long fingers (index..little) gathered first, then
+    # where one finger's chosen end lies within fold_rank_r tip radii of another finger's choice (its end, or
+    # the point it keeps), the ends of the fingers in conflict are assigned jointly (exact search over their
+    # ends and "none": each finger's cost from its own open-hand column and its own ranking). 0: off.
+    fold_rank_r: float = 0.0
+    # (with fold_rank_r) cost weights, in tip radii: an end's distance across from the finger's own column
+    # times fold_rank_col, its own ranking's regret (how much worse than its best end) times fold_rank_regret;
+    # taking no end this frame costs fold_rank_none (0: not an option); a clash left in place costs fold_rank_clash
+    # (0: none may be left)
+    fold_rank_col: float = 1.0
+    fold_rank_regret: float = 0.5
+    fold_rank_none: float = 0.0
+    fold_rank_clash: float = 1.5
+    # (with fold_rank_r) a folded finger whose settle search is in a clash may stay where it is: its column there
+    # plus this
+    fold_rank_stay: float = 1.0
+    # (with fold_rank_r) the column term measured after moving every finger's column by the median of all the
+    # view's long-finger points' signed offsets from their own columns (a common shift of the turned open-hand columns)
+    fold_rank_shift: bool = False
+    # (with fold_rank_r) an end and a point kept by another finger do not clash where the end lies nearer its own
+    # finger's column than the keeper's (fold_taken_column's test)
+    fold_rank_exempt: bool = True
+    # (with fold_rank_r) each pair of neighbouring long fingers (index .. little, tracked) whose points lie across the
+    # hand out of the open hand's order adds this to a combination's cost (0: off)
+    fold_rank_order: float = 0.0
+    # (with fold_rank_r) the ends each finger brings to the joint search (its best by its own ranking)
+    fold_rank_options: int = 5
     # (with fold_agree_r) the folded view must have held the fold at least this many frames (a view that finds
     # the end on the same frames confirms it itself within fold_confirm frames: only a lagging view is helped)
     fold_agree_after: int = 3

@@ -66,6 +66,7 @@ from handmimic.vision import fold_still, still_skip
 from handmimic.vision import outline_identity
 from handmimic.vision import strip_identity
 from handmimic.vision import fold_taken
+from handmimic.vision import fold_rank
 from handmimic.vision import strip_relabel
 from handmimic.vision.associate import BIG, assign, gated_costs
 from handmimic.vision.config import TrackerConfig
@@ -579,6 +580,8 @@ class FingertipTracker:
             if math.hypot(*(proposals[name].uv - preds[name])) > cfg.fold_gate_r * r:
                 proposals.pop(name)
         unfolding: dict[str, Candidate] = {}
+        if cfg.fold_on and fold_rank.active(self):  # (vision/fold_rank.py) the view's fold ends assigned jointly
+            fold_rank.prepare(self, image, preds, palm_pred, windows)
         if cfg.fold_on:
             for name in FOLDING:
                 if self.folded[name]:
@@ -1067,6 +1070,7 @@ class FingertipTracker:
         best, bd = None, None
         cos_d = math.cos(math.radians(cfg.fold_direction_deg))
         taken_on = fold_taken.active(self)  # (vision/fold_taken.py)
+        passing = [] if fold_rank.active(self) else None  # (vision/fold_rank.py: every end that passes)
         seen: list[np.ndarray] = []
         # one hand mask over all the windows and the finger's body above them (the body test)
         cs = np.array(centres)
@@ -1110,14 +1114,23 @@ class FingertipTracker:
                         continue  # (fold_taken_r) another folded finger's point: that finger's end
                     # (in a band the lowest end is the tip: the finger's other segment ends lie above it)
                     dist = math.hypot(along, lat) if band is None else -along + 0.5 * lat
-                    if bd is not None and dist >= bd:
+                    if bd is not None and dist >= bd and passing is None:
                         continue  # (speed: no better than the best so far, so not worth the set-up frame's search)
                     if bright and cfg.fold_bright_seam > 0 and self._seam_above(image, c.uv, ax, r):
                         continue  # another surface's end in front: a seam cuts its tip disc
                     if (self._was_there(c.uv, palm, -ax, getattr(c, "bright", False))
                             and not self._static_new(image, name, c, palm)):
                         continue  # the palm as the open hand showed it (a crease, a shading line)
+                    if passing is not None:
+                        passing.append((c, dist))
+                        if bd is not None and dist >= bd:
+                            continue
                     best, bd = c, dist
+        if passing is not None:  # (fold_rank_r) gathered for the view's joint assignment, or its choice
+            if getattr(self, "_rank_gathering", False):
+                self._rank_list = passing
+                return None
+            best = fold_rank.choose(self, name, passing, best)
         # seen on fold_confirm frames in a row at rest relative to the tracked point (the knuckle
         # it stopped on): the fold is over (while the tip still curls, the end found is a part of
         # the turning finger, and a fixed feature of the palm does not keep up with a moving
