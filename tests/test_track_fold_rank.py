@@ -74,8 +74,10 @@ def test_nothing_clashes_nothing_changes():
     assert fold_rank.assign(tr, lists, PREDS, PALM) == {}
     # a kept point on the searcher's own column is the intruder's: the end stays
     preds = dict(PREDS, ring=np.array([128.0, 212.0]))  # the ring's point drifted onto the middle's column
-    lists = {"middle": _list(((126.0, 216.0), -20.0))}
-    assert fold_rank.assign(tr, lists, preds, PALM) == {}
+    lists = {"middle": _list(((126.0, 216.0), -20.0), ((125.0, 195.0), -5.0))}
+    assert fold_rank.assign(_Tr(fold_rank_exempt=True), lists, preds, PALM) == {}
+    tr = _Tr()
+    assert fold_rank.assign(tr, lists, preds, PALM) == {} and tr._rank_hot  # without: a clash, the end kept all the same
 
 
 def test_where_every_end_is_taken():
@@ -106,3 +108,26 @@ def test_choose_applies_the_assignment():
     assert fold_rank.choose(tr, "ring", [(a, -20.0)], a) is None
     assert fold_rank.choose(tr, "index", [(a, -20.0)], a) is a
     assert TrackerConfig().fold_rank_r == 0.0
+
+
+def _last_ring_left(path, **kw):
+    import cv2
+    cv2.setNumThreads(1)  # (as the benchmarks)
+    from handmimic.eval.movements import run_sequence_dir
+    from handmimic.io.sequence import Sequence
+    recs, _ = run_sequence_dir(path, {"tracker": kw})
+    truth = {t["frame"]: t for t in Sequence.open(path).truth}
+    last = recs[-1]
+    g = truth[last["frame"]]["points"]["ring"]["left"]
+    return float(np.hypot(*(np.asarray(last["points"]["ring"]["left"]) - g)))
+
+
+def test_the_ring_keeps_its_own_cap_timr48(render_seq):
+    """TIMR seed 48 (rendered, 640x480, noise-free): near the end the left ring's search takes the folded
+    middle's cap (21.8 px off at the last frame); with the joint assignment the ring's end clashes with the
+    middle's, the middle's column wins and the ring keeps its own tip."""
+    path = render_seq("TIMR", 48)
+    off = _last_ring_left(path)
+    on = _last_ring_left(path, fold_rank_r=1.5)  # (the measured setting: the other keys' defaults)
+    assert off > 15.0, off
+    assert on < 6.0, on

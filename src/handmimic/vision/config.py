@@ -453,31 +453,37 @@ class TrackerConfig:
     # is the intruder. False: any end near a holder is refused
     fold_taken_column: bool = False
     # beyond the paper ("refined", dark background; vision/fold_rank.py, hook before the fold searches of
-    # _track_points; session 17): the fold searches of a view's long fingers (index..little) gathered first, then
-    # where one finger's chosen end lies within fold_rank_r tip radii of another finger's choice (its end, or
-    # the point it keeps), the ends of the fingers in conflict are assigned jointly (exact search over their
-    # ends and "none": each finger's cost from its own open-hand column and its own ranking). 0: off.
+    # _track_points; session 17, foldrank): the fold searches of a view's long fingers (index..little) are gathered
+    # first (every end each one passes, no state changed); where one finger's best end lies within fold_rank_r tip
+    # radii of another finger's choice (its best end, or the point it keeps: every tracked long finger, folded or
+    # folding), the ends of the fingers in that clash are assigned jointly (an exact search over their ends, a
+    # folded finger's "stay", the others fixed; costs below). 0: off. Off: measured at 1.5 with the defaults below
+    # against fd5e14f's verdicts (/tmp/s17/foldrank/reval.py, render_eval plus a count of the frames it acts on):
+    # tuning CH TMR TIMR 0-19 + 40-59 78 -> 78 (+CH s59, TIMR s9 s48; -CH s19, TIMR s50, TMR s16; acts in 49 of
+    # 120), TI TM TR IM IR MR TIM TIR IMR 0-19 + TIM TIR 40-59 193 = 193 (acts in 18 of 220: IM MR TIM IMR only);
+    # held-out and off-default numbers in the module docstring. fold_rank_exempt true: 78 -> 78 (+2 -2).
     fold_rank_r: float = 0.0
-    # (with fold_rank_r) cost weights, in tip radii: an end's distance across from the finger's own column
-    # times fold_rank_col, its own ranking's regret (how much worse than its best end) times fold_rank_regret;
-    # taking no end this frame costs fold_rank_none (0: not an option); a clash left in place costs fold_rank_clash
-    # (0: none may be left)
+    # (with fold_rank_r) cost weights, in tip radii: an end's distance across from the finger's own open-hand
+    # column times fold_rank_col, its own ranking's regret (how much worse its search ranks it than its best end)
+    # times fold_rank_regret; a clash left in place costs fold_rank_clash (0: none may be left); for a first find
+    # no end this frame costs fold_rank_none (0: not an option; 1.5 with regret 0.5 acted on 20-34 frames of most
+    # CH sequences and lost CH 0-19 10 -> 7, +3 -6: a first find refused keeps the finger from folding at all,
+    # CH s10's middle, where later fold_column parts the two folded neighbours)
     fold_rank_col: float = 1.0
-    fold_rank_regret: float = 0.5
+    fold_rank_regret: float = 1.5
     fold_rank_none: float = 0.0
     fold_rank_clash: float = 1.5
     # (with fold_rank_r) a folded finger whose settle search is in a clash may stay where it is: its column there
     # plus this
-    fold_rank_stay: float = 1.0
-    # (with fold_rank_r) the column term measured after moving every finger's column by the median of all the
-    # view's long-finger points' signed offsets from their own columns (a common shift of the turned open-hand columns)
-    fold_rank_shift: bool = False
+    fold_rank_stay: float = 2.0
     # (with fold_rank_r) an end and a point kept by another finger do not clash where the end lies nearer its own
-    # finger's column than the keeper's (fold_taken_column's test)
-    fold_rank_exempt: bool = True
-    # (with fold_rank_r) each pair of neighbouring long fingers (index .. little, tracked) whose points lie across the
-    # hand out of the open hand's order adds this to a combination's cost (0: off)
-    fold_rank_order: float = 0.0
+    # finger's column than the keeper's (fold_taken_column's test; the open-hand columns sit 1-1.5 radii off the
+    # folded tips in many views, CH s59, TMR s16)
+    fold_rank_exempt: bool = False
+    # (with fold_rank_r) an end other than a finger's own best, within fold_rank_r radii of the thumb's point, counts
+    # as a clash (alternatives on the thumb lying across the palm, CH s4's left ring); 45 of the 120 fist sequences
+    # run: equal to false
+    fold_rank_thumb: bool = False
     # (with fold_rank_r) the ends each finger brings to the joint search (its best by its own ranking)
     fold_rank_options: int = 5
     # (with fold_agree_r) the folded view must have held the fold at least this many frames (a view that finds

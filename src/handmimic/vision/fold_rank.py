@@ -95,15 +95,7 @@ def prepare(tracker, image, preds: dict, palm: np.ndarray, windows: dict) -> Non
     tracker._rank_force = {}
     lists = {n: _gather(tracker, image, n, preds[n], palm, lost, settle)
              for n, (lost, settle) in searches(tracker, windows).items()}
-    force = assign(tracker, lists, preds, palm)
-    tracker._rank_force = force
-    if force:
-        log = getattr(tracker, "_rank_log", None)
-        if log is None:
-            log = tracker._rank_log = []
-        for n, uv in force.items():
-            log.append((tracker.frame, n, np.asarray(lists[n][0][0].uv, float).tolist(),
-                        None if uv is None else np.asarray(uv, float).tolist()))
+    tracker._rank_force = assign(tracker, lists, preds, palm)
 
 
 def assign(tracker, lists: dict, preds: dict, palm: np.ndarray) -> dict:
@@ -120,25 +112,9 @@ def assign(tracker, lists: dict, preds: dict, palm: np.ndarray) -> dict:
             col[key] = _across(tracker, k, uv, palm) / r
         return col[key]
 
-    shift = cfg.fold_rank_shift
-    side = None
-    if cfg.fold_rank_order > 0:
-        from handmimic.vision.tracker import _rot
-
-        h = tracker.hand
-        side = np.asarray(_rot(h.tips["little"] - h.tips["index"], tracker._turn_est), float)
-        side = side / max(float(np.hypot(*side)), 1e-9)  # index -> little across the hand, this view
-    sgn: dict = {}
-
-    def signed(k, uv):
-        key = (k, float(uv[0]), float(uv[1]))
-        if key not in sgn:
-            from handmimic.vision.fold_column import axis_line
-
-            p0, _, nrm = axis_line(tracker, k, palm)
-            sgn[key] = float((np.asarray(uv, float) - p0) @ nrm) / r
-        return sgn[key]
-
+    thumb = None
+    if cfg.fold_rank_thumb and "thumb" in preds and not tracker.finger_lost.get("thumb"):
+        thumb = np.asarray(preds["thumb"], float)
     # each finger's own choice: (kind, point): ("end", uv) its best end; ("keep", uv) the point it keeps
     base = {}
     for k in LONG4:
@@ -175,7 +151,7 @@ def assign(tracker, lists: dict, preds: dict, palm: np.ndarray) -> dict:
     for k in hot:
         L = lists[k][:max(1, cfg.fold_rank_options)]
         d0 = L[0][1]
-        wc = 0.0 if shift else cfg.fold_rank_col  # (fold_rank_shift: the column term per combination)
+        wc = cfg.fold_rank_col
         o = [(wc * across(k, np.asarray(c.uv, float)) + cfg.fold_rank_regret * (d - d0) / r,
               ("end", np.asarray(c.uv, float))) for c, d in L]
         if tracker.folded.get(k) and k in keep:
@@ -191,20 +167,12 @@ def assign(tracker, lists: dict, preds: dict, palm: np.ndarray) -> dict:
         pts.update({k: c for k, c in ch.items() if c is not None})
         ks = list(pts)
         n = sum(clash(a, pts[a], b, pts[b]) for i, a in enumerate(ks) for b in ks[i + 1:])
+        if thumb is not None:  # (fold_rank_thumb) a changed end on the thumb's point is the thumb's
+            n += sum(j != 0 and ch[k] is not None and ch[k][0] == "end" and math.hypot(*(ch[k][1] - thumb)) < lim
+                     for k, j in zip(hot, combo))
         if n and cfg.fold_rank_clash <= 0:
             continue
         cost = sum(opts[k][j][0] for k, j in zip(hot, combo)) + cfg.fold_rank_clash * n
-        if cfg.fold_rank_order > 0:
-            # the fingers' order across the hand (index .. little, as the open hand had it)
-            q = [(LONG4.index(k), float(pts[k][1] @ side)) for k in pts]
-            q.sort()
-            cost += cfg.fold_rank_order * sum(b[1] - a[1] < 0.0 for a, b in zip(q, q[1:]))
-        if shift:
-            # every finger's column moved by the median of the points' signed offsets from their columns
-            # (the open-hand columns turned with the hand sit off the folded tips by a common shift)
-            sg = {k: signed(k, p[1]) for k, p in pts.items()}
-            s0 = float(np.median(list(sg.values())))
-            cost += cfg.fold_rank_col * sum(abs(sg[k] - s0) for k in ch if ch[k] is not None)
         key = (round(cost, 9), sum(j != 0 for j in combo))  # ties: the fewest changes
         if bkey is None or key < bkey:
             best, bkey = combo, key
