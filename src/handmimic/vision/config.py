@@ -461,7 +461,8 @@ class TrackerConfig:
     # against fd5e14f's verdicts (/tmp/s17/foldrank/reval.py, render_eval plus a count of the frames it acts on):
     # tuning CH TMR TIMR 0-19 + 40-59 78 -> 78 (+CH s59, TIMR s9 s48; -CH s19, TIMR s50, TMR s16; acts in 49 of
     # 120), TI TM TR IM IR MR TIM TIR IMR 0-19 + TIM TIR 40-59 193 = 193 (acts in 18 of 220: IM MR TIM IMR only);
-    # held-out and off-default numbers in the module docstring. fold_rank_exempt true: 78 -> 78 (+2 -2).
+    # held-out 20-39 of CH TMR TIMR IM MR TIM IMR 103 -> 104 (+2 -1), pool_off 12 -> 13, pool_off2 29 -> 28 (-TIM s3),
+    # wall CH TMR TIMR 0-9 17 = 17 (module docstring). fold_rank_exempt true: tuning 78 -> 78 (+2 -2).
     fold_rank_r: float = 0.0
     # (with fold_rank_r) cost weights, in tip radii: an end's distance across from the finger's own open-hand
     # column times fold_rank_col, its own ranking's regret (how much worse its search ranks it than its best end)

@@ -14,21 +14,50 @@ itself wrong (CH s6). The ranking has to know every neighbour, folding ones incl
 ``_track_points`` before its fold searches): every fold search the frame will run (first find, lost,
 settle: the same decisions as the loop that follows) is run first in a gathering mode that changes no
 state and returns every end that passed the search's own tests, with its own ranking value (``dist``:
-the lowest end in a band, the nearest to the expected place otherwise). Each finger's choice by its own
-ranking (its best end) is then checked against the other fingers' choices: their best ends, or where a
-finger searches nothing or finds nothing, the point it keeps (its prediction; every long finger that is
-tracked, the little finger included, folded or not). Only where a chosen end lies within
-``fold_rank_r`` tip radii of another finger's choice does anything change: the ends of the fingers in
-such a conflict are assigned jointly by an exact search over each one's ``fold_rank_options`` best ends
-and "no end this frame", the other fingers' choices fixed. Cost, in tip radii: ``fold_rank_col`` x the
-end's distance across from the finger's own open-hand column (the set-up frame's tip and axis turned
-with the hand and moved with the palm centre: :func:`handmimic.vision.fold_column.axis_line`) +
-``fold_rank_regret`` x how much worse its own ranking puts it than its best end; no end costs
-``fold_rank_none``. Two choices may not lie within ``fold_rank_r`` radii of each other, except an end
-and a point kept where the end lies nearer its own finger's column than the keeper's (there the keeper
-is the intruder: :mod:`fold_taken`'s column test). The real search of each finger then takes the end
-it was assigned (:func:`choose`), or none. Where nothing is in conflict, every search takes its own
-best end, as before.
+the lowest end in a band, the nearest to the expected place otherwise; the search's speed shortcut is
+off then, so the expensive tests run on every end; its best end is the same). Each finger's choice by
+its own ranking (its best end) is checked against the other fingers' choices: their best ends, or
+where a finger searches nothing or finds nothing, the point it keeps (its prediction; every tracked
+long finger, the little finger included, folded or still folding). Only where a chosen end lies within
+``fold_rank_r`` tip radii of another finger's choice (a clash) does anything change: the fingers whose
+ends clash are assigned jointly, each combination costing, in tip radii, ``fold_rank_col`` x each
+changed finger's end's distance across from its own open-hand column (the set-up frame's tip and axis
+turned with the hand and moved with the palm centre: :func:`handmimic.vision.fold_column.axis_line`) +
+``fold_rank_regret`` x how much worse its own ranking puts it than its best end, + ``fold_rank_clash``
+for each clash left; a folded finger's settle search may stay (its column there + ``fold_rank_stay``).
+The real search then takes the end it was assigned (:func:`choose`; the search runs again, the same
+ends come back). ``fold_rank_none`` (off) lets a first find take no end; ``fold_rank_exempt`` (off)
+is fold_taken's column test on a kept point; ``fold_rank_thumb`` (off) counts a changed end on the
+thumb's point as a clash.
+
+Measured (``/tmp/s17/foldrank/reval.py``: render_eval plus the count of frames where it changed a
+choice; against fd5e14f's verdicts; 1.5 with the defaults): tuning CH TMR TIMR 0-19 + 40-59 (120) 78 -> 78
+(+CH s59, TIMR s9 s48; -CH s19, TIMR s50, TMR s16; acts in 49), the other fold movements' tuning seeds
+TI TM TR IM IR MR TIM TIR IMR 0-19 + TIM TIR 40-59 (220) 193 = 193 (acts in 18: IM MR TIM IMR only; never in
+TI TM TR IR TIR). Held-out 20-39 of the seven it acts in (CH TMR TIMR IM MR TIM IMR, 140) 103 -> 104 (+CH s37,
+IM s27; -CH s39; acts in 53); off-default held-out pool_off 0-2 of the same seven (21) 12 -> 13 (+CH s2),
+pool_off2 3-9 (49) 29 -> 28 (-TIM s3, index 16.2 mm, acted on 15 frames); wall 0-9 CH TMR TIMR (30) 17 = 17
+(acts in 20: the grey wall's flattened frames count as dark). Off: it wins nothing net on tuning. Settings tried on the 120: with ``fold_rank_none`` 1.5
+(regret 0.5) on CH 0-19 10 -> 7 (+3 -6; it acted on 20-34 frames of most CH sequences: a first find refused
+keeps the finger from folding at all, CH s10's right middle, which base let fold onto the ring's tip and
+fold_column then parted); regret 0.5, no stay, CH 0-19 10 -> 8 (+0 -2; CH s4's left ring moved from its tip,
+6.6 px, onto the thumb, 30 px); regret 1.5, stay 2.0 with the exemption 78 -> 78 (+2 -2); with
+``fold_rank_thumb`` 45 sequences run, equal.
+
+What it cannot fix, from the decisions logged with the truth (``/tmp/s17/foldrank/dlog.py``, ``show.py``,
+crops by ``crop.py``): TIMR s50's right ring (frame 41, png/timr50_r41.png) has its tracked point on the
+middle's column before any fold, and its own folded tip is not among its ends at all: both its ends are
+the index's and the middle's caps, and the assignment only swaps one wrong end for another (the loss);
+CH s19: the little moved off the ring's tip onto its own (right, frame 34, 12.4 -> 1.5 px: right), then the
+LOST right ring's search took the little's tip at frame 41 (no other end: kept as a clash), where base
+had the little there and the ring found its own tip at frame 44; TMR s16's left middle's best end lies
+between the middle's and the ring's tips (1.0 / 1.4 radii): the ring, on its own tip, was moved 5 px
+off. The open-hand columns sit 1-1.5 radii off the folded tips in many views (CH s59's left ring's own
+tip 1.7 radii from its column, 0.2 from the middle's), so the column is weak evidence of identity.
+An offline re-run of the assignment on the base run's clash events (``rec.py`` + ``sim.py``: each
+changed decision judged by the finger's own truth tip) rates most settings 4-8 right moves to one wrong
+(first decisions per view-finger at the defaults: 48 nearer the finger's tip by half a radius, 6
+farther), yet the verdicts do not follow: later effects (the fold flag, fold_column's pairs) decide.
 """
 
 from __future__ import annotations
