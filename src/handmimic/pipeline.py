@@ -203,6 +203,13 @@ class PipelineConfig:
         lit side's wall-level edge (session 15's item 2) it does not fix: the blur keeps what is
         above ~6 levels and the rest is below the ring mean's noise too. DESIGN.md "Session 16, the
         wall's outline under noise".
+    grey_wall_unmix : (grey_wall_flat's frames only, and only noisy ones: the unblurred frame's robust
+        sigma above 1 level) vision/wall_unmix.py: the mask's outer 2 px layers get the grey the dark
+        panel would show, ``g - (1 - a) W`` (coverage ``a`` from the ratio against the hand's grey
+        inside where that lies 20 levels or more below the wall, else from the 3x3 mask share):
+        session 17's oracles on the walloff failures (the dark render's grey on grey_wall's own mask
+        passes 16 of 18, the dark render's mask with the mixed grey 5 of 13). Numbers: see the module
+        and DESIGN.md "Session 17, the wall's outline grey under noise".
     grey_wall_outline, grey_wall_gaps, grey_wall_rim : (session 15, vision/grey_wall.py, acting only
         where grey_wall_flat does: never on dark or colour frames) the flattened frame made closer to
         the dark render of the same scene. outline: the mask grown 2 px into pixels whose own grey
@@ -366,6 +373,7 @@ class PipelineConfig:
     grey_wall_gaps: bool = False
     grey_wall_rim: bool = False
     grey_wall_ring_grow: bool = True
+    grey_wall_unmix: bool = False
     tracker: Any = None
     stereo: Any = None
     ik: Any = None
@@ -454,6 +462,7 @@ class PipelineConfig:
                        grey_wall_gaps=bool(d["grey_wall_gaps"]),
                        grey_wall_rim=bool(d["grey_wall_rim"]),
                        grey_wall_ring_grow=bool(d["grey_wall_ring_grow"]),
+                       grey_wall_unmix=bool(d["grey_wall_unmix"]),
                        calib_origin=str(d["calib_origin"]),
                        calib_epi_px=(None if d["calib_epi_px"] is None
                                      else float(d["calib_epi_px"])),
@@ -713,7 +722,7 @@ class Pipeline:
         if self._flat is None:
             kw = dict(noise_trim=self.config.grey_wall_noise_trim, outline=self.config.grey_wall_outline,
                       gaps=self.config.grey_wall_gaps, rim=self.config.grey_wall_rim,
-                      ring_grow=self.config.grey_wall_ring_grow)
+                      ring_grow=self.config.grey_wall_ring_grow, unmix=self.config.grey_wall_unmix)
             self._flat = (grey_wall.Flattener(**kw), grey_wall.Flattener(**kw))
         left, right = self._flat[0](frame.left), self._flat[1](frame.right)
         if left is frame.left and right is frame.right:

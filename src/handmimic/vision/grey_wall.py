@@ -333,14 +333,21 @@ def _bridge(fg: np.ndarray, g: np.ndarray, model: np.ndarray, tol: float) -> np.
 
 
 def flatten(image: np.ndarray, noise_trim: bool = False, outline: bool = False, gaps: bool = False,
-            rim: bool = False, ring_grow: bool = False) -> np.ndarray:
+            rim: bool = False, ring_grow: bool = False, unmix: bool = False) -> np.ndarray:
     """The frame with the wall set to 0 and the hand's grey kept (uint8 (H, W), or the same
     3-channel layout as given); ``noise_trim``, ``outline``, ``gaps``: :func:`hand_mask`'s; ``rim``:
-    the outline pixels' grey by :func:`_unmix_rim`."""
+    the outline pixels' grey by :func:`_unmix_rim`; ``unmix``: on a noisy frame the outline's grey by
+    :func:`handmimic.vision.wall_unmix.unmix` (after ``rim``)."""
     g = image if image.ndim == 2 else np.ascontiguousarray(image[..., 0])
+    wall = None
+    if unmix:  # (noisy frames only: the unblurred frame's robust sigma, as hand_mask measures it)
+        from handmimic.vision.segment import wall_model_u8
+        wall = wall_model_u8(g)
+        if fastwall.robust_std_int(g[::4, ::4].astype(np.int32) - wall[::4, ::4].astype(np.int32)) <= HOLE_SIGMA:
+            wall = None
     if fastwall.enabled():
         out, mb, box = fastwall.flatten_grey(g, noise_trim, outline=outline, gaps=gaps, ring_grow=ring_grow)
-        if rim:
+        if rim or wall is not None:
             m = np.zeros(g.shape, bool)
             if mb is not None:
                 m[box] = mb
@@ -350,6 +357,9 @@ def flatten(image: np.ndarray, noise_trim: bool = False, outline: bool = False, 
         out[m] = g[m]
     if rim:
         _unmix_rim(out, m, g)
+    if wall is not None:
+        from handmimic.vision import wall_unmix
+        wall_unmix.unmix(out, m, g, wall)
     if image.ndim == 3:
         out = cv2.cvtColor(out, cv2.COLOR_GRAY2BGR)
     return out
@@ -394,16 +404,18 @@ def _unmix_rim(out: np.ndarray, m: np.ndarray, g: np.ndarray) -> None:
 class Flattener:
     """One view's: the first frame given decides (:func:`decide`), later frames are flattened
     when it said so and returned as they are otherwise. ``acted``: whether it acts; ``noise_trim``
-    (``PipelineConfig.grey_wall_noise_trim``), ``outline``, ``gaps``, ``rim``: :func:`flatten`'s."""
+    (``PipelineConfig.grey_wall_noise_trim``), ``outline``, ``gaps``, ``rim``, ``ring_grow``, ``unmix``
+    (``PipelineConfig.grey_wall_unmix``): :func:`flatten`'s."""
 
     def __init__(self, noise_trim: bool = False, outline: bool = False, gaps: bool = False, rim: bool = False,
-                 ring_grow: bool = False):
+                 ring_grow: bool = False, unmix: bool = False):
         self.acted: bool | None = None
         self.noise_trim = bool(noise_trim)
         self.outline = bool(outline)
         self.gaps = bool(gaps)
         self.rim = bool(rim)
         self.ring_grow = bool(ring_grow)
+        self.unmix = bool(unmix)
 
     def __call__(self, image):
         if image is None:
@@ -411,4 +423,4 @@ class Flattener:
         if self.acted is None:
             self.acted = decide(image)
         return flatten(image, self.noise_trim, outline=self.outline, gaps=self.gaps, rim=self.rim,
-                       ring_grow=self.ring_grow) if self.acted else image
+                       ring_grow=self.ring_grow, unmix=self.unmix) if self.acted else image
