@@ -208,8 +208,11 @@ class PipelineConfig:
         panel would show, ``g - (1 - a) W`` (coverage ``a`` from the ratio against the hand's grey
         inside where that lies 20 levels or more below the wall, else from the 3x3 mask share):
         session 17's oracles on the walloff failures (the dark render's grey on grey_wall's own mask
-        passes 16 of 18, the dark render's mask with the mixed grey 5 of 13). Numbers: see the module
-        and DESIGN.md "Session 17, the wall's outline grey under noise".
+        passes 16 of 18, the dark render's mask with the mixed grey 5 of 13). OFF: /tmp/pool_walloff
+        (3-9) 57 -> 60 of 119 (+24 -21: by seed 3 -2, 4 -3, 5 +2, 6 -2, 7 +3, 8 +5, 9 0), held-out
+        /tmp/pool_walloff_ho (0-2) 29 -> 26 of 51 (+4 -7). Never acts on a noise-free frame (2704
+        sampled /tmp/pool_wall, pool_wall_ho frames: flattened frames equal) nor on the dark pools
+        (grey_wall_flat's decision). DESIGN.md "Session 17, the wall's outline grey under noise".
     grey_wall_outline, grey_wall_gaps, grey_wall_rim : (session 15, vision/grey_wall.py, acting only
         where grey_wall_flat does: never on dark or colour frames) the flattened frame made closer to
         the dark render of the same scene. outline: the mask grown 2 px into pixels whose own grey

@@ -21,7 +21,11 @@ layer, dark side): 83.9 / 26.2 -> 23.0 / 16.2; lit side 36.2 / 5.0 -> 31.6 / 5.0
 unmix, built for the noise-free wall: 46.9 / 26.2 and 38.2 / 5.0).
 
 Acts only on noisy frames (the unblurred frame's robust sigma above ``grey_wall.HOLE_SIGMA``): the
-noise-free wall's frames are returned as they were.
+noise-free wall's frames are returned as they were (2704 sampled /tmp/pool_wall, pool_wall_ho frames:
+equal). Verdicts (off): /tmp/pool_walloff 3-9 57 -> 60 of 119 (+24 -21), held-out /tmp/pool_walloff_ho
+0-2 29 -> 26 of 51 (+4 -7): the perfect grey's gain is not reached by this estimate (its outline error
+is still 23-32 levels a pixel: the ratio amplifies the noise by W / |H - W|, 2-7 x, and the lit side's
+coverage is only the mask share's guess).
 """
 
 from __future__ import annotations
