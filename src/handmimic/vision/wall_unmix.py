@@ -25,7 +25,8 @@ noise-free wall's frames are returned as they were (2704 sampled /tmp/pool_wall,
 equal). Verdicts (off): /tmp/pool_walloff 3-9 57 -> 60 of 119 (+24 -21), held-out /tmp/pool_walloff_ho
 0-2 29 -> 26 of 51 (+4 -7): the perfect grey's gain is not reached by this estimate (its outline error
 is still 23-32 levels a pixel: the ratio amplifies the noise by W / |H - W|, 2-7 x, and the lit side's
-coverage is only the mask share's guess).
+coverage is only the mask share's guess). The lit side's grey kept instead (the ratio on the dark side only):
+walloff 57 -> 56 (+20 -21). ~4.3 ms thread CPU a view frame (12.95 -> 17.29, 21 walloff frames x 3).
 """
 
 from __future__ import annotations
