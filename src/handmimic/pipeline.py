@@ -366,6 +366,7 @@ class PipelineConfig:
     grey_wall_gaps: bool = False
     grey_wall_rim: bool = False
     grey_wall_ring_grow: bool = True
+    grey_wall_rim_edge: bool = False
     tracker: Any = None
     stereo: Any = None
     ik: Any = None
@@ -454,6 +455,7 @@ class PipelineConfig:
                        grey_wall_gaps=bool(d["grey_wall_gaps"]),
                        grey_wall_rim=bool(d["grey_wall_rim"]),
                        grey_wall_ring_grow=bool(d["grey_wall_ring_grow"]),
+                       grey_wall_rim_edge=bool(d["grey_wall_rim_edge"]),
                        calib_origin=str(d["calib_origin"]),
                        calib_epi_px=(None if d["calib_epi_px"] is None
                                      else float(d["calib_epi_px"])),
@@ -713,7 +715,7 @@ class Pipeline:
         if self._flat is None:
             kw = dict(noise_trim=self.config.grey_wall_noise_trim, outline=self.config.grey_wall_outline,
                       gaps=self.config.grey_wall_gaps, rim=self.config.grey_wall_rim,
-                      ring_grow=self.config.grey_wall_ring_grow)
+                      ring_grow=self.config.grey_wall_ring_grow, rim_edge=self.config.grey_wall_rim_edge)
             self._flat = (grey_wall.Flattener(**kw), grey_wall.Flattener(**kw))
         left, right = self._flat[0](frame.left), self._flat[1](frame.right)
         if left is frame.left and right is frame.right:

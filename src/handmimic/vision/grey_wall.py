@@ -333,10 +333,13 @@ def _bridge(fg: np.ndarray, g: np.ndarray, model: np.ndarray, tol: float) -> np.
 
 
 def flatten(image: np.ndarray, noise_trim: bool = False, outline: bool = False, gaps: bool = False,
-            rim: bool = False, ring_grow: bool = False) -> np.ndarray:
+            rim: bool = False, ring_grow: bool = False, rim_edge: bool = False) -> np.ndarray:
     """The frame with the wall set to 0 and the hand's grey kept (uint8 (H, W), or the same
     3-channel layout as given); ``noise_trim``, ``outline``, ``gaps``: :func:`hand_mask`'s; ``rim``:
-    the outline pixels' grey by :func:`_unmix_rim`."""
+    the outline pixels' grey by :func:`_unmix_rim`; ``rim_edge``: by :func:`.wall_rim.unmix_edge`
+    instead (``rim`` then unused)."""
+    rim_edge = bool(rim_edge)
+    rim = bool(rim) or rim_edge
     g = image if image.ndim == 2 else np.ascontiguousarray(image[..., 0])
     if fastwall.enabled():
         out, mb, box = fastwall.flatten_grey(g, noise_trim, outline=outline, gaps=gaps, ring_grow=ring_grow)
@@ -348,7 +351,10 @@ def flatten(image: np.ndarray, noise_trim: bool = False, outline: bool = False, 
         m = hand_mask(g, noise_trim, outline=outline, gaps=gaps, ring_grow=ring_grow)
         out = np.zeros_like(g)
         out[m] = g[m]
-    if rim:
+    if rim_edge:
+        from handmimic.vision import wall_rim
+        wall_rim.unmix_edge(out, m, g)
+    elif rim:
         _unmix_rim(out, m, g)
     if image.ndim == 3:
         out = cv2.cvtColor(out, cv2.COLOR_GRAY2BGR)
@@ -397,8 +403,9 @@ class Flattener:
     (``PipelineConfig.grey_wall_noise_trim``), ``outline``, ``gaps``, ``rim``: :func:`flatten`'s."""
 
     def __init__(self, noise_trim: bool = False, outline: bool = False, gaps: bool = False, rim: bool = False,
-                 ring_grow: bool = False):
+                 ring_grow: bool = False, rim_edge: bool = False):
         self.acted: bool | None = None
+        self.rim_edge = bool(rim_edge)
         self.noise_trim = bool(noise_trim)
         self.outline = bool(outline)
         self.gaps = bool(gaps)
@@ -411,4 +418,4 @@ class Flattener:
         if self.acted is None:
             self.acted = decide(image)
         return flatten(image, self.noise_trim, outline=self.outline, gaps=self.gaps, rim=self.rim,
-                       ring_grow=self.ring_grow) if self.acted else image
+                       ring_grow=self.ring_grow, rim_edge=self.rim_edge) if self.acted else image
