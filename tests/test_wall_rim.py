@@ -63,3 +63,22 @@ def test_the_key_reaches_the_flattener_and_a_dark_frame_is_untouched():
     f = grey_wall.Flattener(outline=True, gaps=True, rim_edge=True)
     dark = _disc(0.0)
     assert f(dark) is dark and not f.acted
+
+
+def test_clean_edge_takes_the_nearest_frame_on_a_noise_free_view_only():
+    from handmimic.pipeline import PipelineConfig as PC
+    from handmimic.vision import wall_rim
+
+    assert not PC().grey_wall_clean_edge
+    assert PC.from_dict({"grey_wall_clean_edge": True}).grey_wall_clean_edge
+    wall = _disc(W)
+    rng = np.random.default_rng(3)
+    noisy = np.clip(wall + rng.normal(0.0, 8.0, wall.shape), 0, 255).round().astype(np.uint8)
+    assert wall_rim.noise_free(wall) and not wall_rim.noise_free(noisy)
+    f = grey_wall.Flattener(noise_trim=True, ring_grow=True, clean_edge=True)
+    assert np.array_equal(f(wall), grey_wall.flatten(wall, True, outline=True, gaps=True, ring_grow=True,
+                                                     rim_edge=True))
+    assert not np.array_equal(f(wall), grey_wall.flatten(wall, True, ring_grow=True))  # it acts there
+    f = grey_wall.Flattener(noise_trim=True, ring_grow=True, clean_edge=True)
+    assert np.array_equal(f(noisy), grey_wall.flatten(noisy, True, ring_grow=True))  # a noisy view: as before
+    assert not (f.outline or f.gaps or f.rim_edge)

@@ -215,6 +215,27 @@ class PipelineConfig:
         12 of the losses pass on the dark render); held-out wall 10-19, 116 of 170 run: 23 of the 40
         base wall-only failures won, 10 of 76 base passes lost (DESIGN.md "Session 15, the wall against
         the dark renders"); off: they lose sequences. ~3-4 ms thread CPU a view frame.
+    grey_wall_rim_edge : (session 17, vision/wall_rim.unmix_edge; acting only where grey_wall_flat does)
+        grey_wall_rim's unmixing with the hand's grey extrapolated to the silhouette (2 H2 - H3 from the
+        mask's next two layers) and the coverage capped by the mask's own shape (replaces rim's when on).
+        The inside's grey is brighter than a finger's edge, so rim read the outline 13 levels too bright
+        (|error| 20.3 -> 16.8 levels, bias +13.0 -> +2.8 against the dark render, 101k outline pixels).
+        With outline + gaps (pool_wall 0-9): 133 -> 139 of 170, +22 -16 (rim: 138, +23 -18); against
+        rim +16 -15. The verdicts flip at the tracker's own noise floor: the dark render itself with
+        +-1 grey on its outline pixels flips 15 of those 170 (+5 -10), so neither count tells the two
+        unmixings apart (DESIGN.md "Session 17, the wall's verdicts at the tracker's noise floor").
+        Off: it loses sequences. +0.45 ms thread CPU a view frame over rim's.
+    grey_wall_clean_edge : (session 17, vision/wall_rim.noise_free) a view whose first frame is noise-free
+        (the unblurred frame's robust sigma against the wall model at most 1 level) and turned dark by
+        grey_wall_flat is flattened with outline + gaps + rim_edge, the frame nearest the dark render; a
+        noisy view keeps the default mask (there the three lost: walloff 3-9, first 38 run, +3 -7). First
+        views: pool_wall / pool_wall_ho 340 / 340 noise-free, walloff / walloff_ho 0 of 238 / 102, dark pools
+        never flatten: only the noise-free wall's verdicts change. pool_wall 0-9: 133 -> 139 of 170 (+22 -16);
+        held-out pool_wall_ho 10-19: 123 -> 136 (+32 -19); agreement with the dark render's verdict of the
+        same seeds 134 -> 138 and 123 -> 142. Off by the no-loss rule (the losses are at the tracker's noise
+        floor: +-1 grey on the dark render's outline flips 15 of 170); for the lead's confined-setting
+        exception (session 16 lessons) see DESIGN.md "Session 17, the wall's verdicts at the tracker's noise
+        floor".
     parallel_views : speed (issue 6): the right view's tracker runs in a second thread while the
         left view's runs in the calling one (the two trackers share no state; the cross-view
         steps, thumb.stereo_pick and fold_cross, run after both, as before), so the same records,
@@ -367,6 +388,7 @@ class PipelineConfig:
     grey_wall_rim: bool = False
     grey_wall_ring_grow: bool = True
     grey_wall_rim_edge: bool = False
+    grey_wall_clean_edge: bool = False
     tracker: Any = None
     stereo: Any = None
     ik: Any = None
@@ -456,6 +478,7 @@ class PipelineConfig:
                        grey_wall_rim=bool(d["grey_wall_rim"]),
                        grey_wall_ring_grow=bool(d["grey_wall_ring_grow"]),
                        grey_wall_rim_edge=bool(d["grey_wall_rim_edge"]),
+                       grey_wall_clean_edge=bool(d["grey_wall_clean_edge"]),
                        calib_origin=str(d["calib_origin"]),
                        calib_epi_px=(None if d["calib_epi_px"] is None
                                      else float(d["calib_epi_px"])),
@@ -715,7 +738,8 @@ class Pipeline:
         if self._flat is None:
             kw = dict(noise_trim=self.config.grey_wall_noise_trim, outline=self.config.grey_wall_outline,
                       gaps=self.config.grey_wall_gaps, rim=self.config.grey_wall_rim,
-                      ring_grow=self.config.grey_wall_ring_grow, rim_edge=self.config.grey_wall_rim_edge)
+                      ring_grow=self.config.grey_wall_ring_grow, rim_edge=self.config.grey_wall_rim_edge,
+                      clean_edge=self.config.grey_wall_clean_edge)
             self._flat = (grey_wall.Flattener(**kw), grey_wall.Flattener(**kw))
         left, right = self._flat[0](frame.left), self._flat[1](frame.right)
         if left is frame.left and right is frame.right:

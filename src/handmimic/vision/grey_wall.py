@@ -403,9 +403,10 @@ class Flattener:
     (``PipelineConfig.grey_wall_noise_trim``), ``outline``, ``gaps``, ``rim``: :func:`flatten`'s."""
 
     def __init__(self, noise_trim: bool = False, outline: bool = False, gaps: bool = False, rim: bool = False,
-                 ring_grow: bool = False, rim_edge: bool = False):
+                 ring_grow: bool = False, rim_edge: bool = False, clean_edge: bool = False):
         self.acted: bool | None = None
         self.rim_edge = bool(rim_edge)
+        self.clean_edge = bool(clean_edge)  # (PipelineConfig.grey_wall_clean_edge: vision/wall_rim.noise_free)
         self.noise_trim = bool(noise_trim)
         self.outline = bool(outline)
         self.gaps = bool(gaps)
@@ -417,5 +418,9 @@ class Flattener:
             return image
         if self.acted is None:
             self.acted = decide(image)
+            if self.acted and self.clean_edge:
+                from handmimic.vision import wall_rim
+                if wall_rim.noise_free(image if image.ndim == 2 else np.ascontiguousarray(image[..., 0])):
+                    self.outline = self.gaps = self.rim_edge = True
         return flatten(image, self.noise_trim, outline=self.outline, gaps=self.gaps, rim=self.rim,
                        ring_grow=self.ring_grow, rim_edge=self.rim_edge) if self.acted else image

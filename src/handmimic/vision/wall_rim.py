@@ -15,6 +15,11 @@ the outside: ``2 H2 - H3``, each the mean of that layer's pixels in a 5x5 window
 gives (the 3x3 share ``s`` of mask pixels as ``(s - EDGE_GEO[0]) / EDGE_GEO[1]`` within [0, 1]): the smaller
 of the two, since both over-read the coverage of a pixel the hand barely covers. Against the dark render:
 bias +13.0 -> +2.8 levels, |error| 20.3 -> 16.8 (8 other tuning sequences, 101k pixels).
+
+``PipelineConfig.grey_wall_clean_edge`` (:func:`noise_free`): a view whose first frame is noise-free gets the
+flattened frame nearest the dark render (grey_wall's outline + gaps + this unmixing); a noisy view (the walloff
+pools: there the three lost 7 and won 3 of 38) keeps the default mask. See DESIGN.md "Session 17, the wall's
+verdicts at the tracker's noise floor".
 """
 
 from __future__ import annotations
@@ -22,10 +27,20 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
-from handmimic.vision.segment import wall_model
+from handmimic.vision.segment import _robust_std, wall_model
 
 RIM_HMIN = 40.0  # grey levels: the extrapolated hand grey's departure from the wall below which its ratio is not read
 EDGE_GEO = (0.3, 0.5)  # the shape's coverage from the 3x3 share of mask pixels s: (s - a) / b, within [0, 1]
+CLEAN_SIGMA = 1.0  # grey levels: (clean_edge) a view whose first frame's raw noise sigma is at most this is noise-free
+            # (grey_wall.HOLE_SIGMA's level; pool_wall / pool_wall_ho: 0.000 on every first view, walloff ~8)
+
+
+def noise_free(g: np.ndarray) -> bool:
+    """``PipelineConfig.grey_wall_clean_edge``'s per-view decision (on the view's first frame): the unblurred
+    grey frame's robust sigma against the wall model (sampled every 4th pixel, as grey_wall.hand_mask) is at
+    most ``CLEAN_SIGMA``."""
+    raw = g.astype(np.float32) - wall_model(g)
+    return _robust_std(raw[::4, ::4]) <= CLEAN_SIGMA
 
 
 def _layer_mean(v: np.ndarray, sel: np.ndarray, win: int) -> tuple[np.ndarray, np.ndarray]:
