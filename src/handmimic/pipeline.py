@@ -221,7 +221,8 @@ class PipelineConfig:
         The inside's grey is brighter than a finger's edge, so rim read the outline 13 levels too bright
         (|error| 20.3 -> 16.8 levels, bias +13.0 -> +2.8 against the dark render, 101k outline pixels).
         With outline + gaps (pool_wall 0-9): 133 -> 139 of 170, +22 -16 (rim: 138, +23 -18); against
-        rim +16 -15. The verdicts flip at the tracker's own noise floor: the dark render itself with
+        rim +16 -15; held-out pool_wall_ho: 123 -> 136 (+32 -19; rim: 129, +26 -20; against rim +21 -14).
+        The verdicts flip at the tracker's own noise floor: the dark render itself with
         +-1 grey on its outline pixels flips 15 of those 170 (+5 -10), so neither count tells the two
         unmixings apart (DESIGN.md "Session 17, the wall's verdicts at the tracker's noise floor").
         Off: it loses sequences. +0.45 ms thread CPU a view frame over rim's.
