@@ -333,11 +333,14 @@ def _bridge(fg: np.ndarray, g: np.ndarray, model: np.ndarray, tol: float) -> np.
 
 
 def flatten(image: np.ndarray, noise_trim: bool = False, outline: bool = False, gaps: bool = False,
-            rim: bool = False, ring_grow: bool = False, unmix: bool = False) -> np.ndarray:
+            rim: bool = False, ring_grow: bool = False, unmix: bool = False, rim_edge: bool = False) -> np.ndarray:
     """The frame with the wall set to 0 and the hand's grey kept (uint8 (H, W), or the same
     3-channel layout as given); ``noise_trim``, ``outline``, ``gaps``: :func:`hand_mask`'s; ``rim``:
-    the outline pixels' grey by :func:`_unmix_rim`; ``unmix``: on a noisy frame the outline's grey by
+    the outline pixels' grey by :func:`_unmix_rim`; ``rim_edge``: by :func:`.wall_rim.unmix_edge`
+    instead (``rim`` then unused); ``unmix``: on a noisy frame the outline's grey by
     :func:`handmimic.vision.wall_unmix.unmix` (after ``rim``)."""
+    rim_edge = bool(rim_edge)
+    rim = bool(rim) or rim_edge
     g = image if image.ndim == 2 else np.ascontiguousarray(image[..., 0])
     wall = None
     if unmix:  # (noisy frames only: the unblurred frame's robust sigma, as hand_mask measures it)
@@ -355,7 +358,10 @@ def flatten(image: np.ndarray, noise_trim: bool = False, outline: bool = False, 
         m = hand_mask(g, noise_trim, outline=outline, gaps=gaps, ring_grow=ring_grow)
         out = np.zeros_like(g)
         out[m] = g[m]
-    if rim:
+    if rim_edge:
+        from handmimic.vision import wall_rim
+        wall_rim.unmix_edge(out, m, g)
+    elif rim:
         _unmix_rim(out, m, g)
     if wall is not None:
         from handmimic.vision import wall_unmix
@@ -405,11 +411,15 @@ class Flattener:
     """One view's: the first frame given decides (:func:`decide`), later frames are flattened
     when it said so and returned as they are otherwise. ``acted``: whether it acts; ``noise_trim``
     (``PipelineConfig.grey_wall_noise_trim``), ``outline``, ``gaps``, ``rim``, ``ring_grow``, ``unmix``
-    (``PipelineConfig.grey_wall_unmix``): :func:`flatten`'s."""
+    (``PipelineConfig.grey_wall_unmix``), ``rim_edge``: :func:`flatten`'s; ``clean_edge``
+    (``PipelineConfig.grey_wall_clean_edge``): outline, gaps and rim_edge on when the first frame is
+    noise-free (:func:`handmimic.vision.wall_rim.noise_free`)."""
 
     def __init__(self, noise_trim: bool = False, outline: bool = False, gaps: bool = False, rim: bool = False,
-                 ring_grow: bool = False, unmix: bool = False):
+                 ring_grow: bool = False, unmix: bool = False, rim_edge: bool = False, clean_edge: bool = False):
         self.acted: bool | None = None
+        self.rim_edge = bool(rim_edge)
+        self.clean_edge = bool(clean_edge)  # (PipelineConfig.grey_wall_clean_edge: vision/wall_rim.noise_free)
         self.noise_trim = bool(noise_trim)
         self.outline = bool(outline)
         self.gaps = bool(gaps)
@@ -422,5 +432,9 @@ class Flattener:
             return image
         if self.acted is None:
             self.acted = decide(image)
+            if self.acted and self.clean_edge:
+                from handmimic.vision import wall_rim
+                if wall_rim.noise_free(image if image.ndim == 2 else np.ascontiguousarray(image[..., 0])):
+                    self.outline = self.gaps = self.rim_edge = True
         return flatten(image, self.noise_trim, outline=self.outline, gaps=self.gaps, rim=self.rim,
-                       ring_grow=self.ring_grow, unmix=self.unmix) if self.acted else image
+                       ring_grow=self.ring_grow, unmix=self.unmix, rim_edge=self.rim_edge) if self.acted else image
