@@ -69,8 +69,8 @@ def test_clean_edge_takes_the_nearest_frame_on_a_noise_free_view_only():
     from handmimic.pipeline import PipelineConfig as PC
     from handmimic.vision import wall_rim
 
-    assert not PC().grey_wall_clean_edge
-    assert PC.from_dict({"grey_wall_clean_edge": True}).grey_wall_clean_edge
+    assert PC().grey_wall_clean_edge  # on by default (session 17)
+    assert not PC.from_dict({"grey_wall_clean_edge": False}).grey_wall_clean_edge
     wall = _disc(W)
     rng = np.random.default_rng(3)
     noisy = np.clip(wall + rng.normal(0.0, 8.0, wall.shape), 0, 255).round().astype(np.uint8)

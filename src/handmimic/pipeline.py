@@ -243,10 +243,12 @@ class PipelineConfig:
         views: pool_wall / pool_wall_ho 340 / 340 noise-free, walloff / walloff_ho 0 of 238 / 102, dark pools
         never flatten: only the noise-free wall's verdicts change. pool_wall 0-9: 133 -> 139 of 170 (+22 -16);
         held-out pool_wall_ho 10-19: 123 -> 136 (+32 -19); agreement with the dark render's verdict of the
-        same seeds 134 -> 138 and 123 -> 142. Off by the no-loss rule (the losses are at the tracker's noise
-        floor: +-1 grey on the dark render's outline flips 15 of 170); for the lead's confined-setting
-        exception (session 16 lessons) see DESIGN.md "Session 17, the wall's verdicts at the tracker's noise
-        floor".
+        same seeds 134 -> 138 and 123 -> 142. ON (session 17, the lead's call against the strict no-loss
+        rule, as for noise_trim + ring_grow in session 16; TEAM.md "session 17"): it acts on noise-free grey
+        walls only, wins on tuning and on held-out by more than it loses, the frame it gives is the nearest
+        to the dark render's (IoU 0.981 -> 0.996), and the losses sit at the tracker's noise floor (+-1 grey
+        on the dark render's own outline flips 15 of 170, +5 -10). DESIGN.md "Session 17, the wall's verdicts
+        at the tracker's noise floor".
     parallel_views : speed (issue 6): the right view's tracker runs in a second thread while the
         left view's runs in the calling one (the two trackers share no state; the cross-view
         steps, thumb.stereo_pick and fold_cross, run after both, as before), so the same records,
@@ -400,7 +402,7 @@ class PipelineConfig:
     grey_wall_ring_grow: bool = True
     grey_wall_unmix: bool = False
     grey_wall_rim_edge: bool = False
-    grey_wall_clean_edge: bool = False
+    grey_wall_clean_edge: bool = True
     tracker: Any = None
     stereo: Any = None
     ik: Any = None
