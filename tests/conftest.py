@@ -136,3 +136,27 @@ def play_glass():
         return lift.summary(), srv
 
     return play
+
+
+@pytest.fixture(scope="session")
+def same_records():
+    """``check(new, old, atol=1e-3)``: two runs' track records agree: the same states, the same points
+    present in every view, 2-D / 3-D points and human joints within ``atol`` (px, mm, deg). For the
+    equal-output speed-ups' tests (a switch on against off on the same frames)."""
+    import numpy as np
+
+    def check(new, old, atol=1e-3):
+        assert len(new) == len(old)
+        for a, b in zip(new, old):
+            assert a["state"] == b["state"]
+            for p, pa in a["points"].items():
+                pb = b["points"][p]
+                for v in ("left", "right", "xyz"):
+                    assert (pa[v] is None) == (pb[v] is None)
+                    if pa[v] is not None:
+                        np.testing.assert_allclose(pa[v], pb[v], atol=atol)
+            if a["human"] is not None:
+                for k, x in a["human"].items():
+                    assert abs(x - b["human"][k]) < atol
+
+    return check

@@ -6,7 +6,6 @@ the skip acts, and the pipeline's records are those with the precheck on every c
 
 from __future__ import annotations
 
-import numpy as np
 import pytest
 
 from handmimic.vision import speed17, thumb_refind
@@ -56,21 +55,10 @@ def _run(path, monkeypatch, skip: bool):
     return recs, calls
 
 
-def test_skip_acts_and_records_equal(tm12, monkeypatch):
+def test_skip_acts_and_records_equal(tm12, monkeypatch, same_records):
     new, cn = _run(tm12, monkeypatch, True)
     old, co = _run(tm12, monkeypatch, False)
     assert co["trigger"] > 20 and cn["trigger"] == co["trigger"]  # the same tests made
     assert co["precheck"] == co["trigger"]
     assert cn["precheck"] < co["precheck"]  # some prechecks skipped
-    assert len(new) == len(old)
-    for a, b in zip(new, old):
-        assert a["state"] == b["state"]
-        for p, pa in a["points"].items():
-            pb = b["points"][p]
-            for v in ("left", "right", "xyz"):
-                assert (pa[v] is None) == (pb[v] is None)
-                if pa[v] is not None:
-                    np.testing.assert_allclose(pa[v], pb[v], atol=1e-3)
-        if a["human"] is not None:
-            for k, x in a["human"].items():
-                assert abs(x - b["human"][k]) < 1e-3
+    same_records(new, old)

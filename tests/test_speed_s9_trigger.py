@@ -57,23 +57,12 @@ def test_precheck_never_rules_out_a_trigger(tm12, monkeypatch):
     assert sum(local for _, _, local in quiet) >= 0.5 * len(quiet)  # (28 of 47 measured)
 
 
-def test_pipeline_records_the_same(tm12, monkeypatch):
+def test_pipeline_records_the_same(tm12, monkeypatch, same_records):
     """The pipeline with the precheck (the default) against the full-window trigger on every call."""
     new = _run(tm12)
     monkeypatch.setattr(thumb_refind, "_PRECHECK", [False])
     old = _run(tm12)
-    assert len(new) == len(old)
-    for a, b in zip(new, old):
-        assert a["state"] == b["state"]
-        for p, pa in a["points"].items():
-            pb = b["points"][p]
-            for v in ("left", "right", "xyz"):
-                assert (pa[v] is None) == (pb[v] is None)
-                if pa[v] is not None:
-                    np.testing.assert_allclose(pa[v], pb[v], atol=1e-3)
-        if a["human"] is not None:
-            for k, x in a["human"].items():
-                assert abs(x - b["human"][k]) < 1e-3
+    same_records(new, old)
 
 
 def test_no_candidates_never_drops_a_candidate(tm12, monkeypatch):

@@ -7,14 +7,13 @@ from __future__ import annotations
 
 from types import SimpleNamespace
 
-import cv2
 import numpy as np
 import pytest
 
 from handmimic.vision import wall_model_place as wmp
 from handmimic.vision import wall_place_opposed as wpo
 from handmimic.vision.config import TrackerConfig
-from handmimic.vision.tracker import TIPS, FingertipTracker
+from handmimic.vision.tracker import FingertipTracker
 
 PALM = np.array([300.0, 300.0])
 WRIST = np.array([300.0, 380.0])
