@@ -55,9 +55,9 @@ def unmix_edge(out: np.ndarray, m: np.ndarray, g: np.ndarray) -> None:
     mu = m.view(np.uint8)
     if not m.any():
         return
-    ys, xs = np.nonzero(m)
+    ys, xs = np.flatnonzero(m.any(axis=1)), np.flatnonzero(m.any(axis=0))  # the mask's rows and columns
     h, w = g.shape
-    y0, y1, x0, x1 = max(0, ys.min() - 4), min(h, ys.max() + 5), max(0, xs.min() - 4), min(w, xs.max() + 5)
+    y0, y1, x0, x1 = max(0, ys[0] - 4), min(h, ys[-1] + 5), max(0, xs[0] - 4), min(w, xs[-1] + 5)
     sub = np.pad(mu[y0:y1, x0:x1], 1)  # the frame's border counts as outside
     d = cv2.distanceTransform(sub, cv2.DIST_C, 3)[1:-1, 1:-1]
     rim = d == 1
