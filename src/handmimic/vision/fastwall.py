@@ -371,10 +371,10 @@ def hand_mask_box(g: np.ndarray, noise_trim: bool = False, outline: bool = False
         if grow:
             gw._ring_grow_boxed(out, raw, raw_sd)
         M2 = gw.GROW_STEPS + 2
-        ys, xs = np.nonzero(out)
+        ys, xs = np.flatnonzero(out.any(axis=1)), np.flatnonzero(out.any(axis=0))  # the mask's rows, columns
         if (outline or gaps) and ys.size:
-            b0, b1 = max(0, ys.min() - M2), min(h, ys.max() + M2 + 1)
-            c0, c1 = max(0, xs.min() - M2), min(w, xs.max() + M2 + 1)
+            b0, b1 = max(0, ys[0] - M2), min(h, ys[-1] + M2 + 1)
+            c0, c1 = max(0, xs[0] - M2), min(w, xs[-1] + M2 + 1)
             rb = (raw[b0:b1, c0:c1] if raw is not None
                   else g[b0:b1, c0:c1].astype(np.float32) - model[b0:b1, c0:c1].astype(np.float32))
             sub = out[b0:b1, c0:c1]
