@@ -804,7 +804,7 @@ class FingertipTracker:
         if dropped_order and cfg.wall_report_off_order_keep:  # the model placed nothing: kept
             wall_report_order.keep_unplaced(res.points, dropped_order, placed, pos)  # (wall_report_off_order_keep)
         if dropped_thumb:  # the model placed nothing: kept
-            wall_report_thumb.keep_unplaced(res.points, dropped_thumb, placed)  # (wall_report_on_thumb_r)
+            wall_report_wrist.keep_unplaced(res.points, dropped_thumb, placed)  # (wall_report_on_thumb_r)
         if dropped_wrist and cfg.wall_report_wrist_side_keep:  # the model placed nothing: kept
             wall_report_wrist.keep_unplaced(res.points, dropped_wrist, placed)  # (wall_report_wrist_side_keep)
         res.extra = {"little": (float(pos["little"][0]), float(pos["little"][1])),

@@ -17,7 +17,7 @@ point breaks the open hand's order of the other long fingers (the little's filte
 the palm centre or the wrist point (:func:`handmimic.vision.wall_place_opposed.free_thumb`: an
 opposed thumb; a pinch of thumb and index keeps the order). The model, with the thumb free
 (``wall_model_place_opposed``), places them between the held long fingers; a withheld point it
-does not place is reported as before. The thumb keeps its point. On a dark background or a grey
+does not place is reported as before (:func:`handmimic.vision.wall_report_wrist.keep_unplaced`). The thumb keeps its point. On a dark background or a grey
 wall (every synthetic render) it never runs (the tracker's hook is behind ``_sat_wall``).
 
 :func:`thumb_side` (``wall_model_place_opposed_side``) then drops the model's places, made with the
@@ -108,12 +108,4 @@ def thumb_side(placed: dict, shown: dict, free: tuple, wrist) -> dict:
         s = ((ang(q) - at + 180.0) % 360.0) - 180.0
         if k == "thumb" or s * side > 0:
             out[k] = q
-    return out
-
-
-def keep_unplaced(points: dict, dropped: dict, placed: dict) -> list[str]:
-    """In place: each withheld point the model did not place is reported as before. Returns those names."""
-    out = [k for k in dropped if k not in placed]
-    for k in out:
-        points[k] = dropped[k]
     return out

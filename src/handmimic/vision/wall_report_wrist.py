@@ -69,8 +69,9 @@ def drop_wrist_side(tr, points: dict, palm: np.ndarray, wrist: np.ndarray) -> di
 
 
 def keep_unplaced(points: dict, dropped: dict, placed: dict) -> list[str]:
-    """In place (``wall_report_wrist_side_keep``): each point in ``dropped`` (name -> (u, v)) that
-    :mod:`handmimic.vision.wall_model_place` did not place is reported as before. Returns those names."""
+    """In place (``wall_report_wrist_side_keep``; also :mod:`handmimic.vision.wall_report_thumb`'s withheld
+    points): each point in ``dropped`` (name -> (u, v)) that :mod:`handmimic.vision.wall_model_place` did not
+    place is reported as before. Returns those names."""
     out = [k for k in dropped if k not in placed]
     for k in out:
         points[k] = dropped[k]
