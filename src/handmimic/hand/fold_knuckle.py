@@ -55,30 +55,7 @@ from __future__ import annotations
 
 import math
 
-
-def _chain(solver, f: str, a):
-    """Long finger ``f``'s chain with its distal length times (1 - a) (a None or 0: the full chain),
-    cached on the solver per (full chain, a)."""
-    full = solver._long[f]
-    if not a:
-        return full
-    from handmimic.hand.ik import _Long
-
-    cache = solver.__dict__.setdefault("_long_knuckle", {})
-    key = (f, a)
-    if key not in cache or cache[key][0] is not full:
-        cache[key] = (full, _Long(f, (full.L1, full.L2, full.L3 * (1.0 - a)), solver.config))
-    return cache[key][1]
-
-
-def _end(lg, q):
-    """Chain ``lg``'s end in its root frame for joints q = (aa, mcp, pip) rad (as HandSolver._tip_root)."""
-    from handmimic.hand.ik import _K
-
-    aa, m, qp = q
-    F = lg.L1 * math.cos(m) + lg.L2 * math.cos(m + qp) + lg.L3 * math.cos(m + _K * qp)
-    G = lg.L1 * math.sin(m) + lg.L2 * math.sin(m + qp) + lg.L3 * math.sin(m + _K * qp)
-    return (F * math.cos(aa), -F * math.sin(aa), G)
+from handmimic.hand.ik import _chain_end
 
 
 def solve(solver, solve, f: str, rays: dict, w, target, views, inset):
@@ -116,7 +93,7 @@ def search(solver, f: str, local: dict, w, target, views, inset, stereo: bool):
     cfg = solver.config
     if stereo and len(local) != 2:
         return None
-    chains = {v: _chain(solver, f, cfg.fold_knuckle_inset if v in views else inset) for v in local}
+    chains = {v: solver._inset_long(f, cfg.fold_knuckle_inset if v in views else inset) for v in local}
     if not stereo or cfg.fold_stereo_miss_mm is None:
         return _search(solver, f, local, w, target, chains, stereo, 1.0)
     if not (views and cfg.fold_knuckle_miss):
@@ -128,7 +105,7 @@ def search(solver, f: str, local: dict, w, target, views, inset, stereo: bool):
     if first is None:
         return None
     q = first[1]
-    miss = sum(math.sqrt(_ray_dist2(_end(chains[v], q), r)) for v, r in local.items())
+    miss = sum(math.sqrt(_ray_dist2(_chain_end(chains[v], q), r)) for v, r in local.items())
     got = _search(solver, f, local, w, target, chains, stereo,
                   (1.0 if a is None else a) + (miss / cfg.fold_stereo_miss_mm) ** 2)
     return None if got is None else got[:5] + (got[5] + first[5],)
@@ -167,9 +144,9 @@ def _search(solver, f, local, w, target, chains, stereo, miss_weight):
             c = res * res + prior(m, qp)
             if stereo:  # the other ray in the search (_solve_fold_stereo), uncapped unless fold_stereo_cap_mm
                 for lg2, r in others:
-                    c += min(_ray_dist2(_end(lg2, q), r), cap2)
+                    c += min(_ray_dist2(_chain_end(lg2, q), r), cap2)
             if wt is not None:
-                tip = _end(full, q)
+                tip = _chain_end(full, q)
                 c += wt * ((tip[0] - pt0[0]) ** 2 + (tip[1] - pt0[1]) ** 2 + (tip[2] - pt0[2]) ** 2)
             return c, q
 
@@ -182,15 +159,15 @@ def _search(solver, f, local, w, target, chains, stereo, miss_weight):
         cb, qb, n = _depth_search(score, t0, reach)
         its += n
         if not stereo:  # _solve_fold: the other rays' capped distances choose between the views
-            cb += sum(min(_ray_dist2(_end(lg2, qb), r), cap2) for lg2, r in others)
+            cb += sum(min(_ray_dist2(_chain_end(lg2, qb), r), cap2) for lg2, r in others)
         if best is None or cb < best[0]:
             best = (cb, qb, view)
     if best is None:
         return None
     cost, q, view = best
-    own = math.sqrt(max(_ray_dist2(_end(chains[v], q), r) for v, r in local.items())) if stereo else \
-        math.sqrt(_ray_dist2(_end(chains[view], q), local[view]))
-    return cost, q, own, ("both" if stereo else view), solver._from_root(f, _end(full, q), w), its
+    own = math.sqrt(max(_ray_dist2(_chain_end(chains[v], q), r) for v, r in local.items())) if stereo else \
+        math.sqrt(_ray_dist2(_chain_end(chains[view], q), local[view]))
+    return cost, q, own, ("both" if stereo else view), solver._from_root(f, _chain_end(full, q), w), its
 
 
 # ``IKConfig.fold_knuckle_cls_p``: a logistic model of "this view's folded point is the DIP" (the truth:
@@ -240,7 +217,7 @@ def probabilities(solver, f: str, local: dict, w, target, inset, stereo: bool) -
     (``_W``); {} where a search fails."""
     cfg = solver.config
     full = solver._long[f]
-    chains0 = {v: _chain(solver, f, inset) for v in local}
+    chains0 = {v: solver._inset_long(f, inset) for v in local}
     mw = solver._fold_miss_weight(local) if stereo and cfg.fold_stereo_miss_mm is not None and len(local) == 2 \
         else 1.0
     h0 = _search(solver, f, local, w, target, chains0, stereo, mw)
@@ -249,7 +226,7 @@ def probabilities(solver, f: str, local: dict, w, target, inset, stereo: bool) -
     cost = {}
     for v in local:
         ch = dict(chains0)
-        ch[v] = _chain(solver, f, cfg.fold_knuckle_inset)
+        ch[v] = solver._inset_long(f, cfg.fold_knuckle_inset)
         g = _search(solver, f, local, w, target, ch, stereo, mw)
         if g is None:
             return {}

@@ -1220,6 +1220,15 @@ def _solve_spd(H, b, free):
 
 
 
+def _chain_end(lg, q):
+    """Long-finger chain ``lg``'s end in its root frame (mm) for joints q = (aa, mcp, pip) rad, DIP = K x PIP
+    (:meth:`HandSolver._tip_root` on the solver's own chain)."""
+    aa, m, qp = q
+    F = lg.L1 * math.cos(m) + lg.L2 * math.cos(m + qp) + lg.L3 * math.cos(m + _K * qp)
+    G = lg.L1 * math.sin(m) + lg.L2 * math.sin(m + qp) + lg.L3 * math.sin(m + _K * qp)
+    return (F * math.cos(aa), -F * math.sin(aa), G)
+
+
 def _ray_dist2(p, ray) -> float:
     """The squared distance (mm^2) of point p (3,) to the line ``ray`` = (origin (3,), unit direction (3,))."""
     (ox, oy, oz), (dx, dy, dz) = ray
@@ -1628,11 +1637,19 @@ class HandSolver:
         """The model's tip in the root frame for the solver's joints (rad): long (aa, mcp, pip), thumb 4."""
         if f == "thumb":
             return self._thumb.fk(q, False)[0]
-        lg = self._long[f]
-        aa, m, qp = q
-        F = lg.L1 * math.cos(m) + lg.L2 * math.cos(m + qp) + lg.L3 * math.cos(m + _K * qp)
-        G = lg.L1 * math.sin(m) + lg.L2 * math.sin(m + qp) + lg.L3 * math.sin(m + _K * qp)
-        return (F * math.cos(aa), -F * math.sin(aa), G)
+        return _chain_end(self._long[f], q)
+
+    def _inset_long(self, f, a):
+        """Long finger ``f``'s chain with its distal length times (1 - a) (``a`` None or 0: the full chain;
+        its end lies that far from the tip toward the DIP), cached per (f, a) while the full chain stands."""
+        full = self._long[f]
+        if not a:
+            return full
+        cache = self.__dict__.setdefault("_long_inset", {})
+        key = (f, a)
+        if key not in cache or cache[key][0] is not full:
+            cache[key] = (full, _Long(f, (full.L1, full.L2, full.L3 * (1.0 - a)), self.config))
+        return cache[key][1]
 
     def _fold_gains(self, f):
         """(MCP, PIP) weights of finger ``f``'s fold-prior terms: ``IKConfig.fold_prior_pip_gain`` on
@@ -1758,10 +1775,7 @@ class HandSolver:
         if a is None:
             return solve(f, rays, w, target)
         full = self._long[f]
-        cache = self.__dict__.setdefault("_long_inset", {})
-        if f not in cache or cache[f][0] is not full:
-            cache[f] = (full, _Long(f, (full.L1, full.L2, full.L3 * (1.0 - a)), self.config))
-        self._long[f] = cache[f][1]
+        self._long[f] = self._inset_long(f, a)
         try:
             sol = solve(f, rays, w, target)
         finally:
