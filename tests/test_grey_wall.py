@@ -211,3 +211,15 @@ def test_rim_gives_an_outline_pixel_the_dark_panels_grey():
     assert np.all(np.abs(keep[60:180, 59].astype(int) - 100) >= 60)
     assert np.all(np.abs(col - 100) <= 2)
     assert np.array_equal(out[45:195, 62:97], dark[45:195, 62:97])
+
+
+def test_mask_box_is_nonzeros_bounds_grown_and_clipped():
+    """segment.mask_box: the set pixels' bounds grown by pad and clipped (ends exclusive), None when empty."""
+    from handmimic.vision.segment import mask_box
+
+    m = np.zeros((40, 60), bool)
+    assert mask_box(m, 3) is None
+    m[5, 7] = m[20, 50] = m[12, 30] = True
+    ys, xs = np.nonzero(m)
+    assert mask_box(m, 3) == (ys.min() - 3, ys.max() + 4, xs.min() - 3, xs.max() + 4)
+    assert mask_box(m, 9) == (0, 30, 0, 60)  # clipped to the frame

@@ -33,7 +33,7 @@ import cv2
 import numpy as np
 
 from handmimic._numba import HAVE_NUMBA, jit
-from handmimic.vision.segment import wall_model_u8
+from handmimic.vision.segment import mask_box, wall_model_u8
 
 _ON = [True]  # grey_wall.hand_mask / flatten take this path (tests switch it off to compare)
 
@@ -370,11 +370,9 @@ def hand_mask_box(g: np.ndarray, noise_trim: bool = False, outline: bool = False
         raw = g.astype(np.float32) - model.astype(np.float32) if grow else None
         if grow:
             gw._ring_grow_boxed(out, raw, raw_sd)
-        M2 = gw.GROW_STEPS + 2
-        ys, xs = np.flatnonzero(out.any(axis=1)), np.flatnonzero(out.any(axis=0))  # the mask's rows, columns
-        if (outline or gaps) and ys.size:
-            b0, b1 = max(0, ys[0] - M2), min(h, ys[-1] + M2 + 1)
-            c0, c1 = max(0, xs[0] - M2), min(w, xs[-1] + M2 + 1)
+        bb = mask_box(out, gw.GROW_STEPS + 2) if outline or gaps else None
+        if bb is not None:
+            b0, b1, c0, c1 = bb
             rb = (raw[b0:b1, c0:c1] if raw is not None
                   else g[b0:b1, c0:c1].astype(np.float32) - model[b0:b1, c0:c1].astype(np.float32))
             sub = out[b0:b1, c0:c1]

@@ -47,7 +47,7 @@ import cv2
 import numpy as np
 
 from handmimic.vision import fastwall
-from handmimic.vision.segment import WALL_BLUR, _robust_std, wall_model
+from handmimic.vision.segment import WALL_BLUR, _robust_std, mask_box, wall_model
 
 DARK_FRAC = 0.45  # (segment.classify_background's rule) a frame this much below grey 50 is dark
 FLAT_FRAC = 0.6  # a mask hole with this fraction of its pixels within FLAT_K thresholds of the wall stays wall
@@ -102,14 +102,12 @@ def hand_mask(g: np.ndarray, noise_trim: bool = False, outline: bool = False, ga
     thr = max(MIN_THR, 4.0 * noise)
     fg = (np.abs(diff) > thr).view(np.uint8)
     out = np.zeros(g.shape, bool)
-    ys, xs = np.nonzero(fg)
-    if ys.size == 0:
+    b = mask_box(fg, 6)
+    if b is None:
         return out
     # the rest inside the mask's box and a margin (speed): the wall around the box is one region
     # that reaches the frame's border, so a hole is a region that does not reach the box's border
-    h, w = g.shape
-    M = 6
-    y0, y1, x0, x1 = max(0, ys.min() - M), min(h, ys.max() + M + 1), max(0, xs.min() - M), min(w, xs.max() + M + 1)
+    y0, y1, x0, x1 = b
     box = (slice(y0, y1), slice(x0, x1))
     fgb = fg[box].copy()
     near, fill = None, 0
@@ -122,11 +120,9 @@ def hand_mask(g: np.ndarray, noise_trim: bool = False, outline: bool = False, ga
     if ring_grow:
         _ring_grow_boxed(out, raw, raw_sd)
     if outline or gaps:  # (inside the mask's box and a margin: the same as on the whole frame)
-        M2 = GROW_STEPS + 2
-        ys, xs = np.nonzero(out)
-        if ys.size:
-            b0, b1 = max(0, ys.min() - M2), min(h, ys.max() + M2 + 1)
-            c0, c1 = max(0, xs.min() - M2), min(w, xs.max() + M2 + 1)
+        bb = mask_box(out, GROW_STEPS + 2)
+        if bb is not None:
+            b0, b1, c0, c1 = bb
             sub = out[b0:b1, c0:c1]
             if outline:
                 sub = _grow_outline(sub, raw[b0:b1, c0:c1], raw_sd)
@@ -142,12 +138,9 @@ def _ring_grow_boxed(m: np.ndarray, raw: np.ndarray, raw_sd: float) -> None:
     ``HOLE_SIGMA``: without noise the masks stay as they were)."""
     if raw_sd <= HOLE_SIGMA:
         return
-    h, w = m.shape
-    M3 = RING_STEPS + RING_WIN // 2 + 1
-    ys, xs = np.nonzero(m)
-    if ys.size:
-        b0, b1 = max(0, ys.min() - M3), min(h, ys.max() + M3 + 1)
-        c0, c1 = max(0, xs.min() - M3), min(w, xs.max() + M3 + 1)
+    bb = mask_box(m, RING_STEPS + RING_WIN // 2 + 1)
+    if bb is not None:
+        b0, b1, c0, c1 = bb
         m[b0:b1, c0:c1] = _ring_grow(m[b0:b1, c0:c1].copy(), raw[b0:b1, c0:c1], raw_sd)
 
 
@@ -304,13 +297,11 @@ def _bridge(fg: np.ndarray, g: np.ndarray, model: np.ndarray, tol: float) -> np.
     wall's (one brighter, one darker) and whose own grey lies within ``tol`` of the line
     between them (a shading ramp; a real gap at the wall's level between two parts of the hand
     sits off that line)."""
-    ys, xs = np.nonzero(fg)
-    if ys.size == 0:
-        return fg
-    h, w = fg.shape
     K = BRIDGE
-    y0, y1 = max(0, ys.min() - K), min(h, ys.max() + K + 1)
-    x0, x1 = max(0, xs.min() - K), min(w, xs.max() + K + 1)
+    b = mask_box(fg, K)
+    if b is None:
+        return fg
+    y0, y1, x0, x1 = b
     P = K + 1
     f = np.pad(fg[y0:y1, x0:x1].astype(bool), P)
     gg = np.pad(g[y0:y1, x0:x1], P, mode="edge")
@@ -385,11 +376,10 @@ def _unmix_rim(out: np.ndarray, m: np.ndarray, g: np.ndarray) -> None:
     k3 = np.ones((3, 3), np.uint8)
     mu = m.view(np.uint8)
     rim = m & cv2.dilate((~m).view(np.uint8), k3, borderValue=0).astype(bool)
-    if not rim.any():
+    b = mask_box(rim, 2)
+    if b is None:
         return
-    ys, xs = np.nonzero(rim)
-    h, w = g.shape
-    y0, y1, x0, x1 = max(0, ys.min() - 2), min(h, ys.max() + 3), max(0, xs.min() - 2), min(w, xs.max() + 3)
+    y0, y1, x0, x1 = b
     W = wall_model(g)[y0:y1, x0:x1]
     gf = g[y0:y1, x0:x1].astype(np.float32)
     r = rim[y0:y1, x0:x1]

@@ -62,6 +62,19 @@ def wall_model(grey: np.ndarray) -> np.ndarray:
     return wall_model_u8(grey).astype(np.float32)
 
 
+def mask_box(m: np.ndarray, pad: int) -> tuple[int, int, int, int] | None:
+    """The bounds (y0, y1, x0, x1), ends exclusive, of the set pixels of mask ``m`` (H, W) grown by ``pad`` px
+    and clipped to the frame; None where none is set. From the rows' and columns' any() (the same bounds as
+    ``np.nonzero``'s min / max, without listing every pixel)."""
+    ys = np.flatnonzero(m.any(axis=1))
+    if ys.size == 0:
+        return None
+    xs = np.flatnonzero(m.any(axis=0))
+    h, w = m.shape
+    return (max(0, int(ys[0]) - pad), min(h, int(ys[-1]) + pad + 1),
+            max(0, int(xs[0]) - pad), min(w, int(xs[-1]) + pad + 1))
+
+
 def wall_model_u8(grey: np.ndarray) -> np.ndarray:
     """:func:`wall_model` before its float32 cast (uint8 (H, W); vision/fastwall works on it)."""
     h, w = grey.shape

@@ -27,7 +27,7 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
-from handmimic.vision.segment import _robust_std, wall_model
+from handmimic.vision.segment import _robust_std, mask_box, wall_model
 
 RIM_HMIN = 40.0  # grey levels: the extrapolated hand grey's departure from the wall below which its ratio is not read
 EDGE_GEO = (0.3, 0.5)  # the shape's coverage from the 3x3 share of mask pixels s: (s - a) / b, within [0, 1]
@@ -53,11 +53,10 @@ def unmix_edge(out: np.ndarray, m: np.ndarray, g: np.ndarray) -> None:
     """The mask ``m``'s outline pixels (8-adjacent to a pixel off it) in ``out`` (uint8, the flattened
     frame) given the grey the dark panel would show, in place; ``g`` the grey frame (uint8)."""
     mu = m.view(np.uint8)
-    if not m.any():
+    b = mask_box(m, 4)
+    if b is None:
         return
-    ys, xs = np.flatnonzero(m.any(axis=1)), np.flatnonzero(m.any(axis=0))  # the mask's rows and columns
-    h, w = g.shape
-    y0, y1, x0, x1 = max(0, ys[0] - 4), min(h, ys[-1] + 5), max(0, xs[0] - 4), min(w, xs[-1] + 5)
+    y0, y1, x0, x1 = b
     sub = np.pad(mu[y0:y1, x0:x1], 1)  # the frame's border counts as outside
     d = cv2.distanceTransform(sub, cv2.DIST_C, 3)[1:-1, 1:-1]
     rim = d == 1

@@ -34,6 +34,8 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
+from handmimic.vision.segment import mask_box
+
 HMIN = 20.0  # grey levels: the hand's grey next to an outline pixel this far below the wall: the ratio rule
 GEO = (0.2, 0.6)  # elsewhere coverage from the 3x3 share s of mask pixels: (s - a) / b, within [0.25, 1]
 LAYERS = 2  # the mask's outer pixel layers unmixed
@@ -45,12 +47,10 @@ def unmix(out: np.ndarray, m: np.ndarray, g: np.ndarray, wall: np.ndarray) -> No
     """``out`` (uint8 (H, W), the flattened frame: ``g`` on the mask ``m``, 0 elsewhere) with the
     mask's outer ``LAYERS`` pixel layers unmixed from the wall (``wall``: the wall model's grey, any
     numeric (H, W)), in place; see the module."""
-    ys, xs = np.nonzero(m)
-    if ys.size == 0:
+    b = mask_box(m, 4)
+    if b is None:
         return
-    h, w = g.shape
-    P = 4
-    y0, y1, x0, x1 = max(0, ys.min() - P), min(h, ys.max() + P + 1), max(0, xs.min() - P), min(w, xs.max() + P + 1)
+    y0, y1, x0, x1 = b
     mb = m[y0:y1, x0:x1]
     mu = mb.view(np.uint8)
     gf = g[y0:y1, x0:x1].astype(np.float32)
