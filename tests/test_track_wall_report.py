@@ -106,6 +106,30 @@ def test_two_filters_on_one_tip_the_later_reacquired_is_withheld():
     assert wrd.drop_coincident(tr, pts, pos, PALM) == ["index"]
 
 
+def test_settled_keeps_both_where_the_other_came_back_recently_too():
+    # the real video's 124: the ring back on its own tip where the middle's filter, itself back 17
+    # frames before (on the ring's tip), sat; "recent" withholds the ring, "settled" neither
+    pos = {"index": np.array([340.0, 190.0]), "middle": np.array([300.0, 190.0]), "ring": np.array([301.0, 191.0])}
+    for mode, want in (("recent", ["ring"]), ("settled", [])):
+        tr = _tracker(wall_report_coincide=mode)
+        tr._reacquired = {"middle": 83, "ring": 100}
+        pts = {k: (float(p[0]), float(p[1])) for k, p in pos.items()}
+        assert wrd.drop_coincident(tr, pts, pos, PALM) == want
+        assert (pts["ring"] is None) == (want == ["ring"]) and pts["middle"] is not None
+    # the pinch's 313: the middle held its tip since frame 10, the index came back on it: withheld
+    tr = _tracker(wall_report_coincide="settled")
+    tr._reacquired = {"middle": 10, "ring": 100}
+    pts = {k: (float(p[0]), float(p[1])) for k, p in pos.items()}
+    assert wrd.drop_coincident(tr, pts, pos, PALM) == ["ring"] and pts["ring"] is None
+    # never re-acquired (set up by the open hand) counts as settled; apart (beyond merge_dist_r): kept
+    tr._reacquired = {"ring": 95}
+    pts = {k: (float(p[0]), float(p[1])) for k, p in pos.items()}
+    assert wrd.drop_coincident(tr, pts, pos, PALM) == ["ring"]
+    far = {**pos, "ring": np.array([310.0, 191.0])}  # 10 px > 0.6 x 8 px
+    pts = {k: (float(p[0]), float(p[1])) for k, p in far.items()}
+    assert wrd.drop_coincident(tr, pts, far, PALM) == [] and pts["ring"] is not None
+
+
 def test_keys_are_off_by_default_and_checked():
     cfg = TrackerConfig()
     assert cfg.wall_report_off_hand_r == 0.0 and cfg.wall_report_coincide == "off" and cfg.wall_thumb_peak_low_r == 1.0

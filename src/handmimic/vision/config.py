@@ -1291,8 +1291,8 @@ class TrackerConfig:
         if self.wall_open_check_every < 0 or self.wall_reinit_check_every < 0:
             raise HandmimicError("tracker config: wall_open_check_every and wall_reinit_check_every must be >= 0 "
                                  "(0 = open_check_every / reinit_check_every)")
-        if self.wall_report_coincide not in ("off", "recent", "angle"):
-            raise HandmimicError("tracker config: wall_report_coincide must be off, recent or angle, "
+        if self.wall_report_coincide not in ("off", "recent", "settled", "angle"):
+            raise HandmimicError("tracker config: wall_report_coincide must be off, recent, settled or angle, "
                                  f"got {self.wall_report_coincide!r}")
         if self.wall_thumb_peak_low_r < 0 or self.wall_report_off_hand_r < 0 or self.wall_report_off_order_r < 0:
             raise HandmimicError("tracker config: wall_thumb_peak_low_r, wall_report_off_hand_r and "

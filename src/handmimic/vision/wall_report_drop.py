@@ -51,7 +51,7 @@ def _skin_frac(tr, image, p, half: float) -> float:
     return float(hand_mask(image, tr.bg, (x0, y0, x1, y1), tr.hand.polarity).mean()) / 255.0
 
 
-RECENT_FRAMES = 30  # wall_report_coincide "recent": a re-acquisition this recent
+RECENT_FRAMES = 30  # wall_report_coincide "recent" / "settled": a re-acquisition this recent (frames)
 
 
 def drop_coincident(tr, points: dict, pos: dict, palm: np.ndarray) -> list[str]:
@@ -62,6 +62,12 @@ def drop_coincident(tr, points: dict, pos: dict, palm: np.ndarray) -> list[str]:
     * ``recent``: the one re-acquired within the last RECENT_FRAMES frames and later than the
       other (re-acquired on the other's tip: the real video's 313-316, the lost index on the
       middle's tip in the pinch);
+    * ``settled``: as ``recent``, and only where the other filter was itself not re-acquired within
+      the last RECENT_FRAMES frames (it has held its tip since: the pinch at 313, the middle's
+      last re-acquisition at 131). Where both came back recently neither is trusted over the other
+      and both are kept: at 124 the ring, lost at 107, came back on its own tip, where the
+      middle's filter, re-acquired at 107 on the ring's tip, sat (the middle folded in truth);
+      ``recent`` withheld the ring there, the right one;
     * ``angle``: the one whose open-hand direction from the palm centre, turned by the hand's
       turn estimate, lies farther from the point's direction, by at least a quarter of the
       open hand's angle between the two fingers.
@@ -82,13 +88,15 @@ def drop_coincident(tr, points: dict, pos: dict, palm: np.ndarray) -> list[str]:
             pa, pb = np.asarray(pos[a], float), np.asarray(pos[b], float)
             if float(np.hypot(*(pa - pb))) >= lim:
                 continue
-            if cfg.wall_report_coincide == "recent":
+            if cfg.wall_report_coincide in ("recent", "settled"):
                 fa, fb = re.get(a, -10**9), re.get(b, -10**9)
                 if fa == fb:
                     continue
                 late = a if fa > fb else b
                 if tr.frame - re[late] > RECENT_FRAMES:
                     continue
+                if cfg.wall_report_coincide == "settled" and tr.frame - min(fa, fb) <= RECENT_FRAMES:
+                    continue  # the other came back recently too: neither is the settled one
             else:
                 at = _ang(0.5 * (pa + pb) - np.asarray(palm, float))
                 turn = float(getattr(tr, "_turn_est", 0.0) or 0.0)
