@@ -195,9 +195,32 @@ def test_a_grey_wall_render_never_runs_them(render_seq, monkeypatch):
     monkeypatch.setattr(wrd, "drop_off_hand", boom)
     monkeypatch.setattr(wrd, "drop_coincident", boom)
     seq = Sequence.open(render_seq("TIM", 1, background="wall", frames=20))
-    tr = FingertipTracker(TrackerConfig.from_dict({"wall_report_off_hand_r": 0.5, "wall_report_coincide": "recent"}))
+    tr = FingertipTracker(TrackerConfig.from_dict({"wall_report_off_hand_r": 0.5, "wall_report_coincide": "settled",
+                                                   "wall_report_coincide_keep": True}))
     states = []
     for fr in seq.frames():
         assert fr.left.ndim == 2
         states.append(tr.update(fr.left).state)
     assert "tracking" in states and tr.bg.kind == "wall" and not tr._sat_wall
+
+
+def test_the_pinchs_index_on_the_middles_tip_is_withheld_on_the_real_video(edge_frames):
+    """Frames 311-316: the index, lost in the thumb-index pinch, comes back at 313 on the middle's
+    tip (the middle's filter held it since its last re-acquisition at 131); ``settled`` withholds
+    the index there (the hand model places it), the filters' path is the same, and with
+    ``wall_report_coincide_keep`` no frame loses a tip the default run reports."""
+    frames = edge_frames[:330]
+    off = _run(frames, {})
+    on = _run(frames, {"wall_report_coincide": "settled", "wall_report_coincide_keep": True})
+    assert [o[2] for o in off] == [o[2] for o in on]  # reported points only
+    both = lambda o, k: o[1].get(k) is not None  # noqa: E731
+    for i in range(313, 317):
+        pi, pm = np.array(off[i][1]["index"]), np.array(off[i][1]["middle"])
+        assert np.hypot(*(pi - pm)) < 2.0  # off: two filters on the middle's tip
+        qi, qm = np.array(on[i][1]["index"]), np.array(on[i][1]["middle"])
+        assert np.hypot(*(qi - qm)) > 20.0 and "index" in on[i][4]  # on: the index placed apart
+        assert np.allclose(qm, pm)  # the middle keeps its tip
+    for o, n in zip(off, on):
+        assert all(both(n, k) for k in TIPS if both(o, k))
+    changed = [i for i in range(len(on)) if on[i][1] != off[i][1]]
+    assert changed and all(300 <= i <= 330 for i in changed), changed

@@ -971,6 +971,9 @@ class TrackerConfig:
     # that slid there (the choice is wrong; no check flags either frame); angle: swaps 12 -> 11,
     # the same wrong choice at 124-125. Off
     wall_report_coincide: str = "off"
+    # wall_report_coincide_keep: a point wall_report_coincide withheld that wall_model_place does
+    # not place is reported at its filter's point as before (the frame keeps its four tips)
+    wall_report_coincide_keep: bool = False
     # wall_report_off_order_r (vision/wall_report_order.py; "refined", colour wall; reported points
     # only): index..ring reported at their filter's own point with no skin within this many tip
     # radii (a box, < 5 % on the mask) AND out of the open hand's order with the other reported

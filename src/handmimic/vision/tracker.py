@@ -770,8 +770,9 @@ class FingertipTracker:
                     thumb_low = True
             if peak_thumb is not None:  # the thumb at its own bump of the outline (wall_thumb_peak)
                 res.points["thumb"] = peak_thumb
+        dropped_coinc = []
         if cfg.wall_report_coincide != "off" and self._sat_wall and cfg.method == "refined":
-            wall_report_drop.drop_coincident(self, res.points, pos, palm_now)  # (wall_report_coincide)
+            dropped_coinc = wall_report_drop.drop_coincident(self, res.points, pos, palm_now)  # (wall_report_coincide)
         if cfg.wall_report_off_hand_r > 0 and self._sat_wall and cfg.method == "refined":
             wall_report_drop.drop_off_hand(self, image, res.points, pos, measured)  # (wall_report_off_hand_r)
         if cfg.wall_report_wrist_side_r > 0 and self._sat_wall and cfg.method == "refined":
@@ -801,6 +802,8 @@ class FingertipTracker:
             res.points.update(placed)  # lost fingers where the hand model puts them (wall_model_place)
         else:
             placed = {}
+        if dropped_coinc and cfg.wall_report_coincide_keep:  # the model placed nothing: kept
+            wall_report_order.keep_unplaced(res.points, dropped_coinc, placed, pos)  # (wall_report_coincide_keep)
         if dropped_order and cfg.wall_report_off_order_keep:  # the model placed nothing: kept
             wall_report_order.keep_unplaced(res.points, dropped_order, placed, pos)  # (wall_report_off_order_keep)
         if dropped_thumb:  # the model placed nothing: kept
