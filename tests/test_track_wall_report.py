@@ -132,7 +132,8 @@ def test_settled_keeps_both_where_the_other_came_back_recently_too():
 
 def test_keys_are_off_by_default_and_checked():
     cfg = TrackerConfig()
-    assert cfg.wall_report_off_hand_r == 0.0 and cfg.wall_report_coincide == "off" and cfg.wall_thumb_peak_low_r == 1.0
+    assert cfg.wall_report_off_hand_r == 0.0 and cfg.wall_thumb_peak_low_r == 1.0
+    assert cfg.wall_report_coincide == "settled" and cfg.wall_report_coincide_keep  # (session 18)
     with pytest.raises(HandmimicError):
         TrackerConfig.from_dict({"wall_report_coincide": "both"})
     with pytest.raises(HandmimicError):
@@ -210,8 +211,8 @@ def test_the_pinchs_index_on_the_middles_tip_is_withheld_on_the_real_video(edge_
     the index there (the hand model places it), the filters' path is the same, and with
     ``wall_report_coincide_keep`` no frame loses a tip the default run reports."""
     frames = edge_frames[:330]
-    off = _run(frames, {})
-    on = _run(frames, {"wall_report_coincide": "settled", "wall_report_coincide_keep": True})
+    off = _run(frames, {"wall_report_coincide": "off"})
+    on = _run(frames, {})  # the defaults: settled, keep
     assert [o[2] for o in off] == [o[2] for o in on]  # reported points only
     both = lambda o, k: o[1].get(k) is not None  # noqa: E731
     for i in range(313, 317):

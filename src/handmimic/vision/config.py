@@ -964,16 +964,25 @@ class TrackerConfig:
     # 50 -> 33, pairs 74.1 -> 76.2 %, lost 32 -> 42. Off: it trades lost frames for swaps
     wall_report_off_hand_r: float = 0.0
     # wall_report_coincide: of two of index..ring on one tip (merge_dist_r), "recent" withholds the
-    # one re-acquired later (within 30 frames), "angle" the one whose turned open direction lies
-    # farther from the point; "off". Real video from frame 0: recent swaps 12 -> 9 (313-316 the
-    # index re-acquired on the middle's tip, placed at the pinch), lost 32 equal, pairs 74.1 ->
-    # 74.7 %, but at 124-125 it withholds the ring on its own tip and keeps the middle's filter
-    # that slid there (the choice is wrong; no check flags either frame); angle: swaps 12 -> 11,
-    # the same wrong choice at 124-125. Off
-    wall_report_coincide: str = "off"
-    # wall_report_coincide_keep: a point wall_report_coincide withheld that wall_model_place does
-    # not place is reported at its filter's point as before (the frame keeps its four tips)
-    wall_report_coincide_keep: bool = False
+    # one re-acquired later (within 30 frames), "settled" does so only where the other was not
+    # re-acquired within those 30 frames itself, "angle" withholds the one whose turned open
+    # direction lies farther from the point; "off". Session 11, from frame 0: recent swaps 12 -> 9
+    # (313-316 the index re-acquired on the middle's tip, placed at the pinch), but at 124-125 it
+    # withholds the ring on its own tip and keeps the middle's filter that slid there (the middle
+    # re-acquired at 107 on the ring's tip: "settled" keeps both there); angle: swaps 12 -> 11.
+    # wall_report_coincide_keep: a withheld point wall_model_place does not place is reported at its
+    # filter's point as before. Session 18, the 8 variants (/tmp/s18/real/run.py, bench_tracker's
+    # track_real + real_swap_checks), all four / pairs / swaps / flex / lost, 02103f2 (off) ->
+    # settled + keep (default): s0 96.9 / 75.2 / 6 / 50 / 19 -> 96.9 / 75.8 / 3 / 50 / 19, s3
+    # swaps 14 -> 11 (pairs 71.2 -> 71.8), s7 15 -> 14 but pairs 78.5 -> 78.0 (video 511-513: the
+    # middle back on the index's tip where the two touch in truth, placed 80 px off: pinch flags),
+    # s15 flex 50 -> 46, n8s5 swaps 23 -> 21, r360 7 -> 5 (flex 46 -> 41); s11 n8s0 equal; lost
+    # and all four equal in every variant; mean swaps 11.5 -> 10.1, pairs 70.5 -> 70.9 %. Without
+    # keep: mean swaps 9.6 but lost s7 24 -> 25, n8s5 31 -> 35, r360 77 -> 79 (the pinch's index
+    # withheld and not placed). Grey frames never run it (/tmp/s18/real/scan.py: 20 pool_wall,
+    # 2 dark, 3 walloff sequences' left views, 1501 frames, 0 calls)
+    wall_report_coincide: str = "settled"
+    wall_report_coincide_keep: bool = True
     # wall_report_off_order_r (vision/wall_report_order.py; "refined", colour wall; reported points
     # only): index..ring reported at their filter's own point with no skin within this many tip
     # radii (a box, < 5 % on the mask) AND out of the open hand's order with the other reported

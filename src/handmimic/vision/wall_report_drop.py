@@ -1,12 +1,26 @@
-"""Reported long-finger points withheld at reporting time on a colour wall (both off by default).
+"""Reported long-finger points withheld at reporting time on a colour wall.
 
 Two rules, each only on the reported points (the filters keep what they hold, their searches go
 on: the tracker's own path is the same with the keys on or off), before
 :mod:`handmimic.vision.wall_model_place`, which may then place the finger between its held
 neighbours:
 
-* :func:`drop_off_hand` (``wall_report_off_hand_r``): a coasting filter over the wall;
-* :func:`drop_coincident` (``wall_report_coincide``): two filters on one tip.
+* :func:`drop_off_hand` (``wall_report_off_hand_r``, off): a coasting filter over the wall;
+* :func:`drop_coincident` (``wall_report_coincide``, ``settled`` since session 18, with
+  ``wall_report_coincide_keep``: reported as before where the model places nothing): two
+  filters on one tip.
+
+Session 18 (the real video, bench_tracker --real, looked at frame by frame): of main's six swap
+frames 314-316 are the thumb-index pinch, the index lost at 311 and re-acquired at 313 on the
+middle's tip (both filters within 1 px there; the true index tip under the thumb's); ``settled``
+withholds the index and the model places it (swaps 6 -> 3). 454-455 are no exchange of two
+fingers: the thumb across the palm is reported on its own knuckle and the ring's point lies on
+the thumb's tip where the two touch; the truth's thumb angle is within 9 deg of the index's.
+575 is real: the edge-on hand turning open, the middle's point on the index's tip and the
+index's filter on the wall beyond the ring (withheld by wall_report_off_order_r, not placed,
+kept by its _keep). The loss of the rule: variant s7's 511-513, the middle re-acquired on the
+index's tip where the two touch in truth; withheld and placed 80 px off, the pair check's pinch
+flag fires (pairs 78.5 -> 78.0 %); nothing in the image tells that touch from the pinch's shift.
 
 Measured numbers: vision/config.py's comments of the two keys. On a dark background or a grey
 wall (every synthetic render: the stereo pipeline's frames are grey) neither runs.
