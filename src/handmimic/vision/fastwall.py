@@ -318,6 +318,16 @@ def hand_mask_box(g: np.ndarray, noise_trim: bool = False, outline: bool = False
                   ring_grow: bool = False):
     """:func:`grey_wall.hand_mask`'s mask as ``(mask, box)``: ``mask`` bool over ``box`` (a pair of
     slices; the mask is False outside it), or ``(None, None)`` where nothing departs from the wall."""
+    return hand_mask_parts(g, noise_trim, outline, gaps, ring_grow)[:2]
+
+
+def hand_mask_parts(g: np.ndarray, noise_trim: bool = False, outline: bool = False, gaps: bool = False,
+                    ring_grow: bool = False):
+    """:func:`hand_mask_box`'s ``(mask, box)`` and what it made on the way: the wall model (uint8 (H, W),
+    :func:`~segment.wall_model_u8`) and the unblurred frame's robust sigma (:func:`robust_std_int` of
+    every 4th pixel's ``g - model``; None where no key needed it), for grey_wall.flatten's ``rim_edge``
+    and ``unmix``. ``outline`` / ``gaps`` without a growing ``ring_grow`` run compiled
+    (:mod:`.fastedge`) on the mask's box and a margin, the mask returned over ``box``."""
     from handmimic.vision import grey_wall as gw
     from handmimic.vision.segment import WALL_BLUR
 
@@ -327,8 +337,9 @@ def hand_mask_box(g: np.ndarray, noise_trim: bool = False, outline: bool = False
     noise = max(0.5, robust_std_int(gb[::4, ::4].astype(np.int32) - ms))
     thr = max(gw.MIN_THR, 4.0 * noise)
     fg, ymin, ymax, xmin, xmax = _fg_bbox(gb, model, np.float32(thr))
+    raw_sd = robust_std_int(g[::4, ::4].astype(np.int32) - ms) if noise_trim or outline or ring_grow else None
     if ymin < 0:
-        return None, None
+        return None, None, model, raw_sd
     h, w = g.shape
     M = 6
     y0, y1, x0, x1 = max(0, ymin - M), min(h, ymax + M + 1), max(0, xmin - M), min(w, xmax + M + 1)
@@ -336,7 +347,6 @@ def hand_mask_box(g: np.ndarray, noise_trim: bool = False, outline: bool = False
     fgb = np.ascontiguousarray(fg[box])
     gx, gbx, mx = np.ascontiguousarray(g[box]), np.ascontiguousarray(gb[box]), np.ascontiguousarray(model[box])
     near, fill = None, 0
-    raw_sd = robust_std_int(g[::4, ::4].astype(np.int32) - ms) if noise_trim or outline or ring_grow else 0.0
     if noise_trim:
         sigma = max(0.5, raw_sd)
         near = gw._noise_trim(fgb, gx.astype(np.float32) - mx.astype(np.float32), sigma)
@@ -364,6 +374,20 @@ def hand_mask_box(g: np.ndarray, noise_trim: bool = False, outline: bool = False
         mb[r] = _holes3(np.ascontiguousarray(fgb[r]), np.ascontiguousarray(gbx[r]), np.ascontiguousarray(mx[r]),
                         np.float32(gw.FLAT_K * thr), fill, gw.FLAT_FRAC)
     grow = ring_grow and raw_sd > gw.HOLE_SIGMA  # (ring_grow acts on noisy frames only)
+    if (outline or gaps) and not grow:  # compiled (session 18), on the mask's bounds and GROW_STEPS + 2 px
+        from handmimic.vision import fastedge
+        # (inside box: the mask lies within the blurred test's bounds, box those and 6 px)
+        bb = mask_box(mb, gw.GROW_STEPS + 2)
+        if bb is not None:
+            b0, b1, c0, c1 = bb
+            gs, ms_ = gx[b0:b1, c0:c1], mx[b0:b1, c0:c1]
+            sub = mb[b0:b1, c0:c1]
+            if outline:
+                sub = fastedge.grow_outline(sub, gs, ms_, raw_sd)
+            if gaps:
+                sub = fastedge.open_gaps(sub, gs, ms_)
+            mb[b0:b1, c0:c1] = sub
+        return mb, box, model, raw_sd
     if grow or outline or gaps:  # (the keys' own code, on the mask's box and a margin: grey_wall.hand_mask's)
         out = np.zeros(g.shape, bool)
         out[box] = mb
@@ -381,8 +405,8 @@ def hand_mask_box(g: np.ndarray, noise_trim: bool = False, outline: bool = False
             if gaps:
                 sub = gw._open_gaps(sub, rb)
             out[b0:b1, c0:c1] = sub
-        return out, (slice(0, h), slice(0, w))
-    return mb, box
+        return out, (slice(0, h), slice(0, w)), model, raw_sd
+    return mb, box, model, raw_sd
 
 
 def hand_mask(g: np.ndarray, noise_trim: bool = False, outline: bool = False, gaps: bool = False,
@@ -396,10 +420,11 @@ def hand_mask(g: np.ndarray, noise_trim: bool = False, outline: bool = False, ga
 
 
 def flatten_grey(g: np.ndarray, noise_trim: bool = False, outline: bool = False, gaps: bool = False,
-                 ring_grow: bool = False):
-    """(``grey_wall.flatten``'s uint8 frame before ``rim``, the mask over its box and the box)."""
-    mb, box = hand_mask_box(g, noise_trim, outline, gaps, ring_grow)
+                 ring_grow: bool = False, parts: bool = False):
+    """(``grey_wall.flatten``'s uint8 frame before ``rim``, the mask over its box and the box; ``parts``:
+    and :func:`hand_mask_parts`'s wall model and raw sigma)."""
+    mb, box, model, raw_sd = hand_mask_parts(g, noise_trim, outline, gaps, ring_grow)
     out = np.zeros_like(g)
     if mb is not None:
         out[box] = _masked(np.ascontiguousarray(g[box]), np.ascontiguousarray(mb))
-    return out, mb, box
+    return (out, mb, box, model, raw_sd) if parts else (out, mb, box)

@@ -333,25 +333,30 @@ def flatten(image: np.ndarray, noise_trim: bool = False, outline: bool = False, 
     rim_edge = bool(rim_edge)
     rim = bool(rim) or rim_edge
     g = image if image.ndim == 2 else np.ascontiguousarray(image[..., 0])
-    wall = None
-    if unmix:  # (noisy frames only: the unblurred frame's robust sigma, as hand_mask measures it)
-        from handmimic.vision.segment import wall_model_u8
-        wall = wall_model_u8(g)
-        if fastwall.robust_std_int(g[::4, ::4].astype(np.int32) - wall[::4, ::4].astype(np.int32)) <= HOLE_SIGMA:
-            wall = None
-    if fastwall.enabled():
-        out, mb, box = fastwall.flatten_grey(g, noise_trim, outline=outline, gaps=gaps, ring_grow=ring_grow)
+    wall = model = None
+    if fastwall.enabled():  # (the wall model and raw sigma from the mask's own: the same, made once)
+        out, mb, box, model, raw_sd = fastwall.flatten_grey(g, noise_trim, outline=outline, gaps=gaps,
+                                                            ring_grow=ring_grow, parts=True)
+        if unmix:  # (noisy frames only: the unblurred frame's robust sigma, as hand_mask measures it)
+            if raw_sd is None:
+                raw_sd = fastwall.robust_std_int(g[::4, ::4].astype(np.int32) - model[::4, ::4].astype(np.int32))
+            wall = model if raw_sd > HOLE_SIGMA else None
         if rim or wall is not None:
             m = np.zeros(g.shape, bool)
             if mb is not None:
                 m[box] = mb
     else:
+        if unmix:
+            from handmimic.vision.segment import wall_model_u8
+            wall = wall_model_u8(g)
+            if fastwall.robust_std_int(g[::4, ::4].astype(np.int32) - wall[::4, ::4].astype(np.int32)) <= HOLE_SIGMA:
+                wall = None
         m = hand_mask(g, noise_trim, outline=outline, gaps=gaps, ring_grow=ring_grow)
         out = np.zeros_like(g)
         out[m] = g[m]
     if rim_edge:
         from handmimic.vision import wall_rim
-        wall_rim.unmix_edge(out, m, g)
+        wall_rim.unmix_edge(out, m, g, model)
     elif rim:
         _unmix_rim(out, m, g)
     if wall is not None:

@@ -49,9 +49,22 @@ def _layer_mean(v: np.ndarray, sel: np.ndarray, win: int) -> tuple[np.ndarray, n
     return s / np.maximum(n, 1e-6), n
 
 
-def unmix_edge(out: np.ndarray, m: np.ndarray, g: np.ndarray) -> None:
+def unmix_edge(out: np.ndarray, m: np.ndarray, g: np.ndarray, model: np.ndarray | None = None) -> None:
     """The mask ``m``'s outline pixels (8-adjacent to a pixel off it) in ``out`` (uint8, the flattened
-    frame) given the grey the dark panel would show, in place; ``g`` the grey frame (uint8)."""
+    frame) given the grey the dark panel would show, in place; ``g`` the grey frame (uint8); ``model``:
+    its wall model (uint8, :func:`~segment.wall_model_u8`) where the caller has it. Compiled (the same
+    frame, session 18): :func:`handmimic.vision.fastedge.unmix_edge`."""
+    from handmimic.vision import fastwall
+    if fastwall.enabled():
+        from handmimic.vision import fastedge
+        from handmimic.vision.segment import wall_model_u8
+        fastedge.unmix_edge(out, m, g, wall_model_u8(g) if model is None else model)
+        return
+    _unmix_edge_np(out, m, g)
+
+
+def _unmix_edge_np(out: np.ndarray, m: np.ndarray, g: np.ndarray) -> None:
+    """:func:`unmix_edge` in NumPy / OpenCV over the mask's box."""
     mu = m.view(np.uint8)
     b = mask_box(m, 4)
     if b is None:
