@@ -27,6 +27,16 @@ def _numpy(f, *a, **k):
         fastwall._ON[0] = True
 
 
+def _s17(f, *a, **k):
+    """fastwall's compiled mask with session 17's NumPy outline / gaps / unmix_edge (speed18 switch off)."""
+    try:
+        fastedge._ON[0] = False
+        assert not fastedge.enabled() and fastwall.enabled()
+        return f(*a, **k)
+    finally:
+        fastedge._ON[0] = True
+
+
 def _hand(rng, h=200, w=260, noise=0.0, border=True):
     """A grey-140 wall with shaded blobs (bright insides, rims through the wall's level and darker), wall-grey
     wedges between them (the gaps' case), and, ``border``, one blob through the frame's left and bottom edges."""
@@ -140,8 +150,9 @@ def test_flatten_with_every_key_is_numpys(seed):
         mk = {k: kw[k] for k in ("noise_trim", "outline", "gaps", "ring_grow")}
         a, ma = _numpy(grey_wall.flatten, img, **kw), _numpy(grey_wall.hand_mask, img, **mk)
         b, mb = grey_wall.flatten(img, **kw), grey_wall.hand_mask(img, **mk)
-        assert np.array_equal(ma, mb), kw
-        assert np.array_equal(a, b), kw
+        c, mc = _s17(grey_wall.flatten, img, **kw), _s17(grey_wall.hand_mask, img, **mk)
+        assert np.array_equal(ma, mb) and np.array_equal(mc, mb), kw
+        assert np.array_equal(a, b) and np.array_equal(c, b), kw
         assert ma.any()
 
 
@@ -155,9 +166,32 @@ def test_a_rendered_noise_free_wall_gives_equal_frames(render_seq):
         for img in (f.left, f.right):
             for kw in (dict(outline=True, gaps=True, rim_edge=True), dict(outline=True), dict(gaps=True),
                        dict(rim_edge=True, unmix=True)):
-                fl = grey_wall.Flattener(**kw)
-                a, b = _numpy(fl, img), grey_wall.Flattener(**kw)(img)
-                assert np.array_equal(a, b), kw
+                a, b = _numpy(grey_wall.Flattener(**kw), img), grey_wall.Flattener(**kw)(img)
+                c = _s17(grey_wall.Flattener(**kw), img)
+                assert np.array_equal(a, b) and np.array_equal(c, b), kw
             base = grey_wall.flatten(img)
             acted += int((grey_wall.flatten(img, outline=True, gaps=True, rim_edge=True) != base).sum())
     assert acted > 1000
+
+
+def test_switch_registered():
+    from handmimic.vision import speed18
+
+    assert speed18.SWITCHES["clean_edge_compiled"] is fastedge._ON and fastedge._ON[0]
+    assert fastedge.enabled() == fastwall.enabled()
+
+
+def test_pipeline_records_equal_with_the_switch_off(render_seq, same_records):
+    """A noise-free wall sequence through the default pipeline (grey_wall_clean_edge on): the same records
+    with the compiled clean-edge steps as with session 17's NumPy ones."""
+    from handmimic.eval.movements import run_sequence_dir
+
+    path = render_seq("TI", 1, background="wall")
+    new, _ = run_sequence_dir(path, {})
+    try:
+        fastedge._ON[0] = False
+        old, _ = run_sequence_dir(path, {})
+    finally:
+        fastedge._ON[0] = True
+    same_records(new, old)
+    assert sum(r["state"] == "tracking" for r in new) > len(new) // 2

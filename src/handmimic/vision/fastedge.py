@@ -35,6 +35,16 @@ import numpy as np
 
 from handmimic._numba import jit
 
+_ON = [True]  # (vision/speed18 ``clean_edge_compiled``) these kernels, and the wall model handed on, used
+# where fastwall's path runs; off: that path's session 17 code (NumPy outline / gaps / unmix_edge, the
+# wall model made again), for tests and benchmarks/bench_lockstep.py to compare on the same frames
+
+
+def enabled() -> bool:
+    """Are the compiled clean-edge steps used (fastwall's compiled path on, and this switch)?"""
+    from handmimic.vision import fastwall
+    return fastwall.enabled() and _ON[0]
+
 
 def _grow_k(m, g, model, thr, steps):
     """:func:`grey_wall._grow_outline` on the uint8 planes: ``m`` (bool) grown ``steps`` times into the

@@ -374,8 +374,8 @@ def hand_mask_parts(g: np.ndarray, noise_trim: bool = False, outline: bool = Fal
         mb[r] = _holes3(np.ascontiguousarray(fgb[r]), np.ascontiguousarray(gbx[r]), np.ascontiguousarray(mx[r]),
                         np.float32(gw.FLAT_K * thr), fill, gw.FLAT_FRAC)
     grow = ring_grow and raw_sd > gw.HOLE_SIGMA  # (ring_grow acts on noisy frames only)
-    if (outline or gaps) and not grow:  # compiled (session 18), on the mask's bounds and GROW_STEPS + 2 px
-        from handmimic.vision import fastedge
+    from handmimic.vision import fastedge
+    if (outline or gaps) and not grow and fastedge.enabled():  # compiled (session 18), on the mask's bounds
         # (inside box: the mask lies within the blurred test's bounds, box those and 6 px)
         bb = mask_box(mb, gw.GROW_STEPS + 2)
         if bb is not None:

@@ -334,10 +334,19 @@ def flatten(image: np.ndarray, noise_trim: bool = False, outline: bool = False, 
     rim = bool(rim) or rim_edge
     g = image if image.ndim == 2 else np.ascontiguousarray(image[..., 0])
     wall = model = None
-    if fastwall.enabled():  # (the wall model and raw sigma from the mask's own: the same, made once)
+    from handmimic.vision import fastedge
+    handed = fastedge.enabled()  # (session 18: the wall model and raw sigma from the mask's own, made once)
+    if unmix and not handed:  # (noisy frames only: the unblurred frame's robust sigma, as hand_mask measures it)
+        from handmimic.vision.segment import wall_model_u8
+        wall = wall_model_u8(g)
+        if fastwall.robust_std_int(g[::4, ::4].astype(np.int32) - wall[::4, ::4].astype(np.int32)) <= HOLE_SIGMA:
+            wall = None
+    if fastwall.enabled():
         out, mb, box, model, raw_sd = fastwall.flatten_grey(g, noise_trim, outline=outline, gaps=gaps,
                                                             ring_grow=ring_grow, parts=True)
-        if unmix:  # (noisy frames only: the unblurred frame's robust sigma, as hand_mask measures it)
+        if not handed:
+            model = None
+        elif unmix:
             if raw_sd is None:
                 raw_sd = fastwall.robust_std_int(g[::4, ::4].astype(np.int32) - model[::4, ::4].astype(np.int32))
             wall = model if raw_sd > HOLE_SIGMA else None
@@ -346,11 +355,6 @@ def flatten(image: np.ndarray, noise_trim: bool = False, outline: bool = False, 
             if mb is not None:
                 m[box] = mb
     else:
-        if unmix:
-            from handmimic.vision.segment import wall_model_u8
-            wall = wall_model_u8(g)
-            if fastwall.robust_std_int(g[::4, ::4].astype(np.int32) - wall[::4, ::4].astype(np.int32)) <= HOLE_SIGMA:
-                wall = None
         m = hand_mask(g, noise_trim, outline=outline, gaps=gaps, ring_grow=ring_grow)
         out = np.zeros_like(g)
         out[m] = g[m]

@@ -54,9 +54,8 @@ def unmix_edge(out: np.ndarray, m: np.ndarray, g: np.ndarray, model: np.ndarray 
     frame) given the grey the dark panel would show, in place; ``g`` the grey frame (uint8); ``model``:
     its wall model (uint8, :func:`~segment.wall_model_u8`) where the caller has it. Compiled (the same
     frame, session 18): :func:`handmimic.vision.fastedge.unmix_edge`."""
-    from handmimic.vision import fastwall
-    if fastwall.enabled():
-        from handmimic.vision import fastedge
+    from handmimic.vision import fastedge
+    if fastedge.enabled():
         from handmimic.vision.segment import wall_model_u8
         fastedge.unmix_edge(out, m, g, wall_model_u8(g) if model is None else model)
         return
