@@ -130,6 +130,12 @@ def test_a_tiny_or_empty_mask():
         _numpy(wall_rim.unmix_edge, want, m, g)
         wall_rim.unmix_edge(got, m, g)
         assert np.array_equal(got, want)
+    g = np.array([[30, 200], [140, 90]], np.uint8)  # a box under 3 px: wall_rim's own code
+    for m in (np.eye(2, dtype=bool), np.ones((2, 2), bool)):
+        want, got = np.where(m, g, 0).astype(np.uint8), np.where(m, g, 0).astype(np.uint8)
+        _numpy(wall_rim.unmix_edge, want, m, g)
+        wall_rim.unmix_edge(got, m, g)
+        assert np.array_equal(got, want)
 
 
 def test_the_parts_are_the_wall_model_and_raw_sigma():

@@ -25,8 +25,15 @@ outline pixels are kept. Here:
 * the wall model (uint8) and the raw noise sigma of :func:`fastwall.hand_mask_box` are handed on, so
   ``unmix_edge`` and ``grey_wall_unmix`` do not make them again.
 
-The NumPy path (``fastwall._ON`` off, or no numba) is unchanged; tests/test_fastwall.py and
-tests/test_fastedge.py compare the two.
+The NumPy path (``fastwall._ON`` off, or no numba) is unchanged, and so is session 17's (this module's
+``_ON`` off: vision/speed18 ``clean_edge_compiled``); tests/test_fastedge.py compares the three.
+
+Measured (session 18, 2-core machine at load 12-17): the same flattened frames and masks as the NumPy path on
+710 view frames (pool_wall 0-9 and walloff, 10 key sets each: 14200 outputs); ``Pipeline._flatten``'s
+frames equal to 02103f2's on TR s2 / IM s1 (115 frame pairs); bench_lockstep.py clean_edge_compiled
+(pool_wall TM s0, IM s0, OH s0, 316 frames): 2-D points identical, flatten 54.5 -> 35.5 ms a frame, process
+B/A 0.758. bench_stages.py (TIMR s0, OH s0, TM s0 of pool_wall, 02103f2 and this alternating, twice):
+flatten 29.7 / 29.7 -> 19.3 / 18.1 ms a frame, process 58.9 / 58.8 -> 49.9 / 45.9.
 """
 
 from __future__ import annotations
