@@ -213,6 +213,13 @@ class PipelineConfig:
         /tmp/pool_walloff_ho (0-2) 29 -> 26 of 51 (+4 -7). Never acts on a noise-free frame (2704
         sampled /tmp/pool_wall, pool_wall_ho frames: flattened frames equal) nor on the dark pools
         (grey_wall_flat's decision). DESIGN.md "Session 17, the wall's outline grey under noise".
+    grey_wall_edge_fit : (grey_wall_flat's frames only, and only noisy ones: the unblurred frame's robust
+        sigma above 1 level) vision/wall_edge.py: the edge band's pixels (within 2 px of the mask's smoothed
+        edge, on and off the mask) get the grey the dark panel would show, ``g - (1 - a) W``, the coverage
+        ``a`` the mean true coverage of band pixels that share three features (signed distance to the
+        mask's edge, own grey, the hand's grey just inside) on renders of seeds 60-76 that no pool uses
+        (data/wall_edge_cov.npz, benchmarks/fit_wall_edge.py). Outline error against the dark render
+        36.5 -> 17.8 levels a pixel (wall_unmix 19.0). OFF: see the module for its verdicts.
     grey_wall_outline, grey_wall_gaps, grey_wall_rim : (session 15, vision/grey_wall.py, acting only
         where grey_wall_flat does: never on dark or colour frames) the flattened frame made closer to
         the dark render of the same scene. outline: the mask grown 2 px into pixels whose own grey
@@ -401,6 +408,7 @@ class PipelineConfig:
     grey_wall_rim: bool = False
     grey_wall_ring_grow: bool = True
     grey_wall_unmix: bool = False
+    grey_wall_edge_fit: bool = False
     grey_wall_rim_edge: bool = False
     grey_wall_clean_edge: bool = True
     tracker: Any = None
@@ -492,6 +500,7 @@ class PipelineConfig:
                        grey_wall_rim=bool(d["grey_wall_rim"]),
                        grey_wall_ring_grow=bool(d["grey_wall_ring_grow"]),
                        grey_wall_unmix=bool(d["grey_wall_unmix"]),
+                       grey_wall_edge_fit=bool(d["grey_wall_edge_fit"]),
                        grey_wall_rim_edge=bool(d["grey_wall_rim_edge"]),
                        grey_wall_clean_edge=bool(d["grey_wall_clean_edge"]),
                        calib_origin=str(d["calib_origin"]),
@@ -754,6 +763,7 @@ class Pipeline:
             kw = dict(noise_trim=self.config.grey_wall_noise_trim, outline=self.config.grey_wall_outline,
                       gaps=self.config.grey_wall_gaps, rim=self.config.grey_wall_rim,
                       ring_grow=self.config.grey_wall_ring_grow, unmix=self.config.grey_wall_unmix,
+                      edge_fit=self.config.grey_wall_edge_fit,
                       rim_edge=self.config.grey_wall_rim_edge, clean_edge=self.config.grey_wall_clean_edge)
             self._flat = (grey_wall.Flattener(**kw), grey_wall.Flattener(**kw))
         left, right = self._flat[0](frame.left), self._flat[1](frame.right)

@@ -324,17 +324,19 @@ def _bridge(fg: np.ndarray, g: np.ndarray, model: np.ndarray, tol: float) -> np.
 
 
 def flatten(image: np.ndarray, noise_trim: bool = False, outline: bool = False, gaps: bool = False,
-            rim: bool = False, ring_grow: bool = False, unmix: bool = False, rim_edge: bool = False) -> np.ndarray:
+            rim: bool = False, ring_grow: bool = False, unmix: bool = False, rim_edge: bool = False,
+            edge_fit: bool = False) -> np.ndarray:
     """The frame with the wall set to 0 and the hand's grey kept (uint8 (H, W), or the same
     3-channel layout as given); ``noise_trim``, ``outline``, ``gaps``: :func:`hand_mask`'s; ``rim``:
     the outline pixels' grey by :func:`_unmix_rim`; ``rim_edge``: by :func:`.wall_rim.unmix_edge`
     instead (``rim`` then unused); ``unmix``: on a noisy frame the outline's grey by
-    :func:`handmimic.vision.wall_unmix.unmix` (after ``rim``)."""
+    :func:`handmimic.vision.wall_unmix.unmix` (after ``rim``); ``edge_fit``: on a noisy frame the edge
+    band's grey by :func:`handmimic.vision.wall_edge.edge_fit` (last)."""
     rim_edge = bool(rim_edge)
     rim = bool(rim) or rim_edge
     g = image if image.ndim == 2 else np.ascontiguousarray(image[..., 0])
     wall = None
-    if unmix:  # (noisy frames only: the unblurred frame's robust sigma, as hand_mask measures it)
+    if unmix or edge_fit:  # (noisy frames only: the unblurred frame's robust sigma, as hand_mask measures it)
         from handmimic.vision.segment import wall_model_u8
         wall = wall_model_u8(g)
         if fastwall.robust_std_int(g[::4, ::4].astype(np.int32) - wall[::4, ::4].astype(np.int32)) <= HOLE_SIGMA:
@@ -354,9 +356,12 @@ def flatten(image: np.ndarray, noise_trim: bool = False, outline: bool = False, 
         wall_rim.unmix_edge(out, m, g)
     elif rim:
         _unmix_rim(out, m, g)
-    if wall is not None:
+    if wall is not None and unmix:
         from handmimic.vision import wall_unmix
         wall_unmix.unmix(out, m, g, wall)
+    if wall is not None and edge_fit:
+        from handmimic.vision import wall_edge
+        wall_edge.edge_fit(out, m, g, wall)
     if image.ndim == 3:
         out = cv2.cvtColor(out, cv2.COLOR_GRAY2BGR)
     return out
@@ -401,12 +406,14 @@ class Flattener:
     """One view's: the first frame given decides (:func:`decide`), later frames are flattened
     when it said so and returned as they are otherwise. ``acted``: whether it acts; ``noise_trim``
     (``PipelineConfig.grey_wall_noise_trim``), ``outline``, ``gaps``, ``rim``, ``ring_grow``, ``unmix``
-    (``PipelineConfig.grey_wall_unmix``), ``rim_edge``: :func:`flatten`'s; ``clean_edge``
+    (``PipelineConfig.grey_wall_unmix``), ``rim_edge``, ``edge_fit`` (``PipelineConfig.grey_wall_edge_fit``):
+    :func:`flatten`'s; ``clean_edge``
     (``PipelineConfig.grey_wall_clean_edge``): outline, gaps and rim_edge on when the first frame is
     noise-free (:func:`handmimic.vision.wall_rim.noise_free`)."""
 
     def __init__(self, noise_trim: bool = False, outline: bool = False, gaps: bool = False, rim: bool = False,
-                 ring_grow: bool = False, unmix: bool = False, rim_edge: bool = False, clean_edge: bool = False):
+                 ring_grow: bool = False, unmix: bool = False, rim_edge: bool = False, clean_edge: bool = False,
+                 edge_fit: bool = False):
         self.acted: bool | None = None
         self.rim_edge = bool(rim_edge)
         self.clean_edge = bool(clean_edge)  # (PipelineConfig.grey_wall_clean_edge: vision/wall_rim.noise_free)
@@ -416,6 +423,7 @@ class Flattener:
         self.rim = bool(rim)
         self.ring_grow = bool(ring_grow)
         self.unmix = bool(unmix)
+        self.edge_fit = bool(edge_fit)
 
     def __call__(self, image):
         if image is None:
@@ -427,4 +435,5 @@ class Flattener:
                 if wall_rim.noise_free(image if image.ndim == 2 else np.ascontiguousarray(image[..., 0])):
                     self.outline = self.gaps = self.rim_edge = True
         return flatten(image, self.noise_trim, outline=self.outline, gaps=self.gaps, rim=self.rim,
-                       ring_grow=self.ring_grow, unmix=self.unmix, rim_edge=self.rim_edge) if self.acted else image
+                       ring_grow=self.ring_grow, unmix=self.unmix, rim_edge=self.rim_edge,
+                       edge_fit=self.edge_fit) if self.acted else image
