@@ -219,7 +219,10 @@ class PipelineConfig:
         ``a`` the mean true coverage of band pixels that share three features (signed distance to the
         mask's edge, own grey, the hand's grey just inside) on renders of seeds 60-76 that no pool uses
         (data/wall_edge_cov.npz, benchmarks/fit_wall_edge.py). Outline error against the dark render
-        36.5 -> 17.8 levels a pixel (wall_unmix 19.0). OFF: see the module for its verdicts.
+        36.5 -> 17.8 levels a pixel (wall_unmix 19.0). OFF (session 18, subsets at load ~17): walloff
+        tuning, 32 sequences of CH TIMR TMR IMR TIR TIM, 7 -> 11 (+9 -5); walloff_ho held-out, 17
+        sequences (one a movement), 9 -> 8 (+3 -4). It gives 0 calls on 1560 noise-free wall frames and
+        never runs on a dark frame (grey_wall_flat's decision).
     grey_wall_outline, grey_wall_gaps, grey_wall_rim : (session 15, vision/grey_wall.py, acting only
         where grey_wall_flat does: never on dark or colour frames) the flattened frame made closer to
         the dark render of the same scene. outline: the mask grown 2 px into pixels whose own grey

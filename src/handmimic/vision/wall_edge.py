@@ -36,6 +36,24 @@ levels a pixel, the pixels within 2 px of the true edge; 10 walloff sequences of
 10th frame, both views; ``/tmp/s18/walloff/err2.py``): all 36.5 -> 17.8 (wall_unmix 19.0), dark side
 43.5 -> 19.6 (wall_unmix 17.9), lit side 20.7 -> 13.9 (wall_unmix 21.4).
 
+Verdicts (session 18, OFF; ``/tmp/s18/walloff/pair.py``: the same process evaluates main's keys and
+main's keys + this one on each sequence; load ~17, so only subsets):
+
+* walloff tuning (``/tmp/pool_walloff``): 32 of the 119 sequences, all from the six hardest movements
+  (CH TIMR TMR IMR TIR TIM). 7 -> 11 (+9 -5). Won IMR s3 s4 s5 s7, TIMR s3 s7, TIR s5 s7 s9; lost CH s7,
+  IMR s6, TMR s3 s6 s7.
+* walloff_ho held-out (``/tmp/pool_walloff_ho``): 17 of the 51, one sequence a movement. 9 -> 8 (+3 -4).
+  Won T s1, TIM s2, TM s0; lost I s2, IMR s1, TIMR s0, TIR s0.
+
+The lower outline error does not give a clear net gain, as with wall_unmix (session 17: +24 -21, +4 -7).
+These verdicts flip on a few levels of outline grey.
+
+Where it acts (``/tmp/s18/walloff/scan.py``): 1560 sampled noise-free /tmp/pool_wall and pool_wall_ho
+frames, flattened with main's keys (clean_edge's outline, gaps and rim_edge included), are equal with
+and without it, with 0 calls. It never flattens a dark frame: 122 first view frames of /tmp/pool, and
+144 frames rendered like /tmp/pool_off2 (the dark panel, walloff's seeds and settings, noise 8), all
+decide dark.
+
 It acts only on a noisy frame, meaning the unblurred frame's robust sigma is above
 ``grey_wall.HOLE_SIGMA``, and only where grey_wall flattens, i.e. on a grey, non-dark first frame. The
 dark pools and the noise-free wall are untouched by construction (:data:`CALLS` counts the frames it
