@@ -140,6 +140,11 @@ class PipelineConfig:
         solve); "both". On at "drop" (session 8): CH + TIMR seeds 0-19 16 -> 17 of 40 (TIMR s4), no
         verdict changed on held-out CH/TIMR 20-25, off-default CH/TIMR 0-2, IMR TIM TIR TMR (74) or
         TI IM (30) rendered seeds 0-19; "rays"/"both" lose held-out CH s25. Numbers in that module.
+    fold_knuckle_cue : (session 18, knuckle helper; with ``IKConfig.fold_knuckle``) a folded long
+        finger's view whose point the tracker-side model of vision/fold_knuckle_cue.py gives a
+        probability above this of being the DIP knuckle, not the tip, goes to
+        ``HandSolver.knuckle_views`` (that view's ray fitted by the model's DIP; None: off, no view
+        named). Numbers in that module.
     fold_one_view_rays_max : (session 12; with ``fold_one_view`` "drop" only) a long finger folded
         in ONE view only that HAS a stereo point also gets "rays" (the two rays through its stereo point) while
         at most this many long fingers are in the fold set (2: the two-finger folds and the fist's
@@ -382,6 +387,7 @@ class PipelineConfig:
     palm_forearm: float | None = 1.0
     fold_one_view: str | None = "drop"
     fold_one_view_rays_max: int | None = 2
+    fold_knuckle_cue: float | None = None
     ray_xyz: bool = True
     thumb_hidden: bool = True
     thumb_hidden_under: float | None = 30.0
@@ -446,6 +452,8 @@ class PipelineConfig:
             raise ValueError(f"fold_one_view must be 'rays', 'drop', 'both' or null, not {self.fold_one_view!r}")
         if self.fold_one_view_rays_max is not None and not 1 <= self.fold_one_view_rays_max <= 3:
             raise ValueError("fold_one_view_rays_max must be 1, 2, 3 or null")
+        if self.fold_knuckle_cue is not None and not 0 < self.fold_knuckle_cue < 1:
+            raise ValueError("fold_knuckle_cue must be in (0, 1) (a probability) or null")
         if self.fold_pair_swap is not None and not self.fold_pair_swap >= 0:
             raise ValueError("fold_pair_swap must be >= 0 (mm^2) or null")
         if self.thumb_hidden_under is not None and not self.thumb_hidden_under >= 0:
@@ -521,6 +529,8 @@ class PipelineConfig:
                                       else str(d["fold_one_view"])),
                        fold_one_view_rays_max=(None if d["fold_one_view_rays_max"] is None
                                                else int(d["fold_one_view_rays_max"])),
+                       fold_knuckle_cue=(None if d["fold_knuckle_cue"] is None
+                                         else float(d["fold_knuckle_cue"])),
                        ray_xyz=bool(d["ray_xyz"]),
                        thumb_hidden=bool(d["thumb_hidden"]),
                        thumb_hidden_under=(None if d["thumb_hidden_under"] is None
@@ -716,6 +726,16 @@ class Pipeline:
         if self.solver.config.thumb_ray_conf_r is not None or self.solver.config.thumb_ray_conf_coast is not None:
             self.solver.ray_conf = getattr(self, "_thumb_conf", None)  # IKConfig.thumb_ray_conf_r
         self.solver.distal_tips = frozenset(getattr(self, "_distal", ()))  # (ik.fold_tip_inset_distal)
+        if (self.config.fold_knuckle_cue is not None or getattr(self, "knuckle_collect", False)) and rays:
+            from handmimic.vision import fold_knuckle_cue  # the views whose folded point is the DIP knuckle
+
+            views = getattr(self, "_views", None)
+            feats = {} if views is None else fold_knuckle_cue.features(
+                self.rig, {"left": self.left_tracker, "right": self.right_tracker}, views[0], views[1],
+                uv_only, rays, folded)
+            self.knuckle_feats = feats
+            if self.config.fold_knuckle_cue is not None:
+                self.solver.knuckle_views = fold_knuckle_cue.knuckle_views(feats, self.config.fold_knuckle_cue)
         res = self.solver.solve(xyz, palm=palm, rays=rays, depth_doubt=folded)
         return dict(res.joints), res.ray_tips
 
@@ -963,6 +983,9 @@ class Pipeline:
                     # both views' 2-D tips of the fingers the trackers found folded (hand/fist_palm.py)
                     self._fist_uv = {p: {v: points[p][v] for v in ("left", "right") if points[p][v]}
                                      for p in fold if p in ("index", "middle", "ring")}
+                if self.config.fold_knuckle_cue is not None or getattr(self, "knuckle_collect", False):
+                    # (fold_knuckle_cue) both views' tracker results and frames for _solve_stereo
+                    self._views = ({"left": left, "right": right}, {"left": frame.left, "right": frame.right})
                 human, ray_tips = self._solve_stereo(xyz, uv_only, fold)
             if self.config.ray_xyz:
                 ray_points(points, ray_tips, uv_only)

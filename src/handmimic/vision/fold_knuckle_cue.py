@@ -1,0 +1,144 @@
+"""A tracker-side cue for the folded long finger whose 2-D point in a view is its DIP knuckle, not its tip
+(``PipelineConfig.fold_knuckle_cue``, session 18, knuckle helper): per view and folded finger, a logistic
+model on what the trackers and the image say, naming the views that :attr:`HandSolver.knuckle_views`
+takes (``IKConfig.fold_knuckle``, hand/fold_knuckle.py: those views' rays are fitted by the model's DIP).
+
+Why. hand/fold_knuckle.py's head: the tracker's folded point sits on the DIP (its place along the
+projected true DIP -> tip below 0.4) in ~12 % of the folded views; with the truth's views the fold
+solves win +19 -0 on the dark tuning pool, with the IK's own classifier (``fold_knuckle_cls_p``) only
++6 -1. The IK sees its costs only; the trackers see the two points and the image.
+
+Features (:data:`NAMES`, per finger f and view v, o the other view), all from one frame:
+
+* ``epi``: the signed distance (px, at the view's focal length) of v's ray from the epipolar plane of
+  o's ray, positive where v's point lies below (+v) the epipolar line of o's: a knuckle view and a tip
+  view miss each other along the epipolar direction's normal (the knuckle stands above the curled tip);
+  ``abs_epi`` its size; 0 without the other view;
+* ``along`` / ``lat``: the point against the view's wrist point along / across the finger's set-up
+  direction (the open hand's wrist -> tip, :attr:`OpenHand.directions`), in set-up hand scales
+  (wrist -> middle tip); ``d_along``: ``along`` of v minus that of o (0 without o);
+* ``fold_age``: frames since the view's tracker found the finger folded, over 30, clipped to 1;
+* ``score`` / ``strength`` / ``inverted``: the candidate at the point (the closest within one tip radius;
+  0 where none: the tip coasted);
+* ``g_m2`` .. ``g_p2``: the grey level (mean of a disc of one tip radius) at the point moved by -2, -1,
+  +1, +2 tip radii along the finger's set-up direction, minus the level at the point, over the set-up
+  contrast (:attr:`OpenHand.contrast`; the level's sign by its polarity).
+
+The model (:data:`_W`, fitted by ``benchmarks/bench_knuckle_cue.py``'s Newton steps on the truth labels of
+the folded views of the dark tuning pool's fold movements): p = 1 / (1 + exp(-(w . x + b))); a view
+with p > ``fold_knuckle_cue`` is named. Numbers in the docstring of :data:`_W`.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+NAMES = ("epi", "abs_epi", "along", "lat", "d_along", "fold_age", "score", "strength", "inverted",
+         "g_m2", "g_m1", "g_p1", "g_p2")
+LONG = ("index", "middle", "ring")
+
+# logistic weights over NAMES, then the bias (fitted; see the module head); None until fitted
+_W: tuple | None = None
+
+
+def _grey(img: np.ndarray) -> np.ndarray:
+    if img.ndim == 3:
+        import cv2
+
+        return cv2.cvtColor(img, cv2.COLOR_BGR2GRAY)
+    return img
+
+
+def _disc_mean(g: np.ndarray, p, r: float) -> float | None:
+    """Mean grey level of the disc of radius ``r`` px around ``p`` (u, v); None off the image."""
+    h, w = g.shape
+    ri = max(1, int(round(r)))
+    u, v = int(round(p[0])), int(round(p[1]))
+    if u - ri < 0 or v - ri < 0 or u + ri >= w or v + ri >= h:
+        return None
+    crop = g[v - ri:v + ri + 1, u - ri:u + ri + 1].astype(np.float64)
+    yy, xx = np.mgrid[-ri:ri + 1, -ri:ri + 1]
+    m = xx * xx + yy * yy <= ri * ri
+    return float(crop[m].mean())
+
+
+def _epi(rig, rays: dict, v: str, o: str) -> float:
+    """Signed px distance of view v's ray from the epipolar plane through o's ray (+: v's point lower)."""
+    cv, dv = rays[v]
+    co, do = rays[o]
+    b = np.asarray(cv, float) - np.asarray(co, float)
+    n = np.cross(b, np.asarray(do, float))
+    nn = float(np.linalg.norm(n))
+    if nn == 0.0:
+        return 0.0
+    n /= nn
+    R, _ = rig.pose(v)
+    if float((R.T @ np.array([0.0, 1.0, 0.0])) @ n) < 0:  # orient: toward the view's image +v
+        n = -n
+    d = np.asarray(dv, float)
+    s = float(n @ d) / float(np.linalg.norm(d))
+    return math.asin(max(-1.0, min(1.0, s))) * float(rig.K(v)[1, 1])
+
+
+def features(rig, trackers: dict, results: dict, images: dict, uv: dict, rays: dict, folded) -> dict:
+    """(finger, view) -> feature vector (:data:`NAMES`) of every long finger in ``folded`` with a 2-D
+    point of that view in ``uv`` (finger -> {view: (u, v)}); ``rays`` as ``Pipeline._rays(uv)``,
+    ``trackers`` / ``results`` / ``images``: view -> the FingertipTracker, its ViewResult, the frame."""
+    out = {}
+    for f in LONG:
+        if f not in (folded or ()) or f not in uv:
+            continue
+        views = uv[f]
+        al = {}
+        for v, p in views.items():
+            t = trackers[v]
+            hand = t.hand
+            wr = (results[v].points or {}).get("wrist")
+            if hand is None or wr is None or f not in hand.directions:
+                continue
+            d = np.asarray(hand.directions[f], float)
+            rel = np.asarray(p, float) - np.asarray(wr, float)
+            al[v] = (float(rel @ d) / hand.scale, float(rel[0] * d[1] - rel[1] * d[0]) / hand.scale, d)
+        for v, p in views.items():
+            if v not in al:
+                continue
+            o = "right" if v == "left" else "left"
+            t = trackers[v]
+            hand = t.hand
+            a, lat, d = al[v]
+            e = _epi(rig, rays[f], v, o) if o in views and f in rays and o in rays[f] else 0.0
+            da = a - al[o][0] if o in al else 0.0
+            age = min(1.0, (t.frame - t._folded_at.get(f, t.frame)) / 30.0)
+            r = float(hand.radius)
+            sc = st = inv = 0.0
+            best = r
+            for c in (results[v].candidates or {}).get(f, ()):
+                dd = math.hypot(c.uv[0] - p[0], c.uv[1] - p[1])
+                if dd <= best:
+                    best, sc, st, inv = dd, float(c.score), float(c.strength), float(c.inverted)
+            g = _grey(images[v])
+            g0 = _disc_mean(g, p, r)
+            con = max(float(hand.contrast), 1.0) * (1 if hand.polarity >= 0 else -1)
+            gs = []
+            for k in (-2.0, -1.0, 1.0, 2.0):
+                gk = _disc_mean(g, (p[0] + k * r * d[0], p[1] + k * r * d[1]), r)
+                gs.append(0.0 if g0 is None or gk is None else (gk - g0) / con)
+            out[(f, v)] = np.array([e, abs(e), a, lat, da, age, sc, st, inv] + gs, float)
+    return out
+
+
+def probability(x: np.ndarray, W=None) -> float:
+    """The model's p of "this view's point is the knuckle" for feature vector ``x``."""
+    W = _W if W is None else W
+    z = float(np.dot(np.asarray(W[:-1], float), x) + W[-1])
+    return 1.0 / (1.0 + math.exp(-max(-50.0, min(50.0, z))))
+
+
+def knuckle_views(feats: dict, p_min: float, W=None) -> dict:
+    """finger -> frozenset of the views whose probability exceeds ``p_min``."""
+    out: dict = {}
+    for (f, v), x in feats.items():
+        if probability(x, W) > p_min:
+            out.setdefault(f, set()).add(v)
+    return {f: frozenset(s) for f, s in out.items()}
