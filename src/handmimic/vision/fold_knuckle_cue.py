@@ -20,6 +20,9 @@ Features (:data:`NAMES`, per finger f and view v, o the other view), all from on
 * ``fold_age``: frames since the view's tracker found the finger folded, over 30, clipped to 1;
 * ``score`` / ``strength`` / ``inverted``: the candidate at the point (the closest within one tip radius;
   0 where none: the tip coasted);
+* ``epi_raw`` / ``abs_epi_raw`` / ``raw_off``: :func:`raw_features` (the two trackers' own points: a
+  both-view fold's right ray point is the stereo matcher's, on the left point's epipolar line, so ``epi``
+  is 0 there);
 * ``g_m2`` .. ``g_p2``: the grey level (mean of a disc of one tip radius) at the point moved by -2, -1,
   +1, +2 tip radii along the finger's set-up direction, minus the level at the point, over the set-up
   contrast (:attr:`OpenHand.contrast`; the level's sign by its polarity).
@@ -35,11 +38,15 @@ import math
 import numpy as np
 
 NAMES = ("epi", "abs_epi", "along", "lat", "d_along", "fold_age", "score", "strength", "inverted",
-         "g_m2", "g_m1", "g_p1", "g_p2")
+         "g_m2", "g_m1", "g_p1", "g_p2", "epi_raw", "abs_epi_raw", "raw_off")
+RAW_CLIP_PX = 20.0  # (epi_raw, raw_off) px
 LONG = ("index", "middle", "ring")
 
-# logistic weights over NAMES, then the bias (fitted; see the module head); None until fitted
-_W: tuple | None = None
+# logistic weights over NAMES, then the bias: Newton steps (L2 1.0 on the weights) on the 4227 folded views
+# of the dark tuning pool's fold movements CH TIMR TIM TMR TIR TI TM TR IM IR MR, seeds 0-4 (11 % on the
+# DIP); AUC 0.953 there, 0.931 on held-out seeds 20-24 (4403 views, 15 % on the DIP)
+_W = (-0.141, -0.052, -1.622, 6.363, -1.062, 0.281, -1.347, 0.296, -0.272, -3.844, -6.292, 4.096, -2.741,
+      -0.026, 0.065, 0.617, -1.278)
 
 
 def _grey(img: np.ndarray) -> np.ndarray:
@@ -124,8 +131,30 @@ def features(rig, trackers: dict, results: dict, images: dict, uv: dict, rays: d
             for k in (-2.0, -1.0, 1.0, 2.0):
                 gk = _disc_mean(g, (p[0] + k * r * d[0], p[1] + k * r * d[1]), r)
                 gs.append(0.0 if g0 is None or gk is None else (gk - g0) / con)
-            out[(f, v)] = np.array([e, abs(e), a, lat, da, age, sc, st, inv] + gs, float)
+            raw = {w: (results[w].points or {}).get(f) for w in ("left", "right") if w in results}
+            out[(f, v)] = np.array([e, abs(e), a, lat, da, age, sc, st, inv] + gs + raw_features(rig, raw, p, v),
+                                   float)
     return out
+
+
+def raw_features(rig, raw: dict, p, v: str) -> list:
+    """[epi_raw, abs_epi_raw, raw_off] of view v's ray point ``p``: the signed epipolar offset (px, as
+    ``epi``) of the two trackers' OWN points of the finger (``raw``: view -> (u, v) or None; the ray's right
+    point may be the stereo matcher's, on the left point's epipolar line), clipped to +-RAW_CLIP_PX (0
+    without both), and the distance of ``p`` from the view's own tracker point, px clipped to RAW_CLIP_PX,
+    over 10 (RAW_CLIP_PX where the tracker has none)."""
+    o = "right" if v == "left" else "left"
+    rv, ro = raw.get(v), raw.get(o)
+    e = 0.0
+    if rv is not None and ro is not None:
+        rays = {}
+        for w, q in ((v, rv), (o, ro)):
+            x, y = rig.normalized_points(np.asarray([q], float), w)[0]
+            R, _ = rig.pose(w)
+            rays[w] = (rig.camera_center(w), R.T @ np.array([x, y, 1.0]))
+        e = max(-RAW_CLIP_PX, min(RAW_CLIP_PX, _epi(rig, rays, v, o)))
+    off = RAW_CLIP_PX if rv is None else min(RAW_CLIP_PX, math.hypot(rv[0] - p[0], rv[1] - p[1]))
+    return [e, abs(e), off / 10.0]
 
 
 def probability(x: np.ndarray, W=None) -> float:
