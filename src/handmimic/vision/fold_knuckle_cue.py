@@ -27,9 +27,29 @@ Features (:data:`NAMES`, per finger f and view v, o the other view), all from on
   +1, +2 tip radii along the finger's set-up direction, minus the level at the point, over the set-up
   contrast (:attr:`OpenHand.contrast`; the level's sign by its polarity).
 
-The model (:data:`_W`, fitted by ``benchmarks/bench_knuckle_cue.py``'s Newton steps on the truth labels of
-the folded views of the dark tuning pool's fold movements): p = 1 / (1 + exp(-(w . x + b))); a view
-with p > ``fold_knuckle_cue`` is named. Numbers in the docstring of :data:`_W`.
+The model (:data:`_W`, fitted by ``benchmarks/bench_knuckle_cue.py fit``, Newton steps on the truth labels
+of the folded views of the dark tuning pool's fold movements, seeds 0-4): p = 1 / (1 + exp(-(w . x + b)));
+a view with p > ``fold_knuckle_cue`` is named.
+
+Measured (session 18; ``bench_knuckle_cue.py record`` of the 11 fold movements CH TIMR TIM TMR TIR TI TM TR
+IM IR MR, dark pool, seeds 0-4 (tuning, 55 sequences) and 20-24 (held-out, 55); the other pools were not
+rendered in time). Per view against the truth (the ray point's place along the projected true DIP -> tip
+below 0.4), AUC 0.953 on the tuning views (4227, 11 % on the DIP), 0.931 held-out (4403, 15 %), against
+the IK's own model's 0.846 / 0.827 (hand/fold_knuckle.py); held-out p > 0.3 precision 0.82 recall 0.50,
+p > 0.4 0.87 / 0.43, p > 0.5 0.88 / 0.31, p > 0.7 0.88 / 0.19, p > 0.8 0.90 / 0.12 (the IK's model at
+p > 0.5: 0.54 / 0.25). Verdicts (IK replays, ``bench_knuckle_cue.py replay``, ``ik.fold_knuckle`` on; every
+changed verdict confirmed by a full ``bench movements`` run with the key set):
+  the truth's views (oracle): tuning +3 -0 (TIMR s1, TIR s0, TM s4), held-out +3 -0 (TIMR s24, TIR s20,
+    TMR s23);
+  p > 0.3: tuning +2 -0 (TIMR s1, TIR s0), held-out +1 -1 (won TIMR s24, lost TR s20);
+  p > 0.4: tuning +1 -0 (TIR s0), held-out +0 -1 (TR s20); 0.5 (replay): the same held-out loss;
+  p > 0.6, 0.7: tuning +0 -0, held-out +0 -1 (TR s20); p > 0.8: +0 -0 both;
+  p > 0.4 with the IK's own model (``fold_knuckle_cls_p`` 0.5) too: tuning +2 -0 (TIR s0, TM s4),
+    held-out +0 -1 (TR s20); the IK's model alone: tuning +1 -0 (TM s4), held-out +0 -1 (TR s20).
+TR s20's loss: the ring's left point named in the last three frames (55-57, p 0.74) where it sits at
+0.66 of the DIP -> tip (no knuckle), the final posture's ring PIP 17 deg off. Off: every threshold that
+wins loses TR s20 held-out (the no-loss rule). Cost: a few disc means and two epipolar distances per
+folded view (the stereo point's features only while the key is set).
 """
 from __future__ import annotations
 
