@@ -84,3 +84,44 @@ def test_config_key():
     for bad in (0.0, 1.0, -0.2):
         with pytest.raises(HandmimicError):
             PipelineConfig.from_dict({"fold_knuckle_cue": bad})
+
+
+def test_the_pipeline_names_the_models_views(tmp_path):
+    # a rendered index fold: the features are computed while the key is set (or knuckle_collect) and
+    # leave the run alone; with the key set the solver's knuckle_views are the model's views of them
+    from handmimic.hand.ik import IKConfig
+    from handmimic.io.sequence import Sequence
+    from handmimic.pipeline import Pipeline
+    from handmimic.synth.sequence import generate_sequence
+
+    seq = Sequence.open(generate_sequence("I", 3, tmp_path / "I_s3", frames=60, progress=False))
+
+    def run(config, collect=False):
+        pipe = Pipeline(seq.rig, config)
+        pipe.knuckle_collect = collect
+        out = []
+        try:
+            for fr in seq.frames():
+                pipe.knuckle_feats = None
+                rec = pipe.process(fr).record
+                kv = getattr(pipe.solver, "knuckle_views", None) if pipe.solver is not None else None
+                out.append((rec, pipe.knuckle_feats, kv))
+        finally:
+            pipe.close()
+        return out
+
+    plain = run(PipelineConfig())
+    seen = run(PipelineConfig(), collect=True)
+    # the features change nothing: the same records (two runs of one config differ by ~1e-7 px in the
+    # stereo right points, and under heavy load once by more: the frames' states and tracked tips kept)
+    for (a, _, _), (b, _, _) in zip(plain, seen):
+        assert a["state"] == b["state"] and {p: v["left"] is None for p, v in a["points"].items()} == \
+            {p: v["left"] is None for p, v in b["points"].items()}
+    assert all(f is None for _, f, _ in plain)
+    feats = [f for _, f, _ in seen if f]
+    assert feats and all(k[0] == "index" and len(x) == len(cue.NAMES) for f in feats for k, x in f.items())
+    on = run(PipelineConfig(fold_knuckle_cue=0.3, ik=IKConfig(fold_knuckle=True)))
+    for rec, f, kv in on:
+        if f is not None:  # (every solved frame: {} without a folded view, and no view named then)
+            assert kv == cue.knuckle_views(f, 0.3)
+    assert any(f for _, f, _ in on)  # computed with the key set alone

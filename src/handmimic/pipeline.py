@@ -726,11 +726,11 @@ class Pipeline:
         if self.solver.config.thumb_ray_conf_r is not None or self.solver.config.thumb_ray_conf_coast is not None:
             self.solver.ray_conf = getattr(self, "_thumb_conf", None)  # IKConfig.thumb_ray_conf_r
         self.solver.distal_tips = frozenset(getattr(self, "_distal", ()))  # (ik.fold_tip_inset_distal)
-        if (self.config.fold_knuckle_cue is not None or getattr(self, "knuckle_collect", False)) and rays:
+        if self.config.fold_knuckle_cue is not None or getattr(self, "knuckle_collect", False):
             from handmimic.vision import fold_knuckle_cue  # the views whose folded point is the DIP knuckle
 
             views = getattr(self, "_views", None)
-            feats = {} if views is None else fold_knuckle_cue.features(
+            feats = {} if views is None or not rays else fold_knuckle_cue.features(
                 self.rig, {"left": self.left_tracker, "right": self.right_tracker}, views[0], views[1],
                 uv_only, rays, folded)
             self.knuckle_feats = feats

@@ -47,9 +47,12 @@ changed verdict confirmed by a full ``bench movements`` run with the key set):
   p > 0.4 with the IK's own model (``fold_knuckle_cls_p`` 0.5) too: tuning +2 -0 (TIR s0, TM s4),
     held-out +0 -1 (TR s20); the IK's model alone: tuning +1 -0 (TM s4), held-out +0 -1 (TR s20).
 TR s20's loss: the ring's left point named in the last three frames (55-57, p 0.74) where it sits at
-0.66 of the DIP -> tip (no knuckle), the final posture's ring PIP 17 deg off. Off: every threshold that
-wins loses TR s20 held-out (the no-loss rule). Cost: a few disc means and two epipolar distances per
-folded view (the stereo point's features only while the key is set).
+0.66 of the DIP -> tip (no knuckle), the final posture's ring PIP 17 deg off. The oracle's wins the cue
+misses: TIR s20's index on the DIP in BOTH views (s 0.03-0.07 from frame 48: the two points agree on the
+epipolar line, p 0.04-0.16) and TM s4 / TMR s23, views at s 0.36 (next to the label's 0.4: half-way
+along the distal, p 0.1-0.26). Off: every threshold that wins loses TR s20 held-out (the no-loss rule).
+Cost: a few disc means and two epipolar distances per folded view, computed only while the key is set
+(or ``Pipeline.knuckle_collect``, the benchmark's recording).
 """
 from __future__ import annotations
 
