@@ -121,6 +121,10 @@ class PipelineConfig:
         ``palm_fist_min`` (2) long fingers are folded, the held palm turns about the viewing ray
         through the wrist by the folded tips' in-plane angle against the model's, at most
         ``palm_fist_roll`` deg a frame (hand/fist_palm.py; None: off). Numbers in that module.
+    fold_creep_r, fold_creep_still_r : (session 18, tip radii; off) a long finger both views hold
+        folded whose point in one view moved more than ``fold_creep_r`` from where both views came to
+        rest while the other view's stayed within ``fold_creep_still_r`` is solved on the still view's
+        ray only (hand/fold_creep.py: CH s7's right ring creeping onto the little finger's end).
     fold_pair_swap : two long fingers both views found folded whose right points, swapped, give
         two-ray fold solves cheaper by more than this many mm^2 get them swapped
         (hand/fist_pairs.py; None: off). Numbers in that module.
@@ -379,6 +383,8 @@ class PipelineConfig:
     palm_fist_roll: float | None = None
     palm_fist_min: int = 2
     fold_pair_swap: float | None = None
+    fold_creep_r: float | None = None
+    fold_creep_still_r: float = 0.3
     palm_forearm: float | None = 1.0
     fold_one_view: str | None = "drop"
     fold_one_view_rays_max: int | None = 2
@@ -448,6 +454,10 @@ class PipelineConfig:
             raise ValueError("fold_one_view_rays_max must be 1, 2, 3 or null")
         if self.fold_pair_swap is not None and not self.fold_pair_swap >= 0:
             raise ValueError("fold_pair_swap must be >= 0 (mm^2) or null")
+        if self.fold_creep_r is not None and not self.fold_creep_r > 0:
+            raise ValueError("fold_creep_r must be > 0 (tip radii) or null")
+        if not self.fold_creep_still_r > 0:
+            raise ValueError("fold_creep_still_r must be > 0 (tip radii)")
         if self.thumb_hidden_under is not None and not self.thumb_hidden_under >= 0:
             raise ValueError("thumb_hidden_under must be >= 0 (deg of thumb TM + MCP flexion) or null")
         if self.thumb_fold is not None and not self.thumb_fold >= 0:
@@ -515,6 +525,8 @@ class PipelineConfig:
                        palm_fist_min=int(d["palm_fist_min"]),
                        fold_pair_swap=(None if d["fold_pair_swap"] is None
                                        else float(d["fold_pair_swap"])),
+                       fold_creep_r=None if d["fold_creep_r"] is None else float(d["fold_creep_r"]),
+                       fold_creep_still_r=float(d["fold_creep_still_r"]),
                        palm_forearm=(None if d["palm_forearm"] is None
                                      else float(d["palm_forearm"])),
                        fold_one_view=(None if d["fold_one_view"] is None
@@ -963,6 +975,12 @@ class Pipeline:
                     # both views' 2-D tips of the fingers the trackers found folded (hand/fist_palm.py)
                     self._fist_uv = {p: {v: points[p][v] for v in ("left", "right") if points[p][v]}
                                      for p in fold if p in ("index", "middle", "ring")}
+                if self.config.fold_creep_r is not None:
+                    from handmimic.hand import fold_creep  # a folded point creeping in one view: left out
+
+                    if getattr(self, "_creep", None) is None:
+                        self._creep = fold_creep.Creep(self.config.fold_creep_r, self.config.fold_creep_still_r)
+                    self._creep.apply(left, right, folded, xyz, uv_only, points)
                 human, ray_tips = self._solve_stereo(xyz, uv_only, fold)
             if self.config.ray_xyz:
                 ray_points(points, ray_tips, uv_only)
