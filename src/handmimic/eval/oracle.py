@@ -1,0 +1,191 @@
+"""Oracle runs: one stage's output swapped for the renderer's truth, the rest of the pipeline as it is
+(a measuring tool, session 18, fist helper; nothing in the pipeline uses it).
+
+An oracle says what a perfect version of one stage would win before anyone builds it (TEAM.md, sessions
+15 and 17). The modes (``FINGERS``: ``+``-joined names of thumb, index, middle, ring, wrist), each acting
+only after the hand's calibration (the open-hand frames are left alone):
+
+``base``
+    nothing swapped (the verdict of :func:`handmimic.eval.movements.evaluate_sequence`).
+``xyz:FINGERS``
+    the 3-D points (mm, left camera frame) handed to the IK are the truth's for these fingers, on every
+    solved frame, and the fingers leave the rays (``uv_only``): 2-D and stereo both perfect.
+``2d:FINGERS``
+    the trackers' 2-D points (px) of these fingers in both views are the truth's, put in just before
+    the stereo matcher (the trackers keep their own state; the matcher, the fold flags and the IK are
+    the pipeline's). Also records, for the last frames, each swapped point's distance to every true
+    point of its view and the trackers' fold flags (``diag``: which neighbour a wrong point sits on).
+``drop:FINGERS``
+    a perfect bad-view detector: for each finger, a view whose point (the tracker's or the matcher's) is
+    more than :data:`DROP_PX` from the truth is left out of the solve when the other view's is within
+    it (the finger solved on the good view's ray, its stereo point dropped).
+``palm``
+    the palm pose handed to the IK follows the truth's palm rotation and translation from the first
+    solved frame on (that frame's estimate fixes the offset between the two palm frames).
+
+    python -m handmimic.eval.oracle OUT.jsonl base,2d:index,xyz:index /tmp/pool/CH_s1 ...
+
+Session 18's use (dark tuning pool 0-19, the ten failing CH sequences): ``2d:F`` of the failing finger
+passes all ten, ``xyz:F`` the five run, ``palm`` 1 of 3, ``drop:F`` 1 of 8 (CH s7): the CH failures are
+2-D failures of one finger, and in most of them both views' points are off.
+"""
+from __future__ import annotations
+
+import json
+import sys
+
+import numpy as np
+
+DROP_PX = 6.0  # (drop) a view's point farther than this from the truth (px) is the bad one
+NAMES = ("thumb", "index", "middle", "ring", "little", "wrist")
+
+
+def run_oracle(seq_dir, mode: str, config=None) -> dict:
+    """One full run of ``seq_dir`` with ``mode`` (see the module doc); ``config``: a PipelineConfig or
+    a dict of settings. Returns {"success", "reasons", "dropped" (drop: the (frame, finger) views left
+    out), "diag" (2d: frame -> finger_view -> [distances px to each true point, folded])}."""
+    from handmimic.eval.metrics import final_verdict
+    from handmimic.hand import ik
+    from handmimic.hand.model import HandPose
+    from handmimic.io.sequence import Sequence
+    from handmimic.pipeline import Pipeline, PipelineConfig, run
+    from handmimic.robot.description import RobotDescription
+    from handmimic.robot.mapping import RobotMapper
+
+    kind, _, names = mode.partition(":")
+    fingers = [f for f in names.split("+") if f]
+    if kind not in ("base", "xyz", "2d", "drop", "palm"):
+        raise ValueError(f"unknown oracle mode {mode!r}: base, xyz:F, 2d:F, drop:F or palm")
+    bad = [f for f in fingers if f not in NAMES]
+    if bad or (kind in ("xyz", "2d", "drop") and not fingers):
+        raise ValueError(f"oracle mode {mode!r} needs fingers among {', '.join(NAMES[:4])}, wrist")
+    seq = Sequence.open(seq_dir)
+    truth = seq.truth or []
+    by = {t["frame"]: t for t in truth}
+    cfg = PipelineConfig.from_dict(config) if isinstance(config, dict) else config
+    pipe = Pipeline(seq.rig, cfg, mapper=RobotMapper(RobotDescription.load("disthand")))
+    state: dict = {"frame": None, "dropped": [], "diag": {}}
+    process = pipe.process
+
+    def on_frame(frame):
+        state["frame"] = int(frame.index)
+        return process(frame)
+
+    pipe.process = on_frame
+
+    def calibrated():
+        return by.get(state["frame"]) if not pipe._need_calib and pipe.solver is not None else None
+
+    stage = pipe._solve_stereo
+
+    def solve_stereo(xyz, uv_only=None, folded=None):
+        t = calibrated()
+        if t is not None and kind in ("xyz", "drop"):
+            points = sys._getframe(1).f_locals.get("points")  # Pipeline.process: the frame's record points
+            for f in fingers:
+                if kind == "xyz":
+                    xyz[f] = np.asarray(t["points"][f]["xyz"], float)
+                    if uv_only is not None:
+                        uv_only.pop(f, None)
+                    if points is not None:
+                        points[f]["xyz"] = [float(v) for v in t["points"][f]["xyz"]]
+                        points[f]["source"] = "stereo"
+                    continue
+                views = dict((uv_only or {}).get(f) or {})
+                if not views and points is not None:
+                    views = {v: points[f][v] for v in ("left", "right") if points[f][v] is not None}
+                off = [v for v, p in views.items() if np.hypot(p[0] - t["points"][f][v][0],
+                                                                p[1] - t["points"][f][v][1]) > DROP_PX]
+                if off and len(off) < len(views) and uv_only is not None:
+                    xyz.pop(f, None)
+                    uv_only[f] = {v: p for v, p in views.items() if v not in off}
+                    if points is not None:
+                        points[f]["xyz"] = None
+                    state["dropped"].append((state["frame"], f))
+        return stage(xyz, uv_only, folded)
+
+    pipe._solve_stereo = solve_stereo
+
+    if kind == "2d" and pipe.matcher is not None:
+        match = pipe.matcher.match
+
+        def match2d(lg, rg, lp, rr, radius_px=None, folded=None):
+            t = calibrated()
+            if t is not None:
+                diag = {}
+                for f in fingers:
+                    for v, pts in (("left", lp), ("right", None if rr is None else rr.points)):
+                        p = None if pts is None else pts.get(f)
+                        if p is not None:
+                            d = {g: round(float(np.hypot(p[0] - t["points"][g][v][0], p[1] - t["points"][g][v][1])), 1)
+                                 for g in NAMES if g in t["points"]}
+                            diag[f"{f}_{v}"] = [d, bool(((folded or {}).get(v) or {}).get(f))]
+                        if pts is not None and f in pts:
+                            pts[f] = tuple(float(c) for c in t["points"][f][v])
+                state["diag"][state["frame"]] = diag
+            return match(lg, rg, lp, rr, radius_px=radius_px, folded=folded)
+
+        pipe.matcher.match = match2d
+
+    orig_solve = ik.HandSolver.solve
+    if kind == "palm":
+        ref: dict = {}
+
+        def solve_palm(self, xyz, palm=None, rays=None, depth_doubt=None):
+            t = by.get(state["frame"])
+            if self is pipe.solver and palm is not None and t is not None:
+                TR, Tt = np.asarray(t["pose"]["R"], float), np.asarray(t["pose"]["t"], float)
+                if not ref:  # the two palm frames' offset, from the first solved frame
+                    ref["R"], ref["t"] = TR.T @ palm.R, TR.T @ (palm.t - Tt)
+                else:
+                    palm = HandPose(TR @ ref["R"], TR @ ref["t"] + Tt)
+            return orig_solve(self, xyz, palm=palm, rays=rays, depth_doubt=depth_doubt)
+
+        ik.HandSolver.solve = solve_palm
+
+    class _Keep:
+        def __init__(self):
+            self.records = []
+
+        def write(self, r):
+            self.records.append(r.record)
+
+        def close(self):
+            pass
+
+    keep = _Keep()
+    try:
+        run(seq.frames(), pipe, [keep], progress=False)
+    finally:
+        ik.HandSolver.solve = orig_solve
+    v = final_verdict(keep.records, truth)
+    return {"success": v.success, "reasons": v.reasons, "dropped": state["dropped"], "diag": state["diag"],
+            "records": keep.records}
+
+
+def main(argv=None) -> int:
+    import argparse
+
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("out", help="JSON lines file to append to (movement, seed, mode, success, reasons)")
+    ap.add_argument("modes", help="comma-separated modes: base, xyz:F+F, 2d:F, drop:F, palm")
+    ap.add_argument("seq_dirs", nargs="+")
+    a = ap.parse_args(argv)
+    with open(a.out, "a") as fh:
+        for s in a.seq_dirs:
+            name = str(s).rstrip("/").split("/")[-1]
+            mv, _, sd = name.rpartition("_s")
+            for mode in a.modes.split(","):
+                r = run_oracle(s, mode)
+                frames = sorted(r["diag"])
+                row = {"movement": mv, "seed": int(sd) if sd.isdigit() else sd, "mode": mode,
+                       "success": r["success"], "reasons": r["reasons"], "dropped": len(r["dropped"]),
+                       "diag_last": r["diag"][frames[-1]] if frames else None}
+                fh.write(json.dumps(row) + "\n")
+                fh.flush()
+                print(mode, name, "PASS" if r["success"] else "FAIL", "; ".join(r["reasons"]), flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

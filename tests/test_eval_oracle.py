@@ -1,0 +1,77 @@
+"""handmimic.eval.oracle (session 18, fist helper): the oracle runs swap the truth in for one stage and
+leave the rest of the pipeline as it is."""
+import json
+
+import numpy as np
+import pytest
+
+from handmimic.eval import oracle
+
+
+@pytest.fixture(scope="module")
+def seq(tmp_path_factory):
+    from handmimic.synth.sequence import generate_sequence
+
+    return generate_sequence("IM", 1, tmp_path_factory.mktemp("seq") / "IM_s1", frames=24, progress=False)
+
+
+@pytest.fixture(scope="module")
+def base(seq):
+    return oracle.run_oracle(seq, "base")
+
+
+def test_base_is_the_benchmarks_verdict(seq, base):
+    from handmimic.eval.movements import evaluate_sequence
+
+    r = base
+    e = evaluate_sequence(seq)
+    assert (r["success"], r["reasons"]) == (e["success"], e["reasons"])
+    assert r["dropped"] == [] and r["diag"] == {}
+
+
+def test_xyz_puts_the_truths_point_in_the_record(seq, base):
+    from handmimic.io.sequence import Sequence
+
+    truth = {t["frame"]: t for t in Sequence.open(seq).truth}
+    r = oracle.run_oracle(seq, "xyz:index+middle")
+    last = r["records"][-1]
+    for f in ("index", "middle"):
+        assert np.allclose(last["points"][f]["xyz"], truth[last["frame"]]["points"][f]["xyz"], atol=1e-9)
+    # the other fingers keep the pipeline's own points
+    b = base["records"][-1]
+    assert len(base["records"]) == len(r["records"])
+    assert last["points"]["ring"]["xyz"] == pytest.approx(b["points"]["ring"]["xyz"], abs=1e-3)
+
+
+def test_2d_records_each_swapped_points_distances(seq):
+    r = oracle.run_oracle(seq, "2d:index")
+    assert r["diag"], "no frame after the calibration"
+    d, folded = r["diag"][max(r["diag"])]["index_left"]
+    assert set(d) >= {"thumb", "index", "middle", "ring", "wrist"} and isinstance(folded, bool)
+    assert all(v >= 0 for v in d.values())
+
+
+def test_palm_leaves_the_solver_as_it_was(seq):
+    from handmimic.hand import ik
+
+    before = ik.HandSolver.solve
+    r = oracle.run_oracle(seq, "palm")
+    assert ik.HandSolver.solve is before
+    assert isinstance(r["success"], bool)
+
+
+def test_bad_modes_are_refused(seq):
+    with pytest.raises(ValueError):
+        oracle.run_oracle(seq, "truth:index")
+    with pytest.raises(ValueError):
+        oracle.run_oracle(seq, "xyz:pinky")
+    with pytest.raises(ValueError):
+        oracle.run_oracle(seq, "2d")
+
+
+def test_command_line_appends_rows(seq, tmp_path, capsys):
+    out = tmp_path / "o.jsonl"
+    assert oracle.main([str(out), "drop:index", str(seq)]) == 0
+    rows = [json.loads(x) for x in out.read_text().splitlines()]
+    assert [(r["movement"], r["seed"], r["mode"]) for r in rows] == [("IM", 1, "drop:index")]
+    assert "drop:index IM_s1" in capsys.readouterr().out
