@@ -78,3 +78,30 @@ def test_config_key_validated_and_off_by_default():
         PipelineConfig.from_dict({"fold_creep_r": 0})
     with pytest.raises(HandmimicError):
         PipelineConfig.from_dict({"fold_creep_still_r": -1})
+
+
+def test_hold_keeps_both_views_with_the_anchor():
+    # a rectified pair: left camera at 0, right at +100 mm, f 500 px, centre (320, 240)
+    def rays(uv):
+        out = {}
+        for f, views in uv.items():
+            for v, p in views.items():
+                o = np.array([0.0 if v == "left" else 100.0, 0.0, 0.0])
+                out.setdefault(f, {})[v] = (o, np.array([(p[0] - 320) / 500.0, (p[1] - 240) / 500.0, 1.0]))
+        return out
+
+    still_l = [(240.0, 210.0)] * 12
+    right = [(100.0, 210.0)] * 4 + [(100.0, 210.0 + 1.5 * k) for k in range(1, 9)]
+    c = Creep(1.0, 0.3)
+    for k, (pl, pr) in enumerate(zip(still_l, right)):
+        left, rightv = _views(pl, pr, k)
+        xyz = {"ring": np.zeros(3)}
+        uv = {"ring": {"left": pl, "right": pr}}
+        points = {"ring": {"left": list(pl), "right": list(pr), "xyz": [0.0, 0.0, 0.0], "source": "stereo"}}
+        got = c.apply(left, rightv, FOLDED, xyz, uv, points, rays)
+    assert got == {"ring": "right"}
+    assert uv["ring"] == {"left": still_l[-1], "right": (100.0, 210.0)}  # the right view held at its anchor
+    # the stereo point of (240, 210) and (100, 210): disparity 140 px -> z = 500 * 100 / 140 mm
+    z = 500.0 * 100.0 / 140.0
+    assert xyz["ring"] == pytest.approx([(240 - 320) / 500.0 * z, (210 - 240) / 500.0 * z, z], abs=1e-6)
+    assert points["ring"]["right"] == [100.0, 210.0] and points["ring"]["source"] == "stereo"

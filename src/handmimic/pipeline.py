@@ -125,6 +125,7 @@ class PipelineConfig:
         folded whose point in one view moved more than ``fold_creep_r`` from where both views came to
         rest while the other view's stayed within ``fold_creep_still_r`` is solved on the still view's
         ray only (hand/fold_creep.py: CH s7's right ring creeping onto the little finger's end).
+        ``fold_creep_hold``: the creeping view's point held where both came to rest instead.
     fold_pair_swap : two long fingers both views found folded whose right points, swapped, give
         two-ray fold solves cheaper by more than this many mm^2 get them swapped
         (hand/fist_pairs.py; None: off). Numbers in that module.
@@ -385,6 +386,7 @@ class PipelineConfig:
     fold_pair_swap: float | None = None
     fold_creep_r: float | None = None
     fold_creep_still_r: float = 0.3
+    fold_creep_hold: bool = False
     palm_forearm: float | None = 1.0
     fold_one_view: str | None = "drop"
     fold_one_view_rays_max: int | None = 2
@@ -527,6 +529,7 @@ class PipelineConfig:
                                        else float(d["fold_pair_swap"])),
                        fold_creep_r=None if d["fold_creep_r"] is None else float(d["fold_creep_r"]),
                        fold_creep_still_r=float(d["fold_creep_still_r"]),
+                       fold_creep_hold=bool(d["fold_creep_hold"]),
                        palm_forearm=(None if d["palm_forearm"] is None
                                      else float(d["palm_forearm"])),
                        fold_one_view=(None if d["fold_one_view"] is None
@@ -980,7 +983,8 @@ class Pipeline:
 
                     if getattr(self, "_creep", None) is None:
                         self._creep = fold_creep.Creep(self.config.fold_creep_r, self.config.fold_creep_still_r)
-                    self._creep.apply(left, right, folded, xyz, uv_only, points)
+                    self._creep.apply(left, right, folded, xyz, uv_only, points,
+                                      self._rays if self.config.fold_creep_hold else None)
                 human, ray_tips = self._solve_stereo(xyz, uv_only, fold)
             if self.config.ray_xyz:
                 ray_points(points, ray_tips, uv_only)

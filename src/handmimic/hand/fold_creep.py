@@ -20,7 +20,19 @@ tip radii from its anchor while the other view's lies within ``still_r`` of its 
 one: the finger's stereo point is dropped and the IK gets only the still view's ray (its tracker's
 point; the one-view fold solve ``HandSolver._solve_fold``). The anchor is forgotten when the finger is
 no longer folded in both views, or when both points have moved (the hand moves: set anew). Tip radius:
-``ViewResult.radius`` of each view.
+``ViewResult.radius`` of each view. ``fold_creep_hold`` (``rays`` given): the creeping view's point is
+held at its anchor instead, so the finger keeps its two-ray fold solve.
+
+Measured (session 18, ``evaluate_sequence`` with ``fold_creep_r`` 1.0 against main 02103f2's verdicts,
+the dark renders; a sequence where it never acts is unchanged by construction):
+  drop: tuning CH TMR TIMR 0-19 39 -> 40 of 60 (+CH s7, -0; acted on 18 of 60), held-out CH TIMR 20-39
+    24 -> 25 of 40 (+CH s35 TIMR s34, -TIMR s38; acted on 19 of 40). TIMR s38 is a right detection with a
+    worse answer: the left middle did creep (4.9 -> 9.8 px off while the right stayed 3.6 px), but the
+    one-ray solve with the fold prior's depth ends farther off than the two-ray solve on the crept point.
+  hold: tuning 39 -> 40 (+CH s7, -0; CH s16 and TIMR s2 each one joint from passing), held-out 24 -> 24
+    (+CH s35 TIMR s34, -TIMR s25 s29).
+Off: each loses on the held-out seeds; the other pools it can reach (every fold movement, the wall and
+off-default pools) were not run.
 """
 from __future__ import annotations
 
@@ -82,17 +94,42 @@ class Creep:
                     self.anchor[f] = pts
         return out
 
-    def apply(self, left, right, folded: dict, xyz: dict, uv_only: dict, points: dict) -> dict:
+    def apply(self, left, right, folded: dict, xyz: dict, uv_only: dict, points: dict, rays=None) -> dict:
         """Leave out each creeping view of its finger: ``xyz`` loses the finger's stereo point,
         ``uv_only`` keeps only the still view's tracker point (px), ``points`` (the frame's record)
-        loses its stereo 3-D point. Returns what :meth:`creeping` returned."""
+        loses its stereo 3-D point. With ``rays`` (the Pipeline's ``_rays``: {finger: {view: px}} ->
+        {finger: {view: (origin, direction)}}; ``fold_creep_hold``) the creeping view's point is held at
+        its anchor instead: the finger keeps both views (the still one's point, the anchor) and the
+        stereo point where their rays pass nearest. Returns what :meth:`creeping` returned."""
         got = self.creeping(left, right, folded)
         for f, bad in got.items():
             keep = "right" if bad == "left" else "left"
+            p = (right if keep == "right" else left).points[f]
+            self.drops += 1
+            if rays is not None:
+                from handmimic.hand.ik import _rays_nearest
+
+                views = {keep: p, bad: self.anchor[f][0 if bad == "left" else 1]}
+                r = rays({f: views})[f]
+                unit = {v: (o, d / math.sqrt(float(d @ d))) for v, (o, d) in r.items()}
+                near = _rays_nearest(unit["left"], unit["right"])
+                if near is not None:
+                    xyz[f] = _array(near[3])
+                    uv_only[f] = views
+                    if points.get(f) is not None:
+                        points[f]["xyz"] = [float(v) for v in near[3]]
+                        points[f]["source"] = "stereo"
+                        points[f][bad] = [float(v) for v in views[bad]]
+                    continue
             xyz.pop(f, None)
-            uv_only[f] = {keep: (right if keep == "right" else left).points[f]}
+            uv_only[f] = {keep: p}
             if points.get(f) is not None:
                 points[f]["xyz"] = None
                 points[f].pop("source", None)
-            self.drops += 1
         return got
+
+
+def _array(p):
+    import numpy as np
+
+    return np.asarray(p, float)
