@@ -25,9 +25,10 @@ only after the hand's calibration (the open-hand frames are left alone):
 
     python -m handmimic.eval.oracle OUT.jsonl base,2d:index,xyz:index /tmp/pool/CH_s1 ...
 
-Session 18's use (dark tuning pool 0-19, the ten failing CH sequences): ``2d:F`` of the failing finger
-passes all ten, ``xyz:F`` the five run, ``palm`` 1 of 3, ``drop:F`` 1 of 8 (CH s7): the CH failures are
-2-D failures of one finger, and in most of them both views' points are off.
+Session 18's use (dark tuning pool 0-19, the 21 failing CH / TMR / TIMR sequences): ``2d:F`` of the
+failing finger(s) passes 17 of 21 (CH 9 of 10); the other four (CH s15, TMR s11, TIMR s2 s9) pass with
+``xyz:F`` (right 2-D, wrong 3-D); ``palm`` passes 1 of 3 CH, ``drop:F`` 1 of 7 CH (s7): most failures are
+one finger's 2-D, and in most of them both views' points are off.
 """
 from __future__ import annotations
 
