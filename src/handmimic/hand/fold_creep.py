@@ -2,10 +2,9 @@
 creeping view's ray is left out of the solve (``PipelineConfig.fold_creep_r``, session 18, fist helper;
 off by default).
 
-Why (session 18's oracles on the dark tuning pool's ten failing CH sequences, /tmp/fist/oracle.py; see
-the fist helper's report): every one passes when one finger's 2-D points are the truth's in both views,
-so all ten are 2-D failures of one finger (the truth's stereo point for that finger passes them too; the
-truth's palm pose alone 1 of 3). CH s7: both views hold the folded ring 2-6 px off its tip from frame 42;
+Why (session 18's oracles on the dark tuning pool's ten failing CH sequences, :mod:`handmimic.eval.oracle`):
+nine pass when the failing finger's 2-D points are the truth's in both views (CH s15 needs the truth's
+stereo point as well), so they are 2-D failures of one finger (the truth's palm pose alone passes 1 of 3). CH s7: both views hold the folded ring 2-6 px off its tip from frame 42;
 from frame 47 the right view's point creeps down onto the little finger's folded end (5.7 -> 15 px off,
 1.2 px from the little's true tip) while the left view's stays within 0.3 px of where it was (2.0 px
 off). Leaving the right view out of the ring's solve from there (the "drop" oracle) passes. A real tip
