@@ -34,6 +34,19 @@ def paper_success(movement: str) -> int:
     return {1: {"T": 89, "I": 92, "M": 91, "R": 90}.get(movement, 0), 2: 85, 3: 80, 4: 74}[len(movement)]
 
 
+class RecordKeeper:
+    """A sink that keeps every frame's record (contract 3's dict) in memory, in order."""
+
+    def __init__(self):
+        self.records = []
+
+    def write(self, r):
+        self.records.append(r.record)
+
+    def close(self):
+        pass
+
+
 def run_sequence_dir(seq_dir, config=None, hand=None) -> tuple[list[dict], dict]:
     """Run the pipeline over a sequence folder; returns (records, summary dict).
 
@@ -50,17 +63,7 @@ def run_sequence_dir(seq_dir, config=None, hand=None) -> tuple[list[dict], dict]
     seq = Sequence.open(seq_dir)
     pipe = Pipeline(seq.rig, config, hand=hand, mapper=RobotMapper(RobotDescription.load("disthand")))
 
-    class _Keep:
-        def __init__(self):
-            self.records = []
-
-        def write(self, r):
-            self.records.append(r.record)
-
-        def close(self):
-            pass
-
-    keep = _Keep()
+    keep = RecordKeeper()
     summary = run(seq.frames(), pipe, [keep], progress=False)
     return keep.records, summary.as_dict()
 

@@ -144,17 +144,9 @@ def run_oracle(seq_dir, mode: str, config=None) -> dict:
 
         ik.HandSolver.solve = solve_palm
 
-    class _Keep:
-        def __init__(self):
-            self.records = []
+    from handmimic.eval.movements import RecordKeeper
 
-        def write(self, r):
-            self.records.append(r.record)
-
-        def close(self):
-            pass
-
-    keep = _Keep()
+    keep = RecordKeeper()
     try:
         run(seq.frames(), pipe, [keep], progress=False)
     finally:
