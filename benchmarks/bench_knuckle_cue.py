@@ -121,43 +121,9 @@ def _report(tag, W, X, y):
 
 def replay(rec: dict, views_of, ik: dict) -> list[dict]:
     """eval.ik_replay.replay with ``solver.knuckle_views = views_of(frame)`` before each solve."""
-    from handmimic.hand.ik import IKConfig
-    from handmimic.io.sequence import Sequence
-    from handmimic.pipeline import HUMAN_JOINTS, Pipeline, ray_points
+    from handmimic.eval import ik_replay
 
-    config = copy.deepcopy(rec["config"])
-    base = config.ik or IKConfig()
-    config.ik = IKConfig(**{**{k: getattr(base, k) for k in base.__dataclass_fields__}, **ik})
-    pipe = Pipeline(Sequence.open(rec["seq_dir"]).rig, config)
-    last_human = None
-    out = []
-    for fr in rec["frames"]:
-        r = dict(fr["record"])
-        for kind, e in fr["events"]:
-            if kind == "calib":
-                pipe.calibration = e
-                pipe.solver = pipe._new_solver(e)
-            elif kind == "reset":
-                pipe.solver.reset()
-            else:
-                s = pipe.solver
-                s.fold_pairs = e["fold_pairs"]
-                s.fold_one_view_rays = e.get("fold_one_view_rays", frozenset())
-                if e["has_ray_conf"]:
-                    s.ray_conf = e["ray_conf"]
-                s.knuckle_views = views_of(fr)
-                res = s.solve(e["xyz"], palm=e["palm"], rays=e["rays"], depth_doubt=e["depth_doubt"])
-                human, ray_tips = dict(res.joints), res.ray_tips
-                points = copy.deepcopy(e["points"])
-                if config.ray_xyz:
-                    ray_points(points, ray_tips, e["uv_only"])
-                if config.thumb_hidden:
-                    pipe._thumb_posteriors(human, points, e["right_points"])
-                last_human = {k: float(human[k]) for k in HUMAN_JOINTS if k in human}
-                r["points"] = points
-        r["human"] = last_human
-        out.append(r)
-    return out
+    return ik_replay.replay(rec, ik, before_solve=lambda solver, fr: setattr(solver, "knuckle_views", views_of(fr)))
 
 
 def main(argv=None) -> int:

@@ -111,9 +111,11 @@ def load(path) -> dict:
         return pickle.load(f)
 
 
-def replay(rec: dict, ik=None) -> list[dict]:
+def replay(rec: dict, ik=None, before_solve=None) -> list[dict]:
     """The records of ``rec``'s sequence with only the IK re-run under ``ik`` (an IKConfig, a dict of
-    IKConfig keys over the recording's IK config, or None: the recording's own)."""
+    IKConfig keys over the recording's IK config, or None: the recording's own); ``before_solve(solver,
+    frame)``, if given, is called before each solve with the recorded frame (e.g. to set
+    ``solver.knuckle_views``)."""
     from handmimic.hand.ik import IKConfig
     from handmimic.io.sequence import Sequence
     from handmimic.pipeline import HUMAN_JOINTS, Pipeline, ray_points
@@ -147,6 +149,8 @@ def replay(rec: dict, ik=None) -> list[dict]:
                 s.fold_one_view_rays = e.get("fold_one_view_rays", frozenset())  # (older recordings: none)
                 if e["has_ray_conf"]:
                     s.ray_conf = e["ray_conf"]
+                if before_solve is not None:
+                    before_solve(s, fr)
                 res = s.solve(e["xyz"], palm=e["palm"], rays=e["rays"], depth_doubt=e["depth_doubt"])
                 human, ray_tips = dict(res.joints), res.ray_tips
                 points = copy.deepcopy(e["points"])
