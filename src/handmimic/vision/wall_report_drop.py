@@ -81,7 +81,7 @@ def drop_coincident(tr, points: dict, pos: dict, palm: np.ndarray) -> list[str]:
       last re-acquisition at 131). Where both came back recently neither is trusted over the other
       and both are kept: at 124 the ring, lost at 107, came back on its own tip, where the
       middle's filter, re-acquired at 107 on the ring's tip, sat (the middle folded in truth);
-      ``recent`` withheld the ring there, the right one;
+      ``recent`` withheld the ring there, though the ring was the one on its own tip;
     * ``angle``: the one whose open-hand direction from the palm centre, turned by the hand's
       turn estimate, lies farther from the point's direction, by at least a quarter of the
       open hand's angle between the two fingers.
