@@ -41,11 +41,27 @@ def real_video(shared_data):
     return frames
 
 
+def _shared_tmp(tmp_path_factory) -> Path:
+    """The folder every pytest-xdist worker of this run shares (the base temp's parent under
+    xdist, the base temp itself without it)."""
+    import os
+
+    base = tmp_path_factory.getbasetemp()
+    return base.parent if os.environ.get("PYTEST_XDIST_WORKER") else base
+
+
 @pytest.fixture(scope="session")
 def render_seq(tmp_path_factory):
     """``render(movement, seed, **kw)``: a sequence folder rendered by
     :func:`~handmimic.synth.sequence.generate_sequence` (the benchmark's 640x480 render unless ``kw``
-    says otherwise), once per test session and argument set; tests only read it."""
+    says otherwise), once per test RUN and argument set: the folder lies in a cache that every
+    xdist worker shares, and the first worker to ask renders it under a file lock (the others wait
+    and reuse it through ``reuse=True``, which checks the settings). Tests only read it."""
+    import fcntl
+    import hashlib
+
+    root = _shared_tmp(tmp_path_factory) / "render-cache"
+    root.mkdir(parents=True, exist_ok=True)
     cache: dict = {}
 
     def render(movement: str, seed: int, **kw) -> Path:
@@ -53,8 +69,11 @@ def render_seq(tmp_path_factory):
         if key not in cache:
             from handmimic.synth.sequence import generate_sequence
 
-            out = tmp_path_factory.mktemp("seq") / f"{movement}_s{seed}"
-            cache[key] = generate_sequence(movement, seed, out, progress=False, **kw)
+            tag = hashlib.sha1(repr(key).encode()).hexdigest()[:10]
+            out = root / f"{movement}_s{seed}_{tag}"
+            with open(root / f"{out.name}.lock", "w") as lock:
+                fcntl.flock(lock, fcntl.LOCK_EX)
+                cache[key] = generate_sequence(movement, seed, out, progress=False, reuse=True, **kw)
         return cache[key]
 
     return render

@@ -15,10 +15,8 @@ from handmimic.io.trackfile import read_track
 
 
 @pytest.fixture(scope="module")
-def seq_i(tmp_path_factory) -> Path:
-    from handmimic.synth.sequence import generate_sequence
-
-    return generate_sequence("I", 3, tmp_path_factory.mktemp("seq") / "I_s3", frames=45, progress=False)
+def seq_i(render_seq) -> Path:
+    return render_seq("I", 3, frames=45)
 
 
 @pytest.fixture(scope="module")

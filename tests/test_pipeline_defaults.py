@@ -13,11 +13,9 @@ import pytest
 
 
 @pytest.fixture(scope="module")
-def seq_i(tmp_path_factory) -> Path:
-    from handmimic.synth.sequence import generate_sequence
-
+def seq_i(render_seq) -> Path:
     # the index folds in both views from frame ~30 on
-    return generate_sequence("I", 3, tmp_path_factory.mktemp("seq") / "I_s3", frames=45, progress=False)
+    return render_seq("I", 3, frames=45)
 
 
 def _run(seq, config):

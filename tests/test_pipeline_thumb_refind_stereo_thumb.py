@@ -15,19 +15,14 @@ from handmimic.vision import thumb_refind_stereo
 from handmimic.vision.config import TrackerConfig
 
 
-def _render(tmp_path_factory, mv: str, seed: int):
-    from handmimic.synth.sequence import generate_sequence
-    return generate_sequence(mv, seed, tmp_path_factory.mktemp("thumb_rs") / f"{mv}_s{seed}", progress=False)
+@pytest.fixture(scope="module")
+def tm12(render_seq):
+    return render_seq("TM", 12)
 
 
 @pytest.fixture(scope="module")
-def tm12(tmp_path_factory):
-    return _render(tmp_path_factory, "TM", 12)
-
-
-@pytest.fixture(scope="module")
-def tm10(tmp_path_factory):
-    return _render(tmp_path_factory, "TM", 10)
+def tm10(render_seq):
+    return render_seq("TM", 10)
 
 
 NO_FOLD = {"thumb_fold": None}  # PipelineConfig.thumb_fold (session 12) fixes these thumbs' 3-D without any re-find

@@ -14,20 +14,14 @@ from handmimic.vision.config import TrackerConfig
 from handmimic.vision.tracker import FingertipTracker
 
 
-def _render(tmp_path_factory, movement, seed):
-    from handmimic.synth.sequence import generate_sequence
-    out = tmp_path_factory.mktemp("foldlow") / f"{movement}_s{seed}"
-    return generate_sequence(movement, seed, out, progress=False)
+@pytest.fixture(scope="module")
+def thumb_index(render_seq):
+    return render_seq("TI", 1)  # right view: the index folds onto the thumb crossing below it
 
 
 @pytest.fixture(scope="module")
-def thumb_index(tmp_path_factory):
-    return _render(tmp_path_factory, "TI", 1)  # right view: the index folds onto the thumb crossing below it
-
-
-@pytest.fixture(scope="module")
-def three_fingers(tmp_path_factory):
-    return _render(tmp_path_factory, "IMR", 1)  # left view: the index's shaded cap, a bright palm end below
+def three_fingers(render_seq):
+    return render_seq("IMR", 1)  # left view: the index's shaded cap, a bright palm end below
 
 
 def _final_err(path, cfg: TrackerConfig, view: str, name: str) -> float:

@@ -30,12 +30,6 @@ from handmimic.vision.config import TrackerConfig
 from handmimic.vision.tracker import FingertipTracker
 
 
-def _render(tmp_path_factory, movement, seed):
-    from handmimic.synth.sequence import generate_sequence
-    out = tmp_path_factory.mktemp("foldmr") / f"{movement}_s{seed}"
-    return generate_sequence(movement, seed, out, progress=False)
-
-
 def _run(path, view: str, cfg: TrackerConfig | None = None):
     """The tracker over one view of the sequence: (tracker, last ViewResult, last truth record)."""
     n = cv2.getNumThreads()
@@ -89,8 +83,8 @@ def test_static_change_sees_a_new_dark_disc():
     assert tr._static_change(brighter, uv, palm) == pytest.approx(-30.0, abs=1e-6)
 
 
-def test_fold_static_change_ring_cap_on_a_shading_line(tmp_path_factory):
-    path = _render(tmp_path_factory, "R", 4)
+def test_fold_static_change_ring_cap_on_a_shading_line(render_seq):
+    path = render_seq("R", 4)
     _, res, t = _run(path, "left")
     _, res0, _ = _run(path, "left", TrackerConfig.from_dict({"fold_static_change": 0.0}))
     assert res.state == "tracking" and res0.state == "tracking"
@@ -98,14 +92,14 @@ def test_fold_static_change_ring_cap_on_a_shading_line(tmp_path_factory):
     assert _err(res0, t, "ring", "left") > 20.0  # on its knuckle (77 px off)
 
 
-def test_fold_static_change_not_while_a_neighbour_folds(tmp_path_factory):
-    path = _render(tmp_path_factory, "IMR", 14)
+def test_fold_static_change_not_while_a_neighbour_folds(render_seq):
+    path = render_seq("IMR", 14)
     _, res, t = _run(path, "left")
     assert res.state == "tracking" and _err(res, t, "ring", "left") < 5.0
 
 
-def test_order_home_keeps_the_index_beside_a_folded_thumb(tmp_path_factory):
-    path = _render(tmp_path_factory, "TMR", 3)
+def test_order_home_keeps_the_index_beside_a_folded_thumb(render_seq):
+    path = render_seq("TMR", 3)
     _, res, t = _run(path, "left", TrackerConfig.from_dict({"order_home_r": 1.5}))
     assert res.state == "tracking"
     assert _err(res, t, "index", "left") < 4.0
@@ -117,16 +111,16 @@ def test_order_home_keeps_the_index_beside_a_folded_thumb(tmp_path_factory):
     assert res1.state == "tracking"
 
 
-def test_order_home_clear_keeps_the_ring_from_the_lost_middle(tmp_path_factory):
-    path = _render(tmp_path_factory, "M", 18)
+def test_order_home_clear_keeps_the_ring_from_the_lost_middle(render_seq):
+    path = render_seq("M", 18)
     _, res, t = _run(path, "right", TrackerConfig.from_dict({"order_home_r": 1.5}))
     _, res0, _ = _run(path, "right", TrackerConfig.from_dict({"order_home_r": 1.5, "order_home_clear": False}))
     assert _err(res, t, "ring", "right") < 2.0 and _err(res, t, "middle", "right") < 3.0
     assert _err(res0, t, "ring", "right") > 10.0
 
 
-def test_order_skip_folds_keeps_the_middle_fold_beside_a_folded_thumb(tmp_path_factory):
-    path = _render(tmp_path_factory, "TMR", 19)
+def test_order_skip_folds_keeps_the_middle_fold_beside_a_folded_thumb(render_seq):
+    path = render_seq("TMR", 19)
     tr, res, t = _run(path, "left")
     _, res0, _ = _run(path, "left", TrackerConfig.from_dict({"order_skip_folds": False}))
     assert tr.folded["middle"] and _err(res, t, "middle", "left") < 10.0
