@@ -25,8 +25,9 @@ import handmimic.vision.speed15 as sp15
 import handmimic.vision.speed16 as sp16
 import handmimic.vision.speed17 as sp17
 import handmimic.vision.speed18 as sp18
+import handmimic.vision.speed19 as sp19
 sp.SWITCHES = {**sp.SWITCHES, **sp15.SWITCHES, **sp16.SWITCHES, **sp17.SWITCHES,
-               **sp18.SWITCHES}  # (sessions 15-18's beside 14's)
+               **sp18.SWITCHES, **sp19.SWITCHES}  # (sessions 15-19's beside 14's)
 if len(sys.argv) < 4 or not sys.argv[2].isdigit():
     sys.exit("usage: bench_lockstep.py SWITCHES PASSES SEQDIR...  (SWITCHES: a comma list of "
              + ", ".join(sp.SWITCHES) + "; all; none)")

@@ -252,6 +252,9 @@ def _occ_samples(occ):
     return S, rad
 
 
+_INPLACE = [True]  # _uncovered_fast's tail in one buffer (speed19 "uncovered_inplace"; off: the temporaries)
+
+
 def _uncovered_fast(tips: np.ndarray, cam: np.ndarray, S: np.ndarray, rad: np.ndarray) -> np.ndarray:
     """:func:`_uncovered` with the occluders' samples ``S`` (M, 3) / segment radii of
     :func:`_occ_samples`, the tips given as (3, N) coordinate rows, as one (M, N) product: a sample's
@@ -265,6 +268,17 @@ def _uncovered_fast(tips: np.ndarray, cam: np.ndarray, S: np.ndarray, rad: np.nd
     w = S - cam  # (M, 3)
     k = w @ d  # (M, N): each sample's depth along each sight line (samples first: the minima
     # below then run over leading axes, row against row, not over short rows)
+    if _INPLACE[0]:
+        # (speed, session 19) the same element-wise operations into one (M, N) buffer instead of five
+        # temporaries: the same values (the where's condition negated, so a NaN depth gives inf there too)
+        p2 = np.multiply(k, k)
+        np.subtract(np.einsum("ij,ij->i", w, w)[:, None], p2, out=p2)
+        np.copyto(p2, np.inf, where=~(k < L - 1.0))
+        p2 = p2.reshape(-1, _SAMPLES, tips.shape[1]).min(1)  # (segments, N)
+        np.maximum(p2, 0.0, out=p2)
+        np.sqrt(p2, out=p2)
+        p2 -= rad[:, None]
+        return p2.min(0)
     p2 = np.where(k < L - 1.0, np.einsum("ij,ij->i", w, w)[:, None] - k * k, np.inf)
     p2 = p2.reshape(-1, _SAMPLES, tips.shape[1]).min(1)  # (segments, N)
     return (np.sqrt(np.maximum(p2, 0.0)) - rad[:, None]).min(0)

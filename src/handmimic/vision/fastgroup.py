@@ -30,6 +30,7 @@ from handmimic._numba import HAVE_NUMBA, jit
 from handmimic.vision import fastmatch
 
 _ON = [True]  # extract_crop takes group_fused (tests and bench_lockstep switch it off)
+_LISTS = [True]  # groups' tail reads Python lists (speed19 "group_lists"; off: the NumPy-indexed loop)
 _TIE = 1e-12  # relative: a deciding distance this close to the other side falls back to group_peaks
 
 
@@ -112,6 +113,26 @@ def groups(rows: np.ndarray, origin, half: int, sx: float, sy: float, dist: floa
         return None
     out = []
     members = None
+    if _LISTS[0]:
+        # (speed, session 19) the same groups from Python lists: NumPy's float64 / int64 items are the
+        # same Python floats / ints that float() / int() of each indexed element give, without the
+        # per-item NumPy scalar indexing (~40 % of this function's own time)
+        gl, tl = glen.tolist(), rows[:, 3].tolist()
+        for g in gorder.tolist():
+            if gl[g] < min_size:
+                continue
+            if members is None:
+                members = [[] for _ in range(len(gl))]
+                for k, gi in zip(order.tolist(), grp.tolist()):
+                    members[gi].append(k)
+                ul, vl, sl = u.tolist(), v.tolist(), rows[:, 2].tolist()
+            idx = members[g]
+            if not any(tl[i] > 0 for i in idx):
+                continue
+            out.append([peak_cls(ul[i], vl[i], sl[i], int(tl[i])) for i in idx])
+            if len(out) >= max_groups:
+                break
+        return out
     for g in gorder.tolist():
         if glen[g] < min_size:
             continue

@@ -48,7 +48,7 @@ import math
 
 import numpy as np
 
-from handmimic.vision import fold_cross, still_skip
+from handmimic.vision import fastmask, fold_cross, still_skip
 
 PAIRS = (("index", "middle"), ("middle", "ring"))
 LITTLE_PAIR = ("ring", "little")  # (fold_column_little) the little is tracked, not reported
@@ -119,7 +119,7 @@ def _search(tr, image, name: str, rig, uv_w, w: str, v: str, expect, n, z_ref: f
     """A dark rounded end for ``name`` in view ``v`` (tracker ``tr``) near ``expect`` (within one tip radius
     across ``n``), on the epipolar line of ``uv_w`` (view ``w``) within ``tol`` px, inside the hand's
     depth band, and at least ``min_sep`` px across from ``away`` (the neighbour's point); None if none."""
-    from handmimic.vision.segment import feature_crop, hand_mask
+    from handmimic.vision.segment import feature_crop
     from handmimic.vision.tracker import _rot
 
     r = tr.hand.radius
@@ -144,7 +144,7 @@ def _search(tr, image, name: str, rig, uv_w, w: str, v: str, expect, n, z_ref: f
             int(min(wd, cs[:, 0].max() + half + 3 * r + 1)), int(min(h, cs[:, 1].max() + half + 3 * r + 1)))
     if mwin[2] - mwin[0] < 4 or mwin[3] - mwin[1] < 4:
         return None
-    mask = hand_mask(image, tr.bg, mwin, tr.hand.polarity) > 0
+    mask = fastmask.hand_mask_bool(image, tr.bg, mwin, tr.hand.polarity)
     cos_d = math.cos(math.radians(tr.cfg.fold_direction_deg))
     cands, seen = [], []
     for cc in centres:

@@ -118,7 +118,8 @@ def _partner(tr, image, name: str, rig, uv, src: str, dst: str, z_ref: float, to
     ``src``: on its epipolar line within ``tol`` px, at a depth within the hand's band; None if none.
     ``half_r``: the search window's half size, tip radii; ``keep``: an extra test of a candidate's
     ``uv`` (None: none; fold_line.py keeps the ends nearest the finger's own fold line)."""
-    from handmimic.vision.segment import feature_crop, hand_mask
+    from handmimic.vision import fastmask
+    from handmimic.vision.segment import feature_crop
     from handmimic.vision.tracker import _rot
 
     r = tr.hand.radius
@@ -141,7 +142,7 @@ def _partner(tr, image, name: str, rig, uv, src: str, dst: str, z_ref: float, to
     cos_d = math.cos(math.radians(tr.cfg.fold_direction_deg))
     mwin = (int(max(0, win[0] - 3 * r)), int(max(0, win[1] - 3 * r)), int(min(w, win[2] + 3 * r)),
             int(min(h, win[3] + 3 * r)))
-    mask = hand_mask(image, tr.bg, mwin, tr.hand.polarity) > 0
+    mask = fastmask.hand_mask_bool(image, tr.bg, mwin, tr.hand.polarity)
     best, be = None, None
     for c in tr._dark_tips(image, feature_crop(image, tr.bg, win), win, -ax):
         if not c.edge_found or float(c.direction @ -ax) < cos_d:

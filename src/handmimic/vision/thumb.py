@@ -91,7 +91,7 @@ import cv2
 import numpy as np
 
 from handmimic.vision.extract import Candidate
-from handmimic.vision import still_skip, thumb_column
+from handmimic.vision import fastmask, still_skip, thumb_column
 from handmimic.vision.segment import feature_crop, hand_mask
 
 __all__ = ["follow", "engaged", "cap_tips", "wall_fold", "stereo_pick"]
@@ -133,7 +133,7 @@ def cap_tips(tr, image, win, k: int = _PEAKS, min_score: float = _MIN_SCORE) -> 
     20 px). Candidates (``rim=True``) at the ring's centre (the tip's centre), at least a tip
     radius apart, scores >= ``min_score``, at most ``k``."""
     cfg, hand = tr.cfg, tr.hand
-    m = hand_mask(image, tr.bg, win, hand.polarity) > 0
+    m = fastmask.hand_mask_bool(image, tr.bg, win, hand.polarity)
     return tr.extractor.rim_tips(feature_crop(image, tr.bg, win), win[:2], min_score, k, mask=m,
                                  clip=cfg.thumb_follow_clip * hand.contrast, rim_test=False, batched=False)
 
@@ -352,7 +352,7 @@ def _inside(tr, image, uv: np.ndarray, r: float) -> bool:
     x, y = int(round(uv[0])), int(round(uv[1]))
     if x - h < 0 or y - h < 0 or x + h + 1 > W or y + h + 1 > H:
         return False
-    m = hand_mask(image, tr.bg, (x - h, y - h, x + h + 1, y + h + 1), tr.hand.polarity) > 0
+    m = fastmask.hand_mask_bool(image, tr.bg, (x - h, y - h, x + h + 1, y + h + 1), tr.hand.polarity)
     yy, xx = np.mgrid[-h:h + 1, -h:h + 1]
     return bool(m[(xx * xx + yy * yy) <= r * r].all())
 

@@ -75,7 +75,7 @@ import math
 import cv2
 import numpy as np
 
-from handmimic.vision import thumb
+from handmimic.vision import fastmask, thumb
 from handmimic.vision.segment import feature_crop, hand_mask
 
 __all__ = ["apply", "candidates", "no_candidates", "trigger_caps", "window"]
@@ -204,7 +204,7 @@ def _cannot_fire(tr, image, win, p: np.ndarray, side: np.ndarray, local_nms: boo
     if not back.any():
         return True
     crop = feature_crop(image, tr.bg, win)
-    m = hand_mask(image, tr.bg, win, hand.polarity) > 0
+    m = fastmask.hand_mask_bool(image, tr.bg, win, hand.polarity)
     # cap_tips' images of the crop, the background filled with the WHOLE window's level
     _bh, resps = ext.rim_responses(crop[sy0 - y0:sy1 - y0, sx0 - x0:sx1 - x0], m[sy0 - y0:sy1 - y0, sx0 - x0:sx1 - x0],
                                    cfg.thumb_follow_clip * hand.contrast, batched=False,
@@ -327,7 +327,7 @@ def candidates(tr, image, win, caps: list, p: np.ndarray, side: np.ndarray, othe
     less ``thumb_refind_dist_w`` per tip radius of distance."""
     cfg, hand = tr.cfg, tr.hand
     r = hand.radius
-    m = hand_mask(image, tr.bg, win, hand.polarity) > 0
+    m = fastmask.hand_mask_bool(image, tr.bg, win, hand.polarity)
     ks = int(2 * cfg.thumb_refind_inner_r * r) | 1
     inner = cv2.erode(m.astype(np.uint8), np.ones((ks, ks), np.uint8)) > 0
     for c in caps:

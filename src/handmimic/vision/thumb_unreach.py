@@ -61,8 +61,7 @@ import math
 import cv2
 import numpy as np
 
-from handmimic.vision import thumb, thumb_refind
-from handmimic.vision.segment import hand_mask
+from handmimic.vision import fastmask, thumb, thumb_refind
 from handmimic.vision.thumb_refind import _side
 from handmimic.vision.thumb_refind_stereo import _BACK_MM, _FRONT_MM, _STARTS, _epi, _set, confirmed, palm_height
 
@@ -115,7 +114,7 @@ def _caps(tr, image, res) -> list:
     others = [pts[k] for k in ("index", "middle", "ring") if pts.get(k) is not None]
     if res.extra.get("little") is not None and not tr.finger_lost.get("little"):
         others.append(res.extra["little"])
-    m = hand_mask(image, tr.bg, win, hand.polarity) > 0
+    m = fastmask.hand_mask_bool(image, tr.bg, win, hand.polarity)
     ks = int(2 * cfg.thumb_unreach_inner_r * r) | 1
     inner = cv2.erode(m.astype(np.uint8), np.ones((ks, ks), np.uint8)) > 0 if ks > 1 else m
     out = []

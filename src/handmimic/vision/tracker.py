@@ -62,7 +62,7 @@ import numpy as np
 from handmimic.vision import (thumb, thumb_refind, wall_fold, wall_identity, wall_model_place, wall_open_labels,
                               wall_place_opposed, wall_report_drop, wall_report_order, wall_report_thumb,
                               wall_report_wrist, wall_thumb_low, wall_thumb_peak)
-from handmimic.vision import fold_still, still_skip
+from handmimic.vision import fastmask, fold_still, still_skip
 from handmimic.vision import outline_identity
 from handmimic.vision import strip_identity
 from handmimic.vision import fold_taken
@@ -491,7 +491,7 @@ class FingertipTracker:
                 cands = ex.extract_crop(crop, (win[0], win[1]))
                 if cfg.coast_rescan_r > 0 and cfg.method == "refined" and self._more_dark:
                     self._coast_rescan(image, name, preds[name], cands)
-            on_hand = np.count_nonzero(crop > self._fthr) / max(crop.size, 1)
+            on_hand = fastmask.fill_fraction(crop, self._fthr)  # (count_nonzero(crop > t) / size: speed19)
             if name == "thumb":
                 thumb_fill = on_hand  # (thumb.follow: is the thumb's window on the hand?)
             if self.folded[name]:
@@ -502,7 +502,7 @@ class FingertipTracker:
             if (name == "thumb" and cfg.thumb_rim_on and self.bg.kind == "dark" and on_hand > cfg.thumb_rim_fill
                     and not (cfg.thumb_rim_follow_skip and cfg.thumb_follow_on and not self.finger_lost["thumb"])):
                 # the thumb over the palm: its tip cap is marked only by its dark rim
-                m = hand_mask(image, self.bg, win, hand.polarity) > 0 if cfg.thumb_rim_mask else None
+                m = fastmask.hand_mask_bool(image, self.bg, win, hand.polarity) if cfg.thumb_rim_mask else None
                 up = _rot(hand.directions["middle"], self._turn_est)
                 bh = self._black_hat(crop) if cfg.thumb_rim_side_frac > 0 else None
                 for c in ex.rim_tips(crop, (win[0], win[1]), cfg.thumb_rim_score, mask=m):
@@ -1087,7 +1087,7 @@ class FingertipTracker:
         cs = np.array(centres)
         mwin = (int(max(0, cs[:, 0].min() - half - 3 * r)), int(max(0, cs[:, 1].min() - half - 3 * r)),
                 int(min(w, cs[:, 0].max() + half + 3 * r + 1)), int(min(h, cs[:, 1].max() + half + 3 * r + 1)))
-        mask = hand_mask(image, self.bg, mwin, hand.polarity) > 0 if mwin[2] > mwin[0] and mwin[3] > mwin[1] else None
+        mask = fastmask.hand_mask_bool(image, self.bg, mwin, hand.polarity) if mwin[2] > mwin[0] and mwin[3] > mwin[1] else None
         crops = []
         for ctr in centres:
             win = (int(max(0, ctr[0] - half)), int(max(0, ctr[1] - half)),
@@ -1466,7 +1466,7 @@ class FingertipTracker:
         ``bright`` (``fold_bright``): tips brighter than the hand around them instead, the plain
         extraction's polarity (a folded finger lit from the cameras' side: its rounded end in
         front of the shaded thumb or palm, CH seed 2), kept only inside the hand mask."""
-        m = hand_mask(image, self.bg, win, self.hand.polarity) > 0
+        m = fastmask.hand_mask_bool(image, self.bg, win, self.hand.polarity)
         if m.shape != crop.shape or np.count_nonzero(m) / m.size < 0.2:  # (m.mean(): the same float)
             return []
         filled = crop if bright else fill_outside(crop, m, 90 if self.hand.polarity > 0 else 10)

@@ -1,0 +1,32 @@
+"""Session 19's equal-output speed-ups of the dark path, each behind a one-element list that the code
+reads (``[True]``: on), as :mod:`handmimic.vision.speed14`'s. Tests and ``benchmarks/bench_lockstep.py``
+switch them off to compare the replaced path with the new one on the same frames in one process.
+
+* ``mask_bool`` (:data:`handmimic.vision.fastmask._ON`): the dark background's boolean hand mask
+  (``hand_mask(...) > 0``, §3.1) as one uint8 comparison of the window, and ``_track_points``' window
+  fill (``count_nonzero(crop > t)``) compared in uint8 (:mod:`handmimic.vision.fastmask`): the same
+  masks and counts (OpenCV's 8-bit threshold compares with ``floor(thresh)``).
+* ``group_lists`` (:data:`handmimic.vision.fastgroup._LISTS`): ``fastgroup.groups``' tail (the kept
+  groups' Peaks, §3.2 step 3) from Python lists of the compiled call's arrays instead of NumPy scalar
+  indexing per item: the same floats and ints.
+* ``uncovered_inplace`` (:data:`handmimic.hand.thumb_hidden._INPLACE`): ``thumb_hidden._uncovered_fast``'s
+  element-wise tail (the occluders' distances to the sight lines, eq. 6's cover term) in one buffer:
+  the same operations on the same values.
+"""
+
+from __future__ import annotations
+
+from handmimic.hand import thumb_hidden
+from handmimic.vision import fastgroup, fastmask
+
+SWITCHES: dict[str, list] = {
+    "mask_bool": fastmask._ON,
+    "group_lists": fastgroup._LISTS,
+    "uncovered_inplace": thumb_hidden._INPLACE,
+}
+
+
+def use(on: bool, names=None) -> None:
+    """Switch the named speed-ups (default: all) on or off."""
+    for n in (SWITCHES if names is None else names):
+        SWITCHES[n][0] = bool(on)
