@@ -16,7 +16,11 @@ view. Any other case (a wall, a colour frame, a threshold outside that range, an
 window compared with a float is compared in float64 (~10 us); ``crop > t`` equals ``crop > floor(t)``
 for integer pixels, compared in uint8 (~4 us), the same count and the same float.
 
-``_ON`` (``speed19`` switch ``mask_bool``) switches both back to the replaced expressions.
+:func:`palm_mask_f32` is the palm match's float mask (``hand_mask(...).astype(np.float32) / 255``, two
+passes over the palm's box after the threshold): every mask of ``hand_mask`` is 0 / 255, so it is the
+boolean mask cast to float32.
+
+``_ON`` (``speed19`` switch ``mask_bool``) switches all three back to the replaced expressions.
 """
 
 from __future__ import annotations
@@ -45,6 +49,17 @@ def hand_mask_bool(image: np.ndarray, bg, roi: tuple[int, int, int, int] | None 
             if 0 <= it <= 254:
                 return g <= np.uint8(it) if inv else g > np.uint8(it)
     return hand_mask(image, bg, roi, polarity) > 0
+
+
+def palm_mask_f32(image: np.ndarray, bg, roi: tuple[int, int, int, int],
+                  polarity: int | None = None) -> np.ndarray:
+    """``hand_mask(image, bg, roi, polarity).astype(np.float32) / 255.0`` (the tracker's palm match):
+    hand_mask's masks are 0 / 255 only, so the float mask is the boolean mask's 0.0 / 1.0 exactly."""
+    if _ON[0]:
+        return hand_mask_bool(image, bg, roi, polarity).astype(np.float32)
+    from handmimic.vision.segment import hand_mask
+
+    return hand_mask(image, bg, roi, polarity).astype(np.float32) / 255.0
 
 
 def fill_fraction(crop: np.ndarray, t: float) -> float:

@@ -1658,7 +1658,7 @@ class FingertipTracker:
         """The hand mask in ``box``, float in [0, 1], resampled by :meth:`_palm_scale`; and the
         scales (x, y) actually applied."""
         f = self._palm_scale()
-        m = hand_mask(image, self.bg, box, self.hand.polarity).astype(np.float32) / 255.0
+        m = fastmask.palm_mask_f32(image, self.bg, box, self.hand.polarity)  # (hand_mask / 255 as float32)
         w, h = max(1, int(round(m.shape[1] * f))), max(1, int(round(m.shape[0] * f)))
         if f < 0.999:
             m = cv2.resize(m, (w, h), interpolation=cv2.INTER_AREA)
