@@ -13,14 +13,14 @@ import numpy as np
 import pytest
 
 from handmimic.hand import thumb_hidden
-from handmimic.vision import fastgroup, fastmask, speed19
+from handmimic.vision import extract, fastgroup, fastmask, speed19
 from handmimic.vision.extract import Peak
 from handmimic.vision.segment import Background, hand_mask
 
 
 def test_switches_registered():
     assert speed19.SWITCHES == {"mask_bool": fastmask._ON, "group_lists": fastgroup._LISTS,
-                                "uncovered_inplace": thumb_hidden._INPLACE}
+                                "uncovered_inplace": thumb_hidden._INPLACE, "bank_shared": extract._SHARED}
     assert all(v[0] for v in speed19.SWITCHES.values())
 
 
@@ -119,6 +119,29 @@ def test_uncovered_inplace_gives_the_same_hidden_thumb(seed, switch):
                    thumb_hidden.refine_under(m, pose, J, cams, q_prev))
     for a, b in zip(out[False], out[True]):
         assert a is not None and a[0] == b[0] and np.array_equal(a[1], b[1]) and a[2] == b[2]
+
+
+def test_bank_shared_gives_the_same_templates(switch):
+    """Extractors of one radius share one bank (and one half-ring bank) with the switch on, each its own
+    with it off; the templates are equal to a fresh template_bank's either way."""
+    from handmimic.vision.config import TrackerConfig
+    from handmimic.vision.templates import template_bank
+
+    cfg = TrackerConfig()
+    for on in (True, False):
+        switch(on)
+        a, b = extract.Extractor(cfg, 9.3), extract.Extractor(cfg, 9.3)
+        ba, bb = a.bank(6.2), b.bank(6.2)
+        assert (ba is bb) == on and (a.rim_bank() is b.rim_bank()) == on
+        fresh = template_bank(6.25, cfg.orientations, cfg.margin_r)
+        for t, u, f in zip(ba, bb, fresh):
+            assert t.half == u.half == f.half and t.angle_deg == u.angle_deg == f.angle_deg
+            assert np.array_equal(t.image, f.image) and np.array_equal(u.image, f.image)
+        for (d, t), (e, u) in zip(a.rim_bank()[1], b.rim_bank()[1]):
+            assert np.array_equal(d, e) and np.array_equal(t, u)
+    switch(True)
+    c = extract.Extractor(cfg, 11.0)
+    assert c.bank(6.2) is not extract.Extractor(cfg, 9.3).bank(7.9)  # another radius: another bank
 
 
 def _peaks_rows(rng, n, T=5):

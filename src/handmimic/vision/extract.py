@@ -224,6 +224,27 @@ def _sample_line(img: np.ndarray, c, d, ts: np.ndarray) -> np.ndarray:
     return cv2.remap(img, m, None, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)[0]
 
 
+_SHARED = [True]  # template banks shared by the extractors of one process (speed19 "bank_shared")
+_BANKS: dict = {}  # (work radius key, orientations, margin_r) -> template_bank's list (_shared_bank)
+_RIMS: dict = {}  # tip radius px -> rim_bank's (half, [(direction, half-ring)])
+
+
+def _shared_bank(key: float, orientations: int, margin_r: float) -> list[Template]:
+    """``template_bank(key, orientations, margin_r)``, built once per process and argument set (speed,
+    session 19): each tracker's (re)initialisation made new Extractors that rebuilt their banks
+    (~4 a tracker over a 60-frame pool sequence, ~0.7 % of its time); the banks are pure functions of
+    their arguments and nobody writes into them (frozen Templates; rim_tips copies the directions), so
+    sharing them gives the same templates, and fastmatch's spectra caches (by the templates' identity)
+    then hit across extractors too."""
+    k = (float(key), int(orientations), float(margin_r))
+    b = _BANKS.get(k)
+    if b is None:
+        if len(_BANKS) > 256:
+            _BANKS.clear()
+        b = _BANKS[k] = template_bank(key, orientations, margin_r)
+    return b
+
+
 _GREEDY = [True]  # rim_tips without its rim test picks its peaks in fastmatch.greedy_peaks (tests: False)
 _RIM_SPECTRA: dict = {}  # (radius, FFT size) -> the half-rings' spectra (Extractor._rim_responses)
 _LINES: dict = {}  # (kind, r, step) -> the sample positions of a profile line and its fixed indices
@@ -349,7 +370,8 @@ class Extractor:
         key = round(work_radius * 4) / 4
         b = self._banks.get(key)
         if b is None:
-            b = template_bank(key, self.cfg.orientations, self.cfg.margin_r)
+            b = _shared_bank(key, self.cfg.orientations, self.cfg.margin_r) if _SHARED[0] else \
+                template_bank(key, self.cfg.orientations, self.cfg.margin_r)
             self._banks[key] = b
         return b
 
@@ -506,6 +528,8 @@ class Extractor:
     def rim_bank(self) -> tuple[int, list[tuple[np.ndarray, np.ndarray]]]:
         """Half-ring templates (beyond the paper, ``refined``): a thin arc of the tip radius
         facing each of 8 directions, zero mean; (half-size px, [(direction, template)])."""
+        if getattr(self, "_rim", None) is None and _SHARED[0]:
+            self._rim = _RIMS.get(self.radius)  # (another extractor's of this radius: speed19 bank_shared)
         if getattr(self, "_rim", None) is None:
             r = self.radius
             half = int(math.ceil(1.4 * r))
@@ -522,6 +546,10 @@ class Extractor:
                 ring[rho < 0.7 * r] = -float(ring.max())
                 bank.append((d, (ring - ring.mean()).astype(np.float32)))
             self._rim = (half, bank)
+            if _SHARED[0]:
+                if len(_RIMS) > 64:
+                    _RIMS.clear()
+                _RIMS[self.radius] = self._rim
         return self._rim
 
     def _rim_responses(self, bh: np.ndarray) -> np.ndarray:

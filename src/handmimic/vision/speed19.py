@@ -12,17 +12,22 @@ switch them off to compare the replaced path with the new one on the same frames
 * ``uncovered_inplace`` (:data:`handmimic.hand.thumb_hidden._INPLACE`): ``thumb_hidden._uncovered_fast``'s
   element-wise tail (the occluders' distances to the sight lines, eq. 6's cover term) in one buffer:
   the same operations on the same values.
+* ``bank_shared`` (:data:`handmimic.vision.extract._SHARED`): the §3.2 template banks and the thumb's
+  half-ring bank built once per process and shared by every Extractor (a tracker's (re)initialisation
+  made new extractors that rebuilt them): the same templates (pure functions of their arguments, never
+  written to).
 """
 
 from __future__ import annotations
 
 from handmimic.hand import thumb_hidden
-from handmimic.vision import fastgroup, fastmask
+from handmimic.vision import extract, fastgroup, fastmask
 
 SWITCHES: dict[str, list] = {
     "mask_bool": fastmask._ON,
     "group_lists": fastgroup._LISTS,
     "uncovered_inplace": thumb_hidden._INPLACE,
+    "bank_shared": extract._SHARED,
 }
 
 
