@@ -13,14 +13,15 @@ import numpy as np
 import pytest
 
 from handmimic.hand import thumb_hidden
-from handmimic.vision import extract, fastgroup, fastmask, speed19
+from handmimic.vision import extract, fastdist, fastgroup, fastmask, speed19
 from handmimic.vision.extract import Peak
 from handmimic.vision.segment import Background, hand_mask
 
 
 def test_switches_registered():
     assert speed19.SWITCHES == {"mask_bool": fastmask._ON, "group_lists": fastgroup._LISTS,
-                                "uncovered_inplace": thumb_hidden._INPLACE, "bank_shared": extract._SHARED}
+                                "uncovered_inplace": thumb_hidden._INPLACE, "bank_shared": extract._SHARED,
+                                "hypot_scalar": fastdist._ON}
     assert all(v[0] for v in speed19.SWITCHES.values())
 
 
@@ -142,6 +143,26 @@ def test_bank_shared_gives_the_same_templates(switch):
     switch(True)
     c = extract.Extractor(cfg, 11.0)
     assert c.bank(6.2) is not extract.Extractor(cfg, 9.3).bank(7.9)  # another radius: another bank
+
+
+def test_hypot_scalar_gives_the_same_distances(switch):
+    """dist / dist3 against math.hypot(*(a - b)) / math.hypot(*(a - b - c)) on float64 points, float64
+    against tuples of Python floats (the ViewResult points), float32 pairs, huge and tiny offsets."""
+    rng = np.random.default_rng(9)
+    for _ in range(2000):
+        s = 10.0 ** rng.uniform(-6, 4)
+        a, b, c = (rng.normal(300, 200, 2) * rng.choice([1.0, s]) for _ in range(3))
+        cases = [(a, b), (a, tuple(b.tolist())), (a.astype(np.float32), b.astype(np.float32)), (a, a)]
+        for x, y in cases:
+            want = math.hypot(*(x - y))
+            for on in (True, False):
+                switch(on)
+                got = fastdist.dist(x, y)
+                assert got == want and type(got) is float
+        want3 = math.hypot(*(a - b - c))
+        for on in (True, False):
+            switch(on)
+            assert fastdist.dist3(a, b, c) == want3
 
 
 def _peaks_rows(rng, n, T=5):

@@ -16,18 +16,22 @@ switch them off to compare the replaced path with the new one on the same frames
   half-ring bank built once per process and shared by every Extractor (a tracker's (re)initialisation
   made new extractors that rebuilt them): the same templates (pure functions of their arguments, never
   written to).
+* ``hypot_scalar`` (:data:`handmimic.vision.fastdist._ON`): the tracker's, the thumb's and the thumb
+  re-find's distances of 2-D points (``math.hypot(*(a - b))``, 15 hot sites) from the two scalar
+  differences (:mod:`handmimic.vision.fastdist`): the same floats.
 """
 
 from __future__ import annotations
 
 from handmimic.hand import thumb_hidden
-from handmimic.vision import extract, fastgroup, fastmask
+from handmimic.vision import extract, fastdist, fastgroup, fastmask
 
 SWITCHES: dict[str, list] = {
     "mask_bool": fastmask._ON,
     "group_lists": fastgroup._LISTS,
     "uncovered_inplace": thumb_hidden._INPLACE,
     "bank_shared": extract._SHARED,
+    "hypot_scalar": fastdist._ON,
 }
 
 

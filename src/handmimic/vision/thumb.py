@@ -91,7 +91,7 @@ import cv2
 import numpy as np
 
 from handmimic.vision.extract import Candidate
-from handmimic.vision import fastmask, still_skip, thumb_column
+from handmimic.vision import fastdist, fastmask, still_skip, thumb_column
 from handmimic.vision.segment import feature_crop, hand_mask
 
 __all__ = ["follow", "engaged", "cap_tips", "wall_fold", "stereo_pick"]
@@ -184,7 +184,7 @@ def follow(tr, image, preds: dict, vel: dict, palm: np.ndarray, proposals: dict[
     cands = (still_skip.caps(tr, image, win)  # (still_reuse_grey)
              if win[2] - win[0] >= 4 and win[3] - win[1] >= 4 else [])
     for c in plain or []:
-        if c.edge_found and not c.rim and not any(math.hypot(*(c.uv - q.uv)) < 0.3 * r for q in cands):
+        if c.edge_found and not c.rim and not any(fastdist.dist(c.uv, q.uv) < 0.3 * r for q in cands):
             cands.append(c)
     up = _up(tr)
     if cfg.thumb_follow_birth is not None:
@@ -195,7 +195,7 @@ def follow(tr, image, preds: dict, vel: dict, palm: np.ndarray, proposals: dict[
     others = [preds[k] for k in ("index", "middle", "ring", "little") if not tr.finger_lost[k]]
     cands = [c for c in cands
              if float((c.uv - palm) @ up) <= _REACH * hand.palm_radius  # the fingers' own rims
-             and not any(math.hypot(*(c.uv - q)) < _OTHER_R * r for q in others)]  # another's tip
+             and not any(fastdist.dist(c.uv, q) < _OTHER_R * r for q in others)]  # another's tip
     if cfg.thumb_follow_column_r > 0:  # nor on a long finger's own column (thumb_column.py)
         cands = thumb_column.keep_off_columns(tr, cands, preds)
     # each candidate extends the track it fits best; each track may coast
@@ -205,7 +205,7 @@ def follow(tr, image, preds: dict, vel: dict, palm: np.ndarray, proposals: dict[
         s = c.score * (1.0 if c.rim else _PLAIN_W)
         best = None
         for h in hyps:
-            d = float(math.hypot(*(c.uv - h.pos - h.vel)))
+            d = float(fastdist.dist3(c.uv, h.pos, h.vel))
             if d > gate:
                 continue
             cost = _DECAY * h.cost + (d / sig) ** 2 + sw * (_SCORE0 - s)
@@ -222,7 +222,7 @@ def follow(tr, image, preds: dict, vel: dict, palm: np.ndarray, proposals: dict[
     new.sort(key=lambda h: h.cost)
     kept: list[_Hyp] = []
     for h in new:  # the cheapest of tracks that met
-        if all(math.hypot(*(h.pos - q.pos)) > 0.4 * r for q in kept):
+        if all(fastdist.dist(h.pos, q.pos) > 0.4 * r for q in kept):
             kept.append(h)
             if len(kept) >= cfg.thumb_follow_tracks:
                 break
@@ -255,7 +255,7 @@ def follow(tr, image, preds: dict, vel: dict, palm: np.ndarray, proposals: dict[
         proposals.pop("thumb", None)
         return
     c = top.cand
-    for k in [k for k, q in proposals.items() if k != "thumb" and math.hypot(*(q.uv - c.uv)) < 0.5 * r]:
+    for k in [k for k, q in proposals.items() if k != "thumb" and fastdist.dist(q.uv, c.uv) < 0.5 * r]:
         proposals.pop(k)
     proposals["thumb"] = c
 

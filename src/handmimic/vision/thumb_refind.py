@@ -75,7 +75,7 @@ import math
 import cv2
 import numpy as np
 
-from handmimic.vision import fastmask, thumb
+from handmimic.vision import fastdist, fastmask, thumb
 from handmimic.vision.segment import feature_crop, hand_mask
 
 __all__ = ["apply", "candidates", "no_candidates", "trigger_caps", "window"]
@@ -282,8 +282,8 @@ def trigger_caps(tr, image, win, p: np.ndarray, side: np.ndarray) -> list | None
     else:
         checked = False
     caps = thumb.cap_tips(tr, image, win, k=20, min_score=0.3)
-    own = [c for c in caps if math.hypot(*(c.uv - p)) <= _NEAR_R * r]
-    if not own or float(min(own, key=lambda c: math.hypot(*(c.uv - p))).direction @ side) >= tr.cfg.thumb_refind_own_face:
+    own = [c for c in caps if fastdist.dist(c.uv, p) <= _NEAR_R * r]
+    if not own or float(min(own, key=lambda c: fastdist.dist(c.uv, p)).direction @ side) >= tr.cfg.thumb_refind_own_face:
         tr._trigger_last = (tr.frame, checked, False)
         return None
     tr._trigger_last = (tr.frame, True, True)
@@ -313,7 +313,7 @@ def facing_apart(tr, c, side: np.ndarray, others: list) -> bool:
     cfg = tr.cfg
     if c.score < cfg.thumb_refind_score or float(c.direction @ side) < cfg.thumb_refind_face:
         return False
-    return not any(math.hypot(*(c.uv - q)) < _OTHER_R * tr.hand.radius for q in others)
+    return not any(fastdist.dist(c.uv, q) < _OTHER_R * tr.hand.radius for q in others)
 
 
 def candidates(tr, image, win, caps: list, p: np.ndarray, side: np.ndarray, others: list, hist: list,
@@ -331,7 +331,7 @@ def candidates(tr, image, win, caps: list, p: np.ndarray, side: np.ndarray, othe
     ks = int(2 * cfg.thumb_refind_inner_r * r) | 1
     inner = cv2.erode(m.astype(np.uint8), np.ones((ks, ks), np.uint8)) > 0
     for c in caps:
-        d = math.hypot(*(c.uv - p))
+        d = fastdist.dist(c.uv, p)
         if d <= _NEAR_R * r or d > cfg.thumb_refind_window_r * r or not facing_apart(tr, c, side, others):
             continue
         if keep is not None and not keep(c):

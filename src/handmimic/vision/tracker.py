@@ -62,7 +62,7 @@ import numpy as np
 from handmimic.vision import (thumb, thumb_refind, wall_fold, wall_identity, wall_model_place, wall_open_labels,
                               wall_place_opposed, wall_report_drop, wall_report_order, wall_report_thumb,
                               wall_report_wrist, wall_thumb_low, wall_thumb_peak)
-from handmimic.vision import fastmask, fold_still, still_skip
+from handmimic.vision import fastdist, fastmask, fold_still, still_skip
 from handmimic.vision import outline_identity
 from handmimic.vision import strip_identity
 from handmimic.vision import fold_taken
@@ -519,7 +519,7 @@ class FingertipTracker:
             for c in cands:  # windows overlap: one candidate seen twice counts once, the copy
                 # farther inside its window kept (near a border its cross-sections are cut)
                 c.inset = min(c.uv[0] - win[0], win[2] - 1 - c.uv[0], c.uv[1] - win[1], win[3] - 1 - c.uv[1])
-                dup = next((i for i, q in enumerate(pool) if math.hypot(*(c.uv - q.uv)) <= 0.5 * r), None)
+                dup = next((i for i, q in enumerate(pool) if fastdist.dist(c.uv, q.uv) <= 0.5 * r), None)
                 if dup is None:
                     pool.append(c)
                 elif c.inset > pool[dup].inset:
@@ -568,7 +568,7 @@ class FingertipTracker:
                     ex.refine(c)
         if cfg.pass_check_on and self._more:
             # speeds relative to the palm: the whole hand moving is no finger passing another
-            speeds = {k: float(math.hypot(*(vel[k] - vel["wrist"]))) for k in TRACKED}
+            speeds = {k: float(fastdist.dist(vel[k], vel["wrist"])) for k in TRACKED}
             self._passers_by(proposals, preds, speeds)
         if cfg.axis_check_r > 0 and cfg.fold_on and self._more_dark:
             self._axis_check(proposals, palm_pred)
@@ -703,7 +703,7 @@ class FingertipTracker:
             return self._lose("tips lost: " + ",".join(lost_tips))
         pairs = [(a, b) for i, a in enumerate(TIPS) for b in TIPS[i + 1:]
                  if not (self.finger_lost[a] or self.finger_lost[b])
-                 and math.hypot(*(pos[a] - pos[b])) < cfg.merge_dist_r * r]
+                 and fastdist.dist(pos[a], pos[b]) < cfg.merge_dist_r * r]
         self._merge_count = self._merge_count + 1 if pairs else 0
         if self._merge_count >= cfg.merge_frames:
             # two filters on one fingertip: the one that has gone longer without a candidate of its
@@ -871,7 +871,7 @@ class FingertipTracker:
             for b in live:
                 if b == a or speeds[b] > 0.5 * speeds[a]:
                     continue
-                if math.hypot(*(preds[a] - preds[b])) > cfg.pass_dist_r * r:
+                if fastdist.dist(preds[a], preds[b]) > cfg.pass_dist_r * r:
                     continue
                 cb = proposals.get(b)
                 if cb is not None and math.hypot(*(cb.uv - preds[b])) > cfg.pass_keep_r * r:
@@ -1110,7 +1110,7 @@ class FingertipTracker:
                     if (settle and not bright and cfg.fold_settle_stay and not stay
                             and math.hypot(*(c.uv - pred)) < 0.7 * r and float(c.direction @ -ax) >= cos_d):
                         stay = True
-                    if any(math.hypot(*(c.uv - q)) < 0.5 * r for q in seen):
+                    if any(fastdist.dist(c.uv, q) < 0.5 * r for q in seen):
                         continue  # (windows overlap)
                     seen.append(c.uv)
                     off = c.uv - expect
@@ -1547,7 +1547,7 @@ class FingertipTracker:
 
         ref = ang(self.hand.tips["middle"] - self.hand.palm_centre + palm)
         rel = {k: (ang(pos[k]) - ref + math.pi) % (2 * math.pi) - math.pi for k in FIVE}
-        far = {k: math.hypot(*(pos[k] - palm)) > 0.9 * rho for k in FIVE}
+        far = {k: fastdist.dist(pos[k], palm) > 0.9 * rho for k in FIVE}
         if self.cfg.order_skip_folds and self._more_dark:
             for k in FIVE:  # tips folded over the palm cross the others' angles
                 if self.folded.get(k) or k in getattr(self, "_order_folds", ()):
