@@ -62,7 +62,7 @@ import numpy as np
 from handmimic.vision import (thumb, thumb_refind, wall_fold, wall_identity, wall_model_place, wall_open_labels,
                               wall_place_opposed, wall_report_drop, wall_report_order, wall_report_thumb,
                               wall_report_wrist, wall_thumb_low, wall_thumb_peak)
-from handmimic.vision import fold_still, still_skip
+from handmimic.vision import fastdist, fastmask, fold_still, still_skip
 from handmimic.vision import outline_identity
 from handmimic.vision import strip_identity
 from handmimic.vision import fold_taken
@@ -491,7 +491,7 @@ class FingertipTracker:
                 cands = ex.extract_crop(crop, (win[0], win[1]))
                 if cfg.coast_rescan_r > 0 and cfg.method == "refined" and self._more_dark:
                     self._coast_rescan(image, name, preds[name], cands)
-            on_hand = np.count_nonzero(crop > self._fthr) / max(crop.size, 1)
+            on_hand = fastmask.fill_fraction(crop, self._fthr)  # (count_nonzero(crop > t) / size: speed19)
             if name == "thumb":
                 thumb_fill = on_hand  # (thumb.follow: is the thumb's window on the hand?)
             if self.folded[name]:
@@ -502,7 +502,7 @@ class FingertipTracker:
             if (name == "thumb" and cfg.thumb_rim_on and self.bg.kind == "dark" and on_hand > cfg.thumb_rim_fill
                     and not (cfg.thumb_rim_follow_skip and cfg.thumb_follow_on and not self.finger_lost["thumb"])):
                 # the thumb over the palm: its tip cap is marked only by its dark rim
-                m = hand_mask(image, self.bg, win, hand.polarity) > 0 if cfg.thumb_rim_mask else None
+                m = fastmask.hand_mask_bool(image, self.bg, win, hand.polarity) if cfg.thumb_rim_mask else None
                 up = _rot(hand.directions["middle"], self._turn_est)
                 bh = self._black_hat(crop) if cfg.thumb_rim_side_frac > 0 else None
                 for c in ex.rim_tips(crop, (win[0], win[1]), cfg.thumb_rim_score, mask=m):
@@ -519,7 +519,7 @@ class FingertipTracker:
             for c in cands:  # windows overlap: one candidate seen twice counts once, the copy
                 # farther inside its window kept (near a border its cross-sections are cut)
                 c.inset = min(c.uv[0] - win[0], win[2] - 1 - c.uv[0], c.uv[1] - win[1], win[3] - 1 - c.uv[1])
-                dup = next((i for i, q in enumerate(pool) if math.hypot(*(c.uv - q.uv)) <= 0.5 * r), None)
+                dup = next((i for i, q in enumerate(pool) if fastdist.dist(c.uv, q.uv) <= 0.5 * r), None)
                 if dup is None:
                     pool.append(c)
                 elif c.inset > pool[dup].inset:
@@ -568,7 +568,7 @@ class FingertipTracker:
                     ex.refine(c)
         if cfg.pass_check_on and self._more:
             # speeds relative to the palm: the whole hand moving is no finger passing another
-            speeds = {k: float(math.hypot(*(vel[k] - vel["wrist"]))) for k in TRACKED}
+            speeds = {k: float(fastdist.dist(vel[k], vel["wrist"])) for k in TRACKED}
             self._passers_by(proposals, preds, speeds)
         if cfg.axis_check_r > 0 and cfg.fold_on and self._more_dark:
             self._axis_check(proposals, palm_pred)
@@ -703,7 +703,7 @@ class FingertipTracker:
             return self._lose("tips lost: " + ",".join(lost_tips))
         pairs = [(a, b) for i, a in enumerate(TIPS) for b in TIPS[i + 1:]
                  if not (self.finger_lost[a] or self.finger_lost[b])
-                 and math.hypot(*(pos[a] - pos[b])) < cfg.merge_dist_r * r]
+                 and fastdist.dist(pos[a], pos[b]) < cfg.merge_dist_r * r]
         self._merge_count = self._merge_count + 1 if pairs else 0
         if self._merge_count >= cfg.merge_frames:
             # two filters on one fingertip: the one that has gone longer without a candidate of its
@@ -871,7 +871,7 @@ class FingertipTracker:
             for b in live:
                 if b == a or speeds[b] > 0.5 * speeds[a]:
                     continue
-                if math.hypot(*(preds[a] - preds[b])) > cfg.pass_dist_r * r:
+                if fastdist.dist(preds[a], preds[b]) > cfg.pass_dist_r * r:
                     continue
                 cb = proposals.get(b)
                 if cb is not None and math.hypot(*(cb.uv - preds[b])) > cfg.pass_keep_r * r:
@@ -1087,7 +1087,7 @@ class FingertipTracker:
         cs = np.array(centres)
         mwin = (int(max(0, cs[:, 0].min() - half - 3 * r)), int(max(0, cs[:, 1].min() - half - 3 * r)),
                 int(min(w, cs[:, 0].max() + half + 3 * r + 1)), int(min(h, cs[:, 1].max() + half + 3 * r + 1)))
-        mask = hand_mask(image, self.bg, mwin, hand.polarity) > 0 if mwin[2] > mwin[0] and mwin[3] > mwin[1] else None
+        mask = fastmask.hand_mask_bool(image, self.bg, mwin, hand.polarity) if mwin[2] > mwin[0] and mwin[3] > mwin[1] else None
         crops = []
         for ctr in centres:
             win = (int(max(0, ctr[0] - half)), int(max(0, ctr[1] - half)),
@@ -1110,7 +1110,7 @@ class FingertipTracker:
                     if (settle and not bright and cfg.fold_settle_stay and not stay
                             and math.hypot(*(c.uv - pred)) < 0.7 * r and float(c.direction @ -ax) >= cos_d):
                         stay = True
-                    if any(math.hypot(*(c.uv - q)) < 0.5 * r for q in seen):
+                    if any(fastdist.dist(c.uv, q) < 0.5 * r for q in seen):
                         continue  # (windows overlap)
                     seen.append(c.uv)
                     off = c.uv - expect
@@ -1466,7 +1466,7 @@ class FingertipTracker:
         ``bright`` (``fold_bright``): tips brighter than the hand around them instead, the plain
         extraction's polarity (a folded finger lit from the cameras' side: its rounded end in
         front of the shaded thumb or palm, CH seed 2), kept only inside the hand mask."""
-        m = hand_mask(image, self.bg, win, self.hand.polarity) > 0
+        m = fastmask.hand_mask_bool(image, self.bg, win, self.hand.polarity)
         if m.shape != crop.shape or np.count_nonzero(m) / m.size < 0.2:  # (m.mean(): the same float)
             return []
         filled = crop if bright else fill_outside(crop, m, 90 if self.hand.polarity > 0 else 10)
@@ -1547,7 +1547,7 @@ class FingertipTracker:
 
         ref = ang(self.hand.tips["middle"] - self.hand.palm_centre + palm)
         rel = {k: (ang(pos[k]) - ref + math.pi) % (2 * math.pi) - math.pi for k in FIVE}
-        far = {k: math.hypot(*(pos[k] - palm)) > 0.9 * rho for k in FIVE}
+        far = {k: fastdist.dist(pos[k], palm) > 0.9 * rho for k in FIVE}
         if self.cfg.order_skip_folds and self._more_dark:
             for k in FIVE:  # tips folded over the palm cross the others' angles
                 if self.folded.get(k) or k in getattr(self, "_order_folds", ()):
@@ -1658,7 +1658,7 @@ class FingertipTracker:
         """The hand mask in ``box``, float in [0, 1], resampled by :meth:`_palm_scale`; and the
         scales (x, y) actually applied."""
         f = self._palm_scale()
-        m = hand_mask(image, self.bg, box, self.hand.polarity).astype(np.float32) / 255.0
+        m = fastmask.palm_mask_f32(image, self.bg, box, self.hand.polarity)  # (hand_mask / 255 as float32)
         w, h = max(1, int(round(m.shape[1] * f))), max(1, int(round(m.shape[0] * f)))
         if f < 0.999:
             m = cv2.resize(m, (w, h), interpolation=cv2.INTER_AREA)
