@@ -929,6 +929,22 @@ class TrackerConfig:
     wall_open_labels_reach: float = 0.75
     wall_open_labels_gap: float = 0.5
     wall_open_labels_near: float = 1.5
+    # wall_open_labels_reach_little: the little finger's climbed tip must lie this far out of its
+    # open-hand reach instead (0 = wall_open_labels_reach). The little is never reported (it only
+    # names the others by the order); on the real video's opening hand (527-528) its tip stands at
+    # 0.72-0.74 of the open reach while thumb..ring stand at 0.80-1.04 (vision/wall_open_labels.py)
+    wall_open_labels_reach_little: float = 0.0
+    # wall_open_labels_opposed_bump: where no five-finger outline is seen, four peaks of this
+    # prominence (tip radii) with the thumb's reported point across the palm (under
+    # wall_open_labels_opposed_reach of the outline's reach on its ray, at least
+    # wall_open_labels_opposed_clear tip radii from every tip; the index-middle gap at most
+    # wall_open_labels_opposed_first_gap open spacings) name index..little, and index..ring
+    # are reported there (real video 16-31 and 429-431: the thumb folded or low across the palm;
+    # 0 = off; vision/wall_open_four.py)
+    wall_open_labels_opposed_bump: float = 0.0
+    wall_open_labels_opposed_reach: float = 0.8
+    wall_open_labels_opposed_clear: float = 3.5
+    wall_open_labels_opposed_first_gap: float = 1.6
     # beyond the paper ("refined", a colour wall segmented by saturation): the thumb reported at
     # the hand outline's outermost bump on the thumb's side when that bump lies beyond every other
     # reported point by wall_thumb_peak_margin deg, reaches at most wall_thumb_peak_ratio of the
@@ -1452,9 +1468,13 @@ class TrackerConfig:
                                  "wall_finger_fold_half > 0, wall_finger_fold_clear and wall_finger_fold_inset >= 0")
         if not (0.0 < self.wall_open_labels_span <= 170.0 and self.wall_open_labels_bump >= 0
                 and self.wall_open_labels_reach > 0 and self.wall_open_labels_gap >= 0
-                and self.wall_open_labels_near >= 0):
+                and self.wall_open_labels_near >= 0 and self.wall_open_labels_reach_little >= 0
+                and self.wall_open_labels_opposed_bump >= 0 and self.wall_open_labels_opposed_reach > 0
+                and self.wall_open_labels_opposed_clear >= 0 and self.wall_open_labels_opposed_first_gap > 0):
             raise HandmimicError("tracker config: wall_open_labels_span must be in (0, 170] deg, "
-                                 "wall_open_labels_reach > 0, wall_open_labels_bump, _gap and _near >= 0")
+                                 "wall_open_labels_reach > 0, wall_open_labels_bump, _gap, _near and "
+                                 "_reach_little, _opposed_bump and _opposed_clear >= 0, _opposed_reach and "
+                                 "_opposed_first_gap > 0")
         if not (self.wall_model_place_min_held >= 1 and self.wall_model_place_max_ratio > 0
                 and self.wall_model_place_inset >= 0 and self.wall_report_wrist_side_r >= 0
                 and self.wall_report_on_thumb_r >= 0):

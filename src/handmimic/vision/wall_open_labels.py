@@ -110,7 +110,10 @@ def open_tips(tr, image, palm: np.ndarray, wrist: np.ndarray) -> dict[str, np.nd
         tip = _climb(m, end, c, max(2.0, 0.5 * r))
         d = tip - c
         n = float(np.hypot(*d))
-        if n < cfg.wall_open_labels_reach * reach0[name] or n < 1.0:
+        need = cfg.wall_open_labels_reach
+        if name == "little" and cfg.wall_open_labels_reach_little > 0:
+            need = cfg.wall_open_labels_reach_little  # (the little is never reported)
+        if n < need * reach0[name] or n < 1.0:
             return None  # a folded finger's knuckle, not an extended tip
         tip = tip - cfg.wall_finger_fold_inset * r * d / n
         out[name] = tip + np.array([x0, y0], float)
@@ -188,18 +191,27 @@ def _climb(m: np.ndarray, p: np.ndarray, centre: np.ndarray, step: float) -> np.
 
 def relabel(tr, image, palm: np.ndarray, wrist: np.ndarray, shown: dict) -> dict[str, tuple[float, float]] | None:
     """The points to report for thumb..ring this frame, or None (no five-finger open outline).
+    With ``wall_open_labels_opposed_bump`` > 0 and no five-finger outline, index..ring of
+    :func:`handmimic.vision.wall_open_four.opposed_tips` (the thumb across the palm; the thumb's
+    point is not among those returned).
 
     ``shown``: the points the view reports this frame, name -> (2,) px (thumb..ring, the
     little finger's filter), lost ones absent."""
     tips = open_tips(tr, image, palm, wrist)
+    names, cands = ORDER[:4], shown
+    if tips is None and tr.cfg.wall_open_labels_opposed_bump > 0 and shown.get("thumb") is not None:
+        from handmimic.vision.wall_open_four import opposed_tips
+
+        tips = opposed_tips(tr, image, palm, wrist, shown["thumb"])  # (the thumb across the palm)
+        names, cands = ORDER[1:4], {k: p for k, p in shown.items() if k != "thumb"}
     if tips is None:
         return None
     r = tr.hand.radius
     out = {}
-    for name in ORDER[:4]:
+    for name in names:
         q = tips[name]
         best, bd = None, tr.cfg.wall_open_labels_near * r
-        for p in shown.values():
+        for p in cands.values():
             d = float(np.linalg.norm(np.asarray(p, float) - q))
             if d <= bd:
                 best, bd = np.asarray(p, float), d
