@@ -123,7 +123,7 @@ def test_the_little_reach_share():
     tips = dict(tips0)
     tips["little"] = PALM + 0.6 * (tips0["little"] - PALM)
     img = _draw(tips)
-    assert wol.open_tips(_stub(tips0), img, PALM, WRIST) is None  # 0.75 for every finger (default)
+    assert wol.open_tips(_stub(tips0, wall_open_labels_reach_little=0.0), img, PALM, WRIST) is None  # 0.75 for all
     got = wol.open_tips(_stub(tips0, wall_open_labels_reach_little=0.5), img, PALM, WRIST)
     assert got is not None
     for k in wol.ORDER:
@@ -136,6 +136,7 @@ def test_the_little_reach_share():
 def test_defaults_and_validation():
     cfg = TrackerConfig()
     assert cfg.wall_open_labels_opposed_bump == 0.0  # off
+    assert cfg.wall_open_labels_reach_little == 0.6  # on (session 19)
     for bad in ({"wall_open_labels_opposed_bump": -1.0}, {"wall_open_labels_opposed_reach": 0.0},
                 {"wall_open_labels_opposed_clear": -0.5}, {"wall_open_labels_opposed_first_gap": 0.0},
                 {"wall_open_labels_reach_little": -0.1}):

@@ -932,8 +932,11 @@ class TrackerConfig:
     # wall_open_labels_reach_little: the little finger's climbed tip must lie this far out of its
     # open-hand reach instead (0 = wall_open_labels_reach). The little is never reported (it only
     # names the others by the order); on the real video's opening hand (527-528) its tip stands at
-    # 0.72-0.74 of the open reach while thumb..ring stand at 0.80-1.04 (vision/wall_open_labels.py)
-    wall_open_labels_reach_little: float = 0.0
+    # 0.72-0.74 of the open reach while thumb..ring stand at 0.80-1.04 (vision/wall_open_labels.py).
+    # 8 variants (bench_tracker --variants), 0 -> 0.6: s0 lost 19 -> 18, pairs 75.8 -> 76.2 %;
+    # r360 lost 77 -> 75; s7 527-528 index and middle back on their own tips; the other columns
+    # and variants equal; 0 calls on 2455 grey-wall / dark pool frames
+    wall_open_labels_reach_little: float = 0.6
     # wall_open_labels_opposed_bump: where no five-finger outline is seen, four peaks of this
     # prominence (tip radii) with the thumb's reported point across the palm (under
     # wall_open_labels_opposed_reach of the outline's reach on its ray, at least

@@ -50,6 +50,16 @@ frames; extended fingers stand 4-22 radii out. Without the climb the ring was re
 DIP in 102-198 (18-68 px below the tip). Cost: +3.3 ms thread CPU a frame on the real video
 (15.5 -> 18.8 ms mean, two trackers in lockstep), mostly the saturation mask of the rays' box.
 
+``wall_open_labels_reach_little`` (0.6, session 19): the little's climbed end needs only that share
+of its open reach. On the real video's opening hand (527-528, after the thumb-to-ring touch) the
+five peaks stood in order but the little's end lay at 0.72-0.74 of its open reach (thumb..ring
+0.80-1.04), so nothing was relabelled: the middle's filter sat on the ring's tip and the ring was
+lost (528) or on the wall (527). The little is never reported, it only names the others. 8 variants
+(``benchmarks/bench_tracker.py --variants``), all four / pairs / swaps / flex-wrong / lost, 0.75 ->
+0.6: s0 96.9 / 75.8 / 3 / 50 / 19 -> 97.1 / 76.2 / 3 / 50 / 18; r360 lost 77 -> 75 (527-528, the
+index given back); s7 527-528 index and middle moved from the index's middle phalanx and the index's
+tip onto their own tips (no column changes); s3 s11 s15 n8s0 n8s5 equal in every column.
+
 Like :mod:`handmimic.vision.wall_fold`, it only changes the reported points: the filters keep
 what they hold and their searches go on, so the tracker's path is the same with the key on or
 off; on a dark background or a grey wall (every synthetic render) it never runs.
