@@ -29,7 +29,9 @@ peak passed for the index (its reported point wrong, on the palm: frames 249, 28
 frame 0; 172, 176, 383, 576 from frame 7) that gap was 1.96-4.69 spacings, the open thumb-index
 gap; on the accepted frames (16-31 the thumb folded, 429-431, 525) 0.54-1.46. Index..ring are then reported
 as :func:`handmimic.vision.wall_open_labels.relabel` does (a reported point within
-``wall_open_labels_near`` tip radii of the tip, else the tip); the thumb keeps its point.
+``wall_open_labels_near`` tip radii of the tip, else the tip), none where two names end within a tip
+radius of one point (the noisy variant's 507: the index's tip split into two peaks, the middle named
+on the index's point); the thumb keeps its point.
 
 Only the reported points change: the filters keep what they hold, so the tracker's path is the same
 with the key on or off; on a dark background or a grey wall (every synthetic render) it never runs

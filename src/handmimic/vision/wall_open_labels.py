@@ -203,7 +203,7 @@ def relabel(tr, image, palm: np.ndarray, wrist: np.ndarray, shown: dict) -> dict
     """The points to report for thumb..ring this frame, or None (no five-finger open outline).
     With ``wall_open_labels_opposed_bump`` > 0 and no five-finger outline, index..ring of
     :func:`handmimic.vision.wall_open_four.opposed_tips` (the thumb across the palm; the thumb's
-    point is not among those returned).
+    point is not among those returned), or None where two of them end on one point.
 
     ``shown``: the points the view reports this frame, name -> (2,) px (thumb..ring, the
     little finger's filter), lost ones absent."""
@@ -227,4 +227,8 @@ def relabel(tr, image, palm: np.ndarray, wrist: np.ndarray, shown: dict) -> dict
                 best, bd = np.asarray(p, float), d
         p = q if best is None else best
         out[name] = (float(p[0]), float(p[1]))
+    if names != ORDER[:4]:  # (the opposed four) two names on one point: the peaks are not the four fingers
+        q = [np.asarray(out[k], float) for k in names]
+        if any(float(np.linalg.norm(q[i] - q[j])) < r for i in range(len(q)) for j in range(i + 1, len(q))):
+            return None
     return out
