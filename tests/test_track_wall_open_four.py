@@ -85,8 +85,9 @@ def test_relabel_puts_the_shifted_long_fingers_right_and_keeps_the_thumb_out():
     assert np.allclose(got["index"], shown["index"])  # a held point near its tip is kept as it is
     assert np.allclose(got["ring"], shown["middle"])  # the middle's point was the ring's
     assert np.hypot(*(np.array(got["middle"]) - tips["middle"])) < 1.5 * R  # the free tip, from the outline
-    # off (the default): nothing
-    assert wol.relabel(_stub(tips), _draw(tips, thumb_across=ACROSS), PALM, WRIST, shown) is None
+    # off: nothing
+    off = _stub(tips, wall_open_labels_opposed_bump=0.0)
+    assert wol.relabel(off, _draw(tips, thumb_across=ACROSS), PALM, WRIST, shown) is None
 
 
 def test_an_extended_thumb_taken_for_a_long_finger_is_refused():
@@ -135,7 +136,7 @@ def test_the_little_reach_share():
 
 def test_defaults_and_validation():
     cfg = TrackerConfig()
-    assert cfg.wall_open_labels_opposed_bump == 0.0  # off
+    assert cfg.wall_open_labels_opposed_bump == 1.5  # on (session 19)
     assert cfg.wall_open_labels_reach_little == 0.6  # on (session 19)
     for bad in ({"wall_open_labels_opposed_bump": -1.0}, {"wall_open_labels_opposed_reach": 0.0},
                 {"wall_open_labels_opposed_clear": -0.5}, {"wall_open_labels_opposed_first_gap": 0.0},

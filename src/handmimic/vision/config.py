@@ -942,9 +942,12 @@ class TrackerConfig:
     # wall_open_labels_opposed_reach of the outline's reach on its ray, at least
     # wall_open_labels_opposed_clear tip radii from every tip; the index-middle gap at most
     # wall_open_labels_opposed_first_gap open spacings) name index..little, and index..ring
-    # are reported there (real video 16-31 and 429-431: the thumb folded or low across the palm;
-    # 0 = off; vision/wall_open_four.py)
-    wall_open_labels_opposed_bump: float = 0.0
+    # are reported there (real video 16-31 and 428-431: the thumb folded or low across the palm;
+    # 0 = off; vision/wall_open_four.py). 8 variants (bench_tracker --variants) on top of
+    # wall_open_labels_reach_little 0.6, 0 -> 1.5: n8s0 pairs 66.8 -> 67.3 % (coincide 27 -> 24),
+    # every other column and variant equal; the points moved onto their own tips, looked at (s0 20-24
+    # 429-430, s7 21 428, r360 428); 0 calls on 2455 grey-wall / dark pool frames
+    wall_open_labels_opposed_bump: float = 1.5
     wall_open_labels_opposed_reach: float = 0.8
     wall_open_labels_opposed_clear: float = 3.5
     wall_open_labels_opposed_first_gap: float = 1.6

@@ -35,7 +35,33 @@ on the index's point); the thumb keeps its point.
 
 Only the reported points change: the filters keep what they hold, so the tracker's path is the same
 with the key on or off; on a dark background or a grey wall (every synthetic render) it never runs
-(the tracker's hook is behind ``_sat_wall``, as ``wall_open_labels``'). Measured numbers: config.py.
+(the tracker's hook is behind ``_sat_wall``, as ``wall_open_labels``'): a scan of 20 grey-wall
+sequences of /tmp/pool_wall and 20 dark ones of /tmp/pool (2455 left views, session 19) called
+``opposed_tips`` and ``open_tips`` 0 times.
+
+Measured (``benchmarks/bench_tracker.py --real VIDEO --variants``' 8 variants; session 19's harness,
+one process a configuration), all four / pairs / order-swapped / flex-wrong / lost frames, with
+``wall_open_labels_reach_little`` 0.6, key 0 -> 1.5 (on):
+
+=========  ==============================  ==============================
+variant    0                               1.5
+=========  ==============================  ==============================
+s0         97.1 / 76.2 /  3 / 50 /  18     equal
+s3         87.7 / 71.8 / 11 / 50 /  76     equal
+s7         96.1 / 78.0 / 14 / 39 /  24     equal
+s11        91.5 / 69.8 /  8 / 48 /  52     equal
+s15        80.2 / 68.3 / 10 / 46 / 120     equal
+n8s0       86.5 / 66.8 /  9 / 32 /  84     86.5 / 67.3 /  9 / 32 /  84
+n8s5       95.0 / 62.7 / 21 / 56 /  31     equal
+r360       87.9 / 74.1 /  5 / 41 /  75     equal
+=========  ==============================  ==============================
+
+It acts on video 15-31 (the thumb folded across the palm: the ring's and middle's points from their
+middle phalanx onto their tips) and 428-431 (the ring's filter on the wall or the palm: onto the
+ring's tip; n8s0's pair flags 428-430 gone) in most variants; looked at on s0 20-24 and 429-430, s7
+21 and 428, r360 428, n8s0 507 (before the one-point rule). Not reached: the lost frames 523-525
+(three peaks at 523-524, the middle's tip a shoulder of the index's; at 525 four, but the little's
+end at 0.56 of its open reach).
 """
 
 from __future__ import annotations
