@@ -50,6 +50,16 @@ frames; extended fingers stand 4-22 radii out. Without the climb the ring was re
 DIP in 102-198 (18-68 px below the tip). Cost: +3.3 ms thread CPU a frame on the real video
 (15.5 -> 18.8 ms mean, two trackers in lockstep), mostly the saturation mask of the rays' box.
 
+``wall_open_labels_reach_little`` (0.6, session 19): the little's climbed end needs only that share
+of its open reach. On the real video's opening hand (527-528, after the thumb-to-ring touch) the
+five peaks stood in order but the little's end lay at 0.72-0.74 of its open reach (thumb..ring
+0.80-1.04), so nothing was relabelled: the middle's filter sat on the ring's tip and the ring was
+lost (528) or on the wall (527). The little is never reported, it only names the others. 8 variants
+(``benchmarks/bench_tracker.py --variants``), all four / pairs / swaps / flex-wrong / lost, 0.75 ->
+0.6: s0 96.9 / 75.8 / 3 / 50 / 19 -> 97.1 / 76.2 / 3 / 50 / 18; r360 lost 77 -> 75 (527-528, the
+index given back); s7 527-528 index and middle moved from the index's middle phalanx and the index's
+tip onto their own tips (no column changes); s3 s11 s15 n8s0 n8s5 equal in every column.
+
 Like :mod:`handmimic.vision.wall_fold`, it only changes the reported points: the filters keep
 what they hold and their searches go on, so the tracker's path is the same with the key on or
 off; on a dark background or a grey wall (every synthetic render) it never runs.
@@ -110,7 +120,10 @@ def open_tips(tr, image, palm: np.ndarray, wrist: np.ndarray) -> dict[str, np.nd
         tip = _climb(m, end, c, max(2.0, 0.5 * r))
         d = tip - c
         n = float(np.hypot(*d))
-        if n < cfg.wall_open_labels_reach * reach0[name] or n < 1.0:
+        need = cfg.wall_open_labels_reach
+        if name == "little" and cfg.wall_open_labels_reach_little > 0:
+            need = cfg.wall_open_labels_reach_little  # (the little is never reported)
+        if n < need * reach0[name] or n < 1.0:
             return None  # a folded finger's knuckle, not an extended tip
         tip = tip - cfg.wall_finger_fold_inset * r * d / n
         out[name] = tip + np.array([x0, y0], float)
@@ -188,21 +201,34 @@ def _climb(m: np.ndarray, p: np.ndarray, centre: np.ndarray, step: float) -> np.
 
 def relabel(tr, image, palm: np.ndarray, wrist: np.ndarray, shown: dict) -> dict[str, tuple[float, float]] | None:
     """The points to report for thumb..ring this frame, or None (no five-finger open outline).
+    With ``wall_open_labels_opposed_bump`` > 0 and no five-finger outline, index..ring of
+    :func:`handmimic.vision.wall_open_four.opposed_tips` (the thumb across the palm; the thumb's
+    point is not among those returned), or None where two of them end on one point.
 
     ``shown``: the points the view reports this frame, name -> (2,) px (thumb..ring, the
     little finger's filter), lost ones absent."""
     tips = open_tips(tr, image, palm, wrist)
+    names, cands = ORDER[:4], shown
+    if tips is None and tr.cfg.wall_open_labels_opposed_bump > 0 and shown.get("thumb") is not None:
+        from handmimic.vision.wall_open_four import opposed_tips
+
+        tips = opposed_tips(tr, image, palm, wrist, shown["thumb"])  # (the thumb across the palm)
+        names, cands = ORDER[1:4], {k: p for k, p in shown.items() if k != "thumb"}
     if tips is None:
         return None
     r = tr.hand.radius
     out = {}
-    for name in ORDER[:4]:
+    for name in names:
         q = tips[name]
         best, bd = None, tr.cfg.wall_open_labels_near * r
-        for p in shown.values():
+        for p in cands.values():
             d = float(np.linalg.norm(np.asarray(p, float) - q))
             if d <= bd:
                 best, bd = np.asarray(p, float), d
         p = q if best is None else best
         out[name] = (float(p[0]), float(p[1]))
+    if names != ORDER[:4]:  # (the opposed four) two names on one point: the peaks are not the four fingers
+        q = [np.asarray(out[k], float) for k in names]
+        if any(float(np.linalg.norm(q[i] - q[j])) < r for i in range(len(q)) for j in range(i + 1, len(q))):
+            return None
     return out
