@@ -75,3 +75,36 @@ def test_command_line_appends_rows(seq, tmp_path, capsys):
     rows = [json.loads(x) for x in out.read_text().splitlines()]
     assert [(r["movement"], r["seed"], r["mode"]) for r in rows] == [("IM", 1, "drop:index")]
     assert "drop:index IM_s1" in capsys.readouterr().out
+
+
+def test_2d_one_view_swaps_that_view_only(seq, monkeypatch):
+    """``2d:F@left`` hands the matcher the truth's point in the left view only; ``@right`` in the right
+    view only (the other view keeps the tracker's own point, the one the ``uv`` log holds)."""
+    from handmimic.io.sequence import Sequence
+    from handmimic.vision.stereo import StereoMatcher
+
+    truth = {t["frame"]: t for t in Sequence.open(seq).truth}
+    seen = {}
+    orig = StereoMatcher.match
+
+    def spy(self, lg, rg, lp, rr, radius_px=None, folded=None):
+        seen["in"] = (dict(lp), None if rr is None else dict(rr.points))
+        return orig(self, lg, rg, lp, rr, radius_px=radius_px, folded=folded)
+
+    monkeypatch.setattr(StereoMatcher, "match", spy)
+    for view, other in (("left", "right"), ("right", "left")):
+        r = oracle.run_oracle(seq, f"2d:index@{view}")
+        frame = max(r["uv"])
+        assert set(r["uv"]) == set(r["diag"]) and frame == r["records"][-1]["frame"]
+        got = dict(zip(("left", "right"), seen["in"]))
+        t = truth[frame]["points"]["index"]
+        assert got[view]["index"] == pytest.approx(t[view], abs=1e-9)
+        assert got[other]["index"] == pytest.approx(r["uv"][frame][f"index_{other}"], abs=1e-9)
+        assert np.hypot(*np.subtract(got[other]["index"], t[other])) > 1e-6  # not the truth's
+
+
+def test_one_view_suffix_refused_outside_2d(seq):
+    with pytest.raises(ValueError):
+        oracle.run_oracle(seq, "xyz:index@left")
+    with pytest.raises(ValueError):
+        oracle.run_oracle(seq, "2d:index@top")

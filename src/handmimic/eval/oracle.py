@@ -13,8 +13,11 @@ only after the hand's calibration (the open-hand frames are left alone):
 ``2d:FINGERS``
     the trackers' 2-D points (px) of these fingers in both views are the truth's, put in just before
     the stereo matcher (the trackers keep their own state; the matcher, the fold flags and the IK are
-    the pipeline's). Also records, for the last frames, each swapped point's distance to every true
-    point of its view and the trackers' fold flags (``diag``: which neighbour a wrong point sits on).
+    the pipeline's). ``2d:FINGERS@left`` (or ``@right``) swaps the truth in for that view only (the
+    other view keeps the tracker's point: does one right view pass as often as two?). Also records,
+    for the frames after the calibration, each swapped point's distance to every true point of its
+    view and the trackers' fold flags (``diag``: which neighbour a wrong point sits on), and the
+    tracker's own point before the swap (``uv``).
 ``drop:FINGERS``
     a perfect bad-view detector: for each finger, a view whose point (the tracker's or the matcher's) is
     more than :data:`DROP_PX` from the truth is left out of the solve when the other view's is within
@@ -29,6 +32,15 @@ Session 18's use (dark tuning pool 0-19, the 21 failing CH / TMR / TIMR sequence
 failing finger(s) passes 17 of 21 (CH 9 of 10); the other four (CH s15, TMR s11, TIMR s2 s9) pass with
 ``xyz:F`` (right 2-D, wrong 3-D); ``palm`` passes 1 of 3 CH, ``drop:F`` 1 of 7 CH (s7): most failures are
 one finger's 2-D, and in most of them both views' points are off.
+
+Session 19 (fist helper, the same 21 on 5e01c57): ``2d:F@left`` passes 12, ``2d:F@right`` 15, either
+one 18 (both views 17; TIMR s9 passes with either view's truth alone and fails with both); none of
+the three passes CH s15, TMR s11, TIMR s2. At the last frame the failing finger's true tip is hidden
+(renderer's visibility) in both views in 7 of 21 (CH s5 s7 s12, CH s16's index, TMR s11 s19, TIMR
+s16); the tracker's point sits on the thumb's shaft in 8 views, on the finger's own PIP knuckle
+(30-48 px off, that view never found the fold) in 6, on a neighbour's tip or DIP in 9, on its own
+distal 5-10 px off in 9. In 12 views the point was within 5 px of the tip after the fold was found
+and a later jump took it off (the settle search: 6 onto the thumb, 4 onto a neighbour).
 """
 from __future__ import annotations
 
@@ -44,7 +56,8 @@ NAMES = ("thumb", "index", "middle", "ring", "little", "wrist")
 def run_oracle(seq_dir, mode: str, config=None) -> dict:
     """One full run of ``seq_dir`` with ``mode`` (see the module doc); ``config``: a PipelineConfig or
     a dict of settings. Returns {"success", "reasons", "dropped" (drop: the (frame, finger) views left
-    out), "diag" (2d: frame -> finger_view -> [distances px to each true point, folded])}."""
+    out), "diag" (2d: frame -> finger_view -> [distances px to each true point, folded]), "uv" (2d: frame
+    -> finger_view -> the tracker's own point (u, v) px, before the swap), "records"}."""
     from handmimic.eval.metrics import final_verdict
     from handmimic.hand import ik
     from handmimic.hand.model import HandPose
@@ -54,6 +67,10 @@ def run_oracle(seq_dir, mode: str, config=None) -> dict:
     from handmimic.robot.mapping import RobotMapper
 
     kind, _, names = mode.partition(":")
+    names, _, at = names.partition("@")
+    views = ("left", "right") if not at else tuple(v for v in at.split("+") if v)
+    if any(v not in ("left", "right") for v in views) or (at and kind != "2d") or not views:
+        raise ValueError(f"oracle mode {mode!r}: '@VIEW' (left, right) only after 2d:FINGERS")
     fingers = [f for f in names.split("+") if f]
     if kind not in ("base", "xyz", "2d", "drop", "palm"):
         raise ValueError(f"unknown oracle mode {mode!r}: base, xyz:F, 2d:F, drop:F or palm")
@@ -65,7 +82,7 @@ def run_oracle(seq_dir, mode: str, config=None) -> dict:
     by = {t["frame"]: t for t in truth}
     cfg = PipelineConfig.from_dict(config) if isinstance(config, dict) else config
     pipe = Pipeline(seq.rig, cfg, mapper=RobotMapper(RobotDescription.load("disthand")))
-    state: dict = {"frame": None, "dropped": [], "diag": {}}
+    state: dict = {"frame": None, "dropped": [], "diag": {}, "uv": {}}
     process = pipe.process
 
     def on_frame(frame):
@@ -113,7 +130,7 @@ def run_oracle(seq_dir, mode: str, config=None) -> dict:
         def match2d(lg, rg, lp, rr, radius_px=None, folded=None):
             t = calibrated()
             if t is not None:
-                diag = {}
+                diag, uv = {}, {}
                 for f in fingers:
                     for v, pts in (("left", lp), ("right", None if rr is None else rr.points)):
                         p = None if pts is None else pts.get(f)
@@ -121,9 +138,11 @@ def run_oracle(seq_dir, mode: str, config=None) -> dict:
                             d = {g: round(float(np.hypot(p[0] - t["points"][g][v][0], p[1] - t["points"][g][v][1])), 1)
                                  for g in NAMES if g in t["points"]}
                             diag[f"{f}_{v}"] = [d, bool(((folded or {}).get(v) or {}).get(f))]
-                        if pts is not None and f in pts:
+                            uv[f"{f}_{v}"] = (float(p[0]), float(p[1]))
+                        if pts is not None and f in pts and v in views:
                             pts[f] = tuple(float(c) for c in t["points"][f][v])
                 state["diag"][state["frame"]] = diag
+                state["uv"][state["frame"]] = uv
             return match(lg, rg, lp, rr, radius_px=radius_px, folded=folded)
 
         pipe.matcher.match = match2d
@@ -153,7 +172,7 @@ def run_oracle(seq_dir, mode: str, config=None) -> dict:
         ik.HandSolver.solve = orig_solve
     v = final_verdict(keep.records, truth)
     return {"success": v.success, "reasons": v.reasons, "dropped": state["dropped"], "diag": state["diag"],
-            "records": keep.records}
+            "uv": state["uv"], "records": keep.records}
 
 
 def main(argv=None) -> int:
