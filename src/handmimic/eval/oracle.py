@@ -36,11 +36,17 @@ one finger's 2-D, and in most of them both views' points are off.
 Session 19 (fist helper, the same 21 on 5e01c57): ``2d:F@left`` passes 12, ``2d:F@right`` 15, either
 one 18 (both views 17; TIMR s9 passes with either view's truth alone and fails with both); none of
 the three passes CH s15, TMR s11, TIMR s2. At the last frame the failing finger's true tip is hidden
-(renderer's visibility) in both views in 7 of 21 (CH s5 s7 s12, CH s16's index, TMR s11 s19, TIMR
-s16); the tracker's point sits on the thumb's shaft in 8 views, on the finger's own PIP knuckle
-(30-48 px off, that view never found the fold) in 6, on a neighbour's tip or DIP in 9, on its own
-distal 5-10 px off in 9. In 12 views the point was within 5 px of the tip after the fold was found
-and a later jump took it off (the settle search: 6 onto the thumb, 4 onto a neighbour).
+(the renderer's visibility) in both views in 7 of the 27 failing fingers (CH s5 s7 s12, CH s16's
+index, TMR s11 s19, TIMR s16). Their 54 views' tracker points, by the nearest part of the true
+skeleton projected: within 5 px of the tip 8, the finger's own distal more than 5 px off 15, its own
+PIP / MCP 8 (30-48 px off: that view never found the fold, its flag unfolded), the thumb 9, a
+neighbour 8, no point 2. Most had held the tip within 5 px for some frames after the fold was found
+before a later jump took them off. Of the 105 distinct settle moves (a folded tip's settle search
+taking a lower end, ``TrackerConfig.fold_settle_r``) in the 60 CH / TMR / TIMR tuning sequences, 48
+moved the point more than 2 px farther from the true tip, 42 nearer, 15 neither; 15 landed on the
+thumb (12 of them farther). Refusing the farther ones by the truth (the settle oracle,
+/tmp/fist19/sor.py) passes CH s8 s9 s16 on the tuning seeds (39 -> 42 of 60, -0) and CH s35 s37,
+TMR s27 on the held-out 20-39 (39 -> 42, -0).
 """
 from __future__ import annotations
 
