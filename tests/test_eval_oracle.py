@@ -108,3 +108,41 @@ def test_one_view_suffix_refused_outside_2d(seq):
         oracle.run_oracle(seq, "xyz:index@left")
     with pytest.raises(ValueError):
         oracle.run_oracle(seq, "2d:index@top")
+
+
+@pytest.fixture(scope="module")
+def fold_seq(tmp_path_factory):
+    """TIMR seed 9 (the whole sequence): the right view's settle search takes the folded middle from its
+    tip (2.7 px) onto the thumb's shaft (16.5 px) at frame 52 (session 19's census)."""
+    from handmimic.synth.sequence import generate_sequence
+
+    return generate_sequence("TIMR", 9, tmp_path_factory.mktemp("seq") / "TIMR_s9", progress=False)
+
+
+def test_settle_refuses_only_moves_away_from_the_truth(fold_seq, monkeypatch):
+    """``settle``: the tracker's settle search is wrapped while the run lasts and restored after; each
+    move it refuses would have taken the point farther from the true tip, and TIMR s9's move onto the
+    thumb is among them."""
+    from handmimic.io.sequence import Sequence
+    from handmimic.vision import still_skip
+
+    truth = {t["frame"]: t for t in Sequence.open(fold_seq).truth}
+    taken = []
+    orig = still_skip.search
+
+    def spy(tr, image, name, pred, palm, lost=False, settle=False):
+        c = orig(tr, image, name, pred, palm, lost, settle)
+        if settle and c is not None:
+            taken.append((tr.frame, name, np.asarray(pred, float).copy(), c.uv.copy()))
+        return c
+
+    monkeypatch.setattr(still_skip, "search", spy)
+    r = oracle.run_oracle(fold_seq, "settle")
+    assert still_skip.search is spy  # the oracle's wrapper is gone again
+    assert (52, "right", "middle") in r["refused"]
+    for fr, view, name in r["refused"]:
+        tip = np.asarray(truth[fr]["points"][name][view], float)
+        moves = [(p, q) for f, n, p, q in taken if f == fr and n == name]
+        assert any(np.hypot(*(q - tip)) > np.hypot(*(p - tip)) + oracle.SETTLE_PX for p, q in moves)
+    # a move the oracle took was no farther (in its own view; the spy sees both views' moves)
+    assert len(taken) > len(r["refused"])

@@ -22,6 +22,11 @@ only after the hand's calibration (the open-hand frames are left alone):
     a perfect bad-view detector: for each finger, a view whose point (the tracker's or the matcher's) is
     more than :data:`DROP_PX` from the truth is left out of the solve when the other view's is within
     it (the finger solved on the good view's ray, its stereo point dropped).
+``settle``
+    a perfect judge of the folded tips' settle search (``TrackerConfig.fold_settle_r``: a lower end of
+    the same finger below a folded tip): a settle move that takes the tracker's point more than
+    :data:`SETTLE_PX` farther from the true tip is refused (the tracker keeps its point), every other
+    is taken; ``refused`` lists (frame, view, finger). Session 19's numbers below.
 ``palm``
     the palm pose handed to the IK follows the truth's palm rotation and translation from the first
     solved frame on (that frame's estimate fixes the offset between the two palm frames).
@@ -44,8 +49,8 @@ neighbour 8, no point 2. Most had held the tip within 5 px for some frames after
 before a later jump took them off. Of the 105 distinct settle moves (a folded tip's settle search
 taking a lower end, ``TrackerConfig.fold_settle_r``) in the 60 CH / TMR / TIMR tuning sequences, 48
 moved the point more than 2 px farther from the true tip, 42 nearer, 15 neither; 15 landed on the
-thumb (12 of them farther). Refusing the farther ones by the truth (the settle oracle,
-/tmp/fist19/sor.py) passes CH s8 s9 s16 on the tuning seeds (39 -> 42 of 60, -0) and CH s35 s37,
+thumb (12 of them farther). Refusing the farther ones by the truth (the ``settle`` mode; measured with
+/tmp/fist19/sor.py, the same rule) passes CH s8 s9 s16 on the tuning seeds (39 -> 42 of 60, -0) and CH s35 s37,
 TMR s27 on the held-out 20-39 (39 -> 42, -0).
 """
 from __future__ import annotations
@@ -56,6 +61,7 @@ import sys
 import numpy as np
 
 DROP_PX = 6.0  # (drop) a view's point farther than this from the truth (px) is the bad one
+SETTLE_PX = 2.0  # (settle) a settle move taking the point farther than this more from the true tip (px) is refused
 NAMES = ("thumb", "index", "middle", "ring", "little", "wrist")
 
 
@@ -63,7 +69,8 @@ def run_oracle(seq_dir, mode: str, config=None) -> dict:
     """One full run of ``seq_dir`` with ``mode`` (see the module doc); ``config``: a PipelineConfig or
     a dict of settings. Returns {"success", "reasons", "dropped" (drop: the (frame, finger) views left
     out), "diag" (2d: frame -> finger_view -> [distances px to each true point, folded]), "uv" (2d: frame
-    -> finger_view -> the tracker's own point (u, v) px, before the swap), "records"}."""
+    -> finger_view -> the tracker's own point (u, v) px, before the swap), "refused" (settle: the
+    (frame, view, finger) settle moves refused), "records"}."""
     from handmimic.eval.metrics import final_verdict
     from handmimic.hand import ik
     from handmimic.hand.model import HandPose
@@ -78,8 +85,8 @@ def run_oracle(seq_dir, mode: str, config=None) -> dict:
     if any(v not in ("left", "right") for v in views) or (at and kind != "2d") or not views:
         raise ValueError(f"oracle mode {mode!r}: '@VIEW' (left, right) only after 2d:FINGERS")
     fingers = [f for f in names.split("+") if f]
-    if kind not in ("base", "xyz", "2d", "drop", "palm"):
-        raise ValueError(f"unknown oracle mode {mode!r}: base, xyz:F, 2d:F, drop:F or palm")
+    if kind not in ("base", "xyz", "2d", "drop", "palm", "settle"):
+        raise ValueError(f"unknown oracle mode {mode!r}: base, xyz:F, 2d:F, drop:F, palm or settle")
     bad = [f for f in fingers if f not in NAMES]
     if bad or (kind in ("xyz", "2d", "drop") and not fingers):
         raise ValueError(f"oracle mode {mode!r} needs fingers among {', '.join(NAMES[:4])}, wrist")
@@ -88,7 +95,7 @@ def run_oracle(seq_dir, mode: str, config=None) -> dict:
     by = {t["frame"]: t for t in truth}
     cfg = PipelineConfig.from_dict(config) if isinstance(config, dict) else config
     pipe = Pipeline(seq.rig, cfg, mapper=RobotMapper(RobotDescription.load("disthand")))
-    state: dict = {"frame": None, "dropped": [], "diag": {}, "uv": {}}
+    state: dict = {"frame": None, "dropped": [], "diag": {}, "uv": {}, "refused": []}
     process = pipe.process
 
     def on_frame(frame):
@@ -153,6 +160,24 @@ def run_oracle(seq_dir, mode: str, config=None) -> dict:
 
         pipe.matcher.match = match2d
 
+    from handmimic.vision import still_skip
+
+    orig_search = still_skip.search
+    if kind == "settle":
+        views = {id(pipe.left_tracker): "left", id(pipe.right_tracker): "right"}
+
+        def search(tr, image, name, pred, palm, lost=False, settle=False):
+            c = orig_search(tr, image, name, pred, palm, lost, settle)
+            t = by.get(tr.frame) if settle and c is not None else None
+            if t is not None and id(tr) in views and name in t["points"]:
+                tip = np.asarray(t["points"][name][views[id(tr)]], float)
+                if np.hypot(*(c.uv - tip)) > np.hypot(*(np.asarray(pred, float) - tip)) + SETTLE_PX:
+                    state["refused"].append((int(tr.frame), views[id(tr)], name))
+                    return None
+            return c
+
+        still_skip.search = search
+
     orig_solve = ik.HandSolver.solve
     if kind == "palm":
         ref: dict = {}
@@ -176,9 +201,10 @@ def run_oracle(seq_dir, mode: str, config=None) -> dict:
         run(seq.frames(), pipe, [keep], progress=False)
     finally:
         ik.HandSolver.solve = orig_solve
+        still_skip.search = orig_search
     v = final_verdict(keep.records, truth)
     return {"success": v.success, "reasons": v.reasons, "dropped": state["dropped"], "diag": state["diag"],
-            "uv": state["uv"], "records": keep.records}
+            "uv": state["uv"], "refused": state["refused"], "records": keep.records}
 
 
 def main(argv=None) -> int:
