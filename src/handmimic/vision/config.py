@@ -204,7 +204,10 @@ class TrackerConfig:
     fold_static_change: float = 0.15
     # a folded tip found too early (while the finger still curls) moves on to a lower end of the
     # same finger found within this many tip radii below it (confirmed as a fold); 0 = never
-    # (R seed 0, right view: held 42 px above the final tip)
+    # (R seed 0, right view: held 42 px above the final tip). Session 19 (fist): in CH TMR TIMR 0-19 its
+    # 105 distinct moves were 42 nearer the true tip, 48 farther, 15 neither (eval/oracle.py "settle");
+    # 2.2: tuning 39 -> 39 of 60 (+CH s1 s9 TIMR s1 s16, -CH s4 s18 TMR s15 s16), held-out 20-39 39 -> 40
+    # (+CH s35 s37 TMR s27, -TIMR s37 TMR s34)
     fold_settle_r: float = 3.0
     # ... only within this many frames of being found folded (0 = any time; measured: 10 -> I..IMR
     # final middle tips <=6 px 35 -> 33 of 42, 20 -> 34: later moves helped more than they hurt)
