@@ -6,9 +6,6 @@ tips. A tracker stub carries the open hand's calibration (the drawn open hand's 
 
 from __future__ import annotations
 
-import math
-from types import SimpleNamespace
-
 import cv2
 import numpy as np
 import pytest
@@ -16,46 +13,22 @@ import pytest
 from handmimic.errors import HandmimicError
 from handmimic.vision import wall_open_four as wo4
 from handmimic.vision import wall_open_labels as wol
-from handmimic.vision.segment import Background
 from handmimic.vision.tracker import FingertipTracker, TrackerConfig
+# the drawn hand, its tips and the tracker stub of the five-finger rule's tests
+from test_track_wall_open_labels_wall import PALM, R, WRIST, _stub, _tips
+from test_track_wall_open_labels_wall import _draw as _draw_open
 
-H, W = 480, 640
-R = 10.0  # tip radius, px
-PALM = np.array([320.0, 300.0])
-WRIST = np.array([320.0, 390.0])
-# a right hand, palm toward the camera: the thumb on the image's right, fingers up
-ANGLES = {"thumb": -20.0, "index": -65.0, "middle": -88.0, "ring": -110.0, "little": -132.0}  # deg, image
-REACH = {"thumb": 120.0, "index": 165.0, "middle": 175.0, "ring": 165.0, "little": 140.0}  # px from PALM
 ON = {"wall_open_labels_opposed_bump": 1.5}
-
-
-def _tips(angles=ANGLES, reach=REACH):
-    return {k: PALM + reach[k] * np.array([math.cos(math.radians(a)), math.sin(math.radians(a))])
-            for k, a in angles.items()}
 
 
 def _draw(tips, skip=(), thumb_across=None):
     """The hand; ``thumb_across``: the thumb drawn from the palm's right edge to this point (px)
     over the palm instead of its extended capsule."""
-    img = np.full((H, W, 3), 128, np.uint8)
-    skin = (90, 130, 200)  # BGR
-    cv2.circle(img, tuple(int(round(x)) for x in PALM), 55, skin, -1)
-    for k, t in tips.items():
-        if k in skip or (k == "thumb" and thumb_across is not None):
-            continue
-        cv2.line(img, tuple(int(round(x)) for x in PALM), tuple(int(round(x)) for x in t), skin, int(2 * R))
-        cv2.circle(img, tuple(int(round(x)) for x in t), int(R), skin, -1)
+    img = _draw_open(tips, skip=tuple(skip) + (("thumb",) if thumb_across is not None else ()))
     if thumb_across is not None:
         base = PALM + np.array([50.0, 25.0])
-        cv2.line(img, tuple(int(x) for x in base), tuple(int(x) for x in thumb_across), skin, int(2 * R))
+        cv2.line(img, tuple(int(x) for x in base), tuple(int(x) for x in thumb_across), (90, 130, 200), int(2 * R))
     return img
-
-
-def _stub(tips0, **cfg):
-    hand = SimpleNamespace(tips=tips0, palm_centre=PALM.copy(), radius=R, palm_radius=50.0, polarity=1)
-    bg = Background(kind="wall", threshold=10.0, chroma=(128.0, 128.0), skin="sat", sat0=0.0, sat_threshold=40.0)
-    return SimpleNamespace(cfg=TrackerConfig.from_dict({"wall_open_labels": True, **cfg}), hand=hand, bg=bg,
-                           _shape=(H, W))
 
 
 ACROSS = PALM + np.array([-10.0, -5.0])  # the opposed thumb's tip over the palm centre's left
