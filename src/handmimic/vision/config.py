@@ -988,6 +988,14 @@ class TrackerConfig:
     # the skin box and the unmeasured condition (any filter off the hand): swaps 12 -> 7, flex-wrong
     # 50 -> 33, pairs 74.1 -> 76.2 %, lost 32 -> 42. Off: it trades lost frames for swaps
     wall_report_off_hand_r: float = 0.0
+    # wall_report_meas_off_hand_r (session 19, vision/wall_report_drop.drop_measured_off_hand):
+    # index..ring measured this frame with no skin within this many tip radii are reported as None
+    # (the real video's ring on the wall panel's edge at 510-511 and 526; 0 = off). Numbers: the
+    # module's docstring
+    wall_report_meas_off_hand_r: float = 0.0
+    # wall_report_meas_off_hand_keep: a point wall_report_meas_off_hand_r withheld that the hand
+    # model does not place is reported as before (only the model's replacements remain)
+    wall_report_meas_off_hand_keep: bool = False
     # wall_report_coincide: of two of index..ring on one tip (merge_dist_r), "recent" withholds the
     # one re-acquired later (within 30 frames), "settled" does so only where the other was not
     # re-acquired within those 30 frames itself, "angle" withholds the one whose turned open
@@ -1331,9 +1339,10 @@ class TrackerConfig:
         if self.wall_report_coincide not in ("off", "recent", "settled", "angle"):
             raise HandmimicError("tracker config: wall_report_coincide must be off, recent, settled or angle, "
                                  f"got {self.wall_report_coincide!r}")
-        if self.wall_thumb_peak_low_r < 0 or self.wall_report_off_hand_r < 0 or self.wall_report_off_order_r < 0:
-            raise HandmimicError("tracker config: wall_thumb_peak_low_r, wall_report_off_hand_r and "
-                                 "wall_report_off_order_r must be >= 0 "
+        if (self.wall_thumb_peak_low_r < 0 or self.wall_report_off_hand_r < 0 or self.wall_report_off_order_r < 0
+                or self.wall_report_meas_off_hand_r < 0):
+            raise HandmimicError("tracker config: wall_thumb_peak_low_r, wall_report_off_hand_r, "
+                                 "wall_report_meas_off_hand_r and wall_report_off_order_r must be >= 0 "
                                  "(0 = off)")
         if self.wall_reacquire_clear_r < 0:
             raise HandmimicError("tracker config: wall_reacquire_clear_r must be >= 0 (0 = off)")

@@ -775,6 +775,11 @@ class FingertipTracker:
             dropped_coinc = wall_report_drop.drop_coincident(self, res.points, pos, palm_now)  # (wall_report_coincide)
         if cfg.wall_report_off_hand_r > 0 and self._sat_wall and cfg.method == "refined":
             wall_report_drop.drop_off_hand(self, image, res.points, pos, measured)  # (wall_report_off_hand_r)
+        dropped_meas = {}
+        if cfg.wall_report_meas_off_hand_r > 0 and self._sat_wall and cfg.method == "refined":
+            before = dict(res.points)
+            dropped_meas = {k: before[k] for k in wall_report_drop.drop_measured_off_hand(  # (_meas_off_hand_r)
+                self, image, res.points, pos, measured)}
         if cfg.wall_report_wrist_side_r > 0 and self._sat_wall and cfg.method == "refined":
             dropped_wrist = wall_report_wrist.drop_wrist_side(self, res.points, palm_now, pos["wrist"])  # (_side_r)
         else:
@@ -808,6 +813,8 @@ class FingertipTracker:
             wall_report_order.keep_unplaced(res.points, dropped_order, placed, pos)  # (wall_report_off_order_keep)
         if dropped_thumb:  # the model placed nothing: kept
             wall_report_wrist.keep_unplaced(res.points, dropped_thumb, placed)  # (wall_report_on_thumb_r)
+        if dropped_meas and cfg.wall_report_meas_off_hand_keep:  # the model placed nothing: kept
+            wall_report_wrist.keep_unplaced(res.points, dropped_meas, placed)  # (wall_report_meas_off_hand_keep)
         if dropped_wrist and cfg.wall_report_wrist_side_keep:  # the model placed nothing: kept
             wall_report_wrist.keep_unplaced(res.points, dropped_wrist, placed)  # (wall_report_wrist_side_keep)
         res.extra = {"little": (float(pos["little"][0]), float(pos["little"][1])),

@@ -6,6 +6,9 @@ on: the tracker's own path is the same with the keys on or off), before
 neighbours:
 
 * :func:`drop_off_hand` (``wall_report_off_hand_r``, off): a coasting filter over the wall;
+* :func:`drop_measured_off_hand` (``wall_report_meas_off_hand_r``, off; session 19): a tip
+  measured this frame on the wall itself (the wall panel's top edge: real video 510-511 and 526,
+  the ring's search taking the edge's corner while the thumb lies across the palm);
 * :func:`drop_coincident` (``wall_report_coincide``, ``settled`` since session 18, with
   ``wall_report_coincide_keep``: reported as before where the model places nothing): two
   filters on one tip.
@@ -47,6 +50,30 @@ def drop_off_hand(tr, image, points: dict, pos: dict, measured: dict) -> list[st
             continue  # another mechanism put it (wall_open_labels): not the filter's own point
         if _skin_frac(tr, image, pos[k], tr.cfg.wall_report_off_hand_r * r) >= 0.05:
             continue  # just past the finger's end (a fast move): near its tip
+        points[k] = None
+        out.append(k)
+    return out
+
+
+def drop_measured_off_hand(tr, image, points: dict, pos: dict, measured: dict) -> list[str]:
+    """In place: index..ring reported at their filter's own position, measured this frame, with
+    no skin within ``wall_report_meas_off_hand_r`` tip radii of it (a box: less than 5 % of it on
+    the hand mask) are reported as None (for :mod:`handmimic.vision.wall_model_place`). A
+    fingertip's candidate lies at its finger's end, so the box around it holds the finger; one on
+    the wall holds none. The real video (a right hand before a grey wall with a darker panel):
+    at 510-511 and 526 the ring's candidate is the panel's top edge, 60-120 px from any finger,
+    while the thumb lies across the palm and the ring stands short behind it; the filter then
+    goes off the hand (lost at 512 by ``off_hand_frames``). Returns the names dropped."""
+    out = []
+    r = tr.hand.radius
+    for k in ("index", "middle", "ring"):
+        p = points.get(k)
+        if p is None or not measured.get(k):
+            continue
+        if abs(p[0] - float(pos[k][0])) > 1e-6 or abs(p[1] - float(pos[k][1])) > 1e-6:
+            continue  # another mechanism put it (wall_open_labels): not the filter's own point
+        if _skin_frac(tr, image, pos[k], tr.cfg.wall_report_meas_off_hand_r * r) >= 0.05:
+            continue
         points[k] = None
         out.append(k)
     return out
