@@ -44,7 +44,10 @@ def test_a_tip_measured_on_the_wall_is_withheld(mask):
 
 
 def test_the_key_is_off_by_default_and_checked():
-    assert TrackerConfig().wall_report_meas_off_hand_r == 0.0
+    cfg = TrackerConfig()
+    assert cfg.wall_report_meas_off_hand_r == 0.0 and not cfg.wall_report_meas_off_hand_keep
+    assert TrackerConfig.from_dict({"wall_report_meas_off_hand_r": 1.0,
+                                    "wall_report_meas_off_hand_keep": True}).wall_report_meas_off_hand_keep
     with pytest.raises(HandmimicError):
         TrackerConfig.from_dict({"wall_report_meas_off_hand_r": -0.5})
 

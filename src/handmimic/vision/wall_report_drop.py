@@ -25,6 +25,33 @@ kept by its _keep). The loss of the rule: variant s7's 511-513, the middle re-ac
 index's tip where the two touch in truth; withheld and placed 80 px off, the pair check's pinch
 flag fires (pairs 78.5 -> 78.0 %); nothing in the image tells that touch from the pinch's shift.
 
+Session 19, ``wall_report_meas_off_hand_r`` 1.0 (the real video's 8 variants, /tmp/real2/run.py,
+the same rows as ``bench_tracker.py --real VIDEO --variants``; all four % / pairs % / order-swapped /
+flex-wrong / lost / placed frames), main 939ad2b -> on -> on with ``wall_report_meas_off_hand_keep``:
+
+=========  =============================  =============================  =============================
+variant    main                           on                             on + keep
+=========  =============================  =============================  =============================
+s0         97.1 / 76.2 /  3 / 50 /  18 / 63  96.3 / 77.9 /  2 / 40 /  23 / 76  97.1 / 77.9 /  3 / 40 /  18 / 76
+s3         87.7 / 71.8 / 11 / 50 /  76 / 65  87.5 / 73.5 / 11 / 40 /  77 / 76  87.7 / 73.5 / 11 / 40 /  76 / 76
+s7         96.1 / 78.0 / 14 / 39 /  24 / 96  95.6 / 79.0 / 14 / 36 /  27 / 103 96.1 / 79.0 / 14 / 39 /  24 / 103
+s11        91.5 / 69.8 /  8 / 48 /  52 / 79  91.0 / 70.7 /  8 / 40 /  55 / 88  91.5 / 70.7 /  8 / 43 /  52 / 88
+s15        80.2 / 68.3 / 10 / 46 / 120 / 79  80.0 / 68.3 / 10 / 46 / 121 / 79  equal to main
+n8s0       86.5 / 67.3 /  9 / 32 /  84 / 46  85.2 / 67.6 /  9 / 26 /  92 / 49  86.5 / 67.6 /  9 / 32 /  84 / 49
+n8s5       95.0 / 62.7 / 21 / 56 /  31 / 54  93.7 / 63.8 / 21 / 43 /  39 / 70  95.0 / 63.8 / 21 / 51 /  31 / 70
+r360       87.9 / 74.1 /  5 / 41 /  75 / 47  87.8 / 75.2 /  5 / 33 /  76 / 56  87.9 / 75.2 /  5 / 34 /  75 / 56
+=========  =============================  =============================  =============================
+
+s0's changed frames (looked at on overlays): 59-77 the folded index measured on the wall above the
+hand (the model places it on the curled finger), 177, 421 and 428 the folded ring on the wall left
+of the middle (placed on the curled ring), 420 510 511 526 575 withheld and not placed (510-511 and
+526 the ring on the wall panel's top edge, 575 the index on the wall: s0's swap frame 575 gone
+without ``_keep``). Every changed point of the other variants checked (n8s0 60 312 514, n8s5 459,
+s7 369 606, s11 363, s15 565) was on the wall. With ``_keep`` the unplaced ones come back (no column
+worse than main on any variant; the wrong 510/511/526 ring points stay). Both off by default.
+On a dark background or a grey wall it never runs (behind ``_sat_wall``; 0 calls on 20 dark and 20
+grey-wall pool sequences, /tmp/real2/scan.py).
+
 Measured numbers: vision/config.py's comments of the two keys. On a dark background or a grey
 wall (every synthetic render: the stereo pipeline's frames are grey) neither runs.
 """
