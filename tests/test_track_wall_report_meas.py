@@ -43,11 +43,11 @@ def test_a_tip_measured_on_the_wall_is_withheld(mask):
     assert wrd.drop_measured_off_hand(tr, None, pts2, pos2, {"index": True}) == []
 
 
-def test_the_key_is_off_by_default_and_checked():
+def test_the_key_is_on_by_default_and_checked():
     cfg = TrackerConfig()
-    assert cfg.wall_report_meas_off_hand_r == 0.0 and not cfg.wall_report_meas_off_hand_keep
-    assert TrackerConfig.from_dict({"wall_report_meas_off_hand_r": 1.0,
-                                    "wall_report_meas_off_hand_keep": True}).wall_report_meas_off_hand_keep
+    assert cfg.wall_report_meas_off_hand_r == 1.0 and cfg.wall_report_meas_off_hand_keep
+    assert not TrackerConfig.from_dict({"wall_report_meas_off_hand_r": 0.0,
+                                        "wall_report_meas_off_hand_keep": False}).wall_report_meas_off_hand_keep
     with pytest.raises(HandmimicError):
         TrackerConfig.from_dict({"wall_report_meas_off_hand_r": -0.5})
 
@@ -83,8 +83,8 @@ def test_the_folded_fingers_wall_points_are_replaced_on_the_real_video(first_fra
     """Frames 59-77 (the index folded, its filter measured on the wall above the hand) and 177 (the
     ring folded, measured on the wall left of the middle): withheld, and the hand model places
     them on the curled fingers (looked at on overlays). The filters' path is the same."""
-    off = _run(first_frames, {})
-    on = _run(first_frames, {"wall_report_meas_off_hand_r": 1.0})
+    off = _run(first_frames, {"wall_report_meas_off_hand_r": 0.0})
+    on = _run(first_frames, {"wall_report_meas_off_hand_r": 1.0, "wall_report_meas_off_hand_keep": False})
     assert [o[1] for o in off] == [o[1] for o in on]  # reported points only
     changed = [i for i in range(len(on)) if on[i][0] != off[i][0]]
     assert len(changed) >= 8 and all(55 <= i <= 80 or 170 <= i <= 180 for i in changed), changed

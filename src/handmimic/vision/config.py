@@ -991,11 +991,12 @@ class TrackerConfig:
     # wall_report_meas_off_hand_r (session 19, vision/wall_report_drop.drop_measured_off_hand):
     # index..ring measured this frame with no skin within this many tip radii are reported as None
     # (the real video's ring on the wall panel's edge at 510-511 and 526; 0 = off). Numbers: the
-    # module's docstring
-    wall_report_meas_off_hand_r: float = 0.0
+    # module's docstring. On (1.0, with _keep) since session 19: the 8 real-video variants' pairs up on 7,
+    # flex-wrong down on 6, no column worse; 0 calls on 40 grey-wall / dark pool sequences
+    wall_report_meas_off_hand_r: float = 1.0
     # wall_report_meas_off_hand_keep: a point wall_report_meas_off_hand_r withheld that the hand
     # model does not place is reported as before (only the model's replacements remain)
-    wall_report_meas_off_hand_keep: bool = False
+    wall_report_meas_off_hand_keep: bool = True
     # wall_report_coincide: of two of index..ring on one tip (merge_dist_r), "recent" withholds the
     # one re-acquired later (within 30 frames), "settled" does so only where the other was not
     # re-acquired within those 30 frames itself, "angle" withholds the one whose turned open

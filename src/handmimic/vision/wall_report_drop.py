@@ -48,7 +48,8 @@ of the middle (placed on the curled ring), 420 510 511 526 575 withheld and not 
 526 the ring on the wall panel's top edge, 575 the index on the wall: s0's swap frame 575 gone
 without ``_keep``). Every changed point of the other variants checked (n8s0 60 312 514, n8s5 459,
 s7 369 606, s11 363, s15 565) was on the wall. With ``_keep`` the unplaced ones come back (no column
-worse than main on any variant; the wrong 510/511/526 ring points stay). Both off by default.
+worse than main on any variant; the wrong 510/511/526 ring points stay). On by default since session
+19: r 1.0 with ``_keep`` (the lead's call: no column worse on any variant, pairs up on 7, flex-wrong down on 6).
 On a dark background or a grey wall it never runs (behind ``_sat_wall``; 0 calls on 20 dark and 20
 grey-wall pool sequences, /tmp/real2/scan.py).
 
