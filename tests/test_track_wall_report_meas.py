@@ -3,7 +3,6 @@ long finger measured this frame on the wall, far from any skin, is withheld from
 
 from __future__ import annotations
 
-import cv2
 import numpy as np
 import pytest
 
@@ -11,9 +10,10 @@ from handmimic.errors import HandmimicError
 from handmimic.vision import segment
 from handmimic.vision import wall_report_drop as wrd
 from handmimic.vision.config import TrackerConfig
-from handmimic.vision.tracker import TIPS, FingertipTracker
+from handmimic.vision.tracker import TIPS
 
 from test_track_wall_report import _mask, _tracker  # the constructed edge-on hand and a tracker stub
+from test_track_wall_report import _run as _run_report
 
 
 @pytest.fixture
@@ -53,30 +53,15 @@ def test_the_key_is_on_by_default_and_checked():
 
 
 @pytest.fixture(scope="module")
-def first_frames(shared_data):
-    video = shared_data / "dexretargeting_real_hand" / "human_hand_video.mp4"
-    if not video.is_file():
-        pytest.skip("the dexretargeting real-hand video is absent")
-    cap = cv2.VideoCapture(str(video))
-    out = []
-    while len(out) < 190:
-        ok, f = cap.read()
-        if not ok:
-            break
-        out.append(f)
-    cap.release()
+def first_frames(real_video):
+    out = real_video(190)
     assert len(out) == 190
     return out
 
 
 def _run(frames, over):
-    tr = FingertipTracker(TrackerConfig.from_dict(over))
-    out = []
-    for f in frames:
-        res = tr.update(f)
-        out.append((dict(res.points), {k: tuple(tr.filters[k].position) for k in tr.filters},
-                    list((res.extra or {}).get("placed") or [])))
-    return out
+    """Per frame: the reported points, the filters' positions, the placed names (test_track_wall_report's run)."""
+    return [(pts, filt, placed) for _, pts, filt, _, placed in _run_report(frames, over)]
 
 
 def test_the_folded_fingers_wall_points_are_replaced_on_the_real_video(first_frames):
