@@ -79,6 +79,35 @@ def render_seq(tmp_path_factory):
     return render
 
 
+@pytest.fixture
+def never_on_grey_wall(render_seq, monkeypatch):
+    """``check(patches, movement, config)``: the colour-wall rules ``patches`` ((module, function name)
+    pairs) replaced by a function that fails the test, a FingertipTracker with TrackerConfig ``config``
+    run over the left view of ``movement`` seed 1 rendered on the grey wall (20 frames). The stereo
+    pipeline's frames are grey (2-D), so none of the rules may run, and the tracker must track on a
+    wall background that is not the saturation wall. Returns the tracker."""
+
+    def check(patches, movement: str, config: dict):
+        from handmimic.io.sequence import Sequence
+        from handmimic.vision.tracker import FingertipTracker, TrackerConfig
+
+        def boom(*a, **k):
+            raise AssertionError("a colour-wall rule ran on a grey frame")
+
+        for module, name in patches:
+            monkeypatch.setattr(module, name, boom)
+        seq = Sequence.open(render_seq(movement, 1, background="wall", frames=20))
+        tr = FingertipTracker(TrackerConfig.from_dict(config))
+        states = []
+        for fr in seq.frames():
+            assert fr.left.ndim == 2
+            states.append(tr.update(fr.left).state)
+        assert "tracking" in states and tr.bg.kind == "wall" and not tr._sat_wall
+        return tr
+
+    return check
+
+
 @pytest.fixture(scope="session")
 def bench_tracker():
     """The module benchmarks/bench_tracker.py (its real-video checks and variants)."""

@@ -13,7 +13,7 @@ import pytest
 from handmimic.errors import HandmimicError
 from handmimic.vision import wall_open_four as wo4
 from handmimic.vision import wall_open_labels as wol
-from handmimic.vision.tracker import FingertipTracker, TrackerConfig
+from handmimic.vision.tracker import TrackerConfig
 # the drawn hand, its tips and the tracker stub of the five-finger rule's tests
 from test_track_wall_open_labels_wall import PALM, R, WRIST, _stub, _tips
 from test_track_wall_open_labels_wall import _draw as _draw_open
@@ -118,18 +118,7 @@ def test_defaults_and_validation():
             TrackerConfig.from_dict(bad)
 
 
-def test_a_grey_wall_render_never_runs_it(render_seq, monkeypatch):
+def test_a_grey_wall_render_never_runs_it(never_on_grey_wall):
     """The stereo pipeline's frames are grey; a grey wall render never runs the saturation-wall code."""
-    from handmimic.io.sequence import Sequence
-
-    def boom(*a, **k):
-        raise AssertionError("a colour-wall rule ran on a grey frame")
-
-    monkeypatch.setattr(wo4, "opposed_tips", boom)
-    monkeypatch.setattr(wol, "open_tips", boom)
-    seq = Sequence.open(render_seq("TIR", 1, background="wall", frames=20))
-    tr = FingertipTracker(TrackerConfig.from_dict({"wall_open_labels_reach_little": 0.6, **ON}))
-    states = []
-    for fr in seq.frames():
-        states.append(tr.update(fr.left).state)
-    assert "tracking" in states and tr.bg.kind == "wall" and not tr._sat_wall
+    never_on_grey_wall([(wo4, "opposed_tips"), (wol, "open_tips")], "TIR",
+                       {"wall_open_labels_reach_little": 0.6, **ON})

@@ -13,7 +13,6 @@ import pytest
 from handmimic.vision import wall_model_place as wmp
 from handmimic.vision import wall_place_opposed as wpo
 from handmimic.vision.config import TrackerConfig
-from handmimic.vision.tracker import FingertipTracker
 
 PALM = np.array([300.0, 300.0])
 WRIST = np.array([300.0, 380.0])
@@ -84,18 +83,6 @@ def test_the_keys_are_on_by_default():
     assert cfg.wall_model_place_opposed and cfg.wall_model_place_opposed_wrist
 
 
-def test_a_grey_wall_render_never_runs_it(render_seq, monkeypatch):
+def test_a_grey_wall_render_never_runs_it(never_on_grey_wall):
     """The stereo pipeline's frames are grey; a grey wall render never runs the saturation-wall code."""
-    from handmimic.io.sequence import Sequence
-
-    def boom(*a, **k):
-        raise AssertionError("a colour-wall rule ran on a grey frame")
-
-    monkeypatch.setattr(wpo, "free_thumb", boom)
-    seq = Sequence.open(render_seq("TIR", 1, background="wall", frames=20))
-    tr = FingertipTracker(TrackerConfig.from_dict({"wall_model_place_opposed": True}))
-    states = []
-    for fr in seq.frames():
-        assert fr.left.ndim == 2
-        states.append(tr.update(fr.left).state)
-    assert "tracking" in states and tr.bg.kind == "wall" and not tr._sat_wall
+    never_on_grey_wall([(wpo, "free_thumb")], "TIR", {"wall_model_place_opposed": True})

@@ -184,25 +184,13 @@ def test_the_edge_on_hands_thumb_from_nearer_the_wrist_on_the_real_video(edge_fr
         assert all(t[0] > p[0] + 20.0 for p in others)
 
 
-def test_a_grey_wall_render_never_runs_them(render_seq, monkeypatch):
+def test_a_grey_wall_render_never_runs_them(never_on_grey_wall):
     """The stereo pipeline's frames are grey (Sequence yields 2-D frames); a grey wall render never
     runs the saturation-wall code, these rules included."""
-    from handmimic.io.sequence import Sequence
-
-    def boom(*a, **k):
-        raise AssertionError("a colour-wall rule ran on a grey frame")
-
-    monkeypatch.setattr(wtl, "thumb_peak_low", boom)
-    monkeypatch.setattr(wrd, "drop_off_hand", boom)
-    monkeypatch.setattr(wrd, "drop_coincident", boom)
-    seq = Sequence.open(render_seq("TIM", 1, background="wall", frames=20))
-    tr = FingertipTracker(TrackerConfig.from_dict({"wall_report_off_hand_r": 0.5, "wall_report_coincide": "settled",
-                                                   "wall_report_coincide_keep": True}))
-    states = []
-    for fr in seq.frames():
-        assert fr.left.ndim == 2
-        states.append(tr.update(fr.left).state)
-    assert "tracking" in states and tr.bg.kind == "wall" and not tr._sat_wall
+    never_on_grey_wall([(wtl, "thumb_peak_low"), (wrd, "drop_off_hand"), (wrd, "drop_coincident"),
+                        (wrd, "drop_measured_off_hand")], "TIM",
+                       {"wall_report_off_hand_r": 0.5, "wall_report_coincide": "settled",
+                        "wall_report_coincide_keep": True})
 
 
 def test_the_pinchs_index_on_the_middles_tip_is_withheld_on_the_real_video(edge_frames):

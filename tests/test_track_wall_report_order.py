@@ -14,7 +14,6 @@ from handmimic.errors import HandmimicError
 from handmimic.vision import segment
 from handmimic.vision import wall_report_order as wro
 from handmimic.vision.config import TrackerConfig
-from handmimic.vision.tracker import FingertipTracker
 
 PALM = np.array([300.0, 300.0])
 WRIST = np.array([300.0, 380.0])
@@ -108,18 +107,6 @@ def test_the_key_is_on_and_checked():
         TrackerConfig.from_dict({"wall_report_off_order_r": -0.5})
 
 
-def test_a_grey_wall_render_never_runs_it(render_seq, monkeypatch):
+def test_a_grey_wall_render_never_runs_it(never_on_grey_wall):
     """The stereo pipeline's frames are grey; a grey wall render never runs the saturation-wall code."""
-    from handmimic.io.sequence import Sequence
-
-    def boom(*a, **k):
-        raise AssertionError("a colour-wall rule ran on a grey frame")
-
-    monkeypatch.setattr(wro, "drop_off_order", boom)
-    seq = Sequence.open(render_seq("TIM", 1, background="wall", frames=20))
-    tr = FingertipTracker(TrackerConfig.from_dict({"wall_report_off_order_r": 0.5}))
-    states = []
-    for fr in seq.frames():
-        assert fr.left.ndim == 2
-        states.append(tr.update(fr.left).state)
-    assert "tracking" in states and tr.bg.kind == "wall" and not tr._sat_wall
+    never_on_grey_wall([(wro, "drop_off_order")], "TIM", {"wall_report_off_order_r": 0.5})

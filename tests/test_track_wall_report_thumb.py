@@ -63,22 +63,11 @@ def test_the_keys_are_on_and_checked():
         TrackerConfig.from_dict({"wall_report_on_thumb_r": -1.0})
 
 
-def test_a_grey_wall_render_never_runs_it(render_seq, monkeypatch):
-    from handmimic.io.sequence import Sequence
-
-    def boom(*a, **k):
-        raise AssertionError("a colour-wall rule ran on a grey frame")
-
-    monkeypatch.setattr(wrt, "drop_on_thumb", boom)
-    monkeypatch.setattr(wrt, "thumb_side", boom)
-    seq = Sequence.open(render_seq("CH", 1, background="wall", frames=20))
-    tr = FingertipTracker(TrackerConfig.from_dict({"wall_report_on_thumb_r": 2.0, "wall_model_place_opposed": True,
-                                                   "wall_model_place_opposed_wrist": True,
-                                                   "wall_model_place_opposed_side": True}))
-    states = []
-    for fr in seq.frames():
-        states.append(tr.update(fr.left).state)
-    assert "tracking" in states and not tr._sat_wall
+def test_a_grey_wall_render_never_runs_it(never_on_grey_wall):
+    """The stereo pipeline's frames are grey; a grey wall render never runs the saturation-wall code."""
+    never_on_grey_wall([(wrt, "drop_on_thumb"), (wrt, "thumb_side")], "CH",
+                       {"wall_report_on_thumb_r": 2.0, "wall_model_place_opposed": True,
+                        "wall_model_place_opposed_wrist": True, "wall_model_place_opposed_side": True})
 
 
 ON = {"wall_model_place_opposed": True, "wall_model_place_opposed_wrist": True,

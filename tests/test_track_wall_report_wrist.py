@@ -51,21 +51,9 @@ def test_the_key_is_on_and_checked():
         TrackerConfig.from_dict({"wall_report_wrist_side_r": -0.5})
 
 
-def test_a_grey_wall_render_never_runs_it(render_seq, monkeypatch):
+def test_a_grey_wall_render_never_runs_it(never_on_grey_wall):
     """The stereo pipeline's frames are grey; a grey wall render never runs the saturation-wall code."""
-    from handmimic.io.sequence import Sequence
-
-    def boom(*a, **k):
-        raise AssertionError("a colour-wall rule ran on a grey frame")
-
-    monkeypatch.setattr(wrw, "drop_wrist_side", boom)
-    seq = Sequence.open(render_seq("CH", 1, background="wall", frames=20))
-    tr = FingertipTracker(TrackerConfig.from_dict({"wall_report_wrist_side_r": 0.5}))
-    states = []
-    for fr in seq.frames():
-        assert fr.left.ndim == 2
-        states.append(tr.update(fr.left).state)
-    assert "tracking" in states and tr.bg.kind == "wall" and not tr._sat_wall
+    never_on_grey_wall([(wrw, "drop_wrist_side")], "CH", {"wall_report_wrist_side_r": 0.5})
 
 
 @pytest.fixture(scope="module")
