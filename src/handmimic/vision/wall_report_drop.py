@@ -6,7 +6,7 @@ on: the tracker's own path is the same with the keys on or off), before
 neighbours:
 
 * :func:`drop_off_hand` (``wall_report_off_hand_r``, off): a coasting filter over the wall;
-* :func:`drop_measured_off_hand` (``wall_report_meas_off_hand_r``, off; session 19): a tip
+* :func:`drop_measured_off_hand` (``wall_report_meas_off_hand_r``, on with ``_keep`` since session 19): a tip
   measured this frame on the wall itself (the wall panel's top edge: real video 510-511 and 526,
   the ring's search taking the edge's corner while the thumb lies across the palm);
 * :func:`drop_coincident` (``wall_report_coincide``, ``settled`` since session 18, with
@@ -67,20 +67,10 @@ def drop_off_hand(tr, image, points: dict, pos: dict, measured: dict) -> list[st
     that filter sits off the hand mask (``tr._off_hand`` > 0: coasting over the wall, not yet
     lost after ``off_hand_frames``) with no skin within ``wall_report_off_hand_r`` tip radii
     (a box: less than 5 % of it on the mask) are reported as None (for
-    :mod:`handmimic.vision.wall_model_place`). Returns the names dropped."""
-    out = []
-    r = tr.hand.radius
-    for k in ("index", "middle", "ring"):
-        p = points.get(k)
-        if p is None or tr.finger_lost.get(k) or measured.get(k) or tr._off_hand.get(k, 0) <= 0:
-            continue
-        if abs(p[0] - float(pos[k][0])) > 1e-6 or abs(p[1] - float(pos[k][1])) > 1e-6:
-            continue  # another mechanism put it (wall_open_labels): not the filter's own point
-        if _skin_frac(tr, image, pos[k], tr.cfg.wall_report_off_hand_r * r) >= 0.05:
-            continue  # just past the finger's end (a fast move): near its tip
-        points[k] = None
-        out.append(k)
-    return out
+    :mod:`handmimic.vision.wall_model_place`); a point just past the finger's end (a fast move)
+    has skin near it and stays. Returns the names dropped."""
+    return _drop_far_from_skin(tr, image, points, pos, tr.cfg.wall_report_off_hand_r,
+                               lambda k: not (tr.finger_lost.get(k) or measured.get(k) or tr._off_hand.get(k, 0) <= 0))
 
 
 def drop_measured_off_hand(tr, image, points: dict, pos: dict, measured: dict) -> list[str]:
@@ -92,15 +82,24 @@ def drop_measured_off_hand(tr, image, points: dict, pos: dict, measured: dict) -
     at 510-511 and 526 the ring's candidate is the panel's top edge, 60-120 px from any finger,
     while the thumb lies across the palm and the ring stands short behind it; the filter then
     goes off the hand (lost at 512 by ``off_hand_frames``). Returns the names dropped."""
+    return _drop_far_from_skin(tr, image, points, pos, tr.cfg.wall_report_meas_off_hand_r,
+                               lambda k: bool(measured.get(k)))
+
+
+def _drop_far_from_skin(tr, image, points: dict, pos: dict, radius_r: float, eligible) -> list[str]:
+    """The two rules' shared step: each of index..ring that ``eligible(name)`` admits, reported at
+    its filter's own point (another mechanism's point, e.g. wall_open_labels', is left alone),
+    with less than 5 % of the box of half-side ``radius_r`` tip radii around that point on the hand
+    mask, is set to None. Returns the names dropped."""
     out = []
     r = tr.hand.radius
     for k in ("index", "middle", "ring"):
         p = points.get(k)
-        if p is None or not measured.get(k):
+        if p is None or not eligible(k):
             continue
         if abs(p[0] - float(pos[k][0])) > 1e-6 or abs(p[1] - float(pos[k][1])) > 1e-6:
             continue  # another mechanism put it (wall_open_labels): not the filter's own point
-        if _skin_frac(tr, image, pos[k], tr.cfg.wall_report_meas_off_hand_r * r) >= 0.05:
+        if _skin_frac(tr, image, pos[k], radius_r * r) >= 0.05:
             continue
         points[k] = None
         out.append(k)
