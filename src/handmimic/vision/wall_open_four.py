@@ -83,12 +83,9 @@ def opposed_tips(tr, image, palm: np.ndarray, wrist: np.ndarray, thumb) -> dict[
     if thumb is None or cfg.wall_open_labels_opposed_bump <= 0:
         return None
     r = hand.radius
-    a0 = {k: wol._ang(hand.tips[k] - hand.palm_centre) for k in wol.ORDER}
-    rel = {k: wol._wrap(a0[k] - a0["middle"]) for k in wol.ORDER}
-    sp = float(np.mean([abs(rel[b] - rel[a]) for a, b in zip(LONG4[:-1], LONG4[1:])]))
+    sp, sense = wol.open_spacing(hand)
     if sp < 1.0:
         return None
-    sense = 1.0 if rel["little"] > rel["thumb"] else -1.0
     prof = wol.outline_profile(tr, image, palm, wrist)
     if prof is None:
         return None
@@ -117,23 +114,13 @@ def opposed_tips(tr, image, palm: np.ndarray, wrist: np.ndarray, thumb) -> dict[
     gaps = np.diff(pk_ang) if sense > 0 else np.diff(pk_ang)[::-1]  # index-middle, middle-ring, ring-little
     if float(gaps[0]) > cfg.wall_open_labels_opposed_first_gap * sp:
         return None  # as wide as the open hand's thumb-index gap: the first peak is the thumb's
-    reach0 = {k: float(np.linalg.norm(hand.tips[k] - hand.palm_centre)) for k in LONG4}
     th = np.radians(angs + centre)
     c = np.array([palm[0] - x0, palm[1] - y0])
     out = {}
     for name, j in zip(order, peaks):
-        top = float(reach[j])
-        a = float(th[j])
-        end = np.array([c[0] + top * math.cos(a), c[1] + top * math.sin(a)])
-        tip = wol._climb(m, end, c, max(2.0, 0.5 * r))
-        d = tip - c
-        n = float(np.hypot(*d))
-        need = cfg.wall_open_labels_reach
-        if name == "little" and cfg.wall_open_labels_reach_little > 0:
-            need = cfg.wall_open_labels_reach_little
-        if n < need * reach0[name] or n < 1.0:
+        tip = wol.peak_tip(tr, name, float(reach[j]), float(th[j]), m, c)
+        if tip is None:
             return None  # a folded finger's knuckle, not an extended tip
-        tip = tip - cfg.wall_finger_fold_inset * r * d / n
         out[name] = tip + np.array([x0, y0], float)
         if float(np.linalg.norm(out[name] - np.asarray(thumb, float))) < cfg.wall_open_labels_opposed_clear * r:
             return None  # the thumb's point by this peak's tip: the peak is the thumb's own

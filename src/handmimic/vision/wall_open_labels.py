@@ -89,21 +89,15 @@ def open_tips(tr, image, palm: np.ndarray, wrist: np.ndarray) -> dict[str, np.nd
     """The five extended fingertips the hand mask shows, thumb..little -> (2,) px, or None
     when the outline does not show exactly five in order (see the module docstring).
     ``palm``, ``wrist``: this frame's palm centre and wrist point, (2,) px."""
-    cfg, hand = tr.cfg, tr.hand
-    r = hand.radius
-    a0 = {k: _ang(hand.tips[k] - hand.palm_centre) for k in ORDER}
-    rel = {k: _wrap(a0[k] - a0["middle"]) for k in ORDER}  # around the middle: no wrap inside
-    fingers = ("index", "middle", "ring", "little")
-    sp = float(np.mean([abs(rel[b] - rel[a]) for a, b in zip(fingers[:-1], fingers[1:])]))
+    cfg = tr.cfg
+    sp, sense = open_spacing(tr.hand)
     up = np.asarray(palm, float) - np.asarray(wrist, float)
     if sp < 1.0 or float(np.hypot(*up)) < 1.0:
         return None
-    sense = 1.0 if rel["little"] > rel["thumb"] else -1.0  # the open hand's chirality in the image
     prof = outline_profile(tr, image, palm, wrist)
     if prof is None:
         return None
     angs, centre, reach, m, (x0, y0), peaks = prof
-    reach0 = {k: float(np.linalg.norm(hand.tips[k] - hand.palm_centre)) for k in ORDER}
     th = np.radians(angs + centre)
     if len(peaks) != 5:
         return None
@@ -114,20 +108,40 @@ def open_tips(tr, image, palm: np.ndarray, wrist: np.ndarray) -> dict[str, np.nd
     out = {}
     c = np.array([palm[0] - x0, palm[1] - y0])
     for name, j in zip(order, peaks):
-        top = float(reach[j])
-        a = float(th[j])
-        end = np.array([c[0] + top * math.cos(a), c[1] + top * math.sin(a)])
-        tip = _climb(m, end, c, max(2.0, 0.5 * r))
-        d = tip - c
-        n = float(np.hypot(*d))
-        need = cfg.wall_open_labels_reach
-        if name == "little" and cfg.wall_open_labels_reach_little > 0:
-            need = cfg.wall_open_labels_reach_little  # (the little is never reported)
-        if n < need * reach0[name] or n < 1.0:
+        tip = peak_tip(tr, name, float(reach[j]), float(th[j]), m, c)
+        if tip is None:
             return None  # a folded finger's knuckle, not an extended tip
-        tip = tip - cfg.wall_finger_fold_inset * r * d / n
         out[name] = tip + np.array([x0, y0], float)
     return {k: out[k] for k in ORDER}
+
+
+def open_spacing(hand) -> tuple[float, float]:
+    """The set-up's open hand: the mean angle (deg) between neighbours of index..little around the
+    palm centre, and the hand's chirality in the image (+1: the angles grow from thumb to little)."""
+    a0 = {k: _ang(hand.tips[k] - hand.palm_centre) for k in ORDER}
+    rel = {k: _wrap(a0[k] - a0["middle"]) for k in ORDER}  # around the middle: no wrap inside
+    fingers = ORDER[1:]
+    sp = float(np.mean([abs(rel[b] - rel[a]) for a, b in zip(fingers[:-1], fingers[1:])]))
+    return sp, (1.0 if rel["little"] > rel["thumb"] else -1.0)
+
+
+def peak_tip(tr, name: str, top: float, a: float, m: np.ndarray, c: np.ndarray) -> np.ndarray | None:
+    """The fingertip ``name`` at an outline peak: the mask ``m``'s end climbed from ``top`` px along
+    the ray of angle ``a`` (rad) from ``c`` (the palm centre; both in ``m``'s pixels), set back by
+    ``wall_finger_fold_inset`` tip radii; None when it reaches under ``wall_open_labels_reach``
+    (the little: ``wall_open_labels_reach_little`` where set) of the finger's open-hand reach."""
+    cfg, hand = tr.cfg, tr.hand
+    r = hand.radius
+    end = np.array([c[0] + top * math.cos(a), c[1] + top * math.sin(a)])
+    tip = _climb(m, end, c, max(2.0, 0.5 * r))
+    d = tip - c
+    n = float(np.hypot(*d))
+    need = cfg.wall_open_labels_reach
+    if name == "little" and cfg.wall_open_labels_reach_little > 0:
+        need = cfg.wall_open_labels_reach_little  # (the little is never reported)
+    if n < need * float(np.linalg.norm(hand.tips[name] - hand.palm_centre)) or n < 1.0:
+        return None
+    return tip - cfg.wall_finger_fold_inset * r * d / n
 
 
 def outline_profile(tr, image, palm: np.ndarray, wrist: np.ndarray):
