@@ -26,8 +26,9 @@ import handmimic.vision.speed16 as sp16
 import handmimic.vision.speed17 as sp17
 import handmimic.vision.speed18 as sp18
 import handmimic.vision.speed19 as sp19
+import handmimic.vision.speed20 as sp20
 sp.SWITCHES = {**sp.SWITCHES, **sp15.SWITCHES, **sp16.SWITCHES, **sp17.SWITCHES,
-               **sp18.SWITCHES, **sp19.SWITCHES}  # (sessions 15-19's beside 14's)
+               **sp18.SWITCHES, **sp19.SWITCHES, **sp20.SWITCHES}  # (sessions 15-20's beside 14's)
 if len(sys.argv) < 4 or not sys.argv[2].isdigit():
     sys.exit("usage: bench_lockstep.py SWITCHES PASSES SEQDIR...  (SWITCHES: a comma list of "
              + ", ".join(sp.SWITCHES) + "; all; none)")
@@ -73,12 +74,17 @@ from handmimic.vision import thumb_refind
 wrap(thumb_refind, "trigger_caps", "trigger_caps")  # (session 17: precheck_skip)
 wrap(thumb_refind, "_cannot_fire", "cannot_fire")
 wrap(StereoMatcher, "match", "stereo.match")
+from handmimic.hand import fist_forearm  # (session 20: the ik stage's steps)
+wrap(fist_forearm, "apply", "fist_forearm")
+wrap(Pipeline, "_thumb_posteriors", "thumb_posteriors")
+from handmimic.hand.ik import HandSolver
+wrap(HandSolver, "solve", "HandSolver.solve")
 def setsw(on):
     for s in sw: sp.SWITCHES[s][0] = on
 mapper = RobotMapper(RobotDescription.load("disthand"))
 seqs = [(d, Sequence.open(d)) for d in dirs]
 frames = {d: list(s.frames()) for d, s in seqs}
-nfr = 0; worst = 0.0; struct = 0; worst2d = 0.0
+nfr = 0; worst = 0.0; struct = 0; worst2d = 0.0; worstj = 0.0; ndiff = 0
 def cmp(a, b):
     global worst, struct
     if isinstance(a, dict):
@@ -107,10 +113,15 @@ for r in range(reps):
                 w0 = worst; worst = 0.0
                 cmp(out["A"][1:], out["B"][1:])  # the two trackers' 2-D points alone (session 15)
                 worst2d = max(worst2d, worst); worst = max(w0, worst)
+                w0 = worst; worst = 0.0; s0 = struct
+                cmp(out["A"][0]["human"], out["B"][0]["human"])  # the human joints alone (session 20)
+                worstj = max(worstj, worst); worst = max(w0, worst); struct = s0
+                w0 = worst; worst = 0.0; s0 = struct
                 cmp(out["A"][0], out["B"][0])
+                ndiff += worst > 0 or struct > s0; worst = max(w0, worst)
         nfr += len(frames[d])
 setsw(True)
 for lab in "AB":
     print(lab, " ".join(f"{k} {1e3 * v / nfr:.2f}" for k, v in sorted(acc[lab].items())))
 pa_, pb_ = acc["A"]["process"], acc["B"]["process"]
-print(f"frames {nfr} ({reps} passes), switches {sw}: process B/A {pb_ / pa_:.4f}; records: structural diffs {struct}, max float diff {worst:.3g} (2-D points {worst2d:.3g})")
+print(f"frames {nfr} ({reps} passes), switches {sw}: process B/A {pb_ / pa_:.4f}; records: structural diffs {struct}, max float diff {worst:.3g} (2-D points {worst2d:.3g}, joints {worstj:.3g}); frames whose records differ {ndiff}")

@@ -130,12 +130,17 @@ def _fit_line(P: np.ndarray):
     return c, d
 
 
+_LEAN = [True]  # forearm_axis by _axis_lean (speed20 "forearm_lean"; off: the code below)
+
+
 def forearm_axis(images: dict, masks: dict, rig, pose: HandPose, params, min_edge: int = 6):
     """The forearm's axis direction (unit (3,), left camera frame, pointing toward the hand), or None.
 
     images : unused beyond their shape (kept for callers that pass frames); masks : view -> uint8 hand
     mask (H, W) of that view; pose : the palm pose placing the scans; params : HandParams (MCP roots,
     forearm radius and length, mm)."""
+    if _LEAN[0]:
+        return _axis_lean(masks, rig, pose, params, min_edge)
     fp = params.fingers
     top = float(np.mean([fp[f].root[1] for f in ("index", "middle", "ring", "little")]))
     xc = float(fp["index"].root[0] + fp["little"].root[0]) / 2.0
@@ -180,6 +185,209 @@ def forearm_axis(images: dict, masks: dict, rig, pose: HandPose, params, min_edg
         bis.append(b / np.linalg.norm(b))
     a = _cross3(bis[0], bis[1])
     if not np.linalg.norm(a) > 1e-3:  # the two bisecting planes (nearly) parallel
+        return None
+    a /= np.linalg.norm(a)
+    return a if a @ np.asarray(pose.R)[:, 1] > 0 else -a
+
+
+# -- (speed, session 20) the same axis with less NumPy overhead ------------------------------------
+_SCAN_P: dict = {}  # (top, xc, forearm length, forearm radius) -> the scan centres' palm-frame points
+_KINV: dict = {}  # (view, K's bytes) -> np.linalg.inv(K)
+
+
+def _scan_points(params) -> np.ndarray:
+    """:func:`forearm_axis`'s palm-frame points (the ``_N`` scan centres and the radius point), built
+    once per forearm geometry (the same values: the same expressions of the same floats)."""
+    fp = params.fingers
+    top = float(np.mean([fp[f].root[1] for f in ("index", "middle", "ring", "little")]))
+    xc = float(fp["index"].root[0] + fp["little"].root[0]) / 2.0
+    key = (top, xc, float(params.forearm_length), float(params.forearm_radius))
+    P = _SCAN_P.get(key)
+    if P is None:
+        ys = np.linspace(_Y0 * top, max(_Y1 * top, -0.9 * params.forearm_length), _N)
+        P = np.array([[xc, y, 0.0] for y in ys] + [[xc + params.forearm_radius, ys[0], 0.0]])
+        P.setflags(write=False)
+        if len(_SCAN_P) > 16:
+            _SCAN_P.clear()
+        _SCAN_P[key] = P
+    return P
+
+
+def _kinv(rig, view: str) -> np.ndarray:
+    """``np.linalg.inv(rig.K(view))``, kept per intrinsics (the same matrix: the same call once)."""
+    K = rig.K(view)
+    key = (view, np.asarray(K, float).tobytes())
+    Ki = _KINV.get(key)
+    if Ki is None:
+        Ki = np.linalg.inv(K)
+        Ki.setflags(write=False)
+        if len(_KINV) > 16:
+            _KINV.clear()
+        _KINV[key] = Ki
+    return Ki
+
+
+def _scan_pts_py(cs, off, wmax, hmax):
+    """(compiled) :func:`_scan_sides_lean`'s samples ``cs[k] + off[side, s]`` (2 K, S, 2), their
+    float32 maps, and each scan's "inside" (every sample within [0, wmax) x [0, hmax)), from its ends."""
+    K, S = cs.shape[0], off.shape[1]
+    pts = np.empty((2 * K, S, 2))
+    mx = np.empty((2 * K, S), np.float32)
+    my = np.empty((2 * K, S), np.float32)
+    inside = np.empty(2 * K, np.bool_)
+    for side in range(2):
+        for k in range(K):
+            i = side * K + k
+            for s in range(S):
+                x = cs[k, 0] + off[side, s, 0]
+                y = cs[k, 1] + off[side, s, 1]
+                pts[i, s, 0] = x
+                pts[i, s, 1] = y
+                mx[i, s] = x
+                my[i, s] = y
+            a0, a1, b0, b1 = pts[i, 0, 0], pts[i, 0, 1], pts[i, S - 1, 0], pts[i, S - 1, 1]
+            inside[i] = (min(a0, b0) >= 0 and min(a1, b1) >= 0 and max(a0, b0) < wmax and max(a1, b1) < hmax)
+    return pts, mx, my, inside
+
+
+def _scan_tail_py(vals, pts, start):
+    """(compiled) :func:`_scan_sides_lean`'s edges from the sampled mask ``vals`` (2 K, S) float32:
+    the first sample from ``start`` on below 0.5, the crossing by the same arithmetic as NumPy's path."""
+    n, S = vals.shape
+    e = np.zeros((n, 2))
+    ok = np.zeros(n, np.bool_)
+    for i in range(n):
+        j, found = start, False  # (np.argmax of an all-False row: 0; the row is not found)
+        for s in range(start, S):
+            if vals[i, s] < 0.5:
+                j, found = s, True
+                break
+        a, b = np.float64(vals[i, j - 1]), np.float64(vals[i, j])
+        f = (a - 0.5) / (a - b) if a != b else 0.0
+        e[i, 0] = pts[i, j - 1, 0] + f * (pts[i, j, 0] - pts[i, j - 1, 0])
+        e[i, 1] = pts[i, j - 1, 1] + f * (pts[i, j, 1] - pts[i, j - 1, 1])
+        ok[i] = found and vals[i, start] >= 0.5
+    return e, ok
+
+
+from handmimic._numba import Switch, jit  # noqa: E402
+
+_scan_pts = jit(_scan_pts_py)
+_scan_tail = jit(_scan_tail_py)
+_fast = Switch()  # the compiled scan (speed20 "forearm_lean" with numba; tests compare the paths)
+
+
+def _scan_sides_lean(mask_f: np.ndarray, cs: np.ndarray, u: np.ndarray, half_w: float):
+    """:func:`_scan_sides` as arrays: (edges (2 K, 2) px, found (2 K,) bool), rows 0..K-1 side +1,
+    K..2K-1 side -1; the rows found are the points :func:`_scan_sides` lists (bit for bit). Cheaper
+    the same way: the step offsets ``steps * n`` made once per side and step (not per scan: the same
+    products), and a scan's "inside the image" from its two ends (a scan's samples are monotonic in
+    each coordinate: ``c + s n`` with the steps ``s`` increasing, and rounding is monotonic, so the
+    first and last samples hold each coordinate's extremes)."""
+    n = np.array([-u[1], u[0]])
+    steps = np.arange(0.0, 2.2 * half_w, 0.5)
+    K, S = len(cs), len(steps)
+    ns = np.stack([n, -n])  # (2, 2): side +1, side -1
+    off = steps[None, :, None] * ns[:, None, :]  # (2, S, 2)
+    H, W = mask_f.shape
+    if _fast.enabled():
+        pts, mx, my, inside = _scan_pts(np.ascontiguousarray(cs, np.float64), off, float(W - 1), float(H - 1))
+        vals = cv2.remap(mask_f, mx, my, cv2.INTER_LINEAR)
+        start = int(0.4 * half_w / 0.5)
+        if start < 1 or start >= vals.shape[1]:
+            return np.zeros((2 * K, 2)), np.zeros(2 * K, bool)
+        e, ok = _scan_tail(vals, pts, start)
+        return e, ok & inside
+    pts = (cs[None, :, None, :] + off[:, None, :, :]).reshape(2 * K, S, 2)
+    lo, hi = pts[:, 0], pts[:, -1]  # (2 K, 2) each: the scans' ends
+    inside = ((np.minimum(lo, hi) >= 0).all(1) & (np.maximum(lo[:, 0], hi[:, 0]) < W - 1)
+              & (np.maximum(lo[:, 1], hi[:, 1]) < H - 1))
+    vals = cv2.remap(mask_f, pts[..., 0].astype(np.float32), pts[..., 1].astype(np.float32), cv2.INTER_LINEAR)
+    start = int(0.4 * half_w / 0.5)
+    if start < 1 or start >= vals.shape[1]:
+        return np.zeros((2 * K, 2)), np.zeros(2 * K, bool)
+    below = vals[:, start:] < 0.5
+    j = start + np.argmax(below, axis=1)
+    ok = inside & (vals[:, start] >= 0.5) & below.any(1)
+    rows = np.arange(2 * K)
+    a, b = vals[rows, j - 1].astype(float), vals[rows, j].astype(float)
+    f = np.where(a != b, (a - 0.5) / np.where(a != b, a - b, 1.0), 0.0)
+    e = pts[rows, j - 1] + f[:, None] * (pts[rows, j] - pts[rows, j - 1])
+    return e, ok
+
+
+def _median(x: np.ndarray) -> float:
+    """``float(np.median(x))`` of a 1-D float array (the middle value, or the two middles' sum / 2.0,
+    as NumPy's mean of the two; NaN: NumPy's own answer)."""
+    s = np.sort(x)
+    n = len(s)
+    if n == 0 or s[-1] != s[-1]:
+        return float(np.median(x))
+    h = n // 2
+    return float(s[h]) if n % 2 else float((s[h - 1] + s[h]) / 2.0)
+
+
+def _fit_line_lean(P: np.ndarray):
+    """:func:`_fit_line` (the same centre and direction bit for bit): the SVD's thin form (its first
+    right singular vector equal to the full form's; measured on 20000 random point sets) and
+    :func:`_median`."""
+    c = P.mean(0)
+    d = np.linalg.svd(P - c, full_matrices=False)[2][0]
+    r = (P - c) @ np.array([-d[1], d[0]])
+    keep = np.abs(r) < max(1.0, 3.0 * _median(np.abs(r)))
+    if keep.sum() >= 4 and not keep.all():
+        P = P[keep]
+        c = P.mean(0)
+        d = np.linalg.svd(P - c, full_matrices=False)[2][0]
+    return c, d
+
+
+def _axis_lean(masks: dict, rig, pose: HandPose, params, min_edge: int):
+    """:func:`forearm_axis`'s answer (bit for bit; ``tests/test_hand_fist_forearm.py``) with less
+    overhead (speed, session 20): the scan points kept per forearm geometry, ``inv(K)`` per
+    intrinsics, :func:`_scan_sides_lean`, one undistortion per view for the centre and both edges
+    (``cv2.undistortPoints`` maps each point on its own), :func:`_fit_line_lean`."""
+    P = _scan_points(params)
+    X = (np.asarray(pose.R, float) @ P.T).T + np.asarray(pose.t, float)
+    bis = []
+    for view in ("left", "right"):
+        q = rig.project(X, view)
+        half_w = float(np.linalg.norm(q[-1] - q[0]))
+        ax = q[1] - q[0]
+        if not half_w > 2.0 or not np.linalg.norm(ax) > 0:
+            return None
+        u = ax / np.linalg.norm(ax)
+        H, W = masks[view].shape[:2]
+        r = 2.2 * half_w + 4.0
+        x0, y0 = max(0, int(q[:-1, 0].min() - r)), max(0, int(q[:-1, 1].min() - r))
+        x1, y1 = min(W, int(q[:-1, 0].max() + r) + 1), min(H, int(q[:-1, 1].max() + r) + 1)
+        if x1 - x0 < 4 or y1 - y0 < 4:
+            return None
+        m = cv2.GaussianBlur(masks[view][y0:y1, x0:x1].astype(np.float32) * (1.0 / 255.0), (0, 0), 1.0)
+        Ki = _kinv(rig, view)
+        org = np.array([x0, y0], float)
+        e, ok = _scan_sides_lean(m, q[:_N] - org, u, half_w)
+        k1, k2 = int(ok[:_N].sum()), int(ok[_N:].sum())
+        if k1 < min_edge or k2 < min_edge:
+            return None
+        und = rig.undistort_points(np.concatenate([q[:1], e[ok] + org]), view)
+        cen = und[0]
+        rm = Ki @ np.array([cen[0], cen[1], 1.0])
+        normals = []
+        for pts in (und[1:1 + k1], und[1 + k1:]):  # sides +1, -1
+            c, d = _fit_line_lean(pts)
+            r1 = Ki @ np.array([*(c - 40.0 * d), 1.0])
+            r2 = Ki @ np.array([*(c + 40.0 * d), 1.0])
+            nn = _cross3(r1, r2)
+            nn /= np.linalg.norm(nn)
+            normals.append(nn if nn @ rm > 0 else -nn)
+        Rv = rig._view(view)[2]  # (rig.pose's R without its copy)
+        b = Rv.T @ (normals[0] - normals[1])
+        if not np.linalg.norm(b) > 1e-9:
+            return None
+        bis.append(b / np.linalg.norm(b))
+    a = _cross3(bis[0], bis[1])
+    if not np.linalg.norm(a) > 1e-3:
         return None
     a /= np.linalg.norm(a)
     return a if a @ np.asarray(pose.R)[:, 1] > 0 else -a

@@ -334,8 +334,70 @@ def _costs_fast(loc, model, pose, views, occ_s, Q, q_prev, r_tip):
 def _uncovered_cost(tips: np.ndarray, cam: np.ndarray, occ_s, r_tip: float) -> np.ndarray:
     """The cost of tips (3, N) seen by the camera at ``cam`` beyond the occluders' cover
     (``occ_s`` from :func:`_occ_samples`): the uncovered margin, capped at 50 mm, per sigma squared."""
+    if _TAIL[0] and _tail_jit.enabled():
+        return _uncovered_cost_tail(tips, cam, occ_s, r_tip)
     un = np.maximum(_uncovered_fast(tips, cam, *occ_s) + 0.5 * r_tip, 0.0)
     return (np.minimum(un, 50.0) / _SIGMA) ** 2
+
+
+_TAIL = [True]  # _uncovered_cost's element-wise tail compiled (speed20 "uncovered_tail"; off: NumPy's passes)
+
+
+def _uncovered_cost_tail(tips: np.ndarray, cam: np.ndarray, occ_s, r_tip: float) -> np.ndarray:
+    """:func:`_uncovered_cost` bit for bit (speed, session 20; ``tests/test_hand_thumb_hidden_tail.py``):
+    the sight lines, their unit directions, the (M, N) depth product ``w @ d`` and the samples'
+    squared norms by the same NumPy calls as :func:`_uncovered_fast`, the rest (seven element-wise
+    passes and two minima over the (M, N) buffer) in one compiled loop of the same IEEE operations
+    (squares as products, the minima and maxima propagating NaN as NumPy's do)."""
+    S, rad = occ_s
+    v = tips - cam[:, None]  # (3, N)
+    L = np.sqrt((v * v).sum(0))
+    d = v / L
+    w = S - cam  # (M, 3)
+    k = w @ d  # (M, N)
+    ww = np.einsum("ij,ij->i", w, w)
+    return _cost_tail(k, ww, L, np.asarray(rad, float), 0.5 * r_tip, _SAMPLES, _SIGMA)
+
+
+def _cost_tail_py(k, ww, L, rad, half_tip, samples, sigma):
+    """(compiled) :func:`_uncovered_cost_tail`'s loop: per tip j, the least over segments of
+    sqrt(max(least over the segment's samples of |w|^2 - k^2 (inf where k >= L - 1), 0)) - radius,
+    then (min(max(that + half_tip, 0), 50) / sigma)^2."""
+    M, N = k.shape
+    nseg = M // samples
+    out = np.empty(N)
+    for j in range(N):
+        lim = L[j] - 1.0
+        best = np.inf
+        for g in range(nseg):
+            m = np.inf
+            for t in range(samples):
+                i = g * samples + t
+                kk = k[i, j]
+                x = ww[i] - kk * kk if kk < lim else np.inf
+                if x < m or x != x:
+                    if m == m:
+                        m = x
+            if m < 0.0:  # (np.maximum(m, 0.0): NaN and -0.0 kept)
+                m = 0.0
+            q = np.sqrt(m) - rad[g]
+            if q < best or q != q:
+                if best == best:
+                    best = q
+        u = best + half_tip
+        if u < 0.0:
+            u = 0.0
+        if u > 50.0:
+            u = 50.0
+        u = u / sigma
+        out[j] = u * u
+    return out
+
+
+from handmimic._numba import Switch as _Switch, jit as _jit  # noqa: E402
+
+_cost_tail = _jit(_cost_tail_py)
+_tail_jit = _Switch()  # (numba absent: NumPy's passes)
 
 
 def _prior_cost(Q: np.ndarray, q_prev) -> np.ndarray:

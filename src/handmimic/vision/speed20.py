@@ -1,0 +1,42 @@
+"""Session 20's equal-output speed-ups of the pipeline's ``ik`` stage (issue 6), each behind a
+one-element list that the code reads (``[True]``: on), as :mod:`handmimic.vision.speed14`'s. Tests
+and ``benchmarks/bench_lockstep.py`` switch them off to compare the replaced path with the new one
+on the same frames in one process.
+
+Where the ik stage's time went (thread CPU, the default pipeline on /tmp/pool TIMR, CH, TMR, OH
+seed 0, 218 frames, load ~7): ``Pipeline._solve_stereo`` 1.9 ms a frame, of which
+``fist_forearm.apply`` 1.0 (2.6 ms on each of the 93 frames where MapPalm holds the palm; 3.0 on
+TIMR s0, 31 of 50 frames: the held fist, where ``bench speed``'s median falls), the bare
+``HandSolver.solve`` 0.41, ``MapPalm.update`` 0.21, ``Pipeline._rays`` 0.19; and
+``Pipeline._thumb_posteriors`` 0.94 (``thumb_hidden.refine_under``'s two posterior grids, 2.1-2.6 ms a
+call, about half in ``_uncovered_cost``). The numba compilation of the solver's kernels is not in a
+frame's time once cached (``fastik.warm``, ~0.06 ms a solver from the cache).
+
+* ``forearm_lean`` (:data:`handmimic.hand.fist_forearm._LEAN`): ``fist_forearm.forearm_axis`` (PipelineConfig
+  ``palm_forearm``, the held palm turned with the forearm) by ``_axis_lean``: the scan points kept
+  per forearm geometry, ``inv(K)`` kept per intrinsics, the scans' samples, maps and edge crossings
+  in two compiled loops around the same ``cv2.remap`` (a scan's "inside the image" from its two
+  ends: its samples are monotonic in each coordinate), one ``undistort_points`` per view, the line
+  fit's thin SVD (its direction bit-equal to the full one's) and a sorted median: the same axis bit
+  for bit; 2.4-3.0 -> 1.4-1.6 ms a call (126 recorded calls replayed, load ~7).
+* ``uncovered_tail`` (:data:`handmimic.hand.thumb_hidden._TAIL`): ``thumb_hidden._uncovered_cost``
+  (the thumb's uncovered margin behind the folded fingers, eq. 6's cover term, in
+  ``refine_under`` / thumb_fold / thumb_depth's posteriors) with its seven element-wise passes and
+  two minima over the (samples x postures) buffer in one compiled loop of the same IEEE operations
+  after the same NumPy product: the same costs bit for bit; 4.3-4.8 -> 1.8-2.0 ms on 54 x 3000.
+"""
+
+from __future__ import annotations
+
+from handmimic.hand import fist_forearm, thumb_hidden
+
+SWITCHES: dict[str, list] = {
+    "forearm_lean": fist_forearm._LEAN,
+    "uncovered_tail": thumb_hidden._TAIL,
+}
+
+
+def use(on: bool, names=None) -> None:
+    """Switch the named speed-ups (default: all) on or off."""
+    for n in (SWITCHES if names is None else names):
+        SWITCHES[n][0] = bool(on)
