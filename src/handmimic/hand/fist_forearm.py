@@ -41,6 +41,10 @@ off-default (noise 8, ``--vary-look``, distortion, principal offset; CH + TIMR s
 1.3-6.4 deg, all 6 nearer (the verdicts there fail on the folded tips' and the thumb's 2-D).
 Cost: about 1.6 ms CPU a held frame (two mask crops blurred, 2 x 2 x 24 scans); ``bench speed``'s
 TIMR seed 0 (load ~5, None / 1.0 alternated twice): CPU median 22.7, 23.1 -> 24.8, 26.5 ms.
+Session 20 (speed, ``vision/speed20.py`` ``forearm_lean``, on): :func:`_axis_lean`, the same axis bit
+for bit in less time (2.4-3.0 -> 1.4-1.6 ms a call replayed; the pipeline's lockstep 1.53 -> 0.95 ms a
+frame): where the old code's time went (a call, load ~7) the scans' NumPy broadcasting ~1.5 ms
+(two views), the four line fits ~1.3 (full SVDs, ``np.median``), the two blurs ~0.5.
 
 Tried and dropped: the turn about the forearm's axis from the palm's little-finger-side edge
 (triangulated on both views' silhouettes, its angle about the forearm's 3-D axis against the

@@ -24,6 +24,18 @@ frame's time once cached (``fastik.warm``, ~0.06 ms a solver from the cache).
   ``refine_under`` / thumb_fold / thumb_depth's posteriors) with its seven element-wise passes and
   two minima over the (samples x postures) buffer in one compiled loop of the same IEEE operations
   after the same NumPy product: the same costs bit for bit; 4.3-4.8 -> 1.8-2.0 ms on 54 x 3000.
+
+Equality: every ``forearm_axis`` and ``_uncovered_cost`` call of the default pipeline (switches on)
+replayed with the switch off on the same inputs (``benchmarks/eq_speed20.py``; /tmp/pool CH s0 s3
+s12 s25 s31, TIMR s0 s5 s22 s37, TMR s0 s7 s23, OH s0 s4, IMR s2, TIR s4; /tmp/pool_wall CH s1, TIMR
+s2, TMR s5; /tmp/pool_walloff CH s3, TIMR s5, TMR s6 (lens distortion)): 530 axes and 2460 cost
+vectors (5.68 M postures) bit-equal. ``benchmarks/bench_lockstep.py forearm_lean,uncovered_tail 2``
+on 15 of those sequences (1796 frames): 2-D points bit-equal, no structural difference, joints within
+5.2e-5 deg on 312 of 898 compared frames, which is the harness's own asymmetry (``none``, identical
+code on both sides, the same 15 sequences: joints within 7.7e-5 on 324 of 898 frames).
+Time (the same lockstep, thread CPU ms a frame, off -> on, load 6-7): fist_forearm.apply 1.53 ->
+0.95, Pipeline._thumb_posteriors 1.47 -> 1.35, Pipeline._solve_stereo 2.75 -> 2.20; the whole
+pipeline B/A 0.981.
 """
 
 from __future__ import annotations
