@@ -167,6 +167,7 @@ def ch0(render_seq):
     return render_seq("CH", 0)
 
 
+@pytest.mark.slow  # (two pipelines on 55 rendered frames plus the replays: ~1-2 min under load)
 def test_pipeline_calls_equal_on_a_render(ch0, switch, same_records):
     """The default pipeline on a rendered closing hand, two pipelines in lockstep (every speed20 switch
     off in one, on in the other): each forearm_axis and _uncovered_cost call the switched-on pipeline
