@@ -969,6 +969,10 @@ class TrackerConfig:
     wall_thumb_peak_margin: float = 10.0
     wall_thumb_peak_ratio: float = 0.8
     wall_thumb_peak_min_reach: float = 0.3
+    # wall_thumb_peak_thin (vision/wall_thumb_peak.py thin_to_index; 0 = off): a thumb's bump
+    # narrower than this many tip radii near its end is the index covering the thumb (edge-on):
+    # the thumb is withheld and the index, where it has no point, reported there
+    wall_thumb_peak_thin: float = 0.0
     # wall_thumb_peak_low_r (vision/wall_thumb_low.py): where wall_thumb_peak finds no thumb's
     # bump and one of index..ring goes unreported, it looks again from the palm centre moved this
     # many palm radii toward the wrist point (the wrist with it), and wall_model_place then places
@@ -1340,9 +1344,9 @@ class TrackerConfig:
         if self.wall_report_coincide not in ("off", "recent", "settled", "angle"):
             raise HandmimicError("tracker config: wall_report_coincide must be off, recent, settled or angle, "
                                  f"got {self.wall_report_coincide!r}")
-        if (self.wall_thumb_peak_low_r < 0 or self.wall_report_off_hand_r < 0 or self.wall_report_off_order_r < 0
-                or self.wall_report_meas_off_hand_r < 0):
-            raise HandmimicError("tracker config: wall_thumb_peak_low_r, wall_report_off_hand_r, "
+        if (self.wall_thumb_peak_low_r < 0 or self.wall_thumb_peak_thin < 0 or self.wall_report_off_hand_r < 0
+                or self.wall_report_off_order_r < 0 or self.wall_report_meas_off_hand_r < 0):
+            raise HandmimicError("tracker config: wall_thumb_peak_low_r, wall_thumb_peak_thin, wall_report_off_hand_r, "
                                  "wall_report_meas_off_hand_r and wall_report_off_order_r must be >= 0 "
                                  "(0 = off)")
         if self.wall_reacquire_clear_r < 0:

@@ -756,7 +756,7 @@ class FingertipTracker:
             put = wall_open_labels.relabel(self, image, palm_now, pos["wrist"], shown)
             if put is not None:  # five extended tips in order name the fingers (wall_open_labels)
                 res.points.update(put)
-        peak_thumb, thumb_low = None, False
+        peak_thumb, thumb_low, thumb_thin = None, False, False
         place_palm, place_wrist = palm_now, pos["wrist"]
         if self.cfg.wall_thumb_peak and self._sat_wall and self.cfg.method == "refined":
             shown = {k: np.asarray(res.points[k], float) for k in TIPS if res.points.get(k) is not None}
@@ -770,6 +770,8 @@ class FingertipTracker:
                     thumb_low = True
             if peak_thumb is not None:  # the thumb at its own bump of the outline (wall_thumb_peak)
                 res.points["thumb"] = peak_thumb
+                if cfg.wall_thumb_peak_thin > 0 and wall_thumb_peak.thin_to_index(self, image, res.points, peak_thumb):
+                    peak_thumb, thumb_thin = None, True  # a thin bump: the index's, the thumb hidden (_thin)
         dropped_coinc = []
         if cfg.wall_report_coincide != "off" and self._sat_wall and cfg.method == "refined":
             dropped_coinc = wall_report_drop.drop_coincident(self, res.points, pos, palm_now)  # (wall_report_coincide)
@@ -792,7 +794,7 @@ class FingertipTracker:
         if cfg.wall_report_on_thumb_r > 0 and self._sat_wall and cfg.method == "refined":
             dropped_thumb = wall_report_thumb.drop_on_thumb(  # (wall_report_on_thumb_r)
                 self, image, res.points, palm_now, pos["wrist"], None if self.finger_lost["little"] else pos["little"])
-        if self.cfg.wall_model_place and self._sat_wall and self.cfg.method == "refined" and any(
+        if self.cfg.wall_model_place and self._sat_wall and self.cfg.method == "refined" and not thumb_thin and any(
                 res.points.get(k) is None for k in TIPS):
             shown = {k: np.asarray(res.points[k], float) for k in TIPS if res.points.get(k) is not None}
             if not self.finger_lost["little"]:
@@ -826,6 +828,8 @@ class FingertipTracker:
             res.extra["thumb_peak"] = True
         if thumb_low:
             res.extra["thumb_low"] = True
+        if thumb_thin:
+            res.extra["thumb_thin"] = True
         if dropped_order:
             res.extra["off_order"] = dropped_order
         return res

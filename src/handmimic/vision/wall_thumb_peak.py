@@ -117,3 +117,47 @@ def thumb_peak(tr, image, palm: np.ndarray, wrist: np.ndarray, shown: dict) -> t
         if side * _wrap(_ang(t - palm) - centre - float(angs[j])) > 0:
             return None  # the thumb's point lies beyond the peak: not on another finger
     return float(tip[0]), float(tip[1])
+
+
+def bump_width(tr, image, tip) -> float:
+    """The width of the hand mask's bump at ``tip`` (px; a reported fingertip, a tip radius or so
+    inside the outline's end), in tip radii: twice the largest distance to the mask's edge among
+    the mask pixels within 2 tip radii of ``tip`` (the finger's widest inscribed circle near its
+    end; a finger cut off by the box's border counts the border as its edge)."""
+    import cv2
+
+    from handmimic.vision.segment import hand_mask
+
+    r = tr.hand.radius
+    H, W = tr._shape
+    e = int(math.ceil(2.0 * r)) + 2
+    x, y = int(round(float(tip[0]))), int(round(float(tip[1])))
+    x0, y0, x1, y1 = max(0, x - e), max(0, y - e), min(W, x + e + 1), min(H, y + e + 1)
+    if x1 - x0 < 3 or y1 - y0 < 3:
+        return 0.0
+    m = (hand_mask(image, tr.bg, (x0, y0, x1, y1), tr.hand.polarity) > 0).astype(np.uint8)
+    dt = cv2.distanceTransform(cv2.copyMakeBorder(m, 1, 1, 1, 1, cv2.BORDER_CONSTANT, value=0),
+                               cv2.DIST_L2, 3)[1:-1, 1:-1]
+    yy, xx = np.mgrid[y0:y1, x0:x1]
+    near = (xx - float(tip[0])) ** 2 + (yy - float(tip[1])) ** 2 <= (2.0 * r) ** 2
+    if not near.any():
+        return 0.0
+    return 2.0 * float(dt[near].max()) / r
+
+
+def thin_to_index(tr, image, points: dict, tip) -> bool:
+    """In place (``wall_thumb_peak_thin``): the thumb's bump at ``tip`` narrower than
+    ``wall_thumb_peak_thin`` tip radii (:func:`bump_width`) is a long finger's, the index covering
+    the thumb in an edge-on view (see the module docstring): the thumb is reported as None and,
+    where the index has no point this frame or one off the hand (under 5 % of a box of half a tip
+    radius around it on the mask), the index at ``tip``. Returns whether it acted."""
+    from handmimic.vision.wall_report_drop import _skin_frac
+
+    if bump_width(tr, image, tip) >= tr.cfg.wall_thumb_peak_thin:
+        return False
+    points["thumb"] = None
+    q = points.get("index")
+    if q is None or _skin_frac(tr, image, q, 0.5 * tr.hand.radius) < 0.05:
+        points["index"] = (float(tip[0]), float(tip[1]))
+    return True
+
