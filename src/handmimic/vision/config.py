@@ -973,6 +973,9 @@ class TrackerConfig:
     # narrower than this many tip radii near its end is the index covering the thumb (edge-on):
     # the thumb is withheld and the index, where it has no point, reported there
     wall_thumb_peak_thin: float = 0.0
+    # wall_thumb_peak_thin_hold: frames after such a bump the thumb stays withheld unless the
+    # outline shows its own (wide) bump (0 = only the frame itself)
+    wall_thumb_peak_thin_hold: int = 0
     # wall_thumb_peak_low_r (vision/wall_thumb_low.py): where wall_thumb_peak finds no thumb's
     # bump and one of index..ring goes unreported, it looks again from the palm centre moved this
     # many palm radii toward the wrist point (the wrist with it), and wall_model_place then places
@@ -1344,6 +1347,8 @@ class TrackerConfig:
         if self.wall_report_coincide not in ("off", "recent", "settled", "angle"):
             raise HandmimicError("tracker config: wall_report_coincide must be off, recent, settled or angle, "
                                  f"got {self.wall_report_coincide!r}")
+        if int(self.wall_thumb_peak_thin_hold) != self.wall_thumb_peak_thin_hold or self.wall_thumb_peak_thin_hold < 0:
+            raise HandmimicError("tracker config: wall_thumb_peak_thin_hold must be an integer >= 0")
         if (self.wall_thumb_peak_low_r < 0 or self.wall_thumb_peak_thin < 0 or self.wall_report_off_hand_r < 0
                 or self.wall_report_off_order_r < 0 or self.wall_report_meas_off_hand_r < 0):
             raise HandmimicError("tracker config: wall_thumb_peak_low_r, wall_thumb_peak_thin, wall_report_off_hand_r, "

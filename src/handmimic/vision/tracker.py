@@ -772,6 +772,10 @@ class FingertipTracker:
                 res.points["thumb"] = peak_thumb
                 if cfg.wall_thumb_peak_thin > 0 and wall_thumb_peak.thin_to_index(self, image, res.points, peak_thumb):
                     peak_thumb, thumb_thin = None, True  # a thin bump: the index's, the thumb hidden (_thin)
+                    self._thumb_thin_at = self.frame
+            elif (cfg.wall_thumb_peak_thin > 0 and cfg.wall_thumb_peak_thin_hold > 0
+                  and 0 < self.frame - getattr(self, "_thumb_thin_at", -10**9) <= cfg.wall_thumb_peak_thin_hold):
+                res.points["thumb"], thumb_thin = None, True  # still hidden: no wide bump since (_thin_hold)
         dropped_coinc = []
         if cfg.wall_report_coincide != "off" and self._sat_wall and cfg.method == "refined":
             dropped_coinc = wall_report_drop.drop_coincident(self, res.points, pos, palm_now)  # (wall_report_coincide)

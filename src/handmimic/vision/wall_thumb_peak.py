@@ -53,6 +53,20 @@ mean       87.8 / 69.1 / 13.75 / 46.4 / 75.0   88.7 / 69.5 / 13.1 / 46.4 / 69.5
 Thread CPU equal within noise (the rays are ``open_tips``'; s0 23.7 -> 23.1 ms a frame in
 lockstep). Restarting the thumb's filter at the bump instead (not kept): s0 lost frames 34 -> 102,
 swaps 12 -> 25 (the thumb's search then follows the pinch's wrong blob, 309-333).
+
+**The bump at 558-566 is the index's, not the thumb's** (session 20, overlays of 550-570): at
+553-555 the index comes down from the stack in front of the short thumb and at 556 covers it; until
+566 the one bump on the thumb's side is the index (long and thin), the thumb hidden behind it, and
+the thumb re-emerges to its right at 566-569 (the bump this rule then reports, 569-577, is the
+thumb's). On s0 this rule reported the thumb on the index's tip at 558-566 (8 frames counted as
+tracked), the index itself lost or placed by the model on the index's lower body. The two differ in
+width near the end (:func:`bump_width`: twice the largest distance to the mask's edge within 2 tip
+radii of the reported tip): the index 1.59-1.82 tip radii at 558-566, the thumb's bumps elsewhere
+1.87 (frame 251), 2.07-2.71. ``wall_thumb_peak_thin`` (off; 1.85 measured) then withholds the
+thumb, reports the index at the bump where it has no point or one off the hand, and lets the hand
+model place nothing that frame (it put the middle on the index's body); ``_thin_hold`` (frames)
+keeps the thumb withheld after such a bump until the thumb's own wide bump shows (565, 567, 568:
+its filter on the stacked fingers). Measured numbers: :func:`thin_to_index`.
 """
 
 from __future__ import annotations
