@@ -41,7 +41,7 @@ def mask(monkeypatch):
 
 def _tracker(**over):
     hand = SimpleNamespace(radius=R, polarity=1)
-    return SimpleNamespace(cfg=TrackerConfig.from_dict({"wall_thumb_peak_thin": 1.85, **over}), hand=hand,
+    return SimpleNamespace(cfg=TrackerConfig.from_dict({"wall_thumb_peak_thin": 1.7, **over}), hand=hand,
                            bg=None, _shape=(400, 600))
 
 
@@ -86,7 +86,7 @@ def test_the_key_is_off_by_default_and_validated():
 
 
 def test_never_on_a_grey_wall(never_on_grey_wall):
-    never_on_grey_wall([(wtp, "thin_to_index"), (wtp, "bump_width")], "TIM", {"wall_thumb_peak_thin": 1.85})
+    never_on_grey_wall([(wtp, "thin_to_index"), (wtp, "bump_width")], "TIM", {"wall_thumb_peak_thin": 1.7})
 
 
 def test_the_real_edge_on_hand_the_index_named_the_thumb_withheld(real_video):
@@ -101,7 +101,7 @@ def test_the_real_edge_on_hand_the_index_named_the_thumb_withheld(real_video):
     frames = real_video(571)
     assert len(frames) == 571
     cv2.setNumThreads(1)
-    tr = FingertipTracker(TrackerConfig.from_dict({"wall_thumb_peak_thin": 1.85, "wall_thumb_peak_thin_hold": 2}))
+    tr = FingertipTracker(TrackerConfig.from_dict({"wall_thumb_peak_thin": 1.7, "wall_thumb_peak_thin_hold": 2}))
     out = [tr.update(f) for f in frames]
     thin = [i for i in range(540, 571) if (out[i].extra or {}).get("thumb_thin")]
     assert set(range(559, 565)) <= set(thin) and max(thin) <= 568, thin  # 558-568 at the time of writing

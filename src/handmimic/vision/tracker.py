@@ -813,15 +813,15 @@ class FingertipTracker:
             res.points.update(placed)  # lost fingers where the hand model puts them (wall_model_place)
         else:
             placed = {}
-        if dropped_coinc and cfg.wall_report_coincide_keep:  # the model placed nothing: kept
+        if not thumb_thin and dropped_coinc and cfg.wall_report_coincide_keep:  # the model placed nothing: kept
             wall_report_order.keep_unplaced(res.points, dropped_coinc, placed, pos)  # (wall_report_coincide_keep)
-        if dropped_order and cfg.wall_report_off_order_keep:  # the model placed nothing: kept
+        if not thumb_thin and dropped_order and cfg.wall_report_off_order_keep:  # the model placed nothing: kept
             wall_report_order.keep_unplaced(res.points, dropped_order, placed, pos)  # (wall_report_off_order_keep)
-        if dropped_thumb:  # the model placed nothing: kept
+        if not thumb_thin and dropped_thumb:  # the model placed nothing: kept
             wall_report_wrist.keep_unplaced(res.points, dropped_thumb, placed)  # (wall_report_on_thumb_r)
-        if dropped_meas and cfg.wall_report_meas_off_hand_keep:  # the model placed nothing: kept
+        if not thumb_thin and dropped_meas and cfg.wall_report_meas_off_hand_keep:  # the model placed nothing: kept
             wall_report_wrist.keep_unplaced(res.points, dropped_meas, placed)  # (wall_report_meas_off_hand_keep)
-        if dropped_wrist and cfg.wall_report_wrist_side_keep:  # the model placed nothing: kept
+        if not thumb_thin and dropped_wrist and cfg.wall_report_wrist_side_keep:  # the model placed nothing: kept
             wall_report_wrist.keep_unplaced(res.points, dropped_wrist, placed)  # (wall_report_wrist_side_keep)
         res.extra = {"little": (float(pos["little"][0]), float(pos["little"][1])),
                      "palm": (float(pos["wrist"][0] - self._wrist_offset[0]),

@@ -167,7 +167,9 @@ def thin_to_index(tr, image, points: dict, tip) -> bool:
     radius around it on the mask), the index at ``tip``. Returns whether it acted."""
     from handmimic.vision.wall_report_drop import _skin_frac
 
-    if bump_width(tr, image, tip) >= tr.cfg.wall_thumb_peak_thin:
+    w = bump_width(tr, image, tip)
+    tr._thumb_bump_width = w  # (read by measurements)
+    if w >= tr.cfg.wall_thumb_peak_thin:
         return False
     points["thumb"] = None
     q = points.get("index")
