@@ -164,7 +164,38 @@ def thin_to_index(tr, image, points: dict, tip) -> bool:
     ``wall_thumb_peak_thin`` tip radii (:func:`bump_width`) is a long finger's, the index covering
     the thumb in an edge-on view (see the module docstring): the thumb is reported as None and,
     where the index has no point this frame or one off the hand (under 5 % of a box of half a tip
-    radius around it on the mask), the index at ``tip``. Returns whether it acted."""
+    radius around it on the mask), the index at ``tip``. Returns whether it acted.
+
+    The tracker also skips the hand model's placement on such a frame and leaves the points other
+    rules withheld withheld (their ``_keep`` re-reports put the ring's filter on the forearm, s3
+    561-564), and with ``wall_thumb_peak_thin_hold`` keeps the thumb withheld that many frames
+    after unless :func:`thumb_peak` reports a wide bump. In-tracker widths at this rule's frames
+    over six variants: the index's bump 556-566 1.51-1.78, the thumb's elsewhere 1.73 (n8s0 282),
+    1.83-3.08: 1.7 acts on the index's only.
+
+    Measured (session 20; ``benchmarks/bench_tracker.py``'s 8 real-video variants, all four / pairs
+    / swaps / flex-wrong / lost / placed), key 0 -> 1.7 with ``_hold`` 2 (kept off: lost rises, the
+    thumb it withholds is truly hidden):
+
+    =========  ================================  ================================
+    variant    off (default)                     1.7, hold 2
+    =========  ================================  ================================
+    s0         97.1 / 77.9 / 3 / 40 / 18 / 76    96.1 / 77.9 / 3 / 40 / 24 / 70
+    s3         87.7 / 73.5 / 11 / 40 / 76 / 76   86.9 / 72.7 / 11 / 40 / 81 / 72
+    s7         96.1 / 79.0 / 14 / 39 / 24 / 103  equal
+    s11        91.5 / 70.7 / 8 / 43 / 52 / 88    90.8 / 70.0 / 8 / 43 / 56 / 88
+    s15        80.2 / 68.3 / 10 / 46 / 120 / 79  equal
+    n8s0       86.5 / 67.6 / 9 / 32 / 84 / 49    equal
+    n8s5       95.0 / 63.8 / 21 / 51 / 31 / 70   94.2 / 63.6 / 21 / 51 / 36 / 70
+    r360       87.9 / 75.2 / 5 / 34 / 75 / 56    87.8 / 75.0 / 5 / 34 / 76 / 55
+    =========  ================================  ================================
+
+    s0's 11 changed frames (558-568, overlays): 11 thumb points withheld, every one wrong (8 on the
+    index's tip, 3 its filter on the stacked fingers), 8 index points moved onto the index's tip (2
+    of them, 561-562, new), 5 middle points the model had put on the index's body withheld; no point
+    moved onto a wrong place. Changed frames of s3 s11 n8s5 r360 (560-567) looked at: thumbs on the
+    index or the wall and rings on the hand's body withheld, r360 560's index moved from the wall to
+    its tip. 0 calls on 40 grey-wall and dark pool sequences (2455 left views)."""
     from handmimic.vision.wall_report_drop import _skin_frac
 
     w = bump_width(tr, image, tip)
