@@ -62,8 +62,8 @@ thumb's). On s0 this rule reported the thumb on the index's tip at 558-566 (8 fr
 tracked), the index itself lost or placed by the model on the index's lower body. The two differ in
 width near the end (:func:`bump_width`: twice the largest distance to the mask's edge within 2 tip
 radii of the reported tip): the index 1.59-1.82 tip radii at 558-566, the thumb's bumps elsewhere
-1.87 (frame 251), 2.07-2.71. ``wall_thumb_peak_thin`` (off; 1.7 measured) then withholds the
-thumb, reports the index at the bump where it has no point or one off the hand, and lets the hand
+1.87 (frame 251), 2.07-2.71 (with the first set-up's tip radius; in-tracker widths:
+:func:`thin_to_index`). ``wall_thumb_peak_thin`` (off; 1.7 measured) then withholds the thumb, reports the index at the bump where it has no point or one off the hand, and lets the hand
 model place nothing that frame (it put the middle on the index's body); ``_thin_hold`` (frames)
 keeps the thumb withheld after such a bump until the thumb's own wide bump shows (565, 567, 568:
 its filter on the stacked fingers). Measured numbers: :func:`thin_to_index`.
