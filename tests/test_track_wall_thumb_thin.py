@@ -83,6 +83,10 @@ def test_the_key_is_off_by_default_and_validated():
     assert TrackerConfig().wall_thumb_peak_thin == 0.0
     with pytest.raises(HandmimicError, match="wall_thumb_peak_thin"):
         TrackerConfig.from_dict({"wall_thumb_peak_thin": -1.0})
+    assert TrackerConfig().wall_thumb_peak_thin_hold == 0
+    for bad in (-1, 1.5):
+        with pytest.raises(HandmimicError, match="wall_thumb_peak_thin_hold"):
+            TrackerConfig.from_dict({"wall_thumb_peak_thin_hold": bad})
 
 
 def test_never_on_a_grey_wall(never_on_grey_wall):
