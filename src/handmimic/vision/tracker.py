@@ -756,7 +756,7 @@ class FingertipTracker:
             put = wall_open_labels.relabel(self, image, palm_now, pos["wrist"], shown)
             if put is not None:  # five extended tips in order name the fingers (wall_open_labels)
                 res.points.update(put)
-        peak_thumb, thumb_low = None, False
+        peak_thumb, thumb_low, thumb_thin = None, False, False
         place_palm, place_wrist = palm_now, pos["wrist"]
         if self.cfg.wall_thumb_peak and self._sat_wall and self.cfg.method == "refined":
             shown = {k: np.asarray(res.points[k], float) for k in TIPS if res.points.get(k) is not None}
@@ -770,6 +770,12 @@ class FingertipTracker:
                     thumb_low = True
             if peak_thumb is not None:  # the thumb at its own bump of the outline (wall_thumb_peak)
                 res.points["thumb"] = peak_thumb
+                if cfg.wall_thumb_peak_thin > 0 and wall_thumb_peak.thin_to_index(self, image, res.points, peak_thumb):
+                    peak_thumb, thumb_thin = None, True  # a thin bump: the index's, the thumb hidden (_thin)
+                    self._thumb_thin_at = self.frame
+            elif (cfg.wall_thumb_peak_thin > 0 and cfg.wall_thumb_peak_thin_hold > 0
+                  and 0 < self.frame - getattr(self, "_thumb_thin_at", -10**9) <= cfg.wall_thumb_peak_thin_hold):
+                res.points["thumb"], thumb_thin = None, True  # still hidden: no wide bump since (_thin_hold)
         dropped_coinc = []
         if cfg.wall_report_coincide != "off" and self._sat_wall and cfg.method == "refined":
             dropped_coinc = wall_report_drop.drop_coincident(self, res.points, pos, palm_now)  # (wall_report_coincide)
@@ -792,7 +798,7 @@ class FingertipTracker:
         if cfg.wall_report_on_thumb_r > 0 and self._sat_wall and cfg.method == "refined":
             dropped_thumb = wall_report_thumb.drop_on_thumb(  # (wall_report_on_thumb_r)
                 self, image, res.points, palm_now, pos["wrist"], None if self.finger_lost["little"] else pos["little"])
-        if self.cfg.wall_model_place and self._sat_wall and self.cfg.method == "refined" and any(
+        if self.cfg.wall_model_place and self._sat_wall and self.cfg.method == "refined" and not thumb_thin and any(
                 res.points.get(k) is None for k in TIPS):
             shown = {k: np.asarray(res.points[k], float) for k in TIPS if res.points.get(k) is not None}
             if not self.finger_lost["little"]:
@@ -807,15 +813,15 @@ class FingertipTracker:
             res.points.update(placed)  # lost fingers where the hand model puts them (wall_model_place)
         else:
             placed = {}
-        if dropped_coinc and cfg.wall_report_coincide_keep:  # the model placed nothing: kept
+        if not thumb_thin and dropped_coinc and cfg.wall_report_coincide_keep:  # the model placed nothing: kept
             wall_report_order.keep_unplaced(res.points, dropped_coinc, placed, pos)  # (wall_report_coincide_keep)
-        if dropped_order and cfg.wall_report_off_order_keep:  # the model placed nothing: kept
+        if not thumb_thin and dropped_order and cfg.wall_report_off_order_keep:  # the model placed nothing: kept
             wall_report_order.keep_unplaced(res.points, dropped_order, placed, pos)  # (wall_report_off_order_keep)
-        if dropped_thumb:  # the model placed nothing: kept
+        if not thumb_thin and dropped_thumb:  # the model placed nothing: kept
             wall_report_wrist.keep_unplaced(res.points, dropped_thumb, placed)  # (wall_report_on_thumb_r)
-        if dropped_meas and cfg.wall_report_meas_off_hand_keep:  # the model placed nothing: kept
+        if not thumb_thin and dropped_meas and cfg.wall_report_meas_off_hand_keep:  # the model placed nothing: kept
             wall_report_wrist.keep_unplaced(res.points, dropped_meas, placed)  # (wall_report_meas_off_hand_keep)
-        if dropped_wrist and cfg.wall_report_wrist_side_keep:  # the model placed nothing: kept
+        if not thumb_thin and dropped_wrist and cfg.wall_report_wrist_side_keep:  # the model placed nothing: kept
             wall_report_wrist.keep_unplaced(res.points, dropped_wrist, placed)  # (wall_report_wrist_side_keep)
         res.extra = {"little": (float(pos["little"][0]), float(pos["little"][1])),
                      "palm": (float(pos["wrist"][0] - self._wrist_offset[0]),
@@ -826,6 +832,8 @@ class FingertipTracker:
             res.extra["thumb_peak"] = True
         if thumb_low:
             res.extra["thumb_low"] = True
+        if thumb_thin:
+            res.extra["thumb_thin"] = True
         if dropped_order:
             res.extra["off_order"] = dropped_order
         return res

@@ -53,6 +53,20 @@ mean       87.8 / 69.1 / 13.75 / 46.4 / 75.0   88.7 / 69.5 / 13.1 / 46.4 / 69.5
 Thread CPU equal within noise (the rays are ``open_tips``'; s0 23.7 -> 23.1 ms a frame in
 lockstep). Restarting the thumb's filter at the bump instead (not kept): s0 lost frames 34 -> 102,
 swaps 12 -> 25 (the thumb's search then follows the pinch's wrong blob, 309-333).
+
+**The bump at 558-566 is the index's, not the thumb's** (session 20, overlays of 550-570): at
+553-555 the index comes down from the stack in front of the short thumb and at 556 covers it; until
+566 the one bump on the thumb's side is the index (long and thin), the thumb hidden behind it, and
+the thumb re-emerges to its right at 566-569 (the bump this rule then reports, 569-577, is the
+thumb's). On s0 this rule reported the thumb on the index's tip at 558-566 (8 frames counted as
+tracked), the index itself lost or placed by the model on the index's lower body. The two differ in
+width near the end (:func:`bump_width`: twice the largest distance to the mask's edge within 2 tip
+radii of the reported tip): the index 1.59-1.82 tip radii at 558-566, the thumb's bumps elsewhere
+1.87 (frame 251), 2.07-2.71 (with the first set-up's tip radius; in-tracker widths:
+:func:`thin_to_index`). ``wall_thumb_peak_thin`` (off; 1.7 measured) then withholds the thumb, reports the index at the bump where it has no point or one off the hand, and lets the hand
+model place nothing that frame (it put the middle on the index's body); ``_thin_hold`` (frames)
+keeps the thumb withheld after such a bump until the thumb's own wide bump shows (565, 567, 568:
+its filter on the stacked fingers). Measured numbers: :func:`thin_to_index`.
 """
 
 from __future__ import annotations
@@ -117,3 +131,80 @@ def thumb_peak(tr, image, palm: np.ndarray, wrist: np.ndarray, shown: dict) -> t
         if side * _wrap(_ang(t - palm) - centre - float(angs[j])) > 0:
             return None  # the thumb's point lies beyond the peak: not on another finger
     return float(tip[0]), float(tip[1])
+
+
+def bump_width(tr, image, tip) -> float:
+    """The width of the hand mask's bump at ``tip`` (px; a reported fingertip, a tip radius or so
+    inside the outline's end), in tip radii: twice the largest distance to the mask's edge among
+    the mask pixels within 2 tip radii of ``tip`` (the finger's widest inscribed circle near its
+    end; a finger cut off by the box's border counts the border as its edge)."""
+    import cv2
+
+    from handmimic.vision.segment import hand_mask
+
+    r = tr.hand.radius
+    H, W = tr._shape
+    e = int(math.ceil(2.0 * r)) + 2
+    x, y = int(round(float(tip[0]))), int(round(float(tip[1])))
+    x0, y0, x1, y1 = max(0, x - e), max(0, y - e), min(W, x + e + 1), min(H, y + e + 1)
+    if x1 - x0 < 3 or y1 - y0 < 3:
+        return 0.0
+    m = (hand_mask(image, tr.bg, (x0, y0, x1, y1), tr.hand.polarity) > 0).astype(np.uint8)
+    dt = cv2.distanceTransform(cv2.copyMakeBorder(m, 1, 1, 1, 1, cv2.BORDER_CONSTANT, value=0),
+                               cv2.DIST_L2, 3)[1:-1, 1:-1]
+    yy, xx = np.mgrid[y0:y1, x0:x1]
+    near = (xx - float(tip[0])) ** 2 + (yy - float(tip[1])) ** 2 <= (2.0 * r) ** 2
+    if not near.any():
+        return 0.0
+    return 2.0 * float(dt[near].max()) / r
+
+
+def thin_to_index(tr, image, points: dict, tip) -> bool:
+    """In place (``wall_thumb_peak_thin``): the thumb's bump at ``tip`` narrower than
+    ``wall_thumb_peak_thin`` tip radii (:func:`bump_width`) is a long finger's, the index covering
+    the thumb in an edge-on view (see the module docstring): the thumb is reported as None and,
+    where the index has no point this frame or one off the hand (under 5 % of a box of half a tip
+    radius around it on the mask), the index at ``tip``. Returns whether it acted.
+
+    The tracker also skips the hand model's placement on such a frame and leaves the points other
+    rules withheld withheld (their ``_keep`` re-reports put the ring's filter on the forearm, s3
+    561-564), and with ``wall_thumb_peak_thin_hold`` keeps the thumb withheld that many frames
+    after unless :func:`thumb_peak` reports a wide bump. In-tracker widths at this rule's frames
+    over six variants: the index's bump 556-566 1.51-1.78, the thumb's elsewhere 1.73 (n8s0 282),
+    1.83-3.08: 1.7 acts on the index's only.
+
+    Measured (session 20; ``benchmarks/bench_tracker.py``'s 8 real-video variants, all four / pairs
+    / swaps / flex-wrong / lost / placed), key 0 -> 1.7 with ``_hold`` 2 (kept off: lost rises, the
+    thumb it withholds is truly hidden):
+
+    =========  ================================  ================================
+    variant    off (default)                     1.7, hold 2
+    =========  ================================  ================================
+    s0         97.1 / 77.9 / 3 / 40 / 18 / 76    96.1 / 77.9 / 3 / 40 / 24 / 70
+    s3         87.7 / 73.5 / 11 / 40 / 76 / 76   86.9 / 72.7 / 11 / 40 / 81 / 72
+    s7         96.1 / 79.0 / 14 / 39 / 24 / 103  equal
+    s11        91.5 / 70.7 / 8 / 43 / 52 / 88    90.8 / 70.0 / 8 / 43 / 56 / 88
+    s15        80.2 / 68.3 / 10 / 46 / 120 / 79  equal
+    n8s0       86.5 / 67.6 / 9 / 32 / 84 / 49    equal
+    n8s5       95.0 / 63.8 / 21 / 51 / 31 / 70   94.2 / 63.6 / 21 / 51 / 36 / 70
+    r360       87.9 / 75.2 / 5 / 34 / 75 / 56    87.8 / 75.0 / 5 / 34 / 76 / 55
+    =========  ================================  ================================
+
+    s0's 11 changed frames (558-568, overlays): 11 thumb points withheld, every one wrong (8 on the
+    index's tip, 3 its filter on the stacked fingers), 8 index points moved onto the index's tip (2
+    of them, 561-562, new), 5 middle points the model had put on the index's body withheld; no point
+    moved onto a wrong place. Changed frames of s3 s11 n8s5 r360 (560-567) looked at: thumbs on the
+    index or the wall and rings on the hand's body withheld, r360 560's index moved from the wall to
+    its tip. 0 calls on 40 grey-wall and dark pool sequences (2455 left views)."""
+    from handmimic.vision.wall_report_drop import _skin_frac
+
+    w = bump_width(tr, image, tip)
+    tr._thumb_bump_width = w  # (read by measurements)
+    if w >= tr.cfg.wall_thumb_peak_thin:
+        return False
+    points["thumb"] = None
+    q = points.get("index")
+    if q is None or _skin_frac(tr, image, q, 0.5 * tr.hand.radius) < 0.05:
+        points["index"] = (float(tip[0]), float(tip[1]))
+    return True
+
