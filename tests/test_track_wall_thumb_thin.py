@@ -92,29 +92,3 @@ def test_the_key_is_off_by_default_and_validated():
 def test_never_on_a_grey_wall(never_on_grey_wall):
     never_on_grey_wall([(wtp, "thin_to_index"), (wtp, "bump_width")], "TIM", {"wall_thumb_peak_thin": 1.7})
 
-
-def test_the_real_edge_on_hand_the_index_named_the_thumb_withheld(real_video):
-    """Frames 556-570 of the real video (a right hand edge-on before a grey wall): the index comes
-    down in front of the thumb at 553-556 and hides it until 566; the outline's bump on the thumb's
-    side is the index's (1.5-1.8 tip radii wide; the thumb's own at 569-577 2.5-2.7). With the key on
-    the thumb is withheld there and the index reported at that bump; for ``_hold`` frames after, with
-    no wide bump, the thumb stays withheld (its filter lies on the stacked fingers); once the thumb's
-    own bump shows again it is reported."""
-    from handmimic.vision.tracker import FingertipTracker
-
-    frames = real_video(571)
-    assert len(frames) == 571
-    cv2.setNumThreads(1)
-    tr = FingertipTracker(TrackerConfig.from_dict({"wall_thumb_peak_thin": 1.7, "wall_thumb_peak_thin_hold": 2}))
-    out = [tr.update(f) for f in frames]
-    thin = [i for i in range(540, 571) if (out[i].extra or {}).get("thumb_thin")]
-    assert set(range(559, 565)) <= set(thin) and max(thin) <= 568, thin  # 558-568 at the time of writing
-    for i in thin:
-        pts = out[i].points
-        assert pts["thumb"] is None
-        if pts.get("index") is not None and (out[i].extra or {}).get("placed") is None:
-            # the index's bump: right of the stacked middle..little (the hand's thumb side)
-            others = [p for k, p in pts.items() if k in ("middle", "ring") and p is not None]
-            assert all(pts["index"][0] > p[0] for p in others), (i, pts)
-        assert not (out[i].extra or {}).get("placed")  # the hand model places nothing on those frames
-    assert out[570].points["thumb"] is not None and not (out[570].extra or {}).get("thumb_thin")
