@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
 
 import pytest
@@ -16,6 +17,31 @@ def shared_data() -> Path:
     if not SHARED_DATA.is_dir():
         pytest.skip(f"real data folder {SHARED_DATA} is absent")
     return SHARED_DATA
+
+
+REAL_FRAMES = 581  # frames 0-580 of the real video: the longest run a test looks at
+
+
+@dataclass
+class RealFrame:
+    """One frame of ``real_run``: the tracker's reported ``state``, ``points`` and ``extra``
+    (px), the filters' positions (px), ``finger_lost``, and the tracker after the frame: its
+    ``tracker_state``, the open hand's fingertip ``radius`` and ``palm_radius`` (px, None before
+    a hand is found), the background's ``bg_kind`` and ``bg_skin``, ``sat_wall`` and
+    ``last_open_check`` (frame)."""
+
+    state: str
+    points: dict
+    extra: dict
+    filters: dict
+    finger_lost: dict
+    radius: float | None
+    palm_radius: float | None
+    bg_kind: str | None
+    bg_skin: str | None
+    sat_wall: bool
+    last_open_check: int
+    tracker_state: str
 
 
 @pytest.fixture(scope="session")
@@ -38,7 +64,77 @@ def real_video(shared_data):
         cap.release()
         return out
 
+    frames.path = video
     return frames
+
+
+@pytest.fixture(scope="session")
+def real_run(real_video):
+    """``run(over=None, n=REAL_FRAMES)``: a FingertipTracker with ``TrackerConfig.from_dict(over)``
+    run over the real video's first ``n`` frames, one :class:`RealFrame` per frame (a deep copy:
+    a test may change it freely). One run per configuration and test process: the tracker is kept
+    and continued when a later test asks for more frames, so the first 200 frames of the default
+    run are the same records whether a test asks for 200 or for 581 (a tracker sees frames in
+    order only). Equal configurations (``{}`` and ``{"wall_open_check_every": 8}``) share a run.
+    OpenCV runs on one thread while it tracks (as the benchmarks: the DFT correlation's rounding
+    depends on the thread count), the caller's count restored after. Tests using this fixture
+    are put on one pytest-xdist worker (``pytest_collection_modifyitems`` below), so two
+    configurations compared bit for bit were run in one process."""
+    import copy
+
+    import cv2
+
+    from handmimic.vision.config import TrackerConfig
+    from handmimic.vision.tracker import FingertipTracker
+
+    runs: dict = {}
+
+    def run(over: dict | None = None, n: int = REAL_FRAMES) -> list:
+        cfg = TrackerConfig.from_dict(dict(over or {}))
+        key = repr(cfg)
+        if key not in runs:
+            runs[key] = (FingertipTracker(cfg), [], cv2.VideoCapture(str(real_video.path)))
+        tr, recs, cap = runs[key]
+        if len(recs) < n:
+            threads = cv2.getNumThreads()
+            cv2.setNumThreads(1)
+            try:
+                while len(recs) < n:
+                    ok, f = cap.read()
+                    if not ok:
+                        break
+                    res = tr.update(f)
+                    hand = tr.hand
+                    recs.append(RealFrame(
+                        state=res.state, points=dict(res.points), extra=copy.deepcopy(res.extra or {}),
+                        filters={k: tuple(float(x) for x in tr.filters[k].position) for k in tr.filters},
+                        finger_lost=dict(tr.finger_lost), radius=hand.radius if hand else None,
+                        palm_radius=hand.palm_radius if hand else None, bg_kind=tr.bg.kind if tr.bg else None,
+                        bg_skin=tr.bg.skin if tr.bg else None, sat_wall=bool(tr._sat_wall),
+                        last_open_check=tr._last_open_check, tracker_state=tr.state))
+            finally:
+                cv2.setNumThreads(threads)
+        if len(recs) < n:
+            pytest.fail(f"the real video has {len(recs)} frames, fewer than {n}")
+        return copy.deepcopy(recs[:n])
+
+    return run
+
+
+def pytest_collection_modifyitems(config, items):
+    """Tests that use ``real_run`` share one pytest-xdist worker (the group ``real_video``; the
+    ``loadgroup`` distribution that honours it is set in ``pytest_configure``), so each tracker
+    configuration runs over the video once per test run, not once per worker."""
+    for item in items:
+        if "real_run" in getattr(item, "fixturenames", ()):
+            item.add_marker(pytest.mark.xdist_group("real_video"))
+
+
+def pytest_configure(config):
+    """``-n N`` gives pytest-xdist's ``load`` distribution; ``loadgroup`` is the same for unmarked
+    tests and keeps each ``xdist_group`` on one worker (``real_run``'s tests)."""
+    if getattr(config.option, "dist", None) == "load":
+        config.option.dist = "loadgroup"
 
 
 def _shared_tmp(tmp_path_factory) -> Path:

@@ -125,27 +125,23 @@ def test_swap_checks_flag_a_swap_and_a_slide(bench_tracker):
 
 
 @pytest.fixture(scope="module")
-def real_frames(shared_data, real_video):
+def real_joints(shared_data):
     npy = shared_data / "dexretargeting_real_hand" / "human_joint_right.npy"
     if not npy.is_file():
         pytest.skip("the dexretargeting real-hand joints are absent")
-    return real_video(200), np.load(npy)
+    return np.load(npy)
 
 
-def test_real_video_opening_tracked_without_swaps(real_frames, bench_tracker):
+def test_real_video_opening_tracked_without_swaps(real_run, real_joints, bench_tracker):
     """The first 200 frames (open hand, the thumb across the palm and back, the index, the middle
     and the ring folding in turn): the saturation map finds the open hand at once, its tips in the
     true angular order, and the tracked tips never break that order and hardly ever stay extended
     on a folded finger. (With the chroma map: the ring's filter slid onto the middle tip while
     the ring folded, frames 154-172, 22 frames flagged, and the middle-ring order broke on 4.)"""
-    frames, J = real_frames
-    B = bench_tracker
-    tr = FingertipTracker()
-    track = []
-    for f in frames:
-        res = tr.update(f)
-        track.append({k: res.points.get(k) if res.state == "tracking" else None for k in TIPS + ("wrist",)})
-    assert tr.bg.kind == "wall" and tr.bg.skin == "sat"
+    J, B = real_joints, bench_tracker
+    run = real_run({}, 200)  # the default tracker
+    track = [{k: r.points.get(k) if r.state == "tracking" else None for k in TIPS + ("wrist",)} for r in run]
+    assert run[-1].bg_kind == "wall" and run[-1].bg_skin == "sat"
     assert all(track[0][k] is not None for k in TIPS)
     # the open hand, palm to the camera: thumb on the image's right, then index, middle, ring
     xs = [track[0][k][0] for k in TIPS]
@@ -153,7 +149,7 @@ def test_real_video_opening_tracked_without_swaps(real_frames, bench_tracker):
     # (flex_far 0.85, the check as this test was written against: the stricter default 0.7 also
     # flags the middle's filter left on the ring's tip at frames 104-126 and the ring's on the
     # little's at 159-173, both still there)
-    sc = B.real_swap_checks(track, J[: len(frames)], flex_far=0.85)
+    sc = B.real_swap_checks(track, J[: len(run)], flex_far=0.85)
     assert sc["order_swapped_frames"] == 0, sc["order_pairs"]
     assert sc["flex_wrong_tips"].get("ring", 0) <= 5 and sc["flex_wrong_frames"] <= 16, sc["flex_wrong_tips"]
     per_tip = {k: np.mean([t[k] is not None for t in track]) for k in TIPS}

@@ -48,18 +48,16 @@ def test_wall_check_periods_apply_on_a_saturation_wall_only(method, colour, expe
 
 
 @pytest.mark.parametrize("every", [8, 20])
-def test_real_video_is_rechecked_that_often(real_video, every):
+def test_real_video_is_rechecked_that_often(real_run, every):
     """While tracking the real video's first 100 frames the open hand is looked for at least
     every ``wall_open_check_every`` frames (sooner while a tip is lost, or on a restart)."""
-    frames = real_video(100)
-    tr = FingertipTracker(TrackerConfig.from_dict({"wall_open_check_every": every}))
+    run = real_run({"wall_open_check_every": every}, 100)
     checks, tracking = [], 0
-    for f in frames:
-        tr.update(f)
-        if tr.state == "tracking":
+    for r in run:
+        if r.tracker_state == "tracking":
             tracking += 1
-            checks.append(tr._last_open_check)
-    assert tr.bg.skin == "sat" and tracking > 80
+            checks.append(r.last_open_check)
+    assert run[-1].bg_skin == "sat" and tracking > 80
     gaps = np.diff(sorted(set(checks)))
     assert gaps.size >= 100 // every - 2 and gaps.max() <= every
 

@@ -10,7 +10,7 @@ from handmimic.vision import wall_identity
 from handmimic.vision.associate import BIG
 from handmimic.vision.extract import Candidate
 from handmimic.vision.handinit import FIVE
-from handmimic.vision.tracker import FingertipTracker, TrackerConfig
+from handmimic.vision.tracker import TrackerConfig
 
 
 def _fake(lost: set[str], clear_r: float = 1.0):
@@ -66,22 +66,14 @@ def test_config_rejects_negative_clear_r():
         TrackerConfig(wall_reacquire_clear_r=-1.0)
 
 
-def _run(frames, **over):
-    tr = FingertipTracker(TrackerConfig.from_dict({"method": "refined", **over}))
-    return [tr.update(f) for f in frames], tr
-
-
-def test_real_video_no_finger_on_a_held_tip(real_video):
+def test_real_video_no_finger_on_a_held_tip(real_run):
     """Frames 159-173 (the ring lost at 153 was re-acquired on the little's tip, where the
     little's filter was) and 314-333 (a thumb-index pinch: the lost index re-acquired on the
     middle's tip at 313, then every finger shifted by one): no reported tip lies within one tip
     radius of the little's filter or of another reported tip."""
-    import cv2
-
-    cv2.setNumThreads(1)
-    res, tr = _run(real_video(334), wall_reacquire_clear_r=1.0)
-    assert tr.bg.kind == "wall" and tr.bg.skin == "sat"
-    r = tr.hand.radius
+    res = real_run({"method": "refined", "wall_reacquire_clear_r": 1.0}, 334)  # (one OpenCV thread)
+    assert res[-1].bg_kind == "wall" and res[-1].bg_skin == "sat"
+    r = res[-1].radius
     for i in list(range(159, 174)) + list(range(314, 334)):
         pts = {k: np.array(v) for k, v in res[i].points.items() if v is not None and k != "wrist"}
         little = np.array(res[i].extra["little"])

@@ -121,17 +121,15 @@ def test_on_by_default_and_validated():
             TrackerConfig.from_dict(bad)
 
 
-def test_real_video_shift_by_one_relabelled(real_video):
+def test_real_video_shift_by_one_relabelled(real_run):
     """Real video frames 338-343: the open hand after the pinch, all fingers extended (3-D
     truth: wrist-to-tip 0.98-1.16 of frame 0's), the index's filter on the middle's tip, the
     middle's on the ring's (stills). With the key on, the thumb..ring points are reported in
     the thumb-to-little order around the wrist while the filters are not: the index is reported
     at the free tip and the middle at the index filter's point. (The hook writes the reported
     points only; the filters are the tracker's own.)"""
-    from handmimic.vision.tracker import TIPS, FingertipTracker
+    from handmimic.vision.tracker import TIPS
 
-    frames = real_video(344)
-    tr = FingertipTracker(TrackerConfig.from_dict({"wall_open_labels": True}))
 
     def ordered(p):
         w = np.array(p["wrist"])
@@ -139,16 +137,15 @@ def test_real_video_shift_by_one_relabelled(real_video):
         return all(x > y for x, y in zip(a[:-1], a[1:]))  # the thumb on the right: angles fall
 
     fixed = 0
-    for i, f in enumerate(frames):
-        res = tr.update(f)
+    for i, res in enumerate(real_run({"wall_open_labels": True}, 344)):
         if i < 338:
             continue
         assert res.state == "tracking"
-        held = {k: tuple(tr.filters[k].position) for k in TIPS}
+        held = {k: res.filters[k] for k in TIPS}
         held["wrist"] = res.points["wrist"]
         p = res.points
         if all(p[k] is not None for k in TIPS[:4]) and ordered(p) and not ordered(held):
             assert np.allclose(p["middle"], held["index"], atol=1e-6)  # the points changed hands
-            assert np.hypot(*(np.array(p["index"]) - held["index"])) > 3 * tr.hand.radius
+            assert np.hypot(*(np.array(p["index"]) - held["index"])) > 3 * res.radius
             fixed += 1
     assert fixed >= 5

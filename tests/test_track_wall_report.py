@@ -19,7 +19,7 @@ from handmimic.vision import wall_report_drop as wrd
 from handmimic.vision import wall_thumb_low as wtl
 from handmimic.vision import wall_thumb_peak as wtp
 from handmimic.vision.config import TrackerConfig
-from handmimic.vision.tracker import TIPS, FingertipTracker
+from handmimic.vision.tracker import TIPS
 
 PALM = np.array([300.0, 300.0])  # the true palm centre of the constructed hand
 WRIST = np.array([300.0, 380.0])
@@ -140,36 +140,16 @@ def test_keys_are_off_by_default_and_checked():
         TrackerConfig.from_dict({"wall_thumb_peak_low_r": -1.0})
 
 
-@pytest.fixture(scope="module")
-def edge_frames(shared_data):
-    video = shared_data / "dexretargeting_real_hand" / "human_hand_video.mp4"
-    if not video.is_file():
-        pytest.skip("the dexretargeting real-hand video is absent")
-    cap = cv2.VideoCapture(str(video))
-    out = []
-    while len(out) <= 580:
-        ok, f = cap.read()
-        if not ok:
-            break
-        out.append(f)
-    cap.release()
-    assert len(out) == 581
-    return out
+def _run(real_run, over, n=581):
+    """Per frame of the real video's first ``n`` (581: frames 0-580, the edge-on hand at 556-580):
+    the state, the reported points, the filters' positions, thumb_low and the placed names."""
+    return [(r.state, r.points, r.filters, bool(r.extra.get("thumb_low")), list(r.extra.get("placed") or []))
+            for r in real_run(over, n)]
 
 
-def _run(frames, over):
-    tr = FingertipTracker(TrackerConfig.from_dict(over))
-    out = []
-    for f in frames:
-        res = tr.update(f)
-        out.append((res.state, dict(res.points), {k: tuple(tr.filters[k].position) for k in tr.filters},
-                    bool((res.extra or {}).get("thumb_low")), list((res.extra or {}).get("placed") or [])))
-    return out
-
-
-def test_the_edge_on_hands_thumb_from_nearer_the_wrist_on_the_real_video(edge_frames):
-    off = _run(edge_frames, {"wall_thumb_peak_low_r": 0.0})
-    on = _run(edge_frames, {"wall_thumb_peak_low_r": 1.0})
+def test_the_edge_on_hands_thumb_from_nearer_the_wrist_on_the_real_video(real_run):
+    off = _run(real_run, {"wall_thumb_peak_low_r": 0.0})
+    on = _run(real_run, {"wall_thumb_peak_low_r": 1.0})
     assert [o[2] for o in off] == [o[2] for o in on]  # the filters' own path is the same
     acted = [i for i in range(len(on)) if on[i][3]]
     assert len(acted) >= 5 and all(560 <= i <= 580 for i in acted)  # 563-574 at the time of writing
@@ -193,14 +173,13 @@ def test_a_grey_wall_render_never_runs_them(never_on_grey_wall):
                         "wall_report_coincide_keep": True})
 
 
-def test_the_pinchs_index_on_the_middles_tip_is_withheld_on_the_real_video(edge_frames):
+def test_the_pinchs_index_on_the_middles_tip_is_withheld_on_the_real_video(real_run):
     """Frames 311-316: the index, lost in the thumb-index pinch, comes back at 313 on the middle's
     tip (the middle's filter held it since its last re-acquisition at 131); ``settled`` withholds
     the index there (the hand model places it), the filters' path is the same, and with
     ``wall_report_coincide_keep`` no frame loses a tip the default run reports."""
-    frames = edge_frames[:330]
-    off = _run(frames, {"wall_report_coincide": "off"})
-    on = _run(frames, {})  # the defaults: settled, keep
+    off = _run(real_run, {"wall_report_coincide": "off"}, 330)
+    on = _run(real_run, {}, 330)  # the defaults: settled, keep
     assert [o[2] for o in off] == [o[2] for o in on]  # reported points only
     both = lambda o, k: o[1].get(k) is not None  # noqa: E731
     for i in range(313, 317):

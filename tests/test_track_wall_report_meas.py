@@ -52,24 +52,18 @@ def test_the_key_is_on_by_default_and_checked():
         TrackerConfig.from_dict({"wall_report_meas_off_hand_r": -0.5})
 
 
-@pytest.fixture(scope="module")
-def first_frames(real_video):
-    out = real_video(190)
-    assert len(out) == 190
-    return out
+def _run(real_run, over):
+    """Per frame of the real video's first 190: the reported points, the filters' positions, the
+    placed names (test_track_wall_report's run)."""
+    return [(pts, filt, placed) for _, pts, filt, _, placed in _run_report(real_run, over, 190)]
 
 
-def _run(frames, over):
-    """Per frame: the reported points, the filters' positions, the placed names (test_track_wall_report's run)."""
-    return [(pts, filt, placed) for _, pts, filt, _, placed in _run_report(frames, over)]
-
-
-def test_the_folded_fingers_wall_points_are_replaced_on_the_real_video(first_frames):
+def test_the_folded_fingers_wall_points_are_replaced_on_the_real_video(real_run):
     """Frames 59-77 (the index folded, its filter measured on the wall above the hand) and 177 (the
     ring folded, measured on the wall left of the middle): withheld, and the hand model places
     them on the curled fingers (looked at on overlays). The filters' path is the same."""
-    off = _run(first_frames, {"wall_report_meas_off_hand_r": 0.0})
-    on = _run(first_frames, {"wall_report_meas_off_hand_r": 1.0, "wall_report_meas_off_hand_keep": False})
+    off = _run(real_run, {"wall_report_meas_off_hand_r": 0.0})
+    on = _run(real_run, {"wall_report_meas_off_hand_r": 1.0, "wall_report_meas_off_hand_keep": False})
     assert [o[1] for o in off] == [o[1] for o in on]  # reported points only
     changed = [i for i in range(len(on)) if on[i][0] != off[i][0]]
     assert len(changed) >= 8 and all(55 <= i <= 80 or 170 <= i <= 180 for i in changed), changed

@@ -13,7 +13,7 @@ import pytest
 from handmimic.errors import HandmimicError
 from handmimic.vision import wall_report_thumb as wrt
 from handmimic.vision.config import TrackerConfig
-from handmimic.vision.tracker import TIPS, FingertipTracker
+from handmimic.vision.tracker import TIPS
 
 PALM = np.array([300.0, 300.0])
 WRIST = np.array([300.0, 380.0])
@@ -74,21 +74,18 @@ ON = {"wall_model_place_opposed": True, "wall_model_place_opposed_wrist": True,
       "wall_report_on_thumb_r": 2.0, "wall_model_place_opposed_side": True}
 
 
-def test_the_real_videos_opposed_thumb(real_video):
+def test_the_real_videos_opposed_thumb(real_run):
     """Real video 512-522: the middle's filter on the thumb's tip, the ring lost (with the four keys
     off, as at fd5e14f: lost on every frame 512-522). With the keys the middle and ring are placed on the index's side of the
     thumb; the filters' own path is the same."""
-    frames = real_video(526)
-    base = FingertipTracker(TrackerConfig.from_dict({k: False if k != "wall_report_on_thumb_r" else 0.0 for k in ON}))
-    on = FingertipTracker(TrackerConfig())  # (the defaults: all four on)
+    base = real_run({k: False if k != "wall_report_on_thumb_r" else 0.0 for k in ON}, 526)
+    on = real_run({}, 526)  # (the defaults: all four on)
     four = []
-    for i, f in enumerate(frames):
-        a, b = base.update(f), on.update(f)
+    for i, (a, b) in enumerate(zip(base, on)):
         assert a.state == b.state
         if i < 505:
             continue
-        for k in base.filters:
-            assert np.array_equal(base.filters[k].position, on.filters[k].position), (i, k)
+        assert a.filters == b.filters, i
         if 512 <= i <= 522:
             assert a.points["ring"] is None, i
             four.append(all(b.points.get(k) is not None for k in TIPS))

@@ -12,7 +12,6 @@ import pytest
 from handmimic.errors import HandmimicError
 from handmimic.vision import wall_report_wrist as wrw
 from handmimic.vision.config import TrackerConfig
-from handmimic.vision.tracker import FingertipTracker
 
 PALM = np.array([300.0, 300.0])
 
@@ -56,49 +55,29 @@ def test_a_grey_wall_render_never_runs_it(never_on_grey_wall):
     never_on_grey_wall([(wrw, "drop_wrist_side")], "CH", {"wall_report_wrist_side_r": 0.5})
 
 
-@pytest.fixture(scope="module")
-def opening_frames(shared_data):
-    """Frames 0-283 of the real video (BGR): the fist opening fast at 270-283 (motion blur)."""
-    import cv2
-
-    video = shared_data / "dexretargeting_real_hand" / "human_hand_video.mp4"
-    if not video.is_file():
-        pytest.skip("the dexretargeting real-hand video is absent")
-    cap = cv2.VideoCapture(str(video))
-    out = []
-    while len(out) < 284:
-        ok, f = cap.read()
-        if not ok:
-            break
-        out.append(f)
-    cap.release()
-    assert len(out) == 284
-    return out
-
-
-def test_the_opening_fists_index_left_by_the_wrist_is_placed_instead(opening_frames):
+def test_the_opening_fists_index_left_by_the_wrist_is_placed_instead(real_run):
     """Real video 281-282: the index's filter stays on the palm's lower part (0.8 palm radii toward
     the wrist) while the fingers open blurred; reported there it reverses the index's order with
     middle and ring (the bench's swap frame 282). With the rule the model places it; the filters'
-    own path is the same with the key on or off."""
-    off = FingertipTracker(TrackerConfig.from_dict({"wall_report_wrist_side_r": 0.0}))
-    on = FingertipTracker(TrackerConfig())  # (the default: 0.75)
+    own path is the same with the key on or off. (Frames 0-283: the fist opening fast at 270-283,
+    motion blur.)"""
+    off = real_run({"wall_report_wrist_side_r": 0.0}, 284)
+    on = real_run({}, 284)  # (the default: 0.75)
+    assert TrackerConfig().wall_report_wrist_side_r == 0.75
     lim = 0.75
     acted = []
-    for i, f in enumerate(opening_frames):
-        a, b = off.update(f), on.update(f)
+    for i, (a, b) in enumerate(zip(off, on)):
         assert a.state == b.state
         if a.state != "tracking":
             continue
-        for k in off.filters:
-            assert np.array_equal(off.filters[k].position, on.filters[k].position), (i, k)
+        assert a.filters == b.filters, i
         if a.points != b.points:
             acted.append(i)
             palm, wrist = np.array(b.extra["palm"]), np.array(b.points["wrist"])
             u = (wrist - palm) / np.hypot(*(wrist - palm))
             assert "index" in b.extra.get("placed", []), i
-            assert float(np.dot(np.array(a.points["index"]) - palm, u)) > lim * on.hand.palm_radius, i
-            assert float(np.dot(np.array(b.points["index"]) - palm, u)) < lim * on.hand.palm_radius, i
+            assert float(np.dot(np.array(a.points["index"]) - palm, u)) > lim * b.palm_radius, i
+            assert float(np.dot(np.array(b.points["index"]) - palm, u)) < lim * b.palm_radius, i
     # (278-280 too since session 17: with wall_model_place_opposed on the model places the withheld index
     # there, the opposed thumb left out of its order checks)
-    assert on._sat_wall and 282 in acted and len(acted) <= 6, acted
+    assert on[-1].sat_wall and 282 in acted and len(acted) <= 6, acted

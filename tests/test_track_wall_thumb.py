@@ -14,24 +14,16 @@ from handmimic.vision.tracker import FingertipTracker, TrackerConfig
 TIP = np.array([708.0, 284.0])  # the folded thumb's tip in frames 17-30 (stills, +-6 px)
 
 
-@pytest.fixture(scope="module")
-def first_frames(real_video):
-    return real_video(31)
-
-
 @pytest.mark.parametrize("on", [True, False])
-def test_folded_thumb_is_reported_on_the_palm(first_frames, on):
-    tr = FingertipTracker(TrackerConfig.from_dict({"wall_thumb_fold": on}))
-    pts = []
-    for f in first_frames:
-        res = tr.update(f)
-        pts.append(res.points.get("thumb") if res.state == "tracking" else None)
-    assert tr.bg.kind == "wall" and tr.bg.skin == "sat"
+def test_folded_thumb_is_reported_on_the_palm(real_run, on):
+    run = real_run({"wall_thumb_fold": on}, 31)
+    pts = [r.points.get("thumb") if r.state == "tracking" else None for r in run]
+    assert run[-1].bg_kind == "wall" and run[-1].bg_skin == "sat"
     fold = pts[17:31]
     if on:
         assert all(p is not None for p in fold)
         err = [float(np.hypot(*(np.array(p) - TIP))) for p in fold]
-        assert max(err) < 2.0 * tr.hand.radius, err  # on the tip, not on a crease or in the air
+        assert max(err) < 2.0 * run[-1].radius, err  # on the tip, not on a crease or in the air
     else:
         assert all(p is None for p in fold)  # the filter coasted in the air and was lost
     # the other tips stay as they were (the hold only fills the lost thumb's point)

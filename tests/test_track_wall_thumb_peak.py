@@ -17,7 +17,7 @@ import pytest
 from handmimic.vision import wall_fold
 from handmimic.vision import wall_thumb_peak as wtp
 from handmimic.vision.config import TrackerConfig
-from handmimic.vision.tracker import TIPS, FingertipTracker
+from handmimic.vision.tracker import TIPS
 
 PALM = np.array([300.0, 300.0])
 WRIST = np.array([300.0, 380.0])
@@ -96,38 +96,16 @@ def test_wall_thumb_peak_is_on_by_default():
     assert TrackerConfig().wall_thumb_peak
 
 
-@pytest.fixture(scope="module")
-def edge_frames(shared_data):
-    """Frames 550-580 of the real video (BGR): the hand edge-on with the thumb sticking out."""
-    video = shared_data / "dexretargeting_real_hand" / "human_hand_video.mp4"
-    if not video.is_file():
-        pytest.skip("the dexretargeting real-hand video is absent")
-    cap = cv2.VideoCapture(str(video))
-    out, i = [], 0
-    while i <= 580:
-        ok, f = cap.read()
-        if not ok:
-            break
-        out.append(f)
-        i += 1
-    cap.release()
-    assert len(out) == 581
-    return out
-
-
-def _run(frames, on):
+def _run(real_run, on):
+    """Per frame of the real video's 0-580 (the hand edge-on with the thumb sticking out at
+    550-580): the state, the reported points, the filters' positions, thumb_peak."""
     # (wall_thumb_peak_low_r off: its acts, from a moved palm centre, are tests/test_track_wall_report.py's)
-    tr = FingertipTracker(TrackerConfig.from_dict({"wall_thumb_peak": on, "wall_thumb_peak_low_r": 0.0}))
-    out = []
-    for f in frames:
-        res = tr.update(f)
-        out.append((res.state, dict(res.points), {k: tuple(tr.filters[k].position) for k in tr.filters},
-                    bool((res.extra or {}).get("thumb_peak"))))
-    return out
+    return [(r.state, r.points, r.filters, bool(r.extra.get("thumb_peak")))
+            for r in real_run({"wall_thumb_peak": on, "wall_thumb_peak_low_r": 0.0})]
 
 
-def test_the_edge_on_hands_thumb_is_reported_on_its_own_bump(edge_frames):
-    off, on = _run(edge_frames, False), _run(edge_frames, True)
+def test_the_edge_on_hands_thumb_is_reported_on_its_own_bump(real_run):
+    off, on = _run(real_run, False), _run(real_run, True)
     assert [o[2] for o in off] == [o[2] for o in on]  # the filters' own path is the same
     acted = [i for i in range(556, 581) if on[i][3]]
     assert len(acted) >= 5  # frames 558-562, 575-577 at the time of writing
