@@ -86,15 +86,15 @@ def test_config_key():
             PipelineConfig.from_dict({"fold_knuckle_cue": bad})
 
 
-def test_the_pipeline_names_the_models_views(tmp_path):
-    # a rendered index fold: the features are computed while the key is set (or knuckle_collect) and
-    # leave the run alone; with the key set the solver's knuckle_views are the model's views of them
+def test_the_pipeline_names_the_models_views(render_seq):
+    # a rendered index fold (test_pipeline's I s3, 45 frames): the features are computed while the key
+    # is set (or knuckle_collect) and leave the run alone; with the key set the solver's knuckle_views
+    # are the model's views of them
     from handmimic.hand.ik import IKConfig
     from handmimic.io.sequence import Sequence
     from handmimic.pipeline import Pipeline
-    from handmimic.synth.sequence import generate_sequence
 
-    seq = Sequence.open(generate_sequence("I", 3, tmp_path / "I_s3", frames=60, progress=False))
+    seq = Sequence.open(render_seq("I", 3, frames=45))
 
     def run(config, collect=False):
         pipe = Pipeline(seq.rig, config)
