@@ -122,19 +122,15 @@ def real_run(real_video):
 
 
 def pytest_collection_modifyitems(config, items):
-    """Tests that use ``real_run`` share one pytest-xdist worker (the group ``real_video``; the
-    ``loadgroup`` distribution that honours it is set in ``pytest_configure``), so each tracker
-    configuration runs over the video once per test run, not once per worker."""
+    """The units pytest-xdist hands its workers (pyproject.toml's ``--dist loadgroup``, in
+    collection order: ``--no-loadscope-reorder``): the tests that use ``real_run`` (the group
+    ``real_video``, first: the longest unit), so each tracker configuration runs over the video
+    once per test run, not once per worker; every other test file one unit, so a module-scoped
+    fixture (a render, a tracked run) is computed once per run, as ``--dist loadfile`` would."""
     for item in items:
-        if "real_run" in getattr(item, "fixturenames", ()):
-            item.add_marker(pytest.mark.xdist_group("real_video"))
-
-
-def pytest_configure(config):
-    """``-n N`` gives pytest-xdist's ``load`` distribution; ``loadgroup`` is the same for unmarked
-    tests and keeps each ``xdist_group`` on one worker (``real_run``'s tests)."""
-    if getattr(config.option, "dist", None) == "load":
-        config.option.dist = "loadgroup"
+        real = "real_run" in getattr(item, "fixturenames", ())
+        item.add_marker(pytest.mark.xdist_group("real_video" if real else item.nodeid.split("::")[0]))
+    items.sort(key=lambda it: "real_run" not in getattr(it, "fixturenames", ()))  # (stable)
 
 
 def _shared_tmp(tmp_path_factory) -> Path:
