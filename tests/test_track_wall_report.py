@@ -153,6 +153,10 @@ def test_the_edge_on_hands_thumb_from_nearer_the_wrist_on_the_real_video(real_ru
     assert [o[2] for o in off] == [o[2] for o in on]  # the filters' own path is the same
     acted = [i for i in range(len(on)) if on[i][3]]
     assert len(acted) >= 5 and all(560 <= i <= 580 for i in acted)  # 563-574 at the time of writing
+    # (wall_thumb_peak_thin, on since session 20, withholds the thumb where the bump is the index's:
+    # 563-566 at the time of writing; the rest are the thumb's own bump)
+    acted = [i for i in acted if on[i][1]["thumb"] is not None and off[i][1]["thumb"] is not None]
+    assert len(acted) >= 5
     for i in acted:
         pts = on[i][1]
         t = np.array(pts["thumb"])

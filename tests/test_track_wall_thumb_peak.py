@@ -99,9 +99,10 @@ def test_wall_thumb_peak_is_on_by_default():
 def _run(real_run, on):
     """Per frame of the real video's 0-580 (the hand edge-on at 550-580): the state, the reported
     points, the filters' positions, thumb_peak."""
-    # (wall_thumb_peak_low_r off: its acts, from a moved palm centre, are tests/test_track_wall_report.py's)
+    # (wall_thumb_peak_low_r off: its acts, from a moved palm centre, are tests/test_track_wall_report.py's;
+    # wall_thumb_peak_thin off: tests/test_track_wall_thumb_thin.py's)
     return [(r.state, r.points, r.filters, bool(r.extra.get("thumb_peak")))
-            for r in real_run({"wall_thumb_peak": on, "wall_thumb_peak_low_r": 0.0})]
+            for r in real_run({"wall_thumb_peak": on, "wall_thumb_peak_low_r": 0.0, "wall_thumb_peak_thin": 0.0})]
 
 
 def test_the_edge_on_hands_thumb_is_reported_on_its_own_bump(real_run):
@@ -117,7 +118,7 @@ def test_the_edge_on_hands_thumb_is_reported_on_its_own_bump(real_run):
         # thumb's own; session 20's overlays show that at 556-566 the bump is the INDEX, come down in
         # front of the thumb (1.5-1.8 tip radii wide against the thumb's 1.8-3.1), so there the rule
         # reports the thumb on the index's tip: wrong, and counted as tracked.
-        # `wall_thumb_peak_thin` (off: it raises the lost count) withholds it there.
+        # `wall_thumb_peak_thin` (on by default, off here) withholds it there.
         others = [np.array(p) for k, p in pts.items() if k in TIPS and k != "thumb" and p is not None]
         assert all(t[0] > p[0] for p in others)
 

@@ -79,11 +79,11 @@ def test_a_thumb_wide_bump_is_left_alone(mask):
     assert pts["thumb"] is None
 
 
-def test_the_key_is_off_by_default_and_validated():
-    assert TrackerConfig().wall_thumb_peak_thin == 0.0
+def test_the_key_is_on_by_default_and_validated():
+    assert TrackerConfig().wall_thumb_peak_thin == 1.7
     with pytest.raises(HandmimicError, match="wall_thumb_peak_thin"):
         TrackerConfig.from_dict({"wall_thumb_peak_thin": -1.0})
-    assert TrackerConfig().wall_thumb_peak_thin_hold == 0
+    assert TrackerConfig().wall_thumb_peak_thin_hold == 2
     for bad in (-1, 1.5):
         with pytest.raises(HandmimicError, match="wall_thumb_peak_thin_hold"):
             TrackerConfig.from_dict({"wall_thumb_peak_thin_hold": bad})

@@ -971,11 +971,15 @@ class TrackerConfig:
     wall_thumb_peak_min_reach: float = 0.3
     # wall_thumb_peak_thin (vision/wall_thumb_peak.py thin_to_index; 0 = off): a thumb's bump
     # narrower than this many tip radii near its end is the index covering the thumb (edge-on):
-    # the thumb is withheld and the index, where it has no point, reported there
-    wall_thumb_peak_thin: float = 0.0
+    # the thumb is withheld and the index, where it has no point, reported there. On since
+    # session 20 (colour walls only; 0 calls on grey / dark frames): on the real video it withholds
+    # 11 thumb points that were WRONG (on the index's tip or the stacked fingers, 558-568; overlays),
+    # at the price of 6 more lost frames on s0 (18 -> 24) and 1-5 on four other variants: a lost
+    # frame holds the robot's posture, a wrong thumb drives it (numbers: wall_thumb_peak.thin_to_index)
+    wall_thumb_peak_thin: float = 1.7
     # wall_thumb_peak_thin_hold: frames after such a bump the thumb stays withheld unless the
     # outline shows its own (wide) bump (0 = only the frame itself)
-    wall_thumb_peak_thin_hold: int = 0
+    wall_thumb_peak_thin_hold: int = 2
     # wall_thumb_peak_low_r (vision/wall_thumb_low.py): where wall_thumb_peak finds no thumb's
     # bump and one of index..ring goes unreported, it looks again from the palm centre moved this
     # many palm radii toward the wrist point (the wrist with it), and wall_model_place then places

@@ -63,7 +63,7 @@ tracked), the index itself lost or placed by the model on the index's lower body
 width near the end (:func:`bump_width`: twice the largest distance to the mask's edge within 2 tip
 radii of the reported tip): the index 1.59-1.82 tip radii at 558-566, the thumb's bumps elsewhere
 1.87 (frame 251), 2.07-2.71 (with the first set-up's tip radius; in-tracker widths:
-:func:`thin_to_index`). ``wall_thumb_peak_thin`` (off; 1.7 measured) then withholds the thumb, reports the index at the bump where it has no point or one off the hand, and lets the hand
+:func:`thin_to_index`). ``wall_thumb_peak_thin`` (1.7, on since session 20) then withholds the thumb, reports the index at the bump where it has no point or one off the hand, and lets the hand
 model place nothing that frame (it put the middle on the index's body); ``_thin_hold`` (frames)
 keeps the thumb withheld after such a bump until the thumb's own wide bump shows (565, 567, 568:
 its filter on the stacked fingers). Measured numbers: :func:`thin_to_index`.
@@ -174,11 +174,11 @@ def thin_to_index(tr, image, points: dict, tip) -> bool:
     1.83-3.08: 1.7 acts on the index's only.
 
     Measured (session 20; ``benchmarks/bench_tracker.py``'s 8 real-video variants, all four / pairs
-    / swaps / flex-wrong / lost / placed), key 0 -> 1.7 with ``_hold`` 2 (kept off: lost rises, the
-    thumb it withholds is truly hidden):
+    / swaps / flex-wrong / lost / placed), key 0 -> 1.7 with ``_hold`` 2 (on by default since session 20: lost rises, but every thumb
+    it withholds on s0 was a wrong point, and a lost frame holds the robot's posture):
 
     =========  ================================  ================================
-    variant    off (default)                     1.7, hold 2
+    variant    off                               1.7, hold 2 (default)
     =========  ================================  ================================
     s0         97.1 / 77.9 / 3 / 40 / 18 / 76    96.1 / 77.9 / 3 / 40 / 24 / 70
     s3         87.7 / 73.5 / 11 / 40 / 76 / 76   86.9 / 72.7 / 11 / 40 / 81 / 72
