@@ -153,21 +153,10 @@ def forearm_axis(images: dict, masks: dict, rig, pose: HandPose, params, min_edg
     X = (np.asarray(pose.R, float) @ P.T).T + np.asarray(pose.t, float)
     bis = []
     for view in ("left", "right"):
-        q = rig.project(X, view)
-        half_w = float(np.linalg.norm(q[-1] - q[0]))
-        ax = q[1] - q[0]
-        if not half_w > 2.0 or not np.linalg.norm(ax) > 0:
+        got = _view_crop(masks, rig, X, view)
+        if got is None:
             return None
-        u = ax / np.linalg.norm(ax)
-        # only the box the scans can reach is blurred (2.2 half_w from any centre: a scan leaves
-        # the box only where the box meets the image border)
-        H, W = masks[view].shape[:2]
-        r = 2.2 * half_w + 4.0
-        x0, y0 = max(0, int(q[:-1, 0].min() - r)), max(0, int(q[:-1, 1].min() - r))
-        x1, y1 = min(W, int(q[:-1, 0].max() + r) + 1), min(H, int(q[:-1, 1].max() + r) + 1)
-        if x1 - x0 < 4 or y1 - y0 < 4:
-            return None
-        m = cv2.GaussianBlur(masks[view][y0:y1, x0:x1].astype(np.float32) * (1.0 / 255.0), (0, 0), 1.0)
+        q, half_w, u, m, x0, y0 = got
         Ki = np.linalg.inv(rig.K(view))
         cen = rig.undistort_points(q[:1], view)[0]
         rm = Ki @ np.array([cen[0], cen[1], 1.0])
@@ -187,11 +176,7 @@ def forearm_axis(images: dict, masks: dict, rig, pose: HandPose, params, min_edg
         if not np.linalg.norm(b) > 1e-9:
             return None
         bis.append(b / np.linalg.norm(b))
-    a = _cross3(bis[0], bis[1])
-    if not np.linalg.norm(a) > 1e-3:  # the two bisecting planes (nearly) parallel
-        return None
-    a /= np.linalg.norm(a)
-    return a if a @ np.asarray(pose.R)[:, 1] > 0 else -a
+    return _axis_of(bis, pose)
 
 
 # -- (speed, session 20) the same axis with less NumPy overhead ------------------------------------
@@ -355,19 +340,10 @@ def _axis_lean(masks: dict, rig, pose: HandPose, params, min_edge: int):
     X = (np.asarray(pose.R, float) @ P.T).T + np.asarray(pose.t, float)
     bis = []
     for view in ("left", "right"):
-        q = rig.project(X, view)
-        half_w = float(np.linalg.norm(q[-1] - q[0]))
-        ax = q[1] - q[0]
-        if not half_w > 2.0 or not np.linalg.norm(ax) > 0:
+        got = _view_crop(masks, rig, X, view)
+        if got is None:
             return None
-        u = ax / np.linalg.norm(ax)
-        H, W = masks[view].shape[:2]
-        r = 2.2 * half_w + 4.0
-        x0, y0 = max(0, int(q[:-1, 0].min() - r)), max(0, int(q[:-1, 1].min() - r))
-        x1, y1 = min(W, int(q[:-1, 0].max() + r) + 1), min(H, int(q[:-1, 1].max() + r) + 1)
-        if x1 - x0 < 4 or y1 - y0 < 4:
-            return None
-        m = cv2.GaussianBlur(masks[view][y0:y1, x0:x1].astype(np.float32) * (1.0 / 255.0), (0, 0), 1.0)
+        q, half_w, u, m, x0, y0 = got
         Ki = _kinv(rig, view)
         org = np.array([x0, y0], float)
         e, ok = _scan_sides_lean(m, q[:_N] - org, u, half_w)
@@ -390,8 +366,37 @@ def _axis_lean(masks: dict, rig, pose: HandPose, params, min_edge: int):
         if not np.linalg.norm(b) > 1e-9:
             return None
         bis.append(b / np.linalg.norm(b))
+    return _axis_of(bis, pose)
+
+
+def _view_crop(masks: dict, rig, X: np.ndarray, view: str):
+    """One view's scan set-up for :func:`forearm_axis` and :func:`_axis_lean`: the projected scan
+    centres ``q`` (the radius point last), the forearm's half width in px, the axis's unit
+    direction ``u`` in the image, and the blurred mask crop ``m`` with its origin ``(x0, y0)``;
+    None where the forearm is too thin or the box too small."""
+    q = rig.project(X, view)
+    half_w = float(np.linalg.norm(q[-1] - q[0]))
+    ax = q[1] - q[0]
+    if not half_w > 2.0 or not np.linalg.norm(ax) > 0:
+        return None
+    u = ax / np.linalg.norm(ax)
+    # only the box the scans can reach is blurred (2.2 half_w from any centre: a scan leaves
+    # the box only where the box meets the image border)
+    H, W = masks[view].shape[:2]
+    r = 2.2 * half_w + 4.0
+    x0, y0 = max(0, int(q[:-1, 0].min() - r)), max(0, int(q[:-1, 1].min() - r))
+    x1, y1 = min(W, int(q[:-1, 0].max() + r) + 1), min(H, int(q[:-1, 1].max() + r) + 1)
+    if x1 - x0 < 4 or y1 - y0 < 4:
+        return None
+    m = cv2.GaussianBlur(masks[view][y0:y1, x0:x1].astype(np.float32) * (1.0 / 255.0), (0, 0), 1.0)
+    return q, half_w, u, m, x0, y0
+
+
+def _axis_of(bis: list, pose: HandPose):
+    """The forearm axis from the two views' bisecting-plane normals (left camera frame): their
+    cross product, signed along the palm's +y; None where the planes are (nearly) parallel."""
     a = _cross3(bis[0], bis[1])
-    if not np.linalg.norm(a) > 1e-3:
+    if not np.linalg.norm(a) > 1e-3:  # the two bisecting planes (nearly) parallel
         return None
     a /= np.linalg.norm(a)
     return a if a @ np.asarray(pose.R)[:, 1] > 0 else -a
