@@ -65,34 +65,13 @@ from handmimic.hand.model import HandPose
 _Y0, _Y1, _N = -0.45, -1.6, 24  # the scanned stretch of the forearm (palm y in MCP-row heights), scans
 
 
-def _scan_edges(mask_f: np.ndarray, cs: np.ndarray, u: np.ndarray, half_w: float, side: int) -> list:
-    """Where the blurred mask ``mask_f`` (float32 0..1) falls through 0.5 going out from each centre of
-    ``cs`` (K, 2 px) perpendicular to the unit image direction ``u``, on side ``side`` (+1/-1): a list
-    of K points (px) or None where the scan leaves the image, does not start inside the hand (0.4
-    ``half_w`` out) or finds no edge within 2.2 ``half_w``. One ``cv2.remap`` for all scans."""
-    n = np.array([-u[1], u[0]]) * side
-    steps = np.arange(0.0, 2.2 * half_w, 0.5)
-    pts = cs[:, None, :] + steps[None, :, None] * n[None, None, :]  # (K, S, 2)
-    H, W = mask_f.shape
-    inside = ((pts[..., 0] >= 0) & (pts[..., 0] < W - 1) & (pts[..., 1] >= 0) & (pts[..., 1] < H - 1)).all(1)
-    vals = cv2.remap(mask_f, pts[..., 0].astype(np.float32), pts[..., 1].astype(np.float32), cv2.INTER_LINEAR)
-    start = int(0.4 * half_w / 0.5)
-    if start < 1 or start >= vals.shape[1]:
-        return [None] * len(cs)
-    below = vals[:, start:] < 0.5
-    j = start + np.argmax(below, axis=1)  # the first step outside (where there is one)
-    ok = inside & (vals[:, start] >= 0.5) & below.any(1)
-    rows = np.arange(len(cs))
-    a, b = vals[rows, j - 1].astype(float), vals[rows, j].astype(float)
-    f = np.where(a != b, (a - 0.5) / np.where(a != b, a - b, 1.0), 0.0)
-    e = pts[rows, j - 1] + f[:, None] * (pts[rows, j] - pts[rows, j - 1])
-    return [e[k] if ok[k] else None for k in range(len(cs))]
-
-
 def _scan_sides(mask_f: np.ndarray, cs: np.ndarray, u: np.ndarray, half_w: float) -> tuple[list, list]:
-    """:func:`_scan_edges` on both sides (+1, -1) at once: one ``cv2.remap`` and one pass of the
-    array code for the 2 K scans (speed, session 9; the same points: each scan's samples and
-    arithmetic are those of its own side's call)."""
+    """Where the blurred mask ``mask_f`` (float32 0..1) falls through 0.5 going out from each centre of
+    ``cs`` (K, 2 px) perpendicular to the unit image direction ``u``, on both sides (+1, -1): two
+    lists of K points (px) or None where the scan leaves the image, does not start inside the hand
+    (0.4 ``half_w`` out) or finds no edge within 2.2 ``half_w``. One ``cv2.remap`` for the 2 K scans
+    (speed, session 9: each scan's samples and arithmetic those of the one-side-at-a-time scan it
+    replaced)."""
     n = np.array([-u[1], u[0]])
     steps = np.arange(0.0, 2.2 * half_w, 0.5)
     K = len(cs)
@@ -105,15 +84,23 @@ def _scan_sides(mask_f: np.ndarray, cs: np.ndarray, u: np.ndarray, half_w: float
     start = int(0.4 * half_w / 0.5)
     if start < 1 or start >= vals.shape[1]:
         return [None] * K, [None] * K
+    e, ok = _crossings(vals, pts, inside, start)
+    out = [e[k] if ok[k] else None for k in range(2 * K)]
+    return out[:K], out[K:]
+
+
+def _crossings(vals: np.ndarray, pts: np.ndarray, inside: np.ndarray, start: int):
+    """The scans' edges from their sampled mask ``vals`` (n, S) float32 at ``pts`` (n, S, 2) px: the
+    first sample from ``start`` on below 0.5 and the linear crossing before it, (n, 2); and whether
+    each scan found one, starting inside the hand and staying ``inside`` the image (n,) bool."""
     below = vals[:, start:] < 0.5
-    j = start + np.argmax(below, axis=1)
+    j = start + np.argmax(below, axis=1)  # the first step outside (where there is one)
     ok = inside & (vals[:, start] >= 0.5) & below.any(1)
-    rows = np.arange(2 * K)
+    rows = np.arange(len(vals))
     a, b = vals[rows, j - 1].astype(float), vals[rows, j].astype(float)
     f = np.where(a != b, (a - 0.5) / np.where(a != b, a - b, 1.0), 0.0)
     e = pts[rows, j - 1] + f[:, None] * (pts[rows, j] - pts[rows, j - 1])
-    out = [e[k] if ok[k] else None for k in range(2 * K)]
-    return out[:K], out[K:]
+    return e, ok
 
 
 def _cross3(a, b) -> np.ndarray:
@@ -295,14 +282,7 @@ def _scan_sides_lean(mask_f: np.ndarray, cs: np.ndarray, u: np.ndarray, half_w: 
     start = int(0.4 * half_w / 0.5)
     if start < 1 or start >= vals.shape[1]:
         return np.zeros((2 * K, 2)), np.zeros(2 * K, bool)
-    below = vals[:, start:] < 0.5
-    j = start + np.argmax(below, axis=1)
-    ok = inside & (vals[:, start] >= 0.5) & below.any(1)
-    rows = np.arange(2 * K)
-    a, b = vals[rows, j - 1].astype(float), vals[rows, j].astype(float)
-    f = np.where(a != b, (a - 0.5) / np.where(a != b, a - b, 1.0), 0.0)
-    e = pts[rows, j - 1] + f[:, None] * (pts[rows, j] - pts[rows, j - 1])
-    return e, ok
+    return _crossings(vals, pts, inside, start)
 
 
 def _median(x: np.ndarray) -> float:

@@ -344,7 +344,7 @@ _TAIL = [True]  # _uncovered_cost's element-wise tail compiled (speed20 "uncover
 
 
 def _uncovered_cost_tail(tips: np.ndarray, cam: np.ndarray, occ_s, r_tip: float) -> np.ndarray:
-    """:func:`_uncovered_cost` bit for bit (speed, session 20; ``tests/test_hand_thumb_hidden_tail.py``):
+    """:func:`_uncovered_cost` bit for bit (speed, session 20; ``tests/test_speed_s20.py``):
     the sight lines, their unit directions, the (M, N) depth product ``w @ d`` and the samples'
     squared norms by the same NumPy calls as :func:`_uncovered_fast`, the rest (seven element-wise
     passes and two minima over the (M, N) buffer) in one compiled loop of the same IEEE operations

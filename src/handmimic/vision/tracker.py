@@ -177,6 +177,7 @@ class FingertipTracker:
         self._palm_tpl = None
         self._setup_image = None
         self._sense0: float | None = None  # the first open hand's chirality (wall_keep_sense)
+        self._thumb_thin_at = -(10**9)  # the last frame wall_thumb_peak_thin withheld the thumb
 
     @property
     def _more(self) -> bool:
@@ -774,7 +775,7 @@ class FingertipTracker:
                     peak_thumb, thumb_thin = None, True  # a thin bump: the index's, the thumb hidden (_thin)
                     self._thumb_thin_at = self.frame
             elif (cfg.wall_thumb_peak_thin > 0 and cfg.wall_thumb_peak_thin_hold > 0
-                  and 0 < self.frame - getattr(self, "_thumb_thin_at", -10**9) <= cfg.wall_thumb_peak_thin_hold):
+                  and 0 < self.frame - self._thumb_thin_at <= cfg.wall_thumb_peak_thin_hold):
                 res.points["thumb"], thumb_thin = None, True  # still hidden: no wide bump since (_thin_hold)
         dropped_coinc = []
         if cfg.wall_report_coincide != "off" and self._sat_wall and cfg.method == "refined":
@@ -813,16 +814,17 @@ class FingertipTracker:
             res.points.update(placed)  # lost fingers where the hand model puts them (wall_model_place)
         else:
             placed = {}
-        if not thumb_thin and dropped_coinc and cfg.wall_report_coincide_keep:  # the model placed nothing: kept
-            wall_report_order.keep_unplaced(res.points, dropped_coinc, placed, pos)  # (wall_report_coincide_keep)
-        if not thumb_thin and dropped_order and cfg.wall_report_off_order_keep:  # the model placed nothing: kept
-            wall_report_order.keep_unplaced(res.points, dropped_order, placed, pos)  # (wall_report_off_order_keep)
-        if not thumb_thin and dropped_thumb:  # the model placed nothing: kept
-            wall_report_wrist.keep_unplaced(res.points, dropped_thumb, placed)  # (wall_report_on_thumb_r)
-        if not thumb_thin and dropped_meas and cfg.wall_report_meas_off_hand_keep:  # the model placed nothing: kept
-            wall_report_wrist.keep_unplaced(res.points, dropped_meas, placed)  # (wall_report_meas_off_hand_keep)
-        if not thumb_thin and dropped_wrist and cfg.wall_report_wrist_side_keep:  # the model placed nothing: kept
-            wall_report_wrist.keep_unplaced(res.points, dropped_wrist, placed)  # (wall_report_wrist_side_keep)
+        if not thumb_thin:  # (on a thin-bump frame the withheld points stay withheld: wall_thumb_peak_thin)
+            if dropped_coinc and cfg.wall_report_coincide_keep:  # the model placed nothing: kept
+                wall_report_order.keep_unplaced(res.points, dropped_coinc, placed, pos)  # (wall_report_coincide_keep)
+            if dropped_order and cfg.wall_report_off_order_keep:  # the model placed nothing: kept
+                wall_report_order.keep_unplaced(res.points, dropped_order, placed, pos)  # (wall_report_off_order_keep)
+            if dropped_thumb:  # the model placed nothing: kept
+                wall_report_wrist.keep_unplaced(res.points, dropped_thumb, placed)  # (wall_report_on_thumb_r)
+            if dropped_meas and cfg.wall_report_meas_off_hand_keep:  # the model placed nothing: kept
+                wall_report_wrist.keep_unplaced(res.points, dropped_meas, placed)  # (wall_report_meas_off_hand_keep)
+            if dropped_wrist and cfg.wall_report_wrist_side_keep:  # the model placed nothing: kept
+                wall_report_wrist.keep_unplaced(res.points, dropped_wrist, placed)  # (wall_report_wrist_side_keep)
         res.extra = {"little": (float(pos["little"][0]), float(pos["little"][1])),
                      "palm": (float(pos["wrist"][0] - self._wrist_offset[0]),
                               float(pos["wrist"][1] - self._wrist_offset[1]))}

@@ -198,9 +198,7 @@ def thin_to_index(tr, image, points: dict, tip) -> bool:
     its tip. 0 calls on 40 grey-wall and dark pool sequences (2455 left views)."""
     from handmimic.vision.wall_report_drop import _skin_frac
 
-    w = bump_width(tr, image, tip)
-    tr._thumb_bump_width = w  # (read by measurements)
-    if w >= tr.cfg.wall_thumb_peak_thin:
+    if bump_width(tr, image, tip) >= tr.cfg.wall_thumb_peak_thin:
         return False
     points["thumb"] = None
     q = points.get("index")
