@@ -279,6 +279,23 @@ def play_glass():
 
 
 @pytest.fixture(scope="session")
+def folded_ring_scene():
+    """``make(rng, side="right")``: the thumb_hidden tests' scene, drawn from ``rng`` in this order: a
+    hand model facing the camera 300-420 mm away, rolled -30..30 deg, its ring folded (MCP 50-80,
+    PIP 70-100, DIP 60 deg) over the thumb; returns (model, pose, joints)."""
+    from handmimic.hand.model import HandModel, HandParams, HandPose, zero_joints
+
+    def make(rng, side="right"):
+        m = HandModel(HandParams(side=side))
+        pose = HandPose.facing_camera(rng.uniform(300.0, 420.0), roll_deg=rng.uniform(-30, 30))
+        J = zero_joints()
+        J.update(ring_mcp_fe=rng.uniform(50, 80), ring_pip_fe=rng.uniform(70, 100), ring_dip_fe=60.0)
+        return m, pose, J
+
+    return make
+
+
+@pytest.fixture(scope="session")
 def same_records():
     """``check(new, old, atol=1e-3)``: two runs' track records agree: the same states, the same points
     present in every view, 2-D / 3-D points and human joints within ``atol`` (px, mm, deg). For the

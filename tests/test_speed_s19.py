@@ -99,16 +99,11 @@ def test_uncovered_inplace_equals_the_temporaries(switch):
 
 
 @pytest.mark.parametrize("seed", [0, 1, 2])
-def test_uncovered_inplace_gives_the_same_hidden_thumb(seed, switch):
+def test_uncovered_inplace_gives_the_same_hidden_thumb(seed, switch, folded_ring_scene):
     """refine / refine_under (eq. 6 with the cover term) on hand-model scenes, the ring folded over the
     thumb: the same joints and tip bit for bit with the switch off and on."""
-    from handmimic.hand.model import HandModel, HandParams, HandPose, zero_joints
-
     rng = np.random.default_rng(seed)
-    m = HandModel(HandParams(side="right"))
-    pose = HandPose.facing_camera(rng.uniform(300.0, 420.0), roll_deg=rng.uniform(-30, 30))
-    J = zero_joints()
-    J.update(ring_mcp_fe=rng.uniform(50, 80), ring_pip_fe=rng.uniform(70, 100), ring_dip_fe=60.0)
+    m, pose, J = folded_ring_scene(rng)
     cams = {"left": np.zeros(3), "right": np.array([100.0, 0.0, 0.0])}
     ring = thumb_hidden.occluders(m, pose, J)[0][0]
     rays = {v: (c, ring[1] - c + rng.normal(0, 3, 3)) for v, c in cams.items()}

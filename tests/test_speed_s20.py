@@ -140,16 +140,10 @@ def test_uncovered_tail_gives_the_same_costs(switch):
 
 
 @pytest.mark.parametrize("seed", [0, 1, 2])
-def test_uncovered_tail_gives_the_same_hidden_thumb(seed, switch):
+def test_uncovered_tail_gives_the_same_hidden_thumb(seed, switch, folded_ring_scene):
     """refine_under (the thumb under the folded ring: only the cover term and the prior) on hand-model
     scenes: the same joints and tip bit for bit with the switch off and on."""
-    from handmimic.hand.model import HandModel, HandParams, HandPose, zero_joints
-
-    rng = np.random.default_rng(seed)
-    m = HandModel(HandParams(side="right"))
-    pose = HandPose.facing_camera(rng.uniform(300.0, 420.0), roll_deg=rng.uniform(-30, 30))
-    J = zero_joints()
-    J.update(ring_mcp_fe=rng.uniform(50, 80), ring_pip_fe=rng.uniform(70, 100), ring_dip_fe=60.0)
+    m, pose, J = folded_ring_scene(np.random.default_rng(seed))
     if seed == 2:
         J.update(middle_mcp_fe=70.0, middle_pip_fe=90.0, index_mcp_fe=65.0, index_pip_fe=85.0)
     cams = {"left": np.zeros(3), "right": np.array([100.0, 0.0, 0.0])}

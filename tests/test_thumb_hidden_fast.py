@@ -5,18 +5,15 @@ import numpy as np
 import pytest
 
 from handmimic.hand import thumb_hidden as th
-from handmimic.hand.model import LIMITS, HandModel, HandParams, HandPose, zero_joints
+from handmimic.hand.model import LIMITS, HandModel, HandParams, HandPose
 
 CAMS = {"left": np.zeros(3), "right": np.array([100.0, 0.0, 0.0])}
 LO = np.array([LIMITS[n][0] for n in th._THUMB])
 HI = np.array([LIMITS[n][1] for n in th._THUMB])
 
 
-def _scene(rng, side="right", both=False):
-    m = HandModel(HandParams(side=side))
-    pose = HandPose.facing_camera(rng.uniform(300.0, 420.0), roll_deg=rng.uniform(-30, 30))
-    J = zero_joints()
-    J.update(ring_mcp_fe=rng.uniform(50, 80), ring_pip_fe=rng.uniform(70, 100), ring_dip_fe=60.0)
+def _scene(make, rng, side="right", both=False):
+    m, pose, J = make(rng, side)  # (conftest's folded_ring_scene)
     occ = th.occluders(m, pose, J)
     if both:  # two occluders (the middle folded too), as _OCC with more fingers would give
         J.update(middle_mcp_fe=70.0, middle_pip_fe=90.0)
@@ -38,9 +35,9 @@ def _views(rng, m, pose, occ, covered):
 @pytest.mark.parametrize("side", ["right", "left"])
 @pytest.mark.parametrize("covered", [(True, True), (True, False), (False, True)])
 @pytest.mark.parametrize("both", [False, True])
-def test_costs_fast_matches_reference(side, covered, both):
+def test_costs_fast_matches_reference(side, covered, both, folded_ring_scene):
     rng = np.random.default_rng(hash((side, covered, both)) % 2 ** 32)
-    m, pose, J, occ = _scene(rng, side, both)
+    m, pose, J, occ = _scene(folded_ring_scene, rng, side, both)
     views, r_tip = _views(rng, m, pose, occ, covered)
     Q = LO + rng.uniform(0, 1, (500, 4)) * (HI - LO)
     for q_prev in (None, list(LO + rng.uniform(0, 1, 4) * (HI - LO))):
@@ -51,9 +48,9 @@ def test_costs_fast_matches_reference(side, covered, both):
         assert np.ptp(ref) > 1.0  # the costs differ (the test compares something)
 
 
-def test_uncovered_fast_matches_reference_hidden_tips_included():
+def test_uncovered_fast_matches_reference_hidden_tips_included(folded_ring_scene):
     rng = np.random.default_rng(7)
-    m, pose, J, occ = _scene(rng)
+    m, pose, J, occ = _scene(folded_ring_scene, rng)
     S, rad = th._occ_samples(occ)
     r_tip = float(m.params.fingers["thumb"].radii[2])
     ring = occ[0][0]
@@ -92,9 +89,9 @@ def _refine_reference(m, pose, views, occ, q_prev, r_tip):
 
 
 @pytest.mark.parametrize("seed", [0, 1, 2])
-def test_refine_matches_reference_grids(seed):
+def test_refine_matches_reference_grids(seed, folded_ring_scene):
     rng = np.random.default_rng(seed)
-    m, pose, J, occ = _scene(rng)
+    m, pose, J, occ = _scene(folded_ring_scene, rng)
     ring = occ[0][0]
     # rays through the ring's PIP (on the folded finger: covered in both views)
     rays = {v: (c, ring[1] - c) for v, c in CAMS.items()}
