@@ -30,9 +30,9 @@ def _views(rng, occ, covered):
 @pytest.mark.parametrize("side", ["right", "left"])
 @pytest.mark.parametrize("covered", [(True, True), (True, False), (False, True), (False, False)])
 @pytest.mark.parametrize("both", [False, True])
-def test_thumb_costs_match_numpy(side, covered, both):
+def test_thumb_costs_match_numpy(side, covered, both, folded_ring_scene):
     rng = np.random.default_rng(hash((side, covered, both)) % 2 ** 32)
-    m, pose, J, occ = _scene(rng, side, both)
+    m, pose, J, occ = _scene(folded_ring_scene, rng, side, both)
     views = _views(rng, occ, covered)
     r_tip = float(m.params.fingers["thumb"].radii[2])
     Q = LO + rng.uniform(0, 1, (700, 4)) * (HI - LO)
@@ -60,9 +60,9 @@ def test_thumb_local_grid_matches_numpy(side):
 
 
 @pytest.mark.parametrize("seed", [0, 1, 2])
-def test_refine_same_with_and_without_the_kernels(seed, both_paths):
+def test_refine_same_with_and_without_the_kernels(seed, both_paths, folded_ring_scene):
     rng = np.random.default_rng(seed)
-    m, pose, J, occ = _scene(rng)
+    m, pose, J, occ = _scene(folded_ring_scene, rng)
     ring = occ[0][0]
     rays = {v: (c, ring[1] + rng.normal(0, 2, 3) - c) for v, c in CAMS.items()}
     q_prev = [57.0, 2.0, 48.0, 42.0] if seed else None
