@@ -1270,6 +1270,28 @@ def _depth_search(score, t0: float, reach: float):
             cb, qb = c, q
     return cb, qb, len(ts) + 6
 
+_FOLD_JIT = [True]  # _solve_fold_stereo's depth search compiled (vision/speed21.py ``fold_search``)
+
+
+def _fold_search_fast(lg, o, d, other, prev, t0, reach, cap2, wf, wm, wp, tm, tp, wt, pt0):
+    """:func:`_depth_search` of :meth:`HandSolver._solve_fold_stereo`'s score on the ray (o, d) of chain
+    ``lg`` in one compiled call (:func:`handmimic.hand.fastfold.search`, the same floats): (cost, posture,
+    evaluations); evaluations -1 where it declined (the caller's Python search then runs)."""
+    from handmimic.hand import fastfold
+
+    if lg._fast_exact is None:
+        lg._fast_exact = fastik.long_exact_params(lg, _K)
+    P, tq, tt = lg._fast_exact
+    (a0, a1, a2), (b0, b1, b2) = other
+    c, qa, qm, qp, n = fastfold.search(
+        P, tq, tt, (float(o[0]), float(o[1]), float(o[2])), (float(d[0]), float(d[1]), float(d[2])),
+        (float(a0), float(a1), float(a2), float(b0), float(b1), float(b2)),
+        (float(prev[0]), float(prev[1]), float(prev[2])), float(t0), float(reach), float(cap2), float(wf),
+        float(wm), float(wp), float(tm), float(tp), -1.0 if wt is None else float(wt),
+        (0.0, 0.0, 0.0) if pt0 is None else (float(pt0[0]), float(pt0[1]), float(pt0[2])), 2.0)
+    return c, (qa, qm, qp), n
+
+
 class HandSolver:
     """The per-frame IK of §4.1 for one calibrated hand, warm-started from the previous frame.
 
@@ -1821,6 +1843,8 @@ class HandSolver:
         wt = self.config.fold_prev_weight  # (the previous tip, in the root frame)
         pt0 = self._tip_root(f, prev) if wt is not None else None
         prior = self._fold_prior_fn(lg, wf, wm, wp, tm, tp)
+        fast = _FOLD_JIT[0] and fastik.enabled() and self.config.fold_prior_sum_share is None and \
+            self.config.fold_prior_depth_share is None and (wt is None or wt >= 0)  # (speed, session 21: hand/fastfold.py)
         for i, (view, (o, d)) in enumerate(views):
             other = views[1 - i][1]
 
@@ -1836,7 +1860,11 @@ class HandSolver:
             t0 = -(o[0] * d[0] + o[1] * d[1] + o[2] * d[2])
             if t0 - reach <= 0:
                 return None
-            cb, qb, n = _depth_search(score, t0, reach)
+            n = -1
+            if fast:  # the same search, one compiled call (vision/speed21.py's ``fold_search``)
+                cb, qb, n = _fold_search_fast(lg, o, d, other, prev, t0, reach, cap2, wf, wm, wp, tm, tp, wt, pt0)
+            if n < 0:
+                cb, qb, n = _depth_search(score, t0, reach)
             its += n
             if best is None or cb < best[0]:
                 best = (cb, qb)

@@ -1,0 +1,72 @@
+"""Session 21's equality check of vision/speed21.py: the default pipeline (speed21's switches on) on
+sequences, every ``HandSolver._solve_fold_stereo`` and ``Pipeline._rays`` call replayed with its switch
+off on the same inputs and compared bit for bit (one pipeline, one process).
+
+    .venv/bin/python benchmarks/eq_speed21.py SEQDIR...
+
+Prints the running counts after each sequence (fold: calls, fold_none: None answers, fold_bad: calls
+that differ, fold_fast: ray searches the compiled path ran, fold_py: those it left to Python; rays:
+calls, rays_n: rays compared, rays_bad).
+"""
+import sys, copy
+from pathlib import Path
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
+import numpy as np, cv2; cv2.setNumThreads(1)
+from handmimic.io.sequence import Sequence
+from handmimic.pipeline import Pipeline
+from handmimic import pipeline as _pl
+from handmimic.hand import ik
+st = {"fold": 0, "fold_none": 0, "fold_bad": 0, "fold_fast": 0, "fold_py": 0, "rays": 0, "rays_n": 0, "rays_bad": 0}
+of, orays, ofast = ik.HandSolver._solve_fold_stereo, Pipeline._rays, ik._fold_search_fast
+
+
+def fast(*a, **k):
+    r = ofast(*a, **k)
+    st["fold_fast" if r[2] >= 0 else "fold_py"] += 1
+    return r
+
+
+def same(a, b):
+    if a is None or b is None:
+        return a is None and b is None
+    q1, own1, it1, v1, tip1 = a
+    q2, own2, it2, v2, tip2 = b
+    return tuple(q1) == tuple(q2) and own1 == own2 and it1 == it2 and v1 == v2 and np.array_equal(tip1, tip2)
+
+
+def fold(self, f, rays, w, target):
+    keep = copy.deepcopy(self.__dict__.get("_adapt"))  # (fold_prior_adapt's run: restored for the replay)
+    ik._FOLD_JIT[0] = False
+    want = of(self, f, rays, w, target)
+    ik._FOLD_JIT[0] = True
+    if keep is None:
+        self.__dict__.pop("_adapt", None)
+    else:
+        self._adapt = keep
+    got = of(self, f, rays, w, target)
+    st["fold"] += 1; st["fold_none"] += want is None; st["fold_bad"] += not same(got, want)
+    return got
+
+
+def rays(self, uv):
+    got = orays(self, uv)
+    _pl._RAYS_CACHE[0] = False
+    want = orays(self, uv)
+    _pl._RAYS_CACHE[0] = True
+    st["rays"] += 1
+    for f, views in want.items():
+        for v, (c, d) in views.items():
+            st["rays_n"] += 1
+            g = got.get(f, {}).get(v)
+            st["rays_bad"] += g is None or not (np.array_equal(g[0], c) and np.array_equal(g[1], d))
+    st["rays_bad"] += sum(len(v) for v in got.values()) != sum(len(v) for v in want.values())
+    return got
+
+
+ik.HandSolver._solve_fold_stereo = fold; Pipeline._rays = rays; ik._fold_search_fast = fast
+n = 0
+for d in sys.argv[1:]:
+    s = Sequence.open(d); p = Pipeline(s.rig, None)
+    for f in s.frames(): p.process(f); n += 1
+    print(d, st, flush=True)
+print("frames", n, st)

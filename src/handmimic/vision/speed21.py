@@ -1,0 +1,40 @@
+"""Session 21's equal-output speed-ups of the stereo pipeline (issue 6), each behind a one-element
+list that the code reads (``[True]``: on), as :mod:`handmimic.vision.speed14`'s. Tests and
+``benchmarks/bench_lockstep.py`` switch them off to compare the replaced path with the new one on
+the same frames in one process; ``benchmarks/eq_speed21.py`` replays every call of the default
+pipeline with the switch off on the same inputs.
+
+Where the time went (``benchmarks/bench_steps.py``, thread CPU ms a frame, /tmp/pool TIMR s0 CH s1
+TMR s2 OH s2 TIM s3 TIR s5, 362 frames, main aacd20f, load ~2): the process 16.4, the two trackers'
+``update`` 5.5 + 5.2, ``thumb_refind_stereo.apply`` 2.4 (``thumb.cap_tips`` over the trigger's whole
+window), ``StereoMatcher.match`` 0.87, ``Pipeline._solve_stereo`` 1.14 (of it ``HandSolver.solve``
+0.43, of that ``_solve_fold_stereo`` 0.26), ``_thumb_posteriors`` 0.74, ``Pipeline._rays`` 0.17,
+``thumb_hidden._prior_cost`` 0.08.
+
+* ``fold_search`` (:data:`handmimic.hand.ik._FOLD_JIT`): ``HandSolver._solve_fold_stereo``'s search
+  along each ray (``ik._depth_search`` of a Python closure around ``fastik.long_solve``, ~100 points a
+  call) as one compiled call, :func:`handmimic.hand.fastfold.search`: the same IEEE operations in the
+  same order, CPython's own ``math.hypot`` (:func:`handmimic.hand.fastfold.py_hypot`) and ``x ** 2``
+  as C ``pow``. Python's loop where numba or fastik is off, for ``fold_prior_sum_share`` /
+  ``fold_prior_depth_share``, and for a point with subnormal coordinates.
+* ``rays_cache`` (:data:`handmimic.pipeline._RAYS_CACHE`): ``Pipeline._rays`` (the IK's camera rays of
+  the 2-D-only tips) with each view's ``inv(K[:2, :2]).T``, ``R.T`` and camera centre kept per rig
+  (``Rig.normalized_points`` / ``pose`` / ``camera_center`` rebuilt them for every tip); the same
+  arithmetic (``cv2.undistortPoints`` where the view has distortion).
+"""
+
+from __future__ import annotations
+
+from handmimic import pipeline
+from handmimic.hand import ik
+
+SWITCHES: dict[str, list] = {
+    "fold_search": ik._FOLD_JIT,
+    "rays_cache": pipeline._RAYS_CACHE,
+}
+
+
+def use(on: bool, names=None) -> None:
+    """Switch the named speed-ups (default: all) on or off."""
+    for n in (SWITCHES if names is None else names):
+        SWITCHES[n][0] = bool(on)
