@@ -27,8 +27,9 @@ import handmimic.vision.speed17 as sp17
 import handmimic.vision.speed18 as sp18
 import handmimic.vision.speed19 as sp19
 import handmimic.vision.speed20 as sp20
+import handmimic.vision.speed21 as sp21
 sp.SWITCHES = {**sp.SWITCHES, **sp15.SWITCHES, **sp16.SWITCHES, **sp17.SWITCHES,
-               **sp18.SWITCHES, **sp19.SWITCHES, **sp20.SWITCHES}  # (sessions 15-20's beside 14's)
+               **sp18.SWITCHES, **sp19.SWITCHES, **sp20.SWITCHES, **sp21.SWITCHES}  # (sessions 15-21's beside 14's)
 if len(sys.argv) < 4 or not sys.argv[2].isdigit():
     sys.exit("usage: bench_lockstep.py SWITCHES PASSES SEQDIR...  (SWITCHES: a comma list of "
              + ", ".join(sp.SWITCHES) + "; all; none)")
@@ -79,6 +80,8 @@ wrap(fist_forearm, "apply", "fist_forearm")
 wrap(Pipeline, "_thumb_posteriors", "thumb_posteriors")
 from handmimic.hand.ik import HandSolver
 wrap(HandSolver, "solve", "HandSolver.solve")
+wrap(HandSolver, "_solve_fold_stereo", "fold_stereo")  # (session 21: speed21's fold_search)
+wrap(Pipeline, "_rays", "rays")  # (session 21: rays_cache)
 def setsw(on):
     for s in sw: sp.SWITCHES[s][0] = on
 mapper = RobotMapper(RobotDescription.load("disthand"))

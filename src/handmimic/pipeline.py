@@ -700,51 +700,13 @@ class Pipeline:
     def _rays(self, uv: dict) -> dict:
         """finger -> {view: (camera centre, ray direction)} in the left camera frame (mm) of 2-D tips (px)."""
         if _RAYS_CACHE[0] and self.rig is not None:
-            return self._rays_cached(uv)
+            return _rays_cached(self, uv)
         out = {}
         for f, views in uv.items():
             for view, p in views.items():
                 x, y = self.rig.normalized_points(np.asarray([p], float), view)[0]
                 R, _ = self.rig.pose(view)
                 out.setdefault(f, {})[view] = (self.rig.camera_center(view), R.T @ np.array([x, y, 1.0]))
-        return out
-
-    def _ray_view(self, view: str):
-        """(speed, session 21: vision/speed21.py ``rays_cache``) what :meth:`_rays` recomputed per tip of
-        ``view``: (K, D, distorted, K's principal point (2,), inv(K[:2, :2]).T, R.T, camera centre), kept
-        while the rig's K, D, R and T are the same arrays (a rig is not changed in place)."""
-        rig = self.rig
-        K, D, R, T = rig._view(view)
-        cache = self.__dict__.setdefault("_ray_views", {})
-        v = cache.get(view)
-        keys = (K, D, R, T) if view == "right" else (K, D)  # (the left view's R and T are made per call)
-        if v is None or v[0] is not rig or len(v[1]) != len(keys) or any(a is not b for a, b in zip(v[1], keys)):
-            Rc, _ = rig.pose(view)
-            v = (rig, keys, (K, D, bool(np.any(D)), K[:2, 2], np.linalg.inv(K[:2, :2]).T, Rc.T,
-                                     rig.camera_center(view)))
-            cache[view] = v
-        return v[2]
-
-    def _rays_cached(self, uv: dict) -> dict:
-        """:meth:`_rays` with each view's inverse intrinsics, rotation and camera centre kept (the same
-        arithmetic on the same values: ``Rig.normalized_points``' ``(p - c) @ inv(K[:2, :2]).T`` or its
-        ``cv2.undistortPoints``, ``R.T @ (x, y, 1)``; the centre a copy of ``-R.T @ T``)."""
-        import cv2
-
-        from handmimic.geometry.rig import _UNDISTORT_CRITERIA
-
-        out = {}
-        for f, views in uv.items():
-            for view, p in views.items():
-                K, D, dist, c, inv_t, RT, centre = self._ray_view(view)
-                pa = np.asarray([p], float)
-                if pa.shape != (1, 2):
-                    x, y = self.rig.normalized_points(pa, view)[0]  # (its own shape checks and errors)
-                elif dist:
-                    x, y = cv2.undistortPoints(pa.reshape(-1, 1, 2), K, D, criteria=_UNDISTORT_CRITERIA).reshape(-1, 2)[0]
-                else:
-                    x, y = ((pa - c) @ inv_t)[0]
-                out.setdefault(f, {})[view] = (centre.copy(), RT @ np.array([x, y, 1.0]))
         return out
 
     def _solve_stereo(self, xyz: dict, uv_only: dict | None = None, folded=None):
@@ -1095,6 +1057,46 @@ class Pipeline:
             "robot": self._last_robot if self.mapper is not None else None,
         }
         return FrameResult(record, left, right, (frame.left, frame.right), ms)
+
+
+def _ray_view(pipe, view: str):
+    """(speed, session 21: vision/speed21.py ``rays_cache``) what :meth:`Pipeline._rays` recomputed per
+    tip of ``view``: (K, D, distorted, K's principal point (2,), inv(K[:2, :2]).T, R.T, camera centre), kept
+    while the rig's K, D, R and T are the same arrays (a rig is not changed in place)."""
+    rig = pipe.rig
+    K, D, R, T = rig._view(view)
+    cache = pipe.__dict__.setdefault("_ray_views", {})
+    v = cache.get(view)
+    keys = (K, D, R, T) if view == "right" else (K, D)  # (the left view's R and T are made per call)
+    if v is None or v[0] is not rig or len(v[1]) != len(keys) or any(a is not b for a, b in zip(v[1], keys)):
+        Rc, _ = rig.pose(view)
+        v = (rig, keys, (K, D, bool(np.any(D)), K[:2, 2], np.linalg.inv(K[:2, :2]).T, Rc.T,
+                         rig.camera_center(view)))
+        cache[view] = v
+    return v[2]
+
+
+def _rays_cached(pipe, uv: dict) -> dict:
+    """:meth:`Pipeline._rays` (``pipe``: the pipeline, or any object with its ``rig``) with each view's
+    inverse intrinsics, rotation and camera centre kept (the same arithmetic on the same values: ``Rig.normalized_points``' ``(p - c) @ inv(K[:2, :2]).T`` or its
+    ``cv2.undistortPoints``, ``R.T @ (x, y, 1)``; the centre a copy of ``-R.T @ T``)."""
+    import cv2
+
+    from handmimic.geometry.rig import _UNDISTORT_CRITERIA
+
+    out = {}
+    for f, views in uv.items():
+        for view, p in views.items():
+            K, D, dist, c, inv_t, RT, centre = _ray_view(pipe, view)
+            pa = np.asarray([p], float)
+            if pa.shape != (1, 2):
+                x, y = pipe.rig.normalized_points(pa, view)[0]  # (its own shape checks and errors)
+            elif dist:
+                x, y = cv2.undistortPoints(pa.reshape(-1, 1, 2), K, D, criteria=_UNDISTORT_CRITERIA).reshape(-1, 2)[0]
+            else:
+                x, y = ((pa - c) @ inv_t)[0]
+            out.setdefault(f, {})[view] = (centre.copy(), RT @ np.array([x, y, 1.0]))
+    return out
 
 
 def calib_epi_points(xyz: dict, matches: dict, limit_px: float) -> dict:

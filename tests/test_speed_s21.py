@@ -1,0 +1,258 @@
+"""Session 21's equal-output speed-ups (``vision/speed21.py``): the two-view fold solve's depth search
+compiled (``fold_search``: ``hand/fastfold.py``, with CPython's own ``math.hypot``) and the IK rays'
+per-view constants kept (``rays_cache``: ``Pipeline._rays``). Each side of each switch gives the same
+values bit for bit: CPython's hypot on random and special inputs, the fold solve on constructed folded
+hands (every prior variant the compiled path takes and the ones it leaves to Python), the rays on
+plain and distorted rigs, and every call the default pipeline makes on a rendered closing hand."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from handmimic import pipeline
+from handmimic.geometry.rig import Rig
+from handmimic.hand import fastfold, fastik, ik
+from handmimic.hand.calibration import HandCalibration
+from handmimic.hand.ik import HandSolver, IKConfig
+from handmimic.hand.model import HandModel, HandParams, HandPose, zero_joints
+from handmimic.pipeline import Pipeline
+from handmimic.vision import speed21
+
+needs_numba = pytest.mark.skipif(not fastfold.HAVE_NUMBA, reason="numba absent: the Python loop only")
+
+
+def test_switches_registered():
+    assert speed21.SWITCHES == {"fold_search": ik._FOLD_JIT, "rays_cache": pipeline._RAYS_CACHE}
+    assert all(v[0] for v in speed21.SWITCHES.values())
+
+
+@pytest.fixture
+def switch():
+    """``switch(on)``: every speed21 switch on or off (restored after the test)."""
+    yield lambda on: speed21.use(on)
+    speed21.use(True)
+    fastik.use(True)
+
+
+@needs_numba
+def test_py_hypot_is_cpythons():
+    rng = np.random.default_rng(5)
+    n = 200_000
+    xs = np.concatenate([rng.normal(0, 80, n), rng.uniform(-1, 1, n) * 10.0 ** rng.integers(-300, 300, n)])
+    ys = np.concatenate([rng.normal(0, 80, n), rng.uniform(-1, 1, n) * 10.0 ** rng.integers(-300, 300, n)])
+    ys[:n // 4] = xs[:n // 4] * rng.uniform(0.999, 1.001, n // 4)  # (near-equal legs)
+    got = [fastfold.py_hypot(a, b) for a, b in zip(xs.tolist(), ys.tolist())]
+    assert got == [math.hypot(a, b) for a, b in zip(xs.tolist(), ys.tolist())]  # bit for bit
+    for a, b in ((0.0, 0.0), (-0.0, 3.0), (3.0, 4.0), (math.inf, math.nan), (math.nan, 1.0), (1.7e308, 1.7e308),
+                 (-2.5, 0.0), (1e-300, 1e-300)):
+        h, w = fastfold.py_hypot(a, b), math.hypot(a, b)
+        assert h == w or (math.isnan(h) and math.isnan(w)), (a, b)
+    # the two operations the kernel depends on: numba's hypot (libm) is NOT CPython's on these inputs,
+    # which is why py_hypot exists (if this fails, libm changed: the test above still decides)
+    assert np.any(np.hypot(xs, ys) != np.array([math.hypot(a, b) for a, b in zip(xs.tolist(), ys.tolist())]))
+
+
+def _folded(seed, **kw):
+    """A hand facing the camera with index, middle and ring folded (random near the fold prior's
+    posture), a solver calibrated on it that saw the open hand, and each long tip's two camera rays
+    (left camera at 0, right 60 mm along x, the tips moved by up to 2 mm: a miss between the rays)."""
+    rng = np.random.default_rng(seed)
+    params = HandParams()
+    pose = HandPose.facing_camera(rng.uniform(350, 500), roll_deg=rng.uniform(-20, 20))
+    cal = HandCalibration(params, pose.R, pose.t)
+    model = HandModel(params)
+    s = HandSolver(cal, IKConfig(**kw))
+    s.solve(model.points(zero_joints(), pose))
+    j = zero_joints()
+    for f in ("index", "middle", "ring"):
+        m, p = rng.uniform(40, 90), rng.uniform(50, 105)
+        j[f"{f}_mcp_fe"], j[f"{f}_pip_fe"], j[f"{f}_dip_fe"] = m, p, p * 2.0 / 3.0
+    pts = model.points(j, pose)
+    rays = {}
+    for f in ("index", "middle", "ring"):
+        tip = np.asarray(pts[f], float) + rng.normal(0, 1.0, 3)
+        c = {"left": np.zeros(3), "right": np.array([60.0, 0.0, 0.0])}
+        rays[f] = {v: (c[v], (tip - c[v]) / np.linalg.norm(tip - c[v])) for v in c}
+    return s, rays
+
+
+def _fold_both(s, f, rays, target):
+    out = []
+    for on in (False, True):
+        ik._FOLD_JIT[0] = on
+        out.append(s._solve_fold_stereo(f, rays, s._wrist, target))
+    ik._FOLD_JIT[0] = True
+    return out
+
+
+def _same_fold(a, b):
+    assert (a is None) == (b is None)
+    if a is not None:
+        assert a[0] == b[0] and a[1] == b[1] and a[2] == b[2] and a[3] == b[3]
+        assert np.array_equal(a[4], b[4])
+
+
+@needs_numba
+@pytest.mark.parametrize("kw", [{}, {"fold_prev_weight": 0.05}, {"fold_stereo_cap_mm": 3.0},
+                                {"fold_stereo_miss_mm": None, "fold_prior_pip_gain": 1.0},
+                                {"fold_prior_sum_share": 0.5}, {"fold_prior_depth_share": 0.3}])
+def test_fold_search_gives_the_same_fold_solve(kw, switch):
+    calls = {"fast": 0, "py": 0}
+    orig = ik._fold_search_fast
+
+    def count(*a):
+        r = orig(*a)
+        calls["fast" if r[2] >= 0 else "py"] += 1
+        return r
+
+    mp = pytest.MonkeyPatch()
+    mp.setattr(ik, "_fold_search_fast", count)
+    try:
+        n = 0
+        for seed in range(6):
+            s, rays = _folded(seed, **kw)
+            for f, r in rays.items():
+                for target in ((None, 1.2, 1.5), (None, 0.6, 0.9)):
+                    a, b = _fold_both(s, f, r, target)
+                    assert a is not None
+                    _same_fold(a, b)
+                    n += 1
+                # an inset chain (fold_tip_inset: _fold_inset swaps the finger's chain for the solve)
+                full = s._long[f]
+                s._long[f] = s._inset_long(f, 0.15)
+                try:
+                    _same_fold(*_fold_both(s, f, r, (None, 1.2, 1.5)))
+                finally:
+                    s._long[f] = full
+    finally:
+        mp.undo()
+    shared = kw.get("fold_prior_sum_share") or kw.get("fold_prior_depth_share")
+    assert calls == ({"fast": 0, "py": 0} if shared else {"fast": 2 * 6 * 3 * 3, "py": 0}), calls
+
+
+@needs_numba
+def test_fold_search_none_and_fallbacks(switch):
+    s, rays = _folded(1)
+    r = rays["middle"]
+    # a ray pointing away (its MCP behind the camera): None on both sides
+    back = {v: (o, -d) for v, (o, d) in r.items()}
+    assert _fold_both(s, "middle", back, (None, 1.2, 1.5)) == [None, None]
+    # one view only: None (the two-ray solve needs both)
+    assert _fold_both(s, "middle", {"left": r["left"]}, (None, 1.2, 1.5)) == [None, None]
+    # fastik off: the Python loop on both sides (the compiled search calls fastik's kernel)
+    fastik.use(False)
+    calls = []
+    mp = pytest.MonkeyPatch()
+    mp.setattr(ik, "_fold_search_fast", lambda *a: calls.append(1))
+    try:
+        a, b = _fold_both(s, "middle", r, (None, 1.2, 1.5))
+    finally:
+        mp.undo()
+        fastik.use(True)
+    _same_fold(a, b)
+    assert not calls
+    # a NaN target: the same NaN-driven choice (the first minimum) on both sides
+    a, b = _fold_both(s, "middle", r, (None, math.nan, 1.5))
+    assert a is not None and b is not None and a[2] == b[2] and np.array_equal(a[4], b[4], equal_nan=True)
+
+
+@pytest.mark.parametrize("distort", [False, True])
+def test_rays_cache_gives_the_same_rays(distort, switch):
+    rig = Rig.ideal(640, 480, baseline_mm=60.0)
+    if distort:
+        D = np.array([-0.12, 0.05, 0.001, -0.002, 0.0])
+        rig = dataclasses.replace(rig, D1=D, D2=0.7 * D)
+    rig = dataclasses.replace(rig, K2=rig.K2 * np.array([[1.01, 0.0, 0.98], [0.0, 0.99, 1.02], [0.0, 0.0, 1.0]]))
+    p = Pipeline(rig, None)
+    rng = np.random.default_rng(2)
+    for _ in range(20):
+        uv = {f: {v: [float(x) for x in rng.uniform(0, 600, 2)] for v in ("left", "right")[:rng.integers(1, 3)]}
+              for f in ("thumb", "index", "ring")}
+        out = {}
+        for on in (False, True):
+            pipeline._RAYS_CACHE[0] = on
+            out[on] = p._rays(uv)
+        assert out[True].keys() == out[False].keys()
+        for f in out[False]:
+            assert out[True][f].keys() == out[False][f].keys()
+            for v, (c, d) in out[False][f].items():
+                c2, d2 = out[True][f][v]
+                assert np.array_equal(c, c2) and np.array_equal(d, d2)  # bit for bit
+    # the centre handed out is a copy: a caller's edit does not reach the next frame's rays
+    r = p._rays({"index": {"right": [300.0, 200.0]}})
+    r["index"]["right"][0][:] = 0.0
+    assert np.array_equal(p._rays({"index": {"right": [300.0, 200.0]}})["index"]["right"][0], rig.camera_center("right"))
+    # a new rig on the pipeline: its own constants, not the cached ones
+    p.rig = Rig.ideal(640, 480, baseline_mm=90.0)
+    got = p._rays({"index": {"right": [300.0, 200.0]}})["index"]["right"]
+    pipeline._RAYS_CACHE[0] = False
+    want = p._rays({"index": {"right": [300.0, 200.0]}})["index"]["right"]
+    assert np.array_equal(got[0], want[0]) and np.array_equal(got[1], want[1])
+    assert got[0][0] == pytest.approx(90.0)
+    # a malformed point: the same error either way
+    for on in (False, True):
+        pipeline._RAYS_CACHE[0] = on
+        with pytest.raises(ValueError):
+            p._rays({"index": {"left": [1.0, 2.0, 3.0]}})
+
+
+@pytest.fixture(scope="module")
+def ch0(render_seq):
+    return render_seq("CH", 0)
+
+
+@pytest.mark.slow  # (two pipelines on 55 rendered frames plus the replays: ~1-2 min under load)
+def test_pipeline_calls_equal_on_a_render(ch0, switch, same_records):
+    """The default pipeline on a rendered closing hand, two pipelines in lockstep (the speed21 switches
+    off in one, on in the other): each _solve_fold_stereo and _rays call of the switched-on pipeline
+    gives the same answer bit for bit with the switches off (replayed on the same inputs), the trackers'
+    2-D points are bit-equal, the records agree (same_records); both replaced steps ran."""
+    from handmimic.io.sequence import Sequence
+
+    seen = {"fold": [], "rays": []}
+    orig_fold, orig_rays = HandSolver._solve_fold_stereo, Pipeline._rays
+
+    def fold(self, f, rays, w, target):
+        got = orig_fold(self, f, rays, w, target)
+        if ik._FOLD_JIT[0]:
+            ik._FOLD_JIT[0] = False
+            want = orig_fold(self, f, rays, w, target)  # (no fold_prior_adapt by default: no state)
+            ik._FOLD_JIT[0] = True
+            seen["fold"].append(got is None if want is None else (
+                got is not None and got[:4] == want[:4] and np.array_equal(got[4], want[4])))
+        return got
+
+    def rays(self, uv):
+        got = orig_rays(self, uv)
+        if pipeline._RAYS_CACHE[0]:
+            pipeline._RAYS_CACHE[0] = False
+            want = orig_rays(self, uv)
+            pipeline._RAYS_CACHE[0] = True
+            seen["rays"].append(all(np.array_equal(got[f][v][k], want[f][v][k]) for f in want for v in want[f]
+                                    for k in (0, 1)) and got.keys() == want.keys())
+        return got
+
+    seq = Sequence.open(ch0)
+    mp = pytest.MonkeyPatch()
+    mp.setattr(HandSolver, "_solve_fold_stereo", fold)
+    mp.setattr(Pipeline, "_rays", rays)
+    pipes = {False: Pipeline(seq.rig, None), True: Pipeline(seq.rig, None)}
+    recs = {False: [], True: []}
+    try:
+        for f in seq.frames():
+            pts = {}
+            for on in (False, True):
+                switch(on)
+                res = pipes[on].process(f)
+                recs[on].append(res.record)
+                pts[on] = (res.left and res.left.points, res.right and res.right.points)
+            assert pts[True] == pts[False], f.index
+    finally:
+        mp.undo()
+    assert len(seen["fold"]) > 10 and all(seen["fold"]), seen["fold"]
+    assert len(seen["rays"]) > 10 and all(seen["rays"]), len(seen["rays"])
+    same_records(recs[True], recs[False])
