@@ -1,10 +1,11 @@
 """Session 21's equality check of vision/speed21.py: the default pipeline (speed21's switches on) on
-sequences, every ``HandSolver._solve_fold_stereo`` and ``Pipeline._rays`` call replayed with its switch
+sequences, every ``thumb.cap_tips``, ``HandSolver._solve_fold_stereo`` and ``Pipeline._rays`` call replayed with its switch
 off on the same inputs and compared bit for bit (one pipeline, one process).
 
     .venv/bin/python benchmarks/eq_speed21.py SEQDIR...
 
-Prints the running counts after each sequence (fold: calls, fold_none: None answers, fold_bad: calls
+Prints the running counts after each sequence (caps: cap_tips calls, caps_hit: those caps_memo
+answered from its memory, caps_bad: calls whose candidates differ; fold: calls, fold_none: None answers, fold_bad: calls
 that differ, fold_fast: ray searches the compiled path ran, fold_py: those it left to Python; rays:
 calls, rays_n: rays compared, rays_bad).
 """
@@ -16,7 +17,8 @@ from handmimic.io.sequence import Sequence
 from handmimic.pipeline import Pipeline
 from handmimic import pipeline as _pl
 from handmimic.hand import ik
-st = {"fold": 0, "fold_none": 0, "fold_bad": 0, "fold_fast": 0, "fold_py": 0, "rays": 0, "rays_n": 0, "rays_bad": 0}
+from handmimic.vision import thumb
+st = {"caps": 0, "caps_hit": 0, "caps_bad": 0, "fold": 0, "fold_none": 0, "fold_bad": 0, "fold_fast": 0, "fold_py": 0, "rays": 0, "rays_n": 0, "rays_bad": 0}
 of, orays, ofast = ik.HandSolver._solve_fold_stereo, Pipeline._rays, ik._fold_search_fast
 
 
@@ -63,6 +65,32 @@ def rays(self, uv):
     return got
 
 
+ocaps, omemo = thumb.cap_tips, thumb._cap_tips_memo
+
+
+def memo(tr, image, win, k, min_score):
+    n0 = len(getattr(tr, "_cap_memo", []) or [])
+    m0 = list(getattr(tr, "_cap_memo", []) or [])
+    got = omemo(tr, image, win, k, min_score)
+    st["caps_hit"] += len(tr._cap_memo) == n0 and all(a is b for a, b in zip(tr._cap_memo, m0))
+    return got
+
+
+def caps(tr, image, win, k=12, min_score=0.3):
+    got = ocaps(tr, image, win, k, min_score)
+    thumb._MEMO[0] = False
+    want = ocaps(tr, image, win, k, min_score)
+    thumb._MEMO[0] = True
+    st["caps"] += 1
+    st["caps_bad"] += len(got) != len(want) or not all(
+        np.array_equal(a.uv, b.uv) and np.array_equal(a.direction, b.direction) and a.score == b.score
+        and np.array_equal(a.centroid, b.centroid) and (a.count, a.radius, a.edge_found, a.strength, a.refined,
+                                                       a.rim, a.inset, a.inverted) ==
+        (b.count, b.radius, b.edge_found, b.strength, b.refined, b.rim, b.inset, b.inverted) for a, b in zip(got, want))
+    return got
+
+
+thumb.cap_tips = caps; thumb._cap_tips_memo = memo
 ik.HandSolver._solve_fold_stereo = fold; Pipeline._rays = rays; ik._fold_search_fast = fast
 n = 0
 for d in sys.argv[1:]:

@@ -1,9 +1,11 @@
 """Session 21's equal-output speed-ups (``vision/speed21.py``): the two-view fold solve's depth search
-compiled (``fold_search``: ``hand/fastfold.py``, with CPython's own ``math.hypot``) and the IK rays'
-per-view constants kept (``rays_cache``: ``Pipeline._rays``). Each side of each switch gives the same
-values bit for bit: CPython's hypot on random and special inputs, the fold solve on constructed folded
-hands (every prior variant the compiled path takes and the ones it leaves to Python), the rays on
-plain and distorted rigs, and every call the default pipeline makes on a rendered closing hand."""
+compiled (``fold_search``: ``hand/fastfold.py``, with CPython's own ``math.hypot``), the IK rays'
+per-view constants kept (``rays_cache``: ``Pipeline._rays``) and the thumb's cap search reused on an
+unchanged window (``caps_memo``: ``thumb.cap_tips``). Each side of each switch gives the same values
+bit for bit: CPython's hypot on random and special inputs, the fold solve on constructed folded hands
+(every prior variant the compiled path takes and the ones it leaves to Python), the rays on plain and
+distorted rigs, the cap search on a drawn palm (reused only while every input is the same), and every
+call the default pipeline makes on a rendered closing hand."""
 
 from __future__ import annotations
 
@@ -26,7 +28,10 @@ needs_numba = pytest.mark.skipif(not fastfold.HAVE_NUMBA, reason="numba absent: 
 
 
 def test_switches_registered():
-    assert speed21.SWITCHES == {"fold_search": ik._FOLD_JIT, "rays_cache": pipeline._RAYS_CACHE}
+    from handmimic.vision import thumb
+
+    assert speed21.SWITCHES == {"fold_search": ik._FOLD_JIT, "rays_cache": pipeline._RAYS_CACHE,
+                                "caps_memo": thumb._MEMO}
     assert all(v[0] for v in speed21.SWITCHES.values())
 
 
@@ -213,8 +218,23 @@ def test_pipeline_calls_equal_on_a_render(ch0, switch, same_records):
     2-D points are bit-equal, the records agree (same_records); both replaced steps ran."""
     from handmimic.io.sequence import Sequence
 
-    seen = {"fold": [], "rays": []}
-    orig_fold, orig_rays = HandSolver._solve_fold_stereo, Pipeline._rays
+    from handmimic.vision import thumb
+
+    seen = {"fold": [], "rays": [], "caps": []}
+    orig_fold, orig_rays, orig_caps = HandSolver._solve_fold_stereo, Pipeline._rays, thumb.cap_tips
+
+    def caps(tr, image, win, k=12, min_score=0.3):
+        got = orig_caps(tr, image, win, k, min_score)
+        if thumb._MEMO[0]:
+            thumb._MEMO[0] = False
+            want = orig_caps(tr, image, win, k, min_score)
+            thumb._MEMO[0] = True
+            try:
+                _same_caps(got, want)
+                seen["caps"].append(True)
+            except AssertionError:
+                seen["caps"].append(False)
+        return got
 
     def fold(self, f, rays, w, target):
         got = orig_fold(self, f, rays, w, target)
@@ -240,6 +260,7 @@ def test_pipeline_calls_equal_on_a_render(ch0, switch, same_records):
     mp = pytest.MonkeyPatch()
     mp.setattr(HandSolver, "_solve_fold_stereo", fold)
     mp.setattr(Pipeline, "_rays", rays)
+    mp.setattr(thumb, "cap_tips", caps)
     pipes = {False: Pipeline(seq.rig, None), True: Pipeline(seq.rig, None)}
     recs = {False: [], True: []}
     try:
@@ -255,4 +276,97 @@ def test_pipeline_calls_equal_on_a_render(ch0, switch, same_records):
         mp.undo()
     assert len(seen["fold"]) > 10 and all(seen["fold"]), seen["fold"]
     assert len(seen["rays"]) > 10 and all(seen["rays"]), len(seen["rays"])
+    assert len(seen["caps"]) > 10 and all(seen["caps"]), seen["caps"]
+    assert sum(len(getattr(t, "_cap_memo", ())) > 0 for t in (pipes[True].left_tracker, pipes[True].right_tracker))
     same_records(recs[True], recs[False])
+
+
+def _cap_scene(seed=0):
+    """A tracker-like object for thumb.cap_tips (a refined extractor of radius 9, a dark background at
+    grey 40) and a 200 x 240 frame: a bright palm with three darker-rimmed caps on a dark background."""
+    from types import SimpleNamespace
+
+    import cv2
+
+    from handmimic.vision.config import TrackerConfig
+    from handmimic.vision.extract import Extractor
+    from handmimic.vision.segment import Background
+
+    cfg = TrackerConfig()
+    rng = np.random.default_rng(seed)
+    img = np.full((200, 240), 12, np.uint8)
+    cv2.ellipse(img, (120, 110), (80, 60), 0, 0, 360, 170, -1)
+    for _ in range(3):
+        c = (int(rng.integers(70, 170)), int(rng.integers(70, 150)))
+        cv2.circle(img, c, 9, 120, 2)  # a cap's shading rim
+    img = cv2.GaussianBlur(img, (3, 3), 0)
+    tr = SimpleNamespace(cfg=cfg, hand=SimpleNamespace(polarity=1, contrast=150.0),
+                         extractor=Extractor(cfg, 9.0, 1), bg=Background("dark", 40.0))
+    return tr, img
+
+
+def _same_caps(a, b):
+    assert len(a) == len(b)
+    for x, y in zip(a, b):
+        assert np.array_equal(x.uv, y.uv) and np.array_equal(x.direction, y.direction) and x.score == y.score
+        assert np.array_equal(x.centroid, y.centroid) and (x.count, x.radius, x.rim) == (y.count, y.radius, y.rim)
+
+
+def test_caps_memo_reuses_only_an_unchanged_search(switch):
+    from handmimic.vision import thumb
+
+    tr, img = _cap_scene()
+    win = (30, 20, 210, 190)
+    runs = []
+    orig = thumb._cap_tips
+    mp = pytest.MonkeyPatch()
+    mp.setattr(thumb, "_cap_tips", lambda *a: runs.append(a[2]) or orig(*a))
+    try:
+        thumb._MEMO[0] = False
+        want = thumb.cap_tips(tr, img, win, k=20, min_score=0.3)
+        assert len(want) >= 2 and len(runs) == 1
+        thumb._MEMO[0] = True
+        first = thumb.cap_tips(tr, img, win, k=20, min_score=0.3)  # (searched, remembered)
+        again = thumb.cap_tips(tr, img.copy(), win, k=20, min_score=0.3)  # the same pixels: reused
+        assert len(runs) == 2
+        _same_caps(first, want)
+        _same_caps(again, want)
+        # the candidates handed out are copies: moving one does not move the remembered one
+        again[0].uv += 5.0
+        again[0].direction[:] = 0.0
+        _same_caps(thumb.cap_tips(tr, img, win, k=20, min_score=0.3), want)
+        assert len(runs) == 2
+        # a pixel outside the window changed: the window's search is reused
+        out = img.copy()
+        out[5, 5] = 255
+        n = len(runs)
+        _same_caps(thumb.cap_tips(tr, out, win, k=20, min_score=0.3), want)
+        assert len(runs) == n
+        # anything else changed: searched again, and the answer is the direct search's
+        moved = img.copy()
+        moved[100, 100] += 1  # one pixel of the window
+        for args, kw in (((tr, moved, win), {}), ((tr, img, (31, 20, 210, 190)), {}), ((tr, img, win), {"k": 5}),
+                         ((tr, img, win), {"min_score": 0.5})):
+            n = len(runs)
+            kw = {"k": 20, "min_score": 0.3, **kw}
+            got = thumb.cap_tips(*args, **kw)
+            assert len(runs) == n + 1
+            thumb._MEMO[0] = False
+            _same_caps(got, thumb.cap_tips(*args, **kw))
+            thumb._MEMO[0] = True
+        # another background threshold or hand contrast: searched again
+        from handmimic.vision.segment import Background
+        for change in ("bg", "contrast"):
+            if change == "bg":
+                tr.bg = Background("dark", 60.0)
+            else:
+                tr.hand.contrast = 90.0
+            n = len(runs)
+            got = thumb.cap_tips(tr, img, win, k=20, min_score=0.3)
+            assert len(runs) == n + 1
+            thumb._MEMO[0] = False
+            _same_caps(got, thumb.cap_tips(tr, img, win, k=20, min_score=0.3))
+            thumb._MEMO[0] = True
+        assert len(tr._cap_memo) == thumb._MEMO_N  # (the last four kept)
+    finally:
+        mp.undo()

@@ -21,16 +21,25 @@ window), ``StereoMatcher.match`` 0.87, ``Pipeline._solve_stereo`` 1.14 (of it ``
   the 2-D-only tips) with each view's ``inv(K[:2, :2]).T``, ``R.T`` and camera centre kept per rig
   (``Rig.normalized_points`` / ``pose`` / ``camera_center`` rebuilt them for every tip); the same
   arithmetic (``cv2.undistortPoints`` where the view has distortion).
+* ``caps_memo`` (:data:`handmimic.vision.thumb._MEMO`): ``thumb.cap_tips`` (the half-ring cap search of
+  ``thumb.follow`` and of the thumb re-find's trigger, 2.4 ms a call on average, 432 calls on the 362
+  frames above) on the dark background not run again for a window whose pixels, extractor, background,
+  hand contrast, clip, k and score limit are those of one of the tracker's last 4 searches: the same
+  candidates (copies). Oracle before building it (the same 362 frames, the last two searches per
+  tracker and caller): 19 of 145 trigger searches and 42 of 281 follow searches repeat one exactly
+  (a held hand on a still image).
 """
 
 from __future__ import annotations
 
 from handmimic import pipeline
 from handmimic.hand import ik
+from handmimic.vision import thumb
 
 SWITCHES: dict[str, list] = {
     "fold_search": ik._FOLD_JIT,
     "rays_cache": pipeline._RAYS_CACHE,
+    "caps_memo": thumb._MEMO,
 }
 
 

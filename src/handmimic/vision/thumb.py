@@ -122,7 +122,55 @@ class _Hyp:
         self.lead = lead  # (thumb_follow_keep) extends last frame's winning track
 
 
+_MEMO = [True]  # cap_tips' exact reuse on an unchanged window (vision/speed21.py ``caps_memo``)
+_MEMO_N = 4  # searches remembered per tracker (thumb.follow's window, the re-find trigger's, ...)
+
+
 def cap_tips(tr, image, win, k: int = _PEAKS, min_score: float = _MIN_SCORE) -> list[Candidate]:
+    """:func:`_cap_tips`; on the dark background with ``caps_memo`` on (speed, session 21,
+    :mod:`handmimic.vision.speed21`) a search the tracker ran before on the same window of the same
+    pixels, with the same extractor, background, hand contrast and polarity, clip, ``k`` and
+    ``min_score``, is not run again: its candidates are handed out again (copies). Exact by
+    construction: the search reads nothing else (``feature_crop`` and ``hand_mask_bool`` read the
+    window's pixels and the background's threshold; ``rim_tips`` the extractor's radius, polarity and
+    half-ring bank); the window's pixels are compared in full (``np.array_equal``), only when the rest
+    of the key matches (a held hand: the same window of an unchanged image, 13-15 % of the calls on
+    /tmp/pool TIMR CH TMR OH TIM TIR)."""
+    if _MEMO[0] and getattr(tr.bg, "kind", None) == "dark":
+        return _cap_tips_memo(tr, image, win, k, min_score)
+    return _cap_tips(tr, image, win, k, min_score)
+
+
+def _cand_copy(c: Candidate) -> Candidate:
+    """A copy of rim candidate ``c`` that later steps may change without touching the remembered one
+    (its arrays and peak list copied; as still_skip's copy, without ``copy.copy``'s reduce)."""
+    q = Candidate.__new__(Candidate)
+    q.__dict__.update(c.__dict__)
+    q.uv, q.direction, q.centroid = c.uv.copy(), c.direction.copy(), c.centroid.copy()
+    q.peaks = list(c.peaks)
+    return q
+
+
+def _cap_tips_memo(tr, image, win, k, min_score) -> list[Candidate]:
+    """:func:`cap_tips`' reuse (see there): the last ``_MEMO_N`` searches of tracker ``tr``."""
+    cfg, hand, ext, bg = tr.cfg, tr.hand, tr.extractor, tr.bg
+    x0, y0, x1, y1 = win
+    key = (tuple(win), k, min_score, float(bg.threshold), hand.polarity, float(cfg.thumb_follow_clip * hand.contrast),
+           ext.radius, ext.polarity, image.ndim, image.dtype.str)
+    g = image[y0:y1, x0:x1]
+    memo = tr.__dict__.get("_cap_memo")
+    if memo is None:
+        memo = tr._cap_memo = []
+    for e in memo:
+        if e[0] == key and e[1] is ext and e[2] is bg and e[3].shape == g.shape and np.array_equal(e[3], g):
+            return [_cand_copy(c) for c in e[4]]
+    cands = _cap_tips(tr, image, win, k, min_score)
+    memo.insert(0, (key, ext, bg, g.copy(), [_cand_copy(c) for c in cands]))
+    del memo[_MEMO_N:]
+    return cands
+
+
+def _cap_tips(tr, image, win, k: int = _PEAKS, min_score: float = _MIN_SCORE) -> list[Candidate]:
     """The thumb's cap outlines in window ``win`` (x0, y0, x1, y1 px; x1/y1 exclusive) of
     ``image``, best first: :meth:`Extractor.rim_tips
     <handmimic.vision.extract.Extractor.rim_tips>` made for a cap lying over the hand, on the
