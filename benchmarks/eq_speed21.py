@@ -1,10 +1,11 @@
 """Session 21's equality check of vision/speed21.py: the default pipeline (speed21's switches on) on
-sequences, every ``thumb.cap_tips``, ``HandSolver._solve_fold_stereo`` and ``Pipeline._rays`` call replayed with its switch
+sequences, every ``Extractor.extract_crop``, ``thumb.cap_tips``, ``HandSolver._solve_fold_stereo`` and ``Pipeline._rays`` call replayed with its switch
 off on the same inputs and compared bit for bit (one pipeline, one process).
 
     .venv/bin/python benchmarks/eq_speed21.py SEQDIR...
 
-Prints the running counts after each sequence (caps: cap_tips calls, caps_hit: those caps_memo
+Prints the running counts after each sequence (crop: Extractor.extract_crop calls, crop_hit: those
+crop_memo answered, crop_bad: calls whose candidates differ; caps: cap_tips calls, caps_hit: those caps_memo
 answered from its memory, caps_bad: calls whose candidates differ; fold: calls, fold_none: None answers, fold_bad: calls
 that differ, fold_fast: ray searches the compiled path ran, fold_py: those it left to Python; rays:
 calls, rays_n: rays compared, rays_bad).
@@ -18,7 +19,8 @@ from handmimic.pipeline import Pipeline
 from handmimic import pipeline as _pl
 from handmimic.hand import ik
 from handmimic.vision import thumb
-st = {"caps": 0, "caps_hit": 0, "caps_bad": 0, "fold": 0, "fold_none": 0, "fold_bad": 0, "fold_fast": 0, "fold_py": 0, "rays": 0, "rays_n": 0, "rays_bad": 0}
+from handmimic.vision import extract
+st = {"crop": 0, "crop_hit": 0, "crop_bad": 0, "caps": 0, "caps_hit": 0, "caps_bad": 0, "fold": 0, "fold_none": 0, "fold_bad": 0, "fold_fast": 0, "fold_py": 0, "rays": 0, "rays_n": 0, "rays_bad": 0}
 of, orays, ofast = ik.HandSolver._solve_fold_stereo, Pipeline._rays, ik._fold_search_fast
 
 
@@ -90,6 +92,39 @@ def caps(tr, image, win, k=12, min_score=0.3):
     return got
 
 
+def same_cands(got, want):
+    return len(got) == len(want) and all(
+        np.array_equal(a.uv, b.uv) and np.array_equal(a.direction, b.direction) and a.score == b.score
+        and np.array_equal(a.centroid, b.centroid) and (a.count, a.radius, a.edge_found, a.strength, a.refined,
+                                                       a.rim, a.inset, a.inverted) ==
+        (b.count, b.radius, b.edge_found, b.strength, b.refined, b.rim, b.inset, b.inverted)
+        and a.peaks == b.peaks and ((a._img is None and b._img is None) or np.array_equal(a._img, b._img))
+        and ((a._origin is None and b._origin is None) or np.array_equal(a._origin, b._origin)) for a, b in zip(got, want))
+
+
+ocrop, ocmemo = extract.Extractor.extract_crop, extract.Extractor._extract_crop
+
+
+def crop(self, c, origin, invert=False):
+    n0 = [0]
+
+    def inner(s2, *a):
+        n0[0] += 1
+        return ocmemo(s2, *a)
+
+    extract.Extractor._extract_crop = inner
+    try:
+        got = ocrop(self, c, origin, invert)
+    finally:
+        extract.Extractor._extract_crop = ocmemo
+    extract._CROP_MEMO[0] = False
+    want = ocrop(self, c, origin, invert)
+    extract._CROP_MEMO[0] = True
+    st["crop"] += 1; st["crop_hit"] += n0[0] == 0; st["crop_bad"] += not same_cands(got, want)
+    return got
+
+
+extract.Extractor.extract_crop = crop
 thumb.cap_tips = caps; thumb._cap_tips_memo = memo
 ik.HandSolver._solve_fold_stereo = fold; Pipeline._rays = rays; ik._fold_search_fast = fast
 n = 0

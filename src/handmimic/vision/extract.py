@@ -245,6 +245,21 @@ def _shared_bank(key: float, orientations: int, margin_r: float) -> list[Templat
     return b
 
 
+_CROP_MEMO = [True]  # Extractor.extract_crop's exact reuse of a repeated search (vision/speed21.py ``crop_memo``)
+_CROP_MEMO_N = 8  # searches remembered per extractor (a tracker's fingers' windows of one frame and the last)
+
+
+def _cand_copy(c: "Candidate") -> "Candidate":
+    """A copy of candidate ``c`` that later steps (refine, reorient, the tracker's fields) may change
+    without touching a remembered one: its arrays and peak list copied (the peaks and its blurred
+    window ``_img`` are only read)."""
+    q = Candidate.__new__(Candidate)
+    q.__dict__.update(c.__dict__)
+    q.uv, q.direction, q.centroid = c.uv.copy(), c.direction.copy(), c.centroid.copy()
+    q.peaks = list(c.peaks)
+    return q
+
+
 _GREEDY = [True]  # rim_tips without its rim test picks its peaks in fastmatch.greedy_peaks (tests: False)
 _RIM_SPECTRA: dict = {}  # (radius, FFT size) -> the half-rings' spectra (Extractor._rim_responses)
 _LINES: dict = {}  # (kind, r, step) -> the sample positions of a profile line and its fixed indices
@@ -401,7 +416,33 @@ class Extractor:
         """As :meth:`extract` on a window already cut out; ``origin`` = its (x0, y0) in the image.
 
         ``invert``: look for a tip darker than its surround (a finger folded over the palm,
-        shaded against the lit palm behind it) by correlating the inverted window."""
+        shaded against the lit palm behind it) by correlating the inverted window.
+
+        With ``crop_memo`` on (speed, session 21, :mod:`handmimic.vision.speed21`) a search this
+        extractor ran before on the same origin, ``invert`` and pixels (one of its last
+        ``_CROP_MEMO_N``) is not run again: its candidates are handed out again (copies). Exact by
+        construction: the search reads the crop, the origin, ``invert`` and the extractor's config,
+        radius and polarity (all in the key) and nothing else."""
+        if _CROP_MEMO[0]:
+            return self._extract_crop_memo(crop, origin, invert)
+        return self._extract_crop(crop, origin, invert)
+
+    def _extract_crop_memo(self, crop: np.ndarray, origin, invert: bool) -> list[Candidate]:
+        """:meth:`extract_crop`'s reuse (see there)."""
+        key = (int(origin[0]), int(origin[1]), bool(invert), crop.shape, crop.dtype.str, self.radius, self.polarity)
+        memo = self.__dict__.get("_crop_memo")
+        if memo is None:
+            memo = self._crop_memo = []
+        for e in memo:
+            if e[0] == key and e[1] is self.cfg and np.array_equal(e[2], crop):
+                return [_cand_copy(c) for c in e[3]]
+        out = self._extract_crop(crop, origin, invert)
+        memo.insert(0, (key, self.cfg, crop.copy(), [_cand_copy(c) for c in out]))
+        del memo[_CROP_MEMO_N:]
+        return out
+
+    def _extract_crop(self, crop: np.ndarray, origin: tuple[int, int], invert: bool = False) -> list[Candidate]:
+        """:meth:`extract_crop`'s search."""
         cfg = self.cfg
         x0, y0 = origin
         if crop.shape[0] < 4 or crop.shape[1] < 4:

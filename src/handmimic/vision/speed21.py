@@ -28,18 +28,25 @@ window), ``StereoMatcher.match`` 0.87, ``Pipeline._solve_stereo`` 1.14 (of it ``
   candidates (copies). Oracle before building it (the same 362 frames, the last two searches per
   tracker and caller): 19 of 145 trigger searches and 42 of 281 follow searches repeat one exactly
   (a held hand on a still image).
+* ``crop_memo`` (:data:`handmimic.vision.extract._CROP_MEMO`): ``Extractor.extract_crop`` (the §3.2
+  template search of each finger's window, ~21 calls a frame, 7 ms of the frame's 26) not run again
+  for a crop of the same origin, ``invert`` flag and pixels as one of the extractor's last 8 searches
+  (its config, radius and polarity the same): the same candidates (copies; their blurred window,
+  only read, shared). Oracle (/tmp/pool TIMR s0 CH s1 TMR s2, the last 8 searches per extractor):
+  422 of 4777 searches repeat one exactly, 9.4 % of the searches' time.
 """
 
 from __future__ import annotations
 
 from handmimic import pipeline
 from handmimic.hand import ik
-from handmimic.vision import thumb
+from handmimic.vision import extract, thumb
 
 SWITCHES: dict[str, list] = {
     "fold_search": ik._FOLD_JIT,
     "rays_cache": pipeline._RAYS_CACHE,
     "caps_memo": thumb._MEMO,
+    "crop_memo": extract._CROP_MEMO,
 }
 
 

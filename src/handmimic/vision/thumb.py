@@ -90,7 +90,7 @@ import math
 import cv2
 import numpy as np
 
-from handmimic.vision.extract import Candidate
+from handmimic.vision.extract import Candidate, _cand_copy
 from handmimic.vision import fastdist, fastmask, still_skip, thumb_column
 from handmimic.vision.segment import feature_crop, hand_mask
 
@@ -139,16 +139,6 @@ def cap_tips(tr, image, win, k: int = _PEAKS, min_score: float = _MIN_SCORE) -> 
     if _MEMO[0] and getattr(tr.bg, "kind", None) == "dark":
         return _cap_tips_memo(tr, image, win, k, min_score)
     return _cap_tips(tr, image, win, k, min_score)
-
-
-def _cand_copy(c: Candidate) -> Candidate:
-    """A copy of rim candidate ``c`` that later steps may change without touching the remembered one
-    (its arrays and peak list copied; as still_skip's copy, without ``copy.copy``'s reduce)."""
-    q = Candidate.__new__(Candidate)
-    q.__dict__.update(c.__dict__)
-    q.uv, q.direction, q.centroid = c.uv.copy(), c.direction.copy(), c.centroid.copy()
-    q.peaks = list(c.peaks)
-    return q
 
 
 def _cap_tips_memo(tr, image, win, k, min_score) -> list[Candidate]:
