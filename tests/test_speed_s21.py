@@ -1,11 +1,12 @@
 """Session 21's equal-output speed-ups (``vision/speed21.py``): the two-view fold solve's depth search
 compiled (``fold_search``: ``hand/fastfold.py``, with CPython's own ``math.hypot``), the IK rays'
-per-view constants kept (``rays_cache``: ``Pipeline._rays``) and the thumb's cap search reused on an
-unchanged window (``caps_memo``: ``thumb.cap_tips``). Each side of each switch gives the same values
+per-view constants kept (``rays_cache``: ``Pipeline._rays``), the thumb's cap search and the template
+search reused on an unchanged window (``caps_memo``: ``thumb.cap_tips``; ``crop_memo``:
+``Extractor.extract_crop``). Each side of each switch gives the same values
 bit for bit: CPython's hypot on random and special inputs, the fold solve on constructed folded hands
 (every prior variant the compiled path takes and the ones it leaves to Python), the rays on plain and
-distorted rigs, the cap search on a drawn palm (reused only while every input is the same), and every
-call the default pipeline makes on a rendered closing hand."""
+distorted rigs, the cap search and the template search on drawn hands (reused only while every input is
+the same), and every call the default pipeline makes on a rendered closing hand."""
 
 from __future__ import annotations
 
@@ -30,8 +31,10 @@ needs_numba = pytest.mark.skipif(not fastfold.HAVE_NUMBA, reason="numba absent: 
 def test_switches_registered():
     from handmimic.vision import thumb
 
+    from handmimic.vision import extract
+
     assert speed21.SWITCHES == {"fold_search": ik._FOLD_JIT, "rays_cache": pipeline._RAYS_CACHE,
-                                "caps_memo": thumb._MEMO}
+                                "caps_memo": thumb._MEMO, "crop_memo": extract._CROP_MEMO}
     assert all(v[0] for v in speed21.SWITCHES.values())
 
 
@@ -220,8 +223,24 @@ def test_pipeline_calls_equal_on_a_render(ch0, switch, same_records):
 
     from handmimic.vision import thumb
 
-    seen = {"fold": [], "rays": [], "caps": []}
+    from handmimic.vision import extract
+
+    seen = {"fold": [], "rays": [], "caps": [], "crop": []}
     orig_fold, orig_rays, orig_caps = HandSolver._solve_fold_stereo, Pipeline._rays, thumb.cap_tips
+    orig_crop = extract.Extractor.extract_crop
+
+    def crop(self, c, origin, invert=False):
+        got = orig_crop(self, c, origin, invert)
+        if extract._CROP_MEMO[0]:
+            extract._CROP_MEMO[0] = False
+            want = orig_crop(self, c, origin, invert)
+            extract._CROP_MEMO[0] = True
+            try:
+                _same_caps(got, want)
+                seen["crop"].append([x.peaks for x in got] == [x.peaks for x in want])
+            except AssertionError:
+                seen["crop"].append(False)
+        return got
 
     def caps(tr, image, win, k=12, min_score=0.3):
         got = orig_caps(tr, image, win, k, min_score)
@@ -261,6 +280,7 @@ def test_pipeline_calls_equal_on_a_render(ch0, switch, same_records):
     mp.setattr(HandSolver, "_solve_fold_stereo", fold)
     mp.setattr(Pipeline, "_rays", rays)
     mp.setattr(thumb, "cap_tips", caps)
+    mp.setattr(extract.Extractor, "extract_crop", crop)
     pipes = {False: Pipeline(seq.rig, None), True: Pipeline(seq.rig, None)}
     recs = {False: [], True: []}
     try:
@@ -277,6 +297,7 @@ def test_pipeline_calls_equal_on_a_render(ch0, switch, same_records):
     assert len(seen["fold"]) > 10 and all(seen["fold"]), seen["fold"]
     assert len(seen["rays"]) > 10 and all(seen["rays"]), len(seen["rays"])
     assert len(seen["caps"]) > 10 and all(seen["caps"]), seen["caps"]
+    assert len(seen["crop"]) > 100 and all(seen["crop"]), seen["crop"].count(False)
     assert sum(len(getattr(t, "_cap_memo", ())) > 0 for t in (pipes[True].left_tracker, pipes[True].right_tracker))
     same_records(recs[True], recs[False])
 
@@ -326,16 +347,19 @@ def test_caps_memo_reuses_only_an_unchanged_search(switch):
         want = thumb.cap_tips(tr, img, win, k=20, min_score=0.3)
         assert len(want) >= 2 and len(runs) == 1
         thumb._MEMO[0] = True
-        first = thumb.cap_tips(tr, img, win, k=20, min_score=0.3)  # (searched, remembered)
-        again = thumb.cap_tips(tr, img.copy(), win, k=20, min_score=0.3)  # the same pixels: reused
-        assert len(runs) == 2
-        _same_caps(first, want)
-        _same_caps(again, want)
+        first = thumb.cap_tips(tr, img, win, k=20, min_score=0.3)  # (searched: its bytes remembered)
+        second = thumb.cap_tips(tr, img.copy(), win, k=20, min_score=0.3)  # (searched: its candidates kept)
+        assert len(runs) == 3
+        again = thumb.cap_tips(tr, img.copy(), win, k=20, min_score=0.3)  # the same pixels a third time: reused
+        assert len(runs) == 3
+        for got in (first, second, again):
+            _same_caps(got, want)
         # the candidates handed out are copies: moving one does not move the remembered one
         again[0].uv += 5.0
         again[0].direction[:] = 0.0
+        second[1].uv[:] = 0.0
         _same_caps(thumb.cap_tips(tr, img, win, k=20, min_score=0.3), want)
-        assert len(runs) == 2
+        assert len(runs) == 3
         # a pixel outside the window changed: the window's search is reused
         out = img.copy()
         out[5, 5] = 255
@@ -369,4 +393,68 @@ def test_caps_memo_reuses_only_an_unchanged_search(switch):
             thumb._MEMO[0] = True
         assert len(tr._cap_memo) == thumb._MEMO_N  # (the last four kept)
     finally:
+        mp.undo()
+
+
+def test_crop_memo_reuses_only_an_unchanged_search(switch):
+    import cv2
+
+    from handmimic.vision import extract
+    from handmimic.vision.config import TrackerConfig
+    from handmimic.vision.extract import Extractor
+
+    img = np.full((160, 160), 10, np.uint8)
+    cv2.rectangle(img, (70, 60), (90, 160), 180, -1)  # a finger pointing up, its end a half disc
+    cv2.circle(img, (80, 60), 10, 180, -1)
+    cv2.rectangle(img, (30, 90), (44, 160), 170, -1)
+    cv2.circle(img, (37, 90), 7, 170, -1)
+    img = cv2.GaussianBlur(img, (5, 5), 0)
+    ex = Extractor(TrackerConfig(), 10.0, 1)
+    runs = []
+    orig = Extractor._extract_crop
+    mp = pytest.MonkeyPatch()
+    mp.setattr(Extractor, "_extract_crop", lambda self, *a: runs.append(a[1]) or orig(self, *a))
+
+    def direct(crop, origin, invert=False):
+        extract._CROP_MEMO[0] = False
+        try:
+            return ex.extract_crop(crop, origin, invert)
+        finally:
+            extract._CROP_MEMO[0] = True
+
+    try:
+        crop = img[20:140, 10:130]
+        want = direct(crop, (10, 20))
+        assert len(want) >= 1 and len(runs) == 1
+        first = ex.extract_crop(crop, (10, 20))  # (searched: its bytes remembered)
+        second = ex.extract_crop(crop.copy(), (10, 20))  # (searched again: its candidates remembered)
+        assert len(runs) == 3
+        again = ex.extract_crop(crop.copy(), (10, 20))  # the same pixels a third time: reused
+        assert len(runs) == 3
+        for got in (first, second, again):
+            _same_caps(got, want)
+            assert [c.peaks for c in got] == [c.peaks for c in want]
+        # refine / reorient move a candidate in place: the remembered one stays
+        ex.refine(again[0])
+        again[0].uv += 3.0
+        second[0].direction[:] = 0.0
+        _same_caps(ex.extract_crop(crop, (10, 20)), want)
+        assert len(runs) == 3
+        moved = crop.copy()
+        moved[60, 60] += 1
+        for args in ((moved, (10, 20)), (crop, (11, 20)), (crop, (10, 20), True), (img[20:139, 10:130], (10, 20))):
+            n = len(runs)
+            got = ex.extract_crop(*args)
+            assert len(runs) == n + 1
+            _same_caps(got, direct(*args))
+        assert len(ex._crop_memo) <= extract._CROP_MEMO_N
+        # another extractor (another radius): its own memory, its own answer
+        ex2 = Extractor(TrackerConfig(), 7.0, 1)
+        n = len(runs)
+        got = [ex2.extract_crop(crop, (10, 20)) for _ in range(3)][-1]
+        assert len(runs) == n + 2 and len(got) >= 1
+        extract._CROP_MEMO[0] = False
+        _same_caps(got, ex2.extract_crop(crop, (10, 20)))
+    finally:
+        extract._CROP_MEMO[0] = True
         mp.undo()

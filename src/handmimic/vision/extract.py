@@ -419,8 +419,8 @@ class Extractor:
         shaded against the lit palm behind it) by correlating the inverted window.
 
         With ``crop_memo`` on (speed, session 21, :mod:`handmimic.vision.speed21`) a search this
-        extractor ran before on the same origin, ``invert`` and pixels (one of its last
-        ``_CROP_MEMO_N``) is not run again: its candidates are handed out again (copies). Exact by
+        extractor ran twice before on the same origin, ``invert`` and pixels (one of its last
+        ``_CROP_MEMO_N`` crops) is not run again: its candidates are handed out again (copies). Exact by
         construction: the search reads the crop, the origin, ``invert`` and the extractor's config,
         radius and polarity (all in the key) and nothing else."""
         if _CROP_MEMO[0]:
@@ -428,16 +428,23 @@ class Extractor:
         return self._extract_crop(crop, origin, invert)
 
     def _extract_crop_memo(self, crop: np.ndarray, origin, invert: bool) -> list[Candidate]:
-        """:meth:`extract_crop`'s reuse (see there)."""
+        """:meth:`extract_crop`'s reuse (see there). A crop is remembered by its bytes at its first
+        search, its candidates (copies) at its second (a first search's copies would cost every call
+        ~20-40 us; a held hand repeats a window for many frames running)."""
         key = (int(origin[0]), int(origin[1]), bool(invert), crop.shape, crop.dtype.str, self.radius, self.polarity)
         memo = self.__dict__.get("_crop_memo")
         if memo is None:
             memo = self._crop_memo = []
+        b = crop.tobytes()
         for e in memo:
-            if e[0] == key and e[1] is self.cfg and np.array_equal(e[2], crop):
-                return [_cand_copy(c) for c in e[3]]
+            if e[0] == key and e[1] is self.cfg and e[2] == b:
+                if e[3] is not None:
+                    return [_cand_copy(c) for c in e[3]]
+                out = self._extract_crop(crop, origin, invert)
+                e[3] = [_cand_copy(c) for c in out]
+                return out
         out = self._extract_crop(crop, origin, invert)
-        memo.insert(0, (key, self.cfg, crop.copy(), [_cand_copy(c) for c in out]))
+        memo.insert(0, [key, self.cfg, b, None])
         del memo[_CROP_MEMO_N:]
         return out
 

@@ -130,10 +130,11 @@ def cap_tips(tr, image, win, k: int = _PEAKS, min_score: float = _MIN_SCORE) -> 
     """:func:`_cap_tips`; on the dark background with ``caps_memo`` on (speed, session 21,
     :mod:`handmimic.vision.speed21`) a search the tracker ran before on the same window of the same
     pixels, with the same extractor, background, hand contrast and polarity, clip, ``k`` and
-    ``min_score``, is not run again: its candidates are handed out again (copies). Exact by
+    ``min_score``, is not run again (from its third time on): its candidates are handed out again
+    (copies). Exact by
     construction: the search reads nothing else (``feature_crop`` and ``hand_mask_bool`` read the
     window's pixels and the background's threshold; ``rim_tips`` the extractor's radius, polarity and
-    half-ring bank); the window's pixels are compared in full (``np.array_equal``), only when the rest
+    half-ring bank); the window's pixels are compared in full (its bytes), only when the rest
     of the key matches (a held hand: the same window of an unchanged image, 13-15 % of the calls on
     /tmp/pool TIMR CH TMR OH TIM TIR)."""
     if _MEMO[0] and getattr(tr.bg, "kind", None) == "dark":
@@ -142,20 +143,27 @@ def cap_tips(tr, image, win, k: int = _PEAKS, min_score: float = _MIN_SCORE) -> 
 
 
 def _cap_tips_memo(tr, image, win, k, min_score) -> list[Candidate]:
-    """:func:`cap_tips`' reuse (see there): the last ``_MEMO_N`` searches of tracker ``tr``."""
+    """:func:`cap_tips`' reuse (see there): the last ``_MEMO_N`` windows of tracker ``tr``, each
+    remembered by its bytes at its first search and its candidates (copies) at its second (copying
+    every search's 20 candidates would cost ~0.15 ms a call)."""
     cfg, hand, ext, bg = tr.cfg, tr.hand, tr.extractor, tr.bg
     x0, y0, x1, y1 = win
-    key = (tuple(win), k, min_score, float(bg.threshold), hand.polarity, float(cfg.thumb_follow_clip * hand.contrast),
-           ext.radius, ext.polarity, image.ndim, image.dtype.str)
     g = image[y0:y1, x0:x1]
+    key = (tuple(win), k, min_score, float(bg.threshold), hand.polarity, float(cfg.thumb_follow_clip * hand.contrast),
+           ext.radius, ext.polarity, image.ndim, image.dtype.str, g.shape)
     memo = tr.__dict__.get("_cap_memo")
     if memo is None:
         memo = tr._cap_memo = []
+    b = g.tobytes()
     for e in memo:
-        if e[0] == key and e[1] is ext and e[2] is bg and e[3].shape == g.shape and np.array_equal(e[3], g):
-            return [_cand_copy(c) for c in e[4]]
+        if e[0] == key and e[1] is ext and e[2] is bg and e[3] == b:
+            if e[4] is not None:
+                return [_cand_copy(c) for c in e[4]]
+            cands = _cap_tips(tr, image, win, k, min_score)
+            e[4] = [_cand_copy(c) for c in cands]
+            return cands
     cands = _cap_tips(tr, image, win, k, min_score)
-    memo.insert(0, (key, ext, bg, g.copy(), [_cand_copy(c) for c in cands]))
+    memo.insert(0, [key, ext, bg, b, None])
     del memo[_MEMO_N:]
     return cands
 
