@@ -447,6 +447,14 @@ def test_crop_memo_reuses_only_an_unchanged_search(switch):
             got = ex.extract_crop(*args)
             assert len(runs) == n + 1
             _same_caps(got, direct(*args))
+        # the edge test's contrast lowered (the tracker's fold search does, for a while): searched again
+        keep = ex.min_contrast
+        ex.min_contrast = 40.0
+        n = len(runs)
+        got = ex.extract_crop(crop, (10, 20))
+        assert len(runs) == n + 1
+        _same_caps(got, direct(crop, (10, 20)))
+        ex.min_contrast = keep
         assert len(ex._crop_memo) <= extract._CROP_MEMO_N
         # another extractor (another radius): its own memory, its own answer
         ex2 = Extractor(TrackerConfig(), 7.0, 1)

@@ -422,7 +422,8 @@ class Extractor:
         extractor ran twice before on the same origin, ``invert`` and pixels (one of its last
         ``_CROP_MEMO_N`` crops) is not run again: its candidates are handed out again (copies). Exact by
         construction: the search reads the crop, the origin, ``invert`` and the extractor's config,
-        radius and polarity (all in the key) and nothing else."""
+        radius, polarity, ``min_contrast`` (the candidates' edge test) and ``batched`` (all in the
+        key) and nothing else."""
         if _CROP_MEMO[0]:
             return self._extract_crop_memo(crop, origin, invert)
         return self._extract_crop(crop, origin, invert)
@@ -431,7 +432,8 @@ class Extractor:
         """:meth:`extract_crop`'s reuse (see there). A crop is remembered by its bytes at its first
         search, its candidates (copies) at its second (a first search's copies would cost every call
         ~20-40 us; a held hand repeats a window for many frames running)."""
-        key = (int(origin[0]), int(origin[1]), bool(invert), crop.shape, crop.dtype.str, self.radius, self.polarity)
+        key = (int(origin[0]), int(origin[1]), bool(invert), crop.shape, crop.dtype.str, self.radius, self.polarity,
+               self.min_contrast, self.batched)  # (min_contrast: the tracker's fold search lowers it for a while)
         memo = self.__dict__.get("_crop_memo")
         if memo is None:
             memo = self._crop_memo = []

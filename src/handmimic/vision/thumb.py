@@ -150,7 +150,7 @@ def _cap_tips_memo(tr, image, win, k, min_score) -> list[Candidate]:
     x0, y0, x1, y1 = win
     g = image[y0:y1, x0:x1]
     key = (tuple(win), k, min_score, float(bg.threshold), hand.polarity, float(cfg.thumb_follow_clip * hand.contrast),
-           ext.radius, ext.polarity, image.ndim, image.dtype.str, g.shape)
+           ext.radius, ext.polarity, ext.min_contrast, image.ndim, image.dtype.str, g.shape)
     memo = tr.__dict__.get("_cap_memo")
     if memo is None:
         memo = tr._cap_memo = []
