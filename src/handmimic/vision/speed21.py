@@ -34,6 +34,22 @@ window), ``StereoMatcher.match`` 0.87, ``Pipeline._solve_stereo`` 1.14 (of it ``
   (its config, radius and polarity the same): the same candidates (copies; their blurred window,
   only read, shared). Oracle (/tmp/pool TIMR s0 CH s1 TMR s2, the last 8 searches per extractor):
   422 of 4777 searches repeat one exactly, 9.4 % of the searches' time.
+
+Both memories remember a window's bytes at its first search and its candidates at its second: the
+first version copied every search's candidates and compared with ``np.array_equal`` (8.6 us a
+candidate copy, 23 us a compare, load ~4), which cost what the reuse saved (lockstep extract_crop
+10.50 -> 10.44 ms a frame); bytes (``tobytes``, ~4 us) and the second-time copy: 9.39 -> 9.03.
+
+Equality: ``benchmarks/eq_speed21.py`` (every call of the default pipeline, switches on, replayed
+with its switch off on the same inputs) on /tmp/pool CH s0 s3 s25, TIMR s0 s5 s37, TMR s0 s23, OH s0
+s4, IMR s2, TIR s4, TIM s3, TI s1, TM s3, /tmp/pool_wall CH s1, TIMR s2, TMR s5, /tmp/pool_walloff CH
+s3, TIMR s5, TMR s6 (lens distortion), 1291 frames: 30356 template searches (2302 reused), 1584 cap
+searches (171 reused), 591 two-view fold solves (1182 ray searches, all compiled), 1777 ray sets
+(5584 rays): 0 differ (bit for bit). ``benchmarks/bench_lockstep.py fold_search,rays_cache,caps_memo,
+crop_memo 2`` on /tmp/pool CH s1 s4, TIMR s0 s3, TMR s2 s7, OH s2, TIM s3, TIR s5, IM s1, TM s5 and
+/tmp/pool_wall TIMR s0, CH s0 (1518 frames): 2-D points bit-equal, no structural difference, joints
+within 6.5e-6 deg, which is the harness's own asymmetry (``none`` on the same 13: joints within 3.0e-5
+on 352 frames, B/A 1.0017). Time: see the session's RESULTS (the lockstep's B/A ~0.96).
 """
 
 from __future__ import annotations
