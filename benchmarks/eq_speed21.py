@@ -1,10 +1,11 @@
 """Session 21's equality check of vision/speed21.py: the default pipeline (speed21's switches on) on
-sequences, every ``Extractor.extract_crop``, ``thumb.cap_tips``, ``HandSolver._solve_fold_stereo`` and ``Pipeline._rays`` call replayed with its switch
+sequences, every ``Extractor.rim_tips``, ``Extractor.extract_crop``, ``thumb.cap_tips``, ``HandSolver._solve_fold_stereo`` and ``Pipeline._rays`` call replayed with its switch
 off on the same inputs and compared bit for bit (one pipeline, one process).
 
     .venv/bin/python benchmarks/eq_speed21.py SEQDIR...
 
-Prints the running counts after each sequence (crop: Extractor.extract_crop calls, crop_hit: those
+Prints the running counts after each sequence (rim: Extractor.rim_tips calls, rim_hit: those rim_memo
+answered, rim_bad: those that differ; crop: Extractor.extract_crop calls, crop_hit: those
 crop_memo answered, crop_bad: calls whose candidates differ; caps: cap_tips calls, caps_hit: those caps_memo
 answered from its memory, caps_bad: calls whose candidates differ; fold: calls, fold_none: None answers, fold_bad: calls
 that differ, fold_fast: ray searches the compiled path ran, fold_py: those it left to Python; rays:
@@ -20,7 +21,7 @@ from handmimic import pipeline as _pl
 from handmimic.hand import ik
 from handmimic.vision import thumb
 from handmimic.vision import extract
-st = {"crop": 0, "crop_hit": 0, "crop_bad": 0, "caps": 0, "caps_hit": 0, "caps_bad": 0, "fold": 0, "fold_none": 0, "fold_bad": 0, "fold_fast": 0, "fold_py": 0, "rays": 0, "rays_n": 0, "rays_bad": 0}
+st = {"rim": 0, "rim_hit": 0, "rim_bad": 0, "crop": 0, "crop_hit": 0, "crop_bad": 0, "caps": 0, "caps_hit": 0, "caps_bad": 0, "fold": 0, "fold_none": 0, "fold_bad": 0, "fold_fast": 0, "fold_py": 0, "rays": 0, "rays_n": 0, "rays_bad": 0}
 of, orays, ofast = ik.HandSolver._solve_fold_stereo, Pipeline._rays, ik._fold_search_fast
 
 
@@ -124,7 +125,30 @@ def crop(self, c, origin, invert=False):
     return got
 
 
+orim, ormemo = extract.Extractor.rim_tips, extract.Extractor._rim_tips
+
+
+def rim(self, c, origin, min_score=0.4, k=5, mask=None, clip=0.0, rim_test=True, batched=None):
+    n0 = [0]
+
+    def inner(s2, *a):
+        n0[0] += 1
+        return ormemo(s2, *a)
+
+    extract.Extractor._rim_tips = inner
+    try:
+        got = orim(self, c, origin, min_score, k, mask, clip, rim_test, batched)
+    finally:
+        extract.Extractor._rim_tips = ormemo
+    extract._RIM_MEMO[0] = False
+    want = orim(self, c, origin, min_score, k, mask, clip, rim_test, batched)
+    extract._RIM_MEMO[0] = True
+    st["rim"] += 1; st["rim_hit"] += n0[0] == 0; st["rim_bad"] += not same_cands(got, want)
+    return got
+
+
 extract.Extractor.extract_crop = crop
+extract.Extractor.rim_tips = rim
 thumb.cap_tips = caps; thumb._cap_tips_memo = memo
 ik.HandSolver._solve_fold_stereo = fold; Pipeline._rays = rays; ik._fold_search_fast = fast
 n = 0

@@ -2,7 +2,7 @@
 compiled (``fold_search``: ``hand/fastfold.py``, with CPython's own ``math.hypot``), the IK rays'
 per-view constants kept (``rays_cache``: ``Pipeline._rays``), the thumb's cap search and the template
 search reused on an unchanged window (``caps_memo``: ``thumb.cap_tips``; ``crop_memo``:
-``Extractor.extract_crop``). Each side of each switch gives the same values
+``Extractor.extract_crop``; ``rim_memo``: ``Extractor.rim_tips``). Each side of each switch gives the same values
 bit for bit: CPython's hypot on random and special inputs, the fold solve on constructed folded hands
 (every prior variant the compiled path takes and the ones it leaves to Python), the rays on plain and
 distorted rigs, the cap search and the template search on drawn hands (reused only while every input is
@@ -34,7 +34,8 @@ def test_switches_registered():
     from handmimic.vision import extract
 
     assert speed21.SWITCHES == {"fold_search": ik._FOLD_JIT, "rays_cache": pipeline._RAYS_CACHE,
-                                "caps_memo": thumb._MEMO, "crop_memo": extract._CROP_MEMO}
+                                "caps_memo": thumb._MEMO, "crop_memo": extract._CROP_MEMO,
+                                "rim_memo": extract._RIM_MEMO}
     assert all(v[0] for v in speed21.SWITCHES.values())
 
 
@@ -225,7 +226,21 @@ def test_pipeline_calls_equal_on_a_render(ch0, switch, same_records):
 
     from handmimic.vision import extract
 
-    seen = {"fold": [], "rays": [], "caps": [], "crop": []}
+    seen = {"fold": [], "rays": [], "caps": [], "crop": [], "rim": []}
+    orig_rim = extract.Extractor.rim_tips
+
+    def rim(self, c, origin, min_score=0.4, k=5, mask=None, clip=0.0, rim_test=True, batched=None):
+        got = orig_rim(self, c, origin, min_score, k, mask, clip, rim_test, batched)
+        if extract._RIM_MEMO[0]:
+            extract._RIM_MEMO[0] = False
+            want = orig_rim(self, c, origin, min_score, k, mask, clip, rim_test, batched)
+            extract._RIM_MEMO[0] = True
+            try:
+                _same_caps(got, want)
+                seen["rim"].append(True)
+            except AssertionError:
+                seen["rim"].append(False)
+        return got
     orig_fold, orig_rays, orig_caps = HandSolver._solve_fold_stereo, Pipeline._rays, thumb.cap_tips
     orig_crop = extract.Extractor.extract_crop
 
@@ -281,6 +296,7 @@ def test_pipeline_calls_equal_on_a_render(ch0, switch, same_records):
     mp.setattr(Pipeline, "_rays", rays)
     mp.setattr(thumb, "cap_tips", caps)
     mp.setattr(extract.Extractor, "extract_crop", crop)
+    mp.setattr(extract.Extractor, "rim_tips", rim)
     pipes = {False: Pipeline(seq.rig, None), True: Pipeline(seq.rig, None)}
     recs = {False: [], True: []}
     try:
@@ -298,6 +314,7 @@ def test_pipeline_calls_equal_on_a_render(ch0, switch, same_records):
     assert len(seen["rays"]) > 10 and all(seen["rays"]), len(seen["rays"])
     assert len(seen["caps"]) > 10 and all(seen["caps"]), seen["caps"]
     assert len(seen["crop"]) > 100 and all(seen["crop"]), seen["crop"].count(False)
+    assert len(seen["rim"]) > 10 and all(seen["rim"]), seen["rim"].count(False)
     assert sum(len(getattr(t, "_cap_memo", ())) > 0 for t in (pipes[True].left_tracker, pipes[True].right_tracker))
     same_records(recs[True], recs[False])
 
@@ -465,4 +482,60 @@ def test_crop_memo_reuses_only_an_unchanged_search(switch):
         _same_caps(got, ex2.extract_crop(crop, (10, 20)))
     finally:
         extract._CROP_MEMO[0] = True
+        mp.undo()
+
+
+def test_rim_memo_reuses_only_an_unchanged_search(switch):
+    from handmimic.vision import extract
+    from handmimic.vision.extract import Extractor
+
+    tr, img = _cap_scene(1)
+    ex = tr.extractor
+    crop, origin = img[20:190, 30:210], (30, 20)
+    mask = crop > 40
+    runs = []
+    orig = Extractor._rim_tips
+    mp = pytest.MonkeyPatch()
+    mp.setattr(Extractor, "_rim_tips", lambda self, *a: runs.append(a[1]) or orig(self, *a))
+
+    def direct(*a, **kw):
+        extract._RIM_MEMO[0] = False
+        try:
+            return ex.rim_tips(*a, **kw)
+        finally:
+            extract._RIM_MEMO[0] = True
+
+    try:
+        for kw in ({"min_score": 0.3, "k": 20, "mask": mask, "clip": 40.0, "rim_test": False, "batched": False},
+                   {"min_score": 0.2, "mask": mask}, {"min_score": 0.2}):  # (cap_tips', thumb_rim's, no mask)
+            want = direct(crop, origin, **kw)
+            assert len(want) >= 1
+            n = len(runs)
+            got = [ex.rim_tips(crop.copy(), origin, **kw) for _ in range(3)]
+            assert len(runs) == n + 2  # the third search reused
+            for g in got:
+                _same_caps(g, want)
+            got[2][0].uv[:] = 0.0
+            _same_caps(ex.rim_tips(crop, origin, **kw), want)
+            assert len(runs) == n + 2
+        kw = {"min_score": 0.2, "mask": mask}
+        m2 = mask.copy()
+        m2[50, 50] = ~m2[50, 50]
+        c2 = crop.copy()
+        c2[80, 80] += 1
+        for args, kw2 in (((c2, origin), kw), ((crop, (31, 20)), kw), ((crop, origin), {**kw, "mask": m2}),
+                          ((crop, origin), {**kw, "k": 3}), ((crop, origin), {**kw, "clip": 30.0})):
+            n = len(runs)
+            got = ex.rim_tips(*args, **kw2)
+            assert len(runs) == n + 1
+            _same_caps(got, direct(*args, **kw2))
+        keep = ex.min_contrast  # (the rim test reads it)
+        ex.min_contrast = 60.0
+        n = len(runs)
+        got = ex.rim_tips(crop, origin, **kw)
+        assert len(runs) == n + 1
+        _same_caps(got, direct(crop, origin, **kw))
+        ex.min_contrast = keep
+        assert len(ex._rim_memo) == extract._RIM_MEMO_N
+    finally:
         mp.undo()

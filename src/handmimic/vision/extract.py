@@ -260,6 +260,9 @@ def _cand_copy(c: "Candidate") -> "Candidate":
     return q
 
 
+_RIM_MEMO = [True]  # Extractor.rim_tips' exact reuse of a repeated search (vision/speed21.py ``rim_memo``)
+_RIM_MEMO_N = 4  # searches remembered per extractor
+
 _GREEDY = [True]  # rim_tips without its rim test picks its peaks in fastmatch.greedy_peaks (tests: False)
 _RIM_SPECTRA: dict = {}  # (radius, FFT size) -> the half-rings' spectra (Extractor._rim_responses)
 _LINES: dict = {}  # (kind, r, step) -> the sample positions of a profile line and its fixed indices
@@ -649,6 +652,36 @@ class Extractor:
     def rim_tips(self, crop: np.ndarray, origin: tuple[int, int], min_score: float = 0.4,
                  k: int = 5, mask: np.ndarray | None = None, clip: float = 0.0,
                  rim_test: bool = True, batched: bool | None = None) -> list[Candidate]:
+        """:meth:`_rim_tips`; with ``rim_memo`` on (speed, session 21, :mod:`handmimic.vision.speed21`)
+        a search this extractor ran twice before on the same crop bytes, mask, origin and arguments
+        (one of its last ``_RIM_MEMO_N``; its radius, polarity and ``min_contrast`` the same) is not
+        run again: its candidates are handed out again (copies). Exact by construction: the search
+        reads nothing else (the tracker's thumb_rim step on a held thumb's Kalman window repeats)."""
+        if not _RIM_MEMO[0]:
+            return self._rim_tips(crop, origin, min_score, k, mask, clip, rim_test, batched)
+        key = (int(origin[0]), int(origin[1]), float(min_score), int(k), float(clip), bool(rim_test),
+               self.rim_fft if batched is None else bool(batched), crop.shape, crop.dtype.str,
+               None if mask is None else (mask.shape, mask.dtype.str), self.radius, self.polarity, self.min_contrast)
+        memo = self.__dict__.get("_rim_memo")
+        if memo is None:
+            memo = self._rim_memo = []
+        b = crop.tobytes()
+        mb = None if mask is None else mask.tobytes()
+        for e in memo:
+            if e[0] == key and e[1] == b and e[2] == mb:
+                if e[3] is not None:
+                    return [_cand_copy(c) for c in e[3]]
+                out = self._rim_tips(crop, origin, min_score, k, mask, clip, rim_test, batched)
+                e[3] = [_cand_copy(c) for c in out]
+                return out
+        out = self._rim_tips(crop, origin, min_score, k, mask, clip, rim_test, batched)
+        memo.insert(0, [key, b, mb, None])
+        del memo[_RIM_MEMO_N:]
+        return out
+
+    def _rim_tips(self, crop: np.ndarray, origin: tuple[int, int], min_score: float = 0.4,
+                  k: int = 5, mask: np.ndarray | None = None, clip: float = 0.0,
+                  rim_test: bool = True, batched: bool | None = None) -> list[Candidate]:
         """Tips outlined by a thin dark rim on a surface as bright as themselves (beyond the
         paper, ``refined``: the thumb's tip cap lying over the palm, whose only mark is the
         shading of its silhouette). The rims are picked out by a black-hat of 0.6 tip radii,

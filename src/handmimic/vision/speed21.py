@@ -34,8 +34,14 @@ window), ``StereoMatcher.match`` 0.87, ``Pipeline._solve_stereo`` 1.14 (of it ``
   (its config, radius and polarity the same): the same candidates (copies; their blurred window,
   only read, shared). Oracle (/tmp/pool TIMR s0 CH s1 TMR s2, the last 8 searches per extractor):
   422 of 4777 searches repeat one exactly, 9.4 % of the searches' time.
+* ``rim_memo`` (:data:`handmimic.vision.extract._RIM_MEMO`): ``Extractor.rim_tips`` (the half-ring
+  search: the tracker's own ``thumb_rim`` step on the thumb's Kalman window, and cap_tips' searches
+  that caps_memo did not answer) not run again for a crop, mask, origin and arguments of one of the
+  extractor's last 4 searches (radius, polarity, min_contrast the same). Oracle (caps_memo on,
+  /tmp/pool TIMR s0 CH s1 TMR s2 TIM s3, the last 4 per extractor): 96 of 526 searches repeat one,
+  126 of 1280 ms.
 
-Both memories remember a window's bytes at its first search and its candidates at its second: the
+The three memories remember a window's bytes at its first search and its candidates at its second: the
 first version copied every search's candidates and compared with ``np.array_equal`` (8.6 us a
 candidate copy, 23 us a compare, load ~4), which cost what the reuse saved (lockstep extract_crop
 10.50 -> 10.44 ms a frame); bytes (``tobytes``, ~4 us) and the second-time copy: 9.39 -> 9.03.
@@ -63,6 +69,7 @@ SWITCHES: dict[str, list] = {
     "rays_cache": pipeline._RAYS_CACHE,
     "caps_memo": thumb._MEMO,
     "crop_memo": extract._CROP_MEMO,
+    "rim_memo": extract._RIM_MEMO,
 }
 
 
