@@ -51,7 +51,10 @@ with its switch off on the same inputs) on /tmp/pool CH s0 s3 s25, TIMR s0 s5 s3
 s4, IMR s2, TIR s4, TIM s3, TI s1, TM s3, /tmp/pool_wall CH s1, TIMR s2, TMR s5, /tmp/pool_walloff CH
 s3, TIMR s5, TMR s6 (lens distortion), 1291 frames: 30356 template searches (2302 reused), 1584 cap
 searches (171 reused), 591 two-view fold solves (1182 ray searches, all compiled), 1777 ray sets
-(5584 rays): 0 differ (bit for bit). ``benchmarks/bench_lockstep.py fold_search,rays_cache,caps_memo,
+(5584 rays): 0 differ (bit for bit); with rim_memo too, /tmp/pool CH s0 s3, TIMR s0 s37, TMR s0, OH s0,
+TIR s4, TIM s3, TI s1, TM s3, /tmp/pool_wall CH s1, TIMR s2, /tmp/pool_walloff TIMR s5, TMR s6 (838
+frames): 2827 half-ring searches (250 reused), 19906 template searches (1543), 1114 cap searches
+(119), 380 fold solves, 1151 ray sets: 0 differ. ``benchmarks/bench_lockstep.py fold_search,rays_cache,caps_memo,
 crop_memo 2`` on /tmp/pool CH s1 s4, TIMR s0 s3, TMR s2 s7, OH s2, TIM s3, TIR s5, IM s1, TM s5 and
 /tmp/pool_wall TIMR s0, CH s0 (1518 frames): 2-D points bit-equal, no structural difference, joints
 within 6.5e-6 deg, which is the harness's own asymmetry (``none`` on the same 13: joints within 3.0e-5
