@@ -1,4 +1,4 @@
-"""Session 21's equality check of vision/speed21.py: the default pipeline (speed21's switches on) on
+"""Session 21's equality check of vision/speed21.py: the default pipeline with every speed21 switch on, on
 sequences, every ``Extractor.rim_tips``, ``Extractor.extract_crop``, ``thumb.cap_tips``, ``HandSolver._solve_fold_stereo`` and ``Pipeline._rays`` call replayed with its switch
 off on the same inputs and compared bit for bit (one pipeline, one process).
 
@@ -19,6 +19,8 @@ from handmimic.io.sequence import Sequence
 from handmimic.pipeline import Pipeline
 from handmimic import pipeline as _pl
 from handmimic.hand import ik
+from handmimic.vision import speed21
+speed21.use(True)  # (the memories are off by default: every speed21 switch on, each call replayed with it off)
 from handmimic.vision import thumb
 from handmimic.vision import extract
 st = {"rim": 0, "rim_hit": 0, "rim_bad": 0, "crop": 0, "crop_hit": 0, "crop_bad": 0, "caps": 0, "caps_hit": 0, "caps_bad": 0, "fold": 0, "fold_none": 0, "fold_bad": 0, "fold_fast": 0, "fold_py": 0, "rays": 0, "rays_n": 0, "rays_bad": 0}

@@ -36,14 +36,20 @@ def test_switches_registered():
     assert speed21.SWITCHES == {"fold_search": ik._FOLD_JIT, "rays_cache": pipeline._RAYS_CACHE,
                                 "caps_memo": thumb._MEMO, "crop_memo": extract._CROP_MEMO,
                                 "rim_memo": extract._RIM_MEMO}
-    assert all(v[0] for v in speed21.SWITCHES.values())
+    assert ik._FOLD_JIT[0] and pipeline._RAYS_CACHE[0]  # on
+    assert not (thumb._MEMO[0] or extract._CROP_MEMO[0] or extract._RIM_MEMO[0])  # off (noisy frames: cost)
+    assert speed21.DEFAULTS == {"fold_search": True, "rays_cache": True, "caps_memo": False, "crop_memo": False,
+                                "rim_memo": False}
 
 
 @pytest.fixture
 def switch():
-    """``switch(on)``: every speed21 switch on or off (restored after the test)."""
-    yield lambda on: speed21.use(on)
+    """``switch(on)``: every speed21 switch on or off; each test starts with every switch on (the
+    memories' tests set theirs off where they want the direct search) and the shipped states are
+    restored after it."""
     speed21.use(True)
+    yield lambda on: speed21.use(on)
+    speed21.restore()
     fastik.use(True)
 
 

@@ -245,7 +245,7 @@ def _shared_bank(key: float, orientations: int, margin_r: float) -> list[Templat
     return b
 
 
-_CROP_MEMO = [True]  # Extractor.extract_crop's exact reuse of a repeated search (vision/speed21.py ``crop_memo``)
+_CROP_MEMO = [False]  # Extractor.extract_crop's exact reuse of a repeated search (vision/speed21.py ``crop_memo``; off)
 _CROP_MEMO_N = 8  # searches remembered per extractor (a tracker's fingers' windows of one frame and the last)
 
 
@@ -260,7 +260,7 @@ def _cand_copy(c: "Candidate") -> "Candidate":
     return q
 
 
-_RIM_MEMO = [True]  # Extractor.rim_tips' exact reuse of a repeated search (vision/speed21.py ``rim_memo``)
+_RIM_MEMO = [False]  # Extractor.rim_tips' exact reuse of a repeated search (vision/speed21.py ``rim_memo``; off)
 _RIM_MEMO_N = 4  # searches remembered per extractor
 
 _GREEDY = [True]  # rim_tips without its rim test picks its peaks in fastmatch.greedy_peaks (tests: False)

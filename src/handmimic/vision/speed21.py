@@ -1,5 +1,11 @@
 """Session 21's equal-output speed-ups of the stereo pipeline (issue 6), each behind a one-element
-list that the code reads (``[True]``: on), as :mod:`handmimic.vision.speed14`'s. Tests and
+list that the code reads (``[True]``: on), as :mod:`handmimic.vision.speed14`'s. ``fold_search`` and
+``rays_cache`` are on; the three memories (``caps_memo``, ``crop_memo``, ``rim_memo``) are OFF: they
+answer only a search of bit-identical pixels, which a noise-free render's held hand gives and a
+camera's sensor noise never does (0 reuses on /tmp/pool_walloff, noise 8), where they are pure cost
+(lockstep on /tmp/pool_walloff CH s3, TIMR s5, TMR s6, TIM s5, OH s7, 600 frames: B/A 1.0195,
+extract_crop 7.79 -> 8.32 ms a frame); on the noise-free pools they gain ~1 % more than the first
+two (B/A 0.9531 / 0.9557 with all five against ~0.985 with the first two). Tests and
 ``benchmarks/bench_lockstep.py`` switch them off to compare the replaced path with the new one on
 the same frames in one process; ``benchmarks/eq_speed21.py`` replays every call of the default
 pipeline with the switch off on the same inputs.
@@ -75,8 +81,16 @@ SWITCHES: dict[str, list] = {
     "rim_memo": extract._RIM_MEMO,
 }
 
+DEFAULTS = {n: v[0] for n, v in SWITCHES.items()}  # (the switches' states as shipped)
+
 
 def use(on: bool, names=None) -> None:
     """Switch the named speed-ups (default: all) on or off."""
     for n in (SWITCHES if names is None else names):
         SWITCHES[n][0] = bool(on)
+
+
+def restore() -> None:
+    """Every switch back to its shipped state (:data:`DEFAULTS`)."""
+    for n, v in DEFAULTS.items():
+        SWITCHES[n][0] = v

@@ -122,7 +122,7 @@ class _Hyp:
         self.lead = lead  # (thumb_follow_keep) extends last frame's winning track
 
 
-_MEMO = [True]  # cap_tips' exact reuse on an unchanged window (vision/speed21.py ``caps_memo``)
+_MEMO = [False]  # cap_tips' exact reuse on an unchanged window (vision/speed21.py ``caps_memo``; off: see there)
 _MEMO_N = 4  # searches remembered per tracker (thumb.follow's window, the re-find trigger's, ...)
 
 
