@@ -714,6 +714,23 @@ class TrackerConfig:
     # TM s25, TR s37) -5 (CH s22, TIM s35, TIMR s30 s33 s38); off-default (0-2) +1 (CH s0) -1 (TIMR s1).
     # The losses are mostly other fingers (the thumb's winner takes a folded finger's proposal in the
     # fist), not the thumb.
+    # beyond the paper ("refined", dark background, two views; session 21, vision/thumb_knuckle.py, Pipeline
+    # hook after thumb_unreach): a view's thumb within thumb_knuckle_r tip radii of a folded index's or
+    # middle's PIP knuckle (the previous solve's PIP joint projected; the finger's MCP + PIP above
+    # thumb_knuckle_fold_deg, the ring's under thumb_unreach_ring_deg) is moved to a thumb cap within
+    # thumb_knuckle_window_r radii of the knuckle, off it, that pairs with the other view (epipolar line,
+    # depth band, thumb reach: thumb_refind_stereo's _tol and _reach_mm). 0 = off.
+    thumb_knuckle_r: float = 0.0
+    thumb_knuckle_fold_deg: float = 50.0
+    thumb_knuckle_window_r: float = 4.5
+    thumb_knuckle_away_r: float = 2.0
+    thumb_knuckle_frames: int = 6
+    thumb_knuckle_hold: bool = True
+    thumb_knuckle_both: bool = True
+    thumb_knuckle_reach: bool = False
+    thumb_knuckle_beyond: bool = False
+    thumb_knuckle_body: bool = True
+    thumb_knuckle_on_hand: bool = True
     thumb_follow_column_r: float = 0.0
     thumb_follow_column_up: float = 6.0
     thumb_follow_column_down: float = 1.0
@@ -1474,6 +1491,12 @@ class TrackerConfig:
             raise HandmimicError("tracker config: thumb_refind_occluder_up must be > 0 (tip radii)")
         if self.thumb_follow_column_r < 0 or self.thumb_follow_column_up < 0 or self.thumb_follow_column_down < 0:
             raise HandmimicError("tracker config: thumb_follow_column_r, _up and _down must be >= 0 (tip radii)")
+        if self.thumb_knuckle_frames < 1:
+            raise HandmimicError("tracker config: thumb_knuckle_frames must be >= 1 (frames)")
+        if self.thumb_knuckle_r < 0 or self.thumb_knuckle_window_r <= 0 or self.thumb_knuckle_away_r < 0:
+            raise HandmimicError("tracker config: thumb_knuckle_r and _away_r must be >= 0, thumb_knuckle_window_r > 0 (tip radii)")
+        if not 0 <= self.thumb_knuckle_fold_deg <= 200:
+            raise HandmimicError("tracker config: thumb_knuckle_fold_deg must be in [0, 200] (deg, MCP + PIP flexion)")
         if self.thumb_follow_keep < 0:
             raise HandmimicError("tracker config: thumb_follow_keep must be >= 0 (cost units)")
         if self.thumb_follow_birth is not None and self.thumb_follow_birth < 0:
