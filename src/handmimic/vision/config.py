@@ -719,7 +719,13 @@ class TrackerConfig:
     # middle's PIP knuckle (the previous solve's PIP joint projected; the finger's MCP + PIP above
     # thumb_knuckle_fold_deg, the ring's under thumb_unreach_ring_deg) is moved to a thumb cap within
     # thumb_knuckle_window_r radii of the knuckle, off it, that pairs with the other view (epipolar line,
-    # depth band, thumb reach: thumb_refind_stereo's _tol and _reach_mm). 0 = off.
+    # depth band; thumb_refind_stereo's _tol). 0 = off. The sub-keys' reasons are in the module docstring.
+    # Measured with 1.0 (session 21, full runs of the kept pools, against main aacd20f's verdicts):
+    # dark 0-19 of I M IM MR IMR IR TI TM TIM TIR TMR TIMR CH 224 -> 224 of 260 (+0 -0; it acts in TM s5
+    # only: thumb 45.4 -> 18.2 mm, still a failure); held-out 20-39 of TI TM TIM TIR TMR TIMR CH 101 -> 104
+    # of 140 (+3 -0: TM s20 s22 s26, thumb 28.1 / 29.1 / 23.7 mm -> under 15); the noise-free wall 0-9 of
+    # those seven 45 -> 45 of 70 (it never acts). The held-out wins were among the cases its sub-keys
+    # were chosen on (the brief's failure list), so that pool is no longer blind for it.
     thumb_knuckle_r: float = 0.0
     thumb_knuckle_fold_deg: float = 50.0
     thumb_knuckle_window_r: float = 4.5
@@ -731,6 +737,7 @@ class TrackerConfig:
     thumb_knuckle_beyond: bool = False
     thumb_knuckle_body: bool = True
     thumb_knuckle_on_hand: bool = True
+    thumb_knuckle_tip: bool = False
     thumb_follow_column_r: float = 0.0
     thumb_follow_column_up: float = 6.0
     thumb_follow_column_down: float = 1.0

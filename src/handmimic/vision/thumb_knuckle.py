@@ -31,7 +31,33 @@ or middle whose MCP + PIP flexion exceeds ``thumb_knuckle_fold_deg`` is projecte
   ``thumb_refind_stereo_reach_mm``); the pair with the highest summed cap score (a kept point counts 0.5)
   becomes the views' thumb points (filters put there at rest, thumb.follow's tracks restart).
 
-Measured numbers are in the key's comment in :class:`~handmimic.vision.config.TrackerConfig`.
+The sub-keys and why (each measured on the cases named, ``evaluate_sequence``-equal full runs, key 1.0):
+
+* ``thumb_knuckle_frames`` 6: the thumb on a knuckle for 6 frames running. With 3, TM s22 acted at frame
+  36-39, while the true tip was still passing under the middle (1.5 tip radii from the knuckle, its cap
+  hidden), and took a wrong cap;
+* ``thumb_knuckle_away_r`` 2.0: the options' least distance from every folded knuckle (the resting tips lie
+  2.2-3.9 tip radii from it);
+* ``thumb_knuckle_hold`` (on): without it the moved thumb went on with thumb.follow, whose candidates sit
+  1-3 px off the same cap: TM s22's 2-D 3.8 / 1.1 px gave a 23 mm stereo tip (with the hold 3.0 / 2.4 px,
+  10.3 mm: both views drift alike);
+* ``thumb_knuckle_both`` (on): act only when both views' thumbs are on a knuckle. With one view enough, TM
+  s3 (a pass) moved its left view to a wrong cap paired with the right view's wrong held point and was
+  lost (25.0 mm);
+* ``thumb_knuckle_reach`` (off): the thumb-reach gate refused TM s5's right pair (left 1.3 px, right 4.6 px
+  off: 3.6 px from each other's epipolar line, 38.8 mm from every thumb posture);
+* ``thumb_knuckle_body`` (on): no option within ``thumb_knuckle_r`` of the folded finger's projected middle
+  and distal phalanges (PIP - DIP - tip): TM s26's best-scoring pair lay on the folded middle's column
+  below the knuckle (0.47 / 0.49 against the true cap's 0.53 / 0.34);
+* ``thumb_knuckle_on_hand`` (on): options on the hand mask only (cap_tips lists rims in the dark gaps
+  between the fingers);
+* ``thumb_knuckle_tip`` (off): the folded finger's solved tip (projected) counts as a knuckle too (the
+  other kind of the table: TM s6 and wall TM s0 end with both views' thumbs 1.7-7.8 px from the folded
+  middle's true tip);
+* ``thumb_knuckle_beyond`` (off): options farther from the thumb's projected TM joint than the knuckle:
+  it dropped the true caps of TM s20 and s22 (both lost, s22 with no thumb point at all).
+
+Measured numbers of the key are in its comment in :class:`~handmimic.vision.config.TrackerConfig`.
 """
 from __future__ import annotations
 
@@ -158,6 +184,9 @@ def apply(left_tr, right_tr, left_res, right_res, images, rig, solver, state: di
     moved = _hold(left_tr, right_tr, left_res, right_res, images, rig, state) if cfg.thumb_knuckle_hold else []
     kl = knuckles(solver, rig, "left", cfg.thumb_knuckle_fold_deg)
     kr = knuckles(solver, rig, "right", cfg.thumb_knuckle_fold_deg)
+    if cfg.thumb_knuckle_tip:  # the folded finger's solved tip counts as a knuckle too
+        kl += [B[2] for B in knuckles(solver, rig, "left", cfg.thumb_knuckle_fold_deg, body=True)]
+        kr += [B[2] for B in knuckles(solver, rig, "right", cfg.thumb_knuckle_fold_deg, body=True)]
     roots = {"left": None, "right": None}
     if cfg.thumb_knuckle_beyond:
         t0 = np.asarray(solver._from_root("thumb", (0.0, 0.0, 0.0), solver._wrist), float)[None]
