@@ -721,11 +721,13 @@ class TrackerConfig:
     # thumb_knuckle_window_r radii of the knuckle, off it, that pairs with the other view (epipolar line,
     # depth band; thumb_refind_stereo's _tol). 0 = off. The sub-keys' reasons are in the module docstring.
     # Measured with 1.0 (session 21, full runs of the kept pools, against main aacd20f's verdicts):
-    # dark 0-19 of I M IM MR IMR IR TI TM TIM TIR TMR TIMR CH 224 -> 224 of 260 (+0 -0; it acts in TM s5
-    # only: thumb 45.4 -> 18.2 mm, still a failure); held-out 20-39 of TI TM TIM TIR TMR TIMR CH 101 -> 104
-    # of 140 (+3 -0: TM s20 s22 s26, thumb 28.1 / 29.1 / 23.7 mm -> under 15); the noise-free wall 0-9 of
-    # those seven 45 -> 45 of 70 (it never acts). The held-out wins were among the cases its sub-keys
-    # were chosen on (the brief's failure list), so that pool is no longer blind for it.
+    # dark 0-19 of T I M IM MR IMR IR TI TM TIM TIR TMR TIMR CH 244 -> 244 of 280 (+0 -0; it acts in TM s5
+    # only: thumb 45.4 -> 18.2 mm, still a failure); held-out 20-39 of the same 14: 231 -> 234 of 280 (+3
+    # -0: TM s20 s22 s26, thumb 28.1 / 29.1 / 23.7 mm -> under 15; it acts nowhere else); the noise-free
+    # wall 0-9 of the 14: 109 -> 109 of 140 (it never acts); fresh TM and TIM seeds 40-59 (rendered for
+    # this check) 26 -> 26 of 40 (+0 -0). The held-out wins were among the cases its sub-keys were chosen
+    # on (the brief's failure list), so that pool is no longer blind for it. Not run: OH R TR, walloff,
+    # off pools; the real video is a colour wall (the dark-background gate, as thumb_refind_stereo's).
     thumb_knuckle_r: float = 0.0
     thumb_knuckle_fold_deg: float = 50.0
     thumb_knuckle_window_r: float = 4.5
