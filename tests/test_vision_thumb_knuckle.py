@@ -14,9 +14,9 @@ from handmimic.vision import thumb_knuckle
 from handmimic.vision.config import TrackerConfig
 
 
-def test_keys_are_checked_and_off_by_default():
-    assert TrackerConfig().thumb_knuckle_r == 0.0
-    assert TrackerConfig.from_dict({"thumb_knuckle_r": 1.0}).thumb_knuckle_r == 1.0
+def test_keys_are_checked_and_on_by_default():
+    assert TrackerConfig().thumb_knuckle_r == 1.0
+    assert TrackerConfig.from_dict({"thumb_knuckle_r": 0.0}).thumb_knuckle_r == 0.0
     for bad in ({"thumb_knuckle_r": -1.0}, {"thumb_knuckle_window_r": 0.0}, {"thumb_knuckle_away_r": -0.5},
                 {"thumb_knuckle_frames": 0}, {"thumb_knuckle_fold_deg": -5.0}):
         with pytest.raises(HandmimicError, match="thumb_knuckle"):
@@ -62,7 +62,8 @@ def test_active_only_with_a_folded_middle_an_open_ring_and_the_key():
     on = TrackerConfig.from_dict({"thumb_knuckle_r": 1.0})
     solver = _solved()[0]
     assert thumb_knuckle.active(_tr(on), _tr(on), solver)
-    assert not thumb_knuckle.active(_tr(TrackerConfig()), _tr(TrackerConfig()), solver)  # off by default
+    off = TrackerConfig.from_dict({"thumb_knuckle_r": 0.0})
+    assert not thumb_knuckle.active(_tr(off), _tr(off), solver)  # the key off
     assert not thumb_knuckle.active(_tr(on), None, solver)  # one view
     assert not thumb_knuckle.active(_tr(on), _tr(on), None)  # before the calibration
     assert not thumb_knuckle.active(_tr(on, "bright"), _tr(on, "bright"), solver)
@@ -77,7 +78,7 @@ def test_held_out_tm_s20_thumb_taken_off_the_middles_knuckle(render_seq):
     from handmimic.eval.movements import evaluate_sequence
 
     seq = render_seq("TM", 20)
-    off = evaluate_sequence(seq)
-    on = evaluate_sequence(seq, {"tracker": {"thumb_knuckle_r": 1.0}})
+    off = evaluate_sequence(seq, {"tracker": {"thumb_knuckle_r": 0.0}})
+    on = evaluate_sequence(seq)  # the default (1.0)
     assert not off["success"] and any(r.startswith("thumb") for r in off["reasons"])
     assert on["success"], on["reasons"]

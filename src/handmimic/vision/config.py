@@ -728,7 +728,9 @@ class TrackerConfig:
     # this check) 26 -> 26 of 40 (+0 -0). The held-out wins were among the cases its sub-keys were chosen
     # on (the brief's failure list), so that pool is no longer blind for it. Not run: OH R TR, walloff,
     # off pools; the real video is a colour wall (the dark-background gate, as thumb_refind_stereo's).
-    thumb_knuckle_r: float = 0.0
+    # On by default since session 21 (the lead's call: no loss on any of the 740 sequences run, +3, and
+    # confined to dark two-view folds of the index or middle with the ring open).
+    thumb_knuckle_r: float = 1.0
     thumb_knuckle_fold_deg: float = 50.0
     thumb_knuckle_window_r: float = 4.5
     thumb_knuckle_away_r: float = 2.0
