@@ -980,6 +980,15 @@ class TrackerConfig:
     # wall_thumb_peak_thin_hold: frames after such a bump the thumb stays withheld unless the
     # outline shows its own (wide) bump (0 = only the frame itself)
     wall_thumb_peak_thin_hold: int = 2
+    # wall_thumb_peak_far_r (vision/wall_thumb_peak.py far_from_filter; palm radii, 0 = off): the
+    # thumb reported at its own bump (wall_thumb_peak) that far or farther from the thumb's filter,
+    # the filter farther out than the bump and not on the reported index: the filter sits on a long
+    # finger and index..ring's labels are a finger off or on the wall (the real video's exit from
+    # the edge-on view, 569-577, the 575 swap): index..ring withheld, no model placement that frame.
+    # Elsewhere on s0 the bump lies within 0.6 palm radii. Off: 1.2 removes the 575 swap (s0 swaps
+    # 3 -> 2) for 8 more lost frames (24 -> 32; 24 of the 26 withheld points wrong), r360 lost 76 ->
+    # 77, the other six variants equal (numbers: far_from_filter)
+    wall_thumb_peak_far_r: float = 0.0
     # wall_thumb_peak_low_r (vision/wall_thumb_low.py): where wall_thumb_peak finds no thumb's
     # bump and one of index..ring goes unreported, it looks again from the palm centre moved this
     # many palm radii toward the wrist point (the wrist with it), and wall_model_place then places
@@ -1353,6 +1362,8 @@ class TrackerConfig:
                                  f"got {self.wall_report_coincide!r}")
         if int(self.wall_thumb_peak_thin_hold) != self.wall_thumb_peak_thin_hold or self.wall_thumb_peak_thin_hold < 0:
             raise HandmimicError("tracker config: wall_thumb_peak_thin_hold must be an integer >= 0")
+        if self.wall_thumb_peak_far_r < 0:
+            raise HandmimicError("tracker config: wall_thumb_peak_far_r must be >= 0 (palm radii; 0 = off)")
         if (self.wall_thumb_peak_low_r < 0 or self.wall_thumb_peak_thin < 0 or self.wall_report_off_hand_r < 0
                 or self.wall_report_off_order_r < 0 or self.wall_report_meas_off_hand_r < 0):
             raise HandmimicError("tracker config: wall_thumb_peak_low_r, wall_thumb_peak_thin, wall_report_off_hand_r, "

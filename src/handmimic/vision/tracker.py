@@ -757,7 +757,7 @@ class FingertipTracker:
             put = wall_open_labels.relabel(self, image, palm_now, pos["wrist"], shown)
             if put is not None:  # five extended tips in order name the fingers (wall_open_labels)
                 res.points.update(put)
-        peak_thumb, thumb_low, thumb_thin = None, False, False
+        peak_thumb, thumb_low, thumb_thin, thumb_far = None, False, False, False
         place_palm, place_wrist = palm_now, pos["wrist"]
         if self.cfg.wall_thumb_peak and self._sat_wall and self.cfg.method == "refined":
             shown = {k: np.asarray(res.points[k], float) for k in TIPS if res.points.get(k) is not None}
@@ -774,6 +774,8 @@ class FingertipTracker:
                 if cfg.wall_thumb_peak_thin > 0 and wall_thumb_peak.thin_to_index(self, image, res.points, peak_thumb):
                     peak_thumb, thumb_thin = None, True  # a thin bump: the index's, the thumb hidden (_thin)
                     self._thumb_thin_at = self.frame
+                elif cfg.wall_thumb_peak_far_r > 0 and wall_thumb_peak.far_from_filter(self, res.points, peak_thumb, palm_now):
+                    thumb_far = True  # the thumb's filter on a long finger: index..ring withheld (_far_r)
             elif (cfg.wall_thumb_peak_thin > 0 and cfg.wall_thumb_peak_thin_hold > 0
                   and 0 < self.frame - self._thumb_thin_at <= cfg.wall_thumb_peak_thin_hold):
                 res.points["thumb"], thumb_thin = None, True  # still hidden: no wide bump since (_thin_hold)
@@ -799,7 +801,7 @@ class FingertipTracker:
         if cfg.wall_report_on_thumb_r > 0 and self._sat_wall and cfg.method == "refined":
             dropped_thumb = wall_report_thumb.drop_on_thumb(  # (wall_report_on_thumb_r)
                 self, image, res.points, palm_now, pos["wrist"], None if self.finger_lost["little"] else pos["little"])
-        if self.cfg.wall_model_place and self._sat_wall and self.cfg.method == "refined" and not thumb_thin and any(
+        if self.cfg.wall_model_place and self._sat_wall and self.cfg.method == "refined" and not (thumb_thin or thumb_far) and any(
                 res.points.get(k) is None for k in TIPS):
             shown = {k: np.asarray(res.points[k], float) for k in TIPS if res.points.get(k) is not None}
             if not self.finger_lost["little"]:
@@ -814,7 +816,7 @@ class FingertipTracker:
             res.points.update(placed)  # lost fingers where the hand model puts them (wall_model_place)
         else:
             placed = {}
-        if not thumb_thin:  # (on a thin-bump frame the withheld points stay withheld: wall_thumb_peak_thin)
+        if not (thumb_thin or thumb_far):  # (on a thin-bump frame the withheld points stay withheld: _thin, _far_r)
             if dropped_coinc and cfg.wall_report_coincide_keep:  # the model placed nothing: kept
                 wall_report_order.keep_unplaced(res.points, dropped_coinc, placed, pos)  # (wall_report_coincide_keep)
             if dropped_order and cfg.wall_report_off_order_keep:  # the model placed nothing: kept
@@ -836,6 +838,8 @@ class FingertipTracker:
             res.extra["thumb_low"] = True
         if thumb_thin:
             res.extra["thumb_thin"] = True
+        if thumb_far:
+            res.extra["thumb_far"] = True
         if dropped_order:
             res.extra["off_order"] = dropped_order
         return res

@@ -206,3 +206,69 @@ def thin_to_index(tr, image, points: dict, tip) -> bool:
         points["index"] = (float(tip[0]), float(tip[1]))
     return True
 
+
+
+def far_from_filter(tr, points: dict, tip, palm) -> bool:
+    """In place (``wall_thumb_peak_far_r``, palm radii): the thumb reported at its own bump ``tip``
+    (px) at least that far from the thumb's filter, the filter farther from the palm centre
+    ``palm`` (px) than the bump (on a long finger, not on the palm) and not within a tip radius of
+    the reported index (there the index's own filter holds its tip: variant s7's frame 33, index..
+    ring all on their tips): the thumb's filter slid onto a long finger and index..ring's filters,
+    kept off it by the association, are a finger off or on the wall. index..ring are reported as
+    None (the thumb stays at its bump). Returns whether it acted. The tracker then skips the hand
+    model's placement (it would place them around a palm centre the turning hand dragged off, see
+    below) and the ``_keep`` re-reports, as on a ``wall_thumb_peak_thin`` frame; the filters' path
+    is the same with the key on or off (report only). Colour walls segmented by saturation only
+    (it runs inside :func:`thumb_peak`'s branch of the tracker): 0 calls on 40 grey-wall and dark
+    pool sequences (2455 left views).
+
+    On the real video (s0, main aacd20f) the hand comes back from its edge-on view at 569-577:
+    the thumb's filter stayed on the index's tip or on the stacked fingers (it slid there at 558),
+    the true thumb is a separate bump 1.66-2.31 palm radii away, the index's filter coasts on the
+    wall left of the ring (575: the one real exchange the truth-based order check flags), the
+    index and the middle are placed on the palm or measured on the next finger, until the open
+    hand restarts the tracker at 578 (the open-hand check finds the fingers too close together
+    before: 3-4 outline peaks). Elsewhere on s0 the thumb's bump lies within 0.6 palm radii of its
+    filter (33: 0.53, 251: 0.60). The palm centre is ~60 px too high there (the silhouette match
+    slid up the turning hand from 541 on, against a distance-transform plateau steady at y ~ 340):
+    taking the plateau instead (where the two disagree by over 0.55 palm radii) kept every tip
+    "tracked" at 569-577 but each label a finger off (index on the middle's tip, middle on the
+    ring's, ring on the palm) and, with no tip lost, delayed the restart: tried, not kept.
+
+    Measured (session 21; ``benchmarks/bench_tracker.py``'s 8 real-video variants, all four / pairs
+    / swaps / flex-wrong / lost / placed), key 0 -> 1.2 (off by default):
+
+    =========  ================================  ================================
+    variant    off (default)                     1.2
+    =========  ================================  ================================
+    s0         96.1 / 77.9 / 3 / 40 / 24 / 70    94.8 / 76.8 / 2 / 40 / 32 / 61
+    s3         86.9 / 72.7 / 11 / 40 / 81 / 72   equal
+    s7         96.1 / 79.0 / 14 / 39 / 24 / 103  equal
+    s11        90.8 / 70.0 / 8 / 43 / 56 / 88    equal
+    s15        80.2 / 68.3 / 10 / 46 / 120 / 79  equal
+    n8s0       86.5 / 67.6 / 9 / 32 / 84 / 49    equal
+    n8s5       94.2 / 63.6 / 21 / 51 / 36 / 70   equal
+    r360       87.8 / 75.0 / 5 / 34 / 76 / 55    87.6 / 74.9 / 5 / 34 / 77 / 54
+    =========  ================================  ================================
+
+    Changed frames: s0 569-577 (the 575 swap gone; 8 more lost frames, 569 was lost already) and
+    r360 559. s0's 26 withheld points (overlays): 24 wrong (index on the palm or the wall, middle
+    on the palm or the index's body, ring on the stack's top or a finger's body), the ring at
+    576-577 on its own distal phalanx 14-20 px from its tip. r360 559 (edge-on; the thumb-side bump
+    is the index's there, session 20): the ring on the hand's body, index and middle on the
+    stacked fingers' two tips, likely a finger off. Without the two guards
+    (distance only) it also withheld s7 33 (three correct points), s7 576-578, s11 282, n8s0 282,
+    r360 477 (a correct index) and 559."""
+    q = np.asarray(tr.filters["thumb"].position, float)
+    tip = np.asarray(tip, float)
+    if float(np.hypot(*(tip - q))) < tr.cfg.wall_thumb_peak_far_r * tr.hand.palm_radius:
+        return False
+    palm = np.asarray(palm, float)
+    if float(np.hypot(*(q - palm))) <= float(np.hypot(*(tip - palm))):
+        return False  # the filter nearer the palm than the bump: on the palm, not on a long finger
+    p = points.get("index")
+    if p is not None and float(np.hypot(*(np.asarray(p, float) - q))) <= tr.hand.radius:
+        return False  # the index reported where the thumb's filter is: its own filter holds its tip
+    for k in ("index", "middle", "ring"):
+        points[k] = None
+    return True
