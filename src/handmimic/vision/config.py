@@ -982,13 +982,18 @@ class TrackerConfig:
     wall_thumb_peak_thin_hold: int = 2
     # wall_thumb_peak_far_r (vision/wall_thumb_peak.py far_from_filter; palm radii, 0 = off): the
     # thumb reported at its own bump (wall_thumb_peak) that far or farther from the thumb's filter,
-    # the filter farther out than the bump and not on the reported index: the filter sits on a long
-    # finger and index..ring's labels are a finger off or on the wall (the real video's exit from
-    # the edge-on view, 569-577, the 575 swap): index..ring withheld, no model placement that frame.
-    # Elsewhere on s0 the bump lies within 0.6 palm radii. Off: 1.2 removes the 575 swap (s0 swaps
-    # 3 -> 2) for 8 more lost frames (24 -> 32; 24 of the 26 withheld points wrong), r360 lost 76 ->
-    # 77, the other six variants equal (numbers: far_from_filter)
-    wall_thumb_peak_far_r: float = 0.0
+    # the filter farther out than the bump and not on the reported index, the bump at least
+    # wall_thumb_peak_far_wide tip radii wide (the thumb's, not a long finger's): the filter sits on
+    # a long finger and index..ring's labels are a finger off or on the wall (the real video's exit
+    # from the edge-on view, 569-577, the 575 swap): index..ring withheld that frame, no model
+    # placement; with wall_thumb_peak_far_reseat the thumb's filter is moved onto its bump and the
+    # open hand looked for every frame until the tracker restarts. On since session 21 (colour
+    # walls only; 0 calls on 40 grey-wall / dark pool sequences): s0 swaps 3 -> 2 (575), lost 24 =,
+    # 570-577 tracked on their own tips instead of a finger off; the other seven variants equal
+    # (numbers: far_from_filter)
+    wall_thumb_peak_far_r: float = 1.2
+    wall_thumb_peak_far_wide: float = 2.0
+    wall_thumb_peak_far_reseat: bool = True
     # wall_thumb_peak_low_r (vision/wall_thumb_low.py): where wall_thumb_peak finds no thumb's
     # bump and one of index..ring goes unreported, it looks again from the palm centre moved this
     # many palm radii toward the wrist point (the wrist with it), and wall_model_place then places
@@ -1362,8 +1367,9 @@ class TrackerConfig:
                                  f"got {self.wall_report_coincide!r}")
         if int(self.wall_thumb_peak_thin_hold) != self.wall_thumb_peak_thin_hold or self.wall_thumb_peak_thin_hold < 0:
             raise HandmimicError("tracker config: wall_thumb_peak_thin_hold must be an integer >= 0")
-        if self.wall_thumb_peak_far_r < 0:
-            raise HandmimicError("tracker config: wall_thumb_peak_far_r must be >= 0 (palm radii; 0 = off)")
+        if self.wall_thumb_peak_far_r < 0 or self.wall_thumb_peak_far_wide < 0:
+            raise HandmimicError("tracker config: wall_thumb_peak_far_r and wall_thumb_peak_far_wide must be >= 0 "
+                                 "(palm radii, 0 = off; tip radii)")
         if (self.wall_thumb_peak_low_r < 0 or self.wall_thumb_peak_thin < 0 or self.wall_report_off_hand_r < 0
                 or self.wall_report_off_order_r < 0 or self.wall_report_meas_off_hand_r < 0):
             raise HandmimicError("tracker config: wall_thumb_peak_low_r, wall_thumb_peak_thin, wall_report_off_hand_r, "

@@ -178,6 +178,7 @@ class FingertipTracker:
         self._setup_image = None
         self._sense0: float | None = None  # the first open hand's chirality (wall_keep_sense)
         self._thumb_thin_at = -(10**9)  # the last frame wall_thumb_peak_thin withheld the thumb
+        self._far_restart = False  # (wall_thumb_peak_far_reseat) look for the open hand every frame
 
     @property
     def _more(self) -> bool:
@@ -359,6 +360,7 @@ class FingertipTracker:
     def _start(self, hand: OpenHand) -> None:
         cfg = self.cfg
         self.hand = hand
+        self._far_restart = False
         self.extractor = Extractor(cfg, hand.radius, hand.polarity)
         self.extractor.min_contrast = max(6.0, cfg.min_contrast_frac * hand.contrast)
         self.extractor.retry_ok = not cfg.refine_back_retry_open  # (refine's back-section retry)
@@ -413,7 +415,7 @@ class FingertipTracker:
         since = self.frame - self._last_open_check
         some_lost = any(self.finger_lost[k] for k in TIPS)
         reinit_every, open_every = self._check_periods()
-        if (some_lost and since >= reinit_every) or (open_every and since >= open_every):
+        if (some_lost and since >= reinit_every) or (open_every and since >= open_every) or self._far_restart:
             # an open hand shown again restarts everything (§5), as from `lost`: at once when a tip
             # is lost, and now and then anyway, when its tips disagree with the tracked ones (a
             # filter that slid onto another finger)
@@ -429,7 +431,7 @@ class FingertipTracker:
             if hand is not None:
                 pos = {k: self.filters[k].position for k in TIPS}
                 off = max(math.hypot(*(hand.tips[k] - pos[k])) for k in TIPS)
-                if some_lost or off > 1.5 * hand.radius:
+                if some_lost or off > 1.5 * hand.radius or self._far_restart:
                     # (the open-hand frame of the first start stays the reference of the palm's
                     # own features: here a finger may still be half folded)
                     return self._started(hand, image, keep_reference=True)
@@ -774,8 +776,14 @@ class FingertipTracker:
                 if cfg.wall_thumb_peak_thin > 0 and wall_thumb_peak.thin_to_index(self, image, res.points, peak_thumb):
                     peak_thumb, thumb_thin = None, True  # a thin bump: the index's, the thumb hidden (_thin)
                     self._thumb_thin_at = self.frame
-                elif cfg.wall_thumb_peak_far_r > 0 and wall_thumb_peak.far_from_filter(self, res.points, peak_thumb, palm_now):
+                elif cfg.wall_thumb_peak_far_r > 0 and wall_thumb_peak.far_from_filter(
+                        self, image, res.points, peak_thumb, palm_now):
                     thumb_far = True  # the thumb's filter on a long finger: index..ring withheld (_far_r)
+                    if cfg.wall_thumb_peak_far_reseat:
+                        # (_far_reseat) the thumb's filter moved onto its bump, and the open hand
+                        # looked for every frame until a restart
+                        self.filters["thumb"].init(np.asarray(peak_thumb, float))
+                        self._far_restart = True
             elif (cfg.wall_thumb_peak_thin > 0 and cfg.wall_thumb_peak_thin_hold > 0
                   and 0 < self.frame - self._thumb_thin_at <= cfg.wall_thumb_peak_thin_hold):
                 res.points["thumb"], thumb_thin = None, True  # still hidden: no wide bump since (_thin_hold)

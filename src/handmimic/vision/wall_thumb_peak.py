@@ -208,57 +208,65 @@ def thin_to_index(tr, image, points: dict, tip) -> bool:
 
 
 
-def far_from_filter(tr, points: dict, tip, palm) -> bool:
-    """In place (``wall_thumb_peak_far_r``, palm radii): the thumb reported at its own bump ``tip``
-    (px) at least that far from the thumb's filter, the filter farther from the palm centre
-    ``palm`` (px) than the bump (on a long finger, not on the palm) and not within a tip radius of
-    the reported index (there the index's own filter holds its tip: variant s7's frame 33, index..
-    ring all on their tips): the thumb's filter slid onto a long finger and index..ring's filters,
-    kept off it by the association, are a finger off or on the wall. index..ring are reported as
-    None (the thumb stays at its bump). Returns whether it acted. The tracker then skips the hand
-    model's placement (it would place them around a palm centre the turning hand dragged off, see
-    below) and the ``_keep`` re-reports, as on a ``wall_thumb_peak_thin`` frame; the filters' path
-    is the same with the key on or off (report only). Colour walls segmented by saturation only
-    (it runs inside :func:`thumb_peak`'s branch of the tracker): 0 calls on 40 grey-wall and dark
-    pool sequences (2455 left views).
+def far_from_filter(tr, image, points: dict, tip, palm) -> bool:
+    """In place (``wall_thumb_peak_far_r``, palm radii; on since session 21): the thumb reported at
+    its own bump ``tip`` (px) at least that far from the thumb's filter, the filter farther from the
+    palm centre ``palm`` (px) than the bump (on a long finger, not on the palm), not within a tip
+    radius of the reported index (there the index's own filter holds its tip: variant s7's frame
+    33, index..ring all on their tips), and the bump at least ``wall_thumb_peak_far_wide`` tip radii
+    wide (:func:`bump_width`; the thumb's, not a long finger's: variant r360's 559, edge-on, where
+    the thumb-side bump 1.75 wide is the index's): the thumb's filter slid onto a long finger and
+    index..ring's filters, kept off it by the association, are a finger off or on the wall.
+    index..ring are reported as None (the thumb stays at its bump); returns whether it acted. The
+    tracker then skips the hand model's placement (it would place them around a palm centre the
+    turning hand dragged off, see below) and the ``_keep`` re-reports, as on a
+    ``wall_thumb_peak_thin`` frame, and with ``wall_thumb_peak_far_reseat`` moves the thumb's filter
+    onto the bump (``PointKalman.init``: zero velocity) and looks for the open hand on every frame
+    until the tracker restarts (its restart condition met by that flag alone). Colour walls
+    segmented by saturation only (it runs inside :func:`thumb_peak`'s branch of the tracker): 0
+    calls on 40 grey-wall and dark pool sequences (2455 left views).
 
     On the real video (s0, main aacd20f) the hand comes back from its edge-on view at 569-577:
     the thumb's filter stayed on the index's tip or on the stacked fingers (it slid there at 558),
-    the true thumb is a separate bump 1.66-2.31 palm radii away, the index's filter coasts on the
-    wall left of the ring (575: the one real exchange the truth-based order check flags), the
-    index and the middle are placed on the palm or measured on the next finger, until the open
-    hand restarts the tracker at 578 (the open-hand check finds the fingers too close together
-    before: 3-4 outline peaks). Elsewhere on s0 the thumb's bump lies within 0.6 palm radii of its
-    filter (33: 0.53, 251: 0.60). The palm centre is ~60 px too high there (the silhouette match
-    slid up the turning hand from 541 on, against a distance-transform plateau steady at y ~ 340):
-    taking the plateau instead (where the two disagree by over 0.55 palm radii) kept every tip
-    "tracked" at 569-577 but each label a finger off (index on the middle's tip, middle on the
-    ring's, ring on the palm) and, with no tip lost, delayed the restart: tried, not kept.
+    the true thumb is a separate bump 1.66-2.31 palm radii away (2.3-2.7 tip radii wide), the
+    index's filter coasts on the wall left of the ring (575: the one real exchange the truth-based
+    order check flags), index and middle are placed on the palm or measured on the next finger,
+    until the open hand restarts the tracker at 578 (the open-hand check finds the fingers too
+    close together before: 3-4 outline peaks). Elsewhere on s0 the thumb's bump lies within 0.6
+    palm radii of its filter (33: 0.53, 251: 0.60). With the thumb's filter moved onto its bump
+    at 569 (the rule's only frame there), the association gives the index's tip back to the
+    index's filter at 570 and every tip is tracked on its own finger at 570-577 (overlays: index
+    and middle on or just below their tips, the ring on its distal phalanx); the restart at 578
+    comes on the same frame as before, and the track is the same from there on. Moving the filter
+    only after two such frames came too late (the index's filter was on the wall by 570: s0 lost
+    31, swaps 3). The palm centre is ~60 px too high there (the silhouette match slid up the
+    turning hand from 541 on, against a distance-transform plateau steady at y ~ 340): taking the
+    plateau instead (where the two disagree by over 0.55 palm radii) kept every tip "tracked" at
+    569-577 but each label a finger off and, with no tip lost, delayed the restart: not kept.
 
     Measured (session 21; ``benchmarks/bench_tracker.py``'s 8 real-video variants, all four / pairs
-    / swaps / flex-wrong / lost / placed), key 0 -> 1.2 (off by default):
+    / swaps / flex-wrong / lost / placed), key 0 -> 1.2:
 
-    =========  ================================  ================================
-    variant    off (default)                     1.2
-    =========  ================================  ================================
-    s0         96.1 / 77.9 / 3 / 40 / 24 / 70    94.8 / 76.8 / 2 / 40 / 32 / 61
-    s3         86.9 / 72.7 / 11 / 40 / 81 / 72   equal
-    s7         96.1 / 79.0 / 14 / 39 / 24 / 103  equal
-    s11        90.8 / 70.0 / 8 / 43 / 56 / 88    equal
-    s15        80.2 / 68.3 / 10 / 46 / 120 / 79  equal
-    n8s0       86.5 / 67.6 / 9 / 32 / 84 / 49    equal
-    n8s5       94.2 / 63.6 / 21 / 51 / 36 / 70   equal
-    r360       87.8 / 75.0 / 5 / 34 / 76 / 55    87.6 / 74.9 / 5 / 34 / 77 / 54
-    =========  ================================  ================================
+    =========  ================================  ================================  ================================
+    variant    0 (off)                           1.2, report only                  1.2, wide 2, reseat (default)
+    =========  ================================  ================================  ================================
+    s0         96.1 / 77.9 / 3 / 40 / 24 / 70    94.8 / 76.8 / 2 / 40 / 32 / 61    96.1 / 77.9 / 2 / 40 / 24 / 61
+    s3         86.9 / 72.7 / 11 / 40 / 81 / 72   equal                             equal
+    s7         96.1 / 79.0 / 14 / 39 / 24 / 103  equal                             equal
+    s11        90.8 / 70.0 / 8 / 43 / 56 / 88    equal                             equal
+    s15        80.2 / 68.3 / 10 / 46 / 120 / 79  equal                             equal
+    n8s0       86.5 / 67.6 / 9 / 32 / 84 / 49    equal                             equal
+    n8s5       94.2 / 63.6 / 21 / 51 / 36 / 70   equal                             equal
+    r360       87.8 / 75.0 / 5 / 34 / 76 / 55    87.6 / 74.9 / 5 / 34 / 77 / 54    equal
+    =========  ================================  ================================  ================================
 
-    Changed frames: s0 569-577 (the 575 swap gone; 8 more lost frames, 569 was lost already) and
-    r360 559. s0's 26 withheld points (overlays): 24 wrong (index on the palm or the wall, middle
-    on the palm or the index's body, ring on the stack's top or a finger's body), the ring at
-    576-577 on its own distal phalanx 14-20 px from its tip. r360 559 (edge-on; the thumb-side bump
-    is the index's there, session 20): the ring on the hand's body, index and middle on the
-    stacked fingers' two tips, likely a finger off. Without the two guards
-    (distance only) it also withheld s7 33 (three correct points), s7 576-578, s11 282, n8s0 282,
-    r360 477 (a correct index) and 559."""
+    (The report-only column had no width guard: it acted at r360 559 too. Reseating there, at the
+    index's bump, put index..ring on the stacked fingers at 561-569: r360 swaps 5 -> 8; the width
+    guard keeps it off that frame.) s0's changed frames: 569 (index and ring withheld: the index on
+    the palm, wrong; the ring on the stacked fingers' top) and 570-577 (24 points moved from a finger off, the palm or the
+    wall onto their own fingers; the model placed 9 fewer). Without the reported-index and palm
+    guards (distance only) it also withheld s7 33 (three correct points), s7 576-578, s11 282, n8s0
+    282 and r360 477 (a correct index)."""
     q = np.asarray(tr.filters["thumb"].position, float)
     tip = np.asarray(tip, float)
     if float(np.hypot(*(tip - q))) < tr.cfg.wall_thumb_peak_far_r * tr.hand.palm_radius:
@@ -269,6 +277,9 @@ def far_from_filter(tr, points: dict, tip, palm) -> bool:
     p = points.get("index")
     if p is not None and float(np.hypot(*(np.asarray(p, float) - q))) <= tr.hand.radius:
         return False  # the index reported where the thumb's filter is: its own filter holds its tip
+    wide = tr.cfg.wall_thumb_peak_far_wide
+    if wide > 0 and bump_width(tr, image, tip) < wide:
+        return False  # a bump no wider than a long finger's: perhaps the index's (edge-on)
     for k in ("index", "middle", "ring"):
         points[k] = None
     return True
