@@ -100,9 +100,11 @@ def _run(real_run, on):
     """Per frame of the real video's 0-580 (the hand edge-on at 550-580): the state, the reported
     points, the filters' positions, thumb_peak."""
     # (wall_thumb_peak_low_r off: its acts, from a moved palm centre, are tests/test_track_wall_report.py's;
-    # wall_thumb_peak_thin off: tests/test_track_wall_thumb_thin.py's)
+    # wall_thumb_peak_thin off: tests/test_track_wall_thumb_thin.py's; wall_thumb_peak_far_r off, which
+    # moves the thumb's filter: tests/test_track_wall_thumb_far.py's)
     return [(r.state, r.points, r.filters, bool(r.extra.get("thumb_peak")))
-            for r in real_run({"wall_thumb_peak": on, "wall_thumb_peak_low_r": 0.0, "wall_thumb_peak_thin": 0.0})]
+            for r in real_run({"wall_thumb_peak": on, "wall_thumb_peak_low_r": 0.0, "wall_thumb_peak_thin": 0.0,
+                               "wall_thumb_peak_far_r": 0.0})]
 
 
 def test_the_edge_on_hands_thumb_is_reported_on_its_own_bump(real_run):

@@ -28,7 +28,8 @@ radii inside; a climb that leaves the bump's ray by more than ``CLIMB_DEG`` or e
 ``CLIMB_REACH`` of the thumb's open reach refuses (it ran down the forearm's edge). The rays and
 peaks are :func:`handmimic.vision.wall_open_labels.outline_profile`'s, kept for the frame, so
 that the thumb's check casts no rays of its own. Only the reported point changes (the thumb's filter keeps what it holds and its
-search goes on; the tracker's own path is the same with the key on or off); the view's
+search goes on; the tracker's own path is the same with the key on or off, but for
+:func:`far_from_filter`'s ``wall_thumb_peak_far_reseat``); the view's
 ``extra["thumb_peak"]`` marks the frame. On a dark background or a grey wall (every synthetic
 render) it never runs.
 
