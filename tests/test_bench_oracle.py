@@ -1,0 +1,92 @@
+"""benchmarks/bench_oracle.py (session 21, oracle helper): the truth-swap oracle's ``none`` variant is
+the benchmark's verdict, and the truth variants put the truth where they must."""
+import importlib.util
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+_PATH = Path(__file__).resolve().parents[1] / "benchmarks" / "bench_oracle.py"
+_spec = importlib.util.spec_from_file_location("bench_oracle", _PATH)
+bo = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(bo)
+
+
+@pytest.fixture(scope="module")
+def seq(tmp_path_factory):
+    from handmimic.synth.sequence import generate_sequence
+
+    return generate_sequence("IM", 1, tmp_path_factory.mktemp("seq") / "IM_s1", frames=24, progress=False)
+
+
+@pytest.fixture(scope="module")
+def truth(seq):
+    from handmimic.io.sequence import Sequence
+
+    return {t["frame"]: t for t in Sequence.open(seq).truth}
+
+
+@pytest.fixture(scope="module")
+def none(seq):
+    return bo.run_variant(seq, "none")
+
+
+def test_none_is_the_benchmarks_verdict(seq, none):
+    from handmimic.eval.metrics import final_verdict
+    from handmimic.eval.movements import evaluate_sequence, run_sequence_dir
+    from handmimic.io.sequence import Sequence
+
+    e = evaluate_sequence(seq)
+    assert (none["success"], none["reasons"]) == (e["success"], e["reasons"])
+    assert none["swapped"] == 0 and none["last_swap"] is None
+    v = final_verdict(run_sequence_dir(seq)[0], Sequence.open(seq).truth)
+    for j, d in v.joint_deg.items():
+        assert none["joint_deg"][j] == pytest.approx(d, abs=0.05)
+
+
+def test_xyz_all_puts_every_true_point_in(seq, truth):
+    r = bo.run_variant(seq, "xyz_all")
+    assert r["swapped"] > 0
+    assert all(x == 0.0 for x in r["tip_mm"].values()), r["tip_mm"]
+    last = r["records"][-1]
+    for f in bo.ALL_POINTS:
+        assert np.allclose(last["points"][f]["xyz"], truth[last["frame"]]["points"][f]["xyz"], atol=1e-9)
+        assert last["points"][f]["source"] == "stereo"
+
+
+def test_xyz_swaps_only_the_stereo_fingers(seq, truth, none):
+    r = bo.run_variant(seq, "xyz")
+    assert r["swapped"] > 0 and len(r["records"]) == len(none["records"])
+    frame, fingers = r["last_swap"]
+    assert fingers and set(fingers) <= set(bo.ALL_POINTS)
+    (rec,) = [x for x in r["records"] if x["frame"] == frame]
+    for f in bo.ALL_POINTS:
+        got = rec["points"][f]["xyz"]
+        on = got is not None and np.allclose(got, truth[frame]["points"][f]["xyz"], atol=1e-9)
+        assert on == (f in fingers), f  # the swapped fingers hold the truth, the others their own point
+
+
+def test_all_truth_with_the_palm_solves_the_scored_joints(seq):
+    """Every input true: what is left is the IK and the calibrated hand model (a few deg at most here)."""
+    r = bo.run_variant(seq, "xyz_all+palm")
+    assert r["success"], r["reasons"]
+    assert all(d is not None and d < 5.0 for d in r["joint_deg"].values()), r["joint_deg"]
+
+
+def test_variant_names_are_checked():
+    assert bo.parse_variant("none") == frozenset()
+    assert bo.parse_variant("xyz_all+palm") == {"xyz_all", "palm"}
+    for bad in ("", "2d", "xyz+xyz_all", "palm+nope"):
+        with pytest.raises(ValueError):
+            bo.parse_variant(bad)
+
+
+def test_main_prints_json(seq, capsys):
+    assert bo.main([str(seq), "--variants", "none,palm", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    (row,) = out["rows"]
+    assert (row["movement"], row["seed"]) == ("IM", 1)
+    assert [v["variant"] for v in row["variants"]] == ["none", "palm"]
+    assert set(row["variants"][1]["joint_deg"]) == {f"{f}_{j}" for f in ("index", "middle", "ring")
+                                                    for j in ("mcp_fe", "pip_fe")}
