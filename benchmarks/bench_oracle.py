@@ -68,7 +68,7 @@ def run_variant(seq_dir, variant: str = "none", config=None) -> dict:
     Returns {"variant", "success", "reasons", "joint_deg" (the six scored joints' |error| deg on the
     last frame, None: not solved), "tip_mm" (the four tips' 3-D error mm), "last_state", "swapped"
     (frames on which a swap acted), "last_swap" ((frame, fingers) of the last xyz swap, or None),
-    "records"}."""
+    "tips" (:func:`tip_detail` of the last frame), "records"}."""
     from handmimic.eval.metrics import final_verdict
     from handmimic.eval.movements import RecordKeeper
     from handmimic.hand import ik
@@ -137,11 +137,36 @@ def run_variant(seq_dir, variant: str = "none", config=None) -> dict:
         ik.HandSolver.solve = orig_solve
     v = final_verdict(keep.records, truth)
     last = keep.records[-1] if keep.records else {}
+    detail = tip_detail(last, by.get(last.get("frame"))) if last else {}
     return {"variant": variant, "success": bool(v.success), "reasons": list(v.reasons),
             "joint_deg": {k: (None if x is None else round(x, 2)) for k, x in v.joint_deg.items()},
             "tip_mm": {k: (None if x is None else round(x, 2)) for k, x in v.tip_mm.items()},
             "last_state": last.get("state"), "swapped": state["swapped"], "last_swap": state["fingers"],
-            "records": keep.records}
+            "tips": detail, "records": keep.records}
+
+
+def tip_detail(rec: dict, gt: dict | None) -> dict:
+    """Each scored tip's error on one record against its truth record: {"mm" (3-D), "sight_mm" (its
+    part along the left camera's line of sight to the true tip, signed, + = farther: the stereo depth),
+    "across_mm" (the rest), "px_left" / "px_right" (2-D error of each view's point, px), "source"}."""
+    from handmimic.eval.metrics import TIPS
+
+    out = {}
+    if gt is None:
+        return out
+    for f in TIPS:
+        p, t = (rec.get("points") or {}).get(f) or {}, (gt.get("points") or {}).get(f) or {}
+        d: dict = {"source": p.get("source")}
+        if p.get("xyz") is not None and t.get("xyz") is not None:
+            x, xt = np.asarray(p["xyz"], float), np.asarray(t["xyz"], float)
+            e, u = x - xt, xt / np.linalg.norm(xt)
+            d.update(mm=round(float(np.linalg.norm(e)), 2), sight_mm=round(float(e @ u), 2),
+                     across_mm=round(float(np.linalg.norm(e - (e @ u) * u)), 2))
+        for v in ("left", "right"):
+            if p.get(v) is not None and t.get(v) is not None:
+                d[f"px_{v}"] = round(float(np.hypot(p[v][0] - t[v][0], p[v][1] - t[v][1])), 1)
+        out[f] = d
+    return out
 
 
 def run_sequence(seq_dir, variants=DEFAULT_VARIANTS, config=None) -> dict:

@@ -49,6 +49,7 @@ def test_xyz_all_puts_every_true_point_in(seq, truth):
     r = bo.run_variant(seq, "xyz_all")
     assert r["swapped"] > 0
     assert all(x == 0.0 for x in r["tip_mm"].values()), r["tip_mm"]
+    assert all(d["mm"] == 0.0 and d["sight_mm"] == 0.0 for d in r["tips"].values()), r["tips"]
     last = r["records"][-1]
     for f in bo.ALL_POINTS:
         assert np.allclose(last["points"][f]["xyz"], truth[last["frame"]]["points"][f]["xyz"], atol=1e-9)
@@ -72,6 +73,16 @@ def test_all_truth_with_the_palm_solves_the_scored_joints(seq):
     r = bo.run_variant(seq, "xyz_all+palm")
     assert r["success"], r["reasons"]
     assert all(d is not None and d < 5.0 for d in r["joint_deg"].values()), r["joint_deg"]
+
+
+def test_tip_detail_splits_the_error_along_the_sight_line():
+    gt = {"points": {"index": {"xyz": [0.0, 0.0, 500.0], "left": [320.0, 240.0], "right": [300.0, 240.0]}}}
+    rec = {"points": {"index": {"xyz": [3.0, 0.0, 504.0], "left": [323.0, 244.0], "right": None,
+                                "source": "stereo"}}}
+    d = bo.tip_detail(rec, gt)["index"]
+    assert (d["mm"], d["sight_mm"], d["across_mm"], d["px_left"]) == (5.0, 4.0, 3.0, 5.0)
+    assert "px_right" not in d and d["source"] == "stereo"
+    assert bo.tip_detail(rec, None) == {}
 
 
 def test_variant_names_are_checked():
