@@ -20,6 +20,11 @@ Variants (``+`` joins several, e.g. ``xyz_all+palm``):
 ``xyz_all``
     all five points (thumb, index, middle, ring, wrist) get the truth's 3-D point on every frame
     after the calibration and solve as stereo points (no rays): perfect 2-D and stereo.
+``stereo_only``
+    not a truth swap, an ablation beside ``xyz``: the fingers that have a 3-D point leave the rays
+    (``uv_only``: the two-view fold solve of the fingers both trackers found folded, the one-view
+    rays) and solve on the pipeline's OWN stereo point, as ``xyz`` does with the truth's. Where
+    ``xyz`` passes and this passes too, the fold-ray solve lost what the stereo point had.
 ``palm``
     the palm pose (hand frame) handed to the IK (``HandSolver.solve(palm=...)``) follows the truth's
     palm rotation and translation from the first solved frame on; that frame's estimate fixes the
@@ -44,7 +49,7 @@ from pathlib import Path
 
 import numpy as np
 
-STAGES = ("none", "xyz", "xyz_all", "palm")
+STAGES = ("none", "xyz", "xyz_all", "palm", "stereo_only")
 ALL_POINTS = ("thumb", "index", "middle", "ring", "wrist")
 DEFAULT_VARIANTS = ("none", "xyz", "xyz_all", "palm", "xyz_all+palm")
 
@@ -57,7 +62,7 @@ def parse_variant(variant: str) -> frozenset:
     if bad or not parts:
         raise ValueError(f"unknown oracle variant {variant!r}: '+'-joined among {', '.join(STAGES)}")
     got = frozenset(p for p in parts if p != "none")
-    if {"xyz", "xyz_all"} <= got:
+    if len(got & {"xyz", "xyz_all", "stereo_only"}) > 1:
         raise ValueError(f"oracle variant {variant!r}: xyz_all already swaps every finger xyz would")
     return got
 
@@ -97,6 +102,10 @@ def run_variant(seq_dir, variant: str = "none", config=None) -> dict:
     def solve_stereo(xyz, uv_only=None, folded=None):
         t = by.get(state["frame"])
         calibrated = not pipe._need_calib and pipe.solver is not None
+        if t is not None and calibrated and "stereo_only" in stages and uv_only is not None:
+            for f in [f for f in uv_only if f in xyz]:
+                uv_only.pop(f)
+            state["swapped"] += 1
         if t is not None and calibrated and stages & {"xyz", "xyz_all"}:
             names = ALL_POINTS if "xyz_all" in stages else tuple(f for f in ALL_POINTS if f in xyz)
             points = sys._getframe(1).f_locals.get("points")  # Pipeline.process: the frame's record points

@@ -85,10 +85,21 @@ def test_tip_detail_splits_the_error_along_the_sight_line():
     assert bo.tip_detail(rec, None) == {}
 
 
+def test_stereo_only_keeps_the_pipelines_points(seq, truth):
+    r = bo.run_variant(seq, "stereo_only")
+    assert r["swapped"] > 0
+    last = r["records"][-1]
+    t = truth[last["frame"]]
+    # no truth goes in: the tips keep their own (nonzero) errors
+    assert all(not np.allclose(last["points"][f]["xyz"], t["points"][f]["xyz"], atol=1e-6)
+               for f in bo.ALL_POINTS if last["points"][f]["xyz"] is not None)
+
+
 def test_variant_names_are_checked():
     assert bo.parse_variant("none") == frozenset()
     assert bo.parse_variant("xyz_all+palm") == {"xyz_all", "palm"}
-    for bad in ("", "2d", "xyz+xyz_all", "palm+nope"):
+    assert bo.parse_variant("stereo_only+palm") == {"stereo_only", "palm"}
+    for bad in ("", "2d", "xyz+xyz_all", "palm+nope", "xyz+stereo_only"):
         with pytest.raises(ValueError):
             bo.parse_variant(bad)
 
