@@ -37,6 +37,20 @@ fingers through the caller's frame, so the verdict scores the swapped tips) and 
 ``handmimic.hand.ik.HandSolver.solve`` (only for ``pipe.solver``; restored after each run). What is left
 once every input is true (``xyz_all+palm`` failing) is the IK and the calibrated hand model itself.
 
+Session 21 (main aacd20f; the 31 joint-only failures of /tmp/s21/base: ho20 20-39 R s35, TI s32 s33
+s38, IM s21 s27 s36, IR s35, MR s26, TIM s26 s29, TIR s20 s24, TMR s26 s28, TIMR s34 s39, CH s26 s37
+s38 and dark 0-19 R s9, TI s6, IR s17, TIR s0, TMR s0 s1 s14, CH s1 s7 s8 s15; ``none`` reproduced
+all 31 reason lists exactly): ``xyz`` passes 22, ``xyz_all`` 29, ``palm`` 8, ``xyz_all+palm`` 30,
+``stereo_only`` 2 (TMR s1, TIMR s34). The smallest truth that passes: ``xyz`` 22, ``xyz_all`` 7 more
+(TIR s24, IM s21, IR s35, TI s6, CH s15 s26 s37), ``xyz_all+palm`` 1 (TIMR s34: the palm tracker's
+pose from the true tips is still wrong with four fingers folded; ``palm`` alone passes it), none
+TMR s0 (its joints pass with ``xyz_all``; the thumb 17.3 mm off: ``thumb_hidden`` replaces the true
+3-D thumb from the trackers' 2-D points after the IK; with ``thumb_hidden: false`` ``xyz_all``
+passes all 17 such sequences but TIMR s34). On the last frame the failing finger's record source is
+``ray`` in 28 of 31 (the fold / one-view ray solve), its tip 7.6-14.9 mm off (within 15 mm) with the
+error mostly along the left sight line (depth) in 22 of 31. Its own truth 2-D in both views
+(:mod:`handmimic.eval.oracle` ``2d:F``) passes 26 of 31 (not TIR s24, IM s21, TI s6, CH s15 s37).
+
     PYTHONPATH=src python benchmarks/bench_oracle.py /tmp/pool/TI_s33 /tmp/pool/CH_s1 [--variants
         none,xyz,xyz_all,palm,xyz_all+palm] [--json] [--jsonl OUT.jsonl]
 """
