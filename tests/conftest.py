@@ -296,6 +296,33 @@ def folded_ring_scene():
 
 
 @pytest.fixture(scope="session")
+def lockstep_run():
+    """``run(seq, switch) -> ({False: records, True: records}, frames tracked, {False: pipe, True: pipe})``: two default Pipelines over
+    ``seq`` frame by frame, ``switch(on)`` called before each side's frame; asserts that both sides' trackers
+    give the same 2-D points on every frame (the equal-output speed switches' tests). ``frames tracked``
+    counts the frames with a left-view point."""
+
+    def run(seq, switch):
+        from handmimic.pipeline import Pipeline
+
+        pipes = {False: Pipeline(seq.rig, None), True: Pipeline(seq.rig, None)}
+        recs = {False: [], True: []}
+        tracked = 0
+        for f in seq.frames():
+            pts = {}
+            for on in (False, True):
+                switch(on)
+                res = pipes[on].process(f)
+                recs[on].append(res.record)
+                pts[on] = (res.left and res.left.points, res.right and res.right.points)
+            assert pts[True] == pts[False], f.index
+            tracked += pts[True][0] is not None and any(v is not None for v in pts[True][0].values())
+        return recs, tracked, pipes
+
+    return run
+
+
+@pytest.fixture(scope="session")
 def same_records():
     """``check(new, old, atol=1e-3)``: two runs' track records agree: the same states, the same points
     present in every view, 2-D / 3-D points and human joints within ``atol`` (px, mm, deg). For the

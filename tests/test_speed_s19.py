@@ -195,13 +195,12 @@ def tm12(render_seq):
     return render_seq("TM", 12)
 
 
-def test_pipeline_points_equal_on_a_render(tm12, switch, same_records):
+def test_pipeline_points_equal_on_a_render(tm12, switch, same_records, lockstep_run):
     """Two pipelines on a rendered sequence in lockstep (as benchmarks/bench_lockstep.py), every speed19
     switch off in one and on in the other: the trackers' 2-D points bit for bit, the records the same
     (states; 3-D points and joints within 1e-3: two pipelines of one tree in one process differ by up to
     ~1e-4 in those, bench_lockstep's ``none``); each switch's new path taken there."""
     from handmimic.io.sequence import Sequence
-    from handmimic.pipeline import Pipeline
 
     calls = {"mask": 0, "groups": 0}
     orig = (fastmask.hand_mask_bool, fastgroup.groups)
@@ -218,19 +217,8 @@ def test_pipeline_points_equal_on_a_render(tm12, switch, same_records):
     mp = pytest.MonkeyPatch()
     mp.setattr(fastmask, "hand_mask_bool", mask)
     mp.setattr(fastgroup, "groups", groups)
-    pipes = {False: Pipeline(seq.rig, None), True: Pipeline(seq.rig, None)}
-    recs = {False: [], True: []}
-    tracked = 0
     try:
-        for f in seq.frames():
-            pts = {}
-            for on in (False, True):
-                switch(on)
-                res = pipes[on].process(f)
-                recs[on].append(res.record)
-                pts[on] = (res.left and res.left.points, res.right and res.right.points)
-            assert pts[True] == pts[False], f.index
-            tracked += pts[True][0] is not None and any(v is not None for v in pts[True][0].values())
+        recs, tracked, _ = lockstep_run(seq, switch)
     finally:
         mp.undo()
     assert tracked > 20 and calls["mask"] > 100 and calls["groups"] > 100, (tracked, calls)

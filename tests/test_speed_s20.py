@@ -162,13 +162,12 @@ def ch0(render_seq):
 
 
 @pytest.mark.slow  # (two pipelines on 55 rendered frames plus the replays: ~1-2 min under load)
-def test_pipeline_calls_equal_on_a_render(ch0, switch, same_records):
+def test_pipeline_calls_equal_on_a_render(ch0, switch, same_records, lockstep_run):
     """The default pipeline on a rendered closing hand, two pipelines in lockstep (every speed20 switch
     off in one, on in the other): each forearm_axis and _uncovered_cost call the switched-on pipeline
     makes gives the same answer bit for bit with the switch off (replayed on the same inputs), the
     trackers' 2-D points are bit-equal, and the records agree (same_records); both replaced steps ran."""
     from handmimic.io.sequence import Sequence
-    from handmimic.pipeline import Pipeline
 
     seen = {"axis": [], "cost": []}
     orig_axis, orig_cost = fist_forearm.forearm_axis, thumb_hidden._uncovered_cost
@@ -195,17 +194,8 @@ def test_pipeline_calls_equal_on_a_render(ch0, switch, same_records):
     mp = pytest.MonkeyPatch()
     mp.setattr(fist_forearm, "forearm_axis", axis)
     mp.setattr(thumb_hidden, "_uncovered_cost", cost)
-    pipes = {False: Pipeline(seq.rig, None), True: Pipeline(seq.rig, None)}
-    recs = {False: [], True: []}
     try:
-        for f in seq.frames():
-            pts = {}
-            for on in (False, True):
-                switch(on)
-                res = pipes[on].process(f)
-                recs[on].append(res.record)
-                pts[on] = (res.left and res.left.points, res.right and res.right.points)
-            assert pts[True] == pts[False], f.index
+        recs, _, _ = lockstep_run(seq, switch)
     finally:
         mp.undo()
     assert len(seen["axis"]) > 10 and all(seen["axis"]), seen["axis"]

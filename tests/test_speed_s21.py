@@ -221,7 +221,7 @@ def ch0(render_seq):
 
 
 @pytest.mark.slow  # (two pipelines on 55 rendered frames plus the replays: ~1-2 min under load)
-def test_pipeline_calls_equal_on_a_render(ch0, switch, same_records):
+def test_pipeline_calls_equal_on_a_render(ch0, switch, same_records, lockstep_run):
     """The default pipeline on a rendered closing hand, two pipelines in lockstep (the speed21 switches
     off in one, on in the other): each _solve_fold_stereo and _rays call of the switched-on pipeline
     gives the same answer bit for bit with the switches off (replayed on the same inputs), the trackers'
@@ -303,17 +303,8 @@ def test_pipeline_calls_equal_on_a_render(ch0, switch, same_records):
     mp.setattr(thumb, "cap_tips", caps)
     mp.setattr(extract.Extractor, "extract_crop", crop)
     mp.setattr(extract.Extractor, "rim_tips", rim)
-    pipes = {False: Pipeline(seq.rig, None), True: Pipeline(seq.rig, None)}
-    recs = {False: [], True: []}
     try:
-        for f in seq.frames():
-            pts = {}
-            for on in (False, True):
-                switch(on)
-                res = pipes[on].process(f)
-                recs[on].append(res.record)
-                pts[on] = (res.left and res.left.points, res.right and res.right.points)
-            assert pts[True] == pts[False], f.index
+        recs, _, pipes = lockstep_run(seq, switch)
     finally:
         mp.undo()
     assert len(seen["fold"]) > 10 and all(seen["fold"]), seen["fold"]
