@@ -56,12 +56,14 @@ def test_thumb_refind_stereo_config_validated():
 
 
 def test_both_views_refound_off_the_folded_middle(tm12):
-    off = _last_thumb(tm12, {"thumb_refind_stereo": False, "thumb_unreach": False}, NO_FOLD)  # (thumb_unreach re-finds it too)
+    # (thumb_unreach and thumb_knuckle re-find it too)
+    off = _last_thumb(tm12, {"thumb_refind_stereo": False, "thumb_unreach": False, "thumb_knuckle_r": 0.0}, NO_FOLD)
     on = _last_thumb(tm12, {}, NO_FOLD)  # the default: on, without partners
     partners = _last_thumb(tm12, {"thumb_refind_stereo_partner": True, "thumb_refind_stereo_reach_mm": 5.0}, NO_FOLD)
     assert off[0] > 15.0 and off[1] > 15.0 and off[2] > 20.0  # both views on the folded middle
     # thumb_fold (off by default): the same wrong 2-D, the tip from the fold posture (3.1 mm)
-    fold = _last_thumb(tm12, {"thumb_refind_stereo": False, "thumb_unreach": False}, {"thumb_fold": 30.0})
+    fold = _last_thumb(tm12, {"thumb_refind_stereo": False, "thumb_unreach": False, "thumb_knuckle_r": 0.0},
+                       {"thumb_fold": 30.0})
     assert fold[0] > 15.0 and fold[2] < 10.0
     assert on[0] < 5.0 and on[1] < 5.0 and on[2] < 15.0
     assert partners[0] < 5.0 and partners[1] < 5.0 and partners[2] < 15.0
