@@ -91,7 +91,7 @@ def run_variant(seq_dir, variant: str = "none", config=None) -> dict:
     from handmimic.eval.metrics import final_verdict
     from handmimic.eval.movements import RecordKeeper
     from handmimic.hand import ik
-    from handmimic.hand.model import HandPose
+    from handmimic.eval.oracle import truth_palm_solve
     from handmimic.io.sequence import Sequence
     from handmimic.pipeline import Pipeline, PipelineConfig, run
     from handmimic.robot.description import RobotDescription
@@ -137,22 +137,12 @@ def run_variant(seq_dir, variant: str = "none", config=None) -> dict:
     pipe._solve_stereo = solve_stereo
 
     orig_solve = ik.HandSolver.solve
-    if "palm" in stages:
-        ref: dict = {}
+    if "palm" in stages:  # (handmimic.eval.oracle's palm mode)
+        def count():
+            if not stages & {"xyz", "xyz_all"}:
+                state["swapped"] += 1
 
-        def solve_palm(self, xyz, palm=None, rays=None, depth_doubt=None):
-            t = by.get(state["frame"])
-            if self is pipe.solver and palm is not None and t is not None:
-                TR, Tt = np.asarray(t["pose"]["R"], float), np.asarray(t["pose"]["t"], float)
-                if not ref:  # the two palm frames' offset, from the first solved frame
-                    ref["R"], ref["t"] = TR.T @ palm.R, TR.T @ (palm.t - Tt)
-                else:
-                    palm = HandPose(TR @ ref["R"], TR @ ref["t"] + Tt)
-                    if not stages & {"xyz", "xyz_all"}:
-                        state["swapped"] += 1
-            return orig_solve(self, xyz, palm=palm, rays=rays, depth_doubt=depth_doubt)
-
-        ik.HandSolver.solve = solve_palm
+        ik.HandSolver.solve = truth_palm_solve(pipe, by, state, orig_solve, count)
     keep = RecordKeeper()
     try:
         run(seq.frames(), pipe, [keep], progress=False)

@@ -73,7 +73,6 @@ def run_oracle(seq_dir, mode: str, config=None) -> dict:
     (frame, view, finger) settle moves refused), "records"}."""
     from handmimic.eval.metrics import final_verdict
     from handmimic.hand import ik
-    from handmimic.hand.model import HandPose
     from handmimic.io.sequence import Sequence
     from handmimic.pipeline import Pipeline, PipelineConfig, run
     from handmimic.robot.description import RobotDescription
@@ -180,19 +179,7 @@ def run_oracle(seq_dir, mode: str, config=None) -> dict:
 
     orig_solve = ik.HandSolver.solve
     if kind == "palm":
-        ref: dict = {}
-
-        def solve_palm(self, xyz, palm=None, rays=None, depth_doubt=None):
-            t = by.get(state["frame"])
-            if self is pipe.solver and palm is not None and t is not None:
-                TR, Tt = np.asarray(t["pose"]["R"], float), np.asarray(t["pose"]["t"], float)
-                if not ref:  # the two palm frames' offset, from the first solved frame
-                    ref["R"], ref["t"] = TR.T @ palm.R, TR.T @ (palm.t - Tt)
-                else:
-                    palm = HandPose(TR @ ref["R"], TR @ ref["t"] + Tt)
-            return orig_solve(self, xyz, palm=palm, rays=rays, depth_doubt=depth_doubt)
-
-        ik.HandSolver.solve = solve_palm
+        ik.HandSolver.solve = truth_palm_solve(pipe, by, state, orig_solve)
 
     from handmimic.eval.movements import RecordKeeper
 
@@ -205,6 +192,30 @@ def run_oracle(seq_dir, mode: str, config=None) -> dict:
     v = final_verdict(keep.records, truth)
     return {"success": v.success, "reasons": v.reasons, "dropped": state["dropped"], "diag": state["diag"],
             "uv": state["uv"], "refused": state["refused"], "records": keep.records}
+
+
+def truth_palm_solve(pipe, by: dict, state: dict, orig_solve, on_swap=None):
+    """The ``palm`` mode's ``HandSolver.solve``: for ``pipe.solver`` only, the palm pose handed to the IK
+    follows the truth's (``by``: frame -> truth record; ``state["frame"]``: the frame being solved) from the
+    first solved frame on, whose estimate fixes the constant offset between the model's palm frame and the
+    renderer's; ``on_swap()`` is called on each frame whose palm was replaced."""
+    from handmimic.hand.model import HandPose
+
+    ref: dict = {}
+
+    def solve_palm(self, xyz, palm=None, rays=None, depth_doubt=None):
+        t = by.get(state["frame"])
+        if self is pipe.solver and palm is not None and t is not None:
+            TR, Tt = np.asarray(t["pose"]["R"], float), np.asarray(t["pose"]["t"], float)
+            if not ref:  # the two palm frames' offset, from the first solved frame
+                ref["R"], ref["t"] = TR.T @ palm.R, TR.T @ (palm.t - Tt)
+            else:
+                palm = HandPose(TR @ ref["R"], TR @ ref["t"] + Tt)
+                if on_swap is not None:
+                    on_swap()
+        return orig_solve(self, xyz, palm=palm, rays=rays, depth_doubt=depth_doubt)
+
+    return solve_palm
 
 
 def main(argv=None) -> int:
