@@ -41,6 +41,31 @@ __all__ = ["HAVE_NUMBA", "py_hypot", "search"]
 _DBL_MIN = 2.2250738585072014e-308
 
 
+def _dl_mul_py(x, y):  # pragma: no cover - compiled
+    """CPython's ``dl_mul``: ``(z, zz)`` with ``z`` the rounded ``x * y`` and ``zz`` its exact error, by
+    Dekker's split (CPython 3.11's; 3.12+ computes it with an fma, the same bits)."""
+    t = x * 134217729.0
+    xhi = t - (t - x)
+    xlo = x - xhi
+    t = y * 134217729.0
+    yhi = t - (t - y)
+    ylo = y - yhi
+    p = xhi * yhi
+    q = xhi * ylo + xlo * yhi
+    z = p + q
+    return z, p - z + q + xlo * ylo
+
+
+def _dl_fast_sum_py(a, b):  # pragma: no cover - compiled
+    """CPython's ``dl_fast_sum`` (|a| >= |b|): ``(s, sl)``, the rounded sum and its exact error."""
+    s = a + b
+    return s, (a - s) + b
+
+
+_dl_mul = jit(_dl_mul_py)
+_dl_fast_sum = jit(_dl_fast_sum_py)
+
+
 def _py_hypot_py(x, y):  # pragma: no cover - compiled (the Python body is the reference's text)
     """CPython's ``math.hypot(x, y)`` (Modules/mathmodule.c ``math_hypot`` -> ``vector_norm``)."""
     ax = abs(x)
@@ -74,36 +99,13 @@ def _py_hypot_py(x, y):  # pragma: no cover - compiled (the Python body is the r
     for i in range(2):
         v = ax if i == 0 else ay
         v = v * scale
-        # dl_mul(v, v): Dekker's exact product (CPython 3.11: this split; 3.12+: fma, the same bits)
-        t = v * 134217729.0
-        hi = t - (t - v)
-        lo = v - hi
-        p = hi * hi
-        q = hi * lo + lo * hi
-        z = p + q
-        zz = p - z + q + lo * lo
-        # dl_fast_sum(csum, z)
-        s = csum + z
-        sl = (csum - s) + z
-        csum = s
+        z, zz = _dl_mul(v, v)
+        csum, sl = _dl_fast_sum(csum, z)
         frac1 += zz
         frac2 += sl
     h = math.sqrt(csum - 1.0 + (frac1 + frac2))
-    # dl_mul(-h, h)
-    a = -h
-    t = a * 134217729.0
-    ahi = t - (t - a)
-    alo = a - ahi
-    t = h * 134217729.0
-    bhi = t - (t - h)
-    blo = h - bhi
-    p = ahi * bhi
-    q = ahi * blo + alo * bhi
-    z = p + q
-    zz = p - z + q + alo * blo
-    s = csum + z
-    sl = (csum - s) + z
-    csum = s
+    z, zz = _dl_mul(-h, h)
+    csum, sl = _dl_fast_sum(csum, z)
     frac1 += zz
     frac2 += sl
     v = csum - 1.0 + (frac1 + frac2)
