@@ -651,7 +651,6 @@ class Pipeline:
         self._thumb_rs: dict = {}  # (vision/thumb_refind_stereo.py) the pair seen last frame, the images
         self._thumb_ur: dict = {}  # (vision/thumb_unreach.py) the pair seen last frame
         self._thumb_kn: dict = {}  # (vision/thumb_knuckle.py) each view's frames running with the thumb on a knuckle
-        self._thumb_kn_moved: list = []  # (vision/thumb_knuckle.py) the views whose thumb it moved, last frame it acted
         self._views_pool = None  # (parallel_views) the right tracker's thread, made at its first frame
         self._flat = None  # (grey_wall_flat) the two views' vision/grey_wall.Flattener, made at the first frame
 
@@ -906,7 +905,7 @@ class Pipeline:
             if self.config.tracker.thumb_knuckle_r > 0:
                 from handmimic.vision import thumb_knuckle  # the thumb taken off a folded finger's knuckle
                 if thumb_knuckle.active(self.left_tracker, self.right_tracker, self.solver):
-                    self._thumb_kn_moved = thumb_knuckle.apply(
+                    thumb_knuckle.apply(
                         self.left_tracker, self.right_tracker, left, right, (frame.left, frame.right), self.rig,
                         self.solver, self._thumb_kn, getattr(self.matcher, "_ref_depth", None))
                 else:
