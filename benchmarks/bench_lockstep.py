@@ -28,8 +28,10 @@ import handmimic.vision.speed18 as sp18
 import handmimic.vision.speed19 as sp19
 import handmimic.vision.speed20 as sp20
 import handmimic.vision.speed21 as sp21
+import handmimic.vision.speed22 as sp22
 sp.SWITCHES = {**sp.SWITCHES, **sp15.SWITCHES, **sp16.SWITCHES, **sp17.SWITCHES,
-               **sp18.SWITCHES, **sp19.SWITCHES, **sp20.SWITCHES, **sp21.SWITCHES}  # (sessions 15-21's beside 14's)
+               **sp18.SWITCHES, **sp19.SWITCHES, **sp20.SWITCHES, **sp21.SWITCHES,
+               **sp22.SWITCHES}  # (sessions 15-22's beside 14's)
 if len(sys.argv) < 4 or not sys.argv[2].isdigit():
     sys.exit("usage: bench_lockstep.py SWITCHES PASSES SEQDIR...  (SWITCHES: a comma list of "
              + ", ".join(sp.SWITCHES) + "; all; none)")

@@ -38,7 +38,7 @@ from dataclasses import dataclass, field
 import cv2
 import numpy as np
 
-from handmimic.vision import fastgroup, fastmatch, fastrefine
+from handmimic.vision import fastarea, fastgroup, fastmatch, fastrefine
 from handmimic.vision.config import TrackerConfig
 from handmimic.vision.templates import Template, template_bank
 
@@ -472,7 +472,8 @@ class Extractor:
             crop = crop[dy:dy + h2, dx:dx + w2]
             x0, y0 = x0 + dx, y0 + dy
             s = 2.0 / k
-        work = crop if s >= 0.999 else cv2.resize(crop, None, fx=s, fy=s, interpolation=cv2.INTER_AREA)
+        # (fastarea: cv2's general INTER_AREA shrink compiled, the same pixels: speed22 area_resize)
+        work = crop if s >= 0.999 else fastarea.resize_area(crop, s, s)
         sy, sx = work.shape[0] / crop.shape[0], work.shape[1] / crop.shape[1]
         rw = self.radius * min(sx, sy)
         bank = self.bank(rw)

@@ -1,0 +1,58 @@
+"""Session 22's equal-output speed-ups of the stereo pipeline (issues 3 and 6), each behind a
+one-element list that the code reads (``[True]``: on), as :mod:`handmimic.vision.speed14`'s. Tests and
+``benchmarks/bench_lockstep.py`` switch them off to compare the replaced path with the new one on the
+same frames in one process; ``benchmarks/eq_speed22.py`` replays every call of the default pipeline
+with the switch off on the same inputs.
+
+Where the time went (``benchmarks/bench_stages.py --floor``, /tmp/pool TIMR s0 CH s1 TMR s2 OH s2, 245
+frames, main 58afb23, load ~2, thread CPU ms a frame): the process 18.85, the two trackers' ``update``
+12.90, ``Extractor.extract_crop`` 5.85 (22.6 calls), ``Extractor.rim_tips`` 3.82 (1.7 calls; its 8
+half-ring ``cv2.matchTemplate`` calls ~1.4 ms a call), ``tracker._dark_tips`` 3.80 (12.2 calls: the
+folded fingers' tiles), ``thumb_refind_stereo.apply`` 2.59; native code 8.6 of it, Python and NumPy
+10.3. A recorded replay of the 5527 ``extract_crop`` calls of those frames (/tmp/speed22/replay.py): 218-
+239 us a call, of which the correlations' ``match_stack`` 132 (cv2's DFT path 74, IPP matchTemplate 28),
+``cv2.GaussianBlur`` 27, ``cv2.resize`` 27, ``fastgroup.groups`` 24, the rest Python.
+
+* ``area_resize`` (:data:`handmimic.vision.fastarea._ON`): ``Extractor.extract_crop``'s shrink of each
+  window (``cv2.resize`` INTER_AREA at s = min(6 / r, 32 / side), a non-integer factor: OpenCV's
+  general area path, 27-60 us a call, mostly set-up) as one compiled loop with OpenCV's own weight
+  tables and float32 order (:mod:`handmimic.vision.fastarea`): the same uint8 pixels.
+
+Checked and not built (levers of the brief, their measurements):
+
+* The five fingers' windows (and a folded finger's tiles) pre-processed once on their union: the
+  correlations are not local. cv2.matchTemplate (TM_CCORR, IPP, OpenCV 5.1) of a sub-window is not the
+  slice of the whole window's response: 200 of 200 random image / template / sub-window triples differ
+  (up to 5e-3 on a ~1e4 response; /tmp/speed22/ipp_local.py), and cv2's own DFT path depends on the
+  image size by construction. The tiles' ``fill_outside`` level is each tile's own 90th percentile, and
+  no plain window was searched again inverted on the same pixels (0 of 5527 recorded calls).
+* One call per template size: the TM_CCOEFF_NORMED normalisation is already once per window for all
+  templates (``fastmatch.match_stack`` since session 14, ``_normed``), and the DFT path shares the
+  window's spectrum; IPP's per-template call cannot be batched with the same bits.
+* ``cap_tips`` in the re-find trigger reusing the tracker's half-ring responses: its black-hat is of
+  the trigger's own window (the fill level is that window's 90th percentile, the blur's and the
+  black-hat's borders are its edges), and the correlation is not local (above), so no response image
+  of another window gives its bits.
+"""
+
+from __future__ import annotations
+
+from handmimic.vision import fastarea
+
+SWITCHES: dict[str, list] = {
+    "area_resize": fastarea._ON,
+}
+
+DEFAULTS = {n: v[0] for n, v in SWITCHES.items()}  # (the switches' states as shipped)
+
+
+def use(on: bool, names=None) -> None:
+    """Switch the named speed-ups (default: all) on or off."""
+    for n in (SWITCHES if names is None else names):
+        SWITCHES[n][0] = bool(on)
+
+
+def restore() -> None:
+    """Every switch back to its shipped state (:data:`DEFAULTS`)."""
+    for n, v in DEFAULTS.items():
+        SWITCHES[n][0] = v
