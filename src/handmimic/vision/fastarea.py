@@ -88,25 +88,17 @@ def _tab(ssize: int, dsize: int, scale: float):
 def _area(src, xsi, xdi, xal, ysi, ydi, yal, dw, dh):  # pragma: no cover - compiled
     """ResizeArea_Invoker<uchar, float> over all output rows (one range), its loops reordered so that
     each float32 value sees the same operations in the same order: the horizontal pass for every source
-    row at once (column entry by column entry, the rows innermost: contiguous in the transposed window,
-    so the compiler vectorises it; each row's buf[dx] still gets its terms in the column table's order,
-    from 0), then the vertical pass as OpenCV runs it."""
-    H, W = src.shape
-    st = np.empty((W, H), np.float32)  # the window transposed, as float32 (uint8 -> float32 is exact)
-    for i in range(H):
-        for j in range(W):
-            st[j, i] = np.float32(src[i, j])
+    row at once (column entry by column entry, the rows innermost; each row's buf[dx] still gets its
+    terms in the column table's order, from 0), then the vertical pass as OpenCV runs it. (A window of
+    ~60 x 60 px and its buffers stay in the first-level cache.)"""
+    H = src.shape[0]
     buf = np.zeros((dw, H), np.float32)  # buf[dx, sy]: OpenCV's buf[dx] of source row sy
     for k in range(xsi.shape[0]):
         d = xdi[k]
         sx = xsi[k]
         a = xal[k]
         for i in range(H):
-            buf[d, i] += st[sx, i] * a
-    bt = np.empty((H, dw), np.float32)  # (transposed back: the vertical pass contiguous in dx)
-    for d in range(dw):
-        for i in range(H):
-            bt[i, d] = buf[d, i]
+            buf[d, i] += np.float32(src[i, sx]) * a
     out = np.empty((dh, dw), np.uint8)
     sm = np.zeros(dw, np.float32)
     prev = ydi[0]
@@ -119,11 +111,11 @@ def _area(src, xsi, xdi, xal, ysi, ydi, yal, dw, dh):  # pragma: no cover - comp
                 v = np.rint(sm[dx])
                 out[prev, dx] = 0 if v < 0 else (255 if v > 255 else np.uint8(v))
             for dx in range(dw):
-                sm[dx] = beta * bt[sy, dx]
+                sm[dx] = beta * buf[dx, sy]
             prev = dy
         else:
             for dx in range(dw):
-                sm[dx] += beta * bt[sy, dx]
+                sm[dx] += beta * buf[dx, sy]
     for dx in range(dw):
         v = np.rint(sm[dx])
         out[prev, dx] = 0 if v < 0 else (255 if v > 255 else np.uint8(v))

@@ -114,6 +114,47 @@ def _normed_pixels(cc, s1, s2, tm, tnorm, n, out):  # pragma: no cover - compile
     return out
 
 
+def _normed_sel(cc, s1, s2, tm, tnorm, n, out):  # pragma: no cover - compiled
+    """:func:`_normed` with its three-way choice written as selects and compiled with numba's NumPy
+    error model (speed, session 22, :mod:`handmimic.vision.speed22` ``normed_select``): Python's
+    error model puts a zero test before every division, and that branch kept the planes' loop from
+    being vectorised (the rim's 8 half-ring planes ~35 % faster). The same values: the quotient is
+    taken only where ``|num| < den`` (so den > 0, the same division), elsewhere +-1 or 0 as before;
+    the quotients computed and not taken (den 0: an infinity or NaN, no exception) are dropped."""
+    T, h, w = cc.shape
+    inv = 1.0 / (n * n)
+    ts = np.empty((h, w))
+    sds = np.empty((h, w))
+    for i in range(h):
+        for j in range(w):
+            t = s1[i, j] - s1[i, j + n] - s1[i + n, j] + s1[i + n, j + n]
+            q = s2[i, j] - s2[i, j + n] - s2[i + n, j] + s2[i + n, j + n]
+            wm2 = t * t
+            wm2 *= inv
+            diff2 = q - wm2
+            if diff2 < 0.0:
+                diff2 = 0.0
+            lim = 10 * _FLT_EPS * q
+            if lim > 0.5:
+                lim = 0.5
+            ts[i, j] = t
+            sds[i, j] = 0.0 if diff2 <= lim else math.sqrt(diff2)
+    for k in range(T):
+        tmk = tm[k]
+        tnk = tnorm[k]
+        for i in range(h):
+            for j in range(w):
+                num = np.float64(cc[k, i, j]) - ts[i, j] * tmk
+                den = sds[i, j] * tnk
+                a = abs(num)
+                quo = num / den
+                sg = 1.0 if num > 0 else -1.0
+                out[k, i, j] = np.float32(quo if a < den else (sg if a < den * 1.125 else 0.0))
+    return out
+
+
+_normed_sel = jit(_normed_sel, error_model="numpy")
+_SELECT = [True]  # match_stack normalises with _normed_sel (speed22 "normed_select")
 _PLANES = [True]  # _normed (one template's plane at a time) rather than _normed_pixels
 
 
@@ -227,11 +268,31 @@ def match_stack(img: np.ndarray, templates, out: np.ndarray | None = None) -> np
             cv2.matchTemplate(img, t, cv2.TM_CCOEFF_NORMED, out[k])
         return out
     tm, tn = plan
-    if not (_DFT[0] and _ccorr_dft(img, templates, out)):
+    sel = _SELECT[0] and _PLANES[0]
+    # (normed_select: the TM_CCORR responses into a kept scratch stack, normalised into ``out``: the
+    # kernel vectorises only when its input and output are different arrays)
+    cc = _scratch(shape) if sel else out
+    if not (_DFT[0] and _ccorr_dft(img, templates, cc)):
         for k, t in enumerate(templates):
-            cv2.matchTemplate(img, t, cv2.TM_CCORR, out[k])
+            cv2.matchTemplate(img, t, cv2.TM_CCORR, cc[k])
     s1, s2 = cv2.integral2(img, sdepth=cv2.CV_64F)
+    if sel:
+        return _normed_sel(cc, s1, s2, tm, tn, n, out)
     return (_normed if _PLANES[0] else _normed_pixels)(out, s1, s2, tm, tn, n, out)
+
+
+_SCRATCH: dict = {}  # shape -> a float32 stack match_stack's responses go through (normed_select)
+
+
+def _scratch(shape) -> np.ndarray:
+    """A C-contiguous float32 array of ``shape``, kept per shape (its contents are not kept: only
+    :func:`match_stack` writes and reads it, within one call)."""
+    a = _SCRATCH.get(shape)
+    if a is None:
+        if len(_SCRATCH) >= 32:
+            _SCRATCH.clear()
+        a = _SCRATCH[shape] = np.empty(shape, np.float32)
+    return a
 
 
 @jit
@@ -492,23 +553,42 @@ def _side_at(img, c0, c1, d0, d1, ts, lo, hi, rev, min_contrast):  # pragma: no 
 
 
 @jit
-def _greedy(resps, k, min_score, sup):  # pragma: no cover - compiled
+def _greedy(resps, k, min_score, sup, planes=False):  # pragma: no cover - compiled
     """Extractor.rim_tips' peak loop without its rim test, compiled (speed, session 14): the
     orientations' maximum map (``resps.max(axis=0)``), then at most ``k`` times its maximum (the
     first in raster order among equals, as cv2.minMaxLoc gives it; from per-row maxima kept up to
     date under the suppression), stopping below ``min_score``, its (2 sup + 1)-square set to -1,
     the best orientation there (the first among equals) and the sub-pixel offsets of the maximum
-    map's parabola (inside its border only). Rows (x, y, score, orientation, dx, dy, inside)."""
+    map's parabola (inside its border only). Rows (x, y, score, orientation, dx, dy, inside).
+
+    ``planes`` (speed, session 22, :mod:`handmimic.vision.speed22` ``greedy_planes``): the maximum map
+    built one orientation's plane at a time in memory order (the orientations innermost strode
+    across the 8 planes, as ``_normed`` did before session 14); each pixel's running maximum still
+    meets the planes in the order 0 .. T - 1 with the same strict ``>``, so the same values. And a
+    row the suppression square crosses is scanned again only where its maximum (the first of its
+    value) lies in the square's columns or is <= -1: setting other pixels of the row to -1 can
+    neither raise a pixel above it nor put an equal value before it."""
     T, h, w = resps.shape
     best = np.empty((h, w), np.float32)
-    for i in range(h):
-        for j in range(w):
-            m = resps[0, i, j]
-            for t in range(1, T):
-                v = resps[t, i, j]
-                if v > m:
-                    m = v
-            best[i, j] = m
+    if planes:
+        for i in range(h):
+            for j in range(w):
+                best[i, j] = resps[0, i, j]
+        for t in range(1, T):
+            for i in range(h):
+                for j in range(w):
+                    v = resps[t, i, j]
+                    b = best[i, j]
+                    best[i, j] = v if v > b else b  # (a select: vectorised)
+    else:
+        for i in range(h):
+            for j in range(w):
+                m = resps[0, i, j]
+                for t in range(1, T):
+                    v = resps[t, i, j]
+                    if v > m:
+                        m = v
+                best[i, j] = m
     work = best.copy()
     rm = np.empty(h, np.float32)
     rj = np.empty(h, np.int64)
@@ -538,6 +618,10 @@ def _greedy(resps, k, min_score, sup):  # pragma: no cover - compiled
         for i in range(max(0, y - sup), min(h, y + sup + 1)):
             for j in range(max(0, x - sup), min(w, x + sup + 1)):
                 work[i, j] = -1.0
+            if planes and not (x - sup <= rj[i] <= x + sup) and rm[i] > -1.0:
+                # (greedy_planes) the row's maximum lies outside the square and above -1: lowering
+                # other pixels to -1 leaves it the row's maximum and the first of its value
+                continue
             m = work[i, 0]
             mj = 0
             for j in range(1, w):
@@ -569,11 +653,15 @@ def _greedy(resps, k, min_score, sup):  # pragma: no cover - compiled
     return out[:n]
 
 
+_GREEDY_PLANES = [True]  # _greedy's maximum map plane by plane (speed22 "greedy_planes")
+
+
 def greedy_peaks(resps: np.ndarray, k: int, min_score: float, sup: int) -> list:
     """:func:`_greedy` for a float32 (T, h, w) stack (h, w >= 1): a list of (x, y, score,
     orientation, dx, dy, inside) with ints x, y, orientation and a bool inside (requires numba)."""
     return [(int(x), int(y), s, int(t), dx, dy, bool(ins))
-            for x, y, s, t, dx, dy, ins in _greedy(resps, int(k), float(min_score), int(sup)).tolist()]
+            for x, y, s, t, dx, dy, ins in _greedy(resps, int(k), float(min_score), int(sup),
+                                                     bool(_GREEDY_PLANES[0])).tolist()]
 
 
 _F32 = np.dtype(np.float32)

@@ -17,6 +17,15 @@ folded fingers' tiles), ``thumb_refind_stereo.apply`` 2.59; native code 8.6 of i
   window (``cv2.resize`` INTER_AREA at s = min(6 / r, 32 / side), a non-integer factor: OpenCV's
   general area path, 27-60 us a call, mostly set-up) as one compiled loop with OpenCV's own weight
   tables and float32 order (:mod:`handmimic.vision.fastarea`): the same uint8 pixels.
+* ``greedy_planes`` (:data:`handmimic.vision.fastmatch._GREEDY_PLANES`): ``fastmatch._greedy`` (the
+  half-ring peaks of ``rim_tips`` / ``thumb.cap_tips``, ~0.3 ms a frame) builds its orientations'
+  maximum map one plane at a time in memory order: each pixel meets the planes in the same order with
+  the same comparison, so the same map and peaks; and a row the suppression square crosses scanned
+  again only where its maximum lies in the square's columns (or is <= -1).
+* ``normed_select`` (:data:`handmimic.vision.fastmatch._SELECT`): ``fastmatch.match_stack``'s
+  TM_CCOEFF_NORMED normalisation (``_normed``: every extract_crop and half-ring search) with its
+  three-way choice as selects under numba's NumPy error model (no zero test before the division, which
+  kept the loop from vectorising): the same float32 values.
 
 Checked and not built (levers of the brief, their measurements):
 
@@ -37,10 +46,12 @@ Checked and not built (levers of the brief, their measurements):
 
 from __future__ import annotations
 
-from handmimic.vision import fastarea
+from handmimic.vision import fastarea, fastmatch
 
 SWITCHES: dict[str, list] = {
     "area_resize": fastarea._ON,
+    "greedy_planes": fastmatch._GREEDY_PLANES,
+    "normed_select": fastmatch._SELECT,
 }
 
 DEFAULTS = {n: v[0] for n, v in SWITCHES.items()}  # (the switches' states as shipped)
