@@ -22,6 +22,7 @@ call of a fresh cache costs about 2-4 s, later processes load it in ~0.1 s); wit
 from __future__ import annotations
 
 import math
+import threading
 
 import cv2
 import numpy as np
@@ -281,17 +282,21 @@ def match_stack(img: np.ndarray, templates, out: np.ndarray | None = None) -> np
     return (_normed if _PLANES[0] else _normed_pixels)(out, s1, s2, tm, tn, n, out)
 
 
-_SCRATCH: dict = {}  # shape -> a float32 stack match_stack's responses go through (normed_select)
+_TLS = threading.local()  # .scratch: shape -> the float32 stack match_stack's responses go through (normed_select)
 
 
 def _scratch(shape) -> np.ndarray:
-    """A C-contiguous float32 array of ``shape``, kept per shape (its contents are not kept: only
-    :func:`match_stack` writes and reads it, within one call)."""
-    a = _SCRATCH.get(shape)
+    """A C-contiguous float32 array of ``shape``, kept per shape and per thread (PipelineConfig
+    ``parallel_views`` tracks the right view in a second thread); its contents are not kept: only
+    :func:`match_stack` writes and reads it, within one call."""
+    d = getattr(_TLS, "scratch", None)
+    if d is None:
+        d = _TLS.scratch = {}
+    a = d.get(shape)
     if a is None:
-        if len(_SCRATCH) >= 32:
-            _SCRATCH.clear()
-        a = _SCRATCH[shape] = np.empty(shape, np.float32)
+        if len(d) >= 32:
+            d.clear()
+        a = d[shape] = np.empty(shape, np.float32)
     return a
 
 
