@@ -102,8 +102,8 @@ def test_resize_area_leaves_the_other_cases_to_cv2(switch):
     assert np.array_equal(fastarea.resize_area(f32, 0.49, 0.49), _cv_area(f32, 0.49))
 
 
-def _stack(rng, T=8, h=40, w=50, ties=False):
-    a = rng.uniform(-1.0, 1.0, (T, h, w)).astype(np.float32)
+def _stack(rng, T=8, h=40, w=50, ties=False, low=-1.0):
+    a = rng.uniform(low, 1.0, (T, h, w)).astype(np.float32)
     if ties:  # few distinct values: equal maxima within a row and across planes
         a = (np.round(a * 3) / 3).astype(np.float32)
     return a
@@ -111,18 +111,26 @@ def _stack(rng, T=8, h=40, w=50, ties=False):
 
 @needs_numba
 def test_greedy_planes_gives_the_same_peaks():
-    """Random stacks (with many ties), every k up to more peaks than fit, thresholds down to below -1
-    (rows whose maximum is the suppression's -1): both loops give the same rows."""
+    """Random stacks (with many ties; a third with values below -1, where the suppression's -1 raises a
+    row's maximum), every k up to more peaks than fit, thresholds down to below -1: both loops give the
+    same rows."""
     rng = np.random.default_rng(4)
     for i in range(300):
         T = int(rng.integers(1, 9))
-        resps = _stack(rng, T, int(rng.integers(1, 45)), int(rng.integers(1, 45)), ties=i % 2 == 0)
+        resps = _stack(rng, T, int(rng.integers(1, 45)), int(rng.integers(1, 45)), ties=i % 2 == 0,
+                       low=-3.0 if i % 3 == 0 else -1.0)
         k = int(rng.integers(0, 60))
         ms = float(rng.choice([0.3, 0.0, -0.5, -1.0, -2.0]))
         sup = int(rng.integers(1, 8))
         a = fastmatch._greedy(resps, k, ms, sup, False)
         b = fastmatch._greedy(resps, k, ms, sup, True)
         assert a.shape == b.shape and np.array_equal(a, b), i
+    # a row all below -1 above the first peak: the square's -1 makes it the next peak's row
+    r = np.full((1, 3, 20), -2.0, np.float32)
+    r[0, 1, 10] = 0.5
+    want = fastmatch._greedy(r, 3, -5.0, 1, False)
+    assert want[1, :3].tolist() == [9.0, 0.0, -1.0]
+    assert np.array_equal(fastmatch._greedy(r, 3, -5.0, 1, True), want)
 
 
 def _normed_args(rng, T=5, H=60, W=70, n=19, flat=False):
@@ -242,3 +250,38 @@ def test_pipeline_equal_on_a_render(ch0, switch, same_records, lockstep_run):
         fastarea._area = orig
     same_records(recs[True], recs[False], atol=1e-3)
     assert tracked > 40 and hits[0] > 500
+
+
+def test_match_stack_scratch_is_per_thread():
+    """normed_select's scratch stack is one per thread (parallel_views tracks the right view in a second
+    thread: a shared one would be written by both views' searches at once), kept within a thread; and
+    two threads' searches give the serial responses."""
+    import threading
+
+    shape = (5, 23, 29)
+    mine = fastmatch._scratch(shape)
+    assert fastmatch._scratch(shape) is mine
+    other = []
+    t = threading.Thread(target=lambda: other.append(fastmatch._scratch(shape)))
+    t.start()
+    t.join()
+    assert other[0] is not mine and other[0].shape == shape
+    rng = np.random.default_rng(9)
+    jobs = []
+    for i in range(8):
+        img, tpl, *_ = _normed_args(rng)
+        jobs.append((img, tpl, np.stack([cv2.matchTemplate(img, t, cv2.TM_CCOEFF_NORMED) for t in tpl])))
+    bad = []
+
+    def work(sub):
+        for _ in range(20):
+            for img, tpl, want in sub:
+                if not np.array_equal(fastmatch.match_stack(img, tpl), want):
+                    bad.append(1)
+
+    ts = [threading.Thread(target=work, args=(jobs[i::2],)) for i in range(2)]
+    for t in ts:
+        t.start()
+    for t in ts:
+        t.join()
+    assert not bad
