@@ -27,6 +27,31 @@ folded fingers' tiles), ``thumb_refind_stereo.apply`` 2.59; native code 8.6 of i
   three-way choice as selects under numba's NumPy error model (no zero test before the division, which
   kept the loop from vectorising): the same float32 values.
 
+Equality: ``benchmarks/eq_speed22.py`` (every call of the default pipeline replayed with the switch off /
+by cv2) on /tmp/pool CH s0 s3 s25, TIMR s0 s5 s37, TMR s0 s7, OH s0 s4, TIM s3, TIR s4, TI s1, TM s3, IMR
+s2, /tmp/pool_wall CH s1, TIMR s2, TMR s5, /tmp/pool_walloff CH s3, TIMR s5, TMR s6 (lens distortion),
+1291 frames: 30024 window shrinks (29265 by the compiled loop, the rest integer factors or unshrunk: cv2),
+33013 correlation stacks, 1597 half-ring peak searches: 0 differ (bit for bit). A replay of 5527
+recorded extract_crop and 419 rim_tips calls: 0 differ.
+
+Time, ``benchmarks/bench_lockstep.py SWITCHES 2 SEQS`` (thread CPU ms a frame, A off -> B on; load 6-8,
+the harness's own ``none`` run on the six: B/A 0.9879 and 1.0067):
+
+============================================  =======  ===================================================
+switches, sequences                           B/A      rows (A -> B)
+============================================  =======  ===================================================
+all three, /tmp/pool CH s1 TIMR s0 TMR s2     0.9759   process 20.71 -> 20.21, extract_crop 6.08 -> 5.86,
+OH s2 TIM s3 TIR s5 (724 frames)                       rim_tips 3.93 -> 3.68, match_stack 5.64 -> 5.48
+all three, those + CH s4 TIMR s3 TMR s7 IM    0.9792   process 29.04 -> 28.43, extract_crop 7.13 -> 6.87,
+s1 TM s5, pool_wall TIMR s0 CH s0,                     rim_tips 4.65 -> 4.38
+pool_walloff TMR s6 CH s3 (1768 frames)
+area_resize alone, the six                    0.9893   extract_crop 6.04 -> 5.82
+============================================  =======  ===================================================
+
+2-D points bit-equal in every run, joints within 6.8e-5 deg (the harness's own: 4.7e-5). About 2 % of a
+frame (0.4-0.6 ms): the brief's >= 300 fps stays ~15x away; what is left is IPP's correlations (18 % of a
+frame, untouchable for equal output), cv2's DFT path, the blur, and Python spread over ~100 functions.
+
 Checked and not built (levers of the brief, their measurements):
 
 * The five fingers' windows (and a folded finger's tiles) pre-processed once on their union: the
