@@ -5,9 +5,11 @@ same pixels bit for bit).
 ``Extractor.extract_crop`` shrinks each finger window so the tip radius is ``work_radius_px`` (§3.2's
 search at a fixed template size): s = min(6 / r, 32 / side), 0.49 for a 12.2 px tip in a 62 px window,
 so 1 / s is not an integer and OpenCV takes its general area resampling (``resizeArea_``, not
-``resizeAreaFast``): 27-60 us a call (~22 calls a frame), most of it per-call set-up (two weight tables,
-the parallel-for machinery) for ~30 x 30 output pixels. OpenCV's steps, written out here in the same
-order and precision (``imgproc/src/resize.cpp``: ``computeResizeAreaTab`` and ``ResizeArea_Invoker``
+``resizeAreaFast``): 20-60 us a call (~22 calls a frame; its scalar loop scatters each source pixel into
+the output row, and it builds two weight tables a call). Here the tables are kept per window shape and
+factor and the horizontal pass runs over all source rows at once (~35 % less a call on repeated windows;
+in the pipeline's lockstep extract_crop 6.04 -> 5.82 ms a frame). OpenCV's steps, written out here in the
+same order and precision (``imgproc/src/resize.cpp``: ``computeResizeAreaTab`` and ``ResizeArea_Invoker``
 with T = uchar, WT = float):
 
 * the output size ``cvRound(W * s)`` x ``cvRound(H * s)`` (the input's own size: cv2 copies it); scale
