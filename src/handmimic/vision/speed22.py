@@ -46,6 +46,8 @@ all three, those + CH s4 TIMR s3 TMR s7 IM    0.9792   process 29.04 -> 28.43, e
 s1 TM s5, pool_wall TIMR s0 CH s0,                     rim_tips 4.65 -> 4.38
 pool_walloff TMR s6 CH s3 (1768 frames)
 area_resize alone, the six                    0.9893   extract_crop 6.04 -> 5.82
+greedy_planes, normed_select, the six         0.9878   rim_tips 3.98 -> 3.77, match_stack 5.79 -> 5.69
+none (the harness), the fifteen               0.9961   process 25.05 -> 24.95
 ============================================  =======  ===================================================
 
 2-D points bit-equal in every run, joints within 6.8e-5 deg (the harness's own: 4.7e-5). About 2 % of a
