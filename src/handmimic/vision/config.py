@@ -1022,6 +1022,13 @@ class TrackerConfig:
     wall_thumb_peak_far_r: float = 1.2
     wall_thumb_peak_far_wide: float = 2.0
     wall_thumb_peak_far_reseat: bool = True
+    # wall_thumb_peak_hide (vision/wall_thumb_hide.py; frames, 0 = off): on a wall_thumb_peak_thin
+    # frame (the edge-on index covering the thumb) the thumb reported held at its hide point (its
+    # last smoothly reached point before it slid up the index), the middle at the thumb's filter
+    # (on the middle's tip) and the ring at the outline's outermost far-side peak, all three or
+    # none, for at most this many frames of the episode. The held thumb is an estimate
+    # (extra["thumb_hidden_hold"]). Off: see the module for the real video's numbers
+    wall_thumb_peak_hide: int = 0
     # wall_thumb_peak_low_r (vision/wall_thumb_low.py): where wall_thumb_peak finds no thumb's
     # bump and one of index..ring goes unreported, it looks again from the palm centre moved this
     # many palm radii toward the wrist point (the wrist with it), and wall_model_place then places
@@ -1395,6 +1402,8 @@ class TrackerConfig:
                                  f"got {self.wall_report_coincide!r}")
         if int(self.wall_thumb_peak_thin_hold) != self.wall_thumb_peak_thin_hold or self.wall_thumb_peak_thin_hold < 0:
             raise HandmimicError("tracker config: wall_thumb_peak_thin_hold must be an integer >= 0")
+        if int(self.wall_thumb_peak_hide) != self.wall_thumb_peak_hide or self.wall_thumb_peak_hide < 0:
+            raise HandmimicError("tracker config: wall_thumb_peak_hide must be an integer >= 0 (frames; 0 = off)")
         if self.wall_thumb_peak_far_r < 0 or self.wall_thumb_peak_far_wide < 0:
             raise HandmimicError("tracker config: wall_thumb_peak_far_r and wall_thumb_peak_far_wide must be >= 0 "
                                  "(palm radii, 0 = off; tip radii)")

@@ -61,7 +61,7 @@ import numpy as np
 
 from handmimic.vision import (thumb, thumb_refind, wall_fold, wall_identity, wall_model_place, wall_open_labels,
                               wall_place_opposed, wall_report_drop, wall_report_order, wall_report_thumb,
-                              wall_report_wrist, wall_thumb_low, wall_thumb_peak)
+                              wall_report_wrist, wall_thumb_hide, wall_thumb_low, wall_thumb_peak)
 from handmimic.vision import fastdist, fastmask, fold_still, still_skip
 from handmimic.vision import outline_identity
 from handmimic.vision import strip_identity
@@ -178,6 +178,7 @@ class FingertipTracker:
         self._setup_image = None
         self._sense0: float | None = None  # the first open hand's chirality (wall_keep_sense)
         self._thumb_thin_at = -(10**9)  # the last frame wall_thumb_peak_thin withheld the thumb
+        self._thin_first = self._thin_last = -(10**9)  # a thin-bump episode's first / last frame (_hide)
         self._far_restart = False  # (wall_thumb_peak_far_reseat) look for the open hand every frame
 
     @property
@@ -835,9 +836,19 @@ class FingertipTracker:
                 wall_report_wrist.keep_unplaced(res.points, dropped_meas, placed)  # (wall_report_meas_off_hand_keep)
             if dropped_wrist and cfg.wall_report_wrist_side_keep:  # the model placed nothing: kept
                 wall_report_wrist.keep_unplaced(res.points, dropped_wrist, placed)  # (wall_report_wrist_side_keep)
+        thumb_hold = False
+        if cfg.wall_thumb_peak_hide > 0 and self._sat_wall and cfg.method == "refined":
+            if thumb_thin:  # the thumb hidden behind the index: held, middle and ring named (_hide)
+                if self._thin_last != self.frame - 1:
+                    self._thin_first = self.frame
+                self._thin_last = self.frame
+                thumb_hold = wall_thumb_hide.apply(self, image, res.points, palm_now, pos["wrist"], self._thin_first)
+            wall_thumb_hide.note_thumb(self, self.frame, res.points.get("thumb"))
         res.extra = {"little": (float(pos["little"][0]), float(pos["little"][1])),
                      "palm": (float(pos["wrist"][0] - self._wrist_offset[0]),
                               float(pos["wrist"][1] - self._wrist_offset[1]))}
+        if thumb_hold:
+            res.extra["thumb_hidden_hold"] = True
         if placed:
             res.extra["placed"] = sorted(placed)
         if peak_thumb is not None:

@@ -1,0 +1,146 @@
+"""The edge-on hand's hidden thumb held, and index..ring named, on a thin-bump frame (``wall_thumb_peak_hide``).
+
+On the real video (a right hand before a plain grey wall) the hand turns edge-on at 553-569:
+the index comes down in front of the short thumb at 554-555 and hides it from 556 until the
+thumb's own bump shows again at 567-569, near where it went in (~(757, 265) px at 555,
+~(760-775, 250) at 567-568; overlays). :func:`handmimic.vision.wall_thumb_peak.thin_to_index`
+sees the thin bump on the thumb's side at 558-566, reports the index there and withholds the
+thumb (its filter slid up the index at 556-557 and on to the middle's tip at 558, where it stays
+until 569). The frames are lost: the thumb withheld, the middle's filter lost (coasting above the
+hand), the ring's reported point on the middle's body (558-560, 563-567). What the view shows
+is three columns: the index (the thin bump), the middle (where the thumb's filter sits) and the
+ring and little stacked (the outline's outermost peak on the far side).
+
+:func:`apply`, on a frame where ``thin_to_index`` (or its ``_thin_hold``) withheld the thumb:
+
+* the thumb is reported at its **hide point**: the newest point it was reported at that arrived
+  by a step of at most ``HIDE_STEP`` tip radii from the point before it, among the points of the
+  ``HIDE_HISTORY`` frames before the first thin frame, every later point having jumped (555 on
+  s0: the points of 556-557 climbed the index 34-37 px a frame, 554 -> 555 was 8 px). The
+  thumb is hidden there, behind the index: the point is an estimate held still, not a
+  measurement (``extra["thumb_hidden_hold"]`` marks it), and it must lie on the hand mask
+  (half of a box of half a tip radius), at least ``HIDE_CLEAR`` tip radii from the index's point;
+* the middle is reported at the thumb's filter where that lies on the mask, at least
+  ``HIDE_CLEAR`` tip radii from the index's point and farther from the palm centre than the thin
+  bump (on a long finger's end, as :func:`handmimic.vision.wall_thumb_peak.far_from_filter`'s
+  guard);
+* the ring is reported at the outline's outermost peak on the far side from the thumb (the
+  climbed tip, as :func:`handmimic.vision.wall_open_labels.peak_tip`, at least
+  ``wall_open_labels_reach`` of the ring's open reach out), at least ``HIDE_CLEAR`` tip radii
+  from the middle's and the index's points, and on the far side of the middle (angle order from
+  the palm centre: ring, middle, index, thumb side).
+
+All three or nothing; the episode's hold lasts at most ``wall_thumb_peak_hide`` frames from its
+first thin frame (0 = off). Only the reported points change (the filters keep what they hold).
+It runs inside :func:`handmimic.vision.wall_thumb_peak.thumb_peak`'s branch of the tracker
+(colour walls segmented by saturation): never on a dark background or a grey wall.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from handmimic.vision import wall_open_labels as wol
+
+HIDE_HISTORY = 6  # frames of reported thumb points kept before a thin frame
+HIDE_STEP = 1.5  # tip radii: a reported thumb step at most this is a smooth one (not a slide)
+HIDE_CLEAR = 2.0  # tip radii: the held / named points at least this far from the index's / each other
+HIDE_NEAR = 1.5  # tip radii: the hide point's box (half side) must hold some hand mask:
+HIDE_REACH = 0.5  # of the finger's open reach: a named stack / middle tip at least this far out
+HIDE_NEAR_FRAC = 0.02  # more than this share (the emerging thumb is faint, 565-566)
+
+
+def note_thumb(tr, frame: int, point) -> None:
+    """Keep the view's reported thumb point of ``frame`` (px or None) for :func:`hide_point`."""
+    hist = tr.__dict__.setdefault("_thumb_hist", [])
+    hist.append((frame, None if point is None else (float(point[0]), float(point[1]))))
+    del hist[:-HIDE_HISTORY - 1]
+
+
+def hide_point(tr, before: int):
+    """The thumb's hide point (px) from the reported points of the frames before ``before``, or
+    None (see the module docstring)."""
+    r = tr.hand.radius
+    hist = [(f, p) for f, p in getattr(tr, "_thumb_hist", []) if before - HIDE_HISTORY <= f < before]
+    pts = [(f, np.asarray(p, float)) for f, p in hist if p is not None]
+    if len(pts) < 2 or pts[-1][0] != before - 1:
+        return None
+    for i in range(len(pts) - 1, 0, -1):
+        (f0, p0), (f1, p1) = pts[i - 1], pts[i]
+        if f1 - f0 == 1 and float(np.hypot(*(p1 - p0))) <= HIDE_STEP * r:
+            return p1
+    return None
+
+
+def apply(tr, image, points: dict, palm, wrist, first_thin: int) -> bool:
+    """In place: on a thin-bump frame (``first_thin``: the episode's first thin frame; ``palm``,
+    ``wrist``: this frame's palm centre and wrist point, px), the thumb at its
+    hide point, the middle at the thumb's filter and the ring at the far side's outermost peak.
+    Returns whether it acted (see the module docstring)."""
+    from handmimic.vision.wall_report_drop import _skin_frac
+
+    cfg, hand = tr.cfg, tr.hand
+    if cfg.wall_thumb_peak_hide <= 0 or tr.frame - first_thin >= cfg.wall_thumb_peak_hide:
+        return False
+    r = hand.radius
+    clear = HIDE_CLEAR * r
+    idx = points.get("index")
+    if idx is None:
+        return False
+    idx = np.asarray(idx, float)
+    palm = np.asarray(palm, float)
+    hold = getattr(tr, "_hide_point", None)
+    if hold is None or getattr(tr, "_hide_first", None) != first_thin:
+        hold = hide_point(tr, first_thin)
+        tr._hide_point, tr._hide_first = hold, first_thin
+    if (hold is None or _skin_frac(tr, image, hold, HIDE_NEAR * r) <= HIDE_NEAR_FRAC
+            or float(np.hypot(*(hold - idx))) < clear):
+        return False  # no hide point, or one off the hand (the hand moved away)
+    prof = wol.outline_profile(tr, image, palm, wrist)
+    if prof is None:
+        return False
+    angs, centre, reach, m, (x0, y0), peaks = prof
+    if len(peaks) < 2:
+        return False
+    a0 = {k: wol._ang(hand.tips[k] - hand.palm_centre) for k in wol.ORDER}
+    rel = {k: wol._wrap(a0[k] - a0["middle"]) for k in wol.ORDER}
+    side = 1.0 if rel["thumb"] > rel["little"] else -1.0  # image angles grow toward the thumb
+    order = sorted((int(j) for j in peaks), key=lambda j: side * float(angs[j]))  # far side first
+    c = np.array([palm[0] - x0, palm[1] - y0])
+
+    def tip_at(name, j):
+        # (peak_tip's climb, with HIDE_REACH: the palm centre slides up the edge-on hand, 563-566)
+        a = math.radians(float(angs[j]) + centre)
+        end = np.array([c[0] + float(reach[j]) * math.cos(a), c[1] + float(reach[j]) * math.sin(a)])
+        t = wol._climb(m, end, c, max(2.0, 0.5 * r))
+        d = t - c
+        n = float(np.hypot(*d))
+        if n < 1.0 or n < HIDE_REACH * float(np.linalg.norm(hand.tips[name] - hand.palm_centre)):
+            return None
+        return t - cfg.wall_finger_fold_inset * r * d / n + np.array([x0, y0], float)
+
+    ring = tip_at("ring", order[0])  # the outermost peak on the far side
+    if ring is None:
+        return False
+    mid = np.asarray(tr.filters["thumb"].position, float)
+    if (_skin_frac(tr, image, mid, 0.5 * r) < 0.5 or float(np.hypot(*(mid - idx))) < clear
+            or float(np.hypot(*(mid - palm))) <= float(np.hypot(*(idx - palm)))):
+        # the thumb's filter not (yet) on the middle's end: the middle column's own peak, where
+        # the outline shows exactly the three columns (stack, middle, index)
+        mid = tip_at("middle", order[1]) if len(order) == 3 else None
+        if mid is None or float(np.hypot(*(mid - idx))) < clear:
+            return False
+    if float(np.hypot(*(ring - mid))) < clear or float(np.hypot(*(ring - idx))) < clear:
+        return False
+
+    def rel_ang(p):
+        return side * wol._wrap(wol._ang(np.asarray(p, float) - palm) - centre)
+
+    if not rel_ang(ring) < rel_ang(mid) < rel_ang(idx):
+        return False  # not ring, middle, index toward the thumb's side
+    points["thumb"] = (float(hold[0]), float(hold[1]))
+    points["middle"] = (float(mid[0]), float(mid[1]))
+    points["ring"] = (float(ring[0]), float(ring[1]))
+    return True
