@@ -1027,7 +1027,9 @@ class TrackerConfig:
     # last smoothly reached point before it slid up the index), the middle at the thumb's filter
     # (on the middle's tip) and the ring at the outline's outermost far-side peak, all three or
     # none, for at most this many frames of the episode. The held thumb is an estimate
-    # (extra["thumb_hidden_hold"]). Off: see the module for the real video's numbers
+    # (extra["thumb_hidden_hold"]). 8 variants (bench_tracker --variants), 0 -> 12: s0 lost
+    # 24 -> 16 (558-564, 566), swaps 2 -> 4 (561-562: the truth-based check; MediaPipe is wrong
+    # there), r360 lost 76 -> 75, the other six equal; 0 calls on 2455 grey-wall / dark frames. Off
     wall_thumb_peak_hide: int = 0
     # wall_thumb_peak_low_r (vision/wall_thumb_low.py): where wall_thumb_peak finds no thumb's
     # bump and one of index..ring goes unreported, it looks again from the palm centre moved this
