@@ -73,7 +73,7 @@ def test_refusals_leave_the_points_alone():
 
 
 def test_the_keys_default_and_validation():
-    assert TrackerConfig().wall_thumb_peak_hide == 0
+    assert TrackerConfig().wall_thumb_peak_hide == 0 and not TrackerConfig().wall_thumb_peak_hide_follow
     assert TrackerConfig.from_dict({"wall_thumb_peak_hide": 12}).wall_thumb_peak_hide == 12
     for bad in (-1, 2.5):
         with pytest.raises(HandmimicError, match="wall_thumb_peak_hide"):
@@ -84,16 +84,44 @@ def test_never_on_a_grey_wall(never_on_grey_wall):
     never_on_grey_wall([(wth, "apply"), (wth, "note_thumb")], "TIM", {"wall_thumb_peak_hide": 12})
 
 
+def _fingers(width_l=16, width_r=16, gap=6):
+    """A mask (uint8 0/1) of two upright fingers on a palm, their tips at y 40 and 60 (px)."""
+    m = np.zeros((200, 200), np.uint8)
+    m[120:, 40:160] = 1
+    xl, xr = 80, 80 + width_l + gap
+    m[40:121, xl:xl + width_l] = 1
+    m[60:121, xr:xr + width_r] = 1
+    return m, (xl + width_l / 2, 40), (xr + width_r / 2, 60)
+
+
+def test_following_the_index_reaches_its_own_tip():
+    m, left, right = _fingers(gap=6)  # the taller left finger inside the 20 px window, 6 px apart
+    hold = np.array([right[0] + 30.0, 150.0])  # the thumb's hide point, below right of the finger
+    prev = np.array([right[0], 70.0])  # the index's last point, a little below its tip
+    tip = wth.follow_index(m, prev, hold, 10.0, 0.0)
+    # the right finger's end along the hide point -> last point direction: on the right finger,
+    # not the left one (another piece of the window's mask)
+    assert tip is not None and right[0] - 8 <= tip[0] <= right[0] + 8 and 58 <= tip[1] <= 66, tip
+    assert wth.follow_index(m, np.array([20.0, 20.0]), hold, 10.0, 0.0) is None  # no mask near
+    # the inset moves it back toward the hide point
+    t2 = wth.follow_index(m, prev, hold, 10.0, 0.6)
+    assert float(np.hypot(*(t2 - hold))) < float(np.hypot(*(tip - hold)))
+
+
 def test_the_real_videos_hidden_thumb(real_run):
     n = 570
     off = real_run({}, n)
-    on = real_run({"wall_thumb_peak_hide": 12}, n)
+    on = real_run({"wall_thumb_peak_hide": 12, "wall_thumb_peak_hide_follow": True}, n)
     acted = [i for i, r in enumerate(on) if r.extra.get("thumb_hidden_hold")]
-    assert acted == [558, 559, 560, 561, 562, 563, 564, 566], acted
+    # 565 and 567: _thin_hold frames (no thin bump): the index followed from its last point
+    assert acted == [558, 559, 560, 561, 562, 563, 564, 565, 566, 567], acted
+    for i in (565, 567):
+        assert off[i].points["index"] is None
+        assert 700 < on[i].points["index"][0] < 732 and 195 < on[i].points["index"][1] < 212, on[i].points["index"]
     for i in range(n):  # only the reported points of those frames change
         for k in ("thumb", "index", "middle", "ring"):
             a, b = off[i].points.get(k), on[i].points.get(k)
-            if i in acted and k != "index":
+            if i in acted and (k != "index" or i in (565, 567)):
                 continue
             assert (a is None) == (b is None) and (a is None or np.hypot(a[0] - b[0], a[1] - b[1]) < 1e-3), (i, k)
         assert np.allclose(off[i].filters["thumb"], on[i].filters["thumb"], atol=1e-3)

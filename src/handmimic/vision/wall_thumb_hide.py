@@ -83,6 +83,8 @@ HIDE_STEP = 1.5  # tip radii: a reported thumb step at most this is a smooth one
 HIDE_CLEAR = 2.0  # tip radii: the held / named points at least this far from the index's / each other
 HIDE_NEAR = 1.5  # tip radii: the hide point's box (half side) must hold some hand mask:
 HIDE_REACH = 0.5  # of the finger's open reach: a named stack / middle tip at least this far out
+FOLLOW_WIN = 2.0  # tip radii: the window around the index's last point (_follow)
+FOLLOW_ERODE = 2  # 3x3 erosions of the mask there before its pieces are told apart
 HIDE_NEAR_FRAC = 0.02  # more than this share (the emerging thumb is faint, 565-566)
 
 
@@ -121,22 +123,30 @@ def apply(tr, image, points: dict, palm, wrist, first_thin: int) -> bool:
     r = hand.radius
     clear = HIDE_CLEAR * r
     idx = points.get("index")
-    if idx is None:
+    prev = getattr(tr, "_hide_index", None)  # (frame, the index's point) of the last frame it acted
+    follow = cfg.wall_thumb_peak_hide_follow and idx is None and prev is not None and prev[0] == tr.frame - 1
+    if idx is None and not follow:
         return False
-    idx = np.asarray(idx, float)
     palm = np.asarray(palm, float)
     hold = getattr(tr, "_hide_point", None)
     if hold is None or getattr(tr, "_hide_first", None) != first_thin:
         hold = hide_point(tr, first_thin)
         tr._hide_point, tr._hide_first = hold, first_thin
-    if (hold is None or _skin_frac(tr, image, hold, HIDE_NEAR * r) <= HIDE_NEAR_FRAC
-            or float(np.hypot(*(hold - idx))) < clear):
+    if hold is None or _skin_frac(tr, image, hold, HIDE_NEAR * r) <= HIDE_NEAR_FRAC:
         return False  # no hide point, or one off the hand (the hand moved away)
     prof = wol.outline_profile(tr, image, palm, wrist)
     if prof is None:
         return False
     angs, centre, reach, m, (x0, y0), peaks = prof
-    if len(peaks) < 2:
+    if follow:  # (_follow) a _thin_hold frame: the index's end nearest its last point
+        idx = follow_index(m, np.asarray(prev[1], float) - [x0, y0], hold - [x0, y0], r, cfg.wall_finger_fold_inset)
+        if idx is None:
+            return False
+        idx = idx + np.array([x0, y0], float)
+    idx = np.asarray(idx, float)
+    if float(np.hypot(*(hold - idx))) < clear:
+        return False
+    if len(peaks) < 1:
         return False
     a0 = {k: wol._ang(hand.tips[k] - hand.palm_centre) for k in wol.ORDER}
     rel = {k: wol._wrap(a0[k] - a0["middle"]) for k in wol.ORDER}
@@ -175,6 +185,46 @@ def apply(tr, image, points: dict, palm, wrist, first_thin: int) -> bool:
     if not rel_ang(ring) < rel_ang(mid) < rel_ang(idx):
         return False  # not ring, middle, index toward the thumb's side
     points["thumb"] = (float(hold[0]), float(hold[1]))
+    points["index"] = (float(idx[0]), float(idx[1]))
     points["middle"] = (float(mid[0]), float(mid[1]))
     points["ring"] = (float(ring[0]), float(ring[1]))
+    tr._hide_index = (tr.frame, points["index"])
     return True
+
+
+def follow_index(m: np.ndarray, prev: np.ndarray, hold: np.ndarray, r: float, inset: float):
+    """(``wall_thumb_peak_hide_follow``) The index's end this frame (``m``'s pixels) from its point
+    of the frame before, ``prev``: within ``FOLLOW_WIN`` tip radii of it, the piece of the mask
+    ``m`` (uint8 0/1 or 0/255) holding the mask pixel nearest ``prev`` (at most a tip radius off),
+    its pixel farthest along the finger (from the thumb's hide point ``hold`` toward ``prev``), set
+    back by ``inset`` tip radii along it (``r``: the tip radius, px); None where no mask lies near."""
+    import cv2
+
+    H, W = m.shape
+    e = int(math.ceil(FOLLOW_WIN * r))
+    x, y = int(round(float(prev[0]))), int(round(float(prev[1])))
+    bx0, by0, bx1, by1 = max(0, x - e), max(0, y - e), min(W, x + e + 1), min(H, y + e + 1)
+    if bx1 - bx0 < 3 or by1 - by0 < 3:
+        return None
+    yy, xx = np.mgrid[by0:by1, bx0:bx1]
+    sub = (m[by0:by1, bx0:bx1] > 0).astype(np.uint8)
+    if FOLLOW_ERODE > 0:  # (two fingers touching in the blur, 568: apart once eroded)
+        sub = cv2.erode(sub, np.ones((3, 3), np.uint8), iterations=FOLLOW_ERODE)
+    sub = (sub > 0) & ((xx - prev[0]) ** 2 + (yy - prev[1]) ** 2 <= (FOLLOW_WIN * r) ** 2)
+    if not sub.any():
+        return None
+    d2 = (xx - prev[0]) ** 2 + (yy - prev[1]) ** 2
+    d2 = np.where(sub, d2, np.inf)
+    k = np.unravel_index(int(np.argmin(d2)), d2.shape)
+    if d2[k] > r * r:
+        return None
+    _, lab = cv2.connectedComponents(sub.astype(np.uint8), connectivity=8)
+    piece = lab == lab[k]
+    u = np.asarray(prev, float) - np.asarray(hold, float)
+    n = float(np.hypot(*u))
+    if n < 1.0:
+        return None
+    u = u / n
+    proj = np.where(piece, (xx - prev[0]) * u[0] + (yy - prev[1]) * u[1], -np.inf)
+    j = np.unravel_index(int(np.argmax(proj)), proj.shape)
+    return np.array([float(xx[j]), float(yy[j])]) - inset * r * u
