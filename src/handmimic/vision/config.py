@@ -1032,7 +1032,8 @@ class TrackerConfig:
     # there), r360 lost 76 -> 75, the other six equal; 0 calls on 2455 grey-wall / dark frames. Off
     wall_thumb_peak_hide: int = 0
     # wall_thumb_peak_hide_follow: on a _thin_hold frame (no thin bump, so no index point) right
-    # after such a frame, the index at the mask's end nearest its last point (wall_thumb_hide.py)
+    # after such a frame, the index at the mask's end nearest its last point (wall_thumb_hide.py;
+    # with 12: s0 lost 16 -> 14, 565 and 567; the other variants equal). Off
     wall_thumb_peak_hide_follow: bool = False
     # wall_thumb_peak_low_r (vision/wall_thumb_low.py): where wall_thumb_peak finds no thumb's
     # bump and one of index..ring goes unreported, it looks again from the palm centre moved this

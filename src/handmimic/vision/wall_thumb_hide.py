@@ -38,22 +38,28 @@ grey-wall sequences of /tmp/pool_wall and 20 dark ones of /tmp/pool, 2455 left v
 0 calls of :func:`apply` and :func:`note_thumb`).
 
 Measured (session 22; ``benchmarks/bench_tracker.py``'s 8 real-video variants, one process a
-configuration, all four / pairs / swaps / flex-wrong / lost / placed), key 0 -> 12:
+configuration, all four / pairs / swaps / flex-wrong / lost / placed), key 0 -> 12, and with
+``wall_thumb_peak_hide_follow``:
 
-=========  ================================  ================================
-variant    0 (default)                       12
-=========  ================================  ================================
-s0         96.1 / 77.9 / 2 / 40 / 24 / 61    97.4 / 78.9 / 4 / 40 / 16 / 61
-s3         86.9 / 72.7 / 11 / 40 / 81 / 72   equal
-s7         96.1 / 79.0 / 14 / 39 / 24 / 103  equal
-s11        90.8 / 70.0 / 8 / 43 / 56 / 88    equal
-s15        80.2 / 68.3 / 10 / 46 / 120 / 79  equal
-n8s0       86.5 / 67.6 / 9 / 32 / 84 / 49    equal
-n8s5       94.2 / 63.6 / 21 / 51 / 36 / 70   equal
-r360       87.8 / 75.0 / 5 / 34 / 76 / 55    87.9 / 75.2 / 5 / 34 / 75 / 55
-=========  ================================  ================================
+=========  ================================  ================================  ================================
+variant    0 (default)                       12                                12, follow
+=========  ================================  ================================  ================================
+s0         96.1 / 77.9 / 2 / 40 / 24 / 61    97.4 / 78.9 / 4 / 40 / 16 / 61    97.7 / 79.2 / 4 / 40 / 14 / 61
+s3         86.9 / 72.7 / 11 / 40 / 81 / 72   equal                             equal
+s7         96.1 / 79.0 / 14 / 39 / 24 / 103  equal                             equal
+s11        90.8 / 70.0 / 8 / 43 / 56 / 88    equal                             equal
+s15        80.2 / 68.3 / 10 / 46 / 120 / 79  equal                             equal
+n8s0       86.5 / 67.6 / 9 / 32 / 84 / 49    equal                             equal
+n8s5       94.2 / 63.6 / 21 / 51 / 36 / 70   equal                             equal
+r360       87.8 / 75.0 / 5 / 34 / 76 / 55    87.9 / 75.2 / 5 / 34 / 75 / 55    87.9 / 75.2 / 5 / 34 / 75 / 55
+=========  ================================  ================================  ================================
 
-It acts on s0 558-564 and 566 and r360 560 only (every one looked at on overlays: the ring on the
+(s0 per tip, 0 -> 12 + follow: thumb 97.9 -> 99.5, index 99.4 -> 99.7, middle 97.9 -> 99.5, ring
+98.2 %.) ``_follow`` adds s0 565 and 567 (the index followed to (726, 204) and (705, 208): on its
+tip, overlays; at 568 the index lies against the middle column, one piece of mask even eroded,
+and the followed point, on the notch between them, fails the angle order: refused).
+
+It acts on s0 558-564 and 566 (and 565, 567 with ``_follow``) and r360 560 only (every one looked at on overlays: the ring on the
 stacked ring and little's tip, where the middle or the ring had been on the middle's body, the
 middle on the middle column's tip, the index kept on its tip, the thumb held at (756.7, 265.2),
 at the index's lower edge where the thumb went in at 555 and comes out at 566-567). The two new
@@ -61,8 +67,8 @@ swap frames (s0 561-562, thumb-index) are the truth-based order check's: the hel
 wrist-to-index line, and the MediaPipe keypoints are wrong there (edge-on: they put the thumb
 ~100 mm out). Elsewhere it refuses: on s3 s7 s11 s15 n8s0 n8s5 the labels before the episode are
 a finger off or the thumb's history has no smooth step before its slide (s3: the hide point would
-be the index's tip, 559; the ring / middle checks refused it). Not reached on s0: 565, 567, 568
-(the ``_thin_hold`` frames: no thin bump, so no index point) and 569 (``far_from_filter``).
+be the index's tip, 559; the ring / middle checks refused it). Not reached on s0: 568 (above) and 569
+(``far_from_filter``'s frame; index..ring withheld, no earlier frame of the episode to name them from).
 
 Tried and dropped: restarting the filters of thumb..ring at these points on the episode's first
 frame (the tracker's own search then follows them): 558-568 all tracked, but the thumb's filter
