@@ -18,17 +18,23 @@ ring and little stacked (the outline's outermost peak on the far side).
   ``HIDE_HISTORY`` frames before the first thin frame, every later point having jumped (555 on
   s0: the points of 556-557 climbed the index 34-37 px a frame, 554 -> 555 was 8 px). The
   thumb is hidden there, behind the index: the point is an estimate held still, not a
-  measurement (``extra["thumb_hidden_hold"]`` marks it), and it must lie on the hand mask
-  (half of a box of half a tip radius), at least ``HIDE_CLEAR`` tip radii from the index's point;
+  measurement (``extra["thumb_hidden_hold"]`` marks it), and it must lie near the hand mask (over
+  ``HIDE_NEAR_FRAC`` of a box of ``HIDE_NEAR`` tip radii around it: the emerging thumb is faint
+  at 565-566), at least ``HIDE_CLEAR`` tip radii from the index's point;
+* the index keeps its point (``thin_to_index``'s, at the thin bump); on a ``_thin_hold`` frame
+  (no thin bump, no index point) right after a frame this acted on, with
+  ``wall_thumb_peak_hide_follow``, it is followed from its last point (:func:`follow_index`);
 * the middle is reported at the thumb's filter where that lies on the mask, at least
-  ``HIDE_CLEAR`` tip radii from the index's point and farther from the palm centre than the thin
-  bump (on a long finger's end, as :func:`handmimic.vision.wall_thumb_peak.far_from_filter`'s
-  guard);
+  ``HIDE_CLEAR`` tip radii from the index's point and farther from the palm centre than the index
+  (on a long finger's end, as :func:`handmimic.vision.wall_thumb_peak.far_from_filter`'s
+  guard), else (558-559: the filter still on the wall above) at the middle peak where the outline
+  shows exactly three (stack, middle, index);
 * the ring is reported at the outline's outermost peak on the far side from the thumb (the
-  climbed tip, as :func:`handmimic.vision.wall_open_labels.peak_tip`, at least
-  ``wall_open_labels_reach`` of the ring's open reach out), at least ``HIDE_CLEAR`` tip radii
-  from the middle's and the index's points, and on the far side of the middle (angle order from
-  the palm centre: ring, middle, index, thumb side).
+  climbed tip, as :func:`handmimic.vision.wall_open_labels.peak_tip`, but at least ``HIDE_REACH``
+  of the ring's open reach out: the palm centre slides up the edge-on hand, 563-566, and the
+  stack's tip stood at 0.64-0.73 of it), at least ``HIDE_CLEAR`` tip radii from the middle's and
+  the index's points, and on the far side of the middle (angle order from the palm centre: ring,
+  middle, index, thumb side).
 
 All three or nothing; the episode's hold lasts at most ``wall_thumb_peak_hide`` frames from its
 first thin frame (0 = off). Only the reported points change (the filters keep what they hold).
