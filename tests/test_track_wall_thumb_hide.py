@@ -73,7 +73,7 @@ def test_refusals_leave_the_points_alone():
 
 
 def test_the_keys_default_and_validation():
-    assert TrackerConfig().wall_thumb_peak_hide == 0 and not TrackerConfig().wall_thumb_peak_hide_follow
+    assert TrackerConfig().wall_thumb_peak_hide == 12 and TrackerConfig().wall_thumb_peak_hide_follow  # on
     assert TrackerConfig.from_dict({"wall_thumb_peak_hide": 12}).wall_thumb_peak_hide == 12
     for bad in (-1, 2.5):
         with pytest.raises(HandmimicError, match="wall_thumb_peak_hide"):
@@ -110,8 +110,8 @@ def test_following_the_index_reaches_its_own_tip():
 
 def test_the_real_videos_hidden_thumb(real_run):
     n = 570
-    off = real_run({}, n)
-    on = real_run({"wall_thumb_peak_hide": 12, "wall_thumb_peak_hide_follow": True}, n)
+    off = real_run({"wall_thumb_peak_hide": 0, "wall_thumb_peak_hide_follow": False}, n)
+    on = real_run({}, n)  # the defaults: wall_thumb_peak_hide 12 with the follow
     acted = [i for i, r in enumerate(on) if r.extra.get("thumb_hidden_hold")]
     # 565 and 567: _thin_hold frames (no thin bump): the index followed from its last point
     assert acted == [558, 559, 560, 561, 562, 563, 564, 565, 566, 567], acted

@@ -1029,12 +1029,13 @@ class TrackerConfig:
     # none, for at most this many frames of the episode. The held thumb is an estimate
     # (extra["thumb_hidden_hold"]). 8 variants (bench_tracker --variants), 0 -> 12: s0 lost
     # 24 -> 16 (558-564, 566), swaps 2 -> 4 (561-562: the truth-based check; MediaPipe is wrong
-    # there), r360 lost 76 -> 75, the other six equal; 0 calls on 2455 grey-wall / dark frames. Off
-    wall_thumb_peak_hide: int = 0
+    # there), r360 lost 76 -> 75, the other six equal; 0 calls on 2455 grey-wall / dark frames. On
+    # (session 22, the lead: colour walls only; the overlays show no exchange at 561-562)
+    wall_thumb_peak_hide: int = 12
     # wall_thumb_peak_hide_follow: on a _thin_hold frame (no thin bump, so no index point) right
     # after such a frame, the index at the mask's end nearest its last point (wall_thumb_hide.py;
-    # with 12: s0 lost 16 -> 14, 565 and 567; the other variants equal). Off
-    wall_thumb_peak_hide_follow: bool = False
+    # with 12: s0 lost 16 -> 14, 565 and 567; the other variants equal). On (session 22)
+    wall_thumb_peak_hide_follow: bool = True
     # wall_thumb_peak_low_r (vision/wall_thumb_low.py): where wall_thumb_peak finds no thumb's
     # bump and one of index..ring goes unreported, it looks again from the palm centre moved this
     # many palm radii toward the wrist point (the wrist with it), and wall_model_place then places
