@@ -665,6 +665,12 @@ class TrackerConfig:
     # the palm is its tip. Held-out TR s21 s23 s24 were re-found on a wrong cap pair the chain reaches
     # (30.5-38.6 mm off in 3-D) with the ring folded (measured numbers: thumb_unreach.py)
     thumb_unreach_ring_deg: float = 40.0
+    # session 22 (thumb_unreach's second trigger; frames, 0 = off, THE DEFAULT): the re-find also runs
+    # while a view's thumb.follow winner has coasted (no cap measured on it) for this many frames
+    # running, whether or not the held pair is reachable (the thumb's tip lost in that view, its track
+    # drifting over the palm); the same candidates, pair tests and ring gate. Measured numbers:
+    # thumb_unreach.py's "Session 22" paragraph.
+    thumb_unreach_coast: int = 0
     # beyond the paper ("refined", dark background; session 8): thumb_refind's search run in both
     # views at once by the Pipeline (handmimic.vision.thumb_refind_stereo): a re-find is a pair, a
     # triggered view's candidate with the other view's candidate or held point, on each other's
@@ -1513,6 +1519,8 @@ class TrackerConfig:
         if not (self.thumb_unreach_mm > 0 and self.thumb_unreach_reach_mm > 0 and self.thumb_unreach_window_r > 0):
             raise HandmimicError("tracker config: thumb_unreach_mm, thumb_unreach_reach_mm and thumb_unreach_window_r "
                                  "must be > 0 (mm, mm, palm radii)")
+        if int(self.thumb_unreach_coast) != self.thumb_unreach_coast or self.thumb_unreach_coast < 0:
+            raise HandmimicError("tracker config: thumb_unreach_coast must be an integer >= 0 (frames; 0 = off)")
         if self.thumb_unreach_ring_deg < 0:
             raise HandmimicError("tracker config: thumb_unreach_ring_deg must be >= 0 (deg; 0 = no gate)")
         if self.thumb_refind_occluder_up <= 0:

@@ -65,7 +65,7 @@ from handmimic.vision import fastmask, thumb, thumb_refind
 from handmimic.vision.thumb_refind import _side
 from handmimic.vision.thumb_refind_stereo import _BACK_MM, _FRONT_MM, _STARTS, _epi, _set, confirmed, palm_height
 
-__all__ = ["active", "apply", "held_reach", "ring_folded"]
+__all__ = ["active", "apply", "coasting", "held_reach", "ring_folded"]
 
 
 def active(left_tr, right_tr) -> bool:
@@ -85,6 +85,13 @@ def held_reach(solver, xyz, limit: float) -> float:
     if best <= limit:
         return best
     return float(min([best] + [solver._thumb.solve(p, s, s)[1] for s in _STARTS]))
+
+
+def coasting(tr) -> bool:
+    """(``thumb_unreach_coast``) Did :func:`handmimic.vision.thumb.follow`'s winning track coast this
+    frame in tracker ``tr``'s view (it holds tracks, and the winner took no cap)?"""
+    st = getattr(tr, "_thumb", None)
+    return bool(thumb.engaged(tr) and st["hyps"][0].cand is None)
 
 
 def ring_folded(solver, limit_deg: float) -> bool:
@@ -138,15 +145,24 @@ def apply(left_tr, right_tr, left_res, right_res, images, rig, state: dict, z_re
         state.clear()
         return []
     cfg = left_tr.cfg
+    coast = False
+    if cfg.thumb_unreach_coast > 0:  # (session 22) each view's frames running with follow's winner coasting
+        runs = state.setdefault("coast", [0, 0])
+        for i, tr in enumerate((left_tr, right_tr)):
+            runs[i] = runs[i] + 1 if coasting(tr) else 0
+        coast = max(runs) >= cfg.thumb_unreach_coast
     if cfg.thumb_unreach_ring_deg > 0 and ring_folded(solver, cfg.thumb_unreach_ring_deg):
         state["seen"] = None
         return []  # the thumb crossing the palm ends under the folded ring: no cap is its tip
     held, lost = [], []
-    for tr, res in ((left_tr, left_res), (right_tr, right_res)):
+    for i, (tr, res) in enumerate(((left_tr, left_res), (right_tr, right_res))):
         pts = res.points or {}
         if not res.extra or "palm" not in res.extra:
             state["seen"] = None
             return []
+        if coast and state["coast"][i] >= cfg.thumb_unreach_coast:
+            held.append(None)  # (thumb_unreach_coast) this view's tip is lost on a coasting track: caps alone
+            continue
         if pts.get("thumb") is None or tr.finger_lost.get("thumb"):
             if not cfg.thumb_unreach_lost:
                 state["seen"] = None
@@ -164,7 +180,7 @@ def apply(left_tr, right_tr, left_res, right_res, images, rig, state: dict, z_re
     def tri(a, b):
         return rig.triangulate(np.asarray([a], float), np.asarray([b], float))[0]
 
-    if not lost and held_reach(solver, tri(pl, pr), cfg.thumb_unreach_mm) <= cfg.thumb_unreach_mm:
+    if not lost and not coast and held_reach(solver, tri(pl, pr), cfg.thumb_unreach_mm) <= cfg.thumb_unreach_mm:
         state["seen"] = None
         return []  # the held pair is a point the thumb reaches
     cl = _caps(left_tr, images[0], left_res)
@@ -194,7 +210,10 @@ def apply(left_tr, right_tr, left_res, right_res, images, rig, state: dict, z_re
     moved = []
     for name, tr, res, uv, h in (("left", left_tr, left_res, best[0], pl), ("right", right_tr, right_res, best[1], pr)):
         if h is None:
-            _found(tr, res, uv)
+            if tr in lost:
+                _found(tr, res, uv)
+            else:
+                _set(tr, res, uv)
             moved.append(name)
         elif math.hypot(*(uv - h)) > 1e-9:
             _set(tr, res, uv)
