@@ -52,6 +52,33 @@ s11, TI s16 and off-default TM s1 take, so it cannot be refused. With the gate b
 default.
 
 Measured numbers: see the key's comment in :class:`~handmimic.vision.config.TrackerConfig`.
+
+Session 22, a second trigger (``thumb_unreach_coast``, frames; 0 = off, the default): the re-find
+also runs while a view's :func:`handmimic.vision.thumb.follow` winner has coasted (taken no cap) for
+that many frames running (:func:`coasting`), whether or not the held pair is reachable, and that
+view's held point is no option (its options are its caps alone, as a lost view's; the re-found point
+is set with the filter at rest and follow's tracks restart, the view is not "lost"). The ring gate,
+the candidates and the pair tests are the plain trigger's. Why: in the thumb-only failures the
+thumb's 2-D leaves the cap while it crosses the palm and one view's tracks coast on (the cheapest
+measured track off the hand mask, so a coasting one wins) over a held pair that the chain reaches,
+so the plain trigger never fires: held-out TM s25 (both views coasting 4-6 radii off from frame 39;
+the caps list the true cap in both, 0.17 / 0.20 radii), T s34 (the right view coasting from frame
+35, 29-38 px off). Runs only on the dark background (``active``), so the wall pools are untouched.
+
+Measured with 3 (``handmimic bench movements --workers 1 --jsonl``, the key's YAML, against main
+58afb23's verdicts, /tmp/s22/cmp.py), T TI TM TIM TIR TMR TIMR CH TR: dark seeds 0-19 148 -> 148 of
+180 (+0 -0; every record median equal to main's); held-out seeds 20-39 142 -> 144 of 180 (+2 -0:
+T s34, TM s25 -- the re-found pair 1.1-2.4 px from the true tip in both views; no other sequence's
+medians changed); fresh TM + TIM seeds 40-59 (/tmp/thumb_pool) 26 -> 26 of 40 (the trigger held in 15
+of them, every verdict equal); OH I M R IM IR MR IMR x 0-19: no frame with a coasting run of 3 (the
+key cannot act there). The same picks with 6. Still failing: TM s16 and TIM s6 (the coasting view's
+true cap is not among its caps facing across: nearest 2.7 radii; with thumb.follow's own
+candidates as options too TM s16 went 17.9 -> 38.2 mm and TIM s6 16.2 -> 27.8, a wrong cap taken;
+with thumb_refind_stereo's epipolar partners for the coasting view no change), TM s6 (no view coasts:
+thumb_refind_stereo moves the left view off the true cap at frame 45, 1.1 -> 28 px, paired with the
+right view's wrong held point), TIM s25 s37, TM s5 (a 3-D failure with the 2-D right).
+Caveat: T s34 and TM s25 were among the failures looked at while building it, so the held-out pool
+is not blind for it (one parameter, not tuned).
 """
 
 from __future__ import annotations
