@@ -671,6 +671,10 @@ class TrackerConfig:
     # drifting over the palm); the same candidates, pair tests and ring gate. Measured numbers:
     # thumb_unreach.py's "Session 22" paragraph.
     thumb_unreach_coast: int = 0
+    # session 22 (off): thumb_unreach's options also hold each view's thumb.follow candidates (not
+    # only its caps facing across), each paired only with the other view's cap (never a held point nor
+    # another follow candidate). Measured numbers: thumb_unreach.py's "Session 22" paragraph.
+    thumb_unreach_follow: bool = False
     # beyond the paper ("refined", dark background; session 8): thumb_refind's search run in both
     # views at once by the Pipeline (handmimic.vision.thumb_refind_stereo): a re-find is a pair, a
     # triggered view's candidate with the other view's candidate or held point, on each other's

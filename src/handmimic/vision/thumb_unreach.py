@@ -92,7 +92,7 @@ from handmimic.vision import fastmask, thumb, thumb_refind
 from handmimic.vision.thumb_refind import _side
 from handmimic.vision.thumb_refind_stereo import _BACK_MM, _FRONT_MM, _STARTS, _epi, _set, confirmed, palm_height
 
-__all__ = ["active", "apply", "coasting", "held_reach", "ring_folded"]
+__all__ = ["active", "apply", "coasting", "follow_options", "held_reach", "ring_folded"]
 
 
 def active(left_tr, right_tr) -> bool:
@@ -213,8 +213,12 @@ def apply(left_tr, right_tr, left_res, right_res, images, rig, state: dict, z_re
     cl = _caps(left_tr, images[0], left_res)
     cr = _caps(right_tr, images[1], right_res)
     s0 = cfg.thumb_refind_score
-    optl = [(uv, v, True) for uv, v in cl] + ([] if pl is None else [(pl, s0, False)])
-    optr = [(uv, v, True) for uv, v in cr] + ([] if pr is None else [(pr, s0, False)])
+    # options: (uv, value, kind): 1 a cap, 0 the held point, 2 (thumb_unreach_follow) a follow candidate
+    optl = [(uv, v, 1) for uv, v in cl] + ([] if pl is None else [(pl, s0, 0)])
+    optr = [(uv, v, 1) for uv, v in cr] + ([] if pr is None else [(pr, s0, 0)])
+    if cfg.thumb_unreach_follow:
+        optl += [(uv, v, 2) for uv, v in follow_options(left_tr, cl)]
+        optr += [(uv, v, 2) for uv, v in follow_options(right_tr, cr)]
     r = 0.5 * (left_tr.hand.radius + right_tr.hand.radius)
     tol = cfg.thumb_refind_stereo_tol * r
     best, best_v = None, -1e9
@@ -222,6 +226,8 @@ def apply(left_tr, right_tr, left_res, right_res, images, rig, state: dict, z_re
         for b, vb, nb in optr:
             if not (na or nb) or va + vb <= best_v:
                 continue  # (the held pair: nothing re-found)
+            if (na == 2 or nb == 2) and na + nb != 3:
+                continue  # a follow candidate pairs only with the other view's cap
             if _epi(rig, a, b) > tol:
                 continue
             X = tri(a, b)
@@ -246,6 +252,22 @@ def apply(left_tr, right_tr, left_res, right_res, images, rig, state: dict, z_re
             _set(tr, res, uv)
             moved.append(name)
     return moved
+
+
+def follow_options(tr, caps: list) -> list:
+    """(``thumb_unreach_follow``) This frame's :func:`handmimic.vision.thumb.follow` candidates of
+    tracker ``tr``'s view that are not within 0.3 tip radii of one of ``caps`` ([(uv px, score)]):
+    [(uv px, half-ring score; a plain candidate's weighted as follow weighs it)]; none while follow
+    holds no tracks (its candidates would be another frame's)."""
+    if not thumb.engaged(tr):
+        return []
+    r = tr.hand.radius
+    out = []
+    for c in tr._thumb.get("cands") or []:
+        if any(math.hypot(*(c.uv - u)) < 0.3 * r for u, _ in caps):
+            continue
+        out.append((np.asarray(c.uv, float).copy(), float(c.score) * (1.0 if c.rim else thumb._PLAIN_W)))
+    return out
 
 
 def _found(tr, res, uv) -> None:
