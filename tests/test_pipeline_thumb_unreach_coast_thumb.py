@@ -89,3 +89,36 @@ def test_coasting_thumb_refound_as_the_true_cap(t34):
     assert len(moves_on) >= 1
     fr, views, el, er = moves_on[0]
     assert "right" in views and el < 4.0 and er < 4.0  # the coasting view's cap found again, both views on it
+
+
+def test_follow_options_are_fresh_follow_candidates_off_the_caps():
+    hand = SimpleNamespace(radius=10.0)
+    cap = (np.array([100.0, 100.0]), 0.5)
+    cands = [SimpleNamespace(uv=np.array([102.0, 100.0]), score=0.6, rim=True),  # 0.2 radii from the cap
+             SimpleNamespace(uv=np.array([140.0, 100.0]), score=0.5, rim=True),
+             SimpleNamespace(uv=np.array([100.0, 150.0]), score=0.5, rim=False)]  # a plain (template) one
+    tr = SimpleNamespace(hand=hand, _thumb={"hand": hand, "hyps": [_hyp(None)], "cands": cands})
+    out = thumb_unreach.follow_options(tr, [cap])
+    assert [tuple(u) for u, _ in out] == [(140.0, 100.0), (100.0, 150.0)]
+    assert out[0][1] == pytest.approx(0.5) and out[1][1] == pytest.approx(0.5 * 0.6)  # thumb._PLAIN_W
+    tr._thumb["hyps"] = []  # follow not tracking: its candidates are another frame's
+    assert thumb_unreach.follow_options(tr, [cap]) == []
+    assert TrackerConfig().thumb_unreach_follow is False
+
+
+@pytest.fixture(scope="module")
+def tm6(render_seq):
+    return render_seq("TM", 6)
+
+
+def test_follow_candidate_paired_with_the_other_views_cap(tm6):
+    """TM seed 6: the right view's winner leaves the cap at frame 41 (25 px off, on the thumb's own body),
+    the held pair is unreachable, but the left view's true cap is no cap facing across: only with
+    ``thumb_unreach_follow`` is the pair (the right's cap, the left's follow candidate) re-found, on the
+    true tip in both views, and the last frame's thumb passes."""
+    off, _ = _run(tm6, {"thumb_unreach_coast": 3})
+    on, moves = _run(tm6, {"thumb_unreach_coast": 3, "thumb_unreach_follow": True})
+    assert off > 20.0
+    assert on < 15.0
+    fr, views, el, er = moves[0]
+    assert el < 3.0 and er < 4.0

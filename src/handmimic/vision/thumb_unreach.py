@@ -69,7 +69,8 @@ Measured with 3 (``handmimic bench movements --workers 1 --jsonl``, the key's YA
 58afb23's verdicts, /tmp/s22/cmp.py), T TI TM TIM TIR TMR TIMR CH TR: dark seeds 0-19 148 -> 148 of
 180 (+0 -0; every record median equal to main's); held-out seeds 20-39 142 -> 144 of 180 (+2 -0:
 T s34, TM s25 -- the re-found pair 1.1-2.4 px from the true tip in both views; no other sequence's
-medians changed); fresh TM + TIM seeds 40-59 (/tmp/thumb_pool) 26 -> 26 of 40 (the trigger held in 15
+medians changed); off-default T TI TM TIM x 0-9 (below) 28 -> 28 of 40, no record changed; fresh TM +
+TIM seeds 40-59 (/tmp/thumb_pool) 26 -> 26 of 40 (the trigger held in 15
 of them, every verdict equal); OH I M R IM IR MR IMR x 0-19: no frame with a coasting run of 3 (the
 key cannot act there). The same picks with 6. Still failing: TM s16 and TIM s6 (the coasting view's
 true cap is not among its caps facing across: nearest 2.7 radii; with thumb.follow's own
@@ -79,6 +80,21 @@ thumb_refind_stereo moves the left view off the true cap at frame 45, 1.1 -> 28 
 right view's wrong held point), TIM s25 s37, TM s5 (a 3-D failure with the 2-D right).
 Caveat: T s34 and TM s25 were among the failures looked at while building it, so the held-out pool
 is not blind for it (one parameter, not tuned).
+
+Session 22, ``thumb_unreach_follow`` (off): each view's options also hold this frame's
+:func:`handmimic.vision.thumb.follow` candidates (:func:`follow_options`: not only caps facing
+across; follow's own filters, off the other tips and the fingers' rims), each paired only with the
+other view's cap facing across (never with a held point nor another follow candidate: a follow
+candidate with the other view's held point took wrong caps, TM s16 17.9 -> 38.2 mm). Why: the true cap
+is often a follow candidate that faces otherwise (TIM s25's left view 0.32 radii, TM s6's left),
+while the other view lists it as a cap facing across. Measured with ``thumb_unreach_coast`` 3 as well
+(the same runs as above, against main's verdicts): dark 0-19 148 -> 149 of 180 (+1 -0: TM s6; records
+changed in TIM s6 s17, TM s2 s4 s5 s6: TIM s6 16.2 -> 43.0 mm and TM s5 18.2 -> 27.6 mm, both failing
+before, TM s5's pairs 0.7 / 1.8 px from the truth but its 3-D worse); held-out 20-39 142 -> 146 of 180
+(+4 -0: T s34, TIM s24 s25, TM s25); off-default T TI TM TIM x 0-9 (``--noise 8 --vary-look
+--distortion --principal-offset``, /tmp/thumb_pool_off, rendered for it) 28 -> 29 of 40 (+2 -1: won T
+s3, TI s3; lost TM s4, a wrong pair at frame 57, 35.8 / 15.5 px off, thumb 33.9 mm; the coasting key
+alone keeps every verdict and record there). Off by the no-loss rule (the off-default loss).
 """
 
 from __future__ import annotations
