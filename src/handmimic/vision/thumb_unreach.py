@@ -71,8 +71,8 @@ Measured with 3 (``handmimic bench movements --workers 1 --jsonl``, the key's YA
 T s34, TM s25 -- the re-found pair 1.1-2.4 px from the true tip in both views; no other sequence's
 medians changed); off-default T TI TM TIM x 0-9 (below) 28 -> 28 of 40, no record changed; fresh TM +
 TIM seeds 40-59 (/tmp/thumb_pool) 26 -> 26 of 40 (the trigger held in 15
-of them, every verdict equal); OH I M R IM IR MR IMR x 0-19: no frame with a coasting run of 3 (the
-key cannot act there). The same picks with 6. Still failing: TM s16 and TIM s6 (the coasting view's
+of them, every verdict equal); OH I M R IM IR MR IMR x 0-19 and 20-39 (/tmp/thumb22/ev.py, 320
+sequences): no frame with a coasting run of 3 (the key cannot act there; 155 / 149 passing as main). The same picks with 6. Still failing: TM s16 and TIM s6 (the coasting view's
 true cap is not among its caps facing across: nearest 2.7 radii; with thumb.follow's own
 candidates as options too TM s16 went 17.9 -> 38.2 mm and TIM s6 16.2 -> 27.8, a wrong cap taken;
 with thumb_refind_stereo's epipolar partners for the coasting view no change), TM s6 (no view coasts:
