@@ -95,7 +95,8 @@ before, TM s5's pairs 0.7 / 1.8 px from the truth but its 3-D worse); held-out 2
 --distortion --principal-offset``, /tmp/thumb_pool_off, rendered for it) 28 -> 29 of 40 (+2 -1: won T
 s3, TI s3; lost TM s4, a wrong pair at frame 57, 35.8 / 15.5 px off, thumb 33.9 mm; the coasting key
 alone keeps every verdict and record there); fresh TM + TIM seeds 40-59 26 -> 26 of 40 (+1 -1: won TM
-s56, lost TIM s48). Off by the no-loss rule (the off-default and fresh-seed losses).
+s56, lost TIM s48: a wrong pair at frame 33, 20.8 / 17.4 px, thumb 32.8 mm, where the coasting key alone
+re-finds the right view at frame 36, 1.3 / 2.2 px). Off by the no-loss rule (the off-default and fresh-seed losses).
 """
 
 from __future__ import annotations
