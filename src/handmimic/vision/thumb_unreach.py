@@ -52,6 +52,51 @@ s11, TI s16 and off-default TM s1 take, so it cannot be refused. With the gate b
 default.
 
 Measured numbers: see the key's comment in :class:`~handmimic.vision.config.TrackerConfig`.
+
+Session 22, a second trigger (``thumb_unreach_coast``, frames; 0 = off, the default): the re-find
+also runs while a view's :func:`handmimic.vision.thumb.follow` winner has coasted (taken no cap) for
+that many frames running (:func:`coasting`), whether or not the held pair is reachable, and that
+view's held point is no option (its options are its caps alone, as a lost view's; the re-found point
+is set with the filter at rest and follow's tracks restart, the view is not "lost"). The ring gate,
+the candidates and the pair tests are the plain trigger's. Why: in the thumb-only failures the
+thumb's 2-D leaves the cap while it crosses the palm and one view's tracks coast on (the cheapest
+measured track off the hand mask, so a coasting one wins) over a held pair that the chain reaches,
+so the plain trigger never fires: held-out TM s25 (both views coasting 4-6 radii off from frame 39;
+the caps list the true cap in both, 0.17 / 0.20 radii), T s34 (the right view coasting from frame
+35, 29-38 px off). Runs only on the dark background (``active``), so the wall pools are untouched.
+
+Measured with 3 (``handmimic bench movements --workers 1 --jsonl``, the key's YAML, against main
+58afb23's verdicts, /tmp/s22/cmp.py), T TI TM TIM TIR TMR TIMR CH TR: dark seeds 0-19 148 -> 148 of
+180 (+0 -0; every record median equal to main's); held-out seeds 20-39 142 -> 144 of 180 (+2 -0:
+T s34, TM s25 -- the re-found pair 1.1-2.4 px from the true tip in both views; no other sequence's
+medians changed); off-default T TI TM TIM x 0-9 (below) 28 -> 28 of 40, no record changed; fresh TM +
+TIM seeds 40-59 (/tmp/thumb_pool) 26 -> 26 of 40 (the trigger held in 15
+of them, every verdict equal); OH I M R IM IR MR IMR x 0-19 and 20-39 (/tmp/thumb22/ev.py, 320
+sequences): no frame with a coasting run of 3 (the key cannot act there; 155 / 149 passing as main). The same picks with 6. Still failing: TM s16 and TIM s6 (the coasting view's
+true cap is not among its caps facing across: nearest 2.7 radii; with thumb.follow's own
+candidates as options too TM s16 went 17.9 -> 38.2 mm and TIM s6 16.2 -> 27.8, a wrong cap taken;
+with thumb_refind_stereo's epipolar partners for the coasting view no change), TM s6 (no view coasts:
+thumb_refind_stereo moves the left view off the true cap at frame 45, 1.1 -> 28 px, paired with the
+right view's wrong held point), TIM s25 s37, TM s5 (a 3-D failure with the 2-D right).
+Caveat: T s34 and TM s25 were among the failures looked at while building it, so the held-out pool
+is not blind for it (one parameter, not tuned).
+
+Session 22, ``thumb_unreach_follow`` (off): each view's options also hold this frame's
+:func:`handmimic.vision.thumb.follow` candidates (:func:`follow_options`: not only caps facing
+across; follow's own filters, off the other tips and the fingers' rims), each paired only with the
+other view's cap facing across (never with a held point nor another follow candidate: a follow
+candidate with the other view's held point took wrong caps, TM s16 17.9 -> 38.2 mm). Why: the true cap
+is often a follow candidate that faces otherwise (TIM s25's left view 0.32 radii, TM s6's left),
+while the other view lists it as a cap facing across. Measured with ``thumb_unreach_coast`` 3 as well
+(the same runs as above, against main's verdicts): dark 0-19 148 -> 149 of 180 (+1 -0: TM s6; records
+changed in TIM s6 s17, TM s2 s4 s5 s6: TIM s6 16.2 -> 43.0 mm and TM s5 18.2 -> 27.6 mm, both failing
+before, TM s5's pairs 0.7 / 1.8 px from the truth but its 3-D worse); held-out 20-39 142 -> 146 of 180
+(+4 -0: T s34, TIM s24 s25, TM s25); off-default T TI TM TIM x 0-9 (``--noise 8 --vary-look
+--distortion --principal-offset``, /tmp/thumb_pool_off, rendered for it) 28 -> 29 of 40 (+2 -1: won T
+s3, TI s3; lost TM s4, a wrong pair at frame 57, 35.8 / 15.5 px off, thumb 33.9 mm; the coasting key
+alone keeps every verdict and record there); fresh TM + TIM seeds 40-59 26 -> 26 of 40 (+1 -1: won TM
+s56, lost TIM s48: a wrong pair at frame 33, 20.8 / 17.4 px, thumb 32.8 mm, where the coasting key alone
+re-finds the right view at frame 36, 1.3 / 2.2 px). Off by the no-loss rule (the off-default and fresh-seed losses).
 """
 
 from __future__ import annotations
@@ -65,7 +110,7 @@ from handmimic.vision import fastmask, thumb, thumb_refind
 from handmimic.vision.thumb_refind import _side
 from handmimic.vision.thumb_refind_stereo import _BACK_MM, _FRONT_MM, _STARTS, _epi, _set, confirmed, palm_height
 
-__all__ = ["active", "apply", "held_reach", "ring_folded"]
+__all__ = ["active", "apply", "coasting", "follow_options", "held_reach", "ring_folded"]
 
 
 def active(left_tr, right_tr) -> bool:
@@ -85,6 +130,13 @@ def held_reach(solver, xyz, limit: float) -> float:
     if best <= limit:
         return best
     return float(min([best] + [solver._thumb.solve(p, s, s)[1] for s in _STARTS]))
+
+
+def coasting(tr) -> bool:
+    """(``thumb_unreach_coast``) Did :func:`handmimic.vision.thumb.follow`'s winning track coast this
+    frame in tracker ``tr``'s view (it holds tracks, and the winner took no cap)?"""
+    st = getattr(tr, "_thumb", None)
+    return bool(thumb.engaged(tr) and st["hyps"][0].cand is None)
 
 
 def ring_folded(solver, limit_deg: float) -> bool:
@@ -138,15 +190,24 @@ def apply(left_tr, right_tr, left_res, right_res, images, rig, state: dict, z_re
         state.clear()
         return []
     cfg = left_tr.cfg
+    coast = False
+    if cfg.thumb_unreach_coast > 0:  # (session 22) each view's frames running with follow's winner coasting
+        runs = state.setdefault("coast", [0, 0])
+        for i, tr in enumerate((left_tr, right_tr)):
+            runs[i] = runs[i] + 1 if coasting(tr) else 0
+        coast = max(runs) >= cfg.thumb_unreach_coast
     if cfg.thumb_unreach_ring_deg > 0 and ring_folded(solver, cfg.thumb_unreach_ring_deg):
         state["seen"] = None
         return []  # the thumb crossing the palm ends under the folded ring: no cap is its tip
     held, lost = [], []
-    for tr, res in ((left_tr, left_res), (right_tr, right_res)):
+    for i, (tr, res) in enumerate(((left_tr, left_res), (right_tr, right_res))):
         pts = res.points or {}
         if not res.extra or "palm" not in res.extra:
             state["seen"] = None
             return []
+        if coast and state["coast"][i] >= cfg.thumb_unreach_coast:
+            held.append(None)  # (thumb_unreach_coast) this view's tip is lost on a coasting track: caps alone
+            continue
         if pts.get("thumb") is None or tr.finger_lost.get("thumb"):
             if not cfg.thumb_unreach_lost:
                 state["seen"] = None
@@ -164,14 +225,18 @@ def apply(left_tr, right_tr, left_res, right_res, images, rig, state: dict, z_re
     def tri(a, b):
         return rig.triangulate(np.asarray([a], float), np.asarray([b], float))[0]
 
-    if not lost and held_reach(solver, tri(pl, pr), cfg.thumb_unreach_mm) <= cfg.thumb_unreach_mm:
+    if not lost and not coast and held_reach(solver, tri(pl, pr), cfg.thumb_unreach_mm) <= cfg.thumb_unreach_mm:
         state["seen"] = None
         return []  # the held pair is a point the thumb reaches
     cl = _caps(left_tr, images[0], left_res)
     cr = _caps(right_tr, images[1], right_res)
     s0 = cfg.thumb_refind_score
-    optl = [(uv, v, True) for uv, v in cl] + ([] if pl is None else [(pl, s0, False)])
-    optr = [(uv, v, True) for uv, v in cr] + ([] if pr is None else [(pr, s0, False)])
+    # options: (uv, value, kind): 1 a cap, 0 the held point, 2 (thumb_unreach_follow) a follow candidate
+    optl = [(uv, v, 1) for uv, v in cl] + ([] if pl is None else [(pl, s0, 0)])
+    optr = [(uv, v, 1) for uv, v in cr] + ([] if pr is None else [(pr, s0, 0)])
+    if cfg.thumb_unreach_follow:
+        optl += [(uv, v, 2) for uv, v in follow_options(left_tr, cl)]
+        optr += [(uv, v, 2) for uv, v in follow_options(right_tr, cr)]
     r = 0.5 * (left_tr.hand.radius + right_tr.hand.radius)
     tol = cfg.thumb_refind_stereo_tol * r
     best, best_v = None, -1e9
@@ -179,6 +244,8 @@ def apply(left_tr, right_tr, left_res, right_res, images, rig, state: dict, z_re
         for b, vb, nb in optr:
             if not (na or nb) or va + vb <= best_v:
                 continue  # (the held pair: nothing re-found)
+            if (na == 2 or nb == 2) and na + nb != 3:
+                continue  # a follow candidate pairs only with the other view's cap
             if _epi(rig, a, b) > tol:
                 continue
             X = tri(a, b)
@@ -194,12 +261,31 @@ def apply(left_tr, right_tr, left_res, right_res, images, rig, state: dict, z_re
     moved = []
     for name, tr, res, uv, h in (("left", left_tr, left_res, best[0], pl), ("right", right_tr, right_res, best[1], pr)):
         if h is None:
-            _found(tr, res, uv)
+            if tr in lost:
+                _found(tr, res, uv)
+            else:
+                _set(tr, res, uv)
             moved.append(name)
         elif math.hypot(*(uv - h)) > 1e-9:
             _set(tr, res, uv)
             moved.append(name)
     return moved
+
+
+def follow_options(tr, caps: list) -> list:
+    """(``thumb_unreach_follow``) This frame's :func:`handmimic.vision.thumb.follow` candidates of
+    tracker ``tr``'s view that are not within 0.3 tip radii of one of ``caps`` ([(uv px, score)]):
+    [(uv px, half-ring score; a plain candidate's weighted as follow weighs it)]; none while follow
+    holds no tracks (its candidates would be another frame's)."""
+    if not thumb.engaged(tr):
+        return []
+    r = tr.hand.radius
+    out = []
+    for c in tr._thumb.get("cands") or []:
+        if any(math.hypot(*(c.uv - u)) < 0.3 * r for u, _ in caps):
+            continue
+        out.append((np.asarray(c.uv, float).copy(), float(c.score) * (1.0 if c.rim else thumb._PLAIN_W)))
+    return out
 
 
 def _found(tr, res, uv) -> None:
