@@ -16,8 +16,8 @@ from handmimic.vision import thumb_unreach
 from handmimic.vision.config import TrackerConfig
 
 
-def test_key_checked_and_off_by_default():
-    assert TrackerConfig().thumb_unreach_coast == 0
+def test_key_checked_and_on_by_default():
+    assert TrackerConfig().thumb_unreach_coast == 3  # on since session 22
     assert TrackerConfig.from_dict({"thumb_unreach_coast": 3}).thumb_unreach_coast == 3
     for bad in (-1, 2.5):
         with pytest.raises(HandmimicError, match="thumb_unreach_coast"):

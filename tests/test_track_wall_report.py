@@ -149,9 +149,11 @@ def _run(real_run, over, n=581):
 
 def test_the_edge_on_hands_thumb_from_nearer_the_wrist_on_the_real_video(real_run):
     # (wall_thumb_peak_far_r off in both: its reseat moves the thumb's filter where the low bump
-    # shows far from it; tests/test_track_wall_thumb_far.py)
-    off = _run(real_run, {"wall_thumb_peak_low_r": 0.0, "wall_thumb_peak_far_r": 0.0})
-    on = _run(real_run, {"wall_thumb_peak_low_r": 1.0, "wall_thumb_peak_far_r": 0.0})
+    # shows far from it; tests/test_track_wall_thumb_far.py. wall_thumb_peak_hide off in both: it
+    # reports the hidden thumb at its hide point on the thin frames; tests/test_track_wall_thumb_hide.py)
+    no = {"wall_thumb_peak_far_r": 0.0, "wall_thumb_peak_hide": 0}
+    off = _run(real_run, {"wall_thumb_peak_low_r": 0.0, **no})
+    on = _run(real_run, {"wall_thumb_peak_low_r": 1.0, **no})
     assert [o[2] for o in off] == [o[2] for o in on]  # the filters' own path is the same
     acted = [i for i in range(len(on)) if on[i][3]]
     assert len(acted) >= 5 and all(560 <= i <= 580 for i in acted)  # 563-574 at the time of writing

@@ -665,12 +665,13 @@ class TrackerConfig:
     # the palm is its tip. Held-out TR s21 s23 s24 were re-found on a wrong cap pair the chain reaches
     # (30.5-38.6 mm off in 3-D) with the ring folded (measured numbers: thumb_unreach.py)
     thumb_unreach_ring_deg: float = 40.0
-    # session 22 (thumb_unreach's second trigger; frames, 0 = off, THE DEFAULT): the re-find also runs
+    # session 22 (thumb_unreach's second trigger; frames, 0 = off; 3 by default, the lead: held-out
+    # 20-39 +2 (T s34, TM s25) -0, dark 0-19, off-default and fresh TM/TIM 40-59 +0 -0): the re-find also runs
     # while a view's thumb.follow winner has coasted (no cap measured on it) for this many frames
     # running, whether or not the held pair is reachable (the thumb's tip lost in that view, its track
     # drifting over the palm); the same candidates, pair tests and ring gate. Measured numbers:
     # thumb_unreach.py's "Session 22" paragraph.
-    thumb_unreach_coast: int = 0
+    thumb_unreach_coast: int = 3
     # session 22 (off): thumb_unreach's options also hold each view's thumb.follow candidates (not
     # only its caps facing across), each paired only with the other view's cap (never a held point nor
     # another follow candidate). Measured numbers: thumb_unreach.py's "Session 22" paragraph.
