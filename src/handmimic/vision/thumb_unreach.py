@@ -54,8 +54,8 @@ default.
 Measured numbers: see the key's comment in :class:`~handmimic.vision.config.TrackerConfig`.
 
 Session 22, a second trigger (``thumb_unreach_coast``, frames; 0 = off; 3 by default, the lead's
-call on the numbers below): the re-find also runs while a view's :func:`handmimic.vision.thumb.follow` winner has coasted (taken no cap) for
-that many frames running (:func:`coasting`), whether or not the held pair is reachable, and that
+call on the numbers below): the re-find also runs while a view's
+:func:`handmimic.vision.thumb.follow` winner has coasted (taken no cap) for that many frames running (:func:`coasting`), whether or not the held pair is reachable, and that
 view's held point is no option (its options are its caps alone, as a lost view's; the re-found point
 is set with the filter at rest and follow's tracks restart, the view is not "lost"). The ring gate,
 the candidates and the pair tests are the plain trigger's. Why: in the thumb-only failures the
