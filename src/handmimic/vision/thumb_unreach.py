@@ -53,16 +53,16 @@ default.
 
 Measured numbers: see the key's comment in :class:`~handmimic.vision.config.TrackerConfig`.
 
-Session 22, a second trigger (``thumb_unreach_coast``, frames; 0 = off; 3 by default, the lead's
-call on the numbers below): the re-find also runs while a view's
-:func:`handmimic.vision.thumb.follow` winner has coasted (taken no cap) for that many frames running (:func:`coasting`), whether or not the held pair is reachable, and that
-view's held point is no option (its options are its caps alone, as a lost view's; the re-found point
-is set with the filter at rest and follow's tracks restart, the view is not "lost"). The ring gate,
-the candidates and the pair tests are the plain trigger's. Why: in the thumb-only failures the
-thumb's 2-D leaves the cap while it crosses the palm and one view's tracks coast on (the cheapest
-measured track off the hand mask, so a coasting one wins) over a held pair that the chain reaches,
-so the plain trigger never fires: held-out TM s25 (both views coasting 4-6 radii off from frame 39;
-the caps list the true cap in both, 0.17 / 0.20 radii), T s34 (the right view coasting from frame
+Session 22, a second trigger (``thumb_unreach_coast``, frames; 0 = off; 3 by default, the lead's call on
+the numbers below): the re-find also runs while a view's :func:`handmimic.vision.thumb.follow` winner
+has coasted (taken no cap) for that many frames running (:func:`coasting`), whether or not the held pair
+is reachable, and that view's held point is no option (its options are its caps alone, as a lost view's;
+the re-found point is set with the filter at rest and follow's tracks restart, the view is not "lost").
+The ring gate, the candidates and the pair tests are the plain trigger's. Why: in the thumb-only
+failures the thumb's 2-D leaves the cap while it crosses the palm and one view's tracks coast on (the
+cheapest measured track off the hand mask, so a coasting one wins) over a held pair that the chain
+reaches, so the plain trigger never fires: held-out TM s25 (both views coasting 4-6 radii off from frame
+39; the caps list the true cap in both, 0.17 / 0.20 radii), T s34 (the right view coasting from frame
 35, 29-38 px off). Runs only on the dark background (``active``), so the wall pools are untouched.
 
 Measured with 3 (``handmimic bench movements --workers 1 --jsonl``, the key's YAML, against main
