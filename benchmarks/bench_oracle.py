@@ -58,12 +58,14 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 from pathlib import Path
 
 import numpy as np
 
-STAGES = ("none", "xyz", "xyz_all", "palm", "stereo_only")
+STAGES = ("none", "xyz", "xyz_all", "palm", "stereo_only", "ray_depth", "ray_truth", "pip_ray", "knuckle_ray")
+RAY_STAGES = ("ray_depth", "ray_truth")
 ALL_POINTS = ("thumb", "index", "middle", "ring", "wrist")
 DEFAULT_VARIANTS = ("none", "xyz", "xyz_all", "palm", "xyz_all+palm")
 
@@ -78,7 +80,123 @@ def parse_variant(variant: str) -> frozenset:
     got = frozenset(p for p in parts if p != "none")
     if len(got & {"xyz", "xyz_all", "stereo_only"}) > 1:
         raise ValueError(f"oracle variant {variant!r}: xyz_all already swaps every finger xyz would")
+    if len(got & set(RAY_STAGES)) > 1:
+        raise ValueError(f"oracle variant {variant!r}: ray_depth and ray_truth both replace the ray solve")
     return got
+
+
+def ray_oracle_solves(by: dict, state: dict, mode: str, solver_of):
+    """The ``ray_depth`` / ``ray_truth`` stages: replacements for ``HandSolver._fold_inset`` and
+    ``HandSolver._solve_rays`` (the long fingers' ray solves: the two-view fold search, the one-view
+    fold search, the plain ray solve) that act on the pipeline's solver (``solver_of()``) only, on frames
+    with a truth record (``by``: frame -> truth; ``state["frame"]``). Returns (fold_inset, solve_rays).
+
+    ``ray_depth``: the solve's own rays are kept and the tip is put at the truth's depth along them: on
+    each ray the point nearest the true tip, their mean with two rays, solved exactly by eq. 7
+    (``_Long.solve``, the full chain); the depth search and its prior are skipped. ``ray_truth``: the
+    rays keep their camera centres and pass through the true tip (a perfect 2-D point in each view that
+    has one) and the pipeline's own search (its prior, inset, knuckle rules) sets the depth."""
+    from handmimic.hand import ik
+
+    orig_inset, orig_rays = ik.HandSolver._fold_inset, ik.HandSolver._solve_rays
+
+    def truth_tip(self, f):
+        t = by.get(state["frame"])
+        if self is not solver_of() or f == "thumb" or t is None:
+            return None
+        x = (t.get("points") or {}).get(f, {}).get("xyz")
+        return None if x is None else np.asarray(x, float)
+
+    def through(rays, x):
+        out = {}
+        for view, (o, _) in rays.items():
+            o = np.asarray(o, float)
+            d = x - o
+            out[view] = (o, d / np.linalg.norm(d))
+        return out
+
+    def at_depth(self, f, rays, w, x):
+        local = self._rays_to_root(f, rays, w)
+        if not local:
+            return None
+        xr = np.asarray(self._to_root(f, tuple(x), w), float)
+        pts = []
+        for o, d in local.values():
+            o, d = np.asarray(o, float), np.asarray(d, float)
+            pts.append(o + max(float((xr - o) @ d), 0.0) * d)
+        p = np.mean(pts, axis=0)
+        aa, m, qp, res, its = self._long[f].solve(tuple(float(v) for v in p), self._prev[f])
+        q = (aa, m, qp)
+        tip = self._tip_root(f, q)
+        own = max(math.sqrt(ik._ray_dist2(tip, r)) for r in local.values())
+        view = "both" if len(local) == 2 else next(iter(local))
+        return q, own, its, view, self._from_root(f, tip, w)
+
+    def swap(self, f, rays, w, call):
+        x = truth_tip(self, f)
+        if x is None:
+            return call(rays)
+        state["swapped"] += 1
+        state["ray_fingers"] = (state["frame"], f)
+        if mode == "ray_truth":
+            return call(through(rays, x))
+        return at_depth(self, f, rays, w, x)
+
+    def fold_inset(self, solve, f, rays, w, target):
+        return swap(self, f, rays, w, lambda r: orig_inset(self, solve, f, r, w, target))
+
+    def solve_rays(self, f, rays, w):
+        return swap(self, f, rays, w, lambda r: orig_rays(self, f, r, w))
+
+    return fold_inset, solve_rays
+
+
+def pip_ray_prior(by: dict, state: dict, solver_of, weight: float = 1.0, dip: bool = False):
+    """The ``pip_ray`` stage: a replacement for ``HandSolver._fold_prior_fn`` whose cost adds, for the
+    pipeline's solver on frames with truth, ``weight`` x the squared distance (mm^2) of the model's PIP
+    joint (the chain's proximal end at the solve's previous MCP abduction) to each camera's ray through
+    the TRUE PIP (the truth's joint angles on the solver's own calibrated chain, put in the left camera
+    frame at the solve's wrist): a perfect image cue for the PIP knuckle's 2-D in both views (its depth
+    left free), what a knuckle / proximal-segment detector could at best add to the fold searches.
+    ``dip`` (the ``knuckle_ray`` stage): the DIP joint's two rays too, the same way (the truth's PIP
+    angle)."""
+    from handmimic.hand import ik
+
+    orig = ik.HandSolver._fold_prior_fn
+
+    def prior_fn(self, lg, wf, wm, wp, tm, tp):
+        base = orig(self, lg, wf, wm, wp, tm, tp)
+        t = by.get(state["frame"])
+        f = lg.name
+        o2 = getattr(self, "right_centre", None)
+        if self is not solver_of() or t is None or o2 is None or f"{f}_mcp_fe" not in t.get("human", {}):
+            return base
+        h = t["human"]
+        at, mt = math.radians(h[f"{f}_mcp_aa"]), math.radians(h[f"{f}_mcp_fe"])
+        full = self._long[f]
+        w = self._wrist
+        pt = math.radians(h[f"{f}_pip_fe"])
+        F1, G1 = full.L1 * math.cos(mt), full.L1 * math.sin(mt)
+        joints = [(F1, G1)] + ([(F1 + full.L2 * math.cos(mt + pt), G1 + full.L2 * math.sin(mt + pt))] if dip else [])
+        local = []
+        for F, G in joints:
+            x = self._from_root(f, (F * math.cos(at), -F * math.sin(at), G), w)
+            rays = {v: (o, x - np.asarray(o, float)) for v, o in (("left", (0.0, 0.0, 0.0)), ("right", o2))}
+            local.append(list(self._rays_to_root(f, rays, w).values()))
+        aa = self._prev[f][0]
+        ca, sa = math.cos(aa), math.sin(aa)
+        state["swapped"] += 1
+
+        def prior(m, qp):
+            F1, G1 = full.L1 * math.cos(m), full.L1 * math.sin(m)
+            c = base(m, qp) + weight * sum(ik._ray_dist2((F1 * ca, -F1 * sa, G1), r) for r in local[0])
+            if dip:
+                F2, G2 = F1 + full.L2 * math.cos(m + qp), G1 + full.L2 * math.sin(m + qp)
+                c += weight * sum(ik._ray_dist2((F2 * ca, -F2 * sa, G2), r) for r in local[1])
+            return c
+        return prior
+
+    return prior_fn
 
 
 def run_variant(seq_dir, variant: str = "none", config=None) -> dict:
@@ -103,7 +221,7 @@ def run_variant(seq_dir, variant: str = "none", config=None) -> dict:
     by = {t["frame"]: t for t in truth}
     cfg = PipelineConfig.from_dict(config) if isinstance(config, dict) else config
     pipe = Pipeline(seq.rig, cfg, mapper=RobotMapper(RobotDescription.load("disthand")))
-    state: dict = {"frame": None, "swapped": 0, "fingers": None}
+    state: dict = {"frame": None, "swapped": 0, "fingers": None, "ray_fingers": None}
     process = pipe.process
 
     def on_frame(frame):
@@ -143,11 +261,22 @@ def run_variant(seq_dir, variant: str = "none", config=None) -> dict:
                 state["swapped"] += 1
 
         ik.HandSolver.solve = truth_palm_solve(pipe, by, state, orig_solve, count)
+    orig_inset, orig_rays = ik.HandSolver._fold_inset, ik.HandSolver._solve_rays
+    ray_mode = next((m for m in RAY_STAGES if m in stages), None)
+    if ray_mode is not None:
+        ik.HandSolver._fold_inset, ik.HandSolver._solve_rays = ray_oracle_solves(
+            by, state, ray_mode, lambda: pipe.solver)
+    orig_prior, jit = ik.HandSolver._fold_prior_fn, ik._FOLD_JIT[0]
+    if stages & {"pip_ray", "knuckle_ray"}:
+        ik.HandSolver._fold_prior_fn = pip_ray_prior(by, state, lambda: pipe.solver, dip="knuckle_ray" in stages)
+        ik._FOLD_JIT[0] = False  # the compiled search computes its own prior
     keep = RecordKeeper()
     try:
         run(seq.frames(), pipe, [keep], progress=False)
     finally:
         ik.HandSolver.solve = orig_solve
+        ik.HandSolver._fold_inset, ik.HandSolver._solve_rays = orig_inset, orig_rays
+        ik.HandSolver._fold_prior_fn, ik._FOLD_JIT[0] = orig_prior, jit
     v = final_verdict(keep.records, truth)
     last = keep.records[-1] if keep.records else {}
     detail = tip_detail(last, by.get(last.get("frame"))) if last else {}
@@ -155,6 +284,7 @@ def run_variant(seq_dir, variant: str = "none", config=None) -> dict:
             "joint_deg": {k: (None if x is None else round(x, 2)) for k, x in v.joint_deg.items()},
             "tip_mm": {k: (None if x is None else round(x, 2)) for k, x in v.tip_mm.items()},
             "last_state": last.get("state"), "swapped": state["swapped"], "last_swap": state["fingers"],
+            "last_ray_swap": state["ray_fingers"],
             "tips": detail, "records": keep.records}
 
 

@@ -600,6 +600,11 @@ class IKConfig:
     # (False: not there). True lost CH s4 (tuning): the DIP fit ends past the prior's PIP target, the next
     # frame's PIP gate refuses the rays and eq. 7 opens the index (PIP 0 / 94 alternating, 91.5 deg off).
     fold_knuckle_point_rays: bool = False
+    # ``fold_relax_w`` w (per mm^2): after each fold search (:meth:`HandSolver._solve_fold`,
+    # ``_solve_fold_stereo``) the posture is refined off the searched ray by a bounded least-squares fit of
+    # w sum_v d_v^2 + the fold prior (hand/fold_relax.py: the search pins the tip on one ray, and a curled
+    # finger's MCP is 2.5-4 deg per mm of tip across it). None: off (the search's answer, as before).
+    fold_relax_w: float | None = None
     extra: dict = field(default_factory=dict)
 
     def __post_init__(self):
@@ -607,6 +612,10 @@ class IKConfig:
             raise HandmimicError(f"ik config: max_iterations must be an integer in 1..100, got {self.max_iterations!r}")
         if not self.tol_deg > 0:
             raise HandmimicError(f"ik config: tol_deg must be > 0, got {self.tol_deg!r}")
+        if self.fold_relax_w is not None and not (isinstance(self.fold_relax_w, (int, float)) and
+                                                  0 < self.fold_relax_w <= 1e6):
+            raise HandmimicError(f"ik config: fold_relax_w must be a number in (0, 1e6] (per mm^2) or null, "
+                                 f"got {self.fold_relax_w!r}")
         if not 0 <= self.aa_min_radius < 1:
             raise HandmimicError(f"ik config: aa_min_radius must be in [0, 1), got {self.aa_min_radius!r}")
         if not self.ray_prior_mm_per_rad > 0:
@@ -1783,6 +1792,13 @@ class HandSolver:
         seeds 0-2 of CH TIMR IMR TMR TIM TIR) 6 -> 6 of 18, no verdict changed (CH s2 middle 18.3 -> 19.8
         mm; TIMR s0 index PIP 17.1 deg -> pass, TIMR s2 19.9 -> 18.8 deg). Off: not yet confirmed with
         ``bench movements``."""
+        if self.config.fold_relax_w is not None:
+            from handmimic.hand import fold_relax  # IKConfig.fold_relax_w: the posture off the pinned ray
+
+            inner, stereo = solve, getattr(solve, "__name__", "") == "_solve_fold_stereo"
+
+            def solve(f, rays, w, target):
+                return fold_relax.relax(self, f, rays, w, target, inner(f, rays, w, target), stereo)
         a = getattr(self, "_inset_a", self.config.fold_tip_inset)
         if self.config.fold_tip_inset_distal is not None and f in getattr(self, "distal_tips", ()):
             a = self.config.fold_tip_inset_distal or None  # (fold_tip_inset_distal) a tip on its distal phalanx

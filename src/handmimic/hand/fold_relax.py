@@ -1,0 +1,110 @@
+"""A folded long finger's posture refined off its camera rays (``IKConfig.fold_relax_w``, session 22,
+depth helper; hook in :meth:`HandSolver._fold_inset`).
+
+Why. The fold solves (:meth:`HandSolver._solve_fold`, :meth:`HandSolver._solve_fold_stereo`) search the
+tip's depth along ONE camera ray and put the model's tip exactly on it (eq. 7's exact solve of each
+point on the ray): that ray is trusted to 0 mm while the other view's ray and the fold prior (eq. 6's
+folded posture) are traded in mm^2. A folded tip's 2-D points are 4-12 px off in the failing cases
+(the dark end the trackers find is the curled distal phalanx's lower end, 2-4 px of it toward the
+knuckle in both views), and a curled finger's tip barely moves with its MCP: with MCP 60-85 deg and
+PIP 80-105 deg the tip lies 15-25 mm from the MCP, so 1 mm of tip across the ray is 2.5-4 deg of MCP
+(R s9's ring: the point of its left ray at the TRUE depth, 4.4 mm from the true tip, solves to MCP
+63.8 deg against the truth's 79.4; the search's own answer, 59.2). The pinned ray decides the MCP.
+
+What. After the search, the posture (MCP abduction, MCP, PIP; eq. 6 limits) is refined by a bounded
+least-squares fit (scipy's ``least_squares``, trf) from the search's answer of
+
+    w sum_v min(d_v^2, cap^2) + prior(MCP, PIP)
+
+d_v the distance (mm) of the chain's end (the chain the search fitted: the inset one where
+``fold_tip_inset`` acts) to view v's ray, w = ``fold_relax_w`` (per mm^2; the search's own weight is 1
+on the other ray and infinite on the searched one), cap ``ray_cap_mm`` for the one-view solve's rays
+(none for the two-view solve, as there), prior the search's own fold prior term (:meth:`HandSolver.
+_fold_prior_fn`: ``fold_stereo_mm_per_rad`` with the rays' miss factor, or ``fold_prior_mm_per_rad``;
+``fold_prior_pip_gain`` / index gains; the target ``fold_prior`` x the limits or
+``fold_prior_target_deg``). w of 1/sigma^2 says the 2-D points are good to sigma mm across the ray.
+
+A one-view fold on the two-ray path (``fold_one_view_rays``, ``fold_point_rays``) whose searched PIP is
+within the prior's target keeps it there (the next frame's gate reads it).
+
+Measured: see the key's comment in :class:`IKConfig` (off by default).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+
+def relax(solver, f: str, rays: dict, w, target, sol, stereo: bool):
+    """``sol`` ((aa, mcp, pip) rad, own distance, iters, view, tip) of a fold solve of long finger ``f``
+    refined as the module doc says; ``rays`` view -> (origin, direction) in the left camera frame,
+    ``w`` the wrist (mm), ``target`` (None, MCP, PIP) rad, ``stereo``: the two-view solve's weighting.
+    Returns the refined solution in the same form (the tip that of the solver's current chain), or
+    ``sol`` itself when there is nothing to refine (None, no rays)."""
+    from scipy.optimize import least_squares
+
+    from handmimic.hand import ik
+
+    if sol is None:
+        return sol
+    cfg = solver.config
+    wr = cfg.fold_relax_w
+    local = solver._rays_to_root(f, rays, w)
+    if not local:
+        return sol
+    lg = solver._long[f]
+    wm, wp = solver._fold_gains(f)
+    _, tm, tp = target
+    if stereo:
+        wf = cfg.fold_stereo_mm_per_rad ** 2
+        if cfg.fold_stereo_miss_mm is not None and len(local) == 2:
+            wf *= solver._fold_miss_weight(local)
+        cap = None if cfg.fold_stereo_cap_mm is None else cfg.fold_stereo_cap_mm
+    else:
+        wf = cfg.fold_prior_mm_per_rad ** 2
+        cap = cfg.ray_cap_mm
+    prior = solver._fold_prior_fn(lg, wf, wm, wp, tm, tp)
+    rays_l = [(np.asarray(o, float), np.asarray(d, float)) for o, d in local.values()]
+    sw = math.sqrt(wr)
+    # the default per-angle prior as two smooth residuals (the shares' forms as one, its square root)
+    sep = cfg.fold_prior_sum_share is None and cfg.fold_prior_depth_share is None
+    sm, sp = math.sqrt(wf * wm), math.sqrt(wf * wp)
+    q0 = np.asarray(sol[0], float)
+    lo = np.array([lg.aa_lo, lg.m_lo, lg.p_lo])
+    hi = np.array([lg.aa_hi, lg.m_hi, lg.p_hi])
+    if lo[0] == hi[0]:  # the middle finger's abduction is fixed at 0 (eq. 6): no free variable there
+        lo[0], hi[0] = lo[0] - 1e-9, hi[0] + 1e-9
+    gated = f in getattr(solver, "fold_one_view_rays", ()) or getattr(solver, "_point_rays_f", None) == f
+    if gated and cfg.fold_prior is not None and q0[2] <= cfg.fold_prior * lg.p_hi:
+        # the next frame's gate (HandSolver._one_view_rays_ok: the previous PIP within the prior's target)
+        # must see the side the search chose: a relaxed PIP past it flips this finger between the two-ray
+        # fold solve and eq. 7 on its stereo point every other frame (TIM s13's index at w 0.25)
+        hi[2] = max(min(hi[2], cfg.fold_prior * lg.p_hi), lo[2] + 1e-9)
+    q0 = np.clip(q0, lo, hi)
+
+    def resid(q):
+        tip = np.asarray(ik._chain_end(lg, (q[0], q[1], q[2])), float)
+        out = []
+        for o, d in rays_l:
+            v = tip - o
+            perp = v - (v @ d) * d
+            n = float(np.linalg.norm(perp))
+            if cap is not None and n > cap:
+                perp = perp * (cap / n)  # the capped distance, as the searches cap it
+            out.extend(sw * perp)
+        if sep:
+            out.extend((sm * (q[1] - tm), sp * (q[2] - tp)))
+        else:
+            out.append(math.sqrt(max(prior(q[1], q[2]), 0.0)))
+        return np.asarray(out)
+
+    try:
+        r = least_squares(resid, q0, bounds=(lo, hi), method="trf", max_nfev=60, xtol=1e-6)
+    except ValueError:
+        return sol
+    q = tuple(float(v) for v in r.x)
+    tip = ik._chain_end(lg, q)
+    own = max(math.sqrt(ik._ray_dist2(tip, ray)) for ray in local.values())
+    q, own, its, view = q, own, sol[2] + int(r.nfev), sol[3]
+    return q, own, min(its, cfg.max_iterations), view, solver._from_root(f, tip, w)
