@@ -112,3 +112,72 @@ def test_main_prints_json(seq, capsys):
     assert [v["variant"] for v in row["variants"]] == ["none", "palm"]
     assert set(row["variants"][1]["joint_deg"]) == {f"{f}_{j}" for f in ("index", "middle", "ring")
                                                     for j in ("mcp_fe", "pip_fe")}
+
+
+def test_the_ray_stages_parse():
+    assert bo.parse_variant("ray_depth") == {"ray_depth"}
+    assert bo.parse_variant("ray_truth+palm") == {"ray_truth", "palm"}
+    assert bo.parse_variant("knuckle_ray") == {"knuckle_ray"}
+    with pytest.raises(ValueError, match="ray_depth and ray_truth"):
+        bo.parse_variant("ray_depth+ray_truth")
+
+
+def _fold_scene(off):
+    import math
+
+    from handmimic.hand.ik import HandSolver, IKConfig
+    from handmimic.hand.model import zero_joints
+    from test_ik_fold_relax import TARGET, _scene
+
+    model, pose, cal, xyz, rays, tip = _scene(*TARGET, off)
+    s = HandSolver(cal, IKConfig())
+    s.solve(model.points(zero_joints(), pose))
+    target = (None, math.radians(TARGET[0]), math.radians(TARGET[1]))
+    by = {7: {"points": {"index": {"xyz": list(tip)}}, "human": {"index_mcp_aa": 0.0, "index_mcp_fe": TARGET[0],
+                                                                   "index_pip_fe": TARGET[1]}}}
+    return s, rays["index"], target, by, tip
+
+
+def test_ray_depth_puts_the_tip_at_the_truths_depth_on_the_rays():
+    from handmimic.hand.ik import HandSolver
+
+    s, rays, target, by, tip = _fold_scene((0.0, -4.0, 0.0))
+    state = {"frame": 7, "swapped": 0, "ray_fingers": None}
+    base = s._fold_inset(s._solve_fold_stereo, "index", rays, s._wrist, target)
+    fold_inset, _ = bo.ray_oracle_solves(by, state, "ray_depth", lambda: s)
+    out = fold_inset(s, s._solve_fold_stereo, "index", rays, s._wrist, target)
+    assert state["swapped"] == 1 and state["ray_fingers"] == (7, "index")
+    u = tip / np.linalg.norm(tip)
+    assert abs((out[4] - tip) @ u) < 0.5  # the truth's depth along the left sight line
+    assert np.linalg.norm(out[4] - tip) < np.linalg.norm(base[4] - tip)
+    assert np.linalg.norm(out[4] - tip) == pytest.approx(4.0, abs=1.0)  # the rays' own 2-D error stays
+    # another solver (not the pipeline's) and a frame without truth: the pipeline's own solve
+    other = HandSolver(s.calibration, s.config)
+    other._prev, other._wrist = dict(s._prev), s._wrist
+    assert np.allclose(fold_inset(other, other._solve_fold_stereo, "index", rays, s._wrist, target)[4], base[4])
+    state["frame"] = 8
+    assert np.allclose(fold_inset(s, s._solve_fold_stereo, "index", rays, s._wrist, target)[4], base[4])
+
+
+def test_ray_truth_rays_pass_through_the_true_tip():
+    s, rays, target, by, tip = _fold_scene((0.0, -4.0, 0.0))
+    state = {"frame": 7, "swapped": 0, "ray_fingers": None}
+    fold_inset, _ = bo.ray_oracle_solves(by, state, "ray_truth", lambda: s)
+    out = fold_inset(s, s._solve_fold_stereo, "index", rays, s._wrist, target)
+    assert np.linalg.norm(out[4] - tip) < 1.0  # the truth at the prior's target: the search finds it
+
+
+def test_pip_ray_charges_the_pip_off_its_true_rays():
+    import math
+
+    s, rays, target, by, tip = _fold_scene((0.0, 0.0, 0.0))
+    state = {"frame": 7, "swapped": 0}
+    s.right_centre = (50.0, 0.0, 0.0)
+    fn = bo.pip_ray_prior(by, state, lambda: s)
+    lg = s._long["index"]
+    plain = s._fold_prior_fn(lg, 100.0, 1.0, 1.0, target[1], target[2])
+    prior = fn(s, lg, 100.0, 1.0, 1.0, target[1], target[2])
+    m, p = target[1], target[2]
+    assert prior(m, p) == pytest.approx(plain(m, p), abs=1e-6)  # the true PIP: on both its rays
+    off = math.radians(10.0)
+    assert prior(m + off, p) - plain(m + off, p) > 10.0  # 10 deg of MCP moves the PIP ~8 mm

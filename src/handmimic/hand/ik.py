@@ -605,6 +605,10 @@ class IKConfig:
     # w sum_v d_v^2 + the fold prior (hand/fold_relax.py: the search pins the tip on one ray, and a curled
     # finger's MCP is 2.5-4 deg per mm of tip across it). None: off (the search's answer, as before).
     fold_relax_w: float | None = None
+    # ``fold_relax_one_view``: ``fold_relax_w`` also after the one-ray fold search (:meth:`HandSolver._solve_fold`:
+    # two views' rays the stereo checks refused, the other ray capped at ``ray_cap_mm``, or one view's ray);
+    # False: after the two-view search (``_solve_fold_stereo``) only.
+    fold_relax_one_view: bool = False
     extra: dict = field(default_factory=dict)
 
     def __post_init__(self):
@@ -616,6 +620,8 @@ class IKConfig:
                                                   0 < self.fold_relax_w <= 1e6):
             raise HandmimicError(f"ik config: fold_relax_w must be a number in (0, 1e6] (per mm^2) or null, "
                                  f"got {self.fold_relax_w!r}")
+        if not isinstance(self.fold_relax_one_view, bool):
+            raise HandmimicError(f"ik config: fold_relax_one_view must be true or false, got {self.fold_relax_one_view!r}")
         if not 0 <= self.aa_min_radius < 1:
             raise HandmimicError(f"ik config: aa_min_radius must be in [0, 1), got {self.aa_min_radius!r}")
         if not self.ray_prior_mm_per_rad > 0:
@@ -1792,10 +1798,11 @@ class HandSolver:
         seeds 0-2 of CH TIMR IMR TMR TIM TIR) 6 -> 6 of 18, no verdict changed (CH s2 middle 18.3 -> 19.8
         mm; TIMR s0 index PIP 17.1 deg -> pass, TIMR s2 19.9 -> 18.8 deg). Off: not yet confirmed with
         ``bench movements``."""
-        if self.config.fold_relax_w is not None:
+        stereo = getattr(solve, "__name__", "") == "_solve_fold_stereo"
+        if self.config.fold_relax_w is not None and (stereo or self.config.fold_relax_one_view):
             from handmimic.hand import fold_relax  # IKConfig.fold_relax_w: the posture off the pinned ray
 
-            inner, stereo = solve, getattr(solve, "__name__", "") == "_solve_fold_stereo"
+            inner = solve
 
             def solve(f, rays, w, target):
                 return fold_relax.relax(self, f, rays, w, target, inner(f, rays, w, target), stereo)
