@@ -609,9 +609,12 @@ class IKConfig:
     # 0.2 tuning 0-19 +9 -2 (won CH s7, IR s17, TIMR s1 s2 s16, TIM s5, TMR s1 s14, TM s4; lost IM s12 index
     # PIP 15.7 deg, TMR s16 ring 16.2 mm), held-out 20-39 +16 -0 (CH s26 s38, IM s21 s27 s36, MR s26, R s35,
     # TIMR s34, TIM s26 s32, TIR s20, TI s32 s33 s38, TMR s26 s28). Full ``bench movements`` runs with 0.2:
-    # dark 0-19 303 -> 310 of 340 (the replay's +9 -2 exactly). With ``fold_relax_one_view`` (the one-ray
+    # dark 0-19 303 -> 310 of 340 (the replay's +9 -2 exactly), held-out 20-39 291 -> 307 (+16 -0, the
+    # replay's), the noise-free wall 0-9 139 -> 144 (+7 -2: won CH s5, IMR s9, MR s9, TIM s5, TM s8, TMR
+    # s0 s5; lost R s9 ring 15.5 mm, TIMR s5 ring 15.0 mm). With ``fold_relax_one_view`` (the one-ray
     # search too) on the first 375-423 recordings: 0.2 +22 -4, 0.1 +30 -12 (tips pulled off a bad view's
-    # ray: TIM s4 16.4 mm, IMR s11 17.0 mm, TI s14). Off by default: it loses 2 tuning sequences.
+    # ray: TIM s4 16.4 mm, IMR s11 17.0 mm, TI s14). Off by default: it loses 2 dark tuning and 2 wall
+    # sequences (tips at 15.0-16.2 mm and one PIP at 15.7 deg); 19 of session 21's 31 joint-only failures won.
     fold_relax_w: float | None = None
     # ``fold_relax_one_view``: ``fold_relax_w`` also after the one-ray fold search (:meth:`HandSolver._solve_fold`:
     # two views' rays the stereo checks refused, the other ray capped at ``ray_cap_mm``, or one view's ray);
