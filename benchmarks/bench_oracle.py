@@ -25,6 +25,16 @@ Variants (``+`` joins several, e.g. ``xyz_all+palm``):
     (``uv_only``: the two-view fold solve of the fingers both trackers found folded, the one-view
     rays) and solve on the pipeline's OWN stereo point, as ``xyz`` does with the truth's. Where
     ``xyz`` passes and this passes too, the fold-ray solve lost what the stereo point had.
+``ray_depth``
+    the long fingers' ray solves (the two-view and one-ray fold searches, the plain ray solve) keep the
+    pipeline's own rays and put the tip at the truth's depth along them (each ray's point nearest the
+    true tip, their mean), solved by eq. 7: perfect depth, the pipeline's 2-D.
+``ray_truth``
+    the same solves with their rays through the true tip (camera centres kept): perfect 2-D for the
+    ray-solved fingers, the pipeline's own search and prior set the depth.
+``pip_ray`` / ``knuckle_ray``
+    the fold searches' prior gains the squared distance (mm^2, weight 1) of the model's PIP (and, for
+    ``knuckle_ray``, DIP) joint to both cameras' rays through the true joint: a perfect knuckle detector.
 ``palm``
     the palm pose (hand frame) handed to the IK (``HandSolver.solve(palm=...)``) follows the truth's
     palm rotation and translation from the first solved frame on; that frame's estimate fixes the
@@ -50,6 +60,12 @@ passes all 17 such sequences but TIMR s34). On the last frame the failing finger
 ``ray`` in 28 of 31 (the fold / one-view ray solve), its tip 7.6-14.9 mm off (within 15 mm) with the
 error mostly along the left sight line (depth) in 22 of 31. Its own truth 2-D in both views
 (:mod:`handmimic.eval.oracle` ``2d:F``) passes 26 of 31 (not TIR s24, IM s21, TI s6, CH s15 s37).
+
+Session 22 (depth helper, main 58afb23, the same 31): ``ray_depth`` passes 19, ``ray_truth`` 27 (not CH s8
+s15, TIMR s39: their failing finger is a stereo point, no ray; TMR s0: the thumb), ``pip_ray`` 14,
+``knuckle_ray`` 17. The pipeline's 2-D on the failing finger is 4-12 px off in at least one view
+(toward the knuckle in both in most); at the true depth on its own rays R s9's ring still solves 15.6 deg
+off in MCP (4.4 mm across the ray): a curled finger's MCP moves 2.5-4 deg per mm of tip.
 
     PYTHONPATH=src python benchmarks/bench_oracle.py /tmp/pool/TI_s33 /tmp/pool/CH_s1 [--variants
         none,xyz,xyz_all,palm,xyz_all+palm] [--json] [--jsonl OUT.jsonl]
