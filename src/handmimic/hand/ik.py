@@ -600,6 +600,26 @@ class IKConfig:
     # (False: not there). True lost CH s4 (tuning): the DIP fit ends past the prior's PIP target, the next
     # frame's PIP gate refuses the rays and eq. 7 opens the index (PIP 0 / 94 alternating, 91.5 deg off).
     fold_knuckle_point_rays: bool = False
+    # ``fold_relax_w`` w (per mm^2): after each fold search (:meth:`HandSolver._solve_fold`,
+    # ``_solve_fold_stereo``) the posture is refined off the searched ray by a bounded least-squares fit of
+    # w sum_v d_v^2 + the fold prior (hand/fold_relax.py: the search pins the tip on one ray, and a curled
+    # finger's MCP is 2.5-4 deg per mm of tip across it). None: off (the search's answer, as before).
+    # Measured (session 22, depth helper, on 58afb23; against /tmp/s22/base): IK-only replay
+    # (eval/ik_replay.py) of the 640 dark recordings (16 fold movements x seeds 0-39), two-view search only:
+    # 0.2 tuning 0-19 +9 -2 (won CH s7, IR s17, TIMR s1 s2 s16, TIM s5, TMR s1 s14, TM s4; lost IM s12 index
+    # PIP 15.7 deg, TMR s16 ring 16.2 mm), held-out 20-39 +16 -0 (CH s26 s38, IM s21 s27 s36, MR s26, R s35,
+    # TIMR s34, TIM s26 s32, TIR s20, TI s32 s33 s38, TMR s26 s28). Full ``bench movements`` runs with 0.2:
+    # dark 0-19 303 -> 310 of 340 (the replay's +9 -2 exactly), held-out 20-39 291 -> 307 (+16 -0, the
+    # replay's), the noise-free wall 0-9 139 -> 144 (+7 -2: won CH s5, IMR s9, MR s9, TIM s5, TM s8, TMR
+    # s0 s5; lost R s9 ring 15.5 mm, TIMR s5 ring 15.0 mm). With ``fold_relax_one_view`` (the one-ray
+    # search too) on the first 375-423 recordings: 0.2 +22 -4, 0.1 +30 -12 (tips pulled off a bad view's
+    # ray: TIM s4 16.4 mm, IMR s11 17.0 mm, TI s14). Off by default: it loses 2 dark tuning and 2 wall
+    # sequences (tips at 15.0-16.2 mm and one PIP at 15.7 deg); 19 of session 21's 31 joint-only failures won.
+    fold_relax_w: float | None = None
+    # ``fold_relax_one_view``: ``fold_relax_w`` also after the one-ray fold search (:meth:`HandSolver._solve_fold`:
+    # two views' rays the stereo checks refused, the other ray capped at ``ray_cap_mm``, or one view's ray);
+    # False: after the two-view search (``_solve_fold_stereo``) only.
+    fold_relax_one_view: bool = False
     extra: dict = field(default_factory=dict)
 
     def __post_init__(self):
@@ -607,6 +627,12 @@ class IKConfig:
             raise HandmimicError(f"ik config: max_iterations must be an integer in 1..100, got {self.max_iterations!r}")
         if not self.tol_deg > 0:
             raise HandmimicError(f"ik config: tol_deg must be > 0, got {self.tol_deg!r}")
+        if self.fold_relax_w is not None and not (isinstance(self.fold_relax_w, (int, float)) and
+                                                  0 < self.fold_relax_w <= 1e6):
+            raise HandmimicError(f"ik config: fold_relax_w must be a number in (0, 1e6] (per mm^2) or null, "
+                                 f"got {self.fold_relax_w!r}")
+        if not isinstance(self.fold_relax_one_view, bool):
+            raise HandmimicError(f"ik config: fold_relax_one_view must be true or false, got {self.fold_relax_one_view!r}")
         if not 0 <= self.aa_min_radius < 1:
             raise HandmimicError(f"ik config: aa_min_radius must be in [0, 1), got {self.aa_min_radius!r}")
         if not self.ray_prior_mm_per_rad > 0:
@@ -1783,6 +1809,14 @@ class HandSolver:
         seeds 0-2 of CH TIMR IMR TMR TIM TIR) 6 -> 6 of 18, no verdict changed (CH s2 middle 18.3 -> 19.8
         mm; TIMR s0 index PIP 17.1 deg -> pass, TIMR s2 19.9 -> 18.8 deg). Off: not yet confirmed with
         ``bench movements``."""
+        stereo = getattr(solve, "__name__", "") == "_solve_fold_stereo"
+        if self.config.fold_relax_w is not None and (stereo or self.config.fold_relax_one_view):
+            from handmimic.hand import fold_relax  # IKConfig.fold_relax_w: the posture off the pinned ray
+
+            inner = solve
+
+            def solve(f, rays, w, target):
+                return fold_relax.relax(self, f, rays, w, target, inner(f, rays, w, target), stereo)
         a = getattr(self, "_inset_a", self.config.fold_tip_inset)
         if self.config.fold_tip_inset_distal is not None and f in getattr(self, "distal_tips", ()):
             a = self.config.fold_tip_inset_distal or None  # (fold_tip_inset_distal) a tip on its distal phalanx
