@@ -130,7 +130,7 @@ def _fold_scene(off):
     from test_ik_fold_relax import TARGET, _scene
 
     model, pose, cal, xyz, rays, tip = _scene(*TARGET, off)
-    s = HandSolver(cal, IKConfig())
+    s = HandSolver(cal, IKConfig(fold_relax_w=None))  # the plain search (fold_relax off) as the baseline
     s.solve(model.points(zero_joints(), pose))
     target = (None, math.radians(TARGET[0]), math.radians(TARGET[1]))
     by = {7: {"points": {"index": {"xyz": list(tip)}}, "human": {"index_mcp_aa": 0.0, "index_mcp_fe": TARGET[0],
