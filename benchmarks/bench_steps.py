@@ -49,7 +49,7 @@ T = [("handmimic.pipeline", "Pipeline.process"), ("handmimic.pipeline", "Pipelin
      ("handmimic.vision.fold_id", "check"), ("handmimic.vision.fold_agree", "apply"), ("handmimic.vision.fold_column", "check"),
      ("handmimic.vision.fold_distal", "apply"), ("handmimic.vision.fold_end", "apply"), ("handmimic.vision.fold_line", "apply"),
      ("handmimic.vision.thumb_refind_stereo", "apply"), ("handmimic.vision.thumb_unreach", "apply"),
-     ("handmimic.vision.stereo", "StereoMatcher.match"),
+     ("handmimic.vision.stereo", "StereoMatcher.match"), ("handmimic.hand.fold_relax", "relax"),
      ]
 extra = [a for a in sys.argv[1:] if ":" in a]
 for e in extra: m, a = e.split(":"); T.append((m, a))
@@ -67,7 +67,11 @@ def _upd(self, *a, **k):
         acc[lab] = acc.get(lab, 0.0) + time.thread_time() - t; cnt[lab] = cnt.get(lab, 0) + 1
 _TRK.FingertipTracker.update = _upd
 dirs = [a for a in sys.argv[1:] if ":" not in a]
-data = [(Sequence.open(d), d) for d in dirs]
+if not dirs or any(a in ("-h", "--help") for a in dirs):
+    print(__doc__); sys.exit(0 if dirs else 2)
+from handmimic.errors import HandmimicError
+try: data = [(Sequence.open(d), d) for d in dirs]
+except HandmimicError as ex: print(f"bench_steps: {ex}", file=sys.stderr); sys.exit(1)
 w = Pipeline(data[0][0].rig, None, mapper=mapper)
 for f in data[0][0].frames(): w.process(f)
 acc.clear(); cnt.clear()
