@@ -46,7 +46,7 @@ def _err(r, mcp, pip):
 
 
 def test_the_keys_are_checked():
-    assert IKConfig().fold_relax_w == 0.2 and IKConfig().fold_relax_one_view is False  # the defaults
+    assert IKConfig().fold_relax_w is None and IKConfig().fold_relax_one_view is False  # off by default
     assert IKConfig.from_dict({"fold_relax_w": 0.2}).fold_relax_w == 0.2
     for bad in (0.0, -1.0, "x", 1e7):
         with pytest.raises(HandmimicError, match="fold_relax_w"):

@@ -27,7 +27,7 @@ _fold_prior_fn`: ``fold_stereo_mm_per_rad`` with the rays' miss factor, or ``fol
 A one-view fold on the two-ray path (``fold_one_view_rays``, ``fold_point_rays``) whose searched PIP is
 within the prior's target keeps it there (the next frame's gate reads it).
 
-Measured: see the key's comment in :class:`IKConfig` (0.2 by default since session 22).
+Measured: see the key's comment in :class:`IKConfig` (off by default).
 """
 from __future__ import annotations
 

@@ -613,11 +613,14 @@ class IKConfig:
     # replay's), the noise-free wall 0-9 139 -> 144 (+7 -2: won CH s5, IMR s9, MR s9, TIM s5, TM s8, TMR
     # s0 s5; lost R s9 ring 15.5 mm, TIMR s5 ring 15.0 mm). With ``fold_relax_one_view`` (the one-ray
     # search too) on the first 375-423 recordings: 0.2 +22 -4, 0.1 +30 -12 (tips pulled off a bad view's
-    # ray: TIM s4 16.4 mm, IMR s11 17.0 mm, TI s14). 0.2 by default (the lead, session 22: +32 -4 over the
-    # three pools, held-out +16 -0; the 4 losses at the limits, tips 15.0-16.2 mm and one PIP 15.7 deg; 19 of
-    # session 21's 31 joint-only failures won). Cost: scipy's least_squares, 2.4-3.1 ms a call, 0.4-0.8
-    # calls a frame on fold movements (1.3-2.3 ms a frame, /tmp/s22/relaxtime/t.py): compile it next.
-    fold_relax_w: float | None = 0.2
+    # ray: TIM s4 16.4 mm, IMR s11 17.0 mm, TI s14). Off by default: it loses 2 dark tuning and 2 wall
+    # sequences (tips at 15.0-16.2 mm and one PIP at 15.7 deg); 19 of session 21's 31 joint-only failures won.
+    # Session 22's lead tried it on: 29 fold-search unit tests failed, among them exact rays far from the
+    # prior's target (MCP 45, PIP 60 deg, test_ik_fold_stereo.py's wide baseline: 6.3 / 13.0 deg off against
+    # 5 / 6): with w 0.2 the prior outweighs rays that meet, so it pulls good 2-D toward the renderer's fold
+    # range. Next: relax only where the search's rays do not meet. Cost: scipy's least_squares, 2.4-3.1 ms a
+    # call, 0.4-0.8 calls a frame on fold movements (1.3-2.3 ms a frame, /tmp/s22/relaxtime/t.py).
+    fold_relax_w: float | None = None
     # ``fold_relax_one_view``: ``fold_relax_w`` also after the one-ray fold search (:meth:`HandSolver._solve_fold`:
     # two views' rays the stereo checks refused, the other ray capped at ``ray_cap_mm``, or one view's ray);
     # False: after the two-view search (``_solve_fold_stereo``) only.
