@@ -38,16 +38,10 @@ use = _SWITCH.use  # switch them on or off (tests and benchmarks compare the two
 
 
 @jit
-def _normed(cc, s1, s2, tm, tnorm, n, out):  # pragma: no cover - compiled
-    """OpenCV's common_matchTemplate for TM_CCOEFF_NORMED, one channel, for the T responses
-    ``cc`` (T, h, w) float32 of TM_CCORR at once; ``s1``, ``s2``: the image's integral and
-    squared integral (double); ``tm``, ``tnorm``: each template's mean and norm as OpenCV
-    computes them; ``n``: the template side. Writes ``out`` (may be ``cc``)."""
-    T, h, w = cc.shape
-    inv = 1.0 / (n * n)
-    # each window's sum and deviation once (the same double arithmetic), then one template's plane
-    # at a time in memory order (speed, session 14: the template loop innermost strode across the
-    # T planes; the same values)
+def _window_sums(s1, s2, n, inv, h, w):  # pragma: no cover - compiled
+    """Each (h, w) window's sum and deviation from the integral images ``s1``, ``s2`` (double) for a
+    template of side ``n`` (``inv`` = 1 / n^2), as OpenCV's common_matchTemplate computes them, its
+    flat-window rule included: (sums, deviations). Shared by :func:`_normed` and :func:`_normed_sel`."""
     ts = np.empty((h, w))
     sds = np.empty((h, w))
     for i in range(h):
@@ -64,6 +58,21 @@ def _normed(cc, s1, s2, tm, tnorm, n, out):  # pragma: no cover - compiled
                 lim = 0.5
             ts[i, j] = t
             sds[i, j] = 0.0 if diff2 <= lim else math.sqrt(diff2)
+    return ts, sds
+
+
+@jit
+def _normed(cc, s1, s2, tm, tnorm, n, out):  # pragma: no cover - compiled
+    """OpenCV's common_matchTemplate for TM_CCOEFF_NORMED, one channel, for the T responses
+    ``cc`` (T, h, w) float32 of TM_CCORR at once; ``s1``, ``s2``: the image's integral and
+    squared integral (double); ``tm``, ``tnorm``: each template's mean and norm as OpenCV
+    computes them; ``n``: the template side. Writes ``out`` (may be ``cc``)."""
+    T, h, w = cc.shape
+    inv = 1.0 / (n * n)
+    # each window's sum and deviation once (the same double arithmetic), then one template's plane
+    # at a time in memory order (speed, session 14: the template loop innermost strode across the
+    # T planes; the same values)
+    ts, sds = _window_sums(s1, s2, n, inv, h, w)
     for k in range(T):
         tmk = tm[k]
         tnk = tnorm[k]
@@ -124,22 +133,7 @@ def _normed_sel(cc, s1, s2, tm, tnorm, n, out):  # pragma: no cover - compiled
     the quotients computed and not taken (den 0: an infinity or NaN, no exception) are dropped."""
     T, h, w = cc.shape
     inv = 1.0 / (n * n)
-    ts = np.empty((h, w))
-    sds = np.empty((h, w))
-    for i in range(h):
-        for j in range(w):
-            t = s1[i, j] - s1[i, j + n] - s1[i + n, j] + s1[i + n, j + n]
-            q = s2[i, j] - s2[i, j + n] - s2[i + n, j] + s2[i + n, j + n]
-            wm2 = t * t
-            wm2 *= inv
-            diff2 = q - wm2
-            if diff2 < 0.0:
-                diff2 = 0.0
-            lim = 10 * _FLT_EPS * q
-            if lim > 0.5:
-                lim = 0.5
-            ts[i, j] = t
-            sds[i, j] = 0.0 if diff2 <= lim else math.sqrt(diff2)
+    ts, sds = _window_sums(s1, s2, n, inv, h, w)
     for k in range(T):
         tmk = tm[k]
         tnk = tnorm[k]
