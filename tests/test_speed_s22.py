@@ -33,16 +33,9 @@ def switch():
     speed22.restore()
 
 
-def _cv_area(img, s):
-    return cv2.resize(img, None, fx=s, fy=s, interpolation=cv2.INTER_AREA)
-
-
-@needs_numba
-def test_resize_area_is_cv2s_on_random_windows(switch):
-    """Random uint8 windows (sides 4-150, some of few grey levels: exact halves in the weights), factors
-    of every kind: the compiled loop and cv2 give the same pixels, and most calls take the loop."""
-    assert fastarea.self_check(200, seed=3)
-    rng = np.random.default_rng(7)
+@pytest.fixture
+def area_calls(monkeypatch):
+    """``[n]``: how many times the compiled area kernel ran during the test (fastarea._area wrapped)."""
     hits = [0]
     orig = fastarea._area
 
@@ -50,24 +43,35 @@ def test_resize_area_is_cv2s_on_random_windows(switch):
         hits[0] += 1
         return orig(*a)
 
-    fastarea._area = counted
-    try:
-        n = 0
-        for i in range(3000):
-            h, w = int(rng.integers(4, 151)), int(rng.integers(4, 151))
-            img = rng.integers(0, 256, (h, w)).astype(np.uint8)
-            if i % 4 == 0:
-                img = (img // 85 * 85).astype(np.uint8)
-            s = float([rng.uniform(0.1, 1.0), 6.0 / rng.uniform(6, 20), 32.0 / rng.integers(33, 200)][i % 3])
-            if round(w * s) < 1 or round(h * s) < 1:
-                continue
-            got = fastarea.resize_area(img, s, s)
-            want = _cv_area(img, s)
-            assert got.dtype == np.uint8 and got.shape == want.shape and np.array_equal(got, want), (img.shape, s)
-            n += 1
-    finally:
-        fastarea._area = orig
-    assert hits[0] > 0.8 * n
+    monkeypatch.setattr(fastarea, "_area", counted)
+    return hits
+
+
+def _cv_area(img, s):
+    return cv2.resize(img, None, fx=s, fy=s, interpolation=cv2.INTER_AREA)
+
+
+@needs_numba
+def test_resize_area_is_cv2s_on_random_windows(switch, area_calls):
+    """Random uint8 windows (sides 4-150, some of few grey levels: exact halves in the weights), factors
+    of every kind: the compiled loop and cv2 give the same pixels, and most calls take the loop."""
+    assert fastarea.self_check(200, seed=3)
+    area_calls[0] = 0  # count the loop below only
+    rng = np.random.default_rng(7)
+    n = 0
+    for i in range(3000):
+        h, w = int(rng.integers(4, 151)), int(rng.integers(4, 151))
+        img = rng.integers(0, 256, (h, w)).astype(np.uint8)
+        if i % 4 == 0:
+            img = (img // 85 * 85).astype(np.uint8)
+        s = float([rng.uniform(0.1, 1.0), 6.0 / rng.uniform(6, 20), 32.0 / rng.integers(33, 200)][i % 3])
+        if round(w * s) < 1 or round(h * s) < 1:
+            continue
+        got = fastarea.resize_area(img, s, s)
+        want = _cv_area(img, s)
+        assert got.dtype == np.uint8 and got.shape == want.shape and np.array_equal(got, want), (img.shape, s)
+        n += 1
+    assert area_calls[0] > 0.8 * n
 
 
 @needs_numba
@@ -230,26 +234,15 @@ def ch0(render_seq):
 
 
 @pytest.mark.slow  # (two pipelines on 55 rendered frames: ~1 min under load)
-def test_pipeline_equal_on_a_render(ch0, switch, same_records, lockstep_run):
+def test_pipeline_equal_on_a_render(ch0, switch, same_records, lockstep_run, area_calls):
     """The default pipeline on a rendered closing hand, two pipelines in lockstep (the speed22 switches
     off in one, on in the other): the trackers' 2-D points are bit-equal (lockstep_run), the records
     agree (same_records), and the compiled resize answered the extractor's shrinks."""
     from handmimic.io.sequence import Sequence
 
-    hits = [0]
-    orig = fastarea._area
-
-    def counted(*a):
-        hits[0] += 1
-        return orig(*a)
-
-    fastarea._area = counted
-    try:
-        recs, tracked, _ = lockstep_run(Sequence.open(ch0), switch)
-    finally:
-        fastarea._area = orig
+    recs, tracked, _ = lockstep_run(Sequence.open(ch0), switch)
     same_records(recs[True], recs[False], atol=1e-3)
-    assert tracked > 40 and hits[0] > 500
+    assert tracked > 40 and area_calls[0] > 500
 
 
 def test_match_stack_scratch_is_per_thread():
