@@ -1047,6 +1047,12 @@ class TrackerConfig:
     # after such a frame, the index at the mask's end nearest its last point (wall_thumb_hide.py;
     # with 12: s0 lost 16 -> 14, 565 and 567; the other variants equal). On (session 22)
     wall_thumb_peak_hide_follow: bool = True
+    # wall_ring_bump (vision/wall_ring_bump.py; tip radii, 0 = off): the ring reported at the
+    # outline's first bump this prominent on the little side of the index column's peak, where
+    # its reported point lies elsewhere, and the middle re-placed between the index and it where
+    # the middle's point is missing, on that bump or beyond it (the index and middle stacked in
+    # one mask piece while the thumb crosses the palm: the real video's 505-526). Colour walls only
+    wall_ring_bump: float = 0.0
     # wall_thumb_peak_low_r (vision/wall_thumb_low.py): where wall_thumb_peak finds no thumb's
     # bump and one of index..ring goes unreported, it looks again from the palm centre moved this
     # many palm radii toward the wrist point (the wrist with it), and wall_model_place then places
@@ -1420,6 +1426,8 @@ class TrackerConfig:
                                  f"got {self.wall_report_coincide!r}")
         if int(self.wall_thumb_peak_thin_hold) != self.wall_thumb_peak_thin_hold or self.wall_thumb_peak_thin_hold < 0:
             raise HandmimicError("tracker config: wall_thumb_peak_thin_hold must be an integer >= 0")
+        if not self.wall_ring_bump >= 0:
+            raise HandmimicError("tracker config: wall_ring_bump must be >= 0 (tip radii; 0 = off)")
         if int(self.wall_thumb_peak_hide) != self.wall_thumb_peak_hide or self.wall_thumb_peak_hide < 0:
             raise HandmimicError("tracker config: wall_thumb_peak_hide must be an integer >= 0 (frames; 0 = off)")
         if self.wall_thumb_peak_far_r < 0 or self.wall_thumb_peak_far_wide < 0:

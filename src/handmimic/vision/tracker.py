@@ -61,7 +61,8 @@ import numpy as np
 
 from handmimic.vision import (thumb, thumb_refind, wall_fold, wall_identity, wall_model_place, wall_open_labels,
                               wall_place_opposed, wall_report_drop, wall_report_order, wall_report_thumb,
-                              wall_report_wrist, wall_thumb_hide, wall_thumb_low, wall_thumb_peak)
+                              wall_report_wrist, wall_ring_bump, wall_thumb_hide, wall_thumb_low,
+                              wall_thumb_peak)
 from handmimic.vision import fastdist, fastmask, fold_still, still_skip
 from handmimic.vision import outline_identity
 from handmimic.vision import strip_identity
@@ -836,6 +837,10 @@ class FingertipTracker:
                 wall_report_wrist.keep_unplaced(res.points, dropped_meas, placed)  # (wall_report_meas_off_hand_keep)
             if dropped_wrist and cfg.wall_report_wrist_side_keep:  # the model placed nothing: kept
                 wall_report_wrist.keep_unplaced(res.points, dropped_wrist, placed)  # (wall_report_wrist_side_keep)
+        if cfg.wall_ring_bump > 0 and self._sat_wall and cfg.method == "refined" and not (thumb_thin or thumb_far):
+            named = wall_ring_bump.apply(self, image, res.points, palm_now, pos["wrist"], measured)
+            if named:  # the ring at its own bump beside the stacked index and middle (wall_ring_bump)
+                placed = {**placed, **{k: res.points[k] for k in named if res.points[k] is not None}}
         thumb_hold = False
         if cfg.wall_thumb_peak_hide > 0 and self._sat_wall and cfg.method == "refined":
             if thumb_thin:  # the thumb hidden behind the index: held, middle and ring named (_hide)
