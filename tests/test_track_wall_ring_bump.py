@@ -97,6 +97,9 @@ def test_refusals_leave_the_points_alone(drawn):
         _pts(ring=little_at),  # the ring at the bump farther out (the little's): the first may be the middle's
         _pts(index=tuple(_at(-62.0, 150.0))),  # the index not at the column's peak
         _pts(index=None),
+        # a middle between the index and the bump, 3.6 tip radii farther out than the bump: it
+        # stands on its own (the noisy video's 55: the bump a blob of the middle-ring valley)
+        _pts(middle=tuple(_at(-70.0, 190.0))),
     ]
     for pts in cases:
         before = dict(pts)

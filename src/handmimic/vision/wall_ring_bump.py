@@ -55,6 +55,7 @@ INDEX_NEAR = 2.0  # tip radii: the reported index "at" the index peak's outline 
 BUMP_GAP = 30.0  # deg: the ring bump at most this far around the palm centre from the index peak
 BUMP_RATIO = (0.45, 0.78)  # the ring bump's reach over the index peak's
 MID_PROM = 0.3  # tip radii: a bump between the two this prominent is the middle, shown
+MID_ABOVE = 2.5  # tip radii: a middle between the two this much farther out than the bump stands alone
 THUMB_NEAR = 2.5  # tip radii: a bump this near the reported thumb is the thumb's tip (2.0-2.4 at 515-516)
 INSET = 0.6  # tip radii: the tip point this far inside the outline point along its ray
 
@@ -139,6 +140,9 @@ def apply(tr, image, points: dict, palm: np.ndarray, wrist: np.ndarray, measured
     if mid is not None:
         mid = np.asarray(mid, float)
         a_m = _ang(mid - palm)
+        if (side * _wrap(a_m - a_top) > 0 and side * _wrap(a_b - a_m) > 0
+                and np.linalg.norm(mid - palm) > d_b + MID_ABOVE * r):
+            return []  # the middle reported on its own, well beyond the bump: no stacked column
         redo = (np.linalg.norm(mid - tip) <= PEAK_NEAR * r or side * _wrap(a_m - a_b) > 0)
     if redo:
         out["middle"] = _place_middle(tr, image, palm, points["index"], tip)
