@@ -116,7 +116,7 @@ def test_refusals_leave_the_points_alone(drawn):
 
 
 def test_the_key_default_and_validation():
-    assert TrackerConfig().wall_ring_bump == 0.0  # off
+    assert TrackerConfig().wall_ring_bump == 0.4  # on (colour walls only)
     assert TrackerConfig.from_dict({"wall_ring_bump": 0.4}).wall_ring_bump == 0.4
     with pytest.raises(HandmimicError, match="wall_ring_bump"):
         TrackerConfig.from_dict({"wall_ring_bump": -0.1})

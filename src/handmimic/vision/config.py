@@ -1052,7 +1052,11 @@ class TrackerConfig:
     # its reported point lies elsewhere, and the middle re-placed between the index and it where
     # the middle's point is missing, on that bump or beyond it (the index and middle stacked in
     # one mask piece while the thumb crosses the palm: the real video's 505-526). Colour walls only
-    wall_ring_bump: float = 0.0
+    # (0 calls on 40 grey-wall / dark pool sequences). 8 variants (bench_tracker --variants), 0 ->
+    # 0.4: s0 lost 14 -> 7 (509 512 513 517 518 523 524), the ring's and middle's wrong points at
+    # 510-511, 514-516, 519-520 moved onto their own fingers (overlays), s3 lost 81 -> 75, n8s0
+    # 84 -> 78, swaps and flex-wrong equal on all eight, the other five equal in lost. On (session 23)
+    wall_ring_bump: float = 0.4
     # wall_thumb_peak_low_r (vision/wall_thumb_low.py): where wall_thumb_peak finds no thumb's
     # bump and one of index..ring goes unreported, it looks again from the palm centre moved this
     # many palm radii toward the wrist point (the wrist with it), and wall_model_place then places

@@ -35,9 +35,43 @@ hidden nor the long fingers as far: ``wall_thumb_peak_thin`` / ``_far_r``):
   thumb, the little); a middle that cannot be placed is withheld. Both are listed in
   ``extra["placed"]`` (hand-model estimates beside a seen bump); the filters keep what they hold.
 
+Two refusals came from the variants and the overlays: a ring *measured* this frame on the hand
+mask is left as it is (without it the curled ring's own tip at 364 moved 30 px down its side),
+and so is a frame whose reported middle lies between the index peak and the bump, over
+``MID_ABOVE`` tip radii farther out than the bump (the noisy variant n8s5's 55, a fast move:
+the ring moved from its own tip, 651, 189, onto a low bump between the middle and the ring,
+717, 213). A bump within ``THUMB_NEAR`` tip radii of the
+reported thumb is the thumb's own tip across the palm (515-516), not a farther finger's.
+
 It runs only on a colour wall segmented by saturation (``refined``): never on a dark background
 or a grey wall (a scan of 20 grey-wall sequences of /tmp/pool_wall and 20 dark ones of
-/tmp/pool: 0 calls, session 23). The constants are priors read off this one video.
+/tmp/pool, 2455 left views: 0 calls of :func:`apply` / :func:`find_bump`, session 23). The
+constants are priors read off this one video.
+
+Measured (session 23; ``benchmarks/bench_tracker.py``'s 8 real-video variants through
+``track_real`` + ``real_swap_checks``, one process a configuration; all four % / pairs % / swap
+frames / flex-wrong frames / lost / placed), key 0 -> 0.4:
+
+=========  ================================  ================================
+variant    0 (off)                           0.4 (default)
+=========  ================================  ================================
+s0         97.7 / 79.2 / 4 / 40 / 14 / 61    98.9 / 79.9 / 4 / 40 / 7 / 72
+s3         86.9 / 72.7 / 11 / 40 / 81 / 72   87.9 / 73.0 / 11 / 40 / 75 / 72
+s7         96.1 / 79.0 / 14 / 39 / 24 / 103  equal
+s11        90.8 / 70.0 / 8 / 43 / 56 / 88    equal
+s15        80.2 / 68.3 / 10 / 46 / 120 / 79  80.2 / 68.3 / 10 / 46 / 120 / 80
+n8s0       86.5 / 67.6 / 9 / 32 / 84 / 49    87.4 / 67.8 / 9 / 32 / 78 / 55
+n8s5       94.2 / 63.6 / 21 / 51 / 36 / 70   equal
+r360       87.9 / 75.2 / 5 / 34 / 75 / 55    equal
+=========  ================================  ================================
+
+Frames changed: s0 506-520, 522-524 (lost 509, 512, 513, 517, 518, 523, 524 now tracked; the
+ring per tip 98.2 -> 99.4 %), s3 513-523, n8s0 511-524 (the same phase), s15 450-476 (the
+curled ring: from the palm below its base, 692, 273, to its bent outline, ~665, 229). The
+overlays show the ring on its own tip and the middle on the index column's ring-side edge
+beside the index on every changed frame of 506-524 (s0, s3, n8s0), where without it the middle
+sat on the ring's tip (506-511), on the thumb (514-522) or on the little (523-524) and the ring
+on the wall (510-511) or on the thumb's tip (514-516, 519-520).
 """
 
 from __future__ import annotations
