@@ -78,7 +78,9 @@ def test_the_real_videos_opposed_thumb(real_run):
     """Real video 512-522: the middle's filter on the thumb's tip, the ring lost (with the four keys
     off, as at fd5e14f: lost on every frame 512-522). With the keys the middle and ring are placed on the index's side of the
     thumb; the filters' own path is the same."""
-    base = real_run({k: False if k != "wall_report_on_thumb_r" else 0.0 for k in ON}, 526)
+    # (wall_ring_bump, on since session 23, names the ring at its own bump on these frames: off in
+    # the base run, so that the base shows the four keys' frames as they were)
+    base = real_run({**{k: False if k != "wall_report_on_thumb_r" else 0.0 for k in ON}, "wall_ring_bump": 0.0}, 526)
     on = real_run({}, 526)  # (the defaults: all four on)
     four = []
     for i, (a, b) in enumerate(zip(base, on)):
