@@ -700,6 +700,13 @@ class TrackerConfig:
     # held point's epipolar line (thumb_refind_stereo_partner), not only by its own search; off by
     # default (it lost off-default TM s1; with it on, reach 5 mm keeps out a pick on the thumb's body)
     thumb_refind_stereo_partner: bool = False
+    # (thumb_refind_stereo; session 23, mm, 0 = off) while the held pair triangulates farther than this
+    # from every thumb posture (one of the two held points is wrong, and which one is unknown), a re-found
+    # pair must not keep either view's held point: a triggered view's cap paired with the other view's
+    # held point may move the view that was right (TM s6 frame 45: the left view 1.1 -> 28.0 px, paired
+    # with the right view's held point 24.8 px off; the held pair 18.5 px off its epipolar line, 33.8 mm
+    # from every thumb posture). The held pair's repair is thumb_unreach's. Measured: the module docstring.
+    thumb_refind_stereo_unreach_mm: float = 0.0
     # speed (session 9): thumb_refind's trigger (thumb_refind.trigger_caps, run by thumb_refind_stereo in
     # both views every frame) first decided on a small crop around the held point, the whole window's
     # half-rings computed only when the crop's own peak picking says it fires (thumb_refind._cannot_fire;
@@ -1533,8 +1540,9 @@ class TrackerConfig:
         if self.thumb_refind_occluder_r < 0:
             raise HandmimicError("tracker config: thumb_refind_occluder_r must be >= 0 (0 = no gate)")
         if self.thumb_refind_stereo_reach_mm < 0 or self.thumb_refind_stereo_held_mm < 0 or \
-                self.thumb_refind_stereo_lift_mm < 0:
-            raise HandmimicError("tracker config: thumb_refind_stereo_reach_mm / _held_mm must be >= 0 (0 = no test)")
+                self.thumb_refind_stereo_lift_mm < 0 or not self.thumb_refind_stereo_unreach_mm >= 0:
+            raise HandmimicError("tracker config: thumb_refind_stereo_reach_mm / _held_mm / _lift_mm / _unreach_mm must be >= 0 "
+                                 "(0 = no test)")
         if not self.thumb_refind_stereo_tol > 0:
             raise HandmimicError("tracker config: thumb_refind_stereo_tol must be > 0 (tip radii)")
         if not (self.thumb_unreach_mm > 0 and self.thumb_unreach_reach_mm > 0 and self.thumb_unreach_window_r > 0):

@@ -262,8 +262,13 @@ def apply(left_tr, right_tr, left_res, right_res, images, rig, state: dict, z_re
             thumb_reach(solver, tri(pl, pr)) <= cfg.thumb_refind_stereo_held_mm:
         state["seen"] = None
         return []  # the held pair is a point the thumb reaches: no trigger
-    optl = ([(uv, v, True) for uv, v in cl] if tl else []) + [(pl, 0.0, False)]
-    optr = ([(uv, v, True) for uv, v in cr] if tr_ else []) + [(pr, 0.0, False)]
+    keep_held = True
+    if solver is not None and cfg.thumb_refind_stereo_unreach_mm > 0 and \
+            thumb_reach(solver, tri(pl, pr)) > cfg.thumb_refind_stereo_unreach_mm:
+        keep_held = False  # (session 23) one held point is wrong, which one unknown: no pair keeps either
+        state["refused_at"] = int(getattr(left_tr, "frame", -1))  # (the frame the guard acted, for scans)
+    optl = ([(uv, v, True) for uv, v in cl] if tl else []) + ([(pl, 0.0, False)] if keep_held else [])
+    optr = ([(uv, v, True) for uv, v in cr] if tr_ else []) + ([(pr, 0.0, False)] if keep_held else [])
     if cfg.thumb_refind_stereo_partner:
         # a triggered view's cap found from the other view's options (its candidates, its held point)
         extra_r = [(uv, v, True) for a, _, _ in optl for uv, v in
