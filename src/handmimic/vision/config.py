@@ -676,6 +676,13 @@ class TrackerConfig:
     # only its caps facing across), each paired only with the other view's cap (never a held point nor
     # another follow candidate). Measured numbers: thumb_unreach.py's "Session 22" paragraph.
     thumb_unreach_follow: bool = False
+    # session 23 (thumb_unreach's third trigger; tip radii, 0 = off): the re-find also runs while the two
+    # views' held thumb points lie farther than this many tip radii off each other's epipolar line (the
+    # two views hold different surfaces), whether or not their triangulated midpoint is a point the chain
+    # reaches (held-out TIM s37 frames 49-69: the held pair 17.9 px = 2.3 radii off its line, its midpoint
+    # 0-3.5 mm from a thumb posture, both views' true caps listed facing across). The candidates, pair
+    # tests and ring gate are the plain trigger's. Measured numbers: thumb_unreach.py's "Session 23".
+    thumb_unreach_epi_r: float = 0.0
     # beyond the paper ("refined", dark background; session 8): thumb_refind's search run in both
     # views at once by the Pipeline (handmimic.vision.thumb_refind_stereo): a re-find is a pair, a
     # triggered view's candidate with the other view's candidate or held point, on each other's
@@ -1550,6 +1557,8 @@ class TrackerConfig:
                                  "must be > 0 (mm, mm, palm radii)")
         if int(self.thumb_unreach_coast) != self.thumb_unreach_coast or self.thumb_unreach_coast < 0:
             raise HandmimicError("tracker config: thumb_unreach_coast must be an integer >= 0 (frames; 0 = off)")
+        if not self.thumb_unreach_epi_r >= 0:
+            raise HandmimicError("tracker config: thumb_unreach_epi_r must be >= 0 (tip radii; 0 = off)")
         if self.thumb_unreach_ring_deg < 0:
             raise HandmimicError("tracker config: thumb_unreach_ring_deg must be >= 0 (deg; 0 = no gate)")
         if self.thumb_refind_occluder_up <= 0:

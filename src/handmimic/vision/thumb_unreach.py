@@ -225,9 +225,12 @@ def apply(left_tr, right_tr, left_res, right_res, images, rig, state: dict, z_re
     def tri(a, b):
         return rig.triangulate(np.asarray([a], float), np.asarray([b], float))[0]
 
+    r = 0.5 * (left_tr.hand.radius + right_tr.hand.radius)
     if not lost and not coast and held_reach(solver, tri(pl, pr), cfg.thumb_unreach_mm) <= cfg.thumb_unreach_mm:
-        state["seen"] = None
-        return []  # the held pair is a point the thumb reaches
+        if not (cfg.thumb_unreach_epi_r > 0 and _epi(rig, pl, pr) > cfg.thumb_unreach_epi_r * r):
+            state["seen"] = None
+            return []  # the held pair is a point the thumb reaches (thumb_unreach_epi_r: on its epipolar line)
+        state["epi_at"] = int(getattr(left_tr, "frame", -1))  # (thumb_unreach_epi_r fired: the frame, for scans)
     cl = _caps(left_tr, images[0], left_res)
     cr = _caps(right_tr, images[1], right_res)
     s0 = cfg.thumb_refind_score
@@ -237,7 +240,6 @@ def apply(left_tr, right_tr, left_res, right_res, images, rig, state: dict, z_re
     if cfg.thumb_unreach_follow:
         optl += [(uv, v, 2) for uv, v in follow_options(left_tr, cl)]
         optr += [(uv, v, 2) for uv, v in follow_options(right_tr, cr)]
-    r = 0.5 * (left_tr.hand.radius + right_tr.hand.radius)
     tol = cfg.thumb_refind_stereo_tol * r
     best, best_v = None, -1e9
     for a, va, na in optl:
