@@ -1,7 +1,7 @@
 """``TrackerConfig.thumb_refind_stereo_unreach_mm`` (session 23, :mod:`handmimic.vision.thumb_refind_stereo`):
 while the held pair triangulates farther than that from every thumb posture, a re-found pair must not keep
-either view's held point. Ground truth: rendered TM seed 6, where at frame 45 the left view's triggered
-search pairs a cap 28 px off the tip with the right view's held point (24.8 px off) and moves the left view
+either view's held point where thumb_unreach may repair the held pair (the ring open). Ground truth:
+rendered TM seed 6, where at frame 45 the left view's triggered search pairs a cap 28 px off the tip with the right view's held point (24.8 px off) and moves the left view
 off the true cap (1.1 px); the held pair is 18.5 px off its epipolar line, 33.8 mm from every thumb
 posture. The stubbed test checks the rule itself: the same options, the held pair reachable or not."""
 
@@ -31,7 +31,7 @@ def _tracker(cfg):
                            _thumb={"hyps": []}, frame=0)
 
 
-def _stub_run(monkeypatch, key_mm: float, held_reach_mm: float):
+def _stub_run(monkeypatch, key_mm: float, held_reach_mm: float, solver=None):
     """Two frames of :func:`rs.apply` on stubbed views: the left view triggered with one candidate at
     (200, 100), the right view untriggered holding (150, 100), the left's held point (180, 100). Every pair
     lies on its epipolar line and above the palm; the held pair's reach is ``held_reach_mm``, the
@@ -51,7 +51,8 @@ def _stub_run(monkeypatch, key_mm: float, held_reach_mm: float):
         lt.frame = rt.frame = fr
         lres = SimpleNamespace(state="tracking", points={"thumb": tuple(held_l)})
         rres = SimpleNamespace(state="tracking", points={"thumb": tuple(held_r)})
-        moved = rs.apply(lt, rt, lres, rres, (None, None), rig, state, z_ref=None, solver=object())
+        moved = rs.apply(lt, rt, lres, rres, (None, None), rig, state, z_ref=None,
+                         solver=SimpleNamespace(_prev={}) if solver is None else solver)
     return moved, lres.points["thumb"], state
 
 
@@ -63,6 +64,11 @@ def test_no_pair_keeps_a_held_point_of_an_unreachable_held_pair(monkeypatch):
     assert state["refused_at"] == 2
     moved, left, state = _stub_run(monkeypatch, 12.0, 5.0)
     assert moved == ["left"] and "refused_at" not in state  # a reachable held pair: the rule does not act
+    # the previous solve's ring folded (MCP + PIP 68.8 deg > thumb_unreach_ring_deg 40): thumb_unreach cannot
+    # repair the held pair, so the rule does not act either
+    folded = SimpleNamespace(_prev={"ring": (0.0, 0.6, 0.6)})
+    moved, left, state = _stub_run(monkeypatch, 12.0, 33.8, solver=folded)
+    assert moved == ["left"] and "refused_at" not in state
 
 
 @pytest.fixture(scope="module")

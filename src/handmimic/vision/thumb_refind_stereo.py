@@ -235,6 +235,15 @@ def palm_height(solver, xyz) -> float:
     return float(n @ (np.asarray(xyz, float) - wv))
 
 
+def _unreach_runs(cfg, solver) -> bool:
+    """(``thumb_refind_stereo_unreach_mm``) Can :mod:`handmimic.vision.thumb_unreach` repair the held pair
+    this frame: it is on and its ring gate (``thumb_unreach_ring_deg``, the previous solve's ring) is open?"""
+    from handmimic.vision.thumb_unreach import ring_folded  # (thumb_unreach imports this module)
+
+    return bool(cfg.thumb_unreach) and not (cfg.thumb_unreach_ring_deg > 0 and
+                                            ring_folded(solver, cfg.thumb_unreach_ring_deg))
+
+
 def apply(left_tr, right_tr, left_res, right_res, images, rig, state: dict, z_ref=None,
           solver=None) -> list[str]:
     """Re-find the thumb in both views (see the module docstring). ``images``: (left, right) as the
@@ -263,7 +272,7 @@ def apply(left_tr, right_tr, left_res, right_res, images, rig, state: dict, z_re
         state["seen"] = None
         return []  # the held pair is a point the thumb reaches: no trigger
     keep_held = True
-    if solver is not None and cfg.thumb_refind_stereo_unreach_mm > 0 and \
+    if solver is not None and cfg.thumb_refind_stereo_unreach_mm > 0 and _unreach_runs(cfg, solver) and \
             thumb_reach(solver, tri(pl, pr)) > cfg.thumb_refind_stereo_unreach_mm:
         keep_held = False  # (session 23) one held point is wrong, which one unknown: no pair keeps either
         state["refused_at"] = int(getattr(left_tr, "frame", -1))  # (the frame the guard acted, for scans)
