@@ -89,6 +89,20 @@ bench movements rows (TR TIR TMR TIMR CH x 3, and ``--vary-look --noise 8`` x 2)
 Session 5: the grids' costs and the fine grid's chains compiled (:mod:`handmimic.hand.fastik`,
 numba; ``fastik.use(False)`` gives the NumPy path above): refine 0.78 -> 0.29 ms per call, the
 ik stage of ``bench speed`` 3.3 -> 1.5 ms, the same posterior means to ~1e-11 deg.
+
+Session 23 (checked, nothing built): a gate on how well the stereo thumb agrees with its two views cannot
+separate anything. The pipeline's stereo thumb is the right tracker's own point triangulated with the left
+tracker's (``StereoConfig.thumb_refine`` "off", ``use_tracker_point``, ``correlate`` "missing": the
+correlation runs only where the right tracker has no thumb), so it agrees with both by construction.
+Measured (/tmp/thumb23/scan.py, the pipeline with session 23's ``thumb_refind_stereo_unreach_mm`` 12, over T TI TM
+TIM TIR TR TMR TIMR CH seeds 0-39, TM TIM 40-59 and the off-default T TI TM TIM 0-9, 440 sequences, every frame): the matcher's right thumb differed
+from the right tracker's point by more than 0.5 px on 0 frames; this step replaced the thumb in 203 of the
+440 (all 40 of TR, TIR, TMR, TIMR, CH; TIM 1, TM 2), on the last frame of 200. TMR s0's oracle case (the
+true 3-D thumb overwritten) is the oracle's own: the trackers' 2-D points stay on the folded ring there, so
+the step's trigger (a view's ray on the folded ring) holds; without the oracle the stereo thumb from those
+points is wrong (session 21: ``thumb_hidden: false`` fails TMR s0 s1 s14, CH s7 on the thumb). A gate needs a signal
+the stereo thumb does not share with the 2-D points, e.g. the left patch's correlation along the epipolar
+line (``StereoConfig.thumb_refine`` "on") or the 3-D point's visibility test against the solved ring.
 """
 
 from __future__ import annotations

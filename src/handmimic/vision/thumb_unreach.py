@@ -97,6 +97,26 @@ s3, TI s3; lost TM s4, a wrong pair at frame 57, 35.8 / 15.5 px off, thumb 33.9 
 alone keeps every verdict and record there); fresh TM + TIM seeds 40-59 26 -> 26 of 40 (+1 -1: won TM
 s56, lost TIM s48: a wrong pair at frame 33, 20.8 / 17.4 px, thumb 32.8 mm, where the coasting key alone
 re-finds the right view at frame 36, 1.3 / 2.2 px). Off by the no-loss rule (the off-default and fresh-seed losses).
+
+Session 23, a third trigger (``thumb_unreach_epi_r``, tip radii; 0 = off, THE DEFAULT): the re-find also
+runs while the two views' held points lie farther than that many tip radii off each other's epipolar line
+(:func:`~handmimic.vision.thumb_refind_stereo._epi`, undistorted points), even where their triangulated
+midpoint is a point the chain reaches. Why: two held points on different surfaces triangulate to a
+midpoint that may well be reachable: held-out TIM s37 frames 49-69, both views 40-46 px off the tip on the
+folded index / middle (1.4-3.9 tip radii from their tips), the held pair 17.9 px = 2.3 radii off its line,
+its midpoint 0.0-3.5 mm from a thumb posture, while both views list the true cap facing across (0.10-0.17
+radii, score 0.52-0.54, facing 0.85-0.98). The candidates, pair tests and ring gate are the plain trigger's.
+Measured with 2.0 (/tmp/thumb23/scan.py: the default pipeline run as ``evaluate_sequence`` runs it, each
+re-find logged with its points' px to the truth; T TI TM TIM TIR TR TMR TIMR CH seeds 0-39 of /tmp/pool,
+TM TIM 40-59 of /tmp/thumb_pool, T TI TM TIM 0-9 of /tmp/thumb_pool_off, 440 sequences; verdicts against
+main 83443e0's in /tmp/s23/base): it fires in 48 sequences and re-finds a pair in 12, the true cap in both
+views in 11 (0.8-4.8 px, before 17-64 px off in at least one view: TIM s20 s21 s29 s37 s38, TM s3 s35, fresh
+TM s58, off-default TI s6, TIM s2 s9), TI s33 12.6 / 12.2 px (from 21.3 / 12.2). Verdicts: dark 0-19 148 ->
+148 of 180, held-out 20-39 144 -> 144, fresh 26 -> 26 of 40, off-default 28 -> 28 of 40: none changed. TIM
+s37's thumb passes (41.0 mm -> under 15) but the sequence then fails on the middle's PIP (15.1 deg); TIM s29
+(failing on its index MCP) fails on its ring instead (111 mm). Off: no verdict won. Where it acts the 2-D
+thumb is right, so it is the candidate to turn on together with a fix of TIM s37's folded middle.
+The dark background only (``active``): 0 calls on the wall pools by construction.
 """
 
 from __future__ import annotations
