@@ -712,7 +712,9 @@ class TrackerConfig:
     # pair must not keep either view's held point: a triggered view's cap paired with the other view's
     # held point may move the view that was right (TM s6 frame 45: the left view 1.1 -> 28.0 px, paired
     # with the right view's held point 24.8 px off; the held pair 18.5 px off its epipolar line, 33.8 mm
-    # from every thumb posture). The held pair's repair is thumb_unreach's. Measured: the module docstring.
+    # from every thumb posture). The held pair's repair is thumb_unreach's: only while it can run (on, its
+    # ring gate open; without that gate TIMR s14 was lost). Measured at 12 on 440 sequences (T TI TM TIM TIR
+    # TR TMR TIMR CH x 0-39, fresh TM TIM 40-59, off-default T TI TM TIM 0-9): +1 (TM s6) -0; module docstring.
     thumb_refind_stereo_unreach_mm: float = 0.0
     # speed (session 9): thumb_refind's trigger (thumb_refind.trigger_caps, run by thumb_refind_stereo in
     # both views every frame) first decided on a small crop around the held point, the whole window's

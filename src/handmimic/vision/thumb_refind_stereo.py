@@ -78,6 +78,26 @@ pipeline on the tracker's 2-D with the thumb's 2-D point replaced by the rendere
 left view, the right view or both): both views' truth passes the thumb in 19 of 21 (TIR 3's
 thumb is lost, TIM 10 16.4 mm), the left view's alone in 15, the right view's alone in 15: the
 failures are 2-D, and one good view is mostly enough (the matcher finds the other view's point).
+
+Session 23, ``thumb_refind_stereo_unreach_mm`` (mm; 0 = off, THE DEFAULT; measured at 12, thumb_unreach_mm's
+value): while the held pair triangulates farther than that from every thumb posture (:func:`thumb_reach`),
+one of the two held points is wrong and which one is not known, so no re-found pair may keep either view's
+held point (the triggered view's candidates pair only with the other view's candidates); only where
+:mod:`handmimic.vision.thumb_unreach` can repair the held pair instead (``thumb_unreach`` on, its ring gate
+open: :func:`_unreach_runs`). Why: dark TM s6 frame 45, the left view triggered on the true cap (1.1 px)
+paired a cap 28.0 px off the tip with the right view's held point (24.8 px off, its follow winner measuring a
+cap on the thumb's body) and moved the left view off the tip; the held pair was 18.5 px off its epipolar
+line and 33.8 mm from every thumb posture (frames 43-45), the thumb ended 23.6 mm off. With the rule no pair
+is re-found, the left view stays on its cap (0.9 px) and the IK's ray solve passes the thumb. Without the
+ring gate the rule lost TIMR s14 (middle 19.2 mm; the rule acted on frames 36-48 with the ring folded, where
+thumb_unreach does not run). Measured (/tmp/thumb23/scan.py, the pipeline as ``evaluate_sequence`` runs it,
+against main 83443e0's verdicts in /tmp/s23/base; T TI TM TIM TIR TR TMR TIMR CH x seeds 0-39 of /tmp/pool,
+TM TIM 40-59 of /tmp/thumb_pool, T TI TM TIM 0-9 of /tmp/thumb_pool_off, 440 sequences): dark 0-19 148 -> 149
+of 180 (+1: TM s6, -0), held-out 20-39 144 -> 144 (+0 -0), fresh TM TIM 40-59 26 -> 26 of 40, off-default 28
+-> 28 of 40 (+0 -0); it acts (refuses the held points on some frame) in 111 of the 440 (TM 35, TIM 46, T 8,
+TI 21, TMR 1; never in TIR TR TIMR CH). ``handmimic bench movements --workers 1 --sequences 20 --movement TM
+--movement TIMR --keep /tmp/pool --config`` (the key at 12): 31 -> 32 of 40 (+TM s6 -0). The dark background
+only (``active``): 0 calls on the wall pools by construction. Caveat: TM s6 is the case it was built on.
 """
 
 from __future__ import annotations
