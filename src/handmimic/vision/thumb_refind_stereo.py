@@ -96,8 +96,11 @@ TM TIM 40-59 of /tmp/thumb_pool, T TI TM TIM 0-9 of /tmp/thumb_pool_off, 440 seq
 of 180 (+1: TM s6, -0), held-out 20-39 144 -> 144 (+0 -0), fresh TM TIM 40-59 26 -> 26 of 40, off-default 28
 -> 28 of 40 (+0 -0); it acts (refuses the held points on some frame) in 111 of the 440 (TM 35, TIM 46, T 8,
 TI 21, TMR 1; never in TIR TR TIMR CH). ``handmimic bench movements --workers 1 --sequences 20 --movement TM
---movement TIMR --keep /tmp/pool --config`` (the key at 12): 31 -> 32 of 40 (+TM s6 -0). The dark background
-only (``active``): 0 calls on the wall pools by construction. Caveat: TM s6 is the case it was built on.
+--movement TIMR --keep /tmp/pool --config`` (the key at 12): 31 -> 32 of 40 (+TM s6 -0). ``active``'s dark
+gate also admits the noise-free grey wall (its background is dark to :mod:`handmimic.vision.segment`): with this
+key and ``thumb_unreach_epi_r`` 2 together, wall TM TIM TI x 1-9, T x 1-9 and TM TIM T TI TMR s0 (41 of the
+wall pool's 170): 30 -> 30, no verdict changed, this rule acting in 20 of them; OH I M R IM IR MR IMR x seeds
+0 1 2 20 21 (40): 0 frames. The rest of the wall pool was not run. Caveat: TM s6 is the case it was built on.
 """
 
 from __future__ import annotations

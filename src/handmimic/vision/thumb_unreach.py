@@ -116,7 +116,10 @@ TM s58, off-default TI s6, TIM s2 s9), TI s33 12.6 / 12.2 px (from 21.3 / 12.2).
 s37's thumb passes (41.0 mm -> under 15) but the sequence then fails on the middle's PIP (15.1 deg); TIM s29
 (failing on its index MCP) fails on its ring instead (111 mm). Off: no verdict won. Where it acts the 2-D
 thumb is right, so it is the candidate to turn on together with a fix of TIM s37's folded middle.
-The dark background only (``active``): 0 calls on the wall pools by construction.
+``active``'s dark gate also admits the noise-free grey wall: with this key and
+``thumb_refind_stereo_unreach_mm`` 12 together, wall TM TIM TI T x 1-9 and TM TIM T TI TMR s0 (41 of 170): 30
+-> 30, no verdict changed, this trigger firing in 12 (wall TIM s0: a pair 14.8 / 28.0 px off at frame 44, the
+true cap 0.7 / 3.6 px at 52); OH I M R IM IR MR IMR x seeds 0 1 2 20 21 (40): 0 frames.
 """
 
 from __future__ import annotations
