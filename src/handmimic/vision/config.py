@@ -676,6 +676,13 @@ class TrackerConfig:
     # only its caps facing across), each paired only with the other view's cap (never a held point nor
     # another follow candidate). Measured numbers: thumb_unreach.py's "Session 22" paragraph.
     thumb_unreach_follow: bool = False
+    # session 23 (thumb_unreach's third trigger; tip radii, 0 = off): the re-find also runs while the two
+    # views' held thumb points lie farther than this many tip radii off each other's epipolar line (the
+    # two views hold different surfaces), whether or not their triangulated midpoint is a point the chain
+    # reaches (held-out TIM s37 frames 49-69: the held pair 17.9 px = 2.3 radii off its line, its midpoint
+    # 0-3.5 mm from a thumb posture, both views' true caps listed facing across). The candidates, pair
+    # tests and ring gate are the plain trigger's. Measured numbers: thumb_unreach.py's "Session 23".
+    thumb_unreach_epi_r: float = 0.0
     # beyond the paper ("refined", dark background; session 8): thumb_refind's search run in both
     # views at once by the Pipeline (handmimic.vision.thumb_refind_stereo): a re-find is a pair, a
     # triggered view's candidate with the other view's candidate or held point, on each other's
@@ -700,6 +707,15 @@ class TrackerConfig:
     # held point's epipolar line (thumb_refind_stereo_partner), not only by its own search; off by
     # default (it lost off-default TM s1; with it on, reach 5 mm keeps out a pick on the thumb's body)
     thumb_refind_stereo_partner: bool = False
+    # (thumb_refind_stereo; session 23, mm, 0 = off) while the held pair triangulates farther than this
+    # from every thumb posture (one of the two held points is wrong, and which one is unknown), a re-found
+    # pair must not keep either view's held point: a triggered view's cap paired with the other view's
+    # held point may move the view that was right (TM s6 frame 45: the left view 1.1 -> 28.0 px, paired
+    # with the right view's held point 24.8 px off; the held pair 18.5 px off its epipolar line, 33.8 mm
+    # from every thumb posture). The held pair's repair is thumb_unreach's: only while it can run (on, its
+    # ring gate open; without that gate TIMR s14 was lost). Measured at 12 on 440 sequences (T TI TM TIM TIR
+    # TR TMR TIMR CH x 0-39, fresh TM TIM 40-59, off-default T TI TM TIM 0-9): +1 (TM s6) -0; module docstring.
+    thumb_refind_stereo_unreach_mm: float = 0.0
     # speed (session 9): thumb_refind's trigger (thumb_refind.trigger_caps, run by thumb_refind_stereo in
     # both views every frame) first decided on a small crop around the held point, the whole window's
     # half-rings computed only when the crop's own peak picking says it fires (thumb_refind._cannot_fire;
@@ -1545,8 +1561,9 @@ class TrackerConfig:
         if self.thumb_refind_occluder_r < 0:
             raise HandmimicError("tracker config: thumb_refind_occluder_r must be >= 0 (0 = no gate)")
         if self.thumb_refind_stereo_reach_mm < 0 or self.thumb_refind_stereo_held_mm < 0 or \
-                self.thumb_refind_stereo_lift_mm < 0:
-            raise HandmimicError("tracker config: thumb_refind_stereo_reach_mm / _held_mm must be >= 0 (0 = no test)")
+                self.thumb_refind_stereo_lift_mm < 0 or not self.thumb_refind_stereo_unreach_mm >= 0:
+            raise HandmimicError("tracker config: thumb_refind_stereo_reach_mm / _held_mm / _lift_mm / _unreach_mm must be >= 0 "
+                                 "(0 = no test)")
         if not self.thumb_refind_stereo_tol > 0:
             raise HandmimicError("tracker config: thumb_refind_stereo_tol must be > 0 (tip radii)")
         if not (self.thumb_unreach_mm > 0 and self.thumb_unreach_reach_mm > 0 and self.thumb_unreach_window_r > 0):
@@ -1554,6 +1571,8 @@ class TrackerConfig:
                                  "must be > 0 (mm, mm, palm radii)")
         if int(self.thumb_unreach_coast) != self.thumb_unreach_coast or self.thumb_unreach_coast < 0:
             raise HandmimicError("tracker config: thumb_unreach_coast must be an integer >= 0 (frames; 0 = off)")
+        if not self.thumb_unreach_epi_r >= 0:
+            raise HandmimicError("tracker config: thumb_unreach_epi_r must be >= 0 (tip radii; 0 = off)")
         if self.thumb_unreach_ring_deg < 0:
             raise HandmimicError("tracker config: thumb_unreach_ring_deg must be >= 0 (deg; 0 = no gate)")
         if self.thumb_refind_occluder_up <= 0:

@@ -78,6 +78,29 @@ pipeline on the tracker's 2-D with the thumb's 2-D point replaced by the rendere
 left view, the right view or both): both views' truth passes the thumb in 19 of 21 (TIR 3's
 thumb is lost, TIM 10 16.4 mm), the left view's alone in 15, the right view's alone in 15: the
 failures are 2-D, and one good view is mostly enough (the matcher finds the other view's point).
+
+Session 23, ``thumb_refind_stereo_unreach_mm`` (mm; 0 = off, THE DEFAULT; measured at 12, thumb_unreach_mm's
+value): while the held pair triangulates farther than that from every thumb posture (:func:`thumb_reach`),
+one of the two held points is wrong and which one is not known, so no re-found pair may keep either view's
+held point (the triggered view's candidates pair only with the other view's candidates); only where
+:mod:`handmimic.vision.thumb_unreach` can repair the held pair instead (``thumb_unreach`` on, its ring gate
+open: :func:`_unreach_runs`). Why: dark TM s6 frame 45, the left view triggered on the true cap (1.1 px)
+paired a cap 28.0 px off the tip with the right view's held point (24.8 px off, its follow winner measuring a
+cap on the thumb's body) and moved the left view off the tip; the held pair was 18.5 px off its epipolar
+line and 33.8 mm from every thumb posture (frames 43-45), the thumb ended 23.6 mm off. With the rule no pair
+is re-found, the left view stays on its cap (0.9 px) and the IK's ray solve passes the thumb. Without the
+ring gate the rule lost TIMR s14 (middle 19.2 mm; the rule acted on frames 36-48 with the ring folded, where
+thumb_unreach does not run). Measured (/tmp/thumb23/scan.py, the pipeline as ``evaluate_sequence`` runs it,
+against main 83443e0's verdicts in /tmp/s23/base; T TI TM TIM TIR TR TMR TIMR CH x seeds 0-39 of /tmp/pool,
+TM TIM 40-59 of /tmp/thumb_pool, T TI TM TIM 0-9 of /tmp/thumb_pool_off, 440 sequences): dark 0-19 148 -> 149
+of 180 (+1: TM s6, -0), held-out 20-39 144 -> 144 (+0 -0), fresh TM TIM 40-59 26 -> 26 of 40, off-default 28
+-> 28 of 40 (+0 -0); it acts (refuses the held points on some frame) in 111 of the 440 (TM 35, TIM 46, T 8,
+TI 21, TMR 1; never in TIR TR TIMR CH). ``handmimic bench movements --workers 1 --sequences 20 --movement TM
+--movement TIMR --keep /tmp/pool --config`` (the key at 12): 31 -> 32 of 40 (+TM s6 -0). ``active``'s dark
+gate also admits the noise-free grey wall (its background is dark to :mod:`handmimic.vision.segment`): with this
+key and ``thumb_unreach_epi_r`` 2 together, wall TM TIM TI x 1-9, T x 1-9 and TM TIM T TI TMR s0 (41 of the
+wall pool's 170): 30 -> 30, no verdict changed, this rule acting in 20 of them; OH I M R IM IR MR IMR x seeds
+0 1 2 20 21 (40): 0 frames. The rest of the wall pool was not run. Caveat: TM s6 is the case it was built on.
 """
 
 from __future__ import annotations
@@ -235,6 +258,15 @@ def palm_height(solver, xyz) -> float:
     return float(n @ (np.asarray(xyz, float) - wv))
 
 
+def _unreach_runs(cfg, solver) -> bool:
+    """(``thumb_refind_stereo_unreach_mm``) Can :mod:`handmimic.vision.thumb_unreach` repair the held pair
+    this frame: it is on and its ring gate (``thumb_unreach_ring_deg``, the previous solve's ring) is open?"""
+    from handmimic.vision.thumb_unreach import ring_folded  # (thumb_unreach imports this module)
+
+    return bool(cfg.thumb_unreach) and not (cfg.thumb_unreach_ring_deg > 0 and
+                                            ring_folded(solver, cfg.thumb_unreach_ring_deg))
+
+
 def apply(left_tr, right_tr, left_res, right_res, images, rig, state: dict, z_ref=None,
           solver=None) -> list[str]:
     """Re-find the thumb in both views (see the module docstring). ``images``: (left, right) as the
@@ -262,8 +294,13 @@ def apply(left_tr, right_tr, left_res, right_res, images, rig, state: dict, z_re
             thumb_reach(solver, tri(pl, pr)) <= cfg.thumb_refind_stereo_held_mm:
         state["seen"] = None
         return []  # the held pair is a point the thumb reaches: no trigger
-    optl = ([(uv, v, True) for uv, v in cl] if tl else []) + [(pl, 0.0, False)]
-    optr = ([(uv, v, True) for uv, v in cr] if tr_ else []) + [(pr, 0.0, False)]
+    keep_held = True
+    if solver is not None and cfg.thumb_refind_stereo_unreach_mm > 0 and _unreach_runs(cfg, solver) and \
+            thumb_reach(solver, tri(pl, pr)) > cfg.thumb_refind_stereo_unreach_mm:
+        keep_held = False  # (session 23) one held point is wrong, which one unknown: no pair keeps either
+        state["refused_at"] = int(getattr(left_tr, "frame", -1))  # (the frame the guard acted, for scans)
+    optl = ([(uv, v, True) for uv, v in cl] if tl else []) + ([(pl, 0.0, False)] if keep_held else [])
+    optr = ([(uv, v, True) for uv, v in cr] if tr_ else []) + ([(pr, 0.0, False)] if keep_held else [])
     if cfg.thumb_refind_stereo_partner:
         # a triggered view's cap found from the other view's options (its candidates, its held point)
         extra_r = [(uv, v, True) for a, _, _ in optl for uv, v in
