@@ -1034,6 +1034,12 @@ class Pipeline:
                         self._creep = fold_creep.Creep(self.config.fold_creep_r, self.config.fold_creep_still_r)
                     self._creep.apply(left, right, folded, xyz, uv_only, points,
                                       self._rays if self.config.fold_creep_hold else None)
+                if self.solver is not None and (self.solver.config.fold_relax_miss_mm is not None or
+                                                self.solver.config.fold_relax_sigma_mm is not None):
+                    # IKConfig.fold_relax_miss_mm / _sigma_mm: the rays through the trackers' own points (the right
+                    # one before the matcher put it on the left point's epipolar line)
+                    self.solver.fold_track_rays = track_rays(self, uv_only,
+                                                             right.points if right is not None else None)
                 human, ray_tips = self._solve_stereo(xyz, uv_only, fold)
             if self.config.ray_xyz:
                 ray_points(points, ray_tips, uv_only)
@@ -1066,6 +1072,23 @@ class Pipeline:
             "robot": self._last_robot if self.mapper is not None else None,
         }
         return FrameResult(record, left, right, (frame.left, frame.right), ms)
+
+
+def track_rays(pipe, uv_only: dict | None, right_points: dict | None) -> dict:
+    """finger -> {view: ray} (:meth:`Pipeline._rays`, left camera frame, mm) of the long fingers ``uv_only``
+    gives both views, through the left tracker's point and the RIGHT TRACKER'S OWN point ``right_points``
+    [f] (px), not the matched one on the left point's epipolar line (``uv_only``'s right entry): their
+    closest distance is the two trackers' disagreement across the epipolar plane, which the matched
+    pair's rays (meeting by construction) do not show (``IKConfig.fold_relax_miss_mm``)."""
+    if not uv_only or not right_points or pipe.rig is None:
+        return {}
+    uv = {}
+    for f in ("index", "middle", "ring"):
+        views = uv_only.get(f) or {}
+        rp = right_points.get(f)
+        if views.get("left") is not None and views.get("right") is not None and rp is not None:
+            uv[f] = {"left": views["left"], "right": (float(rp[0]), float(rp[1]))}
+    return pipe._rays(uv) if uv else {}
 
 
 def _ray_view(pipe, view: str):

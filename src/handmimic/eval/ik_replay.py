@@ -118,7 +118,7 @@ def replay(rec: dict, ik=None, before_solve=None) -> list[dict]:
     ``solver.knuckle_views``)."""
     from handmimic.hand.ik import IKConfig
     from handmimic.io.sequence import Sequence
-    from handmimic.pipeline import HUMAN_JOINTS, Pipeline, ray_points
+    from handmimic.pipeline import HUMAN_JOINTS, Pipeline, ray_points, track_rays
 
     config = copy.deepcopy(rec["config"])
     base = config.ik or IKConfig()
@@ -149,6 +149,8 @@ def replay(rec: dict, ik=None, before_solve=None) -> list[dict]:
                 s.fold_one_view_rays = e.get("fold_one_view_rays", frozenset())  # (older recordings: none)
                 if e["has_ray_conf"]:
                     s.ray_conf = e["ray_conf"]
+                if ik.fold_relax_miss_mm is not None or ik.fold_relax_sigma_mm is not None:  # (as the pipeline)
+                    s.fold_track_rays = track_rays(pipe, e["uv_only"], e["right_points"])
                 if before_solve is not None:
                     before_solve(s, fr)
                 res = s.solve(e["xyz"], palm=e["palm"], rays=e["rays"], depth_doubt=e["depth_doubt"])

@@ -35,6 +35,30 @@ import math
 
 import numpy as np
 
+_FAST = [True]  # the fit compiled (hand/fastrelax.py) where it applies; False: SciPy's least_squares
+
+
+def miss(solver, f: str, rays: dict) -> float:
+    """The closest distance (mm) of finger ``f``'s two camera rays: those through the trackers' own
+    points where the pipeline gave them (``solver.fold_track_rays``, :func:`handmimic.pipeline.track_rays`),
+    else ``rays`` (view -> (origin, unit direction), left camera frame); 0 for fewer than two rays or
+    (nearly) parallel ones."""
+    from handmimic.hand import ik
+
+    own = (getattr(solver, "fold_track_rays", None) or {}).get(f)
+    r = own if own is not None and len(own) == 2 else rays
+    if len(r) != 2:
+        return 0.0
+    lines = []
+    for o, d in r.values():
+        d = np.asarray(d, float)
+        n = float(np.linalg.norm(d))
+        if not n > 0:
+            return 0.0
+        lines.append((np.asarray(o, float), d / n))
+    near = ik._rays_nearest(*lines)
+    return 0.0 if near is None else float(near[2])
+
 
 def relax(solver, f: str, rays: dict, w, target, sol, stereo: bool):
     """``sol`` ((aa, mcp, pip) rad, own distance, iters, view, tip) of a fold solve of long finger ``f``
@@ -44,7 +68,7 @@ def relax(solver, f: str, rays: dict, w, target, sol, stereo: bool):
     ``sol`` itself when there is nothing to refine (None, no rays)."""
     from scipy.optimize import least_squares
 
-    from handmimic.hand import ik
+    from handmimic.hand import fastik, fastrelax, ik
 
     if sol is None:
         return sol
@@ -53,6 +77,12 @@ def relax(solver, f: str, rays: dict, w, target, sol, stereo: bool):
     local = solver._rays_to_root(f, rays, w)
     if not local:
         return sol
+    if cfg.fold_relax_miss_mm is not None or cfg.fold_relax_sigma_mm is not None:
+        m = miss(solver, f, rays)
+        if cfg.fold_relax_miss_mm is not None and not m > cfg.fold_relax_miss_mm:
+            return sol  # (fold_relax_miss_mm) rays that meet keep the search's answer
+        if cfg.fold_relax_sigma_mm is not None:
+            wr = 1.0 / (cfg.fold_relax_sigma_mm ** 2 + m * m)  # (fold_relax_sigma_mm) the rays' own error
     lg = solver._long[f]
     wm, wp = solver._fold_gains(f)
     _, tm, tp = target
@@ -68,7 +98,7 @@ def relax(solver, f: str, rays: dict, w, target, sol, stereo: bool):
     rays_l = [(np.asarray(o, float), np.asarray(d, float)) for o, d in local.values()]
     sw = math.sqrt(wr)
     # the default per-angle prior as two smooth residuals (the shares' forms as one, its square root)
-    sep = cfg.fold_prior_sum_share is None and cfg.fold_prior_depth_share is None
+    sep = not cfg.fold_prior_sum_share and not cfg.fold_prior_depth_share  # (0 / 0: the per-angle prior itself)
     sm, sp = math.sqrt(wf * wm), math.sqrt(wf * wp)
     q0 = np.asarray(sol[0], float)
     lo = np.array([lg.aa_lo, lg.m_lo, lg.p_lo])
@@ -99,12 +129,15 @@ def relax(solver, f: str, rays: dict, w, target, sol, stereo: bool):
             out.append(math.sqrt(max(prior(q[1], q[2]), 0.0)))
         return np.asarray(out)
 
-    try:
-        r = least_squares(resid, q0, bounds=(lo, hi), method="trf", max_nfev=60, xtol=1e-6)
-    except ValueError:
-        return sol
-    q = tuple(float(v) for v in r.x)
+    if _FAST[0] and sep and cap is None and fastik.enabled():  # (speed: hand/fastrelax.py, the same minimum)
+        q, nfev = fastrelax.fit(lg, ik._K, rays_l, sw, sm, sp, tm, tp, q0, lo, hi)
+    else:
+        try:
+            r = least_squares(resid, q0, bounds=(lo, hi), method="trf", max_nfev=60, xtol=1e-6)
+        except ValueError:
+            return sol
+        q, nfev = tuple(float(v) for v in r.x), int(r.nfev)
     tip = ik._chain_end(lg, q)
     own = max(math.sqrt(ik._ray_dist2(tip, ray)) for ray in local.values())
-    q, own, its, view = q, own, sol[2] + int(r.nfev), sol[3]
+    q, own, its, view = q, own, sol[2] + nfev, sol[3]
     return q, own, min(its, cfg.max_iterations), view, solver._from_root(f, tip, w)

@@ -625,6 +625,20 @@ class IKConfig:
     # two views' rays the stereo checks refused, the other ray capped at ``ray_cap_mm``, or one view's ray);
     # False: after the two-view search (``_solve_fold_stereo``) only.
     fold_relax_one_view: bool = False
+    # ``fold_relax_miss_mm`` m (mm, with ``fold_relax_w``): the refinement acts only where the two rays pass
+    # more than m apart (their closest distance, :func:`_rays_nearest`: the 2-D points' disagreement across
+    # the epipolar plane, a measurement); rays that meet within m (exact 2-D, or an error along the
+    # epipolar line, which no miss shows) keep the search's answer. None: wherever the search acts (as in
+    # session 22).
+    fold_relax_miss_mm: float | None = None
+    # ``fold_relax_sigma_mm`` s (mm, with ``fold_relax_w``): the refinement's ray weight from the rays' own
+    # disagreement instead of the fixed ``fold_relax_w``: w = 1 / (s^2 + miss^2) per mm^2, miss the rays'
+    # closest distance (:func:`handmimic.hand.fold_relax.miss`, through the trackers' own points where the
+    # pipeline gives them). The 2-D error across each ray is taken as the floor s plus what the rays show
+    # across the epipolar plane (assumed as large along it, where no miss shows it): rays that meet are
+    # trusted (exact rays give their meeting posture back, wherever the fold prior's target is), rays that
+    # miss by 2 mm weigh ~0.25 (session 22's fixed 0.2). None: ``fold_relax_w`` as the weight.
+    fold_relax_sigma_mm: float | None = None
     extra: dict = field(default_factory=dict)
 
     def __post_init__(self):
@@ -636,6 +650,14 @@ class IKConfig:
                                                   0 < self.fold_relax_w <= 1e6):
             raise HandmimicError(f"ik config: fold_relax_w must be a number in (0, 1e6] (per mm^2) or null, "
                                  f"got {self.fold_relax_w!r}")
+        if self.fold_relax_miss_mm is not None and not (isinstance(self.fold_relax_miss_mm, (int, float)) and
+                                                        0 <= self.fold_relax_miss_mm <= 1e3):
+            raise HandmimicError(f"ik config: fold_relax_miss_mm must be a number in [0, 1000] (mm) or null, "
+                                 f"got {self.fold_relax_miss_mm!r}")
+        if self.fold_relax_sigma_mm is not None and not (isinstance(self.fold_relax_sigma_mm, (int, float)) and
+                                                         0 < self.fold_relax_sigma_mm <= 1e3):
+            raise HandmimicError(f"ik config: fold_relax_sigma_mm must be a number in (0, 1000] (mm) or null, "
+                                 f"got {self.fold_relax_sigma_mm!r}")
         if not isinstance(self.fold_relax_one_view, bool):
             raise HandmimicError(f"ik config: fold_relax_one_view must be true or false, got {self.fold_relax_one_view!r}")
         if not 0 <= self.aa_min_radius < 1:
@@ -1822,6 +1844,7 @@ class HandSolver:
 
             def solve(f, rays, w, target):
                 return fold_relax.relax(self, f, rays, w, target, inner(f, rays, w, target), stereo)
+            solve.__name__ = inner.__name__  # (fold_knuckle.solve tells the two-view search by its name)
         a = getattr(self, "_inset_a", self.config.fold_tip_inset)
         if self.config.fold_tip_inset_distal is not None and f in getattr(self, "distal_tips", ()):
             a = self.config.fold_tip_inset_distal or None  # (fold_tip_inset_distal) a tip on its distal phalanx
