@@ -25,6 +25,8 @@ def _scene(mcp, pip, off):
 
 
 def _solve(cal, model, pose, xyz, rays, **kw):
+    # the search's own weights (fold_relax_w's refinement after it off: tests/test_ik_fold_relax.py)
+    kw.setdefault("fold_relax_w", None)
     s = HandSolver(cal, IKConfig(fold_stereo_mm_per_rad=10.0, **{"fold_prior_pip_gain": 1.0, "fold_prior_index_pip_gain": None, "fold_prior_index_mcp_gain": 1.0, **kw}))  # the earlier cost
     s.solve(model.points(zero_joints(), pose))
     return s.solve(xyz, rays=rays, depth_doubt={"index"})

@@ -293,3 +293,22 @@ def test_the_compiled_fit_reaches_scipys_minimum(finger):
             assert np.allclose(got[True][4], got[False][4], atol=0.01)
             n += 1
     assert n == 8
+
+
+@pytest.mark.parametrize("off", [(-3.0, 3.0, 0.0), (3.0, 3.0, 0.0), (3.0, -3.0, 0.0)])
+def test_rays_that_miss_are_refined_past_the_gate(off):
+    # test_ik_fold_miss.py's rays (the right point ~4 px off along and across the epipolar line, 75 / 95):
+    # they miss by 2.8-3.1 mm, more than the gate's 0.5, so the refinement acts; its worst joint ends
+    # within 0.5 deg of the search's (the search's worst 1.6 / 3.0 / 1.6 deg, refined 1.8 / 1.5 / 1.3)
+    from test_ik_fold_miss import _scene as miss_scene
+
+    mcp, pip = 75.0, 95.0
+    model, pose, cal, xyz, rays, tip = miss_scene(mcp, pip, off)
+    got = {}
+    for name, kw in (("search", {}), ("gated", {"fold_relax_w": 0.2, "fold_relax_miss_mm": 0.5})):
+        s = _solver(cal, model, pose, **kw)
+        got[name] = s.solve(xyz, rays=rays, depth_doubt={"index"})
+    s = _solver(cal, model, pose)
+    assert fold_relax.miss(s, "index", rays["index"]) > 0.5
+    assert got["gated"].joints != got["search"].joints
+    assert max(_err(got["gated"], mcp, pip)) <= max(_err(got["search"], mcp, pip)) + 0.5
