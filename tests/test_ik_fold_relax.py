@@ -159,14 +159,16 @@ def test_a_half_folded_finger_from_exact_rays_comes_back(mcp, pip, baseline):
     # meet) the fit trusts them and gives the posture back within 2 deg, both baselines (the benchmark's
     # rig is 131.5 mm)
     model, pose, cal, pts, rays = _exact(mcp, pip, np.array([baseline, 0.0, 0.0]))
-    out = {}
-    for name, kw in (("search", {}), ("relax", ON)):
+    out, joints = {}, {}
+    for name, kw in (("search", {}), ("relax", ON), ("gated", {"fold_relax_w": 0.2, "fold_relax_miss_mm": 0.5})):
         s = _solver(cal, model, pose, **kw)
         r = s.solve(pts, rays=rays, depth_doubt={"index"})
-        out[name] = max(_err(r, mcp, pip))
+        out[name], joints[name] = max(_err(r, mcp, pip)), r.joints
         assert r.ray_tips["index"][0] == "both"
     assert out["search"] > 3.0
     assert out["relax"] < 2.0
+    # the gate (fold_relax_miss_mm): rays that meet keep the search's answer, no pull beyond its own
+    assert joints["gated"] == joints["search"]
 
 
 def test_the_weight_is_the_rays_own_miss():

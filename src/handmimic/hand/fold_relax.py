@@ -27,7 +27,41 @@ _fold_prior_fn`: ``fold_stereo_mm_per_rad`` with the rays' miss factor, or ``fol
 A one-view fold on the two-ray path (``fold_one_view_rays``, ``fold_point_rays``) whose searched PIP is
 within the prior's target keeps it there (the next frame's gate reads it).
 
-Measured: see the key's comment in :class:`IKConfig` (off by default).
+Where (session 23, depth helper). At w 0.2 the fit trades each ray at ~2.2 mm against the prior, also
+where the two rays meet; exact rays of a half-folded finger (MCP 45, PIP 60 deg) were pulled toward the
+prior's target (tests/test_ik_fold_stereo.py's wide baseline: 6.3 / 13.0 deg off). Two rules, both stated
+in the rays' own disagreement, their closest distance ``miss`` (:func:`miss`):
+
+* ``fold_relax_miss_mm`` m: the fit acts only where miss > m; rays that meet keep the search's answer
+  (bit for bit). The pipeline's two rays of a matched fold meet BY CONSTRUCTION (the stereo matcher puts
+  the right point on the left point's epipolar line: 64 % of the fit's calls on the 640 recordings had
+  miss < 0.001 mm), so the miss is taken from the rays through the trackers' own points
+  (:func:`handmimic.pipeline.track_rays`, ``solver.fold_track_rays``; median 1.2 mm, 25 % under 0.5 mm).
+* ``fold_relax_sigma_mm`` s: the ray weight 1 / (s^2 + miss^2) (the 2-D error across the ray taken as
+  large along the epipolar line as across it): exact rays give their posture back (MCP 45 / PIP 60
+  within 2 deg at s 0.05, where the search alone is 6-8 deg off), but on the benchmark the folds'
+  errors lie mostly ALONG the epipolar line (rays that meet at the wrong depth): -21 on the replay.
+
+IK replay of the 640 recordings (``python -m handmimic.eval.ik_replay replay /tmp/depth22/rec JSON``,
+against their full runs on 58afb23; tuning = seeds 0-19, held-out 20-39):
+
+======================================================  ============  ==========
+keys (with fold_relax_w 0.2)                             tuning        held-out
+======================================================  ============  ==========
+none (session 22)                                        +9 -2         +16 -0
+fold_relax_miss_mm 0.5 on the matched rays               +6 -1         +11 -0
+fold_relax_miss_mm 0.5 on the trackers' own rays         +8 -1         +14 -0
+fold_relax_sigma_mm 0.05 (trackers' rays)                +5 -11        +9 -10
+======================================================  ============  ==========
+
+(gated 0.5: won CH s7, IR s17, TIMR s1 s2 s16, TIM s5, TMR s14, TM s4 and CH s26 s38, IM s21 s27, MR
+s26, R s35, TIMR s34, TIM s26 s32, TIR s20, TI s32 s33, TMR s26 s28; lost TMR s16, ring 16.2 mm, its
+rays 4.2 mm apart; session 22's IM s12 loss, rays 0.5 mm apart on the matched pair, is gone.)
+
+The fit is compiled where it can be (:mod:`handmimic.hand.fastrelax`: the same minimum, 0.4 ms a call
+against SciPy's 9 ms at load 7).
+
+Measured: see the keys' comments in :class:`IKConfig` (off by default).
 """
 from __future__ import annotations
 

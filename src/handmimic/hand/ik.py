@@ -629,7 +629,13 @@ class IKConfig:
     # more than m apart (their closest distance, :func:`_rays_nearest`: the 2-D points' disagreement across
     # the epipolar plane, a measurement); rays that meet within m (exact 2-D, or an error along the
     # epipolar line, which no miss shows) keep the search's answer. None: wherever the search acts (as in
-    # session 22).
+    # session 22). The miss is that of the rays through the TRACKERS' OWN points (the pipeline's
+    # ``track_rays``: the matched pair's rays meet by construction, 64 % of the calls under 0.001 mm; the
+    # trackers' median 1.2 mm, 26 % under 0.5). Measured (session 23, depth helper; IK replay of the 640
+    # recordings, hand/fold_relax.py's table): 0.5 with w 0.2, tuning +8 -1 (lost TMR s16, ring 16.2 mm, rays
+    # 4.2 mm apart), held-out +14 -0; session 22's ungated +9 -2 / +16 -0. Unit tests: with w 0.2 and 0.5
+    # every tests/test_ik_*.py passes but test_the_keys_are_checked's default (exact rays keep the search's
+    # answer: the MCP 45 / PIP 60 fold stays the search's 6-8 deg off, test_ik_fold_relax.py).
     fold_relax_miss_mm: float | None = None
     # ``fold_relax_sigma_mm`` s (mm, with ``fold_relax_w``): the refinement's ray weight from the rays' own
     # disagreement instead of the fixed ``fold_relax_w``: w = 1 / (s^2 + miss^2) per mm^2, miss the rays'
@@ -637,7 +643,11 @@ class IKConfig:
     # pipeline gives them). The 2-D error across each ray is taken as the floor s plus what the rays show
     # across the epipolar plane (assumed as large along it, where no miss shows it): rays that meet are
     # trusted (exact rays give their meeting posture back, wherever the fold prior's target is), rays that
-    # miss by 2 mm weigh ~0.25 (session 22's fixed 0.2). None: ``fold_relax_w`` as the weight.
+    # miss by 2 mm weigh ~0.25 (session 22's fixed 0.2). None: ``fold_relax_w`` as the weight. Measured
+    # (session 23, IK replay of the 640 recordings): 0.05, tuning +5 -11, held-out +9 -10 (CH s4, IMR s3 s9
+    # s16, IM s16, IR s19, M s3, TIMR s7, TI s16, TMR s16, TM s3; CH s22 s24, M s29, TIM s21, TIR s28 s32,
+    # TI s39, TMR s37, TM s21 s38 lost): the benchmark's folds' 2-D errors lie mostly along the epipolar
+    # line, where meeting rays hide them. It alone gives exact rays of MCP 45 / PIP 60 back within 2 deg.
     fold_relax_sigma_mm: float | None = None
     extra: dict = field(default_factory=dict)
 
