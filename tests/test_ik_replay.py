@@ -74,3 +74,31 @@ def test_replay_runs_the_thumb_steps_after_thumb_hidden(tmp_path, monkeypatch):
     assert any("marker" in (r["points"].get("thumb") or {}) for r in recs)
     calls.clear()
     assert ik_replay.replay(rec) == recs
+
+
+def test_replay_gives_the_relax_gate_the_trackers_own_rays(recorded):
+    # IKConfig.fold_relax_miss_mm reads solver.fold_track_rays, which the pipeline sets before each solve
+    # (pipeline.track_rays); the replay sets them from the recorded points: a full run with the gate on
+    # is replayed to its own records, and the gate's fits act (the records differ from the gate's off)
+    from handmimic.pipeline import PipelineConfig
+    from handmimic.hand import fold_relax
+
+    seq, rec = recorded
+    cfg = PipelineConfig.from_dict({"ik": {"fold_relax_w": 0.2, "fold_relax_miss_mm": 0.5}})
+    on = ik_replay.record_sequence(seq, cfg)
+    recs = [f["record"] for f in on["frames"]]
+    calls = []
+    orig = fold_relax.miss
+
+    def miss(solver, f, rays):
+        calls.append(solver.__dict__.get("fold_track_rays") is not None)
+        return orig(solver, f, rays)
+
+    fold_relax.miss = miss
+    try:
+        back = ik_replay.replay(on)
+    finally:
+        fold_relax.miss = orig
+    assert calls and all(calls)
+    assert back == recs
+    assert recs != [f["record"] for f in rec["frames"]]
