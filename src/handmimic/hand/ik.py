@@ -633,7 +633,10 @@ class IKConfig:
     # ``track_rays``: the matched pair's rays meet by construction, 64 % of the calls under 0.001 mm; the
     # trackers' median 1.2 mm, 26 % under 0.5). Measured (session 23, depth helper; IK replay of the 640
     # recordings, hand/fold_relax.py's table): 0.5 with w 0.2, tuning +8 -1 (lost TMR s16, ring 16.2 mm, rays
-    # 4.2 mm apart), held-out +14 -0; session 22's ungated +9 -2 / +16 -0. Unit tests: with w 0.2 and 0.5
+    # 4.2 mm apart), held-out +14 -0; session 22's ungated +9 -2 / +16 -0. Full ``bench movements --workers 1
+    # --config`` (w 0.2, 0.5; compiled fit) against main 83443e0 (/tmp/s23/base): dark 0-19 303 -> 310 (+8 -1,
+    # the replay's lists), held-out 20-39 293 -> 307 (+14 -0, the replay's), wall 0-9 139 -> 144 (+6: CH s5,
+    # IMR s9, TIM s5, TM s8, TMR s0 s5; -1: R s9 ring 15.5 mm), walloff: see hand/fold_relax.py. Unit tests: with w 0.2 and 0.5
     # every tests/test_ik_*.py passes but test_the_keys_are_checked's default (exact rays keep the search's
     # answer: the MCP 45 / PIP 60 fold stays the search's 6-8 deg off, test_ik_fold_relax.py).
     fold_relax_miss_mm: float | None = None
