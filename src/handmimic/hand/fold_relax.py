@@ -49,7 +49,7 @@ against their full runs on 58afb23; tuning = seeds 0-19, held-out 20-39):
 keys (with fold_relax_w 0.2)                             tuning        held-out
 ======================================================  ============  ==========
 none (session 22)                                        +9 -2         +16 -0
-fold_relax_miss_mm 0.5 on the matched rays               +6 -1         +11 -0
+fold_relax_miss_mm 0.5 on the matched rays (given rays)  +6 -1         +11 -0
 fold_relax_miss_mm 0.5 on the trackers' own rays         +8 -1         +14 -0
 fold_relax_sigma_mm 0.05 (trackers' rays)                +5 -11        +9 -10
 ======================================================  ============  ==========
@@ -57,6 +57,19 @@ fold_relax_sigma_mm 0.05 (trackers' rays)                +5 -11        +9 -10
 (gated 0.5: won CH s7, IR s17, TIMR s1 s2 s16, TIM s5, TMR s14, TM s4 and CH s26 s38, IM s21 s27, MR
 s26, R s35, TIMR s34, TIM s26 s32, TIR s20, TI s32 s33, TMR s26 s28; lost TMR s16, ring 16.2 mm, its
 rays 4.2 mm apart; session 22's IM s12 loss, rays 0.5 mm apart on the matched pair, is gone.)
+
+Full runs (``handmimic bench movements --workers 1 ... --config`` with ``ik: {fold_relax_w: 0.2,
+fold_relax_miss_mm: 0.5}``, the compiled fit; against main 83443e0's /tmp/s23/base, ``/tmp/s23/cmp.py``):
+
+=====================================  =========  =========  =============================================
+pool                                   main       gated      won / lost
+=====================================  =========  =========  =============================================
+dark 0-19 (``--sequences 20``)         303 / 340  310        +8 (the replay's) / -1 TMR s16 ring 16.2 mm
+held-out 20-39 (``--seed 20``)         293 / 340  307        +14 (the replay's) / -0
+wall 0-9 (``--background wall``)       139 / 170  144        +6 CH s5, IMR s9, TIM s5, TM s8, TMR s0 s5 /
+                                                             -1 R s9 ring 15.5 mm
+walloff 3-9 (noise 8, vary-look, ...)  57 / 119   58         +2 TIR s6 s8 / -1 MR s6 middle 15.2 mm
+=====================================  =========  =========  =============================================
 
 The fit is compiled where it can be (:mod:`handmimic.hand.fastrelax`: the same minimum, 0.4 ms a call
 against SciPy's 9 ms at load 7).

@@ -636,7 +636,9 @@ class IKConfig:
     # 4.2 mm apart), held-out +14 -0; session 22's ungated +9 -2 / +16 -0. Full ``bench movements --workers 1
     # --config`` (w 0.2, 0.5; compiled fit) against main 83443e0 (/tmp/s23/base): dark 0-19 303 -> 310 (+8 -1,
     # the replay's lists), held-out 20-39 293 -> 307 (+14 -0, the replay's), wall 0-9 139 -> 144 (+6: CH s5,
-    # IMR s9, TIM s5, TM s8, TMR s0 s5; -1: R s9 ring 15.5 mm), walloff: see hand/fold_relax.py. Unit tests: with w 0.2 and 0.5
+    # IMR s9, TIM s5, TM s8, TMR s0 s5; -1: R s9 ring 15.5 mm), walloff 3-9 57 -> 58 (+2 TIR s6 s8; -1 MR s6
+    # middle 15.2 mm): +30 -3 (session 22 ungated: +32 -4 over the first three). Off: three losses, tips at
+    # 15.2-16.2 mm. Unit tests: with w 0.2 and 0.5
     # every tests/test_ik_*.py passes but test_the_keys_are_checked's default (exact rays keep the search's
     # answer: the MCP 45 / PIP 60 fold stays the search's 6-8 deg off, test_ik_fold_relax.py).
     fold_relax_miss_mm: float | None = None
