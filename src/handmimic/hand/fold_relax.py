@@ -27,13 +27,84 @@ _fold_prior_fn`: ``fold_stereo_mm_per_rad`` with the rays' miss factor, or ``fol
 A one-view fold on the two-ray path (``fold_one_view_rays``, ``fold_point_rays``) whose searched PIP is
 within the prior's target keeps it there (the next frame's gate reads it).
 
-Measured: see the key's comment in :class:`IKConfig` (off by default).
+Where (session 23, depth helper). At w 0.2 the fit trades each ray at ~2.2 mm against the prior, also
+where the two rays meet; exact rays of a half-folded finger (MCP 45, PIP 60 deg) were pulled toward the
+prior's target (tests/test_ik_fold_stereo.py's wide baseline: 6.3 / 13.0 deg off). Two rules, both stated
+in the rays' own disagreement, their closest distance ``miss`` (:func:`miss`):
+
+* ``fold_relax_miss_mm`` m: the fit acts only where miss > m; rays that meet keep the search's answer
+  (bit for bit). The pipeline's two rays of a matched fold meet BY CONSTRUCTION (the stereo matcher puts
+  the right point on the left point's epipolar line: 64 % of the fit's calls on the 640 recordings had
+  miss < 0.001 mm), so the miss is taken from the rays through the trackers' own points
+  (:func:`handmimic.pipeline.track_rays`, ``solver.fold_track_rays``; median 1.2 mm, 25 % under 0.5 mm).
+* ``fold_relax_sigma_mm`` s: the ray weight 1 / (s^2 + miss^2) (the 2-D error across the ray taken as
+  large along the epipolar line as across it): exact rays give their posture back (MCP 45 / PIP 60
+  within 2 deg at s 0.05, where the search alone is 6-8 deg off), but on the benchmark the folds'
+  errors lie mostly ALONG the epipolar line (rays that meet at the wrong depth): -21 on the replay.
+
+IK replay of the 640 recordings (``python -m handmimic.eval.ik_replay replay /tmp/depth22/rec JSON``,
+against their full runs on 58afb23; tuning = seeds 0-19, held-out 20-39):
+
+======================================================  ============  ==========
+keys (with fold_relax_w 0.2)                             tuning        held-out
+======================================================  ============  ==========
+none (session 22)                                        +9 -2         +16 -0
+fold_relax_miss_mm 0.5 on the matched rays (given rays)  +6 -1         +11 -0
+fold_relax_miss_mm 0.5 on the trackers' own rays         +8 -1         +14 -0
+fold_relax_sigma_mm 0.05 (trackers' rays)                +5 -11        +9 -10
+======================================================  ============  ==========
+
+(gated 0.5: won CH s7, IR s17, TIMR s1 s2 s16, TIM s5, TMR s14, TM s4 and CH s26 s38, IM s21 s27, MR
+s26, R s35, TIMR s34, TIM s26 s32, TIR s20, TI s32 s33, TMR s26 s28; lost TMR s16, ring 16.2 mm, its
+rays 4.2 mm apart; session 22's IM s12 loss, rays 0.5 mm apart on the matched pair, is gone.)
+
+Full runs (``handmimic bench movements --workers 1 ... --config`` with ``ik: {fold_relax_w: 0.2,
+fold_relax_miss_mm: 0.5}``, the compiled fit; against main 83443e0's /tmp/s23/base, ``/tmp/s23/cmp.py``):
+
+=====================================  =========  =========  =============================================
+pool                                   main       gated      won / lost
+=====================================  =========  =========  =============================================
+dark 0-19 (``--sequences 20``)         303 / 340  310        +8 (the replay's) / -1 TMR s16 ring 16.2 mm
+held-out 20-39 (``--seed 20``)         293 / 340  307        +14 (the replay's) / -0
+wall 0-9 (``--background wall``)       139 / 170  144        +6 CH s5, IMR s9, TIM s5, TM s8, TMR s0 s5 /
+                                                             -1 R s9 ring 15.5 mm
+walloff 3-9 (noise 8, vary-look, ...)  57 / 119   58         +2 TIR s6 s8 / -1 MR s6 middle 15.2 mm
+=====================================  =========  =========  =============================================
+
+The fit is compiled where it can be (:mod:`handmimic.hand.fastrelax`: the same minimum, 0.4 ms a call
+against SciPy's 9 ms at load 7).
+
+Measured: see the keys' comments in :class:`IKConfig` (off by default).
 """
 from __future__ import annotations
 
 import math
 
 import numpy as np
+
+_FAST = [True]  # the fit compiled (hand/fastrelax.py) where it applies; False: SciPy's least_squares
+
+
+def miss(solver, f: str, rays: dict) -> float:
+    """The closest distance (mm) of finger ``f``'s two camera rays: those through the trackers' own
+    points where the pipeline gave them (``solver.fold_track_rays``, :func:`handmimic.pipeline.track_rays`),
+    else ``rays`` (view -> (origin, unit direction), left camera frame); 0 for fewer than two rays or
+    (nearly) parallel ones."""
+    from handmimic.hand import ik
+
+    own = (getattr(solver, "fold_track_rays", None) or {}).get(f)
+    r = own if own is not None and len(own) == 2 else rays
+    if len(r) != 2:
+        return 0.0
+    lines = []
+    for o, d in r.values():
+        d = np.asarray(d, float)
+        n = float(np.linalg.norm(d))
+        if not n > 0:
+            return 0.0
+        lines.append((np.asarray(o, float), d / n))
+    near = ik._rays_nearest(*lines)
+    return 0.0 if near is None else float(near[2])
 
 
 def relax(solver, f: str, rays: dict, w, target, sol, stereo: bool):
@@ -44,7 +115,7 @@ def relax(solver, f: str, rays: dict, w, target, sol, stereo: bool):
     ``sol`` itself when there is nothing to refine (None, no rays)."""
     from scipy.optimize import least_squares
 
-    from handmimic.hand import ik
+    from handmimic.hand import fastik, fastrelax, ik
 
     if sol is None:
         return sol
@@ -53,6 +124,12 @@ def relax(solver, f: str, rays: dict, w, target, sol, stereo: bool):
     local = solver._rays_to_root(f, rays, w)
     if not local:
         return sol
+    if cfg.fold_relax_miss_mm is not None or cfg.fold_relax_sigma_mm is not None:
+        m = miss(solver, f, rays)
+        if cfg.fold_relax_miss_mm is not None and not m > cfg.fold_relax_miss_mm:
+            return sol  # (fold_relax_miss_mm) rays that meet keep the search's answer
+        if cfg.fold_relax_sigma_mm is not None:
+            wr = 1.0 / (cfg.fold_relax_sigma_mm ** 2 + m * m)  # (fold_relax_sigma_mm) the rays' own error
     lg = solver._long[f]
     wm, wp = solver._fold_gains(f)
     _, tm, tp = target
@@ -68,7 +145,7 @@ def relax(solver, f: str, rays: dict, w, target, sol, stereo: bool):
     rays_l = [(np.asarray(o, float), np.asarray(d, float)) for o, d in local.values()]
     sw = math.sqrt(wr)
     # the default per-angle prior as two smooth residuals (the shares' forms as one, its square root)
-    sep = cfg.fold_prior_sum_share is None and cfg.fold_prior_depth_share is None
+    sep = not cfg.fold_prior_sum_share and not cfg.fold_prior_depth_share  # (0 / 0: the per-angle prior itself)
     sm, sp = math.sqrt(wf * wm), math.sqrt(wf * wp)
     q0 = np.asarray(sol[0], float)
     lo = np.array([lg.aa_lo, lg.m_lo, lg.p_lo])
@@ -99,12 +176,15 @@ def relax(solver, f: str, rays: dict, w, target, sol, stereo: bool):
             out.append(math.sqrt(max(prior(q[1], q[2]), 0.0)))
         return np.asarray(out)
 
-    try:
-        r = least_squares(resid, q0, bounds=(lo, hi), method="trf", max_nfev=60, xtol=1e-6)
-    except ValueError:
-        return sol
-    q = tuple(float(v) for v in r.x)
+    if _FAST[0] and sep and cap is None and fastik.enabled():  # (speed: hand/fastrelax.py, the same minimum)
+        q, nfev = fastrelax.fit(lg, ik._K, rays_l, sw, sm, sp, tm, tp, q0, lo, hi)
+    else:
+        try:
+            r = least_squares(resid, q0, bounds=(lo, hi), method="trf", max_nfev=60, xtol=1e-6)
+        except ValueError:
+            return sol
+        q, nfev = tuple(float(v) for v in r.x), int(r.nfev)
     tip = ik._chain_end(lg, q)
     own = max(math.sqrt(ik._ray_dist2(tip, ray)) for ray in local.values())
-    q, own, its, view = q, own, sol[2] + int(r.nfev), sol[3]
+    q, own, its, view = q, own, sol[2] + nfev, sol[3]
     return q, own, min(its, cfg.max_iterations), view, solver._from_root(f, tip, w)

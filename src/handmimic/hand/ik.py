@@ -625,6 +625,35 @@ class IKConfig:
     # two views' rays the stereo checks refused, the other ray capped at ``ray_cap_mm``, or one view's ray);
     # False: after the two-view search (``_solve_fold_stereo``) only.
     fold_relax_one_view: bool = False
+    # ``fold_relax_miss_mm`` m (mm, with ``fold_relax_w``): the refinement acts only where the two rays pass
+    # more than m apart (their closest distance, :func:`_rays_nearest`: the 2-D points' disagreement across
+    # the epipolar plane, a measurement); rays that meet within m (exact 2-D, or an error along the
+    # epipolar line, which no miss shows) keep the search's answer. None: wherever the search acts (as in
+    # session 22). The miss is that of the rays through the TRACKERS' OWN points (the pipeline's
+    # ``track_rays``: the matched pair's rays meet by construction, 64 % of the calls under 0.001 mm; the
+    # trackers' median 1.2 mm, 26 % under 0.5). Measured (session 23, depth helper; IK replay of the 640
+    # recordings, hand/fold_relax.py's table): 0.5 with w 0.2, tuning +8 -1 (lost TMR s16, ring 16.2 mm, rays
+    # 4.2 mm apart), held-out +14 -0; session 22's ungated +9 -2 / +16 -0. Full ``bench movements --workers 1
+    # --config`` (w 0.2, 0.5; compiled fit) against main 83443e0 (/tmp/s23/base): dark 0-19 303 -> 310 (+8 -1,
+    # the replay's lists), held-out 20-39 293 -> 307 (+14 -0, the replay's), wall 0-9 139 -> 144 (+6: CH s5,
+    # IMR s9, TIM s5, TM s8, TMR s0 s5; -1: R s9 ring 15.5 mm), walloff 3-9 57 -> 58 (+2 TIR s6 s8; -1 MR s6
+    # middle 15.2 mm): +30 -3 (session 22 ungated: +32 -4 over the first three). Off: three losses, tips at
+    # 15.2-16.2 mm. Unit tests: with w 0.2 and 0.5
+    # every tests/test_ik_*.py passes but test_the_keys_are_checked's default (exact rays keep the search's
+    # answer: the MCP 45 / PIP 60 fold stays the search's 6-8 deg off, test_ik_fold_relax.py).
+    fold_relax_miss_mm: float | None = None
+    # ``fold_relax_sigma_mm`` s (mm, with ``fold_relax_w``): the refinement's ray weight from the rays' own
+    # disagreement instead of the fixed ``fold_relax_w``: w = 1 / (s^2 + miss^2) per mm^2, miss the rays'
+    # closest distance (:func:`handmimic.hand.fold_relax.miss`, through the trackers' own points where the
+    # pipeline gives them). The 2-D error across each ray is taken as the floor s plus what the rays show
+    # across the epipolar plane (assumed as large along it, where no miss shows it): rays that meet are
+    # trusted (exact rays give their meeting posture back, wherever the fold prior's target is), rays that
+    # miss by 2 mm weigh ~0.25 (session 22's fixed 0.2). None: ``fold_relax_w`` as the weight. Measured
+    # (session 23, IK replay of the 640 recordings): 0.05, tuning +5 -11, held-out +9 -10 (CH s4, IMR s3 s9
+    # s16, IM s16, IR s19, M s3, TIMR s7, TI s16, TMR s16, TM s3; CH s22 s24, M s29, TIM s21, TIR s28 s32,
+    # TI s39, TMR s37, TM s21 s38 lost): the benchmark's folds' 2-D errors lie mostly along the epipolar
+    # line, where meeting rays hide them. It alone gives exact rays of MCP 45 / PIP 60 back within 2 deg.
+    fold_relax_sigma_mm: float | None = None
     extra: dict = field(default_factory=dict)
 
     def __post_init__(self):
@@ -636,6 +665,14 @@ class IKConfig:
                                                   0 < self.fold_relax_w <= 1e6):
             raise HandmimicError(f"ik config: fold_relax_w must be a number in (0, 1e6] (per mm^2) or null, "
                                  f"got {self.fold_relax_w!r}")
+        if self.fold_relax_miss_mm is not None and not (isinstance(self.fold_relax_miss_mm, (int, float)) and
+                                                        0 <= self.fold_relax_miss_mm <= 1e3):
+            raise HandmimicError(f"ik config: fold_relax_miss_mm must be a number in [0, 1000] (mm) or null, "
+                                 f"got {self.fold_relax_miss_mm!r}")
+        if self.fold_relax_sigma_mm is not None and not (isinstance(self.fold_relax_sigma_mm, (int, float)) and
+                                                         0 < self.fold_relax_sigma_mm <= 1e3):
+            raise HandmimicError(f"ik config: fold_relax_sigma_mm must be a number in (0, 1000] (mm) or null, "
+                                 f"got {self.fold_relax_sigma_mm!r}")
         if not isinstance(self.fold_relax_one_view, bool):
             raise HandmimicError(f"ik config: fold_relax_one_view must be true or false, got {self.fold_relax_one_view!r}")
         if not 0 <= self.aa_min_radius < 1:
@@ -1822,6 +1859,7 @@ class HandSolver:
 
             def solve(f, rays, w, target):
                 return fold_relax.relax(self, f, rays, w, target, inner(f, rays, w, target), stereo)
+            solve.__name__ = inner.__name__  # (fold_knuckle.solve tells the two-view search by its name)
         a = getattr(self, "_inset_a", self.config.fold_tip_inset)
         if self.config.fold_tip_inset_distal is not None and f in getattr(self, "distal_tips", ()):
             a = self.config.fold_tip_inset_distal or None  # (fold_tip_inset_distal) a tip on its distal phalanx
