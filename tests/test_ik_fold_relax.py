@@ -48,7 +48,9 @@ def _err(r, mcp, pip):
 
 
 def test_the_keys_are_checked():
-    assert IKConfig().fold_relax_w is None and IKConfig().fold_relax_one_view is False  # off by default
+    # on by default since session 23, gated on the trackers' rays' miss; the one-view relax off
+    assert IKConfig().fold_relax_w == 0.2 and IKConfig().fold_relax_miss_mm == 0.5
+    assert IKConfig().fold_relax_one_view is False and IKConfig().fold_relax_sigma_mm is None
     assert IKConfig.from_dict({"fold_relax_w": 0.2}).fold_relax_w == 0.2
     for bad in (0.0, -1.0, "x", 1e7):
         with pytest.raises(HandmimicError, match="fold_relax_w"):

@@ -18,7 +18,7 @@ from handmimic.vision.config import TrackerConfig
 
 
 def test_key_checked_and_off_by_default():
-    assert TrackerConfig().thumb_refind_stereo_unreach_mm == 0.0
+    assert TrackerConfig().thumb_refind_stereo_unreach_mm == 12.0  # on (session 23)
     assert TrackerConfig.from_dict({"thumb_refind_stereo_unreach_mm": 12}).thumb_refind_stereo_unreach_mm == 12.0
     for bad in (-1.0, float("nan")):
         with pytest.raises(HandmimicError, match="_unreach_mm"):

@@ -620,7 +620,8 @@ class IKConfig:
     # 5 / 6): with w 0.2 the prior outweighs rays that meet, so it pulls good 2-D toward the renderer's fold
     # range. Next: relax only where the search's rays do not meet. Cost: scipy's least_squares, 2.4-3.1 ms a
     # call, 0.4-0.8 calls a frame on fold movements (1.3-2.3 ms a frame, /tmp/s22/relaxtime/t.py).
-    fold_relax_w: float | None = None
+    # Session 23: compiled (hand/fastrelax.py, ~0.1-0.4 ms a call) and ON at 0.2, gated by fold_relax_miss_mm.
+    fold_relax_w: float | None = 0.2
     # ``fold_relax_one_view``: ``fold_relax_w`` also after the one-ray fold search (:meth:`HandSolver._solve_fold`:
     # two views' rays the stereo checks refused, the other ray capped at ``ray_cap_mm``, or one view's ray);
     # False: after the two-view search (``_solve_fold_stereo``) only.
@@ -637,11 +638,12 @@ class IKConfig:
     # --config`` (w 0.2, 0.5; compiled fit) against main 83443e0 (/tmp/s23/base): dark 0-19 303 -> 310 (+8 -1,
     # the replay's lists), held-out 20-39 293 -> 307 (+14 -0, the replay's), wall 0-9 139 -> 144 (+6: CH s5,
     # IMR s9, TIM s5, TM s8, TMR s0 s5; -1: R s9 ring 15.5 mm), walloff 3-9 57 -> 58 (+2 TIR s6 s8; -1 MR s6
-    # middle 15.2 mm): +30 -3 (session 22 ungated: +32 -4 over the first three). Off: three losses, tips at
-    # 15.2-16.2 mm. Unit tests: with w 0.2 and 0.5
+    # middle 15.2 mm): +30 -3 (session 22 ungated: +32 -4 over the first three).
+    # ON since session 23 (the lead: +30 -3 over four pools, held-out +14 -0; the three losses
+    # within 1.2 mm of the 15 mm criterion; the half-fold from exact rays keeps the search's answer). Unit tests: with w 0.2 and 0.5
     # every tests/test_ik_*.py passes but test_the_keys_are_checked's default (exact rays keep the search's
     # answer: the MCP 45 / PIP 60 fold stays the search's 6-8 deg off, test_ik_fold_relax.py).
-    fold_relax_miss_mm: float | None = None
+    fold_relax_miss_mm: float | None = 0.5
     # ``fold_relax_sigma_mm`` s (mm, with ``fold_relax_w``): the refinement's ray weight from the rays' own
     # disagreement instead of the fixed ``fold_relax_w``: w = 1 / (s^2 + miss^2) per mm^2, miss the rays'
     # closest distance (:func:`handmimic.hand.fold_relax.miss`, through the trackers' own points where the

@@ -715,7 +715,8 @@ class TrackerConfig:
     # from every thumb posture). The held pair's repair is thumb_unreach's: only while it can run (on, its
     # ring gate open; without that gate TIMR s14 was lost). Measured at 12 on 440 sequences (T TI TM TIM TIR
     # TR TMR TIMR CH x 0-39, fresh TM TIM 40-59, off-default T TI TM TIM 0-9): +1 (TM s6) -0; module docstring.
-    thumb_refind_stereo_unreach_mm: float = 0.0
+    # On (session 23, the lead: no loss where it ran)
+    thumb_refind_stereo_unreach_mm: float = 12.0
     # speed (session 9): thumb_refind's trigger (thumb_refind.trigger_caps, run by thumb_refind_stereo in
     # both views every frame) first decided on a small crop around the held point, the whole window's
     # half-rings computed only when the crop's own peak picking says it fires (thumb_refind._cannot_fire;
