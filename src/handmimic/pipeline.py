@@ -941,6 +941,14 @@ class Pipeline:
                     points[p]["xyz"] = [float(v) for v in m.xyz]
                     points[p]["source"] = "stereo"
                     xyz[p] = np.asarray(m.xyz, float)
+            if self.matcher.config.still_frames:
+                # StereoConfig.still_frames: a still point's xyz from its 2-D points averaged over its still run
+                if getattr(self, "_still", None) is None:
+                    from handmimic.vision.still_stereo import StillStereo
+
+                    c = self.matcher.config
+                    self._still = StillStereo(c.still_frames, c.still_r_px, c.still_min_frames)
+                self._still.apply(self.rig, points, xyz)
             # tips without a 3-D point but with a 2-D one: the IK may solve them on that view's ray
             for p in ("thumb", "index", "middle", "ring"):
                 if p in xyz:
@@ -976,6 +984,8 @@ class Pipeline:
                 self._thumb_conf = thumb_view_conf(uv_only["thumb"], {"left": left, "right": right},
                                                    self.solver.config.thumb_ray_conf_r,
                                                    self.solver.config.thumb_ray_conf_coast)
+        elif getattr(self, "_still", None) is not None:
+            self._still.clear()  # no stereo this frame: a still run starts again
         t3 = time.perf_counter()
         ms["stereo"] = (t3 - t2) * 1e3
 

@@ -210,6 +210,13 @@ class StereoConfig:
     # the thumb's tip: "off" triangulates the right tracker's point as it passes the checks; "on" refines
     # it as every other tip (refine above; the earlier behaviour). See the module docstring
     thumb_refine: str = "off"
+    # a still point's stereo xyz from its 2-D points averaged over the frames it has been still (vision/
+    # still_stereo.py, session 23): at most this many frames (0 = off: each frame triangulated alone, §3.3);
+    # a run counts as still when every frame's point lies within still_r_px of the run's mean in both views,
+    # and is averaged from still_min_frames frames on
+    still_frames: int = 0
+    still_r_px: float = 2.0
+    still_min_frames: int = 4
     extra: dict = field(default_factory=dict)
 
     def __post_init__(self):
@@ -243,6 +250,13 @@ class StereoConfig:
             raise HandmimicError(f"stereo config: thumb_refine must be 'on' or 'off', not {self.thumb_refine!r}")
         if self.fallback not in ("none", "wrist", "all"):
             raise HandmimicError(f"stereo config: fallback must be 'none', 'wrist' or 'all', not {self.fallback!r}")
+        if int(self.still_frames) != 0 and int(self.still_frames) < 2:
+            raise HandmimicError(f"stereo config: still_frames must be 0 (off) or >= 2, got {self.still_frames!r}")
+        if not float(self.still_r_px) > 0:
+            raise HandmimicError(f"stereo config: still_r_px must be > 0, got {self.still_r_px!r}")
+        if int(self.still_min_frames) < 2 or (int(self.still_frames) and int(self.still_min_frames) > int(self.still_frames)):
+            raise HandmimicError("stereo config: still_min_frames must be >= 2 and <= still_frames, "
+                                 f"got {self.still_min_frames!r}")
         if int(self.reset_after) < 1 or int(self.confirm_frames) < 1:
             raise HandmimicError("stereo config: reset_after and confirm_frames must be integers >= 1")
 
