@@ -213,7 +213,7 @@ class StereoConfig:
     # a still point's stereo xyz from its 2-D points averaged over the frames it has been still (vision/
     # still_stereo.py, session 23): at most this many frames (0 = off: each frame triangulated alone, §3.3);
     # a run counts as still when every frame's point lies within still_r_px of the run's mean in both views,
-    # and is averaged from still_min_frames frames on
+    # and is averaged from still_min_frames frames on. Off: walloff 16 / 3.0 px +2 -9 of 55 (the module doc)
     still_frames: int = 0
     still_r_px: float = 2.0
     still_min_frames: int = 4

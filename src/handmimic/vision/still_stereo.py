@@ -18,6 +18,21 @@ points. The reported 2-D points are left as they are (only ``xyz`` changes). A t
 spread test (its run is shorter than ``still_min_frames``) and keeps its own frame's triangulation;
 within a still run the mean lags a slow motion by at most ``still_r_px`` in each view, and the two
 views' lags are nearly equal (the same motion), so the disparity (depth) error it adds is small.
+
+Measured (session 23, **off**): ``stereo: {still_frames: 16, still_r_px: 3.0}`` on the walloff pool
+(``bench movements --seed 3 --sequences 7 --noise 8 --vary-look --distortion --principal-offset
+--background wall --keep /tmp/pool_walloff``, 55 of the 119 run: OH T I M R TI TM TR): 34 -> 27 of 55,
++2 (T s8, TR s7) -9 (I s5, OH s5, R s8, T s3, TI s5 s6, TM s6 s9, TR s5), although the sequences'
+median tip error fell (median of the per-sequence medians 4.71 -> 3.80 mm). Why it loses: the still
+frames' disparity error is half bias, half jitter (34 still tips of walloff OH s3-s9, T s5, M s5 over
+their final hold: |bias| median 0.44 px, jitter (std) 0.57 px; the noise-free wall: 0.16 / 0.00 px),
+and at 10-13 mm of depth per px (seeds 5, 8) a 1 px bias alone fails the 15 mm criterion: averaging
+turns the jitter's lucky last frames into the bias's steady miss as often as the reverse, and the
+averaged points also change the IK's and the thumb mechanisms' later decisions (TM s6's thumb 38 mm,
+joint-only losses TI s5 s6, TM s9). The jitter is not what decides these verdicts; the bias is
+(nearly always toward the cameras: + disparity in 21 of 23 still tips of the noise-only wall render,
+28 of 34 on walloff). Acts on every still tip of every pool (not confined), so the dark and wall pools
+were not run.
 """
 from __future__ import annotations
 
