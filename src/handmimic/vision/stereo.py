@@ -217,6 +217,12 @@ class StereoConfig:
     still_frames: int = 0
     still_r_px: float = 2.0
     still_min_frames: int = 4
+    # on a noisy frame (frame_noise of the left view above refine_noisy_sigma grey levels) the refinement
+    # above is taken from this score on instead of refine_score (None = off): the normalised correlation
+    # of a correct match falls with the pixel noise (noise 8 on the grey wall: the open tips' refinement
+    # scores a median 0.79-0.88, below refine_score in 50-75 % of frames, session 23)
+    refine_noisy_score: float | None = None
+    refine_noisy_sigma: float = 2.0
     extra: dict = field(default_factory=dict)
 
     def __post_init__(self):
@@ -257,6 +263,10 @@ class StereoConfig:
         if int(self.still_min_frames) < 2 or (int(self.still_frames) and int(self.still_min_frames) > int(self.still_frames)):
             raise HandmimicError("stereo config: still_min_frames must be >= 2 and <= still_frames, "
                                  f"got {self.still_min_frames!r}")
+        if self.refine_noisy_score is not None and not -1.0 <= float(self.refine_noisy_score) <= 1.0:
+            raise HandmimicError(f"stereo config: refine_noisy_score must be in [-1, 1] or None, got {self.refine_noisy_score!r}")
+        if not float(self.refine_noisy_sigma) >= 0:
+            raise HandmimicError(f"stereo config: refine_noisy_sigma must be >= 0, got {self.refine_noisy_sigma!r}")
         if int(self.reset_after) < 1 or int(self.confirm_frames) < 1:
             raise HandmimicError("stereo config: reset_after and confirm_frames must be integers >= 1")
 
@@ -291,6 +301,23 @@ class StereoPoint:
     score: float
     disparity_px: float | None = None
     reason: str = ""
+
+
+def frame_noise(img, step: int = 8) -> float:
+    """A robust estimate of a frame's pixel noise sigma, grey levels (``StereoConfig.refine_noisy_score``):
+    the horizontal second difference ``I[x-1] - 2 I[x] + I[x+1]`` of every ``step``-th row (its sigma is
+    sqrt(6) that of white noise), by 1.4826 x its median absolute deviation, so that the sparse edges
+    and the smooth shading of a clean frame do not count: 0.0 on the noise-free renders (a flat
+    background, antialiased edges), ~8 at the renderer's ``--noise 8``. BGR is converted to grey."""
+    a = np.asarray(img)
+    if a.ndim == 3:
+        a = cv2.cvtColor(a, cv2.COLOR_BGR2GRAY)
+    rows = a[::max(1, int(step))].astype(np.float32)
+    if rows.shape[1] < 3:
+        return 0.0
+    d = rows[:, :-2] - 2.0 * rows[:, 1:-1] + rows[:, 2:]
+    med = float(np.median(d))
+    return float(1.4826 * np.median(np.abs(d - med)) / math.sqrt(6.0))
 
 
 def triangulate_points(rig: Rig, left: dict, right: dict) -> dict:
@@ -339,6 +366,7 @@ class StereoMatcher:
         self._fB = float(rig.K1[0, 0]) * float(rig.baseline_mm)
         self._refine_now = False
         self._rscore = self.config.refine_score
+        self._noise_sd = None
         self._fold_mask = 0.0  # this point: the mask of a both-views fold's patch (fold_mask_factor)
         self._fold_fb = False  # this point: a folded tip's tracker point that fails is matched (fold_fallback)
         self.reset()
@@ -579,6 +607,7 @@ class StereoMatcher:
         z = self._ref_depth
         self._refine_now = bool(cfg.refine and z is not None and z * z >= cfg.refine_mm_per_px * self._fB)
         self._rscore = cfg.refine_score  # the refinement's score this point (fold_refine_score for a fold)
+        self._noise_sd = None  # (refine_noisy_score) this frame's noise sigma, measured when first needed
         rev = {}
         single = []  # points folded in one view only: the weaker evidence, checked once more below
         other = {}  # their other view's tracker point: (view, (u, v))
@@ -754,6 +783,18 @@ class StereoMatcher:
         half = int(math.ceil((cfg.wrist_patch_factor if name == "wrist" else cfg.patch_radius_factor) * radius))
         return max(3, min(half, (min(W, H) - 1) // 4))
 
+    def _noisy_ok(self, score: float, img) -> bool:
+        """``refine_noisy_score``: a refinement scoring below ``refine_score`` is taken above
+        ``refine_noisy_score`` on a noisy frame (:func:`frame_noise` of the left view above
+        ``refine_noisy_sigma`` grey levels, measured once per frame when first asked); never for a
+        folded tip's ``fold_refine_score`` nor where the setting is off."""
+        cfg = self.config
+        if cfg.refine_noisy_score is None or score < cfg.refine_noisy_score or self._rscore != cfg.refine_score:
+            return False
+        if self._noise_sd is None:
+            self._noise_sd = frame_noise(img)
+        return self._noise_sd > cfg.refine_noisy_sigma
+
     def _correlate(self, name, Limg, Rimg, size, uv, uvi, window, tracked, radius):
         """Steps 1-4 of the module docstring for one point: a dict for :meth:`_finish`, or a StereoPoint
         without a match (the state is then left alone)."""
@@ -926,7 +967,7 @@ class StereoMatcher:
                         and (agree or not cfg.require_agreement))
             why = "" if reliable else ("epipolar" if not epi <= elim else
                                        "disparity" if not (d_t is not None and dlo <= d_t <= dhi) else "agree")
-            if refine and reliable and score >= self._rscore and \
+            if refine and reliable and (score >= self._rscore or self._noisy_ok(score, Limg)) and \
                     math.hypot(tracked[0] - m[0], tracked[1] - m[1]) <= cfg.refine_px:
                 # the correlation's match beside the tracker's point: on the line, sub-pixel
                 reliable, why, epi = True, "", float(raw_epi)
