@@ -49,7 +49,7 @@ def _index(rig, left, right, ul, rr, cfg):
 
 def test_frame_noise_reads_the_pixel_noise_not_the_edges(narrow):
     rig, left, right, pts, ul, ur = narrow
-    assert frame_noise(left) == 0.0  # the clean render: flat panel, smooth shading, antialiased edges
+    assert frame_noise(left) < 1.0  # the clean render: the hand's smooth shading (a dark panel does not count)
     grey = np.clip(np.asarray(left, np.float32) * 0.5 + 100.0, 0, 255).astype(np.uint8)  # no clipping below
     assert frame_noise(grey) < 0.5
     for sigma in (4.0, 8.0):
@@ -58,6 +58,11 @@ def test_frame_noise_reads_the_pixel_noise_not_the_edges(narrow):
     bars[:, 40:80] = 200  # strong edges only
     assert frame_noise(bars) == 0.0
     assert frame_noise(np.dstack([bars] * 3)) == 0.0  # BGR
+    # the grey wall's flattened frame: the wall at 0, the hand's pixels keep their noise
+    flat = _noisy(grey, 8.0, 4)
+    flat[np.asarray(left) == 0] = 0
+    assert frame_noise(flat) == pytest.approx(8.0, rel=0.2)
+    assert frame_noise(np.zeros((120, 160), np.uint8)) == 0.0
 
 
 def test_a_noisy_frame_takes_the_lower_scoring_refinement(narrow):

@@ -64,6 +64,25 @@ Two additions to §3.3 as written (each can be switched off in :class:`StereoCon
   --distortion --principal-offset`` seeds 0-2 6 -> 7 of 12; 17 movements x seeds 0-2 unchanged. With
   ``IKConfig.thumb_max_residual_mm``, TR TIR TMR TIMR x seeds 0-19 36 -> 34 of 80: TR s17 (thumb 15.1 mm)
   and TIMR s3 (middle PIP 15.6 deg) pass with "on" (checked one by one). "on" is the earlier behaviour;
+* ``refine_noisy_score`` (session 23, robust helper; None: **off**): on a noisy frame (:func:`frame_noise`
+  of the frame the matcher sees above ``refine_noisy_sigma``, 2 grey levels) the refinement above is taken
+  from that score on. Why: the noise's damage on the grey wall is depth along the sight line (of the tips'
+  per-frame errors over 15 mm on walloff, 95 % lie along it, median 19 mm against 2 mm across): both
+  views' tip points err by ~1 px, with a disparity bias (median |bias| 0.44 px over the still tips of the
+  final holds, + (toward the cameras) in 28 of 34) and jitter (0.57 px), times z^2 / (f B) (2-13 mm per px
+  on the benchmark's rigs; seeds 5 and 8, at 13.4 and 10.6, pass 4 and 2 of 17 on walloff). The
+  correlation's match of a correct tip scores 0.6-0.85 at noise 8, so refine_score 0.85 rejects it on
+  50-75 % of frames (T s5 walloff: acted on 24 of 60 index frames at 0.85, 59 of 60 at 0.6; the middle's
+  right-view error -1.35 -> -0.96 px). Measured with 0.6 (``--config`` ``stereo: {refine_noisy_score:
+  0.6}``; ``refine_score: 0.6`` gives the same decisions on these frames, frame_noise ~7.9-8.5 there):
+  walloff (``bench movements --seed 3 --sequences 7 --noise 8 --vary-look --distortion --principal-offset
+  --background wall --keep /tmp/pool_walloff``) 57 -> 63 of 119, +7 (IM s5, IMR s7, IR s5, T s5 s8 s9, TIR
+  s3) -1 (I s5); held-out walloff_ho (``--seed 0 --sequences 3 ... --keep /tmp/pool_walloff_ho``) 29 -> 29,
+  +2 (CH s1, I s1) -2 (OH s2, TI s1). Confined to noisy frames: frame_noise is 0.000 on every sampled
+  left view of /tmp/pool_wall (1126 raw frames, every 10th) and < 1 on the hand's own pixels of a clean
+  render (the flattened wall frame and the dark panel count only pixels above 0); the refinement is asked
+  only where a score falls between the two thresholds, so a clean frame's matches are those without the
+  setting (tests/test_stereo_refine_noisy.py);
 * ``fallback="wrist"``: a right tracker's wrist off the epipolar line (the two trackers put the wrist
   at different heights of the forearm) is matched by correlation near the tracker's disparity instead
   of being dropped (the one-view fold checks and the hand's calibration need the wrist's 3-D point).
@@ -220,7 +239,9 @@ class StereoConfig:
     # on a noisy frame (frame_noise of the left view above refine_noisy_sigma grey levels) the refinement
     # above is taken from this score on instead of refine_score (None = off): the normalised correlation
     # of a correct match falls with the pixel noise (noise 8 on the grey wall: the open tips' refinement
-    # scores a median 0.79-0.88, below refine_score in 50-75 % of frames, session 23)
+    # scores a median 0.79-0.88, below refine_score in 50-75 % of frames, session 23). Off: 0.6 on the walloff
+    # pool 57 -> 63 of 119 (+IM s5, IMR s7, IR s5, T s5 s8 s9, TIR s3; -I s5), held-out walloff_ho 29 -> 29
+    # (+CH s1, I s1; -OH s2, TI s1): no net gain on the held-out pool (the module doc)
     refine_noisy_score: float | None = None
     refine_noisy_sigma: float = 2.0
     extra: dict = field(default_factory=dict)
@@ -303,19 +324,25 @@ class StereoPoint:
     reason: str = ""
 
 
-def frame_noise(img, step: int = 8) -> float:
+def frame_noise(img, step: int = 8, min_px: int = 200) -> float:
     """A robust estimate of a frame's pixel noise sigma, grey levels (``StereoConfig.refine_noisy_score``):
     the horizontal second difference ``I[x-1] - 2 I[x] + I[x+1]`` of every ``step``-th row (its sigma is
     sqrt(6) that of white noise), by 1.4826 x its median absolute deviation, so that the sparse edges
     and the smooth shading of a clean frame do not count: 0.0 on the noise-free renders (a flat
-    background, antialiased edges), ~8 at the renderer's ``--noise 8``. BGR is converted to grey."""
+    background, antialiased edges), ~8 at the renderer's ``--noise 8``. Only places whose three pixels
+    are all above 0 count: the matcher sees the grey wall's frame flattened (``vision/grey_wall.py``:
+    the wall set to 0, the hand's pixels keep their noise), and a dark panel is 0 too; fewer than
+    ``min_px`` such places: 0.0. BGR is converted to grey."""
     a = np.asarray(img)
     if a.ndim == 3:
         a = cv2.cvtColor(a, cv2.COLOR_BGR2GRAY)
     rows = a[::max(1, int(step))].astype(np.float32)
     if rows.shape[1] < 3:
         return 0.0
-    d = rows[:, :-2] - 2.0 * rows[:, 1:-1] + rows[:, 2:]
+    l, c, r = rows[:, :-2], rows[:, 1:-1], rows[:, 2:]
+    d = (l - 2.0 * c + r)[(l > 0) & (c > 0) & (r > 0)]
+    if d.size < int(min_px):
+        return 0.0
     med = float(np.median(d))
     return float(1.4826 * np.median(np.abs(d - med)) / math.sqrt(6.0))
 
