@@ -115,9 +115,12 @@ def test_follow_candidate_paired_with_the_other_views_cap(tm6):
     """TM seed 6: the right view's winner leaves the cap at frame 41 (25 px off, on the thumb's own body),
     the held pair is unreachable, but the left view's true cap is no cap facing across: only with
     ``thumb_unreach_follow`` is the pair (the right's cap, the left's follow candidate) re-found, on the
-    true tip in both views, and the last frame's thumb passes."""
-    off, _ = _run(tm6, {"thumb_unreach_coast": 3})
-    on, moves = _run(tm6, {"thumb_unreach_coast": 3, "thumb_unreach_follow": True})
+    true tip in both views, and the last frame's thumb passes. Both runs pin
+    ``thumb_refind_stereo_unreach_mm`` off (session 23's default guard keeps TM s6's left view on its cap
+    at frame 45, so the sequence passes without the follow)."""
+    base = {"thumb_unreach_coast": 3, "thumb_refind_stereo_unreach_mm": 0.0}
+    off, _ = _run(tm6, base)
+    on, moves = _run(tm6, {**base, "thumb_unreach_follow": True})
     assert off > 20.0
     assert on < 15.0
     fr, views, el, er = moves[0]
