@@ -257,6 +257,49 @@ def last_thumb_err():
 
 
 @pytest.fixture(scope="session")
+def thumb_moves_run():
+    """``run(seq_dir, tracker, module)``: a stereo Pipeline with TrackerConfig overrides ``tracker`` over
+    a sequence folder, with ``module.apply`` (a thumb re-find step: thumb_unreach, thumb_refind_stereo)
+    wrapped to log its moves. Returns (the last frame's thumb 3-D error mm, inf without xyz; its (left,
+    right) px off the truth; [(frame, moved views, left px, right px)] of the step's moves)."""
+    import cv2
+    import numpy as np
+
+    from handmimic.io.sequence import Sequence
+    from handmimic.pipeline import Pipeline, PipelineConfig
+
+    def run(path, tracker: dict, module):
+        cv2.setNumThreads(1)
+        seq = Sequence.open(path)
+        truth = {t["frame"]: t["points"]["thumb"] for t in seq.truth}
+        pipe = Pipeline(seq.rig, PipelineConfig.from_dict({"tracker": tracker}))
+        moves = []
+        orig = module.apply
+
+        def apply(lt, rt, lres, rres, *a, **k):
+            m = orig(lt, rt, lres, rres, *a, **k)
+            if m:
+                t = truth[lt.frame]
+                moves.append((lt.frame, m) + tuple(float(np.hypot(*np.subtract(res.points["thumb"], t[v])))
+                                                   for v, res in (("left", lres), ("right", rres))))
+            return m
+
+        module.apply = apply
+        try:
+            rec = None
+            for fr in seq.frames():
+                rec = pipe.process(fr).record
+        finally:
+            module.apply = orig
+        p, t = rec["points"]["thumb"], seq.truth[-1]["points"]["thumb"]
+        err = float("inf") if p["xyz"] is None else float(np.linalg.norm(np.subtract(p["xyz"], t["xyz"])))
+        px = tuple(float(np.hypot(*np.subtract(p[v], t[v]))) for v in ("left", "right"))
+        return err, px, moves
+
+    return run
+
+
+@pytest.fixture(scope="session")
 def play_glass():
     """``play(cmds, plan)``: robot commands played through the simulator server's safety controller
     at 30 fps without real time (like the demo's server, 360 deg/s, but stepped here:

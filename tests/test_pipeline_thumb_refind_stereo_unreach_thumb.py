@@ -76,45 +76,9 @@ def tm6(render_seq):
     return render_seq("TM", 6)
 
 
-def _run(path, tracker: dict):
-    """A pipeline run: (the last frame's thumb 3-D error mm, its left / right px off the truth,
-    [(frame, moved views, left px, right px)] of thumb_refind_stereo's moves)."""
-    import cv2
-
-    from handmimic.io.sequence import Sequence
-    from handmimic.pipeline import Pipeline, PipelineConfig
-
-    cv2.setNumThreads(1)
-    seq = Sequence.open(path)
-    truth = {t["frame"]: t["points"]["thumb"] for t in seq.truth}
-    pipe = Pipeline(seq.rig, PipelineConfig.from_dict({"tracker": tracker}))
-    moves = []
-    orig = rs.apply
-
-    def apply(lt, rt, lres, rres, *a, **k):
-        m = orig(lt, rt, lres, rres, *a, **k)
-        if m:
-            t = truth[lt.frame]
-            moves.append((lt.frame, m) + tuple(float(np.hypot(*np.subtract(res.points["thumb"], t[v])))
-                                               for v, res in (("left", lres), ("right", rres))))
-        return m
-
-    rs.apply = apply
-    try:
-        rec = None
-        for fr in seq.frames():
-            rec = pipe.process(fr).record
-    finally:
-        rs.apply = orig
-    p, t = rec["points"]["thumb"], seq.truth[-1]["points"]["thumb"]
-    err = float("inf") if p["xyz"] is None else float(np.linalg.norm(np.subtract(p["xyz"], t["xyz"])))
-    px = tuple(float(np.hypot(*np.subtract(p[v], t[v]))) for v in ("left", "right"))
-    return err, px, moves
-
-
-def test_the_right_left_view_kept_on_its_cap(tm6):
-    off, px_off, moves_off = _run(tm6, {"thumb_refind_stereo_unreach_mm": 0.0})
-    on, px_on, moves_on = _run(tm6, {"thumb_refind_stereo_unreach_mm": 12.0})
+def test_the_right_left_view_kept_on_its_cap(tm6, thumb_moves_run):
+    off, px_off, moves_off = thumb_moves_run(tm6, {"thumb_refind_stereo_unreach_mm": 0.0}, rs)
+    on, px_on, moves_on = thumb_moves_run(tm6, {"thumb_refind_stereo_unreach_mm": 12.0}, rs)
     assert off > 20.0 and px_off[0] > 20.0  # the left view moved off its cap, the thumb fails
     assert any(v == ["left"] and el > 20.0 for _, v, el, _ in moves_off)
     assert moves_on == []  # the held pair is unreachable from frame 43 on: no pair keeps its held point

@@ -46,44 +46,9 @@ def t34(render_seq):
     return render_seq("T", 34)
 
 
-def _run(path, tracker: dict):
-    """A pipeline run: (the last frame's thumb 3-D error mm, [(frame, moved views, left px, right px)] of
-    thumb_unreach's moves)."""
-    import cv2
-
-    from handmimic.io.sequence import Sequence
-    from handmimic.pipeline import Pipeline, PipelineConfig
-
-    cv2.setNumThreads(1)
-    seq = Sequence.open(path)
-    truth = {t["frame"]: t["points"]["thumb"] for t in seq.truth}
-    pipe = Pipeline(seq.rig, PipelineConfig.from_dict({"tracker": tracker}))
-    moves = []
-    orig = thumb_unreach.apply
-
-    def apply(lt, rt, lres, rres, *a, **k):
-        m = orig(lt, rt, lres, rres, *a, **k)
-        if m:
-            t = truth[lt.frame]
-            moves.append((lt.frame, m) + tuple(float(np.hypot(*np.subtract(res.points["thumb"], t[v])))
-                                               for v, res in (("left", lres), ("right", rres))))
-        return m
-
-    thumb_unreach.apply = apply
-    try:
-        rec = None
-        for fr in seq.frames():
-            rec = pipe.process(fr).record
-    finally:
-        thumb_unreach.apply = orig
-    p, t = rec["points"]["thumb"], seq.truth[-1]["points"]["thumb"]
-    err = float("inf") if p["xyz"] is None else float(np.linalg.norm(np.subtract(p["xyz"], t["xyz"])))
-    return err, moves
-
-
-def test_coasting_thumb_refound_as_the_true_cap(t34):
-    off, moves_off = _run(t34, {"thumb_unreach_coast": 0})
-    on, moves_on = _run(t34, {"thumb_unreach_coast": 3})
+def test_coasting_thumb_refound_as_the_true_cap(t34, thumb_moves_run):
+    off, _, moves_off = thumb_moves_run(t34, {"thumb_unreach_coast": 0}, thumb_unreach)
+    on, _, moves_on = thumb_moves_run(t34, {"thumb_unreach_coast": 3}, thumb_unreach)
     assert off > 15.0 and moves_off == []  # the held pair is reachable: the plain trigger never fires
     assert on < 10.0
     assert len(moves_on) >= 1
@@ -111,7 +76,7 @@ def tm6(render_seq):
     return render_seq("TM", 6)
 
 
-def test_follow_candidate_paired_with_the_other_views_cap(tm6):
+def test_follow_candidate_paired_with_the_other_views_cap(tm6, thumb_moves_run):
     """TM seed 6: the right view's winner leaves the cap at frame 41 (25 px off, on the thumb's own body),
     the held pair is unreachable, but the left view's true cap is no cap facing across: only with
     ``thumb_unreach_follow`` is the pair (the right's cap, the left's follow candidate) re-found, on the
@@ -119,8 +84,8 @@ def test_follow_candidate_paired_with_the_other_views_cap(tm6):
     ``thumb_refind_stereo_unreach_mm`` off (session 23's default guard keeps TM s6's left view on its cap
     at frame 45, so the sequence passes without the follow)."""
     base = {"thumb_unreach_coast": 3, "thumb_refind_stereo_unreach_mm": 0.0}
-    off, _ = _run(tm6, base)
-    on, moves = _run(tm6, {**base, "thumb_unreach_follow": True})
+    off, _, _ = thumb_moves_run(tm6, base, thumb_unreach)
+    on, _, moves = thumb_moves_run(tm6, {**base, "thumb_unreach_follow": True}, thumb_unreach)
     assert off > 20.0
     assert on < 15.0
     fr, views, el, er = moves[0]
