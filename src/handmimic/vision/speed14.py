@@ -16,7 +16,7 @@ new one on the same frames in one process (the same outputs; thread CPU in locks
 
 from __future__ import annotations
 
-from handmimic.vision import extract, fastmatch
+from handmimic.vision import extract, fastmatch, speedswitch
 
 SWITCHES: dict[str, list] = {
     "fused_edges": fastmatch._FUSED,
@@ -25,8 +25,4 @@ SWITCHES: dict[str, list] = {
     "ccorr_dft": fastmatch._DFT,
 }
 
-
-def use(on: bool, names=None) -> None:
-    """Switch the named speed-ups (default: all) on or off."""
-    for n in (SWITCHES if names is None else names):
-        SWITCHES[n][0] = bool(on)
+DEFAULTS, use, restore = speedswitch.switches(SWITCHES)  # (the states as shipped; use(on, names); restore())

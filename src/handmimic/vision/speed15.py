@@ -11,15 +11,11 @@ switch them off to compare the replaced path with the new one on the same frames
 
 from __future__ import annotations
 
-from handmimic.vision import fastrefine
+from handmimic.vision import fastrefine, speedswitch
 
 SWITCHES: dict[str, list] = {
     "fused_refine": fastrefine._ON,
     "fused_candidate": fastrefine._CAND,
 }
 
-
-def use(on: bool, names=None) -> None:
-    """Switch the named speed-ups (default: all) on or off."""
-    for n in (SWITCHES if names is None else names):
-        SWITCHES[n][0] = bool(on)
+DEFAULTS, use, restore = speedswitch.switches(SWITCHES)  # (the states as shipped; use(on, names); restore())

@@ -11,15 +11,11 @@ the same frames in one process.
 
 from __future__ import annotations
 
-from handmimic.vision import fastgroup, fastwall
+from handmimic.vision import fastgroup, fastwall, speedswitch
 
 SWITCHES: dict[str, list] = {
     "fast_wall": fastwall._ON,
     "fused_groups": fastgroup._ON,
 }
 
-
-def use(on: bool, names=None) -> None:
-    """Switch the named speed-ups (default: all) on or off."""
-    for n in (SWITCHES if names is None else names):
-        SWITCHES[n][0] = bool(on)
+DEFAULTS, use, restore = speedswitch.switches(SWITCHES)  # (the states as shipped; use(on, names); restore())

@@ -9,14 +9,10 @@ switch them off to compare the replaced path with the new one on the same frames
 
 from __future__ import annotations
 
-from handmimic.vision import thumb_refind
+from handmimic.vision import speedswitch, thumb_refind
 
 SWITCHES: dict[str, list] = {
     "precheck_skip": thumb_refind._PRESKIP,
 }
 
-
-def use(on: bool, names=None) -> None:
-    """Switch the named speed-ups (default: all) on or off."""
-    for n in (SWITCHES if names is None else names):
-        SWITCHES[n][0] = bool(on)
+DEFAULTS, use, restore = speedswitch.switches(SWITCHES)  # (the states as shipped; use(on, names); restore())

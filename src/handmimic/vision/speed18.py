@@ -11,14 +11,10 @@ replaced path with the new one on the same frames in one process.
 
 from __future__ import annotations
 
-from handmimic.vision import fastedge
+from handmimic.vision import fastedge, speedswitch
 
 SWITCHES: dict[str, list] = {
     "clean_edge_compiled": fastedge._ON,
 }
 
-
-def use(on: bool, names=None) -> None:
-    """Switch the named speed-ups (default: all) on or off."""
-    for n in (SWITCHES if names is None else names):
-        SWITCHES[n][0] = bool(on)
+DEFAULTS, use, restore = speedswitch.switches(SWITCHES)  # (the states as shipped; use(on, names); restore())

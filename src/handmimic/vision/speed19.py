@@ -24,7 +24,7 @@ switch them off to compare the replaced path with the new one on the same frames
 from __future__ import annotations
 
 from handmimic.hand import thumb_hidden
-from handmimic.vision import extract, fastdist, fastgroup, fastmask
+from handmimic.vision import extract, fastdist, fastgroup, fastmask, speedswitch
 
 SWITCHES: dict[str, list] = {
     "mask_bool": fastmask._ON,
@@ -34,8 +34,4 @@ SWITCHES: dict[str, list] = {
     "hypot_scalar": fastdist._ON,
 }
 
-
-def use(on: bool, names=None) -> None:
-    """Switch the named speed-ups (default: all) on or off."""
-    for n in (SWITCHES if names is None else names):
-        SWITCHES[n][0] = bool(on)
+DEFAULTS, use, restore = speedswitch.switches(SWITCHES)  # (the states as shipped; use(on, names); restore())

@@ -41,14 +41,11 @@ pipeline B/A 0.981.
 from __future__ import annotations
 
 from handmimic.hand import fist_forearm, thumb_hidden
+from handmimic.vision import speedswitch
 
 SWITCHES: dict[str, list] = {
     "forearm_lean": fist_forearm._LEAN,
     "uncovered_tail": thumb_hidden._TAIL,
 }
 
-
-def use(on: bool, names=None) -> None:
-    """Switch the named speed-ups (default: all) on or off."""
-    for n in (SWITCHES if names is None else names):
-        SWITCHES[n][0] = bool(on)
+DEFAULTS, use, restore = speedswitch.switches(SWITCHES)  # (the states as shipped; use(on, names); restore())

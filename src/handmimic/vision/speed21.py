@@ -71,7 +71,7 @@ from __future__ import annotations
 
 from handmimic import pipeline
 from handmimic.hand import ik
-from handmimic.vision import extract, thumb
+from handmimic.vision import extract, speedswitch, thumb
 
 SWITCHES: dict[str, list] = {
     "fold_search": ik._FOLD_JIT,
@@ -81,16 +81,4 @@ SWITCHES: dict[str, list] = {
     "rim_memo": extract._RIM_MEMO,
 }
 
-DEFAULTS = {n: v[0] for n, v in SWITCHES.items()}  # (the switches' states as shipped)
-
-
-def use(on: bool, names=None) -> None:
-    """Switch the named speed-ups (default: all) on or off."""
-    for n in (SWITCHES if names is None else names):
-        SWITCHES[n][0] = bool(on)
-
-
-def restore() -> None:
-    """Every switch back to its shipped state (:data:`DEFAULTS`)."""
-    for n, v in DEFAULTS.items():
-        SWITCHES[n][0] = v
+DEFAULTS, use, restore = speedswitch.switches(SWITCHES)  # (the states as shipped; use(on, names); restore())

@@ -73,7 +73,7 @@ Checked and not built (levers of the brief, their measurements):
 
 from __future__ import annotations
 
-from handmimic.vision import fastarea, fastmatch
+from handmimic.vision import fastarea, fastmatch, speedswitch
 
 SWITCHES: dict[str, list] = {
     "area_resize": fastarea._ON,
@@ -81,16 +81,4 @@ SWITCHES: dict[str, list] = {
     "normed_select": fastmatch._SELECT,
 }
 
-DEFAULTS = {n: v[0] for n, v in SWITCHES.items()}  # (the switches' states as shipped)
-
-
-def use(on: bool, names=None) -> None:
-    """Switch the named speed-ups (default: all) on or off."""
-    for n in (SWITCHES if names is None else names):
-        SWITCHES[n][0] = bool(on)
-
-
-def restore() -> None:
-    """Every switch back to its shipped state (:data:`DEFAULTS`)."""
-    for n, v in DEFAULTS.items():
-        SWITCHES[n][0] = v
+DEFAULTS, use, restore = speedswitch.switches(SWITCHES)  # (the states as shipped; use(on, names); restore())
