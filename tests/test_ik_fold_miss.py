@@ -6,22 +6,16 @@ import pytest
 
 from handmimic.errors import HandmimicError
 from handmimic.hand.ik import HandSolver, IKConfig
-from handmimic.hand.model import constrain, zero_joints
-from test_ik_fold_stereo import RIGHT_C, _err, _triangulate, _unit
-from test_ik_unreachable import _setup
+from handmimic.hand.model import zero_joints
+from test_ik_fold_relax import _scene as _fold_scene
+from test_ik_fold_stereo import _err
 
 
 def _scene(mcp, pip, off):
     """The folded index's true tip, both rays (the right one through the tip moved by ``off`` (3,) mm:
     x along the baseline is a disparity error, y across it takes the ray off the left one) and the
     midpoint of the rays as its stereo tip."""
-    model, pose, cal = _setup()
-    pts = model.points(constrain({**zero_joints(), "index_mcp_fe": mcp, "index_pip_fe": pip}), pose)
-    tip = np.asarray(pts["index"], float)
-    seen = tip + np.asarray(off, float)
-    rays = {"left": (np.zeros(3), _unit(tip)), "right": (RIGHT_C, _unit(seen - RIGHT_C))}
-    xyz = dict(pts, index=_triangulate(rays["left"][0], rays["left"][1], rays["right"][0], rays["right"][1]))
-    return model, pose, cal, xyz, {"index": rays}, tip
+    return _fold_scene(mcp, pip, off, left_off=False)
 
 
 def _solve(cal, model, pose, xyz, rays, **kw):

@@ -15,15 +15,16 @@ from test_ik_unreachable import _setup
 TARGET = (76.5, 93.5)  # the default fold prior's index target, 0.85 of the limits (deg)
 
 
-def _scene(mcp, pip, off):
+def _scene(mcp, pip, off, left_off=True):
     """The folded index's true tip and both views' rays through the tip moved by ``off`` (3,) mm (both
-    views' 2-D points off the same way: the dark end the trackers find), the rays' midpoint as its
+    views' 2-D points off the same way: the dark end the trackers find; ``left_off`` False: the left ray
+    through the true tip, only the right one off, test_ik_fold_miss.py), the rays' midpoint as its
     stereo tip."""
     model, pose, cal = _setup()
     pts = model.points(constrain({**zero_joints(), "index_mcp_fe": mcp, "index_pip_fe": pip}), pose)
     tip = np.asarray(pts["index"], float)
     seen = tip + np.asarray(off, float)
-    rays = {"left": (np.zeros(3), _unit(seen)), "right": (RIGHT_C, _unit(seen - RIGHT_C))}
+    rays = {"left": (np.zeros(3), _unit(seen if left_off else tip)), "right": (RIGHT_C, _unit(seen - RIGHT_C))}
     xyz = dict(pts, index=_triangulate(rays["left"][0], rays["left"][1], rays["right"][0], rays["right"][1]))
     return model, pose, cal, xyz, {"index": rays}, tip
 
