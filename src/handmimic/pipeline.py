@@ -1045,7 +1045,8 @@ class Pipeline:
                     self._creep.apply(left, right, folded, xyz, uv_only, points,
                                       self._rays if self.config.fold_creep_hold else None)
                 if self.solver is not None and (self.solver.config.fold_relax_miss_mm is not None or
-                                                self.solver.config.fold_relax_sigma_mm is not None):
+                                                self.solver.config.fold_relax_sigma_mm is not None or
+                                                self.solver.config.fold_stereo_track_miss_mm is not None):
                     # IKConfig.fold_relax_miss_mm / _sigma_mm: the rays through the trackers' own points (the right
                     # one before the matcher put it on the left point's epipolar line)
                     self.solver.fold_track_rays = track_rays(self, uv_only,

@@ -149,7 +149,8 @@ def replay(rec: dict, ik=None, before_solve=None) -> list[dict]:
                 s.fold_one_view_rays = e.get("fold_one_view_rays", frozenset())  # (older recordings: none)
                 if e["has_ray_conf"]:
                     s.ray_conf = e["ray_conf"]
-                if ik.fold_relax_miss_mm is not None or ik.fold_relax_sigma_mm is not None:  # (as the pipeline)
+                if ik.fold_relax_miss_mm is not None or ik.fold_relax_sigma_mm is not None or \
+                        ik.fold_stereo_track_miss_mm is not None:  # (as the pipeline)
                     s.fold_track_rays = track_rays(pipe, e["uv_only"], e["right_points"])
                 if before_solve is not None:
                     before_solve(s, fr)

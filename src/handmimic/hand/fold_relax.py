@@ -135,8 +135,8 @@ def relax(solver, f: str, rays: dict, w, target, sol, stereo: bool):
     _, tm, tp = target
     if stereo:
         wf = cfg.fold_stereo_mm_per_rad ** 2
-        if cfg.fold_stereo_miss_mm is not None and len(local) == 2:
-            wf *= solver._fold_miss_weight(local)
+        if (cfg.fold_stereo_miss_mm is not None or cfg.fold_stereo_track_miss_mm is not None) and len(local) == 2:
+            wf *= solver._fold_miss_weight(local, f)  # (fold_stereo_track_miss_mm: the trackers' rays' miss)
         cap = None if cfg.fold_stereo_cap_mm is None else cfg.fold_stereo_cap_mm
     else:
         wf = cfg.fold_prior_mm_per_rad ** 2

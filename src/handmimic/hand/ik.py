@@ -271,6 +271,15 @@ class IKConfig:
     # fold movements do not move (TIR 32.7 mm / 0.59 deg, IMR 31.6 / 3.36 -> 3.44): their p95 comes from
     # mid-movement frames with gross 2-D picks, which this leaves to the trackers.
     fold_stereo_miss_mm: float | None = 1.5
+    # ``fold_stereo_track_miss_mm`` s_t (mm; session 24, depth helper): the miss factor above reads the closest
+    # distance of the rays through the TRACKERS' OWN points (:func:`handmimic.pipeline.track_rays`,
+    # ``HandSolver.fold_track_rays``, as ``fold_relax_miss_mm`` does) with scale s_t: a + (miss_track / s_t)^2.
+    # Why: the stereo matcher moves the right point onto the left point's epipolar line, so the rays the
+    # search is given meet by construction (session 23: 64 % of the relax's calls under 0.001 mm) and
+    # ``fold_stereo_miss_mm``'s factor is ~1 on nearly every fold; the trackers' own rays miss by a median
+    # 1.2 mm. Where the pipeline gave no trackers' rays for the finger: the given rays' miss and
+    # ``fold_stereo_miss_mm`` (as before). None: off (as before). Measured: :meth:`HandSolver._fold_miss_weight`.
+    fold_stereo_track_miss_mm: float | None = None
     # the fold prior's centre moves toward the finger's own stereo posture when the two rays meet
     # (:meth:`HandSolver._fold_own_centre`, session 7 round 2): the targets of ``fold_prior`` (0.85 of
     # the limits, PIP ~93.5 deg) become t + a (q_own - t), a = fold_stereo_own / (1 + (miss / s)^2),
@@ -702,6 +711,10 @@ class IKConfig:
             raise HandmimicError(f"ik config: fold_prior must be in [0, 1] or null, got {self.fold_prior!r}")
         if self.fold_stereo_miss_mm is not None and not self.fold_stereo_miss_mm > 0:
             raise HandmimicError(f"ik config: fold_stereo_miss_mm must be > 0 or null, got {self.fold_stereo_miss_mm!r}")
+        t = self.fold_stereo_track_miss_mm
+        if t is not None and not (isinstance(t, (int, float)) and not isinstance(t, bool) and 0 < t <= 1e3):
+            raise HandmimicError(f"ik config: fold_stereo_track_miss_mm must be a number in (0, 1000] (mm) or null, "
+                                 f"got {t!r}")
         if self.fold_tip_inset_distal is not None and not 0 <= self.fold_tip_inset_distal < 1:
             raise HandmimicError("ik config: fold_tip_inset_distal must be in [0, 1) or null, "
                                  f"got {self.fold_tip_inset_distal!r}")
@@ -1907,8 +1920,8 @@ class HandSolver:
         local = self._rays_to_root(f, rays, w)
         if len(local) != 2:
             return None
-        if self.config.fold_stereo_miss_mm is not None:
-            wf *= self._fold_miss_weight(local)
+        if self.config.fold_stereo_miss_mm is not None or self.config.fold_stereo_track_miss_mm is not None:
+            wf *= self._fold_miss_weight(local, f)
         prev = self._prev[f]
         if self.config.fold_stereo_own is not None:
             tm, tp = self._fold_own_centre(f, local, tm, tp, prev)
@@ -1952,10 +1965,26 @@ class HandSolver:
         own = math.sqrt(max(_ray_dist2(tip, r) for r in local.values()))
         return q, own, min(its, self.config.max_iterations), "both", self._from_root(f, tip, w)
 
-    def _fold_miss_weight(self, local: dict) -> float:
+    def _fold_miss_weight(self, local: dict, f: str | None = None) -> float:
         """The factor 1 + (miss / ``fold_stereo_miss_mm``)^2 on the fold prior's squared weight in
         :meth:`_solve_fold_stereo`; miss (mm) the closest distance between the two rays of ``local``
-        (view -> (origin, unit direction), any one frame). Parallel rays: their distance apart."""
+        (view -> (origin, unit direction), any one frame). Parallel rays: their distance apart.
+
+        With ``IKConfig.fold_stereo_track_miss_mm`` s_t and the trackers' own two rays of finger ``f``
+        (``self.fold_track_rays``, left camera frame; the distance is the same in any frame): a + (miss_track /
+        s_t)^2 (:meth:`_track_miss`); without them the given rays' factor (1 where ``fold_stereo_miss_mm`` is None).
+
+        Measured (session 24, depth helper): see the module doc of :mod:`handmimic.hand.fold_relax` (IK replay
+        and the pools)."""
+        a = self.config.fold_stereo_agree_share
+        a = 1.0 if a is None else a
+        st = self.config.fold_stereo_track_miss_mm
+        if st is not None and f is not None:
+            m = self._track_miss(f)
+            if m is not None:
+                return a + (m / st) ** 2
+        if self.config.fold_stereo_miss_mm is None:
+            return 1.0
         (o1, d1), (o2, d2) = list(local.values())[:2]
         w0 = (o1[0] - o2[0], o1[1] - o2[1], o1[2] - o2[2])
         cx, cy, cz = d1[1] * d2[2] - d1[2] * d2[1], d1[2] * d2[0] - d1[0] * d2[2], d1[0] * d2[1] - d1[1] * d2[0]
@@ -1964,8 +1993,23 @@ class HandSolver:
             miss = abs(w0[0] * cx + w0[1] * cy + w0[2] * cz) / n
         else:
             miss = math.sqrt(_ray_dist2(o1, (o2, d2)))
-        a = self.config.fold_stereo_agree_share
-        return (1.0 if a is None else a) + (miss / self.config.fold_stereo_miss_mm) ** 2
+        return a + (miss / self.config.fold_stereo_miss_mm) ** 2
+
+    def _track_miss(self, f: str) -> float | None:
+        """The closest distance (mm) of finger ``f``'s two rays through the trackers' own points
+        (``self.fold_track_rays`` [f]: view -> (origin, direction), left camera frame; set by the pipeline
+        before each solve), 0 for (nearly) parallel ones; None where there are not two such rays."""
+        own = (getattr(self, "fold_track_rays", None) or {}).get(f)
+        if own is None or len(own) != 2:
+            return None
+        lines = []
+        for o, d in own.values():
+            n = math.sqrt(float(d[0]) ** 2 + float(d[1]) ** 2 + float(d[2]) ** 2)
+            if not n > 0:
+                return None
+            lines.append(((float(o[0]), float(o[1]), float(o[2])), (d[0] / n, d[1] / n, d[2] / n)))
+        near = _rays_nearest(*lines)
+        return 0.0 if near is None else float(near[2])
 
     def _fold_adapt(self, f, local: dict, tm: float, tp: float, prev) -> tuple[float, float]:
         """``IKConfig.fold_prior_adapt``: this frame's ray meeting posture (rays missing by at most
