@@ -83,3 +83,22 @@ def test_exact_rays_of_a_half_folded_finger_are_unchanged():
     _, on = _solve(case, fold_stereo_track_miss_mm=1.5)
     assert on.joints["index_mcp_fe"] == off.joints["index_mcp_fe"]
     assert on.joints["index_pip_fe"] == off.joints["index_pip_fe"]
+
+
+def test_the_relax_fits_the_trackers_rays_with_its_key():
+    # IKConfig.fold_relax_track_rays: the given (matched) pair points 4 mm off the tip across the baseline
+    # in both views (the left tracker's error, which the matcher's snap hands to the right ray too); the
+    # right tracker's own ray passes through the true tip. The relax (w 0.2, acting: the trackers' rays miss
+    # by > 0.5 mm) on the trackers' rays ends nearer the tip than on the given ones.
+    with pytest.raises(HandmimicError, match="fold_relax_track_rays"):
+        IKConfig(fold_relax_track_rays="yes")
+    assert IKConfig().fold_relax_track_rays is False
+    mcp, pip = 70.0, 90.0
+    model, pose, cal, xyz, rays, tip = _scene(mcp, pip, (0.0, 4.0, 0.0))
+    track = {"index": {"left": rays["index"]["left"], "right": (RIGHT_C, _unit(tip - RIGHT_C))}}
+    case = (model, pose, cal, xyz, rays, track)
+    s, given = _solve(case, fold_relax_w=0.2, fold_relax_miss_mm=0.5)
+    assert s._track_miss("index") > 1.0
+    _, own = _solve(case, fold_relax_w=0.2, fold_relax_miss_mm=0.5, fold_relax_track_rays=True)
+    d = lambda r: float(np.linalg.norm(r.ray_tips["index"][1] - tip))  # noqa: E731
+    assert d(own) < d(given) - 0.5

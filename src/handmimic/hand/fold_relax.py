@@ -142,7 +142,12 @@ def relax(solver, f: str, rays: dict, w, target, sol, stereo: bool):
         wf = cfg.fold_prior_mm_per_rad ** 2
         cap = cfg.ray_cap_mm
     prior = solver._fold_prior_fn(lg, wf, wm, wp, tm, tp)
-    rays_l = [(np.asarray(o, float), np.asarray(d, float)) for o, d in local.values()]
+    fit = local
+    if cfg.fold_relax_track_rays:  # (IKConfig.fold_relax_track_rays) the trackers' own two rays, where given
+        own = (getattr(solver, "fold_track_rays", None) or {}).get(f)
+        if own is not None and len(own) == 2:
+            fit = solver._rays_to_root(f, own, w) or local
+    rays_l = [(np.asarray(o, float), np.asarray(d, float)) for o, d in fit.values()]
     sw = math.sqrt(wr)
     # the default per-angle prior as two smooth residuals (the shares' forms as one, its square root)
     sep = not cfg.fold_prior_sum_share and not cfg.fold_prior_depth_share  # (0 / 0: the per-angle prior itself)

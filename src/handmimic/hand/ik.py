@@ -653,6 +653,12 @@ class IKConfig:
     # every tests/test_ik_*.py passes but test_the_keys_are_checked's default (exact rays keep the search's
     # answer: the MCP 45 / PIP 60 fold stays the search's 6-8 deg off, test_ik_fold_relax.py).
     fold_relax_miss_mm: float | None = 0.5
+    # ``fold_relax_track_rays`` (with ``fold_relax_w``; session 24, depth helper): the refinement fits the chain's
+    # end to the rays through the TRACKERS' OWN points (``HandSolver.fold_track_rays``, where the pipeline gave
+    # both for the finger) instead of the matched pair it was given (the right point moved onto the left point's
+    # epipolar line: the left view's 2-D error kept whole, the right's across the line dropped). False: the
+    # given rays (as before). Measured: :mod:`handmimic.hand.fold_relax`'s module doc.
+    fold_relax_track_rays: bool = False
     # ``fold_relax_sigma_mm`` s (mm, with ``fold_relax_w``): the refinement's ray weight from the rays' own
     # disagreement instead of the fixed ``fold_relax_w``: w = 1 / (s^2 + miss^2) per mm^2, miss the rays'
     # closest distance (:func:`handmimic.hand.fold_relax.miss`, through the trackers' own points where the
@@ -711,6 +717,8 @@ class IKConfig:
             raise HandmimicError(f"ik config: fold_prior must be in [0, 1] or null, got {self.fold_prior!r}")
         if self.fold_stereo_miss_mm is not None and not self.fold_stereo_miss_mm > 0:
             raise HandmimicError(f"ik config: fold_stereo_miss_mm must be > 0 or null, got {self.fold_stereo_miss_mm!r}")
+        if not isinstance(self.fold_relax_track_rays, bool):
+            raise HandmimicError(f"ik config: fold_relax_track_rays must be true or false, got {self.fold_relax_track_rays!r}")
         t = self.fold_stereo_track_miss_mm
         if t is not None and not (isinstance(t, (int, float)) and not isinstance(t, bool) and 0 < t <= 1e3):
             raise HandmimicError(f"ik config: fold_stereo_track_miss_mm must be a number in (0, 1000] (mm) or null, "
