@@ -278,7 +278,16 @@ class IKConfig:
     # search is given meet by construction (session 23: 64 % of the relax's calls under 0.001 mm) and
     # ``fold_stereo_miss_mm``'s factor is ~1 on nearly every fold; the trackers' own rays miss by a median
     # 1.2 mm. Where the pipeline gave no trackers' rays for the finger: the given rays' miss and
-    # ``fold_stereo_miss_mm`` (as before). None: off (as before). Measured: :meth:`HandSolver._fold_miss_weight`.
+    # ``fold_stereo_miss_mm`` (as before). None: off (as before).
+    # Measured (session 24, depth helper): a scan of every 4th of the 640 recordings' two-ray depth-doubt calls
+    # (5360): the given rays' miss under 0.001 mm on 57 % (median 0, p90 5.9 mm), the trackers' median 1.5,
+    # p90 13.5 mm; the given rays never miss by 0.5 mm more than the trackers', the trackers' by more than that
+    # on 37 %. So the key strengthens the prior where the matched rays meet and, with s_t > 1.5, weakens it where
+    # they do not. IK replay of the 640 recordings (``ik_replay`` over /tmp/depth22/rec, against the replay of
+    # main's defaults, which gives main c5ad504's verdicts but for three thumb sequences the recordings predate:
+    # T s34, TM s6, TM s25): 1.5 +2 -7 (won CH s33, TIM s16; lost IM s4, IMR s14, TIM s1, TIR s18, TIR s28,
+    # TIR s32, TMR s33); 4.0 +3 -12; 1.5 on the search only (the relax's prior keeping the given rays' factor)
+    # +0 -1 (TIR s18). Off: the rays' depth beats a prior strengthened by the trackers' disagreement.
     fold_stereo_track_miss_mm: float | None = None
     # the fold prior's centre moves toward the finger's own stereo posture when the two rays meet
     # (:meth:`HandSolver._fold_own_centre`, session 7 round 2): the targets of ``fold_prior`` (0.85 of
@@ -657,7 +666,9 @@ class IKConfig:
     # end to the rays through the TRACKERS' OWN points (``HandSolver.fold_track_rays``, where the pipeline gave
     # both for the finger) instead of the matched pair it was given (the right point moved onto the left point's
     # epipolar line: the left view's 2-D error kept whole, the right's across the line dropped). False: the
-    # given rays (as before). Measured: :mod:`handmimic.hand.fold_relax`'s module doc.
+    # given rays (as before). Measured (session 24, IK replay of the 640 recordings as for
+    # ``fold_stereo_track_miss_mm``): +1 -8 (won CH s33; lost I s6, IM s4, M s23, MR s15, MR s37, TI s29, TIM
+    # s26, TIR s32): the matched pair (the left tracker's point whole) is the better one to fit. Off.
     fold_relax_track_rays: bool = False
     # ``fold_relax_sigma_mm`` s (mm, with ``fold_relax_w``): the refinement's ray weight from the rays' own
     # disagreement instead of the fixed ``fold_relax_w``: w = 1 / (s^2 + miss^2) per mm^2, miss the rays'
@@ -1982,8 +1993,7 @@ class HandSolver:
         (``self.fold_track_rays``, left camera frame; the distance is the same in any frame): a + (miss_track /
         s_t)^2 (:meth:`_track_miss`); without them the given rays' factor (1 where ``fold_stereo_miss_mm`` is None).
 
-        Measured (session 24, depth helper): see the module doc of :mod:`handmimic.hand.fold_relax` (IK replay
-        and the pools)."""
+        Measured (session 24, depth helper): the key's comment in :class:`IKConfig` (IK replay: it loses)."""
         a = self.config.fold_stereo_agree_share
         a = 1.0 if a is None else a
         st = self.config.fold_stereo_track_miss_mm
