@@ -42,7 +42,16 @@ PIP deg    n      e_tip       x_mt        x_dt        x_ext       sil         e_
   (dark 0-19), 4 within 5 px, 8 past the tip along the curl (beyond the cap centre), 6 beside the tip
   across the finger, 10 off the finger (neighbour / thumb / palm), 5 on the PIP (the fold never found),
   6 on the distal / middle toward the DIP: the only class a visible-end model could speak to (6 of 39),
-  and for those the geometric model predicts the tip too (an occlusion model would be needed).
+  and for those the geometric model predicts the tip too (an occlusion model would be needed). A rough
+  occlusion scan (/tmp/depth24/occ.py: the camera's line to the cap's nearest point against every finger
+  capsule and the palm's primitives, last frames, PIP >= 70) finds the toward-the-DIP views hidden in 22 of
+  55 and the within-5-px views in 72 of 222: occlusion does not set the toward-the-DIP class apart.
+* What the IK can do with these points (the IK replay of the 640 recordings, against main's defaults):
+  a fixed inset toward the DIP (``ik.fold_tip_inset`` on every fold) 0.1 +3 -5, 0.2 +6 -12; the relax's ray
+  residual taken to the distal centre line's last half instead of the tip (/tmp/depth24/rp3.py) loses too
+  (module doc of :mod:`handmimic.hand.fold_relax`); even a PERFECT choice of the better view where the
+  trackers' rays miss by > 3 mm (that view's ray alone, the one-ray fold search; /tmp/depth24/rp2.py) +1 -6,
+  > 8 mm +1 -3: the remaining failures are the 2-D points' (next: the trackers' folded-point placement).
 
 Usage: ``benchmarks/bench_fold_visible.py [--rec /tmp/depth22/rec] [--movements CH,TMR,TIMR,TIM]
 [--seeds 0-19] [--last] [--json]``.

@@ -74,6 +74,27 @@ walloff 3-9 (noise 8, vary-look, ...)  57 / 119   58         +2 TIR s6 s8 / -1 M
 The fit is compiled where it can be (:mod:`handmimic.hand.fastrelax`: the same minimum, 0.4 ms a call
 against SciPy's 9 ms at load 7).
 
+Session 24 (depth helper; IK replay of the 640 recordings against the replay of main c5ad504's defaults, which
+gives its verdicts but for three thumb sequences the recordings predate, T s34, TM s6, TM s25), all lose:
+
+==============================================================================  ===========
+variant                                                                         won / lost
+==============================================================================  ===========
+``fold_relax_track_rays`` (fit the trackers' own rays, not the matched pair)     +1 -8
+``fold_stereo_track_miss_mm`` 1.5 (the prior's miss factor from those rays)      +2 -7
+  the same, the search only (this fit's prior keeps the given rays' factor)      +0 -1
+  4.0                                                                            +3 -12
+each ray's residual to the distal centre line's last half (DIP + 0.5 (tip -     +2 -10
+DIP) to the tip), not to the tip (the tracked point anywhere on the distal's
+end; /tmp/depth24/rp3.py, SciPy)
+``fold_tip_inset`` 0.1 on every fold (not only the fist's 0.15)                  +3 -5
+  0.2                                                                            +6 -12
+==============================================================================  ===========
+
+(Losses recurring across variants: IM s4, IMR s14, TIM s1, TIR s28, TIR s32, TMR s33; the recurring win CH s33.)
+Where the folded tracked point lies on the finger: ``benchmarks/bench_fold_visible.py`` (the tip itself, on the
+finger's centre line ~20 % of the distal back; no silhouette-end model is nearer).
+
 Measured: see the keys' comments in :class:`IKConfig` (off by default).
 """
 from __future__ import annotations
