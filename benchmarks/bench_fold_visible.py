@@ -42,7 +42,9 @@ PIP deg    n      e_tip       x_mt        x_dt        x_ext       sil         e_
   (dark 0-19), 4 within 5 px, 8 past the tip along the curl (beyond the cap centre), 6 beside the tip
   across the finger, 10 off the finger (neighbour / thumb / palm), 5 on the PIP (the fold never found),
   6 on the distal / middle toward the DIP: the only class a visible-end model could speak to (6 of 39),
-  and for those the geometric model predicts the tip too (an occlusion model would be needed). A rough
+  and for those the geometric model predicts the tip too (an occlusion model would be needed). Held-out
+  seeds 20-39 (368 last-frame views, /tmp/depth24/cls.py): 208 within 5 px; of the 45 views of main's failing
+  fingers 6 within 5 px, 12 past the tip, 4 beside it, 6 off the finger, 3 on the PIP, 14 toward the DIP. A rough
   occlusion scan (/tmp/depth24/occ.py: the camera's line to the cap's nearest point against every finger
   capsule and the palm's primitives, last frames, PIP >= 70) finds the toward-the-DIP views hidden in 22 of
   55 and the within-5-px views in 72 of 222: occlusion does not set the toward-the-DIP class apart.
