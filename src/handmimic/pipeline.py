@@ -430,6 +430,8 @@ class PipelineConfig:
     grey_wall_edge_fit: bool = False
     grey_wall_rim_edge: bool = False
     grey_wall_clean_edge: bool = True
+    grey_wall_tip_profile: float | None = None
+    grey_wall_tip_profile_thumb: bool = False
     tracker: Any = None
     stereo: Any = None
     ik: Any = None
@@ -437,6 +439,9 @@ class PipelineConfig:
     def __post_init__(self):
         if self.calib_frames < 1:
             raise ValueError("calib_frames must be at least 1")
+        if self.grey_wall_tip_profile is not None and not 0.0 < float(self.grey_wall_tip_profile) < 1.0:
+            raise ValueError("grey_wall_tip_profile must be in (0, 1) (of the profile's peak) or null, "
+                             f"got {self.grey_wall_tip_profile!r}")
         if self.calib_epi_px is not None and not self.calib_epi_px > 0:
             raise ValueError("calib_epi_px must be > 0 (px) or null")
         if self.calib_origin not in ("wrist", "tips"):
@@ -528,6 +533,9 @@ class PipelineConfig:
                        grey_wall_edge_fit=bool(d["grey_wall_edge_fit"]),
                        grey_wall_rim_edge=bool(d["grey_wall_rim_edge"]),
                        grey_wall_clean_edge=bool(d["grey_wall_clean_edge"]),
+                       grey_wall_tip_profile=(None if d["grey_wall_tip_profile"] is None
+                                              else float(d["grey_wall_tip_profile"])),
+                       grey_wall_tip_profile_thumb=bool(d["grey_wall_tip_profile_thumb"]),
                        calib_origin=str(d["calib_origin"]),
                        calib_epi_px=(None if d["calib_epi_px"] is None
                                      else float(d["calib_epi_px"])),
@@ -814,6 +822,21 @@ class Pipeline:
             return frame
         return dataclasses.replace(frame, left=left, right=right)
 
+    def _tip_profile(self, raw, left, right) -> None:
+        """``grey_wall_tip_profile``: each flattened noisy view's measured tips placed from the raw frame's
+        averaged profiles (vision/wall_tip_profile.py; reported points only, the filters keep their state)."""
+        from handmimic.vision import wall_tip_profile
+
+        if getattr(self, "_tipp", None) is None:
+            f = self.config.grey_wall_tip_profile
+            th = self.config.grey_wall_tip_profile_thumb
+            self._tipp = (wall_tip_profile.TipProfile(f, th), wall_tip_profile.TipProfile(f, th))
+        flat = self._flat or (None, None)
+        for k, (img, res, trk) in enumerate(((raw.left, left, self.left_tracker),
+                                             (raw.right, right, self.right_tracker))):
+            if res is not None and flat[k] is not None and flat[k].acted:
+                self._tipp[k](img, res, trk)
+
     def _thumb_posteriors(self, human: dict, points: dict, right_points) -> None:
         """``thumb_hidden`` on: the thumb's model-based steps after the IK, in place on ``human`` and
         ``points``: thumb_hidden, then thumb_fold where it placed nothing, then thumb_depth
@@ -835,6 +858,7 @@ class Pipeline:
         """Run every stage on one StereoFrame."""
         ms = {}
         t0 = time.perf_counter()
+        raw = frame
         if self.config.grey_wall_flat:
             frame = self._flatten(frame)
         if self.config.palm_forearm is not None:
@@ -910,6 +934,8 @@ class Pipeline:
                         self.solver, self._thumb_kn, getattr(self.matcher, "_ref_depth", None))
                 else:
                     self._thumb_kn.clear()
+        if self.config.grey_wall_tip_profile is not None and frame is not raw:
+            self._tip_profile(raw, left, right)
         t2 = time.perf_counter()
         ms["track_right"] = (t2 - t1) * 1e3
         state = _combine_state(left.state, None if right is None else right.state)
