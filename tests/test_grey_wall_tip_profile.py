@@ -5,6 +5,7 @@ side's shading crosses the wall's level one pixel inside its dark rim (the profi
 import numpy as np
 import pytest
 
+from handmimic.errors import HandmimicError
 from handmimic.pipeline import PipelineConfig
 from handmimic.vision import wall_tip_profile as W
 from handmimic.vision.tracker import ViewResult
@@ -122,5 +123,27 @@ def test_config_key():
     assert PipelineConfig().grey_wall_tip_profile is None
     c = PipelineConfig.from_dict({"grey_wall_tip_profile": 0.15, "grey_wall_tip_profile_thumb": True})
     assert c.grey_wall_tip_profile == 0.15 and c.grey_wall_tip_profile_thumb
-    with pytest.raises((ValueError, Exception)):
+    with pytest.raises((ValueError, HandmimicError)):
         PipelineConfig.from_dict({"grey_wall_tip_profile": 1.5})
+    with pytest.raises((ValueError, HandmimicError)):
+        PipelineConfig(grey_wall_tip_profile_level=-1.0)
+
+
+def test_the_thumb_only_with_its_flag():
+    g = finger_frame(noise=8.0, seed=3)
+    for thumb, moved in ((False, False), (True, True)):
+        res = _result()
+        res.points = {**res.points, "thumb": res.points["index"], "index": None}
+        W.TipProfile(0.15, thumb=thumb)(g, res, _Trk())
+        assert (res.points["thumb"] != (61.2, 41.6)) == moved
+
+
+def test_an_absolute_level():
+    # the side edges at 8 grey levels instead of a fraction of the peak: the same tip within 0.5 px
+    dep = W.departure(finger_frame())
+    a = W.tip_point(dep, np.array([61.0, 41.0]), (0.0, -1.0), R, 0.15)
+    b = W.tip_point(dep, np.array([61.0, 41.0]), (0.0, -1.0), R, 0.0, level=8.0)
+    assert a is not None and b is not None and np.hypot(*(a[0] - b[0])) < 0.5
+    assert W.tip_point(dep, np.array([61.0, 41.0]), (0.0, -1.0), R, 0.0, level=200.0) is None  # above every peak
+    with pytest.raises((ValueError, HandmimicError)):
+        PipelineConfig.from_dict({"grey_wall_tip_profile": 0.0})  # no level: no edge

@@ -271,6 +271,23 @@ class PipelineConfig:
         to the dark render's (IoU 0.981 -> 0.996), and the losses sit at the tracker's noise floor (+-1 grey
         on the dark render's own outline flips 15 of 170, +5 -10). DESIGN.md "Session 17, the wall's verdicts
         at the tracker's noise floor".
+    grey_wall_tip_profile : (session 24, vision/wall_tip_profile.py; None = off) on a view grey_wall_flat
+        flattens whose first raw frame is noisy (stereo.frame_noise above 1 level), each measured, unfolded
+        index, middle and ring tip (and the thumb's with ``grey_wall_tip_profile_thumb``) is placed from
+        the RAW frame's departure from the wall model, averaged over 15 lines across the distal phalanx:
+        each side edge is the outermost place within 1.8 radii where |departure| still reaches this
+        fraction of the half profile's peak (or ``grey_wall_tip_profile_level`` grey levels where higher),
+        which steps over the lit side's band at the wall's grey to the dark silhouette rim; the outer edge
+        likewise on 7 lines along the axis, and the tip 0.45 of the width behind it. Reported points only
+        (the trackers' filters keep their state). Under noise 8 the flattened frame's mask moved refine's
+        centre +0.6 px across the finger and doubled the disparity's jitter; this estimate gives the same
+        point with and without noise within 0.1 px a seed (the module's numbers). It never runs on a dark
+        pool or a noise-free wall (the first frames: 0 of 1360 /tmp/pool views flattened, 340 of 340
+        pool_wall views flattened and noise-free, every walloff view noisy). 0.15 is the value measured.
+    grey_wall_tip_profile_thumb : the thumb's tip too (``grey_wall_tip_profile``; default False).
+    grey_wall_tip_profile_level : grey levels (default 0): ``grey_wall_tip_profile``'s side-edge level
+        where it is higher than the fraction of the peak (``grey_wall_tip_profile: 0`` with a level: an
+        absolute level alone).
     parallel_views : speed (issue 6): the right view's tracker runs in a second thread while the
         left view's runs in the calling one (the two trackers share no state; the cross-view
         steps, thumb.stereo_pick and fold_cross, run after both, as before), so the same records,
@@ -432,6 +449,7 @@ class PipelineConfig:
     grey_wall_clean_edge: bool = True
     grey_wall_tip_profile: float | None = None
     grey_wall_tip_profile_thumb: bool = False
+    grey_wall_tip_profile_level: float = 0.0
     tracker: Any = None
     stereo: Any = None
     ik: Any = None
@@ -439,9 +457,14 @@ class PipelineConfig:
     def __post_init__(self):
         if self.calib_frames < 1:
             raise ValueError("calib_frames must be at least 1")
-        if self.grey_wall_tip_profile is not None and not 0.0 < float(self.grey_wall_tip_profile) < 1.0:
-            raise ValueError("grey_wall_tip_profile must be in (0, 1) (of the profile's peak) or null, "
+        if self.grey_wall_tip_profile is not None and not 0.0 <= float(self.grey_wall_tip_profile) < 1.0:
+            raise ValueError("grey_wall_tip_profile must be in [0, 1) (of the profile's peak) or null, "
                              f"got {self.grey_wall_tip_profile!r}")
+        if not 0.0 <= float(self.grey_wall_tip_profile_level) < 255.0:
+            raise ValueError("grey_wall_tip_profile_level must be in [0, 255) grey levels, "
+                             f"got {self.grey_wall_tip_profile_level!r}")
+        if self.grey_wall_tip_profile == 0.0 and not float(self.grey_wall_tip_profile_level) > 0.0:
+            raise ValueError("grey_wall_tip_profile 0 needs grey_wall_tip_profile_level above 0 (the edges' level)")
         if self.calib_epi_px is not None and not self.calib_epi_px > 0:
             raise ValueError("calib_epi_px must be > 0 (px) or null")
         if self.calib_origin not in ("wrist", "tips"):
@@ -536,6 +559,7 @@ class PipelineConfig:
                        grey_wall_tip_profile=(None if d["grey_wall_tip_profile"] is None
                                               else float(d["grey_wall_tip_profile"])),
                        grey_wall_tip_profile_thumb=bool(d["grey_wall_tip_profile_thumb"]),
+                       grey_wall_tip_profile_level=float(d["grey_wall_tip_profile_level"]),
                        calib_origin=str(d["calib_origin"]),
                        calib_epi_px=(None if d["calib_epi_px"] is None
                                      else float(d["calib_epi_px"])),
@@ -829,8 +853,8 @@ class Pipeline:
 
         if getattr(self, "_tipp", None) is None:
             f = self.config.grey_wall_tip_profile
-            th = self.config.grey_wall_tip_profile_thumb
-            self._tipp = (wall_tip_profile.TipProfile(f, th), wall_tip_profile.TipProfile(f, th))
+            th, lv = self.config.grey_wall_tip_profile_thumb, self.config.grey_wall_tip_profile_level
+            self._tipp = (wall_tip_profile.TipProfile(f, th, lv), wall_tip_profile.TipProfile(f, th, lv))
         flat = self._flat or (None, None)
         for k, (img, res, trk) in enumerate(((raw.left, left, self.left_tracker),
                                              (raw.right, right, self.right_tracker))):

@@ -94,15 +94,17 @@ def _sample(img: np.ndarray, pts: np.ndarray) -> np.ndarray:
     return cv2.remap(img, mx, my, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
 
 
-def _outer_crossing(a: np.ndarray, t: np.ndarray, i0: int, frac: float) -> tuple[float, int] | None:
+def _outer_crossing(a: np.ndarray, t: np.ndarray, i0: int, frac: float,
+                    level: float = 0.0) -> tuple[float, int] | None:
     """Where ``a`` (|departure|, sampled at increasing ``t``) last reaches ``frac`` of its peak over
-    ``a[i0:]``, the crossing between that sample and the next interpolated (px), and that sample's
-    index; None when it reaches it at the last sample (no edge in range) or the peak is 0."""
+    ``a[i0:]`` (or ``level`` grey levels where that is higher), the crossing between that sample and the
+    next interpolated (px), and that sample's index; None when it reaches it at the last sample (no
+    edge in range) or the peak does not reach the level."""
     seg = a[i0:]
     pk = float(seg.max()) if seg.size else 0.0
-    if pk <= 0.0:
+    thr = max(frac * pk, level)
+    if pk <= 0.0 or pk < thr:
         return None
-    thr = frac * pk
     j = i0 + int(np.flatnonzero(seg >= thr)[-1])
     if j + 1 >= a.shape[0]:
         return None
@@ -110,11 +112,13 @@ def _outer_crossing(a: np.ndarray, t: np.ndarray, i0: int, frac: float) -> tuple
     return float(t[j] + f * (t[1] - t[0])), j
 
 
-def tip_point(dep: np.ndarray, p, d, r: float, frac: float = 0.15, sigma: float = 0.0):
+def tip_point(dep: np.ndarray, p, d, r: float, frac: float = 0.15, sigma: float = 0.0, level: float = 0.0):
     """The tip's point from the departure image ``dep`` (float32 (H, W), frame minus wall model, grey
     levels) near the tracker's point ``p`` (u, v px) with the finger's direction ``d`` (unit, toward
     the tip) and the tip radius ``r`` (px); ``frac``: the side edges' level, of the across profile's
-    peak; ``sigma``: the frame's noise (levels, the wall test's allowance). Returns ``(uv, width)``
+    peak; ``level``: (grey levels) the side edges' level where that is higher
+    (``PipelineConfig.grey_wall_tip_profile_level``); ``sigma``: the frame's noise (levels, the wall
+    test's allowance). Returns ``(uv, width)``
     ((2,) px, px) or None where a check of the module fails."""
     p = np.asarray(p, float)
     d = np.asarray(d, float)
@@ -131,10 +135,10 @@ def tip_point(dep: np.ndarray, p, d, r: float, frac: float = 0.15, sigma: float 
     a = np.abs(A)
     ic = int(np.argmin(np.abs(t)))
     lim = int(np.searchsorted(t, SIDE_R * r, side="right"))  # samples past SIDE_R r: the wall check's
-    rgt = _outer_crossing(a[:lim], t[:lim], ic, frac)
+    rgt = _outer_crossing(a[:lim], t[:lim], ic, frac, level)
     ar, tr = a[::-1], -t[::-1]
     lim2 = int(np.searchsorted(tr, SIDE_R * r, side="right"))
-    lft = _outer_crossing(ar[:lim2], tr[:lim2], a.shape[0] - 1 - ic, frac)
+    lft = _outer_crossing(ar[:lim2], tr[:lim2], a.shape[0] - 1 - ic, frac, level)
     if rgt is None or lft is None:
         return None
     (er, jr), (el, jl) = rgt, lft
@@ -143,7 +147,8 @@ def tip_point(dep: np.ndarray, p, d, r: float, frac: float = 0.15, sigma: float 
         return None
     # beyond each edge, up to WALL_R radii, the wall: nothing at the edge's level (another finger, the palm)
     peak_r, peak_l = float(a[ic:lim].max()), float(ar[a.shape[0] - 1 - ic:lim2].max())
-    tol_r, tol_l = max(frac * peak_r, 3.0 * sigma / math.sqrt(LINES)), max(frac * peak_l, 3.0 * sigma / math.sqrt(LINES))
+    tol_r = max(frac * peak_r, level, 3.0 * sigma / math.sqrt(LINES))
+    tol_l = max(frac * peak_l, level, 3.0 * sigma / math.sqrt(LINES))
     kw = int(round(WALL_R * r / STEP))  # samples: WALL_R radii beyond an edge
     if float(a[jr + 1:jr + 1 + kw].max(initial=0.0)) >= tol_r or float(ar[jl + 1:jl + 1 + kw].max(initial=0.0)) >= tol_l:
         return None
@@ -174,11 +179,12 @@ def departure(raw: np.ndarray) -> np.ndarray:
 class TipProfile:
     """One view's: ``__call__(raw, result, tracker)`` moves the view's measured, unfolded tips of
     ``result.points`` (a new dict) to :func:`tip_point`'s, on a noisy flattened view only (the first
-    raw frame decides, :data:`NOISY`). ``frac``: :func:`tip_point`'s; ``thumb``: the thumb's tip too
+    raw frame decides, :data:`NOISY`). ``frac``, ``level``: :func:`tip_point`'s; ``thumb``: the thumb's tip too
     (``PipelineConfig.grey_wall_tip_profile_thumb``)."""
 
-    def __init__(self, frac: float, thumb: bool = False):
+    def __init__(self, frac: float, thumb: bool = False, level: float = 0.0):
         self.frac = float(frac)
+        self.level = float(level)
         self.tips = TIPS + ("thumb",) if thumb else TIPS
         self.noise: float | None = None  # the first frame's noise sigma (levels)
         self.moved = 0  # tips moved
@@ -203,7 +209,7 @@ class TipProfile:
         dep = departure(raw)
         pts = dict(result.points)
         for k in todo:
-            got = tip_point(dep, pts[k], dirs[k], float(result.radius), self.frac, self.noise)
+            got = tip_point(dep, pts[k], dirs[k], float(result.radius), self.frac, self.noise, self.level)
             if got is not None:
                 pts[k] = (float(got[0][0]), float(got[0][1]))
                 self.moved += 1
