@@ -147,3 +147,29 @@ def test_an_absolute_level():
     assert W.tip_point(dep, np.array([61.0, 41.0]), (0.0, -1.0), R, 0.0, level=200.0) is None  # above every peak
     with pytest.raises((ValueError, HandmimicError)):
         PipelineConfig.from_dict({"grey_wall_tip_profile": 0.0})  # no level: no edge
+
+
+def test_still_runs_average_the_estimates():
+    tp = W.TipProfile(0.15, still=12)
+    a, b, c = np.array([10.0, 20.0]), np.array([10.6, 20.0]), np.array([10.3, 20.3])
+    assert np.allclose(tp._still_mean("index", a), a)
+    assert np.allclose(tp._still_mean("index", b), b)  # two in the run: not yet averaged
+    assert np.allclose(tp._still_mean("index", c), (a + b + c) / 3)
+    far = np.array([14.0, 20.0])  # moved: a new run, the estimate itself
+    assert np.allclose(tp._still_mean("index", far), far) and len(tp.runs["index"]) == 1
+    for k in range(20):  # the run keeps the last 12
+        tp._still_mean("index", far + 0.01 * k)
+    assert len(tp.runs["index"]) == 12
+    # noisy frames of a still finger: the reported points' spread shrinks
+    one, avg = [], []
+    t1, t2 = W.TipProfile(0.15), W.TipProfile(0.15, still=12)
+    for seed in range(10):
+        g = finger_frame(noise=8.0, seed=10 + seed)
+        r1, r2 = _result(), _result()
+        t1(g, r1, _Trk())
+        t2(g, r2, _Trk())
+        one.append(r1.points["index"])
+        avg.append(r2.points["index"])
+    assert np.std(np.array(avg)[5:], axis=0).max() < 0.7 * np.std(np.array(one)[5:], axis=0).max()
+    with pytest.raises((ValueError, HandmimicError)):
+        PipelineConfig(grey_wall_tip_profile_still=1)

@@ -288,6 +288,10 @@ class PipelineConfig:
     grey_wall_tip_profile_level : grey levels (default 0): ``grey_wall_tip_profile``'s side-edge level
         where it is higher than the fraction of the peak (``grey_wall_tip_profile: 0`` with a level: an
         absolute level alone).
+    grey_wall_tip_profile_still : frames (default 0, off): a still tip's profile estimates averaged in each
+        view over its run (each new one within 1 px of the run's mean; the last N kept; from 3 on):
+        the estimate's own jitter under noise (disparity sd ~0.5 px a frame) is what is left once its
+        bias is gone, and the trackers' filters, which smooth their own points, do not see it.
     parallel_views : speed (issue 6): the right view's tracker runs in a second thread while the
         left view's runs in the calling one (the two trackers share no state; the cross-view
         steps, thumb.stereo_pick and fold_cross, run after both, as before), so the same records,
@@ -450,6 +454,7 @@ class PipelineConfig:
     grey_wall_tip_profile: float | None = None
     grey_wall_tip_profile_thumb: bool = False
     grey_wall_tip_profile_level: float = 0.0
+    grey_wall_tip_profile_still: int = 0
     tracker: Any = None
     stereo: Any = None
     ik: Any = None
@@ -463,6 +468,9 @@ class PipelineConfig:
         if not 0.0 <= float(self.grey_wall_tip_profile_level) < 255.0:
             raise ValueError("grey_wall_tip_profile_level must be in [0, 255) grey levels, "
                              f"got {self.grey_wall_tip_profile_level!r}")
+        if int(self.grey_wall_tip_profile_still) < 0 or int(self.grey_wall_tip_profile_still) == 1:
+            raise ValueError("grey_wall_tip_profile_still must be 0 (off) or at least 2 frames, "
+                             f"got {self.grey_wall_tip_profile_still!r}")
         if self.grey_wall_tip_profile == 0.0 and not float(self.grey_wall_tip_profile_level) > 0.0:
             raise ValueError("grey_wall_tip_profile 0 needs grey_wall_tip_profile_level above 0 (the edges' level)")
         if self.calib_epi_px is not None and not self.calib_epi_px > 0:
@@ -560,6 +568,7 @@ class PipelineConfig:
                                               else float(d["grey_wall_tip_profile"])),
                        grey_wall_tip_profile_thumb=bool(d["grey_wall_tip_profile_thumb"]),
                        grey_wall_tip_profile_level=float(d["grey_wall_tip_profile_level"]),
+                       grey_wall_tip_profile_still=int(d["grey_wall_tip_profile_still"]),
                        calib_origin=str(d["calib_origin"]),
                        calib_epi_px=(None if d["calib_epi_px"] is None
                                      else float(d["calib_epi_px"])),
@@ -853,8 +862,10 @@ class Pipeline:
 
         if getattr(self, "_tipp", None) is None:
             f = self.config.grey_wall_tip_profile
-            th, lv = self.config.grey_wall_tip_profile_thumb, self.config.grey_wall_tip_profile_level
-            self._tipp = (wall_tip_profile.TipProfile(f, th, lv), wall_tip_profile.TipProfile(f, th, lv))
+            c = self.config
+            kw = dict(thumb=c.grey_wall_tip_profile_thumb, level=c.grey_wall_tip_profile_level,
+                      still=c.grey_wall_tip_profile_still)
+            self._tipp = (wall_tip_profile.TipProfile(f, **kw), wall_tip_profile.TipProfile(f, **kw))
         flat = self._flat or (None, None)
         for k, (img, res, trk) in enumerate(((raw.left, left, self.left_tracker),
                                              (raw.right, right, self.right_tracker))):

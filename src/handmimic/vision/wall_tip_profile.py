@@ -81,6 +81,8 @@ END_K = 0.45  # the tip's point lies this fraction of the measured width behind 
 WIDTH_R = (1.0, 3.2)  # radii: the measured width's allowed range
 WALL_R = 0.8  # radii beyond each edge in which the profile must be back at the wall's level
 MAX_MOVE_R = 0.5  # radii: the most the point may move
+STILL_R = 1.0  # px: (still) a new estimate this near its run's mean continues the run
+STILL_MIN = 3  # (still) estimates in a run before their mean is reported
 NOISY = 1.0  # grey levels: a view's first frame with frame_noise above this is noisy
 
 TIPS = ("index", "middle", "ring")  # the tips it measures; the thumb only with ``thumb`` (see the module)
@@ -180,11 +182,14 @@ class TipProfile:
     """One view's: ``__call__(raw, result, tracker)`` moves the view's measured, unfolded tips of
     ``result.points`` (a new dict) to :func:`tip_point`'s, on a noisy flattened view only (the first
     raw frame decides, :data:`NOISY`). ``frac``, ``level``: :func:`tip_point`'s; ``thumb``: the thumb's tip too
-    (``PipelineConfig.grey_wall_tip_profile_thumb``)."""
+    (``PipelineConfig.grey_wall_tip_profile_thumb``); ``still``: frames of a still tip's estimates averaged
+    (``PipelineConfig.grey_wall_tip_profile_still``, 0: none; :meth:`_still_mean`)."""
 
-    def __init__(self, frac: float, thumb: bool = False, level: float = 0.0):
+    def __init__(self, frac: float, thumb: bool = False, level: float = 0.0, still: int = 0):
         self.frac = float(frac)
         self.level = float(level)
+        self.still = int(still)
+        self.runs: dict[str, list] = {}  # (still) a tip's run of estimates within STILL_R px of their mean
         self.tips = TIPS + ("thumb",) if thumb else TIPS
         self.noise: float | None = None  # the first frame's noise sigma (levels)
         self.moved = 0  # tips moved
@@ -208,9 +213,28 @@ class TipProfile:
         CALLS[0] += 1
         dep = departure(raw)
         pts = dict(result.points)
-        for k in todo:
-            got = tip_point(dep, pts[k], dirs[k], float(result.radius), self.frac, self.noise, self.level)
-            if got is not None:
-                pts[k] = (float(got[0][0]), float(got[0][1]))
-                self.moved += 1
+        for k in self.tips:
+            got = None
+            if k in todo:
+                got = tip_point(dep, pts[k], dirs[k], float(result.radius), self.frac, self.noise, self.level)
+            if got is None:
+                self.runs.pop(k, None)
+                continue
+            uv = got[0]
+            if self.still >= 2:
+                uv = self._still_mean(k, uv)
+            pts[k] = (float(uv[0]), float(uv[1]))
+            self.moved += 1
         result.points = pts
+
+    def _still_mean(self, k: str, uv: np.ndarray) -> np.ndarray:
+        """(``still``) the mean of tip ``k``'s run of estimates: a run goes on while each new estimate lies
+        within ``STILL_R`` px of the run's mean (the last ``still`` kept) and starts again at one that does
+        not; the estimate itself until the run holds ``STILL_MIN`` of them."""
+        run = self.runs.get(k)
+        if run and math.hypot(*(uv - np.mean(run, axis=0))) <= STILL_R:
+            run.append(uv)
+            del run[:-self.still]
+        else:
+            run = self.runs[k] = [uv]
+        return np.mean(run, axis=0) if len(run) >= STILL_MIN else uv
