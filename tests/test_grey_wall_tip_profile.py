@@ -173,3 +173,13 @@ def test_still_runs_average_the_estimates():
     assert np.std(np.array(avg)[5:], axis=0).max() < 0.7 * np.std(np.array(one)[5:], axis=0).max()
     with pytest.raises((ValueError, HandmimicError)):
         PipelineConfig(grey_wall_tip_profile_still=1)
+
+
+def test_across_only_keeps_the_place_along():
+    dep = W.departure(finger_frame())
+    start = np.array([61.2, 43.0])  # 2.4 px behind the truth along the finger
+    both = W.tip_point(dep, start, (0.0, -1.0), R)
+    across = W.tip_point(dep, start, (0.0, -1.0), R, along=False)
+    assert both is not None and across is not None
+    assert abs(across[0][1] - 43.0) < 1e-9 and abs(across[0][0] - both[0][0]) < 0.2
+    assert abs(both[0][1] - TIP[1]) < 0.7

@@ -292,6 +292,8 @@ class PipelineConfig:
         view over its run (each new one within 1 px of the run's mean; the last N kept; from 3 on):
         the estimate's own jitter under noise (disparity sd ~0.5 px a frame) is what is left once its
         bias is gone, and the trackers' filters, which smooth their own points, do not see it.
+    grey_wall_tip_profile_along : (default True) the tip's place along the finger from the profile's outer
+        edge too; False: only its centre across the finger (the tracker's place along kept).
     parallel_views : speed (issue 6): the right view's tracker runs in a second thread while the
         left view's runs in the calling one (the two trackers share no state; the cross-view
         steps, thumb.stereo_pick and fold_cross, run after both, as before), so the same records,
@@ -455,6 +457,7 @@ class PipelineConfig:
     grey_wall_tip_profile_thumb: bool = False
     grey_wall_tip_profile_level: float = 0.0
     grey_wall_tip_profile_still: int = 0
+    grey_wall_tip_profile_along: bool = True
     tracker: Any = None
     stereo: Any = None
     ik: Any = None
@@ -569,6 +572,7 @@ class PipelineConfig:
                        grey_wall_tip_profile_thumb=bool(d["grey_wall_tip_profile_thumb"]),
                        grey_wall_tip_profile_level=float(d["grey_wall_tip_profile_level"]),
                        grey_wall_tip_profile_still=int(d["grey_wall_tip_profile_still"]),
+                       grey_wall_tip_profile_along=bool(d["grey_wall_tip_profile_along"]),
                        calib_origin=str(d["calib_origin"]),
                        calib_epi_px=(None if d["calib_epi_px"] is None
                                      else float(d["calib_epi_px"])),
@@ -864,7 +868,7 @@ class Pipeline:
             f = self.config.grey_wall_tip_profile
             c = self.config
             kw = dict(thumb=c.grey_wall_tip_profile_thumb, level=c.grey_wall_tip_profile_level,
-                      still=c.grey_wall_tip_profile_still)
+                      still=c.grey_wall_tip_profile_still, along=c.grey_wall_tip_profile_along)
             self._tipp = (wall_tip_profile.TipProfile(f, **kw), wall_tip_profile.TipProfile(f, **kw))
         flat = self._flat or (None, None)
         for k, (img, res, trk) in enumerate(((raw.left, left, self.left_tracker),

@@ -114,13 +114,15 @@ def _outer_crossing(a: np.ndarray, t: np.ndarray, i0: int, frac: float,
     return float(t[j] + f * (t[1] - t[0])), j
 
 
-def tip_point(dep: np.ndarray, p, d, r: float, frac: float = 0.15, sigma: float = 0.0, level: float = 0.0):
+def tip_point(dep: np.ndarray, p, d, r: float, frac: float = 0.15, sigma: float = 0.0, level: float = 0.0,
+              along: bool = True):
     """The tip's point from the departure image ``dep`` (float32 (H, W), frame minus wall model, grey
     levels) near the tracker's point ``p`` (u, v px) with the finger's direction ``d`` (unit, toward
     the tip) and the tip radius ``r`` (px); ``frac``: the side edges' level, of the across profile's
     peak; ``level``: (grey levels) the side edges' level where that is higher
     (``PipelineConfig.grey_wall_tip_profile_level``); ``sigma``: the frame's noise (levels, the wall
-    test's allowance). Returns ``(uv, width)``
+    test's allowance); ``along``: False keeps the point's place along the finger (the new centre across
+    it only, ``PipelineConfig.grey_wall_tip_profile_along``). Returns ``(uv, width)``
     ((2,) px, px) or None where a check of the module fails."""
     p = np.asarray(p, float)
     d = np.asarray(d, float)
@@ -155,6 +157,8 @@ def tip_point(dep: np.ndarray, p, d, r: float, frac: float = 0.15, sigma: float 
     if float(a[jr + 1:jr + 1 + kw].max(initial=0.0)) >= tol_r or float(ar[jl + 1:jl + 1 + kw].max(initial=0.0)) >= tol_l:
         return None
     c = p + 0.5 * (er - el) * n
+    if not along:
+        return (c, width) if 0.5 * abs(er - el) <= MAX_MOVE_R * r else None
     # along: the outer edge on END_LINES profiles through the new centre
     ta = np.arange(END_R[0] * r, END_R[1] * r + 1e-9, STEP)
     offs = np.linspace(-END_SPREAD * r, END_SPREAD * r, END_LINES)
@@ -181,12 +185,13 @@ def departure(raw: np.ndarray) -> np.ndarray:
 class TipProfile:
     """One view's: ``__call__(raw, result, tracker)`` moves the view's measured, unfolded tips of
     ``result.points`` (a new dict) to :func:`tip_point`'s, on a noisy flattened view only (the first
-    raw frame decides, :data:`NOISY`). ``frac``, ``level``: :func:`tip_point`'s; ``thumb``: the thumb's tip too
+    raw frame decides, :data:`NOISY`). ``frac``, ``level``, ``along``: :func:`tip_point`'s; ``thumb``: the thumb's tip too
     (``PipelineConfig.grey_wall_tip_profile_thumb``); ``still``: frames of a still tip's estimates averaged
     (``PipelineConfig.grey_wall_tip_profile_still``, 0: none; :meth:`_still_mean`)."""
 
-    def __init__(self, frac: float, thumb: bool = False, level: float = 0.0, still: int = 0):
+    def __init__(self, frac: float, thumb: bool = False, level: float = 0.0, still: int = 0, along: bool = True):
         self.frac = float(frac)
+        self.along = bool(along)
         self.level = float(level)
         self.still = int(still)
         self.runs: dict[str, list] = {}  # (still) a tip's run of estimates within STILL_R px of their mean
@@ -216,7 +221,8 @@ class TipProfile:
         for k in self.tips:
             got = None
             if k in todo:
-                got = tip_point(dep, pts[k], dirs[k], float(result.radius), self.frac, self.noise, self.level)
+                got = tip_point(dep, pts[k], dirs[k], float(result.radius), self.frac, self.noise, self.level,
+                                self.along)
             if got is None:
                 self.runs.pop(k, None)
                 continue
