@@ -283,7 +283,10 @@ class PipelineConfig:
         centre +0.6 px across the finger and doubled the disparity's jitter; this estimate gives the same
         point with and without noise within 0.1 px a seed (the module's numbers). It never runs on a dark
         pool or a noise-free wall (the first frames: 0 of 1360 /tmp/pool views flattened, 340 of 340
-        pool_wall views flattened and noise-free, every walloff view noisy). 0.15 is the value measured.
+        pool_wall views flattened and noise-free, every walloff view noisy). OFF (session 24, 0.15 with
+        the thumb): the sequences' median px falls everywhere (walloff 1.90 -> 1.50, walloff_ho 2.49 ->
+        1.83), but the last frame's verdicts churn: walloff 58 -> 59 of 119 (+9 -8), walloff_ho 28 -> 26
+        of 51 (+3 -5); the noise-only wall pool (OH T M IM TIM TMR 3-5) 8 -> 12 of 18 (+5 -1).
     grey_wall_tip_profile_thumb : the thumb's tip too (``grey_wall_tip_profile``; default False).
     grey_wall_tip_profile_level : grey levels (default 0): ``grey_wall_tip_profile``'s side-edge level
         where it is higher than the fraction of the peak (``grey_wall_tip_profile: 0`` with a level: an

@@ -46,6 +46,40 @@ without noise within 0.1 px. The outer edge is 8.31 / 8.30 px from the truth tip
 is 8.56 / 9.31: 5 lines were too few there). So the estimate is unbiased under noise; its own offset,
 which is the same in both conditions, is that of the clean frame.
 
+In the pipeline (``/tmp/robust24/stage.py`` and ``an2.py``, the 12 sequences above, the 2-D points the
+stereo matcher gets, against truth; main / ``grey_wall_tip_profile: 0.15`` / the noise-free wall):
+
+* index, middle, ring: the left view's median 2-D error 1.42-1.71 -> 0.48-0.63 px (noise-free 0.37-0.46);
+  the disparity error's median +0.39 / +0.53 / +0.75 -> -0.39 / 0.00 / 0.00 px, its robust sd
+  0.98 / 0.95 / 0.73 -> 0.81 / 0.67 / 0.63 (noise-free 0.19-0.39).
+* over each sequence's final still frames (``still.py``, 48 tips): the disparity bias's median
+  0.70 -> 0.41 px (noise-free 0.31), its jitter 0.76 -> 0.63 px (noise-free 0.01: the same frame).
+* the thumb is not helped (disparity median -0.61 -> -1.05 px with it measured, robust sd 2.2-2.5):
+  its tip is wider and turned; ``thumb`` is a separate switch.
+* issue 3's 2-D error on the open movements (OH, T; both views, all four tips): median 1.41 -> 0.74 px,
+  p95 3.10 -> 2.87 px (noise-free 0.49 / 1.65); index, middle and ring alone 1.25 -> 0.56, p95 2.73 ->
+  1.75 (noise-free 0.43 / 0.80).
+
+Verdicts (session 24, OFF: the 2-D error falls on every pool, the last frame's verdicts churn;
+``handmimic bench movements --workers 1 ... --config``, against main c5ad504's /tmp/s24/base):
+
+* the noise pool (``--seed 3 --sequences 3 --movement OH T M IM TIM TMR --noise 8 --background wall
+  --keep /tmp/robust_pool_noise``, 18): 8 -> 10 (+3 -1: OH s3, TIM s5, TMR s3; lost M s5); with the thumb
+  12 (+5 -1: also IM s3, M s3); per sequence median px 1.80 -> 0.84 / 0.80, median mm 7.72 -> 6.33 / 6.20.
+* walloff (``--seed 3 --sequences 7 --noise 8 --vary-look --distortion --principal-offset --background
+  wall --keep /tmp/pool_walloff``, 119), with the thumb: 58 -> 59 (+9 -8: won IM s5 s7, IMR s7, M s3, MR s6,
+  OH s8, T s8 s9, TM s3; lost I s5 s8, OH s5, TI s5 s6, TIMR s6, TMR s3, TR s5); the sequences' median px
+  1.90 -> 1.50, median mm 5.39 -> 5.15 (better in 67 of 119; worse on seed 8, the dim side-lit hand, +0.77
+  mm, where a level of 0.15 of a low peak lies within the averaged noise: ``level`` 6 there, 10 sequences
+  of seeds 8-9, 6 -> 8 passes as without it, median mm summed 54.0 -> 48.6 against main's 51.5).
+* walloff_ho (``--seed 0 --sequences 3 ... --keep /tmp/pool_walloff_ho``, 51), with the thumb: 28 -> 26
+  (+3 -5: won I s1, MR s1, TMR s0; lost IMR s1, OH s1, R s1, TIMR s0, TR s1; two are the thumb 18-20 mm
+  off); median px 2.49 -> 1.83, median mm 5.83 -> 4.98 (better in 44 of 51).
+* the verdict reads the LAST frame: each tip within 15 mm, i.e. ~1.1 px of disparity at seed 5's 13.4 mm
+  a px. The estimate's jitter (~0.5 px a frame) and its seed-to-seed offset (-0.5..+0.2 px at the truth
+  tips) decide those at the threshold either way. ``still`` 12 (seeds 8-9, 10 sequences): the same
+  8 passes, median mm summed 52.4. ``along`` False (the centre across only): 5 of those 10, 56.2 mm.
+
 A tip is left as the tracker gave it where any check fails:
 
 * it was not measured this frame, or it is folded in that view, or it has no direction;
