@@ -271,6 +271,32 @@ class PipelineConfig:
         to the dark render's (IoU 0.981 -> 0.996), and the losses sit at the tracker's noise floor (+-1 grey
         on the dark render's own outline flips 15 of 170, +5 -10). DESIGN.md "Session 17, the wall's verdicts
         at the tracker's noise floor".
+    grey_wall_tip_profile : (session 24, vision/wall_tip_profile.py; None = off) on a view grey_wall_flat
+        flattens whose first raw frame is noisy (stereo.frame_noise above 1 level), each measured, unfolded
+        index, middle and ring tip (and the thumb's with ``grey_wall_tip_profile_thumb``) is placed from
+        the RAW frame's departure from the wall model, averaged over 15 lines across the distal phalanx:
+        each side edge is the outermost place within 1.8 radii where |departure| still reaches this
+        fraction of the half profile's peak (or ``grey_wall_tip_profile_level`` grey levels where higher),
+        which steps over the lit side's band at the wall's grey to the dark silhouette rim; the outer edge
+        likewise on 7 lines along the axis, and the tip 0.45 of the width behind it. Reported points only
+        (the trackers' filters keep their state). Under noise 8 the flattened frame's mask moved refine's
+        centre +0.6 px across the finger and doubled the disparity's jitter; this estimate gives the same
+        point with and without noise within 0.1 px a seed (the module's numbers). It never runs on a dark
+        pool or a noise-free wall (the first frames: 0 of 1360 /tmp/pool views flattened, 340 of 340
+        pool_wall views flattened and noise-free, every walloff view noisy). OFF (session 24, 0.15 with
+        the thumb): the sequences' median px falls everywhere (walloff 1.90 -> 1.50, walloff_ho 2.49 ->
+        1.83), but the last frame's verdicts churn: walloff 58 -> 59 of 119 (+9 -8), walloff_ho 28 -> 26
+        of 51 (+3 -5); the noise-only wall pool (OH T M IM TIM TMR 3-5) 8 -> 12 of 18 (+5 -1).
+    grey_wall_tip_profile_thumb : the thumb's tip too (``grey_wall_tip_profile``; default False).
+    grey_wall_tip_profile_level : grey levels (default 0): ``grey_wall_tip_profile``'s side-edge level
+        where it is higher than the fraction of the peak (``grey_wall_tip_profile: 0`` with a level: an
+        absolute level alone).
+    grey_wall_tip_profile_still : frames (default 0, off): a still tip's profile estimates averaged in each
+        view over its run (each new one within 1 px of the run's mean; the last N kept; from 3 on):
+        the estimate's own jitter under noise (disparity sd ~0.5 px a frame) is what is left once its
+        bias is gone, and the trackers' filters, which smooth their own points, do not see it.
+    grey_wall_tip_profile_along : (default True) the tip's place along the finger from the profile's outer
+        edge too; False: only its centre across the finger (the tracker's place along kept).
     parallel_views : speed (issue 6): the right view's tracker runs in a second thread while the
         left view's runs in the calling one (the two trackers share no state; the cross-view
         steps, thumb.stereo_pick and fold_cross, run after both, as before), so the same records,
@@ -430,6 +456,11 @@ class PipelineConfig:
     grey_wall_edge_fit: bool = False
     grey_wall_rim_edge: bool = False
     grey_wall_clean_edge: bool = True
+    grey_wall_tip_profile: float | None = None
+    grey_wall_tip_profile_thumb: bool = False
+    grey_wall_tip_profile_level: float = 0.0
+    grey_wall_tip_profile_still: int = 0
+    grey_wall_tip_profile_along: bool = True
     tracker: Any = None
     stereo: Any = None
     ik: Any = None
@@ -437,6 +468,17 @@ class PipelineConfig:
     def __post_init__(self):
         if self.calib_frames < 1:
             raise ValueError("calib_frames must be at least 1")
+        if self.grey_wall_tip_profile is not None and not 0.0 <= float(self.grey_wall_tip_profile) < 1.0:
+            raise ValueError("grey_wall_tip_profile must be in [0, 1) (of the profile's peak) or null, "
+                             f"got {self.grey_wall_tip_profile!r}")
+        if not 0.0 <= float(self.grey_wall_tip_profile_level) < 255.0:
+            raise ValueError("grey_wall_tip_profile_level must be in [0, 255) grey levels, "
+                             f"got {self.grey_wall_tip_profile_level!r}")
+        if int(self.grey_wall_tip_profile_still) < 0 or int(self.grey_wall_tip_profile_still) == 1:
+            raise ValueError("grey_wall_tip_profile_still must be 0 (off) or at least 2 frames, "
+                             f"got {self.grey_wall_tip_profile_still!r}")
+        if self.grey_wall_tip_profile == 0.0 and not float(self.grey_wall_tip_profile_level) > 0.0:
+            raise ValueError("grey_wall_tip_profile 0 needs grey_wall_tip_profile_level above 0 (the edges' level)")
         if self.calib_epi_px is not None and not self.calib_epi_px > 0:
             raise ValueError("calib_epi_px must be > 0 (px) or null")
         if self.calib_origin not in ("wrist", "tips"):
@@ -528,6 +570,12 @@ class PipelineConfig:
                        grey_wall_edge_fit=bool(d["grey_wall_edge_fit"]),
                        grey_wall_rim_edge=bool(d["grey_wall_rim_edge"]),
                        grey_wall_clean_edge=bool(d["grey_wall_clean_edge"]),
+                       grey_wall_tip_profile=(None if d["grey_wall_tip_profile"] is None
+                                              else float(d["grey_wall_tip_profile"])),
+                       grey_wall_tip_profile_thumb=bool(d["grey_wall_tip_profile_thumb"]),
+                       grey_wall_tip_profile_level=float(d["grey_wall_tip_profile_level"]),
+                       grey_wall_tip_profile_still=int(d["grey_wall_tip_profile_still"]),
+                       grey_wall_tip_profile_along=bool(d["grey_wall_tip_profile_along"]),
                        calib_origin=str(d["calib_origin"]),
                        calib_epi_px=(None if d["calib_epi_px"] is None
                                      else float(d["calib_epi_px"])),
@@ -814,6 +862,23 @@ class Pipeline:
             return frame
         return dataclasses.replace(frame, left=left, right=right)
 
+    def _tip_profile(self, raw, left, right) -> None:
+        """``grey_wall_tip_profile``: each flattened noisy view's measured tips placed from the raw frame's
+        averaged profiles (vision/wall_tip_profile.py; reported points only, the filters keep their state)."""
+        from handmimic.vision import wall_tip_profile
+
+        if getattr(self, "_tipp", None) is None:
+            f = self.config.grey_wall_tip_profile
+            c = self.config
+            kw = dict(thumb=c.grey_wall_tip_profile_thumb, level=c.grey_wall_tip_profile_level,
+                      still=c.grey_wall_tip_profile_still, along=c.grey_wall_tip_profile_along)
+            self._tipp = (wall_tip_profile.TipProfile(f, **kw), wall_tip_profile.TipProfile(f, **kw))
+        flat = self._flat or (None, None)
+        for k, (img, res, trk) in enumerate(((raw.left, left, self.left_tracker),
+                                             (raw.right, right, self.right_tracker))):
+            if res is not None and flat[k] is not None and flat[k].acted:
+                self._tipp[k](img, res, trk)
+
     def _thumb_posteriors(self, human: dict, points: dict, right_points) -> None:
         """``thumb_hidden`` on: the thumb's model-based steps after the IK, in place on ``human`` and
         ``points``: thumb_hidden, then thumb_fold where it placed nothing, then thumb_depth
@@ -835,6 +900,7 @@ class Pipeline:
         """Run every stage on one StereoFrame."""
         ms = {}
         t0 = time.perf_counter()
+        raw = frame
         if self.config.grey_wall_flat:
             frame = self._flatten(frame)
         if self.config.palm_forearm is not None:
@@ -910,6 +976,8 @@ class Pipeline:
                         self.solver, self._thumb_kn, getattr(self.matcher, "_ref_depth", None))
                 else:
                     self._thumb_kn.clear()
+        if self.config.grey_wall_tip_profile is not None and frame is not raw:
+            self._tip_profile(raw, left, right)
         t2 = time.perf_counter()
         ms["track_right"] = (t2 - t1) * 1e3
         state = _combine_state(left.state, None if right is None else right.state)
