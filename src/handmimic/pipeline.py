@@ -768,6 +768,9 @@ class Pipeline:
             self.knuckle_feats = feats
             if self.config.fold_knuckle_cue is not None:
                 self.solver.knuckle_views = fold_knuckle_cue.knuckle_views(feats, self.config.fold_knuckle_cue)
+        if self.solver.config.thumb_ray_anchor is not None:
+            # (IKConfig.thumb_ray_anchor) the previous frame's output thumb tip, left camera frame
+            self.solver.thumb_prev_xyz = getattr(self, "_thumb_out_xyz", None)
         res = self.solver.solve(xyz, palm=palm, rays=rays, depth_doubt=folded)
         return dict(res.joints), res.ray_tips
 
@@ -1075,6 +1078,9 @@ class Pipeline:
         t5 = time.perf_counter()
         ms["mapping"] = (t5 - t4) * 1e3
 
+        if self.solver is not None and self.solver.config.thumb_ray_anchor is not None:
+            th = points.get("thumb") or {}
+            self._thumb_out_xyz = None if th.get("xyz") is None else [float(v) for v in th["xyz"]]
         record = {
             "frame": int(frame.index), "t": float(frame.t), "state": state, "points": points,
             # lost or not yet solved: hold the last posture (the robot holds it too)

@@ -22,6 +22,13 @@ only after the hand's calibration (the open-hand frames are left alone):
     a perfect bad-view detector: for each finger, a view whose point (the tracker's or the matcher's) is
     more than :data:`DROP_PX` from the truth is left out of the solve when the other view's is within
     it (the finger solved on the good view's ray, its stereo point dropped).
+``raydepth:FINGERS``
+    a perfect depth along the best view's ray (session 24, thumb helper): for each finger, the view whose
+    point (the tracker's or the matcher's) is nearest the truth, when within :data:`DROP_PX`, gives the
+    finger's 3-D point as the point of that view's camera ray (through the pipeline's own 2-D point)
+    nearest the true tip (the other view left out, ``uv_only`` dropped): the 2-D point of one view as it
+    is, its depth the truth's. What a one-view solve (the visible view's ray plus a perfect depth) could
+    win at most; ``drop:FINGERS`` is the same view choice with the IK's own depth along the ray(s).
 ``settle``
     a perfect judge of the folded tips' settle search (``TrackerConfig.fold_settle_r``: a lower end of
     the same finger below a folded tip): a settle move that takes the tracker's point more than
@@ -84,10 +91,10 @@ def run_oracle(seq_dir, mode: str, config=None) -> dict:
     if any(v not in ("left", "right") for v in views) or (at and kind != "2d") or not views:
         raise ValueError(f"oracle mode {mode!r}: '@VIEW' (left, right) only after 2d:FINGERS")
     fingers = [f for f in names.split("+") if f]
-    if kind not in ("base", "xyz", "2d", "drop", "palm", "settle"):
-        raise ValueError(f"unknown oracle mode {mode!r}: base, xyz:F, 2d:F, drop:F, palm or settle")
+    if kind not in ("base", "xyz", "2d", "drop", "raydepth", "palm", "settle"):
+        raise ValueError(f"unknown oracle mode {mode!r}: base, xyz:F, 2d:F, drop:F, raydepth:F, palm or settle")
     bad = [f for f in fingers if f not in NAMES]
-    if bad or (kind in ("xyz", "2d", "drop") and not fingers):
+    if bad or (kind in ("xyz", "2d", "drop", "raydepth") and not fingers):
         raise ValueError(f"oracle mode {mode!r} needs fingers among {', '.join(NAMES[:4])}, wrist")
     seq = Sequence.open(seq_dir)
     truth = seq.truth or []
@@ -110,7 +117,7 @@ def run_oracle(seq_dir, mode: str, config=None) -> dict:
 
     def solve_stereo(xyz, uv_only=None, folded=None):
         t = calibrated()
-        if t is not None and kind in ("xyz", "drop"):
+        if t is not None and kind in ("xyz", "drop", "raydepth"):
             points = sys._getframe(1).f_locals.get("points")  # Pipeline.process: the frame's record points
             for f in fingers:
                 if kind == "xyz":
@@ -124,6 +131,17 @@ def run_oracle(seq_dir, mode: str, config=None) -> dict:
                 views = dict((uv_only or {}).get(f) or {})
                 if not views and points is not None:
                     views = {v: points[f][v] for v in ("left", "right") if points[f][v] is not None}
+                if kind == "raydepth":
+                    near = raydepth_point(pipe, views, t["points"][f], DROP_PX)
+                    if near is not None:
+                        xyz[f] = near
+                        if uv_only is not None:
+                            uv_only.pop(f, None)
+                        if points is not None:
+                            points[f]["xyz"] = [float(v) for v in near]
+                            points[f]["source"] = "stereo"
+                        state["dropped"].append((state["frame"], f))
+                    continue
                 off = [v for v, p in views.items() if np.hypot(p[0] - t["points"][f][v][0],
                                                                 p[1] - t["points"][f][v][1]) > DROP_PX]
                 if off and len(off) < len(views) and uv_only is not None:
@@ -194,6 +212,25 @@ def run_oracle(seq_dir, mode: str, config=None) -> dict:
             "uv": state["uv"], "refused": state["refused"], "records": keep.records}
 
 
+def raydepth_point(pipe, views: dict, truth: dict, limit_px: float):
+    """(``raydepth``) the point (3,) mm, left camera frame, of the camera ray through the 2-D point of the
+    view of ``views`` (view -> (u, v) px) nearest its true point (``truth``: view -> (u, v), "xyz" -> (3,)),
+    nearest the true 3-D tip; None when no view's point lies within ``limit_px`` px of its truth."""
+    best = None
+    for v, p in views.items():
+        if p is None:
+            continue
+        d = float(np.hypot(p[0] - truth[v][0], p[1] - truth[v][1]))
+        if d <= limit_px and (best is None or d < best[0]):
+            best = (d, v, p)
+    if best is None:
+        return None
+    c, u = pipe._rays({"_": {best[1]: best[2]}})["_"][best[1]]
+    c, u = np.asarray(c, float), np.asarray(u, float)
+    x = np.asarray(truth["xyz"], float)
+    return c + u * (float(np.dot(x - c, u)) / float(np.dot(u, u)))
+
+
 def truth_palm_solve(pipe, by: dict, state: dict, orig_solve, on_swap=None):
     """The ``palm`` mode's ``HandSolver.solve``: for ``pipe.solver`` only, the palm pose handed to the IK
     follows the truth's (``by``: frame -> truth record; ``state["frame"]``: the frame being solved) from the
@@ -223,7 +260,7 @@ def main(argv=None) -> int:
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("out", help="JSON lines file to append to (movement, seed, mode, success, reasons)")
-    ap.add_argument("modes", help="comma-separated modes: base, xyz:F+F, 2d:F, drop:F, palm")
+    ap.add_argument("modes", help="comma-separated modes: base, xyz:F+F, 2d:F, drop:F, raydepth:F, palm")
     ap.add_argument("seq_dirs", nargs="+")
     a = ap.parse_args(argv)
     with open(a.out, "a") as fh:

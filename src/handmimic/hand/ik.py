@@ -216,6 +216,23 @@ class IKConfig:
     # 20-25 15 -> 14 of 24 (lost TIM s22, thumb 31.5 mm); off-default seeds 0-2 6 -> 6 of 12. Off: it loses.
     # None: off.
     thumb_max_jump_mm: float | None = None
+    # (session 24, thumb helper) the thumb on two views' rays that disagree (the stereo checks refused the
+    # pair, :meth:`HandSolver._solve_rays`): each candidate (the left ray's, the right ray's, "both") is pulled
+    # toward the previous frame's OUTPUT thumb tip (``HandSolver.thumb_prev_xyz``, left camera frame mm, set by
+    # the pipeline with this key) with this weight per mm^2, in place of 0.02 x its distance to the
+    # constant-velocity prediction. Why: where the two rays nearly meet, each one-view candidate lies near
+    # their crossing, whose depth is the wrong view's disparity; the other ray's distance then picks the
+    # wrong view, and the prediction (joint-space velocity) follows it. Fresh TM s56 frame 38: the left point
+    # 0.9 px off, the right 10.5 px off; the left ray's candidate 1.4 mm from the true tip and 4.3 mm from
+    # frame 37's output, the right ray's 11.6 mm and 16.8 mm, yet the right ray won (other ray 5.1 against
+    # 7.5 mm) and was carried to the end (20.4 mm). The weight that flips that frame (> 0.093) also flips
+    # TM s15 frame 42 the wrong way (< 0.089: there the left ray's candidate is 6.5 mm off its own ray), so
+    # it goes with ``thumb_ray_own_mm``. None: off (the prediction, 0.02).
+    thumb_ray_anchor: float | None = None
+    # (with ``thumb_ray_anchor``) a candidate whose tip lies more than this many mm off its own ray (the
+    # thumb's chain cannot reach that view's ray: its 2-D point is not the thumb's tip) is left out while
+    # another candidate is within it. None: off.
+    thumb_ray_own_mm: float | None = None
     # a folded long finger with a stereo tip (``solve``'s ``depth_doubt``) and both views' camera rays
     # through its 2-D points (``solve``'s ``rays``; the pipeline passes them with this key on): its
     # posture minimises the squared distances of its tip to BOTH rays plus the pull toward the folded
@@ -691,6 +708,10 @@ class IKConfig:
             raise HandmimicError(f"ik config: thumb_max_jump_mm must be > 0 or null, got {self.thumb_max_jump_mm!r}")
         if self.thumb_ray_conf_coast is not None and not 0 < self.thumb_ray_conf_coast <= 1:
             raise HandmimicError(f"ik config: thumb_ray_conf_coast must be in (0, 1] or null, got {self.thumb_ray_conf_coast!r}")
+        for k in ("thumb_ray_anchor", "thumb_ray_own_mm"):
+            v = getattr(self, k)
+            if v is not None and not v >= 0:
+                raise HandmimicError(f"ik config: {k} must be >= 0 or null, got {v!r}")
         if self.thumb_ray_conf_r is not None and not self.thumb_ray_conf_r > 0:
             raise HandmimicError(f"ik config: thumb_ray_conf_r must be > 0 or null, got {self.thumb_ray_conf_r!r}")
         for k in ("ray_max_residual_mm", "ray_max_jump_mm", "max_tip_residual_mm", "ray_hold_mm",
@@ -2079,15 +2100,35 @@ class HandSolver:
                 cands.append(("both", q, k, tip, max(dist(tip, r)[0] for r in local.values())))
         conf = getattr(self, "ray_conf", None) if f == "thumb" and (
             cfg.thumb_ray_conf_r is not None or cfg.thumb_ray_conf_coast is not None) else None
-        for view, q, its, tip, own in cands:
-            if conf:
-                # IKConfig.thumb_ray_conf_r: each view's ray distance weighed by its 2-D confidence
-                cost = sum(conf.get(v2, 1.0) * min(dist(tip, r)[0] ** 2, cap2) for v2, r in local.items())
-            else:
-                cost = sum(min(dist(tip, r)[0] ** 2, cap2) for r in local.values())
-            cost += 0.02 * ((tip[0] - pred[0]) ** 2 + (tip[1] - pred[1]) ** 2 + (tip[2] - pred[2]) ** 2)
-            if best is None or cost < best[0]:
-                best = (cost, q, own, min(its, cfg.max_iterations), view, tip)
+
+        def choose(cands, pred, pull):
+            best = None
+            for view, q, its, tip, own in cands:
+                if conf:
+                    # IKConfig.thumb_ray_conf_r: each view's ray distance weighed by its 2-D confidence
+                    cost = sum(conf.get(v2, 1.0) * min(dist(tip, r)[0] ** 2, cap2) for v2, r in local.items())
+                else:
+                    cost = sum(min(dist(tip, r)[0] ** 2, cap2) for r in local.values())
+                cost += pull * ((tip[0] - pred[0]) ** 2 + (tip[1] - pred[1]) ** 2 + (tip[2] - pred[2]) ** 2)
+                if best is None or cost < best[0]:
+                    best = (cost, q, own, min(its, cfg.max_iterations), view, tip)
+            return best
+
+        if f == "thumb" and cfg.thumb_ray_anchor is not None and len(local) == 2 and \
+                getattr(self, "thumb_prev_xyz", None) is not None and cands:
+            # IKConfig.thumb_ray_anchor: the pull toward the previous output tip, the unreachable rays out
+            base = choose(cands, pred, 0.02)
+            pred = self._to_root("thumb", self.thumb_prev_xyz, w)
+            if cfg.thumb_ray_own_mm is not None:
+                near = [c for c in cands if c[4] <= cfg.thumb_ray_own_mm]
+                if near:
+                    cands = near
+            best = choose(cands, pred, cfg.thumb_ray_anchor)
+            st = self.__dict__.setdefault("thumb_anchor_stats", [0, 0])  # [solves, view choice changed]
+            st[0] += 1
+            st[1] += int(best[4] != base[4])
+        else:
+            best = choose(cands, pred, 0.02)
         if best is None:
             return None
         _, q, own, its, view, tip = best
