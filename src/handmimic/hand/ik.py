@@ -227,7 +227,14 @@ class IKConfig:
     # frame 37's output, the right ray's 11.6 mm and 16.8 mm, yet the right ray won (other ray 5.1 against
     # 7.5 mm) and was carried to the end (20.4 mm). The weight that flips that frame (> 0.093) also flips
     # TM s15 frame 42 the wrong way (< 0.089: there the left ray's candidate is 6.5 mm off its own ray), so
-    # it goes with ``thumb_ray_own_mm``. None: off (the prediction, 0.02).
+    # it goes with ``thumb_ray_own_mm``. Measured at 0.2 with ``thumb_ray_own_mm`` 3.0 (``bench movements
+    # --workers 1 --config``, all 17 movements, against c5ad504's verdicts): dark 0-19 311 -> 312 of 340
+    # (+TM s5: 18.2 mm, the left point 0.9 px off, the right 5.5 px, was on the right ray); held-out 20-39
+    # 307 -> 307 (+0 -0); wall 0-9 144 -> 144 (+0 -0); fresh TM TIM 40-59 28 -> 29 of 40 (+TM s56); off-default
+    # T TI TM TIM 0-9 28 -> 28 (+0 -0). It also changes the view on other movements (dark 0-9: R s9 4 frames,
+    # MR s9 1, IMR s9 1; no verdict changed). Caveat: TM s56, TM s5, TM s15 and TM s35 were looked at while
+    # building it (0.1 keeps TM s56 lost; own 1.5 gives the same six verdicts as 3.0). None: off (the
+    # prediction, 0.02).
     thumb_ray_anchor: float | None = None
     # (with ``thumb_ray_anchor``) a candidate whose tip lies more than this many mm off its own ray (the
     # thumb's chain cannot reach that view's ray: its 2-D point is not the thumb's tip) is left out while
