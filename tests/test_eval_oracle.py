@@ -146,3 +146,37 @@ def test_settle_refuses_only_moves_away_from_the_truth(fold_seq, monkeypatch):
         assert any(np.hypot(*(q - tip)) > np.hypot(*(p - tip)) + oracle.SETTLE_PX for p, q in moves)
     # a move the oracle took was no farther (in its own view; the spy sees both views' moves)
     assert len(taken) > len(r["refused"])
+
+
+def test_raydepth_point_is_the_best_views_ray_at_the_true_depth(seq):
+    from handmimic.io.sequence import Sequence
+    from handmimic.pipeline import Pipeline
+
+    s = Sequence.open(seq)
+    pipe = Pipeline(s.rig)
+    t = s.truth[-1]["points"]["thumb"]
+    x = np.asarray(t["xyz"], float)
+    # both views exact: the true tip itself
+    views = {"left": tuple(t["left"]), "right": tuple(t["right"])}
+    assert np.allclose(oracle.raydepth_point(pipe, views, t, oracle.DROP_PX), x, atol=1e-6)
+    # the left 4 px off, the right 1 px off: the right view's ray, the point of it nearest the true tip
+    views = {"left": (t["left"][0] + 4.0, t["left"][1]), "right": (t["right"][0], t["right"][1] + 1.0)}
+    p = oracle.raydepth_point(pipe, views, t, oracle.DROP_PX)
+    c, u = pipe._rays({"thumb": {"right": views["right"]}})["thumb"]["right"]
+    u = np.asarray(u, float) / np.linalg.norm(u)
+    w = p - np.asarray(c, float)
+    assert np.linalg.norm(w - u * (w @ u)) < 1e-6  # on the right ray
+    assert abs((x - p) @ u) < 1e-6  # at the true depth along it
+    assert 0 < np.linalg.norm(p - x) < 5.0  # off by the 1 px only
+    # no view within the limit: nothing
+    views = {"left": (t["left"][0] + 9.0, t["left"][1]), "right": None}
+    assert oracle.raydepth_point(pipe, views, t, oracle.DROP_PX) is None
+
+
+def test_raydepth_mode_runs_and_needs_fingers(seq):
+    r = oracle.run_oracle(seq, "raydepth:index")
+    assert r["dropped"] and all(f == "index" for _, f in r["dropped"])
+    last = r["records"][-1]
+    assert last["points"]["index"]["source"] == "stereo"
+    with pytest.raises(ValueError):
+        oracle.run_oracle(seq, "raydepth")
