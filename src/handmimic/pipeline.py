@@ -271,6 +271,11 @@ class PipelineConfig:
         to the dark render's (IoU 0.981 -> 0.996), and the losses sit at the tracker's noise floor (+-1 grey
         on the dark render's own outline flips 15 of 170, +5 -10). DESIGN.md "Session 17, the wall's verdicts
         at the tracker's noise floor".
+    speed : (session 24) a named speed / accuracy preset of handmimic/speed_presets.py: "default" (the
+        measured defaults) or "fast" (the costliest refined-method extras off: fewer correlations a
+        frame; its keys, ms and verdicts in that module's docstring). The preset's keys lie under the
+        settings file's own (a key the file sets wins). CLI: ``--speed`` on track, bench movements
+        and bench speed.
     parallel_views : speed (issue 6): the right view's tracker runs in a second thread while the
         left view's runs in the calling one (the two trackers share no state; the cross-view
         steps, thumb.stereo_pick and fold_cross, run after both, as before), so the same records,
@@ -430,11 +435,16 @@ class PipelineConfig:
     grey_wall_edge_fit: bool = False
     grey_wall_rim_edge: bool = False
     grey_wall_clean_edge: bool = True
+    speed: str = "default"
     tracker: Any = None
     stereo: Any = None
     ik: Any = None
 
     def __post_init__(self):
+        from handmimic.speed_presets import SPEEDS
+
+        if self.speed not in SPEEDS:
+            raise ValueError(f"speed must be one of {', '.join(SPEEDS)}, not {self.speed!r}")
         if self.calib_frames < 1:
             raise ValueError("calib_frames must be at least 1")
         if self.calib_epi_px is not None and not self.calib_epi_px > 0:
@@ -510,6 +520,12 @@ class PipelineConfig:
         unknown = set(d) - known
         if unknown:
             raise HandmimicError(f"unknown pipeline settings {sorted(unknown)}; expected {', '.join(sorted(known))}")
+        speed = d.get("speed", "default")
+        from handmimic.speed_presets import SPEEDS, apply as _apply_speed
+
+        if speed not in SPEEDS:
+            raise HandmimicError(f"bad pipeline settings: speed must be one of {', '.join(SPEEDS)}, not {speed!r}")
+        d = _apply_speed(d, speed)  # the preset's keys under the file's own (speed_presets.py)
         # a key left out takes the dataclass's own default, the only one (session 13: a literal default
         # per key here disagreed with the field's, calib_epi_px's, and turned it off for every settings file)
         d = {**{f.name: f.default for f in fields(cls)
@@ -528,6 +544,7 @@ class PipelineConfig:
                        grey_wall_edge_fit=bool(d["grey_wall_edge_fit"]),
                        grey_wall_rim_edge=bool(d["grey_wall_rim_edge"]),
                        grey_wall_clean_edge=bool(d["grey_wall_clean_edge"]),
+                       speed=str(d["speed"]),
                        calib_origin=str(d["calib_origin"]),
                        calib_epi_px=(None if d["calib_epi_px"] is None
                                      else float(d["calib_epi_px"])),

@@ -8,6 +8,7 @@ from pathlib import Path
 import click
 
 from handmimic.errors import HandmimicError
+from handmimic.speed_presets import SPEED_HELP, SPEEDS, with_speed
 
 
 def _size(value: str) -> tuple[int, int]:
@@ -52,8 +53,10 @@ def command():
                    "one already there with the same render settings is reused, not rendered again")
 @click.option("--jsonl", type=click.Path(dir_okay=False),
               help="write one JSON line per sequence (movement, seed, success, reasons, medians) as each finishes")
+@click.option("--speed", "speed_preset", type=click.Choice(SPEEDS), default=None,
+              help=SPEED_HELP)
 def movements(sequences, workers, size, noise, blur, distortion, principal_offset, background, vary_look,
-              seed, movements, as_json, out, config, keep, jsonl):
+              seed, movements, as_json, out, config, keep, jsonl, speed_preset):
     """The 17 standard movements x N sequences: success by DESIGN.md's measured
     criterion beside the paper's percentages, and the median px, mm, deg errors."""
     from handmimic.eval.movements import MOVEMENTS, bench_movements, format_movements
@@ -64,7 +67,7 @@ def movements(sequences, workers, size, noise, blur, distortion, principal_offse
     from handmimic.commands.track import _load_config
     from handmimic.pipeline import PipelineConfig
 
-    cfg = _load_config(config)
+    cfg = with_speed(_load_config(config), speed_preset)
     PipelineConfig.from_dict(cfg)  # bad settings: one line now, not in every worker
     for path, what in ((keep, "--keep folder"), (jsonl and str(Path(jsonl).parent), "--jsonl file's folder")):
         if path:
@@ -96,15 +99,24 @@ def movements(sequences, workers, size, noise, blur, distortion, principal_offse
               help="untimed passes first (the compiled kernels load at their first call)")
 @click.option("--parallel-views", is_flag=True,
               help="the right view tracked in a second thread (PipelineConfig.parallel_views), two cores")
+@click.option("--config", type=click.Path(dir_okay=False),
+              help="YAML overriding settings: tracker:, stereo:, ik: (as for `track`)")
+@click.option("--speed", "speed_preset", type=click.Choice(SPEEDS), default=None,
+              help=SPEED_HELP)
 @click.option("--json", "as_json", is_flag=True, help="print one JSON object instead of the table")
-def speed(movement, size, repeats, no_send, distortion, as_json, warmup, parallel_views):
+def speed(movement, size, repeats, no_send, distortion, as_json, warmup, parallel_views, config, speed_preset):
     """Frames preloaded in memory, one core: each stage's and the whole pipeline's
     median and p99 ms, and frames per second."""
     from handmimic.eval.movements import MOVEMENTS
     from handmimic.eval.speed import bench_speed, format_speed
+    from handmimic.commands.track import _load_config
+    from handmimic.pipeline import PipelineConfig
 
     if movement not in MOVEMENTS:
         raise HandmimicError(f"unknown movement {movement!r}; choose from {', '.join(MOVEMENTS)}")
+    cfg = with_speed(_load_config(config), speed_preset)
+    PipelineConfig.from_dict(cfg)  # bad settings: one line before the render
     r = bench_speed(movement=movement, size=_size(size), repeats=repeats, send=not no_send,
-                    progress=not as_json, distortion=distortion, warmup=warmup, parallel_views=parallel_views)
+                    progress=not as_json, distortion=distortion, warmup=warmup, parallel_views=parallel_views,
+                    config=cfg)
     click.echo(json.dumps(r) if as_json else format_speed(r))

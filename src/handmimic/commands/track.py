@@ -15,6 +15,7 @@ from pathlib import Path
 import click
 
 from handmimic.errors import HandmimicError
+from handmimic.speed_presets import SPEED_HELP, SPEEDS, with_speed
 
 
 def _load_config(path: str | None) -> dict | None:
@@ -50,10 +51,11 @@ def _load_config(path: str | None) -> dict | None:
               help="YAML overriding settings: tracker:, stereo:, ik: (or tracker keys alone)")
 @click.option("--method", type=click.Choice(["paper", "refined"]),
               help="fingertip extraction: the paper's as written, or refined (default)")
+@click.option("--speed", "speed_preset", type=click.Choice(SPEEDS), default=None, help=SPEED_HELP)
 @click.option("--max-frames", type=click.IntRange(1), help="stop after this many frames")
 @click.option("--quiet", is_flag=True, help="no progress bar")
 def command(left, right, rig, seq, hand, robot, token, mono, out, video, preview, config, method,
-            max_frames, quiet):
+            speed_preset, max_frames, quiet):
     """Track the hand, reconstruct it, solve its joints and drive the robot.
 
     Writes OUT/track.jsonl (one line per frame, flushed as it goes), the
@@ -61,7 +63,7 @@ def command(left, right, rig, seq, hand, robot, token, mono, out, video, preview
     """
     from handmimic.runner import track
 
-    cfg = _load_config(config) or {}
+    cfg = with_speed(_load_config(config), speed_preset) or {}
     if method:
         cfg = {**cfg, "tracker": {**(cfg.get("tracker") or {}), "method": method}}
     res = track(out, left=left, right=right, seq=seq, rig=rig, hand=hand, robot=robot, token=token,

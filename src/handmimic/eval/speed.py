@@ -96,7 +96,7 @@ class _ServerProcess:
 
 def bench_speed(movement: str = "TIMR", seed: int = 0, size=(640, 480), repeats: int = 3,
                 send: bool = True, progress: bool = True, distortion: bool = False, warmup: int = 1,
-                parallel_views: bool = False) -> dict:
+                parallel_views: bool = False, config: dict | None = None) -> dict:
     """Median and p99 ms of each stage and of the pipeline, and the fps it gives; ``distortion``:
     a rig with lens distortion (as ``bench movements --distortion``).
 
@@ -109,7 +109,10 @@ def bench_speed(movement: str = "TIMR", seed: int = 0, size=(640, 480), repeats:
 
     ``parallel_views``: ``PipelineConfig.parallel_views`` (the right view tracked in a second
     thread), the process pinned to two cores instead of one; ``process_cpu_ms_median`` is then
-    the CPU time of both threads per frame (the timed thread's alone misses the right view's)."""
+    the CPU time of both threads per frame (the timed thread's alone misses the right view's).
+
+    ``config``: a settings mapping (tracker:, stereo:, ik:, ``speed:`` a preset of
+    handmimic/speed_presets.py) for the timed pipelines; None: the defaults."""
     from handmimic.io.sequence import Sequence
     from handmimic.pipeline import Pipeline
     from handmimic.robot.description import RobotDescription
@@ -118,6 +121,8 @@ def bench_speed(movement: str = "TIMR", seed: int = 0, size=(640, 480), repeats:
 
     from handmimic.pipeline import PipelineConfig
 
+    pcfg = {**(config or {}), "parallel_views": bool(parallel_views)}
+    PipelineConfig.from_dict(pcfg)  # bad settings: before the render
     core = _cores(2 if parallel_views else 1)
     with tempfile.TemporaryDirectory() as tmp:
         seq_dir = generate_sequence(movement, seed, Path(tmp) / "seq", size=size, distortion=distortion,
@@ -138,12 +143,12 @@ def bench_speed(movement: str = "TIMR", seed: int = 0, size=(640, 480), repeats:
     pcpu = []  # the process's (all threads; the server is another process)
     try:
         for _ in range(max(0, int(warmup))):  # untimed: the kernels' first calls (see above)
-            pipe = Pipeline(rig, PipelineConfig(parallel_views=parallel_views), mapper=mapper)
+            pipe = Pipeline(rig, PipelineConfig.from_dict(pcfg), mapper=mapper)
             for fr in frames:
                 pipe.process(fr)
             pipe.close()
         for _ in range(repeats):
-            pipe = Pipeline(rig, PipelineConfig(parallel_views=parallel_views), mapper=mapper)
+            pipe = Pipeline(rig, PipelineConfig.from_dict(pcfg), mapper=mapper)
             for fr in frames:
                 c0 = time.thread_time()
                 p0 = time.process_time()
@@ -170,6 +175,7 @@ def bench_speed(movement: str = "TIMR", seed: int = 0, size=(640, 480), repeats:
     return {
         "movement": movement, "size": f"{size[0]}x{size[1]}", "frames": len(frames),
         "repeats": repeats, "warmup": int(warmup), "distortion": bool(distortion),
+        "speed": PipelineConfig.from_dict(pcfg).speed,
         "pipeline_ms_median": med,
         "pipeline_ms_p99": float(np.percentile(tot, 99)),
         "p99_over_median": float(np.percentile(tot, 99)) / med if med > 0 else None,  # issue #6: <= 2

@@ -342,6 +342,12 @@ class TrackerConfig:
     # 51-53 -> 100 %, but TI s0 noise 8 tracked 98 -> 77 %: not yet reliable (other rims of the
     # palm lure it once it misses a frame); the real video unchanged (78.7 %)
     thumb_rim: bool = True
+    # speed (session 24, "refined"): > 0: the thumb's rim searches (Extractor.rim_tips: the thumb_rim
+    # step and every thumb cap search, thumb.cap_tips) run on the window shrunk so that the tip radius
+    # is this many px (INTER_AREA), half-rings of that radius; the peaks mapped back, not refined at
+    # full scale. 0 = off: full resolution (the rim search is the costliest piece of the thumb's
+    # tracking: 4.5 ms of a 25 ms frame). Measured in speed_presets.py (the "fast" preset).
+    thumb_rim_work_radius_px: float = 0.0
     thumb_rim_fill: float = 0.5
     thumb_rim_score: float = 0.4  # a half-ring's least normalized correlation
     thumb_rim_mask: bool = False  # the background filled bright first (measured: T better at noise 8, worse elsewhere)
@@ -1645,6 +1651,8 @@ class TrackerConfig:
                                       and self.fold_still_med_r > 0):
             raise HandmimicError("tracker config: fold_still_n must be 0 or >= fold_still_k >= fold_confirm, "
                                  "fold_still_med_r > 0")
+        if not self.thumb_rim_work_radius_px >= 0:
+            raise HandmimicError("tracker config: thumb_rim_work_radius_px must be >= 0 (px; 0 = full resolution)")
         if self.n_orientations not in (0, 4, 8, 16):
             raise HandmimicError("tracker config: n_orientations must be 0 (method default), 4, 8 or 16")
 

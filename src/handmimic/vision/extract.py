@@ -697,6 +697,9 @@ class Extractor:
         its ring (with a low ``clip`` every rim is weak); ``batched``: the FFT responses
         (:meth:`_rim_responses`) or one cv2.matchTemplate per orientation (default
         ``self.rim_fft``, False). :func:`handmimic.vision.thumb.cap_tips` uses all three."""
+        wr = float(getattr(self.cfg, "thumb_rim_work_radius_px", 0.0) or 0.0)
+        if wr > 0 and self.radius > 1.05 * wr:
+            return self._rim_tips_coarse(wr, crop, origin, min_score, k, mask, clip, rim_test, batched)
         half, bank = self.rim_bank()
         if crop.shape[0] < 2 * half + 2 or crop.shape[1] < 2 * half + 2:
             return []
@@ -734,6 +737,33 @@ class Extractor:
                 uv += (dx, dy)
             out.append(Candidate(uv=uv, direction=d, score=float(mx), count=3, radius=r, centroid=uv.copy(),
                                  edge_found=True, strength=0.0, refined=True, rim=True))
+        return out
+
+    def _rim_tips_coarse(self, wr: float, crop: np.ndarray, origin, min_score, k, mask, clip, rim_test,
+                         batched) -> list[Candidate]:
+        """:meth:`_rim_tips` at a smaller scale (speed, session 24: ``thumb_rim_work_radius_px``): the
+        window (and ``mask``) shrunk by INTER_AREA so that the tip radius is ``wr`` px, searched there
+        by an extractor of radius ``wr`` (its half-rings, black-hat and blur scaled with it), and
+        the peaks mapped back to the full image (pixel centres: full = (coarse + 0.5) / s - 0.5 +
+        origin), with the full radius. The scores are those of the shrunk window (the same
+        ``min_score``); the positions are not refined at full scale (a coarse pixel is r / wr px)."""
+        H, W = crop.shape[:2]
+        s = wr / self.radius
+        Wc, Hc = max(1, int(round(W * s))), max(1, int(round(H * s)))
+        cc = cv2.resize(crop, (Wc, Hc), interpolation=cv2.INTER_AREA)
+        mc = None
+        if mask is not None:
+            mc = cv2.resize(mask.astype(np.uint8) * 255, (Wc, Hc), interpolation=cv2.INTER_AREA) >= 128
+        sub = self.__dict__.get("_rim_sub")
+        if sub is None or sub.radius != wr or sub.cfg is not self.cfg or sub.polarity != self.polarity:
+            sub = self._rim_sub = Extractor(self.cfg, wr, self.polarity)
+        sub.min_contrast = self.min_contrast
+        sub.rim_fft = self.rim_fft
+        sx, sy = Wc / W, Hc / H
+        out = sub._rim_tips(cc, (0, 0), min_score, k, mc, clip, rim_test, batched)
+        for c in out:
+            uv = np.array([(c.uv[0] + 0.5) / sx - 0.5 + origin[0], (c.uv[1] + 0.5) / sy - 0.5 + origin[1]])
+            c.uv, c.centroid, c.radius = uv, uv.copy(), self.radius
         return out
 
     def rim_fill_level(self, crop: np.ndarray, mask: np.ndarray | None):
