@@ -5,7 +5,11 @@ frames, B then A on odd; the creation order swapped every pass); inclusive threa
 per stage for each, and the records (2-D points of both trackers, 3-D points, joints, states,
 sources) compared A against B.
 
-    .venv/bin/python benchmarks/bench_lockstep.py SWITCHES PASSES SEQDIR...
+    .venv/bin/python benchmarks/bench_lockstep.py SWITCHES PASSES SEQDIR... [--a FILE] [--b FILE]
+
+``--a`` / ``--b`` (session 24): A's / B's pipeline built from that settings file (as ``track
+--config``; ``speed: fast`` picks a preset of handmimic/speed_presets.py) instead of the defaults:
+the CPU ratio of two settings on the same frames, in lockstep (``none`` for the switches).
 
 Session 14's note: with ``none`` B's solve_stereo reads 0.4-0.6 ms/frame above A's (identical
 code; not understood): compare the tracker rows, or B/A against the ``none`` run's.
@@ -32,6 +36,14 @@ import handmimic.vision.speed22 as sp22
 sp.SWITCHES = {**sp.SWITCHES, **sp15.SWITCHES, **sp16.SWITCHES, **sp17.SWITCHES,
                **sp18.SWITCHES, **sp19.SWITCHES, **sp20.SWITCHES, **sp21.SWITCHES,
                **sp22.SWITCHES}  # (sessions 15-22's beside 14's)
+_cfg = {"A": None, "B": None}
+for _lab in ("a", "b"):  # (session 24) --a FILE / --b FILE: that side's settings
+    if f"--{_lab}" in sys.argv:
+        _i = sys.argv.index(f"--{_lab}")
+        from handmimic.commands.track import _load_config
+        from handmimic.pipeline import PipelineConfig
+        _cfg[_lab.upper()] = PipelineConfig.from_dict(_load_config(sys.argv[_i + 1]))
+        del sys.argv[_i:_i + 2]
 if len(sys.argv) < 4 or not sys.argv[2].isdigit():
     sys.exit("usage: bench_lockstep.py SWITCHES PASSES SEQDIR...  (SWITCHES: a comma list of "
              + ", ".join(sp.SWITCHES) + "; all; none)")
@@ -92,6 +104,9 @@ frames = {d: list(s.frames()) for d, s in seqs}
 nfr = 0; worst = 0.0; struct = 0; worst2d = 0.0; worstj = 0.0; ndiff = 0
 def cmp(a, b):
     global worst, struct
+    if ((a is None) != (b is None) or isinstance(a, dict) != isinstance(b, dict)
+            or isinstance(a, (list, tuple)) != isinstance(b, (list, tuple))):
+        struct += 1; return  # (a point found in one run, None in the other: settings that differ)
     if isinstance(a, dict):
         if set(a) != set(b): struct += 1; return
         for k in a: cmp(a[k], b[k])
@@ -104,9 +119,9 @@ def cmp(a, b):
 for r in range(reps):
     for d, s in seqs:
         if r % 2 == 0:  # (the creation order swapped every pass: a harness asymmetry cancels)
-            pa = Pipeline(s.rig, None, mapper=mapper); pb = Pipeline(s.rig, None, mapper=mapper)
+            pa = Pipeline(s.rig, _cfg["A"], mapper=mapper); pb = Pipeline(s.rig, _cfg["B"], mapper=mapper)
         else:
-            pb = Pipeline(s.rig, None, mapper=mapper); pa = Pipeline(s.rig, None, mapper=mapper)
+            pb = Pipeline(s.rig, _cfg["B"], mapper=mapper); pa = Pipeline(s.rig, _cfg["A"], mapper=mapper)
         for i, f in enumerate(frames[d]):
             order = (("A", pa, False), ("B", pb, True)) if i % 2 == 0 else (("B", pb, True), ("A", pa, False))
             out = {}

@@ -22,6 +22,9 @@ import copy
 # PipelineConfig key sits at the top level). Filled from the session-24 measurements.
 PRESETS: dict[str, dict] = {
     "default": {},
+    # the pair rule that re-finds the thumb in both views (vision/thumb_refind_stereo.py) off: its
+    # trigger runs a cap search over the thumb's whole re-find window in both views every frame
+    "fast": {"tracker": {"thumb_refind_stereo": False}},
 }
 
 SPEEDS = tuple(PRESETS)
