@@ -272,8 +272,8 @@ class PipelineConfig:
         on the dark render's own outline flips 15 of 170, +5 -10). DESIGN.md "Session 17, the wall's verdicts
         at the tracker's noise floor".
     speed : (session 24) a named speed / accuracy preset of handmimic/speed_presets.py: "default" (the
-        measured defaults) or "fast" (the costliest refined-method extras off: fewer correlations a
-        frame; its keys, ms and verdicts in that module's docstring). The preset's keys lie under the
+        measured defaults) or "fast" (``tracker.thumb_refind_stereo`` off: 0.85 of the CPU a frame,
+        dark seeds 0-19 311 -> 308; the costs of the other steps in that module's docstring). The preset's keys lie under the
         settings file's own (a key the file sets wins). CLI: ``--speed`` on track, bench movements
         and bench speed.
     parallel_views : speed (issue 6): the right view's tracker runs in a second thread while the

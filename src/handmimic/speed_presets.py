@@ -5,13 +5,45 @@ and ``bench speed``) picks one. The preset's keys are laid UNDER the settings fi
 sets itself wins over the preset's (``speed: fast`` with ``tracker: {thumb_rim: true}`` keeps the rim
 search). ``default`` is the empty overlay, the measured defaults of docs/RESULTS.md.
 
-The presets and what they cost were measured in session 24 (speed helper; see that session's
-report in docs/RESULTS.md): thread CPU per named step with ``benchmarks/bench_steps.py`` on
-TIMR s0, CH s1, TMR s2, OH s2, TIM s3, TIR s5 (the default pipeline 25.2 ms a frame: the two trackers'
-``update`` 8.8 + 8.4, in them the Kalman windows' and fold tiles' correlations ``extract_crop`` 7.3,
-the fold searches 4.7, the thumb's rim search ``rim_tips`` 4.5 and its cap search ``cap_tips`` 3.6;
-the pair rule ``thumb_refind_stereo`` 3.2, stereo 1.4, IK and the hand model ~3), then the
-verdict cost of turning each off on the dark pool (``bench movements --sequences 5``).
+Measured in session 24 (speed helper), at load 4-8 on a 2-core machine shared by five processes.
+
+Where a frame's time goes (``benchmarks/bench_steps.py`` on /tmp/pool TIMR s0, CH s1, TMR s2, OH s2,
+TIM s3, TIR s5, 362 frames, inclusive thread CPU ms a frame; default settings): process 25.2, the
+left / right trackers' ``update`` 8.8 / 8.4, in them ``extract_crop`` (the Kalman windows' and the
+fold tiles' template correlations) 7.3, the fold searches (``_fold_search``) 4.7, the thumb's rim
+search ``rim_tips`` 4.5 (in it its cap search ``thumb.cap_tips`` 3.6), ``thumb.follow`` 2.1, the palm
+match 0.8; the pair rule ``thumb_refind_stereo`` 3.2 (its trigger's cap searches 2.2), stereo 1.4,
+the thumb posteriors 1.1, the IK solve 0.4.
+
+What turning each off saves and costs (``benchmarks/bench_lockstep.py none 1 SIX --b OFF.yaml``:
+B/A thread CPU of the pipeline, the same frames in one process; verdicts ``bench movements
+--workers 1 --sequences 5 --keep /tmp/pool --config OFF.yaml`` against main c5ad504's, 78 / 85):
+
+| off (key) | CPU B/A | dark seeds 0-4 (85) | lost / won |
+|---|---:|---:|---|
+| tracker.thumb_refind_stereo false | 0.849 | 78 -> 78 | - (seeds 0-19: 311 -> 308) |
+| tracker.thumb_rim false (rim + follow) | 0.855 | 78 -> 67 | -15 +4 (TM x4, TIM x4, CH, TI, TIR, TMR...) |
+| tracker.thumb_follow false | 0.929 | see the report | |
+| tracker.fold_search false | 0.723 | see the report | |
+| tracker.work_radius_px 5 (6) | 0.951 | 42 -> 41 of 44 | -3 +2 (I s0, M s4, TM s0) |
+| tracker.work_radius_px 4 | 0.942 | - | |
+| tracker.thumb_rim_work_radius_px 5 (new, 0) | 0.882 | 63 -> 55 of 66 | -9 +1 (TIM x4, TM x3, T s3, TI s1) |
+| tracker.thumb_rim_work_radius_px 4 | 0.853 | - | |
+| tracker.fold_idle_every 4 + fold_idle_folding | 0.979 | - | |
+| tracker.palm_match false | 1.007 | - | |
+| stereo.refine false | 0.958 | - | |
+| tracker.method paper (the paper's tracker) | 0.445 | see the report | |
+
+Smaller correlations do not pay: the windows are already shrunk to a 6 px tip radius before
+matchTemplate (``work_radius_px``), and 4 px saves under 6 % of a frame (the resize, the peak
+grouping and the refinement stay). The rim search at a smaller scale saves 12-15 % but moves its
+best candidate: the half-ring is 0.15 radii thin, under a pixel at 5 px (on TM s0 / s3 the best
+coarse candidate lies > 2 px from the full-scale one in 167 of 275 searches), and the thumb
+movements lose.
+
+``fast``: ``thumb_refind_stereo`` off, 0.849 of the default's CPU; dark seeds 0-19 311 -> 308 (lost
+TI s18, TIM s18 -- the two sequences its own measurement won -- and TIMR s14), TM / TIM 40-59 28 ->
+28; it runs on the dark background only, so the wall pools and the real video are the default's.
 """
 
 from __future__ import annotations
@@ -55,8 +87,9 @@ def apply(d: dict, name: str) -> dict:
     return out
 
 
-SPEED_HELP = ("a speed / accuracy preset (handmimic/speed_presets.py): default, or fast (fewer "
-              "correlations a frame, a few sequences fewer pass); a settings file's own keys win")
+SPEED_HELP = ("a speed / accuracy preset (handmimic/speed_presets.py): default, or fast (the "
+              "stereo thumb re-find off: ~15 % less CPU a frame, 3 of 340 dark sequences fewer pass); "
+              "a settings file's own keys win")
 
 
 def with_speed(cfg: dict | None, name: str | None) -> dict | None:

@@ -346,7 +346,11 @@ class TrackerConfig:
     # step and every thumb cap search, thumb.cap_tips) run on the window shrunk so that the tip radius
     # is this many px (INTER_AREA), half-rings of that radius; the peaks mapped back, not refined at
     # full scale. 0 = off: full resolution (the rim search is the costliest piece of the thumb's
-    # tracking: 4.5 ms of a 25 ms frame). Measured in speed_presets.py (the "fast" preset).
+    # tracking: 4.5 ms of a 25 ms frame). Measured (session 24): 5 px (the radius ~9 px at 640x480)
+    # 0.882 of the pipeline's CPU (lockstep, six sequences), dark seeds 0-4 63 -> 55 of 66 (lost TIM
+    # s0 s2 s3 s4, TM s0 s3 s4, T s3, TI s1; won TI s4); 4 px 0.853. The half-ring is 0.15 radii
+    # thin, under a pixel at 5 px: on TM s0 / s3 the coarse best candidate lies > 2 px from the
+    # full-scale one in 167 of 275 searches. Off.
     thumb_rim_work_radius_px: float = 0.0
     thumb_rim_fill: float = 0.5
     thumb_rim_score: float = 0.4  # a half-ring's least normalized correlation
