@@ -21,10 +21,10 @@ B/A thread CPU of the pipeline, the same frames in one process; verdicts ``bench
 
 | off (key) | CPU B/A | dark seeds 0-4 (85) | lost / won |
 |---|---:|---:|---|
-| tracker.thumb_refind_stereo false | 0.849 | 78 -> 78 | - (seeds 0-19: 311 -> 308) |
-| tracker.thumb_rim false (rim + follow) | 0.855 | 78 -> 67 | -15 +4 (TM x4, TIM x4, CH, TI, TIR, TMR...) |
-| tracker.thumb_follow false | 0.929 | see the report | |
-| tracker.fold_search false | 0.723 | see the report | |
+| tracker.thumb_refind_stereo false | 0.849 | 78 -> 78 | - (the ``fast`` preset, below) |
+| tracker.thumb_rim false (rim + follow) | 0.855 | 78 -> 67 | -15 +4 (TM x4, TIM x4, CH x2, TI, TIMR, TIR, TMR, TR) |
+| tracker.thumb_follow false | 0.929 | not run | |
+| tracker.fold_search false | 0.723 | not run (``paper`` has none: below) | |
 | tracker.work_radius_px 5 (6) | 0.951 | 42 -> 41 of 44 | -3 +2 (I s0, M s4, TM s0) |
 | tracker.work_radius_px 4 | 0.942 | - | |
 | tracker.thumb_rim_work_radius_px 5 (new, 0) | 0.882 | 63 -> 55 of 66 | -9 +1 (TIM x4, TM x3, T s3, TI s1) |
@@ -32,7 +32,9 @@ B/A thread CPU of the pipeline, the same frames in one process; verdicts ``bench
 | tracker.fold_idle_every 4 + fold_idle_folding | 0.979 | - | |
 | tracker.palm_match false | 1.007 | - | |
 | stereo.refine false | 0.958 | - | |
-| tracker.method paper (the paper's tracker) | 0.445 | see the report | |
+| tracker.method paper (the paper's tracker) | 0.445 | 43 -> 5 of 45 | -38 (every I, M, R, T, TM, TR seed) |
+| tracker.fold_tile_step_r 3 (2) with ``fast`` | 0.821 | not run | |
+| tracker.thumb_rim_follow_skip true | 0.964 | not run | |
 
 Smaller correlations do not pay: the windows are already shrunk to a 6 px tip radius before
 matchTemplate (``work_radius_px``), and 4 px saves under 6 % of a frame (the resize, the peak
@@ -41,9 +43,17 @@ best candidate: the half-ring is 0.15 radii thin, under a pixel at 5 px (on TM s
 coarse candidate lies > 2 px from the full-scale one in 167 of 275 searches), and the thumb
 movements lose.
 
-``fast``: ``thumb_refind_stereo`` off, 0.849 of the default's CPU; dark seeds 0-19 311 -> 308 (lost
-TI s18, TIM s18 -- the two sequences its own measurement won -- and TIMR s14), TM / TIM 40-59 28 ->
-28; it runs on the dark background only, so the wall pools and the real video are the default's.
+``fast``: ``thumb_refind_stereo`` off. Lockstep (two passes, 724 frames, ``--b speed: fast``): 0.854 of
+the default's CPU (27.0 -> 23.1 ms a frame at load 7), the 2-D points of these six sequences bit-equal
+(the re-find moves a point about once a sequence where it acts: TI s18 frame 42). ``bench speed
+--repeats 3`` alternating with main c5ad504 at load 7-8 (CPU median of the timed thread; the wall
+times are 2-4 x the CPU there): 43.0 / 37.0, 57.1 / 46.0, 31.5 / 22.8, 29.6 / 22.6 ms. Verdicts
+against main's: dark seeds 0-19 311 -> 308 (lost TI s18, TIM s18 -- the two its own measurement won
+-- and TIMR s14), held-out 20-39 307 -> 306 (lost TM s26), TM / TIM 40-59 28 -> 28, off-default T TI
+TM TIM 0-9 28 -> 27 (lost TI s6); median px / mm unchanged (0.450 / 1.54 on 0-19). It runs on the
+dark background only (``thumb_refind_stereo.active``), so the wall pools and the real video are the
+default's by construction. ``tracker.method: paper`` (``--method paper``) is the far end: 0.445 of
+the CPU, 5 of 45 dark sequences pass (it has none of the fold searches).
 """
 
 from __future__ import annotations
