@@ -297,6 +297,11 @@ class PipelineConfig:
         bias is gone, and the trackers' filters, which smooth their own points, do not see it.
     grey_wall_tip_profile_along : (default True) the tip's place along the finger from the profile's outer
         edge too; False: only its centre across the finger (the tracker's place along kept).
+    speed : (session 24) a named speed / accuracy preset of handmimic/speed_presets.py: "default" (the
+        measured defaults) or "fast" (``tracker.thumb_refind_stereo`` off: 0.85 of the CPU a frame,
+        dark seeds 0-19 311 -> 308; the costs of the other steps in that module's docstring). The preset's keys lie under the
+        settings file's own (a key the file sets wins). CLI: ``--speed`` on track, bench movements
+        and bench speed.
     parallel_views : speed (issue 6): the right view's tracker runs in a second thread while the
         left view's runs in the calling one (the two trackers share no state; the cross-view
         steps, thumb.stereo_pick and fold_cross, run after both, as before), so the same records,
@@ -461,11 +466,16 @@ class PipelineConfig:
     grey_wall_tip_profile_level: float = 0.0
     grey_wall_tip_profile_still: int = 0
     grey_wall_tip_profile_along: bool = True
+    speed: str = "default"
     tracker: Any = None
     stereo: Any = None
     ik: Any = None
 
     def __post_init__(self):
+        from handmimic.speed_presets import SPEEDS
+
+        if self.speed not in SPEEDS:
+            raise ValueError(f"speed must be one of {', '.join(SPEEDS)}, not {self.speed!r}")
         if self.calib_frames < 1:
             raise ValueError("calib_frames must be at least 1")
         if self.grey_wall_tip_profile is not None and not 0.0 <= float(self.grey_wall_tip_profile) < 1.0:
@@ -552,6 +562,12 @@ class PipelineConfig:
         unknown = set(d) - known
         if unknown:
             raise HandmimicError(f"unknown pipeline settings {sorted(unknown)}; expected {', '.join(sorted(known))}")
+        speed = d.get("speed", "default")
+        from handmimic.speed_presets import SPEEDS, apply as _apply_speed
+
+        if speed not in SPEEDS:
+            raise HandmimicError(f"bad pipeline settings: speed must be one of {', '.join(SPEEDS)}, not {speed!r}")
+        d = _apply_speed(d, speed)  # the preset's keys under the file's own (speed_presets.py)
         # a key left out takes the dataclass's own default, the only one (session 13: a literal default
         # per key here disagreed with the field's, calib_epi_px's, and turned it off for every settings file)
         d = {**{f.name: f.default for f in fields(cls)
@@ -576,6 +592,7 @@ class PipelineConfig:
                        grey_wall_tip_profile_level=float(d["grey_wall_tip_profile_level"]),
                        grey_wall_tip_profile_still=int(d["grey_wall_tip_profile_still"]),
                        grey_wall_tip_profile_along=bool(d["grey_wall_tip_profile_along"]),
+                       speed=str(d["speed"]),
                        calib_origin=str(d["calib_origin"]),
                        calib_epi_px=(None if d["calib_epi_px"] is None
                                      else float(d["calib_epi_px"])),

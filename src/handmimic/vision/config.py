@@ -342,6 +342,16 @@ class TrackerConfig:
     # 51-53 -> 100 %, but TI s0 noise 8 tracked 98 -> 77 %: not yet reliable (other rims of the
     # palm lure it once it misses a frame); the real video unchanged (78.7 %)
     thumb_rim: bool = True
+    # speed (session 24, "refined"): > 0: the thumb's rim searches (Extractor.rim_tips: the thumb_rim
+    # step and every thumb cap search, thumb.cap_tips) run on the window shrunk so that the tip radius
+    # is this many px (INTER_AREA), half-rings of that radius; the peaks mapped back, not refined at
+    # full scale. 0 = off: full resolution (the rim search is the costliest piece of the thumb's
+    # tracking: 4.5 ms of a 25 ms frame). Measured (session 24): 5 px (the radius ~9 px at 640x480)
+    # 0.882 of the pipeline's CPU (lockstep, six sequences), dark seeds 0-4 63 -> 55 of 66 (lost TIM
+    # s0 s2 s3 s4, TM s0 s3 s4, T s3, TI s1; won TI s4); 4 px 0.853. The half-ring is 0.15 radii
+    # thin, under a pixel at 5 px: on TM s0 / s3 the coarse best candidate lies > 2 px from the
+    # full-scale one in 167 of 275 searches. Off.
+    thumb_rim_work_radius_px: float = 0.0
     thumb_rim_fill: float = 0.5
     thumb_rim_score: float = 0.4  # a half-ring's least normalized correlation
     thumb_rim_mask: bool = False  # the background filled bright first (measured: T better at noise 8, worse elsewhere)
@@ -1645,6 +1655,8 @@ class TrackerConfig:
                                       and self.fold_still_med_r > 0):
             raise HandmimicError("tracker config: fold_still_n must be 0 or >= fold_still_k >= fold_confirm, "
                                  "fold_still_med_r > 0")
+        if not self.thumb_rim_work_radius_px >= 0:
+            raise HandmimicError("tracker config: thumb_rim_work_radius_px must be >= 0 (px; 0 = full resolution)")
         if self.n_orientations not in (0, 4, 8, 16):
             raise HandmimicError("tracker config: n_orientations must be 0 (method default), 4, 8 or 16")
 
