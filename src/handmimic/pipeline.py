@@ -716,6 +716,7 @@ class Pipeline:
         self._thumb_rs: dict = {}  # (vision/thumb_refind_stereo.py) the pair seen last frame, the images
         self._thumb_ur: dict = {}  # (vision/thumb_unreach.py) the pair seen last frame
         self._thumb_kn: dict = {}  # (vision/thumb_knuckle.py) each view's frames running with the thumb on a knuckle
+        self._thumb_out_xyz: list | None = None  # (IKConfig.thumb_ray_anchor) last frame's output thumb tip
         self._views_pool = None  # (parallel_views) the right tracker's thread, made at its first frame
         self._flat = None  # (grey_wall_flat) the two views' vision/grey_wall.Flattener, made at the first frame
 
@@ -835,7 +836,7 @@ class Pipeline:
                 self.solver.knuckle_views = fold_knuckle_cue.knuckle_views(feats, self.config.fold_knuckle_cue)
         if self.solver.config.thumb_ray_anchor is not None:
             # (IKConfig.thumb_ray_anchor) the previous frame's output thumb tip, left camera frame
-            self.solver.thumb_prev_xyz = getattr(self, "_thumb_out_xyz", None)
+            self.solver.thumb_prev_xyz = self._thumb_out_xyz
         res = self.solver.solve(xyz, palm=palm, rays=rays, depth_doubt=folded)
         return dict(res.joints), res.ray_tips
 

@@ -234,12 +234,13 @@ class IKConfig:
     # T TI TM TIM 0-9 28 -> 28 (+0 -0). It also changes the view on other movements (dark 0-9: R s9 4 frames,
     # MR s9 1, IMR s9 1; no verdict changed). Caveat: TM s56, TM s5, TM s15 and TM s35 were looked at while
     # building it (0.1 keeps TM s56 lost; own 1.5 gives the same six verdicts as 3.0). None: off (the
-    # prediction, 0.02).
-    thumb_ray_anchor: float | None = None
+    # prediction, 0.02). On by default since session 24 (the lead; walloff 3-9 58 -> 59, +TM s3, walloff_ho
+    # 0-2 28 -> 28: +3 -0 over seven pools).
+    thumb_ray_anchor: float | None = 0.2
     # (with ``thumb_ray_anchor``) a candidate whose tip lies more than this many mm off its own ray (the
     # thumb's chain cannot reach that view's ray: its 2-D point is not the thumb's tip) is left out while
     # another candidate is within it. None: off.
-    thumb_ray_own_mm: float | None = None
+    thumb_ray_own_mm: float | None = 3.0
     # a folded long finger with a stereo tip (``solve``'s ``depth_doubt``) and both views' camera rays
     # through its 2-D points (``solve``'s ``rays``; the pipeline passes them with this key on): its
     # posture minimises the squared distances of its tip to BOTH rays plus the pull toward the folded
