@@ -213,25 +213,37 @@ def bench_tracker():
     return mod
 
 
-@pytest.fixture(scope="session")
-def folded_pair():
-    """A rendered stereo pair (ideal 640x480 rig, 100 mm baseline) of a hand 450 mm away with the
-    index folded (MCP 75, PIP 95 deg): (rig, left, right, 3-D points, left px, right px) of the
-    five tracked points (test_stereo_fold*.py)."""
+def render_pair(baseline_mm: float, joints: dict, distance_mm: float, offset: tuple):
+    """A rendered stereo pair (ideal 640x480 rig with that baseline) of the hand with ``joints`` (constrained,
+    the rest zero) facing the camera ``distance_mm`` away at ``offset`` (mm): (rig, left, right, 3-D points,
+    left px, right px) of the five tracked points."""
     from handmimic.geometry.rig import Rig
     from handmimic.hand.model import HandModel, HandPose, constrain, zero_joints
     from handmimic.synth.render import StereoRenderer
 
     names = ("thumb", "index", "middle", "ring", "wrist")
-    rig = Rig.ideal(640, 480, baseline_mm=100.0)
-    j = constrain({**zero_joints(), "index_mcp_fe": 75.0, "index_pip_fe": 95.0})
-    pose = HandPose.facing_camera(450.0, offset=(40.0, 80.0))
+    rig = Rig.ideal(640, 480, baseline_mm=baseline_mm)
+    j = constrain({**zero_joints(), **joints})
+    pose = HandPose.facing_camera(distance_mm, offset=offset)
     with StereoRenderer(rig) as r:
         left, right = r.render(j, pose)
     pts = HandModel().points(j, pose)
     ul = {n: rig.project(pts[n][None], "left")[0] for n in names}
     ur = {n: rig.project(pts[n][None], "right")[0] for n in names}
     return rig, left, right, pts, ul, ur
+
+
+@pytest.fixture(scope="session")
+def pair_renderer():
+    """:func:`render_pair`, for test modules' own scenes."""
+    return render_pair
+
+
+@pytest.fixture(scope="session")
+def folded_pair():
+    """A rendered stereo pair (ideal 640x480 rig, 100 mm baseline) of a hand 450 mm away with the
+    index folded (MCP 75, PIP 95 deg): :func:`render_pair`'s tuple (test_stereo_fold*.py)."""
+    return render_pair(100.0, {"index_mcp_fe": 75.0, "index_pip_fe": 95.0}, 450.0, (40.0, 80.0))
 
 
 @pytest.fixture(scope="session")

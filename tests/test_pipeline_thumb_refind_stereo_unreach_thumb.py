@@ -17,7 +17,7 @@ from handmimic.vision import thumb_refind_stereo as rs
 from handmimic.vision.config import TrackerConfig
 
 
-def test_key_checked_and_off_by_default():
+def test_key_checked_and_on_by_default():
     assert TrackerConfig().thumb_refind_stereo_unreach_mm == 12.0  # on (session 23)
     assert TrackerConfig.from_dict({"thumb_refind_stereo_unreach_mm": 12}).thumb_refind_stereo_unreach_mm == 12.0
     for bad in (-1.0, float("nan")):

@@ -6,27 +6,13 @@ import numpy as np
 import pytest
 
 from handmimic.errors import HandmimicError
-from handmimic.geometry.rig import Rig
-from handmimic.hand.model import HandModel, HandPose, constrain, zero_joints
 from handmimic.vision.stereo import StereoConfig, StereoMatcher, frame_noise
-
-NAMES = ("thumb", "index", "middle", "ring", "wrist")
 
 
 @pytest.fixture(scope="module")
-def narrow():
-    from handmimic.synth.render import StereoRenderer
-
+def narrow(pair_renderer):
     # a 50 mm baseline at 640 mm: one pixel of disparity is ~15 mm of depth (refine_mm_per_px acts)
-    rig = Rig.ideal(640, 480, baseline_mm=50.0)
-    j = constrain({**zero_joints(), "ring_mcp_aa": -6.0})
-    pose = HandPose.facing_camera(640.0, offset=(20.0, 60.0))
-    with StereoRenderer(rig) as r:
-        left, right = r.render(j, pose)
-    pts = HandModel().points(j, pose)
-    ul = {n: rig.project(pts[n][None], "left")[0] for n in NAMES}
-    ur = {n: rig.project(pts[n][None], "right")[0] for n in NAMES}
-    return rig, left, right, pts, ul, ur
+    return pair_renderer(50.0, {"ring_mcp_aa": -6.0}, 640.0, (20.0, 60.0))
 
 
 def _result(points, radius):
