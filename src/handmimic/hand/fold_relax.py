@@ -113,8 +113,8 @@ def miss(solver, f: str, rays: dict) -> float:
     (nearly) parallel ones."""
     from handmimic.hand import ik
 
-    own = (getattr(solver, "fold_track_rays", None) or {}).get(f)
-    r = own if own is not None and len(own) == 2 else rays
+    own = solver._track_rays(f)
+    r = rays if own is None else own
     if len(r) != 2:
         return 0.0
     lines = []
@@ -165,8 +165,8 @@ def relax(solver, f: str, rays: dict, w, target, sol, stereo: bool):
     prior = solver._fold_prior_fn(lg, wf, wm, wp, tm, tp)
     fit = local
     if cfg.fold_relax_track_rays:  # (IKConfig.fold_relax_track_rays) the trackers' own two rays, where given
-        own = (getattr(solver, "fold_track_rays", None) or {}).get(f)
-        if own is not None and len(own) == 2:
+        own = solver._track_rays(f)
+        if own is not None:
             fit = solver._rays_to_root(f, own, w) or local
     rays_l = [(np.asarray(o, float), np.asarray(d, float)) for o, d in fit.values()]
     sw = math.sqrt(wr)

@@ -2042,21 +2042,20 @@ class HandSolver:
             miss = math.sqrt(_ray_dist2(o1, (o2, d2)))
         return a + (miss / self.config.fold_stereo_miss_mm) ** 2
 
-    def _track_miss(self, f: str) -> float | None:
-        """The closest distance (mm) of finger ``f``'s two rays through the trackers' own points
-        (``self.fold_track_rays`` [f]: view -> (origin, direction), left camera frame; set by the pipeline
-        before each solve), 0 for (nearly) parallel ones; None where there are not two such rays."""
+    def _track_rays(self, f: str) -> dict | None:
+        """Finger ``f``'s two rays through the trackers' own points (``self.fold_track_rays`` [f]: view ->
+        (origin, direction), left camera frame; set by the pipeline before each solve); None where there are
+        not two such rays."""
         own = (getattr(self, "fold_track_rays", None) or {}).get(f)
-        if own is None or len(own) != 2:
-            return None
-        lines = []
-        for o, d in own.values():
-            n = math.sqrt(float(d[0]) ** 2 + float(d[1]) ** 2 + float(d[2]) ** 2)
-            if not n > 0:
-                return None
-            lines.append(((float(o[0]), float(o[1]), float(o[2])), (d[0] / n, d[1] / n, d[2] / n)))
-        near = _rays_nearest(*lines)
-        return 0.0 if near is None else float(near[2])
+        return own if own is not None and len(own) == 2 else None
+
+    def _track_miss(self, f: str) -> float | None:
+        """The closest distance (mm) of :meth:`_track_rays` (:func:`handmimic.hand.fold_relax.miss`), 0 for
+        (nearly) parallel ones; None where there are not two such rays."""
+        from handmimic.hand import fold_relax
+
+        own = self._track_rays(f)
+        return None if own is None else fold_relax.miss(self, f, own)
 
     def _fold_adapt(self, f, local: dict, tm: float, tp: float, prev) -> tuple[float, float]:
         """``IKConfig.fold_prior_adapt``: this frame's ray meeting posture (rays missing by at most
@@ -2123,7 +2122,6 @@ class HandSolver:
             return math.sqrt(max(vx * vx + vy * vy + vz * vz - t * t, 0.0)), t
 
         cap2 = cfg.ray_cap_mm ** 2
-        best = None
         cands = []
         for view, ray in local.items():
             (ox, oy, oz), (dx, dy, dz) = ray
