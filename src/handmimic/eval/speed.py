@@ -122,7 +122,7 @@ def bench_speed(movement: str = "TIMR", seed: int = 0, size=(640, 480), repeats:
     from handmimic.pipeline import PipelineConfig
 
     pcfg = {**(config or {}), "parallel_views": bool(parallel_views)}
-    PipelineConfig.from_dict(pcfg)  # bad settings: before the render
+    speed_name = PipelineConfig.from_dict(pcfg).speed  # bad settings: before the render
     core = _cores(2 if parallel_views else 1)
     with tempfile.TemporaryDirectory() as tmp:
         seq_dir = generate_sequence(movement, seed, Path(tmp) / "seq", size=size, distortion=distortion,
@@ -175,7 +175,7 @@ def bench_speed(movement: str = "TIMR", seed: int = 0, size=(640, 480), repeats:
     return {
         "movement": movement, "size": f"{size[0]}x{size[1]}", "frames": len(frames),
         "repeats": repeats, "warmup": int(warmup), "distortion": bool(distortion),
-        "speed": PipelineConfig.from_dict(pcfg).speed,
+        "speed": speed_name,
         "pipeline_ms_median": med,
         "pipeline_ms_p99": float(np.percentile(tot, 99)),
         "p99_over_median": float(np.percentile(tot, 99)) / med if med > 0 else None,  # issue #6: <= 2
